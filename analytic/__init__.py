@@ -1,0 +1,37 @@
+"""Robust three-finger caging of planar convex objects: the analytic core.
+
+Pure numpy/scipy/shapely (and numba for the evaluator's kernels); never imports gymnasium,
+mujoco or torch.
+
+>>> import numpy as np
+>>> from analytic import ConvexShape, evaluate
+>>> tri = ConvexShape([[0, 0], [0.1, 0], [0.05, 0.0866]])
+>>> evaluate(tri, [[0.05, -0.001], [0.076, 0.0443], [0.024, 0.0443]]).translational
+True
+"""
+
+from .camera import Camera
+from .evaluator import (
+    CONTACT_TOL,
+    CageEvaluation,
+    CageEvaluationBatch,
+    breaking_margin,
+    complete_cage,
+    evaluate,
+    evaluate_batch,
+    translational_cage,
+)
+from .shape import ConvexShape
+
+__all__ = [
+    "CONTACT_TOL",
+    "Camera",
+    "CageEvaluation",
+    "CageEvaluationBatch",
+    "ConvexShape",
+    "breaking_margin",
+    "complete_cage",
+    "evaluate",
+    "evaluate_batch",
+    "translational_cage",
+]

@@ -1,0 +1,429 @@
+"""Numba kernels of the caging evaluator (private; the public API is :mod:`analytic.evaluator`).
+
+All coordinates here are in the object frame: world coordinates minus the object's centroid,
+metres. Rotating the object by ``theta`` about its centroid is the same, for the cage, as
+rotating the fingers by ``-theta`` about it.
+
+Notation (see DESIGN.md section 4): ``A`` the object (or its dilation by the finger radius),
+``n_k, h_k`` its outward edge normals and offsets (``A = {x : n_k . x <= h_k}``), ``D = A + (-A)``
+its difference body, ``f_i`` the fingers.
+
+- Pair ``(i, j)`` overlap (C-obstacles ``f_i - A`` and ``f_j - A`` have a common interior
+  point) <=> ``f_i - f_j`` is inside ``D``.
+- Triple fit depth ``g`` at orientation ``theta``: the largest ``z`` such that some translate of
+  the rotated object holds all three fingers at depth ``z``; ``g > 0`` <=> the three
+  C-obstacles have a common interior point. It is a 3-variable LP, solved by the straight
+  skeleton of a convex polygon (:func:`_fit_depth`). By LP duality ``g = min`` over positively
+  spanning normal triples ``tau`` of ``G_tau``, and the optimal triple gives an upper bound
+  ``G_tau >= g`` that is a piecewise sinusoid of ``theta`` with closed-form roots: this is how
+  the closing of the hole is found exactly, without sampling orientations.
+- Opening of the hole: the first ``theta`` where a pair stops overlapping; ``R(-theta) d``
+  leaves ``D`` through the half-plane of one of its edges, in closed form.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+#: Contact tolerance (metres): a finger within this distance inside the object is a contact.
+CONTACT_TOL = 1e-9
+#: A hole is closed when the fingers fit into the object this deep (metres).
+FIT_TOL = 1e-9
+_FIT_EPS = 1e-13
+_TWO_PI = 2.0 * math.pi
+_MAX_STEPS = 400
+
+
+@njit(cache=True)
+def _sd_poly(V, N, H, x, y):
+    """Signed distance from (x, y) to the convex polygon (V, N, H): negative inside."""
+    m = V.shape[0]
+    s = -np.inf
+    for k in range(m):
+        v = N[k, 0] * x + N[k, 1] * y - H[k]
+        if v > s:
+            s = v
+    if s <= 0.0:
+        return s
+    best = np.inf
+    for k in range(m):
+        ax, ay = V[k, 0], V[k, 1]
+        k2 = k + 1 if k + 1 < m else 0
+        ex, ey = V[k2, 0] - ax, V[k2, 1] - ay
+        ll = ex * ex + ey * ey
+        t = ((x - ax) * ex + (y - ay) * ey) / ll
+        if t < 0.0:
+            t = 0.0
+        elif t > 1.0:
+            t = 1.0
+        dx, dy = x - ax - t * ex, y - ay - t * ey
+        d = math.sqrt(dx * dx + dy * dy)
+        if d < best:
+            best = d
+    return best
+
+
+@njit(cache=True)
+def _max_violation(N, H, x, y):
+    """``max_k (n_k . x - h_k)``: negative strictly inside the polygon."""
+    s = -np.inf
+    for k in range(N.shape[0]):
+        v = N[k, 0] * x + N[k, 1] * y - H[k]
+        if v > s:
+            s = v
+    return s
+
+
+@njit(cache=True)
+def _pair_point(dx, dy, EV, DV, DI, DJ):
+    """A point ``a`` strictly inside ``A`` with ``a - d`` strictly inside ``A``.
+
+    ``d`` must be strictly inside ``D``. The ray from 0 along ``d`` leaves ``D`` at
+    ``z = a' - b'`` (``a', b'`` on the boundary of ``A``, read off ``D``'s vertex sources); then
+    ``a = s a'`` and ``b = s b'`` with ``s = |d| / |z| < 1`` (mixing with the centroid, 0).
+    """
+    L = DV.shape[0]
+    for l in range(L):
+        l2 = l + 1 if l + 1 < L else 0
+        c0 = DV[l, 0] * dy - DV[l, 1] * dx
+        c1 = dx * DV[l2, 1] - dy * DV[l2, 0]
+        if c0 >= 0.0 and c1 > 0.0:
+            ex, ey = DV[l2, 0] - DV[l, 0], DV[l2, 1] - DV[l, 1]
+            den = ex * dy - ey * dx
+            tau = -c0 / den
+            zx, zy = DV[l, 0] + tau * ex, DV[l, 1] + tau * ey
+            s = math.sqrt((dx * dx + dy * dy) / (zx * zx + zy * zy))
+            ia, ia2, ja, ja2 = DI[l], DI[l2], DJ[l], DJ[l2]
+            ax = (1.0 - tau) * EV[ia, 0] + tau * EV[ia2, 0]
+            ay = (1.0 - tau) * EV[ia, 1] + tau * EV[ia2, 1]
+            return s * ax, s * ay
+    return 0.0, 0.0
+
+
+@njit(cache=True)
+def _cross(ax, ay, bx, by):
+    return ax * by - ay * bx
+
+
+@njit(cache=True)
+def _point_triangle_distance(F):
+    """Distance from the origin (object centroid) to the triangle of the fingers (0 inside)."""
+    c0 = _cross(F[1, 0] - F[0, 0], F[1, 1] - F[0, 1], -F[0, 0], -F[0, 1])
+    c1 = _cross(F[2, 0] - F[1, 0], F[2, 1] - F[1, 1], -F[1, 0], -F[1, 1])
+    c2 = _cross(F[0, 0] - F[2, 0], F[0, 1] - F[2, 1], -F[2, 0], -F[2, 1])
+    if (c0 > 0 and c1 > 0 and c2 > 0) or (c0 < 0 and c1 < 0 and c2 < 0):
+        return 0.0
+    best = np.inf
+    for i in range(3):
+        i2 = (i + 1) % 3
+        ax, ay = F[i, 0], F[i, 1]
+        ex, ey = F[i2, 0] - ax, F[i2, 1] - ay
+        ll = ex * ex + ey * ey
+        t = 0.0 if ll == 0.0 else (-ax * ex - ay * ey) / ll
+        t = min(1.0, max(0.0, t))
+        d = math.hypot(ax + t * ex, ay + t * ey)
+        if d < best:
+            best = d
+    return best
+
+
+@njit(cache=True)
+def _translational(F, r, OV, ON, OH, ODN, ODW, ODV, EV, DV, DI, DJ, DN, DW):
+    """Validity, penetration depth, Exp. (5) margin and Lemma 1 for fingers F (3, 2)."""
+    pen = -np.inf
+    for i in range(3):
+        p = r - _sd_poly(OV, ON, OH, F[i, 0], F[i, 1])
+        if p > pen:
+            pen = p
+    margin = np.inf
+    for i in range(3):
+        j = (i + 1) % 3
+        d = -_sd_poly(ODV, ODN, ODW, F[i, 0] - F[j, 0], F[i, 1] - F[j, 1]) + 2.0 * r
+        if d < margin:
+            margin = d
+    valid = pen <= CONTACT_TOL
+    if not valid:
+        return valid, pen, margin, False
+    # every pair of C-obstacles must overlap (open interiors) in the dilated object's D
+    for i in range(3):
+        j = (i + 1) % 3
+        if _max_violation(DN, DW, F[i, 0] - F[j, 0], F[i, 1] - F[j, 1]) >= 0.0:
+            return valid, pen, margin, False
+    # loop x12 -> x23 -> x31 through the pairwise intersections must wind around t = 0
+    xs = np.empty((3, 2))
+    for i in range(3):
+        j = (i + 1) % 3
+        ax, ay = _pair_point(F[i, 0] - F[j, 0], F[i, 1] - F[j, 1], EV, DV, DI, DJ)
+        xs[i, 0] = F[i, 0] - ax
+        xs[i, 1] = F[i, 1] - ay
+    c0 = _cross(xs[1, 0] - xs[0, 0], xs[1, 1] - xs[0, 1], -xs[0, 0], -xs[0, 1])
+    c1 = _cross(xs[2, 0] - xs[1, 0], xs[2, 1] - xs[1, 1], -xs[1, 0], -xs[1, 1])
+    c2 = _cross(xs[0, 0] - xs[2, 0], xs[0, 1] - xs[2, 1], -xs[2, 0], -xs[2, 1])
+    trans = (c0 > 0.0 and c1 > 0.0 and c2 > 0.0) or (c0 < 0.0 and c1 < 0.0 and c2 < 0.0)
+    return valid, pen, margin, trans
+
+
+# ----------------------------------------------------------------------------- fit depth (LP)
+@njit(cache=True)
+def _vertex(EN, c, p, k, z):
+    """Intersection of the lines ``n_p . s = c_p - z`` and ``n_k . s = c_k - z``."""
+    det = EN[p, 0] * EN[k, 1] - EN[p, 1] * EN[k, 0]
+    rp = c[p] - z
+    rk = c[k] - z
+    sx = (rp * EN[k, 1] - rk * EN[p, 1]) / det
+    sy = (EN[p, 0] * rk - EN[k, 0] * rp) / det
+    return sx, sy
+
+
+@njit(cache=True)
+def _edge_line(EN, c, p, k, q):
+    """Length of edge k between neighbours p and q as ``a - b z`` of the inset z: (a, b)."""
+    tx, ty = -EN[k, 1], EN[k, 0]
+    x0, y0 = _vertex(EN, c, p, k, 0.0)
+    x1, y1 = _vertex(EN, c, k, q, 0.0)
+    u0, w0 = _vertex(EN, c, p, k, 1.0)
+    u1, w1 = _vertex(EN, c, k, q, 1.0)
+    a = tx * (x1 - x0) + ty * (y1 - y0)
+    b = a - (tx * (u1 - u0) + ty * (w1 - w0))
+    return a, b
+
+
+@njit(cache=True)
+def _fit_depth(EN, EA, c, nxt, prv, ea, eb):
+    """``max_s min_k (c_k - n_k . s)`` for the sorted unit normals EN (cumulative angles EA).
+
+    Shrinks the polygon ``{n_k . s <= c_k - z}`` from ``z = -inf`` (all edges present) and
+    removes edges as they vanish, until removing one would leave a gap of at least pi between
+    normals: the polygon is then a point. Returns ``(z, p, k, q)`` with the three active edges
+    (``n_p, n_k, n_q`` positively span the plane). Work arrays: nxt, prv (int), ea, eb (float).
+    """
+    m = EN.shape[0]
+    for k in range(m):
+        nxt[k] = k + 1 if k + 1 < m else 0
+        prv[k] = k - 1 if k > 0 else m - 1
+    for k in range(m):
+        ea[k], eb[k] = _edge_line(EN, c, prv[k], k, nxt[k])
+    alive = m
+    head = 0
+    while True:
+        best = np.inf
+        kb = head
+        k = head
+        for _ in range(alive):
+            zk = ea[k] / eb[k]
+            if zk < best:
+                best = zk
+                kb = k
+            k = nxt[k]
+        p = prv[kb]
+        q = nxt[kb]
+        turn = EA[q] - EA[p]
+        if turn <= 0.0:
+            turn += _TWO_PI
+        if alive <= 3 or turn >= math.pi - 1e-12:
+            return best, p, kb, q
+        nxt[p] = q
+        prv[q] = p
+        if head == kb:
+            head = q
+        alive -= 1
+        ea[p], eb[p] = _edge_line(EN, c, prv[p], p, q)
+        ea[q], eb[q] = _edge_line(EN, c, p, q, nxt[q])
+
+
+@njit(cache=True)
+def _fit_offsets(F, EN, EH, phi, c):
+    """Offsets ``c_k = h_k - max_i n_k . R(-phi) f_i`` (object rotated by phi)."""
+    cs, sn = math.cos(phi), math.sin(phi)
+    for k in range(EN.shape[0]):
+        ux = cs * EN[k, 0] - sn * EN[k, 1]  # R(phi) n_k
+        uy = sn * EN[k, 0] + cs * EN[k, 1]
+        best = -np.inf
+        for i in range(3):
+            v = ux * F[i, 0] + uy * F[i, 1]
+            if v > best:
+                best = v
+        c[k] = EH[k] - best
+
+
+@njit(cache=True)
+def _first_fit_of_triple(F, EN, EH, p, k, q, sigma, t_start, t_end, tol):
+    """First theta in [t_start, t_end] with ``G_tau(sigma theta) >= tol`` (inf if none).
+
+    ``G_tau = sum_j lam_j (h_j - max_i u(alpha_j + phi) . f_i)`` over the triple
+    ``tau = (p, k, q)`` with ``sum_j lam_j n_j = 0``, ``sum lam = 1``: a piecewise sinusoid,
+    whose pieces end where a normal crosses the normal of a side of the finger triangle.
+    """
+    idx = (p, k, q)
+    lam = np.empty(3)
+    lam[0] = _cross(EN[k, 0], EN[k, 1], EN[q, 0], EN[q, 1])
+    lam[1] = _cross(EN[q, 0], EN[q, 1], EN[p, 0], EN[p, 1])
+    lam[2] = _cross(EN[p, 0], EN[p, 1], EN[k, 0], EN[k, 1])
+    tot = lam[0] + lam[1] + lam[2]
+    for a in range(3):
+        lam[a] /= tot
+    hsum = lam[0] * EH[p] + lam[1] * EH[k] + lam[2] * EH[q]
+    # breakpoints: alpha_j + phi = angle(f_i - f_i') +- pi/2
+    bps = np.empty(20)
+    nb = 0
+    bps[nb] = t_start
+    nb += 1
+    for a in range(3):
+        j = idx[a]
+        alpha = math.atan2(EN[j, 1], EN[j, 0])
+        for i in range(3):
+            i2 = (i + 1) % 3
+            beta = math.atan2(F[i2, 1] - F[i, 1], F[i2, 0] - F[i, 0]) + 0.5 * math.pi
+            phi0 = beta - alpha  # phi where the normal is perpendicular to side (i, i2), mod pi
+            # theta = sigma * phi; first values above t_start
+            th = sigma * phi0
+            th = t_start + ((th - t_start) % math.pi)
+            while th < t_end:
+                if nb < 20:
+                    bps[nb] = th
+                    nb += 1
+                th += math.pi
+    bps[:nb].sort()
+    for b in range(nb):
+        t0 = bps[b]
+        if t0 >= t_end:
+            break
+        t1 = bps[b + 1] if b + 1 < nb else t_end
+        if t1 > t_end:
+            t1 = t_end
+        tm = 0.5 * (t0 + t1)
+        # coefficients on this piece: G = hsum - P cos(sigma t) - Q sin(sigma t)
+        P = 0.0
+        Q = 0.0
+        for a in range(3):
+            j = idx[a]
+            phim = sigma * tm
+            ux = math.cos(phim) * EN[j, 0] - math.sin(phim) * EN[j, 1]
+            uy = math.sin(phim) * EN[j, 0] + math.cos(phim) * EN[j, 1]
+            bi = 0
+            bv = -np.inf
+            for i in range(3):
+                v = ux * F[i, 0] + uy * F[i, 1]
+                if v > bv:
+                    bv = v
+                    bi = i
+            fx, fy = F[bi, 0], F[bi, 1]
+            P += lam[a] * (EN[j, 0] * fx + EN[j, 1] * fy)
+            Q += lam[a] * (-EN[j, 1] * fx + EN[j, 0] * fy)
+        g0 = hsum - P * math.cos(sigma * t0) - Q * math.sin(sigma * t0)
+        if g0 >= tol:
+            return t0
+        R = math.hypot(P, Q)
+        if R == 0.0:
+            continue
+        kappa = (hsum - tol) / R
+        if kappa < -1.0:
+            continue
+        if kappa >= 1.0:
+            return t0
+        ac = math.acos(kappa)
+        psi = math.atan2(Q, P)
+        x0 = sigma * t0 - psi
+        if sigma > 0:
+            dx = (ac - x0) % _TWO_PI
+        else:
+            dx = (x0 + ac) % _TWO_PI
+        if dx > _TWO_PI - 1e-12:  # rounding put t0 just past the entry: it is the entry
+            dx = 0.0
+        te = t0 + dx
+        if te <= t1:
+            return te
+    return np.inf
+
+
+@njit(cache=True)
+def _first_closing(F, EN, EH, EA, sigma, t_end, c, nxt, prv, ea, eb):
+    """First rotation (radians, >= 0, in direction sigma) at which the hole closes; inf if none
+    before ``t_end``. Steps from one optimal normal triple's exact root to the next."""
+    theta = 0.0
+    for _ in range(_MAX_STEPS):
+        _fit_offsets(F, EN, EH, sigma * theta, c)
+        g, p, k, q = _fit_depth(EN, EA, c, nxt, prv, ea, eb)
+        if g >= FIT_TOL - _FIT_EPS:
+            return theta
+        nt = _first_fit_of_triple(F, EN, EH, p, k, q, sigma, theta, t_end, FIT_TOL)
+        if nt >= t_end:
+            return np.inf
+        theta = nt
+    return np.inf
+
+
+@njit(cache=True)
+def _first_opening(F, DN, DW, sigma):
+    """First rotation (radians, > 0, direction sigma) at which a pair stops overlapping."""
+    best = np.inf
+    for i in range(3):
+        j = (i + 1) % 3
+        dx, dy = F[i, 0] - F[j, 0], F[i, 1] - F[j, 1]
+        dn = math.hypot(dx, dy)
+        delta = math.atan2(dy, dx)
+        for l in range(DN.shape[0]):
+            if DW[l] >= dn:
+                continue
+            ac = math.acos(DW[l] / dn)
+            mu = math.atan2(DN[l, 1], DN[l, 0])
+            if sigma > 0:
+                th = (-ac - (mu - delta)) % _TWO_PI
+            else:
+                th = ((mu - delta) - ac) % _TWO_PI
+            if th < best:
+                best = th
+    return best
+
+
+@njit(cache=True)
+def evaluate_kernel(FF, do_complete, r, OV, ON, OH, ODN, ODW, ODV, EV, EN, EH, EA,
+                    DV, DI, DJ, DN, DW):
+    """Evaluate K placements FF (K, 3, 2), object frame. Returns a (K, 10) float array:
+
+    valid, penetration, margin, translational, complete, rot_ccw, rot_cw, esc_ccw, esc_cw,
+    centroid-to-finger-triangle distance.
+    """
+    K = FF.shape[0]
+    out = np.empty((K, 10))
+    m = EN.shape[0]
+    c = np.empty(m)
+    nxt = np.empty(m, dtype=np.int64)
+    prv = np.empty(m, dtype=np.int64)
+    ea = np.empty(m)
+    eb = np.empty(m)
+    for t in range(K):
+        F = FF[t]
+        valid, pen, margin, trans = _translational(F, r, OV, ON, OH, ODN, ODW, ODV, EV, DV,
+                                                   DI, DJ, DN, DW)
+        out[t, 0] = 1.0 if valid else 0.0
+        out[t, 1] = max(pen, 0.0)
+        out[t, 2] = margin
+        out[t, 3] = 1.0 if trans else 0.0
+        out[t, 4] = 0.0
+        out[t, 5] = np.nan
+        out[t, 6] = np.nan
+        out[t, 7] = np.nan
+        out[t, 8] = np.nan
+        out[t, 9] = _point_triangle_distance(F)
+        if not (trans and do_complete):
+            continue
+        op = _first_opening(F, DN, DW, 1.0)
+        om = _first_opening(F, DN, DW, -1.0)
+        if op == np.inf:
+            cp = _first_closing(F, EN, EH, EA, 1.0, _TWO_PI, c, nxt, prv, ea, eb)
+            cm = _first_closing(F, EN, EH, EA, -1.0, _TWO_PI, c, nxt, prv, ea, eb)
+            complete = True
+        else:
+            cp = _first_closing(F, EN, EH, EA, 1.0, op, c, nxt, prv, ea, eb)
+            cm = _first_closing(F, EN, EH, EA, -1.0, om, c, nxt, prv, ea, eb)
+            complete = cp < np.inf and cm < np.inf
+        out[t, 4] = 1.0 if complete else 0.0
+        out[t, 5] = cp
+        out[t, 6] = cm
+        out[t, 7] = op if cp == np.inf else np.inf
+        out[t, 8] = om if cm == np.inf else np.inf
+    return out

@@ -1,0 +1,321 @@
+"""The caging evaluator: Lemma 1, the complete (rotation-aware) cage test, Exp. (5), and a score.
+
+This is the project's one evaluator: the environment's reward, the planner's objective and the
+scoring of every policy call these functions.
+
+Conventions: ``fingers`` is a ``(3, 2)`` array, world frame, metres (``(K, 3, 2)`` for the batch
+functions). A finger on the object's boundary (within :data:`CONTACT_TOL`) is a contact and is
+allowed; a finger strictly inside makes the placement invalid (``valid=False``), and an invalid
+placement is neither a translational nor a complete cage.
+
+Definitions (DESIGN.md section 4):
+
+- **translational cage** (Lemma 1): at the current orientation, the free translations of the
+  object that contain the current one form a bounded set.
+- **complete cage**: the same with rotation included: the connected component of the free
+  configurations in R^2 x S^1 that holds the current configuration is bounded. Decided
+  exactly: the hole is followed in both directions of rotation to the first orientation where
+  it closes (the three C-obstacles meet) or opens (two stop overlapping), both found in closed
+  form, not by sampling orientations.
+- **margin**: Exp. (5), the smallest over the three finger pairs of the signed distance from
+  ``p_i - p_j`` to the boundary of ``D = A + (-A)``, metres, positive inside. With disc fingers
+  of radius ``r`` it is the point-finger value plus ``2 r``, exactly.
+
+Example
+-------
+>>> import numpy as np
+>>> tri = ConvexShape([[0, 0], [0.1, 0], [0.05, 0.0866]])   # equilateral, 10 cm sides
+>>> mids = np.array([[0.05, 0.0], [0.075, 0.0433], [0.025, 0.0433]])
+>>> ev = evaluate(tri, mids * 1.0)
+>>> ev.valid, ev.translational
+(True, True)
+>>> round(ev.margin, 4)   # 5 cm from the centre of D towards a vertex 10 cm away
+0.0433
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _kernels as K
+from .shape import ConvexShape
+
+__all__ = [
+    "CONTACT_TOL",
+    "CageEvaluation",
+    "CageEvaluationBatch",
+    "breaking_margin",
+    "complete_cage",
+    "evaluate",
+    "evaluate_batch",
+    "translational_cage",
+]
+
+CONTACT_TOL = K.CONTACT_TOL
+
+
+@dataclass(frozen=True)
+class CageEvaluation:
+    """Verdict on one placement of three fingers.
+
+    Attributes
+    ----------
+    valid : bool
+        False when a finger penetrates the object (``reason`` says which and how deep).
+    reason : str
+        Empty when valid.
+    penetration : float
+        Deepest finger penetration, metres (0 when valid).
+    translational : bool
+        Lemma 1 at the current orientation.
+    complete : bool
+        Caged with rotation included. Implies ``translational``.
+    margin : float
+        Exp. (5), signed, metres.
+    rotation_range : tuple[float, float]
+        Radians the object can turn (counter-clockwise, clockwise) inside the cage before the
+        hole closes; ``inf`` on a side where it never closes (the hole opens first, or it
+        persists through a full turn). ``nan`` when not a translational cage.
+    escape_angle : tuple[float, float]
+        Radians of turning (ccw, cw) at which the hole opens and the object escapes; ``inf``
+        where the hole closes first or never opens; ``nan`` when not a translational cage.
+    score : float
+        A shaped, unit-free value (``l = sqrt(object area)``, finger radius excluded):
+
+        - invalid: ``-1 - penetration / l``;
+        - valid, not a translational cage: ``0.5 exp(-gap / l)`` in (0, 0.5], with
+          ``gap = max(0, -margin) + distance from the object's centroid to the fingers'
+          triangle``;
+        - translational cage only: ``0.5 + 0.49 q`` in [0.5, 0.99], where
+          ``q = (e_ccw + e_cw) / (2 pi)`` and ``e`` is the escape angle on each side, capped at
+          pi (pi on a side that closes);
+        - complete cage: ``1 + margin / l`` (> 1).
+    complete_margin : float or None
+        The paper's actual breaking margin: how far one finger can be moved (not into the
+        object) before the complete cage breaks, the smallest over the fingers, metres;
+        0 when not a complete cage. Computed only with ``evaluate(..., complete_margin=True)``.
+    """
+
+    valid: bool
+    reason: str
+    penetration: float
+    translational: bool
+    complete: bool
+    margin: float
+    rotation_range: tuple[float, float]
+    escape_angle: tuple[float, float]
+    score: float
+    complete_margin: float | None = None
+
+
+@dataclass(frozen=True)
+class CageEvaluationBatch:
+    """The fields of :class:`CageEvaluation` for K placements, as arrays of shape ``(K,)``
+    (``rotation_range`` and ``escape_angle``: ``(K, 2)``, columns ccw, cw)."""
+
+    valid: np.ndarray
+    penetration: np.ndarray
+    translational: np.ndarray
+    complete: np.ndarray
+    margin: np.ndarray
+    rotation_range: np.ndarray
+    escape_angle: np.ndarray
+    score: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.valid)
+
+    def __getitem__(self, k: int) -> CageEvaluation:
+        """The k-th placement's :class:`CageEvaluation` (``reason`` summarised)."""
+        pen = float(self.penetration[k])
+        return CageEvaluation(
+            valid=bool(self.valid[k]),
+            reason="" if self.valid[k] else f"a finger penetrates the object by {pen:.3g} m",
+            penetration=pen,
+            translational=bool(self.translational[k]),
+            complete=bool(self.complete[k]),
+            margin=float(self.margin[k]),
+            rotation_range=(float(self.rotation_range[k, 0]), float(self.rotation_range[k, 1])),
+            escape_angle=(float(self.escape_angle[k, 0]), float(self.escape_angle[k, 1])),
+            score=float(self.score[k]),
+        )
+
+
+def _check_shape(shape) -> ConvexShape:
+    if not isinstance(shape, ConvexShape):
+        raise ValueError(f"shape must be an analytic.ConvexShape, got {type(shape).__name__}; "
+                         "build one with ConvexShape(vertices)")
+    return shape
+
+
+def _as_fingers(fingers, batch: bool) -> np.ndarray:
+    want = "(K, 3, 2)" if batch else "(3, 2)"
+    try:
+        f = np.array(fingers, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"fingers must be a {want} array of numbers: {exc}") from None
+    if (batch and (f.ndim != 3 or f.shape[1:] != (3, 2))) or (not batch and f.shape != (3, 2)):
+        raise ValueError(f"fingers must have shape {want} (world frame, metres), got {f.shape}")
+    if not np.all(np.isfinite(f)):
+        raise ValueError("fingers contain NaN or inf; positions must be finite metres")
+    return f
+
+
+def _run(shape: ConvexShape, fingers_local: np.ndarray, do_complete: bool) -> np.ndarray:
+    return K.evaluate_kernel(np.ascontiguousarray(fingers_local), do_complete,
+                             *shape.kernel_tables)
+
+
+def _scores(shape: ConvexShape, raw: np.ndarray) -> np.ndarray:
+    ell = shape.scale
+    valid = raw[:, 0] > 0
+    trans = raw[:, 3] > 0
+    comp = raw[:, 4] > 0
+    margin = raw[:, 2]
+    with np.errstate(invalid="ignore"):
+        e = np.where(np.isfinite(raw[:, 7:9]), np.minimum(raw[:, 7:9], math.pi), math.pi)
+    q = e.sum(axis=1) / (2 * math.pi)
+    gap = np.maximum(0.0, -margin) + raw[:, 9]
+    return np.select(
+        [~valid, comp, trans],
+        [-1.0 - raw[:, 1] / ell, 1.0 + margin / ell, 0.5 + 0.49 * q],
+        default=0.5 * np.exp(-gap / ell),
+    )
+
+
+def _batch_from_raw(shape: ConvexShape, raw: np.ndarray) -> CageEvaluationBatch:
+    return CageEvaluationBatch(
+        valid=raw[:, 0] > 0,
+        penetration=raw[:, 1].copy(),
+        translational=raw[:, 3] > 0,
+        complete=raw[:, 4] > 0,
+        margin=raw[:, 2].copy(),
+        rotation_range=raw[:, 5:7].copy(),
+        escape_angle=raw[:, 7:9].copy(),
+        score=_scores(shape, raw),
+    )
+
+
+def evaluate_batch(shape: ConvexShape, fingers) -> CageEvaluationBatch:
+    """Evaluate K placements at once.
+
+    Parameters
+    ----------
+    shape : ConvexShape
+    fingers : (K, 3, 2) array_like
+        World frame, metres.
+
+    Returns
+    -------
+    CageEvaluationBatch
+        Arrays of the fields of :class:`CageEvaluation` (without ``reason`` and
+        ``complete_margin``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> tri = ConvexShape([[0, 0], [0.1, 0], [0.05, 0.0866]])
+    >>> fingers = np.array([[[0.05, -0.001], [0.076, 0.0443], [0.024, 0.0443]],
+    ...                     [[0.05, 0.02], [0.2, 0.2], [0.3, 0.3]]])
+    >>> b = evaluate_batch(tri, fingers)
+    >>> b.valid.tolist(), b.translational.tolist()
+    ([True, False], [True, False])
+    >>> evaluate_batch(tri, np.zeros((0, 3, 2))).margin.shape
+    (0,)
+    """
+    shape = _check_shape(shape)
+    f = _as_fingers(fingers, batch=True)
+    raw = _run(shape, f - shape.centroid, True)
+    return _batch_from_raw(shape, raw)
+
+
+def evaluate(shape: ConvexShape, fingers, *, complete_margin: bool = False) -> CageEvaluation:
+    """Evaluate one placement of three fingers around ``shape``.
+
+    Parameters
+    ----------
+    shape : ConvexShape
+    fingers : (3, 2) array_like
+        World frame, metres.
+    complete_margin : bool, default False
+        Also compute the paper's actual breaking margin (numerically, about a second).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> sq = ConvexShape([[0, 0], [0.1, 0], [0.1, 0.1], [0, 0.1]])
+    >>> ev = evaluate(sq, [[0.05, 0.05], [0.2, 0.0], [0.2, 0.1]])
+    >>> ev.valid, ev.reason
+    (False, 'finger 0 penetrates the object by 0.05 m')
+    >>> ev = evaluate(sq, [[0.05, 0.0], [0.1, 0.05], [0.0, 0.05]])  # a parallelogram: no cage
+    >>> ev.valid, ev.translational, ev.complete, ev.margin
+    (True, False, False, 0.0)
+    """
+    shape = _check_shape(shape)
+    f = _as_fingers(fingers, batch=False)
+    raw = _run(shape, (f - shape.centroid)[None], True)
+    ev = _batch_from_raw(shape, raw)[0]
+    reason = ""
+    if not ev.valid:
+        local = f - shape.centroid
+        pens = [shape.finger_radius - float(K._sd_poly(shape.obj_vertices_local,
+                                                       shape.obj_normals, shape.obj_offsets,
+                                                       x, y)) for x, y in local]
+        worst = int(np.argmax(pens))
+        reason = f"finger {worst} penetrates the object by {pens[worst]:.3g} m"
+    cm = None
+    if complete_margin:
+        from .margin import complete_breaking_margin
+
+        cm = complete_breaking_margin(shape, f) if ev.complete else 0.0
+    return CageEvaluation(ev.valid, reason, ev.penetration, ev.translational, ev.complete,
+                          ev.margin, ev.rotation_range, ev.escape_angle, ev.score, cm)
+
+
+def translational_cage(shape: ConvexShape, fingers) -> bool:
+    """Lemma 1: is the object caged against translations at its current orientation?
+
+    >>> import numpy as np
+    >>> tri = ConvexShape([[0, 0], [0.1, 0], [0.05, 0.0866]])
+    >>> translational_cage(tri, [[0.05, 0.0], [0.075, 0.0433], [0.025, 0.0433]])
+    True
+    >>> translational_cage(tri, [[0.05, -0.1], [0.075, 0.0433], [0.025, 0.0433]])
+    False
+    """
+    shape = _check_shape(shape)
+    f = _as_fingers(fingers, batch=False)
+    raw = _run(shape, (f - shape.centroid)[None], False)
+    return bool(raw[0, 3] > 0)
+
+
+def complete_cage(shape: ConvexShape, fingers) -> bool:
+    """Is the object caged with rotation included (bounded component in R^2 x S^1)?
+
+    >>> import numpy as np
+    >>> ang = np.linspace(0, 2 * np.pi, 48, endpoint=False)
+    >>> disc = ConvexShape(0.05 * np.c_[np.cos(ang), np.sin(ang)])
+    >>> a = np.deg2rad([90, 210, 330])
+    >>> complete_cage(disc, 0.051 * np.c_[np.cos(a), np.sin(a)])
+    True
+    """
+    return evaluate(shape, fingers).complete
+
+
+def breaking_margin(shape: ConvexShape, fingers) -> float:
+    """Exp. (5): signed translational breaking margin, metres (negative: a pair fails).
+
+    >>> sq = ConvexShape([[0, 0], [0.1, 0], [0.1, 0.1], [0, 0.1]])
+    >>> round(breaking_margin(sq, [[0.05, -0.01], [0.11, 0.05], [0.05, 0.11]]), 6)
+    -0.02
+    >>> round(ConvexShape(sq.vertices, finger_radius=0.01).vertices.shape[0] * 0 +
+    ...       breaking_margin(ConvexShape(sq.vertices, finger_radius=0.01),
+    ...                       [[0.05, -0.01], [0.11, 0.05], [0.05, 0.11]]), 6)
+    0.0
+    """
+    shape = _check_shape(shape)
+    f = _as_fingers(fingers, batch=False)
+    raw = _run(shape, (f - shape.centroid)[None], False)
+    return float(raw[0, 2])

@@ -1,0 +1,273 @@
+"""Convex planar objects, as the caging evaluator needs them.
+
+A :class:`ConvexShape` holds the object (a convex polygon, metres, world frame, at its current
+pose), the finger radius, and the tables the evaluator's kernels read: the polygon the cage tests
+run on (the object dilated by the finger radius), its edge normals and offsets, and its
+difference body ``D = A + (-A)`` with, for every vertex of ``D``, the two object vertices whose
+difference it is.
+
+Example
+-------
+>>> import numpy as np
+>>> sq = ConvexShape([[0, 0], [0.1, 0], [0.1, 0.1], [0, 0.1]])
+>>> sq.n_vertices, round(sq.area, 6)
+(4, 0.01)
+>>> ConvexShape([[0, 0], [1, 1], [2, 2]])
+Traceback (most recent call last):
+...
+ValueError: the points are collinear: a convex shape needs at least three non-collinear points
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import ConvexHull, QhullError
+
+__all__ = ["ConvexShape", "ARC_SEGMENTS_PER_TURN"]
+
+#: Disc fingers dilate the object by their radius; each rounded corner of the dilated object is
+#: approximated by chords inscribed in its arc, at most ``2 pi / ARC_SEGMENTS_PER_TURN`` radians
+#: each. The chords' sagitta is at most ``r (1 - cos(pi / 32)) = 0.0048 r`` (24 um for a 5 mm
+#: finger). Exp. (5) never uses the chords: it is exact.
+ARC_SEGMENTS_PER_TURN = 32
+
+
+def _as_points(vertices, name: str = "vertices") -> np.ndarray:
+    try:
+        pts = np.array(vertices, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be an (N, 2) array of numbers: {exc}") from None
+    if pts.ndim != 2 or pts.shape[1] != 2:
+        raise ValueError(f"{name} must have shape (N, 2), got {pts.shape}")
+    if pts.shape[0] < 3:
+        raise ValueError(f"{name} needs at least 3 points, got {pts.shape[0]}")
+    if not np.all(np.isfinite(pts)):
+        raise ValueError(f"{name} contains NaN or inf; all coordinates must be finite metres")
+    return pts
+
+
+def _signed_area(poly: np.ndarray) -> float:
+    x, y = poly[:, 0], poly[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+
+
+def _is_convex_polygon(pts: np.ndarray) -> bool:
+    """True when ``pts`` (in the given order, either orientation) is a strictly convex polygon."""
+    e = np.roll(pts, -1, axis=0) - pts
+    cross = e[:, 0] * np.roll(e[:, 1], -1) - e[:, 1] * np.roll(e[:, 0], -1)
+    scale = np.linalg.norm(e, axis=1) * np.roll(np.linalg.norm(e, axis=1), -1)
+    if np.any(scale == 0):
+        return False
+    c = cross / scale
+    if not (np.all(c > 1e-12) or np.all(c < -1e-12)):
+        return False
+    ang = np.arctan2(e[:, 1], e[:, 0])
+    turn = np.mod(np.diff(np.append(ang, ang[0])), 2 * np.pi)
+    if np.all(c < 0):
+        turn = 2 * np.pi - turn
+    return bool(abs(turn.sum() - 2 * np.pi) < 1e-6)
+
+
+def _edge_frames(poly: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Outward unit normals (M, 2), offsets (M,) and cumulative normal angles (M,) of a CCW polygon.
+
+    Edge ``k`` runs from vertex ``k`` to ``k + 1``. The angles increase from the first normal's
+    angle by the exterior turns, so they span exactly one turn.
+    """
+    e = np.roll(poly, -1, axis=0) - poly
+    n = np.stack([e[:, 1], -e[:, 0]], axis=1)
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    h = np.einsum("ij,ij->i", n, poly)
+    ang = np.arctan2(n[:, 1], n[:, 0])
+    turns = np.mod(np.diff(ang), 2 * np.pi)
+    cum = np.concatenate([[ang[0]], ang[0] + np.cumsum(turns)])
+    return n, h, cum
+
+
+def _dilate(poly: np.ndarray, r: float) -> np.ndarray:
+    """CCW polygon inscribed in ``poly + disc(r)``: offset edges joined by chords of the arcs."""
+    if r == 0.0:
+        return poly.copy()
+    n, _, cum = _edge_frames(poly)
+    m = len(poly)
+    out = []
+    step = 2 * np.pi / ARC_SEGMENTS_PER_TURN
+    for k in range(m):
+        a0 = cum[k - 1] if k > 0 else cum[m - 1] - 2 * np.pi  # incoming edge normal angle
+        a1 = cum[k]
+        segs = max(1, int(np.ceil((a1 - a0) / step - 1e-12)))
+        phis = np.linspace(a0, a1, segs + 1)
+        out.append(poly[k] + r * np.stack([np.cos(phis), np.sin(phis)], axis=1))
+    return np.concatenate(out, axis=0)
+
+
+def _difference_body(poly: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``D = poly + (-poly)`` as a CCW polygon, with source indices.
+
+    Returns ``(vertices (L, 2), i (L,), j (L,))`` with ``vertices[l] == poly[i[l]] - poly[j[l]]``.
+    Parallel edges of ``poly`` and ``-poly`` are merged, so consecutive vertices differ by one
+    or two steps of ``i``/``j``; any point of edge ``l`` is ``a - b`` with ``a`` on the segment
+    ``poly[i[l]] -> poly[i[l+1]]`` and ``b`` on ``poly[j[l]] -> poly[j[l+1]]`` (same parameter).
+    """
+    m = len(poly)
+    # -poly is CCW too; its vertex k is -poly[k], its edge k runs -poly[k] -> -poly[k+1].
+    i0 = int(np.lexsort((poly[:, 0], poly[:, 1]))[0])  # lowest (then leftmost) of poly
+    j0 = int(np.lexsort((-poly[:, 0], -poly[:, 1]))[0])  # highest (then rightmost): lowest of -poly
+    ep = np.roll(poly, -1, axis=0) - poly
+    eq = -ep
+
+    def angle(v: np.ndarray) -> float:
+        return float(np.mod(np.arctan2(v[1], v[0]), 2 * np.pi))
+
+    verts, ii, jj = [], [], []
+    i, j, si, sj = i0, j0, 0, 0
+    while si < m or sj < m:
+        verts.append(poly[i] - poly[j])
+        ii.append(i)
+        jj.append(j)
+        a = angle(ep[i]) if si < m else np.inf
+        b = angle(eq[j]) if sj < m else np.inf
+        # Edges are taken in angle order starting just above 0 (the lowest vertex).
+        if si < m and sj < m:
+            cross = ep[i, 0] * eq[j, 1] - ep[i, 1] * eq[j, 0]
+            scale = np.linalg.norm(ep[i]) * np.linalg.norm(eq[j])
+            if abs(cross) <= 1e-12 * scale and np.dot(ep[i], eq[j]) > 0:
+                i, j, si, sj = (i + 1) % m, (j + 1) % m, si + 1, sj + 1
+                continue
+        if a <= b:
+            i, si = (i + 1) % m, si + 1
+        else:
+            j, sj = (j + 1) % m, sj + 1
+    return np.array(verts), np.array(ii, dtype=np.int64), np.array(jj, dtype=np.int64)
+
+
+class ConvexShape:
+    """A convex planar object at its current pose, and the finger radius it is caged with.
+
+    Parameters
+    ----------
+    vertices : (N, 2) array_like
+        Points in metres, world (table) frame. The shape is their convex hull (so a cloud of
+        boundary points, or a polygon given clockwise, is accepted); collinear and repeated
+        points are dropped.
+    finger_radius : float, default 0.0
+        Radius of the disc fingers in metres. With ``r > 0`` the cage tests run on the object
+        dilated by ``r`` (its rounded corners approximated by inscribed chords, see
+        :data:`ARC_SEGMENTS_PER_TURN`) with point fingers; Exp. (5) is the exact point-finger
+        value plus ``2 r``.
+    strict : bool, default False
+        Raise ``ValueError`` unless ``vertices``, in the given order, already form a strictly
+        convex polygon (no hull is taken silently).
+
+    Attributes
+    ----------
+    vertices : (N, 2) ndarray, read-only
+        The hull, counter-clockwise, not closed, metres, world frame.
+    centroid : (2,) ndarray
+        Area centroid, metres, world frame.
+    area : float
+        Square metres.
+
+    Examples
+    --------
+    >>> tri = ConvexShape([[0, 0], [0.1, 0], [0.05, 0.08]], finger_radius=0.005)
+    >>> tri.vertices.shape, tri.finger_radius
+    ((3, 2), 0.005)
+    >>> ConvexShape([[0, 0], [0.1, 0], [0.02, 0.02], [0, 0.1]], strict=True)
+    Traceback (most recent call last):
+    ...
+    ValueError: strict=True: the vertices do not form a strictly convex polygon in the given order (the convex hull has 3 of the 4 points)
+    """
+
+    __slots__ = (
+        "vertices", "finger_radius", "centroid", "area", "diameter", "eval_vertices",
+        "eval_normals", "eval_offsets", "eval_angles", "diff_vertices", "diff_i", "diff_j",
+        "obj_vertices_local", "obj_normals", "obj_offsets", "obj_diff_vertices", "diff_normals",
+        "diff_offsets", "obj_diff_normals", "obj_diff_offsets", "kernel_tables",
+    )
+
+    def __init__(self, vertices, *, finger_radius: float = 0.0, strict: bool = False) -> None:
+        pts = _as_points(vertices)
+        r = float(finger_radius)
+        if not np.isfinite(r) or r < 0:
+            raise ValueError(f"finger_radius must be a finite number >= 0 metres, got {finger_radius}")
+        span = float(np.ptp(pts, axis=0).max())
+        if span == 0.0:
+            raise ValueError("all points coincide: a convex shape needs at least three "
+                             "non-collinear points")
+        try:
+            hull = ConvexHull(pts)
+        except QhullError:
+            raise ValueError("the points are collinear: a convex shape needs at least three "
+                             "non-collinear points") from None
+        poly = pts[hull.vertices]  # scipy gives 2-D hull vertices counter-clockwise
+        if _signed_area(poly) < 0:
+            poly = poly[::-1]
+        area = _signed_area(poly)
+        if not area > 1e-12 * span * span:
+            raise ValueError(f"the shape has zero area ({area:.3g} m^2): points are (nearly) "
+                             "collinear")
+        if strict:
+            uniq = np.unique(pts, axis=0)
+            if len(uniq) != len(pts) or len(poly) != len(pts) or not _is_convex_polygon(pts):
+                raise ValueError(
+                    "strict=True: the vertices do not form a strictly convex polygon in the "
+                    f"given order (the convex hull has {len(poly)} of the {len(pts)} points)")
+        x, y = poly[:, 0], poly[:, 1]
+        xn, yn = np.roll(x, -1), np.roll(y, -1)
+        cr = x * yn - xn * y
+        centroid = np.array([np.sum((x + xn) * cr), np.sum((y + yn) * cr)]) / (6.0 * area)
+
+        local = poly - centroid
+        ev = _dilate(local, r)
+        n, h, ang = _edge_frames(ev)
+        dv, di, dj = _difference_body(ev)
+        on, oh, _ = _edge_frames(local)
+        odv, _, _ = _difference_body(local)
+        dn, dw, _ = _edge_frames(dv)
+        odn, odw, _ = _edge_frames(odv)
+
+        values = {
+            "vertices": poly, "finger_radius": r, "centroid": centroid, "area": float(area),
+            "diameter": float(np.max(np.linalg.norm(poly[:, None] - poly[None], axis=-1))),
+            "eval_vertices": ev, "eval_normals": n, "eval_offsets": h, "eval_angles": ang,
+            "diff_vertices": dv, "diff_i": di, "diff_j": dj,
+            "obj_vertices_local": local, "obj_normals": on, "obj_offsets": oh,
+            "obj_diff_vertices": odv, "diff_normals": dn, "diff_offsets": dw,
+            "obj_diff_normals": odn, "obj_diff_offsets": odw,
+        }
+        for key, val in values.items():
+            if isinstance(val, np.ndarray):
+                val = np.ascontiguousarray(val)
+                val.setflags(write=False)
+            object.__setattr__(self, key, val)
+        # argument tuple of analytic._kernels.evaluate_kernel after (fingers, do_complete)
+        object.__setattr__(self, "kernel_tables", (
+            r, self.obj_vertices_local, self.obj_normals, self.obj_offsets,
+            self.obj_diff_normals, self.obj_diff_offsets, self.obj_diff_vertices,
+            self.eval_vertices, self.eval_normals, self.eval_offsets, self.eval_angles,
+            self.diff_vertices, self.diff_i, self.diff_j, self.diff_normals, self.diff_offsets))
+
+    def __setattr__(self, key, value):
+        raise AttributeError("ConvexShape is immutable; build a new one")
+
+    @property
+    def n_vertices(self) -> int:
+        """Number of hull vertices of the object (not of its dilation)."""
+        return len(self.vertices)
+
+    @property
+    def scale(self) -> float:
+        """Characteristic length ``sqrt(area)`` in metres, used to make scores unit-free."""
+        return float(np.sqrt(self.area))
+
+    def transformed(self, angle_rad: float, translation=(0.0, 0.0)) -> ConvexShape:
+        """The same object rotated by ``angle_rad`` about the world origin, then translated."""
+        c, s = np.cos(angle_rad), np.sin(angle_rad)
+        rot = np.array([[c, -s], [s, c]])
+        return ConvexShape(self.vertices @ rot.T + np.asarray(translation, dtype=float),
+                           finger_radius=self.finger_radius)
+
+    def __repr__(self) -> str:
+        return (f"ConvexShape({self.n_vertices} vertices, area={self.area:.4g} m^2, "
+                f"finger_radius={self.finger_radius:g} m)")

@@ -15,10 +15,12 @@ from .evaluator import (
     CONTACT_TOL,
     CageEvaluation,
     CageEvaluationBatch,
+    TranslationalBatch,
     breaking_margin,
     complete_cage,
     evaluate,
     evaluate_batch,
+    translational_batch,
     translational_cage,
 )
 from .shape import ConvexShape
@@ -32,6 +34,8 @@ __all__ = [
     "breaking_margin",
     "complete_cage",
     "evaluate",
+    "TranslationalBatch",
     "evaluate_batch",
+    "translational_batch",
     "translational_cage",
 ]

@@ -32,6 +32,9 @@ from numba import njit
 CONTACT_TOL = 1e-9
 #: A hole is closed when the fingers fit into the object this deep (metres).
 FIT_TOL = 1e-9
+#: Two C-obstacles overlap when ``p_i - p_j`` is this deep inside D (metres): two contacts,
+#: each within CONTACT_TOL, on parallel sides must not count as overlapping.
+PAIR_TOL = 2.0 * CONTACT_TOL
 _FIT_EPS = 1e-13
 _TWO_PI = 2.0 * math.pi
 _MAX_STEPS = 400
@@ -96,7 +99,7 @@ def _pair_point(dx, dy, EV, DV, DI, DJ):
             tau = -c0 / den
             zx, zy = DV[l, 0] + tau * ex, DV[l, 1] + tau * ey
             s = math.sqrt((dx * dx + dy * dy) / (zx * zx + zy * zy))
-            ia, ia2, ja, ja2 = DI[l], DI[l2], DJ[l], DJ[l2]
+            ia, ia2 = DI[l], DI[l2]
             ax = (1.0 - tau) * EV[ia, 0] + tau * EV[ia2, 0]
             ay = (1.0 - tau) * EV[ia, 1] + tau * EV[ia2, 1]
             return s * ax, s * ay
@@ -150,7 +153,7 @@ def _translational(F, r, OV, ON, OH, ODN, ODW, ODV, EV, DV, DI, DJ, DN, DW):
     # every pair of C-obstacles must overlap (open interiors) in the dilated object's D
     for i in range(3):
         j = (i + 1) % 3
-        if _max_violation(DN, DW, F[i, 0] - F[j, 0], F[i, 1] - F[j, 1]) >= 0.0:
+        if _max_violation(DN, DW, F[i, 0] - F[j, 0], F[i, 1] - F[j, 1]) >= -PAIR_TOL:
             return valid, pen, margin, False
     # loop x12 -> x23 -> x31 through the pairwise intersections must wind around t = 0
     xs = np.empty((3, 2))
@@ -366,9 +369,10 @@ def _first_opening(F, DN, DW, sigma):
         dn = math.hypot(dx, dy)
         delta = math.atan2(dy, dx)
         for l in range(DN.shape[0]):
-            if DW[l] >= dn:
+            w = DW[l] - PAIR_TOL
+            if w >= dn:
                 continue
-            ac = math.acos(DW[l] / dn)
+            ac = math.acos(w / dn)
             mu = math.atan2(DN[l, 1], DN[l, 0])
             if sigma > 0:
                 th = (-ac - (mu - delta)) % _TWO_PI

@@ -51,6 +51,7 @@ __all__ = [
     "complete_cage",
     "evaluate",
     "evaluate_batch",
+    "translational_batch",
     "translational_cage",
 ]
 
@@ -230,6 +231,33 @@ def evaluate_batch(shape: ConvexShape, fingers) -> CageEvaluationBatch:
     f = _as_fingers(fingers, batch=True)
     raw = _run(shape, f - shape.centroid, True)
     return _batch_from_raw(shape, raw)
+
+
+@dataclass(frozen=True)
+class TranslationalBatch:
+    """Lemma 1 and Exp. (5) for K placements (no rotation analysis): arrays of shape ``(K,)``."""
+
+    valid: np.ndarray
+    penetration: np.ndarray
+    translational: np.ndarray
+    margin: np.ndarray
+
+
+def translational_batch(shape: ConvexShape, fingers) -> TranslationalBatch:
+    """Validity, Lemma 1 and Exp. (5) for K placements ``(K, 3, 2)``, skipping the rotation test.
+
+    The fast path for searches over many candidates (the planner).
+
+    >>> import numpy as np
+    >>> tri = ConvexShape([[0, 0], [0.1, 0], [0.05, 0.0866]])
+    >>> b = translational_batch(tri, [[[0.05, -0.001], [0.076, 0.0443], [0.024, 0.0443]]])
+    >>> b.translational.tolist(), np.round(b.margin, 4).tolist()
+    ([True], [0.0413])
+    """
+    shape = _check_shape(shape)
+    f = _as_fingers(fingers, batch=True)
+    raw = _run(shape, f - shape.centroid, False)
+    return TranslationalBatch(raw[:, 0] > 0, raw[:, 1].copy(), raw[:, 3] > 0, raw[:, 2].copy())
 
 
 def evaluate(shape: ConvexShape, fingers, *, complete_margin: bool = False) -> CageEvaluation:

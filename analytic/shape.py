@@ -173,10 +173,10 @@ class ConvexShape:
     >>> tri = ConvexShape([[0, 0], [0.1, 0], [0.05, 0.08]], finger_radius=0.005)
     >>> tri.vertices.shape, tri.finger_radius
     ((3, 2), 0.005)
-    >>> ConvexShape([[0, 0], [0.1, 0], [0.02, 0.02], [0, 0.1]], strict=True)
+    >>> ConvexShape([[0, 0], [0.1, 0], [0.02, 0.02], [0, 0.1]], strict=True)  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    ValueError: strict=True: the vertices do not form a strictly convex polygon in the given order (the convex hull has 3 of the 4 points)
+    ValueError: strict=True: the vertices do not form a strictly convex polygon in the given ...
     """
 
     __slots__ = (
@@ -190,7 +190,8 @@ class ConvexShape:
         pts = _as_points(vertices)
         r = float(finger_radius)
         if not np.isfinite(r) or r < 0:
-            raise ValueError(f"finger_radius must be a finite number >= 0 metres, got {finger_radius}")
+            raise ValueError("finger_radius must be a finite number >= 0 metres, "
+                             f"got {finger_radius}")
         span = float(np.ptp(pts, axis=0).max())
         if span == 0.0:
             raise ValueError("all points coincide: a convex shape needs at least three "

@@ -1,0 +1,305 @@
+"""The paper's optimal-caging planner (Section II-C): Lemma 1 or the normals, Exp. (5), Exp. (8).
+
+The object is the convex hull of an ordered boundary cloud (from :mod:`analytic.perception`, or
+sampled from a polygon with :func:`boundary_cloud`). The fingers are restricted to the cloud's
+points (projected onto the hull, since a noisy cloud has points slightly inside it; disc fingers
+of radius ``r`` sit ``r`` outward so that they touch). Every triplet is a candidate:
+
+1. keep the triplets that cage: ``method="lemma1"`` is the evaluator's translational test,
+   ``method="normals"`` the paper's normal test (the K-curve normals at the three points
+   positively span the plane);
+2. maximise Exp. (5) over them; keep those within ``region`` of the maximum (the paper's Fig. 11
+   uses 1, 9/10 and 4/5);
+3. among those choose by Exp. (8): ``balance="max_min"`` is formula (8), the largest smallest
+   inter-finger distance (the default); ``"min_max"`` is the text's "least maximum finger
+   distance".
+
+The search is exact (every triplet of the cloud is examined; nothing is subsampled unless
+``max_points`` asks) and fast: the pair terms are computed once, and the triplet loop only
+combines them (:mod:`analytic._planner_kernels`).
+
+Example
+-------
+>>> import numpy as np
+>>> tri = np.array([[0, 0], [0.1, 0], [0.05, 0.0866]])
+>>> plan = plan_cage(boundary_cloud(tri, 60))
+>>> plan.closure > 0, plan.complete, round(plan.exp5, 4)
+(True, True, 0.0433)
+>>> plan_cage(boundary_cloud([[0, 0], [0.1, 0], [0.1, 0.05], [0, 0.05]], 60)).fingers is None
+True
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _planner_kernels as PK
+from .evaluator import CageEvaluation, evaluate, evaluate_batch
+from .shape import ConvexShape
+
+__all__ = ["CagePlan", "plan_cage", "boundary_cloud", "project_to_hull"]
+
+_METHODS = ("lemma1", "normals")
+_BALANCES = ("max_min", "min_max")
+_OBJECTIVES = ("exp5", "complete")
+
+
+@dataclass(frozen=True, eq=False)
+class CagePlan:
+    """The planner's choice.
+
+    Attributes
+    ----------
+    fingers : (3, 2) ndarray or None
+        World frame, metres (clearance applied). None when no triplet cages.
+    indices : (3,) ndarray or None
+        Indices of the chosen points in the given boundary cloud.
+    exp5 : float
+        The maximum of Exp. (5) over all caging triplets of the searched cloud, metres (the
+        paper's Table I column; nan when none cages).
+    chosen_exp5 : float
+        Exp. (5) of the chosen triplet before clearance (``exp5`` when ``region = 1``).
+    exp8 : float
+        Exp. (8) value: the smallest (``max_min``) or largest (``min_max``) inter-finger
+        distance of the chosen triplet, metres.
+    closure : int
+        Number of caging triplets (the paper's Table I "Closure").
+    region_size : int
+        Caging triplets within ``region`` of the best Exp. (5).
+    n_boundary : int
+        Points in the given cloud; ``n_searched`` of them were searched (``max_points``).
+    seconds : float
+        Wall time of the search.
+    triplets_examined : int
+        Triplets looked at in the exhaustive pass.
+    complete : bool
+        The evaluator's complete-cage verdict on the final fingers.
+    evaluation : CageEvaluation or None
+        The evaluator's full verdict on the final fingers.
+    complete_margin : float or None
+        With ``objective="complete"``: the chosen triplet's actual breaking margin.
+    method, region, balance, objective : the options used.
+    """
+
+    fingers: np.ndarray | None
+    indices: np.ndarray | None
+    exp5: float
+    chosen_exp5: float
+    exp8: float
+    closure: int
+    region_size: int
+    n_boundary: int
+    n_searched: int
+    seconds: float
+    triplets_examined: int
+    complete: bool
+    evaluation: CageEvaluation | None
+    complete_margin: float | None
+    method: str
+    region: float
+    balance: str
+    objective: str
+
+
+def boundary_cloud(polygon, n_points: int) -> np.ndarray:
+    """``n_points`` evenly spaced (by arc length) points on a polygon's boundary, CCW, (n, 2).
+
+    >>> boundary_cloud([[0, 0], [1, 0], [1, 1], [0, 1]], 8)[:3].tolist()
+    [[0.0, 0.0], [0.5, 0.0], [1.0, 0.0]]
+    """
+    v = ConvexShape(polygon).vertices
+    if int(n_points) < 3:
+        raise ValueError(f"n_points must be >= 3, got {n_points}")
+    e = np.roll(v, -1, axis=0) - v
+    seg = np.linalg.norm(e, axis=1)
+    cum = np.concatenate([[0.0], np.cumsum(seg)])
+    s = np.linspace(0.0, cum[-1], int(n_points), endpoint=False)
+    k = np.clip(np.searchsorted(cum, s, side="right") - 1, 0, len(v) - 1)
+    t = (s - cum[k]) / seg[k]
+    return v[k] + t[:, None] * e[k]
+
+
+def project_to_hull(shape: ConvexShape, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Nearest points on the object's boundary (n, 2) and the outward unit normals there (n, 2).
+
+    At a vertex the normal is the bisector of the two edge normals.
+    """
+    v = shape.vertices
+    e = np.roll(v, -1, axis=0) - v
+    ll = np.einsum("ij,ij->i", e, e)
+    rel = points[:, None, :] - v[None]  # (n, m, 2)
+    t = np.clip(np.einsum("nmj,mj->nm", rel, e) / ll, 0.0, 1.0)
+    foot = v[None] + t[..., None] * e[None]
+    d = np.linalg.norm(points[:, None, :] - foot, axis=-1)
+    k = np.argmin(d, axis=1)
+    rows = np.arange(len(points))
+    q = foot[rows, k]
+    tk = t[rows, k]
+    en = np.c_[e[:, 1], -e[:, 0]] / np.sqrt(ll)[:, None]
+    nrm = en[k].copy()
+    at_end = tk >= 1.0 - 1e-12
+    at_start = tk <= 1e-12
+    nrm[at_end] = en[k[at_end]] + en[(k[at_end] + 1) % len(v)]
+    nrm[at_start] = en[k[at_start]] + en[(k[at_start] - 1) % len(v)]
+    nrm /= np.linalg.norm(nrm, axis=1, keepdims=True)
+    return q, nrm
+
+
+def _check_boundary(boundary) -> np.ndarray:
+    try:
+        b = np.array(boundary, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"boundary must be an (n, 2) array of numbers: {exc}") from None
+    if b.ndim != 2 or b.shape[1] != 2:
+        raise ValueError(f"boundary must have shape (n, 2), got {b.shape}")
+    if len(b) < 3:
+        raise ValueError(f"boundary needs at least 3 points, got {len(b)}")
+    if not np.all(np.isfinite(b)):
+        raise ValueError("boundary contains NaN or inf; points must be finite metres")
+    return b
+
+
+def plan_cage(boundary, *, method: str = "lemma1", region: float = 1.0,
+              balance: str = "max_min", finger_radius: float = 0.0, clearance: float = 0.0,
+              max_points: int | None = None, objective: str = "exp5", k_normals: int = 5,
+              complete_candidates: int = 48, require_complete: bool = False) -> CagePlan:
+    """Choose three finger positions on a boundary cloud (the paper's approximate optimization).
+
+    Parameters
+    ----------
+    boundary : (n, 2) array_like
+        Ordered boundary cloud, world frame, metres; the object is its convex hull.
+    method : {"lemma1", "normals"}
+        Cage test of the candidates: the evaluator's Lemma 1, or the normal test with K-curve
+        normals (``k_normals``; the cloud must be ordered along the boundary for it).
+    region : float in (0, 1]
+        Keep triplets whose Exp. (5) is at least ``region`` times the maximum.
+    balance : {"max_min", "min_max"}
+        Exp. (8) as formula (8), or as the text's "least maximum finger distance".
+    finger_radius : float
+        Disc fingers (metres): candidates sit this far outward, the evaluator dilates the object.
+    clearance : float
+        Move each chosen finger this much farther outward (against perception error); the
+        verdicts in the plan are the evaluator's on the moved fingers.
+    max_points : int or None
+        Search only this many evenly spaced points of the cloud (the paper searched about 42).
+    objective : {"exp5", "complete"}
+        ``"complete"`` (beyond the paper): among the ``complete_candidates`` caging triplets of
+        the region with the best Exp. (5), those that are complete cages, pick the one with
+        the largest actual breaking margin (computed coarsely for each).
+    require_complete : bool
+        (Beyond the paper.) Choose by Exp. (8) only among the region's triplets that the
+        evaluator finds to be complete cages; if the region holds none, widen it (region
+        times 0.8, down to 0.05) until it does. The paper's criteria alone often pick a
+        triplet that is only a translational cage.
+    """
+    t0 = time.perf_counter()
+    b = _check_boundary(boundary)
+    if method not in _METHODS:
+        raise ValueError(f"method must be one of {_METHODS}, got {method!r}")
+    if balance not in _BALANCES:
+        raise ValueError(f"balance must be one of {_BALANCES}, got {balance!r}")
+    if objective not in _OBJECTIVES:
+        raise ValueError(f"objective must be one of {_OBJECTIVES}, got {objective!r}")
+    if not (0.0 < float(region) <= 1.0):
+        raise ValueError(f"region must be in (0, 1], got {region}")
+    if not (np.isfinite(clearance) and clearance >= 0):
+        raise ValueError(f"clearance must be a finite number >= 0 metres, got {clearance}")
+    shape = ConvexShape(b, finger_radius=finger_radius)
+    n = len(b)
+    idx = np.arange(n)
+    if max_points is not None:
+        if int(max_points) < 3:
+            raise ValueError(f"max_points must be >= 3, got {max_points}")
+        if n > max_points:
+            idx = np.unique(np.floor(np.arange(int(max_points)) * n / int(max_points)).astype(int))
+    q, nrm = project_to_hull(shape, b[idx])
+    cand = q + shape.finger_radius * nrm  # (m, 2) candidate finger centres, world
+    tab = shape.kernel_tables
+    r, ODV, ODN, ODW = tab[0], tab[6], tab[4], tab[5]
+    EV, DV, DI, DJ, DN, DW = tab[7], tab[11], tab[12], tab[13], tab[14], tab[15]
+    P = np.ascontiguousarray(cand - shape.centroid)
+    V, OK, Xx, Xy = PK.pair_tables(P, r, ODV, ODN, ODW, EV, DV, DI, DJ, DN, DW)
+    Tx, Ty = Xx, Xy  # Lemma 1's pair points are symmetric
+    if method == "normals":
+        from .perception import k_curve_normals
+
+        k = max(1, min(int(k_normals), (n - 1) // 2))
+        N = k_curve_normals(b, k=k)[idx]
+        m = len(idx)
+        OK = np.ones((m, m), dtype=bool)
+        Xx = np.ascontiguousarray(np.repeat(N[:, :1], m, axis=1))
+        Xy = np.ascontiguousarray(np.repeat(N[:, 1:], m, axis=1))
+        Tx, Ty = np.ascontiguousarray(Xx.T), np.ascontiguousarray(Xy.T)
+    tables = (V, OK, Xx, Xy, Tx, Ty)
+    best, closure, examined = PK.best_exp5(*tables)
+    opts = dict(method=method, region=float(region), balance=balance, objective=objective)
+    if closure == 0:
+        return CagePlan(None, None, float("nan"), float("nan"), float("nan"), 0, 0, n, len(idx),
+                        time.perf_counter() - t0, int(examined), False, None, None, **opts)
+    thr = best * region if best > 0 else best - (1.0 - region) * abs(best)
+    Dm = np.linalg.norm(P[:, None] - P[None], axis=-1)
+    max_min = balance == "max_min"
+    keep = int(complete_candidates) * 50 if objective == "complete" else 1
+    keep = 50_000 if require_complete else keep
+    tri, v5, v8, size, stored = PK.best_in_region(*tables, Dm, thr, max_min, keep)
+    tri = np.array(tri)
+    if require_complete:
+        reg = float(region)
+        while True:
+            found = _best_complete_by_exp8(shape, stored, cand + clearance * nrm, V, Dm,
+                                           max_min)
+            if found is not None or reg <= 0.05:
+                break
+            reg *= 0.8
+            thr = best * reg if best > 0 else best - (1.0 - reg) * abs(best)
+            _, _, _, size, stored = PK.best_in_region(*tables, Dm, thr, max_min, keep)
+        if found is not None:
+            tri, v5, v8 = found
+    cm = None
+    if objective == "complete":
+        tri, cm = _best_complete(shape, V, stored, cand, complete_candidates, tri)
+        v5 = min(V[tri[0], tri[1]], V[tri[0], tri[2]], V[tri[1], tri[2]])
+        d3 = [Dm[tri[0], tri[1]], Dm[tri[0], tri[2]], Dm[tri[1], tri[2]]]
+        v8 = min(d3) if balance == "max_min" else max(d3)
+    fingers = cand[tri] + float(clearance) * nrm[tri]
+    ev = evaluate(shape, fingers)
+    return CagePlan(fingers, idx[tri], float(best), float(v5), float(v8), int(closure),
+                    int(size), n, len(idx), time.perf_counter() - t0, int(examined),
+                    ev.complete, ev, cm, **opts)
+
+
+def _best_complete_by_exp8(shape, trip, fingers, V, Dm, max_min):
+    """Best Exp. (8) among the triplets ``trip`` (m, 3) that are complete cages, or None."""
+    if len(trip) == 0:
+        return None
+    comp = evaluate_batch(shape, fingers[trip]).complete
+    if not comp.any():
+        return None
+    t = trip[comp]
+    d = np.stack([Dm[t[:, 0], t[:, 1]], Dm[t[:, 0], t[:, 2]], Dm[t[:, 1], t[:, 2]]], axis=1)
+    v5 = np.min(np.stack([V[t[:, 0], t[:, 1]], V[t[:, 0], t[:, 2]], V[t[:, 1], t[:, 2]]],
+                         axis=1), axis=1)
+    v8 = d.min(axis=1) if max_min else -d.max(axis=1)
+    k = np.lexsort((-v5, -v8))[0]
+    return t[k], float(v5[k]), float(v8[k] if max_min else -v8[k])
+
+
+def _best_complete(shape, V, trip, cand, limit, fallback):
+    """Among the ``limit`` region triplets with the best Exp. (5) that are complete cages, the
+    one with the largest (coarsely computed) actual breaking margin."""
+    from .margin import complete_breaking_margin
+
+    v5 = np.minimum(np.minimum(V[trip[:, 0], trip[:, 1]], V[trip[:, 0], trip[:, 2]]),
+                    V[trip[:, 1], trip[:, 2]])
+    top = trip[np.argsort(-v5, kind="stable")[:limit]]
+    comp = evaluate_batch(shape, cand[top]).complete
+    best, best_m = fallback, -1.0
+    for t in top[comp]:
+        m = complete_breaking_margin(shape, cand[t], n_directions=24, n_steps=12, bisections=12)
+        if m > best_m:
+            best, best_m = t, m
+    return np.asarray(best), (best_m if best_m >= 0 else None)

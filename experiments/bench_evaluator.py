@@ -1,0 +1,113 @@
+"""Benchmark of the caging evaluator: placements per second and microseconds per call.
+
+Run: ``python -m experiments.bench_evaluator`` (add ``--quick`` for a short run). Prints a
+markdown table. Everything runs on one core (numba kernels are single-threaded).
+
+Placements are near-contact triplets (three boundary points of the object pushed outward by
+0-3 mm), the hard case for the complete test; the table also reports the rate on the subset
+that are translational cages (every one of them needs the full rotation analysis).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from functools import partial
+
+import numpy as np
+
+from analytic import ConvexShape, evaluate, evaluate_batch, translational_batch
+
+
+def random_polygon(rng: np.random.Generator, n_sides: int, size_m: float) -> np.ndarray:
+    ang = np.sort(rng.uniform(0, 2 * np.pi, n_sides))
+    rad = size_m / 2 * rng.uniform(0.7, 1.0, n_sides)
+    return np.c_[rad * np.cos(ang), rad * np.sin(ang)]
+
+
+def near_contact_placements(rng, shape: ConvexShape, k: int, max_gap_m=0.003) -> np.ndarray:
+    """(k, 3, 2) fingers: boundary points of ``shape`` pushed outward by 0..max_gap_m."""
+    v = shape.vertices
+    n = len(v)
+    idx = rng.integers(0, n, size=(k, 3))
+    t = rng.uniform(0, 1, size=(k, 3, 1))
+    a, b = v[idx], v[(idx + 1) % n]
+    e = b - a
+    nrm = np.stack([e[..., 1], -e[..., 0]], axis=-1)
+    nrm /= np.linalg.norm(nrm, axis=-1, keepdims=True)
+    gap = shape.finger_radius + rng.uniform(0, max_gap_m, size=(k, 3, 1))
+    return a + t * e + gap * nrm
+
+
+def _rate(fn, n_items: int, repeat: int = 3) -> float:
+    best = np.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return n_items / best
+
+
+def _per_call_us(fn, n_calls: int) -> float:
+    t0 = time.perf_counter()
+    for _ in range(n_calls):
+        fn()
+    return (time.perf_counter() - t0) / n_calls * 1e6
+
+
+def compile_seconds() -> float:
+    """First-call time in a fresh process with an empty numba cache (JIT compile included)."""
+    code = ("import time; t=time.perf_counter(); import numpy as np; from analytic import "
+            "ConvexShape, evaluate; evaluate(ConvexShape([[0,0],[1,0],[0,1]]), "
+            "[[0.3,-0.01],[0.6,0.6],[-0.01,0.3]]); print(time.perf_counter()-t)")
+    with tempfile.TemporaryDirectory() as tmp:
+        env = dict(os.environ, NUMBA_CACHE_DIR=tmp)
+        out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                             text=True, check=True)
+    return float(out.stdout.strip())
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="fewer placements (CI smoke run)")
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args(argv)
+    rng = np.random.default_rng(args.seed)
+    k = 20_000 if args.quick else 200_000
+    n_single = 300 if args.quick else 3000
+
+    rows = []
+    for n_sides, r in [(3, 0.0), (6, 0.0), (12, 0.0), (6, 0.005), (32, 0.0)]:
+        shape = ConvexShape(random_polygon(rng, n_sides, 0.1), finger_radius=r)
+        fingers = near_contact_placements(rng, shape, k)
+        translational_batch(shape, fingers[:10])
+        evaluate_batch(shape, fingers[:10])
+        tb = translational_batch(shape, fingers)
+        cages = fingers[tb.translational]
+        trans_rate = _rate(partial(translational_batch, shape, fingers), k)
+        comp_rate = _rate(partial(evaluate_batch, shape, fingers), k)
+        comp_cage_rate = (_rate(partial(evaluate_batch, shape, cages), len(cages))
+                          if len(cages) else np.nan)
+        one = cages[0] if len(cages) else fingers[0]
+        us_eval = _per_call_us(partial(evaluate, shape, one), n_single)
+        b = evaluate_batch(shape, cages[: min(len(cages), 2000)])
+        rows.append((n_sides, r, len(shape.eval_vertices), trans_rate, comp_rate, comp_cage_rate,
+                     us_eval, tb.translational.mean(), b.complete.mean() if len(b) else np.nan))
+
+    print("| object sides | finger r (m) | edges evaluated | translational + margin, batched "
+          "(placements/s) | complete, batched, near-contact mix (placements/s) | complete, "
+          "batched, translational cages only (placements/s) | evaluate(), one call (us) | "
+          "share translational | share complete among those |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for n_sides, r, m, tr, cr, ccr, us, st, sc in rows:
+        print(f"| {n_sides} | {r:g} | {m} | {tr:,.0f} | {cr:,.0f} | {ccr:,.0f} | {us:.1f} | "
+              f"{st:.2f} | {sc:.2f} |")
+    print(f"\nFirst call with an empty numba cache (JIT compile): {compile_seconds():.1f} s")
+
+
+if __name__ == "__main__":
+    main()

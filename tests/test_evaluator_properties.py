@@ -1,0 +1,173 @@
+"""Hypothesis property tests of the evaluator's invariances (DESIGN.md section 5)."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+from shapely.geometry import LineString, Polygon
+
+from analytic import ConvexShape, evaluate, evaluate_batch, translational_batch
+
+SETTINGS = settings(max_examples=150, deadline=None,
+                    suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+
+
+@st.composite
+def convex_shapes(draw, parallelogram=False):
+    seed = draw(st.integers(0, 2**32 - 1))
+    rng = np.random.default_rng(seed)
+    size = draw(st.floats(0.02, 0.25))
+    if parallelogram:
+        u = rng.normal(size=2)
+        v = rng.normal(size=2)
+        assume(abs(u[0] * v[1] - u[1] * v[0]) > 0.2 * np.linalg.norm(u) * np.linalg.norm(v))
+        pts = np.array([0 * u, u, u + v, v])
+    else:
+        n = draw(st.integers(3, 12))
+        ang = np.sort(rng.uniform(0, 2 * np.pi, n))
+        pts = np.c_[np.cos(ang), rng.uniform(0.3, 1.0) * np.sin(ang)] * rng.uniform(0.6, 1, (n, 1))
+    pts = pts / np.ptp(pts, axis=0).max() * size + rng.uniform(-0.5, 0.5, 2)
+    try:
+        shape = ConvexShape(pts, finger_radius=draw(st.sampled_from([0.0, 0.0, 0.003])))
+    except ValueError:
+        assume(False)
+    return shape
+
+
+@st.composite
+def placements(draw, shape):
+    """Near-contact fingers (boundary points pushed out 0..gap) or random nearby points."""
+    seed = draw(st.integers(0, 2**32 - 1))
+    rng = np.random.default_rng(seed)
+    v = shape.vertices
+    n = len(v)
+    if draw(st.booleans()):
+        idx = rng.choice(n, 3, replace=n < 3)
+        t = rng.uniform(0.05, 0.95, (3, 1))
+        e = v[(idx + 1) % n] - v[idx]
+        nrm = np.c_[e[:, 1], -e[:, 0]] / np.linalg.norm(e, axis=1)[:, None]
+        gap = shape.finger_radius + rng.uniform(0, 0.1, (3, 1)) * shape.scale * draw(
+            st.sampled_from([0.0, 0.05, 1.0]))
+        return v[idx] + t * e + gap * nrm
+    return shape.centroid + rng.normal(0, 0.7 * shape.scale, (3, 2))
+
+
+def rigid(points, angle, shift):
+    c, s = math.cos(angle), math.sin(angle)
+    return np.asarray(points) @ np.array([[c, -s], [s, c]]).T + shift
+
+
+@SETTINGS
+@given(data=st.data(), angle=st.floats(-math.pi, math.pi), shift=st.tuples(
+    st.floats(-1, 1), st.floats(-1, 1)))
+def test_rigid_motion_invariance(data, angle, shift):
+    shape = data.draw(convex_shapes())
+    f = data.draw(placements(shape))
+    ev = evaluate(shape, f)
+    moved = ConvexShape(rigid(shape.vertices, angle, shift), finger_radius=shape.finger_radius)
+    ev2 = evaluate(moved, rigid(f, angle, shift))
+    assert ev2.valid == ev.valid
+    assert ev2.margin == pytest.approx(ev.margin, abs=1e-9)
+    # verdicts may differ only for placements within rounding of a decision boundary
+    if abs(ev.margin) > 1e-7 and ev.penetration < 1e-10 or not ev.valid:
+        assert ev2.translational == ev.translational
+        if ev.translational and all(abs(a - b) > 1e-6 for a in ev.rotation_range
+                                    for b in ev.escape_angle):
+            assert ev2.complete == ev.complete
+
+
+@SETTINGS
+@given(data=st.data())
+def test_relabelling_changes_nothing(data):
+    shape = data.draw(convex_shapes())
+    f = data.draw(placements(shape))
+    base = evaluate(shape, f)
+    batch = evaluate_batch(shape, np.array([f[list(p)] for p in itertools.permutations(range(3))]))
+    assert np.all(batch.valid == base.valid)
+    assert np.all(batch.translational == base.translational)
+    assert np.all(batch.complete == base.complete)
+    np.testing.assert_allclose(batch.margin, base.margin, atol=1e-12)
+
+
+@SETTINGS
+@given(data=st.data())
+def test_complete_implies_translational_implies_positive_margin(data):
+    shape = data.draw(convex_shapes())
+    f = data.draw(placements(shape))
+    ev = evaluate(shape, f)
+    if ev.complete:
+        assert ev.translational
+    if ev.translational:
+        assert ev.valid and ev.margin > 0
+        assert not (math.isnan(ev.rotation_range[0]) or math.isnan(ev.rotation_range[1]))
+    else:
+        assert math.isnan(ev.rotation_range[0]) and not ev.complete
+
+
+@SETTINGS
+@given(shape=convex_shapes(parallelogram=True), data=st.data())
+def test_parallelograms_are_never_caged(shape, data):
+    f = data.draw(placements(shape))
+    ev = evaluate(shape, f)
+    if shape.finger_radius == 0:
+        assert not ev.translational and not ev.complete
+
+
+@SETTINGS
+@given(data=st.data())
+def test_balanced_contact_normals_form_translational_cage(data):
+    """The paper's normal test: contacts on three edges whose normals positively span."""
+    shape = data.draw(convex_shapes())
+    assume(shape.finger_radius == 0)
+    v = shape.vertices
+    n = len(v)
+    e = np.roll(v, -1, axis=0) - v
+    nrm = np.c_[e[:, 1], -e[:, 0]] / np.linalg.norm(e, axis=1)[:, None]
+    triples = [t for t in itertools.combinations(range(n), 3) if _positively_span(nrm[list(t)])]
+    assume(triples)
+    t = list(triples[data.draw(st.integers(0, len(triples) - 1))])
+    s = np.array(data.draw(st.lists(st.floats(0.1, 0.9), min_size=3, max_size=3)))[:, None]
+    f = v[t] + s * e[t]
+    assert evaluate(shape, f).translational
+
+
+def _positively_span(n3: np.ndarray) -> bool:
+    c = [n3[1, 0] * n3[2, 1] - n3[1, 1] * n3[2, 0], n3[2, 0] * n3[0, 1] - n3[2, 1] * n3[0, 0],
+         n3[0, 0] * n3[1, 1] - n3[0, 1] * n3[1, 0]]
+    return bool(all(x > 1e-3 for x in c) or all(x < -1e-3 for x in c))
+
+
+@SETTINGS
+@given(data=st.data(), r=st.floats(0.0005, 0.01))
+def test_disc_fingers_add_twice_the_radius(data, r):
+    shape = data.draw(convex_shapes())
+    f = data.draw(placements(shape))
+    point = ConvexShape(shape.vertices)
+    disc = ConvexShape(shape.vertices, finger_radius=r)
+    assert evaluate(disc, f).margin == pytest.approx(evaluate(point, f).margin + 2 * r, abs=1e-12)
+
+
+@SETTINGS
+@given(data=st.data(), frac=st.floats(0.0, 0.95))
+def test_moving_a_finger_by_less_than_the_margin_keeps_the_translational_cage(data, frac):
+    shape = data.draw(convex_shapes())
+    f = data.draw(placements(shape))
+    ev = evaluate(shape, f)
+    assume(ev.translational)
+    rng = np.random.default_rng(data.draw(st.integers(0, 2**32 - 1)))
+    moved = np.repeat(f[None], 16, axis=0)
+    u = rng.normal(size=(16, 2))
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    idx = rng.integers(0, 3, 16)
+    moved[np.arange(16), idx] += frac * ev.margin * u
+    b = translational_batch(shape, moved)
+    # only moves whose straight path stays out of the object's interior count
+    obj = Polygon(shape.vertices).buffer(shape.finger_radius, quad_segs=64)
+    clear = np.array([not obj.relate_pattern(LineString([f[i], g[i]]), "T********")
+                      for g, i in zip(moved, idx)])
+    assert np.all(b.translational | ~b.valid | ~clear)

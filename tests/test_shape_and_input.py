@@ -1,0 +1,134 @@
+"""ConvexShape construction and the evaluator's handling of bad input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import analytic
+from analytic import ConvexShape, breaking_margin, evaluate, evaluate_batch, translational_cage
+
+TRI = [[0, 0], [0.1, 0], [0.05, 0.0866]]
+GOOD_FINGERS = [[0.05, -0.001], [0.076, 0.0443], [0.024, 0.0443]]
+
+
+class TestConvexShape:
+    def test_hull_is_taken_and_ccw(self):
+        rng = np.random.default_rng(0)
+        pts = rng.normal(size=(50, 2))
+        s = ConvexShape(pts)
+        v = s.vertices
+        e = np.roll(v, -1, axis=0) - v
+        cross = e[:, 0] * np.roll(e[:, 1], -1) - e[:, 1] * np.roll(e[:, 0], -1)
+        assert np.all(cross > 0)
+        assert len(v) < 50
+
+    def test_clockwise_input_is_reordered(self):
+        assert np.allclose(ConvexShape(TRI[::-1]).area, ConvexShape(TRI).area)
+
+    def test_square_area_and_centroid_by_hand(self):
+        s = ConvexShape([[0, 0], [0.2, 0], [0.2, 0.1], [0, 0.1]])
+        assert s.area == pytest.approx(0.02)
+        assert np.allclose(s.centroid, [0.1, 0.05])
+
+    def test_vertices_are_read_only(self):
+        s = ConvexShape(TRI)
+        with pytest.raises(ValueError):
+            s.vertices[0, 0] = 1.0
+        with pytest.raises(AttributeError):
+            s.finger_radius = 0.1
+
+    def test_input_array_is_not_modified(self):
+        pts = np.array(TRI, dtype=float)
+        before = pts.copy()
+        ConvexShape(pts, finger_radius=0.01)
+        assert np.array_equal(pts, before)
+
+    @pytest.mark.parametrize("bad, msg", [
+        ([[0, 0], [1, 1]], "at least 3 points"),
+        ([[0, 0], [1, 1], [2, 2]], "collinear"),
+        ([[0, 0], [0, 0], [0, 0]], "coincide"),
+        ([[0, 0], [1, 0], [np.nan, 1]], "NaN or inf"),
+        ([[0, 0], [1, 0], [np.inf, 1]], "NaN or inf"),
+        (np.zeros((3, 3)), "shape \\(N, 2\\)"),
+        ([1, 2, 3], "shape \\(N, 2\\)"),
+        ("abc", "array of numbers"),
+    ])
+    def test_bad_vertices(self, bad, msg):
+        with pytest.raises(ValueError, match=msg):
+            ConvexShape(bad)
+
+    def test_duplicates_and_collinear_points_are_dropped(self):
+        s = ConvexShape([[0, 0], [0.05, 0], [0.1, 0], [0.1, 0], [0.05, 0.0866], [0, 0]])
+        assert s.n_vertices == 3
+
+    def test_strict_rejects_non_convex(self):
+        with pytest.raises(ValueError, match="strict=True"):
+            ConvexShape([[0, 0], [1, 0], [0.2, 0.2], [0, 1]], strict=True)
+        with pytest.raises(ValueError, match="strict=True"):
+            ConvexShape([[0, 0], [1, 0], [0, 1], [1, 1]], strict=True)  # self-intersecting order
+        ConvexShape([[0, 0], [1, 0], [1, 1], [0, 1]], strict=True)
+        ConvexShape([[0, 1], [1, 1], [1, 0], [0, 0]], strict=True)  # clockwise is fine
+
+    @pytest.mark.parametrize("r", [-0.01, np.nan, np.inf])
+    def test_bad_finger_radius(self, r):
+        with pytest.raises(ValueError, match="finger_radius"):
+            ConvexShape(TRI, finger_radius=r)
+
+    def test_dilated_polygon_is_inscribed_in_the_true_dilation(self):
+        from shapely.geometry import Point, Polygon
+
+        r = 0.01
+        s = ConvexShape(TRI, finger_radius=r)
+        exact = Polygon(TRI).buffer(r, quad_segs=256)
+        for p in s.eval_vertices + s.centroid:
+            assert exact.exterior.distance(Point(p)) < 1e-6
+        sagitta = r * (1 - np.cos(np.pi / analytic.shape.ARC_SEGMENTS_PER_TURN))
+        assert Polygon(s.eval_vertices + s.centroid).area <= exact.area
+        assert exact.area - Polygon(s.eval_vertices + s.centroid).area < sagitta * exact.length
+
+
+class TestBadFingers:
+    @pytest.mark.parametrize("fn", [evaluate, translational_cage, breaking_margin])
+    @pytest.mark.parametrize("bad, msg", [
+        ([[0, 0], [1, 1]], "shape \\(3, 2\\)"),
+        (np.zeros((3, 3)), "shape \\(3, 2\\)"),
+        ([[0, 0], [1, 1], [np.nan, 0]], "NaN or inf"),
+        ([[0, 0], [1, 1], [np.inf, 0]], "NaN or inf"),
+        (None, "array of numbers|shape"),
+    ])
+    def test_single(self, fn, bad, msg):
+        with pytest.raises(ValueError, match=msg):
+            fn(ConvexShape(TRI), bad)
+
+    def test_batch_shapes(self):
+        s = ConvexShape(TRI)
+        with pytest.raises(ValueError, match="\\(K, 3, 2\\)"):
+            evaluate_batch(s, np.zeros((3, 2)))
+        with pytest.raises(ValueError, match="NaN"):
+            evaluate_batch(s, np.full((2, 3, 2), np.nan))
+        assert len(evaluate_batch(s, np.zeros((0, 3, 2)))) == 0
+
+    def test_not_a_shape(self):
+        with pytest.raises(ValueError, match="ConvexShape"):
+            evaluate(np.array(TRI), GOOD_FINGERS)
+
+    def test_inputs_are_not_modified(self):
+        f = np.array(GOOD_FINGERS)
+        before = f.copy()
+        evaluate(ConvexShape(TRI), f, complete_margin=True)
+        assert np.array_equal(f, before)
+
+    def test_all_fingers_inside(self):
+        ev = evaluate(ConvexShape(TRI), [[0.05, 0.03]] * 3)
+        assert not ev.valid and not ev.translational and ev.score < -1
+
+
+def test_import_pulls_in_no_heavy_frameworks():
+    import subprocess
+    import sys
+
+    code = ("import sys, analytic; bad = [m for m in ('gymnasium', 'mujoco', 'torch', "
+            "'matplotlib') if m in sys.modules]; print(bad); sys.exit(1 if bad else 0)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout + out.stderr

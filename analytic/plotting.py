@@ -8,6 +8,9 @@
 >>> f = [[0.05, -0.001], [0.076, 0.0443], [0.024, 0.0443]]
 >>> fig, ax = plt.subplots()
 >>> _ = plot_placement(ax, tri, f, evaluate(tri, f))
+>>> from analytic.planner import boundary_cloud, plan_cage
+>>> cloud = boundary_cloud(tri.vertices, 40)
+>>> _ = plot_plan(ax, plan_cage(cloud), cloud)
 >>> plt.close(fig)
 """
 
@@ -18,7 +21,7 @@ import numpy as np
 from .evaluator import CageEvaluation
 from .shape import ConvexShape
 
-__all__ = ["plot_placement", "verdict_label", "VERDICT_COLOURS"]
+__all__ = ["plot_placement", "plot_plan", "verdict_label", "VERDICT_COLOURS"]
 
 VERDICT_COLOURS = {"complete": "tab:green", "translational": "tab:orange",
                    "no cage": "tab:red", "invalid": "black"}
@@ -81,3 +84,27 @@ def _circle(centre, radius, colour, fill):
 
     return Circle(centre, radius, facecolor=colour if fill else "none", edgecolor=colour,
                   lw=0.8, alpha=0.9 if fill else 0.5, zorder=5)
+
+
+def plot_plan(ax, plan, boundary, *, normals=None, finger_radius: float = 0.0,
+              show_cc: bool = True, title: str | None = None):
+    """Draw a :class:`analytic.planner.CagePlan` like the paper's Figs. 3 and 9.
+
+    The boundary cloud (and optional normals), the object (its hull), the chosen fingers with
+    their Exp. (5) circles, and with ``show_cc`` the CC regions ``CC_i = p_i + D`` of the
+    fingers (D the difference body), whose pairwise intersections bound the breaking margins.
+    """
+    shape = ConvexShape(boundary, finger_radius=finger_radius)
+    ev = plan.evaluation
+    plot_placement(ax, shape, plan.fingers, ev, boundary=boundary, normals=normals,
+                   title=title)
+    if plan.fingers is not None and show_cc:
+        d = np.vstack([shape.obj_diff_vertices, shape.obj_diff_vertices[:1]])
+        for p, c in zip(plan.fingers, ("tab:red", "tab:green", "tab:blue")):
+            ax.plot(d[:, 0] + p[0], d[:, 1] + p[1], color=c, lw=0.6, ls="--", zorder=2)
+    if title is None:
+        extra = (f"{plan.method}, region {plan.region:g}: closure {plan.closure}, "
+                 f"Exp.(5) {1000 * plan.exp5:.1f} mm, Exp.(8) {1000 * plan.exp8:.1f} mm"
+                 if plan.fingers is not None else f"{plan.method}: no caging triplet")
+        ax.set_title(extra, fontsize=7)
+    return ax

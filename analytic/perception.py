@@ -1,0 +1,607 @@
+"""Object boundaries from a depth image, and K-curve normals (the paper's Section III).
+
+The paper picks objects off a table one at a time from a Kinect depth map: (1) take the peak
+pixel of the filtered depth map, (2) grow a region from it, (3) take the region's boundary as
+the object's boundary, (4) move the object away and (5) look again. :func:`segment_objects` does
+(1)-(3) and, in place of (4)-(5), marks the picked object's pixels as used and looks again at
+the same image, so touching or stacked objects come out one by one, highest first.
+
+Frames and units follow :mod:`analytic.camera`: depth is the camera-frame z in metres, pixels
+are ``(row, col)`` with the continuous pixel ``(u, v) = (col + 0.5, row + 0.5)`` at a centre,
+boundaries are ``(n, 2)`` world ``x, y`` in metres, counter-clockwise, not closed.
+
+The objects are vertical prisms (the environment's convex objects lying on the table): the
+footprint equals the top outline, and the top is flat.
+
+Example
+-------
+>>> import numpy as np
+>>> from analytic.camera import Camera
+>>> cam = Camera.look_down(width=64, height=64, fov_y_rad=np.deg2rad(45), height_m=0.5)
+>>> u, v = cam.pixel_centres()
+>>> on_box = np.all(np.abs(cam.intersect_plane(u, v, 0.03)[..., :2]) < 0.04, axis=-1)
+>>> depth = np.where(on_box, 0.47, cam.depth_of_table(u, v))  # an 8 cm square box, 3 cm tall
+>>> [seg] = segment_objects(depth, cam)
+>>> round(seg.height_m, 4), seg.boundary.shape  # 56 pixel edges around a 14 x 14 pixel top
+(0.03, (56, 2))
+>>> bool(np.all(np.abs(np.abs(seg.boundary).max(axis=0) - 0.04) < 0.006))  # within a pixel
+True
+>>> segment_objects(cam.depth_of_table(u, v), cam)  # nothing on the table
+[]
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+
+from analytic.camera import Camera
+
+__all__ = [
+    "Segment",
+    "height_above_table",
+    "segment_objects",
+    "extract_boundary",
+    "k_curve_normals",
+]
+
+_MIN_HEIGHT_M = 0.004  # (metres) a pixel this far above the table may belong to an object
+_CONTINUITY_M = 0.005  # (metres) region growing: largest height difference from the region's top
+_MIN_PIXELS = 16  # (pixels) smaller regions are noise, never objects ...
+_MIN_AREA_M2 = 1e-4  # (square metres) ... nor are regions covering less table than this
+_TABLE_SIGMAS = 4.0  # objects stand at least this many robust sigmas of table noise high
+_SMOOTH = 3  # (pixels) side of the NaN-ignoring median filter window
+_SUPPRESS_PX = 2  # (pixels) tolerance of the "this pixel sees the picked object" test
+_RESTORE_SIGMAS = 2.5  # explained pixels rejoin a region when this close to its flat top ...
+_RESTORE_M = 0.001  # (metres) ... in robust sigmas of its heights, or this, whichever is larger
+_EIGHT = np.ones((3, 3), dtype=bool)  # 8-connectivity
+
+
+@dataclass(frozen=True, eq=False)
+class Segment:
+    """One object picked from a depth image.
+
+    Attributes
+    ----------
+    boundary : (n, 2) float array
+        The object's outline on the table, world ``x, y`` in metres, counter-clockwise, not
+        closed. Point ``k`` is the middle of the pixel edge between boundary pixel
+        ``pixels[k]`` (inside) and an outside pixel, back-projected onto the plane of the
+        object's top (or, where the inside pixel sees a side wall, onto its own height).
+    pixels : (n, 2) int array
+        ``(row, col)`` of the inside pixel of each boundary point (a corner pixel appears once
+        per exposed edge, so consecutive rows may repeat).
+    mask : (H, W) bool array
+        The grown region with its holes filled: the pixels inside the traced outline. It
+        covers the pixels of any object picked earlier that lies on top of this one.
+    height_m : float
+        Robust top height above the table (median over the region), metres.
+    peak_pixel : (int, int)
+        ``(row, col)`` of the peak pixel the region was grown from.
+    """
+
+    boundary: np.ndarray
+    pixels: np.ndarray
+    mask: np.ndarray
+    height_m: float
+    peak_pixel: tuple[int, int]
+
+    def __repr__(self) -> str:
+        return (
+            f"Segment(n={len(self.boundary)}, height_m={self.height_m:.4f}, "
+            f"peak_pixel={self.peak_pixel}, area_px={int(self.mask.sum())})"
+        )
+
+
+# --------------------------------------------------------------------------- input checks
+def _check_depth(depth, camera) -> np.ndarray:
+    """Float copy of ``depth`` with every missing value (NaN, inf, <= 0) set to NaN."""
+    if not isinstance(camera, Camera):
+        raise ValueError(f"camera must be an analytic.camera.Camera, got {type(camera).__name__}")
+    try:
+        d = np.array(depth, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"depth must be a 2-D array of metres: {exc}") from None
+    if d.size == 0:
+        raise ValueError(f"depth is empty (shape {d.shape}); expected ({camera.height}, "
+                         f"{camera.width})")
+    if d.ndim != 2:
+        raise ValueError(f"depth must be a 2-D (H, W) array, got {d.ndim}-D shape {d.shape}")
+    if d.shape != (camera.height, camera.width):
+        raise ValueError(f"depth shape {d.shape} does not match the camera's image size "
+                         f"({camera.height}, {camera.width})")
+    with np.errstate(invalid="ignore"):
+        d[~(np.isfinite(d) & (d > 0))] = np.nan
+    return d
+
+
+def _ray_world(camera: Camera) -> np.ndarray:
+    """(H, W, 3) world direction of every pixel-centre ray, scaled so depth 1 is 1 m along z_cam."""
+    u, v = camera.pixel_centres()
+    return camera.rays(u, v) @ camera.rotation.T
+
+
+# --------------------------------------------------------------------------- public API
+def height_above_table(depth: np.ndarray, camera: Camera) -> np.ndarray:
+    """Height above the table plane of the point each pixel sees.
+
+    Parameters
+    ----------
+    depth : (H, W) array
+        Camera z-depth in metres; NaN, inf, 0 and negative values mean "missing".
+    camera : Camera
+        The camera that took it (``(H, W) == (camera.height, camera.width)``).
+
+    Returns
+    -------
+    (H, W) float array
+        Metres above ``camera.table_height_m``; NaN where the depth is missing.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from analytic.camera import Camera
+    >>> cam = Camera.look_down(width=4, height=4, height_m=0.5)
+    >>> u, v = cam.pixel_centres()
+    >>> depth = cam.depth_of_table(u, v) - 0.02
+    >>> depth[0, 0] = np.nan
+    >>> h = height_above_table(depth, cam)
+    >>> bool(np.isnan(h[0, 0])), bool(np.allclose(h[1:], 0.02))
+    (True, True)
+    >>> height_above_table(np.zeros((3, 3)), cam)
+    Traceback (most recent call last):
+    ...
+    ValueError: depth shape (3, 3) does not match the camera's image size (4, 4)
+    """
+    d = _check_depth(depth, camera)
+    dz = _ray_world(camera)[..., 2]
+    return camera.position[2] + d * dz - camera.table_height_m
+
+
+def segment_objects(
+    depth: np.ndarray,
+    camera: Camera,
+    *,
+    min_height_m: float = _MIN_HEIGHT_M,
+    continuity_m: float = _CONTINUITY_M,
+    min_pixels: int | None = None,
+    max_objects: int | None = None,
+    smooth: int = _SMOOTH,
+) -> list[Segment]:
+    """Pick the objects on the table one by one, highest first (the paper's steps (1)-(5)).
+
+    1. Filter the depth map with a ``smooth x smooth`` median that ignores missing pixels (a
+       missing pixel with a valid neighbour gets their median), and take the peak: the pixel
+       highest above the table among regions of at least ``min_pixels`` pixels higher than
+       ``min_height_m``.
+    2. Grow a region from it: 8-connected pixels whose filtered height is within
+       ``continuity_m`` of the region's top height (first the median around the peak, then the
+       median of the grown region, grown once more). The tolerance is relative to the top, not
+       between neighbours, so the growth stops at the top edge even where a tilted camera sees
+       the side wall as a gentle height ramp down to the table or to a lower, touching object.
+       Holes (dropouts, noise) are filled.
+    3. Trace the region's outer boundary along the pixel edges (crack following; a point is the
+       middle of an edge between an inside and an outside pixel, so the outline is not biased
+       half a pixel inwards) and back-project each point's pixel ray onto the plane
+       ``z = table + top height``, not onto the table: a tilted camera sees a prism's top edge
+       at the top height, and its footprint equals its top outline. Where the inside pixel is
+       clearly below the flat top (the region reaches a little down a visible side wall), the
+       plane of that pixel's own height is used, which puts the point on the wall, i.e. on
+       the footprint's edge.
+    4. Mark the region as used, and every other pixel whose 3-D point lies in the picked prism
+       (its side walls) as explained: never a peak, and joining a later region only along its
+       flat top (the strip beside a shared edge). Go back to 1 until no region is left or
+       ``max_objects`` objects are picked.
+
+    Where a higher object hides part of a lower one, the lower boundary follows the visible
+    part. An object cut by the image border gets the border as part of its outline. The tops
+    are assumed flat (prisms); a strongly curved top is cut at ``continuity_m`` below its peak.
+
+    Parameters
+    ----------
+    depth : (H, W) array
+        Camera z-depth in metres; NaN, inf, 0 and negative values are missing pixels.
+    camera : Camera
+        Intrinsics and pose; ``(H, W) == (camera.height, camera.width)``.
+    min_height_m : float
+        Pixels at most this high above the table (metres) are table. Raised to
+        ``_TABLE_SIGMAS`` (4) robust standard deviations of the filtered table heights when
+        the depth map is noisier than that (Kinect noise grows with depth).
+    continuity_m : float
+        Region growing tolerance (metres) around the region's top height. Touching objects
+        whose heights differ by less than this merge.
+    min_pixels : int or None
+        Regions with fewer pixels are noise. None: ``_MIN_PIXELS`` (16) or as many pixels as
+        cover ``_MIN_AREA_M2`` (1 cm^2) of table at the image centre, whichever is more (16 at
+        64 x 64, about 140 at 480 x 480 from 0.5 m with a 45 degree field of view).
+    max_objects : int or None
+        Stop after this many objects (None: all).
+    smooth : int
+        Odd side of the median filter window in pixels; 1 turns the filter off.
+
+    Returns
+    -------
+    list of Segment
+        In pick order (highest first). Empty when nothing stands above the table, including an
+        all-missing depth map.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from analytic.camera import Camera
+    >>> cam = Camera.look_down(width=64, height=64, height_m=0.5)
+    >>> u, v = cam.pixel_centres()
+    >>> xy = cam.backproject_to_table(u, v)
+    >>> depth = cam.depth_of_table(u, v)
+    >>> depth[np.hypot(*np.moveaxis(xy - [0.03, 0.0], -1, 0)) < 0.04] = 0.48  # 2 cm disc
+    >>> depth[np.all(np.abs(xy - [-0.04, 0.0]) < 0.03, axis=-1)] = 0.46  # 4 cm box, touching
+    >>> [round(s.height_m, 3) for s in segment_objects(depth, cam)]
+    [0.04, 0.02]
+    >>> segment_objects(np.full((64, 64), np.nan), cam)
+    []
+    """
+    d = _check_depth(depth, camera)
+    min_height_m = _positive(min_height_m, "min_height_m")
+    continuity_m = _positive(continuity_m, "continuity_m")
+    if min_pixels is None:
+        min_pixels = _default_min_pixels(camera)
+    min_pixels = _positive_int(min_pixels, "min_pixels")
+    if max_objects is not None:
+        max_objects = _positive_int(max_objects, "max_objects", allow_zero=True)
+    smooth = _positive_int(smooth, "smooth")
+    if smooth % 2 == 0:
+        raise ValueError(f"smooth must be an odd window size in pixels, got {smooth}")
+
+    ray = _ray_world(camera)  # (H, W, 3)
+    d_f = _nan_median(d, smooth)
+    h = camera.position[2] + d_f * ray[..., 2] - camera.table_height_m  # (H, W) metres
+    with np.errstate(invalid="ignore"):
+        table = h[::2, ::2][h[::2, ::2] < min_height_m]  # a quarter of the pixels is plenty
+        if table.size:  # noisier than min_height_m allows: raise it to _TABLE_SIGMAS sigmas
+            sigma = 1.4826 * float(np.median(np.abs(table - np.median(table))))
+            min_height_m = max(min_height_m, _TABLE_SIGMAS * sigma)
+        above = h > min_height_m
+    taken = np.zeros_like(above)  # pixels of picked objects' regions
+    explained = np.zeros_like(above)  # pixels seeing a picked object (never a peak)
+    segments: list[Segment] = []
+    while max_objects is None or len(segments) < max_objects:
+        free = above & ~taken
+        cand = free & ~explained
+        lab, n = ndimage.label(cand, structure=_EIGHT)
+        if n == 0:
+            break
+        big = np.bincount(lab.ravel(), minlength=n + 1) >= min_pixels
+        big[0] = False
+        ok = big[lab]
+        if not ok.any():
+            break
+        peak = np.unravel_index(int(np.argmax(np.where(ok, h, -np.inf))), h.shape)
+        region, top, spread = _grow(h, lab, peak, free, explained, continuity_m)
+        if region.sum() < min_pixels:
+            taken |= region  # noise: never a peak again
+            continue
+        box = _bbox(region, 1)
+        mask = np.zeros_like(region)
+        mask[box] = ndimage.binary_fill_holes(region[box])
+        rows, cols, u, v = _trace(mask)
+        z = camera.table_height_m + _edge_heights(h, rows, cols, top, spread)
+        dirs = camera.rays(u, v) @ camera.rotation.T  # (n, 3) world
+        xy = camera.position[:2] + dirs[:, :2] * ((z - camera.position[2]) / dirs[:, 2])[:, None]
+        if _signed_area(xy) < 0:
+            xy, rows, cols = xy[::-1], rows[::-1], cols[::-1]
+        taken |= mask
+        explained |= _sees_prism(camera, d_f, ray, h, free & ~mask, mask, xy, top, continuity_m)
+        pixels = np.stack([rows, cols], axis=1).astype(int)
+        for a in (xy, pixels, mask):
+            a.setflags(write=False)
+        segments.append(Segment(xy, pixels, mask, float(top), (int(peak[0]), int(peak[1]))))
+    return segments
+
+
+def extract_boundary(depth: np.ndarray, camera: Camera, **kwargs) -> np.ndarray:
+    """Boundary ``(n, 2)`` (world metres, CCW, not closed) of the first object picked.
+
+    Takes the keyword arguments of :func:`segment_objects`. Raises ``ValueError`` when no object
+    stands above the table.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from analytic.camera import Camera
+    >>> cam = Camera.look_down(width=32, height=32, height_m=0.5)
+    >>> u, v = cam.pixel_centres()
+    >>> depth = cam.depth_of_table(u, v)
+    >>> depth[8:24, 8:24] = 0.45
+    >>> extract_boundary(depth, cam).shape
+    (64, 2)
+    >>> extract_boundary(depth * 0 + np.nan, cam)
+    Traceback (most recent call last):
+    ...
+    ValueError: no object in the depth image: nothing stands above the table (min_height_m=0.004)
+    """
+    kwargs["max_objects"] = 1
+    segs = segment_objects(depth, camera, **kwargs)
+    if not segs:
+        raise ValueError(
+            "no object in the depth image: nothing stands above the table "
+            f"(min_height_m={kwargs.get('min_height_m', _MIN_HEIGHT_M)})"
+        )
+    return segs[0].boundary
+
+
+def k_curve_normals(boundary: np.ndarray, k: int = 5) -> np.ndarray:
+    """Outward unit normals of a boundary cloud from two K-curves (the paper's Section III).
+
+    Reading of the paper's ``1/4 (n^1_K1 + n^2_K1 + n^1_K2 + n^2_K2)``: at point ``i`` the
+    backward K-curve ``K1`` is the polyline ``p[i-k] -> p[i-m] -> p[i]`` and the forward K-curve
+    ``K2`` is ``p[i] -> p[i+m] -> p[i+k]``, with ``m = k // 2`` (indices modulo ``n``), so each
+    K-curve spans ``k`` points and has two edges. ``n^e_Kj`` is the unit normal of edge ``e`` of
+    ``Kj`` (the edge direction turned clockwise by 90 degrees, outward for a CCW boundary). The
+    normal is their mean, normalised. For ``k = 1`` each K-curve is a single edge, counted twice
+    (the mean of the two neighbouring edge normals). Zero-length edges (repeated points) add
+    nothing; if the four cancel, the normal of the chord ``p[i-k] -> p[i+k]`` is used. A
+    clockwise boundary gets its normals flipped, so they point outward either way.
+
+    Parameters
+    ----------
+    boundary : (n, 2) array
+        Ordered closed boundary, not closed (first point not repeated), metres.
+    k : int
+        K-curve span in points, ``1 <= k < n / 2``.
+
+    Returns
+    -------
+    (n, 2) float array
+        Unit outward normals.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0, 2 * np.pi, 24, endpoint=False)
+    >>> circle = np.stack([np.cos(t), np.sin(t)], axis=1)
+    >>> bool(np.allclose(k_curve_normals(circle, k=3), circle))
+    True
+    >>> bool(np.allclose(k_curve_normals(circle[::-1], k=3), circle[::-1]))  # clockwise too
+    True
+    >>> k_curve_normals(circle, k=12)
+    Traceback (most recent call last):
+    ...
+    ValueError: k must satisfy 1 <= k < n / 2 = 12.0, got k=12
+    """
+    try:
+        p = np.array(boundary, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"boundary must be an (n, 2) array of numbers: {exc}") from None
+    if p.ndim != 2 or p.shape[1] != 2:
+        raise ValueError(f"boundary must have shape (n, 2), got {p.shape}")
+    n = p.shape[0]
+    if n < 3:
+        raise ValueError(f"boundary needs at least 3 points, got {n}")
+    if not np.all(np.isfinite(p)):
+        raise ValueError("boundary contains NaN or inf")
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 1 <= k < n / 2:
+        raise ValueError(f"k must satisfy 1 <= k < n / 2 = {n / 2}, got k={k!r}")
+    k = int(k)
+    area = _signed_area(p)
+    if area == 0:
+        raise ValueError("boundary encloses no area (collinear points); normals are undefined")
+    i = np.arange(n)
+    m = k // 2
+    if m == 0:
+        edges = [(i - 1, i), (i - 1, i), (i, i + 1), (i, i + 1)]
+    else:
+        edges = [(i - k, i - m), (i - m, i), (i, i + m), (i + m, i + k)]
+    total = np.zeros((n, 2))
+    for a, b in edges:
+        total += _unit_right_normal(p[b % n] - p[a % n])
+    total /= 4.0
+    norm = np.linalg.norm(total, axis=1)
+    bad = norm < 1e-12
+    if np.any(bad):
+        total[bad] = _unit_right_normal(p[(i[bad] + k) % n] - p[(i[bad] - k) % n])
+        norm = np.linalg.norm(total, axis=1)
+        if np.any(norm < 1e-12):
+            raise ValueError("degenerate boundary: the K-curves of some point have no direction")
+    normals = total / norm[:, None]
+    return normals if area > 0 else -normals
+
+
+# --------------------------------------------------------------------------- helpers
+def _positive(x, name: str) -> float:
+    try:
+        x = float(x)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a positive number, got {x!r}") from None
+    if not (np.isfinite(x) and x > 0):
+        raise ValueError(f"{name} must be a positive finite number, got {x}")
+    return x
+
+
+def _positive_int(x, name: str, allow_zero: bool = False) -> int:
+    if isinstance(x, bool) or not isinstance(x, (int, np.integer)) or x < (0 if allow_zero else 1):
+        raise ValueError(f"{name} must be an integer >= {0 if allow_zero else 1}, got {x!r}")
+    return int(x)
+
+
+def _default_min_pixels(camera: Camera) -> int:
+    """``_MIN_PIXELS`` or the pixels covering ``_MIN_AREA_M2`` of table at the image centre."""
+    z = float(camera.depth_of_table(np.array(camera.cx), np.array(camera.cy)))
+    if not np.isfinite(z):  # the optical axis misses the table: fall back to the fixed count
+        return _MIN_PIXELS
+    return max(_MIN_PIXELS, int(np.ceil(_MIN_AREA_M2 * camera.fx * camera.fy / z**2)))
+
+
+def _signed_area(p: np.ndarray) -> float:
+    x, y = p[:, 0], p[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+
+
+def _unit_right_normal(e: np.ndarray) -> np.ndarray:
+    """(n, 2) unit normals to the right of edge vectors ``e`` (outward for CCW); 0 for e = 0."""
+    length = np.linalg.norm(e, axis=1, keepdims=True)
+    nrm = np.stack([e[:, 1], -e[:, 0]], axis=1)
+    return np.divide(nrm, length, out=np.zeros_like(nrm), where=length > 0)
+
+
+def _nan_median(d: np.ndarray, size: int) -> np.ndarray:
+    """Median over ``size x size`` windows ignoring NaN (NaN where a window has no value)."""
+    if size == 1:
+        return d.copy()
+    r = size // 2
+    H, W = d.shape
+    p = np.pad(d, r, constant_values=np.nan)
+    st = np.stack([p[i : i + H, j : j + W] for i in range(size) for j in range(size)])
+    valid = np.isfinite(st)
+    count = valid.sum(axis=0)
+    st = np.sort(np.where(valid, st, np.inf), axis=0)  # missing sort last
+    lo = np.take_along_axis(st, np.maximum((count - 1) // 2, 0)[None], axis=0)[0]
+    hi = np.take_along_axis(st, np.minimum(count // 2, size * size - 1)[None], axis=0)[0]
+    with np.errstate(invalid="ignore"):
+        out = 0.5 * (lo + hi)
+    out[count == 0] = np.nan
+    return out
+
+
+def _grow(h, lab, peak, free, explained, tol_m):
+    """Region grown from ``peak``, its top height, and the robust spread of its heights (metres).
+
+    The region is the 8-connected set of unexplained pixels around ``peak`` within ``tol_m`` of
+    the top height (first the median of the 5 x 5 window at the peak, then the region's median,
+    grown once more), together with the explained pixels at most ``_SUPPRESS_PX + 1`` pixels from
+    it whose height matches the flat top (within ``_RESTORE_SIGMAS`` robust sigmas or
+    ``_RESTORE_M``): the strip along an edge shared with an object picked before, which that
+    object's wall test claims too, but not the walls of that object above or below the top.
+    """
+    box = ndimage.find_objects((lab == lab[peak]).astype(np.int8))[0]
+    m = _SUPPRESS_PX + 1
+    box = tuple(slice(max(b.start - m, 0), b.stop + m) for b in box)
+    sub_h, sub_free, sub_exp = h[box], free[box] & ~explained[box], free[box] & explained[box]
+    pr, pc = peak[0] - box[0].start, peak[1] - box[1].start
+    win = (slice(max(pr - 2, 0), pr + 3), slice(max(pc - 2, 0), pc + 3))
+    top = float(np.median(sub_h[win][sub_free[win]]))
+    region = np.zeros_like(sub_free)
+    for _ in range(2):
+        with np.errstate(invalid="ignore"):
+            near = np.abs(sub_h - top) <= tol_m
+        ok = sub_free & near
+        ok[pr, pc] = True
+        rl, _ = ndimage.label(ok, structure=_EIGHT)
+        region = rl == rl[pr, pc]
+        top = float(np.median(sub_h[region]))
+    spread = 1.4826 * float(np.median(np.abs(sub_h[region] - top)))  # robust sigma (metres)
+    if sub_exp.any():
+        with np.errstate(invalid="ignore"):
+            flat = np.abs(sub_h - top) <= min(tol_m, max(_RESTORE_SIGMAS * spread, _RESTORE_M))
+        region |= sub_exp & flat & ndimage.binary_dilation(region, _EIGHT, iterations=m)
+        rl, _ = ndimage.label(region, structure=_EIGHT)
+        region = rl == rl[pr, pc]
+    full = np.zeros_like(free)
+    full[box] = region
+    return full, top, spread
+
+
+# Crack following. Directions (drow, dcol): 0 east, 1 south, 2 west, 3 north. Walking with the
+# region on the right-hand side of the screen (row axis down).
+_STEP = ((0, 1), (1, 0), (0, -1), (-1, 0))
+# At the vertex reached, offsets (from the vertex, in padded-pixel indices) of the pixel ahead on
+# the right and ahead on the left.
+_AHEAD_RIGHT = ((0, 0), (0, -1), (-1, -1), (-1, 0))
+_AHEAD_LEFT = ((-1, 0), (0, 0), (0, -1), (-1, -1))
+# Inside pixel of the crack walked from vertex (r, c) in each direction.
+_INSIDE = ((0, 0), (0, -1), (-1, -1), (-1, 0))
+
+
+def _trace(mask: np.ndarray):
+    """Outer boundary of the 8-connected region in ``mask`` by crack following.
+
+    Returns ``rows, cols`` (inside pixel of each crack) and ``u, v`` (continuous pixel
+    coordinates of each crack's midpoint), in order, clockwise on the screen.
+    """
+    r_idx, c_idx = np.nonzero(mask)
+    r0, c0 = int(r_idx[0]), int(c_idx[0])  # first in raster order: its top edge is exposed
+    r_lo, c_lo = r0, int(c_idx.min())
+    sub = mask[r_lo : int(r_idx.max()) + 1, c_lo : int(c_idx.max()) + 1]
+    P = np.pad(sub, 1).tolist()  # padded, so vertex (r, c) touches pixels P[r-1|r][c-1|c]
+    start = (1, c0 - c_lo + 1)
+    r, c, dirn = start[0], start[1], 0
+    rows, cols, um, vm = [], [], [], []
+    while True:
+        dr, dc = _STEP[dirn]
+        ir, ic = _INSIDE[dirn]
+        rows.append(r + ir)
+        cols.append(c + ic)
+        vm.append(r + 0.5 * dr)
+        um.append(c + 0.5 * dc)
+        r, c = r + dr, c + dc
+        ar, ac = _AHEAD_LEFT[dirn]
+        br, bc = _AHEAD_RIGHT[dirn]
+        if P[r + ar][c + ac]:
+            dirn = (dirn - 1) % 4  # turn left (a diagonal touch counts as connected)
+        elif not P[r + br][c + bc]:
+            dirn = (dirn + 1) % 4  # turn right
+        if (r, c) == start and dirn == 0:
+            break
+    off_r, off_c = r_lo - 1, c_lo - 1  # padded sub-image indices back to image indices
+    # A vertex index of the padded sub-image is also the continuous coordinate minus the offset.
+    return (np.asarray(rows) + off_r, np.asarray(cols) + off_c,
+            np.asarray(um) + off_c, np.asarray(vm) + off_r)
+
+
+def _edge_heights(h, rows, cols, top, spread) -> np.ndarray:
+    """Height above the table (metres) at which each boundary crack meets the object's outline.
+
+    The top edge of a flat-topped prism is at the top height ``top``. Where the inside pixel is
+    clearly off the flat top (more than ``_RESTORE_SIGMAS`` robust sigmas ``spread`` or
+    ``_RESTORE_M`` away), it sees a side wall, and its own height puts the point on the wall,
+    i.e. on the footprint's edge. Where a higher object hides part of the edge, the boundary
+    follows what is visible (it lies inside the true footprint there).
+    """
+    h_in = h[rows, cols]
+    flat = max(_RESTORE_SIGMAS * spread, _RESTORE_M)
+    with np.errstate(invalid="ignore"):
+        return np.where(np.abs(h_in - top) > flat, h_in, top)
+
+
+def _sees_prism(camera, d_f, ray, h, cand, mask, xy, top, tol_m) -> np.ndarray:
+    """Pixels of ``cand`` whose 3-D point lies in the prism under the top outline ``mask``.
+
+    A pixel's point lies in the prism when it is at most the top height (plus ``tol_m``) and,
+    lifted vertically to the top plane and projected back into the image, lands in ``mask``
+    dilated by ``_SUPPRESS_PX`` pixels. These are the picked object's side walls. Only pixels
+    in the image's bounding box of the prism (outline ``xy`` between the table and the top) are
+    looked at.
+    """
+    out = np.zeros_like(cand)
+    z = np.repeat([camera.table_height_m, camera.table_height_m + top], len(xy))
+    u, v, _ = camera.project(np.column_stack([np.tile(xy, (2, 1)), z]))  # prism's outlines
+    pad = _SUPPRESS_PX + 2
+    H, W = cand.shape
+    r0, r1 = max(int(np.floor(np.nanmin(v))) - pad, 0), min(int(np.ceil(np.nanmax(v))) + pad, H)
+    c0, c1 = max(int(np.floor(np.nanmin(u))) - pad, 0), min(int(np.ceil(np.nanmax(u))) + pad, W)
+    if r0 >= r1 or c0 >= c1:
+        return out
+    sub = cand[r0:r1, c0:c1] & (h[r0:r1, c0:c1] <= top + tol_m)
+    rr, cc = np.nonzero(sub)
+    if rr.size == 0:
+        return out
+    rr, cc = rr + r0, cc + c0
+    pts = camera.position + ray[rr, cc] * d_f[rr, cc, None]
+    pts[:, 2] = camera.table_height_m + top
+    u, v, z = camera.project(pts)
+    grown = ndimage.binary_dilation(mask[r0:r1, c0:c1], structure=_EIGHT, iterations=_SUPPRESS_PX)
+    with np.errstate(invalid="ignore"):
+        inside = (z > 0) & (u >= c0) & (v >= r0) & (u < c1) & (v < r1)
+    hit = np.zeros(rr.shape, dtype=bool)
+    hit[inside] = grown[np.floor(v[inside]).astype(int) - r0, np.floor(u[inside]).astype(int) - c0]
+    out[rr[hit], cc[hit]] = True
+    return out
+
+
+def _bbox(mask: np.ndarray, pad: int) -> tuple[slice, slice]:
+    """Bounding box of ``mask``'s True pixels, padded by ``pad`` and clipped to the image."""
+    rows = np.flatnonzero(mask.any(axis=1))
+    cols = np.flatnonzero(mask.any(axis=0))
+    return (slice(max(rows[0] - pad, 0), min(rows[-1] + 1 + pad, mask.shape[0])),
+            slice(max(cols[0] - pad, 0), min(cols[-1] + 1 + pad, mask.shape[1])))

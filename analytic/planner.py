@@ -272,20 +272,27 @@ def plan_cage(boundary, *, method: str = "lemma1", region: float = 1.0,
                     ev.complete, ev, cm, **opts)
 
 
-def _best_complete_by_exp8(shape, trip, fingers, V, Dm, max_min):
-    """Best Exp. (8) among the triplets ``trip`` (m, 3) that are complete cages, or None."""
+def _best_complete_by_exp8(shape, trip, fingers, V, Dm, max_min, chunk: int = 256):
+    """Best Exp. (8) among the triplets ``trip`` (m, 3) that are complete cages, or None.
+
+    Candidates are checked in order of Exp. (8), then Exp. (5), a chunk at a time, so the
+    search stops at the first chunk that holds a complete cage.
+    """
     if len(trip) == 0:
         return None
-    comp = evaluate_batch(shape, fingers[trip]).complete
-    if not comp.any():
-        return None
-    t = trip[comp]
-    d = np.stack([Dm[t[:, 0], t[:, 1]], Dm[t[:, 0], t[:, 2]], Dm[t[:, 1], t[:, 2]]], axis=1)
-    v5 = np.min(np.stack([V[t[:, 0], t[:, 1]], V[t[:, 0], t[:, 2]], V[t[:, 1], t[:, 2]]],
-                         axis=1), axis=1)
+    d = np.stack([Dm[trip[:, 0], trip[:, 1]], Dm[trip[:, 0], trip[:, 2]],
+                  Dm[trip[:, 1], trip[:, 2]]], axis=1)
+    v5 = np.min(np.stack([V[trip[:, 0], trip[:, 1]], V[trip[:, 0], trip[:, 2]],
+                          V[trip[:, 1], trip[:, 2]]], axis=1), axis=1)
     v8 = d.min(axis=1) if max_min else -d.max(axis=1)
-    k = np.lexsort((-v5, -v8))[0]
-    return t[k], float(v5[k]), float(v8[k] if max_min else -v8[k])
+    order = np.lexsort((-v5, -v8))
+    for start in range(0, len(order), chunk):
+        sel = order[start:start + chunk]
+        comp = evaluate_batch(shape, fingers[trip[sel]]).complete
+        if comp.any():
+            k = sel[np.argmax(comp)]
+            return trip[k], float(v5[k]), float(v8[k] if max_min else -v8[k])
+    return None
 
 
 def _best_complete(shape, V, trip, cand, limit, fallback):

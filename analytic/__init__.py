@@ -23,6 +23,7 @@ from .evaluator import (
     translational_batch,
     translational_cage,
 )
+from .planner import CagePlan, boundary_cloud, plan_cage
 from .shape import ConvexShape
 
 __all__ = [
@@ -30,12 +31,15 @@ __all__ = [
     "Camera",
     "CageEvaluation",
     "CageEvaluationBatch",
+    "CagePlan",
     "ConvexShape",
+    "boundary_cloud",
     "breaking_margin",
     "complete_cage",
     "evaluate",
     "TranslationalBatch",
     "evaluate_batch",
+    "plan_cage",
     "translational_batch",
     "translational_cage",
 ]

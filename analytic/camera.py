@@ -162,7 +162,7 @@ class Camera:
         return self.position + d_world * s[..., None]
 
     def depth_of_table(self, u: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """Z-depth (metres) at which pixel ``(u, v)`` sees the table plane (nan if it never does)."""
+        """Z-depth (metres) at which pixel ``(u, v)`` sees the table plane (nan: never)."""
         d_world = self.rays(u, v) @ self.rotation.T
         with np.errstate(divide="ignore", invalid="ignore"):
             s = (self.table_height_m - self.position[2]) / d_world[..., 2]

@@ -105,21 +105,31 @@ class CagePlan:
 
 
 def boundary_cloud(polygon, n_points: int) -> np.ndarray:
-    """``n_points`` evenly spaced (by arc length) points on a polygon's boundary, CCW, (n, 2).
+    """About ``n_points`` points on a convex polygon's boundary, CCW, (n, 2), metres.
+
+    Every vertex is included (so the cloud's hull is the polygon itself: fingers planned on it
+    never cut a corner), and each edge gets a share of the points proportional to its length,
+    evenly spaced along it.
 
     >>> boundary_cloud([[0, 0], [1, 0], [1, 1], [0, 1]], 8)[:3].tolist()
     [[0.0, 0.0], [0.5, 0.0], [1.0, 0.0]]
+    >>> len(boundary_cloud([[0, 0], [1, 0], [0, 0.01]], 50))
+    50
     """
     v = ConvexShape(polygon).vertices
-    if int(n_points) < 3:
-        raise ValueError(f"n_points must be >= 3, got {n_points}")
+    if int(n_points) < len(v):
+        raise ValueError(f"n_points must be at least the number of vertices ({len(v)}), "
+                         f"got {n_points}")
     e = np.roll(v, -1, axis=0) - v
     seg = np.linalg.norm(e, axis=1)
-    cum = np.concatenate([[0.0], np.cumsum(seg)])
-    s = np.linspace(0.0, cum[-1], int(n_points), endpoint=False)
-    k = np.clip(np.searchsorted(cum, s, side="right") - 1, 0, len(v) - 1)
-    t = (s - cum[k]) / seg[k]
-    return v[k] + t[:, None] * e[k]
+    share = seg / seg.sum() * int(n_points)
+    per = np.maximum(1, np.floor(share).astype(int))
+    while per.sum() < int(n_points):  # hand out the remainder by largest deficit
+        per[np.argmax(share - per)] += 1
+    while per.sum() > int(n_points):
+        per[np.argmax(np.where(per > 1, per - share, -np.inf))] -= 1
+    pts = [v[k] + (np.arange(per[k])[:, None] / per[k]) * e[k] for k in range(len(v))]
+    return np.concatenate(pts, axis=0)
 
 
 def project_to_hull(shape: ConvexShape, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

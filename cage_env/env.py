@@ -1,0 +1,449 @@
+"""``ThreeFingerCage-v0``: place three fingers around a convex object seen in a depth image.
+
+One step per episode. ``reset`` puts a convex prism on the table, renders MuJoCo depth from a
+(randomly tilted) camera above it and applies a Kinect-like noise model; ``step`` reads three
+finger positions and scores them with :func:`analytic.evaluate` on the true object.
+
+Spaces
+------
+- Observation, ``obs_mode="uint8"`` (default): ``Box(0, 255, (H, W, 1), uint8)``, the height
+  above the table of what each pixel sees, linear over ``height_range_m`` (default 0 to
+  12.75 cm, 0.5 mm per level), missing readings 0; see :mod:`cage_env.sensor`.
+  ``obs_mode="depth_m"``: ``Box(0, 5, (H, W, 1), float32)``, noisy z-depth in metres (0 = no
+  reading). The observation returned by ``step`` is the one returned by ``reset`` (a copy).
+- Action: ``Box(-1, 1, (6,), float32)``, three ``(x, y)`` pairs. A pair is a point of the
+  image, ``u = (x + 1) / 2 * W`` columns from the left and ``v = (1 - y) / 2 * H`` rows from the
+  top (so +x is image right, +y image up, and for an untilted camera world +x, +y), and the
+  finger goes where that pixel's ray meets the table. Out-of-range values are clipped to
+  [-1, 1] (``info["action_clipped"]`` says so); NaN or inf raise ``ValueError``.
+  :meth:`ThreeFingerCageEnv.action_to_world` and :meth:`ThreeFingerCageEnv.world_to_action`
+  convert, with the current episode's camera.
+
+Episodes
+--------
+``reset(seed=..., options={"object": ..., "pose": ...})``: ``object`` is a name (see
+:func:`cage_env.objects.valid_object_names`: a paper object, a reference shape, or a family
+name, which draws a random member), a :class:`~cage_env.objects.ConvexObject`, or an ``(N, 2)``
+array of points (their convex hull, at most 64 vertices); ``pose`` is ``(x_m, y_m, theta_rad)``
+of the object's centroid and orientation. The reward: see :mod:`cage_env.reward`.
+``terminated`` is True and ``truncated`` False after the single step; stepping again raises.
+
+info
+----
+After ``reset``: ``object_polygon`` (64, 2) world metres (the exact outline: its N vertices in
+order plus 64 - N points on its edges, so that every info has the same shape and vector envs
+can batch it), ``object_vertex_mask`` (64,) bool (``object_polygon[mask]`` is the (N, 2)
+vertex polygon, also ``env.unwrapped.object_polygon``), ``object_name``, ``object_family``,
+``object_height_m``, ``object_pose`` (3,) and ``camera`` (``Camera.as_dict()``: intrinsics in
+pixels, OpenCV camera-to-world rotation, position in metres; also ``env.unwrapped.camera``).
+After ``step``: ``object_polygon``, ``object_vertex_mask``, ``object_name``, ``fingers`` (3, 2)
+world metres (after clipping), ``valid``, ``translational``, ``complete``, ``is_success``
+(= ``complete``), ``margin`` (Exp. (5), signed metres), ``score``, ``penetration`` (metres),
+``reason``, ``rotation_range`` (2,) radians (ccw, cw; inf where the cage never closes, 0 when
+not a translational cage), ``action_clipped`` and the reward terms
+``reward_success``, ``reward_margin``, ``reward_near_miss``, ``reward_penetration`` (which sum
+to the reward); with ``reward_mode="oracle_ratio"`` also ``oracle_margin`` (metres, 0 when
+the planner found no cage). Infos never hold nan.
+
+>>> import gymnasium as gym, numpy as np
+>>> import cage_env
+>>> env = gym.make("ThreeFingerCage-v0")
+>>> obs, info = env.reset(seed=0, options={"object": "paper_box", "pose": (0.0, 0.0, 0.0)})
+>>> obs.shape, obs.dtype, info["object_name"]
+((64, 64, 1), dtype('uint8'), 'paper_box')
+>>> fingers = np.array([[0.0, -0.2], [0.2, 0.15], [-0.2, 0.15]])  # far around the object
+>>> obs, reward, terminated, truncated, info = env.step(env.unwrapped.world_to_action(fingers))
+>>> terminated, truncated, info["valid"], info["is_success"], reward < 0
+(True, False, True, False, True)
+>>> env.close()
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from analytic import Camera
+
+from .distractors import sample_distractors
+from .objects import FAMILY_NAMES, ConvexObject, ObjectSampler, named_object, valid_object_names
+from .reward import REWARD_MODES, OracleMargins, reward_terms
+from .scene import _CAM_FAR_M, RING, CageScene, resample_ring
+from .sensor import SensorConfig, apply_sensor_noise, encode_height_uint8, height_above_table
+
+__all__ = ["ThreeFingerCageEnv"]
+
+DEFAULT_HEIGHT_RANGE_M = (0.0, 0.1275)  # (metres) height mapped onto uint8 0..255
+_OPTION_KEYS = ("object", "pose")
+_VERDICT_RGBA = {  # finger and frame colours of the rgb render
+    "complete": (0.1, 0.8, 0.2, 1.0),
+    "translational": (1.0, 0.65, 0.0, 1.0),
+    "open": (0.6, 0.6, 0.6, 1.0),
+    "invalid": (0.9, 0.1, 0.1, 1.0),
+    "none": (0.85, 0.85, 0.85, 1.0),
+}
+
+
+def _object_key(obj: ConvexObject) -> bytes:
+    return obj.polygon.tobytes() + np.float64(obj.height_m).tobytes()
+
+
+class ThreeFingerCageEnv(gym.Env):
+    """Three-finger caging of a planar convex object from one depth image.
+
+    Parameters
+    ----------
+    object_set : {"train", "test", "paper"}
+        See :mod:`cage_env.objects`.
+    object_pool_size : int or None
+        Train/test sets as a fixed catalogue of this many shapes (default 1000, seeded by
+        ``object_seed``), or ``None`` for a fresh random shape every episode (slower: the
+        evaluator's per-shape set-up, about 2 ms, is then paid every episode).
+    object_seed : int
+        Seed of the catalogue (independent of the episode seeds).
+    obs_mode : {"uint8", "depth_m"}
+    width, height : int
+        Observation size in pixels (default 64 x 64).
+    fov_y_rad : float
+        Vertical field of view of the depth camera (default 45 degrees).
+    camera_height_m : float
+        Camera height above the table (default 0.5 m), looking down at ``camera_target_xy``.
+    camera_tilt_rad : (float, float)
+        Fixed tilt about the camera's own x and y axes (default 0), to which the sensor model
+        adds its random hand-held tilt.
+    sensor_noise : {"kinect", "none"} or SensorConfig
+        Kinect-like noise and hand-held tilt, or exact depth from an untilted camera.
+    height_range_m : (float, float)
+        Heights mapped onto 0..255 in ``obs_mode="uint8"``.
+    finger_radius_m : float
+        Radius of the disc fingers (default 5 mm); the evaluator dilates the object by it.
+    reward_mode : {"score", "oracle_ratio"}
+    success_bonus : float
+        Reward added for a complete cage (default 1).
+    max_distractors : int
+        Distractor prisms touching or overlapping the target (default 0); each is present
+        with probability ``distractor_prob``.
+    position_jitter_m : float
+        The object's centroid is uniform in a disc of this radius around the camera target.
+    render_mode : {None, "rgb_array", "depth_array"}
+    render_size : (int, int)
+        ``(width, height)`` of the ``rgb_array`` picture (default 256 x 256).
+    """
+
+    metadata = {"render_modes": ["rgb_array", "depth_array"], "render_fps": 2}
+
+    def __init__(self, *, object_set: str = "train", object_pool_size: int | None = 1000,
+                 object_seed: int = 0, obs_mode: str = "uint8", width: int = 64,
+                 height: int = 64, fov_y_rad: float = float(np.deg2rad(45.0)),
+                 camera_height_m: float = 0.5, camera_target_xy=(0.0, 0.0),
+                 camera_tilt_rad=(0.0, 0.0),
+                 sensor_noise="kinect", height_range_m=DEFAULT_HEIGHT_RANGE_M,
+                 finger_radius_m: float = 0.005, reward_mode: str = "score",
+                 success_bonus: float = 1.0, max_distractors: int = 0,
+                 distractor_prob: float = 0.5, position_jitter_m: float = 0.03,
+                 render_mode: str | None = None, render_size=(256, 256)) -> None:
+        if obs_mode not in ("uint8", "depth_m"):
+            raise ValueError(f"obs_mode must be 'uint8' or 'depth_m', got {obs_mode!r}")
+        if reward_mode not in REWARD_MODES:
+            raise ValueError(f"reward_mode must be one of {REWARD_MODES}, got {reward_mode!r}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be None or one of "
+                             f"{self.metadata['render_modes']}, got {render_mode!r}")
+        if isinstance(sensor_noise, str):
+            sensor_noise = SensorConfig.preset(sensor_noise)
+        if not isinstance(sensor_noise, SensorConfig):
+            raise ValueError("sensor_noise must be 'kinect', 'none' or a SensorConfig")
+        lo, hi = (float(v) for v in height_range_m)
+        if not (np.isfinite(lo) and np.isfinite(hi) and hi > lo):
+            raise ValueError(f"height_range_m must be (lo, hi) with hi > lo, got {height_range_m}")
+        if not (np.isfinite(finger_radius_m) and 0 <= finger_radius_m < 0.05):
+            raise ValueError(f"finger_radius_m must be in [0, 0.05), got {finger_radius_m}")
+        if not (0 <= distractor_prob <= 1) or int(max_distractors) < 0:
+            raise ValueError("need max_distractors >= 0 and distractor_prob in [0, 1]")
+        if not (np.isfinite(position_jitter_m) and position_jitter_m >= 0):
+            raise ValueError(f"position_jitter_m must be >= 0, got {position_jitter_m}")
+        self.render_mode = render_mode
+        self.obs_mode = obs_mode
+        self.sensor = sensor_noise
+        self.height_range_m = (lo, hi)
+        self.finger_radius_m = float(finger_radius_m)
+        self.reward_mode = reward_mode
+        self.success_bonus = float(success_bonus)
+        self.max_distractors = int(max_distractors)
+        self.distractor_prob = float(distractor_prob)
+        self.position_jitter_m = float(position_jitter_m)
+        self.object_set = object_set
+        self._sampler = ObjectSampler(object_set, object_pool_size, object_seed)
+        self._nominal = dict(width=int(width), height=int(height), fov_y_rad=float(fov_y_rad),
+                             height_m=float(camera_height_m),
+                             target_xy=(float(camera_target_xy[0]), float(camera_target_xy[1])))
+        tilt = np.asarray(camera_tilt_rad, dtype=float)
+        if tilt.shape != (2,) or not np.all(np.abs(tilt) < np.deg2rad(30)):
+            raise ValueError(f"camera_tilt_rad must be two angles below 30 degrees, got "
+                             f"{camera_tilt_rad!r}")
+        self._tilt = (float(tilt[0]), float(tilt[1]))
+        # Validates the camera arguments; the nominal camera (no random jitter).
+        self._camera = Camera.look_down(**self._nominal, tilt_x_rad=self._tilt[0],
+                                        tilt_y_rad=self._tilt[1])
+        # Objects known in advance become static meshes: the catalogue, the paper objects and
+        # the reference shapes (see cage_env.scene).
+        known = [named_object(n) for n in valid_object_names() if n not in FAMILY_NAMES]
+        if object_set != "paper" and object_pool_size is not None:
+            known += [self._sampler.pool_entry(i) for i in range(self._sampler.pool_size)]
+        self._static_objects = known
+        self._static_index = {_object_key(o): i for i, o in enumerate(known)}
+        self._scene = CageScene(finger_radius_m=self.finger_radius_m, obs_size=(width, height),
+                                render_size=render_size, max_distractors=self.max_distractors,
+                                static_prisms=[(o.polygon, o.height_m) for o in known])
+        top = Camera.look_down(**self._nominal).table_footprint()  # what an untilted camera sees
+        self._scene.set_top_view(self._nominal["target_xy"], float(np.ptp(top[:, 1])),
+                                 self._nominal["height_m"])
+        self._u_centres = (np.arange(width) + 0.5)[None, :]  # (1, W) pixel column centres
+        self._v_centres = (np.arange(height) + 0.5)[:, None]  # (H, 1) pixel row centres
+        self.action_space = spaces.Box(-1.0, 1.0, (6,), np.float32)
+        if obs_mode == "uint8":
+            self.observation_space = spaces.Box(0, 255, (height, width, 1), np.uint8)
+        else:
+            self.observation_space = spaces.Box(0.0, _CAM_FAR_M, (height, width, 1), np.float32)
+        # analytic.ConvexShape per object outline (object frame), oldest dropped first.
+        self._shapes: dict[bytes, object] = {}
+        self._rings: dict[bytes, tuple] = {}
+        self._shapes_max = 1024 + (object_pool_size or 0)
+        self._oracle = OracleMargins()
+        self._obj: ConvexObject | None = None
+        self._obs = None
+        self._result = None  # (fingers, evaluation) after step
+
+    # ------------------------------------------------------------------ frames
+    @property
+    def object_polygon(self) -> np.ndarray:
+        """The current object's exact outline ``(N, 2)``, world frame, metres, CCW."""
+        if self._obj is None:
+            raise RuntimeError("call reset() first")
+        return self._poly.copy()
+
+    @property
+    def object(self) -> ConvexObject:
+        """The current episode's :class:`~cage_env.objects.ConvexObject`."""
+        if self._obj is None:
+            raise RuntimeError("call reset() first")
+        return self._obj
+
+    @property
+    def camera(self) -> Camera:
+        """The current episode's depth camera (the nominal one before the first reset)."""
+        return self._camera
+
+    def action_to_world(self, action) -> np.ndarray:
+        """Finger positions ``(3, 2)`` (world frame, metres) of an action ``(6,)`` or
+        ``(3, 2)`` in [-1, 1] (not clipped here), through the current camera."""
+        a = np.asarray(action, dtype=np.float64).reshape(3, 2)
+        cam = self._camera
+        u = (a[:, 0] + 1.0) * 0.5 * cam.width
+        v = (1.0 - a[:, 1]) * 0.5 * cam.height
+        return cam.backproject_to_table(u, v)
+
+    def world_to_action(self, fingers) -> np.ndarray:
+        """Inverse of :meth:`action_to_world`: ``(6,)`` float32 for ``fingers (3, 2)`` world
+        metres (may fall outside [-1, 1] for points outside the view)."""
+        f = np.asarray(fingers, dtype=np.float64)
+        if f.shape != (3, 2) or not np.all(np.isfinite(f)):
+            raise ValueError(f"fingers must be a finite (3, 2) array, got shape {f.shape}")
+        cam = self._camera
+        u, v, _ = cam.project(np.column_stack([f, np.full(3, cam.table_height_m)]))
+        a = np.column_stack([2.0 * u / cam.width - 1.0, 1.0 - 2.0 * v / cam.height])
+        return a.reshape(6).astype(np.float32)
+
+    # ------------------------------------------------------------------ episode
+    def _resolve_object(self, spec) -> ConvexObject:
+        if spec is None:
+            return self._sampler.sample(self.np_random)
+        if isinstance(spec, ConvexObject):
+            return spec
+        if isinstance(spec, str):
+            split = self.object_set if self.object_set != "paper" else "train"
+            return named_object(spec, self.np_random, split)
+        return ConvexObject.from_polygon(spec)
+
+    def _resolve_pose(self, pose) -> np.ndarray:
+        if pose is None:
+            r = self.position_jitter_m * np.sqrt(self.np_random.random())
+            phi, theta = self.np_random.uniform(0, 2 * np.pi, size=2)
+            tx, ty = self._nominal["target_xy"]
+            return np.array([tx + r * np.cos(phi), ty + r * np.sin(phi), theta])
+        p = np.asarray(pose, dtype=np.float64)
+        if p.shape != (3,) or not np.all(np.isfinite(p)):
+            raise ValueError(f"options['pose'] must be finite (x_m, y_m, theta_rad), got {pose!r}")
+        return p
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        options = {} if options is None else options
+        unknown = set(options) - set(_OPTION_KEYS)
+        if unknown:
+            raise ValueError(f"unknown reset options {sorted(unknown)}; valid: {_OPTION_KEYS}")
+        obj = self._resolve_object(options.get("object"))
+        if len(obj.polygon) > RING:
+            raise ValueError(f"objects may have at most {RING} vertices, got {len(obj.polygon)}")
+        pose = self._resolve_pose(options.get("pose"))
+        poly = obj.at_pose(pose)
+        rng = self.np_random
+        present = int((rng.random(self.max_distractors) < self.distractor_prob).sum())
+        distractors = sample_distractors(poly, present, rng) if present else []
+        tx, ty, dh = self.sensor.sample_camera_jitter(rng)
+        nominal = dict(self._nominal, height_m=self._nominal["height_m"] + dh)
+        self._camera = Camera.look_down(**nominal, tilt_x_rad=self._tilt[0] + tx,
+                                        tilt_y_rad=self._tilt[1] + ty)
+
+        scene = self._scene
+        scene.set_target(obj.polygon, obj.height_m, pose,
+                         static_index=self._static_index.get(_object_key(obj)))
+        scene.set_distractors(distractors)
+        scene.set_fingers(None)
+        scene.set_camera(self._camera)
+        depth = apply_sensor_noise(scene.render_depth(), self.sensor, rng)
+        if self.obs_mode == "uint8":
+            cam = self._camera
+            # World-z of each pixel's ray (unit camera z): R[2] . ((u - cx)/fx, (v - cy)/fy, 1).
+            r = cam.rotation[2]
+            ray_z = (r[0] * (self._u_centres - cam.cx) / cam.fx
+                     + r[1] * (self._v_centres - cam.cy) / cam.fy + r[2])
+            h = height_above_table(depth, ray_z, cam.position[2] - cam.table_height_m)
+            obs = encode_height_uint8(h, self.height_range_m)[..., None]
+        else:
+            obs = np.clip(depth, 0.0, _CAM_FAR_M)[..., None]
+        self._obj, self._pose, self._poly, self._obs = obj, pose, poly, obs
+        ring_local, self._ring_mask = self._ring_of(obj)
+        self._ring = obj.at_pose_points(ring_local, pose)
+        self._distractors = distractors
+        self._result = None
+        info = {
+            "object_polygon": self._ring.copy(),
+            "object_vertex_mask": self._ring_mask.copy(),
+            "object_name": obj.name,
+            "object_family": obj.family,
+            "object_height_m": obj.height_m,
+            "object_pose": pose.copy(),
+            "camera": self._camera.as_dict(),
+        }
+        return obs.copy(), info
+
+    def _ring_of(self, obj: ConvexObject):
+        """The object's outline as ``RING`` points (object frame) and its vertex mask, cached."""
+        key = _object_key(obj)
+        hit = self._rings.get(key)
+        if hit is None:
+            if len(self._rings) >= self._shapes_max:
+                del self._rings[next(iter(self._rings))]
+            hit = resample_ring(obj.polygon, RING, return_mask=True)
+            self._rings[key] = hit
+        return hit
+
+    def _shape(self, obj: ConvexObject):
+        from analytic import ConvexShape
+
+        key = _object_key(obj)
+        shape = self._shapes.get(key)
+        if shape is None:
+            if len(self._shapes) >= self._shapes_max:
+                del self._shapes[next(iter(self._shapes))]
+            shape = ConvexShape(obj.polygon, finger_radius=self.finger_radius_m)
+            self._shapes[key] = shape
+        return shape
+
+    def precompute_shapes(self) -> int:
+        """Build the evaluator's per-shape data (``analytic.ConvexShape``, about 2 ms each) for
+        every catalogue and named object now rather than on first use; returns how many.
+        Steady-state speed from the first episode on (see ``experiments/bench_env.py``)."""
+        for key, i in self._static_index.items():
+            if key not in self._shapes:
+                self._shape(self._static_objects[i])
+        return len(self._static_index)
+
+    def step(self, action):
+        if self._obj is None:
+            raise RuntimeError("call reset() before step()")
+        if self._result is not None:
+            raise RuntimeError("the episode has ended (one step per episode): call reset()")
+        a = np.asarray(action, dtype=np.float64)
+        if a.size != 6:
+            raise ValueError(f"action must have 6 values (three x, y pairs), got shape {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"action must be finite, got {a.reshape(-1).tolist()}")
+        a = a.reshape(6)
+        clipped = bool(np.any(np.abs(a) > 1.0))
+        fingers = self.action_to_world(np.clip(a, -1.0, 1.0))
+        from analytic import evaluate
+
+        # Evaluate in the object's own frame (the verdict is invariant under rigid motions),
+        # so that the evaluator's per-shape set-up is cached per object, not per pose.
+        x, y, th = self._pose
+        c, s = np.cos(th), np.sin(th)
+        local = (fingers - [x, y]) @ np.array([[c, -s], [s, c]])
+        ev = evaluate(self._shape(self._obj), local)
+        oracle = None
+        if self.reward_mode == "oracle_ratio":
+            oracle = self._oracle.get(self._obj.polygon, self.finger_radius_m)
+        terms = reward_terms(ev, scale_m=float(np.sqrt(self._obj.area_m2)),
+                             success_bonus=self.success_bonus, oracle_margin=oracle)
+        self._result = (fingers, ev)
+        info = {
+            "object_polygon": self._ring.copy(),
+            "object_vertex_mask": self._ring_mask.copy(),
+            "object_name": self._obj.name,
+            "fingers": fingers,
+            "valid": bool(ev.valid),
+            "translational": bool(ev.translational),
+            "complete": bool(ev.complete),
+            "is_success": bool(ev.complete),
+            "margin": float(ev.margin),
+            "score": float(ev.score),
+            "penetration": float(ev.penetration),
+            "reason": str(ev.reason),
+            # nan (not a translational cage) becomes 0: infos hold no nan, so that equal
+            # episodes give equal infos.
+            "rotation_range": np.nan_to_num(np.array(ev.rotation_range, dtype=np.float64),
+                                            nan=0.0, posinf=np.inf),
+            "action_clipped": clipped,
+            **terms.as_info(),
+        }
+        if self.reward_mode == "oracle_ratio":
+            info["oracle_margin"] = 0.0 if oracle is None else oracle
+        return self._obs.copy(), float(terms.total), True, False, info
+
+    # ------------------------------------------------------------------ rendering
+    def _verdict(self) -> str:
+        if self._result is None:
+            return "none"
+        ev = self._result[1]
+        if not ev.valid:
+            return "invalid"
+        return "complete" if ev.complete else ("translational" if ev.translational else "open")
+
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode="
+                            "'rgb_array' or 'depth_array' to the constructor")
+            return None
+        if self._obj is None:
+            raise RuntimeError("call reset() before render()")
+        verdict = self._verdict()
+        fingers = None if self._result is None else self._result[0]
+        self._scene.set_fingers(fingers, rgba=_VERDICT_RGBA[verdict])
+        try:
+            if self.render_mode == "depth_array":
+                return self._scene.render_depth().copy()
+            img = self._scene.render_rgb()
+        finally:
+            self._scene.set_fingers(None)
+        b = max(2, img.shape[0] // 64)  # the verdict as a coloured frame
+        colour = (255 * np.array(_VERDICT_RGBA[verdict][:3])).astype(np.uint8)
+        img[:b], img[-b:], img[:, :b], img[:, -b:] = colour, colour, colour, colour
+        return img
+
+    def close(self) -> None:
+        scene = getattr(self, "_scene", None)
+        if scene is not None:
+            scene.close()
+        super().close()

@@ -1,0 +1,144 @@
+"""Object families and sets of cage_env: shapes, sizes, train/test disjointness, parallelograms."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from cage_env import objects, shapes
+from cage_env.scene import resample_ring
+
+
+def _sample(split: str, n: int, seed: int = 0):
+    sampler = objects.ObjectSampler(split, pool_size=None)
+    rng = np.random.default_rng(seed)
+    return [sampler.sample(rng) for _ in range(n)]
+
+
+@pytest.mark.parametrize("split", ["train", "test"])
+def test_random_objects_are_valid_convex_prisms(split):
+    objs = _sample(split, 400)
+    for o in objs:
+        p = o.polygon
+        assert p.ndim == 2 and p.shape[1] == 2 and 3 <= len(p) <= 64
+        assert np.all(shapes.turn_angles(p) > 0), "strictly convex, counter-clockwise"
+        assert np.allclose(shapes.polygon_centroid(p), 0.0, atol=1e-12)
+        assert 0.02 - 1e-9 <= o.diameter_m <= 0.25 + 1e-9, "sizes from 2 to 25 cm"
+        assert 0.01 <= o.height_m <= 0.08
+        assert o.cageable and not shapes.is_parallelogram(p)
+        assert not p.flags.writeable
+    families = {o.family for o in objs}
+    assert families == set(objects.OBJECT_SETS[split])
+
+
+def test_train_and_test_are_disjoint_by_parameters():
+    train, test = _sample("train", 600, 1), _sample("test", 600, 2)
+    params = lambda objs, fam: [dict(o.params) for o in objs if o.family == fam]  # noqa: E731
+    assert not any(o.family == "stick" for o in train), "sticks are a held-out family"
+    assert max(p["n_sides"] for p in params(train, "polygon")) <= 9
+    assert min(p["n_sides"] for p in params(test, "polygon")) >= 10
+    assert min(p["min_angle_rad"] for p in params(train, "triangle")) >= np.deg2rad(25) - 1e-12
+    assert max(p["min_angle_rad"] for p in params(test, "triangle")) < np.deg2rad(25)
+    assert max(p["aspect"] for p in params(train, "ellipse")) <= 2.0
+    assert min(p["aspect"] for p in params(test, "ellipse")) > 2.0
+    assert min(p["corner_fraction"] for p in params(train, "rounded_rect")) >= 0.3
+    assert max(p["corner_fraction"] for p in params(test, "rounded_rect")) < 0.3
+    # And no outline appears in both.
+    keys = {o.polygon.tobytes() for o in train}
+    assert not any(o.polygon.tobytes() in keys for o in test)
+
+
+def test_sets_are_reproducible_from_the_seed():
+    a, b = _sample("train", 50, 7), _sample("train", 50, 7)
+    assert all(np.array_equal(x.polygon, y.polygon) and x.height_m == y.height_m
+               for x, y in zip(a, b))
+    c = _sample("train", 50, 8)
+    assert not all(np.array_equal(x.polygon, y.polygon) for x, y in zip(a, c))
+
+
+def test_catalogue_is_fixed_and_independent_of_episode_seeds():
+    s1 = objects.ObjectSampler("train", pool_size=20, pool_seed=3)
+    s2 = objects.ObjectSampler("train", pool_size=20, pool_seed=3)
+    assert all(np.array_equal(s1.pool_entry(i).polygon, s2.pool_entry(i).polygon)
+               for i in range(20))
+    picks = {s1.sample(np.random.default_rng(k)).name for k in range(200)}
+    assert picks <= {s1.pool_entry(i).name for i in range(20)}
+    other = objects.ObjectSampler("train", pool_size=20, pool_seed=4)
+    assert not np.array_equal(other.pool_entry(0).polygon, s1.pool_entry(0).polygon)
+
+
+def test_paper_objects_at_realistic_sizes():
+    assert objects.PAPER_OBJECTS == ("mouse", "bottle_cap", "plate", "tape", "tape_box",
+                                     "paper_box")
+    sizes = {n: objects.named_object(n).diameter_m for n in objects.PAPER_OBJECTS}
+    assert 0.10 < sizes["mouse"] < 0.13
+    assert 0.03 < sizes["bottle_cap"] < 0.05
+    assert 0.15 < sizes["plate"] < 0.25
+    assert 0.08 < sizes["tape"] < 0.11
+    assert 0.12 < sizes["tape_box"] < 0.16
+    assert 0.19 < sizes["paper_box"] < 0.21
+    box = objects.named_object("paper_box").polygon
+    assert len(box) == 3, "the paper box is the triangle of Figs. 7 and 11"
+    assert not shapes.is_parallelogram(objects.named_object("tape_box").polygon)
+    sampler = objects.ObjectSampler("paper")
+    names = {sampler.sample(np.random.default_rng(k)).name for k in range(100)}
+    assert names == set(objects.PAPER_OBJECTS)
+
+
+def test_parallelograms_are_named_but_flagged_uncageable():
+    for name in ("square", "rectangle", "parallelogram"):
+        obj = objects.named_object(name)
+        assert shapes.is_parallelogram(obj.polygon) and not obj.cageable
+    assert objects.named_object("equilateral_triangle").cageable
+    custom = objects.ConvexObject.from_polygon([[0, 0], [0.1, 0], [0.1, 0.05], [0, 0.05]])
+    assert not custom.cageable
+
+
+def test_unknown_object_lists_the_valid_names():
+    with pytest.raises(ValueError, match="valid names: .*mouse.*paper_box"):
+        objects.named_object("teapot")
+    with pytest.raises(ValueError, match="object_set"):
+        objects.ObjectSampler("validation")
+    with pytest.raises(ValueError):
+        objects.ConvexObject.from_polygon([[0, 0], [1, 1], [2, 2]])  # collinear
+    with pytest.raises(ValueError):
+        objects.ConvexObject.from_polygon([[0, 0], [np.nan, 1], [2, 0]])
+
+
+def test_family_names_draw_random_members():
+    rng = np.random.default_rng(0)
+    stick = objects.named_object("stick", rng, split="train")  # test-only family
+    assert stick.family == "stick"
+    tri = objects.named_object("triangle", rng, split="test")
+    assert dict(tri.params)["min_angle_rad"] < np.deg2rad(25)
+
+
+@settings(max_examples=60, deadline=None)
+@given(n=st.integers(3, 12), seed=st.integers(0, 2**31 - 1))
+def test_valtr_polygons_have_exactly_n_vertices(n, seed):
+    p = shapes.valtr_polygon(n, 0.1, np.random.default_rng(seed))
+    assert p.shape == (n, 2)
+    assert np.all(shapes.turn_angles(p) > 0)
+    assert np.isclose(shapes.diameter(p), 0.1)
+
+
+@settings(max_examples=60, deadline=None)
+@given(n=st.integers(3, 40), extra=st.integers(0, 40), seed=st.integers(0, 2**31 - 1))
+def test_resample_ring_keeps_every_vertex_on_the_outline(n, extra, seed):
+    poly = shapes.valtr_polygon(n, 0.1, np.random.default_rng(seed))
+    ring, mask = resample_ring(poly, n + extra, return_mask=True)
+    assert ring.shape == (n + extra, 2)
+    assert np.array_equal(ring[mask], poly)
+    # Extra points lie on the edges: the area and the hull do not change.
+    assert np.isclose(shapes.polygon_area(ring), shapes.polygon_area(poly))
+    assert np.all(shapes.turn_angles(ring) > -1e-9)
+
+
+def test_triangles_follow_the_law_of_sines():
+    t = shapes.triangle_from_angles(np.deg2rad([30.0, 60.0, 90.0]), 0.2)
+    sides = sorted(np.linalg.norm(np.roll(t, -1, 0) - t, axis=1))
+    assert np.allclose(sides, [0.1, 0.2 * np.sqrt(3) / 2, 0.2])
+    with pytest.raises(ValueError):
+        shapes.triangle_from_angles([1.0, 1.0, 1.0], 0.1)

@@ -15,7 +15,9 @@ Columns: Boundary (points), Cost (seconds of search), Closure (caging triplets),
 Exp. (8) in millimetres (the paper's units are not stated; its values are shown beside ours as
 published), then what the paper did not measure: the complete-cage verdict of the chosen
 placement on the *true* object (a perceived contact may land inside it: "invalid"), the same
-with the fingers moved 2 mm outward, and the MuJoCo shaking check of that placement.
+with the fingers moved 2 mm outward, and the MuJoCo shaking check of that placement
+(:class:`cage_env.shaking.ShakingScene`) with 1 mm fingers, beside the evaluator's verdict for
+1 mm fingers.
 """
 
 from __future__ import annotations
@@ -69,17 +71,21 @@ def cloud_near(name: str, target: int, seed: int, max_width: int = 900):
     return (*perceive(name, w, seed), w)
 
 
-def physics_stays(polygon, fingers) -> str:
-    """The MuJoCo shaking verdict ("stays" / "escapes"), or "n/a" if unavailable."""
+def physics_check(polygon, fingers, finger_radius_m: float = 0.001) -> str:
+    """MuJoCo shaking of the placement with fingers of ``finger_radius_m``, beside the
+    evaluator's verdict for the same finger radius: ``"stays (complete)"`` etc."""
+    from cage_env.shaking import ShakingScene
+
+    ev = evaluate(ConvexShape(polygon, finger_radius=finger_radius_m), fingers)
+    if not ev.valid:
+        return "invalid"
+    scene = ShakingScene(polygon, finger_radius_m=finger_radius_m)
     try:
-        from cage_env import shaking
-    except ImportError:
-        return "n/a"
-    fn = getattr(shaking, "shake", None)
-    if fn is None:
-        return "n/a"
-    res = fn(polygon, fingers, finger_radius_m=0.001, rng=np.random.default_rng(0))
-    return "escapes" if res.escaped else "stays"
+        res = scene.shake(fingers, np.random.default_rng(0))
+    finally:
+        scene.close()
+    return (f"{'escapes' if res.escaped else 'stays'} "
+            f"({'complete' if ev.complete else 'not complete'})")
 
 
 def verdict(ev) -> str:
@@ -112,7 +118,7 @@ def run(names, seed: int, smoke: bool):
                                     clearance=CLEARANCE_M).fingers
                     ev_c = evaluate(truth, out)
                     v_clear = verdict(ev_c)
-                    phys = physics_stays(truth.vertices, out) if not smoke else "-"
+                    phys = physics_check(truth.vertices, out) if not smoke else "-"
                 rows.append(dict(name=name, method=method, sub=max_points, width=width,
                                  n=len(cloud), searched=plan.n_searched, cost=cost,
                                  closure=plan.closure, exp5=plan.exp5, exp8=plan.exp8,
@@ -124,7 +130,7 @@ def run(names, seed: int, smoke: bool):
 def format_table(rows) -> str:
     lines = ["| target | method | searched | image (px) | Boundary (paper) | Cost s (paper) | "
              "Closure (paper) | Exp. (5) mm (paper) | Exp. (8) mm (paper) | on true object | "
-             "+2 mm clearance | MuJoCo, +2 mm |",
+             "+2 mm clearance | MuJoCo, +2 mm, 1 mm fingers (evaluator) |",
              "|" + "---|" * 12]
     for r in rows:
         pc, pcl, p5, p8 = r["paper"]

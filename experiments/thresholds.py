@@ -100,8 +100,8 @@ def fig7_analysis(polygon, n_points: int):
                            f"to the edge's ends); angle ratios "
                            f"{angles[(k + 1) % 3] / angles[k]:.3f} and "
                            f"{angles[k] / angles[(k + 1) % 3]:.3f}")
-    verdict = ("holds" if all(holds) else "does not hold") + " (altitude feet inside the maximal "\
-        "regions on every edge)"
+    verdict = ("holds" if all(holds) else "does not hold") + " (read as: the foot of each "\
+        "altitude lies inside the maximal region on its edge)"
     lines += ["", f"Reading 1 of Fig. 7, 'the maximal regions are formed by the altitudes': "
               f"{verdict}."] + ["", "Reading 2, 'd_u / d_l is the ratio of the angles':"] + \
         [f"- {x}" for x in ratio_lines]
@@ -123,28 +123,30 @@ def fig11(seed: int, width: int):
     cloud = extract_boundary(depth, cam)
     truth = ConvexShape(info["object_polygon"])
     plans = [(reg, plan_cage(cloud, region=reg)) for reg in REGIONS]
-    return depth, cam, cloud, truth, plans
+    return depth, cam, cloud, truth, plans, float(info["object_height_m"])
 
 
-def draw(path, depth, cam, cloud, truth, plans, fig7_text_short):
+def draw(path, depth, cam, cloud, truth, plans, top_m):
+    """Placements over the depth image; outlines and fingers are drawn at the object's top
+    height, where the camera sees the outline."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    z = truth.vertices[:, :1] * 0 + cam.table_height_m
+    zt = cam.table_height_m + top_m
     fig, axes = plt.subplots(1, len(plans), figsize=(4 * len(plans), 4))
     for ax, (reg, plan) in zip(np.atleast_1d(axes), plans):
         ax.imshow(np.where(depth > 0, depth, np.nan), cmap="viridis")
-        u, v, _ = cam.project(np.c_[cloud, np.full(len(cloud), cam.table_height_m)])
+        u, v, _ = cam.project(np.c_[cloud, np.full(len(cloud), zt)])
         ax.plot(u - 0.5, v - 0.5, ".", ms=1, color="w")
         tv = np.vstack([truth.vertices, truth.vertices[:1]])
-        u, v, _ = cam.project(np.c_[tv, np.vstack([z, z[:1]])])
+        u, v, _ = cam.project(np.c_[tv, np.full(len(tv), zt)])
         ax.plot(u - 0.5, v - 0.5, "-", lw=0.7, color="k")
         if plan.fingers is not None:
             ev = evaluate(truth, plan.fingers)
             f = plan.fingers
-            u, v, _ = cam.project(np.c_[f, np.full(3, cam.table_height_m)])
+            u, v, _ = cam.project(np.c_[f, np.full(3, zt)])
             col = "lime" if ev.complete else ("orange" if ev.valid else "red")
             ax.plot(np.r_[u, u[:1]] - 0.5, np.r_[v, v[:1]] - 0.5, "o-", ms=5, color=col)
             lab = "complete" if ev.complete else ("invalid" if not ev.valid else "not complete")
@@ -171,7 +173,7 @@ def main(argv=None) -> None:
     t0 = time.perf_counter()
     tri = named_object("paper_box").polygon
     text7, data = fig7_analysis(tri, 120 if args.smoke else 600)
-    depth, cam, cloud, truth, plans = fig11(args.seed, 96 if args.smoke else args.width)
+    depth, cam, cloud, truth, plans, top = fig11(args.seed, 96 if args.smoke else args.width)
     rows = ["| region | triplets in region | chosen Exp. (5) (mm) | Exp. (8) (mm) | "
             "complete on the true object |", "|---|---|---|---|---|"]
     for reg, p in plans:
@@ -192,7 +194,7 @@ def main(argv=None) -> None:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "thresholds.md").write_text(text)
-    draw(out / "thresholds.png", depth, cam, cloud, truth, plans, text7)
+    draw(out / "thresholds.png", depth, cam, cloud, truth, plans, top)
 
 
 if __name__ == "__main__":

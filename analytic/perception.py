@@ -370,17 +370,10 @@ def k_curve_normals(boundary: np.ndarray, k: int = 5) -> np.ndarray:
     ...
     ValueError: k must satisfy 1 <= k < n / 2 = 12.0, got k=12
     """
-    try:
-        p = np.array(boundary, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"boundary must be an (n, 2) array of numbers: {exc}") from None
-    if p.ndim != 2 or p.shape[1] != 2:
-        raise ValueError(f"boundary must have shape (n, 2), got {p.shape}")
+    from analytic.shape import _as_points
+
+    p = _as_points(boundary, "boundary")
     n = p.shape[0]
-    if n < 3:
-        raise ValueError(f"boundary needs at least 3 points, got {n}")
-    if not np.all(np.isfinite(p)):
-        raise ValueError("boundary contains NaN or inf")
     if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 1 <= k < n / 2:
         raise ValueError(f"k must satisfy 1 <= k < n / 2 = {n / 2}, got k={k!r}")
     k = int(k)

@@ -38,7 +38,7 @@ import numpy as np
 
 from . import _planner_kernels as PK
 from .evaluator import CageEvaluation, evaluate, evaluate_batch
-from .shape import ConvexShape
+from .shape import ConvexShape, _as_points
 
 __all__ = ["CagePlan", "plan_cage", "boundary_cloud", "project_to_hull"]
 
@@ -158,20 +158,6 @@ def project_to_hull(shape: ConvexShape, points: np.ndarray) -> tuple[np.ndarray,
     return q, nrm
 
 
-def _check_boundary(boundary) -> np.ndarray:
-    try:
-        b = np.array(boundary, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"boundary must be an (n, 2) array of numbers: {exc}") from None
-    if b.ndim != 2 or b.shape[1] != 2:
-        raise ValueError(f"boundary must have shape (n, 2), got {b.shape}")
-    if len(b) < 3:
-        raise ValueError(f"boundary needs at least 3 points, got {len(b)}")
-    if not np.all(np.isfinite(b)):
-        raise ValueError("boundary contains NaN or inf; points must be finite metres")
-    return b
-
-
 def plan_cage(boundary, *, method: str = "lemma1", region: float = 1.0,
               balance: str = "max_min", finger_radius: float = 0.0, clearance: float = 0.0,
               max_points: int | None = None, objective: str = "exp5", k_normals: int = 5,
@@ -207,7 +193,7 @@ def plan_cage(boundary, *, method: str = "lemma1", region: float = 1.0,
         triplet that is only a translational cage.
     """
     t0 = time.perf_counter()
-    b = _check_boundary(boundary)
+    b = _as_points(boundary, "boundary")
     if method not in _METHODS:
         raise ValueError(f"method must be one of {_METHODS}, got {method!r}")
     if balance not in _BALANCES:

@@ -412,7 +412,7 @@ def test_k_curve_normals_of_a_perceived_boundary():
 @pytest.mark.parametrize(
     ("boundary", "k", "match"),
     [
-        (np.zeros((5, 3)), 1, r"\(n, 2\)"),
+        (np.zeros((5, 3)), 1, r"\([nN], 2\)"),
         (np.zeros((2, 2)), 1, "at least 3"),
         ([[0, 0], [1, 0], [np.nan, 1]], 1, "NaN"),
         (regular_polygon(10, 1.0), 0, "k must"),

@@ -40,7 +40,7 @@ _TWO_PI = 2.0 * math.pi
 _MAX_STEPS = 400
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _sd_poly(V, N, H, x, y):
     """Signed distance from (x, y) to the convex polygon (V, N, H): negative inside."""
     m = V.shape[0]
@@ -69,7 +69,7 @@ def _sd_poly(V, N, H, x, y):
     return best
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _max_violation(N, H, x, y):
     """``max_k (n_k . x - h_k)``: negative strictly inside the polygon."""
     s = -np.inf
@@ -80,7 +80,7 @@ def _max_violation(N, H, x, y):
     return s
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _pair_point(dx, dy, EV, DV, DI, DJ):
     """A point ``a`` strictly inside ``A`` with ``a - d`` strictly inside ``A``.
 
@@ -96,6 +96,8 @@ def _pair_point(dx, dy, EV, DV, DI, DJ):
         if c0 >= 0.0 and c1 > 0.0:
             ex, ey = DV[l2, 0] - DV[l, 0], DV[l2, 1] - DV[l, 1]
             den = ex * dy - ey * dx
+            if den == 0.0:
+                continue
             tau = -c0 / den
             zx, zy = DV[l, 0] + tau * ex, DV[l, 1] + tau * ey
             s = math.sqrt((dx * dx + dy * dy) / (zx * zx + zy * zy))
@@ -106,12 +108,12 @@ def _pair_point(dx, dy, EV, DV, DI, DJ):
     return 0.0, 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _cross(ax, ay, bx, by):
     return ax * by - ay * bx
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _point_triangle_distance(F):
     """Distance from the origin (object centroid) to the triangle of the fingers (0 inside)."""
     c0 = _cross(F[1, 0] - F[0, 0], F[1, 1] - F[0, 1], -F[0, 0], -F[0, 1])
@@ -133,7 +135,7 @@ def _point_triangle_distance(F):
     return best
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _translational(F, r, OV, ON, OH, ODN, ODW, ODV, EV, DV, DI, DJ, DN, DW):
     """Validity, penetration depth, Exp. (5) margin and Lemma 1 for fingers F (3, 2)."""
     pen = -np.inf
@@ -170,7 +172,7 @@ def _translational(F, r, OV, ON, OH, ODN, ODW, ODV, EV, DV, DI, DJ, DN, DW):
 
 
 # ----------------------------------------------------------------------------- fit depth (LP)
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _vertex(EN, c, p, k, z):
     """Intersection of the lines ``n_p . s = c_p - z`` and ``n_k . s = c_k - z``."""
     det = EN[p, 0] * EN[k, 1] - EN[p, 1] * EN[k, 0]
@@ -181,7 +183,7 @@ def _vertex(EN, c, p, k, z):
     return sx, sy
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _edge_line(EN, c, p, k, q):
     """Length of edge k between neighbours p and q as ``a - b z`` of the inset z: (a, b)."""
     tx, ty = -EN[k, 1], EN[k, 0]
@@ -194,7 +196,7 @@ def _edge_line(EN, c, p, k, q):
     return a, b
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _fit_depth(EN, EA, c, nxt, prv, ea, eb):
     """``max_s min_k (c_k - n_k . s)`` for the sorted unit normals EN (cumulative angles EA).
 
@@ -237,7 +239,7 @@ def _fit_depth(EN, EA, c, nxt, prv, ea, eb):
         ea[q], eb[q] = _edge_line(EN, c, p, q, nxt[q])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _fit_offsets(F, EN, EH, phi, c):
     """Offsets ``c_k = h_k - max_i n_k . R(-phi) f_i`` (object rotated by phi)."""
     cs, sn = math.cos(phi), math.sin(phi)
@@ -252,7 +254,7 @@ def _fit_offsets(F, EN, EH, phi, c):
         c[k] = EH[k] - best
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _first_fit_of_triple(F, EN, EH, p, k, q, sigma, t_start, t_end, tol):
     """First theta in [t_start, t_end] with ``G_tau(sigma theta) >= tol`` (inf if none).
 
@@ -266,6 +268,8 @@ def _first_fit_of_triple(F, EN, EH, p, k, q, sigma, t_start, t_end, tol):
     lam[1] = _cross(EN[q, 0], EN[q, 1], EN[p, 0], EN[p, 1])
     lam[2] = _cross(EN[p, 0], EN[p, 1], EN[k, 0], EN[k, 1])
     tot = lam[0] + lam[1] + lam[2]
+    if not tot > 0.0:  # degenerate triple (not positively spanning): report no fit, i.e.
+        return np.inf  # the conservative verdict that the hole does not close here
     for a in range(3):
         lam[a] /= tot
     hsum = lam[0] * EH[p] + lam[1] * EH[k] + lam[2] * EH[q]
@@ -342,7 +346,7 @@ def _first_fit_of_triple(F, EN, EH, p, k, q, sigma, t_start, t_end, tol):
     return np.inf
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _first_closing(F, EN, EH, EA, sigma, t_end, c, nxt, prv, ea, eb):
     """First rotation (radians, >= 0, in direction sigma) at which the hole closes; inf if none
     before ``t_end``. Steps from one optimal normal triple's exact root to the next."""
@@ -359,7 +363,7 @@ def _first_closing(F, EN, EH, EA, sigma, t_end, c, nxt, prv, ea, eb):
     return np.inf
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _first_opening(F, DN, DW, sigma):
     """First rotation (radians, > 0, direction sigma) at which a pair stops overlapping."""
     best = np.inf
@@ -383,7 +387,7 @@ def _first_opening(F, DN, DW, sigma):
     return best
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def evaluate_kernel(FF, do_complete, r, OV, ON, OH, ODN, ODW, ODV, EV, EN, EH, EA,
                     DV, DI, DJ, DN, DW):
     """Evaluate K placements FF (K, 3, 2), object frame. Returns a (K, 10) float array:

@@ -19,7 +19,7 @@ from numba import njit
 from ._kernels import PAIR_TOL, _max_violation, _pair_point, _sd_poly
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def pair_tables(P, r, ODV, ODN, ODW, EV, DV, DI, DJ, DN, DW):
     """Pair tables ``(V, OK, Xx, Xy)`` for candidate finger positions P (n, 2), object frame."""
     n = P.shape[0]
@@ -42,12 +42,12 @@ def pair_tables(P, r, ODV, ODN, ODW, EV, DV, DI, DJ, DN, DW):
     return V, OK, Xx, Xy
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _same_sign(c0, c1, c2):
     return (c0 > 0.0 and c1 > 0.0 and c2 > 0.0) or (c0 < 0.0 and c1 < 0.0 and c2 < 0.0)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def best_exp5(V, OK, Xx, Xy, Tx, Ty):
     """Pass 1: (max Exp. (5) over caging triplets, number of caging triplets, triplets examined).
 
@@ -75,7 +75,7 @@ def best_exp5(V, OK, Xx, Xy, Tx, Ty):
     return best, count, n * (n - 1) * (n - 2) // 6
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def best_in_region(V, OK, Xx, Xy, Tx, Ty, D, thr, max_min, limit):
     """Pass 2: among caging triplets with Exp. (5) >= thr, the best Exp. (8).
 

@@ -84,17 +84,53 @@ def _edge_frames(poly: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return n, h, cum
 
 
+#: Vertices closer than this fraction of the shape's span, or turning by less than
+#: _MIN_TURN_RAD, are merged away: they carry no geometry and make normals ill-defined.
+_MIN_EDGE_REL = 1e-9
+_MIN_TURN_RAD = 1e-9
+
+
+def _clean(poly: np.ndarray, min_edge_m: float) -> np.ndarray:
+    """Drop vertices of a CCW convex polygon that make an edge shorter than ``min_edge_m`` or
+    turn by less than :data:`_MIN_TURN_RAD` (nearly collinear), until none is left."""
+    p = poly
+    while len(p) > 3:
+        e = np.roll(p, -1, axis=0) - p
+        ln = np.linalg.norm(e, axis=1)
+        e_in = np.roll(e, 1, axis=0)
+        ln_in = np.roll(ln, 1)
+        cross = e_in[:, 0] * e[:, 1] - e_in[:, 1] * e[:, 0]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            turn = cross / (ln_in * ln)
+        bad = (ln_in < min_edge_m) | ~(turn > _MIN_TURN_RAD)
+        if not bad.any():
+            break
+        p = np.delete(p, int(np.flatnonzero(bad)[0]), axis=0)
+    return p
+
+
 def _dilate(poly: np.ndarray, r: float) -> np.ndarray:
-    """CCW polygon inscribed in ``poly + disc(r)``: offset edges joined by chords of the arcs."""
+    """CCW polygon inscribed in ``poly + disc(r)``: offset edges joined by chords of the arcs.
+
+    A corner turning so little that its arc would be a chord shorter than about 1e-9 of the
+    shape gets one point instead, where the two offset edges meet (outside the arc by at most
+    ``r turn^2 / 8``, far below the chords' sagitta).
+    """
     if r == 0.0:
         return poly.copy()
     n, _, cum = _edge_frames(poly)
     m = len(poly)
+    span = float(np.ptp(poly, axis=0).max())
     out = []
     step = 2 * np.pi / ARC_SEGMENTS_PER_TURN
     for k in range(m):
         a0 = cum[k - 1] if k > 0 else cum[m - 1] - 2 * np.pi  # incoming edge normal angle
         a1 = cum[k]
+        if r * (a1 - a0) < 1e-6 * span:
+            mid = 0.5 * (a0 + a1)
+            out.append(poly[k] + r / np.cos(0.5 * (a1 - a0)) * np.array([[np.cos(mid),
+                                                                          np.sin(mid)]]))
+            continue
         segs = max(1, int(np.ceil((a1 - a0) / step - 1e-12)))
         phis = np.linspace(a0, a1, segs + 1)
         out.append(poly[k] + r * np.stack([np.cos(phis), np.sin(phis)], axis=1))
@@ -204,6 +240,7 @@ class ConvexShape:
         poly = pts[hull.vertices]  # scipy gives 2-D hull vertices counter-clockwise
         if _signed_area(poly) < 0:
             poly = poly[::-1]
+        poly = _clean(poly, _MIN_EDGE_REL * span)
         area = _signed_area(poly)
         if not area > 1e-12 * span * span:
             raise ValueError(f"the shape has zero area ({area:.3g} m^2): points are (nearly) "
@@ -220,7 +257,7 @@ class ConvexShape:
         centroid = np.array([np.sum((x + xn) * cr), np.sum((y + yn) * cr)]) / (6.0 * area)
 
         local = poly - centroid
-        ev = _dilate(local, r)
+        ev = _clean(_dilate(local, r), _MIN_EDGE_REL * span)
         n, h, ang = _edge_frames(ev)
         dv, di, dj = _difference_body(ev)
         on, oh, _ = _edge_frames(local)

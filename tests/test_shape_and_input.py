@@ -132,3 +132,26 @@ def test_import_pulls_in_no_heavy_frameworks():
             "'matplotlib') if m in sys.modules]; print(bad); sys.exit(1 if bad else 0)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.returncode == 0, out.stdout + out.stderr
+
+
+def test_near_duplicate_and_near_collinear_hull_points_are_merged():
+    """A perceived cloud can hold hull points 1e-13 m apart or turning by 1e-12 rad; their edge
+    normals are noise, and once crashed the kernels (division by zero)."""
+    from analytic import plan_cage
+    from analytic.planner import boundary_cloud
+
+    ang = np.linspace(0, 2 * np.pi, 40, endpoint=False)
+    cloud = np.c_[0.05 * np.cos(ang), 0.03 * np.sin(ang)]
+    cloud = np.vstack([cloud, cloud[3] + [4.8e-13, -2e-13],  # near-duplicate hull point
+                       0.5 * (cloud[7] + cloud[8]) + 1e-15])  # near-collinear hull point
+    for r in (0.0, 0.005):
+        s = ConvexShape(cloud, finger_radius=r)
+        assert s.n_vertices == 40
+        ev = s.eval_vertices
+        edges = np.linalg.norm(np.roll(ev, -1, axis=0) - ev, axis=1)
+        assert edges.min() > 1e-9 and np.all(np.diff(s.eval_angles) > 0)
+        for clearance in (0.0, 0.002):
+            plan = plan_cage(cloud, finger_radius=r, clearance=clearance, max_points=32)
+            assert plan.fingers is not None and plan.evaluation is not None
+    tri = boundary_cloud([[0, 0], [0.1, 0], [0.05, 0.0866]], 30)
+    assert ConvexShape(tri).n_vertices == 3  # edge points of a polygon are not vertices

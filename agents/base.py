@@ -1,0 +1,69 @@
+"""The interface every agent shares, and the result of one decision.
+
+An agent is anything with ``act(observation, info) -> action``: the observation and ``info`` of
+the env's ``reset`` in, an action ``(6,)`` float32 in [-1, 1] out (three ``(x, y)`` image
+points, see :mod:`cage_env.env`). :class:`Agent` is the small base class of the agents here;
+``name`` labels them in tables, and ``last_plan`` holds the agent's own notes on its last
+decision (for plots), or None.
+
+>>> import numpy as np
+>>> class Centre(Agent):
+...     name = "centre"
+...     def act(self, observation, info):
+...         return np.zeros(6, np.float32)
+>>> Centre().act(None, {}).tolist()
+[0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["Agent", "Decision", "FALLBACK_ACTION"]
+
+# A placement far from the image centre in three directions: what an agent returns when it has
+# nothing better (no object perceived, no caging triplet found). Image frame, [-1, 1].
+FALLBACK_ACTION = np.array([0.0, -0.9, 0.78, 0.45, -0.78, 0.45], dtype=np.float32)
+
+
+@dataclass(frozen=True, eq=False)
+class Decision:
+    """What an agent decided and what it saw on the way (for plots and debugging).
+
+    Attributes
+    ----------
+    fingers : (3, 2) ndarray or None
+        Planned finger positions, world frame, metres (None if the agent works in image space).
+    boundary : (n, 2) ndarray or None
+        The perceived (or true) object outline used, world frame, metres.
+    note : str
+        Why the fallback was used, or "".
+    """
+
+    fingers: np.ndarray | None = None
+    boundary: np.ndarray | None = None
+    note: str = ""
+
+
+class Agent:
+    """Base class: ``act(observation, info) -> action (6,) float32``.
+
+    ``obs_mode`` is the env observation the agent wants (``"uint8"`` heights, the env
+    default, or ``"depth_m"``); :func:`agents.evaluation.run_episodes` gives each agent the
+    same seeded episodes in the mode it asks for (the scene and the sensor noise are the same;
+    only the encoding differs).
+    """
+
+    name = "agent"
+    obs_mode = "uint8"
+
+    def __init__(self) -> None:
+        self.last_plan: Decision | None = None
+
+    def act(self, observation, info: dict) -> np.ndarray:  # pragma: no cover - interface
+        raise NotImplementedError
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(name={self.name!r})"

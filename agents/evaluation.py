@@ -1,0 +1,140 @@
+"""Score agents on the same env episodes with the env's evaluator, and summarise.
+
+Every agent gets the same episodes: one env per run, ``reset(seed=s)`` for the same list of
+seeds (the object, its pose, the camera tilt and the sensor noise all follow the seed). Every
+verdict and margin is the env's (:func:`analytic.evaluate` on the true object); this module
+computes none itself.
+
+>>> import gymnasium as gym, cage_env
+>>> from agents import RandomAgent
+>>> import numpy as np
+>>> env = gym.make("ThreeFingerCage-v0", object_set="test")
+>>> recs = run_episodes(RandomAgent(rng=np.random.default_rng(0)), env, [0, 1])
+>>> len(recs), recs[0].seed
+(2, 0)
+>>> s = summarise("random", recs, recs)
+>>> 0.0 <= s.success_rate <= 1.0
+True
+>>> env.close()
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["AgentSummary", "EpisodeRecord", "run_episodes", "summarise"]
+
+
+@dataclass(frozen=True, eq=False)
+class EpisodeRecord:
+    """One episode of one agent. Lengths in metres, world frame; ``latency_s`` is the wall
+    time of ``agent.act`` alone (seconds)."""
+
+    seed: int
+    object_name: str
+    object_family: str
+    success: bool
+    valid: bool
+    translational: bool
+    margin_m: float
+    latency_s: float
+    action: np.ndarray  # (6,) env action frame
+    fingers: np.ndarray  # (3, 2) world, metres (after clipping, from info)
+    observation: np.ndarray | None = None  # (H, W) uint8, kept for the first few episodes
+    polygon: np.ndarray | None = None  # (N, 2) true outline, world, metres (kept with obs)
+    camera: dict | None = None
+
+
+@dataclass(frozen=True)
+class AgentSummary:
+    """The comparison's row for one agent (rates in [0, 1], margins in metres).
+
+    ``margin_ratio``: mean over the episodes where both this agent and the privileged oracle
+    succeed of (this agent's Exp. (5) margin / the oracle's). ``success_on_cageable``: success
+    rate on the episodes where the privileged oracle succeeds.
+    """
+
+    name: str
+    episodes: int
+    success_rate: float
+    success_on_cageable: float
+    mean_margin_m: float
+    margin_ratio: float
+    invalid_rate: float
+    median_latency_ms: float
+
+    def row(self) -> list[str]:
+        def pct(x):
+            return "n/a" if not np.isfinite(x) else f"{100 * x:.1f}%"
+
+        mm = "n/a" if not np.isfinite(self.mean_margin_m) else f"{1000 * self.mean_margin_m:.2f}"
+        ratio = "n/a" if not np.isfinite(self.margin_ratio) else f"{self.margin_ratio:.2f}"
+        return [self.name, str(self.episodes), pct(self.success_rate),
+                pct(self.success_on_cageable), mm, ratio, pct(self.invalid_rate),
+                f"{self.median_latency_ms:.3g}"]
+
+
+def run_episodes(agent, env, seeds, *, keep_observations: int = 0,
+                 options: dict | None = None, view_env=None) -> list[EpisodeRecord]:
+    """Run ``agent`` for one step on each ``reset(seed=s)`` of ``env``; the first
+    ``keep_observations`` records keep their uint8 observation, true outline and camera.
+
+    ``view_env``: an env built with the same arguments but the ``obs_mode`` the agent wants;
+    it is reset with the same seed (the same scene and noise), the agent acts on its
+    observation, and the action is scored by ``env``.
+    """
+    recs = []
+    for k, seed in enumerate(seeds):
+        obs, info = env.reset(seed=int(seed), options=options)
+        seen, seen_info = obs, info
+        if view_env is not None:
+            seen, seen_info = view_env.reset(seed=int(seed), options=options)
+        t0 = time.perf_counter()
+        action = agent.act(seen, seen_info)
+        latency = time.perf_counter() - t0
+        action = np.asarray(action, dtype=np.float32).reshape(6)
+        _, _, _, _, out = env.step(action)
+        keep = k < keep_observations
+        mask = np.asarray(info["object_vertex_mask"], dtype=bool)
+        recs.append(EpisodeRecord(
+            seed=int(seed), object_name=str(info["object_name"]),
+            object_family=str(info.get("object_family", "")), success=bool(out["is_success"]),
+            valid=bool(out["valid"]), translational=bool(out["translational"]),
+            margin_m=float(out["margin"]), latency_s=latency, action=action,
+            fingers=np.asarray(out["fingers"], dtype=np.float64),
+            observation=np.asarray(obs)[..., 0].copy() if keep else None,
+            polygon=np.asarray(info["object_polygon"])[mask].copy() if keep else None,
+            camera=info["camera"] if keep else None))
+    return recs
+
+
+def summarise(name: str, records: list[EpisodeRecord],
+              reference: list[EpisodeRecord]) -> AgentSummary:
+    """The table row of ``records`` against the privileged oracle's ``reference`` records of
+    the same seeds."""
+    if [r.seed for r in records] != [r.seed for r in reference]:
+        raise ValueError("records and reference must cover the same seeds in the same order")
+    if not records:
+        raise ValueError("no episodes to summarise")
+    succ = np.array([r.success for r in records])
+    ref = np.array([r.success for r in reference])
+    m = np.array([r.margin_m for r in records])
+    mref = np.array([r.margin_m for r in reference])
+    both = succ & ref & (mref > 0)
+    return AgentSummary(
+        name=name, episodes=len(records), success_rate=float(succ.mean()),
+        success_on_cageable=float(succ[ref].mean()) if ref.any() else float("nan"),
+        mean_margin_m=float(m[succ].mean()) if succ.any() else float("nan"),
+        margin_ratio=float(np.mean(m[both] / mref[both])) if both.any() else float("nan"),
+        invalid_rate=float(np.mean([not r.valid for r in records])),
+        median_latency_ms=float(1000 * np.median([r.latency_s for r in records])))
+
+
+def family_success(records: list[EpisodeRecord]) -> dict[str, float]:
+    """Success rate per object family."""
+    fams = sorted({r.object_family for r in records})
+    return {f: float(np.mean([r.success for r in records if r.object_family == f]))
+            for f in fams}

@@ -1,0 +1,109 @@
+"""Conversions between the env's action, image and world frames, done from ``info`` alone.
+
+An agent sees only the observation and the ``info`` dict of ``reset``. ``info["camera"]`` is
+the episode's :class:`analytic.Camera` (as a dict), which is all that is needed to turn finger
+positions on the table (world frame, metres) into the env's action and back, and to turn the
+default uint8 observation (height above the table, linear over ``height_range_m``) back into
+the z-depth (metres) that :mod:`analytic.perception` reads.
+
+The action convention is the env's (see :mod:`cage_env.env`): a pair ``(x, y)`` in [-1, 1] is
+the pixel ``u = (x + 1) / 2 * W``, ``v = (1 - y) / 2 * H``, and the finger goes where that
+pixel's ray meets the table.
+
+>>> import numpy as np
+>>> from analytic import Camera
+>>> cam = Camera.look_down(width=64, height=64, fov_y_rad=np.deg2rad(45), height_m=0.5)
+>>> fingers = np.array([[0.0, 0.0], [0.05, 0.0], [0.0, 0.05]])  # (3, 2) world, metres
+>>> a = world_to_action(fingers, cam)
+>>> a.shape, a.dtype, bool(np.allclose(action_to_world(a, cam), fingers, atol=1e-7))
+((6,), dtype('float32'), True)
+>>> h = np.zeros((64, 64, 1), np.uint8)  # empty table
+>>> d = height_uint8_to_depth(h, cam)
+>>> bool(np.allclose(d, cam.depth_of_table(*cam.pixel_centres())))
+True
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from analytic import Camera
+
+__all__ = [
+    "DEFAULT_HEIGHT_RANGE_M",
+    "action_to_world",
+    "camera_from_info",
+    "height_uint8_to_depth",
+    "observation_depth",
+    "world_to_action",
+]
+
+DEFAULT_HEIGHT_RANGE_M = (0.0, 0.1275)  # (metres) the env's default uint8 height encoding
+
+
+def camera_from_info(info: dict) -> Camera:
+    """The episode's camera from a ``reset``/``step`` info dict (``info["camera"]``)."""
+    if not isinstance(info, dict) or "camera" not in info:
+        raise ValueError("info must be the env's info dict, with a 'camera' entry")
+    cam = info["camera"]
+    return cam if isinstance(cam, Camera) else Camera.from_dict(cam)
+
+
+def world_to_action(fingers, camera: Camera) -> np.ndarray:
+    """Action ``(6,)`` float32 of fingers ``(3, 2)`` (world frame, metres) through ``camera``.
+
+    Values outside [-1, 1] mean a finger outside the view (the env clips them).
+    """
+    f = np.asarray(fingers, dtype=np.float64)
+    if f.shape != (3, 2) or not np.all(np.isfinite(f)):
+        raise ValueError(f"fingers must be a finite (3, 2) array of metres, got shape {f.shape}")
+    u, v, _ = camera.project(np.column_stack([f, np.full(3, camera.table_height_m)]))
+    a = np.column_stack([2.0 * u / camera.width - 1.0, 1.0 - 2.0 * v / camera.height])
+    return a.reshape(6).astype(np.float32)
+
+
+def action_to_world(action, camera: Camera) -> np.ndarray:
+    """Finger positions ``(3, 2)`` (world frame, metres) of an action ``(6,)`` or ``(3, 2)``."""
+    a = np.asarray(action, dtype=np.float64)
+    if a.size != 6 or not np.all(np.isfinite(a)):
+        raise ValueError(f"action must be 6 finite numbers, got shape {a.shape}")
+    a = a.reshape(3, 2)
+    u = (a[:, 0] + 1.0) * 0.5 * camera.width
+    v = (1.0 - a[:, 1]) * 0.5 * camera.height
+    return camera.backproject_to_table(u, v)
+
+
+def _ray_z(camera: Camera) -> np.ndarray:
+    """(H, W) world-z of every pixel-centre ray scaled to unit camera z (negative: looking down)."""
+    u, v = camera.pixel_centres()
+    return (camera.rays(u, v) @ camera.rotation.T)[..., 2]
+
+
+def height_uint8_to_depth(obs, camera: Camera,
+                          height_range_m=DEFAULT_HEIGHT_RANGE_M) -> np.ndarray:
+    """z-depth ``(H, W)`` float64 (metres) of a uint8 height observation ``(H, W)`` or
+    ``(H, W, 1)``: the inverse of the env's encoding, up to its 0.5 mm quantisation.
+
+    Missing readings were encoded as 0, like the table, so they come back as table depth.
+    """
+    h8 = np.asarray(obs)
+    if h8.ndim == 3 and h8.shape[-1] == 1:
+        h8 = h8[..., 0]
+    if h8.shape != (camera.height, camera.width):
+        raise ValueError(f"observation shape {np.shape(obs)} does not match the camera "
+                         f"({camera.height}, {camera.width})")
+    lo, hi = (float(x) for x in height_range_m)
+    h = lo + h8.astype(np.float64) * ((hi - lo) / 255.0)
+    above = camera.position[2] - camera.table_height_m
+    return (h - above) / _ray_z(camera)
+
+
+def observation_depth(obs, info: dict, height_range_m=DEFAULT_HEIGHT_RANGE_M) -> np.ndarray:
+    """z-depth ``(H, W)`` (metres) of an observation of either ``obs_mode``: a float
+    observation is already depth in metres, a uint8 one is decoded with the info's camera."""
+    a = np.asarray(obs)
+    cam = camera_from_info(info)
+    if a.dtype == np.uint8:
+        return height_uint8_to_depth(a, cam, height_range_m)
+    d = a[..., 0] if a.ndim == 3 else a
+    return np.asarray(d, dtype=np.float64)

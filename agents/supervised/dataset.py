@@ -1,0 +1,148 @@
+"""Dataset of (height image, privileged-oracle placement) pairs from the *train* object set.
+
+Every shape is planned once in its own frame (:class:`~agents.oracle.PrivilegedOracleAgent`'s
+planner on the true outline, ``require_complete=True``), then rendered at ``poses_per_shape``
+random poses by the env; the fingers follow the pose (caging is invariant under rigid
+motions). Only complete-cage labels are kept. Arrays:
+
+==============  ===================  ==================================================
+``images``      (N, H, W) uint8      the env observation (height above the table)
+``actions``     (N, 6) float32       the label: three (x, y) fingers, env action frame
+``margins``     (N,) float32         Exp. (5) margin of the label, metres
+``shape_ids``   (N,) int32           which shape (for train / validation splits by shape)
+==============  ===================  ==================================================
+
+``python -m agents.supervised.dataset --shapes 3000 --poses 8 --out data/sup_train.npz``
+
+>>> ds = make_dataset(n_shapes=2, poses_per_shape=2, seed=0, progress=False)
+>>> ds.images.shape[1:], ds.actions.shape[1], ds.images.dtype
+((64, 64), 6, dtype('uint8'))
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..frames import world_to_action
+from ..oracle import PlannerOptions
+
+__all__ = ["PlacementDataset", "label_shape", "make_dataset", "main"]
+
+
+@dataclass(frozen=True, eq=False)
+class PlacementDataset:
+    """Images ``(N, H, W)`` uint8, actions ``(N, 6)`` float32 (env action frame), margins
+    ``(N,)`` metres, shape ids ``(N,)``; ``meta``: how it was made."""
+
+    images: np.ndarray
+    actions: np.ndarray
+    margins: np.ndarray
+    shape_ids: np.ndarray
+    meta: dict
+
+    def __len__(self) -> int:
+        return len(self.actions)
+
+    def save(self, path) -> Path:
+        p = Path(path)
+        p.parent.mkdir(parents=True, exist_ok=True)
+        np.savez_compressed(p, images=self.images, actions=self.actions, margins=self.margins,
+                            shape_ids=self.shape_ids, meta=np.array(repr(self.meta)))
+        return p
+
+    @classmethod
+    def load(cls, path) -> PlacementDataset:
+        import ast
+
+        with np.load(path) as z:
+            return cls(z["images"], z["actions"], z["margins"], z["shape_ids"],
+                       ast.literal_eval(str(z["meta"])))
+
+
+def label_shape(polygon_local: np.ndarray, options: PlannerOptions, n_points: int = 64):
+    """The privileged oracle's fingers ``(3, 2)`` (object frame, metres) and Exp. (5) margin for
+    one outline (``n_points`` evenly spaced boundary points), or ``(None, nan)`` when it finds
+    no complete cage."""
+    from analytic.planner import boundary_cloud
+
+    plan = options.plan(boundary_cloud(polygon_local, n_points))
+    if plan.fingers is None or not plan.complete:
+        return None, float("nan")
+    return plan.fingers, float(plan.evaluation.margin)
+
+
+def make_dataset(*, n_shapes: int = 1000, poses_per_shape: int = 8, seed: int = 0,
+                 clearance_m: float = 0.001, env_kwargs: dict | None = None,
+                 progress: bool = True) -> PlacementDataset:
+    """Render and label ``n_shapes`` fresh train shapes at ``poses_per_shape`` poses each."""
+    import gymnasium as gym
+
+    import cage_env
+    from cage_env.objects import ObjectSampler
+
+    if n_shapes < 1 or poses_per_shape < 1:
+        raise ValueError("n_shapes and poses_per_shape must be >= 1")
+    kw = dict(object_set="train", object_pool_size=None)
+    kw.update(env_kwargs or {})
+    if kw.get("object_set") != "train":
+        raise ValueError("the supervised dataset is made from the train set only")
+    env = gym.make(cage_env.ENV_ID, **kw)
+    radius = env.unwrapped.finger_radius_m
+    opts = PlannerOptions(clearance_m=clearance_m, finger_radius_m=radius, max_points=None)
+    rng = np.random.default_rng([seed, 7])
+    sampler = ObjectSampler("train", None)
+    images, actions, margins, ids = [], [], [], []
+    t0 = time.perf_counter()
+    n_labelled = 0
+    for k in range(n_shapes):
+        obj = sampler.sample(rng)
+        local, margin = label_shape(obj.polygon, opts)
+        if local is None:
+            continue
+        n_labelled += 1
+        for _ in range(poses_per_shape):
+            obs, info = env.reset(seed=int(rng.integers(2**31)), options={"object": obj})
+            x, y, th = info["object_pose"]
+            c, s = np.cos(th), np.sin(th)
+            world = local @ np.array([[c, s], [-s, c]]) + [x, y]
+            a = world_to_action(world, env.unwrapped.camera)
+            if np.any(np.abs(a) > 1.0):
+                continue
+            images.append(obs[..., 0])
+            actions.append(a)
+            margins.append(margin)
+            ids.append(k)
+        if progress and (k + 1) % 200 == 0:
+            print(f"  {k + 1}/{n_shapes} shapes, {len(actions)} samples, "
+                  f"{time.perf_counter() - t0:.0f} s", flush=True)
+    env.close()
+    meta = dict(n_shapes=n_shapes, n_labelled=n_labelled, poses_per_shape=poses_per_shape,
+                seed=seed, clearance_m=clearance_m, env_kwargs=kw,
+                seconds=round(time.perf_counter() - t0, 1))
+    return PlacementDataset(np.stack(images), np.stack(actions).astype(np.float32),
+                            np.asarray(margins, np.float32), np.asarray(ids, np.int32), meta)
+
+
+def main(argv: list[str] | None = None) -> PlacementDataset:
+    ap = argparse.ArgumentParser(description="privileged-oracle placement dataset (train set)")
+    ap.add_argument("--shapes", type=int, default=3000)
+    ap.add_argument("--poses", type=int, default=8)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--clearance-m", type=float, default=0.001)
+    ap.add_argument("--out", default="data/sup_train.npz")
+    a = ap.parse_args(argv)
+    ds = make_dataset(n_shapes=a.shapes, poses_per_shape=a.poses, seed=a.seed,
+                      clearance_m=a.clearance_m)
+    path = ds.save(a.out)
+    print(f"{len(ds)} samples from {ds.meta['n_labelled']} shapes in {ds.meta['seconds']} s "
+          f"-> {path}")
+    return ds
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,189 @@
+"""The placement CNN, its set loss and the image symmetries used for augmentation.
+
+:class:`PlacementNet` maps a height image ``(B, 1, H, W)`` (uint8 values scaled to [0, 1]) to
+three fingers ``(B, 3, 2)`` in the env's action frame (tanh, so in [-1, 1]).
+
+Three unordered fingers are a set. :func:`set_loss` is the smallest of the six per-ordering
+squared errors between prediction and label, so the network may output the fingers in any
+order and is never penalised for relabelling (the caging verdict is invariant under it).
+
+:func:`dihedral` applies one of the eight symmetries of the square to images and labels
+together: a mirrored or quarter-turned scene is as valid a training example as the original,
+and the caging verdict is invariant under rigid motions and reflections.
+
+>>> import torch
+>>> pred = torch.tensor([[[0.1, 0.2], [0.3, 0.4], [0.5, 0.6]]])
+>>> float(set_loss(pred, pred.flip(1)))  # a relabelling costs nothing
+0.0
+>>> img = torch.arange(4.0).view(1, 1, 2, 2)
+>>> im2, lab2 = dihedral(img, torch.tensor([[[0.5, 0.25]] * 3]), 1)  # mirror left-right
+>>> im2[0, 0].tolist(), lab2[0, 0].tolist()
+([[1.0, 0.0], [3.0, 2.0]], [-0.5, 0.25])
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import torch
+from torch import nn
+
+from ..networks import ConvTrunk
+
+__all__ = ["PERMUTATIONS", "PlacementNet", "dihedral", "multi_hypothesis_loss", "set_loss"]
+
+PERMUTATIONS = torch.tensor(list(itertools.permutations(range(3))))  # (6, 3)
+
+
+class PlacementNet(nn.Module):
+    """``(B, 1, H, W)`` in [0, 1] -> ``(B, 3, 2)`` fingers in the action frame.
+
+    ``head="fc"``: CoordConv trunk and a linear layer (tanh). ``head="heatmap"``: a small
+    encoder-decoder whose three output maps at half resolution are turned into points by a
+    spatial soft-argmax (translation-equivariant, sub-pixel). ``hypotheses`` > 1: that many
+    placements and a score each (see :func:`multi_hypothesis_loss`). ``crop``: the net works
+    on object-centred crops (:mod:`agents.supervised.crop`); ``forward`` and
+    ``forward_all`` then take and return crop-frame values, and :meth:`place` does the
+    whole image -> action mapping.
+    """
+
+    def __init__(self, width: int = 24, features_dim: int = 256,
+                 image_hw: tuple[int, int] = (64, 64), head: str = "fc",
+                 hypotheses: int = 1, crop: bool = False) -> None:
+        super().__init__()
+        if head not in ("fc", "heatmap"):
+            raise ValueError(f"head must be 'fc' or 'heatmap', got {head!r}")
+        if int(hypotheses) < 1 or (head == "heatmap" and hypotheses != 1):
+            raise ValueError("hypotheses must be >= 1 (and 1 with the heatmap head)")
+        self.config = dict(width=int(width), features_dim=int(features_dim),
+                           image_hw=tuple(int(x) for x in image_hw), head=head,
+                           hypotheses=int(hypotheses), crop=bool(crop))
+        k = int(hypotheses)
+        if head == "fc":
+            self.trunk = ConvTrunk(1, features_dim, width, image_hw, first_stride=2)
+            self.head = nn.Linear(features_dim, 6 * k + (k if k > 1 else 0))
+        else:
+            self.heat = HeatmapNet(width)
+
+    def forward_all(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor | None]:
+        """All hypotheses ``(B, K, 3, 2)`` and their logits ``(B, K)`` (None when K = 1)."""
+        if self.config["head"] == "heatmap":
+            return self.heat(x)[:, None], None
+        k = self.config["hypotheses"]
+        out = self.head(self.trunk(x))
+        fingers = torch.tanh(out[:, :6 * k]).view(-1, k, 3, 2)
+        return fingers, (out[:, 6 * k:] if k > 1 else None)
+
+    def place(self, images: torch.Tensor, inflate: float = 0.0) -> torch.Tensor:
+        """Fingers ``(B, 3, 2)`` in the action frame for whole images ``(B, 1, H, W)`` in
+        [0, 1] (crops first when the net was trained on crops). ``inflate`` moves every
+        finger away from the crop centre by that fraction of its distance (crop nets only):
+        the regression's errors put fingers inside the object far more often than outside
+        it, and a finger inside is an invalid placement."""
+        if not self.config.get("crop"):
+            return self(images)
+        from .crop import canonical_crop, from_crop
+
+        crops, c, s = canonical_crop(images)
+        return from_crop(self(crops) * (1.0 + inflate), c, s).clamp(-1.0, 1.0)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        """The chosen fingers ``(B, 3, 2)``: the hypothesis with the largest logit."""
+        fingers, logits = self.forward_all(x)
+        if logits is None:
+            return fingers[:, 0]
+        return fingers[torch.arange(len(fingers)), logits.argmax(dim=1)]
+
+
+def _block(cin: int, cout: int, stride: int = 1) -> nn.Sequential:
+    return nn.Sequential(nn.Conv2d(cin, cout, 3, stride=stride, padding=1), nn.ReLU())
+
+
+class HeatmapNet(nn.Module):
+    """Encoder (stride 2, 4, 8, 16) and decoder back to stride 2 with skips; three maps, a
+    spatial softmax each, and their expected pixel centre in the action frame."""
+
+    def __init__(self, width: int = 16) -> None:
+        super().__init__()
+        w = int(width)
+        self.e1, self.e2 = _block(3, w, 2), _block(w, 2 * w, 2)
+        self.e3, self.e4 = _block(2 * w, 2 * w, 2), _block(2 * w, 4 * w, 2)
+        self.d3, self.d2 = _block(6 * w, 2 * w), _block(4 * w, 2 * w)
+        self.d1 = _block(3 * w, w)
+        self.out = nn.Conv2d(w, 3, 1)
+        self.up = nn.Upsample(scale_factor=2, mode="nearest")
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        from ..networks import coord_channels
+
+        e1 = self.e1(coord_channels(x))
+        e2 = self.e2(e1)
+        e3 = self.e3(e2)
+        e4 = self.e4(e3)
+        d3 = self.d3(torch.cat([self.up(e4), e3], 1))
+        d2 = self.d2(torch.cat([self.up(d3), e2], 1))
+        d1 = self.d1(torch.cat([self.up(d2), e1], 1))
+        logits = self.out(d1)  # (B, 3, h, w)
+        b, k, h, w = logits.shape
+        prob = torch.softmax(logits.view(b, k, h * w), dim=-1).view(b, k, h, w)
+        xs = (torch.arange(w, device=x.device, dtype=x.dtype) + 0.5) * (2.0 / w) - 1.0
+        ys = 1.0 - (torch.arange(h, device=x.device, dtype=x.dtype) + 0.5) * (2.0 / h)
+        px = (prob.sum(dim=2) * xs).sum(dim=-1)
+        py = (prob.sum(dim=3) * ys).sum(dim=-1)
+        return torch.stack([px, py], dim=-1)  # (B, 3, 2)
+
+
+def set_loss(pred: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+    """Mean over the batch of ``min over the 6 orderings`` of the summed squared finger error.
+
+    ``pred``, ``target``: ``(B, 3, 2)``.
+    """
+    if pred.shape != target.shape or pred.shape[-2:] != (3, 2):
+        raise ValueError(f"pred and target must both be (B, 3, 2), got {tuple(pred.shape)} and "
+                         f"{tuple(target.shape)}")
+    return _set_err(pred, target).mean()
+
+
+def multi_hypothesis_loss(fingers: torch.Tensor, logits: torch.Tensor | None,
+                          target: torch.Tensor, relax: float = 0.05) -> torch.Tensor:
+    """Multiple-choice learning for a multimodal label (a disc or a regular polygon has many
+    equally good cages; a single regression would average them into the object).
+
+    ``fingers`` ``(B, K, 3, 2)``, ``logits`` ``(B, K)`` or None, ``target`` ``(B, 3, 2)``:
+    the best hypothesis takes the set loss (the others a ``relax`` share, so that none dies),
+    and the logits learn, by cross-entropy, which hypothesis is best.
+    """
+    b, k = fingers.shape[:2]
+    per = torch.stack([_set_err(fingers[:, i], target) for i in range(k)], dim=1)  # (B, K)
+    best = per.argmin(dim=1)
+    wta = per.gather(1, best[:, None])[:, 0]
+    loss = (1.0 - relax) * wta.mean() + relax * per.mean()
+    if logits is not None:
+        loss = loss + 0.1 * nn.functional.cross_entropy(logits, best)
+    return loss
+
+
+def _set_err(pred: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+    perm = target[:, PERMUTATIONS.to(target.device)]  # (B, 6, 3, 2)
+    return ((pred[:, None] - perm) ** 2).sum(dim=(-1, -2)).min(dim=1).values
+
+
+def dihedral(images: torch.Tensor, fingers: torch.Tensor, k: int):
+    """Symmetry ``k`` in 0..7 of images ``(B, C, H, W)`` (square) and fingers ``(B, 3, 2)``.
+
+    Bit 0 mirrors left-right (x -> -x), bit 1 mirrors top-bottom (y -> -y), bit 2 transposes
+    (swaps rows and columns: (x, y) -> (-y, -x)); the transpose is applied last.
+    """
+    if not 0 <= int(k) < 8:
+        raise ValueError(f"k must be in 0..7, got {k}")
+    img, f = images, fingers.clone()
+    if k & 1:
+        img = img.flip(-1)
+        f[..., 0] = -f[..., 0]
+    if k & 2:
+        img = img.flip(-2)
+        f[..., 1] = -f[..., 1]
+    if k & 4:
+        img = img.transpose(-1, -2)
+        f = torch.stack([-f[..., 1], -f[..., 0]], dim=-1)
+    return img, f

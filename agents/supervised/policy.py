@@ -1,0 +1,79 @@
+""":class:`SupervisedAgent`: the learned placement network behind the shared ``act`` interface.
+
+The decision is one forward pass of :class:`~agents.supervised.model.PlacementNet` on the
+observation (no perception, no planning, no evaluator call), on one CPU thread by default.
+
+>>> import numpy as np
+>>> from agents.supervised.model import PlacementNet
+>>> agent = SupervisedAgent(PlacementNet(width=8, features_dim=16))
+>>> a = agent.act(np.zeros((64, 64, 1), np.uint8), {})
+>>> a.shape, a.dtype, bool(np.all(np.abs(a) <= 1))
+((6,), dtype('float32'), True)
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from ..base import Agent
+from .model import PlacementNet
+
+__all__ = ["SupervisedAgent", "load_placement_net", "save_placement_net"]
+
+
+def save_placement_net(net: PlacementNet, path, extra: dict | None = None) -> Path:
+    """Write the weights and the constructor config (a small ``.pt`` file)."""
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    torch.save({"config": net.config, "state_dict": net.state_dict(), "extra": extra or {}}, p)
+    return p
+
+
+def load_placement_net(path) -> PlacementNet:
+    """Inverse of :func:`save_placement_net` (on the CPU)."""
+    p = Path(path)
+    if not p.exists():
+        raise ValueError(f"no placement network at {p}; train one with "
+                         f"`python -m agents.supervised.train`")
+    blob = torch.load(p, map_location="cpu", weights_only=False)
+    net = PlacementNet(**blob["config"])
+    net.load_state_dict(blob["state_dict"])
+    net.extra = dict(blob.get("extra") or {})
+    return net.eval()
+
+
+class SupervisedAgent(Agent):
+    """Acts with a :class:`PlacementNet` (or the path of a saved one) on uint8 observations."""
+
+    name = "supervised CNN"
+
+    def __init__(self, net: PlacementNet | str | Path, *, device: str = "cpu",
+                 num_threads: int | None = 1, inflate: float | None = None) -> None:
+        super().__init__()
+        if num_threads is not None:
+            torch.set_num_threads(int(num_threads))
+        self.net = load_placement_net(net) if isinstance(net, (str, Path)) else net.eval()
+        self.device = torch.device(device)
+        # inflate: see PlacementNet.place; None takes the value stored with the saved net
+        # (chosen on train-set episodes, never on the test set).
+        if inflate is None:
+            inflate = float(getattr(self.net, "extra", {}).get("inflate", 0.0))
+        if not (np.isfinite(inflate) and -0.5 < inflate < 2.0):
+            raise ValueError(f"inflate must be a fraction in (-0.5, 2), got {inflate}")
+        self.inflate = float(inflate)
+        self.net.to(self.device)
+
+    @torch.inference_mode()
+    def act(self, observation, info: dict) -> np.ndarray:
+        obs = np.asarray(observation)
+        if obs.dtype != np.uint8:
+            raise ValueError("SupervisedAgent needs the env's uint8 observation (obs_mode="
+                             f"'uint8'), got dtype {obs.dtype}")
+        if obs.ndim == 3:
+            obs = obs[..., 0]
+        x = torch.from_numpy(np.ascontiguousarray(obs)).to(self.device, torch.float32)
+        out = self.net.place(x.view(1, 1, *obs.shape) / 255.0, self.inflate)
+        return out.view(6).cpu().numpy().astype(np.float32)

@@ -1,0 +1,127 @@
+"""Every agent acts on the env; the oracle cages the paper's objects; frames round-trip."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+gym = pytest.importorskip("gymnasium")
+cage_env = pytest.importorskip("cage_env")
+
+from agents import (  # noqa: E402
+    OracleAgent,
+    PlannerOptions,
+    PrivilegedOracleAgent,
+    RandomAgent,
+    TriangleHeuristicAgent,
+    action_to_world,
+    camera_from_info,
+    height_uint8_to_depth,
+    world_to_action,
+)
+from agents.evaluation import run_episodes, summarise  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def env():
+    e = gym.make(cage_env.ENV_ID, object_set="test")
+    yield e
+    e.close()
+
+
+@pytest.fixture(scope="module")
+def depth_env():
+    e = gym.make(cage_env.ENV_ID, object_set="test", obs_mode="depth_m")
+    yield e
+    e.close()
+
+
+def _agents():
+    torch = pytest.importorskip("torch")
+    torch.set_num_threads(1)
+    from agents.supervised import PlacementNet, SupervisedAgent
+
+    return [PrivilegedOracleAgent(), OracleAgent(), OracleAgent(obs_mode="uint8"),
+            TriangleHeuristicAgent(rng=np.random.default_rng(0)),
+            RandomAgent(rng=np.random.default_rng(0)),
+            SupervisedAgent(PlacementNet(width=8, features_dim=16))]
+
+
+def test_every_agent_acts_on_the_env(env, depth_env):
+    for agent in _agents():
+        view = depth_env if agent.obs_mode == "depth_m" else None
+        recs = run_episodes(agent, env, [3, 4], view_env=view)
+        for r in recs:
+            assert r.action.shape == (6,) and r.action.dtype == np.float32
+            assert env.action_space.contains(r.action), agent
+            assert np.isfinite(r.margin_m) and r.latency_s >= 0
+
+
+def test_frames_round_trip_through_the_env_camera(env):
+    obs, info = env.reset(seed=11)
+    cam = camera_from_info(info)
+    fingers = np.array([[0.01, -0.02], [0.05, 0.03], [-0.04, 0.02]])
+    a = world_to_action(fingers, cam)
+    assert np.allclose(a, env.unwrapped.world_to_action(fingers), atol=1e-6)
+    assert np.allclose(action_to_world(a, cam), fingers, atol=1e-6)
+    with pytest.raises(ValueError, match="finite"):
+        world_to_action(np.full((3, 2), np.nan), cam)
+
+
+def test_uint8_height_decodes_to_depth(env, depth_env):
+    obs, info = env.reset(seed=5)
+    obs_d, _ = depth_env.reset(seed=5)
+    d = height_uint8_to_depth(obs, camera_from_info(info))
+    ok = (obs_d[..., 0] > 0) & (obs[..., 0] > 0)  # readings present, above the table
+    assert np.nanmax(np.abs(d[ok] - obs_d[..., 0][ok])) < 1e-3  # 0.5 mm height levels
+
+
+_MOUSE = pytest.mark.xfail(reason="the egg-shaped mouse (privileged Exp. (5) margin 1.2-3.9 mm) "
+                           "is only translationally caged from perceived depth at 64-256 px: "
+                           "it escapes by rotating", strict=True)
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=_MOUSE) if n == "mouse" else n
+                                  for n in cage_env.PAPER_OBJECTS])
+def test_oracle_cages_the_paper_objects(name):
+    # A paper-like sensor resolution (the paper's Kinect: 640 x 480): 256 x 256 pixels of
+    # 1.6 mm. At the env's default 64 x 64 (6.5 mm pixels) see results/compare.md.
+    env = gym.make(cage_env.ENV_ID, object_set="paper", obs_mode="depth_m", width=256,
+                   height=256)
+    agent = OracleAgent(clearance_m=0.002)
+    wins = 0
+    for seed in range(3):
+        obs, info = env.reset(seed=seed, options={"object": name})
+        _, _, _, _, out = env.step(agent.act(obs, info))
+        wins += out["is_success"]
+    env.close()
+    assert wins >= 2, f"OracleAgent caged {name} in {wins}/3 episodes"
+
+
+def test_privileged_oracle_is_the_reference(env):
+    priv = PrivilegedOracleAgent()
+    recs = run_episodes(priv, env, range(6))
+    s = summarise("priv", recs, recs)
+    assert s.success_rate > 0
+    assert s.margin_ratio == pytest.approx(1.0)
+
+
+def test_bad_options_raise():
+    with pytest.raises(ValueError, match="clearance_m"):
+        PlannerOptions(clearance_m=-1.0)
+    with pytest.raises(ValueError, match="require_complete"):
+        PlannerOptions(require_complete="sometimes")
+    with pytest.raises(ValueError, match="obs_mode"):
+        OracleAgent(obs_mode="rgb")
+    with pytest.raises(ValueError, match="rng"):
+        RandomAgent(rng=42)
+    with pytest.raises(ValueError, match="object_polygon"):
+        PrivilegedOracleAgent().act(None, {"camera": {}})
+
+
+def test_heuristic_fingers_cover_the_object():
+    agent = TriangleHeuristicAgent(clearance_m=0.001)
+    square = np.array([[0, 0], [0.1, 0], [0.1, 0.1], [0, 0.1]])
+    f = agent.fingers_for(square, 0.0)
+    r = np.linalg.norm(f - [0.05, 0.05], axis=1)
+    assert np.allclose(r, np.sqrt(2) * 0.05 + 0.005 + 0.001)

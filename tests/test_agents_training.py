@@ -1,0 +1,100 @@
+"""Tiny training runs (seconds): PPO, SAC and the supervised CNN; compare.py --smoke."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch")
+pytest.importorskip("stable_baselines3")
+pytest.importorskip("cage_env")
+
+torch.set_num_threads(1)
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac"])
+def test_tiny_training_run(algo, tmp_path):
+    from agents import SB3Agent
+    from agents.train import TrainConfig, train
+
+    cfg = TrainConfig(algo=algo, timesteps=64, n_envs=1, seed=0, out_dir=str(tmp_path / algo),
+                      eval_freq=32, eval_episodes=2, progress_bar=False)
+    res = train(cfg)
+    assert res.model_path.exists() and (tmp_path / algo / "config.yml").exists()
+    agent = SB3Agent.load(res.model_path)
+    a = agent.act(np.zeros((64, 64, 1), np.uint8), {})
+    assert a.shape == (6,) and np.all(np.abs(a) <= 1)
+
+
+def test_train_cli_parses_env_kwargs():
+    from agents.train import _parse_env_kwargs, load_hyperparams
+
+    assert _parse_env_kwargs(["object_set:train", "finger_radius_m=0.004"]) == {
+        "object_set": "train", "finger_radius_m": 0.004}
+    with pytest.raises(ValueError, match="key:value"):
+        _parse_env_kwargs(["oops"])
+    assert load_hyperparams("ppo")["policy"] == "CnnPolicy"
+    with pytest.raises(ValueError, match="algo"):
+        from agents.train import TrainConfig
+
+        TrainConfig(algo="dqn")
+
+
+def test_set_loss_and_symmetries():
+    from agents.supervised.model import PERMUTATIONS, dihedral, set_loss
+
+    rng = np.random.default_rng(0)
+    y = torch.tensor(rng.uniform(-1, 1, (4, 3, 2)), dtype=torch.float32)
+    for p in PERMUTATIONS:
+        assert float(set_loss(y[:, p], y)) == pytest.approx(0.0, abs=1e-7)
+    img = torch.tensor(rng.random((4, 1, 8, 8)), dtype=torch.float32)
+    for k in range(8):  # a symmetry keeps the pixel under each finger
+        im2, y2 = dihedral(img, y, k)
+        col = lambda f: ((f[..., 0] + 1) * 4).floor().clamp(0, 7).long()  # noqa: E731
+        row = lambda f: ((1 - f[..., 1]) * 4).floor().clamp(0, 7).long()  # noqa: E731
+        b = torch.arange(4)[:, None]
+        assert torch.equal(img[b, 0, row(y), col(y)], im2[b, 0, row(y2), col(y2)])
+
+
+def test_tiny_supervised_run(tmp_path):
+    from agents.supervised import SupervisedAgent
+    from agents.supervised.dataset import PlacementDataset, make_dataset
+    from agents.supervised.policy import save_placement_net
+    from agents.supervised.train import train_placement
+
+    ds = make_dataset(n_shapes=4, poses_per_shape=2, seed=1, progress=False)
+    path = ds.save(tmp_path / "ds.npz")
+    ds2 = PlacementDataset.load(path)
+    assert len(ds2) == len(ds) and ds2.meta["n_shapes"] == 4
+    for kw in (dict(), dict(crop=True, hypotheses=3)):
+        res = train_placement(ds2, epochs=2, width=8, features_dim=16, progress=False, **kw)
+        p = save_placement_net(res.net, tmp_path / "sup.pt", dict(inflate=0.1))
+        agent = SupervisedAgent(p)
+        assert agent.inflate == 0.1
+        a = agent.act(ds.images[0][..., None], {})
+        assert a.shape == (6,) and np.all(np.abs(a) <= 1)
+    with pytest.raises(ValueError, match="uint8"):
+        agent.act(np.zeros((64, 64, 1), np.float32), {})
+
+
+def test_crop_round_trip():
+    from agents.supervised.crop import canonical_crop, from_crop, to_crop
+
+    img = torch.zeros(2, 1, 64, 64)
+    img[0, 0, 10:20, 40:50] = 0.2
+    crops, c, s = canonical_crop(img)
+    assert crops.shape == img.shape
+    assert s[1] == 1.0 and torch.all(c[1] == 0)  # empty image: the whole view
+    f = torch.rand(2, 3, 2) * 2 - 1
+    assert torch.allclose(from_crop(to_crop(f, c, s), c, s), f, atol=1e-6)
+
+
+def test_compare_smoke(tmp_path):
+    from experiments.compare import main
+
+    out = main(["--smoke", "--episodes", "2", "--out", str(tmp_path)])
+    assert (tmp_path / "compare.md").exists()
+    assert (tmp_path / "compare_bars.png").exists()
+    assert (tmp_path / "compare_examples.png").exists()
+    names = [s.name for s in out["summaries"]]
+    assert names[0] == "privileged oracle" and "oracle (depth)" in names

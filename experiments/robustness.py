@@ -17,8 +17,9 @@ placements are compared:
 
 Every placement keeps a clearance (default 2 mm) between fingers and object, since a finger
 that lands on the object fails. Each finger is then perturbed by independent Gaussian noise of
-standard deviation sigma (0 to 10 mm, per axis), and the success rate is the share of perturbed placements that are
-still complete cages (a perturbed finger inside the object counts as a failure), all decided
+standard deviation sigma (0 to 10 mm, per axis), and the success rate is the share of
+perturbed placements that are still complete cages (a perturbed finger inside the object
+counts as a failure), all decided
 by the one evaluator, ``analytic.evaluate_batch``.
 """
 

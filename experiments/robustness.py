@@ -89,7 +89,6 @@ def run(n_objects: int, n_samples: int, sigmas_m, r: float, clearance: float, se
         progress=True):
     from cage_env.objects import ObjectSampler
 
-    rng = np.random.default_rng(seed)
     sampler = ObjectSampler("test")
     succ = {m: np.zeros(len(sigmas_m)) for m in METHODS}
     counts = {m: 0 for m in METHODS}
@@ -102,7 +101,9 @@ def run(n_objects: int, n_samples: int, sigmas_m, r: float, clearance: float, se
             it = tqdm(it, desc="objects", file=sys.stderr)
         except ImportError:
             pass
-    for _ in it:
+    for i in it:
+        # one stream per object, so that one method's draws never shift another object's
+        rng = np.random.default_rng([seed, i])
         obj = sampler.sample(rng)
         if not obj.cageable:
             continue

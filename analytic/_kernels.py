@@ -114,12 +114,18 @@ def _cross(ax, ay, bx, by):
 
 
 @njit(cache=True, error_model="numpy")
+def _same_sign(c0, c1, c2):
+    """All three strictly positive or all strictly negative (a point inside a triangle)."""
+    return (c0 > 0.0 and c1 > 0.0 and c2 > 0.0) or (c0 < 0.0 and c1 < 0.0 and c2 < 0.0)
+
+
+@njit(cache=True, error_model="numpy")
 def _point_triangle_distance(F):
     """Distance from the origin (object centroid) to the triangle of the fingers (0 inside)."""
     c0 = _cross(F[1, 0] - F[0, 0], F[1, 1] - F[0, 1], -F[0, 0], -F[0, 1])
     c1 = _cross(F[2, 0] - F[1, 0], F[2, 1] - F[1, 1], -F[1, 0], -F[1, 1])
     c2 = _cross(F[0, 0] - F[2, 0], F[0, 1] - F[2, 1], -F[2, 0], -F[2, 1])
-    if (c0 > 0 and c1 > 0 and c2 > 0) or (c0 < 0 and c1 < 0 and c2 < 0):
+    if _same_sign(c0, c1, c2):
         return 0.0
     best = np.inf
     for i in range(3):
@@ -167,7 +173,7 @@ def _translational(F, r, OV, ON, OH, ODN, ODW, ODV, EV, DV, DI, DJ, DN, DW):
     c0 = _cross(xs[1, 0] - xs[0, 0], xs[1, 1] - xs[0, 1], -xs[0, 0], -xs[0, 1])
     c1 = _cross(xs[2, 0] - xs[1, 0], xs[2, 1] - xs[1, 1], -xs[1, 0], -xs[1, 1])
     c2 = _cross(xs[0, 0] - xs[2, 0], xs[0, 1] - xs[2, 1], -xs[2, 0], -xs[2, 1])
-    trans = (c0 > 0.0 and c1 > 0.0 and c2 > 0.0) or (c0 < 0.0 and c1 < 0.0 and c2 < 0.0)
+    trans = _same_sign(c0, c1, c2)
     return valid, pen, margin, trans
 
 

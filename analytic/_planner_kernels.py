@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ._kernels import PAIR_TOL, _max_violation, _pair_point, _sd_poly
+from ._kernels import PAIR_TOL, _max_violation, _pair_point, _same_sign, _sd_poly
 
 
 @njit(cache=True, error_model="numpy")
@@ -40,11 +40,6 @@ def pair_tables(P, r, ODV, ODN, ODW, EV, DV, DI, DJ, DN, DW):
                 Xx[a, b] = Xx[b, a] = P[a, 0] - ax
                 Xy[a, b] = Xy[b, a] = P[a, 1] - ay
     return V, OK, Xx, Xy
-
-
-@njit(cache=True, error_model="numpy")
-def _same_sign(c0, c1, c2):
-    return (c0 > 0.0 and c1 > 0.0 and c2 > 0.0) or (c0 < 0.0 and c1 < 0.0 and c2 < 0.0)
 
 
 @njit(cache=True, error_model="numpy")

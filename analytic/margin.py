@@ -24,15 +24,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _kernels as K
 from .shape import ConvexShape
 
 __all__ = ["complete_breaking_margin"]
 
 
 def _complete_and_valid(shape: ConvexShape, fingers_world: np.ndarray) -> tuple[np.ndarray, ...]:
-    raw = K.evaluate_kernel(np.ascontiguousarray(fingers_world - shape.centroid), True,
-                            *shape.kernel_tables)
+    from .evaluator import _run
+
+    raw = _run(shape, fingers_world - shape.centroid, True)
     return raw[:, 4] > 0, raw[:, 0] > 0, raw[:, 2]
 
 

@@ -158,6 +158,20 @@ def project_to_hull(shape: ConvexShape, points: np.ndarray) -> tuple[np.ndarray,
     return q, nrm
 
 
+def pair_tables(shape: ConvexShape, fingers_world: np.ndarray):
+    """The planner's pair tables for candidate finger positions ``(m, 2)`` (world, metres).
+
+    Returns ``(P, V, OK, Xx, Xy)``: the candidates in the object frame ``(m, 2)``, each pair's
+    Exp. (5) term ``V (m, m)`` (metres), whether its C-obstacles overlap ``OK (m, m)``, and a
+    point of their intersection ``(Xx, Xy)`` (see :mod:`analytic._planner_kernels`).
+    """
+    t = shape.kernel_tables
+    P = np.ascontiguousarray(np.asarray(fingers_world, dtype=float) - shape.centroid)
+    V, OK, Xx, Xy = PK.pair_tables(P, t[0], t[6], t[4], t[5], t[7], t[11], t[12], t[13],
+                                   t[14], t[15])
+    return P, V, OK, Xx, Xy
+
+
 def plan_cage(boundary, *, method: str = "lemma1", region: float = 1.0,
               balance: str = "max_min", finger_radius: float = 0.0, clearance: float = 0.0,
               max_points: int | None = None, objective: str = "exp5", k_normals: int = 5,
@@ -214,11 +228,7 @@ def plan_cage(boundary, *, method: str = "lemma1", region: float = 1.0,
             idx = np.unique(np.floor(np.arange(int(max_points)) * n / int(max_points)).astype(int))
     q, nrm = project_to_hull(shape, b[idx])
     cand = q + shape.finger_radius * nrm  # (m, 2) candidate finger centres, world
-    tab = shape.kernel_tables
-    r, ODV, ODN, ODW = tab[0], tab[6], tab[4], tab[5]
-    EV, DV, DI, DJ, DN, DW = tab[7], tab[11], tab[12], tab[13], tab[14], tab[15]
-    P = np.ascontiguousarray(cand - shape.centroid)
-    V, OK, Xx, Xy = PK.pair_tables(P, r, ODV, ODN, ODW, EV, DV, DI, DJ, DN, DW)
+    P, V, OK, Xx, Xy = pair_tables(shape, cand)
     Tx, Ty = Xx, Xy  # Lemma 1's pair points are symmetric
     if method == "normals":
         from .perception import k_curve_normals

@@ -25,7 +25,7 @@ import numpy as np
 from analytic import ConvexShape, evaluate
 from analytic.camera import Camera
 from analytic.perception import extract_boundary
-from analytic.planner import boundary_cloud, plan_cage, project_to_hull
+from analytic.planner import boundary_cloud, pair_tables, plan_cage, project_to_hull
 
 REGIONS = (1.0, 0.9, 0.8)
 
@@ -53,10 +53,7 @@ def fig7_analysis(polygon, n_points: int):
     plan = plan_cage(cloud)
     q, _ = project_to_hull(shape, cloud)
     # all triplets within 1e-9 relative of the maximum: the plateau of Exp. (5)
-    t = shape.kernel_tables
-    P = np.ascontiguousarray(q - shape.centroid)
-    V, OK, Xx, Xy = PK.pair_tables(P, t[0], t[6], t[4], t[5], t[7], t[11], t[12], t[13],
-                                   t[14], t[15])
+    P, V, OK, Xx, Xy = pair_tables(shape, q)
     Dm = np.linalg.norm(P[:, None] - P[None], axis=-1)
     _, _, _, size, trip = PK.best_in_region(V, OK, Xx, Xy, Xx, Xy, Dm,
                                             plan.exp5 * (1 - 1e-9), True, 1_000_000)

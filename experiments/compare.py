@@ -161,9 +161,11 @@ def _quick_train(out: Path, seed: int) -> Path:
 def main(argv: list[str] | None = None) -> dict:
     import torch
 
+    from agents.cli import positive_int
+
     torch.set_num_threads(1)
     ap = argparse.ArgumentParser(description="learned versus analytic on held-out objects")
-    ap.add_argument("--episodes", type=int, default=None)
+    ap.add_argument("--episodes", type=positive_int, default=None)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--models", default=None, help="folder with supervised.pt, ppo/, sac/")
     ap.add_argument("--out", default=None, help="results folder")
@@ -171,8 +173,6 @@ def main(argv: list[str] | None = None) -> dict:
     g.add_argument("--quick", action="store_true")
     g.add_argument("--smoke", action="store_true")
     a = ap.parse_args(argv)
-    if a.episodes is not None and a.episodes < 1:
-        raise ValueError(f"--episodes must be >= 1, got {a.episodes}")
     t0 = time.perf_counter()
     if a.smoke:
         episodes, out, models, stem = a.episodes or 4, ROOT / "runs" / "smoke", MODELS, "compare"

@@ -32,15 +32,45 @@ def save_placement_net(net: PlacementNet, path, extra: dict | None = None) -> Pa
     return p
 
 
+_EXPECTED = ("expected a .pt file written by agents.supervised.policy.save_placement_net "
+             "(a dict with 'config' and 'state_dict')")
+
+
 def load_placement_net(path) -> PlacementNet:
-    """Inverse of :func:`save_placement_net` (on the CPU)."""
+    """Inverse of :func:`save_placement_net` (on the CPU).
+
+    Raises ``ValueError``, naming the file, when it is missing, a directory, empty, corrupt or
+    not a saved :class:`PlacementNet`.
+
+    >>> load_placement_net("no/such/net.pt")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: no placement network at no/such/net.pt; train one with ...
+    """
     p = Path(path)
     if not p.exists():
         raise ValueError(f"no placement network at {p}; train one with "
                          f"`python -m agents.supervised.train`")
-    blob = torch.load(p, map_location="cpu", weights_only=False)
-    net = PlacementNet(**blob["config"])
-    net.load_state_dict(blob["state_dict"])
+    if p.is_dir():
+        raise ValueError(f"{p} is a directory, not a placement network: {_EXPECTED}")
+    if p.stat().st_size == 0:
+        raise ValueError(f"{p} is empty, not a placement network: {_EXPECTED}")
+    try:
+        blob = torch.load(p, map_location="cpu", weights_only=False)
+    except Exception as exc:  # unpickling, zip and EOF errors of every kind
+        raise ValueError(f"{p} is not a placement network (unreadable: "
+                         f"{type(exc).__name__}: {exc}): {_EXPECTED}") from exc
+    if not (isinstance(blob, dict) and isinstance(blob.get("config"), dict)
+            and isinstance(blob.get("state_dict"), dict)):
+        got = (f"a dict with keys {sorted(map(str, blob))}" if isinstance(blob, dict)
+               else f"a {type(blob).__name__}")
+        raise ValueError(f"{p} is not a placement network (it holds {got}): {_EXPECTED}")
+    try:
+        net = PlacementNet(**blob["config"])
+        net.load_state_dict(blob["state_dict"])
+    except (TypeError, ValueError, RuntimeError) as exc:
+        raise ValueError(f"{p} is not a placement network (its config or weights do not fit "
+                         f"PlacementNet: {type(exc).__name__}: {exc}): {_EXPECTED}") from exc
     net.extra = dict(blob.get("extra") or {})
     return net.eval()
 
@@ -55,7 +85,12 @@ class SupervisedAgent(Agent):
         super().__init__()
         if num_threads is not None:
             torch.set_num_threads(int(num_threads))
-        self.net = load_placement_net(net) if isinstance(net, (str, Path)) else net.eval()
+        if isinstance(net, (str, Path)):
+            net = load_placement_net(net)
+        elif not isinstance(net, PlacementNet):
+            raise ValueError("net must be a PlacementNet or the path of a saved one (.pt), got "
+                             f"{type(net).__name__}")
+        self.net = net.eval()
         self.device = torch.device(device)
         # inflate: see PlacementNet.place; None takes the value stored with the saved net
         # (chosen on train-set episodes, never on the test set).

@@ -31,7 +31,7 @@ def positive_int(text: str) -> int:
 
 
 def positive_float(text: str) -> float:
-    """An ``argparse`` ``type=``: a finite number > 0 (``"0"``, ``"nan"``, ``"inf"`` are refused)."""
+    """An ``argparse`` ``type=``: a finite number > 0 (``"0"``, ``"nan"``, ``"inf"`` refused)."""
     try:
         value = float(text)
     except (TypeError, ValueError):

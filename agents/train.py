@@ -9,7 +9,9 @@ one entry per env id; ``policy_kwargs`` as a Python-dict string). The env runs i
 ``--n-envs`` > 1, else in a ``DummyVecEnv``. An ``EvalCallback`` scores the policy on a
 validation catalogue of *train-family* shapes (``object_seed + 1``; the test set stays
 held out) and logs ``eval/success_rate`` from ``info["is_success"]``; tensorboard logs go to
-``<out>/tb``. The model is saved as ``<out>/model.zip`` next to ``<out>/config.yml``.
+``<out>/tb``. The model is saved as ``<out>/model.zip`` next to ``<out>/config.yml``. ``<out>``
+is ``--out``, by default ``runs/<algo>`` under the current working directory: the committed
+models in ``models/`` are overwritten only when ``--out`` names them.
 
 Many machines: register the env with Ray (``ray.tune.registry.register_env("cage", lambda
 cfg: cage_env.ThreeFingerCageEnv(**cfg))``) and point an RLlib ``PPOConfig().environment(
@@ -17,8 +19,11 @@ cfg: cage_env.ThreeFingerCageEnv(**cfg))``) and point an RLlib ``PPOConfig().env
 runner builds its own renderer, as here (see ``agents/README.md``).
 
 >>> cfg = TrainConfig(algo="ppo", timesteps=64, n_envs=1, out_dir=None)
->>> cfg.algo, cfg.n_envs
-('ppo', 1)
+>>> cfg.algo, cfg.n_envs, cfg.out_dir
+('ppo', 1, None)
+>>> from pathlib import Path
+>>> Path(TrainConfig(algo="sac").out_dir) == Path.cwd() / "runs" / "sac"
+True
 """
 
 from __future__ import annotations
@@ -27,22 +32,34 @@ import argparse
 import functools
 import time
 from dataclasses import asdict, dataclass, field
+from importlib import resources
 from pathlib import Path
 
 import yaml
 
-__all__ = ["ALGOS", "TrainConfig", "TrainResult", "load_hyperparams", "main", "make_env", "train"]
+from .cli import positive_int
+
+__all__ = ["ALGOS", "DEFAULT_OUT_DIR", "TrainConfig", "TrainResult", "hyperparams_file",
+           "load_hyperparams", "main", "make_env", "train"]
 
 ALGOS = ("ppo", "sac")
 ENV_ID = "ThreeFingerCage-v0"
-HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
+#: Default output folder; ``{algo}`` is replaced by the algorithm, and a relative folder is
+#: taken from the current working directory.
+DEFAULT_OUT_DIR = "runs/{algo}"
 _NOT_ALGO_KWARGS = ("n_envs", "n_timesteps", "policy", "features_extractor", "env_kwargs",
                     "policy_kwargs", "normalize", "frame_stack")
 
 
 @dataclass(frozen=True)
 class TrainConfig:
-    """One training run. ``out_dir`` None: nothing is written (tests)."""
+    """One training run.
+
+    ``out_dir``: where the model, its ``config.yml`` and the logs go, made absolute from the
+    current working directory; ``{algo}`` in it is replaced by ``algo`` (default
+    ``runs/<algo>``, never the committed ``models/`` unless asked); None: nothing is written
+    (tests).
+    """
 
     algo: str = "ppo"
     timesteps: int | None = None  # None: the yaml's n_timesteps
@@ -51,7 +68,7 @@ class TrainConfig:
     env_kwargs: dict = field(default_factory=dict)
     device: str = "auto"
     hyperparams: str | None = None  # yaml path; None: agents/hyperparams/<algo>.yml
-    out_dir: str | None = "models/ppo"
+    out_dir: str | None = DEFAULT_OUT_DIR
     eval_freq: int = 2000  # (env steps, summed over envs) between evaluations
     eval_episodes: int = 50
     progress_bar: bool = True
@@ -66,6 +83,9 @@ class TrainConfig:
             raise ValueError(f"n_envs must be >= 1, got {self.n_envs}")
         if self.vec_env not in ("auto", "subproc", "dummy"):
             raise ValueError(f"vec_env must be auto, subproc or dummy, got {self.vec_env!r}")
+        if self.out_dir is not None:
+            out = Path(str(self.out_dir).replace("{algo}", self.algo)).expanduser()
+            object.__setattr__(self, "out_dir", str(out.absolute()))
 
 
 @dataclass(frozen=True)
@@ -78,13 +98,20 @@ class TrainResult:
     hyperparams: dict
 
 
+def hyperparams_file(algo: str):
+    """The packaged ``agents/hyperparams/<algo>.yml`` (an ``importlib.resources`` path, so it
+    is found in a wheel or a non-editable install as well as in the source tree)."""
+    if algo not in ALGOS:
+        raise ValueError(f"algo must be one of {ALGOS}, got {algo!r}")
+    return resources.files("agents").joinpath("hyperparams", f"{algo}.yml")
+
+
 def load_hyperparams(algo: str, path: str | None = None) -> dict:
     """The zoo-style entry for ``ThreeFingerCage-v0`` of ``<algo>.yml`` (or ``path``)."""
-    p = Path(path) if path else HYPERPARAMS_DIR / f"{algo}.yml"
-    if not p.exists():
+    p = Path(path) if path else hyperparams_file(algo)
+    if not p.is_file():
         raise ValueError(f"hyperparameter file {p} does not exist")
-    with open(p) as fh:
-        doc = yaml.safe_load(fh) or {}
+    doc = yaml.safe_load(p.read_text()) or {}
     if ENV_ID not in doc:
         raise ValueError(f"{p} has no entry for {ENV_ID!r} (keys: {sorted(doc)})")
     return dict(doc[ENV_ID])
@@ -201,22 +228,23 @@ def _parse_env_kwargs(items: list[str]) -> dict:
 def main(argv: list[str] | None = None) -> TrainResult:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--algo", choices=ALGOS, default="ppo")
-    ap.add_argument("--timesteps", type=int, default=None)
-    ap.add_argument("--n-envs", type=int, default=None)
+    ap.add_argument("--timesteps", type=positive_int, default=None)
+    ap.add_argument("--n-envs", type=positive_int, default=None)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY:VALUE")
     ap.add_argument("--device", default="auto", help="auto (CUDA when present), cpu, cuda")
     ap.add_argument("--hyperparams", default=None, help="zoo-style yaml (default: agents/"
                     "hyperparams/<algo>.yml)")
-    ap.add_argument("--out", default=None, help="output folder (default models/<algo>)")
-    ap.add_argument("--eval-freq", type=int, default=2000)
-    ap.add_argument("--eval-episodes", type=int, default=50)
+    ap.add_argument("--out", default=None, help="output folder, from the current directory "
+                    f"(default {DEFAULT_OUT_DIR.replace('{algo}', '<algo>')})")
+    ap.add_argument("--eval-freq", type=positive_int, default=2000)
+    ap.add_argument("--eval-episodes", type=positive_int, default=50)
     ap.add_argument("--vec-env", choices=("auto", "subproc", "dummy"), default="auto")
     ap.add_argument("--no-progress-bar", action="store_true")
     a = ap.parse_args(argv)
     cfg = TrainConfig(algo=a.algo, timesteps=a.timesteps, n_envs=a.n_envs, seed=a.seed,
                       env_kwargs=_parse_env_kwargs(a.env_kwargs), device=a.device,
-                      hyperparams=a.hyperparams, out_dir=a.out or f"models/{a.algo}",
+                      hyperparams=a.hyperparams, out_dir=a.out or DEFAULT_OUT_DIR,
                       eval_freq=a.eval_freq, eval_episodes=a.eval_episodes,
                       progress_bar=not a.no_progress_bar, vec_env=a.vec_env)
     res = train(cfg)

@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..cli import positive_int
 from ..frames import world_to_action
 from ..oracle import PlannerOptions
 
@@ -130,8 +131,8 @@ def make_dataset(*, n_shapes: int = 1000, poses_per_shape: int = 8, seed: int = 
 
 def main(argv: list[str] | None = None) -> PlacementDataset:
     ap = argparse.ArgumentParser(description="privileged-oracle placement dataset (train set)")
-    ap.add_argument("--shapes", type=int, default=3000)
-    ap.add_argument("--poses", type=int, default=8)
+    ap.add_argument("--shapes", type=positive_int, default=3000)
+    ap.add_argument("--poses", type=positive_int, default=8)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--clearance-m", type=float, default=0.001)
     ap.add_argument("--out", default="data/sup_train.npz")

@@ -1,7 +1,8 @@
 """Train :class:`~agents.supervised.model.PlacementNet` on a privileged-oracle dataset.
 
 ``python -m agents.supervised.train --data data/sup_train.npz --epochs 30
---out models/supervised.pt``
+--out models/supervised.pt`` (``--out`` defaults to ``runs/supervised.pt``, so that the
+committed model is replaced only when asked).
 
 Adam, the permutation-invariant :func:`~agents.supervised.model.set_loss`, a random dihedral
 symmetry per batch, cosine learning-rate decay, and a validation split by shape (no shape is
@@ -23,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
+from ..cli import positive_float, positive_int
 from .dataset import PlacementDataset
 from .model import PlacementNet, dihedral, multi_hypothesis_loss, set_loss
 from .policy import save_placement_net
@@ -133,20 +135,22 @@ def _evaluate(net, images, labels, idx, dev) -> float:
 def main(argv: list[str] | None = None) -> TrainResult:
     ap = argparse.ArgumentParser(description="train the supervised placement CNN")
     ap.add_argument("--data", default="data/sup_train.npz")
-    ap.add_argument("--epochs", type=int, default=30)
-    ap.add_argument("--batch-size", type=int, default=128)
-    ap.add_argument("--lr", type=float, default=2e-3)
-    ap.add_argument("--width", type=int, default=24)
+    ap.add_argument("--epochs", type=positive_int, default=30)
+    ap.add_argument("--batch-size", type=positive_int, default=128)
+    ap.add_argument("--lr", type=positive_float, default=2e-3)
+    ap.add_argument("--width", type=positive_int, default=24)
     ap.add_argument("--head", choices=("fc", "heatmap"), default="fc")
-    ap.add_argument("--hypotheses", type=int, default=1, help="multiple-choice outputs")
+    ap.add_argument("--hypotheses", type=positive_int, default=1,
+                    help="multiple-choice outputs")
     ap.add_argument("--crop", action="store_true", help="object-centred crops")
     ap.add_argument("--inflate", type=float, default=0.0, help="stored with the net: the "
                     "policy's outward push (see PlacementNet.place); choose it on train-set "
                     "episodes")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--device", default="auto")
-    ap.add_argument("--max-seconds", type=float, default=None)
-    ap.add_argument("--out", default="models/supervised.pt")
+    ap.add_argument("--max-seconds", type=positive_float, default=None)
+    ap.add_argument("--out", default="runs/supervised.pt", help="output file, from the current "
+                    "directory (the committed models/supervised.pt only when asked)")
     a = ap.parse_args(argv)
     if _device(a.device).type == "cpu":
         torch.set_num_threads(1)

@@ -154,11 +154,15 @@ def main(argv=None) -> None:
             f"seed {args.seed}.\n\n{table}\n")
     print(text)
     if args.smoke:
-        assert all(counts[m] > 0 for m in ("paper", "cover_radius")), counts
-        assert rates["paper_verified"][0] == 1.0 or counts["paper_verified"] == 0
+        if not all(counts[m] > 0 for m in ("paper", "cover_radius")):
+            raise RuntimeError(f"smoke failed: a baseline placed nothing (objects per method: "
+                               f"{counts})")
+        if counts["paper_verified"] and rates["paper_verified"][0] != 1.0:
+            raise RuntimeError("smoke failed: paper_verified placements are not all complete "
+                               f"cages at sigma 0 (rate {rates['paper_verified'][0]})")
         for m in METHODS:
-            if counts[m]:
-                assert 0.0 <= rates[m].min() <= rates[m].max() <= 1.0
+            if counts[m] and not 0.0 <= rates[m].min() <= rates[m].max() <= 1.0:
+                raise RuntimeError(f"smoke failed: {m} success rates outside [0, 1]: {rates[m]}")
         return
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -160,8 +160,11 @@ def main(argv=None) -> None:
             + table + "\n")
     print(text)
     if args.smoke:
-        assert all(r["n"] > 20 for r in rows), "perception found too few boundary points"
-        assert any(r["closure"] > 0 for r in rows), "no plan cages anything"
+        if not all(r["n"] > 20 for r in rows):
+            raise RuntimeError("smoke failed: perception found too few boundary points "
+                               f"({sorted({r['n'] for r in rows})})")
+        if not any(r["closure"] > 0 for r in rows):
+            raise RuntimeError("smoke failed: no plan cages anything (every closure is 0)")
         return
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -185,8 +185,11 @@ def main(argv=None) -> None:
             "the exact triangle\n\n" + text7 + "\n")
     print(text)
     if args.smoke:
-        assert data["size"] >= 1 and len(cloud) > 20
-        assert all(p.closure > 0 for _, p in plans)
+        if not (data["size"] >= 1 and len(cloud) > 20):
+            raise RuntimeError(f"smoke failed: Fig. 7 region of size {data['size']} or only "
+                               f"{len(cloud)} perceived boundary points (need >= 1 and > 20)")
+        if not all(p.closure > 0 for _, p in plans):
+            raise RuntimeError("smoke failed: a region threshold found no caging triplet")
         return
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import pytest
 
@@ -50,11 +52,35 @@ def _agents():
 def test_every_agent_acts_on_the_env(env, depth_env):
     for agent in _agents():
         view = depth_env if agent.obs_mode == "depth_m" else None
+        t0 = time.perf_counter()
         recs = run_episodes(agent, env, [3, 4], view_env=view)
+        elapsed = time.perf_counter() - t0
+        # act alone is timed: each latency is positive, and together they are less than the
+        # run, which also resets and steps the env
+        assert 0 < sum(r.latency_s for r in recs) < elapsed, agent
         for r in recs:
             assert r.action.shape == (6,) and r.action.dtype == np.float32
             assert env.action_space.contains(r.action), agent
-            assert np.isfinite(r.margin_m) and r.latency_s >= 0
+            assert np.isfinite(r.margin_m) and r.latency_s > 0
+
+
+class _SlowAgent(RandomAgent):
+    """A random agent that thinks for 30 ms."""
+
+    def act(self, observation, info):
+        time.sleep(0.03)
+        return super().act(observation, info)
+
+
+def test_latency_is_the_wall_time_of_act_alone(env):
+    t0 = time.perf_counter()
+    recs = run_episodes(_SlowAgent(rng=np.random.default_rng(0)), env, [1, 2])
+    elapsed = time.perf_counter() - t0
+    lat = np.array([r.latency_s for r in recs])
+    assert np.all(lat >= 0.03)  # seconds, not milliseconds, and the whole of act
+    assert lat.sum() < elapsed - 1e-4  # reset and step are not counted
+    s = summarise("slow", recs, recs)
+    assert s.median_latency_ms == pytest.approx(1000 * np.median(lat))
 
 
 def test_frames_round_trip_through_the_env_camera(env):

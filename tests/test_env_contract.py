@@ -145,11 +145,20 @@ def test_reset_options_pick_object_and_pose():
     assert info["object_name"] == "paper_box" and np.allclose(info["object_pose"], pose)
     poly = info["object_polygon"][info["object_vertex_mask"]]
     assert poly.shape == (3, 2) and np.allclose(poly, env.unwrapped.object_polygon)
-    assert np.allclose(poly.mean(0), pose[:2], atol=1e-9) or np.allclose(
-        Polygon(poly).centroid.coords[0], pose[:2], atol=1e-9)
+    # pose = (area centroid, orientation): the object-frame outline rotated by theta, then moved
+    c, s = np.cos(pose[2]), np.sin(pose[2])
+    local = cage_env.named_object("paper_box").polygon
+    assert np.allclose(poly, local @ np.array([[c, s], [-s, c]]) + pose[:2], atol=1e-12)
+    assert np.allclose(Polygon(poly).centroid.coords[0], pose[:2], atol=1e-9)
+    # a quadrilateral, whose vertex mean (0.05, 0.03) is not its area centroid (0.048, 0.0307):
+    # the pose puts the area centroid, not the vertex mean, at (0, 0)
     custom = np.array([[0, 0], [0.08, 0.0], [0.1, 0.05], [0.02, 0.07]])
     _, info = env.reset(options={"object": custom, "pose": (0, 0, 0)})
     assert info["object_name"] == "custom" and info["object_vertex_mask"].sum() == 4
+    cpoly = info["object_polygon"][info["object_vertex_mask"]]
+    assert np.allclose(Polygon(cpoly).centroid.coords[0], (0.0, 0.0), atol=1e-9)
+    gap = np.linalg.norm(cpoly[:, None] - (custom - Polygon(custom).centroid.coords[0]), axis=-1)
+    assert np.all(gap.min(axis=1) < 1e-9)  # the same vertices (from another starting vertex)
     _, info = env.reset(options={"object": "stick"})
     assert info["object_family"] == "stick"
     for name in cage_env.PAPER_OBJECTS:

@@ -24,6 +24,7 @@ from .evaluator import (
     translational_cage,
 )
 from .planner import CagePlan, boundary_cloud, plan_cage
+from .robust import robust_success, robust_success_batch, success_stderr
 from .shape import ConvexShape
 
 __all__ = [
@@ -40,6 +41,9 @@ __all__ = [
     "TranslationalBatch",
     "evaluate_batch",
     "plan_cage",
+    "robust_success",
+    "robust_success_batch",
+    "success_stderr",
     "translational_batch",
     "translational_cage",
 ]

@@ -398,6 +398,10 @@ def evaluate_kernel(FF, do_complete, r, OV, ON, OH, ODN, ODW, ODV, EV, EN, EH, E
                     DV, DI, DJ, DN, DW):
     """Evaluate K placements FF (K, 3, 2), object frame. Returns a (K, 10) float array:
 
+    ``do_complete``: False (Lemma 1 and Exp. (5) only), True (everything), or 2 (the complete
+    verdict without the closing angles where the hole never opens: what the robustness
+    estimate needs, much cheaper on smooth shapes).
+
     valid, penetration, margin, translational, complete, rot_ccw, rot_cw, esc_ccw, esc_cw,
     centroid-to-finger-triangle distance.
     """
@@ -427,6 +431,13 @@ def evaluate_kernel(FF, do_complete, r, OV, ON, OH, ODN, ODW, ODV, EV, EN, EH, E
             continue
         op = _first_opening(F, DN, DW, 1.0)
         om = _first_opening(F, DN, DW, -1.0)
+        if op == np.inf and do_complete == 2:
+            # verdict only: no pair ever separates, so the hole never opens (caged); the
+            # closing angles (rotation_range) are not computed and stay nan.
+            out[t, 4] = 1.0
+            out[t, 7] = np.inf
+            out[t, 8] = np.inf
+            continue
         if op == np.inf:
             cp = _first_closing(F, EN, EH, EA, 1.0, _TWO_PI, c, nxt, prv, ea, eb)
             cm = _first_closing(F, EN, EH, EA, -1.0, _TWO_PI, c, nxt, prv, ea, eb)

@@ -165,9 +165,20 @@ def _as_fingers(fingers, batch: bool) -> np.ndarray:
     return f
 
 
-def _run(shape: ConvexShape, fingers_local: np.ndarray, do_complete: bool) -> np.ndarray:
-    return K.evaluate_kernel(np.ascontiguousarray(fingers_local), do_complete,
+def _run(shape: ConvexShape, fingers_local: np.ndarray, do_complete: bool | int) -> np.ndarray:
+    return K.evaluate_kernel(np.ascontiguousarray(fingers_local), int(do_complete),
                              *shape.kernel_tables)
+
+
+def complete_verdicts(shape: ConvexShape, fingers: np.ndarray, *, with_margin: bool = False):
+    """``(K,)`` bool: is each placement ``fingers (K, 3, 2)`` (world frame, metres, finite) a
+    valid complete cage? The verdict of :func:`evaluate_batch` without its other fields, and
+    cheaper: where the hole never opens, the closing angles are not searched. For searches and
+    the robustness estimate's many samples; the input is not validated. ``with_margin``: also
+    return Exp. (5) ``(K,)`` metres.
+    """
+    raw = _run(shape, np.asarray(fingers, dtype=float) - shape.centroid, 2)
+    return (raw[:, 4] > 0, raw[:, 2].copy()) if with_margin else raw[:, 4] > 0
 
 
 def _scores(shape: ConvexShape, raw: np.ndarray) -> np.ndarray:

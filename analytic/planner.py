@@ -44,7 +44,9 @@ __all__ = ["CagePlan", "plan_cage", "boundary_cloud", "project_to_hull"]
 
 _METHODS = ("lemma1", "normals")
 _BALANCES = ("max_min", "min_max")
-_OBJECTIVES = ("exp5", "complete")
+_OBJECTIVES = ("exp5", "complete", "robust")
+#: An ordered cloud's closed path is at most this many times its hull's perimeter.
+_ORDERED_PATH_RATIO = 2.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -81,6 +83,13 @@ class CagePlan:
         The evaluator's full verdict on the final fingers.
     complete_margin : float or None
         With ``objective="complete"``: the chosen triplet's actual breaking margin.
+    robustness : float or None
+        With ``objective="robust"``: the chosen placement's robust success at ``sigma`` (the
+        probability that it stays a valid complete cage under Gaussian finger errors, see
+        :func:`analytic.robust.robust_success`), estimated on 256 fresh draws (standard error
+        at most 0.031); 0.0 when nothing was found. None for the other objectives.
+    sigma : float or None
+        The finger error the robust plan was made for (metres per axis), else None.
     method, region, balance, objective : the options used.
     """
 
@@ -102,6 +111,8 @@ class CagePlan:
     region: float
     balance: str
     objective: str
+    robustness: float | None = None
+    sigma: float | None = None
 
 
 def boundary_cloud(polygon, n_points: int) -> np.ndarray:
@@ -175,7 +186,8 @@ def pair_tables(shape: ConvexShape, fingers_world: np.ndarray):
 def plan_cage(boundary, *, method: str = "lemma1", region: float = 1.0,
               balance: str = "max_min", finger_radius: float = 0.0, clearance: float = 0.0,
               max_points: int | None = None, objective: str = "exp5", k_normals: int = 5,
-              complete_candidates: int = 48, require_complete: bool = False) -> CagePlan:
+              complete_candidates: int = 48, require_complete: bool = False,
+              sigma: float = 0.001, seed: int = 0) -> CagePlan:
     """Choose three finger positions on a boundary cloud (the paper's approximate optimization).
 
     Parameters
@@ -196,15 +208,34 @@ def plan_cage(boundary, *, method: str = "lemma1", region: float = 1.0,
         verdicts in the plan are the evaluator's on the moved fingers.
     max_points : int or None
         Search only this many evenly spaced points of the cloud (the paper searched about 42).
-    objective : {"exp5", "complete"}
+    objective : {"exp5", "complete", "robust"}
         ``"complete"`` (beyond the paper): among the ``complete_candidates`` caging triplets of
         the region with the best Exp. (5), those that are complete cages, pick the one with
         the largest actual breaking margin (computed coarsely for each).
+        ``"robust"`` (beyond the paper): search the continuous placement space, seeded by the
+        caging contact triplets and by random boundary triplets pushed outward, for the
+        placement that best survives finger errors of ``sigma`` (see
+        :mod:`analytic.robust_search`). ``clearance`` is then a constraint of the search
+        (every finger keeps that gap to the object), not an offset applied afterwards;
+        ``region``, ``balance`` and ``require_complete`` are not used. ``fingers`` is None
+        when no complete cage was found.
     require_complete : bool
         (Beyond the paper.) Choose by Exp. (8) only among the region's triplets that the
         evaluator finds to be complete cages; if the region holds none, widen it (region
         times 0.8, down to 0.05) until it does. The paper's criteria alone often pick a
         triplet that is only a translational cage.
+    sigma : float
+        ``objective="robust"``: the finger error planned for, metres per axis (> 0).
+    seed : int
+        ``objective="robust"``: seed of the search's random streams (the plan is
+        deterministic for a seed).
+
+    Raises
+    ------
+    ValueError
+        For unknown options, ``sigma`` <= 0 or NaN, and ``method="normals"`` on a cloud that
+        is not ordered along the boundary (its closed path is more than twice as long as the
+        hull's perimeter: a shuffled cloud), since the K-curve normals need neighbours.
     """
     t0 = time.perf_counter()
     b = _as_points(boundary, "boundary")
@@ -218,7 +249,13 @@ def plan_cage(boundary, *, method: str = "lemma1", region: float = 1.0,
         raise ValueError(f"region must be in (0, 1], got {region}")
     if not (np.isfinite(clearance) and clearance >= 0):
         raise ValueError(f"clearance must be a finite number >= 0 metres, got {clearance}")
+    if objective == "robust":
+        from .robust import _check_sigma
+
+        sigma = _check_sigma(sigma)
     shape = ConvexShape(b, finger_radius=finger_radius)
+    if method == "normals":
+        _check_ordered(b, shape)
     n = len(b)
     idx = np.arange(n)
     if max_points is not None:
@@ -243,11 +280,14 @@ def plan_cage(boundary, *, method: str = "lemma1", region: float = 1.0,
     tables = (V, OK, Xx, Xy, Tx, Ty)
     best, closure, examined = PK.best_exp5(*tables)
     opts = dict(method=method, region=float(region), balance=balance, objective=objective)
+    Dm = np.linalg.norm(P[:, None] - P[None], axis=-1)
+    if objective == "robust":
+        return _plan_robust(shape, tables, best, closure, examined, cand, nrm, Dm, idx, n,
+                            float(clearance), sigma, int(seed), t0, opts)
     if closure == 0:
         return CagePlan(None, None, float("nan"), float("nan"), float("nan"), 0, 0, n, len(idx),
                         time.perf_counter() - t0, int(examined), False, None, None, **opts)
     thr = best * region if best > 0 else best - (1.0 - region) * abs(best)
-    Dm = np.linalg.norm(P[:, None] - P[None], axis=-1)
     max_min = balance == "max_min"
     keep = int(complete_candidates) * 50 if objective == "complete" else 1
     keep = 50_000 if require_complete else keep
@@ -276,6 +316,46 @@ def plan_cage(boundary, *, method: str = "lemma1", region: float = 1.0,
     return CagePlan(fingers, idx[tri], float(best), float(v5), float(v8), int(closure),
                     int(size), n, len(idx), time.perf_counter() - t0, int(examined),
                     ev.complete, ev, cm, **opts)
+
+
+def _check_ordered(b: np.ndarray, shape: ConvexShape) -> None:
+    path = float(np.linalg.norm(np.roll(b, -1, axis=0) - b, axis=1).sum())
+    v = shape.vertices
+    perim = float(np.linalg.norm(np.roll(v, -1, axis=0) - v, axis=1).sum())
+    if path > _ORDERED_PATH_RATIO * perim:
+        raise ValueError(
+            f"method='normals' needs a boundary cloud ordered along the outline (the K-curve "
+            f"normals use each point's neighbours); this cloud's closed path is "
+            f"{path / perim:.1f} times its hull's perimeter (at most {_ORDERED_PATH_RATIO:g} "
+            "allowed). Order it (e.g. by angle about the centroid) or use method='lemma1'")
+
+
+def _plan_robust(shape, tables, best, closure, examined, cand, nrm, Dm, idx, n, clearance,
+                 sigma, seed, t0, opts) -> CagePlan:
+    """``objective="robust"``: seeds from the caging contact triplets, then the search."""
+    from .robust_search import robust_search
+
+    if closure > 0:
+        thr = 0.5 * best if best > 0 else 1.5 * best
+        _, _, _, size, stored = PK.best_in_region(*tables, Dm, thr, True, 4096)
+    else:  # no caging contact triplet: random seeds only
+        best, size, stored = float("nan"), 0, np.zeros((0, 3), dtype=np.int64)
+    res = robust_search(shape, cand, nrm, np.asarray(stored), sigma=sigma,
+                        clearance=clearance, seed=seed)
+    common = dict(exp5=float(best), closure=int(closure), region_size=int(size),
+                  n_boundary=n, n_searched=len(idx), triplets_examined=int(examined),
+                  complete_margin=None, sigma=sigma, **opts)
+    if res.fingers is None:
+        return CagePlan(None, None, chosen_exp5=float("nan"), exp8=float("nan"),
+                        seconds=time.perf_counter() - t0, complete=False, evaluation=None,
+                        robustness=0.0, **common)
+    f = res.fingers
+    ev = evaluate(shape, f)
+    d = np.linalg.norm(f[[0, 0, 1]] - f[[1, 2, 2]], axis=1)
+    v8 = float(d.min() if opts["balance"] == "max_min" else d.max())
+    return CagePlan(f, None, chosen_exp5=float(ev.margin), exp8=v8,
+                    seconds=time.perf_counter() - t0, complete=ev.complete, evaluation=ev,
+                    robustness=res.robustness, **common)
 
 
 def _best_complete_by_exp8(shape, trip, fingers, V, Dm, max_min, chunk: int = 256):

@@ -1,0 +1,167 @@
+"""Robustness of a placement to finger error: the probability that it stays a complete cage.
+
+A placement's **robust success at** ``sigma`` is the probability that it is still a valid
+complete cage (rotation included, no finger inside the object) when each finger is displaced by
+an independent isotropic Gaussian error of standard deviation ``sigma`` per axis (metres). It is
+estimated by Monte Carlo with the exact evaluator on every sample:
+
+    p_hat = (1 / S) * #{s : fingers + eps_s is a valid complete cage},   eps_s ~ N(0, sigma^2 I6)
+
+The draws come from ``numpy.random.default_rng(seed).normal(0, sigma, (S, 3, 2))`` and are the
+same for every placement of one call (common random numbers): two placements are compared on
+the same errors, so the difference of their estimates has far less noise than either, and the
+estimate is a smooth function of the placement for a search to climb.
+
+Standard error: ``p_hat`` is a binomial proportion, ``se = sqrt(p (1 - p) / S)`` (at most
+``0.5 / sqrt(S)``: 0.031 at the default ``S = 256``); :func:`success_stderr` gives it, and a
+Wilson interval is the right one near 0 or 1.
+
+Relation to :func:`analytic.margin.complete_breaking_margin`: that margin is the smallest move
+of a *single* finger, the others held still, that breaks the cage (deterministic, the worst
+direction). It bounds one-finger errors only: simultaneous errors of all three fingers can break
+a cage sooner, and a margin set by one narrow direction may cost little probability. The two
+agree in order of magnitude: robust success at ``sigma`` is near 1 when ``sigma`` is well below
+a third of the margin, and falls once ``sigma`` reaches it.
+
+Example
+-------
+>>> import numpy as np
+>>> from analytic import ConvexShape
+>>> ang = np.linspace(0, 2 * np.pi, 48, endpoint=False)
+>>> disc = ConvexShape(0.05 * np.c_[np.cos(ang), np.sin(ang)])
+>>> a = np.deg2rad([90, 210, 330])
+>>> fingers = 0.052 * np.c_[np.cos(a), np.sin(a)]   # 2 mm off a 5 cm disc
+>>> robust_success(disc, fingers, sigma=1e-4, samples=64)
+1.0
+>>> robust_success(disc, 0.2 * np.c_[np.cos(a), np.sin(a)], sigma=1e-3, samples=64)
+0.0
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .evaluator import complete_verdicts
+from .shape import ConvexShape
+
+__all__ = ["robust_success", "robust_success_batch", "finger_errors", "success_stderr"]
+
+_CHUNK = 1 << 15  # placements per evaluator call (bounds memory)
+
+
+def _check_sigma(sigma) -> float:
+    try:
+        s = float(sigma)
+    except (TypeError, ValueError):
+        raise ValueError(f"sigma must be a positive number of metres, got {sigma!r}") from None
+    if not (math.isfinite(s) and s > 0.0):
+        raise ValueError(f"sigma must be a finite number > 0 metres (the standard deviation of "
+                         f"each finger's error per axis), got {sigma!r}")
+    return s
+
+
+def _check_samples(samples) -> int:
+    if isinstance(samples, bool) or int(samples) != samples or int(samples) < 1:
+        raise ValueError(f"samples must be an int >= 1, got {samples!r}")
+    return int(samples)
+
+
+def finger_errors(sigma: float, samples: int = 256, seed: int | np.random.Generator = 0
+                  ) -> np.ndarray:
+    """The draws of :func:`robust_success`: ``(samples, 3, 2)`` metres, i.i.d. N(0, sigma^2).
+
+    ``seed``: an int (``default_rng(seed)``) or a ``numpy.random.Generator``.
+
+    >>> finger_errors(0.001, 4, seed=0).shape
+    (4, 3, 2)
+    """
+    s = _check_sigma(sigma)
+    n = _check_samples(samples)
+    rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+    return rng.normal(0.0, s, size=(n, 3, 2))
+
+
+def _complete_fraction(shape: ConvexShape, fingers: np.ndarray, eps: np.ndarray) -> np.ndarray:
+    """(K,) fraction of the draws ``eps (S, 3, 2)`` under which ``fingers (K, 3, 2)`` stays a
+    valid complete cage."""
+    k, s = len(fingers), len(eps)
+    out = np.empty(k)
+    per = max(1, _CHUNK // s)
+    for lo in range(0, k, per):
+        f = fingers[lo:lo + per]
+        trial = (f[:, None] + eps[None]).reshape(-1, 3, 2)
+        comp = complete_verdicts(shape, trial)  # complete implies valid
+        out[lo:lo + per] = comp.reshape(len(f), s).mean(axis=1)
+    return out
+
+
+def robust_success_batch(shape: ConvexShape, fingers, sigma: float, *, samples: int = 256,
+                         seed: int | np.random.Generator = 0,
+                         errors: np.ndarray | None = None) -> np.ndarray:
+    """Robust success of K placements ``fingers (K, 3, 2)`` (world frame, metres): ``(K,)``.
+
+    Every placement is scored on the same draws (:func:`finger_errors` with ``sigma``,
+    ``samples`` and ``seed``), or on the given ``errors (S, 3, 2)`` metres, which then replace
+    the draws (``sigma`` is still validated). Values are multiples of ``1 / samples``.
+
+    >>> import numpy as np
+    >>> from analytic import ConvexShape
+    >>> tri = ConvexShape([[0, 0], [0.1, 0], [0.05, 0.0866]], finger_radius=0.005)
+    >>> f = np.array([[[0.05, -0.0065], [0.0835, 0.0465], [0.0165, 0.0465]]])
+    >>> robust_success_batch(tri, np.concatenate([f, f + 0.3]), 0.001, samples=32).tolist()
+    [1.0, 0.0]
+    """
+    from .evaluator import _as_fingers, _check_shape
+
+    shape = _check_shape(shape)
+    f = _as_fingers(fingers, batch=True)
+    if errors is None:
+        eps = finger_errors(sigma, samples, seed)
+    else:
+        _check_sigma(sigma)
+        eps = np.asarray(errors, dtype=float)
+        if eps.ndim != 3 or eps.shape[1:] != (3, 2) or len(eps) == 0:
+            raise ValueError(f"errors must have shape (S >= 1, 3, 2) metres, got {eps.shape}")
+        if not np.all(np.isfinite(eps)):
+            raise ValueError("errors contain NaN or inf")
+    if len(f) == 0:
+        return np.zeros(0)
+    return _complete_fraction(shape, f, eps)
+
+
+def robust_success(shape: ConvexShape, fingers, sigma: float, *, samples: int = 256,
+                   seed: int | np.random.Generator = 0) -> float:
+    """Probability that ``fingers (3, 2)`` (world frame, metres) stays a valid complete cage
+    under independent isotropic Gaussian finger errors of ``sigma`` metres per axis.
+
+    Monte Carlo over ``samples`` draws (seeded by ``seed``) with the exact evaluator; standard
+    error ``sqrt(p (1 - p) / samples)`` (:func:`success_stderr`).
+
+    >>> import numpy as np
+    >>> from analytic import ConvexShape
+    >>> tri = ConvexShape([[0, 0], [0.1, 0], [0.05, 0.0866]], finger_radius=0.005)
+    >>> robust_success(tri, [[0.05, -0.0065], [0.0835, 0.0465], [0.0165, 0.0465]], 0.001)
+    1.0
+    >>> robust_success(tri, [[0.05, -0.0065], [0.0835, 0.0465], [0.0165, 0.0465]], 0.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: sigma must be a finite number > 0 metres (the standard deviation of each finger's error per axis), got 0.0
+    """
+    from .evaluator import _as_fingers
+
+    f = _as_fingers(fingers, batch=False)
+    return float(robust_success_batch(shape, f[None], sigma, samples=samples, seed=seed)[0])
+
+
+def success_stderr(p, samples: int):
+    """Standard error of a robust-success estimate ``p`` from ``samples`` draws.
+
+    >>> round(success_stderr(0.9, 256), 4)
+    0.0188
+    """
+    n = _check_samples(samples)
+    p = np.clip(np.asarray(p, dtype=float), 0.0, 1.0)
+    se = np.sqrt(p * (1.0 - p) / n)
+    return float(se) if se.ndim == 0 else se

@@ -1,0 +1,184 @@
+"""The robust planner's search: placements that stay complete cages under finger error.
+
+Used by :func:`analytic.planner.plan_cage` with ``objective="robust"``. The space searched is
+the continuous space of placements (three finger centres, six numbers), not the contact
+triplets of the paper's planner, because the cages that tolerate millimetres of error stand
+off the object:
+
+1. **Seeds.** Caging contact triplets from the planner's exhaustive pass (Lemma 1 or the
+   normals), each pushed outward along the boundary normals by ``0, 1, 2, 4`` times ``sigma``;
+   and random triplets of boundary points, each finger pushed out by a uniform
+   ``[0, 6 sigma]``. Every offset is on top of ``clearance``. Seeds that are not complete cages
+   at their nominal position, or that come closer than ``clearance`` to the object, are
+   dropped.
+2. **Screening.** The survivors are ranked by robust success on 32 common draws.
+3. **Refinement.** An elitist evolution strategy (a cross-entropy-style local search) on robust
+   success with 64 common draws: each of the 8 elites spawns 8 Gaussian perturbations
+   (step ``2 sigma``, shrinking by 0.6 per round, 4 rounds), and the best 8 of parents and
+   children survive; it stops early once every elite holds on every draw.
+4. **Choice.** The 4 best are re-scored on 256 new draws; the best of them is returned, with its
+   robustness estimated on another 256 fresh draws (no selection bias).
+
+All randomness comes from ``numpy.random.default_rng([seed, k])`` streams, so a plan is
+deterministic for a seed. Cost: about 20,000 evaluations of the exact complete-cage test; see
+``experiments/bench_planner.py``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .evaluator import complete_verdicts
+from .robust import _complete_fraction, finger_errors
+from .shape import ConvexShape
+
+__all__ = ["RobustSearchResult", "SearchSettings", "clearance_lower_bound", "robust_search"]
+
+
+@dataclass(frozen=True)
+class SearchSettings:
+    """Sizes of the robust search (the defaults meet the planner's 0.5 s budget)."""
+
+    contact_seeds: int = 96  # contact triplets taken, each at 4 offsets
+    random_seeds: int = 256
+    screen: int = 160  # seeds screened (at most)
+    screen_samples: int = 32
+    elites: int = 8
+    children: int = 8  # per elite and round
+    rounds: int = 4
+    search_samples: int = 64
+    final_candidates: int = 4
+    final_samples: int = 256
+    step_sigmas: float = 2.0
+    shrink: float = 0.6
+
+
+@dataclass(frozen=True)
+class RobustSearchResult:
+    """Outcome of :func:`robust_search`.
+
+    Attributes
+    ----------
+    fingers : (3, 2) ndarray or None
+        World frame, metres; None when no seed was a complete cage.
+    robustness : float
+        Robust success at ``sigma`` on fresh draws (``final_samples`` of them); 0 when None.
+    search_robustness : float
+        The same on the draws the choice was made with (biased upward).
+    seeds_complete : int
+        Seeds that were complete cages at their nominal position.
+    evaluations : int
+        Placements given to the exact evaluator.
+    """
+
+    fingers: np.ndarray | None
+    robustness: float
+    search_robustness: float
+    seeds_complete: int
+    evaluations: int
+
+
+def clearance_lower_bound(shape: ConvexShape, fingers: np.ndarray) -> np.ndarray:
+    """A lower bound on each finger's distance to the object ``(K, 3)``, metres.
+
+    The distance is from the finger's centre to the object dilated by the finger radius (so it
+    is the gap between the disc finger and the object), bounded below by the largest violated
+    edge constraint ``max_k (n_k . p - h_k)``; negative inside.
+    """
+    local = np.asarray(fingers, dtype=float) - shape.centroid  # (K, 3, 2)
+    n, h = shape.eval_normals, shape.eval_offsets  # dilated object, local frame
+    return (local @ n.T - h).max(axis=-1)
+
+
+def robust_search(shape: ConvexShape, cand: np.ndarray, nrm: np.ndarray,
+                  contact_triplets: np.ndarray, *, sigma: float, clearance: float = 0.0,
+                  seed: int = 0, settings: SearchSettings | None = None) -> RobustSearchResult:
+    """Search placements for the largest robust success at ``sigma``.
+
+    Parameters
+    ----------
+    shape : ConvexShape
+        The object with its finger radius.
+    cand, nrm : (m, 2) ndarray
+        Contact positions of the finger centres on the boundary cloud (world frame, metres) and
+        the outward unit normals there.
+    contact_triplets : (t, 3) int ndarray
+        Caging triplets of indices into ``cand`` (may be empty).
+    sigma : float
+        Finger error, metres per axis.
+    clearance : float
+        Every finger keeps at least this gap to the object (metres).
+    """
+    st = settings or SearchSettings()
+    rng = np.random.default_rng([int(seed), 1])
+    m = len(cand)
+    evals = 0
+
+    seeds = []
+    if len(contact_triplets):
+        pick = contact_triplets[rng.permutation(len(contact_triplets))[:st.contact_seeds]]
+        for k in (0.0, 1.0, 2.0, 4.0):
+            off = clearance + k * sigma
+            seeds.append(cand[pick] + off * nrm[pick])
+    if m >= 3 and st.random_seeds:
+        idx = np.sort(np.argsort(rng.random((st.random_seeds, m)), axis=1)[:, :3], axis=1)
+        off = clearance + rng.uniform(0.0, 6.0 * sigma, size=(st.random_seeds, 3, 1))
+        seeds.append(cand[idx] + off * nrm[idx])
+    if not seeds:
+        return RobustSearchResult(None, 0.0, 0.0, 0, 0)
+    pool = np.concatenate(seeds)
+    pool = pool[_clear(shape, pool, clearance)]
+    comp, margin = complete_verdicts(shape, pool, with_margin=True)
+    evals += len(pool)
+    pool, margin = pool[comp], margin[comp]
+    n_complete = len(pool)
+    if n_complete == 0:
+        return RobustSearchResult(None, 0.0, 0.0, 0, evals)
+
+    # screening on a few common draws
+    if n_complete > st.screen:
+        sel = rng.permutation(n_complete)[:st.screen]
+        pool, margin = pool[sel], margin[sel]
+    eps = finger_errors(sigma, st.screen_samples, np.random.default_rng([int(seed), 2]))
+    p = _complete_fraction(shape, pool, eps)
+    evals += len(pool) * len(eps)
+    top = np.lexsort((-margin, -p))[:st.elites]
+    pop = pool[top]
+
+    # refinement: elitist evolution strategy on common draws
+    eps = finger_errors(sigma, st.search_samples, np.random.default_rng([int(seed), 3]))
+    score = _complete_fraction(shape, pop, eps)
+    evals += len(pop) * len(eps)
+    step = st.step_sigmas * sigma
+    for _ in range(st.rounds):
+        if score.min() >= 1.0:
+            break
+        kids = np.repeat(pop, st.children, axis=0)
+        kids = kids + rng.normal(0.0, step, size=kids.shape)
+        kids = kids[_clear(shape, kids, clearance)]
+        if len(kids):
+            ks = _complete_fraction(shape, kids, eps)
+            evals += len(kids) * len(eps)
+            allp = np.concatenate([pop, kids])
+            alls = np.concatenate([score, ks])
+            order = np.argsort(-alls, kind="stable")[:st.elites]  # parents win ties
+            pop, score = allp[order], alls[order]
+        step *= st.shrink
+
+    # choice on new draws, estimate on fresh ones
+    final = pop[:st.final_candidates]
+    eps = finger_errors(sigma, st.final_samples, np.random.default_rng([int(seed), 4]))
+    fs = _complete_fraction(shape, final, eps)
+    evals += len(final) * len(eps)
+    k = int(np.argmax(fs))
+    eps = finger_errors(sigma, st.final_samples, np.random.default_rng([int(seed), 5]))
+    fresh = float(_complete_fraction(shape, final[k:k + 1], eps)[0])
+    evals += len(eps)
+    return RobustSearchResult(final[k].copy(), fresh, float(fs[k]), n_complete, evals)
+
+
+def _clear(shape: ConvexShape, fingers: np.ndarray, clearance: float) -> np.ndarray:
+    """(K,) True where every finger keeps ``clearance`` (a contact counts as 0)."""
+    return clearance_lower_bound(shape, fingers).min(axis=1) >= clearance - 1e-9

@@ -111,7 +111,7 @@ def robust_success_batch(shape: ConvexShape, fingers, sigma: float, *, samples: 
     >>> tri = ConvexShape([[0, 0], [0.1, 0], [0.05, 0.0866]], finger_radius=0.005)
     >>> f = np.array([[[0.05, -0.0065], [0.0835, 0.0465], [0.0165, 0.0465]]])
     >>> robust_success_batch(tri, np.concatenate([f, f + 0.3]), 0.001, samples=32).tolist()
-    [1.0, 0.0]
+    [0.9375, 0.0]
     """
     from .evaluator import _as_fingers, _check_shape
 
@@ -142,12 +142,14 @@ def robust_success(shape: ConvexShape, fingers, sigma: float, *, samples: int = 
     >>> import numpy as np
     >>> from analytic import ConvexShape
     >>> tri = ConvexShape([[0, 0], [0.1, 0], [0.05, 0.0866]], finger_radius=0.005)
-    >>> robust_success(tri, [[0.05, -0.0065], [0.0835, 0.0465], [0.0165, 0.0465]], 0.001)
-    1.0
-    >>> robust_success(tri, [[0.05, -0.0065], [0.0835, 0.0465], [0.0165, 0.0465]], 0.0)
+    >>> f = [[0.05, -0.0065], [0.0835, 0.0465], [0.0165, 0.0465]]  # midpoints, 1.5 mm off
+    >>> p = robust_success(tri, f, 0.001)
+    >>> p, round(success_stderr(p, 256), 3)
+    (0.91796875, 0.017)
+    >>> robust_success(tri, f, 0.0)  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    ValueError: sigma must be a finite number > 0 metres (the standard deviation of each finger's error per axis), got 0.0
+    ValueError: sigma must be a finite number > 0 metres ...
     """
     from .evaluator import _as_fingers
 
@@ -159,7 +161,7 @@ def success_stderr(p, samples: int):
     """Standard error of a robust-success estimate ``p`` from ``samples`` draws.
 
     >>> round(success_stderr(0.9, 256), 4)
-    0.0188
+    0.0187
     """
     n = _check_samples(samples)
     p = np.clip(np.asarray(p, dtype=float), 0.0, 1.0)

@@ -4,7 +4,7 @@ All coordinates here are in the object frame: world coordinates minus the object
 metres. Rotating the object by ``theta`` about its centroid is the same, for the cage, as
 rotating the fingers by ``-theta`` about it.
 
-Notation (see DESIGN.md section 4): ``A`` the object (or its dilation by the finger radius),
+Notation (docs/design.md section 4): ``A`` the object (or its dilation by the finger radius),
 ``n_k, h_k`` its outward edge normals and offsets (``A = {x : n_k . x <= h_k}``), ``D = A + (-A)``
 its difference body, ``f_i`` the fingers.
 

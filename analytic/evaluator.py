@@ -8,7 +8,7 @@ functions). A finger on the object's boundary (within :data:`CONTACT_TOL`) is a 
 allowed; a finger strictly inside makes the placement invalid (``valid=False``), and an invalid
 placement is neither a translational nor a complete cage.
 
-Definitions (DESIGN.md section 4):
+Definitions (docs/design.md section 4):
 
 - **translational cage** (Lemma 1): at the current orientation, the free translations of the
   object that contain the current one form a bounded set.

@@ -9,7 +9,8 @@ the perceived boundary cloud comes near the paper's size (373, 347, 599, 403, 46
 one calibration render, then a render at the scaled resolution. Perception
 (:func:`analytic.perception.extract_boundary`) gives the cloud; the planner runs with the
 normal test and with Lemma 1, on the full cloud and on a 42-point subsample (the paper's
-search, see DESIGN.md "Table I decoded"). Point fingers, region 1, formula (8), as in the paper.
+search, see docs/design.md section 6.3, "Table I decoded"). Point fingers, region 1, formula
+(8), as in the paper.
 
 Columns: Boundary (points), Cost (seconds of search), Closure (caging triplets), Exp. (5) and
 Exp. (8) in millimetres (the paper's units are not stated; its values are shown beside ours as

@@ -3,8 +3,8 @@
 Written separately from ``analytic`` (it never imports it) so that the fast evaluator can be
 checked against it.  Pure numpy + shapely; speed is not a goal, readability is.
 
-Semantics (``DESIGN.md`` sections 3-4)
---------------------------------------
+Semantics (``docs/design.md`` sections 3-4)
+-------------------------------------------
 * ``A``: a convex polygon, ``(N, 2)`` metres, world frame (its convex hull is taken).
   ``fingers``: ``(3, 2)`` points, metres, same frame.  Disc fingers of radius ``r`` (metres)
   are modelled by dilating the object by ``r`` and using point fingers.

@@ -1,4 +1,4 @@
-"""Hypothesis property tests of the evaluator's invariances (DESIGN.md section 5)."""
+"""Hypothesis property tests of the evaluator's invariances (docs/design.md section 11)."""
 
 from __future__ import annotations
 

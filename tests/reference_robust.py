@@ -1,4 +1,4 @@
-"""Slow, obviously-correct reference for robust caging (tests only; DESIGN.md section 7).
+"""Slow, obviously-correct reference for robust caging (tests only; docs/design.md section 7).
 
 Written from the specification alone, without reading ``analytic/robust.py`` or the robust part
 of ``analytic/planner.py``.  The caging verdicts come from the project's one evaluator,

@@ -1,5 +1,6 @@
 """Robust caging (``analytic.robust_success``, ``robust_success_batch``, ``plan_cage(objective=
-"robust")``) against the slow reference in ``tests/reference_robust.py`` (DESIGN.md section 7).
+"robust")``) against the slow reference in ``tests/reference_robust.py`` (docs/design.md
+section 7).
 
 * exactness: the single and batched estimators equal the reference bit for bit (same draws) on
   random convex polygons, point and 5 mm disc fingers, and placements of four kinds (complete

@@ -3,7 +3,9 @@
 :class:`OracleAgent` sees only what a policy sees: the observation (uint8 height image, or
 depth in metres) and the camera in ``info``. It decodes the depth, runs
 :func:`analytic.perception.extract_boundary`, plans with :func:`analytic.planner.plan_cage`
-and converts the fingers to the action with the episode's camera.
+and converts the fingers to the action with the episode's camera. By default both oracles
+plan with the robust objective (the cage that best survives finger error); the paper's
+planner is ``objective="paper"``.
 
 :class:`PrivilegedOracleAgent` plans on the true outline ``info["object_polygon"]`` (world frame,
 metres): the upper bound every other agent is measured against.
@@ -12,6 +14,8 @@ metres): the upper bound every other agent is measured against.
 >>> env = gym.make("ThreeFingerCage-v0", object_set="paper")
 >>> obs, info = env.reset(seed=0, options={"object": "paper_box"})
 >>> agent = PrivilegedOracleAgent()
+>>> agent.name, agent.options.objective, agent.options.sigma_m
+('privileged robust oracle', 'robust', 0.001)
 >>> _, _, _, _, out = env.step(agent.act(obs, info))
 >>> out["is_success"]
 True
@@ -20,7 +24,11 @@ True
 
 from __future__ import annotations
 
+from dataclasses import asdict, dataclass, replace
+
 import numpy as np
+
+from cage_env.catalogue import DEFAULT_FINGER_RADIUS_M
 
 from analytic.perception import extract_boundary
 from analytic.planner import boundary_cloud, plan_cage
@@ -28,55 +36,84 @@ from analytic.planner import boundary_cloud, plan_cage
 from .base import FALLBACK_ACTION, Agent, Decision
 from .frames import DEFAULT_HEIGHT_RANGE_M, camera_from_info, observation_depth, world_to_action
 
-__all__ = ["OracleAgent", "PrivilegedOracleAgent", "PlannerOptions"]
+__all__ = ["OracleAgent", "PrivilegedOracleAgent", "PlannerOptions", "OBJECTIVES"]
 
-DEFAULT_FINGER_RADIUS_M = 0.005  # (metres) the env's default disc finger radius
+OBJECTIVES = ("robust", "paper")
 
 
+@dataclass(frozen=True)
 class PlannerOptions:
-    """The options of :func:`analytic.planner.plan_cage` an oracle passes on (validated there).
+    """How an oracle plans: the options of :func:`analytic.planner.plan_cage` it passes on.
 
-    ``clearance_m``: every chosen finger moves this far outward (metres), against perception
-    error; ``max_points``: the cloud is subsampled to at most this many points.
+    ``objective="robust"`` (the default): search the continuous placement space for the cage
+    that best survives finger errors of ``sigma_m`` per axis (``plan_cage(...,
+    objective="robust")``), every finger at least ``clearance_m`` from the object; if that
+    finds no complete cage, fall back to the paper's criteria below.
 
-    ``require_complete``: True or False are passed on; ``"fallback"`` (the default) first
-    applies the paper's criteria (Exp. (5), then Exp. (8): fast), and only when their choice
-    is not a complete cage plans again with ``require_complete=True`` on a cloud subsampled to
-    ``fallback_points``. The planner's complete-cage filter widens the region down to 5 % and
-    checks up to 50 000 triplets each time, which costs seconds on shapes with no complete
-    cage among contact triplets (sticks, elongated ellipses); the coarse cloud caps that.
+    ``objective="paper"``: the paper's criteria (contact triplets, Exp. (5), then Exp. (8)),
+    each chosen finger then moved ``clearance_m`` outward. ``require_complete``: True or
+    False are passed on; ``"fallback"`` first applies the paper's criteria (fast), and only
+    when their choice is not a complete cage plans again with ``require_complete=True`` on a
+    cloud subsampled to ``fallback_points`` (the complete-cage filter costs seconds on shapes
+    with no complete contact cage; the coarse cloud caps that).
+
+    ``max_points``: the cloud's candidate points are subsampled to at most this many (the hull
+    is always the whole cloud's). ``seed``: the robust search's seed.
 
     >>> import numpy as np
     >>> from analytic.planner import boundary_cloud
     >>> tri = boundary_cloud([[0, 0], [0.1, 0], [0.05, 0.0866]], 48)
-    >>> PlannerOptions(clearance_m=1e-4).plan(tri).complete
+    >>> plan = PlannerOptions().plan(tri)
+    >>> plan.complete, plan.robustness > 0.9
+    (True, True)
+    >>> PlannerOptions(objective="paper", clearance_m=1e-4).plan(tri).complete
     True
     """
 
-    def __init__(self, *, method: str = "lemma1", region: float = 1.0, balance: str = "max_min",
-                 clearance_m: float = 0.002, require_complete: bool | str = "fallback",
-                 max_points: int | None = 64, fallback_points: int = 32,
-                 finger_radius_m: float = DEFAULT_FINGER_RADIUS_M) -> None:
-        if require_complete not in (True, False, "fallback"):
+    objective: str = "robust"
+    sigma_m: float = 0.001
+    clearance_m: float = 0.0
+    method: str = "lemma1"
+    region: float = 1.0
+    balance: str = "max_min"
+    require_complete: bool | str = "fallback"
+    max_points: int | None = 64
+    fallback_points: int = 32
+    finger_radius_m: float = DEFAULT_FINGER_RADIUS_M
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if self.objective not in OBJECTIVES:
+            raise ValueError(f"objective must be one of {OBJECTIVES}, got {self.objective!r}")
+        if self.require_complete not in (True, False, "fallback"):
             raise ValueError(f"require_complete must be True, False or 'fallback', got "
-                             f"{require_complete!r}")
-        if int(fallback_points) < 3:
-            raise ValueError(f"fallback_points must be >= 3, got {fallback_points}")
-        self.fallback_points = int(fallback_points)
-        if not (np.isfinite(clearance_m) and clearance_m >= 0):
-            raise ValueError(f"clearance_m must be a finite number >= 0 metres, got {clearance_m}")
-        if not (np.isfinite(finger_radius_m) and finger_radius_m >= 0):
-            raise ValueError(f"finger_radius_m must be >= 0 metres, got {finger_radius_m}")
-        if max_points is not None and int(max_points) < 3:
-            raise ValueError(f"max_points must be None or >= 3, got {max_points}")
-        self.method, self.region, self.balance = method, float(region), balance
-        self.clearance_m = float(clearance_m)
-        self.require_complete = require_complete
-        self.max_points = None if max_points is None else int(max_points)
-        self.finger_radius_m = float(finger_radius_m)
+                             f"{self.require_complete!r}")
+        if int(self.fallback_points) < 3:
+            raise ValueError(f"fallback_points must be >= 3, got {self.fallback_points}")
+        for name in ("clearance_m", "finger_radius_m"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float, np.floating)) and np.isfinite(v) and v >= 0):
+                raise ValueError(f"{name} must be a finite number >= 0 metres, got {v!r}")
+        if not (isinstance(self.sigma_m, (int, float, np.floating)) and np.isfinite(self.sigma_m)
+                and self.sigma_m > 0):
+            raise ValueError(f"sigma_m must be a finite number > 0 metres, got {self.sigma_m!r}")
+        if self.max_points is not None and int(self.max_points) < 3:
+            raise ValueError(f"max_points must be None or >= 3, got {self.max_points}")
 
     def plan(self, boundary: np.ndarray):
         """The :class:`analytic.planner.CagePlan` for a boundary cloud ``(n, 2)`` (metres)."""
+        if self.objective == "robust":
+            plan = plan_cage(boundary, objective="robust", sigma=self.sigma_m,
+                             clearance=self.clearance_m, method=self.method,
+                             finger_radius=self.finger_radius_m, max_points=self.max_points,
+                             seed=self.seed)
+            if plan.fingers is not None:
+                return plan
+            fallback = self._paper(boundary)
+            return fallback if fallback.fingers is not None else plan
+        return self._paper(boundary)
+
+    def _paper(self, boundary: np.ndarray):
         kw = dict(method=self.method, region=self.region, balance=self.balance,
                   finger_radius=self.finger_radius_m, clearance=self.clearance_m)
         if self.require_complete != "fallback":
@@ -91,41 +128,63 @@ class PlannerOptions:
         return second if second.fingers is not None else plan
 
     def as_dict(self) -> dict:
-        return dict(method=self.method, region=self.region, balance=self.balance,
-                    clearance_m=self.clearance_m, require_complete=self.require_complete,
-                    max_points=self.max_points, fallback_points=self.fallback_points,
-                    finger_radius_m=self.finger_radius_m)
+        return asdict(self)
 
 
 def _plan_to_action(opts: PlannerOptions, boundary, camera) -> tuple[np.ndarray, Decision]:
-    try:
-        plan = opts.plan(boundary)
-    except ZeroDivisionError as err:  # analytic's evaluator kernel on some degenerate clouds
-        return FALLBACK_ACTION.copy(), Decision(None, boundary, f"planner failed: {err!r}")
+    plan = opts.plan(boundary)
     if plan.fingers is None:
-        return FALLBACK_ACTION.copy(), Decision(None, boundary, "no caging triplet")
+        return FALLBACK_ACTION.copy(), Decision(None, boundary, "no caging placement found")
     a = np.clip(world_to_action(plan.fingers, camera), -1.0, 1.0)
     return a, Decision(plan.fingers, boundary, "")
 
 
+def _options(defaults: dict, options: PlannerOptions | None, kwargs: dict) -> PlannerOptions:
+    if options is not None:
+        if kwargs:
+            raise ValueError("give either options= or planner keyword arguments, not both")
+        if not isinstance(options, PlannerOptions):
+            raise ValueError(f"options must be a PlannerOptions, got {type(options).__name__}")
+        return options
+    unknown = set(kwargs) - set(PlannerOptions.__dataclass_fields__)
+    if unknown:
+        raise ValueError(f"unknown planner options {sorted(unknown)}; valid: "
+                         f"{sorted(PlannerOptions.__dataclass_fields__)}")
+    return PlannerOptions(**{**defaults, **kwargs})
+
+
+def _with_env_radius(opts: PlannerOptions, info: dict) -> PlannerOptions:
+    """The options with the env's finger radius (``info["finger_radius_m"]``) when it has one."""
+    r = info.get("finger_radius_m")
+    if r is None or float(r) == opts.finger_radius_m:
+        return opts
+    return replace(opts, finger_radius_m=float(r))
+
+
+#: The depth oracle's defaults: robust planning for the perceived outline's error (see
+#: :class:`OracleAgent`).
+DEPTH_DEFAULTS = dict(objective="robust", sigma_m=0.0015, clearance_m=0.0, max_points=64)
+#: The paper's pipeline from depth, as it was: contact triplets, each finger 3 mm out.
+DEPTH_PAPER = dict(objective="paper", clearance_m=0.003, max_points=64)
+#: The privileged oracle's defaults: robust planning at 1 mm on the true outline.
+PRIVILEGED_DEFAULTS = dict(objective="robust", sigma_m=0.001, clearance_m=0.0, max_points=None)
+#: The paper's planner on the true outline (0.1 mm clearance against float32 rounding).
+PRIVILEGED_PAPER = dict(objective="paper", clearance_m=1e-4, max_points=None)
+
+
 class OracleAgent(Agent):
-    """The paper's pipeline from the observation only: depth, perception, ``plan_cage``, action.
+    """The analytic pipeline from the observation only: depth, perception, planner, action.
 
     Parameters
     ----------
-    method, region, balance, require_complete, max_points :
-        See :class:`PlannerOptions` (``max_points`` subsamples the perceived cloud; a 25 cm
-        object seen at 64 x 64 has about 150 boundary points).
-    clearance_m : float
-        Outward offset of every finger (metres, default 3 mm): fingers planned exactly at
-        contact with a perceived outline land inside the true object about half the time. At
-        the env's 64 x 64 (6.5 mm pixels) the perceived outline is off by up to about 3 mm
-        (5-95 % range of its points' signed distance to the truth); 3 mm was the best of
-        1-6 mm on the paper objects and on held-out test shapes.
-    finger_radius_m : float
-        Must match the env's ``finger_radius_m`` (default 5 mm).
-    height_range_m : (float, float)
-        The env's uint8 encoding range (used for uint8 observations only).
+    options : PlannerOptions or None
+        How to plan; or give its fields as keyword arguments (defaults
+        :data:`DEPTH_DEFAULTS`: the robust planner with ``sigma_m = 1.5 mm``, which covers the
+        perceived outline's error at the default observation, see ``results/perception_error.md``;
+        :data:`DEPTH_PAPER` is the paper's pipeline). The finger radius is taken from
+        ``info["finger_radius_m"]`` when the env gives it.
+    height_range_m : (float, float) or None
+        The uint8 encoding's range (uint8 observations only); None: ``info["height_range_m"]``.
     perception_kwargs : dict or None
         Keyword arguments of :func:`analytic.perception.segment_objects`.
     obs_mode : {"depth_m", "uint8"}
@@ -136,26 +195,24 @@ class OracleAgent(Agent):
         :meth:`act` accepts either.
     """
 
-    name = "oracle (depth)"
-
-    def __init__(self, *, method: str = "lemma1", region: float = 1.0, balance: str = "max_min",
-                 clearance_m: float = 0.003, require_complete: bool | str = "fallback",
-                 max_points: int | None = 64, finger_radius_m: float = DEFAULT_FINGER_RADIUS_M,
-                 height_range_m=DEFAULT_HEIGHT_RANGE_M, perception_kwargs: dict | None = None,
-                 obs_mode: str = "depth_m"):
+    def __init__(self, *, options: PlannerOptions | None = None, height_range_m=None,
+                 perception_kwargs: dict | None = None, obs_mode: str = "depth_m",
+                 **planner_kwargs):
         super().__init__()
         if obs_mode not in ("depth_m", "uint8"):
             raise ValueError(f"obs_mode must be 'depth_m' or 'uint8', got {obs_mode!r}")
         self.obs_mode = obs_mode
-        self.options = PlannerOptions(method=method, region=region, balance=balance,
-                                      clearance_m=clearance_m, require_complete=require_complete,
-                                      max_points=max_points, finger_radius_m=finger_radius_m)
-        self.height_range_m = tuple(float(x) for x in height_range_m)
+        self.options = _options(DEPTH_DEFAULTS, options, planner_kwargs)
+        self.name = ("robust oracle (depth)" if self.options.objective == "robust"
+                     else "paper oracle (depth)")
+        self.height_range_m = (None if height_range_m is None
+                               else tuple(float(x) for x in height_range_m))
         self.perception_kwargs = dict(perception_kwargs or {})
 
     def perceive(self, observation, info: dict) -> np.ndarray:
         """The perceived outline ``(n, 2)`` (world frame, metres); ValueError if none."""
-        depth = observation_depth(observation, info, self.height_range_m)
+        hr = self.height_range_m or tuple(info.get("height_range_m", DEFAULT_HEIGHT_RANGE_M))
+        depth = observation_depth(observation, info, hr)
         return extract_boundary(depth, camera_from_info(info), **self.perception_kwargs)
 
     def act(self, observation, info: dict) -> np.ndarray:
@@ -165,7 +222,7 @@ class OracleAgent(Agent):
         except ValueError as err:  # nothing seen above the table
             self.last_plan = Decision(None, None, str(err))
             return FALLBACK_ACTION.copy()
-        a, self.last_plan = _plan_to_action(self.options, boundary, cam)
+        a, self.last_plan = _plan_to_action(_with_env_radius(self.options, info), boundary, cam)
         return a
 
 
@@ -173,23 +230,21 @@ class PrivilegedOracleAgent(Agent):
     """The planner on the true outline from ``info["object_polygon"]``: the upper bound.
 
     The outline is resampled into ``n_points`` evenly spaced boundary points (the cloud the
-    planner searches). ``clearance_m`` defaults to 0.1 mm: the float32 action and the hull of
+    planner searches). Defaults :data:`PRIVILEGED_DEFAULTS` (the robust planner at 1 mm, the
+    same search that defines each object's achievable robustness); :data:`PRIVILEGED_PAPER`
+    is the paper's planner, with 0.1 mm clearance because the float32 action and the hull of
     the resampled cloud put contact fingers up to tens of micrometres inside the true object.
     """
 
-    name = "privileged oracle"
-
-    def __init__(self, *, method: str = "lemma1", region: float = 1.0, balance: str = "max_min",
-                 clearance_m: float = 1e-4, require_complete: bool | str = "fallback",
-                 n_points: int = 64,
-                 finger_radius_m: float = DEFAULT_FINGER_RADIUS_M):
+    def __init__(self, *, options: PlannerOptions | None = None, n_points: int = 64,
+                 **planner_kwargs):
         super().__init__()
         if int(n_points) < 3:
             raise ValueError(f"n_points must be >= 3, got {n_points}")
         self.n_points = int(n_points)
-        self.options = PlannerOptions(method=method, region=region, balance=balance,
-                                      clearance_m=clearance_m, require_complete=require_complete,
-                                      max_points=None, finger_radius_m=finger_radius_m)
+        self.options = _options(PRIVILEGED_DEFAULTS, options, planner_kwargs)
+        self.name = ("privileged robust oracle" if self.options.objective == "robust"
+                     else "privileged paper oracle")
 
     def true_outline(self, info: dict) -> np.ndarray:
         if "object_polygon" not in info:
@@ -203,6 +258,7 @@ class PrivilegedOracleAgent(Agent):
 
     def act(self, observation, info: dict) -> np.ndarray:
         poly = self.true_outline(info)
-        cloud = boundary_cloud(poly, self.n_points)
-        a, self.last_plan = _plan_to_action(self.options, cloud, camera_from_info(info))
+        cloud = boundary_cloud(poly, max(self.n_points, len(poly)))
+        a, self.last_plan = _plan_to_action(_with_env_radius(self.options, info), cloud,
+                                            camera_from_info(info))
         return a

@@ -34,16 +34,21 @@ After ``reset``: ``object_polygon`` (64, 2) world metres (the exact outline: its
 order plus 64 - N points on its edges, so that every info has the same shape and vector envs
 can batch it), ``object_vertex_mask`` (64,) bool (``object_polygon[mask]`` is the (N, 2)
 vertex polygon, also ``env.unwrapped.object_polygon``), ``object_name``, ``object_family``,
-``object_height_m``, ``object_pose`` (3,) and ``camera`` (``Camera.as_dict()``: intrinsics in
+``object_height_m``, ``object_pose`` (3,), ``object_robustness`` (the object's achievable
+robustness: how well the privileged robust planner's cage survives 1 mm finger error with this
+env's fingers, see :mod:`cage_env.catalogue`), ``finger_radius_m``, ``height_range_m`` (the
+uint8 encoding's range, metres) and ``camera`` (``Camera.as_dict()``: intrinsics in
 pixels, OpenCV camera-to-world rotation, position in metres; also ``env.unwrapped.camera``).
-After ``step``: ``object_polygon``, ``object_vertex_mask``, ``object_name``, ``fingers`` (3, 2)
+After ``step``: ``object_polygon``, ``object_vertex_mask``, ``object_name``,
+``object_robustness``, ``finger_radius_m``, ``fingers`` (3, 2)
 world metres (after clipping), ``valid``, ``translational``, ``complete``, ``is_success``
 (= ``complete``), ``margin`` (Exp. (5), signed metres), ``score``, ``penetration`` (metres),
 ``reason``, ``rotation_range`` (2,) radians (ccw, cw; inf where the cage never closes, 0 when
 not a translational cage), ``action_clipped`` and the reward terms
 ``reward_success``, ``reward_margin``, ``reward_near_miss``, ``reward_penetration`` (which sum
 to the reward); with ``reward_mode="oracle_ratio"`` also ``oracle_margin`` (metres, 0 when
-the planner found no cage). Infos never hold nan.
+the planner found no cage); with ``reward_mode="robust"`` also ``robust_success`` (in [0, 1]).
+Infos never hold nan.
 
 >>> import gymnasium as gym, numpy as np
 >>> import cage_env
@@ -118,9 +123,18 @@ class ThreeFingerCageEnv(gym.Env):
         Heights mapped onto 0..255 in ``obs_mode="uint8"``.
     finger_radius_m : float
         Radius of the disc fingers (default 5 mm); the evaluator dilates the object by it.
-    reward_mode : {"score", "oracle_ratio"}
+    reward_mode : {"score", "oracle_ratio", "robust"}
+        See :mod:`cage_env.reward`. ``"robust"`` replaces the complete-cage bonus by
+        ``success_bonus`` times the placement's robust success: the fraction of
+        ``robust_samples`` finger errors of ``robust_sigma_m`` (drawn once per episode, at
+        ``reset``) under which it stays a complete cage on the true object.
     success_bonus : float
         Reward added for a complete cage (default 1).
+    robust_sigma_m : float
+        ``reward_mode="robust"``: finger error per axis, metres (default 1 mm).
+    robust_samples : int
+        ``reward_mode="robust"``: error draws per episode (default 64; one batched evaluator
+        call, about 0.2-2 ms).
     max_distractors : int
         Distractor prisms touching or overlapping the target (default 0); each is present
         with probability ``distractor_prob``.
@@ -129,6 +143,10 @@ class ThreeFingerCageEnv(gym.Env):
     render_mode : {None, "rgb_array", "depth_array"}
     render_size : (int, int)
         ``(width, height)`` of the ``rgb_array`` picture (default 256 x 256).
+    depth_supersample : int
+        1 to 8 (default 1, one ray per pixel): with ``k > 1`` the depth is rendered at
+        ``k W x k H`` and box-filtered to ``W x H`` (mean metres of each ``k x k`` block)
+        before the sensor noise, so outline pixels mix table and object depths.
     """
 
     metadata = {"render_modes": ["rgb_array", "depth_array"], "render_fps": 2}
@@ -142,11 +160,26 @@ class ThreeFingerCageEnv(gym.Env):
                  finger_radius_m: float = 0.005, reward_mode: str = "score",
                  success_bonus: float = 1.0, max_distractors: int = 0,
                  distractor_prob: float = 0.5, position_jitter_m: float = 0.03,
-                 render_mode: str | None = None, render_size=(256, 256)) -> None:
+                 render_mode: str | None = None, render_size=(256, 256),
+                 depth_supersample: int = 1, robust_sigma_m: float = 0.001,
+                 robust_samples: int = 64) -> None:
+        if (isinstance(depth_supersample, bool)
+                or not isinstance(depth_supersample, (int, np.integer))
+                or not 1 <= depth_supersample <= 8):
+            raise ValueError(f"depth_supersample must be an integer from 1 to 8 (1: no "
+                             f"supersampling), got {depth_supersample!r}")
         if obs_mode not in ("uint8", "depth_m"):
             raise ValueError(f"obs_mode must be 'uint8' or 'depth_m', got {obs_mode!r}")
         if reward_mode not in REWARD_MODES:
             raise ValueError(f"reward_mode must be one of {REWARD_MODES}, got {reward_mode!r}")
+        if not (isinstance(robust_sigma_m, (int, float, np.floating))
+                and np.isfinite(robust_sigma_m) and 0 < robust_sigma_m < 0.05):
+            raise ValueError(f"robust_sigma_m must be a number of metres in (0, 0.05), got "
+                             f"{robust_sigma_m!r}")
+        if (isinstance(robust_samples, bool) or not isinstance(robust_samples, (int, np.integer))
+                or not 1 <= robust_samples <= 4096):
+            raise ValueError(f"robust_samples must be an int from 1 to 4096, got "
+                             f"{robust_samples!r}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or one of "
                              f"{self.metadata['render_modes']}, got {render_mode!r}")
@@ -169,6 +202,12 @@ class ThreeFingerCageEnv(gym.Env):
         self.height_range_m = (lo, hi)
         self.finger_radius_m = float(finger_radius_m)
         self.reward_mode = reward_mode
+        self.robust_sigma_m = float(robust_sigma_m)
+        self.robust_samples = int(robust_samples)
+        self._errors = None  # (robust_samples, 3, 2) metres, this episode's finger errors
+        if not (isinstance(success_bonus, (int, float, np.floating))
+                and np.isfinite(success_bonus)):
+            raise ValueError(f"success_bonus must be a finite number, got {success_bonus!r}")
         self.success_bonus = float(success_bonus)
         self.max_distractors = int(max_distractors)
         self.distractor_prob = float(distractor_prob)
@@ -195,6 +234,7 @@ class ThreeFingerCageEnv(gym.Env):
         self._static_index = {_object_key(o): i for i, o in enumerate(known)}
         self._scene = CageScene(finger_radius_m=self.finger_radius_m, obs_size=(width, height),
                                 render_size=render_size, max_distractors=self.max_distractors,
+                                depth_supersample=int(depth_supersample),
                                 static_prisms=[(o.polygon, o.height_m) for o in known])
         top = Camera.look_down(**self._nominal).table_footprint()  # what an untilted camera sees
         self._scene.set_top_view(self._nominal["target_xy"], float(np.ptp(top[:, 1])),
@@ -318,6 +358,8 @@ class ThreeFingerCageEnv(gym.Env):
         self._ring = obj.at_pose_points(ring_local, pose)
         self._distractors = distractors
         self._result = None
+        if self.reward_mode == "robust":
+            self._errors = rng.normal(0.0, self.robust_sigma_m, size=(self.robust_samples, 3, 2))
         info = {
             "object_polygon": self._ring.copy(),
             "object_vertex_mask": self._ring_mask.copy(),
@@ -325,9 +367,18 @@ class ThreeFingerCageEnv(gym.Env):
             "object_family": obj.family,
             "object_height_m": obj.height_m,
             "object_pose": pose.copy(),
+            "object_robustness": self._object_robustness(obj),
+            "finger_radius_m": self.finger_radius_m,
+            "height_range_m": self.height_range_m,
             "camera": self._camera.as_dict(),
         }
         return obs.copy(), info
+
+    def _object_robustness(self, obj: ConvexObject) -> float:
+        """Achievable robustness of ``obj`` at 1 mm with this env's fingers (table or cache)."""
+        from .catalogue import achievable_robustness
+
+        return achievable_robustness(obj.polygon, self.finger_radius_m)
 
     def _ring_of(self, obj: ConvexObject):
         """The object's outline as ``RING`` points (object frame) and its vertex mask, cached."""
@@ -382,16 +433,24 @@ class ThreeFingerCageEnv(gym.Env):
         c, s = np.cos(th), np.sin(th)
         local = (fingers - [x, y]) @ np.array([[c, -s], [s, c]])
         ev = evaluate(self._shape(self._obj), local)
-        oracle = None
+        oracle = robust = None
         if self.reward_mode == "oracle_ratio":
             oracle = self._oracle.get(self._obj.polygon, self.finger_radius_m)
+        if self.reward_mode == "robust":
+            from analytic.robust import robust_success_batch
+
+            robust = float(robust_success_batch(self._shape(self._obj), local[None],
+                                                self.robust_sigma_m, errors=self._errors)[0])
         terms = reward_terms(ev, scale_m=float(np.sqrt(self._obj.area_m2)),
-                             success_bonus=self.success_bonus, oracle_margin=oracle)
+                             success_bonus=self.success_bonus, oracle_margin=oracle,
+                             robust_success=robust)
         self._result = (fingers, ev)
         info = {
             "object_polygon": self._ring.copy(),
             "object_vertex_mask": self._ring_mask.copy(),
             "object_name": self._obj.name,
+            "object_robustness": self._object_robustness(self._obj),
+            "finger_radius_m": self.finger_radius_m,
             "fingers": fingers,
             "valid": bool(ev.valid),
             "translational": bool(ev.translational),
@@ -410,6 +469,8 @@ class ThreeFingerCageEnv(gym.Env):
         }
         if self.reward_mode == "oracle_ratio":
             info["oracle_margin"] = 0.0 if oracle is None else oracle
+        if self.reward_mode == "robust":
+            info["robust_success"] = robust
         return self._obs.copy(), float(terms.total), True, False, info
 
     # ------------------------------------------------------------------ rendering

@@ -5,21 +5,34 @@ places it on the table at a pose ``(x_m, y_m, theta_rad)``.
 
 Families and sets
 -----------------
-=============  ===========================================  ===================================
-family         train                                        test
-=============  ===========================================  ===================================
-polygon        Valtr random convex polygons, 4-9 sides      10-12 sides
-triangle       smallest angle >= 25 deg                     smallest angle in [12, 25) deg
-ellipse        aspect a/b in [1, 2] (a quarter are discs)   aspect in (2, 3]
-rounded_rect   corner radius 30-70 % of the half short side 15-30 %
-stick          (held out)                                   stadium, 8-25 cm x 1-2.5 cm
-=============  ===========================================  ===================================
+Every family is drawn from its own parameter ranges in each split. ``train`` and ``test`` keep
+only the draws whose *achievable robustness* (the privileged robust planner's cage survives
+1 mm Gaussian finger error with probability >= 0.9, 5 mm fingers; see
+:mod:`cage_env.catalogue`) passes, so that every default episode can be won in practice;
+``hard`` keeps only the draws of its families that fail it.
 
-Sizes: the diameter (largest vertex distance) is uniform in [2, 25] cm for every family but the
-stick (8-25 cm long); the prism is 1-8 cm tall. Train and test are disjoint by construction: each
-family draws from disjoint parameter ranges (side counts, angles, aspect ratios, corner
-radii), and the stick family is test-only. ``"paper"`` holds the six objects of the paper's
-Fig. 8 (see :data:`PAPER_OBJECTS`).
+============  ==============================  ==============================  =====================
+family        train                           test                            hard
+============  ==============================  ==============================  =====================
+polygon       Valtr convex polygons, 4-9      10-12 sides                     --
+              sides
+triangle      smallest angle 35-60 deg        25-35 deg                       8-20 deg (needles)
+ellipse       aspect 1-1.12 (a quarter are    aspect 1.12-1.25                aspect 1.5-3
+              discs)
+rounded_rect  aspect 1-1.06, corner radius    aspect 1-1.06, corner radius    aspect 1.3-2.5,
+              85-100 % of the half side       70-85 %                         corners 15-50 %
+egg           width 0.88-0.96 of the length   0.82-0.88                       --
+stick         --                              --                              stadium, 8-25 x
+                                                                              1-2.5 cm
+============  ==============================  ==============================  =====================
+
+Sizes: the diameter (largest vertex distance) is uniform in [8, 22] cm in train and test, and
+in [5, 25] cm in hard (sticks: 8-25 cm long); the prism is 1-8 cm tall. Train and test are
+disjoint by construction: each family draws from disjoint parameter ranges. Elongated smooth
+shapes (thin ellipses, near-rectangles, sticks) cannot be caged robustly by three fingers: the
+robust planner finds no cage of them that survives 1 mm of error (``results/object_sets.md``);
+they seem to need a fourth finger. ``"paper"`` holds the six objects of the paper's Fig. 8
+(see :data:`PAPER_OBJECTS`).
 
 Parallelograms cannot be caged by three fingers (their four edge normals form two opposite
 pairs, no three of which positively span the plane; the paper needs four fingers for them).
@@ -33,14 +46,14 @@ can check that no placement cages them.
 >>> obj = named_object("paper_box")
 >>> obj.family, obj.polygon.shape, obj.cageable
 ('paper', (3, 2), True)
->>> sampler = ObjectSampler("train", pool_size=None)
+>>> sampler = ObjectSampler("train", pool_size=1000)
 >>> o = sampler.sample(np.random.default_rng(0))
->>> 0.02 <= o.diameter_m <= 0.25 + 1e-9
+>>> 0.08 <= o.diameter_m <= 0.22 + 1e-9
 True
 >>> named_object("teapot")  # doctest: +ELLIPSIS
 Traceback (most recent call last):
 ...
-ValueError: unknown object 'teapot'; valid names: bottle_cap, disc, ellipse, ..., triangle
+ValueError: unknown object 'teapot'; valid names: bottle_cap, disc, egg, ..., triangle
 """
 
 from __future__ import annotations
@@ -58,25 +71,33 @@ __all__ = [
     "PAPER_OBJECTS",
     "ConvexObject",
     "ObjectSampler",
+    "FILTERED_SETS",
     "draw_family",
     "named_object",
     "valid_object_names",
 ]
 
-SIZE_RANGE_M = (0.02, 0.25)  # (metres) diameter of the random families
+SIZE_RANGE_M = (0.08, 0.22)  # (metres) diameter of the default (train, test) families
+HARD_SIZE_RANGE_M = (0.05, 0.25)  # (metres) diameter of the hard set's families
 STICK_LENGTH_M = (0.08, 0.25)  # (metres)
 STICK_WIDTH_M = (0.01, 0.025)  # (metres)
-HEIGHT_RANGE_M = (0.01, 0.08)  # (metres) prism height of the random families
+PRISM_HEIGHT_RANGE_M = (0.01, 0.08)  # (metres) prism height of the random families
 
 OBJECT_SETS: dict[str, tuple[str, ...]] = {
-    "train": ("polygon", "triangle", "ellipse", "rounded_rect"),
-    "test": ("polygon", "triangle", "ellipse", "rounded_rect", "stick"),
+    "train": ("polygon", "triangle", "ellipse", "rounded_rect", "egg"),
+    "test": ("polygon", "triangle", "ellipse", "rounded_rect", "egg"),
+    "hard": ("stick", "ellipse", "rounded_rect", "triangle"),
     "paper": ("mouse", "bottle_cap", "plate", "tape", "tape_box", "paper_box"),
 }
+#: Sets whose catalogue keeps only objects that can be caged in practice (see
+#: :mod:`cage_env.catalogue`); "hard" keeps only those that cannot.
+FILTERED_SETS = ("train", "test")
 _FAMILY_WEIGHTS = {
-    "train": (0.35, 0.25, 0.2, 0.2),
-    "test": (0.25, 0.15, 0.2, 0.15, 0.25),
+    "train": (0.3, 0.2, 0.15, 0.15, 0.2),
+    "test": (0.3, 0.2, 0.15, 0.15, 0.2),
+    "hard": (0.25, 0.25, 0.25, 0.25),
 }
+_SPLITS = ("train", "test", "hard")
 
 
 @dataclass(frozen=True, eq=False)
@@ -159,15 +180,35 @@ class ConvexObject:
 
 
 # ---------------------------------------------------------------------------- families
+# Parameter ranges per split. Train and test are disjoint in every family (side counts, angles,
+# aspect ratios, corner radii, widths); "hard" holds the ranges that three 5 mm fingers cannot
+# cage robustly at 1 mm (see cage_env/README.md for the measured numbers).
+_RANGES = {
+    "polygon": {"train": (4, 9), "test": (10, 12)},  # side count
+    "triangle": {"train": (35.0, 60.0), "test": (25.0, 35.0), "hard": (8.0, 20.0)},  # min deg
+    "ellipse": {"train": (1.0, 1.12), "test": (1.12, 1.25), "hard": (1.5, 3.0)},  # aspect
+    "rounded_rect": {  # (aspect range, corner radius as a fraction of the half short side)
+        "train": ((1.0, 1.06), (0.85, 1.0)),
+        "test": ((1.0, 1.06), (0.7, 0.85)),
+        "hard": ((1.3, 2.5), (0.15, 0.5)),
+    },
+    "egg": {"train": (0.88, 0.96), "test": (0.82, 0.88)},  # width / length
+}
+
+
 def _uniform(rng, lo_hi):
     return float(rng.uniform(*lo_hi))
 
 
+def _size(rng, split):
+    return _uniform(rng, HARD_SIZE_RANGE_M if split == "hard" else SIZE_RANGE_M)
+
+
 def _polygon(rng, split):
-    lo, hi = (4, 9) if split == "train" else (10, 12)
+    lo, hi = _RANGES["polygon"][split]
     while True:
         n = int(rng.integers(lo, hi + 1))
-        d = _uniform(rng, SIZE_RANGE_M)
+        d = _size(rng, split)
         poly = shapes.valtr_polygon(n, d, rng)
         edges = np.linalg.norm(np.roll(poly, -1, 0) - poly, axis=1)
         if (
@@ -180,35 +221,39 @@ def _polygon(rng, split):
 
 
 def _triangle(rng, split):
-    lo, hi = (np.deg2rad(25.0), np.pi / 3) if split == "train" else (np.deg2rad(12), np.deg2rad(25))
+    lo, hi = np.deg2rad(_RANGES["triangle"][split])
     a_min = _uniform(rng, (lo, hi))
     rest = np.pi - a_min
     b = _uniform(rng, (a_min, rest - a_min))  # both other angles >= a_min
-    angles = np.array([a_min, b, rest - b])
-    angles = rng.permutation(angles)
-    d = _uniform(rng, SIZE_RANGE_M)
+    angles = rng.permutation(np.array([a_min, b, rest - b]))
+    d = _size(rng, split)
     return "triangle", shapes.triangle_from_angles(angles, d), (("min_angle_rad", a_min),
                                                                  ("diameter_m", d))
 
 
 def _ellipse(rng, split):
-    if split == "train":
-        aspect = 1.0 if rng.random() < 0.25 else _uniform(rng, (1.0, 2.0))
-    else:
-        aspect = 2.0 + (1.0 - rng.random())  # (2, 3]
-    d = _uniform(rng, SIZE_RANGE_M)
+    lo, hi = _RANGES["ellipse"][split]
+    aspect = 1.0 if (split == "train" and rng.random() < 0.25) else _uniform(rng, (lo, hi))
+    d = _size(rng, split)
     name = "disc" if aspect == 1.0 else "ellipse"
     return name, shapes.ellipse(0.5 * d, 0.5 * d / aspect), (("aspect", aspect), ("diameter_m", d))
 
 
 def _rounded_rect(rng, split):
-    frac = _uniform(rng, (0.3, 0.7) if split == "train" else (0.15, 0.3))
-    aspect = _uniform(rng, (1.0, 2.5))
-    w, h = aspect, 1.0
-    poly = shapes.rounded_rectangle(w, h, frac * 0.5 * h)
-    d = _uniform(rng, SIZE_RANGE_M)
+    aspect_range, frac_range = _RANGES["rounded_rect"][split]
+    frac = _uniform(rng, frac_range)
+    aspect = _uniform(rng, aspect_range)
+    poly = shapes.rounded_rectangle(aspect, 1.0, frac * 0.5)
+    d = _size(rng, split)
     return "rounded_rect", poly * (d / shapes.diameter(poly)), (
         ("corner_fraction", frac), ("aspect", aspect), ("diameter_m", d))
+
+
+def _egg(rng, split):
+    ratio = _uniform(rng, _RANGES["egg"][split])
+    d = _size(rng, split)
+    poly = shapes.egg(d, ratio * d, taper=0.15)
+    return "egg", poly * (d / shapes.diameter(poly)), (("width_ratio", ratio), ("diameter_m", d))
 
 
 def _stick(rng, split):
@@ -221,6 +266,7 @@ _FAMILIES = {
     "triangle": _triangle,
     "ellipse": _ellipse,
     "rounded_rect": _rounded_rect,
+    "egg": _egg,
     "stick": _stick,
 }
 
@@ -229,15 +275,17 @@ FAMILY_NAMES: tuple[str, ...] = tuple(_FAMILIES)
 
 
 def draw_family(family: str, split: str, rng: np.random.Generator) -> ConvexObject:
-    """One random object of ``family`` from the ``split`` ("train" or "test") parameter ranges."""
+    """One random object of ``family`` from the ``split`` ("train", "test" or "hard")
+    parameter ranges (no robustness filter: see :class:`ObjectSampler`)."""
     if family not in _FAMILIES:
         raise ValueError(f"unknown family {family!r}; valid: {', '.join(sorted(_FAMILIES))}")
-    if split not in ("train", "test"):
-        raise ValueError(f"split must be 'train' or 'test', got {split!r}")
+    if split not in _SPLITS:
+        raise ValueError(f"split must be one of {_SPLITS}, got {split!r}")
     if family not in OBJECT_SETS[split]:
-        raise ValueError(f"family {family!r} is not in the {split!r} set")
+        raise ValueError(f"family {family!r} is not in the {split!r} set "
+                         f"(which has {', '.join(OBJECT_SETS[split])})")
     name, poly, params = _FAMILIES[family](rng, split)
-    height = _uniform(rng, HEIGHT_RANGE_M)
+    height = _uniform(rng, PRISM_HEIGHT_RANGE_M)
     return ConvexObject(name, family, poly, height, params, True)
 
 
@@ -296,15 +344,16 @@ def valid_object_names() -> list[str]:
 def named_object(name: str, rng: np.random.Generator | None = None,
                  split: str = "train") -> ConvexObject:
     """The object called ``name``. A family name draws a random member (needs ``rng``) from
-    the ``split`` ranges, or from the test ranges for the test-only stick family."""
+    the ``split`` ranges, or from the first split that has the family (the stick is only in
+    ``"hard"``); such a draw is not filtered by robustness."""
     if not isinstance(name, str) or name not in valid_object_names():
         raise ValueError(f"unknown object {name!r}; valid names: {', '.join(valid_object_names())}")
     if name in PAPER_OBJECTS or name in _REFERENCE:
         return _named_fixed(name)
     if rng is None:
         raise ValueError(f"drawing a random {name!r} needs an rng")
-    if name not in OBJECT_SETS.get(split, ()):
-        split = "test" if name in OBJECT_SETS["test"] else "train"
+    if split not in _SPLITS or name not in OBJECT_SETS[split]:
+        split = next(sp for sp in _SPLITS if name in OBJECT_SETS[sp])
     return draw_family(name, split, rng)
 
 
@@ -314,37 +363,62 @@ class ObjectSampler:
 
     Parameters
     ----------
-    object_set : {"train", "test", "paper"}
+    object_set : {"train", "test", "hard", "paper"}
+        ``"train"`` and ``"test"`` keep only draws that can be caged in practice: a draw whose
+        achievable robustness (:mod:`cage_env.catalogue`, 5 mm fingers, 1 mm error) is below
+        0.9 is replaced by the next draw of the same stream. ``"hard"`` keeps only the draws
+        of its families that fall below 0.9.
     pool_size : int or None
-        ``None``: a fresh random shape every episode. An int ``K``: the set is a fixed
-        catalogue of ``K`` shapes (entry ``i`` is drawn from ``default_rng([pool_seed, set, i])``,
-        so the catalogue does not depend on the episode seeds) and an episode picks one
-        uniformly. Ignored for ``"paper"`` (six objects).
+        ``None``: a fresh random shape every episode (each draw then runs the robust
+        planner, 0.05-1.5 s). An int ``K``: the set is a fixed catalogue of
+        ``K`` shapes (entry ``i`` is the first accepted draw of
+        ``default_rng([pool_seed, set, i])``, so the catalogue does not depend on the episode
+        seeds) and an episode picks one uniformly. Ignored for ``"paper"`` (six objects).
     pool_seed : int
         Seed of the catalogue.
     """
+
+    _SET_IDS = {"train": 0, "test": 1, "hard": 2}
+    MAX_DRAWS = 200  # per catalogue entry, before giving up (never reached by the defaults)
 
     def __init__(self, object_set: str = "train", pool_size: int | None = None,
                  pool_seed: int = 0) -> None:
         if object_set not in OBJECT_SETS:
             raise ValueError(f"object_set must be one of {sorted(OBJECT_SETS)}, got {object_set!r}")
-        if pool_size is not None and (int(pool_size) != pool_size or pool_size < 1):
+        if pool_size is not None and (isinstance(pool_size, bool) or int(pool_size) != pool_size
+                                      or pool_size < 1):
             raise ValueError(f"pool_size must be None or a positive int, got {pool_size!r}")
         self.object_set = object_set
         self.pool_size = None if pool_size is None else int(pool_size)
         self.pool_seed = int(pool_seed)
         self._pool: dict[int, ConvexObject] = {}
+        #: every draw of a filtered set: (family, achievable robustness, accepted)
+        self.draws: list[tuple[str, float, bool]] = []
 
-    def _fresh(self, rng: np.random.Generator) -> ConvexObject:
+    def _draw(self, rng: np.random.Generator) -> ConvexObject:
         fams = OBJECT_SETS[self.object_set]
         fam = fams[int(rng.choice(len(fams), p=_FAMILY_WEIGHTS[self.object_set]))]
         return draw_family(fam, self.object_set, rng)
+
+    def _fresh(self, rng: np.random.Generator) -> ConvexObject:
+        """The first draw of ``rng`` that the set accepts."""
+        from .catalogue import ROBUSTNESS_BAR, achievable_robustness
+
+        want_robust = self.object_set in FILTERED_SETS
+        for _ in range(self.MAX_DRAWS):
+            obj = self._draw(rng)
+            r = achievable_robustness(obj.polygon)
+            self.draws.append((obj.family, r, r >= ROBUSTNESS_BAR))
+            if (r >= ROBUSTNESS_BAR) == want_robust:
+                return obj
+        raise RuntimeError(f"no draw of the {self.object_set!r} set met its robustness bar "
+                           f"({ROBUSTNESS_BAR}) in {self.MAX_DRAWS} tries")
 
     def pool_entry(self, i: int) -> ConvexObject:
         """Catalogue entry ``i`` (memoised)."""
         obj = self._pool.get(i)
         if obj is None:
-            set_id = ("train", "test").index(self.object_set)
+            set_id = self._SET_IDS[self.object_set]
             obj = self._fresh(np.random.default_rng([self.pool_seed, set_id, int(i)]))
             obj = ConvexObject(f"{obj.name}#{i}", obj.family, obj.polygon, obj.height_m,
                                obj.params, obj.cageable)

@@ -8,7 +8,10 @@ With ``l = sqrt(object area)`` (metres, finger radius excluded) and the evaluato
 split into four terms, of which at most two are non-zero and which sum to the reward:
 
 =====================  =====================================================================
-``reward_success``     ``success_bonus`` (1.0) for a complete cage, else 0
+``reward_success``     ``success_bonus`` (1.0) for a complete cage, else 0; with
+                       ``reward_mode="robust"``: ``success_bonus * robust_success`` for any
+                       valid placement (the fraction of the episode's finger-error draws
+                       under which it is a complete cage)
 ``reward_margin``      complete cage: ``margin / l`` (``reward_mode="score"``), or
                        ``margin / oracle_margin`` (``"oracle_ratio"``); else 0
 ``reward_near_miss``   valid but not a complete cage: ``score - 1``, in (-1, -0.01]: from
@@ -21,6 +24,12 @@ So the reward is positive exactly for complete cages (``> success_bonus``, growi
 Exp. (5) margin), negative otherwise, informative for near misses, and every invalid
 placement scores below every valid one. With ``reward_mode="score"`` and the default bonus the
 reward of a complete cage equals the evaluator's score, ``1 + margin / l``.
+
+When to use which: ``"score"`` (the default) rewards the exact verdict, which is what the
+benchmark's success measures; ``"robust"`` rewards cages that survive finger error, so a
+learner aims for placements that hold in practice rather than for exact contacts (the
+reward of a nominal complete cage that breaks under most errors is about ``margin / l``, and
+a near miss that becomes a cage under some errors earns part of the bonus).
 
 ``oracle_margin`` is the Exp. (5) value of the analytic planner's placement on the true object
 (:func:`analytic.plan_cage`), cached per object. When the planner finds no cage the margin
@@ -44,7 +53,7 @@ import numpy as np
 
 __all__ = ["OracleMargins", "RewardTerms", "reward_terms"]
 
-REWARD_MODES = ("score", "oracle_ratio")
+REWARD_MODES = ("score", "oracle_ratio", "robust")
 
 
 @dataclass(frozen=True)
@@ -70,12 +79,27 @@ class RewardTerms:
 
 
 def reward_terms(ev, *, scale_m: float, success_bonus: float = 1.0,
-                 oracle_margin: float | None = None) -> RewardTerms:
+                 oracle_margin: float | None = None,
+                 robust_success: float | None = None) -> RewardTerms:
     """Terms for a :class:`analytic.CageEvaluation` ``ev`` on an object of size ``scale_m``
-    (``sqrt(area)``, metres); ``oracle_margin`` switches the margin term to the ratio."""
+    (``sqrt(area)``, metres); ``oracle_margin`` switches the margin term to the ratio;
+    ``robust_success`` (in [0, 1]) replaces the binary success term by
+    ``success_bonus * robust_success``.
+
+    >>> from types import SimpleNamespace as E
+    >>> t = reward_terms(E(valid=True, complete=False, margin=0.0, score=0.6), scale_m=0.1,
+    ...                  robust_success=0.25)
+    >>> round(t.success, 6), round(t.near_miss, 6), round(t.total, 6)
+    (0.25, -0.4, -0.15)
+    """
     score = float(ev.score)
     if not ev.valid:
         return RewardTerms(penetration=score - 1.0)
+    if robust_success is not None:
+        bonus = float(success_bonus) * float(robust_success)
+        if not ev.complete:
+            return RewardTerms(success=bonus, near_miss=score - 1.0)
+        return RewardTerms(success=bonus, margin=float(ev.margin) / scale_m)
     if not ev.complete:
         return RewardTerms(near_miss=score - 1.0)
     if oracle_margin is not None and oracle_margin > 0:

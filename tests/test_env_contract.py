@@ -437,7 +437,8 @@ def test_fixed_camera_tilt_and_precomputed_shapes():
     _, info = env.reset(seed=0)
     cam = env.unwrapped.camera
     assert np.allclose(cam.rotation, Camera.look_down(tilt_x_rad=0.05).rotation)
-    assert env.unwrapped.precompute_shapes() == 16 + len(cage_env.valid_object_names()) - 5
+    n_families = len(cage_env.objects.FAMILY_NAMES)
+    assert env.unwrapped.precompute_shapes() == 16 + len(cage_env.valid_object_names()) - n_families
     with pytest.raises(ValueError, match="camera_tilt_rad"):
         cage_env.ThreeFingerCageEnv(camera_tilt_rad=(1.0, 0.0), **SMALL)
     env.close()

@@ -1,4 +1,5 @@
-"""Object families and sets of cage_env: shapes, sizes, train/test disjointness, parallelograms."""
+"""Object families and sets of cage_env: shapes, sizes, train/test disjointness, the robustness
+filter, parallelograms."""
 
 from __future__ import annotations
 
@@ -11,21 +12,29 @@ from cage_env import objects, shapes
 from cage_env.scene import resample_ring
 
 
-def _sample(split: str, n: int, seed: int = 0):
-    sampler = objects.ObjectSampler(split, pool_size=None)
+def _catalogue(split: str, n: int):
+    """The first ``n`` entries of the default catalogue (their robustness is in the table)."""
+    sampler = objects.ObjectSampler(split, pool_size=1000, pool_seed=0)
+    return [sampler.pool_entry(i) for i in range(n)]
+
+
+def _draws(family: str, split: str, n: int, seed: int = 0):
+    """Unfiltered draws of one family's ``split`` ranges."""
     rng = np.random.default_rng(seed)
-    return [sampler.sample(rng) for _ in range(n)]
+    return [objects.draw_family(family, split, rng) for _ in range(n)]
 
 
-@pytest.mark.parametrize("split", ["train", "test"])
-def test_random_objects_are_valid_convex_prisms(split):
-    objs = _sample(split, 400)
+@pytest.mark.parametrize("split", ["train", "test", "hard"])
+def test_catalogue_objects_are_valid_convex_prisms(split):
+    objs = _catalogue(split, 300)
+    lo, hi = objects.HARD_SIZE_RANGE_M if split == "hard" else objects.SIZE_RANGE_M
     for o in objs:
         p = o.polygon
         assert p.ndim == 2 and p.shape[1] == 2 and 3 <= len(p) <= 64
         assert np.all(shapes.turn_angles(p) > 0), "strictly convex, counter-clockwise"
         assert np.allclose(shapes.polygon_centroid(p), 0.0, atol=1e-12)
-        assert 0.02 - 1e-9 <= o.diameter_m <= 0.25 + 1e-9, "sizes from 2 to 25 cm"
+        if o.family != "stick":
+            assert lo - 1e-9 <= o.diameter_m <= hi + 1e-9
         assert 0.01 <= o.height_m <= 0.08
         assert o.cageable and not shapes.is_parallelogram(p)
         assert not p.flags.writeable
@@ -33,40 +42,84 @@ def test_random_objects_are_valid_convex_prisms(split):
     assert families == set(objects.OBJECT_SETS[split])
 
 
+@pytest.mark.parametrize("split", ["train", "test", "hard"])
+def test_catalogue_keeps_only_objects_on_its_side_of_the_robustness_bar(split):
+    from cage_env.catalogue import ROBUSTNESS_BAR, achievable_robustness
+
+    rob = np.array([achievable_robustness(o.polygon) for o in _catalogue(split, 1000)])
+    if split == "hard":
+        assert np.all(rob < ROBUSTNESS_BAR)
+    else:
+        assert np.all(rob >= ROBUSTNESS_BAR)
+        assert np.mean(rob) > 0.95
+
+
+def test_the_shipped_table_matches_the_planner():
+    """A few shipped values recomputed from scratch (the table is not stale)."""
+    from cage_env.catalogue import _shipped, compute_robustness, outline_key
+
+    for o in _catalogue("test", 3) + _catalogue("hard", 2):
+        key = outline_key(o.polygon, 0.005)
+        assert key in _shipped()
+        assert compute_robustness(o.polygon, 0.005) == _shipped()[key]
+
+
 def test_train_and_test_are_disjoint_by_parameters():
-    train, test = _sample("train", 600, 1), _sample("test", 600, 2)
-    params = lambda objs, fam: [dict(o.params) for o in objs if o.family == fam]  # noqa: E731
-    assert not any(o.family == "stick" for o in train), "sticks are a held-out family"
-    assert max(p["n_sides"] for p in params(train, "polygon")) <= 9
-    assert min(p["n_sides"] for p in params(test, "polygon")) >= 10
-    assert min(p["min_angle_rad"] for p in params(train, "triangle")) >= np.deg2rad(25) - 1e-12
-    assert max(p["min_angle_rad"] for p in params(test, "triangle")) < np.deg2rad(25)
-    assert max(p["aspect"] for p in params(train, "ellipse")) <= 2.0
-    assert min(p["aspect"] for p in params(test, "ellipse")) > 2.0
-    assert min(p["corner_fraction"] for p in params(train, "rounded_rect")) >= 0.3
-    assert max(p["corner_fraction"] for p in params(test, "rounded_rect")) < 0.3
-    # And no outline appears in both.
-    keys = {o.polygon.tobytes() for o in train}
-    assert not any(o.polygon.tobytes() in keys for o in test)
+    def params(family, split, name):
+        return [dict(o.params)[name] for o in _draws(family, split, 300, 1)]
+
+    assert max(params("polygon", "train", "n_sides")) <= 9
+    assert min(params("polygon", "test", "n_sides")) >= 10
+    assert min(params("triangle", "train", "min_angle_rad")) >= np.deg2rad(35) - 1e-12
+    assert max(params("triangle", "test", "min_angle_rad")) < np.deg2rad(35)
+    assert min(params("triangle", "test", "min_angle_rad")) >= np.deg2rad(25) - 1e-12
+    assert max(params("ellipse", "train", "aspect")) <= 1.12
+    assert min(params("ellipse", "test", "aspect")) >= 1.12
+    assert min(params("rounded_rect", "train", "corner_fraction")) >= 0.85
+    assert max(params("rounded_rect", "test", "corner_fraction")) < 0.85
+    assert min(params("egg", "train", "width_ratio")) >= 0.88
+    assert max(params("egg", "test", "width_ratio")) < 0.88
+    # The hard ranges lie outside both.
+    assert min(params("ellipse", "hard", "aspect")) >= 1.5
+    assert max(params("triangle", "hard", "min_angle_rad")) < np.deg2rad(20)
+    assert min(params("rounded_rect", "hard", "aspect")) >= 1.3
+    assert all(o.family == "stick" for o in _draws("stick", "hard", 5))
+    with pytest.raises(ValueError, match="not in the 'train' set"):
+        objects.draw_family("stick", "train", np.random.default_rng(0))
+    # And no outline appears in both catalogues.
+    keys = {o.polygon.tobytes() for o in _catalogue("train", 1000)}
+    assert not any(o.polygon.tobytes() in keys for o in _catalogue("test", 1000))
 
 
 def test_sets_are_reproducible_from_the_seed():
-    a, b = _sample("train", 50, 7), _sample("train", 50, 7)
+    a, b = _draws("polygon", "train", 50, 7), _draws("polygon", "train", 50, 7)
     assert all(np.array_equal(x.polygon, y.polygon) and x.height_m == y.height_m
                for x, y in zip(a, b))
-    c = _sample("train", 50, 8)
+    c = _draws("polygon", "train", 50, 8)
     assert not all(np.array_equal(x.polygon, y.polygon) for x, y in zip(a, c))
 
 
 def test_catalogue_is_fixed_and_independent_of_episode_seeds():
-    s1 = objects.ObjectSampler("train", pool_size=20, pool_seed=3)
-    s2 = objects.ObjectSampler("train", pool_size=20, pool_seed=3)
+    s1 = objects.ObjectSampler("train", pool_size=8, pool_seed=3)
+    s2 = objects.ObjectSampler("train", pool_size=8, pool_seed=3)
     assert all(np.array_equal(s1.pool_entry(i).polygon, s2.pool_entry(i).polygon)
-               for i in range(20))
-    picks = {s1.sample(np.random.default_rng(k)).name for k in range(200)}
-    assert picks <= {s1.pool_entry(i).name for i in range(20)}
-    other = objects.ObjectSampler("train", pool_size=20, pool_seed=4)
+               for i in range(8))
+    picks = {s1.sample(np.random.default_rng(k)).name for k in range(100)}
+    assert picks <= {s1.pool_entry(i).name for i in range(8)}
+    other = objects.ObjectSampler("train", pool_size=8, pool_seed=4)
     assert not np.array_equal(other.pool_entry(0).polygon, s1.pool_entry(0).polygon)
+
+
+def test_a_rejected_draw_is_replaced_by_the_next_of_the_same_stream():
+    from cage_env.catalogue import ROBUSTNESS_BAR
+
+    s = objects.ObjectSampler("test", pool_size=1000, pool_seed=0)
+    for i in range(200):
+        s.pool_entry(i)
+    rejected = [d for d in s.draws if not d[2]]
+    assert rejected, "some test draws fall below the bar"
+    assert all(r < ROBUSTNESS_BAR for _, r, _ in rejected)
+    assert sum(ok for _, _, ok in s.draws) == 200
 
 
 def test_paper_objects_at_realistic_sizes():
@@ -109,10 +162,10 @@ def test_unknown_object_lists_the_valid_names():
 
 def test_family_names_draw_random_members():
     rng = np.random.default_rng(0)
-    stick = objects.named_object("stick", rng, split="train")  # test-only family
+    stick = objects.named_object("stick", rng, split="train")  # a hard-only family
     assert stick.family == "stick"
     tri = objects.named_object("triangle", rng, split="test")
-    assert dict(tri.params)["min_angle_rad"] < np.deg2rad(25)
+    assert np.deg2rad(25) <= dict(tri.params)["min_angle_rad"] < np.deg2rad(35)
 
 
 @settings(max_examples=60, deadline=None)

@@ -94,7 +94,8 @@ def make_dataset(*, n_shapes: int = 1000, poses_per_shape: int = 8, seed: int = 
         raise ValueError("the supervised dataset is made from the train set only")
     env = gym.make(cage_env.ENV_ID, **kw)
     radius = env.unwrapped.finger_radius_m
-    opts = PlannerOptions(clearance_m=clearance_m, finger_radius_m=radius, max_points=None)
+    opts = PlannerOptions(objective="paper", clearance_m=clearance_m, finger_radius_m=radius,
+                          max_points=None)
     rng = np.random.default_rng([seed, 7])
     sampler = ObjectSampler("train", None)
     images, actions, margins, ids = [], [], [], []

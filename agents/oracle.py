@@ -28,10 +28,9 @@ from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
-from cage_env.catalogue import DEFAULT_FINGER_RADIUS_M
-
 from analytic.perception import extract_boundary
 from analytic.planner import boundary_cloud, plan_cage
+from cage_env.catalogue import DEFAULT_FINGER_RADIUS_M
 
 from .base import FALLBACK_ACTION, Agent, Decision
 from .frames import DEFAULT_HEIGHT_RANGE_M, camera_from_info, observation_depth, world_to_action

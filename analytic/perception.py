@@ -57,6 +57,9 @@ _SUPPRESS_PX = 2  # (pixels) tolerance of the "this pixel sees the picked object
 _RESTORE_SIGMAS = 2.5  # explained pixels rejoin a region when this close to its flat top ...
 _RESTORE_M = 0.001  # (metres) ... in robust sigmas of its heights, or this, whichever is larger
 _EIGHT = np.ones((3, 3), dtype=bool)  # 8-connectivity
+_SUBPIXEL_TABLE = 0.25  # subpixel=True: heights below this fraction of the top are table
+_SUBPIXEL_MAX_PX = 2.0  # (pixels) subpixel=True: farthest a point moves from its crack point
+_NORMAL_SPAN = 3  # (cracks) half-width of the chord giving the outline's normal (subpixel=True)
 
 
 @dataclass(frozen=True, eq=False)
@@ -69,7 +72,8 @@ class Segment:
         The object's outline on the table, world ``x, y`` in metres, counter-clockwise, not
         closed. Point ``k`` is the middle of the pixel edge between boundary pixel
         ``pixels[k]`` (inside) and an outside pixel, back-projected onto the plane of the
-        object's top (or, where the inside pixel sees a side wall, onto its own height).
+        object's top (or, where the inside pixel sees a side wall, onto its own height); with
+        ``subpixel=True`` the half-height crossing on the line through that edge.
     pixels : (n, 2) int array
         ``(row, col)`` of the inside pixel of each boundary point (a corner pixel appears once
         per exposed edge, so consecutive rows may repeat).
@@ -169,6 +173,7 @@ def segment_objects(
     min_pixels: int | None = None,
     max_objects: int | None = None,
     smooth: int = _SMOOTH,
+    subpixel: bool = False,
 ) -> list[Segment]:
     """Pick the objects on the table one by one, highest first (the paper's steps (1)-(5)).
 
@@ -195,6 +200,21 @@ def segment_objects(
        flat top (the strip beside a shared edge). Go back to 1 until no region is left or
        ``max_objects`` objects are picked.
 
+    With ``subpixel=True``, step 3 moves each crack's point along the line of pixel centres
+    through its inside pixel and its outside neighbour to where the height crosses half the top
+    height (linear interpolation between pixel centres; unfiltered heights, filtered ones where
+    a reading is missing):
+    in an anti-aliased depth image (``cage_env``'s ``depth_supersample > 1``) a pixel on the
+    outline mixes the top and the table in proportion to its coverage, so that crossing is the
+    outline to a fraction of a pixel. The point is back-projected onto the top plane or onto
+    the plane of half the top height, whichever lies further inside the object: a hidden side
+    wall leaves a top-to-table step at the top edge, a visible one a ramp whose midpoint is at
+    half height on the wall, i.e. over the footprint's edge. A crack keeps its crack point
+    where its line (as long as a side wall's image plus a margin) finds no crossing before
+    it leaves the image or meets an object picked earlier, where it does not go on down to
+    the table (beside a lower object the half height is not the edge), or where the
+    crossing would move the point more than two pixels.
+
     Where a higher object hides part of a lower one, the lower boundary follows the visible
     part. An object cut by the image border gets the border as part of its outline. The tops
     are assumed flat (prisms); a strongly curved top is cut at ``continuity_m`` below its peak.
@@ -220,6 +240,8 @@ def segment_objects(
         Stop after this many objects (None: all).
     smooth : int
         Odd side of the median filter window in pixels; 1 turns the filter off.
+    subpixel : bool
+        Refine the outline to the half-height crossing (see step 3). Default False.
 
     Returns
     -------
@@ -253,10 +275,15 @@ def segment_objects(
     smooth = _positive_int(smooth, "smooth")
     if smooth % 2 == 0:
         raise ValueError(f"smooth must be an odd window size in pixels, got {smooth}")
+    if not isinstance(subpixel, (bool, np.bool_)):
+        raise ValueError(f"subpixel must be True or False, got {subpixel!r}")
 
     ray = _ray_world(camera)  # (H, W, 3)
     d_f = _nan_median(d, smooth)
     h = camera.position[2] + d_f * ray[..., 2] - camera.table_height_m  # (H, W) metres
+    if subpixel:  # unfiltered heights where present, for the half-height crossings
+        h_raw = camera.position[2] + d * ray[..., 2] - camera.table_height_m
+        h_raw = np.where(np.isfinite(h_raw), h_raw, h)  # missing: the filtered height
     with np.errstate(invalid="ignore"):
         table = h[::2, ::2][h[::2, ::2] < min_height_m]  # a quarter of the pixels is plenty
         if table.size:  # noisier than min_height_m allows: raise it to _TABLE_SIGMAS sigmas
@@ -289,6 +316,9 @@ def segment_objects(
         z = camera.table_height_m + _edge_heights(h, rows, cols, top, spread)
         dirs = camera.rays(u, v) @ camera.rotation.T  # (n, 3) world
         xy = camera.position[:2] + dirs[:, :2] * ((z - camera.position[2]) / dirs[:, 2])[:, None]
+        if subpixel:
+            xy = _subpixel_outline(camera, h_raw, (taken | explained) & ~mask, rows, cols, u,
+                                   v, xy, top)
         if _signed_area(xy) < 0:
             xy, rows, cols = xy[::-1], rows[::-1], cols[::-1]
         taken |= mask
@@ -555,6 +585,98 @@ def _edge_heights(h, rows, cols, top, spread) -> np.ndarray:
     flat = max(_RESTORE_SIGMAS * spread, _RESTORE_M)
     with np.errstate(invalid="ignore"):
         return np.where(np.abs(h_in - top) > flat, h_in, top)
+
+
+def _subpixel_outline(camera, h, blocked_px, rows, cols, u, v, xy, top) -> np.ndarray:
+    """The outline points of :func:`segment_objects` step 3 with ``subpixel=True``.
+
+    ``h``: (H, W) heights (metres; NaN only where the filtered image is missing too);
+    ``blocked_px``: (H, W) bool, pixels of objects picked before and of their walls;
+    ``rows, cols, u, v``: the traced cracks (inside pixel, midpoint); ``xy``: their outline
+    points (world metres), kept where no crossing is found; ``top``: top height (metres).
+
+    A crossing counts only where the line goes on down to the table (below
+    ``_SUBPIXEL_TABLE`` of the top height) before it ends: beside a lower object the half
+    height says nothing about where the edge is.
+    """
+    H, W = h.shape
+    half = 0.5 * top
+    t0 = camera.table_height_m
+    n = len(rows)
+    # Outward pixel step of each crack: its midpoint is half a pixel from the inside centre.
+    dc = np.rint(2.0 * (u - (cols + 0.5))).astype(int)
+    dr = np.rint(2.0 * (v - (rows + 0.5))).astype(int)
+    # How far (pixels) a side wall of this height reaches in the image, with a margin.
+    up = camera.project(np.column_stack([xy, np.full(n, t0 + top)]))
+    down = camera.project(np.column_stack([xy, np.full(n, t0)]))
+    with np.errstate(invalid="ignore"):
+        wall = np.nanmax(np.hypot(up[0] - down[0], up[1] - down[1]))
+    reach = 2 + (int(np.ceil(1.5 * wall)) if np.isfinite(wall) else 0)
+    j = np.arange(-reach, reach + 1)  # samples along the line, 0 = the inside pixel
+    i0 = reach  # column of the inside pixel
+    m = len(j)
+    rr = rows[:, None] + j[None] * dr[:, None]
+    cc = cols[:, None] + j[None] * dc[:, None]
+    inside_img = (rr >= 0) & (rr < H) & (cc >= 0) & (cc < W)
+    rr_c, cc_c = np.clip(rr, 0, H - 1), np.clip(cc, 0, W - 1)
+    g = h[rr_c, cc_c]
+    # The line ends at the image border and at an object picked before, on either side.
+    stop = ~inside_img | (blocked_px[rr_c, cc_c] & (j[None] != 0))
+    beyond = np.zeros_like(stop)
+    beyond[:, i0 + 1:] = np.cumsum(stop[:, i0 + 1:], axis=1) > 0
+    beyond[:, :i0] = np.cumsum(stop[:, :i0][:, ::-1], axis=1)[:, ::-1] > 0
+    valid = np.isfinite(g) & ~beyond
+    above = valid & (g >= half)
+    below = valid & (g < half)
+    table = valid & (g < _SUBPIXEL_TABLE * top)
+    # Does the line reach the table at or after each sample?
+    table_after = np.cumsum(table[:, ::-1], axis=1)[:, ::-1] > 0
+    # Previous valid sample of every sample.
+    cols_j = np.broadcast_to(np.arange(m), (n, m))
+    last = np.maximum.accumulate(np.where(valid, cols_j, -1), axis=1)
+    prev = np.full((n, m), -1)
+    prev[:, 1:] = last[:, :-1]
+    p_safe = np.maximum(prev, 0)
+    rows_i = np.arange(n)[:, None]
+    cand = below & table_after & (prev >= 0) & above[rows_i, p_safe]  # above -> below, outward
+    g_p = g[rows_i, p_safe]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t_all = p_safe + (g_p - half) / (g_p - g) * (cols_j - p_safe) - i0
+    # The crossing nearest the crack (half a pixel out), in pixels from the inside pixel.
+    dist = np.where(cand & np.isfinite(t_all), np.abs(t_all - 0.5), np.inf)
+    best = np.argmin(dist, axis=1)
+    idx = np.arange(n)
+    ok = np.isfinite(dist[idx, best])
+    t = np.where(ok, t_all[idx, best], 0.5)
+    dirs = camera.rays(cols + 0.5 + t * dc, rows + 0.5 + t * dr) @ camera.rotation.T
+    o = camera.position
+
+    def on_plane(z):
+        return o[:2] + dirs[:, :2] * ((z - o[2]) / dirs[:, 2])[:, None]
+
+    p_top, p_half = on_plane(t0 + top), on_plane(t0 + half)
+    # Of the two, the one further inside is on the footprint's edge: where the side wall is
+    # hidden, the top-to-table step is at the top edge and the half-height point lies beyond
+    # it; where the wall is seen, the half-height point is on the wall and the top point
+    # beyond. Inside is judged along the outline's normal: the chord over _NORMAL_SPAN cracks
+    # either side (not the crack's axis, which on a slanted edge may point to the other side
+    # of the ray).
+    span = min(_NORMAL_SPAN, max(1, (n - 1) // 2))
+    chord = np.roll(xy, -span, axis=0) - np.roll(xy, span, axis=0)
+    outward = np.stack([chord[:, 1], -chord[:, 0]], axis=1)  # right of the chord: CCW outward
+    if _signed_area(xy) < 0:
+        outward = -outward
+    use_half = np.sum((p_half - p_top) * outward, axis=1) < 0
+    refined = np.where(use_half[:, None], p_half, p_top)
+    # A crossing that moves the point more than _SUBPIXEL_MAX_PX pixels (the world distance
+    # between the crack's two pixel centres on the top plane) from its crack point is not the
+    # outline (e.g. the silhouette of a corner's vertical edge, seen from a wall pixel).
+    ends = camera.rays(np.stack([cols + 0.5, cols + 0.5 + dc]),
+                       np.stack([rows + 0.5, rows + 0.5 + dr])) @ camera.rotation.T
+    ends = o[:2] + ends[..., :2] * ((t0 + top - o[2]) / ends[..., 2])[..., None]
+    pixel_m = np.linalg.norm(ends[1] - ends[0], axis=1)
+    keep = ~ok | (np.linalg.norm(refined - xy, axis=1) > _SUBPIXEL_MAX_PX * pixel_m)
+    return np.where(keep[:, None], xy, refined)
 
 
 def _sees_prism(camera, d_f, ray, h, cand, mask, xy, top, tol_m) -> np.ndarray:

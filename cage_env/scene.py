@@ -40,7 +40,7 @@ import numpy as np
 
 from .rendering import GLRenderer
 
-__all__ = ["RING", "CageScene", "resample_ring"]
+__all__ = ["RING", "CageScene", "box_downsample", "resample_ring"]
 
 RING = 64  # boundary points of the dynamic target mesh (the most vertices an object may have)
 DISTRACTOR_RING = 32
@@ -82,6 +82,21 @@ def resample_ring(poly: np.ndarray, n: int, return_mask: bool = False):
     mask = np.zeros(n, dtype=bool)
     mask[starts] = True
     return ring, mask
+
+
+def box_downsample(image: np.ndarray, k: int) -> np.ndarray:
+    """Mean of each ``k x k`` block of an ``(k H, k W)`` image: ``(H, W)`` float32.
+
+    Sums in float64, so a block of equal values comes back unchanged.
+
+    >>> box_downsample(np.arange(16, dtype=np.float32).reshape(4, 4), 2).tolist()
+    [[2.5, 4.5], [10.5, 12.5]]
+    """
+    a = np.asarray(image)
+    if a.ndim != 2 or a.shape[0] % k or a.shape[1] % k:
+        raise ValueError(f"image shape {a.shape} is not a 2-D multiple of k={k}")
+    h, w = a.shape[0] // k, a.shape[1] // k
+    return a.reshape(h, k, w, k).mean(axis=(1, 3), dtype=np.float64).astype(np.float32)
 
 
 def _prism_faces(n: int) -> np.ndarray:
@@ -142,16 +157,27 @@ class CageScene:
         Number of distractor meshes.
     static_prisms : sequence of (outline (N, 2), height_m)
         Objects compiled in as static meshes, outlines in their own frame (metres, CCW).
+    depth_supersample : int
+        ``k`` in 1..8 (default 1): :meth:`render_depth` renders ``k W x k H`` pixels with the
+        same camera and returns the mean z-depth (metres) of each ``k x k`` block, an
+        anti-aliased image in which a pixel on an outline mixes the depths it covers. 1 is
+        one ray per pixel centre.
     """
 
     def __init__(self, *, finger_radius_m: float = 0.005, obs_size=(64, 64),
-                 render_size=(256, 256), max_distractors: int = 0, static_prisms=()) -> None:
+                 render_size=(256, 256), max_distractors: int = 0, static_prisms=(),
+                 depth_supersample: int = 1) -> None:
+        k = depth_supersample
+        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 1 <= k <= 8:
+            raise ValueError(f"depth_supersample must be an integer from 1 to 8 (1: no "
+                             f"supersampling), got {k!r}")
+        self.depth_supersample = int(k)
         self.obs_size = (int(obs_size[0]), int(obs_size[1]))
         self.render_size = (int(render_size[0]), int(render_size[1]))
         self.max_distractors = int(max_distractors)
         self.finger_radius_m = float(finger_radius_m)
-        off_w = max(self.obs_size[0], self.render_size[0])
-        off_h = max(self.obs_size[1], self.render_size[1])
+        off_w = max(self.depth_supersample * self.obs_size[0], self.render_size[0])
+        off_h = max(self.depth_supersample * self.obs_size[1], self.render_size[1])
         # (name, outline, height, material): dynamic target, distractors, then static meshes.
         prisms = [("target", _circle(RING), 0.03, "target")]
         prisms += [(f"distractor{k}", _circle(DISTRACTOR_RING), 0.03, "distractor")
@@ -330,9 +356,19 @@ class CageScene:
             self._dirty = False
 
     def render_depth(self) -> np.ndarray:
-        """``(H, W)`` float32 z-depth (metres) from the ``"depth"`` camera, exact."""
+        """``(H, W)`` float32 z-depth (metres) from the ``"depth"`` camera, exact at the pixel
+        centres, or with ``depth_supersample = k > 1`` the mean over ``k x k`` rays per pixel.
+
+        MuJoCo's camera is set by its vertical field of view, so the ``k W x k H`` render has
+        the same frustum and its ``k x k`` blocks tile the ``W x H`` pixels exactly.
+        """
         self._update()
-        return self.renderer.render_depth(self.data, self.cam_ids["depth"], *self.obs_size)
+        k = self.depth_supersample
+        w, h = self.obs_size
+        if k == 1:
+            return self.renderer.render_depth(self.data, self.cam_ids["depth"], w, h)
+        fine = self.renderer.render_depth(self.data, self.cam_ids["depth"], k * w, k * h)
+        return box_downsample(fine, k)
 
     def render_rgb(self) -> np.ndarray:
         """``(H, W, 3)`` uint8 colour image from the ``"top"`` camera."""

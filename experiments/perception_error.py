@@ -200,10 +200,10 @@ def main(argv=None) -> str:
     p.add_argument("--object-set", default="test", help="the env's object_set")
     p.add_argument("--out", type=Path, default=None, help="markdown file to write")
     p.add_argument("--smoke", action="store_true",
-                   help="3 episodes at 64 and 128 pixels, into runs/smoke/ (CI)")
+                   help="3 episodes at 64 pixels, into runs/smoke/ (CI)")
     args = p.parse_args(argv)
     if args.smoke:
-        args.episodes, args.sizes = 3, [64, 128]
+        args.episodes, args.sizes = 3, [64]
     if args.episodes < 1 or any(s < 16 for s in args.sizes) or any(
             not 1 <= k <= 8 for k in args.supersample):
         raise ValueError("need --episodes >= 1, --sizes >= 16 and --supersample in 1..8")

@@ -25,7 +25,25 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["AgentSummary", "EpisodeRecord", "run_episodes", "summarise"]
+__all__ = ["AgentSummary", "EpisodeRecord", "run_episodes", "summarise", "wilson_interval"]
+
+
+def wilson_interval(successes: int, n: int, z: float = 1.959964) -> tuple[float, float]:
+    """Wilson score interval (95 % by default) of a binomial proportion.
+
+    >>> lo, hi = wilson_interval(45, 50)
+    >>> round(lo, 3), round(hi, 3)
+    (0.786, 0.957)
+    >>> wilson_interval(0, 0)
+    (nan, nan)
+    """
+    if n <= 0:
+        return float("nan"), float("nan")
+    p = successes / n
+    d = 1.0 + z * z / n
+    c = (p + z * z / (2 * n)) / d
+    h = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
+    return float(max(0.0, c - h)), float(min(1.0, c + h))
 
 
 @dataclass(frozen=True, eq=False)
@@ -46,6 +64,9 @@ class EpisodeRecord:
     observation: np.ndarray | None = None  # (H, W) uint8, kept for the first few episodes
     polygon: np.ndarray | None = None  # (N, 2) true outline, world, metres (kept with obs)
     camera: dict | None = None
+    #: robust success of the placement (the env's ``info["robust_success"]``, when the env
+    #: runs with ``reward_mode="robust"``), else nan
+    robust_success: float = float("nan")
 
 
 @dataclass(frozen=True)
@@ -65,6 +86,14 @@ class AgentSummary:
     margin_ratio: float
     invalid_rate: float
     median_latency_ms: float
+    success_ci: tuple[float, float] = (float("nan"), float("nan"))  # Wilson 95 %
+    robust_success: float = float("nan")  # mean over episodes, nan when not measured
+    p95_latency_ms: float = float("nan")
+
+    #: the column names of :meth:`row`
+    HEADER = ("agent", "episodes", "success [95% CI]", "success on cageable",
+              "success under 1 mm finger error", "mean margin of successes (mm)",
+              "margin ratio to privileged", "invalid", "latency median / p95 (ms)")
 
     def row(self) -> list[str]:
         def pct(x):
@@ -72,9 +101,12 @@ class AgentSummary:
 
         mm = "n/a" if not np.isfinite(self.mean_margin_m) else f"{1000 * self.mean_margin_m:.2f}"
         ratio = "n/a" if not np.isfinite(self.margin_ratio) else f"{self.margin_ratio:.2f}"
-        return [self.name, str(self.episodes), pct(self.success_rate),
-                pct(self.success_on_cageable), mm, ratio, pct(self.invalid_rate),
-                f"{self.median_latency_ms:.3g}"]
+        lo, hi = self.success_ci
+        ci = "" if not np.isfinite(lo) else f" [{100 * lo:.1f}, {100 * hi:.1f}]"
+        return [self.name, str(self.episodes), pct(self.success_rate) + ci,
+                pct(self.success_on_cageable), pct(self.robust_success), mm, ratio,
+                pct(self.invalid_rate),
+                f"{self.median_latency_ms:.3g} / {self.p95_latency_ms:.3g}"]
 
 
 def run_episodes(agent, env, seeds, *, keep_observations: int = 0,
@@ -107,7 +139,8 @@ def run_episodes(agent, env, seeds, *, keep_observations: int = 0,
             fingers=np.asarray(out["fingers"], dtype=np.float64),
             observation=np.asarray(obs)[..., 0].copy() if keep else None,
             polygon=np.asarray(info["object_polygon"])[mask].copy() if keep else None,
-            camera=info["camera"] if keep else None))
+            camera=info["camera"] if keep else None,
+            robust_success=float(out.get("robust_success", np.nan))))
     return recs
 
 
@@ -130,7 +163,10 @@ def summarise(name: str, records: list[EpisodeRecord],
         mean_margin_m=float(m[succ].mean()) if succ.any() else float("nan"),
         margin_ratio=float(np.mean(m[both] / mref[both])) if both.any() else float("nan"),
         invalid_rate=float(np.mean([not r.valid for r in records])),
-        median_latency_ms=float(1000 * np.median([r.latency_s for r in records])))
+        median_latency_ms=float(1000 * np.median([r.latency_s for r in records])),
+        success_ci=wilson_interval(int(succ.sum()), len(succ)),
+        robust_success=float(np.mean([r.robust_success for r in records])),
+        p95_latency_ms=float(1000 * np.percentile([r.latency_s for r in records], 95)))
 
 
 def family_success(records: list[EpisodeRecord]) -> dict[str, float]:

@@ -1,20 +1,28 @@
-"""The project's main job: learned policies against the analytic oracle on held-out objects.
+"""The project's main job: learned policies against the analytic oracles on held-out objects.
 
 Every agent acts on the same seeded episodes of ``ThreeFingerCage-v0`` with
-``object_set="test"`` (held-out shape families and parameter ranges), and every placement is
-scored by the env, i.e. by :func:`analytic.evaluate` on the true object. The table
-(``results/compare.md``) reports per agent: complete-cage success rate (overall, and on the
-episodes the privileged oracle cages), mean Exp. (5) margin of the successes, margin ratio to
-the privileged oracle (paired, on episodes both cage), invalid-placement rate and the median
-decision latency (wall time of ``act``, one CPU thread). Plots: ``compare_bars.png`` and
-``compare_examples.png``.
+``object_set="test"`` (held-out shape families and parameter ranges, every object robustly
+cageable), then on the ``hard`` set (objects that three fingers cannot cage robustly), and
+every placement is scored by the env, i.e. by :func:`analytic.evaluate` on the true object. The
+tables (``results/compare.md`` and ``results/compare_hard.md``) report per agent: complete-cage
+success rate with a Wilson 95 % interval (overall, and on the episodes the privileged robust
+oracle cages), the success under 1 mm Gaussian finger error, mean Exp. (5) margin of the
+successes, margin ratio to the privileged robust oracle (paired, on episodes both cage),
+invalid-placement rate and the decision latency (wall time of ``act``, one CPU thread, median
+and 95th percentile), and the success per family. Plots: ``compare_bars.png`` and
+``compare_examples.png`` (and ``_hard`` versions).
+
+The oracles: the privileged ones plan on the true outline, the depth ones on the perceived
+outline; each with the robust planner (the default, ``objective="robust"``) and with the paper's
+planner (``objective="paper"``).
 
 Modes
 -----
-- default: ``--episodes 500`` with the committed models in ``models/`` (CPU is fine);
+- default: ``--episodes 500`` (and 200 hard episodes) with the committed models in
+  ``models/`` (CPU is fine);
 - ``--quick``: trains small models first (a supervised CNN on a small oracle dataset, and
-  tiny PPO and SAC runs) into ``runs/quick/``, then evaluates 100 episodes; within 10 minutes
-  on 2 cores; writes ``results/compare_quick.md``;
+  tiny PPO and SAC runs) into ``runs/quick/``, then evaluates 100 test and 40 hard episodes;
+  within 10 minutes on 2 cores; writes ``results/compare_quick.md`` (and ``_hard``);
 - ``--smoke``: a handful of episodes, committed models if present (else an untrained CNN),
   output under ``runs/smoke/``; for CI.
 
@@ -34,10 +42,11 @@ __all__ = ["build_agents", "main", "run_comparison", "write_table"]
 
 ROOT = Path(__file__).resolve().parents[1]
 MODELS = ROOT / "models"
-ORACLE_OPTIONS = dict(method="lemma1", region=1.0, clearance_m=0.003, max_points=64,
-                      require_complete="fallback")
-HEADER = ["agent", "episodes", "success", "success on cageable", "mean margin of successes (mm)",
-          "margin ratio to privileged", "invalid", "median latency (ms)"]
+#: The env of every comparison: the default observation, with ``reward_mode="robust"`` so that
+#: each episode also reports the placement's success under 1 mm finger error (the draws come
+#: last in ``reset``, so the scene is the same as with the default reward).
+ENV_KWARGS = dict(reward_mode="robust", robust_sigma_m=0.001, robust_samples=64)
+HARD_EPISODES = {"default": 200, "quick": 40, "smoke": 2}
 
 
 def build_agents(models_dir: Path, *, allow_untrained: bool = False, seed: int = 0) -> dict:
@@ -49,9 +58,15 @@ def build_agents(models_dir: Path, *, allow_untrained: bool = False, seed: int =
         TriangleHeuristicAgent,
     )
 
+    from agents.oracle import DEPTH_PAPER, PRIVILEGED_PAPER
+
+    robust_priv, paper_priv = PrivilegedOracleAgent(), PrivilegedOracleAgent(**PRIVILEGED_PAPER)
+    robust_depth, paper_depth = OracleAgent(), OracleAgent(**DEPTH_PAPER)
     agents = {
-        "privileged oracle": PrivilegedOracleAgent(),
-        "oracle (depth)": OracleAgent(**ORACLE_OPTIONS),
+        robust_priv.name: robust_priv,
+        paper_priv.name: paper_priv,
+        robust_depth.name: robust_depth,
+        paper_depth.name: paper_depth,
         "triangle heuristic": TriangleHeuristicAgent(rng=np.random.default_rng([seed, 1])),
         "random": RandomAgent(rng=np.random.default_rng([seed, 2])),
     }
@@ -78,7 +93,7 @@ def run_comparison(agents: dict, *, episodes: int, seed: int = 0, env_kwargs: di
     import cage_env
     from agents.evaluation import run_episodes, summarise
 
-    kw = dict(object_set="test", **(env_kwargs or {}))
+    kw = {"object_set": "test", **ENV_KWARGS, **(env_kwargs or {})}
     seeds = [int(s) for s in np.random.default_rng([seed, 2024]).integers(0, 2**31, episodes)]
     env = gym.make(cage_env.ENV_ID, **kw)
     views = {}
@@ -104,15 +119,19 @@ def run_comparison(agents: dict, *, episodes: int, seed: int = 0, env_kwargs: di
     return records, summaries
 
 
-def write_table(summaries, records, path: Path, *, command: str, notes: str = "") -> Path:
-    from agents.evaluation import family_success
+def write_table(summaries, records, path: Path, *, command: str, notes: str = "",
+                object_set: str = "test") -> Path:
+    from agents.evaluation import AgentSummary, family_success
 
-    lines = [f"# Learned policies versus the analytic oracle ({summaries[0].episodes} held-out "
-             "test episodes)", "", f"Command: `{command}`", "",
-             "| " + " | ".join(HEADER) + " |", "|" + "---|" * len(HEADER)]
+    header = AgentSummary.HEADER
+    title = {"test": "held-out test", "hard": "hard (not robustly cageable)"}.get(object_set,
+                                                                                object_set)
+    lines = [f"# Learned policies versus the analytic oracles ({summaries[0].episodes} "
+             f"{title} episodes)", "", f"Command: `{command}`", "",
+             "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(s.row()) + " |" for s in summaries]
     fams = sorted({r.object_family for recs in records.values() for r in recs})
-    lines += ["", "Success rate per test family:", "",
+    lines += ["", f"Success rate per {object_set} family:", "",
               "| agent | " + " | ".join(fams) + " |", "|" + "---|" * (len(fams) + 1)]
     for name, recs in records.items():
         fs = family_success(recs)
@@ -121,11 +140,15 @@ def write_table(summaries, records, path: Path, *, command: str, notes: str = ""
     counts = {f: sum(r.object_family == f for r in next(iter(records.values()))) for f in fams}
     lines += ["", "Episodes per family: " + ", ".join(f"{f} {n}" for f, n in counts.items()),
               "", "Definitions: success = complete cage (rotation included) by the env's "
-              "evaluator; cageable = episodes where the privileged oracle finds a complete cage; "
-              "margin = Exp. (5) translational breaking margin (finger radius included), "
-              "metres x 1000; margin ratio = mean of the per-episode ratio on episodes that both "
-              "the agent and the privileged oracle cage; latency = median wall time of one "
-              "`act` call on one CPU thread.", ""]
+              "evaluator, with a Wilson 95% interval over episodes; cageable = episodes where "
+              "the privileged robust oracle (first row) cages; success under 1 mm finger "
+              "error = the mean over episodes of the placement's robust success (fraction of 64 "
+              "per-episode draws of Gaussian finger error, 1 mm per axis, under which it stays a "
+              "complete cage; `reward_mode=\"robust\"`); margin = Exp. (5) translational "
+              "breaking margin (finger radius included), metres x 1000; margin ratio = mean of "
+              "the per-episode ratio on episodes that both the agent and the privileged robust "
+              "oracle cage; latency = wall time of one `act` call on one CPU thread, median and "
+              "95th percentile.", ""]
     if notes:
         lines += [notes, ""]
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -185,22 +208,31 @@ def main(argv: list[str] | None = None) -> dict:
     out = Path(a.out) if a.out else out
     models = Path(a.models) if a.models else models
     agents = build_agents(models, allow_untrained=a.smoke, seed=a.seed)
-    print(f"evaluating {len(agents)} agents on {episodes} test episodes ...", flush=True)
-    records, summaries = run_comparison(agents, episodes=episodes, seed=a.seed,
-                                        keep=6 if not a.smoke else 2)
     cmd = "python -m experiments.compare" + (" --quick" if a.quick else "") + (
         " --smoke" if a.smoke else "") + (f" --episodes {a.episodes}" if a.episodes else "")
-    notes = ("OracleAgent options: " + json.dumps(ORACLE_OPTIONS) + " (perceives from the "
-             "depth_m view of the same episode; see agents/oracle.py). Models: "
+    opts = {name: ag.options.as_dict() for name, ag in agents.items() if hasattr(ag, "options")}
+    notes = ("Planner options per oracle: " + json.dumps(opts) + ". The depth oracles perceive "
+             "from the depth_m view of the same episode (agents/oracle.py). Env: default "
+             "observation, " + json.dumps(ENV_KWARGS) + ". Models: "
              + str(models.relative_to(ROOT) if models.is_relative_to(ROOT) else models) + ".")
-    table = write_table(summaries, records, out / f"{stem}.md", command=cmd, notes=notes)
-    from agents.plots import bar_chart, placement_grid
+    mode = "smoke" if a.smoke else ("quick" if a.quick else "default")
+    result = {}
+    for object_set, n_ep in (("test", episodes), ("hard", HARD_EPISODES[mode])):
+        print(f"evaluating {len(agents)} agents on {n_ep} {object_set} episodes ...", flush=True)
+        records, summaries = run_comparison(agents, episodes=n_ep, seed=a.seed,
+                                            keep=6 if not a.smoke else 2,
+                                            env_kwargs={"object_set": object_set})
+        name = stem if object_set == "test" else f"{stem}_hard"
+        table = write_table(summaries, records, out / f"{name}.md", command=cmd, notes=notes,
+                            object_set=object_set)
+        from agents.plots import bar_chart, placement_grid
 
-    bar_chart(summaries, out / f"{stem}_bars.png")
-    placement_grid(records, out / f"{stem}_examples.png", n_examples=6 if not a.smoke else 2)
-    print(table.read_text())
-    print(f"done in {time.perf_counter() - t0:.0f} s; wrote {table}")
-    return {"summaries": summaries, "records": records, "table": table}
+        bar_chart(summaries, out / f"{name}_bars.png")
+        placement_grid(records, out / f"{name}_examples.png", n_examples=6 if not a.smoke else 2)
+        print(table.read_text())
+        result[object_set] = {"summaries": summaries, "records": records, "table": table}
+    print(f"done in {time.perf_counter() - t0:.0f} s; wrote {out}")
+    return {**result["test"], "hard": result["hard"]}
 
 
 if __name__ == "__main__":

@@ -3,16 +3,18 @@
 Run: ``python -m experiments.robustness`` (``--smoke`` for the CI run). Writes
 ``results/robustness.md`` and ``results/robustness.png``.
 
-For held-out objects (the environment's ``test`` set) and disc fingers of radius ``r``, four
-placements are compared:
+For held-out objects (the first entries of the environment's default ``test`` catalogue, or of
+``hard`` with ``--set hard``) and disc fingers of radius ``r``, these placements are compared:
 
 - ``paper``: the paper's margin-optimal placement (Lemma 1, Exp. (5), then Exp. (8));
 - ``paper_verified``: the same, choosing by Exp. (8) only among triplets that the evaluator
   finds to be complete cages (``require_complete=True``, beyond the paper);
 - ``complete_margin``: the planner with ``objective="complete"`` (largest actual breaking
   margin among the best Exp. (5) triplets, beyond the paper);
-- ``cover_radius``: the "daily cage" heuristic: an equilateral triangle of fingers around the
-  object's centroid, each finger 1 mm outside the object along its ray;
+- ``robust``: the robust planner (``objective="robust"``, planned for sigma = 1 mm, every
+  finger at least the clearance from the object), beyond the paper;
+- ``centroid_triangle``: the "daily cage" heuristic: an equilateral triangle of fingers around
+  the object's centroid, each finger the clearance outside the object along its ray;
 - ``random_cage``: a random near-contact triplet of boundary points that is a complete cage.
 
 Every placement keeps a clearance (default 2 mm) between fingers and object, since a finger
@@ -35,10 +37,12 @@ import numpy as np
 from analytic import ConvexShape, evaluate, evaluate_batch
 from analytic.planner import boundary_cloud, plan_cage
 
-METHODS = ("paper", "paper_verified", "complete_margin", "cover_radius", "random_cage")
+METHODS = ("paper", "paper_verified", "complete_margin", "robust", "centroid_triangle",
+           "random_cage")
+ROBUST_SIGMA_M = 0.001  # (metres) the finger error the robust planner plans for
 
 
-def cover_radius_fingers(shape: ConvexShape, phase_rad: float, gap_m: float = 0.001):
+def centroid_triangle_fingers(shape: ConvexShape, phase_rad: float, gap_m: float = 0.001):
     """Three fingers at 120 degrees around the centroid, each ``gap_m`` outside the (dilated)
     object along its ray. (3, 2) world metres."""
     from shapely.geometry import LineString, Polygon
@@ -80,16 +84,20 @@ def placements_for(obj_polygon, r, clearance, rng):
     p = plan_cage(cloud, finger_radius=r, clearance=clearance, objective="complete",
                   region=0.8, complete_candidates=24)
     out["complete_margin"] = p.fingers if p.complete else None
-    out["cover_radius"] = cover_radius_fingers(shape, rng.uniform(0, 2 * np.pi), clearance)
+    p = plan_cage(cloud, finger_radius=r, clearance=clearance, objective="robust",
+                  sigma=ROBUST_SIGMA_M)
+    out["robust"] = p.fingers
+    out["centroid_triangle"] = centroid_triangle_fingers(shape, rng.uniform(0, 2 * np.pi),
+                                                         clearance)
     out["random_cage"] = random_complete_cage(shape, cloud, rng, clearance)
     return shape, out
 
 
 def run(n_objects: int, n_samples: int, sigmas_m, r: float, clearance: float, seed: int,
-        progress=True):
+        progress=True, object_set: str = "test"):
     from cage_env.objects import ObjectSampler
 
-    sampler = ObjectSampler("test")
+    sampler = ObjectSampler(object_set, pool_size=1000, pool_seed=0)
     succ = {m: np.zeros(len(sigmas_m)) for m in METHODS}
     counts = {m: 0 for m in METHODS}
     base_complete = {m: 0 for m in METHODS}
@@ -104,7 +112,7 @@ def run(n_objects: int, n_samples: int, sigmas_m, r: float, clearance: float, se
     for i in it:
         # one stream per object, so that one method's draws never shift another object's
         rng = np.random.default_rng([seed, i])
-        obj = sampler.sample(rng)
+        obj = sampler.pool_entry(i)
         if not obj.cageable:
             continue
         shape, places = placements_for(obj.polygon, r, clearance, rng)
@@ -128,18 +136,22 @@ def main(argv=None) -> None:
     ap.add_argument("--finger-radius", type=float, default=0.005, help="metres")
     ap.add_argument("--clearance", type=float, default=0.002, help="metres")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--set", default="test", choices=("test", "hard", "train"),
+                    help="object catalogue")
     ap.add_argument("--out", default="results")
     ap.add_argument("--smoke", action="store_true", help="a few objects, for CI")
     args = ap.parse_args(argv)
     if args.smoke:
         args.objects, args.samples = 4, 20
-    sigmas_mm = np.arange(0, 11) if not args.smoke else np.array([0, 2, 10])
+    sigmas_mm = (np.array([0, 0.25, 0.5, 1, 1.5, 2, 3, 4, 6, 8, 10]) if not args.smoke
+                 else np.array([0, 1, 4]))
     t0 = time.perf_counter()
     rates, counts, base = run(args.objects, args.samples, sigmas_mm / 1000.0,
                               args.finger_radius, args.clearance, args.seed,
-                              progress=not args.smoke)
+                              progress=not args.smoke, object_set=args.set)
     dt = time.perf_counter() - t0
-    cmd = "python -m experiments.robustness" + (" --smoke" if args.smoke else "")
+    cmd = "python -m experiments.robustness" + (" --smoke" if args.smoke else "") + (
+        f" --set {args.set}" if args.set != "test" else "")
     head = "| placement | objects | complete at sigma 0 | " + " | ".join(
         f"{s:g} mm" for s in sigmas_mm) + " |"
     lines = [head, "|" + "---|" * (3 + len(sigmas_mm))]
@@ -150,11 +162,12 @@ def main(argv=None) -> None:
     text = (f"Made by `{cmd}` ({dt:.0f} s). Complete-cage success rate under Gaussian finger "
             f"error (per-axis sigma), {args.samples} perturbations per object and sigma, "
             f"finger radius {1000 * args.finger_radius:g} mm, clearance "
-            f"{1000 * args.clearance:g} mm, held-out (test-set) objects, "
-            f"seed {args.seed}.\n\n{table}\n")
+            f"{1000 * args.clearance:g} mm, the first {args.objects} objects of the default "
+            f"`{args.set}` catalogue, seed {args.seed}. The robust planner plans for "
+            f"{1000 * ROBUST_SIGMA_M:g} mm.\n\n{table}\n")
     print(text)
     if args.smoke:
-        if not all(counts[m] > 0 for m in ("paper", "cover_radius")):
+        if not all(counts[m] > 0 for m in ("paper", "centroid_triangle", "robust")):
             raise RuntimeError(f"smoke failed: a baseline placed nothing (objects per method: "
                                f"{counts})")
         if counts["paper_verified"] and rates["paper_verified"][0] != 1.0:
@@ -166,7 +179,8 @@ def main(argv=None) -> None:
         return
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "robustness.md").write_text(text)
+    stem = "robustness" if args.set == "test" else f"robustness_{args.set}"
+    (out / f"{stem}.md").write_text(text)
     import matplotlib
 
     matplotlib.use("Agg")
@@ -181,7 +195,7 @@ def main(argv=None) -> None:
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(out / "robustness.png", dpi=130)
+    fig.savefig(out / f"{stem}.png", dpi=130)
 
 
 if __name__ == "__main__":

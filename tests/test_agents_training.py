@@ -96,5 +96,12 @@ def test_compare_smoke(tmp_path):
     assert (tmp_path / "compare.md").exists()
     assert (tmp_path / "compare_bars.png").exists()
     assert (tmp_path / "compare_examples.png").exists()
+    assert (tmp_path / "compare_hard.md").exists()
     names = [s.name for s in out["summaries"]]
-    assert names[0] == "privileged oracle" and "oracle (depth)" in names
+    assert names[:4] == ["privileged robust oracle", "privileged paper oracle",
+                         "robust oracle (depth)", "paper oracle (depth)"]
+    rows = {s.name: s for s in out["summaries"]}
+    assert 0.0 <= rows["privileged robust oracle"].robust_success <= 1.0
+    lo, hi = rows["privileged robust oracle"].success_ci
+    assert 0.0 <= lo <= rows["privileged robust oracle"].success_rate <= hi <= 1.0
+    assert "hard" in (tmp_path / "compare_hard.md").read_text()

@@ -57,7 +57,6 @@ def build_agents(models_dir: Path, *, allow_untrained: bool = False, seed: int =
         RandomAgent,
         TriangleHeuristicAgent,
     )
-
     from agents.oracle import DEPTH_PAPER, PRIVILEGED_PAPER
 
     robust_priv, paper_priv = PrivilegedOracleAgent(), PrivilegedOracleAgent(**PRIVILEGED_PAPER)

@@ -1,22 +1,31 @@
 """MuJoCo checks every analytic verdict: shake objects inside finger placements, count escapes.
 
-Placement sets (all seeded, random convex polygons of 3-12 sides and 3-20 cm diameter, disc
-fingers of radius ``--finger-radius-mm`` given to both the evaluator and the simulation):
+Placement sets (all seeded, random convex polygons of 3-12 sides and 3-20 cm diameter; disc
+fingers of radius ``--finger-radius-mm`` (default 2 mm) for the first four sets and
+``--robust-finger-radius-mm`` (default 5 mm, the env's fingers) for the two robust sets, each
+placement's radius given to both the evaluator and the simulation):
 
 - ``planner``: ``plan_cage`` on a 120-point boundary cloud with the paper's criteria (region
   1, 9/10 and 4/5 in turn), clearance uniform in 0-2 mm;
 - ``complete``: random near-contact triplets that the evaluator finds complete cages;
 - ``translational``: random triplets that are translational cages but not complete;
 - ``near_miss``: a cage with one finger (or all three) moved outward just past the point where
-  it stops being a translational cage (by 0.02-2 mm, log-uniform).
+  it stops being a translational cage (by 0.02-2 mm, log-uniform);
+- ``robust``: ``plan_cage(..., objective="robust", sigma=1 mm)`` on a 120-point boundary
+  cloud, clearance 0 (the cages the env's oracles choose);
+- ``robust_perturbed``: those robust cages with every finger moved by an independent Gaussian
+  error of ``--perturb-sigma-mm`` (default 1 mm) per axis, ``--draws`` (default 4) draws per
+  cage, each kept whatever its verdict; draws in which a finger penetrates the object cannot be
+  simulated and are counted, not shaken.
 
 Each placement is shaken by :class:`cage_env.shaking.ShakingScene` (random and adversarial
 episodes); the confusion matrix of the analytic complete verdict against the simulated escape is
 written to ``results/physics.md`` (and a plot to ``results/physics.png``).
 
-Run: ``python -m experiments.physics`` (full run, about 1,000 placements), or
-``python -m experiments.physics --smoke`` (CI: a dozen placements, asserts that complete cages
-stay and clear non-cages escape; writes nothing unless ``--out`` is given).
+Run: ``python -m experiments.physics`` (full run), or ``python -m experiments.physics --smoke``
+(CI: sixteen placements, including robust and perturbed robust cages; raises RuntimeError
+unless complete cages stay and clear non-cages escape; writes nothing unless ``--out`` is
+given).
 """
 
 from __future__ import annotations
@@ -27,7 +36,7 @@ import multiprocessing as mp
 import os
 import sys
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -36,9 +45,12 @@ from analytic import ConvexShape, evaluate, evaluate_batch
 from analytic.planner import boundary_cloud, plan_cage
 from cage_env.shaking import ShakeConfig, ShakeResult, ShakingScene
 
-SETS = ("planner", "complete", "translational", "near_miss")
+SETS = ("planner", "complete", "translational", "near_miss", "robust", "robust_perturbed")
+ROBUST_SETS = ("robust", "robust_perturbed")
 _PLANNER_REGIONS = (1.0, 0.9, 0.8)  # the paper's Fig. 11 region thresholds
 _FINGER_RADIUS_MM = 2.0  # default finger radius (millimetres, on the command line only)
+_ROBUST_SIGMA_M = 0.001  # (metres per axis) the finger error the robust cages are planned for
+_CLOUD_POINTS = 120  # boundary-cloud points the planners search
 
 
 @dataclass(frozen=True)
@@ -54,6 +66,8 @@ class Placement:
     margin_m: float
     escape_angle: tuple[float, float]  # (ccw, cw) radians; nan when not translational
     note: str = ""
+    finger_radius_m: float = 0.002  # disc finger radius, metres (evaluator and simulation)
+    robustness: float = float("nan")  # robust sets: the planner's robust success at 1 mm
 
 
 @dataclass(frozen=True)
@@ -176,30 +190,90 @@ def near_miss(vertices, finger_radius_m: float, cage: np.ndarray, rng: np.random
     return f, extra
 
 
-def _placement(set_name, oid, vertices, fingers, r, note="") -> Placement:
+def _placement(set_name, oid, vertices, fingers, r, note="", robustness=float("nan")
+               ) -> Placement:
     ev = evaluate(ConvexShape(vertices, finger_radius=r), fingers)
     if not ev.valid:
         raise ValueError(f"invalid placement in set {set_name}: {ev.reason}")
     return Placement(set_name, oid, np.asarray(vertices), np.asarray(fingers), ev.complete,
-                     ev.translational, ev.margin, ev.escape_angle, note)
+                     ev.translational, ev.margin, ev.escape_angle, note, float(r),
+                     float(robustness))
+
+
+@dataclass
+class Skipped:
+    """What the placement sets left out, and why (filled in by :func:`make_placements`)."""
+
+    planner_penetration_m: list = field(default_factory=list)  # planner: cloud cut a corner
+    robust_no_plan: int = 0  # robust: objects where the planner found no complete cage
+    robust_invalid: int = 0  # robust: plans that penetrate the true polygon
+    perturbed_penetrating: int = 0  # robust_perturbed: draws with a finger inside the object
+    perturbed_drawn: int = 0  # robust_perturbed: draws made in all
+
+
+def robust_cage(poly, r: float, seed: int, sigma: float = _ROBUST_SIGMA_M):
+    """The robust planner's plan on the polygon's boundary cloud (clearance 0), or None when it
+    found no complete cage: a CagePlan with ``fingers (3, 2)`` (world, metres) and
+    ``robustness`` at ``sigma``."""
+    plan = plan_cage(boundary_cloud(poly, max(_CLOUD_POINTS, len(poly))), objective="robust",
+                     sigma=sigma, finger_radius=r, clearance=0.0, seed=int(seed))
+    return None if plan.fingers is None else plan
+
+
+def perturbed_placements(cage: Placement, rng: np.random.Generator, draws: int, sigma: float,
+                         skipped: Skipped | None = None) -> list[Placement]:
+    """``draws`` copies of a robust cage with every finger moved by N(0, sigma^2) per axis
+    (metres), each with the evaluator's verdict, whatever it is; draws in which a finger
+    penetrates the object are counted in ``skipped`` and left out (they cannot be shaken)."""
+    skipped = Skipped() if skipped is None else skipped
+    shape = ConvexShape(cage.vertices, finger_radius=cage.finger_radius_m)
+    out = []
+    for _ in range(draws):
+        f = cage.fingers + rng.normal(0.0, sigma, (3, 2))
+        skipped.perturbed_drawn += 1
+        if not evaluate(shape, f).valid:
+            skipped.perturbed_penetrating += 1
+            continue
+        move = np.linalg.norm(f - cage.fingers, axis=1)
+        out.append(_placement("robust_perturbed", cage.object_id, cage.vertices, f,
+                              cage.finger_radius_m, f"robust cage (robustness "
+                              f"{cage.robustness:.3f}) with fingers moved "
+                              f"{', '.join(f'{1e3 * d:.2f}' for d in move)} mm",
+                              cage.robustness))
+    return out
 
 
 def make_placements(set_name: str, n: int, r: float, rng: np.random.Generator,
                     first_id: int = 0, per_object: int = 4,
-                    skipped: list | None = None) -> list[Placement]:
-    """``n`` placements of one set (see the module docstring), object ids from ``first_id``.
+                    skipped: Skipped | None = None) -> list[Placement]:
+    """``n`` placements of one set (see the module docstring), object ids from ``first_id``;
+    ``robust_perturbed`` is made from a ``robust`` set by :func:`perturbed_placements`.
 
     Planner outputs whose fingers penetrate the true polygon (the planner sees only the
     boundary cloud, whose hull cuts the polygon's corners) are left out; their penetration
-    depths (metres) are appended to ``skipped``."""
-    if set_name not in SETS:
-        raise ValueError(f"set_name must be one of {SETS}, got {set_name!r}")
+    depths (metres) are appended to ``skipped.planner_penetration_m``. ``robust``: one cage per
+    object (search seed = object id); objects where the robust planner finds no complete cage
+    are counted in ``skipped.robust_no_plan``."""
+    if set_name not in SETS or set_name == "robust_perturbed":
+        raise ValueError(f"set_name must be one of {SETS[:-1]} (robust_perturbed is made by "
+                         f"perturbed_placements), got {set_name!r}")
     out: list[Placement] = []
     oid = first_id
-    skipped = [] if skipped is None else skipped
+    skipped = Skipped() if skipped is None else skipped
     while len(out) < n:
         poly = random_convex_polygon(rng)
         oid += 1
+        if set_name == "robust":
+            plan = robust_cage(poly, r, seed=oid)
+            if plan is None:
+                skipped.robust_no_plan += 1
+                continue
+            if not evaluate(ConvexShape(poly, finger_radius=r), plan.fingers).valid:
+                skipped.robust_invalid += 1
+                continue
+            out.append(_placement(set_name, oid, poly, plan.fingers, r,
+                                  f"robustness {plan.robustness:.3f}", plan.robustness))
+            continue
         if set_name == "planner":
             clearance = float(rng.uniform(0, 0.002))
             region = _PLANNER_REGIONS[len(out) % len(_PLANNER_REGIONS)]
@@ -210,7 +284,7 @@ def make_placements(set_name: str, n: int, r: float, rng: np.random.Generator,
             note = f"clearance {1e3 * clearance:.2f} mm, region {region:g}"
             ev = evaluate(ConvexShape(poly, finger_radius=r), plan.fingers)
             if not ev.valid:  # the cloud's hull cuts the polygon's corners: see the report
-                skipped.append(ev.penetration)
+                skipped.planner_penetration_m.append(ev.penetration)
                 continue
             out.append(_placement(set_name, oid, poly, plan.fingers, r, note))
             continue
@@ -242,15 +316,17 @@ def _shake_job(job):
     return res
 
 
-def shake_all(placements: list[Placement], r: float, config: ShakeConfig, seed: int,
+def shake_all(placements: list[Placement], config: ShakeConfig, seed: int,
               workers: int = 1, progress: bool = True) -> list[Outcome]:
-    """Shake every placement (objects compiled once, jobs spread over ``workers`` processes)."""
+    """Shake every placement with its own finger radius (each object and radius compiled once,
+    jobs spread over ``workers`` processes)."""
     groups: dict[tuple, list[int]] = {}
     for i, p in enumerate(placements):
-        groups.setdefault((p.set_name, p.object_id), []).append(i)
+        groups.setdefault((p.set_name, p.object_id, p.finger_radius_m), []).append(i)
     seeds = np.random.SeedSequence(seed).spawn(len(groups))
-    jobs = [(placements[idx[0]].vertices, [(i, placements[i].fingers) for i in idx], r, config,
-             s) for idx, s in zip(groups.values(), seeds)]
+    jobs = [(placements[idx[0]].vertices, [(i, placements[i].fingers) for i in idx],
+             placements[idx[0]].finger_radius_m, config, s)
+            for idx, s in zip(groups.values(), seeds)]
     jobs.sort(key=lambda j: -len(j[1]))
     bar = _progress(len(placements), progress)
     results: dict[int, ShakeResult] = {}
@@ -318,7 +394,7 @@ def _why_stayed(o: Outcome) -> str:
             f"(max centre distance {far:.0%} of reach)")
 
 
-def softness_checks(outcomes: list[Outcome], r: float) -> dict[str, tuple[int, int]]:
+def softness_checks(outcomes: list[Outcome]) -> dict[str, tuple[int, int]]:
     """Re-evaluate verdicts with each placement's fingers thinned by its deepest simulated
     contact penetration ``d`` (soft contacts act like rigid fingers of radius >= r - d).
 
@@ -328,6 +404,7 @@ def softness_checks(outcomes: list[Outcome], r: float) -> dict[str, tuple[int, i
     only proves that the placement is no cage for fingers of radius r - d)."""
     kept = consistent = n_comp = n_esc = 0
     for o in outcomes:
+        r = o.placement.finger_radius_m
         d = min(o.shake.max_penetration_m, 0.5 * r)
         ev = evaluate(ConvexShape(o.placement.vertices, finger_radius=r - d), o.placement.fingers)
         if o.placement.complete:
@@ -339,12 +416,13 @@ def softness_checks(outcomes: list[Outcome], r: float) -> dict[str, tuple[int, i
     return {"complete_kept": (kept, n_comp), "escape_consistent": (consistent, n_esc)}
 
 
-def diagnose_escape(o: Outcome, r: float) -> str:
+def diagnose_escape(o: Outcome) -> str:
     """Reproducing data and a verdict on an escaped analytic complete cage: is it still a
     complete cage with the fingers thinned by the deepest contact penetration ``d`` of its
     episodes? If not, the cage is thinner than the contact softness (a simulation artefact);
     if it is, the escape contradicts the evaluator."""
     p = o.placement
+    r = p.finger_radius_m
     d = o.shake.max_penetration_m
     thin = evaluate(ConvexShape(p.vertices, finger_radius=max(r - d, 0.0)), p.fingers)
     cm = evaluate(ConvexShape(p.vertices, finger_radius=r), p.fingers,
@@ -352,21 +430,81 @@ def diagnose_escape(o: Outcome, r: float) -> str:
     verdict = ("softness artefact: the cage breaks when the fingers are thinned by d"
                if not thin.complete else "UNEXPLAINED: still complete at r - d")
     return (f"set {p.set_name}: vertices {np.round(p.vertices, 6).tolist()}, fingers "
-            f"{np.round(p.fingers, 6).tolist()}, r = {r} m; deepest penetration d = "
+            f"{np.round(p.fingers, 6).tolist()}, r = {r} m"
+            + (f" ({p.note})" if p.note else "") + f"; deepest penetration d = "
             f"{1e6 * d:.1f} um, actual breaking margin {1e6 * cm:.1f} um, complete at r - d: "
             f"{thin.complete} (escape angles there "
             f"{', '.join(_fmt_angle(a) for a in thin.escape_angle)} deg): {verdict}")
 
 
-def report(outcomes: list[Outcome], config: ShakeConfig, r: float, command: str,
-           seconds: dict[str, float], skipped=(), stress=None) -> str:
+def _set_names(outcomes: list[Outcome]) -> list[str]:
+    present = {o.placement.set_name for o in outcomes}
+    return [n for n in SETS if n in present] + sorted(present - set(SETS))
+
+
+def _radii_text(outcomes: list[Outcome]) -> str:
+    by_r: dict[float, list[str]] = {}
+    for name in _set_names(outcomes):
+        r = {o.placement.finger_radius_m for o in outcomes if o.placement.set_name == name}
+        for x in sorted(r):
+            by_r.setdefault(x, []).append(name)
+    return "; ".join(f"{1e3 * x:g} mm ({', '.join(v)})" for x, v in sorted(by_r.items()))
+
+
+def robust_summary(outcomes: list[Outcome], skipped: Skipped, sigma_m: float) -> list[str]:
+    """Report lines on the robust sets: the planner's robustness, and whether the perturbed
+    draws' analytic verdicts match it (the fraction of all draws, skipped ones included, that
+    are complete cages estimates the same probability as the robustness)."""
+    rob = [o for o in outcomes if o.placement.set_name == "robust"]
+    per = [o for o in outcomes if o.placement.set_name == "robust_perturbed"]
+    lines: list[str] = []
+    if rob or skipped.robust_no_plan or skipped.robust_invalid:
+        r = np.array([o.placement.robustness for o in rob])
+        lines.append(f"- robust: {len(rob)} cages of `plan_cage(cloud, objective=\"robust\", "
+                     f"sigma={1e3 * _ROBUST_SIGMA_M:g} mm, clearance=0)` on "
+                     f"{_CLOUD_POINTS}-point boundary clouds; {skipped.robust_no_plan} objects "
+                     "had no robust plan (no complete cage found) and "
+                     f"{skipped.robust_invalid} plans penetrated the true polygon (left out)"
+                     + (f"; the planner's robustness: median {np.median(r):.3f}, "
+                        f"{np.mean(r >= 0.9):.0%} at or above 0.9, "
+                        f"{np.mean(r == 0):.0%} at 0 (a complete cage that no draw of the "
+                        "error leaves intact)" if len(r)
+                        else ""))
+        nc = [o.placement for o in rob if not o.placement.complete]
+        if nc:
+            lines.append(f"- robust: {len(nc)} of {len(rob)} robust plans are not complete cages "
+                         "at their nominal fingers (`plan.complete` is False; the search's "
+                         "children are ranked by success on the draws only), robustness "
+                         + ", ".join(f"{p.robustness:.3f}" for p in nc) + "; MuJoCo: "
+                         f"{sum(o.shake.escaped for o in rob if not o.placement.complete)} of "
+                         f"{len(nc)} escaped")
+    if skipped.perturbed_drawn:
+        d, k = skipped.perturbed_drawn, skipped.perturbed_penetrating
+        n_c = sum(o.placement.complete for o in per)
+        src = {o.placement.object_id: o.placement.robustness for o in rob}
+        draws = d / max(len(src), 1)
+        exp = float(np.mean(list(src.values()))) if src else float("nan")
+        lines.append(f"- robust_perturbed: {d} draws ({draws:g} per robust cage, every finger "
+                     f"moved by N(0, ({1e3 * sigma_m:g} mm)^2) per axis); {k} left out because "
+                     f"a finger penetrates the object ({k / d:.1%}; they cannot be simulated); "
+                     f"{len(per)} shaken, of which {n_c} are analytic complete cages. "
+                     f"Complete cages among all draws: {n_c / d:.1%}, against the planner's mean "
+                     f"robustness {exp:.1%} (the same probability when the perturbation sigma "
+                     "is the planned one: a check of the robustness estimate)")
+    return lines
+
+
+def report(outcomes: list[Outcome], config: ShakeConfig, command: str,
+           seconds: dict[str, float], skipped: Skipped | None = None, stress=None,
+           perturb_sigma_m: float = _ROBUST_SIGMA_M) -> str:
+    skipped = Skipped() if skipped is None else skipped
     m = confusion(outcomes)
     pen = np.array([o.shake.max_penetration_m for o in outcomes])
     comp = [o for o in outcomes if o.placement.complete]
     non = [o for o in outcomes if not o.placement.complete]
     lines = [f"Made by `{command}`.", "",
-             f"{len(outcomes)} placements, finger radius {1e3 * r:g} mm (the same in the "
-             "evaluator and the simulation). Run time: "
+             f"{len(outcomes)} placements; finger radius {_radii_text(outcomes)}, the same in "
+             "the evaluator and the simulation. Run time: "
              + ", ".join(f"{k} {v:.1f} s" for k, v in seconds.items()) + ".", "",
              "## Confusion matrix (analytic complete verdict vs. simulated escape)", "",
              "| analytic complete | escaped | stayed |", "|---|---|---|",
@@ -381,7 +519,7 @@ def report(outcomes: list[Outcome], config: ShakeConfig, r: float, command: str,
                  f"99th percentile {1e6 * np.percentile(pen, 99):.1f} um, median "
                  f"{1e6 * np.median(pen):.1f} um; in complete cages max "
                  f"{1e6 * max([o.shake.max_penetration_m for o in comp], default=0):.1f} um")
-    soft = softness_checks(outcomes, r)
+    soft = softness_checks(outcomes)
     (k1, n1), (k2, n2) = soft["complete_kept"], soft["escape_consistent"]
     lines.append(f"- softness: {k1} of {n1} complete cages are still complete with the fingers "
                  f"thinned by their deepest penetration (the others have an actual breaking "
@@ -394,23 +532,41 @@ def report(outcomes: list[Outcome], config: ShakeConfig, r: float, command: str,
                      f"{factor:g}x stronger pulses: {sum(o.shake.escaped for o in s_out)} "
                      "escaped, deepest penetration "
                      f"{1e6 * max([o.shake.max_penetration_m for o in s_out], default=0):.1f} um")
-    lines += ["", "## Per placement set", "",
-              "| set | placements | complete | complete escaped | translational only | "
-              "escaped | not translational | escaped |", "|---|---|---|---|---|---|---|---|"]
-    names = list(SETS) + sorted({o.placement.set_name for o in outcomes} - set(SETS))
+    lines += robust_summary(outcomes, skipped, perturb_sigma_m)
+    names = _set_names(outcomes)
+    lines += ["", "## Confusion matrix per placement set", "",
+              "Rows of each set's matrix: analytic complete yes / no; columns: escaped / stayed"
+              + (f"; the last column is the stress run ({stress[0]:g}x pulses) of the set's "
+                 "complete cages" if stress is not None else "") + ".", "",
+              "| set | finger radius | placements | complete: escaped | complete: stayed | "
+              "not complete: escaped | not complete: stayed |"
+              + (" stress: complete escaped |" if stress is not None else ""),
+              "|---|---|---|---|---|---|---|" + ("---|" if stress is not None else "")]
     for name in names:
         os_ = [o for o in outcomes if o.placement.set_name == name]
-        if not os_:
-            continue
+        c = confusion(os_)
+        radii = sorted({o.placement.finger_radius_m for o in os_})
+        row = (f"| {name} | {', '.join(f'{1e3 * x:g} mm' for x in radii)} | {len(os_)} | "
+               f"{c[0, 0]} | {c[0, 1]} | {c[1, 0]} | {c[1, 1]} |")
+        if stress is not None:
+            s_os = [o for o in stress[1] if o.placement.set_name == name]
+            row += f" {sum(o.shake.escaped for o in s_os)} of {len(s_os)} |"
+        lines.append(row)
+    lines += ["", "## Per placement set, by analytic verdict", "",
+              "| set | placements | complete | complete escaped | translational only | "
+              "escaped | not translational | escaped |", "|---|---|---|---|---|---|---|---|"]
+    for name in names:
+        os_ = [o for o in outcomes if o.placement.set_name == name]
         c = [o for o in os_ if o.placement.complete]
         t = [o for o in os_ if o.placement.translational and not o.placement.complete]
         x = [o for o in os_ if not o.placement.translational]
         lines.append(f"| {name} | {len(os_)} | {len(c)} | {sum(o.shake.escaped for o in c)} | "
                      f"{len(t)} | {sum(o.shake.escaped for o in t)} | {len(x)} | "
                      f"{sum(o.shake.escaped for o in x)} |")
-    if len(skipped):
-        lines += ["", f"{len(skipped)} planner outputs were left out because a finger penetrates "
-                  f"the true polygon (by up to {1e3 * max(skipped):.3f} mm): the planner sees "
+    pp = skipped.planner_penetration_m
+    if len(pp):
+        lines += ["", f"{len(pp)} planner outputs were left out because a finger penetrates "
+                  f"the true polygon (by up to {1e3 * max(pp):.3f} mm): the planner sees "
                   "only the 120-point boundary cloud, whose convex hull cuts the polygon's "
                   "corners, and a clearance smaller than the cut does not make up for it."]
     by_kind = {}
@@ -445,11 +601,11 @@ def report(outcomes: list[Outcome], config: ShakeConfig, r: float, command: str,
     bad = [o for o in comp if o.shake.escaped]
     if bad:
         lines += ["## Complete cages that escaped", ""]
-        lines += [f"- {diagnose_escape(o, r)}" for o in bad]
+        lines += [f"- {diagnose_escape(o)}" for o in bad]
         lines.append("")
     if stress is not None and any(o.shake.escaped for o in stress[1]):
         lines += [f"## Complete cages that escaped under {stress[0]:g}x pulses", ""]
-        lines += [f"- {diagnose_escape(o, r)}" for o in stress[1] if o.shake.escaped]
+        lines += [f"- {diagnose_escape(o)}" for o in stress[1] if o.shake.escaped]
         lines.append("")
     stayed = [o for o in non if not o.shake.escaped]
     lines += ["## Non-cages that stayed", ""]
@@ -471,9 +627,10 @@ def plot(outcomes: list[Outcome], path: Path) -> bool:
     except ImportError:
         print("matplotlib is not installed: no plot")
         return False
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    names = _set_names(outcomes)
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
     ax = axes[0]
-    for k, name in enumerate(SETS):
+    for k, name in enumerate(names):
         os_ = [o for o in outcomes if o.placement.set_name == name]
         cats = [("complete, stayed", lambda o: o.placement.complete and not o.shake.escaped,
                  "tab:green"),
@@ -488,7 +645,7 @@ def plot(outcomes: list[Outcome], path: Path) -> bool:
             v = sum(pred(o) for o in os_)
             ax.bar(k, v, bottom=bottom, color=color, label=label if k == 0 else None)
             bottom += v
-    ax.set_xticks(range(len(SETS)), SETS)
+    ax.set_xticks(range(len(names)), [n.replace("_", "\n") for n in names], fontsize=8)
     ax.set_ylabel("placements")
     ax.legend(fontsize=7)
     ax.set_title("analytic verdict vs. MuJoCo escape")
@@ -511,9 +668,15 @@ def plot(outcomes: list[Outcome], path: Path) -> bool:
 
 # -- main -----------------------------------------------------------------------------------
 
-def smoke_placements(r: float, rng: np.random.Generator) -> list[Placement]:
-    """A dozen placements for CI: complete cages (a hand case and random ones) and clear
-    non-cages (fingers far apart: 10 mm past the translational-cage boundary)."""
+def smoke_placements(r: float, rng: np.random.Generator, robust_r: float | None = None,
+                     skipped: Skipped | None = None,
+                     perturb_sigma_m: float = _ROBUST_SIGMA_M) -> list[Placement]:
+    """About sixteen placements for CI: complete cages (a hand case and random ones), clear
+    non-cages (fingers far apart: 10 mm past the translational-cage boundary), and, with
+    fingers of ``robust_r`` (default ``r``), the robust planner's cages of the hand triangle and
+    of a random polygon, each perturbed twice (``robust_perturbed``, verdict as it falls)."""
+    robust_r = r if robust_r is None else robust_r
+    skipped = Skipped() if skipped is None else skipped
     tri = np.array([[0, 0], [0.1, 0], [0.05, 0.0866]])
     mids = np.array([[0.05, 0.0], [0.075, 0.0433], [0.025, 0.0433]])
     out = mids - tri.mean(axis=0)
@@ -535,23 +698,83 @@ def smoke_placements(r: float, rng: np.random.Generator) -> list[Placement]:
             f = cage + (s + 0.01) * step
             if k < 2 and evaluate(shape, f).valid:
                 ps.append(_placement("clear", oid, poly, f, r, "10 mm past the boundary"))
-    return ps[:12]
+    ps = ps[:12]
+    robust = []
+    for poly in [tri] + [random_convex_polygon(rng) for _ in range(8)]:
+        oid += 1
+        plan = robust_cage(poly, robust_r, seed=oid)
+        if plan is None or plan.robustness == 0.0:
+            skipped.robust_no_plan += plan is None
+            continue
+        robust.append(_placement("robust", oid, poly, plan.fingers, robust_r,
+                                 f"robustness {plan.robustness:.3f}", plan.robustness))
+        if len(robust) == 2:
+            break
+    for cage in robust:
+        kept: list[Placement] = []
+        for _ in range(10):  # two simulable draws per cage
+            kept += perturbed_placements(cage, rng, 1, perturb_sigma_m, skipped)
+            if len(kept) == 2:
+                break
+        ps += [cage] + kept
+    return ps
+
+
+def _check_smoke(outcomes: list[Outcome]) -> str:
+    """Raise RuntimeError unless the smoke run's physics agrees with the analytic verdicts."""
+    m = confusion(outcomes)
+    if m[0, 0] != 0 or m[0, 1] < 5:
+        bad = [diagnose_escape(o) for o in outcomes if o.placement.complete and o.shake.escaped]
+        raise RuntimeError(f"smoke failed: analytic complete cages escaped {m[0, 0]}, stayed "
+                           f"{m[0, 1]} (need 0 and >= 5): " + "; ".join(bad))
+    clear = [o for o in outcomes if o.placement.set_name == "clear"]
+    n_esc = sum(o.shake.escaped for o in clear)
+    if len(clear) < 4 or n_esc < len(clear) - 1:
+        raise RuntimeError(f"smoke failed: only {n_esc} of {len(clear)} clear non-cages escaped")
+    for name in ROBUST_SETS:
+        k = sum(o.placement.set_name == name for o in outcomes)
+        if k < 2:
+            raise RuntimeError(f"smoke failed: {k} {name} placements (need >= 2)")
+    worst = max(outcomes, key=lambda o: o.shake.max_penetration_m / o.placement.finger_radius_m)
+    if worst.shake.max_penetration_m > 0.2 * worst.placement.finger_radius_m:
+        raise RuntimeError(f"smoke failed: contacts sank {1e6 * worst.shake.max_penetration_m:.1f}"
+                           f" um into fingers of radius "
+                           f"{1e3 * worst.placement.finger_radius_m:g} mm")
+    pen = max(o.shake.max_penetration_m for o in outcomes)
+    return (f"{m[0, 1]} complete cages stayed, {n_esc}/{len(clear)} clear non-cages escaped, "
+            f"deepest penetration {1e6 * pen:.1f} um")
 
 
 def main(argv=None) -> int:
+    from cage_env.catalogue import DEFAULT_FINGER_RADIUS_M
+
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0],
                                  epilog="Writes results/physics.md and results/physics.png.")
     ap.add_argument("--per-set", type=int, default=260,
-                    help="placements per set (4 sets; default 260, 1040 in all)")
+                    help="placements per set of the first four sets (default 260)")
+    ap.add_argument("--robust-cages", type=int, default=None,
+                    help="objects (one robust cage each) of the robust set (default: --per-set)")
+    ap.add_argument("--draws", type=int, default=4,
+                    help="perturbed draws per robust cage (default 4)")
+    ap.add_argument("--perturb-sigma-mm", type=float, default=1e3 * _ROBUST_SIGMA_M,
+                    help="finger error of the robust_perturbed set, mm per axis (default 1)")
+    ap.add_argument("--sets", default=",".join(SETS),
+                    help=f"comma-separated sets to run (default all: {','.join(SETS)}; "
+                    "robust_perturbed needs robust)")
     ap.add_argument("--finger-radius-mm", type=float, default=_FINGER_RADIUS_MM,
-                    help="finger radius in millimetres (default 2)")
+                    help="finger radius of the first four sets in millimetres (default 2)")
+    ap.add_argument("--robust-finger-radius-mm", type=float,
+                    default=1e3 * DEFAULT_FINGER_RADIUS_M,
+                    help="finger radius of the robust sets in millimetres (default 5: the "
+                    "env's fingers)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1),
                     help="worker processes (default: min(2, cores))")
     ap.add_argument("--out", default=None, help="output folder (default results/; with "
                     "--smoke nothing is written unless given)")
     ap.add_argument("--smoke", action="store_true",
-                    help="CI mode: 12 placements, asserts cages stay and clear non-cages escape")
+                    help="CI mode: about 16 placements (robust ones included); raises "
+                    "RuntimeError unless cages stay and clear non-cages escape")
     ap.add_argument("--stress", type=float, default=0.0, metavar="FACTOR",
                     help="also shake the analytic complete cages again with pulses FACTOR "
                     "times stronger (default 0: off)")
@@ -563,25 +786,49 @@ def main(argv=None) -> int:
         ap.error("--stress and --friction must be >= 0")
     if args.per_set < 1:
         ap.error("--per-set must be >= 1")
-    if not args.finger_radius_mm > 0:
-        ap.error("--finger-radius-mm must be > 0")
+    n_robust = args.per_set if args.robust_cages is None else args.robust_cages
+    if n_robust < 1 or args.draws < 1:
+        ap.error("--robust-cages and --draws must be >= 1")
+    if args.workers < 1:
+        ap.error("--workers must be >= 1")
+    for name in ("finger_radius_mm", "robust_finger_radius_mm", "perturb_sigma_mm"):
+        if not getattr(args, name) > 0:
+            ap.error(f"--{name.replace('_', '-')} must be > 0")
+    sets = [s.strip() for s in args.sets.split(",") if s.strip()]
+    unknown = sorted(set(sets) - set(SETS))
+    if unknown or not sets:
+        ap.error(f"--sets: unknown or empty {unknown}; choose from {','.join(SETS)}")
+    if "robust_perturbed" in sets and "robust" not in sets:
+        ap.error("--sets: robust_perturbed is made from the robust set; add robust")
     r = 1e-3 * args.finger_radius_mm
-    rng = np.random.default_rng(args.seed)
+    r_robust = 1e-3 * args.robust_finger_radius_mm
+    sigma_p = 1e-3 * args.perturb_sigma_mm
     config = ShakeConfig(friction=args.friction)
     command = "python -m experiments.physics " + " ".join(sys.argv[1:] if argv is None
                                                            else argv)
     t0 = time.perf_counter()
-    skipped: list[float] = []
+    skipped = Skipped()
     if args.smoke:
-        placements = smoke_placements(r, rng)
+        placements = smoke_placements(r, np.random.default_rng(args.seed), r_robust, skipped,
+                                      sigma_p)
     else:
         placements = []
-        for k, name in enumerate(SETS):
-            placements += make_placements(name, args.per_set, r, rng, first_id=100_000 * k,
+        for k, name in enumerate(SETS):  # one random stream per set
+            rng = np.random.default_rng([args.seed, k])
+            if name not in sets:
+                continue
+            if name == "robust_perturbed":
+                for cage in [p for p in placements if p.set_name == "robust"]:
+                    placements += perturbed_placements(cage, rng, args.draws, sigma_p, skipped)
+                continue
+            n, rr = (n_robust, r_robust) if name == "robust" else (args.per_set, r)
+            placements += make_placements(name, n, rr, rng, first_id=100_000 * k,
                                           skipped=skipped)
+            print(f"  {name}: {sum(p.set_name == name for p in placements)} placements, "
+                  f"{time.perf_counter() - t0:.1f} s", flush=True)
     t1 = time.perf_counter()
     print(f"{len(placements)} placements generated in {t1 - t0:.1f} s", flush=True)
-    outcomes = shake_all(placements, r, config, args.seed, workers=args.workers,
+    outcomes = shake_all(placements, config, args.seed, workers=args.workers,
                          progress=not args.no_progress)
     t2 = time.perf_counter()
     seconds = {"placements": t1 - t0, "simulation": t2 - t1}
@@ -591,12 +838,12 @@ def main(argv=None) -> int:
                          angular_accel=args.stress * config.angular_accel)
         comp = [p for p in placements if p.complete]
         print(f"stress: {len(comp)} complete cages, pulses x{args.stress:g}", flush=True)
-        stress = (args.stress, shake_all(comp, r, strong, args.seed + 1, workers=args.workers,
+        stress = (args.stress, shake_all(comp, strong, args.seed + 1, workers=args.workers,
                                          progress=not args.no_progress))
         seconds["stress simulation"] = time.perf_counter() - t2
     t3 = time.perf_counter()
     seconds["total"] = t3 - t0
-    text = report(outcomes, config, r, command.strip(), seconds, skipped, stress)
+    text = report(outcomes, config, command.strip(), seconds, skipped, stress, sigma_p)
     print(text)
     out = Path(args.out) if args.out else (None if args.smoke else Path("results"))
     if out is not None:
@@ -607,17 +854,7 @@ def main(argv=None) -> int:
             print(f"saved {out / (name + '.png')}")
         print(f"saved {out / (name + '.md')}")
     if args.smoke:
-        m = confusion(outcomes)
-        clear = m[1].sum()
-        if m[0, 0] != 0 or m[0, 1] < 5:
-            raise SystemExit(f"smoke failed: complete cages escaped {m[0, 0]}, stayed {m[0, 1]}")
-        if clear < 4 or m[1, 0] < clear - 1:
-            raise SystemExit(f"smoke failed: only {m[1, 0]} of {clear} clear non-cages escaped")
-        pen = max(o.shake.max_penetration_m for o in outcomes)
-        if pen > 0.2 * r:
-            raise SystemExit(f"smoke failed: contacts sank {1e6 * pen:.1f} um into the fingers")
-        print(f"smoke ok: {m[0, 1]} complete cages stayed, {m[1, 0]}/{clear} clear non-cages "
-              f"escaped, deepest penetration {1e6 * pen:.1f} um, {t3 - t0:.1f} s")
+        print(f"smoke ok: {_check_smoke(outcomes)}, {t3 - t0:.1f} s")
     return 0
 
 

@@ -18,7 +18,11 @@ published), then what the paper did not measure: the complete-cage verdict of th
 placement on the *true* object (a perceived contact may land inside it: "invalid"), the same
 with the fingers moved 2 mm outward, and the MuJoCo shaking check of that placement
 (:class:`cage_env.shaking.ShakingScene`) with 1 mm fingers, beside the evaluator's verdict for
-1 mm fingers.
+1 mm fingers. The last column is the robust planner's (docs/design.md section 7): the same
+cloud, method and subsample, ``plan_cage(..., objective="robust", sigma=0.001)`` with the
+table's point fingers and no clearance; its robustness at 1 mm is scored on the *true* object
+(``robust_success(truth, fingers, 0.001, samples=1024, seed=12345)``), with the planner's own
+estimate on the perceived cloud in parentheses.
 """
 
 from __future__ import annotations
@@ -33,6 +37,7 @@ from analytic import ConvexShape, evaluate
 from analytic.camera import Camera
 from analytic.perception import extract_boundary
 from analytic.planner import plan_cage
+from analytic.robust import robust_success
 
 #: The paper's Table I: (boundary, [(cost s, closure, exp5, exp8) normals, then Lemma 1]).
 PAPER_TABLE = {
@@ -44,6 +49,9 @@ PAPER_TABLE = {
     "paper_box": (757, [(8.08, 702, 4505, 120.20), (112.50, 11480, 4825, 113.02)]),
 }
 CLEARANCE_M = 0.002
+ROBUST_SIGMA_M = 0.001  # finger error of the robust planner's column (metres per axis)
+ROBUST_SCORE_SAMPLES = 1024
+ROBUST_SCORE_SEED = 12345  # draws independent of the planner's own
 
 
 def perceive(name: str, width: int, seed: int):
@@ -101,6 +109,7 @@ def run(names, seed: int, smoke: bool):
     warm = boundary_cloud([[0, 0], [0.1, 0], [0.05, 0.08]], 30)
     plan_cage(warm)  # load the JIT-compiled kernels before timing
     plan_cage(warm, method="normals")
+    plan_cage(warm, objective="robust", sigma=ROBUST_SIGMA_M)
     rows = []
     for name in names:
         target = PAPER_TABLE[name][0]
@@ -120,19 +129,26 @@ def run(names, seed: int, smoke: bool):
                     ev_c = evaluate(truth, out)
                     v_clear = verdict(ev_c)
                     phys = physics_check(truth.vertices, out) if not smoke else "-"
+                rob = plan_cage(cloud, method=method, max_points=max_points,
+                                objective="robust", sigma=ROBUST_SIGMA_M, seed=seed)
+                rob_true = 0.0 if rob.fingers is None else robust_success(
+                    truth, rob.fingers, ROBUST_SIGMA_M, samples=ROBUST_SCORE_SAMPLES,
+                    seed=ROBUST_SCORE_SEED)
                 rows.append(dict(name=name, method=method, sub=max_points, width=width,
                                  n=len(cloud), searched=plan.n_searched, cost=cost,
                                  closure=plan.closure, exp5=plan.exp5, exp8=plan.exp8,
                                  paper=PAPER_TABLE[name][1][method_i], v_true=v_true,
-                                 v_clear=v_clear, phys=phys))
+                                 v_clear=v_clear, phys=phys, rob_true=rob_true,
+                                 rob_own=rob.robustness, rob_cost=rob.seconds))
     return rows
 
 
 def format_table(rows) -> str:
     lines = ["| target | method | searched | image (px) | Boundary (paper) | Cost s (paper) | "
              "Closure (paper) | Exp. (5) mm (paper) | Exp. (8) mm (paper) | on true object | "
-             "+2 mm clearance | MuJoCo, +2 mm, 1 mm fingers (evaluator) |",
-             "|" + "---|" * 12]
+             "+2 mm clearance | MuJoCo, +2 mm, 1 mm fingers (evaluator) | "
+             "robust planner: robustness at 1 mm on true object (planner's own) |",
+             "|" + "---|" * 13]
     for r in rows:
         pc, pcl, p5, p8 = r["paper"]
         sub = "all" if r["sub"] is None else f"{r['searched']} (subsample)"
@@ -140,7 +156,7 @@ def format_table(rows) -> str:
             f"| {r['name']} | {r['method']} | {sub} | {r['width']} | {r['n']} "
             f"({PAPER_TABLE[r['name']][0]}) | {r['cost']:.4f} ({pc}) | {r['closure']} ({pcl}) | "
             f"{1000 * r['exp5']:.2f} ({p5}) | {1000 * r['exp8']:.2f} ({p8}) | {r['v_true']} | "
-            f"{r['v_clear']} | {r['phys']} |")
+            f"{r['v_clear']} | {r['phys']} | {r['rob_true']:.3f} ({r['rob_own']:.3f}) |")
     return "\n".join(lines)
 
 
@@ -157,7 +173,14 @@ def main(argv=None) -> None:
     cmd = "python -m experiments.table1" + (" --smoke" if args.smoke else "")
     text = (f"Made by `{cmd}` ({time.perf_counter() - t0:.0f} s, seed {args.seed}). Point "
             "fingers, region 1, formula (8). Paper values in parentheses (its units for "
-            "Exp. (5) and (8) are not stated). Cost is our search time on one core.\n\n"
+            "Exp. (5) and (8) are not stated). Cost is our search time on one core. Last "
+            "column: the robust planner (`objective=\"robust\"`, sigma = 1 mm, point fingers, "
+            "no clearance, same cloud, method and subsample), its placement's probability of "
+            "staying a complete cage of the true object under 1 mm Gaussian finger error per "
+            f"axis ({ROBUST_SCORE_SAMPLES} draws, seed {ROBUST_SCORE_SEED}); in parentheses "
+            "the planner's own 256-draw estimate on the perceived cloud. Robust planning took "
+            f"{min(r['rob_cost'] for r in rows):.2f}-{max(r['rob_cost'] for r in rows):.2f} s "
+            "per plan.\n\n"
             + table + "\n")
     print(text)
     if args.smoke:

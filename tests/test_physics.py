@@ -1,7 +1,7 @@
 """MuJoCo physics check of the analytic verdicts (cage_env.shaking, experiments.physics).
 
 Hand cases whose answer is known on paper, the escape criterion, the simulated geometry against
-the polygon, bad input, and the script's smoke mode. Fast: about 10 s in all.
+the polygon, bad input, and the script's smoke mode. Fast: about 20 s in all.
 """
 
 from __future__ import annotations
@@ -149,11 +149,48 @@ def test_bad_input(tri_scene):
 def test_script_smoke_mode(tmp_path, capsys):
     from experiments.physics import main
 
-    assert main(["--smoke", "--no-progress", "--out", str(tmp_path)]) == 0
+    assert main(["--smoke", "--no-progress", "--workers", "1", "--out", str(tmp_path)]) == 0
     text = (tmp_path / "physics_smoke.md").read_text()
     assert "Made by `python -m experiments.physics --smoke" in text
     assert "| yes | 0 |" in text  # no complete cage escaped
+    # the robust planner's cages and their perturbed copies run with the env's 5 mm fingers
+    assert "| robust | 5 mm | 2 | 0 |" in text
+    assert "| robust_perturbed | 5 mm |" in text
     assert "smoke ok" in capsys.readouterr().out
+
+
+def test_robust_sets_keep_the_analytic_verdict():
+    """Robust cages carry their radius and robustness; perturbed copies keep whatever verdict
+    the evaluator gives, and penetrating draws are counted, not kept."""
+    from experiments.physics import Skipped, make_placements, perturbed_placements
+
+    r = 0.005
+    skipped = Skipped()
+    (cage,) = make_placements("robust", 1, r, np.random.default_rng(0), skipped=skipped)
+    shape = ConvexShape(cage.vertices, finger_radius=r)
+    assert cage.set_name == "robust" and cage.finger_radius_m == r
+    assert 0.0 <= cage.robustness <= 1.0
+    assert cage.complete == evaluate(shape, cage.fingers).complete
+    out = perturbed_placements(cage, np.random.default_rng(1), 40, 0.002, skipped)
+    assert skipped.perturbed_drawn == 40
+    assert len(out) == 40 - skipped.perturbed_penetrating
+    assert skipped.perturbed_penetrating > 0  # 2 mm errors push some 5 mm fingers inside
+    for p in out:
+        ev = evaluate(shape, p.fingers)
+        assert ev.valid and p.complete == ev.complete and p.translational == ev.translational
+        assert p.set_name == "robust_perturbed" and p.object_id == cage.object_id
+        assert p.finger_radius_m == r and p.robustness == cage.robustness
+    assert 0 < len(out)
+    with pytest.raises(ValueError, match="perturbed_placements"):
+        make_placements("robust_perturbed", 1, r, np.random.default_rng(0))
+
+
+def test_script_rejects_perturbed_without_robust():
+    from experiments.physics import main
+
+    with pytest.raises(SystemExit) as exc:
+        main(["--sets", "robust_perturbed", "--no-progress"])
+    assert exc.value.code == 2
 
 
 def test_script_help(capsys):

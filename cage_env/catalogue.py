@@ -39,6 +39,8 @@ __all__ = [
     "ROBUSTNESS_BAR",
     "ROBUSTNESS_SIGMA_M",
     "achievable_robustness",
+    "compute_robustness",
+    "load_table",
     "outline_key",
     "table_path",
 ]
@@ -66,16 +68,28 @@ def outline_key(polygon: np.ndarray, finger_radius_m: float) -> str:
     return h.hexdigest()[:20]
 
 
-@cache
-def _shipped() -> dict[str, float]:
-    if not _TABLE.exists():
+def load_table(path: Path) -> dict[str, float]:
+    """The ``{outline_key: robustness}`` table in ``path`` ({} if there is no file); a file
+    that is not such a table raises ValueError naming it."""
+    path = Path(path)
+    if not path.exists():
         return {}
     try:
-        data = json.loads(_TABLE.read_text())
-        return {str(k): float(v) for k, v in data["robustness"].items()}
-    except (ValueError, KeyError, TypeError) as err:
-        raise ValueError(f"{_TABLE} is corrupt ({err}); rebuild it with "
-                         "`python -m experiments.object_sets`") from None
+        data = json.loads(path.read_text())
+        table = {str(k): float(v) for k, v in data["robustness"].items()}
+    except (ValueError, KeyError, TypeError, AttributeError) as err:
+        raise ValueError(f"{path} is not a robustness table ({type(err).__name__}: {err}); "
+                         "rebuild it with `python -m experiments.object_sets`") from None
+    bad = [k for k, v in table.items() if not 0.0 <= v <= 1.0]
+    if bad:
+        raise ValueError(f"{path} holds robustness values outside [0, 1] (keys {bad[:3]}); "
+                         "rebuild it with `python -m experiments.object_sets`")
+    return table
+
+
+@cache
+def _shipped() -> dict[str, float]:
+    return load_table(_TABLE)
 
 
 def compute_robustness(polygon: np.ndarray, finger_radius_m: float) -> float:

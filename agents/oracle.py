@@ -162,7 +162,7 @@ def _with_env_radius(opts: PlannerOptions, info: dict) -> PlannerOptions:
 
 #: The depth oracle's defaults: robust planning for the perceived outline's error (see
 #: :class:`OracleAgent`).
-DEPTH_DEFAULTS = dict(objective="robust", sigma_m=0.0015, clearance_m=0.0, max_points=64)
+DEPTH_DEFAULTS = dict(objective="robust", sigma_m=0.002, clearance_m=0.001, max_points=64)
 #: The paper's pipeline from depth, as it was: contact triplets, each finger 3 mm out.
 DEPTH_PAPER = dict(objective="paper", clearance_m=0.003, max_points=64)
 #: The privileged oracle's defaults: robust planning at 1 mm on the true outline.
@@ -177,11 +177,13 @@ class OracleAgent(Agent):
     Parameters
     ----------
     options : PlannerOptions or None
-        How to plan; or give its fields as keyword arguments (defaults
-        :data:`DEPTH_DEFAULTS`: the robust planner with ``sigma_m = 1.5 mm``, which covers the
-        perceived outline's error at the default observation, see ``results/perception_error.md``;
-        :data:`DEPTH_PAPER` is the paper's pipeline). The finger radius is taken from
-        ``info["finger_radius_m"]`` when the env gives it.
+        How to plan; or give its fields as keyword arguments. Defaults :data:`DEPTH_DEFAULTS`:
+        the robust planner with ``sigma_m = 2 mm`` and a 1 mm clearance, chosen from the
+        measured error of the perceived outline at the default 64 x 64 observation (a
+        standard deviation of about 1.9 mm, 5th percentile -3.6 mm: inward;
+        ``results/perception_error.md``) and from 100-episode trials of 1.5-2 mm and 0-1 mm.
+        :data:`DEPTH_PAPER` is the paper's pipeline (contact triplets, 3 mm clearance). The
+        finger radius is taken from ``info["finger_radius_m"]`` when the env gives it.
     height_range_m : (float, float) or None
         The uint8 encoding's range (uint8 observations only); None: ``info["height_range_m"]``.
     perception_kwargs : dict or None

@@ -241,7 +241,7 @@ class ConvexShape:
         if _signed_area(poly) < 0:
             poly = poly[::-1]
         poly = _clean(poly, _MIN_EDGE_REL * span)
-        area = _signed_area(poly)
+        area = _signed_area(poly - poly.mean(axis=0))  # about a local origin, see below
         if not area > 1e-12 * span * span:
             raise ValueError(f"the shape has zero area ({area:.3g} m^2): points are (nearly) "
                              "collinear")
@@ -251,10 +251,13 @@ class ConvexShape:
                 raise ValueError(
                     "strict=True: the vertices do not form a strictly convex polygon in the "
                     f"given order (the convex hull has {len(poly)} of the {len(pts)} points)")
-        x, y = poly[:, 0], poly[:, 1]
+        # The centroid formula is taken about a local origin (the vertex mean): in absolute
+        # coordinates far from the world origin its cross products lose every digit.
+        origin = poly.mean(axis=0)
+        x, y = poly[:, 0] - origin[0], poly[:, 1] - origin[1]
         xn, yn = np.roll(x, -1), np.roll(y, -1)
         cr = x * yn - xn * y
-        centroid = np.array([np.sum((x + xn) * cr), np.sum((y + yn) * cr)]) / (6.0 * area)
+        centroid = origin + np.array([np.sum((x + xn) * cr), np.sum((y + yn) * cr)]) / (6.0 * area)
 
         local = poly - centroid
         ev = _clean(_dilate(local, r), _MIN_EDGE_REL * span)

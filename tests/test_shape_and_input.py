@@ -155,3 +155,17 @@ def test_near_duplicate_and_near_collinear_hull_points_are_merged():
             assert plan.fingers is not None and plan.evaluation is not None
     tri = boundary_cloud([[0, 0], [0.1, 0], [0.05, 0.0866]], 30)
     assert ConvexShape(tri).n_vertices == 3  # edge points of a polygon are not vertices
+
+
+@pytest.mark.parametrize("offset_m", [1e4, 3e4, 1e6])
+def test_verdicts_hold_far_from_the_world_origin(offset_m):
+    """The centroid and area are computed about a local origin: far from the world origin a
+    placement keeps its verdict and margin (a 10 cm triangle, fingers 1 mm out)."""
+    tri = np.array([[0, 0], [0.1, 0], [0.05, 0.0866]])
+    f = np.array([[0.05, -0.001], [0.076, 0.0443], [0.024, 0.0443]])
+    near, far = ConvexShape(tri), ConvexShape(tri + offset_m)
+    assert np.allclose(far.centroid - offset_m, near.centroid, atol=1e-9)
+    assert far.area == pytest.approx(near.area, rel=1e-9)
+    a, b = evaluate(near, f), evaluate(far, f + offset_m)
+    assert (a.valid, a.translational, a.complete) == (b.valid, b.translational, b.complete)
+    assert b.margin == pytest.approx(a.margin, abs=1e-7)

@@ -28,6 +28,7 @@ from __future__ import annotations
 import numpy as np
 
 from analytic import Camera
+from cage_env.defaults import DEFAULT_HEIGHT_RANGE_M
 
 __all__ = [
     "DEFAULT_HEIGHT_RANGE_M",
@@ -37,8 +38,6 @@ __all__ = [
     "observation_depth",
     "world_to_action",
 ]
-
-DEFAULT_HEIGHT_RANGE_M = (0.0, 0.1275)  # (metres) the env's default uint8 height encoding
 
 
 def camera_from_info(info: dict) -> Camera:

@@ -30,7 +30,7 @@ import numpy as np
 
 from analytic.perception import extract_boundary
 from analytic.planner import boundary_cloud, plan_cage
-from cage_env.catalogue import DEFAULT_FINGER_RADIUS_M
+from cage_env.defaults import DEFAULT_FINGER_RADIUS_M
 
 from .base import FALLBACK_ACTION, Agent, Decision
 from .frames import DEFAULT_HEIGHT_RANGE_M, camera_from_info, observation_depth, world_to_action

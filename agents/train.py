@@ -37,13 +37,14 @@ from pathlib import Path
 
 import yaml
 
+from cage_env.defaults import ENV_ID
+
 from .cli import positive_int
 
 __all__ = ["ALGOS", "DEFAULT_OUT_DIR", "TrainConfig", "TrainResult", "hyperparams_file",
            "load_hyperparams", "main", "make_env", "train"]
 
 ALGOS = ("ppo", "sac")
-ENV_ID = "ThreeFingerCage-v0"
 #: Default output folder; ``{algo}`` is replaced by the algorithm, and a relative folder is
 #: taken from the current working directory.
 DEFAULT_OUT_DIR = "runs/{algo}"

@@ -28,6 +28,7 @@ except Exception as _err:  # e.g. MUJOCO_GL=osmesa without libOSMesa
 
 import gymnasium as _gym  # noqa: E402
 
+from .defaults import ENV_ID  # noqa: E402
 from .env import ThreeFingerCageEnv  # noqa: E402
 from .objects import (  # noqa: E402
     OBJECT_SETS,
@@ -38,8 +39,6 @@ from .objects import (  # noqa: E402
     valid_object_names,
 )
 from .sensor import SensorConfig  # noqa: E402
-
-ENV_ID = "ThreeFingerCage-v0"
 
 __all__ = [
     "ENV_ID",

@@ -34,6 +34,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .defaults import DEFAULT_FINGER_RADIUS_M
+
 __all__ = [
     "DEFAULT_FINGER_RADIUS_M",
     "ROBUSTNESS_BAR",
@@ -45,7 +47,6 @@ __all__ = [
     "table_path",
 ]
 
-DEFAULT_FINGER_RADIUS_M = 0.005  # (metres) the env's default disc finger radius
 ROBUSTNESS_SIGMA_M = 0.001  # (metres per axis) finger error of the achievable robustness
 ROBUSTNESS_BAR = 0.9  # default sets keep objects at or above this achievable robustness
 CLOUD_POINTS = 64  # boundary points the privileged planner searches

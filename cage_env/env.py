@@ -71,6 +71,7 @@ from gymnasium import spaces
 
 from analytic import Camera
 
+from .defaults import DEFAULT_FINGER_RADIUS_M, DEFAULT_HEIGHT_RANGE_M
 from .distractors import sample_distractors
 from .objects import FAMILY_NAMES, ConvexObject, ObjectSampler, named_object, valid_object_names
 from .reward import REWARD_MODES, OracleMargins, reward_terms
@@ -79,7 +80,6 @@ from .sensor import SensorConfig, apply_sensor_noise, encode_height_uint8, heigh
 
 __all__ = ["ThreeFingerCageEnv"]
 
-DEFAULT_HEIGHT_RANGE_M = (0.0, 0.1275)  # (metres) height mapped onto uint8 0..255
 _OPTION_KEYS = ("object", "pose")
 _VERDICT_RGBA = {  # finger and frame colours of the rgb render
     "complete": (0.1, 0.8, 0.2, 1.0),
@@ -157,7 +157,7 @@ class ThreeFingerCageEnv(gym.Env):
                  camera_height_m: float = 0.5, camera_target_xy=(0.0, 0.0),
                  camera_tilt_rad=(0.0, 0.0),
                  sensor_noise="kinect", height_range_m=DEFAULT_HEIGHT_RANGE_M,
-                 finger_radius_m: float = 0.005, reward_mode: str = "score",
+                 finger_radius_m: float = DEFAULT_FINGER_RADIUS_M, reward_mode: str = "score",
                  success_bonus: float = 1.0, max_distractors: int = 0,
                  distractor_prob: float = 0.5, position_jitter_m: float = 0.03,
                  render_mode: str | None = None, render_size=(256, 256),

@@ -7,7 +7,8 @@ import importlib
 
 import pytest
 
-MODULES = ["cage_env", "cage_env.distractors", "cage_env.env", "cage_env.objects",
+MODULES = ["cage_env", "cage_env.defaults", "cage_env.catalogue", "cage_env.distractors",
+           "cage_env.env", "cage_env.objects",
            "cage_env.reward", "cage_env.scene", "cage_env.sensor", "cage_env.shapes"]
 
 

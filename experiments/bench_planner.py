@@ -104,7 +104,8 @@ def plan_robust_with(cloud, settings: SearchSettings, *, finger_radius: float, s
 @dataclass
 class Run:
     family: str
-    seconds: float
+    seconds: float  # CPU seconds of the process (one thread: the one-core cost)
+    wall: float  # wall-clock seconds (inflated when other jobs share the cores)
     robustness: float  # independent score (SCORE_SAMPLES draws); 0 when no cage was found
     planner_robustness: float  # the planner's own estimate
     evaluations: int
@@ -118,17 +119,18 @@ def exhaustive_table(quick: bool, seed: int) -> str:
     repeats = 1 if quick else 3
     plan_cage(boundary_cloud(poly, 30))  # JIT warm-up
     plan_cage(boundary_cloud(poly, 30), method="normals")
-    lines = ["| n | method | seconds per plan | triplets examined per second | closure | "
-             "Exp. (5) (mm) |", "|---|---|---|---|---|---|"]
+    lines = ["| n | method | seconds per plan (wall) | CPU seconds per plan | triplets examined "
+             "per second (wall) | closure | Exp. (5) (mm) |", "|---|---|---|---|---|---|---|"]
     for n in sizes:
         cloud = boundary_cloud(poly, n) + rng.normal(0, 0.0003, (n, 2))
         for method in ("lemma1", "normals"):
-            best = np.inf
+            best = best_cpu = np.inf
             for _ in range(repeats):
-                t0 = time.perf_counter()
+                t0, c0 = time.perf_counter(), time.process_time()
                 plan = plan_cage(cloud, method=method)
                 best = min(best, time.perf_counter() - t0)
-            lines.append(f"| {n} | {method} | {best:.4f} | "
+                best_cpu = min(best_cpu, time.process_time() - c0)
+            lines.append(f"| {n} | {method} | {best:.4f} | {best_cpu:.4f} | "
                          f"{plan.triplets_examined / best:,.0f} | {plan.closure} | "
                          f"{1000 * plan.exp5:.2f} |")
     return "\n".join(lines)
@@ -158,10 +160,10 @@ def robust_runs(objects, budgets, check: int = 3, log=None) -> dict[str, list[Ru
         shape = ConvexShape(obj.polygon, finger_radius=FINGER_RADIUS_M)
         for label, factor, keep_shrink in budgets:
             if factor == 1.0 and not keep_shrink:
-                t0 = time.perf_counter()
+                t0, c0 = time.perf_counter(), time.process_time()
                 plan = plan_cage(cloud, objective="robust", sigma=SIGMA_M,
                                  finger_radius=FINGER_RADIUS_M, seed=0)
-                dt = time.perf_counter() - t0
+                dt, dc = time.perf_counter() - t0, time.process_time() - c0
                 fingers, own, evals = plan.fingers, plan.robustness, -1
                 if i < check:
                     rep = plan_robust_with(cloud, SearchSettings(), finger_radius=FINGER_RADIUS_M,
@@ -177,11 +179,11 @@ def robust_runs(objects, budgets, check: int = 3, log=None) -> dict[str, list[Ru
                     evals = rep.evaluations
             else:
                 st = scaled_settings(factor, keep_shrink)
-                t0 = time.perf_counter()
+                t0, c0 = time.perf_counter(), time.process_time()
                 res = plan_robust_with(cloud, st, finger_radius=FINGER_RADIUS_M, sigma=SIGMA_M)
-                dt = time.perf_counter() - t0
+                dt, dc = time.perf_counter() - t0, time.process_time() - c0
                 fingers, own, evals = res.fingers, res.robustness, res.evaluations
-            out[label].append(Run(obj.family, dt, _score(shape, fingers), own, evals))
+            out[label].append(Run(obj.family, dc, dt, _score(shape, fingers), own, evals))
         if log is not None and (i + 1) % 10 == 0:
             log(f"  {i + 1}/{len(objects)} objects")
     return out
@@ -197,15 +199,18 @@ def _groups(runs: list[Run]):
 
 
 def robust_table(runs: list[Run]) -> str:
-    lines = ["| family | objects | s per plan, median | s per plan, p95 | robustness, median | "
-             "robustness, p10 | robustness, min | objects below 0.9 | planner's own estimate, "
-             "median |", "|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| family | objects | CPU s per plan, median | CPU s per plan, p95 | wall s, median "
+             "| wall s, p95 | robustness, median | robustness, p10 | robustness, min | objects "
+             "below 0.9 | planner's own estimate, median |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for fam, rs in _groups(runs):
         s = [r.seconds for r in rs]
         p = [r.robustness for r in rs]
         name = "**all**" if fam == "all" else fam
+        w = [r.wall for r in rs]
         lines.append(f"| {name} | {len(rs)} | {_q(s, 50):.3f} | {_q(s, 95):.3f} | "
-                     f"{_q(p, 50):.3f} | {_q(p, 10):.3f} | {min(p):.3f} | "
+                     f"{_q(w, 50):.3f} | {_q(w, 95):.3f} | {_q(p, 50):.3f} | "
+                     f"{_q(p, 10):.3f} | {min(p):.3f} | "
                      f"{sum(x < 0.9 for x in p)} | "
                      f"{_q([r.planner_robustness for r in rs], 50):.3f} |")
     return "\n".join(lines)
@@ -214,7 +219,7 @@ def robust_table(runs: list[Run]) -> str:
 def budget_table(runs: dict[str, list[Run]], budgets) -> str:
     base = runs.get(BUDGETS[2][0])
     lines = ["| budget | screen / rounds / children / search_samples / shrink | evaluations, "
-             "median | s per plan, median | s per plan, p95 | robustness, median | "
+             "median | CPU s per plan, median | CPU s per plan, p95 | robustness, median | "
              "robustness, p10 | robustness, mean | robustness, min | mean change vs 1x "
              "(paired, +- se) |", "|---|---|---|---|---|---|---|---|---|---|"]
     for label, factor, keep_shrink in budgets:
@@ -285,8 +290,9 @@ def main(argv=None) -> None:
     text = f"""# Planner benchmark
 
 Made by `{cmd}` ({total:.0f} s in all, {t_a:.0f} s of it the exhaustive table; one core,
-{platform.processor() or platform.machine()}, load average {load0:.1f} at the start on a shared
-2-core machine, so the times are upper bounds).
+{platform.processor() or platform.machine()}, load average {load0:.1f} at the start and
+{os.getloadavg()[0]:.1f} at the end on a shared 2-core machine). Wall times are inflated when
+other jobs share the cores; CPU seconds of the (single-threaded) process are the one-core cost.
 
 ## Exhaustive triplet search (the paper's objective)
 
@@ -297,14 +303,15 @@ Noisy (0.3 mm) clouds of a random convex 9-gon about 12 cm across, point fingers
 
 ## Robust objective: robustness reached against time spent
 
-**Goals: at most {GOAL_S} s per object on one core, {STRETCH_S} s stretch.** The 95th
-percentile of the default planner is {'within' if ok else 'over'} the goal.
+**Goals: at most {GOAL_S} s per object on one core, {STRETCH_S} s stretch.** The default
+planner's 95th percentile (CPU seconds) is {'within' if ok else 'over'} the goal.
 
 The first {n_obj} objects of the env's default test catalogue
 (`ObjectSampler("test", pool_size=1000, pool_seed=0)`), planned on
 `boundary_cloud(polygon, max(64, len(polygon)))` of the true outline with
 `plan_cage(cloud, objective="robust", sigma=0.001, finger_radius=0.005, seed=0)` (no
-clearance). Seconds: one call per object, JIT warm. Robustness: every plan scored by
+clearance). Seconds: one call per object, JIT warm, CPU time of the process and wall time.
+Robustness: every plan scored by
 `robust_success(shape, fingers, 0.001, samples={SCORE_SAMPLES}, seed={SCORE_SEED})` (draws
 independent of the search; standard error at most 0.016, 0.009 near 0.9); the last column is
 the planner's own 256-draw estimate. The test catalogue keeps only objects whose robustness
@@ -326,7 +333,7 @@ evaluations are placements given to the exact evaluator (at 1x counted by that c
 
 {table_c}
 
-Per family: median seconds per plan / 10th percentile of robustness.
+Per family: median CPU seconds per plan / 10th percentile of robustness.
 
 {table_d}
 """

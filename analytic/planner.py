@@ -90,6 +90,8 @@ class CagePlan:
         at most 0.031); 0.0 when nothing was found. None for the other objectives.
     sigma : float or None
         The finger error the robust plan was made for (metres per axis), else None.
+    evaluations : int or None
+        With ``objective="robust"``: placements the search gave to the exact evaluator.
     method, region, balance, objective : the options used.
     """
 
@@ -113,6 +115,7 @@ class CagePlan:
     objective: str
     robustness: float | None = None
     sigma: float | None = None
+    evaluations: int | None = None
 
 
 def boundary_cloud(polygon, n_points: int) -> np.ndarray:
@@ -187,7 +190,7 @@ def plan_cage(boundary, *, method: str = "lemma1", region: float = 1.0,
               balance: str = "max_min", finger_radius: float = 0.0, clearance: float = 0.0,
               max_points: int | None = None, objective: str = "exp5", k_normals: int = 5,
               complete_candidates: int = 48, require_complete: bool = False,
-              sigma: float = 0.001, seed: int = 0) -> CagePlan:
+              sigma: float = 0.001, seed: int = 0, search=None) -> CagePlan:
     """Choose three finger positions on a boundary cloud (the paper's approximate optimization).
 
     Parameters
@@ -229,6 +232,9 @@ def plan_cage(boundary, *, method: str = "lemma1", region: float = 1.0,
     seed : int
         ``objective="robust"``: seed of the search's random streams (the plan is
         deterministic for a seed).
+    search : analytic.robust_search.SearchSettings or None
+        ``objective="robust"``: the search's sizes (default ``SearchSettings()``, the 0.5 s
+        budget; ``experiments/bench_planner.py`` measures robustness against budget).
 
     Raises
     ------
@@ -283,7 +289,7 @@ def plan_cage(boundary, *, method: str = "lemma1", region: float = 1.0,
     Dm = np.linalg.norm(P[:, None] - P[None], axis=-1)
     if objective == "robust":
         return _plan_robust(shape, tables, best, closure, examined, cand, nrm, Dm, idx, n,
-                            float(clearance), sigma, int(seed), t0, opts)
+                            float(clearance), sigma, int(seed), t0, opts, search)
     if closure == 0:
         return CagePlan(None, None, float("nan"), float("nan"), float("nan"), 0, 0, n, len(idx),
                         time.perf_counter() - t0, int(examined), False, None, None, **opts)
@@ -331,7 +337,7 @@ def _check_ordered(b: np.ndarray, shape: ConvexShape) -> None:
 
 
 def _plan_robust(shape, tables, best, closure, examined, cand, nrm, Dm, idx, n, clearance,
-                 sigma, seed, t0, opts) -> CagePlan:
+                 sigma, seed, t0, opts, search=None) -> CagePlan:
     """``objective="robust"``: seeds from the caging contact triplets, then the search."""
     from .robust_search import robust_search
 
@@ -341,10 +347,10 @@ def _plan_robust(shape, tables, best, closure, examined, cand, nrm, Dm, idx, n, 
     else:  # no caging contact triplet: random seeds only
         best, size, stored = float("nan"), 0, np.zeros((0, 3), dtype=np.int64)
     res = robust_search(shape, cand, nrm, np.asarray(stored), sigma=sigma,
-                        clearance=clearance, seed=seed)
+                        clearance=clearance, seed=seed, settings=search)
     common = dict(exp5=float(best), closure=int(closure), region_size=int(size),
                   n_boundary=n, n_searched=len(idx), triplets_examined=int(examined),
-                  complete_margin=None, sigma=sigma, **opts)
+                  complete_margin=None, sigma=sigma, evaluations=res.evaluations, **opts)
     if res.fingers is None:
         return CagePlan(None, None, chosen_exp5=float("nan"), exp8=float("nan"),
                         seconds=time.perf_counter() - t0, complete=False, evaluation=None,

@@ -21,10 +21,8 @@ thread pools of numpy's BLAS and numba are limited to one thread before numpy is
    ``search_samples`` of :class:`analytic.robust_search.SearchSettings` scaled by a factor
    (0.25x ... 4x); ``shrink`` is set to ``0.6 ** (4 / rounds)`` so that the step schedule spans
    the same range (2 sigma down to about 0.4 sigma) whatever the number of rounds, and one row
-   keeps the default ``shrink`` at 4x. ``plan_cage`` takes no ``SearchSettings``, so
-   :func:`plan_robust_with` repeats what ``plan_cage(objective="robust")`` does
-   (``analytic.planner._plan_robust``) with other settings; at 1x it is checked to give the
-   same fingers as ``plan_cage``. The 1x row is ``plan_cage`` itself.
+   keeps the default ``shrink`` at 4x; each is ``plan_cage(..., search=settings)`` (1x is
+   ``SearchSettings()``, the default).
 
 Goals: at most 0.5 s per robust plan on one core, 0.1 s stretch.
 """
@@ -44,15 +42,9 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from analytic import _planner_kernels as PK  # noqa: E402
-from analytic.planner import (  # noqa: E402
-    boundary_cloud,
-    pair_tables,
-    plan_cage,
-    project_to_hull,
-)
+from analytic.planner import boundary_cloud, plan_cage  # noqa: E402
 from analytic.robust import robust_success  # noqa: E402
-from analytic.robust_search import SearchSettings, robust_search  # noqa: E402
+from analytic.robust_search import SearchSettings  # noqa: E402
 from analytic.shape import ConvexShape  # noqa: E402
 
 FINGER_RADIUS_M = 0.005
@@ -74,31 +66,6 @@ def scaled_settings(factor: float, keep_shrink: bool = False) -> SearchSettings:
     return replace(d, screen=max(1, round(d.screen * factor)), rounds=rounds,
                    children=max(1, round(d.children * factor)),
                    search_samples=max(1, round(d.search_samples * factor)), shrink=shrink)
-
-
-def plan_robust_with(cloud, settings: SearchSettings, *, finger_radius: float, sigma: float,
-                     clearance: float = 0.0, seed: int = 0):
-    """``plan_cage(cloud, objective="robust", ...)`` with the search sizes ``settings``.
-
-    The steps of ``analytic.planner._plan_robust`` (Lemma 1, the whole cloud): contact
-    candidates, the exhaustive pass, the caging triplets within half the best Exp. (5) as
-    seeds, then :func:`analytic.robust_search.robust_search`. Returns the search's result.
-    """
-    b = np.asarray(cloud, dtype=float)
-    shape = ConvexShape(b, finger_radius=finger_radius)
-    q, nrm = project_to_hull(shape, b)
-    cand = q + shape.finger_radius * nrm
-    P, V, OK, Xx, Xy = pair_tables(shape, cand)
-    tables = (V, OK, Xx, Xy, Xx, Xy)
-    best, closure, _ = PK.best_exp5(*tables)
-    if closure > 0:
-        Dm = np.linalg.norm(P[:, None] - P[None], axis=-1)
-        thr = 0.5 * best if best > 0 else 1.5 * best
-        stored = np.asarray(PK.best_in_region(*tables, Dm, thr, True, 4096)[4])
-    else:
-        stored = np.zeros((0, 3), dtype=np.int64)
-    return robust_search(shape, cand, nrm, stored, sigma=sigma, clearance=clearance, seed=seed,
-                         settings=settings)
 
 
 @dataclass
@@ -149,9 +116,8 @@ def _score(shape: ConvexShape, fingers) -> float:
     return robust_success(shape, fingers, SIGMA_M, samples=SCORE_SAMPLES, seed=SCORE_SEED)
 
 
-def robust_runs(objects, budgets, check: int = 3, log=None) -> dict[str, list[Run]]:
-    """Every budget on every object. The 1x budget is ``plan_cage`` itself; on the first
-    ``check`` objects :func:`plan_robust_with` at the default settings must reproduce it."""
+def robust_runs(objects, budgets, log=None) -> dict[str, list[Run]]:
+    """Every budget on every object, through ``plan_cage(..., search=...)``."""
     warm = boundary_cloud([[0, 0], [0.1, 0], [0.05, 0.08]], 30)
     plan_cage(warm, objective="robust", sigma=SIGMA_M, finger_radius=FINGER_RADIUS_M)  # JIT
     out: dict[str, list[Run]] = {label: [] for label, _, _ in budgets}
@@ -159,31 +125,13 @@ def robust_runs(objects, budgets, check: int = 3, log=None) -> dict[str, list[Ru
         cloud = boundary_cloud(obj.polygon, max(64, len(obj.polygon)))
         shape = ConvexShape(obj.polygon, finger_radius=FINGER_RADIUS_M)
         for label, factor, keep_shrink in budgets:
-            if factor == 1.0 and not keep_shrink:
-                t0, c0 = time.perf_counter(), time.process_time()
-                plan = plan_cage(cloud, objective="robust", sigma=SIGMA_M,
-                                 finger_radius=FINGER_RADIUS_M, seed=0)
-                dt, dc = time.perf_counter() - t0, time.process_time() - c0
-                fingers, own, evals = plan.fingers, plan.robustness, -1
-                if i < check:
-                    rep = plan_robust_with(cloud, SearchSettings(), finger_radius=FINGER_RADIUS_M,
-                                           sigma=SIGMA_M)
-                    same = (rep.fingers is None and fingers is None) or (
-                        rep.fingers is not None and fingers is not None
-                        and np.array_equal(rep.fingers, fingers))
-                    if not same:
-                        raise RuntimeError(
-                            "plan_robust_with no longer reproduces plan_cage(objective='robust') "
-                            f"at the default settings (object {i}); update it from "
-                            "analytic.planner._plan_robust")
-                    evals = rep.evaluations
-            else:
-                st = scaled_settings(factor, keep_shrink)
-                t0, c0 = time.perf_counter(), time.process_time()
-                res = plan_robust_with(cloud, st, finger_radius=FINGER_RADIUS_M, sigma=SIGMA_M)
-                dt, dc = time.perf_counter() - t0, time.process_time() - c0
-                fingers, own, evals = res.fingers, res.robustness, res.evaluations
-            out[label].append(Run(obj.family, dc, dt, _score(shape, fingers), own, evals))
+            st = scaled_settings(factor, keep_shrink)
+            t0, c0 = time.perf_counter(), time.process_time()
+            plan = plan_cage(cloud, objective="robust", sigma=SIGMA_M,
+                             finger_radius=FINGER_RADIUS_M, seed=0, search=st)
+            dt, dc = time.perf_counter() - t0, time.process_time() - c0
+            out[label].append(Run(obj.family, dc, dt, _score(shape, plan.fingers),
+                                  plan.robustness, plan.evaluations))
         if log is not None and (i + 1) % 10 == 0:
             log(f"  {i + 1}/{len(objects)} objects")
     return out
@@ -278,7 +226,7 @@ def main(argv=None) -> None:
     log(table_a)
     t_a = time.perf_counter() - t_start
     objects = test_objects(n_obj)
-    runs = robust_runs(objects, budgets, check=3 if args.quick else len(objects), log=log)
+    runs = robust_runs(objects, budgets, log=log)
     base = runs[BUDGETS[2][0]]
     table_b = robust_table(base)
     table_c = budget_table(runs, budgets)
@@ -326,10 +274,9 @@ objects.
 `screen`, `rounds`, `children` and `search_samples` of `SearchSettings` scaled by the factor;
 `shrink = 0.6 ** (4 / rounds)` keeps the step schedule's range (the last row keeps 0.6, so
 its extra rounds take ever smaller steps). The other settings (96 contact and 256 random
-seeds, 8 elites, 4 final candidates on 256 draws) are the defaults. `plan_cage` cannot take
-`SearchSettings`, so the other budgets repeat its steps (`plan_robust_with`, checked to give
-`plan_cage`'s fingers at 1x on {'the first 3' if args.quick else 'every one'} of the objects);
-evaluations are placements given to the exact evaluator (at 1x counted by that check).
+seeds, 8 elites, 4 final candidates on 256 draws) are the defaults; every budget is
+`plan_cage(..., objective="robust", search=settings)`; evaluations are placements given to
+the exact evaluator (`plan.evaluations`).
 
 {table_c}
 

@@ -38,6 +38,7 @@ from .frames import DEFAULT_HEIGHT_RANGE_M, camera_from_info, observation_depth,
 __all__ = ["OracleAgent", "PrivilegedOracleAgent", "PlannerOptions", "OBJECTIVES"]
 
 OBJECTIVES = ("robust", "paper")
+FALLBACK_CLEARANCE_M = 1e-4  # (metres) least clearance of the robust objective's fallback
 
 
 @dataclass(frozen=True)
@@ -47,7 +48,8 @@ class PlannerOptions:
     ``objective="robust"`` (the default): search the continuous placement space for the cage
     that best survives finger errors of ``sigma_m`` per axis (``plan_cage(...,
     objective="robust")``), every finger at least ``clearance_m`` from the object; if that
-    finds no complete cage, fall back to the paper's criteria below.
+    finds no complete cage, fall back to the paper's criteria below (with at least
+    :data:`FALLBACK_CLEARANCE_M`).
 
     ``objective="paper"``: the paper's criteria (contact triplets, Exp. (5), then Exp. (8)),
     each chosen finger then moved ``clearance_m`` outward. ``require_complete``: True or
@@ -108,7 +110,10 @@ class PlannerOptions:
                              seed=self.seed)
             if plan.fingers is not None:
                 return plan
-            fallback = self._paper(boundary)
+            # No complete cage found: the paper's criteria, never at contact (the float32
+            # action and the cloud's hull put contact fingers micrometres inside the object).
+            paper = replace(self, clearance_m=max(self.clearance_m, FALLBACK_CLEARANCE_M))
+            fallback = paper._paper(boundary)
             return fallback if fallback.fingers is not None else plan
         return self._paper(boundary)
 

@@ -191,6 +191,8 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--models", default=None, help="folder with supervised.pt, ppo/, sac/")
     ap.add_argument("--out", default=None, help="results folder")
+    ap.add_argument("--sets", default="test,hard",
+                    help="comma-separated object sets to evaluate (test, hard)")
     g = ap.add_mutually_exclusive_group()
     g.add_argument("--quick", action="store_true")
     g.add_argument("--smoke", action="store_true")
@@ -216,7 +218,12 @@ def main(argv: list[str] | None = None) -> dict:
              + str(models.relative_to(ROOT) if models.is_relative_to(ROOT) else models) + ".")
     mode = "smoke" if a.smoke else ("quick" if a.quick else "default")
     result = {}
-    for object_set, n_ep in (("test", episodes), ("hard", HARD_EPISODES[mode])):
+    sets = [x.strip() for x in a.sets.split(",") if x.strip()]
+    if not sets or any(x not in ("test", "hard") for x in sets):
+        ap.error(f"--sets must list test and/or hard, got {a.sets!r}")
+    cmd += "" if a.sets == "test,hard" else f" --sets {a.sets}"
+    for object_set in sets:
+        n_ep = episodes if object_set == "test" else HARD_EPISODES[mode]
         print(f"evaluating {len(agents)} agents on {n_ep} {object_set} episodes ...", flush=True)
         records, summaries = run_comparison(agents, episodes=n_ep, seed=a.seed,
                                             keep=6 if not a.smoke else 2,
@@ -231,7 +238,7 @@ def main(argv: list[str] | None = None) -> dict:
         print(table.read_text())
         result[object_set] = {"summaries": summaries, "records": records, "table": table}
     print(f"done in {time.perf_counter() - t0:.0f} s; wrote {out}")
-    return {**result["test"], "hard": result["hard"]}
+    return {**result.get("test", {}), "hard": result.get("hard")}
 
 
 if __name__ == "__main__":

@@ -171,7 +171,8 @@ DEPTH_DEFAULTS = dict(objective="robust", sigma_m=0.002, clearance_m=0.001, max_
 #: The paper's pipeline from depth, as it was: contact triplets, each finger 3 mm out.
 DEPTH_PAPER = dict(objective="paper", clearance_m=0.003, max_points=64)
 #: The privileged oracle's defaults: robust planning at 1 mm on the true outline.
-PRIVILEGED_DEFAULTS = dict(objective="robust", sigma_m=0.001, clearance_m=0.0, max_points=None)
+PRIVILEGED_DEFAULTS = dict(objective="robust", sigma_m=0.001, clearance_m=FALLBACK_CLEARANCE_M,
+                           max_points=None)
 #: The paper's planner on the true outline (0.1 mm clearance against float32 rounding).
 PRIVILEGED_PAPER = dict(objective="paper", clearance_m=1e-4, max_points=None)
 
@@ -236,10 +237,12 @@ class PrivilegedOracleAgent(Agent):
     """The planner on the true outline from ``info["object_polygon"]``: the upper bound.
 
     The outline is resampled into ``n_points`` evenly spaced boundary points (the cloud the
-    planner searches). Defaults :data:`PRIVILEGED_DEFAULTS` (the robust planner at 1 mm, the
-    same search that defines each object's achievable robustness); :data:`PRIVILEGED_PAPER`
-    is the paper's planner, with 0.1 mm clearance because the float32 action and the hull of
-    the resampled cloud put contact fingers up to tens of micrometres inside the true object.
+    planner searches). Defaults :data:`PRIVILEGED_DEFAULTS`: the robust planner at 1 mm, the
+    search that defines each object's achievable robustness, with every finger at least
+    0.1 mm from the object, because the float32 action and the hull of the resampled cloud put
+    contact fingers up to tens of micrometres inside the true object (on objects with no
+    robust cage the best placement found can be a contact one); :data:`PRIVILEGED_PAPER` is
+    the paper's planner, with the same 0.1 mm clearance.
     """
 
     def __init__(self, *, options: PlannerOptions | None = None, n_points: int = 64,

@@ -102,19 +102,21 @@ def test_uint8_height_decodes_to_depth(env, depth_env):
     assert np.nanmax(np.abs(d[ok] - obs_d[..., 0][ok])) < 1e-3  # 0.5 mm height levels
 
 
-_MOUSE = pytest.mark.xfail(reason="the egg-shaped mouse (privileged Exp. (5) margin 1.2-3.9 mm) "
-                           "is only translationally caged from perceived depth at 64-256 px: "
-                           "it escapes by rotating", strict=True)
+_MOUSE = pytest.mark.xfail(reason="the egg-shaped mouse has no cage that survives 1 mm of finger "
+                           "error even on its true outline (results/table1.md: robustness "
+                           "0.00); from depth its cages break", strict=True)
 
 
 @pytest.mark.parametrize("name", [pytest.param(n, marks=_MOUSE) if n == "mouse" else n
                                   for n in cage_env.PAPER_OBJECTS])
 def test_oracle_cages_the_paper_objects(name):
     # A paper-like sensor resolution (the paper's Kinect: 640 x 480): 256 x 256 pixels of
-    # 1.6 mm. At the env's default 64 x 64 (6.5 mm pixels) see results/compare.md.
+    # 1.6 mm, where the perceived outline is off by a standard deviation of about 0.5 mm
+    # (results/perception_error.md): the robust planner for 1 mm with 1 mm clearance. At the
+    # env's default 64 x 64 (6.5 mm pixels) see results/compare.md.
     env = gym.make(cage_env.ENV_ID, object_set="paper", obs_mode="depth_m", width=256,
                    height=256)
-    agent = OracleAgent(clearance_m=0.002)
+    agent = OracleAgent(sigma_m=0.001, clearance_m=0.001)
     wins = 0
     for seed in range(3):
         obs, info = env.reset(seed=seed, options={"object": name})

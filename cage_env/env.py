@@ -65,9 +65,14 @@ Infos never hold nan.
 
 from __future__ import annotations
 
+import math
+import numbers
+from collections.abc import Mapping
+
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from gymnasium.utils import EzPickle
 
 from analytic import Camera
 
@@ -75,7 +80,7 @@ from .defaults import DEFAULT_FINGER_RADIUS_M, DEFAULT_HEIGHT_RANGE_M
 from .distractors import sample_distractors
 from .objects import FAMILY_NAMES, ConvexObject, ObjectSampler, named_object, valid_object_names
 from .reward import REWARD_MODES, OracleMargins, reward_terms
-from .scene import _CAM_FAR_M, RING, CageScene, resample_ring
+from .scene import _CAM_FAR_M, _CAM_NEAR_M, MAX_IMAGE_SIDE, RING, CageScene, resample_ring
 from .sensor import SensorConfig, apply_sensor_noise, encode_height_uint8, height_above_table
 
 __all__ = ["ThreeFingerCageEnv"]
@@ -94,8 +99,13 @@ def _object_key(obj: ConvexObject) -> bytes:
     return obj.polygon.tobytes() + np.float64(obj.height_m).tobytes()
 
 
-class ThreeFingerCageEnv(gym.Env):
+class ThreeFingerCageEnv(gym.Env, EzPickle):
     """Three-finger caging of a planar convex object from one depth image.
+
+    Copies and pickles (:class:`gymnasium.utils.EzPickle`) hold the constructor arguments only:
+    ``pickle.loads(pickle.dumps(env))`` and ``copy.deepcopy(env)`` build a fresh env with the
+    same arguments, not yet reset (no current object, camera or random state), so that the env
+    can be sent to worker processes; reset it with a seed to repeat an episode.
 
     Parameters
     ----------
@@ -109,7 +119,9 @@ class ThreeFingerCageEnv(gym.Env):
         Seed of the catalogue (independent of the episode seeds).
     obs_mode : {"uint8", "depth_m"}
     width, height : int
-        Observation size in pixels (default 64 x 64).
+        Observation size in pixels (default 64 x 64), each 1 to 4096; with
+        ``depth_supersample`` ``k``, ``k * width`` and ``k * height`` must not exceed 4096 either
+        (the off-screen GL buffer, :data:`cage_env.rendering.MAX_IMAGE_SIDE`).
     fov_y_rad : float
         Vertical field of view of the depth camera (default 45 degrees).
     camera_height_m : float
@@ -142,7 +154,7 @@ class ThreeFingerCageEnv(gym.Env):
         The object's centroid is uniform in a disc of this radius around the camera target.
     render_mode : {None, "rgb_array", "depth_array"}
     render_size : (int, int)
-        ``(width, height)`` of the ``rgb_array`` picture (default 256 x 256).
+        ``(width, height)`` of the ``rgb_array`` picture (default 256 x 256), each 1 to 4096.
     depth_supersample : int
         1 to 8 (default 1, one ray per pixel): with ``k > 1`` the depth is rendered at
         ``k W x k H`` and box-filtered to ``W x H`` (mean metres of each ``k x k`` block)
@@ -163,6 +175,72 @@ class ThreeFingerCageEnv(gym.Env):
                  render_mode: str | None = None, render_size=(256, 256),
                  depth_supersample: int = 1, robust_sigma_m: float = 0.001,
                  robust_samples: int = 64) -> None:
+        EzPickle.__init__(
+            self, object_set=object_set, object_pool_size=object_pool_size,
+            object_seed=object_seed, obs_mode=obs_mode, width=width, height=height,
+            fov_y_rad=fov_y_rad, camera_height_m=camera_height_m,
+            camera_target_xy=camera_target_xy, camera_tilt_rad=camera_tilt_rad,
+            sensor_noise=sensor_noise, height_range_m=height_range_m,
+            finger_radius_m=finger_radius_m, reward_mode=reward_mode,
+            success_bonus=success_bonus, max_distractors=max_distractors,
+            distractor_prob=distractor_prob, position_jitter_m=position_jitter_m,
+            render_mode=render_mode, render_size=render_size,
+            depth_supersample=depth_supersample, robust_sigma_m=robust_sigma_m,
+            robust_samples=robust_samples)
+
+        def is_int(v) -> bool:
+            return isinstance(v, numbers.Integral) and not isinstance(v, (bool, np.bool_))
+
+        def is_real(v) -> bool:  # a finite real number, not a bool
+            if not isinstance(v, numbers.Real) or isinstance(v, (bool, np.bool_)):
+                return False
+            try:
+                return math.isfinite(v)
+            except OverflowError:  # an int too large for a float
+                return False
+
+        def is_pair(v) -> bool:  # two finite real numbers
+            return (not isinstance(v, (str, bytes)) and np.ndim(v) == 1 and len(v) == 2
+                    and all(is_real(x) for x in v))
+
+        for name, v in (("width", width), ("height", height)):
+            if not (is_int(v) and 1 <= v <= MAX_IMAGE_SIDE):
+                raise ValueError(f"{name} must be an int number of pixels from 1 to "
+                                 f"{MAX_IMAGE_SIDE}, got {v!r}")
+        if not (is_pair(render_size) and all(is_int(v) and 1 <= v <= MAX_IMAGE_SIDE
+                                             for v in render_size)):
+            raise ValueError(f"render_size must be (width, height), two ints from 1 to "
+                             f"{MAX_IMAGE_SIDE} pixels (the off-screen GL buffer's limit), got "
+                             f"{render_size!r}")
+        if not (is_real(fov_y_rad) and 0 < fov_y_rad < np.pi):
+            raise ValueError(f"fov_y_rad must be a finite angle in radians in (0, pi), got "
+                             f"{fov_y_rad!r}")
+        if not (is_real(camera_height_m) and _CAM_NEAR_M < camera_height_m < _CAM_FAR_M):
+            raise ValueError(f"camera_height_m must be a finite number of metres in "
+                             f"({_CAM_NEAR_M}, {_CAM_FAR_M}) (the depth camera's clipping "
+                             f"range), got {camera_height_m!r}")
+        if not is_pair(camera_target_xy):
+            raise ValueError(f"camera_target_xy must be (x_m, y_m), two finite numbers, got "
+                             f"{camera_target_xy!r}")
+        if not (object_pool_size is None or (is_int(object_pool_size) and object_pool_size >= 1)):
+            raise ValueError(f"object_pool_size must be None or an int >= 1, got "
+                             f"{object_pool_size!r}")
+        if not (is_int(object_seed) and object_seed >= 0):
+            raise ValueError(f"object_seed must be an int >= 0, got {object_seed!r}")
+        if not (is_int(max_distractors) and max_distractors >= 0):
+            raise ValueError(f"max_distractors must be an int >= 0, got {max_distractors!r}")
+        if not (is_real(distractor_prob) and 0 <= distractor_prob <= 1):
+            raise ValueError(f"distractor_prob must be a number in [0, 1], got "
+                             f"{distractor_prob!r}")
+        if not (is_real(position_jitter_m) and position_jitter_m >= 0):
+            raise ValueError(f"position_jitter_m must be a finite number of metres >= 0, got "
+                             f"{position_jitter_m!r}")
+        if not (is_pair(height_range_m) and height_range_m[1] > height_range_m[0]):
+            raise ValueError(f"height_range_m must be (lo, hi), two finite numbers of metres "
+                             f"with hi > lo, got {height_range_m!r}")
+        if not (is_real(finger_radius_m) and 0 <= finger_radius_m < 0.05):
+            raise ValueError(f"finger_radius_m must be a number of metres in [0, 0.05), got "
+                             f"{finger_radius_m!r}")
         if (isinstance(depth_supersample, bool)
                 or not isinstance(depth_supersample, (int, np.integer))
                 or not 1 <= depth_supersample <= 8):
@@ -188,14 +266,6 @@ class ThreeFingerCageEnv(gym.Env):
         if not isinstance(sensor_noise, SensorConfig):
             raise ValueError("sensor_noise must be 'kinect', 'none' or a SensorConfig")
         lo, hi = (float(v) for v in height_range_m)
-        if not (np.isfinite(lo) and np.isfinite(hi) and hi > lo):
-            raise ValueError(f"height_range_m must be (lo, hi) with hi > lo, got {height_range_m}")
-        if not (np.isfinite(finger_radius_m) and 0 <= finger_radius_m < 0.05):
-            raise ValueError(f"finger_radius_m must be in [0, 0.05), got {finger_radius_m}")
-        if not (0 <= distractor_prob <= 1) or int(max_distractors) < 0:
-            raise ValueError("need max_distractors >= 0 and distractor_prob in [0, 1]")
-        if not (np.isfinite(position_jitter_m) and position_jitter_m >= 0):
-            raise ValueError(f"position_jitter_m must be >= 0, got {position_jitter_m}")
         self.render_mode = render_mode
         self.obs_mode = obs_mode
         self.sensor = sensor_noise
@@ -319,6 +389,9 @@ class ThreeFingerCageEnv(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
+        if options is not None and not isinstance(options, Mapping):
+            raise ValueError(f"options must be a dict (keys {_OPTION_KEYS}) or None, got "
+                             f"{type(options).__name__} {options!r}")
         options = {} if options is None else options
         unknown = set(options) - set(_OPTION_KEYS)
         if unknown:

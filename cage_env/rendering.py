@@ -27,7 +27,14 @@ import numpy as np
 from .errors import GL_INSTALL_HINT as _INSTALL_HINT
 from .errors import GLBackendError
 
-__all__ = ["GLBackendError", "GLRenderer"]
+__all__ = ["MAX_IMAGE_SIDE", "GLBackendError", "GLRenderer"]
+
+#: The largest off-screen buffer side, pixels, that cage_env asks of OpenGL (its image sizes are
+#: checked against it when a scene is built). Mesa's llvmpipe and NVIDIA allow renderbuffers of
+#: 16384 or more, but MuJoCo's multisampled colour and depth buffers grow with the area (a
+#: 20000 x 20000 buffer fails as "framebuffer is not complete"); 4096 renders in a few seconds on
+#: llvmpipe.
+MAX_IMAGE_SIDE = 4096
 
 _LIVE: weakref.WeakSet = weakref.WeakSet()
 _STATE = {"we_opened_egl_display": False}
@@ -39,6 +46,10 @@ class GLRenderer:
     ----------
     model : mujoco.MjModel
         Its ``vis.global_.offwidth/offheight`` bound the image sizes.
+
+    A renderer holds a GL context and MuJoCo C structures, so it cannot be copied or pickled
+    (``copy.deepcopy`` and ``pickle`` raise ``TypeError``); copy or pickle the env instead, which
+    rebuilds its scene from its constructor arguments.
     """
 
     def __init__(self, model: mujoco.MjModel) -> None:
@@ -115,7 +126,19 @@ class GLRenderer:
     close = release
 
     def __del__(self) -> None:
-        self.release()
+        # Never raise or print at teardown: the object may be partly initialised (an exception
+        # in __init__) or the interpreter may be shutting down.
+        if "_con" not in self.__dict__ or "_gl" not in self.__dict__:
+            return
+        try:
+            self.release()
+        except Exception:  # pragma: no cover - best effort at teardown
+            pass
+
+    def __reduce_ex__(self, protocol):
+        raise TypeError("a GLRenderer holds a GL context and cannot be copied or pickled; copy "
+                        "or pickle the ThreeFingerCageEnv instead (it is rebuilt from its "
+                        "constructor arguments)")
 
     def upload_mesh(self, mesh_id: int) -> None:
         """Send ``model.mesh_vert``/``mesh_normal`` of one mesh to the GPU. Without a context

@@ -38,7 +38,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from .rendering import GLRenderer
+from .rendering import MAX_IMAGE_SIDE, GLRenderer
 
 __all__ = ["RING", "CageScene", "box_downsample", "resample_ring"]
 
@@ -142,6 +142,17 @@ def _circle(n: int) -> np.ndarray:
     return 0.05 * np.column_stack([np.cos(t), np.sin(t)])
 
 
+def _image_size(name: str, size) -> tuple[int, int]:
+    """``(width, height)`` as two ints from 1 to ``MAX_IMAGE_SIDE``, or a ``ValueError``."""
+    ok = (not isinstance(size, (str, bytes)) and np.ndim(size) == 1 and len(size) == 2
+          and all(isinstance(v, (int, np.integer)) and not isinstance(v, (bool, np.bool_))
+                  and 1 <= v <= MAX_IMAGE_SIDE for v in size))
+    if not ok:
+        raise ValueError(f"{name} must be (width, height), two ints from 1 to {MAX_IMAGE_SIDE} "
+                         f"pixels (the off-screen GL buffer's limit), got {size!r}")
+    return int(size[0]), int(size[1])
+
+
 class CageScene:
     """The compiled model, its data and a lazily created renderer.
 
@@ -172,12 +183,18 @@ class CageScene:
             raise ValueError(f"depth_supersample must be an integer from 1 to 8 (1: no "
                              f"supersampling), got {k!r}")
         self.depth_supersample = int(k)
-        self.obs_size = (int(obs_size[0]), int(obs_size[1]))
-        self.render_size = (int(render_size[0]), int(render_size[1]))
+        self.obs_size = _image_size("obs_size", obs_size)
+        self.render_size = _image_size("render_size", render_size)
         self.max_distractors = int(max_distractors)
         self.finger_radius_m = float(finger_radius_m)
         off_w = max(self.depth_supersample * self.obs_size[0], self.render_size[0])
         off_h = max(self.depth_supersample * self.obs_size[1], self.render_size[1])
+        if max(off_w, off_h) > MAX_IMAGE_SIDE:
+            raise ValueError(
+                f"the off-screen buffer, max(depth_supersample * obs_size, render_size) = "
+                f"{off_w} x {off_h} pixels, exceeds {MAX_IMAGE_SIDE} per side; lower "
+                f"depth_supersample ({self.depth_supersample}), obs_size {self.obs_size} or "
+                f"render_size {self.render_size}")
         # (name, outline, height, material): dynamic target, distractors, then static meshes.
         prisms = [("target", _circle(RING), 0.03, "target")]
         prisms += [(f"distractor{k}", _circle(DISTRACTOR_RING), 0.03, "distractor")

@@ -42,6 +42,15 @@ def complete_breaking_margin(shape: ConvexShape, fingers: np.ndarray, *,
     """Smallest single-finger displacement (metres) that breaks the complete cage.
 
     ``fingers``: (3, 2) world frame, metres, a complete cage (otherwise 0.0 is returned).
+
+    Relation to :func:`analytic.robust.robust_success`: this margin is deterministic and
+    worst-case over directions, but moves one finger while the others stay put. Robust success
+    at ``sigma`` is the probability of surviving simultaneous Gaussian errors of all three
+    fingers. A margin ``m`` guarantees survival of any single-finger error shorter than ``m``
+    only; in practice robust success is near 1 for ``sigma`` well below ``m / 3`` and falls
+    once ``sigma`` reaches ``m``, and a margin set by one narrow direction can cost little
+    probability. Use the margin for a guarantee, robust success to rank placements for real
+    error.
     """
     f = np.asarray(fingers, dtype=float)
     if f.shape != (3, 2) or not np.all(np.isfinite(f)):

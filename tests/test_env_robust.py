@@ -51,10 +51,14 @@ def test_robust_reward_is_the_robust_success_of_the_placement():
         terms = [out[k] for k in ("reward_success", "reward_margin", "reward_near_miss",
                                   "reward_penetration")]
         assert np.isclose(sum(terms), reward)
-        # the same placement, scored again on the episode's draws in the world frame
+        # The env scores in the object's frame, local = (world - t) @ M: its draws are world
+        # errors eps @ M.T. The same placement, scored again in the world frame:
+        _, _, th = info["object_pose"]
+        m = np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
         shape = ConvexShape(env.unwrapped.object_polygon, finger_radius=0.005)
-        again = robust_success_batch(shape, out["fingers"][None], 0.001, errors=errors)[0]
-        assert abs(again - out["robust_success"]) <= 2 / 128  # rotation: rounding at a boundary
+        again = robust_success_batch(shape, out["fingers"][None], 0.001,
+                                     errors=errors @ m.T)[0]
+        assert abs(again - out["robust_success"]) <= 1 / 128  # one draw may round differently
         assert out["reward_success"] == pytest.approx(out["robust_success"])
         assert out["robust_success"] >= 0.8, "the privileged robust oracle's cage holds"
     # Far from the object: no cage under any error; inside it: only the penetration term.

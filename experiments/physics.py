@@ -416,25 +416,47 @@ def softness_checks(outcomes: list[Outcome]) -> dict[str, tuple[int, int]]:
     return {"complete_kept": (kept, n_comp), "escape_consistent": (consistent, n_esc)}
 
 
-def diagnose_escape(o: Outcome) -> str:
+def stiff_recheck(p: Placement, config: ShakeConfig, shakes: int = 3, seed: int = 0,
+                  factor: int = 4) -> tuple[int, int, float]:
+    """Shake a placement again ``shakes`` times with the timestep (and so the contact time
+    constant) ``factor`` times smaller: contacts ``factor**2`` times stiffer. Returns
+    (escapes, shakes, deepest penetration in metres)."""
+    scene = ShakingScene(p.vertices, p.finger_radius_m,
+                         replace(config, timestep_s=config.timestep_s / factor))
+    res = [scene.shake(p.fingers, np.random.default_rng([seed, k])) for k in range(shakes)]
+    scene.close()
+    return sum(x.escaped for x in res), shakes, max(x.max_penetration_m for x in res)
+
+
+def diagnose_escape(o: Outcome, config: ShakeConfig | None = None) -> str:
     """Reproducing data and a verdict on an escaped analytic complete cage: is it still a
     complete cage with the fingers thinned by the deepest contact penetration ``d`` of its
     episodes? If not, the cage is thinner than the contact softness (a simulation artefact);
-    if it is, the escape contradicts the evaluator."""
+    if it is, the escape contradicts the evaluator. With ``config`` (the one it escaped
+    under), it is also shaken again with 16 times stiffer contacts (:func:`stiff_recheck`)."""
     p = o.placement
     r = p.finger_radius_m
     d = o.shake.max_penetration_m
     thin = evaluate(ConvexShape(p.vertices, finger_radius=max(r - d, 0.0)), p.fingers)
-    cm = evaluate(ConvexShape(p.vertices, finger_radius=r), p.fingers,
-                  complete_margin=True).complete_margin
+    ev = evaluate(ConvexShape(p.vertices, finger_radius=r), p.fingers, complete_margin=True)
     verdict = ("softness artefact: the cage breaks when the fingers are thinned by d"
                if not thin.complete else "UNEXPLAINED: still complete at r - d")
-    return (f"set {p.set_name}: vertices {np.round(p.vertices, 6).tolist()}, fingers "
-            f"{np.round(p.fingers, 6).tolist()}, r = {r} m"
-            + (f" ({p.note})" if p.note else "") + f"; deepest penetration d = "
-            f"{1e6 * d:.1f} um, actual breaking margin {1e6 * cm:.1f} um, complete at r - d: "
+    stiff = ""
+    if config is not None:
+        k, n, pen = stiff_recheck(p, config)
+        thin2 = evaluate(ConvexShape(p.vertices, finger_radius=max(r - pen, 0.0)), p.fingers)
+        stiff = (f"; shaken again {n} times with the timestep / 4 (16x stiffer contacts): "
+                 f"{k} escaped, deepest penetration {1e6 * pen:.2f} um, complete with the "
+                 f"fingers thinned by that: {thin2.complete}")
+    return (f"set {p.set_name}: vertices {np.round(p.vertices, 10).tolist()}, fingers "
+            f"{np.round(p.fingers, 10).tolist()}, r = {r} m"
+            + (f" ({p.note})" if p.note else "") + "; the evaluator lets it turn only "
+            f"{', '.join(f'{math.degrees(a):.3g}' for a in ev.rotation_range)} deg (ccw, cw); "
+            "deepest "
+            f"penetration d = {1e6 * d:.1f} um, actual breaking margin "
+            f"{1e6 * ev.complete_margin:.1f} um, complete at r - d: "
             f"{thin.complete} (escape angles there "
-            f"{', '.join(_fmt_angle(a) for a in thin.escape_angle)} deg): {verdict}")
+            f"{', '.join(_fmt_angle(a) for a in thin.escape_angle)} deg): {verdict}{stiff}")
 
 
 def _set_names(outcomes: list[Outcome]) -> list[str]:
@@ -601,11 +623,13 @@ def report(outcomes: list[Outcome], config: ShakeConfig, command: str,
     bad = [o for o in comp if o.shake.escaped]
     if bad:
         lines += ["## Complete cages that escaped", ""]
-        lines += [f"- {diagnose_escape(o)}" for o in bad]
+        lines += [f"- {diagnose_escape(o, config)}" for o in bad]
         lines.append("")
     if stress is not None and any(o.shake.escaped for o in stress[1]):
         lines += [f"## Complete cages that escaped under {stress[0]:g}x pulses", ""]
-        lines += [f"- {diagnose_escape(o)}" for o in stress[1] if o.shake.escaped]
+        strong = replace(config, accel_per_size=stress[0] * config.accel_per_size,
+                         angular_accel=stress[0] * config.angular_accel)
+        lines += [f"- {diagnose_escape(o, strong)}" for o in stress[1] if o.shake.escaped]
         lines.append("")
     stayed = [o for o in non if not o.shake.escaped]
     lines += ["## Non-cages that stayed", ""]

@@ -16,8 +16,9 @@ off the object:
    success with 64 common draws: each of the 8 elites spawns 8 Gaussian perturbations
    (step ``2 sigma``, shrinking by 0.6 per round, 4 rounds), and the best 8 of parents and
    children survive; it stops early once every elite holds on every draw.
-4. **Choice.** The 4 best are re-scored on 256 new draws; the best of them is returned, with its
-   robustness estimated on another 256 fresh draws (no selection bias).
+4. **Choice.** The 4 best that are complete cages at their nominal position are re-scored on
+   256 new draws; the best of them is returned, with its robustness estimated on another 256
+   fresh draws (no selection bias).
 
 All randomness comes from ``numpy.random.default_rng([seed, k])`` streams, so a plan is
 deterministic for a seed. Cost: about 20,000 evaluations of the exact complete-cage test; see
@@ -167,8 +168,13 @@ def robust_search(shape: ConvexShape, cand: np.ndarray, nrm: np.ndarray,
             pop, score = allp[order], alls[order]
         step *= st.shrink
 
-    # choice on new draws, estimate on fresh ones
-    final = pop[:st.final_candidates]
+    # choice on new draws, estimate on fresh ones; only placements that are complete cages at
+    # their nominal position (a child that is not, but cages under a few of the draws, can
+    # outrank weak elites)
+    final = pop[complete_verdicts(shape, pop)][:st.final_candidates]
+    evals += len(pop)
+    if len(final) == 0:
+        return RobustSearchResult(None, 0.0, 0.0, n_complete, evals)
     eps = finger_errors(sigma, st.final_samples, np.random.default_rng([int(seed), 4]))
     fs = _complete_fraction(shape, final, eps)
     evals += len(final) * len(eps)

@@ -53,6 +53,14 @@ CLOUD_POINTS = 64  # boundary points the privileged planner searches
 _TABLE = Path(__file__).with_name("robustness_table.json")
 _lock = threading.Lock()
 _memo: dict[str, float] = {}
+_use_table = True
+
+
+def use_shipped_table(flag: bool) -> None:
+    """Look values up in the shipped table (the default) or recompute every one (what
+    rebuilding the table needs)."""
+    global _use_table
+    _use_table = bool(flag)
 
 
 def table_path() -> Path:
@@ -111,7 +119,7 @@ def achievable_robustness(polygon: np.ndarray,
     by the object-frame outline), from the table when it is there."""
     key = outline_key(polygon, finger_radius_m)
     hit = _memo.get(key)
-    if hit is None:
+    if hit is None and _use_table:
         hit = _shipped().get(key)
     if hit is None:
         hit = compute_robustness(polygon, finger_radius_m)

@@ -33,6 +33,7 @@ def _chunk(args):
     from cage_env import catalogue
     from cage_env.objects import ObjectSampler
 
+    catalogue.use_shipped_table(False)  # recompute every value: this rebuilds the table
     s = ObjectSampler(object_set, hi, seed)
     entries = []
     for i in range(lo, hi):

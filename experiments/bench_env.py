@@ -6,7 +6,8 @@ Prints, for 64 x 64 observations with the Kinect noise on:
   (``analytic.ConvexShape``, about 2 ms per object) for each catalogue object it meets;
 - single process, warm: once the catalogue's shapes are cached (``precompute_shapes()``, the
   steady state of training);
-- single process with ``object_pool_size=None`` (a fresh random shape every episode);
+- single process with ``object_pool_size=None`` (a fresh random shape every episode, which
+  runs the robust planner on each draw for the set's robustness filter);
 - ``gymnasium.make_vec(..., vectorization_mode="async")`` with 2 workers (same-step autoreset,
   so one vector step is one episode per worker), warm.
 
@@ -78,8 +79,10 @@ def main(argv=None) -> None:
     cold, warm = bench_single(n)
     print(f"single process, 64x64, kinect noise, catalogue of 1000, cold: {cold:7.0f} episodes/s")
     print(f"single process, 64x64, kinect noise, catalogue of 1000, warm: {warm:7.0f} episodes/s")
-    _, fresh = bench_single(max(n // 3, 100), pool=None)
-    print(f"single process, 64x64, kinect noise, fresh shape each episode: {fresh:7.0f} episodes/s")
+    # A fresh draw runs the robust planner (the set's robustness filter): 0.05-1.5 s each.
+    _, fresh = bench_single(max(n // 100, 10), pool=None)
+    print(f"single process, 64x64, kinect noise, fresh shape each episode (robust planner per "
+          f"draw): {fresh:7.1f} episodes/s")
     rate = bench_async(n, args.workers)
     print(f"async vector env, {args.workers} workers, warm: {rate:7.0f} episodes/s")
 

@@ -319,6 +319,7 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
         # analytic.ConvexShape per object outline (object frame), oldest dropped first.
         self._shapes: dict[bytes, object] = {}
         self._rings: dict[bytes, tuple] = {}
+        self._robustness: dict[bytes, float] = {}  # achievable robustness per object
         self._shapes_max = 1024 + (object_pool_size or 0)
         self._oracle = OracleMargins()
         self._obj: ConvexObject | None = None
@@ -448,10 +449,18 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
         return obs.copy(), info
 
     def _object_robustness(self, obj: ConvexObject) -> float:
-        """Achievable robustness of ``obj`` at 1 mm with this env's fingers (table or cache)."""
-        from .catalogue import achievable_robustness
+        """Achievable robustness of ``obj`` at 1 mm with this env's fingers (table or cache),
+        memoised per object so that an episode pays one dict lookup."""
+        key = _object_key(obj)
+        hit = self._robustness.get(key)
+        if hit is None:
+            from .catalogue import achievable_robustness
 
-        return achievable_robustness(obj.polygon, self.finger_radius_m)
+            if len(self._robustness) >= self._shapes_max:
+                del self._robustness[next(iter(self._robustness))]
+            hit = achievable_robustness(obj.polygon, self.finger_radius_m)
+            self._robustness[key] = hit
+        return hit
 
     def _ring_of(self, obj: ConvexObject):
         """The object's outline as ``RING`` points (object frame) and its vertex mask, cached."""

@@ -187,7 +187,7 @@ class OracleAgent(Agent):
         the robust planner with ``sigma_m = 2 mm`` and a 1 mm clearance, chosen from the
         measured error of the perceived outline at the default 64 x 64 observation (a
         standard deviation of about 1.9 mm, 5th percentile -3.6 mm: inward;
-        ``results/perception_error.md``) and from 100-episode trials of 1.5-2 mm and 0-1 mm.
+        ``results/perception_error.md``); the result is in ``results/compare.md``.
         :data:`DEPTH_PAPER` is the paper's pipeline (contact triplets, 3 mm clearance). The
         finger radius is taken from ``info["finger_radius_m"]`` when the env gives it.
     height_range_m : (float, float) or None

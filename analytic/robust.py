@@ -43,7 +43,7 @@ import math
 
 import numpy as np
 
-from .evaluator import complete_verdicts
+from .evaluator import _as_fingers, _check_shape, complete_verdicts
 from .shape import ConvexShape
 
 __all__ = ["robust_success", "robust_success_batch", "finger_errors", "success_stderr"]
@@ -113,8 +113,6 @@ def robust_success_batch(shape: ConvexShape, fingers, sigma: float, *, samples: 
     >>> robust_success_batch(tri, np.concatenate([f, f + 0.3]), 0.001, samples=32).tolist()
     [0.9375, 0.0]
     """
-    from .evaluator import _as_fingers, _check_shape
-
     shape = _check_shape(shape)
     f = _as_fingers(fingers, batch=True)
     if errors is None:
@@ -151,8 +149,6 @@ def robust_success(shape: ConvexShape, fingers, sigma: float, *, samples: int = 
     ...
     ValueError: sigma must be a finite number > 0 metres ...
     """
-    from .evaluator import _as_fingers
-
     f = _as_fingers(fingers, batch=False)
     return float(robust_success_batch(shape, f[None], sigma, samples=samples, seed=seed)[0])
 

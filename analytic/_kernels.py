@@ -24,9 +24,77 @@ its difference body, ``f_i`` the fingers.
 from __future__ import annotations
 
 import math
+from enum import IntEnum
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
+
+
+class KernelTables(NamedTuple):
+    """The tables of one object that the kernels read, built by :class:`analytic.ConvexShape`
+    (its ``_kernel_tables``). Object frame (centroid at the origin), metres; arrays read-only
+    and C-contiguous. Numba takes the tuple as one argument and reads the fields by name.
+
+    ``A`` is the object dilated by the finger radius (the polygon the cage tests run on), ``D``
+    its difference body ``A + (-A)``; the ``obj_`` tables are the undilated object's, for the
+    penetration depth and the exact Exp. (5).
+    """
+
+    #: Finger radius (metres).
+    r: float
+    #: The undilated object: vertices (M, 2), CCW.
+    obj_vertices: np.ndarray
+    #: Its outward unit edge normals (M, 2) and offsets (M,): ``{x : n_k . x <= h_k}``.
+    obj_normals: np.ndarray
+    obj_offsets: np.ndarray
+    #: Normals (L, 2) and offsets (L,) of its difference body, and its vertices (L, 2).
+    obj_diff_normals: np.ndarray
+    obj_diff_offsets: np.ndarray
+    obj_diff_vertices: np.ndarray
+    #: ``A``: vertices (E, 2), CCW; normals (E, 2), offsets (E,), cumulative normal angles (E,).
+    eval_vertices: np.ndarray
+    eval_normals: np.ndarray
+    eval_offsets: np.ndarray
+    eval_angles: np.ndarray
+    #: ``D``: vertices (F, 2), with ``diff_vertices[l] == eval_vertices[diff_i[l]] -
+    #: eval_vertices[diff_j[l]]`` (int64 (F,)), normals (F, 2) and offsets (F,).
+    diff_vertices: np.ndarray
+    diff_i: np.ndarray
+    diff_j: np.ndarray
+    diff_normals: np.ndarray
+    diff_offsets: np.ndarray
+
+
+class Col(IntEnum):
+    """Columns of :func:`evaluate_kernel`'s ``(K, N_COLS)`` result (booleans as 0.0 / 1.0)."""
+
+    VALID = 0
+    PENETRATION = 1  #: metres, >= 0
+    MARGIN = 2  #: Exp. (5), metres
+    TRANSLATIONAL = 3
+    COMPLETE = 4
+    ROTATION_CCW = 5  #: closing angle, radians (nan when not computed)
+    ROTATION_CW = 6
+    ESCAPE_CCW = 7  #: opening angle where the hole never closes first, radians (inf: none)
+    ESCAPE_CW = 8
+    TRIANGLE_DISTANCE = 9  #: centroid to the fingers' triangle, metres (0 inside)
+
+
+N_COLS = len(Col)
+#: The (ccw, cw) column pairs, for ``raw[:, ROTATION_RANGE]`` and ``raw[:, ESCAPE_ANGLE]``.
+ROTATION_RANGE = [Col.ROTATION_CCW, Col.ROTATION_CW]
+ESCAPE_ANGLE = [Col.ESCAPE_CCW, Col.ESCAPE_CW]
+
+
+class Mode(IntEnum):
+    """What :func:`evaluate_kernel` computes."""
+
+    TRANSLATIONAL = 0  #: validity, Lemma 1 and Exp. (5) only
+    COMPLETE = 1  #: everything
+    #: the complete verdict without the closing angles where the hole never opens (what the
+    #: robustness estimate needs; much cheaper on smooth shapes)
+    VERDICT = 2
 
 #: Contact tolerance (metres): a finger within this distance inside the object is a contact.
 CONTACT_TOL = 1e-9
@@ -41,7 +109,7 @@ _MAX_STEPS = 400
 
 
 @njit(cache=True, error_model="numpy")
-def _sd_poly(V, N, H, x, y):
+def sd_poly(V, N, H, x, y):
     """Signed distance from (x, y) to the convex polygon (V, N, H): negative inside."""
     m = V.shape[0]
     s = -np.inf
@@ -70,7 +138,7 @@ def _sd_poly(V, N, H, x, y):
 
 
 @njit(cache=True, error_model="numpy")
-def _max_violation(N, H, x, y):
+def max_violation(N, H, x, y):
     """``max_k (n_k . x - h_k)``: negative strictly inside the polygon."""
     s = -np.inf
     for k in range(N.shape[0]):
@@ -81,7 +149,7 @@ def _max_violation(N, H, x, y):
 
 
 @njit(cache=True, error_model="numpy")
-def _pair_point(dx, dy, EV, DV, DI, DJ):
+def pair_point(dx, dy, EV, DV, DI, DJ):
     """A point ``a`` strictly inside ``A`` with ``a - d`` strictly inside ``A``.
 
     ``d`` must be strictly inside ``D``. The ray from 0 along ``d`` leaves ``D`` at
@@ -114,7 +182,7 @@ def _cross(ax, ay, bx, by):
 
 
 @njit(cache=True, error_model="numpy")
-def _same_sign(c0, c1, c2):
+def same_sign(c0, c1, c2):
     """All three strictly positive or all strictly negative (a point inside a triangle)."""
     return (c0 > 0.0 and c1 > 0.0 and c2 > 0.0) or (c0 < 0.0 and c1 < 0.0 and c2 < 0.0)
 
@@ -125,7 +193,7 @@ def _point_triangle_distance(F):
     c0 = _cross(F[1, 0] - F[0, 0], F[1, 1] - F[0, 1], -F[0, 0], -F[0, 1])
     c1 = _cross(F[2, 0] - F[1, 0], F[2, 1] - F[1, 1], -F[1, 0], -F[1, 1])
     c2 = _cross(F[0, 0] - F[2, 0], F[0, 1] - F[2, 1], -F[2, 0], -F[2, 1])
-    if _same_sign(c0, c1, c2):
+    if same_sign(c0, c1, c2):
         return 0.0
     best = np.inf
     for i in range(3):
@@ -146,13 +214,13 @@ def _translational(F, r, OV, ON, OH, ODN, ODW, ODV, EV, DV, DI, DJ, DN, DW):
     """Validity, penetration depth, Exp. (5) margin and Lemma 1 for fingers F (3, 2)."""
     pen = -np.inf
     for i in range(3):
-        p = r - _sd_poly(OV, ON, OH, F[i, 0], F[i, 1])
+        p = r - sd_poly(OV, ON, OH, F[i, 0], F[i, 1])
         if p > pen:
             pen = p
     margin = np.inf
     for i in range(3):
         j = (i + 1) % 3
-        d = -_sd_poly(ODV, ODN, ODW, F[i, 0] - F[j, 0], F[i, 1] - F[j, 1]) + 2.0 * r
+        d = -sd_poly(ODV, ODN, ODW, F[i, 0] - F[j, 0], F[i, 1] - F[j, 1]) + 2.0 * r
         if d < margin:
             margin = d
     valid = pen <= CONTACT_TOL
@@ -161,19 +229,19 @@ def _translational(F, r, OV, ON, OH, ODN, ODW, ODV, EV, DV, DI, DJ, DN, DW):
     # every pair of C-obstacles must overlap (open interiors) in the dilated object's D
     for i in range(3):
         j = (i + 1) % 3
-        if _max_violation(DN, DW, F[i, 0] - F[j, 0], F[i, 1] - F[j, 1]) >= -PAIR_TOL:
+        if max_violation(DN, DW, F[i, 0] - F[j, 0], F[i, 1] - F[j, 1]) >= -PAIR_TOL:
             return valid, pen, margin, False
     # loop x12 -> x23 -> x31 through the pairwise intersections must wind around t = 0
     xs = np.empty((3, 2))
     for i in range(3):
         j = (i + 1) % 3
-        ax, ay = _pair_point(F[i, 0] - F[j, 0], F[i, 1] - F[j, 1], EV, DV, DI, DJ)
+        ax, ay = pair_point(F[i, 0] - F[j, 0], F[i, 1] - F[j, 1], EV, DV, DI, DJ)
         xs[i, 0] = F[i, 0] - ax
         xs[i, 1] = F[i, 1] - ay
     c0 = _cross(xs[1, 0] - xs[0, 0], xs[1, 1] - xs[0, 1], -xs[0, 0], -xs[0, 1])
     c1 = _cross(xs[2, 0] - xs[1, 0], xs[2, 1] - xs[1, 1], -xs[1, 0], -xs[1, 1])
     c2 = _cross(xs[0, 0] - xs[2, 0], xs[0, 1] - xs[2, 1], -xs[2, 0], -xs[2, 1])
-    trans = _same_sign(c0, c1, c2)
+    trans = same_sign(c0, c1, c2)
     return valid, pen, margin, trans
 
 
@@ -394,19 +462,15 @@ def _first_opening(F, DN, DW, sigma):
 
 
 @njit(cache=True, error_model="numpy")
-def evaluate_kernel(FF, do_complete, r, OV, ON, OH, ODN, ODW, ODV, EV, EN, EH, EA,
-                    DV, DI, DJ, DN, DW):
-    """Evaluate K placements FF (K, 3, 2), object frame. Returns a (K, 10) float array:
-
-    ``do_complete``: False (Lemma 1 and Exp. (5) only), True (everything), or 2 (the complete
-    verdict without the closing angles where the hole never opens: what the robustness
-    estimate needs, much cheaper on smooth shapes).
-
-    valid, penetration, margin, translational, complete, rot_ccw, rot_cw, esc_ccw, esc_cw,
-    centroid-to-finger-triangle distance.
+def evaluate_kernel(FF, mode, T):
+    """Evaluate K placements FF (K, 3, 2), object frame, on the tables ``T``
+    (:class:`KernelTables`). ``mode``: a :class:`Mode` (as an int). Returns a ``(K, N_COLS)``
+    float array, columns :class:`Col`.
     """
     K = FF.shape[0]
-    out = np.empty((K, 10))
+    out = np.empty((K, N_COLS))
+    EN, EH, EA, DN, DW = T.eval_normals, T.eval_offsets, T.eval_angles, T.diff_normals, \
+        T.diff_offsets
     m = EN.shape[0]
     c = np.empty(m)
     nxt = np.empty(m, dtype=np.int64)
@@ -415,28 +479,30 @@ def evaluate_kernel(FF, do_complete, r, OV, ON, OH, ODN, ODW, ODV, EV, EN, EH, E
     eb = np.empty(m)
     for t in range(K):
         F = FF[t]
-        valid, pen, margin, trans = _translational(F, r, OV, ON, OH, ODN, ODW, ODV, EV, DV,
-                                                   DI, DJ, DN, DW)
-        out[t, 0] = 1.0 if valid else 0.0
-        out[t, 1] = max(pen, 0.0)
-        out[t, 2] = margin
-        out[t, 3] = 1.0 if trans else 0.0
-        out[t, 4] = 0.0
-        out[t, 5] = np.nan
-        out[t, 6] = np.nan
-        out[t, 7] = np.nan
-        out[t, 8] = np.nan
-        out[t, 9] = _point_triangle_distance(F)
-        if not (trans and do_complete):
+        valid, pen, margin, trans = _translational(
+            F, T.r, T.obj_vertices, T.obj_normals, T.obj_offsets, T.obj_diff_normals,
+            T.obj_diff_offsets, T.obj_diff_vertices, T.eval_vertices, T.diff_vertices,
+            T.diff_i, T.diff_j, DN, DW)
+        out[t, Col.VALID] = 1.0 if valid else 0.0
+        out[t, Col.PENETRATION] = max(pen, 0.0)
+        out[t, Col.MARGIN] = margin
+        out[t, Col.TRANSLATIONAL] = 1.0 if trans else 0.0
+        out[t, Col.COMPLETE] = 0.0
+        out[t, Col.ROTATION_CCW] = np.nan
+        out[t, Col.ROTATION_CW] = np.nan
+        out[t, Col.ESCAPE_CCW] = np.nan
+        out[t, Col.ESCAPE_CW] = np.nan
+        out[t, Col.TRIANGLE_DISTANCE] = _point_triangle_distance(F)
+        if not trans or mode == Mode.TRANSLATIONAL:
             continue
         op = _first_opening(F, DN, DW, 1.0)
         om = _first_opening(F, DN, DW, -1.0)
-        if op == np.inf and do_complete == 2:
+        if op == np.inf and mode == Mode.VERDICT:
             # verdict only: no pair ever separates, so the hole never opens (caged); the
             # closing angles (rotation_range) are not computed and stay nan.
-            out[t, 4] = 1.0
-            out[t, 7] = np.inf
-            out[t, 8] = np.inf
+            out[t, Col.COMPLETE] = 1.0
+            out[t, Col.ESCAPE_CCW] = np.inf
+            out[t, Col.ESCAPE_CW] = np.inf
             continue
         if op == np.inf:
             cp = _first_closing(F, EN, EH, EA, 1.0, _TWO_PI, c, nxt, prv, ea, eb)
@@ -446,9 +512,9 @@ def evaluate_kernel(FF, do_complete, r, OV, ON, OH, ODN, ODW, ODV, EV, EN, EH, E
             cp = _first_closing(F, EN, EH, EA, 1.0, op, c, nxt, prv, ea, eb)
             cm = _first_closing(F, EN, EH, EA, -1.0, om, c, nxt, prv, ea, eb)
             complete = cp < np.inf and cm < np.inf
-        out[t, 4] = 1.0 if complete else 0.0
-        out[t, 5] = cp
-        out[t, 6] = cm
-        out[t, 7] = op if cp == np.inf else np.inf
-        out[t, 8] = om if cm == np.inf else np.inf
+        out[t, Col.COMPLETE] = 1.0 if complete else 0.0
+        out[t, Col.ROTATION_CCW] = cp
+        out[t, Col.ROTATION_CW] = cm
+        out[t, Col.ESCAPE_CCW] = op if cp == np.inf else np.inf
+        out[t, Col.ESCAPE_CW] = om if cm == np.inf else np.inf
     return out

@@ -16,12 +16,16 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ._kernels import PAIR_TOL, _max_violation, _pair_point, _same_sign, _sd_poly
+from ._kernels import PAIR_TOL, max_violation, pair_point, same_sign, sd_poly
 
 
 @njit(cache=True, error_model="numpy")
-def pair_tables(P, r, ODV, ODN, ODW, EV, DV, DI, DJ, DN, DW):
-    """Pair tables ``(V, OK, Xx, Xy)`` for candidate finger positions P (n, 2), object frame."""
+def pair_tables(P, T):
+    """Pair tables ``(V, OK, Xx, Xy)`` for candidate finger positions P (n, 2), object frame,
+    on the object's tables ``T`` (:class:`analytic._kernels.KernelTables`)."""
+    r, ODV, ODN, ODW = T.r, T.obj_diff_vertices, T.obj_diff_normals, T.obj_diff_offsets
+    EV, DV, DI, DJ = T.eval_vertices, T.diff_vertices, T.diff_i, T.diff_j
+    DN, DW = T.diff_normals, T.diff_offsets
     n = P.shape[0]
     V = np.full((n, n), -np.inf)
     OK = np.zeros((n, n), dtype=np.bool_)
@@ -30,13 +34,13 @@ def pair_tables(P, r, ODV, ODN, ODW, EV, DV, DI, DJ, DN, DW):
     for a in range(n):
         for b in range(a + 1, n):
             dx, dy = P[a, 0] - P[b, 0], P[a, 1] - P[b, 1]
-            v = -_sd_poly(ODV, ODN, ODW, dx, dy) + 2.0 * r
+            v = -sd_poly(ODV, ODN, ODW, dx, dy) + 2.0 * r
             V[a, b] = v
             V[b, a] = v
-            if _max_violation(DN, DW, dx, dy) < -PAIR_TOL:
+            if max_violation(DN, DW, dx, dy) < -PAIR_TOL:
                 OK[a, b] = True
                 OK[b, a] = True
-                ax, ay = _pair_point(dx, dy, EV, DV, DI, DJ)
+                ax, ay = pair_point(dx, dy, EV, DV, DI, DJ)
                 Xx[a, b] = Xx[b, a] = P[a, 0] - ax
                 Xy[a, b] = Xy[b, a] = P[a, 1] - ay
     return V, OK, Xx, Xy
@@ -62,7 +66,7 @@ def best_exp5(V, OK, Xx, Xy, Tx, Ty):
                 if not (OK[a, c] and OK[b, c]):
                     continue
                 x1, y1, x2, y2 = Xx[b, c], Xy[b, c], Tx[a, c], Ty[a, c]
-                if _same_sign(x0 * y1 - y0 * x1, x1 * y2 - y1 * x2, x2 * y0 - y2 * x0):
+                if same_sign(x0 * y1 - y0 * x1, x1 * y2 - y1 * x2, x2 * y0 - y2 * x0):
                     count += 1
                     v = min(vab, V[a, c], V[b, c])
                     if v > best:
@@ -100,7 +104,7 @@ def best_in_region(V, OK, Xx, Xy, Tx, Ty, D, thr, max_min, limit):
                 if V[b, c] < thr or not OK[b, c]:
                     continue
                 x1, y1, x2, y2 = Xx[b, c], Xy[b, c], Tx[a, c], Ty[a, c]
-                if not _same_sign(x0 * y1 - y0 * x1, x1 * y2 - y1 * x2, x2 * y0 - y2 * x0):
+                if not same_sign(x0 * y1 - y0 * x1, x1 * y2 - y1 * x2, x2 * y0 - y2 * x0):
                     continue
                 if size < limit:
                     out[size, 0], out[size, 1], out[size, 2] = a, b, c

@@ -6,7 +6,10 @@ scoring of every policy call these functions.
 Conventions: ``fingers`` is a ``(3, 2)`` array, world frame, metres (``(K, 3, 2)`` for the batch
 functions). A finger on the object's boundary (within :data:`CONTACT_TOL`) is a contact and is
 allowed; a finger strictly inside makes the placement invalid (``valid=False``), and an invalid
-placement is neither a translational nor a complete cage.
+placement is neither a translational nor a complete cage. Degenerate placements (two or three
+fingers at one point, fingers on one line, on the object's corners) are evaluated like any
+other, with no division by zero in the kernels: two fingers at one point are never a cage (two
+overlapping convex C-obstacles enclose no hole), and Exp. (5) is finite.
 
 Definitions (docs/design.md section 4):
 
@@ -41,12 +44,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _kernels as K
-from .shape import ConvexShape
+from ._raw import ESCAPE_ANGLE, ROTATION_RANGE, Col, Mode, run_kernel
+from .margin import complete_breaking_margin
+from .shape import ConvexShape, check_shape
 
 __all__ = [
     "CONTACT_TOL",
     "CageEvaluation",
     "CageEvaluationBatch",
+    "as_fingers",
     "breaking_margin",
     "complete_cage",
     "evaluate",
@@ -145,14 +151,15 @@ class CageEvaluationBatch:
         )
 
 
-def _check_shape(shape) -> ConvexShape:
-    if not isinstance(shape, ConvexShape):
-        raise ValueError(f"shape must be an analytic.ConvexShape, got {type(shape).__name__}; "
-                         "build one with ConvexShape(vertices)")
-    return shape
+def as_fingers(fingers, batch: bool) -> np.ndarray:
+    """``fingers`` as a new float array of shape ``(3, 2)`` (``(K, 3, 2)`` when ``batch``),
+    finite, world frame, metres; else ValueError (the check of the public functions).
 
-
-def _as_fingers(fingers, batch: bool) -> np.ndarray:
+    >>> as_fingers([[0, 0], [1, 0]], batch=False)
+    Traceback (most recent call last):
+    ...
+    ValueError: fingers must have shape (3, 2) (world frame, metres), got (2, 2)
+    """
     want = "(K, 3, 2)" if batch else "(3, 2)"
     try:
         f = np.array(fingers, dtype=float)
@@ -165,11 +172,6 @@ def _as_fingers(fingers, batch: bool) -> np.ndarray:
     return f
 
 
-def _run(shape: ConvexShape, fingers_local: np.ndarray, do_complete: bool | int) -> np.ndarray:
-    return K.evaluate_kernel(np.ascontiguousarray(fingers_local), int(do_complete),
-                             *shape.kernel_tables)
-
-
 def complete_verdicts(shape: ConvexShape, fingers: np.ndarray, *, with_margin: bool = False):
     """``(K,)`` bool: is each placement ``fingers (K, 3, 2)`` (world frame, metres, finite) a
     valid complete cage? The verdict of :func:`evaluate_batch` without its other fields, and
@@ -177,36 +179,38 @@ def complete_verdicts(shape: ConvexShape, fingers: np.ndarray, *, with_margin: b
     the robustness estimate's many samples; the input is not validated. ``with_margin``: also
     return Exp. (5) ``(K,)`` metres.
     """
-    raw = _run(shape, np.asarray(fingers, dtype=float) - shape.centroid, 2)
-    return (raw[:, 4] > 0, raw[:, 2].copy()) if with_margin else raw[:, 4] > 0
+    raw = run_kernel(shape, np.asarray(fingers, dtype=float) - shape.centroid, Mode.VERDICT)
+    comp = raw[:, Col.COMPLETE] > 0
+    return (comp, raw[:, Col.MARGIN].copy()) if with_margin else comp
 
 
 def _scores(shape: ConvexShape, raw: np.ndarray) -> np.ndarray:
     ell = shape.scale
-    valid = raw[:, 0] > 0
-    trans = raw[:, 3] > 0
-    comp = raw[:, 4] > 0
-    margin = raw[:, 2]
+    valid = raw[:, Col.VALID] > 0
+    trans = raw[:, Col.TRANSLATIONAL] > 0
+    comp = raw[:, Col.COMPLETE] > 0
+    margin = raw[:, Col.MARGIN]
+    esc = raw[:, ESCAPE_ANGLE]
     with np.errstate(invalid="ignore"):
-        e = np.where(np.isfinite(raw[:, 7:9]), np.minimum(raw[:, 7:9], math.pi), math.pi)
+        e = np.where(np.isfinite(esc), np.minimum(esc, math.pi), math.pi)
     q = e.sum(axis=1) / (2 * math.pi)
-    gap = np.maximum(0.0, -margin) + raw[:, 9]
+    gap = np.maximum(0.0, -margin) + raw[:, Col.TRIANGLE_DISTANCE]
     return np.select(
         [~valid, comp, trans],
-        [-1.0 - raw[:, 1] / ell, 1.0 + margin / ell, 0.5 + 0.49 * q],
+        [-1.0 - raw[:, Col.PENETRATION] / ell, 1.0 + margin / ell, 0.5 + 0.49 * q],
         default=0.5 * np.exp(-gap / ell),
     )
 
 
 def _batch_from_raw(shape: ConvexShape, raw: np.ndarray) -> CageEvaluationBatch:
     return CageEvaluationBatch(
-        valid=raw[:, 0] > 0,
-        penetration=raw[:, 1].copy(),
-        translational=raw[:, 3] > 0,
-        complete=raw[:, 4] > 0,
-        margin=raw[:, 2].copy(),
-        rotation_range=raw[:, 5:7].copy(),
-        escape_angle=raw[:, 7:9].copy(),
+        valid=raw[:, Col.VALID] > 0,
+        penetration=raw[:, Col.PENETRATION].copy(),
+        translational=raw[:, Col.TRANSLATIONAL] > 0,
+        complete=raw[:, Col.COMPLETE] > 0,
+        margin=raw[:, Col.MARGIN].copy(),
+        rotation_range=raw[:, ROTATION_RANGE],  # fancy indexing: a copy
+        escape_angle=raw[:, ESCAPE_ANGLE],
         score=_scores(shape, raw),
     )
 
@@ -238,9 +242,9 @@ def evaluate_batch(shape: ConvexShape, fingers) -> CageEvaluationBatch:
     >>> evaluate_batch(tri, np.zeros((0, 3, 2))).margin.shape
     (0,)
     """
-    shape = _check_shape(shape)
-    f = _as_fingers(fingers, batch=True)
-    raw = _run(shape, f - shape.centroid, True)
+    shape = check_shape(shape)
+    f = as_fingers(fingers, batch=True)
+    raw = run_kernel(shape, f - shape.centroid, Mode.COMPLETE)
     return _batch_from_raw(shape, raw)
 
 
@@ -265,10 +269,11 @@ def translational_batch(shape: ConvexShape, fingers) -> TranslationalBatch:
     >>> b.translational.tolist(), np.round(b.margin, 4).tolist()
     ([True], [0.0413])
     """
-    shape = _check_shape(shape)
-    f = _as_fingers(fingers, batch=True)
-    raw = _run(shape, f - shape.centroid, False)
-    return TranslationalBatch(raw[:, 0] > 0, raw[:, 1].copy(), raw[:, 3] > 0, raw[:, 2].copy())
+    shape = check_shape(shape)
+    f = as_fingers(fingers, batch=True)
+    raw = run_kernel(shape, f - shape.centroid, Mode.TRANSLATIONAL)
+    return TranslationalBatch(raw[:, Col.VALID] > 0, raw[:, Col.PENETRATION].copy(),
+                              raw[:, Col.TRANSLATIONAL] > 0, raw[:, Col.MARGIN].copy())
 
 
 def evaluate(shape: ConvexShape, fingers, *, complete_margin: bool = False) -> CageEvaluation:
@@ -293,22 +298,20 @@ def evaluate(shape: ConvexShape, fingers, *, complete_margin: bool = False) -> C
     >>> ev.valid, ev.translational, ev.complete, ev.margin
     (True, False, False, 0.0)
     """
-    shape = _check_shape(shape)
-    f = _as_fingers(fingers, batch=False)
-    raw = _run(shape, (f - shape.centroid)[None], True)
+    shape = check_shape(shape)
+    f = as_fingers(fingers, batch=False)
+    raw = run_kernel(shape, (f - shape.centroid)[None], Mode.COMPLETE)
     ev = _batch_from_raw(shape, raw)[0]
     reason = ""
     if not ev.valid:
-        local = f - shape.centroid
-        pens = [shape.finger_radius - float(K._sd_poly(shape.obj_vertices_local,
-                                                       shape.obj_normals, shape.obj_offsets,
-                                                       x, y)) for x, y in local]
+        t = shape._kernel_tables
+        pens = [shape.finger_radius - float(K.sd_poly(t.obj_vertices, t.obj_normals,
+                                                      t.obj_offsets, x, y))
+                for x, y in f - shape.centroid]
         worst = int(np.argmax(pens))
         reason = f"finger {worst} penetrates the object by {pens[worst]:.3g} m"
     cm = None
     if complete_margin:
-        from .margin import complete_breaking_margin
-
         cm = complete_breaking_margin(shape, f) if ev.complete else 0.0
     return CageEvaluation(ev.valid, reason, ev.penetration, ev.translational, ev.complete,
                           ev.margin, ev.rotation_range, ev.escape_angle, ev.score, cm)
@@ -324,10 +327,10 @@ def translational_cage(shape: ConvexShape, fingers) -> bool:
     >>> translational_cage(tri, [[0.05, -0.1], [0.075, 0.0433], [0.025, 0.0433]])
     False
     """
-    shape = _check_shape(shape)
-    f = _as_fingers(fingers, batch=False)
-    raw = _run(shape, (f - shape.centroid)[None], False)
-    return bool(raw[0, 3] > 0)
+    shape = check_shape(shape)
+    f = as_fingers(fingers, batch=False)
+    raw = run_kernel(shape, (f - shape.centroid)[None], Mode.TRANSLATIONAL)
+    return bool(raw[0, Col.TRANSLATIONAL] > 0)
 
 
 def complete_cage(shape: ConvexShape, fingers) -> bool:
@@ -354,7 +357,7 @@ def breaking_margin(shape: ConvexShape, fingers) -> float:
     ...                       [[0.05, -0.01], [0.11, 0.05], [0.05, 0.11]]), 6)
     0.0
     """
-    shape = _check_shape(shape)
-    f = _as_fingers(fingers, batch=False)
-    raw = _run(shape, (f - shape.centroid)[None], False)
-    return float(raw[0, 2])
+    shape = check_shape(shape)
+    f = as_fingers(fingers, batch=False)
+    raw = run_kernel(shape, (f - shape.centroid)[None], Mode.TRANSLATIONAL)
+    return float(raw[0, Col.MARGIN])

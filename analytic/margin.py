@@ -24,16 +24,15 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._raw import Col, Mode, run_kernel
 from .shape import ConvexShape
 
 __all__ = ["complete_breaking_margin"]
 
 
 def _complete_and_valid(shape: ConvexShape, fingers_world: np.ndarray) -> tuple[np.ndarray, ...]:
-    from .evaluator import _run
-
-    raw = _run(shape, fingers_world - shape.centroid, True)
-    return raw[:, 4] > 0, raw[:, 0] > 0, raw[:, 2]
+    raw = run_kernel(shape, fingers_world - shape.centroid, Mode.COMPLETE)
+    return raw[:, Col.COMPLETE] > 0, raw[:, Col.VALID] > 0, raw[:, Col.MARGIN]
 
 
 def complete_breaking_margin(shape: ConvexShape, fingers: np.ndarray, *,

@@ -1,4 +1,6 @@
-"""Object boundaries from a depth image, and K-curve normals (the paper's Section III).
+"""Object boundaries from a depth image (the paper's Section III). Its K-curve normals are
+geometry, in :mod:`analytic.geometry` (:func:`k_curve_normals` is re-exported here, where the
+tests and users import it).
 
 The paper picks objects off a table one at a time from a Kinect depth map: (1) take the peak
 pixel of the filtered depth map, (2) grow a region from it, (3) take the region's boundary as
@@ -38,6 +40,7 @@ import numpy as np
 from scipy import ndimage
 
 from analytic.camera import Camera
+from analytic.geometry import k_curve_normals, signed_area
 
 __all__ = [
     "Segment",
@@ -319,7 +322,7 @@ def segment_objects(
         if subpixel:
             xy = _subpixel_outline(camera, h_raw, (taken | explained) & ~mask, rows, cols, u,
                                    v, xy, top)
-        if _signed_area(xy) < 0:
+        if signed_area(xy) < 0:
             xy, rows, cols = xy[::-1], rows[::-1], cols[::-1]
         taken |= mask
         explained |= _sees_prism(camera, d_f, ray, h, free & ~mask, mask, xy, top, continuity_m)
@@ -361,76 +364,6 @@ def extract_boundary(depth: np.ndarray, camera: Camera, **kwargs) -> np.ndarray:
     return segs[0].boundary
 
 
-def k_curve_normals(boundary: np.ndarray, k: int = 5) -> np.ndarray:
-    """Outward unit normals of a boundary cloud from two K-curves (the paper's Section III).
-
-    Reading of the paper's ``1/4 (n^1_K1 + n^2_K1 + n^1_K2 + n^2_K2)``: at point ``i`` the
-    backward K-curve ``K1`` is the polyline ``p[i-k] -> p[i-m] -> p[i]`` and the forward K-curve
-    ``K2`` is ``p[i] -> p[i+m] -> p[i+k]``, with ``m = k // 2`` (indices modulo ``n``), so each
-    K-curve spans ``k`` points and has two edges. ``n^e_Kj`` is the unit normal of edge ``e`` of
-    ``Kj`` (the edge direction turned clockwise by 90 degrees, outward for a CCW boundary). The
-    normal is their mean, normalised. For ``k = 1`` each K-curve is a single edge, counted twice
-    (the mean of the two neighbouring edge normals). Zero-length edges (repeated points) add
-    nothing; if the four cancel, the normal of the chord ``p[i-k] -> p[i+k]`` is used. A
-    clockwise boundary gets its normals flipped, so they point outward either way.
-
-    Parameters
-    ----------
-    boundary : (n, 2) array
-        Ordered closed boundary, not closed (first point not repeated), metres.
-    k : int
-        K-curve span in points, ``1 <= k < n / 2``.
-
-    Returns
-    -------
-    (n, 2) float array
-        Unit outward normals.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> t = np.linspace(0, 2 * np.pi, 24, endpoint=False)
-    >>> circle = np.stack([np.cos(t), np.sin(t)], axis=1)
-    >>> bool(np.allclose(k_curve_normals(circle, k=3), circle))
-    True
-    >>> bool(np.allclose(k_curve_normals(circle[::-1], k=3), circle[::-1]))  # clockwise too
-    True
-    >>> k_curve_normals(circle, k=12)
-    Traceback (most recent call last):
-    ...
-    ValueError: k must satisfy 1 <= k < n / 2 = 12.0, got k=12
-    """
-    from analytic.shape import _as_points
-
-    p = _as_points(boundary, "boundary")
-    n = p.shape[0]
-    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 1 <= k < n / 2:
-        raise ValueError(f"k must satisfy 1 <= k < n / 2 = {n / 2}, got k={k!r}")
-    k = int(k)
-    area = _signed_area(p)
-    if area == 0:
-        raise ValueError("boundary encloses no area (collinear points); normals are undefined")
-    i = np.arange(n)
-    m = k // 2
-    if m == 0:
-        edges = [(i - 1, i), (i - 1, i), (i, i + 1), (i, i + 1)]
-    else:
-        edges = [(i - k, i - m), (i - m, i), (i, i + m), (i + m, i + k)]
-    total = np.zeros((n, 2))
-    for a, b in edges:
-        total += _unit_right_normal(p[b % n] - p[a % n])
-    total /= 4.0
-    norm = np.linalg.norm(total, axis=1)
-    bad = norm < 1e-12
-    if np.any(bad):
-        total[bad] = _unit_right_normal(p[(i[bad] + k) % n] - p[(i[bad] - k) % n])
-        norm = np.linalg.norm(total, axis=1)
-        if np.any(norm < 1e-12):
-            raise ValueError("degenerate boundary: the K-curves of some point have no direction")
-    normals = total / norm[:, None]
-    return normals if area > 0 else -normals
-
-
 # --------------------------------------------------------------------------- helpers
 def _positive(x, name: str) -> float:
     try:
@@ -454,18 +387,6 @@ def _default_min_pixels(camera: Camera) -> int:
     if not np.isfinite(z):  # the optical axis misses the table: fall back to the fixed count
         return _MIN_PIXELS
     return max(_MIN_PIXELS, int(np.ceil(_MIN_AREA_M2 * camera.fx * camera.fy / z**2)))
-
-
-def _signed_area(p: np.ndarray) -> float:
-    x, y = p[:, 0], p[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
-
-
-def _unit_right_normal(e: np.ndarray) -> np.ndarray:
-    """(n, 2) unit normals to the right of edge vectors ``e`` (outward for CCW); 0 for e = 0."""
-    length = np.linalg.norm(e, axis=1, keepdims=True)
-    nrm = np.stack([e[:, 1], -e[:, 0]], axis=1)
-    return np.divide(nrm, length, out=np.zeros_like(nrm), where=length > 0)
 
 
 def _nan_median(d: np.ndarray, size: int) -> np.ndarray:
@@ -664,7 +585,7 @@ def _subpixel_outline(camera, h, blocked_px, rows, cols, u, v, xy, top) -> np.nd
     span = min(_NORMAL_SPAN, max(1, (n - 1) // 2))
     chord = np.roll(xy, -span, axis=0) - np.roll(xy, span, axis=0)
     outward = np.stack([chord[:, 1], -chord[:, 0]], axis=1)  # right of the chord: CCW outward
-    if _signed_area(xy) < 0:
+    if signed_area(xy) < 0:
         outward = -outward
     use_half = np.sum((p_half - p_top) * outward, axis=1) < 0
     refined = np.where(use_half[:, None], p_half, p_top)

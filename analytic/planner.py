@@ -38,9 +38,11 @@ import numpy as np
 
 from . import _planner_kernels as PK
 from .evaluator import CageEvaluation, evaluate, evaluate_batch
-from .shape import ConvexShape, _as_points
+from .geometry import as_points, k_curve_normals
+from .shape import ConvexShape
 
-__all__ = ["CagePlan", "plan_cage", "boundary_cloud", "project_to_hull"]
+__all__ = ["CagePlan", "plan_cage", "boundary_cloud", "project_to_hull", "pair_tables",
+           "caging_triplets"]
 
 _METHODS = ("lemma1", "normals")
 _BALANCES = ("max_min", "min_max")
@@ -179,11 +181,29 @@ def pair_tables(shape: ConvexShape, fingers_world: np.ndarray):
     Exp. (5) term ``V (m, m)`` (metres), whether its C-obstacles overlap ``OK (m, m)``, and a
     point of their intersection ``(Xx, Xy)`` (see :mod:`analytic._planner_kernels`).
     """
-    t = shape.kernel_tables
     P = np.ascontiguousarray(np.asarray(fingers_world, dtype=float) - shape.centroid)
-    V, OK, Xx, Xy = PK.pair_tables(P, t[0], t[6], t[4], t[5], t[7], t[11], t[12], t[13],
-                                   t[14], t[15])
+    V, OK, Xx, Xy = PK.pair_tables(P, shape._kernel_tables)
     return P, V, OK, Xx, Xy
+
+
+def caging_triplets(shape: ConvexShape, fingers_world, min_exp5: float, *,
+                    limit: int = 1_000_000) -> tuple[int, np.ndarray]:
+    """The Lemma 1 caging triplets of candidate finger positions ``(m, 2)`` (world, metres)
+    whose Exp. (5) is at least ``min_exp5`` metres: the search of :func:`plan_cage`, exhaustive.
+
+    Returns ``(count, triplets)``: how many there are, and the first ``min(count, limit)`` as
+    ``(a, b, c)`` index rows into ``fingers_world`` (``a < b < c``, in the search's order).
+
+    >>> tri = ConvexShape([[0, 0], [0.1, 0], [0.05, 0.0866]])
+    >>> n, trip = caging_triplets(tri, [[0.05, 0.0], [0.075, 0.0433], [0.025, 0.0433]], 0.04)
+    >>> n, trip.tolist()
+    (1, [[0, 1, 2]])
+    """
+    P, V, OK, Xx, Xy = pair_tables(shape, fingers_world)
+    Dm = np.linalg.norm(P[:, None] - P[None], axis=-1)
+    _, _, _, size, stored = PK.best_in_region(V, OK, Xx, Xy, Xx, Xy, Dm, float(min_exp5), True,
+                                              int(limit))
+    return int(size), stored
 
 
 def plan_cage(boundary, *, method: str = "lemma1", region: float = 1.0,
@@ -244,7 +264,7 @@ def plan_cage(boundary, *, method: str = "lemma1", region: float = 1.0,
         hull's perimeter: a shuffled cloud), since the K-curve normals need neighbours.
     """
     t0 = time.perf_counter()
-    b = _as_points(boundary, "boundary")
+    b = as_points(boundary, "boundary")
     if method not in _METHODS:
         raise ValueError(f"method must be one of {_METHODS}, got {method!r}")
     if balance not in _BALANCES:
@@ -256,9 +276,9 @@ def plan_cage(boundary, *, method: str = "lemma1", region: float = 1.0,
     if not (np.isfinite(clearance) and clearance >= 0):
         raise ValueError(f"clearance must be a finite number >= 0 metres, got {clearance}")
     if objective == "robust":
-        from .robust import _check_sigma
+        from .robust import check_sigma
 
-        sigma = _check_sigma(sigma)
+        sigma = check_sigma(sigma)
     shape = ConvexShape(b, finger_radius=finger_radius)
     if method == "normals":
         _check_ordered(b, shape)
@@ -274,8 +294,6 @@ def plan_cage(boundary, *, method: str = "lemma1", region: float = 1.0,
     P, V, OK, Xx, Xy = pair_tables(shape, cand)
     Tx, Ty = Xx, Xy  # Lemma 1's pair points are symmetric
     if method == "normals":
-        from .perception import k_curve_normals
-
         k = max(1, min(int(k_normals), (n - 1) // 2))
         N = k_curve_normals(b, k=k)[idx]
         m = len(idx)

@@ -99,7 +99,8 @@ def plot_plan(ax, plan, boundary, *, normals=None, finger_radius: float = 0.0,
     plot_placement(ax, shape, plan.fingers, ev, boundary=boundary, normals=normals,
                    title=title)
     if plan.fingers is not None and show_cc:
-        d = np.vstack([shape.obj_diff_vertices, shape.obj_diff_vertices[:1]])
+        odv = shape._kernel_tables.obj_diff_vertices
+        d = np.vstack([odv, odv[:1]])
         for p, c in zip(plan.fingers, ("tab:red", "tab:green", "tab:blue")):
             ax.plot(d[:, 0] + p[0], d[:, 1] + p[1], color=c, lw=0.6, ls="--", zorder=2)
     if title is None:

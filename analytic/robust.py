@@ -43,15 +43,17 @@ import math
 
 import numpy as np
 
-from .evaluator import _as_fingers, _check_shape, complete_verdicts
-from .shape import ConvexShape
+from .evaluator import as_fingers, complete_verdicts
+from .shape import ConvexShape, check_shape
 
-__all__ = ["robust_success", "robust_success_batch", "finger_errors", "success_stderr"]
+__all__ = ["robust_success", "robust_success_batch", "finger_errors", "success_stderr",
+           "check_sigma", "complete_fraction"]
 
 _CHUNK = 1 << 15  # placements per evaluator call (bounds memory)
 
 
-def _check_sigma(sigma) -> float:
+def check_sigma(sigma) -> float:
+    """``sigma`` as a float, if it is a finite number > 0 (metres), else ValueError."""
     try:
         s = float(sigma)
     except (TypeError, ValueError):
@@ -77,15 +79,16 @@ def finger_errors(sigma: float, samples: int = 256, seed: int | np.random.Genera
     >>> finger_errors(0.001, 4, seed=0).shape
     (4, 3, 2)
     """
-    s = _check_sigma(sigma)
+    s = check_sigma(sigma)
     n = _check_samples(samples)
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
     return rng.normal(0.0, s, size=(n, 3, 2))
 
 
-def _complete_fraction(shape: ConvexShape, fingers: np.ndarray, eps: np.ndarray) -> np.ndarray:
+def complete_fraction(shape: ConvexShape, fingers: np.ndarray, eps: np.ndarray) -> np.ndarray:
     """(K,) fraction of the draws ``eps (S, 3, 2)`` under which ``fingers (K, 3, 2)`` stays a
-    valid complete cage."""
+    valid complete cage: :func:`robust_success_batch` without its input checks (for searches
+    that score many placements on the same draws)."""
     k, s = len(fingers), len(eps)
     out = np.empty(k)
     per = max(1, _CHUNK // s)
@@ -113,12 +116,12 @@ def robust_success_batch(shape: ConvexShape, fingers, sigma: float, *, samples: 
     >>> robust_success_batch(tri, np.concatenate([f, f + 0.3]), 0.001, samples=32).tolist()
     [0.9375, 0.0]
     """
-    shape = _check_shape(shape)
-    f = _as_fingers(fingers, batch=True)
+    shape = check_shape(shape)
+    f = as_fingers(fingers, batch=True)
     if errors is None:
         eps = finger_errors(sigma, samples, seed)
     else:
-        _check_sigma(sigma)
+        check_sigma(sigma)
         eps = np.asarray(errors, dtype=float)
         if eps.ndim != 3 or eps.shape[1:] != (3, 2) or len(eps) == 0:
             raise ValueError(f"errors must have shape (S >= 1, 3, 2) metres, got {eps.shape}")
@@ -126,7 +129,7 @@ def robust_success_batch(shape: ConvexShape, fingers, sigma: float, *, samples: 
             raise ValueError("errors contain NaN or inf")
     if len(f) == 0:
         return np.zeros(0)
-    return _complete_fraction(shape, f, eps)
+    return complete_fraction(shape, f, eps)
 
 
 def robust_success(shape: ConvexShape, fingers, sigma: float, *, samples: int = 256,
@@ -149,7 +152,7 @@ def robust_success(shape: ConvexShape, fingers, sigma: float, *, samples: int = 
     ...
     ValueError: sigma must be a finite number > 0 metres ...
     """
-    f = _as_fingers(fingers, batch=False)
+    f = as_fingers(fingers, batch=False)
     return float(robust_success_batch(shape, f[None], sigma, samples=samples, seed=seed)[0])
 
 

@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .evaluator import complete_verdicts
-from .robust import _complete_fraction, finger_errors
+from .robust import complete_fraction, finger_errors
 from .shape import ConvexShape
 
 __all__ = ["RobustSearchResult", "SearchSettings", "clearance_lower_bound", "robust_search"]
@@ -89,7 +89,8 @@ def clearance_lower_bound(shape: ConvexShape, fingers: np.ndarray) -> np.ndarray
     edge constraint ``max_k (n_k . p - h_k)``; negative inside.
     """
     local = np.asarray(fingers, dtype=float) - shape.centroid  # (K, 3, 2)
-    n, h = shape.eval_normals, shape.eval_offsets  # dilated object, local frame
+    t = shape._kernel_tables
+    n, h = t.eval_normals, t.eval_offsets  # dilated object, local frame
     return (local @ n.T - h).max(axis=-1)
 
 
@@ -143,14 +144,14 @@ def robust_search(shape: ConvexShape, cand: np.ndarray, nrm: np.ndarray,
         sel = rng.permutation(n_complete)[:st.screen]
         pool, margin = pool[sel], margin[sel]
     eps = finger_errors(sigma, st.screen_samples, np.random.default_rng([int(seed), 2]))
-    p = _complete_fraction(shape, pool, eps)
+    p = complete_fraction(shape, pool, eps)
     evals += len(pool) * len(eps)
     top = np.lexsort((-margin, -p))[:st.elites]
     pop = pool[top]
 
     # refinement: elitist evolution strategy on common draws
     eps = finger_errors(sigma, st.search_samples, np.random.default_rng([int(seed), 3]))
-    score = _complete_fraction(shape, pop, eps)
+    score = complete_fraction(shape, pop, eps)
     evals += len(pop) * len(eps)
     step = st.step_sigmas * sigma
     for _ in range(st.rounds):
@@ -160,7 +161,7 @@ def robust_search(shape: ConvexShape, cand: np.ndarray, nrm: np.ndarray,
         kids = kids + rng.normal(0.0, step, size=kids.shape)
         kids = kids[_clear(shape, kids, clearance)]
         if len(kids):
-            ks = _complete_fraction(shape, kids, eps)
+            ks = complete_fraction(shape, kids, eps)
             evals += len(kids) * len(eps)
             allp = np.concatenate([pop, kids])
             alls = np.concatenate([score, ks])
@@ -176,11 +177,11 @@ def robust_search(shape: ConvexShape, cand: np.ndarray, nrm: np.ndarray,
     if len(final) == 0:
         return RobustSearchResult(None, 0.0, 0.0, n_complete, evals)
     eps = finger_errors(sigma, st.final_samples, np.random.default_rng([int(seed), 4]))
-    fs = _complete_fraction(shape, final, eps)
+    fs = complete_fraction(shape, final, eps)
     evals += len(final) * len(eps)
     k = int(np.argmax(fs))
     eps = finger_errors(sigma, st.final_samples, np.random.default_rng([int(seed), 5]))
-    fresh = float(_complete_fraction(shape, final[k:k + 1], eps)[0])
+    fresh = float(complete_fraction(shape, final[k:k + 1], eps)[0])
     evals += len(eps)
     return RobustSearchResult(final[k].copy(), fresh, float(fs[k]), n_complete, evals)
 

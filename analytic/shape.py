@@ -2,9 +2,10 @@
 
 A :class:`ConvexShape` holds the object (a convex polygon, metres, world frame, at its current
 pose), the finger radius, and the tables the evaluator's kernels read: the polygon the cage tests
-run on (the object dilated by the finger radius), its edge normals and offsets, and its
-difference body ``D = A + (-A)`` with, for every vertex of ``D``, the two object vertices whose
-difference it is.
+run on (the object dilated by the finger radius, public as :attr:`ConvexShape.eval_vertices`),
+its edge normals and offsets, and its difference body ``D = A + (-A)`` with, for every vertex of
+``D``, the two object vertices whose difference it is. The tables are internal: one named tuple,
+``shape._kernel_tables`` (:class:`analytic._kernels.KernelTables`), that the kernels read by name.
 
 Example
 -------
@@ -23,32 +24,16 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
-__all__ = ["ConvexShape", "ARC_SEGMENTS_PER_TURN"]
+from ._kernels import KernelTables
+from .geometry import as_points, signed_area
+
+__all__ = ["ConvexShape", "ARC_SEGMENTS_PER_TURN", "check_shape"]
 
 #: Disc fingers dilate the object by their radius; each rounded corner of the dilated object is
 #: approximated by chords inscribed in its arc, at most ``2 pi / ARC_SEGMENTS_PER_TURN`` radians
 #: each. The chords' sagitta is at most ``r (1 - cos(pi / 32)) = 0.0048 r`` (24 um for a 5 mm
 #: finger). Exp. (5) never uses the chords: it is exact.
 ARC_SEGMENTS_PER_TURN = 32
-
-
-def _as_points(vertices, name: str = "vertices") -> np.ndarray:
-    try:
-        pts = np.array(vertices, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be an (N, 2) array of numbers: {exc}") from None
-    if pts.ndim != 2 or pts.shape[1] != 2:
-        raise ValueError(f"{name} must have shape (N, 2), got {pts.shape}")
-    if pts.shape[0] < 3:
-        raise ValueError(f"{name} needs at least 3 points, got {pts.shape[0]}")
-    if not np.all(np.isfinite(pts)):
-        raise ValueError(f"{name} contains NaN or inf; all coordinates must be finite metres")
-    return pts
-
-
-def _signed_area(poly: np.ndarray) -> float:
-    x, y = poly[:, 0], poly[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
 
 
 def _is_convex_polygon(pts: np.ndarray) -> bool:
@@ -215,15 +200,10 @@ class ConvexShape:
     ValueError: strict=True: the vertices do not form a strictly convex polygon in the given ...
     """
 
-    __slots__ = (
-        "vertices", "finger_radius", "centroid", "area", "diameter", "eval_vertices",
-        "eval_normals", "eval_offsets", "eval_angles", "diff_vertices", "diff_i", "diff_j",
-        "obj_vertices_local", "obj_normals", "obj_offsets", "obj_diff_vertices", "diff_normals",
-        "diff_offsets", "obj_diff_normals", "obj_diff_offsets", "kernel_tables",
-    )
+    __slots__ = ("vertices", "finger_radius", "centroid", "area", "diameter", "_kernel_tables")
 
     def __init__(self, vertices, *, finger_radius: float = 0.0, strict: bool = False) -> None:
-        pts = _as_points(vertices)
+        pts = as_points(vertices)
         r = float(finger_radius)
         if not np.isfinite(r) or r < 0:
             raise ValueError("finger_radius must be a finite number >= 0 metres, "
@@ -238,10 +218,10 @@ class ConvexShape:
             raise ValueError("the points are collinear: a convex shape needs at least three "
                              "non-collinear points") from None
         poly = pts[hull.vertices]  # scipy gives 2-D hull vertices counter-clockwise
-        if _signed_area(poly) < 0:
+        if signed_area(poly) < 0:
             poly = poly[::-1]
         poly = _clean(poly, _MIN_EDGE_REL * span)
-        area = _signed_area(poly - poly.mean(axis=0))  # about a local origin, see below
+        area = signed_area(poly - poly.mean(axis=0))  # about a local origin, see below
         if not area > 1e-12 * span * span:
             raise ValueError(f"the shape has zero area ({area:.3g} m^2): points are (nearly) "
                              "collinear")
@@ -268,29 +248,36 @@ class ConvexShape:
         dn, dw, _ = _edge_frames(dv)
         odn, odw, _ = _edge_frames(odv)
 
+        def frozen(a: np.ndarray) -> np.ndarray:
+            a = np.ascontiguousarray(a)
+            a.setflags(write=False)
+            return a
+
         values = {
-            "vertices": poly, "finger_radius": r, "centroid": centroid, "area": float(area),
+            "vertices": frozen(poly), "finger_radius": r, "centroid": frozen(centroid),
+            "area": float(area),
             "diameter": float(np.max(np.linalg.norm(poly[:, None] - poly[None], axis=-1))),
-            "eval_vertices": ev, "eval_normals": n, "eval_offsets": h, "eval_angles": ang,
-            "diff_vertices": dv, "diff_i": di, "diff_j": dj,
-            "obj_vertices_local": local, "obj_normals": on, "obj_offsets": oh,
-            "obj_diff_vertices": odv, "diff_normals": dn, "diff_offsets": dw,
-            "obj_diff_normals": odn, "obj_diff_offsets": odw,
+            # internal: the evaluator's and the planner's kernels read these by name
+            "_kernel_tables": KernelTables(
+                r=r, obj_vertices=frozen(local), obj_normals=frozen(on), obj_offsets=frozen(oh),
+                obj_diff_normals=frozen(odn), obj_diff_offsets=frozen(odw),
+                obj_diff_vertices=frozen(odv), eval_vertices=frozen(ev), eval_normals=frozen(n),
+                eval_offsets=frozen(h), eval_angles=frozen(ang), diff_vertices=frozen(dv),
+                diff_i=frozen(di), diff_j=frozen(dj), diff_normals=frozen(dn),
+                diff_offsets=frozen(dw)),
         }
         for key, val in values.items():
-            if isinstance(val, np.ndarray):
-                val = np.ascontiguousarray(val)
-                val.setflags(write=False)
             object.__setattr__(self, key, val)
-        # argument tuple of analytic._kernels.evaluate_kernel after (fingers, do_complete)
-        object.__setattr__(self, "kernel_tables", (
-            r, self.obj_vertices_local, self.obj_normals, self.obj_offsets,
-            self.obj_diff_normals, self.obj_diff_offsets, self.obj_diff_vertices,
-            self.eval_vertices, self.eval_normals, self.eval_offsets, self.eval_angles,
-            self.diff_vertices, self.diff_i, self.diff_j, self.diff_normals, self.diff_offsets))
 
     def __setattr__(self, key, value):
         raise AttributeError("ConvexShape is immutable; build a new one")
+
+    @property
+    def eval_vertices(self) -> np.ndarray:
+        """The polygon the cage tests run on: the object dilated by the finger radius (its
+        rounded corners as inscribed chords), ``(E, 2)``, CCW, metres, in the object frame
+        (world minus :attr:`centroid`); read-only."""
+        return self._kernel_tables.eval_vertices
 
     @property
     def n_vertices(self) -> int:
@@ -312,3 +299,18 @@ class ConvexShape:
     def __repr__(self) -> str:
         return (f"ConvexShape({self.n_vertices} vertices, area={self.area:.4g} m^2, "
                 f"finger_radius={self.finger_radius:g} m)")
+
+
+def check_shape(shape) -> ConvexShape:
+    """``shape`` itself if it is a :class:`ConvexShape`, else ValueError (the check of the
+    public functions that take a shape).
+
+    >>> check_shape([[0, 0], [1, 0], [0, 1]])  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: shape must be an analytic.ConvexShape, got list; build one with ...
+    """
+    if not isinstance(shape, ConvexShape):
+        raise ValueError(f"shape must be an analytic.ConvexShape, got {type(shape).__name__}; "
+                         "build one with ConvexShape(vertices)")
+    return shape

@@ -25,7 +25,7 @@ import numpy as np
 from analytic import ConvexShape, evaluate
 from analytic.camera import Camera
 from analytic.perception import extract_boundary
-from analytic.planner import boundary_cloud, pair_tables, plan_cage, project_to_hull
+from analytic.planner import boundary_cloud, caging_triplets, plan_cage, project_to_hull
 
 REGIONS = (1.0, 0.9, 0.8)
 
@@ -45,18 +45,13 @@ def edge_position(shape: ConvexShape, p: np.ndarray) -> tuple[int, float]:
 
 def fig7_analysis(polygon, n_points: int):
     """Maximal Exp. (5) regions on each edge vs the altitude feet. Returns (text, data)."""
-    from analytic import _planner_kernels as PK
-
     shape = ConvexShape(polygon)
     v = shape.vertices
     cloud = boundary_cloud(v, n_points)
     plan = plan_cage(cloud)
     q, _ = project_to_hull(shape, cloud)
     # all triplets within 1e-9 relative of the maximum: the plateau of Exp. (5)
-    P, V, OK, Xx, Xy = pair_tables(shape, q)
-    Dm = np.linalg.norm(P[:, None] - P[None], axis=-1)
-    _, _, _, size, trip = PK.best_in_region(V, OK, Xx, Xy, Xx, Xy, Dm,
-                                            plan.exp5 * (1 - 1e-9), True, 1_000_000)
+    size, trip = caging_triplets(shape, q, plan.exp5 * (1 - 1e-9), limit=1_000_000)
     spans: dict[int, list[float]] = {}
     for i in np.unique(trip.ravel()):
         k, tt = edge_position(shape, q[i])

@@ -8,8 +8,8 @@ import importlib
 import pytest
 
 MODULES = ["analytic", "analytic.camera", "analytic.shape", "analytic.evaluator",
-           "analytic.margin", "analytic.planner", "analytic.perception", "analytic.plotting",
-           "analytic.robust"]
+           "analytic.geometry", "analytic.margin", "analytic.planner", "analytic.perception",
+           "analytic.plotting", "analytic.robust"]
 
 
 @pytest.mark.parametrize("name", MODULES)

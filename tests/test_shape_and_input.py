@@ -149,7 +149,7 @@ def test_near_duplicate_and_near_collinear_hull_points_are_merged():
         assert s.n_vertices == 40
         ev = s.eval_vertices
         edges = np.linalg.norm(np.roll(ev, -1, axis=0) - ev, axis=1)
-        assert edges.min() > 1e-9 and np.all(np.diff(s.eval_angles) > 0)
+        assert edges.min() > 1e-9 and np.all(np.diff(s._kernel_tables.eval_angles) > 0)
         for clearance in (0.0, 0.002):
             plan = plan_cage(cloud, finger_radius=r, clearance=clearance, max_points=32)
             assert plan.fingers is not None and plan.evaluation is not None

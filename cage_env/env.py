@@ -80,7 +80,7 @@ from .defaults import DEFAULT_FINGER_RADIUS_M, DEFAULT_HEIGHT_RANGE_M
 from .distractors import sample_distractors
 from .objects import FAMILY_NAMES, ConvexObject, ObjectSampler, named_object, valid_object_names
 from .reward import REWARD_MODES, OracleMargins, reward_terms
-from .scene import _CAM_FAR_M, _CAM_NEAR_M, MAX_IMAGE_SIDE, RING, CageScene, resample_ring
+from .scene import CAM_FAR_M, CAM_NEAR_M, MAX_IMAGE_SIDE, RING, CageScene, resample_ring
 from .sensor import SensorConfig, apply_sensor_noise, encode_height_uint8, height_above_table
 
 __all__ = ["ThreeFingerCageEnv"]
@@ -215,9 +215,9 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
         if not (is_real(fov_y_rad) and 0 < fov_y_rad < np.pi):
             raise ValueError(f"fov_y_rad must be a finite angle in radians in (0, pi), got "
                              f"{fov_y_rad!r}")
-        if not (is_real(camera_height_m) and _CAM_NEAR_M < camera_height_m < _CAM_FAR_M):
+        if not (is_real(camera_height_m) and CAM_NEAR_M < camera_height_m < CAM_FAR_M):
             raise ValueError(f"camera_height_m must be a finite number of metres in "
-                             f"({_CAM_NEAR_M}, {_CAM_FAR_M}) (the depth camera's clipping "
+                             f"({CAM_NEAR_M}, {CAM_FAR_M}) (the depth camera's clipping "
                              f"range), got {camera_height_m!r}")
         if not is_pair(camera_target_xy):
             raise ValueError(f"camera_target_xy must be (x_m, y_m), two finite numbers, got "
@@ -315,7 +315,7 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
         if obs_mode == "uint8":
             self.observation_space = spaces.Box(0, 255, (height, width, 1), np.uint8)
         else:
-            self.observation_space = spaces.Box(0.0, _CAM_FAR_M, (height, width, 1), np.float32)
+            self.observation_space = spaces.Box(0.0, CAM_FAR_M, (height, width, 1), np.float32)
         # analytic.ConvexShape per object outline (object frame), oldest dropped first.
         self._shapes: dict[bytes, object] = {}
         self._rings: dict[bytes, tuple] = {}
@@ -426,7 +426,7 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
             h = height_above_table(depth, ray_z, cam.position[2] - cam.table_height_m)
             obs = encode_height_uint8(h, self.height_range_m)[..., None]
         else:
-            obs = np.clip(depth, 0.0, _CAM_FAR_M)[..., None]
+            obs = np.clip(depth, 0.0, CAM_FAR_M)[..., None]
         self._obj, self._pose, self._poly, self._obs = obj, pose, poly, obs
         ring_local, self._ring_mask = self._ring_of(obj)
         self._ring = obj.at_pose_points(ring_local, pose)

@@ -175,7 +175,7 @@ class ConvexObject:
             hull = pts[ConvexHull(pts).vertices]
         except Exception as err:  # qhull: degenerate (collinear) input
             raise ValueError(f"object vertices span no area: {err}") from None
-        hull = shapes._centred_ccw(hull)
+        hull = shapes.centred_ccw(hull)
         return cls(name, "custom", hull, height_m, (), not shapes.is_parallelogram(hull))
 
 
@@ -292,7 +292,7 @@ def draw_family(family: str, split: str, rng: np.random.Generator) -> ConvexObje
 # ---------------------------------------------------------------------------- named objects
 def _chamfered_box(w, h, c):
     x, y = 0.5 * w, 0.5 * h
-    return shapes._centred_ccw(np.array([
+    return shapes.centred_ccw(np.array([
         [x, -y + c], [x, y - c], [x - c, y], [-x + c, y],
         [-x, y - c], [-x, -y + c], [-x + c, -y], [x - c, -y]]))
 
@@ -319,9 +319,9 @@ _REFERENCE = {
     "disc": (shapes.ellipse(0.05, 0.05), 0.03, True),
     "equilateral_triangle": (shapes.triangle_from_angles([np.pi / 3] * 3, 0.12), 0.03, True),
     "square": (shapes.regular_polygon(4, 0.05 * np.sqrt(2)), 0.03, False),
-    "rectangle": (shapes._centred_ccw(np.array([[0, 0], [0.12, 0], [0.12, 0.06], [0, 0.06]])),
+    "rectangle": (shapes.centred_ccw(np.array([[0, 0], [0.12, 0], [0.12, 0.06], [0, 0.06]])),
                   0.03, False),
-    "parallelogram": (shapes._centred_ccw(np.array([[0, 0], [0.1, 0], [0.13, 0.06], [0.03, 0.06]])),
+    "parallelogram": (shapes.centred_ccw(np.array([[0, 0], [0.1, 0], [0.13, 0.06], [0.03, 0.06]])),
                       0.03, False),
 }
 

@@ -47,7 +47,7 @@ DISTRACTOR_RING = 32
 FINGER_LENGTH_M = 0.12  # (metres) visible length of a finger cylinder, from the table up
 _PARKED = np.array([100.0, 0.0, 0.0])  # (metres) far outside every view
 _HIDDEN_GROUP = 5  # geom group not rendered
-_CAM_NEAR_M, _CAM_FAR_M = 0.01, 5.0  # (metres) clipping planes (the model extent is 1 m)
+CAM_NEAR_M, CAM_FAR_M = 0.01, 5.0  # (metres) clipping planes (the model extent is 1 m)
 
 
 def resample_ring(poly: np.ndarray, n: int, return_mask: bool = False):
@@ -218,7 +218,7 @@ class CageScene:
 <mujoco model="three_finger_cage">
   <statistic extent="1" center="0 0 0"/>
   <visual>
-    <map znear="{_CAM_NEAR_M}" zfar="{_CAM_FAR_M}"/>
+    <map znear="{CAM_NEAR_M}" zfar="{CAM_FAR_M}"/>
     <global offwidth="{off_w}" offheight="{off_h}"/>
     <headlight ambient="0.3 0.3 0.3" diffuse="0.4 0.4 0.4" specular="0 0 0"/>
   </visual>

@@ -24,6 +24,7 @@ import numpy as np
 
 __all__ = [
     "CURVE_SEGMENTS",
+    "centred_ccw",
     "diameter",
     "ellipse",
     "egg",
@@ -99,7 +100,8 @@ def is_parallelogram(poly: np.ndarray, tol_rad: float = np.deg2rad(5.0)) -> bool
     return bool(parallel(ang[0], ang[2]) and parallel(ang[1], ang[3]))
 
 
-def _centred_ccw(poly: np.ndarray) -> np.ndarray:
+def centred_ccw(poly: np.ndarray) -> np.ndarray:
+    """The polygon ``(n, 2)`` counter-clockwise, translated so that its area centroid is 0."""
     poly = np.asarray(poly, dtype=float)
     if polygon_area(poly) < 0:
         poly = poly[::-1]
@@ -112,13 +114,13 @@ def regular_polygon(n: int, circumradius_m: float, phase_rad: float = np.pi / 4)
     if n < 3:
         raise ValueError(f"a polygon needs n >= 3 vertices, got {n}")
     t = phase_rad + 2 * np.pi * np.arange(n) / n
-    return _centred_ccw(circumradius_m * np.stack([np.cos(t), np.sin(t)], axis=1))
+    return centred_ccw(circumradius_m * np.stack([np.cos(t), np.sin(t)], axis=1))
 
 
 def ellipse(a_m: float, b_m: float, n: int = CURVE_SEGMENTS) -> np.ndarray:
     """Inscribed ``n``-gon of the ellipse with semi-axes ``a_m`` (along x) and ``b_m``."""
     t = 2 * np.pi * np.arange(n) / n
-    return _centred_ccw(np.stack([a_m * np.cos(t), b_m * np.sin(t)], axis=1))
+    return centred_ccw(np.stack([a_m * np.cos(t), b_m * np.sin(t)], axis=1))
 
 
 def egg(length_m: float, width_m: float, taper: float = 0.15, n: int = CURVE_SEGMENTS):
@@ -127,7 +129,7 @@ def egg(length_m: float, width_m: float, taper: float = 0.15, n: int = CURVE_SEG
     t = 2 * np.pi * np.arange(n) / n
     x = 0.5 * length_m * np.cos(t)
     y = 0.5 * width_m * np.sin(t) * (1.0 + taper * np.cos(t))
-    return _centred_ccw(np.stack([x, y], axis=1))
+    return centred_ccw(np.stack([x, y], axis=1))
 
 
 def rounded_rectangle(w_m: float, h_m: float, r_m: float, per_corner: int = 8) -> np.ndarray:
@@ -144,7 +146,7 @@ def rounded_rectangle(w_m: float, h_m: float, r_m: float, per_corner: int = 8) -
     poly = np.concatenate(pts)
     # Drop repeated points where two arcs meet (r = half a side): keep the outline strict.
     keep = np.linalg.norm(poly - np.roll(poly, 1, axis=0), axis=1) > 1e-9
-    return _centred_ccw(poly[keep])
+    return centred_ccw(poly[keep])
 
 
 def stadium(length_m: float, width_m: float, per_cap: int = 12) -> np.ndarray:
@@ -156,7 +158,7 @@ def stadium(length_m: float, width_m: float, per_cap: int = 12) -> np.ndarray:
     t2 = t1 + np.pi
     right = np.stack([c + r * np.cos(t1), r * np.sin(t1)], axis=1)
     left = np.stack([-c + r * np.cos(t2), r * np.sin(t2)], axis=1)
-    return _centred_ccw(np.concatenate([right, left]))
+    return centred_ccw(np.concatenate([right, left]))
 
 
 def triangle_from_angles(angles_rad, longest_side_m: float) -> np.ndarray:
@@ -171,7 +173,7 @@ def triangle_from_angles(angles_rad, longest_side_m: float) -> np.ndarray:
     c_len = s[2] * scale  # side from vertex A to B, opposite angle C
     b_len = s[1] * scale  # side from A to C
     p = np.array([[0.0, 0.0], [c_len, 0.0], [b_len * np.cos(a[0]), b_len * np.sin(a[0])]])
-    return _centred_ccw(p)
+    return centred_ccw(p)
 
 
 # ---------------------------------------------------------------------------- random
@@ -197,5 +199,5 @@ def valtr_polygon(n: int, diameter_m: float, rng: np.random.Generator) -> np.nda
     vy = rng.permutation(components(rng.random(n)))
     order = np.argsort(np.arctan2(vy, vx))
     pts = np.cumsum(np.stack([vx[order], vy[order]], axis=1), axis=0)
-    poly = _centred_ccw(pts)
+    poly = centred_ccw(pts)
     return poly * (diameter_m / diameter(poly))

@@ -8,10 +8,22 @@ Prints, for 64 x 64 observations with the Kinect noise on:
   steady state of training);
 - single process with ``object_pool_size=None`` (a fresh random shape every episode, which
   runs the robust planner on each draw for the set's robustness filter);
-- ``gymnasium.make_vec(..., vectorization_mode="async")`` with 2 workers (same-step autoreset,
-  so one vector step is one episode per worker), warm.
+- the vector envs, side by side in one run, warm, at K = 16 and K = 64 envs (catalogue of
+  ``--vec-pool`` shapes, so that K separate single envs can each precompute theirs quickly):
 
-Run: ``python -m experiments.bench_env`` (``--quick`` for a short run).
+  - native: ``gym.make_vec("ThreeFingerCage-v0", num_envs=K)``, the batched
+    :class:`cage_env.vector.ThreeFingerCageVectorEnv` (one process, one MuJoCo model and
+    renderer for the K envs);
+  - K single envs stepped one after the other in this process
+    (``vectorization_mode="sync"`` with same-step autoreset: K models, K GL contexts);
+  - async workers (``vectorization_mode="async"``, same-step autoreset, one env per worker
+    process): ``--workers`` of them, and K = 16 of them (64 processes are not started);
+
+  and the speed-up of each over the single-process, single-env rate (the warm row, measured
+  again with the same catalogue). One vector step is one episode per env.
+
+Run: ``python -m experiments.bench_env`` (``--quick`` for a short run, ``--smoke`` for the CI
+check that every row runs: a few episodes, K = 4, not a measurement).
 """
 
 from __future__ import annotations
@@ -20,6 +32,8 @@ import argparse
 import time
 
 import numpy as np
+
+ENV_ID = "ThreeFingerCage-v0"
 
 
 def _episodes_per_s(env, n: int, seed: int = 0) -> float:
@@ -40,7 +54,7 @@ def bench_single(n: int, pool: int | None = 1000) -> tuple[float, float]:
 
     import cage_env  # noqa: F401
 
-    env = gym.make("ThreeFingerCage-v0", object_pool_size=pool)
+    env = gym.make(ENV_ID, object_pool_size=pool)
     cold = _episodes_per_s(env, n, seed=1)
     env.unwrapped.precompute_shapes()
     warm = _episodes_per_s(env, n, seed=2)
@@ -48,33 +62,122 @@ def bench_single(n: int, pool: int | None = 1000) -> tuple[float, float]:
     return cold, warm
 
 
-def bench_async(n: int, workers: int = 2, pool: int = 1000) -> float:
-    """Episodes per second with an async vector env of ``workers`` processes, after warm-up."""
+def _vector_rate(venv, n: int, seed: int = 0) -> float:
+    """Episodes per second of a warm same-step vector env over about ``n`` episodes."""
+    k = venv.num_envs
+    rng = np.random.default_rng(seed)
+    steps = max(2, n // k)
+    actions = rng.uniform(-1, 1, size=(steps + 1, k, 6)).astype(np.float32)
+    venv.reset(seed=seed)
+    venv.step(actions[0])  # first render: GL contexts
+    t = time.perf_counter()
+    for a in actions[1:]:
+        venv.step(a)
+    return steps * k / (time.perf_counter() - t)
+
+
+def _same_step():
     import gymnasium as gym
 
-    venv = gym.make_vec("cage_env:ThreeFingerCage-v0", num_envs=workers,
-                        vectorization_mode="async",
-                        vector_kwargs={"autoreset_mode": gym.vector.AutoresetMode.SAME_STEP},
-                        object_pool_size=pool)
-    rng = np.random.default_rng(0)
-    venv.reset(seed=0)
-    venv.call("precompute_shapes")  # fill the workers' shape caches
-    steps = max(1, n // workers)
-    actions = rng.uniform(-1, 1, size=(steps, workers, 6)).astype(np.float32)
-    t = time.perf_counter()
-    for a in actions:
-        venv.step(a)
-    rate = steps * workers / (time.perf_counter() - t)
+    return {"autoreset_mode": gym.vector.AutoresetMode.SAME_STEP}
+
+
+def bench_native(n: int, k: int, pool: int = 100) -> float:
+    """Episodes per second of the native vector env of ``k`` envs, warm."""
+    import gymnasium as gym
+
+    import cage_env  # noqa: F401
+
+    venv = gym.make_vec(ENV_ID, num_envs=k, object_pool_size=pool)
+    venv.unwrapped.precompute_shapes()
+    rate = _vector_rate(venv, n)
     venv.close()
     return rate
 
 
+def bench_sequential(n: int, k: int, pool: int = 100) -> float:
+    """Episodes per second of ``k`` separate single envs stepped in turn in this process
+    (Gymnasium's ``SyncVectorEnv``, same-step autoreset), warm."""
+    import gymnasium as gym
+
+    import cage_env  # noqa: F401
+
+    venv = gym.make_vec(ENV_ID, num_envs=k, vectorization_mode="sync",
+                        vector_kwargs=_same_step(), object_pool_size=pool)
+    venv.call("precompute_shapes")
+    rate = _vector_rate(venv, n)
+    venv.close()
+    return rate
+
+
+def bench_async(n: int, workers: int = 2, pool: int = 1000) -> float:
+    """Episodes per second with an async vector env of ``workers`` processes, after warm-up."""
+    import gymnasium as gym
+
+    venv = gym.make_vec(f"cage_env:{ENV_ID}", num_envs=workers, vectorization_mode="async",
+                        vector_kwargs=_same_step(), object_pool_size=pool)
+    venv.reset(seed=0)
+    venv.call("precompute_shapes")  # fill the workers' shape caches
+    rate = _vector_rate(venv, n)
+    venv.close()
+    return rate
+
+
+def _single_warm(n: int, pool: int) -> float:
+    """The warm single-env rate with a catalogue of ``pool`` shapes (the vector rows' base)."""
+    import gymnasium as gym
+
+    import cage_env  # noqa: F401
+
+    env = gym.make(ENV_ID, object_pool_size=pool)
+    env.unwrapped.precompute_shapes()
+    rate = _episodes_per_s(env, n, seed=2)
+    env.close()
+    return rate
+
+
+def vector_table(n: int, ks=(16, 64), workers: int = 2, pool: int = 100,
+                 rounds: int = 2, max_async: int = 16) -> list[dict]:
+    """Rows ``{"config", "k", "rate", "speedup"}``, the best of ``rounds`` interleaved rounds
+    (the machine is shared: the best is the least disturbed)."""
+    best: dict[tuple, float] = {}
+
+    def note(key, rate):
+        best[key] = max(best.get(key, 0.0), rate)
+
+    for _ in range(rounds):
+        note(("single env, one process", 1), _single_warm(n, pool))
+        for k in ks:
+            note(("native vector env", k), bench_native(n, k, pool))
+            note((f"{k} single envs, sequential (sync)", k), bench_sequential(n, k, pool))
+            if k <= max_async:
+                note((f"async, {k} workers", k), bench_async(n, k, pool))
+        note((f"async, {workers} workers", workers), bench_async(n, workers, pool))
+    base = best[("single env, one process", 1)]
+    return [{"config": c, "k": k, "rate": r, "speedup": r / base}
+            for (c, k), r in best.items()]
+
+
 def main(argv=None) -> None:
+    from agents.cli import positive_int
+
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--episodes", type=int, default=3000, help="episodes per measurement")
-    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--episodes", type=positive_int, default=3000,
+                   help="episodes per measurement")
+    p.add_argument("--workers", type=positive_int, default=2)
+    p.add_argument("--vec-pool", type=positive_int, default=100,
+                   help="catalogue size of the vector-env rows (default 100)")
+    p.add_argument("--rounds", type=positive_int, default=2,
+                   help="interleaved rounds of the vector rows; the best is printed")
     p.add_argument("--quick", action="store_true", help="300 episodes per measurement")
+    p.add_argument("--smoke", action="store_true",
+                   help="CI: every row runs, a few episodes each, K = 4 (not a measurement)")
     args = p.parse_args(argv)
+    if args.smoke:
+        rows = vector_table(16, ks=(4,), workers=2, pool=16, rounds=1)
+        for r in rows:
+            print(f"smoke: {r['config']:40s} K={r['k']:3d} {r['rate']:7.0f} episodes/s")
+        return
     n = 300 if args.quick else args.episodes
     cold, warm = bench_single(n)
     print(f"single process, 64x64, kinect noise, catalogue of 1000, cold: {cold:7.0f} episodes/s")
@@ -83,8 +186,13 @@ def main(argv=None) -> None:
     _, fresh = bench_single(max(n // 100, 10), pool=None)
     print(f"single process, 64x64, kinect noise, fresh shape each episode (robust planner per "
           f"draw): {fresh:7.1f} episodes/s")
-    rate = bench_async(n, args.workers)
-    print(f"async vector env, {args.workers} workers, warm: {rate:7.0f} episodes/s")
+    rows = vector_table(n, workers=args.workers, pool=args.vec_pool, rounds=args.rounds)
+    print(f"\nvector envs, warm, catalogue of {args.vec_pool}, same-step autoreset, best of "
+          f"{args.rounds} rounds (speed-up: over the single env in one process):")
+    print(f"| {'configuration':40s} | {'K':>3s} | episodes/s | speed-up |")
+    print(f"|{'-' * 42}|-----|------------|----------|")
+    for r in rows:
+        print(f"| {r['config']:40s} | {r['k']:3d} | {r['rate']:10.0f} | {r['speedup']:7.2f}x |")
 
 
 if __name__ == "__main__":

@@ -8,7 +8,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import cage_env  # noqa: F401
+import cage_env
 
 KW = dict(object_pool_size=16)
 
@@ -18,8 +18,11 @@ def test_gymnasium_async_vector_env(context):
     """``None`` is the platform default (fork on Linux), after this process has rendered."""
     parent = gym.make("ThreeFingerCage-v0", **KW)
     parent.reset(seed=0)  # the parent now holds a GL context
-    venv = gym.make_vec("cage_env:ThreeFingerCage-v0", num_envs=2, vectorization_mode="async",
-                        vector_kwargs={"context": context}, **KW)
+    # Gymnasium's default next-step autoreset: cage_env warns that every second step is a
+    # dummy one (tests/test_env_vector_native.py); the first step here is a real one.
+    with pytest.warns(cage_env.DummyStepWarning):
+        venv = gym.make_vec("cage_env:ThreeFingerCage-v0", num_envs=2,
+                            vectorization_mode="async", vector_kwargs={"context": context}, **KW)
     try:
         obs, info = venv.reset(seed=3)
         assert obs.shape == (2, 64, 64, 1) and obs.dtype == np.uint8

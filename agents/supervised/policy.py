@@ -19,6 +19,7 @@ import numpy as np
 import torch
 
 from ..base import Agent
+from ..checkpoints import load_checkpoint, save_checkpoint
 from .model import PlacementNet
 
 __all__ = ["SupervisedAgent", "load_placement_net", "save_placement_net"]
@@ -26,14 +27,7 @@ __all__ = ["SupervisedAgent", "load_placement_net", "save_placement_net"]
 
 def save_placement_net(net: PlacementNet, path, extra: dict | None = None) -> Path:
     """Write the weights and the constructor config (a small ``.pt`` file)."""
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    torch.save({"config": net.config, "state_dict": net.state_dict(), "extra": extra or {}}, p)
-    return p
-
-
-_EXPECTED = ("expected a .pt file written by agents.supervised.policy.save_placement_net "
-             "(a dict with 'config' and 'state_dict')")
+    return save_checkpoint(net, path, extra)
 
 
 def load_placement_net(path) -> PlacementNet:
@@ -47,32 +41,9 @@ def load_placement_net(path) -> PlacementNet:
     ...
     ValueError: no placement network at no/such/net.pt; train one with ...
     """
-    p = Path(path)
-    if not p.exists():
-        raise ValueError(f"no placement network at {p}; train one with "
-                         f"`python -m agents.supervised.train`")
-    if p.is_dir():
-        raise ValueError(f"{p} is a directory, not a placement network: {_EXPECTED}")
-    if p.stat().st_size == 0:
-        raise ValueError(f"{p} is empty, not a placement network: {_EXPECTED}")
-    try:
-        blob = torch.load(p, map_location="cpu", weights_only=False)
-    except Exception as exc:  # unpickling, zip and EOF errors of every kind
-        raise ValueError(f"{p} is not a placement network (unreadable: "
-                         f"{type(exc).__name__}: {exc}): {_EXPECTED}") from exc
-    if not (isinstance(blob, dict) and isinstance(blob.get("config"), dict)
-            and isinstance(blob.get("state_dict"), dict)):
-        got = (f"a dict with keys {sorted(map(str, blob))}" if isinstance(blob, dict)
-               else f"a {type(blob).__name__}")
-        raise ValueError(f"{p} is not a placement network (it holds {got}): {_EXPECTED}")
-    try:
-        net = PlacementNet(**blob["config"])
-        net.load_state_dict(blob["state_dict"])
-    except (TypeError, ValueError, RuntimeError) as exc:
-        raise ValueError(f"{p} is not a placement network (its config or weights do not fit "
-                         f"PlacementNet: {type(exc).__name__}: {exc}): {_EXPECTED}") from exc
-    net.extra = dict(blob.get("extra") or {})
-    return net.eval()
+    return load_checkpoint(path, PlacementNet, what="placement network",
+                           writer="agents.supervised.policy.save_placement_net",
+                           hint="train one with `python -m agents.supervised.train`")
 
 
 class SupervisedAgent(Agent):

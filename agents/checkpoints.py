@@ -1,0 +1,68 @@
+"""Small torch checkpoints: a network's constructor config and weights, and a loader whose
+errors name the bad file.
+
+A checkpoint is a ``.pt`` file holding ``{"config": dict, "state_dict": dict, "extra": dict}``;
+the network class is rebuilt with ``cls(**config)``. Every failure (missing, a directory,
+empty, corrupt, another kind of file, weights that do not fit) is a ``ValueError`` naming the
+file, what was expected and how to make one.
+
+>>> from torch import nn
+>>> class Lin(nn.Linear):
+...     def __init__(self, n: int):
+...         super().__init__(n, 1)
+...         self.config = dict(n=n)
+>>> load_checkpoint("no/such.pt", Lin, what="linear net", writer="save_checkpoint",
+...                 hint="train one")  # doctest: +ELLIPSIS
+Traceback (most recent call last):
+...
+ValueError: no linear net at no/such.pt; train one
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import torch
+
+__all__ = ["load_checkpoint", "save_checkpoint"]
+
+
+def save_checkpoint(net: torch.nn.Module, path, extra: dict | None = None) -> Path:
+    """Write ``net.config``, the weights and ``extra`` (a small ``.pt`` file)."""
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    torch.save({"config": net.config, "state_dict": net.state_dict(), "extra": extra or {}}, p)
+    return p
+
+
+def load_checkpoint(path, cls, *, what: str, writer: str, hint: str) -> torch.nn.Module:
+    """``cls(**config)`` with the weights of the checkpoint at ``path``, on the CPU, in eval
+    mode, with ``.extra`` set. ``what`` names the network in errors, ``writer`` the function
+    that writes such files, ``hint`` how to make one."""
+    p = Path(path)
+    expected = (f"expected a .pt file written by {writer} (a dict with 'config' and "
+                f"'state_dict')")
+    if not p.exists():
+        raise ValueError(f"no {what} at {p}; {hint}")
+    if p.is_dir():
+        raise ValueError(f"{p} is a directory, not a {what}: {expected}")
+    if p.stat().st_size == 0:
+        raise ValueError(f"{p} is empty, not a {what}: {expected}")
+    try:
+        blob = torch.load(p, map_location="cpu", weights_only=False)
+    except Exception as exc:  # unpickling, zip and EOF errors of every kind
+        raise ValueError(f"{p} is not a {what} (unreadable: {type(exc).__name__}: {exc}): "
+                         f"{expected}") from exc
+    if not (isinstance(blob, dict) and isinstance(blob.get("config"), dict)
+            and isinstance(blob.get("state_dict"), dict)):
+        got = (f"a dict with keys {sorted(map(str, blob))}" if isinstance(blob, dict)
+               else f"a {type(blob).__name__}")
+        raise ValueError(f"{p} is not a {what} (it holds {got}): {expected}")
+    try:
+        net = cls(**blob["config"])
+        net.load_state_dict(blob["state_dict"])
+    except (TypeError, ValueError, RuntimeError) as exc:
+        raise ValueError(f"{p} is not a {what} (its config or weights do not fit "
+                         f"{cls.__name__}: {type(exc).__name__}: {exc}): {expected}") from exc
+    net.extra = dict(blob.get("extra") or {})
+    return net.eval()

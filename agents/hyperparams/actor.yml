@@ -1,0 +1,18 @@
+# Distilled one-pass actor (agents.scorer.train --model actor), one block per env id.
+# A PlacementNet with 8 hypotheses on the object crop, taught by the scorer's CEM search.
+ThreeFingerCage-v0:
+  width: 16
+  features_dim: 128
+  hypotheses: 8
+  targets: 4
+  temperature: 0.1
+  relax: 0.05
+  score_weight: 0.1
+  steps: 2000
+  batch_images: 64
+  lr: !!float 1e-3
+  cem_iterations: 4
+  cem_population: 256
+  cem_elites: 24
+  eval_every: 250
+  labels: data/scorer_labels.npz

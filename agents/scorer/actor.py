@@ -1,0 +1,191 @@
+"""The one-pass actor distilled from the cage scorer, and its training recipe.
+
+The actor is a :class:`~agents.supervised.model.PlacementNet` on the object-centred crop with
+``hypotheses`` placements and a logit each: one forward pass, then the hypothesis with the
+largest logit (:class:`~agents.supervised.policy.SupervisedAgent` runs it, with no inflation).
+It is distilled from the scorer in two parts:
+
+- **Placements**: the teacher is :class:`~agents.scorer.cem.ScorerCEMAgent`'s search on every
+  training image; its ``targets`` best distinct elites are the answers, weighted by the
+  scorer's predicted robust success ``q`` as in advantage-weighted regression,
+  ``w = softmax(q / temperature)`` over an image's targets. The loss is winner-takes-all over
+  hypotheses (the nearest hypothesis takes each target; the others a ``relax`` share, so none
+  dies) and over the 6 finger orders (:func:`agents.supervised.model.set_loss`'s distance), so
+  several good answers are kept apart instead of averaged.
+- **The choice**: the logits regress the scorer's robust logit of each hypothesis (the scorer
+  judges the actor's own proposals), so the actor picks among its hypotheses as the scorer
+  would, without running the scorer.
+
+``python -m agents.scorer.train --model actor --scorer runs/scorer/seed0/scorer.pt --seed 0``
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from ..supervised.crop import canonical_crop
+from ..supervised.model import PERMUTATIONS, PlacementNet, dihedral
+from ..supervised.policy import save_placement_net
+from .labels import LabelSet
+from .model import ScorerNet, load_scorer
+
+__all__ = ["ActorRecipe", "ActorTrainResult", "teacher_targets", "train_actor",
+           "train_actor_command"]
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@dataclass(frozen=True)
+class ActorRecipe:
+    """The ``actor.yml`` block."""
+
+    width: int = 16
+    features_dim: int = 128
+    hypotheses: int = 8
+    targets: int = 4            # teacher elites per image
+    temperature: float = 0.1    # of the advantage weights
+    relax: float = 0.05
+    score_weight: float = 0.1
+    steps: int = 2000
+    batch_images: int = 64
+    lr: float = 1e-3
+    cem_iterations: int = 4
+    cem_population: int = 256
+    cem_elites: int = 24
+    eval_every: int = 250
+    labels: str = "data/scorer_labels.npz"
+
+
+@dataclass(frozen=True, eq=False)
+class ActorTrainResult:
+    net: PlacementNet
+    curve: list
+    seconds: float
+    teacher_seconds: float
+
+
+def teacher_targets(scorer: ScorerNet, images: np.ndarray, k: int, rng: np.random.Generator,
+                    recipe: ActorRecipe) -> tuple[np.ndarray, np.ndarray]:
+    """The CEM teacher on images ``(N, H, W)`` uint8: ``targets (N, k, 3, 2)`` (action frame)
+    and predicted robust success ``q (N, k)``; the best first. Elites within 1 pixel (after
+    relabelling) of a better one are skipped, so the targets are distinct answers."""
+    from .cem import ScorerCEMAgent, align_to
+
+    agent = ScorerCEMAgent(scorer, rng=rng, iterations=recipe.cem_iterations,
+                           population=recipe.cem_population, elites=recipe.cem_elites)
+    tgt = np.zeros((len(images), k, 3, 2), np.float32)
+    q = np.zeros((len(images), k), np.float32)
+    px = 2.0 / images.shape[-1]
+    for i, img in enumerate(images):
+        res = agent.search(img)
+        chosen = [0]
+        e = torch.from_numpy(res.elites)
+        for j in range(1, len(e)):
+            if len(chosen) == k:
+                break
+            d = [(align_to(e[j:j + 1], e[c])[0] - e[c]).norm(dim=-1).max() for c in chosen]
+            if min(d) > px:
+                chosen.append(j)
+        chosen += [chosen[-1]] * (k - len(chosen))
+        tgt[i], q[i] = res.elites[chosen], res.elite_scores[chosen]
+    return tgt, q
+
+
+def _wta(fingers, target, weights, relax):
+    """Weighted winner-takes-all set loss: ``fingers (B, H, 3, 2)``, ``target (B, T, 3, 2)``,
+    ``weights (B, T)`` summing to 1 per image."""
+    perm = target[:, :, PERMUTATIONS]  # (B, T, 6, 3, 2)
+    err = ((fingers[:, None, :, None] - perm[:, :, None]) ** 2).sum((-1, -2)).min(-1).values
+    best = err.min(dim=2).values  # (B, T): nearest hypothesis per target
+    return ((1 - relax) * (weights * best).sum(1) + relax * err.mean((1, 2))).mean()
+
+
+def train_actor(recipe: ActorRecipe, scorer: ScorerNet, labels: LabelSet, *, seed: int = 0,
+                device: str = "auto", progress: bool = True) -> ActorTrainResult:
+    """Distil ``scorer`` into an actor on the label set's training images (the first 90 %)."""
+    from .train import resolve_device
+
+    torch.manual_seed(seed)
+    dev = resolve_device(device)
+    n = len(labels)
+    n_train = n - max(1, n // 10)
+    t0 = time.perf_counter()
+    tgt, q = teacher_targets(scorer, labels.images[:n_train], recipe.targets,
+                             np.random.default_rng([seed, 47]), recipe)
+    teacher_s = time.perf_counter() - t0
+    if progress:
+        print(f"  teacher: {n_train} images in {teacher_s:.0f} s, mean predicted robust "
+              f"success of its best {q[:, 0].mean():.3f}", flush=True)
+    imgs = torch.from_numpy(labels.images[:n_train]).float()[:, None] / 255.0
+    crops, c, s = canonical_crop(imgs)
+    p = (torch.from_numpy(tgt) - c[:, None, None]) / s[:, None, None, None]
+    w = torch.softmax(torch.from_numpy(q) / recipe.temperature, dim=1)
+    net = PlacementNet(width=recipe.width, features_dim=recipe.features_dim,
+                       hypotheses=recipe.hypotheses, crop=True).to(dev)
+    scorer = scorer.to(dev).eval()
+    for prm in scorer.parameters():
+        prm.requires_grad_(False)
+    crops, c, s, p, w = (x.to(dev) for x in (crops, c, s, p, w))
+    opt = torch.optim.AdamW(net.parameters(), lr=recipe.lr)
+    sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=recipe.lr, total_steps=recipe.steps,
+                                                pct_start=0.05)
+    gen = torch.Generator().manual_seed(seed)
+    curve = []
+    t1 = time.perf_counter()
+    for step in range(recipe.steps):
+        b = torch.randint(n_train, (recipe.batch_images,), generator=gen).to(dev)
+        k = int(torch.randint(8, (1,), generator=gen))
+        nb, t = len(b), recipe.targets
+        cr, pt = dihedral(crops[b], p[b].reshape(nb, t * 3, 2), k)
+        hyp, logits = net.forward_all(cr)
+        loss = _wta(hyp, pt.reshape(nb, t, 3, 2), w[b], recipe.relax)
+        if logits is not None:
+            with torch.no_grad():
+                enc = scorer.encode_crops(cr, c[b], s[b])
+                judge = scorer.score_crop(enc, hyp.detach())[..., 0]
+            loss = loss + recipe.score_weight * ((logits - judge) ** 2).mean()
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+        sched.step()
+        if (step + 1) % recipe.eval_every == 0 or step + 1 == recipe.steps:
+            with torch.no_grad():
+                pick = logits.argmax(1) if logits is not None else torch.zeros(nb, dtype=int)
+                chosen_judge = judge[torch.arange(nb), pick] if logits is not None else judge
+                teacher = torch.logit(torch.from_numpy(q[:, 0]).to(dev)[b].clamp(1e-4, 1 - 1e-4))
+            curve.append(dict(step=step + 1, seconds=round(time.perf_counter() - t1, 1),
+                              samples=(step + 1) * recipe.batch_images,
+                              loss=round(float(loss.detach()), 5),
+                              chosen_pred=float(torch.sigmoid(chosen_judge).mean()),
+                              teacher_pred=float(torch.sigmoid(teacher).mean())))
+            if progress:
+                print(f"  step {step + 1}: loss {curve[-1]['loss']:.5f}, scorer's robust "
+                      f"success of the chosen hypothesis {curve[-1]['chosen_pred']:.3f} "
+                      f"(teacher {curve[-1]['teacher_pred']:.3f}) [{curve[-1]['seconds']:.0f} s]",
+                      flush=True)
+    return ActorTrainResult(net.cpu().eval(), curve, time.perf_counter() - t1, teacher_s)
+
+
+def train_actor_command(recipe: ActorRecipe, *, seed: int, device: str, out: Path,
+                        scorer: str | None) -> ActorTrainResult:
+    """``--model actor`` of :mod:`agents.scorer.train`."""
+    sp = Path(scorer) if scorer else ROOT / "runs" / "scorer" / f"seed{seed}" / "scorer.pt"
+    net = load_scorer(sp)
+    lp = Path(recipe.labels)
+    labels = LabelSet.load(lp if lp.is_absolute() else ROOT / lp)
+    res = train_actor(recipe, net, labels, seed=seed, device=device)
+    out.mkdir(parents=True, exist_ok=True)
+    save_placement_net(res.net, out / "actor.pt", dict(seed=seed, scorer=str(sp), inflate=0.0,
+                                                       seconds=round(res.seconds, 1)))
+    (out / "log.json").write_text(json.dumps(dict(
+        recipe=asdict(recipe), seed=seed, scorer=str(sp), train_seconds=round(res.seconds, 1),
+        teacher_seconds=round(res.teacher_seconds, 1), curve=res.curve), indent=1))
+    print(f"actor: {res.seconds:.0f} s training (+ {res.teacher_seconds:.0f} s teacher) -> "
+          f"{out / 'actor.pt'}")
+    return res

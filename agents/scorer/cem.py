@@ -1,0 +1,130 @@
+""":class:`ScorerCEMAgent`: a cross-entropy search over finger triplets on the learned scorer.
+
+The decision of Dex-Net 2.0's and QT-Opt's kind, with the cage scorer of
+:mod:`agents.scorer.model`: one encoding of the observation, then
+
+1. ``population`` triplets around the perceived silhouette
+   (:func:`agents.scorer.proposals.silhouette_proposals`), scored in one batch;
+2. ``iterations - 1`` times: the ``elites`` best so far are put in one finger order (each
+   relabelled to the order closest to the best triplet, since the three fingers are
+   interchangeable), a diagonal Gaussian is fitted to them (standard deviation at least
+   ``min_std`` crop units), and ``population`` new triplets drawn from it are scored;
+3. the best-scoring triplet of all is the action.
+
+The score maximised is the predicted robust success at 1 mm. Everything after the encoding is
+batched torch on one CPU thread; randomness comes from the agent's ``numpy.random.Generator``.
+
+>>> import numpy as np
+>>> from agents.scorer.model import ScorerNet
+>>> agent = ScorerCEMAgent(ScorerNet(width=8, embed=16), rng=np.random.default_rng(0),
+...                        iterations=2, population=32)
+>>> obs = np.zeros((64, 64, 1), np.uint8); obs[24:40, 24:40] = 60
+>>> a = agent.act(obs, {})
+>>> a.shape, a.dtype, bool(np.all(np.abs(a) <= 1))
+((6,), dtype('float32'), True)
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+import torch
+
+from ..base import Agent, Decision
+from ..supervised.model import PERMUTATIONS
+from .model import Encoding, ScorerNet, load_scorer
+from .proposals import silhouette_proposals
+
+__all__ = ["CEMResult", "ScorerCEMAgent", "align_to", "cem_search"]
+
+
+class CEMResult(NamedTuple):
+    """Outcome of :func:`cem_search`: the best triplet ``best (3, 2)`` (action frame), its
+    predicted robust success ``score``, the final elites ``elites (k, 3, 2)`` (action frame,
+    best first) and their scores ``elite_scores (k,)``, and ``evaluated`` triplets scored."""
+
+    best: np.ndarray
+    score: float
+    elites: np.ndarray
+    elite_scores: np.ndarray
+    evaluated: int
+
+
+def align_to(triplets: torch.Tensor, ref: torch.Tensor) -> torch.Tensor:
+    """``triplets (k, 3, 2)``, each relabelled to the finger order nearest ``ref (3, 2)``."""
+    perm = triplets[:, PERMUTATIONS]  # (k, 6, 3, 2)
+    d = ((perm - ref) ** 2).sum(dim=(-1, -2))
+    return perm[torch.arange(len(triplets)), d.argmin(dim=1)]
+
+
+@torch.no_grad()
+def cem_search(net: ScorerNet, enc: Encoding, initial: torch.Tensor, rng: np.random.Generator,
+               *, iterations: int = 4, population: int = 256, elites: int = 24,
+               min_std: float = 0.01) -> CEMResult:
+    """CEM from ``initial (N, 3, 2)`` action-frame triplets, for one encoded image (B = 1)."""
+    if iterations < 1 or population < 1 or elites < 1:
+        raise ValueError("iterations, population and elites must be >= 1")
+    p = net.to_crop(enc, initial[None])[0]  # crop frame
+    pool_p = p
+    pool_s = net.score_crop(enc, p[None])[0, :, 0]
+    n = len(p)
+    for _ in range(iterations - 1):
+        k = min(elites, len(pool_s))
+        top = torch.topk(pool_s, k).indices
+        e = align_to(pool_p[top], pool_p[top[0]])
+        mu, sd = e.mean(0), e.std(0, unbiased=False).clamp_min(min_std)
+        z = torch.from_numpy(rng.standard_normal((population, 3, 2)).astype(np.float32))
+        q = mu + sd * z
+        s = net.score_crop(enc, q[None])[0, :, 0]
+        n += population
+        keep = torch.topk(torch.cat([pool_s, s]), min(len(pool_s) + population, 4 * elites))
+        pool_p = torch.cat([pool_p, q])[keep.indices]
+        pool_s = keep.values
+    k = min(elites, len(pool_s))
+    order = torch.topk(pool_s, k).indices
+    best_a = net.from_crop(enc, pool_p[order][None])[0].clamp(-1.0, 1.0)
+    prob = torch.sigmoid(pool_s[order])
+    return CEMResult(best_a[0].numpy(), float(prob[0]), best_a.numpy(), prob.numpy(), n)
+
+
+class ScorerCEMAgent(Agent):
+    """Acts by :func:`cem_search` on a :class:`ScorerNet` (or the path of a saved one).
+
+    ``iterations``, ``population``, ``elites``: the search's sizes (the defaults score 1024
+    triplets); ``rng``: the proposals' and the search's randomness.
+    """
+
+    name = "scorer + CEM"
+
+    def __init__(self, net, *, rng: np.random.Generator | None = None, iterations: int = 4,
+                 population: int = 256, elites: int = 24, name: str | None = None) -> None:
+        super().__init__()
+        if not isinstance(net, ScorerNet):
+            net = load_scorer(net)
+        self.net = net.eval()
+        self.rng = np.random.default_rng(0) if rng is None else rng
+        self.iterations, self.population, self.elites = int(iterations), int(population), \
+            int(elites)
+        if min(self.iterations, self.population, self.elites) < 1:
+            raise ValueError("iterations, population and elites must be >= 1")
+        if name:
+            self.name = name
+
+    def search(self, observation) -> CEMResult:
+        obs = np.asarray(observation)
+        if obs.dtype != np.uint8 or obs.ndim not in (2, 3):
+            raise ValueError(f"ScorerCEMAgent needs the env's uint8 height observation "
+                             f"(H, W, 1), got {obs.dtype} {obs.shape}")
+        img = obs[..., 0] if obs.ndim == 3 else obs
+        with torch.no_grad():
+            enc = self.net.encode(torch.from_numpy(img).float()[None, None] / 255.0)
+        init = silhouette_proposals(img, self.population, self.rng)
+        return cem_search(self.net, enc, torch.from_numpy(init), self.rng,
+                          iterations=self.iterations, population=self.population,
+                          elites=self.elites)
+
+    def act(self, observation, info: dict) -> np.ndarray:
+        res = self.search(observation)
+        self.last_plan = Decision(note=f"predicted robust success {res.score:.2f}")
+        return res.best.reshape(6).astype(np.float32)

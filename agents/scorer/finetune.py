@@ -1,0 +1,194 @@
+"""PPO fine-tuning that starts from the distilled actor.
+
+:class:`ActorInitPolicy` is an SB3 ``ActorCriticPolicy`` whose Gaussian mean is the distilled
+actor (:class:`~agents.supervised.model.PlacementNet` on the object crop, its chosen hypothesis)
+and whose value is a small separate CoordConv net; the log standard deviation starts at
+``log_std_init`` (action units: ``-5`` is about 1.3 mm on the table with the default camera),
+so that PPO explores a few millimetres round the actor's placement. The actor's weights are
+copied in after the model is built, so the deterministic policy at step 0 is exactly the actor.
+
+``python -m agents.scorer.finetune --actor runs/actor/seed0/actor.pt --seed 0 --device auto``
+
+Hyperparameters: ``agents/hyperparams/ppo_finetune.yml`` (the PPO keys of rl-baselines3-zoo's
+layout; ``policy_kwargs`` of this policy). The result is ``<out>/model.zip`` with its
+``config.yml``; :class:`agents.SB3Agent` loads it. The run also logs the deterministic policy's
+success on validation episodes of *train-family* shapes before and after.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch import nn
+
+__all__ = ["ActorInitPolicy", "finetune", "main"]
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _policy_base():
+    from stable_baselines3.common.policies import ActorCriticPolicy
+
+    return ActorCriticPolicy
+
+
+class ActorInitPolicy(_policy_base()):
+    """Gaussian policy ``N(actor(obs), exp(log_std)^2)`` and a CNN value function."""
+
+    def __init__(self, observation_space, action_space, lr_schedule, *, actor_config: dict,
+                 log_std_init: float = -5.0, value_width: int = 8, **kwargs):
+        self._actor_config = dict(actor_config)
+        self._value_width = int(value_width)
+        super().__init__(observation_space, action_space, lr_schedule,
+                         log_std_init=log_std_init, **kwargs)
+
+    def _build(self, lr_schedule) -> None:
+        from stable_baselines3.common.distributions import DiagGaussianDistribution
+
+        from ..networks import ConvTrunk
+        from ..supervised.model import PlacementNet
+
+        self.actor = PlacementNet(**self._actor_config)
+        c, h, w = self.observation_space.shape
+        self.value_trunk = ConvTrunk(c, 64, self._value_width, (h, w), first_stride=2)
+        self.value_head = nn.Linear(64, 1)
+        self.action_dist = DiagGaussianDistribution(6)
+        self.log_std = nn.Parameter(torch.full((6,), float(self.log_std_init)))
+        self.optimizer = self.optimizer_class(self.parameters(), lr=lr_schedule(1),
+                                              **self.optimizer_kwargs)
+
+    def _images(self, obs: torch.Tensor) -> torch.Tensor:
+        from stable_baselines3.common.preprocessing import preprocess_obs
+
+        return preprocess_obs(obs, self.observation_space, normalize_images=True).float()
+
+    def _mean(self, x: torch.Tensor) -> torch.Tensor:
+        return self.actor.place(x).reshape(len(x), 6)
+
+    def _dist(self, x: torch.Tensor):
+        return self.action_dist.proba_distribution(self._mean(x), self.log_std)
+
+    def _value(self, x: torch.Tensor) -> torch.Tensor:
+        return self.value_head(self.value_trunk(x))
+
+    def forward(self, obs, deterministic: bool = False):
+        x = self._images(obs)
+        dist = self._dist(x)
+        actions = dist.get_actions(deterministic=deterministic)
+        return actions, self._value(x), dist.log_prob(actions)
+
+    def evaluate_actions(self, obs, actions):
+        x = self._images(obs)
+        dist = self._dist(x)
+        return self._value(x), dist.log_prob(actions), dist.entropy()
+
+    def get_distribution(self, obs):
+        return self._dist(self._images(obs))
+
+    def predict_values(self, obs):
+        return self._value(self._images(obs))
+
+    def _predict(self, observation, deterministic: bool = False):
+        return self.get_distribution(observation).get_actions(deterministic=deterministic)
+
+
+def _success(policy_act, env_kwargs: dict, episodes: int, seed: int) -> float:
+    import gymnasium as gym
+
+    import cage_env
+
+    env = gym.make(cage_env.ENV_ID, **env_kwargs)
+    rng = np.random.default_rng([seed, 99])
+    ok = 0
+    for s in rng.integers(0, 2**31, episodes):
+        obs, info = env.reset(seed=int(s))
+        ok += bool(env.step(policy_act(obs))[4]["is_success"])
+    env.close()
+    return ok / episodes
+
+
+def finetune(actor_path, *, seed: int = 0, device: str = "auto", timesteps: int | None = None,
+             hyperparams: str | None = None, out: Path | None = None,
+             val_episodes: int = 200, progress: bool = True) -> dict:
+    """Fine-tune PPO from the actor at ``actor_path``; returns the run's record."""
+    import yaml
+    from stable_baselines3 import PPO
+
+    from ..supervised.policy import SupervisedAgent, load_placement_net
+    from ..train import _vec_env
+    from .train import resolve_device
+
+    torch.set_num_threads(1)
+    hp_path = Path(hyperparams) if hyperparams else Path(__file__).resolve().parents[1] / \
+        "hyperparams" / "ppo_finetune.yml"
+    hp = dict(yaml.safe_load(hp_path.read_text())["ThreeFingerCage-v0"])
+    actor = load_placement_net(actor_path)
+    n_envs = int(hp.pop("n_envs", 4))
+    steps = int(timesteps or float(hp.pop("n_timesteps", 16384)))
+    hp.pop("n_timesteps", None)
+    env_kwargs = dict(hp.pop("env_kwargs", {}) or {})
+    pk = hp.pop("policy_kwargs", {}) or {}
+    pk = eval(pk, {"__builtins__": {}}, {"dict": dict}) if isinstance(pk, str) else dict(pk)
+    hp.pop("policy", None)
+    per_env = max(8, min(int(hp.get("n_steps", 512)), steps // n_envs))
+    hp["n_steps"] = per_env
+    hp["batch_size"] = min(int(hp.get("batch_size", 128)), per_env * n_envs)
+    val_kw = {**env_kwargs, "object_seed": int(env_kwargs.get("object_seed", 0)) + 1}
+    init_agent = SupervisedAgent(actor, inflate=0.0)
+    before = _success(lambda o: init_agent.act(o, {}), val_kw, val_episodes, seed)
+    venv = _vec_env(env_kwargs, n_envs, seed, "dummy")
+    dev = resolve_device(device)
+    model = PPO(ActorInitPolicy, venv, seed=seed, device=dev, verbose=0,
+                policy_kwargs=dict(actor_config=actor.config, **pk), **hp)
+    model.policy.actor.load_state_dict(actor.state_dict())
+    t0 = time.perf_counter()
+    model.learn(total_timesteps=steps, progress_bar=False)
+    seconds = time.perf_counter() - t0
+    venv.close()
+
+    def act(obs):
+        a, _ = model.predict(obs, deterministic=True)
+        return np.clip(a, -1, 1)
+
+    after = _success(act, val_kw, val_episodes, seed)
+    record = dict(algo="ppo", init="distilled actor", actor=str(actor_path), seed=seed,
+                  timesteps=steps, n_envs=n_envs, env_kwargs=env_kwargs, hyperparams=str(hp_path),
+                  train_seconds=round(seconds, 1), device=str(dev),
+                  val_success_before=before, val_success_after=after,
+                  val_episodes=val_episodes, log_std=model.policy.log_std.detach().tolist())
+    if progress:
+        print(f"  PPO fine-tune: {steps} steps in {seconds:.0f} s; validation success "
+              f"{before:.3f} -> {after:.3f}", flush=True)
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        model.save(out / "model.zip")
+        with open(out / "config.yml", "w") as fh:
+            yaml.safe_dump(record, fh, sort_keys=False)
+        (out / "log.json").write_text(json.dumps(record, indent=1))
+    return record
+
+
+def main(argv: list[str] | None = None) -> dict:
+    from ..cli import positive_int
+
+    ap = argparse.ArgumentParser(description="PPO fine-tuning from the distilled actor")
+    ap.add_argument("--actor", required=True, help="actor.pt from --model actor")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--device", default="auto")
+    ap.add_argument("--timesteps", type=positive_int, default=None)
+    ap.add_argument("--hyperparams", default=None)
+    ap.add_argument("--val-episodes", type=positive_int, default=200)
+    ap.add_argument("--out", default=None, help="folder (default runs/ppo_finetune/seed<k>)")
+    a = ap.parse_args(argv)
+    out = Path(a.out) if a.out else ROOT / "runs" / "ppo_finetune" / f"seed{a.seed}"
+    return finetune(a.actor, seed=a.seed, device=a.device, timesteps=a.timesteps,
+                    hyperparams=a.hyperparams, out=out, val_episodes=a.val_episodes)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,314 @@
+"""Labelled candidate placements for the cage-quality scorer, made with every core.
+
+One *image* is one ``reset`` of ``ThreeFingerCage-v0`` on a fresh object of the *train* set
+(its default observation, sensor noise and distractors). Its *candidates* are finger triplets
+in the env's action frame, drawn from three sources:
+
+- ``SOURCE_SILHOUETTE``: around the silhouette seen in the image
+  (:func:`agents.scorer.proposals.silhouette_proposals`);
+- ``SOURCE_JITTER`` / ``SOURCE_ORACLE``: the privileged robust oracle's placement (the robust
+  planner on the true outline, as in the env's catalogue) jittered by an isotropic Gaussian of
+  0.5-5 mm per finger and axis, and the placement itself;
+- ``SOURCE_ONPOLICY``: later rounds, the scorer's own search results on these images
+  (:func:`relabel` adds them; see :mod:`agents.scorer.train`).
+
+Every candidate is labelled on the **true** object by the project's one evaluator, exactly as
+the env scores an action (clipped to [-1, 1], through the episode's camera onto the table,
+into the object's frame): ``complete`` is the env's success verdict; ``robust`` is the
+placement's robust success (:func:`analytic.robust.robust_success_batch`) at
+``sigma_m`` (1 mm) on ``samples`` common draws per image.
+
+Images are made in shards of ``shard_size`` objects, each shard seeded by ``(seed, index)``
+alone, so the output does not depend on the number of worker processes. The workers are
+spawned processes (each builds its own env, whose renderer creates its GL context lazily in
+the worker).
+
+Arrays of a :class:`LabelSet` (N images, M candidates each):
+
+================  =====================  ===============================================
+``images``        (N, H, W) uint8        the env observation (height above the table)
+``candidates``    (N, M, 6) float32      action frame, [-1, 1]
+``robust``        (N, M) float32         robust success at ``sigma_m`` (multiples of 1/S)
+``complete``      (N, M) bool            nominal complete-cage verdict (the env's success)
+``source``        (N, M) uint8           ``SOURCE_*`` of each candidate
+``oracle``        (N, 6) float32         the privileged robust oracle's action (nan: none)
+``polygons``      (N, V, 2) float64      true outline, object frame, metres (nan-padded)
+``poses``         (N, 3) float64         object pose ``(x_m, y_m, theta_rad)``
+``cameras``       (N,) str               the episode's camera, JSON of ``Camera.as_dict``
+``families``      (N,) str               object family
+================  =====================  ===============================================
+
+``python -m agents.scorer.labels --objects 2000 --workers 2 --out data/scorer_labels.npz``
+
+>>> ls = make_labels(n_objects=2, shard_size=2, n_silhouette=8, n_jitter=4, workers=1)
+>>> ls.candidates.shape, ls.robust.shape, ls.images.dtype
+((2, 13, 6), (2, 13), dtype('uint8'))
+>>> bool(ls.complete[:, -1].all())   # the oracle's own placement is a complete cage
+True
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field, replace
+from multiprocessing import get_context
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["LabelSet", "SOURCE_JITTER", "SOURCE_ONPOLICY", "SOURCE_ORACLE",
+           "SOURCE_SILHOUETTE", "actions_to_world", "label_actions", "label_shard",
+           "make_labels", "main", "relabel"]
+
+SOURCE_SILHOUETTE, SOURCE_JITTER, SOURCE_ORACLE, SOURCE_ONPOLICY = 0, 1, 2, 3
+MAX_VERTICES = 64  # the env's RING: objects have at most this many vertices
+JITTER_MM = (0.5, 1.0, 2.0, 3.0, 5.0)  # per-finger, per-axis standard deviations, mm
+
+
+@dataclass(frozen=True, eq=False)
+class LabelSet:
+    """Images, candidates and their labels (see the module docstring for the arrays)."""
+
+    images: np.ndarray
+    candidates: np.ndarray
+    robust: np.ndarray
+    complete: np.ndarray
+    source: np.ndarray
+    oracle: np.ndarray
+    polygons: np.ndarray
+    poses: np.ndarray
+    cameras: np.ndarray
+    families: np.ndarray
+    meta: dict = field(default_factory=dict)
+
+    _ARRAYS = ("images", "candidates", "robust", "complete", "source", "oracle", "polygons",
+               "poses", "cameras", "families")
+
+    def __len__(self) -> int:
+        return len(self.images)
+
+    def save(self, path) -> Path:
+        p = Path(path)
+        p.parent.mkdir(parents=True, exist_ok=True)
+        np.savez_compressed(p, **{k: getattr(self, k) for k in self._ARRAYS},
+                            meta=np.array(json.dumps(self.meta)))
+        return p
+
+    @classmethod
+    def load(cls, path) -> LabelSet:
+        p = Path(path)
+        if not p.is_file():
+            raise ValueError(f"no label set at {p}; make one with "
+                             f"`python -m agents.scorer.labels`")
+        try:
+            with np.load(p, allow_pickle=False) as z:
+                arrays = {k: z[k] for k in cls._ARRAYS}
+                meta = json.loads(str(z["meta"]))
+        except Exception as exc:  # zip, EOF, missing keys
+            raise ValueError(f"{p} is not a scorer label set ({type(exc).__name__}: {exc}); "
+                             f"make one with `python -m agents.scorer.labels`") from exc
+        return cls(**arrays, meta=meta)
+
+    @staticmethod
+    def concatenate(parts: list[LabelSet], meta: dict) -> LabelSet:
+        """Images of several sets (same M) one after another."""
+        arrays = {k: np.concatenate([getattr(p, k) for p in parts]) for k in LabelSet._ARRAYS}
+        return LabelSet(**arrays, meta=meta)
+
+    def with_candidates(self, candidates, robust, complete, source: int) -> LabelSet:
+        """This set with ``candidates (N, M2, 6)`` and their labels appended to every image."""
+        n, m2 = np.shape(candidates)[:2]
+        return replace(
+            self, candidates=np.concatenate([self.candidates, candidates], 1),
+            robust=np.concatenate([self.robust, robust], 1),
+            complete=np.concatenate([self.complete, complete], 1),
+            source=np.concatenate([self.source, np.full((n, m2), source, np.uint8)], 1))
+
+    def camera(self, i: int):
+        from analytic import Camera
+
+        return Camera.from_dict(json.loads(str(self.cameras[i])))
+
+    def polygon(self, i: int) -> np.ndarray:
+        p = self.polygons[i]
+        return p[np.isfinite(p[:, 0])]
+
+
+def actions_to_world(actions, camera) -> np.ndarray:
+    """Fingers ``(M, 3, 2)`` (world frame, metres) of actions ``(M, 6)``, clipped to [-1, 1] as
+    the env clips them (the env's convention, batched)."""
+    a = np.clip(np.asarray(actions, dtype=np.float64).reshape(-1, 3, 2), -1.0, 1.0)
+    u = (a[..., 0] + 1.0) * 0.5 * camera.width
+    v = (1.0 - a[..., 1]) * 0.5 * camera.height
+    return camera.backproject_to_table(u, v)
+
+
+def _to_local(world: np.ndarray, pose) -> np.ndarray:
+    x, y, th = (float(v) for v in pose)
+    c, s = np.cos(th), np.sin(th)
+    return (world - [x, y]) @ np.array([[c, -s], [s, c]])
+
+
+def label_actions(shape, pose, camera, actions, *, sigma_m: float = 0.001, samples: int = 32,
+                  seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """``(robust (M,) float32, complete (M,) bool)`` of actions ``(M, 6)`` on the true object
+    ``shape`` (an :class:`analytic.ConvexShape` in its own frame) at ``pose``."""
+    from analytic.evaluator import complete_verdicts
+    from analytic.robust import robust_success_batch
+
+    local = _to_local(actions_to_world(actions, camera), pose)
+    complete = complete_verdicts(shape, local)
+    robust = robust_success_batch(shape, local, sigma_m, samples=samples, seed=seed)
+    return robust.astype(np.float32), np.asarray(complete, bool)
+
+
+def _oracle_action(polygon_local, pose, camera, radius, sigma_m) -> np.ndarray | None:
+    from agents.frames import world_to_action
+    from analytic.planner import boundary_cloud, plan_cage
+
+    plan = plan_cage(boundary_cloud(polygon_local, 64), objective="robust", sigma=sigma_m,
+                     clearance=1e-4, finger_radius=radius, max_points=64, seed=0)
+    if plan.fingers is None:
+        return None
+    x, y, th = (float(v) for v in pose)
+    c, s = np.cos(th), np.sin(th)
+    world = plan.fingers @ np.array([[c, s], [-s, c]]) + [x, y]
+    return world_to_action(world, camera)
+
+
+def label_shard(index: int, *, seed: int = 0, shard_size: int = 50, n_silhouette: int = 256,
+                n_jitter: int = 128, sigma_m: float = 0.001, samples: int = 32,
+                env_kwargs: dict | None = None) -> LabelSet:
+    """Shard ``index``: ``shard_size`` fresh train objects, one image and
+    ``n_silhouette + n_jitter + 1`` labelled candidates each. Seeded by ``(seed, index)``."""
+    import gymnasium as gym
+
+    import cage_env
+    from analytic import ConvexShape
+    from cage_env.objects import ObjectSampler
+
+    from .proposals import silhouette_proposals
+
+    kw = dict(object_set="train", object_pool_size=None, **(env_kwargs or {}))
+    env = gym.make(cage_env.ENV_ID, **kw)
+    radius = env.unwrapped.finger_radius_m
+    rng = np.random.default_rng([seed, 5081, index])
+    sampler = ObjectSampler("train", None)
+    m = n_silhouette + n_jitter + 1
+    out = {k: [] for k in LabelSet._ARRAYS}
+    for _ in range(shard_size):
+        obj = sampler.sample(rng)
+        obs, info = env.reset(seed=int(rng.integers(2**31)), options={"object": obj})
+        cam, pose = env.unwrapped.camera, np.asarray(info["object_pose"], float)
+        oracle = _oracle_action(obj.polygon, pose, cam, radius, sigma_m)
+        sil = silhouette_proposals(obs, n_silhouette, rng).reshape(n_silhouette, 6)
+        if oracle is None:  # never on the calibrated train set; kept for other sets
+            jit = silhouette_proposals(obs, n_jitter + 1, rng).reshape(-1, 6)
+            src_j = np.full(n_jitter + 1, SOURCE_SILHOUETTE, np.uint8)
+            oracle = np.full(6, np.nan, np.float32)
+        else:
+            sd = rng.choice(JITTER_MM, size=(n_jitter, 1)) * 1e-3
+            world = actions_to_world(oracle[None], cam)[0]
+            noisy = world[None] + rng.normal(0.0, 1.0, (n_jitter, 3, 2)) * sd[:, :, None]
+            from agents.frames import world_to_action
+
+            jit = np.stack([world_to_action(f, cam) for f in noisy] + [oracle])
+            src_j = np.r_[np.full(n_jitter, SOURCE_JITTER), SOURCE_ORACLE].astype(np.uint8)
+        cand = np.clip(np.concatenate([sil, jit]), -1.0, 1.0).astype(np.float32)
+        shape = ConvexShape(obj.polygon, finger_radius=radius)
+        robust, complete = label_actions(shape, pose, cam, cand, sigma_m=sigma_m,
+                                         samples=samples, seed=int(rng.integers(2**31)))
+        poly = np.full((MAX_VERTICES, 2), np.nan)
+        poly[:len(obj.polygon)] = obj.polygon
+        row = dict(images=obs[..., 0], candidates=cand, robust=robust, complete=complete,
+                   source=np.r_[np.full(n_silhouette, SOURCE_SILHOUETTE, np.uint8), src_j],
+                   oracle=np.asarray(oracle, np.float32), polygons=poly, poses=pose,
+                   cameras=json.dumps(cam.as_dict()), families=obj.family)
+        for k, v in row.items():
+            out[k].append(v)
+    env.close()
+    arrays = {k: np.stack(v) if k not in ("cameras", "families") else np.array(v)
+              for k, v in out.items()}
+    if arrays["candidates"].shape[1] != m:  # pragma: no cover - construction invariant
+        raise RuntimeError("candidate count mismatch")
+    return LabelSet(**arrays, meta={})
+
+
+def _shard_job(args):
+    import torch
+
+    torch.set_num_threads(1)
+    index, kw = args
+    return label_shard(index, **kw)
+
+
+def make_labels(*, n_objects: int = 2000, shard_size: int = 50, workers: int = 2, seed: int = 0,
+                n_silhouette: int = 256, n_jitter: int = 128, sigma_m: float = 0.001,
+                samples: int = 32, progress: bool = False) -> LabelSet:
+    """Label ``n_objects`` images (rounded up to whole shards) with ``workers`` processes
+    (1: in this process). The result does not depend on ``workers``."""
+    if n_objects < 1 or shard_size < 1 or workers < 1:
+        raise ValueError("n_objects, shard_size and workers must be >= 1")
+    n_shards = -(-int(n_objects) // int(shard_size))
+    kw = dict(seed=seed, shard_size=shard_size, n_silhouette=n_silhouette, n_jitter=n_jitter,
+              sigma_m=sigma_m, samples=samples)
+    t0 = time.perf_counter()
+    jobs = [(i, kw) for i in range(n_shards)]
+    if workers == 1:
+        parts = [label_shard(i, **k) for i, k in jobs]
+    else:
+        with ProcessPoolExecutor(workers, mp_context=get_context("spawn")) as ex:
+            parts = []
+            for p in ex.map(_shard_job, jobs):
+                parts.append(p)
+                if progress:
+                    print(f"  {len(parts)}/{n_shards} shards, {time.perf_counter() - t0:.0f} s",
+                          flush=True)
+    meta = dict(kw, n_objects=n_shards * shard_size, workers=workers, backend="local",
+                seconds=round(time.perf_counter() - t0, 1))
+    return LabelSet.concatenate(parts, meta)
+
+
+def relabel(labels: LabelSet, candidates, *, sigma_m: float | None = None,
+            samples: int | None = None, seed: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """Labels ``(robust (N, M2), complete (N, M2))`` of new candidates ``(N, M2, 6)`` for the
+    set's images, on their true objects (no rendering)."""
+    from analytic import ConvexShape
+
+    sigma_m = labels.meta.get("sigma_m", 0.001) if sigma_m is None else sigma_m
+    samples = labels.meta.get("samples", 32) if samples is None else samples
+    radius = labels.meta.get("finger_radius_m", 0.005)
+    cand = np.asarray(candidates, np.float32)
+    rob = np.zeros(cand.shape[:2], np.float32)
+    comp = np.zeros(cand.shape[:2], bool)
+    for i in range(len(labels)):
+        shape = ConvexShape(labels.polygon(i), finger_radius=radius)
+        rob[i], comp[i] = label_actions(shape, labels.poses[i], labels.camera(i), cand[i],
+                                        sigma_m=sigma_m, samples=samples, seed=seed + i)
+    return rob, comp
+
+
+def main(argv: list[str] | None = None) -> LabelSet:
+    from ..cli import positive_int
+
+    ap = argparse.ArgumentParser(description="labelled candidates for the cage scorer")
+    ap.add_argument("--objects", type=positive_int, default=2000)
+    ap.add_argument("--shard-size", type=positive_int, default=50)
+    ap.add_argument("--workers", type=positive_int, default=2)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--out", default="data/scorer_labels.npz")
+    a = ap.parse_args(argv)
+    ls = make_labels(n_objects=a.objects, shard_size=a.shard_size, workers=a.workers,
+                     seed=a.seed, progress=True)
+    path = ls.save(a.out)
+    print(f"{len(ls)} images x {ls.candidates.shape[1]} candidates in {ls.meta['seconds']} s "
+          f"-> {path}; complete {ls.complete.mean():.3f}, robust>0.5 "
+          f"{(ls.robust > 0.5).mean():.3f}")
+    return ls
+
+
+if __name__ == "__main__":
+    main()

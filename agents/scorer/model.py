@@ -1,0 +1,167 @@
+"""The cage-quality scorer: one image encoding, then a score for any number of finger triplets.
+
+:class:`ScorerNet` predicts, for a height image and a finger triplet (env action frame), two
+logits: the probability that the triplet is a complete cage of the true object under 1 mm
+Gaussian finger error (its robust success, :mod:`analytic.robust`) and the probability that it
+is a complete cage as placed (the env's success verdict).
+
+Structure (one pass of the encoder per observation; the head is cheap per candidate):
+
+- The image is cropped round its silhouette and rescaled (:func:`agents.supervised.crop.
+  canonical_crop`, a fixed spatial transformer): crop centre ``c`` and half-size ``s`` in the
+  action frame; a finger ``a`` has crop coordinates ``p = (a - c) / s``. ``log s`` (the
+  object's size) is an input of the global code.
+- A CoordConv encoder gives a feature map ``F`` (``2 width`` channels at a quarter of the crop
+  resolution) and a global code ``g``.
+- The head is a function of the **set** of fingers: per finger ``phi(p_i, F(p_i))``, per pair
+  ``psi((p_i + p_j) / 2, |p_i - p_j|, F((p_i + p_j) / 2))`` (the gap between two fingers is
+  where an object escapes), each summed and max-pooled, then ``rho`` with ``g``. Sums and maxima
+  over fingers and over pairs do not depend on the fingers' order, so the score is invariant
+  under the 6 relabellings exactly.
+
+>>> import torch
+>>> net = ScorerNet(width=8, embed=16)
+>>> img = torch.zeros(2, 1, 64, 64); img[:, :, 24:40, 24:40] = 0.3
+>>> enc = net.encode(img)
+>>> cand = torch.rand(2, 5, 3, 2) * 2 - 1            # (B, M, 3, 2) action frame
+>>> out = net.score(enc, cand)
+>>> out.shape
+torch.Size([2, 5, 2])
+>>> bool(torch.allclose(out, net.score(enc, cand[:, :, [2, 0, 1]]), atol=1e-6))
+True
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from ..networks import coord_channels
+from ..supervised.crop import canonical_crop
+
+__all__ = ["Encoding", "PAIRS", "ScorerNet", "load_scorer", "save_scorer"]
+
+PAIRS = ((0, 1), (1, 2), (2, 0))
+
+
+class Encoding(NamedTuple):
+    """One pass of the encoder: ``fmap (B, C, h, w)``, global code ``g (B, E)``, crop centre
+    ``c (B, 2)`` and half-size ``s (B,)`` (action frame)."""
+
+    fmap: torch.Tensor
+    g: torch.Tensor
+    c: torch.Tensor
+    s: torch.Tensor
+
+
+def _mlp(sizes: list[int], last_relu: bool = True) -> nn.Sequential:
+    layers: list[nn.Module] = []
+    for i, (a, b) in enumerate(zip(sizes[:-1], sizes[1:], strict=True)):
+        layers.append(nn.Linear(a, b))
+        if last_relu or i < len(sizes) - 2:
+            layers.append(nn.ReLU())
+    return nn.Sequential(*layers)
+
+
+class ScorerNet(nn.Module):
+    """Height images ``(B, 1, H, W)`` in [0, 1] and triplets ``(B, M, 3, 2)`` (action frame)
+    -> logits ``(B, M, 2)``: ``[..., 0]`` robust success at 1 mm, ``[..., 1]`` complete cage."""
+
+    def __init__(self, width: int = 24, embed: int = 64, crop_hw: tuple[int, int] = (64, 64)
+                 ) -> None:
+        super().__init__()
+        if width < 1 or embed < 1:
+            raise ValueError("width and embed must be >= 1")
+        w, e = int(width), int(embed)
+        self.config = dict(width=w, embed=e, crop_hw=tuple(int(x) for x in crop_hw))
+        self.local = nn.Sequential(
+            nn.Conv2d(3, w, 3, padding=1), nn.ReLU(),
+            nn.Conv2d(w, w, 3, stride=2, padding=1), nn.ReLU(),
+            nn.Conv2d(w, 2 * w, 3, stride=2, padding=1), nn.ReLU(),
+            nn.Conv2d(2 * w, 2 * w, 3, padding=1), nn.ReLU(),
+        )
+        self.glob = nn.Sequential(
+            nn.Conv2d(2 * w, 2 * w, 3, stride=2, padding=1), nn.ReLU(),
+            nn.Conv2d(2 * w, 2 * w, 3, stride=2, padding=1), nn.ReLU(),
+            nn.AdaptiveAvgPool2d(4), nn.Flatten())
+        self.g_fc = _mlp([2 * w * 16 + 1, e])
+        c = 2 * w
+        self.phi = _mlp([2 + c, e, e])
+        self.psi = _mlp([3 + c, e, e])
+        self.rho = _mlp([4 * e + e, 2 * e, 2], last_relu=False)
+
+    def encode(self, images: torch.Tensor) -> Encoding:
+        """Encoding of whole height images ``(B, 1, H, W)`` in [0, 1]."""
+        crops, c, s = canonical_crop(images, out_hw=self.config["crop_hw"])
+        return self.encode_crops(crops, c, s)
+
+    def encode_crops(self, crops: torch.Tensor, c: torch.Tensor, s: torch.Tensor) -> Encoding:
+        """Encoding of crops ``(B, 1, h, w)`` already made (training augments them)."""
+        fmap = self.local(coord_channels(crops))
+        g = self.g_fc(torch.cat([self.glob(fmap), torch.log(s)[:, None]], dim=1))
+        return Encoding(fmap, g, c, s)
+
+    @staticmethod
+    def to_crop(enc: Encoding, fingers: torch.Tensor) -> torch.Tensor:
+        """Action-frame fingers ``(B, M, 3, 2)`` -> crop frame ``p = (a - c) / s``."""
+        return (fingers - enc.c[:, None, None, :]) / enc.s[:, None, None, None]
+
+    @staticmethod
+    def from_crop(enc: Encoding, p: torch.Tensor) -> torch.Tensor:
+        """Crop-frame fingers ``(B, M, 3, 2)`` -> action frame."""
+        return enc.c[:, None, None, :] + enc.s[:, None, None, None] * p
+
+    def score(self, enc: Encoding, fingers: torch.Tensor) -> torch.Tensor:
+        """Logits ``(B, M, 2)`` of action-frame triplets ``(B, M, 3, 2)``."""
+        return self.score_crop(enc, self.to_crop(enc, fingers))
+
+    @staticmethod
+    def sample_features(fmap: torch.Tensor, pts: torch.Tensor) -> torch.Tensor:
+        """Bilinear samples ``(B, ..., C)`` of ``fmap (B, C, h, w)`` (aligned with the crop)
+        at crop-frame points ``pts (B, ..., 2)`` (``x`` right, ``y`` up; zero outside)."""
+        b, c = fmap.shape[:2]
+        lead = pts.shape[1:-1]
+        grid = torch.stack([pts[..., 0], -pts[..., 1]], -1).reshape(b, -1, 1, 2)
+        feat = F.grid_sample(fmap, grid, mode="bilinear", padding_mode="zeros",
+                             align_corners=False)  # (B, C, P, 1)
+        return feat[..., 0].permute(0, 2, 1).reshape(b, *lead, c)
+
+    def score_crop(self, enc: Encoding, p: torch.Tensor) -> torch.Tensor:
+        """Logits ``(B, M, 2)`` of crop-frame triplets ``p (B, M, 3, 2)``."""
+        b, m = p.shape[:2]
+        mids = torch.stack([(p[:, :, i] + p[:, :, j]) * 0.5 for i, j in PAIRS], 2)
+        gaps = torch.stack([(p[:, :, i] - p[:, :, j]).norm(dim=-1) for i, j in PAIRS], 2)
+        feat = self.sample_features(enc.fmap, torch.cat([p, mids], 2))  # (B, M, 6, C)
+        f1 = self.phi(torch.cat([p, feat[:, :, :3]], -1))  # (B, M, 3, E)
+        f2 = self.psi(torch.cat([mids, gaps[..., None], feat[:, :, 3:]], -1))
+        g = enc.g[:, None, :].expand(b, m, -1)
+        z = torch.cat([f1.sum(2), f1.amax(2), f2.sum(2), f2.amax(2), g], -1)
+        return self.rho(z)
+
+    def forward(self, images: torch.Tensor, fingers: torch.Tensor) -> torch.Tensor:
+        return self.score(self.encode(images), fingers)
+
+
+def save_scorer(net: ScorerNet, path, extra: dict | None = None):
+    """Write a :class:`ScorerNet` checkpoint (:func:`agents.checkpoints.save_checkpoint`)."""
+    from ..checkpoints import save_checkpoint
+
+    return save_checkpoint(net, path, extra)
+
+
+def load_scorer(path) -> ScorerNet:
+    """Inverse of :func:`save_scorer`; a ``ValueError`` naming the file on any bad file.
+
+    >>> load_scorer("no/such/scorer.pt")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: no cage scorer at no/such/scorer.pt; train one with ...
+    """
+    from ..checkpoints import load_checkpoint
+
+    return load_checkpoint(path, ScorerNet, what="cage scorer",
+                           writer="agents.scorer.model.save_scorer",
+                           hint="train one with `python -m agents.scorer.train`")

@@ -1,0 +1,312 @@
+"""Training recipes of the cage scorer and the distilled actor: one command per model.
+
+``python -m agents.scorer.train --model scorer --seed 0 --device auto`` makes (or loads) the
+label set, trains :class:`~agents.scorer.model.ScorerNet`, then runs the on-policy rounds: the
+scorer's own CEM results on the training images are labelled on the true objects and added to
+the data (FC-GQ-CNN's on-policy synthesis), and training goes on. ``--model actor`` distils the
+scorer's CEM placements into a one-pass multiple-hypothesis network
+(:class:`~agents.supervised.model.PlacementNet`, see :mod:`agents.scorer.actor`).
+
+Hyperparameters come from ``agents/hyperparams/scorer.yml`` and ``actor.yml`` (one block per
+env id, as rl-baselines3-zoo lays them out); ``--conf-file`` gives another file. Each run
+writes its model, a JSON log of its learning curve and its timing next to it (``--out``,
+default ``runs/scorer/seed<k>``).
+
+Loss of the scorer: binary cross-entropy of the robust-success logit against the label's robust
+success (a fraction, so a soft target) plus ``complete_weight`` times that of the complete-cage
+logit against the nominal verdict; each batch is ``batch_images`` images of the training part
+(90 % of the images; the rest validate) under one random symmetry of the square (the verdict
+is invariant under rigid motions and reflections) and ``candidates_per_image`` of their
+candidates each.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+
+from ..supervised.crop import canonical_crop
+from ..supervised.model import dihedral
+from .labels import SOURCE_ONPOLICY, LabelSet, make_labels, relabel
+from .model import ScorerNet, save_scorer
+
+__all__ = ["ScorerRecipe", "ScorerTrainResult", "load_recipe", "main", "resolve_device",
+           "scorer_metrics", "train_scorer"]
+
+ROOT = Path(__file__).resolve().parents[2]
+HYPERPARAMS = Path(__file__).resolve().parents[1] / "hyperparams"
+ENV_KEY = "ThreeFingerCage-v0"
+
+
+@dataclass(frozen=True)
+class ScorerRecipe:
+    """Everything that defines a scorer run (the ``scorer.yml`` block)."""
+
+    objects: int = 2000          # label set: train objects (one image each)
+    shard_size: int = 50
+    workers: int = 2
+    n_silhouette: int = 256      # candidates per image round the silhouette ...
+    n_jitter: int = 128          # ... and round the privileged robust oracle
+    samples: int = 32            # robust-success draws per image
+    width: int = 24
+    embed: int = 64
+    steps: int = 3000
+    batch_images: int = 32
+    candidates_per_image: int = 64
+    lr: float = 1e-3
+    weight_decay: float = 1e-5
+    complete_weight: float = 0.5
+    onpolicy_rounds: int = 1
+    onpolicy_keep: int = 8       # CEM elites per image added each round
+    onpolicy_steps: int = 1500
+    cem_iterations: int = 4
+    cem_population: int = 256
+    cem_elites: int = 24
+    eval_every: int = 250
+    labels: str = "data/scorer_labels.npz"  # cache of the label set (made if missing)
+    extra: dict = field(default_factory=dict)
+
+
+def load_recipe(path, cls, overrides: dict | None = None):
+    """The ``ThreeFingerCage-v0`` block of a yaml file as a ``cls`` (a recipe dataclass);
+    unknown keys are a ``ValueError`` naming them."""
+    import yaml
+
+    p = Path(path)
+    if not p.is_file():
+        raise ValueError(f"no hyperparameter file at {p}")
+    blob = yaml.safe_load(p.read_text()) or {}
+    if ENV_KEY not in blob or not isinstance(blob[ENV_KEY], dict):
+        raise ValueError(f"{p} has no {ENV_KEY!r} block")
+    kw = {**blob[ENV_KEY], **(overrides or {})}
+    known = set(cls.__dataclass_fields__)
+    bad = sorted(set(kw) - known)
+    if bad:
+        raise ValueError(f"{p}: unknown keys {bad}; valid: {sorted(known)}")
+    return cls(**kw)
+
+
+def resolve_device(name: str) -> torch.device:
+    """``"auto"`` is CUDA when available, else the CPU; else ``torch.device(name)``."""
+    if name == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    return torch.device(name)
+
+
+@dataclass(frozen=True, eq=False)
+class ScorerTrainResult:
+    """The trained net, its validation metrics, the learning curve (one dict per evaluation:
+    ``step``, ``seconds``, ``samples`` (candidate labels seen) and the metrics) and timing."""
+
+    net: ScorerNet
+    metrics: dict
+    curve: list
+    seconds: float
+    label_seconds: float
+    onpolicy: list
+
+
+class _Prepared:
+    """Crops, crop-frame candidates and labels of a label set, as tensors."""
+
+    def __init__(self, labels: LabelSet, crop_hw, device):
+        imgs = torch.from_numpy(labels.images).float()[:, None] / 255.0
+        crops, c, s = [], [], []
+        for i in range(0, len(imgs), 512):
+            cr, ci, si = canonical_crop(imgs[i:i + 512], out_hw=crop_hw)
+            crops.append(cr), c.append(ci), s.append(si)
+        self.crops = torch.cat(crops).to(device)
+        self.c, self.s = torch.cat(c).to(device), torch.cat(s).to(device)
+        self.set_labels(labels, device)
+
+    def set_labels(self, labels: LabelSet, device):
+        cand = torch.from_numpy(labels.candidates).view(len(labels), -1, 3, 2).to(device)
+        self.p = (cand - self.c[:, None, None]) / self.s[:, None, None, None]
+        self.robust = torch.from_numpy(labels.robust).to(device)
+        self.complete = torch.from_numpy(labels.complete.astype(np.float32)).to(device)
+
+
+def _batch_loss(net, prep: _Prepared, idx, m, recipe, gen):
+    k = int(torch.randint(8, (1,), generator=gen))
+    sel = torch.randint(prep.p.shape[1], (len(idx), m), generator=gen).to(prep.p.device)
+    p = prep.p[idx[:, None], sel]  # (B, m, 3, 2)
+    crops, p = dihedral(prep.crops[idx], p.reshape(len(idx), m * 3, 2), k)
+    enc = net.encode_crops(crops, prep.c[idx], prep.s[idx])
+    logits = net.score_crop(enc, p.reshape(len(idx), m, 3, 2))
+    lr = F.binary_cross_entropy_with_logits(logits[..., 0], prep.robust[idx[:, None], sel])
+    lc = F.binary_cross_entropy_with_logits(logits[..., 1], prep.complete[idx[:, None], sel])
+    return lr + recipe.complete_weight * lc
+
+
+@torch.no_grad()
+def scorer_metrics(net: ScorerNet, prep: _Prepared, idx: torch.Tensor) -> dict:
+    """Validation metrics on images ``idx``, all their candidates: ``top1_robust`` (true robust
+    success of the top-scored candidate, mean), ``best_robust`` (of the best candidate),
+    ``top1_complete`` (fraction of images whose top-scored candidate is a complete cage) and
+    ``bce`` (robust logit)."""
+    net.eval()
+    top1, best, comp, bce = [], [], [], []
+    for i in range(0, len(idx), 64):
+        j = idx[i:i + 64]
+        enc = net.encode_crops(prep.crops[j], prep.c[j], prep.s[j])
+        logit = net.score_crop(enc, prep.p[j])[..., 0]
+        a = logit.argmax(1)
+        r = prep.robust[j]
+        top1.append(r[torch.arange(len(j)), a])
+        best.append(r.max(1).values)
+        comp.append(prep.complete[j][torch.arange(len(j)), a])
+        bce.append(F.binary_cross_entropy_with_logits(logit, r, reduction="none").mean(1))
+    net.train()
+    cat = [torch.cat(x).mean().item() for x in (top1, best, comp, bce)]
+    return dict(zip(("top1_robust", "best_robust", "top1_complete", "bce"), cat, strict=True))
+
+
+def _train_steps(net, opt, sched, prep, train_idx, val_idx, steps, recipe, gen, t0, curve,
+                 step0, samples0, progress):
+    samples = samples0
+    for step in range(step0, step0 + steps):
+        b = train_idx[torch.randint(len(train_idx), (recipe.batch_images,), generator=gen)]
+        loss = _batch_loss(net, prep, b, recipe.candidates_per_image, recipe, gen)
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+        sched.step()
+        samples += recipe.batch_images * recipe.candidates_per_image
+        if (step + 1) % recipe.eval_every == 0 or step + 1 == step0 + steps:
+            m = scorer_metrics(net, prep, val_idx)
+            curve.append(dict(step=step + 1, seconds=round(time.perf_counter() - t0, 1),
+                              samples=samples, loss=round(float(loss.detach()), 4), **m))
+            if progress:
+                print(f"  step {step + 1}: loss {float(loss.detach()):.4f} val top1 robust "
+                      f"{m['top1_robust']:.3f} (best {m['best_robust']:.3f}) complete "
+                      f"{m['top1_complete']:.3f} [{curve[-1]['seconds']:.0f} s]", flush=True)
+    return samples
+
+
+def _onpolicy_candidates(net, labels: LabelSet, recipe: ScorerRecipe, rng) -> tuple:
+    """The top ``onpolicy_keep`` triplets of a CEM search per image ``(N, keep, 6)`` and the
+    scorer's predicted robust success of the best one ``(N,)``."""
+    from .cem import ScorerCEMAgent
+
+    agent = ScorerCEMAgent(net.cpu(), rng=rng, iterations=recipe.cem_iterations,
+                           population=recipe.cem_population, elites=recipe.cem_elites)
+    keep = recipe.onpolicy_keep
+    out = np.zeros((len(labels), keep, 6), np.float32)
+    pred = np.zeros(len(labels), np.float32)
+    for i in range(len(labels)):
+        res = agent.search(labels.images[i])
+        e = res.elites.reshape(-1, 6)
+        if len(e) < keep:
+            e = np.concatenate([e, np.repeat(e[:1], keep - len(e), 0)])
+        out[i], pred[i] = e[:keep], res.score
+    return out, pred
+
+
+def train_scorer(recipe: ScorerRecipe, *, seed: int = 0, device: str = "auto",
+                 labels: LabelSet | None = None, progress: bool = True) -> ScorerTrainResult:
+    """Train a scorer by ``recipe`` (labels made or loaded as the recipe says, unless given)."""
+    torch.manual_seed(seed)
+    dev = resolve_device(device)
+    t0 = time.perf_counter()
+    label_seconds = 0.0
+    if labels is None:
+        path = Path(recipe.labels)
+        path = path if path.is_absolute() else ROOT / path
+        if path.is_file():
+            labels = LabelSet.load(path)
+            label_seconds = float(labels.meta.get("seconds", 0.0))
+        else:
+            labels = make_labels(n_objects=recipe.objects, shard_size=recipe.shard_size,
+                                 workers=recipe.workers, n_silhouette=recipe.n_silhouette,
+                                 n_jitter=recipe.n_jitter, samples=recipe.samples,
+                                 progress=progress)
+            labels.save(path)
+            label_seconds = time.perf_counter() - t0
+    t1 = time.perf_counter()
+    net = ScorerNet(width=recipe.width, embed=recipe.embed).to(dev)
+    prep = _Prepared(labels, net.config["crop_hw"], dev)
+    n = len(labels)
+    n_val = max(1, n // 10)
+    val_idx = torch.arange(n - n_val, n, device=dev)
+    train_idx = torch.arange(0, n - n_val, device=dev)
+    gen = torch.Generator().manual_seed(seed)
+    total = recipe.steps + recipe.onpolicy_rounds * recipe.onpolicy_steps
+    opt = torch.optim.AdamW(net.parameters(), lr=recipe.lr, weight_decay=recipe.weight_decay)
+    sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=recipe.lr, total_steps=total,
+                                                pct_start=0.05)
+    curve: list = []
+    samples = _train_steps(net, opt, sched, prep, train_idx, val_idx, recipe.steps, recipe,
+                           gen, t1, curve, 0, 0, progress)
+    onpolicy = []
+    rng = np.random.default_rng([seed, 31])
+    step = recipe.steps
+    for r in range(recipe.onpolicy_rounds):
+        tr = time.perf_counter()
+        cand, pred = _onpolicy_candidates(net, labels, recipe, rng)
+        rob, comp = relabel(labels, cand, seed=1000 * (r + 1))
+        labels = labels.with_candidates(cand, rob, comp, SOURCE_ONPOLICY)
+        net.to(dev)
+        prep.set_labels(labels, dev)
+        onpolicy.append(dict(round=r + 1, seconds=round(time.perf_counter() - tr, 1),
+                             best_complete=float(comp[:, 0].mean()),
+                             best_robust=float(rob[:, 0].mean()),
+                             predicted=float(pred.mean())))
+        if progress:
+            print(f"  on-policy round {r + 1}: CEM best on train images complete "
+                  f"{comp[:, 0].mean():.3f}, robust {rob[:, 0].mean():.3f} (predicted "
+                  f"{pred.mean():.3f}) [{onpolicy[-1]['seconds']:.0f} s]", flush=True)
+        samples = _train_steps(net, opt, sched, prep, train_idx, val_idx, recipe.onpolicy_steps,
+                               recipe, gen, t1, curve, step, samples, progress)
+        step += recipe.onpolicy_steps
+    net = net.cpu().eval()
+    metrics = scorer_metrics(net, _Prepared(labels, net.config["crop_hw"], "cpu"),
+                             val_idx.cpu())
+    return ScorerTrainResult(net, metrics, curve, time.perf_counter() - t1, label_seconds,
+                             onpolicy)
+
+
+def main(argv: list[str] | None = None):
+    from ..cli import positive_int
+
+    torch.set_num_threads(1)
+    ap = argparse.ArgumentParser(description="train the cage scorer or the distilled actor")
+    ap.add_argument("--model", choices=("scorer", "actor"), default="scorer")
+    ap.add_argument("--conf-file", default=None, help="yaml (default agents/hyperparams/"
+                    "<model>.yml)")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--device", default="auto", help="auto, cpu, cuda, cuda:1, ...")
+    ap.add_argument("--out", default=None, help="folder (default runs/<model>/seed<k>)")
+    ap.add_argument("--scorer", default=None, help="actor only: the scorer .pt to distil")
+    ap.add_argument("--steps", type=positive_int, default=None, help="override the yaml's")
+    a = ap.parse_args(argv)
+    conf = Path(a.conf_file) if a.conf_file else HYPERPARAMS / f"{a.model}.yml"
+    out = Path(a.out) if a.out else ROOT / "runs" / a.model / f"seed{a.seed}"
+    over = {"steps": a.steps} if a.steps else {}
+    if a.model == "actor":
+        from .actor import ActorRecipe, train_actor_command
+
+        return train_actor_command(load_recipe(conf, ActorRecipe, over), seed=a.seed,
+                                   device=a.device, out=out, scorer=a.scorer)
+    recipe = load_recipe(conf, ScorerRecipe, over)
+    res = train_scorer(recipe, seed=a.seed, device=a.device)
+    out.mkdir(parents=True, exist_ok=True)
+    save_scorer(res.net, out / "scorer.pt", dict(seed=a.seed, metrics=res.metrics,
+                                                 seconds=round(res.seconds, 1)))
+    log = dict(recipe=asdict(recipe), seed=a.seed, device=str(resolve_device(a.device)),
+               train_seconds=round(res.seconds, 1), label_seconds=round(res.label_seconds, 1),
+               metrics=res.metrics, curve=res.curve, onpolicy=res.onpolicy)
+    (out / "log.json").write_text(json.dumps(log, indent=1))
+    print(f"scorer: {res.seconds:.0f} s training (+ {res.label_seconds:.0f} s labels) -> "
+          f"{out / 'scorer.pt'}; val {res.metrics}")
+    return res
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,266 @@
+"""The learned cage scorer: its labels against the env, its invariances, its search, its
+training recipes and its checkpoints."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from agents.scorer.cem import ScorerCEMAgent, align_to, cem_search
+from agents.scorer.labels import LabelSet, actions_to_world, label_actions, make_labels
+from agents.scorer.model import ScorerNet, load_scorer, save_scorer
+from agents.scorer.proposals import silhouette, silhouette_proposals
+
+torch.set_num_threads(1)
+
+
+def _square_image(lo=24, hi=40, level=60):
+    img = np.zeros((64, 64), np.uint8)
+    img[lo:hi, lo:hi] = level
+    return img
+
+
+# ----------------------------------------------------------------------------- proposals
+def test_proposals_lie_outside_the_silhouette_and_spread_round_it():
+    img = _square_image()
+    cand = silhouette_proposals(img, 200, np.random.default_rng(1))
+    px = 2 / 64
+    half = 8 * px  # the square spans [-8, 8) pixels about the centre
+    inside = (np.abs(cand) < half - px).all(axis=-1)
+    assert not inside.any()
+    ang = np.arctan2(cand[..., 1], cand[..., 0])
+    gaps = np.diff(np.sort(ang, axis=1), axis=1)
+    assert np.median(gaps) > np.deg2rad(60)  # three fingers spread round, not bunched
+
+
+def test_silhouette_of_an_off_centre_square_by_hand():
+    img = np.zeros((64, 64), np.uint8)
+    img[0:4, 60:64] = 200  # 4 x 4 pixels in the top-right corner
+    sil = silhouette(img)
+    # pixel centres x: (60.5..63.5) * 2/64 - 1, y: 1 - (0.5..3.5) * 2/64
+    assert np.allclose(sil.centre, [1 - 2 * 2 / 64, 1 - 2 * 2 / 64])
+    assert len(sil.points) == 12 and not sil.empty  # a 4x4 block: 2x2 interior pixels
+    empty = silhouette(np.zeros((64, 64), np.uint8))
+    assert empty.empty
+    cand = silhouette_proposals(np.zeros((64, 64), np.uint8), 4, np.random.default_rng(0))
+    assert cand.shape == (4, 3, 2) and np.isfinite(cand).all()
+
+
+@pytest.mark.parametrize("bad", [np.zeros((64, 64), np.float32), np.zeros((2, 64, 64), np.uint8),
+                                 np.zeros(5, np.uint8)])
+def test_proposals_reject_what_is_not_a_height_image(bad):
+    with pytest.raises(ValueError, match="uint8"):
+        silhouette_proposals(bad, 3, np.random.default_rng(0))
+    with pytest.raises(ValueError, match="n must be"):
+        silhouette_proposals(_square_image(), 0, np.random.default_rng(0))
+
+
+# ----------------------------------------------------------------------------- labels
+@pytest.fixture(scope="module")
+def tiny_labels():
+    return make_labels(n_objects=4, shard_size=2, n_silhouette=12, n_jitter=6, workers=1)
+
+
+def test_labels_are_the_envs_verdicts(tiny_labels):
+    """Label candidates of an episode, then replay the episode (same seed and object) and step
+    the env with each: its success verdict is the label."""
+    import gymnasium as gym
+
+    import cage_env
+    from analytic import ConvexShape
+    from cage_env.objects import ObjectSampler
+
+    env = gym.make(cage_env.ENV_ID, object_set="train", object_pool_size=None)
+    rng = np.random.default_rng(4)
+    sampler = ObjectSampler("train", None)
+    agree = []
+    for k in range(3):
+        obj = sampler.sample(rng)
+        obs, info = env.reset(seed=k, options={"object": obj})
+        shape = ConvexShape(obj.polygon, finger_radius=env.unwrapped.finger_radius_m)
+        cand = silhouette_proposals(obs, 6, rng).reshape(-1, 6)
+        cand = np.concatenate([cand, cand[:1]])
+        cand[-1, 0] = 1.7  # outside [-1, 1]: labelled as the env clips it
+        _, comp = label_actions(shape, info["object_pose"], env.unwrapped.camera, cand)
+        for a, c in zip(cand, comp, strict=True):
+            env.reset(seed=k, options={"object": obj})
+            agree.append(env.step(a)[4]["is_success"] == bool(c))
+    env.close()
+    assert all(agree) and len(agree) == 21
+    assert tiny_labels.complete[:, -1].all()  # the robust oracle's own placement cages
+    assert (tiny_labels.robust[:, -1] > 0.5).all()
+    assert tiny_labels.complete[:, 12:18].mean() > 0.3  # jittered oracle placements often cage
+
+
+def test_robust_label_by_a_loop_over_draws(tiny_labels):
+    """The robust label is the fraction of the draws under which the placement stays a
+    complete cage: recomputed here one draw at a time with ``analytic.evaluate``."""
+    from analytic import ConvexShape, evaluate
+    from analytic.robust import finger_errors
+
+    i = 1
+    shape = ConvexShape(tiny_labels.polygon(i), finger_radius=0.005)
+    cand = tiny_labels.candidates[i, -3:]
+    rob, _ = label_actions(shape, tiny_labels.poses[i], tiny_labels.camera(i), cand,
+                           samples=16, seed=7)
+    world = actions_to_world(cand, tiny_labels.camera(i))
+    x, y, th = tiny_labels.poses[i]
+    c, s = np.cos(th), np.sin(th)
+    local = (world - [x, y]) @ np.array([[c, -s], [s, c]])
+    err = finger_errors(0.001, 16, seed=7)
+    slow = [np.mean([evaluate(shape, f + e).complete for e in err]) for f in local]
+    assert np.allclose(rob, slow)
+
+
+@pytest.mark.slow
+def test_labels_do_not_depend_on_the_number_of_workers(tiny_labels):
+    two = make_labels(n_objects=4, shard_size=2, n_silhouette=12, n_jitter=6, workers=2)
+    for k in LabelSet._ARRAYS:
+        a, b = getattr(two, k), getattr(tiny_labels, k)
+        assert np.array_equal(a, b, equal_nan=a.dtype.kind == "f"), k
+
+
+def test_label_set_round_trip_and_bad_files(tiny_labels, tmp_path):
+    p = tiny_labels.save(tmp_path / "l.npz")
+    back = LabelSet.load(p)
+    assert np.array_equal(back.robust, tiny_labels.robust) and back.meta == tiny_labels.meta
+    with pytest.raises(ValueError, match="no label set"):
+        LabelSet.load(tmp_path / "missing.npz")
+    bad = tmp_path / "bad.npz"
+    bad.write_bytes(b"not a zip")
+    with pytest.raises(ValueError, match="not a scorer label set"):
+        LabelSet.load(bad)
+
+
+# ----------------------------------------------------------------------------- the network
+@settings(max_examples=20, deadline=None)
+@given(st.integers(0, 5), st.integers(0, 2**16))
+def test_score_does_not_depend_on_the_finger_order(k, seed):
+    from agents.supervised.model import PERMUTATIONS
+
+    torch.manual_seed(0)
+    net = ScorerNet(width=8, embed=16).eval()
+    img = torch.from_numpy(_square_image()).float()[None, None] / 255
+    cand = torch.from_numpy(np.random.default_rng(seed).uniform(-1, 1, (1, 7, 3, 2))).float()
+    with torch.no_grad():
+        enc = net.encode(img)
+        a = net.score(enc, cand)
+        b = net.score(enc, cand[:, :, PERMUTATIONS[k]])
+    assert torch.allclose(a, b, atol=1e-5)
+
+
+def test_features_are_sampled_where_the_finger_is():
+    """A feature map with one hot cell: sampling at that cell's crop-frame centre (x right,
+    y up) reads it, the mirrored points do not."""
+    fmap = torch.zeros(1, 1, 16, 16)
+    fmap[0, 0, 2, 12] = 1.0  # row 2 (near the top), column 12 (right)
+    x = (12 + 0.5) * 2 / 16 - 1
+    y = 1 - (2 + 0.5) * 2 / 16
+    pts = torch.tensor([[[x, y], [x, -y], [-x, y]]])
+    out = ScorerNet.sample_features(fmap, pts)[0, :, 0]
+    assert torch.allclose(out, torch.tensor([1.0, 0.0, 0.0]))
+
+
+def test_align_to_picks_the_nearest_order_by_hand():
+    ref = torch.tensor([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
+    t = ref[[2, 0, 1]][None] + 0.01
+    assert torch.allclose(align_to(t, ref)[0], ref + 0.01)
+
+
+class _Bowl(ScorerNet):
+    """A 'scorer' with a known maximum: minus the squared distance (over the best finger order)
+    to a target triplet, in the crop frame."""
+
+    def __init__(self, target):
+        super().__init__(width=4, embed=4)
+        self.target = target
+
+    def score_crop(self, enc, p):
+        err = ((align_to(p[0], self.target) - self.target) ** 2).sum((-1, -2))
+        return torch.stack([-50 * err, -50 * err], -1)[None]
+
+
+def test_cem_finds_the_maximum_of_a_known_score():
+    target = torch.tensor([[0.5, 0.1], [-0.3, 0.6], [-0.2, -0.7]])
+    net = _Bowl(target).eval()
+    img = torch.from_numpy(_square_image()).float()[None, None] / 255
+    enc = net.encode(img)
+    init = torch.from_numpy(np.random.default_rng(0).uniform(-1, 1, (64, 3, 2))).float()
+    one = cem_search(net, enc, init, np.random.default_rng(1), iterations=1, population=64,
+                     elites=8)
+    res = cem_search(net, enc, init, np.random.default_rng(1), iterations=8, population=64,
+                     elites=8)
+    got = net.to_crop(enc, torch.from_numpy(res.best)[None, None])[0, 0]
+    err = (align_to(got[None], target)[0] - target).norm(dim=-1).max()
+    err1 = (align_to(net.to_crop(enc, torch.from_numpy(one.best)[None, None])[0], target)[0]
+            - target).norm(dim=-1).max()
+    assert float(err) < 0.03 < float(err1)  # the iterations, not the proposals, found it
+    assert res.evaluated == 64 * 8 and res.score >= one.score
+    assert np.all(np.diff(res.elite_scores) <= 1e-6)  # best first
+
+
+def test_cem_agent_acts_and_rejects_float_observations():
+    agent = ScorerCEMAgent(ScorerNet(width=4, embed=4), rng=np.random.default_rng(0),
+                           iterations=2, population=16)
+    a = agent.act(_square_image()[..., None], {})
+    assert a.shape == (6,) and a.dtype == np.float32 and np.all(np.abs(a) <= 1)
+    with pytest.raises(ValueError, match="uint8"):
+        agent.act(np.zeros((64, 64, 1), np.float32), {})
+    with pytest.raises(ValueError, match=">= 1"):
+        ScorerCEMAgent(ScorerNet(width=4, embed=4), iterations=0)
+
+
+def test_scorer_checkpoint_round_trip_and_bad_files(tmp_path):
+    net = ScorerNet(width=4, embed=8)
+    p = save_scorer(net, tmp_path / "s.pt", {"seed": 3})
+    back = load_scorer(p)
+    assert back.extra == {"seed": 3} and back.config == net.config
+    for k, v in net.state_dict().items():
+        assert torch.equal(v, back.state_dict()[k])
+    (tmp_path / "empty.pt").write_bytes(b"")
+    with pytest.raises(ValueError, match="is empty, not a cage scorer"):
+        load_scorer(tmp_path / "empty.pt")
+    with pytest.raises(ValueError, match="no cage scorer at"):
+        ScorerCEMAgent(tmp_path / "missing.pt")
+
+
+# ----------------------------------------------------------------------------- recipes
+def test_recipes_train_and_the_finetuned_policy_starts_at_the_actor(tiny_labels, tmp_path):
+    from agents.scorer.actor import ActorRecipe, train_actor
+    from agents.scorer.finetune import ActorInitPolicy
+    from agents.scorer.train import HYPERPARAMS, ScorerRecipe, load_recipe, train_scorer
+    from agents.supervised.policy import SupervisedAgent
+
+    # the committed recipes parse
+    assert load_recipe(HYPERPARAMS / "scorer.yml", ScorerRecipe).steps > 0
+    assert load_recipe(HYPERPARAMS / "actor.yml", ActorRecipe).hypotheses > 1
+    with pytest.raises(ValueError, match="unknown keys"):
+        load_recipe(HYPERPARAMS / "scorer.yml", ScorerRecipe, {"stepz": 1})
+    r = ScorerRecipe(width=4, embed=8, steps=6, batch_images=2, candidates_per_image=8,
+                     onpolicy_rounds=1, onpolicy_keep=2, onpolicy_steps=4, eval_every=5,
+                     cem_iterations=2, cem_population=8, cem_elites=4)
+    res = train_scorer(r, labels=tiny_labels, device="cpu", progress=False)
+    assert res.curve[-1]["step"] == 10 and res.onpolicy[0]["round"] == 1
+    ar = ActorRecipe(width=4, features_dim=8, hypotheses=3, targets=2, steps=4,
+                     batch_images=2, eval_every=2, cem_iterations=2, cem_population=8,
+                     cem_elites=4)
+    actor = train_actor(ar, res.net, tiny_labels, device="cpu", progress=False).net
+    assert actor.config["hypotheses"] == 3
+
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
+
+    import cage_env
+
+    venv = make_vec_env(cage_env.ENV_ID, n_envs=1, env_kwargs=dict(object_pool_size=8))
+    model = PPO(ActorInitPolicy, venv, n_steps=8, batch_size=8, device="cpu",
+                policy_kwargs=dict(actor_config=actor.config))
+    model.policy.actor.load_state_dict(actor.state_dict())
+    obs = venv.reset()
+    a, _ = model.predict(obs, deterministic=True)
+    ref = SupervisedAgent(actor, inflate=0.0).act(obs[0], {})
+    assert np.allclose(a[0], ref, atol=1e-6)
+    venv.close()

@@ -3,8 +3,8 @@
 An agent is anything with ``act(observation, info) -> action``: the observation and ``info`` of
 the env's ``reset`` in, an action ``(6,)`` float32 in [-1, 1] out (three ``(x, y)`` image
 points, see :mod:`cage_env.env`). :class:`Agent` is the small base class of the agents here;
-``name`` labels them in tables, and ``last_plan`` holds the agent's own notes on its last
-decision (for plots), or None.
+``name`` labels them in tables, and ``last_decision`` holds the agent's own notes on its last
+decision (a :class:`Decision`, for plots), or None (``last_plan`` is its deprecated old name).
 
 >>> import numpy as np
 >>> class Centre(Agent):
@@ -17,6 +17,7 @@ decision (for plots), or None.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -60,7 +61,20 @@ class Agent:
     obs_mode = "uint8"
 
     def __init__(self) -> None:
-        self.last_plan: Decision | None = None
+        self.last_decision: Decision | None = None
+
+    @property
+    def last_plan(self) -> Decision | None:
+        """Deprecated name of ``last_decision`` (it holds a :class:`Decision`, not a plan)."""
+        warnings.warn("Agent.last_plan is deprecated; use Agent.last_decision",
+                      DeprecationWarning, stacklevel=2)
+        return self.last_decision
+
+    @last_plan.setter
+    def last_plan(self, decision: Decision | None) -> None:
+        warnings.warn("Agent.last_plan is deprecated; use Agent.last_decision",
+                      DeprecationWarning, stacklevel=2)
+        self.last_decision = decision
 
     def act(self, observation, info: dict) -> np.ndarray:  # pragma: no cover - interface
         raise NotImplementedError

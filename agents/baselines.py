@@ -35,7 +35,7 @@ class RandomAgent(Agent):
             raise ValueError("rng must be a numpy.random.Generator")
 
     def act(self, observation, info: dict) -> np.ndarray:
-        self.last_plan = None
+        self.last_decision = None
         return self.rng.uniform(-1.0, 1.0, 6).astype(np.float32)
 
 
@@ -98,10 +98,10 @@ class TriangleHeuristicAgent(Agent):
             boundary = extract_boundary(observation_depth(observation, info,
                                                           self.height_range_m), cam)
         except ValueError as err:
-            self.last_plan = Decision(None, None, str(err))
+            self.last_decision = Decision(None, None, str(err))
             return FALLBACK_ACTION.copy()
         th = (self.rng.uniform(0.0, 2.0 * np.pi) if self.orientation_rad is None
               else float(self.orientation_rad))
         fingers = self.fingers_for(boundary, th)
-        self.last_plan = Decision(fingers, boundary, "")
+        self.last_decision = Decision(fingers, boundary, "")
         return np.clip(world_to_action(fingers, cam), -1.0, 1.0)

@@ -227,9 +227,9 @@ class OracleAgent(Agent):
         try:
             boundary = self.perceive(observation, info)
         except ValueError as err:  # nothing seen above the table
-            self.last_plan = Decision(None, None, str(err))
+            self.last_decision = Decision(None, None, str(err))
             return FALLBACK_ACTION.copy()
-        a, self.last_plan = _plan_to_action(_with_env_radius(self.options, info), boundary, cam)
+        a, self.last_decision = _plan_to_action(_with_env_radius(self.options, info), boundary, cam)
         return a
 
 
@@ -268,6 +268,6 @@ class PrivilegedOracleAgent(Agent):
     def act(self, observation, info: dict) -> np.ndarray:
         poly = self.true_outline(info)
         cloud = boundary_cloud(poly, max(self.n_points, len(poly)))
-        a, self.last_plan = _plan_to_action(_with_env_radius(self.options, info), cloud,
+        a, self.last_decision = _plan_to_action(_with_env_radius(self.options, info), cloud,
                                             camera_from_info(info))
         return a

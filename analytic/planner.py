@@ -23,7 +23,7 @@ Example
 >>> import numpy as np
 >>> tri = np.array([[0, 0], [0.1, 0], [0.05, 0.0866]])
 >>> plan = plan_cage(boundary_cloud(tri, 60))
->>> plan.closure > 0, plan.complete, round(plan.exp5, 4)
+>>> plan.closure > 0, plan.complete, round(plan.margin, 4)
 (True, True, 0.0433)
 >>> plan_cage(boundary_cloud([[0, 0], [0.1, 0], [0.1, 0.05], [0, 0.05]], 60)).fingers is None
 True
@@ -32,6 +32,7 @@ True
 from __future__ import annotations
 
 import time
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -61,11 +62,14 @@ class CagePlan:
         World frame, metres (clearance applied). None when no triplet cages.
     indices : (3,) ndarray or None
         Indices of the chosen points in the given boundary cloud.
-    exp5 : float
+    margin : float
         The maximum of Exp. (5) over all caging triplets of the searched cloud, metres (the
-        paper's Table I column; nan when none cages).
-    chosen_exp5 : float
-        Exp. (5) of the chosen triplet before clearance (``exp5`` when ``region = 1``).
+        paper's Table I column; nan when none cages). Exp. (5) is called ``margin`` everywhere
+        (:class:`~analytic.evaluator.CageEvaluation`, the env's ``info``); the old name
+        ``exp5`` still reads it, deprecated.
+    chosen_margin : float
+        Exp. (5) of the chosen triplet before clearance (``margin`` when ``region = 1``; old
+        name ``chosen_exp5``, deprecated).
     exp8 : float
         Exp. (8) value: the smallest (``max_min``) or largest (``min_max``) inter-finger
         distance of the chosen triplet, metres.
@@ -99,8 +103,8 @@ class CagePlan:
 
     fingers: np.ndarray | None
     indices: np.ndarray | None
-    exp5: float
-    chosen_exp5: float
+    margin: float
+    chosen_margin: float
     exp8: float
     closure: int
     region_size: int
@@ -118,6 +122,20 @@ class CagePlan:
     robustness: float | None = None
     sigma: float | None = None
     evaluations: int | None = None
+
+    @property
+    def exp5(self) -> float:
+        """Deprecated name of :attr:`margin`."""
+        warnings.warn("CagePlan.exp5 is deprecated; use CagePlan.margin", DeprecationWarning,
+                      stacklevel=2)
+        return self.margin
+
+    @property
+    def chosen_exp5(self) -> float:
+        """Deprecated name of :attr:`chosen_margin`."""
+        warnings.warn("CagePlan.chosen_exp5 is deprecated; use CagePlan.chosen_margin",
+                      DeprecationWarning, stacklevel=2)
+        return self.chosen_margin
 
 
 def boundary_cloud(polygon, n_points: int) -> np.ndarray:
@@ -186,10 +204,10 @@ def pair_tables(shape: ConvexShape, fingers_world: np.ndarray):
     return P, V, OK, Xx, Xy
 
 
-def caging_triplets(shape: ConvexShape, fingers_world, min_exp5: float, *,
+def caging_triplets(shape: ConvexShape, fingers_world, min_margin: float, *,
                     limit: int = 1_000_000) -> tuple[int, np.ndarray]:
     """The Lemma 1 caging triplets of candidate finger positions ``(m, 2)`` (world, metres)
-    whose Exp. (5) is at least ``min_exp5`` metres: the search of :func:`plan_cage`, exhaustive.
+    whose Exp. (5) is at least ``min_margin`` metres: the search of :func:`plan_cage`, exhaustive.
 
     Returns ``(count, triplets)``: how many there are, and the first ``min(count, limit)`` as
     ``(a, b, c)`` index rows into ``fingers_world`` (``a < b < c``, in the search's order).
@@ -201,7 +219,7 @@ def caging_triplets(shape: ConvexShape, fingers_world, min_exp5: float, *,
     """
     P, V, OK, Xx, Xy = pair_tables(shape, fingers_world)
     Dm = np.linalg.norm(P[:, None] - P[None], axis=-1)
-    _, _, _, size, stored = PK.best_in_region(V, OK, Xx, Xy, Xx, Xy, Dm, float(min_exp5), True,
+    _, _, _, size, stored = PK.best_in_region(V, OK, Xx, Xy, Xx, Xy, Dm, float(min_margin), True,
                                               int(limit))
     return int(size), stored
 
@@ -366,18 +384,18 @@ def _plan_robust(shape, tables, best, closure, examined, cand, nrm, Dm, idx, n, 
         best, size, stored = float("nan"), 0, np.zeros((0, 3), dtype=np.int64)
     res = robust_search(shape, cand, nrm, np.asarray(stored), sigma=sigma,
                         clearance=clearance, seed=seed, settings=search)
-    common = dict(exp5=float(best), closure=int(closure), region_size=int(size),
+    common = dict(margin=float(best), closure=int(closure), region_size=int(size),
                   n_boundary=n, n_searched=len(idx), triplets_examined=int(examined),
                   complete_margin=None, sigma=sigma, evaluations=res.evaluations, **opts)
     if res.fingers is None:
-        return CagePlan(None, None, chosen_exp5=float("nan"), exp8=float("nan"),
+        return CagePlan(None, None, chosen_margin=float("nan"), exp8=float("nan"),
                         seconds=time.perf_counter() - t0, complete=False, evaluation=None,
                         robustness=0.0, **common)
     f = res.fingers
     ev = evaluate(shape, f)
     d = np.linalg.norm(f[[0, 0, 1]] - f[[1, 2, 2]], axis=1)
     v8 = float(d.min() if opts["balance"] == "max_min" else d.max())
-    return CagePlan(f, None, chosen_exp5=float(ev.margin), exp8=v8,
+    return CagePlan(f, None, chosen_margin=float(ev.margin), exp8=v8,
                     seconds=time.perf_counter() - t0, complete=ev.complete, evaluation=ev,
                     robustness=res.robustness, **common)
 

@@ -105,7 +105,7 @@ def plot_plan(ax, plan, boundary, *, normals=None, finger_radius: float = 0.0,
             ax.plot(d[:, 0] + p[0], d[:, 1] + p[1], color=c, lw=0.6, ls="--", zorder=2)
     if title is None:
         extra = (f"{plan.method}, region {plan.region:g}: closure {plan.closure}, "
-                 f"Exp.(5) {1000 * plan.exp5:.1f} mm, Exp.(8) {1000 * plan.exp8:.1f} mm"
+                 f"Exp.(5) {1000 * plan.margin:.1f} mm, Exp.(8) {1000 * plan.exp8:.1f} mm"
                  if plan.fingers is not None else f"{plan.method}: no caging triplet")
         ax.set_title(extra, fontsize=7)
     return ax

@@ -133,6 +133,6 @@ class OracleMargins:
 
         n = max(self.boundary_points, len(polygon_local))
         plan = plan_cage(resample_ring(polygon_local, n), finger_radius=finger_radius_m)
-        if plan.fingers is None or not math.isfinite(plan.exp5) or plan.exp5 <= 0:
+        if plan.fingers is None or not math.isfinite(plan.margin) or plan.margin <= 0:
             return None
-        return float(plan.exp5)
+        return float(plan.margin)

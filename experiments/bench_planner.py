@@ -99,7 +99,7 @@ def exhaustive_table(quick: bool, seed: int) -> str:
                 best_cpu = min(best_cpu, time.process_time() - c0)
             lines.append(f"| {n} | {method} | {best:.4f} | {best_cpu:.4f} | "
                          f"{plan.triplets_examined / best:,.0f} | {plan.closure} | "
-                         f"{1000 * plan.exp5:.2f} |")
+                         f"{1000 * plan.margin:.2f} |")
     return "\n".join(lines)
 
 

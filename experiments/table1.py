@@ -136,7 +136,7 @@ def run(names, seed: int, smoke: bool):
                     seed=ROBUST_SCORE_SEED)
                 rows.append(dict(name=name, method=method, sub=max_points, width=width,
                                  n=len(cloud), searched=plan.n_searched, cost=cost,
-                                 closure=plan.closure, exp5=plan.exp5, exp8=plan.exp8,
+                                 closure=plan.closure, exp5=plan.margin, exp8=plan.exp8,
                                  paper=PAPER_TABLE[name][1][method_i], v_true=v_true,
                                  v_clear=v_clear, phys=phys, rob_true=rob_true,
                                  rob_own=rob.robustness, rob_cost=rob.seconds))

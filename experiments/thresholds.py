@@ -51,7 +51,7 @@ def fig7_analysis(polygon, n_points: int):
     plan = plan_cage(cloud)
     q, _ = project_to_hull(shape, cloud)
     # all triplets within 1e-9 relative of the maximum: the plateau of Exp. (5)
-    size, trip = caging_triplets(shape, q, plan.exp5 * (1 - 1e-9), limit=1_000_000)
+    size, trip = caging_triplets(shape, q, plan.margin * (1 - 1e-9), limit=1_000_000)
     spans: dict[int, list[float]] = {}
     for i in np.unique(trip.ravel()):
         k, tt = edge_position(shape, q[i])
@@ -66,7 +66,7 @@ def fig7_analysis(polygon, n_points: int):
         angles.append(float(np.degrees(np.arccos(np.dot(u, w) / np.linalg.norm(u) /
                                                  np.linalg.norm(w)))))
     lines = [f"Exact triangle, {n_points}-point noise-free cloud: max Exp. (5) = "
-             f"{1000 * plan.exp5:.2f} mm, reached by {size} triplets (a plateau, not a point).",
+             f"{1000 * plan.margin:.2f} mm, reached by {size} triplets (a plateau, not a point).",
              "", "| edge (from vertex, angle there -> to vertex, angle there) | length (mm) | "
              "maximal region along the edge (mm from its start) | altitude foot (mm) | "
              "foot inside the region? |", "|---|---|---|---|---|"]
@@ -142,7 +142,7 @@ def draw(path, depth, cam, cloud, truth, plans, top_m):
             col = "lime" if ev.complete else ("orange" if ev.valid else "red")
             ax.plot(np.r_[u, u[:1]] - 0.5, np.r_[v, v[:1]] - 0.5, "o-", ms=5, color=col)
             lab = "complete" if ev.complete else ("invalid" if not ev.valid else "not complete")
-            ax.set_title(f"region {reg:g}: Exp.(5) {1000 * plan.chosen_exp5:.1f} mm, "
+            ax.set_title(f"region {reg:g}: Exp.(5) {1000 * plan.chosen_margin:.1f} mm, "
                          f"Exp.(8) {1000 * plan.exp8:.1f} mm\n{plan.region_size} triplets in "
                          f"region; on true object: {lab}", fontsize=7)
         ax.set_axis_off()
@@ -170,7 +170,7 @@ def main(argv=None) -> None:
             "complete on the true object |", "|---|---|---|---|---|"]
     for reg, p in plans:
         comp = evaluate(truth, p.fingers).complete if p.fingers is not None else False
-        rows.append(f"| {reg:g} | {p.region_size} | {1000 * p.chosen_exp5:.2f} | "
+        rows.append(f"| {reg:g} | {p.region_size} | {1000 * p.chosen_margin:.2f} | "
                     f"{1000 * p.exp8:.2f} | {comp} |")
     cmd = "python -m experiments.thresholds" + (" --smoke" if args.smoke else "")
     text = (f"Made by `{cmd}` ({time.perf_counter() - t0:.0f} s, seed {args.seed}).\n\n"

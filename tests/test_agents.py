@@ -153,3 +153,18 @@ def test_heuristic_fingers_cover_the_object():
     f = agent.fingers_for(square, 0.0)
     r = np.linalg.norm(f - [0.05, 0.05], axis=1)
     assert np.allclose(r, np.sqrt(2) * 0.05 + 0.005 + 0.001)
+
+
+def test_last_decision_holds_the_decision_and_last_plan_is_a_deprecated_alias(env):
+    from agents import Decision
+
+    agent = TriangleHeuristicAgent()
+    assert agent.last_decision is None
+    obs, info = env.reset(seed=2)
+    agent.act(obs, info)
+    assert isinstance(agent.last_decision, Decision)
+    with pytest.warns(DeprecationWarning, match="last_decision"):
+        assert agent.last_plan is agent.last_decision
+    with pytest.warns(DeprecationWarning, match="last_decision"):
+        agent.last_plan = None
+    assert agent.last_decision is None

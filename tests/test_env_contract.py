@@ -309,7 +309,7 @@ def test_oracle_ratio_plumbing_with_a_stub_planner(monkeypatch):
 
     def stub(boundary, *, finger_radius=0.0, **kw):
         calls.append((np.asarray(boundary).shape, finger_radius))
-        return types.SimpleNamespace(fingers=np.zeros((3, 2)), exp5=0.02)
+        return types.SimpleNamespace(fingers=np.zeros((3, 2)), margin=0.02)
 
     monkeypatch.setattr(analytic, "plan_cage", stub, raising=False)
     env = make(sensor_noise="none", reward_mode="oracle_ratio")
@@ -322,7 +322,7 @@ def test_oracle_ratio_plumbing_with_a_stub_planner(monkeypatch):
         assert r == pytest.approx(1 + info["margin"] / 0.02)
     assert calls == [((64, 2), 0.005)], "planned once per object, whatever the pose"
     monkeypatch.setattr(analytic, "plan_cage",
-                        lambda b, **kw: types.SimpleNamespace(fingers=None, exp5=0.0))
+                        lambda b, **kw: types.SimpleNamespace(fingers=None, margin=0.0))
     env.reset(seed=0, options={"object": "paper_box", "pose": (0.0, 0.0, 0.0)})
     _, r, _, _, info = env.step(env.action_space.sample())
     assert info["oracle_margin"] == 0.0

@@ -197,4 +197,4 @@ def test_boundary_cloud_is_unaffected():
     from analytic import plan_cage
 
     plan = plan_cage(boundary_cloud(TRI, 60))
-    assert plan.closure > 0 and plan.complete and round(plan.exp5, 4) == 0.0433
+    assert plan.closure > 0 and plan.complete and round(plan.margin, 4) == 0.0433

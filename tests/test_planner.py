@@ -71,7 +71,7 @@ def test_exact_against_brute_force(seed, method):
         assert plan.fingers is None and plan.closure == 0
         return
     assert plan.closure == ref["closure"]
-    assert plan.exp5 == pytest.approx(ref["exp5"], abs=1e-12)
+    assert plan.margin == pytest.approx(ref["exp5"], abs=1e-12)
     assert plan.region_size == ref["region"]
     assert plan.exp8 == pytest.approx(ref["exp8"], abs=1e-12)
     assert plan.n_boundary == n and plan.triplets_examined == n * (n - 1) * (n - 2) // 6
@@ -85,14 +85,14 @@ def test_closure_counts_every_caging_triplet_on_a_larger_cloud():
     ref = brute_force(cloud)
     plan = plan_cage(cloud)
     assert plan.closure == ref["closure"] > 100
-    assert plan.exp5 == pytest.approx(ref["exp5"], abs=1e-12)
+    assert plan.margin == pytest.approx(ref["exp5"], abs=1e-12)
 
 
 def test_parallelogram_has_no_plan():
     cloud = boundary_cloud([[0, 0], [0.12, 0], [0.15, 0.05], [0.03, 0.05]], 80)
     plan = plan_cage(cloud)
     assert plan.fingers is None and plan.indices is None and plan.closure == 0
-    assert not plan.complete and np.isnan(plan.exp5)
+    assert not plan.complete and np.isnan(plan.margin)
 
 
 def test_triangle_plan_is_a_complete_cage_with_the_exp5_optimum():
@@ -100,7 +100,7 @@ def test_triangle_plan_is_a_complete_cage_with_the_exp5_optimum():
     plan = plan_cage(boundary_cloud(tri, 60))
     assert plan.complete and plan.evaluation.translational
     # midpoint contacts reach (a - a/2) sin 60, and nothing on the boundary beats it
-    assert plan.exp5 == pytest.approx(0.1 / 2 * np.sin(np.pi / 3), abs=1e-9)
+    assert plan.margin == pytest.approx(0.1 / 2 * np.sin(np.pi / 3), abs=1e-9)
 
 
 def test_clearance_moves_fingers_outward_and_is_rechecked():
@@ -171,3 +171,11 @@ def test_duplicate_points_are_handled():
     cloud = boundary_cloud([[0, 0], [0.1, 0], [0.05, 0.0866]], 30)
     plan = plan_cage(np.vstack([cloud, cloud[:5]]))
     assert plan.complete
+
+
+def test_plan_margin_is_exp5_and_the_old_names_are_deprecated_aliases():
+    plan = plan_cage(boundary_cloud([[0, 0], [0.1, 0], [0.05, 0.0866]], 30))
+    with pytest.warns(DeprecationWarning, match="margin"):
+        assert plan.exp5 == plan.margin
+    with pytest.warns(DeprecationWarning, match="chosen_margin"):
+        assert plan.chosen_exp5 == plan.chosen_margin

@@ -39,6 +39,7 @@ Example
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -52,6 +53,7 @@ __all__ = [
     "CONTACT_TOL",
     "CageEvaluation",
     "CageEvaluationBatch",
+    "LARGE_SHAPE_VERTICES",
     "as_fingers",
     "breaking_margin",
     "complete_cage",
@@ -59,6 +61,7 @@ __all__ = [
     "evaluate_batch",
     "translational_batch",
     "translational_cage",
+    "warn_if_large_shape",
 ]
 
 CONTACT_TOL = K.CONTACT_TOL
@@ -149,6 +152,34 @@ class CageEvaluationBatch:
             escape_angle=(float(self.escape_angle[k, 0]), float(self.escape_angle[k, 1])),
             score=float(self.score[k]),
         )
+
+
+#: Objects with more hull vertices than this make :func:`evaluate` and :func:`evaluate_batch`
+#: warn: their cost grows with the vertex count (about 1-4 s per placement at 2000 vertices).
+LARGE_SHAPE_VERTICES = 2000
+
+
+def warn_if_large_shape(shape: ConvexShape, stacklevel: int = 3) -> None:
+    """A ``UserWarning`` when ``shape`` has over :data:`LARGE_SHAPE_VERTICES` vertices: the
+    cage tests will be slow, and an outline that fine is rarely needed.
+
+    >>> import numpy as np
+    >>> t = np.linspace(0, 2 * np.pi, 2001, endpoint=False)
+    >>> import warnings
+    >>> with warnings.catch_warnings(record=True) as w:
+    ...     warnings.simplefilter("always")
+    ...     warn_if_large_shape(ConvexShape(0.05 * np.c_[np.cos(t), np.sin(t)]))
+    >>> "2001 vertices" in str(w[0].message)
+    True
+    """
+    n = shape.n_vertices
+    if n > LARGE_SHAPE_VERTICES:
+        warnings.warn(
+            f"evaluating a cage on an object with {n} vertices will be slow (the cage tests "
+            f"grow with the vertex count: 1-4 s per placement at {LARGE_SHAPE_VERTICES}); "
+            "subsample the outline first, e.g. ConvexShape(vertices[::k]) keeps every k-th "
+            "vertex (inscribed, so the outline moves inward by at most the sagitta of the "
+            "dropped arcs)", UserWarning, stacklevel=stacklevel)
 
 
 def as_fingers(fingers, batch: bool) -> np.ndarray:
@@ -243,6 +274,7 @@ def evaluate_batch(shape: ConvexShape, fingers) -> CageEvaluationBatch:
     (0,)
     """
     shape = check_shape(shape)
+    warn_if_large_shape(shape)
     f = as_fingers(fingers, batch=True)
     raw = run_kernel(shape, f - shape.centroid, Mode.COMPLETE)
     return _batch_from_raw(shape, raw)
@@ -287,6 +319,13 @@ def evaluate(shape: ConvexShape, fingers, *, complete_margin: bool = False) -> C
     complete_margin : bool, default False
         Also compute the paper's actual breaking margin (numerically, about a second).
 
+    Warns
+    -----
+    UserWarning
+        When the object has more than :data:`LARGE_SHAPE_VERTICES` (2000) vertices, which
+        takes 1-4 s per placement (see :func:`warn_if_large_shape`; also
+        :func:`evaluate_batch`).
+
     Examples
     --------
     >>> import numpy as np
@@ -299,6 +338,7 @@ def evaluate(shape: ConvexShape, fingers, *, complete_margin: bool = False) -> C
     (True, False, False, 0.0)
     """
     shape = check_shape(shape)
+    warn_if_large_shape(shape)
     f = as_fingers(fingers, batch=False)
     raw = run_kernel(shape, (f - shape.centroid)[None], Mode.COMPLETE)
     ev = _batch_from_raw(shape, raw)[0]

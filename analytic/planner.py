@@ -42,12 +42,15 @@ from .evaluator import CageEvaluation, evaluate, evaluate_batch
 from .geometry import as_points, k_curve_normals
 from .shape import ConvexShape
 
-__all__ = ["CagePlan", "plan_cage", "boundary_cloud", "project_to_hull", "pair_tables",
-           "caging_triplets"]
+__all__ = ["CagePlan", "LARGE_CLOUD_POINTS", "plan_cage", "boundary_cloud", "project_to_hull",
+           "pair_tables", "caging_triplets"]
 
 _METHODS = ("lemma1", "normals")
 _BALANCES = ("max_min", "min_max")
 _OBJECTIVES = ("exp5", "complete", "robust")
+#: Searching more boundary points than this makes :func:`plan_cage` warn: the exhaustive search
+#: costs O(n^3) time and O(n^2) memory (5000 points: about 2 minutes and 2 GB).
+LARGE_CLOUD_POINTS = 5000
 #: An ordered cloud's closed path is at most this many times its hull's perimeter.
 _ORDERED_PATH_RATIO = 2.0
 
@@ -280,6 +283,13 @@ def plan_cage(boundary, *, method: str = "lemma1", region: float = 1.0,
         For unknown options, ``sigma`` <= 0 or NaN, and ``method="normals"`` on a cloud that
         is not ordered along the boundary (its closed path is more than twice as long as the
         hull's perimeter: a shuffled cloud), since the K-curve normals need neighbours.
+
+    Warns
+    -----
+    UserWarning
+        When more than :data:`LARGE_CLOUD_POINTS` (5000) points are to be searched: the search
+        is exhaustive, O(n^3) in time and O(n^2) in memory (5000 points: about 2 minutes and
+        2 GB). ``max_points`` bounds it; a few hundred points are plenty for a cage.
     """
     t0 = time.perf_counter()
     b = as_points(boundary, "boundary")
@@ -307,6 +317,13 @@ def plan_cage(boundary, *, method: str = "lemma1", region: float = 1.0,
             raise ValueError(f"max_points must be >= 3, got {max_points}")
         if n > max_points:
             idx = np.unique(np.floor(np.arange(int(max_points)) * n / int(max_points)).astype(int))
+    if len(idx) > LARGE_CLOUD_POINTS:
+        warnings.warn(
+            f"plan_cage will search {len(idx)} boundary points exhaustively, which is slow (the "
+            f"triplet search is O(n^3) in time and O(n^2) in memory: {LARGE_CLOUD_POINTS} points "
+            "take about 2 minutes and 2 GB); pass max_points=500 (or fewer) to search evenly "
+            "spaced points of the cloud, or subsample it first (boundary[::k])",
+            UserWarning, stacklevel=2)
     q, nrm = project_to_hull(shape, b[idx])
     cand = q + shape.finger_radius * nrm  # (m, 2) candidate finger centres, world
     P, V, OK, Xx, Xy = pair_tables(shape, cand)

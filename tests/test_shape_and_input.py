@@ -169,3 +169,32 @@ def test_verdicts_hold_far_from_the_world_origin(offset_m):
     a, b = evaluate(near, f), evaluate(far, f + offset_m)
     assert (a.valid, a.translational, a.complete) == (b.valid, b.translational, b.complete)
     assert b.margin == pytest.approx(a.margin, abs=1e-7)
+
+
+def _circle(n: int, r: float = 0.05) -> np.ndarray:
+    t = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
+    return r * np.c_[np.cos(t), np.sin(t)]
+
+
+def test_large_inputs_warn_that_they_are_slow_and_how_to_subsample(monkeypatch):
+    import warnings
+
+    from analytic import evaluator, planner
+
+    assert planner.LARGE_CLOUD_POINTS == 5000 and evaluator.LARGE_SHAPE_VERTICES == 2000
+    # the thresholds are read at call time: small stand-ins keep the test fast
+    monkeypatch.setattr(planner, "LARGE_CLOUD_POINTS", 40)
+    with pytest.warns(UserWarning, match=r"plan_cage will search 48 boundary points.*max_points"):
+        planner.plan_cage(_circle(48, 0.05))
+    monkeypatch.setattr(evaluator, "LARGE_SHAPE_VERTICES", 30)
+    big = ConvexShape(_circle(31))
+    fingers = [[0.0, -0.06], [0.06, 0.04], [-0.06, 0.04]]
+    with pytest.warns(UserWarning, match=r"31 vertices will be slow.*vertices\[::k\]"):
+        evaluate(big, fingers)
+    with pytest.warns(UserWarning, match="31 vertices"):
+        evaluate_batch(big, [fingers])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        evaluate(ConvexShape(_circle(31)[::2]), fingers)  # subsampled: no warning
+        monkeypatch.setattr(evaluator, "LARGE_SHAPE_VERTICES", 2000)
+        planner.plan_cage(_circle(48, 0.05), max_points=24)

@@ -8,7 +8,9 @@ the z-depth (metres) that :mod:`analytic.perception` reads.
 
 The action convention is the env's (see :mod:`cage_env.env`): a pair ``(x, y)`` in [-1, 1] is
 the pixel ``u = (x + 1) / 2 * W``, ``v = (1 - y) / 2 * H``, and the finger goes where that
-pixel's ray meets the table.
+pixel's ray meets the table. :func:`action_to_world` and :func:`world_to_action` are
+:mod:`analytic.frames`'s (the env uses them too), re-exported here; for batches see
+:func:`analytic.frames.actions_to_world`.
 
 >>> import numpy as np
 >>> from analytic import Camera
@@ -28,6 +30,7 @@ from __future__ import annotations
 import numpy as np
 
 from analytic import Camera
+from analytic.frames import action_to_world, world_to_action
 from cage_env.defaults import DEFAULT_HEIGHT_RANGE_M
 
 __all__ = [
@@ -48,36 +51,6 @@ def camera_from_info(info: dict) -> Camera:
     return cam if isinstance(cam, Camera) else Camera.from_dict(cam)
 
 
-def world_to_action(fingers, camera: Camera) -> np.ndarray:
-    """Action ``(6,)`` float32 of fingers ``(3, 2)`` (world frame, metres) through ``camera``.
-
-    Values outside [-1, 1] mean a finger outside the view (the env clips them).
-    """
-    f = np.asarray(fingers, dtype=np.float64)
-    if f.shape != (3, 2) or not np.all(np.isfinite(f)):
-        raise ValueError(f"fingers must be a finite (3, 2) array of metres, got shape {f.shape}")
-    u, v, _ = camera.project(np.column_stack([f, np.full(3, camera.table_height_m)]))
-    a = np.column_stack([2.0 * u / camera.width - 1.0, 1.0 - 2.0 * v / camera.height])
-    return a.reshape(6).astype(np.float32)
-
-
-def action_to_world(action, camera: Camera) -> np.ndarray:
-    """Finger positions ``(3, 2)`` (world frame, metres) of an action ``(6,)`` or ``(3, 2)``."""
-    a = np.asarray(action, dtype=np.float64)
-    if a.size != 6 or not np.all(np.isfinite(a)):
-        raise ValueError(f"action must be 6 finite numbers, got shape {a.shape}")
-    a = a.reshape(3, 2)
-    u = (a[:, 0] + 1.0) * 0.5 * camera.width
-    v = (1.0 - a[:, 1]) * 0.5 * camera.height
-    return camera.backproject_to_table(u, v)
-
-
-def _ray_z(camera: Camera) -> np.ndarray:
-    """(H, W) world-z of every pixel-centre ray scaled to unit camera z (negative: looking down)."""
-    u, v = camera.pixel_centres()
-    return (camera.rays(u, v) @ camera.rotation.T)[..., 2]
-
-
 def height_uint8_to_depth(obs, camera: Camera,
                           height_range_m=DEFAULT_HEIGHT_RANGE_M) -> np.ndarray:
     """z-depth ``(H, W)`` float64 (metres) of a uint8 height observation ``(H, W)`` or
@@ -94,7 +67,7 @@ def height_uint8_to_depth(obs, camera: Camera,
     lo, hi = (float(x) for x in height_range_m)
     h = lo + h8.astype(np.float64) * ((hi - lo) / 255.0)
     above = camera.position[2] - camera.table_height_m
-    return (h - above) / _ray_z(camera)
+    return (h - above) / camera.pixel_rays_world()[..., 2]
 
 
 def observation_depth(obs, info: dict, height_range_m=DEFAULT_HEIGHT_RANGE_M) -> np.ndarray:

@@ -138,6 +138,17 @@ class Camera:
         y = (v - self.cy) / self.fy
         return np.stack([x, y, np.ones_like(x)], axis=-1)
 
+    def rays_world(self, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """World-frame directions ``(..., 3)`` of the rays of pixels ``(u, v)``, scaled to unit
+        camera z: a point seen at z-depth ``d`` is ``position + d * rays_world(u, v)``."""
+        return self.rays(u, v) @ self.rotation.T
+
+    def pixel_rays_world(self) -> np.ndarray:
+        """``(height, width, 3)``: :meth:`rays_world` of every pixel centre. Its ``[..., 2]`` is
+        the world z of each pixel's ray (negative for a camera looking down), which turns a
+        z-depth into a height (:func:`analytic.frames.height_above_table`)."""
+        return self.rays_world(*self.pixel_centres())
+
     def backproject(self, u: np.ndarray, v: np.ndarray, depth: np.ndarray) -> np.ndarray:
         """World points ``(..., 3)`` in metres of pixels ``(u, v)`` seen at z-depth ``depth``."""
         cam = self.rays(u, v) * np.asarray(depth, dtype=float)[..., None]
@@ -153,7 +164,7 @@ class Camera:
         Returns ``(..., 3)`` world points. Raises ``ValueError`` if a ray is parallel to the
         plane or meets it behind the camera.
         """
-        d_world = self.rays(u, v) @ self.rotation.T
+        d_world = self.rays_world(u, v)
         dz = d_world[..., 2]
         with np.errstate(divide="ignore", invalid="ignore"):
             s = (z_world - self.position[2]) / dz
@@ -163,7 +174,7 @@ class Camera:
 
     def depth_of_table(self, u: np.ndarray, v: np.ndarray) -> np.ndarray:
         """Z-depth (metres) at which pixel ``(u, v)`` sees the table plane (nan: never)."""
-        d_world = self.rays(u, v) @ self.rotation.T
+        d_world = self.rays_world(u, v)
         with np.errstate(divide="ignore", invalid="ignore"):
             s = (self.table_height_m - self.position[2]) / d_world[..., 2]
         return np.where(s > 0, s, np.nan)

@@ -39,6 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
+from analytic import frames
 from analytic.camera import Camera
 from analytic.geometry import k_curve_normals, signed_area
 
@@ -124,12 +125,6 @@ def _check_depth(depth, camera) -> np.ndarray:
     return d
 
 
-def _ray_world(camera: Camera) -> np.ndarray:
-    """(H, W, 3) world direction of every pixel-centre ray, scaled so depth 1 is 1 m along z_cam."""
-    u, v = camera.pixel_centres()
-    return camera.rays(u, v) @ camera.rotation.T
-
-
 # --------------------------------------------------------------------------- public API
 def height_above_table(depth: np.ndarray, camera: Camera) -> np.ndarray:
     """Height above the table plane of the point each pixel sees.
@@ -162,9 +157,7 @@ def height_above_table(depth: np.ndarray, camera: Camera) -> np.ndarray:
     ...
     ValueError: depth shape (3, 3) does not match the camera's image size (4, 4)
     """
-    d = _check_depth(depth, camera)
-    dz = _ray_world(camera)[..., 2]
-    return camera.position[2] + d * dz - camera.table_height_m
+    return frames.height_above_table(_check_depth(depth, camera), camera)
 
 
 def segment_objects(
@@ -281,7 +274,7 @@ def segment_objects(
     if not isinstance(subpixel, (bool, np.bool_)):
         raise ValueError(f"subpixel must be True or False, got {subpixel!r}")
 
-    ray = _ray_world(camera)  # (H, W, 3)
+    ray = camera.pixel_rays_world()  # (H, W, 3)
     d_f = _nan_median(d, smooth)
     h = camera.position[2] + d_f * ray[..., 2] - camera.table_height_m  # (H, W) metres
     if subpixel:  # unfiltered heights where present, for the half-height crossings
@@ -317,7 +310,7 @@ def segment_objects(
         mask[box] = ndimage.binary_fill_holes(region[box])
         rows, cols, u, v = _trace(mask)
         z = camera.table_height_m + _edge_heights(h, rows, cols, top, spread)
-        dirs = camera.rays(u, v) @ camera.rotation.T  # (n, 3) world
+        dirs = camera.rays_world(u, v)  # (n, 3) world
         xy = camera.position[:2] + dirs[:, :2] * ((z - camera.position[2]) / dirs[:, 2])[:, None]
         if subpixel:
             xy = _subpixel_outline(camera, h_raw, (taken | explained) & ~mask, rows, cols, u,
@@ -569,7 +562,7 @@ def _subpixel_outline(camera, h, blocked_px, rows, cols, u, v, xy, top) -> np.nd
     idx = np.arange(n)
     ok = np.isfinite(dist[idx, best])
     t = np.where(ok, t_all[idx, best], 0.5)
-    dirs = camera.rays(cols + 0.5 + t * dc, rows + 0.5 + t * dr) @ camera.rotation.T
+    dirs = camera.rays_world(cols + 0.5 + t * dc, rows + 0.5 + t * dr)
     o = camera.position
 
     def on_plane(z):
@@ -592,8 +585,8 @@ def _subpixel_outline(camera, h, blocked_px, rows, cols, u, v, xy, top) -> np.nd
     # A crossing that moves the point more than _SUBPIXEL_MAX_PX pixels (the world distance
     # between the crack's two pixel centres on the top plane) from its crack point is not the
     # outline (e.g. the silhouette of a corner's vertical edge, seen from a wall pixel).
-    ends = camera.rays(np.stack([cols + 0.5, cols + 0.5 + dc]),
-                       np.stack([rows + 0.5, rows + 0.5 + dr])) @ camera.rotation.T
+    ends = camera.rays_world(np.stack([cols + 0.5, cols + 0.5 + dc]),
+                             np.stack([rows + 0.5, rows + 0.5 + dr]))
     ends = o[:2] + ends[..., :2] * ((t0 + top - o[2]) / ends[..., 2])[..., None]
     pixel_m = np.linalg.norm(ends[1] - ends[0], axis=1)
     keep = ~ok | (np.linalg.norm(refined - xy, axis=1) > _SUBPIXEL_MAX_PX * pixel_m)

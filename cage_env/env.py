@@ -75,13 +75,14 @@ from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
 from analytic import Camera
+from analytic.frames import action_to_world, height_above_table, world_to_action
 
 from .defaults import DEFAULT_FINGER_RADIUS_M, DEFAULT_HEIGHT_RANGE_M
 from .distractors import sample_distractors
 from .objects import FAMILY_NAMES, ConvexObject, ObjectSampler, named_object, valid_object_names
 from .reward import REWARD_MODES, OracleMargins, reward_terms
 from .scene import CAM_FAR_M, CAM_NEAR_M, MAX_IMAGE_SIDE, RING, CageScene, resample_ring
-from .sensor import SensorConfig, apply_sensor_noise, encode_height_uint8, height_above_table
+from .sensor import SensorConfig, apply_sensor_noise, encode_height_uint8
 
 __all__ = ["ThreeFingerCageEnv"]
 
@@ -309,8 +310,6 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
         top = Camera.look_down(**self._nominal).table_footprint()  # what an untilted camera sees
         self._scene.set_top_view(self._nominal["target_xy"], float(np.ptp(top[:, 1])),
                                  self._nominal["height_m"])
-        self._u_centres = (np.arange(width) + 0.5)[None, :]  # (1, W) pixel column centres
-        self._v_centres = (np.arange(height) + 0.5)[:, None]  # (H, 1) pixel row centres
         self.action_space = spaces.Box(-1.0, 1.0, (6,), np.float32)
         if obs_mode == "uint8":
             self.observation_space = spaces.Box(0, 255, (height, width, 1), np.uint8)
@@ -348,23 +347,14 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
 
     def action_to_world(self, action) -> np.ndarray:
         """Finger positions ``(3, 2)`` (world frame, metres) of an action ``(6,)`` or
-        ``(3, 2)`` in [-1, 1] (not clipped here), through the current camera."""
-        a = np.asarray(action, dtype=np.float64).reshape(3, 2)
-        cam = self._camera
-        u = (a[:, 0] + 1.0) * 0.5 * cam.width
-        v = (1.0 - a[:, 1]) * 0.5 * cam.height
-        return cam.backproject_to_table(u, v)
+        ``(3, 2)`` in [-1, 1] (not clipped here), through the current camera
+        (:func:`analytic.frames.action_to_world`)."""
+        return action_to_world(action, self._camera)
 
     def world_to_action(self, fingers) -> np.ndarray:
         """Inverse of :meth:`action_to_world`: ``(6,)`` float32 for ``fingers (3, 2)`` world
         metres (may fall outside [-1, 1] for points outside the view)."""
-        f = np.asarray(fingers, dtype=np.float64)
-        if f.shape != (3, 2) or not np.all(np.isfinite(f)):
-            raise ValueError(f"fingers must be a finite (3, 2) array, got shape {f.shape}")
-        cam = self._camera
-        u, v, _ = cam.project(np.column_stack([f, np.full(3, cam.table_height_m)]))
-        a = np.column_stack([2.0 * u / cam.width - 1.0, 1.0 - 2.0 * v / cam.height])
-        return a.reshape(6).astype(np.float32)
+        return world_to_action(fingers, self._camera)
 
     # ------------------------------------------------------------------ episode
     def _resolve_object(self, spec) -> ConvexObject:
@@ -418,12 +408,8 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
         scene.set_camera(self._camera)
         depth = apply_sensor_noise(scene.render_depth(), self.sensor, rng)
         if self.obs_mode == "uint8":
-            cam = self._camera
-            # World-z of each pixel's ray (unit camera z): R[2] . ((u - cx)/fx, (v - cy)/fy, 1).
-            r = cam.rotation[2]
-            ray_z = (r[0] * (self._u_centres - cam.cx) / cam.fx
-                     + r[1] * (self._v_centres - cam.cy) / cam.fy + r[2])
-            h = height_above_table(depth, ray_z, cam.position[2] - cam.table_height_m)
+            # missing readings (depth 0) encode as the table, see cage_env.sensor
+            h = height_above_table(depth, self._camera, missing=0.0)
             obs = encode_height_uint8(h, self.height_range_m)[..., None]
         else:
             obs = np.clip(depth, 0.0, CAM_FAR_M)[..., None]

@@ -20,8 +20,9 @@ angles drawn uniformly from ``[-tilt_max_rad, tilt_max_rad]``, and raised by
 
 Observation encoding (:func:`encode_height_uint8`): the height above the table of the point
 each pixel sees, ``h = (world z of the back-projected pixel) - table height``, computed with the
-episode's true camera, is mapped linearly from ``height_range_m = (lo, hi)`` onto 0..255
-(``round(255 (h - lo) / (hi - lo))``, clipped). Missing readings encode as 0, like the table.
+episode's true camera (:func:`analytic.frames.height_above_table` with ``missing=0.0``), is
+mapped linearly from ``height_range_m = (lo, hi)`` onto 0..255 (``round(255 (h - lo) / (hi -
+lo))``, clipped). Missing readings encode as 0, like the table.
 
 >>> import numpy as np
 >>> cfg = SensorConfig.preset("none")
@@ -39,7 +40,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-__all__ = ["SensorConfig", "apply_sensor_noise", "encode_height_uint8", "height_above_table"]
+__all__ = ["SensorConfig", "apply_sensor_noise", "encode_height_uint8"]
 
 
 @dataclass(frozen=True)
@@ -141,17 +142,6 @@ def apply_sensor_noise(depth_m: np.ndarray, cfg: SensorConfig,
     if drop is not None:
         out[drop] = 0.0
     return out.astype(np.float32)
-
-
-def height_above_table(depth_m: np.ndarray, ray_z: np.ndarray, camera_z_above_table_m: float):
-    """Height above the table (metres, float32) of the points seen at z-depth ``depth_m``.
-
-    ``ray_z``: ``(H, W)`` world-z component of each pixel's camera ray scaled to unit camera
-    z (negative for a camera looking down), i.e. ``(camera.rays(u, v) @ camera.rotation.T)[...,
-    2]``. Missing readings (depth 0) give height 0.
-    """
-    h = camera_z_above_table_m + depth_m * ray_z
-    return np.where(depth_m > 0, h, 0.0).astype(np.float32)
 
 
 def encode_height_uint8(height_m: np.ndarray, height_range_m: tuple[float, float]) -> np.ndarray:

@@ -168,3 +168,29 @@ def test_last_decision_holds_the_decision_and_last_plan_is_a_deprecated_alias(en
     with pytest.warns(DeprecationWarning, match="last_decision"):
         agent.last_plan = None
     assert agent.last_decision is None
+
+
+def test_action_frames_have_one_home_in_analytic(env):
+    from analytic import frames
+
+    obs, info = env.reset(seed=7)
+    cam = camera_from_info(info)
+    rng = np.random.default_rng(0)
+    batch = rng.uniform(-1.2, 1.2, (20, 6))
+    world = frames.actions_to_world(batch, cam)
+    assert world.shape == (20, 3, 2)
+    for a, w in zip(batch, world):  # the batch is the single conversion, bit for bit
+        assert np.array_equal(w, frames.action_to_world(a, cam))
+        assert np.array_equal(w, env.unwrapped.action_to_world(a))
+        assert np.array_equal(w, action_to_world(a, cam))
+    assert np.array_equal(frames.actions_to_world(batch.reshape(20, 3, 2), cam), world)
+    clipped = frames.actions_to_world(batch, cam, clip=True)
+    assert np.array_equal(clipped, frames.actions_to_world(np.clip(batch, -1, 1), cam))
+    with pytest.raises(ValueError, match=r"\(M, 6\) or \(M, 3, 2\)"):
+        frames.actions_to_world(np.zeros(6), cam)
+    with pytest.raises(ValueError, match="NaN"):
+        frames.actions_to_world(np.full((2, 6), np.nan), cam)
+    assert action_to_world is frames.action_to_world and world_to_action is frames.world_to_action
+    # the scorer's labels can switch to it: the same fingers, bit for bit
+    labels = pytest.importorskip("agents.scorer.labels")
+    assert np.array_equal(labels.actions_to_world(batch, cam), clipped)

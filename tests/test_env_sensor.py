@@ -5,12 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cage_env.sensor import (
-    SensorConfig,
-    apply_sensor_noise,
-    encode_height_uint8,
-    height_above_table,
-)
+from analytic import Camera
+from analytic.frames import height_above_table
+from cage_env.sensor import SensorConfig, apply_sensor_noise, encode_height_uint8
 
 
 def test_ideal_sensor_is_the_identity():
@@ -78,9 +75,9 @@ def test_camera_jitter_is_within_bounds():
 def test_height_encoding_is_linear_and_clipped():
     h = np.array([-0.01, 0.0, 0.0005, 0.06375, 0.1275, 0.2], np.float32)
     assert encode_height_uint8(h, (0.0, 0.1275)).tolist() == [0, 0, 1, 128, 255, 255]
-    depth = np.array([[0.45, 0.0]], np.float32)  # 0 = missing reading
-    ray_z = np.array([[-1.0, -1.0]])
-    assert height_above_table(depth, ray_z, 0.5)[0].tolist() == pytest.approx([0.05, 0.0])
+    cam = Camera(2, 1, 1e6, 1e6, 1.0, 0.5, np.diag([1.0, -1.0, -1.0]), [0.0, 0.0, 0.5])
+    depth = np.array([[0.45, 0.0]], np.float32)  # 0 = missing reading: the table, for the env
+    assert height_above_table(depth, cam, missing=0.0)[0].tolist() == pytest.approx([0.05, 0.0])
 
 
 def test_bad_configuration_is_rejected():

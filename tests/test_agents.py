@@ -23,19 +23,7 @@ from agents import (  # noqa: E402
 )
 from agents.evaluation import run_episodes, summarise  # noqa: E402
 
-
-@pytest.fixture(scope="module")
-def env():
-    e = gym.make(cage_env.ENV_ID, object_set="test")
-    yield e
-    e.close()
-
-
-@pytest.fixture(scope="module")
-def depth_env():
-    e = gym.make(cage_env.ENV_ID, object_set="test", obs_mode="depth_m")
-    yield e
-    e.close()
+# the env and depth_env fixtures are tests/conftest.py's
 
 
 def _agents():

@@ -143,18 +143,59 @@ def _vec_env(env_kwargs: dict, n_envs: int, seed: int, kind: str):
     return DummyVecEnv(fns)
 
 
+def get_class_by_name(name: str) -> type:
+    """The class at dotted path ``name`` (``"agents.networks.SmallCNN"``): rl_zoo3's helper of
+    that name, which its ``policy_kwargs`` strings may call, so the same yaml reads the same.
+
+    >>> get_class_by_name("agents.networks.SmallCNN").__name__
+    'SmallCNN'
+    """
+    import importlib
+
+    module, _, attr = str(name).rpartition(".")
+    if not module:
+        raise ValueError(f"expected a dotted path module.Class, got {name!r}")
+    try:
+        return getattr(importlib.import_module(module), attr)
+    except (ImportError, AttributeError) as exc:
+        raise ValueError(f"cannot import {name!r}: {exc}") from exc
+
+
+#: The names a ``policy_kwargs`` string is evaluated with: the ones rl_zoo3's experiment
+#: manager offers that these files use (``dict``, ``get_class_by_name``, torch's ``nn``).
+_POLICY_KWARGS_NAMES = ("dict", "get_class_by_name", "nn")
+
+
 def _policy_kwargs(hp: dict) -> dict:
+    """SB3 ``policy_kwargs`` of a zoo entry: its ``policy_kwargs`` (a dict or the zoo's
+    ``"dict(...)"`` string, evaluated with :data:`_POLICY_KWARGS_NAMES`), as rl_zoo3 reads it.
+    The legacy ``features_extractor: small|nature`` key (not a zoo key) still fills in SmallCNN
+    where ``features_extractor_class`` is not given.
+
+    >>> pk = _policy_kwargs(load_hyperparams("ppo"))
+    >>> pk["features_extractor_class"].__name__, pk["features_extractor_kwargs"]
+    ('SmallCNN', {'features_dim': 256})
+    """
     pk = hp.get("policy_kwargs") or {}
     if isinstance(pk, str):  # the zoo writes "dict(...)"
-        pk = eval(pk, {"__builtins__": {}}, {"dict": dict})  # noqa: S307  (trusted repo file)
+        import torch.nn as nn
+
+        names = {"dict": dict, "get_class_by_name": get_class_by_name, "nn": nn}
+        try:
+            pk = eval(pk, {"__builtins__": {}}, names)  # noqa: S307  (trusted repo file)
+        except NameError as exc:
+            raise ValueError(f"policy_kwargs {pk!r}: {exc}; the names available are "
+                             f"{_POLICY_KWARGS_NAMES}") from exc
+    if not isinstance(pk, dict):
+        raise ValueError(f"policy_kwargs must be a dict or a 'dict(...)' string, got {pk!r}")
     pk = dict(pk)
-    fx = hp.get("features_extractor", "small")
+    fx = hp.get("features_extractor")
     if fx == "small":
         from .networks import SmallCNN
 
         pk.setdefault("features_extractor_class", SmallCNN)
         pk.setdefault("features_extractor_kwargs", dict(features_dim=256))
-    elif fx != "nature":
+    elif fx not in (None, "nature"):
         raise ValueError(f"features_extractor must be 'small' or 'nature', got {fx!r}")
     return pk
 

@@ -428,7 +428,11 @@ class ThreeFingerCageVectorEnv(VectorEnv):
         return tuple(getattr(sub, name) for sub in self.envs)
 
     def close_extras(self, **kwargs) -> None:
-        self._template.close()
+        # gymnasium 1.2.x's VectorEnv.__del__ closes an env whose __init__ raised, before
+        # _template exists: nothing to close then.
+        template = getattr(self, "_template", None)
+        if template is not None:
+            template.close()
 
     def __repr__(self) -> str:
         return f"ThreeFingerCageVectorEnv(num_envs={self.num_envs})"

@@ -247,11 +247,26 @@ def _shard_job(args):
 
 def make_labels(*, n_objects: int = 2000, shard_size: int = 50, workers: int = 2, seed: int = 0,
                 n_silhouette: int = 256, n_jitter: int = 128, sigma_m: float = 0.001,
-                samples: int = 32, progress: bool = False) -> LabelSet:
+                samples: int = 32, progress: bool = False, backend: str = "local",
+                address: str | None = None) -> LabelSet:
     """Label ``n_objects`` images (rounded up to whole shards) with ``workers`` processes
-    (1: in this process). The result does not depend on ``workers``."""
+    (1: in this process). The result does not depend on ``workers``.
+
+    ``backend="ray"``: the shards run as Ray tasks, on a local runtime of ``workers`` CPUs or
+    on the cluster at ``address`` (:mod:`agents.scorer.ray_backend`); same result."""
     if n_objects < 1 or shard_size < 1 or workers < 1:
         raise ValueError("n_objects, shard_size and workers must be >= 1")
+    if backend not in ("local", "ray"):
+        raise ValueError(f"backend must be 'local' or 'ray', got {backend!r}")
+    if address is not None and backend != "ray":
+        raise ValueError("address is for backend='ray' (an existing Ray cluster)")
+    if backend == "ray":
+        from .ray_backend import make_labels_ray
+
+        return make_labels_ray(n_objects=n_objects, shard_size=shard_size, workers=workers,
+                               seed=seed, n_silhouette=n_silhouette, n_jitter=n_jitter,
+                               sigma_m=sigma_m, samples=samples, progress=progress,
+                               address=address)
     n_shards = -(-int(n_objects) // int(shard_size))
     kw = dict(seed=seed, shard_size=shard_size, n_silhouette=n_silhouette, n_jitter=n_jitter,
               sigma_m=sigma_m, samples=samples)
@@ -300,9 +315,15 @@ def main(argv: list[str] | None = None) -> LabelSet:
     ap.add_argument("--workers", type=positive_int, default=2)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", default="data/scorer_labels.npz")
+    ap.add_argument("--backend", choices=("local", "ray"), default="local",
+                    help="local: a process pool; ray: Ray tasks (agents.scorer.ray_backend)")
+    ap.add_argument("--address", default=None, help="Ray cluster to join (auto or HOST:PORT; "
+                    "with --backend ray); default: a local runtime of --workers CPUs")
     a = ap.parse_args(argv)
+    if a.address is not None and a.backend != "ray":
+        ap.error("--address needs --backend ray")
     ls = make_labels(n_objects=a.objects, shard_size=a.shard_size, workers=a.workers,
-                     seed=a.seed, progress=True)
+                     seed=a.seed, progress=True, backend=a.backend, address=a.address)
     path = ls.save(a.out)
     print(f"{len(ls)} images x {ls.candidates.shape[1]} candidates in {ls.meta['seconds']} s "
           f"-> {path}; complete {ls.complete.mean():.3f}, robust>0.5 "

@@ -9,9 +9,14 @@ examples it can; the summary lists the modules left out and why.
 from __future__ import annotations
 
 import importlib
+import os
 from pathlib import Path
 
 import pytest
+
+# As cage_env does on import, before any test module imports mujoco itself (MuJoCo picks its GL
+# backend on first import; a test file that imports mujoco first would otherwise get GLFW).
+os.environ.setdefault("MUJOCO_GL", "egl")
 
 ROOT = Path(__file__).resolve().parent
 PACKAGES = ("analytic", "cage_env", "agents", "experiments")

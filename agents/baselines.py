@@ -16,6 +16,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from analytic import geometry
+from analytic.geometry import signed_area
+
 from .base import FALLBACK_ACTION, Agent, Decision
 from .frames import DEFAULT_HEIGHT_RANGE_M, camera_from_info, observation_depth, world_to_action
 from .oracle import DEFAULT_FINGER_RADIUS_M
@@ -40,18 +43,16 @@ class RandomAgent(Agent):
 
 
 def polygon_centroid(points: np.ndarray) -> np.ndarray:
-    """Area centroid ``(2,)`` of a closed outline ``(n, 2)`` (vertex mean if degenerate).
+    """Area centroid ``(2,)`` of a closed outline ``(n, 2)`` (vertex mean if degenerate):
+    :func:`analytic.geometry.polygon_centroid` with a fallback for outlines of no area.
 
     >>> polygon_centroid(np.array([[0, 0], [2, 0], [2, 2], [0, 2.0]])).tolist()
     [1.0, 1.0]
     """
     p = np.asarray(points, dtype=np.float64)
-    q = np.roll(p, -1, axis=0)
-    cross = p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1]
-    area = 0.5 * cross.sum()
-    if abs(area) < 1e-12:
+    if abs(signed_area(p)) < 1e-12:
         return p.mean(axis=0)
-    return ((p + q) * cross[:, None]).sum(axis=0) / (6.0 * area)
+    return geometry.polygon_centroid(p)
 
 
 class TriangleHeuristicAgent(Agent):

@@ -39,7 +39,7 @@ import numpy as np
 
 from . import _planner_kernels as PK
 from .evaluator import CageEvaluation, evaluate, evaluate_batch
-from .geometry import as_points, k_curve_normals
+from .geometry import as_points, k_curve_normals, resample_boundary
 from .shape import ConvexShape
 
 __all__ = ["CagePlan", "LARGE_CLOUD_POINTS", "plan_cage", "boundary_cloud", "project_to_hull",
@@ -146,7 +146,7 @@ def boundary_cloud(polygon, n_points: int) -> np.ndarray:
 
     Every vertex is included (so the cloud's hull is the polygon itself: fingers planned on it
     never cut a corner), and each edge gets a share of the points proportional to its length,
-    evenly spaced along it.
+    evenly spaced along it (:func:`analytic.geometry.resample_boundary`, ``rule="share"``).
 
     >>> boundary_cloud([[0, 0], [1, 0], [1, 1], [0, 1]], 8)[:3].tolist()
     [[0.0, 0.0], [0.5, 0.0], [1.0, 0.0]]
@@ -157,16 +157,7 @@ def boundary_cloud(polygon, n_points: int) -> np.ndarray:
     if int(n_points) < len(v):
         raise ValueError(f"n_points must be at least the number of vertices ({len(v)}), "
                          f"got {n_points}")
-    e = np.roll(v, -1, axis=0) - v
-    seg = np.linalg.norm(e, axis=1)
-    share = seg / seg.sum() * int(n_points)
-    per = np.maximum(1, np.floor(share).astype(int))
-    while per.sum() < int(n_points):  # hand out the remainder by largest deficit
-        per[np.argmax(share - per)] += 1
-    while per.sum() > int(n_points):
-        per[np.argmax(np.where(per > 1, per - share, -np.inf))] -= 1
-    pts = [v[k] + (np.arange(per[k])[:, None] / per[k]) * e[k] for k in range(len(v))]
-    return np.concatenate(pts, axis=0)
+    return resample_boundary(v, int(n_points), rule="share")
 
 
 def project_to_hull(shape: ConvexShape, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

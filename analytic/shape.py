@@ -25,7 +25,7 @@ import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
 from ._kernels import KernelTables
-from .geometry import as_points, signed_area
+from .geometry import as_points, polygon_centroid, signed_area
 
 __all__ = ["ConvexShape", "ARC_SEGMENTS_PER_TURN", "check_shape"]
 
@@ -234,10 +234,7 @@ class ConvexShape:
         # The centroid formula is taken about a local origin (the vertex mean): in absolute
         # coordinates far from the world origin its cross products lose every digit.
         origin = poly.mean(axis=0)
-        x, y = poly[:, 0] - origin[0], poly[:, 1] - origin[1]
-        xn, yn = np.roll(x, -1), np.roll(y, -1)
-        cr = x * yn - xn * y
-        centroid = origin + np.array([np.sum((x + xn) * cr), np.sum((y + yn) * cr)]) / (6.0 * area)
+        centroid = origin + polygon_centroid(poly - origin, area=area)
 
         local = poly - centroid
         ev = _clean(_dilate(local, r), _MIN_EDGE_REL * span)

@@ -38,6 +38,8 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from analytic.geometry import resample_boundary
+
 from .rendering import MAX_IMAGE_SIDE, GLRenderer
 
 __all__ = ["RING", "CageScene", "box_downsample", "resample_ring"]
@@ -53,7 +55,8 @@ CAM_NEAR_M, CAM_FAR_M = 0.01, 5.0  # (metres) clipping planes (the model extent 
 def resample_ring(poly: np.ndarray, n: int, return_mask: bool = False):
     """``(n, 2)`` points on the outline of ``poly`` (``(N, 2)``, ``N <= n``) that keep every
     vertex, in order, and spread ``n - N`` extra points over the edges in proportion to their
-    lengths. With ``return_mask``, also the ``(n,)`` bool mask of the original vertices.
+    lengths (:func:`analytic.geometry.resample_boundary`, ``rule="extra"``). With
+    ``return_mask``, also the ``(n,)`` bool mask of the original vertices.
 
     >>> ring, mask = resample_ring(np.array([[0., 0.], [1., 0.], [0., 1.]]), 6, return_mask=True)
     >>> ring[mask].tolist(), int(mask.sum())
@@ -65,23 +68,7 @@ def resample_ring(poly: np.ndarray, n: int, return_mask: bool = False):
         raise ValueError(f"the scene renders polygons of at most {n} vertices, got {m}")
     if m == n:
         return (poly, np.ones(n, dtype=bool)) if return_mask else poly
-    edges = np.roll(poly, -1, axis=0) - poly
-    lengths = np.sqrt((edges**2).sum(1))
-    share = lengths * ((n - m) / lengths.sum())
-    extra = share.astype(int)
-    left = (n - m) - extra.sum()
-    if left:
-        extra[np.argsort(extra - share, kind="stable")[:left]] += 1
-    counts = extra + 1
-    idx = np.repeat(np.arange(m), counts)
-    starts = np.cumsum(counts) - counts
-    frac = (np.arange(n) - starts[idx]) / counts[idx]
-    ring = poly[idx] + frac[:, None] * edges[idx]
-    if not return_mask:
-        return ring
-    mask = np.zeros(n, dtype=bool)
-    mask[starts] = True
-    return ring, mask
+    return resample_boundary(poly, n, rule="extra", return_mask=return_mask)
 
 
 def box_downsample(image: np.ndarray, k: int) -> np.ndarray:

@@ -71,6 +71,7 @@ import mujoco.rollout
 import numpy as np
 
 from analytic import ConvexShape, evaluate, translational_batch
+from analytic.geometry import polygon_mass_moments
 
 __all__ = ["EpisodeResult", "ShakeConfig", "ShakeResult", "ShakingScene", "build_mjcf",
            "escape_reach", "has_escaped"]
@@ -207,11 +208,7 @@ def _as_fingers(fingers) -> np.ndarray:
 
 def _mass_properties(local: np.ndarray, thickness: float, density: float):
     """Mass (kg) and z moment of inertia about the centroid (kg m^2) of a CCW prism."""
-    x, y = local[:, 0], local[:, 1]
-    xn, yn = np.roll(x, -1), np.roll(y, -1)
-    cross = x * yn - xn * y
-    area = 0.5 * cross.sum()
-    jz = (cross * (x * x + x * xn + xn * xn + y * y + y * yn + yn * yn)).sum() / 12.0
+    area, jz = polygon_mass_moments(local)
     return density * thickness * area, density * thickness * jz
 
 

@@ -22,6 +22,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from analytic.geometry import (
+    centred_ccw,
+    diameter,
+    polygon_centroid,
+    signed_area,
+    valtr_polygon,
+)
+
 __all__ = [
     "CURVE_SEGMENTS",
     "centred_ccw",
@@ -44,25 +52,9 @@ CURVE_SEGMENTS = 32  # vertices of an inscribed ellipse/disc outline (also 8 per
 
 
 # ---------------------------------------------------------------------------- measurements
-def polygon_area(poly: np.ndarray) -> float:
-    """Signed area (square metres, positive when counter-clockwise) of an ``(N, 2)`` polygon."""
-    x, y = poly[:, 0], poly[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
-
-
-def polygon_centroid(poly: np.ndarray) -> np.ndarray:
-    """Area centroid ``(2,)`` in metres of a simple ``(N, 2)`` polygon."""
-    x, y = poly[:, 0], poly[:, 1]
-    xn, yn = np.roll(x, -1), np.roll(y, -1)
-    cross = x * yn - xn * y
-    a = 0.5 * cross.sum()
-    return np.array([((x + xn) * cross).sum(), ((y + yn) * cross).sum()]) / (6.0 * a)
-
-
-def diameter(poly: np.ndarray) -> float:
-    """Largest distance (metres) between two vertices."""
-    d = poly[:, None, :] - poly[None, :, :]
-    return float(np.sqrt((d**2).sum(-1).max()))
+# The shoelace area and centroid, the diameter and centring live in analytic.geometry (one
+# home for the geometry of the analytic core, the env and the agents); re-exported here.
+polygon_area = signed_area
 
 
 def min_width(poly: np.ndarray) -> float:
@@ -98,14 +90,6 @@ def is_parallelogram(poly: np.ndarray, tol_rad: float = np.deg2rad(5.0)) -> bool
         return min(d, np.pi - d) < tol_rad
 
     return bool(parallel(ang[0], ang[2]) and parallel(ang[1], ang[3]))
-
-
-def centred_ccw(poly: np.ndarray) -> np.ndarray:
-    """The polygon ``(n, 2)`` counter-clockwise, translated so that its area centroid is 0."""
-    poly = np.asarray(poly, dtype=float)
-    if polygon_area(poly) < 0:
-        poly = poly[::-1]
-    return np.ascontiguousarray(poly - polygon_centroid(poly))
 
 
 # ---------------------------------------------------------------------------- deterministic
@@ -174,30 +158,3 @@ def triangle_from_angles(angles_rad, longest_side_m: float) -> np.ndarray:
     b_len = s[1] * scale  # side from A to C
     p = np.array([[0.0, 0.0], [c_len, 0.0], [b_len * np.cos(a[0]), b_len * np.sin(a[0])]])
     return centred_ccw(p)
-
-
-# ---------------------------------------------------------------------------- random
-def valtr_polygon(n: int, diameter_m: float, rng: np.random.Generator) -> np.ndarray:
-    """A random convex polygon with exactly ``n`` vertices (Valtr's algorithm), scaled to
-    ``diameter_m`` and centred on its centroid.
-
-    Valtr (1995): split sorted random x and y coordinates into two monotone chains each, pair
-    the resulting edge vectors at random and chain them in angular order.
-    """
-    if n < 3:
-        raise ValueError(f"a polygon needs n >= 3 vertices, got {n}")
-
-    def components(vals: np.ndarray) -> np.ndarray:
-        vals = np.sort(vals)
-        lo, hi, inner = vals[0], vals[-1], vals[1:-1]
-        side = rng.random(n - 2) < 0.5
-        c1 = np.concatenate([[lo], inner[side], [hi]])
-        c2 = np.concatenate([[lo], inner[~side], [hi]])
-        return np.concatenate([np.diff(c1), -np.diff(c2)])
-
-    vx = components(rng.random(n))
-    vy = rng.permutation(components(rng.random(n)))
-    order = np.argsort(np.arctan2(vy, vx))
-    pts = np.cumsum(np.stack([vx[order], vy[order]], axis=1), axis=0)
-    poly = centred_ccw(pts)
-    return poly * (diameter_m / diameter(poly))

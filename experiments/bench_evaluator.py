@@ -21,26 +21,21 @@ from functools import partial
 import numpy as np
 
 from analytic import ConvexShape, evaluate, evaluate_batch, translational_batch
+from analytic.geometry import near_contact_fingers, random_star_polygon
 
 
 def random_polygon(rng: np.random.Generator, n_sides: int, size_m: float) -> np.ndarray:
-    ang = np.sort(rng.uniform(0, 2 * np.pi, n_sides))
-    rad = size_m / 2 * rng.uniform(0.7, 1.0, n_sides)
-    return np.c_[rad * np.cos(ang), rad * np.sin(ang)]
+    """``n_sides`` points at random angles, radius ``size_m / 2`` times 0.7 to 1 (its hull is
+    the object)."""
+    return random_star_polygon(rng, n_sides, semi_axes_m=(size_m / 2, size_m / 2),
+                               radius_range=(0.7, 1.0))
 
 
 def near_contact_placements(rng, shape: ConvexShape, k: int, max_gap_m=0.003) -> np.ndarray:
     """(k, 3, 2) fingers: boundary points of ``shape`` pushed outward by 0..max_gap_m."""
-    v = shape.vertices
-    n = len(v)
-    idx = rng.integers(0, n, size=(k, 3))
-    t = rng.uniform(0, 1, size=(k, 3, 1))
-    a, b = v[idx], v[(idx + 1) % n]
-    e = b - a
-    nrm = np.stack([e[..., 1], -e[..., 0]], axis=-1)
-    nrm /= np.linalg.norm(nrm, axis=-1, keepdims=True)
-    gap = shape.finger_radius + rng.uniform(0, max_gap_m, size=(k, 3, 1))
-    return a + t * e + gap * nrm
+    return near_contact_fingers(shape.vertices, rng, k, gap_max_m=max_gap_m,
+                                finger_radius_m=shape.finger_radius, by_length=False,
+                                t_range=(0, 1))
 
 
 def _rate(fn, n_items: int, repeat: int = 3) -> float:

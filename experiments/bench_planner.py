@@ -42,6 +42,7 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
+from analytic.geometry import random_star_polygon  # noqa: E402
 from analytic.planner import boundary_cloud, plan_cage  # noqa: E402
 from analytic.robust import robust_success  # noqa: E402
 from analytic.robust_search import SearchSettings  # noqa: E402
@@ -80,8 +81,7 @@ class Run:
 
 def exhaustive_table(quick: bool, seed: int) -> str:
     rng = np.random.default_rng(seed)
-    ang = np.sort(rng.uniform(0, 2 * np.pi, 9))
-    poly = np.c_[0.06 * np.cos(ang), 0.04 * np.sin(ang)]
+    poly = random_star_polygon(rng, 9, semi_axes_m=(0.06, 0.04))
     sizes = [42, 347] if quick else [42, 347, 599, 757]
     repeats = 1 if quick else 3
     plan_cage(boundary_cloud(poly, 30))  # JIT warm-up

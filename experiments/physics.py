@@ -42,6 +42,7 @@ from pathlib import Path
 import numpy as np
 
 from analytic import ConvexShape, evaluate, evaluate_batch
+from analytic.geometry import near_contact_fingers, random_star_polygon
 from analytic.planner import boundary_cloud, plan_cage
 from cage_env.shaking import ShakeConfig, ShakeResult, ShakingScene
 
@@ -93,10 +94,7 @@ def random_convex_polygon(rng: np.random.Generator, sides=(3, 12),
         raise ValueError(f"sides must be a range (lo, hi) with 3 <= lo <= hi, got {sides}")
     while True:
         n = int(rng.integers(sides[0], sides[1] + 1))
-        a = np.sort(rng.uniform(0, 2 * np.pi, n))
-        ratio = rng.uniform(0.35, 1.0)
-        rad = rng.uniform(0.75, 1.0, n)
-        pts = np.c_[rad * np.cos(a), ratio * rad * np.sin(a)]
+        pts = random_star_polygon(rng, n, aspect_range=(0.35, 1.0), radius_range=(0.75, 1.0))
         phi = rng.uniform(0, 2 * np.pi)
         rot = np.array([[math.cos(phi), -math.sin(phi)], [math.sin(phi), math.cos(phi)]])
         try:
@@ -111,31 +109,18 @@ def random_convex_polygon(rng: np.random.Generator, sides=(3, 12),
         return v + rng.uniform(-0.05, 0.05, 2)
 
 
-def near_contact_fingers(vertices, finger_radius_m: float, rng: np.random.Generator, k: int,
-                         gap_max_m: float) -> np.ndarray:
-    """k triplets (k, 3, 2) of fingers, world frame, metres: random boundary points (by edge
-    length) pushed outward along the edge normal by the finger radius plus a gap in
-    [0, gap_max_m]."""
-    v = ConvexShape(vertices).vertices
-    e = np.roll(v, -1, axis=0) - v
-    length = np.linalg.norm(e, axis=1)
-    n = np.c_[e[:, 1], -e[:, 0]] / length[:, None]
-    edge = rng.choice(len(v), size=(k, 3), p=length / length.sum())
-    t = rng.uniform(0.02, 0.98, (k, 3, 1))
-    gap = rng.uniform(0, gap_max_m, (k, 3, 1))
-    return v[edge] + t * e[edge] + (finger_radius_m + gap) * n[edge]
-
-
 def sample_cages(vertices, finger_radius_m: float, rng: np.random.Generator, count: int,
                  kind: str, max_batches: int = 40) -> np.ndarray:
     """Up to ``count`` near-contact placements (m, 3, 2) of the given kind: ``"complete"``
     cages, ``"translational"`` (translational cages that are not complete) or ``"open"``
     (valid, not translational)."""
     shape = ConvexShape(vertices, finger_radius=finger_radius_m)
+    hull = ConvexShape(shape.vertices).vertices  # the vertex order the seeded draws index
     found = []
     for _ in range(max_batches):
         gap_max = rng.choice([0.002, 0.005, 0.015]) * (1 if kind == "complete" else 2)
-        f = near_contact_fingers(shape.vertices, finger_radius_m, rng, 256, gap_max)
+        f = near_contact_fingers(hull, rng, 256, gap_max_m=gap_max,
+                                 finger_radius_m=finger_radius_m)
         b = evaluate_batch(shape, f)
         ok = {"complete": b.complete, "translational": b.translational & ~b.complete,
               "open": b.valid & ~b.translational}[kind] & b.valid

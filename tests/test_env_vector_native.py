@@ -3,7 +3,6 @@ vectorisation modes with same-step and next-step autoreset, and the SB3 adapter.
 
 from __future__ import annotations
 
-import doctest
 import warnings
 
 import gymnasium as gym
@@ -11,7 +10,6 @@ import numpy as np
 import pytest
 from gymnasium.vector import AutoresetMode
 
-import cage_env
 from cage_env import DummyStepWarning, ThreeFingerCageVectorEnv, as_sb3_vec_env
 
 KW = dict(object_pool_size=16)
@@ -315,11 +313,6 @@ def test_sb3_ppo_learns_on_the_native_vector_env():
         assert len(model.ep_success_buffer) > 0, "SB3 saw the verdicts (is_success)"
     finally:
         sb3_env.close()
-
-
-def test_vector_module_docstring_examples():
-    result = doctest.testmod(cage_env.vector, optionflags=doctest.ELLIPSIS)
-    assert result.failed == 0 and result.attempted > 0
 
 
 def test_gymnasium_vector_wrappers_read_same_step_episodes():

@@ -38,7 +38,8 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["build_agents", "main", "run_comparison", "write_table"]
+__all__ = ["build_agents", "learned_agents", "main", "run_comparison", "seed_table",
+           "write_table"]
 
 ROOT = Path(__file__).resolve().parents[1]
 MODELS = ROOT / "models"
@@ -81,7 +82,67 @@ def build_agents(models_dir: Path, *, allow_untrained: bool = False, seed: int =
             from agents import SB3Agent
 
             agents[algo.upper()] = SB3Agent.load(path, name=algo.upper())
+    agents.update(learned_agents(models_dir, seed=seed))
     return agents
+
+
+#: The learned agents of the scorer recipes: name, folder under ``models/``, file per seed.
+LEARNED = (("scorer + CEM", "scorer", "seed{k}.pt"), ("distilled actor", "actor", "seed{k}.pt"),
+           ("PPO from actor", "ppo_finetune", "seed{k}/model.zip"))
+
+
+def seed_name(base: str, k: int) -> str:
+    """Row name of training seed ``k`` of a learned agent (seed 0 keeps the plain name)."""
+    return base if k == 0 else f"{base} (seed {k})"
+
+
+def learned_agents(models_dir: Path, *, seed: int = 0, seeds: int = 3) -> dict:
+    """Name -> agent for every trained scorer, actor and fine-tuned PPO found in
+    ``models_dir`` (training seeds 0 .. ``seeds - 1``)."""
+    out = {}
+    for base, folder, pattern in LEARNED:
+        for k in range(seeds):
+            path = Path(models_dir) / folder / pattern.format(k=k)
+            if not path.exists():
+                continue
+            name = seed_name(base, k)
+            if folder == "scorer":
+                from agents.scorer.cem import ScorerCEMAgent
+
+                out[name] = ScorerCEMAgent(path, rng=np.random.default_rng([seed, 3, k]),
+                                           name=name)
+            elif folder == "actor":
+                from agents.supervised import SupervisedAgent
+
+                agent = SupervisedAgent(path, inflate=0.0)
+                agent.name = name
+                out[name] = agent
+            else:
+                from agents import SB3Agent
+
+                out[name] = SB3Agent.load(path, name=name)
+    return out
+
+
+def seed_table(summaries) -> list[str]:
+    """Markdown lines: success of each learned agent over its training seeds (per seed, mean,
+    standard deviation and range)."""
+    by = {s.name: s for s in summaries}
+    lines = []
+    for base, _, _ in LEARNED:
+        rows = [by[seed_name(base, k)] for k in range(3) if seed_name(base, k) in by]
+        if not rows:
+            continue
+        x = np.array([r.success_rate for r in rows])
+        per = ", ".join(f"{100 * v:.1f}%" for v in x)
+        lines.append(f"| {base} | {len(rows)} | {per} | {100 * x.mean():.1f}% | "
+                     f"{100 * x.std(ddof=1) if len(x) > 1 else float('nan'):.1f} | "
+                     f"{100 * x.min():.1f}-{100 * x.max():.1f}% |")
+    if not lines:
+        return []
+    return ["", "Spread over training seeds (success rate of each seed's model on the same "
+            "episodes):", "", "| agent | seeds | per seed | mean | sd (points) | range |",
+            "|---|---|---|---|---|---|", *lines]
 
 
 def run_comparison(agents: dict, *, episodes: int, seed: int = 0, env_kwargs: dict | None = None,
@@ -148,17 +209,26 @@ def write_table(summaries, records, path: Path, *, command: str, notes: str = ""
               "the per-episode ratio on episodes that both the agent and the privileged robust "
               "oracle cage; latency = wall time of one `act` call on one CPU thread, median and "
               "95th percentile.", ""]
+    lines += seed_table(summaries)
     if notes:
-        lines += [notes, ""]
+        lines += ["", notes, ""]
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text("\n".join(lines))
     return path
 
 
 def _quick_train(out: Path, seed: int) -> Path:
-    """Small-budget models for ``--quick`` (about 5 minutes on 2 cores)."""
+    """Small-budget versions of every model for ``--quick``, into ``out`` (laid out like
+    ``models/``): the supervised CNN, PPO and SAC from scratch, and the scorer recipes (a
+    small label set, the scorer with one on-policy round, the actor distilled from it, and
+    PPO fine-tuned from the actor), one training seed each."""
     import torch
 
+    from agents.scorer.actor import ActorRecipe, train_actor
+    from agents.scorer.finetune import finetune
+    from agents.scorer.labels import make_labels
+    from agents.scorer.model import save_scorer
+    from agents.scorer.train import ScorerRecipe, train_scorer
     from agents.supervised.dataset import make_dataset
     from agents.supervised.policy import save_placement_net
     from agents.supervised.train import train_placement
@@ -166,17 +236,34 @@ def _quick_train(out: Path, seed: int) -> Path:
 
     torch.set_num_threads(1)
     t0 = time.perf_counter()
-    ds = make_dataset(n_shapes=400, poses_per_shape=6, seed=seed, progress=False)
+    ds = make_dataset(n_shapes=200, poses_per_shape=4, seed=seed, progress=False)
     print(f"  dataset: {len(ds)} samples in {time.perf_counter() - t0:.0f} s", flush=True)
-    res = train_placement(ds, epochs=60, seed=seed, max_seconds=150, progress=False,
+    res = train_placement(ds, epochs=40, seed=seed, max_seconds=60, progress=False,
                           crop=True, hypotheses=8)
     save_placement_net(res.net, out / "supervised.pt", dict(seconds=res.seconds, inflate=0.1))
     print(f"  supervised: {res.epochs} epochs in {res.seconds:.0f} s, val {res.val_loss:.4f}",
           flush=True)
-    for algo, steps in (("ppo", 2048), ("sac", 600)):
+    for algo, steps in (("ppo", 1024), ("sac", 300)):
         r = train(TrainConfig(algo=algo, timesteps=steps, n_envs=1, seed=seed,
                               out_dir=str(out / algo), eval_freq=10**9, progress_bar=False))
         print(f"  {algo}: {steps} steps in {r.seconds:.0f} s", flush=True)
+    t0 = time.perf_counter()
+    labels = make_labels(n_objects=80, shard_size=20, workers=2, seed=seed)
+    print(f"  scorer labels: {len(labels)} images in {time.perf_counter() - t0:.0f} s",
+          flush=True)
+    sr = ScorerRecipe(steps=300, onpolicy_rounds=1, onpolicy_keep=8, onpolicy_steps=100,
+                      eval_every=400, curve_episodes=0, cem_population=128)
+    sres = train_scorer(sr, seed=seed, device="cpu", labels=labels, progress=False)
+    save_scorer(sres.net, out / "scorer" / f"seed{seed}.pt", dict(seconds=sres.seconds))
+    print(f"  scorer: {sres.seconds:.0f} s, val {sres.metrics}", flush=True)
+    ar = ActorRecipe(steps=200, eval_every=400, curve_episodes=0, cem_population=128)
+    ares = train_actor(ar, sres.net, labels, seed=seed, device="cpu", progress=False)
+    apath = save_placement_net(ares.net, out / "actor" / f"seed{seed}.pt", dict(inflate=0.0))
+    print(f"  actor: {ares.seconds:.0f} s (+ {ares.teacher_seconds:.0f} s teacher)", flush=True)
+    rec = finetune(apath, seed=seed, device="cpu", timesteps=1024, val_episodes=20,
+                   out=out / "ppo_finetune" / f"seed{seed}", progress=False)
+    print(f"  PPO from actor: {rec['timesteps']} steps in {rec['train_seconds']:.0f} s",
+          flush=True)
     return out
 
 

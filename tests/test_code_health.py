@@ -202,8 +202,8 @@ def test_pyproject_declares_the_hyperparams_as_package_data():
     cfg = tomllib.loads((REPO / "pyproject.toml").read_text())
     data = cfg["tool"]["setuptools"]["package-data"]["agents"]
     assert "hyperparams/*.yml" in data
-    assert sorted(p.name for p in (REPO / "agents" / "hyperparams").glob("*.yml")) == [
-        "ppo.yml", "sac.yml"]
+    assert {"ppo.yml", "sac.yml", "scorer.yml", "actor.yml", "ppo_finetune.yml"} <= {
+        p.name for p in (REPO / "agents" / "hyperparams").glob("*.yml")}
 
 
 def test_non_editable_install_finds_the_hyperparams(tmp_path):

@@ -241,9 +241,10 @@ def test_recipes_train_and_the_finetuned_policy_starts_at_the_actor(tiny_labels,
         load_recipe(HYPERPARAMS / "scorer.yml", ScorerRecipe, {"stepz": 1})
     r = ScorerRecipe(width=4, embed=8, steps=6, batch_images=2, candidates_per_image=8,
                      onpolicy_rounds=1, onpolicy_keep=2, onpolicy_steps=4, eval_every=5,
-                     cem_iterations=2, cem_population=8, cem_elites=4)
+                     curve_episodes=2, cem_iterations=2, cem_population=8, cem_elites=4)
     res = train_scorer(r, labels=tiny_labels, device="cpu", progress=False)
     assert res.curve[-1]["step"] == 10 and res.onpolicy[0]["round"] == 1
+    assert all(c["success"] in (0.0, 0.5, 1.0) for c in res.curve)  # 2 validation episodes
     ar = ActorRecipe(width=4, features_dim=8, hypotheses=3, targets=2, steps=4,
                      batch_images=2, eval_every=2, cem_iterations=2, cem_population=8,
                      cem_elites=4)

@@ -1,6 +1,6 @@
 # Cage scorer (agents.scorer.train --model scorer), one block per env id like rl-baselines3-zoo.
 # Labels: 2000 train objects, 385 candidates each (silhouette and oracle-jittered), robust success
-# at 1 mm on 32 draws. Training: steps on the initial labels, then on-policy rounds that add the
+# at 1 mm on 32 draws. Training: steps on the initial labels, then 2 on-policy rounds that add the
 # scorer's own CEM results (labelled on the true objects) and train on.
 ThreeFingerCage-v0:
   objects: 2000
@@ -11,17 +11,18 @@ ThreeFingerCage-v0:
   samples: 32
   width: 24
   embed: 64
-  steps: 3000
+  steps: 1500
   batch_images: 32
   candidates_per_image: 64
   lr: !!float 1e-3
   weight_decay: !!float 1e-5
   complete_weight: 0.5
-  onpolicy_rounds: 1
-  onpolicy_keep: 8
-  onpolicy_steps: 1500
+  onpolicy_rounds: 2
+  onpolicy_keep: 16
+  onpolicy_steps: 750
   cem_iterations: 4
   cem_population: 256
   cem_elites: 24
   eval_every: 250
   labels: data/scorer_labels.npz
+  curve_episodes: 100

@@ -21,6 +21,7 @@ It is distilled from the scorer in two parts:
 
 from __future__ import annotations
 
+import copy
 import json
 import time
 from dataclasses import asdict, dataclass
@@ -59,6 +60,7 @@ class ActorRecipe:
     cem_population: int = 256
     cem_elites: int = 24
     eval_every: int = 250
+    curve_episodes: int = 100   # validation episodes per evaluation (time not counted)
     labels: str = "data/scorer_labels.npz"
 
 
@@ -109,9 +111,11 @@ def _wta(fingers, target, weights, relax):
 def train_actor(recipe: ActorRecipe, scorer: ScorerNet, labels: LabelSet, *, seed: int = 0,
                 device: str = "auto", progress: bool = True) -> ActorTrainResult:
     """Distil ``scorer`` into an actor on the label set's training images (the first 90 %)."""
-    from .train import resolve_device
+    from ..supervised.policy import SupervisedAgent
+    from .train import Validation, resolve_device
 
     torch.manual_seed(seed)
+    validate = Validation(recipe.curve_episodes)
     dev = resolve_device(device)
     n = len(labels)
     n_train = n - max(1, n // 10)
@@ -159,16 +163,20 @@ def train_actor(recipe: ActorRecipe, scorer: ScorerNet, labels: LabelSet, *, see
                 pick = logits.argmax(1) if logits is not None else torch.zeros(nb, dtype=int)
                 chosen_judge = judge[torch.arange(nb), pick] if logits is not None else judge
                 teacher = torch.logit(torch.from_numpy(q[:, 0]).to(dev)[b].clamp(1e-4, 1 - 1e-4))
-            curve.append(dict(step=step + 1, seconds=round(time.perf_counter() - t1, 1),
+            seconds = round(time.perf_counter() - t1, 1)  # validation time left out
+            success = validate.success(SupervisedAgent(copy.deepcopy(net).cpu(), inflate=0.0))
+            net.train()
+            t1 += time.perf_counter() - t1 - seconds
+            curve.append(dict(step=step + 1, seconds=seconds,
                               samples=(step + 1) * recipe.batch_images,
-                              loss=round(float(loss.detach()), 5),
+                              loss=round(float(loss.detach()), 5), success=success,
                               chosen_pred=float(torch.sigmoid(chosen_judge).mean()),
                               teacher_pred=float(torch.sigmoid(teacher).mean())))
             if progress:
                 print(f"  step {step + 1}: loss {curve[-1]['loss']:.5f}, scorer's robust "
                       f"success of the chosen hypothesis {curve[-1]['chosen_pred']:.3f} "
-                      f"(teacher {curve[-1]['teacher_pred']:.3f}) [{curve[-1]['seconds']:.0f} s]",
-                      flush=True)
+                      f"(teacher {curve[-1]['teacher_pred']:.3f}); validation success "
+                      f"{success} [{seconds:.0f} s]", flush=True)
     return ActorTrainResult(net.cpu().eval(), curve, time.perf_counter() - t1, teacher_s)
 
 

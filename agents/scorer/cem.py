@@ -126,5 +126,5 @@ class ScorerCEMAgent(Agent):
 
     def act(self, observation, info: dict) -> np.ndarray:
         res = self.search(observation)
-        self.last_plan = Decision(note=f"predicted robust success {res.score:.2f}")
+        self.last_decision = Decision(note=f"predicted robust success {res.score:.2f}")
         return res.best.reshape(6).astype(np.float32)

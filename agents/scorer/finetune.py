@@ -97,6 +97,30 @@ class ActorInitPolicy(_policy_base()):
         return self.get_distribution(observation).get_actions(deterministic=deterministic)
 
 
+def _curve_callback(evaluate, every: int, curve: list):
+    """An SB3 callback that appends ``dict(samples, seconds, success)`` every ``every`` env
+    steps (the evaluation's own time left out of ``seconds``)."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class Curve(BaseCallback):
+        eval_seconds = 0.0
+
+        def _on_training_start(self) -> None:
+            self.t0, self.next = time.perf_counter(), every
+
+        def _on_step(self) -> bool:
+            if self.num_timesteps >= self.next:
+                self.next += every
+                t = time.perf_counter()
+                seconds = t - self.t0 - self.eval_seconds
+                curve.append(dict(samples=int(self.num_timesteps), seconds=round(seconds, 1),
+                                  success=evaluate(self.model)))
+                self.eval_seconds += time.perf_counter() - t
+            return True
+
+    return Curve()
+
+
 def _success(policy_act, env_kwargs: dict, episodes: int, seed: int) -> float:
     import gymnasium as gym
 
@@ -114,8 +138,13 @@ def _success(policy_act, env_kwargs: dict, episodes: int, seed: int) -> float:
 
 def finetune(actor_path, *, seed: int = 0, device: str = "auto", timesteps: int | None = None,
              hyperparams: str | None = None, out: Path | None = None,
-             val_episodes: int = 200, progress: bool = True) -> dict:
-    """Fine-tune PPO from the actor at ``actor_path``; returns the run's record."""
+             val_episodes: int = 200, eval_every: int | None = 4096,
+             progress: bool = True) -> dict:
+    """Fine-tune PPO from the actor at ``actor_path``; returns the run's record.
+
+    The deterministic policy's success on ``val_episodes`` validation episodes (train
+    families, ``object_seed + 1``) is measured before, every ``eval_every`` env steps (the
+    learning curve; None: only before and after) and after."""
     import yaml
     from stable_baselines3 import PPO
 
@@ -146,21 +175,28 @@ def finetune(actor_path, *, seed: int = 0, device: str = "auto", timesteps: int 
     model = PPO(ActorInitPolicy, venv, seed=seed, device=dev, verbose=0,
                 policy_kwargs=dict(actor_config=actor.config, **pk), **hp)
     model.policy.actor.load_state_dict(actor.state_dict())
+
+    def success(m) -> float:
+        def act(obs):
+            return np.clip(m.predict(obs, deterministic=True)[0], -1, 1)
+
+        return _success(act, val_kw, val_episodes, seed)
+
+    curve = [dict(samples=0, seconds=0.0, success=before)]
+    cb = _curve_callback(success, max(1, int(eval_every)), curve) if eval_every else None
     t0 = time.perf_counter()
-    model.learn(total_timesteps=steps, progress_bar=False)
-    seconds = time.perf_counter() - t0
+    model.learn(total_timesteps=steps, progress_bar=False, callback=cb)
+    seconds = time.perf_counter() - t0 - (cb.eval_seconds if cb is not None else 0.0)
     venv.close()
-
-    def act(obs):
-        a, _ = model.predict(obs, deterministic=True)
-        return np.clip(a, -1, 1)
-
-    after = _success(act, val_kw, val_episodes, seed)
+    after = success(model)
+    if curve[-1]["samples"] < steps:
+        curve.append(dict(samples=steps, seconds=round(seconds, 1), success=after))
     record = dict(algo="ppo", init="distilled actor", actor=str(actor_path), seed=seed,
                   timesteps=steps, n_envs=n_envs, env_kwargs=env_kwargs, hyperparams=str(hp_path),
                   train_seconds=round(seconds, 1), device=str(dev),
                   val_success_before=before, val_success_after=after,
-                  val_episodes=val_episodes, log_std=model.policy.log_std.detach().tolist())
+                  val_episodes=val_episodes, curve=curve,
+                  log_std=model.policy.log_std.detach().tolist())
     if progress:
         print(f"  PPO fine-tune: {steps} steps in {seconds:.0f} s; validation success "
               f"{before:.3f} -> {after:.3f}", flush=True)
@@ -183,11 +219,14 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--timesteps", type=positive_int, default=None)
     ap.add_argument("--hyperparams", default=None)
     ap.add_argument("--val-episodes", type=positive_int, default=200)
+    ap.add_argument("--eval-every", type=positive_int, default=4096,
+                    help="env steps between validation evaluations (the learning curve)")
     ap.add_argument("--out", default=None, help="folder (default runs/ppo_finetune/seed<k>)")
     a = ap.parse_args(argv)
     out = Path(a.out) if a.out else ROOT / "runs" / "ppo_finetune" / f"seed{a.seed}"
     return finetune(a.actor, seed=a.seed, device=a.device, timesteps=a.timesteps,
-                    hyperparams=a.hyperparams, out=out, val_episodes=a.val_episodes)
+                    hyperparams=a.hyperparams, out=out, val_episodes=a.val_episodes,
+                    eval_every=a.eval_every)
 
 
 if __name__ == "__main__":

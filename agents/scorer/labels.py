@@ -139,11 +139,10 @@ class LabelSet:
 
 def actions_to_world(actions, camera) -> np.ndarray:
     """Fingers ``(M, 3, 2)`` (world frame, metres) of actions ``(M, 6)``, clipped to [-1, 1] as
-    the env clips them (the env's convention, batched)."""
-    a = np.clip(np.asarray(actions, dtype=np.float64).reshape(-1, 3, 2), -1.0, 1.0)
-    u = (a[..., 0] + 1.0) * 0.5 * camera.width
-    v = (1.0 - a[..., 1]) * 0.5 * camera.height
-    return camera.backproject_to_table(u, v)
+    the env clips them (:func:`analytic.frames.actions_to_world`)."""
+    from analytic.frames import actions_to_world as to_world
+
+    return to_world(actions, camera, clip=True)
 
 
 def _to_local(world: np.ndarray, pose) -> np.ndarray:

@@ -37,8 +37,8 @@ from ..supervised.model import dihedral
 from .labels import SOURCE_ONPOLICY, LabelSet, make_labels, relabel
 from .model import ScorerNet, save_scorer
 
-__all__ = ["ScorerRecipe", "ScorerTrainResult", "load_recipe", "main", "resolve_device",
-           "scorer_metrics", "train_scorer"]
+__all__ = ["ScorerRecipe", "ScorerTrainResult", "Validation", "load_recipe", "main",
+           "resolve_device", "scorer_metrics", "train_scorer"]
 
 ROOT = Path(__file__).resolve().parents[2]
 HYPERPARAMS = Path(__file__).resolve().parents[1] / "hyperparams"
@@ -57,19 +57,21 @@ class ScorerRecipe:
     samples: int = 32            # robust-success draws per image
     width: int = 24
     embed: int = 64
-    steps: int = 3000
+    steps: int = 1500
     batch_images: int = 32
     candidates_per_image: int = 64
     lr: float = 1e-3
     weight_decay: float = 1e-5
     complete_weight: float = 0.5
-    onpolicy_rounds: int = 1
-    onpolicy_keep: int = 8       # CEM elites per image added each round
-    onpolicy_steps: int = 1500
+    onpolicy_rounds: int = 2
+    onpolicy_keep: int = 16      # CEM elites per image added each round
+    onpolicy_steps: int = 750
     cem_iterations: int = 4
     cem_population: int = 256
     cem_elites: int = 24
     eval_every: int = 250
+    curve_episodes: int = 100    # validation episodes (train families, object_seed 1) per eval;
+    #                              their time is left out of the training seconds
     labels: str = "data/scorer_labels.npz"  # cache of the label set (made if missing)
     extra: dict = field(default_factory=dict)
 
@@ -168,8 +170,48 @@ def scorer_metrics(net: ScorerNet, prep: _Prepared, idx: torch.Tensor) -> dict:
     return dict(zip(("top1_robust", "best_robust", "top1_complete", "bce"), cat, strict=True))
 
 
+class Validation:
+    """Success rate of an agent on fixed validation episodes: fresh shapes of the *train*
+    families (the env's catalogue with ``object_seed=1``; the test set stays held out), the
+    env's default observation. The env is built on first use and kept."""
+
+    def __init__(self, episodes: int):
+        self.episodes, self.env = int(episodes), None
+        self.seeds = [int(x) for x in np.random.default_rng([0, 77]).integers(0, 2**31,
+                                                                               episodes)]
+
+    def success(self, agent) -> float | None:
+        """Mean success of ``agent`` (an :class:`agents.base.Agent`), None with 0 episodes."""
+        if self.episodes < 1:
+            return None
+        import gymnasium as gym
+
+        import cage_env
+
+        from ..evaluation import run_episodes
+
+        if self.env is None:
+            self.env = gym.make(cage_env.ENV_ID, object_set="train", object_seed=1)
+        return float(np.mean([r.success for r in run_episodes(agent, self.env, self.seeds)]))
+
+    def __call__(self, net, recipe) -> float | None:
+        """Success of the CEM agent on a copy of the scorer ``net`` (``recipe``'s sizes)."""
+        if self.episodes < 1:
+            return None
+        import copy
+
+        from .cem import ScorerCEMAgent
+
+        agent = ScorerCEMAgent(copy.deepcopy(net).cpu().eval(), rng=np.random.default_rng(0),
+                               iterations=recipe.cem_iterations,
+                               population=recipe.cem_population, elites=recipe.cem_elites)
+        out = self.success(agent)
+        net.train()
+        return out
+
+
 def _train_steps(net, opt, sched, prep, train_idx, val_idx, steps, recipe, gen, t0, curve,
-                 step0, samples0, progress):
+                 step0, samples0, progress, validate):
     samples = samples0
     for step in range(step0, step0 + steps):
         b = train_idx[torch.randint(len(train_idx), (recipe.batch_images,), generator=gen)]
@@ -181,13 +223,17 @@ def _train_steps(net, opt, sched, prep, train_idx, val_idx, steps, recipe, gen, 
         samples += recipe.batch_images * recipe.candidates_per_image
         if (step + 1) % recipe.eval_every == 0 or step + 1 == step0 + steps:
             m = scorer_metrics(net, prep, val_idx)
-            curve.append(dict(step=step + 1, seconds=round(time.perf_counter() - t0, 1),
-                              samples=samples, loss=round(float(loss.detach()), 4), **m))
+            seconds = round(time.perf_counter() - t0, 1)  # training time, validation excluded
+            success = validate(net, recipe)
+            t0 += time.perf_counter() - t0 - seconds
+            curve.append(dict(step=step + 1, seconds=seconds, samples=samples,
+                              loss=round(float(loss.detach()), 4), success=success, **m))
             if progress:
                 print(f"  step {step + 1}: loss {float(loss.detach()):.4f} val top1 robust "
                       f"{m['top1_robust']:.3f} (best {m['best_robust']:.3f}) complete "
-                      f"{m['top1_complete']:.3f} [{curve[-1]['seconds']:.0f} s]", flush=True)
-    return samples
+                      f"{m['top1_complete']:.3f}; CEM success {success} "
+                      f"[{seconds:.0f} s]", flush=True)
+    return samples, t0
 
 
 def _onpolicy_candidates(net, labels: LabelSet, recipe: ScorerRecipe, rng) -> tuple:
@@ -242,8 +288,9 @@ def train_scorer(recipe: ScorerRecipe, *, seed: int = 0, device: str = "auto",
     sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=recipe.lr, total_steps=total,
                                                 pct_start=0.05)
     curve: list = []
-    samples = _train_steps(net, opt, sched, prep, train_idx, val_idx, recipe.steps, recipe,
-                           gen, t1, curve, 0, 0, progress)
+    validate = Validation(recipe.curve_episodes)
+    samples, t1 = _train_steps(net, opt, sched, prep, train_idx, val_idx, recipe.steps, recipe,
+                               gen, t1, curve, 0, 0, progress, validate)
     onpolicy = []
     rng = np.random.default_rng([seed, 31])
     step = recipe.steps
@@ -262,8 +309,9 @@ def train_scorer(recipe: ScorerRecipe, *, seed: int = 0, device: str = "auto",
             print(f"  on-policy round {r + 1}: CEM best on train images complete "
                   f"{comp[:, 0].mean():.3f}, robust {rob[:, 0].mean():.3f} (predicted "
                   f"{pred.mean():.3f}) [{onpolicy[-1]['seconds']:.0f} s]", flush=True)
-        samples = _train_steps(net, opt, sched, prep, train_idx, val_idx, recipe.onpolicy_steps,
-                               recipe, gen, t1, curve, step, samples, progress)
+        samples, t1 = _train_steps(net, opt, sched, prep, train_idx, val_idx,
+                                   recipe.onpolicy_steps, recipe, gen, t1, curve, step, samples,
+                                   progress, validate)
         step += recipe.onpolicy_steps
     net = net.cpu().eval()
     metrics = scorer_metrics(net, _Prepared(labels, net.config["crop_hw"], "cpu"),

@@ -1,0 +1,84 @@
+"""Decision latency of the learned agents: one ``act`` call on one CPU thread.
+
+For each model found in ``models/`` (training seed 0) and for a few search sizes of the CEM
+agent, the wall time of ``act`` on the observations of 100 fixed test episodes (after 5
+warm-up calls), median and 95th percentile, with the machine's load average when it ran
+(latency on a loaded machine is pessimistic). Writes ``results/bench_agents.md``.
+
+``python -m experiments.bench_agents`` (``--smoke``: 5 episodes, untrained tiny nets)
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["main"]
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _latencies(agent, observations, warmup: int = 5) -> np.ndarray:
+    for obs in observations[:warmup]:
+        agent.act(obs, {})
+    out = []
+    for obs in observations:
+        t = time.perf_counter()
+        agent.act(obs, {})
+        out.append(time.perf_counter() - t)
+    return np.array(out)
+
+
+def main(argv: list[str] | None = None) -> Path:
+    import gymnasium as gym
+    import torch
+
+    import cage_env
+    from agents.scorer.cem import ScorerCEMAgent
+    from agents.scorer.model import ScorerNet, load_scorer
+    from agents.supervised import PlacementNet, SupervisedAgent
+
+    torch.set_num_threads(1)
+    ap = argparse.ArgumentParser(description="act latency of the learned agents")
+    ap.add_argument("--models", default=str(ROOT / "models"))
+    ap.add_argument("--out", default=None)
+    ap.add_argument("--smoke", action="store_true")
+    a = ap.parse_args(argv)
+    n = 5 if a.smoke else 100
+    models = Path(a.models)
+    env = gym.make(cage_env.ENV_ID, object_set="test")
+    seeds = np.random.default_rng([0, 4242]).integers(0, 2**31, n)
+    obs = [env.reset(seed=int(s))[0] for s in seeds]
+    env.close()
+    sp, ap_ = models / "scorer" / "seed0.pt", models / "actor" / "seed0.pt"
+    scorer = load_scorer(sp) if sp.is_file() and not a.smoke else ScorerNet(width=8, embed=16)
+    actor = (ap_ if ap_.is_file() and not a.smoke
+             else PlacementNet(width=8, features_dim=16, hypotheses=4, crop=True))
+    rows = []
+    for it, pop in ((4, 256), (3, 256), (4, 128), (3, 128)):
+        agent = ScorerCEMAgent(scorer, rng=np.random.default_rng(0), iterations=it,
+                               population=pop)
+        rows.append((f"scorer + CEM, {it} x {pop}" + (" (default)" if (it, pop) == (4, 256)
+                                                      else ""), _latencies(agent, obs)))
+    rows.append(("distilled actor", _latencies(SupervisedAgent(actor, inflate=0.0), obs)))
+    load = os.getloadavg()[0]
+    lines = ["# Decision latency of the learned agents", "",
+             f"Command: `python -m experiments.bench_agents{' --smoke' if a.smoke else ''}`; "
+             f"{n} test observations, one CPU thread, load average {load:.1f} when run "
+             f"(2 cores).", "", "| agent | median ms | p95 ms |", "|---|---|---|"]
+    lines += [f"| {name} | {1e3 * np.median(t):.1f} | {1e3 * np.percentile(t, 95):.1f} |"
+              for name, t in rows]
+    out = Path(a.out) if a.out else (ROOT / "runs" / "smoke" if a.smoke else ROOT / "results")
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / "bench_agents.md"
+    path.write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    return path
+
+
+if __name__ == "__main__":
+    main()

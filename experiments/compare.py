@@ -133,15 +133,20 @@ def seed_table(summaries) -> list[str]:
         rows = [by[seed_name(base, k)] for k in range(3) if seed_name(base, k) in by]
         if not rows:
             continue
+        from agents.aggregate import iqm_ci
+
         x = np.array([r.success_rate for r in rows])
         per = ", ".join(f"{100 * v:.1f}%" for v in x)
+        agg = iqm_ci(x, seed=0)
         lines.append(f"| {base} | {len(rows)} | {per} | {100 * x.mean():.1f}% | "
                      f"{100 * x.std(ddof=1) if len(x) > 1 else float('nan'):.1f} | "
-                     f"{100 * x.min():.1f}-{100 * x.max():.1f}% |")
+                     f"{100 * agg.iqm:.1f}% [{100 * agg.ci[0]:.1f}, {100 * agg.ci[1]:.1f}] |")
     if not lines:
         return []
     return ["", "Spread over training seeds (success rate of each seed's model on the same "
-            "episodes):", "", "| agent | seeds | per seed | mean | sd (points) | range |",
+            "episodes; IQM with a 95% stratified-bootstrap interval over seeds, rliable's "
+            "convention, `agents.aggregate`; with 3 seeds the interval is only the seeds' "
+            "range):", "", "| agent | seeds | per seed | mean | sd (points) | IQM [95% CI] |",
             "|---|---|---|---|---|---|", *lines]
 
 

@@ -315,6 +315,9 @@ def test_sb3_ppo_learns_on_the_native_vector_env():
         sb3_env.close()
 
 
+@pytest.mark.skipif(tuple(int(x) for x in gym.__version__.split(".")[:2]) < (1, 4),
+                    reason="gymnasium < 1.4's vector RecordEpisodeStatistics ignores "
+                           "AutoresetMode.SAME_STEP (ray[rllib] pins 1.2.2)")
 def test_gymnasium_vector_wrappers_read_same_step_episodes():
     venv = gym.wrappers.vector.RecordEpisodeStatistics(
         gym.make_vec("ThreeFingerCage-v0", num_envs=2, **KW))

@@ -211,6 +211,19 @@ def test_cem_agent_acts_and_rejects_float_observations():
         agent.act(np.zeros((64, 64, 1), np.float32), {})
     with pytest.raises(ValueError, match=">= 1"):
         ScorerCEMAgent(ScorerNet(width=4, embed=4), iterations=0)
+    with pytest.raises(ValueError, match="push_px"):
+        ScorerCEMAgent(ScorerNet(width=4, embed=4), push_px=float("nan"))
+    # the push moves each finger away from the silhouette's centre by exactly push_px pixels
+    still = ScorerCEMAgent(ScorerNet(width=4, embed=4), rng=np.random.default_rng(0),
+                           iterations=2, population=16, push_px=0.0)
+    pushed = ScorerCEMAgent(ScorerNet(width=4, embed=4), rng=np.random.default_rng(0),
+                            iterations=2, population=16, push_px=1.0)
+    pushed.net = still.net
+    a0 = still.act(_square_image()[..., None], {}).reshape(3, 2)
+    a1 = pushed.act(_square_image()[..., None], {}).reshape(3, 2)
+    centre = silhouette(_square_image()).centre
+    assert np.allclose(np.linalg.norm(a1 - a0, axis=1), 2 / 64, atol=1e-6)
+    assert np.all(np.linalg.norm(a1 - centre, axis=1) > np.linalg.norm(a0 - centre, axis=1))
 
 
 def test_scorer_checkpoint_round_trip_and_bad_files(tmp_path):

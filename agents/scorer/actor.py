@@ -12,9 +12,10 @@ It is distilled from the scorer in two parts:
   hypotheses (the nearest hypothesis takes each target; the others a ``relax`` share, so none
   dies) and over the 6 finger orders (:func:`agents.supervised.model.set_loss`'s distance), so
   several good answers are kept apart instead of averaged.
-- **The choice**: the logits regress the scorer's robust logit of each hypothesis (the scorer
-  judges the actor's own proposals), so the actor picks among its hypotheses as the scorer
-  would, without running the scorer.
+- **The choice**: the logits learn, by cross-entropy against the scorer's predicted robust
+  success of each hypothesis (a probability, so bounded: regressing raw logits, which reach
+  -30 on bad hypotheses, swamped the placement loss), how the scorer judges the actor's own
+  proposals, so the actor picks among its hypotheses as the scorer would, without running it.
 
 ``python -m agents.scorer.train --model actor --scorer runs/scorer/seed0/scorer.pt --seed 0``
 """
@@ -29,6 +30,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+import torch.nn.functional as F
 
 from ..supervised.crop import canonical_crop
 from ..supervised.model import PERMUTATIONS, PlacementNet, dihedral
@@ -153,7 +155,8 @@ def train_actor(recipe: ActorRecipe, scorer: ScorerNet, labels: LabelSet, *, see
             with torch.no_grad():
                 enc = scorer.encode_crops(cr, c[b], s[b])
                 judge = scorer.score_crop(enc, hyp.detach())[..., 0]
-            loss = loss + recipe.score_weight * ((logits - judge) ** 2).mean()
+            loss = loss + recipe.score_weight * F.binary_cross_entropy_with_logits(
+                logits, torch.sigmoid(judge))
         opt.zero_grad()
         loss.backward()
         opt.step()

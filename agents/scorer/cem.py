@@ -34,9 +34,9 @@ import torch
 from ..base import Agent, Decision
 from ..supervised.model import PERMUTATIONS
 from .model import Encoding, ScorerNet, load_scorer
-from .proposals import silhouette_proposals
+from .proposals import silhouette, silhouette_proposals
 
-__all__ = ["CEMResult", "ScorerCEMAgent", "align_to", "cem_search"]
+__all__ = ["CEMResult", "ScorerCEMAgent", "align_to", "cem_search", "push_outward"]
 
 
 class CEMResult(NamedTuple):
@@ -92,13 +92,19 @@ class ScorerCEMAgent(Agent):
     """Acts by :func:`cem_search` on a :class:`ScorerNet` (or the path of a saved one).
 
     ``iterations``, ``population``, ``elites``: the search's sizes (the defaults score 1024
-    triplets); ``rng``: the proposals' and the search's randomness.
+    triplets); ``rng``: the proposals' and the search's randomness. ``push_px``: after the
+    search, every finger is moved this many pixels away from the silhouette's centroid (the
+    scorer cannot resolve a sub-pixel penetration, and a finger inside the object is an
+    invalid placement); the default, 0.15 pixel (about 1 mm with the default camera), was
+    chosen on validation episodes of the *train* families (``python -m
+    experiments.tune_push``), never on the test set.
     """
 
     name = "scorer + CEM"
 
     def __init__(self, net, *, rng: np.random.Generator | None = None, iterations: int = 4,
-                 population: int = 256, elites: int = 24, name: str | None = None) -> None:
+                 population: int = 256, elites: int = 24, push_px: float = 0.15,
+                 name: str | None = None) -> None:
         super().__init__()
         if not isinstance(net, ScorerNet):
             net = load_scorer(net)
@@ -108,6 +114,9 @@ class ScorerCEMAgent(Agent):
             int(elites)
         if min(self.iterations, self.population, self.elites) < 1:
             raise ValueError("iterations, population and elites must be >= 1")
+        if not (np.isfinite(push_px) and 0.0 <= push_px <= 5.0):
+            raise ValueError(f"push_px must be a number of pixels in [0, 5], got {push_px!r}")
+        self.push_px = float(push_px)
         if name:
             self.name = name
 
@@ -127,4 +136,22 @@ class ScorerCEMAgent(Agent):
     def act(self, observation, info: dict) -> np.ndarray:
         res = self.search(observation)
         self.last_decision = Decision(note=f"predicted robust success {res.score:.2f}")
-        return res.best.reshape(6).astype(np.float32)
+        img = np.asarray(observation)
+        a = push_outward(res.best, silhouette(img).centre, self.push_px * 2.0 / img.shape[1])
+        return a.reshape(6).astype(np.float32)
+
+
+def push_outward(fingers, centre, distance: float) -> np.ndarray:
+    """``fingers (3, 2)`` (action frame) each moved ``distance`` (action units) away from
+    ``centre (2,)``, clipped to [-1, 1].
+
+    >>> push_outward(np.array([[0.5, 0.0], [0.0, -0.5], [0.0, 0.0]]), np.zeros(2), 0.1)
+    array([[ 0.6,  0. ],
+           [ 0. , -0.6],
+           [ 0. ,  0. ]])
+    """
+    f = np.asarray(fingers, dtype=np.float64)
+    d = f - np.asarray(centre, dtype=np.float64)
+    n = np.linalg.norm(d, axis=-1, keepdims=True)
+    step = np.divide(d, n, out=np.zeros_like(d), where=n > 0) * float(distance)
+    return np.clip(f + step, -1.0, 1.0)

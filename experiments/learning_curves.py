@@ -62,9 +62,12 @@ def main(argv: list[str] | None = None) -> Path:
 
     fig, axes = plt.subplots(len(KINDS), 2, figsize=(10, 3.2 * len(KINDS)), squeeze=False)
     lines = ["# Learning curves", "", "Command: `python -m experiments.learning_curves`", "",
-             "Validation success (100 fresh train-family episodes, `object_seed=1`) at the end "
-             "of training, the training time (one CPU thread; validation excluded) and the "
-             "label-set time where there is one.", "",
+             "Validation success at the end of training (fresh train-family shapes, "
+             "`object_seed=1`: 100 fixed episodes for the scorer and the actor, 200 episodes "
+             "seeded per training seed for PPO), the training time (one CPU thread; "
+             "validation excluded; the actor's excludes its CEM teacher, about 45 s) and the "
+             "label-set time where there is one (made once, shared by the seeds). Measured "
+             "with 2-4 jobs sharing the 2 cores.", "",
              "| model | seed | final validation success | training s | label set s | device |",
              "|---|---|---|---|---|---|"]
     for row, (kind, _) in enumerate(KINDS):

@@ -24,11 +24,12 @@ True
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
-from analytic.perception import extract_boundary
+from analytic.perception import Segment, extract_boundary, segment_objects
 from analytic.planner import boundary_cloud, plan_cage
 from cage_env.defaults import DEFAULT_FINGER_RADIUS_M
 
@@ -200,6 +201,13 @@ class OracleAgent(Agent):
         the object's outline) read as table and the perceived outline shrinks by up to a pixel
         (6.5 mm at 64 x 64); with metres, perception sees them as missing and fills them.
         :meth:`act` accepts either.
+
+    An object that touches the image border (its segmented silhouette reaches the outermost
+    pixel rows or columns) gets the border as part of its perceived outline. When the object
+    fills the whole image (no table seen, e.g. an all-255 uint8 image) there is no outline to
+    plan on: :meth:`act` returns :data:`agents.base.FALLBACK_ACTION`. When it is cut by the
+    border, :meth:`act` plans on the visible part and emits a ``UserWarning`` (the plan is on
+    a partial outline). Either way ``last_decision.note`` says the object touches the border.
     """
 
     def __init__(self, *, options: PlannerOptions | None = None, height_range_m=None,
@@ -218,19 +226,50 @@ class OracleAgent(Agent):
 
     def perceive(self, observation, info: dict) -> np.ndarray:
         """The perceived outline ``(n, 2)`` (world frame, metres); ValueError if none."""
+        return self.segment(observation, info).boundary
+
+    def segment(self, observation, info: dict) -> Segment:
+        """The perceived object (:class:`analytic.perception.Segment`); ValueError if none."""
         hr = self.height_range_m or tuple(info.get("height_range_m", DEFAULT_HEIGHT_RANGE_M))
         depth = observation_depth(observation, info, hr)
-        return extract_boundary(depth, camera_from_info(info), **self.perception_kwargs)
+        cam = camera_from_info(info)
+        segs = segment_objects(depth, cam, **{**self.perception_kwargs, "max_objects": 1})
+        if not segs:  # extract_boundary's own error for an empty scene
+            return extract_boundary(depth, cam, **self.perception_kwargs)
+        return segs[0]
 
     def act(self, observation, info: dict) -> np.ndarray:
         cam = camera_from_info(info)
         try:
-            boundary = self.perceive(observation, info)
+            seg = self.segment(observation, info)
         except ValueError as err:  # nothing seen above the table
             self.last_decision = Decision(None, None, str(err))
             return FALLBACK_ACTION.copy()
-        a, self.last_decision = _plan_to_action(_with_env_radius(self.options, info), boundary, cam)
+        border = _border_note(seg.mask)
+        if border and bool(np.all(seg.mask)):  # nothing but object: no outline to plan on
+            self.last_decision = Decision(
+                None, None, f"{border}; the object fills the whole image (no table seen): "
+                "fallback action")
+            return FALLBACK_ACTION.copy()
+        if border:
+            warnings.warn(f"OracleAgent: {border}; the plan is on the partial outline "
+                          "visible in the image", UserWarning, stacklevel=2)
+        a, decision = _plan_to_action(_with_env_radius(self.options, info), seg.boundary, cam)
+        if border:
+            note = f"{border}; planned on the partial outline visible in the image"
+            decision = replace(decision, note=f"{note}; {decision.note}" if decision.note
+                               else note)
+        self.last_decision = decision
         return a
+
+
+def _border_note(mask: np.ndarray) -> str:
+    """``"object touches the image border (...)"`` naming the sides the silhouette ``mask``
+    reaches (its outermost pixel rows or columns), or ``""`` when it reaches none."""
+    m = np.asarray(mask, dtype=bool)
+    sides = [name for name, edge in (("top", m[0]), ("bottom", m[-1]), ("left", m[:, 0]),
+                                     ("right", m[:, -1])) if edge.any()]
+    return f"object touches the image border ({', '.join(sides)})" if sides else ""
 
 
 class PrivilegedOracleAgent(Agent):

@@ -278,3 +278,29 @@ def test_recipes_train_and_the_finetuned_policy_starts_at_the_actor(tiny_labels,
     ref = SupervisedAgent(actor, inflate=0.0).act(obs[0], {})
     assert np.allclose(a[0], ref, atol=1e-6)
     venv.close()
+
+
+def test_critic_warmup_keeps_the_actor_frozen():
+    """During the warm-up only the value function learns; after it the actor does too."""
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
+
+    import cage_env
+    from agents.scorer.finetune import ActorInitPolicy, _warmup_callback
+    from agents.supervised.model import PlacementNet
+
+    actor = PlacementNet(width=4, features_dim=8, hypotheses=2, crop=True)
+    venv = make_vec_env(cage_env.ENV_ID, n_envs=1, env_kwargs=dict(object_pool_size=8))
+    model = PPO(ActorInitPolicy, venv, n_steps=8, batch_size=8, n_epochs=2, device="cpu",
+                learning_rate=1e-2, seed=0, policy_kwargs=dict(actor_config=actor.config))
+    model.policy.actor.load_state_dict(actor.state_dict())
+    value0 = [p.detach().clone() for p in model.policy.value_head.parameters()]
+    model.learn(16, callback=_warmup_callback(model.policy, 16))
+    for k, v in actor.state_dict().items():
+        assert torch.equal(model.policy.actor.state_dict()[k], v), k
+    assert not all(torch.equal(a, b) for a, b in
+                   zip(value0, model.policy.value_head.parameters(), strict=True))
+    model.learn(16, callback=_warmup_callback(model.policy, 0), reset_num_timesteps=False)
+    assert any(not torch.equal(model.policy.actor.state_dict()[k], v)
+               for k, v in actor.state_dict().items())
+    venv.close()

@@ -1,9 +1,11 @@
 # PPO fine-tuning from the distilled actor (agents.scorer.finetune), PPO keys as in
 # rl-baselines3-zoo's hyperparams/ppo.yml. The policy is agents.scorer.finetune.ActorInitPolicy
-# (mean = the actor); one-step episodes, so gamma does not matter.
+# (mean = the actor); one-step episodes, so gamma does not matter. The committed models were
+# trained with this file (no critic warm-up); ppo_finetune_warmup.yml is the warm-up variant.
 ThreeFingerCage-v0:
   n_envs: 4
   n_timesteps: !!float 16384
+  critic_warmup_steps: 0
   n_steps: 512
   batch_size: 256
   n_epochs: 4

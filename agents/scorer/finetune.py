@@ -6,6 +6,10 @@ and whose value is a small separate CoordConv net; the log standard deviation st
 ``log_std_init`` (action units: ``-5`` is about 1.3 mm on the table with the default camera),
 so that PPO explores a few millimetres round the actor's placement. The actor's weights are
 copied in after the model is built, so the deterministic policy at step 0 is exactly the actor.
+For the first ``critic_warmup_steps`` env steps (0 in ``ppo_finetune.yml``, 4096 in
+``ppo_finetune_warmup.yml``) the actor and the log std are frozen and only the value function
+learns: without that, PPO's first update follows the advantages of an untrained critic (it
+lost 25-30 points of validation success on two of the three committed seeds).
 
 ``python -m agents.scorer.finetune --actor runs/actor/seed0/actor.pt --seed 0 --device auto``
 
@@ -121,6 +125,30 @@ def _curve_callback(evaluate, every: int, curve: list):
     return Curve()
 
 
+def _warmup_callback(policy, steps: int):
+    """An SB3 callback that keeps the actor and the log std frozen (no gradient) for the first
+    ``steps`` env steps, so that the value function, which starts from scratch, is fitted
+    before the policy follows its advantages."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    frozen = list(policy.actor.parameters()) + [policy.log_std]
+
+    class Warmup(BaseCallback):
+        def _on_training_start(self) -> None:
+            for p in frozen:
+                p.requires_grad_(steps <= 0)
+
+        def _on_rollout_end(self) -> None:
+            if self.num_timesteps > steps:
+                for p in frozen:
+                    p.requires_grad_(True)
+
+        def _on_step(self) -> bool:
+            return True
+
+    return Warmup()
+
+
 def _success(policy_act, env_kwargs: dict, episodes: int, seed: int) -> float:
     import gymnasium as gym
 
@@ -164,6 +192,7 @@ def finetune(actor_path, *, seed: int = 0, device: str = "auto", timesteps: int 
     pk = hp.pop("policy_kwargs", {}) or {}
     pk = eval(pk, {"__builtins__": {}}, {"dict": dict}) if isinstance(pk, str) else dict(pk)
     hp.pop("policy", None)
+    warmup = int(float(hp.pop("critic_warmup_steps", 0)))
     per_env = max(8, min(int(hp.get("n_steps", 512)), steps // n_envs))
     hp["n_steps"] = per_env
     hp["batch_size"] = min(int(hp.get("batch_size", 128)), per_env * n_envs)
@@ -184,14 +213,16 @@ def finetune(actor_path, *, seed: int = 0, device: str = "auto", timesteps: int 
 
     curve = [dict(samples=0, seconds=0.0, success=before)]
     cb = _curve_callback(success, max(1, int(eval_every)), curve) if eval_every else None
+    callbacks = [c for c in (cb, _warmup_callback(model.policy, warmup)) if c is not None]
     t0 = time.perf_counter()
-    model.learn(total_timesteps=steps, progress_bar=False, callback=cb)
+    model.learn(total_timesteps=steps, progress_bar=False, callback=callbacks)
     seconds = time.perf_counter() - t0 - (cb.eval_seconds if cb is not None else 0.0)
     venv.close()
     after = success(model)
     if curve[-1]["samples"] < steps:
         curve.append(dict(samples=steps, seconds=round(seconds, 1), success=after))
     record = dict(algo="ppo", init="distilled actor", actor=str(actor_path), seed=seed,
+                  critic_warmup_steps=warmup,
                   timesteps=steps, n_envs=n_envs, env_kwargs=env_kwargs, hyperparams=str(hp_path),
                   train_seconds=round(seconds, 1), device=str(dev),
                   val_success_before=before, val_success_after=after,

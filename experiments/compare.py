@@ -137,10 +137,13 @@ def seed_table(summaries) -> list[str]:
 
         x = np.array([r.success_rate for r in rows])
         per = ", ".join(f"{100 * v:.1f}%" for v in x)
-        agg = iqm_ci(x, seed=0)
-        lines.append(f"| {base} | {len(rows)} | {per} | {100 * x.mean():.1f}% | "
-                     f"{100 * x.std(ddof=1) if len(x) > 1 else float('nan'):.1f} | "
-                     f"{100 * agg.iqm:.1f}% [{100 * agg.ci[0]:.1f}, {100 * agg.ci[1]:.1f}] |")
+        if len(x) > 1:
+            agg = iqm_ci(x, seed=0)
+            sd = f"{100 * x.std(ddof=1):.1f}"
+            iqm = f"{100 * agg.iqm:.1f}% [{100 * agg.ci[0]:.1f}, {100 * agg.ci[1]:.1f}]"
+        else:  # one training seed (--quick): no spread to give
+            sd, iqm = "n/a", "n/a (one seed)"
+        lines.append(f"| {base} | {len(rows)} | {per} | {100 * x.mean():.1f}% | {sd} | {iqm} |")
     if not lines:
         return []
     return ["", "Spread over training seeds (success rate of each seed's model on the same "

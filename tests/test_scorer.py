@@ -304,3 +304,19 @@ def test_critic_warmup_keeps_the_actor_frozen():
     assert any(not torch.equal(model.policy.actor.state_dict()[k], v)
                for k, v in actor.state_dict().items())
     venv.close()
+
+
+def test_seed_table_with_one_and_three_seeds():
+    """--quick trains one seed: the spread table says so instead of bootstrapping one value."""
+    from agents.evaluation import AgentSummary
+    from experiments.compare import seed_table
+
+    def summ(name, rate):
+        return AgentSummary(name, 100, rate, rate, 0.01, 0.9, 0.1, 0.001)
+
+    one = seed_table([summ("scorer + CEM", 0.3)])
+    assert any("n/a (one seed)" in line for line in one)
+    three = seed_table([summ("scorer + CEM", 0.3), summ("scorer + CEM (seed 1)", 0.2),
+                        summ("scorer + CEM (seed 2)", 0.4)])
+    row = next(line for line in three if line.startswith("| scorer + CEM |"))
+    assert "| 3 | 30.0%, 20.0%, 40.0% | 30.0% | 10.0 | 30.0% [20.0, 40.0] |" in row

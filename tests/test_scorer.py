@@ -320,3 +320,12 @@ def test_seed_table_with_one_and_three_seeds():
                         summ("scorer + CEM (seed 2)", 0.4)])
     row = next(line for line in three if line.startswith("| scorer + CEM |"))
     assert "| 3 | 30.0%, 20.0%, 40.0% | 30.0% | 10.0 | 30.0% [20.0, 40.0] |" in row
+
+
+def test_cem_agent_on_an_empty_image_falls_back_and_says_why():
+    from agents.base import FALLBACK_ACTION
+
+    agent = ScorerCEMAgent(ScorerNet(width=4, embed=4), iterations=2, population=8)
+    a = agent.act(np.zeros((64, 64, 1), np.uint8), {})
+    assert np.array_equal(a, FALLBACK_ACTION) and a is not FALLBACK_ACTION
+    assert "no object" in agent.last_decision.note

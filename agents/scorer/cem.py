@@ -31,7 +31,7 @@ from typing import NamedTuple
 import numpy as np
 import torch
 
-from ..base import Agent, Decision
+from ..base import FALLBACK_ACTION, Agent, Decision
 from ..supervised.model import PERMUTATIONS
 from .model import Encoding, ScorerNet, load_scorer
 from .proposals import silhouette, silhouette_proposals
@@ -120,24 +120,37 @@ class ScorerCEMAgent(Agent):
         if name:
             self.name = name
 
-    def search(self, observation) -> CEMResult:
+    @staticmethod
+    def _image(observation) -> np.ndarray:
         obs = np.asarray(observation)
         if obs.dtype != np.uint8 or obs.ndim not in (2, 3):
             raise ValueError(f"ScorerCEMAgent needs the env's uint8 height observation "
                              f"(H, W, 1), got {obs.dtype} {obs.shape}")
-        img = obs[..., 0] if obs.ndim == 3 else obs
+        return obs[..., 0] if obs.ndim == 3 else obs
+
+    def search(self, observation) -> CEMResult:
+        img = self._image(observation)
+        return self._search(img, silhouette(img))
+
+    def _search(self, img: np.ndarray, sil) -> CEMResult:
         with torch.no_grad():
             enc = self.net.encode(torch.from_numpy(img).float()[None, None] / 255.0)
-        init = silhouette_proposals(img, self.population, self.rng)
+        init = silhouette_proposals(img, self.population, self.rng, sil=sil)
         return cem_search(self.net, enc, torch.from_numpy(init), self.rng,
                           iterations=self.iterations, population=self.population,
                           elites=self.elites)
 
     def act(self, observation, info: dict) -> np.ndarray:
-        res = self.search(observation)
+        """The pushed best triplet; :data:`agents.base.FALLBACK_ACTION` (and a note) when the
+        image shows no object (nothing above the silhouette threshold)."""
+        img = self._image(observation)
+        sil = silhouette(img)
+        if sil.empty:
+            self.last_decision = Decision(note="no object seen in the image: fallback action")
+            return FALLBACK_ACTION.copy()
+        res = self._search(img, sil)
         self.last_decision = Decision(note=f"predicted robust success {res.score:.2f}")
-        img = np.asarray(observation)
-        a = push_outward(res.best, silhouette(img).centre, self.push_px * 2.0 / img.shape[1])
+        a = push_outward(res.best, sil.centre, self.push_px * 2.0 / img.shape[1])
         return a.reshape(6).astype(np.float32)
 
 

@@ -172,10 +172,9 @@ def _oracle_action(polygon_local, pose, camera, radius, sigma_m) -> np.ndarray |
                      clearance=1e-4, finger_radius=radius, max_points=64, seed=0)
     if plan.fingers is None:
         return None
-    x, y, th = (float(v) for v in pose)
-    c, s = np.cos(th), np.sin(th)
-    world = plan.fingers @ np.array([[c, s], [-s, c]]) + [x, y]
-    return world_to_action(world, camera)
+    from cage_env.objects import ConvexObject
+
+    return world_to_action(ConvexObject.at_pose_points(plan.fingers, pose), camera)
 
 
 def label_shard(index: int, *, seed: int = 0, shard_size: int = 50, n_silhouette: int = 256,

@@ -21,8 +21,20 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 ROOT = Path(__file__).resolve().parent
 PACKAGES = ("analytic", "cage_env", "agents", "experiments")
 #: Top-level modules that are optional extras, not requirements of the core package.
-OPTIONAL = {"gymnasium", "mujoco", "torch", "stable_baselines3", "sb3_contrib", "rl_zoo3", "ray",
-            "yaml", "matplotlib", "tensorboard", "optuna", "pandas"}
+OPTIONAL = {
+    "gymnasium",
+    "mujoco",
+    "torch",
+    "stable_baselines3",
+    "sb3_contrib",
+    "rl_zoo3",
+    "ray",
+    "yaml",
+    "matplotlib",
+    "tensorboard",
+    "optuna",
+    "pandas",
+}
 _skipped: dict[str, str] = {}
 
 
@@ -60,8 +72,9 @@ def pytest_ignore_collect(collection_path, config):
 def pytest_terminal_summary(terminalreporter):
     if _skipped:
         missing = ", ".join(f"{m} (needs {dep})" for m, dep in sorted(_skipped.items()))
-        terminalreporter.write_line(f"doctests not collected, optional dependency missing: "
-                                    f"{missing}")
+        terminalreporter.write_line(
+            f"doctests not collected, optional dependency missing: {missing}"
+        )
 
 
 def _missing_optional(exc: BaseException) -> str | None:
@@ -79,8 +92,12 @@ def _missing_optional(exc: BaseException) -> str | None:
 def pytest_runtest_makereport(item, call):
     outcome = yield
     rep = outcome.get_result()
-    if (call.when == "call" and rep.failed and call.excinfo is not None
-            and type(item).__name__ == "DoctestItem"):
+    if (
+        call.when == "call"
+        and rep.failed
+        and call.excinfo is not None
+        and type(item).__name__ == "DoctestItem"
+    ):
         dep = _missing_optional(call.excinfo.value)
         if dep is not None:
             rep.outcome = "skipped"

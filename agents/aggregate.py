@@ -54,9 +54,11 @@ class SeedAggregate:
     method: str
 
     def __str__(self) -> str:
-        return (f"IQM {self.iqm:.3f} [{self.ci[0]:.3f}, {self.ci[1]:.3f}] "
-                f"({self.confidence:.0%} stratified bootstrap, {self.n_runs} runs x "
-                f"{self.n_tasks} tasks, {self.method})")
+        return (
+            f"IQM {self.iqm:.3f} [{self.ci[0]:.3f}, {self.ci[1]:.3f}] "
+            f"({self.confidence:.0%} stratified bootstrap, {self.n_runs} runs x "
+            f"{self.n_tasks} tasks, {self.method})"
+        )
 
 
 def _as_runs_by_tasks(scores) -> np.ndarray:
@@ -100,8 +102,12 @@ def _rliable_ci(a: np.ndarray, reps: int, confidence: float, seed: int) -> tuple
     with warnings.catch_warnings():  # arch: "random_state is deprecated" (rliable's call)
         warnings.simplefilter("ignore", FutureWarning)
         _, intervals = rly.get_interval_estimates(
-            {"x": a}, lambda x: np.array([metrics.aggregate_iqm(x)]), reps=reps,
-            confidence_interval_size=confidence, random_state=np.random.RandomState(seed))
+            {"x": a},
+            lambda x: np.array([metrics.aggregate_iqm(x)]),
+            reps=reps,
+            confidence_interval_size=confidence,
+            random_state=np.random.RandomState(seed),
+        )
     lo, hi = np.asarray(intervals["x"], dtype=np.float64).reshape(2)
     return float(lo), float(hi)
 
@@ -112,14 +118,22 @@ def _scipy_ci(a: np.ndarray, reps: int, confidence: float, seed: int) -> tuple[f
     def statistic(*tasks, axis=-1):  # each task's runs resampled on their own: stratified
         return trim_mean(np.concatenate(tasks, axis=axis), 0.25, axis=axis)
 
-    res = bootstrap(tuple(a.T), statistic, n_resamples=reps, confidence_level=confidence,
-                    method="percentile", vectorized=True, paired=False,
-                    random_state=np.random.default_rng(seed))
+    res = bootstrap(
+        tuple(a.T),
+        statistic,
+        n_resamples=reps,
+        confidence_level=confidence,
+        method="percentile",
+        vectorized=True,
+        paired=False,
+        random_state=np.random.default_rng(seed),
+    )
     return float(res.confidence_interval.low), float(res.confidence_interval.high)
 
 
-def iqm_ci(scores, *, reps: int = 2000, confidence: float = 0.95, seed: int = 0,
-           backend: str = "auto") -> SeedAggregate:
+def iqm_ci(
+    scores, *, reps: int = 2000, confidence: float = 0.95, seed: int = 0, backend: str = "auto"
+) -> SeedAggregate:
     """IQM of ``scores`` with its stratified-bootstrap interval (percentile method, ``reps``
     resamples, seeded by ``seed``). ``backend``: ``"auto"`` (rliable where installed, else
     scipy), ``"rliable"`` or ``"scipy"``."""
@@ -134,17 +148,20 @@ def iqm_ci(scores, *, reps: int = 2000, confidence: float = 0.95, seed: int = 0,
         backend = "rliable" if _rliable_works() else "scipy"
     if backend == "rliable":
         if not _rliable_works():
-            raise ValueError("backend='rliable' needs an importable rliable (`pip install "
-                             "rliable`; rliable 1.2 fails to import with pandas 3, through "
-                             "arch 7.2): use backend='scipy'")
+            raise ValueError(
+                "backend='rliable' needs an importable rliable (`pip install "
+                "rliable`; rliable 1.2 fails to import with pandas 3, through "
+                "arch 7.2): use backend='scipy'"
+            )
         lo, hi = _rliable_ci(a, int(reps), float(confidence), int(seed))
     else:
         lo, hi = _scipy_ci(a, int(reps), float(confidence), int(seed))
     point = iqm(a)
     # a constant bootstrap distribution gives lo == hi up to rounding; keep lo <= point <= hi
     lo, hi = min(lo, point), max(hi, point)
-    return SeedAggregate(point, (lo, hi), a.shape[0], a.shape[1], float(confidence), int(reps),
-                         backend)
+    return SeedAggregate(
+        point, (lo, hi), a.shape[0], a.shape[1], float(confidence), int(reps), backend
+    )
 
 
 def seed_success(successes, episodes) -> list[tuple[float, tuple[float, float]]]:

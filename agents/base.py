@@ -66,14 +66,20 @@ class Agent:
     @property
     def last_plan(self) -> Decision | None:
         """Deprecated name of ``last_decision`` (it holds a :class:`Decision`, not a plan)."""
-        warnings.warn("Agent.last_plan is deprecated; use Agent.last_decision",
-                      DeprecationWarning, stacklevel=2)
+        warnings.warn(
+            "Agent.last_plan is deprecated; use Agent.last_decision",
+            DeprecationWarning,
+            stacklevel=2,
+        )
         return self.last_decision
 
     @last_plan.setter
     def last_plan(self, decision: Decision | None) -> None:
-        warnings.warn("Agent.last_plan is deprecated; use Agent.last_decision",
-                      DeprecationWarning, stacklevel=2)
+        warnings.warn(
+            "Agent.last_plan is deprecated; use Agent.last_decision",
+            DeprecationWarning,
+            stacklevel=2,
+        )
         self.last_decision = decision
 
     def act(self, observation, info: dict) -> np.ndarray:  # pragma: no cover - interface

@@ -70,10 +70,15 @@ class TriangleHeuristicAgent(Agent):
     name = "triangle heuristic"
     obs_mode = "depth_m"  # like OracleAgent: see its obs_mode
 
-    def __init__(self, *, clearance_m: float = 0.002, orientation_rad: float | None = None,
-                 finger_radius_m: float = DEFAULT_FINGER_RADIUS_M,
-                 height_range_m=DEFAULT_HEIGHT_RANGE_M,
-                 rng: np.random.Generator | None = None) -> None:
+    def __init__(
+        self,
+        *,
+        clearance_m: float = 0.002,
+        orientation_rad: float | None = None,
+        finger_radius_m: float = DEFAULT_FINGER_RADIUS_M,
+        height_range_m=DEFAULT_HEIGHT_RANGE_M,
+        rng: np.random.Generator | None = None,
+    ) -> None:
         super().__init__()
         if not (np.isfinite(clearance_m) and clearance_m >= 0):
             raise ValueError(f"clearance_m must be a finite number >= 0 metres, got {clearance_m}")
@@ -86,8 +91,9 @@ class TriangleHeuristicAgent(Agent):
     def fingers_for(self, boundary: np.ndarray, orientation_rad: float) -> np.ndarray:
         """Fingers ``(3, 2)`` (world, metres) of the daily cage around ``boundary (n, 2)``."""
         c = polygon_centroid(boundary)
-        radius = (np.linalg.norm(boundary - c, axis=1).max() + self.finger_radius_m
-                  + self.clearance_m)
+        radius = (
+            np.linalg.norm(boundary - c, axis=1).max() + self.finger_radius_m + self.clearance_m
+        )
         ang = orientation_rad + np.array([0.0, 2.0, 4.0]) * np.pi / 3.0
         return c + radius * np.column_stack([np.cos(ang), np.sin(ang)])
 
@@ -96,13 +102,17 @@ class TriangleHeuristicAgent(Agent):
 
         cam = camera_from_info(info)
         try:
-            boundary = extract_boundary(observation_depth(observation, info,
-                                                          self.height_range_m), cam)
+            boundary = extract_boundary(
+                observation_depth(observation, info, self.height_range_m), cam
+            )
         except ValueError as err:
             self.last_decision = Decision(None, None, str(err))
             return FALLBACK_ACTION.copy()
-        th = (self.rng.uniform(0.0, 2.0 * np.pi) if self.orientation_rad is None
-              else float(self.orientation_rad))
+        th = (
+            self.rng.uniform(0.0, 2.0 * np.pi)
+            if self.orientation_rad is None
+            else float(self.orientation_rad)
+        )
         fingers = self.fingers_for(boundary, th)
         self.last_decision = Decision(fingers, boundary, "")
         return np.clip(world_to_action(fingers, cam), -1.0, 1.0)

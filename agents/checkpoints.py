@@ -40,8 +40,7 @@ def load_checkpoint(path, cls, *, what: str, writer: str, hint: str) -> torch.nn
     mode, with ``.extra`` set. ``what`` names the network in errors, ``writer`` the function
     that writes such files, ``hint`` how to make one."""
     p = Path(path)
-    expected = (f"expected a .pt file written by {writer} (a dict with 'config' and "
-                f"'state_dict')")
+    expected = f"expected a .pt file written by {writer} (a dict with 'config' and 'state_dict')"
     if not p.exists():
         raise ValueError(f"no {what} at {p}; {hint}")
     if p.is_dir():
@@ -51,18 +50,27 @@ def load_checkpoint(path, cls, *, what: str, writer: str, hint: str) -> torch.nn
     try:
         blob = torch.load(p, map_location="cpu", weights_only=False)
     except Exception as exc:  # unpickling, zip and EOF errors of every kind
-        raise ValueError(f"{p} is not a {what} (unreadable: {type(exc).__name__}: {exc}): "
-                         f"{expected}") from exc
-    if not (isinstance(blob, dict) and isinstance(blob.get("config"), dict)
-            and isinstance(blob.get("state_dict"), dict)):
-        got = (f"a dict with keys {sorted(map(str, blob))}" if isinstance(blob, dict)
-               else f"a {type(blob).__name__}")
+        raise ValueError(
+            f"{p} is not a {what} (unreadable: {type(exc).__name__}: {exc}): {expected}"
+        ) from exc
+    if not (
+        isinstance(blob, dict)
+        and isinstance(blob.get("config"), dict)
+        and isinstance(blob.get("state_dict"), dict)
+    ):
+        got = (
+            f"a dict with keys {sorted(map(str, blob))}"
+            if isinstance(blob, dict)
+            else f"a {type(blob).__name__}"
+        )
         raise ValueError(f"{p} is not a {what} (it holds {got}): {expected}")
     try:
         net = cls(**blob["config"])
         net.load_state_dict(blob["state_dict"])
     except (TypeError, ValueError, RuntimeError) as exc:
-        raise ValueError(f"{p} is not a {what} (its config or weights do not fit "
-                         f"{cls.__name__}: {type(exc).__name__}: {exc}): {expected}") from exc
+        raise ValueError(
+            f"{p} is not a {what} (its config or weights do not fit "
+            f"{cls.__name__}: {type(exc).__name__}: {exc}): {expected}"
+        ) from exc
     net.extra = dict(blob.get("extra") or {})
     return net.eval()

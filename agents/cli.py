@@ -23,8 +23,9 @@ def positive_int(text: str) -> int:
     try:
         value = int(text)
     except (TypeError, ValueError):
-        raise argparse.ArgumentTypeError(f"must be a positive integer (>= 1), got {text!r}") \
-            from None
+        raise argparse.ArgumentTypeError(
+            f"must be a positive integer (>= 1), got {text!r}"
+        ) from None
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be a positive integer (>= 1), got {text!r}")
     return value

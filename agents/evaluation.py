@@ -91,9 +91,17 @@ class AgentSummary:
     p95_latency_ms: float = float("nan")
 
     #: the column names of :meth:`row`
-    HEADER = ("agent", "episodes", "success [95% CI]", "success on cageable",
-              "success under 1 mm finger error", "mean margin of successes (mm)",
-              "margin ratio to privileged", "invalid", "latency median / p95 (ms)")
+    HEADER = (
+        "agent",
+        "episodes",
+        "success [95% CI]",
+        "success on cageable",
+        "success under 1 mm finger error",
+        "mean margin of successes (mm)",
+        "margin ratio to privileged",
+        "invalid",
+        "latency median / p95 (ms)",
+    )
 
     def row(self) -> list[str]:
         def pct(x):
@@ -103,14 +111,22 @@ class AgentSummary:
         ratio = "n/a" if not np.isfinite(self.margin_ratio) else f"{self.margin_ratio:.2f}"
         lo, hi = self.success_ci
         ci = "" if not np.isfinite(lo) else f" [{100 * lo:.1f}, {100 * hi:.1f}]"
-        return [self.name, str(self.episodes), pct(self.success_rate) + ci,
-                pct(self.success_on_cageable), pct(self.robust_success), mm, ratio,
-                pct(self.invalid_rate),
-                f"{self.median_latency_ms:.3g} / {self.p95_latency_ms:.3g}"]
+        return [
+            self.name,
+            str(self.episodes),
+            pct(self.success_rate) + ci,
+            pct(self.success_on_cageable),
+            pct(self.robust_success),
+            mm,
+            ratio,
+            pct(self.invalid_rate),
+            f"{self.median_latency_ms:.3g} / {self.p95_latency_ms:.3g}",
+        ]
 
 
-def run_episodes(agent, env, seeds, *, keep_observations: int = 0,
-                 options: dict | None = None, view_env=None) -> list[EpisodeRecord]:
+def run_episodes(
+    agent, env, seeds, *, keep_observations: int = 0, options: dict | None = None, view_env=None
+) -> list[EpisodeRecord]:
     """Run ``agent`` for one step on each ``reset(seed=s)`` of ``env``; the first
     ``keep_observations`` records keep their uint8 observation, true outline and camera.
 
@@ -131,21 +147,30 @@ def run_episodes(agent, env, seeds, *, keep_observations: int = 0,
         _, _, _, _, out = env.step(action)
         keep = k < keep_observations
         mask = np.asarray(info["object_vertex_mask"], dtype=bool)
-        recs.append(EpisodeRecord(
-            seed=int(seed), object_name=str(info["object_name"]),
-            object_family=str(info.get("object_family", "")), success=bool(out["is_success"]),
-            valid=bool(out["valid"]), translational=bool(out["translational"]),
-            margin_m=float(out["margin"]), latency_s=latency, action=action,
-            fingers=np.asarray(out["fingers"], dtype=np.float64),
-            observation=np.asarray(obs)[..., 0].copy() if keep else None,
-            polygon=np.asarray(info["object_polygon"])[mask].copy() if keep else None,
-            camera=info["camera"] if keep else None,
-            robust_success=float(out.get("robust_success", np.nan))))
+        recs.append(
+            EpisodeRecord(
+                seed=int(seed),
+                object_name=str(info["object_name"]),
+                object_family=str(info.get("object_family", "")),
+                success=bool(out["is_success"]),
+                valid=bool(out["valid"]),
+                translational=bool(out["translational"]),
+                margin_m=float(out["margin"]),
+                latency_s=latency,
+                action=action,
+                fingers=np.asarray(out["fingers"], dtype=np.float64),
+                observation=np.asarray(obs)[..., 0].copy() if keep else None,
+                polygon=np.asarray(info["object_polygon"])[mask].copy() if keep else None,
+                camera=info["camera"] if keep else None,
+                robust_success=float(out.get("robust_success", np.nan)),
+            )
+        )
     return recs
 
 
-def summarise(name: str, records: list[EpisodeRecord],
-              reference: list[EpisodeRecord]) -> AgentSummary:
+def summarise(
+    name: str, records: list[EpisodeRecord], reference: list[EpisodeRecord]
+) -> AgentSummary:
     """The table row of ``records`` against the privileged oracle's ``reference`` records of
     the same seeds."""
     if [r.seed for r in records] != [r.seed for r in reference]:
@@ -158,7 +183,9 @@ def summarise(name: str, records: list[EpisodeRecord],
     mref = np.array([r.margin_m for r in reference])
     both = succ & ref & (mref > 0)
     return AgentSummary(
-        name=name, episodes=len(records), success_rate=float(succ.mean()),
+        name=name,
+        episodes=len(records),
+        success_rate=float(succ.mean()),
         success_on_cageable=float(succ[ref].mean()) if ref.any() else float("nan"),
         mean_margin_m=float(m[succ].mean()) if succ.any() else float("nan"),
         margin_ratio=float(np.mean(m[both] / mref[both])) if both.any() else float("nan"),
@@ -166,11 +193,11 @@ def summarise(name: str, records: list[EpisodeRecord],
         median_latency_ms=float(1000 * np.median([r.latency_s for r in records])),
         success_ci=wilson_interval(int(succ.sum()), len(succ)),
         robust_success=float(np.mean([r.robust_success for r in records])),
-        p95_latency_ms=float(1000 * np.percentile([r.latency_s for r in records], 95)))
+        p95_latency_ms=float(1000 * np.percentile([r.latency_s for r in records], 95)),
+    )
 
 
 def family_success(records: list[EpisodeRecord]) -> dict[str, float]:
     """Success rate per object family."""
     fams = sorted({r.object_family for r in records})
-    return {f: float(np.mean([r.success for r in records if r.object_family == f]))
-            for f in fams}
+    return {f: float(np.mean([r.success for r in records if r.object_family == f])) for f in fams}

@@ -51,8 +51,7 @@ def camera_from_info(info: dict) -> Camera:
     return cam if isinstance(cam, Camera) else Camera.from_dict(cam)
 
 
-def height_uint8_to_depth(obs, camera: Camera,
-                          height_range_m=DEFAULT_HEIGHT_RANGE_M) -> np.ndarray:
+def height_uint8_to_depth(obs, camera: Camera, height_range_m=DEFAULT_HEIGHT_RANGE_M) -> np.ndarray:
     """z-depth ``(H, W)`` float64 (metres) of a uint8 height observation ``(H, W)`` or
     ``(H, W, 1)``: the inverse of the env's encoding, up to its 0.5 mm quantisation.
 
@@ -62,8 +61,10 @@ def height_uint8_to_depth(obs, camera: Camera,
     if h8.ndim == 3 and h8.shape[-1] == 1:
         h8 = h8[..., 0]
     if h8.shape != (camera.height, camera.width):
-        raise ValueError(f"observation shape {np.shape(obs)} does not match the camera "
-                         f"({camera.height}, {camera.width})")
+        raise ValueError(
+            f"observation shape {np.shape(obs)} does not match the camera "
+            f"({camera.height}, {camera.width})"
+        )
     lo, hi = (float(x) for x in height_range_m)
     h = lo + h8.astype(np.float64) * ((hi - lo) / 255.0)
     above = camera.position[2] - camera.table_height_m

@@ -33,18 +33,29 @@ class ConvTrunk(nn.Module):
     """CoordConv stack (B, C, H, W) floats -> (B, features_dim): a 3x3 convolution (stride
     ``first_stride``) and four stride-2 ones (w, w, 2w, 2w, 4w channels), then a linear layer."""
 
-    def __init__(self, in_channels: int = 1, features_dim: int = 256, width: int = 32,
-                 image_hw: tuple[int, int] = (64, 64), first_stride: int = 1) -> None:
+    def __init__(
+        self,
+        in_channels: int = 1,
+        features_dim: int = 256,
+        width: int = 32,
+        image_hw: tuple[int, int] = (64, 64),
+        first_stride: int = 1,
+    ) -> None:
         super().__init__()
         if in_channels < 1 or features_dim < 1 or width < 1:
             raise ValueError("in_channels, features_dim and width must be positive")
         w = int(width)
         self.convs = nn.Sequential(
-            nn.Conv2d(in_channels + 2, w, 3, stride=first_stride, padding=1), nn.ReLU(),
-            nn.Conv2d(w, w, 3, stride=2, padding=1), nn.ReLU(),
-            nn.Conv2d(w, 2 * w, 3, stride=2, padding=1), nn.ReLU(),
-            nn.Conv2d(2 * w, 2 * w, 3, stride=2, padding=1), nn.ReLU(),
-            nn.Conv2d(2 * w, 4 * w, 3, stride=2, padding=1), nn.ReLU(),
+            nn.Conv2d(in_channels + 2, w, 3, stride=first_stride, padding=1),
+            nn.ReLU(),
+            nn.Conv2d(w, w, 3, stride=2, padding=1),
+            nn.ReLU(),
+            nn.Conv2d(w, 2 * w, 3, stride=2, padding=1),
+            nn.ReLU(),
+            nn.Conv2d(2 * w, 2 * w, 3, stride=2, padding=1),
+            nn.ReLU(),
+            nn.Conv2d(2 * w, 4 * w, 3, stride=2, padding=1),
+            nn.ReLU(),
         )
         with torch.no_grad():
             n = self.convs(torch.zeros(1, in_channels + 2, *image_hw)).numel()

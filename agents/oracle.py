@@ -88,16 +88,20 @@ class PlannerOptions:
         if self.objective not in OBJECTIVES:
             raise ValueError(f"objective must be one of {OBJECTIVES}, got {self.objective!r}")
         if self.require_complete not in (True, False, "fallback"):
-            raise ValueError(f"require_complete must be True, False or 'fallback', got "
-                             f"{self.require_complete!r}")
+            raise ValueError(
+                f"require_complete must be True, False or 'fallback', got {self.require_complete!r}"
+            )
         if int(self.fallback_points) < 3:
             raise ValueError(f"fallback_points must be >= 3, got {self.fallback_points}")
         for name in ("clearance_m", "finger_radius_m"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float, np.floating)) and np.isfinite(v) and v >= 0):
                 raise ValueError(f"{name} must be a finite number >= 0 metres, got {v!r}")
-        if not (isinstance(self.sigma_m, (int, float, np.floating)) and np.isfinite(self.sigma_m)
-                and self.sigma_m > 0):
+        if not (
+            isinstance(self.sigma_m, (int, float, np.floating))
+            and np.isfinite(self.sigma_m)
+            and self.sigma_m > 0
+        ):
             raise ValueError(f"sigma_m must be a finite number > 0 metres, got {self.sigma_m!r}")
         if self.max_points is not None and int(self.max_points) < 3:
             raise ValueError(f"max_points must be None or >= 3, got {self.max_points}")
@@ -105,10 +109,16 @@ class PlannerOptions:
     def plan(self, boundary: np.ndarray):
         """The :class:`analytic.planner.CagePlan` for a boundary cloud ``(n, 2)`` (metres)."""
         if self.objective == "robust":
-            plan = plan_cage(boundary, objective="robust", sigma=self.sigma_m,
-                             clearance=self.clearance_m, method=self.method,
-                             finger_radius=self.finger_radius_m, max_points=self.max_points,
-                             seed=self.seed)
+            plan = plan_cage(
+                boundary,
+                objective="robust",
+                sigma=self.sigma_m,
+                clearance=self.clearance_m,
+                method=self.method,
+                finger_radius=self.finger_radius_m,
+                max_points=self.max_points,
+                seed=self.seed,
+            )
             if plan.fingers is not None:
                 return plan
             # No complete cage found: the paper's criteria, never at contact (the float32
@@ -119,16 +129,25 @@ class PlannerOptions:
         return self._paper(boundary)
 
     def _paper(self, boundary: np.ndarray):
-        kw = dict(method=self.method, region=self.region, balance=self.balance,
-                  finger_radius=self.finger_radius_m, clearance=self.clearance_m)
+        kw = dict(
+            method=self.method,
+            region=self.region,
+            balance=self.balance,
+            finger_radius=self.finger_radius_m,
+            clearance=self.clearance_m,
+        )
         if self.require_complete != "fallback":
-            return plan_cage(boundary, max_points=self.max_points,
-                             require_complete=self.require_complete, **kw)
+            return plan_cage(
+                boundary, max_points=self.max_points, require_complete=self.require_complete, **kw
+            )
         plan = plan_cage(boundary, max_points=self.max_points, **kw)
         if plan.fingers is not None and plan.complete:
             return plan
-        coarse = self.fallback_points if self.max_points is None else min(self.max_points,
-                                                                          self.fallback_points)
+        coarse = (
+            self.fallback_points
+            if self.max_points is None
+            else min(self.max_points, self.fallback_points)
+        )
         second = plan_cage(boundary, max_points=coarse, require_complete=True, **kw)
         return second if second.fingers is not None else plan
 
@@ -153,8 +172,10 @@ def _options(defaults: dict, options: PlannerOptions | None, kwargs: dict) -> Pl
         return options
     unknown = set(kwargs) - set(PlannerOptions.__dataclass_fields__)
     if unknown:
-        raise ValueError(f"unknown planner options {sorted(unknown)}; valid: "
-                         f"{sorted(PlannerOptions.__dataclass_fields__)}")
+        raise ValueError(
+            f"unknown planner options {sorted(unknown)}; valid: "
+            f"{sorted(PlannerOptions.__dataclass_fields__)}"
+        )
     return PlannerOptions(**{**defaults, **kwargs})
 
 
@@ -172,8 +193,9 @@ DEPTH_DEFAULTS = dict(objective="robust", sigma_m=0.002, clearance_m=0.001, max_
 #: The paper's pipeline from depth, as it was: contact triplets, each finger 3 mm out.
 DEPTH_PAPER = dict(objective="paper", clearance_m=0.003, max_points=64)
 #: The privileged oracle's defaults: robust planning at 1 mm on the true outline.
-PRIVILEGED_DEFAULTS = dict(objective="robust", sigma_m=0.001, clearance_m=FALLBACK_CLEARANCE_M,
-                           max_points=None)
+PRIVILEGED_DEFAULTS = dict(
+    objective="robust", sigma_m=0.001, clearance_m=FALLBACK_CLEARANCE_M, max_points=None
+)
 #: The paper's planner on the true outline (0.1 mm clearance against float32 rounding).
 PRIVILEGED_PAPER = dict(objective="paper", clearance_m=1e-4, max_points=None)
 
@@ -210,18 +232,28 @@ class OracleAgent(Agent):
     a partial outline). Either way ``last_decision.note`` says the object touches the border.
     """
 
-    def __init__(self, *, options: PlannerOptions | None = None, height_range_m=None,
-                 perception_kwargs: dict | None = None, obs_mode: str = "depth_m",
-                 **planner_kwargs):
+    def __init__(
+        self,
+        *,
+        options: PlannerOptions | None = None,
+        height_range_m=None,
+        perception_kwargs: dict | None = None,
+        obs_mode: str = "depth_m",
+        **planner_kwargs,
+    ):
         super().__init__()
         if obs_mode not in ("depth_m", "uint8"):
             raise ValueError(f"obs_mode must be 'depth_m' or 'uint8', got {obs_mode!r}")
         self.obs_mode = obs_mode
         self.options = _options(DEPTH_DEFAULTS, options, planner_kwargs)
-        self.name = ("robust oracle (depth)" if self.options.objective == "robust"
-                     else "paper oracle (depth)")
-        self.height_range_m = (None if height_range_m is None
-                               else tuple(float(x) for x in height_range_m))
+        self.name = (
+            "robust oracle (depth)"
+            if self.options.objective == "robust"
+            else "paper oracle (depth)"
+        )
+        self.height_range_m = (
+            None if height_range_m is None else tuple(float(x) for x in height_range_m)
+        )
         self.perception_kwargs = dict(perception_kwargs or {})
 
     def perceive(self, observation, info: dict) -> np.ndarray:
@@ -248,17 +280,21 @@ class OracleAgent(Agent):
         border = _border_note(seg.mask)
         if border and bool(np.all(seg.mask)):  # nothing but object: no outline to plan on
             self.last_decision = Decision(
-                None, None, f"{border}; the object fills the whole image (no table seen): "
-                "fallback action")
+                None,
+                None,
+                f"{border}; the object fills the whole image (no table seen): fallback action",
+            )
             return FALLBACK_ACTION.copy()
         if border:
-            warnings.warn(f"OracleAgent: {border}; the plan is on the partial outline "
-                          "visible in the image", UserWarning, stacklevel=2)
+            warnings.warn(
+                f"OracleAgent: {border}; the plan is on the partial outline visible in the image",
+                UserWarning,
+                stacklevel=2,
+            )
         a, decision = _plan_to_action(_with_env_radius(self.options, info), seg.boundary, cam)
         if border:
             note = f"{border}; planned on the partial outline visible in the image"
-            decision = replace(decision, note=f"{note}; {decision.note}" if decision.note
-                               else note)
+            decision = replace(decision, note=f"{note}; {decision.note}" if decision.note else note)
         self.last_decision = decision
         return a
 
@@ -267,8 +303,11 @@ def _border_note(mask: np.ndarray) -> str:
     """``"object touches the image border (...)"`` naming the sides the silhouette ``mask``
     reaches (its outermost pixel rows or columns), or ``""`` when it reaches none."""
     m = np.asarray(mask, dtype=bool)
-    sides = [name for name, edge in (("top", m[0]), ("bottom", m[-1]), ("left", m[:, 0]),
-                                     ("right", m[:, -1])) if edge.any()]
+    sides = [
+        name
+        for name, edge in (("top", m[0]), ("bottom", m[-1]), ("left", m[:, 0]), ("right", m[:, -1]))
+        if edge.any()
+    ]
     return f"object touches the image border ({', '.join(sides)})" if sides else ""
 
 
@@ -284,20 +323,25 @@ class PrivilegedOracleAgent(Agent):
     the paper's planner, with the same 0.1 mm clearance.
     """
 
-    def __init__(self, *, options: PlannerOptions | None = None, n_points: int = 64,
-                 **planner_kwargs):
+    def __init__(
+        self, *, options: PlannerOptions | None = None, n_points: int = 64, **planner_kwargs
+    ):
         super().__init__()
         if int(n_points) < 3:
             raise ValueError(f"n_points must be >= 3, got {n_points}")
         self.n_points = int(n_points)
         self.options = _options(PRIVILEGED_DEFAULTS, options, planner_kwargs)
-        self.name = ("privileged robust oracle" if self.options.objective == "robust"
-                     else "privileged paper oracle")
+        self.name = (
+            "privileged robust oracle"
+            if self.options.objective == "robust"
+            else "privileged paper oracle"
+        )
 
     def true_outline(self, info: dict) -> np.ndarray:
         if "object_polygon" not in info:
-            raise ValueError("PrivilegedOracleAgent needs info['object_polygon'] (the env's "
-                             "reset info)")
+            raise ValueError(
+                "PrivilegedOracleAgent needs info['object_polygon'] (the env's reset info)"
+            )
         poly = np.asarray(info["object_polygon"], dtype=np.float64)
         mask = info.get("object_vertex_mask")
         if mask is not None:
@@ -307,6 +351,7 @@ class PrivilegedOracleAgent(Agent):
     def act(self, observation, info: dict) -> np.ndarray:
         poly = self.true_outline(info)
         cloud = boundary_cloud(poly, max(self.n_points, len(poly)))
-        a, self.last_decision = _plan_to_action(_with_env_radius(self.options, info), cloud,
-                                            camera_from_info(info))
+        a, self.last_decision = _plan_to_action(
+            _with_env_radius(self.options, info), cloud, camera_from_info(info)
+        )
         return a

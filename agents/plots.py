@@ -71,8 +71,9 @@ def placement_grid(records_by_agent: dict, path, n_examples: int = 4) -> Path:
     names = list(records_by_agent)
     kept = [r for r in records_by_agent[names[0]] if r.observation is not None][:n_examples]
     cols = max(1, len(kept))
-    fig, axes = plt.subplots(len(names), cols, figsize=(2.2 * cols, 2.3 * len(names)),
-                             squeeze=False)
+    fig, axes = plt.subplots(
+        len(names), cols, figsize=(2.2 * cols, 2.3 * len(names)), squeeze=False
+    )
     for i, name in enumerate(names):
         by_seed = {r.seed: r for r in records_by_agent[name]}
         for j, ref in enumerate(kept):
@@ -85,8 +86,15 @@ def placement_grid(records_by_agent: dict, path, n_examples: int = 4) -> Path:
             poly = _to_pixels(ref.polygon, ref.camera)
             ax.plot(*np.vstack([poly, poly[:1]]).T, color="white", lw=0.8)
             if r is not None:
-                colour = ("tab:red" if not r.valid else "limegreen" if r.success
-                          else "orange" if r.translational else "lightgrey")
+                colour = (
+                    "tab:red"
+                    if not r.valid
+                    else "limegreen"
+                    if r.success
+                    else "orange"
+                    if r.translational
+                    else "lightgrey"
+                )
                 f = _to_pixels(r.fingers, ref.camera)
                 ax.scatter(f[:, 0], f[:, 1], s=22, c=colour, edgecolors="black", linewidths=0.5)
             ax.set_xlim(0, w)

@@ -39,9 +39,10 @@ class SB3Agent(Agent):
         if not p.exists():
             raise ValueError(f"no SB3 model at {path}; train one with `python -m agents.train`")
         if p.is_dir():
-            raise ValueError(f"{p} is a directory, not an SB3 model: {_EXPECTED}"
-                             + (f" (did you mean {p / 'model.zip'}?)"
-                                if (p / "model.zip").is_file() else ""))
+            raise ValueError(
+                f"{p} is a directory, not an SB3 model: {_EXPECTED}"
+                + (f" (did you mean {p / 'model.zip'}?)" if (p / "model.zip").is_file() else "")
+            )
         if p.stat().st_size == 0:
             raise ValueError(f"{p} is empty, not an SB3 model: {_EXPECTED}")
         from stable_baselines3 import PPO, SAC
@@ -55,16 +56,19 @@ class SB3Agent(Agent):
                 with open(cfg) as fh:
                     doc = yaml.safe_load(fh) or {}
             except (OSError, yaml.YAMLError) as exc:
-                raise ValueError(f"{cfg} (the training record beside {p.name}) is not "
-                                 f"readable yaml: {exc}") from exc
+                raise ValueError(
+                    f"{cfg} (the training record beside {p.name}) is not readable yaml: {exc}"
+                ) from exc
             algo = doc.get("algo", algo) if isinstance(doc, dict) else algo
         if algo not in ("ppo", "sac"):
             raise ValueError(f"{cfg} names algo {algo!r}; expected 'ppo' or 'sac'")
         try:
             model = (SAC if algo == "sac" else PPO).load(p, device=device)
         except Exception as exc:  # SB3 raises ValueError, AssertionError, KeyError, ...
-            raise ValueError(f"{p} is not a readable SB3 {algo.upper()} model "
-                             f"({type(exc).__name__}: {exc}): {_EXPECTED}") from exc
+            raise ValueError(
+                f"{p} is not a readable SB3 {algo.upper()} model "
+                f"({type(exc).__name__}: {exc}): {_EXPECTED}"
+            ) from exc
         return cls(model, name or algo)
 
     def act(self, observation, info: dict) -> np.ndarray:

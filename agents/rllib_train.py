@@ -38,8 +38,19 @@ import numpy as np
 from .base import Agent
 from .cli import positive_int
 
-__all__ = ["CONV_FILTERS", "RLLIB_ENV", "FloatObservation", "RLlibAgent", "RLlibConfig",
-           "RLlibResult", "build_config", "env_creator", "evaluate", "main", "train"]
+__all__ = [
+    "CONV_FILTERS",
+    "RLLIB_ENV",
+    "FloatObservation",
+    "RLlibAgent",
+    "RLlibConfig",
+    "RLlibResult",
+    "build_config",
+    "env_creator",
+    "evaluate",
+    "main",
+    "train",
+]
 
 #: The name the env is registered under with Ray (``ray.tune.registry.register_env``).
 RLLIB_ENV = "ThreeFingerCage-v0-rllib"
@@ -71,8 +82,10 @@ def _wrapper_class():
 
         def __init__(self, env):
             if env.observation_space.dtype != np.uint8:
-                raise ValueError("FloatObservation expects the env's uint8 observation "
-                                 f"(obs_mode='uint8'), got {env.observation_space}")
+                raise ValueError(
+                    "FloatObservation expects the env's uint8 observation "
+                    f"(obs_mode='uint8'), got {env.observation_space}"
+                )
             super().__init__(env)
             self.observation_space = _float_obs_space(env.observation_space)
 
@@ -117,15 +130,22 @@ class RLlibConfig:
     num_cpus: int | None = None  # local runtime's CPUs (None: max(1, env_runners))
 
     def __post_init__(self) -> None:
-        for name in ("iterations", "envs_per_runner", "train_batch_size", "minibatch_size",
-                     "num_epochs"):
+        for name in (
+            "iterations",
+            "envs_per_runner",
+            "train_batch_size",
+            "minibatch_size",
+            "num_epochs",
+        ):
             if int(getattr(self, name)) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
         if int(self.env_runners) < 0:
             raise ValueError(f"env_runners must be >= 0, got {self.env_runners}")
         if self.minibatch_size > self.train_batch_size:
-            raise ValueError(f"minibatch_size ({self.minibatch_size}) must be <= "
-                             f"train_batch_size ({self.train_batch_size})")
+            raise ValueError(
+                f"minibatch_size ({self.minibatch_size}) must be <= "
+                f"train_batch_size ({self.train_batch_size})"
+            )
         if not self.lr > 0:
             raise ValueError(f"lr must be > 0, got {self.lr}")
 
@@ -154,16 +174,32 @@ def build_config(cfg: RLlibConfig):
         PPOConfig()
         .api_stack(enable_rl_module_and_learner=True, enable_env_runner_and_connector_v2=True)
         .environment(RLLIB_ENV, env_config=dict(cfg.env_kwargs))
-        .env_runners(num_env_runners=cfg.env_runners, num_envs_per_env_runner=cfg.envs_per_runner,
-                     rollout_fragment_length=fragment, num_cpus_per_env_runner=1,
-                     gym_env_vectorize_mode="sync")
+        .env_runners(
+            num_env_runners=cfg.env_runners,
+            num_envs_per_env_runner=cfg.envs_per_runner,
+            rollout_fragment_length=fragment,
+            num_cpus_per_env_runner=1,
+            gym_env_vectorize_mode="sync",
+        )
         .learners(num_learners=0)
-        .training(train_batch_size_per_learner=cfg.train_batch_size,
-                  minibatch_size=cfg.minibatch_size, num_epochs=cfg.num_epochs, lr=cfg.lr,
-                  gamma=0.99, lambda_=0.95, clip_param=0.2, entropy_coeff=0.0)
-        .rl_module(model_config=DefaultModelConfig(
-            conv_filters=CONV_FILTERS, conv_activation="relu", head_fcnet_hiddens=[128],
-            vf_share_layers=True))
+        .training(
+            train_batch_size_per_learner=cfg.train_batch_size,
+            minibatch_size=cfg.minibatch_size,
+            num_epochs=cfg.num_epochs,
+            lr=cfg.lr,
+            gamma=0.99,
+            lambda_=0.95,
+            clip_param=0.2,
+            entropy_coeff=0.0,
+        )
+        .rl_module(
+            model_config=DefaultModelConfig(
+                conv_filters=CONV_FILTERS,
+                conv_activation="relu",
+                head_fcnet_hiddens=[128],
+                vf_share_layers=True,
+            )
+        )
         .debugging(seed=cfg.seed, log_level="ERROR")
     )
 
@@ -210,15 +246,26 @@ def train(cfg: RLlibConfig, *, progress: bool = False) -> RLlibResult:
     t0 = time.perf_counter()
     for it in range(1, cfg.iterations + 1):
         r = algo.train()
-        row = dict(iteration=it,
-                   env_steps=int(_metric(r, "env_runners/num_env_steps_sampled_lifetime",
-                                         "num_env_steps_sampled_lifetime", default=-1)),
-                   episode_return_mean=float(_metric(r, "env_runners/episode_return_mean")),
-                   seconds=round(time.perf_counter() - t0, 2))
+        row = dict(
+            iteration=it,
+            env_steps=int(
+                _metric(
+                    r,
+                    "env_runners/num_env_steps_sampled_lifetime",
+                    "num_env_steps_sampled_lifetime",
+                    default=-1,
+                )
+            ),
+            episode_return_mean=float(_metric(r, "env_runners/episode_return_mean")),
+            seconds=round(time.perf_counter() - t0, 2),
+        )
         history.append(row)
         if progress:
-            print(f"  iter {it}: {row['env_steps']} env steps, return "
-                  f"{row['episode_return_mean']:.3f}, {row['seconds']:.1f} s", flush=True)
+            print(
+                f"  iter {it}: {row['env_steps']} env steps, return "
+                f"{row['episode_return_mean']:.3f}, {row['seconds']:.1f} s",
+                flush=True,
+            )
     return RLlibResult(algo, history, time.perf_counter() - t0)
 
 
@@ -248,13 +295,20 @@ class RLlibAgent(Agent):
         with torch.no_grad():
             out = self.module.forward_inference({Columns.OBS: torch.from_numpy(obs[None])})
             dist = self.module.get_inference_action_dist_cls().from_logits(
-                out[Columns.ACTION_DIST_INPUTS])
+                out[Columns.ACTION_DIST_INPUTS]
+            )
             action = dist.to_deterministic().sample()
         return np.clip(np.asarray(action, np.float32).reshape(6), -1.0, 1.0)
 
 
-def evaluate(agent: Agent, *, episodes: int = 50, seed: int = 0, env_kwargs: dict | None = None,
-             object_set: str = "test"):
+def evaluate(
+    agent: Agent,
+    *,
+    episodes: int = 50,
+    seed: int = 0,
+    env_kwargs: dict | None = None,
+    object_set: str = "test",
+):
     """``(summary of agent, summary of the privileged robust oracle)`` (``AgentSummary``) on
     ``episodes`` seeded episodes of ``object_set``, the seeds of ``experiments/compare.py``."""
     import gymnasium as gym
@@ -290,20 +344,32 @@ def main(argv: list[str] | None = None) -> RLlibResult:
     ap.add_argument("--num-epochs", type=positive_int, default=4)
     ap.add_argument("--lr", type=float, default=3e-4)
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--address", default=None, help="Ray cluster (auto or HOST:PORT); default: "
-                    "a local runtime of --env-runners CPUs")
+    ap.add_argument(
+        "--address",
+        default=None,
+        help="Ray cluster (auto or HOST:PORT); default: a local runtime of --env-runners CPUs",
+    )
     ap.add_argument("--eval-episodes", type=int, default=50, help="0: no evaluation")
     ap.add_argument("--out", default=None, help="save the algorithm checkpoint here")
     a = ap.parse_args(argv)
-    cfg = RLlibConfig(iterations=a.iterations, env_runners=a.env_runners,
-                      envs_per_runner=a.envs_per_runner, train_batch_size=a.train_batch_size,
-                      minibatch_size=a.minibatch_size, num_epochs=a.num_epochs, lr=a.lr,
-                      seed=a.seed, address=a.address)
+    cfg = RLlibConfig(
+        iterations=a.iterations,
+        env_runners=a.env_runners,
+        envs_per_runner=a.envs_per_runner,
+        train_batch_size=a.train_batch_size,
+        minibatch_size=a.minibatch_size,
+        num_epochs=a.num_epochs,
+        lr=a.lr,
+        seed=a.seed,
+        address=a.address,
+    )
     res = train(cfg, progress=True)
     try:
         last = res.history[-1]
-        print(f"trained RLlib PPO: {cfg.iterations} iterations, {last['env_steps']} env steps "
-              f"in {res.seconds:.1f} s ({last['env_steps'] / res.seconds:.0f} steps/s)")
+        print(
+            f"trained RLlib PPO: {cfg.iterations} iterations, {last['env_steps']} env steps "
+            f"in {res.seconds:.1f} s ({last['env_steps'] / res.seconds:.0f} steps/s)"
+        )
         if a.out:
             from pathlib import Path
 
@@ -311,9 +377,12 @@ def main(argv: list[str] | None = None) -> RLlibResult:
         if a.eval_episodes > 0:
             from .evaluation import AgentSummary
 
-            mine, ref = evaluate(res.agent, episodes=a.eval_episodes, seed=a.seed,
-                                 env_kwargs={k: v for k, v in cfg.env_kwargs.items()
-                                             if k != "object_set"})
+            mine, ref = evaluate(
+                res.agent,
+                episodes=a.eval_episodes,
+                seed=a.seed,
+                env_kwargs={k: v for k, v in cfg.env_kwargs.items() if k != "object_set"},
+            )
             print(" | ".join(AgentSummary.HEADER))
             for s in (mine, ref):
                 print(" | ".join(s.row()))

@@ -41,15 +41,32 @@ from cage_env.defaults import ENV_ID
 
 from .cli import positive_int
 
-__all__ = ["ALGOS", "DEFAULT_OUT_DIR", "TrainConfig", "TrainResult", "hyperparams_file",
-           "load_hyperparams", "main", "make_env", "train"]
+__all__ = [
+    "ALGOS",
+    "DEFAULT_OUT_DIR",
+    "TrainConfig",
+    "TrainResult",
+    "hyperparams_file",
+    "load_hyperparams",
+    "main",
+    "make_env",
+    "train",
+]
 
 ALGOS = ("ppo", "sac")
 #: Default output folder; ``{algo}`` is replaced by the algorithm, and a relative folder is
 #: taken from the current working directory.
 DEFAULT_OUT_DIR = "runs/{algo}"
-_NOT_ALGO_KWARGS = ("n_envs", "n_timesteps", "policy", "features_extractor", "env_kwargs",
-                    "policy_kwargs", "normalize", "frame_stack")
+_NOT_ALGO_KWARGS = (
+    "n_envs",
+    "n_timesteps",
+    "policy",
+    "features_extractor",
+    "env_kwargs",
+    "policy_kwargs",
+    "normalize",
+    "frame_stack",
+)
 
 
 @dataclass(frozen=True)
@@ -184,8 +201,9 @@ def _policy_kwargs(hp: dict) -> dict:
         try:
             pk = eval(pk, {"__builtins__": {}}, names)  # noqa: S307  (trusted repo file)
         except NameError as exc:
-            raise ValueError(f"policy_kwargs {pk!r}: {exc}; the names available are "
-                             f"{_POLICY_KWARGS_NAMES}") from exc
+            raise ValueError(
+                f"policy_kwargs {pk!r}: {exc}; the names available are {_POLICY_KWARGS_NAMES}"
+            ) from exc
     if not isinstance(pk, dict):
         raise ValueError(f"policy_kwargs must be a dict or a 'dict(...)' string, got {pk!r}")
     pk = dict(pk)
@@ -217,8 +235,9 @@ def train(cfg: TrainConfig) -> TrainResult:
         algo_kwargs["n_steps"] = per_env
         algo_kwargs["batch_size"] = min(int(algo_kwargs.get("batch_size", 64)), per_env * n_envs)
     else:
-        algo_kwargs["learning_starts"] = min(int(algo_kwargs.get("learning_starts", 100)),
-                                             max(1, timesteps // 2))
+        algo_kwargs["learning_starts"] = min(
+            int(algo_kwargs.get("learning_starts", 100)), max(1, timesteps // 2)
+        )
     out = Path(cfg.out_dir) if cfg.out_dir else None
     venv = _vec_env(env_kwargs, n_envs, cfg.seed, cfg.vec_env)
     eval_kwargs = {**env_kwargs, "object_seed": int(env_kwargs.get("object_seed", 0)) + 1}
@@ -227,13 +246,25 @@ def train(cfg: TrainConfig) -> TrainResult:
     # SB3 transposes the (H, W, C) image of the training env itself; do the same here.
     eval_env = VecTransposeImage(_vec_env(eval_kwargs, 1, cfg.seed + 10_000, "dummy"))
     cls = PPO if cfg.algo == "ppo" else SAC
-    model = cls(hp.get("policy", "CnnPolicy"), venv, seed=cfg.seed, device=cfg.device,
-                policy_kwargs=_policy_kwargs(hp), verbose=0,
-                tensorboard_log=str(out / "tb") if out else None, **algo_kwargs)
-    callback = EvalCallback(eval_env, n_eval_episodes=cfg.eval_episodes,
-                            eval_freq=max(1, cfg.eval_freq // n_envs), deterministic=True,
-                            best_model_save_path=None,  # the final model only: small files
-                            log_path=str(out) if out else None, verbose=0)
+    model = cls(
+        hp.get("policy", "CnnPolicy"),
+        venv,
+        seed=cfg.seed,
+        device=cfg.device,
+        policy_kwargs=_policy_kwargs(hp),
+        verbose=0,
+        tensorboard_log=str(out / "tb") if out else None,
+        **algo_kwargs,
+    )
+    callback = EvalCallback(
+        eval_env,
+        n_eval_episodes=cfg.eval_episodes,
+        eval_freq=max(1, cfg.eval_freq // n_envs),
+        deterministic=True,
+        best_model_save_path=None,  # the final model only: small files
+        log_path=str(out) if out else None,
+        verbose=0,
+    )
     t0 = time.perf_counter()
     try:
         model.learn(total_timesteps=timesteps, callback=callback, progress_bar=cfg.progress_bar)
@@ -246,9 +277,16 @@ def train(cfg: TrainConfig) -> TrainResult:
         out.mkdir(parents=True, exist_ok=True)
         path = out / "model.zip"
         model.save(path)
-        record = dict(asdict(cfg), timesteps=timesteps, n_envs=n_envs, env_kwargs=env_kwargs,
-                      hyperparams=hp, train_seconds=round(seconds, 1),
-                      device=str(model.device), torch=str(torch.__version__))
+        record = dict(
+            asdict(cfg),
+            timesteps=timesteps,
+            n_envs=n_envs,
+            env_kwargs=env_kwargs,
+            hyperparams=hp,
+            train_seconds=round(seconds, 1),
+            device=str(model.device),
+            torch=str(torch.__version__),
+        )
         with open(out / "config.yml", "w") as fh:
             yaml.safe_dump(record, fh, sort_keys=False)
     return TrainResult(model, path, seconds, hp)
@@ -275,20 +313,36 @@ def main(argv: list[str] | None = None) -> TrainResult:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY:VALUE")
     ap.add_argument("--device", default="auto", help="auto (CUDA when present), cpu, cuda")
-    ap.add_argument("--hyperparams", default=None, help="zoo-style yaml (default: agents/"
-                    "hyperparams/<algo>.yml)")
-    ap.add_argument("--out", default=None, help="output folder, from the current directory "
-                    f"(default {DEFAULT_OUT_DIR.replace('{algo}', '<algo>')})")
+    ap.add_argument(
+        "--hyperparams",
+        default=None,
+        help="zoo-style yaml (default: agents/hyperparams/<algo>.yml)",
+    )
+    ap.add_argument(
+        "--out",
+        default=None,
+        help="output folder, from the current directory "
+        f"(default {DEFAULT_OUT_DIR.replace('{algo}', '<algo>')})",
+    )
     ap.add_argument("--eval-freq", type=positive_int, default=2000)
     ap.add_argument("--eval-episodes", type=positive_int, default=50)
     ap.add_argument("--vec-env", choices=("auto", "subproc", "dummy"), default="auto")
     ap.add_argument("--no-progress-bar", action="store_true")
     a = ap.parse_args(argv)
-    cfg = TrainConfig(algo=a.algo, timesteps=a.timesteps, n_envs=a.n_envs, seed=a.seed,
-                      env_kwargs=_parse_env_kwargs(a.env_kwargs), device=a.device,
-                      hyperparams=a.hyperparams, out_dir=a.out or DEFAULT_OUT_DIR,
-                      eval_freq=a.eval_freq, eval_episodes=a.eval_episodes,
-                      progress_bar=not a.no_progress_bar, vec_env=a.vec_env)
+    cfg = TrainConfig(
+        algo=a.algo,
+        timesteps=a.timesteps,
+        n_envs=a.n_envs,
+        seed=a.seed,
+        env_kwargs=_parse_env_kwargs(a.env_kwargs),
+        device=a.device,
+        hyperparams=a.hyperparams,
+        out_dir=a.out or DEFAULT_OUT_DIR,
+        eval_freq=a.eval_freq,
+        eval_episodes=a.eval_episodes,
+        progress_bar=not a.no_progress_bar,
+        vec_env=a.vec_env,
+    )
     res = train(cfg)
     print(f"trained {cfg.algo} for {res.seconds:.1f} s; saved {res.model_path}")
     return res

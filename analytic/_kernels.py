@@ -96,6 +96,7 @@ class Mode(IntEnum):
     #: robustness estimate needs; much cheaper on smooth shapes)
     VERDICT = 2
 
+
 #: Contact tolerance (metres): a finger within this distance inside the object is a contact.
 CONTACT_TOL = 1e-9
 #: A hole is closed when the fingers fit into the object this deep (metres).
@@ -469,8 +470,13 @@ def evaluate_kernel(FF, mode, T):
     """
     K = FF.shape[0]
     out = np.empty((K, N_COLS))
-    EN, EH, EA, DN, DW = T.eval_normals, T.eval_offsets, T.eval_angles, T.diff_normals, \
-        T.diff_offsets
+    EN, EH, EA, DN, DW = (
+        T.eval_normals,
+        T.eval_offsets,
+        T.eval_angles,
+        T.diff_normals,
+        T.diff_offsets,
+    )
     m = EN.shape[0]
     c = np.empty(m)
     nxt = np.empty(m, dtype=np.int64)
@@ -480,9 +486,21 @@ def evaluate_kernel(FF, mode, T):
     for t in range(K):
         F = FF[t]
         valid, pen, margin, trans = _translational(
-            F, T.r, T.obj_vertices, T.obj_normals, T.obj_offsets, T.obj_diff_normals,
-            T.obj_diff_offsets, T.obj_diff_vertices, T.eval_vertices, T.diff_vertices,
-            T.diff_i, T.diff_j, DN, DW)
+            F,
+            T.r,
+            T.obj_vertices,
+            T.obj_normals,
+            T.obj_offsets,
+            T.obj_diff_normals,
+            T.obj_diff_offsets,
+            T.obj_diff_vertices,
+            T.eval_vertices,
+            T.diff_vertices,
+            T.diff_i,
+            T.diff_j,
+            DN,
+            DW,
+        )
         out[t, Col.VALID] = 1.0 if valid else 0.0
         out[t, Col.PENETRATION] = max(pen, 0.0)
         out[t, Col.MARGIN] = margin

@@ -20,5 +20,4 @@ __all__ = ["run_kernel", "Col", "Mode", "N_COLS", "ROTATION_RANGE", "ESCAPE_ANGL
 def run_kernel(shape: ConvexShape, fingers_local: np.ndarray, mode: Mode) -> np.ndarray:
     """The kernel's ``(K, N_COLS)`` result for placements ``fingers_local (K, 3, 2)`` (object
     frame: world minus ``shape.centroid``, metres); no input checks."""
-    return K.evaluate_kernel(np.ascontiguousarray(fingers_local), int(mode),
-                             shape._kernel_tables)
+    return K.evaluate_kernel(np.ascontiguousarray(fingers_local), int(mode), shape._kernel_tables)

@@ -218,6 +218,13 @@ class Camera:
     def from_dict(cls, d: dict) -> Camera:
         """Inverse of :meth:`as_dict`."""
         return cls(
-            d["width"], d["height"], d["fx"], d["fy"], d["cx"], d["cy"],
-            np.asarray(d["rotation"]), np.asarray(d["position"]), d.get("table_height_m", 0.0),
+            d["width"],
+            d["height"],
+            d["fx"],
+            d["fy"],
+            d["cx"],
+            d["cy"],
+            np.asarray(d["rotation"]),
+            np.asarray(d["position"]),
+            d.get("table_height_m", 0.0),
         )

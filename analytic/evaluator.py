@@ -179,7 +179,10 @@ def warn_if_large_shape(shape: ConvexShape, stacklevel: int = 3) -> None:
             f"grow with the vertex count: 1-4 s per placement at {LARGE_SHAPE_VERTICES}); "
             "subsample the outline first, e.g. ConvexShape(vertices[::k]) keeps every k-th "
             "vertex (inscribed, so the outline moves inward by at most the sagitta of the "
-            "dropped arcs)", UserWarning, stacklevel=stacklevel)
+            "dropped arcs)",
+            UserWarning,
+            stacklevel=stacklevel,
+        )
 
 
 def as_fingers(fingers, batch: bool) -> np.ndarray:
@@ -304,8 +307,12 @@ def translational_batch(shape: ConvexShape, fingers) -> TranslationalBatch:
     shape = check_shape(shape)
     f = as_fingers(fingers, batch=True)
     raw = run_kernel(shape, f - shape.centroid, Mode.TRANSLATIONAL)
-    return TranslationalBatch(raw[:, Col.VALID] > 0, raw[:, Col.PENETRATION].copy(),
-                              raw[:, Col.TRANSLATIONAL] > 0, raw[:, Col.MARGIN].copy())
+    return TranslationalBatch(
+        raw[:, Col.VALID] > 0,
+        raw[:, Col.PENETRATION].copy(),
+        raw[:, Col.TRANSLATIONAL] > 0,
+        raw[:, Col.MARGIN].copy(),
+    )
 
 
 def evaluate(shape: ConvexShape, fingers, *, complete_margin: bool = False) -> CageEvaluation:
@@ -345,16 +352,28 @@ def evaluate(shape: ConvexShape, fingers, *, complete_margin: bool = False) -> C
     reason = ""
     if not ev.valid:
         t = shape._kernel_tables
-        pens = [shape.finger_radius - float(K.sd_poly(t.obj_vertices, t.obj_normals,
-                                                      t.obj_offsets, x, y))
-                for x, y in f - shape.centroid]
+        pens = [
+            shape.finger_radius
+            - float(K.sd_poly(t.obj_vertices, t.obj_normals, t.obj_offsets, x, y))
+            for x, y in f - shape.centroid
+        ]
         worst = int(np.argmax(pens))
         reason = f"finger {worst} penetrates the object by {pens[worst]:.3g} m"
     cm = None
     if complete_margin:
         cm = complete_breaking_margin(shape, f) if ev.complete else 0.0
-    return CageEvaluation(ev.valid, reason, ev.penetration, ev.translational, ev.complete,
-                          ev.margin, ev.rotation_range, ev.escape_angle, ev.score, cm)
+    return CageEvaluation(
+        ev.valid,
+        reason,
+        ev.penetration,
+        ev.translational,
+        ev.complete,
+        ev.margin,
+        ev.rotation_range,
+        ev.escape_angle,
+        ev.score,
+        cm,
+    )
 
 
 def translational_cage(shape: ConvexShape, fingers) -> bool:

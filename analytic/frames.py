@@ -118,8 +118,10 @@ def height_above_table(depth, camera: Camera, *, missing: float = np.nan) -> np.
     """
     d = np.asarray(depth, dtype=np.float64)
     if d.shape != (camera.height, camera.width):
-        raise ValueError(f"depth shape {d.shape} does not match the camera's image size "
-                         f"({camera.height}, {camera.width})")
+        raise ValueError(
+            f"depth shape {d.shape} does not match the camera's image size "
+            f"({camera.height}, {camera.width})"
+        )
     with np.errstate(invalid="ignore"):
         ok = np.isfinite(d) & (d > 0)
     dz = camera.pixel_rays_world()[..., 2]

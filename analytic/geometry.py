@@ -16,10 +16,20 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["as_points", "signed_area", "polygon_centroid", "centred_ccw", "diameter",
-           "polygon_mass_moments",
-           "unit_right_normal", "k_curve_normals", "resample_boundary", "valtr_polygon",
-           "random_star_polygon", "near_contact_fingers"]
+__all__ = [
+    "as_points",
+    "signed_area",
+    "polygon_centroid",
+    "centred_ccw",
+    "diameter",
+    "polygon_mass_moments",
+    "unit_right_normal",
+    "k_curve_normals",
+    "resample_boundary",
+    "valtr_polygon",
+    "random_star_polygon",
+    "near_contact_fingers",
+]
 
 
 def as_points(points, name: str = "vertices") -> np.ndarray:
@@ -275,8 +285,14 @@ def valtr_polygon(n: int, diameter_m: float, rng: np.random.Generator) -> np.nda
     return poly * (diameter_m / diameter(poly))
 
 
-def random_star_polygon(rng: np.random.Generator, n: int, *, semi_axes_m=(1.0, 1.0),
-                        aspect_range=None, radius_range=None) -> np.ndarray:
+def random_star_polygon(
+    rng: np.random.Generator,
+    n: int,
+    *,
+    semi_axes_m=(1.0, 1.0),
+    aspect_range=None,
+    radius_range=None,
+) -> np.ndarray:
     """``n`` points ``(n, 2)`` at sorted uniform angles around the origin, CCW: on the ellipse
     of semi-axes ``semi_axes_m``, its y axis shrunk by a random aspect ratio drawn from
     ``aspect_range``, each point's radius scaled by a factor drawn from ``radius_range`` (None:
@@ -297,9 +313,16 @@ def random_star_polygon(rng: np.random.Generator, n: int, *, semi_axes_m=(1.0, 1
     return np.c_[a * r * np.cos(ang), b * (ratio * r) * np.sin(ang)]
 
 
-def near_contact_fingers(vertices, rng: np.random.Generator, k: int, *, gap_max_m: float,
-                         finger_radius_m: float = 0.0, by_length: bool = True,
-                         t_range=(0.02, 0.98)) -> np.ndarray:
+def near_contact_fingers(
+    vertices,
+    rng: np.random.Generator,
+    k: int,
+    *,
+    gap_max_m: float,
+    finger_radius_m: float = 0.0,
+    by_length: bool = True,
+    t_range=(0.02, 0.98),
+) -> np.ndarray:
     """``k`` placements ``(k, 3, 2)`` of three fingers near a convex CCW polygon ``vertices``:
     each finger is a random boundary point pushed outward along its edge's normal by
     ``finger_radius_m`` plus a gap uniform in ``[0, gap_max_m]`` (world frame, metres).

@@ -35,9 +35,14 @@ def _complete_and_valid(shape: ConvexShape, fingers_world: np.ndarray) -> tuple[
     return raw[:, Col.COMPLETE] > 0, raw[:, Col.VALID] > 0, raw[:, Col.MARGIN]
 
 
-def complete_breaking_margin(shape: ConvexShape, fingers: np.ndarray, *,
-                             n_directions: int = 72, n_steps: int = 40,
-                             bisections: int = 30) -> float:
+def complete_breaking_margin(
+    shape: ConvexShape,
+    fingers: np.ndarray,
+    *,
+    n_directions: int = 72,
+    n_steps: int = 40,
+    bisections: int = 30,
+) -> float:
     """Smallest single-finger displacement (metres) that breaks the complete cage.
 
     ``fingers``: (3, 2) world frame, metres, a complete cage (otherwise 0.0 is returned).

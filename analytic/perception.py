@@ -113,13 +113,16 @@ def _check_depth(depth, camera) -> np.ndarray:
     except (TypeError, ValueError) as exc:
         raise ValueError(f"depth must be a 2-D array of metres: {exc}") from None
     if d.size == 0:
-        raise ValueError(f"depth is empty (shape {d.shape}); expected ({camera.height}, "
-                         f"{camera.width})")
+        raise ValueError(
+            f"depth is empty (shape {d.shape}); expected ({camera.height}, {camera.width})"
+        )
     if d.ndim != 2:
         raise ValueError(f"depth must be a 2-D (H, W) array, got {d.ndim}-D shape {d.shape}")
     if d.shape != (camera.height, camera.width):
-        raise ValueError(f"depth shape {d.shape} does not match the camera's image size "
-                         f"({camera.height}, {camera.width})")
+        raise ValueError(
+            f"depth shape {d.shape} does not match the camera's image size "
+            f"({camera.height}, {camera.width})"
+        )
     with np.errstate(invalid="ignore"):
         d[~(np.isfinite(d) & (d > 0))] = np.nan
     return d
@@ -313,8 +316,9 @@ def segment_objects(
         dirs = camera.rays_world(u, v)  # (n, 3) world
         xy = camera.position[:2] + dirs[:, :2] * ((z - camera.position[2]) / dirs[:, 2])[:, None]
         if subpixel:
-            xy = _subpixel_outline(camera, h_raw, (taken | explained) & ~mask, rows, cols, u,
-                                   v, xy, top)
+            xy = _subpixel_outline(
+                camera, h_raw, (taken | explained) & ~mask, rows, cols, u, v, xy, top
+            )
         if signed_area(xy) < 0:
             xy, rows, cols = xy[::-1], rows[::-1], cols[::-1]
         taken |= mask
@@ -482,8 +486,12 @@ def _trace(mask: np.ndarray):
             break
     off_r, off_c = r_lo - 1, c_lo - 1  # padded sub-image indices back to image indices
     # A vertex index of the padded sub-image is also the continuous coordinate minus the offset.
-    return (np.asarray(rows) + off_r, np.asarray(cols) + off_c,
-            np.asarray(um) + off_c, np.asarray(vm) + off_r)
+    return (
+        np.asarray(rows) + off_r,
+        np.asarray(cols) + off_c,
+        np.asarray(um) + off_c,
+        np.asarray(vm) + off_r,
+    )
 
 
 def _edge_heights(h, rows, cols, top, spread) -> np.ndarray:
@@ -537,7 +545,7 @@ def _subpixel_outline(camera, h, blocked_px, rows, cols, u, v, xy, top) -> np.nd
     # The line ends at the image border and at an object picked before, on either side.
     stop = ~inside_img | (blocked_px[rr_c, cc_c] & (j[None] != 0))
     beyond = np.zeros_like(stop)
-    beyond[:, i0 + 1:] = np.cumsum(stop[:, i0 + 1:], axis=1) > 0
+    beyond[:, i0 + 1 :] = np.cumsum(stop[:, i0 + 1 :], axis=1) > 0
     beyond[:, :i0] = np.cumsum(stop[:, :i0][:, ::-1], axis=1)[:, ::-1] > 0
     valid = np.isfinite(g) & ~beyond
     above = valid & (g >= half)
@@ -585,8 +593,9 @@ def _subpixel_outline(camera, h, blocked_px, rows, cols, u, v, xy, top) -> np.nd
     # A crossing that moves the point more than _SUBPIXEL_MAX_PX pixels (the world distance
     # between the crack's two pixel centres on the top plane) from its crack point is not the
     # outline (e.g. the silhouette of a corner's vertical edge, seen from a wall pixel).
-    ends = camera.rays_world(np.stack([cols + 0.5, cols + 0.5 + dc]),
-                             np.stack([rows + 0.5, rows + 0.5 + dr]))
+    ends = camera.rays_world(
+        np.stack([cols + 0.5, cols + 0.5 + dc]), np.stack([rows + 0.5, rows + 0.5 + dr])
+    )
     ends = o[:2] + ends[..., :2] * ((t0 + top - o[2]) / ends[..., 2])[..., None]
     pixel_m = np.linalg.norm(ends[1] - ends[0], axis=1)
     keep = ~ok | (np.linalg.norm(refined - xy, axis=1) > _SUBPIXEL_MAX_PX * pixel_m)
@@ -632,5 +641,7 @@ def _bbox(mask: np.ndarray, pad: int) -> tuple[slice, slice]:
     """Bounding box of ``mask``'s True pixels, padded by ``pad`` and clipped to the image."""
     rows = np.flatnonzero(mask.any(axis=1))
     cols = np.flatnonzero(mask.any(axis=0))
-    return (slice(max(rows[0] - pad, 0), min(rows[-1] + 1 + pad, mask.shape[0])),
-            slice(max(cols[0] - pad, 0), min(cols[-1] + 1 + pad, mask.shape[1])))
+    return (
+        slice(max(rows[0] - pad, 0), min(rows[-1] + 1 + pad, mask.shape[0])),
+        slice(max(cols[0] - pad, 0), min(cols[-1] + 1 + pad, mask.shape[1])),
+    )

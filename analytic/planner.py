@@ -42,8 +42,15 @@ from .evaluator import CageEvaluation, evaluate, evaluate_batch
 from .geometry import as_points, k_curve_normals, resample_boundary
 from .shape import ConvexShape
 
-__all__ = ["CagePlan", "LARGE_CLOUD_POINTS", "plan_cage", "boundary_cloud", "project_to_hull",
-           "pair_tables", "caging_triplets"]
+__all__ = [
+    "CagePlan",
+    "LARGE_CLOUD_POINTS",
+    "plan_cage",
+    "boundary_cloud",
+    "project_to_hull",
+    "pair_tables",
+    "caging_triplets",
+]
 
 _METHODS = ("lemma1", "normals")
 _BALANCES = ("max_min", "min_max")
@@ -129,15 +136,19 @@ class CagePlan:
     @property
     def exp5(self) -> float:
         """Deprecated name of :attr:`margin`."""
-        warnings.warn("CagePlan.exp5 is deprecated; use CagePlan.margin", DeprecationWarning,
-                      stacklevel=2)
+        warnings.warn(
+            "CagePlan.exp5 is deprecated; use CagePlan.margin", DeprecationWarning, stacklevel=2
+        )
         return self.margin
 
     @property
     def chosen_exp5(self) -> float:
         """Deprecated name of :attr:`chosen_margin`."""
-        warnings.warn("CagePlan.chosen_exp5 is deprecated; use CagePlan.chosen_margin",
-                      DeprecationWarning, stacklevel=2)
+        warnings.warn(
+            "CagePlan.chosen_exp5 is deprecated; use CagePlan.chosen_margin",
+            DeprecationWarning,
+            stacklevel=2,
+        )
         return self.chosen_margin
 
 
@@ -155,8 +166,9 @@ def boundary_cloud(polygon, n_points: int) -> np.ndarray:
     """
     v = ConvexShape(polygon).vertices
     if int(n_points) < len(v):
-        raise ValueError(f"n_points must be at least the number of vertices ({len(v)}), "
-                         f"got {n_points}")
+        raise ValueError(
+            f"n_points must be at least the number of vertices ({len(v)}), got {n_points}"
+        )
     return resample_boundary(v, int(n_points), rule="share")
 
 
@@ -198,8 +210,9 @@ def pair_tables(shape: ConvexShape, fingers_world: np.ndarray):
     return P, V, OK, Xx, Xy
 
 
-def caging_triplets(shape: ConvexShape, fingers_world, min_margin: float, *,
-                    limit: int = 1_000_000) -> tuple[int, np.ndarray]:
+def caging_triplets(
+    shape: ConvexShape, fingers_world, min_margin: float, *, limit: int = 1_000_000
+) -> tuple[int, np.ndarray]:
     """The Lemma 1 caging triplets of candidate finger positions ``(m, 2)`` (world, metres)
     whose Exp. (5) is at least ``min_margin`` metres: the search of :func:`plan_cage`, exhaustive.
 
@@ -213,16 +226,29 @@ def caging_triplets(shape: ConvexShape, fingers_world, min_margin: float, *,
     """
     P, V, OK, Xx, Xy = pair_tables(shape, fingers_world)
     Dm = np.linalg.norm(P[:, None] - P[None], axis=-1)
-    _, _, _, size, stored = PK.best_in_region(V, OK, Xx, Xy, Xx, Xy, Dm, float(min_margin), True,
-                                              int(limit))
+    _, _, _, size, stored = PK.best_in_region(
+        V, OK, Xx, Xy, Xx, Xy, Dm, float(min_margin), True, int(limit)
+    )
     return int(size), stored
 
 
-def plan_cage(boundary, *, method: str = "lemma1", region: float = 1.0,
-              balance: str = "max_min", finger_radius: float = 0.0, clearance: float = 0.0,
-              max_points: int | None = None, objective: str = "exp5", k_normals: int = 5,
-              complete_candidates: int = 48, require_complete: bool = False,
-              sigma: float = 0.001, seed: int = 0, search=None) -> CagePlan:
+def plan_cage(
+    boundary,
+    *,
+    method: str = "lemma1",
+    region: float = 1.0,
+    balance: str = "max_min",
+    finger_radius: float = 0.0,
+    clearance: float = 0.0,
+    max_points: int | None = None,
+    objective: str = "exp5",
+    k_normals: int = 5,
+    complete_candidates: int = 48,
+    require_complete: bool = False,
+    sigma: float = 0.001,
+    seed: int = 0,
+    search=None,
+) -> CagePlan:
     """Choose three finger positions on a boundary cloud (the paper's approximate optimization).
 
     Parameters
@@ -314,7 +340,9 @@ def plan_cage(boundary, *, method: str = "lemma1", region: float = 1.0,
             f"triplet search is O(n^3) in time and O(n^2) in memory: {LARGE_CLOUD_POINTS} points "
             "take about 2 minutes and 2 GB); pass max_points=500 (or fewer) to search evenly "
             "spaced points of the cloud, or subsample it first (boundary[::k])",
-            UserWarning, stacklevel=2)
+            UserWarning,
+            stacklevel=2,
+        )
     q, nrm = project_to_hull(shape, b[idx])
     cand = q + shape.finger_radius * nrm  # (m, 2) candidate finger centres, world
     P, V, OK, Xx, Xy = pair_tables(shape, cand)
@@ -332,11 +360,42 @@ def plan_cage(boundary, *, method: str = "lemma1", region: float = 1.0,
     opts = dict(method=method, region=float(region), balance=balance, objective=objective)
     Dm = np.linalg.norm(P[:, None] - P[None], axis=-1)
     if objective == "robust":
-        return _plan_robust(shape, tables, best, closure, examined, cand, nrm, Dm, idx, n,
-                            float(clearance), sigma, int(seed), t0, opts, search)
+        return _plan_robust(
+            shape,
+            tables,
+            best,
+            closure,
+            examined,
+            cand,
+            nrm,
+            Dm,
+            idx,
+            n,
+            float(clearance),
+            sigma,
+            int(seed),
+            t0,
+            opts,
+            search,
+        )
     if closure == 0:
-        return CagePlan(None, None, float("nan"), float("nan"), float("nan"), 0, 0, n, len(idx),
-                        time.perf_counter() - t0, int(examined), False, None, None, **opts)
+        return CagePlan(
+            None,
+            None,
+            float("nan"),
+            float("nan"),
+            float("nan"),
+            0,
+            0,
+            n,
+            len(idx),
+            time.perf_counter() - t0,
+            int(examined),
+            False,
+            None,
+            None,
+            **opts,
+        )
     thr = best * region if best > 0 else best - (1.0 - region) * abs(best)
     max_min = balance == "max_min"
     keep = int(complete_candidates) * 50 if objective == "complete" else 1
@@ -346,8 +405,7 @@ def plan_cage(boundary, *, method: str = "lemma1", region: float = 1.0,
     if require_complete:
         reg = float(region)
         while True:
-            found = _best_complete_by_exp8(shape, stored, cand + clearance * nrm, V, Dm,
-                                           max_min)
+            found = _best_complete_by_exp8(shape, stored, cand + clearance * nrm, V, Dm, max_min)
             if found is not None or reg <= 0.05:
                 break
             reg *= 0.8
@@ -363,9 +421,23 @@ def plan_cage(boundary, *, method: str = "lemma1", region: float = 1.0,
         v8 = min(d3) if balance == "max_min" else max(d3)
     fingers = cand[tri] + float(clearance) * nrm[tri]
     ev = evaluate(shape, fingers)
-    return CagePlan(fingers, idx[tri], float(best), float(v5), float(v8), int(closure),
-                    int(size), n, len(idx), time.perf_counter() - t0, int(examined),
-                    ev.complete, ev, cm, **opts)
+    return CagePlan(
+        fingers,
+        idx[tri],
+        float(best),
+        float(v5),
+        float(v8),
+        int(closure),
+        int(size),
+        n,
+        len(idx),
+        time.perf_counter() - t0,
+        int(examined),
+        ev.complete,
+        ev,
+        cm,
+        **opts,
+    )
 
 
 def _check_ordered(b: np.ndarray, shape: ConvexShape) -> None:
@@ -377,11 +449,28 @@ def _check_ordered(b: np.ndarray, shape: ConvexShape) -> None:
             f"method='normals' needs a boundary cloud ordered along the outline (the K-curve "
             f"normals use each point's neighbours); this cloud's closed path is "
             f"{path / perim:.1f} times its hull's perimeter (at most {_ORDERED_PATH_RATIO:g} "
-            "allowed). Order it (e.g. by angle about the centroid) or use method='lemma1'")
+            "allowed). Order it (e.g. by angle about the centroid) or use method='lemma1'"
+        )
 
 
-def _plan_robust(shape, tables, best, closure, examined, cand, nrm, Dm, idx, n, clearance,
-                 sigma, seed, t0, opts, search=None) -> CagePlan:
+def _plan_robust(
+    shape,
+    tables,
+    best,
+    closure,
+    examined,
+    cand,
+    nrm,
+    Dm,
+    idx,
+    n,
+    clearance,
+    sigma,
+    seed,
+    t0,
+    opts,
+    search=None,
+) -> CagePlan:
     """``objective="robust"``: seeds from the caging contact triplets, then the search."""
     from .robust_search import robust_search
 
@@ -390,22 +479,55 @@ def _plan_robust(shape, tables, best, closure, examined, cand, nrm, Dm, idx, n, 
         _, _, _, size, stored = PK.best_in_region(*tables, Dm, thr, True, 4096)
     else:  # no caging contact triplet: random seeds only
         best, size, stored = float("nan"), 0, np.zeros((0, 3), dtype=np.int64)
-    res = robust_search(shape, cand, nrm, np.asarray(stored), sigma=sigma,
-                        clearance=clearance, seed=seed, settings=search)
-    common = dict(margin=float(best), closure=int(closure), region_size=int(size),
-                  n_boundary=n, n_searched=len(idx), triplets_examined=int(examined),
-                  complete_margin=None, sigma=sigma, evaluations=res.evaluations, **opts)
+    res = robust_search(
+        shape,
+        cand,
+        nrm,
+        np.asarray(stored),
+        sigma=sigma,
+        clearance=clearance,
+        seed=seed,
+        settings=search,
+    )
+    common = dict(
+        margin=float(best),
+        closure=int(closure),
+        region_size=int(size),
+        n_boundary=n,
+        n_searched=len(idx),
+        triplets_examined=int(examined),
+        complete_margin=None,
+        sigma=sigma,
+        evaluations=res.evaluations,
+        **opts,
+    )
     if res.fingers is None:
-        return CagePlan(None, None, chosen_margin=float("nan"), exp8=float("nan"),
-                        seconds=time.perf_counter() - t0, complete=False, evaluation=None,
-                        robustness=0.0, **common)
+        return CagePlan(
+            None,
+            None,
+            chosen_margin=float("nan"),
+            exp8=float("nan"),
+            seconds=time.perf_counter() - t0,
+            complete=False,
+            evaluation=None,
+            robustness=0.0,
+            **common,
+        )
     f = res.fingers
     ev = evaluate(shape, f)
     d = np.linalg.norm(f[[0, 0, 1]] - f[[1, 2, 2]], axis=1)
     v8 = float(d.min() if opts["balance"] == "max_min" else d.max())
-    return CagePlan(f, None, chosen_margin=float(ev.margin), exp8=v8,
-                    seconds=time.perf_counter() - t0, complete=ev.complete, evaluation=ev,
-                    robustness=res.robustness, **common)
+    return CagePlan(
+        f,
+        None,
+        chosen_margin=float(ev.margin),
+        exp8=v8,
+        seconds=time.perf_counter() - t0,
+        complete=ev.complete,
+        evaluation=ev,
+        robustness=res.robustness,
+        **common,
+    )
 
 
 def _best_complete_by_exp8(shape, trip, fingers, V, Dm, max_min, chunk: int = 256):
@@ -416,14 +538,20 @@ def _best_complete_by_exp8(shape, trip, fingers, V, Dm, max_min, chunk: int = 25
     """
     if len(trip) == 0:
         return None
-    d = np.stack([Dm[trip[:, 0], trip[:, 1]], Dm[trip[:, 0], trip[:, 2]],
-                  Dm[trip[:, 1], trip[:, 2]]], axis=1)
-    v5 = np.min(np.stack([V[trip[:, 0], trip[:, 1]], V[trip[:, 0], trip[:, 2]],
-                          V[trip[:, 1], trip[:, 2]]], axis=1), axis=1)
+    d = np.stack(
+        [Dm[trip[:, 0], trip[:, 1]], Dm[trip[:, 0], trip[:, 2]], Dm[trip[:, 1], trip[:, 2]]], axis=1
+    )
+    v5 = np.min(
+        np.stack(
+            [V[trip[:, 0], trip[:, 1]], V[trip[:, 0], trip[:, 2]], V[trip[:, 1], trip[:, 2]]],
+            axis=1,
+        ),
+        axis=1,
+    )
     v8 = d.min(axis=1) if max_min else -d.max(axis=1)
     order = np.lexsort((-v5, -v8))
     for start in range(0, len(order), chunk):
-        sel = order[start:start + chunk]
+        sel = order[start : start + chunk]
         comp = evaluate_batch(shape, fingers[trip[sel]]).complete
         if comp.any():
             k = sel[np.argmax(comp)]
@@ -436,8 +564,9 @@ def _best_complete(shape, V, trip, cand, limit, fallback):
     one with the largest (coarsely computed) actual breaking margin."""
     from .margin import complete_breaking_margin
 
-    v5 = np.minimum(np.minimum(V[trip[:, 0], trip[:, 1]], V[trip[:, 0], trip[:, 2]]),
-                    V[trip[:, 1], trip[:, 2]])
+    v5 = np.minimum(
+        np.minimum(V[trip[:, 0], trip[:, 1]], V[trip[:, 0], trip[:, 2]]), V[trip[:, 1], trip[:, 2]]
+    )
     top = trip[np.argsort(-v5, kind="stable")[:limit]]
     comp = evaluate_batch(shape, cand[top]).complete
     best, best_m = fallback, -1.0

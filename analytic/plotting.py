@@ -23,8 +23,12 @@ from .shape import ConvexShape
 
 __all__ = ["plot_placement", "plot_plan", "verdict_label", "VERDICT_COLOURS"]
 
-VERDICT_COLOURS = {"complete": "tab:green", "translational": "tab:orange",
-                   "no cage": "tab:red", "invalid": "black"}
+VERDICT_COLOURS = {
+    "complete": "tab:green",
+    "translational": "tab:orange",
+    "no cage": "tab:red",
+    "invalid": "black",
+}
 
 
 def verdict_label(ev: CageEvaluation) -> str:
@@ -36,9 +40,17 @@ def verdict_label(ev: CageEvaluation) -> str:
     return "translational" if ev.translational else "no cage"
 
 
-def plot_placement(ax, shape: ConvexShape, fingers, ev: CageEvaluation | None = None, *,
-                   title: str | None = None, boundary: np.ndarray | None = None,
-                   normals: np.ndarray | None = None, show_margin: bool = True):
+def plot_placement(
+    ax,
+    shape: ConvexShape,
+    fingers,
+    ev: CageEvaluation | None = None,
+    *,
+    title: str | None = None,
+    boundary: np.ndarray | None = None,
+    normals: np.ndarray | None = None,
+    show_margin: bool = True,
+):
     """Draw the object, the (dilated) outline the fingers see, the fingers and the verdict.
 
     ``fingers``: (3, 2) world frame, metres (or None for "no placement"). ``boundary``: an
@@ -67,8 +79,9 @@ def plot_placement(ax, shape: ConvexShape, fingers, ev: CageEvaluation | None = 
         colour = VERDICT_COLOURS.get(label, "tab:blue")
         ax.plot(*np.vstack([f, f[:1]]).T, color=colour, lw=0.8, ls=":", zorder=4)
         for p in f:
-            ax.add_patch(_circle(p, max(shape.finger_radius, 0.012 * np.sqrt(shape.area)),
-                                 colour, fill=True))
+            ax.add_patch(
+                _circle(p, max(shape.finger_radius, 0.012 * np.sqrt(shape.area)), colour, fill=True)
+            )
             if show_margin and ev is not None and ev.margin > 0:
                 ax.add_patch(_circle(p, ev.margin, colour, fill=False))
         if ev is not None:
@@ -82,12 +95,27 @@ def plot_placement(ax, shape: ConvexShape, fingers, ev: CageEvaluation | None = 
 def _circle(centre, radius, colour, fill):
     from matplotlib.patches import Circle
 
-    return Circle(centre, radius, facecolor=colour if fill else "none", edgecolor=colour,
-                  lw=0.8, alpha=0.9 if fill else 0.5, zorder=5)
+    return Circle(
+        centre,
+        radius,
+        facecolor=colour if fill else "none",
+        edgecolor=colour,
+        lw=0.8,
+        alpha=0.9 if fill else 0.5,
+        zorder=5,
+    )
 
 
-def plot_plan(ax, plan, boundary, *, normals=None, finger_radius: float = 0.0,
-              show_cc: bool = True, title: str | None = None):
+def plot_plan(
+    ax,
+    plan,
+    boundary,
+    *,
+    normals=None,
+    finger_radius: float = 0.0,
+    show_cc: bool = True,
+    title: str | None = None,
+):
     """Draw a :class:`analytic.planner.CagePlan` like the paper's Figs. 3 and 9.
 
     The boundary cloud (and optional normals), the object (its hull), the chosen fingers with
@@ -96,16 +124,18 @@ def plot_plan(ax, plan, boundary, *, normals=None, finger_radius: float = 0.0,
     """
     shape = ConvexShape(boundary, finger_radius=finger_radius)
     ev = plan.evaluation
-    plot_placement(ax, shape, plan.fingers, ev, boundary=boundary, normals=normals,
-                   title=title)
+    plot_placement(ax, shape, plan.fingers, ev, boundary=boundary, normals=normals, title=title)
     if plan.fingers is not None and show_cc:
         odv = shape._kernel_tables.obj_diff_vertices
         d = np.vstack([odv, odv[:1]])
         for p, c in zip(plan.fingers, ("tab:red", "tab:green", "tab:blue")):
             ax.plot(d[:, 0] + p[0], d[:, 1] + p[1], color=c, lw=0.6, ls="--", zorder=2)
     if title is None:
-        extra = (f"{plan.method}, region {plan.region:g}: closure {plan.closure}, "
-                 f"Exp.(5) {1000 * plan.margin:.1f} mm, Exp.(8) {1000 * plan.exp8:.1f} mm"
-                 if plan.fingers is not None else f"{plan.method}: no caging triplet")
+        extra = (
+            f"{plan.method}, region {plan.region:g}: closure {plan.closure}, "
+            f"Exp.(5) {1000 * plan.margin:.1f} mm, Exp.(8) {1000 * plan.exp8:.1f} mm"
+            if plan.fingers is not None
+            else f"{plan.method}: no caging triplet"
+        )
         ax.set_title(extra, fontsize=7)
     return ax

@@ -46,8 +46,14 @@ import numpy as np
 from .evaluator import as_fingers, complete_verdicts
 from .shape import ConvexShape, check_shape
 
-__all__ = ["robust_success", "robust_success_batch", "finger_errors", "success_stderr",
-           "check_sigma", "complete_fraction"]
+__all__ = [
+    "robust_success",
+    "robust_success_batch",
+    "finger_errors",
+    "success_stderr",
+    "check_sigma",
+    "complete_fraction",
+]
 
 _CHUNK = 1 << 15  # placements per evaluator call (bounds memory)
 
@@ -59,8 +65,10 @@ def check_sigma(sigma) -> float:
     except (TypeError, ValueError):
         raise ValueError(f"sigma must be a positive number of metres, got {sigma!r}") from None
     if not (math.isfinite(s) and s > 0.0):
-        raise ValueError(f"sigma must be a finite number > 0 metres (the standard deviation of "
-                         f"each finger's error per axis), got {sigma!r}")
+        raise ValueError(
+            f"sigma must be a finite number > 0 metres (the standard deviation of "
+            f"each finger's error per axis), got {sigma!r}"
+        )
     return s
 
 
@@ -70,8 +78,9 @@ def _check_samples(samples) -> int:
     return int(samples)
 
 
-def finger_errors(sigma: float, samples: int = 256, seed: int | np.random.Generator = 0
-                  ) -> np.ndarray:
+def finger_errors(
+    sigma: float, samples: int = 256, seed: int | np.random.Generator = 0
+) -> np.ndarray:
     """The draws of :func:`robust_success`: ``(samples, 3, 2)`` metres, i.i.d. N(0, sigma^2).
 
     ``seed``: an int (``default_rng(seed)``) or a ``numpy.random.Generator``.
@@ -93,16 +102,22 @@ def complete_fraction(shape: ConvexShape, fingers: np.ndarray, eps: np.ndarray) 
     out = np.empty(k)
     per = max(1, _CHUNK // s)
     for lo in range(0, k, per):
-        f = fingers[lo:lo + per]
+        f = fingers[lo : lo + per]
         trial = (f[:, None] + eps[None]).reshape(-1, 3, 2)
         comp = complete_verdicts(shape, trial)  # complete implies valid
-        out[lo:lo + per] = comp.reshape(len(f), s).mean(axis=1)
+        out[lo : lo + per] = comp.reshape(len(f), s).mean(axis=1)
     return out
 
 
-def robust_success_batch(shape: ConvexShape, fingers, sigma: float, *, samples: int = 256,
-                         seed: int | np.random.Generator = 0,
-                         errors: np.ndarray | None = None) -> np.ndarray:
+def robust_success_batch(
+    shape: ConvexShape,
+    fingers,
+    sigma: float,
+    *,
+    samples: int = 256,
+    seed: int | np.random.Generator = 0,
+    errors: np.ndarray | None = None,
+) -> np.ndarray:
     """Robust success of K placements ``fingers (K, 3, 2)`` (world frame, metres): ``(K,)``.
 
     Every placement is scored on the same draws (:func:`finger_errors` with ``sigma``,
@@ -132,8 +147,14 @@ def robust_success_batch(shape: ConvexShape, fingers, sigma: float, *, samples: 
     return complete_fraction(shape, f, eps)
 
 
-def robust_success(shape: ConvexShape, fingers, sigma: float, *, samples: int = 256,
-                   seed: int | np.random.Generator = 0) -> float:
+def robust_success(
+    shape: ConvexShape,
+    fingers,
+    sigma: float,
+    *,
+    samples: int = 256,
+    seed: int | np.random.Generator = 0,
+) -> float:
     """Probability that ``fingers (3, 2)`` (world frame, metres) stays a valid complete cage
     under independent isotropic Gaussian finger errors of ``sigma`` metres per axis.
 

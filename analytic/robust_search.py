@@ -94,9 +94,17 @@ def clearance_lower_bound(shape: ConvexShape, fingers: np.ndarray) -> np.ndarray
     return (local @ n.T - h).max(axis=-1)
 
 
-def robust_search(shape: ConvexShape, cand: np.ndarray, nrm: np.ndarray,
-                  contact_triplets: np.ndarray, *, sigma: float, clearance: float = 0.0,
-                  seed: int = 0, settings: SearchSettings | None = None) -> RobustSearchResult:
+def robust_search(
+    shape: ConvexShape,
+    cand: np.ndarray,
+    nrm: np.ndarray,
+    contact_triplets: np.ndarray,
+    *,
+    sigma: float,
+    clearance: float = 0.0,
+    seed: int = 0,
+    settings: SearchSettings | None = None,
+) -> RobustSearchResult:
     """Search placements for the largest robust success at ``sigma``.
 
     Parameters
@@ -120,7 +128,7 @@ def robust_search(shape: ConvexShape, cand: np.ndarray, nrm: np.ndarray,
 
     seeds = []
     if len(contact_triplets):
-        pick = contact_triplets[rng.permutation(len(contact_triplets))[:st.contact_seeds]]
+        pick = contact_triplets[rng.permutation(len(contact_triplets))[: st.contact_seeds]]
         for k in (0.0, 1.0, 2.0, 4.0):
             off = clearance + k * sigma
             seeds.append(cand[pick] + off * nrm[pick])
@@ -141,12 +149,12 @@ def robust_search(shape: ConvexShape, cand: np.ndarray, nrm: np.ndarray,
 
     # screening on a few common draws
     if n_complete > st.screen:
-        sel = rng.permutation(n_complete)[:st.screen]
+        sel = rng.permutation(n_complete)[: st.screen]
         pool, margin = pool[sel], margin[sel]
     eps = finger_errors(sigma, st.screen_samples, np.random.default_rng([int(seed), 2]))
     p = complete_fraction(shape, pool, eps)
     evals += len(pool) * len(eps)
-    top = np.lexsort((-margin, -p))[:st.elites]
+    top = np.lexsort((-margin, -p))[: st.elites]
     pop = pool[top]
 
     # refinement: elitist evolution strategy on common draws
@@ -165,14 +173,14 @@ def robust_search(shape: ConvexShape, cand: np.ndarray, nrm: np.ndarray,
             evals += len(kids) * len(eps)
             allp = np.concatenate([pop, kids])
             alls = np.concatenate([score, ks])
-            order = np.argsort(-alls, kind="stable")[:st.elites]  # parents win ties
+            order = np.argsort(-alls, kind="stable")[: st.elites]  # parents win ties
             pop, score = allp[order], alls[order]
         step *= st.shrink
 
     # choice on new draws, estimate on fresh ones; only placements that are complete cages at
     # their nominal position (a child that is not, but cages under a few of the draws, can
     # outrank weak elites)
-    final = pop[complete_verdicts(shape, pop)][:st.final_candidates]
+    final = pop[complete_verdicts(shape, pop)][: st.final_candidates]
     evals += len(pop)
     if len(final) == 0:
         return RobustSearchResult(None, 0.0, 0.0, n_complete, evals)
@@ -181,7 +189,7 @@ def robust_search(shape: ConvexShape, cand: np.ndarray, nrm: np.ndarray,
     evals += len(final) * len(eps)
     k = int(np.argmax(fs))
     eps = finger_errors(sigma, st.final_samples, np.random.default_rng([int(seed), 5]))
-    fresh = float(complete_fraction(shape, final[k:k + 1], eps)[0])
+    fresh = float(complete_fraction(shape, final[k : k + 1], eps)[0])
     evals += len(eps)
     return RobustSearchResult(final[k].copy(), fresh, float(fs[k]), n_complete, evals)
 

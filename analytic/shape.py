@@ -113,8 +113,9 @@ def _dilate(poly: np.ndarray, r: float) -> np.ndarray:
         a1 = cum[k]
         if r * (a1 - a0) < 1e-6 * span:
             mid = 0.5 * (a0 + a1)
-            out.append(poly[k] + r / np.cos(0.5 * (a1 - a0)) * np.array([[np.cos(mid),
-                                                                          np.sin(mid)]]))
+            out.append(
+                poly[k] + r / np.cos(0.5 * (a1 - a0)) * np.array([[np.cos(mid), np.sin(mid)]])
+            )
             continue
         segs = max(1, int(np.ceil((a1 - a0) / step - 1e-12)))
         phis = np.linspace(a0, a1, segs + 1)
@@ -206,31 +207,36 @@ class ConvexShape:
         pts = as_points(vertices)
         r = float(finger_radius)
         if not np.isfinite(r) or r < 0:
-            raise ValueError("finger_radius must be a finite number >= 0 metres, "
-                             f"got {finger_radius}")
+            raise ValueError(
+                f"finger_radius must be a finite number >= 0 metres, got {finger_radius}"
+            )
         span = float(np.ptp(pts, axis=0).max())
         if span == 0.0:
-            raise ValueError("all points coincide: a convex shape needs at least three "
-                             "non-collinear points")
+            raise ValueError(
+                "all points coincide: a convex shape needs at least three non-collinear points"
+            )
         try:
             hull = ConvexHull(pts)
         except QhullError:
-            raise ValueError("the points are collinear: a convex shape needs at least three "
-                             "non-collinear points") from None
+            raise ValueError(
+                "the points are collinear: a convex shape needs at least three non-collinear points"
+            ) from None
         poly = pts[hull.vertices]  # scipy gives 2-D hull vertices counter-clockwise
         if signed_area(poly) < 0:
             poly = poly[::-1]
         poly = _clean(poly, _MIN_EDGE_REL * span)
         area = signed_area(poly - poly.mean(axis=0))  # about a local origin, see below
         if not area > 1e-12 * span * span:
-            raise ValueError(f"the shape has zero area ({area:.3g} m^2): points are (nearly) "
-                             "collinear")
+            raise ValueError(
+                f"the shape has zero area ({area:.3g} m^2): points are (nearly) collinear"
+            )
         if strict:
             uniq = np.unique(pts, axis=0)
             if len(uniq) != len(pts) or len(poly) != len(pts) or not _is_convex_polygon(pts):
                 raise ValueError(
                     "strict=True: the vertices do not form a strictly convex polygon in the "
-                    f"given order (the convex hull has {len(poly)} of the {len(pts)} points)")
+                    f"given order (the convex hull has {len(poly)} of the {len(pts)} points)"
+                )
         # The centroid formula is taken about a local origin (the vertex mean): in absolute
         # coordinates far from the world origin its cross products lose every digit.
         origin = poly.mean(axis=0)
@@ -251,17 +257,30 @@ class ConvexShape:
             return a
 
         values = {
-            "vertices": frozen(poly), "finger_radius": r, "centroid": frozen(centroid),
+            "vertices": frozen(poly),
+            "finger_radius": r,
+            "centroid": frozen(centroid),
             "area": float(area),
             "diameter": float(np.max(np.linalg.norm(poly[:, None] - poly[None], axis=-1))),
             # internal: the evaluator's and the planner's kernels read these by name
             "_kernel_tables": KernelTables(
-                r=r, obj_vertices=frozen(local), obj_normals=frozen(on), obj_offsets=frozen(oh),
-                obj_diff_normals=frozen(odn), obj_diff_offsets=frozen(odw),
-                obj_diff_vertices=frozen(odv), eval_vertices=frozen(ev), eval_normals=frozen(n),
-                eval_offsets=frozen(h), eval_angles=frozen(ang), diff_vertices=frozen(dv),
-                diff_i=frozen(di), diff_j=frozen(dj), diff_normals=frozen(dn),
-                diff_offsets=frozen(dw)),
+                r=r,
+                obj_vertices=frozen(local),
+                obj_normals=frozen(on),
+                obj_offsets=frozen(oh),
+                obj_diff_normals=frozen(odn),
+                obj_diff_offsets=frozen(odw),
+                obj_diff_vertices=frozen(odv),
+                eval_vertices=frozen(ev),
+                eval_normals=frozen(n),
+                eval_offsets=frozen(h),
+                eval_angles=frozen(ang),
+                diff_vertices=frozen(dv),
+                diff_i=frozen(di),
+                diff_j=frozen(dj),
+                diff_normals=frozen(dn),
+                diff_offsets=frozen(dw),
+            ),
         }
         for key, val in values.items():
             object.__setattr__(self, key, val)
@@ -290,12 +309,16 @@ class ConvexShape:
         """The same object rotated by ``angle_rad`` about the world origin, then translated."""
         c, s = np.cos(angle_rad), np.sin(angle_rad)
         rot = np.array([[c, -s], [s, c]])
-        return ConvexShape(self.vertices @ rot.T + np.asarray(translation, dtype=float),
-                           finger_radius=self.finger_radius)
+        return ConvexShape(
+            self.vertices @ rot.T + np.asarray(translation, dtype=float),
+            finger_radius=self.finger_radius,
+        )
 
     def __repr__(self) -> str:
-        return (f"ConvexShape({self.n_vertices} vertices, area={self.area:.4g} m^2, "
-                f"finger_radius={self.finger_radius:g} m)")
+        return (
+            f"ConvexShape({self.n_vertices} vertices, area={self.area:.4g} m^2, "
+            f"finger_radius={self.finger_radius:g} m)"
+        )
 
 
 def check_shape(shape) -> ConvexShape:
@@ -308,6 +331,8 @@ def check_shape(shape) -> ConvexShape:
     ValueError: shape must be an analytic.ConvexShape, got list; build one with ...
     """
     if not isinstance(shape, ConvexShape):
-        raise ValueError(f"shape must be an analytic.ConvexShape, got {type(shape).__name__}; "
-                         "build one with ConvexShape(vertices)")
+        raise ValueError(
+            f"shape must be an analytic.ConvexShape, got {type(shape).__name__}; "
+            "build one with ConvexShape(vertices)"
+        )
     return shape

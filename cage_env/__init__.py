@@ -36,9 +36,11 @@ from .errors import GLBackendError  # noqa: E402
 try:
     import mujoco as _mujoco  # noqa: E402, F401  (imports its GL backend)
 except Exception as _err:  # e.g. MUJOCO_GL=osmesa without libOSMesa
-    raise GLBackendError(f"importing mujoco failed with MUJOCO_GL="
-                         f"{os.environ.get('MUJOCO_GL')!r}: {type(_err).__name__}: {_err}. "
-                         f"{_HINT}") from _err
+    raise GLBackendError(
+        f"importing mujoco failed with MUJOCO_GL="
+        f"{os.environ.get('MUJOCO_GL')!r}: {type(_err).__name__}: {_err}. "
+        f"{_HINT}"
+    ) from _err
 
 import gymnasium as _gym  # noqa: E402
 
@@ -79,6 +81,9 @@ __all__ += ["DummyStepWarning", "ThreeFingerCageVectorEnv", "as_sb3_vec_env"]
 # Gymnasium sync/async vector env with next-step autoreset; vector_entry_point: the native
 # same-step vector env, what gym.make_vec("ThreeFingerCage-v0", num_envs=K) builds.
 if ENV_ID not in _gym.registry:
-    _gym.register(id=ENV_ID, entry_point="cage_env.vector:make_env",
-                  vector_entry_point="cage_env.vector:ThreeFingerCageVectorEnv",
-                  nondeterministic=False)
+    _gym.register(
+        id=ENV_ID,
+        entry_point="cage_env.vector:make_env",
+        vector_entry_point="cage_env.vector:ThreeFingerCageVectorEnv",
+        nondeterministic=False,
+    )

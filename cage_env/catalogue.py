@@ -87,12 +87,16 @@ def load_table(path: Path) -> dict[str, float]:
         data = json.loads(path.read_text())
         table = {str(k): float(v) for k, v in data["robustness"].items()}
     except (ValueError, KeyError, TypeError, AttributeError) as err:
-        raise ValueError(f"{path} is not a robustness table ({type(err).__name__}: {err}); "
-                         "rebuild it with `python -m experiments.object_sets`") from None
+        raise ValueError(
+            f"{path} is not a robustness table ({type(err).__name__}: {err}); "
+            "rebuild it with `python -m experiments.object_sets`"
+        ) from None
     bad = [k for k, v in table.items() if not 0.0 <= v <= 1.0]
     if bad:
-        raise ValueError(f"{path} holds robustness values outside [0, 1] (keys {bad[:3]}); "
-                         "rebuild it with `python -m experiments.object_sets`")
+        raise ValueError(
+            f"{path} holds robustness values outside [0, 1] (keys {bad[:3]}); "
+            "rebuild it with `python -m experiments.object_sets`"
+        )
     return table
 
 
@@ -107,13 +111,19 @@ def compute_robustness(polygon: np.ndarray, finger_radius_m: float) -> float:
 
     poly = np.asarray(polygon, dtype=np.float64)
     cloud = boundary_cloud(poly, max(CLOUD_POINTS, len(poly)))
-    plan = plan_cage(cloud, objective="robust", sigma=ROBUSTNESS_SIGMA_M,
-                     finger_radius=float(finger_radius_m), seed=0)
+    plan = plan_cage(
+        cloud,
+        objective="robust",
+        sigma=ROBUSTNESS_SIGMA_M,
+        finger_radius=float(finger_radius_m),
+        seed=0,
+    )
     return float(plan.robustness)
 
 
-def achievable_robustness(polygon: np.ndarray,
-                          finger_radius_m: float = DEFAULT_FINGER_RADIUS_M) -> float:
+def achievable_robustness(
+    polygon: np.ndarray, finger_radius_m: float = DEFAULT_FINGER_RADIUS_M
+) -> float:
     """Achievable robustness in [0, 1] of the outline ``polygon (N, 2)`` (metres, any frame:
     the value is invariant under rigid motions up to Monte-Carlo noise, but the table is keyed
     by the object-frame outline), from the table when it is there."""

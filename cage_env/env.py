@@ -164,30 +164,59 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
 
     metadata = {"render_modes": ["rgb_array", "depth_array"], "render_fps": 2}
 
-    def __init__(self, *, object_set: str = "train", object_pool_size: int | None = 1000,
-                 object_seed: int = 0, obs_mode: str = "uint8", width: int = 64,
-                 height: int = 64, fov_y_rad: float = float(np.deg2rad(45.0)),
-                 camera_height_m: float = 0.5, camera_target_xy=(0.0, 0.0),
-                 camera_tilt_rad=(0.0, 0.0),
-                 sensor_noise="kinect", height_range_m=DEFAULT_HEIGHT_RANGE_M,
-                 finger_radius_m: float = DEFAULT_FINGER_RADIUS_M, reward_mode: str = "score",
-                 success_bonus: float = 1.0, max_distractors: int = 0,
-                 distractor_prob: float = 0.5, position_jitter_m: float = 0.03,
-                 render_mode: str | None = None, render_size=(256, 256),
-                 depth_supersample: int = 1, robust_sigma_m: float = 0.001,
-                 robust_samples: int = 64) -> None:
+    def __init__(
+        self,
+        *,
+        object_set: str = "train",
+        object_pool_size: int | None = 1000,
+        object_seed: int = 0,
+        obs_mode: str = "uint8",
+        width: int = 64,
+        height: int = 64,
+        fov_y_rad: float = float(np.deg2rad(45.0)),
+        camera_height_m: float = 0.5,
+        camera_target_xy=(0.0, 0.0),
+        camera_tilt_rad=(0.0, 0.0),
+        sensor_noise="kinect",
+        height_range_m=DEFAULT_HEIGHT_RANGE_M,
+        finger_radius_m: float = DEFAULT_FINGER_RADIUS_M,
+        reward_mode: str = "score",
+        success_bonus: float = 1.0,
+        max_distractors: int = 0,
+        distractor_prob: float = 0.5,
+        position_jitter_m: float = 0.03,
+        render_mode: str | None = None,
+        render_size=(256, 256),
+        depth_supersample: int = 1,
+        robust_sigma_m: float = 0.001,
+        robust_samples: int = 64,
+    ) -> None:
         EzPickle.__init__(
-            self, object_set=object_set, object_pool_size=object_pool_size,
-            object_seed=object_seed, obs_mode=obs_mode, width=width, height=height,
-            fov_y_rad=fov_y_rad, camera_height_m=camera_height_m,
-            camera_target_xy=camera_target_xy, camera_tilt_rad=camera_tilt_rad,
-            sensor_noise=sensor_noise, height_range_m=height_range_m,
-            finger_radius_m=finger_radius_m, reward_mode=reward_mode,
-            success_bonus=success_bonus, max_distractors=max_distractors,
-            distractor_prob=distractor_prob, position_jitter_m=position_jitter_m,
-            render_mode=render_mode, render_size=render_size,
-            depth_supersample=depth_supersample, robust_sigma_m=robust_sigma_m,
-            robust_samples=robust_samples)
+            self,
+            object_set=object_set,
+            object_pool_size=object_pool_size,
+            object_seed=object_seed,
+            obs_mode=obs_mode,
+            width=width,
+            height=height,
+            fov_y_rad=fov_y_rad,
+            camera_height_m=camera_height_m,
+            camera_target_xy=camera_target_xy,
+            camera_tilt_rad=camera_tilt_rad,
+            sensor_noise=sensor_noise,
+            height_range_m=height_range_m,
+            finger_radius_m=finger_radius_m,
+            reward_mode=reward_mode,
+            success_bonus=success_bonus,
+            max_distractors=max_distractors,
+            distractor_prob=distractor_prob,
+            position_jitter_m=position_jitter_m,
+            render_mode=render_mode,
+            render_size=render_size,
+            depth_supersample=depth_supersample,
+            robust_sigma_m=robust_sigma_m,
+            robust_samples=robust_samples,
+        )
 
         def is_int(v) -> bool:
             return isinstance(v, numbers.Integral) and not isinstance(v, (bool, np.bool_))
@@ -201,67 +230,99 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
                 return False
 
         def is_pair(v) -> bool:  # two finite real numbers
-            return (not isinstance(v, (str, bytes)) and np.ndim(v) == 1 and len(v) == 2
-                    and all(is_real(x) for x in v))
+            return (
+                not isinstance(v, (str, bytes))
+                and np.ndim(v) == 1
+                and len(v) == 2
+                and all(is_real(x) for x in v)
+            )
 
         for name, v in (("width", width), ("height", height)):
             if not (is_int(v) and 1 <= v <= MAX_IMAGE_SIDE):
-                raise ValueError(f"{name} must be an int number of pixels from 1 to "
-                                 f"{MAX_IMAGE_SIDE}, got {v!r}")
-        if not (is_pair(render_size) and all(is_int(v) and 1 <= v <= MAX_IMAGE_SIDE
-                                             for v in render_size)):
-            raise ValueError(f"render_size must be (width, height), two ints from 1 to "
-                             f"{MAX_IMAGE_SIDE} pixels (the off-screen GL buffer's limit), got "
-                             f"{render_size!r}")
+                raise ValueError(
+                    f"{name} must be an int number of pixels from 1 to {MAX_IMAGE_SIDE}, got {v!r}"
+                )
+        if not (
+            is_pair(render_size)
+            and all(is_int(v) and 1 <= v <= MAX_IMAGE_SIDE for v in render_size)
+        ):
+            raise ValueError(
+                f"render_size must be (width, height), two ints from 1 to "
+                f"{MAX_IMAGE_SIDE} pixels (the off-screen GL buffer's limit), got "
+                f"{render_size!r}"
+            )
         if not (is_real(fov_y_rad) and 0 < fov_y_rad < np.pi):
-            raise ValueError(f"fov_y_rad must be a finite angle in radians in (0, pi), got "
-                             f"{fov_y_rad!r}")
+            raise ValueError(
+                f"fov_y_rad must be a finite angle in radians in (0, pi), got {fov_y_rad!r}"
+            )
         if not (is_real(camera_height_m) and CAM_NEAR_M < camera_height_m < CAM_FAR_M):
-            raise ValueError(f"camera_height_m must be a finite number of metres in "
-                             f"({CAM_NEAR_M}, {CAM_FAR_M}) (the depth camera's clipping "
-                             f"range), got {camera_height_m!r}")
+            raise ValueError(
+                f"camera_height_m must be a finite number of metres in "
+                f"({CAM_NEAR_M}, {CAM_FAR_M}) (the depth camera's clipping "
+                f"range), got {camera_height_m!r}"
+            )
         if not is_pair(camera_target_xy):
-            raise ValueError(f"camera_target_xy must be (x_m, y_m), two finite numbers, got "
-                             f"{camera_target_xy!r}")
+            raise ValueError(
+                f"camera_target_xy must be (x_m, y_m), two finite numbers, got {camera_target_xy!r}"
+            )
         if not (object_pool_size is None or (is_int(object_pool_size) and object_pool_size >= 1)):
-            raise ValueError(f"object_pool_size must be None or an int >= 1, got "
-                             f"{object_pool_size!r}")
+            raise ValueError(
+                f"object_pool_size must be None or an int >= 1, got {object_pool_size!r}"
+            )
         if not (is_int(object_seed) and object_seed >= 0):
             raise ValueError(f"object_seed must be an int >= 0, got {object_seed!r}")
         if not (is_int(max_distractors) and max_distractors >= 0):
             raise ValueError(f"max_distractors must be an int >= 0, got {max_distractors!r}")
         if not (is_real(distractor_prob) and 0 <= distractor_prob <= 1):
-            raise ValueError(f"distractor_prob must be a number in [0, 1], got "
-                             f"{distractor_prob!r}")
+            raise ValueError(f"distractor_prob must be a number in [0, 1], got {distractor_prob!r}")
         if not (is_real(position_jitter_m) and position_jitter_m >= 0):
-            raise ValueError(f"position_jitter_m must be a finite number of metres >= 0, got "
-                             f"{position_jitter_m!r}")
+            raise ValueError(
+                f"position_jitter_m must be a finite number of metres >= 0, got "
+                f"{position_jitter_m!r}"
+            )
         if not (is_pair(height_range_m) and height_range_m[1] > height_range_m[0]):
-            raise ValueError(f"height_range_m must be (lo, hi), two finite numbers of metres "
-                             f"with hi > lo, got {height_range_m!r}")
+            raise ValueError(
+                f"height_range_m must be (lo, hi), two finite numbers of metres "
+                f"with hi > lo, got {height_range_m!r}"
+            )
         if not (is_real(finger_radius_m) and 0 <= finger_radius_m < 0.05):
-            raise ValueError(f"finger_radius_m must be a number of metres in [0, 0.05), got "
-                             f"{finger_radius_m!r}")
-        if (isinstance(depth_supersample, bool)
-                or not isinstance(depth_supersample, (int, np.integer))
-                or not 1 <= depth_supersample <= 8):
-            raise ValueError(f"depth_supersample must be an integer from 1 to 8 (1: no "
-                             f"supersampling), got {depth_supersample!r}")
+            raise ValueError(
+                f"finger_radius_m must be a number of metres in [0, 0.05), got {finger_radius_m!r}"
+            )
+        if (
+            isinstance(depth_supersample, bool)
+            or not isinstance(depth_supersample, (int, np.integer))
+            or not 1 <= depth_supersample <= 8
+        ):
+            raise ValueError(
+                f"depth_supersample must be an integer from 1 to 8 (1: no "
+                f"supersampling), got {depth_supersample!r}"
+            )
         if obs_mode not in ("uint8", "depth_m"):
             raise ValueError(f"obs_mode must be 'uint8' or 'depth_m', got {obs_mode!r}")
         if reward_mode not in REWARD_MODES:
             raise ValueError(f"reward_mode must be one of {REWARD_MODES}, got {reward_mode!r}")
-        if not (isinstance(robust_sigma_m, (int, float, np.floating))
-                and np.isfinite(robust_sigma_m) and 0 < robust_sigma_m < 0.05):
-            raise ValueError(f"robust_sigma_m must be a number of metres in (0, 0.05), got "
-                             f"{robust_sigma_m!r}")
-        if (isinstance(robust_samples, bool) or not isinstance(robust_samples, (int, np.integer))
-                or not 1 <= robust_samples <= 4096):
-            raise ValueError(f"robust_samples must be an int from 1 to 4096, got "
-                             f"{robust_samples!r}")
+        if not (
+            isinstance(robust_sigma_m, (int, float, np.floating))
+            and np.isfinite(robust_sigma_m)
+            and 0 < robust_sigma_m < 0.05
+        ):
+            raise ValueError(
+                f"robust_sigma_m must be a number of metres in (0, 0.05), got {robust_sigma_m!r}"
+            )
+        if (
+            isinstance(robust_samples, bool)
+            or not isinstance(robust_samples, (int, np.integer))
+            or not 1 <= robust_samples <= 4096
+        ):
+            raise ValueError(
+                f"robust_samples must be an int from 1 to 4096, got {robust_samples!r}"
+            )
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be None or one of "
-                             f"{self.metadata['render_modes']}, got {render_mode!r}")
+            raise ValueError(
+                f"render_mode must be None or one of "
+                f"{self.metadata['render_modes']}, got {render_mode!r}"
+            )
         if isinstance(sensor_noise, str):
             sensor_noise = SensorConfig.preset(sensor_noise)
         if not isinstance(sensor_noise, SensorConfig):
@@ -276,8 +337,9 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
         self.robust_sigma_m = float(robust_sigma_m)
         self.robust_samples = int(robust_samples)
         self._errors = None  # (robust_samples, 3, 2) metres, this episode's finger errors
-        if not (isinstance(success_bonus, (int, float, np.floating))
-                and np.isfinite(success_bonus)):
+        if not (
+            isinstance(success_bonus, (int, float, np.floating)) and np.isfinite(success_bonus)
+        ):
             raise ValueError(f"success_bonus must be a finite number, got {success_bonus!r}")
         self.success_bonus = float(success_bonus)
         self.max_distractors = int(max_distractors)
@@ -285,17 +347,23 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
         self.position_jitter_m = float(position_jitter_m)
         self.object_set = object_set
         self._sampler = ObjectSampler(object_set, object_pool_size, object_seed)
-        self._nominal = dict(width=int(width), height=int(height), fov_y_rad=float(fov_y_rad),
-                             height_m=float(camera_height_m),
-                             target_xy=(float(camera_target_xy[0]), float(camera_target_xy[1])))
+        self._nominal = dict(
+            width=int(width),
+            height=int(height),
+            fov_y_rad=float(fov_y_rad),
+            height_m=float(camera_height_m),
+            target_xy=(float(camera_target_xy[0]), float(camera_target_xy[1])),
+        )
         tilt = np.asarray(camera_tilt_rad, dtype=float)
         if tilt.shape != (2,) or not np.all(np.abs(tilt) < np.deg2rad(30)):
-            raise ValueError(f"camera_tilt_rad must be two angles below 30 degrees, got "
-                             f"{camera_tilt_rad!r}")
+            raise ValueError(
+                f"camera_tilt_rad must be two angles below 30 degrees, got {camera_tilt_rad!r}"
+            )
         self._tilt = (float(tilt[0]), float(tilt[1]))
         # Validates the camera arguments; the nominal camera (no random jitter).
-        self._camera = Camera.look_down(**self._nominal, tilt_x_rad=self._tilt[0],
-                                        tilt_y_rad=self._tilt[1])
+        self._camera = Camera.look_down(
+            **self._nominal, tilt_x_rad=self._tilt[0], tilt_y_rad=self._tilt[1]
+        )
         # Objects known in advance become static meshes: the catalogue, the paper objects and
         # the reference shapes (see cage_env.scene).
         known = [named_object(n) for n in valid_object_names() if n not in FAMILY_NAMES]
@@ -303,13 +371,18 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
             known += [self._sampler.pool_entry(i) for i in range(self._sampler.pool_size)]
         self._static_objects = known
         self._static_index = {_object_key(o): i for i, o in enumerate(known)}
-        self._scene = CageScene(finger_radius_m=self.finger_radius_m, obs_size=(width, height),
-                                render_size=render_size, max_distractors=self.max_distractors,
-                                depth_supersample=int(depth_supersample),
-                                static_prisms=[(o.polygon, o.height_m) for o in known])
+        self._scene = CageScene(
+            finger_radius_m=self.finger_radius_m,
+            obs_size=(width, height),
+            render_size=render_size,
+            max_distractors=self.max_distractors,
+            depth_supersample=int(depth_supersample),
+            static_prisms=[(o.polygon, o.height_m) for o in known],
+        )
         top = Camera.look_down(**self._nominal).table_footprint()  # what an untilted camera sees
-        self._scene.set_top_view(self._nominal["target_xy"], float(np.ptp(top[:, 1])),
-                                 self._nominal["height_m"])
+        self._scene.set_top_view(
+            self._nominal["target_xy"], float(np.ptp(top[:, 1])), self._nominal["height_m"]
+        )
         self.action_space = spaces.Box(-1.0, 1.0, (6,), np.float32)
         if obs_mode == "uint8":
             self.observation_space = spaces.Box(0, 255, (height, width, 1), np.uint8)
@@ -381,8 +454,10 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         if options is not None and not isinstance(options, Mapping):
-            raise ValueError(f"options must be a dict (keys {_OPTION_KEYS}) or None, got "
-                             f"{type(options).__name__} {options!r}")
+            raise ValueError(
+                f"options must be a dict (keys {_OPTION_KEYS}) or None, got "
+                f"{type(options).__name__} {options!r}"
+            )
         options = {} if options is None else options
         unknown = set(options) - set(_OPTION_KEYS)
         if unknown:
@@ -397,12 +472,14 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
         distractors = sample_distractors(poly, present, rng) if present else []
         tx, ty, dh = self.sensor.sample_camera_jitter(rng)
         nominal = dict(self._nominal, height_m=self._nominal["height_m"] + dh)
-        self._camera = Camera.look_down(**nominal, tilt_x_rad=self._tilt[0] + tx,
-                                        tilt_y_rad=self._tilt[1] + ty)
+        self._camera = Camera.look_down(
+            **nominal, tilt_x_rad=self._tilt[0] + tx, tilt_y_rad=self._tilt[1] + ty
+        )
 
         scene = self._scene
-        scene.set_target(obj.polygon, obj.height_m, pose,
-                         static_index=self._static_index.get(_object_key(obj)))
+        scene.set_target(
+            obj.polygon, obj.height_m, pose, static_index=self._static_index.get(_object_key(obj))
+        )
         scene.set_distractors(distractors)
         scene.set_fingers(None)
         scene.set_camera(self._camera)
@@ -507,11 +584,18 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
         if self.reward_mode == "robust":
             from analytic.robust import robust_success_batch
 
-            robust = float(robust_success_batch(self._shape(self._obj), local[None],
-                                                self.robust_sigma_m, errors=self._errors)[0])
-        terms = reward_terms(ev, scale_m=float(np.sqrt(self._obj.area_m2)),
-                             success_bonus=self.success_bonus, oracle_margin=oracle,
-                             robust_success=robust)
+            robust = float(
+                robust_success_batch(
+                    self._shape(self._obj), local[None], self.robust_sigma_m, errors=self._errors
+                )[0]
+            )
+        terms = reward_terms(
+            ev,
+            scale_m=float(np.sqrt(self._obj.area_m2)),
+            success_bonus=self.success_bonus,
+            oracle_margin=oracle,
+            robust_success=robust,
+        )
         self._result = (fingers, ev)
         info = {
             "object_polygon": self._ring.copy(),
@@ -530,8 +614,9 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
             "reason": str(ev.reason),
             # nan (not a translational cage) becomes 0: infos hold no nan, so that equal
             # episodes give equal infos.
-            "rotation_range": np.nan_to_num(np.array(ev.rotation_range, dtype=np.float64),
-                                            nan=0.0, posinf=np.inf),
+            "rotation_range": np.nan_to_num(
+                np.array(ev.rotation_range, dtype=np.float64), nan=0.0, posinf=np.inf
+            ),
             "action_clipped": clipped,
             **terms.as_info(),
         }
@@ -552,8 +637,10 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
 
     def render(self):
         if self.render_mode is None:
-            gym.logger.warn("render() called without a render_mode; pass render_mode="
-                            "'rgb_array' or 'depth_array' to the constructor")
+            gym.logger.warn(
+                "render() called without a render_mode; pass render_mode="
+                "'rgb_array' or 'depth_array' to the constructor"
+            )
             return None
         if self._obj is None:
             raise RuntimeError("call reset() before render()")

@@ -227,8 +227,11 @@ def _triangle(rng, split):
     b = _uniform(rng, (a_min, rest - a_min))  # both other angles >= a_min
     angles = rng.permutation(np.array([a_min, b, rest - b]))
     d = _size(rng, split)
-    return "triangle", shapes.triangle_from_angles(angles, d), (("min_angle_rad", a_min),
-                                                                 ("diameter_m", d))
+    return (
+        "triangle",
+        shapes.triangle_from_angles(angles, d),
+        (("min_angle_rad", a_min), ("diameter_m", d)),
+    )
 
 
 def _ellipse(rng, split):
@@ -245,8 +248,11 @@ def _rounded_rect(rng, split):
     aspect = _uniform(rng, aspect_range)
     poly = shapes.rounded_rectangle(aspect, 1.0, frac * 0.5)
     d = _size(rng, split)
-    return "rounded_rect", poly * (d / shapes.diameter(poly)), (
-        ("corner_fraction", frac), ("aspect", aspect), ("diameter_m", d))
+    return (
+        "rounded_rect",
+        poly * (d / shapes.diameter(poly)),
+        (("corner_fraction", frac), ("aspect", aspect), ("diameter_m", d)),
+    )
 
 
 def _egg(rng, split):
@@ -282,8 +288,10 @@ def draw_family(family: str, split: str, rng: np.random.Generator) -> ConvexObje
     if split not in _SPLITS:
         raise ValueError(f"split must be one of {_SPLITS}, got {split!r}")
     if family not in OBJECT_SETS[split]:
-        raise ValueError(f"family {family!r} is not in the {split!r} set "
-                         f"(which has {', '.join(OBJECT_SETS[split])})")
+        raise ValueError(
+            f"family {family!r} is not in the {split!r} set "
+            f"(which has {', '.join(OBJECT_SETS[split])})"
+        )
     name, poly, params = _FAMILIES[family](rng, split)
     height = _uniform(rng, PRISM_HEIGHT_RANGE_M)
     return ConvexObject(name, family, poly, height, params, True)
@@ -292,9 +300,20 @@ def draw_family(family: str, split: str, rng: np.random.Generator) -> ConvexObje
 # ---------------------------------------------------------------------------- named objects
 def _chamfered_box(w, h, c):
     x, y = 0.5 * w, 0.5 * h
-    return shapes.centred_ccw(np.array([
-        [x, -y + c], [x, y - c], [x - c, y], [-x + c, y],
-        [-x, y - c], [-x, -y + c], [-x + c, -y], [x - c, -y]]))
+    return shapes.centred_ccw(
+        np.array(
+            [
+                [x, -y + c],
+                [x, y - c],
+                [x - c, y],
+                [-x + c, y],
+                [-x, y - c],
+                [-x, -y + c],
+                [-x + c, -y],
+                [x - c, -y],
+            ]
+        )
+    )
 
 
 def _paper_objects():
@@ -319,10 +338,16 @@ _REFERENCE = {
     "disc": (shapes.ellipse(0.05, 0.05), 0.03, True),
     "equilateral_triangle": (shapes.triangle_from_angles([np.pi / 3] * 3, 0.12), 0.03, True),
     "square": (shapes.regular_polygon(4, 0.05 * np.sqrt(2)), 0.03, False),
-    "rectangle": (shapes.centred_ccw(np.array([[0, 0], [0.12, 0], [0.12, 0.06], [0, 0.06]])),
-                  0.03, False),
-    "parallelogram": (shapes.centred_ccw(np.array([[0, 0], [0.1, 0], [0.13, 0.06], [0.03, 0.06]])),
-                      0.03, False),
+    "rectangle": (
+        shapes.centred_ccw(np.array([[0, 0], [0.12, 0], [0.12, 0.06], [0, 0.06]])),
+        0.03,
+        False,
+    ),
+    "parallelogram": (
+        shapes.centred_ccw(np.array([[0, 0], [0.1, 0], [0.13, 0.06], [0.03, 0.06]])),
+        0.03,
+        False,
+    ),
 }
 
 
@@ -341,8 +366,9 @@ def valid_object_names() -> list[str]:
     return sorted(set(PAPER_OBJECTS) | set(_REFERENCE) | set(_FAMILIES))
 
 
-def named_object(name: str, rng: np.random.Generator | None = None,
-                 split: str = "train") -> ConvexObject:
+def named_object(
+    name: str, rng: np.random.Generator | None = None, split: str = "train"
+) -> ConvexObject:
     """The object called ``name``. A family name draws a random member (needs ``rng``) from
     the ``split`` ranges, or from the first split that has the family (the stick is only in
     ``"hard"``); such a draw is not filtered by robustness."""
@@ -381,12 +407,14 @@ class ObjectSampler:
     _SET_IDS = {"train": 0, "test": 1, "hard": 2}
     MAX_DRAWS = 200  # per catalogue entry, before giving up (never reached by the defaults)
 
-    def __init__(self, object_set: str = "train", pool_size: int | None = None,
-                 pool_seed: int = 0) -> None:
+    def __init__(
+        self, object_set: str = "train", pool_size: int | None = None, pool_seed: int = 0
+    ) -> None:
         if object_set not in OBJECT_SETS:
             raise ValueError(f"object_set must be one of {sorted(OBJECT_SETS)}, got {object_set!r}")
-        if pool_size is not None and (isinstance(pool_size, bool) or int(pool_size) != pool_size
-                                      or pool_size < 1):
+        if pool_size is not None and (
+            isinstance(pool_size, bool) or int(pool_size) != pool_size or pool_size < 1
+        ):
             raise ValueError(f"pool_size must be None or a positive int, got {pool_size!r}")
         self.object_set = object_set
         self.pool_size = None if pool_size is None else int(pool_size)
@@ -411,8 +439,10 @@ class ObjectSampler:
             self.draws.append((obj.family, r, r >= ROBUSTNESS_BAR))
             if (r >= ROBUSTNESS_BAR) == want_robust:
                 return obj
-        raise RuntimeError(f"no draw of the {self.object_set!r} set met its robustness bar "
-                           f"({ROBUSTNESS_BAR}) in {self.MAX_DRAWS} tries")
+        raise RuntimeError(
+            f"no draw of the {self.object_set!r} set met its robustness bar "
+            f"({ROBUSTNESS_BAR}) in {self.MAX_DRAWS} tries"
+        )
 
     def pool_entry(self, i: int) -> ConvexObject:
         """Catalogue entry ``i`` (memoised)."""
@@ -420,8 +450,9 @@ class ObjectSampler:
         if obj is None:
             set_id = self._SET_IDS[self.object_set]
             obj = self._fresh(np.random.default_rng([self.pool_seed, set_id, int(i)]))
-            obj = ConvexObject(f"{obj.name}#{i}", obj.family, obj.polygon, obj.height_m,
-                               obj.params, obj.cageable)
+            obj = ConvexObject(
+                f"{obj.name}#{i}", obj.family, obj.polygon, obj.height_m, obj.params, obj.cageable
+            )
             self._pool[i] = obj
         return obj
 

@@ -39,6 +39,7 @@ MAX_IMAGE_SIDE = 4096
 _LIVE: weakref.WeakSet = weakref.WeakSet()
 _STATE = {"we_opened_egl_display": False}
 
+
 class GLRenderer:
     """Renders one ``MjModel``/``MjData`` from its fixed cameras, off screen.
 
@@ -77,18 +78,22 @@ class GLRenderer:
         try:
             from mujoco import gl_context
         except Exception as err:  # pragma: no cover - depends on the system
-            raise GLBackendError(f"could not import MuJoCo's GL backend (MUJOCO_GL={backend!r}): "
-                                 f"{err}. {_INSTALL_HINT}") from err
+            raise GLBackendError(
+                f"could not import MuJoCo's GL backend (MUJOCO_GL={backend!r}): "
+                f"{err}. {_INSTALL_HINT}"
+            ) from err
         cls = getattr(gl_context, "GLContext", None)
         if cls is None:
-            raise GLBackendError(f"MuJoCo has no GL backend (MUJOCO_GL={backend!r}). "
-                                 f"{_INSTALL_HINT}")
+            raise GLBackendError(
+                f"MuJoCo has no GL backend (MUJOCO_GL={backend!r}). {_INSTALL_HINT}"
+            )
         chosen = getattr(cls, "__module__", "")
         if backend.lower() == "egl" and "egl" not in chosen:
             raise GLBackendError(
                 f"MUJOCO_GL={backend!r} but MuJoCo picked the {chosen!r} backend: mujoco was "
                 f"imported before MUJOCO_GL was set. Set MUJOCO_GL=egl in the environment, or "
-                f"import cage_env before mujoco. {_INSTALL_HINT}")
+                f"import cage_env before mujoco. {_INSTALL_HINT}"
+            )
         egl = sys.modules.get("mujoco.egl")
         display_was_open = egl is not None and getattr(egl, "EGL_DISPLAY", None) is not None
         w, h = self._model.vis.global_.offwidth, self._model.vis.global_.offheight
@@ -97,9 +102,11 @@ class GLRenderer:
             gl.make_current()
             con = mujoco.MjrContext(self._model, mujoco.mjtFontScale.mjFONTSCALE_150)
         except Exception as err:
-            raise GLBackendError(f"could not create an OpenGL context for MuJoCo "
-                                 f"(MUJOCO_GL={backend!r}): {type(err).__name__}: {err}. "
-                                 f"{_INSTALL_HINT}") from err
+            raise GLBackendError(
+                f"could not create an OpenGL context for MuJoCo "
+                f"(MUJOCO_GL={backend!r}): {type(err).__name__}: {err}. "
+                f"{_INSTALL_HINT}"
+            ) from err
         egl = sys.modules.get("mujoco.egl")
         if not display_was_open and egl is not None and getattr(egl, "EGL_DISPLAY", None):
             _STATE["we_opened_egl_display"] = True
@@ -136,9 +143,11 @@ class GLRenderer:
             pass
 
     def __reduce_ex__(self, protocol):
-        raise TypeError("a GLRenderer holds a GL context and cannot be copied or pickled; copy "
-                        "or pickle the ThreeFingerCageEnv instead (it is rebuilt from its "
-                        "constructor arguments)")
+        raise TypeError(
+            "a GLRenderer holds a GL context and cannot be copied or pickled; copy "
+            "or pickle the ThreeFingerCageEnv instead (it is rebuilt from its "
+            "constructor arguments)"
+        )
 
     def upload_mesh(self, mesh_id: int) -> None:
         """Send ``model.mesh_vert``/``mesh_normal`` of one mesh to the GPU. Without a context
@@ -151,12 +160,15 @@ class GLRenderer:
     def _render(self, data: mujoco.MjData, cam_id: int, width: int, height: int, depth: bool):
         m = self._model
         if width > m.vis.global_.offwidth or height > m.vis.global_.offheight:
-            raise ValueError(f"image {width}x{height} exceeds the off-screen buffer "
-                             f"{m.vis.global_.offwidth}x{m.vis.global_.offheight}")
+            raise ValueError(
+                f"image {width}x{height} exceeds the off-screen buffer "
+                f"{m.vis.global_.offwidth}x{m.vis.global_.offheight}"
+            )
         self._ensure_context()
         self._cam.fixedcamid = cam_id
-        mujoco.mjv_updateScene(m, data, self._option, None, self._cam,
-                               mujoco.mjtCatBit.mjCAT_ALL, self._scene)
+        mujoco.mjv_updateScene(
+            m, data, self._option, None, self._cam, mujoco.mjtCatBit.mjCAT_ALL, self._scene
+        )
         self._scene.flags[mujoco.mjtRndFlag.mjRND_SEGMENT] = depth
         self._scene.flags[mujoco.mjtRndFlag.mjRND_IDCOLOR] = depth
         self._scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = not depth
@@ -165,8 +177,10 @@ class GLRenderer:
         key = (width, height, depth)
         buf = self._buffers.get(key)
         if buf is None:
-            buf = np.empty((height, width) if depth else (height, width, 3),
-                           dtype=np.float32 if depth else np.uint8)
+            buf = np.empty(
+                (height, width) if depth else (height, width, 3),
+                dtype=np.float32 if depth else np.uint8,
+            )
             self._buffers[key] = buf
         if depth:
             mujoco.mjr_readPixels(None, buf, rect, self._con)

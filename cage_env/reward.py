@@ -78,9 +78,14 @@ class RewardTerms:
         }
 
 
-def reward_terms(ev, *, scale_m: float, success_bonus: float = 1.0,
-                 oracle_margin: float | None = None,
-                 robust_success: float | None = None) -> RewardTerms:
+def reward_terms(
+    ev,
+    *,
+    scale_m: float,
+    success_bonus: float = 1.0,
+    oracle_margin: float | None = None,
+    robust_success: float | None = None,
+) -> RewardTerms:
     """Terms for a :class:`analytic.CageEvaluation` ``ev`` on an object of size ``scale_m``
     (``sqrt(area)``, metres); ``oracle_margin`` switches the margin term to the ratio;
     ``robust_success`` (in [0, 1]) replaces the binary success term by

@@ -131,12 +131,22 @@ def _circle(n: int) -> np.ndarray:
 
 def _image_size(name: str, size) -> tuple[int, int]:
     """``(width, height)`` as two ints from 1 to ``MAX_IMAGE_SIDE``, or a ``ValueError``."""
-    ok = (not isinstance(size, (str, bytes)) and np.ndim(size) == 1 and len(size) == 2
-          and all(isinstance(v, (int, np.integer)) and not isinstance(v, (bool, np.bool_))
-                  and 1 <= v <= MAX_IMAGE_SIDE for v in size))
+    ok = (
+        not isinstance(size, (str, bytes))
+        and np.ndim(size) == 1
+        and len(size) == 2
+        and all(
+            isinstance(v, (int, np.integer))
+            and not isinstance(v, (bool, np.bool_))
+            and 1 <= v <= MAX_IMAGE_SIDE
+            for v in size
+        )
+    )
     if not ok:
-        raise ValueError(f"{name} must be (width, height), two ints from 1 to {MAX_IMAGE_SIDE} "
-                         f"pixels (the off-screen GL buffer's limit), got {size!r}")
+        raise ValueError(
+            f"{name} must be (width, height), two ints from 1 to {MAX_IMAGE_SIDE} "
+            f"pixels (the off-screen GL buffer's limit), got {size!r}"
+        )
     return int(size[0]), int(size[1])
 
 
@@ -162,13 +172,21 @@ class CageScene:
         one ray per pixel centre.
     """
 
-    def __init__(self, *, finger_radius_m: float = 0.005, obs_size=(64, 64),
-                 render_size=(256, 256), max_distractors: int = 0, static_prisms=(),
-                 depth_supersample: int = 1) -> None:
+    def __init__(
+        self,
+        *,
+        finger_radius_m: float = 0.005,
+        obs_size=(64, 64),
+        render_size=(256, 256),
+        max_distractors: int = 0,
+        static_prisms=(),
+        depth_supersample: int = 1,
+    ) -> None:
         k = depth_supersample
         if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 1 <= k <= 8:
-            raise ValueError(f"depth_supersample must be an integer from 1 to 8 (1: no "
-                             f"supersampling), got {k!r}")
+            raise ValueError(
+                f"depth_supersample must be an integer from 1 to 8 (1: no supersampling), got {k!r}"
+            )
         self.depth_supersample = int(k)
         self.obs_size = _image_size("obs_size", obs_size)
         self.render_size = _image_size("render_size", render_size)
@@ -181,11 +199,14 @@ class CageScene:
                 f"the off-screen buffer, max(depth_supersample * obs_size, render_size) = "
                 f"{off_w} x {off_h} pixels, exceeds {MAX_IMAGE_SIDE} per side; lower "
                 f"depth_supersample ({self.depth_supersample}), obs_size {self.obs_size} or "
-                f"render_size {self.render_size}")
+                f"render_size {self.render_size}"
+            )
         # (name, outline, height, material): dynamic target, distractors, then static meshes.
         prisms = [("target", _circle(RING), 0.03, "target")]
-        prisms += [(f"distractor{k}", _circle(DISTRACTOR_RING), 0.03, "distractor")
-                   for k in range(self.max_distractors)]
+        prisms += [
+            (f"distractor{k}", _circle(DISTRACTOR_RING), 0.03, "distractor")
+            for k in range(self.max_distractors)
+        ]
         self._n_static = len(static_prisms)
         for k, (outline, height) in enumerate(static_prisms):
             outline = np.asarray(outline, dtype=float)
@@ -193,14 +214,19 @@ class CageScene:
                 raise ValueError(f"objects may have at most {RING} vertices, got {len(outline)}")
             prisms.append((f"static{k}", outline, float(height), "target"))
         meshes = "".join(_mesh_xml(name, ring, h) for name, ring, h, _ in prisms)
-        geoms = "".join(f'<geom name="{name}" type="mesh" mesh="{name}" material="{mat}" '
-                        f'group="{_HIDDEN_GROUP}"/>' for name, _, _, mat in prisms)
+        geoms = "".join(
+            f'<geom name="{name}" type="mesh" mesh="{name}" material="{mat}" '
+            f'group="{_HIDDEN_GROUP}"/>'
+            for name, _, _, mat in prisms
+        )
         half = 0.5 * FINGER_LENGTH_M
         visual_r = max(self.finger_radius_m, 0.001)  # point fingers are drawn 1 mm thick
         fingers = "".join(
             f'<body name="finger{i}" mocap="true" pos="{100 + i} 0 0">'
             f'<geom name="finger{i}" type="cylinder" size="{visual_r} {half}" '
-            f'pos="0 0 {half}" rgba="0.85 0.85 0.85 1"/></body>' for i in range(3))
+            f'pos="0 0 {half}" rgba="0.85 0.85 0.85 1"/></body>'
+            for i in range(3)
+        )
         xml = f"""
 <mujoco model="three_finger_cage">
   <statistic extent="1" center="0 0 0"/>
@@ -234,26 +260,33 @@ class CageScene:
             gid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, name)
             n = len(ring)
             fa = m.mesh_faceadr[mid]
-            faces = m.mesh_face[fa:fa + m.mesh_facenum[mid]]
-            if (m.mesh_vertnum[mid] != 2 * n or m.mesh_normalnum[mid] != 2 * n
-                    or not np.array_equal(faces, _prism_faces(n))
-                    or not np.array_equal(m.mesh_facenormal[fa:fa + len(faces)], faces)):
-                raise RuntimeError(f"MuJoCo changed the layout of prism mesh {name!r} when "
-                                   "compiling; cage_env cannot rewrite it in place")
+            faces = m.mesh_face[fa : fa + m.mesh_facenum[mid]]
+            if (
+                m.mesh_vertnum[mid] != 2 * n
+                or m.mesh_normalnum[mid] != 2 * n
+                or not np.array_equal(faces, _prism_faces(n))
+                or not np.array_equal(m.mesh_facenormal[fa : fa + len(faces)], faces)
+            ):
+                raise RuntimeError(
+                    f"MuJoCo changed the layout of prism mesh {name!r} when "
+                    "compiling; cage_env cannot rewrite it in place"
+                )
             # Undo MuJoCo's re-centring: vertices in the object frame, geom frame = pose.
             va, na = m.mesh_vertadr[mid], m.mesh_normaladr[mid]
-            m.mesh_vert[va:va + 2 * n] = _prism_vertices(ring, h)
-            m.mesh_normal[na:na + 2 * n] = _prism_normals(n)
+            m.mesh_vert[va : va + 2 * n] = _prism_vertices(ring, h)
+            m.mesh_normal[na : na + 2 * n] = _prism_normals(n)
             m.geom_pos[gid] = _PARKED
             m.geom_quat[gid] = [1.0, 0.0, 0.0, 0.0]
             self._mesh_ids.append(mid)
             self._geom_ids.append(gid)
         self._static0 = 1 + self.max_distractors
         self._shown = 0  # index (into _geom_ids) of the geom now showing the target
-        self.cam_ids = {c: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_CAMERA, c)
-                        for c in ("depth", "top")}
-        self.finger_geom_ids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"finger{i}")
-                                for i in range(3)]
+        self.cam_ids = {
+            c: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_CAMERA, c) for c in ("depth", "top")
+        }
+        self.finger_geom_ids = [
+            mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"finger{i}") for i in range(3)
+        ]
         self.renderer = GLRenderer(m)
         self._dirty = True
 
@@ -274,11 +307,16 @@ class CageScene:
         m, mid = self.model, self._mesh_ids[k]
         n = RING if k == 0 else DISTRACTOR_RING
         a = m.mesh_vertadr[mid]
-        m.mesh_vert[a:a + 2 * n] = _prism_vertices(resample_ring(outline, n), height_m)
+        m.mesh_vert[a : a + 2 * n] = _prism_vertices(resample_ring(outline, n), height_m)
         self.renderer.upload_mesh(mid)
 
-    def set_target(self, outline: np.ndarray | None, height_m: float = 0.0,
-                   pose=(0.0, 0.0, 0.0), static_index: int | None = None) -> None:
+    def set_target(
+        self,
+        outline: np.ndarray | None,
+        height_m: float = 0.0,
+        pose=(0.0, 0.0, 0.0),
+        static_index: int | None = None,
+    ) -> None:
         """Show the target prism at ``pose = (x_m, y_m, theta_rad)``: static mesh
         ``static_index``, or the dynamic mesh rewritten to ``outline (N <= 64, 2)`` (object
         frame, CCW, metres) and ``height_m``."""
@@ -288,8 +326,9 @@ class CageScene:
             self._shown = 0
         else:
             if not 0 <= static_index < self._n_static:
-                raise ValueError(f"static_index must be in [0, {self._n_static}), "
-                                 f"got {static_index}")
+                raise ValueError(
+                    f"static_index must be in [0, {self._n_static}), got {static_index}"
+                )
             self._shown = self._static0 + static_index
         self._place(self._shown, pose)
         self._dirty = True
@@ -327,13 +366,18 @@ class CageScene:
         """
         w, h = self.obs_size if which == "depth" else self.render_size
         if (camera.width, camera.height) != (w, h):
-            raise ValueError(f"camera is {camera.width}x{camera.height}, the {which!r} view "
-                             f"renders {w}x{h}")
+            raise ValueError(
+                f"camera is {camera.width}x{camera.height}, the {which!r} view renders {w}x{h}"
+            )
         tol = 1e-9 * max(w, h, camera.fy)
-        if (abs(camera.fx - camera.fy) > tol or abs(camera.cx - 0.5 * w) > tol
-                or abs(camera.cy - 0.5 * h) > tol):
-            raise ValueError("MuJoCo cameras need fx == fy and the principal point at the "
-                             "image centre")
+        if (
+            abs(camera.fx - camera.fy) > tol
+            or abs(camera.cx - 0.5 * w) > tol
+            or abs(camera.cy - 0.5 * h) > tol
+        ):
+            raise ValueError(
+                "MuJoCo cameras need fx == fy and the principal point at the image centre"
+            )
         cid = self.cam_ids[which]
         xmat = camera.rotation * np.array([1.0, -1.0, -1.0])  # = R @ diag(1, -1, -1)
         quat = np.empty(4)

@@ -62,8 +62,13 @@ class SensorConfig:
     height_jitter_m: float = 0.0  # (metres) camera height jitter, hand-held camera
 
     def __post_init__(self) -> None:
-        for name in ("sigma_base_m", "sigma_quad_per_m", "edge_threshold_m", "tilt_max_rad",
-                     "height_jitter_m"):
+        for name in (
+            "sigma_base_m",
+            "sigma_quad_per_m",
+            "edge_threshold_m",
+            "tilt_max_rad",
+            "height_jitter_m",
+        ):
             v = getattr(self, name)
             if not (np.isfinite(v) and v >= 0):
                 raise ValueError(f"SensorConfig.{name} must be finite and >= 0, got {v}")
@@ -84,8 +89,14 @@ class SensorConfig:
         if name == "kinect":
             return cls()
         if name == "none":
-            return cls(depth_noise=False, quantise=False, edge_dropout_prob=0.0,
-                       random_dropout_prob=0.0, tilt_max_rad=0.0, height_jitter_m=0.0)
+            return cls(
+                depth_noise=False,
+                quantise=False,
+                edge_dropout_prob=0.0,
+                random_dropout_prob=0.0,
+                tilt_max_rad=0.0,
+                height_jitter_m=0.0,
+            )
         raise ValueError(f"sensor_noise must be 'kinect', 'none' or a SensorConfig, got {name!r}")
 
     def with_(self, **changes) -> SensorConfig:
@@ -94,8 +105,9 @@ class SensorConfig:
 
     @property
     def is_ideal(self) -> bool:
-        return not (self.depth_noise or self.quantise or self.edge_dropout_prob
-                    or self.random_dropout_prob)
+        return not (
+            self.depth_noise or self.quantise or self.edge_dropout_prob or self.random_dropout_prob
+        )
 
     def sample_camera_jitter(self, rng: np.random.Generator) -> tuple[float, float, float]:
         """``(tilt_x_rad, tilt_y_rad, dheight_m)`` of one hand-held capture."""
@@ -116,8 +128,9 @@ def _edge_mask(z: np.ndarray, threshold_m: float) -> np.ndarray:
     return m
 
 
-def apply_sensor_noise(depth_m: np.ndarray, cfg: SensorConfig,
-                       rng: np.random.Generator) -> np.ndarray:
+def apply_sensor_noise(
+    depth_m: np.ndarray, cfg: SensorConfig, rng: np.random.Generator
+) -> np.ndarray:
     """Noisy copy (float32, metres, 0 = no reading) of an exact ``(H, W)`` z-depth image.
 
     Draws from ``rng`` only for the enabled effects, in a fixed order.

@@ -73,8 +73,15 @@ import numpy as np
 from analytic import ConvexShape, evaluate, translational_batch
 from analytic.geometry import polygon_mass_moments
 
-__all__ = ["EpisodeResult", "ShakeConfig", "ShakeResult", "ShakingScene", "build_mjcf",
-           "escape_reach", "has_escaped"]
+__all__ = [
+    "EpisodeResult",
+    "ShakeConfig",
+    "ShakeResult",
+    "ShakingScene",
+    "build_mjcf",
+    "escape_reach",
+    "has_escaped",
+]
 
 _STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS.value
 _CONTROL_SPEC = mujoco.mjtState.mjSTATE_CTRL.value | mujoco.mjtState.mjSTATE_EQ_ACTIVE.value
@@ -111,8 +118,16 @@ class ShakeConfig:
     explore: float = 0.0
 
     def __post_init__(self) -> None:
-        positive = ("timestep_s", "episode_s", "pulse_s", "accel_per_size", "angular_accel",
-                    "thickness_m", "finger_half_height_m", "density_kg_m3")
+        positive = (
+            "timestep_s",
+            "episode_s",
+            "pulse_s",
+            "accel_per_size",
+            "angular_accel",
+            "thickness_m",
+            "finger_half_height_m",
+            "density_kg_m3",
+        )
         for name in positive:
             v = getattr(self, name)
             if not (np.isfinite(v) and v > 0):
@@ -126,11 +141,13 @@ class ShakeConfig:
         if self.n_random < 0 or self.n_adversarial < 0 or self.n_random + self.n_adversarial < 1:
             raise ValueError("n_random and n_adversarial must be >= 0 with at least one episode")
         if self.finger_geom not in _FINGER_GEOMS:
-            raise ValueError(f"finger_geom must be one of {_FINGER_GEOMS}, got "
-                             f"{self.finger_geom!r}")
+            raise ValueError(
+                f"finger_geom must be one of {_FINGER_GEOMS}, got {self.finger_geom!r}"
+            )
         if self.finger_half_height_m <= self.thickness_m / 2:
-            raise ValueError("fingers must be taller than the object (finger_half_height_m > "
-                             "thickness_m / 2)")
+            raise ValueError(
+                "fingers must be taller than the object (finger_half_height_m > thickness_m / 2)"
+            )
         if self.pulse_s < self.timestep_s:
             raise ValueError("pulse_s must be at least one timestep")
 
@@ -201,8 +218,9 @@ def _as_fingers(fingers) -> np.ndarray:
     except (TypeError, ValueError) as exc:
         raise ValueError(f"fingers must be a (3, 2) array of numbers: {exc}") from None
     if f.shape != (3, 2) or not np.all(np.isfinite(f)):
-        raise ValueError(f"fingers must be a finite (3, 2) array (world frame, metres), "
-                         f"got shape {f.shape}")
+        raise ValueError(
+            f"fingers must be a finite (3, 2) array (world frame, metres), got shape {f.shape}"
+        )
     return f
 
 
@@ -232,15 +250,17 @@ def build_mjcf(local_vertices, finger_radius_m: float, config: ShakeConfig) -> s
         raise ValueError(f"finger_radius_m must be > 0 metres, got {r}")
     c = config
     if c.finger_geom == "sphere" and r >= c.thickness_m / 2:
-        raise ValueError(f"a sphere finger needs finger_radius_m < thickness_m / 2 "
-                         f"({c.thickness_m / 2} m), got {r}")
+        raise ValueError(
+            f"a sphere finger needs finger_radius_m < thickness_m / 2 "
+            f"({c.thickness_m / 2} m), got {r}"
+        )
     mass, iz = _mass_properties(local, c.thickness_m, c.density_kg_m3)
     if not (mass > 0 and iz > 0):
         raise ValueError("the object polygon must be counter-clockwise with positive area")
     h = c.thickness_m / 2
     verts = " ".join(f"{x:.12g} {y:.12g} {z:.12g}" for z in (-h, h) for x, y in local)
     tc = 2 * c.timestep_s
-    solref, solimp = f'{tc:.6g} 1', '0.99 0.999 0.0001'
+    solref, solimp = f"{tc:.6g} 1", "0.99 0.999 0.0001"
     if c.friction > 0:
         contact = f'condim="3" friction="{c.friction:.6g} 0.005 0.0001"'
     else:
@@ -249,7 +269,9 @@ def build_mjcf(local_vertices, finger_radius_m: float, config: ShakeConfig) -> s
     size = f"{r:.9g}" + ("" if c.finger_geom == "sphere" else f" {c.finger_half_height_m:.9g}")
     fingers = "\n".join(
         f'  <body name="finger{i}" pos="0 0 0"><geom name="finger{i}" type="{c.finger_geom}" '
-        f'size="{size}" contype="0" conaffinity="1" {geom}/></body>' for i in range(3))
+        f'size="{size}" contype="0" conaffinity="1" {geom}/></body>'
+        for i in range(3)
+    )
     lin, ang = mass * c.damping_per_s, iz * c.angular_damping_per_s
     return f"""<mujoco model="shaking">
  <option timestep="{c.timestep_s:.9g}" gravity="0 0 0" integrator="implicitfast"/>
@@ -301,10 +323,12 @@ class ShakingScene:
         # the adversary's view of the object: the true finger radius, or (when soft contacts let
         # a finger sink in, which the evaluator calls invalid) slightly thinner ones
         slacks = [0.0] + [s for s in (1e-5, 5e-5, 2e-4) if s < 0.5 * self.finger_radius_m]
-        self._adv_shapes = [ConvexShape(self.local, finger_radius=self.finger_radius_m - s)
-                            for s in slacks]
+        self._adv_shapes = [
+            ConvexShape(self.local, finger_radius=self.finger_radius_m - s) for s in slacks
+        ]
         base = mujoco.MjModel.from_xml_string(
-            build_mjcf(self.local, self.finger_radius_m, self.config))
+            build_mjcf(self.local, self.finger_radius_m, self.config)
+        )
         base.body_pos[base.body("object").id, :2] = self.centroid
         n_ep = self.config.n_random + self.config.n_adversarial
         self._models = [base] + [copy.copy(base) for _ in range(n_ep - 1)]
@@ -337,13 +361,16 @@ class ShakingScene:
             if side.max() <= 0:
                 dist = float(side.max())
             else:
-                t = np.clip(np.einsum("ij,ij->i", p - self.vertices, e)
-                            / np.einsum("ij,ij->i", e, e), 0, 1)
+                t = np.clip(
+                    np.einsum("ij,ij->i", p - self.vertices, e) / np.einsum("ij,ij->i", e, e), 0, 1
+                )
                 dist = float(np.min(np.linalg.norm(self.vertices + t[:, None] * e - p, axis=1)))
             if dist < self.finger_radius_m - 1e-9:
-                raise ValueError(f"finger {i} penetrates the object by "
-                                 f"{self.finger_radius_m - dist:.3g} m; shake needs a valid "
-                                 "placement")
+                raise ValueError(
+                    f"finger {i} penetrates the object by "
+                    f"{self.finger_radius_m - dist:.3g} m; shake needs a valid "
+                    "placement"
+                )
 
     def shake(self, fingers, rng: np.random.Generator) -> ShakeResult:
         """Shake the object (at its given pose) inside fingers (3, 2) (world frame, metres).
@@ -380,9 +407,14 @@ class ShakingScene:
                     ctrl[row, 0, 3] = 1.0 if lock else 0.0
                 else:
                     ctrl[row, 0, :3] = self._random_pulse(rng)
-            st, sd = self._rollout.rollout([self._models[e] for e in active], [self._data],
-                                           state[active], ctrl, control_spec=_CONTROL_SPEC,
-                                           nstep=steps)
+            st, sd = self._rollout.rollout(
+                [self._models[e] for e in active],
+                [self._data],
+                state[active],
+                ctrl,
+                control_spec=_CONTROL_SPEC,
+                nstep=steps,
+            )
             centre = self.centroid + st[:, :, 1:3]
             dist = np.linalg.norm(centre - g, axis=-1)  # (batch, steps)
             depth = np.where(sd[:, :, 0] > 0, -sd[:, :, 1], 0.0)
@@ -399,9 +431,12 @@ class ShakingScene:
                 else:
                     keep.append(e)
             active = keep
-        episodes = tuple(EpisodeResult(kinds[e], escaped[e], t_escape[e], float(pen[e]),
-                                       float(dmax[e]), float(state[e, 3]))
-                         for e in range(n_ep))
+        episodes = tuple(
+            EpisodeResult(
+                kinds[e], escaped[e], t_escape[e], float(pen[e]), float(dmax[e]), float(state[e, 3])
+            )
+            for e in range(n_ep)
+        )
         return ShakeResult(any(escaped), episodes, float(pen.max()), reach, f)
 
     # -- pulses ---------------------------------------------------------------------------
@@ -415,8 +450,9 @@ class ShakingScene:
     def _random_pulse(self, rng: np.random.Generator) -> np.ndarray:
         a = rng.uniform(0, 2 * np.pi)
         fmag = self._force_scale() * rng.uniform(0.2, 1.0)
-        return np.array([fmag * math.cos(a), fmag * math.sin(a),
-                         self._torque_scale() * rng.uniform(-1.0, 1.0)])
+        return np.array(
+            [fmag * math.cos(a), fmag * math.sin(a), self._torque_scale() * rng.uniform(-1.0, 1.0)]
+        )
 
     def _pair_margins(self, shape: ConvexShape, fb: np.ndarray) -> np.ndarray:
         """Exp. (5) of each finger pair (3,) in the object frame, via the evaluator: a triplet

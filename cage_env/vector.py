@@ -97,7 +97,8 @@ _DUMMY_STEP_MESSAGE = (
     "long, so every second step of each sub-env is a dummy reset step: the action is ignored, "
     "the reward is 0 and info holds no verdict, and means over steps are off by a factor of "
     "two. Use gym.make_vec('ThreeFingerCage-v0', num_envs=K) (the native same-step vector "
-    "env) or pass vector_kwargs={'autoreset_mode': gym.vector.AutoresetMode.SAME_STEP}.")
+    "env) or pass vector_kwargs={'autoreset_mode': gym.vector.AutoresetMode.SAME_STEP}."
+)
 
 
 def _next_step_vector_context():
@@ -151,8 +152,10 @@ class _NextStepGuard(gym.Wrapper):
             if how == "warn":
                 warnings.warn(_DUMMY_STEP_MESSAGE, DummyStepWarning, stacklevel=2)
             else:
-                sys.stderr.write(f"{DummyStepWarning.__name__} (async vector env worker 0): "
-                                 f"{_DUMMY_STEP_MESSAGE}\n")
+                sys.stderr.write(
+                    f"{DummyStepWarning.__name__} (async vector env worker 0): "
+                    f"{_DUMMY_STEP_MESSAGE}\n"
+                )
                 sys.stderr.flush()
         return self.env.reset(**kwargs)
 
@@ -266,8 +269,11 @@ class ThreeFingerCageVectorEnv(VectorEnv):
     >>> venv.close()
     """
 
-    metadata = {"render_modes": ["rgb_array", "depth_array"], "render_fps": 2,
-                "autoreset_mode": AutoresetMode.SAME_STEP}
+    metadata = {
+        "render_modes": ["rgb_array", "depth_array"],
+        "render_fps": 2,
+        "autoreset_mode": AutoresetMode.SAME_STEP,
+    }
 
     def __init__(self, num_envs: int = 1, **kwargs) -> None:
         if not (_is_int(num_envs) and num_envs >= 1):
@@ -307,11 +313,12 @@ class ThreeFingerCageVectorEnv(VectorEnv):
         if isinstance(seed, Sequence) and not isinstance(seed, (str, bytes)):
             seeds = list(seed)
             if len(seeds) != k or not all(s is None or _is_int(s) for s in seeds):
-                raise ValueError(f"seed must be None, an int or a list of {k} ints or Nones "
-                                 f"(one per env), got {seed!r}")
+                raise ValueError(
+                    f"seed must be None, an int or a list of {k} ints or Nones "
+                    f"(one per env), got {seed!r}"
+                )
             return seeds
-        raise ValueError(f"seed must be None, an int or a list of {k} ints or Nones, got "
-                         f"{seed!r}")
+        raise ValueError(f"seed must be None, an int or a list of {k} ints or Nones, got {seed!r}")
 
     def _reset_envs(self, mask: np.ndarray, seeds: list, options) -> list:
         """Reset the envs where ``mask``; their info dicts (None elsewhere)."""
@@ -336,8 +343,10 @@ class ThreeFingerCageVectorEnv(VectorEnv):
         if options is not None and "reset_mask" in options:
             m = np.asarray(options.pop("reset_mask"))
             if m.shape != (self.num_envs,) or m.dtype != np.bool_ or not m.any():
-                raise ValueError(f"options['reset_mask'] must be a ({self.num_envs},) bool "
-                                 f"array with at least one True, got {m!r}")
+                raise ValueError(
+                    f"options['reset_mask'] must be a ({self.num_envs},) bool "
+                    f"array with at least one True, got {m!r}"
+                )
             mask = m
         return self._reset_envs(mask, seeds, options or None)
 
@@ -345,14 +354,18 @@ class ThreeFingerCageVectorEnv(VectorEnv):
     def _check_actions(self, actions) -> np.ndarray:
         a = np.asarray(actions)
         if a.shape != (self.num_envs, 6):
-            raise ValueError(f"actions must have shape ({self.num_envs}, 6) (num_envs, three "
-                             f"(x, y) image points), got {a.shape}")
+            raise ValueError(
+                f"actions must have shape ({self.num_envs}, 6) (num_envs, three "
+                f"(x, y) image points), got {a.shape}"
+            )
         if not np.issubdtype(a.dtype, np.number) or np.issubdtype(a.dtype, np.complexfloating):
             raise ValueError(f"actions must be real numbers, got dtype {a.dtype}")
         bad = ~np.isfinite(a).all(axis=1)
         if bad.any():
-            raise ValueError(f"actions must be finite; NaN or inf in the rows of envs "
-                             f"{np.flatnonzero(bad).tolist()}")
+            raise ValueError(
+                f"actions must be finite; NaN or inf in the rows of envs "
+                f"{np.flatnonzero(bad).tolist()}"
+            )
         if not self._ready.all():
             raise RuntimeError("call reset() before step()")
         return a
@@ -375,18 +388,20 @@ class ThreeFingerCageVectorEnv(VectorEnv):
         return rewards, terminated, truncated, step_infos, final_obs, reset_infos
 
     def step(self, actions):
-        rewards, terminated, truncated, step_infos, final_obs, reset_infos = \
-            self._step_lists(actions)
+        rewards, terminated, truncated, step_infos, final_obs, reset_infos = self._step_lists(
+            actions
+        )
         k = self.num_envs
         done = terminated | truncated
         infos = _batch_infos(reset_infos, k) if done.any() else {}
         if done.any():
-            ended = [{"final_obs": final_obs[i], "final_info": step_infos[i]} if done[i]
-                     else None for i in range(k)]
+            ended = [
+                {"final_obs": final_obs[i], "final_info": step_infos[i]} if done[i] else None
+                for i in range(k)
+            ]
             infos.update(_batch_infos(ended, k))
         if not done.all():  # not in this env (every episode ends after its step)
-            infos.update(_batch_infos([None if done[i] else step_infos[i] for i in range(k)],
-                                      k))
+            infos.update(_batch_infos([None if done[i] else step_infos[i] for i in range(k)], k))
         return self._obs.copy(), rewards, terminated, truncated, infos
 
     # ------------------------------------------------------------------ misc
@@ -398,15 +413,21 @@ class ThreeFingerCageVectorEnv(VectorEnv):
     def _show(self, sub: ThreeFingerCageEnv) -> None:
         """Put the shared scene into env ``sub``'s current episode."""
         scene, obj = self._template._scene, sub._obj
-        scene.set_target(obj.polygon, obj.height_m, sub._pose,
-                         static_index=sub._static_index.get(_object_key(obj)))
+        scene.set_target(
+            obj.polygon,
+            obj.height_m,
+            sub._pose,
+            static_index=sub._static_index.get(_object_key(obj)),
+        )
         scene.set_distractors(sub._distractors)
         scene.set_camera(sub._camera)
 
     def render(self):
         if self.render_mode is None:
-            gym.logger.warn("render() called without a render_mode; pass render_mode="
-                            "'rgb_array' or 'depth_array' to make_vec")
+            gym.logger.warn(
+                "render() called without a render_mode; pass render_mode="
+                "'rgb_array' or 'depth_array' to make_vec"
+            )
             return None
         if any(sub._obj is None for sub in self.envs):
             raise RuntimeError("call reset() before render()")
@@ -456,15 +477,16 @@ def _sb3_class():
 
         def __init__(self, venv: ThreeFingerCageVectorEnv) -> None:
             self.venv = venv
-            super().__init__(venv.num_envs, venv.single_observation_space,
-                             venv.single_action_space)
+            super().__init__(venv.num_envs, venv.single_observation_space, venv.single_action_space)
             self._actions = None
 
         def reset(self):
             options = self._options[0] or None
             if any(o != self._options[0] for o in self._options):
-                raise ValueError("the native vector env resets every env with the same "
-                                 "options; set_options() with one dict")
+                raise ValueError(
+                    "the native vector env resets every env with the same "
+                    "options; set_options() with one dict"
+                )
             self.reset_infos = self.venv._reset_lists(list(self._seeds), options)
             self._reset_seeds()
             self._reset_options()
@@ -474,8 +496,9 @@ def _sb3_class():
             self._actions = actions
 
         def step_wait(self):
-            rewards, terminated, truncated, step_infos, final_obs, reset_infos = \
+            rewards, terminated, truncated, step_infos, final_obs, reset_infos = (
                 self.venv._step_lists(self._actions)
+            )
             infos = []
             for i in range(self.num_envs):
                 info = dict(step_infos[i])
@@ -484,8 +507,12 @@ def _sb3_class():
                     info["terminal_observation"] = final_obs[i]
                     self.reset_infos[i] = reset_infos[i]
                 infos.append(info)
-            return (self.venv._obs.copy(), rewards.astype(np.float32),
-                    terminated | truncated, infos)
+            return (
+                self.venv._obs.copy(),
+                rewards.astype(np.float32),
+                terminated | truncated,
+                infos,
+            )
 
         def close(self) -> None:
             self.venv.close()
@@ -503,8 +530,10 @@ def _sb3_class():
                 setattr(sub, attr_name, value)
 
         def env_method(self, method_name, *method_args, indices=None, **method_kwargs):
-            return [getattr(sub, method_name)(*method_args, **method_kwargs)
-                    for sub in self._subs(indices)]
+            return [
+                getattr(sub, method_name)(*method_args, **method_kwargs)
+                for sub in self._subs(indices)
+            ]
 
         def env_is_wrapped(self, wrapper_class, indices=None):
             return [False for _ in self._get_indices(indices)]
@@ -539,6 +568,8 @@ def as_sb3_vec_env(venv) -> object:
     """
     base = getattr(venv, "unwrapped", venv)
     if not isinstance(base, ThreeFingerCageVectorEnv):
-        raise ValueError(f"as_sb3_vec_env needs a ThreeFingerCageVectorEnv (from gym.make_vec("
-                         f"'ThreeFingerCage-v0', num_envs=K)), got {type(base).__name__}")
+        raise ValueError(
+            f"as_sb3_vec_env needs a ThreeFingerCageVectorEnv (from gym.make_vec("
+            f"'ThreeFingerCage-v0', num_envs=K)), got {type(base).__name__}"
+        )
     return _sb3_class()(base)

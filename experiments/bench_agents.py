@@ -56,22 +56,36 @@ def main(argv: list[str] | None = None) -> Path:
     env.close()
     sp, ap_ = models / "scorer" / "seed0.pt", models / "actor" / "seed0.pt"
     scorer = load_scorer(sp) if sp.is_file() and not a.smoke else ScorerNet(width=8, embed=16)
-    actor = (ap_ if ap_.is_file() and not a.smoke
-             else PlacementNet(width=8, features_dim=16, hypotheses=4, crop=True))
+    actor = (
+        ap_
+        if ap_.is_file() and not a.smoke
+        else PlacementNet(width=8, features_dim=16, hypotheses=4, crop=True)
+    )
     rows = []
     for it, pop in ((4, 256), (3, 256), (4, 128), (3, 128)):
-        agent = ScorerCEMAgent(scorer, rng=np.random.default_rng(0), iterations=it,
-                               population=pop)
-        rows.append((f"scorer + CEM, {it} x {pop}" + (" (default)" if (it, pop) == (4, 256)
-                                                      else ""), _latencies(agent, obs)))
+        agent = ScorerCEMAgent(scorer, rng=np.random.default_rng(0), iterations=it, population=pop)
+        rows.append(
+            (
+                f"scorer + CEM, {it} x {pop}" + (" (default)" if (it, pop) == (4, 256) else ""),
+                _latencies(agent, obs),
+            )
+        )
     rows.append(("distilled actor", _latencies(SupervisedAgent(actor, inflate=0.0), obs)))
     load = os.getloadavg()[0]
-    lines = ["# Decision latency of the learned agents", "",
-             f"Command: `python -m experiments.bench_agents{' --smoke' if a.smoke else ''}`; "
-             f"{n} test observations, one CPU thread, load average {load:.1f} when run "
-             f"(2 cores).", "", "| agent | median ms | p95 ms |", "|---|---|---|"]
-    lines += [f"| {name} | {1e3 * np.median(t):.1f} | {1e3 * np.percentile(t, 95):.1f} |"
-              for name, t in rows]
+    lines = [
+        "# Decision latency of the learned agents",
+        "",
+        f"Command: `python -m experiments.bench_agents{' --smoke' if a.smoke else ''}`; "
+        f"{n} test observations, one CPU thread, load average {load:.1f} when run "
+        f"(2 cores).",
+        "",
+        "| agent | median ms | p95 ms |",
+        "|---|---|---|",
+    ]
+    lines += [
+        f"| {name} | {1e3 * np.median(t):.1f} | {1e3 * np.percentile(t, 95):.1f} |"
+        for name, t in rows
+    ]
     out = Path(a.out) if a.out else (ROOT / "runs" / "smoke" if a.smoke else ROOT / "results")
     out.mkdir(parents=True, exist_ok=True)
     path = out / "bench_agents.md"

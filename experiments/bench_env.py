@@ -102,8 +102,13 @@ def bench_sequential(n: int, k: int, pool: int = 100) -> float:
 
     import cage_env  # noqa: F401
 
-    venv = gym.make_vec(ENV_ID, num_envs=k, vectorization_mode="sync",
-                        vector_kwargs=_same_step(), object_pool_size=pool)
+    venv = gym.make_vec(
+        ENV_ID,
+        num_envs=k,
+        vectorization_mode="sync",
+        vector_kwargs=_same_step(),
+        object_pool_size=pool,
+    )
     venv.call("precompute_shapes")
     rate = _vector_rate(venv, n)
     venv.close()
@@ -114,8 +119,13 @@ def bench_async(n: int, workers: int = 2, pool: int = 1000) -> float:
     """Episodes per second with an async vector env of ``workers`` processes, after warm-up."""
     import gymnasium as gym
 
-    venv = gym.make_vec(f"cage_env:{ENV_ID}", num_envs=workers, vectorization_mode="async",
-                        vector_kwargs=_same_step(), object_pool_size=pool)
+    venv = gym.make_vec(
+        f"cage_env:{ENV_ID}",
+        num_envs=workers,
+        vectorization_mode="async",
+        vector_kwargs=_same_step(),
+        object_pool_size=pool,
+    )
     venv.reset(seed=0)
     venv.call("precompute_shapes")  # fill the workers' shape caches
     rate = _vector_rate(venv, n)
@@ -136,8 +146,9 @@ def _single_warm(n: int, pool: int) -> float:
     return rate
 
 
-def vector_table(n: int, ks=(16, 64), workers: int = 2, pool: int = 100,
-                 rounds: int = 2, max_async: int = 16) -> list[dict]:
+def vector_table(
+    n: int, ks=(16, 64), workers: int = 2, pool: int = 100, rounds: int = 2, max_async: int = 16
+) -> list[dict]:
     """Rows ``{"config", "k", "rate", "speedup"}``, the best of ``rounds`` interleaved rounds
     (the machine is shared: the best is the least disturbed)."""
     best: dict[tuple, float] = {}
@@ -154,24 +165,33 @@ def vector_table(n: int, ks=(16, 64), workers: int = 2, pool: int = 100,
                 note((f"async, {k} workers", k), bench_async(n, k, pool))
         note((f"async, {workers} workers", workers), bench_async(n, workers, pool))
     base = best[("single env, one process", 1)]
-    return [{"config": c, "k": k, "rate": r, "speedup": r / base}
-            for (c, k), r in best.items()]
+    return [{"config": c, "k": k, "rate": r, "speedup": r / base} for (c, k), r in best.items()]
 
 
 def main(argv=None) -> None:
     from agents.cli import positive_int
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--episodes", type=positive_int, default=3000,
-                   help="episodes per measurement")
+    p.add_argument("--episodes", type=positive_int, default=3000, help="episodes per measurement")
     p.add_argument("--workers", type=positive_int, default=2)
-    p.add_argument("--vec-pool", type=positive_int, default=100,
-                   help="catalogue size of the vector-env rows (default 100)")
-    p.add_argument("--rounds", type=positive_int, default=2,
-                   help="interleaved rounds of the vector rows; the best is printed")
+    p.add_argument(
+        "--vec-pool",
+        type=positive_int,
+        default=100,
+        help="catalogue size of the vector-env rows (default 100)",
+    )
+    p.add_argument(
+        "--rounds",
+        type=positive_int,
+        default=2,
+        help="interleaved rounds of the vector rows; the best is printed",
+    )
     p.add_argument("--quick", action="store_true", help="300 episodes per measurement")
-    p.add_argument("--smoke", action="store_true",
-                   help="CI: every row runs, a few episodes each, K = 4 (not a measurement)")
+    p.add_argument(
+        "--smoke",
+        action="store_true",
+        help="CI: every row runs, a few episodes each, K = 4 (not a measurement)",
+    )
     args = p.parse_args(argv)
     if args.smoke:
         rows = vector_table(16, ks=(4,), workers=2, pool=16, rounds=1)
@@ -184,11 +204,15 @@ def main(argv=None) -> None:
     print(f"single process, 64x64, kinect noise, catalogue of 1000, warm: {warm:7.0f} episodes/s")
     # A fresh draw runs the robust planner (the set's robustness filter): 0.05-1.5 s each.
     _, fresh = bench_single(max(n // 100, 10), pool=None)
-    print(f"single process, 64x64, kinect noise, fresh shape each episode (robust planner per "
-          f"draw): {fresh:7.1f} episodes/s")
+    print(
+        f"single process, 64x64, kinect noise, fresh shape each episode (robust planner per "
+        f"draw): {fresh:7.1f} episodes/s"
+    )
     rows = vector_table(n, workers=args.workers, pool=args.vec_pool, rounds=args.rounds)
-    print(f"\nvector envs, warm, catalogue of {args.vec_pool}, same-step autoreset, best of "
-          f"{args.rounds} rounds (speed-up: over the single env in one process):")
+    print(
+        f"\nvector envs, warm, catalogue of {args.vec_pool}, same-step autoreset, best of "
+        f"{args.rounds} rounds (speed-up: over the single env in one process):"
+    )
     print(f"| {'configuration':40s} | {'K':>3s} | episodes/s | speed-up |")
     print(f"|{'-' * 42}|-----|------------|----------|")
     for r in rows:

@@ -27,15 +27,22 @@ from analytic.geometry import near_contact_fingers, random_star_polygon
 def random_polygon(rng: np.random.Generator, n_sides: int, size_m: float) -> np.ndarray:
     """``n_sides`` points at random angles, radius ``size_m / 2`` times 0.7 to 1 (its hull is
     the object)."""
-    return random_star_polygon(rng, n_sides, semi_axes_m=(size_m / 2, size_m / 2),
-                               radius_range=(0.7, 1.0))
+    return random_star_polygon(
+        rng, n_sides, semi_axes_m=(size_m / 2, size_m / 2), radius_range=(0.7, 1.0)
+    )
 
 
 def near_contact_placements(rng, shape: ConvexShape, k: int, max_gap_m=0.003) -> np.ndarray:
     """(k, 3, 2) fingers: boundary points of ``shape`` pushed outward by 0..max_gap_m."""
-    return near_contact_fingers(shape.vertices, rng, k, gap_max_m=max_gap_m,
-                                finger_radius_m=shape.finger_radius, by_length=False,
-                                t_range=(0, 1))
+    return near_contact_fingers(
+        shape.vertices,
+        rng,
+        k,
+        gap_max_m=max_gap_m,
+        finger_radius_m=shape.finger_radius,
+        by_length=False,
+        t_range=(0, 1),
+    )
 
 
 def _rate(fn, n_items: int, repeat: int = 3) -> float:
@@ -56,13 +63,16 @@ def _per_call_us(fn, n_calls: int) -> float:
 
 def compile_seconds() -> float:
     """First-call time in a fresh process with an empty numba cache (JIT compile included)."""
-    code = ("import time; t=time.perf_counter(); import numpy as np; from analytic import "
-            "ConvexShape, evaluate; evaluate(ConvexShape([[0,0],[1,0],[0,1]]), "
-            "[[0.3,-0.01],[0.6,0.6],[-0.01,0.3]]); print(time.perf_counter()-t)")
+    code = (
+        "import time; t=time.perf_counter(); import numpy as np; from analytic import "
+        "ConvexShape, evaluate; evaluate(ConvexShape([[0,0],[1,0],[0,1]]), "
+        "[[0.3,-0.01],[0.6,0.6],[-0.01,0.3]]); print(time.perf_counter()-t)"
+    )
     with tempfile.TemporaryDirectory() as tmp:
         env = dict(os.environ, NUMBA_CACHE_DIR=tmp)
-        out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
-                             text=True, check=True)
+        out = subprocess.run(
+            [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
+        )
     return float(out.stdout.strip())
 
 
@@ -85,22 +95,38 @@ def main(argv=None) -> None:
         cages = fingers[tb.translational]
         trans_rate = _rate(partial(translational_batch, shape, fingers), k)
         comp_rate = _rate(partial(evaluate_batch, shape, fingers), k)
-        comp_cage_rate = (_rate(partial(evaluate_batch, shape, cages), len(cages))
-                          if len(cages) else np.nan)
+        comp_cage_rate = (
+            _rate(partial(evaluate_batch, shape, cages), len(cages)) if len(cages) else np.nan
+        )
         one = cages[0] if len(cages) else fingers[0]
         us_eval = _per_call_us(partial(evaluate, shape, one), n_single)
         b = evaluate_batch(shape, cages[: min(len(cages), 2000)])
-        rows.append((n_sides, r, len(shape.eval_vertices), trans_rate, comp_rate, comp_cage_rate,
-                     us_eval, tb.translational.mean(), b.complete.mean() if len(b) else np.nan))
+        rows.append(
+            (
+                n_sides,
+                r,
+                len(shape.eval_vertices),
+                trans_rate,
+                comp_rate,
+                comp_cage_rate,
+                us_eval,
+                tb.translational.mean(),
+                b.complete.mean() if len(b) else np.nan,
+            )
+        )
 
-    print("| object sides | finger r (m) | edges evaluated | translational + margin, batched "
-          "(placements/s) | complete, batched, near-contact mix (placements/s) | complete, "
-          "batched, translational cages only (placements/s) | evaluate(), one call (us) | "
-          "share translational | share complete among those |")
+    print(
+        "| object sides | finger r (m) | edges evaluated | translational + margin, batched "
+        "(placements/s) | complete, batched, near-contact mix (placements/s) | complete, "
+        "batched, translational cages only (placements/s) | evaluate(), one call (us) | "
+        "share translational | share complete among those |"
+    )
     print("|---|---|---|---|---|---|---|---|---|")
     for n_sides, r, m, tr, cr, ccr, us, st, sc in rows:
-        print(f"| {n_sides} | {r:g} | {m} | {tr:,.0f} | {cr:,.0f} | {ccr:,.0f} | {us:.1f} | "
-              f"{st:.2f} | {sc:.2f} |")
+        print(
+            f"| {n_sides} | {r:g} | {m} | {tr:,.0f} | {cr:,.0f} | {ccr:,.0f} | {us:.1f} | "
+            f"{st:.2f} | {sc:.2f} |"
+        )
     print(f"\nFirst call with an empty numba cache (JIT compile): {compile_seconds():.1f} s")
 
 

@@ -54,8 +54,14 @@ SCORE_SAMPLES = 1024
 SCORE_SEED = 12345
 GOAL_S, STRETCH_S = 0.5, 0.1
 #: (label, factor, keep the default shrink)
-BUDGETS = [("0.25x", 0.25, False), ("0.5x", 0.5, False), ("1x (default)", 1.0, False),
-           ("2x", 2.0, False), ("4x", 4.0, False), ("4x, shrink 0.6", 4.0, True)]
+BUDGETS = [
+    ("0.25x", 0.25, False),
+    ("0.5x", 0.5, False),
+    ("1x (default)", 1.0, False),
+    ("2x", 2.0, False),
+    ("4x", 4.0, False),
+    ("4x, shrink 0.6", 4.0, True),
+]
 QUICK_BUDGETS = [BUDGETS[0], BUDGETS[2]]
 
 
@@ -64,9 +70,14 @@ def scaled_settings(factor: float, keep_shrink: bool = False) -> SearchSettings:
     d = SearchSettings()
     rounds = max(1, round(d.rounds * factor))
     shrink = d.shrink if keep_shrink else d.shrink ** (d.rounds / rounds)
-    return replace(d, screen=max(1, round(d.screen * factor)), rounds=rounds,
-                   children=max(1, round(d.children * factor)),
-                   search_samples=max(1, round(d.search_samples * factor)), shrink=shrink)
+    return replace(
+        d,
+        screen=max(1, round(d.screen * factor)),
+        rounds=rounds,
+        children=max(1, round(d.children * factor)),
+        search_samples=max(1, round(d.search_samples * factor)),
+        shrink=shrink,
+    )
 
 
 @dataclass
@@ -86,8 +97,11 @@ def exhaustive_table(quick: bool, seed: int) -> str:
     repeats = 1 if quick else 3
     plan_cage(boundary_cloud(poly, 30))  # JIT warm-up
     plan_cage(boundary_cloud(poly, 30), method="normals")
-    lines = ["| n | method | seconds per plan (wall) | CPU seconds per plan | triplets examined "
-             "per second (wall) | closure | Exp. (5) (mm) |", "|---|---|---|---|---|---|---|"]
+    lines = [
+        "| n | method | seconds per plan (wall) | CPU seconds per plan | triplets examined "
+        "per second (wall) | closure | Exp. (5) (mm) |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for n in sizes:
         cloud = boundary_cloud(poly, n) + rng.normal(0, 0.0003, (n, 2))
         for method in ("lemma1", "normals"):
@@ -97,9 +111,11 @@ def exhaustive_table(quick: bool, seed: int) -> str:
                 plan = plan_cage(cloud, method=method)
                 best = min(best, time.perf_counter() - t0)
                 best_cpu = min(best_cpu, time.process_time() - c0)
-            lines.append(f"| {n} | {method} | {best:.4f} | {best_cpu:.4f} | "
-                         f"{plan.triplets_examined / best:,.0f} | {plan.closure} | "
-                         f"{1000 * plan.margin:.2f} |")
+            lines.append(
+                f"| {n} | {method} | {best:.4f} | {best_cpu:.4f} | "
+                f"{plan.triplets_examined / best:,.0f} | {plan.closure} | "
+                f"{1000 * plan.margin:.2f} |"
+            )
     return "\n".join(lines)
 
 
@@ -127,11 +143,25 @@ def robust_runs(objects, budgets, log=None) -> dict[str, list[Run]]:
         for label, factor, keep_shrink in budgets:
             st = scaled_settings(factor, keep_shrink)
             t0, c0 = time.perf_counter(), time.process_time()
-            plan = plan_cage(cloud, objective="robust", sigma=SIGMA_M,
-                             finger_radius=FINGER_RADIUS_M, seed=0, search=st)
+            plan = plan_cage(
+                cloud,
+                objective="robust",
+                sigma=SIGMA_M,
+                finger_radius=FINGER_RADIUS_M,
+                seed=0,
+                search=st,
+            )
             dt, dc = time.perf_counter() - t0, time.process_time() - c0
-            out[label].append(Run(obj.family, dc, dt, _score(shape, plan.fingers),
-                                  plan.robustness, plan.evaluations))
+            out[label].append(
+                Run(
+                    obj.family,
+                    dc,
+                    dt,
+                    _score(shape, plan.fingers),
+                    plan.robustness,
+                    plan.evaluations,
+                )
+            )
         if log is not None and (i + 1) % 10 == 0:
             log(f"  {i + 1}/{len(objects)} objects")
     return out
@@ -147,29 +177,36 @@ def _groups(runs: list[Run]):
 
 
 def robust_table(runs: list[Run]) -> str:
-    lines = ["| family | objects | CPU s per plan, median | CPU s per plan, p95 | wall s, median "
-             "| wall s, p95 | robustness, median | robustness, p10 | robustness, min | objects "
-             "below 0.9 | planner's own estimate, median |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = [
+        "| family | objects | CPU s per plan, median | CPU s per plan, p95 | wall s, median "
+        "| wall s, p95 | robustness, median | robustness, p10 | robustness, min | objects "
+        "below 0.9 | planner's own estimate, median |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
     for fam, rs in _groups(runs):
         s = [r.seconds for r in rs]
         p = [r.robustness for r in rs]
         name = "**all**" if fam == "all" else fam
         w = [r.wall for r in rs]
-        lines.append(f"| {name} | {len(rs)} | {_q(s, 50):.3f} | {_q(s, 95):.3f} | "
-                     f"{_q(w, 50):.3f} | {_q(w, 95):.3f} | {_q(p, 50):.3f} | "
-                     f"{_q(p, 10):.3f} | {min(p):.3f} | "
-                     f"{sum(x < 0.9 for x in p)} | "
-                     f"{_q([r.planner_robustness for r in rs], 50):.3f} |")
+        lines.append(
+            f"| {name} | {len(rs)} | {_q(s, 50):.3f} | {_q(s, 95):.3f} | "
+            f"{_q(w, 50):.3f} | {_q(w, 95):.3f} | {_q(p, 50):.3f} | "
+            f"{_q(p, 10):.3f} | {min(p):.3f} | "
+            f"{sum(x < 0.9 for x in p)} | "
+            f"{_q([r.planner_robustness for r in rs], 50):.3f} |"
+        )
     return "\n".join(lines)
 
 
 def budget_table(runs: dict[str, list[Run]], budgets) -> str:
     base = runs.get(BUDGETS[2][0])
-    lines = ["| budget | screen / rounds / children / search_samples / shrink | evaluations, "
-             "median | CPU s per plan, median | CPU s per plan, p95 | robustness, median | "
-             "robustness, p10 | robustness, mean | robustness, min | mean change vs 1x "
-             "(paired, +- se) |", "|---|---|---|---|---|---|---|---|---|---|"]
+    lines = [
+        "| budget | screen / rounds / children / search_samples / shrink | evaluations, "
+        "median | CPU s per plan, median | CPU s per plan, p95 | robustness, median | "
+        "robustness, p10 | robustness, mean | robustness, min | mean change vs 1x "
+        "(paired, +- se) |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
     for label, factor, keep_shrink in budgets:
         rs = runs[label]
         st = scaled_settings(factor, keep_shrink)
@@ -182,10 +219,12 @@ def budget_table(runs: dict[str, list[Run]], budgets) -> str:
         else:
             d = p - np.array([r.robustness for r in base])
             diff = f"{d.mean():+.4f} +- {d.std(ddof=1) / np.sqrt(len(d)):.4f}"
-        lines.append(f"| {label} | {st.screen} / {st.rounds} / {st.children} / "
-                     f"{st.search_samples} / {st.shrink:.3f} | {ev_s} | {_q(s, 50):.3f} | "
-                     f"{_q(s, 95):.3f} | {np.median(p):.3f} | {_q(p, 10):.3f} | "
-                     f"{p.mean():.4f} | {p.min():.3f} | {diff} |")
+        lines.append(
+            f"| {label} | {st.screen} / {st.rounds} / {st.children} / "
+            f"{st.search_samples} / {st.shrink:.3f} | {ev_s} | {_q(s, 50):.3f} | "
+            f"{_q(s, 95):.3f} | {np.median(p):.3f} | {_q(p, 10):.3f} | "
+            f"{p.mean():.4f} | {p.min():.3f} | {diff} |"
+        )
     return "\n".join(lines)
 
 
@@ -206,12 +245,18 @@ def budget_family_table(runs: dict[str, list[Run]], budgets) -> str:
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true",
-                    help="CI: one repeat, smaller clouds, 10 objects, budgets 0.25x and 1x; "
-                         "prints only")
+    ap.add_argument(
+        "--quick",
+        action="store_true",
+        help="CI: one repeat, smaller clouds, 10 objects, budgets 0.25x and 1x; prints only",
+    )
     ap.add_argument("--seed", type=int, default=0, help="seed of the exhaustive-search clouds")
-    ap.add_argument("--objects", type=int, default=None,
-                    help="test-catalogue entries for the robust tables (default 100, quick 10)")
+    ap.add_argument(
+        "--objects",
+        type=int,
+        default=None,
+        help="test-catalogue entries for the robust tables (default 100, quick 10)",
+    )
     ap.add_argument("--out", default="results")
     args = ap.parse_args(argv)
     n_obj = args.objects if args.objects is not None else (10 if args.quick else 100)
@@ -232,8 +277,11 @@ def main(argv=None) -> None:
     table_c = budget_table(runs, budgets)
     table_d = budget_family_table(runs, budgets)
     total = time.perf_counter() - t_start
-    cmd = "python -m experiments.bench_planner" + (" --quick" if args.quick else "") + (
-        f" --objects {args.objects}" if args.objects is not None else "")
+    cmd = (
+        "python -m experiments.bench_planner"
+        + (" --quick" if args.quick else "")
+        + (f" --objects {args.objects}" if args.objects is not None else "")
+    )
     ok = _q([r.seconds for r in base], 95) <= GOAL_S
     text = f"""# Planner benchmark
 
@@ -252,7 +300,7 @@ Noisy (0.3 mm) clouds of a random convex 9-gon about 12 cm across, point fingers
 ## Robust objective: robustness reached against time spent
 
 **Goals: at most {GOAL_S} s per object on one core, {STRETCH_S} s stretch.** The default
-planner's 95th percentile (CPU seconds) is {'within' if ok else 'over'} the goal.
+planner's 95th percentile (CPU seconds) is {"within" if ok else "over"} the goal.
 
 The first {n_obj} objects of the env's default test catalogue
 (`ObjectSampler("test", pool_size=1000, pool_seed=0)`), planned on
@@ -287,8 +335,9 @@ Per family: median CPU seconds per plan / 10th percentile of robustness.
     print(text)
     if args.quick:
         if not all(r.robustness > 0 for r in base):
-            raise RuntimeError("quick failed: the robust planner found no cage of some "
-                               "test-catalogue object")
+            raise RuntimeError(
+                "quick failed: the robust planner found no cage of some test-catalogue object"
+            )
         return
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

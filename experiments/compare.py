@@ -38,8 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["build_agents", "learned_agents", "main", "run_comparison", "seed_table",
-           "write_table"]
+__all__ = ["build_agents", "learned_agents", "main", "run_comparison", "seed_table", "write_table"]
 
 ROOT = Path(__file__).resolve().parents[1]
 MODELS = ROOT / "models"
@@ -74,8 +73,9 @@ def build_agents(models_dir: Path, *, allow_untrained: bool = False, seed: int =
     if sup.exists() or allow_untrained:
         from agents.supervised import PlacementNet, SupervisedAgent
 
-        agents["supervised CNN"] = SupervisedAgent(sup if sup.exists() else
-                                                   PlacementNet(width=8, features_dim=32))
+        agents["supervised CNN"] = SupervisedAgent(
+            sup if sup.exists() else PlacementNet(width=8, features_dim=32)
+        )
     for algo in ("ppo", "sac"):
         path = Path(models_dir) / algo / "model.zip"
         if path.exists():
@@ -87,8 +87,11 @@ def build_agents(models_dir: Path, *, allow_untrained: bool = False, seed: int =
 
 
 #: The learned agents of the scorer recipes: name, folder under ``models/``, file per seed.
-LEARNED = (("scorer + CEM", "scorer", "seed{k}.pt"), ("distilled actor", "actor", "seed{k}.pt"),
-           ("PPO from actor", "ppo_finetune", "seed{k}/model.zip"))
+LEARNED = (
+    ("scorer + CEM", "scorer", "seed{k}.pt"),
+    ("distilled actor", "actor", "seed{k}.pt"),
+    ("PPO from actor", "ppo_finetune", "seed{k}/model.zip"),
+)
 
 
 def seed_name(base: str, k: int) -> str:
@@ -109,8 +112,7 @@ def learned_agents(models_dir: Path, *, seed: int = 0, seeds: int = 3) -> dict:
             if folder == "scorer":
                 from agents.scorer.cem import ScorerCEMAgent
 
-                out[name] = ScorerCEMAgent(path, rng=np.random.default_rng([seed, 3, k]),
-                                           name=name)
+                out[name] = ScorerCEMAgent(path, rng=np.random.default_rng([seed, 3, k]), name=name)
             elif folder == "actor":
                 from agents.supervised import SupervisedAgent
 
@@ -146,15 +148,28 @@ def seed_table(summaries) -> list[str]:
         lines.append(f"| {base} | {len(rows)} | {per} | {100 * x.mean():.1f}% | {sd} | {iqm} |")
     if not lines:
         return []
-    return ["", "Spread over training seeds (success rate of each seed's model on the same "
-            "episodes; IQM with a 95% stratified-bootstrap interval over seeds, rliable's "
-            "convention, `agents.aggregate`; with 3 seeds the interval is only the seeds' "
-            "range):", "", "| agent | seeds | per seed | mean | sd (points) | IQM [95% CI] |",
-            "|---|---|---|---|---|---|", *lines]
+    return [
+        "",
+        "Spread over training seeds (success rate of each seed's model on the same "
+        "episodes; IQM with a 95% stratified-bootstrap interval over seeds, rliable's "
+        "convention, `agents.aggregate`; with 3 seeds the interval is only the seeds' "
+        "range):",
+        "",
+        "| agent | seeds | per seed | mean | sd (points) | IQM [95% CI] |",
+        "|---|---|---|---|---|---|",
+        *lines,
+    ]
 
 
-def run_comparison(agents: dict, *, episodes: int, seed: int = 0, env_kwargs: dict | None = None,
-                   keep: int = 6, progress: bool = True):
+def run_comparison(
+    agents: dict,
+    *,
+    episodes: int,
+    seed: int = 0,
+    env_kwargs: dict | None = None,
+    keep: int = 6,
+    progress: bool = True,
+):
     """Records per agent (same seeds for all) and their summaries."""
     import gymnasium as gym
 
@@ -177,8 +192,11 @@ def run_comparison(agents: dict, *, episodes: int, seed: int = 0, env_kwargs: di
         records[name] = run_episodes(agent, env, seeds, keep_observations=keep, view_env=view)
         if progress:
             ok = np.mean([r.success for r in records[name]])
-            print(f"  {name:20s} {episodes} episodes in {time.perf_counter() - t0:6.1f} s, "
-                  f"success {ok:.3f}", flush=True)
+            print(
+                f"  {name:20s} {episodes} episodes in {time.perf_counter() - t0:6.1f} s, "
+                f"success {ok:.3f}",
+                flush=True,
+            )
     for v in views.values():
         v.close()
     env.close()
@@ -187,36 +205,55 @@ def run_comparison(agents: dict, *, episodes: int, seed: int = 0, env_kwargs: di
     return records, summaries
 
 
-def write_table(summaries, records, path: Path, *, command: str, notes: str = "",
-                object_set: str = "test") -> Path:
+def write_table(
+    summaries, records, path: Path, *, command: str, notes: str = "", object_set: str = "test"
+) -> Path:
     from agents.evaluation import AgentSummary, family_success
 
     header = AgentSummary.HEADER
-    title = {"test": "held-out test", "hard": "hard (not robustly cageable)"}.get(object_set,
-                                                                                object_set)
-    lines = [f"# Learned policies versus the analytic oracles ({summaries[0].episodes} "
-             f"{title} episodes)", "", f"Command: `{command}`", "",
-             "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    title = {"test": "held-out test", "hard": "hard (not robustly cageable)"}.get(
+        object_set, object_set
+    )
+    lines = [
+        f"# Learned policies versus the analytic oracles ({summaries[0].episodes} "
+        f"{title} episodes)",
+        "",
+        f"Command: `{command}`",
+        "",
+        "| " + " | ".join(header) + " |",
+        "|" + "---|" * len(header),
+    ]
     lines += ["| " + " | ".join(s.row()) + " |" for s in summaries]
     fams = sorted({r.object_family for recs in records.values() for r in recs})
-    lines += ["", f"Success rate per {object_set} family:", "",
-              "| agent | " + " | ".join(fams) + " |", "|" + "---|" * (len(fams) + 1)]
+    lines += [
+        "",
+        f"Success rate per {object_set} family:",
+        "",
+        "| agent | " + " | ".join(fams) + " |",
+        "|" + "---|" * (len(fams) + 1),
+    ]
     for name, recs in records.items():
         fs = family_success(recs)
-        lines.append(f"| {name} | " + " | ".join(f"{100 * fs.get(f, np.nan):.0f}%" for f in fams)
-                     + " |")
+        lines.append(
+            f"| {name} | " + " | ".join(f"{100 * fs.get(f, np.nan):.0f}%" for f in fams) + " |"
+        )
     counts = {f: sum(r.object_family == f for r in next(iter(records.values()))) for f in fams}
-    lines += ["", "Episodes per family: " + ", ".join(f"{f} {n}" for f, n in counts.items()),
-              "", "Definitions: success = complete cage (rotation included) by the env's "
-              "evaluator, with a Wilson 95% interval over episodes; cageable = episodes where "
-              "the privileged robust oracle (first row) cages; success under 1 mm finger "
-              "error = the mean over episodes of the placement's robust success (fraction of 64 "
-              "per-episode draws of Gaussian finger error, 1 mm per axis, under which it stays a "
-              "complete cage; `reward_mode=\"robust\"`); margin = Exp. (5) translational "
-              "breaking margin (finger radius included), metres x 1000; margin ratio = mean of "
-              "the per-episode ratio on episodes that both the agent and the privileged robust "
-              "oracle cage; latency = wall time of one `act` call on one CPU thread, median and "
-              "95th percentile.", ""]
+    lines += [
+        "",
+        "Episodes per family: " + ", ".join(f"{f} {n}" for f, n in counts.items()),
+        "",
+        "Definitions: success = complete cage (rotation included) by the env's "
+        "evaluator, with a Wilson 95% interval over episodes; cageable = episodes where "
+        "the privileged robust oracle (first row) cages; success under 1 mm finger "
+        "error = the mean over episodes of the placement's robust success (fraction of 64 "
+        "per-episode draws of Gaussian finger error, 1 mm per axis, under which it stays a "
+        'complete cage; `reward_mode="robust"`); margin = Exp. (5) translational '
+        "breaking margin (finger radius included), metres x 1000; margin ratio = mean of "
+        "the per-episode ratio on episodes that both the agent and the privileged robust "
+        "oracle cage; latency = wall time of one `act` call on one CPU thread, median and "
+        "95th percentile.",
+        "",
+    ]
     lines += seed_table(summaries)
     if notes:
         lines += ["", notes, ""]
@@ -246,21 +283,39 @@ def _quick_train(out: Path, seed: int) -> Path:
     t0 = time.perf_counter()
     ds = make_dataset(n_shapes=200, poses_per_shape=4, seed=seed, progress=False)
     print(f"  dataset: {len(ds)} samples in {time.perf_counter() - t0:.0f} s", flush=True)
-    res = train_placement(ds, epochs=40, seed=seed, max_seconds=60, progress=False,
-                          crop=True, hypotheses=8)
+    res = train_placement(
+        ds, epochs=40, seed=seed, max_seconds=60, progress=False, crop=True, hypotheses=8
+    )
     save_placement_net(res.net, out / "supervised.pt", dict(seconds=res.seconds, inflate=0.1))
-    print(f"  supervised: {res.epochs} epochs in {res.seconds:.0f} s, val {res.val_loss:.4f}",
-          flush=True)
+    print(
+        f"  supervised: {res.epochs} epochs in {res.seconds:.0f} s, val {res.val_loss:.4f}",
+        flush=True,
+    )
     for algo, steps in (("ppo", 1024), ("sac", 300)):
-        r = train(TrainConfig(algo=algo, timesteps=steps, n_envs=1, seed=seed,
-                              out_dir=str(out / algo), eval_freq=10**9, progress_bar=False))
+        r = train(
+            TrainConfig(
+                algo=algo,
+                timesteps=steps,
+                n_envs=1,
+                seed=seed,
+                out_dir=str(out / algo),
+                eval_freq=10**9,
+                progress_bar=False,
+            )
+        )
         print(f"  {algo}: {steps} steps in {r.seconds:.0f} s", flush=True)
     t0 = time.perf_counter()
     labels = make_labels(n_objects=80, shard_size=20, workers=2, seed=seed)
-    print(f"  scorer labels: {len(labels)} images in {time.perf_counter() - t0:.0f} s",
-          flush=True)
-    sr = ScorerRecipe(steps=300, onpolicy_rounds=1, onpolicy_keep=8, onpolicy_steps=100,
-                      eval_every=400, curve_episodes=0, cem_population=128)
+    print(f"  scorer labels: {len(labels)} images in {time.perf_counter() - t0:.0f} s", flush=True)
+    sr = ScorerRecipe(
+        steps=300,
+        onpolicy_rounds=1,
+        onpolicy_keep=8,
+        onpolicy_steps=100,
+        eval_every=400,
+        curve_episodes=0,
+        cem_population=128,
+    )
     sres = train_scorer(sr, seed=seed, device="cpu", labels=labels, progress=False)
     save_scorer(sres.net, out / "scorer" / f"seed{seed}.pt", dict(seconds=sres.seconds))
     print(f"  scorer: {sres.seconds:.0f} s, val {sres.metrics}", flush=True)
@@ -268,10 +323,16 @@ def _quick_train(out: Path, seed: int) -> Path:
     ares = train_actor(ar, sres.net, labels, seed=seed, device="cpu", progress=False)
     apath = save_placement_net(ares.net, out / "actor" / f"seed{seed}.pt", dict(inflate=0.0))
     print(f"  actor: {ares.seconds:.0f} s (+ {ares.teacher_seconds:.0f} s teacher)", flush=True)
-    rec = finetune(apath, seed=seed, device="cpu", timesteps=1024, val_episodes=20,
-                   out=out / "ppo_finetune" / f"seed{seed}", progress=False)
-    print(f"  PPO from actor: {rec['timesteps']} steps in {rec['train_seconds']:.0f} s",
-          flush=True)
+    rec = finetune(
+        apath,
+        seed=seed,
+        device="cpu",
+        timesteps=1024,
+        val_episodes=20,
+        out=out / "ppo_finetune" / f"seed{seed}",
+        progress=False,
+    )
+    print(f"  PPO from actor: {rec['timesteps']} steps in {rec['train_seconds']:.0f} s", flush=True)
     return out
 
 
@@ -286,8 +347,9 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--models", default=None, help="folder with supervised.pt, ppo/, sac/")
     ap.add_argument("--out", default=None, help="results folder")
-    ap.add_argument("--sets", default="test,hard",
-                    help="comma-separated object sets to evaluate (test, hard)")
+    ap.add_argument(
+        "--sets", default="test,hard", help="comma-separated object sets to evaluate (test, hard)"
+    )
     g = ap.add_mutually_exclusive_group()
     g.add_argument("--quick", action="store_true")
     g.add_argument("--smoke", action="store_true")
@@ -304,13 +366,22 @@ def main(argv: list[str] | None = None) -> dict:
     out = Path(a.out) if a.out else out
     models = Path(a.models) if a.models else models
     agents = build_agents(models, allow_untrained=a.smoke, seed=a.seed)
-    cmd = "python -m experiments.compare" + (" --quick" if a.quick else "") + (
-        " --smoke" if a.smoke else "") + (f" --episodes {a.episodes}" if a.episodes else "")
+    cmd = (
+        "python -m experiments.compare"
+        + (" --quick" if a.quick else "")
+        + (" --smoke" if a.smoke else "")
+        + (f" --episodes {a.episodes}" if a.episodes else "")
+    )
     opts = {name: ag.options.as_dict() for name, ag in agents.items() if hasattr(ag, "options")}
-    notes = ("Planner options per oracle: " + json.dumps(opts) + ". The depth oracles perceive "
-             "from the depth_m view of the same episode (agents/oracle.py). Env: default "
-             "observation, " + json.dumps(ENV_KWARGS) + ". Models: "
-             + str(models.relative_to(ROOT) if models.is_relative_to(ROOT) else models) + ".")
+    notes = (
+        "Planner options per oracle: " + json.dumps(opts) + ". The depth oracles perceive "
+        "from the depth_m view of the same episode (agents/oracle.py). Env: default "
+        "observation, "
+        + json.dumps(ENV_KWARGS)
+        + ". Models: "
+        + str(models.relative_to(ROOT) if models.is_relative_to(ROOT) else models)
+        + "."
+    )
     mode = "smoke" if a.smoke else ("quick" if a.quick else "default")
     result = {}
     sets = [x.strip() for x in a.sets.split(",") if x.strip()]
@@ -320,12 +391,17 @@ def main(argv: list[str] | None = None) -> dict:
     for object_set in sets:
         n_ep = episodes if object_set == "test" else HARD_EPISODES[mode]
         print(f"evaluating {len(agents)} agents on {n_ep} {object_set} episodes ...", flush=True)
-        records, summaries = run_comparison(agents, episodes=n_ep, seed=a.seed,
-                                            keep=6 if not a.smoke else 2,
-                                            env_kwargs={"object_set": object_set})
+        records, summaries = run_comparison(
+            agents,
+            episodes=n_ep,
+            seed=a.seed,
+            keep=6 if not a.smoke else 2,
+            env_kwargs={"object_set": object_set},
+        )
         name = stem if object_set == "test" else f"{stem}_hard"
-        table = write_table(summaries, records, out / f"{name}.md", command=cmd, notes=notes,
-                            object_set=object_set)
+        table = write_table(
+            summaries, records, out / f"{name}.md", command=cmd, notes=notes, object_set=object_set
+        )
         from agents.plots import bar_chart, placement_grid
 
         bar_chart(summaries, out / f"{name}_bars.png")

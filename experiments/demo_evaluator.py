@@ -36,15 +36,18 @@ def cases():
     tri_r = ConvexShape(tri.vertices, finger_radius=0.005)
     a = np.deg2rad([90, 210, 330])
     return [
-        ("triangle, contacts at edge midpoints", tri, _pushed(tri, [0, 1, 2], [.5, .5, .5], 0)),
-        ("triangle, midpoints 2 mm out", tri, _pushed(tri, [0, 1, 2], [.5, .5, .5], 0.002)),
-        ("triangle, midpoints 25 mm out", tri, _pushed(tri, [0, 1, 2], [.5, .5, .5], 0.025)),
-        ("triangle, 5 mm disc fingers", tri_r, _pushed(tri, [0, 1, 2], [.5, .5, .5], 0.006)),
-        ("square (parallelogram)", sq, _pushed(sq, [0, 1, 3], [.5, .5, .5], 0.0005)),
+        ("triangle, contacts at edge midpoints", tri, _pushed(tri, [0, 1, 2], [0.5, 0.5, 0.5], 0)),
+        ("triangle, midpoints 2 mm out", tri, _pushed(tri, [0, 1, 2], [0.5, 0.5, 0.5], 0.002)),
+        ("triangle, midpoints 25 mm out", tri, _pushed(tri, [0, 1, 2], [0.5, 0.5, 0.5], 0.025)),
+        ("triangle, 5 mm disc fingers", tri_r, _pushed(tri, [0, 1, 2], [0.5, 0.5, 0.5], 0.006)),
+        ("square (parallelogram)", sq, _pushed(sq, [0, 1, 3], [0.5, 0.5, 0.5], 0.0005)),
         ("disc (48-gon), 3 fingers 1 mm out", disc, 0.041 * np.c_[np.cos(a), np.sin(a)]),
-        ("pentagon, near-contact", pent, _pushed(pent, [0, 2, 3], [.5, .4, .6], 0.001)),
-        ("pentagon, one finger inside", pent, np.r_[_pushed(pent, [0, 2], [.5, .4], 0.001),
-                                                    pent.centroid[None]]),
+        ("pentagon, near-contact", pent, _pushed(pent, [0, 2, 3], [0.5, 0.4, 0.6], 0.001)),
+        (
+            "pentagon, one finger inside",
+            pent,
+            np.r_[_pushed(pent, [0, 2], [0.5, 0.4], 0.001), pent.centroid[None]],
+        ),
     ]
 
 
@@ -58,21 +61,26 @@ def main(argv=None) -> None:
     def fmt(x):
         return "inf" if math.isinf(x) else ("-" if math.isnan(x) else f"{math.degrees(x):.2f}")
 
-    lines = ["| case | valid | translational | complete | Exp. (5) margin (mm) | "
-             "turn before closing ccw / cw (deg) | escape angle ccw / cw (deg) | score |",
-             "|---|---|---|---|---|---|---|---|"]
+    lines = [
+        "| case | valid | translational | complete | Exp. (5) margin (mm) | "
+        "turn before closing ccw / cw (deg) | escape angle ccw / cw (deg) | score |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     results = []
     for name, shape, fingers in cases():
         ev = evaluate(shape, fingers)
         results.append((name, shape, fingers, ev))
-        lines.append(f"| {name} | {ev.valid} | {ev.translational} | {ev.complete} | "
-                     f"{1000 * ev.margin:.2f} | {fmt(ev.rotation_range[0])} / "
-                     f"{fmt(ev.rotation_range[1])} | {fmt(ev.escape_angle[0])} / "
-                     f"{fmt(ev.escape_angle[1])} | {ev.score:.3f} |")
+        lines.append(
+            f"| {name} | {ev.valid} | {ev.translational} | {ev.complete} | "
+            f"{1000 * ev.margin:.2f} | {fmt(ev.rotation_range[0])} / "
+            f"{fmt(ev.rotation_range[1])} | {fmt(ev.escape_angle[0])} / "
+            f"{fmt(ev.escape_angle[1])} | {ev.score:.3f} |"
+        )
     table = "\n".join(lines)
     print(table)
     (out / "demo_evaluator.md").write_text(
-        "Made by `python -m experiments.demo_evaluator`.\n\n" + table + "\n")
+        "Made by `python -m experiments.demo_evaluator`.\n\n" + table + "\n"
+    )
 
     try:
         import matplotlib
@@ -88,8 +96,11 @@ def main(argv=None) -> None:
     for ax, (name, shape, fingers, ev) in zip(axes.ravel(), results):
         plot_placement(ax, shape, fingers, ev)
         ax.set_title(f"{name}\n{ax.get_title()}", fontsize=7)
-    fig.suptitle("analytic.evaluate: green complete cage, orange translational only, red none; "
-                 "circles: Exp. (5) margin", fontsize=9)
+    fig.suptitle(
+        "analytic.evaluate: green complete cage, orange translational only, red none; "
+        "circles: Exp. (5) margin",
+        fontsize=9,
+    )
     fig.tight_layout()
     fig.savefig(out / "demo_evaluator.png", dpi=120)
     print(f"saved {out / 'demo_evaluator.png'}")

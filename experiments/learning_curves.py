@@ -26,8 +26,11 @@ from pathlib import Path
 __all__ = ["load_curves", "main"]
 
 ROOT = Path(__file__).resolve().parents[1]
-KINDS = (("scorer + CEM", "scorer/seed{k}.json"), ("distilled actor", "actor/seed{k}.json"),
-         ("PPO from actor", "ppo_finetune/seed{k}/log.json"))
+KINDS = (
+    ("scorer + CEM", "scorer/seed{k}.json"),
+    ("distilled actor", "actor/seed{k}.json"),
+    ("PPO from actor", "ppo_finetune/seed{k}/log.json"),
+)
 
 
 def load_curves(models: Path, seeds: int = 3) -> dict:
@@ -42,8 +45,11 @@ def load_curves(models: Path, seeds: int = 3) -> dict:
 
 
 def _points(log: dict):
-    pts = [(c["seconds"], c["samples"], c["success"]) for c in log.get("curve", [])
-           if c.get("success") is not None]
+    pts = [
+        (c["seconds"], c["samples"], c["success"])
+        for c in log.get("curve", [])
+        if c.get("success") is not None
+    ]
     return [list(x) for x in zip(*pts, strict=True)] if pts else [[], [], []]
 
 
@@ -61,24 +67,32 @@ def main(argv: list[str] | None = None) -> Path:
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(len(KINDS), 2, figsize=(10, 3.2 * len(KINDS)), squeeze=False)
-    lines = ["# Learning curves", "", "Command: `python -m experiments.learning_curves`", "",
-             "Validation success at the end of training (fresh train-family shapes, "
-             "`object_seed=1`: 100 fixed episodes for the scorer and the actor, 200 episodes "
-             "seeded per training seed for PPO), the training time (one CPU thread; "
-             "validation excluded; the actor's excludes its CEM teacher, about 45 s) and the "
-             "label-set time where there is one (made once, shared by the seeds). Measured "
-             "with 2-4 jobs sharing the 2 cores.", "",
-             "| model | seed | final validation success | training s | label set s | device |",
-             "|---|---|---|---|---|---|"]
+    lines = [
+        "# Learning curves",
+        "",
+        "Command: `python -m experiments.learning_curves`",
+        "",
+        "Validation success at the end of training (fresh train-family shapes, "
+        "`object_seed=1`: 100 fixed episodes for the scorer and the actor, 200 episodes "
+        "seeded per training seed for PPO), the training time (one CPU thread; "
+        "validation excluded; the actor's excludes its CEM teacher, about 45 s) and the "
+        "label-set time where there is one (made once, shared by the seeds). Measured "
+        "with 2-4 jobs sharing the 2 cores.",
+        "",
+        "| model | seed | final validation success | training s | label set s | device |",
+        "|---|---|---|---|---|---|",
+    ]
     for row, (kind, _) in enumerate(KINDS):
         for k, log in sorted(curves.get(kind, {}).items()):
             sec, smp, suc = _points(log)
             axes[row][0].plot(sec, suc, marker="o", ms=3, label=f"seed {k}")
             axes[row][1].plot(smp, suc, marker="o", ms=3, label=f"seed {k}")
             final = suc[-1] if suc else float("nan")
-            lines.append(f"| {kind} | {k} | {100 * final:.0f}% | "
-                         f"{log.get('train_seconds', float('nan')):.0f} | "
-                         f"{log.get('label_seconds', 0):.0f} | {log.get('device', 'cpu')} |")
+            lines.append(
+                f"| {kind} | {k} | {100 * final:.0f}% | "
+                f"{log.get('train_seconds', float('nan')):.0f} | "
+                f"{log.get('label_seconds', 0):.0f} | {log.get('device', 'cpu')} |"
+            )
         axes[row][0].set_ylabel(f"{kind}\nvalidation success")
         for ax in axes[row]:
             ax.set_ylim(0, 1)

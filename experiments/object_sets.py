@@ -92,8 +92,10 @@ def write_report(kept, draws, path: Path, command: str, seconds: float) -> str:
             p = [ok for f, _, ok in draws[st] if fam in ("all", f)]
             k = [r for f, r in kept[st] if fam in ("all", f)]
             kq = np.quantile(k, [0.05, 0.5]) if k else [np.nan, np.nan]
-            lines.append(f"| {st} | {fam} | {len(d)} | {100 * np.mean(p):.0f}% | {len(k)} | "
-                         f"{_quantiles(d)} | {kq[0]:.2f} / {kq[1]:.2f} |")
+            lines.append(
+                f"| {st} | {fam} | {len(d)} | {100 * np.mean(p):.0f}% | {len(k)} | "
+                f"{_quantiles(d)} | {kq[0]:.2f} / {kq[1]:.2f} |"
+            )
     text = "\n".join(lines) + "\n"
     path.write_text(text)
     return text
@@ -122,14 +124,17 @@ def main(argv=None) -> None:
     for st in SETS:
         bad = [r for _, r in kept[st] if (r < ROBUSTNESS_BAR) == (st != "hard")]
         if bad:
-            raise RuntimeError(f"{len(bad)} kept {st} entries are on the wrong side of the bar: "
-                               f"{bad[:5]}")
+            raise RuntimeError(
+                f"{len(bad)} kept {st} entries are on the wrong side of the bar: {bad[:5]}"
+            )
         if len(kept[st]) != n:
             raise RuntimeError(f"{st}: {len(kept[st])} entries, expected {n}")
     if not (args.smoke or args.no_table):
-        data = {"about": "achievable robustness (cage_env.catalogue) keyed by outline_key; "
-                         "made by python -m experiments.object_sets",
-                "robustness": dict(sorted(table.items()))}
+        data = {
+            "about": "achievable robustness (cage_env.catalogue) keyed by outline_key; "
+            "made by python -m experiments.object_sets",
+            "robustness": dict(sorted(table.items())),
+        }
         table_path().write_text(json.dumps(data, indent=0) + "\n")
         print(f"wrote {table_path()} ({len(table)} outlines)")
 

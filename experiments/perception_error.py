@@ -90,13 +90,28 @@ class Errors:
         n_fail = sum(self.failed.get(f, 0) for f in fams)
         a = np.abs(e)
         p5, med, p95 = np.percentile(e, [5, 50, 95])
-        return dict(episodes=n_ep, failed=n_fail / max(n_ep, 1), points=int(e.size), median=med,
-                    p5=p5, p95=p95, std=float(np.std(e)), mean_abs=float(a.mean()),
-                    p95_abs=float(np.percentile(a, 95)))
+        return dict(
+            episodes=n_ep,
+            failed=n_fail / max(n_ep, 1),
+            points=int(e.size),
+            median=med,
+            p5=p5,
+            p95=p95,
+            std=float(np.std(e)),
+            mean_abs=float(a.mean()),
+            p95_abs=float(np.percentile(a, 95)),
+        )
 
 
-def measure(size: int, supersample: int, seeds, *, object_set: str = "test",
-            obs_modes=OBS_MODES, methods=METHODS):
+def measure(
+    size: int,
+    supersample: int,
+    seeds,
+    *,
+    object_set: str = "test",
+    obs_modes=OBS_MODES,
+    methods=METHODS,
+):
     """``({(obs_mode, method): Errors}, env episodes per second)`` for one image size."""
     import gymnasium as gym
 
@@ -105,8 +120,9 @@ def measure(size: int, supersample: int, seeds, *, object_set: str = "test",
 
     kw = dict(object_set=object_set, width=size, height=size, depth_supersample=supersample)
     envs = {m: gym.make("ThreeFingerCage-v0", obs_mode=m, **kw) for m in obs_modes}
-    agents = {meth: OracleAgent(perception_kwargs={"subpixel": meth == "subpixel"})
-              for meth in methods}
+    agents = {
+        meth: OracleAgent(perception_kwargs={"subpixel": meth == "subpixel"}) for meth in methods
+    }
     out = {(m, meth): Errors() for m in obs_modes for meth in methods}
     action = np.zeros(6, dtype=np.float32)
     for env in envs.values():  # the GL context and first-use costs, not timed
@@ -139,16 +155,24 @@ def _f(x: float, digits: int = 2) -> str:
     return "nan" if not np.isfinite(x) else f"{x:.{digits}f}"
 
 
-def write_report(results: dict, rates: dict, path: Path, *, command: str, episodes: int,
-                 seconds: float, object_set: str = "test") -> str:
+def write_report(
+    results: dict,
+    rates: dict,
+    path: Path,
+    *,
+    command: str,
+    episodes: int,
+    seconds: float,
+    object_set: str = "test",
+) -> str:
     """The markdown report (also written to ``path``)."""
     cols = ["median", "p5", "p95", "std", "mean_abs", "p95_abs"]
-    head = ("| median | 5 % | 95 % | std | mean abs | 95 % of abs |")
+    head = "| median | 5 % | 95 % | std | mean abs | 95 % of abs |"
     lines = [
         "# Perceived outline versus the true outline",
         "",
         f"Made by `{command}` ({seconds:.0f} s, {episodes} episodes per configuration, "
-        f"`object_set=\"{object_set}\"`, Kinect-like noise). Signed distance of every perceived "
+        f'`object_set="{object_set}"`, Kinect-like noise). Signed distance of every perceived '
         "outline point to the true outline in millimetres (positive: outside the object), "
         "pooled over the points of all episodes; 'failed': episodes where perception found no "
         "object. Method 'crack': `segment_objects` as it is by default (pixel-edge midpoints); "
@@ -158,7 +182,8 @@ def write_report(results: dict, rates: dict, path: Path, *, command: str, episod
         "## All families",
         "",
         "| size (px) | pixel (mm) | supersample | obs | method | episodes | failed | points "
-        + head + " env episodes/s | perceive (ms) |",
+        + head
+        + " env episodes/s | perceive (ms) |",
         "|" + "---|" * 16,
     ]
     for (size, k), per in results.items():
@@ -168,23 +193,29 @@ def write_report(results: dict, rates: dict, path: Path, *, command: str, episod
                 f"| {size} | {1000 * pixel_size_m(size):.2f} | {k} | {mode} | {meth} | "
                 f"{s['episodes']} | {100 * s['failed']:.0f}% | {s['points']} | "
                 + " | ".join(_f(s[c]) for c in cols)
-                + f" | {rates[(size, k)]:.0f} | {1000 * np.median(errs.seconds):.1f} |")
+                + f" | {rates[(size, k)]:.0f} | {1000 * np.median(errs.seconds):.1f} |"
+            )
     fams = sorted({f for per in results.values() for e in per.values() for f in e.episodes})
     for mode in OBS_MODES:
         if not any(mode == m for per in results.values() for m, _ in per):
             continue
-        lines += ["", f"## Per family, obs_mode=\"{mode}\"", "",
-                  "| family | size (px) | supersample | method | episodes | failed "
-                  + head, "|" + "---|" * 12]
+        lines += [
+            "",
+            f'## Per family, obs_mode="{mode}"',
+            "",
+            "| family | size (px) | supersample | method | episodes | failed " + head,
+            "|" + "---|" * 12,
+        ]
         for fam in fams:
             for (size, k), per in results.items():
                 for (m, meth), errs in per.items():
                     if m != mode or fam not in errs.episodes:
                         continue
                     s = errs.stats(fam)
-                    lines.append(f"| {fam} | {size} | {k} | {meth} | {s['episodes']} | "
-                                 f"{100 * s['failed']:.0f}% | "
-                                 + " | ".join(_f(s[c]) for c in cols) + " |")
+                    lines.append(
+                        f"| {fam} | {size} | {k} | {meth} | {s['episodes']} | "
+                        f"{100 * s['failed']:.0f}% | " + " | ".join(_f(s[c]) for c in cols) + " |"
+                    )
     text = "\n".join(lines) + "\n"
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(text)
@@ -199,13 +230,17 @@ def main(argv=None) -> str:
     p.add_argument("--seed", type=int, default=0, help="seed of the episode seeds")
     p.add_argument("--object-set", default="test", help="the env's object_set")
     p.add_argument("--out", type=Path, default=None, help="markdown file to write")
-    p.add_argument("--smoke", action="store_true",
-                   help="3 episodes at 64 pixels, into runs/smoke/ (CI)")
+    p.add_argument(
+        "--smoke", action="store_true", help="3 episodes at 64 pixels, into runs/smoke/ (CI)"
+    )
     args = p.parse_args(argv)
     if args.smoke:
         args.episodes, args.sizes = 3, [64]
-    if args.episodes < 1 or any(s < 16 for s in args.sizes) or any(
-            not 1 <= k <= 8 for k in args.supersample):
+    if (
+        args.episodes < 1
+        or any(s < 16 for s in args.sizes)
+        or any(not 1 <= k <= 8 for k in args.supersample)
+    ):
         raise ValueError("need --episodes >= 1, --sizes >= 16 and --supersample in 1..8")
     out = args.out or (ROOT / ("runs/smoke" if args.smoke else "results") / "perception_error.md")
     rng = np.random.default_rng([args.seed, 7])
@@ -215,13 +250,22 @@ def main(argv=None) -> str:
     for size in args.sizes:
         for k in args.supersample:
             t = time.perf_counter()
-            results[(size, k)], rates[(size, k)] = measure(size, k, seeds,
-                                                           object_set=args.object_set)
+            results[(size, k)], rates[(size, k)] = measure(
+                size, k, seeds, object_set=args.object_set
+            )
             print(f"  {size} px, supersample {k}: {time.perf_counter() - t:.0f} s", flush=True)
     command = "python -m experiments.perception_error " + " ".join(
-        argv if argv is not None else sys.argv[1:])
-    text = write_report(results, rates, out, command=command.strip(), episodes=args.episodes,
-                        seconds=time.perf_counter() - t0, object_set=args.object_set)
+        argv if argv is not None else sys.argv[1:]
+    )
+    text = write_report(
+        results,
+        rates,
+        out,
+        command=command.strip(),
+        episodes=args.episodes,
+        seconds=time.perf_counter() - t0,
+        object_set=args.object_set,
+    )
     print(text)
     return text
 

@@ -79,8 +79,10 @@ class Outcome:
 
 # -- objects and placements -----------------------------------------------------------------
 
-def random_convex_polygon(rng: np.random.Generator, sides=(3, 12),
-                          diameter_m=(0.03, 0.20)) -> np.ndarray:
+
+def random_convex_polygon(
+    rng: np.random.Generator, sides=(3, 12), diameter_m=(0.03, 0.20)
+) -> np.ndarray:
     """A random convex polygon (N, 2), CCW, metres, with 3 <= N <= 12 and the given diameter.
 
     Points on a random ellipse (axis ratio 0.35-1) with radial jitter, convex hull, rescaled.
@@ -109,8 +111,14 @@ def random_convex_polygon(rng: np.random.Generator, sides=(3, 12),
         return v + rng.uniform(-0.05, 0.05, 2)
 
 
-def sample_cages(vertices, finger_radius_m: float, rng: np.random.Generator, count: int,
-                 kind: str, max_batches: int = 40) -> np.ndarray:
+def sample_cages(
+    vertices,
+    finger_radius_m: float,
+    rng: np.random.Generator,
+    count: int,
+    kind: str,
+    max_batches: int = 40,
+) -> np.ndarray:
     """Up to ``count`` near-contact placements (m, 3, 2) of the given kind: ``"complete"``
     cages, ``"translational"`` (translational cages that are not complete) or ``"open"``
     (valid, not translational)."""
@@ -119,11 +127,13 @@ def sample_cages(vertices, finger_radius_m: float, rng: np.random.Generator, cou
     found = []
     for _ in range(max_batches):
         gap_max = rng.choice([0.002, 0.005, 0.015]) * (1 if kind == "complete" else 2)
-        f = near_contact_fingers(hull, rng, 256, gap_max_m=gap_max,
-                                 finger_radius_m=finger_radius_m)
+        f = near_contact_fingers(hull, rng, 256, gap_max_m=gap_max, finger_radius_m=finger_radius_m)
         b = evaluate_batch(shape, f)
-        ok = {"complete": b.complete, "translational": b.translational & ~b.complete,
-              "open": b.valid & ~b.translational}[kind] & b.valid
+        ok = {
+            "complete": b.complete,
+            "translational": b.translational & ~b.complete,
+            "open": b.valid & ~b.translational,
+        }[kind] & b.valid
         found.extend(f[ok])
         if len(found) >= count:
             break
@@ -143,8 +153,9 @@ def _outward(shape: ConvexShape, fingers: np.ndarray) -> np.ndarray:
     return np.array(out)
 
 
-def near_miss(vertices, finger_radius_m: float, cage: np.ndarray, rng: np.random.Generator,
-              mode: str) -> tuple[np.ndarray, float] | None:
+def near_miss(
+    vertices, finger_radius_m: float, cage: np.ndarray, rng: np.random.Generator, mode: str
+) -> tuple[np.ndarray, float] | None:
     """Move one random finger (``mode="one"``) or all three (``"all"``) of a translational cage
     outward until it stops being one (bisection, 0.1 um), then 0.02-2 mm (log-uniform)
     farther. Returns (fingers (3, 2), extra distance in metres) or None."""
@@ -175,14 +186,23 @@ def near_miss(vertices, finger_radius_m: float, cage: np.ndarray, rng: np.random
     return f, extra
 
 
-def _placement(set_name, oid, vertices, fingers, r, note="", robustness=float("nan")
-               ) -> Placement:
+def _placement(set_name, oid, vertices, fingers, r, note="", robustness=float("nan")) -> Placement:
     ev = evaluate(ConvexShape(vertices, finger_radius=r), fingers)
     if not ev.valid:
         raise ValueError(f"invalid placement in set {set_name}: {ev.reason}")
-    return Placement(set_name, oid, np.asarray(vertices), np.asarray(fingers), ev.complete,
-                     ev.translational, ev.margin, ev.escape_angle, note, float(r),
-                     float(robustness))
+    return Placement(
+        set_name,
+        oid,
+        np.asarray(vertices),
+        np.asarray(fingers),
+        ev.complete,
+        ev.translational,
+        ev.margin,
+        ev.escape_angle,
+        note,
+        float(r),
+        float(robustness),
+    )
 
 
 @dataclass
@@ -200,13 +220,24 @@ def robust_cage(poly, r: float, seed: int, sigma: float = _ROBUST_SIGMA_M):
     """The robust planner's plan on the polygon's boundary cloud (clearance 0), or None when it
     found no complete cage: a CagePlan with ``fingers (3, 2)`` (world, metres) and
     ``robustness`` at ``sigma``."""
-    plan = plan_cage(boundary_cloud(poly, max(_CLOUD_POINTS, len(poly))), objective="robust",
-                     sigma=sigma, finger_radius=r, clearance=0.0, seed=int(seed))
+    plan = plan_cage(
+        boundary_cloud(poly, max(_CLOUD_POINTS, len(poly))),
+        objective="robust",
+        sigma=sigma,
+        finger_radius=r,
+        clearance=0.0,
+        seed=int(seed),
+    )
     return None if plan.fingers is None else plan
 
 
-def perturbed_placements(cage: Placement, rng: np.random.Generator, draws: int, sigma: float,
-                         skipped: Skipped | None = None) -> list[Placement]:
+def perturbed_placements(
+    cage: Placement,
+    rng: np.random.Generator,
+    draws: int,
+    sigma: float,
+    skipped: Skipped | None = None,
+) -> list[Placement]:
     """``draws`` copies of a robust cage with every finger moved by N(0, sigma^2) per axis
     (metres), each with the evaluator's verdict, whatever it is; draws in which a finger
     penetrates the object are counted in ``skipped`` and left out (they cannot be shaken)."""
@@ -220,17 +251,31 @@ def perturbed_placements(cage: Placement, rng: np.random.Generator, draws: int, 
             skipped.perturbed_penetrating += 1
             continue
         move = np.linalg.norm(f - cage.fingers, axis=1)
-        out.append(_placement("robust_perturbed", cage.object_id, cage.vertices, f,
-                              cage.finger_radius_m, f"robust cage (robustness "
-                              f"{cage.robustness:.3f}) with fingers moved "
-                              f"{', '.join(f'{1e3 * d:.2f}' for d in move)} mm",
-                              cage.robustness))
+        out.append(
+            _placement(
+                "robust_perturbed",
+                cage.object_id,
+                cage.vertices,
+                f,
+                cage.finger_radius_m,
+                f"robust cage (robustness "
+                f"{cage.robustness:.3f}) with fingers moved "
+                f"{', '.join(f'{1e3 * d:.2f}' for d in move)} mm",
+                cage.robustness,
+            )
+        )
     return out
 
 
-def make_placements(set_name: str, n: int, r: float, rng: np.random.Generator,
-                    first_id: int = 0, per_object: int = 4,
-                    skipped: Skipped | None = None) -> list[Placement]:
+def make_placements(
+    set_name: str,
+    n: int,
+    r: float,
+    rng: np.random.Generator,
+    first_id: int = 0,
+    per_object: int = 4,
+    skipped: Skipped | None = None,
+) -> list[Placement]:
     """``n`` placements of one set (see the module docstring), object ids from ``first_id``;
     ``robust_perturbed`` is made from a ``robust`` set by :func:`perturbed_placements`.
 
@@ -240,8 +285,10 @@ def make_placements(set_name: str, n: int, r: float, rng: np.random.Generator,
     object (search seed = object id); objects where the robust planner finds no complete cage
     are counted in ``skipped.robust_no_plan``."""
     if set_name not in SETS or set_name == "robust_perturbed":
-        raise ValueError(f"set_name must be one of {SETS[:-1]} (robust_perturbed is made by "
-                         f"perturbed_placements), got {set_name!r}")
+        raise ValueError(
+            f"set_name must be one of {SETS[:-1]} (robust_perturbed is made by "
+            f"perturbed_placements), got {set_name!r}"
+        )
     out: list[Placement] = []
     oid = first_id
     skipped = Skipped() if skipped is None else skipped
@@ -256,14 +303,24 @@ def make_placements(set_name: str, n: int, r: float, rng: np.random.Generator,
             if not evaluate(ConvexShape(poly, finger_radius=r), plan.fingers).valid:
                 skipped.robust_invalid += 1
                 continue
-            out.append(_placement(set_name, oid, poly, plan.fingers, r,
-                                  f"robustness {plan.robustness:.3f}", plan.robustness))
+            out.append(
+                _placement(
+                    set_name,
+                    oid,
+                    poly,
+                    plan.fingers,
+                    r,
+                    f"robustness {plan.robustness:.3f}",
+                    plan.robustness,
+                )
+            )
             continue
         if set_name == "planner":
             clearance = float(rng.uniform(0, 0.002))
             region = _PLANNER_REGIONS[len(out) % len(_PLANNER_REGIONS)]
-            plan = plan_cage(boundary_cloud(poly, 120), finger_radius=r, clearance=clearance,
-                             region=region)
+            plan = plan_cage(
+                boundary_cloud(poly, 120), finger_radius=r, clearance=clearance, region=region
+            )
             if plan.fingers is None:
                 continue
             note = f"clearance {1e3 * clearance:.2f} mm, region {region:g}"
@@ -291,6 +348,7 @@ def make_placements(set_name: str, n: int, r: float, rng: np.random.Generator,
 
 # -- simulation -----------------------------------------------------------------------------
 
+
 def _shake_job(job):
     """Worker: one object, its placements; returns [(index, ShakeResult)]."""
     vertices, items, r, config, seed = job
@@ -301,17 +359,29 @@ def _shake_job(job):
     return res
 
 
-def shake_all(placements: list[Placement], config: ShakeConfig, seed: int,
-              workers: int = 1, progress: bool = True) -> list[Outcome]:
+def shake_all(
+    placements: list[Placement],
+    config: ShakeConfig,
+    seed: int,
+    workers: int = 1,
+    progress: bool = True,
+) -> list[Outcome]:
     """Shake every placement with its own finger radius (each object and radius compiled once,
     jobs spread over ``workers`` processes)."""
     groups: dict[tuple, list[int]] = {}
     for i, p in enumerate(placements):
         groups.setdefault((p.set_name, p.object_id, p.finger_radius_m), []).append(i)
     seeds = np.random.SeedSequence(seed).spawn(len(groups))
-    jobs = [(placements[idx[0]].vertices, [(i, placements[i].fingers) for i in idx],
-             placements[idx[0]].finger_radius_m, config, s)
-            for idx, s in zip(groups.values(), seeds)]
+    jobs = [
+        (
+            placements[idx[0]].vertices,
+            [(i, placements[i].fingers) for i in idx],
+            placements[idx[0]].finger_radius_m,
+            config,
+            s,
+        )
+        for idx, s in zip(groups.values(), seeds)
+    ]
     jobs.sort(key=lambda j: -len(j[1]))
     bar = _progress(len(placements), progress)
     results: dict[int, ShakeResult] = {}
@@ -356,6 +426,7 @@ def _progress(total: int, enabled: bool):
 
 # -- report ---------------------------------------------------------------------------------
 
+
 def _fmt_angle(a) -> str:
     return "-" if math.isnan(a) else ("inf" if math.isinf(a) else f"{math.degrees(a):.1f}")
 
@@ -373,10 +444,14 @@ def _why_stayed(o: Outcome) -> str:
     far = max(e.max_distance_m for e in s.episodes) / s.reach_m
     if p.translational:
         e = min(p.escape_angle)
-        return (f"translational cage, escape only after turning {_fmt_angle(e)} deg "
-                f"(max centre distance {far:.0%} of reach)")
-    return (f"not translational, Exp. (5) margin {1e3 * p.margin_m:.3f} mm "
-            f"(max centre distance {far:.0%} of reach)")
+        return (
+            f"translational cage, escape only after turning {_fmt_angle(e)} deg "
+            f"(max centre distance {far:.0%} of reach)"
+        )
+    return (
+        f"not translational, Exp. (5) margin {1e3 * p.margin_m:.3f} mm "
+        f"(max centre distance {far:.0%} of reach)"
+    )
 
 
 def softness_checks(outcomes: list[Outcome]) -> dict[str, tuple[int, int]]:
@@ -401,13 +476,15 @@ def softness_checks(outcomes: list[Outcome]) -> dict[str, tuple[int, int]]:
     return {"complete_kept": (kept, n_comp), "escape_consistent": (consistent, n_esc)}
 
 
-def stiff_recheck(p: Placement, config: ShakeConfig, shakes: int = 3, seed: int = 0,
-                  factor: int = 4) -> tuple[int, int, float]:
+def stiff_recheck(
+    p: Placement, config: ShakeConfig, shakes: int = 3, seed: int = 0, factor: int = 4
+) -> tuple[int, int, float]:
     """Shake a placement again ``shakes`` times with the timestep (and so the contact time
     constant) ``factor`` times smaller: contacts ``factor**2`` times stiffer. Returns
     (escapes, shakes, deepest penetration in metres)."""
-    scene = ShakingScene(p.vertices, p.finger_radius_m,
-                         replace(config, timestep_s=config.timestep_s / factor))
+    scene = ShakingScene(
+        p.vertices, p.finger_radius_m, replace(config, timestep_s=config.timestep_s / factor)
+    )
     res = [scene.shake(p.fingers, np.random.default_rng([seed, k])) for k in range(shakes)]
     scene.close()
     return sum(x.escaped for x in res), shakes, max(x.max_penetration_m for x in res)
@@ -424,24 +501,32 @@ def diagnose_escape(o: Outcome, config: ShakeConfig | None = None) -> str:
     d = o.shake.max_penetration_m
     thin = evaluate(ConvexShape(p.vertices, finger_radius=max(r - d, 0.0)), p.fingers)
     ev = evaluate(ConvexShape(p.vertices, finger_radius=r), p.fingers, complete_margin=True)
-    verdict = ("softness artefact: the cage breaks when the fingers are thinned by d"
-               if not thin.complete else "UNEXPLAINED: still complete at r - d")
+    verdict = (
+        "softness artefact: the cage breaks when the fingers are thinned by d"
+        if not thin.complete
+        else "UNEXPLAINED: still complete at r - d"
+    )
     stiff = ""
     if config is not None:
         k, n, pen = stiff_recheck(p, config)
         thin2 = evaluate(ConvexShape(p.vertices, finger_radius=max(r - pen, 0.0)), p.fingers)
-        stiff = (f"; shaken again {n} times with the timestep / 4 (16x stiffer contacts): "
-                 f"{k} escaped, deepest penetration {1e6 * pen:.2f} um, complete with the "
-                 f"fingers thinned by that: {thin2.complete}")
-    return (f"set {p.set_name}: vertices {np.round(p.vertices, 10).tolist()}, fingers "
-            f"{np.round(p.fingers, 10).tolist()}, r = {r} m"
-            + (f" ({p.note})" if p.note else "") + "; the evaluator lets it turn only "
-            f"{', '.join(f'{math.degrees(a):.3g}' for a in ev.rotation_range)} deg (ccw, cw); "
-            "deepest "
-            f"penetration d = {1e6 * d:.1f} um, actual breaking margin "
-            f"{1e6 * ev.complete_margin:.1f} um, complete at r - d: "
-            f"{thin.complete} (escape angles there "
-            f"{', '.join(_fmt_angle(a) for a in thin.escape_angle)} deg): {verdict}{stiff}")
+        stiff = (
+            f"; shaken again {n} times with the timestep / 4 (16x stiffer contacts): "
+            f"{k} escaped, deepest penetration {1e6 * pen:.2f} um, complete with the "
+            f"fingers thinned by that: {thin2.complete}"
+        )
+    return (
+        f"set {p.set_name}: vertices {np.round(p.vertices, 10).tolist()}, fingers "
+        f"{np.round(p.fingers, 10).tolist()}, r = {r} m"
+        + (f" ({p.note})" if p.note else "")
+        + "; the evaluator lets it turn only "
+        f"{', '.join(f'{math.degrees(a):.3g}' for a in ev.rotation_range)} deg (ccw, cw); "
+        "deepest "
+        f"penetration d = {1e6 * d:.1f} um, actual breaking margin "
+        f"{1e6 * ev.complete_margin:.1f} um, complete at r - d: "
+        f"{thin.complete} (escape angles there "
+        f"{', '.join(_fmt_angle(a) for a in thin.escape_angle)} deg): {verdict}{stiff}"
+    )
 
 
 def _set_names(outcomes: list[Outcome]) -> list[str]:
@@ -467,144 +552,211 @@ def robust_summary(outcomes: list[Outcome], skipped: Skipped, sigma_m: float) ->
     lines: list[str] = []
     if rob or skipped.robust_no_plan or skipped.robust_invalid:
         r = np.array([o.placement.robustness for o in rob])
-        lines.append(f"- robust: {len(rob)} cages of `plan_cage(cloud, objective=\"robust\", "
-                     f"sigma={1e3 * _ROBUST_SIGMA_M:g} mm, clearance=0)` on "
-                     f"{_CLOUD_POINTS}-point boundary clouds; {skipped.robust_no_plan} objects "
-                     "had no robust plan (no complete cage found) and "
-                     f"{skipped.robust_invalid} plans penetrated the true polygon (left out)"
-                     + (f"; the planner's robustness: median {np.median(r):.3f}, "
-                        f"{np.mean(r >= 0.9):.0%} at or above 0.9, "
-                        f"{np.mean(r == 0):.0%} at 0 (a complete cage that no draw of the "
-                        "error leaves intact)" if len(r)
-                        else ""))
+        lines.append(
+            f'- robust: {len(rob)} cages of `plan_cage(cloud, objective="robust", '
+            f"sigma={1e3 * _ROBUST_SIGMA_M:g} mm, clearance=0)` on "
+            f"{_CLOUD_POINTS}-point boundary clouds; {skipped.robust_no_plan} objects "
+            "had no robust plan (no complete cage found) and "
+            f"{skipped.robust_invalid} plans penetrated the true polygon (left out)"
+            + (
+                f"; the planner's robustness: median {np.median(r):.3f}, "
+                f"{np.mean(r >= 0.9):.0%} at or above 0.9, "
+                f"{np.mean(r == 0):.0%} at 0 (a complete cage that no draw of the "
+                "error leaves intact)"
+                if len(r)
+                else ""
+            )
+        )
         nc = [o.placement for o in rob if not o.placement.complete]
         if nc:
-            lines.append(f"- robust: {len(nc)} of {len(rob)} robust plans are not complete cages "
-                         "at their nominal fingers (`plan.complete` is False; the search's "
-                         "children are ranked by success on the draws only), robustness "
-                         + ", ".join(f"{p.robustness:.3f}" for p in nc) + "; MuJoCo: "
-                         f"{sum(o.shake.escaped for o in rob if not o.placement.complete)} of "
-                         f"{len(nc)} escaped")
+            lines.append(
+                f"- robust: {len(nc)} of {len(rob)} robust plans are not complete cages "
+                "at their nominal fingers (`plan.complete` is False; the search's "
+                "children are ranked by success on the draws only), robustness "
+                + ", ".join(f"{p.robustness:.3f}" for p in nc)
+                + "; MuJoCo: "
+                f"{sum(o.shake.escaped for o in rob if not o.placement.complete)} of "
+                f"{len(nc)} escaped"
+            )
     if skipped.perturbed_drawn:
         d, k = skipped.perturbed_drawn, skipped.perturbed_penetrating
         n_c = sum(o.placement.complete for o in per)
         src = {o.placement.object_id: o.placement.robustness for o in rob}
         draws = d / max(len(src), 1)
         exp = float(np.mean(list(src.values()))) if src else float("nan")
-        lines.append(f"- robust_perturbed: {d} draws ({draws:g} per robust cage, every finger "
-                     f"moved by N(0, ({1e3 * sigma_m:g} mm)^2) per axis); {k} left out because "
-                     f"a finger penetrates the object ({k / d:.1%}; they cannot be simulated); "
-                     f"{len(per)} shaken, of which {n_c} are analytic complete cages. "
-                     f"Complete cages among all draws: {n_c / d:.1%}, against the planner's mean "
-                     f"robustness {exp:.1%} (the same probability when the perturbation sigma "
-                     "is the planned one: a check of the robustness estimate)")
+        lines.append(
+            f"- robust_perturbed: {d} draws ({draws:g} per robust cage, every finger "
+            f"moved by N(0, ({1e3 * sigma_m:g} mm)^2) per axis); {k} left out because "
+            f"a finger penetrates the object ({k / d:.1%}; they cannot be simulated); "
+            f"{len(per)} shaken, of which {n_c} are analytic complete cages. "
+            f"Complete cages among all draws: {n_c / d:.1%}, against the planner's mean "
+            f"robustness {exp:.1%} (the same probability when the perturbation sigma "
+            "is the planned one: a check of the robustness estimate)"
+        )
     return lines
 
 
-def report(outcomes: list[Outcome], config: ShakeConfig, command: str,
-           seconds: dict[str, float], skipped: Skipped | None = None, stress=None,
-           perturb_sigma_m: float = _ROBUST_SIGMA_M) -> str:
+def report(
+    outcomes: list[Outcome],
+    config: ShakeConfig,
+    command: str,
+    seconds: dict[str, float],
+    skipped: Skipped | None = None,
+    stress=None,
+    perturb_sigma_m: float = _ROBUST_SIGMA_M,
+) -> str:
     skipped = Skipped() if skipped is None else skipped
     m = confusion(outcomes)
     pen = np.array([o.shake.max_penetration_m for o in outcomes])
     comp = [o for o in outcomes if o.placement.complete]
     non = [o for o in outcomes if not o.placement.complete]
-    lines = [f"Made by `{command}`.", "",
-             f"{len(outcomes)} placements; finger radius {_radii_text(outcomes)}, the same in "
-             "the evaluator and the simulation. Run time: "
-             + ", ".join(f"{k} {v:.1f} s" for k, v in seconds.items()) + ".", "",
-             "## Confusion matrix (analytic complete verdict vs. simulated escape)", "",
-             "| analytic complete | escaped | stayed |", "|---|---|---|",
-             f"| yes | {m[0, 0]} | {m[0, 1]} |", f"| no | {m[1, 0]} | {m[1, 1]} |", ""]
+    lines = [
+        f"Made by `{command}`.",
+        "",
+        f"{len(outcomes)} placements; finger radius {_radii_text(outcomes)}, the same in "
+        "the evaluator and the simulation. Run time: "
+        + ", ".join(f"{k} {v:.1f} s" for k, v in seconds.items())
+        + ".",
+        "",
+        "## Confusion matrix (analytic complete verdict vs. simulated escape)",
+        "",
+        "| analytic complete | escaped | stayed |",
+        "|---|---|---|",
+        f"| yes | {m[0, 0]} | {m[0, 1]} |",
+        f"| no | {m[1, 0]} | {m[1, 1]} |",
+        "",
+    ]
     if comp:
-        lines.append(f"- analytic complete cages that escaped: {m[0, 0]} of {len(comp)} "
-                     "(goal: 0)")
+        lines.append(f"- analytic complete cages that escaped: {m[0, 0]} of {len(comp)} (goal: 0)")
     if non:
-        lines.append(f"- analytic non-cages that escaped: {m[1, 0]} of {len(non)} "
-                     f"= {m[1, 0] / len(non):.1%} (goal: >= 90 %)")
-    lines.append(f"- contact penetration (deepest per placement): max {1e6 * pen.max():.1f} um, "
-                 f"99th percentile {1e6 * np.percentile(pen, 99):.1f} um, median "
-                 f"{1e6 * np.median(pen):.1f} um; in complete cages max "
-                 f"{1e6 * max([o.shake.max_penetration_m for o in comp], default=0):.1f} um")
+        lines.append(
+            f"- analytic non-cages that escaped: {m[1, 0]} of {len(non)} "
+            f"= {m[1, 0] / len(non):.1%} (goal: >= 90 %)"
+        )
+    lines.append(
+        f"- contact penetration (deepest per placement): max {1e6 * pen.max():.1f} um, "
+        f"99th percentile {1e6 * np.percentile(pen, 99):.1f} um, median "
+        f"{1e6 * np.median(pen):.1f} um; in complete cages max "
+        f"{1e6 * max([o.shake.max_penetration_m for o in comp], default=0):.1f} um"
+    )
     soft = softness_checks(outcomes)
     (k1, n1), (k2, n2) = soft["complete_kept"], soft["escape_consistent"]
-    lines.append(f"- softness: {k1} of {n1} complete cages are still complete with the fingers "
-                 f"thinned by their deepest penetration (the others have an actual breaking "
-                 f"margin below the contact softness, so their stays say less); {k2} of {n2} "
-                 "escapes are of placements that are not complete cages for the thinned fingers "
-                 "either")
+    lines.append(
+        f"- softness: {k1} of {n1} complete cages are still complete with the fingers "
+        f"thinned by their deepest penetration (the others have an actual breaking "
+        f"margin below the contact softness, so their stays say less); {k2} of {n2} "
+        "escapes are of placements that are not complete cages for the thinned fingers "
+        "either"
+    )
     if stress is not None:
         factor, s_out = stress
-        lines.append(f"- stress: the {len(s_out)} analytic complete cages shaken again with "
-                     f"{factor:g}x stronger pulses: {sum(o.shake.escaped for o in s_out)} "
-                     "escaped, deepest penetration "
-                     f"{1e6 * max([o.shake.max_penetration_m for o in s_out], default=0):.1f} um")
+        lines.append(
+            f"- stress: the {len(s_out)} analytic complete cages shaken again with "
+            f"{factor:g}x stronger pulses: {sum(o.shake.escaped for o in s_out)} "
+            "escaped, deepest penetration "
+            f"{1e6 * max([o.shake.max_penetration_m for o in s_out], default=0):.1f} um"
+        )
     lines += robust_summary(outcomes, skipped, perturb_sigma_m)
     names = _set_names(outcomes)
-    lines += ["", "## Confusion matrix per placement set", "",
-              "Rows of each set's matrix: analytic complete yes / no; columns: escaped / stayed"
-              + (f"; the last column is the stress run ({stress[0]:g}x pulses) of the set's "
-                 "complete cages" if stress is not None else "") + ".", "",
-              "| set | finger radius | placements | complete: escaped | complete: stayed | "
-              "not complete: escaped | not complete: stayed |"
-              + (" stress: complete escaped |" if stress is not None else ""),
-              "|---|---|---|---|---|---|---|" + ("---|" if stress is not None else "")]
+    lines += [
+        "",
+        "## Confusion matrix per placement set",
+        "",
+        "Rows of each set's matrix: analytic complete yes / no; columns: escaped / stayed"
+        + (
+            f"; the last column is the stress run ({stress[0]:g}x pulses) of the set's "
+            "complete cages"
+            if stress is not None
+            else ""
+        )
+        + ".",
+        "",
+        "| set | finger radius | placements | complete: escaped | complete: stayed | "
+        "not complete: escaped | not complete: stayed |"
+        + (" stress: complete escaped |" if stress is not None else ""),
+        "|---|---|---|---|---|---|---|" + ("---|" if stress is not None else ""),
+    ]
     for name in names:
         os_ = [o for o in outcomes if o.placement.set_name == name]
         c = confusion(os_)
         radii = sorted({o.placement.finger_radius_m for o in os_})
-        row = (f"| {name} | {', '.join(f'{1e3 * x:g} mm' for x in radii)} | {len(os_)} | "
-               f"{c[0, 0]} | {c[0, 1]} | {c[1, 0]} | {c[1, 1]} |")
+        row = (
+            f"| {name} | {', '.join(f'{1e3 * x:g} mm' for x in radii)} | {len(os_)} | "
+            f"{c[0, 0]} | {c[0, 1]} | {c[1, 0]} | {c[1, 1]} |"
+        )
         if stress is not None:
             s_os = [o for o in stress[1] if o.placement.set_name == name]
             row += f" {sum(o.shake.escaped for o in s_os)} of {len(s_os)} |"
         lines.append(row)
-    lines += ["", "## Per placement set, by analytic verdict", "",
-              "| set | placements | complete | complete escaped | translational only | "
-              "escaped | not translational | escaped |", "|---|---|---|---|---|---|---|---|"]
+    lines += [
+        "",
+        "## Per placement set, by analytic verdict",
+        "",
+        "| set | placements | complete | complete escaped | translational only | "
+        "escaped | not translational | escaped |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     for name in names:
         os_ = [o for o in outcomes if o.placement.set_name == name]
         c = [o for o in os_ if o.placement.complete]
         t = [o for o in os_ if o.placement.translational and not o.placement.complete]
         x = [o for o in os_ if not o.placement.translational]
-        lines.append(f"| {name} | {len(os_)} | {len(c)} | {sum(o.shake.escaped for o in c)} | "
-                     f"{len(t)} | {sum(o.shake.escaped for o in t)} | {len(x)} | "
-                     f"{sum(o.shake.escaped for o in x)} |")
+        lines.append(
+            f"| {name} | {len(os_)} | {len(c)} | {sum(o.shake.escaped for o in c)} | "
+            f"{len(t)} | {sum(o.shake.escaped for o in t)} | {len(x)} | "
+            f"{sum(o.shake.escaped for o in x)} |"
+        )
     pp = skipped.planner_penetration_m
     if len(pp):
-        lines += ["", f"{len(pp)} planner outputs were left out because a finger penetrates "
-                  f"the true polygon (by up to {1e3 * max(pp):.3f} mm): the planner sees "
-                  "only the 120-point boundary cloud, whose convex hull cuts the polygon's "
-                  "corners, and a clearance smaller than the cut does not make up for it."]
+        lines += [
+            "",
+            f"{len(pp)} planner outputs were left out because a finger penetrates "
+            f"the true polygon (by up to {1e3 * max(pp):.3f} mm): the planner sees "
+            "only the 120-point boundary cloud, whose convex hull cuts the polygon's "
+            "corners, and a clearance smaller than the cut does not make up for it.",
+        ]
     by_kind = {}
     for o in non:
         for e in o.shake.episodes:
             by_kind.setdefault(e.kind, [0, 0])
             by_kind[e.kind][0] += e.escaped
             by_kind[e.kind][1] += 1
-    lines += ["", "Escapes of non-cages by episode kind (episodes escaped / episodes run): "
-              + ", ".join(f"{k} {a}/{b}" for k, (a, b) in by_kind.items()) + ". Random "
-              "pulses alone rarely find the way out; the escapes come from the adversary, which "
-              "follows the evaluator's escape direction (the open pair's gap, or the turning "
-              "direction whose escape angle is finite) from the object's current pose."]
-    lines += ["", "## Simulation", "",
-              "Object: a convex mesh prism with slide x, slide y and hinge z joints, no gravity, "
-              f"no table; fingers: fixed, radius r, modelled as {config.finger_geom}s"
-              + (" at the object's mid-height (the same planar disc as a vertical cylinder, "
-                 "since the object cannot tilt; MuJoCo's cylinder- and capsule-mesh contacts "
-                 "report wrong normals now and then, see `cage_env/shaking.py`)"
-                 if config.finger_geom == "sphere" else "") + ". Contacts "
-              + ("frictionless" if config.friction == 0 else f"with friction {config.friction}")
-              + f", time constant {2e3 * config.timestep_s:g} ms, timestep "
-              f"{1e3 * config.timestep_s:g} ms. Per placement {config.n_adversarial} "
-              f"adversarial and {config.n_random} random episodes of {config.episode_s:g} s, "
-              f"pulses of {1e3 * config.pulse_s:g} ms (peak linear acceleration "
-              f"{config.accel_per_size:g} x circumradius per s^2, peak angular "
-              f"{config.angular_accel:g} rad/s^2, damping {config.damping_per_s:g} /s). "
-              "Escape: the object's centre gets farther from the fingers' centroid than the "
-              "largest finger distance from that centroid + finger radius + the object's "
-              "circumradius; from there a line separates the object from every finger, so "
-              "this cannot be rattling inside a cage.", ""]
+    lines += [
+        "",
+        "Escapes of non-cages by episode kind (episodes escaped / episodes run): "
+        + ", ".join(f"{k} {a}/{b}" for k, (a, b) in by_kind.items())
+        + ". Random "
+        "pulses alone rarely find the way out; the escapes come from the adversary, which "
+        "follows the evaluator's escape direction (the open pair's gap, or the turning "
+        "direction whose escape angle is finite) from the object's current pose.",
+    ]
+    lines += [
+        "",
+        "## Simulation",
+        "",
+        "Object: a convex mesh prism with slide x, slide y and hinge z joints, no gravity, "
+        f"no table; fingers: fixed, radius r, modelled as {config.finger_geom}s"
+        + (
+            " at the object's mid-height (the same planar disc as a vertical cylinder, "
+            "since the object cannot tilt; MuJoCo's cylinder- and capsule-mesh contacts "
+            "report wrong normals now and then, see `cage_env/shaking.py`)"
+            if config.finger_geom == "sphere"
+            else ""
+        )
+        + ". Contacts "
+        + ("frictionless" if config.friction == 0 else f"with friction {config.friction}")
+        + f", time constant {2e3 * config.timestep_s:g} ms, timestep "
+        f"{1e3 * config.timestep_s:g} ms. Per placement {config.n_adversarial} "
+        f"adversarial and {config.n_random} random episodes of {config.episode_s:g} s, "
+        f"pulses of {1e3 * config.pulse_s:g} ms (peak linear acceleration "
+        f"{config.accel_per_size:g} x circumradius per s^2, peak angular "
+        f"{config.angular_accel:g} rad/s^2, damping {config.damping_per_s:g} /s). "
+        "Escape: the object's centre gets farther from the fingers' centroid than the "
+        "largest finger distance from that centroid + finger radius + the object's "
+        "circumradius; from there a line separates the object from every finger, so "
+        "this cannot be rattling inside a cage.",
+        "",
+    ]
     bad = [o for o in comp if o.shake.escaped]
     if bad:
         lines += ["## Complete cages that escaped", ""]
@@ -612,8 +764,11 @@ def report(outcomes: list[Outcome], config: ShakeConfig, command: str,
         lines.append("")
     if stress is not None and any(o.shake.escaped for o in stress[1]):
         lines += [f"## Complete cages that escaped under {stress[0]:g}x pulses", ""]
-        strong = replace(config, accel_per_size=stress[0] * config.accel_per_size,
-                         angular_accel=stress[0] * config.angular_accel)
+        strong = replace(
+            config,
+            accel_per_size=stress[0] * config.accel_per_size,
+            angular_accel=stress[0] * config.angular_accel,
+        )
         lines += [f"- {diagnose_escape(o, strong)}" for o in stress[1] if o.shake.escaped]
         lines.append("")
     stayed = [o for o in non if not o.shake.escaped]
@@ -621,9 +776,11 @@ def report(outcomes: list[Outcome], config: ShakeConfig, command: str,
     if not stayed:
         lines.append("None.")
     for o in stayed:
-        lines.append(f"- {o.placement.set_name}"
-                     + (f" ({o.placement.note})" if o.placement.note else "")
-                     + f": {_why_stayed(o)}")
+        lines.append(
+            f"- {o.placement.set_name}"
+            + (f" ({o.placement.note})" if o.placement.note else "")
+            + f": {_why_stayed(o)}"
+        )
     return "\n".join(lines) + "\n"
 
 
@@ -641,14 +798,24 @@ def plot(outcomes: list[Outcome], path: Path) -> bool:
     ax = axes[0]
     for k, name in enumerate(names):
         os_ = [o for o in outcomes if o.placement.set_name == name]
-        cats = [("complete, stayed", lambda o: o.placement.complete and not o.shake.escaped,
-                 "tab:green"),
-                ("complete, escaped", lambda o: o.placement.complete and o.shake.escaped,
-                 "black"),
-                ("non-cage, escaped", lambda o: not o.placement.complete and o.shake.escaped,
-                 "tab:red"),
-                ("non-cage, stayed", lambda o: not o.placement.complete and not o.shake.escaped,
-                 "tab:orange")]
+        cats = [
+            (
+                "complete, stayed",
+                lambda o: o.placement.complete and not o.shake.escaped,
+                "tab:green",
+            ),
+            ("complete, escaped", lambda o: o.placement.complete and o.shake.escaped, "black"),
+            (
+                "non-cage, escaped",
+                lambda o: not o.placement.complete and o.shake.escaped,
+                "tab:red",
+            ),
+            (
+                "non-cage, stayed",
+                lambda o: not o.placement.complete and not o.shake.escaped,
+                "tab:orange",
+            ),
+        ]
         bottom = 0
         for label, pred, color in cats:
             v = sum(pred(o) for o in os_)
@@ -661,9 +828,13 @@ def plot(outcomes: list[Outcome], path: Path) -> bool:
     ax = axes[1]
     for o in outcomes:
         far = max(e.max_distance_m for e in o.shake.episodes) / o.shake.reach_m
-        ax.scatter(1e3 * o.placement.margin_m, min(far, 1.05), s=6,
-                   marker="o" if o.placement.complete else "x",
-                   color="tab:red" if o.shake.escaped else "tab:green")
+        ax.scatter(
+            1e3 * o.placement.margin_m,
+            min(far, 1.05),
+            s=6,
+            marker="o" if o.placement.complete else "x",
+            color="tab:red" if o.shake.escaped else "tab:green",
+        )
     ax.axhline(1.0, color="gray", lw=0.5)
     ax.set_xscale("symlog", linthresh=0.1)
     ax.set_xlabel("Exp. (5) margin (mm)")
@@ -677,9 +848,14 @@ def plot(outcomes: list[Outcome], path: Path) -> bool:
 
 # -- main -----------------------------------------------------------------------------------
 
-def smoke_placements(r: float, rng: np.random.Generator, robust_r: float | None = None,
-                     skipped: Skipped | None = None,
-                     perturb_sigma_m: float = _ROBUST_SIGMA_M) -> list[Placement]:
+
+def smoke_placements(
+    r: float,
+    rng: np.random.Generator,
+    robust_r: float | None = None,
+    skipped: Skipped | None = None,
+    perturb_sigma_m: float = _ROBUST_SIGMA_M,
+) -> list[Placement]:
     """About sixteen placements for CI: complete cages (a hand case and random ones), clear
     non-cages (fingers far apart: 10 mm past the translational-cage boundary), and, with
     fingers of ``robust_r`` (default ``r``), the robust planner's cages of the hand triangle and
@@ -690,8 +866,10 @@ def smoke_placements(r: float, rng: np.random.Generator, robust_r: float | None 
     mids = np.array([[0.05, 0.0], [0.075, 0.0433], [0.025, 0.0433]])
     out = mids - tri.mean(axis=0)
     out /= np.linalg.norm(out, axis=1, keepdims=True)
-    ps = [_placement("complete", 0, tri, mids + (r + 0.001) * out, r, "hand case"),
-          _placement("clear", 0, tri, mids + (r + 0.03) * out, r, "hand case")]
+    ps = [
+        _placement("complete", 0, tri, mids + (r + 0.001) * out, r, "hand case"),
+        _placement("clear", 0, tri, mids + (r + 0.03) * out, r, "hand case"),
+    ]
     oid = 1
     while len(ps) < 12:
         poly = random_convex_polygon(rng)
@@ -715,8 +893,17 @@ def smoke_placements(r: float, rng: np.random.Generator, robust_r: float | None 
         if plan is None or plan.robustness == 0.0:
             skipped.robust_no_plan += plan is None
             continue
-        robust.append(_placement("robust", oid, poly, plan.fingers, robust_r,
-                                 f"robustness {plan.robustness:.3f}", plan.robustness))
+        robust.append(
+            _placement(
+                "robust",
+                oid,
+                poly,
+                plan.fingers,
+                robust_r,
+                f"robustness {plan.robustness:.3f}",
+                plan.robustness,
+            )
+        )
         if len(robust) == 2:
             break
     for cage in robust:
@@ -734,8 +921,10 @@ def _check_smoke(outcomes: list[Outcome]) -> str:
     m = confusion(outcomes)
     if m[0, 0] != 0 or m[0, 1] < 5:
         bad = [diagnose_escape(o) for o in outcomes if o.placement.complete and o.shake.escaped]
-        raise RuntimeError(f"smoke failed: analytic complete cages escaped {m[0, 0]}, stayed "
-                           f"{m[0, 1]} (need 0 and >= 5): " + "; ".join(bad))
+        raise RuntimeError(
+            f"smoke failed: analytic complete cages escaped {m[0, 0]}, stayed "
+            f"{m[0, 1]} (need 0 and >= 5): " + "; ".join(bad)
+        )
     clear = [o for o in outcomes if o.placement.set_name == "clear"]
     n_esc = sum(o.shake.escaped for o in clear)
     if len(clear) < 4 or n_esc < len(clear) - 1:
@@ -746,49 +935,96 @@ def _check_smoke(outcomes: list[Outcome]) -> str:
             raise RuntimeError(f"smoke failed: {k} {name} placements (need >= 2)")
     worst = max(outcomes, key=lambda o: o.shake.max_penetration_m / o.placement.finger_radius_m)
     if worst.shake.max_penetration_m > 0.2 * worst.placement.finger_radius_m:
-        raise RuntimeError(f"smoke failed: contacts sank {1e6 * worst.shake.max_penetration_m:.1f}"
-                           f" um into fingers of radius "
-                           f"{1e3 * worst.placement.finger_radius_m:g} mm")
+        raise RuntimeError(
+            f"smoke failed: contacts sank {1e6 * worst.shake.max_penetration_m:.1f}"
+            f" um into fingers of radius "
+            f"{1e3 * worst.placement.finger_radius_m:g} mm"
+        )
     pen = max(o.shake.max_penetration_m for o in outcomes)
-    return (f"{m[0, 1]} complete cages stayed, {n_esc}/{len(clear)} clear non-cages escaped, "
-            f"deepest penetration {1e6 * pen:.1f} um")
+    return (
+        f"{m[0, 1]} complete cages stayed, {n_esc}/{len(clear)} clear non-cages escaped, "
+        f"deepest penetration {1e6 * pen:.1f} um"
+    )
 
 
 def main(argv=None) -> int:
     from cage_env.catalogue import DEFAULT_FINGER_RADIUS_M
 
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0],
-                                 epilog="Writes results/physics.md and results/physics.png.")
-    ap.add_argument("--per-set", type=int, default=260,
-                    help="placements per set of the first four sets (default 260)")
-    ap.add_argument("--robust-cages", type=int, default=None,
-                    help="objects (one robust cage each) of the robust set (default: --per-set)")
-    ap.add_argument("--draws", type=int, default=4,
-                    help="perturbed draws per robust cage (default 4)")
-    ap.add_argument("--perturb-sigma-mm", type=float, default=1e3 * _ROBUST_SIGMA_M,
-                    help="finger error of the robust_perturbed set, mm per axis (default 1)")
-    ap.add_argument("--sets", default=",".join(SETS),
-                    help=f"comma-separated sets to run (default all: {','.join(SETS)}; "
-                    "robust_perturbed needs robust)")
-    ap.add_argument("--finger-radius-mm", type=float, default=_FINGER_RADIUS_MM,
-                    help="finger radius of the first four sets in millimetres (default 2)")
-    ap.add_argument("--robust-finger-radius-mm", type=float,
-                    default=1e3 * DEFAULT_FINGER_RADIUS_M,
-                    help="finger radius of the robust sets in millimetres (default 5: the "
-                    "env's fingers)")
+    ap = argparse.ArgumentParser(
+        description=__doc__.splitlines()[0],
+        epilog="Writes results/physics.md and results/physics.png.",
+    )
+    ap.add_argument(
+        "--per-set",
+        type=int,
+        default=260,
+        help="placements per set of the first four sets (default 260)",
+    )
+    ap.add_argument(
+        "--robust-cages",
+        type=int,
+        default=None,
+        help="objects (one robust cage each) of the robust set (default: --per-set)",
+    )
+    ap.add_argument(
+        "--draws", type=int, default=4, help="perturbed draws per robust cage (default 4)"
+    )
+    ap.add_argument(
+        "--perturb-sigma-mm",
+        type=float,
+        default=1e3 * _ROBUST_SIGMA_M,
+        help="finger error of the robust_perturbed set, mm per axis (default 1)",
+    )
+    ap.add_argument(
+        "--sets",
+        default=",".join(SETS),
+        help=f"comma-separated sets to run (default all: {','.join(SETS)}; "
+        "robust_perturbed needs robust)",
+    )
+    ap.add_argument(
+        "--finger-radius-mm",
+        type=float,
+        default=_FINGER_RADIUS_MM,
+        help="finger radius of the first four sets in millimetres (default 2)",
+    )
+    ap.add_argument(
+        "--robust-finger-radius-mm",
+        type=float,
+        default=1e3 * DEFAULT_FINGER_RADIUS_M,
+        help="finger radius of the robust sets in millimetres (default 5: the env's fingers)",
+    )
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1),
-                    help="worker processes (default: min(2, cores))")
-    ap.add_argument("--out", default=None, help="output folder (default results/; with "
-                    "--smoke nothing is written unless given)")
-    ap.add_argument("--smoke", action="store_true",
-                    help="CI mode: about 16 placements (robust ones included); raises "
-                    "RuntimeError unless cages stay and clear non-cages escape")
-    ap.add_argument("--stress", type=float, default=0.0, metavar="FACTOR",
-                    help="also shake the analytic complete cages again with pulses FACTOR "
-                    "times stronger (default 0: off)")
-    ap.add_argument("--friction", type=float, default=0.0,
-                    help="Coulomb friction between object and fingers (default 0)")
+    ap.add_argument(
+        "--workers",
+        type=int,
+        default=min(2, os.cpu_count() or 1),
+        help="worker processes (default: min(2, cores))",
+    )
+    ap.add_argument(
+        "--out",
+        default=None,
+        help="output folder (default results/; with --smoke nothing is written unless given)",
+    )
+    ap.add_argument(
+        "--smoke",
+        action="store_true",
+        help="CI mode: about 16 placements (robust ones included); raises "
+        "RuntimeError unless cages stay and clear non-cages escape",
+    )
+    ap.add_argument(
+        "--stress",
+        type=float,
+        default=0.0,
+        metavar="FACTOR",
+        help="also shake the analytic complete cages again with pulses FACTOR "
+        "times stronger (default 0: off)",
+    )
+    ap.add_argument(
+        "--friction",
+        type=float,
+        default=0.0,
+        help="Coulomb friction between object and fingers (default 0)",
+    )
     ap.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = ap.parse_args(argv)
     if args.stress < 0 or args.friction < 0:
@@ -813,13 +1049,13 @@ def main(argv=None) -> int:
     r_robust = 1e-3 * args.robust_finger_radius_mm
     sigma_p = 1e-3 * args.perturb_sigma_mm
     config = ShakeConfig(friction=args.friction)
-    command = "python -m experiments.physics " + " ".join(sys.argv[1:] if argv is None
-                                                           else argv)
+    command = "python -m experiments.physics " + " ".join(sys.argv[1:] if argv is None else argv)
     t0 = time.perf_counter()
     skipped = Skipped()
     if args.smoke:
-        placements = smoke_placements(r, np.random.default_rng(args.seed), r_robust, skipped,
-                                      sigma_p)
+        placements = smoke_placements(
+            r, np.random.default_rng(args.seed), r_robust, skipped, sigma_p
+        )
     else:
         placements = []
         for k, name in enumerate(SETS):  # one random stream per set
@@ -831,24 +1067,34 @@ def main(argv=None) -> int:
                     placements += perturbed_placements(cage, rng, args.draws, sigma_p, skipped)
                 continue
             n, rr = (n_robust, r_robust) if name == "robust" else (args.per_set, r)
-            placements += make_placements(name, n, rr, rng, first_id=100_000 * k,
-                                          skipped=skipped)
-            print(f"  {name}: {sum(p.set_name == name for p in placements)} placements, "
-                  f"{time.perf_counter() - t0:.1f} s", flush=True)
+            placements += make_placements(name, n, rr, rng, first_id=100_000 * k, skipped=skipped)
+            print(
+                f"  {name}: {sum(p.set_name == name for p in placements)} placements, "
+                f"{time.perf_counter() - t0:.1f} s",
+                flush=True,
+            )
     t1 = time.perf_counter()
     print(f"{len(placements)} placements generated in {t1 - t0:.1f} s", flush=True)
-    outcomes = shake_all(placements, config, args.seed, workers=args.workers,
-                         progress=not args.no_progress)
+    outcomes = shake_all(
+        placements, config, args.seed, workers=args.workers, progress=not args.no_progress
+    )
     t2 = time.perf_counter()
     seconds = {"placements": t1 - t0, "simulation": t2 - t1}
     stress = None
     if args.stress > 0:
-        strong = replace(config, accel_per_size=args.stress * config.accel_per_size,
-                         angular_accel=args.stress * config.angular_accel)
+        strong = replace(
+            config,
+            accel_per_size=args.stress * config.accel_per_size,
+            angular_accel=args.stress * config.angular_accel,
+        )
         comp = [p for p in placements if p.complete]
         print(f"stress: {len(comp)} complete cages, pulses x{args.stress:g}", flush=True)
-        stress = (args.stress, shake_all(comp, strong, args.seed + 1, workers=args.workers,
-                                         progress=not args.no_progress))
+        stress = (
+            args.stress,
+            shake_all(
+                comp, strong, args.seed + 1, workers=args.workers, progress=not args.no_progress
+            ),
+        )
         seconds["stress simulation"] = time.perf_counter() - t2
     t3 = time.perf_counter()
     seconds["total"] = t3 - t0

@@ -37,8 +37,14 @@ import numpy as np
 from analytic import ConvexShape, evaluate, evaluate_batch
 from analytic.planner import boundary_cloud, plan_cage
 
-METHODS = ("paper", "paper_verified", "complete_margin", "robust", "centroid_triangle",
-           "random_cage")
+METHODS = (
+    "paper",
+    "paper_verified",
+    "complete_margin",
+    "robust",
+    "centroid_triangle",
+    "random_cage",
+)
 ROBUST_SIGMA_M = 0.001  # (metres) the finger error the robust planner plans for
 
 
@@ -54,14 +60,16 @@ def centroid_triangle_fingers(shape: ConvexShape, phase_rad: float, gap_m: float
         u = np.array([np.cos(phase_rad + 2 * np.pi * k / 3), np.sin(phase_rad + 2 * np.pi * k / 3)])
         ray = LineString([shape.centroid, shape.centroid + far * u])
         hit = ray.intersection(poly.exterior)
-        pts = np.array([hit.coords[0]] if hit.geom_type == "Point"
-                       else [g.coords[0] for g in hit.geoms])
+        pts = np.array(
+            [hit.coords[0]] if hit.geom_type == "Point" else [g.coords[0] for g in hit.geoms]
+        )
         out.append(pts[np.argmax(np.linalg.norm(pts - shape.centroid, axis=1))])
     return np.array(out)
 
 
-def random_complete_cage(shape: ConvexShape, cloud: np.ndarray, rng, clearance_m: float,
-                         tries: int = 400):
+def random_complete_cage(
+    shape: ConvexShape, cloud: np.ndarray, rng, clearance_m: float, tries: int = 400
+):
     """A random triplet of cloud points (moved out to touch with disc fingers) that is a
     complete cage, or None."""
     from analytic.planner import project_to_hull
@@ -81,20 +89,36 @@ def placements_for(obj_polygon, r, clearance, rng):
     out["paper"] = plan_cage(cloud, finger_radius=r, clearance=clearance).fingers
     p = plan_cage(cloud, finger_radius=r, clearance=clearance, require_complete=True)
     out["paper_verified"] = p.fingers if p.complete else None
-    p = plan_cage(cloud, finger_radius=r, clearance=clearance, objective="complete",
-                  region=0.8, complete_candidates=24)
+    p = plan_cage(
+        cloud,
+        finger_radius=r,
+        clearance=clearance,
+        objective="complete",
+        region=0.8,
+        complete_candidates=24,
+    )
     out["complete_margin"] = p.fingers if p.complete else None
-    p = plan_cage(cloud, finger_radius=r, clearance=clearance, objective="robust",
-                  sigma=ROBUST_SIGMA_M)
+    p = plan_cage(
+        cloud, finger_radius=r, clearance=clearance, objective="robust", sigma=ROBUST_SIGMA_M
+    )
     out["robust"] = p.fingers
-    out["centroid_triangle"] = centroid_triangle_fingers(shape, rng.uniform(0, 2 * np.pi),
-                                                         clearance)
+    out["centroid_triangle"] = centroid_triangle_fingers(
+        shape, rng.uniform(0, 2 * np.pi), clearance
+    )
     out["random_cage"] = random_complete_cage(shape, cloud, rng, clearance)
     return shape, out
 
 
-def run(n_objects: int, n_samples: int, sigmas_m, r: float, clearance: float, seed: int,
-        progress=True, object_set: str = "test"):
+def run(
+    n_objects: int,
+    n_samples: int,
+    sigmas_m,
+    r: float,
+    clearance: float,
+    seed: int,
+    progress=True,
+    object_set: str = "test",
+):
     from cage_env.objects import ObjectSampler
 
     sampler = ObjectSampler(object_set, pool_size=1000, pool_seed=0)
@@ -136,43 +160,68 @@ def main(argv=None) -> None:
     ap.add_argument("--finger-radius", type=float, default=0.005, help="metres")
     ap.add_argument("--clearance", type=float, default=0.002, help="metres")
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--set", default="test", choices=("test", "hard", "train"),
-                    help="object catalogue")
+    ap.add_argument(
+        "--set", default="test", choices=("test", "hard", "train"), help="object catalogue"
+    )
     ap.add_argument("--out", default="results")
     ap.add_argument("--smoke", action="store_true", help="a few objects, for CI")
     args = ap.parse_args(argv)
     if args.smoke:
         args.objects, args.samples = 4, 20
-    sigmas_mm = (np.array([0, 0.25, 0.5, 1, 1.5, 2, 3, 4, 6, 8, 10]) if not args.smoke
-                 else np.array([0, 1, 4]))
+    sigmas_mm = (
+        np.array([0, 0.25, 0.5, 1, 1.5, 2, 3, 4, 6, 8, 10])
+        if not args.smoke
+        else np.array([0, 1, 4])
+    )
     t0 = time.perf_counter()
-    rates, counts, base = run(args.objects, args.samples, sigmas_mm / 1000.0,
-                              args.finger_radius, args.clearance, args.seed,
-                              progress=not args.smoke, object_set=args.set)
+    rates, counts, base = run(
+        args.objects,
+        args.samples,
+        sigmas_mm / 1000.0,
+        args.finger_radius,
+        args.clearance,
+        args.seed,
+        progress=not args.smoke,
+        object_set=args.set,
+    )
     dt = time.perf_counter() - t0
-    cmd = "python -m experiments.robustness" + (" --smoke" if args.smoke else "") + (
-        f" --set {args.set}" if args.set != "test" else "")
-    head = "| placement | objects | complete at sigma 0 | " + " | ".join(
-        f"{s:g} mm" for s in sigmas_mm) + " |"
+    cmd = (
+        "python -m experiments.robustness"
+        + (" --smoke" if args.smoke else "")
+        + (f" --set {args.set}" if args.set != "test" else "")
+    )
+    head = (
+        "| placement | objects | complete at sigma 0 | "
+        + " | ".join(f"{s:g} mm" for s in sigmas_mm)
+        + " |"
+    )
     lines = [head, "|" + "---|" * (3 + len(sigmas_mm))]
     for m in METHODS:
-        lines.append(f"| {m} | {counts[m]} | {base[m]}/{counts[m]} | " +
-                     " | ".join(f"{100 * x:.1f}%" for x in rates[m]) + " |")
+        lines.append(
+            f"| {m} | {counts[m]} | {base[m]}/{counts[m]} | "
+            + " | ".join(f"{100 * x:.1f}%" for x in rates[m])
+            + " |"
+        )
     table = "\n".join(lines)
-    text = (f"Made by `{cmd}` ({dt:.0f} s). Complete-cage success rate under Gaussian finger "
-            f"error (per-axis sigma), {args.samples} perturbations per object and sigma, "
-            f"finger radius {1000 * args.finger_radius:g} mm, clearance "
-            f"{1000 * args.clearance:g} mm, the first {args.objects} objects of the default "
-            f"`{args.set}` catalogue, seed {args.seed}. The robust planner plans for "
-            f"{1000 * ROBUST_SIGMA_M:g} mm.\n\n{table}\n")
+    text = (
+        f"Made by `{cmd}` ({dt:.0f} s). Complete-cage success rate under Gaussian finger "
+        f"error (per-axis sigma), {args.samples} perturbations per object and sigma, "
+        f"finger radius {1000 * args.finger_radius:g} mm, clearance "
+        f"{1000 * args.clearance:g} mm, the first {args.objects} objects of the default "
+        f"`{args.set}` catalogue, seed {args.seed}. The robust planner plans for "
+        f"{1000 * ROBUST_SIGMA_M:g} mm.\n\n{table}\n"
+    )
     print(text)
     if args.smoke:
         if not all(counts[m] > 0 for m in ("paper", "centroid_triangle", "robust")):
-            raise RuntimeError(f"smoke failed: a baseline placed nothing (objects per method: "
-                               f"{counts})")
+            raise RuntimeError(
+                f"smoke failed: a baseline placed nothing (objects per method: {counts})"
+            )
         if counts["paper_verified"] and rates["paper_verified"][0] != 1.0:
-            raise RuntimeError("smoke failed: paper_verified placements are not all complete "
-                               f"cages at sigma 0 (rate {rates['paper_verified'][0]})")
+            raise RuntimeError(
+                "smoke failed: paper_verified placements are not all complete "
+                f"cages at sigma 0 (rate {rates['paper_verified'][0]})"
+            )
         for m in METHODS:
             if counts[m] and not 0.0 <= rates[m].min() <= rates[m].max() <= 1.0:
                 raise RuntimeError(f"smoke failed: {m} success rates outside [0, 1]: {rates[m]}")

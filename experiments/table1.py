@@ -60,8 +60,14 @@ def perceive(name: str, width: int, seed: int):
 
     import cage_env  # noqa: F401  (registers the env)
 
-    env = gym.make("ThreeFingerCage-v0", object_set="paper", obs_mode="depth_m", width=width,
-                   height=width, sensor_noise="kinect")
+    env = gym.make(
+        "ThreeFingerCage-v0",
+        object_set="paper",
+        obs_mode="depth_m",
+        width=width,
+        height=width,
+        sensor_noise="kinect",
+    )
     try:
         obs, info = env.reset(seed=seed, options={"object": name})
         cam = info["camera"]
@@ -93,8 +99,9 @@ def physics_check(polygon, fingers, finger_radius_m: float = 0.001) -> str:
         res = scene.shake(fingers, np.random.default_rng(0))
     finally:
         scene.close()
-    return (f"{'escapes' if res.escaped else 'stays'} "
-            f"({'complete' if ev.complete else 'not complete'})")
+    return (
+        f"{'escapes' if res.escaped else 'stays'} ({'complete' if ev.complete else 'not complete'})"
+    )
 
 
 def verdict(ev) -> str:
@@ -124,31 +131,63 @@ def run(names, seed: int, smoke: bool):
                     v_true = v_clear = phys = "no plan"
                 else:
                     v_true = verdict(evaluate(truth, plan.fingers))
-                    out = plan_cage(cloud, method=method, max_points=max_points,
-                                    clearance=CLEARANCE_M).fingers
+                    out = plan_cage(
+                        cloud, method=method, max_points=max_points, clearance=CLEARANCE_M
+                    ).fingers
                     ev_c = evaluate(truth, out)
                     v_clear = verdict(ev_c)
                     phys = physics_check(truth.vertices, out) if not smoke else "-"
-                rob = plan_cage(cloud, method=method, max_points=max_points,
-                                objective="robust", sigma=ROBUST_SIGMA_M, seed=seed)
-                rob_true = 0.0 if rob.fingers is None else robust_success(
-                    truth, rob.fingers, ROBUST_SIGMA_M, samples=ROBUST_SCORE_SAMPLES,
-                    seed=ROBUST_SCORE_SEED)
-                rows.append(dict(name=name, method=method, sub=max_points, width=width,
-                                 n=len(cloud), searched=plan.n_searched, cost=cost,
-                                 closure=plan.closure, exp5=plan.margin, exp8=plan.exp8,
-                                 paper=PAPER_TABLE[name][1][method_i], v_true=v_true,
-                                 v_clear=v_clear, phys=phys, rob_true=rob_true,
-                                 rob_own=rob.robustness, rob_cost=rob.seconds))
+                rob = plan_cage(
+                    cloud,
+                    method=method,
+                    max_points=max_points,
+                    objective="robust",
+                    sigma=ROBUST_SIGMA_M,
+                    seed=seed,
+                )
+                rob_true = (
+                    0.0
+                    if rob.fingers is None
+                    else robust_success(
+                        truth,
+                        rob.fingers,
+                        ROBUST_SIGMA_M,
+                        samples=ROBUST_SCORE_SAMPLES,
+                        seed=ROBUST_SCORE_SEED,
+                    )
+                )
+                rows.append(
+                    dict(
+                        name=name,
+                        method=method,
+                        sub=max_points,
+                        width=width,
+                        n=len(cloud),
+                        searched=plan.n_searched,
+                        cost=cost,
+                        closure=plan.closure,
+                        exp5=plan.margin,
+                        exp8=plan.exp8,
+                        paper=PAPER_TABLE[name][1][method_i],
+                        v_true=v_true,
+                        v_clear=v_clear,
+                        phys=phys,
+                        rob_true=rob_true,
+                        rob_own=rob.robustness,
+                        rob_cost=rob.seconds,
+                    )
+                )
     return rows
 
 
 def format_table(rows) -> str:
-    lines = ["| target | method | searched | image (px) | Boundary (paper) | Cost s (paper) | "
-             "Closure (paper) | Exp. (5) mm (paper) | Exp. (8) mm (paper) | on true object | "
-             "+2 mm clearance | MuJoCo, +2 mm, 1 mm fingers (evaluator) | "
-             "robust planner: robustness at 1 mm on true object (planner's own) |",
-             "|" + "---|" * 13]
+    lines = [
+        "| target | method | searched | image (px) | Boundary (paper) | Cost s (paper) | "
+        "Closure (paper) | Exp. (5) mm (paper) | Exp. (8) mm (paper) | on true object | "
+        "+2 mm clearance | MuJoCo, +2 mm, 1 mm fingers (evaluator) | "
+        "robust planner: robustness at 1 mm on true object (planner's own) |",
+        "|" + "---|" * 13,
+    ]
     for r in rows:
         pc, pcl, p5, p8 = r["paper"]
         sub = "all" if r["sub"] is None else f"{r['searched']} (subsample)"
@@ -156,7 +195,8 @@ def format_table(rows) -> str:
             f"| {r['name']} | {r['method']} | {sub} | {r['width']} | {r['n']} "
             f"({PAPER_TABLE[r['name']][0]}) | {r['cost']:.4f} ({pc}) | {r['closure']} ({pcl}) | "
             f"{1000 * r['exp5']:.2f} ({p5}) | {1000 * r['exp8']:.2f} ({p8}) | {r['v_true']} | "
-            f"{r['v_clear']} | {r['phys']} | {r['rob_true']:.3f} ({r['rob_own']:.3f}) |")
+            f"{r['v_clear']} | {r['phys']} | {r['rob_true']:.3f} ({r['rob_own']:.3f}) |"
+        )
     return "\n".join(lines)
 
 
@@ -171,22 +211,25 @@ def main(argv=None) -> None:
     rows = run(names, args.seed, args.smoke)
     table = format_table(rows)
     cmd = "python -m experiments.table1" + (" --smoke" if args.smoke else "")
-    text = (f"Made by `{cmd}` ({time.perf_counter() - t0:.0f} s, seed {args.seed}). Point "
-            "fingers, region 1, formula (8). Paper values in parentheses (its units for "
-            "Exp. (5) and (8) are not stated). Cost is our search time on one core. Last "
-            "column: the robust planner (`objective=\"robust\"`, sigma = 1 mm, point fingers, "
-            "no clearance, same cloud, method and subsample), its placement's probability of "
-            "staying a complete cage of the true object under 1 mm Gaussian finger error per "
-            f"axis ({ROBUST_SCORE_SAMPLES} draws, seed {ROBUST_SCORE_SEED}); in parentheses "
-            "the planner's own 256-draw estimate on the perceived cloud. Robust planning took "
-            f"{min(r['rob_cost'] for r in rows):.2f}-{max(r['rob_cost'] for r in rows):.2f} s "
-            "per plan.\n\n"
-            + table + "\n")
+    text = (
+        f"Made by `{cmd}` ({time.perf_counter() - t0:.0f} s, seed {args.seed}). Point "
+        "fingers, region 1, formula (8). Paper values in parentheses (its units for "
+        "Exp. (5) and (8) are not stated). Cost is our search time on one core. Last "
+        'column: the robust planner (`objective="robust"`, sigma = 1 mm, point fingers, '
+        "no clearance, same cloud, method and subsample), its placement's probability of "
+        "staying a complete cage of the true object under 1 mm Gaussian finger error per "
+        f"axis ({ROBUST_SCORE_SAMPLES} draws, seed {ROBUST_SCORE_SEED}); in parentheses "
+        "the planner's own 256-draw estimate on the perceived cloud. Robust planning took "
+        f"{min(r['rob_cost'] for r in rows):.2f}-{max(r['rob_cost'] for r in rows):.2f} s "
+        "per plan.\n\n" + table + "\n"
+    )
     print(text)
     if args.smoke:
         if not all(r["n"] > 20 for r in rows):
-            raise RuntimeError("smoke failed: perception found too few boundary points "
-                               f"({sorted({r['n'] for r in rows})})")
+            raise RuntimeError(
+                "smoke failed: perception found too few boundary points "
+                f"({sorted({r['n'] for r in rows})})"
+            )
         if not any(r["closure"] > 0 for r in rows):
             raise RuntimeError("smoke failed: no plan cages anything (every closure is 0)")
         return

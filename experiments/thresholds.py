@@ -63,23 +63,30 @@ def fig7_analysis(polygon, n_points: int):
         a, b, c = v[k], v[(k + 1) % 3], v[(k + 2) % 3]
         feet.append(float(np.dot(c - a, b - a) / np.dot(b - a, b - a)))
         u, w = b - a, c - a
-        angles.append(float(np.degrees(np.arccos(np.dot(u, w) / np.linalg.norm(u) /
-                                                 np.linalg.norm(w)))))
-    lines = [f"Exact triangle, {n_points}-point noise-free cloud: max Exp. (5) = "
-             f"{1000 * plan.margin:.2f} mm, reached by {size} triplets (a plateau, not a point).",
-             "", "| edge (from vertex, angle there -> to vertex, angle there) | length (mm) | "
-             "maximal region along the edge (mm from its start) | altitude foot (mm) | "
-             "foot inside the region? |", "|---|---|---|---|---|"]
+        angles.append(
+            float(np.degrees(np.arccos(np.dot(u, w) / np.linalg.norm(u) / np.linalg.norm(w))))
+        )
+    lines = [
+        f"Exact triangle, {n_points}-point noise-free cloud: max Exp. (5) = "
+        f"{1000 * plan.margin:.2f} mm, reached by {size} triplets (a plateau, not a point).",
+        "",
+        "| edge (from vertex, angle there -> to vertex, angle there) | length (mm) | "
+        "maximal region along the edge (mm from its start) | altitude foot (mm) | "
+        "foot inside the region? |",
+        "|---|---|---|---|---|",
+    ]
     holds = []
     for k in range(3):
         lo, hi = (min(spans[k]), max(spans[k])) if k in spans else (np.nan, np.nan)
         foot = feet[k]
         inside = bool(lo - 1e-9 <= foot <= hi + 1e-9)
         holds.append(inside)
-        lines.append(f"| {k} ({angles[k]:.0f} deg -> {angles[(k + 1) % 3]:.0f} deg) | "
-                     f"{1000 * lengths[k]:.1f} | {1000 * lo * lengths[k]:.1f} - "
-                     f"{1000 * hi * lengths[k]:.1f} | {1000 * foot * lengths[k]:.1f} | "
-                     f"{'yes' if inside else 'no'} |")
+        lines.append(
+            f"| {k} ({angles[k]:.0f} deg -> {angles[(k + 1) % 3]:.0f} deg) | "
+            f"{1000 * lengths[k]:.1f} | {1000 * lo * lengths[k]:.1f} - "
+            f"{1000 * hi * lengths[k]:.1f} | {1000 * foot * lengths[k]:.1f} | "
+            f"{'yes' if inside else 'no'} |"
+        )
     # the ratio statement: on each edge with a proper interval, the distances from the
     # interval's ends to the edge's ends, compared with the ratio of the end angles
     ratio_lines = []
@@ -88,15 +95,20 @@ def fig7_analysis(polygon, n_points: int):
         if hi - lo < 1e-6:
             continue
         d_l, d_u = lo * lengths[k], (1 - hi) * lengths[k]
-        ratio_lines.append(f"edge {k}: d_u / d_l = {d_u / d_l:.3f} (distances from the region "
-                           f"to the edge's ends); angle ratios "
-                           f"{angles[(k + 1) % 3] / angles[k]:.3f} and "
-                           f"{angles[k] / angles[(k + 1) % 3]:.3f}")
-    verdict = ("holds" if all(holds) else "does not hold") + " (read as: the foot of each "\
-        "altitude lies inside the maximal region on its edge)"
-    lines += ["", f"Reading 1 of Fig. 7, 'the maximal regions are formed by the altitudes': "
-              f"{verdict}."] + ["", "Reading 2, 'd_u / d_l is the ratio of the angles':"] + \
-        [f"- {x}" for x in ratio_lines]
+        ratio_lines.append(
+            f"edge {k}: d_u / d_l = {d_u / d_l:.3f} (distances from the region "
+            f"to the edge's ends); angle ratios "
+            f"{angles[(k + 1) % 3] / angles[k]:.3f} and "
+            f"{angles[k] / angles[(k + 1) % 3]:.3f}"
+        )
+    verdict = (
+        "holds" if all(holds) else "does not hold"
+    ) + " (read as: the foot of each altitude lies inside the maximal region on its edge)"
+    lines += (
+        ["", f"Reading 1 of Fig. 7, 'the maximal regions are formed by the altitudes': {verdict}."]
+        + ["", "Reading 2, 'd_u / d_l is the ratio of the angles':"]
+        + [f"- {x}" for x in ratio_lines]
+    )
     return "\n".join(lines), dict(size=size, spans=spans, feet=feet, angles=angles)
 
 
@@ -105,8 +117,14 @@ def fig11(seed: int, width: int):
 
     import cage_env  # noqa: F401
 
-    env = gym.make("ThreeFingerCage-v0", object_set="paper", obs_mode="depth_m", width=width,
-                   height=width, sensor_noise="kinect")
+    env = gym.make(
+        "ThreeFingerCage-v0",
+        object_set="paper",
+        obs_mode="depth_m",
+        width=width,
+        height=width,
+        sensor_noise="kinect",
+    )
     obs, info = env.reset(seed=seed, options={"object": "paper_box"})
     env.close()
     cam = info["camera"]
@@ -142,12 +160,18 @@ def draw(path, depth, cam, cloud, truth, plans, top_m):
             col = "lime" if ev.complete else ("orange" if ev.valid else "red")
             ax.plot(np.r_[u, u[:1]] - 0.5, np.r_[v, v[:1]] - 0.5, "o-", ms=5, color=col)
             lab = "complete" if ev.complete else ("invalid" if not ev.valid else "not complete")
-            ax.set_title(f"region {reg:g}: Exp.(5) {1000 * plan.chosen_margin:.1f} mm, "
-                         f"Exp.(8) {1000 * plan.exp8:.1f} mm\n{plan.region_size} triplets in "
-                         f"region; on true object: {lab}", fontsize=7)
+            ax.set_title(
+                f"region {reg:g}: Exp.(5) {1000 * plan.chosen_margin:.1f} mm, "
+                f"Exp.(8) {1000 * plan.exp8:.1f} mm\n{plan.region_size} triplets in "
+                f"region; on true object: {lab}",
+                fontsize=7,
+            )
         ax.set_axis_off()
-    fig.suptitle("Paper box (Figs. 7, 11): placements for region thresholds "
-                 "(python -m experiments.thresholds)", fontsize=8)
+    fig.suptitle(
+        "Paper box (Figs. 7, 11): placements for region thresholds "
+        "(python -m experiments.thresholds)",
+        fontsize=8,
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=130)
     plt.close(fig)
@@ -166,23 +190,33 @@ def main(argv=None) -> None:
     tri = named_object("paper_box").polygon
     text7, data = fig7_analysis(tri, 120 if args.smoke else 600)
     depth, cam, cloud, truth, plans, top = fig11(args.seed, 96 if args.smoke else args.width)
-    rows = ["| region | triplets in region | chosen Exp. (5) (mm) | Exp. (8) (mm) | "
-            "complete on the true object |", "|---|---|---|---|---|"]
+    rows = [
+        "| region | triplets in region | chosen Exp. (5) (mm) | Exp. (8) (mm) | "
+        "complete on the true object |",
+        "|---|---|---|---|---|",
+    ]
     for reg, p in plans:
         comp = evaluate(truth, p.fingers).complete if p.fingers is not None else False
-        rows.append(f"| {reg:g} | {p.region_size} | {1000 * p.chosen_margin:.2f} | "
-                    f"{1000 * p.exp8:.2f} | {comp} |")
+        rows.append(
+            f"| {reg:g} | {p.region_size} | {1000 * p.chosen_margin:.2f} | "
+            f"{1000 * p.exp8:.2f} | {comp} |"
+        )
     cmd = "python -m experiments.thresholds" + (" --smoke" if args.smoke else "")
-    text = (f"Made by `{cmd}` ({time.perf_counter() - t0:.0f} s, seed {args.seed}).\n\n"
-            f"## Fig. 11: region thresholds on the perceived paper box ({len(cloud)} boundary "
-            f"points, Lemma 1, formula (8))\n\n" + "\n".join(rows) +
-            "\n\n![placements](thresholds.png)\n\n## Fig. 7: the maximal Exp. (5) regions of "
-            "the exact triangle\n\n" + text7 + "\n")
+    text = (
+        f"Made by `{cmd}` ({time.perf_counter() - t0:.0f} s, seed {args.seed}).\n\n"
+        f"## Fig. 11: region thresholds on the perceived paper box ({len(cloud)} boundary "
+        f"points, Lemma 1, formula (8))\n\n"
+        + "\n".join(rows)
+        + "\n\n![placements](thresholds.png)\n\n## Fig. 7: the maximal Exp. (5) regions of "
+        "the exact triangle\n\n" + text7 + "\n"
+    )
     print(text)
     if args.smoke:
         if not (data["size"] >= 1 and len(cloud) > 20):
-            raise RuntimeError(f"smoke failed: Fig. 7 region of size {data['size']} or only "
-                               f"{len(cloud)} perceived boundary points (need >= 1 and > 20)")
+            raise RuntimeError(
+                f"smoke failed: Fig. 7 region of size {data['size']} or only "
+                f"{len(cloud)} perceived boundary points (need >= 1 and > 20)"
+            )
         if not all(p.closure > 0 for _, p in plans):
             raise RuntimeError("smoke failed: a region threshold found no caging triplet")
         return

@@ -36,11 +36,16 @@ def main(argv: list[str] | None = None) -> Path:
     pushes = (0.0, 0.15) if a.smoke else (0.0, 0.1, 0.15, 0.2, 0.3, 0.5)
     val = Validation(3 if a.smoke else 150)
     net = ScorerNet(width=4, embed=8) if a.smoke else a.scorer
-    lines = ["# Outward push of the CEM agent, on validation episodes", "",
-             f"Command: `python -m experiments.tune_push{' --smoke' if a.smoke else ''}`; "
-             f"{val.episodes} episodes of fresh train-family shapes (`object_seed=1`), scorer "
-             f"`{Path(a.scorer).name if not a.smoke else 'untrained'}`.", "",
-             "| push (pixels) | success | valid |", "|---|---|---|"]
+    lines = [
+        "# Outward push of the CEM agent, on validation episodes",
+        "",
+        f"Command: `python -m experiments.tune_push{' --smoke' if a.smoke else ''}`; "
+        f"{val.episodes} episodes of fresh train-family shapes (`object_seed=1`), scorer "
+        f"`{Path(a.scorer).name if not a.smoke else 'untrained'}`.",
+        "",
+        "| push (pixels) | success | valid |",
+        "|---|---|---|",
+    ]
     for push in pushes:
         agent = ScorerCEMAgent(net, rng=np.random.default_rng(0), push_px=push)
         import gymnasium as gym
@@ -51,8 +56,10 @@ def main(argv: list[str] | None = None) -> Path:
         if val.env is None:
             val.env = gym.make(cage_env.ENV_ID, object_set="train", object_seed=1)
         recs = run_episodes(agent, val.env, val.seeds)
-        lines.append(f"| {push:.2f} | {np.mean([r.success for r in recs]):.3f} | "
-                     f"{np.mean([r.valid for r in recs]):.3f} |")
+        lines.append(
+            f"| {push:.2f} | {np.mean([r.success for r in recs]):.3f} | "
+            f"{np.mean([r.valid for r in recs]):.3f} |"
+        )
         print(lines[-1], flush=True)
     out = Path(a.out) if a.out else (ROOT / "runs" / "smoke" if a.smoke else ROOT / "results")
     out.mkdir(parents=True, exist_ok=True)

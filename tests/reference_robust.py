@@ -67,8 +67,15 @@ def reference_draws(sigma: float, samples: int, seed: int) -> np.ndarray:
     return np.random.default_rng(seed).normal(0.0, sigma, size=(samples, 3, 2))
 
 
-def reference_robust_success(shape, fingers, sigma: float, samples: int = 256, seed: int = 0,
-                             *, eps: np.ndarray | None = None) -> float:
+def reference_robust_success(
+    shape,
+    fingers,
+    sigma: float,
+    samples: int = 256,
+    seed: int = 0,
+    *,
+    eps: np.ndarray | None = None,
+) -> float:
     """Fraction of the draws for which ``fingers + eps[s]`` is a valid, complete cage.
 
     One ``analytic.evaluate`` call per draw.  ``eps`` (``(S, 3, 2)``, metres) replaces the
@@ -87,8 +94,9 @@ def reference_robust_success(shape, fingers, sigma: float, samples: int = 256, s
     return successes / len(eps)
 
 
-def reference_robust_success_vectorised(shape, fingers, sigma: float, samples: int = 256,
-                                        seed: int = 0) -> float:
+def reference_robust_success_vectorised(
+    shape, fingers, sigma: float, samples: int = 256, seed: int = 0
+) -> float:
     """:func:`reference_robust_success` with one ``analytic.evaluate_batch`` call over all draws
     (checked equal to the one-at-a-time loop in the tests; used for large stress runs)."""
     fingers = np.asarray(fingers, dtype=float)
@@ -175,8 +183,9 @@ class GridResult:
     seconds: float
 
 
-def exhaustive_best_placement(shape, sigma: float, samples: int | None = None, seed: int = 0,
-                              grid: Grid | None = None) -> GridResult:
+def exhaustive_best_placement(
+    shape, sigma: float, samples: int | None = None, seed: int = 0, grid: Grid | None = None
+) -> GridResult:
     """The best placement of a finite grid by the reference robustness (see the module doc).
 
     ``samples`` (if given) overrides ``grid.samples``.
@@ -202,16 +211,23 @@ def exhaustive_best_placement(shape, sigma: float, samples: int | None = None, s
 
     # 2. score every kept triplet on common draws
     eps1 = reference_draws(sigma, n_s, seed)
-    s1 = np.array([reference_robust_success(shape, placements[t], sigma, eps=eps1)
-                   for t in kept])
+    s1 = np.array([reference_robust_success(shape, placements[t], sigma, eps=eps1) for t in kept])
     # 3. re-score the best on other draws; choose by the sum
     order = np.argsort(-s1, kind="stable")[: grid.top_k]
     eps2 = reference_draws(sigma, n_s, seed + 1)
-    s2 = np.array([reference_robust_success(shape, placements[kept[o]], sigma, eps=eps2)
-                   for o in order])
+    s2 = np.array(
+        [reference_robust_success(shape, placements[kept[o]], sigma, eps=eps2) for o in order]
+    )
     best = kept[order[int(np.argmax(s1[order] + s2))]]
     # 4. fresh draws for the reported value
     fingers = placements[best].copy()
     value = reference_robust_success(shape, fingers, sigma, grid.final_samples, seed + 2)
-    return GridResult(fingers, value, standard_error(value, grid.final_samples), len(cand),
-                      len(trips), len(kept), time.perf_counter() - t0)
+    return GridResult(
+        fingers,
+        value,
+        standard_error(value, grid.final_samples),
+        len(cand),
+        len(trips),
+        len(kept),
+        time.perf_counter() - t0,
+    )

@@ -31,10 +31,14 @@ def _agents():
     torch.set_num_threads(1)
     from agents.supervised import PlacementNet, SupervisedAgent
 
-    return [PrivilegedOracleAgent(), OracleAgent(), OracleAgent(obs_mode="uint8"),
-            TriangleHeuristicAgent(rng=np.random.default_rng(0)),
-            RandomAgent(rng=np.random.default_rng(0)),
-            SupervisedAgent(PlacementNet(width=8, features_dim=16))]
+    return [
+        PrivilegedOracleAgent(),
+        OracleAgent(),
+        OracleAgent(obs_mode="uint8"),
+        TriangleHeuristicAgent(rng=np.random.default_rng(0)),
+        RandomAgent(rng=np.random.default_rng(0)),
+        SupervisedAgent(PlacementNet(width=8, features_dim=16)),
+    ]
 
 
 def test_every_agent_acts_on_the_env(env, depth_env):
@@ -90,20 +94,23 @@ def test_uint8_height_decodes_to_depth(env, depth_env):
     assert np.nanmax(np.abs(d[ok] - obs_d[..., 0][ok])) < 1e-3  # 0.5 mm height levels
 
 
-_MOUSE = pytest.mark.xfail(reason="the egg-shaped mouse has no cage that survives 1 mm of finger "
-                           "error even on its true outline (results/table1.md: robustness "
-                           "0.00); from depth its cages break", strict=True)
+_MOUSE = pytest.mark.xfail(
+    reason="the egg-shaped mouse has no cage that survives 1 mm of finger "
+    "error even on its true outline (results/table1.md: robustness "
+    "0.00); from depth its cages break",
+    strict=True,
+)
 
 
-@pytest.mark.parametrize("name", [pytest.param(n, marks=_MOUSE) if n == "mouse" else n
-                                  for n in cage_env.PAPER_OBJECTS])
+@pytest.mark.parametrize(
+    "name", [pytest.param(n, marks=_MOUSE) if n == "mouse" else n for n in cage_env.PAPER_OBJECTS]
+)
 def test_oracle_cages_the_paper_objects(name):
     # A paper-like sensor resolution (the paper's Kinect: 640 x 480): 256 x 256 pixels of
     # 1.6 mm, where the perceived outline is off by a standard deviation of about 0.5 mm
     # (results/perception_error.md): the robust planner for 1 mm with 1 mm clearance. At the
     # env's default 64 x 64 (6.5 mm pixels) see results/compare.md.
-    env = gym.make(cage_env.ENV_ID, object_set="paper", obs_mode="depth_m", width=256,
-                   height=256)
+    env = gym.make(cage_env.ENV_ID, object_set="paper", obs_mode="depth_m", width=256, height=256)
     agent = OracleAgent(sigma_m=0.001, clearance_m=0.001)
     wins = 0
     for seed in range(3):

@@ -17,8 +17,16 @@ def test_tiny_training_run(algo, tmp_path):
     from agents import SB3Agent
     from agents.train import TrainConfig, train
 
-    cfg = TrainConfig(algo=algo, timesteps=64, n_envs=1, seed=0, out_dir=str(tmp_path / algo),
-                      eval_freq=32, eval_episodes=2, progress_bar=False)
+    cfg = TrainConfig(
+        algo=algo,
+        timesteps=64,
+        n_envs=1,
+        seed=0,
+        out_dir=str(tmp_path / algo),
+        eval_freq=32,
+        eval_episodes=2,
+        progress_bar=False,
+    )
     res = train(cfg)
     assert res.model_path.exists() and (tmp_path / algo / "config.yml").exists()
     agent = SB3Agent.load(res.model_path)
@@ -30,7 +38,9 @@ def test_train_cli_parses_env_kwargs():
     from agents.train import _parse_env_kwargs, load_hyperparams
 
     assert _parse_env_kwargs(["object_set:train", "finger_radius_m=0.004"]) == {
-        "object_set": "train", "finger_radius_m": 0.004}
+        "object_set": "train",
+        "finger_radius_m": 0.004,
+    }
     with pytest.raises(ValueError, match="key:value"):
         _parse_env_kwargs(["oops"])
     assert load_hyperparams("ppo")["policy"] == "CnnPolicy"
@@ -98,8 +108,12 @@ def test_compare_smoke(tmp_path):
     assert (tmp_path / "compare_examples.png").exists()
     assert (tmp_path / "compare_hard.md").exists()
     names = [s.name for s in out["summaries"]]
-    assert names[:4] == ["privileged robust oracle", "privileged paper oracle",
-                         "robust oracle (depth)", "paper oracle (depth)"]
+    assert names[:4] == [
+        "privileged robust oracle",
+        "privileged paper oracle",
+        "robust oracle (depth)",
+        "paper oracle (depth)",
+    ]
     rows = {s.name: s for s in out["summaries"]}
     assert 0.0 <= rows["privileged robust oracle"].robust_success <= 1.0
     lo, hi = rows["privileged robust oracle"].success_ci

@@ -70,14 +70,17 @@ def test_seed_success_reuses_wilson():
     assert out[2][1][1] == pytest.approx(1.0)
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    (dict(scores=[]), "at least one run"),
-    (dict(scores=np.zeros((2, 2, 2))), "n_runs"),
-    (dict(scores=[0.1, np.nan]), "finite"),
-    (dict(scores=[0.1, 0.2], reps=0), "reps"),
-    (dict(scores=[0.1, 0.2], confidence=1.0), "confidence"),
-    (dict(scores=[0.1, 0.2], backend="numpy"), "backend"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(scores=[]), "at least one run"),
+        (dict(scores=np.zeros((2, 2, 2))), "n_runs"),
+        (dict(scores=[0.1, np.nan]), "finite"),
+        (dict(scores=[0.1, 0.2], reps=0), "reps"),
+        (dict(scores=[0.1, 0.2], confidence=1.0), "confidence"),
+        (dict(scores=[0.1, 0.2], backend="numpy"), "backend"),
+    ],
+)
 def test_bad_input_raises_value_error(kwargs, match):
     with pytest.raises(ValueError, match=match):
         iqm_ci(**kwargs)

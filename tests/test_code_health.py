@@ -53,9 +53,14 @@ def test_placement_net_loader_names_the_bad_file(tmp_path):
     torch.save(blob, mismatch)
     expected = "expected a .pt file written by agents.supervised.policy.save_placement_net"
     cases = {**files, "wrong keys": wrong, "tensor": tensor, "mismatch": mismatch}
-    why = {"empty": "is empty", "corrupt": "unreadable: UnpicklingError",
-           "directory": "is a directory", "wrong keys": r"holds a dict with keys \['weights'\]",
-           "tensor": "holds a Tensor", "mismatch": "do not fit PlacementNet"}
+    why = {
+        "empty": "is empty",
+        "corrupt": "unreadable: UnpicklingError",
+        "directory": "is a directory",
+        "wrong keys": r"holds a dict with keys \['weights'\]",
+        "tensor": "holds a Tensor",
+        "mismatch": "do not fit PlacementNet",
+    }
     for kind, path in cases.items():
         for load in (load_placement_net, SupervisedAgent):
             with pytest.raises(ValueError, match=re.escape(str(path))) as err:
@@ -78,8 +83,12 @@ def test_sb3_loader_names_the_bad_file(tmp_path):
     with zipfile.ZipFile(not_sb3, "w") as z:
         z.writestr("readme.txt", "not a model")
     expected = "expected the model.zip that `python -m agents.train` writes"
-    why = {"empty": "is empty", "corrupt": "not a readable SB3 PPO model",
-           "directory": "is a directory", "zip": "not a readable SB3 PPO model"}
+    why = {
+        "empty": "is empty",
+        "corrupt": "not a readable SB3 PPO model",
+        "directory": "is a directory",
+        "zip": "not a readable SB3 PPO model",
+    }
     for kind, path in {**files, "zip": not_sb3}.items():
         with pytest.raises(ValueError, match=re.escape(str(path))) as err:
             SB3Agent.load(path)
@@ -103,9 +112,17 @@ def _argparse_exit(main, argv, capsys) -> str:
     return capsys.readouterr().err
 
 
-@pytest.mark.parametrize("argv", [["--timesteps", "0"], ["--n-envs", "0"],
-                                  ["--timesteps", "-5"], ["--n-envs", "-1"],
-                                  ["--eval-episodes", "0"], ["--timesteps", "1.5"]])
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["--timesteps", "0"],
+        ["--n-envs", "0"],
+        ["--timesteps", "-5"],
+        ["--n-envs", "-1"],
+        ["--eval-episodes", "0"],
+        ["--timesteps", "1.5"],
+    ],
+)
 def test_train_cli_rejects_non_positive_counts(argv, capsys, monkeypatch):
     import agents.train as T
 
@@ -114,8 +131,9 @@ def test_train_cli_rejects_non_positive_counts(argv, capsys, monkeypatch):
     assert f"argument {argv[0]}: must be a positive integer (>= 1), got '{argv[1]}'" in err
 
 
-@pytest.mark.parametrize("argv", [["--epochs", "0"], ["--batch-size", "-3"],
-                                  ["--lr", "0"], ["--max-seconds", "nan"]])
+@pytest.mark.parametrize(
+    "argv", [["--epochs", "0"], ["--batch-size", "-3"], ["--lr", "0"], ["--max-seconds", "nan"]]
+)
 def test_supervised_train_cli_rejects_non_positive_values(argv, capsys):
     from agents.supervised.train import main
 
@@ -132,8 +150,13 @@ def test_compare_cli_rejects_non_positive_episodes(argv, capsys):
 
 
 def test_train_cli_exit_code_in_a_real_process():
-    out = subprocess.run([sys.executable, "-m", "agents.train", "--n-envs", "0"], cwd=REPO,
-                         capture_output=True, text=True, timeout=300)
+    out = subprocess.run(
+        [sys.executable, "-m", "agents.train", "--n-envs", "0"],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert out.returncode == 2, out.stderr
     assert "argument --n-envs: must be a positive integer" in out.stderr
     assert "Traceback" not in out.stderr
@@ -159,8 +182,9 @@ def test_train_cli_default_output_follows_the_algorithm(tmp_path, monkeypatch):
     import agents.train as T
 
     seen = []
-    monkeypatch.setattr(T, "train", lambda cfg: seen.append(cfg) or T.TrainResult(None, None,
-                                                                                    0.0, {}))
+    monkeypatch.setattr(
+        T, "train", lambda cfg: seen.append(cfg) or T.TrainResult(None, None, 0.0, {})
+    )
     monkeypatch.chdir(tmp_path)
     T.main(["--algo", "sac", "--timesteps", "8"])
     T.main(["--algo", "ppo", "--out", "elsewhere"])
@@ -172,12 +196,15 @@ def test_supervised_cli_default_output_is_not_the_committed_model(tmp_path, monk
 
     saved = []
     fake = S.TrainResult(net=None, train_loss=0.0, val_loss=0.0, epochs=1, seconds=0.0)
-    monkeypatch.setattr(S.PlacementDataset, "load",
-                        staticmethod(lambda path: type("D", (), {"meta": {}, "__len__":
-                                                                 lambda self: 2})()))
+    monkeypatch.setattr(
+        S.PlacementDataset,
+        "load",
+        staticmethod(lambda path: type("D", (), {"meta": {}, "__len__": lambda self: 2})()),
+    )
     monkeypatch.setattr(S, "train_placement", lambda ds, **kw: fake)
-    monkeypatch.setattr(S, "save_placement_net", lambda net, out, extra: saved.append(out)
-                        or Path(out))
+    monkeypatch.setattr(
+        S, "save_placement_net", lambda net, out, extra: saved.append(out) or Path(out)
+    )
     monkeypatch.chdir(tmp_path)
     S.main(["--data", "x.npz", "--device", "cpu"])
     S.main(["--data", "x.npz", "--device", "cpu", "--out", "models/supervised.pt"])
@@ -203,7 +230,8 @@ def test_pyproject_declares_the_hyperparams_as_package_data():
     data = cfg["tool"]["setuptools"]["package-data"]["agents"]
     assert "hyperparams/*.yml" in data
     assert {"ppo.yml", "sac.yml", "scorer.yml", "actor.yml", "ppo_finetune.yml"} <= {
-        p.name for p in (REPO / "agents" / "hyperparams").glob("*.yml")}
+        p.name for p in (REPO / "agents" / "hyperparams").glob("*.yml")
+    }
 
 
 def test_non_editable_install_finds_the_hyperparams(tmp_path):
@@ -222,20 +250,43 @@ def test_non_editable_install_finds_the_hyperparams(tmp_path):
         shutil.copytree(REPO / pkg, src / pkg, ignore=shutil.ignore_patterns("__pycache__"))
     pip = [sys.executable, "-m", "pip", "--disable-pip-version-check", "-q"]
     wheels = tmp_path / "wheels"
-    build = subprocess.run([*pip, "wheel", str(src), "--no-deps", "--no-build-isolation",
-                            "--no-index", "-w", str(wheels)], capture_output=True, text=True,
-                           timeout=300)
+    build = subprocess.run(
+        [
+            *pip,
+            "wheel",
+            str(src),
+            "--no-deps",
+            "--no-build-isolation",
+            "--no-index",
+            "-w",
+            str(wheels),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     if build.returncode != 0:
         pytest.skip(f"cannot build a wheel here: {build.stderr[-500:]}")
     [whl] = wheels.glob("*.whl")
     assert "agents/hyperparams/ppo.yml" in zipfile.ZipFile(whl).namelist()
     site = tmp_path / "site"
-    subprocess.run([*pip, "install", "--no-deps", "--no-index", "--target", str(site), str(whl)],
-                   check=True, timeout=300)
-    probe = ("import agents, agents.train as t; print(agents.__file__); "
-             "print(t.load_hyperparams('sac')['policy'])")
-    out = subprocess.run([sys.executable, "-c", probe], cwd=tmp_path, capture_output=True,
-                         text=True, timeout=300, env={**os.environ, "PYTHONPATH": str(site)})
+    subprocess.run(
+        [*pip, "install", "--no-deps", "--no-index", "--target", str(site), str(whl)],
+        check=True,
+        timeout=300,
+    )
+    probe = (
+        "import agents, agents.train as t; print(agents.__file__); "
+        "print(t.load_hyperparams('sac')['policy'])"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", probe],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env={**os.environ, "PYTHONPATH": str(site)},
+    )
     assert out.returncode == 0, out.stderr
     where, policy = out.stdout.split()
     assert Path(where).is_relative_to(site) and policy == "CnnPolicy"

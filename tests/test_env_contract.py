@@ -43,13 +43,16 @@ def test_import_registers_the_env():
 
 
 def test_module_prefixed_id_works_without_importing_first():
-    code = ("import sys, gymnasium as gym\n"
-            "assert 'cage_env' not in sys.modules\n"
-            "env = gym.make('cage_env:ThreeFingerCage-v0', object_set='paper')\n"
-            "obs, info = env.reset(seed=0)\n"
-            "print(type(env.unwrapped).__name__, obs.shape)\n")
-    out = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True,
-                         timeout=120)
+    code = (
+        "import sys, gymnasium as gym\n"
+        "assert 'cage_env' not in sys.modules\n"
+        "env = gym.make('cage_env:ThreeFingerCage-v0', object_set='paper')\n"
+        "obs, info = env.reset(seed=0)\n"
+        "print(type(env.unwrapped).__name__, obs.shape)\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True, timeout=120
+    )
     assert out.returncode == 0, out.stderr
     assert "ThreeFingerCageEnv (64, 64, 1)" in out.stdout
 
@@ -116,8 +119,16 @@ def test_observations_and_infos_share_no_memory():
     obs0, info0 = env.reset(seed=0)
     obs1, _, _, _, info1 = env.step(env.action_space.sample())
     obs2, info2 = env.reset()
-    arrays = [obs0, obs1, obs2, info0["object_polygon"], info1["object_polygon"],
-              info1["fingers"], info2["object_polygon"], info0["object_pose"]]
+    arrays = [
+        obs0,
+        obs1,
+        obs2,
+        info0["object_polygon"],
+        info1["object_polygon"],
+        info1["fingers"],
+        info2["object_polygon"],
+        info0["object_pose"],
+    ]
     for i in range(len(arrays)):
         for j in range(i + 1, len(arrays)):
             assert not np.shares_memory(arrays[i], arrays[j])
@@ -175,9 +186,19 @@ def test_info_after_reset_and_step():
     cam = Camera.from_dict(info["camera"])
     assert np.allclose(cam.rotation, env.unwrapped.camera.rotation)
     _, reward, _, _, info = env.step(env.action_space.sample())
-    for key in ("object_polygon", "fingers", "complete", "translational", "margin", "valid",
-                "is_success", "reward_success", "reward_margin", "reward_near_miss",
-                "reward_penetration"):
+    for key in (
+        "object_polygon",
+        "fingers",
+        "complete",
+        "translational",
+        "margin",
+        "valid",
+        "is_success",
+        "reward_success",
+        "reward_margin",
+        "reward_near_miss",
+        "reward_penetration",
+    ):
         assert key in info
     assert info["fingers"].shape == (3, 2) and info["is_success"] == info["complete"]
     terms = sum(info[k] for k in info if k.startswith("reward_"))
@@ -186,8 +207,10 @@ def test_info_after_reset_and_step():
 
 
 def test_camera_lets_an_agent_back_project_the_depth_onto_the_object():
-    env = make(obs_mode="depth_m", sensor_noise=cage_env.SensorConfig.preset("none").with_(
-        tilt_max_rad=np.deg2rad(3)))
+    env = make(
+        obs_mode="depth_m",
+        sensor_noise=cage_env.SensorConfig.preset("none").with_(tilt_max_rad=np.deg2rad(3)),
+    )
     obs, info = env.reset(seed=11, options={"object": "tape_box"})
     cam = Camera.from_dict(info["camera"])
     u, v = cam.pixel_centres()
@@ -226,8 +249,9 @@ def test_reward_is_positive_exactly_for_complete_cages_and_terms_sum():
             fingers = support + n * (0.005 + rng.uniform(-0.002, 0.004))
         else:  # around the object at about its size
             c = Polygon(poly).centroid.coords[0]
-            fingers = _around(c, 0.5 * np.ptp(poly, axis=0).max() + rng.uniform(-0.01, 0.02),
-                              angles)
+            fingers = _around(
+                c, 0.5 * np.ptp(poly, axis=0).max() + rng.uniform(-0.01, 0.02), angles
+            )
         _, reward, _, _, info = _step_world(env, fingers)
         terms = [info[k] for k in info if k.startswith("reward_")]
         assert sum(terms) == pytest.approx(reward, abs=1e-12)
@@ -321,8 +345,9 @@ def test_oracle_ratio_plumbing_with_a_stub_planner(monkeypatch):
         assert info["reward_margin"] == pytest.approx(info["margin"] / 0.02)
         assert r == pytest.approx(1 + info["margin"] / 0.02)
     assert calls == [((64, 2), 0.005)], "planned once per object, whatever the pose"
-    monkeypatch.setattr(analytic, "plan_cage",
-                        lambda b, **kw: types.SimpleNamespace(fingers=None, margin=0.0))
+    monkeypatch.setattr(
+        analytic, "plan_cage", lambda b, **kw: types.SimpleNamespace(fingers=None, margin=0.0)
+    )
     env.reset(seed=0, options={"object": "paper_box", "pose": (0.0, 0.0, 0.0)})
     _, r, _, _, info = env.step(env.action_space.sample())
     assert info["oracle_margin"] == 0.0
@@ -408,12 +433,15 @@ def test_bad_reset_and_constructor_arguments_raise_value_errors():
     env.close()
     with pytest.raises(RuntimeError, match="reset"):
         make().unwrapped.step(np.zeros(6))
-    for kw, match in [(dict(obs_mode="rgb"), "obs_mode"), (dict(reward_mode="x"), "reward_mode"),
-                      (dict(render_mode="ansi"), "render_mode"),
-                      (dict(sensor_noise="realsense"), "sensor_noise"),
-                      (dict(object_set="val"), "object_set"),
-                      (dict(height_range_m=(0.1, 0.0)), "height_range_m"),
-                      (dict(finger_radius_m=-0.01), "finger_radius_m")]:
+    for kw, match in [
+        (dict(obs_mode="rgb"), "obs_mode"),
+        (dict(reward_mode="x"), "reward_mode"),
+        (dict(render_mode="ansi"), "render_mode"),
+        (dict(sensor_noise="realsense"), "sensor_noise"),
+        (dict(object_set="val"), "object_set"),
+        (dict(height_range_m=(0.1, 0.0)), "height_range_m"),
+        (dict(finger_radius_m=-0.01), "finger_radius_m"),
+    ]:
         with pytest.raises(ValueError, match=match):
             cage_env.ThreeFingerCageEnv(**{**SMALL, **kw})
 

@@ -93,8 +93,9 @@ def test_train_and_test_are_disjoint_by_parameters():
 
 def test_sets_are_reproducible_from_the_seed():
     a, b = _draws("polygon", "train", 50, 7), _draws("polygon", "train", 50, 7)
-    assert all(np.array_equal(x.polygon, y.polygon) and x.height_m == y.height_m
-               for x, y in zip(a, b))
+    assert all(
+        np.array_equal(x.polygon, y.polygon) and x.height_m == y.height_m for x, y in zip(a, b)
+    )
     c = _draws("polygon", "train", 50, 8)
     assert not all(np.array_equal(x.polygon, y.polygon) for x, y in zip(a, c))
 
@@ -102,8 +103,7 @@ def test_sets_are_reproducible_from_the_seed():
 def test_catalogue_is_fixed_and_independent_of_episode_seeds():
     s1 = objects.ObjectSampler("train", pool_size=8, pool_seed=3)
     s2 = objects.ObjectSampler("train", pool_size=8, pool_seed=3)
-    assert all(np.array_equal(s1.pool_entry(i).polygon, s2.pool_entry(i).polygon)
-               for i in range(8))
+    assert all(np.array_equal(s1.pool_entry(i).polygon, s2.pool_entry(i).polygon) for i in range(8))
     picks = {s1.sample(np.random.default_rng(k)).name for k in range(100)}
     assert picks <= {s1.pool_entry(i).name for i in range(8)}
     other = objects.ObjectSampler("train", pool_size=8, pool_seed=4)
@@ -123,8 +123,14 @@ def test_a_rejected_draw_is_replaced_by_the_next_of_the_same_stream():
 
 
 def test_paper_objects_at_realistic_sizes():
-    assert objects.PAPER_OBJECTS == ("mouse", "bottle_cap", "plate", "tape", "tape_box",
-                                     "paper_box")
+    assert objects.PAPER_OBJECTS == (
+        "mouse",
+        "bottle_cap",
+        "plate",
+        "tape",
+        "tape_box",
+        "paper_box",
+    )
     sizes = {n: objects.named_object(n).diameter_m for n in objects.PAPER_OBJECTS}
     assert 0.10 < sizes["mouse"] < 0.13
     assert 0.03 < sizes["bottle_cap"] < 0.05

@@ -48,16 +48,17 @@ def test_robust_reward_is_the_robust_success_of_the_placement():
         obs, info = env.reset(seed=seed)
         errors = env.unwrapped._errors.copy()
         _, reward, _, _, out = env.step(agent.act(obs, info))
-        terms = [out[k] for k in ("reward_success", "reward_margin", "reward_near_miss",
-                                  "reward_penetration")]
+        terms = [
+            out[k]
+            for k in ("reward_success", "reward_margin", "reward_near_miss", "reward_penetration")
+        ]
         assert np.isclose(sum(terms), reward)
         # The env scores in the object's frame, local = (world - t) @ M: its draws are world
         # errors eps @ M.T. The same placement, scored again in the world frame:
         _, _, th = info["object_pose"]
         m = np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
         shape = ConvexShape(env.unwrapped.object_polygon, finger_radius=0.005)
-        again = robust_success_batch(shape, out["fingers"][None], 0.001,
-                                     errors=errors @ m.T)[0]
+        again = robust_success_batch(shape, out["fingers"][None], 0.001, errors=errors @ m.T)[0]
         assert abs(again - out["robust_success"]) <= 1 / 128  # one draw may round differently
         assert out["reward_success"] == pytest.approx(out["robust_success"])
         assert out["robust_success"] >= 0.8, "the privileged robust oracle's cage holds"
@@ -86,15 +87,18 @@ def test_robust_reward_is_reproducible_and_the_scene_does_not_change():
     b.close()
 
 
-@pytest.mark.parametrize("kw, match", [
-    (dict(success_bonus=float("nan")), "success_bonus"),
-    (dict(success_bonus="1"), "success_bonus"),
-    (dict(reward_mode="robust", robust_sigma_m=0.0), "robust_sigma_m"),
-    (dict(robust_sigma_m=float("nan")), "robust_sigma_m"),
-    (dict(robust_samples=0), "robust_samples"),
-    (dict(robust_samples=2.5), "robust_samples"),
-    (dict(reward_mode="exact"), "reward_mode"),
-])
+@pytest.mark.parametrize(
+    "kw, match",
+    [
+        (dict(success_bonus=float("nan")), "success_bonus"),
+        (dict(success_bonus="1"), "success_bonus"),
+        (dict(reward_mode="robust", robust_sigma_m=0.0), "robust_sigma_m"),
+        (dict(robust_sigma_m=float("nan")), "robust_sigma_m"),
+        (dict(robust_samples=0), "robust_samples"),
+        (dict(robust_samples=2.5), "robust_samples"),
+        (dict(reward_mode="exact"), "reward_mode"),
+    ],
+)
 def test_bad_reward_arguments_are_rejected(kw, match):
     with pytest.raises(ValueError, match=match):
         cage_env.ThreeFingerCageEnv(object_set="paper", **kw)
@@ -102,8 +106,12 @@ def test_bad_reward_arguments_are_rejected(kw, match):
 
 def test_corrupt_robustness_table_names_the_file(tmp_path):
     bad = tmp_path / "t.json"
-    for text in ("not json", json.dumps({"robustness": {"k": "x"}}), json.dumps([1, 2]),
-                 json.dumps({"robustness": {"k": 1.5}})):
+    for text in (
+        "not json",
+        json.dumps({"robustness": {"k": "x"}}),
+        json.dumps([1, 2]),
+        json.dumps({"robustness": {"k": 1.5}}),
+    ):
         bad.write_text(text)
         with pytest.raises(ValueError, match="t.json"):
             catalogue.load_table(bad)
@@ -122,10 +130,13 @@ def test_planner_options_are_frozen_and_validated():
     assert o.objective == "robust" and o.sigma_m == 0.001
     with pytest.raises(dataclasses.FrozenInstanceError):
         o.sigma_m = 0.002
-    for kw, match in [(dict(objective="best"), "objective"), (dict(sigma_m=0.0), "sigma_m"),
-                      (dict(sigma_m=float("nan")), "sigma_m"),
-                      (dict(clearance_m=-1e-3), "clearance_m"),
-                      (dict(require_complete="sometimes"), "require_complete")]:
+    for kw, match in [
+        (dict(objective="best"), "objective"),
+        (dict(sigma_m=0.0), "sigma_m"),
+        (dict(sigma_m=float("nan")), "sigma_m"),
+        (dict(clearance_m=-1e-3), "clearance_m"),
+        (dict(require_complete="sometimes"), "require_complete"),
+    ]:
         with pytest.raises(ValueError, match=match):
             PlannerOptions(**kw)
     with pytest.raises(ValueError, match="unknown planner options"):

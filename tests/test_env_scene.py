@@ -23,9 +23,15 @@ TRI = np.array([[-0.06, -0.04], [0.07, -0.03], [0.0, 0.08]])
 
 
 def _camera(tilt=(0.0, 0.0), size=(64, 64), fov_deg=45.0, height=0.5, target=(0.0, 0.0)):
-    return Camera.look_down(width=size[0], height=size[1], fov_y_rad=np.deg2rad(fov_deg),
-                            height_m=height, target_xy=target, tilt_x_rad=tilt[0],
-                            tilt_y_rad=tilt[1])
+    return Camera.look_down(
+        width=size[0],
+        height=size[1],
+        fov_y_rad=np.deg2rad(fov_deg),
+        height_m=height,
+        target_xy=target,
+        tilt_x_rad=tilt[0],
+        tilt_y_rad=tilt[1],
+    )
 
 
 @pytest.fixture(scope="module")
@@ -145,13 +151,16 @@ def test_forked_child_can_render_after_the_parent_did():
 
 
 def test_missing_gl_backend_names_mujoco_gl_and_the_package():
-    code = ("import gymnasium as gym, cage_env\n"
-            "env = gym.make('ThreeFingerCage-v0', object_set='paper')\n"
-            "try:\n    env.reset(seed=0)\n"
-            "except cage_env.GLBackendError as e:\n    print('ERR', e)\n")
+    code = (
+        "import gymnasium as gym, cage_env\n"
+        "env = gym.make('ThreeFingerCage-v0', object_set='paper')\n"
+        "try:\n    env.reset(seed=0)\n"
+        "except cage_env.GLBackendError as e:\n    print('ERR', e)\n"
+    )
     env = dict(os.environ, MUJOCO_GL="disabled", PYTHONPATH=str(REPO))
-    out = subprocess.run([sys.executable, "-c", code], env=env, cwd=REPO, capture_output=True,
-                         text=True, timeout=120)
+    out = subprocess.run(
+        [sys.executable, "-c", code], env=env, cwd=REPO, capture_output=True, text=True, timeout=120
+    )
     assert "ERR" in out.stdout, out.stderr
     assert "MUJOCO_GL" in out.stdout and "libegl1" in out.stdout
 

@@ -42,16 +42,18 @@ def test_disparity_quantisation_step_grows_as_z_squared():
 def test_dropouts_happen_at_depth_edges():
     z = np.full((64, 64), 0.5, np.float32)
     z[20:44, 20:44] = 0.45  # a 5 cm step: its rim is an edge
-    cfg = SensorConfig(depth_noise=False, quantise=False, edge_dropout_prob=1.0,
-                       random_dropout_prob=0.0)
+    cfg = SensorConfig(
+        depth_noise=False, quantise=False, edge_dropout_prob=1.0, random_dropout_prob=0.0
+    )
     out = apply_sensor_noise(z, cfg, np.random.default_rng(0))
     dropped = out == 0
     assert dropped[19, 30] and dropped[20, 30] and dropped[43, 30] and dropped[44, 30]
     assert not dropped[30, 30] and not dropped[5, 5]
     # Both sides of the four rims: 96 outside, 92 inside (the inner corners sit on two rims).
     assert dropped.sum() == 96 + 92
-    half = SensorConfig(depth_noise=False, quantise=False, edge_dropout_prob=0.5,
-                        random_dropout_prob=0.0)
+    half = SensorConfig(
+        depth_noise=False, quantise=False, edge_dropout_prob=0.5, random_dropout_prob=0.0
+    )
     frac = (apply_sensor_noise(z, half, np.random.default_rng(1)) == 0).sum() / dropped.sum()
     assert 0.35 < frac < 0.65
 

@@ -21,8 +21,13 @@ def test_gymnasium_async_vector_env(context):
     # Gymnasium's default next-step autoreset: cage_env warns that every second step is a
     # dummy one (tests/test_env_vector_native.py); the first step here is a real one.
     with pytest.warns(cage_env.DummyStepWarning):
-        venv = gym.make_vec("cage_env:ThreeFingerCage-v0", num_envs=2,
-                            vectorization_mode="async", vector_kwargs={"context": context}, **KW)
+        venv = gym.make_vec(
+            "cage_env:ThreeFingerCage-v0",
+            num_envs=2,
+            vectorization_mode="async",
+            vector_kwargs={"context": context},
+            **KW,
+        )
     try:
         obs, info = venv.reset(seed=3)
         assert obs.shape == (2, 64, 64, 1) and obs.dtype == np.uint8
@@ -59,8 +64,9 @@ def test_ppo_smoke_run_256_steps():
     sb3 = pytest.importorskip("stable_baselines3")
     torch.set_num_threads(1)
     env = gym.make("ThreeFingerCage-v0", **KW)
-    model = sb3.PPO("CnnPolicy", env, n_steps=64, batch_size=32, n_epochs=1, seed=0, verbose=0,
-                    device="cpu")
+    model = sb3.PPO(
+        "CnnPolicy", env, n_steps=64, batch_size=32, n_epochs=1, seed=0, verbose=0, device="cpu"
+    )
     model.learn(total_timesteps=256)
     assert model.num_timesteps >= 256
     obs, _ = env.reset(seed=0)

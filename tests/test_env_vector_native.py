@@ -30,8 +30,13 @@ def _same(a, b, where="") -> None:
         for key in a:
             _same(a[key], b[key], f"{where}/{key}")
     elif isinstance(a, np.ndarray):
-        assert isinstance(b, np.ndarray) and a.dtype == b.dtype and a.shape == b.shape, \
-            (where, a.dtype, getattr(b, "dtype", None), a.shape, getattr(b, "shape", None))
+        assert isinstance(b, np.ndarray) and a.dtype == b.dtype and a.shape == b.shape, (
+            where,
+            a.dtype,
+            getattr(b, "dtype", None),
+            a.shape,
+            getattr(b, "shape", None),
+        )
         if a.dtype == object:
             for x, y in zip(a.ravel(), b.ravel(), strict=True):
                 _same(x, y, where)
@@ -79,8 +84,9 @@ def test_four_steps_each_score_every_action(mode):
     if mode == "native":
         venv = gym.make_vec("ThreeFingerCage-v0", num_envs=K, **KW)
     else:
-        venv = gym.make_vec("ThreeFingerCage-v0", num_envs=K, vectorization_mode=mode,
-                            vector_kwargs=SAME, **KW)
+        venv = gym.make_vec(
+            "ThreeFingerCage-v0", num_envs=K, vectorization_mode=mode, vector_kwargs=SAME, **KW
+        )
     rng = np.random.default_rng(0)
     try:
         obs, info = venv.reset(seed=11)
@@ -93,9 +99,14 @@ def test_four_steps_each_score_every_action(mode):
             final = info["final_info"]
             assert info["_final_info"].all() and final["_is_success"].all()
             assert final["is_success"].dtype == np.bool_ and final["fingers"].shape == (K, 3, 2)
-            np.testing.assert_allclose(final["reward_success"] + final["reward_margin"]
-                                       + final["reward_near_miss"]
-                                       + final["reward_penetration"], reward, atol=1e-12)
+            np.testing.assert_allclose(
+                final["reward_success"]
+                + final["reward_margin"]
+                + final["reward_near_miss"]
+                + final["reward_penetration"],
+                reward,
+                atol=1e-12,
+            )
             assert info["final_obs"].shape == (K,) and info["final_obs"][0].shape == (64, 64, 1)
             names.append(info["object_name"].tolist())  # the next episodes' reset info
         assert len({tuple(n) for n in names}) > 1, "new episodes after every step"
@@ -127,8 +138,7 @@ def test_sync_default_next_step_warns_at_first_dummy_step():
 def test_async_default_next_step_warns(capfd):
     """The parent warns when the vector env is built; worker 0 at its first dummy step."""
     with pytest.warns(DummyStepWarning):
-        venv = gym.make_vec("ThreeFingerCage-v0", num_envs=2, vectorization_mode="async",
-                            **KW)
+        venv = gym.make_vec("ThreeFingerCage-v0", num_envs=2, vectorization_mode="async", **KW)
     rng = np.random.default_rng(2)
     try:
         venv.reset(seed=0)
@@ -151,27 +161,38 @@ def test_single_env_and_same_step_vector_envs_do_not_warn():
             env.reset(seed=s)
             env.step(env.action_space.sample())
         env.close()
-        assert type(gym.make("ThreeFingerCage-v0", **KW).unwrapped).__name__ == \
-            "ThreeFingerCageEnv"
-        venv = gym.make_vec("ThreeFingerCage-v0", num_envs=2, vectorization_mode="sync",
-                            vector_kwargs=SAME, **KW)
+        assert type(gym.make("ThreeFingerCage-v0", **KW).unwrapped).__name__ == "ThreeFingerCageEnv"
+        venv = gym.make_vec(
+            "ThreeFingerCage-v0", num_envs=2, vectorization_mode="sync", vector_kwargs=SAME, **KW
+        )
         venv.reset(seed=0)
         for _ in range(2):
             venv.step(venv.action_space.sample())
         venv.close()
 
 
-@pytest.mark.parametrize("kwargs", [
-    KW,
-    dict(object_pool_size=8, obs_mode="depth_m", reward_mode="robust", robust_samples=16,
-         max_distractors=2, distractor_prob=0.9),
-], ids=["default", "robust-depth-distractors"])
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        KW,
+        dict(
+            object_pool_size=8,
+            obs_mode="depth_m",
+            reward_mode="robust",
+            robust_samples=16,
+            max_distractors=2,
+            distractor_prob=0.9,
+        ),
+    ],
+    ids=["default", "robust-depth-distractors"],
+)
 def test_native_matches_single_envs_exactly(kwargs):
     """Sub-env i == a single env reset with seed + i, then reset without a seed after every
     step; and the whole output == SyncVectorEnv(SAME_STEP) over K single envs."""
     native = gym.make_vec("ThreeFingerCage-v0", num_envs=K, **kwargs)
-    sync = gym.make_vec("ThreeFingerCage-v0", num_envs=K, vectorization_mode="sync",
-                        vector_kwargs=SAME, **kwargs)
+    sync = gym.make_vec(
+        "ThreeFingerCage-v0", num_envs=K, vectorization_mode="sync", vector_kwargs=SAME, **kwargs
+    )
     singles = [gym.make("ThreeFingerCage-v0", **kwargs) for _ in range(K)]
     rng = np.random.default_rng(3)
     try:
@@ -212,8 +233,9 @@ def test_seed_lists_reset_mask_and_options():
         _same(obs[2], single.reset(seed=9)[0])
         _same(obs[0], single.reset(seed=4)[0])
         before = obs.copy()
-        obs, info = venv.reset(seed=[None, 30, None],
-                               options={"reset_mask": np.array([False, True, False])})
+        obs, info = venv.reset(
+            seed=[None, 30, None], options={"reset_mask": np.array([False, True, False])}
+        )
         assert info["_object_name"].tolist() == [False, True, False]
         _same(obs[0], before[0])
         _same(obs[1], single.reset(seed=30)[0])
@@ -258,8 +280,10 @@ def test_bad_input_raises_value_error():
 
 def test_render_frames_match_single_envs():
     venv = ThreeFingerCageVectorEnv(2, render_mode="rgb_array", render_size=(64, 64), **KW)
-    singles = [gym.make("ThreeFingerCage-v0", render_mode="rgb_array", render_size=(64, 64),
-                        **KW) for _ in range(2)]
+    singles = [
+        gym.make("ThreeFingerCage-v0", render_mode="rgb_array", render_size=(64, 64), **KW)
+        for _ in range(2)
+    ]
     try:
         venv.reset(seed=5)
         frames = venv.render()
@@ -306,8 +330,16 @@ def test_sb3_ppo_learns_on_the_native_vector_env():
     torch.set_num_threads(1)
     sb3_env = as_sb3_vec_env(ThreeFingerCageVectorEnv(4, **KW))
     try:
-        model = sb3.PPO("CnnPolicy", sb3_env, n_steps=16, batch_size=32, n_epochs=1, seed=0,
-                        verbose=0, device="cpu")
+        model = sb3.PPO(
+            "CnnPolicy",
+            sb3_env,
+            n_steps=16,
+            batch_size=32,
+            n_epochs=1,
+            seed=0,
+            verbose=0,
+            device="cpu",
+        )
         model.learn(total_timesteps=128)
         assert model.num_timesteps >= 128
         assert len(model.ep_success_buffer) > 0, "SB3 saw the verdicts (is_success)"
@@ -315,12 +347,15 @@ def test_sb3_ppo_learns_on_the_native_vector_env():
         sb3_env.close()
 
 
-@pytest.mark.skipif(tuple(int(x) for x in gym.__version__.split(".")[:2]) < (1, 4),
-                    reason="gymnasium < 1.4's vector RecordEpisodeStatistics ignores "
-                           "AutoresetMode.SAME_STEP (ray[rllib] pins 1.2.2)")
+@pytest.mark.skipif(
+    tuple(int(x) for x in gym.__version__.split(".")[:2]) < (1, 4),
+    reason="gymnasium < 1.4's vector RecordEpisodeStatistics ignores "
+    "AutoresetMode.SAME_STEP (ray[rllib] pins 1.2.2)",
+)
 def test_gymnasium_vector_wrappers_read_same_step_episodes():
     venv = gym.wrappers.vector.RecordEpisodeStatistics(
-        gym.make_vec("ThreeFingerCage-v0", num_envs=2, **KW))
+        gym.make_vec("ThreeFingerCage-v0", num_envs=2, **KW)
+    )
     try:
         venv.reset(seed=0)
         for _ in range(2):

@@ -102,11 +102,14 @@ class TestEquilateralTriangle:
 class TestParallelograms:
     """Three point fingers cannot cage a parallelogram (the paper needs four)."""
 
-    @pytest.mark.parametrize("verts", [
-        [[0, 0], [A, 0], [A, A], [0, A]],
-        [[0, 0], [0.2, 0], [0.2, 0.01], [0, 0.01]],  # a thin stick
-        [[0, 0], [0.1, 0], [0.14, 0.05], [0.04, 0.05]],
-    ])
+    @pytest.mark.parametrize(
+        "verts",
+        [
+            [[0, 0], [A, 0], [A, A], [0, A]],
+            [[0, 0], [0.2, 0], [0.2, 0.01], [0, 0.01]],  # a thin stick
+            [[0, 0], [0.1, 0], [0.14, 0.05], [0.04, 0.05]],
+        ],
+    )
     def test_no_cage_at_side_midpoints(self, verts):
         sq = ConvexShape(verts)
         for drop in range(4):
@@ -146,7 +149,6 @@ class TestDisc:
         ev = evaluate(disc, 0.051 * np.c_[np.cos(a), np.sin(a)])
         assert ev.valid and ev.margin > 0 and not ev.translational
 
-
     def test_escape_by_rotation_angle_by_hand(self):
         # fingers 2.5 cm out: the pairs (length sqrt(3) (r_in + 2.5 cm)) point at vertices of
         # the hexagon D (inradius a sin 60); turning by psi, a pair leaves D when
@@ -177,8 +179,9 @@ class TestDiscFingers:
         f = pushed_midpoints(tri, 0.008)
         point = breaking_margin(tri, f)
         for r in (0.001, 0.004, 0.007):
-            assert breaking_margin(ConvexShape(tri.vertices, finger_radius=r), f) == \
-                pytest.approx(point + 2 * r, abs=1e-12)
+            assert breaking_margin(ConvexShape(tri.vertices, finger_radius=r), f) == pytest.approx(
+                point + 2 * r, abs=1e-12
+            )
 
     def test_disc_finger_touching_dilated_object_is_valid(self):
         tri = equilateral()

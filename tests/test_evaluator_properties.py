@@ -13,8 +13,11 @@ from shapely.geometry import LineString, Polygon
 
 from analytic import ConvexShape, evaluate, evaluate_batch, translational_batch
 
-SETTINGS = settings(max_examples=150, deadline=None,
-                    suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+SETTINGS = settings(
+    max_examples=150,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much],
+)
 
 
 @st.composite
@@ -52,7 +55,8 @@ def placements(draw, shape):
         e = v[(idx + 1) % n] - v[idx]
         nrm = np.c_[e[:, 1], -e[:, 0]] / np.linalg.norm(e, axis=1)[:, None]
         gap = shape.finger_radius + rng.uniform(0, 0.1, (3, 1)) * shape.scale * draw(
-            st.sampled_from([0.0, 0.05, 1.0]))
+            st.sampled_from([0.0, 0.05, 1.0])
+        )
         return v[idx] + t * e + gap * nrm
     return shape.centroid + rng.normal(0, 0.7 * shape.scale, (3, 2))
 
@@ -63,8 +67,11 @@ def rigid(points, angle, shift):
 
 
 @SETTINGS
-@given(data=st.data(), angle=st.floats(-math.pi, math.pi), shift=st.tuples(
-    st.floats(-1, 1), st.floats(-1, 1)))
+@given(
+    data=st.data(),
+    angle=st.floats(-math.pi, math.pi),
+    shift=st.tuples(st.floats(-1, 1), st.floats(-1, 1)),
+)
 def test_rigid_motion_invariance(data, angle, shift):
     shape = data.draw(convex_shapes())
     f = data.draw(placements(shape))
@@ -76,8 +83,9 @@ def test_rigid_motion_invariance(data, angle, shift):
     # verdicts may differ only for placements within rounding of a decision boundary
     if abs(ev.margin) > 1e-7 and ev.penetration < 1e-10 or not ev.valid:
         assert ev2.translational == ev.translational
-        if ev.translational and all(abs(a - b) > 1e-6 for a in ev.rotation_range
-                                    for b in ev.escape_angle):
+        if ev.translational and all(
+            abs(a - b) > 1e-6 for a in ev.rotation_range for b in ev.escape_angle
+        ):
             assert ev2.complete == ev.complete
 
 
@@ -137,8 +145,11 @@ def test_balanced_contact_normals_form_translational_cage(data):
 
 
 def _positively_span(n3: np.ndarray) -> bool:
-    c = [n3[1, 0] * n3[2, 1] - n3[1, 1] * n3[2, 0], n3[2, 0] * n3[0, 1] - n3[2, 1] * n3[0, 0],
-         n3[0, 0] * n3[1, 1] - n3[0, 1] * n3[1, 0]]
+    c = [
+        n3[1, 0] * n3[2, 1] - n3[1, 1] * n3[2, 0],
+        n3[2, 0] * n3[0, 1] - n3[2, 1] * n3[0, 0],
+        n3[0, 0] * n3[1, 1] - n3[0, 1] * n3[1, 0],
+    ]
     return bool(all(x > 1e-3 for x in c) or all(x < -1e-3 for x in c))
 
 
@@ -168,6 +179,7 @@ def test_moving_a_finger_by_less_than_the_margin_keeps_the_translational_cage(da
     b = translational_batch(shape, moved)
     # only moves whose straight path stays out of the object's interior count
     obj = Polygon(shape.vertices).buffer(shape.finger_radius, quad_segs=64)
-    clear = np.array([not obj.relate_pattern(LineString([f[i], g[i]]), "T********")
-                      for g, i in zip(moved, idx)])
+    clear = np.array(
+        [not obj.relate_pattern(LineString([f[i], g[i]]), "T********") for g, i in zip(moved, idx)]
+    )
     assert np.all(b.translational | ~b.valid | ~clear)

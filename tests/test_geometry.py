@@ -13,12 +13,16 @@ from analytic.planner import boundary_cloud
 # draws would change them completely (the tolerance only allows for another platform's libm).
 VALTR_7_SEED0_VERTEX0 = [-0.03083959250241978, 0.03859512630354936]
 PHYSICS_SEED3 = (9, [-0.06785769017677615, 0.05010027735996071])
-NEAR_BY_LENGTH = [[-0.004623321101937724, -0.02571722110681918],
-                  [0.019105480133350332, 0.009600745609358623],
-                  [0.03884308237148246, -0.03318676549506179]]
-NEAR_UNIFORM = [[0.02615357428828753, -0.02827063563408143],
-                [-0.012496211300796619, 0.031808487992062116],
-                [0.008921086602303693, -0.024720250964927394]]
+NEAR_BY_LENGTH = [
+    [-0.004623321101937724, -0.02571722110681918],
+    [0.019105480133350332, 0.009600745609358623],
+    [0.03884308237148246, -0.03318676549506179],
+]
+NEAR_UNIFORM = [
+    [0.02615357428828753, -0.02827063563408143],
+    [-0.012496211300796619, 0.031808487992062116],
+    [0.008921086602303693, -0.024720250964927394],
+]
 STAR = [-0.011736846575372935, 0.01935430938231304]
 
 
@@ -62,14 +66,21 @@ def test_both_resampling_rules_keep_every_vertex():
 def test_seeded_generators_keep_their_draws():
     p = geometry.valtr_polygon(7, 0.1, np.random.default_rng(0))
     assert p[0] == pytest.approx(VALTR_7_SEED0_VERTEX0, rel=1e-12)
-    f = geometry.near_contact_fingers(p, np.random.default_rng(1), 5, gap_max_m=0.002,
-                                      finger_radius_m=0.003)
+    f = geometry.near_contact_fingers(
+        p, np.random.default_rng(1), 5, gap_max_m=0.002, finger_radius_m=0.003
+    )
     assert np.allclose(f[4], NEAR_BY_LENGTH, rtol=1e-12, atol=0)
-    f = geometry.near_contact_fingers(p, np.random.default_rng(1), 5, gap_max_m=0.002,
-                                      by_length=False, t_range=(0, 1))
+    f = geometry.near_contact_fingers(
+        p, np.random.default_rng(1), 5, gap_max_m=0.002, by_length=False, t_range=(0, 1)
+    )
     assert np.allclose(f[4], NEAR_UNIFORM, rtol=1e-12, atol=0)
-    s = geometry.random_star_polygon(np.random.default_rng(2), 5, semi_axes_m=(0.05, 0.03),
-                                     aspect_range=(0.5, 1), radius_range=(0.7, 1))
+    s = geometry.random_star_polygon(
+        np.random.default_rng(2),
+        5,
+        semi_axes_m=(0.05, 0.03),
+        aspect_range=(0.5, 1),
+        radius_range=(0.7, 1),
+    )
     assert s[2] == pytest.approx(STAR, rel=1e-12)
 
 
@@ -81,7 +92,8 @@ def test_physics_experiment_polygons_keep_their_draws():
 
 def test_near_contact_fingers_sit_outside_the_object_within_the_gap():
     sq = np.array([[0, 0], [0.1, 0], [0.1, 0.1], [0, 0.1]])
-    f = geometry.near_contact_fingers(sq, np.random.default_rng(0), 200, gap_max_m=0.002,
-                                      finger_radius_m=0.005)
+    f = geometry.near_contact_fingers(
+        sq, np.random.default_rng(0), 200, gap_max_m=0.002, finger_radius_m=0.005
+    )
     outside = np.abs(f - 0.05).max(axis=-1) - 0.05  # distance beyond the nearest side
     assert np.all(outside >= 0.005 - 1e-12) and np.all(outside <= 0.007 + 1e-12)

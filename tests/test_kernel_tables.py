@@ -38,8 +38,17 @@ def test_the_tables_are_a_named_tuple_of_read_only_arrays():
 def test_the_tables_are_not_on_the_public_surface():
     s = ConvexShape(TRI)
     public = {n for n in dir(s) if not n.startswith("_")}
-    assert public == {"vertices", "finger_radius", "centroid", "area", "diameter", "eval_vertices",
-                      "n_vertices", "scale", "transformed"}
+    assert public == {
+        "vertices",
+        "finger_radius",
+        "centroid",
+        "area",
+        "diameter",
+        "eval_vertices",
+        "n_vertices",
+        "scale",
+        "transformed",
+    }
     with pytest.raises(AttributeError):
         s._kernel_tables = None  # still immutable
 
@@ -83,10 +92,12 @@ def _imports(path: Path, package: str) -> set[str]:
 
 
 def test_the_analytic_modules_import_each_other_without_a_cycle():
-    mods = {f"analytic.{p.stem}": p for p in (ROOT / "analytic").glob("*.py")
-            if p.stem != "__init__"}
-    graph = {m: {d for d in _imports(p, "analytic") if d in mods and d != m}
-             for m, p in mods.items()}
+    mods = {
+        f"analytic.{p.stem}": p for p in (ROOT / "analytic").glob("*.py") if p.stem != "__init__"
+    }
+    graph = {
+        m: {d for d in _imports(p, "analytic") if d in mods and d != m} for m, p in mods.items()
+    }
     assert "analytic.evaluator" not in graph["analytic.margin"]
     state: dict[str, int] = {}
 
@@ -113,10 +124,12 @@ def _from_imports(pkg: str):
 def test_no_private_name_crosses_a_module_of_analytic():
     """No ``from .x import _name`` inside analytic (its private modules, ``_kernels`` and the
     like, may be imported by analytic itself: their names are not underscored)."""
-    bad = [f"{p}: from {n.module} import {[a.name for a in n.names]}"
-           for p, n in _from_imports("analytic")
-           if any(a.name.startswith("_") and not a.name.startswith("__") for a in n.names)
-           and ((n.level > 0 and n.module) or (n.module or "").startswith("analytic."))]
+    bad = [
+        f"{p}: from {n.module} import {[a.name for a in n.names]}"
+        for p, n in _from_imports("analytic")
+        if any(a.name.startswith("_") and not a.name.startswith("__") for a in n.names)
+        and ((n.level > 0 and n.module) or (n.module or "").startswith("analytic."))
+    ]
     assert not bad, bad
 
 
@@ -125,15 +138,29 @@ def test_the_private_names_of_issue_12_are_gone(pkg):
     """The names the issue found crossing modules, and analytic's private modules, are not
     imported from outside their module (``_CAM_FAR_M`` is now ``CAM_FAR_M``, ``_centred_ccw``
     ``centred_ccw``, and the planner's kernels are reached through ``analytic.planner``)."""
-    gone = {"_CAM_FAR_M", "_CAM_NEAR_M", "_centred_ccw", "_as_points", "_sd_poly",
-            "_as_fingers", "_check_shape", "_planner_kernels", "_kernels"}
-    bad = [f"{p}: from {n.module} import {[a.name for a in n.names]}"
-           for p, n in _from_imports(pkg)
-           if (n.module or "").startswith("analytic._") or any(a.name in gone for a in n.names)]
+    gone = {
+        "_CAM_FAR_M",
+        "_CAM_NEAR_M",
+        "_centred_ccw",
+        "_as_points",
+        "_sd_poly",
+        "_as_fingers",
+        "_check_shape",
+        "_planner_kernels",
+        "_kernels",
+    }
+    bad = [
+        f"{p}: from {n.module} import {[a.name for a in n.names]}"
+        for p, n in _from_imports(pkg)
+        if (n.module or "").startswith("analytic._") or any(a.name in gone for a in n.names)
+    ]
     for p in sorted((ROOT / pkg).rglob("*.py")):
         text = p.read_text()
-        bad += [f"{p.relative_to(ROOT)}: {name}" for name in ("._centred_ccw", "._planner_kernels")
-                if name in text]
+        bad += [
+            f"{p.relative_to(ROOT)}: {name}"
+            for name in ("._centred_ccw", "._planner_kernels")
+            if name in text
+        ]
     assert not bad, bad
 
 
@@ -181,8 +208,14 @@ def test_degenerate_input_divides_by_nothing():
     numba's ``error_model="numpy"``, which would turn a division by zero into inf silently.
     Two fingers at one point are valid or not, but never a cage."""
     env = dict(os.environ, NUMBA_DISABLE_JIT="1", PYTHONPATH=str(ROOT))
-    res = subprocess.run([sys.executable, "-c", _DEGENERATE], capture_output=True, text=True,
-                         env=env, cwd=ROOT, timeout=300)
+    res = subprocess.run(
+        [sys.executable, "-c", _DEGENERATE],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=ROOT,
+        timeout=300,
+    )
     assert res.returncode == 0, res.stderr[-3000:]
     out = eval(res.stdout.strip().splitlines()[-1])
     for valid, trans, comp in out:

@@ -65,8 +65,9 @@ def render_depth(camera: Camera, prisms) -> np.ndarray:
     return np.where(np.isfinite(best), best, np.nan)
 
 
-def kinect_noise(depth: np.ndarray, rng: np.random.Generator, sigma_m: float = 0.002,
-                 missing: float = 0.05) -> np.ndarray:
+def kinect_noise(
+    depth: np.ndarray, rng: np.random.Generator, sigma_m: float = 0.002, missing: float = 0.05
+) -> np.ndarray:
     """Kinect-like depth: sigma(z) = sigma_m (z / 0.5 m)^2, disparity quantisation, dropouts."""
     z = depth + rng.normal(size=depth.shape) * sigma_m * (depth / 0.5) ** 2
     step = z**2 / 348.0  # (metres) Kinect v1 disparity step: z^2 / (8 f b), f 580 px, b 7.5 cm
@@ -118,9 +119,15 @@ def signed_area(p: np.ndarray) -> float:
 
 
 def look_down(width=200, tilt_deg=(0.0, 0.0), height_m=0.5, target_xy=(0.0, 0.0)) -> Camera:
-    return Camera.look_down(width=width, height=width, fov_y_rad=np.deg2rad(45.0),
-                            height_m=height_m, target_xy=target_xy,
-                            tilt_x_rad=np.deg2rad(tilt_deg[0]), tilt_y_rad=np.deg2rad(tilt_deg[1]))
+    return Camera.look_down(
+        width=width,
+        height=width,
+        fov_y_rad=np.deg2rad(45.0),
+        height_m=height_m,
+        target_xy=target_xy,
+        tilt_x_rad=np.deg2rad(tilt_deg[0]),
+        tilt_y_rad=np.deg2rad(tilt_deg[1]),
+    )
 
 
 PENTAGON = np.array([[-0.05, -0.03], [0.03, -0.045], [0.06, 0.01], [0.02, 0.05], [-0.04, 0.035]])
@@ -215,9 +222,16 @@ def test_noise_free_top_view_is_within_a_pixel():
 
 
 def test_raised_table_and_off_centre_target():
-    cam = Camera.look_down(width=160, height=120, fov_y_rad=np.deg2rad(50.0), height_m=0.6,
-                           target_xy=(0.3, -0.2), tilt_x_rad=np.deg2rad(-4.0),
-                           tilt_y_rad=np.deg2rad(2.0), table_height_m=0.75)
+    cam = Camera.look_down(
+        width=160,
+        height=120,
+        fov_y_rad=np.deg2rad(50.0),
+        height_m=0.6,
+        target_xy=(0.3, -0.2),
+        tilt_x_rad=np.deg2rad(-4.0),
+        tilt_y_rad=np.deg2rad(2.0),
+        table_height_m=0.75,
+    )
     poly = PENTAGON + [0.32, -0.21]
     depth = kinect_noise(render_depth(cam, [(poly, 0.025)]), np.random.default_rng(4), 0.002)
     h = height_above_table(depth, cam)
@@ -283,9 +297,11 @@ def test_stacked_objects_lower_one_keeps_its_full_outline():
 
 def test_separate_objects_max_objects_and_order():
     cam = look_down(200)
-    prisms = [(regular_polygon(5, 0.03, centre=(-0.1, 0.05)), 0.02),
-              (regular_polygon(3, 0.03, centre=(0.08, 0.08)), 0.05),
-              (regular_polygon(8, 0.03, centre=(0.0, -0.1)), 0.035)]
+    prisms = [
+        (regular_polygon(5, 0.03, centre=(-0.1, 0.05)), 0.02),
+        (regular_polygon(3, 0.03, centre=(0.08, 0.08)), 0.05),
+        (regular_polygon(8, 0.03, centre=(0.0, -0.1)), 0.035),
+    ]
     depth = kinect_noise(render_depth(cam, prisms), np.random.default_rng(3), 0.002)
     segs = segment_objects(depth, cam)
     assert [round(s.height_m, 3) for s in segs] == [0.05, 0.035, 0.02]

@@ -28,16 +28,25 @@ TOP_M = 0.05  # (metres) height of the scene's prism
 # --------------------------------------------------------------------------- scene and env
 @pytest.fixture(scope="module")
 def scenes():
-    made = {k: CageScene(obs_size=(64, 48), static_prisms=[(TRI, TOP_M)], depth_supersample=k)
-            for k in (1, 4)}
+    made = {
+        k: CageScene(obs_size=(64, 48), static_prisms=[(TRI, TOP_M)], depth_supersample=k)
+        for k in (1, 4)
+    }
     yield made
     for s in made.values():
         s.close()
 
 
 def _render(scene, tilt):
-    cam = Camera.look_down(width=64, height=48, fov_y_rad=np.deg2rad(45.0), height_m=0.5,
-                           target_xy=(0.01, -0.02), tilt_x_rad=tilt[0], tilt_y_rad=tilt[1])
+    cam = Camera.look_down(
+        width=64,
+        height=48,
+        fov_y_rad=np.deg2rad(45.0),
+        height_m=0.5,
+        target_xy=(0.01, -0.02),
+        tilt_x_rad=tilt[0],
+        tilt_y_rad=tilt[1],
+    )
     scene.set_camera(cam)
     scene.set_target(None, pose=(0.02, 0.01, 0.4), static_index=0)
     return scene.render_depth().copy()
@@ -85,8 +94,10 @@ def test_env_default_observation_is_unchanged(obs_mode):
 
     kw = dict(object_set="paper", obs_mode=obs_mode)
     opts = {"object": "paper_box", "pose": (0.01, -0.02, 0.3)}
-    envs = [gym.make("ThreeFingerCage-v0", **kw),
-            gym.make("ThreeFingerCage-v0", depth_supersample=1, **kw)]
+    envs = [
+        gym.make("ThreeFingerCage-v0", **kw),
+        gym.make("ThreeFingerCage-v0", depth_supersample=1, **kw),
+    ]
     obs = [env.reset(seed=3, options=opts)[0] for env in envs]
     assert obs[0].dtype == obs[1].dtype and np.array_equal(obs[0], obs[1])
     for env in envs:
@@ -97,8 +108,13 @@ def test_env_supersampled_observation():
     import gymnasium as gym
 
     # 8 x 64 = 512 pixels: beyond the 256 x 256 colour render, so the off-screen buffer grows.
-    env = gym.make("ThreeFingerCage-v0", object_set="paper", obs_mode="depth_m",
-                   depth_supersample=8, sensor_noise="none")
+    env = gym.make(
+        "ThreeFingerCage-v0",
+        object_set="paper",
+        obs_mode="depth_m",
+        depth_supersample=8,
+        sensor_noise="none",
+    )
     obs, info = env.reset(seed=0, options={"object": "paper_box", "pose": (0.0, 0.0, 0.0)})
     assert obs.shape == (64, 64, 1) and obs.dtype == np.float32
     assert env.observation_space.contains(obs)
@@ -122,11 +138,24 @@ def test_bad_supersample_raises(bad):
 # --------------------------------------------------------------------------- perception
 def antialiased_depth(camera: Camera, prisms, k: int = 4) -> np.ndarray:
     """Mean z-depth (metres) of ``k x k`` rays per pixel, like ``depth_supersample=k``."""
-    fine = Camera.look_down(width=k * camera.width, height=k * camera.height,
-                            fov_y_rad=2 * np.arctan(0.5 * camera.height / camera.fy),
-                            height_m=camera.position[2], target_xy=(0.0, 0.0))
-    fine = Camera(fine.width, fine.height, camera.fx * k, camera.fy * k, camera.cx * k,
-                  camera.cy * k, camera.rotation, camera.position, camera.table_height_m)
+    fine = Camera.look_down(
+        width=k * camera.width,
+        height=k * camera.height,
+        fov_y_rad=2 * np.arctan(0.5 * camera.height / camera.fy),
+        height_m=camera.position[2],
+        target_xy=(0.0, 0.0),
+    )
+    fine = Camera(
+        fine.width,
+        fine.height,
+        camera.fx * k,
+        camera.fy * k,
+        camera.cx * k,
+        camera.cy * k,
+        camera.rotation,
+        camera.position,
+        camera.table_height_m,
+    )
     return box_downsample(render_depth(fine, prisms), k).astype(float)
 
 
@@ -136,8 +165,9 @@ def _errors_px(seg, poly, cam) -> np.ndarray:
     return signed_distances_m(seg.boundary, poly) / pixel_size_m(cam)
 
 
-@pytest.mark.parametrize(("tilt_deg", "target_xy"), [((0.0, 0.0), (0.0, 0.0)),
-                                                      ((4.0, -3.0), (0.05, 0.04))])
+@pytest.mark.parametrize(
+    ("tilt_deg", "target_xy"), [((0.0, 0.0), (0.0, 0.0)), ((4.0, -3.0), (0.05, 0.04))]
+)
 @pytest.mark.parametrize("height_m", [0.015, 0.06])
 def test_subpixel_outline_of_antialiased_depth(tilt_deg, target_xy, height_m):
     cam = look_down(64, tilt_deg, target_xy=target_xy)
@@ -208,7 +238,20 @@ def test_experiment_runs(tmp_path):
     from experiments.perception_error import main
 
     out = tmp_path / "pe.md"
-    text = main(["--episodes", "2", "--sizes", "32", "--supersample", "1", "2",
-                 "--object-set", "paper", "--out", str(out)])
+    text = main(
+        [
+            "--episodes",
+            "2",
+            "--sizes",
+            "32",
+            "--supersample",
+            "1",
+            "2",
+            "--object-set",
+            "paper",
+            "--out",
+            str(out),
+        ]
+    )
     assert out.read_text() == text
     assert "| 32 | 12.94 | 2 | depth_m | subpixel |" in text

@@ -107,7 +107,7 @@ def test_simulated_object_is_the_polygon(tri_scene):
     gid = m.geom("object").id
     mesh = m.geom_dataid[gid]
     start, n = m.mesh_vertadr[mesh], m.mesh_vertnum[mesh]
-    verts = m.mesh_vert[start:start + n] @ d.geom_xmat[gid].reshape(3, 3).T + d.geom_xpos[gid]
+    verts = m.mesh_vert[start : start + n] @ d.geom_xmat[gid].reshape(3, 3).T + d.geom_xpos[gid]
     want = tri_scene.world_vertices(q)
     got = verts[:, :2]
     dist = np.min(np.linalg.norm(got[:, None] - want[None], axis=-1), axis=1)

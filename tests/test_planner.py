@@ -37,8 +37,11 @@ def brute_force(boundary, method="lemma1", region=1.0, balance="max_min", r=0.0,
             c = [n3[i, 0] * n3[j, 1] - n3[i, 1] * n3[j, 0] for i, j in ((0, 1), (1, 2), (2, 0))]
             cages = all(x > 0 for x in c) or all(x < 0 for x in c)
         if cages:
-            d = [np.linalg.norm(f[0] - f[1]), np.linalg.norm(f[0] - f[2]),
-                 np.linalg.norm(f[1] - f[2])]
+            d = [
+                np.linalg.norm(f[0] - f[1]),
+                np.linalg.norm(f[0] - f[2]),
+                np.linalg.norm(f[1] - f[2]),
+            ]
             rows.append((t, breaking_margin(shape, f), min(d), max(d)))
     if not rows:
         return None
@@ -65,8 +68,9 @@ def test_exact_against_brute_force(seed, method):
     balance = str(rng.choice(["max_min", "min_max"]))
     r = float(rng.choice([0.0, 0.004]))
     ref = brute_force(cloud, method, region, balance, r, k=2)
-    plan = plan_cage(cloud, method=method, region=region, balance=balance, finger_radius=r,
-                     k_normals=2)
+    plan = plan_cage(
+        cloud, method=method, region=region, balance=balance, finger_radius=r, k_normals=2
+    )
     if ref is None:
         assert plan.fingers is None and plan.closure == 0
         return
@@ -142,26 +146,39 @@ def test_require_complete_gives_complete_cages():
 
 def test_objective_complete_picks_a_complete_cage_with_a_margin():
     tri = np.array([[0, 0], [0.1, 0], [0.05, 0.05 * np.sqrt(3)]])
-    plan = plan_cage(boundary_cloud(tri, 30), objective="complete", region=0.8,
-                     complete_candidates=8)
+    plan = plan_cage(
+        boundary_cloud(tri, 30), objective="complete", region=0.8, complete_candidates=8
+    )
     assert plan.complete and plan.complete_margin is not None and plan.complete_margin > 0
 
 
-@pytest.mark.parametrize("kw, msg", [
-    (dict(method="x"), "method"), (dict(balance="x"), "balance"), (dict(region=0), "region"),
-    (dict(region=1.5), "region"), (dict(clearance=-1), "clearance"),
-    (dict(max_points=2), "max_points"), (dict(objective="x"), "objective"),
-])
+@pytest.mark.parametrize(
+    "kw, msg",
+    [
+        (dict(method="x"), "method"),
+        (dict(balance="x"), "balance"),
+        (dict(region=0), "region"),
+        (dict(region=1.5), "region"),
+        (dict(clearance=-1), "clearance"),
+        (dict(max_points=2), "max_points"),
+        (dict(objective="x"), "objective"),
+    ],
+)
 def test_bad_options(kw, msg):
     with pytest.raises(ValueError, match=msg):
         plan_cage(boundary_cloud([[0, 0], [1, 0], [0, 1]], 10), **kw)
 
 
-@pytest.mark.parametrize("bad, msg", [
-    ([[0, 0], [1, 1]], "at least 3"), ([[0, 0], [1, 1], [np.nan, 0]], "NaN"),
-    (np.zeros((4, 3)), "shape"), ([[0, 0], [1, 1], [2, 2]], "collinear"),
-    ([[0, 0], [0, 0], [0, 0]], "coincide"),
-])
+@pytest.mark.parametrize(
+    "bad, msg",
+    [
+        ([[0, 0], [1, 1]], "at least 3"),
+        ([[0, 0], [1, 1], [np.nan, 0]], "NaN"),
+        (np.zeros((4, 3)), "shape"),
+        ([[0, 0], [1, 1], [2, 2]], "collinear"),
+        ([[0, 0], [0, 0], [0, 0]], "coincide"),
+    ],
+)
 def test_bad_boundary(bad, msg):
     with pytest.raises(ValueError, match=msg):
         plan_cage(bad)

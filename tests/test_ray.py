@@ -61,8 +61,9 @@ def test_rllib_ppo_two_iterations_with_two_env_runners(ray_runtime):
     from agents.base import Agent
     from agents.rllib_train import RLlibAgent, RLlibConfig, evaluate, train
 
-    cfg = RLlibConfig(iterations=2, env_runners=2, train_batch_size=64, minibatch_size=32,
-                      num_epochs=1)
+    cfg = RLlibConfig(
+        iterations=2, env_runners=2, train_batch_size=64, minibatch_size=32, num_epochs=1
+    )
     res = train(cfg)
     try:
         assert res.algo.env_runner_group.num_healthy_remote_workers() == 2

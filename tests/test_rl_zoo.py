@@ -41,9 +41,27 @@ def test_policy_kwargs_read_alike_by_the_zoo_and_agents_train():
 def test_rl_zoo_trains_with_the_committed_yaml(algo, tmp_path):
     from stable_baselines3 import PPO, SAC
 
-    cmd = [sys.executable, "-m", "rl_zoo3.train", "--algo", algo, "--env", "ThreeFingerCage-v0",
-           "--gym-packages", "cage_env", "--conf-file", f"agents/hyperparams/{algo}.yml",
-           "-n", "256", "--seed", "0", "--device", "cpu", "-f", str(tmp_path)]
+    cmd = [
+        sys.executable,
+        "-m",
+        "rl_zoo3.train",
+        "--algo",
+        algo,
+        "--env",
+        "ThreeFingerCage-v0",
+        "--gym-packages",
+        "cage_env",
+        "--conf-file",
+        f"agents/hyperparams/{algo}.yml",
+        "-n",
+        "256",
+        "--seed",
+        "0",
+        "--device",
+        "cpu",
+        "-f",
+        str(tmp_path),
+    ]
     env = dict(os.environ, OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
     proc = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
@@ -52,6 +70,12 @@ def test_rl_zoo_trains_with_the_committed_yaml(algo, tmp_path):
     assert (run / "ThreeFingerCage-v0" / "config.yml").is_file()
     assert list(run.glob("*.monitor.csv")), "the zoo's Monitor logs"
     model = (PPO if algo == "ppo" else SAC).load(run / "ThreeFingerCage-v0.zip", device="cpu")
-    assert type(model.policy.features_extractor if algo == "ppo"
-                else model.policy.actor.features_extractor).__name__ == "SmallCNN"
+    assert (
+        type(
+            model.policy.features_extractor
+            if algo == "ppo"
+            else model.policy.actor.features_extractor
+        ).__name__
+        == "SmallCNN"
+    )
     assert model.num_timesteps >= 256

@@ -55,10 +55,12 @@ def _rot(theta: float) -> np.ndarray:
 
 
 def _repro(shape, fingers, sigma, samples, seed) -> str:
-    return (f"vertices = np.array({shape.vertices.tolist()!r}); "
-            f"finger_radius = {shape.finger_radius!r}; "
-            f"fingers = np.array({np.asarray(fingers).tolist()!r}); "
-            f"sigma = {sigma!r}; samples = {samples}; seed = {seed}")
+    return (
+        f"vertices = np.array({shape.vertices.tolist()!r}); "
+        f"finger_radius = {shape.finger_radius!r}; "
+        f"fingers = np.array({np.asarray(fingers).tolist()!r}); "
+        f"sigma = {sigma!r}; samples = {samples}; seed = {seed}"
+    )
 
 
 # ----------------------------------------------------------------------------- random cases
@@ -140,8 +142,9 @@ def _check_exact(cases):
     for shape, kind, f, sigma, samples, seed, ref in cases:
         got = _rs()(shape, f, sigma, samples=samples, seed=seed)
         if got != ref:
-            bad.append(f"[{kind}] expected {ref!r}, got {got!r}: "
-                       + _repro(shape, f, sigma, samples, seed))
+            bad.append(
+                f"[{kind}] expected {ref!r}, got {got!r}: " + _repro(shape, f, sigma, samples, seed)
+            )
     assert not bad, f"{len(bad)} of {len(cases)} differ:\n" + "\n".join(bad[:10])
 
 
@@ -163,8 +166,10 @@ def _check_batch(cases):
             ref = reference_robust_success(shape, c[2], sigma, samples, seed)
             single = _rs()(shape, c[2], sigma, samples=samples, seed=seed)
             if not (got[k] == ref == single):
-                bad.append(f"[{c[1]}] reference {ref!r}, single {single!r}, batch[{k}] "
-                           f"{got[k]!r}: " + _repro(shape, c[2], sigma, samples, seed))
+                bad.append(
+                    f"[{c[1]}] reference {ref!r}, single {single!r}, batch[{k}] "
+                    f"{got[k]!r}: " + _repro(shape, c[2], sigma, samples, seed)
+                )
     assert not bad, f"{len(bad)} differ:\n" + "\n".join(bad[:10])
 
 
@@ -217,8 +222,9 @@ def test_stress_batch_equals_vectorised_reference():
                 n_cases += 1
                 ref = reference_robust_success_vectorised(shape, f, sigma, 256, seed)
                 if got[k] != ref:
-                    bad.append(f"expected {ref!r}, got {got[k]!r}: "
-                               + _repro(shape, f, sigma, 256, seed))
+                    bad.append(
+                        f"expected {ref!r}, got {got[k]!r}: " + _repro(shape, f, sigma, 256, seed)
+                    )
     assert not bad, f"{len(bad)} of {n_cases} differ:\n" + "\n".join(bad[:10])
 
 
@@ -360,8 +366,10 @@ def test_tiny_sigma_follows_the_nominal_verdict():
         got = _rs()(shape, f, 1e-12, samples=16, seed=0)
         ref = reference_robust_success(shape, f, 1e-12, 16, 0)
         if not got == ref == want:
-            bad.append(f"[{kind}] want {want}, reference {ref}, got {got}: "
-                       + _repro(shape, f, 1e-12, 16, 0))
+            bad.append(
+                f"[{kind}] want {want}, reference {ref}, got {got}: "
+                + _repro(shape, f, 1e-12, 16, 0)
+            )
     assert not bad, "\n".join(bad)
 
 
@@ -393,8 +401,9 @@ def test_spread_over_seeds_is_the_binomial_standard_error_many():
 
 # ----------------------------------------------------------------------------- invariance
 
-SET_INV = settings(max_examples=25, deadline=None, derandomize=True,
-                   suppress_health_check=[HealthCheck.too_slow])
+SET_INV = settings(
+    max_examples=25, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+)
 
 
 @functools.cache
@@ -413,8 +422,13 @@ def _inv_cases():
     return out
 
 
-@given(case=st.integers(0, 7), theta=st.floats(-math.pi, math.pi),
-       tx=st.floats(-0.5, 0.5), ty=st.floats(-0.5, 0.5), seed=st.integers(0, 2**20))
+@given(
+    case=st.integers(0, 7),
+    theta=st.floats(-math.pi, math.pi),
+    tx=st.floats(-0.5, 0.5),
+    ty=st.floats(-0.5, 0.5),
+    seed=st.integers(0, 2**20),
+)
 @SET_INV
 def test_invariance_exact_with_rotated_draws(case, theta, tx, ty, seed):
     """Rotated placement + world draws eps  ==  original placement + draws eps @ R (row
@@ -428,12 +442,23 @@ def test_invariance_exact_with_rotated_draws(case, theta, tx, ty, seed):
     got = _rs()(shape2, f @ R.T + t, sigma, samples=n, seed=seed)
     eps = reference_draws(sigma, n, seed) @ R
     ref = reference_robust_success(shape, f, sigma, eps=eps)
-    assert abs(got - ref) <= 1.0 / n + 1e-12, (got, ref, theta, tx, ty, seed,
-                                               _repro(shape, f, sigma, n, seed))
+    assert abs(got - ref) <= 1.0 / n + 1e-12, (
+        got,
+        ref,
+        theta,
+        tx,
+        ty,
+        seed,
+        _repro(shape, f, sigma, n, seed),
+    )
 
 
-@given(case=st.integers(0, 7), theta=st.floats(-math.pi, math.pi),
-       tx=st.floats(-0.5, 0.5), ty=st.floats(-0.5, 0.5))
+@given(
+    case=st.integers(0, 7),
+    theta=st.floats(-math.pi, math.pi),
+    tx=st.floats(-0.5, 0.5),
+    ty=st.floats(-0.5, 0.5),
+)
 @SET_INV
 def test_invariance_in_distribution_same_draws(case, theta, tx, ty):
     """The same world draws on the moved case: equal in distribution (isotropic noise), so
@@ -441,8 +466,13 @@ def test_invariance_in_distribution_same_draws(case, theta, tx, ty):
     shape, f = _inv_cases()[case]
     n, sigma = 256, 1e-3
     a = _rs()(shape, f, sigma, samples=n, seed=9)
-    b = _rs()(shape.transformed(theta, (tx, ty)), f @ _rot(theta).T + np.array([tx, ty]),
-              sigma, samples=n, seed=9)
+    b = _rs()(
+        shape.transformed(theta, (tx, ty)),
+        f @ _rot(theta).T + np.array([tx, ty]),
+        sigma,
+        samples=n,
+        seed=9,
+    )
     p = 0.5 * (a + b)
     tol = 4 * math.sqrt(2) * max(standard_error(p, n), 1.0 / n)
     assert abs(a - b) <= tol, (a, b, tol, theta, tx, ty)
@@ -473,8 +503,9 @@ TIMINGS: dict = {}
 def _grid_best(name: str, sigma: float, fine: bool):
     shape = ConvexShape(PLANNER_CASES[name], finger_radius=R_DISC_M)
     if fine:
-        grid = Grid(n_angles=16, offsets_m=(0.0005, 0.0015, 0.003, 0.0045, 0.006), samples=32,
-                    top_k=24)
+        grid = Grid(
+            n_angles=16, offsets_m=(0.0005, 0.0015, 0.003, 0.0045, 0.006), samples=32, top_k=24
+        )
     else:
         scale = max(1.0, sigma / 1e-3)
         grid = Grid(offsets_m=tuple(scale * d for d in (0.001, 0.0025, 0.004, 0.006)))
@@ -483,8 +514,15 @@ def _grid_best(name: str, sigma: float, fine: bool):
 
 def _plan(cloud, sigma, **kw):
     t0 = time.perf_counter()
-    plan = plan_cage(cloud, objective="robust", sigma=sigma, finger_radius=R_DISC_M,
-                     clearance=kw.pop("clearance", 0.0), seed=kw.pop("seed", 0), **kw)
+    plan = plan_cage(
+        cloud,
+        objective="robust",
+        sigma=sigma,
+        finger_radius=R_DISC_M,
+        clearance=kw.pop("clearance", 0.0),
+        seed=kw.pop("seed", 0),
+        **kw,
+    )
     return plan, time.perf_counter() - t0
 
 
@@ -499,18 +537,26 @@ def _check_quality(name, sigma, fine):
     assert plan.complete, (name, fingers.tolist())
     mine = reference_robust_success(shape, fingers, sigma, FRESH, FRESH_SEED)
     se = standard_error(mine, FRESH)
-    TIMINGS[(name, sigma, fine)] = dict(grid=grid.value, grid_se=grid.value_se,
-                                        grid_s=grid.seconds, grid_triplets=grid.n_triplets,
-                                        planner=mine, planner_field=plan.robustness,
-                                        planner_s=secs)
-    print(f"\n[{name} sigma={sigma} fine={fine}] grid best {grid.value:.4f} +- "
-          f"{grid.value_se:.4f} ({grid.n_triplets} triplets, {grid.n_screened} screened, "
-          f"{grid.seconds:.1f} s); planner {mine:.4f} +- {se:.4f} (field "
-          f"{plan.robustness:.4f}), {secs:.1f} s")
+    TIMINGS[(name, sigma, fine)] = dict(
+        grid=grid.value,
+        grid_se=grid.value_se,
+        grid_s=grid.seconds,
+        grid_triplets=grid.n_triplets,
+        planner=mine,
+        planner_field=plan.robustness,
+        planner_s=secs,
+    )
+    print(
+        f"\n[{name} sigma={sigma} fine={fine}] grid best {grid.value:.4f} +- "
+        f"{grid.value_se:.4f} ({grid.n_triplets} triplets, {grid.n_screened} screened, "
+        f"{grid.seconds:.1f} s); planner {mine:.4f} +- {se:.4f} (field "
+        f"{plan.robustness:.4f}), {secs:.1f} s"
+    )
     assert mine >= grid.value - QUALITY_TOL, (
         f"{name}: planner robustness {mine} (reference, {FRESH} fresh draws) < grid best "
         f"{grid.value} - {QUALITY_TOL}; fingers {fingers.tolist()}, grid fingers "
-        f"{grid.fingers.tolist()}")
+        f"{grid.fingers.tolist()}"
+    )
     # the plan's own field is an honest estimate of the same quantity
     tol = 4 * math.sqrt(se**2 + standard_error(plan.robustness, 256) ** 2) + 2.0 / FRESH
     assert abs(plan.robustness - mine) <= tol, (name, plan.robustness, mine, tol)
@@ -555,8 +601,10 @@ def test_planner_with_clearance_reports_the_returned_fingers():
     assert plan.fingers is not None
     assert plan.complete and evaluate(shape, plan.fingers).complete
     mine = reference_robust_success(shape, plan.fingers, 1e-3, FRESH, FRESH_SEED)
-    tol = 4 * math.sqrt(standard_error(mine, FRESH) ** 2
-                        + standard_error(plan.robustness, 256) ** 2) + 2.0 / FRESH
+    tol = (
+        4 * math.sqrt(standard_error(mine, FRESH) ** 2 + standard_error(plan.robustness, 256) ** 2)
+        + 2.0 / FRESH
+    )
     assert abs(plan.robustness - mine) <= tol, (plan.robustness, mine)
 
 
@@ -572,8 +620,9 @@ def _check_planner_invariance(name, sigma, theta, t):
     assert p1.fingers is not None and p2.fingers is not None
     v1 = reference_robust_success(shape, p1.fingers, sigma, FRESH, FRESH_SEED)
     v2 = reference_robust_success(shape2, p2.fingers, sigma, FRESH, FRESH_SEED)
-    tol = QUALITY_TOL + 3 * math.sqrt(standard_error(v1, FRESH) ** 2
-                                      + standard_error(v2, FRESH) ** 2)
+    tol = QUALITY_TOL + 3 * math.sqrt(
+        standard_error(v1, FRESH) ** 2 + standard_error(v2, FRESH) ** 2
+    )
     assert abs(v1 - v2) <= tol, (name, sigma, theta, t, v1, v2, p1.robustness, p2.robustness)
     assert abs(p1.robustness - p2.robustness) <= tol + 0.05, (p1.robustness, p2.robustness)
 
@@ -602,8 +651,7 @@ def test_planner_normals_on_shuffled_cloud_raises(objective):
     assert not np.array_equal(perm, np.arange(len(cloud)))
     kw = dict(sigma=1e-3) if objective == "robust" else {}
     with pytest.raises(ValueError):
-        plan_cage(cloud[perm], method="normals", objective=objective, finger_radius=R_DISC_M,
-                  **kw)
+        plan_cage(cloud[perm], method="normals", objective=objective, finger_radius=R_DISC_M, **kw)
 
 
 def test_planner_normals_on_ordered_cloud_works():

@@ -49,8 +49,9 @@ def test_silhouette_of_an_off_centre_square_by_hand():
     assert cand.shape == (4, 3, 2) and np.isfinite(cand).all()
 
 
-@pytest.mark.parametrize("bad", [np.zeros((64, 64), np.float32), np.zeros((2, 64, 64), np.uint8),
-                                 np.zeros(5, np.uint8)])
+@pytest.mark.parametrize(
+    "bad", [np.zeros((64, 64), np.float32), np.zeros((2, 64, 64), np.uint8), np.zeros(5, np.uint8)]
+)
 def test_proposals_reject_what_is_not_a_height_image(bad):
     with pytest.raises(ValueError, match="uint8"):
         silhouette_proposals(bad, 3, np.random.default_rng(0))
@@ -104,8 +105,9 @@ def test_robust_label_by_a_loop_over_draws(tiny_labels):
     i = 1
     shape = ConvexShape(tiny_labels.polygon(i), finger_radius=0.005)
     cand = tiny_labels.candidates[i, -3:]
-    rob, _ = label_actions(shape, tiny_labels.poses[i], tiny_labels.camera(i), cand,
-                           samples=16, seed=7)
+    rob, _ = label_actions(
+        shape, tiny_labels.poses[i], tiny_labels.camera(i), cand, samples=16, seed=7
+    )
     world = actions_to_world(cand, tiny_labels.camera(i))
     x, y, th = tiny_labels.poses[i]
     c, s = np.cos(th), np.sin(th)
@@ -189,22 +191,28 @@ def test_cem_finds_the_maximum_of_a_known_score():
     img = torch.from_numpy(_square_image()).float()[None, None] / 255
     enc = net.encode(img)
     init = torch.from_numpy(np.random.default_rng(0).uniform(-1, 1, (64, 3, 2))).float()
-    one = cem_search(net, enc, init, np.random.default_rng(1), iterations=1, population=64,
-                     elites=8)
-    res = cem_search(net, enc, init, np.random.default_rng(1), iterations=8, population=64,
-                     elites=8)
+    one = cem_search(
+        net, enc, init, np.random.default_rng(1), iterations=1, population=64, elites=8
+    )
+    res = cem_search(
+        net, enc, init, np.random.default_rng(1), iterations=8, population=64, elites=8
+    )
     got = net.to_crop(enc, torch.from_numpy(res.best)[None, None])[0, 0]
     err = (align_to(got[None], target)[0] - target).norm(dim=-1).max()
-    err1 = (align_to(net.to_crop(enc, torch.from_numpy(one.best)[None, None])[0], target)[0]
-            - target).norm(dim=-1).max()
+    err1 = (
+        (align_to(net.to_crop(enc, torch.from_numpy(one.best)[None, None])[0], target)[0] - target)
+        .norm(dim=-1)
+        .max()
+    )
     assert float(err) < 0.03 < float(err1)  # the iterations, not the proposals, found it
     assert res.evaluated == 64 * 8 and res.score >= one.score
     assert np.all(np.diff(res.elite_scores) <= 1e-6)  # best first
 
 
 def test_cem_agent_acts_and_rejects_float_observations():
-    agent = ScorerCEMAgent(ScorerNet(width=4, embed=4), rng=np.random.default_rng(0),
-                           iterations=2, population=16)
+    agent = ScorerCEMAgent(
+        ScorerNet(width=4, embed=4), rng=np.random.default_rng(0), iterations=2, population=16
+    )
     a = agent.act(_square_image()[..., None], {})
     assert a.shape == (6,) and a.dtype == np.float32 and np.all(np.abs(a) <= 1)
     with pytest.raises(ValueError, match="uint8"):
@@ -214,10 +222,20 @@ def test_cem_agent_acts_and_rejects_float_observations():
     with pytest.raises(ValueError, match="push_px"):
         ScorerCEMAgent(ScorerNet(width=4, embed=4), push_px=float("nan"))
     # the push moves each finger away from the silhouette's centre by exactly push_px pixels
-    still = ScorerCEMAgent(ScorerNet(width=4, embed=4), rng=np.random.default_rng(0),
-                           iterations=2, population=16, push_px=0.0)
-    pushed = ScorerCEMAgent(ScorerNet(width=4, embed=4), rng=np.random.default_rng(0),
-                            iterations=2, population=16, push_px=1.0)
+    still = ScorerCEMAgent(
+        ScorerNet(width=4, embed=4),
+        rng=np.random.default_rng(0),
+        iterations=2,
+        population=16,
+        push_px=0.0,
+    )
+    pushed = ScorerCEMAgent(
+        ScorerNet(width=4, embed=4),
+        rng=np.random.default_rng(0),
+        iterations=2,
+        population=16,
+        push_px=1.0,
+    )
     pushed.net = still.net
     a0 = still.act(_square_image()[..., None], {}).reshape(3, 2)
     a1 = pushed.act(_square_image()[..., None], {}).reshape(3, 2)
@@ -252,15 +270,36 @@ def test_recipes_train_and_the_finetuned_policy_starts_at_the_actor(tiny_labels,
     assert load_recipe(HYPERPARAMS / "actor.yml", ActorRecipe).hypotheses > 1
     with pytest.raises(ValueError, match="unknown keys"):
         load_recipe(HYPERPARAMS / "scorer.yml", ScorerRecipe, {"stepz": 1})
-    r = ScorerRecipe(width=4, embed=8, steps=6, batch_images=2, candidates_per_image=8,
-                     onpolicy_rounds=1, onpolicy_keep=2, onpolicy_steps=4, eval_every=5,
-                     curve_episodes=2, cem_iterations=2, cem_population=8, cem_elites=4)
+    r = ScorerRecipe(
+        width=4,
+        embed=8,
+        steps=6,
+        batch_images=2,
+        candidates_per_image=8,
+        onpolicy_rounds=1,
+        onpolicy_keep=2,
+        onpolicy_steps=4,
+        eval_every=5,
+        curve_episodes=2,
+        cem_iterations=2,
+        cem_population=8,
+        cem_elites=4,
+    )
     res = train_scorer(r, labels=tiny_labels, device="cpu", progress=False)
     assert res.curve[-1]["step"] == 10 and res.onpolicy[0]["round"] == 1
     assert all(c["success"] in (0.0, 0.5, 1.0) for c in res.curve)  # 2 validation episodes
-    ar = ActorRecipe(width=4, features_dim=8, hypotheses=3, targets=2, steps=4,
-                     batch_images=2, eval_every=2, cem_iterations=2, cem_population=8,
-                     cem_elites=4)
+    ar = ActorRecipe(
+        width=4,
+        features_dim=8,
+        hypotheses=3,
+        targets=2,
+        steps=4,
+        batch_images=2,
+        eval_every=2,
+        cem_iterations=2,
+        cem_population=8,
+        cem_elites=4,
+    )
     actor = train_actor(ar, res.net, tiny_labels, device="cpu", progress=False).net
     assert actor.config["hypotheses"] == 3
 
@@ -270,8 +309,14 @@ def test_recipes_train_and_the_finetuned_policy_starts_at_the_actor(tiny_labels,
     import cage_env
 
     venv = make_vec_env(cage_env.ENV_ID, n_envs=1, env_kwargs=dict(object_pool_size=8))
-    model = PPO(ActorInitPolicy, venv, n_steps=8, batch_size=8, device="cpu",
-                policy_kwargs=dict(actor_config=actor.config))
+    model = PPO(
+        ActorInitPolicy,
+        venv,
+        n_steps=8,
+        batch_size=8,
+        device="cpu",
+        policy_kwargs=dict(actor_config=actor.config),
+    )
     model.policy.actor.load_state_dict(actor.state_dict())
     obs = venv.reset()
     a, _ = model.predict(obs, deterministic=True)
@@ -291,18 +336,30 @@ def test_critic_warmup_keeps_the_actor_frozen():
 
     actor = PlacementNet(width=4, features_dim=8, hypotheses=2, crop=True)
     venv = make_vec_env(cage_env.ENV_ID, n_envs=1, env_kwargs=dict(object_pool_size=8))
-    model = PPO(ActorInitPolicy, venv, n_steps=8, batch_size=8, n_epochs=2, device="cpu",
-                learning_rate=1e-2, seed=0, policy_kwargs=dict(actor_config=actor.config))
+    model = PPO(
+        ActorInitPolicy,
+        venv,
+        n_steps=8,
+        batch_size=8,
+        n_epochs=2,
+        device="cpu",
+        learning_rate=1e-2,
+        seed=0,
+        policy_kwargs=dict(actor_config=actor.config),
+    )
     model.policy.actor.load_state_dict(actor.state_dict())
     value0 = [p.detach().clone() for p in model.policy.value_head.parameters()]
     model.learn(16, callback=_warmup_callback(model.policy, 16))
     for k, v in actor.state_dict().items():
         assert torch.equal(model.policy.actor.state_dict()[k], v), k
-    assert not all(torch.equal(a, b) for a, b in
-                   zip(value0, model.policy.value_head.parameters(), strict=True))
+    assert not all(
+        torch.equal(a, b) for a, b in zip(value0, model.policy.value_head.parameters(), strict=True)
+    )
     model.learn(16, callback=_warmup_callback(model.policy, 0), reset_num_timesteps=False)
-    assert any(not torch.equal(model.policy.actor.state_dict()[k], v)
-               for k, v in actor.state_dict().items())
+    assert any(
+        not torch.equal(model.policy.actor.state_dict()[k], v)
+        for k, v in actor.state_dict().items()
+    )
     venv.close()
 
 
@@ -316,8 +373,13 @@ def test_seed_table_with_one_and_three_seeds():
 
     one = seed_table([summ("scorer + CEM", 0.3)])
     assert any("n/a (one seed)" in line for line in one)
-    three = seed_table([summ("scorer + CEM", 0.3), summ("scorer + CEM (seed 1)", 0.2),
-                        summ("scorer + CEM (seed 2)", 0.4)])
+    three = seed_table(
+        [
+            summ("scorer + CEM", 0.3),
+            summ("scorer + CEM (seed 1)", 0.2),
+            summ("scorer + CEM (seed 2)", 0.4),
+        ]
+    )
     row = next(line for line in three if line.startswith("| scorer + CEM |"))
     assert "| 3 | 30.0%, 20.0%, 40.0% | 30.0% | 10.0 | 30.0% [20.0, 40.0] |" in row
 

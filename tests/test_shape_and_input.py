@@ -44,16 +44,19 @@ class TestConvexShape:
         ConvexShape(pts, finger_radius=0.01)
         assert np.array_equal(pts, before)
 
-    @pytest.mark.parametrize("bad, msg", [
-        ([[0, 0], [1, 1]], "at least 3 points"),
-        ([[0, 0], [1, 1], [2, 2]], "collinear"),
-        ([[0, 0], [0, 0], [0, 0]], "coincide"),
-        ([[0, 0], [1, 0], [np.nan, 1]], "NaN or inf"),
-        ([[0, 0], [1, 0], [np.inf, 1]], "NaN or inf"),
-        (np.zeros((3, 3)), "shape \\(N, 2\\)"),
-        ([1, 2, 3], "shape \\(N, 2\\)"),
-        ("abc", "array of numbers"),
-    ])
+    @pytest.mark.parametrize(
+        "bad, msg",
+        [
+            ([[0, 0], [1, 1]], "at least 3 points"),
+            ([[0, 0], [1, 1], [2, 2]], "collinear"),
+            ([[0, 0], [0, 0], [0, 0]], "coincide"),
+            ([[0, 0], [1, 0], [np.nan, 1]], "NaN or inf"),
+            ([[0, 0], [1, 0], [np.inf, 1]], "NaN or inf"),
+            (np.zeros((3, 3)), "shape \\(N, 2\\)"),
+            ([1, 2, 3], "shape \\(N, 2\\)"),
+            ("abc", "array of numbers"),
+        ],
+    )
     def test_bad_vertices(self, bad, msg):
         with pytest.raises(ValueError, match=msg):
             ConvexShape(bad)
@@ -90,13 +93,16 @@ class TestConvexShape:
 
 class TestBadFingers:
     @pytest.mark.parametrize("fn", [evaluate, translational_cage, breaking_margin])
-    @pytest.mark.parametrize("bad, msg", [
-        ([[0, 0], [1, 1]], "shape \\(3, 2\\)"),
-        (np.zeros((3, 3)), "shape \\(3, 2\\)"),
-        ([[0, 0], [1, 1], [np.nan, 0]], "NaN or inf"),
-        ([[0, 0], [1, 1], [np.inf, 0]], "NaN or inf"),
-        (None, "array of numbers|shape"),
-    ])
+    @pytest.mark.parametrize(
+        "bad, msg",
+        [
+            ([[0, 0], [1, 1]], "shape \\(3, 2\\)"),
+            (np.zeros((3, 3)), "shape \\(3, 2\\)"),
+            ([[0, 0], [1, 1], [np.nan, 0]], "NaN or inf"),
+            ([[0, 0], [1, 1], [np.inf, 0]], "NaN or inf"),
+            (None, "array of numbers|shape"),
+        ],
+    )
     def test_single(self, fn, bad, msg):
         with pytest.raises(ValueError, match=msg):
             fn(ConvexShape(TRI), bad)
@@ -128,8 +134,10 @@ def test_import_pulls_in_no_heavy_frameworks():
     import subprocess
     import sys
 
-    code = ("import sys, analytic; bad = [m for m in ('gymnasium', 'mujoco', 'torch', "
-            "'matplotlib') if m in sys.modules]; print(bad); sys.exit(1 if bad else 0)")
+    code = (
+        "import sys, analytic; bad = [m for m in ('gymnasium', 'mujoco', 'torch', "
+        "'matplotlib') if m in sys.modules]; print(bad); sys.exit(1 if bad else 0)"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.returncode == 0, out.stdout + out.stderr
 
@@ -142,8 +150,13 @@ def test_near_duplicate_and_near_collinear_hull_points_are_merged():
 
     ang = np.linspace(0, 2 * np.pi, 40, endpoint=False)
     cloud = np.c_[0.05 * np.cos(ang), 0.03 * np.sin(ang)]
-    cloud = np.vstack([cloud, cloud[3] + [4.8e-13, -2e-13],  # near-duplicate hull point
-                       0.5 * (cloud[7] + cloud[8]) + 1e-15])  # near-collinear hull point
+    cloud = np.vstack(
+        [
+            cloud,
+            cloud[3] + [4.8e-13, -2e-13],  # near-duplicate hull point
+            0.5 * (cloud[7] + cloud[8]) + 1e-15,
+        ]
+    )  # near-collinear hull point
     for r in (0.0, 0.005):
         s = ConvexShape(cloud, finger_radius=r)
         assert s.n_vertices == 40

@@ -38,8 +38,13 @@ from ..supervised.policy import save_placement_net
 from .labels import LabelSet
 from .model import ScorerNet, load_scorer
 
-__all__ = ["ActorRecipe", "ActorTrainResult", "teacher_targets", "train_actor",
-           "train_actor_command"]
+__all__ = [
+    "ActorRecipe",
+    "ActorTrainResult",
+    "teacher_targets",
+    "train_actor",
+    "train_actor_command",
+]
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -51,8 +56,8 @@ class ActorRecipe:
     width: int = 16
     features_dim: int = 128
     hypotheses: int = 8
-    targets: int = 4            # teacher elites per image
-    temperature: float = 0.1    # of the advantage weights
+    targets: int = 4  # teacher elites per image
+    temperature: float = 0.1  # of the advantage weights
     relax: float = 0.05
     score_weight: float = 0.1
     steps: int = 2000
@@ -62,7 +67,7 @@ class ActorRecipe:
     cem_population: int = 256
     cem_elites: int = 24
     eval_every: int = 250
-    curve_episodes: int = 100   # validation episodes per evaluation (time not counted)
+    curve_episodes: int = 100  # validation episodes per evaluation (time not counted)
     labels: str = "data/scorer_labels.npz"
 
 
@@ -74,15 +79,21 @@ class ActorTrainResult:
     teacher_seconds: float
 
 
-def teacher_targets(scorer: ScorerNet, images: np.ndarray, k: int, rng: np.random.Generator,
-                    recipe: ActorRecipe) -> tuple[np.ndarray, np.ndarray]:
+def teacher_targets(
+    scorer: ScorerNet, images: np.ndarray, k: int, rng: np.random.Generator, recipe: ActorRecipe
+) -> tuple[np.ndarray, np.ndarray]:
     """The CEM teacher on images ``(N, H, W)`` uint8: ``targets (N, k, 3, 2)`` (action frame)
     and predicted robust success ``q (N, k)``; the best first. Elites within 1 pixel (after
     relabelling) of a better one are skipped, so the targets are distinct answers."""
     from .cem import ScorerCEMAgent, align_to
 
-    agent = ScorerCEMAgent(scorer, rng=rng, iterations=recipe.cem_iterations,
-                           population=recipe.cem_population, elites=recipe.cem_elites)
+    agent = ScorerCEMAgent(
+        scorer,
+        rng=rng,
+        iterations=recipe.cem_iterations,
+        population=recipe.cem_population,
+        elites=recipe.cem_elites,
+    )
     tgt = np.zeros((len(images), k, 3, 2), np.float32)
     q = np.zeros((len(images), k), np.float32)
     px = 2.0 / images.shape[-1]
@@ -93,7 +104,7 @@ def teacher_targets(scorer: ScorerNet, images: np.ndarray, k: int, rng: np.rando
         for j in range(1, len(e)):
             if len(chosen) == k:
                 break
-            d = [(align_to(e[j:j + 1], e[c])[0] - e[c]).norm(dim=-1).max() for c in chosen]
+            d = [(align_to(e[j : j + 1], e[c])[0] - e[c]).norm(dim=-1).max() for c in chosen]
             if min(d) > px:
                 chosen.append(j)
         chosen += [chosen[-1]] * (k - len(chosen))
@@ -110,8 +121,15 @@ def _wta(fingers, target, weights, relax):
     return ((1 - relax) * (weights * best).sum(1) + relax * err.mean((1, 2))).mean()
 
 
-def train_actor(recipe: ActorRecipe, scorer: ScorerNet, labels: LabelSet, *, seed: int = 0,
-                device: str = "auto", progress: bool = True) -> ActorTrainResult:
+def train_actor(
+    recipe: ActorRecipe,
+    scorer: ScorerNet,
+    labels: LabelSet,
+    *,
+    seed: int = 0,
+    device: str = "auto",
+    progress: bool = True,
+) -> ActorTrainResult:
     """Distil ``scorer`` into an actor on the label set's training images (the first 90 %)."""
     from ..supervised.policy import SupervisedAgent
     from .train import Validation, resolve_device
@@ -122,25 +140,34 @@ def train_actor(recipe: ActorRecipe, scorer: ScorerNet, labels: LabelSet, *, see
     n = len(labels)
     n_train = n - max(1, n // 10)
     t0 = time.perf_counter()
-    tgt, q = teacher_targets(scorer, labels.images[:n_train], recipe.targets,
-                             np.random.default_rng([seed, 47]), recipe)
+    tgt, q = teacher_targets(
+        scorer, labels.images[:n_train], recipe.targets, np.random.default_rng([seed, 47]), recipe
+    )
     teacher_s = time.perf_counter() - t0
     if progress:
-        print(f"  teacher: {n_train} images in {teacher_s:.0f} s, mean predicted robust "
-              f"success of its best {q[:, 0].mean():.3f}", flush=True)
+        print(
+            f"  teacher: {n_train} images in {teacher_s:.0f} s, mean predicted robust "
+            f"success of its best {q[:, 0].mean():.3f}",
+            flush=True,
+        )
     imgs = torch.from_numpy(labels.images[:n_train]).float()[:, None] / 255.0
     crops, c, s = canonical_crop(imgs)
     p = (torch.from_numpy(tgt) - c[:, None, None]) / s[:, None, None, None]
     w = torch.softmax(torch.from_numpy(q) / recipe.temperature, dim=1)
-    net = PlacementNet(width=recipe.width, features_dim=recipe.features_dim,
-                       hypotheses=recipe.hypotheses, crop=True).to(dev)
+    net = PlacementNet(
+        width=recipe.width,
+        features_dim=recipe.features_dim,
+        hypotheses=recipe.hypotheses,
+        crop=True,
+    ).to(dev)
     scorer = scorer.to(dev).eval()
     for prm in scorer.parameters():
         prm.requires_grad_(False)
     crops, c, s, p, w = (x.to(dev) for x in (crops, c, s, p, w))
     opt = torch.optim.AdamW(net.parameters(), lr=recipe.lr)
-    sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=recipe.lr, total_steps=recipe.steps,
-                                                pct_start=0.05)
+    sched = torch.optim.lr_scheduler.OneCycleLR(
+        opt, max_lr=recipe.lr, total_steps=recipe.steps, pct_start=0.05
+    )
     gen = torch.Generator().manual_seed(seed)
     curve = []
     t1 = time.perf_counter()
@@ -156,7 +183,8 @@ def train_actor(recipe: ActorRecipe, scorer: ScorerNet, labels: LabelSet, *, see
                 enc = scorer.encode_crops(cr, c[b], s[b])
                 judge = scorer.score_crop(enc, hyp.detach())[..., 0]
             loss = loss + recipe.score_weight * F.binary_cross_entropy_with_logits(
-                logits, torch.sigmoid(judge))
+                logits, torch.sigmoid(judge)
+            )
         opt.zero_grad()
         loss.backward()
         opt.step()
@@ -170,21 +198,31 @@ def train_actor(recipe: ActorRecipe, scorer: ScorerNet, labels: LabelSet, *, see
             success = validate.success(SupervisedAgent(copy.deepcopy(net).cpu(), inflate=0.0))
             net.train()
             t1 += time.perf_counter() - t1 - seconds
-            curve.append(dict(step=step + 1, seconds=seconds,
-                              samples=(step + 1) * recipe.batch_images,
-                              loss=round(float(loss.detach()), 5), success=success,
-                              chosen_pred=float(torch.sigmoid(chosen_judge).mean()),
-                              teacher_pred=float(torch.sigmoid(teacher).mean())))
+            curve.append(
+                dict(
+                    step=step + 1,
+                    seconds=seconds,
+                    samples=(step + 1) * recipe.batch_images,
+                    loss=round(float(loss.detach()), 5),
+                    success=success,
+                    chosen_pred=float(torch.sigmoid(chosen_judge).mean()),
+                    teacher_pred=float(torch.sigmoid(teacher).mean()),
+                )
+            )
             if progress:
-                print(f"  step {step + 1}: loss {curve[-1]['loss']:.5f}, scorer's robust "
-                      f"success of the chosen hypothesis {curve[-1]['chosen_pred']:.3f} "
-                      f"(teacher {curve[-1]['teacher_pred']:.3f}); validation success "
-                      f"{success} [{seconds:.0f} s]", flush=True)
+                print(
+                    f"  step {step + 1}: loss {curve[-1]['loss']:.5f}, scorer's robust "
+                    f"success of the chosen hypothesis {curve[-1]['chosen_pred']:.3f} "
+                    f"(teacher {curve[-1]['teacher_pred']:.3f}); validation success "
+                    f"{success} [{seconds:.0f} s]",
+                    flush=True,
+                )
     return ActorTrainResult(net.cpu().eval(), curve, time.perf_counter() - t1, teacher_s)
 
 
-def train_actor_command(recipe: ActorRecipe, *, seed: int, device: str, out: Path,
-                        scorer: str | None) -> ActorTrainResult:
+def train_actor_command(
+    recipe: ActorRecipe, *, seed: int, device: str, out: Path, scorer: str | None
+) -> ActorTrainResult:
     """``--model actor`` of :mod:`agents.scorer.train`."""
     sp = Path(scorer) if scorer else ROOT / "runs" / "scorer" / f"seed{seed}" / "scorer.pt"
     net = load_scorer(sp)
@@ -192,11 +230,26 @@ def train_actor_command(recipe: ActorRecipe, *, seed: int, device: str, out: Pat
     labels = LabelSet.load(lp if lp.is_absolute() else ROOT / lp)
     res = train_actor(recipe, net, labels, seed=seed, device=device)
     out.mkdir(parents=True, exist_ok=True)
-    save_placement_net(res.net, out / "actor.pt", dict(seed=seed, scorer=str(sp), inflate=0.0,
-                                                       seconds=round(res.seconds, 1)))
-    (out / "log.json").write_text(json.dumps(dict(
-        recipe=asdict(recipe), seed=seed, scorer=str(sp), train_seconds=round(res.seconds, 1),
-        teacher_seconds=round(res.teacher_seconds, 1), curve=res.curve), indent=1))
-    print(f"actor: {res.seconds:.0f} s training (+ {res.teacher_seconds:.0f} s teacher) -> "
-          f"{out / 'actor.pt'}")
+    save_placement_net(
+        res.net,
+        out / "actor.pt",
+        dict(seed=seed, scorer=str(sp), inflate=0.0, seconds=round(res.seconds, 1)),
+    )
+    (out / "log.json").write_text(
+        json.dumps(
+            dict(
+                recipe=asdict(recipe),
+                seed=seed,
+                scorer=str(sp),
+                train_seconds=round(res.seconds, 1),
+                teacher_seconds=round(res.teacher_seconds, 1),
+                curve=res.curve,
+            ),
+            indent=1,
+        )
+    )
+    print(
+        f"actor: {res.seconds:.0f} s training (+ {res.teacher_seconds:.0f} s teacher) -> "
+        f"{out / 'actor.pt'}"
+    )
     return res

@@ -59,9 +59,17 @@ def align_to(triplets: torch.Tensor, ref: torch.Tensor) -> torch.Tensor:
 
 
 @torch.no_grad()
-def cem_search(net: ScorerNet, enc: Encoding, initial: torch.Tensor, rng: np.random.Generator,
-               *, iterations: int = 4, population: int = 256, elites: int = 24,
-               min_std: float = 0.01) -> CEMResult:
+def cem_search(
+    net: ScorerNet,
+    enc: Encoding,
+    initial: torch.Tensor,
+    rng: np.random.Generator,
+    *,
+    iterations: int = 4,
+    population: int = 256,
+    elites: int = 24,
+    min_std: float = 0.01,
+) -> CEMResult:
     """CEM from ``initial (N, 3, 2)`` action-frame triplets, for one encoded image (B = 1)."""
     if iterations < 1 or population < 1 or elites < 1:
         raise ValueError("iterations, population and elites must be >= 1")
@@ -102,16 +110,27 @@ class ScorerCEMAgent(Agent):
 
     name = "scorer + CEM"
 
-    def __init__(self, net, *, rng: np.random.Generator | None = None, iterations: int = 4,
-                 population: int = 256, elites: int = 24, push_px: float = 0.15,
-                 name: str | None = None) -> None:
+    def __init__(
+        self,
+        net,
+        *,
+        rng: np.random.Generator | None = None,
+        iterations: int = 4,
+        population: int = 256,
+        elites: int = 24,
+        push_px: float = 0.15,
+        name: str | None = None,
+    ) -> None:
         super().__init__()
         if not isinstance(net, ScorerNet):
             net = load_scorer(net)
         self.net = net.eval()
         self.rng = np.random.default_rng(0) if rng is None else rng
-        self.iterations, self.population, self.elites = int(iterations), int(population), \
-            int(elites)
+        self.iterations, self.population, self.elites = (
+            int(iterations),
+            int(population),
+            int(elites),
+        )
         if min(self.iterations, self.population, self.elites) < 1:
             raise ValueError("iterations, population and elites must be >= 1")
         if not (np.isfinite(push_px) and 0.0 <= push_px <= 5.0):
@@ -124,8 +143,10 @@ class ScorerCEMAgent(Agent):
     def _image(observation) -> np.ndarray:
         obs = np.asarray(observation)
         if obs.dtype != np.uint8 or obs.ndim not in (2, 3):
-            raise ValueError(f"ScorerCEMAgent needs the env's uint8 height observation "
-                             f"(H, W, 1), got {obs.dtype} {obs.shape}")
+            raise ValueError(
+                f"ScorerCEMAgent needs the env's uint8 height observation "
+                f"(H, W, 1), got {obs.dtype} {obs.shape}"
+            )
         return obs[..., 0] if obs.ndim == 3 else obs
 
     def search(self, observation) -> CEMResult:
@@ -136,9 +157,15 @@ class ScorerCEMAgent(Agent):
         with torch.no_grad():
             enc = self.net.encode(torch.from_numpy(img).float()[None, None] / 255.0)
         init = silhouette_proposals(img, self.population, self.rng, sil=sil)
-        return cem_search(self.net, enc, torch.from_numpy(init), self.rng,
-                          iterations=self.iterations, population=self.population,
-                          elites=self.elites)
+        return cem_search(
+            self.net,
+            enc,
+            torch.from_numpy(init),
+            self.rng,
+            iterations=self.iterations,
+            population=self.population,
+            elites=self.elites,
+        )
 
     def act(self, observation, info: dict) -> np.ndarray:
         """The pushed best triplet; :data:`agents.base.FALLBACK_ACTION` (and a note) when the

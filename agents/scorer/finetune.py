@@ -44,12 +44,22 @@ def _policy_base():
 class ActorInitPolicy(_policy_base()):
     """Gaussian policy ``N(actor(obs), exp(log_std)^2)`` and a CNN value function."""
 
-    def __init__(self, observation_space, action_space, lr_schedule, *, actor_config: dict,
-                 log_std_init: float = -5.0, value_width: int = 8, **kwargs):
+    def __init__(
+        self,
+        observation_space,
+        action_space,
+        lr_schedule,
+        *,
+        actor_config: dict,
+        log_std_init: float = -5.0,
+        value_width: int = 8,
+        **kwargs,
+    ):
         self._actor_config = dict(actor_config)
         self._value_width = int(value_width)
-        super().__init__(observation_space, action_space, lr_schedule,
-                         log_std_init=log_std_init, **kwargs)
+        super().__init__(
+            observation_space, action_space, lr_schedule, log_std_init=log_std_init, **kwargs
+        )
 
     def _build(self, lr_schedule) -> None:
         from stable_baselines3.common.distributions import DiagGaussianDistribution
@@ -63,8 +73,9 @@ class ActorInitPolicy(_policy_base()):
         self.value_head = nn.Linear(64, 1)
         self.action_dist = DiagGaussianDistribution(6)
         self.log_std = nn.Parameter(torch.full((6,), float(self.log_std_init)))
-        self.optimizer = self.optimizer_class(self.parameters(), lr=lr_schedule(1),
-                                              **self.optimizer_kwargs)
+        self.optimizer = self.optimizer_class(
+            self.parameters(), lr=lr_schedule(1), **self.optimizer_kwargs
+        )
 
     def _images(self, obs: torch.Tensor) -> torch.Tensor:
         from stable_baselines3.common.preprocessing import preprocess_obs
@@ -117,8 +128,13 @@ def _curve_callback(evaluate, every: int, curve: list):
                 self.next += every
                 t = time.perf_counter()
                 seconds = t - self.t0 - self.eval_seconds
-                curve.append(dict(samples=int(self.num_timesteps), seconds=round(seconds, 1),
-                                  success=evaluate(self.model)))
+                curve.append(
+                    dict(
+                        samples=int(self.num_timesteps),
+                        seconds=round(seconds, 1),
+                        success=evaluate(self.model),
+                    )
+                )
                 self.eval_seconds += time.perf_counter() - t
             return True
 
@@ -164,10 +180,18 @@ def _success(policy_act, env_kwargs: dict, episodes: int, seed: int) -> float:
     return ok / episodes
 
 
-def finetune(actor_path, *, seed: int = 0, device: str = "auto", timesteps: int | None = None,
-             hyperparams: str | None = None, out: Path | None = None,
-             val_episodes: int = 200, eval_every: int | None = 4096,
-             progress: bool = True) -> dict:
+def finetune(
+    actor_path,
+    *,
+    seed: int = 0,
+    device: str = "auto",
+    timesteps: int | None = None,
+    hyperparams: str | None = None,
+    out: Path | None = None,
+    val_episodes: int = 200,
+    eval_every: int | None = 4096,
+    progress: bool = True,
+) -> dict:
     """Fine-tune PPO from the actor at ``actor_path``; returns the run's record.
 
     The deterministic policy's success on ``val_episodes`` validation episodes (train
@@ -181,8 +205,11 @@ def finetune(actor_path, *, seed: int = 0, device: str = "auto", timesteps: int 
     from .train import resolve_device
 
     torch.set_num_threads(1)
-    hp_path = Path(hyperparams) if hyperparams else Path(__file__).resolve().parents[1] / \
-        "hyperparams" / "ppo_finetune.yml"
+    hp_path = (
+        Path(hyperparams)
+        if hyperparams
+        else Path(__file__).resolve().parents[1] / "hyperparams" / "ppo_finetune.yml"
+    )
     hp = dict(yaml.safe_load(hp_path.read_text())["ThreeFingerCage-v0"])
     actor = load_placement_net(actor_path)
     n_envs = int(hp.pop("n_envs", 4))
@@ -201,8 +228,15 @@ def finetune(actor_path, *, seed: int = 0, device: str = "auto", timesteps: int 
     before = _success(lambda o: init_agent.act(o, {}), val_kw, val_episodes, seed)
     venv = _vec_env(env_kwargs, n_envs, seed, "dummy")
     dev = resolve_device(device)
-    model = PPO(ActorInitPolicy, venv, seed=seed, device=dev, verbose=0,
-                policy_kwargs=dict(actor_config=actor.config, **pk), **hp)
+    model = PPO(
+        ActorInitPolicy,
+        venv,
+        seed=seed,
+        device=dev,
+        verbose=0,
+        policy_kwargs=dict(actor_config=actor.config, **pk),
+        **hp,
+    )
     model.policy.actor.load_state_dict(actor.state_dict())
 
     def success(m) -> float:
@@ -221,16 +255,30 @@ def finetune(actor_path, *, seed: int = 0, device: str = "auto", timesteps: int 
     after = success(model)
     if curve[-1]["samples"] < steps:
         curve.append(dict(samples=steps, seconds=round(seconds, 1), success=after))
-    record = dict(algo="ppo", init="distilled actor", actor=str(actor_path), seed=seed,
-                  critic_warmup_steps=warmup,
-                  timesteps=steps, n_envs=n_envs, env_kwargs=env_kwargs, hyperparams=str(hp_path),
-                  train_seconds=round(seconds, 1), device=str(dev),
-                  val_success_before=before, val_success_after=after,
-                  val_episodes=val_episodes, curve=curve,
-                  log_std=model.policy.log_std.detach().tolist())
+    record = dict(
+        algo="ppo",
+        init="distilled actor",
+        actor=str(actor_path),
+        seed=seed,
+        critic_warmup_steps=warmup,
+        timesteps=steps,
+        n_envs=n_envs,
+        env_kwargs=env_kwargs,
+        hyperparams=str(hp_path),
+        train_seconds=round(seconds, 1),
+        device=str(dev),
+        val_success_before=before,
+        val_success_after=after,
+        val_episodes=val_episodes,
+        curve=curve,
+        log_std=model.policy.log_std.detach().tolist(),
+    )
     if progress:
-        print(f"  PPO fine-tune: {steps} steps in {seconds:.0f} s; validation success "
-              f"{before:.3f} -> {after:.3f}", flush=True)
+        print(
+            f"  PPO fine-tune: {steps} steps in {seconds:.0f} s; validation success "
+            f"{before:.3f} -> {after:.3f}",
+            flush=True,
+        )
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
         model.save(out / "model.zip")
@@ -250,14 +298,25 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--timesteps", type=positive_int, default=None)
     ap.add_argument("--hyperparams", default=None)
     ap.add_argument("--val-episodes", type=positive_int, default=200)
-    ap.add_argument("--eval-every", type=positive_int, default=4096,
-                    help="env steps between validation evaluations (the learning curve)")
+    ap.add_argument(
+        "--eval-every",
+        type=positive_int,
+        default=4096,
+        help="env steps between validation evaluations (the learning curve)",
+    )
     ap.add_argument("--out", default=None, help="folder (default runs/ppo_finetune/seed<k>)")
     a = ap.parse_args(argv)
     out = Path(a.out) if a.out else ROOT / "runs" / "ppo_finetune" / f"seed{a.seed}"
-    return finetune(a.actor, seed=a.seed, device=a.device, timesteps=a.timesteps,
-                    hyperparams=a.hyperparams, out=out, val_episodes=a.val_episodes,
-                    eval_every=a.eval_every)
+    return finetune(
+        a.actor,
+        seed=a.seed,
+        device=a.device,
+        timesteps=a.timesteps,
+        hyperparams=a.hyperparams,
+        out=out,
+        val_episodes=a.val_episodes,
+        eval_every=a.eval_every,
+    )
 
 
 if __name__ == "__main__":

@@ -59,9 +59,19 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["LabelSet", "SOURCE_JITTER", "SOURCE_ONPOLICY", "SOURCE_ORACLE",
-           "SOURCE_SILHOUETTE", "actions_to_world", "label_actions", "label_shard",
-           "make_labels", "main", "relabel"]
+__all__ = [
+    "LabelSet",
+    "SOURCE_JITTER",
+    "SOURCE_ONPOLICY",
+    "SOURCE_ORACLE",
+    "SOURCE_SILHOUETTE",
+    "actions_to_world",
+    "label_actions",
+    "label_shard",
+    "make_labels",
+    "main",
+    "relabel",
+]
 
 SOURCE_SILHOUETTE, SOURCE_JITTER, SOURCE_ORACLE, SOURCE_ONPOLICY = 0, 1, 2, 3
 MAX_VERTICES = 64  # the env's RING: objects have at most this many vertices
@@ -84,8 +94,18 @@ class LabelSet:
     families: np.ndarray
     meta: dict = field(default_factory=dict)
 
-    _ARRAYS = ("images", "candidates", "robust", "complete", "source", "oracle", "polygons",
-               "poses", "cameras", "families")
+    _ARRAYS = (
+        "images",
+        "candidates",
+        "robust",
+        "complete",
+        "source",
+        "oracle",
+        "polygons",
+        "poses",
+        "cameras",
+        "families",
+    )
 
     def __len__(self) -> int:
         return len(self.images)
@@ -93,23 +113,25 @@ class LabelSet:
     def save(self, path) -> Path:
         p = Path(path)
         p.parent.mkdir(parents=True, exist_ok=True)
-        np.savez_compressed(p, **{k: getattr(self, k) for k in self._ARRAYS},
-                            meta=np.array(json.dumps(self.meta)))
+        np.savez_compressed(
+            p, **{k: getattr(self, k) for k in self._ARRAYS}, meta=np.array(json.dumps(self.meta))
+        )
         return p
 
     @classmethod
     def load(cls, path) -> LabelSet:
         p = Path(path)
         if not p.is_file():
-            raise ValueError(f"no label set at {p}; make one with "
-                             f"`python -m agents.scorer.labels`")
+            raise ValueError(f"no label set at {p}; make one with `python -m agents.scorer.labels`")
         try:
             with np.load(p, allow_pickle=False) as z:
                 arrays = {k: z[k] for k in cls._ARRAYS}
                 meta = json.loads(str(z["meta"]))
         except Exception as exc:  # zip, EOF, missing keys
-            raise ValueError(f"{p} is not a scorer label set ({type(exc).__name__}: {exc}); "
-                             f"make one with `python -m agents.scorer.labels`") from exc
+            raise ValueError(
+                f"{p} is not a scorer label set ({type(exc).__name__}: {exc}); "
+                f"make one with `python -m agents.scorer.labels`"
+            ) from exc
         return cls(**arrays, meta=meta)
 
     @staticmethod
@@ -122,10 +144,12 @@ class LabelSet:
         """This set with ``candidates (N, M2, 6)`` and their labels appended to every image."""
         n, m2 = np.shape(candidates)[:2]
         return replace(
-            self, candidates=np.concatenate([self.candidates, candidates], 1),
+            self,
+            candidates=np.concatenate([self.candidates, candidates], 1),
             robust=np.concatenate([self.robust, robust], 1),
             complete=np.concatenate([self.complete, complete], 1),
-            source=np.concatenate([self.source, np.full((n, m2), source, np.uint8)], 1))
+            source=np.concatenate([self.source, np.full((n, m2), source, np.uint8)], 1),
+        )
 
     def camera(self, i: int):
         from analytic import Camera
@@ -151,8 +175,9 @@ def _to_local(world: np.ndarray, pose) -> np.ndarray:
     return (world - [x, y]) @ np.array([[c, -s], [s, c]])
 
 
-def label_actions(shape, pose, camera, actions, *, sigma_m: float = 0.001, samples: int = 32,
-                  seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+def label_actions(
+    shape, pose, camera, actions, *, sigma_m: float = 0.001, samples: int = 32, seed: int = 0
+) -> tuple[np.ndarray, np.ndarray]:
     """``(robust (M,) float32, complete (M,) bool)`` of actions ``(M, 6)`` on the true object
     ``shape`` (an :class:`analytic.ConvexShape` in its own frame) at ``pose``."""
     from analytic.evaluator import complete_verdicts
@@ -168,8 +193,15 @@ def _oracle_action(polygon_local, pose, camera, radius, sigma_m) -> np.ndarray |
     from agents.frames import world_to_action
     from analytic.planner import boundary_cloud, plan_cage
 
-    plan = plan_cage(boundary_cloud(polygon_local, 64), objective="robust", sigma=sigma_m,
-                     clearance=1e-4, finger_radius=radius, max_points=64, seed=0)
+    plan = plan_cage(
+        boundary_cloud(polygon_local, 64),
+        objective="robust",
+        sigma=sigma_m,
+        clearance=1e-4,
+        finger_radius=radius,
+        max_points=64,
+        seed=0,
+    )
     if plan.fingers is None:
         return None
     from cage_env.objects import ConvexObject
@@ -177,9 +209,17 @@ def _oracle_action(polygon_local, pose, camera, radius, sigma_m) -> np.ndarray |
     return world_to_action(ConvexObject.at_pose_points(plan.fingers, pose), camera)
 
 
-def label_shard(index: int, *, seed: int = 0, shard_size: int = 50, n_silhouette: int = 256,
-                n_jitter: int = 128, sigma_m: float = 0.001, samples: int = 32,
-                env_kwargs: dict | None = None) -> LabelSet:
+def label_shard(
+    index: int,
+    *,
+    seed: int = 0,
+    shard_size: int = 50,
+    n_silhouette: int = 256,
+    n_jitter: int = 128,
+    sigma_m: float = 0.001,
+    samples: int = 32,
+    env_kwargs: dict | None = None,
+) -> LabelSet:
     """Shard ``index``: ``shard_size`` fresh train objects, one image and
     ``n_silhouette + n_jitter + 1`` labelled candidates each. Seeded by ``(seed, index)``."""
     import gymnasium as gym
@@ -217,19 +257,29 @@ def label_shard(index: int, *, seed: int = 0, shard_size: int = 50, n_silhouette
             src_j = np.r_[np.full(n_jitter, SOURCE_JITTER), SOURCE_ORACLE].astype(np.uint8)
         cand = np.clip(np.concatenate([sil, jit]), -1.0, 1.0).astype(np.float32)
         shape = ConvexShape(obj.polygon, finger_radius=radius)
-        robust, complete = label_actions(shape, pose, cam, cand, sigma_m=sigma_m,
-                                         samples=samples, seed=int(rng.integers(2**31)))
+        robust, complete = label_actions(
+            shape, pose, cam, cand, sigma_m=sigma_m, samples=samples, seed=int(rng.integers(2**31))
+        )
         poly = np.full((MAX_VERTICES, 2), np.nan)
-        poly[:len(obj.polygon)] = obj.polygon
-        row = dict(images=obs[..., 0], candidates=cand, robust=robust, complete=complete,
-                   source=np.r_[np.full(n_silhouette, SOURCE_SILHOUETTE, np.uint8), src_j],
-                   oracle=np.asarray(oracle, np.float32), polygons=poly, poses=pose,
-                   cameras=json.dumps(cam.as_dict()), families=obj.family)
+        poly[: len(obj.polygon)] = obj.polygon
+        row = dict(
+            images=obs[..., 0],
+            candidates=cand,
+            robust=robust,
+            complete=complete,
+            source=np.r_[np.full(n_silhouette, SOURCE_SILHOUETTE, np.uint8), src_j],
+            oracle=np.asarray(oracle, np.float32),
+            polygons=poly,
+            poses=pose,
+            cameras=json.dumps(cam.as_dict()),
+            families=obj.family,
+        )
         for k, v in row.items():
             out[k].append(v)
     env.close()
-    arrays = {k: np.stack(v) if k not in ("cameras", "families") else np.array(v)
-              for k, v in out.items()}
+    arrays = {
+        k: np.stack(v) if k not in ("cameras", "families") else np.array(v) for k, v in out.items()
+    }
     if arrays["candidates"].shape[1] != m:  # pragma: no cover - construction invariant
         raise RuntimeError("candidate count mismatch")
     return LabelSet(**arrays, meta={})
@@ -243,10 +293,20 @@ def _shard_job(args):
     return label_shard(index, **kw)
 
 
-def make_labels(*, n_objects: int = 2000, shard_size: int = 50, workers: int = 2, seed: int = 0,
-                n_silhouette: int = 256, n_jitter: int = 128, sigma_m: float = 0.001,
-                samples: int = 32, progress: bool = False, backend: str = "local",
-                address: str | None = None) -> LabelSet:
+def make_labels(
+    *,
+    n_objects: int = 2000,
+    shard_size: int = 50,
+    workers: int = 2,
+    seed: int = 0,
+    n_silhouette: int = 256,
+    n_jitter: int = 128,
+    sigma_m: float = 0.001,
+    samples: int = 32,
+    progress: bool = False,
+    backend: str = "local",
+    address: str | None = None,
+) -> LabelSet:
     """Label ``n_objects`` images (rounded up to whole shards) with ``workers`` processes
     (1: in this process). The result does not depend on ``workers``.
 
@@ -261,13 +321,27 @@ def make_labels(*, n_objects: int = 2000, shard_size: int = 50, workers: int = 2
     if backend == "ray":
         from .ray_backend import make_labels_ray
 
-        return make_labels_ray(n_objects=n_objects, shard_size=shard_size, workers=workers,
-                               seed=seed, n_silhouette=n_silhouette, n_jitter=n_jitter,
-                               sigma_m=sigma_m, samples=samples, progress=progress,
-                               address=address)
+        return make_labels_ray(
+            n_objects=n_objects,
+            shard_size=shard_size,
+            workers=workers,
+            seed=seed,
+            n_silhouette=n_silhouette,
+            n_jitter=n_jitter,
+            sigma_m=sigma_m,
+            samples=samples,
+            progress=progress,
+            address=address,
+        )
     n_shards = -(-int(n_objects) // int(shard_size))
-    kw = dict(seed=seed, shard_size=shard_size, n_silhouette=n_silhouette, n_jitter=n_jitter,
-              sigma_m=sigma_m, samples=samples)
+    kw = dict(
+        seed=seed,
+        shard_size=shard_size,
+        n_silhouette=n_silhouette,
+        n_jitter=n_jitter,
+        sigma_m=sigma_m,
+        samples=samples,
+    )
     t0 = time.perf_counter()
     jobs = [(i, kw) for i in range(n_shards)]
     if workers == 1:
@@ -278,15 +352,28 @@ def make_labels(*, n_objects: int = 2000, shard_size: int = 50, workers: int = 2
             for p in ex.map(_shard_job, jobs):
                 parts.append(p)
                 if progress:
-                    print(f"  {len(parts)}/{n_shards} shards, {time.perf_counter() - t0:.0f} s",
-                          flush=True)
-    meta = dict(kw, n_objects=n_shards * shard_size, workers=workers, backend="local",
-                seconds=round(time.perf_counter() - t0, 1))
+                    print(
+                        f"  {len(parts)}/{n_shards} shards, {time.perf_counter() - t0:.0f} s",
+                        flush=True,
+                    )
+    meta = dict(
+        kw,
+        n_objects=n_shards * shard_size,
+        workers=workers,
+        backend="local",
+        seconds=round(time.perf_counter() - t0, 1),
+    )
     return LabelSet.concatenate(parts, meta)
 
 
-def relabel(labels: LabelSet, candidates, *, sigma_m: float | None = None,
-            samples: int | None = None, seed: int = 1) -> tuple[np.ndarray, np.ndarray]:
+def relabel(
+    labels: LabelSet,
+    candidates,
+    *,
+    sigma_m: float | None = None,
+    samples: int | None = None,
+    seed: int = 1,
+) -> tuple[np.ndarray, np.ndarray]:
     """Labels ``(robust (N, M2), complete (N, M2))`` of new candidates ``(N, M2, 6)`` for the
     set's images, on their true objects (no rendering)."""
     from analytic import ConvexShape
@@ -299,8 +386,15 @@ def relabel(labels: LabelSet, candidates, *, sigma_m: float | None = None,
     comp = np.zeros(cand.shape[:2], bool)
     for i in range(len(labels)):
         shape = ConvexShape(labels.polygon(i), finger_radius=radius)
-        rob[i], comp[i] = label_actions(shape, labels.poses[i], labels.camera(i), cand[i],
-                                        sigma_m=sigma_m, samples=samples, seed=seed + i)
+        rob[i], comp[i] = label_actions(
+            shape,
+            labels.poses[i],
+            labels.camera(i),
+            cand[i],
+            sigma_m=sigma_m,
+            samples=samples,
+            seed=seed + i,
+        )
     return rob, comp
 
 
@@ -313,19 +407,36 @@ def main(argv: list[str] | None = None) -> LabelSet:
     ap.add_argument("--workers", type=positive_int, default=2)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", default="data/scorer_labels.npz")
-    ap.add_argument("--backend", choices=("local", "ray"), default="local",
-                    help="local: a process pool; ray: Ray tasks (agents.scorer.ray_backend)")
-    ap.add_argument("--address", default=None, help="Ray cluster to join (auto or HOST:PORT; "
-                    "with --backend ray); default: a local runtime of --workers CPUs")
+    ap.add_argument(
+        "--backend",
+        choices=("local", "ray"),
+        default="local",
+        help="local: a process pool; ray: Ray tasks (agents.scorer.ray_backend)",
+    )
+    ap.add_argument(
+        "--address",
+        default=None,
+        help="Ray cluster to join (auto or HOST:PORT; "
+        "with --backend ray); default: a local runtime of --workers CPUs",
+    )
     a = ap.parse_args(argv)
     if a.address is not None and a.backend != "ray":
         ap.error("--address needs --backend ray")
-    ls = make_labels(n_objects=a.objects, shard_size=a.shard_size, workers=a.workers,
-                     seed=a.seed, progress=True, backend=a.backend, address=a.address)
+    ls = make_labels(
+        n_objects=a.objects,
+        shard_size=a.shard_size,
+        workers=a.workers,
+        seed=a.seed,
+        progress=True,
+        backend=a.backend,
+        address=a.address,
+    )
     path = ls.save(a.out)
-    print(f"{len(ls)} images x {ls.candidates.shape[1]} candidates in {ls.meta['seconds']} s "
-          f"-> {path}; complete {ls.complete.mean():.3f}, robust>0.5 "
-          f"{(ls.robust > 0.5).mean():.3f}")
+    print(
+        f"{len(ls)} images x {ls.candidates.shape[1]} candidates in {ls.meta['seconds']} s "
+        f"-> {path}; complete {ls.complete.mean():.3f}, robust>0.5 "
+        f"{(ls.robust > 0.5).mean():.3f}"
+    )
     return ls
 
 

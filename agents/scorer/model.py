@@ -70,23 +70,32 @@ class ScorerNet(nn.Module):
     """Height images ``(B, 1, H, W)`` in [0, 1] and triplets ``(B, M, 3, 2)`` (action frame)
     -> logits ``(B, M, 2)``: ``[..., 0]`` robust success at 1 mm, ``[..., 1]`` complete cage."""
 
-    def __init__(self, width: int = 24, embed: int = 64, crop_hw: tuple[int, int] = (64, 64)
-                 ) -> None:
+    def __init__(
+        self, width: int = 24, embed: int = 64, crop_hw: tuple[int, int] = (64, 64)
+    ) -> None:
         super().__init__()
         if width < 1 or embed < 1:
             raise ValueError("width and embed must be >= 1")
         w, e = int(width), int(embed)
         self.config = dict(width=w, embed=e, crop_hw=tuple(int(x) for x in crop_hw))
         self.local = nn.Sequential(
-            nn.Conv2d(3, w, 3, padding=1), nn.ReLU(),
-            nn.Conv2d(w, w, 3, stride=2, padding=1), nn.ReLU(),
-            nn.Conv2d(w, 2 * w, 3, stride=2, padding=1), nn.ReLU(),
-            nn.Conv2d(2 * w, 2 * w, 3, padding=1), nn.ReLU(),
+            nn.Conv2d(3, w, 3, padding=1),
+            nn.ReLU(),
+            nn.Conv2d(w, w, 3, stride=2, padding=1),
+            nn.ReLU(),
+            nn.Conv2d(w, 2 * w, 3, stride=2, padding=1),
+            nn.ReLU(),
+            nn.Conv2d(2 * w, 2 * w, 3, padding=1),
+            nn.ReLU(),
         )
         self.glob = nn.Sequential(
-            nn.Conv2d(2 * w, 2 * w, 3, stride=2, padding=1), nn.ReLU(),
-            nn.Conv2d(2 * w, 2 * w, 3, stride=2, padding=1), nn.ReLU(),
-            nn.AdaptiveAvgPool2d(4), nn.Flatten())
+            nn.Conv2d(2 * w, 2 * w, 3, stride=2, padding=1),
+            nn.ReLU(),
+            nn.Conv2d(2 * w, 2 * w, 3, stride=2, padding=1),
+            nn.ReLU(),
+            nn.AdaptiveAvgPool2d(4),
+            nn.Flatten(),
+        )
         self.g_fc = _mlp([2 * w * 16 + 1, e])
         c = 2 * w
         self.phi = _mlp([2 + c, e, e])
@@ -125,8 +134,9 @@ class ScorerNet(nn.Module):
         b, c = fmap.shape[:2]
         lead = pts.shape[1:-1]
         grid = torch.stack([pts[..., 0], -pts[..., 1]], -1).reshape(b, -1, 1, 2)
-        feat = F.grid_sample(fmap, grid, mode="bilinear", padding_mode="zeros",
-                             align_corners=False)  # (B, C, P, 1)
+        feat = F.grid_sample(
+            fmap, grid, mode="bilinear", padding_mode="zeros", align_corners=False
+        )  # (B, C, P, 1)
         return feat[..., 0].permute(0, 2, 1).reshape(b, *lead, c)
 
     def score_crop(self, enc: Encoding, p: torch.Tensor) -> torch.Tensor:
@@ -162,6 +172,10 @@ def load_scorer(path) -> ScorerNet:
     """
     from ..checkpoints import load_checkpoint
 
-    return load_checkpoint(path, ScorerNet, what="cage scorer",
-                           writer="agents.scorer.model.save_scorer",
-                           hint="train one with `python -m agents.scorer.train`")
+    return load_checkpoint(
+        path,
+        ScorerNet,
+        what="cage scorer",
+        writer="agents.scorer.model.save_scorer",
+        hint="train one with `python -m agents.scorer.train`",
+    )

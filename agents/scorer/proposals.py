@@ -54,8 +54,10 @@ def silhouette(image) -> Silhouette:
     if img.ndim == 3 and img.shape[-1] == 1:
         img = img[..., 0]
     if img.ndim != 2 or img.dtype != np.uint8:
-        raise ValueError(f"image must be a uint8 (H, W) or (H, W, 1) height image, got "
-                         f"{img.dtype} {np.shape(image)}")
+        raise ValueError(
+            f"image must be a uint8 (H, W) or (H, W, 1) height image, got "
+            f"{img.dtype} {np.shape(image)}"
+        )
     h, w = img.shape
     m = img > THRESHOLD_LEVELS
     if not m.any():
@@ -78,9 +80,16 @@ def silhouette(image) -> Silhouette:
     return Silhouette(centre, pts[order], ang[order], False)
 
 
-def silhouette_proposals(image, n: int, rng: np.random.Generator, *,
-                         push_px: tuple[float, float] = (0.8, 2.2), jitter_px: float = 0.3,
-                         concentration: float = 6.0, sil: Silhouette | None = None) -> np.ndarray:
+def silhouette_proposals(
+    image,
+    n: int,
+    rng: np.random.Generator,
+    *,
+    push_px: tuple[float, float] = (0.8, 2.2),
+    jitter_px: float = 0.3,
+    concentration: float = 6.0,
+    sil: Silhouette | None = None,
+) -> np.ndarray:
     """``n`` triplets ``(n, 3, 2)`` float32 (action frame, clipped to [-1, 1]) around the
     silhouette of a uint8 height image ``(H, W)`` or ``(H, W, 1)``.
 
@@ -99,7 +108,8 @@ def silhouette_proposals(image, n: int, rng: np.random.Generator, *,
     n = int(n)
     gaps = rng.dirichlet(np.full(3, float(concentration)), size=n) * (2 * np.pi)
     theta = rng.uniform(-np.pi, np.pi, (n, 1)) + np.concatenate(
-        [np.zeros((n, 1)), np.cumsum(gaps[:, :2], axis=1)], axis=1)  # (n, 3)
+        [np.zeros((n, 1)), np.cumsum(gaps[:, :2], axis=1)], axis=1
+    )  # (n, 3)
     theta = (theta + np.pi) % (2 * np.pi) - np.pi
     if sil.empty:
         base = np.zeros((n, 3, 2)) + 0.3 * np.stack([np.cos(theta), np.sin(theta)], -1)

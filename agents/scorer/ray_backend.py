@@ -62,8 +62,12 @@ def _init(address: str | None, workers: int) -> bool:
     if ray.is_initialized():
         return False
     env_vars = {k: os.environ[k] for k in _PASSED_ENV if k in os.environ}
-    kwargs = dict(runtime_env={"env_vars": env_vars} if env_vars else None,
-                  include_dashboard=False, log_to_driver=False, configure_logging=False)
+    kwargs = dict(
+        runtime_env={"env_vars": env_vars} if env_vars else None,
+        include_dashboard=False,
+        log_to_driver=False,
+        configure_logging=False,
+    )
     if address is None:
         ray.init(num_cpus=int(workers), **kwargs)
     else:
@@ -71,10 +75,19 @@ def _init(address: str | None, workers: int) -> bool:
     return True
 
 
-def make_labels_ray(*, n_objects: int = 2000, shard_size: int = 50, workers: int = 2,
-                    seed: int = 0, n_silhouette: int = 256, n_jitter: int = 128,
-                    sigma_m: float = 0.001, samples: int = 32, progress: bool = False,
-                    address: str | None = None):
+def make_labels_ray(
+    *,
+    n_objects: int = 2000,
+    shard_size: int = 50,
+    workers: int = 2,
+    seed: int = 0,
+    n_silhouette: int = 256,
+    n_jitter: int = 128,
+    sigma_m: float = 0.001,
+    samples: int = 32,
+    progress: bool = False,
+    address: str | None = None,
+):
     """The :func:`~agents.scorer.labels.make_labels` label set, its shards run as Ray tasks
     (see the module docstring for ``address`` and ``workers``)."""
     if n_objects < 1 or shard_size < 1 or workers < 1:
@@ -88,8 +101,14 @@ def make_labels_ray(*, n_objects: int = 2000, shard_size: int = 50, workers: int
     from .labels import LabelSet
 
     n_shards = -(-int(n_objects) // int(shard_size))
-    kw = dict(seed=seed, shard_size=shard_size, n_silhouette=n_silhouette, n_jitter=n_jitter,
-              sigma_m=sigma_m, samples=samples)
+    kw = dict(
+        seed=seed,
+        shard_size=shard_size,
+        n_silhouette=n_silhouette,
+        n_jitter=n_jitter,
+        sigma_m=sigma_m,
+        samples=samples,
+    )
     started = _init(address, workers)
     try:
         cpus = int(ray.cluster_resources().get("CPU", 0))
@@ -101,13 +120,15 @@ def make_labels_ray(*, n_objects: int = 2000, shard_size: int = 50, workers: int
             while pending:
                 ready, pending = ray.wait(pending, num_returns=1)
                 done += len(ready)
-                print(f"  {done}/{n_shards} shards, {time.perf_counter() - t0:.0f} s "
-                      f"(ray, {cpus} CPUs)", flush=True)
+                print(
+                    f"  {done}/{n_shards} shards, {time.perf_counter() - t0:.0f} s "
+                    f"(ray, {cpus} CPUs)",
+                    flush=True,
+                )
         parts = ray.get(refs)  # index order, whatever order they finished in
         seconds = round(time.perf_counter() - t0, 1)
     finally:
         if started:
             ray.shutdown()
-    meta = dict(kw, n_objects=n_shards * shard_size, workers=cpus, backend="ray",
-                seconds=seconds)
+    meta = dict(kw, n_objects=n_shards * shard_size, workers=cpus, backend="ray", seconds=seconds)
     return LabelSet.concatenate(parts, meta)

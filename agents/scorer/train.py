@@ -37,8 +37,16 @@ from ..supervised.model import dihedral
 from .labels import SOURCE_ONPOLICY, LabelSet, make_labels, relabel
 from .model import ScorerNet, save_scorer
 
-__all__ = ["ScorerRecipe", "ScorerTrainResult", "Validation", "load_recipe", "main",
-           "resolve_device", "scorer_metrics", "train_scorer"]
+__all__ = [
+    "ScorerRecipe",
+    "ScorerTrainResult",
+    "Validation",
+    "load_recipe",
+    "main",
+    "resolve_device",
+    "scorer_metrics",
+    "train_scorer",
+]
 
 ROOT = Path(__file__).resolve().parents[2]
 HYPERPARAMS = Path(__file__).resolve().parents[1] / "hyperparams"
@@ -49,12 +57,12 @@ ENV_KEY = "ThreeFingerCage-v0"
 class ScorerRecipe:
     """Everything that defines a scorer run (the ``scorer.yml`` block)."""
 
-    objects: int = 2000          # label set: train objects (one image each)
+    objects: int = 2000  # label set: train objects (one image each)
     shard_size: int = 50
     workers: int = 2
-    n_silhouette: int = 256      # candidates per image round the silhouette ...
-    n_jitter: int = 128          # ... and round the privileged robust oracle
-    samples: int = 32            # robust-success draws per image
+    n_silhouette: int = 256  # candidates per image round the silhouette ...
+    n_jitter: int = 128  # ... and round the privileged robust oracle
+    samples: int = 32  # robust-success draws per image
     width: int = 24
     embed: int = 64
     steps: int = 1500
@@ -64,13 +72,13 @@ class ScorerRecipe:
     weight_decay: float = 1e-5
     complete_weight: float = 0.5
     onpolicy_rounds: int = 2
-    onpolicy_keep: int = 16      # CEM elites per image added each round
+    onpolicy_keep: int = 16  # CEM elites per image added each round
     onpolicy_steps: int = 750
     cem_iterations: int = 4
     cem_population: int = 256
     cem_elites: int = 24
     eval_every: int = 250
-    curve_episodes: int = 100    # validation episodes (train families, object_seed 1) per eval;
+    curve_episodes: int = 100  # validation episodes (train families, object_seed 1) per eval;
     #                              their time is left out of the training seconds
     labels: str = "data/scorer_labels.npz"  # cache of the label set (made if missing)
     extra: dict = field(default_factory=dict)
@@ -122,7 +130,7 @@ class _Prepared:
         imgs = torch.from_numpy(labels.images).float()[:, None] / 255.0
         crops, c, s = [], [], []
         for i in range(0, len(imgs), 512):
-            cr, ci, si = canonical_crop(imgs[i:i + 512], out_hw=crop_hw)
+            cr, ci, si = canonical_crop(imgs[i : i + 512], out_hw=crop_hw)
             crops.append(cr), c.append(ci), s.append(si)
         self.crops = torch.cat(crops).to(device)
         self.c, self.s = torch.cat(c).to(device), torch.cat(s).to(device)
@@ -156,7 +164,7 @@ def scorer_metrics(net: ScorerNet, prep: _Prepared, idx: torch.Tensor) -> dict:
     net.eval()
     top1, best, comp, bce = [], [], [], []
     for i in range(0, len(idx), 64):
-        j = idx[i:i + 64]
+        j = idx[i : i + 64]
         enc = net.encode_crops(prep.crops[j], prep.c[j], prep.s[j])
         logit = net.score_crop(enc, prep.p[j])[..., 0]
         a = logit.argmax(1)
@@ -177,8 +185,7 @@ class Validation:
 
     def __init__(self, episodes: int):
         self.episodes, self.env = int(episodes), None
-        self.seeds = [int(x) for x in np.random.default_rng([0, 77]).integers(0, 2**31,
-                                                                               episodes)]
+        self.seeds = [int(x) for x in np.random.default_rng([0, 77]).integers(0, 2**31, episodes)]
 
     def success(self, agent) -> float | None:
         """Mean success of ``agent`` (an :class:`agents.base.Agent`), None with 0 episodes."""
@@ -202,16 +209,35 @@ class Validation:
 
         from .cem import ScorerCEMAgent
 
-        agent = ScorerCEMAgent(copy.deepcopy(net).cpu().eval(), rng=np.random.default_rng(0),
-                               iterations=recipe.cem_iterations,
-                               population=recipe.cem_population, elites=recipe.cem_elites)
+        agent = ScorerCEMAgent(
+            copy.deepcopy(net).cpu().eval(),
+            rng=np.random.default_rng(0),
+            iterations=recipe.cem_iterations,
+            population=recipe.cem_population,
+            elites=recipe.cem_elites,
+        )
         out = self.success(agent)
         net.train()
         return out
 
 
-def _train_steps(net, opt, sched, prep, train_idx, val_idx, steps, recipe, gen, t0, curve,
-                 step0, samples0, progress, validate):
+def _train_steps(
+    net,
+    opt,
+    sched,
+    prep,
+    train_idx,
+    val_idx,
+    steps,
+    recipe,
+    gen,
+    t0,
+    curve,
+    step0,
+    samples0,
+    progress,
+    validate,
+):
     samples = samples0
     for step in range(step0, step0 + steps):
         b = train_idx[torch.randint(len(train_idx), (recipe.batch_images,), generator=gen)]
@@ -226,13 +252,24 @@ def _train_steps(net, opt, sched, prep, train_idx, val_idx, steps, recipe, gen, 
             seconds = round(time.perf_counter() - t0, 1)  # training time, validation excluded
             success = validate(net, recipe)
             t0 += time.perf_counter() - t0 - seconds
-            curve.append(dict(step=step + 1, seconds=seconds, samples=samples,
-                              loss=round(float(loss.detach()), 4), success=success, **m))
+            curve.append(
+                dict(
+                    step=step + 1,
+                    seconds=seconds,
+                    samples=samples,
+                    loss=round(float(loss.detach()), 4),
+                    success=success,
+                    **m,
+                )
+            )
             if progress:
-                print(f"  step {step + 1}: loss {float(loss.detach()):.4f} val top1 robust "
-                      f"{m['top1_robust']:.3f} (best {m['best_robust']:.3f}) complete "
-                      f"{m['top1_complete']:.3f}; CEM success {success} "
-                      f"[{seconds:.0f} s]", flush=True)
+                print(
+                    f"  step {step + 1}: loss {float(loss.detach()):.4f} val top1 robust "
+                    f"{m['top1_robust']:.3f} (best {m['best_robust']:.3f}) complete "
+                    f"{m['top1_complete']:.3f}; CEM success {success} "
+                    f"[{seconds:.0f} s]",
+                    flush=True,
+                )
     return samples, t0
 
 
@@ -241,8 +278,13 @@ def _onpolicy_candidates(net, labels: LabelSet, recipe: ScorerRecipe, rng) -> tu
     scorer's predicted robust success of the best one ``(N,)``."""
     from .cem import ScorerCEMAgent
 
-    agent = ScorerCEMAgent(net.cpu(), rng=rng, iterations=recipe.cem_iterations,
-                           population=recipe.cem_population, elites=recipe.cem_elites)
+    agent = ScorerCEMAgent(
+        net.cpu(),
+        rng=rng,
+        iterations=recipe.cem_iterations,
+        population=recipe.cem_population,
+        elites=recipe.cem_elites,
+    )
     keep = recipe.onpolicy_keep
     out = np.zeros((len(labels), keep, 6), np.float32)
     pred = np.zeros(len(labels), np.float32)
@@ -255,8 +297,14 @@ def _onpolicy_candidates(net, labels: LabelSet, recipe: ScorerRecipe, rng) -> tu
     return out, pred
 
 
-def train_scorer(recipe: ScorerRecipe, *, seed: int = 0, device: str = "auto",
-                 labels: LabelSet | None = None, progress: bool = True) -> ScorerTrainResult:
+def train_scorer(
+    recipe: ScorerRecipe,
+    *,
+    seed: int = 0,
+    device: str = "auto",
+    labels: LabelSet | None = None,
+    progress: bool = True,
+) -> ScorerTrainResult:
     """Train a scorer by ``recipe`` (labels made or loaded as the recipe says, unless given)."""
     torch.manual_seed(seed)
     dev = resolve_device(device)
@@ -269,10 +317,15 @@ def train_scorer(recipe: ScorerRecipe, *, seed: int = 0, device: str = "auto",
             labels = LabelSet.load(path)
             label_seconds = float(labels.meta.get("seconds", 0.0))
         else:
-            labels = make_labels(n_objects=recipe.objects, shard_size=recipe.shard_size,
-                                 workers=recipe.workers, n_silhouette=recipe.n_silhouette,
-                                 n_jitter=recipe.n_jitter, samples=recipe.samples,
-                                 progress=progress)
+            labels = make_labels(
+                n_objects=recipe.objects,
+                shard_size=recipe.shard_size,
+                workers=recipe.workers,
+                n_silhouette=recipe.n_silhouette,
+                n_jitter=recipe.n_jitter,
+                samples=recipe.samples,
+                progress=progress,
+            )
             labels.save(path)
             label_seconds = time.perf_counter() - t0
     t1 = time.perf_counter()
@@ -285,12 +338,28 @@ def train_scorer(recipe: ScorerRecipe, *, seed: int = 0, device: str = "auto",
     gen = torch.Generator().manual_seed(seed)
     total = recipe.steps + recipe.onpolicy_rounds * recipe.onpolicy_steps
     opt = torch.optim.AdamW(net.parameters(), lr=recipe.lr, weight_decay=recipe.weight_decay)
-    sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=recipe.lr, total_steps=total,
-                                                pct_start=0.05)
+    sched = torch.optim.lr_scheduler.OneCycleLR(
+        opt, max_lr=recipe.lr, total_steps=total, pct_start=0.05
+    )
     curve: list = []
     validate = Validation(recipe.curve_episodes)
-    samples, t1 = _train_steps(net, opt, sched, prep, train_idx, val_idx, recipe.steps, recipe,
-                               gen, t1, curve, 0, 0, progress, validate)
+    samples, t1 = _train_steps(
+        net,
+        opt,
+        sched,
+        prep,
+        train_idx,
+        val_idx,
+        recipe.steps,
+        recipe,
+        gen,
+        t1,
+        curve,
+        0,
+        0,
+        progress,
+        validate,
+    )
     onpolicy = []
     rng = np.random.default_rng([seed, 31])
     step = recipe.steps
@@ -301,23 +370,43 @@ def train_scorer(recipe: ScorerRecipe, *, seed: int = 0, device: str = "auto",
         labels = labels.with_candidates(cand, rob, comp, SOURCE_ONPOLICY)
         net.to(dev)
         prep.set_labels(labels, dev)
-        onpolicy.append(dict(round=r + 1, seconds=round(time.perf_counter() - tr, 1),
-                             best_complete=float(comp[:, 0].mean()),
-                             best_robust=float(rob[:, 0].mean()),
-                             predicted=float(pred.mean())))
+        onpolicy.append(
+            dict(
+                round=r + 1,
+                seconds=round(time.perf_counter() - tr, 1),
+                best_complete=float(comp[:, 0].mean()),
+                best_robust=float(rob[:, 0].mean()),
+                predicted=float(pred.mean()),
+            )
+        )
         if progress:
-            print(f"  on-policy round {r + 1}: CEM best on train images complete "
-                  f"{comp[:, 0].mean():.3f}, robust {rob[:, 0].mean():.3f} (predicted "
-                  f"{pred.mean():.3f}) [{onpolicy[-1]['seconds']:.0f} s]", flush=True)
-        samples, t1 = _train_steps(net, opt, sched, prep, train_idx, val_idx,
-                                   recipe.onpolicy_steps, recipe, gen, t1, curve, step, samples,
-                                   progress, validate)
+            print(
+                f"  on-policy round {r + 1}: CEM best on train images complete "
+                f"{comp[:, 0].mean():.3f}, robust {rob[:, 0].mean():.3f} (predicted "
+                f"{pred.mean():.3f}) [{onpolicy[-1]['seconds']:.0f} s]",
+                flush=True,
+            )
+        samples, t1 = _train_steps(
+            net,
+            opt,
+            sched,
+            prep,
+            train_idx,
+            val_idx,
+            recipe.onpolicy_steps,
+            recipe,
+            gen,
+            t1,
+            curve,
+            step,
+            samples,
+            progress,
+            validate,
+        )
         step += recipe.onpolicy_steps
     net = net.cpu().eval()
-    metrics = scorer_metrics(net, _Prepared(labels, net.config["crop_hw"], "cpu"),
-                             val_idx.cpu())
-    return ScorerTrainResult(net, metrics, curve, time.perf_counter() - t1, label_seconds,
-                             onpolicy)
+    metrics = scorer_metrics(net, _Prepared(labels, net.config["crop_hw"], "cpu"), val_idx.cpu())
+    return ScorerTrainResult(net, metrics, curve, time.perf_counter() - t1, label_seconds, onpolicy)
 
 
 def main(argv: list[str] | None = None):
@@ -326,8 +415,9 @@ def main(argv: list[str] | None = None):
     torch.set_num_threads(1)
     ap = argparse.ArgumentParser(description="train the cage scorer or the distilled actor")
     ap.add_argument("--model", choices=("scorer", "actor"), default="scorer")
-    ap.add_argument("--conf-file", default=None, help="yaml (default agents/hyperparams/"
-                    "<model>.yml)")
+    ap.add_argument(
+        "--conf-file", default=None, help="yaml (default agents/hyperparams/<model>.yml)"
+    )
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--device", default="auto", help="auto, cpu, cuda, cuda:1, ...")
     ap.add_argument("--out", default=None, help="folder (default runs/<model>/seed<k>)")
@@ -340,19 +430,36 @@ def main(argv: list[str] | None = None):
     if a.model == "actor":
         from .actor import ActorRecipe, train_actor_command
 
-        return train_actor_command(load_recipe(conf, ActorRecipe, over), seed=a.seed,
-                                   device=a.device, out=out, scorer=a.scorer)
+        return train_actor_command(
+            load_recipe(conf, ActorRecipe, over),
+            seed=a.seed,
+            device=a.device,
+            out=out,
+            scorer=a.scorer,
+        )
     recipe = load_recipe(conf, ScorerRecipe, over)
     res = train_scorer(recipe, seed=a.seed, device=a.device)
     out.mkdir(parents=True, exist_ok=True)
-    save_scorer(res.net, out / "scorer.pt", dict(seed=a.seed, metrics=res.metrics,
-                                                 seconds=round(res.seconds, 1)))
-    log = dict(recipe=asdict(recipe), seed=a.seed, device=str(resolve_device(a.device)),
-               train_seconds=round(res.seconds, 1), label_seconds=round(res.label_seconds, 1),
-               metrics=res.metrics, curve=res.curve, onpolicy=res.onpolicy)
+    save_scorer(
+        res.net,
+        out / "scorer.pt",
+        dict(seed=a.seed, metrics=res.metrics, seconds=round(res.seconds, 1)),
+    )
+    log = dict(
+        recipe=asdict(recipe),
+        seed=a.seed,
+        device=str(resolve_device(a.device)),
+        train_seconds=round(res.seconds, 1),
+        label_seconds=round(res.label_seconds, 1),
+        metrics=res.metrics,
+        curve=res.curve,
+        onpolicy=res.onpolicy,
+    )
     (out / "log.json").write_text(json.dumps(log, indent=1))
-    print(f"scorer: {res.seconds:.0f} s training (+ {res.label_seconds:.0f} s labels) -> "
-          f"{out / 'scorer.pt'}; val {res.metrics}")
+    print(
+        f"scorer: {res.seconds:.0f} s training (+ {res.label_seconds:.0f} s labels) -> "
+        f"{out / 'scorer.pt'}; val {res.metrics}"
+    )
     return res
 
 

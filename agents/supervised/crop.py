@@ -28,8 +28,13 @@ PAD = 1.15  # crop half-size in object radii ...
 MARGIN = 0.1  # ... plus this (action units; 1 pixel is 2 / 64)
 
 
-def canonical_crop(images: torch.Tensor, threshold: float = THRESHOLD_LEVELS / 255.0,
-                   pad: float = PAD, margin: float = MARGIN, out_hw: tuple[int, int] | None = None):
+def canonical_crop(
+    images: torch.Tensor,
+    threshold: float = THRESHOLD_LEVELS / 255.0,
+    pad: float = PAD,
+    margin: float = MARGIN,
+    out_hw: tuple[int, int] | None = None,
+):
     """Crops ``(B, 1, h, w)``, centres ``(B, 2)`` and half-sizes ``(B,)`` (action frame) of
     height images ``(B, 1, H, W)`` scaled to [0, 1]. An empty image gives the whole view."""
     b, _, h, w = images.shape
@@ -46,11 +51,11 @@ def canonical_crop(images: torch.Tensor, threshold: float = THRESHOLD_LEVELS / 2
     s = torch.where(empty, torch.ones_like(ext), pad * ext + margin)
     c = torch.stack([cx, cy], dim=1) * (~empty)[:, None]
     zero = torch.zeros_like(s)
-    theta = torch.stack([torch.stack([s, zero, c[:, 0]], 1),
-                         torch.stack([zero, s, -c[:, 1]], 1)], 1)  # (B, 2, 3); image y is down
+    theta = torch.stack(
+        [torch.stack([s, zero, c[:, 0]], 1), torch.stack([zero, s, -c[:, 1]], 1)], 1
+    )  # (B, 2, 3); image y is down
     grid = F.affine_grid(theta, (b, 1, *out_hw), align_corners=False)
-    crops = F.grid_sample(images, grid, mode="bilinear", padding_mode="zeros",
-                          align_corners=False)
+    crops = F.grid_sample(images, grid, mode="bilinear", padding_mode="zeros", align_corners=False)
     return crops, c, s
 
 

@@ -52,8 +52,14 @@ class PlacementDataset:
     def save(self, path) -> Path:
         p = Path(path)
         p.parent.mkdir(parents=True, exist_ok=True)
-        np.savez_compressed(p, images=self.images, actions=self.actions, margins=self.margins,
-                            shape_ids=self.shape_ids, meta=np.array(repr(self.meta)))
+        np.savez_compressed(
+            p,
+            images=self.images,
+            actions=self.actions,
+            margins=self.margins,
+            shape_ids=self.shape_ids,
+            meta=np.array(repr(self.meta)),
+        )
         return p
 
     @classmethod
@@ -61,8 +67,13 @@ class PlacementDataset:
         import ast
 
         with np.load(path) as z:
-            return cls(z["images"], z["actions"], z["margins"], z["shape_ids"],
-                       ast.literal_eval(str(z["meta"])))
+            return cls(
+                z["images"],
+                z["actions"],
+                z["margins"],
+                z["shape_ids"],
+                ast.literal_eval(str(z["meta"])),
+            )
 
 
 def label_shape(polygon_local: np.ndarray, options: PlannerOptions, n_points: int = 64):
@@ -77,9 +88,15 @@ def label_shape(polygon_local: np.ndarray, options: PlannerOptions, n_points: in
     return plan.fingers, float(plan.evaluation.margin)
 
 
-def make_dataset(*, n_shapes: int = 1000, poses_per_shape: int = 8, seed: int = 0,
-                 clearance_m: float = 0.001, env_kwargs: dict | None = None,
-                 progress: bool = True) -> PlacementDataset:
+def make_dataset(
+    *,
+    n_shapes: int = 1000,
+    poses_per_shape: int = 8,
+    seed: int = 0,
+    clearance_m: float = 0.001,
+    env_kwargs: dict | None = None,
+    progress: bool = True,
+) -> PlacementDataset:
     """Render and label ``n_shapes`` fresh train shapes at ``poses_per_shape`` poses each."""
     import gymnasium as gym
 
@@ -94,8 +111,9 @@ def make_dataset(*, n_shapes: int = 1000, poses_per_shape: int = 8, seed: int = 
         raise ValueError("the supervised dataset is made from the train set only")
     env = gym.make(cage_env.ENV_ID, **kw)
     radius = env.unwrapped.finger_radius_m
-    opts = PlannerOptions(objective="paper", clearance_m=clearance_m, finger_radius_m=radius,
-                          max_points=None)
+    opts = PlannerOptions(
+        objective="paper", clearance_m=clearance_m, finger_radius_m=radius, max_points=None
+    )
     rng = np.random.default_rng([seed, 7])
     sampler = ObjectSampler("train", None)
     images, actions, margins, ids = [], [], [], []
@@ -120,14 +138,28 @@ def make_dataset(*, n_shapes: int = 1000, poses_per_shape: int = 8, seed: int = 
             margins.append(margin)
             ids.append(k)
         if progress and (k + 1) % 200 == 0:
-            print(f"  {k + 1}/{n_shapes} shapes, {len(actions)} samples, "
-                  f"{time.perf_counter() - t0:.0f} s", flush=True)
+            print(
+                f"  {k + 1}/{n_shapes} shapes, {len(actions)} samples, "
+                f"{time.perf_counter() - t0:.0f} s",
+                flush=True,
+            )
     env.close()
-    meta = dict(n_shapes=n_shapes, n_labelled=n_labelled, poses_per_shape=poses_per_shape,
-                seed=seed, clearance_m=clearance_m, env_kwargs=kw,
-                seconds=round(time.perf_counter() - t0, 1))
-    return PlacementDataset(np.stack(images), np.stack(actions).astype(np.float32),
-                            np.asarray(margins, np.float32), np.asarray(ids, np.int32), meta)
+    meta = dict(
+        n_shapes=n_shapes,
+        n_labelled=n_labelled,
+        poses_per_shape=poses_per_shape,
+        seed=seed,
+        clearance_m=clearance_m,
+        env_kwargs=kw,
+        seconds=round(time.perf_counter() - t0, 1),
+    )
+    return PlacementDataset(
+        np.stack(images),
+        np.stack(actions).astype(np.float32),
+        np.asarray(margins, np.float32),
+        np.asarray(ids, np.int32),
+        meta,
+    )
 
 
 def main(argv: list[str] | None = None) -> PlacementDataset:
@@ -138,11 +170,13 @@ def main(argv: list[str] | None = None) -> PlacementDataset:
     ap.add_argument("--clearance-m", type=float, default=0.001)
     ap.add_argument("--out", default="data/sup_train.npz")
     a = ap.parse_args(argv)
-    ds = make_dataset(n_shapes=a.shapes, poses_per_shape=a.poses, seed=a.seed,
-                      clearance_m=a.clearance_m)
+    ds = make_dataset(
+        n_shapes=a.shapes, poses_per_shape=a.poses, seed=a.seed, clearance_m=a.clearance_m
+    )
     path = ds.save(a.out)
-    print(f"{len(ds)} samples from {ds.meta['n_labelled']} shapes in {ds.meta['seconds']} s "
-          f"-> {path}")
+    print(
+        f"{len(ds)} samples from {ds.meta['n_labelled']} shapes in {ds.meta['seconds']} s -> {path}"
+    )
     return ds
 
 

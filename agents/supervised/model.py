@@ -47,17 +47,28 @@ class PlacementNet(nn.Module):
     whole image -> action mapping.
     """
 
-    def __init__(self, width: int = 24, features_dim: int = 256,
-                 image_hw: tuple[int, int] = (64, 64), head: str = "fc",
-                 hypotheses: int = 1, crop: bool = False) -> None:
+    def __init__(
+        self,
+        width: int = 24,
+        features_dim: int = 256,
+        image_hw: tuple[int, int] = (64, 64),
+        head: str = "fc",
+        hypotheses: int = 1,
+        crop: bool = False,
+    ) -> None:
         super().__init__()
         if head not in ("fc", "heatmap"):
             raise ValueError(f"head must be 'fc' or 'heatmap', got {head!r}")
         if int(hypotheses) < 1 or (head == "heatmap" and hypotheses != 1):
             raise ValueError("hypotheses must be >= 1 (and 1 with the heatmap head)")
-        self.config = dict(width=int(width), features_dim=int(features_dim),
-                           image_hw=tuple(int(x) for x in image_hw), head=head,
-                           hypotheses=int(hypotheses), crop=bool(crop))
+        self.config = dict(
+            width=int(width),
+            features_dim=int(features_dim),
+            image_hw=tuple(int(x) for x in image_hw),
+            head=head,
+            hypotheses=int(hypotheses),
+            crop=bool(crop),
+        )
         k = int(hypotheses)
         if head == "fc":
             self.trunk = ConvTrunk(1, features_dim, width, image_hw, first_stride=2)
@@ -71,8 +82,8 @@ class PlacementNet(nn.Module):
             return self.heat(x)[:, None], None
         k = self.config["hypotheses"]
         out = self.head(self.trunk(x))
-        fingers = torch.tanh(out[:, :6 * k]).view(-1, k, 3, 2)
-        return fingers, (out[:, 6 * k:] if k > 1 else None)
+        fingers = torch.tanh(out[:, : 6 * k]).view(-1, k, 3, 2)
+        return fingers, (out[:, 6 * k :] if k > 1 else None)
 
     def place(self, images: torch.Tensor, inflate: float = 0.0) -> torch.Tensor:
         """Fingers ``(B, 3, 2)`` in the action frame for whole images ``(B, 1, H, W)`` in
@@ -139,13 +150,16 @@ def set_loss(pred: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
     ``pred``, ``target``: ``(B, 3, 2)``.
     """
     if pred.shape != target.shape or pred.shape[-2:] != (3, 2):
-        raise ValueError(f"pred and target must both be (B, 3, 2), got {tuple(pred.shape)} and "
-                         f"{tuple(target.shape)}")
+        raise ValueError(
+            f"pred and target must both be (B, 3, 2), got {tuple(pred.shape)} and "
+            f"{tuple(target.shape)}"
+        )
     return _set_err(pred, target).mean()
 
 
-def multi_hypothesis_loss(fingers: torch.Tensor, logits: torch.Tensor | None,
-                          target: torch.Tensor, relax: float = 0.05) -> torch.Tensor:
+def multi_hypothesis_loss(
+    fingers: torch.Tensor, logits: torch.Tensor | None, target: torch.Tensor, relax: float = 0.05
+) -> torch.Tensor:
     """Multiple-choice learning for a multimodal label (a disc or a regular polygon has many
     equally good cages; a single regression would average them into the object).
 

@@ -41,9 +41,13 @@ def load_placement_net(path) -> PlacementNet:
     ...
     ValueError: no placement network at no/such/net.pt; train one with ...
     """
-    return load_checkpoint(path, PlacementNet, what="placement network",
-                           writer="agents.supervised.policy.save_placement_net",
-                           hint="train one with `python -m agents.supervised.train`")
+    return load_checkpoint(
+        path,
+        PlacementNet,
+        what="placement network",
+        writer="agents.supervised.policy.save_placement_net",
+        hint="train one with `python -m agents.supervised.train`",
+    )
 
 
 class SupervisedAgent(Agent):
@@ -51,16 +55,24 @@ class SupervisedAgent(Agent):
 
     name = "supervised CNN"
 
-    def __init__(self, net: PlacementNet | str | Path, *, device: str = "cpu",
-                 num_threads: int | None = 1, inflate: float | None = None) -> None:
+    def __init__(
+        self,
+        net: PlacementNet | str | Path,
+        *,
+        device: str = "cpu",
+        num_threads: int | None = 1,
+        inflate: float | None = None,
+    ) -> None:
         super().__init__()
         if num_threads is not None:
             torch.set_num_threads(int(num_threads))
         if isinstance(net, (str, Path)):
             net = load_placement_net(net)
         elif not isinstance(net, PlacementNet):
-            raise ValueError("net must be a PlacementNet or the path of a saved one (.pt), got "
-                             f"{type(net).__name__}")
+            raise ValueError(
+                "net must be a PlacementNet or the path of a saved one (.pt), got "
+                f"{type(net).__name__}"
+            )
         self.net = net.eval()
         self.device = torch.device(device)
         # inflate: see PlacementNet.place; None takes the value stored with the saved net
@@ -76,8 +88,10 @@ class SupervisedAgent(Agent):
     def act(self, observation, info: dict) -> np.ndarray:
         obs = np.asarray(observation)
         if obs.dtype != np.uint8:
-            raise ValueError("SupervisedAgent needs the env's uint8 observation (obs_mode="
-                             f"'uint8'), got dtype {obs.dtype}")
+            raise ValueError(
+                "SupervisedAgent needs the env's uint8 observation (obs_mode="
+                f"'uint8'), got dtype {obs.dtype}"
+            )
         if obs.ndim == 3:
             obs = obs[..., 0]
         x = torch.from_numpy(np.ascontiguousarray(obs)).to(self.device, torch.float32)

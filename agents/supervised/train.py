@@ -49,11 +49,23 @@ def _device(name: str) -> torch.device:
     return torch.device(name)
 
 
-def train_placement(ds: PlacementDataset, *, epochs: int = 30, batch_size: int = 128,
-                    lr: float = 2e-3, width: int = 24, features_dim: int = 256,
-                    val_fraction: float = 0.1, seed: int = 0, device: str = "cpu",
-                    head: str = "fc", hypotheses: int = 1, crop: bool = False,
-                    max_seconds: float | None = None, progress: bool = True) -> TrainResult:
+def train_placement(
+    ds: PlacementDataset,
+    *,
+    epochs: int = 30,
+    batch_size: int = 128,
+    lr: float = 2e-3,
+    width: int = 24,
+    features_dim: int = 256,
+    val_fraction: float = 0.1,
+    seed: int = 0,
+    device: str = "cpu",
+    head: str = "fc",
+    hypotheses: int = 1,
+    crop: bool = False,
+    max_seconds: float | None = None,
+    progress: bool = True,
+) -> TrainResult:
     """Fit a net on ``ds``; stops early after ``max_seconds`` of training (wall clock)."""
     if len(ds) < 2:
         raise ValueError(f"the dataset needs at least 2 samples, got {len(ds)}")
@@ -63,8 +75,11 @@ def train_placement(ds: PlacementDataset, *, epochs: int = 30, batch_size: int =
     rng = np.random.default_rng(seed)
     dev = _device(device)
     shapes = np.unique(ds.shape_ids)
-    val_shapes = rng.choice(shapes, size=max(1, int(round(val_fraction * len(shapes)))),
-                            replace=False) if len(shapes) > 1 else shapes[:0]
+    val_shapes = (
+        rng.choice(shapes, size=max(1, int(round(val_fraction * len(shapes)))), replace=False)
+        if len(shapes) > 1
+        else shapes[:0]
+    )
     is_val = np.isin(ds.shape_ids, val_shapes)
     if is_val.all() or not is_val.any():
         is_val = np.arange(len(ds)) % 10 == 0
@@ -75,18 +90,22 @@ def train_placement(ds: PlacementDataset, *, epochs: int = 30, batch_size: int =
 
         parts = []
         for b in range(0, len(images), 2048):
-            cr, c, s = canonical_crop(images[b:b + 2048].float() / 255.0)
-            parts.append(((cr * 255.0).round().clamp(0, 255).to(torch.uint8),
-                          to_crop(labels[b:b + 2048], c, s)))
+            cr, c, s = canonical_crop(images[b : b + 2048].float() / 255.0)
+            parts.append(
+                (
+                    (cr * 255.0).round().clamp(0, 255).to(torch.uint8),
+                    to_crop(labels[b : b + 2048], c, s),
+                )
+            )
         images = torch.cat([p[0] for p in parts])
         labels = torch.cat([p[1] for p in parts]).clamp(-1.0, 1.0)
     tr, va = np.flatnonzero(~is_val), np.flatnonzero(is_val)
-    net = PlacementNet(width, features_dim, ds.images.shape[1:], head=head,
-                       hypotheses=hypotheses, crop=crop).to(dev)
+    net = PlacementNet(
+        width, features_dim, ds.images.shape[1:], head=head, hypotheses=hypotheses, crop=crop
+    ).to(dev)
     opt = torch.optim.Adam(net.parameters(), lr=lr)
     steps = epochs * max(1, int(np.ceil(len(tr) / batch_size)))
-    sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=lr, total_steps=steps,
-                                                pct_start=0.1)
+    sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=lr, total_steps=steps, pct_start=0.1)
     t0 = time.perf_counter()
     train_loss = val_loss = float("nan")
     done = 0
@@ -95,7 +114,7 @@ def train_placement(ds: PlacementDataset, *, epochs: int = 30, batch_size: int =
         order = rng.permutation(tr)
         losses = []
         for b in range(0, len(order), batch_size):
-            idx = torch.from_numpy(order[b:b + batch_size])
+            idx = torch.from_numpy(order[b : b + batch_size])
             x = images[idx].to(dev, torch.float32) / 255.0
             y = labels[idx].to(dev)
             x, y = dihedral(x, y, int(rng.integers(8)))
@@ -112,9 +131,12 @@ def train_placement(ds: PlacementDataset, *, epochs: int = 30, batch_size: int =
         elapsed = time.perf_counter() - t0
         if progress:
             rmse = np.sqrt(val_loss / 3)  # per finger, action (or crop) units
-            print(f"epoch {done:3d}  train {train_loss:.5f}  val {val_loss:.5f} "
-                  f"(rmse {rmse:.4f} {'crop' if crop else 'action'} units per finger)  "
-                  f"{elapsed:.0f} s", flush=True)
+            print(
+                f"epoch {done:3d}  train {train_loss:.5f}  val {val_loss:.5f} "
+                f"(rmse {rmse:.4f} {'crop' if crop else 'action'} units per finger)  "
+                f"{elapsed:.0f} s",
+                flush=True,
+            )
         if max_seconds is not None and elapsed > max_seconds:
             break
     return TrainResult(net.cpu().eval(), train_loss, val_loss, done, time.perf_counter() - t0)
@@ -125,7 +147,7 @@ def _evaluate(net, images, labels, idx, dev) -> float:
     net.eval()
     tot, n = 0.0, 0
     for b in range(0, len(idx), 512):
-        i = torch.from_numpy(idx[b:b + 512])
+        i = torch.from_numpy(idx[b : b + 512])
         x = images[i].to(dev, torch.float32) / 255.0
         tot += float(set_loss(net(x), labels[i].to(dev))) * len(i)
         n += len(i)
@@ -140,29 +162,56 @@ def main(argv: list[str] | None = None) -> TrainResult:
     ap.add_argument("--lr", type=positive_float, default=2e-3)
     ap.add_argument("--width", type=positive_int, default=24)
     ap.add_argument("--head", choices=("fc", "heatmap"), default="fc")
-    ap.add_argument("--hypotheses", type=positive_int, default=1,
-                    help="multiple-choice outputs")
+    ap.add_argument("--hypotheses", type=positive_int, default=1, help="multiple-choice outputs")
     ap.add_argument("--crop", action="store_true", help="object-centred crops")
-    ap.add_argument("--inflate", type=float, default=0.0, help="stored with the net: the "
-                    "policy's outward push (see PlacementNet.place); choose it on train-set "
-                    "episodes")
+    ap.add_argument(
+        "--inflate",
+        type=float,
+        default=0.0,
+        help="stored with the net: the "
+        "policy's outward push (see PlacementNet.place); choose it on train-set "
+        "episodes",
+    )
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--device", default="auto")
     ap.add_argument("--max-seconds", type=positive_float, default=None)
-    ap.add_argument("--out", default="runs/supervised.pt", help="output file, from the current "
-                    "directory (the committed models/supervised.pt only when asked)")
+    ap.add_argument(
+        "--out",
+        default="runs/supervised.pt",
+        help="output file, from the current "
+        "directory (the committed models/supervised.pt only when asked)",
+    )
     a = ap.parse_args(argv)
     if _device(a.device).type == "cpu":
         torch.set_num_threads(1)
     ds = PlacementDataset.load(a.data)
-    res = train_placement(ds, epochs=a.epochs, batch_size=a.batch_size, lr=a.lr,
-                          width=a.width, seed=a.seed, device=a.device, head=a.head,
-                          hypotheses=a.hypotheses, crop=a.crop,
-                          max_seconds=a.max_seconds)
-    path = save_placement_net(res.net, a.out, dict(
-        data=a.data, n_samples=len(ds), epochs=res.epochs, inflate=a.inflate,
-        train_loss=res.train_loss, val_loss=res.val_loss, seconds=round(res.seconds, 1),
-        dataset_meta=ds.meta))
+    res = train_placement(
+        ds,
+        epochs=a.epochs,
+        batch_size=a.batch_size,
+        lr=a.lr,
+        width=a.width,
+        seed=a.seed,
+        device=a.device,
+        head=a.head,
+        hypotheses=a.hypotheses,
+        crop=a.crop,
+        max_seconds=a.max_seconds,
+    )
+    path = save_placement_net(
+        res.net,
+        a.out,
+        dict(
+            data=a.data,
+            n_samples=len(ds),
+            epochs=res.epochs,
+            inflate=a.inflate,
+            train_loss=res.train_loss,
+            val_loss=res.val_loss,
+            seconds=round(res.seconds, 1),
+            dataset_meta=ds.meta,
+        ),
+    )
     print(f"saved {path} after {res.epochs} epochs, {res.seconds:.0f} s, val {res.val_loss:.5f}")
     return res
 

@@ -36,10 +36,48 @@ from cage_env.defaults import DEFAULT_FINGER_RADIUS_M
 from .base import FALLBACK_ACTION, Agent, Decision
 from .frames import DEFAULT_HEIGHT_RANGE_M, camera_from_info, observation_depth, world_to_action
 
-__all__ = ["OracleAgent", "PrivilegedOracleAgent", "PlannerOptions", "OBJECTIVES"]
+__all__ = [
+    "DEPTH_CLEARANCE_M",
+    "DEPTH_DEFAULTS",
+    "DEPTH_PAPER",
+    "DEPTH_PAPER_CLEARANCE_M",
+    "DEPTH_SIGMA_M",
+    "MAX_POINTS",
+    "MIN_CLEARANCE_M",
+    "OBJECTIVES",
+    "PRIVILEGED_DEFAULTS",
+    "PRIVILEGED_PAPER",
+    "SIGMA_M",
+    "OracleAgent",
+    "PlannerOptions",
+    "PrivilegedOracleAgent",
+]
 
 OBJECTIVES = ("robust", "paper")
-FALLBACK_CLEARANCE_M = 1e-4  # (metres) least clearance of the robust objective's fallback
+
+# The oracles' default settings, each defined once here; :class:`PlannerOptions` and the
+# defaults dicts below (:data:`DEPTH_DEFAULTS`, :data:`DEPTH_PAPER`, :data:`PRIVILEGED_DEFAULTS`,
+# :data:`PRIVILEGED_PAPER`) refer to them by name.
+#: (metres) The least finger clearance of every plan, :class:`PlannerOptions`' default: the
+#: float32 action and the hull of a resampled boundary cloud put contact fingers up to tens of
+#: micrometres inside the true object, so a plan keeps its fingers 0.1 mm out. The privileged
+#: oracles plan with it, and the robust objective's fallback never goes below it.
+MIN_CLEARANCE_M = 1e-4
+#: (metres) The depth oracle's robust clearance: 1 mm, with :data:`DEPTH_SIGMA_M`, for the
+#: perceived outline's error at the default 64 x 64 observation (``results/perception_error.md``).
+DEPTH_CLEARANCE_M = 1e-3
+#: (metres) The paper's pipeline from depth: each contact finger moved 3 mm out, about the
+#: perceived outline's inward error (5th percentile -3.6 mm at 64 x 64).
+DEPTH_PAPER_CLEARANCE_M = 3e-3
+#: (metres) The robust objective's finger error per axis, :class:`PlannerOptions`' default and
+#: the privileged oracle's (the same 1 mm as the env's default ``robust_sigma_m``).
+SIGMA_M = 1e-3
+#: (metres) The depth oracle's robust finger error per axis: the perceived outline's standard
+#: deviation at 64 x 64 (about 1.9 mm).
+DEPTH_SIGMA_M = 2e-3
+#: The candidate points a plan keeps from a boundary cloud, :class:`PlannerOptions`' default and
+#: the depth oracles' (the privileged oracles keep the whole cloud: None).
+MAX_POINTS = 64
 
 
 @dataclass(frozen=True)
@@ -50,7 +88,7 @@ class PlannerOptions:
     that best survives finger errors of ``sigma_m`` per axis (``plan_cage(...,
     objective="robust")``), every finger at least ``clearance_m`` from the object; if that
     finds no complete cage, fall back to the paper's criteria below (with at least
-    :data:`FALLBACK_CLEARANCE_M`).
+    :data:`MIN_CLEARANCE_M`).
 
     ``objective="paper"``: the paper's criteria (contact triplets, Exp. (5), then Exp. (8)),
     each chosen finger then moved ``clearance_m`` outward. ``require_complete``: True or
@@ -68,18 +106,18 @@ class PlannerOptions:
     >>> plan = PlannerOptions().plan(tri)
     >>> plan.complete, plan.robustness > 0.9
     (True, True)
-    >>> PlannerOptions(objective="paper", clearance_m=1e-4).plan(tri).complete
+    >>> PlannerOptions(objective="paper", clearance_m=MIN_CLEARANCE_M).plan(tri).complete
     True
     """
 
     objective: str = "robust"
-    sigma_m: float = 0.001
-    clearance_m: float = 0.0
+    sigma_m: float = SIGMA_M  # (metres)
+    clearance_m: float = MIN_CLEARANCE_M  # (metres)
     method: str = "lemma1"
     region: float = 1.0
     balance: str = "max_min"
     require_complete: bool | str = "fallback"
-    max_points: int | None = 64
+    max_points: int | None = MAX_POINTS
     fallback_points: int = 32
     finger_radius_m: float = DEFAULT_FINGER_RADIUS_M
     seed: int = 0
@@ -123,7 +161,7 @@ class PlannerOptions:
                 return plan
             # No complete cage found: the paper's criteria, never at contact (the float32
             # action and the cloud's hull put contact fingers micrometres inside the object).
-            paper = replace(self, clearance_m=max(self.clearance_m, FALLBACK_CLEARANCE_M))
+            paper = replace(self, clearance_m=max(self.clearance_m, MIN_CLEARANCE_M))
             fallback = paper._paper(boundary)
             return fallback if fallback.fingers is not None else plan
         return self._paper(boundary)
@@ -189,15 +227,17 @@ def _with_env_radius(opts: PlannerOptions, info: dict) -> PlannerOptions:
 
 #: The depth oracle's defaults: robust planning for the perceived outline's error (see
 #: :class:`OracleAgent`).
-DEPTH_DEFAULTS = dict(objective="robust", sigma_m=0.002, clearance_m=0.001, max_points=64)
+DEPTH_DEFAULTS = dict(
+    objective="robust", sigma_m=DEPTH_SIGMA_M, clearance_m=DEPTH_CLEARANCE_M, max_points=MAX_POINTS
+)
 #: The paper's pipeline from depth, as it was: contact triplets, each finger 3 mm out.
-DEPTH_PAPER = dict(objective="paper", clearance_m=0.003, max_points=64)
+DEPTH_PAPER = dict(objective="paper", clearance_m=DEPTH_PAPER_CLEARANCE_M, max_points=MAX_POINTS)
 #: The privileged oracle's defaults: robust planning at 1 mm on the true outline.
 PRIVILEGED_DEFAULTS = dict(
-    objective="robust", sigma_m=0.001, clearance_m=FALLBACK_CLEARANCE_M, max_points=None
+    objective="robust", sigma_m=SIGMA_M, clearance_m=MIN_CLEARANCE_M, max_points=None
 )
 #: The paper's planner on the true outline (0.1 mm clearance against float32 rounding).
-PRIVILEGED_PAPER = dict(objective="paper", clearance_m=1e-4, max_points=None)
+PRIVILEGED_PAPER = dict(objective="paper", clearance_m=MIN_CLEARANCE_M, max_points=None)
 
 
 class OracleAgent(Agent):

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import cage_env
-from agents import OracleAgent, PlannerOptions, PrivilegedOracleAgent
+from agents import OracleAgent, PlannerOptions, PrivilegedOracleAgent, oracle
 from analytic import ConvexShape, robust_success_batch
 from cage_env import catalogue
 
@@ -143,6 +143,55 @@ def test_planner_options_are_frozen_and_validated():
         OracleAgent(sigmaa_m=0.001)
     with pytest.raises(ValueError, match="not both"):
         OracleAgent(options=PlannerOptions(), sigma_m=0.002)
+
+
+# The resolved options of each default oracle, as results/compare.md records them: the
+# committed comparison depends on them, so a change of a default must show up here.
+_RESOLVED = dict(
+    method="lemma1",
+    region=1.0,
+    balance="max_min",
+    require_complete="fallback",
+    fallback_points=32,
+    finger_radius_m=0.005,
+    seed=0,
+)
+
+
+@pytest.mark.parametrize(
+    "make, expected",
+    [
+        (
+            lambda: PrivilegedOracleAgent(),
+            dict(objective="robust", sigma_m=0.001, clearance_m=0.0001, max_points=None),
+        ),
+        (
+            lambda: PrivilegedOracleAgent(**oracle.PRIVILEGED_PAPER),
+            dict(objective="paper", sigma_m=0.001, clearance_m=0.0001, max_points=None),
+        ),
+        (
+            lambda: OracleAgent(),
+            dict(objective="robust", sigma_m=0.002, clearance_m=0.001, max_points=64),
+        ),
+        (
+            lambda: OracleAgent(**oracle.DEPTH_PAPER),
+            dict(objective="paper", sigma_m=0.002, clearance_m=0.003, max_points=64),
+        ),
+    ],
+)
+def test_default_oracles_resolve_to_the_pinned_options(make, expected):
+    assert make().options.as_dict() == {**_RESOLVED, **expected}
+
+
+def test_each_default_clearance_is_one_named_constant():
+    assert PlannerOptions().clearance_m == oracle.MIN_CLEARANCE_M
+    assert PlannerOptions().sigma_m == oracle.SIGMA_M
+    assert PlannerOptions().max_points == oracle.MAX_POINTS
+    assert PrivilegedOracleAgent().options.clearance_m == oracle.MIN_CLEARANCE_M
+    assert OracleAgent().options.clearance_m == oracle.DEPTH_CLEARANCE_M
+    assert OracleAgent(**oracle.DEPTH_PAPER).options.clearance_m == oracle.DEPTH_PAPER_CLEARANCE_M
+    # the least clearance is the least: no default plans closer
+    assert oracle.MIN_CLEARANCE_M <= oracle.DEPTH_CLEARANCE_M <= oracle.DEPTH_PAPER_CLEARANCE_M
 
 
 def test_oracles_take_the_finger_radius_from_info():

@@ -1,4 +1,5 @@
-"""Argument types for the command-line scripts: bad numbers become argparse errors (exit code 2).
+"""Command-line helpers: argument types that turn bad numbers into argparse errors (exit code
+2), and a dataclass as the CLI (CleanRL's style), so each setting and its default exist once.
 
 >>> positive_int("3")
 3
@@ -8,14 +9,37 @@ Traceback (most recent call last):
 argparse.ArgumentTypeError: must be a positive integer (>= 1), got '0'
 >>> positive_float("1e-3")
 0.001
+
+A frozen dataclass whose fields are made with :func:`cli_field` is its own parser:
+
+>>> from dataclasses import dataclass
+>>> @dataclass(frozen=True)
+... class Run:
+...     steps: int = cli_field(100, type=positive_int, help="env steps")
+...     name: str | None = cli_field(None, flag="--out", help="output folder")
+...     verbose: bool = cli_field(True, help="print progress")
+>>> parser = dataclass_parser(Run)
+>>> dataclass_from_args(Run, parser.parse_args([]))
+Run(steps=100, name=None, verbose=True)
+>>> dataclass_from_args(Run, parser.parse_args(["--steps", "5", "--out", "x", "--no-verbose"]))
+Run(steps=5, name='x', verbose=False)
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
+import types
+import typing
 
-__all__ = ["positive_float", "positive_int"]
+__all__ = [
+    "cli_field",
+    "dataclass_from_args",
+    "dataclass_parser",
+    "positive_float",
+    "positive_int",
+]
 
 
 def positive_int(text: str) -> int:
@@ -40,3 +64,128 @@ def positive_float(text: str) -> float:
     if not (math.isfinite(value) and value > 0):
         raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text!r}")
     return value
+
+
+#: The :func:`cli_field` options kept in a field's ``metadata`` (what argparse is told).
+_CLI_KEYS = ("help", "flag", "type", "choices", "nargs", "metavar", "from_cli", "default_help")
+
+
+def cli_field(
+    default=dataclasses.MISSING,
+    *,
+    help: str,
+    default_factory=dataclasses.MISSING,
+    flag: str | None = None,
+    type=None,
+    choices=None,
+    nargs=None,
+    metavar: str | None = None,
+    from_cli=None,
+    default_help: str | None = None,
+):
+    """A dataclass field that is also a command-line option (read by :func:`dataclass_parser`).
+
+    Parameters
+    ----------
+    default, default_factory
+        The field's default, as in :func:`dataclasses.field`; it is the option's default too
+        (a string default goes through ``type``, as argparse does).
+    help : str
+        What the option means (and its units); the default is appended to it.
+    flag : str or None
+        The option's name; None: ``--`` and the field's name with ``-`` for ``_``. A bool field
+        with default True is switched off by ``--no-<name>``; one with default False on by
+        ``--<name>``.
+    type, choices, nargs, metavar
+        As in :meth:`argparse.ArgumentParser.add_argument`; ``type`` None: the annotation's
+        type (``int``, ``float``, ``str``; ``X | None`` reads as ``X``).
+    from_cli : callable or None
+        Applied to the parsed value before it becomes the field (``dict`` for ``key:value``
+        pairs parsed into tuples).
+    default_help : str or None
+        How the help text shows the default; None: ``repr`` of it.
+    """
+    meta = dict(
+        help=help,
+        flag=flag,
+        type=type,
+        choices=choices,
+        nargs=nargs,
+        metavar=metavar,
+        from_cli=from_cli,
+        default_help=default_help,
+    )
+    return dataclasses.field(default=default, default_factory=default_factory, metadata=meta)
+
+
+def _field_default(f: dataclasses.Field):
+    if f.default is not dataclasses.MISSING:
+        return f.default
+    if f.default_factory is not dataclasses.MISSING:
+        return f.default_factory()
+    raise ValueError(f"field {f.name!r} has no default; a CLI field needs one")
+
+
+def _scalar_type(hint):
+    """``int`` of ``int``, ``int | None`` or ``Optional[int]``; None where it is not a scalar."""
+    if typing.get_origin(hint) in (typing.Union, types.UnionType):
+        args = [a for a in typing.get_args(hint) if a is not type(None)]
+        hint = args[0] if len(args) == 1 else None
+    return hint if hint in (int, float, str) else None
+
+
+def _cli_fields(cls) -> list[dataclasses.Field]:
+    if not dataclasses.is_dataclass(cls):
+        raise ValueError(f"expected a dataclass, got {cls!r}")
+    return [f for f in dataclasses.fields(cls) if "help" in f.metadata]
+
+
+def dataclass_parser(cls, *, description: str | None = None) -> argparse.ArgumentParser:
+    """An ``argparse`` parser with one option for each :func:`cli_field` of dataclass ``cls``:
+    the field's name (or ``flag``), type, choices and default, so none is written twice.
+
+    The parsed namespace has the fields' names; :func:`dataclass_from_args` makes the
+    instance. Bad values (a ``type=`` refusing them, a value not in ``choices``) are argparse
+    errors: a usage message and exit code 2.
+    """
+    hints = typing.get_type_hints(cls)
+    ap = argparse.ArgumentParser(description=description)
+    for f in _cli_fields(cls):
+        meta = {k: f.metadata.get(k) for k in _CLI_KEYS}
+        default = _field_default(f)
+        shown = meta["default_help"] or repr(default)
+        help_text = f"{meta['help']} (default: {shown})".replace("%", "%%")
+        name = f.name.replace("_", "-")
+        if hints.get(f.name) is bool:
+            if meta["flag"] is None and default:
+                flag, action, does = f"--no-{name}", "store_false", "off"
+            else:
+                flag, action, does = meta["flag"] or f"--{name}", "store_true", "on"
+            text = (
+                f"{meta['help']}; this flag turns it {does} (default: {'on' if default else 'off'})"
+            )
+            ap.add_argument(flag, dest=f.name, action=action, default=default, help=text)
+            continue
+        kind = meta["type"] or _scalar_type(hints.get(f.name))
+        if kind is None:
+            raise ValueError(f"field {f.name!r} needs a type= for the command line")
+        kw = {k: meta[k] for k in ("choices", "nargs", "metavar") if meta[k] is not None}
+        ap.add_argument(
+            meta["flag"] or f"--{name}",
+            dest=f.name,
+            type=kind,
+            default=default,
+            help=help_text,
+            **kw,
+        )
+    return ap
+
+
+def dataclass_from_args(cls, namespace: argparse.Namespace):
+    """The instance of dataclass ``cls`` from a namespace of :func:`dataclass_parser`."""
+    values = {}
+    for f in _cli_fields(cls):
+        value = getattr(namespace, f.name)
+        convert = f.metadata.get("from_cli")
+        values[f.name] = convert(value) if convert is not None else value
+    return cls(**values)

@@ -31,7 +31,7 @@ from __future__ import annotations
 import argparse
 import functools
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from importlib import resources
 from pathlib import Path
 
@@ -39,13 +39,14 @@ import yaml
 
 from cage_env.defaults import ENV_ID
 
-from .cli import positive_int
+from .cli import cli_field, dataclass_from_args, dataclass_parser, positive_int
 
 __all__ = [
     "ALGOS",
     "DEFAULT_OUT_DIR",
     "TrainConfig",
     "TrainResult",
+    "VEC_ENVS",
     "hyperparams_file",
     "load_hyperparams",
     "main",
@@ -54,6 +55,8 @@ __all__ = [
 ]
 
 ALGOS = ("ppo", "sac")
+#: How the envs run: "auto" (SubprocVecEnv when n_envs > 1, else DummyVecEnv), or either one.
+VEC_ENVS = ("auto", "subproc", "dummy")
 #: Default output folder; ``{algo}`` is replaced by the algorithm, and a relative folder is
 #: taken from the current working directory.
 DEFAULT_OUT_DIR = "runs/{algo}"
@@ -69,41 +72,113 @@ _NOT_ALGO_KWARGS = (
 )
 
 
+def _env_kwarg(text: str) -> tuple[str, object]:
+    """One ``--env-kwargs`` entry, ``"key:value"`` or ``"key=value"``, as ``(key, value)``; the
+    value is read as yaml (numbers, booleans, lists).
+
+    >>> _env_kwarg("finger_radius_m:0.004"), _env_kwarg("object_set=train")
+    (('finger_radius_m', 0.004), ('object_set', 'train'))
+    """
+    sep = ":" if ":" in text else "="
+    if sep not in text:
+        raise argparse.ArgumentTypeError(f"--env-kwargs entries must be key:value, got {text!r}")
+    k, v = text.split(sep, 1)
+    try:
+        return k.strip(), yaml.safe_load(v)
+    except yaml.YAMLError as exc:
+        raise argparse.ArgumentTypeError(
+            f"--env-kwargs value of {k.strip()!r} is not yaml: {v!r} ({exc})"
+        ) from None
+
+
 @dataclass(frozen=True)
 class TrainConfig:
-    """One training run.
+    """One training run; also the command line of ``python -m agents.train`` (each field is an
+    option, its default the option's default: :func:`agents.cli.dataclass_parser`).
 
-    ``out_dir``: where the model, its ``config.yml`` and the logs go, made absolute from the
-    current working directory; ``{algo}`` in it is replaced by ``algo`` (default
+    ``out_dir`` (``--out``): where the model, its ``config.yml`` and the logs go, made absolute
+    from the current working directory; ``{algo}`` in it is replaced by ``algo`` (default
     ``runs/<algo>``, never the committed ``models/`` unless asked); None: nothing is written
-    (tests).
+    (tests; not reachable from the command line).
+
+    >>> TrainConfig.parser().parse_args(["--n-envs", "4"]).n_envs
+    4
     """
 
-    algo: str = "ppo"
-    timesteps: int | None = None  # None: the yaml's n_timesteps
-    n_envs: int | None = None  # None: the yaml's n_envs
-    seed: int = 0
-    env_kwargs: dict = field(default_factory=dict)
-    device: str = "auto"
-    hyperparams: str | None = None  # yaml path; None: agents/hyperparams/<algo>.yml
-    out_dir: str | None = DEFAULT_OUT_DIR
-    eval_freq: int = 2000  # (env steps, summed over envs) between evaluations
-    eval_episodes: int = 50
-    progress_bar: bool = True
-    vec_env: str = "auto"  # "auto" (subproc when n_envs > 1), "subproc", "dummy"
+    algo: str = cli_field("ppo", choices=ALGOS, help="the SB3 algorithm")
+    timesteps: int | None = cli_field(
+        None,
+        type=positive_int,
+        default_help="None, the yaml's n_timesteps",
+        help="env steps to train, summed over envs",
+    )
+    n_envs: int | None = cli_field(
+        None, type=positive_int, default_help="None, the yaml's n_envs", help="parallel envs"
+    )
+    seed: int = cli_field(0, help="seed of the model and the envs (env i gets seed + i)")
+    env_kwargs: dict = cli_field(
+        default_factory=dict,
+        type=_env_kwarg,
+        nargs="*",
+        metavar="KEY:VALUE",
+        from_cli=dict,
+        default_help="none, the yaml's env_kwargs",
+        help="env arguments over the yaml's (values read as yaml)",
+    )
+    device: str = cli_field("auto", help="auto (CUDA when present), cpu, cuda")
+    hyperparams: str | None = cli_field(
+        None,
+        default_help="None, agents/hyperparams/<algo>.yml",
+        help="zoo-style yaml of hyperparameters",
+    )
+    out_dir: str | None = cli_field(
+        DEFAULT_OUT_DIR,
+        flag="--out",
+        metavar="OUT",
+        default_help=DEFAULT_OUT_DIR.replace("{algo}", "<algo>"),
+        help="output folder, from the current directory ({algo} is replaced)",
+    )
+    eval_freq: int = cli_field(
+        2000, type=positive_int, help="env steps (summed over envs) between evaluations"
+    )
+    eval_episodes: int = cli_field(50, type=positive_int, help="episodes per evaluation")
+    progress_bar: bool = cli_field(True, help="a progress bar while training")
+    vec_env: str = cli_field(
+        "auto", choices=VEC_ENVS, help="auto (subproc when n_envs > 1), subproc, dummy"
+    )
 
     def __post_init__(self) -> None:
         if self.algo not in ALGOS:
             raise ValueError(f"algo must be one of {ALGOS}, got {self.algo!r}")
-        if self.timesteps is not None and int(self.timesteps) < 1:
-            raise ValueError(f"timesteps must be >= 1, got {self.timesteps}")
-        if self.n_envs is not None and int(self.n_envs) < 1:
-            raise ValueError(f"n_envs must be >= 1, got {self.n_envs}")
-        if self.vec_env not in ("auto", "subproc", "dummy"):
-            raise ValueError(f"vec_env must be auto, subproc or dummy, got {self.vec_env!r}")
+        for name in ("timesteps", "n_envs"):
+            v = getattr(self, name)
+            if v is not None and int(v) < 1:
+                raise ValueError(f"{name} must be None or >= 1, got {v}")
+        for name in ("eval_freq", "eval_episodes"):
+            if int(getattr(self, name)) < 1:
+                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
+        if self.vec_env not in VEC_ENVS:
+            raise ValueError(f"vec_env must be one of {VEC_ENVS}, got {self.vec_env!r}")
         if self.out_dir is not None:
             out = Path(str(self.out_dir).replace("{algo}", self.algo)).expanduser()
             object.__setattr__(self, "out_dir", str(out.absolute()))
+
+    @classmethod
+    def parser(cls) -> argparse.ArgumentParser:
+        """The command line: one option per field (:func:`agents.cli.dataclass_parser`)."""
+        return dataclass_parser(cls, description=__doc__.split("\n")[0])
+
+    @classmethod
+    def from_argv(cls, argv: list[str] | None = None) -> TrainConfig:
+        """The config of a command line (``sys.argv[1:]`` when None); bad values are argparse
+        errors (exit code 2).
+
+        >>> TrainConfig.from_argv([]) == TrainConfig()
+        True
+        >>> TrainConfig.from_argv(["--algo", "sac", "--env-kwargs", "object_set:test"]).env_kwargs
+        {'object_set': 'test'}
+        """
+        return dataclass_from_args(cls, cls.parser().parse_args(argv))
 
 
 @dataclass(frozen=True)
@@ -294,55 +369,15 @@ def train(cfg: TrainConfig) -> TrainResult:
 
 def _parse_env_kwargs(items: list[str]) -> dict:
     """``["object_set:train", "finger_radius_m:0.005"]`` (or ``key=value``) -> dict; values
-    are read as yaml (numbers, booleans, lists)."""
-    out = {}
-    for item in items or []:
-        sep = ":" if ":" in item else "="
-        if sep not in item:
-            raise ValueError(f"--env-kwargs entries must be key:value, got {item!r}")
-        k, v = item.split(sep, 1)
-        out[k.strip()] = yaml.safe_load(v)
-    return out
+    are read as yaml (numbers, booleans, lists); ValueError for an entry that is not one."""
+    try:
+        return dict(_env_kwarg(item) for item in items or [])
+    except argparse.ArgumentTypeError as exc:
+        raise ValueError(str(exc)) from None
 
 
 def main(argv: list[str] | None = None) -> TrainResult:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--algo", choices=ALGOS, default="ppo")
-    ap.add_argument("--timesteps", type=positive_int, default=None)
-    ap.add_argument("--n-envs", type=positive_int, default=None)
-    ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY:VALUE")
-    ap.add_argument("--device", default="auto", help="auto (CUDA when present), cpu, cuda")
-    ap.add_argument(
-        "--hyperparams",
-        default=None,
-        help="zoo-style yaml (default: agents/hyperparams/<algo>.yml)",
-    )
-    ap.add_argument(
-        "--out",
-        default=None,
-        help="output folder, from the current directory "
-        f"(default {DEFAULT_OUT_DIR.replace('{algo}', '<algo>')})",
-    )
-    ap.add_argument("--eval-freq", type=positive_int, default=2000)
-    ap.add_argument("--eval-episodes", type=positive_int, default=50)
-    ap.add_argument("--vec-env", choices=("auto", "subproc", "dummy"), default="auto")
-    ap.add_argument("--no-progress-bar", action="store_true")
-    a = ap.parse_args(argv)
-    cfg = TrainConfig(
-        algo=a.algo,
-        timesteps=a.timesteps,
-        n_envs=a.n_envs,
-        seed=a.seed,
-        env_kwargs=_parse_env_kwargs(a.env_kwargs),
-        device=a.device,
-        hyperparams=a.hyperparams,
-        out_dir=a.out or DEFAULT_OUT_DIR,
-        eval_freq=a.eval_freq,
-        eval_episodes=a.eval_episodes,
-        progress_bar=not a.no_progress_bar,
-        vec_env=a.vec_env,
-    )
+    cfg = TrainConfig.from_argv(argv)
     res = train(cfg)
     print(f"trained {cfg.algo} for {res.seconds:.1f} s; saved {res.model_path}")
     return res

@@ -25,9 +25,29 @@ import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
 from ._kernels import KernelTables
-from .geometry import as_points, polygon_centroid, signed_area
+from .geometry import as_points, diameter, polygon_centroid, signed_area
 
-__all__ = ["ConvexShape", "ARC_SEGMENTS_PER_TURN", "check_shape"]
+__all__ = [
+    "ConvexShape",
+    "ARC_SEGMENTS_PER_TURN",
+    "MAX_DIAMETER_M",
+    "MIN_DIAMETER_M",
+    "check_shape",
+]
+
+#: (metres) The object sizes (diameter of the hull) :class:`ConvexShape` accepts. The
+#: evaluator's tolerances are absolute lengths (``CONTACT_TOL = FIT_TOL = 1e-9 m``, docs/design.md
+#: section 10) and doubles carry about 16 digits, so a verdict is unit-free only where the object
+#: is far larger than 1e-9 m and its coordinates' rounding far below it. Scaling objects and
+#: their fingers together (random convex polygons, 14400 near-contact placements, with and
+#: without disc fingers) keeps every verdict (valid, translational, complete) and Exp. (5) / scale
+#: from 1e-5 m to 500 m; verdicts flip at 1e-6 m and at 1 km. The accepted range keeps a factor
+#: of 10 below and 5 above to the first flip and covers every real object (the env's are 2 to
+#: 25 cm). ``rotation_range`` is accurate to about ``sqrt(FIT_TOL / diameter)`` rad (a hole that
+#: closes tangentially closes within FIT_TOL over that angle): 3e-3 rad at 0.1 mm, 2e-4 rad at
+#: 3 cm.
+MIN_DIAMETER_M = 1e-4
+MAX_DIAMETER_M = 1e2
 
 #: Disc fingers dilate the object by their radius; each rounded corner of the dilated object is
 #: approximated by chords inscribed in its arc, at most ``2 pi / ARC_SEGMENTS_PER_TURN`` radians
@@ -181,6 +201,15 @@ class ConvexShape:
         Raise ``ValueError`` unless ``vertices``, in the given order, already form a strictly
         convex polygon (no hull is taken silently).
 
+    Raises
+    ------
+    ValueError
+        For points that are not a convex shape (coincident, collinear, zero area, or not
+        strictly convex with ``strict``), a negative or non-finite ``finger_radius``, and an
+        object whose diameter is outside ``[MIN_DIAMETER_M, MAX_DIAMETER_M]`` = [0.1 mm, 100 m]:
+        the range where a verdict does not depend on the unit (scaling object and fingers
+        together keeps it; see :data:`MIN_DIAMETER_M`).
+
     Attributes
     ----------
     vertices : (N, 2) ndarray, read-only
@@ -199,6 +228,10 @@ class ConvexShape:
     Traceback (most recent call last):
     ...
     ValueError: strict=True: the vertices do not form a strictly convex polygon in the given ...
+    >>> ConvexShape([[0, 0], [1e-6, 0], [0, 1e-6]])  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: the object's size (diameter 1.41e-06 m) is outside the supported range ...
     """
 
     __slots__ = ("vertices", "finger_radius", "centroid", "area", "diameter", "_kernel_tables")
@@ -225,6 +258,14 @@ class ConvexShape:
         if signed_area(poly) < 0:
             poly = poly[::-1]
         poly = _clean(poly, _MIN_EDGE_REL * span)
+        size = diameter(poly)
+        if not MIN_DIAMETER_M <= size <= MAX_DIAMETER_M:
+            raise ValueError(
+                f"the object's size (diameter {size:.3g} m) is outside the supported range "
+                f"[{MIN_DIAMETER_M:g}, {MAX_DIAMETER_M:g}] m: the evaluator's tolerances are "
+                "absolute (1e-9 m), so its verdicts are not reliable at that scale; give the "
+                "vertices in metres, or rescale object and fingers into the range"
+            )
         area = signed_area(poly - poly.mean(axis=0))  # about a local origin, see below
         if not area > 1e-12 * span * span:
             raise ValueError(
@@ -261,7 +302,7 @@ class ConvexShape:
             "finger_radius": r,
             "centroid": frozen(centroid),
             "area": float(area),
-            "diameter": float(np.max(np.linalg.norm(poly[:, None] - poly[None], axis=-1))),
+            "diameter": size,
             # internal: the evaluator's and the planner's kernels read these by name
             "_kernel_tables": KernelTables(
                 r=r,

@@ -89,6 +89,39 @@ def test_rigid_motion_invariance(data, angle, shift):
             assert ev2.complete == ev.complete
 
 
+#: Uniform scales that keep the strategy's shapes (2 to 35 cm across) inside the accepted sizes,
+#: ConvexShape's [MIN_DIAMETER_M, MAX_DIAMETER_M] = [0.1 mm, 100 m].
+SCALES = [5e-3, 3e-2, 0.3, 3.0, 30.0, 250.0]
+
+
+@SETTINGS
+@given(data=st.data(), scale=st.sampled_from(SCALES))
+def test_verdicts_are_invariant_under_uniform_scaling_within_the_accepted_sizes(data, scale):
+    """Object, fingers and finger radius scaled together (docs/design.md section 10): the same
+    verdicts, Exp. (5) scaled, and the rotation range within its accuracy, from 0.1 mm to 100 m."""
+    shape = data.draw(convex_shapes())
+    f = data.draw(placements(shape))
+    ev = evaluate(shape, f)
+    big = ConvexShape(shape.vertices * scale, finger_radius=shape.finger_radius * scale)
+    ev2 = evaluate(big, f * scale)
+    assert ev2.valid == ev.valid
+    assert ev2.margin / scale == pytest.approx(ev.margin, abs=1e-9)
+    # verdicts may differ only within the absolute tolerances (1e-9 m) of a decision boundary
+    if abs(ev.margin) > 1e-6 and ev.penetration < 1e-10 or not ev.valid:
+        assert ev2.translational == ev.translational
+        if ev.translational and all(
+            abs(a - b) > 1e-4 for a in ev.rotation_range for b in ev.escape_angle
+        ):
+            assert ev2.complete == ev.complete
+            # a hole that closes tangentially closes within FIT_TOL (1e-9 m) over an angle of
+            # about sqrt(FIT_TOL / size): the rotation range is that accurate (3e-3 rad at 0.1 mm)
+            tol = 2.0 * math.sqrt(1e-9 / min(shape.diameter, big.diameter)) + 1e-6
+            for a, b in zip(ev.rotation_range, ev2.rotation_range):
+                assert math.isinf(a) == math.isinf(b)
+                if not math.isinf(a):
+                    assert b == pytest.approx(a, abs=tol)
+
+
 @SETTINGS
 @given(data=st.data())
 def test_relabelling_changes_nothing(data):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -182,6 +184,32 @@ def test_verdicts_hold_far_from_the_world_origin(offset_m):
     a, b = evaluate(near, f), evaluate(far, f + offset_m)
     assert (a.valid, a.translational, a.complete) == (b.valid, b.translational, b.complete)
     assert b.margin == pytest.approx(a.margin, abs=1e-7)
+
+
+@pytest.mark.parametrize("diameter_m", [1e-8, 5e-5, 200.0, 1e7])
+def test_sizes_outside_the_accepted_range_are_refused_with_the_range(diameter_m):
+    """Below 0.1 mm or above 100 m the absolute tolerances (1e-9 m) make verdicts depend on the
+    unit (the complete verdict flips at 1e-6 m and 1 km): a clear error, not a drifting verdict."""
+    from analytic.shape import MAX_DIAMETER_M, MIN_DIAMETER_M
+
+    assert (MIN_DIAMETER_M, MAX_DIAMETER_M) == (1e-4, 1e2)
+    tri = np.array(TRI) * (diameter_m / 0.1)  # TRI is 0.1 m across
+    msg = f"diameter {diameter_m:.3g} m) is outside the supported range [0.0001, 100] m"
+    with pytest.raises(ValueError, match=re.escape(msg)):
+        ConvexShape(tri)
+    with pytest.raises(ValueError, match="outside the supported range"):  # and the planner
+        analytic.plan_cage(analytic.boundary_cloud(tri, 30))
+
+
+@pytest.mark.parametrize("diameter_m", [1.001e-4, 0.1, 99.9])
+def test_sizes_inside_the_accepted_range_keep_their_verdict(diameter_m):
+    s = diameter_m / 0.1
+    a = evaluate(ConvexShape(TRI, finger_radius=0.005), GOOD_FINGERS)
+    b = evaluate(
+        ConvexShape(np.array(TRI) * s, finger_radius=0.005 * s), np.array(GOOD_FINGERS) * s
+    )
+    assert (a.valid, a.translational, a.complete) == (b.valid, b.translational, b.complete)
+    assert b.margin / s == pytest.approx(a.margin, abs=1e-9)
 
 
 def _circle(n: int, r: float = 0.05) -> np.ndarray:

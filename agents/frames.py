@@ -39,6 +39,7 @@ __all__ = [
     "camera_from_info",
     "height_uint8_to_depth",
     "observation_depth",
+    "observation_uint8",
     "world_to_action",
 ]
 
@@ -80,3 +81,30 @@ def observation_depth(obs, info: dict, height_range_m=DEFAULT_HEIGHT_RANGE_M) ->
         return height_uint8_to_depth(a, cam, height_range_m)
     d = a[..., 0] if a.ndim == 3 else a
     return np.asarray(d, dtype=np.float64)
+
+
+def observation_uint8(obs, info: dict, height_range_m=DEFAULT_HEIGHT_RANGE_M) -> np.ndarray:
+    """The default uint8 height observation ``(H, W)`` of an observation of either
+    ``obs_mode``: a uint8 one as it is, a depth one (metres) encoded exactly as the env
+    encodes it (:func:`cage_env.sensor.encode_height_uint8` of the height above the table,
+    missing readings as the table), so that a model trained on the default observation can
+    read a ``depth_m`` view of the same episode.
+
+    >>> from analytic import Camera
+    >>> cam = Camera.look_down(width=8, height=8, fov_y_rad=np.deg2rad(45), height_m=0.5)
+    >>> d = cam.depth_of_table(*cam.pixel_centres())  # empty table
+    >>> observation_uint8(d[..., None], {"camera": cam}).max()
+    np.uint8(0)
+    """
+    from analytic.frames import height_above_table
+    from cage_env.sensor import encode_height_uint8
+
+    a = np.asarray(obs)
+    if a.ndim == 3 and a.shape[-1] == 1:
+        a = a[..., 0]
+    if a.ndim != 2:
+        raise ValueError(f"observation must be (H, W) or (H, W, 1), got shape {np.shape(obs)}")
+    if a.dtype == np.uint8:
+        return a
+    h = height_above_table(np.asarray(a, dtype=np.float64), camera_from_info(info), missing=0.0)
+    return encode_height_uint8(h, tuple(float(x) for x in height_range_m))

@@ -1,7 +1,8 @@
 """Decision latency of the learned agents: one ``act`` call on one CPU thread.
 
-For each model found in ``models/`` (training seed 0) and for a few search sizes of the CEM
-agent, the wall time of ``act`` on the observations of 100 fixed test episodes (after 5
+For each model found in ``models/`` (training seed 0), for a few search sizes of the CEM
+agent and a few check sizes of the checked agent (on the ``depth_m`` view of the same
+episodes), the wall time of ``act`` on the observations of 100 fixed test episodes (after 5
 warm-up calls), median and 95th percentile, with the machine's load average when it ran
 (latency on a loaded machine is pessimistic). Writes ``results/bench_agents.md``.
 
@@ -23,12 +24,13 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def _latencies(agent, observations, warmup: int = 5) -> np.ndarray:
-    for obs in observations[:warmup]:
-        agent.act(obs, {})
+    """Seconds of ``agent.act`` on each ``(observation, info)`` pair, after ``warmup``."""
+    for obs, info in observations[:warmup]:
+        agent.act(obs, info)
     out = []
-    for obs in observations:
+    for obs, info in observations:
         t = time.perf_counter()
-        agent.act(obs, {})
+        agent.act(obs, info)
         out.append(time.perf_counter() - t)
     return np.array(out)
 
@@ -39,6 +41,7 @@ def main(argv: list[str] | None = None) -> Path:
 
     import cage_env
     from agents.scorer.cem import ScorerCEMAgent
+    from agents.scorer.checked import CheckedScorerAgent
     from agents.scorer.model import ScorerNet, load_scorer
     from agents.supervised import PlacementNet, SupervisedAgent
 
@@ -50,10 +53,13 @@ def main(argv: list[str] | None = None) -> Path:
     a = ap.parse_args(argv)
     n = 5 if a.smoke else 100
     models = Path(a.models)
-    env = gym.make(cage_env.ENV_ID, object_set="test")
     seeds = np.random.default_rng([0, 4242]).integers(0, 2**31, n)
-    obs = [env.reset(seed=int(s))[0] for s in seeds]
-    env.close()
+    views = {}
+    for mode in ("uint8", "depth_m"):  # the checked agent reads the depth_m view
+        env = gym.make(cage_env.ENV_ID, object_set="test", obs_mode=mode)
+        views[mode] = [env.reset(seed=int(s)) for s in seeds]
+        env.close()
+    obs = views["uint8"]
     sp, ap_ = models / "scorer" / "seed0.pt", models / "actor" / "seed0.pt"
     scorer = load_scorer(sp) if sp.is_file() and not a.smoke else ScorerNet(width=8, embed=16)
     actor = (
@@ -68,6 +74,17 @@ def main(argv: list[str] | None = None) -> Path:
             (
                 f"scorer + CEM, {it} x {pop}" + (" (default)" if (it, pop) == (4, 256) else ""),
                 _latencies(agent, obs),
+            )
+        )
+    for k, samples in ((32, 16), (16, 16), (32, 8)):
+        agent = CheckedScorerAgent(
+            scorer, rng=np.random.default_rng(0), candidates=k, samples=samples
+        )
+        rows.append(
+            (
+                f"scorer + CEM + outline check, {k} candidates x {samples} draws"
+                + (" (default)" if (k, samples) == (32, 16) else ""),
+                _latencies(agent, views["depth_m"]),
             )
         )
     rows.append(("distilled actor", _latencies(SupervisedAgent(actor, inflate=0.0), obs)))

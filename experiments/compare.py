@@ -89,6 +89,7 @@ def build_agents(models_dir: Path, *, allow_untrained: bool = False, seed: int =
 #: The learned agents of the scorer recipes: name, folder under ``models/``, file per seed.
 LEARNED = (
     ("scorer + CEM", "scorer", "seed{k}.pt"),
+    ("scorer + CEM + outline check", "scorer", "seed{k}.pt"),
     ("distilled actor", "actor", "seed{k}.pt"),
     ("PPO from actor", "ppo_finetune", "seed{k}/model.zip"),
 )
@@ -109,10 +110,16 @@ def learned_agents(models_dir: Path, *, seed: int = 0, seeds: int = 3) -> dict:
             if not path.exists():
                 continue
             name = seed_name(base, k)
-            if folder == "scorer":
+            if base == "scorer + CEM":
                 from agents.scorer.cem import ScorerCEMAgent
 
                 out[name] = ScorerCEMAgent(path, rng=np.random.default_rng([seed, 3, k]), name=name)
+            elif folder == "scorer":  # the same scorer, its choices checked on the outline
+                from agents.scorer.checked import CheckedScorerAgent
+
+                out[name] = CheckedScorerAgent(
+                    path, rng=np.random.default_rng([seed, 3, k]), name=name
+                )
             elif folder == "actor":
                 from agents.supervised import SupervisedAgent
 

@@ -48,14 +48,7 @@ def main(argv: list[str] | None = None) -> Path:
     ]
     for push in pushes:
         agent = ScorerCEMAgent(net, rng=np.random.default_rng(0), push_px=push)
-        import gymnasium as gym
-
-        import cage_env
-        from agents.evaluation import run_episodes
-
-        if val.env is None:
-            val.env = gym.make(cage_env.ENV_ID, object_set="train", object_seed=1)
-        recs = run_episodes(agent, val.env, val.seeds)
+        recs = val.records(agent)
         lines.append(
             f"| {push:.2f} | {np.mean([r.success for r in recs]):.3f} | "
             f"{np.mean([r.valid for r in recs]):.3f} |"

@@ -391,3 +391,96 @@ def test_cem_agent_on_an_empty_image_falls_back_and_says_why():
     a = agent.act(np.zeros((64, 64, 1), np.uint8), {})
     assert np.array_equal(a, FALLBACK_ACTION) and a is not FALLBACK_ACTION
     assert "no object" in agent.last_decision.note
+
+
+# ------------------------------------------------------------------ checked scorer agent
+def test_observation_uint8_of_a_depth_view_is_the_envs_uint8_observation():
+    import gymnasium as gym
+
+    import cage_env
+    from agents.frames import observation_uint8
+
+    e8 = gym.make(cage_env.ENV_ID, object_set="test")
+    ed = gym.make(cage_env.ENV_ID, object_set="test", obs_mode="depth_m")
+    for seed in (0, 1, 2):
+        o8, _ = e8.reset(seed=seed)
+        od, info = ed.reset(seed=seed)
+        assert od.dtype == np.float32
+        np.testing.assert_array_equal(
+            observation_uint8(od, info, info["height_range_m"]), o8[..., 0]
+        )
+        np.testing.assert_array_equal(observation_uint8(o8, info), o8[..., 0])  # as it is
+    with pytest.raises(ValueError, match="observation must be"):
+        observation_uint8(np.zeros((2, 8, 8)), info)
+    e8.close()
+    ed.close()
+
+
+def test_checked_agent_chooses_the_best_perceived_robust_success():
+    """check() against a loop of analytic.robust.robust_success over the candidates."""
+    import gymnasium as gym
+
+    import cage_env
+    from agents.frames import camera_from_info
+    from agents.oracle import OracleAgent
+    from agents.scorer.checked import CheckedScorerAgent
+    from analytic import ConvexShape
+    from analytic.frames import actions_to_world as to_world
+    from analytic.robust import robust_success
+
+    env = gym.make(cage_env.ENV_ID, object_set="test", obs_mode="depth_m")
+    obs, info = env.reset(seed=4)
+    agent = CheckedScorerAgent(ScorerNet(width=8, embed=16), samples=8, candidates=6)
+    outline = OracleAgent().perceive(obs, info)  # the depth oracle's perception
+    shape = ConvexShape(outline, finger_radius=info["finger_radius_m"])
+    c = np.mean(outline, axis=0)
+    rng = np.random.default_rng(0)
+    ang = np.deg2rad([90.0, 210.0, 330.0])
+    ring = np.stack([np.cos(ang), np.sin(ang)], 1)
+    from agents.frames import world_to_action
+
+    cam = camera_from_info(info)
+    dists = (0.02, 0.09, 0.11, 0.2)  # inside, round the object, farther, far away
+    world = np.stack([c + d * ring + rng.normal(0, 0.002, (3, 2)) for d in dists])
+    actions = np.stack([world_to_action(f, cam) for f in world])
+    scores = np.array([0.9, 0.1, 0.2, 0.95])
+    chk = agent.check(actions, scores, obs, info)
+    fingers = to_world(actions, cam, clip=True)
+    ref = np.array([robust_success(shape, f, 0.002, samples=8, seed=0) for f in fingers])
+    np.testing.assert_allclose(chk.robust, ref)
+    assert chk.robust[0] == 0.0  # fingers inside the object never cage
+    assert chk.index == int(np.lexsort((-scores, -ref))[0])
+    assert ref[chk.index] == ref.max()
+    with pytest.raises(ValueError, match="actions but"):
+        agent.check(actions, scores[:2], obs, info)
+    env.close()
+
+
+def test_checked_agent_acts_on_either_view_and_falls_back_on_an_empty_image():
+    import gymnasium as gym
+
+    import cage_env
+    from agents.base import FALLBACK_ACTION
+    from agents.scorer.checked import CheckedScorerAgent
+
+    net = ScorerNet(width=8, embed=16)
+    kw = dict(iterations=2, population=32, candidates=8, samples=4)
+    agent = CheckedScorerAgent(net, rng=np.random.default_rng(0), **kw)
+    for mode in ("depth_m", "uint8"):
+        env = gym.make(cage_env.ENV_ID, object_set="test", obs_mode=mode)
+        obs, info = env.reset(seed=1)
+        a = agent.act(obs, info)
+        assert a.shape == (6,) and a.dtype == np.float32 and np.all(np.abs(a) <= 1)
+        assert agent.last_decision.note
+        env.close()
+    empty = np.zeros((64, 64, 1), np.uint8)
+    np.testing.assert_array_equal(agent.act(empty, info), FALLBACK_ACTION)
+    assert "no object" in agent.last_decision.note
+    for bad in (
+        dict(candidates=0),
+        dict(candidates=97),
+        dict(samples=0),
+        dict(sigma_m=float("nan")),
+    ):
+        with pytest.raises(ValueError):
+            CheckedScorerAgent(net, **bad)

@@ -69,10 +69,14 @@ def cem_search(
     population: int = 256,
     elites: int = 24,
     min_std: float = 0.01,
+    keep: int | None = None,
 ) -> CEMResult:
-    """CEM from ``initial (N, 3, 2)`` action-frame triplets, for one encoded image (B = 1)."""
-    if iterations < 1 or population < 1 or elites < 1:
-        raise ValueError("iterations, population and elites must be >= 1")
+    """CEM from ``initial (N, 3, 2)`` action-frame triplets, for one encoded image (B = 1).
+
+    The result holds the ``keep`` (default ``elites``) best triplets found, at most the
+    ``4 elites`` that the search keeps in its pool (or the ``N`` initial ones)."""
+    if iterations < 1 or population < 1 or elites < 1 or (keep is not None and keep < 1):
+        raise ValueError("iterations, population, elites and keep must be >= 1")
     p = net.to_crop(enc, initial[None])[0]  # crop frame
     pool_p = p
     pool_s = net.score_crop(enc, p[None])[0, :, 0]
@@ -86,10 +90,10 @@ def cem_search(
         q = mu + sd * z
         s = net.score_crop(enc, q[None])[0, :, 0]
         n += population
-        keep = torch.topk(torch.cat([pool_s, s]), min(len(pool_s) + population, 4 * elites))
-        pool_p = torch.cat([pool_p, q])[keep.indices]
-        pool_s = keep.values
-    k = min(elites, len(pool_s))
+        kept = torch.topk(torch.cat([pool_s, s]), min(len(pool_s) + population, 4 * elites))
+        pool_p = torch.cat([pool_p, q])[kept.indices]
+        pool_s = kept.values
+    k = min(elites if keep is None else keep, len(pool_s))
     order = torch.topk(pool_s, k).indices
     best_a = net.from_crop(enc, pool_p[order][None])[0].clamp(-1.0, 1.0)
     prob = torch.sigmoid(pool_s[order])
@@ -153,7 +157,7 @@ class ScorerCEMAgent(Agent):
         img = self._image(observation)
         return self._search(img, silhouette(img))
 
-    def _search(self, img: np.ndarray, sil) -> CEMResult:
+    def _search(self, img: np.ndarray, sil, keep: int | None = None) -> CEMResult:
         with torch.no_grad():
             enc = self.net.encode(torch.from_numpy(img).float()[None, None] / 255.0)
         init = silhouette_proposals(img, self.population, self.rng, sil=sil)
@@ -165,6 +169,7 @@ class ScorerCEMAgent(Agent):
             iterations=self.iterations,
             population=self.population,
             elites=self.elites,
+            keep=keep,
         )
 
     def act(self, observation, info: dict) -> np.ndarray:

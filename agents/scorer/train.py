@@ -181,25 +181,36 @@ def scorer_metrics(net: ScorerNet, prep: _Prepared, idx: torch.Tensor) -> dict:
 class Validation:
     """Success rate of an agent on fixed validation episodes: fresh shapes of the *train*
     families (the env's catalogue with ``object_seed=1``; the test set stays held out), the
-    env's default observation. The env is built on first use and kept."""
+    env's default observation, or the same episodes in the agent's ``obs_mode`` when it has
+    another. The envs are built on first use and kept."""
 
     def __init__(self, episodes: int):
-        self.episodes, self.env = int(episodes), None
+        self.episodes, self.env, self.views = int(episodes), None, {}
         self.seeds = [int(x) for x in np.random.default_rng([0, 77]).integers(0, 2**31, episodes)]
 
-    def success(self, agent) -> float | None:
-        """Mean success of ``agent`` (an :class:`agents.base.Agent`), None with 0 episodes."""
-        if self.episodes < 1:
-            return None
+    def records(self, agent) -> list:
+        """The :class:`agents.evaluation.EpisodeRecord` of ``agent`` on every episode."""
         import gymnasium as gym
 
         import cage_env
 
         from ..evaluation import run_episodes
 
+        kw = dict(object_set="train", object_seed=1)
         if self.env is None:
-            self.env = gym.make(cage_env.ENV_ID, object_set="train", object_seed=1)
-        return float(np.mean([r.success for r in run_episodes(agent, self.env, self.seeds)]))
+            self.env = gym.make(cage_env.ENV_ID, **kw)
+        mode, view = getattr(agent, "obs_mode", "uint8"), None
+        if mode != "uint8":  # the same episodes seen in the agent's obs_mode, as in compare
+            if mode not in self.views:
+                self.views[mode] = gym.make(cage_env.ENV_ID, obs_mode=mode, **kw)
+            view = self.views[mode]
+        return run_episodes(agent, self.env, self.seeds, view_env=view)
+
+    def success(self, agent) -> float | None:
+        """Mean success of ``agent`` (an :class:`agents.base.Agent`), None with 0 episodes."""
+        if self.episodes < 1:
+            return None
+        return float(np.mean([r.success for r in self.records(agent)]))
 
     def __call__(self, net, recipe) -> float | None:
         """Success of the CEM agent on a copy of the scorer ``net`` (``recipe``'s sizes)."""

@@ -1,0 +1,156 @@
+""":class:`CheckedScorerAgent`: the scorer's best triplets, checked on the perceived outline.
+
+A hybrid of the two kinds of agent in this project, in Dex-Net 2.0's manner (candidates from
+one source, a ranking from another): the learned scorer proposes, the analytic evaluator
+disposes.
+
+1. The search of :class:`~agents.scorer.cem.ScorerCEMAgent` runs on the uint8 height image
+   (the default observation, or the env's own encoding of a ``depth_m`` view,
+   :func:`agents.frames.observation_uint8`) and keeps its ``candidates`` best triplets, each
+   pushed outward as that agent pushes its choice.
+2. The outline is perceived from the depth as :class:`~agents.oracle.OracleAgent` perceives
+   it (:meth:`~agents.oracle.OracleAgent.segment`: metres fill the sensor's edge dropouts,
+   so the agent asks for the ``depth_m`` view; ``obs_mode`` below).
+3. Each candidate gets its robust success on the **perceived** outline,
+   :func:`analytic.robust.robust_success_batch` at ``sigma_m`` (default 2 mm, the depth
+   oracle's choice for the perceived outline's measured error) on ``samples`` common draws.
+   The action is the candidate with the highest, ties broken by the scorer; when none is a
+   cage of the perceived outline under any draw, the scorer's best (with a note).
+
+It never sees the true object: the check is the project's one evaluator applied to what the
+camera shows. What it costs and buys against the pure search and the depth oracle is in
+``results/compare.md`` (``python -m experiments.compare``) and
+``results/bench_agents.md``.
+
+>>> import numpy as np
+>>> from agents.scorer.model import ScorerNet
+>>> agent = CheckedScorerAgent(ScorerNet(width=8, embed=16), rng=np.random.default_rng(0),
+...                            iterations=2, population=32, candidates=8, samples=4)
+>>> agent.obs_mode, agent.candidates
+('depth_m', 8)
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from ..base import FALLBACK_ACTION, Decision
+from ..frames import DEFAULT_HEIGHT_RANGE_M, camera_from_info, observation_uint8
+from .cem import ScorerCEMAgent, push_outward
+from .proposals import silhouette
+
+__all__ = ["CHECK_SIGMA_M", "CheckResult", "CheckedScorerAgent"]
+
+#: (metres) per-axis finger error of the check: the depth oracle's, for the perceived
+#: outline's measured error at the default camera (``results/perception_error.md``).
+CHECK_SIGMA_M = 0.002
+
+
+class CheckResult(NamedTuple):
+    """Outcome of :meth:`CheckedScorerAgent.check`: the chosen candidate's ``index``, every
+    candidate's perceived ``robust (K,)`` success, the candidates' fingers ``world (K, 3, 2)``
+    (world frame, metres) and the perceived ``outline (n, 2)`` (world frame, metres)."""
+
+    index: int
+    robust: np.ndarray
+    world: np.ndarray
+    outline: np.ndarray
+
+
+class CheckedScorerAgent(ScorerCEMAgent):
+    """:class:`~agents.scorer.cem.ScorerCEMAgent`'s search, then the check described above.
+
+    Parameters beyond the search's: ``candidates`` (how many of the search's best triplets are
+    checked, at most the ``4 elites`` it keeps), ``samples`` and ``sigma_m`` (the check's
+    draws and their per-axis standard deviation, metres), ``perception_kwargs`` (passed to
+    :func:`analytic.perception.segment_objects`). ``obs_mode = "depth_m"``: the observation it
+    asks the evaluation for; a uint8 observation also works (perception then reads the
+    dropouts as table and sees a smaller outline).
+    """
+
+    name = "scorer + CEM + outline check"
+    obs_mode = "depth_m"
+
+    def __init__(
+        self,
+        net,
+        *,
+        candidates: int = 32,
+        samples: int = 16,
+        sigma_m: float = CHECK_SIGMA_M,
+        perception_kwargs: dict | None = None,
+        **search_kwargs,
+    ) -> None:
+        super().__init__(net, **search_kwargs)
+        if not (isinstance(candidates, (int, np.integer)) and 1 <= candidates <= 4 * self.elites):
+            raise ValueError(
+                f"candidates must be an integer in [1, 4 elites = {4 * self.elites}], "
+                f"got {candidates!r}"
+            )
+        if not (isinstance(samples, (int, np.integer)) and samples >= 1):
+            raise ValueError(f"samples must be an integer >= 1, got {samples!r}")
+        if not (isinstance(sigma_m, (int, float)) and np.isfinite(sigma_m) and sigma_m > 0):
+            raise ValueError(f"sigma_m must be a finite number > 0 metres, got {sigma_m!r}")
+        self.candidates, self.samples, self.sigma_m = int(candidates), int(samples), float(sigma_m)
+        from ..oracle import OracleAgent
+
+        self._perception = OracleAgent(perception_kwargs=perception_kwargs)
+
+    def check(self, actions, scores, observation, info: dict) -> CheckResult:
+        """Robust success on the perceived outline of candidate ``actions (K, 6)`` (action
+        frame) whose scorer probabilities are ``scores (K,)``, and the index chosen: the
+        highest robust success, ties to the higher score. ``ValueError`` when no outline is
+        perceived."""
+        from analytic import ConvexShape
+        from analytic.frames import actions_to_world
+        from analytic.robust import robust_success_batch
+
+        a = np.asarray(actions, dtype=np.float32).reshape(-1, 6)
+        sc = np.asarray(scores, dtype=np.float64).reshape(-1)
+        if len(sc) != len(a):
+            raise ValueError(f"{len(a)} actions but {len(sc)} scores")
+        seg = self._perception.segment(observation, info)
+        radius = float(info.get("finger_radius_m", self._perception.options.finger_radius_m))
+        shape = ConvexShape(seg.boundary, finger_radius=radius)
+        world = actions_to_world(a, camera_from_info(info), clip=True)  # (K, 3, 2) metres
+        robust = robust_success_batch(shape, world, self.sigma_m, samples=self.samples, seed=0)
+        best = int(np.lexsort((-sc, -robust))[0])
+        return CheckResult(best, robust, world, seg.boundary)
+
+    def act(self, observation, info: dict) -> np.ndarray:
+        """The checked choice; :data:`agents.base.FALLBACK_ACTION` (and a note) when the image
+        shows no object; the scorer's best (and a note) when no outline is perceived or no
+        candidate cages it."""
+        hr = tuple(info.get("height_range_m", DEFAULT_HEIGHT_RANGE_M))
+        img = observation_uint8(observation, info, hr)
+        sil = silhouette(img)
+        if sil.empty:
+            self.last_decision = Decision(note="no object seen in the image: fallback action")
+            return FALLBACK_ACTION.copy()
+        res = self._search(img, sil, keep=self.candidates)
+        step = self.push_px * 2.0 / img.shape[1]
+        cands = np.stack([push_outward(e, sil.centre, step) for e in res.elites])  # (K, 3, 2)
+        actions = cands.reshape(-1, 6).astype(np.float32)
+        try:
+            chk = self.check(actions, res.elite_scores, observation, info)
+        except ValueError as err:  # no outline to check on: the scorer's choice
+            self.last_decision = Decision(
+                note=f"outline check skipped ({err}); predicted robust success {res.score:.2f}"
+            )
+            return actions[0]
+        if chk.robust[chk.index] <= 0.0:
+            self.last_decision = Decision(
+                note="no candidate cages the perceived outline; the scorer's best "
+                f"(predicted robust success {res.score:.2f})"
+            )
+            return actions[0]
+        b = chk.index
+        self.last_decision = Decision(
+            chk.world[b],
+            chk.outline,
+            f"perceived robust success {chk.robust[b]:.2f} (candidate {b + 1} of "
+            f"{len(actions)}); predicted {res.elite_scores[b]:.2f}",
+        )
+        return actions[b]

@@ -165,12 +165,11 @@ def test_last_decision_holds_the_decision_and_last_plan_is_a_deprecated_alias(en
     assert agent.last_decision is None
 
 
-def test_action_frames_have_one_home_in_analytic(env):
+def test_action_frames_have_one_home_in_analytic(env, rng):
     from analytic import frames
 
     obs, info = env.reset(seed=7)
     cam = camera_from_info(info)
-    rng = np.random.default_rng(0)
     batch = rng.uniform(-1.2, 1.2, (20, 6))
     world = frames.actions_to_world(batch, cam)
     assert world.shape == (20, 3, 2)

@@ -18,11 +18,6 @@ import cage_env
 from analytic import Camera
 
 REPO = Path(__file__).resolve().parents[1]
-SMALL = dict(object_pool_size=16)  # a small catalogue keeps construction fast
-
-
-def make(**kw):
-    return gym.make("ThreeFingerCage-v0", **{**SMALL, **kw})
 
 
 def _step_world(env, fingers):
@@ -35,9 +30,9 @@ def _around(centre, radius, angles_deg):
 
 
 # ---------------------------------------------------------------------------- registration
-def test_import_registers_the_env():
+def test_import_registers_the_env(make_env):
     assert cage_env.ENV_ID in gym.registry
-    env = gym.make("ThreeFingerCage-v0", **SMALL)
+    env = make_env()
     assert isinstance(env.unwrapped, cage_env.ThreeFingerCageEnv)
     env.close()
 
@@ -58,8 +53,8 @@ def test_module_prefixed_id_works_without_importing_first():
 
 
 # ---------------------------------------------------------------------------- checkers
-def test_gymnasium_check_env_without_warnings():
-    env = make(max_distractors=1)
+def test_gymnasium_check_env_without_warnings(make_env):
+    env = make_env(max_distractors=1)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         check_env(env.unwrapped)
@@ -67,9 +62,9 @@ def test_gymnasium_check_env_without_warnings():
     env.close()
 
 
-def test_sb3_check_env_without_warnings():
+def test_sb3_check_env_without_warnings(make_env):
     sb3_checker = pytest.importorskip("stable_baselines3.common.env_checker")
-    env = make()
+    env = make_env()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         sb3_checker.check_env(env, warn=True)
@@ -77,12 +72,12 @@ def test_sb3_check_env_without_warnings():
     env.close()
 
 
-def test_spaces():
-    env = make()
+def test_spaces(make_env):
+    env = make_env()
     assert env.observation_space == gym.spaces.Box(0, 255, (64, 64, 1), np.uint8)
     assert env.action_space == gym.spaces.Box(-1, 1, (6,), np.float32)
     env.close()
-    env = make(obs_mode="depth_m", width=48, height=32)
+    env = make_env(obs_mode="depth_m", width=48, height=32)
     assert env.observation_space.shape == (32, 48, 1)
     assert env.observation_space.dtype == np.float32
     obs, _ = env.reset(seed=0)
@@ -91,8 +86,8 @@ def test_spaces():
 
 
 # ---------------------------------------------------------------------------- determinism
-def _episodes(seed, n=4, **kw):
-    env = make(max_distractors=2, **kw)
+def _episodes(make_env, seed, n=4, **kw):
+    env = make_env(max_distractors=2, **kw)
     out = []
     rng = np.random.default_rng(123)
     for k in range(n):
@@ -103,19 +98,19 @@ def _episodes(seed, n=4, **kw):
     return out
 
 
-def test_same_seed_gives_identical_observations_and_infos():
-    a, b = _episodes(7), _episodes(7)
+def test_same_seed_gives_identical_observations_and_infos(make_env):
+    a, b = _episodes(make_env, 7), _episodes(make_env, 7)
     for (oa, ia, sa), (ob, ib, sb) in zip(a, b):
         assert np.array_equal(oa, ob)
         assert data_equivalence(ia, ib, exact=True)
         assert np.array_equal(sa[0], sb[0]) and sa[1] == sb[1]
         assert data_equivalence(sa[4], sb[4], exact=True)
-    c = _episodes(8)
+    c = _episodes(make_env, 8)
     assert not np.array_equal(a[0][0], c[0][0])
 
 
-def test_observations_and_infos_share_no_memory():
-    env = make()
+def test_observations_and_infos_share_no_memory(make_env):
+    env = make_env()
     obs0, info0 = env.reset(seed=0)
     obs1, _, _, _, info1 = env.step(env.action_space.sample())
     obs2, info2 = env.reset()
@@ -139,8 +134,8 @@ def test_observations_and_infos_share_no_memory():
 
 
 # ---------------------------------------------------------------------------- episodes
-def test_single_step_episodes_with_plain_bools():
-    env = make()
+def test_single_step_episodes_with_plain_bools(make_env):
+    env = make_env()
     env.reset(seed=0)
     _, reward, terminated, truncated, info = env.step(env.action_space.sample())
     assert terminated is True and truncated is False and type(reward) is float
@@ -149,8 +144,8 @@ def test_single_step_episodes_with_plain_bools():
     env.close()
 
 
-def test_reset_options_pick_object_and_pose():
-    env = make()
+def test_reset_options_pick_object_and_pose(make_env):
+    env = make_env()
     pose = (0.02, -0.01, 0.7)
     obs, info = env.reset(seed=0, options={"object": "paper_box", "pose": pose})
     assert info["object_name"] == "paper_box" and np.allclose(info["object_pose"], pose)
@@ -178,8 +173,8 @@ def test_reset_options_pick_object_and_pose():
     env.close()
 
 
-def test_info_after_reset_and_step():
-    env = make()
+def test_info_after_reset_and_step(make_env):
+    env = make_env()
     _, info = env.reset(seed=3)
     assert {"object_polygon", "object_name", "camera"} <= set(info)
     assert info["object_polygon"].shape == (64, 2)
@@ -206,8 +201,8 @@ def test_info_after_reset_and_step():
     env.close()
 
 
-def test_camera_lets_an_agent_back_project_the_depth_onto_the_object():
-    env = make(
+def test_camera_lets_an_agent_back_project_the_depth_onto_the_object(make_env):
+    env = make_env(
         obs_mode="depth_m",
         sensor_noise=cage_env.SensorConfig.preset("none").with_(tilt_max_rad=np.deg2rad(3)),
     )
@@ -222,8 +217,8 @@ def test_camera_lets_an_agent_back_project_the_depth_onto_the_object():
     env.close()
 
 
-def test_action_world_round_trip_through_the_tilted_camera():
-    env = make()
+def test_action_world_round_trip_through_the_tilted_camera(make_env):
+    env = make_env()
     for seed in range(5):
         env.reset(seed=seed)
         a = np.random.default_rng(seed).uniform(-1, 1, 6).astype(np.float32)
@@ -235,9 +230,8 @@ def test_action_world_round_trip_through_the_tilted_camera():
 
 
 # ---------------------------------------------------------------------------- reward
-def test_reward_is_positive_exactly_for_complete_cages_and_terms_sum():
-    env = make(sensor_noise="none")
-    rng = np.random.default_rng(0)
+def test_reward_is_positive_exactly_for_complete_cages_and_terms_sum(make_env, rng):
+    env = make_env(sensor_noise="none")
     seen = {"complete": 0, "translational": 0, "open": 0, "invalid": 0}
     for k in range(240):
         env.reset(seed=k)
@@ -271,8 +265,8 @@ def test_reward_is_positive_exactly_for_complete_cages_and_terms_sum():
     env.close()
 
 
-def test_reward_grows_with_the_margin_and_near_misses_are_informative():
-    env = make(sensor_noise="none")
+def test_reward_grows_with_the_margin_and_near_misses_are_informative(make_env):
+    env = make_env(sensor_noise="none")
     rewards, margins = [], []
     for gap in (0.0005, 0.002, 0.005):
         env.reset(seed=0, options={"object": "disc", "pose": (0.01, 0.0, 0.0)})
@@ -302,8 +296,8 @@ def test_reward_grows_with_the_margin_and_near_misses_are_informative():
     env.close()
 
 
-def test_parallelograms_are_never_complete_cages():
-    env = make(sensor_noise="none", finger_radius_m=0.0)
+def test_parallelograms_are_never_complete_cages(make_env):
+    env = make_env(sensor_noise="none", finger_radius_m=0.0)
     rng = np.random.default_rng(1)
     for k in range(40):
         env.reset(seed=k, options={"object": "rectangle", "pose": (0, 0, 0)})
@@ -313,8 +307,8 @@ def test_parallelograms_are_never_complete_cages():
     env.close()
 
 
-def test_oracle_ratio_reward():
-    env = make(sensor_noise="none", reward_mode="oracle_ratio")
+def test_oracle_ratio_reward(make_env):
+    env = make_env(sensor_noise="none", reward_mode="oracle_ratio")
     env.reset(seed=0, options={"object": "disc", "pose": (0.0, 0.0, 0.0)})
     _, r, _, _, info = _step_world(env, _around((0, 0), 0.0555, [90, 210, 330]))
     assert info["complete"] and info["oracle_margin"] > 0
@@ -323,7 +317,7 @@ def test_oracle_ratio_reward():
     env.close()
 
 
-def test_oracle_ratio_plumbing_with_a_stub_planner(monkeypatch):
+def test_oracle_ratio_plumbing_with_a_stub_planner(monkeypatch, make_env):
     """The ratio, the per-object cache and the no-cage fallback, without the real planner."""
     import types
 
@@ -336,7 +330,7 @@ def test_oracle_ratio_plumbing_with_a_stub_planner(monkeypatch):
         return types.SimpleNamespace(fingers=np.zeros((3, 2)), margin=0.02)
 
     monkeypatch.setattr(analytic, "plan_cage", stub, raising=False)
-    env = make(sensor_noise="none", reward_mode="oracle_ratio")
+    env = make_env(sensor_noise="none", reward_mode="oracle_ratio")
     for pose in [(0.0, 0.0, 0.0), (0.02, 0.0, 1.0)]:
         env.reset(seed=0, options={"object": "disc", "pose": pose})
         f = _around(pose[:2], 0.0555, [90, 210, 330])
@@ -355,8 +349,8 @@ def test_oracle_ratio_plumbing_with_a_stub_planner(monkeypatch):
 
 
 # ---------------------------------------------------------------------------- rendering
-def test_rgb_render_shows_the_verdict():
-    env = make(render_mode="rgb_array", sensor_noise="none")
+def test_rgb_render_shows_the_verdict(make_env):
+    env = make_env(render_mode="rgb_array", sensor_noise="none")
     env.reset(seed=0, options={"object": "disc", "pose": (0.0, 0.0, 0.0)})
     before = env.render()
     assert before.shape == (256, 256, 3) and before.dtype == np.uint8
@@ -370,8 +364,8 @@ def test_rgb_render_shows_the_verdict():
     env.close()
 
 
-def test_depth_render_is_metres_and_shows_the_fingers():
-    env = make(render_mode="depth_array", sensor_noise="none")
+def test_depth_render_is_metres_and_shows_the_fingers(make_env):
+    env = make_env(render_mode="depth_array", sensor_noise="none")
     env.reset(seed=0, options={"object": "disc", "pose": (0.0, 0.0, 0.0)})
     d0 = env.render()
     assert d0.ndim == 2 and d0.dtype == np.float32 and 0.44 < d0.min() < d0.max() < 0.51
@@ -383,8 +377,8 @@ def test_depth_render_is_metres_and_shows_the_fingers():
     env.close()
 
 
-def test_render_without_mode_warns_and_returns_none():
-    env = make()
+def test_render_without_mode_warns_and_returns_none(make_env):
+    env = make_env()
     env.reset(seed=0)
     with pytest.warns(UserWarning, match="render_mode"):
         assert env.unwrapped.render() is None
@@ -392,8 +386,8 @@ def test_render_without_mode_warns_and_returns_none():
 
 
 # ---------------------------------------------------------------------------- bad input
-def test_nan_and_inf_actions_raise():
-    env = make()
+def test_nan_and_inf_actions_raise(make_env):
+    env = make_env()
     for bad in (np.nan, np.inf, -np.inf):
         env.reset(seed=0)
         a = np.zeros(6, np.float32)
@@ -406,8 +400,8 @@ def test_nan_and_inf_actions_raise():
     env.close()
 
 
-def test_out_of_range_actions_are_clipped():
-    env = make()
+def test_out_of_range_actions_are_clipped(make_env):
+    env = make_env()
     env.reset(seed=0)
     a = np.array([3.0, -7.0, 0.2, 0.1, -0.3, 1.5])
     _, _, _, _, info = env.step(a)
@@ -419,8 +413,8 @@ def test_out_of_range_actions_are_clipped():
     env.close()
 
 
-def test_bad_reset_and_constructor_arguments_raise_value_errors():
-    env = make()
+def test_bad_reset_and_constructor_arguments_raise_value_errors(make_env, small_pool):
+    env = make_env()
     with pytest.raises(ValueError, match="valid names: .*mouse"):
         env.reset(options={"object": "teapot"})
     with pytest.raises(ValueError, match="unknown reset options"):
@@ -432,7 +426,7 @@ def test_bad_reset_and_constructor_arguments_raise_value_errors():
         env.reset(options={"object": 0.05 * np.column_stack([np.cos(t), np.sin(t)])})
     env.close()
     with pytest.raises(RuntimeError, match="reset"):
-        make().unwrapped.step(np.zeros(6))
+        make_env().unwrapped.step(np.zeros(6))
     for kw, match in [
         (dict(obs_mode="rgb"), "obs_mode"),
         (dict(reward_mode="x"), "reward_mode"),
@@ -443,15 +437,15 @@ def test_bad_reset_and_constructor_arguments_raise_value_errors():
         (dict(finger_radius_m=-0.01), "finger_radius_m"),
     ]:
         with pytest.raises(ValueError, match=match):
-            cage_env.ThreeFingerCageEnv(**{**SMALL, **kw})
+            cage_env.ThreeFingerCageEnv(**{**small_pool, **kw})
 
 
 # ---------------------------------------------------------------------------- options
-def test_distractors_change_the_image_not_the_reward():
+def test_distractors_change_the_image_not_the_reward(make_env):
     fingers = _around((0, 0), 0.056, [90, 210, 330])
     out = {}
     for k in (0, 2):
-        env = make(sensor_noise="none", max_distractors=k, distractor_prob=1.0)
+        env = make_env(sensor_noise="none", max_distractors=k, distractor_prob=1.0)
         obs, info = env.reset(seed=4, options={"object": "disc", "pose": (0.0, 0.0, 0.0)})
         _, reward, _, _, step_info = _step_world(env, fingers)
         out[k] = (obs, reward, step_info["complete"])
@@ -460,13 +454,13 @@ def test_distractors_change_the_image_not_the_reward():
     assert out[2][1] == out[0][1] and out[2][2] and out[0][2]
 
 
-def test_fixed_camera_tilt_and_precomputed_shapes():
-    env = make(sensor_noise="none", camera_tilt_rad=(0.05, 0.0))
+def test_fixed_camera_tilt_and_precomputed_shapes(make_env, small_pool):
+    env = make_env(sensor_noise="none", camera_tilt_rad=(0.05, 0.0))
     _, info = env.reset(seed=0)
     cam = env.unwrapped.camera
     assert np.allclose(cam.rotation, Camera.look_down(tilt_x_rad=0.05).rotation)
     n_families = len(cage_env.objects.FAMILY_NAMES)
     assert env.unwrapped.precompute_shapes() == 16 + len(cage_env.valid_object_names()) - n_families
     with pytest.raises(ValueError, match="camera_tilt_rad"):
-        cage_env.ThreeFingerCageEnv(camera_tilt_rad=(1.0, 0.0), **SMALL)
+        cage_env.ThreeFingerCageEnv(camera_tilt_rad=(1.0, 0.0), **small_pool)
     env.close()

@@ -166,8 +166,7 @@ def test_unknown_object_lists_the_valid_names():
         objects.ConvexObject.from_polygon([[0, 0], [np.nan, 1], [2, 0]])
 
 
-def test_family_names_draw_random_members():
-    rng = np.random.default_rng(0)
+def test_family_names_draw_random_members(rng):
     stick = objects.named_object("stick", rng, split="train")  # a hard-only family
     assert stick.family == "stick"
     tri = objects.named_object("triangle", rng, split="test")

@@ -19,7 +19,6 @@ from cage_env.objects import named_object
 from cage_env.scene import CageScene
 
 REPO = Path(__file__).resolve().parents[1]
-TRI = np.array([[-0.06, -0.04], [0.07, -0.03], [0.0, 0.08]])
 
 
 def _camera(tilt=(0.0, 0.0), size=(64, 64), fov_deg=45.0, height=0.5, target=(0.0, 0.0)):
@@ -35,14 +34,13 @@ def _camera(tilt=(0.0, 0.0), size=(64, 64), fov_deg=45.0, height=0.5, target=(0.
 
 
 @pytest.fixture(scope="module")
-def scene():
-    s = CageScene(obs_size=(64, 48), static_prisms=[(TRI, 0.05)])
-    yield s
-    s.close()
+def scene(prism_scene):
+    """The scalene triangle of conftest as a 5 cm prism, 64 x 48 pixels."""
+    return prism_scene()
 
 
 @pytest.mark.parametrize("tilt", [(0.0, 0.0), (0.05, -0.03), (-0.04, 0.06)])
-def test_mujoco_camera_matches_analytic_camera(scene, tilt):
+def test_mujoco_camera_matches_analytic_camera(scene, tilt, scene_triangle):
     import mujoco  # after cage_env, which chose the headless GL backend
 
     cam = _camera(tilt, size=(64, 48), target=(0.01, -0.02))
@@ -61,7 +59,7 @@ def test_mujoco_camera_matches_analytic_camera(scene, tilt):
     # Known points (the centroid of the prism's top face, a table point) land on the right
     # pixel, which sees their plane at the depth the analytic camera predicts.
     c, s = np.cos(0.4), np.sin(0.4)
-    top = TRI @ np.array([[c, s], [-s, c]]) + [0.02, 0.01]
+    top = scene_triangle @ np.array([[c, s], [-s, c]]) + [0.02, 0.01]
     for point in ([*top.mean(0), 0.05], [0.15, -0.12, 0.0]):
         u, v, _ = cam.project(np.array([point]))
         col, row = int(u[0]), int(v[0])
@@ -79,23 +77,23 @@ def test_mujoco_camera_matches_analytic_camera(scene, tilt):
             assert p[2] == pytest.approx(0.0, abs=3e-4)
 
 
-def test_depth_is_metric_z_depth_of_the_table(scene):
+def test_depth_is_metric_z_depth_of_the_table(scene, scene_triangle):
     cam = _camera((0.03, 0.02), size=(64, 48))
     scene.set_camera(cam)
-    scene.set_target(TRI, 0.05, pose=(1.0, 1.0, 0.0))  # dynamic mesh, out of view
+    scene.set_target(scene_triangle, 0.05, pose=(1.0, 1.0, 0.0))  # dynamic mesh, out of view
     depth = scene.render_depth()
     uu, vv = cam.pixel_centres()
     assert np.allclose(depth, cam.depth_of_table(uu, vv), atol=1e-4)
     assert 0.45 < depth.min() and depth.max() < 0.55
 
 
-def test_static_and_dynamic_meshes_render_the_same_prism(scene):
+def test_static_and_dynamic_meshes_render_the_same_prism(scene, scene_triangle):
     cam = _camera((0.02, -0.01), size=(64, 48))
     scene.set_camera(cam)
     pose = (0.03, -0.02, 1.1)
     scene.set_target(None, pose=pose, static_index=0)
     a = scene.render_depth().copy()
-    scene.set_target(TRI, 0.05, pose=pose)
+    scene.set_target(scene_triangle, 0.05, pose=pose)
     b = scene.render_depth().copy()
     assert np.abs(a - b).max() < 1e-5
     assert (a < 0.49).sum() > 50, "the prism is in view"

@@ -17,9 +17,8 @@ def test_ideal_sensor_is_the_identity():
     assert SensorConfig.preset("none").is_ideal and SensorConfig.preset("none").tilt_max_rad == 0
 
 
-def test_noise_grows_with_depth_as_the_kinect_model():
+def test_noise_grows_with_depth_as_the_kinect_model(rng):
     cfg = SensorConfig(quantise=False, edge_dropout_prob=0, random_dropout_prob=0)
-    rng = np.random.default_rng(0)
     for z0 in (0.5, 1.0, 2.0):
         z = np.full((200, 200), z0, np.float32)
         noisy = apply_sensor_noise(z, cfg, rng)
@@ -66,9 +65,8 @@ def test_noise_is_reproducible_from_the_generator():
     assert np.array_equal(a, b)
 
 
-def test_camera_jitter_is_within_bounds():
+def test_camera_jitter_is_within_bounds(rng):
     cfg = SensorConfig(tilt_max_rad=np.deg2rad(3), height_jitter_m=0.01)
-    rng = np.random.default_rng(0)
     draws = np.array([cfg.sample_camera_jitter(rng) for _ in range(500)])
     assert np.all(np.abs(draws[:, :2]) <= np.deg2rad(3)) and np.all(np.abs(draws[:, 2]) <= 0.01)
     assert np.abs(draws[:, :2]).max() > np.deg2rad(2.5)

@@ -19,12 +19,10 @@ from analytic.evaluator import complete_verdicts
 from analytic.planner import boundary_cloud
 
 ROOT = Path(__file__).resolve().parents[1]
-TRI = [[0, 0], [0.1, 0], [0.05, 0.0866]]
-MIDS = [[0.05, -0.001], [0.076, 0.0443], [0.024, 0.0443]]
 
 
-def test_the_tables_are_a_named_tuple_of_read_only_arrays():
-    s = ConvexShape(TRI, finger_radius=0.005)
+def test_the_tables_are_a_named_tuple_of_read_only_arrays(reference_triangle):
+    s = ConvexShape(reference_triangle, finger_radius=0.005)
     t = s._kernel_tables
     assert isinstance(t, KernelTables) and t.r == 0.005
     for name in KernelTables._fields[1:]:
@@ -35,8 +33,8 @@ def test_the_tables_are_a_named_tuple_of_read_only_arrays():
     assert s.eval_vertices is t.eval_vertices  # the one table that stays public, read-only
 
 
-def test_the_tables_are_not_on_the_public_surface():
-    s = ConvexShape(TRI)
+def test_the_tables_are_not_on_the_public_surface(reference_triangle):
+    s = ConvexShape(reference_triangle)
     public = {n for n in dir(s) if not n.startswith("_")}
     assert public == {
         "vertices",
@@ -53,12 +51,13 @@ def test_the_tables_are_not_on_the_public_surface():
         s._kernel_tables = None  # still immutable
 
 
-def test_the_result_columns_are_named_and_read_by_name():
+def test_the_result_columns_are_named_and_read_by_name(
+    rng, reference_triangle, reference_triangle_fingers
+):
     assert [int(c) for c in Col] == list(range(N_COLS))
     assert Mode.TRANSLATIONAL == 0 and Mode.COMPLETE == 1 and Mode.VERDICT == 2
-    s = ConvexShape(TRI, finger_radius=0.002)
-    rng = np.random.default_rng(0)
-    f = np.array(MIDS) + rng.normal(0, 0.003, (64, 3, 2))
+    s = ConvexShape(reference_triangle, finger_radius=0.002)
+    f = np.array(reference_triangle_fingers) + rng.normal(0, 0.003, (64, 3, 2))
     raw = run_kernel(s, f - s.centroid, Mode.COMPLETE)
     assert raw.shape == (64, N_COLS)
     b = evaluate_batch(s, f)
@@ -225,9 +224,9 @@ def test_degenerate_input_divides_by_nothing():
     assert all(trans[4] for _, trans, _ in out[1:])
 
 
-def test_boundary_cloud_is_unaffected():
+def test_boundary_cloud_is_unaffected(reference_triangle):
     # the doc's example, kept here as a smoke test of the planner's pair tables by name
     from analytic import plan_cage
 
-    plan = plan_cage(boundary_cloud(TRI, 60))
+    plan = plan_cage(boundary_cloud(reference_triangle, 60))
     assert plan.closure > 0 and plan.complete and round(plan.margin, 4) == 0.0433

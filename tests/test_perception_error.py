@@ -21,20 +21,12 @@ from analytic import Camera
 from analytic.perception import segment_objects
 from cage_env.scene import CageScene, box_downsample
 
-TRI = np.array([[-0.06, -0.04], [0.07, -0.03], [0.0, 0.08]])
-TOP_M = 0.05  # (metres) height of the scene's prism
-
 
 # --------------------------------------------------------------------------- scene and env
 @pytest.fixture(scope="module")
-def scenes():
-    made = {
-        k: CageScene(obs_size=(64, 48), static_prisms=[(TRI, TOP_M)], depth_supersample=k)
-        for k in (1, 4)
-    }
-    yield made
-    for s in made.values():
-        s.close()
+def scenes(prism_scene):
+    """conftest's prism scene rendered with one ray per pixel (1) and 4 x 4 (4)."""
+    return {k: prism_scene(depth_supersample=k) for k in (1, 4)}
 
 
 def _render(scene, tilt):
@@ -60,13 +52,13 @@ def test_supersample_one_renders_one_ray_per_pixel_centre(scenes):
 
 
 @pytest.mark.parametrize("tilt", [(0.0, 0.0), (0.03, -0.02)])
-def test_supersampled_faces_keep_their_depth_and_edges_mix(scenes, tilt):
+def test_supersampled_faces_keep_their_depth_and_edges_mix(scenes, tilt, scene_prism_top_m):
     d1, d4 = _render(scenes[1], tilt), _render(scenes[4], tilt)
     assert d4.shape == (48, 64) and d4.dtype == np.float32
     lo = ndimage.minimum_filter(d1, size=5)
     hi = ndimage.maximum_filter(d1, size=5)
     flat = hi - lo < 0.002  # 5 x 5 on one face (the top or the table), away from the outline
-    assert flat.sum() > 2000 and (flat & (d1 < 0.5 - TOP_M + 0.002)).sum() > 20
+    assert flat.sum() > 2000 and (flat & (d1 < 0.5 - scene_prism_top_m + 0.002)).sum() > 20
     atol = 0.0 if tilt == (0.0, 0.0) else 2e-5  # both faces are planes of constant depth
     np.testing.assert_allclose(d4[flat], d1[flat], rtol=0, atol=atol)
     edge = ~flat

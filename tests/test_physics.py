@@ -21,27 +21,27 @@ from cage_env.shaking import (  # noqa: E402
 )
 
 R = 0.002  # finger radius, metres
-TRI = np.array([[0, 0], [0.1, 0], [0.05, 0.0866]])  # equilateral, 10 cm sides, metres
 MIDS = np.array([[0.05, 0.0], [0.075, 0.0433], [0.025, 0.0433]])  # edge midpoints
 
 
-def _out_from_midpoints(gap_m: float) -> np.ndarray:
-    """Fingers (3, 2) on the outward normals through the edge midpoints, gap_m beyond contact."""
-    n = MIDS - TRI.mean(axis=0)
+def _out_from_midpoints(tri: np.ndarray, gap_m: float) -> np.ndarray:
+    """Fingers (3, 2) on the outward normals through the edge midpoints ``MIDS`` of ``tri`` (the
+    reference triangle), gap_m beyond contact."""
+    n = MIDS - tri.mean(axis=0)
     n /= np.linalg.norm(n, axis=1, keepdims=True)
     return MIDS + (R + gap_m) * n
 
 
 @pytest.fixture(scope="module")
-def tri_scene():
-    scene = ShakingScene(TRI, R)
+def tri_scene(reference_triangle):
+    scene = ShakingScene(reference_triangle, R)
     yield scene
     scene.close()
 
 
-def test_hand_cage_stays(tri_scene):
-    fingers = _out_from_midpoints(0.001)
-    assert evaluate(ConvexShape(TRI, finger_radius=R), fingers).complete
+def test_hand_cage_stays(tri_scene, reference_triangle):
+    fingers = _out_from_midpoints(reference_triangle, 0.001)
+    assert evaluate(ConvexShape(reference_triangle, finger_radius=R), fingers).complete
     res = tri_scene.shake(fingers, np.random.default_rng(0))
     assert not res.escaped
     assert all(not e.escaped for e in res.episodes)
@@ -51,9 +51,9 @@ def test_hand_cage_stays(tri_scene):
     assert res.max_penetration_m < 1e-4
 
 
-def test_fingers_too_far_apart_escape(tri_scene):
-    fingers = _out_from_midpoints(0.03)
-    ev = evaluate(ConvexShape(TRI, finger_radius=R), fingers)
+def test_fingers_too_far_apart_escape(tri_scene, reference_triangle):
+    fingers = _out_from_midpoints(reference_triangle, 0.03)
+    ev = evaluate(ConvexShape(reference_triangle, finger_radius=R), fingers)
     assert ev.valid and not ev.translational and ev.margin < 0
     res = tri_scene.shake(fingers, np.random.default_rng(0))
     assert res.escaped
@@ -62,9 +62,11 @@ def test_fingers_too_far_apart_escape(tri_scene):
     assert all(0 < e.escape_time_s <= 3.0 for e in adv)
 
 
-def test_translational_only_cage_escapes_by_turning(tri_scene):
-    fingers = _out_from_midpoints(0.025)  # DESIGN demo: escapes after about 8 degrees
-    ev = evaluate(ConvexShape(TRI, finger_radius=R), fingers)
+def test_translational_only_cage_escapes_by_turning(tri_scene, reference_triangle):
+    fingers = _out_from_midpoints(
+        reference_triangle, 0.025
+    )  # DESIGN demo: escapes after about 8 degrees
+    ev = evaluate(ConvexShape(reference_triangle, finger_radius=R), fingers)
     assert ev.translational and not ev.complete
     res = tri_scene.shake(fingers, np.random.default_rng(1))
     assert res.escaped
@@ -82,12 +84,12 @@ def test_escape_criterion_by_hand():
     assert not has_escaped(g, g, reach)
 
 
-def test_escaped_object_is_separated_from_every_finger():
+def test_escaped_object_is_separated_from_every_finger(reference_triangle):
     """At the escape distance the object (any orientation) is disjoint from all finger discs."""
     rng = np.random.default_rng(3)
-    shape = ConvexShape(TRI)
-    fingers = _out_from_midpoints(0.001)
-    g, reach = escape_reach(TRI, fingers, R)
+    shape = ConvexShape(reference_triangle)
+    fingers = _out_from_midpoints(reference_triangle, 0.001)
+    g, reach = escape_reach(reference_triangle, fingers, R)
     local = shape.vertices - shape.centroid
     for _ in range(200):
         a, th = rng.uniform(0, 2 * np.pi, 2)
@@ -115,11 +117,11 @@ def test_simulated_object_is_the_polygon(tri_scene):
     assert np.ptp(verts[:, 2]) == pytest.approx(ShakeConfig().thickness_m)
 
 
-def test_contact_depth_matches_geometry(tri_scene):
+def test_contact_depth_matches_geometry(tri_scene, reference_triangle):
     """Sphere fingers give MuJoCo contacts whose depth is the true disc-polygon overlap."""
     m = tri_scene._models[0]
     d = mujoco.MjData(m)
-    fingers = _out_from_midpoints(0.001)
+    fingers = _out_from_midpoints(reference_triangle, 0.001)
     fingers[0] = MIDS[0] + [0.0, -(R - 5e-5)]  # 50 um into the bottom edge
     for i, b in enumerate(tri_scene._finger_ids):
         m.body_pos[b, :2] = fingers[i]
@@ -129,21 +131,21 @@ def test_contact_depth_matches_geometry(tri_scene):
     assert max(depth) == pytest.approx(5e-5, abs=1e-8)
 
 
-def test_bad_input(tri_scene):
+def test_bad_input(tri_scene, reference_triangle):
     with pytest.raises(ValueError, match="penetrates"):
         tri_scene.shake(np.r_[MIDS[:2], [[0.05, 0.03]]], np.random.default_rng(0))
     with pytest.raises(ValueError, match=r"\(3, 2\)"):
         tri_scene.shake(np.zeros((2, 2)), np.random.default_rng(0))
     with pytest.raises(ValueError, match="Generator"):
-        tri_scene.shake(_out_from_midpoints(0.001), 0)
+        tri_scene.shake(_out_from_midpoints(reference_triangle, 0.001), 0)
     with pytest.raises(ValueError, match="finger_radius_m"):
-        ShakingScene(TRI, 0.0)
+        ShakingScene(reference_triangle, 0.0)
     with pytest.raises(ValueError, match="timestep_s"):
         ShakeConfig(timestep_s=-1.0)
     with pytest.raises(ValueError, match="finger_geom"):
         ShakeConfig(finger_geom="box")
     with pytest.raises(ValueError, match="thickness_m / 2"):
-        build_mjcf(TRI - TRI.mean(axis=0), 0.02, ShakeConfig())
+        build_mjcf(reference_triangle - reference_triangle.mean(axis=0), 0.02, ShakeConfig())
 
 
 def test_script_smoke_mode(tmp_path, capsys):

@@ -123,8 +123,7 @@ def test_clearance_moves_fingers_outward_and_is_rechecked():
     assert p1.evaluation == evaluate(ConvexShape(cloud, finger_radius=0.003), p1.fingers)
 
 
-def test_max_points_subsamples_evenly():
-    rng = np.random.default_rng(0)
+def test_max_points_subsamples_evenly(rng):
     cloud = noisy_cloud(rng, random_polygon(rng, 7), 400)
     plan = plan_cage(cloud, max_points=42)
     assert plan.n_boundary == 400 and plan.n_searched == 42
@@ -184,14 +183,14 @@ def test_bad_boundary(bad, msg):
         plan_cage(bad)
 
 
-def test_duplicate_points_are_handled():
-    cloud = boundary_cloud([[0, 0], [0.1, 0], [0.05, 0.0866]], 30)
+def test_duplicate_points_are_handled(reference_triangle):
+    cloud = boundary_cloud(reference_triangle, 30)
     plan = plan_cage(np.vstack([cloud, cloud[:5]]))
     assert plan.complete
 
 
-def test_plan_margin_is_exp5_and_the_old_names_are_deprecated_aliases():
-    plan = plan_cage(boundary_cloud([[0, 0], [0.1, 0], [0.05, 0.0866]], 30))
+def test_plan_margin_is_exp5_and_the_old_names_are_deprecated_aliases(reference_triangle):
+    plan = plan_cage(boundary_cloud(reference_triangle, 30))
     with pytest.warns(DeprecationWarning, match="margin"):
         assert plan.exp5 == plan.margin
     with pytest.warns(DeprecationWarning, match="chosen_margin"):

@@ -255,39 +255,41 @@ def test_batch_uses_common_random_numbers():
 # ----------------------------------------------------------------------------- bad input
 
 
-def _tri():
-    return ConvexShape([[0, 0], [0.1, 0], [0.05, 0.0866]], finger_radius=R_DISC_M)
+@pytest.fixture
+def disc_tri(reference_triangle):
+    """conftest's 10 cm equilateral triangle, caged by 5 mm disc fingers."""
+    return ConvexShape(reference_triangle, finger_radius=R_DISC_M)
 
 
 F_TRI = np.array([[0.05, -0.008], [0.082, 0.047], [0.018, 0.047]])
 
 
 @pytest.mark.parametrize("sigma", [0.0, -1e-3, float("nan"), float("inf"), -float("inf")])
-def test_bad_sigma_raises(sigma):
+def test_bad_sigma_raises(sigma, disc_tri):
     with pytest.raises(ValueError):
-        _rs()(_tri(), F_TRI, sigma)
+        _rs()(disc_tri, F_TRI, sigma)
     with pytest.raises(ValueError):
-        _rsb()(_tri(), F_TRI[None], sigma)
+        _rsb()(disc_tri, F_TRI[None], sigma)
 
 
 @pytest.mark.parametrize("samples", [0, -5])
-def test_bad_samples_raises(samples):
+def test_bad_samples_raises(samples, disc_tri):
     with pytest.raises(ValueError):
-        _rs()(_tri(), F_TRI, 1e-3, samples=samples)
+        _rs()(disc_tri, F_TRI, 1e-3, samples=samples)
     with pytest.raises(ValueError):
-        _rsb()(_tri(), F_TRI[None], 1e-3, samples=samples)
+        _rsb()(disc_tri, F_TRI[None], 1e-3, samples=samples)
 
 
 @pytest.mark.parametrize("shape_", [(2, 2), (3, 3), (3,), (1, 3, 2), (6,)])
-def test_bad_fingers_single_raises(shape_):
+def test_bad_fingers_single_raises(shape_, disc_tri):
     with pytest.raises(ValueError):
-        _rs()(_tri(), np.zeros(shape_), 1e-3)
+        _rs()(disc_tri, np.zeros(shape_), 1e-3)
 
 
 @pytest.mark.parametrize("shape_", [(3, 2), (2, 2, 2), (4, 3, 3), (2, 3, 2, 1)])
-def test_bad_fingers_batch_raises(shape_):
+def test_bad_fingers_batch_raises(shape_, disc_tri):
     with pytest.raises(ValueError):
-        _rsb()(_tri(), np.zeros(shape_), 1e-3)
+        _rsb()(disc_tri, np.zeros(shape_), 1e-3)
 
 
 # ----------------------------------------------------------------------------- hand cases
@@ -307,8 +309,8 @@ def _phi(x: float) -> float:
     return 0.5 * (1.0 + math.erf(x / math.sqrt(2.0)))
 
 
-def test_far_from_any_cage_is_zero():
-    tri = _tri()
+def test_far_from_any_cage_is_zero(disc_tri):
+    tri = disc_tri
     far = F_TRI + np.array([1.0, 0.0])
     assert _rs()(tri, far, 1e-3, samples=256, seed=0) == 0.0
     assert _rs()(tri, F_TRI * 3.0, 1e-3, samples=256, seed=0) == 0.0  # fingers spread wide

@@ -10,13 +10,9 @@ import pytest
 import analytic
 from analytic import ConvexShape, breaking_margin, evaluate, evaluate_batch, translational_cage
 
-TRI = [[0, 0], [0.1, 0], [0.05, 0.0866]]
-GOOD_FINGERS = [[0.05, -0.001], [0.076, 0.0443], [0.024, 0.0443]]
-
 
 class TestConvexShape:
-    def test_hull_is_taken_and_ccw(self):
-        rng = np.random.default_rng(0)
+    def test_hull_is_taken_and_ccw(self, rng):
         pts = rng.normal(size=(50, 2))
         s = ConvexShape(pts)
         v = s.vertices
@@ -25,23 +21,25 @@ class TestConvexShape:
         assert np.all(cross > 0)
         assert len(v) < 50
 
-    def test_clockwise_input_is_reordered(self):
-        assert np.allclose(ConvexShape(TRI[::-1]).area, ConvexShape(TRI).area)
+    def test_clockwise_input_is_reordered(self, reference_triangle):
+        assert np.allclose(
+            ConvexShape(reference_triangle[::-1]).area, ConvexShape(reference_triangle).area
+        )
 
     def test_square_area_and_centroid_by_hand(self):
         s = ConvexShape([[0, 0], [0.2, 0], [0.2, 0.1], [0, 0.1]])
         assert s.area == pytest.approx(0.02)
         assert np.allclose(s.centroid, [0.1, 0.05])
 
-    def test_vertices_are_read_only(self):
-        s = ConvexShape(TRI)
+    def test_vertices_are_read_only(self, reference_triangle):
+        s = ConvexShape(reference_triangle)
         with pytest.raises(ValueError):
             s.vertices[0, 0] = 1.0
         with pytest.raises(AttributeError):
             s.finger_radius = 0.1
 
-    def test_input_array_is_not_modified(self):
-        pts = np.array(TRI, dtype=float)
+    def test_input_array_is_not_modified(self, reference_triangle):
+        pts = np.array(reference_triangle, dtype=float)
         before = pts.copy()
         ConvexShape(pts, finger_radius=0.01)
         assert np.array_equal(pts, before)
@@ -76,16 +74,16 @@ class TestConvexShape:
         ConvexShape([[0, 1], [1, 1], [1, 0], [0, 0]], strict=True)  # clockwise is fine
 
     @pytest.mark.parametrize("r", [-0.01, np.nan, np.inf])
-    def test_bad_finger_radius(self, r):
+    def test_bad_finger_radius(self, r, reference_triangle):
         with pytest.raises(ValueError, match="finger_radius"):
-            ConvexShape(TRI, finger_radius=r)
+            ConvexShape(reference_triangle, finger_radius=r)
 
-    def test_dilated_polygon_is_inscribed_in_the_true_dilation(self):
+    def test_dilated_polygon_is_inscribed_in_the_true_dilation(self, reference_triangle):
         from shapely.geometry import Point, Polygon
 
         r = 0.01
-        s = ConvexShape(TRI, finger_radius=r)
-        exact = Polygon(TRI).buffer(r, quad_segs=256)
+        s = ConvexShape(reference_triangle, finger_radius=r)
+        exact = Polygon(reference_triangle).buffer(r, quad_segs=256)
         for p in s.eval_vertices + s.centroid:
             assert exact.exterior.distance(Point(p)) < 1e-6
         sagitta = r * (1 - np.cos(np.pi / analytic.shape.ARC_SEGMENTS_PER_TURN))
@@ -105,30 +103,30 @@ class TestBadFingers:
             (None, "array of numbers|shape"),
         ],
     )
-    def test_single(self, fn, bad, msg):
+    def test_single(self, fn, bad, msg, reference_triangle):
         with pytest.raises(ValueError, match=msg):
-            fn(ConvexShape(TRI), bad)
+            fn(ConvexShape(reference_triangle), bad)
 
-    def test_batch_shapes(self):
-        s = ConvexShape(TRI)
+    def test_batch_shapes(self, reference_triangle):
+        s = ConvexShape(reference_triangle)
         with pytest.raises(ValueError, match="\\(K, 3, 2\\)"):
             evaluate_batch(s, np.zeros((3, 2)))
         with pytest.raises(ValueError, match="NaN"):
             evaluate_batch(s, np.full((2, 3, 2), np.nan))
         assert len(evaluate_batch(s, np.zeros((0, 3, 2)))) == 0
 
-    def test_not_a_shape(self):
+    def test_not_a_shape(self, reference_triangle, reference_triangle_fingers):
         with pytest.raises(ValueError, match="ConvexShape"):
-            evaluate(np.array(TRI), GOOD_FINGERS)
+            evaluate(np.array(reference_triangle), reference_triangle_fingers)
 
-    def test_inputs_are_not_modified(self):
-        f = np.array(GOOD_FINGERS)
+    def test_inputs_are_not_modified(self, reference_triangle, reference_triangle_fingers):
+        f = np.array(reference_triangle_fingers)
         before = f.copy()
-        evaluate(ConvexShape(TRI), f, complete_margin=True)
+        evaluate(ConvexShape(reference_triangle), f, complete_margin=True)
         assert np.array_equal(f, before)
 
-    def test_all_fingers_inside(self):
-        ev = evaluate(ConvexShape(TRI), [[0.05, 0.03]] * 3)
+    def test_all_fingers_inside(self, reference_triangle):
+        ev = evaluate(ConvexShape(reference_triangle), [[0.05, 0.03]] * 3)
         assert not ev.valid and not ev.translational and ev.score < -1
 
 
@@ -144,7 +142,7 @@ def test_import_pulls_in_no_heavy_frameworks():
     assert out.returncode == 0, out.stdout + out.stderr
 
 
-def test_near_duplicate_and_near_collinear_hull_points_are_merged():
+def test_near_duplicate_and_near_collinear_hull_points_are_merged(reference_triangle):
     """A perceived cloud can hold hull points 1e-13 m apart or turning by 1e-12 rad; their edge
     normals are noise, and once crashed the kernels (division by zero)."""
     from analytic import plan_cage
@@ -168,16 +166,17 @@ def test_near_duplicate_and_near_collinear_hull_points_are_merged():
         for clearance in (0.0, 0.002):
             plan = plan_cage(cloud, finger_radius=r, clearance=clearance, max_points=32)
             assert plan.fingers is not None and plan.evaluation is not None
-    tri = boundary_cloud([[0, 0], [0.1, 0], [0.05, 0.0866]], 30)
+    tri = boundary_cloud(reference_triangle, 30)
     assert ConvexShape(tri).n_vertices == 3  # edge points of a polygon are not vertices
 
 
 @pytest.mark.parametrize("offset_m", [1e4, 3e4, 1e6])
-def test_verdicts_hold_far_from_the_world_origin(offset_m):
+def test_verdicts_hold_far_from_the_world_origin(
+    offset_m, reference_triangle, reference_triangle_fingers
+):
     """The centroid and area are computed about a local origin: far from the world origin a
     placement keeps its verdict and margin (a 10 cm triangle, fingers 1 mm out)."""
-    tri = np.array([[0, 0], [0.1, 0], [0.05, 0.0866]])
-    f = np.array([[0.05, -0.001], [0.076, 0.0443], [0.024, 0.0443]])
+    tri, f = reference_triangle, reference_triangle_fingers
     near, far = ConvexShape(tri), ConvexShape(tri + offset_m)
     assert np.allclose(far.centroid - offset_m, near.centroid, atol=1e-9)
     assert far.area == pytest.approx(near.area, rel=1e-9)
@@ -187,13 +186,15 @@ def test_verdicts_hold_far_from_the_world_origin(offset_m):
 
 
 @pytest.mark.parametrize("diameter_m", [1e-8, 5e-5, 200.0, 1e7])
-def test_sizes_outside_the_accepted_range_are_refused_with_the_range(diameter_m):
+def test_sizes_outside_the_accepted_range_are_refused_with_the_range(
+    diameter_m, reference_triangle
+):
     """Below 0.1 mm or above 100 m the absolute tolerances (1e-9 m) make verdicts depend on the
     unit (the complete verdict flips at 1e-6 m and 1 km): a clear error, not a drifting verdict."""
     from analytic.shape import MAX_DIAMETER_M, MIN_DIAMETER_M
 
     assert (MIN_DIAMETER_M, MAX_DIAMETER_M) == (1e-4, 1e2)
-    tri = np.array(TRI) * (diameter_m / 0.1)  # TRI is 0.1 m across
+    tri = np.array(reference_triangle) * (diameter_m / 0.1)  # reference_triangle is 0.1 m across
     msg = f"diameter {diameter_m:.3g} m) is outside the supported range [0.0001, 100] m"
     with pytest.raises(ValueError, match=re.escape(msg)):
         ConvexShape(tri)
@@ -202,11 +203,14 @@ def test_sizes_outside_the_accepted_range_are_refused_with_the_range(diameter_m)
 
 
 @pytest.mark.parametrize("diameter_m", [1.001e-4, 0.1, 99.9])
-def test_sizes_inside_the_accepted_range_keep_their_verdict(diameter_m):
+def test_sizes_inside_the_accepted_range_keep_their_verdict(
+    diameter_m, reference_triangle, reference_triangle_fingers
+):
     s = diameter_m / 0.1
-    a = evaluate(ConvexShape(TRI, finger_radius=0.005), GOOD_FINGERS)
+    a = evaluate(ConvexShape(reference_triangle, finger_radius=0.005), reference_triangle_fingers)
     b = evaluate(
-        ConvexShape(np.array(TRI) * s, finger_radius=0.005 * s), np.array(GOOD_FINGERS) * s
+        ConvexShape(np.array(reference_triangle) * s, finger_radius=0.005 * s),
+        np.array(reference_triangle_fingers) * s,
     )
     assert (a.valid, a.translational, a.complete) == (b.valid, b.translational, b.complete)
     assert b.margin / s == pytest.approx(a.margin, abs=1e-9)

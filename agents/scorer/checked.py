@@ -12,8 +12,8 @@ disposes.
    it (:meth:`~agents.oracle.OracleAgent.segment`: metres fill the sensor's edge dropouts,
    so the agent asks for the ``depth_m`` view; ``obs_mode`` below).
 3. Each candidate gets its robust success on the **perceived** outline,
-   :func:`analytic.robust.robust_success_batch` at ``sigma_m`` (default 2 mm, the depth
-   oracle's choice for the perceived outline's measured error) on ``samples`` common draws.
+   :func:`analytic.robust.robust_success_batch` at ``sigma_m`` (default
+   :data:`CHECK_SIGMA_M`, 1 mm, chosen on validation episodes) on ``samples`` common draws.
    The action is the candidate with the highest, ties broken by the scorer; when none is a
    cage of the perceived outline under any draw, the scorer's best (with a note).
 
@@ -43,9 +43,10 @@ from .proposals import silhouette
 
 __all__ = ["CHECK_SIGMA_M", "CheckResult", "CheckedScorerAgent"]
 
-#: (metres) per-axis finger error of the check: the depth oracle's, for the perceived
-#: outline's measured error at the default camera (``results/perception_error.md``).
-CHECK_SIGMA_M = 0.002
+#: (metres) per-axis finger error of the check, chosen on validation episodes of the train
+#: families (``python -m experiments.tune_check``, ``results/tune_check.md``: 1 mm 0.840,
+#: 2 mm 0.813, 3 mm 0.780 with 32 candidates), never on the test set.
+CHECK_SIGMA_M = 0.001
 
 
 class CheckResult(NamedTuple):

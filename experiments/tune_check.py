@@ -4,7 +4,9 @@ Success, validity and latency of :class:`agents.scorer.checked.CheckedScorerAgen
 (``models/scorer/seed0.pt``) on 150 validation episodes of fresh *train-family* shapes (the
 env's catalogue with ``object_seed=1``, the episodes of the training curves and of
 ``experiments.tune_push``), for a few finger-error levels ``sigma_m`` of the check and
-numbers of candidates checked, with the plain search's row for reference. Writes
+numbers of candidates checked, with the plain search's row for reference and an ablation
+(the same check on unranked silhouette proposals, no learned scorer), and the plain search
+on an ensemble of the three seeds' scorers. Writes
 ``results/tune_check.md``.
 
 ``python -m experiments.tune_check`` (``--smoke``: an untrained net, 3 episodes, 2 settings)
@@ -28,7 +30,7 @@ def main(argv: list[str] | None = None) -> Path:
 
     from agents.scorer.cem import ScorerCEMAgent
     from agents.scorer.checked import CheckedScorerAgent
-    from agents.scorer.model import ScorerNet, load_scorer
+    from agents.scorer.model import ScorerEnsemble, ScorerNet, load_scorer
     from agents.scorer.train import Validation
 
     torch.set_num_threads(1)
@@ -77,7 +79,40 @@ def main(argv: list[str] | None = None) -> Path:
             **search,
         )
         row(agent, f"{sigma * 1e3:.0f} | {k} | {samples}")
-    lines += ["", f"Load average when it finished: {os.getloadavg()[0]:.1f}."]
+    # Ablation: the same check on silhouette proposals that no learned score ranked (a
+    # constant scorer and no search), to see what the scorer adds.
+    flat = ScorerNet(width=4, embed=8)
+    for p in flat.parameters():
+        torch.nn.init.zeros_(p)
+    for k in (8,) if a.smoke else (32, 96):
+        agent = CheckedScorerAgent(
+            flat,
+            rng=np.random.default_rng(0),
+            iterations=1,
+            population=32 if a.smoke else 256,
+            elites=max(8, k // 4),
+            candidates=k,
+            samples=settings[0][2],
+            name="silhouette proposals (no scorer) + outline check",
+        )
+        row(agent, f"{agent.sigma_m * 1e3:.0f} | {k} | {agent.samples}")
+    # The plain search on an ensemble of the three training seeds' scorers (mean logit, and
+    # pessimistic mean - std): does disagreement between scorers flag their errors?
+    paths = [Path(a.scorer).with_name(f"seed{k}.pt") for k in range(3)]
+    if not a.smoke and all(p.is_file() for p in paths):
+        for kappa in (0.0, 1.0):
+            ens = ScorerEnsemble(paths, kappa=kappa)
+            name = f"scorer + CEM, ensemble of 3 seeds, mean - {kappa:g} sd"
+            row(ScorerCEMAgent(ens, rng=np.random.default_rng(0), name=name), "- | - | -")
+    lines += [
+        "",
+        "The ensemble rows search the mean logit of the three seeds' scorers (minus kappa "
+        "standard deviations) without a check. The last rows check proposals ranked by a "
+        "constant score (no learned scorer, no "
+        "search): what the scorer's ranking adds over checking proposals alone.",
+        "",
+        f"Load average when it finished: {os.getloadavg()[0]:.1f}.",
+    ]
     out = Path(a.out) if a.out else (ROOT / "runs" / "smoke" if a.smoke else ROOT / "results")
     out.mkdir(parents=True, exist_ok=True)
     (out / "tune_check.md").write_text("\n".join(lines) + "\n")

@@ -484,3 +484,19 @@ def test_checked_agent_acts_on_either_view_and_falls_back_on_an_empty_image():
     ):
         with pytest.raises(ValueError):
             CheckedScorerAgent(net, **bad)
+
+
+def test_ensemble_of_one_net_searches_as_that_net_and_rejects_bad_input():
+    from agents.scorer.model import ScorerEnsemble
+
+    torch.manual_seed(0)
+    net = ScorerNet(width=8, embed=16).eval()
+    obs = _square_image()[..., None]
+    kw = dict(iterations=2, population=32)
+    a1 = ScorerCEMAgent(net, rng=np.random.default_rng(3), **kw).act(obs, {})
+    a2 = ScorerCEMAgent(ScorerEnsemble([net], kappa=1.0), rng=np.random.default_rng(3), **kw)
+    np.testing.assert_allclose(a2.act(obs, {}), a1, atol=1e-6)  # one member: sd 0
+    with pytest.raises(ValueError, match="at least one"):
+        ScorerEnsemble([])
+    with pytest.raises(ValueError, match="kappa"):
+        ScorerEnsemble([net], kappa=float("nan"))

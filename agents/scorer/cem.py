@@ -33,7 +33,7 @@ import torch
 
 from ..base import FALLBACK_ACTION, Agent, Decision
 from ..supervised.model import PERMUTATIONS
-from .model import Encoding, ScorerNet, load_scorer
+from .model import Encoding, ScorerEnsemble, ScorerNet, load_scorer
 from .proposals import silhouette, silhouette_proposals
 
 __all__ = ["CEMResult", "ScorerCEMAgent", "align_to", "cem_search", "push_outward"]
@@ -101,7 +101,8 @@ def cem_search(
 
 
 class ScorerCEMAgent(Agent):
-    """Acts by :func:`cem_search` on a :class:`ScorerNet` (or the path of a saved one).
+    """Acts by :func:`cem_search` on a :class:`ScorerNet`, a
+    :class:`~agents.scorer.model.ScorerEnsemble` or the path of a saved scorer.
 
     ``iterations``, ``population``, ``elites``: the search's sizes (the defaults score 1024
     triplets); ``rng``: the proposals' and the search's randomness. ``push_px``: after the
@@ -126,7 +127,7 @@ class ScorerCEMAgent(Agent):
         name: str | None = None,
     ) -> None:
         super().__init__()
-        if not isinstance(net, ScorerNet):
+        if not isinstance(net, (ScorerNet, ScorerEnsemble)):
             net = load_scorer(net)
         self.net = net.eval()
         self.rng = np.random.default_rng(0) if rng is None else rng

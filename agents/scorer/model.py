@@ -42,7 +42,7 @@ from torch import nn
 from ..networks import coord_channels
 from ..supervised.crop import canonical_crop
 
-__all__ = ["Encoding", "PAIRS", "ScorerNet", "load_scorer", "save_scorer"]
+__all__ = ["Encoding", "PAIRS", "ScorerEnsemble", "ScorerNet", "load_scorer", "save_scorer"]
 
 PAIRS = ((0, 1), (1, 2), (2, 0))
 
@@ -153,6 +153,50 @@ class ScorerNet(nn.Module):
 
     def forward(self, images: torch.Tensor, fingers: torch.Tensor) -> torch.Tensor:
         return self.score(self.encode(images), fingers)
+
+
+class ScorerEnsemble(nn.Module):
+    """Several :class:`ScorerNet` (e.g. the training seeds) scored as one, for the search:
+    logits ``mean - kappa * std`` over the members (``kappa > 0``: pessimistic, a triplet
+    that the members disagree on scores lower). The crop depends on the image only, so all
+    members share it; :meth:`encode` keeps each member's feature map and code in lists.
+
+    >>> nets = [ScorerNet(width=4, embed=8) for _ in range(2)]
+    >>> ens = ScorerEnsemble(nets, kappa=1.0)
+    >>> img = torch.zeros(1, 1, 64, 64); img[:, :, 24:40, 24:40] = 0.3
+    >>> cand = torch.rand(1, 5, 3, 2) * 2 - 1
+    >>> enc = ens.encode(img)
+    >>> each = torch.stack([n.score(n.encode(img), cand) for n in nets])
+    >>> ref = each.mean(0) - each.std(0, unbiased=False)
+    >>> bool(torch.allclose(ens.score_crop(enc, ens.to_crop(enc, cand)), ref, atol=1e-6))
+    True
+    """
+
+    to_crop = staticmethod(ScorerNet.to_crop)
+    from_crop = staticmethod(ScorerNet.from_crop)
+
+    def __init__(self, nets, kappa: float = 0.0) -> None:
+        super().__init__()
+        nets = [n if isinstance(n, ScorerNet) else load_scorer(n) for n in nets]
+        if not nets:
+            raise ValueError("a scorer ensemble needs at least one ScorerNet")
+        if not (isinstance(kappa, (int, float)) and kappa == kappa and abs(kappa) < 1e6):
+            raise ValueError(f"kappa must be a finite number, got {kappa!r}")
+        self.nets = nn.ModuleList(nets)
+        self.kappa = float(kappa)
+
+    def encode(self, images: torch.Tensor) -> Encoding:
+        encs = [n.encode(images) for n in self.nets]
+        return Encoding([e.fmap for e in encs], [e.g for e in encs], encs[0].c, encs[0].s)
+
+    def score_crop(self, enc: Encoding, p: torch.Tensor) -> torch.Tensor:
+        each = torch.stack(
+            [
+                n.score_crop(Encoding(f, g, enc.c, enc.s), p)
+                for n, f, g in zip(self.nets, enc.fmap, enc.g, strict=True)
+            ]
+        )
+        return each.mean(0) - self.kappa * each.std(0, unbiased=False)
 
 
 def save_scorer(net: ScorerNet, path, extra: dict | None = None):

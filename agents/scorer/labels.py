@@ -71,6 +71,8 @@ __all__ = [
     "make_labels",
     "main",
     "relabel",
+    "run_shard",
+    "shard_plan",
 ]
 
 SOURCE_SILHOUETTE, SOURCE_JITTER, SOURCE_ORACLE, SOURCE_ONPOLICY = 0, 1, 2, 3
@@ -285,12 +287,79 @@ def label_shard(
     return LabelSet(**arrays, meta={})
 
 
-def _shard_job(args):
-    import torch
+def shard_plan(
+    *,
+    n_objects: int,
+    shard_size: int,
+    workers: int,
+    seed: int,
+    n_silhouette: int,
+    n_jitter: int,
+    sigma_m: float,
+    samples: int,
+) -> tuple[int, dict]:
+    """The shards of a :func:`make_labels` job, the same for every backend.
 
-    torch.set_num_threads(1)
-    index, kw = args
+    Parameters
+    ----------
+    n_objects, shard_size, workers : int
+        Images wanted (rounded up to whole shards), images per shard and parallel workers;
+        each must be >= 1.
+    seed, n_silhouette, n_jitter, sigma_m, samples
+        :func:`label_shard`'s settings (``sigma_m`` in metres).
+
+    Returns
+    -------
+    n_shards : int
+        ``ceil(n_objects / shard_size)``.
+    kw : dict
+        Keyword arguments of :func:`label_shard` for every shard (``label_shard(i, **kw)``).
+
+    Raises
+    ------
+    ValueError
+        If ``n_objects``, ``shard_size`` or ``workers`` is below 1.
+
+    Examples
+    --------
+    >>> n, kw = shard_plan(n_objects=5, shard_size=2, workers=1, seed=0, n_silhouette=8,
+    ...                    n_jitter=4, sigma_m=0.001, samples=32)
+    >>> n, kw["shard_size"]
+    (3, 2)
+    >>> shard_plan(n_objects=0, shard_size=2, workers=1, seed=0, n_silhouette=8,
+    ...            n_jitter=4, sigma_m=0.001, samples=32)
+    Traceback (most recent call last):
+    ...
+    ValueError: n_objects, shard_size and workers must be >= 1
+    """
+    if n_objects < 1 or shard_size < 1 or workers < 1:
+        raise ValueError("n_objects, shard_size and workers must be >= 1")
+    n_shards = -(-int(n_objects) // int(shard_size))
+    kw = dict(
+        seed=seed,
+        shard_size=shard_size,
+        n_silhouette=n_silhouette,
+        n_jitter=n_jitter,
+        sigma_m=sigma_m,
+        samples=samples,
+    )
+    return n_shards, kw
+
+
+def run_shard(index: int, kw: dict) -> LabelSet:
+    """``label_shard(index, **kw)`` in a worker process (the local pool's or a Ray task), with
+    one torch thread per worker when torch is installed (it is not needed to make labels)."""
+    try:
+        import torch
+
+        torch.set_num_threads(1)
+    except ImportError:
+        pass
     return label_shard(index, **kw)
+
+
+def _shard_job(args):
+    return run_shard(*args)
 
 
 def make_labels(
@@ -312,36 +381,24 @@ def make_labels(
 
     ``backend="ray"``: the shards run as Ray tasks, on a local runtime of ``workers`` CPUs or
     on the cluster at ``address`` (:mod:`agents.scorer.ray_backend`); same result."""
-    if n_objects < 1 or shard_size < 1 or workers < 1:
-        raise ValueError("n_objects, shard_size and workers must be >= 1")
-    if backend not in ("local", "ray"):
-        raise ValueError(f"backend must be 'local' or 'ray', got {backend!r}")
-    if address is not None and backend != "ray":
-        raise ValueError("address is for backend='ray' (an existing Ray cluster)")
-    if backend == "ray":
-        from .ray_backend import make_labels_ray
-
-        return make_labels_ray(
-            n_objects=n_objects,
-            shard_size=shard_size,
-            workers=workers,
-            seed=seed,
-            n_silhouette=n_silhouette,
-            n_jitter=n_jitter,
-            sigma_m=sigma_m,
-            samples=samples,
-            progress=progress,
-            address=address,
-        )
-    n_shards = -(-int(n_objects) // int(shard_size))
-    kw = dict(
-        seed=seed,
+    n_shards, kw = shard_plan(
+        n_objects=n_objects,
         shard_size=shard_size,
+        workers=workers,
+        seed=seed,
         n_silhouette=n_silhouette,
         n_jitter=n_jitter,
         sigma_m=sigma_m,
         samples=samples,
     )
+    if backend not in ("local", "ray"):
+        raise ValueError(f"backend must be 'local' or 'ray', got {backend!r}")
+    if address is not None and backend != "ray":
+        raise ValueError("address is for backend='ray' (an existing Ray cluster)")
+    if backend == "ray":
+        from .ray_backend import run_shards_ray
+
+        return run_shards_ray(n_shards, kw, workers=workers, progress=progress, address=address)
     t0 = time.perf_counter()
     jobs = [(i, kw) for i in range(n_shards)]
     if workers == 1:

@@ -24,10 +24,10 @@ Commands (``--workers`` is the local runtime's CPU count)::
     python -m agents.scorer.labels --backend ray --address auto --objects 2000 --out data/l.npz
     ray stop
 
->>> make_labels_ray(n_objects=1, address="localhost:1", workers=0)
+>>> run_shards_ray(1, {}, workers=1, address=" ")
 Traceback (most recent call last):
 ...
-ValueError: n_objects, shard_size and workers must be >= 1
+ValueError: address must be None (a local runtime), 'auto' or 'HOST:PORT'
 """
 
 from __future__ import annotations
@@ -35,24 +35,13 @@ from __future__ import annotations
 import os
 import time
 
-__all__ = ["make_labels_ray"]
+from .labels import LabelSet, run_shard
+
+__all__ = ["run_shards_ray"]
 
 #: Environment variables the driver passes on to the workers of a runtime it starts or joins
 #: (headless rendering and thread counts; cage_env sets defaults when they are missing).
 _PASSED_ENV = ("MUJOCO_GL", "PYOPENGL_PLATFORM", "OMP_NUM_THREADS", "LP_NUM_THREADS")
-
-
-def _shard_task(index: int, kw: dict):
-    """One shard in a Ray worker (one torch thread, as the local pool's workers)."""
-    try:
-        import torch
-
-        torch.set_num_threads(1)
-    except ImportError:  # torch is not needed to make labels
-        pass
-    from .labels import label_shard
-
-    return label_shard(index, **kw)
 
 
 def _init(address: str | None, workers: int) -> bool:
@@ -75,44 +64,30 @@ def _init(address: str | None, workers: int) -> bool:
     return True
 
 
-def make_labels_ray(
+def run_shards_ray(
+    n_shards: int,
+    kw: dict,
     *,
-    n_objects: int = 2000,
-    shard_size: int = 50,
-    workers: int = 2,
-    seed: int = 0,
-    n_silhouette: int = 256,
-    n_jitter: int = 128,
-    sigma_m: float = 0.001,
-    samples: int = 32,
+    workers: int,
     progress: bool = False,
     address: str | None = None,
-):
-    """The :func:`~agents.scorer.labels.make_labels` label set, its shards run as Ray tasks
-    (see the module docstring for ``address`` and ``workers``)."""
-    if n_objects < 1 or shard_size < 1 or workers < 1:
-        raise ValueError("n_objects, shard_size and workers must be >= 1")
+) -> LabelSet:
+    """The shards ``label_shard(i, **kw)``, ``i < n_shards``, of
+    :func:`~agents.scorer.labels.make_labels` (which plans them with
+    :func:`~agents.scorer.labels.shard_plan`) run as Ray tasks and joined in index order (see
+    the module docstring for ``address`` and ``workers``): a
+    :class:`~agents.scorer.labels.LabelSet`."""
     if address is not None and not str(address).strip():
         raise ValueError("address must be None (a local runtime), 'auto' or 'HOST:PORT'")
     try:
         import ray
     except ImportError as exc:
         raise ValueError("backend 'ray' needs Ray: pip install -e '.[ray]'") from exc
-    from .labels import LabelSet
 
-    n_shards = -(-int(n_objects) // int(shard_size))
-    kw = dict(
-        seed=seed,
-        shard_size=shard_size,
-        n_silhouette=n_silhouette,
-        n_jitter=n_jitter,
-        sigma_m=sigma_m,
-        samples=samples,
-    )
     started = _init(address, workers)
     try:
         cpus = int(ray.cluster_resources().get("CPU", 0))
-        task = ray.remote(num_cpus=1, max_retries=2)(_shard_task)
+        task = ray.remote(num_cpus=1, max_retries=2)(run_shard)
         t0 = time.perf_counter()
         refs = [task.remote(i, kw) for i in range(n_shards)]
         if progress:
@@ -130,5 +105,7 @@ def make_labels_ray(
     finally:
         if started:
             ray.shutdown()
-    meta = dict(kw, n_objects=n_shards * shard_size, workers=cpus, backend="ray", seconds=seconds)
+    meta = dict(
+        kw, n_objects=n_shards * kw["shard_size"], workers=cpus, backend="ray", seconds=seconds
+    )
     return LabelSet.concatenate(parts, meta)

@@ -1,7 +1,8 @@
 # PPO fine-tuning from the distilled actor (agents.scorer.finetune), PPO keys as in
 # rl-baselines3-zoo's hyperparams/ppo.yml. The policy is agents.scorer.finetune.ActorInitPolicy
 # (mean = the actor); one-step episodes, so gamma does not matter. This variant fits the value
-# function alone for the first 4096 env steps (the actor and its log std frozen).
+# function alone for the first 4096 env steps (the actor and its log std frozen), at the old
+# learning rate 1e-4, as it was measured (README: it did not stop the collapse at that rate).
 ThreeFingerCage-v0:
   n_envs: 4
   n_timesteps: !!float 16384

@@ -8,8 +8,9 @@ so that PPO explores a few millimetres round the actor's placement. The actor's 
 copied in after the model is built, so the deterministic policy at step 0 is exactly the actor.
 For the first ``critic_warmup_steps`` env steps (0 in ``ppo_finetune.yml``, 4096 in
 ``ppo_finetune_warmup.yml``) the actor and the log std are frozen and only the value function
-learns: without that, PPO's first update follows the advantages of an untrained critic (it
-lost 25-30 points of validation success on two of the three committed seeds).
+learns. At learning rate 1e-4 PPO's first updates, following the advantages of an untrained
+critic, cost 25-30 points of validation success on two of three seeds, and the warm-up did not
+prevent it; ``ppo_finetune.yml`` uses 3e-5, at which every seed gains on validation.
 
 ``python -m agents.scorer.finetune --actor runs/actor/seed0/actor.pt --seed 0 --device auto``
 

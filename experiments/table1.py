@@ -54,8 +54,38 @@ ROBUST_SCORE_SAMPLES = 1024
 ROBUST_SCORE_SEED = 12345  # draws independent of the planner's own
 
 
-def perceive(name: str, width: int, seed: int):
-    """Render ``name`` at ``width`` x ``width`` with the Kinect model; return (cloud, info)."""
+def render_depth(name: str, width: int, seed: int) -> tuple[np.ndarray, Camera, dict]:
+    """Render the paper object ``name`` at ``width`` x ``width`` pixels with the Kinect model.
+
+    Parameters
+    ----------
+    name : str
+        One of the env's ``object_set="paper"`` objects (:data:`PAPER_TABLE`'s keys).
+    width : int
+        Image width and height, pixels.
+    seed : int
+        The env's reset seed (sensor noise, tilt and pose).
+
+    Returns
+    -------
+    depth : (width, width) ndarray
+        Depth image, metres (0 where the sensor dropped the pixel).
+    camera : analytic.camera.Camera
+        The camera that took it.
+    info : dict
+        The env's reset ``info`` (true ``object_polygon``, ``object_height_m``, ...).
+
+    Raises
+    ------
+    ValueError
+        From the env, for an unknown object name or a bad width.
+
+    Examples
+    --------
+    >>> depth, cam, info = render_depth("paper_box", 48, seed=0)
+    >>> depth.shape, bool((depth > 0).any())
+    ((48, 48), True)
+    """
     import gymnasium as gym
 
     import cage_env  # noqa: F401  (registers the env)
@@ -70,12 +100,17 @@ def perceive(name: str, width: int, seed: int):
     )
     try:
         obs, info = env.reset(seed=seed, options={"object": name})
-        cam = info["camera"]
-        cam = cam if isinstance(cam, Camera) else Camera.from_dict(cam)
-        cloud = extract_boundary(obs[..., 0], cam)
     finally:
         env.close()
-    return cloud, info
+    cam = info["camera"]
+    cam = cam if isinstance(cam, Camera) else Camera.from_dict(cam)
+    return obs[..., 0], cam, info
+
+
+def perceive(name: str, width: int, seed: int):
+    """Render ``name`` at ``width`` x ``width`` with the Kinect model; return (cloud, info)."""
+    depth, cam, info = render_depth(name, width, seed)
+    return extract_boundary(depth, cam), info
 
 
 def cloud_near(name: str, target: int, seed: int, max_width: int = 900):

@@ -23,9 +23,9 @@ from pathlib import Path
 import numpy as np
 
 from analytic import ConvexShape, evaluate
-from analytic.camera import Camera
 from analytic.perception import extract_boundary
 from analytic.planner import boundary_cloud, caging_triplets, plan_cage, project_to_hull
+from experiments.table1 import render_depth
 
 REGIONS = (1.0, 0.9, 0.8)
 
@@ -113,23 +113,7 @@ def fig7_analysis(polygon, n_points: int):
 
 
 def fig11(seed: int, width: int):
-    import gymnasium as gym
-
-    import cage_env  # noqa: F401
-
-    env = gym.make(
-        "ThreeFingerCage-v0",
-        object_set="paper",
-        obs_mode="depth_m",
-        width=width,
-        height=width,
-        sensor_noise="kinect",
-    )
-    obs, info = env.reset(seed=seed, options={"object": "paper_box"})
-    env.close()
-    cam = info["camera"]
-    cam = cam if isinstance(cam, Camera) else Camera.from_dict(cam)
-    depth = obs[..., 0]
+    depth, cam, info = render_depth("paper_box", width, seed)
     cloud = extract_boundary(depth, cam)
     truth = ConvexShape(info["object_polygon"])
     plans = [(reg, plan_cage(cloud, region=reg)) for reg in REGIONS]

@@ -34,6 +34,7 @@ from __future__ import annotations
 import time
 import warnings
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -360,23 +361,9 @@ def plan_cage(
     opts = dict(method=method, region=float(region), balance=balance, objective=objective)
     Dm = np.linalg.norm(P[:, None] - P[None], axis=-1)
     if objective == "robust":
+        searched = _Searched(shape, tables, cand, nrm, Dm, idx, n, t0, opts)
         return _plan_robust(
-            shape,
-            tables,
-            best,
-            closure,
-            examined,
-            cand,
-            nrm,
-            Dm,
-            idx,
-            n,
-            float(clearance),
-            sigma,
-            int(seed),
-            t0,
-            opts,
-            search,
+            searched, best, closure, examined, float(clearance), sigma, int(seed), search
         )
     if closure == 0:
         return CagePlan(
@@ -396,7 +383,7 @@ def plan_cage(
             None,
             **opts,
         )
-    thr = best * region if best > 0 else best - (1.0 - region) * abs(best)
+    thr = _region_threshold(best, region)
     max_min = balance == "max_min"
     keep = int(complete_candidates) * 50 if objective == "complete" else 1
     keep = 50_000 if require_complete else keep
@@ -409,7 +396,7 @@ def plan_cage(
             if found is not None or reg <= 0.05:
                 break
             reg *= 0.8
-            thr = best * reg if best > 0 else best - (1.0 - reg) * abs(best)
+            thr = _region_threshold(best, reg)
             _, _, _, size, stored = PK.best_in_region(*tables, Dm, thr, max_min, keep)
         if found is not None:
             tri, v5, v8 = found
@@ -440,6 +427,12 @@ def plan_cage(
     )
 
 
+def _region_threshold(best, region):
+    """The least Exp. (5) inside ``region`` (a fraction in (0, 1]) of the best ``best``, metres;
+    for a negative best the region reaches ``(1 - region) |best|`` below it."""
+    return best * region if best > 0 else best - (1.0 - region) * abs(best)
+
+
 def _check_ordered(b: np.ndarray, shape: ConvexShape) -> None:
     path = float(np.linalg.norm(np.roll(b, -1, axis=0) - b, axis=1).sum())
     v = shape.vertices
@@ -453,25 +446,25 @@ def _check_ordered(b: np.ndarray, shape: ConvexShape) -> None:
         )
 
 
+class _Searched(NamedTuple):
+    """The searched cloud of one :func:`plan_cage` call, as the objectives' choices read it."""
+
+    shape: ConvexShape
+    tables: tuple  # (V, OK, Xx, Xy, Tx, Ty): the (m, m) pair tables of PK.best_exp5
+    cand: np.ndarray  # (m, 2) candidate finger centres, world frame, metres
+    nrm: np.ndarray  # (m, 2) outward unit normals at the candidates
+    Dm: np.ndarray  # (m, m) distances between the contact points, metres
+    idx: np.ndarray  # (m,) indices of the searched points in the given cloud
+    n: int  # points in the given cloud
+    t0: float  # time.perf_counter() at the start of the call, seconds
+    opts: dict  # method, region, balance, objective
+
+
 def _plan_robust(
-    shape,
-    tables,
-    best,
-    closure,
-    examined,
-    cand,
-    nrm,
-    Dm,
-    idx,
-    n,
-    clearance,
-    sigma,
-    seed,
-    t0,
-    opts,
-    search=None,
+    searched: _Searched, best, closure, examined, clearance, sigma, seed, search=None
 ) -> CagePlan:
     """``objective="robust"``: seeds from the caging contact triplets, then the search."""
+    shape, tables, cand, nrm, Dm, idx, n, t0, opts = searched
     from .robust_search import robust_search
 
     if closure > 0:

@@ -176,6 +176,16 @@ def _groups(runs: list[Run]):
     return [(f, [r for r in runs if r.family == f]) for f in fams] + [("all", runs)]
 
 
+def _family_cell(fam: str) -> str:
+    """A table's first cell: the family, or ``**all**`` for the row of all objects."""
+    return "**all**" if fam == "all" else fam
+
+
+def _seconds_robustness(rs: list[Run]) -> tuple[np.ndarray, np.ndarray]:
+    """CPU seconds per plan and the independent robustness score of the runs ``rs``: (n,) each."""
+    return np.array([r.seconds for r in rs], dtype=float), np.array([r.robustness for r in rs])
+
+
 def robust_table(runs: list[Run]) -> str:
     lines = [
         "| family | objects | CPU s per plan, median | CPU s per plan, p95 | wall s, median "
@@ -184,12 +194,10 @@ def robust_table(runs: list[Run]) -> str:
         "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for fam, rs in _groups(runs):
-        s = [r.seconds for r in rs]
-        p = [r.robustness for r in rs]
-        name = "**all**" if fam == "all" else fam
+        s, p = _seconds_robustness(rs)
         w = [r.wall for r in rs]
         lines.append(
-            f"| {name} | {len(rs)} | {_q(s, 50):.3f} | {_q(s, 95):.3f} | "
+            f"| {_family_cell(fam)} | {len(rs)} | {_q(s, 50):.3f} | {_q(s, 95):.3f} | "
             f"{_q(w, 50):.3f} | {_q(w, 95):.3f} | {_q(p, 50):.3f} | "
             f"{_q(p, 10):.3f} | {min(p):.3f} | "
             f"{sum(x < 0.9 for x in p)} | "
@@ -210,14 +218,13 @@ def budget_table(runs: dict[str, list[Run]], budgets) -> str:
     for label, factor, keep_shrink in budgets:
         rs = runs[label]
         st = scaled_settings(factor, keep_shrink)
-        s = [r.seconds for r in rs]
-        p = np.array([r.robustness for r in rs])
+        s, p = _seconds_robustness(rs)
         ev = [r.evaluations for r in rs if r.evaluations >= 0]
         ev_s = f"{_q(ev, 50):,.0f}" if ev else "-"
         if base is None or label == BUDGETS[2][0]:
             diff = "-"
         else:
-            d = p - np.array([r.robustness for r in base])
+            d = p - _seconds_robustness(base)[1]
             diff = f"{d.mean():+.4f} +- {d.std(ddof=1) / np.sqrt(len(d)):.4f}"
         lines.append(
             f"| {label} | {st.screen} / {st.rounds} / {st.children} / "
@@ -236,10 +243,9 @@ def budget_family_table(runs: dict[str, list[Run]], budgets) -> str:
         cells = []
         for label in labels:
             rs = [r for r in runs[label] if fam == "all" or r.family == fam]
-            s = [r.seconds for r in rs]
-            p = [r.robustness for r in rs]
+            s, p = _seconds_robustness(rs)
             cells.append(f"{_q(s, 50):.3f} s / {_q(p, 10):.3f}")
-        lines.append(f"| {'**all**' if fam == 'all' else fam} | " + " | ".join(cells) + " |")
+        lines.append(f"| {_family_cell(fam)} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 

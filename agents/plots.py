@@ -28,6 +28,16 @@ def _plt():
     return plt
 
 
+def _save(fig, path, dpi: int) -> Path:
+    """Lay out ``fig``, write it to ``path`` (making its folder) at ``dpi`` and close it."""
+    fig.tight_layout()
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(p, dpi=dpi)
+    _plt().close(fig)
+    return p
+
+
 def bar_chart(summaries, path) -> Path:
     """Success rate and margin ratio per agent, side by side."""
     plt = _plt()
@@ -46,12 +56,7 @@ def bar_chart(summaries, path) -> Path:
     ax.set_ylim(0, 1.15)
     ax.set_title("Held-out test objects: success and Exp. (5) margin ratio")
     ax.legend(loc="upper right", fontsize=8)
-    fig.tight_layout()
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(p, dpi=120)
-    plt.close(fig)
-    return p
+    return _save(fig, path, dpi=120)
 
 
 def _to_pixels(points_xy: np.ndarray, camera: dict) -> np.ndarray:
@@ -103,9 +108,4 @@ def placement_grid(records_by_agent: dict, path, n_examples: int = 4) -> Path:
                 ax.set_ylabel(name, fontsize=8)
             if i == 0:
                 ax.set_title(ref.object_name, fontsize=8)
-    fig.tight_layout()
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(p, dpi=110)
-    plt.close(fig)
-    return p
+    return _save(fig, path, dpi=110)

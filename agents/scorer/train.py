@@ -232,36 +232,43 @@ class Validation:
         return out
 
 
-def _train_steps(
-    net,
-    opt,
-    sched,
-    prep,
-    train_idx,
-    val_idx,
-    steps,
-    recipe,
-    gen,
-    t0,
-    curve,
-    step0,
-    samples0,
-    progress,
-    validate,
-):
+@dataclass
+class _Loop:
+    """What every stretch of optimiser steps of one :func:`train_scorer` run shares (the
+    schedule, the validation split and the learning curve carry on from one to the next)."""
+
+    net: ScorerNet
+    opt: torch.optim.Optimizer
+    sched: torch.optim.lr_scheduler.LRScheduler
+    prep: _Prepared
+    train_idx: torch.Tensor
+    val_idx: torch.Tensor
+    recipe: ScorerRecipe
+    gen: torch.Generator
+    curve: list
+    progress: bool
+    validate: Validation
+
+
+def _train_steps(loop: _Loop, steps: int, step0: int, samples0: int, t0: float):
+    """``steps`` optimiser steps numbered from ``step0``, validated every ``eval_every`` and at
+    the end; ``(samples seen, t0)`` with ``t0`` moved on by the validation time."""
+    net, prep, recipe, gen, curve = loop.net, loop.prep, loop.recipe, loop.gen, loop.curve
     samples = samples0
     for step in range(step0, step0 + steps):
-        b = train_idx[torch.randint(len(train_idx), (recipe.batch_images,), generator=gen)]
+        b = loop.train_idx[
+            torch.randint(len(loop.train_idx), (recipe.batch_images,), generator=gen)
+        ]
         loss = _batch_loss(net, prep, b, recipe.candidates_per_image, recipe, gen)
-        opt.zero_grad()
+        loop.opt.zero_grad()
         loss.backward()
-        opt.step()
-        sched.step()
+        loop.opt.step()
+        loop.sched.step()
         samples += recipe.batch_images * recipe.candidates_per_image
         if (step + 1) % recipe.eval_every == 0 or step + 1 == step0 + steps:
-            m = scorer_metrics(net, prep, val_idx)
+            m = scorer_metrics(net, prep, loop.val_idx)
             seconds = round(time.perf_counter() - t0, 1)  # training time, validation excluded
-            success = validate(net, recipe)
+            success = loop.validate(net, recipe)
             t0 += time.perf_counter() - t0 - seconds
             curve.append(
                 dict(
@@ -273,7 +280,7 @@ def _train_steps(
                     **m,
                 )
             )
-            if progress:
+            if loop.progress:
                 print(
                     f"  step {step + 1}: loss {float(loss.detach()):.4f} val top1 robust "
                     f"{m['top1_robust']:.3f} (best {m['best_robust']:.3f}) complete "
@@ -354,23 +361,8 @@ def train_scorer(
     )
     curve: list = []
     validate = Validation(recipe.curve_episodes)
-    samples, t1 = _train_steps(
-        net,
-        opt,
-        sched,
-        prep,
-        train_idx,
-        val_idx,
-        recipe.steps,
-        recipe,
-        gen,
-        t1,
-        curve,
-        0,
-        0,
-        progress,
-        validate,
-    )
+    loop = _Loop(net, opt, sched, prep, train_idx, val_idx, recipe, gen, curve, progress, validate)
+    samples, t1 = _train_steps(loop, recipe.steps, 0, 0, t1)
     onpolicy = []
     rng = np.random.default_rng([seed, 31])
     step = recipe.steps
@@ -397,23 +389,7 @@ def train_scorer(
                 f"{pred.mean():.3f}) [{onpolicy[-1]['seconds']:.0f} s]",
                 flush=True,
             )
-        samples, t1 = _train_steps(
-            net,
-            opt,
-            sched,
-            prep,
-            train_idx,
-            val_idx,
-            recipe.onpolicy_steps,
-            recipe,
-            gen,
-            t1,
-            curve,
-            step,
-            samples,
-            progress,
-            validate,
-        )
+        samples, t1 = _train_steps(loop, recipe.onpolicy_steps, step, samples, t1)
         step += recipe.onpolicy_steps
     net = net.cpu().eval()
     metrics = scorer_metrics(net, _Prepared(labels, net.config["crop_hw"], "cpu"), val_idx.cpu())

@@ -44,6 +44,7 @@ def main(argv: list[str] | None = None) -> Path:
     from agents.scorer.checked import CheckedScorerAgent
     from agents.scorer.model import ScorerNet, load_scorer
     from agents.supervised import PlacementNet, SupervisedAgent
+    from agents.supervised.policy import load_placement_net
 
     torch.set_num_threads(1)
     ap = argparse.ArgumentParser(description="act latency of the learned agents")
@@ -76,14 +77,20 @@ def main(argv: list[str] | None = None) -> Path:
                 _latencies(agent, obs),
             )
         )
-    for k, samples in ((32, 16), (16, 16), (32, 8)):
+    actor_net = load_placement_net(actor) if isinstance(actor, Path) else actor
+    for k, samples, with_actor in ((32, 16, True), (32, 16, False), (16, 16, True)):
         agent = CheckedScorerAgent(
-            scorer, rng=np.random.default_rng(0), candidates=k, samples=samples
+            scorer,
+            rng=np.random.default_rng(0),
+            candidates=k,
+            samples=samples,
+            actor=actor_net if with_actor else None,
         )
+        hyp = f" + {actor_net.config['hypotheses']} of the actor" if with_actor else ""
         rows.append(
             (
-                f"scorer + CEM + outline check, {k} candidates x {samples} draws"
-                + (" (default)" if (k, samples) == (32, 16) else ""),
+                f"scorer + CEM + outline check, {k}{hyp} candidates x {samples} draws"
+                + (" (as in compare)" if (k, samples, with_actor) == (32, 16, True) else ""),
                 _latencies(agent, views["depth_m"]),
             )
         )

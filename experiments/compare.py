@@ -117,8 +117,12 @@ def learned_agents(models_dir: Path, *, seed: int = 0, seeds: int = 3) -> dict:
             elif folder == "scorer":  # the same scorer, its choices checked on the outline
                 from agents.scorer.checked import CheckedScorerAgent
 
+                actor = Path(models_dir) / "actor" / f"seed{k}.pt"  # same seed's actor
                 out[name] = CheckedScorerAgent(
-                    path, rng=np.random.default_rng([seed, 3, k]), name=name
+                    path,
+                    rng=np.random.default_rng([seed, 3, k]),
+                    name=name,
+                    actor=actor if actor.exists() else None,
                 )
             elif folder == "actor":
                 from agents.supervised import SupervisedAgent

@@ -79,6 +79,19 @@ def main(argv: list[str] | None = None) -> Path:
             **search,
         )
         row(agent, f"{sigma * 1e3:.0f} | {k} | {samples}")
+    # The chosen check with the distilled actor's hypotheses among the candidates.
+    actor_path = Path(a.scorer).parents[1] / "actor" / Path(a.scorer).name
+    if a.smoke or actor_path.is_file():
+        from agents.supervised import PlacementNet
+
+        actor = (
+            PlacementNet(width=4, features_dim=8, hypotheses=4, crop=True)
+            if a.smoke
+            else actor_path
+        )
+        agent = CheckedScorerAgent(net, rng=np.random.default_rng(0), actor=actor, **search)
+        agent.name = "scorer + CEM + actor's hypotheses + outline check"
+        row(agent, f"{agent.sigma_m * 1e3:.0f} | {agent.candidates} + actor | {agent.samples}")
     # Ablation: the same check on silhouette proposals that no learned score ranked (a
     # constant scorer and no search), to see what the scorer adds.
     flat = ScorerNet(width=4, embed=8)

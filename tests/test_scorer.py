@@ -500,3 +500,30 @@ def test_ensemble_of_one_net_searches_as_that_net_and_rejects_bad_input():
         ScorerEnsemble([])
     with pytest.raises(ValueError, match="kappa"):
         ScorerEnsemble([net], kappa=float("nan"))
+
+
+def test_checked_agent_checks_the_actors_hypotheses_after_the_search():
+    from agents.scorer.checked import CheckedScorerAgent
+    from agents.supervised import PlacementNet
+
+    torch.manual_seed(1)
+    net = ScorerNet(width=8, embed=16).eval()
+    actor = PlacementNet(width=8, features_dim=16, hypotheses=4, crop=True).eval()
+    img = _square_image()
+    sil = silhouette(img)
+    kw = dict(iterations=2, population=32, candidates=8)
+    plain = CheckedScorerAgent(net, rng=np.random.default_rng(5), **kw)
+    both = CheckedScorerAgent(net, rng=np.random.default_rng(5), actor=actor, **kw)
+    a0, s0, _ = plain.proposals(img, sil)
+    a1, s1, _ = both.proposals(img, sil)
+    assert a0.shape == (8, 6) and a1.shape == (12, 6)
+    np.testing.assert_array_equal(a1[:8], a0)  # the search's candidates come first
+    assert np.all(np.isinf(s1[8:])) and np.all(np.isfinite(s1[:8]))  # actor loses ties
+    with torch.no_grad():
+        chosen = actor.place(torch.from_numpy(img).float()[None, None] / 255.0)[0].numpy()
+    d = np.abs(a1[8:].reshape(4, 3, 2) - chosen).max(axis=(1, 2))
+    assert d.min() < 1e-6  # the actor's own choice is one of the hypotheses checked
+    with pytest.raises(ValueError, match="distilled actor"):
+        CheckedScorerAgent(net, actor=PlacementNet(width=8, features_dim=16))  # not on crops
+    with pytest.raises(ValueError, match="distilled actor"):
+        CheckedScorerAgent(net, actor=3)

@@ -7,7 +7,9 @@ disposes.
 1. The search of :class:`~agents.scorer.cem.ScorerCEMAgent` runs on the uint8 height image
    (the default observation, or the env's own encoding of a ``depth_m`` view,
    :func:`agents.frames.observation_uint8`) and keeps its ``candidates`` best triplets, each
-   pushed outward as that agent pushes its choice.
+   pushed outward as that agent pushes its choice. With an ``actor`` (the distilled one-pass
+   actor of :mod:`agents.scorer.actor`), its hypotheses are candidates too: on validation
+   episodes the two proposers fail on different shapes (``results/tune_check.md``).
 2. The outline is perceived from the depth as :class:`~agents.oracle.OracleAgent` perceives
    it (:meth:`~agents.oracle.OracleAgent.segment`: metres fill the sensor's edge dropouts,
    so the agent asks for the ``depth_m`` view; ``obs_mode`` below).
@@ -32,9 +34,11 @@ camera shows. What it costs and buys against the pure search and the depth oracl
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
+import torch
 
 from ..base import FALLBACK_ACTION, Decision
 from ..frames import DEFAULT_HEIGHT_RANGE_M, camera_from_info, observation_uint8
@@ -60,15 +64,32 @@ class CheckResult(NamedTuple):
     outline: np.ndarray
 
 
+def _crop_actor(actor):
+    from ..supervised.model import PlacementNet
+    from ..supervised.policy import load_placement_net
+
+    net = actor if isinstance(actor, PlacementNet) else None
+    if net is None and isinstance(actor, (str, Path)):
+        net = load_placement_net(actor)
+    if net is None or not net.config.get("crop"):
+        raise ValueError(
+            "actor must be a distilled actor: a PlacementNet trained on crops "
+            f"(agents.scorer.actor) or the path of one, got {type(actor).__name__}"
+        )
+    return net.eval()
+
+
 class CheckedScorerAgent(ScorerCEMAgent):
     """:class:`~agents.scorer.cem.ScorerCEMAgent`'s search, then the check described above.
 
     Parameters beyond the search's: ``candidates`` (how many of the search's best triplets are
     checked, at most the ``4 elites`` it keeps), ``samples`` and ``sigma_m`` (the check's
     draws and their per-axis standard deviation, metres), ``perception_kwargs`` (passed to
-    :func:`analytic.perception.segment_objects`). ``obs_mode = "depth_m"``: the observation it
-    asks the evaluation for; a uint8 observation also works (perception then reads the
-    dropouts as table and sees a smaller outline).
+    :func:`analytic.perception.segment_objects`), ``actor`` (optional: a distilled actor, a
+    crop :class:`~agents.supervised.model.PlacementNet` or the path of one, whose hypotheses
+    are checked too, after the search's triplets on ties). ``obs_mode = "depth_m"``: the
+    observation it asks the evaluation for; a uint8 observation also works (perception then
+    reads the dropouts as table and sees a smaller outline).
     """
 
     name = "scorer + CEM + outline check"
@@ -82,9 +103,11 @@ class CheckedScorerAgent(ScorerCEMAgent):
         samples: int = 16,
         sigma_m: float = CHECK_SIGMA_M,
         perception_kwargs: dict | None = None,
+        actor=None,
         **search_kwargs,
     ) -> None:
         super().__init__(net, **search_kwargs)
+        self.actor = None if actor is None else _crop_actor(actor)
         if not (isinstance(candidates, (int, np.integer)) and 1 <= candidates <= 4 * self.elites):
             raise ValueError(
                 f"candidates must be an integer in [1, 4 elites = {4 * self.elites}], "
@@ -120,6 +143,26 @@ class CheckedScorerAgent(ScorerCEMAgent):
         best = int(np.lexsort((-sc, -robust))[0])
         return CheckResult(best, robust, world, seg.boundary)
 
+    def proposals(self, img: np.ndarray, sil) -> tuple[np.ndarray, np.ndarray, float]:
+        """The candidates of the uint8 image ``img (H, W)`` with silhouette ``sil``: actions
+        ``(K, 6)`` (the search's best, pushed, then the actor's hypotheses), their tie-break
+        scores ``(K,)`` (the scorer's probability; -inf for the actor's), and the search's
+        best predicted robust success."""
+        res = self._search(img, sil, keep=self.candidates)
+        step = self.push_px * 2.0 / img.shape[1]
+        cands = np.stack([push_outward(e, sil.centre, step) for e in res.elites])  # (K, 3, 2)
+        scores = np.asarray(res.elite_scores, dtype=np.float64)
+        if self.actor is not None:
+            from ..supervised.crop import canonical_crop, from_crop
+
+            with torch.no_grad():
+                x = torch.from_numpy(np.ascontiguousarray(img)).float()[None, None] / 255.0
+                crops, c, s = canonical_crop(x)
+                hyp = from_crop(self.actor.forward_all(crops)[0][0], c, s).clamp(-1.0, 1.0)
+            cands = np.concatenate([cands, hyp.numpy().astype(np.float64)])
+            scores = np.concatenate([scores, np.full(len(hyp), -np.inf)])
+        return cands.reshape(-1, 6).astype(np.float32), scores, res.score
+
     def act(self, observation, info: dict) -> np.ndarray:
         """The checked choice; :data:`agents.base.FALLBACK_ACTION` (and a note) when the image
         shows no object; the scorer's best (and a note) when no outline is perceived or no
@@ -130,28 +173,26 @@ class CheckedScorerAgent(ScorerCEMAgent):
         if sil.empty:
             self.last_decision = Decision(note="no object seen in the image: fallback action")
             return FALLBACK_ACTION.copy()
-        res = self._search(img, sil, keep=self.candidates)
-        step = self.push_px * 2.0 / img.shape[1]
-        cands = np.stack([push_outward(e, sil.centre, step) for e in res.elites])  # (K, 3, 2)
-        actions = cands.reshape(-1, 6).astype(np.float32)
+        actions, scores, predicted = self.proposals(img, sil)
         try:
-            chk = self.check(actions, res.elite_scores, observation, info)
+            chk = self.check(actions, scores, observation, info)
         except ValueError as err:  # no outline to check on: the scorer's choice
             self.last_decision = Decision(
-                note=f"outline check skipped ({err}); predicted robust success {res.score:.2f}"
+                note=f"outline check skipped ({err}); predicted robust success {predicted:.2f}"
             )
             return actions[0]
         if chk.robust[chk.index] <= 0.0:
             self.last_decision = Decision(
                 note="no candidate cages the perceived outline; the scorer's best "
-                f"(predicted robust success {res.score:.2f})"
+                f"(predicted robust success {predicted:.2f})"
             )
             return actions[0]
         b = chk.index
+        source = "the actor" if not np.isfinite(scores[b]) else "the search"
         self.last_decision = Decision(
             chk.world[b],
             chk.outline,
             f"perceived robust success {chk.robust[b]:.2f} (candidate {b + 1} of "
-            f"{len(actions)}); predicted {res.elite_scores[b]:.2f}",
+            f"{len(actions)}, from {source})",
         )
         return actions[b]

@@ -222,21 +222,11 @@ def test_cem_agent_acts_and_rejects_float_observations():
     with pytest.raises(ValueError, match="push_px"):
         ScorerCEMAgent(ScorerNet(width=4, embed=4), push_px=float("nan"))
     # the push moves each finger away from the silhouette's centre by exactly push_px pixels
-    still = ScorerCEMAgent(
-        ScorerNet(width=4, embed=4),
-        rng=np.random.default_rng(0),
-        iterations=2,
-        population=16,
-        push_px=0.0,
+    net = ScorerNet(width=4, embed=4)
+    still, pushed = (
+        ScorerCEMAgent(net, rng=np.random.default_rng(0), iterations=2, population=16, push_px=p)
+        for p in (0.0, 1.0)
     )
-    pushed = ScorerCEMAgent(
-        ScorerNet(width=4, embed=4),
-        rng=np.random.default_rng(0),
-        iterations=2,
-        population=16,
-        push_px=1.0,
-    )
-    pushed.net = still.net
     a0 = still.act(_square_image()[..., None], {}).reshape(3, 2)
     a1 = pushed.act(_square_image()[..., None], {}).reshape(3, 2)
     centre = silhouette(_square_image()).centre

@@ -385,8 +385,11 @@ def main(argv: list[str] | None = None) -> dict:
     )
     opts = {name: ag.options.as_dict() for name, ag in agents.items() if hasattr(ag, "options")}
     notes = (
-        "Planner options per oracle: " + json.dumps(opts) + ". The depth oracles perceive "
-        "from the depth_m view of the same episode (agents/oracle.py). Env: default "
+        "Planner options per oracle: "
+        + json.dumps(opts)
+        + ". The depth oracles and the outline-checked scorer "
+        "perceive from the depth_m view of the same episode (agents/oracle.py, "
+        "agents/scorer/checked.py). Env: default "
         "observation, "
         + json.dumps(ENV_KWARGS)
         + ". Models: "

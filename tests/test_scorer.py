@@ -407,42 +407,48 @@ def test_observation_uint8_of_a_depth_view_is_the_envs_uint8_observation():
 
 
 def test_checked_agent_chooses_the_best_perceived_robust_success():
-    """check() against a loop of analytic.robust.robust_success over the candidates."""
+    """check() against a loop of analytic.robust.robust_success over the candidates: the
+    depth oracle's plan and jittered copies of it (fractional robust successes), a copy of
+    one of them (a tie) and fingers inside the object (never a cage)."""
     import gymnasium as gym
 
     import cage_env
-    from agents.frames import camera_from_info
+    from agents.frames import camera_from_info, world_to_action
     from agents.oracle import OracleAgent
-    from agents.scorer.checked import CheckedScorerAgent
+    from agents.scorer.checked import CheckedScorerAgent, NoOutlineError
     from analytic import ConvexShape
     from analytic.frames import actions_to_world as to_world
     from analytic.robust import robust_success
 
     env = gym.make(cage_env.ENV_ID, object_set="test", obs_mode="depth_m")
     obs, info = env.reset(seed=4)
-    agent = CheckedScorerAgent(ScorerNet(width=8, embed=16), samples=8, candidates=6)
-    outline = OracleAgent().perceive(obs, info)  # the depth oracle's perception
+    sigma = 0.0015
+    agent = CheckedScorerAgent(ScorerNet(width=8, embed=16), samples=16, sigma_m=sigma)
+    oracle = OracleAgent()
+    plan = oracle.act(obs, info)  # the robust depth plan: a cage of the perceived outline
+    outline = oracle.perceive(obs, info)
     shape = ConvexShape(outline, finger_radius=info["finger_radius_m"])
-    c = np.mean(outline, axis=0)
-    rng = np.random.default_rng(0)
-    ang = np.deg2rad([90.0, 210.0, 330.0])
-    ring = np.stack([np.cos(ang), np.sin(ang)], 1)
-    from agents.frames import world_to_action
-
     cam = camera_from_info(info)
-    dists = (0.02, 0.09, 0.11, 0.2)  # inside, round the object, farther, far away
-    world = np.stack([c + d * ring + rng.normal(0, 0.002, (3, 2)) for d in dists])
+    base = to_world(plan[None], cam, clip=True)[0]  # (3, 2) world, metres
+    rng = np.random.default_rng(0)
+    world = [base] + [base + rng.normal(0, sd, (3, 2)) for sd in (0.001, 0.002, 0.003, 0.004)]
+    world += [world[1], np.repeat(np.mean(outline, axis=0)[None], 3, 0)]  # a tie; inside
     actions = np.stack([world_to_action(f, cam) for f in world])
-    scores = np.array([0.9, 0.1, 0.2, 0.95])
+    scores = np.array([0.1, 0.5, 0.2, 0.3, 0.4, 0.9, 0.99])
     chk = agent.check(actions, scores, obs, info)
     fingers = to_world(actions, cam, clip=True)
-    ref = np.array([robust_success(shape, f, 0.002, samples=8, seed=0) for f in fingers])
+    ref = np.array([robust_success(shape, f, sigma, samples=16, seed=0) for f in fingers])
     np.testing.assert_allclose(chk.robust, ref)
-    assert chk.robust[0] == 0.0  # fingers inside the object never cage
-    assert chk.index == int(np.lexsort((-scores, -ref))[0])
-    assert ref[chk.index] == ref.max()
+    assert 0.0 < ref.max() and len(np.unique(ref)) >= 3  # a real ranking, not all zeros
+    assert ref[-1] == 0.0  # fingers inside the object never cage
+    assert ref[1] == ref[5]  # the same placement twice: a tie ...
+    want = max(range(len(ref)), key=lambda i: (ref[i], scores[i]))  # ... to the higher score
+    assert chk.index == want and ref[chk.index] == ref.max()
     with pytest.raises(ValueError, match="actions but"):
         agent.check(actions, scores[:2], obs, info)
+    table = np.full_like(obs, float(np.max(obs)))  # nothing above the table
+    with pytest.raises(NoOutlineError):
+        agent.check(actions, scores, table, info)
     env.close()
 
 
@@ -463,6 +469,20 @@ def test_checked_agent_acts_on_either_view_and_falls_back_on_an_empty_image():
         assert a.shape == (6,) and a.dtype == np.float32 and np.all(np.abs(a) <= 1)
         assert agent.last_decision.note
         env.close()
+    # the depth view reads as the env's uint8 image: the same candidates from either view
+    from agents.frames import observation_uint8
+
+    e8 = gym.make(cage_env.ENV_ID, object_set="test")
+    ed = gym.make(cage_env.ENV_ID, object_set="test", obs_mode="depth_m")
+    (o8, i8), (od, idd) = e8.reset(seed=2), ed.reset(seed=2)
+    props = []
+    for o, i in ((o8, i8), (od, idd)):
+        img = observation_uint8(o, i, i["height_range_m"])
+        fresh = CheckedScorerAgent(net, rng=np.random.default_rng(9), **kw)
+        props.append(fresh.proposals(img, silhouette(img)))
+    np.testing.assert_array_equal(props[0][0], props[1][0])
+    e8.close()
+    ed.close()
     empty = np.zeros((64, 64, 1), np.uint8)
     np.testing.assert_array_equal(agent.act(empty, info), FALLBACK_ACTION)
     assert "no object" in agent.last_decision.note

@@ -45,12 +45,16 @@ from ..frames import DEFAULT_HEIGHT_RANGE_M, camera_from_info, observation_uint8
 from .cem import ScorerCEMAgent, push_outward
 from .proposals import silhouette
 
-__all__ = ["CHECK_SIGMA_M", "CheckResult", "CheckedScorerAgent"]
+__all__ = ["CHECK_SIGMA_M", "CheckResult", "CheckedScorerAgent", "NoOutlineError"]
 
 #: (metres) per-axis finger error of the check, chosen on validation episodes of the train
 #: families (``python -m experiments.tune_check``, ``results/tune_check.md``: 1 mm 0.840,
 #: 2 mm 0.813, 3 mm 0.780 with 32 candidates), never on the test set.
 CHECK_SIGMA_M = 0.001
+
+
+class NoOutlineError(ValueError):
+    """The observation shows no outline that the check can score candidates on."""
 
 
 class CheckResult(NamedTuple):
@@ -83,13 +87,16 @@ class CheckedScorerAgent(ScorerCEMAgent):
     """:class:`~agents.scorer.cem.ScorerCEMAgent`'s search, then the check described above.
 
     Parameters beyond the search's: ``candidates`` (how many of the search's best triplets are
-    checked, at most the ``4 elites`` it keeps), ``samples`` and ``sigma_m`` (the check's
+    checked, at most the ``4 elites`` it keeps; fewer when the search's pool holds fewer,
+    e.g. with ``iterations=1`` and a small ``population``), ``samples`` and ``sigma_m`` (the check's
     draws and their per-axis standard deviation, metres), ``perception_kwargs`` (passed to
     :func:`analytic.perception.segment_objects`), ``actor`` (optional: a distilled actor, a
     crop :class:`~agents.supervised.model.PlacementNet` or the path of one, whose hypotheses
     are checked too, after the search's triplets on ties). ``obs_mode = "depth_m"``: the
     observation it asks the evaluation for; a uint8 observation also works (perception then
-    reads the dropouts as table and sees a smaller outline).
+    reads the dropouts as table and sees a smaller outline). Unlike
+    :class:`~agents.oracle.OracleAgent`, it does not test whether the object touches the image
+    border: a cut object is checked on its visible outline, which can overrate candidates.
     """
 
     name = "scorer + CEM + outline check"
@@ -125,8 +132,8 @@ class CheckedScorerAgent(ScorerCEMAgent):
     def check(self, actions, scores, observation, info: dict) -> CheckResult:
         """Robust success on the perceived outline of candidate ``actions (K, 6)`` (action
         frame) whose scorer probabilities are ``scores (K,)``, and the index chosen: the
-        highest robust success, ties to the higher score. ``ValueError`` when no outline is
-        perceived."""
+        highest robust success, ties to the higher score. :class:`NoOutlineError` (a
+        ``ValueError``) when no outline is perceived; ``ValueError`` for mismatched inputs."""
         from analytic import ConvexShape
         from analytic.frames import actions_to_world
         from analytic.robust import robust_success_batch
@@ -135,9 +142,12 @@ class CheckedScorerAgent(ScorerCEMAgent):
         sc = np.asarray(scores, dtype=np.float64).reshape(-1)
         if len(sc) != len(a):
             raise ValueError(f"{len(a)} actions but {len(sc)} scores")
-        seg = self._perception.segment(observation, info)
         radius = float(info.get("finger_radius_m", self._perception.options.finger_radius_m))
-        shape = ConvexShape(seg.boundary, finger_radius=radius)
+        try:
+            seg = self._perception.segment(observation, info)
+            shape = ConvexShape(seg.boundary, finger_radius=radius)
+        except ValueError as err:  # nothing above the table, or no usable outline
+            raise NoOutlineError(f"no outline to check on: {err}") from err
         world = actions_to_world(a, camera_from_info(info), clip=True)  # (K, 3, 2) metres
         robust = robust_success_batch(shape, world, self.sigma_m, samples=self.samples, seed=0)
         best = int(np.lexsort((-sc, -robust))[0])
@@ -176,7 +186,7 @@ class CheckedScorerAgent(ScorerCEMAgent):
         actions, scores, predicted = self.proposals(img, sil)
         try:
             chk = self.check(actions, scores, observation, info)
-        except ValueError as err:  # no outline to check on: the scorer's choice
+        except NoOutlineError as err:  # no outline to check on: the scorer's choice
             self.last_decision = Decision(
                 note=f"outline check skipped ({err}); predicted robust success {predicted:.2f}"
             )

@@ -19,7 +19,8 @@ Structure (one pass of the encoder per observation; the head is cheap per candid
   over fingers and over pairs do not depend on the fingers' order, so the score is invariant
   under the 6 relabellings exactly.
 
->>> import torch
+>>> import numpy as np
+import torch
 >>> net = ScorerNet(width=8, embed=16)
 >>> img = torch.zeros(2, 1, 64, 64); img[:, :, 24:40, 24:40] = 0.3
 >>> enc = net.encode(img)
@@ -33,6 +34,7 @@ True
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import torch
@@ -180,7 +182,9 @@ class ScorerEnsemble(nn.Module):
         nets = [n if isinstance(n, ScorerNet) else load_scorer(n) for n in nets]
         if not nets:
             raise ValueError("a scorer ensemble needs at least one ScorerNet")
-        if not (isinstance(kappa, (int, float)) and kappa == kappa and abs(kappa) < 1e6):
+        if isinstance(kappa, bool) or not (
+            isinstance(kappa, (int, float)) and math.isfinite(kappa)
+        ):
             raise ValueError(f"kappa must be a finite number, got {kappa!r}")
         self.nets = nn.ModuleList(nets)
         self.kappa = float(kappa)

@@ -19,8 +19,7 @@ Structure (one pass of the encoder per observation; the head is cheap per candid
   over fingers and over pairs do not depend on the fingers' order, so the score is invariant
   under the 6 relabellings exactly.
 
->>> import numpy as np
-import torch
+>>> import torch
 >>> net = ScorerNet(width=8, embed=16)
 >>> img = torch.zeros(2, 1, 64, 64); img[:, :, 24:40, 24:40] = 0.3
 >>> enc = net.encode(img)

@@ -5,13 +5,18 @@ Builds the default catalogues (``object_seed=0``, 1000 entries each of ``train``
 (:func:`cage_env.catalogue.achievable_robustness`, 1 mm finger error) on every draw, and
 
 - writes ``cage_env/robustness_table.json`` (the table that keeps ``reset`` fast; it ships with
-  the package), unless ``--no-table``;
+  the package), unless ``--no-table``; the table also holds the *validation* catalogue (the
+  ``train`` set with ``object_seed=1``, :data:`VALIDATION`, which the learned agents' training
+  curves and tuning scripts use), so that building a validation env does not spend two
+  minutes recomputing it;
 - writes ``results/object_sets.md``: per set and family, the draws, the fraction that pass the
   bar (robustness >= 0.9), and the distribution of achievable robustness (the table in
   ``cage_env/README.md`` is this one).
 
 ``python -m experiments.object_sets`` (about 10 minutes on 2 cores); ``--smoke`` builds 12
-entries per set into a temporary folder and checks that every kept train/test entry passes.
+entries per set into a temporary folder and checks that every kept train/test entry passes;
+``--validation-only`` computes only the validation catalogue and merges its values into the
+shipped table (the other values are kept as they are; about 1 minute on 2 cores).
 """
 
 from __future__ import annotations
@@ -26,6 +31,8 @@ from pathlib import Path
 import numpy as np
 
 SETS = ("train", "test", "hard")
+#: (set, object_seed) of the validation catalogue (agents.scorer.train.Validation)
+VALIDATION = ("train", 1)
 
 
 def _chunk(args):
@@ -48,16 +55,16 @@ def _quantiles(v):
     return " / ".join(f"{x:.2f}" for x in q)
 
 
-def calibrate(pool_size: int, seed: int = 0, workers: int = 2):
+def calibrate(pool_size: int, seed: int = 0, workers: int = 2, sets=SETS):
     """Per set: the kept entries [(family, robustness)], every draw [(family, r, passed)], and
     the table of every value computed {key: robustness}."""
     jobs = []
     step = max(1, pool_size // (4 * workers))
-    for st in SETS:
+    for st in sets:
         for lo in range(0, pool_size, step):
             jobs.append((st, lo, min(pool_size, lo + step), seed))
-    kept = {st: [] for st in SETS}
-    draws = {st: [] for st in SETS}
+    kept = {st: [] for st in sets}
+    draws = {st: [] for st in sets}
     table = {}
     ctx = mp.get_context("spawn")
     with ctx.Pool(workers) as pool:
@@ -108,10 +115,37 @@ def main(argv=None) -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", type=Path, default=Path("results"))
     ap.add_argument("--no-table", action="store_true", help="do not write the shipped table")
+    ap.add_argument(
+        "--validation-only",
+        action="store_true",
+        help="compute only the validation catalogue and merge it into the shipped table",
+    )
     args = ap.parse_args(argv)
     if args.pool_size < 1 or args.workers < 1:
         ap.error("--pool-size and --workers must be >= 1")
-    from cage_env.catalogue import ROBUSTNESS_BAR, table_path
+    from cage_env.catalogue import ROBUSTNESS_BAR, load_table, table_path
+
+    def validation_table() -> dict:
+        st, seed = VALIDATION
+        return calibrate(args.pool_size, seed=seed, workers=args.workers, sets=(st,))[2]
+
+    def write_table(table: dict) -> None:
+        data = {
+            "about": "achievable robustness (cage_env.catalogue) keyed by outline_key; "
+            "made by python -m experiments.object_sets",
+            "robustness": dict(sorted(table.items())),
+        }
+        table_path().write_text(json.dumps(data, indent=0) + "\n")
+        print(f"wrote {table_path()} ({len(table)} outlines)")
+
+    if args.validation_only:
+        if args.smoke or args.no_table:
+            ap.error("--validation-only writes the table: not with --smoke or --no-table")
+        t0 = time.perf_counter()
+        merged = {**load_table(table_path()), **validation_table()}
+        print(f"validation catalogue in {time.perf_counter() - t0:.0f} s")
+        write_table(merged)
+        return
 
     n = 12 if args.smoke else args.pool_size
     out = Path(tempfile.mkdtemp()) if args.smoke else args.out
@@ -130,13 +164,7 @@ def main(argv=None) -> None:
         if len(kept[st]) != n:
             raise RuntimeError(f"{st}: {len(kept[st])} entries, expected {n}")
     if not (args.smoke or args.no_table):
-        data = {
-            "about": "achievable robustness (cage_env.catalogue) keyed by outline_key; "
-            "made by python -m experiments.object_sets",
-            "robustness": dict(sorted(table.items())),
-        }
-        table_path().write_text(json.dumps(data, indent=0) + "\n")
-        print(f"wrote {table_path()} ({len(table)} outlines)")
+        write_table({**table, **validation_table()})
 
 
 if __name__ == "__main__":

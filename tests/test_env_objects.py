@@ -12,9 +12,10 @@ from cage_env import objects, shapes
 from cage_env.scene import resample_ring
 
 
-def _catalogue(split: str, n: int):
-    """The first ``n`` entries of the default catalogue (their robustness is in the table)."""
-    sampler = objects.ObjectSampler(split, pool_size=1000, pool_seed=0)
+def _catalogue(split: str, n: int, seed: int = 0):
+    """The first ``n`` entries of the default catalogue (their robustness is in the table), or
+    of the catalogue of ``seed``."""
+    sampler = objects.ObjectSampler(split, pool_size=1000, pool_seed=seed)
     return [sampler.pool_entry(i) for i in range(n)]
 
 
@@ -55,10 +56,11 @@ def test_catalogue_keeps_only_objects_on_its_side_of_the_robustness_bar(split):
 
 
 def test_the_shipped_table_matches_the_planner():
-    """A few shipped values recomputed from scratch (the table is not stale)."""
+    """A few shipped values recomputed from scratch (the table is not stale), the validation
+    catalogue's (train, object_seed=1: experiments.object_sets.VALIDATION) included."""
     from cage_env.catalogue import _shipped, compute_robustness, outline_key
 
-    for o in _catalogue("test", 3) + _catalogue("hard", 2):
+    for o in _catalogue("test", 3) + _catalogue("hard", 2) + _catalogue("train", 2, seed=1):
         key = outline_key(o.polygon, 0.005)
         assert key in _shipped()
         assert compute_robustness(o.polygon, 0.005) == _shipped()[key]

@@ -173,6 +173,11 @@ class ScorerCEMAgent(Agent):
             keep=keep,
         )
 
+    def _pushed(self, fingers, sil, img: np.ndarray) -> np.ndarray:
+        """``fingers (..., 3, 2)`` (action frame) moved ``push_px`` pixels of ``img`` away from
+        the silhouette's centre."""
+        return push_outward(fingers, sil.centre, self.push_px * 2.0 / img.shape[1])
+
     def act(self, observation, info: dict) -> np.ndarray:
         """The pushed best triplet; :data:`agents.base.FALLBACK_ACTION` (and a note) when the
         image shows no object (nothing above the silhouette threshold)."""
@@ -183,7 +188,7 @@ class ScorerCEMAgent(Agent):
             return FALLBACK_ACTION.copy()
         res = self._search(img, sil)
         self.last_decision = Decision(note=f"predicted robust success {res.score:.2f}")
-        a = push_outward(res.best, sil.centre, self.push_px * 2.0 / img.shape[1])
+        a = self._pushed(res.best, sil, img)
         return a.reshape(6).astype(np.float32)
 
 

@@ -42,7 +42,7 @@ import torch
 
 from ..base import FALLBACK_ACTION, Decision
 from ..frames import DEFAULT_HEIGHT_RANGE_M, camera_from_info, observation_uint8
-from .cem import ScorerCEMAgent, push_outward
+from .cem import ScorerCEMAgent
 from .proposals import silhouette
 
 __all__ = ["CHECK_SIGMA_M", "CheckResult", "CheckedScorerAgent", "NoOutlineError"]
@@ -159,16 +159,12 @@ class CheckedScorerAgent(ScorerCEMAgent):
         scores ``(K,)`` (the scorer's probability; -inf for the actor's), and the search's
         best predicted robust success."""
         res = self._search(img, sil, keep=self.candidates)
-        step = self.push_px * 2.0 / img.shape[1]
-        cands = np.stack([push_outward(e, sil.centre, step) for e in res.elites])  # (K, 3, 2)
+        cands = self._pushed(res.elites, sil, img)  # (K, 3, 2) action frame
         scores = np.asarray(res.elite_scores, dtype=np.float64)
         if self.actor is not None:
-            from ..supervised.crop import canonical_crop, from_crop
-
             with torch.no_grad():
                 x = torch.from_numpy(np.ascontiguousarray(img)).float()[None, None] / 255.0
-                crops, c, s = canonical_crop(x)
-                hyp = from_crop(self.actor.forward_all(crops)[0][0], c, s).clamp(-1.0, 1.0)
+                hyp = self.actor.place_all(x)[0]  # (K, 3, 2) action frame
             cands = np.concatenate([cands, hyp.numpy().astype(np.float64)])
             scores = np.concatenate([scores, np.full(len(hyp), -np.inf)])
         return cands.reshape(-1, 6).astype(np.float32), scores, res.score

@@ -98,6 +98,18 @@ class PlacementNet(nn.Module):
         crops, c, s = canonical_crop(images)
         return from_crop(self(crops) * (1.0 + inflate), c, s).clamp(-1.0, 1.0)
 
+    def place_all(self, images: torch.Tensor) -> torch.Tensor:
+        """Every hypothesis ``(B, K, 3, 2)`` in the action frame for whole images
+        ``(B, 1, H, W)`` in [0, 1] (crop nets only; :meth:`place` returns the chosen one)."""
+        if not self.config.get("crop"):
+            raise ValueError("place_all needs a net trained on crops (crop=True)")
+        from .crop import canonical_crop, from_crop
+
+        crops, c, s = canonical_crop(images)
+        f = self.forward_all(crops)[0]  # (B, K, 3, 2) crop frame
+        b, k = f.shape[:2]
+        return from_crop(f.reshape(b, 3 * k, 2), c, s).reshape(b, k, 3, 2).clamp(-1.0, 1.0)
+
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         """The chosen fingers ``(B, 3, 2)``: the hypothesis with the largest logit."""
         fingers, logits = self.forward_all(x)

@@ -28,6 +28,7 @@ deterministic for a seed. Cost: about 20,000 evaluations of the exact complete-c
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -35,7 +36,14 @@ from .evaluator import complete_verdicts
 from .robust import complete_fraction, finger_errors
 from .shape import ConvexShape
 
-__all__ = ["RobustSearchResult", "SearchSettings", "clearance_lower_bound", "robust_search"]
+__all__ = [
+    "Refined",
+    "RobustSearchResult",
+    "SearchSettings",
+    "clearance_lower_bound",
+    "refine_placements",
+    "robust_search",
+]
 
 
 @dataclass(frozen=True)
@@ -159,23 +167,19 @@ def robust_search(
 
     # refinement: elitist evolution strategy on common draws
     eps = finger_errors(sigma, st.search_samples, np.random.default_rng([int(seed), 3]))
-    score = complete_fraction(shape, pop, eps)
-    evals += len(pop) * len(eps)
-    step = st.step_sigmas * sigma
-    for _ in range(st.rounds):
-        if score.min() >= 1.0:
-            break
-        kids = np.repeat(pop, st.children, axis=0)
-        kids = kids + rng.normal(0.0, step, size=kids.shape)
-        kids = kids[_clear(shape, kids, clearance)]
-        if len(kids):
-            ks = complete_fraction(shape, kids, eps)
-            evals += len(kids) * len(eps)
-            allp = np.concatenate([pop, kids])
-            alls = np.concatenate([score, ks])
-            order = np.argsort(-alls, kind="stable")[: st.elites]  # parents win ties
-            pop, score = allp[order], alls[order]
-        step *= st.shrink
+    ref = refine_placements(
+        shape,
+        pop,
+        eps,
+        rng,
+        step=st.step_sigmas * sigma,
+        children=st.children,
+        rounds=st.rounds,
+        shrink=st.shrink,
+        clearance=clearance,
+        keep=st.elites,
+    )
+    pop, evals = ref.fingers, evals + ref.evaluations
 
     # choice on new draws, estimate on fresh ones; only placements that are complete cages at
     # their nominal position (a child that is not, but cages under a few of the draws, can
@@ -192,6 +196,69 @@ def robust_search(
     fresh = float(complete_fraction(shape, final[k : k + 1], eps)[0])
     evals += len(eps)
     return RobustSearchResult(final[k].copy(), fresh, float(fs[k]), n_complete, evals)
+
+
+class Refined(NamedTuple):
+    """Outcome of :func:`refine_placements`: the surviving ``fingers (E, 3, 2)`` (world frame,
+    metres, best first), their ``score (E,)`` (complete fraction on the given draws) and the
+    ``evaluations`` of the exact test it made."""
+
+    fingers: np.ndarray
+    score: np.ndarray
+    evaluations: int
+
+
+def refine_placements(
+    shape: ConvexShape,
+    fingers: np.ndarray,
+    eps: np.ndarray,
+    rng: np.random.Generator,
+    *,
+    step: float,
+    children: int = 8,
+    rounds: int = 4,
+    shrink: float = 0.6,
+    clearance: float = 0.0,
+    keep: int | None = None,
+) -> Refined:
+    """Elitist evolution strategy on robust success: stage 3 of :func:`robust_search`.
+
+    The ``E`` placements ``fingers (E, 3, 2)`` (world frame, metres) are scored on the common
+    draws ``eps (S, 3, 2)`` (metres, :func:`analytic.robust.finger_errors`). Each round, every
+    survivor spawns ``children`` copies moved by Gaussian steps of ``step`` metres per
+    coordinate (the step shrinks by ``shrink`` a round); children closer than ``clearance``
+    to the object are dropped, and the best ``keep`` (default ``E``) of parents and children
+    survive (parents win ties, so the best score never falls). Stops early once every survivor holds on every draw.
+
+    >>> import numpy as np
+    >>> from analytic import ConvexShape
+    >>> from analytic.robust import finger_errors
+    >>> tri = ConvexShape([[0, 0], [0.1, 0], [0.05, 0.0866]], finger_radius=0.005)
+    >>> f = np.array([[[0.05, -0.0056], [0.0829, 0.0462], [0.0171, 0.0462]]])  # 0.6 mm off
+    >>> eps = finger_errors(0.001, 64, np.random.default_rng(0))
+    >>> r = refine_placements(tri, f, eps, np.random.default_rng(1), step=0.002)
+    >>> bool(r.score[0] > 0.8), r.fingers.shape
+    (True, (1, 3, 2))
+    """
+    pop = np.asarray(fingers, dtype=float)
+    score = complete_fraction(shape, pop, eps)
+    evals = len(pop) * len(eps)
+    keep = len(pop) if keep is None else int(keep)
+    for _ in range(rounds):
+        if score.min() >= 1.0:
+            break
+        kids = np.repeat(pop, children, axis=0)
+        kids = kids + rng.normal(0.0, step, size=kids.shape)
+        kids = kids[_clear(shape, kids, clearance)]
+        if len(kids):
+            ks = complete_fraction(shape, kids, eps)
+            evals += len(kids) * len(eps)
+            allp = np.concatenate([pop, kids])
+            alls = np.concatenate([score, ks])
+            order = np.argsort(-alls, kind="stable")[:keep]  # parents win ties
+            pop, score = allp[order], alls[order]
+        step *= shrink
+    return Refined(pop, score, evals)
 
 
 def _clear(shape: ConvexShape, fingers: np.ndarray, clearance: float) -> np.ndarray:

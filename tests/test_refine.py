@@ -1,0 +1,95 @@
+"""``analytic.robust_search.refine_placements`` (the robust planner's local search, also the
+checked agent's refinement) against the slow reference of ``tests/reference_robust.py``.
+
+* every survivor's score is its reference robust success on the given draws (one
+  ``analytic.evaluate`` per draw), survivors come best first, and the best never falls below the
+  best starting placement (the search is elitist);
+* a survivor is a starting placement or keeps the clearance to the object (the reference's
+  point-to-polygon distance, minus the finger radius);
+* ``rounds=0`` returns the starting placements, and the search is deterministic for its rng;
+* a hand case: three fingers 0.6 mm off a triangle's edge midpoints gain robustness.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from reference_robust import distance_to_polygon, reference_robust_success
+
+from analytic import ConvexShape
+from analytic.robust import finger_errors
+from analytic.robust_search import refine_placements
+
+R_M = 0.005  # (metres) disc finger radius
+
+
+def _triangle_midpoint_fingers(shape: ConvexShape, off_m: float) -> np.ndarray:
+    """(3, 2) world frame, metres: each edge midpoint of the CCW polygon ``shape`` moved
+    ``finger_radius + off_m`` out along the edge normal (a 3-edge polygon only)."""
+    v = shape.vertices
+    e = np.roll(v, -1, axis=0) - v
+    nrm = np.c_[e[:, 1], -e[:, 0]] / np.linalg.norm(e, axis=1, keepdims=True)
+    return v + 0.5 * e + (shape.finger_radius + off_m) * nrm
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    seed=st.integers(0, 2**31 - 1),
+    size=st.floats(0.04, 0.12),
+    rounds=st.integers(1, 3),
+    clearance=st.sampled_from([0.0, 0.0005]),
+)
+def test_survivors_are_scored_as_the_reference_and_the_best_never_falls(
+    seed, size, rounds, clearance
+):
+    rng = np.random.default_rng(seed)
+    # a random, not too thin triangle: corners 120 degrees apart, each moved up to 20 degrees
+    ang = rng.uniform(0, 2 * np.pi) + np.array([0.0, 2.094, 4.189]) + rng.uniform(-0.35, 0.35, 3)
+    shape = ConvexShape(0.5 * size * np.c_[np.cos(ang), np.sin(ang)], finger_radius=R_M)
+    start = np.stack(
+        [_triangle_midpoint_fingers(shape, off) for off in rng.uniform(0.0005, 0.004, 3)]
+    )
+    sigma = float(rng.uniform(0.0005, 0.002))
+    eps = finger_errors(sigma, 16, np.random.default_rng([seed, 1]))
+
+    def run():
+        return refine_placements(
+            shape,
+            start,
+            eps,
+            np.random.default_rng(seed),
+            step=2 * sigma,
+            children=4,
+            rounds=rounds,
+            clearance=clearance,
+        )
+
+    ref = run()
+    assert ref.fingers.shape == start.shape and ref.score.shape == (len(start),)
+    want = [reference_robust_success(shape, f, sigma, eps=eps) for f in ref.fingers]
+    np.testing.assert_array_equal(ref.score, want)
+    assert np.all(np.diff(ref.score) <= 0)  # best first
+    first = max(reference_robust_success(shape, f, sigma, eps=eps) for f in start)
+    assert ref.score[0] >= first
+    for f in ref.fingers:
+        if any(np.array_equal(f, s) for s in start):
+            continue
+        gaps = [distance_to_polygon(shape.vertices, p) - R_M for p in f]
+        assert min(gaps) >= clearance - 1e-9, (f.tolist(), gaps)
+    np.testing.assert_array_equal(run().fingers, ref.fingers)  # deterministic for its rng
+
+
+def test_no_rounds_returns_the_start_and_a_hand_case_gains():
+    tri = ConvexShape([[0, 0], [0.1, 0], [0.05, 0.0866]], finger_radius=R_M)
+    f = _triangle_midpoint_fingers(tri, 0.0006)[None]  # 0.6 mm off every edge
+    eps = finger_errors(0.001, 64, np.random.default_rng(0))
+    same = refine_placements(tri, f, eps, np.random.default_rng(1), step=0.002, rounds=0)
+    np.testing.assert_array_equal(same.fingers, f)
+    before = reference_robust_success(tri, f[0], 0.001, eps=eps)
+    assert same.score[0] == before and same.evaluations == 64
+    # 0.6 mm off: a finger error of about a millimetre pushes a finger into the object
+    assert before < 0.8
+    ref = refine_placements(tri, f, eps, np.random.default_rng(1), step=0.002)
+    assert ref.score[0] > before and ref.score[0] > 0.8
+    assert ref.evaluations > 64

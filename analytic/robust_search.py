@@ -41,6 +41,7 @@ __all__ = [
     "RobustSearchResult",
     "SearchSettings",
     "clearance_lower_bound",
+    "push_clear",
     "refine_placements",
     "robust_search",
 ]
@@ -100,6 +101,32 @@ def clearance_lower_bound(shape: ConvexShape, fingers: np.ndarray) -> np.ndarray
     t = shape._kernel_tables
     n, h = t.eval_normals, t.eval_offsets  # dilated object, local frame
     return (local @ n.T - h).max(axis=-1)
+
+
+def push_clear(shape: ConvexShape, fingers: np.ndarray, clearance: float, iters: int = 4):
+    """``fingers (K, 3, 2)`` (world frame, metres) with every finger closer than ``clearance``
+    to the object moved out to it: along the outward normal of its most violated edge of the
+    dilated object (:func:`clearance_lower_bound`'s constraints), ``iters`` times (a finger
+    near a corner can need two moves). Fingers already clear stay where they are.
+
+    >>> import numpy as np
+    >>> from analytic import ConvexShape
+    >>> sq = ConvexShape([[0, 0], [0.1, 0], [0.1, 0.1], [0, 0.1]], finger_radius=0.005)
+    >>> f = np.array([[[0.05, 0.0], [0.05, 0.2], [0.12, 0.05]]])  # the first inside
+    >>> push_clear(sq, f, 0.001)[0].round(4).tolist()
+    [[0.05, -0.006], [0.05, 0.2], [0.12, 0.05]]
+    """
+    f = np.array(fingers, dtype=float)
+    t = shape._kernel_tables
+    n, h = t.eval_normals, t.eval_offsets  # dilated object, local frame
+    for _ in range(int(iters)):
+        gap = (f - shape.centroid) @ n.T - h  # (K, 3, edges)
+        k = gap.argmax(axis=-1)
+        need = np.clip(clearance - gap.max(axis=-1), 0.0, None)  # (K, 3) metres
+        if not need.any():
+            break
+        f = f + need[..., None] * n[k]
+    return f
 
 
 def robust_search(
@@ -228,7 +255,8 @@ def refine_placements(
     survivor spawns ``children`` copies moved by Gaussian steps of ``step`` metres per
     coordinate (the step shrinks by ``shrink`` a round); children closer than ``clearance``
     to the object are dropped, and the best ``keep`` (default ``E``) of parents and children
-    survive (parents win ties, so the best score never falls). Stops early once every survivor holds on every draw.
+    survive (parents win ties, so the best score never falls). Stops early once every
+    survivor holds on every draw.
 
     >>> import numpy as np
     >>> from analytic import ConvexShape

@@ -4,10 +4,10 @@ Success, validity and latency of :class:`agents.scorer.checked.CheckedScorerAgen
 (``models/scorer/seed0.pt``) on 150 validation episodes of fresh *train-family* shapes (the
 env's catalogue with ``object_seed=1``, the episodes of the training curves and of
 ``experiments.tune_push``), for a few finger-error levels ``sigma_m`` of the check and
-numbers of candidates checked, with the plain search's row for reference and an ablation
-(the same check on unranked silhouette proposals, no learned scorer), and the plain search
-on an ensemble of the three seeds' scorers. Writes
-``results/tune_check.md``.
+numbers of candidates checked, with the plain search's row for reference, an ablation (the
+same check on unranked silhouette proposals, no learned scorer) and the plain search on an
+ensemble of the three seeds' scorers; then, on 450 episodes, the refinement's rounds and
+draws (``REFINE_SETTINGS``). Writes ``results/tune_check.md``.
 
 ``python -m experiments.tune_check`` (``--smoke``: an untrained net, 3 episodes, 2 settings)
 """
@@ -20,7 +20,19 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["main"]
+__all__ = ["REFINE_SETTINGS", "main"]
+
+#: (candidates, refine_rounds, refine_samples, refine_clearance_m) of the refinement table.
+REFINE_SETTINGS = (
+    (32, 0, 32, 0.001),
+    (16, 0, 32, 0.001),
+    (32, 2, 32, 0.001),
+    (32, 4, 32, 0.001),
+    (16, 3, 32, 0.001),
+    (32, 4, 64, 0.001),
+    (16, 4, 64, 0.0),
+    (16, 4, 64, 0.001),
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -59,8 +71,8 @@ def main(argv: list[str] | None = None) -> Path:
         "|---|---|---|---|---|---|---|",
     ]
 
-    def row(agent, cells):
-        recs = val.records(agent)
+    def row(agent, cells, episodes=val):
+        recs = episodes.records(agent)
         lat = np.median([r.latency_s for r in recs]) * 1e3
         lines.append(
             f"| {agent.name} | {cells} | {np.mean([r.success for r in recs]):.3f} | "
@@ -76,11 +88,13 @@ def main(argv: list[str] | None = None) -> Path:
             sigma_m=sigma,
             candidates=k,
             samples=samples,
+            refine_rounds=0,
             **search,
         )
         row(agent, f"{sigma * 1e3:.0f} | {k} | {samples}")
     # The chosen check with the distilled actor's hypotheses among the candidates.
     actor_path = Path(a.scorer).parents[1] / "actor" / Path(a.scorer).name
+    actor = None
     if a.smoke or actor_path.is_file():
         from agents.supervised import PlacementNet
 
@@ -89,7 +103,9 @@ def main(argv: list[str] | None = None) -> Path:
             if a.smoke
             else actor_path
         )
-        agent = CheckedScorerAgent(net, rng=np.random.default_rng(0), actor=actor, **search)
+        agent = CheckedScorerAgent(
+            net, rng=np.random.default_rng(0), actor=actor, candidates=32, refine_rounds=0, **search
+        )
         agent.name = "scorer + CEM + actor's hypotheses + outline check"
         row(agent, f"{agent.sigma_m * 1e3:.0f} | {agent.candidates} + actor | {agent.samples}")
     # Ablation: the same check on silhouette proposals that no learned score ranked (a
@@ -106,6 +122,7 @@ def main(argv: list[str] | None = None) -> Path:
             elites=max(8, k // 4),
             candidates=k,
             samples=settings[0][2],
+            refine_rounds=0,
             name="silhouette proposals (no scorer) + outline check",
         )
         row(agent, f"{agent.sigma_m * 1e3:.0f} | {k} | {agent.samples}")
@@ -120,9 +137,47 @@ def main(argv: list[str] | None = None) -> Path:
     lines += [
         "",
         "The ensemble rows search the mean logit of the three seeds' scorers (minus kappa "
-        "standard deviations) without a check. The last rows check proposals ranked by a "
-        "constant score (no learned scorer, no "
-        "search): what the scorer's ranking adds over checking proposals alone.",
+        "standard deviations) without a check. The silhouette rows check proposals ranked by "
+        "a constant score (no learned scorer, no search): what the scorer's ranking adds over "
+        "checking proposals alone.",
+    ]
+    # The refinement (CheckedScorerAgent's default since it was measured here): the checked
+    # winners seed a local search on the perceived outline. On more episodes, as the
+    # differences between its settings are a few points.
+    rval = Validation(3 if a.smoke else 450)
+    lines += [
+        "",
+        f"Refinement on the perceived outline, {rval.episodes} validation episodes (the first "
+        "150 are those above), every row with the actor's hypotheses among the candidates:",
+        "",
+        "| agent | candidates | refine rounds | refine draws | clearance (mm) | success | valid "
+        "| median ms |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    refine = [(8, 0, 4, 0.001), (8, 2, 4, 0.001)] if a.smoke else REFINE_SETTINGS
+    for k, rounds, samples, clearance in refine:
+        agent = CheckedScorerAgent(
+            net,
+            rng=np.random.default_rng(0),
+            actor=actor,
+            candidates=k,
+            refine_rounds=rounds,
+            refine_samples=samples,
+            refine_clearance_m=clearance,
+            **search,
+        )
+        default = (k, rounds, samples, clearance) == (16, 4, 64, 0.001)
+        d, c = (samples, f"{clearance * 1e3:g}") if rounds else ("-", "-")
+        row(agent, f"{k}{' (default)' if default else ''} + actor | {rounds} | {d} | {c}", rval)
+    lines += [
+        "",
+        "Refinement: when no candidate cages the perceived outline, the candidates pushed "
+        "1 and 2 mm clear of it are checked instead (the repair); then the checked winner and "
+        "the next best checked candidates (4 in all) seed a local search on the perceived "
+        "outline (`analytic.robust_search.refine_placements`, 8 children each per round, "
+        "steps of 2 mm shrinking by 0.6, children keeping the clearance, on the refinement's "
+        "draws at the check's 1 mm); rows without rounds are the check alone, without "
+        "repair.",
         "",
         f"Load average when it finished: {os.getloadavg()[0]:.1f}.",
     ]

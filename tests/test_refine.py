@@ -19,7 +19,8 @@ from reference_robust import distance_to_polygon, reference_robust_success
 
 from analytic import ConvexShape
 from analytic.robust import finger_errors
-from analytic.robust_search import refine_placements
+from analytic.robust_search import clearance_lower_bound, push_clear, refine_placements
+from analytic.shape import ARC_SEGMENTS_PER_TURN
 
 R_M = 0.005  # (metres) disc finger radius
 
@@ -93,3 +94,28 @@ def test_no_rounds_returns_the_start_and_a_hand_case_gains():
     ref = refine_placements(tri, f, eps, np.random.default_rng(1), step=0.002)
     assert ref.score[0] > before and ref.score[0] > 0.8
     assert ref.evaluations > 64
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), clearance=st.floats(0.0, 0.004))
+def test_push_clear_moves_only_the_fingers_too_close_and_clears_them(seed, clearance):
+    """push_clear against the reference point-to-polygon distance: afterwards every finger
+    keeps the clearance to the disc-dilated object, up to the sagitta of the chords that
+    stand for its rounded corners (``analytic.shape.ARC_SEGMENTS_PER_TURN``: 24 um for a
+    5 mm finger), and exactly by the lower bound those chords give; a finger that already
+    kept it is untouched."""
+    rng = np.random.default_rng(seed)
+    ang = rng.uniform(0, 2 * np.pi) + np.sort(rng.uniform(0, 2 * np.pi, 6))
+    shape = ConvexShape(0.04 * np.c_[np.cos(ang), np.sin(ang)], finger_radius=R_M)
+    fingers = shape.centroid + rng.uniform(-0.06, 0.06, size=(20, 3, 2))
+    out = push_clear(shape, fingers, clearance)
+
+    def gap(p):
+        return distance_to_polygon(shape.vertices, p) - R_M
+
+    sagitta = R_M * (1 - np.cos(np.pi / ARC_SEGMENTS_PER_TURN))
+    assert clearance_lower_bound(shape, out).min() >= clearance - 1e-12
+    for f, g in zip(fingers.reshape(-1, 2), out.reshape(-1, 2)):
+        assert gap(g) >= clearance - sagitta - 1e-9, (f.tolist(), g.tolist(), gap(g))
+        if gap(f) >= clearance + 1e-6:  # clear with room to spare: left alone
+            np.testing.assert_array_equal(g, f)

@@ -16,8 +16,20 @@ disposes.
 3. Each candidate gets its robust success on the **perceived** outline,
    :func:`analytic.robust.robust_success_batch` at ``sigma_m`` (default
    :data:`CHECK_SIGMA_M`, 1 mm, chosen on validation episodes) on ``samples`` common draws.
-   The action is the candidate with the highest, ties broken by the scorer; when none is a
-   cage of the perceived outline under any draw, the scorer's best (with a note).
+   The winner is the candidate with the highest, ties broken by the scorer; when none is a
+   cage of the perceived outline under any draw, the action is the scorer's best (with a
+   note).
+4. **Repair and refinement** (``refine_rounds > 0``, the default). When no candidate cages
+   the perceived outline under any draw (most often a finger a few millimetres inside it),
+   the candidates are pushed clear of it (:meth:`CheckedScorerAgent.repair`) and checked
+   again. Then the ``refine_elites`` best checked candidates seed a short local search on
+   the perceived outline, :func:`analytic.robust_search.refine_placements` (the robust
+   planner's own refinement stage) on ``refine_samples`` common draws at ``refine_sigma_m``,
+   its children keeping ``refine_clearance_m`` (the depth oracle's 1 mm) to the outline.
+   The action is the best survivor that is a complete cage of the perceived outline at its
+   nominal position. The learned proposers bring the search to the right cage; the
+   refinement centres the fingers in it, which the 64 x 64 image cannot
+   (``results/tune_check.md``).
 
 It never sees the true object: the check is the project's one evaluator applied to what the
 camera shows. What it costs and buys against the pure search and the depth oracle is in
@@ -28,8 +40,8 @@ camera shows. What it costs and buys against the pure search and the depth oracl
 >>> from agents.scorer.model import ScorerNet
 >>> agent = CheckedScorerAgent(ScorerNet(width=8, embed=16), rng=np.random.default_rng(0),
 ...                            iterations=2, population=32, candidates=8, samples=4)
->>> agent.obs_mode, agent.candidates
-('depth_m', 8)
+>>> agent.obs_mode, agent.candidates, agent.refine_rounds, agent.refine_samples
+('depth_m', 8, 4, 64)
 """
 
 from __future__ import annotations
@@ -39,6 +51,8 @@ from typing import NamedTuple
 
 import numpy as np
 import torch
+
+from analytic.frames import world_to_action
 
 from ..base import FALLBACK_ACTION, Decision
 from ..frames import DEFAULT_HEIGHT_RANGE_M, camera_from_info, observation_uint8
@@ -60,12 +74,14 @@ class NoOutlineError(ValueError):
 class CheckResult(NamedTuple):
     """Outcome of :meth:`CheckedScorerAgent.check`: the chosen candidate's ``index``, every
     candidate's perceived ``robust (K,)`` success, the candidates' fingers ``world (K, 3, 2)``
-    (world frame, metres) and the perceived ``outline (n, 2)`` (world frame, metres)."""
+    (world frame, metres), the perceived ``outline (n, 2)`` (world frame, metres) and the
+    perceived ``shape`` (an :class:`analytic.ConvexShape` with the env's finger radius)."""
 
     index: int
     robust: np.ndarray
     world: np.ndarray
     outline: np.ndarray
+    shape: object
 
 
 def _crop_actor(actor):
@@ -86,17 +102,25 @@ def _crop_actor(actor):
 class CheckedScorerAgent(ScorerCEMAgent):
     """:class:`~agents.scorer.cem.ScorerCEMAgent`'s search, then the check described above.
 
-    Parameters beyond the search's: ``candidates`` (how many of the search's best triplets are
-    checked, at most the ``4 elites`` it keeps; fewer when the search's pool holds fewer,
-    e.g. with ``iterations=1`` and a small ``population``), ``samples`` and ``sigma_m`` (the check's
-    draws and their per-axis standard deviation, metres), ``perception_kwargs`` (passed to
-    :func:`analytic.perception.segment_objects`), ``actor`` (optional: a distilled actor, a
-    crop :class:`~agents.supervised.model.PlacementNet` or the path of one, whose hypotheses
-    are checked too, after the search's triplets on ties). ``obs_mode = "depth_m"``: the
-    observation it asks the evaluation for; a uint8 observation also works (perception then
-    reads the dropouts as table and sees a smaller outline). Unlike
-    :class:`~agents.oracle.OracleAgent`, it does not test whether the object touches the image
-    border: a cut object is checked on its visible outline, which can overrate candidates.
+    Parameters beyond the search's: ``candidates`` (how many of the search's best triplets
+    are checked, at most the ``4 elites`` it keeps; fewer when the search's pool holds fewer,
+    e.g. with ``iterations=1`` and a small ``population``), ``samples`` and ``sigma_m`` (the
+    check's draws and their per-axis standard deviation, metres), ``perception_kwargs``
+    (passed to :func:`analytic.perception.segment_objects`), ``actor`` (optional: a distilled
+    actor, a crop :class:`~agents.supervised.model.PlacementNet` or the path of one, whose
+    hypotheses are checked too, after the search's triplets on ties), and the refinement's
+    ``refine_rounds`` (0: neither repair nor refinement), ``refine_elites``,
+    ``refine_children`` (per survivor and round), ``refine_samples``, ``refine_sigma_m``
+    (default ``sigma_m``) and ``refine_clearance_m`` (default
+    :data:`agents.oracle.DEPTH_CLEARANCE_M`). The defaults (16 candidates, 4 rounds of 4 x 8
+    children on 64 draws, 1 mm clearance) were chosen on 450 validation episodes of the train
+    families (``python -m experiments.tune_check``), never on the test set.
+
+    ``obs_mode = "depth_m"``: the observation it asks the evaluation for; a uint8 observation
+    also works (perception then reads the dropouts as table and sees a smaller outline).
+    Unlike :class:`~agents.oracle.OracleAgent`, it does not test whether the object touches
+    the image border: a cut object is checked on its visible outline, which can overrate
+    candidates.
     """
 
     name = "scorer + CEM + outline check"
@@ -106,14 +130,40 @@ class CheckedScorerAgent(ScorerCEMAgent):
         self,
         net,
         *,
-        candidates: int = 32,
+        candidates: int = 16,
         samples: int = 16,
         sigma_m: float = CHECK_SIGMA_M,
         perception_kwargs: dict | None = None,
         actor=None,
+        refine_rounds: int = 4,
+        refine_elites: int = 4,
+        refine_children: int = 8,
+        refine_samples: int = 64,
+        refine_sigma_m: float | None = None,
+        refine_clearance_m: float | None = None,
         **search_kwargs,
     ) -> None:
         super().__init__(net, **search_kwargs)
+        for key, val, low in (
+            ("refine_rounds", refine_rounds, 0),
+            ("refine_elites", refine_elites, 1),
+            ("refine_children", refine_children, 1),
+            ("refine_samples", refine_samples, 1),
+        ):
+            integer = isinstance(val, (int, np.integer)) and not isinstance(val, bool)
+            if not (integer and val >= low):
+                raise ValueError(f"{key} must be an integer >= {low}, got {val!r}")
+        self.refine_rounds, self.refine_elites = int(refine_rounds), int(refine_elites)
+        self.refine_children, self.refine_samples = int(refine_children), int(refine_samples)
+        rs = float(sigma_m) if refine_sigma_m is None else refine_sigma_m
+        if not (isinstance(rs, (int, float)) and np.isfinite(rs) and rs > 0):
+            raise ValueError(f"refine_sigma_m must be a finite number > 0 metres, got {rs!r}")
+        from ..oracle import DEPTH_CLEARANCE_M, OracleAgent
+
+        rc = DEPTH_CLEARANCE_M if refine_clearance_m is None else refine_clearance_m
+        if not (isinstance(rc, (int, float)) and np.isfinite(rc) and rc >= 0):
+            raise ValueError(f"refine_clearance_m must be a finite number >= 0 metres, got {rc!r}")
+        self.refine_sigma_m, self.refine_clearance_m = float(rs), float(rc)
         self.actor = None if actor is None else _crop_actor(actor)
         if not (isinstance(candidates, (int, np.integer)) and 1 <= candidates <= 4 * self.elites):
             raise ValueError(
@@ -125,8 +175,6 @@ class CheckedScorerAgent(ScorerCEMAgent):
         if not (isinstance(sigma_m, (int, float)) and np.isfinite(sigma_m) and sigma_m > 0):
             raise ValueError(f"sigma_m must be a finite number > 0 metres, got {sigma_m!r}")
         self.candidates, self.samples, self.sigma_m = int(candidates), int(samples), float(sigma_m)
-        from ..oracle import OracleAgent
-
         self._perception = OracleAgent(perception_kwargs=perception_kwargs)
 
     def check(self, actions, scores, observation, info: dict) -> CheckResult:
@@ -151,7 +199,59 @@ class CheckedScorerAgent(ScorerCEMAgent):
         world = actions_to_world(a, camera_from_info(info), clip=True)  # (K, 3, 2) metres
         robust = robust_success_batch(shape, world, self.sigma_m, samples=self.samples, seed=0)
         best = int(np.lexsort((-sc, -robust))[0])
-        return CheckResult(best, robust, world, seg.boundary)
+        return CheckResult(best, robust, world, seg.boundary, shape)
+
+    def repair(self, chk: CheckResult) -> CheckResult:
+        """When no candidate cages the perceived outline (most often a finger a few
+        millimetres inside it, or a translational cage one rotation escapes), the candidates
+        with every finger pushed clear of the outline by 1 and 2 ``refine_sigma_m``
+        (:func:`analytic.robust_search.push_clear`), checked as :meth:`check` checks: a
+        :class:`CheckResult` over the ``2 K`` pushed copies (ties to the earlier, so to the
+        scorer's order and the smaller push)."""
+        from analytic.robust import robust_success_batch
+        from analytic.robust_search import push_clear
+
+        world = np.concatenate(
+            [push_clear(chk.shape, chk.world, c * self.refine_sigma_m) for c in (1.0, 2.0)]
+        )
+        robust = robust_success_batch(chk.shape, world, self.sigma_m, samples=self.samples, seed=0)
+        return chk._replace(index=int(np.argmax(robust)), robust=robust, world=world)
+
+    def refine(self, chk: CheckResult) -> tuple[np.ndarray, float]:
+        """A local search on the perceived outline around the checked winners:
+        :func:`analytic.robust_search.refine_placements` from the ``refine_elites`` best
+        candidates (``refine_rounds`` rounds of ``refine_children`` children each, steps of
+        ``2 refine_sigma_m`` shrinking by 0.6, children at least ``refine_clearance_m`` from
+        the outline, scored on ``refine_samples`` common draws at ``refine_sigma_m``). Returns
+        the best fingers ``(3, 2)`` (world frame, metres) that are a complete cage of the
+        perceived outline at their nominal position, and their score; the check's winner when
+        no survivor is (or with ``refine_rounds=0``)."""
+        from analytic.evaluator import complete_verdicts
+        from analytic.robust import finger_errors
+        from analytic.robust_search import refine_placements
+
+        win = chk.world[chk.index]
+        if self.refine_rounds == 0:
+            return win, float(chk.robust[chk.index])
+        order = np.argsort(-chk.robust, kind="stable")
+        order = [chk.index] + [int(i) for i in order if i != chk.index and chk.robust[i] > 0]
+        pop = chk.world[order[: self.refine_elites]]
+        eps = finger_errors(self.refine_sigma_m, self.refine_samples, np.random.default_rng([0, 3]))
+        ref = refine_placements(
+            chk.shape,
+            pop,
+            eps,
+            np.random.default_rng([0, 1]),
+            step=2.0 * self.refine_sigma_m,
+            children=self.refine_children,
+            rounds=self.refine_rounds,
+            clearance=self.refine_clearance_m,
+        )
+        ok = complete_verdicts(chk.shape, ref.fingers)
+        if not ok.any():
+            return win, float(chk.robust[chk.index])
+        k = int(np.flatnonzero(ok)[0])  # survivors are best first
+        return ref.fingers[k], float(ref.score[k])
 
     def proposals(self, img: np.ndarray, sil) -> tuple[np.ndarray, np.ndarray, float]:
         """The candidates of the uint8 image ``img (H, W)`` with silhouette ``sil``: actions
@@ -187,6 +287,9 @@ class CheckedScorerAgent(ScorerCEMAgent):
                 note=f"outline check skipped ({err}); predicted robust success {predicted:.2f}"
             )
             return actions[0]
+        repaired = self.refine_rounds > 0 and chk.robust[chk.index] <= 0.0
+        if repaired:
+            chk = self.repair(chk)
         if chk.robust[chk.index] <= 0.0:
             self.last_decision = Decision(
                 note="no candidate cages the perceived outline; the scorer's best "
@@ -194,11 +297,19 @@ class CheckedScorerAgent(ScorerCEMAgent):
             )
             return actions[0]
         b = chk.index
-        source = "the actor" if not np.isfinite(scores[b]) else "the search"
+        if repaired:
+            k = b % len(actions)
+            source = f"candidate {k + 1} of {len(actions)} pushed clear of the outline"
+        else:
+            source = f"candidate {b + 1} of {len(actions)}, from " + (
+                "the actor" if not np.isfinite(scores[b]) else "the search"
+            )
+        note = f"perceived robust success {chk.robust[b]:.2f} ({source})"
+        if self.refine_rounds == 0:
+            self.last_decision = Decision(chk.world[b], chk.outline, note)
+            return actions[b]
+        fingers, score = self.refine(chk)
         self.last_decision = Decision(
-            chk.world[b],
-            chk.outline,
-            f"perceived robust success {chk.robust[b]:.2f} (candidate {b + 1} of "
-            f"{len(actions)}, from {source})",
+            fingers, chk.outline, f"{note}; refined on the outline: {score:.2f}"
         )
-        return actions[b]
+        return np.clip(world_to_action(fingers, camera_from_info(info)), -1.0, 1.0)

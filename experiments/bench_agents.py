@@ -40,6 +40,7 @@ def main(argv: list[str] | None = None) -> Path:
     import torch
 
     import cage_env
+    from agents.scorer.actor import ACTOR_INFLATE
     from agents.scorer.cem import ScorerCEMAgent
     from agents.scorer.checked import CheckedScorerAgent
     from agents.scorer.model import ScorerNet, load_scorer
@@ -78,23 +79,33 @@ def main(argv: list[str] | None = None) -> Path:
             )
         )
     actor_net = load_placement_net(actor) if isinstance(actor, Path) else actor
-    for k, samples, with_actor in ((32, 16, True), (32, 16, False), (16, 16, True)):
+    # (candidates, with the actor, refinement rounds, refinement draws, compare's row)
+    checked = (
+        (16, True, 4, 64, " (default; as in compare, refined)"),
+        (16, True, 2, 32, ""),
+        (32, True, 0, 0, " (as in compare, check alone)"),
+        (32, False, 0, 0, ""),
+    )
+    for k, with_actor, rounds, draws, note in checked:
         agent = CheckedScorerAgent(
             scorer,
             rng=np.random.default_rng(0),
             candidates=k,
-            samples=samples,
             actor=actor_net if with_actor else None,
+            refine_rounds=rounds,
+            refine_samples=max(draws, 1),
         )
         hyp = f" + {actor_net.config['hypotheses']} of the actor" if with_actor else ""
+        ref = f", refined {rounds} rounds x {draws} draws" if rounds else ""
         rows.append(
             (
-                f"scorer + CEM + outline check, {k}{hyp} candidates x {samples} draws"
-                + (" (as in compare)" if (k, samples, with_actor) == (32, 16, True) else ""),
+                f"scorer + CEM + outline check, {k}{hyp} candidates x {agent.samples} draws"
+                + ref
+                + note,
                 _latencies(agent, views["depth_m"]),
             )
         )
-    rows.append(("distilled actor", _latencies(SupervisedAgent(actor, inflate=0.0), obs)))
+    rows.append(("distilled actor", _latencies(SupervisedAgent(actor, inflate=ACTOR_INFLATE), obs)))
     load = os.getloadavg()[0]
     lines = [
         "# Decision latency of the learned agents",

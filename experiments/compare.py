@@ -90,6 +90,7 @@ def build_agents(models_dir: Path, *, allow_untrained: bool = False, seed: int =
 LEARNED = (
     ("scorer + CEM", "scorer", "seed{k}.pt"),
     ("scorer + CEM + outline check", "scorer", "seed{k}.pt"),
+    ("scorer + CEM + outline check + refinement", "scorer", "seed{k}.pt"),
     ("distilled actor", "actor", "seed{k}.pt"),
     ("PPO from actor", "ppo_finetune", "seed{k}/model.zip"),
 )
@@ -123,11 +124,14 @@ def learned_agents(models_dir: Path, *, seed: int = 0, seeds: int = 3) -> dict:
                     rng=np.random.default_rng([seed, 3, k]),
                     name=name,
                     actor=actor if actor.exists() else None,
+                    # the check alone: its own validated size, no refinement (an ablation)
+                    **({} if base.endswith("refinement") else dict(candidates=32, refine_rounds=0)),
                 )
             elif folder == "actor":
+                from agents.scorer.actor import ACTOR_INFLATE
                 from agents.supervised import SupervisedAgent
 
-                agent = SupervisedAgent(path, inflate=0.0)
+                agent = SupervisedAgent(path, inflate=ACTOR_INFLATE)
                 agent.name = name
                 out[name] = agent
             else:
@@ -280,7 +284,7 @@ def _quick_train(out: Path, seed: int) -> Path:
     PPO fine-tuned from the actor), one training seed each."""
     import torch
 
-    from agents.scorer.actor import ActorRecipe, train_actor
+    from agents.scorer.actor import ACTOR_INFLATE, ActorRecipe, train_actor
     from agents.scorer.finetune import finetune
     from agents.scorer.labels import make_labels
     from agents.scorer.model import save_scorer
@@ -332,7 +336,9 @@ def _quick_train(out: Path, seed: int) -> Path:
     print(f"  scorer: {sres.seconds:.0f} s, val {sres.metrics}", flush=True)
     ar = ActorRecipe(steps=200, eval_every=400, curve_episodes=0, cem_population=128)
     ares = train_actor(ar, sres.net, labels, seed=seed, device="cpu", progress=False)
-    apath = save_placement_net(ares.net, out / "actor" / f"seed{seed}.pt", dict(inflate=0.0))
+    apath = save_placement_net(
+        ares.net, out / "actor" / f"seed{seed}.pt", dict(inflate=ACTOR_INFLATE)
+    )
     print(f"  actor: {ares.seconds:.0f} s (+ {ares.teacher_seconds:.0f} s teacher)", flush=True)
     rec = finetune(
         apath,

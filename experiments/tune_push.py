@@ -1,11 +1,15 @@
-"""Choose the CEM agent's outward push on validation episodes (train families, never test).
+"""Choose the outward push of the CEM agent and of the distilled actor on validation
+episodes (train families, never test).
 
 Success and validity of :class:`agents.scorer.cem.ScorerCEMAgent` (``models/scorer/seed0.pt``)
 on 150 validation episodes of fresh *train-family* shapes (the env's catalogue with
-``object_seed=1``, the episodes of the training curves) for several ``push_px`` values.
-Writes ``results/tune_push.md``.
+``object_seed=1``, the episodes of the training curves) for several ``push_px`` values; then
+of the distilled actor (``models/actor/seed0.pt``, run by
+:class:`~agents.supervised.SupervisedAgent`) on 450 such episodes for several ``inflate``
+values (every finger moved this fraction further from the crop's centre). Writes
+``results/tune_push.md``.
 
-``python -m experiments.tune_push`` (``--smoke``: an untrained net, 3 episodes, 2 values)
+``python -m experiments.tune_push`` (``--smoke``: untrained nets, 3 episodes, 2 values each)
 """
 
 from __future__ import annotations
@@ -15,7 +19,10 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["main"]
+__all__ = ["ACTOR_INFLATES", "main"]
+
+#: The distilled actor's ``inflate`` values tried.
+ACTOR_INFLATES = (0.0, 0.01, 0.015, 0.02, 0.025, 0.03, 0.05)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -54,6 +61,29 @@ def main(argv: list[str] | None = None) -> Path:
             f"{np.mean([r.valid for r in recs]):.3f} |"
         )
         print(lines[-1], flush=True)
+    # The distilled actor: the same sub-pixel problem, one pass and no search to push after.
+    from agents.supervised import PlacementNet, SupervisedAgent
+
+    actor_path = Path(a.scorer).parents[1] / "actor" / Path(a.scorer).name
+    actor = PlacementNet(width=4, features_dim=8, hypotheses=4, crop=True) if a.smoke else None
+    if actor is not None or actor_path.is_file():
+        aval = val if a.smoke else Validation(450)
+        lines += [
+            "",
+            f"The distilled actor (`{'untrained' if a.smoke else actor_path.name}`), "
+            f"{aval.episodes} validation episodes (the first 150 are those above):",
+            "",
+            "| inflate (fraction of the finger's distance to the crop centre) | success | valid |",
+            "|---|---|---|",
+        ]
+        for inflate in (0.0, 0.02) if a.smoke else ACTOR_INFLATES:
+            agent = SupervisedAgent(actor if a.smoke else actor_path, inflate=inflate)
+            recs = aval.records(agent)
+            lines.append(
+                f"| {inflate:.3f} | {np.mean([r.success for r in recs]):.3f} | "
+                f"{np.mean([r.valid for r in recs]):.3f} |"
+            )
+            print(lines[-1], flush=True)
     out = Path(a.out) if a.out else (ROOT / "runs" / "smoke" if a.smoke else ROOT / "results")
     out.mkdir(parents=True, exist_ok=True)
     (out / "tune_push.md").write_text("\n".join(lines) + "\n")

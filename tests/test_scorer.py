@@ -299,19 +299,25 @@ def test_recipes_train_and_the_finetuned_policy_starts_at_the_actor(tiny_labels,
     import cage_env
 
     venv = make_vec_env(cage_env.ENV_ID, n_envs=1, env_kwargs=dict(object_pool_size=8))
-    model = PPO(
-        ActorInitPolicy,
-        venv,
-        n_steps=8,
-        batch_size=8,
-        device="cpu",
-        policy_kwargs=dict(actor_config=actor.config),
-    )
-    model.policy.actor.load_state_dict(actor.state_dict())
     obs = venv.reset()
-    a, _ = model.predict(obs, deterministic=True)
-    ref = SupervisedAgent(actor, inflate=0.0).act(obs[0], {})
-    assert np.allclose(a[0], ref, atol=1e-6)
+    acts = []
+    for inflate in (0.0, 0.05):  # step 0 is the actor as SupervisedAgent runs it
+        model = PPO(
+            ActorInitPolicy,
+            venv,
+            n_steps=8,
+            batch_size=8,
+            device="cpu",
+            policy_kwargs=dict(actor_config=actor.config, inflate=inflate),
+        )
+        model.policy.actor.load_state_dict(actor.state_dict())
+        a, _ = model.predict(obs, deterministic=True)
+        ref = SupervisedAgent(actor, inflate=inflate).act(obs[0], {})
+        assert np.allclose(a[0], ref, atol=1e-6)
+        acts.append(a[0])
+    assert not np.allclose(acts[0], acts[1], atol=1e-4)  # the inflation moved the fingers
+    with pytest.raises(ValueError, match="inflate"):
+        PPO(ActorInitPolicy, venv, policy_kwargs=dict(actor_config=actor.config, inflate=5.0))
     venv.close()
 
 
@@ -537,3 +543,80 @@ def test_checked_agent_checks_the_actors_hypotheses_after_the_search():
         CheckedScorerAgent(net, actor=PlacementNet(width=8, features_dim=16))  # not on crops
     with pytest.raises(ValueError, match="distilled actor"):
         CheckedScorerAgent(net, actor=3)
+
+
+def test_checked_agent_refines_to_a_complete_cage_of_the_perceived_outline(monkeypatch):
+    """refine() from the check of jittered depth plans: the result is a complete cage of the
+    perceived outline, scored as robust_success_batch scores it on the refinement's draws, at
+    least the check's winner there; act() returns the action of those fingers."""
+    import gymnasium as gym
+
+    import cage_env
+    from agents.frames import camera_from_info, world_to_action
+    from agents.oracle import OracleAgent
+    from agents.scorer.checked import CheckedScorerAgent
+    from analytic import evaluate
+    from analytic.frames import actions_to_world as to_world
+    from analytic.robust import finger_errors, robust_success_batch
+
+    env = gym.make(cage_env.ENV_ID, object_set="test", obs_mode="depth_m")
+    obs, info = env.reset(seed=4)
+    cam = camera_from_info(info)
+    base = to_world(OracleAgent().act(obs, info)[None], cam, clip=True)[0]
+    rng = np.random.default_rng(1)
+    world = [base + rng.normal(0, 0.002, (3, 2)) for _ in range(6)]
+    actions = np.stack([world_to_action(f, cam) for f in world])
+    net = ScorerNet(width=8, embed=16)
+    agent = CheckedScorerAgent(net, refine_rounds=3, refine_elites=3, refine_samples=16)
+    chk = agent.check(actions, np.zeros(len(actions)), obs, info)
+    fingers, score = agent.refine(chk)
+    ev = evaluate(chk.shape, fingers)
+    assert ev.valid and ev.complete
+    eps = finger_errors(agent.sigma_m, 16, np.random.default_rng([0, 3]))
+    on = robust_success_batch(
+        chk.shape, np.stack([fingers, chk.world[chk.index]]), 1e-3, errors=eps
+    )
+    assert score == on[0] and on[0] >= on[1]
+    # act() on the same candidates hands back the refined fingers (float32 actions: microns)
+    monkeypatch.setattr(agent, "proposals", lambda *a: (actions, np.zeros(len(actions)), 0.5))
+    a = agent.act(obs, info)
+    assert "refined on the outline" in agent.last_decision.note
+    np.testing.assert_array_equal(agent.last_decision.fingers, fingers)
+    np.testing.assert_allclose(to_world(a[None], cam)[0], fingers, atol=1e-5)
+    env.close()
+    for bad in (dict(refine_rounds=-1), dict(refine_elites=0), dict(refine_samples=True)):
+        with pytest.raises(ValueError, match="refine_"):
+            CheckedScorerAgent(net, **bad)
+
+
+def test_checked_agent_falls_back_to_the_search_when_the_check_cannot_choose(monkeypatch):
+    """act()'s two fallbacks: no outline to check on, and no candidate that cages it."""
+    import gymnasium as gym
+
+    import cage_env
+    from agents.frames import observation_uint8
+    from agents.scorer.checked import CheckedScorerAgent, NoOutlineError
+
+    env = gym.make(cage_env.ENV_ID, object_set="test", obs_mode="depth_m")
+    obs, info = env.reset(seed=2)
+    env.close()
+    kw = dict(iterations=2, population=32, candidates=8, samples=4, refine_rounds=2)
+    net = ScorerNet(width=8, embed=16)
+    agent = CheckedScorerAgent(net, rng=np.random.default_rng(0), **kw)
+    real = agent.check
+
+    def no_outline(*args):
+        raise NoOutlineError("none")
+
+    def no_cage(*args):
+        chk = real(*args)
+        return chk._replace(robust=np.zeros_like(chk.robust))
+
+    for fake, note in ((no_outline, "outline check skipped"), (no_cage, "no candidate cages")):
+        monkeypatch.setattr(agent, "check", fake)
+        agent.rng = np.random.default_rng(0)
+        a = agent.act(obs, info)
+        assert note in agent.last_decision.note
+        fresh = CheckedScorerAgent(net, rng=np.random.default_rng(0), **kw)
+        img = observation_uint8(obs, info, info["height_range_m"])
+        np.testing.assert_array_equal(a, fresh.proposals(img, silhouette(img))[0][0])

@@ -2,8 +2,8 @@
 
 The actor is a :class:`~agents.supervised.model.PlacementNet` on the object-centred crop with
 ``hypotheses`` placements and a logit each: one forward pass, then the hypothesis with the
-largest logit (:class:`~agents.supervised.policy.SupervisedAgent` runs it, with no inflation).
-It is distilled from the scorer in two parts:
+largest logit (:class:`~agents.supervised.policy.SupervisedAgent` runs it, with the
+inflation :data:`ACTOR_INFLATE`). It is distilled from the scorer in two parts:
 
 - **Placements**: the teacher is :class:`~agents.scorer.cem.ScorerCEMAgent`'s search on every
   training image; its ``targets`` best distinct elites are the answers, weighted by the
@@ -39,6 +39,7 @@ from .labels import LabelSet
 from .model import ScorerNet, load_scorer
 
 __all__ = [
+    "ACTOR_INFLATE",
     "ActorRecipe",
     "ActorTrainResult",
     "teacher_targets",
@@ -47,6 +48,15 @@ __all__ = [
 ]
 
 ROOT = Path(__file__).resolve().parents[2]
+
+#: The actor's run-time inflation (``SupervisedAgent(inflate=...)``: every finger moved this
+#: fraction further from the crop's centre, about 0.7 mm for a 60 mm object): the actor,
+#: like the scorer, cannot resolve a sub-pixel penetration, and a finger inside the object is
+#: an invalid placement. Chosen on 450 validation episodes of the train families (``python -m
+#: experiments.tune_push``, ``results/tune_push.md``: 0.653 at 0, 0.749 at 0.02, 0.740 at
+#: 0.03), never on the test set. Training and its validation curve use none. PPO fine-tuning
+#: starts from the actor with it (:mod:`agents.scorer.finetune`).
+ACTOR_INFLATE = 0.02
 
 
 @dataclass(frozen=True)
@@ -233,7 +243,7 @@ def train_actor_command(
     save_placement_net(
         res.net,
         out / "actor.pt",
-        dict(seed=seed, scorer=str(sp), inflate=0.0, seconds=round(res.seconds, 1)),
+        dict(seed=seed, scorer=str(sp), inflate=ACTOR_INFLATE, seconds=round(res.seconds, 1)),
     )
     (out / "log.json").write_text(
         json.dumps(

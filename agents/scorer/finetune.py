@@ -43,7 +43,12 @@ def _policy_base():
 
 
 class ActorInitPolicy(_policy_base()):
-    """Gaussian policy ``N(actor(obs), exp(log_std)^2)`` and a CNN value function."""
+    """Gaussian policy ``N(actor(obs), exp(log_std)^2)`` and a CNN value function.
+
+    ``inflate``: the actor's fingers are moved this fraction further from the crop's centre
+    (:meth:`~agents.supervised.model.PlacementNet.place`), as
+    :class:`~agents.supervised.SupervisedAgent` runs the actor, so that step 0 is that agent.
+    """
 
     def __init__(
         self,
@@ -54,8 +59,12 @@ class ActorInitPolicy(_policy_base()):
         actor_config: dict,
         log_std_init: float = -5.0,
         value_width: int = 8,
+        inflate: float = 0.0,
         **kwargs,
     ):
+        if not (isinstance(inflate, (int, float)) and -0.5 < inflate < 2.0):
+            raise ValueError(f"inflate must be a fraction in (-0.5, 2), got {inflate!r}")
+        self._inflate = float(inflate)
         self._actor_config = dict(actor_config)
         self._value_width = int(value_width)
         super().__init__(
@@ -84,7 +93,7 @@ class ActorInitPolicy(_policy_base()):
         return preprocess_obs(obs, self.observation_space, normalize_images=True).float()
 
     def _mean(self, x: torch.Tensor) -> torch.Tensor:
-        return self.actor.place(x).reshape(len(x), 6)
+        return self.actor.place(x, self._inflate).reshape(len(x), 6)
 
     def _dist(self, x: torch.Tensor):
         return self.action_dist.proba_distribution(self._mean(x), self.log_std)
@@ -203,6 +212,7 @@ def finetune(
 
     from ..supervised.policy import SupervisedAgent, load_placement_net
     from ..train import _vec_env
+    from .actor import ACTOR_INFLATE
     from .train import resolve_device
 
     torch.set_num_threads(1)
@@ -225,7 +235,8 @@ def finetune(
     hp["n_steps"] = per_env
     hp["batch_size"] = min(int(hp.get("batch_size", 128)), per_env * n_envs)
     val_kw = {**env_kwargs, "object_seed": int(env_kwargs.get("object_seed", 0)) + 1}
-    init_agent = SupervisedAgent(actor, inflate=0.0)
+    pk.setdefault("inflate", ACTOR_INFLATE)  # start from the actor as it is run
+    init_agent = SupervisedAgent(actor, inflate=float(pk["inflate"]))
     before = _success(lambda o: init_agent.act(o, {}), val_kw, val_episodes, seed)
     venv = _vec_env(env_kwargs, n_envs, seed, "dummy")
     dev = resolve_device(device)
@@ -259,6 +270,7 @@ def finetune(
     record = dict(
         algo="ppo",
         init="distilled actor",
+        inflate=float(pk["inflate"]),
         actor=str(actor_path),
         seed=seed,
         critic_warmup_steps=warmup,

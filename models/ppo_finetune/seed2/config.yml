@@ -1,6 +1,5 @@
 algo: ppo
 init: distilled actor
-inflate: 0.02
 actor: models/actor/seed2.pt
 seed: 2
 critic_warmup_steps: 0
@@ -9,31 +8,31 @@ n_envs: 4
 env_kwargs:
   object_set: train
 hyperparams: /work/main/agents/hyperparams/ppo_finetune.yml
-train_seconds: 64.0
+train_seconds: 316.8
 device: cpu
-val_success_before: 0.755
-val_success_after: 0.775
+val_success_before: 0.7
+val_success_after: 0.75
 val_episodes: 200
 curve:
 - samples: 0
   seconds: 0.0
-  success: 0.755
+  success: 0.7
 - samples: 4096
-  seconds: 15.1
-  success: 0.76
+  seconds: 58.7
+  success: 0.725
 - samples: 8192
-  seconds: 31.0
-  success: 0.775
+  seconds: 143.4
+  success: 0.73
 - samples: 12288
-  seconds: 45.8
-  success: 0.76
+  seconds: 229.1
+  success: 0.745
 - samples: 16384
-  seconds: 60.6
-  success: 0.77
+  seconds: 301.5
+  success: 0.745
 log_std:
-- -5.001462936401367
-- -5.000833034515381
-- -5.00153112411499
-- -5.00037956237793
-- -5.001208305358887
-- -5.002175807952881
+- -5.00186824798584
+- -5.001735210418701
+- -5.000739574432373
+- -5.000718593597412
+- -5.001181602478027
+- -5.001705169677734

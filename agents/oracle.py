@@ -310,8 +310,16 @@ class OracleAgent(Agent):
             return extract_boundary(depth, cam, **self.perception_kwargs)
         return segs[0]
 
+    def plan_outline(self, boundary, info: dict) -> tuple[np.ndarray, Decision]:
+        """The planner on a perceived outline ``boundary (n, 2)`` (world frame, metres): the
+        action ``(6,)`` (action frame, :data:`agents.base.FALLBACK_ACTION` when no cage is
+        found) and its :class:`~agents.base.Decision`, with the env's finger radius and
+        camera from ``info``. :meth:`act` is :meth:`segment` then this."""
+        return _plan_to_action(
+            _with_env_radius(self.options, info), boundary, camera_from_info(info)
+        )
+
     def act(self, observation, info: dict) -> np.ndarray:
-        cam = camera_from_info(info)
         try:
             seg = self.segment(observation, info)
         except ValueError as err:  # nothing seen above the table
@@ -331,7 +339,7 @@ class OracleAgent(Agent):
                 UserWarning,
                 stacklevel=2,
             )
-        a, decision = _plan_to_action(_with_env_radius(self.options, info), seg.boundary, cam)
+        a, decision = self.plan_outline(seg.boundary, info)
         if border:
             note = f"{border}; planned on the partial outline visible in the image"
             decision = replace(decision, note=f"{note}; {decision.note}" if decision.note else note)

@@ -247,6 +247,7 @@ def refine_placements(
     shrink: float = 0.6,
     clearance: float = 0.0,
     keep: int | None = None,
+    until: str = "all",
 ) -> Refined:
     """Elitist evolution strategy on robust success: stage 3 of :func:`robust_search`.
 
@@ -256,7 +257,8 @@ def refine_placements(
     coordinate (the step shrinks by ``shrink`` a round); children closer than ``clearance``
     to the object are dropped, and the best ``keep`` (default ``E``) of parents and children
     survive (parents win ties, so the best score never falls). Stops early once every
-    survivor holds on every draw.
+    survivor holds on every draw (``until="all"``), or once the best does (``until="best"``,
+    for a caller that keeps only the best).
 
     >>> import numpy as np
     >>> from analytic import ConvexShape
@@ -268,12 +270,14 @@ def refine_placements(
     >>> bool(r.score[0] > 0.8), r.fingers.shape
     (True, (1, 3, 2))
     """
+    if until not in ("all", "best"):
+        raise ValueError(f"until must be 'all' or 'best', got {until!r}")
     pop = np.asarray(fingers, dtype=float)
     score = complete_fraction(shape, pop, eps)
     evals = len(pop) * len(eps)
     keep = len(pop) if keep is None else int(keep)
     for _ in range(rounds):
-        if score.min() >= 1.0:
+        if (score.min() if until == "all" else score.max()) >= 1.0:
             break
         kids = np.repeat(pop, children, axis=0)
         kids = kids + rng.normal(0.0, step, size=kids.shape)

@@ -40,9 +40,10 @@ def main(argv: list[str] | None = None) -> Path:
     import torch
 
     import cage_env
+    from agents.oracle import OracleAgent
     from agents.scorer.actor import ACTOR_INFLATE
     from agents.scorer.cem import ScorerCEMAgent
-    from agents.scorer.checked import CheckedScorerAgent
+    from agents.scorer.checked import PLANNER_FALLBACK_BELOW, CheckedScorerAgent
     from agents.scorer.model import ScorerNet, load_scorer
     from agents.supervised import PlacementNet, SupervisedAgent
     from agents.supervised.policy import load_placement_net
@@ -105,6 +106,22 @@ def main(argv: list[str] | None = None) -> Path:
                 _latencies(agent, views["depth_m"]),
             )
         )
+    # The hybrid of compare: the default checked agent, the depth oracle's planner when the
+    # refined choice is weak; and that planner alone, for its cost.
+    agent = CheckedScorerAgent(
+        scorer, rng=np.random.default_rng(0), actor=actor_net, fallback_below=PLANNER_FALLBACK_BELOW
+    )
+    t = _latencies(agent, views["depth_m"])
+    calls = n + min(5, n)
+    rows.append(
+        (
+            f"scorer + CEM + outline check + refinement + planner fallback below "
+            f"{PLANNER_FALLBACK_BELOW:g} (as in compare; it fell back on {agent.fallbacks} "
+            f"of {calls} calls)",
+            t,
+        )
+    )
+    rows.append(("robust oracle (depth)", _latencies(OracleAgent(), views["depth_m"])))
     rows.append(("distilled actor", _latencies(SupervisedAgent(actor, inflate=ACTOR_INFLATE), obs)))
     load = os.getloadavg()[0]
     lines = [

@@ -91,6 +91,7 @@ LEARNED = (
     ("scorer + CEM", "scorer", "seed{k}.pt"),
     ("scorer + CEM + outline check", "scorer", "seed{k}.pt"),
     ("scorer + CEM + outline check + refinement", "scorer", "seed{k}.pt"),
+    ("scorer + CEM + outline check + refinement + planner fallback", "scorer", "seed{k}.pt"),
     ("distilled actor", "actor", "seed{k}.pt"),
     ("PPO from actor", "ppo_finetune", "seed{k}/model.zip"),
 )
@@ -116,16 +117,20 @@ def learned_agents(models_dir: Path, *, seed: int = 0, seeds: int = 3) -> dict:
 
                 out[name] = ScorerCEMAgent(path, rng=np.random.default_rng([seed, 3, k]), name=name)
             elif folder == "scorer":  # the same scorer, its choices checked on the outline
-                from agents.scorer.checked import CheckedScorerAgent
+                from agents.scorer.checked import PLANNER_FALLBACK_BELOW, CheckedScorerAgent
 
                 actor = Path(models_dir) / "actor" / f"seed{k}.pt"  # same seed's actor
+                variant = {
+                    # the check alone: its own validated size, no refinement (an ablation)
+                    "scorer + CEM + outline check": dict(candidates=32, refine_rounds=0),
+                    "scorer + CEM + outline check + refinement": {},
+                }.get(base, dict(fallback_below=PLANNER_FALLBACK_BELOW))
                 out[name] = CheckedScorerAgent(
                     path,
                     rng=np.random.default_rng([seed, 3, k]),
                     name=name,
                     actor=actor if actor.exists() else None,
-                    # the check alone: its own validated size, no refinement (an ablation)
-                    **({} if base.endswith("refinement") else dict(candidates=32, refine_rounds=0)),
+                    **variant,
                 )
             elif folder == "actor":
                 from agents.scorer.actor import ACTOR_INFLATE
@@ -411,6 +416,11 @@ def main(argv: list[str] | None = None) -> dict:
     for object_set in sets:
         n_ep = episodes if object_set == "test" else HARD_EPISODES[mode]
         print(f"evaluating {len(agents)} agents on {n_ep} {object_set} episodes ...", flush=True)
+        hybrids = {
+            n: ag.fallbacks
+            for n, ag in agents.items()
+            if getattr(ag, "fallback_below", None) is not None
+        }
         records, summaries = run_comparison(
             agents,
             episodes=n_ep,
@@ -419,8 +429,21 @@ def main(argv: list[str] | None = None) -> dict:
             env_kwargs={"object_set": object_set},
         )
         name = stem if object_set == "test" else f"{stem}_hard"
+        fell = ", ".join(
+            f"{n} {100 * (agents[n].fallbacks - c) / n_ep:.1f}%" for n, c in hybrids.items()
+        )
+        set_notes = notes + (
+            f" Episodes in which the planner fallback planned instead of the learned agent: {fell}."
+            if fell
+            else ""
+        )
         table = write_table(
-            summaries, records, out / f"{name}.md", command=cmd, notes=notes, object_set=object_set
+            summaries,
+            records,
+            out / f"{name}.md",
+            command=cmd,
+            notes=set_notes,
+            object_set=object_set,
         )
         from agents.plots import bar_chart, placement_grid
 

@@ -7,7 +7,8 @@ env's catalogue with ``object_seed=1``, the episodes of the training curves and 
 numbers of candidates checked, with the plain search's row for reference, an ablation (the
 same check on unranked silhouette proposals, no learned scorer) and the plain search on an
 ensemble of the three seeds' scorers; then, on 450 episodes, the refinement's rounds and
-draws (``REFINE_SETTINGS``). Writes ``results/tune_check.md``.
+draws (``REFINE_SETTINGS``) and the hybrid's threshold for falling back to the depth
+oracle's planner (``FALLBACK_THRESHOLDS``). Writes ``results/tune_check.md``.
 
 ``python -m experiments.tune_check`` (``--smoke``: an untrained net, 3 episodes, 2 settings)
 """
@@ -20,19 +21,25 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["REFINE_SETTINGS", "main"]
+__all__ = ["FALLBACK_THRESHOLDS", "REFINE_SETTINGS", "main"]
 
-#: (candidates, refine_rounds, refine_samples, refine_clearance_m) of the refinement table.
+#: (candidates, refine_rounds, refine_samples, refine_clearance_m, refine_until) of the
+#: refinement table's rows.
 REFINE_SETTINGS = (
-    (32, 0, 32, 0.001),
-    (16, 0, 32, 0.001),
-    (32, 2, 32, 0.001),
-    (32, 4, 32, 0.001),
-    (16, 3, 32, 0.001),
-    (32, 4, 64, 0.001),
-    (16, 4, 64, 0.0),
-    (16, 4, 64, 0.001),
+    (32, 0, 32, 0.001, "best"),
+    (16, 0, 32, 0.001, "best"),
+    (32, 2, 32, 0.001, "all"),
+    (32, 4, 32, 0.001, "all"),
+    (16, 3, 32, 0.001, "all"),
+    (32, 4, 64, 0.001, "all"),
+    (16, 4, 64, 0.0, "all"),
+    (16, 4, 64, 0.001, "all"),
+    (16, 4, 32, 0.001, "best"),
+    (16, 4, 64, 0.001, "best"),
 )
+
+#: Perceived robust success below which the hybrid rows fall back to the planner.
+FALLBACK_THRESHOLDS = (0.5, 0.8, 0.95, 1.0)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -71,8 +78,8 @@ def main(argv: list[str] | None = None) -> Path:
         "|---|---|---|---|---|---|---|",
     ]
 
-    def row(agent, cells, episodes=val):
-        recs = episodes.records(agent)
+    def row(agent, cells, episodes=val, recs=None):
+        recs = episodes.records(agent) if recs is None else recs
         lat = np.median([r.latency_s for r in recs]) * 1e3
         lines.append(
             f"| {agent.name} | {cells} | {np.mean([r.success for r in recs]):.3f} | "
@@ -150,12 +157,12 @@ def main(argv: list[str] | None = None) -> Path:
         f"Refinement on the perceived outline, {rval.episodes} validation episodes (the first "
         "150 are those above), every row with the actor's hypotheses among the candidates:",
         "",
-        "| agent | candidates | refine rounds | refine draws | clearance (mm) | success | valid "
-        "| median ms |",
-        "|---|---|---|---|---|---|---|---|",
+        "| agent | candidates | refine rounds | refine draws | clearance (mm) | stop when "
+        "| success | valid | median ms |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
-    refine = [(8, 0, 4, 0.001), (8, 2, 4, 0.001)] if a.smoke else REFINE_SETTINGS
-    for k, rounds, samples, clearance in refine:
+    refine = [(8, 0, 4, 0.001, "best"), (8, 2, 4, 0.001, "best")] if a.smoke else REFINE_SETTINGS
+    for k, rounds, samples, clearance, until in refine:
         agent = CheckedScorerAgent(
             net,
             rng=np.random.default_rng(0),
@@ -164,11 +171,13 @@ def main(argv: list[str] | None = None) -> Path:
             refine_rounds=rounds,
             refine_samples=samples,
             refine_clearance_m=clearance,
+            refine_until=until,
             **search,
         )
-        default = (k, rounds, samples, clearance) == (16, 4, 64, 0.001)
-        d, c = (samples, f"{clearance * 1e3:g}") if rounds else ("-", "-")
-        row(agent, f"{k}{' (default)' if default else ''} + actor | {rounds} | {d} | {c}", rval)
+        default = (k, rounds, samples, clearance, until) == (16, 4, 64, 0.001, "best")
+        d, c, u = (samples, f"{clearance * 1e3:g}", until) if rounds else ("-", "-", "-")
+        cells = f"{k}{' (default)' if default else ''} + actor | {rounds} | {d} | {c} | {u}"
+        row(agent, cells, rval)
     lines += [
         "",
         "Refinement: when no candidate cages the perceived outline, the candidates pushed "
@@ -176,11 +185,32 @@ def main(argv: list[str] | None = None) -> Path:
         "the next best checked candidates (4 in all) seed a local search on the perceived "
         "outline (`analytic.robust_search.refine_placements`, 8 children each per round, "
         "steps of 2 mm shrinking by 0.6, children keeping the clearance, on the refinement's "
-        "draws at the check's 1 mm); rows without rounds are the check alone, without "
+        "draws at the check's 1 mm) until the best survivor holds on every draw (`best`) or "
+        "every survivor does (`all`); rows without rounds are the check alone, without "
         "repair.",
-        "",
-        f"Load average when it finished: {os.getloadavg()[0]:.1f}.",
     ]
+    # The hybrid: the depth oracle's planner takes over when the refined score is low.
+    from agents.oracle import OracleAgent
+
+    lines += [
+        "",
+        f"The planner's fallback, the same {rval.episodes} episodes: the default checked agent, "
+        "with the depth oracle's robust planner planning on the perceived outline when the "
+        "refined fingers' perceived robust success (64 draws at 1 mm) is below the threshold "
+        "or no candidate cages it, and the depth oracle alone:",
+        "",
+        "| agent | fall back below | fell back | success | valid | median ms |",
+        "|---|---|---|---|---|---|",
+    ]
+    for below in (0.5,) if a.smoke else FALLBACK_THRESHOLDS:
+        agent = CheckedScorerAgent(
+            net, rng=np.random.default_rng(0), actor=actor, fallback_below=below, **search
+        )
+        recs = rval.records(agent)
+        cells = f"{below:g} | {agent.fallbacks / len(recs):.3f}"
+        row(agent, cells, rval, recs)
+    row(OracleAgent(), "- | 1.000", rval)
+    lines += ["", f"Load average when it finished: {os.getloadavg()[0]:.1f}."]
     out = Path(a.out) if a.out else (ROOT / "runs" / "smoke" if a.smoke else ROOT / "results")
     out.mkdir(parents=True, exist_ok=True)
     (out / "tune_check.md").write_text("\n".join(lines) + "\n")

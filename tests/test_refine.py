@@ -13,6 +13,7 @@ checked agent's refinement) against the slow reference of ``tests/reference_robu
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from reference_robust import distance_to_polygon, reference_robust_success
@@ -119,3 +120,26 @@ def test_push_clear_moves_only_the_fingers_too_close_and_clears_them(seed, clear
         assert gap(g) >= clearance - sagitta - 1e-9, (f.tolist(), g.tolist(), gap(g))
         if gap(f) >= clearance + 1e-6:  # clear with room to spare: left alone
             np.testing.assert_array_equal(g, f)
+
+
+def test_until_best_stops_once_the_best_holds_and_bad_until_is_rejected():
+    """A start that already holds on every draw (1.5 mm off the edge midpoints, 0.2 mm of
+    error) and one that never cages (the same fingers 0.3 m away): "best" stops at once,
+    "all" goes on trying to lift the second."""
+    tri = ConvexShape([[0, 0], [0.1, 0], [0.05, 0.0866]], finger_radius=R_M)
+    f = _triangle_midpoint_fingers(tri, 0.0015)
+    start = np.stack([f, f + 0.3])
+    eps = finger_errors(0.0002, 32, np.random.default_rng(0))
+    assert [reference_robust_success(tri, f, 0.0002, eps=eps) for f in start] == [1.0, 0.0]
+    runs = {
+        until: refine_placements(
+            tri, start, eps, np.random.default_rng(1), step=0.0004, rounds=3, until=until
+        )
+        for until in ("all", "best")
+    }
+    best, every = runs["best"], runs["all"]
+    np.testing.assert_array_equal(best.fingers, start)  # stopped before the first round
+    assert best.evaluations == 2 * 32 < every.evaluations
+    np.testing.assert_array_equal(every.fingers[0], start[0])  # the best never changes hands
+    with pytest.raises(ValueError, match="until"):
+        refine_placements(tri, start, eps, np.random.default_rng(1), step=0.002, until="any")

@@ -584,7 +584,14 @@ def test_checked_agent_refines_to_a_complete_cage_of_the_perceived_outline(monke
     np.testing.assert_array_equal(agent.last_decision.fingers, fingers)
     np.testing.assert_allclose(to_world(a[None], cam)[0], fingers, atol=1e-5)
     env.close()
-    for bad in (dict(refine_rounds=-1), dict(refine_elites=0), dict(refine_samples=True)):
+    for bad in (
+        dict(refine_rounds=-1),
+        dict(refine_elites=0),
+        dict(refine_samples=True),
+        dict(refine_sigma_m=0.0),
+        dict(refine_clearance_m=-1e-3),
+        dict(refine_until="any"),
+    ):
         with pytest.raises(ValueError, match="refine_"):
             CheckedScorerAgent(net, **bad)
 
@@ -620,3 +627,52 @@ def test_checked_agent_falls_back_to_the_search_when_the_check_cannot_choose(mon
         fresh = CheckedScorerAgent(net, rng=np.random.default_rng(0), **kw)
         img = observation_uint8(obs, info, info["height_range_m"])
         np.testing.assert_array_equal(a, fresh.proposals(img, silhouette(img))[0][0])
+
+
+def test_checked_agent_hands_a_weak_choice_to_the_planner(monkeypatch):
+    """fallback_below: a refined score below it, or no candidate that cages the perceived
+    outline, gives the depth oracle's plan on the perceived outline (counted in fallbacks);
+    a score at the threshold keeps the refined fingers. OracleAgent.act is segment, then
+    plan_outline."""
+    import gymnasium as gym
+
+    import cage_env
+    from agents.frames import camera_from_info, world_to_action
+    from agents.oracle import OracleAgent
+    from agents.scorer.checked import CheckedScorerAgent
+
+    env = gym.make(cage_env.ENV_ID, object_set="test", obs_mode="depth_m")
+    obs, info = env.reset(seed=4)
+    env.close()
+    oracle = OracleAgent()
+    planned, decision = oracle.plan_outline(oracle.segment(obs, info).boundary, info)
+    np.testing.assert_array_equal(oracle.act(obs, info), planned)
+    assert decision.fingers is not None  # a cage was found, so the test below can tell
+    net = ScorerNet(width=8, embed=16)
+    agent = CheckedScorerAgent(
+        net,
+        rng=np.random.default_rng(0),
+        iterations=2,
+        population=32,
+        candidates=8,
+        samples=4,
+        fallback_below=0.9,
+    )
+    cands = np.stack([planned, planned])  # a cage of the perceived outline: the check passes
+    monkeypatch.setattr(agent, "proposals", lambda *a: (cands, np.zeros(2), 0.5))
+    moved = decision.fingers + np.array([0.001, 0.0])  # (3, 2) metres, not the planner's
+    monkeypatch.setattr(agent, "refine", lambda chk: (moved, 0.5))
+    np.testing.assert_array_equal(agent.act(obs, info), planned)
+    assert agent.fallbacks == 1 and "below 0.9: the planner's fallback" in agent.last_decision.note
+    monkeypatch.setattr(agent, "refine", lambda chk: (moved, 0.9))  # at the threshold: kept
+    a = agent.act(obs, info)
+    assert agent.fallbacks == 1 and "fallback" not in agent.last_decision.note
+    np.testing.assert_allclose(a, world_to_action(moved, camera_from_info(info)), atol=1e-6)
+    real = agent.check
+    monkeypatch.setattr(agent, "check", lambda *a: real(*a)._replace(robust=np.zeros(len(cands))))
+    monkeypatch.setattr(agent, "repair", lambda chk: chk)  # nothing cages, even pushed
+    np.testing.assert_array_equal(agent.act(obs, info), planned)
+    assert agent.fallbacks == 2 and agent.last_decision.note.startswith("no candidate cages")
+    for bad in (1.5, -0.1, True, float("nan"), "0.5"):
+        with pytest.raises(ValueError, match="fallback_below"):
+            CheckedScorerAgent(net, fallback_below=bad)

@@ -46,6 +46,7 @@ camera shows. What it costs and buys against the pure search and the depth oracl
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 from typing import NamedTuple
 
@@ -59,12 +60,28 @@ from ..frames import DEFAULT_HEIGHT_RANGE_M, camera_from_info, observation_uint8
 from .cem import ScorerCEMAgent
 from .proposals import silhouette
 
-__all__ = ["CHECK_SIGMA_M", "CheckResult", "CheckedScorerAgent", "NoOutlineError"]
+__all__ = [
+    "CHECK_SIGMA_M",
+    "PLANNER_FALLBACK_BELOW",
+    "CheckResult",
+    "CheckedScorerAgent",
+    "NoOutlineError",
+]
 
 #: (metres) per-axis finger error of the check, chosen on validation episodes of the train
 #: families (``python -m experiments.tune_check``, ``results/tune_check.md``: 1 mm 0.840,
 #: 2 mm 0.813, 3 mm 0.780 with 32 candidates), never on the test set.
 CHECK_SIGMA_M = 0.001
+
+
+#: Perceived robust success (64 draws at 1 mm) below which the hybrid of
+#: ``experiments.compare`` hands the decision to the depth oracle's planner
+#: (``CheckedScorerAgent(fallback_below=...)``), chosen on 450 validation episodes of the
+#: train families (``python -m experiments.tune_check``, ``results/tune_check.md``): success
+#: 0.938 without the fallback, 0.953 below 0.5 (4% of decisions to the planner), 0.951 below
+#: 0.8, 0.949 below 0.95, 0.956 below 1 (30%); the depth oracle alone 0.958. The rule: the
+#: fewest fallbacks among thresholds within two episodes of the best.
+PLANNER_FALLBACK_BELOW = 0.5
 
 
 class NoOutlineError(ValueError):
@@ -111,10 +128,19 @@ class CheckedScorerAgent(ScorerCEMAgent):
     hypotheses are checked too, after the search's triplets on ties), and the refinement's
     ``refine_rounds`` (0: neither repair nor refinement), ``refine_elites``,
     ``refine_children`` (per survivor and round), ``refine_samples``, ``refine_sigma_m``
-    (default ``sigma_m``) and ``refine_clearance_m`` (default
-    :data:`agents.oracle.DEPTH_CLEARANCE_M`). The defaults (16 candidates, 4 rounds of 4 x 8
-    children on 64 draws, 1 mm clearance) were chosen on 450 validation episodes of the train
-    families (``python -m experiments.tune_check``), never on the test set.
+    (default ``sigma_m``), ``refine_clearance_m`` (default
+    :data:`agents.oracle.DEPTH_CLEARANCE_M`) and ``refine_until`` (``"best"``: stop once the
+    best survivor holds on every draw; ``"all"``: once every survivor does). The defaults (16
+    candidates, 4 rounds of 4 x 8 children on 64 draws, 1 mm clearance, until the best holds)
+    were chosen on 450 validation episodes of the train families (``python -m
+    experiments.tune_check``), never on the test set.
+
+    ``fallback_below`` (default None: never) makes it a hybrid with the analytic planner:
+    when the chosen fingers' perceived robust success (the refinement's score, or the
+    check's with ``refine_rounds=0``) is below it, or no candidate cages the perceived
+    outline, the depth oracle's robust planner plans on the perceived outline instead
+    (:meth:`agents.oracle.OracleAgent.plan_outline`, about 0.2-0.3 s). ``last_decision.note``
+    says when it did; :attr:`fallbacks` counts the decisions it did so for.
 
     ``obs_mode = "depth_m"``: the observation it asks the evaluation for; a uint8 observation
     also works (perception then reads the dropouts as table and sees a smaller outline).
@@ -141,6 +167,8 @@ class CheckedScorerAgent(ScorerCEMAgent):
         refine_samples: int = 64,
         refine_sigma_m: float | None = None,
         refine_clearance_m: float | None = None,
+        refine_until: str = "best",
+        fallback_below: float | None = None,
         **search_kwargs,
     ) -> None:
         super().__init__(net, **search_kwargs)
@@ -164,6 +192,15 @@ class CheckedScorerAgent(ScorerCEMAgent):
         if not (isinstance(rc, (int, float)) and np.isfinite(rc) and rc >= 0):
             raise ValueError(f"refine_clearance_m must be a finite number >= 0 metres, got {rc!r}")
         self.refine_sigma_m, self.refine_clearance_m = float(rs), float(rc)
+        if refine_until not in ("all", "best"):
+            raise ValueError(f"refine_until must be 'all' or 'best', got {refine_until!r}")
+        self.refine_until = refine_until
+        fb = fallback_below
+        if fb is not None and not (
+            isinstance(fb, (int, float)) and not isinstance(fb, bool) and 0.0 <= fb <= 1.0
+        ):
+            raise ValueError(f"fallback_below must be None or a number in [0, 1], got {fb!r}")
+        self.fallback_below = None if fb is None else float(fb)
         self.actor = None if actor is None else _crop_actor(actor)
         if not (isinstance(candidates, (int, np.integer)) and 1 <= candidates <= 4 * self.elites):
             raise ValueError(
@@ -176,6 +213,7 @@ class CheckedScorerAgent(ScorerCEMAgent):
             raise ValueError(f"sigma_m must be a finite number > 0 metres, got {sigma_m!r}")
         self.candidates, self.samples, self.sigma_m = int(candidates), int(samples), float(sigma_m)
         self._perception = OracleAgent(perception_kwargs=perception_kwargs)
+        self.fallbacks = 0
 
     def check(self, actions, scores, observation, info: dict) -> CheckResult:
         """Robust success on the perceived outline of candidate ``actions (K, 6)`` (action
@@ -222,7 +260,8 @@ class CheckedScorerAgent(ScorerCEMAgent):
         :func:`analytic.robust_search.refine_placements` from the ``refine_elites`` best
         candidates (``refine_rounds`` rounds of ``refine_children`` children each, steps of
         ``2 refine_sigma_m`` shrinking by 0.6, children at least ``refine_clearance_m`` from
-        the outline, scored on ``refine_samples`` common draws at ``refine_sigma_m``). Returns
+        the outline, scored on ``refine_samples`` common draws at ``refine_sigma_m``, stopping
+        early as ``refine_until`` says). Returns
         the best fingers ``(3, 2)`` (world frame, metres) that are a complete cage of the
         perceived outline at their nominal position, and their score; the check's winner when
         no survivor is (or with ``refine_rounds=0``)."""
@@ -246,6 +285,7 @@ class CheckedScorerAgent(ScorerCEMAgent):
             children=self.refine_children,
             rounds=self.refine_rounds,
             clearance=self.refine_clearance_m,
+            until=self.refine_until,
         )
         ok = complete_verdicts(chk.shape, ref.fingers)
         if not ok.any():
@@ -291,9 +331,11 @@ class CheckedScorerAgent(ScorerCEMAgent):
         if repaired:
             chk = self.repair(chk)
         if chk.robust[chk.index] <= 0.0:
+            note = "no candidate cages the perceived outline"
+            if self.fallback_below is not None:
+                return self._fall_back(chk, info, note)
             self.last_decision = Decision(
-                note="no candidate cages the perceived outline; the scorer's best "
-                f"(predicted robust success {predicted:.2f})"
+                note=f"{note}; the scorer's best (predicted robust success {predicted:.2f})"
             )
             return actions[0]
         b = chk.index
@@ -306,10 +348,20 @@ class CheckedScorerAgent(ScorerCEMAgent):
             )
         note = f"perceived robust success {chk.robust[b]:.2f} ({source})"
         if self.refine_rounds == 0:
-            self.last_decision = Decision(chk.world[b], chk.outline, note)
-            return actions[b]
-        fingers, score = self.refine(chk)
-        self.last_decision = Decision(
-            fingers, chk.outline, f"{note}; refined on the outline: {score:.2f}"
-        )
-        return np.clip(world_to_action(fingers, camera_from_info(info)), -1.0, 1.0)
+            fingers, score, action = chk.world[b], float(chk.robust[b]), actions[b]
+        else:
+            fingers, score = self.refine(chk)
+            note = f"{note}; refined on the outline: {score:.2f}"
+            action = np.clip(world_to_action(fingers, camera_from_info(info)), -1.0, 1.0)
+        if self.fallback_below is not None and score < self.fallback_below:
+            return self._fall_back(chk, info, f"{note}, below {self.fallback_below:g}")
+        self.last_decision = Decision(fingers, chk.outline, note)
+        return action
+
+    def _fall_back(self, chk: CheckResult, info: dict, why: str) -> np.ndarray:
+        """The depth oracle's planner on the perceived outline of ``chk``, noting ``why``."""
+        self.fallbacks += 1
+        action, decision = self._perception.plan_outline(chk.outline, info)
+        plan = decision.note or "a robust cage of the perceived outline"
+        self.last_decision = replace(decision, note=f"{why}: the planner's fallback ({plan})")
+        return action

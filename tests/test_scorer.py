@@ -664,6 +664,7 @@ def test_checked_agent_hands_a_weak_choice_to_the_planner(monkeypatch):
     monkeypatch.setattr(agent, "refine", lambda chk: (moved, 0.5))
     np.testing.assert_array_equal(agent.act(obs, info), planned)
     assert agent.fallbacks == 1 and "below 0.9: the planner's fallback" in agent.last_decision.note
+    assert agent.last_score == 0.5
     monkeypatch.setattr(agent, "refine", lambda chk: (moved, 0.9))  # at the threshold: kept
     a = agent.act(obs, info)
     assert agent.fallbacks == 1 and "fallback" not in agent.last_decision.note
@@ -673,6 +674,55 @@ def test_checked_agent_hands_a_weak_choice_to_the_planner(monkeypatch):
     monkeypatch.setattr(agent, "repair", lambda chk: chk)  # nothing cages, even pushed
     np.testing.assert_array_equal(agent.act(obs, info), planned)
     assert agent.fallbacks == 2 and agent.last_decision.note.startswith("no candidate cages")
-    for bad in (1.5, -0.1, True, float("nan"), "0.5"):
+    assert agent.last_score == 0.0
+    for bad in (0.0, 1.5, -0.1, True, float("nan"), "0.5"):
         with pytest.raises(ValueError, match="fallback_below"):
             CheckedScorerAgent(net, fallback_below=bad)
+
+
+def test_fallback_tradeoff_reproduces_the_hybrid_episode_for_episode():
+    """experiments.fallback_tradeoff's row at a threshold equals running the hybrid
+    (CheckedScorerAgent(fallback_below=t)) on the same episodes: same successes, same share
+    of planner decisions. The agent's search draws before the fallback is decided, so the
+    hybrid's kept decisions are the learned agent's."""
+    from agents.oracle import OracleAgent
+    from agents.scorer.checked import CheckedScorerAgent
+    from experiments.compare import run_comparison
+    from experiments.fallback_tradeoff import _Scored, tradeoff
+
+    net = ScorerNet(width=8, embed=16)
+    kw = dict(iterations=2, population=32, candidates=8, samples=4, refine_rounds=2)
+    kw.update(refine_samples=8)
+    wrapped = _Scored(CheckedScorerAgent(net, rng=np.random.default_rng(5), **kw))
+    t = 1.0
+    hybrid = CheckedScorerAgent(net, rng=np.random.default_rng(5), fallback_below=t, **kw)
+    hybrid.name = "hybrid"
+    recs, _ = run_comparison(
+        {"learned": wrapped, "oracle": OracleAgent(), "hybrid": hybrid},
+        episodes=4,
+        seed=3,
+        progress=False,
+    )
+    rows = tradeoff(
+        wrapped.scores,
+        [r.success for r in recs["learned"]],
+        [r.success for r in recs["oracle"]],
+        np.array([r.latency_s for r in recs["learned"]]),
+        np.array([r.latency_s for r in recs["oracle"]]),
+        [t],
+    )
+    row = next(r for r in rows if r.threshold == t)
+    assert row.fell_back == hybrid.fallbacks / 4 and hybrid.fallbacks > 0
+    assert row.success == np.mean([r.success for r in recs["hybrid"]])
+    kept = np.array(wrapped.scores) >= t
+    np.testing.assert_array_equal(
+        np.stack([r.action for r in recs["hybrid"]])[kept],
+        np.stack([r.action for r in recs["learned"]])[kept],
+    )
+    fell = ~kept
+    np.testing.assert_array_equal(
+        np.stack([r.action for r in recs["hybrid"]])[fell],
+        np.stack([r.action for r in recs["oracle"]])[fell],
+    )
+    with pytest.raises(ValueError, match="equal non-empty"):
+        tradeoff([0.5], [True, False], [True], [0.1], [0.1], [0.5])

@@ -135,12 +135,15 @@ class CheckedScorerAgent(ScorerCEMAgent):
     were chosen on 450 validation episodes of the train families (``python -m
     experiments.tune_check``), never on the test set.
 
-    ``fallback_below`` (default None: never) makes it a hybrid with the analytic planner:
-    when the chosen fingers' perceived robust success (the refinement's score, or the
-    check's with ``refine_rounds=0``) is below it, or no candidate cages the perceived
-    outline, the depth oracle's robust planner plans on the perceived outline instead
-    (:meth:`agents.oracle.OracleAgent.plan_outline`, about 0.2-0.3 s). ``last_decision.note``
-    says when it did; :attr:`fallbacks` counts the decisions it did so for.
+    After each :meth:`act`, ``last_score`` is the learned choice's perceived robust success:
+    the refinement's score (the check's with ``refine_rounds=0``), 0 when no candidate cages
+    the perceived outline, nan when there was no outline to check on.
+
+    ``fallback_below`` (default None: never; else in (0, 1]) makes it a hybrid with the
+    analytic planner: when ``last_score`` is below it (so always when no candidate cages the
+    perceived outline), the depth oracle's robust planner plans on the perceived outline
+    instead (:meth:`agents.oracle.OracleAgent.plan_outline`, about 0.2-0.3 s).
+    ``last_decision.note`` says when it did; ``fallbacks`` counts those decisions.
 
     ``obs_mode = "depth_m"``: the observation it asks the evaluation for; a uint8 observation
     also works (perception then reads the dropouts as table and sees a smaller outline).
@@ -197,9 +200,9 @@ class CheckedScorerAgent(ScorerCEMAgent):
         self.refine_until = refine_until
         fb = fallback_below
         if fb is not None and not (
-            isinstance(fb, (int, float)) and not isinstance(fb, bool) and 0.0 <= fb <= 1.0
+            isinstance(fb, (int, float)) and not isinstance(fb, bool) and 0.0 < fb <= 1.0
         ):
-            raise ValueError(f"fallback_below must be None or a number in [0, 1], got {fb!r}")
+            raise ValueError(f"fallback_below must be None or a number in (0, 1], got {fb!r}")
         self.fallback_below = None if fb is None else float(fb)
         self.actor = None if actor is None else _crop_actor(actor)
         if not (isinstance(candidates, (int, np.integer)) and 1 <= candidates <= 4 * self.elites):
@@ -214,6 +217,7 @@ class CheckedScorerAgent(ScorerCEMAgent):
         self.candidates, self.samples, self.sigma_m = int(candidates), int(samples), float(sigma_m)
         self._perception = OracleAgent(perception_kwargs=perception_kwargs)
         self.fallbacks = 0
+        self.last_score = float("nan")
 
     def check(self, actions, scores, observation, info: dict) -> CheckResult:
         """Robust success on the perceived outline of candidate ``actions (K, 6)`` (action
@@ -316,6 +320,7 @@ class CheckedScorerAgent(ScorerCEMAgent):
         hr = tuple(info.get("height_range_m", DEFAULT_HEIGHT_RANGE_M))
         img = observation_uint8(observation, info, hr)
         sil = silhouette(img)
+        self.last_score = float("nan")
         if sil.empty:
             self.last_decision = Decision(note="no object seen in the image: fallback action")
             return FALLBACK_ACTION.copy()
@@ -332,6 +337,7 @@ class CheckedScorerAgent(ScorerCEMAgent):
             chk = self.repair(chk)
         if chk.robust[chk.index] <= 0.0:
             note = "no candidate cages the perceived outline"
+            self.last_score = 0.0
             if self.fallback_below is not None:
                 return self._fall_back(chk, info, note)
             self.last_decision = Decision(
@@ -353,6 +359,7 @@ class CheckedScorerAgent(ScorerCEMAgent):
             fingers, score = self.refine(chk)
             note = f"{note}; refined on the outline: {score:.2f}"
             action = np.clip(world_to_action(fingers, camera_from_info(info)), -1.0, 1.0)
+        self.last_score = score
         if self.fallback_below is not None and score < self.fallback_below:
             return self._fall_back(chk, info, f"{note}, below {self.fallback_below:g}")
         self.last_decision = Decision(fingers, chk.outline, note)

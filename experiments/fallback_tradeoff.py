@@ -1,0 +1,205 @@
+"""How much of the decision the planner must take for the hybrid to reach the depth oracle.
+
+:class:`agents.scorer.checked.CheckedScorerAgent` with ``fallback_below=t`` keeps its refined
+choice when that choice's perceived robust success (``last_score``) is at least ``t`` and
+otherwise hands the decision to the depth oracle's planner on the same perceived outline.
+Its search draws from its generator before the fallback is decided, so the hybrid at any
+``t`` makes exactly the decisions of the learned agent on the episodes it keeps and of the
+depth oracle on the others. This runs both once on the same episodes as
+``experiments.compare`` (training seed 0, the same seeds and env) and tabulates, for a range
+of thresholds, the hybrid's success (Wilson 95% interval), the fraction of decisions the
+planner took and the hybrid's latency (the learned agent's, plus the planner's where it took
+over). The row at the chosen :data:`~agents.scorer.checked.PLANNER_FALLBACK_BELOW` is the
+compare table's "planner fallback" row, episode for episode.
+
+The threshold was chosen on validation episodes (``experiments.tune_check``); this table is
+on the test set and chooses nothing: it says what a given share of planner decisions buys.
+Writes ``results/fallback_tradeoff.md`` and ``.png``.
+
+``python -m experiments.fallback_tradeoff`` (``--smoke``: 4 episodes, output in
+``runs/smoke/``)
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+
+__all__ = ["THRESHOLDS", "TradeoffRow", "main", "tradeoff"]
+
+ROOT = Path(__file__).resolve().parents[1]
+
+#: The thresholds of the table (perceived robust success, 64 draws at 1 mm).
+THRESHOLDS = (0.25, 0.5, 0.75, 0.9, 0.95, 1.0)
+
+
+class TradeoffRow(NamedTuple):
+    """The hybrid at one threshold: ``threshold`` (None: never falls back, 1.01: always),
+    ``fell_back`` and ``success`` (fractions of the episodes), its Wilson 95% ``ci``, and the
+    median and 95th-percentile latency ``median_ms`` / ``p95_ms`` (milliseconds)."""
+
+    threshold: float | None
+    fell_back: float
+    success: float
+    ci: tuple[float, float]
+    median_ms: float
+    p95_ms: float
+
+
+def tradeoff(score, learned_ok, oracle_ok, learned_s, oracle_s, thresholds) -> list[TradeoffRow]:
+    """The hybrid's rows from per-episode arrays ``(N,)``: the learned choice's perceived
+    robust success ``score`` (nan: no outline, the learned choice is kept), whether the
+    learned agent and the depth oracle succeeded, and their ``act`` times in seconds.
+
+    >>> rows = tradeoff([0.2, 1.0], [False, True], [True, False], [0.01, 0.01], [0.2, 0.2],
+    ...                 [0.5])
+    >>> [(r.threshold, r.fell_back, r.success) for r in rows]
+    [(None, 0.0, 0.5), (0.5, 0.5, 1.0), (1.01, 1.0, 0.5)]
+    """
+    from agents.evaluation import wilson_interval
+
+    score = np.asarray(score, dtype=float)
+    arrays = [np.asarray(x) for x in (learned_ok, oracle_ok, learned_s, oracle_s)]
+    lok, ook, ls, os_ = arrays
+    if any(x.shape != score.shape for x in arrays) or score.ndim != 1 or len(score) == 0:
+        raise ValueError(
+            f"score, learned_ok, oracle_ok, learned_s, oracle_s must be equal non-empty (N,) "
+            f"arrays, got shapes {[score.shape] + [x.shape for x in arrays]}"
+        )
+    rows = []
+    for t in (None, *thresholds, 1.01):
+        fb = np.zeros(len(score), bool) if t is None else (score < t)  # nan < t is False
+        ok = np.where(fb, ook, lok).astype(bool)
+        lat = ls + np.where(fb, os_, 0.0)
+        if t is not None and t >= 1.01:
+            fb, ok, lat = np.ones(len(score), bool), ook.astype(bool), os_
+        lo, hi = wilson_interval(int(ok.sum()), len(ok))
+        rows.append(
+            TradeoffRow(
+                t,
+                float(fb.mean()),
+                float(ok.mean()),
+                (lo, hi),
+                float(1e3 * np.median(lat)),
+                float(1e3 * np.percentile(lat, 95)),
+            )
+        )
+    return rows
+
+
+class _Scored:
+    """The learned agent, noting its ``last_score`` after every ``act``."""
+
+    def __init__(self, agent):
+        self.agent, self.scores = agent, []
+        self.name, self.obs_mode = agent.name, agent.obs_mode
+
+    def act(self, observation, info):
+        action = self.agent.act(observation, info)
+        self.scores.append(self.agent.last_score)
+        return action
+
+
+def main(argv: list[str] | None = None) -> Path:
+    import torch
+
+    from agents.oracle import OracleAgent
+    from agents.plots import _plt, _save
+    from agents.scorer.checked import PLANNER_FALLBACK_BELOW, CheckedScorerAgent
+    from agents.scorer.model import ScorerNet
+
+    from .compare import MODELS, run_comparison
+
+    torch.set_num_threads(1)
+    ap = argparse.ArgumentParser(description="the planner fallback's trade-off on test episodes")
+    ap.add_argument("--episodes", type=int, default=500)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--models", default=str(MODELS))
+    ap.add_argument("--smoke", action="store_true")
+    ap.add_argument("--out", default=None)
+    a = ap.parse_args(argv)
+    episodes = 4 if a.smoke else a.episodes
+    models = Path(a.models)
+    scorer, actor = models / "scorer" / "seed0.pt", models / "actor" / "seed0.pt"
+    learned = CheckedScorerAgent(
+        scorer if scorer.is_file() else ScorerNet(width=8, embed=16),
+        rng=np.random.default_rng([a.seed, 3, 0]),  # compare's generator for training seed 0
+        actor=actor if actor.is_file() else None,
+    )
+    wrapped = _Scored(learned)
+    records, _ = run_comparison(
+        {"learned": wrapped, "oracle": OracleAgent()}, episodes=episodes, seed=a.seed
+    )
+    lrec, orec = records["learned"], records["oracle"]
+    rows = tradeoff(
+        wrapped.scores,
+        [r.success for r in lrec],
+        [r.success for r in orec],
+        np.array([r.latency_s for r in lrec]),
+        np.array([r.latency_s for r in orec]),
+        sorted({*THRESHOLDS, PLANNER_FALLBACK_BELOW}),
+    )
+    cmd = "python -m experiments.fallback_tradeoff" + (" --smoke" if a.smoke else "")
+    lines = [
+        "# The planner fallback: success against the share of decisions the planner takes",
+        "",
+        f"Command: `{cmd}`; {episodes} test episodes (those of `experiments.compare`), "
+        f"models `{models.name}/scorer/seed0.pt` and `actor/seed0.pt`; latency on the 2-core "
+        f"machine, load average {os.getloadavg()[0]:.1f} when it finished.",
+        "",
+        "| falls back below | planner took | success [Wilson 95%] | median ms | p95 ms |",
+        "|---|---|---|---|---|",
+    ]
+    for r in rows:
+        name = (
+            "never (the learned agent)"
+            if r.threshold is None
+            else "always (the depth oracle)"
+            if r.threshold > 1
+            else f"{r.threshold:g}" + (" (chosen)" if r.threshold == PLANNER_FALLBACK_BELOW else "")
+        )
+        lines.append(
+            f"| {name} | {100 * r.fell_back:.1f}% | {100 * r.success:.1f}% "
+            f"[{100 * r.ci[0]:.1f}, {100 * r.ci[1]:.1f}] | {r.median_ms:.1f} | {r.p95_ms:.0f} |"
+        )
+    lines += [
+        "",
+        "The hybrid keeps the learned agent's refined choice when its perceived robust success "
+        "(64 draws at 1 mm on the perceived outline) is at least the threshold, and takes the "
+        "depth oracle's plan otherwise; its latency is the learned agent's plus, where it fell "
+        "back, the planner's. The threshold was chosen on validation episodes "
+        "(`python -m experiments.tune_check`); this table is on the test set and chooses "
+        "nothing.",
+    ]
+    out = Path(a.out) if a.out else (ROOT / "runs" / "smoke" if a.smoke else ROOT / "results")
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / "fallback_tradeoff.md"
+    path.write_text("\n".join(lines) + "\n")
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(5.5, 4.0))
+    ax.plot([r.fell_back for r in rows], [r.success for r in rows], "o-", color="tab:green")
+    for r in rows:
+        label = (
+            "learned"
+            if r.threshold is None
+            else "oracle"
+            if r.threshold > 1
+            else f"{r.threshold:g}"
+        )
+        ax.annotate(
+            label, (r.fell_back, r.success), textcoords="offset points", xytext=(4, -10), fontsize=8
+        )
+    ax.set_xlabel("share of decisions taken by the planner")
+    ax.set_ylabel("complete-cage success on the test episodes")
+    ax.set_title("Learned agent with the planner's fallback")
+    _save(fig, out / "fallback_tradeoff.png", dpi=120)
+    print("\n".join(lines))
+    return path
+
+
+if __name__ == "__main__":
+    main()

@@ -23,19 +23,21 @@ import numpy as np
 
 __all__ = ["FALLBACK_THRESHOLDS", "REFINE_SETTINGS", "main"]
 
-#: (candidates, refine_rounds, refine_samples, refine_clearance_m, refine_until) of the
-#: refinement table's rows.
+#: (candidates, refine_rounds, refine_samples, refine_clearance_m, refine_until,
+#: refine_sigma_m) of the refinement table's rows.
 REFINE_SETTINGS = (
-    (32, 0, 32, 0.001, "best"),
-    (16, 0, 32, 0.001, "best"),
-    (32, 2, 32, 0.001, "all"),
-    (32, 4, 32, 0.001, "all"),
-    (16, 3, 32, 0.001, "all"),
-    (32, 4, 64, 0.001, "all"),
-    (16, 4, 64, 0.0, "all"),
-    (16, 4, 64, 0.001, "all"),
-    (16, 4, 32, 0.001, "best"),
-    (16, 4, 64, 0.001, "best"),
+    (32, 0, 32, 0.001, "best", 0.001),
+    (16, 0, 32, 0.001, "best", 0.001),
+    (32, 2, 32, 0.001, "all", 0.001),
+    (32, 4, 32, 0.001, "all", 0.001),
+    (16, 3, 32, 0.001, "all", 0.001),
+    (32, 4, 64, 0.001, "all", 0.001),
+    (16, 4, 64, 0.0, "all", 0.001),
+    (16, 4, 64, 0.001, "all", 0.001),
+    (16, 4, 32, 0.001, "best", 0.001),
+    (16, 4, 64, 0.001, "best", 0.001),
+    (16, 4, 64, 0.001, "best", 0.0015),
+    (16, 4, 64, 0.001, "best", 0.002),
 )
 
 #: Perceived robust success below which the hybrid rows fall back to the planner.
@@ -157,12 +159,14 @@ def main(argv: list[str] | None = None) -> Path:
         f"Refinement on the perceived outline, {rval.episodes} validation episodes (the first "
         "150 are those above), every row with the actor's hypotheses among the candidates:",
         "",
-        "| agent | candidates | refine rounds | refine draws | clearance (mm) | stop when "
-        "| success | valid | median ms |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| agent | candidates | refine rounds | refine draws | refine sigma (mm) "
+        "| clearance (mm) | stop when | success | valid | median ms |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
-    refine = [(8, 0, 4, 0.001, "best"), (8, 2, 4, 0.001, "best")] if a.smoke else REFINE_SETTINGS
-    for k, rounds, samples, clearance, until in refine:
+    smoke_refine = [(8, 0, 4, 0.001, "best", 0.001), (8, 2, 4, 0.001, "best", 0.002)]
+    for k, rounds, samples, clearance, until, rsigma in (
+        smoke_refine if a.smoke else REFINE_SETTINGS
+    ):
         agent = CheckedScorerAgent(
             net,
             rng=np.random.default_rng(0),
@@ -172,11 +176,15 @@ def main(argv: list[str] | None = None) -> Path:
             refine_samples=samples,
             refine_clearance_m=clearance,
             refine_until=until,
+            refine_sigma_m=rsigma,
             **search,
         )
-        default = (k, rounds, samples, clearance, until) == (16, 4, 64, 0.001, "best")
-        d, c, u = (samples, f"{clearance * 1e3:g}", until) if rounds else ("-", "-", "-")
-        cells = f"{k}{' (default)' if default else ''} + actor | {rounds} | {d} | {c} | {u}"
+        setting = (k, rounds, samples, clearance, until, rsigma)
+        default = setting == (16, 4, 64, 0.001, "best", 0.001)
+        d, c, u, e = (
+            (samples, f"{clearance * 1e3:g}", until, f"{rsigma * 1e3:g}") if rounds else ("-",) * 4
+        )
+        cells = f"{k}{' (default)' if default else ''} + actor | {rounds} | {d} | {e} | {c} | {u}"
         row(agent, cells, rval)
     lines += [
         "",
@@ -185,7 +193,8 @@ def main(argv: list[str] | None = None) -> Path:
         "the next best checked candidates (4 in all) seed a local search on the perceived "
         "outline (`analytic.robust_search.refine_placements`, 8 children each per round, "
         "steps of 2 mm shrinking by 0.6, children keeping the clearance, on the refinement's "
-        "draws at the check's 1 mm) until the best survivor holds on every draw (`best`) or "
+        "draws at its sigma, by default the check's 1 mm) until the best "
+        "survivor holds on every draw (`best`) or "
         "every survivor does (`all`); rows without rounds are the check alone, without "
         "repair.",
     ]

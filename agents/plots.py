@@ -1,6 +1,7 @@
-"""Plots of the comparison: a bar chart of the table, and example placements over depth.
+"""Plots of the comparison: a bar chart of the table, example placements over depth, and the
+planner fallback's trade-off curve.
 
-Both take what :mod:`agents.evaluation` returns and write a PNG (matplotlib, Agg backend).
+The first two take what :mod:`agents.evaluation` returns and write a PNG (matplotlib, Agg backend).
 
 >>> from agents.evaluation import AgentSummary
 >>> import tempfile, os
@@ -16,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["bar_chart", "placement_grid"]
+__all__ = ["bar_chart", "fallback_curve", "placement_grid"]
 
 
 def _plt():
@@ -109,3 +110,25 @@ def placement_grid(records_by_agent: dict, path, n_examples: int = 4) -> Path:
             if i == 0:
                 ax.set_title(ref.object_name, fontsize=8)
     return _save(fig, path, dpi=110)
+
+
+def fallback_curve(points, path) -> Path:
+    """Success against the share of decisions the planner takes: ``points`` are
+    ``(share, success, label)`` triples (fractions in [0, 1]), joined in the given order.
+
+    >>> import tempfile, os
+    >>> fallback_curve([(0.0, 0.8, "learned"), (1.0, 0.9, "oracle")],
+    ...                os.path.join(tempfile.mkdtemp(), "curve.png")).exists()
+    True
+    """
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(5.5, 4.0))
+    ax.plot([p[0] for p in points], [p[1] for p in points], "o-", color="tab:green")
+    for share, success, label in points:
+        ax.annotate(
+            label, (share, success), textcoords="offset points", xytext=(4, -10), fontsize=8
+        )
+    ax.set_xlabel("share of decisions taken by the planner")
+    ax.set_ylabel("complete-cage success on the test episodes")
+    ax.set_title("Learned agent with the planner's fallback")
+    return _save(fig, path, dpi=120)

@@ -51,6 +51,7 @@ __all__ = [
     "robust_success_batch",
     "finger_errors",
     "success_stderr",
+    "check_errors",
     "check_sigma",
     "complete_fraction",
 ]
@@ -70,6 +71,20 @@ def check_sigma(sigma) -> float:
             f"each finger's error per axis), got {sigma!r}"
         )
     return s
+
+
+def check_errors(errors) -> np.ndarray:
+    """``errors`` as a float array ``(S >= 1, 3, 2)`` of finite metres (finger-error draws),
+    else ValueError."""
+    try:
+        eps = np.asarray(errors, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"errors must be an (S, 3, 2) array of metres: {exc}") from None
+    if eps.ndim != 3 or eps.shape[1:] != (3, 2) or len(eps) == 0:
+        raise ValueError(f"errors must have shape (S >= 1, 3, 2) metres, got {eps.shape}")
+    if not np.all(np.isfinite(eps)):
+        raise ValueError("errors contain NaN or inf")
+    return eps
 
 
 def _check_samples(samples) -> int:
@@ -137,11 +152,7 @@ def robust_success_batch(
         eps = finger_errors(sigma, samples, seed)
     else:
         check_sigma(sigma)
-        eps = np.asarray(errors, dtype=float)
-        if eps.ndim != 3 or eps.shape[1:] != (3, 2) or len(eps) == 0:
-            raise ValueError(f"errors must have shape (S >= 1, 3, 2) metres, got {eps.shape}")
-        if not np.all(np.isfinite(eps)):
-            raise ValueError("errors contain NaN or inf")
+        eps = check_errors(errors)
     if len(f) == 0:
         return np.zeros(0)
     return complete_fraction(shape, f, eps)

@@ -32,9 +32,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .evaluator import complete_verdicts
-from .robust import complete_fraction, finger_errors
-from .shape import ConvexShape
+from .evaluator import as_fingers, complete_verdicts
+from .robust import check_errors, complete_fraction, finger_errors
+from .shape import ConvexShape, check_shape
 
 __all__ = [
     "Refined",
@@ -97,17 +97,25 @@ def clearance_lower_bound(shape: ConvexShape, fingers: np.ndarray) -> np.ndarray
     is the gap between the disc finger and the object), bounded below by the largest violated
     edge constraint ``max_k (n_k . p - h_k)``; negative inside.
     """
-    local = np.asarray(fingers, dtype=float) - shape.centroid  # (K, 3, 2)
+    return _edge_gaps(shape, fingers).max(axis=-1)
+
+
+def _edge_gaps(shape: ConvexShape, fingers: np.ndarray) -> np.ndarray:
+    """``(K, 3, edges)`` metres: each finger's signed gap ``n_k . p - h_k`` to every edge line
+    of the object dilated by the finger radius (local frame; the largest is
+    :func:`clearance_lower_bound`, and its edge the one :func:`push_clear` pushes along)."""
     t = shape._kernel_tables
-    n, h = t.eval_normals, t.eval_offsets  # dilated object, local frame
-    return (local @ n.T - h).max(axis=-1)
+    local = np.asarray(fingers, dtype=float) - shape.centroid  # (K, 3, 2)
+    return local @ t.eval_normals.T - t.eval_offsets
 
 
 def push_clear(shape: ConvexShape, fingers: np.ndarray, clearance: float, iters: int = 4):
     """``fingers (K, 3, 2)`` (world frame, metres) with every finger closer than ``clearance``
     to the object moved out to it: along the outward normal of its most violated edge of the
     dilated object (:func:`clearance_lower_bound`'s constraints), ``iters`` times (a finger
-    near a corner can need two moves). Fingers already clear stay where they are.
+    near a corner can need two moves). Fingers already clear stay where they are. ValueError
+    for fingers that are not a finite ``(K, 3, 2)`` array, a negative or non-finite
+    ``clearance``, or ``iters < 1``.
 
     >>> import numpy as np
     >>> from analytic import ConvexShape
@@ -116,13 +124,15 @@ def push_clear(shape: ConvexShape, fingers: np.ndarray, clearance: float, iters:
     >>> push_clear(sq, f, 0.001)[0].round(4).tolist()
     [[0.05, -0.006], [0.05, 0.2], [0.12, 0.05]]
     """
-    f = np.array(fingers, dtype=float)
-    t = shape._kernel_tables
-    n, h = t.eval_normals, t.eval_offsets  # dilated object, local frame
-    for _ in range(int(iters)):
-        gap = (f - shape.centroid) @ n.T - h  # (K, 3, edges)
+    shape = check_shape(shape)
+    f = as_fingers(fingers, batch=True)
+    c = _check_metres("clearance", clearance)
+    iters = _check_int("iters", iters, 1)
+    n = shape._kernel_tables.eval_normals  # dilated object's edge normals, local frame
+    for _ in range(iters):
+        gap = _edge_gaps(shape, f)  # (K, 3, edges)
         k = gap.argmax(axis=-1)
-        need = np.clip(clearance - gap.max(axis=-1), 0.0, None)  # (K, 3) metres
+        need = np.clip(c - gap.max(axis=-1), 0.0, None)  # (K, 3) metres
         if not need.any():
             break
         f = f + need[..., None] * n[k]
@@ -258,7 +268,10 @@ def refine_placements(
     to the object are dropped, and the best ``keep`` (default ``E``) of parents and children
     survive (parents win ties, so the best score never falls). Stops early once every
     survivor holds on every draw (``until="all"``), or once the best does (``until="best"``,
-    for a caller that keeps only the best).
+    for a caller that keeps only the best). ValueError for fingers or draws that are not
+    finite ``(E >= 1, 3, 2)`` / ``(S >= 1, 3, 2)`` arrays, a ``step`` that is not a finite
+    number > 0, a negative ``clearance``, ``children`` or ``keep`` < 1, ``rounds`` < 0, or
+    ``shrink`` outside (0, 1].
 
     >>> import numpy as np
     >>> from analytic import ConvexShape
@@ -272,10 +285,20 @@ def refine_placements(
     """
     if until not in ("all", "best"):
         raise ValueError(f"until must be 'all' or 'best', got {until!r}")
-    pop = np.asarray(fingers, dtype=float)
+    shape = check_shape(shape)
+    pop = as_fingers(fingers, batch=True)
+    if len(pop) == 0:
+        raise ValueError("refine_placements needs at least one placement, got fingers (0, 3, 2)")
+    eps = check_errors(eps)
+    step = _check_metres("step", step, positive=True)
+    clearance = _check_metres("clearance", clearance)
+    children = _check_int("children", children, 1)
+    rounds = _check_int("rounds", rounds, 0)
+    keep = len(pop) if keep is None else _check_int("keep", keep, 1)
+    if not (isinstance(shrink, (int, float)) and 0.0 < shrink <= 1.0):
+        raise ValueError(f"shrink must be a number in (0, 1], got {shrink!r}")
     score = complete_fraction(shape, pop, eps)
     evals = len(pop) * len(eps)
-    keep = len(pop) if keep is None else int(keep)
     for _ in range(rounds):
         if (score.min() if until == "all" else score.max()) >= 1.0:
             break
@@ -291,6 +314,23 @@ def refine_placements(
             pop, score = allp[order], alls[order]
         step *= shrink
     return Refined(pop, score, evals)
+
+
+def _check_metres(name: str, value, positive: bool = False) -> float:
+    """``value`` as a float if it is a finite number of metres, > 0 (``positive``) or >= 0."""
+    ok = isinstance(value, (int, float, np.floating)) and not isinstance(value, bool)
+    if not (ok and np.isfinite(value) and (value > 0 if positive else value >= 0)):
+        bound = "> 0" if positive else ">= 0"
+        raise ValueError(f"{name} must be a finite number {bound} metres, got {value!r}")
+    return float(value)
+
+
+def _check_int(name: str, value, low: int) -> int:
+    """``value`` as an int if it is an integer >= ``low``."""
+    ok = isinstance(value, (int, np.integer)) and not isinstance(value, bool)
+    if not (ok and value >= low):
+        raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
+    return int(value)
 
 
 def _clear(shape: ConvexShape, fingers: np.ndarray, clearance: float) -> np.ndarray:

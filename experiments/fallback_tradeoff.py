@@ -70,25 +70,16 @@ def tradeoff(score, learned_ok, oracle_ok, learned_s, oracle_s, thresholds) -> l
             f"score, learned_ok, oracle_ok, learned_s, oracle_s must be equal non-empty (N,) "
             f"arrays, got shapes {[score.shape] + [x.shape for x in arrays]}"
         )
-    rows = []
-    for t in (None, *thresholds, 1.01):
-        fb = np.zeros(len(score), bool) if t is None else (score < t)  # nan < t is False
+
+    def row(t, fb, lat) -> TradeoffRow:
         ok = np.where(fb, ook, lok).astype(bool)
-        lat = ls + np.where(fb, os_, 0.0)
-        if t is not None and t >= 1.01:
-            fb, ok, lat = np.ones(len(score), bool), ook.astype(bool), os_
         lo, hi = wilson_interval(int(ok.sum()), len(ok))
-        rows.append(
-            TradeoffRow(
-                t,
-                float(fb.mean()),
-                float(ok.mean()),
-                (lo, hi),
-                float(1e3 * np.median(lat)),
-                float(1e3 * np.percentile(lat, 95)),
-            )
-        )
-    return rows
+        median, p95 = float(1e3 * np.median(lat)), float(1e3 * np.percentile(lat, 95))
+        return TradeoffRow(t, float(fb.mean()), float(ok.mean()), (lo, hi), median, p95)
+
+    never, always = np.zeros(len(score), bool), np.ones(len(score), bool)
+    kept = [row(t, score < t, ls + np.where(score < t, os_, 0.0)) for t in thresholds]
+    return [row(None, never, ls), *kept, row(1.01, always, os_)]  # nan < t: kept
 
 
 class _Scored:
@@ -108,7 +99,7 @@ def main(argv: list[str] | None = None) -> Path:
     import torch
 
     from agents.oracle import OracleAgent
-    from agents.plots import _plt, _save
+    from agents.plots import fallback_curve
     from agents.scorer.checked import PLANNER_FALLBACK_BELOW, CheckedScorerAgent
     from agents.scorer.model import ScorerNet
 
@@ -179,24 +170,19 @@ def main(argv: list[str] | None = None) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     path = out / "fallback_tradeoff.md"
     path.write_text("\n".join(lines) + "\n")
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(5.5, 4.0))
-    ax.plot([r.fell_back for r in rows], [r.success for r in rows], "o-", color="tab:green")
-    for r in rows:
-        label = (
+    points = [
+        (
+            r.fell_back,
+            r.success,
             "learned"
             if r.threshold is None
             else "oracle"
             if r.threshold > 1
-            else f"{r.threshold:g}"
+            else f"{r.threshold:g}",
         )
-        ax.annotate(
-            label, (r.fell_back, r.success), textcoords="offset points", xytext=(4, -10), fontsize=8
-        )
-    ax.set_xlabel("share of decisions taken by the planner")
-    ax.set_ylabel("complete-cage success on the test episodes")
-    ax.set_title("Learned agent with the planner's fallback")
-    _save(fig, out / "fallback_tradeoff.png", dpi=120)
+        for r in rows
+    ]
+    fallback_curve(points, out / "fallback_tradeoff.png")
     print("\n".join(lines))
     return path
 

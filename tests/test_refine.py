@@ -143,3 +143,39 @@ def test_until_best_stops_once_the_best_holds_and_bad_until_is_rejected():
     np.testing.assert_array_equal(every.fingers[0], start[0])  # the best never changes hands
     with pytest.raises(ValueError, match="until"):
         refine_placements(tri, start, eps, np.random.default_rng(1), step=0.002, until="any")
+
+
+def test_bad_input_gets_a_clear_error():
+    """NaN or misshapen fingers and draws, empty starts, bad steps and counts: ValueError
+    naming the argument, before any evaluation."""
+    tri = ConvexShape([[0, 0], [0.1, 0], [0.05, 0.0866]], finger_radius=R_M)
+    f = _triangle_midpoint_fingers(tri, 0.001)[None]
+    eps = finger_errors(0.001, 8, np.random.default_rng(0))
+    rng = np.random.default_rng(1)
+    for kwargs, match in (
+        (dict(fingers=f * np.nan), "NaN"),
+        (dict(fingers=f[0, :2]), r"\(K, 3, 2\)"),
+        (dict(fingers=f[:0]), "at least one placement"),
+        (dict(eps=eps[:, :2]), "errors"),
+        (dict(eps=eps * np.inf), "errors"),
+        (dict(step=-0.001), "step"),
+        (dict(step=float("nan")), "step"),
+        (dict(children=0), "children"),
+        (dict(rounds=-1), "rounds"),
+        (dict(keep=0), "keep"),
+        (dict(clearance=float("nan")), "clearance"),
+        (dict(shrink=0.0), "shrink"),
+        (dict(shape=tri.vertices), "ConvexShape"),
+    ):
+        args = {**dict(shape=tri, fingers=f, eps=eps, step=0.002), **kwargs}
+        with pytest.raises(ValueError, match=match):
+            refine_placements(args.pop("shape"), args.pop("fingers"), args.pop("eps"), rng, **args)
+    for fingers, clearance, iters, match in (
+        (f * np.nan, 0.001, 4, "NaN"),
+        (f[0], 0.001, 4, r"\(K, 3, 2\)"),
+        (f, -0.001, 4, "clearance"),
+        (f, float("nan"), 4, "clearance"),
+        (f, 0.001, 0, "iters"),
+    ):
+        with pytest.raises(ValueError, match=match):
+            push_clear(tri, fingers, clearance, iters)

@@ -175,6 +175,8 @@ class CheckedScorerAgent(ScorerCEMAgent):
         **search_kwargs,
     ) -> None:
         super().__init__(net, **search_kwargs)
+        if not (isinstance(sigma_m, (int, float)) and np.isfinite(sigma_m) and sigma_m > 0):
+            raise ValueError(f"sigma_m must be a finite number > 0 metres, got {sigma_m!r}")
         for key, val, low in (
             ("refine_rounds", refine_rounds, 0),
             ("refine_elites", refine_elites, 1),
@@ -195,6 +197,10 @@ class CheckedScorerAgent(ScorerCEMAgent):
         if not (isinstance(rc, (int, float)) and np.isfinite(rc) and rc >= 0):
             raise ValueError(f"refine_clearance_m must be a finite number >= 0 metres, got {rc!r}")
         self.refine_sigma_m, self.refine_clearance_m = float(rs), float(rc)
+        from analytic.robust import finger_errors
+
+        # the refinement's common draws (S, 3, 2) metres: the same every decision
+        self._refine_eps = finger_errors(rs, self.refine_samples, np.random.default_rng([0, 3]))
         if refine_until not in ("all", "best"):
             raise ValueError(f"refine_until must be 'all' or 'best', got {refine_until!r}")
         self.refine_until = refine_until
@@ -212,8 +218,6 @@ class CheckedScorerAgent(ScorerCEMAgent):
             )
         if not (isinstance(samples, (int, np.integer)) and samples >= 1):
             raise ValueError(f"samples must be an integer >= 1, got {samples!r}")
-        if not (isinstance(sigma_m, (int, float)) and np.isfinite(sigma_m) and sigma_m > 0):
-            raise ValueError(f"sigma_m must be a finite number > 0 metres, got {sigma_m!r}")
         self.candidates, self.samples, self.sigma_m = int(candidates), int(samples), float(sigma_m)
         self._perception = OracleAgent(perception_kwargs=perception_kwargs)
         self.fallbacks = 0
@@ -226,7 +230,6 @@ class CheckedScorerAgent(ScorerCEMAgent):
         ``ValueError``) when no outline is perceived; ``ValueError`` for mismatched inputs."""
         from analytic import ConvexShape
         from analytic.frames import actions_to_world
-        from analytic.robust import robust_success_batch
 
         a = np.asarray(actions, dtype=np.float32).reshape(-1, 6)
         sc = np.asarray(scores, dtype=np.float64).reshape(-1)
@@ -239,7 +242,7 @@ class CheckedScorerAgent(ScorerCEMAgent):
         except ValueError as err:  # nothing above the table, or no usable outline
             raise NoOutlineError(f"no outline to check on: {err}") from err
         world = actions_to_world(a, camera_from_info(info), clip=True)  # (K, 3, 2) metres
-        robust = robust_success_batch(shape, world, self.sigma_m, samples=self.samples, seed=0)
+        robust = self._robust(shape, world)
         best = int(np.lexsort((-sc, -robust))[0])
         return CheckResult(best, robust, world, seg.boundary, shape)
 
@@ -250,14 +253,19 @@ class CheckedScorerAgent(ScorerCEMAgent):
         (:func:`analytic.robust_search.push_clear`), checked as :meth:`check` checks: a
         :class:`CheckResult` over the ``2 K`` pushed copies (ties to the earlier, so to the
         scorer's order and the smaller push)."""
-        from analytic.robust import robust_success_batch
         from analytic.robust_search import push_clear
 
         world = np.concatenate(
             [push_clear(chk.shape, chk.world, c * self.refine_sigma_m) for c in (1.0, 2.0)]
         )
-        robust = robust_success_batch(chk.shape, world, self.sigma_m, samples=self.samples, seed=0)
+        robust = self._robust(chk.shape, world)
         return chk._replace(index=int(np.argmax(robust)), robust=robust, world=world)
+
+    def _robust(self, shape, world: np.ndarray) -> np.ndarray:
+        """The check's ``(K,)`` robust success of ``world (K, 3, 2)`` (metres) on ``shape``."""
+        from analytic.robust import robust_success_batch
+
+        return robust_success_batch(shape, world, self.sigma_m, samples=self.samples, seed=0)
 
     def refine(self, chk: CheckResult) -> tuple[np.ndarray, float]:
         """A local search on the perceived outline around the checked winners:
@@ -270,7 +278,6 @@ class CheckedScorerAgent(ScorerCEMAgent):
         perceived outline at their nominal position, and their score; the check's winner when
         no survivor is (or with ``refine_rounds=0``)."""
         from analytic.evaluator import complete_verdicts
-        from analytic.robust import finger_errors
         from analytic.robust_search import refine_placements
 
         win = chk.world[chk.index]
@@ -279,11 +286,10 @@ class CheckedScorerAgent(ScorerCEMAgent):
         order = np.argsort(-chk.robust, kind="stable")
         order = [chk.index] + [int(i) for i in order if i != chk.index and chk.robust[i] > 0]
         pop = chk.world[order[: self.refine_elites]]
-        eps = finger_errors(self.refine_sigma_m, self.refine_samples, np.random.default_rng([0, 3]))
         ref = refine_placements(
             chk.shape,
             pop,
-            eps,
+            self._refine_eps,
             np.random.default_rng([0, 1]),
             step=2.0 * self.refine_sigma_m,
             children=self.refine_children,

@@ -34,6 +34,18 @@ robust planner finds no cage of them that survives 1 mm of error (``results/obje
 they seem to need a fourth finger. ``"paper"`` holds the six objects of the paper's Fig. 8
 (see :data:`PAPER_OBJECTS`).
 
+Two more sets serve learned agents; neither draws from a test range, and both keep only draws
+that pass the robustness bar:
+
+- ``"edge"``: the harder edge of every train range (the side on which the test ranges lie):
+  polygons of 8-9 sides, triangles of smallest angle 35-42 deg, ellipses of aspect 1.08-1.12,
+  rounded rectangles of corner radius 85-90 %, eggs of width 0.88-0.905. A validation set held
+  out inside the train ranges the way the test set is held out beside them.
+- ``"wide"``: every draw takes, with equal odds, its family's train range or a range beyond
+  the test's, between it and the hard set's (13-16 sides, 20-25 deg, aspect 1.25-1.5, corner
+  radius 50-70 %, egg width 0.76-0.82), so that a model trained on it meets the test ranges
+  between shapes it has seen, not past them.
+
 Parallelograms cannot be caged by three fingers (their four edge normals form two opposite
 pairs, no three of which positively span the plane; the paper needs four fingers for them).
 No set contains one: random quadrilaterals that are parallelograms within 5 degrees are
@@ -73,6 +85,7 @@ __all__ = [
     "ObjectSampler",
     "FILTERED_SETS",
     "draw_family",
+    "family_range",
     "named_object",
     "valid_object_names",
 ]
@@ -88,16 +101,23 @@ OBJECT_SETS: dict[str, tuple[str, ...]] = {
     "test": ("polygon", "triangle", "ellipse", "rounded_rect", "egg"),
     "hard": ("stick", "ellipse", "rounded_rect", "triangle"),
     "paper": ("mouse", "bottle_cap", "plate", "tape", "tape_box", "paper_box"),
+    "wide": ("polygon", "triangle", "ellipse", "rounded_rect", "egg"),
+    "edge": ("polygon", "triangle", "ellipse", "rounded_rect", "egg"),
 }
 #: Sets whose catalogue keeps only objects that can be caged in practice (see
 #: :mod:`cage_env.catalogue`); "hard" keeps only those that cannot.
-FILTERED_SETS = ("train", "test")
+FILTERED_SETS = ("train", "test", "wide", "edge")
 _FAMILY_WEIGHTS = {
     "train": (0.3, 0.2, 0.15, 0.15, 0.2),
     "test": (0.3, 0.2, 0.15, 0.15, 0.2),
     "hard": (0.25, 0.25, 0.25, 0.25),
+    "wide": (0.3, 0.2, 0.15, 0.15, 0.2),
+    "edge": (0.3, 0.2, 0.15, 0.15, 0.2),
 }
-_SPLITS = ("train", "test", "hard")
+_SPLITS = ("train", "test", "hard", "wide", "edge")
+#: Splits whose entry in ``_RANGES`` is a tuple of ranges, one of which each draw picks
+#: uniformly.
+_UNION_SPLITS = ("wide",)
 
 
 @dataclass(frozen=True, eq=False)
@@ -183,17 +203,59 @@ class ConvexObject:
 # Parameter ranges per split. Train and test are disjoint in every family (side counts, angles,
 # aspect ratios, corner radii, widths); "hard" holds the ranges that three 5 mm fingers cannot
 # cage robustly at 1 mm (see cage_env/README.md for the measured numbers).
+#
+# Two more train-side sets, for learned agents, neither drawing from a test range:
+# - "edge": the harder edge of every train range (the side the test ranges lie on), a
+#   validation set held out the way the test set is, inside the train ranges;
+# - "wide": a training set whose draws pick, uniformly, the train range or a range beyond the
+#   test's (between it and the hard set's), so that the test ranges lie inside it.
 _RANGES = {
-    "polygon": {"train": (4, 9), "test": (10, 12)},  # side count
-    "triangle": {"train": (35.0, 60.0), "test": (25.0, 35.0), "hard": (8.0, 20.0)},  # min deg
-    "ellipse": {"train": (1.0, 1.12), "test": (1.12, 1.25), "hard": (1.5, 3.0)},  # aspect
+    "polygon": {"train": (4, 9), "test": (10, 12), "edge": (8, 9), "wide": ((4, 9), (13, 16))},
+    "triangle": {  # smallest angle, degrees
+        "train": (35.0, 60.0),
+        "test": (25.0, 35.0),
+        "hard": (8.0, 20.0),
+        "edge": (35.0, 42.0),
+        "wide": ((35.0, 60.0), (20.0, 25.0)),
+    },
+    "ellipse": {  # aspect
+        "train": (1.0, 1.12),
+        "test": (1.12, 1.25),
+        "hard": (1.5, 3.0),
+        "edge": (1.08, 1.12),
+        "wide": ((1.0, 1.12), (1.25, 1.5)),
+    },
     "rounded_rect": {  # (aspect range, corner radius as a fraction of the half short side)
         "train": ((1.0, 1.06), (0.85, 1.0)),
         "test": ((1.0, 1.06), (0.7, 0.85)),
         "hard": ((1.3, 2.5), (0.15, 0.5)),
+        "edge": ((1.0, 1.06), (0.85, 0.9)),
+        "wide": (((1.0, 1.06), (0.85, 1.0)), ((1.0, 1.06), (0.5, 0.7))),
     },
-    "egg": {"train": (0.88, 0.96), "test": (0.82, 0.88)},  # width / length
+    "egg": {  # width / length
+        "train": (0.88, 0.96),
+        "test": (0.82, 0.88),
+        "edge": (0.88, 0.905),
+        "wide": ((0.88, 0.96), (0.76, 0.82)),
+    },
 }
+
+
+def family_range(family: str, split: str, rng: np.random.Generator | None = None):
+    """The parameter range that a draw of ``family`` in ``split`` uses (see ``_RANGES``); for
+    a union split ("wide") one of its ranges, picked uniformly by ``rng``.
+
+    >>> family_range("ellipse", "test")
+    (1.12, 1.25)
+    >>> family_range("egg", "wide", np.random.default_rng(0)) in [(0.88, 0.96), (0.76, 0.82)]
+    True
+    """
+    entry = _RANGES[family][split]
+    if split in _UNION_SPLITS:
+        if rng is None:
+            raise ValueError(f"the {split!r} ranges are a union: picking one needs an rng")
+        entry = entry[int(rng.integers(len(entry)))]
+    return entry
 
 
 def _uniform(rng, lo_hi):
@@ -205,7 +267,7 @@ def _size(rng, split):
 
 
 def _polygon(rng, split):
-    lo, hi = _RANGES["polygon"][split]
+    lo, hi = family_range("polygon", split, rng)
     while True:
         n = int(rng.integers(lo, hi + 1))
         d = _size(rng, split)
@@ -221,7 +283,7 @@ def _polygon(rng, split):
 
 
 def _triangle(rng, split):
-    lo, hi = np.deg2rad(_RANGES["triangle"][split])
+    lo, hi = np.deg2rad(family_range("triangle", split, rng))
     a_min = _uniform(rng, (lo, hi))
     rest = np.pi - a_min
     b = _uniform(rng, (a_min, rest - a_min))  # both other angles >= a_min
@@ -235,15 +297,16 @@ def _triangle(rng, split):
 
 
 def _ellipse(rng, split):
-    lo, hi = _RANGES["ellipse"][split]
-    aspect = 1.0 if (split == "train" and rng.random() < 0.25) else _uniform(rng, (lo, hi))
+    lo, hi = family_range("ellipse", split, rng)
+    discs = split == "train" or (split == "wide" and lo == 1.0)  # the train range's discs
+    aspect = 1.0 if (discs and rng.random() < 0.25) else _uniform(rng, (lo, hi))
     d = _size(rng, split)
     name = "disc" if aspect == 1.0 else "ellipse"
     return name, shapes.ellipse(0.5 * d, 0.5 * d / aspect), (("aspect", aspect), ("diameter_m", d))
 
 
 def _rounded_rect(rng, split):
-    aspect_range, frac_range = _RANGES["rounded_rect"][split]
+    aspect_range, frac_range = family_range("rounded_rect", split, rng)
     frac = _uniform(rng, frac_range)
     aspect = _uniform(rng, aspect_range)
     poly = shapes.rounded_rectangle(aspect, 1.0, frac * 0.5)
@@ -256,7 +319,7 @@ def _rounded_rect(rng, split):
 
 
 def _egg(rng, split):
-    ratio = _uniform(rng, _RANGES["egg"][split])
+    ratio = _uniform(rng, family_range("egg", split, rng))
     d = _size(rng, split)
     poly = shapes.egg(d, ratio * d, taper=0.15)
     return "egg", poly * (d / shapes.diameter(poly)), (("width_ratio", ratio), ("diameter_m", d))
@@ -281,7 +344,7 @@ FAMILY_NAMES: tuple[str, ...] = tuple(_FAMILIES)
 
 
 def draw_family(family: str, split: str, rng: np.random.Generator) -> ConvexObject:
-    """One random object of ``family`` from the ``split`` ("train", "test" or "hard")
+    """One random object of ``family`` from the ``split`` (see :data:`OBJECT_SETS`)
     parameter ranges (no robustness filter: see :class:`ObjectSampler`)."""
     if family not in _FAMILIES:
         raise ValueError(f"unknown family {family!r}; valid: {', '.join(sorted(_FAMILIES))}")
@@ -389,11 +452,11 @@ class ObjectSampler:
 
     Parameters
     ----------
-    object_set : {"train", "test", "hard", "paper"}
-        ``"train"`` and ``"test"`` keep only draws that can be caged in practice: a draw whose
-        achievable robustness (:mod:`cage_env.catalogue`, 5 mm fingers, 1 mm error) is below
-        0.9 is replaced by the next draw of the same stream. ``"hard"`` keeps only the draws
-        of its families that fall below 0.9.
+    object_set : {"train", "test", "hard", "paper", "wide", "edge"}
+        ``"train"``, ``"test"``, ``"wide"`` and ``"edge"`` keep only draws that can be caged
+        in practice: a draw whose achievable robustness (:mod:`cage_env.catalogue`, 5 mm
+        fingers, 1 mm error) is below 0.9 is replaced by the next draw of the same stream.
+        ``"hard"`` keeps only the draws of its families that fall below 0.9.
     pool_size : int or None
         ``None``: a fresh random shape every episode (each draw then runs the robust
         planner, 0.05-1.5 s). An int ``K``: the set is a fixed catalogue of
@@ -404,7 +467,7 @@ class ObjectSampler:
         Seed of the catalogue.
     """
 
-    _SET_IDS = {"train": 0, "test": 1, "hard": 2}
+    _SET_IDS = {"train": 0, "test": 1, "hard": 2, "wide": 3, "edge": 4}
     MAX_DRAWS = 200  # per catalogue entry, before giving up (never reached by the defaults)
 
     def __init__(

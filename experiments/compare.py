@@ -102,6 +102,15 @@ def seed_name(base: str, k: int) -> str:
     return base if k == 0 else f"{base} (seed {k})"
 
 
+def is_other_seed(name: str) -> bool:
+    """Whether ``name`` is a row of a training seed other than 0 (:func:`seed_name`).
+
+    >>> is_other_seed(seed_name("distilled actor", 2)), is_other_seed("distilled actor")
+    (True, False)
+    """
+    return name.endswith(")") and " (seed " in name
+
+
 def learned_agents(models_dir: Path, *, seed: int = 0, seeds: int = 3) -> dict:
     """Name -> agent for every trained scorer, actor and fine-tuned PPO found in
     ``models_dir`` (training seeds 0 .. ``seeds - 1``)."""
@@ -393,6 +402,8 @@ def main(argv: list[str] | None = None) -> dict:
         + (" --quick" if a.quick else "")
         + (" --smoke" if a.smoke else "")
         + (f" --episodes {a.episodes}" if a.episodes else "")
+        + (f" --models {a.models}" if a.models else "")
+        + (f" --out {a.out}" if a.out else "")
     )
     opts = {name: ag.options.as_dict() for name, ag in agents.items() if hasattr(ag, "options")}
     notes = (
@@ -447,8 +458,14 @@ def main(argv: list[str] | None = None) -> dict:
         )
         from agents.plots import bar_chart, placement_grid
 
-        bar_chart(summaries, out / f"{name}_bars.png")
-        placement_grid(records, out / f"{name}_examples.png", n_examples=6 if not a.smoke else 2)
+        # The plots show training seed 0 of each learned agent (the tables have every seed).
+        first = [s for s in summaries if not is_other_seed(s.name)]
+        bar_chart(first, out / f"{name}_bars.png")
+        placement_grid(
+            {n: r for n, r in records.items() if not is_other_seed(n)},
+            out / f"{name}_examples.png",
+            n_examples=6 if not a.smoke else 2,
+        )
         print(table.read_text())
         result[object_set] = {"summaries": summaries, "records": records, "table": table}
     print(f"done in {time.perf_counter() - t0:.0f} s; wrote {out}")

@@ -5,18 +5,18 @@ Builds the default catalogues (``object_seed=0``, 1000 entries each of ``train``
 (:func:`cage_env.catalogue.achievable_robustness`, 1 mm finger error) on every draw, and
 
 - writes ``cage_env/robustness_table.json`` (the table that keeps ``reset`` fast; it ships with
-  the package), unless ``--no-table``; the table also holds the *validation* catalogue (the
-  ``train`` set with ``object_seed=1``, :data:`VALIDATION`, which the learned agents' training
-  curves and tuning scripts use), so that building a validation env does not spend two
-  minutes recomputing it;
+  the package), unless ``--no-table``; the table also holds the *validation* catalogues (the
+  ``train`` and ``edge`` sets with ``object_seed=1``, :data:`VALIDATION`, which the learned
+  agents' training curves and tuning scripts use), so that building a validation env does not
+  spend minutes recomputing it;
 - writes ``results/object_sets.md``: per set and family, the draws, the fraction that pass the
   bar (robustness >= 0.9), and the distribution of achievable robustness (the table in
   ``cage_env/README.md`` is this one).
 
 ``python -m experiments.object_sets`` (about 10 minutes on 2 cores); ``--smoke`` builds 12
 entries per set into a temporary folder and checks that every kept train/test entry passes;
-``--validation-only`` computes only the validation catalogue and merges its values into the
-shipped table (the other values are kept as they are; about 1 minute on 2 cores).
+``--validation-only`` computes only the validation catalogues and merges their values into the
+shipped table (the other values are kept as they are; about 1 minute each on 2 cores).
 """
 
 from __future__ import annotations
@@ -31,8 +31,8 @@ from pathlib import Path
 import numpy as np
 
 SETS = ("train", "test", "hard")
-#: (set, object_seed) of the validation catalogue (agents.scorer.train.Validation)
-VALIDATION = ("train", 1)
+#: (set, object_seed) of each validation catalogue (agents.scorer.train.Validation)
+VALIDATION = (("train", 1), ("edge", 1))
 
 
 def _chunk(args):
@@ -126,8 +126,10 @@ def main(argv=None) -> None:
     from cage_env.catalogue import ROBUSTNESS_BAR, load_table, table_path
 
     def validation_table() -> dict:
-        st, seed = VALIDATION
-        return calibrate(args.pool_size, seed=seed, workers=args.workers, sets=(st,))[2]
+        out = {}
+        for st, seed in VALIDATION:
+            out.update(calibrate(args.pool_size, seed=seed, workers=args.workers, sets=(st,))[2])
+        return out
 
     def write_table(table: dict) -> None:
         data = {

@@ -57,10 +57,11 @@ def test_catalogue_keeps_only_objects_on_its_side_of_the_robustness_bar(split):
 
 def test_the_shipped_table_matches_the_planner():
     """A few shipped values recomputed from scratch (the table is not stale), the validation
-    catalogue's (train, object_seed=1: experiments.object_sets.VALIDATION) included."""
+    catalogues' (train and edge, object_seed=1: experiments.object_sets.VALIDATION) included."""
     from cage_env.catalogue import _shipped, compute_robustness, outline_key
 
-    for o in _catalogue("test", 3) + _catalogue("hard", 2) + _catalogue("train", 2, seed=1):
+    validation = _catalogue("train", 2, seed=1) + _catalogue("edge", 2, seed=1)
+    for o in _catalogue("test", 3) + _catalogue("hard", 2) + validation:
         key = outline_key(o.polygon, 0.005)
         assert key in _shipped()
         assert compute_robustness(o.polygon, 0.005) == _shipped()[key]
@@ -91,6 +92,81 @@ def test_train_and_test_are_disjoint_by_parameters():
     # And no outline appears in both catalogues.
     keys = {o.polygon.tobytes() for o in _catalogue("train", 1000)}
     assert not any(o.polygon.tobytes() in keys for o in _catalogue("test", 1000))
+
+
+# Each family's parameter, its name in ``params`` and a unit conversion to _RANGES' units.
+_PARAM = {
+    "polygon": ("n_sides", 1.0),
+    "triangle": ("min_angle_rad", 180.0 / np.pi),
+    "ellipse": ("aspect", 1.0),
+    "rounded_rect": ("corner_fraction", 1.0),
+    "egg": ("width_ratio", 1.0),
+}
+# The test ranges, written out by hand from the module's table (not read from _RANGES).
+_TEST = {
+    "polygon": (10, 12),
+    "triangle": (25.0, 35.0),
+    "ellipse": (1.12, 1.25),
+    "rounded_rect": (0.7, 0.85),
+    "egg": (0.82, 0.88),
+}
+_TRAIN = {
+    "polygon": (4, 9),
+    "triangle": (35.0, 60.0),
+    "ellipse": (1.0, 1.12),
+    "rounded_rect": (0.85, 1.0),
+    "egg": (0.88, 0.96),
+}
+
+
+@pytest.mark.parametrize("family", sorted(_PARAM))
+def test_wide_and_edge_never_draw_a_test_parameter(family):
+    """ "edge" lies inside the train range, on the test's side; "wide" draws the train range
+    and a range beyond the test's, with the test range between them, and never inside it."""
+    name, unit = _PARAM[family]
+    t_lo, t_hi = _TEST[family]
+    tr_lo, tr_hi = _TRAIN[family]
+    edge = np.array([dict(o.params)[name] * unit for o in _draws(family, "edge", 300, 2)])
+    wide = np.array([dict(o.params)[name] * unit for o in _draws(family, "wide", 600, 3)])
+    assert np.all((edge >= tr_lo - 1e-9) & (edge <= tr_hi + 1e-9))
+    train_side_of_test = tr_lo >= t_hi - 1e-9  # train above the test range (angles, radii)
+    inside = (wide > t_lo + 1e-9) & (wide < t_hi - 1e-9)
+    if family == "polygon":  # integer side counts: the test's are 10-12
+        inside = (wide >= t_lo) & (wide <= t_hi)
+    assert not inside.any()
+    in_train = (wide >= tr_lo - 1e-9) & (wide <= tr_hi + 1e-9)
+    beyond = ~in_train
+    # About half the draws each side (a binomial of 600 at 1/2 is within 0.4-0.6 here).
+    assert 0.4 < beyond.mean() < 0.6
+    if train_side_of_test:
+        assert np.all(wide[beyond] < t_lo + 1e-9)  # beyond: the far side of the test range
+        assert edge.max() < tr_lo + 0.5 * (tr_hi - tr_lo)  # the edge faces the test range
+    else:
+        assert np.all(wide[beyond] > t_hi - 1e-9)
+        assert edge.min() > tr_lo + 0.5 * (tr_hi - tr_lo)
+
+
+def test_wide_and_edge_catalogues_pass_the_bar_and_have_every_family():
+    from cage_env.catalogue import ROBUSTNESS_BAR, achievable_robustness
+
+    for split in ("wide", "edge"):
+        objs = _catalogue(split, 40)
+        assert {o.family for o in objs} == set(objects.OBJECT_SETS[split])
+        assert all(achievable_robustness(o.polygon) >= ROBUSTNESS_BAR for o in objs[:10])
+    # The train and test catalogues are what they were (the new sets draw nothing extra from
+    # their streams): their entries are still the outlines the shipped table was built from.
+    from cage_env import catalogue
+
+    shipped = catalogue._shipped()
+    for split in ("train", "test"):
+        keys = [catalogue.outline_key(o.polygon, 0.005) for o in _catalogue(split, 30)]
+        assert all(k in shipped for k in keys)
+
+
+def test_family_range_of_a_union_needs_an_rng():
+    assert objects.family_range("triangle", "edge") == (35.0, 42.0)
+    with pytest.raises(ValueError, match="union"):
+        objects.family_range("triangle", "wide")
 
 
 def test_sets_are_reproducible_from_the_seed():

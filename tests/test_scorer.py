@@ -125,6 +125,25 @@ def test_labels_do_not_depend_on_the_number_of_workers(tiny_labels):
         assert np.array_equal(a, b, equal_nan=a.dtype.kind == "f"), k
 
 
+def test_wide_labels_draw_the_wide_set_and_a_recipe_refuses_the_wrong_cache(tmp_path):
+    from agents.scorer.train import ScorerRecipe, train_scorer
+    from cage_env.objects import ObjectSampler
+
+    wide = make_labels(
+        n_objects=3, shard_size=3, n_silhouette=4, n_jitter=2, workers=1, object_set="wide"
+    )
+    assert wide.meta["object_set"] == "wide"
+    # The shard's objects are the wide sampler's draws of the shard's stream, in order.
+    rng = np.random.default_rng([0, 5081, 0])
+    first = ObjectSampler("wide", None).sample(rng)
+    assert np.allclose(wide.polygon(0), first.polygon)
+    with pytest.raises(ValueError, match="object_set must be one of"):
+        make_labels(n_objects=1, shard_size=1, workers=1, object_set="test")
+    path = wide.save(tmp_path / "wide.npz")
+    with pytest.raises(ValueError, match="labels of the 'wide' set"):
+        train_scorer(ScorerRecipe(labels=str(path), steps=1), progress=False)
+
+
 def test_label_set_round_trip_and_bad_files(tiny_labels, tmp_path):
     p = tiny_labels.save(tmp_path / "l.npz")
     back = LabelSet.load(p)
@@ -726,3 +745,24 @@ def test_fallback_tradeoff_reproduces_the_hybrid_episode_for_episode():
     )
     with pytest.raises(ValueError, match="equal non-empty"):
         tradeoff([0.5], [True, False], [True], [0.1], [0.1], [0.5])
+
+
+def test_edge_validation_runs_on_edge_objects():
+    from agents.baselines import RandomAgent
+    from agents.scorer.train import Validation
+    from cage_env.objects import family_range
+
+    with pytest.raises(ValueError, match="object_set must be one of"):
+        Validation(2, "test")  # the test set is never a validation set
+    v = Validation(3, "edge")
+    recs = v.records(RandomAgent(np.random.default_rng(0)))
+    assert len(recs) == 3
+    env = v.env.unwrapped
+    assert env.object_set == "edge"
+    param = {"ellipse": "aspect", "egg": "width_ratio", "polygon": "n_sides"}
+    for seed in v.seeds[:3]:  # every episode's object lies in its family's edge range
+        env.reset(seed=seed)
+        obj = env._obj
+        if obj.family in param:
+            lo, hi = family_range(obj.family, "edge")
+            assert lo <= dict(obj.params)[param[obj.family]] <= hi

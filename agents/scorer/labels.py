@@ -1,7 +1,9 @@
 """Labelled candidate placements for the cage-quality scorer, made with every core.
 
 One *image* is one ``reset`` of ``ThreeFingerCage-v0`` on a fresh object of the *train* set
-(its default observation, sensor noise and distractors). Its *candidates* are finger triplets
+(its default observation, sensor noise and distractors), or of another of
+:data:`LABEL_SETS` (``"wide"``: the train ranges and ranges beyond the test's; never the test
+set). Its *candidates* are finger triplets
 in the env's action frame, drawn from three sources:
 
 - ``SOURCE_SILHOUETTE``: around the silhouette seen in the image
@@ -65,6 +67,7 @@ __all__ = [
     "SOURCE_ONPOLICY",
     "SOURCE_ORACLE",
     "SOURCE_SILHOUETTE",
+    "LABEL_SETS",
     "actions_to_world",
     "label_actions",
     "label_shard",
@@ -78,6 +81,9 @@ __all__ = [
 SOURCE_SILHOUETTE, SOURCE_JITTER, SOURCE_ORACLE, SOURCE_ONPOLICY = 0, 1, 2, 3
 MAX_VERTICES = 64  # the env's RING: objects have at most this many vertices
 JITTER_MM = (0.5, 1.0, 2.0, 3.0, 5.0)  # per-finger, per-axis standard deviations, mm
+#: Object sets a label set may draw from (cage_env.objects): never the test set, nor the
+#: "edge" validation set.
+LABEL_SETS = ("train", "wide")
 
 
 @dataclass(frozen=True, eq=False)
@@ -221,9 +227,11 @@ def label_shard(
     sigma_m: float = 0.001,
     samples: int = 32,
     env_kwargs: dict | None = None,
+    object_set: str = "train",
 ) -> LabelSet:
-    """Shard ``index``: ``shard_size`` fresh train objects, one image and
-    ``n_silhouette + n_jitter + 1`` labelled candidates each. Seeded by ``(seed, index)``."""
+    """Shard ``index``: ``shard_size`` fresh objects of ``object_set`` (one of
+    :data:`LABEL_SETS`), one image and ``n_silhouette + n_jitter + 1``
+    labelled candidates each. Seeded by ``(seed, index)``."""
     import gymnasium as gym
 
     import cage_env
@@ -232,11 +240,11 @@ def label_shard(
 
     from .proposals import silhouette_proposals
 
-    kw = dict(object_set="train", object_pool_size=None, **(env_kwargs or {}))
+    kw = dict(object_set=object_set, object_pool_size=None, **(env_kwargs or {}))
     env = gym.make(cage_env.ENV_ID, **kw)
     radius = env.unwrapped.finger_radius_m
     rng = np.random.default_rng([seed, 5081, index])
-    sampler = ObjectSampler("train", None)
+    sampler = ObjectSampler(object_set, None)
     m = n_silhouette + n_jitter + 1
     out = {k: [] for k in LabelSet._ARRAYS}
     for _ in range(shard_size):
@@ -297,6 +305,7 @@ def shard_plan(
     n_jitter: int,
     sigma_m: float,
     samples: int,
+    object_set: str = "train",
 ) -> tuple[int, dict]:
     """The shards of a :func:`make_labels` job, the same for every backend.
 
@@ -305,8 +314,9 @@ def shard_plan(
     n_objects, shard_size, workers : int
         Images wanted (rounded up to whole shards), images per shard and parallel workers;
         each must be >= 1.
-    seed, n_silhouette, n_jitter, sigma_m, samples
-        :func:`label_shard`'s settings (``sigma_m`` in metres).
+    seed, n_silhouette, n_jitter, sigma_m, samples, object_set
+        :func:`label_shard`'s settings (``sigma_m`` in metres; ``object_set`` one of
+        :data:`LABEL_SETS`).
 
     Returns
     -------
@@ -318,7 +328,8 @@ def shard_plan(
     Raises
     ------
     ValueError
-        If ``n_objects``, ``shard_size`` or ``workers`` is below 1.
+        If ``n_objects``, ``shard_size`` or ``workers`` is below 1, or ``object_set`` is not
+        one of :data:`LABEL_SETS`.
 
     Examples
     --------
@@ -334,6 +345,8 @@ def shard_plan(
     """
     if n_objects < 1 or shard_size < 1 or workers < 1:
         raise ValueError("n_objects, shard_size and workers must be >= 1")
+    if object_set not in LABEL_SETS:
+        raise ValueError(f"object_set must be one of {LABEL_SETS}, got {object_set!r}")
     n_shards = -(-int(n_objects) // int(shard_size))
     kw = dict(
         seed=seed,
@@ -342,6 +355,7 @@ def shard_plan(
         n_jitter=n_jitter,
         sigma_m=sigma_m,
         samples=samples,
+        object_set=object_set,
     )
     return n_shards, kw
 
@@ -375,6 +389,7 @@ def make_labels(
     progress: bool = False,
     backend: str = "local",
     address: str | None = None,
+    object_set: str = "train",
 ) -> LabelSet:
     """Label ``n_objects`` images (rounded up to whole shards) with ``workers`` processes
     (1: in this process). The result does not depend on ``workers``.
@@ -390,6 +405,7 @@ def make_labels(
         n_jitter=n_jitter,
         sigma_m=sigma_m,
         samples=samples,
+        object_set=object_set,
     )
     if backend not in ("local", "ray"):
         raise ValueError(f"backend must be 'local' or 'ray', got {backend!r}")
@@ -465,6 +481,12 @@ def main(argv: list[str] | None = None) -> LabelSet:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", default="data/scorer_labels.npz")
     ap.add_argument(
+        "--object-set",
+        choices=LABEL_SETS,
+        default="train",
+        help="the objects' set (cage_env.objects): train, or wide (train and beyond the test)",
+    )
+    ap.add_argument(
         "--backend",
         choices=("local", "ray"),
         default="local",
@@ -487,6 +509,7 @@ def main(argv: list[str] | None = None) -> LabelSet:
         progress=True,
         backend=a.backend,
         address=a.address,
+        object_set=a.object_set,
     )
     path = ls.save(a.out)
     print(

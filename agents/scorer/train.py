@@ -57,7 +57,8 @@ ENV_KEY = "ThreeFingerCage-v0"
 class ScorerRecipe:
     """Everything that defines a scorer run (the ``scorer.yml`` block)."""
 
-    objects: int = 2000  # label set: train objects (one image each)
+    objects: int = 2000  # label set: objects (one image each) ...
+    object_set: str = "train"  # ... of this set (agents.scorer.labels.LABEL_SETS)
     shard_size: int = 50
     workers: int = 2
     n_silhouette: int = 256  # candidates per image round the silhouette ...
@@ -182,10 +183,19 @@ class Validation:
     """Success rate of an agent on fixed validation episodes: fresh shapes of the *train*
     families (the env's catalogue with ``object_seed=1``; the test set stays held out), the
     env's default observation, or the same episodes in the agent's ``obs_mode`` when it has
-    another. The envs are built on first use and kept."""
+    another. The envs are built on first use and kept.
 
-    def __init__(self, episodes: int):
+    ``object_set="edge"``: the same on the harder edge of the train ranges (the side the test
+    ranges lie on, :mod:`cage_env.objects`), a validation set held out the way the test set
+    is."""
+
+    SETS = ("train", "edge")
+
+    def __init__(self, episodes: int, object_set: str = "train"):
+        if object_set not in self.SETS:
+            raise ValueError(f"object_set must be one of {self.SETS}, got {object_set!r}")
         self.episodes, self.env, self.views = int(episodes), None, {}
+        self.object_set = object_set
         self.seeds = [int(x) for x in np.random.default_rng([0, 77]).integers(0, 2**31, episodes)]
 
     def records(self, agent) -> list:
@@ -196,7 +206,7 @@ class Validation:
 
         from ..evaluation import run_episodes
 
-        kw = dict(object_set="train", object_seed=1)
+        kw = dict(object_set=self.object_set, object_seed=1)
         if self.env is None:
             self.env = gym.make(cage_env.ENV_ID, **kw)
         mode, view = getattr(agent, "obs_mode", "uint8"), None
@@ -334,6 +344,12 @@ def train_scorer(
         if path.is_file():
             labels = LabelSet.load(path)
             label_seconds = float(labels.meta.get("seconds", 0.0))
+            made_from = labels.meta.get("object_set", "train")
+            if made_from != recipe.object_set:
+                raise ValueError(
+                    f"{path} holds labels of the {made_from!r} set, the recipe asks for "
+                    f"{recipe.object_set!r}: point `labels` at another file"
+                )
         else:
             labels = make_labels(
                 n_objects=recipe.objects,
@@ -343,6 +359,7 @@ def train_scorer(
                 n_jitter=recipe.n_jitter,
                 samples=recipe.samples,
                 progress=progress,
+                object_set=recipe.object_set,
             )
             labels.save(path)
             label_seconds = time.perf_counter() - t0

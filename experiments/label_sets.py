@@ -64,69 +64,134 @@ def _smoke_models(out: Path) -> dict:
     return folders
 
 
-def main(argv: list[str] | None = None) -> Path:
+def _choices(models: Path, *, smoke: bool):
+    """(choice, option, agent) of the choices that the train-family validation made, with
+    ``models``' seed-0 scorer and actor: the actor's inflation, the checked agent's
+    refinement, and the planner fallback's threshold."""
+    from agents.scorer.checked import CheckedScorerAgent
+    from agents.supervised import SupervisedAgent
+
+    scorer, actor = models / "scorer" / "seed0.pt", models / "actor" / "seed0.pt"
+    search = dict(iterations=2, population=32) if smoke else {}
+    for inflate in (0.0, 0.02):
+        agent = SupervisedAgent(actor, inflate=inflate)
+        yield "actor's inflation", f"{inflate:g}", agent
+    for option, kw in (
+        ("check alone (32 + actor)", dict(candidates=32, refine_rounds=0)),
+        ("refined (default)", {}),
+        ("refined at 2 mm", dict(refine_sigma_m=0.002)),
+    ):
+        rng = np.random.default_rng(0)
+        agent = CheckedScorerAgent(scorer, rng=rng, actor=actor, **kw, **search)
+        yield "checked agent", option, agent
+    for below in (0.5, 1.0):
+        agent = CheckedScorerAgent(
+            scorer, rng=np.random.default_rng(0), actor=actor, fallback_below=below, **search
+        )
+        yield "planner fallback below", f"{below:g}", agent
+
+
+def _measure(vals: dict, agent) -> tuple[dict, float, float]:
+    """Success per validation set, validity on edge, median latency (ms) of ``agent``."""
+    recs = {st: v.records(agent) for st, v in vals.items()}
+    succ = {st: float(np.mean([r.success for r in rs])) for st, rs in recs.items()}
+    valid = float(np.mean([r.valid for r in recs["edge"]]))
+    lat = float(np.median([r.latency_s for rs in recs.values() for r in rs]) * 1e3)
+    return succ, valid, lat
+
+
+def _row(first: str, second: str, measured) -> str:
+    succ, valid, lat = measured
+    row = f"| {first} | {second} | {succ['train']:.3f} | {succ['edge']:.3f} | {valid:.3f} "
+    print(row + f"| {lat:.1f} |", flush=True)
+    return row + f"| {lat:.1f} |"
+
+
+_HEAD = "| success, train families | success, edge | valid, edge | median ms |"
+
+
+def main(argv: list[str] | None = None) -> list[Path]:
     import torch
 
     from agents.scorer.train import Validation
-    from experiments.compare import learned_agents
+    from experiments.compare import is_other_seed, learned_agents
 
     torch.set_num_threads(1)
     ap = argparse.ArgumentParser(description="train-set against wide-set labels, on validation")
     ap.add_argument("--episodes", type=int, default=300, help="per validation set")
     ap.add_argument("--seeds", type=int, default=3, help="training seeds to look for")
+    ap.add_argument(
+        "--only",
+        choices=("labels", "choices"),
+        default=None,
+        help="one table: the label sets (label_sets.md) or the choices (edge_choices.md)",
+    )
     ap.add_argument("--smoke", action="store_true")
     ap.add_argument("--out", default=None)
     a = ap.parse_args(argv)
     if a.episodes < 1 or a.seeds < 1:
         ap.error("--episodes and --seeds must be >= 1")
     out = Path(a.out) if a.out else (ROOT / "runs" / "smoke" if a.smoke else ROOT / "results")
+    out.mkdir(parents=True, exist_ok=True)
     episodes = 3 if a.smoke else a.episodes
     if a.smoke:
         folders = _smoke_models(out / "label_sets_models")
     else:
         folders = {k: ROOT / v for k, v in FOLDERS.items()}
-    found = {k: learned_agents(d, seeds=a.seeds) for k, d in folders.items()}
-    # Compare a seed only where both label sets have it.
-    pairs = [
-        name
-        for name in found["train"]
-        if name in found["wide"] and any(name.split(" (seed")[0] == b for b in AGENTS)
-    ]
-    if not pairs:
-        raise SystemExit(f"no learned agent found in both {folders['train']} and {folders['wide']}")
-    vals = {s: Validation(episodes, s) for s in Validation.SETS}
+    vals = {st: Validation(episodes, st) for st in Validation.SETS}
     cmd = "python -m experiments.label_sets" + (" --smoke" if a.smoke else "")
-    lines = [
-        "# Train-set labels against wide-set labels, on two validation sets",
-        "",
-        f"Command: `{cmd}`; {episodes} episodes per validation set: fresh train-family shapes "
-        "(`object_seed=1`) and the `edge` set (the harder edge of each train range, "
-        "`object_seed=1`). Models: `models/` (labels on `train` objects) and `models/wide/` "
-        "(the same recipes on `wide` objects: the train ranges and ranges beyond the test's, "
-        "never the test ranges). Latency on the 2-core machine while other jobs may share it.",
-        "",
-        "| agent | labels | success, train families | success, edge | valid, edge | median ms |",
-        "|---|---|---|---|---|---|",
-    ]
-    summary: dict = {}
-    for name in pairs:
-        for label_set in FOLDERS:
-            agent = found[label_set][name]
-            recs = {s: v.records(agent) for s, v in vals.items()}
-            succ = {s: float(np.mean([r.success for r in rs])) for s, rs in recs.items()}
-            valid = float(np.mean([r.valid for r in recs["edge"]]))
-            lat = np.median([r.latency_s for rs in recs.values() for r in rs]) * 1e3
-            summary[(name, label_set)] = succ
-            lines.append(
-                f"| {name} | {label_set} | {succ['train']:.3f} | {succ['edge']:.3f} | "
-                f"{valid:.3f} | {lat:.1f} |"
-            )
-            print(lines[-1], flush=True)
-    lines += ["", f"Load average when it finished: {os.getloadavg()[0]:.1f}."]
-    out.mkdir(parents=True, exist_ok=True)
-    path = out / "label_sets.md"
-    path.write_text("\n".join(lines) + "\n")
-    return path
+    cmd += f" --episodes {a.episodes}" if a.episodes != 300 and not a.smoke else ""
+    sets = (
+        f"{episodes} episodes per validation set: fresh train-family shapes (`object_seed=1`) "
+        "and the `edge` set (the harder edge of each train range, `object_seed=1`)"
+    )
+    tail = ["", f"Load average when it finished: {os.getloadavg()[0]:.1f}."]
+    written = []
+    if a.only in (None, "labels"):
+        found = {k: learned_agents(d, seeds=a.seeds) for k, d in folders.items()}
+        # A seed is compared only where both label sets have it.
+        pairs = [
+            n
+            for n in found["train"]
+            if n in found["wide"] and any(n == b or n.startswith(b + " (seed") for b in AGENTS)
+        ]
+        if not pairs:
+            raise SystemExit(f"no learned agent in both {folders['train']} and {folders['wide']}")
+        pairs.sort(key=is_other_seed)
+        lines = [
+            "# Train-set labels against wide-set labels, on two validation sets",
+            "",
+            f"Command: `{cmd}{' --only labels' if a.only else ''}`; {sets}. Models: `models/` "
+            "(labels on `train` objects) and `models/wide/` (the same recipes on `wide` "
+            "objects: the train ranges and ranges beyond the test's, never the test ranges). "
+            "Latency on the 2-core machine while other jobs may share it.",
+            "",
+            "| agent | labels " + _HEAD,
+            "|---|---|---|---|---|---|",
+        ]
+        for name in pairs:
+            for label_set in FOLDERS:
+                lines.append(_row(name, label_set, _measure(vals, found[label_set][name])))
+        written.append(out / "label_sets.md")
+        written[-1].write_text("\n".join(lines + tail) + "\n")
+    if a.only in (None, "choices"):
+        lines = [
+            "# Choices made on train-family validation, on the edge set",
+            "",
+            f"Command: `{cmd}{' --only choices' if a.only else ''}`; {sets}. Does the edge set "
+            "rank the choices as the test set does? The `train`-labelled seed-0 models "
+            "(`models/`); the test-set figures of the same options are in the README, from "
+            "`python -m experiments.compare`. Latency on the 2-core machine while other jobs "
+            "may share it.",
+            "",
+            "| choice | option " + _HEAD,
+            "|---|---|---|---|---|---|",
+        ]
+        for choice, option, agent in _choices(folders["train"], smoke=a.smoke):
+            lines.append(_row(choice, option, _measure(vals, agent)))
+        written.append(out / "edge_choices.md")
+        written[-1].write_text("\n".join(lines + tail) + "\n")
+    return written
 
 
 if __name__ == "__main__":

@@ -258,7 +258,6 @@ def refine_placements(
     clearance: float = 0.0,
     keep: int | None = None,
     until: str = "all",
-    prune_after: int | None = None,
 ) -> Refined:
     """Elitist evolution strategy on robust success: stage 3 of :func:`robust_search`.
 
@@ -271,13 +270,8 @@ def refine_placements(
     survivor holds on every draw (``until="all"``), or once the best does (``until="best"``,
     for a caller that keeps only the best). ValueError for fingers or draws that are not
     finite ``(E >= 1, 3, 2)`` / ``(S >= 1, 3, 2)`` arrays, a ``step`` that is not a finite
-    number > 0, a negative ``clearance``, ``children`` or ``keep`` < 1, ``rounds`` < 0,
-    ``shrink`` outside (0, 1], or ``prune_after`` < 1.
-
-    ``prune_after=m`` scores each child on the first ``m`` draws and stops scoring it when
-    even success on every remaining draw could not lift it above the ``keep``-th best parent
-    (such a child can never survive: parents win ties). The survivors and their scores are
-    exactly those without pruning; only ``evaluations`` falls.
+    number > 0, a negative ``clearance``, ``children`` or ``keep`` < 1, ``rounds`` < 0, or
+    ``shrink`` outside (0, 1].
 
     >>> import numpy as np
     >>> from analytic import ConvexShape
@@ -303,8 +297,6 @@ def refine_placements(
     keep = len(pop) if keep is None else _check_int("keep", keep, 1)
     if not (isinstance(shrink, (int, float)) and 0.0 < shrink <= 1.0):
         raise ValueError(f"shrink must be a number in (0, 1], got {shrink!r}")
-    if prune_after is not None:
-        prune_after = _check_int("prune_after", prune_after, 1)
     score = complete_fraction(shape, pop, eps)
     evals = len(pop) * len(eps)
     for _ in range(rounds):
@@ -314,34 +306,14 @@ def refine_placements(
         kids = kids + rng.normal(0.0, step, size=kids.shape)
         kids = kids[_clear(shape, kids, clearance)]
         if len(kids):
-            bar = np.sort(score)[::-1][keep - 1] if len(score) >= keep else None
-            ks, n = _child_scores(shape, kids, eps, bar, prune_after)
-            evals += n
+            ks = complete_fraction(shape, kids, eps)
+            evals += len(kids) * len(eps)
             allp = np.concatenate([pop, kids])
             alls = np.concatenate([score, ks])
             order = np.argsort(-alls, kind="stable")[:keep]  # parents win ties
             pop, score = allp[order], alls[order]
         step *= shrink
     return Refined(pop, score, evals)
-
-
-def _child_scores(shape, kids, eps, bar, prune_after) -> tuple[np.ndarray, int]:
-    """Complete fractions ``(K,)`` of ``kids (K, 3, 2)`` on ``eps (S, 3, 2)`` and the
-    evaluations made. With ``prune_after=m`` (< S) and a ``bar`` (the score a child must beat
-    to survive), a child whose successes on the first ``m`` draws plus ``S - m`` cannot exceed
-    ``bar`` is not scored further and gets -1 (below every real score, so it never survives,
-    as its real score, at most ``bar``, would not either)."""
-    s = len(eps)
-    if prune_after is None or bar is None or prune_after >= s:
-        return complete_fraction(shape, kids, eps), len(kids) * s
-    m = prune_after
-    head = np.rint(complete_fraction(shape, kids, eps[:m]) * m)  # successes, exact integers
-    alive = head + (s - m) > np.rint(bar * s)
-    out = np.full(len(kids), -1.0)
-    if alive.any():
-        tail = np.rint(complete_fraction(shape, kids[alive], eps[m:]) * (s - m))
-        out[alive] = (head[alive] + tail) / s  # == the mean over all S draws, bit for bit
-    return out, len(kids) * m + int(alive.sum()) * (s - m)
 
 
 def _check_metres(name: str, value, positive: bool = False) -> float:

@@ -82,45 +82,6 @@ def test_survivors_are_scored_as_the_reference_and_the_best_never_falls(
     np.testing.assert_array_equal(run().fingers, ref.fingers)  # deterministic for its rng
 
 
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(
-    seed=st.integers(0, 2**31 - 1),
-    prune_after=st.integers(1, 40),
-    keep=st.sampled_from([None, 2, 5]),
-    until=st.sampled_from(["all", "best"]),
-)
-def test_pruning_changes_nothing_but_the_work(seed, prune_after, keep, until):
-    """prune_after: the same survivors and scores, bit for bit, with fewer evaluations."""
-    rng = np.random.default_rng(seed)
-    ang = rng.uniform(0, 2 * np.pi) + np.array([0.0, 2.094, 4.189]) + rng.uniform(-0.35, 0.35, 3)
-    shape = ConvexShape(0.04 * np.c_[np.cos(ang), np.sin(ang)], finger_radius=R_M)
-    start = np.stack(
-        [_triangle_midpoint_fingers(shape, off) for off in rng.uniform(0.0003, 0.003, 4)]
-    )
-    eps = finger_errors(float(rng.uniform(0.0005, 0.002)), 32, np.random.default_rng([seed, 1]))
-
-    def run(prune):
-        return refine_placements(
-            shape,
-            start,
-            eps,
-            np.random.default_rng(seed),
-            step=0.002,
-            children=6,
-            rounds=3,
-            keep=keep,
-            until=until,
-            prune_after=prune,
-        )
-
-    full, pruned = run(None), run(prune_after)
-    np.testing.assert_array_equal(pruned.fingers, full.fingers)
-    np.testing.assert_array_equal(pruned.score, full.score)
-    assert pruned.evaluations <= full.evaluations
-    with pytest.raises(ValueError, match="prune_after"):
-        run(0)
-
-
 def test_no_rounds_returns_the_start_and_a_hand_case_gains():
     tri = ConvexShape([[0, 0], [0.1, 0], [0.05, 0.0866]], finger_radius=R_M)
     f = _triangle_midpoint_fingers(tri, 0.0006)[None]  # 0.6 mm off every edge
@@ -134,9 +95,6 @@ def test_no_rounds_returns_the_start_and_a_hand_case_gains():
     ref = refine_placements(tri, f, eps, np.random.default_rng(1), step=0.002)
     assert ref.score[0] > before and ref.score[0] > 0.8
     assert ref.evaluations > 64
-    pruned = refine_placements(tri, f, eps, np.random.default_rng(1), step=0.002, prune_after=16)
-    np.testing.assert_array_equal(pruned.fingers, ref.fingers)
-    assert pruned.evaluations < ref.evaluations  # some children stopped after 16 draws
 
 
 @settings(max_examples=30, deadline=None)

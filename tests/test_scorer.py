@@ -591,12 +591,6 @@ def test_checked_agent_refines_to_a_complete_cage_of_the_perceived_outline(monke
     fingers, score = agent.refine(chk)
     ev = evaluate(chk.shape, fingers)
     assert ev.valid and ev.complete
-    unpruned = CheckedScorerAgent(
-        net, refine_rounds=3, refine_elites=3, refine_samples=16, refine_prune_after=None
-    )
-    f2, s2 = unpruned.refine(chk)  # the pruning is exact: the same refined fingers
-    np.testing.assert_array_equal(f2, fingers)
-    assert s2 == score
     eps = finger_errors(agent.sigma_m, 16, np.random.default_rng([0, 3]))
     on = robust_success_batch(
         chk.shape, np.stack([fingers, chk.world[chk.index]]), 1e-3, errors=eps
@@ -616,7 +610,6 @@ def test_checked_agent_refines_to_a_complete_cage_of_the_perceived_outline(monke
         dict(refine_sigma_m=0.0),
         dict(refine_clearance_m=-1e-3),
         dict(refine_until="any"),
-        dict(refine_prune_after=0),
     ):
         with pytest.raises(ValueError, match="refine_"):
             CheckedScorerAgent(net, **bad)

@@ -129,11 +129,8 @@ class CheckedScorerAgent(ScorerCEMAgent):
     ``refine_rounds`` (0: neither repair nor refinement), ``refine_elites``,
     ``refine_children`` (per survivor and round), ``refine_samples``, ``refine_sigma_m``
     (default ``sigma_m``), ``refine_clearance_m`` (default
-    :data:`agents.oracle.DEPTH_CLEARANCE_M`), ``refine_until`` (``"best"``: stop once the
-    best survivor holds on every draw; ``"all"``: once every survivor does) and
-    ``refine_prune_after`` (``refine_placements``' exact pruning: a child stops being scored
-    after this many draws once it cannot survive; the same actions, less work; None: off).
-    The defaults (16
+    :data:`agents.oracle.DEPTH_CLEARANCE_M`) and ``refine_until`` (``"best"``: stop once the
+    best survivor holds on every draw; ``"all"``: once every survivor does). The defaults (16
     candidates, 4 rounds of 4 x 8 children on 64 draws, 1 mm clearance, until the best holds)
     were chosen on 450 validation episodes of the train families (``python -m
     experiments.tune_check``), never on the test set.
@@ -174,7 +171,6 @@ class CheckedScorerAgent(ScorerCEMAgent):
         refine_sigma_m: float | None = None,
         refine_clearance_m: float | None = None,
         refine_until: str = "best",
-        refine_prune_after: int | None = 16,
         fallback_below: float | None = None,
         **search_kwargs,
     ) -> None:
@@ -208,12 +204,6 @@ class CheckedScorerAgent(ScorerCEMAgent):
         if refine_until not in ("all", "best"):
             raise ValueError(f"refine_until must be 'all' or 'best', got {refine_until!r}")
         self.refine_until = refine_until
-        pa = refine_prune_after
-        if pa is not None and not (
-            isinstance(pa, (int, np.integer)) and not isinstance(pa, bool) and pa >= 1
-        ):
-            raise ValueError(f"refine_prune_after must be None or an integer >= 1, got {pa!r}")
-        self.refine_prune_after = None if pa is None else int(pa)
         fb = fallback_below
         if fb is not None and not (
             isinstance(fb, (int, float)) and not isinstance(fb, bool) and 0.0 < fb <= 1.0
@@ -306,7 +296,6 @@ class CheckedScorerAgent(ScorerCEMAgent):
             rounds=self.refine_rounds,
             clearance=self.refine_clearance_m,
             until=self.refine_until,
-            prune_after=self.refine_prune_after,
         )
         ok = complete_verdicts(chk.shape, ref.fingers)
         if not ok.any():

@@ -55,9 +55,13 @@ def _points(log: dict):
 
 def main(argv: list[str] | None = None) -> Path:
     ap = argparse.ArgumentParser(description="learning curves of the learned agents")
-    ap.add_argument("--models", default=str(ROOT / "models"))
-    ap.add_argument("--out", default=str(ROOT / "results"))
+    ap.add_argument("--models", default=None, help="folder of the models (default models/)")
+    ap.add_argument("--out", default=None, help="results folder (default results/)")
     a = ap.parse_args(argv)
+    cmd = "python -m experiments.learning_curves"
+    cmd += (f" --models {a.models}" if a.models else "") + (f" --out {a.out}" if a.out else "")
+    a.models = a.models or str(ROOT / "models")
+    a.out = a.out or str(ROOT / "results")
     curves = load_curves(Path(a.models))
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -70,7 +74,7 @@ def main(argv: list[str] | None = None) -> Path:
     lines = [
         "# Learning curves",
         "",
-        "Command: `python -m experiments.learning_curves`",
+        f"Command: `{cmd}`",
         "",
         "Validation success at the end of training (fresh train-family shapes, "
         "`object_seed=1`: 100 fixed episodes for the scorer and the actor, 200 episodes "

@@ -79,6 +79,7 @@ def _choices(models: Path, *, smoke: bool):
     for option, kw in (
         ("check alone (32 + actor)", dict(candidates=32, refine_rounds=0)),
         ("refined (default)", {}),
+        ("refined at 1.5 mm", dict(refine_sigma_m=0.0015)),
         ("refined at 2 mm", dict(refine_sigma_m=0.002)),
     ):
         rng = np.random.default_rng(0)

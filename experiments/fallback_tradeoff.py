@@ -109,12 +109,12 @@ def main(argv: list[str] | None = None) -> Path:
     ap = argparse.ArgumentParser(description="the planner fallback's trade-off on test episodes")
     ap.add_argument("--episodes", type=int, default=500)
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--models", default=str(MODELS))
+    ap.add_argument("--models", default=None, help="models folder (default models/)")
     ap.add_argument("--smoke", action="store_true")
     ap.add_argument("--out", default=None)
     a = ap.parse_args(argv)
     episodes = 4 if a.smoke else a.episodes
-    models = Path(a.models)
+    models = Path(a.models) if a.models else MODELS
     scorer, actor = models / "scorer" / "seed0.pt", models / "actor" / "seed0.pt"
     learned = CheckedScorerAgent(
         scorer if scorer.is_file() else ScorerNet(width=8, embed=16),
@@ -135,11 +135,13 @@ def main(argv: list[str] | None = None) -> Path:
         sorted({*THRESHOLDS, PLANNER_FALLBACK_BELOW}),
     )
     cmd = "python -m experiments.fallback_tradeoff" + (" --smoke" if a.smoke else "")
+    cmd += (f" --models {a.models}" if a.models else "") + (f" --out {a.out}" if a.out else "")
     lines = [
         "# The planner fallback: success against the share of decisions the planner takes",
         "",
         f"Command: `{cmd}`; {episodes} test episodes (those of `experiments.compare`), "
-        f"models `{models.name}/scorer/seed0.pt` and `actor/seed0.pt`; latency on the 2-core "
+        f"models `{models.relative_to(ROOT) if models.is_relative_to(ROOT) else models}"
+        "/scorer/seed0.pt` and `actor/seed0.pt`; latency on the 2-core "
         f"machine, load average {os.getloadavg()[0]:.1f} when it finished.",
         "",
         "| falls back below | planner took | success [Wilson 95%] | median ms | p95 ms |",

@@ -250,6 +250,9 @@ def family_range(family: str, split: str, rng: np.random.Generator | None = None
     >>> family_range("egg", "wide", np.random.default_rng(0)) in [(0.88, 0.96), (0.76, 0.82)]
     True
     """
+    if family not in _RANGES or split not in _RANGES[family]:
+        have = {f: sorted(r) for f, r in _RANGES.items()}
+        raise ValueError(f"no {split!r} range for family {family!r}; ranges: {have}")
     entry = _RANGES[family][split]
     if split in _UNION_SPLITS:
         if rng is None:
@@ -298,7 +301,7 @@ def _triangle(rng, split):
 
 def _ellipse(rng, split):
     lo, hi = family_range("ellipse", split, rng)
-    discs = split == "train" or (split == "wide" and lo == 1.0)  # the train range's discs
+    discs = lo == 1.0  # the train range (also wide's copy of it): a quarter are discs
     aspect = 1.0 if (discs and rng.random() < 0.25) else _uniform(rng, (lo, hi))
     d = _size(rng, split)
     name = "disc" if aspect == 1.0 else "ellipse"

@@ -38,6 +38,8 @@ from pathlib import Path
 
 import numpy as np
 
+from . import path_flags
+
 __all__ = ["build_agents", "learned_agents", "main", "run_comparison", "seed_table", "write_table"]
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -402,8 +404,7 @@ def main(argv: list[str] | None = None) -> dict:
         + (" --quick" if a.quick else "")
         + (" --smoke" if a.smoke else "")
         + (f" --episodes {a.episodes}" if a.episodes else "")
-        + (f" --models {a.models}" if a.models else "")
-        + (f" --out {a.out}" if a.out else "")
+        + path_flags(a)
     )
     opts = {name: ag.options.as_dict() for name, ag in agents.items() if hasattr(ag, "options")}
     notes = (

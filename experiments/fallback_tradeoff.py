@@ -29,6 +29,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from . import path_flags
+
 __all__ = ["THRESHOLDS", "TradeoffRow", "main", "tradeoff"]
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -135,7 +137,7 @@ def main(argv: list[str] | None = None) -> Path:
         sorted({*THRESHOLDS, PLANNER_FALLBACK_BELOW}),
     )
     cmd = "python -m experiments.fallback_tradeoff" + (" --smoke" if a.smoke else "")
-    cmd += (f" --models {a.models}" if a.models else "") + (f" --out {a.out}" if a.out else "")
+    cmd += path_flags(a)
     lines = [
         "# The planner fallback: success against the share of decisions the planner takes",
         "",

@@ -104,8 +104,9 @@ def _measure(vals: dict, agent) -> tuple[dict, float, float]:
 def _row(first: str, second: str, measured) -> str:
     succ, valid, lat = measured
     row = f"| {first} | {second} | {succ['train']:.3f} | {succ['edge']:.3f} | {valid:.3f} "
-    print(row + f"| {lat:.1f} |", flush=True)
-    return row + f"| {lat:.1f} |"
+    row += f"| {lat:.1f} |"
+    print(row, flush=True)
+    return row
 
 
 _HEAD = "| success, train families | success, edge | valid, edge | median ms |"
@@ -115,7 +116,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
     import torch
 
     from agents.scorer.train import Validation
-    from experiments.compare import is_other_seed, learned_agents
+    from experiments.compare import is_other_seed, learned_agents, seed_name
 
     torch.set_num_threads(1)
     ap = argparse.ArgumentParser(description="train-set against wide-set labels, on validation")
@@ -151,11 +152,8 @@ def main(argv: list[str] | None = None) -> list[Path]:
     if a.only in (None, "labels"):
         found = {k: learned_agents(d, seeds=a.seeds) for k, d in folders.items()}
         # A seed is compared only where both label sets have it.
-        pairs = [
-            n
-            for n in found["train"]
-            if n in found["wide"] and any(n == b or n.startswith(b + " (seed") for b in AGENTS)
-        ]
+        names = [seed_name(b, k) for b in AGENTS for k in range(a.seeds)]
+        pairs = [n for n in names if all(n in f for f in found.values())]
         if not pairs:
             raise SystemExit(f"no learned agent in both {folders['train']} and {folders['wide']}")
         pairs.sort(key=is_other_seed)

@@ -23,6 +23,8 @@ import argparse
 import json
 from pathlib import Path
 
+from . import path_flags
+
 __all__ = ["load_curves", "main"]
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -58,8 +60,7 @@ def main(argv: list[str] | None = None) -> Path:
     ap.add_argument("--models", default=None, help="folder of the models (default models/)")
     ap.add_argument("--out", default=None, help="results folder (default results/)")
     a = ap.parse_args(argv)
-    cmd = "python -m experiments.learning_curves"
-    cmd += (f" --models {a.models}" if a.models else "") + (f" --out {a.out}" if a.out else "")
+    cmd = "python -m experiments.learning_curves" + path_flags(a)
     a.models = a.models or str(ROOT / "models")
     a.out = a.out or str(ROOT / "results")
     curves = load_curves(Path(a.models))
@@ -101,7 +102,8 @@ def main(argv: list[str] | None = None) -> Path:
         for ax in axes[row]:
             ax.set_ylim(0, 1)
             ax.grid(alpha=0.3)
-            ax.legend(fontsize=8)
+            if ax.get_legend_handles_labels()[0]:  # a kind with no logs (no PPO) has none
+                ax.legend(fontsize=8)
     axes[-1][0].set_xlabel("training time (s, one CPU thread)")
     axes[-1][1].set_xlabel("samples (scorer: labels; actor: images; PPO: env steps)")
     fig.tight_layout()

@@ -167,6 +167,9 @@ def test_family_range_of_a_union_needs_an_rng():
     assert objects.family_range("triangle", "edge") == (35.0, 42.0)
     with pytest.raises(ValueError, match="union"):
         objects.family_range("triangle", "wide")
+    for family, split in (("teapot", "train"), ("egg", "hard"), ("egg", "nope")):
+        with pytest.raises(ValueError, match="no .* range for family"):
+            objects.family_range(family, split)
 
 
 def test_sets_are_reproducible_from_the_seed():

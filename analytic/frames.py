@@ -43,7 +43,13 @@ import numpy as np
 
 from .camera import Camera
 
-__all__ = ["action_to_world", "actions_to_world", "world_to_action", "height_above_table"]
+__all__ = [
+    "action_to_world",
+    "actions_to_world",
+    "height_above_table",
+    "points_to_action",
+    "world_to_action",
+]
 
 
 def _action_pixels(a: np.ndarray, camera: Camera) -> tuple[np.ndarray, np.ndarray]:
@@ -97,9 +103,24 @@ def world_to_action(fingers, camera: Camera) -> np.ndarray:
     f = np.asarray(fingers, dtype=np.float64)
     if f.shape != (3, 2) or not np.all(np.isfinite(f)):
         raise ValueError(f"fingers must be a finite (3, 2) array of metres, got shape {f.shape}")
-    u, v, _ = camera.project(np.column_stack([f, np.full(3, camera.table_height_m)]))
-    a = np.column_stack([2.0 * u / camera.width - 1.0, 1.0 - 2.0 * v / camera.height])
-    return a.reshape(6).astype(np.float32)
+    return points_to_action(f, camera).reshape(6).astype(np.float32)
+
+
+def points_to_action(points, camera: Camera) -> np.ndarray:
+    """Action-frame ``(n, 2)`` float64 of table points ``(n, 2)`` (world frame, metres): where
+    each point appears in the image, as :func:`world_to_action` places fingers (an object's
+    outline, for instance). ValueError unless ``points`` is a finite ``(n, 2)`` array.
+
+    >>> from analytic.camera import Camera
+    >>> cam = Camera.look_down(width=64, height=64, fov_y_rad=np.deg2rad(45), height_m=0.5)
+    >>> points_to_action(np.zeros((1, 2)), cam).round(6).tolist()
+    [[0.0, 0.0]]
+    """
+    f = np.asarray(points, dtype=np.float64)
+    if f.ndim != 2 or f.shape[1] != 2 or not np.all(np.isfinite(f)):
+        raise ValueError(f"points must be a finite (n, 2) array of metres, got shape {f.shape}")
+    u, v, _ = camera.project(np.column_stack([f, np.full(len(f), camera.table_height_m)]))
+    return np.column_stack([2.0 * u / camera.width - 1.0, 1.0 - 2.0 * v / camera.height])
 
 
 def height_above_table(depth, camera: Camera, *, missing: float = np.nan) -> np.ndarray:

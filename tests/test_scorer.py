@@ -279,6 +279,15 @@ def test_recipes_train_and_the_finetuned_policy_starts_at_the_actor(tiny_labels,
     assert load_recipe(HYPERPARAMS / "actor.yml", ActorRecipe).hypotheses > 1
     with pytest.raises(ValueError, match="unknown keys"):
         load_recipe(HYPERPARAMS / "scorer.yml", ScorerRecipe, {"stepz": 1})
+    from agents.scorer.train import parse_params
+
+    over = parse_params(["clear_weight:30", "clear_margin_m:0.002", "teacher:labels"])
+    tuned = load_recipe(HYPERPARAMS / "actor.yml", ActorRecipe, over)
+    assert (tuned.clear_weight, tuned.clear_margin_m, tuned.teacher) == (30, 0.002, "labels")
+    with pytest.raises(ValueError, match="KEY:VALUE"):
+        parse_params(["clear_weight=30"])
+    with pytest.raises(ValueError, match="clear_weight"):
+        load_recipe(HYPERPARAMS / "actor.yml", ActorRecipe, {"clear_weight": -1})
     r = ScorerRecipe(
         width=4,
         embed=8,
@@ -311,6 +320,16 @@ def test_recipes_train_and_the_finetuned_policy_starts_at_the_actor(tiny_labels,
     )
     actor = train_actor(ar, res.net, tiny_labels, device="cpu", progress=False).net
     assert actor.config["hypotheses"] == 3
+    from dataclasses import replace
+
+    by_labels = train_actor(
+        replace(ar, teacher="labels", steps=2, curve_episodes=0),
+        res.net,
+        tiny_labels,
+        device="cpu",
+        progress=False,
+    )
+    assert by_labels.net.config["hypotheses"] == 3 and by_labels.curve[-1]["success"] is None
 
     from stable_baselines3 import PPO
     from stable_baselines3.common.env_util import make_vec_env
@@ -338,6 +357,70 @@ def test_recipes_train_and_the_finetuned_policy_starts_at_the_actor(tiny_labels,
     with pytest.raises(ValueError, match="inflate"):
         PPO(ActorInitPolicy, venv, policy_kwargs=dict(actor_config=actor.config, inflate=5.0))
     venv.close()
+
+
+def test_label_targets_rank_by_true_robust_success_and_skip_near_duplicates():
+    """A hand case: 4 candidates on one 64-pixel image (1 pixel = 2/64 action units)."""
+    from dataclasses import replace
+
+    from agents.scorer.actor import ActorRecipe, label_targets
+    from agents.scorer.labels import LabelSet
+
+    base = np.array([[0.5, 0.0], [-0.25, 0.4], [-0.25, -0.4]], np.float32)
+    near = base + np.float32(0.5 * 2 / 64)  # within half a pixel of the best: skipped
+    far = base * np.float32(1.3)  # several pixels away: kept
+    worse = base * np.float32(1.6)
+    cands = np.stack([worse, near, base, far]).reshape(1, 4, 6)
+    n = 1
+    ls = LabelSet(
+        images=np.zeros((n, 64, 64), np.uint8),
+        candidates=cands,
+        robust=np.array([[0.25, 0.9, 0.9, 0.5]], np.float32),
+        complete=np.array([[True, False, True, True]]),  # the tie goes to the complete cage
+        source=np.zeros((n, 4), np.uint8),
+        oracle=np.full((n, 6), np.nan, np.float32),
+        polygons=np.full((n, 3, 2), np.nan),
+        poses=np.zeros((n, 3)),
+        cameras=np.array(["{}"]),
+        families=np.array(["triangle"]),
+    )
+    t, q = label_targets(ls, 1, 3)
+    assert np.array_equal(t[0], np.stack([base, far, worse]))
+    assert q[0].tolist() == pytest.approx([0.9, 0.5, 0.25])
+    t, q = label_targets(replace(ls, robust=np.array([[0.25, 0.9, 0.9, 0.0]], np.float32)), 1, 4)
+    assert np.array_equal(t[0], np.stack([base, worse, far, far]))  # padded with the last
+    with pytest.raises(ValueError, match="n <= 1"):
+        label_targets(ls, 2, 3)
+    with pytest.raises(ValueError, match="teacher must be one of"):
+        ActorRecipe(teacher="oracle")
+
+
+def test_object_edges_measure_the_clearance_of_the_true_outline(tiny_labels):
+    """The half-planes against shapely's distance to the true outline in the world frame: the
+    same sign for every labelled candidate's fingers, and near the object (within 1 cm) the
+    same distance, up to the camera's perspective (an edge's distance never more than 0.5 mm
+    over; near a corner the half-planes give a lower bound)."""
+    from shapely.geometry import Point, Polygon
+
+    from agents.scorer.actor import object_edges
+    from analytic.frames import actions_to_world
+    from cage_env.objects import ConvexObject
+
+    e = object_edges(tiny_labels, len(tiny_labels))
+    for i in range(len(tiny_labels)):
+        poly = Polygon(ConvexObject.at_pose_points(tiny_labels.polygon(i), tiny_labels.poses[i]))
+        a = tiny_labels.candidates[i].reshape(-1, 2)
+        w = actions_to_world(tiny_labels.candidates[i], tiny_labels.camera(i)).reshape(-1, 2)
+        gap = (a @ e.normals[i].T - e.offsets[i]).max(axis=1) * e.metres[i]  # metres
+        true = np.array(
+            [poly.exterior.distance(Point(x)) * (-1 if poly.contains(Point(x)) else 1) for x in w]
+        )
+        assert np.array_equal(gap > 0, true > 0)
+        near = np.abs(true) < 0.01
+        assert near.sum() > 10 and np.all(gap[near] <= true[near] + 5e-4)
+        assert np.median(np.abs(gap[near] - true[near])) < 2e-4
+    with pytest.raises(ValueError, match="images"):
+        object_edges(tiny_labels, 0)
 
 
 def test_critic_warmup_keeps_the_actor_frozen():
@@ -766,3 +849,48 @@ def test_edge_validation_runs_on_edge_objects():
         if obj.family in param:
             lo, hi = family_range(obj.family, "edge")
             assert lo <= dict(obj.params)[param[obj.family]] <= hi
+
+
+def test_cleared_actor_moves_only_the_fingers_too_close_to_the_perceived_outline():
+    """One finger at the perceived outline's centroid (inside), two well clear: after the
+    clearance the first is at least ``clearance_m`` from the perceived outline (shapely's
+    distance, independent of push_clear's edge tables) and the other two have not moved."""
+    import gymnasium as gym
+    from shapely.geometry import Point, Polygon
+
+    import cage_env
+    from agents.base import FALLBACK_ACTION, Agent
+    from agents.frames import camera_from_info, world_to_action
+    from agents.oracle import OracleAgent
+    from agents.scorer.cleared import ClearedActorAgent
+    from agents.supervised import PlacementNet
+    from analytic.frames import actions_to_world
+
+    env = gym.make(cage_env.ENV_ID, object_set="test", obs_mode="depth_m")
+    obs, info = env.reset(seed=4)
+    outline = OracleAgent().perceive(obs, info)  # (n, 2) world, metres
+    poly, cam = Polygon(outline), camera_from_info(info)
+    radius = info["finger_radius_m"]
+    centre = np.asarray(poly.centroid.coords[0])
+    far = np.linalg.norm(outline - centre, axis=1).max() + radius + 0.008  # clear by 8 mm
+    world = np.stack([centre, centre + [far, 0.0], centre + [0.0, far]])  # (3, 2) metres
+    fixed = world_to_action(world, cam)
+
+    class Fixed(Agent):  # the actor's output, placed by hand
+        def act(self, observation, info):
+            return fixed.copy()
+
+    net = PlacementNet(width=4, features_dim=8, hypotheses=2, crop=True)
+    for c in (0.0005, 0.002):
+        agent = ClearedActorAgent(net, clearance_m=c)
+        agent.actor = Fixed()
+        out = actions_to_world(agent.act(obs, info)[None], cam, clip=True)[0]
+        gap = poly.distance(Point(out[0])) - radius  # the first finger's clearance, metres
+        assert gap >= c - 1e-6 and gap < c + 0.01  # clear, and not thrown far
+        np.testing.assert_allclose(out[1:], world[1:], atol=1e-6)  # already clear: unmoved
+        assert agent.last_decision.note.startswith("1 finger(s) pushed")
+    empty = np.full_like(obs, float(np.max(obs)))  # nothing above the table
+    np.testing.assert_array_equal(agent.act(empty, info), FALLBACK_ACTION)
+    env.close()
+    with pytest.raises(ValueError, match="clearance_m"):
+        ClearedActorAgent(net, clearance_m=float("nan"))

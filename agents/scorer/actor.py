@@ -5,13 +5,20 @@ The actor is a :class:`~agents.supervised.model.PlacementNet` on the object-cent
 largest logit (:class:`~agents.supervised.policy.SupervisedAgent` runs it, with no inflation:
 :data:`ACTOR_INFLATE`). It is distilled from the scorer in two parts:
 
-- **Placements**: the teacher is :class:`~agents.scorer.cem.ScorerCEMAgent`'s search on every
-  training image; its ``targets`` best distinct elites are the answers, weighted by the
-  scorer's predicted robust success ``q`` as in advantage-weighted regression,
-  ``w = softmax(q / temperature)`` over an image's targets. The loss is winner-takes-all over
-  hypotheses (the nearest hypothesis takes each target; the others a ``relax`` share, so none
-  dies) and over the 6 finger orders (:func:`agents.supervised.model.set_loss`'s distance), so
-  several good answers are kept apart instead of averaged.
+- **Placements**: with ``teacher="cem"`` (the default) the teacher is
+  :class:`~agents.scorer.cem.ScorerCEMAgent`'s search on every training image; its ``targets``
+  best distinct elites are the answers, weighted by the scorer's predicted robust success ``q``
+  as in advantage-weighted regression, ``w = softmax(q / temperature)`` over an image's
+  targets. With ``teacher="labels"`` the answers are the image's ``targets`` best distinct
+  labelled candidates instead (:func:`label_targets`: ranked by their robust success on the
+  true object, which the label set holds exactly, so ``q`` is exact), weighted the same way:
+  the search's elites are cages of the true object only about 60% of the time
+  (``onpolicy`` in ``models/scorer/seed0.json``), the labels' best nearly always.
+
+  The loss is winner-takes-all over hypotheses (the nearest hypothesis takes each target; the
+  others a ``relax`` share, so none dies) and over the 6 finger orders
+  (:func:`agents.supervised.model.set_loss`'s distance), so several good answers are kept
+  apart instead of averaged.
 - **The choice**: the logits learn, by cross-entropy against the scorer's predicted robust
   success of each hypothesis (a probability, so bounded: regressing raw logits, which reach
   -30 on bad hypotheses, swamped the placement loss), how the scorer judges the actor's own
@@ -27,6 +34,7 @@ import json
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import torch
@@ -42,6 +50,10 @@ __all__ = [
     "ACTOR_INFLATE",
     "ActorRecipe",
     "ActorTrainResult",
+    "TEACHERS",
+    "ObjectEdges",
+    "label_targets",
+    "object_edges",
     "teacher_targets",
     "train_actor",
     "train_actor_command",
@@ -58,6 +70,10 @@ ROOT = Path(__file__).resolve().parents[2]
 #: actor runs as trained. PPO fine-tuning starts from the actor at this inflation
 #: (:mod:`agents.scorer.finetune`).
 ACTOR_INFLATE = 0.0
+
+#: Where the actor's answers come from (``ActorRecipe.teacher``): the scorer's CEM search, or
+#: the label set's best labelled candidates (:func:`label_targets`).
+TEACHERS = ("cem", "labels")
 
 
 @dataclass(frozen=True)
@@ -80,6 +96,17 @@ class ActorRecipe:
     eval_every: int = 250
     curve_episodes: int = 100  # validation episodes per evaluation (time not counted)
     labels: str = "data/scorer_labels.npz"
+    teacher: str = "cem"  # one of TEACHERS
+    clear_weight: float = 0.0  # of the clearance penalty (0: none)
+    clear_margin_m: float = 0.001  # the clearance it asks of every finger (metres)
+
+    def __post_init__(self):
+        if self.teacher not in TEACHERS:
+            raise ValueError(f"teacher must be one of {TEACHERS}, got {self.teacher!r}")
+        for key in ("clear_weight", "clear_margin_m"):
+            v = getattr(self, key)
+            if not (isinstance(v, (int, float)) and np.isfinite(v) and v >= 0):
+                raise ValueError(f"{key} must be a finite number >= 0, got {v!r}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -96,7 +123,7 @@ def teacher_targets(
     """The CEM teacher on images ``(N, H, W)`` uint8: ``targets (N, k, 3, 2)`` (action frame)
     and predicted robust success ``q (N, k)``; the best first. Elites within 1 pixel (after
     relabelling) of a better one are skipped, so the targets are distinct answers."""
-    from .cem import ScorerCEMAgent, align_to
+    from .cem import ScorerCEMAgent
 
     agent = ScorerCEMAgent(
         scorer,
@@ -110,17 +137,111 @@ def teacher_targets(
     px = 2.0 / images.shape[-1]
     for i, img in enumerate(images):
         res = agent.search(img)
-        chosen = [0]
-        e = torch.from_numpy(res.elites)
-        for j in range(1, len(e)):
-            if len(chosen) == k:
-                break
-            d = [(align_to(e[j : j + 1], e[c])[0] - e[c]).norm(dim=-1).max() for c in chosen]
-            if min(d) > px:
-                chosen.append(j)
-        chosen += [chosen[-1]] * (k - len(chosen))
+        chosen = _distinct(torch.from_numpy(res.elites), k, px)
         tgt[i], q[i] = res.elites[chosen], res.elite_scores[chosen]
     return tgt, q
+
+
+def _distinct(triplets: torch.Tensor, k: int, px: float) -> list[int]:
+    """Indices of up to ``k`` of ``triplets (M, 3, 2)`` (best first), skipping any within
+    ``px`` (largest finger distance, after relabelling) of one already kept; padded with the
+    last kept index to ``k``."""
+    from .cem import align_to
+
+    chosen = [0]
+    for j in range(1, len(triplets)):
+        if len(chosen) == k:
+            break
+        d = [
+            (align_to(triplets[j : j + 1], triplets[c])[0] - triplets[c]).norm(dim=-1).max()
+            for c in chosen
+        ]
+        if min(d) > px:
+            chosen.append(j)
+    return chosen + [chosen[-1]] * (k - len(chosen))
+
+
+def label_targets(labels: LabelSet, n: int, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """The first ``n`` images' ``k`` best distinct labelled candidates: ``targets (n, k, 3, 2)``
+    (action frame) and their robust success on the true object ``q (n, k)``, best first (ties
+    to the complete cage, then to the label set's order). Candidates within 1 pixel of a
+    better one are skipped, as in :func:`teacher_targets`.
+
+    >>> from agents.scorer.labels import make_labels
+    >>> ls = make_labels(n_objects=2, shard_size=2, n_silhouette=8, n_jitter=4, workers=1)
+    >>> t, q = label_targets(ls, 2, 3)
+    >>> t.shape, q.shape, bool((q[:, 0] == ls.robust.max(axis=1)).all())
+    ((2, 3, 3, 2), (2, 3), True)
+    """
+    if not 1 <= int(n) <= len(labels) or int(k) < 1:
+        raise ValueError(f"need 1 <= n <= {len(labels)} images and k >= 1, got n={n}, k={k}")
+    px = 2.0 / labels.images.shape[-1]
+    tgt = np.zeros((n, k, 3, 2), np.float32)
+    q = np.zeros((n, k), np.float32)
+    for i in range(n):
+        order = np.lexsort((~labels.complete[i], -labels.robust[i]))
+        cand = torch.from_numpy(labels.candidates[i, order].reshape(-1, 3, 2))
+        chosen = order[_distinct(cand, k, px)]
+        tgt[i] = labels.candidates[i, chosen].reshape(k, 3, 2)
+        q[i] = labels.robust[i, chosen]
+    return tgt, q
+
+
+class ObjectEdges(NamedTuple):
+    """The true outlines of a label set's images as half-planes in the action frame: a point
+    ``x`` (action frame) is ``max_e(normals[e] . x - offsets[e])`` action units outside the
+    outline (negative inside; exact away from the corners, a lower bound near them), and one
+    action unit is ``metres`` metres at the object. ``normals (N, E, 2)`` (unit, outward),
+    ``offsets (N, E)``, ``metres (N,)``; outlines with fewer than E edges repeat their first."""
+
+    normals: np.ndarray
+    offsets: np.ndarray
+    metres: np.ndarray
+
+
+def object_edges(labels: LabelSet, n: int) -> ObjectEdges:
+    """:class:`ObjectEdges` of the first ``n`` images' true outlines, through each image's
+    camera (:func:`analytic.frames.points_to_action`).
+
+    >>> from agents.scorer.labels import make_labels
+    >>> ls = make_labels(n_objects=1, shard_size=1, n_silhouette=8, n_jitter=4, workers=1)
+    >>> e = object_edges(ls, 1)
+    >>> centre = ls.oracle[0].reshape(3, 2).mean(axis=0)  # inside the object
+    >>> bool((e.normals[0] @ centre - e.offsets[0]).max() < 0), 0.1 < float(e.metres[0]) < 0.5
+    (True, True)
+    """
+    from analytic.frames import action_to_world, points_to_action
+    from cage_env.objects import ConvexObject
+
+    if not 1 <= int(n) <= len(labels):
+        raise ValueError(f"need 1 <= n <= {len(labels)} images, got n={n}")
+    e_max = labels.polygons.shape[1]
+    nrm = np.zeros((n, e_max, 2))
+    off = np.zeros((n, e_max))
+    metres = np.zeros(n)
+    for i in range(n):
+        cam = labels.camera(i)
+        v = points_to_action(ConvexObject.at_pose_points(labels.polygon(i), labels.poses[i]), cam)
+        area2 = (v[:, 0] * np.roll(v[:, 1], -1) - np.roll(v[:, 0], -1) * v[:, 1]).sum()
+        if area2 < 0:  # clockwise in the action frame
+            v = v[::-1]
+        d = np.roll(v, -1, axis=0) - v
+        nn = np.column_stack([d[:, 1], -d[:, 0]]) / np.linalg.norm(d, axis=1, keepdims=True)
+        k = len(v)
+        nrm[i, :k], off[i, :k] = nn, (nn * v).sum(1)
+        nrm[i, k:], off[i, k:] = nn[0], off[i, 0]
+        c, h = v.mean(axis=0), 0.01
+        w = action_to_world(np.concatenate([c, c + [h, 0.0], c + [0.0, h]]), cam)
+        metres[i] = 0.5 * (np.linalg.norm(w[1] - w[0]) + np.linalg.norm(w[2] - w[0])) / h
+    return ObjectEdges(nrm, off, metres)
+
+
+def _clear_penalty(fingers, normals, offsets, need):
+    """Mean squared shortfall (crop units) of ``fingers (B, K, 3, 2)`` (crop frame) from
+    ``need (B,)`` crop units outside the outline of crop-frame half-planes ``normals (B, E, 2)``
+    and ``offsets (B, E)``: every hypothesis's fingers are asked to clear the true object."""
+    gap = (torch.einsum("bkfd,bed->bkfe", fingers, normals) - offsets[:, None, None]).amax(-1)
+    return (F.relu(need[:, None, None] - gap) ** 2).mean()
 
 
 def _wta(fingers, target, weights, relax):
@@ -151,14 +272,22 @@ def train_actor(
     n = len(labels)
     n_train = n - max(1, n // 10)
     t0 = time.perf_counter()
-    tgt, q = teacher_targets(
-        scorer, labels.images[:n_train], recipe.targets, np.random.default_rng([seed, 47]), recipe
-    )
+    if recipe.teacher == "labels":
+        tgt, q = label_targets(labels, n_train, recipe.targets)
+    else:
+        tgt, q = teacher_targets(
+            scorer,
+            labels.images[:n_train],
+            recipe.targets,
+            np.random.default_rng([seed, 47]),
+            recipe,
+        )
     teacher_s = time.perf_counter() - t0
     if progress:
+        what = "true" if recipe.teacher == "labels" else "predicted"
         print(
-            f"  teacher: {n_train} images in {teacher_s:.0f} s, mean predicted robust "
-            f"success of its best {q[:, 0].mean():.3f}",
+            f"  teacher ({recipe.teacher}): {n_train} images in {teacher_s:.0f} s, mean "
+            f"{what} robust success of its best {q[:, 0].mean():.3f}",
             flush=True,
         )
     imgs = torch.from_numpy(labels.images[:n_train]).float()[:, None] / 255.0
@@ -174,7 +303,20 @@ def train_actor(
     scorer = scorer.to(dev).eval()
     for prm in scorer.parameters():
         prm.requires_grad_(False)
-    crops, c, s, p, w = (x.to(dev) for x in (crops, c, s, p, w))
+    # the clearance penalty's half-planes in the crop frame: n . p - beta crop units outside
+    if recipe.clear_weight > 0:
+        from cage_env.defaults import DEFAULT_FINGER_RADIUS_M
+
+        edges = object_edges(labels, n_train)
+        nrm = torch.from_numpy(edges.normals).float()
+        beta = (torch.from_numpy(edges.offsets).float() - (nrm * c[:, None]).sum(-1)) / s[:, None]
+        # the finger radius plus the margin, in crop units
+        need = (DEFAULT_FINGER_RADIUS_M + recipe.clear_margin_m) / (
+            torch.from_numpy(edges.metres).float() * s
+        )
+    else:
+        nrm, beta, need = torch.zeros(n_train, 0, 2), torch.zeros(n_train, 0), torch.zeros(n_train)
+    crops, c, s, p, w, nrm, beta, need = (x.to(dev) for x in (crops, c, s, p, w, nrm, beta, need))
     opt = torch.optim.AdamW(net.parameters(), lr=recipe.lr)
     sched = torch.optim.lr_scheduler.OneCycleLR(
         opt, max_lr=recipe.lr, total_steps=recipe.steps, pct_start=0.05
@@ -186,9 +328,15 @@ def train_actor(
         b = torch.randint(n_train, (recipe.batch_images,), generator=gen).to(dev)
         k = int(torch.randint(8, (1,), generator=gen))
         nb, t = len(b), recipe.targets
-        cr, pt = dihedral(crops[b], p[b].reshape(nb, t * 3, 2), k)
+        e = nrm.shape[1]
+        cr, pt = dihedral(crops[b], torch.cat([p[b].reshape(nb, t * 3, 2), nrm[b]], 1), k)
+        pt, nb_nrm = pt[:, : t * 3], pt[:, t * 3 :]  # normals turn as points about the centre
         hyp, logits = net.forward_all(cr)
         loss = _wta(hyp, pt.reshape(nb, t, 3, 2), w[b], recipe.relax)
+        if recipe.clear_weight > 0:
+            loss = loss + recipe.clear_weight * _clear_penalty(
+                hyp, nb_nrm.reshape(nb, e, 2), beta[b], need[b]
+            )
         if logits is not None:
             with torch.no_grad():
                 enc = scorer.encode_crops(cr, c[b], s[b])

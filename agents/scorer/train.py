@@ -43,6 +43,7 @@ __all__ = [
     "Validation",
     "load_recipe",
     "main",
+    "parse_params",
     "resolve_device",
     "scorer_metrics",
     "train_scorer",
@@ -102,6 +103,24 @@ def load_recipe(path, cls, overrides: dict | None = None):
     if bad:
         raise ValueError(f"{p}: unknown keys {bad}; valid: {sorted(known)}")
     return cls(**kw)
+
+
+def parse_params(items) -> dict:
+    """``KEY:VALUE`` strings (rl-baselines3-zoo's ``--hyperparams`` form) as a dict, each value
+    read as yaml (``clear_weight:30`` is the number 30, ``teacher:labels`` the string).
+
+    >>> parse_params(["clear_weight:30", "teacher:labels"])
+    {'clear_weight': 30, 'teacher': 'labels'}
+    """
+    import yaml
+
+    out = {}
+    for item in items or ():
+        key, sep, val = str(item).partition(":")
+        if not sep or not key:
+            raise ValueError(f"a parameter must be KEY:VALUE, got {item!r}")
+        out[key] = yaml.safe_load(val)
+    return out
 
 
 def resolve_device(name: str) -> torch.device:
@@ -427,10 +446,21 @@ def main(argv: list[str] | None = None):
     ap.add_argument("--out", default=None, help="folder (default runs/<model>/seed<k>)")
     ap.add_argument("--scorer", default=None, help="actor only: the scorer .pt to distil")
     ap.add_argument("--steps", type=positive_int, default=None, help="override the yaml's")
+    ap.add_argument(
+        "--params",
+        nargs="+",
+        default=None,
+        metavar="KEY:VALUE",
+        help="override recipe keys, e.g. --params clear_weight:30 clear_margin_m:0.002",
+    )
     a = ap.parse_args(argv)
     conf = Path(a.conf_file) if a.conf_file else HYPERPARAMS / f"{a.model}.yml"
     out = Path(a.out) if a.out else ROOT / "runs" / a.model / f"seed{a.seed}"
-    over = {"steps": a.steps} if a.steps else {}
+    try:
+        over = parse_params(a.params)
+    except ValueError as err:
+        ap.error(str(err))
+    over.update({"steps": a.steps} if a.steps else {})
     if a.model == "actor":
         from .actor import ActorRecipe, train_actor_command
 

@@ -95,6 +95,7 @@ LEARNED = (
     ("scorer + CEM + outline check + refinement", "scorer", "seed{k}.pt"),
     ("scorer + CEM + outline check + refinement + planner fallback", "scorer", "seed{k}.pt"),
     ("distilled actor", "actor", "seed{k}.pt"),
+    ("distilled actor + outline clearance", "actor", "seed{k}.pt"),
     ("PPO from actor", "ppo_finetune", "seed{k}/model.zip"),
 )
 
@@ -143,6 +144,12 @@ def learned_agents(models_dir: Path, *, seed: int = 0, seeds: int = 3) -> dict:
                     actor=actor if actor.exists() else None,
                     **variant,
                 )
+            elif base == "distilled actor + outline clearance":  # a diagnostic: it perceives
+                from agents.scorer.cleared import CLEARANCE_M, ClearedActorAgent
+
+                agent = ClearedActorAgent(path, clearance_m=CLEARANCE_M)
+                agent.name = name
+                out[name] = agent
             elif folder == "actor":
                 from agents.scorer.actor import ACTOR_INFLATE
                 from agents.supervised import SupervisedAgent

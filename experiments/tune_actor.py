@@ -1,0 +1,140 @@
+"""The distilled actor's teacher, its loss and its precision, on the two validation sets
+(never the test set).
+
+A third or more of the actor's placements put a finger inside the object (on validation mostly
+by less than a pixel of its 64 x 64 image). Three questions about that, each with a rule fixed
+before its run:
+
+- **Its teacher.** The actor taught by the scorer's CEM search (whose elites are cages of the
+  true object only about 60% of the time) against the same recipe taught by each training
+  image's best labelled candidates (``teacher: labels``, exact robust success on the true
+  object; ``agents/hyperparams/actor_labels.yml``). Rule: adopt at 3 points or more on the mean
+  of the two sets, with no loss above 1 point on either.
+- **Its loss.** A clearance penalty on the true outline (``clear_weight``, ``clear_margin_m``:
+  every hypothesis's fingers asked to clear the object by the finger radius plus the margin;
+  :mod:`agents.scorer.actor`), over a grid of weights and margins on seed 0. Rule: the best
+  mean of the two sets (ties within two episodes to the smaller weight), adopted when it is 3
+  points or more above the actor without it and loses on neither set.
+- **Its precision at run time.** :class:`agents.scorer.cleared.ClearedActorAgent` pushes the
+  actor's fingers clear of the outline perceived from depth by ``clearance_m``. It perceives,
+  so it is a diagnostic row beside the actor, never the actor's target row. Rule: the best
+  mean, ties within two episodes to the smaller clearance.
+
+Each actor runs on ``--episodes`` episodes of fresh train-family shapes and as many of the
+``edge`` set (:class:`agents.scorer.train.Validation`, the episodes of
+``experiments.label_sets``). Writes ``results/tune_actor.md``: success, valid placements and the
+median latency of ``act`` (one CPU thread).
+
+The actors of ``results/tune_actor.md``, one command each:
+
+- ``runs/actor_cem/seed<k>/actor.pt``: the actor before the penalty (``models/actor`` until
+  it was adopted), ``python -m agents.scorer.train --model actor --seed <k> --scorer
+  models/scorer/seed<k>.pt --params clear_weight:0 --out runs/actor_cem/seed<k>``;
+- ``runs/actor_labels/seed0/actor.pt``: ``--conf-file agents/hyperparams/actor_labels.yml``;
+- ``runs/actor_grid/w<W>_m<M>/seed0/actor.pt``: ``--params clear_weight:<W>
+  clear_margin_m:<M/1000>``;
+- ``models/actor/seed<k>.pt``: the committed recipe, ``agents/hyperparams/actor.yml``.
+
+``python -m experiments.tune_actor --actor A.pt ... --cleared B.pt ...`` (``--cleared``: actors
+that also get the clearance rows; ``--smoke``: an untrained actor, 3 episodes)
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["CLEARANCES_M", "main"]
+
+ROOT = Path(__file__).resolve().parents[1]
+
+#: Clearances (metres) of :class:`~agents.scorer.cleared.ClearedActorAgent` tried.
+CLEARANCES_M = (0.0005, 0.001, 0.002, 0.003, 0.004)
+
+
+def _rel(p: Path) -> str:
+    try:
+        return str(p.resolve().relative_to(ROOT))
+    except ValueError:
+        return str(p)
+
+
+def main(argv: list[str] | None = None) -> Path:
+    import torch
+
+    from agents.scorer.cleared import ClearedActorAgent
+    from agents.scorer.train import Validation
+    from agents.supervised import PlacementNet, SupervisedAgent
+
+    torch.set_num_threads(1)
+    ap = argparse.ArgumentParser(description="the actor's teacher and precision on validation")
+    ap.add_argument(
+        "--actor",
+        action="append",
+        default=None,
+        help="an actor .pt (repeat for several; default models/actor/seed0.pt)",
+    )
+    ap.add_argument(
+        "--cleared",
+        action="append",
+        default=[],
+        help="an actor .pt that also gets the clearance rows (repeat for several)",
+    )
+    ap.add_argument("--episodes", type=int, default=300, help="per validation set")
+    ap.add_argument("--smoke", action="store_true")
+    ap.add_argument("--out", default=None, help="folder (default results/)")
+    a = ap.parse_args(argv)
+    if a.episodes < 1:
+        ap.error(f"--episodes must be >= 1, got {a.episodes}")
+    cleared = [Path(p) for p in a.cleared]
+    plain = [Path(p) for p in (a.actor or ([] if cleared else [ROOT / "models/actor/seed0.pt"]))]
+    episodes = 3 if a.smoke else a.episodes
+    sets = {name: Validation(episodes, name) for name in Validation.SETS}
+    flags = " --smoke" if a.smoke else "".join(f" --actor {_rel(p)}" for p in plain)
+    flags += "" if a.smoke else "".join(f" --cleared {_rel(p)}" for p in cleared)
+    flags += "" if a.smoke or a.episodes == 300 else f" --episodes {a.episodes}"
+    lines = [
+        "# The distilled actor's teacher and precision, on validation episodes",
+        "",
+        f"Command: `python -m experiments.tune_actor{flags}`; {episodes} episodes per set: "
+        "fresh train-family shapes (`object_seed=1`) and the `edge` set (the harder edge of "
+        "each train range). Latency: median of `act`, one CPU thread, both sets.",
+        "",
+        "| actor | agent | train families: success | valid | edge: success | valid | mean "
+        "success | latency (ms) |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    runs = [(p, ()) for p in plain] + [(p, CLEARANCES_M) for p in cleared]
+    if a.smoke:
+        runs = [(None, CLEARANCES_M[1:2])]
+    for path, clearances in runs:
+        net = PlacementNet(width=4, features_dim=8, hypotheses=4, crop=True) if a.smoke else path
+        agents = [("actor", SupervisedAgent(net, inflate=0.0))]
+        agents += [
+            (f"+ clearance {c * 1e3:g} mm", ClearedActorAgent(net, clearance_m=c))
+            for c in clearances
+        ]
+        for label, agent in agents:
+            row, succ, lat = [], [], []
+            for val in sets.values():
+                recs = val.records(agent)
+                s = float(np.mean([r.success for r in recs]))
+                succ.append(s)
+                lat += [r.latency_s for r in recs]
+                row += [f"{s:.3f}", f"{np.mean([r.valid for r in recs]):.3f}"]
+            name = "untrained" if a.smoke else _rel(path)
+            lines.append(
+                f"| {name} | {label} | {' | '.join(row)} | {np.mean(succ):.3f} | "
+                f"{1e3 * np.median(lat):.2f} |"
+            )
+            print(lines[-1], flush=True)
+    out = Path(a.out) if a.out else (ROOT / "runs" / "smoke" if a.smoke else ROOT / "results")
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "tune_actor.md").write_text("\n".join(lines) + "\n")
+    return out / "tune_actor.md"
+
+
+if __name__ == "__main__":
+    main()

@@ -123,6 +123,14 @@ def main(argv: list[str] | None = None) -> Path:
     )
     rows.append(("robust oracle (depth)", _latencies(OracleAgent(), views["depth_m"])))
     rows.append(("distilled actor", _latencies(SupervisedAgent(actor, inflate=ACTOR_INFLATE), obs)))
+    from agents.scorer.cleared import CLEARANCE_M, ClearedActorAgent
+
+    rows.append(
+        (
+            f"distilled actor + outline clearance {CLEARANCE_M * 1e3:g} mm (a diagnostic)",
+            _latencies(ClearedActorAgent(actor, clearance_m=CLEARANCE_M), views["depth_m"]),
+        )
+    )
     load = os.getloadavg()[0]
     lines = [
         "# Decision latency of the learned agents",

@@ -1,5 +1,7 @@
 # Distilled one-pass actor (agents.scorer.train --model actor), one block per env id.
-# A PlacementNet with 8 hypotheses on the object crop, taught by the scorer's CEM search.
+# A PlacementNet with 8 hypotheses on the object crop, taught by the scorer's CEM search, with
+# every hypothesis's fingers asked to clear the true object by 1 mm (clear_weight, clear_margin_m;
+# chosen on the two validation sets, python -m experiments.tune_actor).
 ThreeFingerCage-v0:
   width: 16
   features_dim: 128
@@ -16,3 +18,6 @@ ThreeFingerCage-v0:
   cem_elites: 24
   eval_every: 250
   labels: data/scorer_labels.npz
+  teacher: cem
+  clear_weight: 10
+  clear_margin_m: 0.001

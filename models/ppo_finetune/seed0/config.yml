@@ -1,5 +1,6 @@
 algo: ppo
 init: distilled actor
+inflate: 0.0
 actor: models/actor/seed0.pt
 seed: 0
 critic_warmup_steps: 0
@@ -8,31 +9,31 @@ n_envs: 4
 env_kwargs:
   object_set: train
 hyperparams: /work/main/agents/hyperparams/ppo_finetune.yml
-train_seconds: 318.8
+train_seconds: 130.6
 device: cpu
-val_success_before: 0.65
-val_success_after: 0.685
+val_success_before: 0.72
+val_success_after: 0.77
 val_episodes: 200
 curve:
 - samples: 0
   seconds: 0.0
-  success: 0.65
+  success: 0.72
 - samples: 4096
-  seconds: 58.8
-  success: 0.66
+  seconds: 42.3
+  success: 0.73
 - samples: 8192
-  seconds: 144.2
-  success: 0.645
+  seconds: 77.4
+  success: 0.745
 - samples: 12288
-  seconds: 230.5
-  success: 0.655
+  seconds: 102.3
+  success: 0.76
 - samples: 16384
-  seconds: 303.0
-  success: 0.665
+  seconds: 125.3
+  success: 0.77
 log_std:
-- -5.001389503479004
-- -4.999608516693115
-- -5.002002239227295
-- -5.00053071975708
-- -5.0004167556762695
-- -5.003042697906494
+- -5.002325057983398
+- -5.000921249389648
+- -5.002568244934082
+- -5.00041389465332
+- -4.999723434448242
+- -5.003195285797119

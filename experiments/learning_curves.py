@@ -80,12 +80,13 @@ def main(argv: list[str] | None = None) -> Path:
         "Validation success at the end of training (fresh train-family shapes, "
         "`object_seed=1`: 100 fixed episodes for the scorer and the actor, 200 episodes "
         "seeded per training seed for PPO), the training time (one CPU thread; "
-        "validation excluded; the actor's excludes its CEM teacher, about 45 s) and the "
-        "label-set time where there is one (made once, shared by the seeds). Measured "
-        "with 2-4 jobs sharing the 2 cores.",
+        "validation excluded), the actor's teacher time (its CEM search on the training "
+        "images, before training) and the label-set time where there is one (made once, "
+        "shared by the seeds). Measured with 2-4 jobs sharing the 2 cores.",
         "",
-        "| model | seed | final validation success | training s | label set s | device |",
-        "|---|---|---|---|---|---|",
+        "| model | seed | final validation success | training s | teacher s | label set s "
+        "| device |",
+        "|---|---|---|---|---|---|---|",
     ]
     for row, (kind, _) in enumerate(KINDS):
         for k, log in sorted(curves.get(kind, {}).items()):
@@ -96,6 +97,7 @@ def main(argv: list[str] | None = None) -> Path:
             lines.append(
                 f"| {kind} | {k} | {100 * final:.0f}% | "
                 f"{log.get('train_seconds', float('nan')):.0f} | "
+                f"{log.get('teacher_seconds', 0):.0f} | "
                 f"{log.get('label_seconds', 0):.0f} | {log.get('device', 'cpu')} |"
             )
         axes[row][0].set_ylabel(f"{kind}\nvalidation success")

@@ -17,3 +17,6 @@ ThreeFingerCage-v0:
   cem_elites: 24
   eval_every: 250
   labels: data/scorer_labels_wide.npz
+  teacher: cem
+  clear_weight: 10
+  clear_margin_m: 0.001

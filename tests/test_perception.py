@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 from scipy.spatial import ConvexHull
 
@@ -192,6 +192,13 @@ def test_boundary_within_two_pixels_of_the_true_outline(width, tilt_deg, target_
     width=st.sampled_from([64, 128, 200]),
     tilt_x=st.floats(-5.0, 5.0),
     tilt_y=st.floats(-5.0, 5.0),
+)
+@example(seed=19015384, width=64, tilt_x=0.0, tilt_y=0.0).xfail(
+    raises=AssertionError,
+    reason="known bias, not yet fixed: at 64 px this 65-pixel top reads 0.6 mm low on "
+    "average over 200 noise draws (sd 0.44 mm; the 3 x 3 median filter mixes the rim with the "
+    "table), and this draw 1.54 mm low, past the 1.5 mm claimed below; about 0.2% of random "
+    "examples meet such a draw",
 )
 def test_random_convex_prisms_within_two_pixels(seed, width, tilt_x, tilt_y):
     rng = np.random.default_rng(seed)

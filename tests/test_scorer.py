@@ -286,8 +286,9 @@ def test_recipes_train_and_the_finetuned_policy_starts_at_the_actor(tiny_labels,
     assert (tuned.clear_weight, tuned.clear_margin_m, tuned.teacher) == (30, 0.002, "labels")
     with pytest.raises(ValueError, match="KEY:VALUE"):
         parse_params(["clear_weight=30"])
-    with pytest.raises(ValueError, match="clear_weight"):
-        load_recipe(HYPERPARAMS / "actor.yml", ActorRecipe, {"clear_weight": -1})
+    for bad in (-1, float("nan"), True):
+        with pytest.raises(ValueError, match="clear_weight"):
+            load_recipe(HYPERPARAMS / "actor.yml", ActorRecipe, {"clear_weight": bad})
     r = ScorerRecipe(
         width=4,
         embed=8,

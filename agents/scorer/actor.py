@@ -19,6 +19,12 @@ largest logit (:class:`~agents.supervised.policy.SupervisedAgent` runs it, with 
   others a ``relax`` share, so none dies) and over the 6 finger orders
   (:func:`agents.supervised.model.set_loss`'s distance), so several good answers are kept
   apart instead of averaged.
+- **The clearance penalty** (``clear_weight > 0``; the committed recipe's 10 at 1 mm): every
+  hypothesis's fingers are asked to clear the true outline by the finger radius (the env's
+  default, that of the label sets) plus ``clear_margin_m``, as the squared shortfall in crop
+  units (:func:`object_edges` gives the outline's half-planes). A regression errs inward as
+  often as outward, and a finger inside the object is an invalid placement, so the net learns
+  to err outward where the image leaves it unsure (``python -m experiments.tune_actor``).
 - **The choice**: the logits learn, by cross-entropy against the scorer's predicted robust
   success of each hypothesis (a probability, so bounded: regressing raw logits, which reach
   -30 on bad hypotheses, swamped the placement loss), how the scorer judges the actor's own
@@ -105,7 +111,8 @@ class ActorRecipe:
             raise ValueError(f"teacher must be one of {TEACHERS}, got {self.teacher!r}")
         for key in ("clear_weight", "clear_margin_m"):
             v = getattr(self, key)
-            if not (isinstance(v, (int, float)) and np.isfinite(v) and v >= 0):
+            number = isinstance(v, (int, float)) and not isinstance(v, bool)
+            if not (number and np.isfinite(v) and v >= 0):
                 raise ValueError(f"{key} must be a finite number >= 0, got {v!r}")
 
 

@@ -319,6 +319,7 @@ def test_recipes_train_and_the_finetuned_policy_starts_at_the_actor(tiny_labels,
         cem_population=8,
         cem_elites=4,
     )
+    assert ar.clear_weight > 0  # the committed recipe's penalty is the default: trained here
     actor = train_actor(ar, res.net, tiny_labels, device="cpu", progress=False).net
     assert actor.config["hypotheses"] == 3
     from dataclasses import replace

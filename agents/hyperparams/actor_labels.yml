@@ -1,5 +1,6 @@
 # Distilled one-pass actor taught by the label set's best labelled candidates (teacher: labels),
-# otherwise actor.yml: a PlacementNet with 8 hypotheses on the object crop, the scorer choosing.
+# without the clearance penalty, as it was tried (python -m experiments.tune_actor); otherwise
+# actor.yml: a PlacementNet with 8 hypotheses on the object crop, the scorer choosing.
 ThreeFingerCage-v0:
   width: 16
   features_dim: 128
@@ -17,3 +18,4 @@ ThreeFingerCage-v0:
   eval_every: 250
   labels: data/scorer_labels.npz
   teacher: labels
+  clear_weight: 0

@@ -103,7 +103,7 @@ class ActorRecipe:
     curve_episodes: int = 100  # validation episodes per evaluation (time not counted)
     labels: str = "data/scorer_labels.npz"
     teacher: str = "cem"  # one of TEACHERS
-    clear_weight: float = 0.0  # of the clearance penalty (0: none)
+    clear_weight: float = 10.0  # of the clearance penalty (0: none)
     clear_margin_m: float = 0.001  # the clearance it asks of every finger (metres)
 
     def __post_init__(self):

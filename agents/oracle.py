@@ -300,6 +300,16 @@ class OracleAgent(Agent):
         """The perceived outline ``(n, 2)`` (world frame, metres); ValueError if none."""
         return self.segment(observation, info).boundary
 
+    def perceived_shape(self, observation, info: dict):
+        """The perceived object's :class:`~analytic.perception.Segment` and its outline as an
+        :class:`analytic.ConvexShape` with the env's finger radius (``info["finger_radius_m"]``,
+        else the planner's); ValueError when nothing is perceived or the outline is unusable."""
+        from analytic import ConvexShape
+
+        radius = float(info.get("finger_radius_m", self.options.finger_radius_m))
+        seg = self.segment(observation, info)
+        return seg, ConvexShape(seg.boundary, finger_radius=radius)
+
     def segment(self, observation, info: dict) -> Segment:
         """The perceived object (:class:`analytic.perception.Segment`); ValueError if none."""
         hr = self.height_range_m or tuple(info.get("height_range_m", DEFAULT_HEIGHT_RANGE_M))

@@ -1,5 +1,48 @@
 """Experiment scripts; each writes its tables to ``results/`` with the command that made them."""
 
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def repo_path(path) -> str:
+    """``path`` relative to the repository when it lies inside it (for ``Command:`` lines and
+    notes), else as given.
+
+    >>> repo_path(ROOT / "models" / "actor" / "seed0.pt")
+    'models/actor/seed0.pt'
+    """
+    p = Path(path)
+    try:
+        return str(p.resolve().relative_to(ROOT))
+    except ValueError:
+        return str(p)
+
+
+def results_dir(args) -> Path:
+    """The folder a run writes its tables to, made if missing: its ``--out`` when given
+    (attribute ``out`` of the parsed ``args``), else ``runs/smoke`` for a ``--smoke`` run,
+    else ``results/``.
+
+    >>> from argparse import Namespace
+    >>> import tempfile
+    >>> d = tempfile.mkdtemp()
+    >>> results_dir(Namespace(out=d, smoke=True)) == Path(d)
+    True
+    """
+    out = getattr(args, "out", None)
+    smoke = getattr(args, "smoke", False)
+    path = Path(out) if out else (ROOT / "runs" / "smoke" if smoke else ROOT / "results")
+    path.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+def write_lines(args, name: str, lines) -> Path:
+    """``lines`` (markdown), one per line, as ``name`` in :func:`results_dir`; its path."""
+    path = results_dir(args) / name
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
 
 def path_flags(args) -> str:
     """The ``--models`` and ``--out`` options a run was given (attributes ``models`` and

@@ -18,6 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
+from . import write_lines
+
 __all__ = ["main"]
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -146,10 +148,7 @@ def main(argv: list[str] | None = None) -> Path:
         f"| {name} | {1e3 * np.median(t):.1f} | {1e3 * np.percentile(t, 95):.1f} |"
         for name, t in rows
     ]
-    out = Path(a.out) if a.out else (ROOT / "runs" / "smoke" if a.smoke else ROOT / "results")
-    out.mkdir(parents=True, exist_ok=True)
-    path = out / "bench_agents.md"
-    path.write_text("\n".join(lines) + "\n")
+    path = write_lines(a, "bench_agents.md", lines)
     print("\n".join(lines))
     return path
 

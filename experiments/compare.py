@@ -38,7 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import path_flags
+from . import path_flags, repo_path
 
 __all__ = ["build_agents", "learned_agents", "main", "run_comparison", "seed_table", "write_table"]
 
@@ -420,11 +420,7 @@ def main(argv: list[str] | None = None) -> dict:
         + ". The depth oracles and the outline-checked scorer "
         "perceive from the depth_m view of the same episode (agents/oracle.py, "
         "agents/scorer/checked.py). Env: default "
-        "observation, "
-        + json.dumps(ENV_KWARGS)
-        + ". Models: "
-        + str(models.relative_to(ROOT) if models.is_relative_to(ROOT) else models)
-        + "."
+        "observation, " + json.dumps(ENV_KWARGS) + ". Models: " + repo_path(models) + "."
     )
     mode = "smoke" if a.smoke else ("quick" if a.quick else "default")
     result = {}

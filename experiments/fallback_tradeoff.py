@@ -29,7 +29,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import path_flags
+from . import path_flags, repo_path, write_lines
 
 __all__ = ["THRESHOLDS", "TradeoffRow", "main", "tradeoff"]
 
@@ -142,7 +142,7 @@ def main(argv: list[str] | None = None) -> Path:
         "# The planner fallback: success against the share of decisions the planner takes",
         "",
         f"Command: `{cmd}`; {episodes} test episodes (those of `experiments.compare`), "
-        f"models `{models.relative_to(ROOT) if models.is_relative_to(ROOT) else models}"
+        f"models `{repo_path(models)}"
         "/scorer/seed0.pt` and `actor/seed0.pt`; latency on the 2-core "
         f"machine, load average {os.getloadavg()[0]:.1f} when it finished.",
         "",
@@ -170,10 +170,7 @@ def main(argv: list[str] | None = None) -> Path:
         "(`python -m experiments.tune_check`); this table is on the test set and chooses "
         "nothing.",
     ]
-    out = Path(a.out) if a.out else (ROOT / "runs" / "smoke" if a.smoke else ROOT / "results")
-    out.mkdir(parents=True, exist_ok=True)
-    path = out / "fallback_tradeoff.md"
-    path.write_text("\n".join(lines) + "\n")
+    path = write_lines(a, "fallback_tradeoff.md", lines)
     points = [
         (
             r.fell_back,
@@ -186,7 +183,7 @@ def main(argv: list[str] | None = None) -> Path:
         )
         for r in rows
     ]
-    fallback_curve(points, out / "fallback_tradeoff.png")
+    fallback_curve(points, path.with_suffix(".png"))
     print("\n".join(lines))
     return path
 

@@ -30,6 +30,8 @@ from pathlib import Path
 
 import numpy as np
 
+from . import results_dir
+
 __all__ = ["AGENTS", "main"]
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -133,8 +135,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
     a = ap.parse_args(argv)
     if a.episodes < 1 or a.seeds < 1:
         ap.error("--episodes and --seeds must be >= 1")
-    out = Path(a.out) if a.out else (ROOT / "runs" / "smoke" if a.smoke else ROOT / "results")
-    out.mkdir(parents=True, exist_ok=True)
+    out = results_dir(a)
     episodes = 3 if a.smoke else a.episodes
     if a.smoke:
         folders = _smoke_models(out / "label_sets_models")

@@ -46,19 +46,14 @@ from pathlib import Path
 
 import numpy as np
 
+from . import repo_path, write_lines
+
 __all__ = ["CLEARANCES_M", "main"]
 
 ROOT = Path(__file__).resolve().parents[1]
 
 #: Clearances (metres) of :class:`~agents.scorer.cleared.ClearedActorAgent` tried.
 CLEARANCES_M = (0.0005, 0.001, 0.002, 0.003, 0.004)
-
-
-def _rel(p: Path) -> str:
-    try:
-        return str(p.resolve().relative_to(ROOT))
-    except ValueError:
-        return str(p)
 
 
 def main(argv: list[str] | None = None) -> Path:
@@ -92,8 +87,8 @@ def main(argv: list[str] | None = None) -> Path:
     plain = [Path(p) for p in (a.actor or ([] if cleared else [ROOT / "models/actor/seed0.pt"]))]
     episodes = 3 if a.smoke else a.episodes
     sets = {name: Validation(episodes, name) for name in Validation.SETS}
-    flags = " --smoke" if a.smoke else "".join(f" --actor {_rel(p)}" for p in plain)
-    flags += "" if a.smoke else "".join(f" --cleared {_rel(p)}" for p in cleared)
+    flags = " --smoke" if a.smoke else "".join(f" --actor {repo_path(p)}" for p in plain)
+    flags += "" if a.smoke else "".join(f" --cleared {repo_path(p)}" for p in cleared)
     flags += "" if a.smoke or a.episodes == 300 else f" --episodes {a.episodes}"
     lines = [
         "# The distilled actor's teacher and precision, on validation episodes",
@@ -124,16 +119,13 @@ def main(argv: list[str] | None = None) -> Path:
                 succ.append(s)
                 lat += [r.latency_s for r in recs]
                 row += [f"{s:.3f}", f"{np.mean([r.valid for r in recs]):.3f}"]
-            name = "untrained" if a.smoke else _rel(path)
+            name = "untrained" if a.smoke else repo_path(path)
             lines.append(
                 f"| {name} | {label} | {' | '.join(row)} | {np.mean(succ):.3f} | "
                 f"{1e3 * np.median(lat):.2f} |"
             )
             print(lines[-1], flush=True)
-    out = Path(a.out) if a.out else (ROOT / "runs" / "smoke" if a.smoke else ROOT / "results")
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "tune_actor.md").write_text("\n".join(lines) + "\n")
-    return out / "tune_actor.md"
+    return write_lines(a, "tune_actor.md", lines)
 
 
 if __name__ == "__main__":

@@ -21,6 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
+from . import write_lines
+
 __all__ = ["FALLBACK_THRESHOLDS", "REFINE_SETTINGS", "main"]
 
 #: (candidates, refine_rounds, refine_samples, refine_clearance_m, refine_until,
@@ -220,10 +222,7 @@ def main(argv: list[str] | None = None) -> Path:
         row(agent, cells, rval, recs)
     row(OracleAgent(), "- | 1.000", rval)
     lines += ["", f"Load average when it finished: {os.getloadavg()[0]:.1f}."]
-    out = Path(a.out) if a.out else (ROOT / "runs" / "smoke" if a.smoke else ROOT / "results")
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "tune_check.md").write_text("\n".join(lines) + "\n")
-    return out / "tune_check.md"
+    return write_lines(a, "tune_check.md", lines)
 
 
 if __name__ == "__main__":

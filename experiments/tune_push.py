@@ -19,6 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
+from . import write_lines
+
 __all__ = ["ACTOR_INFLATES", "main"]
 
 #: The distilled actor's ``inflate`` values tried.
@@ -84,10 +86,7 @@ def main(argv: list[str] | None = None) -> Path:
                 f"{np.mean([r.valid for r in recs]):.3f} |"
             )
             print(lines[-1], flush=True)
-    out = Path(a.out) if a.out else (ROOT / "runs" / "smoke" if a.smoke else ROOT / "results")
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "tune_push.md").write_text("\n".join(lines) + "\n")
-    return out / "tune_push.md"
+    return write_lines(a, "tune_push.md", lines)
 
 
 if __name__ == "__main__":

@@ -228,17 +228,14 @@ class CheckedScorerAgent(ScorerCEMAgent):
         frame) whose scorer probabilities are ``scores (K,)``, and the index chosen: the
         highest robust success, ties to the higher score. :class:`NoOutlineError` (a
         ``ValueError``) when no outline is perceived; ``ValueError`` for mismatched inputs."""
-        from analytic import ConvexShape
         from analytic.frames import actions_to_world
 
         a = np.asarray(actions, dtype=np.float32).reshape(-1, 6)
         sc = np.asarray(scores, dtype=np.float64).reshape(-1)
         if len(sc) != len(a):
             raise ValueError(f"{len(a)} actions but {len(sc)} scores")
-        radius = float(info.get("finger_radius_m", self._perception.options.finger_radius_m))
         try:
-            seg = self._perception.segment(observation, info)
-            shape = ConvexShape(seg.boundary, finger_radius=radius)
+            seg, shape = self._perception.perceived_shape(observation, info)
         except ValueError as err:  # nothing above the table, or no usable outline
             raise NoOutlineError(f"no outline to check on: {err}") from err
         world = actions_to_world(a, camera_from_info(info), clip=True)  # (K, 3, 2) metres

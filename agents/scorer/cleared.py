@@ -71,7 +71,6 @@ class ClearedActorAgent(Agent):
 
     @torch.inference_mode()
     def act(self, observation, info: dict) -> np.ndarray:
-        from analytic import ConvexShape
         from analytic.robust_search import push_clear
 
         hr = tuple(info.get("height_range_m", DEFAULT_HEIGHT_RANGE_M))
@@ -80,10 +79,8 @@ class ClearedActorAgent(Agent):
             self.last_decision = Decision(note="no object seen in the image: fallback action")
             return FALLBACK_ACTION.copy()
         action = self.actor.act(img, info)  # (6,) action frame
-        radius = float(info.get("finger_radius_m", self._perception.options.finger_radius_m))
         try:
-            seg = self._perception.segment(observation, info)
-            shape = ConvexShape(seg.boundary, finger_radius=radius)
+            seg, shape = self._perception.perceived_shape(observation, info)
         except ValueError as err:  # nothing above the table, or no usable outline
             self.last_decision = Decision(note=f"no outline to clear ({err}): the actor's own")
             return action

@@ -15,7 +15,7 @@ from __future__ import annotations
 import torch
 from torch import nn
 
-__all__ = ["ConvTrunk", "SmallCNN", "coord_channels"]
+__all__ = ["ConvTrunk", "SmallCNN", "coord_channels", "sample_map"]
 
 
 def coord_channels(x: torch.Tensor) -> torch.Tensor:
@@ -27,6 +27,24 @@ def coord_channels(x: torch.Tensor) -> torch.Tensor:
     gx = xs.view(1, 1, 1, w).expand(b, 1, h, w)
     gy = ys.view(1, 1, h, 1).expand(b, 1, h, w)
     return torch.cat([x, gx, gy], dim=1)
+
+
+def sample_map(fmap: torch.Tensor, pts: torch.Tensor) -> torch.Tensor:
+    """Bilinear samples ``(B, ..., C)`` of a map ``fmap (B, C, h, w)`` (covering [-1, 1]^2)
+    at points ``pts (B, ..., 2)`` of its frame (``x`` right, ``y`` up, as
+    :func:`coord_channels`; zero outside).
+
+    >>> m = torch.arange(4.0).view(1, 1, 2, 2)  # rows top to bottom: [[0, 1], [2, 3]]
+    >>> sample_map(m, torch.tensor([[[-0.5, 0.5], [0.5, -0.5]]]))[0, :, 0].tolist()
+    [0.0, 3.0]
+    """
+    b, c = fmap.shape[:2]
+    lead = pts.shape[1:-1]
+    grid = torch.stack([pts[..., 0], -pts[..., 1]], -1).reshape(b, -1, 1, 2)
+    feat = nn.functional.grid_sample(
+        fmap, grid, mode="bilinear", padding_mode="zeros", align_corners=False
+    )  # (B, C, P, 1)
+    return feat[..., 0].permute(0, 2, 1).reshape(b, *lead, c)
 
 
 class ConvTrunk(nn.Module):

@@ -70,7 +70,7 @@ def main(argv: list[str] | None = None) -> Path:
     actor = (
         ap_
         if ap_.is_file() and not a.smoke
-        else PlacementNet(width=8, features_dim=16, hypotheses=4, crop=True)
+        else PlacementNet(width=8, features_dim=16, hypotheses=4, crop=True, refine=2)
     )
     rows = []
     for it, pop in ((4, 256), (3, 256), (4, 128), (3, 128)):

@@ -2,7 +2,7 @@
 (never the test set).
 
 A third or more of the actor's placements put a finger inside the object (on validation mostly
-by less than a pixel of its 64 x 64 image). Three questions about that, each with a rule fixed
+by less than a pixel of its 64 x 64 image). Five questions about that, each with a rule fixed
 before its run:
 
 - **Its teacher.** The actor taught by the scorer's CEM search (whose elites are cages of the
@@ -15,6 +15,16 @@ before its run:
   :mod:`agents.scorer.actor`), over a grid of weights and margins on seed 0. Rule: the best
   mean of the two sets (ties within two episodes to the smaller weight), adopted when it is 3
   points or more above the actor without it and loses on neither set.
+- **Its refiner.** A :class:`~agents.supervised.model.FingerRefiner` (recipe key ``refine``,
+  its patch radius in crop pixels) moves every finger of every hypothesis by what the crop's
+  heights round it say, trained with the same set loss and clearance penalty as the coarse
+  head. Radii 2 and 4 on seed 0, then 6 if 4 is best (the grid's edge). Rule: the best mean
+  (ties within two episodes to the smaller radius), adopted when it is 3 points or more above
+  the committed actor and loses on neither set.
+- **The penalty again, with the refiner.** The refiner may want another clearance: margin
+  2 mm at weight 10, and weight 30 at 1 mm, both with ``refine: 2``, on seed 0. Rule: the
+  better of the two, adopted when it is 3 points or more above the refining actor's mean and
+  loses on neither set.
 - **Its precision at run time.** :class:`agents.scorer.cleared.ClearedActorAgent` pushes the
   actor's fingers clear of the outline perceived from depth by ``clearance_m``. It perceives,
   so it is a diagnostic row beside the actor, never the actor's target row. Rule: the best
@@ -25,15 +35,21 @@ Each actor runs on ``--episodes`` episodes of fresh train-family shapes and as m
 ``experiments.label_sets``). Writes ``results/tune_actor.md``: success, valid placements and the
 median latency of ``act`` (one CPU thread).
 
-The actors of ``results/tune_actor.md``, one command each:
+The actors of ``results/tune_actor.md``, one command each (``python -m agents.scorer.train
+--model actor --seed <k> --scorer models/scorer/seed<k>.pt`` and):
 
-- ``runs/actor_cem/seed<k>/actor.pt``: the actor before the penalty (``models/actor`` until
-  it was adopted), ``python -m agents.scorer.train --model actor --seed <k> --scorer
-  models/scorer/seed<k>.pt --params clear_weight:0 --out runs/actor_cem/seed<k>``;
+- ``runs/actor_cem/seed<k>/actor.pt``: the actor before the penalty, ``--params
+  clear_weight:0 refine:0 --out runs/actor_cem/seed<k>``;
 - ``runs/actor_labels/seed0/actor.pt``: ``--conf-file agents/hyperparams/actor_labels.yml``;
 - ``runs/actor_grid/w<W>_m<M>/seed0/actor.pt``: ``--params clear_weight:<W>
-  clear_margin_m:<M/1000>``;
-- ``models/actor/seed<k>.pt``: the committed recipe, ``agents/hyperparams/actor.yml``.
+  clear_margin_m:<M/1000> refine:0``;
+- ``runs/actor_penalty/seed<k>/actor.pt``: the penalty without the refiner (``models/actor``
+  until the refiner was adopted), ``--params refine:0``;
+- ``runs/actor_refine/r<R>/seed<k>/actor.pt``: ``--params refine:<R>``;
+- ``runs/actor_refine/r2_m2/seed0/actor.pt`` and ``r2_w30``: ``--params clear_margin_m:0.002``
+  and ``--params clear_weight:30``;
+- ``models/actor/seed<k>.pt``: the committed recipe, ``agents/hyperparams/actor.yml`` (the
+  same actors as ``runs/actor_refine/r2``).
 
 ``python -m experiments.tune_actor --actor A.pt ... --cleared B.pt ...`` (``--cleared``: actors
 that also get the clearance rows; ``--smoke``: an untrained actor, 3 episodes)
@@ -105,7 +121,11 @@ def main(argv: list[str] | None = None) -> Path:
     if a.smoke:
         runs = [(None, CLEARANCES_M[1:2])]
     for path, clearances in runs:
-        net = PlacementNet(width=4, features_dim=8, hypotheses=4, crop=True) if a.smoke else path
+        net = (
+            PlacementNet(width=4, features_dim=8, hypotheses=4, crop=True, refine=2)
+            if a.smoke
+            else path
+        )
         agents = [("actor", SupervisedAgent(net, inflate=0.0))]
         agents += [
             (f"+ clearance {c * 1e3:g} mm", ClearedActorAgent(net, clearance_m=c))

@@ -318,20 +318,26 @@ def test_recipes_train_and_the_finetuned_policy_starts_at_the_actor(tiny_labels,
         cem_iterations=2,
         cem_population=8,
         cem_elites=4,
+        refine=2,
     )
     assert ar.clear_weight > 0  # the committed recipe's penalty is the default: trained here
     actor = train_actor(ar, res.net, tiny_labels, device="cpu", progress=False).net
-    assert actor.config["hypotheses"] == 3
+    assert actor.config["hypotheses"] == 3 and actor.config["refine"] == 2
+    assert float(actor.refiner.out.weight.abs().max()) > 0  # trained away from the identity
     from dataclasses import replace
 
+    for bad in (-1, True, 0.5):
+        with pytest.raises(ValueError, match="refine"):
+            replace(ar, refine=bad)
     by_labels = train_actor(
-        replace(ar, teacher="labels", steps=2, curve_episodes=0),
+        replace(ar, teacher="labels", steps=2, curve_episodes=0, refine=0),
         res.net,
         tiny_labels,
         device="cpu",
         progress=False,
     )
     assert by_labels.net.config["hypotheses"] == 3 and by_labels.curve[-1]["success"] is None
+    assert by_labels.net.refiner is None
 
     from stable_baselines3 import PPO
     from stable_baselines3.common.env_util import make_vec_env
@@ -341,7 +347,7 @@ def test_recipes_train_and_the_finetuned_policy_starts_at_the_actor(tiny_labels,
     venv = make_vec_env(cage_env.ENV_ID, n_envs=1, env_kwargs=dict(object_pool_size=8))
     obs = venv.reset()
     acts = []
-    for inflate in (0.0, 0.05):  # step 0 is the actor as SupervisedAgent runs it
+    for inflate in (0.0, 0.05):  # step 0 is the actor (refiner too) as SupervisedAgent runs it
         model = PPO(
             ActorInitPolicy,
             venv,
@@ -896,3 +902,116 @@ def test_cleared_actor_moves_only_the_fingers_too_close_to_the_perceived_outline
     env.close()
     with pytest.raises(ValueError, match="clearance_m"):
         ClearedActorAgent(net, clearance_m=float("nan"))
+
+
+# ----------------------------------------------------------------------------- finger refiner
+def test_refiner_patch_reads_the_pixels_round_the_finger_by_indexing():
+    """A finger at the centre of pixel (row 3, column 5) of an 8 x 8 image whose pixels hold
+    their own index: its radius-1 patch is that pixel's 3 x 3 neighbourhood, x offsets -1..1
+    within a row, rows from one pixel below (row 4) to one above (row 2)."""
+    from agents.supervised.model import FingerRefiner
+
+    ref = FingerRefiner(radius=1, image_hw=(8, 8))
+    img = torch.arange(64.0).view(1, 1, 8, 8)
+    finger = torch.tensor([[[(5 + 0.5) * 2 / 8 - 1, 1 - (3 + 0.5) * 2 / 8]]])  # (1, 1, 2)
+    patch = ref.patch(img, finger)[0, 0]
+    expected = [8 * (3 - dy) + (5 + dx) for dy in (-1, 0, 1) for dx in (-1, 0, 1)]
+    assert patch.tolist() == [float(v) for v in expected]
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.integers(0, 5), st.integers(1, 4), st.integers(0, 2**16))
+def test_refiner_relabels_with_the_fingers_and_moves_at_most_its_radius(k, radius, seed):
+    from agents.supervised.model import PERMUTATIONS, FingerRefiner
+
+    torch.manual_seed(seed)
+    ref = FingerRefiner(radius=radius)
+    torch.nn.init.normal_(ref.out.weight, std=3.0)  # trained-looking, far from the identity
+    crops = torch.from_numpy(_square_image(20, 44, 200)).float()[None, None] / 255
+    f = torch.from_numpy(np.random.default_rng(seed).uniform(-0.9, 0.9, (1, 4, 3, 2))).float()
+    scale = torch.tensor([0.4])
+    with torch.no_grad():
+        moved = ref(crops, f, scale)
+        relabelled = ref(crops, f[:, :, PERMUTATIONS[k]], scale)
+    assert torch.allclose(relabelled, moved[:, :, PERMUTATIONS[k]], atol=1e-6)
+    step = radius * 2 / 64
+    assert float((moved - f).abs().max()) <= step + 1e-6
+    assert float((moved - f).abs().max()) > 0  # it does move
+
+
+def test_refiner_learns_to_push_fingers_off_a_half_plane_object():
+    """Hand-made task: the object fills one side of a random vertical or horizontal edge
+    (either side), and fingers start within 2 pixels of it. Asked only to clear the edge by
+    one pixel (the actor's clearance penalty, in one line), the refiner learns it from the
+    patch: untrained, about 70% of the fingers fall short by more than a tenth of a pixel;
+    trained, almost none."""
+    from agents.supervised.model import FingerRefiner
+
+    torch.manual_seed(0)
+    gen = np.random.default_rng(0)
+    px = 2 / 64
+    xs = (torch.arange(64) + 0.5) * px - 1
+
+    def batch(n):
+        edge = torch.from_numpy(gen.uniform(-0.5, 0.5, n)).float()
+        axis = torch.from_numpy(gen.integers(0, 2, n))  # 0: x edge, 1: y edge
+        side = torch.from_numpy(gen.choice([-1.0, 1.0], n)).float()  # object where side*(u-edge)<0
+        gx, gy = xs.view(1, 1, 64), xs.flip(0).view(1, 64, 1)  # x right, y up
+        u = torch.where(axis.view(n, 1, 1) == 0, gx, gy)
+        crops = ((side.view(n, 1, 1) * (u - edge.view(n, 1, 1))) < 0).float()[:, None] * 0.5
+        off = torch.from_numpy(gen.uniform(-2 * px, 2 * px, n)).float()
+        along = torch.from_numpy(gen.uniform(-0.5, 0.5, n)).float()
+        pos = edge + side * off  # off > 0: outside
+        f = torch.where(
+            (axis == 0)[:, None], torch.stack([pos, along], 1), torch.stack([along, pos], 1)
+        )
+        return crops, f[:, None], edge, axis, side
+
+    def short(f, edge, axis, side):  # how far each finger falls short of clearing by 1 px
+        u = torch.where(axis == 0, f[:, 0, 0], f[:, 0, 1])
+        return torch.relu(px - side * (u - edge))
+
+    ref = FingerRefiner(radius=3)
+    opt = torch.optim.Adam(ref.parameters(), lr=3e-3)
+    crops, f, *geo = batch(400)
+    before = float((short(f, *geo) > 0.1 * px).float().mean())
+    for _ in range(300):
+        c, g, *gg = batch(64)
+        loss = (short(ref(c, g, torch.full((64,), 0.5)), *gg) ** 2).mean() * 1e3
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+    with torch.no_grad():
+        after = float(
+            (short(ref(crops, f, torch.full((400,), 0.5)), *geo) > 0.1 * px).float().mean()
+        )
+    assert 0.3 < before < 0.8 and after < 0.05, (before, after)
+
+
+def test_refining_placement_net_round_trips_and_refuses_bad_settings(tmp_path):
+    from agents.supervised import PlacementNet
+    from agents.supervised.policy import load_placement_net, save_placement_net
+
+    torch.manual_seed(0)
+    net = PlacementNet(width=4, features_dim=8, hypotheses=2, crop=True, refine=2).eval()
+    torch.nn.init.normal_(net.refiner.out.weight, std=1.0)
+    img = torch.from_numpy(_square_image()).float()[None, None] / 255
+    crops = torch.zeros(1, 1, 64, 64)
+    with pytest.raises(ValueError, match="scale"):
+        net.forward_all(crops)
+    with torch.no_grad():
+        coarse = net.coarse(crops)[0]
+        assert not torch.allclose(net.forward_all(crops, torch.ones(1))[0], coarse)
+        save_placement_net(net, tmp_path / "a.pt")
+        back = load_placement_net(tmp_path / "a.pt")
+        assert back.config["refine"] == 2
+        assert torch.equal(back.place(img), net.place(img))
+        assert torch.equal(back.place_all(img), net.place_all(img))
+    assert "refine" not in PlacementNet(width=4, features_dim=8).config  # old nets' configs
+    for bad in (-1, True, 1.5):
+        with pytest.raises(ValueError, match="refine"):
+            PlacementNet(width=4, features_dim=8, crop=True, refine=bad)
+    with pytest.raises(ValueError, match="crop=True"):
+        PlacementNet(width=4, features_dim=8, refine=2)
+    with pytest.raises(ValueError, match="crop=True"):
+        PlacementNet(width=4, head="heatmap", crop=True, refine=2)

@@ -19,3 +19,4 @@ ThreeFingerCage-v0:
   labels: data/scorer_labels.npz
   teacher: labels
   clear_weight: 0
+  refine: 0

@@ -25,10 +25,17 @@ largest logit (:class:`~agents.supervised.policy.SupervisedAgent` runs it, with 
   units (:func:`object_edges` gives the outline's half-planes). A regression errs inward as
   often as outward, and a finger inside the object is an invalid placement, so the net learns
   to err outward where the image leaves it unsure (``python -m experiments.tune_actor``).
+- **The refiner** (``refine > 0``, the patch radius in crop pixels; the committed recipe's 2): a
+  :class:`~agents.supervised.model.FingerRefiner` moves every finger of every hypothesis by
+  what the crop's heights round it say, at most ``refine`` pixels per axis. It takes the
+  coarse head's hypotheses with their gradient stopped and gets the same set loss and
+  clearance penalty, so the coarse head trains as without it and the refiner learns to
+  correct its sub-pixel errors where the edge is in view.
 - **The choice**: the logits learn, by cross-entropy against the scorer's predicted robust
   success of each hypothesis (a probability, so bounded: regressing raw logits, which reach
   -30 on bad hypotheses, swamped the placement loss), how the scorer judges the actor's own
-  proposals, so the actor picks among its hypotheses as the scorer would, without running it.
+  proposals (refined, when the actor refines), so the actor picks among its hypotheses as
+  the scorer would, without running it.
 
 ``python -m agents.scorer.train --model actor --scorer runs/scorer/seed0/scorer.pt --seed 0``
 """
@@ -105,10 +112,13 @@ class ActorRecipe:
     teacher: str = "cem"  # one of TEACHERS
     clear_weight: float = 10.0  # of the clearance penalty (0: none)
     clear_margin_m: float = 0.001  # the clearance it asks of every finger (metres)
+    refine: int = 2  # the FingerRefiner's patch radius (crop pixels; 0: none)
 
     def __post_init__(self):
         if self.teacher not in TEACHERS:
             raise ValueError(f"teacher must be one of {TEACHERS}, got {self.teacher!r}")
+        if isinstance(self.refine, bool) or not isinstance(self.refine, int) or self.refine < 0:
+            raise ValueError(f"refine must be an int >= 0 (pixels), got {self.refine!r}")
         for key in ("clear_weight", "clear_margin_m"):
             v = getattr(self, key)
             number = isinstance(v, (int, float)) and not isinstance(v, bool)
@@ -260,6 +270,15 @@ def _wta(fingers, target, weights, relax):
     return ((1 - relax) * (weights * best).sum(1) + relax * err.mean((1, 2))).mean()
 
 
+def _fit_loss(fingers, *, target, weights, relax, clear_weight, normals, offsets, need):
+    """:func:`_wta` of hypotheses ``fingers (B, K, 3, 2)`` (crop frame) plus ``clear_weight``
+    times :func:`_clear_penalty`."""
+    out = _wta(fingers, target, weights, relax)
+    if clear_weight > 0:
+        out = out + clear_weight * _clear_penalty(fingers, normals, offsets, need)
+    return out
+
+
 def train_actor(
     recipe: ActorRecipe,
     scorer: ScorerNet,
@@ -306,6 +325,7 @@ def train_actor(
         features_dim=recipe.features_dim,
         hypotheses=recipe.hypotheses,
         crop=True,
+        refine=recipe.refine,
     ).to(dev)
     scorer = scorer.to(dev).eval()
     for prm in scorer.parameters():
@@ -338,12 +358,20 @@ def train_actor(
         e = nrm.shape[1]
         cr, pt = dihedral(crops[b], torch.cat([p[b].reshape(nb, t * 3, 2), nrm[b]], 1), k)
         pt, nb_nrm = pt[:, : t * 3], pt[:, t * 3 :]  # normals turn as points about the centre
-        hyp, logits = net.forward_all(cr)
-        loss = _wta(hyp, pt.reshape(nb, t, 3, 2), w[b], recipe.relax)
-        if recipe.clear_weight > 0:
-            loss = loss + recipe.clear_weight * _clear_penalty(
-                hyp, nb_nrm.reshape(nb, e, 2), beta[b], need[b]
-            )
+        fit = dict(
+            target=pt.reshape(nb, t, 3, 2),
+            weights=w[b],
+            relax=recipe.relax,
+            clear_weight=recipe.clear_weight,
+            normals=nb_nrm.reshape(nb, e, 2),
+            offsets=beta[b],
+            need=need[b],
+        )
+        hyp, logits = net.coarse(cr)
+        loss = _fit_loss(hyp, **fit)
+        if net.refiner is not None:  # the refiner corrects the coarse head, which it leaves be
+            hyp = net.refiner(cr, hyp.detach(), s[b])
+            loss = loss + _fit_loss(hyp, **fit)
         if logits is not None:
             with torch.no_grad():
                 enc = scorer.encode_crops(cr, c[b], s[b])

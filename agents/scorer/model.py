@@ -37,10 +37,9 @@ import math
 from typing import NamedTuple
 
 import torch
-import torch.nn.functional as F
 from torch import nn
 
-from ..networks import coord_channels
+from ..networks import coord_channels, sample_map
 from ..supervised.crop import canonical_crop
 
 __all__ = ["Encoding", "PAIRS", "ScorerEnsemble", "ScorerNet", "load_scorer", "save_scorer"]
@@ -131,14 +130,8 @@ class ScorerNet(nn.Module):
     @staticmethod
     def sample_features(fmap: torch.Tensor, pts: torch.Tensor) -> torch.Tensor:
         """Bilinear samples ``(B, ..., C)`` of ``fmap (B, C, h, w)`` (aligned with the crop)
-        at crop-frame points ``pts (B, ..., 2)`` (``x`` right, ``y`` up; zero outside)."""
-        b, c = fmap.shape[:2]
-        lead = pts.shape[1:-1]
-        grid = torch.stack([pts[..., 0], -pts[..., 1]], -1).reshape(b, -1, 1, 2)
-        feat = F.grid_sample(
-            fmap, grid, mode="bilinear", padding_mode="zeros", align_corners=False
-        )  # (B, C, P, 1)
-        return feat[..., 0].permute(0, 2, 1).reshape(b, *lead, c)
+        at crop-frame points ``pts (B, ..., 2)`` (:func:`agents.networks.sample_map`)."""
+        return sample_map(fmap, pts)
 
     def score_crop(self, enc: Encoding, p: torch.Tensor) -> torch.Tensor:
         """Logits ``(B, M, 2)`` of crop-frame triplets ``p (B, M, 3, 2)``."""

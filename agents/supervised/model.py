@@ -28,9 +28,16 @@ import itertools
 import torch
 from torch import nn
 
-from ..networks import ConvTrunk
+from ..networks import ConvTrunk, sample_map
 
-__all__ = ["PERMUTATIONS", "PlacementNet", "dihedral", "multi_hypothesis_loss", "set_loss"]
+__all__ = [
+    "PERMUTATIONS",
+    "FingerRefiner",
+    "PlacementNet",
+    "dihedral",
+    "multi_hypothesis_loss",
+    "set_loss",
+]
 
 PERMUTATIONS = torch.tensor(list(itertools.permutations(range(3))))  # (6, 3)
 
@@ -44,7 +51,11 @@ class PlacementNet(nn.Module):
     placements and a score each (see :func:`multi_hypothesis_loss`). ``crop``: the net works
     on object-centred crops (:mod:`agents.supervised.crop`); ``forward`` and
     ``forward_all`` then take and return crop-frame values, and :meth:`place` does the
-    whole image -> action mapping.
+    whole image -> action mapping. ``refine`` > 0 (crop nets with the fc head only): a
+    :class:`FingerRefiner` with that patch radius (crop pixels) moves every finger of every
+    hypothesis by what the crop's heights round it say; ``forward`` and ``forward_all`` then
+    need the crops' half-sizes ``scale (B,)`` (:func:`~agents.supervised.crop.canonical_crop`'s
+    ``s``), which :meth:`place` and :meth:`place_all` pass.
     """
 
     def __init__(
@@ -55,12 +66,17 @@ class PlacementNet(nn.Module):
         head: str = "fc",
         hypotheses: int = 1,
         crop: bool = False,
+        refine: int = 0,
     ) -> None:
         super().__init__()
         if head not in ("fc", "heatmap"):
             raise ValueError(f"head must be 'fc' or 'heatmap', got {head!r}")
         if int(hypotheses) < 1 or (head == "heatmap" and hypotheses != 1):
             raise ValueError("hypotheses must be >= 1 (and 1 with the heatmap head)")
+        if isinstance(refine, bool) or not isinstance(refine, int) or refine < 0:
+            raise ValueError(f"refine must be an int >= 0 (patch radius, pixels), got {refine!r}")
+        if refine and (head != "fc" or not crop):
+            raise ValueError("refine needs the fc head on crops (head='fc', crop=True)")
         self.config = dict(
             width=int(width),
             features_dim=int(features_dim),
@@ -69,21 +85,37 @@ class PlacementNet(nn.Module):
             hypotheses=int(hypotheses),
             crop=bool(crop),
         )
+        if refine:  # absent from the config of nets saved before it existed
+            self.config["refine"] = int(refine)
         k = int(hypotheses)
         if head == "fc":
             self.trunk = ConvTrunk(1, features_dim, width, image_hw, first_stride=2)
             self.head = nn.Linear(features_dim, 6 * k + (k if k > 1 else 0))
         else:
             self.heat = HeatmapNet(width)
+        self.refiner = FingerRefiner(refine, image_hw) if refine else None
 
-    def forward_all(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor | None]:
-        """All hypotheses ``(B, K, 3, 2)`` and their logits ``(B, K)`` (None when K = 1)."""
+    def coarse(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor | None]:
+        """The hypotheses ``(B, K, 3, 2)`` before any refinement, and their logits ``(B, K)``
+        (None when K = 1)."""
         if self.config["head"] == "heatmap":
             return self.heat(x)[:, None], None
         k = self.config["hypotheses"]
         out = self.head(self.trunk(x))
         fingers = torch.tanh(out[:, : 6 * k]).view(-1, k, 3, 2)
         return fingers, (out[:, 6 * k :] if k > 1 else None)
+
+    def forward_all(
+        self, x: torch.Tensor, scale: torch.Tensor | None = None
+    ) -> tuple[torch.Tensor, torch.Tensor | None]:
+        """All hypotheses ``(B, K, 3, 2)`` (refined, when the net refines: ``scale (B,)``
+        needed) and their logits ``(B, K)`` (None when K = 1)."""
+        fingers, logits = self.coarse(x)
+        if self.refiner is not None:
+            if scale is None:
+                raise ValueError("a refining PlacementNet needs the crops' half-sizes, scale")
+            fingers = self.refiner(x, fingers, scale)
+        return fingers, logits
 
     def place(self, images: torch.Tensor, inflate: float = 0.0) -> torch.Tensor:
         """Fingers ``(B, 3, 2)`` in the action frame for whole images ``(B, 1, H, W)`` in
@@ -96,7 +128,7 @@ class PlacementNet(nn.Module):
         from .crop import canonical_crop, from_crop
 
         crops, c, s = canonical_crop(images)
-        return from_crop(self(crops) * (1.0 + inflate), c, s).clamp(-1.0, 1.0)
+        return from_crop(self(crops, s) * (1.0 + inflate), c, s).clamp(-1.0, 1.0)
 
     def place_all(self, images: torch.Tensor) -> torch.Tensor:
         """Every hypothesis ``(B, K, 3, 2)`` in the action frame for whole images
@@ -106,16 +138,70 @@ class PlacementNet(nn.Module):
         from .crop import canonical_crop, from_crop
 
         crops, c, s = canonical_crop(images)
-        f = self.forward_all(crops)[0]  # (B, K, 3, 2) crop frame
+        f = self.forward_all(crops, s)[0]  # (B, K, 3, 2) crop frame
         b, k = f.shape[:2]
         return from_crop(f.reshape(b, 3 * k, 2), c, s).reshape(b, k, 3, 2).clamp(-1.0, 1.0)
 
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
+    def forward(self, x: torch.Tensor, scale: torch.Tensor | None = None) -> torch.Tensor:
         """The chosen fingers ``(B, 3, 2)``: the hypothesis with the largest logit."""
-        fingers, logits = self.forward_all(x)
+        fingers, logits = self.forward_all(x, scale)
         if logits is None:
             return fingers[:, 0]
         return fingers[torch.arange(len(fingers)), logits.argmax(dim=1)]
+
+
+class FingerRefiner(nn.Module):
+    """Moves each finger by what the heights round it say: the crop is sampled on a
+    ``(2 radius + 1)^2`` grid of 1-pixel spacing centred on the finger, and an MLP of those
+    heights and ``log scale`` (the crop's half-size, which sets how many crop units a
+    millimetre is) gives the move, at most ``radius`` pixels in each axis (tanh). The same MLP
+    serves every finger, so relabelling the fingers relabels the moves. It starts as the
+    identity (its last layer is zero), so a coarse head trained before it is kept.
+
+    A fully connected head regresses positions to about a pixel; a finger that falls a
+    fraction of a pixel inside the object makes the placement invalid. The patch shows where
+    the object's edge is, at the crop's full resolution.
+
+    >>> ref = FingerRefiner(radius=2)
+    >>> crops = torch.zeros(1, 1, 64, 64)
+    >>> f = torch.rand(1, 4, 3, 2) * 2 - 1            # (B, K, 3, 2) crop frame
+    >>> bool(torch.equal(ref(crops, f, torch.ones(1)), f))  # untrained: the identity
+    True
+    """
+
+    def __init__(self, radius: int, image_hw: tuple[int, int] = (64, 64), hidden: int = 64):
+        super().__init__()
+        if isinstance(radius, bool) or not isinstance(radius, int) or radius < 1:
+            raise ValueError(f"radius must be an int >= 1 (pixels), got {radius!r}")
+        h, w = (int(x) for x in image_hw)
+        self.radius = int(radius)
+        px = torch.tensor([2.0 / w, 2.0 / h])  # one pixel, crop units
+        r = torch.arange(-radius, radius + 1, dtype=torch.float32)
+        gy, gx = torch.meshgrid(r, r, indexing="ij")
+        self.register_buffer("offsets", torch.stack([gx, gy], -1).reshape(-1, 2) * px)
+        self.register_buffer("step", px * radius)  # largest move per axis
+        n = len(self.offsets)
+        self.mlp = nn.Sequential(
+            nn.Linear(n + 1, hidden), nn.ReLU(), nn.Linear(hidden, hidden), nn.ReLU()
+        )
+        self.out = nn.Linear(hidden, 2)
+        nn.init.zeros_(self.out.weight)
+        nn.init.zeros_(self.out.bias)
+
+    def patch(self, crops: torch.Tensor, fingers: torch.Tensor) -> torch.Tensor:
+        """The heights ``(B, ..., P)`` round each of ``fingers (B, ..., 2)`` (crop frame) in
+        ``crops (B, 1, H, W)``: ``P = (2 radius + 1)^2``, rows of ``x`` offsets from
+        ``-radius`` to ``radius`` pixels, the rows from ``y = -radius`` (below) up."""
+        return sample_map(crops, fingers[..., None, :] + self.offsets)[..., 0]
+
+    def forward(self, crops: torch.Tensor, fingers: torch.Tensor, scale: torch.Tensor):
+        """``crops (B, 1, H, W)``, ``fingers (B, ..., 2)`` crop frame, ``scale (B,)`` ->
+        moved fingers, same shape."""
+        b = fingers.shape[0]
+        patch = self.patch(crops, fingers)
+        logs = torch.log(scale).view(b, *([1] * (patch.dim() - 1))).expand(*patch.shape[:-1], 1)
+        move = torch.tanh(self.out(self.mlp(torch.cat([patch, logs], -1)))) * self.step
+        return fingers + move
 
 
 def _block(cin: int, cout: int, stride: int = 1) -> nn.Sequential:

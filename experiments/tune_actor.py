@@ -43,13 +43,13 @@ The actors of ``results/tune_actor.md``, one command each (``python -m agents.sc
 - ``runs/actor_labels/seed0/actor.pt``: ``--conf-file agents/hyperparams/actor_labels.yml``;
 - ``runs/actor_grid/w<W>_m<M>/seed0/actor.pt``: ``--params clear_weight:<W>
   clear_margin_m:<M/1000> refine:0``;
-- ``runs/actor_penalty/seed<k>/actor.pt``: the penalty without the refiner (``models/actor``
-  until the refiner was adopted), ``--params refine:0``;
-- ``runs/actor_refine/r<R>/seed<k>/actor.pt``: ``--params refine:<R>``;
-- ``runs/actor_refine/r2_m2/seed0/actor.pt`` and ``r2_w30``: ``--params clear_margin_m:0.002``
-  and ``--params clear_weight:30``;
-- ``models/actor/seed<k>.pt``: the committed recipe, ``agents/hyperparams/actor.yml`` (the
-  same actors as ``runs/actor_refine/r2``).
+- ``runs/actor_penalty/seed<k>/actor.pt``: the penalty at 1 mm without the refiner
+  (``models/actor`` until the refiner was adopted), ``--params refine:0 clear_margin_m:0.001``;
+- ``runs/actor_refine/r<R>/seed<k>/actor.pt``: ``--params refine:<R> clear_margin_m:0.001``;
+- ``runs/actor_refine/r2_w30/seed0/actor.pt``: ``--params clear_weight:30
+  clear_margin_m:0.001``;
+- ``models/actor/seed<k>.pt``: the committed recipe, ``agents/hyperparams/actor.yml`` (refiner
+  2, penalty 10 at 2 mm; the same actors as ``runs/actor_refine/r2_m2``).
 
 ``python -m experiments.tune_actor --actor A.pt ... --cleared B.pt ...`` (``--cleared``: actors
 that also get the clearance rows; ``--smoke``: an untrained actor, 3 episodes)

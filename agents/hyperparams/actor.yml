@@ -1,8 +1,9 @@
 # Distilled one-pass actor (agents.scorer.train --model actor), one block per env id.
 # A PlacementNet with 8 hypotheses on the object crop, taught by the scorer's CEM search, with
-# every hypothesis's fingers asked to clear the true object by 1 mm (clear_weight, clear_margin_m),
-# and a FingerRefiner of patch radius 2 crop pixels correcting every finger from the heights round
-# it (refine); both chosen on the two validation sets, python -m experiments.tune_actor.
+# a FingerRefiner of patch radius 2 crop pixels correcting every finger from the heights round it
+# (refine), and every hypothesis's fingers asked to clear the true object by 2 mm, before and
+# after the refiner (clear_weight, clear_margin_m); each chosen on the two validation sets,
+# python -m experiments.tune_actor.
 ThreeFingerCage-v0:
   width: 16
   features_dim: 128
@@ -21,5 +22,5 @@ ThreeFingerCage-v0:
   labels: data/scorer_labels.npz
   teacher: cem
   clear_weight: 10
-  clear_margin_m: 0.001
+  clear_margin_m: 0.002
   refine: 2

@@ -19,4 +19,5 @@ ThreeFingerCage-v0:
   labels: data/scorer_labels_wide.npz
   teacher: cem
   clear_weight: 10
-  clear_margin_m: 0.001
+  clear_margin_m: 0.002
+  refine: 2

@@ -19,7 +19,7 @@ largest logit (:class:`~agents.supervised.policy.SupervisedAgent` runs it, with 
   others a ``relax`` share, so none dies) and over the 6 finger orders
   (:func:`agents.supervised.model.set_loss`'s distance), so several good answers are kept
   apart instead of averaged.
-- **The clearance penalty** (``clear_weight > 0``; the committed recipe's 10 at 1 mm): every
+- **The clearance penalty** (``clear_weight > 0``; the committed recipe's 10 at 2 mm): every
   hypothesis's fingers are asked to clear the true outline by the finger radius (the env's
   default, that of the label sets) plus ``clear_margin_m``, as the squared shortfall in crop
   units (:func:`object_edges` gives the outline's half-planes). A regression errs inward as
@@ -111,7 +111,7 @@ class ActorRecipe:
     labels: str = "data/scorer_labels.npz"
     teacher: str = "cem"  # one of TEACHERS
     clear_weight: float = 10.0  # of the clearance penalty (0: none)
-    clear_margin_m: float = 0.001  # the clearance it asks of every finger (metres)
+    clear_margin_m: float = 0.002  # the clearance it asks of every finger (metres)
     refine: int = 2  # the FingerRefiner's patch radius (crop pixels; 0: none)
 
     def __post_init__(self):

@@ -9,31 +9,31 @@ n_envs: 4
 env_kwargs:
   object_set: train
 hyperparams: /work/main/agents/hyperparams/ppo_finetune.yml
-train_seconds: 152.2
+train_seconds: 134.5
 device: cpu
-val_success_before: 0.785
+val_success_before: 0.78
 val_success_after: 0.815
 val_episodes: 200
 curve:
 - samples: 0
   seconds: 0.0
-  success: 0.785
+  success: 0.78
 - samples: 4096
-  seconds: 43.5
-  success: 0.805
+  seconds: 23.6
+  success: 0.79
 - samples: 8192
-  seconds: 85.1
-  success: 0.805
+  seconds: 53.7
+  success: 0.795
 - samples: 12288
-  seconds: 119.6
-  success: 0.81
+  seconds: 90.2
+  success: 0.795
 - samples: 16384
-  seconds: 145.0
-  success: 0.815
+  seconds: 125.8
+  success: 0.805
 log_std:
-- -5.0017499923706055
-- -5.001274108886719
-- -5.00251579284668
-- -5.001445293426514
-- -5.001339912414551
-- -5.001960754394531
+- -5.001218318939209
+- -5.001598358154297
+- -5.0012125968933105
+- -5.001521587371826
+- -5.0025787353515625
+- -5.000321388244629

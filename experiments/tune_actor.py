@@ -1,9 +1,9 @@
 """The distilled actor's teacher, its loss and its precision, on the two validation sets
 (never the test set).
 
-A third or more of the actor's placements put a finger inside the object (on validation mostly
-by less than a pixel of its 64 x 64 image). Five questions about that, each with a rule fixed
-before its run:
+Before the clearance penalty, a third or more of the actor's placements put a finger inside
+the object (on validation mostly by less than a pixel of its 64 x 64 image; with the penalty
+and the refiner 11-12% on seed 0). Five questions about that, each with a rule fixed before its run:
 
 - **Its teacher.** The actor taught by the scorer's CEM search (whose elites are cages of the
   true object only about 60% of the time) against the same recipe taught by each training
@@ -18,9 +18,10 @@ before its run:
 - **Its refiner.** A :class:`~agents.supervised.model.FingerRefiner` (recipe key ``refine``,
   its patch radius in crop pixels) moves every finger of every hypothesis by what the crop's
   heights round it say, trained with the same set loss and clearance penalty as the coarse
-  head. Radii 2 and 4 on seed 0, then 6 if 4 is best (the grid's edge). Rule: the best mean
-  (ties within two episodes to the smaller radius), adopted when it is 3 points or more above
-  the committed actor and loses on neither set.
+  head. Radii 2 and 4 on seed 0, then 6 if 4 is best (the grid's edge; 6 was trained while
+  2 and 4 were evaluated, and is reported though 4 was not best). Rule: the best mean (ties
+  within two episodes to the smaller radius), adopted when it is 3 points or more above the
+  committed actor and loses on neither set.
 - **The penalty again, with the refiner.** The refiner may want another clearance: margin
   2 mm at weight 10, and weight 30 at 1 mm, both with ``refine: 2``, on seed 0. Rule: the
   better of the two, adopted when it is 3 points or more above the refining actor's mean and
@@ -49,7 +50,8 @@ The actors of ``results/tune_actor.md``, one command each (``python -m agents.sc
 - ``runs/actor_refine/r2_w30/seed0/actor.pt``: ``--params clear_weight:30
   clear_margin_m:0.001``;
 - ``models/actor/seed<k>.pt``: the committed recipe, ``agents/hyperparams/actor.yml`` (refiner
-  2, penalty 10 at 2 mm; the same actors as ``runs/actor_refine/r2_m2``).
+  2, penalty 10 at 2 mm; trained as ``runs/actor_refine/r2_m2/seed<k>`` with ``--params
+  refine:2 clear_margin_m:0.002``, now the defaults).
 
 ``python -m experiments.tune_actor --actor A.pt ... --cleared B.pt ...`` (``--cleared``: actors
 that also get the clearance rows; ``--smoke``: an untrained actor, 3 episodes)

@@ -3,6 +3,8 @@ training recipes and its checkpoints."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 import torch
@@ -281,9 +283,16 @@ def test_recipes_train_and_the_finetuned_policy_starts_at_the_actor(tiny_labels,
         load_recipe(HYPERPARAMS / "scorer.yml", ScorerRecipe, {"stepz": 1})
     from agents.scorer.train import parse_params
 
-    over = parse_params(["clear_weight:30", "clear_margin_m:0.002", "teacher:labels"])
+    over = parse_params(["clear_weight:30", "clear_margin_m:0.003", "teacher:labels", "refine:0"])
     tuned = load_recipe(HYPERPARAMS / "actor.yml", ActorRecipe, over)
-    assert (tuned.clear_weight, tuned.clear_margin_m, tuned.teacher) == (30, 0.002, "labels")
+    assert (tuned.clear_weight, tuned.clear_margin_m, tuned.teacher, tuned.refine) == (
+        30,
+        0.003,
+        "labels",
+        0,
+    )
+    committed = load_recipe(HYPERPARAMS / "actor.yml", ActorRecipe)
+    assert committed == ActorRecipe()  # the defaults are the committed recipe
     with pytest.raises(ValueError, match="KEY:VALUE"):
         parse_params(["clear_weight=30"])
     for bad in (-1, float("nan"), True):
@@ -346,6 +355,16 @@ def test_recipes_train_and_the_finetuned_policy_starts_at_the_actor(tiny_labels,
 
     venv = make_vec_env(cage_env.ENV_ID, n_envs=1, env_kwargs=dict(object_pool_size=8))
     obs = venv.reset()
+    # a refiner far from the identity, so that a policy that skipped it could not match
+    torch.nn.init.normal_(actor.refiner.out.weight, std=1.0)
+    x = torch.from_numpy(np.ascontiguousarray(obs[0, ..., 0])).float()[None, None] / 255.0
+    with torch.no_grad():
+        from agents.supervised.crop import canonical_crop, from_crop
+
+        crops, c, s = canonical_crop(x)
+        coarse, logits = actor.coarse(crops)
+        coarse = from_crop(coarse[0, int(logits.argmax())], c, s).clamp(-1, 1).reshape(6)
+        assert (actor.place(x).reshape(6) - coarse).abs().max() > 1e-3
     acts = []
     for inflate in (0.0, 0.05):  # step 0 is the actor (refiner too) as SupervisedAgent runs it
         model = PPO(
@@ -920,20 +939,30 @@ def test_refiner_patch_reads_the_pixels_round_the_finger_by_indexing():
 
 
 @settings(max_examples=15, deadline=None)
-@given(st.integers(0, 5), st.integers(1, 4), st.integers(0, 2**16))
+@given(st.integers(1, 5), st.integers(1, 4), st.integers(0, 2**16))
 def test_refiner_relabels_with_the_fingers_and_moves_at_most_its_radius(k, radius, seed):
+    """Two images with different scales: relabelling the fingers relabels the moves, each
+    image's moves are those it gets alone (the scale is per image), and no move exceeds the
+    radius."""
     from agents.supervised.model import PERMUTATIONS, FingerRefiner
 
     torch.manual_seed(seed)
     ref = FingerRefiner(radius=radius)
-    torch.nn.init.normal_(ref.out.weight, std=3.0)  # trained-looking, far from the identity
-    crops = torch.from_numpy(_square_image(20, 44, 200)).float()[None, None] / 255
-    f = torch.from_numpy(np.random.default_rng(seed).uniform(-0.9, 0.9, (1, 4, 3, 2))).float()
-    scale = torch.tensor([0.4])
+    torch.nn.init.normal_(ref.out.weight, std=0.3)  # trained-looking, far from the identity
+    with torch.no_grad():
+        ref.mlp[0].weight[:, -1:].normal_(std=3.0)  # and the scale matters
+    crops = torch.from_numpy(np.stack([_square_image(20, 44, 200), _square_image(26, 38, 90)]))
+    crops = crops.float()[:, None] / 255
+    f = torch.from_numpy(np.random.default_rng(seed).uniform(-0.9, 0.9, (2, 4, 3, 2))).float()
+    scale = torch.tensor([0.4, 0.7])
     with torch.no_grad():
         moved = ref(crops, f, scale)
         relabelled = ref(crops, f[:, :, PERMUTATIONS[k]], scale)
+        alone = ref(crops[1:], f[1:], scale[1:])
+        other_scale = ref(crops[1:], f[1:], scale[:1])
     assert torch.allclose(relabelled, moved[:, :, PERMUTATIONS[k]], atol=1e-6)
+    assert torch.allclose(alone, moved[1:], atol=1e-6)
+    assert not torch.allclose(other_scale, moved[1:], atol=1e-6)
     step = radius * 2 / 64
     assert float((moved - f).abs().max()) <= step + 1e-6
     assert float((moved - f).abs().max()) > 0  # it does move
@@ -988,6 +1017,39 @@ def test_refiner_learns_to_push_fingers_off_a_half_plane_object():
     assert 0.3 < before < 0.8 and after < 0.05, (before, after)
 
 
+def test_the_refiner_loss_leaves_the_coarse_heads_gradient_as_it_was():
+    """:func:`agents.scorer.actor._placement_loss` on a refining net: the trunk's and head's
+    gradients equal those of the coarse loss alone (the refined fingers take the coarse ones
+    with their gradient stopped), the refiner gets a gradient, and the hypotheses returned
+    are the refined ones."""
+    from agents.scorer.actor import _fit_loss, _placement_loss
+    from agents.supervised import PlacementNet
+
+    torch.manual_seed(0)
+    net = PlacementNet(width=4, features_dim=8, hypotheses=2, crop=True, refine=2)
+    torch.nn.init.normal_(net.refiner.out.weight, std=1.0)
+    crops = torch.from_numpy(np.stack([_square_image(20, 44, 200)] * 2)).float()[:, None] / 255
+    scale = torch.tensor([0.4, 0.6])
+    g = torch.Generator().manual_seed(1)
+    fit = dict(
+        target=torch.rand(2, 3, 3, 2, generator=g) * 2 - 1,
+        weights=torch.full((2, 3), 1 / 3),
+        relax=0.05,
+        clear_weight=10.0,
+        normals=torch.nn.functional.normalize(torch.randn(2, 4, 2, generator=g), dim=-1),
+        offsets=torch.full((2, 4), 0.2),
+        need=torch.full((2,), 0.05),
+    )
+    coarse_params = list(net.trunk.parameters()) + list(net.head.parameters())
+    loss, hyp, _ = _placement_loss(net, crops, scale, fit)
+    full = torch.autograd.grad(loss, coarse_params + list(net.refiner.parameters()))
+    alone = torch.autograd.grad(_fit_loss(net.coarse(crops)[0], **fit), coarse_params)
+    for a, b in zip(full[: len(coarse_params)], alone, strict=True):
+        assert torch.allclose(a, b, atol=1e-6)
+    assert any(float(x.abs().max()) > 0 for x in full[len(coarse_params) :])
+    assert torch.allclose(hyp, net.forward_all(crops, scale)[0])
+
+
 def test_refining_placement_net_round_trips_and_refuses_bad_settings(tmp_path):
     from agents.supervised import PlacementNet
     from agents.supervised.policy import load_placement_net, save_placement_net
@@ -1008,6 +1070,11 @@ def test_refining_placement_net_round_trips_and_refuses_bad_settings(tmp_path):
         assert torch.equal(back.place(img), net.place(img))
         assert torch.equal(back.place_all(img), net.place_all(img))
     assert "refine" not in PlacementNet(width=4, features_dim=8).config  # old nets' configs
+    old = load_placement_net(Path(__file__).resolve().parents[1] / "models" / "supervised.pt")
+    assert old.refiner is None and "refine" not in old.config  # saved before the refiner
+    for bad in (torch.ones(2), torch.zeros(1), torch.tensor([float("nan")])):
+        with pytest.raises(ValueError, match="half-sizes"):
+            net.forward_all(crops, bad)
     for bad in (-1, True, 1.5):
         with pytest.raises(ValueError, match="refine"):
             PlacementNet(width=4, features_dim=8, crop=True, refine=bad)

@@ -1,6 +1,6 @@
 # Distilled one-pass actor taught by the label set's best labelled candidates (teacher: labels),
-# without the clearance penalty, as it was tried (python -m experiments.tune_actor); otherwise
-# actor.yml: a PlacementNet with 8 hypotheses on the object crop, the scorer choosing.
+# without the clearance penalty and the refiner, as it was tried (python -m experiments.tune_actor);
+# otherwise actor.yml: a PlacementNet with 8 hypotheses on the object crop, the scorer choosing.
 ThreeFingerCage-v0:
   width: 16
   features_dim: 128

@@ -29,8 +29,9 @@ largest logit (:class:`~agents.supervised.policy.SupervisedAgent` runs it, with 
   :class:`~agents.supervised.model.FingerRefiner` moves every finger of every hypothesis by
   what the crop's heights round it say, at most ``refine`` pixels per axis. It takes the
   coarse head's hypotheses with their gradient stopped and gets the same set loss and
-  clearance penalty, so the coarse head trains as without it and the refiner learns to
-  correct its sub-pixel errors where the edge is in view.
+  clearance penalty, so the coarse fingers' loss is as without it (the logits, which share
+  the trunk, learn the scorer's judgement of the refined hypotheses) and the refiner learns
+  to correct the coarse fingers' sub-pixel errors where the edge is in view.
 - **The choice**: the logits learn, by cross-entropy against the scorer's predicted robust
   success of each hypothesis (a probability, so bounded: regressing raw logits, which reach
   -30 on bad hypotheses, swamped the placement loss), how the scorer judges the actor's own
@@ -54,7 +55,7 @@ import torch
 import torch.nn.functional as F
 
 from ..supervised.crop import canonical_crop
-from ..supervised.model import PERMUTATIONS, PlacementNet, dihedral
+from ..supervised.model import PERMUTATIONS, PlacementNet, check_refine, dihedral
 from ..supervised.policy import save_placement_net
 from .labels import LabelSet
 from .model import ScorerNet, load_scorer
@@ -117,8 +118,7 @@ class ActorRecipe:
     def __post_init__(self):
         if self.teacher not in TEACHERS:
             raise ValueError(f"teacher must be one of {TEACHERS}, got {self.teacher!r}")
-        if isinstance(self.refine, bool) or not isinstance(self.refine, int) or self.refine < 0:
-            raise ValueError(f"refine must be an int >= 0 (pixels), got {self.refine!r}")
+        check_refine(self.refine)
         for key in ("clear_weight", "clear_margin_m"):
             v = getattr(self, key)
             number = isinstance(v, (int, float)) and not isinstance(v, bool)
@@ -279,6 +279,20 @@ def _fit_loss(fingers, *, target, weights, relax, clear_weight, normals, offsets
     return out
 
 
+def _placement_loss(net: PlacementNet, crops, scale, fit: dict):
+    """:func:`_fit_loss` (keywords ``fit``) of ``net``'s coarse hypotheses on ``crops (B, 1,
+    h, w)``, plus, when it refines, that of the refined hypotheses, which take the coarse ones
+    with their gradient stopped (the refiner corrects the coarse head and leaves its loss as
+    it was): ``(loss, hypotheses (B, K, 3, 2) crop frame, logits (B, K) or None)``, the
+    hypotheses refined when the net refines; ``scale (B,)`` the crops' half-sizes."""
+    hyp, logits = net.coarse(crops)
+    loss = _fit_loss(hyp, **fit)
+    if net.refiner is not None:
+        hyp = net.refiner(crops, hyp.detach(), scale)
+        loss = loss + _fit_loss(hyp, **fit)
+    return loss, hyp, logits
+
+
 def train_actor(
     recipe: ActorRecipe,
     scorer: ScorerNet,
@@ -367,11 +381,7 @@ def train_actor(
             offsets=beta[b],
             need=need[b],
         )
-        hyp, logits = net.coarse(cr)
-        loss = _fit_loss(hyp, **fit)
-        if net.refiner is not None:  # the refiner corrects the coarse head, which it leaves be
-            hyp = net.refiner(cr, hyp.detach(), s[b])
-            loss = loss + _fit_loss(hyp, **fit)
+        loss, hyp, logits = _placement_loss(net, cr, s[b], fit)
         if logits is not None:
             with torch.no_grad():
                 enc = scorer.encode_crops(cr, c[b], s[b])

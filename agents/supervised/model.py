@@ -33,6 +33,7 @@ from ..networks import ConvTrunk, sample_map
 __all__ = [
     "PERMUTATIONS",
     "FingerRefiner",
+    "check_refine",
     "PlacementNet",
     "dihedral",
     "multi_hypothesis_loss",
@@ -73,8 +74,7 @@ class PlacementNet(nn.Module):
             raise ValueError(f"head must be 'fc' or 'heatmap', got {head!r}")
         if int(hypotheses) < 1 or (head == "heatmap" and hypotheses != 1):
             raise ValueError("hypotheses must be >= 1 (and 1 with the heatmap head)")
-        if isinstance(refine, bool) or not isinstance(refine, int) or refine < 0:
-            raise ValueError(f"refine must be an int >= 0 (patch radius, pixels), got {refine!r}")
+        check_refine(refine)
         if refine and (head != "fc" or not crop):
             raise ValueError("refine needs the fc head on crops (head='fc', crop=True)")
         self.config = dict(
@@ -114,6 +114,12 @@ class PlacementNet(nn.Module):
         if self.refiner is not None:
             if scale is None:
                 raise ValueError("a refining PlacementNet needs the crops' half-sizes, scale")
+            ok = bool((torch.isfinite(scale) & (scale > 0)).all())
+            if scale.shape != (len(x),) or not ok:
+                raise ValueError(
+                    f"scale must be the {len(x)} crops' half-sizes, finite and > 0 (shape "
+                    f"({len(x)},)), got shape {tuple(scale.shape)}"
+                )
             fingers = self.refiner(x, fingers, scale)
         return fingers, logits
 
@@ -148,6 +154,24 @@ class PlacementNet(nn.Module):
         if logits is None:
             return fingers[:, 0]
         return fingers[torch.arange(len(fingers)), logits.argmax(dim=1)]
+
+
+def check_refine(refine) -> int:
+    """``refine`` (a :class:`FingerRefiner`'s patch radius in crop pixels, 0 for none) if it
+    is an int >= 0, else a ``ValueError``.
+
+    >>> check_refine(2)
+    2
+    >>> check_refine(-1)
+    Traceback (most recent call last):
+    ...
+    ValueError: refine must be an int >= 0 (patch radius, crop pixels; 0: none), got -1
+    """
+    if isinstance(refine, bool) or not isinstance(refine, int) or refine < 0:
+        raise ValueError(
+            f"refine must be an int >= 0 (patch radius, crop pixels; 0: none), got {refine!r}"
+        )
+    return refine
 
 
 class FingerRefiner(nn.Module):
@@ -194,7 +218,9 @@ class FingerRefiner(nn.Module):
         ``-radius`` to ``radius`` pixels, the rows from ``y = -radius`` (below) up."""
         return sample_map(crops, fingers[..., None, :] + self.offsets)[..., 0]
 
-    def forward(self, crops: torch.Tensor, fingers: torch.Tensor, scale: torch.Tensor):
+    def forward(
+        self, crops: torch.Tensor, fingers: torch.Tensor, scale: torch.Tensor
+    ) -> torch.Tensor:
         """``crops (B, 1, H, W)``, ``fingers (B, ..., 2)`` crop frame, ``scale (B,)`` ->
         moved fingers, same shape."""
         b = fingers.shape[0]

@@ -25,7 +25,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["AgentSummary", "EpisodeRecord", "run_episodes", "summarise", "wilson_interval"]
+__all__ = [
+    "AgentSummary",
+    "EpisodeRecord",
+    "episode_seeds",
+    "run_episodes",
+    "summarise",
+    "wilson_interval",
+]
 
 
 def wilson_interval(successes: int, n: int, z: float = 1.959964) -> tuple[float, float]:
@@ -122,6 +129,16 @@ class AgentSummary:
             pct(self.invalid_rate),
             f"{self.median_latency_ms:.3g} / {self.p95_latency_ms:.3g}",
         ]
+
+
+def episode_seeds(episodes: int, seed: int = 0) -> list[int]:
+    """The reset seeds of the comparisons' fixed episodes (``experiments.compare`` and every
+    table that reproduces its episodes): ``episodes`` ints drawn from ``seed``.
+
+    >>> episode_seeds(3) == episode_seeds(5)[:3]
+    True
+    """
+    return [int(s) for s in np.random.default_rng([seed, 2024]).integers(0, 2**31, episodes)]
 
 
 def run_episodes(

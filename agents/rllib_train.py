@@ -315,13 +315,13 @@ def evaluate(
 
     import cage_env
 
-    from .evaluation import run_episodes, summarise
+    from .evaluation import episode_seeds, run_episodes, summarise
     from .oracle import PrivilegedOracleAgent
 
     if int(episodes) < 1:
         raise ValueError(f"episodes must be >= 1, got {episodes}")
     kw = {**(env_kwargs or {}), "object_set": object_set}
-    seeds = [int(s) for s in np.random.default_rng([seed, 2024]).integers(0, 2**31, episodes)]
+    seeds = episode_seeds(episodes, seed)
     env = gym.make(cage_env.ENV_ID, **kw)
     try:
         oracle = PrivilegedOracleAgent()

@@ -212,10 +212,10 @@ def run_comparison(
     import gymnasium as gym
 
     import cage_env
-    from agents.evaluation import run_episodes, summarise
+    from agents.evaluation import episode_seeds, run_episodes, summarise
 
     kw = {"object_set": "test", **ENV_KWARGS, **(env_kwargs or {})}
-    seeds = [int(s) for s in np.random.default_rng([seed, 2024]).integers(0, 2**31, episodes)]
+    seeds = episode_seeds(episodes, seed)
     env = gym.make(cage_env.ENV_ID, **kw)
     views = {}
     records = {}

@@ -1082,3 +1082,27 @@ def test_refining_placement_net_round_trips_and_refuses_bad_settings(tmp_path):
         PlacementNet(width=4, features_dim=8, refine=2)
     with pytest.raises(ValueError, match="crop=True"):
         PlacementNet(width=4, head="heatmap", crop=True, refine=2)
+
+
+def test_best_of_hypotheses_bounds_the_actors_own_choice():
+    """On compare's first test episodes: the actor's own choice scores as the env scores it in
+    compare (run_episodes of the same agent), and the best of its hypotheses is at least its
+    choice and at least the mean hypothesis."""
+    import gymnasium as gym
+
+    import cage_env
+    from agents.evaluation import episode_seeds, run_episodes
+    from agents.supervised import PlacementNet, SupervisedAgent
+    from experiments.best_of_hypotheses import best_of_hypotheses
+    from experiments.compare import ENV_KWARGS
+
+    torch.manual_seed(3)
+    net = PlacementNet(width=4, features_dim=8, hypotheses=4, crop=True, refine=2).eval()
+    torch.nn.init.normal_(net.head.weight, std=0.3)  # spread hypotheses
+    env = gym.make(cage_env.ENV_ID, object_set="test", **ENV_KWARGS)
+    seeds = episode_seeds(6)
+    row = best_of_hypotheses(net, env, seeds)
+    ref = np.mean([r.success for r in run_episodes(SupervisedAgent(net), env, seeds)])
+    env.close()
+    assert row.chosen == pytest.approx(ref)
+    assert row.best >= row.chosen and row.best >= row.mean >= 0.0

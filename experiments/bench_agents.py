@@ -18,11 +18,9 @@ from pathlib import Path
 
 import numpy as np
 
-from . import write_lines
+from . import ROOT, write_lines
 
 __all__ = ["main"]
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def _latencies(agent, observations, warmup: int = 5) -> np.ndarray:

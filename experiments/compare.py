@@ -38,11 +38,10 @@ from pathlib import Path
 
 import numpy as np
 
-from . import path_flags, repo_path
+from . import ROOT, path_flags, repo_path
 
 __all__ = ["build_agents", "learned_agents", "main", "run_comparison", "seed_table", "write_table"]
 
-ROOT = Path(__file__).resolve().parents[1]
 MODELS = ROOT / "models"
 #: The env of every comparison: the default observation, with ``reward_mode="robust"`` so that
 #: each episode also reports the placement's success under 1 mm finger error (the draws come

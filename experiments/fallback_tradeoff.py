@@ -33,7 +33,6 @@ from . import path_flags, repo_path, write_lines
 
 __all__ = ["THRESHOLDS", "TradeoffRow", "main", "tradeoff"]
 
-ROOT = Path(__file__).resolve().parents[1]
 
 #: The thresholds of the table (perceived robust success, 64 draws at 1 mm).
 THRESHOLDS = (0.25, 0.5, 0.75, 0.9, 0.95, 1.0)

@@ -30,11 +30,10 @@ from pathlib import Path
 
 import numpy as np
 
-from . import results_dir
+from . import ROOT, results_dir
 
 __all__ = ["AGENTS", "main"]
 
-ROOT = Path(__file__).resolve().parents[1]
 
 #: The learned agents compared (names of :data:`experiments.compare.LEARNED`).
 AGENTS = (

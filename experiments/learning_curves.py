@@ -23,11 +23,10 @@ import argparse
 import json
 from pathlib import Path
 
-from . import path_flags
+from . import ROOT, path_flags
 
 __all__ = ["load_curves", "main"]
 
-ROOT = Path(__file__).resolve().parents[1]
 KINDS = (
     ("scorer + CEM", "scorer/seed{k}.json"),
     ("distilled actor", "actor/seed{k}.json"),

@@ -33,7 +33,8 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
+from . import ROOT
+
 SIZES = (64, 128, 256)
 SUPERSAMPLES = (1, 4)
 OBS_MODES = ("depth_m", "uint8")

@@ -64,11 +64,10 @@ from pathlib import Path
 
 import numpy as np
 
-from . import repo_path, write_lines
+from . import ROOT, repo_path, write_lines
 
 __all__ = ["CLEARANCES_M", "main"]
 
-ROOT = Path(__file__).resolve().parents[1]
 
 #: Clearances (metres) of :class:`~agents.scorer.cleared.ClearedActorAgent` tried.
 CLEARANCES_M = (0.0005, 0.001, 0.002, 0.003, 0.004)

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import write_lines
+from . import ROOT, write_lines
 
 __all__ = ["FALLBACK_THRESHOLDS", "REFINE_SETTINGS", "main"]
 
@@ -44,8 +44,6 @@ REFINE_SETTINGS = (
 
 #: Perceived robust success below which the hybrid rows fall back to the planner.
 FALLBACK_THRESHOLDS = (0.5, 0.8, 0.95, 1.0)
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def main(argv: list[str] | None = None) -> Path:

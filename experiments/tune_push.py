@@ -19,14 +19,12 @@ from pathlib import Path
 
 import numpy as np
 
-from . import write_lines
+from . import ROOT, write_lines
 
 __all__ = ["ACTOR_INFLATES", "main"]
 
 #: The distilled actor's ``inflate`` values tried.
 ACTOR_INFLATES = (0.0, 0.01, 0.015, 0.02, 0.025, 0.03, 0.05)
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def main(argv: list[str] | None = None) -> Path:

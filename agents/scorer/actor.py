@@ -54,6 +54,7 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
+from ..paths import ROOT
 from ..supervised.crop import canonical_crop
 from ..supervised.model import PERMUTATIONS, PlacementNet, check_refine, dihedral
 from ..supervised.policy import save_placement_net
@@ -73,7 +74,6 @@ __all__ = [
     "train_actor_command",
 ]
 
-ROOT = Path(__file__).resolve().parents[2]
 
 #: The actor's run-time inflation (``SupervisedAgent(inflate=...)``: every finger moved this
 #: fraction further from the crop's centre): none. On 450 validation episodes of the train

@@ -31,9 +31,9 @@ import numpy as np
 import torch
 from torch import nn
 
-__all__ = ["ActorInitPolicy", "finetune", "main"]
+from ..paths import HYPERPARAMS, ROOT
 
-ROOT = Path(__file__).resolve().parents[2]
+__all__ = ["ActorInitPolicy", "finetune", "main"]
 
 
 def _policy_base():
@@ -216,11 +216,7 @@ def finetune(
     from .train import resolve_device
 
     torch.set_num_threads(1)
-    hp_path = (
-        Path(hyperparams)
-        if hyperparams
-        else Path(__file__).resolve().parents[1] / "hyperparams" / "ppo_finetune.yml"
-    )
+    hp_path = Path(hyperparams) if hyperparams else HYPERPARAMS / "ppo_finetune.yml"
     hp = dict(yaml.safe_load(hp_path.read_text())["ThreeFingerCage-v0"])
     actor = load_placement_net(actor_path)
     n_envs = int(hp.pop("n_envs", 4))

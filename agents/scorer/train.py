@@ -32,6 +32,7 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
+from ..paths import HYPERPARAMS, ROOT
 from ..supervised.crop import canonical_crop
 from ..supervised.model import dihedral
 from .labels import SOURCE_ONPOLICY, LabelSet, make_labels, relabel
@@ -49,8 +50,6 @@ __all__ = [
     "train_scorer",
 ]
 
-ROOT = Path(__file__).resolve().parents[2]
-HYPERPARAMS = Path(__file__).resolve().parents[1] / "hyperparams"
 ENV_KEY = "ThreeFingerCage-v0"
 
 

@@ -34,17 +34,22 @@ robust planner finds no cage of them that survives 1 mm of error (``results/obje
 they seem to need a fourth finger. ``"paper"`` holds the six objects of the paper's Fig. 8
 (see :data:`PAPER_OBJECTS`).
 
-Two more sets serve learned agents; neither draws from a test range, and both keep only draws
+Three more sets serve learned agents; none draws from a test range, and all keep only draws
 that pass the robustness bar:
 
 - ``"edge"``: the harder edge of every train range (the side on which the test ranges lie):
   polygons of 8-9 sides, triangles of smallest angle 35-42 deg, ellipses of aspect 1.08-1.12,
   rounded rectangles of corner radius 85-90 %, eggs of width 0.88-0.905. A validation set held
   out inside the train ranges the way the test set is held out beside them.
-- ``"wide"``: every draw takes, with equal odds, its family's train range or a range beyond
-  the test's, between it and the hard set's (13-16 sides, 20-25 deg, aspect 1.25-1.5, corner
-  radius 50-70 %, egg width 0.76-0.82), so that a model trained on it meets the test ranges
-  between shapes it has seen, not past them.
+- ``"beyond"``: a range beyond the test's, between it and the hard set's (13-16 sides,
+  20-25 deg, aspect 1.25-1.5, corner radius 50-70 %, egg width 0.76-0.82). A validation set
+  on the far side of the test ranges, which no default model trains on: it shows the
+  narrower cages and sharper corners of the test's side, which the train ranges lack.
+  Most of its ellipses and rounded rectangles fail the bar (8% and 33% of their draws
+  pass), so they are 2% and 8% of its entries.
+- ``"wide"``: every draw takes, with equal odds, its family's train range or its beyond
+  range, so that a model trained on it meets the test ranges between shapes it has seen, not
+  past them (such a model is not validated on ``"beyond"``).
 
 Parallelograms cannot be caged by three fingers (their four edge normals form two opposite
 pairs, no three of which positively span the plane; the paper needs four fingers for them).
@@ -103,18 +108,20 @@ OBJECT_SETS: dict[str, tuple[str, ...]] = {
     "paper": ("mouse", "bottle_cap", "plate", "tape", "tape_box", "paper_box"),
     "wide": ("polygon", "triangle", "ellipse", "rounded_rect", "egg"),
     "edge": ("polygon", "triangle", "ellipse", "rounded_rect", "egg"),
+    "beyond": ("polygon", "triangle", "ellipse", "rounded_rect", "egg"),
 }
 #: Sets whose catalogue keeps only objects that can be caged in practice (see
 #: :mod:`cage_env.catalogue`); "hard" keeps only those that cannot.
-FILTERED_SETS = ("train", "test", "wide", "edge")
+FILTERED_SETS = ("train", "test", "wide", "edge", "beyond")
 _FAMILY_WEIGHTS = {
     "train": (0.3, 0.2, 0.15, 0.15, 0.2),
     "test": (0.3, 0.2, 0.15, 0.15, 0.2),
     "hard": (0.25, 0.25, 0.25, 0.25),
     "wide": (0.3, 0.2, 0.15, 0.15, 0.2),
     "edge": (0.3, 0.2, 0.15, 0.15, 0.2),
+    "beyond": (0.3, 0.2, 0.15, 0.15, 0.2),
 }
-_SPLITS = ("train", "test", "hard", "wide", "edge")
+_SPLITS = ("train", "test", "hard", "wide", "edge", "beyond")
 #: Splits whose entry in ``_RANGES`` is a tuple of ranges, one of which each draw picks
 #: uniformly.
 _UNION_SPLITS = ("wide",)
@@ -204,41 +211,46 @@ class ConvexObject:
 # aspect ratios, corner radii, widths); "hard" holds the ranges that three 5 mm fingers cannot
 # cage robustly at 1 mm (see cage_env/README.md for the measured numbers).
 #
-# Two more train-side sets, for learned agents, neither drawing from a test range:
+# Three more sets, for learned agents, none drawing from a test range:
 # - "edge": the harder edge of every train range (the side the test ranges lie on), a
 #   validation set held out the way the test set is, inside the train ranges;
-# - "wide": a training set whose draws pick, uniformly, the train range or a range beyond the
-#   test's (between it and the hard set's), so that the test ranges lie inside it.
+# - "beyond": a range beyond the test's (between it and the hard set's), a validation set that
+#   no default model trains on, on the far side of the test ranges: it sees the narrower cages
+#   and sharper corners that the train ranges lack;
+# - "wide": a training set whose draws pick, uniformly, the train range or the beyond range,
+#   so that the test ranges lie inside it (a model trained on it is not validated on beyond).
 _RANGES = {
-    "polygon": {"train": (4, 9), "test": (10, 12), "edge": (8, 9), "wide": ((4, 9), (13, 16))},
+    "polygon": {"train": (4, 9), "test": (10, 12), "edge": (8, 9), "beyond": (13, 16)},
     "triangle": {  # smallest angle, degrees
         "train": (35.0, 60.0),
         "test": (25.0, 35.0),
         "hard": (8.0, 20.0),
         "edge": (35.0, 42.0),
-        "wide": ((35.0, 60.0), (20.0, 25.0)),
+        "beyond": (20.0, 25.0),
     },
     "ellipse": {  # aspect
         "train": (1.0, 1.12),
         "test": (1.12, 1.25),
         "hard": (1.5, 3.0),
         "edge": (1.08, 1.12),
-        "wide": ((1.0, 1.12), (1.25, 1.5)),
+        "beyond": (1.25, 1.5),
     },
     "rounded_rect": {  # (aspect range, corner radius as a fraction of the half short side)
         "train": ((1.0, 1.06), (0.85, 1.0)),
         "test": ((1.0, 1.06), (0.7, 0.85)),
         "hard": ((1.3, 2.5), (0.15, 0.5)),
         "edge": ((1.0, 1.06), (0.85, 0.9)),
-        "wide": (((1.0, 1.06), (0.85, 1.0)), ((1.0, 1.06), (0.5, 0.7))),
+        "beyond": ((1.0, 1.06), (0.5, 0.7)),
     },
     "egg": {  # width / length
         "train": (0.88, 0.96),
         "test": (0.82, 0.88),
         "edge": (0.88, 0.905),
-        "wide": ((0.88, 0.96), (0.76, 0.82)),
+        "beyond": (0.76, 0.82),
     },
 }
+for _r in _RANGES.values():
+    _r["wide"] = (_r["train"], _r["beyond"])
 
 
 def family_range(family: str, split: str, rng: np.random.Generator | None = None):
@@ -455,10 +467,11 @@ class ObjectSampler:
 
     Parameters
     ----------
-    object_set : {"train", "test", "hard", "paper", "wide", "edge"}
-        ``"train"``, ``"test"``, ``"wide"`` and ``"edge"`` keep only draws that can be caged
-        in practice: a draw whose achievable robustness (:mod:`cage_env.catalogue`, 5 mm
-        fingers, 1 mm error) is below 0.9 is replaced by the next draw of the same stream.
+    object_set : {"train", "test", "hard", "paper", "wide", "edge", "beyond"}
+        ``"train"``, ``"test"``, ``"wide"``, ``"edge"`` and ``"beyond"`` keep only draws that
+        can be caged in practice: a draw whose achievable robustness
+        (:mod:`cage_env.catalogue`, 5 mm fingers, 1 mm error) is below 0.9 is replaced by the
+        next draw of the same stream.
         ``"hard"`` keeps only the draws of its families that fall below 0.9.
     pool_size : int or None
         ``None``: a fresh random shape every episode (each draw then runs the robust
@@ -470,7 +483,7 @@ class ObjectSampler:
         Seed of the catalogue.
     """
 
-    _SET_IDS = {"train": 0, "test": 1, "hard": 2, "wide": 3, "edge": 4}
+    _SET_IDS = {"train": 0, "test": 1, "hard": 2, "wide": 3, "edge": 4, "beyond": 5}
     MAX_DRAWS = 200  # per catalogue entry, before giving up (never reached by the defaults)
 
     def __init__(

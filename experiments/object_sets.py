@@ -6,9 +6,9 @@ Builds the default catalogues (``object_seed=0``, 1000 entries each of ``train``
 
 - writes ``cage_env/robustness_table.json`` (the table that keeps ``reset`` fast; it ships with
   the package), unless ``--no-table``; the table also holds the *validation* catalogues (the
-  ``train`` and ``edge`` sets with ``object_seed=1``, :data:`VALIDATION`, which the learned
-  agents' training curves and tuning scripts use), so that building a validation env does not
-  spend minutes recomputing it;
+  ``train``, ``edge`` and ``beyond`` sets with ``object_seed=1``, :data:`VALIDATION`, which
+  the learned agents' training curves and tuning scripts use), so that building a validation
+  env does not spend minutes recomputing it;
 - writes ``results/object_sets.md``: per set and family, the draws, the fraction that pass the
   bar (robustness >= 0.9), and the distribution of achievable robustness (the table in
   ``cage_env/README.md`` is this one).
@@ -32,7 +32,7 @@ import numpy as np
 
 SETS = ("train", "test", "hard")
 #: (set, object_seed) of each validation catalogue (agents.scorer.train.Validation)
-VALIDATION = (("train", 1), ("edge", 1))
+VALIDATION = (("train", 1), ("edge", 1), ("beyond", 1))
 
 
 def _chunk(args):
@@ -128,7 +128,16 @@ def main(argv=None) -> None:
     def validation_table() -> dict:
         out = {}
         for st, seed in VALIDATION:
-            out.update(calibrate(args.pool_size, seed=seed, workers=args.workers, sets=(st,))[2])
+            kept, draws, table = calibrate(
+                args.pool_size, seed=seed, workers=args.workers, sets=(st,)
+            )
+            passed = np.mean([ok for _, _, ok in draws[st]])
+            print(
+                f"{st} (object_seed={seed}): {len(kept[st])} entries from {len(draws[st])} "
+                f"draws ({100 * passed:.0f}% pass)",
+                flush=True,
+            )
+            out.update(table)
         return out
 
     def write_table(table: dict) -> None:

@@ -57,10 +57,11 @@ def test_catalogue_keeps_only_objects_on_its_side_of_the_robustness_bar(split):
 
 def test_the_shipped_table_matches_the_planner():
     """A few shipped values recomputed from scratch (the table is not stale), the validation
-    catalogues' (train and edge, object_seed=1: experiments.object_sets.VALIDATION) included."""
+    catalogues' (train, edge and beyond, object_seed=1: experiments.object_sets.VALIDATION)
+    included."""
     from cage_env.catalogue import _shipped, compute_robustness, outline_key
 
-    validation = _catalogue("train", 2, seed=1) + _catalogue("edge", 2, seed=1)
+    validation = [o for st in ("train", "edge", "beyond") for o in _catalogue(st, 2, seed=1)]
     for o in _catalogue("test", 3) + _catalogue("hard", 2) + validation:
         key = outline_key(o.polygon, 0.005)
         assert key in _shipped()
@@ -118,41 +119,65 @@ _TRAIN = {
     "egg": (0.88, 0.96),
 }
 
+_BEYOND = {
+    "polygon": (13, 16),
+    "triangle": (20.0, 25.0),
+    "ellipse": (1.25, 1.5),
+    "rounded_rect": (0.5, 0.7),
+    "egg": (0.76, 0.82),
+}
+
 
 @pytest.mark.parametrize("family", sorted(_PARAM))
-def test_wide_and_edge_never_draw_a_test_parameter(family):
-    """ "edge" lies inside the train range, on the test's side; "wide" draws the train range
-    and a range beyond the test's, with the test range between them, and never inside it."""
+def test_wide_edge_and_beyond_never_draw_a_test_parameter(family):
+    """ "edge" lies inside the train range, on the test's side; "beyond" lies on the far side
+    of the test range from the train range; "wide" draws the train range and the beyond range,
+    with the test range between them, and never inside it."""
     name, unit = _PARAM[family]
     t_lo, t_hi = _TEST[family]
     tr_lo, tr_hi = _TRAIN[family]
     edge = np.array([dict(o.params)[name] * unit for o in _draws(family, "edge", 300, 2)])
     wide = np.array([dict(o.params)[name] * unit for o in _draws(family, "wide", 600, 3)])
+    far = np.array([dict(o.params)[name] * unit for o in _draws(family, "beyond", 300, 4)])
     assert np.all((edge >= tr_lo - 1e-9) & (edge <= tr_hi + 1e-9))
     train_side_of_test = tr_lo >= t_hi - 1e-9  # train above the test range (angles, radii)
-    inside = (wide > t_lo + 1e-9) & (wide < t_hi - 1e-9)
-    if family == "polygon":  # integer side counts: the test's are 10-12
-        inside = (wide >= t_lo) & (wide <= t_hi)
-    assert not inside.any()
+    for v in (wide, far):
+        inside = (v > t_lo + 1e-9) & (v < t_hi - 1e-9)
+        if family == "polygon":  # integer side counts: the test's are 10-12
+            inside = (v >= t_lo) & (v <= t_hi)
+        assert not inside.any()
     in_train = (wide >= tr_lo - 1e-9) & (wide <= tr_hi + 1e-9)
     beyond = ~in_train
     # About half the draws each side (a binomial of 600 at 1/2 is within 0.4-0.6 here).
     assert 0.4 < beyond.mean() < 0.6
+    # The beyond set is wide's other range (written out by hand below).
+    b_lo, b_hi = _BEYOND[family]
+    for v in (far, wide[beyond]):
+        assert np.all((v >= b_lo - 1e-9) & (v <= b_hi + 1e-9))
     if train_side_of_test:
         assert np.all(wide[beyond] < t_lo + 1e-9)  # beyond: the far side of the test range
+        assert np.all(far < t_lo + 1e-9)
         assert edge.max() < tr_lo + 0.5 * (tr_hi - tr_lo)  # the edge faces the test range
     else:
         assert np.all(wide[beyond] > t_hi - 1e-9)
+        assert np.all(far > t_hi - 1e-9)
         assert edge.min() > tr_lo + 0.5 * (tr_hi - tr_lo)
 
 
-def test_wide_and_edge_catalogues_pass_the_bar_and_have_every_family():
+def test_wide_edge_and_beyond_catalogues_pass_the_bar_and_have_every_family():
     from cage_env.catalogue import ROBUSTNESS_BAR, achievable_robustness
 
     for split in ("wide", "edge"):
         objs = _catalogue(split, 40)
         assert {o.family for o in objs} == set(objects.OBJECT_SETS[split])
         assert all(achievable_robustness(o.polygon) >= ROBUSTNESS_BAR for o in objs[:10])
+    # Most beyond draws of ellipses and rounded rectangles fail the bar (8% and 33% pass):
+    # its validation catalogue (object_seed=1, shipped) has them all, but only 2% and 8%.
+    objs = _catalogue("beyond", 1000, seed=1)
+    fam = [o.family for o in objs]
+    assert set(fam) == set(objects.OBJECT_SETS["beyond"])
+    assert 0.005 < fam.count("ellipse") / 1000 < 0.05
+    assert all(achievable_robustness(o.polygon) >= ROBUSTNESS_BAR for o in objs)
     # The train and test catalogues are what they were (the new sets draw nothing extra from
     # their streams): their entries are still the outlines the shipped table was built from.
     from cage_env import catalogue

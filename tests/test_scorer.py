@@ -857,24 +857,25 @@ def test_fallback_tradeoff_reproduces_the_hybrid_episode_for_episode():
         tradeoff([0.5], [True, False], [True], [0.1], [0.1], [0.5])
 
 
-def test_edge_validation_runs_on_edge_objects():
+@pytest.mark.parametrize("object_set", ["edge", "beyond"])
+def test_edge_and_beyond_validation_run_on_their_objects(object_set):
     from agents.baselines import RandomAgent
     from agents.scorer.train import Validation
     from cage_env.objects import family_range
 
     with pytest.raises(ValueError, match="object_set must be one of"):
         Validation(2, "test")  # the test set is never a validation set
-    v = Validation(3, "edge")
+    v = Validation(3, object_set)
     recs = v.records(RandomAgent(np.random.default_rng(0)))
     assert len(recs) == 3
     env = v.env.unwrapped
-    assert env.object_set == "edge"
+    assert env.object_set == object_set
     param = {"ellipse": "aspect", "egg": "width_ratio", "polygon": "n_sides"}
-    for seed in v.seeds[:3]:  # every episode's object lies in its family's edge range
+    for seed in v.seeds[:3]:  # every episode's object lies in its family's range of the set
         env.reset(seed=seed)
         obj = env._obj
         if obj.family in param:
-            lo, hi = family_range(obj.family, "edge")
+            lo, hi = family_range(obj.family, object_set)
             assert lo <= dict(obj.params)[param[obj.family]] <= hi
 
 

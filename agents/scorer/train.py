@@ -205,9 +205,11 @@ class Validation:
 
     ``object_set="edge"``: the same on the harder edge of the train ranges (the side the test
     ranges lie on, :mod:`cage_env.objects`), a validation set held out the way the test set
-    is."""
+    is. ``object_set="beyond"``: the same beyond the test ranges, on their far side (no
+    default model trains there; the ``wide`` models do), a validation set that has the test
+    side's narrower cages and sharper corners."""
 
-    SETS = ("train", "edge")
+    SETS = ("train", "edge", "beyond")
 
     def __init__(self, episodes: int, object_set: str = "train"):
         if object_set not in self.SETS:

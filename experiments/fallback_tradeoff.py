@@ -34,7 +34,8 @@ from . import path_flags, repo_path, write_lines
 __all__ = ["THRESHOLDS", "TradeoffRow", "main", "tradeoff"]
 
 
-#: The thresholds of the table (perceived robust success, 64 draws at 1 mm).
+#: The thresholds of the table (perceived robust success, 64 draws at the checked agent's
+#: :data:`agents.scorer.checked.CHECK_SIGMA_M`).
 THRESHOLDS = (0.25, 0.5, 0.75, 0.9, 0.95, 1.0)
 
 
@@ -101,7 +102,11 @@ def main(argv: list[str] | None = None) -> Path:
 
     from agents.oracle import OracleAgent
     from agents.plots import fallback_curve
-    from agents.scorer.checked import PLANNER_FALLBACK_BELOW, CheckedScorerAgent
+    from agents.scorer.checked import (
+        CHECK_SIGMA_M,
+        PLANNER_FALLBACK_BELOW,
+        CheckedScorerAgent,
+    )
     from agents.scorer.model import ScorerNet
 
     from .compare import MODELS, run_comparison
@@ -163,10 +168,11 @@ def main(argv: list[str] | None = None) -> Path:
     lines += [
         "",
         "The hybrid keeps the learned agent's refined choice when its perceived robust success "
-        "(64 draws at 1 mm on the perceived outline) is at least the threshold, and takes the "
-        "depth oracle's plan otherwise; its latency is the learned agent's plus, where it fell "
-        "back, the planner's. The threshold was chosen on validation episodes "
-        "(`python -m experiments.tune_check`); this table is on the test set and chooses "
+        f"(64 draws at {CHECK_SIGMA_M * 1e3:g} mm on the perceived outline) is at least the "
+        "threshold, and takes the depth oracle's plan otherwise; its latency is the learned "
+        "agent's plus, where it fell back, the planner's. The threshold was chosen on "
+        "validation episodes (`python -m experiments.tune_check`, `python -m "
+        "experiments.label_sets --only fallback`); this table is on the test set and chooses "
         "nothing.",
     ]
     path = write_lines(a, "fallback_tradeoff.md", lines)

@@ -1,30 +1,51 @@
-"""Does a wider label distribution generalise? Models trained on the "train" set against the
-same recipe on the "wide" set, on two validation sets that are not the test set.
+"""Does a wider label distribution generalise, and do the validation sets rank the choices as
+the test set does? Two tables, neither on the test set.
 
 The learned agents fail most on the test set's held-out parameter ranges, which lie beyond the
-train ranges on the side of narrower cages (``cage_env.objects``). Two object sets probe that
-without the test set:
+train ranges on the side of narrower cages (``cage_env.objects``). Three validation sets probe
+that without the test set (:class:`agents.scorer.train.Validation`, ``object_seed=1``):
 
-- the label sets: ``models/`` holds the models whose labels are "train" objects;
-  ``models/wide/`` holds those of the same recipes on "wide" objects (the train ranges and,
-  with equal odds, ranges beyond the test's, never the test ranges;
-  ``agents/hyperparams/{scorer,actor}_wide.yml``);
-- the validation sets: fresh train-family shapes (``object_seed=1``, the training curves'
-  episodes) and the "edge" set (the harder edge of each train range, the side the test ranges
-  lie on: a validation set held out the way the test set is).
+- fresh train-family shapes (the training curves' episodes);
+- the ``edge`` set: the harder edge of each train range, the side the test ranges lie on, a
+  validation set held out inside the train ranges the way the test set is held out beside
+  them;
+- the ``beyond`` set: ranges beyond the test's, between them and the hard set's, which no
+  default model trains on (the ``wide`` models do).
 
-For every training seed found in both folders, it runs the scorer's search, the checked and
-refined search (the checked agent's defaults, with its seed's actor) and the distilled actor
-on both validation sets, and writes ``results/label_sets.md``. The test-set rows of the wide
-models come from ``python -m experiments.compare --models models/wide``.
+**The label sets** (``results/label_sets.md``, on the train families and edge): ``models/``
+holds the models whose labels are "train" objects; ``models/wide/`` holds those of the same
+recipes on "wide" objects (the train ranges and the beyond ranges, never the test ranges;
+``agents/hyperparams/{scorer,actor}_wide.yml``). For every training seed found in both
+folders, it runs the scorer's search, the checked and refined search (the checked agent's
+defaults, with its seed's actor) and the distilled actor. The beyond set is left out of this
+table: the wide models train there. The test-set rows of the wide models come from
+``python -m experiments.compare --models models/wide``.
 
-``python -m experiments.label_sets`` (``--episodes``, default 300 per set; ``--smoke``:
-untrained nets, 3 episodes)
+**The choices** (``results/validation_choices.md``, on all three sets): the options of the
+choices that the train-family validation made (the actor's inflation, the checked agent's
+check and refinement, the hybrid's fallback threshold), with the train-labelled seed-0
+models. The rule for the beyond set, fixed before its first run: an option replaces the
+default when it beats it by at least 2 points on ``beyond`` and loses no more than 1 point on
+the train families and on ``edge``; otherwise the default stays.
+
+**The fallback** (``results/validation_fallback.md``, on all three sets): the hybrid's
+thresholds (those of ``experiments.tune_check``) at the checked agent's defaults, the
+refinement that the rule above leaves, and the depth oracle alone. Its rule, fixed before its
+first run: a threshold replaces the default 0.5 when it beats it by at least 2 points on
+``beyond`` and loses no more than 1 point on the train families and on ``edge``; among the
+thresholds that pass, the one with the fewest fallbacks on ``beyond`` within 2 episodes of the
+best.
+
+``python -m experiments.label_sets`` (``--episodes``, default 300 per set; ``--only
+labels|choices|fallback``;
+``--workers``, processes that share the choices' rows; ``--smoke``: untrained nets, 3
+episodes)
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
 import os
 from pathlib import Path
 
@@ -67,8 +88,8 @@ def _smoke_models(out: Path) -> dict:
 
 def _choices(models: Path, *, smoke: bool):
     """(choice, option, agent) of the choices that the train-family validation made, with
-    ``models``' seed-0 scorer and actor: the actor's inflation, the checked agent's
-    refinement, and the planner fallback's threshold."""
+    ``models``' seed-0 scorer and actor: the actor's inflation, the checked agent's check and
+    refinement, and the planner fallback's threshold (at both refinements)."""
     from agents.scorer.checked import CheckedScorerAgent
     from agents.supervised import SupervisedAgent
 
@@ -77,40 +98,128 @@ def _choices(models: Path, *, smoke: bool):
     for inflate in (0.0, 0.02):
         agent = SupervisedAgent(actor, inflate=inflate)
         yield "actor's inflation", f"{inflate:g}", agent
+    one = dict(sigma_m=0.001)  # the check and refinement at 1 mm, the default until stop 20
     for option, kw in (
-        ("check alone (32 + actor)", dict(candidates=32, refine_rounds=0)),
-        ("refined (default)", {}),
-        ("refined at 1.5 mm", dict(refine_sigma_m=0.0015)),
-        ("refined at 2 mm", dict(refine_sigma_m=0.002)),
+        ("check alone (32 + actor)", dict(candidates=32, refine_rounds=0, **one)),
+        ("checked and refined at 1 mm (the default until stop 20)", one),
+        ("refined at 1.5 mm", dict(refine_sigma_m=0.0015, **one)),
+        ("refined at 2 mm", dict(refine_sigma_m=0.002, **one)),
+        ("checked and refined at 2 mm", dict(sigma_m=0.002)),
     ):
         rng = np.random.default_rng(0)
         agent = CheckedScorerAgent(scorer, rng=rng, actor=actor, **kw, **search)
         yield "checked agent", option, agent
-    for below in (0.5, 1.0):
-        agent = CheckedScorerAgent(
-            scorer, rng=np.random.default_rng(0), actor=actor, fallback_below=below, **search
+    for refine, kw in (
+        ("checked and refined at 1 mm", one),
+        ("refined at 2 mm", dict(refine_sigma_m=0.002, **one)),
+    ):
+        for below in (0.5, 1.0):
+            agent = CheckedScorerAgent(
+                scorer,
+                rng=np.random.default_rng(0),
+                actor=actor,
+                fallback_below=below,
+                **kw,
+                **search,
+            )
+            yield "planner fallback below", f"{below:g} ({refine})", agent
+
+
+def _fallbacks(models: Path, *, smoke: bool):
+    """(threshold, agent) of the hybrid at the checked agent's defaults
+    (:data:`agents.scorer.checked.CHECK_SIGMA_M`), for every threshold of
+    ``experiments.tune_check``, and the depth oracle alone (every decision to the planner)."""
+    from agents.oracle import OracleAgent
+    from agents.scorer.checked import CheckedScorerAgent
+
+    from .tune_check import FALLBACK_THRESHOLDS
+
+    scorer, actor = models / "scorer" / "seed0.pt", models / "actor" / "seed0.pt"
+    search = dict(iterations=2, population=32) if smoke else {}
+    for below in FALLBACK_THRESHOLDS[:1] if smoke else FALLBACK_THRESHOLDS:
+        rng = np.random.default_rng(0)
+        yield (
+            f"{below:g}",
+            CheckedScorerAgent(scorer, rng=rng, actor=actor, fallback_below=below, **search),
         )
-        yield "planner fallback below", f"{below:g}", agent
+    yield "- (depth oracle alone)", OracleAgent()
 
 
-def _measure(vals: dict, agent) -> tuple[dict, float, float]:
-    """Success per validation set, validity on edge, median latency (ms) of ``agent``."""
+def _measure(vals: dict, agent) -> tuple[dict, dict, float]:
+    """Success and validity per validation set, and median latency (ms), of ``agent``."""
     recs = {st: v.records(agent) for st, v in vals.items()}
     succ = {st: float(np.mean([r.success for r in rs])) for st, rs in recs.items()}
-    valid = float(np.mean([r.valid for r in recs["edge"]]))
+    valid = {st: float(np.mean([r.valid for r in rs])) for st, rs in recs.items()}
     lat = float(np.median([r.latency_s for rs in recs.values() for r in rs]) * 1e3)
     return succ, valid, lat
 
 
+def _head(sets) -> str:
+    cols = [f"success, {_SET_NAMES[st]}" for st in sets] + [
+        f"valid, {_SET_NAMES[st]}" for st in sets
+    ]
+    return "| " + " | ".join(cols) + " | median ms |"
+
+
+_SET_NAMES = {"train": "train families", "edge": "edge", "beyond": "beyond"}
+
+
 def _row(first: str, second: str, measured) -> str:
     succ, valid, lat = measured
-    row = f"| {first} | {second} | {succ['train']:.3f} | {succ['edge']:.3f} | {valid:.3f} "
-    row += f"| {lat:.1f} |"
+    cells = [f"{succ[st]:.3f}" for st in succ] + [f"{valid[st]:.3f}" for st in valid]
+    row = f"| {first} | {second} | " + " | ".join(cells) + f" | {lat:.1f} |"
     print(row, flush=True)
     return row
 
 
-_HEAD = "| success, train families | success, edge | valid, edge | median ms |"
+@functools.cache
+def _validations(episodes: int) -> dict:
+    """The three validation sets of ``episodes`` each, built once per process (their envs are
+    kept)."""
+    from agents.scorer.train import Validation
+
+    return {st: Validation(episodes, st) for st in Validation.SETS}
+
+
+def _choice_row(job) -> str:
+    """The table row of choice ``i`` (a worker's job: its agent is built in the worker)."""
+    i, models, smoke, episodes = job
+    import torch
+
+    torch.set_num_threads(1)
+    choice, option, agent = list(_choices(models, smoke=smoke))[i]
+    return _row(choice, option, _measure(_validations(episodes), agent))
+
+
+def _fallback_row(job) -> str:
+    """The table row of threshold ``i``, with the planner's share of the decisions per set."""
+    i, models, smoke, episodes = job
+    import torch
+
+    torch.set_num_threads(1)
+    below, agent = list(_fallbacks(models, smoke=smoke))[i]
+    share, recs = [], {}
+    for st, val in _validations(episodes).items():
+        before = getattr(agent, "fallbacks", None)
+        recs[st] = val.records(agent)
+        share.append(1.0 if before is None else (agent.fallbacks - before) / len(recs[st]))
+    succ = [np.mean([r.success for r in rs]) for rs in recs.values()]
+    valid = [np.mean([r.valid for r in rs]) for rs in recs.values()]
+    lat = np.median([r.latency_s for rs in recs.values() for r in rs]) * 1e3
+    cells = [f"{x:.3f}" for x in (*succ, *valid, *share)]
+    row = f"| {below} | " + " | ".join(cells) + f" | {lat:.1f} |"
+    print(row, flush=True)
+    return row
+
+
+def _pool_rows(fn, jobs, workers: int) -> list[str]:
+    """``fn`` of every job, in order, on ``workers`` spawned processes (1: in this one)."""
+    if workers == 1:
+        return [fn(j) for j in jobs]
+    import multiprocessing as mp
+
+    with mp.get_context("spawn").Pool(workers) as pool:
+        return pool.map(fn, jobs, chunksize=1)
 
 
 def main(argv: list[str] | None = None) -> list[Path]:
@@ -120,36 +229,39 @@ def main(argv: list[str] | None = None) -> list[Path]:
     from experiments.compare import is_other_seed, learned_agents, seed_name
 
     torch.set_num_threads(1)
-    ap = argparse.ArgumentParser(description="train-set against wide-set labels, on validation")
+    ap = argparse.ArgumentParser(description="label sets and choices, on validation sets")
     ap.add_argument("--episodes", type=int, default=300, help="per validation set")
     ap.add_argument("--seeds", type=int, default=3, help="training seeds to look for")
     ap.add_argument(
         "--only",
-        choices=("labels", "choices"),
+        choices=("labels", "choices", "fallback"),
         default=None,
-        help="one table: the label sets (label_sets.md) or the choices (edge_choices.md)",
+        help="one table: the label sets (label_sets.md), the choices (validation_choices.md) "
+        "or the hybrid's threshold at the checked agent's defaults (validation_fallback.md)",
     )
+    ap.add_argument("--workers", type=int, default=1, help="processes for the choices' rows")
     ap.add_argument("--smoke", action="store_true")
     ap.add_argument("--out", default=None)
     a = ap.parse_args(argv)
-    if a.episodes < 1 or a.seeds < 1:
-        ap.error("--episodes and --seeds must be >= 1")
+    if a.episodes < 1 or a.seeds < 1 or a.workers < 1:
+        ap.error("--episodes, --seeds and --workers must be >= 1")
     out = results_dir(a)
     episodes = 3 if a.smoke else a.episodes
     if a.smoke:
         folders = _smoke_models(out / "label_sets_models")
     else:
         folders = {k: ROOT / v for k, v in FOLDERS.items()}
-    vals = {st: Validation(episodes, st) for st in Validation.SETS}
     cmd = "python -m experiments.label_sets" + (" --smoke" if a.smoke else "")
     cmd += f" --episodes {a.episodes}" if a.episodes != 300 and not a.smoke else ""
     sets = (
-        f"{episodes} episodes per validation set: fresh train-family shapes (`object_seed=1`) "
-        "and the `edge` set (the harder edge of each train range, `object_seed=1`)"
+        f"{episodes} episodes per validation set (`object_seed=1`): fresh train-family shapes, "
+        "the `edge` set (the harder edge of each train range)"
     )
     tail = ["", f"Load average when it finished: {os.getloadavg()[0]:.1f}."]
     written = []
     if a.only in (None, "labels"):
+        label_vals = ("train", "edge")  # the wide models train on the beyond ranges
+        vals = {st: Validation(episodes, st) for st in label_vals}
         found = {k: learned_agents(d, seeds=a.seeds) for k, d in folders.items()}
         # A seed is compared only where both label sets have it.
         names = [seed_name(b, k) for b in AGENTS for k in range(a.seeds)]
@@ -165,8 +277,8 @@ def main(argv: list[str] | None = None) -> list[Path]:
             "objects: the train ranges and ranges beyond the test's, never the test ranges). "
             "Latency on the 2-core machine while other jobs may share it.",
             "",
-            "| agent | labels " + _HEAD,
-            "|---|---|---|---|---|---|",
+            "| agent | labels " + _head(label_vals),
+            "|---|---|" + "---|" * (2 * len(label_vals) + 1),
         ]
         for name in pairs:
             for label_set in FOLDERS:
@@ -175,20 +287,45 @@ def main(argv: list[str] | None = None) -> list[Path]:
         written[-1].write_text("\n".join(lines + tail) + "\n")
     if a.only in (None, "choices"):
         lines = [
-            "# Choices made on train-family validation, on the edge set",
+            "# Choices made on train-family validation, on three validation sets",
             "",
-            f"Command: `{cmd}{' --only choices' if a.only else ''}`; {sets}. Does the edge set "
-            "rank the choices as the test set does? The `train`-labelled seed-0 models "
-            "(`models/`); the test-set figures of the same options are in the README, from "
+            f"Command: `{cmd}{' --only choices' if a.only else ''}`; {sets}, and the `beyond` "
+            "set (ranges beyond the test's, which no default model trains on). Does a "
+            "validation set rank the choices as the test set does? The `train`-labelled "
+            "seed-0 models (`models/`); the rule for the beyond set is in the module's "
+            "docstring; the test-set figures of the adopted options are in the README, from "
             "`python -m experiments.compare`. Latency on the 2-core machine while other jobs "
             "may share it.",
             "",
-            "| choice | option " + _HEAD,
-            "|---|---|---|---|---|---|",
+            "| choice | option " + _head(Validation.SETS),
+            "|---|---|" + "---|" * (2 * len(Validation.SETS) + 1),
         ]
-        for choice, option, agent in _choices(folders["train"], smoke=a.smoke):
-            lines.append(_row(choice, option, _measure(vals, agent)))
-        written.append(out / "edge_choices.md")
+        n = len(list(_choices(folders["train"], smoke=a.smoke)))
+        jobs = [(i, folders["train"], a.smoke, episodes) for i in range(n)]
+        rows = _pool_rows(_choice_row, jobs, a.workers)
+        lines += rows
+        written.append(out / "validation_choices.md")
+        written[-1].write_text("\n".join(lines + tail) + "\n")
+    if a.only in (None, "fallback"):
+        names = [_SET_NAMES[st] for st in Validation.SETS]
+        cols = [f"{what}, {n}" for what in ("success", "valid", "planner share") for n in names]
+        lines = [
+            "# The hybrid's fallback threshold, on three validation sets",
+            "",
+            f"Command: `{cmd}{' --only fallback' if a.only else ''}`; {sets}, and the `beyond` "
+            "set. The checked and refined agent at its defaults (the train-labelled seed-0 "
+            "models, `models/`), handing the decision to the depth oracle's robust planner "
+            "when the refined fingers' perceived robust success is below the threshold; the "
+            "rule is in the module's docstring. Planner share: the fraction of decisions the "
+            "planner took. Latency on the 2-core machine while other jobs may share it.",
+            "",
+            "| fall back below | " + " | ".join(cols) + " | median ms |",
+            "|---|" + "---|" * (len(cols) + 1),
+        ]
+        n = len(list(_fallbacks(folders["train"], smoke=a.smoke)))
+        jobs = [(i, folders["train"], a.smoke, episodes) for i in range(n)]
+        lines += _pool_rows(_fallback_row, jobs, a.workers)
+        written.append(out / "validation_fallback.md")
         written[-1].write_text("\n".join(lines + tail) + "\n")
     return written
 

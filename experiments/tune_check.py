@@ -8,7 +8,10 @@ numbers of candidates checked, with the plain search's row for reference, an abl
 same check on unranked silhouette proposals, no learned scorer) and the plain search on an
 ensemble of the three seeds' scorers; then, on 450 episodes, the refinement's rounds and
 draws (``REFINE_SETTINGS``) and the hybrid's threshold for falling back to the depth
-oracle's planner (``FALLBACK_THRESHOLDS``). Writes ``results/tune_check.md``.
+oracle's planner (``FALLBACK_THRESHOLDS``). Every check here is at 1 mm
+(:data:`agents.scorer.checked.CHECK_ALONE_SIGMA_M`, the default until stop 20; the refined
+agent's 2 mm was chosen later on the ``beyond`` set, ``experiments.label_sets``). Writes
+``results/tune_check.md``.
 
 ``python -m experiments.tune_check`` (``--smoke``: an untrained net, 3 episodes, 2 settings)
 """
@@ -50,7 +53,7 @@ def main(argv: list[str] | None = None) -> Path:
     import torch
 
     from agents.scorer.cem import ScorerCEMAgent
-    from agents.scorer.checked import CheckedScorerAgent
+    from agents.scorer.checked import CHECK_ALONE_SIGMA_M, CheckedScorerAgent
     from agents.scorer.model import ScorerEnsemble, ScorerNet, load_scorer
     from agents.scorer.train import Validation
 
@@ -113,7 +116,13 @@ def main(argv: list[str] | None = None) -> Path:
             else actor_path
         )
         agent = CheckedScorerAgent(
-            net, rng=np.random.default_rng(0), actor=actor, candidates=32, refine_rounds=0, **search
+            net,
+            rng=np.random.default_rng(0),
+            actor=actor,
+            candidates=32,
+            refine_rounds=0,
+            sigma_m=CHECK_ALONE_SIGMA_M,
+            **search,
         )
         agent.name = "scorer + CEM + actor's hypotheses + outline check"
         row(agent, f"{agent.sigma_m * 1e3:.0f} | {agent.candidates} + actor | {agent.samples}")
@@ -132,6 +141,7 @@ def main(argv: list[str] | None = None) -> Path:
             candidates=k,
             samples=settings[0][2],
             refine_rounds=0,
+            sigma_m=CHECK_ALONE_SIGMA_M,
             name="silhouette proposals (no scorer) + outline check",
         )
         row(agent, f"{agent.sigma_m * 1e3:.0f} | {k} | {agent.samples}")
@@ -177,6 +187,7 @@ def main(argv: list[str] | None = None) -> Path:
             refine_clearance_m=clearance,
             refine_until=until,
             refine_sigma_m=rsigma,
+            sigma_m=CHECK_ALONE_SIGMA_M,
             **search,
         )
         setting = (k, rounds, samples, clearance, until, rsigma)
@@ -213,7 +224,12 @@ def main(argv: list[str] | None = None) -> Path:
     ]
     for below in (0.5,) if a.smoke else FALLBACK_THRESHOLDS:
         agent = CheckedScorerAgent(
-            net, rng=np.random.default_rng(0), actor=actor, fallback_below=below, **search
+            net,
+            rng=np.random.default_rng(0),
+            actor=actor,
+            fallback_below=below,
+            sigma_m=CHECK_ALONE_SIGMA_M,
+            **search,
         )
         recs = rval.records(agent)
         cells = f"{below:g} | {agent.fallbacks / len(recs):.3f}"

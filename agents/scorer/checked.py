@@ -15,7 +15,7 @@ disposes.
    so the agent asks for the ``depth_m`` view; ``obs_mode`` below).
 3. Each candidate gets its robust success on the **perceived** outline,
    :func:`analytic.robust.robust_success_batch` at ``sigma_m`` (default
-   :data:`CHECK_SIGMA_M`, 1 mm, chosen on validation episodes) on ``samples`` common draws.
+   :data:`CHECK_SIGMA_M`, 2 mm, chosen on validation episodes) on ``samples`` common draws.
    The winner is the candidate with the highest, ties broken by the scorer; when none is a
    cage of the perceived outline under any draw, the action is the scorer's best (with a
    note).
@@ -61,6 +61,7 @@ from .cem import ScorerCEMAgent
 from .proposals import silhouette
 
 __all__ = [
+    "CHECK_ALONE_SIGMA_M",
     "CHECK_SIGMA_M",
     "PLANNER_FALLBACK_BELOW",
     "CheckResult",
@@ -68,20 +69,34 @@ __all__ = [
     "NoOutlineError",
 ]
 
-#: (metres) per-axis finger error of the check, chosen on validation episodes of the train
-#: families (``python -m experiments.tune_check``, ``results/tune_check.md``: 1 mm 0.840,
-#: 2 mm 0.813, 3 mm 0.780 with 32 candidates), never on the test set.
-CHECK_SIGMA_M = 0.001
+#: (metres) per-axis finger error of the check alone (no refinement, the ablation row of
+#: ``experiments.compare``), chosen on validation episodes of the train families (``python
+#: -m experiments.tune_check``, ``results/tune_check.md``: 1 mm 0.840, 2 mm 0.813, 3 mm 0.780
+#: with 32 candidates), never on the test set. ``tune_check`` asks its later questions at it.
+CHECK_ALONE_SIGMA_M = 0.001
+
+#: (metres) per-axis finger error of the check and the refinement of the refined agent (the
+#: class default; ``refine_sigma_m`` defaults to ``sigma_m``). 1 mm until stop 20, when the
+#: ``beyond`` validation set (ranges beyond the test's, which no default model trains on)
+#: chose 2 mm by the rule fixed before its first run (``python -m experiments.label_sets
+#: --only choices``, ``results/validation_choices.md``, 300 episodes per set): beyond 0.647
+#: against 0.603, train families 0.963 against 0.953, edge 0.930 against 0.903. Refining
+#: alone at 2 mm (the check at 1 mm) gained nothing on beyond (0.600).
+CHECK_SIGMA_M = 0.002
 
 
-#: Perceived robust success (64 draws at 1 mm) below which the hybrid of
+#: Perceived robust success (64 draws at :data:`CHECK_SIGMA_M`) below which the hybrid of
 #: ``experiments.compare`` hands the decision to the depth oracle's planner
-#: (``CheckedScorerAgent(fallback_below=...)``), chosen on 450 validation episodes of the
-#: train families (``python -m experiments.tune_check``, ``results/tune_check.md``): success
-#: 0.938 without the fallback, 0.953 below 0.5 (4% of decisions to the planner), 0.951 below
-#: 0.8, 0.949 below 0.95, 0.956 below 1 (30%); the depth oracle alone 0.958. The rule: the
-#: fewest fallbacks among thresholds within two episodes of the best.
-PLANNER_FALLBACK_BELOW = 0.5
+#: (``CheckedScorerAgent(fallback_below=...)``). 0.5 until stop 20, chosen on 450 validation
+#: episodes of the train families with the 1 mm check (``python -m experiments.tune_check``,
+#: ``results/tune_check.md``; the rule: the fewest fallbacks among thresholds within two
+#: episodes of the best). With the 2 mm check, the ``beyond`` rule fixed before its first run
+#: (``python -m experiments.label_sets --only fallback``, ``results/validation_fallback.md``,
+#: 300 episodes per set: at least 2 points over 0.5 on beyond, at most 1 lost on the train
+#: families and edge, then the fewest fallbacks within 2 episodes of the best on beyond)
+#: chose 0.95: beyond 0.843 against 0.813 at 0.5 (0.8: 0.833, 1: 0.840), with the planner
+#: taking 76% of the beyond decisions, 55% on edge and 36% on the train families.
+PLANNER_FALLBACK_BELOW = 0.95
 
 
 class NoOutlineError(ValueError):
@@ -133,7 +148,8 @@ class CheckedScorerAgent(ScorerCEMAgent):
     best survivor holds on every draw; ``"all"``: once every survivor does). The defaults (16
     candidates, 4 rounds of 4 x 8 children on 64 draws, 1 mm clearance, until the best holds)
     were chosen on 450 validation episodes of the train families (``python -m
-    experiments.tune_check``), never on the test set.
+    experiments.tune_check``), the check's and refinement's 2 mm (:data:`CHECK_SIGMA_M`) on
+    the ``beyond`` validation set; never on the test set.
 
     After each :meth:`act`, ``last_score`` is the learned choice's perceived robust success:
     the refinement's score (the check's with ``refine_rounds=0``), 0 when no candidate cages

@@ -98,10 +98,10 @@ def _choices(models: Path, *, smoke: bool):
     for inflate in (0.0, 0.02):
         agent = SupervisedAgent(actor, inflate=inflate)
         yield "actor's inflation", f"{inflate:g}", agent
-    one = dict(sigma_m=0.001)  # the check and refinement at 1 mm, the default until stop 20
+    one = dict(sigma_m=0.001)  # check and refinement at 1 mm, the default before beyond
     for option, kw in (
         ("check alone (32 + actor)", dict(candidates=32, refine_rounds=0, **one)),
-        ("checked and refined at 1 mm (the default until stop 20)", one),
+        ("checked and refined at 1 mm (the default before the beyond set)", one),
         ("refined at 1.5 mm", dict(refine_sigma_m=0.0015, **one)),
         ("refined at 2 mm", dict(refine_sigma_m=0.002, **one)),
         ("checked and refined at 2 mm", dict(sigma_m=0.002)),

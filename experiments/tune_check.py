@@ -9,9 +9,9 @@ same check on unranked silhouette proposals, no learned scorer) and the plain se
 ensemble of the three seeds' scorers; then, on 450 episodes, the refinement's rounds and
 draws (``REFINE_SETTINGS``) and the hybrid's threshold for falling back to the depth
 oracle's planner (``FALLBACK_THRESHOLDS``). Every check here is at 1 mm
-(:data:`agents.scorer.checked.CHECK_ALONE_SIGMA_M`, the default until stop 20; the refined
-agent's 2 mm was chosen later on the ``beyond`` set, ``experiments.label_sets``). Writes
-``results/tune_check.md``.
+(:data:`agents.scorer.checked.CHECK_ALONE_SIGMA_M`, the default before the beyond set; the
+refined agent's 2 mm and the hybrid's 0.95 were chosen later on the ``beyond`` set,
+``experiments.label_sets``). Writes ``results/tune_check.md``.
 
 ``python -m experiments.tune_check`` (``--smoke``: an untrained net, 3 episodes, 2 settings)
 """

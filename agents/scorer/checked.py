@@ -76,7 +76,7 @@ __all__ = [
 CHECK_ALONE_SIGMA_M = 0.001
 
 #: (metres) per-axis finger error of the check and the refinement of the refined agent (the
-#: class default; ``refine_sigma_m`` defaults to ``sigma_m``). 1 mm until stop 20, when the
+#: class default; ``refine_sigma_m`` defaults to ``sigma_m``). 1 mm until the
 #: ``beyond`` validation set (ranges beyond the test's, which no default model trains on)
 #: chose 2 mm by the rule fixed before its first run (``python -m experiments.label_sets
 #: --only choices``, ``results/validation_choices.md``, 300 episodes per set): beyond 0.647
@@ -87,7 +87,7 @@ CHECK_SIGMA_M = 0.002
 
 #: Perceived robust success (64 draws at :data:`CHECK_SIGMA_M`) below which the hybrid of
 #: ``experiments.compare`` hands the decision to the depth oracle's planner
-#: (``CheckedScorerAgent(fallback_below=...)``). 0.5 until stop 20, chosen on 450 validation
+#: (``CheckedScorerAgent(fallback_below=...)``). 0.5 until then, chosen on 450 validation
 #: episodes of the train families with the 1 mm check (``python -m experiments.tune_check``,
 #: ``results/tune_check.md``; the rule: the fewest fallbacks among thresholds within two
 #: episodes of the best). With the 2 mm check, the ``beyond`` rule fixed before its first run

@@ -147,7 +147,12 @@ def _fallbacks(models: Path, *, smoke: bool):
 
 def _measure(vals: dict, agent) -> tuple[dict, dict, float]:
     """Success and validity per validation set, and median latency (ms), of ``agent``."""
-    recs = {st: v.records(agent) for st, v in vals.items()}
+    return _summary({st: v.records(agent) for st, v in vals.items()})
+
+
+def _summary(recs: dict) -> tuple[dict, dict, float]:
+    """Success and validity per set of the records ``recs`` (set -> records), and their
+    median latency (ms)."""
     succ = {st: float(np.mean([r.success for r in rs])) for st, rs in recs.items()}
     valid = {st: float(np.mean([r.valid for r in rs])) for st, rs in recs.items()}
     lat = float(np.median([r.latency_s for rs in recs.values() for r in rs]) * 1e3)
@@ -203,10 +208,8 @@ def _fallback_row(job) -> str:
         before = getattr(agent, "fallbacks", None)
         recs[st] = val.records(agent)
         share.append(1.0 if before is None else (agent.fallbacks - before) / len(recs[st]))
-    succ = [np.mean([r.success for r in rs]) for rs in recs.values()]
-    valid = [np.mean([r.valid for r in rs]) for rs in recs.values()]
-    lat = np.median([r.latency_s for rs in recs.values() for r in rs]) * 1e3
-    cells = [f"{x:.3f}" for x in (*succ, *valid, *share)]
+    succ, valid, lat = _summary(recs)
+    cells = [f"{x:.3f}" for x in (*succ.values(), *valid.values(), *share)]
     row = f"| {below} | " + " | ".join(cells) + f" | {lat:.1f} |"
     print(row, flush=True)
     return row

@@ -160,13 +160,11 @@ def _summary(recs: dict) -> tuple[dict, dict, float]:
 
 
 def _head(sets) -> str:
-    cols = [f"success, {_SET_NAMES[st]}" for st in sets] + [
-        f"valid, {_SET_NAMES[st]}" for st in sets
-    ]
+    from agents.scorer.train import Validation
+
+    titles = [Validation.TITLES[st] for st in sets]
+    cols = [f"success, {t}" for t in titles] + [f"valid, {t}" for t in titles]
     return "| " + " | ".join(cols) + " | median ms |"
-
-
-_SET_NAMES = {"train": "train families", "edge": "edge", "beyond": "beyond"}
 
 
 def _row(first: str, second: str, measured) -> str:
@@ -310,7 +308,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
         written.append(out / "validation_choices.md")
         written[-1].write_text("\n".join(lines + tail) + "\n")
     if a.only in (None, "fallback"):
-        names = [_SET_NAMES[st] for st in Validation.SETS]
+        names = [Validation.TITLES[st] for st in Validation.SETS]
         cols = [f"{what}, {n}" for what in ("success", "valid", "planner share") for n in names]
         lines = [
             "# The hybrid's fallback threshold, on three validation sets",

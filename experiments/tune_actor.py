@@ -1,5 +1,5 @@
-"""The distilled actor's teacher, its loss and its precision, on the two validation sets
-(never the test set).
+"""The distilled actor's teacher, its loss and its precision, on the validation sets (never
+the test set).
 
 Before the clearance penalty, a third or more of the actor's placements put a finger inside
 the object (on validation mostly by less than a pixel of its 64 x 64 image; with the penalty
@@ -31,10 +31,23 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   so it is a diagnostic row beside the actor, never the actor's target row. Rule: the best
   mean, ties within two episodes to the smaller clearance.
 
-Each actor runs on ``--episodes`` episodes of fresh train-family shapes and as many of the
-``edge`` set (:class:`agents.scorer.train.Validation`, the episodes of
-``experiments.label_sets``). Writes ``results/tune_actor.md``: success, valid placements and the
-median latency of ``act`` (one CPU thread).
+- **The recipe on the beyond set.** The questions above were settled on the train families and
+  the edge set (``results/tune_actor.md``, two sets); the ``beyond`` set, past the test ranges,
+  came later, and there the actor is at 0.250 (``results/validation_choices.md``). Three
+  options, each one change to the committed recipe on seed 0: the clearance margin at 1 mm
+  (``clear_margin_m: 0.001``: the 2 mm margin pushes fingers outward, which the test set's
+  narrower cages may not allow), the refiner's radius at 4 pixels (``refine: 4``), and twice
+  the steps (``steps: 4000``). Rule, fixed before the run and the same as
+  :mod:`experiments.label_sets`': an option replaces the committed recipe when it gains 2
+  points or more on beyond and loses at most 1 point on each of the other two sets; of several
+  that do, the best on beyond (ties within two episodes to the one listed first). Written to
+  ``results/tune_actor_beyond.md`` (``--table tune_actor_beyond.md``).
+
+Each actor runs on ``--episodes`` episodes of each validation set
+(:class:`agents.scorer.train.Validation`: fresh train-family shapes, the ``edge`` set and the
+``beyond`` set, the episodes of ``experiments.label_sets``). Writes ``results/tune_actor.md``
+(or ``--table``): success, valid placements, their mean over the sets and the median latency
+of ``act`` (one CPU thread).
 
 The actors of ``results/tune_actor.md``, one command each (``python -m agents.scorer.train
 --model actor --seed <k> --scorer models/scorer/seed<k>.pt`` and):
@@ -49,6 +62,8 @@ The actors of ``results/tune_actor.md``, one command each (``python -m agents.sc
 - ``runs/actor_refine/r<R>/seed<k>/actor.pt``: ``--params refine:<R> clear_margin_m:0.001``;
 - ``runs/actor_refine/r2_w30/seed0/actor.pt``: ``--params clear_weight:30
   clear_margin_m:0.001``;
+- ``runs/actor_beyond/{m1,r4,s4000}/seed0/actor.pt``: ``--params clear_margin_m:0.001``,
+  ``--params refine:4`` and ``--steps 4000`` (the beyond question);
 - ``models/actor/seed<k>.pt``: the committed recipe, ``agents/hyperparams/actor.yml`` (refiner
   2, penalty 10 at 2 mm; trained as ``runs/actor_refine/r2_m2/seed<k>`` with ``--params
   refine:2 clear_margin_m:0.002``, now the defaults).
@@ -97,9 +112,12 @@ def main(argv: list[str] | None = None) -> Path:
     ap.add_argument("--episodes", type=int, default=300, help="per validation set")
     ap.add_argument("--smoke", action="store_true")
     ap.add_argument("--out", default=None, help="folder (default results/)")
+    ap.add_argument("--table", default="tune_actor.md", help="file name in --out")
     a = ap.parse_args(argv)
     if a.episodes < 1:
         ap.error(f"--episodes must be >= 1, got {a.episodes}")
+    if Path(a.table).name != a.table or not a.table.endswith(".md"):
+        ap.error(f"--table must be a plain file name ending in .md, got {a.table!r}")
     cleared = [Path(p) for p in a.cleared]
     plain = [Path(p) for p in (a.actor or ([] if cleared else [ROOT / "models/actor/seed0.pt"]))]
     episodes = 3 if a.smoke else a.episodes
@@ -107,16 +125,18 @@ def main(argv: list[str] | None = None) -> Path:
     flags = " --smoke" if a.smoke else "".join(f" --actor {repo_path(p)}" for p in plain)
     flags += "" if a.smoke else "".join(f" --cleared {repo_path(p)}" for p in cleared)
     flags += "" if a.smoke or a.episodes == 300 else f" --episodes {a.episodes}"
+    flags += "" if a.table == "tune_actor.md" else f" --table {a.table}"
+    cols = "".join(f" {Validation.TITLES[st]}: success | valid |" for st in sets)
     lines = [
         "# The distilled actor's teacher and precision, on validation episodes",
         "",
         f"Command: `python -m experiments.tune_actor{flags}`; {episodes} episodes per set: "
-        "fresh train-family shapes (`object_seed=1`) and the `edge` set (the harder edge of "
-        "each train range). Latency: median of `act`, one CPU thread, both sets.",
+        "fresh train-family shapes (`object_seed=1`), the `edge` set (the harder edge of "
+        "each train range) and the `beyond` set (past the test ranges). Mean success: over "
+        "the sets. Latency: median of `act`, one CPU thread, every set.",
         "",
-        "| actor | agent | train families: success | valid | edge: success | valid | mean "
-        "success | latency (ms) |",
-        "|---|---|---|---|---|---|---|---|",
+        f"| actor | agent |{cols} mean success | latency (ms) |",
+        "|---|---|" + "---|" * (2 * len(sets) + 2),
     ]
     runs = [(p, ()) for p in plain] + [(p, CLEARANCES_M) for p in cleared]
     if a.smoke:
@@ -146,7 +166,7 @@ def main(argv: list[str] | None = None) -> Path:
                 f"{1e3 * np.median(lat):.2f} |"
             )
             print(lines[-1], flush=True)
-    return write_lines(a, "tune_actor.md", lines)
+    return write_lines(a, a.table, lines)
 
 
 if __name__ == "__main__":

@@ -1107,3 +1107,26 @@ def test_best_of_hypotheses_bounds_the_actors_own_choice():
     env.close()
     assert row.chosen == pytest.approx(ref)
     assert row.best >= row.chosen and row.best >= row.mean >= 0.0
+
+
+def test_tune_actor_table_has_a_column_pair_for_every_validation_set(tmp_path):
+    """tune_actor's smoke table: its header, separator and every row have the same number of
+    cells, a success and a valid column per validation set (beyond included), and the mean is
+    that of the row's success cells; a --table that is not a plain .md name is refused."""
+    from agents.scorer.train import Validation
+    from experiments.tune_actor import main
+
+    path = main(["--smoke", "--out", str(tmp_path), "--table", "t.md"])
+    assert path == tmp_path / "t.md"
+    table = [ln for ln in path.read_text().splitlines() if ln.startswith("|")]
+    widths = {len(ln.strip("|").split("|")) for ln in table}
+    assert widths == {2 + 2 * len(Validation.SETS) + 2}
+    for name in Validation.SETS:
+        assert f"{Validation.TITLES[name]}: success" in table[0]
+    for row in table[2:]:
+        cells = [c.strip() for c in row.strip("|").split("|")]
+        succ = [float(x) for x in cells[2:-2:2]]
+        assert float(cells[-2]) == pytest.approx(np.mean(succ), abs=5e-4)
+    for bad in ("../t.md", "t.txt"):
+        with pytest.raises(SystemExit):
+            main(["--smoke", "--out", str(tmp_path), "--table", bad])

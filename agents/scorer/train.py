@@ -210,6 +210,8 @@ class Validation:
     side's narrower cages and sharper corners."""
 
     SETS = ("train", "edge", "beyond")
+    #: Each set's title in a table's columns.
+    TITLES = {"train": "train families", "edge": "edge", "beyond": "beyond"}
 
     def __init__(self, episodes: int, object_set: str = "train"):
         if object_set not in self.SETS:

@@ -23,6 +23,41 @@ from . import ROOT, write_lines
 __all__ = ["main"]
 
 
+def _cpu_times() -> np.ndarray | None:
+    """The machine's cumulative CPU times (the ``cpu`` line of ``/proc/stat``: user, nice,
+    system, idle, iowait, irq, softirq, steal, ...; clock ticks), None where there is none.
+
+    >>> t = _cpu_times()
+    >>> t is None or (len(t) >= 8 and bool((t >= 0).all()))
+    True
+    """
+    try:
+        with open("/proc/stat") as f:
+            first = f.readline().split()
+    except OSError:
+        return None
+    if not first or first[0] != "cpu" or len(first) < 9:
+        return None
+    return np.array([int(x) for x in first[1:]], dtype=np.int64)
+
+
+def _steal_share(before: np.ndarray | None, after: np.ndarray | None) -> float | None:
+    """The share of CPU time between two :func:`_cpu_times` that the hypervisor gave to
+    other machines (steal), None when unknown: latency on a shared host is pessimistic by
+    about that share.
+
+    >>> before = np.array([50, 0, 10, 30, 0, 0, 0, 10])
+    >>> _steal_share(before, before + [60, 0, 10, 20, 0, 0, 0, 10])
+    0.1
+    >>> _steal_share(None, None) is None
+    True
+    """
+    if before is None or after is None:
+        return None
+    d = (after - before)[:8]  # guest times (past steal) are already counted in user time
+    return float(d[7] / d.sum()) if d.sum() > 0 else None
+
+
 def _latencies(agent, observations, warmup: int = 5) -> np.ndarray:
     """Seconds of ``agent.act`` on each ``(observation, info)`` pair, after ``warmup``."""
     for obs, info in observations[:warmup]:
@@ -43,7 +78,12 @@ def main(argv: list[str] | None = None) -> Path:
     from agents.oracle import OracleAgent
     from agents.scorer.actor import ACTOR_INFLATE
     from agents.scorer.cem import ScorerCEMAgent
-    from agents.scorer.checked import PLANNER_FALLBACK_BELOW, CheckedScorerAgent
+    from agents.scorer.checked import (
+        CHECK_ALONE_SIGMA_M,
+        CHECK_SIGMA_M,
+        PLANNER_FALLBACK_BELOW,
+        CheckedScorerAgent,
+    )
     from agents.scorer.model import ScorerNet, load_scorer
     from agents.supervised import PlacementNet, SupervisedAgent
     from agents.supervised.policy import load_placement_net
@@ -70,7 +110,7 @@ def main(argv: list[str] | None = None) -> Path:
         if ap_.is_file() and not a.smoke
         else PlacementNet(width=8, features_dim=16, hypotheses=4, crop=True, refine=2)
     )
-    rows = []
+    rows, cpu0 = [], _cpu_times()
     for it, pop in ((4, 256), (3, 256), (4, 128), (3, 128)):
         agent = ScorerCEMAgent(scorer, rng=np.random.default_rng(0), iterations=it, population=pop)
         rows.append(
@@ -80,19 +120,23 @@ def main(argv: list[str] | None = None) -> Path:
             )
         )
     actor_net = load_placement_net(actor) if isinstance(actor, Path) else actor
-    # (candidates, with the actor, refinement rounds, refinement draws, compare's row)
+    # (candidates, with the actor, refinement rounds, refinement draws, check's sigma (m),
+    # compare's row): the refined agent at its default sigma and at the 1 mm before the
+    # beyond set chose 2 mm (the same run, so the two compare like for like)
     checked = (
-        (16, True, 4, 64, " (default; as in compare, refined)"),
-        (16, True, 2, 32, ""),
-        (32, True, 0, 0, " (as in compare, check alone)"),
-        (32, False, 0, 0, ""),
+        (16, True, 4, 64, CHECK_SIGMA_M, " (default; as in compare, refined)"),
+        (16, True, 4, 64, CHECK_ALONE_SIGMA_M, " (the default before the beyond set)"),
+        (16, True, 2, 32, CHECK_SIGMA_M, ""),
+        (32, True, 0, 0, CHECK_ALONE_SIGMA_M, " (as in compare, check alone)"),
+        (32, False, 0, 0, CHECK_ALONE_SIGMA_M, ""),
     )
-    for k, with_actor, rounds, draws, note in checked:
+    for k, with_actor, rounds, draws, sigma, note in checked:
         agent = CheckedScorerAgent(
             scorer,
             rng=np.random.default_rng(0),
             candidates=k,
             actor=actor_net if with_actor else None,
+            sigma_m=sigma,
             refine_rounds=rounds,
             refine_samples=max(draws, 1),
         )
@@ -100,9 +144,8 @@ def main(argv: list[str] | None = None) -> Path:
         ref = f", refined {rounds} rounds x {draws} draws" if rounds else ""
         rows.append(
             (
-                f"scorer + CEM + outline check, {k}{hyp} candidates x {agent.samples} draws"
-                + ref
-                + note,
+                f"scorer + CEM + outline check at {sigma * 1e3:g} mm, {k}{hyp} candidates x "
+                f"{agent.samples} draws" + ref + note,
                 _latencies(agent, views["depth_m"]),
             )
         )
@@ -131,13 +174,14 @@ def main(argv: list[str] | None = None) -> Path:
             _latencies(ClearedActorAgent(actor, clearance_m=CLEARANCE_M), views["depth_m"]),
         )
     )
-    load = os.getloadavg()[0]
+    load, steal = os.getloadavg()[0], _steal_share(cpu0, _cpu_times())
+    stolen = "" if steal is None else f", {100 * steal:.0f}% of CPU time stolen by the host"
     lines = [
         "# Decision latency of the learned agents",
         "",
         f"Command: `python -m experiments.bench_agents{' --smoke' if a.smoke else ''}`; "
         f"{n} test observations, one CPU thread, load average {load:.1f} when run "
-        f"(2 cores).",
+        f"(2 cores{stolen}).",
         "",
         "| agent | median ms | p95 ms |",
         "|---|---|---|",

@@ -40,8 +40,16 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   the steps (``steps: 4000``). Rule, fixed before the run and the same as
   :mod:`experiments.label_sets`': an option replaces the committed recipe when it gains 2
   points or more on beyond and loses at most 1 point on each of the other two sets; of several
-  that do, the best on beyond (ties within two episodes to the one listed first). Written to
-  ``results/tune_actor_beyond.md`` (``--table tune_actor_beyond.md``).
+  that do, the best on beyond (ties within two episodes to the one listed first). The
+  baseline is the committed recipe retrained beside the options on the same label set
+  (``runs/actor_beyond/base``: retraining is not bit-for-bit, so the committed
+  ``models/actor/seed0.pt`` is a row too, and the gap between the two is the retraining
+  noise). Written to ``results/tune_actor_beyond.md`` (``--table tune_actor_beyond.md``).
+  Outcome: against the retrained baseline (0.803 / 0.757 / 0.237 on train families / edge /
+  beyond), 4000 steps gave 0.833 / 0.750 / 0.273 and the 4-pixel refiner 0.817 / 0.753 / 0.260,
+  both within the rule, so 4000 steps (the better on beyond, by 4 episodes) became the
+  recipe; the 1 mm margin lost on every set (0.763 / 0.747 / 0.220). The committed actor of
+  the time scored 0.830 / 0.767 / 0.250: the retraining noise is as large as the gain.
 
 Each actor runs on ``--episodes`` episodes of each validation set
 (:class:`agents.scorer.train.Validation`: fresh train-family shapes, the ``edge`` set and the
@@ -62,11 +70,15 @@ The actors of ``results/tune_actor.md``, one command each (``python -m agents.sc
 - ``runs/actor_refine/r<R>/seed<k>/actor.pt``: ``--params refine:<R> clear_margin_m:0.001``;
 - ``runs/actor_refine/r2_w30/seed0/actor.pt``: ``--params clear_weight:30
   clear_margin_m:0.001``;
-- ``runs/actor_beyond/{m1,r4,s4000}/seed0/actor.pt``: ``--params clear_margin_m:0.001``,
-  ``--params refine:4`` and ``--steps 4000`` (the beyond question);
+- ``runs/actor_beyond/{base,m1,r4,s4000}/seed0/actor.pt``: the recipe of the time (2000
+  steps) with ``--steps 2000``, the same with ``--params clear_margin_m:0.001`` and with
+  ``--params refine:4``, and ``--steps 4000`` (the beyond question; seeds 1 and 2 of
+  ``s4000`` too, for ``models/actor``);
 - ``models/actor/seed<k>.pt``: the committed recipe, ``agents/hyperparams/actor.yml`` (refiner
-  2, penalty 10 at 2 mm; trained as ``runs/actor_refine/r2_m2/seed<k>`` with ``--params
-  refine:2 clear_margin_m:0.002``, now the defaults).
+  2, penalty 10 at 2 mm, 4000 steps: ``runs/actor_beyond/s4000/seed<k>``). The actor of the
+  two-set questions above was the same at 2000 steps (trained as
+  ``runs/actor_refine/r2_m2/seed<k>`` with ``--params refine:2 clear_margin_m:0.002``); it
+  is the ``models/actor/seed0.pt`` of ``results/tune_actor.md`` and of the beyond table.
 
 ``python -m experiments.tune_actor --actor A.pt ... --cleared B.pt ...`` (``--cleared``: actors
 that also get the clearance rows; ``--smoke``: an untrained actor, 3 episodes)

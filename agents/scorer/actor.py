@@ -101,7 +101,7 @@ class ActorRecipe:
     temperature: float = 0.1  # of the advantage weights
     relax: float = 0.05
     score_weight: float = 0.1
-    steps: int = 2000
+    steps: int = 4000  # twice the 2000 before the beyond set (experiments.tune_actor)
     batch_images: int = 64
     lr: float = 1e-3
     cem_iterations: int = 4

@@ -9,31 +9,31 @@ n_envs: 4
 env_kwargs:
   object_set: train
 hyperparams: /work/main/agents/hyperparams/ppo_finetune.yml
-train_seconds: 134.5
+train_seconds: 150.8
 device: cpu
-val_success_before: 0.78
-val_success_after: 0.815
+val_success_before: 0.825
+val_success_after: 0.835
 val_episodes: 200
 curve:
 - samples: 0
   seconds: 0.0
-  success: 0.78
+  success: 0.825
 - samples: 4096
-  seconds: 23.6
-  success: 0.79
+  seconds: 38.4
+  success: 0.82
 - samples: 8192
-  seconds: 53.7
-  success: 0.795
+  seconds: 71.2
+  success: 0.825
 - samples: 12288
-  seconds: 90.2
-  success: 0.795
+  seconds: 108.1
+  success: 0.835
 - samples: 16384
-  seconds: 125.8
-  success: 0.805
+  seconds: 143.0
+  success: 0.835
 log_std:
-- -5.001218318939209
-- -5.001598358154297
-- -5.0012125968933105
-- -5.001521587371826
-- -5.0025787353515625
-- -5.000321388244629
+- -5.001697540283203
+- -5.001740455627441
+- -5.001267433166504
+- -5.001060485839844
+- -5.002422332763672
+- -5.002125263214111

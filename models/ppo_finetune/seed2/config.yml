@@ -9,31 +9,31 @@ n_envs: 4
 env_kwargs:
   object_set: train
 hyperparams: /work/main/agents/hyperparams/ppo_finetune.yml
-train_seconds: 102.9
+train_seconds: 140.0
 device: cpu
-val_success_before: 0.785
-val_success_after: 0.82
+val_success_before: 0.825
+val_success_after: 0.83
 val_episodes: 200
 curve:
 - samples: 0
   seconds: 0.0
-  success: 0.785
+  success: 0.825
 - samples: 4096
-  seconds: 29.5
-  success: 0.795
+  seconds: 34.4
+  success: 0.83
 - samples: 8192
-  seconds: 53.2
-  success: 0.795
+  seconds: 69.3
+  success: 0.825
 - samples: 12288
-  seconds: 75.0
-  success: 0.805
+  seconds: 101.1
+  success: 0.83
 - samples: 16384
-  seconds: 97.2
-  success: 0.815
+  seconds: 132.5
+  success: 0.835
 log_std:
-- -5.0010809898376465
-- -5.003161430358887
-- -5.002927303314209
-- -5.0015740394592285
-- -5.001328468322754
-- -5.001486301422119
+- -5.000288963317871
+- -5.003121852874756
+- -5.00304651260376
+- -5.001840591430664
+- -5.002386093139648
+- -5.002307415008545

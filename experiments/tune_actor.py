@@ -50,6 +50,12 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   both within the rule, so 4000 steps (the better on beyond, by 4 episodes) became the
   recipe; the 1 mm margin lost on every set (0.763 / 0.747 / 0.220). The committed actor of
   the time scored 0.830 / 0.767 / 0.250: the retraining noise is as large as the gain.
+- **The choice's weight.** The best of the 4000-step actor's hypotheses cages 69% of the test
+  episodes and its own choice 49% (``experiments.best_of_hypotheses``), so the choice loses
+  the most. The logits' loss weight ``score_weight`` at 1 (``--params score_weight:1``,
+  ``runs/actor_choice/w1/seed0``) against 0.1, seed 0; same rule as the beyond question,
+  against the committed 4000-step actor (training from one label file is deterministic, so
+  it is its own retrained baseline). Written to ``results/tune_actor_choice.md``.
 
 Each actor runs on ``--episodes`` episodes of each validation set
 (:class:`agents.scorer.train.Validation`: fresh train-family shapes, the ``edge`` set and the

@@ -55,7 +55,9 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   the most. The logits' loss weight ``score_weight`` at 1 (``--params score_weight:1``,
   ``runs/actor_choice/w1/seed0``) against 0.1, seed 0; same rule as the beyond question,
   against the committed 4000-step actor (training from one label file is deterministic, so
-  it is its own retrained baseline). Written to ``results/tune_actor_choice.md``.
+  it is its own retrained baseline). Written to ``results/tune_actor_choice.md``. Outcome:
+  0.840 / 0.723 / 0.240 against 0.833 / 0.750 / 0.273, down 3.3 points on beyond and 2.7 on
+  edge, so the weight stays 0.1.
 
 Each actor runs on ``--episodes`` episodes of each validation set
 (:class:`agents.scorer.train.Validation`: fresh train-family shapes, the ``edge`` set and the

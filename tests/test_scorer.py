@@ -270,6 +270,21 @@ def test_scorer_checkpoint_round_trip_and_bad_files(tmp_path):
 
 
 # ----------------------------------------------------------------------------- recipes
+#: A tiny actor recipe (keys of ActorRecipe) that trains in seconds.
+_TINY_ACTOR = dict(
+    width=4,
+    features_dim=8,
+    hypotheses=3,
+    targets=2,
+    steps=4,
+    batch_images=2,
+    eval_every=2,
+    cem_iterations=2,
+    cem_population=8,
+    cem_elites=4,
+)
+
+
 def test_recipes_train_and_the_finetuned_policy_starts_at_the_actor(tiny_labels, tmp_path):
     from agents.scorer.actor import ActorRecipe, train_actor
     from agents.scorer.finetune import ActorInitPolicy
@@ -316,19 +331,7 @@ def test_recipes_train_and_the_finetuned_policy_starts_at_the_actor(tiny_labels,
     res = train_scorer(r, labels=tiny_labels, device="cpu", progress=False)
     assert res.curve[-1]["step"] == 10 and res.onpolicy[0]["round"] == 1
     assert all(c["success"] in (0.0, 0.5, 1.0) for c in res.curve)  # 2 validation episodes
-    ar = ActorRecipe(
-        width=4,
-        features_dim=8,
-        hypotheses=3,
-        targets=2,
-        steps=4,
-        batch_images=2,
-        eval_every=2,
-        cem_iterations=2,
-        cem_population=8,
-        cem_elites=4,
-        refine=2,
-    )
+    ar = ActorRecipe(**_TINY_ACTOR, refine=2)
     assert ar.clear_weight > 0  # the committed recipe's penalty is the default: trained here
     actor = train_actor(ar, res.net, tiny_labels, device="cpu", progress=False).net
     assert actor.config["hypotheses"] == 3 and actor.config["refine"] == 2
@@ -1130,3 +1133,21 @@ def test_tune_actor_table_has_a_column_pair_for_every_validation_set(tmp_path):
     for bad in ("../t.md", "t.txt"):
         with pytest.raises(SystemExit):
             main(["--smoke", "--out", str(tmp_path), "--table", bad])
+
+
+def test_actor_training_is_deterministic_for_one_label_set_and_scorer(tiny_labels):
+    """Two trainings of one recipe, seed, label set and scorer, validation episodes between
+    their steps included, give identical weights (the README's retraining-noise paragraph
+    rests on this)."""
+    from agents.scorer.actor import ActorRecipe, train_actor
+
+    torch.manual_seed(0)
+    scorer = ScorerNet(width=4, embed=8)
+    ar = ActorRecipe(**_TINY_ACTOR, curve_episodes=1)
+    a, b = (
+        train_actor(ar, scorer, tiny_labels, seed=3, device="cpu", progress=False).net
+        for _ in range(2)
+    )
+    sa, sb = a.state_dict(), b.state_dict()
+    assert sa.keys() == sb.keys()
+    assert all(torch.equal(sa[k], sb[k]) for k in sa)

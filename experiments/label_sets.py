@@ -36,8 +36,21 @@ first run: a threshold replaces the default 0.5 when it beats it by at least 2 p
 thresholds that pass, the one with the fewest fallbacks on ``beyond`` within 2 episodes of the
 best.
 
+**The label-set rule** (fixed before the first run with ``--object-seed 2``, after the
+``object_seed=1`` table had favoured the wide labels at 2 mm, and after the wide models'
+test rows had been seen): on fresh validation episodes (``--object-seed 2``: shapes and
+episode seeds that no earlier choice has seen, :class:`agents.scorer.train.Validation`), the
+wide labels replace the train labels as the defaults when the checked and refined agent (the
+agent of the scorer's target) with wide labels beats the one with train labels, in mean
+success over the training seeds, by at least 1 point on the train families and by at least 1
+point on ``edge``. Otherwise the train labels stay. The plain search and the actor do not
+enter the rule: the actor follows the label set, retrained at the adopted recipe (the wide
+actor was trained at 2000 steps, the train one at 4000); their rows are reported.
+:func:`label_verdict` applies the rule to the table's means.
+
 ``python -m experiments.label_sets`` (``--episodes``, default 300 per set; ``--only
-labels|choices|fallback``;
+labels|choices|fallback``; ``--object-seed``, the validation catalogue, default 1; another
+seed suffixes the files' names with ``_object_seed<N>``;
 ``--workers``, processes that share the choices' rows; ``--smoke``: untrained nets, 3
 episodes)
 """
@@ -53,7 +66,7 @@ import numpy as np
 
 from . import ROOT, results_dir
 
-__all__ = ["AGENTS", "main"]
+__all__ = ["AGENTS", "RULE_AGENT", "RULE_POINTS", "label_verdict", "main"]
 
 
 #: The learned agents compared (names of :data:`experiments.compare.LEARNED`).
@@ -65,6 +78,31 @@ AGENTS = (
 
 #: Label set -> models folder (relative to the repository).
 FOLDERS = {"train": "models", "wide": "models/wide"}
+#: The agent that the label-set rule judges, and the margin it needs on every set (points).
+RULE_AGENT, RULE_POINTS = AGENTS[1], 1.0
+
+
+def label_verdict(means: dict) -> str:
+    """The label-set rule (the module's docstring) on ``means``: label set -> {validation set
+    -> mean success, a fraction}. "wide" when wide beats train by at least
+    :data:`RULE_POINTS` on every set, else "train".
+
+    >>> train = {"train": 0.94, "edge": 0.93}
+    >>> label_verdict({"train": train, "wide": {"train": 0.96, "edge": 0.94}})
+    'wide'
+    >>> label_verdict({"train": train, "wide": {"train": 0.99, "edge": 0.935}})  # edge +0.5
+    'train'
+    """
+    if (
+        set(means) != set(FOLDERS)
+        or set(means["train"]) != set(means["wide"])
+        or not means["train"]
+    ):
+        raise ValueError(
+            f"means must map {sorted(FOLDERS)} to the same non-empty sets, got {means!r}"
+        )
+    gains = [100 * (means["wide"][st] - means["train"][st]) for st in means["train"]]
+    return "wide" if all(g >= RULE_POINTS - 1e-9 for g in gains) else "train"
 
 
 def _smoke_models(out: Path) -> dict:
@@ -159,6 +197,39 @@ def _summary(recs: dict) -> tuple[dict, dict, float]:
     return succ, valid, lat
 
 
+def _means_block(succ: dict, sets) -> list[str]:
+    """The table's lines of mean success over seeds, per agent and label set, and the rule's
+    verdict. ``succ``: (agent, label set) -> list of {set -> success} (one per seed)."""
+    from agents.scorer.train import Validation
+
+    lines = [
+        "",
+        "Mean success over the seeds found (the label-set rule judges the second agent):",
+        "",
+        "| agent | labels | seeds | " + " | ".join(Validation.TITLES[st] for st in sets) + " |",
+        "|---|---|---|" + "---|" * len(sets),
+    ]
+    means = {}
+    for (base, label_set), runs in succ.items():
+        m = {st: float(np.mean([r[st] for r in runs])) for st in sets}
+        if base == RULE_AGENT:
+            means[label_set] = m
+        cells = " | ".join(f"{m[st]:.3f}" for st in sets)
+        lines.append(f"| {base} | {label_set} | {len(runs)} | {cells} |")
+    if len(means) == len(FOLDERS):
+        gains = ", ".join(
+            f"{Validation.TITLES[st]} {100 * (means['wide'][st] - means['train'][st]):+.1f}"
+            for st in sets
+        )
+        lines += [
+            "",
+            f"The rule (wide replaces train at +{RULE_POINTS:g} point or more on every set): "
+            f"wide against train, {gains} points; verdict: **{label_verdict(means)}**.",
+        ]
+    print("\n".join(lines), flush=True)
+    return lines
+
+
 def _head(sets) -> str:
     from agents.scorer.train import Validation
 
@@ -176,33 +247,33 @@ def _row(first: str, second: str, measured) -> str:
 
 
 @functools.cache
-def _validations(episodes: int) -> dict:
+def _validations(episodes: int, object_seed: int = 1) -> dict:
     """The three validation sets of ``episodes`` each, built once per process (their envs are
     kept)."""
     from agents.scorer.train import Validation
 
-    return {st: Validation(episodes, st) for st in Validation.SETS}
+    return {st: Validation(episodes, st, object_seed) for st in Validation.SETS}
 
 
 def _choice_row(job) -> str:
     """The table row of choice ``i`` (a worker's job: its agent is built in the worker)."""
-    i, models, smoke, episodes = job
+    i, models, smoke, episodes, object_seed = job
     import torch
 
     torch.set_num_threads(1)
     choice, option, agent = list(_choices(models, smoke=smoke))[i]
-    return _row(choice, option, _measure(_validations(episodes), agent))
+    return _row(choice, option, _measure(_validations(episodes, object_seed), agent))
 
 
 def _fallback_row(job) -> str:
     """The table row of threshold ``i``, with the planner's share of the decisions per set."""
-    i, models, smoke, episodes = job
+    i, models, smoke, episodes, object_seed = job
     import torch
 
     torch.set_num_threads(1)
     below, agent = list(_fallbacks(models, smoke=smoke))[i]
     share, recs = [], {}
-    for st, val in _validations(episodes).items():
+    for st, val in _validations(episodes, object_seed).items():
         before = getattr(agent, "fallbacks", None)
         recs[st] = val.records(agent)
         share.append(1.0 if before is None else (agent.fallbacks - before) / len(recs[st]))
@@ -241,11 +312,20 @@ def main(argv: list[str] | None = None) -> list[Path]:
         "or the hybrid's threshold at the checked agent's defaults (validation_fallback.md)",
     )
     ap.add_argument("--workers", type=int, default=1, help="processes for the choices' rows")
+    ap.add_argument(
+        "--object-seed",
+        type=int,
+        default=1,
+        help="validation catalogue (1: the tuning episodes; another: fresh episodes, files "
+        "suffixed _object_seed<N>)",
+    )
     ap.add_argument("--smoke", action="store_true")
     ap.add_argument("--out", default=None)
     a = ap.parse_args(argv)
-    if a.episodes < 1 or a.seeds < 1 or a.workers < 1:
-        ap.error("--episodes, --seeds and --workers must be >= 1")
+    if a.episodes < 1 or a.seeds < 1 or a.workers < 1 or a.object_seed < 1:
+        ap.error("--episodes, --seeds, --workers and --object-seed must be >= 1")
+    seed = a.object_seed
+    suffix = "" if seed == 1 else f"_object_seed{seed}"
     out = results_dir(a)
     episodes = 3 if a.smoke else a.episodes
     if a.smoke:
@@ -254,15 +334,16 @@ def main(argv: list[str] | None = None) -> list[Path]:
         folders = {k: ROOT / v for k, v in FOLDERS.items()}
     cmd = "python -m experiments.label_sets" + (" --smoke" if a.smoke else "")
     cmd += f" --episodes {a.episodes}" if a.episodes != 300 and not a.smoke else ""
+    cmd += f" --object-seed {seed}" if seed != 1 else ""
     sets = (
-        f"{episodes} episodes per validation set (`object_seed=1`): fresh train-family shapes, "
-        "the `edge` set (the harder edge of each train range)"
+        f"{episodes} episodes per validation set (`object_seed={seed}`): fresh train-family "
+        "shapes, the `edge` set (the harder edge of each train range)"
     )
     tail = ["", f"Load average when it finished: {os.getloadavg()[0]:.1f}."]
     written = []
     if a.only in (None, "labels"):
         label_vals = ("train", "edge")  # the wide models train on the beyond ranges
-        vals = {st: Validation(episodes, st) for st in label_vals}
+        vals = {st: Validation(episodes, st, seed) for st in label_vals}
         found = {k: learned_agents(d, seeds=a.seeds) for k, d in folders.items()}
         # A seed is compared only where both label sets have it.
         names = [seed_name(b, k) for b in AGENTS for k in range(a.seeds)]
@@ -281,10 +362,15 @@ def main(argv: list[str] | None = None) -> list[Path]:
             "| agent | labels " + _head(label_vals),
             "|---|---|" + "---|" * (2 * len(label_vals) + 1),
         ]
+        succ = {}  # (agent, label set) -> [success per set] of every seed
         for name in pairs:
             for label_set in FOLDERS:
-                lines.append(_row(name, label_set, _measure(vals, found[label_set][name])))
-        written.append(out / "label_sets.md")
+                measured = _measure(vals, found[label_set][name])
+                lines.append(_row(name, label_set, measured))
+                base = name.split(" (seed ")[0]
+                succ.setdefault((base, label_set), []).append(measured[0])
+        lines += _means_block(succ, label_vals)
+        written.append(out / f"label_sets{suffix}.md")
         written[-1].write_text("\n".join(lines + tail) + "\n")
     if a.only in (None, "choices"):
         lines = [
@@ -302,10 +388,10 @@ def main(argv: list[str] | None = None) -> list[Path]:
             "|---|---|" + "---|" * (2 * len(Validation.SETS) + 1),
         ]
         n = len(list(_choices(folders["train"], smoke=a.smoke)))
-        jobs = [(i, folders["train"], a.smoke, episodes) for i in range(n)]
+        jobs = [(i, folders["train"], a.smoke, episodes, seed) for i in range(n)]
         rows = _pool_rows(_choice_row, jobs, a.workers)
         lines += rows
-        written.append(out / "validation_choices.md")
+        written.append(out / f"validation_choices{suffix}.md")
         written[-1].write_text("\n".join(lines + tail) + "\n")
     if a.only in (None, "fallback"):
         names = [Validation.TITLES[st] for st in Validation.SETS]
@@ -324,9 +410,9 @@ def main(argv: list[str] | None = None) -> list[Path]:
             "|---|" + "---|" * (len(cols) + 1),
         ]
         n = len(list(_fallbacks(folders["train"], smoke=a.smoke)))
-        jobs = [(i, folders["train"], a.smoke, episodes) for i in range(n)]
+        jobs = [(i, folders["train"], a.smoke, episodes, seed) for i in range(n)]
         lines += _pool_rows(_fallback_row, jobs, a.workers)
-        written.append(out / "validation_fallback.md")
+        written.append(out / f"validation_fallback{suffix}.md")
         written[-1].write_text("\n".join(lines + tail) + "\n")
     return written
 

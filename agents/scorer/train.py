@@ -207,18 +207,38 @@ class Validation:
     ranges lie on, :mod:`cage_env.objects`), a validation set held out the way the test set
     is. ``object_set="beyond"``: the same beyond the test ranges, on their far side (no
     default model trains there; the ``wide`` models do), a validation set that has the test
-    side's narrower cages and sharper corners."""
+    side's narrower cages and sharper corners.
+
+    ``object_seed``: the catalogue's seed, 1 by default (the episodes of every training curve
+    and tuning table). Another seed gives fresh validation episodes that no earlier choice has
+    seen: new shapes, and episode seeds from stream ``object_seed - 1`` (stream 0 for seed 1).
+    Seed 0 is refused: it is the catalogue that the label files are drawn from.
+
+    >>> v = Validation(2, "edge", object_seed=2)
+    >>> v.seeds != Validation(2, "edge").seeds
+    True
+    >>> Validation(2, object_seed=0)
+    Traceback (most recent call last):
+    ...
+    ValueError: object_seed must be an int >= 1 (0 is the training catalogue), got 0
+    """
 
     SETS = ("train", "edge", "beyond")
     #: Each set's title in a table's columns.
     TITLES = {"train": "train families", "edge": "edge", "beyond": "beyond"}
 
-    def __init__(self, episodes: int, object_set: str = "train"):
+    def __init__(self, episodes: int, object_set: str = "train", object_seed: int = 1):
         if object_set not in self.SETS:
             raise ValueError(f"object_set must be one of {self.SETS}, got {object_set!r}")
+        if isinstance(object_seed, bool) or not isinstance(object_seed, int) or object_seed < 1:
+            raise ValueError(
+                "object_seed must be an int >= 1 (0 is the training catalogue), "
+                f"got {object_seed!r}"
+            )
         self.episodes, self.env, self.views = int(episodes), None, {}
-        self.object_set = object_set
-        self.seeds = [int(x) for x in np.random.default_rng([0, 77]).integers(0, 2**31, episodes)]
+        self.object_set, self.object_seed = object_set, object_seed
+        rng = np.random.default_rng([object_seed - 1, 77])
+        self.seeds = [int(x) for x in rng.integers(0, 2**31, episodes)]
 
     def records(self, agent) -> list:
         """The :class:`agents.evaluation.EpisodeRecord` of ``agent`` on every episode."""
@@ -228,7 +248,7 @@ class Validation:
 
         from ..evaluation import run_episodes
 
-        kw = dict(object_set=self.object_set, object_seed=1)
+        kw = dict(object_set=self.object_set, object_seed=self.object_seed)
         if self.env is None:
             self.env = gym.make(cage_env.ENV_ID, **kw)
         mode, view = getattr(agent, "obs_mode", "uint8"), None

@@ -59,6 +59,19 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   0.840 / 0.723 / 0.240 against 0.833 / 0.750 / 0.273, down 3.3 points on beyond and 2.7 on
   edge, so the weight stays 0.1.
 
+- **The scorer's choice.** The issue's actor has the scorer choose among its hypotheses; the
+  committed actor chooses by its own logits, learnt from the scorer, and loses 20 points to
+  its best hypothesis. :class:`agents.scorer.chosen.ScorerChosenActorAgent` keeps the
+  hypotheses and lets the seed's scorer choose: by its robust logit (``choice="scorer"``), or
+  by that log-probability plus the actor's own (``choice="both"``). Rows ``+ scorer's choice``
+  and ``+ scorer's and own choice`` (``--scorer models/scorer/seed0.pt``), against the actor's
+  own choice, seed 0. Rule, fixed before the run and the same as the beyond question's: an
+  option replaces the actor's own choice when it gains 2 points or more on beyond and loses
+  at most 1 point on each of the other two sets; of two that do, the better on beyond (ties
+  within two episodes to ``scorer``). It is the one-pass actor's row only if its median
+  latency in ``experiments.bench_agents`` (run alone) is at most the 2 ms target; otherwise it
+  is a row beside the actor, as the clearance is. Written to ``results/tune_actor_chosen.md``.
+
 Each actor runs on ``--episodes`` episodes of each validation set
 (:class:`agents.scorer.train.Validation`: fresh train-family shapes, the ``edge`` set and the
 ``beyond`` set, the episodes of ``experiments.label_sets``). Writes ``results/tune_actor.md``
@@ -89,7 +102,8 @@ The actors of ``results/tune_actor.md``, one command each (``python -m agents.sc
   is the ``models/actor/seed0.pt`` of ``results/tune_actor.md`` and of the beyond table.
 
 ``python -m experiments.tune_actor --actor A.pt ... --cleared B.pt ...`` (``--cleared``: actors
-that also get the clearance rows; ``--smoke``: an untrained actor, 3 episodes)
+that also get the clearance rows; ``--scorer S.pt``: every ``--actor`` also gets the rows of
+the scorer's choice; ``--smoke``: an untrained actor, 3 episodes)
 """
 
 from __future__ import annotations
@@ -111,7 +125,9 @@ CLEARANCES_M = (0.0005, 0.001, 0.002, 0.003, 0.004)
 def main(argv: list[str] | None = None) -> Path:
     import torch
 
+    from agents.scorer.chosen import ScorerChosenActorAgent
     from agents.scorer.cleared import ClearedActorAgent
+    from agents.scorer.model import ScorerNet
     from agents.scorer.train import Validation
     from agents.supervised import PlacementNet, SupervisedAgent
 
@@ -129,6 +145,9 @@ def main(argv: list[str] | None = None) -> Path:
         default=[],
         help="an actor .pt that also gets the clearance rows (repeat for several)",
     )
+    ap.add_argument(
+        "--scorer", default=None, help="a scorer .pt: rows of its choice among each actor's"
+    )
     ap.add_argument("--episodes", type=int, default=300, help="per validation set")
     ap.add_argument("--smoke", action="store_true")
     ap.add_argument("--out", default=None, help="folder (default results/)")
@@ -144,6 +163,7 @@ def main(argv: list[str] | None = None) -> Path:
     sets = {name: Validation(episodes, name) for name in Validation.SETS}
     flags = " --smoke" if a.smoke else "".join(f" --actor {repo_path(p)}" for p in plain)
     flags += "" if a.smoke else "".join(f" --cleared {repo_path(p)}" for p in cleared)
+    flags += "" if a.smoke or a.scorer is None else f" --scorer {repo_path(Path(a.scorer))}"
     flags += "" if a.smoke or a.episodes == 300 else f" --episodes {a.episodes}"
     flags += "" if a.table == "tune_actor.md" else f" --table {a.table}"
     cols = "".join(f" {Validation.TITLES[st]}: success | valid |" for st in sets)
@@ -158,10 +178,12 @@ def main(argv: list[str] | None = None) -> Path:
         f"| actor | agent |{cols} mean success | latency (ms) |",
         "|---|---|" + "---|" * (2 * len(sets) + 2),
     ]
-    runs = [(p, ()) for p in plain] + [(p, CLEARANCES_M) for p in cleared]
+    scorer = None if a.scorer is None else Path(a.scorer)
+    runs = [(p, (), scorer) for p in plain] + [(p, CLEARANCES_M, None) for p in cleared]
     if a.smoke:
-        runs = [(None, CLEARANCES_M[1:2])]
-    for path, clearances in runs:
+        scorer = ScorerNet(width=4, embed=8)
+        runs = [(None, CLEARANCES_M[1:2], scorer)]
+    for path, clearances, chooser in runs:
         net = (
             PlacementNet(width=4, features_dim=8, hypotheses=4, crop=True, refine=2)
             if a.smoke
@@ -172,6 +194,14 @@ def main(argv: list[str] | None = None) -> Path:
             (f"+ clearance {c * 1e3:g} mm", ClearedActorAgent(net, clearance_m=c))
             for c in clearances
         ]
+        if chooser is not None:
+            agents += [
+                (f"+ {label}", ScorerChosenActorAgent(net, chooser, choice=choice))
+                for choice, label in (
+                    ("scorer", "scorer's choice"),
+                    ("both", "scorer's and own choice"),
+                )
+            ]
         for label, agent in agents:
             row, succ, lat = [], [], []
             for val in sets.values():

@@ -882,6 +882,44 @@ def test_edge_and_beyond_validation_run_on_their_objects(object_set):
             assert lo <= dict(obj.params)[param[obj.family]] <= hi
 
 
+@pytest.mark.parametrize("choice", ["scorer", "both"])
+def test_scorer_chosen_actor_takes_the_hypothesis_the_scorer_ranks_first(choice):
+    """The agent's action is the actor's hypothesis (``place_all``, the actor's own path) whose
+    score is largest, the score computed here by the scorer's plain forward on the whole image
+    (its own crop) and, for "both", plus the actor's log-softmax; on env observations of
+    several objects. Bad observations and actors without hypotheses are refused."""
+    import gymnasium as gym
+
+    import cage_env
+    from agents.scorer.chosen import ScorerChosenActorAgent
+    from agents.supervised import PlacementNet
+    from agents.supervised.crop import canonical_crop
+
+    torch.manual_seed(1)
+    actor = PlacementNet(width=4, features_dim=8, hypotheses=4, crop=True, refine=2).eval()
+    scorer = ScorerNet(width=4, embed=8).eval()
+    agent = ScorerChosenActorAgent(actor, scorer, choice=choice)
+    env = gym.make(cage_env.ENV_ID, object_set="train")
+    for seed in range(6):
+        obs, info = env.reset(seed=seed)
+        x = torch.from_numpy(np.ascontiguousarray(obs[..., 0])).float()[None, None] / 255.0
+        with torch.no_grad():
+            hyp = actor.place_all(x)  # (1, K, 3, 2)
+            ref = scorer(x, hyp)[0, :, 0]
+            if choice == "both":
+                crops, _, s = canonical_crop(x)
+                own = actor.forward_all(crops, s)[1][0]
+                ref = torch.nn.functional.logsigmoid(ref) + torch.log_softmax(own, 0)
+        want = int(ref.argmax())
+        got = agent.act(obs, info)
+        np.testing.assert_allclose(got, hyp[0, want].reshape(6).numpy(), atol=1e-5)
+    env.close()
+    with pytest.raises(ValueError, match="uint8 height observation"):
+        agent.act(np.zeros((64, 64, 1), np.float32), {})
+    with pytest.raises(ValueError, match="2 or more hypotheses"):
+        ScorerChosenActorAgent(PlacementNet(width=4, features_dim=8, crop=True), scorer)
+
+
 def test_cleared_actor_moves_only_the_fingers_too_close_to_the_perceived_outline():
     """One finger at the perceived outline's centroid (inside), two well clear: after the
     clearance the first is at least ``clearance_m`` from the perceived outline (shapely's

@@ -71,6 +71,11 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   within two episodes to ``scorer``). It is the one-pass actor's row only if its median
   latency in ``experiments.bench_agents`` (run alone) is at most the 2 ms target; otherwise it
   is a row beside the actor, as the clearance is. Written to ``results/tune_actor_chosen.md``.
+  Outcome: the scorer's choice 0.800 / 0.790 / 0.240 and both 0.830 / 0.763 / 0.277, against
+  the actor's own 0.833 / 0.750 / 0.273 (train families / edge / beyond): the first loses 3.3
+  points on beyond, the second gains 0.3, so neither is adopted. The scorer ranks the actor's
+  hypotheses no better than the actor's own distilled choice does; both add the scorer's
+  encoding (5.4-5.7 ms median beside other jobs, against 2.3 ms for the actor).
 
 Each actor runs on ``--episodes`` episodes of each validation set
 (:class:`agents.scorer.train.Validation`: fresh train-family shapes, the ``edge`` set and the

@@ -24,7 +24,33 @@ from pathlib import Path
 
 import torch
 
-__all__ = ["load_checkpoint", "save_checkpoint"]
+__all__ = ["load_checkpoint", "save_checkpoint", "weights_digest"]
+
+
+def weights_digest(net: torch.nn.Module) -> str:
+    """SHA-256 (hex, first 16 characters) of ``net``'s weights: every state-dict entry's
+    name, dtype, shape and values, on the CPU. Equal digests, equal weights.
+
+    >>> from torch import nn
+    >>> torch.manual_seed(0); a = nn.Linear(2, 1)  # doctest: +ELLIPSIS
+    <...>
+    >>> b = nn.Linear(2, 1); b.load_state_dict(a.state_dict())  # doctest: +ELLIPSIS
+    <...>
+    >>> weights_digest(a) == weights_digest(b)
+    True
+    >>> with torch.no_grad():
+    ...     _ = b.bias.add_(1e-6)
+    >>> weights_digest(a) == weights_digest(b)
+    False
+    """
+    import hashlib
+
+    h = hashlib.sha256()
+    for name, t in net.state_dict().items():
+        x = t.detach().cpu().contiguous()
+        h.update(f"{name}:{x.dtype}:{tuple(x.shape)}".encode())
+        h.update(x.numpy().tobytes())
+    return h.hexdigest()[:16]
 
 
 def save_checkpoint(net: torch.nn.Module, path, extra: dict | None = None) -> Path:

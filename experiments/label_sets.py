@@ -46,7 +46,12 @@ success over the training seeds, by at least 1 point on the train families and b
 point on ``edge``. Otherwise the train labels stay. The plain search and the actor do not
 enter the rule: the actor follows the label set, retrained at the adopted recipe (the wide
 actor was trained at 2000 steps, the train one at 4000); their rows are reported.
-:func:`label_verdict` applies the rule to the table's means.
+:func:`label_verdict` applies the rule to the table's means. Outcome
+(``results/label_sets_object_seed2.md``, 3 seeds, 300 episodes per set): the wide refined
+agent 0.942 / 0.953 against 0.929 / 0.948 (train families / edge), +1.3 and +0.6 points, so
+the train labels stay. On the tuning episodes (``object_seed=1``) the same models had given
++2.1 and +1.2; the wide actor (2000 steps) is behind on both (0.740 / 0.708 against 0.794 /
+0.781).
 
 ``python -m experiments.label_sets`` (``--episodes``, default 300 per set; ``--only
 labels|choices|fallback``; ``--object-seed``, the validation catalogue, default 1; another

@@ -1189,3 +1189,29 @@ def test_actor_training_is_deterministic_for_one_label_set_and_scorer(tiny_label
     sa, sb = a.state_dict(), b.state_dict()
     assert sa.keys() == sb.keys()
     assert all(torch.equal(sa[k], sb[k]) for k in sa)
+    from agents.checkpoints import weights_digest
+
+    assert weights_digest(a) == weights_digest(b)
+
+
+def test_actor_command_logs_the_digests_of_its_labels_and_scorer(tiny_labels, tmp_path):
+    """``--model actor``'s log.json names its data by content: the label set's digest (equal
+    to that of the file read back, and unchanged by a resave) and the scorer's weights digest
+    (equal to that of the scorer file loaded back), so two trainings can be told apart by
+    their inputs."""
+    import json
+
+    from agents.checkpoints import weights_digest
+    from agents.scorer.actor import ActorRecipe, train_actor_command
+    from agents.scorer.labels import LabelSet
+    from agents.scorer.model import load_scorer, save_scorer
+
+    lp = tiny_labels.save(tmp_path / "labels.npz")
+    again = LabelSet.load(lp).save(tmp_path / "again.npz")
+    torch.manual_seed(0)
+    sp = save_scorer(ScorerNet(width=4, embed=8), tmp_path / "scorer.pt", {})
+    recipe = ActorRecipe(**_TINY_ACTOR, curve_episodes=0, labels=str(lp))
+    train_actor_command(recipe, seed=0, device="cpu", out=tmp_path / "run", scorer=str(sp))
+    log = json.loads((tmp_path / "run" / "log.json").read_text())
+    assert log["labels_digest"] == tiny_labels.digest() == LabelSet.load(again).digest()
+    assert log["scorer_digest"] == weights_digest(load_scorer(sp))

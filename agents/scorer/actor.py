@@ -54,6 +54,7 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
+from ..checkpoints import weights_digest
 from ..paths import ROOT
 from ..supervised.crop import canonical_crop
 from ..supervised.model import PERMUTATIONS, PlacementNet, check_refine, dihedral
@@ -445,6 +446,8 @@ def train_actor_command(
                 recipe=asdict(recipe),
                 seed=seed,
                 scorer=str(sp),
+                scorer_digest=weights_digest(net),
+                labels_digest=labels.digest(),
                 train_seconds=round(res.seconds, 1),
                 teacher_seconds=round(res.teacher_seconds, 1),
                 curve=res.curve,

@@ -118,6 +118,26 @@ class LabelSet:
     def __len__(self) -> int:
         return len(self.images)
 
+    def digest(self) -> str:
+        """SHA-256 (hex, first 16 characters) of the arrays' contents, names, dtypes and
+        shapes, not of the file (a saved file's bytes hold zip timestamps): two label sets
+        with the same digest hold the same labels. The training logs record it, so that two
+        trainings can be told apart by their data.
+
+        >>> a = LabelSet(*(np.zeros((2, 3)) for _ in range(10)))
+        >>> b = LabelSet(*(np.zeros((2, 3)) for _ in range(10)), meta={"seconds": 1.0})
+        >>> a.digest() == b.digest(), a.digest() == replace(a, robust=np.ones((2, 3))).digest()
+        (True, False)
+        """
+        import hashlib
+
+        h = hashlib.sha256()
+        for k in self._ARRAYS:
+            x = np.ascontiguousarray(getattr(self, k))
+            h.update(f"{k}:{x.dtype.str}:{x.shape}".encode())
+            h.update(x.tobytes())
+        return h.hexdigest()[:16]
+
     def save(self, path) -> Path:
         p = Path(path)
         p.parent.mkdir(parents=True, exist_ok=True)

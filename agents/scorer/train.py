@@ -140,6 +140,7 @@ class ScorerTrainResult:
     seconds: float
     label_seconds: float
     onpolicy: list
+    labels_digest: str = ""  # LabelSet.digest of the labels it trained on (before on-policy)
 
 
 class _Prepared:
@@ -405,6 +406,7 @@ def train_scorer(
             )
             labels.save(path)
             label_seconds = time.perf_counter() - t0
+    digest = labels.digest()
     t1 = time.perf_counter()
     net = ScorerNet(width=recipe.width, embed=recipe.embed).to(dev)
     prep = _Prepared(labels, net.config["crop_hw"], dev)
@@ -452,7 +454,9 @@ def train_scorer(
         step += recipe.onpolicy_steps
     net = net.cpu().eval()
     metrics = scorer_metrics(net, _Prepared(labels, net.config["crop_hw"], "cpu"), val_idx.cpu())
-    return ScorerTrainResult(net, metrics, curve, time.perf_counter() - t1, label_seconds, onpolicy)
+    return ScorerTrainResult(
+        net, metrics, curve, time.perf_counter() - t1, label_seconds, onpolicy, digest
+    )
 
 
 def main(argv: list[str] | None = None):
@@ -508,6 +512,7 @@ def main(argv: list[str] | None = None):
         device=str(resolve_device(a.device)),
         train_seconds=round(res.seconds, 1),
         label_seconds=round(res.label_seconds, 1),
+        labels_digest=res.labels_digest,
         metrics=res.metrics,
         curve=res.curve,
         onpolicy=res.onpolicy,

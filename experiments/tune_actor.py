@@ -77,6 +77,20 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   hypotheses no better than the actor's own distilled choice does; both add the scorer's
   encoding (5.4-5.7 ms median beside other jobs, against 2.3 ms for the actor).
 
+- **Its views.** The actor trains on all 8 dihedral symmetries of its crops, but acts on one.
+  ``SupervisedAgent(views=V)`` runs it on the crop's first ``V`` symmetries in one batched
+  pass (:meth:`~agents.supervised.model.PlacementNet.views_all`), maps every view's
+  hypotheses back and takes the one with the largest logit: more hypotheses, and the choice
+  among them by the actor's own judgement. Rows ``+ 4 views`` (the mirrors) and ``+ 8
+  views`` (``--views``), seed 0, against 1 view. Rule, fixed before the run and the same as
+  the scorer's choice's: an option replaces 1 view when it gains 2 points or more on beyond
+  and loses at most 1 point on each other set; of two that do, the better on beyond (ties
+  within two episodes to 4 views); the actor's row only at a median latency within 2 ms in
+  ``experiments.bench_agents`` run alone (on the idle machine 4 views took 1.35 ms and 8
+  views 2.24 ms per ``act`` against 0.82 ms for one, measured before the run on a synthetic
+  image; the timing decides nothing about success). Written to
+  ``results/tune_actor_views.md``.
+
 Each actor runs on ``--episodes`` episodes of each validation set
 (:class:`agents.scorer.train.Validation`: fresh train-family shapes, the ``edge`` set and the
 ``beyond`` set, the episodes of ``experiments.label_sets``). Writes ``results/tune_actor.md``
@@ -108,7 +122,8 @@ The actors of ``results/tune_actor.md``, one command each (``python -m agents.sc
 
 ``python -m experiments.tune_actor --actor A.pt ... --cleared B.pt ...`` (``--cleared``: actors
 that also get the clearance rows; ``--scorer S.pt``: every ``--actor`` also gets the rows of
-the scorer's choice; ``--smoke``: an untrained actor, 3 episodes)
+the scorer's choice; ``--views``: every ``--actor`` also gets the 4 and 8 view rows;
+``--smoke``: an untrained actor, 3 episodes)
 """
 
 from __future__ import annotations
@@ -120,11 +135,13 @@ import numpy as np
 
 from . import ROOT, repo_path, write_lines
 
-__all__ = ["CLEARANCES_M", "main"]
+__all__ = ["CLEARANCES_M", "VIEWS", "main"]
 
 
 #: Clearances (metres) of :class:`~agents.scorer.cleared.ClearedActorAgent` tried.
 CLEARANCES_M = (0.0005, 0.001, 0.002, 0.003, 0.004)
+#: Dihedral views of ``SupervisedAgent(views=...)`` tried.
+VIEWS = (4, 8)
 
 
 def main(argv: list[str] | None = None) -> Path:
@@ -153,6 +170,7 @@ def main(argv: list[str] | None = None) -> Path:
     ap.add_argument(
         "--scorer", default=None, help="a scorer .pt: rows of its choice among each actor's"
     )
+    ap.add_argument("--views", action="store_true", help="rows of 4 and 8 dihedral views")
     ap.add_argument("--episodes", type=int, default=300, help="per validation set")
     ap.add_argument("--smoke", action="store_true")
     ap.add_argument("--out", default=None, help="folder (default results/)")
@@ -169,6 +187,7 @@ def main(argv: list[str] | None = None) -> Path:
     flags = " --smoke" if a.smoke else "".join(f" --actor {repo_path(p)}" for p in plain)
     flags += "" if a.smoke else "".join(f" --cleared {repo_path(p)}" for p in cleared)
     flags += "" if a.smoke or a.scorer is None else f" --scorer {repo_path(Path(a.scorer))}"
+    flags += " --views" if a.views and not a.smoke else ""
     flags += "" if a.smoke or a.episodes == 300 else f" --episodes {a.episodes}"
     flags += "" if a.table == "tune_actor.md" else f" --table {a.table}"
     cols = "".join(f" {Validation.TITLES[st]}: success | valid |" for st in sets)
@@ -184,11 +203,12 @@ def main(argv: list[str] | None = None) -> Path:
         "|---|---|" + "---|" * (2 * len(sets) + 2),
     ]
     scorer = None if a.scorer is None else Path(a.scorer)
-    runs = [(p, (), scorer) for p in plain] + [(p, CLEARANCES_M, None) for p in cleared]
+    views = VIEWS if a.views or a.smoke else ()
+    runs = [(p, (), scorer, views) for p in plain] + [(p, CLEARANCES_M, None, ()) for p in cleared]
     if a.smoke:
         scorer = ScorerNet(width=4, embed=8)
-        runs = [(None, CLEARANCES_M[1:2], scorer)]
-    for path, clearances, chooser in runs:
+        runs = [(None, CLEARANCES_M[1:2], scorer, views)]
+    for path, clearances, chooser, more_views in runs:
         net = (
             PlacementNet(width=4, features_dim=8, hypotheses=4, crop=True, refine=2)
             if a.smoke
@@ -199,6 +219,7 @@ def main(argv: list[str] | None = None) -> Path:
             (f"+ clearance {c * 1e3:g} mm", ClearedActorAgent(net, clearance_m=c))
             for c in clearances
         ]
+        agents += [(f"+ {v} views", SupervisedAgent(net, inflate=0.0, views=v)) for v in more_views]
         if chooser is not None:
             agents += [
                 (f"+ {label}", ScorerChosenActorAgent(net, chooser, choice=choice))

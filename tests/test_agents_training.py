@@ -66,6 +66,44 @@ def test_set_loss_and_symmetries():
         assert torch.equal(img[b, 0, row(y), col(y)], im2[b, 0, row(y2), col(y2)])
 
 
+@pytest.mark.parametrize("v", range(8))
+def test_dihedral_views_are_closed_under_the_group(v):
+    """The 8-view hypotheses of a crop and those of its symmetry ``v`` mapped back by
+    ``undo_dihedral`` are the same set (the views of a transformed crop are the crop's views
+    in another order), logits included; view 0 is the plain pass; the chosen view-8 action is
+    the largest logit's; bad ``views`` are refused."""
+    from agents.supervised import PlacementNet, SupervisedAgent
+    from agents.supervised.model import dihedral, undo_dihedral
+
+    torch.manual_seed(v)
+    net = PlacementNet(width=4, features_dim=8, hypotheses=3, crop=True, refine=2).eval()
+    crops = torch.rand(2, 1, 64, 64)
+    scale = torch.tensor([0.3, 0.5])
+    with torch.no_grad():
+        f, lg = net.views_all(crops, scale, 8)  # (2, 24, 3, 2), (2, 24)
+        f0, l0 = net.forward_all(crops, scale)
+        moved, _ = dihedral(crops, crops.new_zeros(2, 0, 2), v)
+        g, lh = net.views_all(moved, scale, 8)
+    g = undo_dihedral(g, v)
+    assert torch.allclose(f[:, :3], f0, atol=1e-6) and torch.allclose(lg[:, :3], l0, atol=1e-6)
+    for b in range(2):
+        i, j = lg[b].argsort(), lh[b].argsort()
+        assert torch.allclose(lg[b, i], lh[b, j], atol=1e-5)
+        assert torch.allclose(f[b, i], g[b, j], atol=1e-5)
+    obs = np.zeros((64, 64, 1), np.uint8)
+    obs[20:40, 18:46] = 150
+    x = torch.from_numpy(obs[..., 0]).float()[None, None] / 255.0
+    with torch.no_grad():
+        every = net.place_all(x, views=8)[0]  # (24, 3, 2) action frame
+    a = SupervisedAgent(net, inflate=0.0, views=8).act(obs, {})
+    assert min(float((h.reshape(6) - torch.from_numpy(a)).abs().max()) for h in every) < 1e-5
+    for bad in (0, 9, 2.0, True):
+        with pytest.raises(ValueError, match="views must be"):
+            SupervisedAgent(net, views=bad)
+    with pytest.raises(ValueError, match="views must be"):
+        SupervisedAgent(PlacementNet(width=4, features_dim=8, crop=True), views=4)
+
+
 def test_tiny_supervised_run(tmp_path):
     from agents.supervised import SupervisedAgent
     from agents.supervised.dataset import PlacementDataset, make_dataset

@@ -37,6 +37,7 @@ __all__ = [
     "PlacementNet",
     "dihedral",
     "multi_hypothesis_loss",
+    "undo_dihedral",
     "set_loss",
 ]
 
@@ -123,28 +124,70 @@ class PlacementNet(nn.Module):
             fingers = self.refiner(x, fingers, scale)
         return fingers, logits
 
-    def place(self, images: torch.Tensor, inflate: float = 0.0) -> torch.Tensor:
+    def place(self, images: torch.Tensor, inflate: float = 0.0, views: int = 1) -> torch.Tensor:
         """Fingers ``(B, 3, 2)`` in the action frame for whole images ``(B, 1, H, W)`` in
         [0, 1] (crops first when the net was trained on crops). ``inflate`` moves every
         finger away from the crop centre by that fraction of its distance (crop nets only):
         the regression's errors put fingers inside the object far more often than outside
-        it, and a finger inside is an invalid placement."""
-        if not self.config.get("crop"):
+        it, and a finger inside is an invalid placement. ``views`` > 1 (crop nets with
+        hypotheses): the hypotheses of the crop's first ``views`` dihedral symmetries
+        (:meth:`views_all`), the one with the largest logit chosen."""
+        if self.check_views(views) == 1 and not self.config.get("crop"):
             return self(images)
         from .crop import canonical_crop, from_crop
 
         crops, c, s = canonical_crop(images)
-        return from_crop(self(crops, s) * (1.0 + inflate), c, s).clamp(-1.0, 1.0)
+        if views == 1:
+            chosen = self(crops, s)
+        else:
+            fingers, logits = self.views_all(crops, s, views)
+            chosen = fingers[torch.arange(len(fingers)), logits.argmax(dim=1)]
+        return from_crop(chosen * (1.0 + inflate), c, s).clamp(-1.0, 1.0)
 
-    def place_all(self, images: torch.Tensor) -> torch.Tensor:
+    def views_all(
+        self, crops: torch.Tensor, scale: torch.Tensor, views: int
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """The hypotheses of crops ``(B, 1, h, w)`` seen under the dihedral symmetries ``0 ..
+        views - 1`` (:func:`dihedral`; the training augments with all 8), mapped back to the
+        crop frame: fingers ``(B, views K, 3, 2)``, symmetry-major, and their logits ``(B,
+        views K)``. One batched forward pass of ``views B`` crops; ``scale (B,)`` the crops'
+        half-sizes, which no symmetry of a square crop changes."""
+        self.check_views(views)
+        k, b = self.config["hypotheses"], len(crops)
+        none = crops.new_zeros(b, 0, 2)
+        batch = torch.cat([dihedral(crops, none, v)[0] for v in range(views)])
+        fingers, logits = self.forward_all(batch, scale.repeat(views))
+        fingers = fingers.view(views, b, k, 3, 2)
+        back = torch.stack([undo_dihedral(fingers[v], v) for v in range(views)], 1)
+        return back.reshape(b, views * k, 3, 2), logits.view(views, b, k).transpose(0, 1).reshape(
+            b, views * k
+        )
+
+    def check_views(self, views) -> int:
+        """``views`` if this net can take that many dihedral views (:meth:`views_all`): an
+        int in 1..8, and above 1 only on a crop net with several hypotheses."""
+        k, crop = self.config["hypotheses"], bool(self.config.get("crop"))
+        ok = isinstance(views, int) and not isinstance(views, bool) and 1 <= views <= 8
+        if not ok or (views > 1 and (k < 2 or not crop)):
+            raise ValueError(
+                "views must be an int in 1..8, above 1 only on a crop net with hypotheses; got "
+                f"views={views!r} with {k} hypotheses, crop={crop}"
+            )
+        return views
+
+    def place_all(self, images: torch.Tensor, views: int = 1) -> torch.Tensor:
         """Every hypothesis ``(B, K, 3, 2)`` in the action frame for whole images
-        ``(B, 1, H, W)`` in [0, 1] (crop nets only; :meth:`place` returns the chosen one)."""
+        ``(B, 1, H, W)`` in [0, 1] (crop nets only; :meth:`place` returns the chosen one);
+        ``views`` > 1: the ``views K`` hypotheses of :meth:`views_all`."""
         if not self.config.get("crop"):
             raise ValueError("place_all needs a net trained on crops (crop=True)")
         from .crop import canonical_crop, from_crop
 
         crops, c, s = canonical_crop(images)
-        f = self.forward_all(crops, s)[0]  # (B, K, 3, 2) crop frame
+        if views == 1:
+            f = self.forward_all(crops, s)[0]  # (B, K, 3, 2) crop frame
+        else:
+            f = self.views_all(crops, s, views)[0]
         b, k = f.shape[:2]
         return from_crop(f.reshape(b, 3 * k, 2), c, s).reshape(b, k, 3, 2).clamp(-1.0, 1.0)
 
@@ -325,3 +368,24 @@ def dihedral(images: torch.Tensor, fingers: torch.Tensor, k: int):
         img = img.transpose(-1, -2)
         f = torch.stack([-f[..., 1], -f[..., 0]], dim=-1)
     return img, f
+
+
+def undo_dihedral(points: torch.Tensor, k: int) -> torch.Tensor:
+    """Points ``(..., 2)`` seen under symmetry ``k`` of :func:`dihedral`, mapped back: the
+    transpose first, then the mirrors (each is its own inverse).
+
+    >>> pts = torch.tensor([[[0.3, -0.5], [0.1, 0.9], [-0.7, 0.2]]])
+    >>> all(torch.equal(undo_dihedral(dihedral(torch.zeros(1, 1, 2, 2), pts, k)[1], k), pts)
+    ...     for k in range(8))
+    True
+    """
+    if not 0 <= int(k) < 8:
+        raise ValueError(f"k must be in 0..7, got {k}")
+    f = points.clone()
+    if k & 4:
+        f = torch.stack([-f[..., 1], -f[..., 0]], dim=-1)
+    if k & 2:
+        f[..., 1] = -f[..., 1]
+    if k & 1:
+        f[..., 0] = -f[..., 0]
+    return f

@@ -62,6 +62,7 @@ class SupervisedAgent(Agent):
         device: str = "cpu",
         num_threads: int | None = 1,
         inflate: float | None = None,
+        views: int = 1,
     ) -> None:
         super().__init__()
         if num_threads is not None:
@@ -82,6 +83,8 @@ class SupervisedAgent(Agent):
         if not (np.isfinite(inflate) and -0.5 < inflate < 2.0):
             raise ValueError(f"inflate must be a fraction in (-0.5, 2), got {inflate}")
         self.inflate = float(inflate)
+        # views > 1: the crop's dihedral views, one batched pass (PlacementNet.views_all)
+        self.views = self.net.check_views(views)
         self.net.to(self.device)
 
     @torch.inference_mode()
@@ -95,5 +98,5 @@ class SupervisedAgent(Agent):
         if obs.ndim == 3:
             obs = obs[..., 0]
         x = torch.from_numpy(np.ascontiguousarray(obs)).to(self.device, torch.float32)
-        out = self.net.place(x.view(1, 1, *obs.shape) / 255.0, self.inflate)
+        out = self.net.place(x.view(1, 1, *obs.shape) / 255.0, self.inflate, self.views)
         return out.view(6).cpu().numpy().astype(np.float32)

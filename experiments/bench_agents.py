@@ -76,7 +76,7 @@ def main(argv: list[str] | None = None) -> Path:
 
     import cage_env
     from agents.oracle import OracleAgent
-    from agents.scorer.actor import ACTOR_INFLATE
+    from agents.scorer.actor import ACTOR_INFLATE, ACTOR_VIEWS
     from agents.scorer.cem import ScorerCEMAgent
     from agents.scorer.checked import (
         CHECK_ALONE_SIGMA_M,
@@ -165,7 +165,10 @@ def main(argv: list[str] | None = None) -> Path:
         )
     )
     rows.append(("robust oracle (depth)", _latencies(OracleAgent(), views["depth_m"])))
-    rows.append(("distilled actor", _latencies(SupervisedAgent(actor, inflate=ACTOR_INFLATE), obs)))
+    one = SupervisedAgent(actor, inflate=ACTOR_INFLATE)
+    rows.append(("distilled actor", _latencies(one, obs)))
+    views = SupervisedAgent(actor, inflate=ACTOR_INFLATE, views=ACTOR_VIEWS)
+    rows.append((f"distilled actor, {ACTOR_VIEWS} dihedral views", _latencies(views, obs)))
     from agents.scorer.cleared import CLEARANCE_M, ClearedActorAgent
 
     rows.append(

@@ -94,6 +94,7 @@ LEARNED = (
     ("scorer + CEM + outline check + refinement", "scorer", "seed{k}.pt"),
     ("scorer + CEM + outline check + refinement + planner fallback", "scorer", "seed{k}.pt"),
     ("distilled actor", "actor", "seed{k}.pt"),
+    ("distilled actor, 4 dihedral views", "actor", "seed{k}.pt"),  # ACTOR_VIEWS (tested)
     ("distilled actor + outline clearance", "actor", "seed{k}.pt"),
     ("PPO from actor", "ppo_finetune", "seed{k}/model.zip"),
 )
@@ -156,10 +157,12 @@ def learned_agents(models_dir: Path, *, seed: int = 0, seeds: int = 3) -> dict:
                 agent.name = name
                 out[name] = agent
             elif folder == "actor":
-                from agents.scorer.actor import ACTOR_INFLATE
+                from agents.scorer.actor import ACTOR_INFLATE, ACTOR_VIEWS
                 from agents.supervised import SupervisedAgent
 
-                agent = SupervisedAgent(path, inflate=ACTOR_INFLATE)
+                # the views' row: validated, beside the actor's (one pass, one view) row
+                views = ACTOR_VIEWS if base.endswith("dihedral views") else 1
+                agent = SupervisedAgent(path, inflate=ACTOR_INFLATE, views=views)
                 agent.name = name
                 out[name] = agent
             else:

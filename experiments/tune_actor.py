@@ -89,7 +89,13 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   ``experiments.bench_agents`` run alone (on the idle machine 4 views took 1.35 ms and 8
   views 2.24 ms per ``act`` against 0.82 ms for one, measured before the run on a synthetic
   image; the timing decides nothing about success). Written to
-  ``results/tune_actor_views.md``.
+  ``results/tune_actor_views.md``. Outcome: 4 views 0.830 / 0.790 / 0.300 (train families /
+  edge / beyond), 8 views 0.817 / 0.777 / 0.297, one view 0.833 / 0.750 / 0.273. 4 views
+  passes (+2.7 points on beyond, -0.3 and +4.0 on the others); 8 views loses 1.7 on the
+  train families. In ``bench_agents`` run alone 4 views took 2.5 ms (one view 1.6 ms in the
+  same run, a slower state of this VM than the 0.8 ms of the runs before), over 2 ms, so it
+  is ``experiments.compare``'s row ``distilled actor, 4 dihedral views`` beside the one-view
+  actor row (:data:`agents.scorer.actor.ACTOR_VIEWS`).
 
 Each actor runs on ``--episodes`` episodes of each validation set
 (:class:`agents.scorer.train.Validation`: fresh train-family shapes, the ``edge`` set and the

@@ -920,6 +920,24 @@ def test_scorer_chosen_actor_takes_the_hypothesis_the_scorer_ranks_first(choice)
         ScorerChosenActorAgent(PlacementNet(width=4, features_dim=8, crop=True), scorer)
 
 
+def test_compare_runs_the_actor_on_one_view_and_its_views_row_on_actor_views(tmp_path):
+    """compare's actor row is the one-pass actor (1 view); the views row, named after
+    ACTOR_VIEWS, runs the same file on ACTOR_VIEWS dihedral views."""
+    from agents.scorer.actor import ACTOR_VIEWS
+    from agents.supervised import PlacementNet
+    from agents.supervised.policy import save_placement_net
+    from experiments.compare import learned_agents
+
+    save_placement_net(
+        PlacementNet(width=4, features_dim=8, hypotheses=3, crop=True),
+        tmp_path / "actor" / "seed0.pt",
+    )
+    found = learned_agents(tmp_path)
+    assert found["distilled actor"].views == 1
+    views = found[f"distilled actor, {ACTOR_VIEWS} dihedral views"]
+    assert views.views == ACTOR_VIEWS and views.net is not found["distilled actor"].net
+
+
 def test_cleared_actor_moves_only_the_fingers_too_close_to_the_perceived_outline():
     """One finger at the perceived outline's centroid (inside), two well clear: after the
     clearance the first is at least ``clearance_m`` from the perceived outline (shapely's

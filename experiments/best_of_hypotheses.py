@@ -11,7 +11,9 @@ measures, and chooses nothing: the test set is not used for any choice.
 Writes ``results/best_of_hypotheses.md``.
 
 ``python -m experiments.best_of_hypotheses --actor models/actor/seed0.pt --actor ...``
-(``--episodes``, default 500; ``--smoke``: an untrained actor, 3 episodes)
+(``--episodes``, default 500; ``--views N``: every actor also on N dihedral views, its
+``views N K`` hypotheses and the choice among them; ``--smoke``: an untrained actor, 3
+episodes)
 """
 
 from __future__ import annotations
@@ -34,20 +36,21 @@ class HypothesisRow(NamedTuple):
     mean: float  # the mean hypothesis cages
 
 
-def best_of_hypotheses(net, env, seeds) -> HypothesisRow:
+def best_of_hypotheses(net, env, seeds, views: int = 1) -> HypothesisRow:
     """:class:`HypothesisRow` of the crop :class:`~agents.supervised.PlacementNet` ``net`` (with
-    hypotheses) on ``env``'s episodes ``seeds`` (each reset once per hypothesis)."""
+    hypotheses) on ``env``'s episodes ``seeds`` (each reset once per hypothesis); ``views``:
+    the hypotheses and the choice of ``SupervisedAgent(views=views)``."""
     import torch
 
     from agents.supervised import SupervisedAgent
 
-    agent = SupervisedAgent(net, inflate=0.0)
+    agent = SupervisedAgent(net, inflate=0.0, views=views)
     chosen, best, mean = [], [], []
     for sd in seeds:
         obs, info = env.reset(seed=sd)
         x = torch.from_numpy(np.ascontiguousarray(obs[..., 0])).float()[None, None] / 255.0
         with torch.no_grad():
-            hyp = agent.net.place_all(x)[0].numpy()  # (K, 3, 2) action frame
+            hyp = agent.net.place_all(x, views=views)[0].numpy()  # (views K, 3, 2) action
         pick = agent.act(obs, info)  # (6,)
         wins = []
         for h in hyp:
@@ -73,12 +76,17 @@ def main(argv: list[str] | None = None):
     torch.set_num_threads(1)
     ap = argparse.ArgumentParser(description="the actor's choice against its best hypothesis")
     ap.add_argument("--actor", action="append", default=None, help="an actor .pt (repeat)")
+    ap.add_argument(
+        "--views", type=int, default=1, help="also every actor on this many dihedral views"
+    )
     ap.add_argument("--episodes", type=int, default=500)
     ap.add_argument("--smoke", action="store_true")
     ap.add_argument("--out", default=None, help="folder (default results/)")
     a = ap.parse_args(argv)
     if a.episodes < 1:
         ap.error(f"--episodes must be >= 1, got {a.episodes}")
+    if not 1 <= a.views <= 8:
+        ap.error(f"--views must be in 1..8 (the dihedral symmetries), got {a.views}")
     episodes = 3 if a.smoke else a.episodes
     if a.smoke:
         actors = [("untrained", PlacementNet(width=4, features_dim=8, hypotheses=4, crop=True))]
@@ -87,6 +95,8 @@ def main(argv: list[str] | None = None):
         actors = [(repo_path(p), p) for p in paths]
     flags = " --smoke" if a.smoke else "".join(f" --actor {name}" for name, _ in actors)
     flags += "" if a.smoke or a.episodes == 500 else f" --episodes {a.episodes}"
+    flags += "" if a.smoke or a.views == 1 else f" --views {a.views}"
+    views = (1, 2) if a.smoke else tuple(dict.fromkeys((1, a.views)))
     env = gym.make(cage_env.ENV_ID, object_set="test", **ENV_KWARGS)
     seeds = episode_seeds(episodes)
     lines = [
@@ -101,9 +111,11 @@ def main(argv: list[str] | None = None):
         "|---|---|---|---|",
     ]
     for name, net in actors:
-        row = best_of_hypotheses(net, env, seeds)
-        lines.append(f"| {name} | {row.chosen:.3f} | {row.best:.3f} | {row.mean:.3f} |")
-        print(lines[-1], flush=True)
+        for v in views:
+            row = best_of_hypotheses(net, env, seeds, views=v)
+            label = name if v == 1 else f"{name}, {v} dihedral views"
+            lines.append(f"| {label} | {row.chosen:.3f} | {row.best:.3f} | {row.mean:.3f} |")
+            print(lines[-1], flush=True)
     env.close()
     return write_lines(a, "best_of_hypotheses.md", lines)
 

@@ -1144,10 +1144,11 @@ def test_refining_placement_net_round_trips_and_refuses_bad_settings(tmp_path):
         PlacementNet(width=4, head="heatmap", crop=True, refine=2)
 
 
-def test_best_of_hypotheses_bounds_the_actors_own_choice():
+@pytest.mark.parametrize("views", [1, 4])
+def test_best_of_hypotheses_bounds_the_actors_own_choice(views):
     """On compare's first test episodes: the actor's own choice scores as the env scores it in
-    compare (run_episodes of the same agent), and the best of its hypotheses is at least its
-    choice and at least the mean hypothesis."""
+    compare (run_episodes of the same agent, on as many views), and the best of its
+    hypotheses is at least its choice and at least the mean hypothesis."""
     import gymnasium as gym
 
     import cage_env
@@ -1161,8 +1162,9 @@ def test_best_of_hypotheses_bounds_the_actors_own_choice():
     torch.nn.init.normal_(net.head.weight, std=0.3)  # spread hypotheses
     env = gym.make(cage_env.ENV_ID, object_set="test", **ENV_KWARGS)
     seeds = episode_seeds(6)
-    row = best_of_hypotheses(net, env, seeds)
-    ref = np.mean([r.success for r in run_episodes(SupervisedAgent(net), env, seeds)])
+    row = best_of_hypotheses(net, env, seeds, views=views)
+    agent = SupervisedAgent(net, views=views)
+    ref = np.mean([r.success for r in run_episodes(agent, env, seeds)])
     env.close()
     assert row.chosen == pytest.approx(ref)
     assert row.best >= row.chosen and row.best >= row.mean >= 0.0

@@ -53,9 +53,16 @@ the train labels stay. On the tuning episodes (``object_seed=1``) the same model
 +2.1 and +1.2; the wide actor (2000 steps) is behind on both (0.740 / 0.708 against 0.794 /
 0.781).
 
+**The actor's views in the check** (``results/validation_actor_views.md``, on all three
+sets, ``--only actor_views``): the checked and refined agent at its defaults, with the actor's
+8 hypotheses (one view) against its 32 of 4 dihedral views (``actor_views=4``, the views that
+passed the actor's own rule in ``experiments.tune_actor``), train-labelled seed-0 models. Rule,
+fixed before its run and the same as the choices': 4 views replace 1 when they gain at least
+2 points on ``beyond`` and lose no more than 1 point on the train families and on ``edge``.
+
 ``python -m experiments.label_sets`` (``--episodes``, default 300 per set; ``--only
-labels|choices|fallback``; ``--object-seed``, the validation catalogue, default 1; another
-seed suffixes the files' names with ``_object_seed<N>``;
+labels|choices|fallback|actor_views``; ``--object-seed``, the validation catalogue, default
+1; another seed suffixes the files' names with ``_object_seed<N>``;
 ``--workers``, processes that share the choices' rows; ``--smoke``: untrained nets, 3
 episodes)
 """
@@ -188,6 +195,27 @@ def _fallbacks(models: Path, *, smoke: bool):
     yield "- (depth oracle alone)", OracleAgent()
 
 
+#: The check's actor views compared (``CheckedScorerAgent(actor_views=...)``).
+ACTOR_VIEWS_OPTIONS = (1, 4)
+
+
+def _views_row(job) -> str:
+    """The table row of the checked and refined agent with the actor on ``views`` views."""
+    views, models, smoke, episodes, object_seed = job
+    import torch
+
+    from agents.scorer.checked import CheckedScorerAgent
+
+    torch.set_num_threads(1)
+    scorer, actor = models / "scorer" / "seed0.pt", models / "actor" / "seed0.pt"
+    search = dict(iterations=2, population=32) if smoke else {}
+    agent = CheckedScorerAgent(
+        scorer, rng=np.random.default_rng(0), actor=actor, actor_views=views, **search
+    )
+    label = "checked and refined at 2 mm (the defaults)"
+    return _row(label, f"{views}", _measure(_validations(episodes, object_seed), agent))
+
+
 def _measure(vals: dict, agent) -> tuple[dict, dict, float]:
     """Success and validity per validation set, and median latency (ms), of ``agent``."""
     return _summary({st: v.records(agent) for st, v in vals.items()})
@@ -311,7 +339,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
     ap.add_argument("--seeds", type=int, default=3, help="training seeds to look for")
     ap.add_argument(
         "--only",
-        choices=("labels", "choices", "fallback"),
+        choices=("labels", "choices", "fallback", "actor_views"),
         default=None,
         help="one table: the label sets (label_sets.md), the choices (validation_choices.md) "
         "or the hybrid's threshold at the checked agent's defaults (validation_fallback.md)",
@@ -418,6 +446,23 @@ def main(argv: list[str] | None = None) -> list[Path]:
         jobs = [(i, folders["train"], a.smoke, episodes, seed) for i in range(n)]
         lines += _pool_rows(_fallback_row, jobs, a.workers)
         written.append(out / f"validation_fallback{suffix}.md")
+        written[-1].write_text("\n".join(lines + tail) + "\n")
+    if a.only in (None, "actor_views"):
+        lines = [
+            "# The actor's dihedral views in the checked agent, on three validation sets",
+            "",
+            f"Command: `{cmd}{' --only actor_views' if a.only else ''}`; {sets}, and the "
+            "`beyond` set. The checked and refined agent at its defaults (the train-labelled "
+            "seed-0 models, `models/`), checking the actor's hypotheses of 1 view (8) or of 4 "
+            "dihedral views (32) beside the search's; the rule is in the module's docstring. "
+            "Latency on the 2-core machine while other jobs may share it.",
+            "",
+            "| agent | actor views " + _head(Validation.SETS),
+            "|---|---|" + "---|" * (2 * len(Validation.SETS) + 1),
+        ]
+        jobs = [(v, folders["train"], a.smoke, episodes, seed) for v in ACTOR_VIEWS_OPTIONS]
+        lines += _pool_rows(_views_row, jobs, a.workers)
+        written.append(out / f"validation_actor_views{suffix}.md")
         written[-1].write_text("\n".join(lines + tail) + "\n")
     return written
 

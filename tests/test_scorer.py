@@ -675,6 +675,18 @@ def test_checked_agent_checks_the_actors_hypotheses_after_the_search():
         CheckedScorerAgent(net, actor=PlacementNet(width=8, features_dim=16))  # not on crops
     with pytest.raises(ValueError, match="distilled actor"):
         CheckedScorerAgent(net, actor=3)
+    # on 4 dihedral views: the search's candidates, then the actor's 16 hypotheses of them
+    four = CheckedScorerAgent(net, rng=np.random.default_rng(5), actor=actor, actor_views=4, **kw)
+    a4, s4, _ = four.proposals(img, sil)
+    assert a4.shape == (24, 6) and np.all(np.isinf(s4[8:]))
+    np.testing.assert_array_equal(a4[:8], a0)
+    with torch.no_grad():
+        x = torch.from_numpy(img).float()[None, None] / 255.0
+        every = actor.place_all(x, views=4)[0].numpy().reshape(16, 6)
+    np.testing.assert_allclose(a4[8:], every, atol=1e-6)
+    np.testing.assert_allclose(a4[8:12], a1[8:], atol=1e-6)  # view 0 is the plain pass
+    with pytest.raises(ValueError, match="views must be"):
+        CheckedScorerAgent(net, actor=actor, actor_views=9)
 
 
 def test_checked_agent_refines_to_a_complete_cage_of_the_perceived_outline(monkeypatch):

@@ -140,7 +140,9 @@ class CheckedScorerAgent(ScorerCEMAgent):
     check's draws and their per-axis standard deviation, metres), ``perception_kwargs``
     (passed to :func:`analytic.perception.segment_objects`), ``actor`` (optional: a distilled
     actor, a crop :class:`~agents.supervised.model.PlacementNet` or the path of one, whose
-    hypotheses are checked too, after the search's triplets on ties), and the refinement's
+    hypotheses are checked too, after the search's triplets on ties; ``actor_views``: those of
+    that many dihedral views of its crop, :meth:`~agents.supervised.model.PlacementNet.
+    views_all`), and the refinement's
     ``refine_rounds`` (0: neither repair nor refinement), ``refine_elites``,
     ``refine_children`` (per survivor and round), ``refine_samples``, ``refine_sigma_m``
     (default ``sigma_m``), ``refine_clearance_m`` (default
@@ -180,6 +182,7 @@ class CheckedScorerAgent(ScorerCEMAgent):
         sigma_m: float = CHECK_SIGMA_M,
         perception_kwargs: dict | None = None,
         actor=None,
+        actor_views: int = 1,
         refine_rounds: int = 4,
         refine_elites: int = 4,
         refine_children: int = 8,
@@ -227,6 +230,8 @@ class CheckedScorerAgent(ScorerCEMAgent):
             raise ValueError(f"fallback_below must be None or a number in (0, 1], got {fb!r}")
         self.fallback_below = None if fb is None else float(fb)
         self.actor = None if actor is None else _crop_actor(actor)
+        # the actor's hypotheses on this many dihedral views of its crop (PlacementNet.views_all)
+        self.actor_views = 1 if self.actor is None else self.actor.check_views(actor_views)
         if not (isinstance(candidates, (int, np.integer)) and 1 <= candidates <= 4 * self.elites):
             raise ValueError(
                 f"candidates must be an integer in [1, 4 elites = {4 * self.elites}], "
@@ -327,7 +332,7 @@ class CheckedScorerAgent(ScorerCEMAgent):
         if self.actor is not None:
             with torch.no_grad():
                 x = torch.from_numpy(np.ascontiguousarray(img)).float()[None, None] / 255.0
-                hyp = self.actor.place_all(x)[0]  # (K, 3, 2) action frame
+                hyp = self.actor.place_all(x, views=self.actor_views)[0]  # (V K, 3, 2) action
             cands = np.concatenate([cands, hyp.numpy().astype(np.float64)])
             scores = np.concatenate([scores, np.full(len(hyp), -np.inf)])
         return cands.reshape(-1, 6).astype(np.float32), scores, res.score

@@ -271,6 +271,11 @@ def _head(sets) -> str:
     return "| " + " | ".join(cols) + " | median ms |"
 
 
+def _two_column_head(first: str, second: str, sets) -> list[str]:
+    """Header and separator of a table whose rows are :func:`_row`'s."""
+    return [f"| {first} | {second} " + _head(sets), "|---|---|" + "---|" * (2 * len(sets) + 1)]
+
+
 def _row(first: str, second: str, measured) -> str:
     succ, valid, lat = measured
     cells = [f"{succ[st]:.3f}" for st in succ] + [f"{valid[st]:.3f}" for st in valid]
@@ -392,8 +397,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
             "objects: the train ranges and ranges beyond the test's, never the test ranges). "
             "Latency on the 2-core machine while other jobs may share it.",
             "",
-            "| agent | labels " + _head(label_vals),
-            "|---|---|" + "---|" * (2 * len(label_vals) + 1),
+            *_two_column_head("agent", "labels", label_vals),
         ]
         succ = {}  # (agent, label set) -> [success per set] of every seed
         for name in pairs:
@@ -417,8 +421,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
             "`python -m experiments.compare`. Latency on the 2-core machine while other jobs "
             "may share it.",
             "",
-            "| choice | option " + _head(Validation.SETS),
-            "|---|---|" + "---|" * (2 * len(Validation.SETS) + 1),
+            *_two_column_head("choice", "option", Validation.SETS),
         ]
         n = len(list(_choices(folders["train"], smoke=a.smoke)))
         jobs = [(i, folders["train"], a.smoke, episodes, seed) for i in range(n)]
@@ -457,8 +460,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
             "dihedral views (32) beside the search's; the rule is in the module's docstring. "
             "Latency on the 2-core machine while other jobs may share it.",
             "",
-            "| agent | actor views " + _head(Validation.SETS),
-            "|---|---|" + "---|" * (2 * len(Validation.SETS) + 1),
+            *_two_column_head("agent", "actor views", Validation.SETS),
         ]
         jobs = [(v, folders["train"], a.smoke, episodes, seed) for v in ACTOR_VIEWS_OPTIONS]
         lines += _pool_rows(_views_row, jobs, a.workers)

@@ -59,6 +59,8 @@ sets, ``--only actor_views``): the checked and refined agent at its defaults, wi
 passed the actor's own rule in ``experiments.tune_actor``), train-labelled seed-0 models. Rule,
 fixed before its run and the same as the choices': 4 views replace 1 when they gain at least
 2 points on ``beyond`` and lose no more than 1 point on the train families and on ``edge``.
+Outcome: 4 views 0.960 / 0.930 / 0.673 against 0.953 / 0.930 / 0.660 (train families / edge
+/ beyond), +1.3 points on beyond, short of 2, so the check keeps the actor's one view.
 
 ``python -m experiments.label_sets`` (``--episodes``, default 300 per set; ``--only
 labels|choices|fallback|actor_views``; ``--object-seed``, the validation catalogue, default

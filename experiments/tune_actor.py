@@ -97,6 +97,18 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   is ``experiments.compare``'s row ``distilled actor, 4 dihedral views`` beside the one-view
   actor row (:data:`agents.scorer.actor.ACTOR_VIEWS`).
 
+- **Consensus among the views.** On test, the best of the 4 views' 32 hypotheses cages 78%
+  (seed 0, ``experiments.best_of_hypotheses --views 4``) and their logit choice 53%, so the
+  choice is again what loses. ``SupervisedAgent(views=4, consensus=0.05)`` adds to every
+  hypothesis's logit ``log(1 + n)``, ``n`` the number of other views that hold a hypothesis
+  within 0.05 crop units of it (every finger, best relabelling;
+  :func:`~agents.supervised.model.consensus_scores`): an answer that the mirror images agree
+  on. The radius, 0.05 (about 1.6 of the crop's 64 pixels), was set before the run and is
+  not tuned. Row ``+ 4 views, consensus 0.05`` (``--consensus 0.05``), seed 0, against ``+ 4
+  views``. Rule, fixed before the run: it replaces the logit choice of the views row when
+  it gains 2 points or more on beyond and loses at most 1 point on each other set. Written
+  to ``results/tune_actor_consensus.md``.
+
 Each actor runs on ``--episodes`` episodes of each validation set
 (:class:`agents.scorer.train.Validation`: fresh train-family shapes, the ``edge`` set and the
 ``beyond`` set, the episodes of ``experiments.label_sets``). Writes ``results/tune_actor.md``
@@ -129,6 +141,7 @@ The actors of ``results/tune_actor.md``, one command each (``python -m agents.sc
 ``python -m experiments.tune_actor --actor A.pt ... --cleared B.pt ...`` (``--cleared``: actors
 that also get the clearance rows; ``--scorer S.pt``: every ``--actor`` also gets the rows of
 the scorer's choice; ``--views``: every ``--actor`` also gets the 4 and 8 view rows;
+``--consensus R``: every ``--actor`` also gets the row of 4 views with consensus radius R;
 ``--smoke``: an untrained actor, 3 episodes)
 """
 
@@ -177,6 +190,12 @@ def main(argv: list[str] | None = None) -> Path:
         "--scorer", default=None, help="a scorer .pt: rows of its choice among each actor's"
     )
     ap.add_argument("--views", action="store_true", help="rows of 4 and 8 dihedral views")
+    ap.add_argument(
+        "--consensus",
+        type=float,
+        default=None,
+        help="a radius (crop frame): every --actor also on 4 views with that consensus",
+    )
     ap.add_argument("--episodes", type=int, default=300, help="per validation set")
     ap.add_argument("--smoke", action="store_true")
     ap.add_argument("--out", default=None, help="folder (default results/)")
@@ -194,6 +213,9 @@ def main(argv: list[str] | None = None) -> Path:
     flags += "" if a.smoke else "".join(f" --cleared {repo_path(p)}" for p in cleared)
     flags += "" if a.smoke or a.scorer is None else f" --scorer {repo_path(Path(a.scorer))}"
     flags += " --views" if a.views and not a.smoke else ""
+    flags += "" if a.smoke or a.consensus is None else f" --consensus {a.consensus:g}"
+    if a.consensus is not None and not a.consensus > 0:
+        ap.error(f"--consensus must be a radius > 0 (crop frame), got {a.consensus}")
     flags += "" if a.smoke or a.episodes == 300 else f" --episodes {a.episodes}"
     flags += "" if a.table == "tune_actor.md" else f" --table {a.table}"
     cols = "".join(f" {Validation.TITLES[st]}: success | valid |" for st in sets)
@@ -210,11 +232,13 @@ def main(argv: list[str] | None = None) -> Path:
     ]
     scorer = None if a.scorer is None else Path(a.scorer)
     views = VIEWS if a.views or a.smoke else ()
-    runs = [(p, (), scorer, views) for p in plain] + [(p, CLEARANCES_M, None, ()) for p in cleared]
+    agree = 0.05 if a.smoke else a.consensus
+    runs = [(p, (), scorer, views, agree) for p in plain]
+    runs += [(p, CLEARANCES_M, None, (), None) for p in cleared]
     if a.smoke:
         scorer = ScorerNet(width=4, embed=8)
-        runs = [(None, CLEARANCES_M[1:2], scorer, views)]
-    for path, clearances, chooser, more_views in runs:
+        runs = [(None, CLEARANCES_M[1:2], scorer, views, agree)]
+    for path, clearances, chooser, more_views, consensus in runs:
         net = (
             PlacementNet(width=4, features_dim=8, hypotheses=4, crop=True, refine=2)
             if a.smoke
@@ -226,6 +250,13 @@ def main(argv: list[str] | None = None) -> Path:
             for c in clearances
         ]
         agents += [(f"+ {v} views", SupervisedAgent(net, inflate=0.0, views=v)) for v in more_views]
+        if consensus is not None:
+            agents.append(
+                (
+                    f"+ {VIEWS[0]} views, consensus {consensus:g}",
+                    SupervisedAgent(net, inflate=0.0, views=VIEWS[0], consensus=consensus),
+                )
+            )
         if chooser is not None:
             agents += [
                 (f"+ {label}", ScorerChosenActorAgent(net, chooser, choice=choice))

@@ -104,6 +104,55 @@ def test_dihedral_views_are_closed_under_the_group(v):
         SupervisedAgent(PlacementNet(width=4, features_dim=8, crop=True), views=4)
 
 
+@pytest.mark.parametrize("seed", range(3))
+def test_consensus_scores_match_a_loop_over_views_and_relabellings(seed):
+    """consensus_scores against a plain loop: for every hypothesis, count the other views
+    holding a hypothesis whose fingers, under some relabelling, are all within the radius;
+    the agent on views with consensus takes the hypothesis of the largest score."""
+    import itertools
+    import math
+
+    from agents.supervised import PlacementNet, SupervisedAgent
+    from agents.supervised.crop import canonical_crop
+    from agents.supervised.model import consensus_scores
+
+    g = torch.Generator().manual_seed(seed)
+    views, k = 4, 3
+    base = torch.rand(1, k, 3, 2, generator=g) * 2 - 1
+    fingers = base.repeat(1, views, 1, 1) + 0.08 * torch.randn(1, views * k, 3, 2, generator=g)
+    logits = torch.randn(1, views * k, generator=g)
+    got = consensus_scores(fingers, logits, views, 0.12)
+    for i in range(views * k):
+        n = 0
+        for v in range(views):
+            if v == i // k:
+                continue
+            n += any(
+                max(
+                    math.dist(fingers[0, i, a].tolist(), fingers[0, j, p[a]].tolist())
+                    for a in range(3)
+                )
+                <= 0.12
+                for j in range(v * k, (v + 1) * k)
+                for p in itertools.permutations(range(3))
+            )
+        assert float(got[0, i]) == pytest.approx(float(logits[0, i]) + math.log1p(n), abs=1e-6)
+    torch.manual_seed(seed)
+    net = PlacementNet(width=4, features_dim=8, hypotheses=3, crop=True, refine=2).eval()
+    obs = np.zeros((64, 64, 1), np.uint8)
+    obs[22:42, 16:44] = 140
+    x = torch.from_numpy(obs[..., 0]).float()[None, None] / 255.0
+    with torch.no_grad():
+        crops, _, s = canonical_crop(x)
+        f, lg = net.views_all(crops, s, 4)
+        want = int(consensus_scores(f, lg, 4, 0.05).argmax())
+        every = net.place_all(x, views=4)[0]
+    a = SupervisedAgent(net, inflate=0.0, views=4, consensus=0.05).act(obs, {})
+    np.testing.assert_allclose(a, every[want].reshape(6).numpy(), atol=1e-5)
+    with pytest.raises(ValueError, match="consensus needs views"):
+        SupervisedAgent(net, consensus=0.05)
+
+
 def test_tiny_supervised_run(tmp_path):
     from agents.supervised import SupervisedAgent
     from agents.supervised.dataset import PlacementDataset, make_dataset

@@ -34,6 +34,7 @@ __all__ = [
     "PERMUTATIONS",
     "FingerRefiner",
     "check_refine",
+    "consensus_scores",
     "PlacementNet",
     "dihedral",
     "multi_hypothesis_loss",
@@ -124,14 +125,21 @@ class PlacementNet(nn.Module):
             fingers = self.refiner(x, fingers, scale)
         return fingers, logits
 
-    def place(self, images: torch.Tensor, inflate: float = 0.0, views: int = 1) -> torch.Tensor:
+    def place(
+        self,
+        images: torch.Tensor,
+        inflate: float = 0.0,
+        views: int = 1,
+        consensus: float | None = None,
+    ) -> torch.Tensor:
         """Fingers ``(B, 3, 2)`` in the action frame for whole images ``(B, 1, H, W)`` in
         [0, 1] (crops first when the net was trained on crops). ``inflate`` moves every
         finger away from the crop centre by that fraction of its distance (crop nets only):
         the regression's errors put fingers inside the object far more often than outside
         it, and a finger inside is an invalid placement. ``views`` > 1 (crop nets with
         hypotheses): the hypotheses of the crop's first ``views`` dihedral symmetries
-        (:meth:`views_all`), the one with the largest logit chosen."""
+        (:meth:`views_all`), the one with the largest logit chosen, or, with ``consensus``
+        (a radius, crop frame), the largest of :func:`consensus_scores`."""
         if self.check_views(views) == 1 and not self.config.get("crop"):
             return self(images)
         from .crop import canonical_crop, from_crop
@@ -141,6 +149,8 @@ class PlacementNet(nn.Module):
             chosen = self(crops, s)
         else:
             fingers, logits = self.views_all(crops, s, views)
+            if consensus is not None:
+                logits = consensus_scores(fingers, logits, views, consensus)
             chosen = fingers[torch.arange(len(fingers)), logits.argmax(dim=1)]
         return from_crop(chosen * (1.0 + inflate), c, s).clamp(-1.0, 1.0)
 
@@ -368,6 +378,34 @@ def dihedral(images: torch.Tensor, fingers: torch.Tensor, k: int):
         img = img.transpose(-1, -2)
         f = torch.stack([-f[..., 1], -f[..., 0]], dim=-1)
     return img, f
+
+
+def consensus_scores(
+    fingers: torch.Tensor, logits: torch.Tensor, views: int, radius: float
+) -> torch.Tensor:
+    """Each hypothesis's logit plus ``log(1 + n)``, ``n`` the number of *other* views that
+    hold a hypothesis within ``radius`` of it: the largest over fingers of the finger
+    distance, under the best of the 6 relabellings (crop frame). ``fingers (B, V K, 3, 2)``
+    and ``logits (B, V K)`` as :meth:`PlacementNet.views_all` gives them, view-major.
+
+    >>> f = torch.zeros(1, 4, 3, 2); f[0, 1] += 1.0   # views of 2: view 0 holds 0, 1
+    >>> f[0, 2] = f[0, 0][[2, 0, 1]] + 0.01            # view 1: a relabelled copy of 0
+    >>> f[0, 3] -= 1.0
+    >>> s = consensus_scores(f, torch.zeros(1, 4), views=2, radius=0.05)
+    >>> [round(float(x), 3) for x in s[0]]
+    [0.693, 0.0, 0.693, 0.0]
+    """
+    if not (isinstance(radius, (int, float)) and radius > 0):
+        raise ValueError(f"radius must be a number > 0 (crop frame), got {radius!r}")
+    b, n = fingers.shape[:2]
+    k = n // views
+    perm = fingers[:, :, PERMUTATIONS]  # (B, N, 6, 3, 2)
+    d = (fingers[:, :, None, None] - perm[:, None]).norm(dim=-1).amax(-1)  # (B, N, N, 6)
+    near = d.amin(-1) <= radius  # (B, N, N)
+    view = torch.arange(n) // k
+    other = view[:, None] != view[None, :]
+    per_view = (near & other).view(b, n, views, k).any(-1)  # (B, N, V)
+    return logits + torch.log1p(per_view.sum(-1).float())
 
 
 def undo_dihedral(points: torch.Tensor, k: int) -> torch.Tensor:

@@ -63,6 +63,7 @@ class SupervisedAgent(Agent):
         num_threads: int | None = 1,
         inflate: float | None = None,
         views: int = 1,
+        consensus: float | None = None,
     ) -> None:
         super().__init__()
         if num_threads is not None:
@@ -85,6 +86,10 @@ class SupervisedAgent(Agent):
         self.inflate = float(inflate)
         # views > 1: the crop's dihedral views, one batched pass (PlacementNet.views_all)
         self.views = self.net.check_views(views)
+        # consensus: choose among the views by agreement too (PlacementNet.place)
+        if consensus is not None and not (views > 1 and float(consensus) > 0):
+            raise ValueError(f"consensus needs views > 1 and a radius > 0, got {consensus!r}")
+        self.consensus = None if consensus is None else float(consensus)
         self.net.to(self.device)
 
     @torch.inference_mode()
@@ -98,5 +103,6 @@ class SupervisedAgent(Agent):
         if obs.ndim == 3:
             obs = obs[..., 0]
         x = torch.from_numpy(np.ascontiguousarray(obs)).to(self.device, torch.float32)
-        out = self.net.place(x.view(1, 1, *obs.shape) / 255.0, self.inflate, self.views)
+        img = x.view(1, 1, *obs.shape) / 255.0
+        out = self.net.place(img, self.inflate, self.views, self.consensus)
         return out.view(6).cpu().numpy().astype(np.float32)

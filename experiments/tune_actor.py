@@ -107,7 +107,9 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   not tuned. Row ``+ 4 views, consensus 0.05`` (``--consensus 0.05``), seed 0, against ``+ 4
   views``. Rule, fixed before the run: it replaces the logit choice of the views row when
   it gains 2 points or more on beyond and loses at most 1 point on each other set. Written
-  to ``results/tune_actor_consensus.md``.
+  to ``results/tune_actor_consensus.md``. Outcome: 0.830 / 0.787 / 0.283 against the logit
+  choice's 0.830 / 0.790 / 0.300, 1.7 points down on beyond, so the views row keeps the
+  logit choice.
 
 Each actor runs on ``--episodes`` episodes of each validation set
 (:class:`agents.scorer.train.Validation`: fresh train-family shapes, the ``edge`` set and the

@@ -94,9 +94,13 @@ CHECK_SIGMA_M = 0.002
 #: (``python -m experiments.label_sets --only fallback``, ``results/validation_fallback.md``,
 #: 300 episodes per set: at least 2 points over 0.5 on beyond, at most 1 lost on the train
 #: families and edge, then the fewest fallbacks within 2 episodes of the best on beyond)
-#: chose 0.95: beyond 0.843 against 0.813 at 0.5 (0.8: 0.833, 1: 0.840), with the planner
-#: taking 76% of the beyond decisions, 55% on edge and 36% on the train families.
-PLANNER_FALLBACK_BELOW = 0.95
+#: chose 0.95 with the 2000-step actor: beyond 0.843 against 0.813 at 0.5 (0.8: 0.833, 1:
+#: 0.840), with the planner taking 76% of the beyond decisions. Rerun with the 4000-step
+#: actor (the same episodes and rule), beyond gave 0.820 at 0.5, 0.843 at 0.8, 0.847 at 0.95
+#: and 0.843 at 1; 0.8 is within 2 episodes of the best with the fewest fallbacks (the planner
+#: takes 60% of the beyond decisions, 28% on edge and 17% on the train families), so the rule
+#: now chooses 0.8.
+PLANNER_FALLBACK_BELOW = 0.8
 
 
 class NoOutlineError(ValueError):

@@ -167,8 +167,8 @@ def main(argv: list[str] | None = None) -> Path:
     rows.append(("robust oracle (depth)", _latencies(OracleAgent(), views["depth_m"])))
     one = SupervisedAgent(actor, inflate=ACTOR_INFLATE)
     rows.append(("distilled actor", _latencies(one, obs)))
-    views = SupervisedAgent(actor, inflate=ACTOR_INFLATE, views=ACTOR_VIEWS)
-    rows.append((f"distilled actor, {ACTOR_VIEWS} dihedral views", _latencies(views, obs)))
+    on_views = SupervisedAgent(actor, inflate=ACTOR_INFLATE, views=ACTOR_VIEWS)
+    rows.append((f"distilled actor, {ACTOR_VIEWS} dihedral views", _latencies(on_views, obs)))
     from agents.scorer.cleared import CLEARANCE_M, ClearedActorAgent
 
     rows.append(

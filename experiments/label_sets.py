@@ -348,8 +348,9 @@ def main(argv: list[str] | None = None) -> list[Path]:
         "--only",
         choices=("labels", "choices", "fallback", "actor_views"),
         default=None,
-        help="one table: the label sets (label_sets.md), the choices (validation_choices.md) "
-        "or the hybrid's threshold at the checked agent's defaults (validation_fallback.md)",
+        help="one table: the label sets (label_sets.md), the choices (validation_choices.md), "
+        "the hybrid's threshold at the checked agent's defaults (validation_fallback.md) or "
+        "the actor's views in the check (validation_actor_views.md)",
     )
     ap.add_argument("--workers", type=int, default=1, help="processes for the choices' rows")
     ap.add_argument(

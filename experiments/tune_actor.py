@@ -81,10 +81,11 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   ``SupervisedAgent(views=V)`` runs it on the crop's first ``V`` symmetries in one batched
   pass (:meth:`~agents.supervised.model.PlacementNet.views_all`), maps every view's
   hypotheses back and takes the one with the largest logit: more hypotheses, and the choice
-  among them by the actor's own judgement. Rows ``+ 4 views`` (the mirrors) and ``+ 8
-  views`` (``--views``), seed 0, against 1 view. Rule, fixed before the run and the same as
-  the scorer's choice's: an option replaces 1 view when it gains 2 points or more on beyond
-  and loses at most 1 point on each other set; of two that do, the better on beyond (ties
+  among them by the actor's own judgement. Rows ``+ 4 views`` (the crop, its two mirrors and
+  its half-turn) and ``+ 8 views`` (``--views``), seed 0, against 1 view. Rule, fixed before
+  the run and the same as the scorer's choice's: an option replaces 1 view when it gains 2
+  points or more on beyond and loses at most 1 point on each other set; of two that do, the
+  better on beyond (ties
   within two episodes to 4 views); the actor's row only at a median latency within 2 ms in
   ``experiments.bench_agents`` run alone (on the idle machine 4 views took 1.35 ms and 8
   views 2.24 ms per ``act`` against 0.82 ms for one, measured before the run on a synthetic
@@ -93,8 +94,9 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   edge / beyond), 8 views 0.817 / 0.777 / 0.297, one view 0.833 / 0.750 / 0.273. 4 views
   passes (+2.7 points on beyond, -0.3 and +4.0 on the others); 8 views loses 1.7 on the
   train families. In ``bench_agents`` run alone 4 views took 2.5 ms (one view 1.6 ms in the
-  same run, a slower state of this VM than the 0.8 ms of the runs before), over 2 ms, so it
-  is ``experiments.compare``'s row ``distilled actor, 4 dihedral views`` beside the one-view
+  same run, a slower state of this VM than the 0.8 ms of the runs before; a later run, also
+  alone, the one in ``results/bench_agents.md``, gave 2.3 and 1.4 ms), over 2 ms, so it is
+  ``experiments.compare``'s row ``distilled actor, 4 dihedral views`` beside the one-view
   actor row (:data:`agents.scorer.actor.ACTOR_VIEWS`).
 
 - **Consensus among the views.** On test, the best of the 4 views' 32 hypotheses cages 78%
@@ -102,7 +104,7 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   choice is again what loses. ``SupervisedAgent(views=4, consensus=0.05)`` adds to every
   hypothesis's logit ``log(1 + n)``, ``n`` the number of other views that hold a hypothesis
   within 0.05 crop units of it (every finger, best relabelling;
-  :func:`~agents.supervised.model.consensus_scores`): an answer that the mirror images agree
+  :func:`~agents.supervised.model.consensus_scores`): an answer that the symmetric views agree
   on. The radius, 0.05 (about 1.6 of the crop's 64 pixels), was set before the run and is
   not tuned. Row ``+ 4 views, consensus 0.05`` (``--consensus 0.05``), seed 0, against ``+ 4
   views``. Rule, fixed before the run: it replaces the logit choice of the views row when

@@ -10,7 +10,7 @@ ensemble of the three seeds' scorers; then, on 450 episodes, the refinement's ro
 draws (``REFINE_SETTINGS``) and the hybrid's threshold for falling back to the depth
 oracle's planner (``FALLBACK_THRESHOLDS``). Every check here is at 1 mm
 (:data:`agents.scorer.checked.CHECK_ALONE_SIGMA_M`, the default before the beyond set; the
-refined agent's 2 mm and the hybrid's 0.95 were chosen later on the ``beyond`` set,
+refined agent's 2 mm and the hybrid's 0.95, then 0.8, were chosen later on the ``beyond`` set,
 ``experiments.label_sets``). Writes ``results/tune_check.md``.
 
 ``python -m experiments.tune_check`` (``--smoke``: an untrained net, 3 episodes, 2 settings)

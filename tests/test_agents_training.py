@@ -100,6 +100,8 @@ def test_dihedral_views_are_closed_under_the_group(v):
     for bad in (0, 9, 2.0, True):
         with pytest.raises(ValueError, match="views must be"):
             SupervisedAgent(net, views=bad)
+        with pytest.raises(ValueError, match="views must be"):
+            net.place_all(x, views=bad)
     with pytest.raises(ValueError, match="views must be"):
         SupervisedAgent(PlacementNet(width=4, features_dim=8, crop=True), views=4)
 
@@ -151,6 +153,14 @@ def test_consensus_scores_match_a_loop_over_views_and_relabellings(seed):
     np.testing.assert_allclose(a, every[want].reshape(6).numpy(), atol=1e-5)
     with pytest.raises(ValueError, match="consensus needs views"):
         SupervisedAgent(net, consensus=0.05)
+    with pytest.raises(ValueError, match="consensus needs views"):
+        net.place(x, consensus=0.05)  # one view: nothing to agree
+    with pytest.raises(ValueError, match="views must be an int >= 1 that divides"):
+        consensus_scores(fingers, logits, 5, 0.12)  # 12 hypotheses in 5 views
+    with pytest.raises(ValueError, match="radius must be"):
+        consensus_scores(fingers, logits, views, True)
+    with pytest.raises(ValueError, match="logits"):
+        consensus_scores(fingers, logits[:, :5], views, 0.12)
 
 
 def test_tiny_supervised_run(tmp_path):

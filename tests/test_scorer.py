@@ -687,6 +687,8 @@ def test_checked_agent_checks_the_actors_hypotheses_after_the_search():
     np.testing.assert_allclose(a4[8:12], a1[8:], atol=1e-6)  # view 0 is the plain pass
     with pytest.raises(ValueError, match="views must be"):
         CheckedScorerAgent(net, actor=actor, actor_views=9)
+    with pytest.raises(ValueError, match="actor_views needs an actor"):
+        CheckedScorerAgent(net, actor_views=4)
 
 
 def test_checked_agent_refines_to_a_complete_cage_of_the_perceived_outline(monkeypatch):

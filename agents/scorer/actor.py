@@ -88,12 +88,14 @@ __all__ = [
 ACTOR_INFLATE = 0.0
 
 #: The dihedral views of the actor's views row (``SupervisedAgent(views=...)``: the
-#: hypotheses of the crop's first 4 symmetries, the mirrors, in one batched pass, the largest
+#: hypotheses of the crop's first 4 symmetries, itself, its two mirrors and its half-turn, in
+#: one batched pass, the largest
 #: logit chosen). Chosen on the three validation sets by the rule in
 #: ``experiments.tune_actor`` (``results/tune_actor_views.md``, seed 0: 0.830 / 0.790 / 0.300
 #: on train families / edge / beyond against 0.833 / 0.750 / 0.273 with one view; 8 views lost
 #: 1.7 points on the train families). Its median latency in ``experiments.bench_agents``, run
-#: alone, was 2.5 ms (the one-view actor 1.6 ms in that run), over the one-pass actor's 2 ms
+#: alone, was 2.5 ms (the one-view actor 1.6 ms in that run; a later run, the one in
+#: ``results/bench_agents.md``, gave 2.3 and 1.4 ms), over the one-pass actor's 2 ms
 #: target, so by the same rule it is a row beside the actor, not the actor's row, which stays
 #: one view. PPO fine-tuning starts from the one-view actor, which its policy is.
 ACTOR_VIEWS = 4

@@ -235,6 +235,8 @@ class CheckedScorerAgent(ScorerCEMAgent):
         self.fallback_below = None if fb is None else float(fb)
         self.actor = None if actor is None else _crop_actor(actor)
         # the actor's hypotheses on this many dihedral views of its crop (PlacementNet.views_all)
+        if self.actor is None and actor_views != 1:
+            raise ValueError(f"actor_views needs an actor, got actor_views={actor_views!r}")
         self.actor_views = 1 if self.actor is None else self.actor.check_views(actor_views)
         if not (isinstance(candidates, (int, np.integer)) and 1 <= candidates <= 4 * self.elites):
             raise ValueError(

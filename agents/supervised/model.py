@@ -140,6 +140,8 @@ class PlacementNet(nn.Module):
         hypotheses): the hypotheses of the crop's first ``views`` dihedral symmetries
         (:meth:`views_all`), the one with the largest logit chosen, or, with ``consensus``
         (a radius, crop frame), the largest of :func:`consensus_scores`."""
+        if consensus is not None and self.check_views(views) == 1:
+            raise ValueError(f"consensus needs views > 1, got views={views!r}")
         if self.check_views(views) == 1 and not self.config.get("crop"):
             return self(images)
         from .crop import canonical_crop, from_crop
@@ -194,7 +196,7 @@ class PlacementNet(nn.Module):
         from .crop import canonical_crop, from_crop
 
         crops, c, s = canonical_crop(images)
-        if views == 1:
+        if self.check_views(views) == 1:
             f = self.forward_all(crops, s)[0]  # (B, K, 3, 2) crop frame
         else:
             f = self.views_all(crops, s, views)[0]
@@ -395,14 +397,23 @@ def consensus_scores(
     >>> [round(float(x), 3) for x in s[0]]
     [0.693, 0.0, 0.693, 0.0]
     """
-    if not (isinstance(radius, (int, float)) and radius > 0):
+    ok = isinstance(radius, (int, float)) and not isinstance(radius, bool) and radius > 0
+    if not ok:
         raise ValueError(f"radius must be a number > 0 (crop frame), got {radius!r}")
+    if fingers.dim() != 4 or fingers.shape[2:] != (3, 2) or logits.shape != fingers.shape[:2]:
+        raise ValueError(
+            "fingers must be (B, N, 3, 2) and logits (B, N), got "
+            f"{tuple(fingers.shape)} and {tuple(logits.shape)}"
+        )
     b, n = fingers.shape[:2]
+    whole = isinstance(views, int) and not isinstance(views, bool) and views >= 1
+    if not (whole and n % views == 0):
+        raise ValueError(f"views must be an int >= 1 that divides N = {n}, got {views!r}")
     k = n // views
-    perm = fingers[:, :, PERMUTATIONS]  # (B, N, 6, 3, 2)
+    perm = fingers[:, :, PERMUTATIONS.to(fingers.device)]  # (B, N, 6, 3, 2)
     d = (fingers[:, :, None, None] - perm[:, None]).norm(dim=-1).amax(-1)  # (B, N, N, 6)
     near = d.amin(-1) <= radius  # (B, N, N)
-    view = torch.arange(n) // k
+    view = torch.arange(n, device=fingers.device) // k
     other = view[:, None] != view[None, :]
     per_view = (near & other).view(b, n, views, k).any(-1)  # (B, N, V)
     return logits + torch.log1p(per_view.sum(-1).float())

@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from shapely.geometry import LineString, Polygon
 
 from analytic import ConvexShape, evaluate, evaluate_batch, translational_batch
+from analytic.shape import ARC_SEGMENTS_PER_TURN
 
 SETTINGS = settings(
     max_examples=150,
@@ -199,16 +200,26 @@ def test_disc_fingers_add_twice_the_radius(data, r):
 @SETTINGS
 @given(data=st.data(), frac=st.floats(0.0, 0.95))
 def test_moving_a_finger_by_less_than_the_margin_keeps_the_translational_cage(data, frac):
+    """A finger moved by less than the margin, on a path clear of the object, keeps the
+    translational cage. The margin (Exp. (5)) is exact for disc fingers, but the cage test runs
+    on the dilated object with its rounded corners as inscribed chords
+    (``analytic.shape.ARC_SEGMENTS_PER_TURN``), whose difference body lies inside the exact one
+    by at most twice the chords' sagitta ``r (1 - cos(pi / segments))``. So the move is a
+    fraction of the margin less that allowance: within it the verdict follows the chords, as
+    documented (a pentagon whose 3 mm fingers lost the cage at 4.8e-6 m of margin left, inside
+    the 2.9e-5 m allowance, was found by this test; the shapely reference, on its own finer
+    chords, kept it)."""
     shape = data.draw(convex_shapes())
     f = data.draw(placements(shape))
     ev = evaluate(shape, f)
     assume(ev.translational)
+    chords = 2.0 * shape.finger_radius * (1.0 - math.cos(math.pi / ARC_SEGMENTS_PER_TURN))
     rng = np.random.default_rng(data.draw(st.integers(0, 2**32 - 1)))
     moved = np.repeat(f[None], 16, axis=0)
     u = rng.normal(size=(16, 2))
     u /= np.linalg.norm(u, axis=1, keepdims=True)
     idx = rng.integers(0, 3, 16)
-    moved[np.arange(16), idx] += frac * ev.margin * u
+    moved[np.arange(16), idx] += frac * max(0.0, ev.margin - chords) * u
     b = translational_batch(shape, moved)
     # only moves whose straight path stays out of the object's interior count
     obj = Polygon(shape.vertices).buffer(shape.finger_radius, quad_segs=64)

@@ -324,6 +324,14 @@ def _fallback_row(job) -> str:
     return row
 
 
+def _pooled_table(path: Path, lines, tail, fn, keys, job: tuple, workers: int) -> Path:
+    """Write ``lines``, then ``fn``'s row of every job ``(key, *job)`` (on ``workers``
+    processes), then ``tail``, to ``path``."""
+    rows = _pool_rows(fn, [(k, *job) for k in keys], workers)
+    path.write_text("\n".join([*lines, *rows, *tail]) + "\n")
+    return path
+
+
 def _pool_rows(fn, jobs, workers: int) -> list[str]:
     """``fn`` of every job, in order, on ``workers`` spawned processes (1: in this one)."""
     if workers == 1:
@@ -412,6 +420,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
         lines += _means_block(succ, label_vals)
         written.append(out / f"label_sets{suffix}.md")
         written[-1].write_text("\n".join(lines + tail) + "\n")
+    job = (folders["train"], a.smoke, episodes, seed)  # every pooled row's job, after its key
     if a.only in (None, "choices"):
         lines = [
             "# Choices made on train-family validation, on three validation sets",
@@ -427,11 +436,8 @@ def main(argv: list[str] | None = None) -> list[Path]:
             *_two_column_head("choice", "option", Validation.SETS),
         ]
         n = len(list(_choices(folders["train"], smoke=a.smoke)))
-        jobs = [(i, folders["train"], a.smoke, episodes, seed) for i in range(n)]
-        rows = _pool_rows(_choice_row, jobs, a.workers)
-        lines += rows
-        written.append(out / f"validation_choices{suffix}.md")
-        written[-1].write_text("\n".join(lines + tail) + "\n")
+        path = out / f"validation_choices{suffix}.md"
+        written.append(_pooled_table(path, lines, tail, _choice_row, range(n), job, a.workers))
     if a.only in (None, "fallback"):
         names = [Validation.TITLES[st] for st in Validation.SETS]
         cols = [f"{what}, {n}" for what in ("success", "valid", "planner share") for n in names]
@@ -449,10 +455,8 @@ def main(argv: list[str] | None = None) -> list[Path]:
             "|---|" + "---|" * (len(cols) + 1),
         ]
         n = len(list(_fallbacks(folders["train"], smoke=a.smoke)))
-        jobs = [(i, folders["train"], a.smoke, episodes, seed) for i in range(n)]
-        lines += _pool_rows(_fallback_row, jobs, a.workers)
-        written.append(out / f"validation_fallback{suffix}.md")
-        written[-1].write_text("\n".join(lines + tail) + "\n")
+        path = out / f"validation_fallback{suffix}.md"
+        written.append(_pooled_table(path, lines, tail, _fallback_row, range(n), job, a.workers))
     if a.only in (None, "actor_views"):
         lines = [
             "# The actor's dihedral views in the checked agent, on three validation sets",
@@ -465,10 +469,10 @@ def main(argv: list[str] | None = None) -> list[Path]:
             "",
             *_two_column_head("agent", "actor views", Validation.SETS),
         ]
-        jobs = [(v, folders["train"], a.smoke, episodes, seed) for v in ACTOR_VIEWS_OPTIONS]
-        lines += _pool_rows(_views_row, jobs, a.workers)
-        written.append(out / f"validation_actor_views{suffix}.md")
-        written[-1].write_text("\n".join(lines + tail) + "\n")
+        path = out / f"validation_actor_views{suffix}.md"
+        written.append(
+            _pooled_table(path, lines, tail, _views_row, ACTOR_VIEWS_OPTIONS, job, a.workers)
+        )
     return written
 
 

@@ -89,7 +89,8 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   within two episodes to 4 views); the actor's row only at a median latency within 2 ms in
   ``experiments.bench_agents`` run alone (on the idle machine 4 views took 1.35 ms and 8
   views 2.24 ms per ``act`` against 0.82 ms for one, measured before the run on a synthetic
-  image; the timing decides nothing about success). Written to
+  image by an ad hoc timing loop that is not in the repository, so not a figure of record; the
+  rule's latency is ``bench_agents``'; the timing decides nothing about success). Written to
   ``results/tune_actor_views.md``. Outcome: 4 views 0.830 / 0.790 / 0.300 (train families /
   edge / beyond), 8 views 0.817 / 0.777 / 0.297, one view 0.833 / 0.750 / 0.273. 4 views
   passes (+2.7 points on beyond, -0.3 and +4.0 on the others); 8 views loses 1.7 on the

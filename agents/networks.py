@@ -15,7 +15,7 @@ from __future__ import annotations
 import torch
 from torch import nn
 
-__all__ = ["ConvTrunk", "SmallCNN", "coord_channels", "sample_map"]
+__all__ = ["ConvTrunk", "SmallCNN", "coord_channels", "pixel_offsets", "sample_map"]
 
 
 def coord_channels(x: torch.Tensor) -> torch.Tensor:
@@ -45,6 +45,21 @@ def sample_map(fmap: torch.Tensor, pts: torch.Tensor) -> torch.Tensor:
         fmap, grid, mode="bilinear", padding_mode="zeros", align_corners=False
     )  # (B, C, P, 1)
     return feat[..., 0].permute(0, 2, 1).reshape(b, *lead, c)
+
+
+def pixel_offsets(radius: int, image_hw: tuple[int, int] = (64, 64)) -> torch.Tensor:
+    """The ``(2 radius + 1)^2`` offsets ``(P, 2)`` (map frame, as :func:`sample_map`'s points)
+    of a square grid of 1-pixel spacing centred on a point: rows of ``x`` offsets from
+    ``-radius`` to ``radius`` pixels, the rows from ``y = -radius`` (below) up.
+
+    >>> (pixel_offsets(1, (4, 4)) / 0.5).tolist()[:4]
+    [[-1.0, -1.0], [0.0, -1.0], [1.0, -1.0], [-1.0, 0.0]]
+    """
+    h, w = (int(x) for x in image_hw)
+    px = torch.tensor([2.0 / w, 2.0 / h])  # one pixel, map units
+    r = torch.arange(-radius, radius + 1, dtype=torch.float32)
+    gy, gx = torch.meshgrid(r, r, indexing="ij")
+    return torch.stack([gx, gy], -1).reshape(-1, 2) * px
 
 
 class ConvTrunk(nn.Module):

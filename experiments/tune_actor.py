@@ -114,6 +114,25 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   choice's 0.830 / 0.790 / 0.300, 1.7 points down on beyond, so the views row keeps the
   logit choice.
 
+- **An exact chooser.** The committed actor's logits learnt the scorer's judgement, and the
+  scorer judges the actor's hypotheses no better (above). Exact labels are free, so
+  :mod:`agents.scorer.choice` labels the frozen actor's own refined hypotheses (8 dihedral
+  views of 2000 fresh train-set images, ``data/chooser_labels.npz``, a label set of seed 1
+  that the actor never saw) by the env's success on the true object, and trains a
+  :class:`~agents.supervised.chooser.HypothesisChooser` (the heights round every finger,
+  the fingers' layout and the trunk's features; patch radius 3 pixels, set before the run)
+  to predict it; the chooser's logits replace the actor's (``python -m agents.scorer.train
+  --model chooser --actor models/actor/seed0.pt --seed 0 --out runs/chooser/seed0``).
+  Rows: ``runs/chooser/seed0/actor.pt`` on one view and with ``--views`` on 4 and 8, beside
+  the committed actor's, all in one run (``--actor models/actor/seed0.pt --actor
+  runs/chooser/seed0/actor.pt --views``). Rule, fixed before the run and the same as the
+  views': the chooser on one view replaces the actor's own choice when it gains 2 points or
+  more on beyond and loses at most 1 point on each other set against the committed actor on
+  one view, and is the actor's row only at a median latency within 2 ms in
+  ``experiments.bench_agents`` run alone; the chooser on 4 views replaces the logit choice of
+  the views row by the same rule against the committed actor on 4 views. 8 views are
+  reported, not candidates (8 views lost before). Written to ``results/tune_actor_chooser.md``.
+
 Each actor runs on ``--episodes`` episodes of each validation set
 (:class:`agents.scorer.train.Validation`: fresh train-family shapes, the ``edge`` set and the
 ``beyond`` set, the episodes of ``experiments.label_sets``). Writes ``results/tune_actor.md``

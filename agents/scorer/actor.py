@@ -71,6 +71,7 @@ __all__ = [
     "ObjectEdges",
     "label_targets",
     "object_edges",
+    "save_actor_run",
     "teacher_targets",
     "train_actor",
     "train_actor_command",
@@ -439,6 +440,15 @@ def train_actor(
     return ActorTrainResult(net.cpu().eval(), curve, time.perf_counter() - t1, teacher_s)
 
 
+def save_actor_run(out: Path, net: PlacementNet, extra: dict, log: dict) -> Path:
+    """``net`` (with ``extra``) to ``out/actor.pt`` and ``log`` to ``out/log.json``; the
+    net's path."""
+    out.mkdir(parents=True, exist_ok=True)
+    path = save_placement_net(net, out / "actor.pt", extra)
+    (out / "log.json").write_text(json.dumps(log, indent=1))
+    return path
+
+
 def train_actor_command(
     recipe: ActorRecipe, *, seed: int, device: str, out: Path, scorer: str | None
 ) -> ActorTrainResult:
@@ -448,26 +458,20 @@ def train_actor_command(
     lp = Path(recipe.labels)
     labels = LabelSet.load(lp if lp.is_absolute() else ROOT / lp)
     res = train_actor(recipe, net, labels, seed=seed, device=device)
-    out.mkdir(parents=True, exist_ok=True)
-    save_placement_net(
+    save_actor_run(
+        out,
         res.net,
-        out / "actor.pt",
         dict(seed=seed, scorer=str(sp), inflate=ACTOR_INFLATE, seconds=round(res.seconds, 1)),
-    )
-    (out / "log.json").write_text(
-        json.dumps(
-            dict(
-                recipe=asdict(recipe),
-                seed=seed,
-                scorer=str(sp),
-                scorer_digest=weights_digest(net),
-                labels_digest=labels.digest(),
-                train_seconds=round(res.seconds, 1),
-                teacher_seconds=round(res.teacher_seconds, 1),
-                curve=res.curve,
-            ),
-            indent=1,
-        )
+        dict(
+            recipe=asdict(recipe),
+            seed=seed,
+            scorer=str(sp),
+            scorer_digest=weights_digest(net),
+            labels_digest=labels.digest(),
+            train_seconds=round(res.seconds, 1),
+            teacher_seconds=round(res.teacher_seconds, 1),
+            curve=res.curve,
+        ),
     )
     print(
         f"actor: {res.seconds:.0f} s training (+ {res.teacher_seconds:.0f} s teacher) -> "

@@ -5,10 +5,13 @@ label set, trains :class:`~agents.scorer.model.ScorerNet`, then runs the on-poli
 scorer's own CEM results on the training images are labelled on the true objects and added to
 the data (FC-GQ-CNN's on-policy synthesis), and training goes on. ``--model actor`` distils the
 scorer's CEM placements into a one-pass multiple-hypothesis network
-(:class:`~agents.supervised.model.PlacementNet`, see :mod:`agents.scorer.actor`).
+(:class:`~agents.supervised.model.PlacementNet`, see :mod:`agents.scorer.actor`);
+``--model chooser --actor A.pt`` gives a trained actor an exact chooser of its own hypotheses
+(:mod:`agents.scorer.choice`).
 
-Hyperparameters come from ``agents/hyperparams/scorer.yml`` and ``actor.yml`` (one block per
-env id, as rl-baselines3-zoo lays them out); ``--conf-file`` gives another file. Each run
+Hyperparameters come from ``agents/hyperparams/scorer.yml``, ``actor.yml`` and
+``chooser.yml`` (one block per env id, as rl-baselines3-zoo lays them out); ``--conf-file``
+gives another file. Each run
 writes its model, a JSON log of its learning curve and its timing next to it (``--out``,
 default ``runs/scorer/seed<k>``).
 
@@ -464,7 +467,7 @@ def main(argv: list[str] | None = None):
 
     torch.set_num_threads(1)
     ap = argparse.ArgumentParser(description="train the cage scorer or the distilled actor")
-    ap.add_argument("--model", choices=("scorer", "actor"), default="scorer")
+    ap.add_argument("--model", choices=("scorer", "actor", "chooser"), default="scorer")
     ap.add_argument(
         "--conf-file", default=None, help="yaml (default agents/hyperparams/<model>.yml)"
     )
@@ -472,6 +475,11 @@ def main(argv: list[str] | None = None):
     ap.add_argument("--device", default="auto", help="auto, cpu, cuda, cuda:1, ...")
     ap.add_argument("--out", default=None, help="folder (default runs/<model>/seed<k>)")
     ap.add_argument("--scorer", default=None, help="actor only: the scorer .pt to distil")
+    ap.add_argument(
+        "--actor",
+        default=None,
+        help="chooser only: the actor .pt to give a chooser (default models/actor/seed<k>.pt)",
+    )
     ap.add_argument("--steps", type=positive_int, default=None, help="override the yaml's")
     ap.add_argument(
         "--params",
@@ -488,16 +496,19 @@ def main(argv: list[str] | None = None):
     except ValueError as err:
         ap.error(str(err))
     over.update({"steps": a.steps} if a.steps else {})
-    if a.model == "actor":
-        from .actor import ActorRecipe, train_actor_command
+    if a.model in ("actor", "chooser"):
+        if a.model == "actor":
+            from .actor import ActorRecipe as cls
+            from .actor import train_actor_command as command
 
-        return train_actor_command(
-            load_recipe(conf, ActorRecipe, over),
-            seed=a.seed,
-            device=a.device,
-            out=out,
-            scorer=a.scorer,
-        )
+            kw = dict(scorer=a.scorer)
+        else:
+            from .choice import ChooserRecipe as cls
+            from .choice import train_chooser_command as command
+
+            kw = dict(actor=a.actor)
+        recipe = load_recipe(conf, cls, over)
+        return command(recipe, seed=a.seed, device=a.device, out=out, **kw)
     recipe = load_recipe(conf, ScorerRecipe, over)
     res = train_scorer(recipe, seed=a.seed, device=a.device)
     out.mkdir(parents=True, exist_ok=True)

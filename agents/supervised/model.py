@@ -28,7 +28,7 @@ import itertools
 import torch
 from torch import nn
 
-from ..networks import ConvTrunk, sample_map
+from ..networks import ConvTrunk, pixel_offsets, sample_map
 
 __all__ = [
     "PERMUTATIONS",
@@ -58,7 +58,11 @@ class PlacementNet(nn.Module):
     :class:`FingerRefiner` with that patch radius (crop pixels) moves every finger of every
     hypothesis by what the crop's heights round it say; ``forward`` and ``forward_all`` then
     need the crops' half-sizes ``scale (B,)`` (:func:`~agents.supervised.crop.canonical_crop`'s
-    ``s``), which :meth:`place` and :meth:`place_all` pass.
+    ``s``), which :meth:`place` and :meth:`place_all` pass. ``choose`` > 0 (crop nets with
+    the fc head and hypotheses): a :class:`~agents.supervised.chooser.HypothesisChooser` with
+    that patch radius (crop pixels) scores the (refined) hypotheses in place of the head's
+    logits; it also needs ``scale``. It is trained after the rest of the net, which it leaves
+    as it was (:mod:`agents.scorer.choice`).
     """
 
     def __init__(
@@ -70,6 +74,7 @@ class PlacementNet(nn.Module):
         hypotheses: int = 1,
         crop: bool = False,
         refine: int = 0,
+        choose: int = 0,
     ) -> None:
         super().__init__()
         if head not in ("fc", "heatmap"):
@@ -79,6 +84,15 @@ class PlacementNet(nn.Module):
         check_refine(refine)
         if refine and (head != "fc" or not crop):
             raise ValueError("refine needs the fc head on crops (head='fc', crop=True)")
+        if isinstance(choose, bool) or not isinstance(choose, int) or choose < 0:
+            raise ValueError(
+                f"choose must be an int >= 0 (patch radius, crop pixels; 0: none), got {choose!r}"
+            )
+        if choose and (head != "fc" or not crop or int(hypotheses) < 2):
+            raise ValueError(
+                "choose needs the fc head on crops with hypotheses (head='fc', crop=True, "
+                f"hypotheses >= 2), got head={head!r}, crop={crop}, hypotheses={hypotheses}"
+            )
         self.config = dict(
             width=int(width),
             features_dim=int(features_dim),
@@ -89,6 +103,8 @@ class PlacementNet(nn.Module):
         )
         if refine:  # absent from the config of nets saved before it existed
             self.config["refine"] = int(refine)
+        if choose:  # likewise
+            self.config["choose"] = int(choose)
         k = int(hypotheses)
         if head == "fc":
             self.trunk = ConvTrunk(1, features_dim, width, image_hw, first_stride=2)
@@ -96,33 +112,51 @@ class PlacementNet(nn.Module):
         else:
             self.heat = HeatmapNet(width)
         self.refiner = FingerRefiner(refine, image_hw) if refine else None
+        if choose:
+            from .chooser import HypothesisChooser
+
+            self.chooser = HypothesisChooser(choose, int(features_dim), image_hw)
+        else:
+            self.chooser = None
 
     def coarse(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor | None]:
-        """The hypotheses ``(B, K, 3, 2)`` before any refinement, and their logits ``(B, K)``
-        (None when K = 1)."""
+        """The hypotheses ``(B, K, 3, 2)`` before any refinement, and the head's logits
+        ``(B, K)`` (None when K = 1)."""
+        return self.coarse_features(x)[:2]
+
+    def coarse_features(self, x: torch.Tensor):
+        """:meth:`coarse`'s hypotheses and logits, and the trunk's features ``(B, F)`` (None
+        with the heatmap head)."""
         if self.config["head"] == "heatmap":
-            return self.heat(x)[:, None], None
+            return self.heat(x)[:, None], None, None
         k = self.config["hypotheses"]
-        out = self.head(self.trunk(x))
+        feats = self.trunk(x)
+        out = self.head(feats)
         fingers = torch.tanh(out[:, : 6 * k]).view(-1, k, 3, 2)
-        return fingers, (out[:, 6 * k :] if k > 1 else None)
+        return fingers, (out[:, 6 * k :] if k > 1 else None), feats
 
     def forward_all(
         self, x: torch.Tensor, scale: torch.Tensor | None = None
     ) -> tuple[torch.Tensor, torch.Tensor | None]:
         """All hypotheses ``(B, K, 3, 2)`` (refined, when the net refines: ``scale (B,)``
-        needed) and their logits ``(B, K)`` (None when K = 1)."""
-        fingers, logits = self.coarse(x)
-        if self.refiner is not None:
+        needed) and their logits ``(B, K)`` (None when K = 1; the chooser's, when the net
+        has one: ``scale`` needed too)."""
+        fingers, logits, feats = self.coarse_features(x)
+        if self.refiner is not None or self.chooser is not None:
             if scale is None:
-                raise ValueError("a refining PlacementNet needs the crops' half-sizes, scale")
+                raise ValueError(
+                    "a refining or choosing PlacementNet needs the crops' half-sizes, scale"
+                )
             ok = bool((torch.isfinite(scale) & (scale > 0)).all())
             if scale.shape != (len(x),) or not ok:
                 raise ValueError(
                     f"scale must be the {len(x)} crops' half-sizes, finite and > 0 (shape "
                     f"({len(x)},)), got shape {tuple(scale.shape)}"
                 )
+        if self.refiner is not None:
             fingers = self.refiner(x, fingers, scale)
+        if self.chooser is not None:
+            logits = self.chooser(x, fingers, scale, feats)
         return fingers, logits
 
     def place(
@@ -254,11 +288,8 @@ class FingerRefiner(nn.Module):
             raise ValueError(f"radius must be an int >= 1 (pixels), got {radius!r}")
         h, w = (int(x) for x in image_hw)
         self.radius = int(radius)
-        px = torch.tensor([2.0 / w, 2.0 / h])  # one pixel, crop units
-        r = torch.arange(-radius, radius + 1, dtype=torch.float32)
-        gy, gx = torch.meshgrid(r, r, indexing="ij")
-        self.register_buffer("offsets", torch.stack([gx, gy], -1).reshape(-1, 2) * px)
-        self.register_buffer("step", px * radius)  # largest move per axis
+        self.register_buffer("offsets", pixel_offsets(radius, image_hw))
+        self.register_buffer("step", torch.tensor([2.0 / w, 2.0 / h]) * radius)  # per axis
         n = len(self.offsets)
         self.mlp = nn.Sequential(
             nn.Linear(n + 1, hidden), nn.ReLU(), nn.Linear(hidden, hidden), nn.ReLU()

@@ -1,0 +1,337 @@
+"""The actor's exact chooser: a judge of its own hypotheses, trained on exact labels.
+
+The distilled actor's best hypothesis cages far more often than the one its logits choose
+(``experiments.best_of_hypotheses``): its logits learnt the scorer's judgement of its
+hypotheses, and the scorer, trained on other candidates, judges them little better than the
+logits do (``results/tune_actor_chosen.md``). Labels on the true object are exact and cost
+about 0.06 ms a placement, so the actor's own hypotheses can be labelled outright:
+
+1. **Data.** Fresh images that the actor never trained on (``data/chooser_labels.npz``, a
+   label set of seed 1; the actor's is seed 0), each under all 8 dihedral symmetries of its
+   crop (:func:`~agents.supervised.model.dihedral`). The frozen actor gives every view's
+   (refined) hypotheses; each is mapped back to the action frame and labelled by the
+   project's one evaluator on the true object, as the env scores an action
+   (:func:`agents.scorer.labels.label_actions`: the complete-cage verdict, the env's success,
+   and the robust success at 1 mm).
+2. **Training.** A :class:`~agents.supervised.chooser.HypothesisChooser` (patch radius
+   ``radius`` pixels) learns, by binary cross-entropy, the probability that each hypothesis
+   is a ``target`` (``"complete"``: a cage, the env's success; ``"robust"``: its robust
+   success). Only the chooser trains; the actor's trunk, head and refiner are frozen, so its
+   hypotheses stay as they were and the labels stay exact.
+3. **The result** is the actor with the chooser (``PlacementNet(choose=radius)``), whose
+   logits are now the chooser's: one view and the dihedral views
+   (``SupervisedAgent(views=...)``) both choose by it.
+
+The last ``held_out`` of the images are kept out of training; the log reports, on them, how
+often the chosen hypothesis cages under the chooser and under the actor's own logits, and
+how often any hypothesis does.
+
+``python -m agents.scorer.train --model chooser --actor models/actor/seed0.pt --seed 0``
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+
+from ..checkpoints import weights_digest
+from ..paths import ROOT
+from ..supervised.crop import canonical_crop, from_crop
+from ..supervised.model import PlacementNet, check_refine, dihedral, undo_dihedral
+from ..supervised.policy import load_placement_net
+from .actor import save_actor_run
+from .labels import LabelSet, label_actions
+
+__all__ = [
+    "CHOICE_TARGETS",
+    "ChoiceData",
+    "ChooserRecipe",
+    "ChooserTrainResult",
+    "choice_data",
+    "choice_metrics",
+    "train_chooser",
+    "train_chooser_command",
+    "with_chooser",
+]
+
+#: What the chooser predicts of each hypothesis (``ChooserRecipe.target``).
+CHOICE_TARGETS = ("complete", "robust")
+
+
+@dataclass(frozen=True)
+class ChooserRecipe:
+    """The ``chooser.yml`` block."""
+
+    labels: str = "data/chooser_labels.npz"  # fresh images: never the actor's label set
+    radius: int = 3  # the chooser's patch radius (crop pixels)
+    views: int = 8  # dihedral views of every image in the data
+    target: str = "complete"  # one of CHOICE_TARGETS
+    steps: int = 3000
+    batch: int = 256  # image views per step
+    lr: float = 1e-3
+    weight_decay: float = 1e-4
+    held_out: float = 0.1  # share of the images kept out of training (the log's metrics)
+    eval_every: int = 500
+
+    def __post_init__(self):
+        if self.target not in CHOICE_TARGETS:
+            raise ValueError(f"target must be one of {CHOICE_TARGETS}, got {self.target!r}")
+        if check_refine(self.radius) < 1:
+            raise ValueError(f"radius must be an int >= 1 (pixels), got {self.radius!r}")
+        ints = dict(views=self.views, steps=self.steps, batch=self.batch)
+        for key, v in ints.items():
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise ValueError(f"{key} must be an int >= 1, got {v!r}")
+        if self.views > 8:
+            raise ValueError(f"views must be in 1..8 (the square's symmetries), got {self.views}")
+        if not (isinstance(self.held_out, float) and 0.0 < self.held_out < 1.0):
+            raise ValueError(f"held_out must be a fraction in (0, 1), got {self.held_out!r}")
+
+
+class ChoiceData(NamedTuple):
+    """The frozen actor's hypotheses on ``N`` images under ``V`` views, ``K`` each, as the
+    chooser sees them, and their exact labels."""
+
+    inputs: torch.Tensor  # (N, V, K, 3, D) HypothesisChooser.inputs of every finger
+    features: torch.Tensor  # (N, V, F) the trunk's features of every view
+    scale: torch.Tensor  # (N,) the crops' half-sizes (action frame)
+    own: torch.Tensor  # (N, V, K) the actor's own logits
+    complete: torch.Tensor  # (N, V, K) bool, the env's success on the true object
+    robust: torch.Tensor  # (N, V, K) float, robust success at the label set's sigma
+
+
+class ChooserTrainResult(NamedTuple):
+    net: PlacementNet  # the actor with its chooser
+    metrics: dict  # held-out choice rates (choice_metrics)
+    curve: list  # held-out metrics during training
+    seconds: float  # training
+    data_seconds: float  # hypotheses and labels
+
+
+def with_chooser(actor: PlacementNet, radius: int) -> PlacementNet:
+    """A copy of ``actor`` (its weights kept) with an untrained chooser of patch radius
+    ``radius``; every weight but the chooser's is frozen.
+
+    >>> net = with_chooser(PlacementNet(width=4, features_dim=8, hypotheses=3, crop=True), 2)
+    >>> net.config["choose"], [n for n, p in net.named_parameters() if p.requires_grad][0]
+    (2, 'chooser.finger.0.weight')
+    """
+    cfg = {k: v for k, v in actor.config.items() if k != "choose"}
+    net = PlacementNet(**cfg, choose=radius)
+    missing, unexpected = net.load_state_dict(
+        {k: v for k, v in actor.state_dict().items() if not k.startswith("chooser.")},
+        strict=False,
+    )
+    if unexpected or any(not k.startswith("chooser.") for k in missing):
+        raise ValueError(f"actor weights do not fit: missing {missing}, unexpected {unexpected}")
+    for name, p in net.named_parameters():
+        p.requires_grad_(name.startswith("chooser."))
+    net.extra = dict(getattr(actor, "extra", {}))
+    return net
+
+
+@torch.no_grad()
+def choice_data(net: PlacementNet, labels: LabelSet, views: int, chunk: int = 250) -> ChoiceData:
+    """:class:`ChoiceData` of ``net`` (with a chooser, whose :meth:`inputs` it uses; frozen)
+    on every image of ``labels``, under its crop's symmetries ``0 .. views - 1``."""
+    from analytic import ConvexShape
+
+    if net.chooser is None:
+        raise ValueError("choice_data needs a net with a chooser (with_chooser)")
+    net = net.eval()
+    n, k = len(labels), net.config["hypotheses"]
+    imgs = torch.from_numpy(labels.images).float()[:, None] / 255.0
+    inputs, feats, own, actions, scales = [], [], [], [], []
+    for lo in range(0, n, chunk):
+        crops, c, s = canonical_crop(imgs[lo : lo + chunk])
+        b = len(crops)
+        per = ([], [], [], [])
+        for v in range(views):
+            cv = dihedral(crops, crops.new_zeros(b, 0, 2), v)[0]
+            fingers, logits, f = net.coarse_features(cv)
+            if net.refiner is not None:
+                fingers = net.refiner(cv, fingers, s)
+            per[0].append(net.chooser.inputs(cv, fingers, s))
+            per[1].append(f)
+            per[2].append(logits)
+            back = from_crop(undo_dihedral(fingers, v).reshape(b, 3 * k, 2), c, s)
+            per[3].append(back.reshape(b, k, 6).clamp(-1.0, 1.0))
+        for out, p in zip((inputs, feats, own, actions), per):
+            out.append(torch.stack(p, 1))
+        scales.append(s)
+    act = torch.cat(actions).numpy()  # (N, V, K, 6) action frame
+    radius = labels.meta.get("finger_radius_m", 0.005)
+    sigma, samples = labels.meta.get("sigma_m", 0.001), labels.meta.get("samples", 32)
+    rob = np.zeros((n, views * k), np.float32)
+    comp = np.zeros((n, views * k), bool)
+    for i in range(n):
+        shape = ConvexShape(labels.polygon(i), finger_radius=radius)
+        rob[i], comp[i] = label_actions(
+            shape,
+            labels.poses[i],
+            labels.camera(i),
+            act[i].reshape(-1, 6),
+            sigma_m=sigma,
+            samples=samples,
+            seed=i,
+        )
+    return ChoiceData(
+        torch.cat(inputs),
+        torch.cat(feats),
+        torch.cat(scales),
+        torch.cat(own),
+        torch.from_numpy(comp).view(n, views, k),
+        torch.from_numpy(rob).view(n, views, k),
+    )
+
+
+def choice_metrics(logits: torch.Tensor, data: ChoiceData, idx: torch.Tensor) -> dict:
+    """On images ``idx`` (every view): how often the hypothesis of largest ``logits (N, V,
+    K)`` cages (``chooser``), the actor's own logits' choice does (``own``), any does
+    (``best``), and the same three on view 0 alone (what one view at run time sees).
+
+    >>> d = ChoiceData(*([None] * 4), torch.tensor([[[False, True]]]), None)
+    >>> choice_metrics(torch.tensor([[[0.0, 1.0]]]), d._replace(own=torch.zeros(1, 1, 2)),
+    ...                torch.tensor([0]))["chooser"]
+    1.0
+    """
+    comp = data.complete[idx].float()
+
+    def picked(lg):
+        return comp.gather(-1, lg[idx].argmax(-1, keepdim=True))[..., 0]
+
+    ch, own = picked(logits), picked(data.own)
+    best = comp.amax(-1)
+    out = dict(chooser=ch.mean(), own=own.mean(), best=best.mean())
+    out.update(
+        chooser_view0=ch[:, 0].mean(), own_view0=own[:, 0].mean(), best_view0=best[:, 0].mean()
+    )
+    return {k: round(float(v), 4) for k, v in out.items()}
+
+
+def train_chooser(
+    actor: PlacementNet,
+    recipe: ChooserRecipe,
+    labels: LabelSet,
+    *,
+    seed: int = 0,
+    device: str = "auto",
+    progress: bool = True,
+) -> ChooserTrainResult:
+    """Train a chooser for the frozen ``actor`` on ``labels``' images (see the module)."""
+    from .train import resolve_device
+
+    if actor.config.get("hypotheses", 1) < 2 or not actor.config.get("crop"):
+        raise ValueError("the chooser needs a crop actor with several hypotheses")
+    torch.manual_seed(seed)
+    net = with_chooser(actor, recipe.radius)
+    t0 = time.perf_counter()
+    data = choice_data(net, labels, recipe.views)
+    data_seconds = time.perf_counter() - t0
+    n = len(labels)
+    n_train = n - max(1, int(round(n * recipe.held_out)))
+    if n_train < 1:
+        raise ValueError(f"{n} images leave none to train on at held_out={recipe.held_out}")
+    val = torch.arange(n_train, n)
+    target = data.complete.float() if recipe.target == "complete" else data.robust
+    if progress:
+        print(
+            f"  data: {n} images x {recipe.views} views x {data.own.shape[-1]} hypotheses "
+            f"in {data_seconds:.0f} s; a cage {data.complete.float().mean():.3f} of them; "
+            f"held out {choice_metrics(data.own, data, val)}",
+            flush=True,
+        )
+    dev = resolve_device(device)
+    ch = net.chooser.to(dev).train()
+    x, f, s, y = (t.to(dev) for t in (data.inputs, data.features, data.scale, target))
+    opt = torch.optim.AdamW(ch.parameters(), lr=recipe.lr, weight_decay=recipe.weight_decay)
+    sched = torch.optim.lr_scheduler.OneCycleLR(
+        opt, max_lr=recipe.lr, total_steps=recipe.steps, pct_start=0.05
+    )
+    gen = torch.Generator().manual_seed(seed)
+    views = recipe.views
+
+    def logits_of(img: torch.Tensor) -> torch.Tensor:  # (M,) images -> (M, V, K)
+        m = len(img)
+        xi = x[img].flatten(0, 1)
+        fi = f[img].flatten(0, 1)
+        si = s[img].repeat_interleave(views)
+        return ch.score(xi, fi, si).view(m, views, -1)
+
+    curve, t1 = [], time.perf_counter()
+    for step in range(recipe.steps):
+        img = torch.randint(n_train, (recipe.batch,), generator=gen).to(dev)
+        v = torch.randint(views, (recipe.batch,), generator=gen).to(dev)
+        lg = ch.score(x[img, v], f[img, v], s[img])
+        loss = F.binary_cross_entropy_with_logits(lg, y[img, v])
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+        sched.step()
+        if (step + 1) % recipe.eval_every == 0 or step + 1 == recipe.steps:
+            with torch.no_grad():
+                ch.eval()
+                held = logits_of(val.to(dev)).cpu()
+                ch.train()
+            full = torch.zeros_like(data.own)
+            full[val] = held
+            m = choice_metrics(full, data, val)
+            curve.append(
+                dict(
+                    step=step + 1,
+                    seconds=round(time.perf_counter() - t1, 1),
+                    loss=round(float(loss.detach()), 5),
+                    **m,
+                )
+            )
+            if progress:
+                print(f"  step {step + 1}: loss {curve[-1]['loss']:.4f}, held out {m}", flush=True)
+    seconds = time.perf_counter() - t1
+    net = net.cpu().eval()
+    for p in net.parameters():
+        p.requires_grad_(True)
+    metrics = {k: v for k, v in curve[-1].items() if k not in ("step", "seconds", "loss")}
+    return ChooserTrainResult(net, metrics, curve, seconds, data_seconds)
+
+
+def train_chooser_command(
+    recipe: ChooserRecipe, *, seed: int, device: str, out: Path, actor: str | None
+) -> ChooserTrainResult:
+    """``--model chooser`` of :mod:`agents.scorer.train`: ``actor`` (default
+    ``models/actor/seed<k>.pt``) with a chooser, to ``out/actor.pt``."""
+    ap = Path(actor) if actor else ROOT / "models" / "actor" / f"seed{seed}.pt"
+    net = load_placement_net(ap)
+    lp = Path(recipe.labels)
+    labels = LabelSet.load(lp if lp.is_absolute() else ROOT / lp)
+    res = train_chooser(net, recipe, labels, seed=seed, device=device)
+    extra = dict(
+        getattr(net, "extra", {}),
+        chooser=dict(actor=str(ap), seed=seed, seconds=round(res.seconds, 1)),
+    )
+    save_actor_run(
+        out,
+        res.net,
+        extra,
+        dict(
+            recipe=asdict(recipe),
+            seed=seed,
+            actor=str(ap),
+            actor_digest=weights_digest(net),
+            labels_digest=labels.digest(),
+            train_seconds=round(res.seconds, 1),
+            data_seconds=round(res.data_seconds, 1),
+            metrics=res.metrics,
+            curve=res.curve,
+        ),
+    )
+    print(
+        f"chooser: {res.seconds:.0f} s training (+ {res.data_seconds:.0f} s data) -> "
+        f"{out / 'actor.pt'}; held out {res.metrics}"
+    )
+    return res

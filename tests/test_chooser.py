@@ -1,0 +1,212 @@
+"""The actor's exact chooser: its invariance, its place in the net, its data against the
+evaluator, its training and its checkpoint."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+
+import numpy as np
+import pytest
+import torch
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from agents.scorer.choice import (
+    ChooserRecipe,
+    choice_data,
+    choice_metrics,
+    train_chooser,
+    with_chooser,
+)
+from agents.scorer.labels import LabelSet, label_actions, make_labels
+from agents.supervised import PlacementNet, SupervisedAgent
+from agents.supervised.chooser import HypothesisChooser
+from agents.supervised.policy import load_placement_net, save_placement_net
+
+torch.set_num_threads(1)
+
+
+@pytest.fixture(scope="module")
+def tiny_labels():
+    return make_labels(n_objects=4, shard_size=2, n_silhouette=4, n_jitter=2, workers=1)
+
+
+def _actor(seed=0, refine=2):
+    torch.manual_seed(seed)
+    return PlacementNet(width=4, features_dim=8, hypotheses=3, crop=True, refine=refine).eval()
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 10_000), k=st.integers(1, 5))
+def test_chooser_score_does_not_depend_on_the_finger_order(seed, k):
+    g = torch.Generator().manual_seed(seed)
+    torch.manual_seed(seed)
+    ch = HypothesisChooser(radius=2, features_dim=6).eval()
+    crops = torch.rand(2, 1, 64, 64, generator=g)
+    f = torch.rand(2, k, 3, 2, generator=g) * 2 - 1
+    feats, scale = torch.rand(2, 6, generator=g), torch.rand(2, generator=g) + 0.2
+    # every hypothesis relabelled by its own permutation
+    perm = torch.stack([torch.randperm(3, generator=g) for _ in range(2 * k)]).view(2, k, 3)
+    shuffled = f.gather(2, perm[..., None].expand(-1, -1, -1, 2))
+    with torch.no_grad():
+        a, b = ch(crops, f, scale, feats), ch(crops, shuffled, scale, feats)
+    assert torch.allclose(a, b, atol=1e-5)
+
+
+def test_chooser_inputs_by_hand():
+    """One finger's heights are the crop's pixels round it, and its distances to the others
+    are the triangle's sides."""
+    ch = HypothesisChooser(radius=1, features_dim=4)
+    crops = torch.zeros(1, 1, 64, 64)
+    crops[0, 0, 31, 32] = 1.0  # the pixel right of and above the crop's centre
+    px = 2.0 / 64
+    f = torch.tensor([[[[0.5 * px, 0.5 * px], [0.5 * px + 0.3, 0.5 * px], [0.5 * px, 0.9]]]])
+    x = ch.inputs(crops, f, torch.tensor([0.5]))  # (1, 1, 3, 9 + 5)
+    patch = x[0, 0, 0, :9].view(3, 3)  # rows y = -1, 0, 1 pixels; columns x = -1, 0, 1
+    assert float(patch[1, 1]) == pytest.approx(1.0) and float(patch.sum()) == pytest.approx(1.0)
+    assert x[0, 0, 0, 9:11].tolist() == pytest.approx(f[0, 0, 0].tolist())
+    side = np.hypot(0.3, 0.9 - 0.5 * px)
+    assert x[0, 0, 0, 11:13].tolist() == pytest.approx([0.3, 0.9 - 0.5 * px], abs=1e-6)
+    assert x[0, 0, 1, 11:13].tolist() == pytest.approx([0.3, side], abs=1e-6)
+    assert float(x[0, 0, 2, 13]) == pytest.approx(np.log(0.5))
+
+
+def test_with_chooser_keeps_the_actors_hypotheses_and_chooses_by_its_logits():
+    actor = _actor()
+    net = with_chooser(actor, 2).eval()
+    torch.nn.init.normal_(net.chooser.out[-1].weight, std=1.0)
+    crops, scale = torch.rand(2, 1, 64, 64), torch.tensor([0.4, 0.6])
+    with torch.no_grad():
+        f0, own = actor.forward_all(crops, scale)
+        f1, logits = net.forward_all(crops, scale)
+        feats = net.trunk(crops)
+        assert torch.equal(f0, f1)
+        assert torch.allclose(logits, net.chooser(crops, f1, scale, feats))
+        assert not torch.allclose(logits, own)
+        chosen = net(crops, scale)
+        assert torch.equal(chosen, f1[torch.arange(2), logits.argmax(1)])
+    trainable = {n.split(".")[0] for n, p in net.named_parameters() if p.requires_grad}
+    assert trainable == {"chooser"}
+    with pytest.raises(ValueError, match="scale"):
+        with_chooser(_actor(refine=0), 2).forward_all(crops)
+
+
+def test_placement_net_refuses_a_chooser_it_cannot_use():
+    for bad in (-1, True, 1.5):
+        with pytest.raises(ValueError, match="choose must be"):
+            PlacementNet(width=4, features_dim=8, hypotheses=3, crop=True, choose=bad)
+    for kw in (dict(hypotheses=1, crop=True), dict(hypotheses=3), dict(head="heatmap", crop=True)):
+        with pytest.raises(ValueError, match="choose needs"):
+            PlacementNet(width=4, features_dim=8, choose=2, **kw)
+    with pytest.raises(ValueError, match="radius"):
+        HypothesisChooser(radius=0, features_dim=4)
+    assert "choose" not in _actor().config  # nets saved before the chooser load as they were
+
+
+def test_choice_data_are_the_envs_verdicts_of_the_views_hypotheses(tiny_labels):
+    """The data's labels equal the evaluator's on the hypotheses that ``place_all`` gives on
+    every view, and the data's own logits are the actor's on those views."""
+    actor = _actor()
+    net = with_chooser(actor, 2)
+    data = choice_data(net, tiny_labels, views=8, chunk=3)
+    n, k = len(tiny_labels), 3
+    assert data.complete.shape == (n, 8, k) and data.inputs.shape == (n, 8, k, 3, 25 + 5)
+    from agents.supervised.crop import canonical_crop
+    from analytic import ConvexShape
+
+    imgs = torch.from_numpy(tiny_labels.images).float()[:, None] / 255.0
+    with torch.no_grad():
+        hyps = actor.place_all(imgs, views=8).reshape(n, 8 * k, 6).numpy()
+        crops, _, s = canonical_crop(imgs)
+        own = actor.views_all(crops, s, 8)[1].view(n, 8, k)
+    assert torch.allclose(data.own, own, atol=1e-6)
+    for i in range(n):
+        shape = ConvexShape(tiny_labels.polygon(i), finger_radius=0.005)
+        _, comp = label_actions(shape, tiny_labels.poses[i], tiny_labels.camera(i), hyps[i], seed=i)
+        assert np.array_equal(data.complete[i].reshape(-1).numpy(), comp)
+
+
+def test_choice_metrics_by_hand():
+    comp = torch.tensor([[[False, True, False], [True, True, False]]])  # (1, 2 views, 3)
+    from agents.scorer.choice import ChoiceData
+
+    d = ChoiceData(None, None, None, torch.tensor([[[5.0, 0, 0], [0, 0, 9.0]]]), comp, None)
+    m = choice_metrics(torch.tensor([[[0, 1.0, 0], [1.0, 0, 0]]]), d, torch.tensor([0]))
+    assert m == dict(
+        chooser=1.0, own=0.0, best=1.0, chooser_view0=1.0, own_view0=0.0, best_view0=1.0
+    )
+
+
+def test_training_the_chooser_lowers_its_loss_and_leaves_the_actor(tiny_labels, tmp_path):
+    actor = _actor()
+    recipe = ChooserRecipe(steps=150, batch=16, eval_every=150, held_out=0.25)
+    res = train_chooser(actor, recipe, tiny_labels, seed=0, device="cpu", progress=False)
+    net = res.net
+    for name, p in actor.state_dict().items():
+        assert torch.equal(net.state_dict()[name], p)
+    data = choice_data(with_chooser(actor, 3), tiny_labels, views=8)
+    y = data.complete.float()[:3]
+
+    def bce(ch):
+        with torch.no_grad():
+            lg = torch.stack(
+                [
+                    ch.score(data.inputs[:3, v], data.features[:3, v], data.scale[:3])
+                    for v in range(8)
+                ],
+                1,
+            )
+        return float(torch.nn.functional.binary_cross_entropy_with_logits(lg, y))
+
+    torch.manual_seed(0)
+    untrained = with_chooser(actor, 3).chooser
+    assert bce(net.chooser) < bce(untrained) - 0.05
+    assert set(res.metrics) >= {"chooser", "own", "best"}
+    assert res.metrics["best"] >= max(res.metrics["chooser"], res.metrics["own"])
+    save_placement_net(net, tmp_path / "c.pt", dict(inflate=0.0))
+    back = load_placement_net(tmp_path / "c.pt")
+    img = tiny_labels.images[0]
+    x = torch.from_numpy(img).float()[None, None] / 255
+    assert back.config["choose"] == 3
+    with torch.no_grad():
+        assert torch.equal(back.place(x, views=4), net.place(x, views=4))
+    a = SupervisedAgent(back, views=4).act(img[..., None], {})
+    assert a.shape == (6,) and np.all(np.abs(a) <= 1)
+
+
+def test_chooser_recipe_refuses_bad_settings():
+    r = ChooserRecipe()
+    for key, bad in (
+        ("target", "best"),
+        ("radius", 0),
+        ("views", 9),
+        ("steps", 0),
+        ("batch", True),
+        ("held_out", 1.0),
+    ):
+        with pytest.raises(ValueError, match=key):
+            replace(r, **{key: bad})
+    with pytest.raises(ValueError, match="several hypotheses"):
+        train_chooser(PlacementNet(width=4, features_dim=8, crop=True), r, None, progress=False)
+
+
+def test_chooser_command_logs_its_actor_and_labels(tiny_labels, tmp_path):
+    from agents.checkpoints import weights_digest
+    from agents.scorer.train import main
+
+    labels_path = tiny_labels.save(tmp_path / "labels.npz")
+    actor_path = save_placement_net(_actor(), tmp_path / "actor.pt", dict(inflate=0.0))
+    out = tmp_path / "run"
+    main(
+        [
+            "--model", "chooser", "--actor", str(actor_path), "--out", str(out),
+            "--params", f"labels:{labels_path}", "steps:4", "batch:4", "eval_every:2",
+            "held_out:0.25",
+        ]
+    )  # fmt: skip
+    log = json.loads((out / "log.json").read_text())
+    assert log["labels_digest"] == LabelSet.load(labels_path).digest()
+    assert log["actor_digest"] == weights_digest(load_placement_net(actor_path))
+    assert [c["step"] for c in log["curve"]] == [2, 4]
+    assert load_placement_net(out / "actor.pt").extra["chooser"]["actor"] == str(actor_path)

@@ -121,8 +121,12 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   that the actor never saw) by the env's success on the true object, and trains a
   :class:`~agents.supervised.chooser.HypothesisChooser` (the heights round every finger,
   the fingers' layout and the trunk's features; patch radius 3 pixels, set before the run)
-  to predict it; the chooser's logits replace the actor's (``python -m agents.scorer.train
-  --model chooser --actor models/actor/seed0.pt --seed 0 --out runs/chooser/seed0``).
+  to predict it; the chooser's logits replace the actor's. The first version, trained by
+  binary cross-entropy, chose no better than the actor's own logits on the chooser's
+  held-out images, so before any validation run the chooser became a correction of the
+  actor's logits trained by a listwise loss (:mod:`agents.scorer.choice` gives its held-out
+  figures; ``python -m agents.scorer.train --model chooser --actor models/actor/seed0.pt
+  --seed 0 --out runs/chooser/seed0``).
   Rows: ``runs/chooser/seed0/actor.pt`` on one view and with ``--views`` on 4 and 8, beside
   the committed actor's, all in one run (``--actor models/actor/seed0.pt --actor
   runs/chooser/seed0/actor.pt --views``). Rule, fixed before the run and the same as the

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,6 +17,7 @@ from agents.scorer.choice import (
     ChooserRecipe,
     choice_data,
     choice_metrics,
+    listwise_loss,
     train_chooser,
     with_chooser,
 )
@@ -49,8 +51,9 @@ def test_chooser_score_does_not_depend_on_the_finger_order(seed, k):
     # every hypothesis relabelled by its own permutation
     perm = torch.stack([torch.randperm(3, generator=g) for _ in range(2 * k)]).view(2, k, 3)
     shuffled = f.gather(2, perm[..., None].expand(-1, -1, -1, 2))
+    own = torch.rand(2, k, generator=g)
     with torch.no_grad():
-        a, b = ch(crops, f, scale, feats), ch(crops, shuffled, scale, feats)
+        a, b = ch(crops, f, scale, feats, own), ch(crops, shuffled, scale, feats, own)
     assert torch.allclose(a, b, atol=1e-5)
 
 
@@ -82,8 +85,11 @@ def test_with_chooser_keeps_the_actors_hypotheses_and_chooses_by_its_logits():
         f1, logits = net.forward_all(crops, scale)
         feats = net.trunk(crops)
         assert torch.equal(f0, f1)
-        assert torch.allclose(logits, net.chooser(crops, f1, scale, feats))
+        assert torch.allclose(logits, net.chooser(crops, f1, scale, feats, own))
         assert not torch.allclose(logits, own)
+        torch.nn.init.zeros_(net.chooser.out[-1].weight)
+        torch.nn.init.zeros_(net.chooser.out[-1].bias)
+        assert torch.equal(net.forward_all(crops, scale)[1], own)  # a zero correction
         chosen = net(crops, scale)
         assert torch.equal(chosen, f1[torch.arange(2), logits.argmax(1)])
     trainable = {n.split(".")[0] for n, p in net.named_parameters() if p.requires_grad}
@@ -138,8 +144,22 @@ def test_choice_metrics_by_hand():
     )
 
 
+def test_listwise_loss_by_hand():
+    lg = torch.tensor([[0.0, np.log(3.0), 0.0], [2.0, 0.0, 0.0], [1.0, 1.0, 5.0]])
+    y = torch.tensor([[1.0, 1.0, 0.0], [0.0, 0.0, 0.0], [0.2, 0.2, 0.2]])
+    # set 0: p = (1, 3, 1) / 5 and the share (1/2, 1/2, 0); sets 1 and 2 have nothing to choose
+    want = -(0.5 * np.log(1 / 5) + 0.5 * np.log(3 / 5))
+    assert float(listwise_loss(lg, y)) == pytest.approx(want, rel=1e-6)
+    assert float(listwise_loss(lg[1:], y[1:])) == 0.0
+    robust = torch.tensor([[0.75, 0.25, 0.0]])  # shared in proportion to the robust success
+    p = torch.softmax(lg[:1], -1)[0]
+    want = -(0.75 * torch.log(p[0]) + 0.25 * torch.log(p[1]))
+    assert float(listwise_loss(lg[:1], robust)) == pytest.approx(float(want), rel=1e-6)
+
+
 def test_training_the_chooser_lowers_its_loss_and_leaves_the_actor(tiny_labels, tmp_path):
-    actor = _actor()
+    """On the committed actor, whose hypotheses differ (an untrained one cages nowhere)."""
+    actor = load_placement_net(Path(__file__).resolve().parents[1] / "models/actor/seed0.pt")
     recipe = ChooserRecipe(steps=150, batch=16, eval_every=150, held_out=0.25)
     res = train_chooser(actor, recipe, tiny_labels, seed=0, device="cpu", progress=False)
     net = res.net
@@ -147,21 +167,24 @@ def test_training_the_chooser_lowers_its_loss_and_leaves_the_actor(tiny_labels, 
         assert torch.equal(net.state_dict()[name], p)
     data = choice_data(with_chooser(actor, 3), tiny_labels, views=8)
     y = data.complete.float()[:3]
+    assert bool((y.amax(-1) > y.amin(-1)).any())  # some views have a choice to make
 
-    def bce(ch):
+    def loss(ch):
         with torch.no_grad():
             lg = torch.stack(
                 [
-                    ch.score(data.inputs[:3, v], data.features[:3, v], data.scale[:3])
+                    ch.score(
+                        data.inputs[:3, v], data.features[:3, v], data.scale[:3], data.own[:3, v]
+                    )
                     for v in range(8)
                 ],
                 1,
             )
-        return float(torch.nn.functional.binary_cross_entropy_with_logits(lg, y))
+        return float(listwise_loss(lg, y))
 
     torch.manual_seed(0)
     untrained = with_chooser(actor, 3).chooser
-    assert bce(net.chooser) < bce(untrained) - 0.05
+    assert loss(net.chooser) < loss(untrained) - 0.05
     assert set(res.metrics) >= {"chooser", "own", "best"}
     assert res.metrics["best"] >= max(res.metrics["chooser"], res.metrics["own"])
     save_placement_net(net, tmp_path / "c.pt", dict(inflate=0.0))
@@ -179,6 +202,7 @@ def test_chooser_recipe_refuses_bad_settings():
     r = ChooserRecipe()
     for key, bad in (
         ("target", "best"),
+        ("loss", "mse"),
         ("radius", 0),
         ("views", 9),
         ("steps", 0),

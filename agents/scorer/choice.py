@@ -14,10 +14,23 @@ about 0.06 ms a placement, so the actor's own hypotheses can be labelled outrigh
    (:func:`agents.scorer.labels.label_actions`: the complete-cage verdict, the env's success,
    and the robust success at 1 mm).
 2. **Training.** A :class:`~agents.supervised.chooser.HypothesisChooser` (patch radius
-   ``radius`` pixels) learns, by binary cross-entropy, the probability that each hypothesis
-   is a ``target`` (``"complete"``: a cage, the env's success; ``"robust"``: its robust
-   success). Only the chooser trains; the actor's trunk, head and refiner are frozen, so its
-   hypotheses stay as they were and the labels stay exact.
+   ``radius`` pixels), a correction added to the actor's own logits, learns which of a
+   view's hypotheses to choose by :func:`listwise_loss`: the cross-entropy of the softmax
+   over the view's hypotheses against the ``target`` shared out among them (``"complete"``:
+   the cages, the env's success, in equal shares; ``"robust"``: in proportion to the robust
+   success), on the views where the hypotheses differ in target. Only the chooser trains;
+   the actor's trunk, head and refiner are frozen, so its hypotheses stay as they were and
+   the labels stay exact.
+
+   The loss was chosen on the chooser's held-out images of seed 0 (its own data, not a
+   validation set): of the 200 images x 8 views, the actor's own logits choose a cage on
+   0.801 and the best hypothesis is one on 0.908; the chooser on the listwise loss chooses
+   one on 0.837, on binary cross-entropy of every hypothesis 0.804, on both 0.831
+   (``--params loss:<loss> --out runs/chooser_loss/<loss>/seed0``, the log's ``metrics``).
+   Before the residual, an ad hoc script (not in the repository, so not a figure of record)
+   gave 0.791 for binary cross-entropy and 0.834 for the listwise loss; on the residual,
+   6000 steps (0.835) and patch radius 5 (0.833) did no better.
+
 3. **The result** is the actor with the chooser (``PlacementNet(choose=radius)``), whose
    logits are now the chooser's: one view and the dihedral views
    (``SupervisedAgent(views=...)``) both choose by it.
@@ -49,12 +62,14 @@ from .actor import save_actor_run
 from .labels import LabelSet, label_actions
 
 __all__ = [
+    "CHOICE_LOSSES",
     "CHOICE_TARGETS",
     "ChoiceData",
     "ChooserRecipe",
     "ChooserTrainResult",
     "choice_data",
     "choice_metrics",
+    "listwise_loss",
     "train_chooser",
     "train_chooser_command",
     "with_chooser",
@@ -62,6 +77,9 @@ __all__ = [
 
 #: What the chooser predicts of each hypothesis (``ChooserRecipe.target``).
 CHOICE_TARGETS = ("complete", "robust")
+#: The chooser's losses (``ChooserRecipe.loss``): :func:`listwise_loss`, binary
+#: cross-entropy of every hypothesis against its target, or their sum.
+CHOICE_LOSSES = ("listwise", "bce", "both")
 
 
 @dataclass(frozen=True)
@@ -72,6 +90,7 @@ class ChooserRecipe:
     radius: int = 3  # the chooser's patch radius (crop pixels)
     views: int = 8  # dihedral views of every image in the data
     target: str = "complete"  # one of CHOICE_TARGETS
+    loss: str = "listwise"  # one of CHOICE_LOSSES
     steps: int = 3000
     batch: int = 256  # image views per step
     lr: float = 1e-3
@@ -82,6 +101,8 @@ class ChooserRecipe:
     def __post_init__(self):
         if self.target not in CHOICE_TARGETS:
             raise ValueError(f"target must be one of {CHOICE_TARGETS}, got {self.target!r}")
+        if self.loss not in CHOICE_LOSSES:
+            raise ValueError(f"loss must be one of {CHOICE_LOSSES}, got {self.loss!r}")
         if check_refine(self.radius) < 1:
             raise ValueError(f"radius must be an int >= 1 (pixels), got {self.radius!r}")
         ints = dict(views=self.views, steps=self.steps, batch=self.batch)
@@ -191,6 +212,22 @@ def choice_data(net: PlacementNet, labels: LabelSet, views: int, chunk: int = 25
     )
 
 
+def listwise_loss(logits: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+    """Cross-entropy of ``softmax(logits (..., K))`` against ``target (..., K) >= 0`` shared
+    out in proportion (``target / target.sum()``), mean over the sets whose targets are not
+    all equal (on the others there is nothing to choose); 0 when there are none.
+
+    >>> lg = torch.tensor([[0.0, 0.0], [3.0, 1.0]])
+    >>> y = torch.tensor([[1.0, 0.0], [1.0, 1.0]])   # the second set has nothing to choose
+    >>> round(float(listwise_loss(lg, y)), 4)          # -log(1/2)
+    0.6931
+    """
+    share = target / target.sum(-1, keepdim=True).clamp_min(1e-12)
+    ce = -(share * F.log_softmax(logits, -1)).sum(-1)
+    differ = target.amax(-1) > target.amin(-1)
+    return (ce * differ).sum() / differ.sum().clamp_min(1)
+
+
 def choice_metrics(logits: torch.Tensor, data: ChoiceData, idx: torch.Tensor) -> dict:
     """On images ``idx`` (every view): how often the hypothesis of largest ``logits (N, V,
     K)`` cages (``chooser``), the actor's own logits' choice does (``own``), any does
@@ -249,7 +286,9 @@ def train_chooser(
         )
     dev = resolve_device(device)
     ch = net.chooser.to(dev).train()
-    x, f, s, y = (t.to(dev) for t in (data.inputs, data.features, data.scale, target))
+    x, f, s, own, y = (
+        t.to(dev) for t in (data.inputs, data.features, data.scale, data.own, target)
+    )
     opt = torch.optim.AdamW(ch.parameters(), lr=recipe.lr, weight_decay=recipe.weight_decay)
     sched = torch.optim.lr_scheduler.OneCycleLR(
         opt, max_lr=recipe.lr, total_steps=recipe.steps, pct_start=0.05
@@ -262,14 +301,17 @@ def train_chooser(
         xi = x[img].flatten(0, 1)
         fi = f[img].flatten(0, 1)
         si = s[img].repeat_interleave(views)
-        return ch.score(xi, fi, si).view(m, views, -1)
+        return ch.score(xi, fi, si, own[img].flatten(0, 1)).view(m, views, -1)
 
     curve, t1 = [], time.perf_counter()
     for step in range(recipe.steps):
         img = torch.randint(n_train, (recipe.batch,), generator=gen).to(dev)
         v = torch.randint(views, (recipe.batch,), generator=gen).to(dev)
-        lg = ch.score(x[img, v], f[img, v], s[img])
-        loss = F.binary_cross_entropy_with_logits(lg, y[img, v])
+        lg = ch.score(x[img, v], f[img, v], s[img], own[img, v])
+        yb = y[img, v]
+        loss = listwise_loss(lg, yb) if recipe.loss != "bce" else 0.0
+        if recipe.loss != "listwise":
+            loss = loss + F.binary_cross_entropy_with_logits(lg, yb)
         opt.zero_grad()
         loss.backward()
         opt.step()

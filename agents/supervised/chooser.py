@@ -12,7 +12,8 @@ little too far out leaves a gap. The chooser looks at each hypothesis as it is:
   every finger;
 - **per hypothesis**: the mean and the largest of its three fingers' embeddings (so the
   score does not depend on the fingers' order), with the image's trunk features, through an
-  MLP to one logit.
+  MLP to one number, added to the net's own logit of that hypothesis: the chooser learns a
+  correction of the net's judgement, not a judgement from nothing.
 
 It is trained on the frozen net's own (refined) hypotheses, labelled by the evaluator on the
 true object (:mod:`agents.scorer.choice`), and then replaces the net's logits
@@ -22,10 +23,11 @@ true object (:mod:`agents.scorer.choice`), and then replaces the net's logits
 >>> ch = HypothesisChooser(radius=3, features_dim=16)
 >>> crops, scale = torch.zeros(2, 1, 64, 64), torch.ones(2)
 >>> f = torch.rand(2, 4, 3, 2) * 2 - 1                 # (B, K, 3, 2) crop frame
->>> ch(crops, f, scale, torch.zeros(2, 16)).shape        # one logit per hypothesis
+>>> feats, own = torch.zeros(2, 16), torch.zeros(2, 4)
+>>> ch(crops, f, scale, feats, own).shape                # one logit per hypothesis
 torch.Size([2, 4])
->>> bool(torch.allclose(ch(crops, f, scale, torch.zeros(2, 16)),
-...                     ch(crops, f[:, :, [2, 0, 1]], scale, torch.zeros(2, 16)), atol=1e-6))
+>>> bool(torch.allclose(ch(crops, f, scale, feats, own),
+...                     ch(crops, f[:, :, [2, 0, 1]], scale, feats, own), atol=1e-6))
 True
 """
 
@@ -40,8 +42,9 @@ __all__ = ["HypothesisChooser"]
 
 
 class HypothesisChooser(nn.Module):
-    """``(crops (B, 1, H, W), fingers (B, K, 3, 2) crop frame, scale (B,), features (B, F))``
-    -> logits ``(B, K)``, invariant under relabelling each hypothesis's fingers."""
+    """``(crops (B, 1, H, W), fingers (B, K, 3, 2) crop frame, scale (B,), features (B, F),
+    own (B, K))`` -> logits ``(B, K)``, the net's own logits ``own`` plus the chooser's
+    correction, invariant under relabelling each hypothesis's fingers."""
 
     def __init__(
         self,
@@ -75,13 +78,14 @@ class HypothesisChooser(nn.Module):
         logs = torch.log(scale).view(b, 1, 1, 1).expand(b, k, 3, 1)
         return torch.cat([patch, fingers, others, logs], -1)
 
-    def score(self, inputs: torch.Tensor, features: torch.Tensor, scale: torch.Tensor):
-        """Logits ``(B, K)`` from :meth:`inputs` and the trunk's ``features (B, F)``."""
+    def score(self, inputs: torch.Tensor, features: torch.Tensor, scale: torch.Tensor, own):
+        """Logits ``(B, K)`` from :meth:`inputs`, the trunk's ``features (B, F)`` and the
+        net's own logits ``own (B, K)``."""
         e = self.finger(inputs)  # (B, K, 3, hidden)
         pooled = torch.cat([e.mean(2), e.amax(2)], -1)  # (B, K, 2 hidden)
         ctx = self.context(torch.cat([features, torch.log(scale)[:, None]], -1))  # (B, hidden)
         ctx = ctx[:, None].expand(-1, pooled.shape[1], -1)
-        return self.out(torch.cat([pooled, ctx], -1))[..., 0]
+        return own + self.out(torch.cat([pooled, ctx], -1))[..., 0]
 
-    def forward(self, crops, fingers, scale, features) -> torch.Tensor:
-        return self.score(self.inputs(crops, fingers, scale), features, scale)
+    def forward(self, crops, fingers, scale, features, own) -> torch.Tensor:
+        return self.score(self.inputs(crops, fingers, scale), features, scale, own)

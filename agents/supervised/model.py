@@ -60,8 +60,8 @@ class PlacementNet(nn.Module):
     need the crops' half-sizes ``scale (B,)`` (:func:`~agents.supervised.crop.canonical_crop`'s
     ``s``), which :meth:`place` and :meth:`place_all` pass. ``choose`` > 0 (crop nets with
     the fc head and hypotheses): a :class:`~agents.supervised.chooser.HypothesisChooser` with
-    that patch radius (crop pixels) scores the (refined) hypotheses in place of the head's
-    logits; it also needs ``scale``. It is trained after the rest of the net, which it leaves
+    that patch radius (crop pixels) corrects the head's logits of the (refined) hypotheses;
+    it also needs ``scale``. It is trained after the rest of the net, which it leaves
     as it was (:mod:`agents.scorer.choice`).
     """
 
@@ -156,7 +156,7 @@ class PlacementNet(nn.Module):
         if self.refiner is not None:
             fingers = self.refiner(x, fingers, scale)
         if self.chooser is not None:
-            logits = self.chooser(x, fingers, scale, feats)
+            logits = self.chooser(x, fingers, scale, feats, logits)
         return fingers, logits
 
     def place(

@@ -136,6 +136,11 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   ``experiments.bench_agents`` run alone; the chooser on 4 views replaces the logit choice of
   the views row by the same rule against the committed actor on 4 views. 8 views are
   reported, not candidates (8 views lost before). Written to ``results/tune_actor_chooser.md``.
+  Outcome: on one view 0.887 / 0.817 / 0.260 (train families / edge / beyond) against
+  0.833 / 0.750 / 0.273, on 4 views 0.890 / 0.833 / 0.260 against 0.830 / 0.790 / 0.300:
+  5-7 points gained on the two sets of the train ranges, 1.3 and 4.0 lost on beyond, so
+  neither is adopted. The chooser learns the train ranges' hypotheses and does not carry
+  past them.
 
 Each actor runs on ``--episodes`` episodes of each validation set
 (:class:`agents.scorer.train.Validation`: fresh train-family shapes, the ``edge`` set and the

@@ -12,8 +12,9 @@ Writes ``results/best_of_hypotheses.md``.
 
 ``python -m experiments.best_of_hypotheses --actor models/actor/seed0.pt --actor ...``
 (``--episodes``, default 500; ``--views N``: every actor also on N dihedral views, its
-``views N K`` hypotheses and the choice among them; ``--smoke``: an untrained actor, 3
-episodes)
+``views N K`` hypotheses and the choice among them; ``--set train|edge|beyond``: on a
+validation set's episodes instead, ``results/best_of_hypotheses_<set>.md``; ``--smoke``: an
+untrained actor, 3 episodes)
 """
 
 from __future__ import annotations
@@ -80,6 +81,13 @@ def main(argv: list[str] | None = None):
         "--views", type=int, default=1, help="also every actor on this many dihedral views"
     )
     ap.add_argument("--episodes", type=int, default=500)
+    ap.add_argument(
+        "--set",
+        choices=("test", "train", "edge", "beyond"),
+        default="test",
+        help="test: compare's episodes; train, edge, beyond: the validation sets' "
+        "(agents.scorer.train.Validation), written to best_of_hypotheses_<set>.md",
+    )
     ap.add_argument("--smoke", action="store_true")
     ap.add_argument("--out", default=None, help="folder (default results/)")
     a = ap.parse_args(argv)
@@ -96,14 +104,22 @@ def main(argv: list[str] | None = None):
     flags = " --smoke" if a.smoke else "".join(f" --actor {name}" for name, _ in actors)
     flags += "" if a.smoke or a.episodes == 500 else f" --episodes {a.episodes}"
     flags += "" if a.smoke or a.views == 1 else f" --views {a.views}"
+    flags += "" if a.set == "test" else f" --set {a.set}"
     views = (1, 2) if a.smoke else tuple(dict.fromkeys((1, a.views)))
-    env = gym.make(cage_env.ENV_ID, object_set="test", **ENV_KWARGS)
-    seeds = episode_seeds(episodes)
+    if a.set == "test":
+        env = gym.make(cage_env.ENV_ID, object_set="test", **ENV_KWARGS)
+        seeds, what = episode_seeds(episodes), "test episodes (those of `experiments.compare`)"
+    else:
+        from agents.scorer.train import Validation
+
+        val = Validation(episodes, a.set)
+        env = gym.make(cage_env.ENV_ID, object_set=a.set, object_seed=val.object_seed)
+        seeds, what = val.seeds, f"episodes of the `{a.set}` validation set (`Validation`)"
     lines = [
         "# The actor's choice against the best of its hypotheses, on the true object",
         "",
-        f"Command: `python -m experiments.best_of_hypotheses{flags}`; {episodes} test episodes "
-        "(those of `experiments.compare`). Every hypothesis is stepped in the env and judged "
+        f"Command: `python -m experiments.best_of_hypotheses{flags}`; {episodes} {what}. "
+        "Every hypothesis is stepped in the env and judged "
         "by its evaluator on the true object; 'best' is an oracle choice among them (an upper "
         "bound for any chooser). It chooses nothing.",
         "",
@@ -117,7 +133,8 @@ def main(argv: list[str] | None = None):
             lines.append(f"| {label} | {row.chosen:.3f} | {row.best:.3f} | {row.mean:.3f} |")
             print(lines[-1], flush=True)
     env.close()
-    return write_lines(a, "best_of_hypotheses.md", lines)
+    name = "best_of_hypotheses.md" if a.set == "test" else f"best_of_hypotheses_{a.set}.md"
+    return write_lines(a, name, lines)
 
 
 if __name__ == "__main__":

@@ -141,6 +141,18 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   5-7 points gained on the two sets of the train ranges, 1.3 and 4.0 lost on beyond, so
   neither is adopted. The chooser learns the train ranges' hypotheses and does not carry
   past them.
+- **The chooser without the image.** What the chooser takes from the trunk's features is the
+  train ranges' shapes; what it takes from the heights round each finger (is it on the
+  object, how close to its edge) holds for any shape. The same recipe with ``context:
+  false`` (``--params context:false --out runs/chooser_local/seed0``: the chooser sees the
+  patches, the fingers' layout and the crop's scale, not the features; on its held-out
+  images 0.822 against the full chooser's 0.837 and the logits' 0.801). Rows:
+  ``runs/chooser_local/seed0/actor.pt`` on one view and on 4 and 8 views beside the
+  committed actor's (``--actor models/actor/seed0.pt --actor
+  runs/chooser_local/seed0/actor.pt --views``). Rule, fixed before the run: the exact
+  chooser's, against the same rows. It is the second chooser tried on these episodes, so one
+  that passes is adopted only if it passes the same rule again on fresh episodes
+  (``--object-seed 3``, never used before). Written to ``results/tune_actor_chooser_local.md``.
 
 Each actor runs on ``--episodes`` episodes of each validation set
 (:class:`agents.scorer.train.Validation`: fresh train-family shapes, the ``edge`` set and the
@@ -175,6 +187,7 @@ The actors of ``results/tune_actor.md``, one command each (``python -m agents.sc
 that also get the clearance rows; ``--scorer S.pt``: every ``--actor`` also gets the rows of
 the scorer's choice; ``--views``: every ``--actor`` also gets the 4 and 8 view rows;
 ``--consensus R``: every ``--actor`` also gets the row of 4 views with consensus radius R;
+``--object-seed N``: fresh validation episodes, catalogue seed N;
 ``--smoke``: an untrained actor, 3 episodes)
 """
 
@@ -230,6 +243,13 @@ def main(argv: list[str] | None = None) -> Path:
         help="a radius (crop frame): every --actor also on 4 views with that consensus",
     )
     ap.add_argument("--episodes", type=int, default=300, help="per validation set")
+    ap.add_argument(
+        "--object-seed",
+        type=int,
+        default=1,
+        help="the validation catalogue's seed (Validation; 1: the episodes of every table "
+        "before; another: fresh episodes)",
+    )
     ap.add_argument("--smoke", action="store_true")
     ap.add_argument("--out", default=None, help="folder (default results/)")
     ap.add_argument("--table", default="tune_actor.md", help="file name in --out")
@@ -241,7 +261,7 @@ def main(argv: list[str] | None = None) -> Path:
     cleared = [Path(p) for p in a.cleared]
     plain = [Path(p) for p in (a.actor or ([] if cleared else [ROOT / "models/actor/seed0.pt"]))]
     episodes = 3 if a.smoke else a.episodes
-    sets = {name: Validation(episodes, name) for name in Validation.SETS}
+    sets = {name: Validation(episodes, name, a.object_seed) for name in Validation.SETS}
     flags = " --smoke" if a.smoke else "".join(f" --actor {repo_path(p)}" for p in plain)
     flags += "" if a.smoke else "".join(f" --cleared {repo_path(p)}" for p in cleared)
     flags += "" if a.smoke or a.scorer is None else f" --scorer {repo_path(Path(a.scorer))}"
@@ -250,14 +270,18 @@ def main(argv: list[str] | None = None) -> Path:
     if a.consensus is not None and not a.consensus > 0:
         ap.error(f"--consensus must be a radius > 0 (crop frame), got {a.consensus}")
     flags += "" if a.smoke or a.episodes == 300 else f" --episodes {a.episodes}"
+    flags += "" if a.object_seed == 1 else f" --object-seed {a.object_seed}"
+    if a.object_seed < 1:
+        ap.error(f"--object-seed must be >= 1 (0 is the training catalogue), got {a.object_seed}")
     flags += "" if a.table == "tune_actor.md" else f" --table {a.table}"
     cols = "".join(f" {Validation.TITLES[st]}: success | valid |" for st in sets)
     lines = [
         "# The distilled actor's teacher and precision, on validation episodes",
         "",
         f"Command: `python -m experiments.tune_actor{flags}`; {episodes} episodes per set: "
-        "fresh train-family shapes (`object_seed=1`), the `edge` set (the harder edge of "
-        "each train range) and the `beyond` set (past the test ranges). Mean success: over "
+        f"fresh train-family shapes (`object_seed={a.object_seed}`), the `edge` set (the "
+        "harder edge of each train range) and the `beyond` set (past the test ranges). Mean "
+        "success: over "
         "the sets. Latency: median of `act`, one CPU thread, every set.",
         "",
         f"| actor | agent |{cols} mean success | latency (ms) |",

@@ -10,6 +10,7 @@ ThreeFingerCage-v0:
   views: 8
   target: complete
   loss: listwise
+  context: true
   steps: 3000
   batch: 256
   lr: !!float 1e-3

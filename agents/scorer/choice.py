@@ -91,6 +91,7 @@ class ChooserRecipe:
     views: int = 8  # dihedral views of every image in the data
     target: str = "complete"  # one of CHOICE_TARGETS
     loss: str = "listwise"  # one of CHOICE_LOSSES
+    context: bool = True  # the chooser sees the trunk's features (False: its patches alone)
     steps: int = 3000
     batch: int = 256  # image views per step
     lr: float = 1e-3
@@ -111,6 +112,8 @@ class ChooserRecipe:
                 raise ValueError(f"{key} must be an int >= 1, got {v!r}")
         if self.views > 8:
             raise ValueError(f"views must be in 1..8 (the square's symmetries), got {self.views}")
+        if not isinstance(self.context, bool):
+            raise ValueError(f"context must be true or false, got {self.context!r}")
         if not (isinstance(self.held_out, float) and 0.0 < self.held_out < 1.0):
             raise ValueError(f"held_out must be a fraction in (0, 1), got {self.held_out!r}")
 
@@ -135,16 +138,17 @@ class ChooserTrainResult(NamedTuple):
     data_seconds: float  # hypotheses and labels
 
 
-def with_chooser(actor: PlacementNet, radius: int) -> PlacementNet:
+def with_chooser(actor: PlacementNet, radius: int, context: bool = True) -> PlacementNet:
     """A copy of ``actor`` (its weights kept) with an untrained chooser of patch radius
-    ``radius``; every weight but the chooser's is frozen.
+    ``radius`` (``context``: whether it sees the trunk's features); every weight but the
+    chooser's is frozen.
 
     >>> net = with_chooser(PlacementNet(width=4, features_dim=8, hypotheses=3, crop=True), 2)
     >>> net.config["choose"], [n for n, p in net.named_parameters() if p.requires_grad][0]
     (2, 'chooser.finger.0.weight')
     """
-    cfg = {k: v for k, v in actor.config.items() if k != "choose"}
-    net = PlacementNet(**cfg, choose=radius)
+    cfg = {k: v for k, v in actor.config.items() if k not in ("choose", "choose_context")}
+    net = PlacementNet(**cfg, choose=radius, choose_context=context)
     missing, unexpected = net.load_state_dict(
         {k: v for k, v in actor.state_dict().items() if not k.startswith("chooser.")},
         strict=False,
@@ -267,7 +271,7 @@ def train_chooser(
     if actor.config.get("hypotheses", 1) < 2 or not actor.config.get("crop"):
         raise ValueError("the chooser needs a crop actor with several hypotheses")
     torch.manual_seed(seed)
-    net = with_chooser(actor, recipe.radius)
+    net = with_chooser(actor, recipe.radius, recipe.context)
     t0 = time.perf_counter()
     data = choice_data(net, labels, recipe.views)
     data_seconds = time.perf_counter() - t0

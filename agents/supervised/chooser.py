@@ -11,7 +11,8 @@ little too far out leaves a gap. The chooser looks at each hypothesis as it is:
   of the crop's half-size (which sets how many crop units a millimetre is); one MLP embeds
   every finger;
 - **per hypothesis**: the mean and the largest of its three fingers' embeddings (so the
-  score does not depend on the fingers' order), with the image's trunk features, through an
+  score does not depend on the fingers' order), with the image's trunk features (unless
+  ``context=False``: the crop's log half-size alone), through an
   MLP to one number, added to the net's own logit of that hypothesis: the chooser learns a
   correction of the net's judgement, not a judgement from nothing.
 
@@ -52,6 +53,7 @@ class HypothesisChooser(nn.Module):
         features_dim: int,
         image_hw: tuple[int, int] = (64, 64),
         hidden: int = 64,
+        context: bool = True,
     ) -> None:
         super().__init__()
         if isinstance(radius, bool) or not isinstance(radius, int) or radius < 1:
@@ -64,7 +66,11 @@ class HypothesisChooser(nn.Module):
         self.finger = nn.Sequential(
             nn.Linear(n, hidden), nn.ReLU(), nn.Linear(hidden, hidden), nn.ReLU()
         )
-        self.context = nn.Sequential(nn.Linear(features_dim + 1, hidden), nn.ReLU())
+        # context=False: the hypotheses are judged without the trunk's features of the image
+        # (its log scale alone), from what is round their fingers
+        self.uses_features = bool(context)
+        n_ctx = (features_dim if context else 0) + 1
+        self.context = nn.Sequential(nn.Linear(n_ctx, hidden), nn.ReLU())
         self.out = nn.Sequential(nn.Linear(3 * hidden, hidden), nn.ReLU(), nn.Linear(hidden, 1))
 
     def inputs(self, crops: torch.Tensor, fingers: torch.Tensor, scale: torch.Tensor):
@@ -83,7 +89,8 @@ class HypothesisChooser(nn.Module):
         net's own logits ``own (B, K)``."""
         e = self.finger(inputs)  # (B, K, 3, hidden)
         pooled = torch.cat([e.mean(2), e.amax(2)], -1)  # (B, K, 2 hidden)
-        ctx = self.context(torch.cat([features, torch.log(scale)[:, None]], -1))  # (B, hidden)
+        logs = torch.log(scale)[:, None]
+        ctx = self.context(torch.cat([features, logs], -1) if self.uses_features else logs)
         ctx = ctx[:, None].expand(-1, pooled.shape[1], -1)
         return own + self.out(torch.cat([pooled, ctx], -1))[..., 0]
 

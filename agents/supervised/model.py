@@ -60,9 +60,9 @@ class PlacementNet(nn.Module):
     need the crops' half-sizes ``scale (B,)`` (:func:`~agents.supervised.crop.canonical_crop`'s
     ``s``), which :meth:`place` and :meth:`place_all` pass. ``choose`` > 0 (crop nets with
     the fc head and hypotheses): a :class:`~agents.supervised.chooser.HypothesisChooser` with
-    that patch radius (crop pixels) corrects the head's logits of the (refined) hypotheses;
-    it also needs ``scale``. It is trained after the rest of the net, which it leaves
-    as it was (:mod:`agents.scorer.choice`).
+    that patch radius (crop pixels) corrects the head's logits of the (refined) hypotheses
+    (``choose_context=False``: without the trunk's features); it also needs ``scale``. It is
+    trained after the rest of the net, which it leaves as it was (:mod:`agents.scorer.choice`).
     """
 
     def __init__(
@@ -75,6 +75,7 @@ class PlacementNet(nn.Module):
         crop: bool = False,
         refine: int = 0,
         choose: int = 0,
+        choose_context: bool = True,
     ) -> None:
         super().__init__()
         if head not in ("fc", "heatmap"):
@@ -105,6 +106,8 @@ class PlacementNet(nn.Module):
             self.config["refine"] = int(refine)
         if choose:  # likewise
             self.config["choose"] = int(choose)
+        if choose and not choose_context:
+            self.config["choose_context"] = False
         k = int(hypotheses)
         if head == "fc":
             self.trunk = ConvTrunk(1, features_dim, width, image_hw, first_stride=2)
@@ -115,7 +118,9 @@ class PlacementNet(nn.Module):
         if choose:
             from .chooser import HypothesisChooser
 
-            self.chooser = HypothesisChooser(choose, int(features_dim), image_hw)
+            self.chooser = HypothesisChooser(
+                choose, int(features_dim), image_hw, context=bool(choose_context)
+            )
         else:
             self.chooser = None
 

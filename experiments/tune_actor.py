@@ -153,6 +153,12 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   chooser's, against the same rows. It is the second chooser tried on these episodes, so one
   that passes is adopted only if it passes the same rule again on fresh episodes
   (``--object-seed 3``, never used before). Written to ``results/tune_actor_chooser_local.md``.
+  Outcome: on one view 0.867 / 0.767 / 0.277 against 0.833 / 0.750 / 0.273, up 0.4 points
+  on beyond where the rule asks for 2; on 4 views 0.873 / 0.773 / 0.273 against 0.830 /
+  0.790 / 0.300, down 1.7 on edge and 2.7 on beyond. Neither passes, so the fresh-episode
+  run was not needed and not made. On beyond the best of the actor's 8 hypotheses cages
+  0.370 and its choice 0.273 (``python -m experiments.best_of_hypotheses --set beyond``):
+  there is little there for any chooser to find.
 
 Each actor runs on ``--episodes`` episodes of each validation set
 (:class:`agents.scorer.train.Validation`: fresh train-family shapes, the ``edge`` set and the

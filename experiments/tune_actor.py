@@ -138,7 +138,7 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   reported, not candidates (8 views lost before). Written to ``results/tune_actor_chooser.md``.
   Outcome: on one view 0.887 / 0.817 / 0.260 (train families / edge / beyond) against
   0.833 / 0.750 / 0.273, on 4 views 0.890 / 0.833 / 0.260 against 0.830 / 0.790 / 0.300:
-  5-7 points gained on the two sets of the train ranges, 1.3 and 4.0 lost on beyond, so
+  4-7 points gained on the two sets of the train ranges, 1.3 and 4.0 lost on beyond, so
   neither is adopted. The chooser learns the train ranges' hypotheses and does not carry
   past them.
 - **The chooser without the image.** What the chooser takes from the trunk's features is the
@@ -153,12 +153,16 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   chooser's, against the same rows. It is the second chooser tried on these episodes, so one
   that passes is adopted only if it passes the same rule again on fresh episodes
   (``--object-seed 3``, never used before). Written to ``results/tune_actor_chooser_local.md``.
-  Outcome: on one view 0.867 / 0.767 / 0.277 against 0.833 / 0.750 / 0.273, up 0.4 points
-  on beyond where the rule asks for 2; on 4 views 0.873 / 0.773 / 0.273 against 0.830 /
-  0.790 / 0.300, down 1.7 on edge and 2.7 on beyond. Neither passes, so the fresh-episode
-  run was not needed and not made. On beyond the best of the actor's 8 hypotheses cages
-  0.370 and its choice 0.273 (``python -m experiments.best_of_hypotheses --set beyond``):
-  there is little there for any chooser to find.
+  Outcome: on one view 0.867 / 0.767 / 0.277 against 0.833 / 0.750 / 0.273, up one
+  episode of 300 on beyond (0.3 points) where the rule asks for 2; on 4 views 0.873 /
+  0.773 / 0.273 against 0.830 / 0.790 / 0.300, down 1.7 on edge and 2.7 on beyond. Neither
+  passes, so the fresh-episode run was not needed and not made. On beyond the best of the
+  actor's 8 hypotheses cages 0.370 and its choice 0.273 (``python -m
+  experiments.best_of_hypotheses --set beyond``): there is little there for any chooser to
+  find. The choosers of seeds 1 and 2 (``runs/chooser/seed<k>``, one view,
+  ``results/tune_actor_chooser_seed<k>.md``, run after the decision and deciding nothing)
+  moved the same way: 0.867 / 0.807 / 0.233 against 0.810 / 0.750 / 0.247, and 0.873 /
+  0.760 / 0.257 against 0.830 / 0.750 / 0.260.
 
 Each actor runs on ``--episodes`` episodes of each validation set
 (:class:`agents.scorer.train.Validation`: fresh train-family shapes, the ``edge`` set and the
@@ -267,6 +271,8 @@ def main(argv: list[str] | None = None) -> Path:
     cleared = [Path(p) for p in a.cleared]
     plain = [Path(p) for p in (a.actor or ([] if cleared else [ROOT / "models/actor/seed0.pt"]))]
     episodes = 3 if a.smoke else a.episodes
+    if a.object_seed < 1:
+        ap.error(f"--object-seed must be >= 1 (0 is the training catalogue), got {a.object_seed}")
     sets = {name: Validation(episodes, name, a.object_seed) for name in Validation.SETS}
     flags = " --smoke" if a.smoke else "".join(f" --actor {repo_path(p)}" for p in plain)
     flags += "" if a.smoke else "".join(f" --cleared {repo_path(p)}" for p in cleared)
@@ -277,8 +283,6 @@ def main(argv: list[str] | None = None) -> Path:
         ap.error(f"--consensus must be a radius > 0 (crop frame), got {a.consensus}")
     flags += "" if a.smoke or a.episodes == 300 else f" --episodes {a.episodes}"
     flags += "" if a.object_seed == 1 else f" --object-seed {a.object_seed}"
-    if a.object_seed < 1:
-        ap.error(f"--object-seed must be >= 1 (0 is the training catalogue), got {a.object_seed}")
     flags += "" if a.table == "tune_actor.md" else f" --table {a.table}"
     cols = "".join(f" {Validation.TITLES[st]}: success | valid |" for st in sets)
     lines = [

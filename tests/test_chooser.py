@@ -63,11 +63,13 @@ def test_chooser_inputs_by_hand():
     ch = HypothesisChooser(radius=1, features_dim=4)
     crops = torch.zeros(1, 1, 64, 64)
     crops[0, 0, 31, 32] = 1.0  # the pixel right of and above the crop's centre
+    crops[0, 0, 30, 32] = 0.5  # the pixel above it (image rows run down)
     px = 2.0 / 64
     f = torch.tensor([[[[0.5 * px, 0.5 * px], [0.5 * px + 0.3, 0.5 * px], [0.5 * px, 0.9]]]])
     x = ch.inputs(crops, f, torch.tensor([0.5]))  # (1, 1, 3, 9 + 5)
     patch = x[0, 0, 0, :9].view(3, 3)  # rows y = -1, 0, 1 pixels; columns x = -1, 0, 1
-    assert float(patch[1, 1]) == pytest.approx(1.0) and float(patch.sum()) == pytest.approx(1.0)
+    assert float(patch[1, 1]) == pytest.approx(1.0) and float(patch[2, 1]) == pytest.approx(0.5)
+    assert float(patch.sum()) == pytest.approx(1.5)
     assert x[0, 0, 0, 9:11].tolist() == pytest.approx(f[0, 0, 0].tolist())
     side = np.hypot(0.3, 0.9 - 0.5 * px)
     assert x[0, 0, 0, 11:13].tolist() == pytest.approx([0.3, 0.9 - 0.5 * px], abs=1e-6)
@@ -107,17 +109,50 @@ def test_placement_net_refuses_a_chooser_it_cannot_use():
             PlacementNet(width=4, features_dim=8, choose=2, **kw)
     with pytest.raises(ValueError, match="radius"):
         HypothesisChooser(radius=0, features_dim=4)
-    assert "choose" not in _actor().config  # nets saved before the chooser load as they were
+    for bad in ("no", 0, None):
+        with pytest.raises(ValueError, match="context"):
+            PlacementNet(
+                width=4, features_dim=8, hypotheses=3, crop=True, choose=2, choose_context=bad
+            )
+        with pytest.raises(ValueError, match="context"):
+            HypothesisChooser(radius=1, features_dim=4, context=bad)
+    old = load_placement_net(Path(__file__).resolve().parents[1] / "models/actor/seed0.pt")
+    assert "choose" not in old.config and old.chooser is None  # saved before the chooser
+
+
+def test_a_chooser_without_context_ignores_the_features_and_round_trips(tmp_path):
+    net = with_chooser(_actor(), 2, context=False).eval()
+    assert net.config["choose_context"] is False and not net.chooser.uses_features
+    assert "choose_context" not in with_chooser(_actor(), 2).config  # only stored when False
+    crops, f = torch.rand(2, 1, 64, 64), torch.rand(2, 3, 3, 2) * 2 - 1
+    scale, own = torch.tensor([0.4, 0.6]), torch.rand(2, 3)
+    with torch.no_grad():
+        a = net.chooser(crops, f, scale, torch.zeros(2, 8), own)
+        b = net.chooser(crops, f, scale, torch.randn(2, 8), own)
+        assert torch.equal(a, b)
+        full = with_chooser(_actor(), 2).chooser.eval()
+        assert not torch.equal(
+            full(crops, f, scale, torch.zeros(2, 8), own),
+            full(crops, f, scale, torch.randn(2, 8), own),
+        )
+    save_placement_net(net, tmp_path / "n.pt")
+    back = load_placement_net(tmp_path / "n.pt")
+    assert back.config["choose_context"] is False and not back.chooser.uses_features
+    with torch.no_grad():
+        assert torch.equal(back.forward_all(crops, scale)[1], net.forward_all(crops, scale)[1])
 
 
 def test_choice_data_are_the_envs_verdicts_of_the_views_hypotheses(tiny_labels):
     """The data's labels equal the evaluator's on the hypotheses that ``place_all`` gives on
-    every view, and the data's own logits are the actor's on those views."""
-    actor = _actor()
+    every view, and the data's own logits are the actor's on those views. On the committed
+    actor, whose hypotheses cage on some views and not on others (an untrained one cages
+    nowhere, and would not tell a wrong mapping from a right one)."""
+    actor = load_placement_net(Path(__file__).resolve().parents[1] / "models/actor/seed0.pt")
     net = with_chooser(actor, 2)
     data = choice_data(net, tiny_labels, views=8, chunk=3)
-    n, k = len(tiny_labels), 3
+    n, k = len(tiny_labels), 8
     assert data.complete.shape == (n, 8, k) and data.inputs.shape == (n, 8, k, 3, 25 + 5)
+    assert bool(data.complete.any()) and not bool(data.complete.all())
     from agents.supervised.crop import canonical_crop
     from analytic import ConvexShape
 
@@ -126,11 +161,35 @@ def test_choice_data_are_the_envs_verdicts_of_the_views_hypotheses(tiny_labels):
         hyps = actor.place_all(imgs, views=8).reshape(n, 8 * k, 6).numpy()
         crops, _, s = canonical_crop(imgs)
         own = actor.views_all(crops, s, 8)[1].view(n, 8, k)
-    assert torch.allclose(data.own, own, atol=1e-6)
+    assert torch.allclose(data.own, own, atol=1e-4)  # batched differently
     for i in range(n):
         shape = ConvexShape(tiny_labels.polygon(i), finger_radius=0.005)
-        _, comp = label_actions(shape, tiny_labels.poses[i], tiny_labels.camera(i), hyps[i], seed=i)
+        rob, comp = label_actions(
+            shape, tiny_labels.poses[i], tiny_labels.camera(i), hyps[i], seed=i
+        )
         assert np.array_equal(data.complete[i].reshape(-1).numpy(), comp)
+        assert np.array_equal(data.robust[i].reshape(-1).numpy(), rob)
+    with pytest.raises(ValueError, match="views"):
+        choice_data(net, tiny_labels, views=9)
+
+
+def test_choice_data_labels_the_action_that_the_agent_plays_at_its_inflation(tiny_labels):
+    """With an inflation stored in the net (as ``models/supervised.pt`` has), the label of
+    the hypothesis that the agent chooses is the env's verdict of the agent's action."""
+    actor = load_placement_net(Path(__file__).resolve().parents[1] / "models/actor/seed0.pt")
+    actor.extra = dict(actor.extra, inflate=0.1)
+    net = with_chooser(actor, 2)
+    data = choice_data(net, tiny_labels, views=1)
+    agent = SupervisedAgent(actor)  # inflate=None: the stored 0.1
+    assert agent.inflate == pytest.approx(0.1)
+    from analytic import ConvexShape
+
+    for i in range(len(tiny_labels)):
+        played = agent.act(tiny_labels.images[i][..., None], {})
+        shape = ConvexShape(tiny_labels.polygon(i), finger_radius=0.005)
+        _, comp = label_actions(shape, tiny_labels.poses[i], tiny_labels.camera(i), played[None])
+        j = int(data.own[i, 0].argmax())
+        assert bool(data.complete[i, 0, j]) == bool(comp[0])
 
 
 def test_choice_metrics_by_hand():
@@ -204,6 +263,12 @@ def test_chooser_recipe_refuses_bad_settings():
         ("target", "best"),
         ("loss", "mse"),
         ("radius", 0),
+        ("radius", -1),
+        ("eval_every", 0),
+        ("lr", -1.0),
+        ("weight_decay", float("nan")),
+        ("labels", 3),
+        ("context", "yes"),
         ("views", 9),
         ("steps", 0),
         ("batch", True),

@@ -4,7 +4,8 @@ The distilled actor's best hypothesis cages far more often than the one its logi
 (``experiments.best_of_hypotheses``): its logits learnt the scorer's judgement of its
 hypotheses, and the scorer, trained on other candidates, judges them little better than the
 logits do (``results/tune_actor_chosen.md``). Labels on the true object are exact and cost
-about 0.06 ms a placement, so the actor's own hypotheses can be labelled outright:
+under half a millisecond a placement (the network's pass included: 57 s for the 128,000 of
+the committed run), so the actor's own hypotheses can be labelled outright:
 
 1. **Data.** Fresh images that the actor never trained on (``data/chooser_labels.npz``, a
    label set of seed 1; the actor's is seed 0), each under all 8 dihedral symmetries of its
@@ -22,14 +23,14 @@ about 0.06 ms a placement, so the actor's own hypotheses can be labelled outrigh
    the actor's trunk, head and refiner are frozen, so its hypotheses stay as they were and
    the labels stay exact.
 
-   The loss was chosen on the chooser's held-out images of seed 0 (its own data, not a
+   The loss was chosen on the held-out images of the chooser of training seed 0 (its own data, not a
    validation set): of the 200 images x 8 views, the actor's own logits choose a cage on
    0.801 and the best hypothesis is one on 0.908; the chooser on the listwise loss chooses
    one on 0.837, on binary cross-entropy of every hypothesis 0.804, on both 0.831
    (``--params loss:<loss> --out runs/chooser_loss/<loss>/seed0``, the log's ``metrics``).
    Before the residual, an ad hoc script (not in the repository, so not a figure of record)
-   gave 0.791 for binary cross-entropy and 0.834 for the listwise loss; on the residual,
-   6000 steps (0.835) and patch radius 5 (0.833) did no better.
+   gave 0.791 for binary cross-entropy and 0.834 for the listwise loss, and on the residual
+   6000 steps (0.835) and patch radius 5 (0.833) did no better (the same ad hoc script).
 
 3. **The result** is the actor with the chooser (``PlacementNet(choose=radius)``), whose
    logits are now the chooser's: one view and the dihedral views
@@ -56,7 +57,7 @@ import torch.nn.functional as F
 from ..checkpoints import weights_digest
 from ..paths import ROOT
 from ..supervised.crop import canonical_crop, from_crop
-from ..supervised.model import PlacementNet, check_refine, dihedral, undo_dihedral
+from ..supervised.model import PlacementNet, dihedral, undo_dihedral
 from ..supervised.policy import load_placement_net
 from .actor import save_actor_run
 from .labels import LabelSet, label_actions
@@ -104,14 +105,26 @@ class ChooserRecipe:
             raise ValueError(f"target must be one of {CHOICE_TARGETS}, got {self.target!r}")
         if self.loss not in CHOICE_LOSSES:
             raise ValueError(f"loss must be one of {CHOICE_LOSSES}, got {self.loss!r}")
-        if check_refine(self.radius) < 1:
-            raise ValueError(f"radius must be an int >= 1 (pixels), got {self.radius!r}")
-        ints = dict(views=self.views, steps=self.steps, batch=self.batch)
+        ints = dict(
+            radius=self.radius,
+            views=self.views,
+            steps=self.steps,
+            batch=self.batch,
+            eval_every=self.eval_every,
+        )
         for key, v in ints.items():
             if isinstance(v, bool) or not isinstance(v, int) or v < 1:
                 raise ValueError(f"{key} must be an int >= 1, got {v!r}")
         if self.views > 8:
             raise ValueError(f"views must be in 1..8 (the square's symmetries), got {self.views}")
+        for key in ("lr", "weight_decay"):
+            v = getattr(self, key)
+            number = isinstance(v, (int, float)) and not isinstance(v, bool)
+            bound = "> 0" if key == "lr" else ">= 0"
+            if not (number and np.isfinite(v) and (v > 0 if key == "lr" else v >= 0)):
+                raise ValueError(f"{key} must be a finite number {bound}, got {v!r}")
+        if not isinstance(self.labels, str):
+            raise ValueError(f"labels must be the path of a label set, got {self.labels!r}")
         if not isinstance(self.context, bool):
             raise ValueError(f"context must be true or false, got {self.context!r}")
         if not (isinstance(self.held_out, float) and 0.0 < self.held_out < 1.0):
@@ -164,11 +177,18 @@ def with_chooser(actor: PlacementNet, radius: int, context: bool = True) -> Plac
 @torch.no_grad()
 def choice_data(net: PlacementNet, labels: LabelSet, views: int, chunk: int = 250) -> ChoiceData:
     """:class:`ChoiceData` of ``net`` (with a chooser, whose :meth:`inputs` it uses; frozen)
-    on every image of ``labels``, under its crop's symmetries ``0 .. views - 1``."""
+    on every image of ``labels``, under its crop's symmetries ``0 .. views - 1``, in
+    chunks of ``chunk`` images. Each hypothesis is labelled as it would be played: mapped
+    back to the action frame with the net's stored inflation (``net.extra["inflate"]``, as
+    :class:`~agents.supervised.policy.SupervisedAgent` applies it) and clipped."""
     from analytic import ConvexShape
 
     if net.chooser is None:
         raise ValueError("choice_data needs a net with a chooser (with_chooser)")
+    for key, v, hi in (("views", views, 8), ("chunk", chunk, None)):
+        if isinstance(v, bool) or not isinstance(v, int) or v < 1 or (hi and v > hi):
+            raise ValueError(f"{key} must be an int >= 1{' and <= 8' if hi else ''}, got {v!r}")
+    inflate = float(getattr(net, "extra", {}).get("inflate", 0.0))
     net = net.eval()
     n, k = len(labels), net.config["hypotheses"]
     imgs = torch.from_numpy(labels.images).float()[:, None] / 255.0
@@ -185,7 +205,8 @@ def choice_data(net: PlacementNet, labels: LabelSet, views: int, chunk: int = 25
             per[0].append(net.chooser.inputs(cv, fingers, s))
             per[1].append(f)
             per[2].append(logits)
-            back = from_crop(undo_dihedral(fingers, v).reshape(b, 3 * k, 2), c, s)
+            back = undo_dihedral(fingers, v).reshape(b, 3 * k, 2) * (1.0 + inflate)
+            back = from_crop(back, c, s)
             per[3].append(back.reshape(b, k, 6).clamp(-1.0, 1.0))
         for out, p in zip((inputs, feats, own, actions), per):
             out.append(torch.stack(p, 1))
@@ -270,15 +291,15 @@ def train_chooser(
 
     if actor.config.get("hypotheses", 1) < 2 or not actor.config.get("crop"):
         raise ValueError("the chooser needs a crop actor with several hypotheses")
+    n = len(labels)
+    n_train = n - max(1, int(round(n * recipe.held_out)))
+    if n_train < 1:
+        raise ValueError(f"{n} images leave none to train on at held_out={recipe.held_out}")
     torch.manual_seed(seed)
     net = with_chooser(actor, recipe.radius, recipe.context)
     t0 = time.perf_counter()
     data = choice_data(net, labels, recipe.views)
     data_seconds = time.perf_counter() - t0
-    n = len(labels)
-    n_train = n - max(1, int(round(n * recipe.held_out)))
-    if n_train < 1:
-        raise ValueError(f"{n} images leave none to train on at held_out={recipe.held_out}")
     val = torch.arange(n_train, n)
     target = data.complete.float() if recipe.target == "complete" else data.robust
     if progress:

@@ -496,6 +496,10 @@ def main(argv: list[str] | None = None):
     except ValueError as err:
         ap.error(str(err))
     over.update({"steps": a.steps} if a.steps else {})
+    if a.actor is not None and a.model != "chooser":
+        ap.error("--actor is for --model chooser")
+    if a.scorer is not None and a.model != "actor":
+        ap.error("--scorer is for --model actor")
     if a.model in ("actor", "chooser"):
         if a.model == "actor":
             from .actor import ActorRecipe as cls

@@ -60,6 +60,8 @@ class HypothesisChooser(nn.Module):
             raise ValueError(f"radius must be an int >= 1 (pixels), got {radius!r}")
         if isinstance(features_dim, bool) or not isinstance(features_dim, int) or features_dim < 1:
             raise ValueError(f"features_dim must be an int >= 1, got {features_dim!r}")
+        if not isinstance(context, bool):
+            raise ValueError(f"context must be True or False, got {context!r}")
         self.radius = int(radius)
         self.register_buffer("offsets", pixel_offsets(radius, image_hw))
         n = len(self.offsets) + 5  # heights, position (2), two distances, log scale
@@ -84,9 +86,16 @@ class HypothesisChooser(nn.Module):
         logs = torch.log(scale).view(b, 1, 1, 1).expand(b, k, 3, 1)
         return torch.cat([patch, fingers, others, logs], -1)
 
-    def score(self, inputs: torch.Tensor, features: torch.Tensor, scale: torch.Tensor, own):
-        """Logits ``(B, K)`` from :meth:`inputs`, the trunk's ``features (B, F)`` and the
-        net's own logits ``own (B, K)``."""
+    def score(
+        self,
+        inputs: torch.Tensor,
+        features: torch.Tensor,
+        scale: torch.Tensor,
+        own: torch.Tensor,
+    ) -> torch.Tensor:
+        """Logits ``(B, K)`` from :meth:`inputs` ``(B, K, 3, D)``, the trunk's ``features (B,
+        F)`` (unused without context), the crops' half-sizes ``scale (B,)`` and the net's own
+        logits ``own (B, K)``."""
         e = self.finger(inputs)  # (B, K, 3, hidden)
         pooled = torch.cat([e.mean(2), e.amax(2)], -1)  # (B, K, 2 hidden)
         logs = torch.log(scale)[:, None]
@@ -94,5 +103,14 @@ class HypothesisChooser(nn.Module):
         ctx = ctx[:, None].expand(-1, pooled.shape[1], -1)
         return own + self.out(torch.cat([pooled, ctx], -1))[..., 0]
 
-    def forward(self, crops, fingers, scale, features, own) -> torch.Tensor:
+    def forward(
+        self,
+        crops: torch.Tensor,
+        fingers: torch.Tensor,
+        scale: torch.Tensor,
+        features: torch.Tensor,
+        own: torch.Tensor,
+    ) -> torch.Tensor:
+        """``crops (B, 1, H, W)``, ``fingers (B, K, 3, 2)`` crop frame, ``scale (B,)``,
+        ``features (B, F)``, ``own (B, K)`` -> logits ``(B, K)``."""
         return self.score(self.inputs(crops, fingers, scale), features, scale, own)

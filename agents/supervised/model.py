@@ -89,6 +89,8 @@ class PlacementNet(nn.Module):
             raise ValueError(
                 f"choose must be an int >= 0 (patch radius, crop pixels; 0: none), got {choose!r}"
             )
+        if not isinstance(choose_context, bool):
+            raise ValueError(f"choose_context must be True or False, got {choose_context!r}")
         if choose and (head != "fc" or not crop or int(hypotheses) < 2):
             raise ValueError(
                 "choose needs the fc head on crops with hypotheses (head='fc', crop=True, "
@@ -129,9 +131,11 @@ class PlacementNet(nn.Module):
         ``(B, K)`` (None when K = 1)."""
         return self.coarse_features(x)[:2]
 
-    def coarse_features(self, x: torch.Tensor):
-        """:meth:`coarse`'s hypotheses and logits, and the trunk's features ``(B, F)`` (None
-        with the heatmap head)."""
+    def coarse_features(
+        self, x: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor | None, torch.Tensor | None]:
+        """:meth:`coarse`'s hypotheses ``(B, K, 3, 2)`` and logits ``(B, K)``, and the trunk's
+        features ``(B, F)`` (None with the heatmap head)."""
         if self.config["head"] == "heatmap":
             return self.heat(x)[:, None], None, None
         k = self.config["hypotheses"]

@@ -163,6 +163,17 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   ``results/tune_actor_chooser_seed<k>.md``, run after the decision and deciding nothing)
   moved the same way: 0.867 / 0.807 / 0.233 against 0.810 / 0.750 / 0.247, and 0.873 /
   0.760 / 0.257 against 0.830 / 0.750 / 0.260.
+- **A chooser whose views compare.** Both choosers learnt to rank the hypotheses of one view
+  against each other; on 4 views the largest of 32 logits is taken across views that were
+  never compared in training. On the chooser's held-out images the full chooser chose a
+  cage on 0.825 of 4-view sets against the logits' 0.810 (best 0.950), a smaller gain than
+  on one view (0.835 against 0.805). ``loss: views`` adds the listwise loss over all the
+  hypotheses of an image's 8 views together (``--params loss:views --out
+  runs/chooser_views/seed0``, otherwise the committed chooser recipe). Rows and rule: the
+  exact chooser's (``--actor models/actor/seed0.pt --actor runs/chooser_views/seed0/actor.pt
+  --views``), and, as the third chooser on these episodes, a pass is adopted only if it
+  passes again on fresh episodes (``--object-seed 3``). Written to
+  ``results/tune_actor_chooser_views.md``.
 
 Each actor runs on ``--episodes`` episodes of each validation set
 (:class:`agents.scorer.train.Validation`: fresh train-family shapes, the ``edge`` set and the

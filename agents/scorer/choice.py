@@ -65,6 +65,7 @@ from .labels import LabelSet, label_actions
 __all__ = [
     "CHOICE_LOSSES",
     "CHOICE_TARGETS",
+    "METRIC_VIEWS",
     "ChoiceData",
     "ChooserRecipe",
     "ChooserTrainResult",
@@ -78,9 +79,15 @@ __all__ = [
 
 #: What the chooser predicts of each hypothesis (``ChooserRecipe.target``).
 CHOICE_TARGETS = ("complete", "robust")
-#: The chooser's losses (``ChooserRecipe.loss``): :func:`listwise_loss`, binary
-#: cross-entropy of every hypothesis against its target, or their sum.
-CHOICE_LOSSES = ("listwise", "bce", "both")
+#: The chooser's losses (``ChooserRecipe.loss``): :func:`listwise_loss` over each view's
+#: hypotheses, binary cross-entropy of every hypothesis against its target, their sum, or
+#: (``"views"``) the listwise loss over each view's hypotheses plus the same over all the
+#: hypotheses of an image's views together, so that logits of different views compare
+#: (the dihedral views choose the largest among all of them).
+CHOICE_LOSSES = ("listwise", "bce", "both", "views")
+#: The run-time views that :func:`choice_metrics` also reports (``SupervisedAgent(views=4)``,
+#: :data:`agents.scorer.actor.ACTOR_VIEWS`).
+METRIC_VIEWS = 4
 
 
 @dataclass(frozen=True)
@@ -256,7 +263,9 @@ def listwise_loss(logits: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
 def choice_metrics(logits: torch.Tensor, data: ChoiceData, idx: torch.Tensor) -> dict:
     """On images ``idx`` (every view): how often the hypothesis of largest ``logits (N, V,
     K)`` cages (``chooser``), the actor's own logits' choice does (``own``), any does
-    (``best``), and the same three on view 0 alone (what one view at run time sees).
+    (``best``), the same three on view 0 alone (what one view at run time sees) and, when
+    there are that many views, on views ``0 .. METRIC_VIEWS - 1`` chosen among together (the
+    largest of their ``METRIC_VIEWS K`` logits, as the dihedral views choose at run time).
 
     >>> d = ChoiceData(*([None] * 4), torch.tensor([[[False, True]]]), None)
     >>> choice_metrics(torch.tensor([[[0.0, 1.0]]]), d._replace(own=torch.zeros(1, 1, 2)),
@@ -274,6 +283,16 @@ def choice_metrics(logits: torch.Tensor, data: ChoiceData, idx: torch.Tensor) ->
     out.update(
         chooser_view0=ch[:, 0].mean(), own_view0=own[:, 0].mean(), best_view0=best[:, 0].mean()
     )
+    w = METRIC_VIEWS
+    if comp.shape[1] >= w:
+        flat = comp[:, :w].flatten(1)  # (n, w K)
+
+        def together(lg):
+            return flat.gather(1, lg[idx][:, :w].flatten(1).argmax(1, keepdim=True))[:, 0]
+
+        out[f"chooser_views{w}"] = together(logits).mean()
+        out[f"own_views{w}"] = together(data.own).mean()
+        out[f"best_views{w}"] = flat.amax(1).mean()
     return {k: round(float(v), 4) for k, v in out.items()}
 
 
@@ -331,12 +350,16 @@ def train_chooser(
     curve, t1 = [], time.perf_counter()
     for step in range(recipe.steps):
         img = torch.randint(n_train, (recipe.batch,), generator=gen).to(dev)
-        v = torch.randint(views, (recipe.batch,), generator=gen).to(dev)
-        lg = ch.score(x[img, v], f[img, v], s[img], own[img, v])
-        yb = y[img, v]
-        loss = listwise_loss(lg, yb) if recipe.loss != "bce" else 0.0
-        if recipe.loss != "listwise":
-            loss = loss + F.binary_cross_entropy_with_logits(lg, yb)
+        if recipe.loss == "views":  # every view of each image: (B, V, K)
+            lg, yb = logits_of(img), y[img]
+            loss = listwise_loss(lg, yb) + listwise_loss(lg.flatten(1), yb.flatten(1))
+        else:
+            v = torch.randint(views, (recipe.batch,), generator=gen).to(dev)
+            lg = ch.score(x[img, v], f[img, v], s[img], own[img, v])
+            yb = y[img, v]
+            loss = listwise_loss(lg, yb) if recipe.loss != "bce" else 0.0
+            if recipe.loss != "listwise":
+                loss = loss + F.binary_cross_entropy_with_logits(lg, yb)
         opt.zero_grad()
         loss.backward()
         opt.step()

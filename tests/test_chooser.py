@@ -203,6 +203,22 @@ def test_choice_metrics_by_hand():
     )
 
 
+def test_choice_metrics_of_four_views_chosen_together_by_hand():
+    from agents.scorer.choice import ChoiceData
+
+    comp = torch.zeros(1, 4, 2, dtype=torch.bool)
+    comp[0, 2, 1] = True  # only view 2's second hypothesis cages
+    own = torch.zeros(1, 4, 2)
+    own[0, 0, 0] = 5.0  # the logits' largest is view 0's first: no cage
+    lg = own.clone()
+    lg[0, 2, 1] = 6.0  # the chooser's largest, across the views, is the cage
+    d = ChoiceData(None, None, None, own, comp, None)
+    m = choice_metrics(lg, d, torch.tensor([0]))
+    assert (m["chooser_views4"], m["own_views4"], m["best_views4"]) == (1.0, 0.0, 1.0)
+    # per view the chooser picks the cage on view 2 only: 1 of 4 views
+    assert m["chooser"] == 0.25 and m["best"] == 0.25
+
+
 def test_listwise_loss_by_hand():
     lg = torch.tensor([[0.0, np.log(3.0), 0.0], [2.0, 0.0, 0.0], [1.0, 1.0, 5.0]])
     y = torch.tensor([[1.0, 1.0, 0.0], [0.0, 0.0, 0.0], [0.2, 0.2, 0.2]])
@@ -299,3 +315,29 @@ def test_chooser_command_logs_its_actor_and_labels(tiny_labels, tmp_path):
     assert log["actor_digest"] == weights_digest(load_placement_net(actor_path))
     assert [c["step"] for c in log["curve"]] == [2, 4]
     assert load_placement_net(out / "actor.pt").extra["chooser"]["actor"] == str(actor_path)
+
+
+def test_the_views_loss_trains_the_chooser_to_compare_an_images_views(tiny_labels):
+    """``loss="views"``: the listwise loss over all the hypotheses of an image's views falls
+    on the training images, and the log reports the 4 views chosen among together."""
+    actor = load_placement_net(Path(__file__).resolve().parents[1] / "models/actor/seed0.pt")
+    recipe = ChooserRecipe(loss="views", steps=150, batch=4, eval_every=150, held_out=0.25)
+    res = train_chooser(actor, recipe, tiny_labels, seed=0, device="cpu", progress=False)
+    assert {"chooser_views4", "own_views4", "best_views4"} <= set(res.metrics)
+    data = choice_data(with_chooser(actor, 3), tiny_labels, views=8)
+
+    def across(ch):
+        with torch.no_grad():
+            lg = torch.stack(
+                [
+                    ch.score(
+                        data.inputs[:3, v], data.features[:3, v], data.scale[:3], data.own[:3, v]
+                    )
+                    for v in range(8)
+                ],
+                1,
+            )
+        return float(listwise_loss(lg.flatten(1), data.complete[:3].float().flatten(1)))
+
+    torch.manual_seed(0)
+    assert across(res.net.chooser) < across(with_chooser(actor, 3).chooser) - 0.05

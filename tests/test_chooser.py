@@ -34,6 +34,13 @@ def tiny_labels():
     return make_labels(n_objects=4, shard_size=2, n_silhouette=4, n_jitter=2, workers=1)
 
 
+def _chooser_logits(ch, data, n):
+    """``ch``'s logits ``(n, V, K)`` of the first ``n`` images of ``data``, every view."""
+    x, f, s, own = data.inputs[:n], data.features[:n], data.scale[:n], data.own[:n]
+    with torch.no_grad():
+        return torch.stack([ch.score(x[:, v], f[:, v], s, own[:, v]) for v in range(x.shape[1])], 1)
+
+
 def _actor(seed=0, refine=2):
     torch.manual_seed(seed)
     return PlacementNet(width=4, features_dim=8, hypotheses=3, crop=True, refine=refine).eval()
@@ -245,17 +252,7 @@ def test_training_the_chooser_lowers_its_loss_and_leaves_the_actor(tiny_labels, 
     assert bool((y.amax(-1) > y.amin(-1)).any())  # some views have a choice to make
 
     def loss(ch):
-        with torch.no_grad():
-            lg = torch.stack(
-                [
-                    ch.score(
-                        data.inputs[:3, v], data.features[:3, v], data.scale[:3], data.own[:3, v]
-                    )
-                    for v in range(8)
-                ],
-                1,
-            )
-        return float(listwise_loss(lg, y))
+        return float(listwise_loss(_chooser_logits(ch, data, 3), y))
 
     torch.manual_seed(0)
     untrained = with_chooser(actor, 3).chooser
@@ -327,17 +324,8 @@ def test_the_views_loss_trains_the_chooser_to_compare_an_images_views(tiny_label
     data = choice_data(with_chooser(actor, 3), tiny_labels, views=8)
 
     def across(ch):
-        with torch.no_grad():
-            lg = torch.stack(
-                [
-                    ch.score(
-                        data.inputs[:3, v], data.features[:3, v], data.scale[:3], data.own[:3, v]
-                    )
-                    for v in range(8)
-                ],
-                1,
-            )
-        return float(listwise_loss(lg.flatten(1), data.complete[:3].float().flatten(1)))
+        lg = _chooser_logits(ch, data, 3).flatten(1)
+        return float(listwise_loss(lg, data.complete[:3].float().flatten(1)))
 
     torch.manual_seed(0)
     assert across(res.net.chooser) < across(with_chooser(actor, 3).chooser) - 0.05

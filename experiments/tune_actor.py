@@ -174,6 +174,13 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   --views``), and, as the third chooser on these episodes, a pass is adopted only if it
   passes again on fresh episodes (``--object-seed 3``). Written to
   ``results/tune_actor_chooser_views.md``.
+  Outcome: on one view 0.903 / 0.800 / 0.297 against 0.833 / 0.750 / 0.273, +2.3 points on
+  beyond and 5-7 on the others, so it passed; on 4 views 0.893 / 0.823 / 0.290 against
+  0.830 / 0.790 / 0.300, -1.0 on beyond, failed. On fresh episodes (``--object-seed 3``,
+  ``results/tune_actor_chooser_views_fresh.md``) the one-view chooser gave 0.847 / 0.803 /
+  0.273 against the committed actor's 0.777 / 0.780 / 0.283: +7.0 and +2.3 on the train
+  ranges, -1.0 on beyond, so it failed the confirmation and is not adopted. Its +2.3 on
+  beyond (7 episodes of 300) was within the noise of one draw of episodes.
 
 Each actor runs on ``--episodes`` episodes of each validation set
 (:class:`agents.scorer.train.Validation`: fresh train-family shapes, the ``edge`` set and the

@@ -180,7 +180,11 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   ``results/tune_actor_chooser_views_fresh.md``) the one-view chooser gave 0.847 / 0.803 /
   0.273 against the committed actor's 0.777 / 0.780 / 0.283: +7.0 and +2.3 on the train
   ranges, -1.0 on beyond, so it failed the confirmation and is not adopted. Its +2.3 on
-  beyond (7 episodes of 300) was within the noise of one draw of episodes.
+  beyond (7 episodes of 300) was within the noise of one draw of episodes. Seeds 1 and 2
+  (``runs/chooser_views/seed<k>``, one view, ``results/tune_actor_chooser_views_seed<k>.md``,
+  run after the decision) gave 0.867 / 0.800 / 0.247 against 0.810 / 0.750 / 0.247 and
+  0.887 / 0.797 / 0.250 against 0.830 / 0.750 / 0.260; in the seed-2 run, with the cores
+  nearly free, ``act`` took 1.36 ms against the actor's 1.29.
 
 Each actor runs on ``--episodes`` episodes of each validation set
 (:class:`agents.scorer.train.Validation`: fresh train-family shapes, the ``edge`` set and the

@@ -206,9 +206,7 @@ def choice_data(net: PlacementNet, labels: LabelSet, views: int, chunk: int = 25
         per = ([], [], [], [])
         for v in range(views):
             cv = dihedral(crops, crops.new_zeros(b, 0, 2), v)[0]
-            fingers, logits, f = net.coarse_features(cv)
-            if net.refiner is not None:
-                fingers = net.refiner(cv, fingers, s)
+            fingers, logits, f = net.before_choice(cv, s)
             per[0].append(net.chooser.inputs(cv, fingers, s))
             per[1].append(f)
             per[2].append(logits)

@@ -150,6 +150,17 @@ class PlacementNet(nn.Module):
         """All hypotheses ``(B, K, 3, 2)`` (refined, when the net refines: ``scale (B,)``
         needed) and their logits ``(B, K)`` (None when K = 1; the chooser's, when the net
         has one: ``scale`` needed too)."""
+        fingers, logits, feats = self.before_choice(x, scale)
+        if self.chooser is not None:
+            logits = self.chooser(x, fingers, scale, feats, logits)
+        return fingers, logits
+
+    def before_choice(
+        self, x: torch.Tensor, scale: torch.Tensor | None = None
+    ) -> tuple[torch.Tensor, torch.Tensor | None, torch.Tensor | None]:
+        """What the chooser sees: the (refined) hypotheses ``(B, K, 3, 2)``, the head's own
+        logits ``(B, K)`` and the trunk's features ``(B, F)`` (:meth:`coarse_features`, with
+        the refiner applied); ``scale (B,)`` as :meth:`forward_all` needs it."""
         fingers, logits, feats = self.coarse_features(x)
         if self.refiner is not None or self.chooser is not None:
             if scale is None:
@@ -164,9 +175,7 @@ class PlacementNet(nn.Module):
                 )
         if self.refiner is not None:
             fingers = self.refiner(x, fingers, scale)
-        if self.chooser is not None:
-            logits = self.chooser(x, fingers, scale, feats, logits)
-        return fingers, logits
+        return fingers, logits, feats
 
     def place(
         self,

@@ -110,9 +110,11 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
 
     Parameters
     ----------
-    object_set : {"train", "test", "hard", "paper", "wide", "edge", "beyond"}
-        See :mod:`cage_env.objects` (``"wide"``, ``"edge"`` and ``"beyond"`` are for training
-        and validating learned agents).
+    object_set : str
+        One of ``"train"``, ``"test"``, ``"hard"``, ``"paper"``, ``"wide"``, ``"edge"``,
+        ``"beyond"``, ``"beyond_near"``, ``"beyond_far"``, ``"wide_proxy"``.
+        See :mod:`cage_env.objects` (the sets after ``"paper"`` are for training and
+        validating learned agents).
     object_pool_size : int or None
         Train/test sets as a fixed catalogue of this many shapes (default 1000, seeded by
         ``object_seed``), or ``None`` for a fresh random shape every episode (slower: the

@@ -34,8 +34,8 @@ robust planner finds no cage of them that survives 1 mm of error (``results/obje
 they seem to need a fourth finger. ``"paper"`` holds the six objects of the paper's Fig. 8
 (see :data:`PAPER_OBJECTS`).
 
-Three more sets serve learned agents; none draws from a test range, and all keep only draws
-that pass the robustness bar:
+More sets serve learned agents; none draws from a test range, and all keep only draws that
+pass the robustness bar:
 
 - ``"edge"``: the harder edge of every train range (the side on which the test ranges lie):
   polygons of 8-9 sides, triangles of smallest angle 35-42 deg, ellipses of aspect 1.08-1.12,
@@ -50,6 +50,14 @@ that pass the robustness bar:
 - ``"wide"``: every draw takes, with equal odds, its family's train range or its beyond
   range, so that a model trained on it meets the test ranges between shapes it has seen, not
   past them (such a model is not validated on ``"beyond"``).
+- ``"beyond_near"`` and ``"beyond_far"``: beyond's two halves, the one next to the test ranges
+  (13-14 sides, 22.5-25 deg, aspect 1.25-1.375, corner radius 60-70 %, egg width 0.79-0.82)
+  and the other (15-16 sides, 20-22.5 deg, aspect 1.375-1.5, corners 50-60 %, egg width
+  0.76-0.79).
+- ``"wide_proxy"``: wide's stand-in, a training set whose draws take, with equal odds, the
+  train range or the beyond_far range. ``"beyond_near"`` lies between its ranges as the test
+  ranges lie between wide's, so it validates what wide labels do between their ranges without
+  the test set.
 
 Parallelograms cannot be caged by three fingers (their four edge normals form two opposite
 pairs, no three of which positively span the plane; the paper needs four fingers for them).
@@ -109,10 +117,22 @@ OBJECT_SETS: dict[str, tuple[str, ...]] = {
     "wide": ("polygon", "triangle", "ellipse", "rounded_rect", "egg"),
     "edge": ("polygon", "triangle", "ellipse", "rounded_rect", "egg"),
     "beyond": ("polygon", "triangle", "ellipse", "rounded_rect", "egg"),
+    "beyond_near": ("polygon", "triangle", "ellipse", "rounded_rect", "egg"),
+    "beyond_far": ("polygon", "triangle", "ellipse", "rounded_rect", "egg"),
+    "wide_proxy": ("polygon", "triangle", "ellipse", "rounded_rect", "egg"),
 }
 #: Sets whose catalogue keeps only objects that can be caged in practice (see
 #: :mod:`cage_env.catalogue`); "hard" keeps only those that cannot.
-FILTERED_SETS = ("train", "test", "wide", "edge", "beyond")
+FILTERED_SETS = (
+    "train",
+    "test",
+    "wide",
+    "edge",
+    "beyond",
+    "beyond_near",
+    "beyond_far",
+    "wide_proxy",
+)
 _FAMILY_WEIGHTS = {
     "train": (0.3, 0.2, 0.15, 0.15, 0.2),
     "test": (0.3, 0.2, 0.15, 0.15, 0.2),
@@ -120,11 +140,24 @@ _FAMILY_WEIGHTS = {
     "wide": (0.3, 0.2, 0.15, 0.15, 0.2),
     "edge": (0.3, 0.2, 0.15, 0.15, 0.2),
     "beyond": (0.3, 0.2, 0.15, 0.15, 0.2),
+    "beyond_near": (0.3, 0.2, 0.15, 0.15, 0.2),
+    "beyond_far": (0.3, 0.2, 0.15, 0.15, 0.2),
+    "wide_proxy": (0.3, 0.2, 0.15, 0.15, 0.2),
 }
-_SPLITS = ("train", "test", "hard", "wide", "edge", "beyond")
+_SPLITS = (
+    "train",
+    "test",
+    "hard",
+    "wide",
+    "edge",
+    "beyond",
+    "beyond_near",
+    "beyond_far",
+    "wide_proxy",
+)
 #: Splits whose entry in ``_RANGES`` is a tuple of ranges, one of which each draw picks
 #: uniformly.
-_UNION_SPLITS = ("wide",)
+_UNION_SPLITS = ("wide", "wide_proxy")
 
 
 @dataclass(frozen=True, eq=False)
@@ -249,8 +282,31 @@ _RANGES = {
         "beyond": (0.76, 0.82),
     },
 }
-for _r in _RANGES.values():
+# The wide set's stand-in, for judging wide labels without the test set: "beyond" split in
+# two halves. "beyond_near" (next to the test ranges) is a validation set; "wide_proxy" draws
+# the train range or "beyond_far" (the half away from the test ranges), so beyond_near lies
+# between its ranges as the test ranges lie between wide's.
+_BEYOND_SPLIT = {
+    "polygon": 14,
+    "triangle": 22.5,
+    "ellipse": 1.375,
+    "rounded_rect": 0.6,
+    "egg": 0.79,
+}
+for _fam, _r in _RANGES.items():
     _r["wide"] = (_r["train"], _r["beyond"])
+    _cut = _BEYOND_SPLIT[_fam]
+    if _fam == "polygon":  # side counts: 13-14 near the test's 10-12, 15-16 far
+        _r["beyond_near"], _r["beyond_far"] = (13, _cut), (_cut + 1, 16)
+    elif _fam == "rounded_rect":  # corner radius falls away from the test's 70-85 %
+        (_asp, (_lo, _hi)) = _r["beyond"]
+        _r["beyond_near"], _r["beyond_far"] = (_asp, (_cut, _hi)), (_asp, (_lo, _cut))
+    else:
+        _lo, _hi = _r["beyond"]
+        _near_high = _fam in ("triangle", "egg")  # angle, width: the test's side is higher
+        _r["beyond_near"] = (_cut, _hi) if _near_high else (_lo, _cut)
+        _r["beyond_far"] = (_lo, _cut) if _near_high else (_cut, _hi)
+    _r["wide_proxy"] = (_r["train"], _r["beyond_far"])
 
 
 def family_range(family: str, split: str, rng: np.random.Generator | None = None):
@@ -467,8 +523,10 @@ class ObjectSampler:
 
     Parameters
     ----------
-    object_set : {"train", "test", "hard", "paper", "wide", "edge", "beyond"}
-        ``"train"``, ``"test"``, ``"wide"``, ``"edge"`` and ``"beyond"`` keep only draws that
+    object_set : str
+        One of :data:`OBJECT_SETS`: ``"train"``, ``"test"``, ``"hard"``, ``"paper"``, ``"wide"``,
+        ``"edge"``, ``"beyond"``, ``"beyond_near"``, ``"beyond_far"``, ``"wide_proxy"``.
+        Every set but ``"hard"`` and ``"paper"`` keeps only draws that
         can be caged in practice: a draw whose achievable robustness
         (:mod:`cage_env.catalogue`, 5 mm fingers, 1 mm error) is below 0.9 is replaced by the
         next draw of the same stream.
@@ -483,7 +541,17 @@ class ObjectSampler:
         Seed of the catalogue.
     """
 
-    _SET_IDS = {"train": 0, "test": 1, "hard": 2, "wide": 3, "edge": 4, "beyond": 5}
+    _SET_IDS = {
+        "train": 0,
+        "test": 1,
+        "hard": 2,
+        "wide": 3,
+        "edge": 4,
+        "beyond": 5,
+        "beyond_near": 6,
+        "beyond_far": 7,
+        "wide_proxy": 8,
+    }
     MAX_DRAWS = 200  # per catalogue entry, before giving up (never reached by the defaults)
 
     def __init__(

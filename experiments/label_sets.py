@@ -62,9 +62,36 @@ fixed before its run and the same as the choices': 4 views replace 1 when they g
 Outcome: 4 views 0.960 / 0.930 / 0.673 against 0.953 / 0.930 / 0.660 (train families / edge
 / beyond), +1.3 points on beyond, short of 2, so the check keeps the actor's one view.
 
+**The wide labels' stand-in** (``results/label_sets_proxy.md``, ``--only proxy``, on the
+train families, ``edge`` and ``beyond_near``). The label-set rule's sets lie on the train side
+of the test ranges, so they cannot show what wide labels do *between* their two ranges, which is
+where the test ranges lie. To ask that without the test set, ``beyond`` is split in two halves
+(:mod:`cage_env.objects`): ``beyond_near``, next to the test ranges (13-14 sides, smallest
+angle 22.5-25 deg, aspect 1.25-1.375, corners 60-70 %, egg width 0.79-0.82), a validation set,
+and ``beyond_far``, the other half. The ``wide_proxy`` labels draw, with equal odds, a family's
+train range or its beyond_far range, so that beyond_near lies between their ranges as the test
+ranges lie between the wide labels'. The models: the committed recipes on those labels, seed 0
+(``python -m agents.scorer.labels --object-set wide_proxy --out
+data/scorer_labels_wide_proxy.npz``; ``python -m agents.scorer.train --model scorer --seed 0
+--params labels:data/scorer_labels_wide_proxy.npz object_set:wide_proxy --out
+runs/wide_proxy/train/scorer``; ``python -m agents.scorer.train --model actor --seed 0 --scorer
+runs/wide_proxy/train/scorer/scorer.pt --params labels:data/scorer_labels_wide_proxy.npz --out
+runs/wide_proxy/train/actor``; linked as ``runs/wide_proxy/{scorer,actor}/seed0.pt``), against
+the train-labelled seed-0 models of ``models/``. Rule, fixed before its first run, in the
+choices' form: for each agent, the wide_proxy labels pass when they gain at least 2 points on
+beyond_near and lose at most 1 point on the train families and on edge (:func:`proxy_verdict`;
+300 episodes per set). What follows from it: if the checked and refined agent (the agent of
+the scorer's target) passes, wide labels are taken to generalise between their ranges, and the
+wide labels replace the train labels as the defaults (the wide actor retrained at the
+committed 4000-step recipe); if it fails, the train labels stay. The wide models' test rows
+had been seen before this stand-in was built, which is why the decision rests on it and not on
+them. The search's and the actor's rows are judged and reported; they do not move the
+defaults alone.
+
 ``python -m experiments.label_sets`` (``--episodes``, default 300 per set; ``--only
 labels|choices|fallback|actor_views``; ``--object-seed``, the validation catalogue, default
-1; another seed suffixes the files' names with ``_object_seed<N>``;
+1; another seed suffixes the files' names with ``_object_seed<N>``; ``--only proxy``: the
+stand-in, only when asked, as its models are not committed;
 ``--workers``, processes that share the choices' rows; ``--smoke``: untrained nets, 3
 episodes)
 """
@@ -80,7 +107,16 @@ import numpy as np
 
 from . import ROOT, results_dir
 
-__all__ = ["AGENTS", "RULE_AGENT", "RULE_POINTS", "label_verdict", "main"]
+__all__ = [
+    "AGENTS",
+    "PROXY_FOLDERS",
+    "PROXY_SETS",
+    "RULE_AGENT",
+    "RULE_POINTS",
+    "label_verdict",
+    "main",
+    "proxy_verdict",
+]
 
 
 #: The learned agents compared (names of :data:`experiments.compare.LEARNED`).
@@ -94,6 +130,13 @@ AGENTS = (
 FOLDERS = {"train": "models", "wide": "models/wide"}
 #: The agent that the label-set rule judges, and the margin it needs on every set (points).
 RULE_AGENT, RULE_POINTS = AGENTS[1], 1.0
+#: The stand-in's label set -> models folder (``runs/wide_proxy`` is made by the commands in
+#: the module's docstring; it is not committed).
+PROXY_FOLDERS = {"train": "models", "wide_proxy": "runs/wide_proxy"}
+#: The stand-in's validation sets: the two of the train ranges, and beyond's near half.
+PROXY_SETS = ("train", "edge", "beyond_near")
+#: The stand-in's rule: the gain on beyond_near it needs, the loss it allows elsewhere (points).
+PROXY_GAIN, PROXY_LOSS = 2.0, 1.0
 
 
 def label_verdict(means: dict) -> str:
@@ -119,8 +162,35 @@ def label_verdict(means: dict) -> str:
     return "wide" if all(g >= RULE_POINTS - 1e-9 for g in gains) else "train"
 
 
-def _smoke_models(out: Path) -> dict:
-    """Untrained scorer and actor files under ``out/<label set>`` (the smoke run's models)."""
+def proxy_verdict(means: dict) -> str:
+    """The stand-in's rule (the module's docstring) on ``means``: label set -> {validation
+    set -> success, a fraction}, with the sets of :data:`PROXY_SETS`. "wide_proxy" when it
+    beats train by at least :data:`PROXY_GAIN` points on beyond_near and loses at most
+    :data:`PROXY_LOSS` on each other set, else "train".
+
+    >>> train = {"train": 0.95, "edge": 0.93, "beyond_near": 0.70}
+    >>> proxy_verdict({"train": train, "wide_proxy": {"train": 0.94, "edge": 0.93,
+    ...                                               "beyond_near": 0.72}})
+    'wide_proxy'
+    >>> proxy_verdict({"train": train, "wide_proxy": {"train": 0.935, "edge": 0.95,
+    ...                                               "beyond_near": 0.75}})  # train -1.5
+    'train'
+    """
+    if set(means) != set(PROXY_FOLDERS) or any(set(m) != set(PROXY_SETS) for m in means.values()):
+        raise ValueError(
+            f"means must map {sorted(PROXY_FOLDERS)} to {{set: success}} over {PROXY_SETS}, "
+            f"got {means!r}"
+        )
+    gain = {st: 100 * (means["wide_proxy"][st] - means["train"][st]) for st in PROXY_SETS}
+    ok = gain["beyond_near"] >= PROXY_GAIN - 1e-9 and all(
+        gain[st] >= -PROXY_LOSS - 1e-9 for st in PROXY_SETS if st != "beyond_near"
+    )
+    return "wide_proxy" if ok else "train"
+
+
+def _smoke_models(out: Path, folders_of: dict = FOLDERS) -> dict:
+    """Untrained scorer and actor files under ``out/<label set>`` for every label set of
+    ``folders_of`` (the smoke run's models)."""
     import torch
 
     from agents.scorer.model import ScorerNet, save_scorer
@@ -128,7 +198,7 @@ def _smoke_models(out: Path) -> dict:
     from agents.supervised.policy import save_placement_net
 
     folders = {}
-    for k, label_set in enumerate(FOLDERS):
+    for k, label_set in enumerate(folders_of):
         torch.manual_seed(k)
         d = out / label_set
         save_scorer(ScorerNet(width=4, embed=8), d / "scorer" / "seed0.pt", {})
@@ -232,34 +302,46 @@ def _summary(recs: dict) -> tuple[dict, dict, float]:
     return succ, valid, lat
 
 
-def _means_block(succ: dict, sets) -> list[str]:
+def _means_block(succ: dict, sets, proxy: bool = False) -> list[str]:
     """The table's lines of mean success over seeds, per agent and label set, and the rule's
-    verdict. ``succ``: (agent, label set) -> list of {set -> success} (one per seed)."""
+    verdict (the label-set rule, or with ``proxy`` the stand-in's rule, per agent).
+    ``succ``: (agent, label set) -> list of {set -> success} (one per seed)."""
     from agents.scorer.train import Validation
 
+    judged = "every agent" if proxy else "the second agent"
     lines = [
         "",
-        "Mean success over the seeds found (the label-set rule judges the second agent):",
+        f"Mean success over the seeds found (the rule judges {judged}):",
         "",
         "| agent | labels | seeds | " + " | ".join(Validation.TITLES[st] for st in sets) + " |",
         "|---|---|---|" + "---|" * len(sets),
     ]
-    means = {}
+    means = {}  # agent -> label set -> {set -> mean success}
     for (base, label_set), runs in succ.items():
         m = {st: float(np.mean([r[st] for r in runs])) for st in sets}
-        if base == RULE_AGENT:
-            means[label_set] = m
+        means.setdefault(base, {})[label_set] = m
         cells = " | ".join(f"{m[st]:.3f}" for st in sets)
         lines.append(f"| {base} | {label_set} | {len(runs)} | {cells} |")
-    if len(means) == len(FOLDERS):
+    folders = PROXY_FOLDERS if proxy else FOLDERS
+    other = [k for k in folders if k != "train"][0]
+    judge = (lambda b: True) if proxy else (lambda b: b == RULE_AGENT)
+    for base, m in means.items():
+        if len(m) < len(folders) or not judge(base):
+            continue
         gains = ", ".join(
-            f"{Validation.TITLES[st]} {100 * (means['wide'][st] - means['train'][st]):+.1f}"
-            for st in sets
+            f"{Validation.TITLES[st]} {100 * (m[other][st] - m['train'][st]):+.1f}" for st in sets
         )
+        rule = (
+            f"{other} passes at +{PROXY_GAIN:g} or more on beyond near, -{PROXY_LOSS:g} or "
+            "better on the others"
+            if proxy
+            else f"wide replaces train at +{RULE_POINTS:g} point or more on every set"
+        )
+        verdict = proxy_verdict(m) if proxy else label_verdict(m)
         lines += [
             "",
-            f"The rule (wide replaces train at +{RULE_POINTS:g} point or more on every set): "
-            f"wide against train, {gains} points; verdict: **{label_verdict(means)}**.",
+            f"The rule for {base} ({rule}): {other} against train, {gains} points; "
+            f"verdict: **{verdict}**.",
         ]
     print("\n".join(lines), flush=True)
     return lines
@@ -324,6 +406,32 @@ def _fallback_row(job) -> str:
     return row
 
 
+def _label_rows(folders: dict, sets, episodes: int, seed: int, seeds: int, proxy=False):
+    """The table's rows of every learned agent of :data:`AGENTS` found in both ``folders``
+    (label set -> models folder), per seed and label set, on ``sets``, then the means and
+    the rule's verdict (:func:`_means_block`)."""
+    from agents.scorer.train import Validation
+    from experiments.compare import is_other_seed, learned_agents, seed_name
+
+    vals = {st: Validation(episodes, st, seed) for st in sets}
+    found = {k: learned_agents(d, seeds=seeds) for k, d in folders.items()}
+    # A seed is compared only where both label sets have it.
+    names = [seed_name(b, k) for b in AGENTS for k in range(seeds)]
+    pairs = [n for n in names if all(n in f for f in found.values())]
+    if not pairs:
+        raise SystemExit(f"no learned agent in all of {', '.join(map(str, folders.values()))}")
+    pairs.sort(key=is_other_seed)
+    lines = _two_column_head("agent", "labels", sets)
+    succ = {}  # (agent, label set) -> [success per set] of every seed
+    for name in pairs:
+        for label_set in folders:
+            measured = _measure(vals, found[label_set][name])
+            lines.append(_row(name, label_set, measured))
+            base = name.split(" (seed ")[0]
+            succ.setdefault((base, label_set), []).append(measured[0])
+    return lines + _means_block(succ, sets, proxy=proxy)
+
+
 def _pooled_table(path: Path, lines, tail, fn, keys, job: tuple, workers: int) -> Path:
     """Write ``lines``, then ``fn``'s row of every job ``(key, *job)`` (on ``workers``
     processes), then ``tail``, to ``path``."""
@@ -346,7 +454,6 @@ def main(argv: list[str] | None = None) -> list[Path]:
     import torch
 
     from agents.scorer.train import Validation
-    from experiments.compare import is_other_seed, learned_agents, seed_name
 
     torch.set_num_threads(1)
     ap = argparse.ArgumentParser(description="label sets and choices, on validation sets")
@@ -354,11 +461,12 @@ def main(argv: list[str] | None = None) -> list[Path]:
     ap.add_argument("--seeds", type=int, default=3, help="training seeds to look for")
     ap.add_argument(
         "--only",
-        choices=("labels", "choices", "fallback", "actor_views"),
+        choices=("labels", "choices", "fallback", "actor_views", "proxy"),
         default=None,
         help="one table: the label sets (label_sets.md), the choices (validation_choices.md), "
-        "the hybrid's threshold at the checked agent's defaults (validation_fallback.md) or "
-        "the actor's views in the check (validation_actor_views.md)",
+        "the hybrid's threshold at the checked agent's defaults (validation_fallback.md), "
+        "the actor's views in the check (validation_actor_views.md) or, only when asked "
+        "(and in --smoke), the wide labels' stand-in (label_sets_proxy.md)",
     )
     ap.add_argument("--workers", type=int, default=1, help="processes for the choices' rows")
     ap.add_argument(
@@ -392,14 +500,6 @@ def main(argv: list[str] | None = None) -> list[Path]:
     written = []
     if a.only in (None, "labels"):
         label_vals = ("train", "edge")  # the wide models train on the beyond ranges
-        vals = {st: Validation(episodes, st, seed) for st in label_vals}
-        found = {k: learned_agents(d, seeds=a.seeds) for k, d in folders.items()}
-        # A seed is compared only where both label sets have it.
-        names = [seed_name(b, k) for b in AGENTS for k in range(a.seeds)]
-        pairs = [n for n in names if all(n in f for f in found.values())]
-        if not pairs:
-            raise SystemExit(f"no learned agent in both {folders['train']} and {folders['wide']}")
-        pairs.sort(key=is_other_seed)
         lines = [
             "# Train-set labels against wide-set labels, on two validation sets",
             "",
@@ -408,17 +508,30 @@ def main(argv: list[str] | None = None) -> list[Path]:
             "objects: the train ranges and ranges beyond the test's, never the test ranges). "
             "Latency on the 2-core machine while other jobs may share it.",
             "",
-            *_two_column_head("agent", "labels", label_vals),
         ]
-        succ = {}  # (agent, label set) -> [success per set] of every seed
-        for name in pairs:
-            for label_set in FOLDERS:
-                measured = _measure(vals, found[label_set][name])
-                lines.append(_row(name, label_set, measured))
-                base = name.split(" (seed ")[0]
-                succ.setdefault((base, label_set), []).append(measured[0])
-        lines += _means_block(succ, label_vals)
+        lines += _label_rows(folders, label_vals, episodes, seed, a.seeds)
         written.append(out / f"label_sets{suffix}.md")
+        written[-1].write_text("\n".join(lines + tail) + "\n")
+    if a.only == "proxy" or (a.smoke and a.only is None):
+        if a.smoke:
+            proxy = _smoke_models(out / "label_sets_models", PROXY_FOLDERS)
+        else:
+            proxy = {k: ROOT / v for k, v in PROXY_FOLDERS.items()}
+        lines = [
+            "# Train-set labels against the wide labels' stand-in, on three validation sets",
+            "",
+            f"Command: `{cmd}{' --only proxy' if not a.smoke else ''}`; {episodes} episodes "
+            f"per validation set (`object_seed={seed}`): fresh train-family shapes, the `edge` "
+            "set and the `beyond_near` set (beyond's half next to the test ranges). Models: "
+            "`models/` (labels on `train` objects) and `runs/wide_proxy/` (the same recipes "
+            "on `wide_proxy` objects: the train ranges and beyond's far half, so that "
+            "`beyond_near` lies between their ranges as the test ranges lie between the wide "
+            "labels'). The rule is in the module's docstring. Latency on the 2-core machine "
+            "while other jobs may share it.",
+            "",
+        ]
+        lines += _label_rows(proxy, PROXY_SETS, episodes, seed, a.seeds, proxy=True)
+        written.append(out / f"label_sets_proxy{suffix}.md")
         written[-1].write_text("\n".join(lines + tail) + "\n")
     job = (folders["train"], a.smoke, episodes, seed)  # every pooled row's job, after its key
     if a.only in (None, "choices"):

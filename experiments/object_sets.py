@@ -6,7 +6,8 @@ Builds the default catalogues (``object_seed=0``, 1000 entries each of ``train``
 
 - writes ``cage_env/robustness_table.json`` (the table that keeps ``reset`` fast; it ships with
   the package), unless ``--no-table``; the table also holds the *validation* catalogues (the
-  ``train``, ``edge`` and ``beyond`` sets with ``object_seed=1``, :data:`VALIDATION`, which
+  ``train``, ``edge``, ``beyond`` and ``beyond_near`` sets with ``object_seed=1``,
+  :data:`VALIDATION`, which
   the learned agents' training curves and tuning scripts use), so that building a validation
   env does not spend minutes recomputing it;
 - writes ``results/object_sets.md``: per set and family, the draws, the fraction that pass the
@@ -15,8 +16,9 @@ Builds the default catalogues (``object_seed=0``, 1000 entries each of ``train``
 
 ``python -m experiments.object_sets`` (about 10 minutes on 2 cores); ``--smoke`` builds 12
 entries per set into a temporary folder and checks that every kept train/test entry passes;
-``--validation-only`` computes only the validation catalogues and merges their values into the
-shipped table (the other values are kept as they are; about 1 minute each on 2 cores).
+``--validation-only`` computes only the validation catalogues (``--validation-set NAME``: only
+that one) and merges their values into the shipped table (the other values are kept as they
+are; about 1 minute each on 2 cores).
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ import numpy as np
 
 SETS = ("train", "test", "hard")
 #: (set, object_seed) of each validation catalogue (agents.scorer.train.Validation)
-VALIDATION = (("train", 1), ("edge", 1), ("beyond", 1))
+VALIDATION = (("train", 1), ("edge", 1), ("beyond", 1), ("beyond_near", 1))
 
 
 def _chunk(args):
@@ -120,7 +122,16 @@ def main(argv=None) -> None:
         action="store_true",
         help="compute only the validation catalogue and merge it into the shipped table",
     )
+    ap.add_argument(
+        "--validation-set",
+        action="append",
+        choices=[st for st, _ in VALIDATION],
+        default=None,
+        help="with --validation-only: only this set's catalogue (repeat for several; default all)",
+    )
     args = ap.parse_args(argv)
+    if args.validation_set and not args.validation_only:
+        ap.error("--validation-set needs --validation-only")
     if args.pool_size < 1 or args.workers < 1:
         ap.error("--pool-size and --workers must be >= 1")
     from cage_env.catalogue import ROBUSTNESS_BAR, load_table, table_path
@@ -128,6 +139,8 @@ def main(argv=None) -> None:
     def validation_table() -> dict:
         out = {}
         for st, seed in VALIDATION:
+            if args.validation_set and st not in args.validation_set:
+                continue
             kept, draws, table = calibrate(
                 args.pool_size, seed=seed, workers=args.workers, sets=(st,)
             )

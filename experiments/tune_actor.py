@@ -185,6 +185,24 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   run after the decision) gave 0.867 / 0.800 / 0.247 against 0.810 / 0.750 / 0.247 and
   0.887 / 0.797 / 0.250 against 0.830 / 0.750 / 0.260; in the seed-2 run, with the cores
   nearly free, ``act`` took 1.36 ms against the actor's 1.29.
+- **A chooser trained past the train ranges.** Every chooser above trained on train-range
+  images and gained only on the train ranges' sets. ``beyond_near``, beyond's half next to the
+  test ranges, lies between the ranges of the ``wide_proxy`` images (the train ranges and
+  beyond's far half, :mod:`cage_env.objects`) as the test ranges lie between the ``wide``
+  images'; the committed seed-0 actor never saw either. Two choosers of the committed recipe
+  on the ``wide_proxy`` images (``data/scorer_labels_wide_proxy.npz``, made by ``python -m
+  agents.scorer.labels --object-set wide_proxy --out data/scorer_labels_wide_proxy.npz``):
+  ``--params labels:data/scorer_labels_wide_proxy.npz --out runs/chooser_proxy/listwise/seed0``
+  (the recipe's listwise loss) and the same with ``loss:views`` (``runs/chooser_proxy/views``).
+  Judged with ``--sets train,edge,beyond_near`` against the committed actor's own choice, one
+  view, 300 episodes per set (``results/tune_actor_chooser_proxy.md``). Rule, fixed before
+  the run: a chooser passes when it gains at least 2 points on ``beyond_near`` and loses at
+  most 1 point on each of the other two sets, at the actor's 2 ms; of two that pass, the better
+  on ``beyond_near`` (ties within two episodes to the listwise loss, the recipe's). ``beyond_near``
+  is new, so these are its first episodes and no fresh draw is owed. What follows from a pass:
+  choosers carry between their training ranges, so the same recipe trained on ``wide`` images
+  (the train ranges and all of beyond, between which the test ranges lie) becomes the actor of
+  the actor's row, one per seed; from a fail, the actor keeps its own choice.
 
 Each actor runs on ``--episodes`` episodes of each validation set
 (:class:`agents.scorer.train.Validation`: fresh train-family shapes, the ``edge`` set and the
@@ -219,7 +237,8 @@ The actors of ``results/tune_actor.md``, one command each (``python -m agents.sc
 that also get the clearance rows; ``--scorer S.pt``: every ``--actor`` also gets the rows of
 the scorer's choice; ``--views``: every ``--actor`` also gets the 4 and 8 view rows;
 ``--consensus R``: every ``--actor`` also gets the row of 4 views with consensus radius R;
-``--object-seed N``: fresh validation episodes, catalogue seed N;
+``--object-seed N``: fresh validation episodes, catalogue seed N; ``--sets a,b``: the
+validation sets, default ``train,edge,beyond``;
 ``--smoke``: an untrained actor, 3 episodes)
 """
 
@@ -239,6 +258,13 @@ __all__ = ["CLEARANCES_M", "VIEWS", "main"]
 CLEARANCES_M = (0.0005, 0.001, 0.002, 0.003, 0.004)
 #: Dihedral views of ``SupervisedAgent(views=...)`` tried.
 VIEWS = (4, 8)
+#: How a table's header names each validation set.
+SET_WORDS = {
+    "train": "fresh train-family shapes",
+    "edge": "the `edge` set (the harder edge of each train range)",
+    "beyond": "the `beyond` set (past the test ranges)",
+    "beyond_near": "the `beyond_near` set (beyond's half next to the test ranges)",
+}
 
 
 def main(argv: list[str] | None = None) -> Path:
@@ -282,10 +308,21 @@ def main(argv: list[str] | None = None) -> Path:
         help="the validation catalogue's seed (Validation; 1: the episodes of every table "
         "before; another: fresh episodes)",
     )
+    ap.add_argument(
+        "--sets",
+        default=",".join(Validation.SETS),
+        help="validation sets, comma-separated, from "
+        f"{', '.join(Validation.ALL_SETS)} (default {','.join(Validation.SETS)})",
+    )
     ap.add_argument("--smoke", action="store_true")
     ap.add_argument("--out", default=None, help="folder (default results/)")
     ap.add_argument("--table", default="tune_actor.md", help="file name in --out")
     a = ap.parse_args(argv)
+    chosen = [st for st in a.sets.split(",") if st]
+    if not chosen or len(set(chosen)) != len(chosen) or set(chosen) - set(Validation.ALL_SETS):
+        ap.error(
+            f"--sets must be distinct names from {', '.join(Validation.ALL_SETS)}, got {a.sets!r}"
+        )
     if a.episodes < 1:
         ap.error(f"--episodes must be >= 1, got {a.episodes}")
     if Path(a.table).name != a.table or not a.table.endswith(".md"):
@@ -295,7 +332,7 @@ def main(argv: list[str] | None = None) -> Path:
     episodes = 3 if a.smoke else a.episodes
     if a.object_seed < 1:
         ap.error(f"--object-seed must be >= 1 (0 is the training catalogue), got {a.object_seed}")
-    sets = {name: Validation(episodes, name, a.object_seed) for name in Validation.SETS}
+    sets = {name: Validation(episodes, name, a.object_seed) for name in chosen}
     flags = " --smoke" if a.smoke else "".join(f" --actor {repo_path(p)}" for p in plain)
     flags += "" if a.smoke else "".join(f" --cleared {repo_path(p)}" for p in cleared)
     flags += "" if a.smoke or a.scorer is None else f" --scorer {repo_path(Path(a.scorer))}"
@@ -306,15 +343,15 @@ def main(argv: list[str] | None = None) -> Path:
     flags += "" if a.smoke or a.episodes == 300 else f" --episodes {a.episodes}"
     flags += "" if a.object_seed == 1 else f" --object-seed {a.object_seed}"
     flags += "" if a.table == "tune_actor.md" else f" --table {a.table}"
+    flags += "" if chosen == list(Validation.SETS) else f" --sets {','.join(chosen)}"
     cols = "".join(f" {Validation.TITLES[st]}: success | valid |" for st in sets)
     lines = [
         "# The distilled actor's teacher and precision, on validation episodes",
         "",
-        f"Command: `python -m experiments.tune_actor{flags}`; {episodes} episodes per set: "
-        f"fresh train-family shapes (`object_seed={a.object_seed}`), the `edge` set (the "
-        "harder edge of each train range) and the `beyond` set (past the test ranges). Mean "
-        "success: over "
-        "the sets. Latency: median of `act`, one CPU thread, every set.",
+        f"Command: `python -m experiments.tune_actor{flags}`; {episodes} episodes per set "
+        f"(`object_seed={a.object_seed}`): "
+        + ", ".join(SET_WORDS[st] for st in chosen)
+        + ". Mean success: over the sets. Latency: median of `act`, one CPU thread, every set.",
         "",
         f"| actor | agent |{cols} mean success | latency (ms) |",
         "|---|---|" + "---|" * (2 * len(sets) + 2),

@@ -2,8 +2,9 @@
 
 One *image* is one ``reset`` of ``ThreeFingerCage-v0`` on a fresh object of the *train* set
 (its default observation, sensor noise and distractors), or of another of
-:data:`LABEL_SETS` (``"wide"``: the train ranges and ranges beyond the test's; never the test
-set). Its *candidates* are finger triplets
+:data:`LABEL_SETS` (``"wide"``: the train ranges and ranges beyond the test's;
+``"wide_proxy"``: the train ranges and the far half of those, so that the ``beyond_near``
+validation set lies between its ranges; never the test set). Its *candidates* are finger triplets
 in the env's action frame, drawn from three sources:
 
 - ``SOURCE_SILHOUETTE``: around the silhouette seen in the image
@@ -83,7 +84,7 @@ MAX_VERTICES = 64  # the env's RING: objects have at most this many vertices
 JITTER_MM = (0.5, 1.0, 2.0, 3.0, 5.0)  # per-finger, per-axis standard deviations, mm
 #: Object sets a label set may draw from (cage_env.objects): never the test set, nor the
 #: "edge" validation set.
-LABEL_SETS = ("train", "wide")
+LABEL_SETS = ("train", "wide", "wide_proxy")
 
 
 @dataclass(frozen=True, eq=False)
@@ -504,7 +505,8 @@ def main(argv: list[str] | None = None) -> LabelSet:
         "--object-set",
         choices=LABEL_SETS,
         default="train",
-        help="the objects' set (cage_env.objects): train, or wide (train and beyond the test)",
+        help="the objects' set (cage_env.objects): train, wide (train and beyond the test), or "
+        "wide_proxy (train and beyond's far half, wide's stand-in judged on beyond_near)",
     )
     ap.add_argument(
         "--backend",

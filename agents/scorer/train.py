@@ -211,7 +211,9 @@ class Validation:
     ranges lie on, :mod:`cage_env.objects`), a validation set held out the way the test set
     is. ``object_set="beyond"``: the same beyond the test ranges, on their far side (no
     default model trains there; the ``wide`` models do), a validation set that has the test
-    side's narrower cages and sharper corners.
+    side's narrower cages and sharper corners. ``object_set="beyond_near"``: beyond's half
+    next to the test ranges, which lies between the ranges of the ``wide_proxy`` labels (the
+    train ranges and beyond's far half) as the test ranges lie between the ``wide`` labels'.
 
     ``object_seed``: the catalogue's seed, 1 by default (the episodes of every training curve
     and tuning table). Another seed gives fresh validation episodes that no earlier choice has
@@ -227,13 +229,22 @@ class Validation:
     ValueError: object_seed must be an int >= 1 (0 is the training catalogue), got 0
     """
 
+    #: The three sets of every tuning table.
     SETS = ("train", "edge", "beyond")
+    #: Every set a validation may use: the three, and ``beyond_near`` (the half of beyond
+    #: next to the test ranges, the validation set of the ``wide_proxy`` labels).
+    ALL_SETS = (*SETS, "beyond_near")
     #: Each set's title in a table's columns.
-    TITLES = {"train": "train families", "edge": "edge", "beyond": "beyond"}
+    TITLES = {
+        "train": "train families",
+        "edge": "edge",
+        "beyond": "beyond",
+        "beyond_near": "beyond near",
+    }
 
     def __init__(self, episodes: int, object_set: str = "train", object_seed: int = 1):
-        if object_set not in self.SETS:
-            raise ValueError(f"object_set must be one of {self.SETS}, got {object_set!r}")
+        if object_set not in self.ALL_SETS:
+            raise ValueError(f"object_set must be one of {self.ALL_SETS}, got {object_set!r}")
         if isinstance(object_seed, bool) or not isinstance(object_seed, int) or object_seed < 1:
             raise ValueError(
                 "object_seed must be an int >= 1 (0 is the training catalogue), "

@@ -57,11 +57,13 @@ def test_catalogue_keeps_only_objects_on_its_side_of_the_robustness_bar(split):
 
 def test_the_shipped_table_matches_the_planner():
     """A few shipped values recomputed from scratch (the table is not stale), the validation
-    catalogues' (train, edge and beyond, object_seed=1: experiments.object_sets.VALIDATION)
+    catalogues' (train, edge, beyond and beyond_near, object_seed=1:
+    experiments.object_sets.VALIDATION)
     included."""
     from cage_env.catalogue import _shipped, compute_robustness, outline_key
 
-    validation = [o for st in ("train", "edge", "beyond") for o in _catalogue(st, 2, seed=1)]
+    sets = ("train", "edge", "beyond", "beyond_near")
+    validation = [o for st in sets for o in _catalogue(st, 2, seed=1)]
     for o in _catalogue("test", 3) + _catalogue("hard", 2) + validation:
         key = outline_key(o.polygon, 0.005)
         assert key in _shipped()
@@ -162,6 +164,69 @@ def test_wide_edge_and_beyond_never_draw_a_test_parameter(family):
         assert np.all(wide[beyond] > t_hi - 1e-9)
         assert np.all(far > t_hi - 1e-9)
         assert edge.min() > tr_lo + 0.5 * (tr_hi - tr_lo)
+
+
+# beyond's halves, written out by hand: the one next to the test range, and the other.
+_BEYOND_NEAR = {
+    "polygon": (13, 14),
+    "triangle": (22.5, 25.0),
+    "ellipse": (1.25, 1.375),
+    "rounded_rect": (0.6, 0.7),
+    "egg": (0.79, 0.82),
+}
+_BEYOND_FAR = {
+    "polygon": (15, 16),
+    "triangle": (20.0, 22.5),
+    "ellipse": (1.375, 1.5),
+    "rounded_rect": (0.5, 0.6),
+    "egg": (0.76, 0.79),
+}
+
+
+def _within(v, lo_hi):
+    return (v >= lo_hi[0] - 1e-9) & (v <= lo_hi[1] + 1e-9)
+
+
+@pytest.mark.parametrize("family", sorted(_PARAM))
+def test_wide_proxy_surrounds_beyond_near_as_wide_surrounds_the_test_range(family):
+    """beyond_near and beyond_far split beyond, the near half touching the test range;
+    wide_proxy draws the train range or beyond_far, so beyond_near lies between its ranges
+    (and the test range too), and wide_proxy never draws a test or a beyond_near parameter."""
+    name, unit = _PARAM[family]
+    near = np.array([dict(o.params)[name] * unit for o in _draws(family, "beyond_near", 300, 5)])
+    far = np.array([dict(o.params)[name] * unit for o in _draws(family, "beyond_far", 300, 6)])
+    proxy = np.array([dict(o.params)[name] * unit for o in _draws(family, "wide_proxy", 600, 7)])
+    assert np.all(_within(near, _BEYOND_NEAR[family]))
+    assert np.all(_within(far, _BEYOND_FAR[family]))
+    in_train, in_far = _within(proxy, _TRAIN[family]), _within(proxy, _BEYOND_FAR[family])
+    assert np.all(in_train | in_far)
+    assert 0.4 < in_far.mean() < 0.6
+    # the near half touches the test range; the far half does not
+    t_lo, t_hi = _TEST[family]
+    step = 1 if family == "polygon" else 0
+    n_lo, n_hi = _BEYOND_NEAR[family]
+    assert n_lo == t_hi + step or n_hi == t_lo - step
+    # beyond_near (and the test range) between the proxy's two ranges, on every family
+    for lo_hi in (_BEYOND_NEAR[family], _TEST[family]):
+        mid = 0.5 * (lo_hi[0] + lo_hi[1])
+        below = proxy[proxy < mid]
+        above = proxy[proxy > mid]
+        assert len(below) and len(above)
+        if family == "polygon":
+            assert not np.any((proxy >= lo_hi[0]) & (proxy <= lo_hi[1]))
+        else:
+            assert not np.any((proxy > lo_hi[0] + 1e-9) & (proxy < lo_hi[1] - 1e-9))
+
+
+def test_beyond_near_validation_catalogue_is_shipped_and_passes_the_bar():
+    from cage_env import catalogue
+
+    objs = _catalogue("beyond_near", 1000, seed=1)
+    assert {o.family for o in objs} == set(objects.OBJECT_SETS["beyond_near"])
+    shipped = catalogue._shipped()
+    keys = [catalogue.outline_key(o.polygon, 0.005) for o in objs]
+    assert all(k in shipped for k in keys)
+    assert all(shipped[k] >= catalogue.ROBUSTNESS_BAR for k in keys)
 
 
 def test_wide_edge_and_beyond_catalogues_pass_the_bar_and_have_every_family():

@@ -1207,6 +1207,50 @@ def test_tune_actor_table_has_a_column_pair_for_every_validation_set(tmp_path):
             main(["--smoke", "--out", str(tmp_path), "--table", bad])
 
 
+def test_tune_actor_sets_pick_the_columns_and_bad_sets_are_refused(tmp_path):
+    """--sets gives a column pair per named set, in order, and names them in the command;
+    unknown, repeated or empty names are an argparse error."""
+    from agents.scorer.train import Validation
+    from experiments.tune_actor import main
+
+    path = main(["--smoke", "--out", str(tmp_path), "--table", "s.md", "--sets", "edge,train"])
+    text = path.read_text()
+    table = [ln for ln in text.splitlines() if ln.startswith("|")]
+    assert {len(ln.strip("|").split("|")) for ln in table} == {2 + 2 * 2 + 2}
+    head = table[0]
+    assert head.index("edge: success") < head.index("train families: success")
+    assert "beyond" not in head and "--sets edge,train" in text
+    for bad in ("edge,edge", "train,nowhere", ",", "test"):
+        with pytest.raises(SystemExit):
+            main(["--smoke", "--out", str(tmp_path), "--sets", bad])
+    assert "beyond_near" in Validation.ALL_SETS and "test" not in Validation.ALL_SETS
+
+
+def test_proxy_verdict_is_the_written_rule_at_its_edges():
+    """The stand-in's rule, worked out by hand: +2 points on beyond_near and -1 on the others
+    pass (the edges are inclusive), +1.9 or -1.1 fail; malformed means are a ValueError."""
+    from experiments.label_sets import proxy_verdict
+
+    base = {"train": 0.90, "edge": 0.80, "beyond_near": 0.50}
+
+    def verdict(dt, de, dn):
+        other = {"train": 0.90 + dt, "edge": 0.80 + de, "beyond_near": 0.50 + dn}
+        return proxy_verdict({"train": base, "wide_proxy": other})
+
+    assert verdict(-0.01, -0.01, 0.02) == "wide_proxy"
+    assert verdict(0.0, 0.0, 0.019) == "train"
+    assert verdict(-0.011, 0.05, 0.10) == "train"
+    assert verdict(0.05, -0.011, 0.10) == "train"
+    assert verdict(0.10, 0.10, 0.0) == "train"
+    for bad in (
+        {"train": base},
+        {"train": base, "wide": base},
+        {"train": base, "wide_proxy": {"train": 0.9, "edge": 0.8}},
+    ):
+        with pytest.raises(ValueError, match="means must map"):
+            proxy_verdict(bad)
+
+
 def test_actor_training_is_deterministic_for_one_label_set_and_scorer(tiny_labels):
     """Two trainings of one recipe, seed, label set and scorer, validation episodes between
     their steps included, give identical weights (the README's retraining-noise paragraph

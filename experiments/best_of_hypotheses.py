@@ -12,7 +12,7 @@ Writes ``results/best_of_hypotheses.md``.
 
 ``python -m experiments.best_of_hypotheses --actor models/actor/seed0.pt --actor ...``
 (``--episodes``, default 500; ``--views N``: every actor also on N dihedral views, its
-``views N K`` hypotheses and the choice among them; ``--set train|edge|beyond``: on a
+``views N K`` hypotheses and the choice among them; ``--set train|edge|beyond|beyond_near``: on a
 validation set's episodes instead, ``results/best_of_hypotheses_<set>.md``; ``--smoke``: an
 untrained actor, 3 episodes)
 """
@@ -83,9 +83,9 @@ def main(argv: list[str] | None = None):
     ap.add_argument("--episodes", type=int, default=500)
     ap.add_argument(
         "--set",
-        choices=("test", "train", "edge", "beyond"),
+        choices=("test", "train", "edge", "beyond", "beyond_near"),
         default="test",
-        help="test: compare's episodes; train, edge, beyond: the validation sets' "
+        help="test: compare's episodes; train, edge, beyond, beyond_near: the validation sets' "
         "(agents.scorer.train.Validation), written to best_of_hypotheses_<set>.md",
     )
     ap.add_argument("--smoke", action="store_true")

@@ -203,6 +203,15 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   choosers carry between their training ranges, so the same recipe trained on ``wide`` images
   (the train ranges and all of beyond, between which the test ranges lie) becomes the actor of
   the actor's row, one per seed; from a fail, the actor keeps its own choice.
+  Outcome: the committed actor 0.833 / 0.750 / 0.283 (train families / edge / beyond_near);
+  the listwise chooser 0.877 / 0.773 / 0.300 (+1.7 on beyond_near, 5 episodes: fails); the
+  views chooser 0.877 / 0.797 / 0.303, +4.3 and +4.7 on the train ranges' sets and +2.0 on
+  beyond_near (91 episodes of 300 against 85), at the rule's edge, so it **passes**; its latency
+  in that loaded run (three jobs on two cores) was 2.09 ms against the actor's 2.03. On
+  ``beyond_near`` the best of the actor's 8 hypotheses cages 0.393, its own choice 0.283 and
+  the mean hypothesis 0.146 (``python -m experiments.best_of_hypotheses --actor
+  models/actor/seed0.pt --actor runs/chooser_proxy/listwise/seed0/actor.pt --episodes 300
+  --set beyond_near``).
 
 Each actor runs on ``--episodes`` episodes of each validation set
 (:class:`agents.scorer.train.Validation`: fresh train-family shapes, the ``edge`` set and the

@@ -86,7 +86,13 @@ wide labels replace the train labels as the defaults (the wide actor retrained a
 committed 4000-step recipe); if it fails, the train labels stay. The wide models' test rows
 had been seen before this stand-in was built, which is why the decision rests on it and not on
 them. The search's and the actor's rows are judged and reported; they do not move the
-defaults alone.
+defaults alone. Outcome (seed 0, 300 episodes per set; train labels against wide_proxy, train
+families / edge / beyond_near): the checked and refined agent 0.943 / 0.933 / 0.647 against
+0.973 / 0.943 / 0.753 (+3.0, +1.0, **+10.7**: passes); the search 0.647 / 0.567 / 0.223
+against 0.683 / 0.567 / 0.337 (+3.7, 0, +11.3: passes); the actor 0.833 / 0.750 / 0.283
+against 0.803 / 0.750 / 0.440 (-3.0, 0, +15.7: fails, by its loss on the train families).
+So the wide labels replace the train labels as the defaults, and the wide actor's recipe
+(``agents/hyperparams/actor_wide.yml``) takes the committed 4000 steps.
 
 ``python -m experiments.label_sets`` (``--episodes``, default 300 per set; ``--only
 labels|choices|fallback|actor_views``; ``--object-seed``, the validation catalogue, default

@@ -1,6 +1,7 @@
 # Distilled one-pass actor of the scorer trained on the "wide" object set (agents.scorer.train
 # --model actor --conf-file agents/hyperparams/actor_wide.yml --scorer <scorer_wide .pt>): actor.yml
-# on the wide label set's images.
+# on the wide label set's images (4000 steps, as actor.yml, since the wide labels became the
+# defaults by experiments.label_sets' stand-in rule; the models/wide actors were trained at 2000).
 ThreeFingerCage-v0:
   width: 16
   features_dim: 128
@@ -9,7 +10,7 @@ ThreeFingerCage-v0:
   temperature: 0.1
   relax: 0.05
   score_weight: 0.1
-  steps: 2000
+  steps: 4000
   batch_images: 64
   lr: !!float 1e-3
   cem_iterations: 4

@@ -12,14 +12,16 @@ that without the test set (:class:`agents.scorer.train.Validation`, ``object_see
 - the ``beyond`` set: ranges beyond the test's, between them and the hard set's, which no
   default model trains on (the ``wide`` models do).
 
-**The label sets** (``results/label_sets.md``, on the train families and edge): ``models/``
-holds the models whose labels are "train" objects; ``models/wide/`` holds those of the same
-recipes on "wide" objects (the train ranges and the beyond ranges, never the test ranges;
-``agents/hyperparams/{scorer,actor}_wide.yml``). For every training seed found in both
-folders, it runs the scorer's search, the checked and refined search (the checked agent's
+**The label sets** (``results/label_sets.md``, on the train families and edge): ``models/train/``
+holds the models whose labels are "train" objects (``models/`` until the stand-in below moved
+the defaults; the tables of this module made before name them ``models/``); ``models/`` holds
+those of the same recipes on "wide" objects (the train ranges and the beyond ranges, never
+the test ranges; ``agents/hyperparams/{scorer,actor}_wide.yml``). For every training seed found
+in both folders, it runs the scorer's search, the checked and refined search (the checked agent's
 defaults, with its seed's actor) and the distilled actor. The beyond set is left out of this
 table: the wide models train there. The test-set rows of the wide models come from
-``python -m experiments.compare --models models/wide``.
+``python -m experiments.compare`` (at the time, ``--models models/wide``, with 2000-step wide
+actors).
 
 **The choices** (``results/validation_choices.md``, on all three sets): the options of the
 choices that the train-family validation made (the actor's inflation, the checked agent's
@@ -77,7 +79,7 @@ data/scorer_labels_wide_proxy.npz``; ``python -m agents.scorer.train --model sco
 runs/wide_proxy/train/scorer``; ``python -m agents.scorer.train --model actor --seed 0 --scorer
 runs/wide_proxy/train/scorer/scorer.pt --params labels:data/scorer_labels_wide_proxy.npz --out
 runs/wide_proxy/train/actor``; linked as ``runs/wide_proxy/{scorer,actor}/seed0.pt``), against
-the train-labelled seed-0 models of ``models/``. Rule, fixed before its first run, in the
+the train-labelled seed-0 models (``models/train/``). Rule, fixed before its first run, in the
 choices' form: for each agent, the wide_proxy labels pass when they gain at least 2 points on
 beyond_near and lose at most 1 point on the train families and on edge (:func:`proxy_verdict`;
 300 episodes per set). What follows from it: if the checked and refined agent (the agent of
@@ -133,12 +135,12 @@ AGENTS = (
 )
 
 #: Label set -> models folder (relative to the repository).
-FOLDERS = {"train": "models", "wide": "models/wide"}
+FOLDERS = {"train": "models/train", "wide": "models"}
 #: The agent that the label-set rule judges, and the margin it needs on every set (points).
 RULE_AGENT, RULE_POINTS = AGENTS[1], 1.0
 #: The stand-in's label set -> models folder (``runs/wide_proxy`` is made by the commands in
 #: the module's docstring; it is not committed).
-PROXY_FOLDERS = {"train": "models", "wide_proxy": "runs/wide_proxy"}
+PROXY_FOLDERS = {"train": "models/train", "wide_proxy": "runs/wide_proxy"}
 #: The stand-in's validation sets: the two of the train ranges, and beyond's near half.
 PROXY_SETS = ("train", "edge", "beyond_near")
 #: The stand-in's rule: the gain on beyond_near it needs, the loss it allows elsewhere (points).
@@ -509,9 +511,10 @@ def main(argv: list[str] | None = None) -> list[Path]:
         lines = [
             "# Train-set labels against wide-set labels, on two validation sets",
             "",
-            f"Command: `{cmd}{' --only labels' if a.only else ''}`; {sets}. Models: `models/` "
-            "(labels on `train` objects) and `models/wide/` (the same recipes on `wide` "
-            "objects: the train ranges and ranges beyond the test's, never the test ranges). "
+            f"Command: `{cmd}{' --only labels' if a.only else ''}`; {sets}. Models: "
+            "`models/train/` (labels on `train` objects) and `models/` (the same recipes on "
+            "`wide` objects: the train ranges and ranges beyond the test's, never the test "
+            "ranges; the defaults since the stand-in's rule). "
             "Latency on the 2-core machine while other jobs may share it.",
             "",
         ]
@@ -529,7 +532,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
             f"Command: `{cmd}{' --only proxy' if not a.smoke else ''}`; {episodes} episodes "
             f"per validation set (`object_seed={seed}`): fresh train-family shapes, the `edge` "
             "set and the `beyond_near` set (beyond's half next to the test ranges). Models: "
-            "`models/` (labels on `train` objects) and `runs/wide_proxy/` (the same recipes "
+            "`models/train/` (labels on `train` objects) and `runs/wide_proxy/` (the same recipes "
             "on `wide_proxy` objects: the train ranges and beyond's far half, so that "
             "`beyond_near` lies between their ranges as the test ranges lie between the wide "
             "labels'). The rule is in the module's docstring. Latency on the 2-core machine "
@@ -547,7 +550,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
             f"Command: `{cmd}{' --only choices' if a.only else ''}`; {sets}, and the `beyond` "
             "set (ranges beyond the test's, which no default model trains on). Does a "
             "validation set rank the choices as the test set does? The `train`-labelled "
-            "seed-0 models (`models/`); the rule for the beyond set is in the module's "
+            "seed-0 models (`models/train/`); the rule for the beyond set is in the module's "
             "docstring; the test-set figures of the adopted options are in the README, from "
             "`python -m experiments.compare`. Latency on the 2-core machine while other jobs "
             "may share it.",
@@ -565,7 +568,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
             "",
             f"Command: `{cmd}{' --only fallback' if a.only else ''}`; {sets}, and the `beyond` "
             "set. The checked and refined agent at its defaults (the train-labelled seed-0 "
-            "models, `models/`), handing the decision to the depth oracle's robust planner "
+            "models, `models/train/`), handing the decision to the depth oracle's robust planner "
             "when the refined fingers' perceived robust success is below the threshold; the "
             "rule is in the module's docstring. Planner share: the fraction of decisions the "
             "planner took. Latency on the 2-core machine while other jobs may share it.",
@@ -582,8 +585,8 @@ def main(argv: list[str] | None = None) -> list[Path]:
             "",
             f"Command: `{cmd}{' --only actor_views' if a.only else ''}`; {sets}, and the "
             "`beyond` set. The checked and refined agent at its defaults (the train-labelled "
-            "seed-0 models, `models/`), checking the actor's hypotheses of 1 view (8) or of 4 "
-            "dihedral views (32) beside the search's; the rule is in the module's docstring. "
+            "seed-0 models, `models/train/`), checking the actor's hypotheses of 1 view (8) or "
+            "of 4 dihedral views (32) beside the search's; the rule is in the module's docstring. "
             "Latency on the 2-core machine while other jobs may share it.",
             "",
             *_two_column_head("agent", "actor views", Validation.SETS),

@@ -43,7 +43,7 @@ pass the robustness bar:
   out inside the train ranges the way the test set is held out beside them.
 - ``"beyond"``: a range beyond the test's, between it and the hard set's (13-16 sides,
   20-25 deg, aspect 1.25-1.5, corner radius 50-70 %, egg width 0.76-0.82). A validation set
-  on the far side of the test ranges, which no default model trains on: it shows the
+  on the far side of the test ranges, which no train-labelled model trains on: it shows the
   narrower cages and sharper corners of the test's side, which the train ranges lack.
   Most of its ellipses and rounded rectangles fail the bar (8% and 33% of their draws
   pass), so they are 2% and 8% of its entries.
@@ -244,12 +244,12 @@ class ConvexObject:
 # aspect ratios, corner radii, widths); "hard" holds the ranges that three 5 mm fingers cannot
 # cage robustly at 1 mm (see cage_env/README.md for the measured numbers).
 #
-# Three more sets, for learned agents, none drawing from a test range:
+# More sets, for learned agents, none drawing from a test range:
 # - "edge": the harder edge of every train range (the side the test ranges lie on), a
 #   validation set held out the way the test set is, inside the train ranges;
 # - "beyond": a range beyond the test's (between it and the hard set's), a validation set that
-#   no default model trains on, on the far side of the test ranges: it sees the narrower cages
-#   and sharper corners that the train ranges lack;
+#   no train-labelled model trains on, on the far side of the test ranges: it sees the
+#   narrower cages and sharper corners that the train ranges lack;
 # - "wide": a training set whose draws pick, uniformly, the train range or the beyond range,
 #   so that the test ranges lie inside it (a model trained on it is not validated on beyond).
 _RANGES = {
@@ -311,7 +311,7 @@ for _fam, _r in _RANGES.items():
 
 def family_range(family: str, split: str, rng: np.random.Generator | None = None):
     """The parameter range that a draw of ``family`` in ``split`` uses (see ``_RANGES``); for
-    a union split ("wide") one of its ranges, picked uniformly by ``rng``.
+    a union split ("wide", "wide_proxy") one of its ranges, picked uniformly by ``rng``.
 
     >>> family_range("ellipse", "test")
     (1.12, 1.25)

@@ -70,6 +70,7 @@ def main(argv: list[str] | None = None):
 
     import cage_env
     from agents.evaluation import episode_seeds
+    from agents.scorer.train import Validation
     from agents.supervised import PlacementNet
 
     from .compare import ENV_KWARGS
@@ -83,7 +84,7 @@ def main(argv: list[str] | None = None):
     ap.add_argument("--episodes", type=int, default=500)
     ap.add_argument(
         "--set",
-        choices=("test", "train", "edge", "beyond", "beyond_near"),
+        choices=("test", *Validation.ALL_SETS),
         default="test",
         help="test: compare's episodes; train, edge, beyond, beyond_near: the validation sets' "
         "(agents.scorer.train.Validation), written to best_of_hypotheses_<set>.md",

@@ -10,7 +10,8 @@ that without the test set (:class:`agents.scorer.train.Validation`, ``object_see
   validation set held out inside the train ranges the way the test set is held out beside
   them;
 - the ``beyond`` set: ranges beyond the test's, between them and the hard set's, which no
-  default model trains on (the ``wide`` models do).
+  train-labelled model trains on (the ``wide`` models, the defaults since the stand-in below,
+  do).
 
 **The label sets** (``results/label_sets.md``, on the train families and edge): ``models/train/``
 holds the models whose labels are "train" objects (``models/`` until the stand-in below moved
@@ -184,7 +185,11 @@ def proxy_verdict(means: dict) -> str:
     ...                                               "beyond_near": 0.75}})  # train -1.5
     'train'
     """
-    if set(means) != set(PROXY_FOLDERS) or any(set(m) != set(PROXY_SETS) for m in means.values()):
+    if (
+        not isinstance(means, dict)
+        or set(means) != set(PROXY_FOLDERS)
+        or any(not isinstance(m, dict) or set(m) != set(PROXY_SETS) for m in means.values())
+    ):
         raise ValueError(
             f"means must map {sorted(PROXY_FOLDERS)} to {{set: success}} over {PROXY_SETS}, "
             f"got {means!r}"
@@ -548,7 +553,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
             "# Choices made on train-family validation, on three validation sets",
             "",
             f"Command: `{cmd}{' --only choices' if a.only else ''}`; {sets}, and the `beyond` "
-            "set (ranges beyond the test's, which no default model trains on). Does a "
+            "set (ranges beyond the test's, which no train-labelled model trains on). Does a "
             "validation set rank the choices as the test set does? The `train`-labelled "
             "seed-0 models (`models/train/`); the rule for the beyond set is in the module's "
             "docstring; the test-set figures of the adopted options are in the README, from "

@@ -206,8 +206,13 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   Outcome: the committed actor 0.833 / 0.750 / 0.283 (train families / edge / beyond_near);
   the listwise chooser 0.877 / 0.773 / 0.300 (+1.7 on beyond_near, 5 episodes: fails); the
   views chooser 0.877 / 0.797 / 0.303, +4.3 and +4.7 on the train ranges' sets and +2.0 on
-  beyond_near (91 episodes of 300 against 85), at the rule's edge, so it **passes**; its latency
-  in that loaded run (three jobs on two cores) was 2.09 ms against the actor's 2.03. On
+  beyond_near (91 episodes of 300 against 85), at the rule's edge, so it **passes on success**;
+  its latency was not measured alone (2.09 ms against the actor's 2.03 in that loaded run,
+  three jobs on two cores). One seed, one draw of episodes: not confirmed on fresh ones. The
+  consequence the rule names (the recipe on ``wide`` images as the actor's row) was set
+  aside: the same stop's label switch made the default actor the wide one, and a chooser on
+  ``wide`` images for it would train on its actor's own ranges, the case the earlier
+  train-image choosers answered, not the case this rule passed. On
   ``beyond_near`` the best of the actor's 8 hypotheses cages 0.393, its own choice 0.283 and
   the mean hypothesis 0.146 (``python -m experiments.best_of_hypotheses --actor
   models/actor/seed0.pt --actor runs/chooser_proxy/listwise/seed0/actor.pt --episodes 300
@@ -218,6 +223,11 @@ Each actor runs on ``--episodes`` episodes of each validation set
 ``beyond`` set, the episodes of ``experiments.label_sets``). Writes ``results/tune_actor.md``
 (or ``--table``): success, valid placements, their mean over the sets and the median latency
 of ``act`` (one CPU thread).
+
+Paths are as they were when each table was made: ``models/actor/seed<k>.pt`` was the
+train-labelled actor, which is ``models/train/actor/seed<k>.pt`` since the wide labels became
+the defaults (:mod:`experiments.label_sets`); rerunning a table's command today runs the wide
+actor in its place, and its ``beyond`` column is then in range for that actor.
 
 The actors of ``results/tune_actor.md``, one command each (``python -m agents.scorer.train
 --model actor --seed <k> --scorer models/scorer/seed<k>.pt`` and):

@@ -1246,6 +1246,8 @@ def test_proxy_verdict_is_the_written_rule_at_its_edges():
         {"train": base},
         {"train": base, "wide": base},
         {"train": base, "wide_proxy": {"train": 0.9, "edge": 0.8}},
+        None,
+        {"train": base, "wide_proxy": [0.9, 0.8, 0.5]},
     ):
         with pytest.raises(ValueError, match="means must map"):
             proxy_verdict(bad)

@@ -77,7 +77,7 @@ CHECK_ALONE_SIGMA_M = 0.001
 
 #: (metres) per-axis finger error of the check and the refinement of the refined agent (the
 #: class default; ``refine_sigma_m`` defaults to ``sigma_m``). 1 mm until the
-#: ``beyond`` validation set (ranges beyond the test's, which no default model trains on)
+#: ``beyond`` validation set (ranges beyond the test's, which no train-labelled model trains on)
 #: chose 2 mm by the rule fixed before its first run (``python -m experiments.label_sets
 #: --only choices``, ``results/validation_choices.md``, 300 episodes per set): beyond 0.647
 #: against 0.603, train families 0.963 against 0.953, edge 0.930 against 0.903. Refining

@@ -210,7 +210,8 @@ class Validation:
     ``object_set="edge"``: the same on the harder edge of the train ranges (the side the test
     ranges lie on, :mod:`cage_env.objects`), a validation set held out the way the test set
     is. ``object_set="beyond"``: the same beyond the test ranges, on their far side (no
-    default model trains there; the ``wide`` models do), a validation set that has the test
+    train-labelled model trains there; the ``wide`` models, the defaults since the stand-in
+    of :mod:`experiments.label_sets`, do), a validation set that has the test
     side's narrower cages and sharper corners. ``object_set="beyond_near"``: beyond's half
     next to the test ranges, which lies between the ranges of the ``wide_proxy`` labels (the
     train ranges and beyond's far half) as the test ranges lie between the ``wide`` labels'.

@@ -109,20 +109,12 @@ STICK_LENGTH_M = (0.08, 0.25)  # (metres)
 STICK_WIDTH_M = (0.01, 0.025)  # (metres)
 PRISM_HEIGHT_RANGE_M = (0.01, 0.08)  # (metres) prism height of the random families
 
-OBJECT_SETS: dict[str, tuple[str, ...]] = {
-    "train": ("polygon", "triangle", "ellipse", "rounded_rect", "egg"),
-    "test": ("polygon", "triangle", "ellipse", "rounded_rect", "egg"),
-    "hard": ("stick", "ellipse", "rounded_rect", "triangle"),
-    "paper": ("mouse", "bottle_cap", "plate", "tape", "tape_box", "paper_box"),
-    "wide": ("polygon", "triangle", "ellipse", "rounded_rect", "egg"),
-    "edge": ("polygon", "triangle", "ellipse", "rounded_rect", "egg"),
-    "beyond": ("polygon", "triangle", "ellipse", "rounded_rect", "egg"),
-    "beyond_near": ("polygon", "triangle", "ellipse", "rounded_rect", "egg"),
-    "beyond_far": ("polygon", "triangle", "ellipse", "rounded_rect", "egg"),
-    "wide_proxy": ("polygon", "triangle", "ellipse", "rounded_rect", "egg"),
-}
+#: The five default families and their draw weights, shared by every filtered set.
+_DEFAULT_FAMILIES = ("polygon", "triangle", "ellipse", "rounded_rect", "egg")
+_DEFAULT_WEIGHTS = (0.3, 0.2, 0.15, 0.15, 0.2)
 #: Sets whose catalogue keeps only objects that can be caged in practice (see
-#: :mod:`cage_env.catalogue`); "hard" keeps only those that cannot.
+#: :mod:`cage_env.catalogue`); "hard" keeps only those that cannot. Each draws the five
+#: default families with the default weights, from its own parameter ranges.
 FILTERED_SETS = (
     "train",
     "test",
@@ -133,28 +125,19 @@ FILTERED_SETS = (
     "beyond_far",
     "wide_proxy",
 )
-_FAMILY_WEIGHTS = {
-    "train": (0.3, 0.2, 0.15, 0.15, 0.2),
-    "test": (0.3, 0.2, 0.15, 0.15, 0.2),
-    "hard": (0.25, 0.25, 0.25, 0.25),
-    "wide": (0.3, 0.2, 0.15, 0.15, 0.2),
-    "edge": (0.3, 0.2, 0.15, 0.15, 0.2),
-    "beyond": (0.3, 0.2, 0.15, 0.15, 0.2),
-    "beyond_near": (0.3, 0.2, 0.15, 0.15, 0.2),
-    "beyond_far": (0.3, 0.2, 0.15, 0.15, 0.2),
-    "wide_proxy": (0.3, 0.2, 0.15, 0.15, 0.2),
+OBJECT_SETS: dict[str, tuple[str, ...]] = {
+    "train": _DEFAULT_FAMILIES,
+    "test": _DEFAULT_FAMILIES,
+    "hard": ("stick", "ellipse", "rounded_rect", "triangle"),
+    "paper": ("mouse", "bottle_cap", "plate", "tape", "tape_box", "paper_box"),
+    **{st: _DEFAULT_FAMILIES for st in FILTERED_SETS[2:]},
 }
-_SPLITS = (
-    "train",
-    "test",
-    "hard",
-    "wide",
-    "edge",
-    "beyond",
-    "beyond_near",
-    "beyond_far",
-    "wide_proxy",
-)
+_FAMILY_WEIGHTS = {
+    "hard": (0.25, 0.25, 0.25, 0.25),
+    **{st: _DEFAULT_WEIGHTS for st in FILTERED_SETS},
+}
+#: Every set drawn from parameter ranges (all but "paper"), train first.
+_SPLITS = tuple(st for st in OBJECT_SETS if st != "paper")
 #: Splits whose entry in ``_RANGES`` is a tuple of ranges, one of which each draw picks
 #: uniformly.
 _UNION_SPLITS = ("wide", "wide_proxy")

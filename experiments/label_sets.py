@@ -337,9 +337,8 @@ def _means_block(succ: dict, sets, proxy: bool = False) -> list[str]:
         lines.append(f"| {base} | {label_set} | {len(runs)} | {cells} |")
     folders = PROXY_FOLDERS if proxy else FOLDERS
     other = [k for k in folders if k != "train"][0]
-    judge = (lambda b: True) if proxy else (lambda b: b == RULE_AGENT)
     for base, m in means.items():
-        if len(m) < len(folders) or not judge(base):
+        if len(m) < len(folders) or not (proxy or base == RULE_AGENT):
             continue
         gains = ", ".join(
             f"{Validation.TITLES[st]} {100 * (m[other][st] - m['train'][st]):+.1f}" for st in sets

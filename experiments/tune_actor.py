@@ -217,6 +217,33 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   the mean hypothesis 0.146 (``python -m experiments.best_of_hypotheses --actor
   models/actor/seed0.pt --actor runs/chooser_proxy/listwise/seed0/actor.pt --episodes 300
   --set beyond_near``).
+- **More images.** Every actor so far trains on the first 90 % of one label set of 2000
+  images, 1800 shapes seen about 140 times each (4000 steps of 64). The test ranges lie
+  between the default actor's training ranges, and an actor that has seen more shapes in
+  those ranges may place its fingers better between them; the actor's data size has never
+  been varied. The recipe's ``extra_labels`` (:func:`agents.scorer.actor.actor_images`: the
+  first 90 % of each further label set joins the training images; the scorer, the teacher,
+  stays on ``labels``) is tried on the stand-in of :mod:`experiments.label_sets`, where
+  ``beyond_near`` lies between the ``wide_proxy`` images' ranges. The scorer: the committed
+  recipe on ``data/scorer_labels_wide_proxy.npz`` (seed 0, ``python -m agents.scorer.train
+  --model scorer --seed 0 --params labels:data/scorer_labels_wide_proxy.npz
+  object_set:wide_proxy --out runs/wide_proxy/train/scorer``, remade as in that stand-in).
+  The baseline: the committed actor recipe on its labels (``--model actor --seed 0 --scorer
+  runs/wide_proxy/train/scorer/scorer.pt --params labels:data/scorer_labels_wide_proxy.npz
+  --out runs/wide_proxy/train/actor``). The option: the same with 2000 more ``wide_proxy``
+  images, a label set of seed 2 (``python -m agents.scorer.labels --object-set wide_proxy
+  --seed 2 --out data/scorer_labels_wide_proxy_seed2.npz``; ``--params
+  labels:data/scorer_labels_wide_proxy.npz
+  extra_labels:[data/scorer_labels_wide_proxy_seed2.npz] --out
+  runs/wide_proxy/more_images/actor``), the same scorer, steps and seed. Judged with
+  ``--sets train,edge,beyond_near``, one view, 300 episodes per set, written to
+  ``results/tune_actor_more_images.md``. Rule, fixed before the run and the same as the
+  stand-in's: the option passes when it gains at least 2 points on ``beyond_near`` and loses
+  at most 1 point on each of the other two sets. What follows from a pass: the default
+  actors (``actor_wide.yml``) train on a second ``wide`` label set of seed 2 as well, one per
+  seed, PPO is fine-tuned from them again and ``experiments.compare`` reruns on test (end to
+  end about 45 minutes per actor with its data on two cores: two label sets, the scorer, the
+  actor); from a fail, the recipe stays on one label set.
 
 Each actor runs on ``--episodes`` episodes of each validation set
 (:class:`agents.scorer.train.Validation`: fresh train-family shapes, the ``edge`` set and the

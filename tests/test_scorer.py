@@ -1274,6 +1274,90 @@ def test_actor_training_is_deterministic_for_one_label_set_and_scorer(tiny_label
     assert weights_digest(a) == weights_digest(b)
 
 
+def test_actor_images_are_the_first_nine_tenths_of_each_label_set_in_order(tiny_labels):
+    """Worked by hand: sets of 4 and 10 images keep 4 - max(1, 0) = 3 and 10 - 1 = 9, the
+    first of each, one set after the other, outlines and poses with their images."""
+    from agents.scorer.actor import actor_images
+    from agents.scorer.labels import LabelSet
+
+    ten = LabelSet.concatenate([tiny_labels] * 3, {}).head(10)
+    both = actor_images([tiny_labels, ten])
+    assert len(actor_images(tiny_labels)) == 3 and len(both) == 3 + 9
+    assert np.array_equal(both.images[:3], tiny_labels.images[:3])
+    assert np.array_equal(both.images[3:], ten.images[:9])
+    assert np.array_equal(both.poses[3:7], tiny_labels.poses)
+    assert list(both.families[3:7]) == list(tiny_labels.families)
+    with pytest.raises(ValueError, match="at least one"):
+        actor_images([])
+
+
+def test_one_label_set_trains_the_same_actor_alone_or_as_a_list(tiny_labels):
+    """``extra_labels`` changes nothing when empty: the list form of one set gives the weights
+    of the set itself (so the committed recipes, which have none, train as before)."""
+    from agents.checkpoints import weights_digest
+    from agents.scorer.actor import ActorRecipe, train_actor
+
+    torch.manual_seed(0)
+    scorer = ScorerNet(width=4, embed=8)
+    ar = ActorRecipe(**_TINY_ACTOR, curve_episodes=0)
+    alone, listed = (
+        train_actor(ar, scorer, x, seed=3, device="cpu", progress=False).net
+        for x in (tiny_labels, [tiny_labels])
+    )
+    assert weights_digest(alone) == weights_digest(listed)
+
+
+@pytest.mark.parametrize(
+    "extra, match",
+    [
+        ("data/b.npz", "a list of label-set paths"),
+        (["data/b.npz", ""], "non-empty paths"),
+        (["data/b.npz", 3], "non-empty paths"),
+        (["data/b.npz", "data/b.npz"], "must not repeat"),
+        (["data/scorer_labels.npz"], "must not repeat"),
+    ],
+)
+def test_actor_recipe_refuses_bad_extra_labels(extra, match):
+    from agents.scorer.actor import ActorRecipe
+
+    with pytest.raises(ValueError, match=match):
+        ActorRecipe(extra_labels=extra)
+    assert ActorRecipe(extra_labels=["data/b.npz"]).extra_labels == ("data/b.npz",)
+
+
+def test_actor_command_trains_on_its_extra_label_sets_and_logs_them(tiny_labels, tmp_path, capsys):
+    """With ``extra_labels`` the command's actor takes every set's training images (its teacher
+    runs on 3 + 3 images, not 3) and its log names each extra set by digest."""
+    import json
+
+    from agents.scorer.actor import ActorRecipe, train_actor_command
+    from agents.scorer.labels import LabelSet
+    from agents.scorer.model import save_scorer
+
+    lp = tiny_labels.save(tmp_path / "labels.npz")
+    other = LabelSet.concatenate([tiny_labels.head(2), tiny_labels.head(2)], {})
+    op = other.save(tmp_path / "other.npz")
+    torch.manual_seed(0)
+    sp = save_scorer(ScorerNet(width=4, embed=8), tmp_path / "scorer.pt", {})
+    runs, printed = {}, {}
+    for name, extra in (("one", ()), ("two", (str(op),))):
+        recipe = ActorRecipe(**_TINY_ACTOR, curve_episodes=0, labels=str(lp), extra_labels=extra)
+        runs[name] = train_actor_command(
+            recipe, seed=0, device="cpu", out=tmp_path / name, scorer=str(sp)
+        )
+        printed[name] = capsys.readouterr().out
+    assert "teacher (cem): 3 images" in printed["one"]
+    assert "teacher (cem): 6 images" in printed["two"]
+    log = json.loads((tmp_path / "two" / "log.json").read_text())
+    assert log["labels_digest"] == tiny_labels.digest()
+    assert log["extra_labels_digests"] == [other.digest()]
+    assert log["recipe"]["extra_labels"] == [str(op)]
+    assert json.loads((tmp_path / "one" / "log.json").read_text())["extra_labels_digests"] == []
+    from agents.checkpoints import weights_digest
+
+    assert weights_digest(runs["one"].net) != weights_digest(runs["two"].net)
+
+
 def test_actor_command_logs_the_digests_of_its_labels_and_scorer(tiny_labels, tmp_path):
     """``--model actor``'s log.json names its data by content: the label set's digest (equal
     to that of the file read back, and unchanged by a resave) and the scorer's weights digest

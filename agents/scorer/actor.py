@@ -69,6 +69,7 @@ __all__ = [
     "ActorTrainResult",
     "TEACHERS",
     "ObjectEdges",
+    "actor_images",
     "label_targets",
     "object_edges",
     "save_actor_run",
@@ -130,8 +131,22 @@ class ActorRecipe:
     clear_weight: float = 10.0  # of the clearance penalty (0: none)
     clear_margin_m: float = 0.002  # the clearance it asks of every finger (metres)
     refine: int = 2  # the FingerRefiner's patch radius (crop pixels; 0: none)
+    # further label sets (paths) whose training images the actor also trains on, after those
+    # of ``labels``; the scorer, its teacher, is trained on ``labels`` alone (actor_images)
+    extra_labels: tuple = ()
 
     def __post_init__(self):
+        extra = self.extra_labels
+        if isinstance(extra, str) or not isinstance(extra, (list, tuple)):
+            raise ValueError(f"extra_labels must be a list of label-set paths, got {extra!r}")
+        if not all(isinstance(x, str) and x for x in extra):
+            raise ValueError(f"extra_labels must hold non-empty paths, got {list(extra)!r}")
+        if len(set(extra)) != len(extra) or self.labels in extra:
+            raise ValueError(
+                f"extra_labels must not repeat a path or the labels {self.labels!r}, "
+                f"got {list(extra)!r}"
+            )
+        object.__setattr__(self, "extra_labels", tuple(extra))
         if self.teacher not in TEACHERS:
             raise ValueError(f"teacher must be one of {TEACHERS}, got {self.teacher!r}")
         check_refine(self.refine)
@@ -309,24 +324,49 @@ def _placement_loss(net: PlacementNet, crops, scale, fit: dict):
     return loss, hyp, logits
 
 
+def actor_images(parts) -> LabelSet:
+    """The actor's training images: the first 90 % of each label set in ``parts`` (a
+    :class:`~agents.scorer.labels.LabelSet` or a list of them), one set after another, with
+    their candidates and true outlines; each set's last tenth is held out, as the scorer holds
+    out its own. Sets with different candidate counts are a ``ValueError``.
+
+    >>> a = LabelSet(*(np.zeros((10, 2)) for _ in range(10)))
+    >>> len(actor_images(a)), len(actor_images([a, a.head(5)]))
+    (9, 13)
+    >>> actor_images([a, LabelSet(*(np.zeros((10, 3)) for _ in range(10)))])
+    Traceback (most recent call last):
+    ...
+    ValueError: the actor's label sets must have the same candidates per image, got [2, 3]
+    """
+    parts = [parts] if isinstance(parts, LabelSet) else list(parts)
+    if not parts:
+        raise ValueError("the actor needs at least one label set")
+    m = [p.candidates.shape[1] for p in parts]
+    if len(set(m)) > 1:
+        raise ValueError(f"the actor's label sets must have the same candidates per image, got {m}")
+    heads = [p.head(len(p) - max(1, len(p) // 10)) for p in parts]
+    return heads[0] if len(heads) == 1 else LabelSet.concatenate(heads, heads[0].meta)
+
+
 def train_actor(
     recipe: ActorRecipe,
     scorer: ScorerNet,
-    labels: LabelSet,
+    labels,
     *,
     seed: int = 0,
     device: str = "auto",
     progress: bool = True,
 ) -> ActorTrainResult:
-    """Distil ``scorer`` into an actor on the label set's training images (the first 90 %)."""
+    """Distil ``scorer`` into an actor on the training images of ``labels`` (a label set or a
+    list of them: :func:`actor_images`, the first 90 % of each)."""
     from ..supervised.policy import SupervisedAgent
     from .train import Validation, resolve_device
 
     torch.manual_seed(seed)
     validate = Validation(recipe.curve_episodes)
     dev = resolve_device(device)
-    n = len(labels)
-    n_train = n - max(1, n // 10)
+    labels = actor_images(labels)
+    n_train = len(labels)
     t0 = time.perf_counter()
     if recipe.teacher == "labels":
         tgt, q = label_targets(labels, n_train, recipe.targets)
@@ -455,9 +495,12 @@ def train_actor_command(
     """``--model actor`` of :mod:`agents.scorer.train`."""
     sp = Path(scorer) if scorer else ROOT / "runs" / "scorer" / f"seed{seed}" / "scorer.pt"
     net = load_scorer(sp)
-    lp = Path(recipe.labels)
-    labels = LabelSet.load(lp if lp.is_absolute() else ROOT / lp)
-    res = train_actor(recipe, net, labels, seed=seed, device=device)
+    parts = [
+        LabelSet.load(lp if lp.is_absolute() else ROOT / lp)
+        for lp in map(Path, (recipe.labels, *recipe.extra_labels))
+    ]
+    labels = parts[0]
+    res = train_actor(recipe, net, parts, seed=seed, device=device)
     save_actor_run(
         out,
         res.net,
@@ -468,6 +511,7 @@ def train_actor_command(
             scorer=str(sp),
             scorer_digest=weights_digest(net),
             labels_digest=labels.digest(),
+            extra_labels_digests=[p.digest() for p in parts[1:]],
             train_seconds=round(res.seconds, 1),
             teacher_seconds=round(res.teacher_seconds, 1),
             curve=res.curve,

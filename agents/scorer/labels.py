@@ -163,6 +163,15 @@ class LabelSet:
             ) from exc
         return cls(**arrays, meta=meta)
 
+    def head(self, n: int) -> LabelSet:
+        """The first ``n`` images of this set, with their candidates and labels.
+
+        >>> a = LabelSet(*(np.arange(6).reshape(3, 2) for _ in range(10)))
+        >>> len(a.head(2)), a.head(2).robust.tolist()
+        (2, [[0, 1], [2, 3]])
+        """
+        return LabelSet(**{k: getattr(self, k)[:n] for k in self._ARRAYS}, meta=self.meta)
+
     @staticmethod
     def concatenate(parts: list[LabelSet], meta: dict) -> LabelSet:
         """Images of several sets (same M) one after another."""

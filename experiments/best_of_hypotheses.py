@@ -114,7 +114,7 @@ def main(argv: list[str] | None = None):
         from agents.scorer.train import Validation
 
         val = Validation(episodes, a.set)
-        env = gym.make(cage_env.ENV_ID, object_set=a.set, object_seed=val.object_seed)
+        env = gym.make(cage_env.ENV_ID, **val.env_kwargs)
         seeds, what = val.seeds, f"episodes of the `{a.set}` validation set (`Validation`)"
     lines = [
         "# The actor's choice against the best of its hypotheses, on the true object",

@@ -256,6 +256,16 @@ class Validation:
         rng = np.random.default_rng([object_seed - 1, 77])
         self.seeds = [int(x) for x in rng.integers(0, 2**31, episodes)]
 
+    @property
+    def env_kwargs(self) -> dict:
+        """The ``gym.make`` keywords of this validation's env, for a caller that builds its own
+        (``experiments.best_of_hypotheses``).
+
+        >>> Validation(2, "edge", object_seed=3).env_kwargs
+        {'object_set': 'edge', 'object_seed': 3}
+        """
+        return dict(object_set=self.object_set, object_seed=self.object_seed)
+
     def records(self, agent) -> list:
         """The :class:`agents.evaluation.EpisodeRecord` of ``agent`` on every episode."""
         import gymnasium as gym
@@ -264,7 +274,7 @@ class Validation:
 
         from ..evaluation import run_episodes
 
-        kw = dict(object_set=self.object_set, object_seed=self.object_seed)
+        kw = self.env_kwargs
         if self.env is None:
             self.env = gym.make(cage_env.ENV_ID, **kw)
         mode, view = getattr(agent, "obs_mode", "uint8"), None

@@ -244,6 +244,38 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   seed, PPO is fine-tuned from them again and ``experiments.compare`` reruns on test (end to
   end about 45 minutes per actor with its data on two cores: two label sets, the scorer, the
   actor); from a fail, the recipe stays on one label set.
+  Outcome: the baseline 0.810 / 0.753 / 0.450 (train families / edge / beyond_near; the
+  stand-in's actor of the label-set rule, trained on an earlier scorer of the same recipe
+  and data, was 0.803 / 0.750 / 0.440), more images 0.813 / 0.777 / 0.467: +0.3 and +2.4 on
+  the train ranges' sets, **+1.7 on beyond_near** (5 episodes of 300), under the 2 points the
+  rule asks, so it **fails** and the recipe stays on one label set. The option's hypotheses
+  gained more than its choice: the best of its 8 caged 0.667 of the ``beyond_near`` episodes
+  against the baseline's 0.620, its choice 0.467 against 0.450 (``python -m
+  experiments.best_of_hypotheses --actor runs/wide_proxy/train/actor/actor.pt --actor
+  runs/wide_proxy/more_images/actor/actor.pt --episodes 300 --set beyond_near --out
+  results/more_images``). Training took 606 s (+25 s teacher) and 671 s (+51 s), side by side.
+- **An in-range chooser, between the ranges.** Every chooser so far was judged where its
+  images were not: train-image choosers on ``beyond`` (past their ranges: no gain), and the
+  ``wide_proxy``-image choosers of the train actor on ``beyond_near`` (between their ranges:
+  +2.0 at the rule's edge). The default actor's own case is neither: a chooser on ``wide``
+  images for the ``wide`` actor learns its actor's own ranges, and the test ranges lie
+  between them. The stand-in asks it directly: choosers of the committed recipe for the
+  stand-in's baseline actor (``runs/wide_proxy/train/actor/actor.pt``, above) on 2000
+  ``wide_proxy`` images that it never trained on, the label set of seed 2 above
+  (``python -m agents.scorer.train --model chooser --actor
+  runs/wide_proxy/train/actor/actor.pt --seed 0 --params
+  labels:data/scorer_labels_wide_proxy_seed2.npz --out runs/wide_proxy/chooser/listwise``,
+  and the same with ``loss:views`` and ``--out runs/wide_proxy/chooser/views``). Judged with
+  ``--sets train,edge,beyond_near``, one view, 300 episodes per set, against the actor's own
+  choice (``results/tune_actor_chooser_inrange.md``). Rule, fixed before the run and the
+  same as the proxy choosers': a chooser passes when it gains at least 2 points on
+  ``beyond_near`` and loses at most 1 point on each of the other two sets; of two that pass,
+  the better on ``beyond_near`` (ties within two episodes to the listwise loss). Its latency
+  decides whether it is the actor's row (a median within 2 ms in ``experiments.bench_agents``
+  run alone), not whether it passes. What follows from a pass: the passing recipe trained on
+  a ``wide`` label set of seed 2 for each default actor becomes the candidate for the actor's
+  row, checked on test by ``experiments.compare`` after the latency check; from a fail, the
+  default actor keeps its own choice.
 
 Each actor runs on ``--episodes`` episodes of each validation set
 (:class:`agents.scorer.train.Validation`: fresh train-family shapes, the ``edge`` set and the

@@ -311,8 +311,9 @@ def write_table(
 def _quick_train(out: Path, seed: int) -> Path:
     """Small-budget versions of every model for ``--quick``, into ``out`` (laid out like
     ``models/``): the supervised CNN, PPO and SAC from scratch, and the scorer recipes (a
-    small label set, the scorer with one on-policy round, the actor distilled from it, and
-    PPO fine-tuned from the actor), one training seed each."""
+    small label set of the ``wide`` objects, the defaults' label set; the scorer with one
+    on-policy round, the actor distilled from it, and PPO fine-tuned from the actor), one
+    training seed each."""
     import torch
 
     from agents.scorer.actor import ACTOR_INFLATE, ActorRecipe, train_actor
@@ -351,9 +352,10 @@ def _quick_train(out: Path, seed: int) -> Path:
         )
         print(f"  {algo}: {steps} steps in {r.seconds:.0f} s", flush=True)
     t0 = time.perf_counter()
-    labels = make_labels(n_objects=80, shard_size=20, workers=2, seed=seed)
+    labels = make_labels(n_objects=80, shard_size=20, workers=2, seed=seed, object_set="wide")
     print(f"  scorer labels: {len(labels)} images in {time.perf_counter() - t0:.0f} s", flush=True)
     sr = ScorerRecipe(
+        object_set="wide",
         steps=300,
         onpolicy_rounds=1,
         onpolicy_keep=8,

@@ -177,6 +177,14 @@ def main(argv: list[str] | None = None) -> Path:
             _latencies(ClearedActorAgent(actor, clearance_m=CLEARANCE_M), views["depth_m"]),
         )
     )
+    chooser = models / "chooser" / "seed0.pt"
+    if chooser.exists() and not a.smoke:  # the actor with its exact chooser, one view
+        rows.append(
+            (
+                "distilled actor + exact chooser",
+                _latencies(SupervisedAgent(chooser, inflate=ACTOR_INFLATE), obs),
+            )
+        )
     load, steal = os.getloadavg()[0], _steal_share(cpu0, _cpu_times())
     stolen = "" if steal is None else f", {100 * steal:.0f}% of CPU time stolen by the host"
     lines = [

@@ -96,6 +96,8 @@ LEARNED = (
     ("distilled actor", "actor", "seed{k}.pt"),
     ("distilled actor, 4 dihedral views", "actor", "seed{k}.pt"),  # ACTOR_VIEWS (tested)
     ("distilled actor + outline clearance", "actor", "seed{k}.pt"),
+    # the same seed's actor with its exact chooser (agents.scorer.choice), one view
+    ("distilled actor + exact chooser", "chooser", "seed{k}.pt"),
     ("PPO from actor", "ppo_finetune", "seed{k}/model.zip"),
 )
 
@@ -156,7 +158,7 @@ def learned_agents(models_dir: Path, *, seed: int = 0, seeds: int = 3) -> dict:
                 agent = ClearedActorAgent(path, clearance_m=CLEARANCE_M)
                 agent.name = name
                 out[name] = agent
-            elif folder == "actor":
+            elif folder in ("actor", "chooser"):
                 from agents.scorer.actor import ACTOR_INFLATE, ACTOR_VIEWS
                 from agents.supervised import SupervisedAgent
 

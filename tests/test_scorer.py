@@ -952,6 +952,44 @@ def test_compare_runs_the_actor_on_one_view_and_its_views_row_on_actor_views(tmp
     assert views.views == ACTOR_VIEWS and views.net is not found["distilled actor"].net
 
 
+def test_wide_recipes_differ_from_the_train_recipes_only_in_their_data():
+    """Each ``*_wide.yml`` is its train recipe on other images: the same keys and values but
+    the label file (and the scorer's object set), so a wide model's training is the train
+    model's recipe, as the yaml comments say."""
+    from dataclasses import asdict
+
+    from agents.scorer.actor import ActorRecipe
+    from agents.scorer.choice import ChooserRecipe
+    from agents.scorer.train import HYPERPARAMS, ScorerRecipe, load_recipe
+
+    for stem, cls, data in (
+        ("scorer", ScorerRecipe, {"labels", "object_set"}),
+        ("actor", ActorRecipe, {"labels"}),
+        ("chooser", ChooserRecipe, {"labels"}),
+    ):
+        base = asdict(load_recipe(HYPERPARAMS / f"{stem}.yml", cls))
+        wide = asdict(load_recipe(HYPERPARAMS / f"{stem}_wide.yml", cls))
+        assert {k for k in base if base[k] != wide[k]} == data, stem
+
+
+def test_compare_runs_the_chooser_row_on_one_view_of_the_chooser_file(tmp_path):
+    """The exact chooser's row loads ``chooser/seed<k>.pt`` (an actor with its chooser) on
+    one view, as the actor's row does, and only where the file is."""
+    from agents.scorer.choice import with_chooser
+    from agents.supervised import PlacementNet
+    from agents.supervised.policy import save_placement_net
+    from experiments.compare import learned_agents
+
+    actor = PlacementNet(width=4, features_dim=8, hypotheses=3, crop=True)
+    save_placement_net(actor, tmp_path / "actor" / "seed0.pt")
+    assert "distilled actor + exact chooser" not in learned_agents(tmp_path)
+    save_placement_net(with_chooser(actor, 2), tmp_path / "chooser" / "seed1.pt")
+    found = learned_agents(tmp_path)
+    row = found["distilled actor + exact chooser (seed 1)"]
+    assert row.views == 1 and row.net.config["choose"] == 2
+    assert found["distilled actor"].net.config.get("choose", 0) == 0
+
+
 def test_cleared_actor_moves_only_the_fingers_too_close_to_the_perceived_outline():
     """One finger at the perceived outline's centroid (inside), two well clear: after the
     clearance the first is at least ``clearance_m`` from the perceived outline (shapely's

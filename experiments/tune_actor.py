@@ -276,6 +276,28 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   a ``wide`` label set of seed 2 for each default actor becomes the candidate for the actor's
   row, checked on test by ``experiments.compare`` after the latency check; from a fail, the
   default actor keeps its own choice.
+  Outcome: the actor's own choice 0.810 / 0.753 / 0.450 (train families / edge /
+  beyond_near); the listwise chooser 0.873 / 0.813 / 0.477 (+6.3, +6.0, **+2.7**, 8
+  episodes of 300), so it **passes**; the views loss 0.883 / 0.803 / 0.460 (+1.0 on
+  beyond_near) fails. Training: 36 s (+77 s of data) and 298 s (+74 s). The rule as written
+  asked for no second draw, but these ``beyond_near`` episodes had already judged two
+  choosers (the proxy question above), and the project asks a third chooser judged on the
+  same episodes to pass again on fresh ones (the views chooser's confirmation above). That
+  was left out of this rule by oversight, so it was run after the pass and before any test
+  figure of the chooser (``--object-seed 3``, fresh ``beyond_near`` episodes;
+  ``results/tune_actor_chooser_inrange_fresh.md``): the listwise chooser 0.843 / 0.820 /
+  0.463 against the actor's 0.777 / 0.757 / 0.453, +6.7 and +6.3 on the train ranges'
+  sets and **+1.0** on beyond_near, so the pass is **not confirmed**. The consequence went
+  ahead as far as the rule named it, with that weight: choosers of the listwise recipe for
+  the three default actors on 2000 fresh ``wide`` images (``python -m agents.scorer.labels
+  --object-set wide --seed 2 --out data/scorer_labels_wide_seed2.npz``, 862 s; ``python -m
+  agents.scorer.train --model chooser --conf-file agents/hyperparams/chooser_wide.yml
+  --actor models/actor/seed<k>.pt --seed <k> --out runs/chooser_wide/seed<k>``, 40-61 s
+  plus 80-122 s of data each, copied to ``models/chooser/seed<k>.pt``), 1.5 ms median in
+  ``experiments.bench_agents`` (one other job on the cores, load 1.1; the actor 1.2 ms in
+  the same run), within 2 ms. Because the confirmation failed, the chooser is
+  ``experiments.compare``'s row ``distilled actor + exact chooser`` beside the actor's, not
+  the actor's target row, decided before its test figures were seen.
 
 Each actor runs on ``--episodes`` episodes of each validation set
 (:class:`agents.scorer.train.Validation`: fresh train-family shapes, the ``edge`` set and the

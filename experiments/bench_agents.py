@@ -178,7 +178,11 @@ def main(argv: list[str] | None = None) -> Path:
         )
     )
     chooser = models / "chooser" / "seed0.pt"
-    if chooser.exists() and not a.smoke:  # the actor with its exact chooser, one view
+    if a.smoke:  # the tiny actor with an untrained chooser, so that the row is exercised
+        from agents.scorer.choice import with_chooser
+
+        chooser = with_chooser(actor_net, 2)
+    if a.smoke or chooser.exists():  # the actor with its exact chooser, one view
         rows.append(
             (
                 "distilled actor + exact chooser",
@@ -190,7 +194,8 @@ def main(argv: list[str] | None = None) -> Path:
     lines = [
         "# Decision latency of the learned agents",
         "",
-        f"Command: `python -m experiments.bench_agents{' --smoke' if a.smoke else ''}`; "
+        f"Command: `python -m experiments.bench_agents{' --smoke' if a.smoke else ''}"
+        f"{f' --out {a.out}' if a.out else ''}`; "
         f"{n} test observations, one CPU thread, load average {load:.1f} when run "
         f"(2 cores{stolen}).",
         "",

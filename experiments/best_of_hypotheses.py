@@ -106,6 +106,7 @@ def main(argv: list[str] | None = None):
     flags += "" if a.smoke or a.episodes == 500 else f" --episodes {a.episodes}"
     flags += "" if a.smoke or a.views == 1 else f" --views {a.views}"
     flags += "" if a.set == "test" else f" --set {a.set}"
+    flags += f" --out {a.out}" if a.out else ""
     views = (1, 2) if a.smoke else tuple(dict.fromkeys((1, a.views)))
     if a.set == "test":
         env = gym.make(cage_env.ENV_ID, object_set="test", **ENV_KWARGS)

@@ -117,8 +117,10 @@ def is_other_seed(name: str) -> bool:
 
 
 def learned_agents(models_dir: Path, *, seed: int = 0, seeds: int = 3) -> dict:
-    """Name -> agent for every trained scorer, actor and fine-tuned PPO found in
-    ``models_dir`` (training seeds 0 .. ``seeds - 1``)."""
+    """Name -> agent for every trained scorer, actor, actor with its exact chooser and
+    fine-tuned PPO found in ``models_dir`` (training seeds 0 .. ``seeds - 1``). A chooser
+    file whose actor weights are not those of the same seed's ``actor/seed<k>.pt`` is a
+    ``ValueError`` (retrain the chooser after the actor)."""
     out = {}
     for base, folder, pattern in LEARNED:
         for k in range(seeds):
@@ -160,6 +162,9 @@ def learned_agents(models_dir: Path, *, seed: int = 0, seeds: int = 3) -> dict:
                 out[name] = agent
             elif folder in ("actor", "chooser"):
                 from agents.scorer.actor import ACTOR_INFLATE, ACTOR_VIEWS
+
+                if folder == "chooser":
+                    _check_chooser_actor(path, Path(models_dir) / "actor" / f"seed{k}.pt")
                 from agents.supervised import SupervisedAgent
 
                 # the views' row: validated, beside the actor's (one pass, one view) row
@@ -172,6 +177,26 @@ def learned_agents(models_dir: Path, *, seed: int = 0, seeds: int = 3) -> dict:
 
                 out[name] = SB3Agent.load(path, name=name)
     return out
+
+
+def _check_chooser_actor(chooser: Path, actor: Path) -> None:
+    """``ValueError`` unless every weight of ``chooser`` outside its chooser equals the same
+    weight of ``actor`` (when there is one), so that the chooser's row runs the actor's row's
+    hypotheses."""
+    import torch
+
+    from agents.supervised.policy import load_placement_net
+
+    if not actor.exists():
+        return
+    theirs = load_placement_net(actor).state_dict()
+    ours = {k: v for k, v in load_placement_net(chooser).state_dict().items()}
+    ours = {k: v for k, v in ours.items() if not k.startswith("chooser.")}
+    if ours.keys() != theirs.keys() or any(not torch.equal(ours[k], theirs[k]) for k in ours):
+        raise ValueError(
+            f"{chooser} was not trained for {actor} (their actor weights differ): retrain it "
+            "with `python -m agents.scorer.train --model chooser --actor ...`"
+        )
 
 
 def seed_table(summaries) -> list[str]:
@@ -314,11 +339,12 @@ def _quick_train(out: Path, seed: int) -> Path:
     """Small-budget versions of every model for ``--quick``, into ``out`` (laid out like
     ``models/``): the supervised CNN, PPO and SAC from scratch, and the scorer recipes (a
     small label set of the ``wide`` objects, the defaults' label set; the scorer with one
-    on-policy round, the actor distilled from it, and PPO fine-tuned from the actor), one
-    training seed each."""
+    on-policy round, the actor distilled from it, its exact chooser on 20 fresh ``wide``
+    images, and PPO fine-tuned from the actor), one training seed each."""
     import torch
 
     from agents.scorer.actor import ACTOR_INFLATE, ActorRecipe, train_actor
+    from agents.scorer.choice import ChooserRecipe, train_chooser
     from agents.scorer.finetune import finetune
     from agents.scorer.labels import make_labels
     from agents.scorer.model import save_scorer
@@ -375,6 +401,23 @@ def _quick_train(out: Path, seed: int) -> Path:
         ares.net, out / "actor" / f"seed{seed}.pt", dict(inflate=ACTOR_INFLATE)
     )
     print(f"  actor: {ares.seconds:.0f} s (+ {ares.teacher_seconds:.0f} s teacher)", flush=True)
+    fresh = make_labels(
+        n_objects=20, shard_size=10, workers=2, seed=seed + 2, object_set="wide"
+    )  # images the actor never saw, as chooser_wide.yml's seed-2 set
+    cres = train_chooser(
+        ares.net,
+        ChooserRecipe(steps=100, eval_every=200),
+        fresh,
+        seed=seed,
+        device="cpu",
+        progress=False,
+    )
+    save_placement_net(cres.net, out / "chooser" / f"seed{seed}.pt", dict(inflate=ACTOR_INFLATE))
+    print(
+        f"  chooser: {len(fresh)} fresh images, {cres.seconds:.0f} s "
+        f"(+ {cres.data_seconds:.0f} s data)",
+        flush=True,
+    )
     rec = finetune(
         apath,
         seed=seed,

@@ -286,7 +286,7 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   was left out of this rule by oversight, so it was run after the pass and before any test
   figure of the chooser (``--object-seed 3``, fresh ``beyond_near`` episodes;
   ``results/tune_actor_chooser_inrange_fresh.md``): the listwise chooser 0.843 / 0.820 /
-  0.463 against the actor's 0.777 / 0.757 / 0.453, +6.7 and +6.3 on the train ranges'
+  0.463 against the actor's 0.777 / 0.757 / 0.453, +6.6 and +6.3 on the train ranges'
   sets and **+1.0** on beyond_near, so the pass is **not confirmed**. The consequence went
   ahead as far as the rule named it, with that weight: choosers of the listwise recipe for
   the three default actors on 2000 fresh ``wide`` images (``python -m agents.scorer.labels
@@ -295,7 +295,8 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   --actor models/actor/seed<k>.pt --seed <k> --out runs/chooser_wide/seed<k>``, 40-61 s
   plus 80-122 s of data each, copied to ``models/chooser/seed<k>.pt``), 1.5 ms median in
   ``experiments.bench_agents`` (one other job on the cores, load 1.1; the actor 1.2 ms in
-  the same run), within 2 ms. Because the confirmation failed, the chooser is
+  the same run), within 2 ms, though not in a run alone as the rule asks (a loaded run is
+  the slower one). Because the confirmation failed, the chooser is
   ``experiments.compare``'s row ``distilled actor + exact chooser`` beside the actor's, not
   the actor's target row, decided before its test figures were seen.
 

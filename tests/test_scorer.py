@@ -988,6 +988,13 @@ def test_compare_runs_the_chooser_row_on_one_view_of_the_chooser_file(tmp_path):
     row = found["distilled actor + exact chooser (seed 1)"]
     assert row.views == 1 and row.net.config["choose"] == 2
     assert found["distilled actor"].net.config.get("choose", 0) == 0
+    # a chooser of another actor than the same seed's is refused
+    save_placement_net(with_chooser(actor, 2), tmp_path / "chooser" / "seed0.pt")
+    assert "distilled actor + exact chooser" in learned_agents(tmp_path)
+    other = PlacementNet(width=4, features_dim=8, hypotheses=3, crop=True)
+    save_placement_net(with_chooser(other, 2), tmp_path / "chooser" / "seed0.pt")
+    with pytest.raises(ValueError, match="was not trained for"):
+        learned_agents(tmp_path)
 
 
 def test_cleared_actor_moves_only_the_fingers_too_close_to_the_perceived_outline():
@@ -1327,11 +1334,19 @@ def test_actor_images_are_the_first_nine_tenths_of_each_label_set_in_order(tiny_
     assert list(both.families[3:7]) == list(tiny_labels.families)
     with pytest.raises(ValueError, match="at least one"):
         actor_images([])
+    with pytest.raises(ValueError, match="2 images or more"):
+        actor_images([tiny_labels, tiny_labels.head(1)])
+    small = LabelSet(**{k: getattr(tiny_labels, k) for k in LabelSet._ARRAYS})
+    small = LabelSet(**{**small.__dict__, "images": tiny_labels.images[:, :8, :8]})
+    with pytest.raises(ValueError, match="one size"):
+        actor_images([tiny_labels, small])
+    with pytest.raises(ValueError, match=r"n in \[0, 4\]"):
+        tiny_labels.head(-1)
 
 
 def test_one_label_set_trains_the_same_actor_alone_or_as_a_list(tiny_labels):
-    """``extra_labels`` changes nothing when empty: the list form of one set gives the weights
-    of the set itself (so the committed recipes, which have none, train as before)."""
+    """The list form of one label set trains the actor of the set itself (the images kept are
+    the old rule's, ``n - max(1, n // 10)``: the ordering test above)."""
     from agents.checkpoints import weights_digest
     from agents.scorer.actor import ActorRecipe, train_actor
 
@@ -1353,6 +1368,7 @@ def test_one_label_set_trains_the_same_actor_alone_or_as_a_list(tiny_labels):
         (["data/b.npz", 3], "non-empty paths"),
         (["data/b.npz", "data/b.npz"], "must not repeat"),
         (["data/scorer_labels.npz"], "must not repeat"),
+        (["./data/scorer_labels.npz"], "must not repeat"),
     ],
 )
 def test_actor_recipe_refuses_bad_extra_labels(extra, match):

@@ -141,7 +141,8 @@ class ActorRecipe:
             raise ValueError(f"extra_labels must be a list of label-set paths, got {extra!r}")
         if not all(isinstance(x, str) and x for x in extra):
             raise ValueError(f"extra_labels must hold non-empty paths, got {list(extra)!r}")
-        if len(set(extra)) != len(extra) or self.labels in extra:
+        named = [Path(x) for x in (self.labels, *extra)]  # ./a.npz and a.npz are one path
+        if len(set(named)) != len(named):
             raise ValueError(
                 f"extra_labels must not repeat a path or the labels {self.labels!r}, "
                 f"got {list(extra)!r}"
@@ -344,6 +345,14 @@ def actor_images(parts) -> LabelSet:
     m = [p.candidates.shape[1] for p in parts]
     if len(set(m)) > 1:
         raise ValueError(f"the actor's label sets must have the same candidates per image, got {m}")
+    hw = [tuple(p.images.shape[1:]) for p in parts]
+    if len(set(hw)) > 1:
+        raise ValueError(f"the actor's label sets must have images of one size, got {hw}")
+    if min(len(p) for p in parts) < 2:
+        raise ValueError(
+            "every label set of the actor needs 2 images or more (its last tenth, at least "
+            f"one, is held out), got {[len(p) for p in parts]}"
+        )
     heads = [p.head(len(p) - max(1, len(p) // 10)) for p in parts]
     return heads[0] if len(heads) == 1 else LabelSet.concatenate(heads, heads[0].meta)
 

@@ -169,7 +169,13 @@ class LabelSet:
         >>> a = LabelSet(*(np.arange(6).reshape(3, 2) for _ in range(10)))
         >>> len(a.head(2)), a.head(2).robust.tolist()
         (2, [[0, 1], [2, 3]])
+        >>> a.head(4)
+        Traceback (most recent call last):
+        ...
+        ValueError: head needs an int n in [0, 3], got 4
         """
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 0 <= n <= len(self):
+            raise ValueError(f"head needs an int n in [0, {len(self)}], got {n!r}")
         return LabelSet(**{k: getattr(self, k)[:n] for k in self._ARRAYS}, meta=self.meta)
 
     @staticmethod

@@ -162,10 +162,10 @@ def learned_agents(models_dir: Path, *, seed: int = 0, seeds: int = 3) -> dict:
                 out[name] = agent
             elif folder in ("actor", "chooser"):
                 from agents.scorer.actor import ACTOR_INFLATE, ACTOR_VIEWS
+                from agents.supervised import SupervisedAgent
 
                 if folder == "chooser":
                     _check_chooser_actor(path, Path(models_dir) / "actor" / f"seed{k}.pt")
-                from agents.supervised import SupervisedAgent
 
                 # the views' row: validated, beside the actor's (one pass, one view) row
                 views = ACTOR_VIEWS if base.endswith("dihedral views") else 1
@@ -190,8 +190,11 @@ def _check_chooser_actor(chooser: Path, actor: Path) -> None:
     if not actor.exists():
         return
     theirs = load_placement_net(actor).state_dict()
-    ours = {k: v for k, v in load_placement_net(chooser).state_dict().items()}
-    ours = {k: v for k, v in ours.items() if not k.startswith("chooser.")}
+    ours = {
+        k: v
+        for k, v in load_placement_net(chooser).state_dict().items()
+        if not k.startswith("chooser.")
+    }
     if ours.keys() != theirs.keys() or any(not torch.equal(ours[k], theirs[k]) for k in ours):
         raise ValueError(
             f"{chooser} was not trained for {actor} (their actor weights differ): retrain it "

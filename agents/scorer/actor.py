@@ -137,7 +137,7 @@ class ActorRecipe:
 
     def __post_init__(self):
         extra = self.extra_labels
-        if isinstance(extra, str) or not isinstance(extra, (list, tuple)):
+        if not isinstance(extra, (list, tuple)):
             raise ValueError(f"extra_labels must be a list of label-set paths, got {extra!r}")
         if not all(isinstance(x, str) and x for x in extra):
             raise ValueError(f"extra_labels must hold non-empty paths, got {list(extra)!r}")
@@ -508,7 +508,6 @@ def train_actor_command(
         LabelSet.load(lp if lp.is_absolute() else ROOT / lp)
         for lp in map(Path, (recipe.labels, *recipe.extra_labels))
     ]
-    labels = parts[0]
     res = train_actor(recipe, net, parts, seed=seed, device=device)
     save_actor_run(
         out,
@@ -519,7 +518,7 @@ def train_actor_command(
             seed=seed,
             scorer=str(sp),
             scorer_digest=weights_digest(net),
-            labels_digest=labels.digest(),
+            labels_digest=parts[0].digest(),
             extra_labels_digests=[p.digest() for p in parts[1:]],
             train_seconds=round(res.seconds, 1),
             teacher_seconds=round(res.teacher_seconds, 1),

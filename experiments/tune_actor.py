@@ -299,6 +299,39 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   the slower one). Because the confirmation failed, the chooser is
   ``experiments.compare``'s row ``distilled actor + exact chooser`` beside the actor's, not
   the actor's target row, decided before its test figures were seen.
+- **The in-range chooser on a second fresh draw.** The confirmation above is one draw of 300
+  ``beyond_near`` episodes, and its +1.0 is as near the 2 points as the first draw's +2.7 was
+  above them. A second fresh draw, catalogue seed 4, never used before, judges the same two
+  actors again (``runs/wide_proxy/train/actor/actor.pt`` and
+  ``runs/wide_proxy/chooser/listwise/actor.pt``, ``--object-seed 4 --sets
+  train,edge,beyond_near``, ``results/tune_actor_chooser_inrange_fresh4.md``). Rule, fixed
+  before the run: the two fresh draws are pooled (600 episodes per set; the first draw, whose
+  pass asked for them, is left out), and the chooser is **confirmed** when its pooled gain on
+  ``beyond_near`` is at least 2 points and it loses at most 1 point on each of the other two
+  sets. Seed 3 gave +3 episodes of 300, so seed 4 must give +9 or more. What follows from a
+  confirmation: the chooser row (``distilled actor + exact chooser``, 1.7 ms median in
+  ``python -m experiments.bench_agents --out results/bench_idle`` run alone, load 0.9,
+  within the 2 ms) becomes the actor's target row; otherwise it stays beside it.
+- **More images and a chooser together.** More images raised the stand-in actor's best
+  hypothesis on ``beyond_near`` (0.620 to 0.667) more than its choice (0.450 to 0.467), and
+  a chooser is what turns better hypotheses into a better choice. The question: with a
+  chooser on each, does the actor on more images beat the actor on one label set? The
+  option: the more-images actor (``runs/wide_proxy/more_images/actor/actor.pt``, above)
+  with a chooser of the committed listwise recipe on 2000 ``wide_proxy`` images it never saw,
+  a label set of seed 3 (``python -m agents.scorer.labels --object-set wide_proxy --seed 3
+  --out data/scorer_labels_wide_proxy_seed3.npz``; ``python -m agents.scorer.train --model
+  chooser --actor runs/wide_proxy/more_images/actor/actor.pt --seed 0 --params
+  labels:data/scorer_labels_wide_proxy_seed3.npz --out runs/wide_proxy/more_images/chooser``).
+  The baseline: the one-set actor with its listwise chooser above
+  (``runs/wide_proxy/chooser/listwise``). Judged on two draws, catalogue seeds 1 and 4
+  (``--sets train,edge,beyond_near``, 300 episodes per set;
+  ``results/tune_actor_more_images_chooser.md`` and ``_fresh4.md``). Rule, fixed before the
+  run: the option passes when on **each** draw it gains at least 2 points on ``beyond_near``
+  and loses at most 1 point on each of the other two sets. What follows from a pass: the
+  default actors train on a second ``wide`` label set (``extra_labels``, seed 2), their
+  choosers on a fresh ``wide`` set of seed 3, and ``experiments.compare`` reruns on test; the
+  pair replaces the chooser row (and is the actor's target row if the chooser is confirmed
+  above). From a fail, the defaults stay as they are.
 
 Each actor runs on ``--episodes`` episodes of each validation set
 (:class:`agents.scorer.train.Validation`: fresh train-family shapes, the ``edge`` set and the

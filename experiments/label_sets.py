@@ -97,8 +97,23 @@ against 0.803 / 0.750 / 0.440 (-3.0, 0, +15.7: fails, by its loss on the train f
 So the wide labels replace the train labels as the defaults, and the wide actor's recipe
 (``agents/hyperparams/actor_wide.yml``) takes the committed 4000 steps.
 
+**The planner competing** (``results/validation_compete.md``, ``--only compete``, on the
+stand-in's sets and models: the train families, ``edge`` and ``beyond_near``, with
+``runs/wide_proxy/{scorer,actor}/seed0.pt``, as the defaults are the wide recipes and beyond
+is in their range). The hybrid hands a weak refined choice to the depth oracle's planner
+whatever the planner's plan scores; ``CheckedScorerAgent(fallback_competes=True)`` scores both
+on the refinement's draws (64 at 2 mm on the perceived outline) and keeps the learned choice
+when it scores strictly higher. Rows: the hybrid at 0.8 (the default), competing at 0.8,
+competing at 1 (the planner runs on every decision below a perfect score), and the depth
+oracle alone. Rule, fixed before its run and in the choices' form: a competing row replaces
+the default when it gains at least 2 points on ``beyond_near`` and loses at most 1 point on
+the train families and on ``edge``; of two that pass, the better on ``beyond_near``, ties
+within 2 episodes to 0.8 (fewer planner runs). What follows from a pass: the hybrid of
+``experiments.compare`` (and ``bench_agents``) competes at the passing threshold; from a
+fail, it stays as it is.
+
 ``python -m experiments.label_sets`` (``--episodes``, default 300 per set; ``--only
-labels|choices|fallback|actor_views``; ``--object-seed``, the validation catalogue, default
+labels|choices|fallback|actor_views|compete``; ``--object-seed``, the validation catalogue, default
 1; another seed suffixes the files' names with ``_object_seed<N>``; ``--only proxy``: the
 stand-in, only when asked, as its models are not committed;
 ``--workers``, processes that share the choices' rows; ``--smoke``: untrained nets, 3
@@ -280,6 +295,64 @@ def _fallbacks(models: Path, *, smoke: bool):
     yield "- (depth oracle alone)", OracleAgent()
 
 
+#: The competing fallback's rows: (threshold, competes); None: the depth oracle alone.
+COMPETE_OPTIONS = ((0.8, False), (0.8, True), (1.0, True), None)
+
+
+def _competes(models: Path, *, smoke: bool):
+    """(row label, agent) of :data:`COMPETE_OPTIONS` with ``models``' seed-0 scorer and actor
+    at the checked agent's defaults."""
+    from agents.oracle import OracleAgent
+    from agents.scorer.checked import CheckedScorerAgent
+
+    scorer, actor = models / "scorer" / "seed0.pt", models / "actor" / "seed0.pt"
+    search = dict(iterations=2, population=32) if smoke else {}
+    for option in COMPETE_OPTIONS[:2] if smoke else COMPETE_OPTIONS:
+        if option is None:
+            yield "- (depth oracle alone)", OracleAgent()
+            continue
+        below, competes = option
+        agent = CheckedScorerAgent(
+            scorer,
+            rng=np.random.default_rng(0),
+            actor=actor,
+            fallback_below=below,
+            fallback_competes=competes,
+            **search,
+        )
+        yield f"{below:g}" + (", competing" if competes else ""), agent
+
+
+def _compete_row(job) -> str:
+    """The table row of option ``i``: success, validity, the planner's share of the
+    decisions it was asked for and of those it won, per set."""
+    i, models, smoke, episodes, object_seed = job
+    import torch
+
+    torch.set_num_threads(1)
+    label, agent = list(_competes(models, smoke=smoke))[i]
+
+    def counts() -> tuple[int, int]:  # (decisions asked of the planner, plans taken)
+        if not hasattr(agent, "fallbacks"):  # the depth oracle: every decision
+            return total, total
+        taken = agent.planner_wins if agent.fallback_competes else agent.fallbacks
+        return agent.fallbacks, taken
+
+    asked, won, recs, total = [], [], {}, 0
+    for st, val in _validations(episodes, object_seed, PROXY_SETS).items():
+        before = counts()
+        recs[st] = val.records(agent)
+        total += len(recs[st])
+        after = counts()
+        asked.append((after[0] - before[0]) / len(recs[st]))
+        won.append((after[1] - before[1]) / len(recs[st]))
+    succ, valid, lat = _summary(recs)
+    cells = [f"{x:.3f}" for x in (*succ.values(), *valid.values(), *asked, *won)]
+    row = f"| {label} | " + " | ".join(cells) + f" | {lat:.1f} |"
+    print(row, flush=True)
+    return row
+
+
 #: The check's actor views compared (``CheckedScorerAgent(actor_views=...)``).
 ACTOR_VIEWS_OPTIONS = (1, 4)
 
@@ -381,12 +454,12 @@ def _row(first: str, second: str, measured) -> str:
 
 
 @functools.cache
-def _validations(episodes: int, object_seed: int = 1) -> dict:
-    """The three validation sets of ``episodes`` each, built once per process (their envs are
-    kept)."""
+def _validations(episodes: int, object_seed: int = 1, sets: tuple | None = None) -> dict:
+    """The validation sets ``sets`` (default the three of ``Validation.SETS``) of ``episodes``
+    each, built once per process (their envs are kept)."""
     from agents.scorer.train import Validation
 
-    return {st: Validation(episodes, st, object_seed) for st in Validation.SETS}
+    return {st: Validation(episodes, st, object_seed) for st in sets or Validation.SETS}
 
 
 def _choice_row(job) -> str:
@@ -473,12 +546,13 @@ def main(argv: list[str] | None = None) -> list[Path]:
     ap.add_argument("--seeds", type=int, default=3, help="training seeds to look for")
     ap.add_argument(
         "--only",
-        choices=("labels", "choices", "fallback", "actor_views", "proxy"),
+        choices=("labels", "choices", "fallback", "actor_views", "proxy", "compete"),
         default=None,
         help="one table: the label sets (label_sets.md), the choices (validation_choices.md), "
         "the hybrid's threshold at the checked agent's defaults (validation_fallback.md), "
         "the actor's views in the check (validation_actor_views.md) or, only when asked "
-        "(and in --smoke), the wide labels' stand-in (label_sets_proxy.md)",
+        "(and in --smoke), the wide labels' stand-in (label_sets_proxy.md) and the planner "
+        "competing on the stand-in (validation_compete.md)",
     )
     ap.add_argument("--workers", type=int, default=1, help="processes for the choices' rows")
     ap.add_argument(
@@ -599,6 +673,36 @@ def main(argv: list[str] | None = None) -> list[Path]:
         written.append(
             _pooled_table(path, lines, tail, _views_row, ACTOR_VIEWS_OPTIONS, job, a.workers)
         )
+    if a.only == "compete" or (a.smoke and a.only is None):
+        if a.smoke:
+            stand_in = _smoke_models(out / "label_sets_models", PROXY_FOLDERS)["wide_proxy"]
+        else:
+            stand_in = ROOT / PROXY_FOLDERS["wide_proxy"]
+        names = [Validation.TITLES[st] for st in PROXY_SETS]
+        what = ("success", "valid", "planner asked", "planner's plan taken")
+        cols = [f"{w}, {n}" for w in what for n in names]
+        lines = [
+            "# The planner competing with the refined choice, on the stand-in",
+            "",
+            f"Command: `{cmd}{' --only compete' if not a.smoke else ''}`; {episodes} episodes "
+            f"per validation set (`object_seed={seed}`): fresh train-family shapes, the `edge` "
+            "set and the `beyond_near` set. The checked and refined agent at its defaults with "
+            f"the stand-in's seed-0 models (`{PROXY_FOLDERS['wide_proxy']}/`, the recipes on "
+            "`wide_proxy` labels), handing a refined choice below the threshold to the depth "
+            "oracle's robust planner (plain), or letting the planner's plan compete with it "
+            "(competing: both scored on the refinement's 64 draws at 2 mm on the perceived "
+            "outline, the learned choice kept when strictly higher); the rule is in the "
+            "module's docstring. Planner asked: the fraction of decisions below the threshold; "
+            "plan taken: the fraction the planner decided. Latency on the 2-core machine while "
+            "other jobs may share it.",
+            "",
+            "| fall back below | " + " | ".join(cols) + " | median ms |",
+            "|---|" + "---|" * (len(cols) + 1),
+        ]
+        n = len(list(_competes(stand_in, smoke=a.smoke)))
+        path = out / f"validation_compete{suffix}.md"
+        cjob = (stand_in, a.smoke, episodes, seed)
+        written.append(_pooled_table(path, lines, tail, _compete_row, range(n), cjob, a.workers))
     return written
 
 

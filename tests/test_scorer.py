@@ -826,6 +826,63 @@ def test_checked_agent_hands_a_weak_choice_to_the_planner(monkeypatch):
             CheckedScorerAgent(net, fallback_below=bad)
 
 
+def test_competing_fallback_takes_the_plan_unless_the_learned_choice_scores_higher(monkeypatch):
+    """fallback_competes: at a fallback the learned action and the planner's plan are scored
+    on the refinement's common draws on the perceived outline (compete_scores, checked here
+    against robust_success_batch on the same draws), and the plan is taken unless the
+    learned action scores strictly higher; planner_wins counts the plans taken."""
+    import gymnasium as gym
+
+    import cage_env
+    from agents.frames import camera_from_info, world_to_action
+    from agents.oracle import OracleAgent
+    from agents.scorer.checked import CheckedScorerAgent
+    from analytic.frames import actions_to_world
+    from analytic.robust import robust_success_batch
+
+    env = gym.make(cage_env.ENV_ID, object_set="test", obs_mode="depth_m")
+    obs, info = env.reset(seed=4)
+    env.close()
+    oracle = OracleAgent()
+    seg = oracle.segment(obs, info)
+    planned, decision = oracle.plan_outline(seg.boundary, info)
+    assert decision.fingers is not None
+    net = ScorerNet(width=8, embed=16)
+    kw = dict(iterations=2, population=32, candidates=8, samples=4, fallback_below=0.9)
+    agent = CheckedScorerAgent(net, rng=np.random.default_rng(0), fallback_competes=True, **kw)
+    cands = np.stack([planned, planned])
+    monkeypatch.setattr(agent, "proposals", lambda *a: (cands, np.zeros(2), 0.5))
+    far = decision.fingers + np.array([0.3, 0.0])  # (3, 2) metres: cages nothing
+    monkeypatch.setattr(agent, "refine", lambda chk: (far, 0.5))
+    np.testing.assert_array_equal(agent.act(obs, info), planned)
+    assert (agent.fallbacks, agent.planner_wins) == (1, 1)
+    assert "the planner's fallback" in agent.last_decision.note
+    _, shape = agent._perception.perceived_shape(obs, info)
+    learned = np.clip(world_to_action(far, camera_from_info(info)), -1.0, 1.0)
+    mine, theirs = agent.compete_scores(shape, learned, planned, info)
+    world = actions_to_world(np.stack([learned, planned]), camera_from_info(info), clip=True)
+    ref = robust_success_batch(shape, world, 0.002, errors=agent._refine_eps)
+    assert (mine, theirs) == (ref[0], ref[1]) and mine == 0.0 and theirs > 0.0
+    # the learned choice scores higher: it is kept, and the fallback is still counted
+    monkeypatch.setattr(agent, "compete_scores", lambda *a: (0.7, 0.6))
+    near = decision.fingers + np.array([0.001, 0.0])
+    monkeypatch.setattr(agent, "refine", lambda chk: (near, 0.5))
+    a = agent.act(obs, info)
+    np.testing.assert_allclose(a, world_to_action(near, camera_from_info(info)), atol=1e-6)
+    assert (agent.fallbacks, agent.planner_wins) == (2, 1)
+    assert "kept over the planner's plan (0.70 against 0.60)" in agent.last_decision.note
+    np.testing.assert_allclose(agent.last_decision.fingers, near)
+    monkeypatch.setattr(agent, "compete_scores", lambda *a: (0.6, 0.6))  # a tie: the plan
+    np.testing.assert_array_equal(agent.act(obs, info), planned)
+    assert (agent.fallbacks, agent.planner_wins) == (3, 2)
+    plain = CheckedScorerAgent(net, rng=np.random.default_rng(0), **kw)
+    assert plain.fallback_competes is False
+    with pytest.raises(ValueError, match="needs fallback_below"):
+        CheckedScorerAgent(net, fallback_competes=True)
+    with pytest.raises(ValueError, match="fallback_competes must be True or False"):
+        CheckedScorerAgent(net, fallback_below=0.8, fallback_competes=1)
+
+
 def test_fallback_tradeoff_reproduces_the_hybrid_episode_for_episode():
     """experiments.fallback_tradeoff's row at a threshold equals running the hybrid
     (CheckedScorerAgent(fallback_below=t)) on the same episodes: same successes, same share

@@ -166,6 +166,11 @@ class CheckedScorerAgent(ScorerCEMAgent):
     perceived outline), the depth oracle's robust planner plans on the perceived outline
     instead (:meth:`agents.oracle.OracleAgent.plan_outline`, about 0.2-0.3 s).
     ``last_decision.note`` says when it did; ``fallbacks`` counts those decisions.
+    ``fallback_competes=True`` (needs ``fallback_below``) makes the planner's plan compete
+    instead of replace: at a fallback both the learned choice and the plan are scored on the
+    refinement's common draws (``refine_samples`` at ``refine_sigma_m``, on the perceived
+    outline, as executed: through the action frame), and the plan is taken unless the learned
+    choice scores strictly higher; ``planner_wins`` counts the fallbacks the plan won.
 
     ``obs_mode = "depth_m"``: the observation it asks the evaluation for; a uint8 observation
     also works (perception then reads the dropouts as table and sees a smaller outline).
@@ -195,6 +200,7 @@ class CheckedScorerAgent(ScorerCEMAgent):
         refine_clearance_m: float | None = None,
         refine_until: str = "best",
         fallback_below: float | None = None,
+        fallback_competes: bool = False,
         **search_kwargs,
     ) -> None:
         super().__init__(net, **search_kwargs)
@@ -233,6 +239,11 @@ class CheckedScorerAgent(ScorerCEMAgent):
         ):
             raise ValueError(f"fallback_below must be None or a number in (0, 1], got {fb!r}")
         self.fallback_below = None if fb is None else float(fb)
+        if not isinstance(fallback_competes, bool):
+            raise ValueError(f"fallback_competes must be True or False, got {fallback_competes!r}")
+        if fallback_competes and fb is None:
+            raise ValueError("fallback_competes=True needs fallback_below (a number in (0, 1])")
+        self.fallback_competes = fallback_competes
         self.actor = None if actor is None else _crop_actor(actor)
         # the actor's hypotheses on this many dihedral views of its crop (PlacementNet.views_all)
         if self.actor is None and actor_views != 1:
@@ -248,6 +259,7 @@ class CheckedScorerAgent(ScorerCEMAgent):
         self.candidates, self.samples, self.sigma_m = int(candidates), int(samples), float(sigma_m)
         self._perception = OracleAgent(perception_kwargs=perception_kwargs)
         self.fallbacks = 0
+        self.planner_wins = 0
         self.last_score = float("nan")
 
     def check(self, actions, scores, observation, info: dict) -> CheckResult:
@@ -369,7 +381,7 @@ class CheckedScorerAgent(ScorerCEMAgent):
             note = "no candidate cages the perceived outline"
             self.last_score = 0.0
             if self.fallback_below is not None:
-                return self._fall_back(chk, info, note)
+                return self._fall_back(chk, info, note, actions[0])
             self.last_decision = Decision(
                 note=f"{note}; the scorer's best (predicted robust success {predicted:.2f})"
             )
@@ -391,14 +403,51 @@ class CheckedScorerAgent(ScorerCEMAgent):
             action = np.clip(world_to_action(fingers, camera_from_info(info)), -1.0, 1.0)
         self.last_score = score
         if self.fallback_below is not None and score < self.fallback_below:
-            return self._fall_back(chk, info, f"{note}, below {self.fallback_below:g}")
+            return self._fall_back(
+                chk,
+                info,
+                f"{note}, below {self.fallback_below:g}",
+                action,
+                Decision(fingers, chk.outline, note),
+            )
         self.last_decision = Decision(fingers, chk.outline, note)
         return action
 
-    def _fall_back(self, chk: CheckResult, info: dict, why: str) -> np.ndarray:
-        """The depth oracle's planner on the perceived outline of ``chk``, noting ``why``."""
+    def _fall_back(
+        self,
+        chk: CheckResult,
+        info: dict,
+        why: str,
+        learned: np.ndarray,
+        kept: Decision | None = None,
+    ) -> np.ndarray:
+        """The depth oracle's planner on the perceived outline of ``chk``, noting ``why``;
+        with ``fallback_competes``, the learned ``(6,)`` action (action frame) instead when it
+        scores strictly higher on the refinement's draws (its decision ``kept``, when given)."""
         self.fallbacks += 1
         action, decision = self._perception.plan_outline(chk.outline, info)
         plan = decision.note or "a robust cage of the perceived outline"
+        if self.fallback_competes:
+            mine, theirs = self.compete_scores(chk.shape, learned, action, info)
+            if mine > theirs:
+                self.last_decision = replace(
+                    kept or Decision(None, chk.outline, why),
+                    note=f"{why}; kept over the planner's plan ({mine:.2f} against {theirs:.2f})",
+                )
+                return np.asarray(learned, dtype=np.float32).copy()
+            self.planner_wins += 1
+            plan = f"{plan}; {theirs:.2f} against the learned {mine:.2f}"
         self.last_decision = replace(decision, note=f"{why}: the planner's fallback ({plan})")
         return action
+
+    def compete_scores(self, shape, learned, planned, info: dict) -> tuple[float, float]:
+        """Robust success of the ``learned`` and ``planned`` ``(6,)`` actions (action frame,
+        each mapped to the world as the env executes it) on ``shape`` (the perceived outline),
+        on the refinement's common draws: the two numbers a competing fallback compares."""
+        from analytic.frames import actions_to_world
+        from analytic.robust import complete_fraction
+
+        a = np.stack([np.asarray(learned, np.float32), np.asarray(planned, np.float32)])
+        world = actions_to_world(a.reshape(2, 6), camera_from_info(info), clip=True)
+        mine, theirs = complete_fraction(shape, world, self._refine_eps)
+        return float(mine), float(theirs)

@@ -83,6 +83,7 @@ def main(argv: list[str] | None = None) -> Path:
         CHECK_SIGMA_M,
         PLANNER_FALLBACK_BELOW,
         CheckedScorerAgent,
+        hybrid_kwargs,
     )
     from agents.scorer.model import ScorerNet, load_scorer
     from agents.supervised import PlacementNet, SupervisedAgent
@@ -152,15 +153,16 @@ def main(argv: list[str] | None = None) -> Path:
     # The hybrid of compare: the default checked agent, the depth oracle's planner when the
     # refined choice is weak; and that planner alone, for its cost.
     agent = CheckedScorerAgent(
-        scorer, rng=np.random.default_rng(0), actor=actor_net, fallback_below=PLANNER_FALLBACK_BELOW
+        scorer, rng=np.random.default_rng(0), actor=actor_net, **hybrid_kwargs()
     )
     t = _latencies(agent, views["depth_m"])
     calls = n + min(5, n)
+    how = "competing with" if agent.fallback_competes else "replacing"
     rows.append(
         (
             f"scorer + CEM + outline check + refinement + planner fallback below "
-            f"{PLANNER_FALLBACK_BELOW:g} (as in compare; it fell back on {agent.fallbacks} "
-            f"of {calls} calls)",
+            f"{PLANNER_FALLBACK_BELOW:g}, {how} the refined choice (as in compare; it asked "
+            f"the planner on {agent.fallbacks} of {calls} calls)",
             t,
         )
     )

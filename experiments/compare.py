@@ -135,8 +135,8 @@ def learned_agents(models_dir: Path, *, seed: int = 0, seeds: int = 3) -> dict:
             elif folder == "scorer":  # the same scorer, its choices checked on the outline
                 from agents.scorer.checked import (
                     CHECK_ALONE_SIGMA_M,
-                    PLANNER_FALLBACK_BELOW,
                     CheckedScorerAgent,
+                    hybrid_kwargs,
                 )
 
                 actor = Path(models_dir) / "actor" / f"seed{k}.pt"  # same seed's actor
@@ -146,7 +146,7 @@ def learned_agents(models_dir: Path, *, seed: int = 0, seeds: int = 3) -> dict:
                         candidates=32, refine_rounds=0, sigma_m=CHECK_ALONE_SIGMA_M
                     ),
                     "scorer + CEM + outline check + refinement": {},
-                }.get(base, dict(fallback_below=PLANNER_FALLBACK_BELOW))
+                }.get(base, hybrid_kwargs())
                 out[name] = CheckedScorerAgent(
                     path,
                     rng=np.random.default_rng([seed, 3, k]),
@@ -177,6 +177,24 @@ def learned_agents(models_dir: Path, *, seed: int = 0, seeds: int = 3) -> dict:
 
                 out[name] = SB3Agent.load(path, name=name)
     return out
+
+
+def _planner_counts(agent) -> tuple[int, int]:
+    """(decisions a hybrid asked its planner for, plans it took): equal unless its plan
+    competes with the learned choice (``fallback_competes``)."""
+    taken = agent.planner_wins if agent.fallback_competes else agent.fallbacks
+    return agent.fallbacks, taken
+
+
+def _planner_share(name: str, agent, before: tuple[int, int], episodes: int) -> str:
+    """``"<name> asked X%, took Y%"`` of ``episodes``, counted from ``before``.
+
+    >>> from types import SimpleNamespace as NS
+    >>> _planner_share("h", NS(fallbacks=5, planner_wins=3, fallback_competes=True), (1, 1), 10)
+    'h asked 40.0%, took 20.0%'
+    """
+    asked, taken = (a - b for a, b in zip(_planner_counts(agent), before))
+    return f"{name} asked {100 * asked / episodes:.1f}%, took {100 * taken / episodes:.1f}%"
 
 
 def _check_chooser_actor(chooser: Path, actor: Path) -> None:
@@ -490,7 +508,7 @@ def main(argv: list[str] | None = None) -> dict:
         n_ep = episodes if object_set == "test" else HARD_EPISODES[mode]
         print(f"evaluating {len(agents)} agents on {n_ep} {object_set} episodes ...", flush=True)
         hybrids = {
-            n: ag.fallbacks
+            n: _planner_counts(ag)
             for n, ag in agents.items()
             if getattr(ag, "fallback_below", None) is not None
         }
@@ -502,11 +520,10 @@ def main(argv: list[str] | None = None) -> dict:
             env_kwargs={"object_set": object_set},
         )
         name = stem if object_set == "test" else f"{stem}_hard"
-        fell = ", ".join(
-            f"{n} {100 * (agents[n].fallbacks - c) / n_ep:.1f}%" for n, c in hybrids.items()
-        )
+        fell = ", ".join(_planner_share(n, agents[n], c, n_ep) for n, c in hybrids.items())
         set_notes = notes + (
-            f" Episodes in which the planner fallback planned instead of the learned agent: {fell}."
+            f" Episodes in which the hybrid asked the depth oracle's planner, and in which it "
+            f"took the planner's plan: {fell}."
             if fell
             else ""
         )

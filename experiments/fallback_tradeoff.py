@@ -10,7 +10,14 @@ depth oracle on the others. This runs both once on the same episodes as
 of thresholds, the hybrid's success (Wilson 95% interval), the fraction of decisions the
 planner took and the hybrid's latency (the learned agent's, plus the planner's where it took
 over). The row at the chosen :data:`~agents.scorer.checked.PLANNER_FALLBACK_BELOW` is the
-compare table's "planner fallback" row, episode for episode.
+compare table's "planner fallback" row, episode for episode, for the hybrid of the time.
+
+A second table does the same for the **competing** hybrid (``fallback_competes=True``, the
+default hybrid since :data:`~agents.scorer.checked.PLANNER_FALLBACK_COMPETES`): at a fallback
+the learned action and the planner's plan are scored on the refinement's draws on the
+perceived outline (:meth:`~agents.scorer.checked.CheckedScorerAgent.compete_scores`), and the
+plan is taken unless the learned action scores strictly higher. Its row at the chosen
+threshold is the compare table's row.
 
 The threshold was chosen on validation episodes (``experiments.tune_check``); this table is
 on the test set and chooses nothing: it says what a given share of planner decisions buys.
@@ -52,15 +59,27 @@ class TradeoffRow(NamedTuple):
     p95_ms: float
 
 
-def tradeoff(score, learned_ok, oracle_ok, learned_s, oracle_s, thresholds) -> list[TradeoffRow]:
+def tradeoff(
+    score, learned_ok, oracle_ok, learned_s, oracle_s, thresholds, learned_wins=None
+) -> list[TradeoffRow]:
     """The hybrid's rows from per-episode arrays ``(N,)``: the learned choice's perceived
     robust success ``score`` (nan: no outline, the learned choice is kept), whether the
     learned agent and the depth oracle succeeded, and their ``act`` times in seconds.
+
+    ``learned_wins`` (N,) bool, when given, makes it the competing hybrid: an episode below
+    the threshold keeps the learned choice where ``learned_wins`` is true (its score beat the
+    plan's), and ``fell_back`` counts only the plans taken; the planner's time is added
+    wherever it was asked. The last row (threshold 1.01) then asks the planner on every
+    episode.
 
     >>> rows = tradeoff([0.2, 1.0], [False, True], [True, False], [0.01, 0.01], [0.2, 0.2],
     ...                 [0.5])
     >>> [(r.threshold, r.fell_back, r.success) for r in rows]
     [(None, 0.0, 0.5), (0.5, 0.5, 1.0), (1.01, 1.0, 0.5)]
+    >>> rows = tradeoff([0.2, 1.0], [False, True], [True, False], [0.01, 0.01], [0.2, 0.2],
+    ...                 [0.5], learned_wins=[False, True])
+    >>> [(r.threshold, r.fell_back, r.success) for r in rows]
+    [(None, 0.0, 0.5), (0.5, 0.5, 1.0), (1.01, 0.5, 1.0)]
     """
     from agents.evaluation import wilson_interval
 
@@ -73,28 +92,74 @@ def tradeoff(score, learned_ok, oracle_ok, learned_s, oracle_s, thresholds) -> l
             f"arrays, got shapes {[score.shape] + [x.shape for x in arrays]}"
         )
 
-    def row(t, fb, lat) -> TradeoffRow:
+    wins = np.zeros(len(score), bool) if learned_wins is None else np.asarray(learned_wins)
+    if wins.shape != score.shape or wins.dtype != bool:
+        raise ValueError(f"learned_wins must be a (N,) bool array, got {wins!r}")
+
+    def row(t, asked, plain_latency=None) -> TradeoffRow:
+        fb = asked & ~wins
         ok = np.where(fb, ook, lok).astype(bool)
         lo, hi = wilson_interval(int(ok.sum()), len(ok))
+        lat = ls + np.where(asked, os_, 0.0) if plain_latency is None else plain_latency
         median, p95 = float(1e3 * np.median(lat)), float(1e3 * np.percentile(lat, 95))
         return TradeoffRow(t, float(fb.mean()), float(ok.mean()), (lo, hi), median, p95)
 
     never, always = np.zeros(len(score), bool), np.ones(len(score), bool)
-    kept = [row(t, score < t, ls + np.where(score < t, os_, 0.0)) for t in thresholds]
-    return [row(None, never, ls), *kept, row(1.01, always, os_)]  # nan < t: kept
+    kept = [row(t, score < t) for t in thresholds]  # nan < t: kept
+    last = row(1.01, always, os_ if learned_wins is None else None)  # the oracle alone
+    return [row(None, never), *kept, last]
+
+
+def _table_lines(rows, chosen: float, always: str) -> list[str]:
+    """Markdown rows of :func:`tradeoff`'s ``rows``, marking the ``chosen`` threshold and
+    naming the last row ``always``."""
+    lines = []
+    for r in rows:
+        name = (
+            "never (the learned agent)"
+            if r.threshold is None
+            else always
+            if r.threshold > 1
+            else f"{r.threshold:g}" + (" (chosen)" if r.threshold == chosen else "")
+        )
+        lines.append(
+            f"| {name} | {100 * r.fell_back:.1f}% | {100 * r.success:.1f}% "
+            f"[{100 * r.ci[0]:.1f}, {100 * r.ci[1]:.1f}] | {r.median_ms:.1f} | {r.p95_ms:.0f} |"
+        )
+    return lines
 
 
 class _Scored:
-    """The learned agent, noting its ``last_score`` after every ``act``."""
+    """The learned agent, noting its ``last_score`` after every ``act``, and the perceived
+    shape and ``info`` it acted on (``shapes``: None where no outline is perceived)."""
 
     def __init__(self, agent):
-        self.agent, self.scores = agent, []
+        self.agent, self.scores, self.shapes, self.infos = agent, [], [], []
         self.name, self.obs_mode = agent.name, agent.obs_mode
 
     def act(self, observation, info):
         action = self.agent.act(observation, info)
         self.scores.append(self.agent.last_score)
+        try:
+            self.shapes.append(self.agent._perception.perceived_shape(observation, info)[1])
+        except ValueError:  # no outline: the learned choice is kept
+            self.shapes.append(None)
+        self.infos.append(dict(info))
         return action
+
+    def learned_wins(self, learned_actions, planned_actions) -> np.ndarray:
+        """(N,) bool: where the learned action scores strictly higher than the plan on the
+        perceived outline (:meth:`CheckedScorerAgent.compete_scores`; False with no outline)."""
+        out = []
+        for shape, info, mine, plan in zip(
+            self.shapes, self.infos, learned_actions, planned_actions, strict=True
+        ):
+            if shape is None:
+                out.append(False)
+                continue
+            a, b = self.agent.compete_scores(shape, mine, plan, info)
+            out.append(a > b)
+        return np.array(out, dtype=bool)
 
 
 def main(argv: list[str] | None = None) -> Path:
@@ -140,6 +205,16 @@ def main(argv: list[str] | None = None) -> Path:
         np.array([r.latency_s for r in orec]),
         sorted({*THRESHOLDS, PLANNER_FALLBACK_BELOW}),
     )
+    wins = wrapped.learned_wins([r.action for r in lrec], [r.action for r in orec])
+    competing = tradeoff(
+        wrapped.scores,
+        [r.success for r in lrec],
+        [r.success for r in orec],
+        np.array([r.latency_s for r in lrec]),
+        np.array([r.latency_s for r in orec]),
+        sorted({*THRESHOLDS, PLANNER_FALLBACK_BELOW}),
+        learned_wins=wins,
+    )
     cmd = "python -m experiments.fallback_tradeoff" + (" --smoke" if a.smoke else "")
     cmd += path_flags(a)
     lines = [
@@ -153,26 +228,31 @@ def main(argv: list[str] | None = None) -> Path:
         "| falls back below | planner took | success [Wilson 95%] | median ms | p95 ms |",
         "|---|---|---|---|---|",
     ]
-    for r in rows:
-        name = (
-            "never (the learned agent)"
-            if r.threshold is None
-            else "always (the depth oracle)"
-            if r.threshold > 1
-            else f"{r.threshold:g}" + (" (chosen)" if r.threshold == PLANNER_FALLBACK_BELOW else "")
-        )
-        lines.append(
-            f"| {name} | {100 * r.fell_back:.1f}% | {100 * r.success:.1f}% "
-            f"[{100 * r.ci[0]:.1f}, {100 * r.ci[1]:.1f}] | {r.median_ms:.1f} | {r.p95_ms:.0f} |"
-        )
+    lines += _table_lines(rows, PLANNER_FALLBACK_BELOW, "always (the depth oracle)")
     lines += [
         "",
-        "The hybrid keeps the learned agent's refined choice when its perceived robust success "
+        "## The competing hybrid (`fallback_competes=True`, the default hybrid)",
+        "",
+        "Below the threshold the learned action and the planner's plan are both scored on the "
+        "refinement's draws on the perceived outline, and the plan is taken unless the learned "
+        f"action scores strictly higher (on {int(wins.sum())} of the {episodes} episodes it "
+        "would). Planner took: the plans taken; the latency adds the planner's wherever it "
+        "was asked.",
+        "",
+        "| asks the planner below | planner took | success [Wilson 95%] | median ms | p95 ms |",
+        "|---|---|---|---|---|",
+    ]
+    lines += _table_lines(competing, PLANNER_FALLBACK_BELOW, "always")
+    lines += [
+        "",
+        "The plain hybrid (the first table) keeps the learned agent's refined choice when its "
+        "perceived robust success "
         f"(64 draws at {CHECK_SIGMA_M * 1e3:g} mm on the perceived outline) is at least the "
         "threshold, and takes the depth oracle's plan otherwise; its latency is the learned "
         "agent's plus, where it fell back, the planner's. The threshold was chosen on "
         "validation episodes (`python -m experiments.tune_check`, `python -m "
-        "experiments.label_sets --only fallback`); this table is on the test set and chooses "
+        "experiments.label_sets --only fallback`), and competing on the stand-in (`python -m "
+        "experiments.label_sets --only compete`); these tables are on the test set and choose "
         "nothing.",
     ]
     path = write_lines(a, "fallback_tradeoff.md", lines)

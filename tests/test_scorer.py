@@ -929,6 +929,52 @@ def test_fallback_tradeoff_reproduces_the_hybrid_episode_for_episode():
     )
     with pytest.raises(ValueError, match="equal non-empty"):
         tradeoff([0.5], [True, False], [True], [0.1], [0.1], [0.5])
+    with pytest.raises(ValueError, match="learned_wins"):
+        tradeoff([0.5], [True], [True], [0.1], [0.1], [0.5], learned_wins=[1])
+
+
+def test_fallback_tradeoff_reproduces_the_competing_hybrid_episode_for_episode():
+    """The competing table of experiments.fallback_tradeoff at a threshold equals running
+    CheckedScorerAgent(fallback_below=t, fallback_competes=True) on the same episodes: the
+    same actions, successes and count of plans taken."""
+    from agents.oracle import OracleAgent
+    from agents.scorer.checked import CheckedScorerAgent
+    from experiments.compare import run_comparison
+    from experiments.fallback_tradeoff import _Scored, tradeoff
+
+    net = ScorerNet(width=8, embed=16)
+    kw = dict(iterations=2, population=32, candidates=8, samples=4, refine_rounds=2)
+    kw.update(refine_samples=8)
+    wrapped = _Scored(CheckedScorerAgent(net, rng=np.random.default_rng(5), **kw))
+    t = 1.0
+    hybrid = CheckedScorerAgent(
+        net, rng=np.random.default_rng(5), fallback_below=t, fallback_competes=True, **kw
+    )
+    hybrid.name = "hybrid"
+    recs, _ = run_comparison(
+        {"learned": wrapped, "oracle": OracleAgent(), "hybrid": hybrid},
+        episodes=6,
+        seed=3,
+        progress=False,
+    )
+    learned = [r.action for r in recs["learned"]]
+    wins = wrapped.learned_wins(learned, [r.action for r in recs["oracle"]])
+    rows = tradeoff(
+        wrapped.scores,
+        [r.success for r in recs["learned"]],
+        [r.success for r in recs["oracle"]],
+        np.array([r.latency_s for r in recs["learned"]]),
+        np.array([r.latency_s for r in recs["oracle"]]),
+        [t],
+        learned_wins=wins,
+    )
+    row = next(r for r in rows if r.threshold == t)
+    assert hybrid.fallbacks > 0
+    assert row.fell_back == hybrid.planner_wins / 6
+    assert row.success == np.mean([r.success for r in recs["hybrid"]])
+    took = (np.array(wrapped.scores) < t) & ~wins
+    expect = np.where(took[:, None], np.stack([r.action for r in recs["oracle"]]), learned)
+    np.testing.assert_array_equal(np.stack([r.action for r in recs["hybrid"]]), expect)
 
 
 @pytest.mark.parametrize("object_set", ["edge", "beyond"])

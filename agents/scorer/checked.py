@@ -64,9 +64,11 @@ __all__ = [
     "CHECK_ALONE_SIGMA_M",
     "CHECK_SIGMA_M",
     "PLANNER_FALLBACK_BELOW",
+    "PLANNER_FALLBACK_COMPETES",
     "CheckResult",
     "CheckedScorerAgent",
     "NoOutlineError",
+    "hybrid_kwargs",
 ]
 
 #: (metres) per-axis finger error of the check alone (no refinement, the ablation row of
@@ -101,6 +103,28 @@ CHECK_SIGMA_M = 0.002
 #: takes 60% of the beyond decisions, 28% on edge and 17% on the train families), so the rule
 #: now chooses 0.8.
 PLANNER_FALLBACK_BELOW = 0.8
+
+#: Whether the hybrid's planner competes with the refined choice (``fallback_competes``)
+#: instead of replacing it. Chosen on the stand-in (the ``wide_proxy`` seed-0 models, whose
+#: ranges ``beyond_near`` lies between, as the test ranges lie between the defaults'), by the
+#: rule fixed before its run (``python -m experiments.label_sets --only compete``,
+#: ``results/validation_compete.md``, 300 episodes per set): competing at 0.8 gave 0.973 /
+#: 0.970 / 0.830 on train families / edge / beyond_near against 0.973 / 0.973 / 0.807 for the
+#: plain hand-over (+2.3 on beyond_near; the planner's plan taken on 35% of the beyond_near
+#: decisions instead of 53%), competing at 1 gave 0.977 / 0.970 / 0.827 (within 2 episodes:
+#: the rule keeps 0.8), and the depth oracle alone 0.980 / 0.973 / 0.810.
+PLANNER_FALLBACK_COMPETES = True
+
+
+def hybrid_kwargs() -> dict:
+    """The keywords that make :class:`CheckedScorerAgent` the hybrid of
+    ``experiments.compare``: :data:`PLANNER_FALLBACK_BELOW` and
+    :data:`PLANNER_FALLBACK_COMPETES`.
+
+    >>> hybrid_kwargs()
+    {'fallback_below': 0.8, 'fallback_competes': True}
+    """
+    return dict(fallback_below=PLANNER_FALLBACK_BELOW, fallback_competes=PLANNER_FALLBACK_COMPETES)
 
 
 class NoOutlineError(ValueError):

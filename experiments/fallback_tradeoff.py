@@ -197,7 +197,7 @@ def main(argv: list[str] | None = None) -> Path:
         {"learned": wrapped, "oracle": OracleAgent()}, episodes=episodes, seed=a.seed
     )
     lrec, orec = records["learned"], records["oracle"]
-    rows = tradeoff(
+    per_episode = (
         wrapped.scores,
         [r.success for r in lrec],
         [r.success for r in orec],
@@ -205,16 +205,9 @@ def main(argv: list[str] | None = None) -> Path:
         np.array([r.latency_s for r in orec]),
         sorted({*THRESHOLDS, PLANNER_FALLBACK_BELOW}),
     )
+    rows = tradeoff(*per_episode)
     wins = wrapped.learned_wins([r.action for r in lrec], [r.action for r in orec])
-    competing = tradeoff(
-        wrapped.scores,
-        [r.success for r in lrec],
-        [r.success for r in orec],
-        np.array([r.latency_s for r in lrec]),
-        np.array([r.latency_s for r in orec]),
-        sorted({*THRESHOLDS, PLANNER_FALLBACK_BELOW}),
-        learned_wins=wins,
-    )
+    competing = tradeoff(*per_episode, learned_wins=wins)
     cmd = "python -m experiments.fallback_tradeoff" + (" --smoke" if a.smoke else "")
     cmd += path_flags(a)
     lines = [

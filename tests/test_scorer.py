@@ -883,6 +883,22 @@ def test_competing_fallback_takes_the_plan_unless_the_learned_choice_scores_high
         CheckedScorerAgent(net, fallback_below=0.8, fallback_competes=1)
 
 
+def _tradeoff_of(wrapped, recs, t, **kw):
+    """experiments.fallback_tradeoff.tradeoff of the learned and oracle records ``recs``."""
+    from experiments.fallback_tradeoff import tradeoff
+
+    learned, oracle = recs["learned"], recs["oracle"]
+    return tradeoff(
+        wrapped.scores,
+        [r.success for r in learned],
+        [r.success for r in oracle],
+        np.array([r.latency_s for r in learned]),
+        np.array([r.latency_s for r in oracle]),
+        [t],
+        **kw,
+    )
+
+
 def test_fallback_tradeoff_reproduces_the_hybrid_episode_for_episode():
     """experiments.fallback_tradeoff's row at a threshold equals running the hybrid
     (CheckedScorerAgent(fallback_below=t)) on the same episodes: same successes, same share
@@ -906,14 +922,7 @@ def test_fallback_tradeoff_reproduces_the_hybrid_episode_for_episode():
         seed=3,
         progress=False,
     )
-    rows = tradeoff(
-        wrapped.scores,
-        [r.success for r in recs["learned"]],
-        [r.success for r in recs["oracle"]],
-        np.array([r.latency_s for r in recs["learned"]]),
-        np.array([r.latency_s for r in recs["oracle"]]),
-        [t],
-    )
+    rows = _tradeoff_of(wrapped, recs, t)
     row = next(r for r in rows if r.threshold == t)
     assert row.fell_back == hybrid.fallbacks / 4 and hybrid.fallbacks > 0
     assert row.success == np.mean([r.success for r in recs["hybrid"]])
@@ -940,7 +949,7 @@ def test_fallback_tradeoff_reproduces_the_competing_hybrid_episode_for_episode()
     from agents.oracle import OracleAgent
     from agents.scorer.checked import CheckedScorerAgent
     from experiments.compare import run_comparison
-    from experiments.fallback_tradeoff import _Scored, tradeoff
+    from experiments.fallback_tradeoff import _Scored
 
     net = ScorerNet(width=8, embed=16)
     kw = dict(iterations=2, population=32, candidates=8, samples=4, refine_rounds=2)
@@ -959,15 +968,7 @@ def test_fallback_tradeoff_reproduces_the_competing_hybrid_episode_for_episode()
     )
     learned = [r.action for r in recs["learned"]]
     wins = wrapped.learned_wins(learned, [r.action for r in recs["oracle"]])
-    rows = tradeoff(
-        wrapped.scores,
-        [r.success for r in recs["learned"]],
-        [r.success for r in recs["oracle"]],
-        np.array([r.latency_s for r in recs["learned"]]),
-        np.array([r.latency_s for r in recs["oracle"]]),
-        [t],
-        learned_wins=wins,
-    )
+    rows = _tradeoff_of(wrapped, recs, t, learned_wins=wins)
     row = next(r for r in rows if r.threshold == t)
     assert hybrid.fallbacks > 0
     assert row.fell_back == hybrid.planner_wins / 6

@@ -110,7 +110,12 @@ the default when it gains at least 2 points on ``beyond_near`` and loses at most
 the train families and on ``edge``; of two that pass, the better on ``beyond_near``, ties
 within 2 episodes to 0.8 (fewer planner runs). What follows from a pass: the hybrid of
 ``experiments.compare`` (and ``bench_agents``) competes at the passing threshold; from a
-fail, it stays as it is.
+fail, it stays as it is. Outcome (train families / edge / beyond_near): the hybrid at 0.8
+0.973 / 0.973 / 0.807; competing at 0.8 0.973 / 0.970 / 0.830 (**+2.3**, 7 episodes, and
+-0.3 on edge: passes; the planner's plan taken on 35% of the beyond_near decisions where it
+was asked on 53%); competing at 1 0.977 / 0.970 / 0.827 (+2.0: passes, within 2 episodes of
+0.8, so 0.8 is kept); the depth oracle alone 0.980 / 0.973 / 0.810. So the hybrid competes
+at 0.8 (:data:`agents.scorer.checked.PLANNER_FALLBACK_COMPETES`).
 
 ``python -m experiments.label_sets`` (``--episodes``, default 300 per set; ``--only
 labels|choices|fallback|actor_views|compete``; ``--object-seed``, the validation catalogue, default

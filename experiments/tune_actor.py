@@ -312,6 +312,12 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   confirmation: the chooser row (``distilled actor + exact chooser``, 1.7 ms median in
   ``python -m experiments.bench_agents --out results/bench_idle`` run alone, load 0.9,
   within the 2 ms) becomes the actor's target row; otherwise it stays beside it.
+  Outcome (the seed-4 figures are in ``results/tune_actor_more_images_chooser_fresh4.md``, the
+  run that judged the next question too, rather than a file of their own): the actor's own
+  choice 0.800 / 0.777 / 0.467, the chooser 0.843 / 0.813 / 0.487 (+6 episodes of 300 on
+  ``beyond_near``, short of the 9 needed). Pooled with seed 3: +9 episodes of 600, **+1.5
+  points**, under 2, so the chooser is **not confirmed** and stays the row beside the actor's.
+  On the train ranges' sets it gains on every draw (+4.3 and +3.7 on seed 4).
 - **More images and a chooser together.** More images raised the stand-in actor's best
   hypothesis on ``beyond_near`` (0.620 to 0.667) more than its choice (0.450 to 0.467), and
   a chooser is what turns better hypotheses into a better choice. The question: with a
@@ -332,6 +338,13 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   choosers on a fresh ``wide`` set of seed 3, and ``experiments.compare`` reruns on test; the
   pair replaces the chooser row (and is the actor's target row if the chooser is confirmed
   above). From a fail, the defaults stay as they are.
+  Outcome: the more-images chooser trained in 52 s (+104 s of data). On the first draw
+  (seed 1) the pair gave 0.870 / 0.807 / 0.503 against the one-set pair's 0.873 / 0.813 /
+  0.477, **+2.7** on ``beyond_near`` (8 episodes) at -0.3 and -0.7 elsewhere: a pass on that
+  draw. On the fresh draw (seed 4) it gave 0.830 / 0.810 / 0.470 against 0.843 / 0.813 /
+  0.487, **-1.7** on ``beyond_near``, so it **fails** and the defaults stay as they are. On
+  seed 4 the more-images actor's own choice fell to 0.377 against the one-set actor's 0.467
+  (-9.0; +1.7 on seed 1): its gain between the ranges does not survive a second draw.
 
 Each actor runs on ``--episodes`` episodes of each validation set
 (:class:`agents.scorer.train.Validation`: fresh train-family shapes, the ``edge`` set and the

@@ -18,6 +18,23 @@ Hyperparameters: ``agents/hyperparams/ppo_finetune.yml`` (the PPO keys of rl-bas
 layout; ``policy_kwargs`` of this policy). The result is ``<out>/model.zip`` with its
 ``config.yml``; :class:`agents.SB3Agent` loads it. The run also logs the deterministic policy's
 success on validation episodes of *train-family* shapes before and after.
+
+**Fine-tuning on the actor's own ranges.** ``ppo_finetune.yml`` fine-tunes on the ``train``
+object set, though the default actor trains on ``wide`` images (the train ranges and
+beyond, between which the test ranges lie). On test, PPO from that actor lost 1.4-2.4
+points per seed while gaining 2.0-3.5 on its train-family validation: it may be drifting
+toward the train ranges. The stand-in asks it between the ranges (the ``wide_proxy`` actor,
+``runs/wide_proxy/train/actor/actor.pt``, judged on ``beyond_near``): PPO fine-tuned from it
+on ``train`` (``python -m agents.scorer.finetune --actor runs/wide_proxy/train/actor/actor.pt
+--seed 0 --out runs/wide_proxy/ppo/train``) against the same on ``wide_proxy``
+(``--hyperparams agents/hyperparams/ppo_finetune_wide_proxy.yml --out
+runs/wide_proxy/ppo/wide_proxy``), judged with the actor on the train families, ``edge`` and
+``beyond_near``, 300 episodes each (``python -m experiments.tune_finetune``,
+``results/tune_finetune.md``). Rule, fixed before the run: fine-tuning on ``wide_proxy``
+passes when it gains at least 2 points over fine-tuning on ``train`` on ``beyond_near`` and
+loses at most 1 point on each of the other two sets. What follows from a pass: the default
+PPO fine-tunes on ``wide`` (``ppo_finetune_wide.yml``), one per seed, and
+``experiments.compare`` reruns on test; from a fail, it stays on ``train``.
 """
 
 from __future__ import annotations

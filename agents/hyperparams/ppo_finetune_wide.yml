@@ -1,0 +1,17 @@
+# ppo_finetune.yml fine-tuning on the "wide" object set, the default actor's own training
+# images' ranges, instead of the train ranges (agents.scorer.finetune's docstring: the stand-in
+# question, its rule and outcome). Everything else as ppo_finetune.yml.
+ThreeFingerCage-v0:
+  n_envs: 4
+  n_timesteps: !!float 16384
+  critic_warmup_steps: 0
+  n_steps: 512
+  batch_size: 256
+  n_epochs: 4
+  learning_rate: !!float 3e-5
+  ent_coef: 0.0
+  clip_range: 0.1
+  gamma: 0.99
+  policy_kwargs: "dict(log_std_init=-5.0)"
+  env_kwargs:
+    object_set: wide

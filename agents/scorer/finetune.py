@@ -35,6 +35,13 @@ passes when it gains at least 2 points over fine-tuning on ``train`` on ``beyond
 loses at most 1 point on each of the other two sets. What follows from a pass: the default
 PPO fine-tunes on ``wide`` (``ppo_finetune_wide.yml``), one per seed, and
 ``experiments.compare`` reruns on test; from a fail, it stays on ``train``.
+Outcome (train families / edge / beyond_near): the actor 0.810 / 0.753 / 0.450; PPO on
+``train`` 0.850 / 0.787 / 0.417 (204 s of training); PPO on ``wide_proxy`` 0.843 / 0.757 /
+0.430 (144 s, after about 20 minutes of building the ``wide_proxy`` catalogues). On
+``beyond_near`` that is +1.3 points over PPO on ``train``, under the 2, with 3.0 lost on
+``edge``: it **fails**, and the recipe stays on ``train``. The stand-in shows the test
+set's pattern: PPO gains on the train ranges (+4.0 and +3.3 over its actor) and loses
+between them (-3.3), and on its own ranges it loses between them too (-2.0).
 """
 
 from __future__ import annotations

@@ -17,7 +17,9 @@ default hybrid since :data:`~agents.scorer.checked.PLANNER_FALLBACK_COMPETES`): 
 the learned action and the planner's plan are scored on the refinement's draws on the
 perceived outline (:meth:`~agents.scorer.checked.CheckedScorerAgent.compete_scores`), and the
 plan is taken unless the learned action scores strictly higher. Its row at the chosen
-threshold is the compare table's row.
+threshold is the compare table's row. Both tables take the depth oracle's ``act`` as the
+plan; the hybrid plans on the outline its check perceived, the same outline except where
+the object fills the whole image (the oracle then returns its fallback action).
 
 The threshold was chosen on validation episodes (``experiments.tune_check``); this table is
 on the test set and chooses nothing: it says what a given share of planner decisions buys.
@@ -70,7 +72,7 @@ def tradeoff(
     the threshold keeps the learned choice where ``learned_wins`` is true (its score beat the
     plan's), and ``fell_back`` counts only the plans taken; the planner's time is added
     wherever it was asked. The last row (threshold 1.01) then asks the planner on every
-    episode.
+    episode that has an outline (a nan ``score`` is never asked, as in the agent).
 
     >>> rows = tradeoff([0.2, 1.0], [False, True], [True, False], [0.01, 0.01], [0.2, 0.2],
     ...                 [0.5])
@@ -94,7 +96,10 @@ def tradeoff(
 
     wins = np.zeros(len(score), bool) if learned_wins is None else np.asarray(learned_wins)
     if wins.shape != score.shape or wins.dtype != bool:
-        raise ValueError(f"learned_wins must be a (N,) bool array, got {wins!r}")
+        raise ValueError(
+            f"learned_wins must be a ({len(score)},) bool array, got shape {wins.shape} and "
+            f"dtype {wins.dtype}"
+        )
 
     def row(t, asked, plain_latency=None) -> TradeoffRow:
         fb = asked & ~wins
@@ -106,7 +111,10 @@ def tradeoff(
 
     never, always = np.zeros(len(score), bool), np.ones(len(score), bool)
     kept = [row(t, score < t) for t in thresholds]  # nan < t: kept
-    last = row(1.01, always, os_ if learned_wins is None else None)  # the oracle alone
+    if learned_wins is None:  # the depth oracle alone
+        last = row(1.01, always, os_)
+    else:  # asked on every decision with an outline to compete on (nan: never asked)
+        last = row(1.01, ~np.isnan(score))
     return [row(None, never), *kept, last]
 
 
@@ -130,31 +138,32 @@ def _table_lines(rows, chosen: float, always: str) -> list[str]:
 
 
 class _Scored:
-    """The learned agent, noting its ``last_score`` after every ``act``, and the perceived
-    shape and ``info`` it acted on (``shapes``: None where no outline is perceived)."""
+    """The learned agent, noting its ``last_score`` after every ``act`` and keeping the
+    observation it acted on (the env returns a fresh array each step) and a shallow copy of
+    its ``info``, so that :meth:`learned_wins` perceives the outline again after the run,
+    outside the timed calls."""
 
     def __init__(self, agent):
-        self.agent, self.scores, self.shapes, self.infos = agent, [], [], []
+        self.agent, self.scores, self.seen = agent, [], []
         self.name, self.obs_mode = agent.name, agent.obs_mode
 
     def act(self, observation, info):
         action = self.agent.act(observation, info)
         self.scores.append(self.agent.last_score)
-        try:
-            self.shapes.append(self.agent._perception.perceived_shape(observation, info)[1])
-        except ValueError:  # no outline: the learned choice is kept
-            self.shapes.append(None)
-        self.infos.append(dict(info))
+        self.seen.append((observation, dict(info)))
         return action
 
     def learned_wins(self, learned_actions, planned_actions) -> np.ndarray:
         """(N,) bool: where the learned action scores strictly higher than the plan on the
-        perceived outline (:meth:`CheckedScorerAgent.compete_scores`; False with no outline)."""
+        perceived outline (:meth:`CheckedScorerAgent.compete_scores`; False with no outline,
+        where the agent keeps its choice without asking)."""
         out = []
-        for shape, info, mine, plan in zip(
-            self.shapes, self.infos, learned_actions, planned_actions, strict=True
+        for (obs, info), mine, plan in zip(
+            self.seen, learned_actions, planned_actions, strict=True
         ):
-            if shape is None:
+            try:
+                shape = self.agent._perception.perceived_shape(obs, info)[1]
+            except ValueError:  # no outline: never asked
                 out.append(False)
                 continue
             a, b = self.agent.compete_scores(shape, mine, plan, info)

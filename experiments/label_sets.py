@@ -329,8 +329,8 @@ def _competes(models: Path, *, smoke: bool):
 
 
 def _compete_row(job) -> str:
-    """The table row of option ``i``: success, validity, the planner's share of the
-    decisions it was asked for and of those it won, per set."""
+    """The table row of option ``i``: success, validity, and per set the fractions of all
+    decisions on which the planner was asked and on which its plan was taken."""
     i, models, smoke, episodes, object_seed = job
     import torch
 

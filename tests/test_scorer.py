@@ -860,21 +860,50 @@ def test_competing_fallback_takes_the_plan_unless_the_learned_choice_scores_high
     _, shape = agent._perception.perceived_shape(obs, info)
     learned = np.clip(world_to_action(far, camera_from_info(info)), -1.0, 1.0)
     mine, theirs = agent.compete_scores(shape, learned, planned, info)
+    # by hand: the executed fingers, 0.3 m from the object, cage under no draw; the plan is
+    # a robust cage of the perceived outline
+    assert mine == 0.0 and theirs > 0.5
     world = actions_to_world(np.stack([learned, planned]), camera_from_info(info), clip=True)
+    np.testing.assert_allclose(world[1], decision.fingers, atol=1e-4)  # the plan as executed
     ref = robust_success_batch(shape, world, 0.002, errors=agent._refine_eps)
-    assert (mine, theirs) == (ref[0], ref[1]) and mine == 0.0 and theirs > 0.0
-    # the learned choice scores higher: it is kept, and the fallback is still counted
-    monkeypatch.setattr(agent, "compete_scores", lambda *a: (0.7, 0.6))
-    near = decision.fingers + np.array([0.001, 0.0])
+    assert theirs == ref[1]
+    # the learned choice scores higher: it is kept, and the fallback is still counted; the
+    # real scores are asked of exactly the action that is returned
+    seen = []
+    real_scores = agent.compete_scores
+
+    def recording(shape, mine, plan, info):
+        seen.append((np.array(mine), np.array(plan)))
+        return real_scores(shape, mine, plan, info)
+
+    monkeypatch.setattr(agent, "compete_scores", recording)
+    planner = agent._perception
+    far_plan = np.clip(world_to_action(far, camera_from_info(info)), -1.0, 1.0)
+    monkeypatch.setattr(planner, "plan_outline", lambda b, i: (far_plan, decision))
+    near = decision.fingers + np.array([0.0005, 0.0])
     monkeypatch.setattr(agent, "refine", lambda chk: (near, 0.5))
     a = agent.act(obs, info)
     np.testing.assert_allclose(a, world_to_action(near, camera_from_info(info)), atol=1e-6)
+    np.testing.assert_array_equal(seen[-1][0], a)
+    np.testing.assert_array_equal(seen[-1][1], far_plan)
     assert (agent.fallbacks, agent.planner_wins) == (2, 1)
-    assert "kept over the planner's plan (0.70 against 0.60)" in agent.last_decision.note
+    assert "kept over the planner's plan" in agent.last_decision.note
     np.testing.assert_allclose(agent.last_decision.fingers, near)
     monkeypatch.setattr(agent, "compete_scores", lambda *a: (0.6, 0.6))  # a tie: the plan
-    np.testing.assert_array_equal(agent.act(obs, info), planned)
+    np.testing.assert_array_equal(agent.act(obs, info), far_plan)
     assert (agent.fallbacks, agent.planner_wins) == (3, 2)
+    # no candidate cages the perceived outline: the scorer's best competes with the plan
+    monkeypatch.setattr(agent, "compete_scores", recording)
+    real_check = agent.check
+    monkeypatch.setattr(agent, "check", lambda *a: real_check(*a)._replace(robust=np.zeros(2)))
+    monkeypatch.setattr(agent, "repair", lambda chk: chk)
+    monkeypatch.setattr(planner, "plan_outline", lambda b, i: (far_plan, decision))
+    np.testing.assert_array_equal(agent.act(obs, info), cands[0])  # it scores, the plan not
+    np.testing.assert_array_equal(seen[-1][0], cands[0])
+    assert (agent.fallbacks, agent.planner_wins) == (4, 2)
+    assert agent.last_decision.note.startswith("no candidate cages")
+    with pytest.raises(ValueError, match="finite \\(6,\\) actions"):
+        agent.compete_scores(shape, np.zeros(5), planned, info)
     plain = CheckedScorerAgent(net, rng=np.random.default_rng(0), **kw)
     assert plain.fallback_competes is False
     with pytest.raises(ValueError, match="needs fallback_below"):
@@ -945,23 +974,28 @@ def test_fallback_tradeoff_reproduces_the_hybrid_episode_for_episode():
 def test_fallback_tradeoff_reproduces_the_competing_hybrid_episode_for_episode():
     """The competing table of experiments.fallback_tradeoff at a threshold equals running
     CheckedScorerAgent(fallback_below=t, fallback_competes=True) on the same episodes: the
-    same actions, successes and count of plans taken."""
-    from agents.oracle import OracleAgent
+    same actions, successes and count of plans taken. The committed seed-0 scorer and actor,
+    with the paper's planner (its contact cages score low under 2 mm draws) in the hybrid and
+    as the oracle alike, so that the learned choice wins some of the competitions and loses
+    others."""
+    from agents.oracle import DEPTH_PAPER, OracleAgent
     from agents.scorer.checked import CheckedScorerAgent
     from experiments.compare import run_comparison
     from experiments.fallback_tradeoff import _Scored
 
-    net = ScorerNet(width=8, embed=16)
-    kw = dict(iterations=2, population=32, candidates=8, samples=4, refine_rounds=2)
-    kw.update(refine_samples=8)
+    models = Path(__file__).resolve().parents[1] / "models"
+    net = models / "scorer" / "seed0.pt"
+    kw = dict(iterations=2, population=64, candidates=8, samples=8, refine_rounds=2)
+    kw.update(refine_samples=16, actor=models / "actor" / "seed0.pt")
     wrapped = _Scored(CheckedScorerAgent(net, rng=np.random.default_rng(5), **kw))
     t = 1.0
     hybrid = CheckedScorerAgent(
         net, rng=np.random.default_rng(5), fallback_below=t, fallback_competes=True, **kw
     )
     hybrid.name = "hybrid"
+    hybrid._perception = OracleAgent(**DEPTH_PAPER)
     recs, _ = run_comparison(
-        {"learned": wrapped, "oracle": OracleAgent(), "hybrid": hybrid},
+        {"learned": wrapped, "oracle": OracleAgent(**DEPTH_PAPER), "hybrid": hybrid},
         episodes=6,
         seed=3,
         progress=False,
@@ -972,6 +1006,9 @@ def test_fallback_tradeoff_reproduces_the_competing_hybrid_episode_for_episode()
     row = next(r for r in rows if r.threshold == t)
     assert hybrid.fallbacks > 0
     assert row.fell_back == hybrid.planner_wins / 6
+    # both branches ran: some asked decision kept the learned action, some took the plan
+    asked = np.array(wrapped.scores) < t
+    assert wins[asked].any() and not wins[asked].all()
     assert row.success == np.mean([r.success for r in recs["hybrid"]])
     took = (np.array(wrapped.scores) < t) & ~wins
     expect = np.where(took[:, None], np.stack([r.action for r in recs["oracle"]]), learned)

@@ -471,7 +471,12 @@ class CheckedScorerAgent(ScorerCEMAgent):
         from analytic.frames import actions_to_world
         from analytic.robust import complete_fraction
 
-        a = np.stack([np.asarray(learned, np.float32), np.asarray(planned, np.float32)])
-        world = actions_to_world(a.reshape(2, 6), camera_from_info(info), clip=True)
+        pair = [np.asarray(x, dtype=np.float32) for x in (learned, planned)]
+        if any(x.shape != (6,) or not np.isfinite(x).all() for x in pair):
+            raise ValueError(
+                "learned and planned must be finite (6,) actions (action frame), got shapes "
+                f"{pair[0].shape} and {pair[1].shape}"
+            )
+        world = actions_to_world(np.stack(pair), camera_from_info(info), clip=True)
         mine, theirs = complete_fraction(shape, world, self._refine_eps)
         return float(mine), float(theirs)

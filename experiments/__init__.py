@@ -54,3 +54,35 @@ def path_flags(args) -> str:
     """
     models, out = getattr(args, "models", None), getattr(args, "out", None)
     return (f" --models {models}" if models else "") + (f" --out {out}" if out else "")
+
+
+def validation_sets(ap, text: str) -> list[str]:
+    """The validation sets named in the comma-separated ``text`` (``--sets``), or
+    ``ap.error`` (argparse's exit with a message) unless they are distinct names of
+    :data:`agents.scorer.train.Validation.ALL_SETS`.
+
+    >>> import argparse
+    >>> validation_sets(argparse.ArgumentParser(), "train,beyond_near")
+    ['train', 'beyond_near']
+    """
+    from agents.scorer.train import Validation
+
+    chosen = [st for st in text.split(",") if st]
+    if not chosen or len(set(chosen)) != len(chosen) or set(chosen) - set(Validation.ALL_SETS):
+        ap.error(
+            f"--sets must be distinct names from {', '.join(Validation.ALL_SETS)}, got {text!r}"
+        )
+    return chosen
+
+
+def check_table_name(ap, name: str) -> str:
+    """``name`` (``--table``) when it is a plain file name ending in ``.md``, else
+    ``ap.error``.
+
+    >>> import argparse
+    >>> check_table_name(argparse.ArgumentParser(), "tune_actor.md")
+    'tune_actor.md'
+    """
+    if Path(name).name != name or not name.endswith(".md"):
+        ap.error(f"--table must be a plain file name ending in .md, got {name!r}")
+    return name

@@ -304,28 +304,29 @@ def _fallbacks(models: Path, *, smoke: bool):
 COMPETE_OPTIONS = ((0.8, False), (0.8, True), (1.0, True), None)
 
 
-def _competes(models: Path, *, smoke: bool):
-    """(row label, agent) of :data:`COMPETE_OPTIONS` with ``models``' seed-0 scorer and actor
-    at the checked agent's defaults."""
+def _compete_options(smoke: bool) -> tuple:
+    """The rows of the compete table: all of :data:`COMPETE_OPTIONS`, or two in a smoke run."""
+    return COMPETE_OPTIONS[:2] if smoke else COMPETE_OPTIONS
+
+
+def _compete_agent(option, models: Path, *, smoke: bool):
+    """(row label, agent) of one of :data:`COMPETE_OPTIONS` with ``models``' seed-0 scorer
+    and actor at the checked agent's defaults."""
     from agents.oracle import OracleAgent
     from agents.scorer.checked import CheckedScorerAgent
 
-    scorer, actor = models / "scorer" / "seed0.pt", models / "actor" / "seed0.pt"
-    search = dict(iterations=2, population=32) if smoke else {}
-    for option in COMPETE_OPTIONS[:2] if smoke else COMPETE_OPTIONS:
-        if option is None:
-            yield "- (depth oracle alone)", OracleAgent()
-            continue
-        below, competes = option
-        agent = CheckedScorerAgent(
-            scorer,
-            rng=np.random.default_rng(0),
-            actor=actor,
-            fallback_below=below,
-            fallback_competes=competes,
-            **search,
-        )
-        yield f"{below:g}" + (", competing" if competes else ""), agent
+    if option is None:
+        return "- (depth oracle alone)", OracleAgent()
+    below, competes = option
+    agent = CheckedScorerAgent(
+        models / "scorer" / "seed0.pt",
+        rng=np.random.default_rng(0),
+        actor=models / "actor" / "seed0.pt",
+        fallback_below=below,
+        fallback_competes=competes,
+        **(dict(iterations=2, population=32) if smoke else {}),
+    )
+    return f"{below:g}" + (", competing" if competes else ""), agent
 
 
 def _compete_row(job) -> str:
@@ -335,7 +336,7 @@ def _compete_row(job) -> str:
     import torch
 
     torch.set_num_threads(1)
-    label, agent = list(_competes(models, smoke=smoke))[i]
+    label, agent = _compete_agent(_compete_options(smoke)[i], models, smoke=smoke)
 
     def counts() -> tuple[int, int]:  # (decisions asked of the planner, plans taken)
         if not hasattr(agent, "fallbacks"):  # the depth oracle: every decision
@@ -443,6 +444,18 @@ def _head(sets) -> str:
     titles = [Validation.TITLES[st] for st in sets]
     cols = [f"success, {t}" for t in titles] + [f"valid, {t}" for t in titles]
     return "| " + " | ".join(cols) + " | median ms |"
+
+
+def _threshold_head(what, sets) -> list[str]:
+    """Header and separator of a table whose rows are a threshold, then each of ``what`` on
+    every set of ``sets``, then the median latency."""
+    from agents.scorer.train import Validation
+
+    cols = [f"{w}, {Validation.TITLES[st]}" for w in what for st in sets]
+    return [
+        "| fall back below | " + " | ".join(cols) + " | median ms |",
+        "|" + "---|" * (len(cols) + 2),
+    ]
 
 
 def _two_column_head(first: str, second: str, sets) -> list[str]:
@@ -644,8 +657,6 @@ def main(argv: list[str] | None = None) -> list[Path]:
         path = out / f"validation_choices{suffix}.md"
         written.append(_pooled_table(path, lines, tail, _choice_row, range(n), job, a.workers))
     if a.only in (None, "fallback"):
-        names = [Validation.TITLES[st] for st in Validation.SETS]
-        cols = [f"{what}, {n}" for what in ("success", "valid", "planner share") for n in names]
         lines = [
             "# The hybrid's fallback threshold, on three validation sets",
             "",
@@ -656,8 +667,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
             "rule is in the module's docstring. Planner share: the fraction of decisions the "
             "planner took. Latency on the 2-core machine while other jobs may share it.",
             "",
-            "| fall back below | " + " | ".join(cols) + " | median ms |",
-            "|---|" + "---|" * (len(cols) + 1),
+            *_threshold_head(("success", "valid", "planner share"), Validation.SETS),
         ]
         n = len(list(_fallbacks(folders["train"], smoke=a.smoke)))
         path = out / f"validation_fallback{suffix}.md"
@@ -683,9 +693,6 @@ def main(argv: list[str] | None = None) -> list[Path]:
             stand_in = _smoke_models(out / "label_sets_models", PROXY_FOLDERS)["wide_proxy"]
         else:
             stand_in = ROOT / PROXY_FOLDERS["wide_proxy"]
-        names = [Validation.TITLES[st] for st in PROXY_SETS]
-        what = ("success", "valid", "planner asked", "planner's plan taken")
-        cols = [f"{w}, {n}" for w in what for n in names]
         lines = [
             "# The planner competing with the refined choice, on the stand-in",
             "",
@@ -701,10 +708,11 @@ def main(argv: list[str] | None = None) -> list[Path]:
             "plan taken: the fraction the planner decided. Latency on the 2-core machine while "
             "other jobs may share it.",
             "",
-            "| fall back below | " + " | ".join(cols) + " | median ms |",
-            "|---|" + "---|" * (len(cols) + 1),
+            *_threshold_head(
+                ("success", "valid", "planner asked", "planner's plan taken"), PROXY_SETS
+            ),
         ]
-        n = len(list(_competes(stand_in, smoke=a.smoke)))
+        n = len(_compete_options(a.smoke))
         path = out / f"validation_compete{suffix}.md"
         cjob = (stand_in, a.smoke, episodes, seed)
         written.append(_pooled_table(path, lines, tail, _compete_row, range(n), cjob, a.workers))

@@ -396,7 +396,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import ROOT, repo_path, write_lines
+from . import ROOT, check_table_name, repo_path, validation_sets, write_lines
 
 __all__ = ["CLEARANCES_M", "VIEWS", "main"]
 
@@ -465,15 +465,10 @@ def main(argv: list[str] | None = None) -> Path:
     ap.add_argument("--out", default=None, help="folder (default results/)")
     ap.add_argument("--table", default="tune_actor.md", help="file name in --out")
     a = ap.parse_args(argv)
-    chosen = [st for st in a.sets.split(",") if st]
-    if not chosen or len(set(chosen)) != len(chosen) or set(chosen) - set(Validation.ALL_SETS):
-        ap.error(
-            f"--sets must be distinct names from {', '.join(Validation.ALL_SETS)}, got {a.sets!r}"
-        )
+    chosen = validation_sets(ap, a.sets)
     if a.episodes < 1:
         ap.error(f"--episodes must be >= 1, got {a.episodes}")
-    if Path(a.table).name != a.table or not a.table.endswith(".md"):
-        ap.error(f"--table must be a plain file name ending in .md, got {a.table!r}")
+    check_table_name(ap, a.table)
     cleared = [Path(p) for p in a.cleared]
     plain = [Path(p) for p in (a.actor or ([] if cleared else [ROOT / "models/actor/seed0.pt"]))]
     episodes = 3 if a.smoke else a.episodes

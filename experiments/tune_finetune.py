@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import repo_path, write_lines
+from . import check_table_name, repo_path, validation_sets, write_lines
 
 __all__ = ["main"]
 
@@ -53,15 +53,10 @@ def main(argv: list[str] | None = None) -> Path:
     ap.add_argument("--out", default=None, help="folder (default results/)")
     ap.add_argument("--table", default="tune_finetune.md", help="file name in --out")
     a = ap.parse_args(argv)
-    chosen = [st for st in a.sets.split(",") if st]
-    if not chosen or len(set(chosen)) != len(chosen) or set(chosen) - set(Validation.ALL_SETS):
-        ap.error(
-            f"--sets must be distinct names from {', '.join(Validation.ALL_SETS)}, got {a.sets!r}"
-        )
+    chosen = validation_sets(ap, a.sets)
     if a.episodes < 1 or a.object_seed < 1:
         ap.error("--episodes and --object-seed must be >= 1")
-    if Path(a.table).name != a.table or not a.table.endswith(".md"):
-        ap.error(f"--table must be a plain file name ending in .md, got {a.table!r}")
+    check_table_name(ap, a.table)
     if not (a.actor or a.ppo or a.smoke):
         ap.error("give at least one --actor or --ppo")
     episodes = 3 if a.smoke else a.episodes

@@ -117,6 +117,22 @@ was asked on 53%); competing at 1 0.977 / 0.970 / 0.827 (+2.0: passes, within 2 
 0.8, so 0.8 is kept); the depth oracle alone 0.980 / 0.973 / 0.810. So the hybrid competes
 at 0.8 (:data:`agents.scorer.checked.PLANNER_FALLBACK_COMPETES`).
 
+**Competing on every decision, on a fresh draw** (``--only compete --object-seed 5``,
+``results/validation_compete_object_seed5.md``; catalogue seed 5 was never drawn before).
+On test the competing curve (``experiments.fallback_tradeoff``) rose from 92.2% at 0.8 to
+93.0% at 1 and 93.4% when the planner is asked on every decision, but a test figure does not
+choose, and on seed 1 competing at 1 tied 0.8. The fresh draw asks it with the same models,
+sets and 300 episodes per set, and a row for ``always`` (``fallback_below=math.inf``: the
+planner's plan competes on every decision that has an outline; a tie goes to the plan). Rule,
+fixed before its run: the change concerns every set alike (how often the planner competes,
+not a range), so it is judged on the mean over the three sets: a row replaces competing at
+0.8 when its mean success is at least 1 point higher (9 of the 900 episodes) and it loses at
+most 1 point on each set; of two that pass, the higher mean, ties within 3 episodes of 900
+to the fewer planner runs (1 before always). What follows from a pass: the hybrid of
+``experiments.compare`` and ``bench_agents`` competes at the passing threshold
+(:data:`~agents.scorer.checked.PLANNER_FALLBACK_BELOW`) and ``compare`` reruns on test; from
+a fail, it stays at 0.8.
+
 ``python -m experiments.label_sets`` (``--episodes``, default 300 per set; ``--only
 labels|choices|fallback|actor_views|compete``; ``--object-seed``, the validation catalogue, default
 1; another seed suffixes the files' names with ``_object_seed<N>``; ``--only proxy``: the
@@ -129,6 +145,7 @@ from __future__ import annotations
 
 import argparse
 import functools
+import math
 import os
 from pathlib import Path
 
@@ -300,8 +317,9 @@ def _fallbacks(models: Path, *, smoke: bool):
     yield "- (depth oracle alone)", OracleAgent()
 
 
-#: The competing fallback's rows: (threshold, competes); None: the depth oracle alone.
-COMPETE_OPTIONS = ((0.8, False), (0.8, True), (1.0, True), None)
+#: The competing fallback's rows: (threshold, competes); None: the depth oracle alone;
+#: ``math.inf``: the planner asked on every decision (added for the fresh draw of seed 5).
+COMPETE_OPTIONS = ((0.8, False), (0.8, True), (1.0, True), (math.inf, True), None)
 
 
 def _compete_options(smoke: bool) -> tuple:
@@ -326,7 +344,8 @@ def _compete_agent(option, models: Path, *, smoke: bool):
         fallback_competes=competes,
         **(dict(iterations=2, population=32) if smoke else {}),
     )
-    return f"{below:g}" + (", competing" if competes else ""), agent
+    label = "always" if below == math.inf else f"{below:g}"
+    return label + (", competing" if competes else ""), agent
 
 
 def _compete_row(job) -> str:

@@ -3,6 +3,7 @@ training recipes and its checkpoints."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -821,9 +822,19 @@ def test_checked_agent_hands_a_weak_choice_to_the_planner(monkeypatch):
     np.testing.assert_array_equal(agent.act(obs, info), planned)
     assert agent.fallbacks == 2 and agent.last_decision.note.startswith("no candidate cages")
     assert agent.last_score == 0.0
-    for bad in (0.0, 1.5, -0.1, True, float("nan"), "0.5"):
+    for bad in (0.0, 1.5, -0.1, True, float("nan"), "0.5", -math.inf):
         with pytest.raises(ValueError, match="fallback_below"):
             CheckedScorerAgent(net, fallback_below=bad)
+    # math.inf: every decision that has an outline goes to the planner, a perfect score too
+    every = CheckedScorerAgent(
+        net, rng=np.random.default_rng(0), iterations=2, population=32, candidates=8,
+        samples=4, fallback_below=math.inf,
+    )  # fmt: skip
+    monkeypatch.setattr(every, "proposals", lambda *a: (cands, np.zeros(2), 0.5))
+    monkeypatch.setattr(every, "refine", lambda chk: (moved, 1.0))
+    np.testing.assert_array_equal(every.act(obs, info), planned)
+    assert every.fallbacks == 1 and every.last_score == 1.0
+    assert "the planner asked on every decision: the planner's fallback" in every.last_decision.note
 
 
 def test_competing_fallback_takes_the_plan_unless_the_learned_choice_scores_higher(monkeypatch):

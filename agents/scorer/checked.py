@@ -46,6 +46,7 @@ camera shows. What it costs and buys against the pure search and the depth oracl
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 from pathlib import Path
 from typing import NamedTuple
@@ -185,7 +186,8 @@ class CheckedScorerAgent(ScorerCEMAgent):
     the refinement's score (the check's with ``refine_rounds=0``), 0 when no candidate cages
     the perceived outline, nan when there was no outline to check on.
 
-    ``fallback_below`` (default None: never; else in (0, 1]) makes it a hybrid with the
+    ``fallback_below`` (default None: never; else in (0, 1], or ``math.inf``: every decision
+    that has an outline) makes it a hybrid with the
     analytic planner: when ``last_score`` is below it (so always when no candidate cages the
     perceived outline), the depth oracle's robust planner plans on the perceived outline
     instead (:meth:`agents.oracle.OracleAgent.plan_outline`, about 0.2-0.3 s).
@@ -259,14 +261,20 @@ class CheckedScorerAgent(ScorerCEMAgent):
         self.refine_until = refine_until
         fb = fallback_below
         if fb is not None and not (
-            isinstance(fb, (int, float)) and not isinstance(fb, bool) and 0.0 < fb <= 1.0
+            isinstance(fb, (int, float))
+            and not isinstance(fb, bool)
+            and (0.0 < fb <= 1.0 or fb == math.inf)
         ):
-            raise ValueError(f"fallback_below must be None or a number in (0, 1], got {fb!r}")
+            raise ValueError(
+                f"fallback_below must be None, a number in (0, 1] or math.inf, got {fb!r}"
+            )
         self.fallback_below = None if fb is None else float(fb)
         if not isinstance(fallback_competes, bool):
             raise ValueError(f"fallback_competes must be True or False, got {fallback_competes!r}")
         if fallback_competes and fb is None:
-            raise ValueError("fallback_competes=True needs fallback_below (a number in (0, 1])")
+            raise ValueError(
+                "fallback_competes=True needs fallback_below (a number in (0, 1] or math.inf)"
+            )
         self.fallback_competes = fallback_competes
         self.actor = None if actor is None else _crop_actor(actor)
         # the actor's hypotheses on this many dihedral views of its crop (PlacementNet.views_all)
@@ -430,7 +438,9 @@ class CheckedScorerAgent(ScorerCEMAgent):
             return self._fall_back(
                 chk,
                 info,
-                f"{note}, below {self.fallback_below:g}",
+                f"{note}, below {self.fallback_below:g}"
+                if self.fallback_below <= 1.0
+                else f"{note}; the planner asked on every decision",
                 action,
                 Decision(fingers, chk.outline, note),
             )

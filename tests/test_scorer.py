@@ -492,6 +492,57 @@ def test_critic_warmup_keeps_the_actor_frozen():
     venv.close()
 
 
+def test_actor_anchor_pulls_the_fine_tuned_actor_toward_its_start():
+    """anchor_to_start in a real PPO update: with the same seed and data, the anchored actor
+    ends nearer its starting weights than the free one, by the decoupled pull's algebra
+    (each step undoes ``rate`` of the drift), and the value net is not anchored."""
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
+
+    import cage_env
+    from agents.scorer.finetune import ActorInitPolicy, anchor_to_start, check_anchor
+    from agents.supervised.model import PlacementNet
+
+    actor = PlacementNet(width=4, features_dim=8, hypotheses=2, crop=True)
+
+    def drift(rate: float) -> tuple[float, float]:
+        venv = make_vec_env(cage_env.ENV_ID, n_envs=1, env_kwargs=dict(object_pool_size=8))
+        model = PPO(
+            ActorInitPolicy,
+            venv,
+            n_steps=8,
+            batch_size=8,
+            n_epochs=2,
+            device="cpu",
+            learning_rate=1e-2,
+            seed=0,
+            policy_kwargs=dict(actor_config=actor.config),
+        )
+        model.policy.actor.load_state_dict(actor.state_dict())
+        value0 = [p.detach().clone() for p in model.policy.value_head.parameters()]
+        if rate:
+            anchor_to_start(model.policy.actor, model.policy.optimizer, rate)
+        model.learn(16)
+        venv.close()
+        moved = sum(
+            float((model.policy.actor.state_dict()[k].float() - v.float()).norm())
+            for k, v in actor.state_dict().items()
+        )
+        vmoved = sum(
+            float((a - b).norm())
+            for a, b in zip(value0, model.policy.value_head.parameters(), strict=True)
+        )
+        return moved, vmoved
+
+    free, v_free = drift(0.0)
+    held, v_held = drift(0.5)
+    assert free > 0 and v_free > 0 and v_held > 0  # the value net learns in both
+    assert held < 0.5 * free  # four gradient steps, each followed by undoing half the drift
+    for bad in (-0.1, 1.0, True, float("nan"), "0.1"):
+        with pytest.raises(ValueError, match="actor_anchor"):
+            check_anchor(bad)
+
+
 def test_seed_table_with_one_and_three_seeds():
     """--quick trains one seed: the spread table says so instead of bootstrapping one value."""
     from agents.evaluation import AgentSummary

@@ -42,6 +42,25 @@ Outcome (train families / edge / beyond_near): the actor 0.810 / 0.753 / 0.450; 
 ``edge``: it **fails**, and the recipe stays on ``train``. The stand-in shows the test
 set's pattern: PPO gains on the train ranges (+4.0 and +3.3 over its actor) and loses
 between them (-3.3), and on its own ranges it loses between them too (-2.0).
+
+**An anchor to the actor** (``actor_anchor``, :func:`anchor_to_start`: after every gradient
+step the actor's weights are pulled back toward the distilled actor's by that fraction, the
+L2-SP regulariser of transfer learning). If PPO's loss between the ranges is drift away
+from what the actor learned on wider images, an anchor should keep it while keeping part of
+the in-range gain. With Adam at 3e-5 over the recipe's 256 gradient steps, the rates 0.003,
+0.01 and 0.03 hold the drift to roughly 70%, 35% and 13% of the free run's. The stand-in asks
+it: PPO on ``train`` from the ``wide_proxy`` actor at each rate (``python -m
+agents.scorer.finetune --actor runs/wide_proxy/train/actor/actor.pt --seed 0
+--actor-anchor R --out runs/wide_proxy/ppo/anchor_R``), judged beside the actor and the free
+PPO on the train families, ``edge`` and ``beyond_near``, 300 episodes each (``python -m
+experiments.tune_finetune --table tune_finetune_anchor.md``). Rule, fixed before the runs:
+a rate passes when on ``beyond_near`` it gains at least 2 points over the free PPO (0.417)
+and is at least the actor's (0.450), and on the train families and ``edge`` it loses at
+most 1 point against the actor (0.810, 0.753); of several that pass, the best on
+``beyond_near``, ties within 2 episodes to the smallest rate (the most of PPO's in-range
+gain). What follows from a pass: ``ppo_finetune.yml`` takes ``actor_anchor`` at that rate,
+the three committed models (``models/ppo_finetune/seed<k>``) are retrained with it, and
+``experiments.compare`` reruns on test; from a fail, PPO stays unanchored.
 """
 
 from __future__ import annotations
@@ -57,7 +76,7 @@ from torch import nn
 
 from ..paths import HYPERPARAMS, ROOT
 
-__all__ = ["ActorInitPolicy", "finetune", "main"]
+__all__ = ["ActorInitPolicy", "anchor_to_start", "check_anchor", "finetune", "main"]
 
 
 def _policy_base():
@@ -199,6 +218,48 @@ def _warmup_callback(policy, steps: int):
     return Warmup()
 
 
+def check_anchor(rate) -> float:
+    """``rate`` as the fraction in [0, 1) of :func:`anchor_to_start`, or ValueError.
+
+    >>> check_anchor(0.01)
+    0.01
+    """
+    ok = isinstance(rate, (int, float)) and not isinstance(rate, bool) and 0.0 <= rate < 1.0
+    if not ok:
+        raise ValueError(f"actor_anchor must be a fraction in [0, 1), got {rate!r}")
+    return float(rate)
+
+
+def anchor_to_start(module: nn.Module, optimizer: torch.optim.Optimizer, rate: float):
+    """Pull ``module``'s parameters back toward their values now by the fraction ``rate``
+    after every ``optimizer`` step: ``theta <- theta - rate * (theta - theta_0)``.
+
+    This is the L2-SP regulariser of transfer learning (a penalty on the distance from the
+    starting weights, not from zero; Li, Grandvalet and Davoine, ICML 2018), applied decoupled
+    from the gradient as AdamW applies weight decay, so that Adam's scaling does not undo it.
+    Only ``module`` (the actor) is anchored: the value net and the log std learn freely.
+    Returns the hook's handle (``.remove()`` ends the anchor).
+
+    >>> net = nn.Linear(2, 1)
+    >>> opt = torch.optim.SGD(net.parameters(), lr=1.0)
+    >>> start = net.weight.detach().clone()
+    >>> handle = anchor_to_start(net, opt, 0.5)
+    >>> net.weight.grad = torch.ones_like(net.weight); net.bias.grad = torch.zeros_like(net.bias)
+    >>> opt.step()  # the gradient step moves the weights by -1, the anchor brings half back
+    >>> bool(torch.allclose(net.weight, start - 0.5))
+    True
+    """
+    rate = check_anchor(rate)
+    start = [(p, p.detach().clone()) for p in module.parameters()]
+
+    def pull(opt, args, kwargs) -> None:
+        with torch.no_grad():
+            for p, p0 in start:
+                p.sub_(rate * (p - p0))
+
+    return optimizer.register_step_post_hook(pull)
+
+
 def _success(policy_act, env_kwargs: dict, episodes: int, seed: int) -> float:
     import gymnasium as gym
 
@@ -225,12 +286,15 @@ def finetune(
     val_episodes: int = 200,
     eval_every: int | None = 4096,
     progress: bool = True,
+    actor_anchor: float | None = None,
 ) -> dict:
     """Fine-tune PPO from the actor at ``actor_path``; returns the run's record.
 
     The deterministic policy's success on ``val_episodes`` validation episodes (train
     families, ``object_seed + 1``) is measured before, every ``eval_every`` env steps (the
-    learning curve; None: only before and after) and after."""
+    learning curve; None: only before and after) and after. ``actor_anchor`` (None: the
+    hyperparameters' ``actor_anchor``, default 0) pulls the actor back toward its starting
+    weights after every gradient step (:func:`anchor_to_start`)."""
     import yaml
     from stable_baselines3 import PPO
 
@@ -251,6 +315,7 @@ def finetune(
     pk = eval(pk, {"__builtins__": {}}, {"dict": dict}) if isinstance(pk, str) else dict(pk)
     hp.pop("policy", None)
     warmup = int(float(hp.pop("critic_warmup_steps", 0)))
+    anchor = check_anchor(hp.pop("actor_anchor", 0.0) if actor_anchor is None else actor_anchor)
     per_env = max(8, min(int(hp.get("n_steps", 512)), steps // n_envs))
     hp["n_steps"] = per_env
     hp["batch_size"] = min(int(hp.get("batch_size", 128)), per_env * n_envs)
@@ -270,6 +335,8 @@ def finetune(
         **hp,
     )
     model.policy.actor.load_state_dict(actor.state_dict())
+    if anchor > 0:
+        anchor_to_start(model.policy.actor, model.policy.optimizer, anchor)
 
     def success(m) -> float:
         def act(obs):
@@ -294,6 +361,7 @@ def finetune(
         actor=str(actor_path),
         seed=seed,
         critic_warmup_steps=warmup,
+        actor_anchor=anchor,
         timesteps=steps,
         n_envs=n_envs,
         env_kwargs=env_kwargs,
@@ -337,6 +405,13 @@ def main(argv: list[str] | None = None) -> dict:
         default=4096,
         help="env steps between validation evaluations (the learning curve)",
     )
+    ap.add_argument(
+        "--actor-anchor",
+        type=float,
+        default=None,
+        help="fraction of the actor's drift from its start undone after each gradient step "
+        "(default: the hyperparameters' actor_anchor, else 0)",
+    )
     ap.add_argument("--out", default=None, help="folder (default runs/ppo_finetune/seed<k>)")
     a = ap.parse_args(argv)
     out = Path(a.out) if a.out else ROOT / "runs" / "ppo_finetune" / f"seed{a.seed}"
@@ -349,6 +424,7 @@ def main(argv: list[str] | None = None) -> dict:
         out=out,
         val_episodes=a.val_episodes,
         eval_every=a.eval_every,
+        actor_anchor=a.actor_anchor,
     )
 
 

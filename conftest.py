@@ -8,8 +8,11 @@ examples it can; the summary lists the modules left out and why.
 
 from __future__ import annotations
 
+import atexit
 import importlib
 import os
+import shutil
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -17,6 +20,12 @@ import pytest
 # As cage_env does on import, before any test module imports mujoco itself (MuJoCo picks its GL
 # backend on first import; a test file that imports mujoco first would otherwise get GLFW).
 os.environ.setdefault("MUJOCO_GL", "egl")
+# The tests keep computed robustness values in a cache of their own, fresh for each run, so
+# that nothing a test computes reaches the user's cache (cage_env.catalogue.cache_dir) and no
+# earlier run's file can change a result; the workers that tests start inherit it.
+_TEST_CACHE = tempfile.mkdtemp(prefix="cage_env_test_cache_")
+os.environ["CAGE_ENV_CACHE"] = _TEST_CACHE
+atexit.register(shutil.rmtree, _TEST_CACHE, ignore_errors=True)
 
 ROOT = Path(__file__).resolve().parent
 PACKAGES = ("analytic", "cage_env", "agents", "experiments")

@@ -16,8 +16,14 @@ the bar, each with its measured robustness.
 The values for the default catalogues (``object_seed=0``, 1000 entries of each set, 5 mm
 fingers) ship in ``robustness_table.json`` beside this module, keyed by a hash of the outline;
 ``python -m experiments.object_sets`` rebuilds it. Anything else (another seed, pool size or
-finger radius, a custom object) is computed on first use (0.05-1.5 s per object) and memoised
-in the process.
+finger radius, a custom object) is computed on first use (0.05-1.5 s per object, so 8-25
+minutes for a fresh catalogue of 1000 entries per set), memoised in the process, and kept on
+disk so that later processes read it instead (:func:`cache_dir`: ``$CAGE_ENV_CACHE``, else
+``$XDG_CACHE_HOME/cage_env`` or ``~/.cache/cage_env``; ``CAGE_ENV_CACHE=off`` keeps nothing).
+One small file per value, written atomically; an unreadable or out-of-range file is
+recomputed and rewritten, and a cache that cannot be written is skipped with one warning.
+The files sit in a folder named for :data:`CACHE_VERSION`, which changes whenever
+:func:`compute_robustness` would return other values; deleting the folder is always safe.
 
 >>> from cage_env.objects import named_object
 >>> round(achievable_robustness(named_object("paper_box").polygon), 2) >= 0.9
@@ -28,7 +34,10 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
+import tempfile
 import threading
+import warnings
 from functools import cache
 from pathlib import Path
 
@@ -40,7 +49,9 @@ __all__ = [
     "DEFAULT_FINGER_RADIUS_M",
     "ROBUSTNESS_BAR",
     "ROBUSTNESS_SIGMA_M",
+    "CACHE_VERSION",
     "achievable_robustness",
+    "cache_dir",
     "compute_robustness",
     "load_table",
     "outline_key",
@@ -51,9 +62,13 @@ ROBUSTNESS_SIGMA_M = 0.001  # (metres per axis) finger error of the achievable r
 ROBUSTNESS_BAR = 0.9  # default sets keep objects at or above this achievable robustness
 CLOUD_POINTS = 64  # boundary points the privileged planner searches
 _TABLE = Path(__file__).with_name("robustness_table.json")
+#: The on-disk cache's format and meaning: bump it whenever :func:`compute_robustness` (the
+#: planner, its cloud, seed or sigma) would return other values for the same outline.
+CACHE_VERSION = 1
 _lock = threading.Lock()
 _memo: dict[str, float] = {}
 _use_table = True
+_warned = False
 
 
 def use_shipped_table(flag: bool) -> None:
@@ -105,6 +120,76 @@ def _shipped() -> dict[str, float]:
     return load_table(_TABLE)
 
 
+def cache_dir() -> Path | None:
+    """The folder of the on-disk cache of computed values, or None when it is off.
+
+    ``$CAGE_ENV_CACHE`` when set (``off``, ``0`` or empty: no cache), else
+    ``$XDG_CACHE_HOME/cage_env``, else ``~/.cache/cage_env``; the values live in a subfolder
+    named for :data:`CACHE_VERSION`.
+
+    >>> import os
+    >>> saved = os.environ.get("CAGE_ENV_CACHE")
+    >>> os.environ["CAGE_ENV_CACHE"] = "off"
+    >>> cache_dir() is None
+    True
+    >>> os.environ["CAGE_ENV_CACHE"] = "/tmp/cage_cache"
+    >>> cache_dir().as_posix()
+    '/tmp/cage_cache/robustness-v1'
+    >>> _ = os.environ.pop("CAGE_ENV_CACHE") if saved is None else os.environ.update(
+    ...     CAGE_ENV_CACHE=saved)
+    """
+    env = os.environ.get("CAGE_ENV_CACHE")
+    if env is not None:
+        if env.strip().lower() in ("", "off", "0"):
+            return None
+        root = Path(env).expanduser()
+    else:
+        xdg = os.environ.get("XDG_CACHE_HOME")
+        root = (Path(xdg) if xdg else Path.home() / ".cache") / "cage_env"
+    return root / f"robustness-v{CACHE_VERSION}"
+
+
+def _cache_file(folder: Path, key: str) -> Path:
+    return folder / key[:2] / key
+
+
+def _cache_read(key: str) -> float | None:
+    """The cached value of ``key``, or None (no cache, no file, or a file that is not a
+    number in [0, 1], which is then recomputed)."""
+    folder = cache_dir()
+    if folder is None:
+        return None
+    try:
+        value = float(_cache_file(folder, key).read_text())
+    except (OSError, ValueError):
+        return None
+    return value if 0.0 <= value <= 1.0 else None
+
+
+def _cache_write(key: str, value: float) -> None:
+    """Keep ``value`` under ``key`` (atomically: a reader sees the old file or the new one);
+    a folder that cannot be written warns once and is skipped."""
+    global _warned
+    folder = cache_dir()
+    if folder is None:
+        return
+    path = _cache_file(folder, key)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".tmp-")
+        with os.fdopen(fd, "w") as fh:
+            fh.write(repr(float(value)))
+        os.replace(tmp, path)
+    except OSError as err:
+        if not _warned:
+            _warned = True
+            warnings.warn(
+                f"cannot write the robustness cache in {folder} ({err}); values are "
+                "recomputed in each process (set CAGE_ENV_CACHE to a writable folder, or off)",
+                stacklevel=3,
+            )
+
+
 def compute_robustness(polygon: np.ndarray, finger_radius_m: float) -> float:
     """The privileged robust planner's robustness at 1 mm on ``polygon`` (no table)."""
     from analytic.planner import boundary_cloud, plan_cage
@@ -126,13 +211,18 @@ def achievable_robustness(
 ) -> float:
     """Achievable robustness in [0, 1] of the outline ``polygon (N, 2)`` (metres, any frame:
     the value is invariant under rigid motions up to Monte-Carlo noise, but the table is keyed
-    by the object-frame outline), from the table when it is there."""
+    by the object-frame outline): from this process's memo, the shipped table, the on-disk
+    cache (:func:`cache_dir`), or else computed and then cached. With
+    ``use_shipped_table(False)`` neither the table nor the cache is read."""
     key = outline_key(polygon, finger_radius_m)
     hit = _memo.get(key)
     if hit is None and _use_table:
         hit = _shipped().get(key)
+        if hit is None:
+            hit = _cache_read(key)
     if hit is None:
         hit = compute_robustness(polygon, finger_radius_m)
+        _cache_write(key, hit)
     with _lock:
         _memo[key] = hit
     return hit

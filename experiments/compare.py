@@ -182,15 +182,14 @@ def learned_agents(models_dir: Path, *, seed: int = 0, seeds: int = 3) -> dict:
 def _planner_counts(agent) -> tuple[int, int]:
     """(decisions a hybrid asked its planner for, plans it took): equal unless its plan
     competes with the learned choice (``fallback_competes``)."""
-    taken = agent.planner_wins if agent.fallback_competes else agent.fallbacks
-    return agent.fallbacks, taken
+    return agent.fallbacks, agent.planner_wins
 
 
 def _planner_share(name: str, agent, before: tuple[int, int], episodes: int) -> str:
     """``"<name> asked X%, took Y%"`` of ``episodes``, counted from ``before``.
 
     >>> from types import SimpleNamespace as NS
-    >>> _planner_share("h", NS(fallbacks=5, planner_wins=3, fallback_competes=True), (1, 1), 10)
+    >>> _planner_share("h", NS(fallbacks=5, planner_wins=3), (1, 1), 10)
     'h asked 40.0%, took 20.0%'
     """
     asked, taken = (a - b for a, b in zip(_planner_counts(agent), before))

@@ -360,8 +360,7 @@ def _compete_row(job) -> str:
     def counts() -> tuple[int, int]:  # (decisions asked of the planner, plans taken)
         if not hasattr(agent, "fallbacks"):  # the depth oracle: every decision
             return total, total
-        taken = agent.planner_wins if agent.fallback_competes else agent.fallbacks
-        return agent.fallbacks, taken
+        return agent.fallbacks, agent.planner_wins
 
     asked, won, recs, total = [], [], {}, 0
     for st, val in _validations(episodes, object_seed, PROXY_SETS).items():

@@ -872,6 +872,7 @@ def test_checked_agent_hands_a_weak_choice_to_the_planner(monkeypatch):
     monkeypatch.setattr(agent, "repair", lambda chk: chk)  # nothing cages, even pushed
     np.testing.assert_array_equal(agent.act(obs, info), planned)
     assert agent.fallbacks == 2 and agent.last_decision.note.startswith("no candidate cages")
+    assert agent.planner_wins == 2  # the plain hand-over takes every plan it asks for
     assert agent.last_score == 0.0
     for bad in (0.0, 1.5, -0.1, True, float("nan"), "0.5", -math.inf):
         with pytest.raises(ValueError, match="fallback_below"):

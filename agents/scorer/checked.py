@@ -196,7 +196,8 @@ class CheckedScorerAgent(ScorerCEMAgent):
     instead of replace: at a fallback both the learned choice and the plan are scored on the
     refinement's common draws (``refine_samples`` at ``refine_sigma_m``, on the perceived
     outline, as executed: through the action frame), and the plan is taken unless the learned
-    choice scores strictly higher; ``planner_wins`` counts the fallbacks the plan won.
+    choice scores strictly higher. ``planner_wins`` counts the decisions the planner's plan
+    was taken on: every fallback in the plain hand-over, those the plan won when it competes.
 
     ``obs_mode = "depth_m"``: the observation it asks the evaluation for; a uint8 observation
     also works (perception then reads the dropouts as table and sees a smaller outline).
@@ -469,8 +470,8 @@ class CheckedScorerAgent(ScorerCEMAgent):
                     note=f"{why}; kept over the planner's plan ({mine:.2f} against {theirs:.2f})",
                 )
                 return np.asarray(learned, dtype=np.float32).copy()
-            self.planner_wins += 1
             plan = f"{plan}; {theirs:.2f} against the learned {mine:.2f}"
+        self.planner_wins += 1
         self.last_decision = replace(decision, note=f"{why}: the planner's fallback ({plan})")
         return action
 

@@ -543,6 +543,30 @@ def test_actor_anchor_pulls_the_fine_tuned_actor_toward_its_start():
             check_anchor(bad)
 
 
+def test_finetune_takes_the_anchor_from_its_recipe_or_its_caller(tmp_path):
+    """finetune's actor_anchor: the yaml's key, overridden by the caller's value (the key is
+    never passed on to PPO), recorded in the run's record; a bad value is a ValueError."""
+    import yaml
+
+    from agents.scorer.finetune import finetune
+    from agents.supervised.model import PlacementNet
+    from agents.supervised.policy import save_placement_net
+
+    actor = tmp_path / "actor.pt"
+    save_placement_net(PlacementNet(width=4, features_dim=8, hypotheses=2, crop=True), actor)
+    hp = dict(
+        n_envs=1, n_timesteps=16, n_steps=8, batch_size=8, n_epochs=1, actor_anchor=0.02,
+        env_kwargs=dict(object_set="train", object_pool_size=8),
+    )  # fmt: skip
+    recipe = tmp_path / "ppo.yml"
+    recipe.write_text(yaml.safe_dump({"ThreeFingerCage-v0": hp}))
+    kw = dict(hyperparams=str(recipe), val_episodes=1, eval_every=None, progress=False)
+    assert finetune(actor, **kw)["actor_anchor"] == 0.02
+    assert finetune(actor, actor_anchor=0.0, **kw)["actor_anchor"] == 0.0
+    with pytest.raises(ValueError, match="actor_anchor"):
+        finetune(actor, actor_anchor=1.0, **kw)
+
+
 def test_seed_table_with_one_and_three_seeds():
     """--quick trains one seed: the spread table says so instead of bootstrapping one value."""
     from agents.evaluation import AgentSummary

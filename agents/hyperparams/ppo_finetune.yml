@@ -8,6 +8,9 @@ ThreeFingerCage-v0:
   n_envs: 4
   n_timesteps: !!float 16384
   critic_warmup_steps: 0
+  # no pull toward the actor's weights (agents.scorer.finetune.anchor_to_start): 0.003, 0.01
+  # and 0.03 failed their stand-in rule (results/tune_finetune_anchor.md)
+  actor_anchor: 0.0
   n_steps: 512
   batch_size: 256
   n_epochs: 4

@@ -61,6 +61,15 @@ most 1 point against the actor (0.810, 0.753); of several that pass, the best on
 gain). What follows from a pass: ``ppo_finetune.yml`` takes ``actor_anchor`` at that rate,
 the three committed models (``models/ppo_finetune/seed<k>``) are retrained with it, and
 ``experiments.compare`` reruns on test; from a fail, PPO stays unanchored.
+Outcome (``results/tune_finetune_anchor.md``; train families / edge / beyond_near; each
+run 170-228 s beside other jobs): the actor 0.810 / 0.753 / 0.450, the free PPO 0.850 /
+0.787 / 0.417, anchored at 0.003 0.837 / 0.783 / 0.437, at 0.01 0.827 / 0.773 / 0.443, at
+0.03 0.840 / 0.770 / 0.433. Every rate narrows the loss between the ranges (to -1.3, -0.7
+and -1.7 points against the actor) and keeps most of the in-range gain, but none reaches
+the actor's 0.450 on ``beyond_near``: all three **fail**, and PPO stays unanchored
+(``actor_anchor`` 0 in ``ppo_finetune.yml``). The mean over the three sets hardly moves
+(0.684 free, 0.681-0.686 anchored): the anchor trades the in-range gain for the loss
+between the ranges, near one for one.
 """
 
 from __future__ import annotations
@@ -315,7 +324,8 @@ def finetune(
     pk = eval(pk, {"__builtins__": {}}, {"dict": dict}) if isinstance(pk, str) else dict(pk)
     hp.pop("policy", None)
     warmup = int(float(hp.pop("critic_warmup_steps", 0)))
-    anchor = check_anchor(hp.pop("actor_anchor", 0.0) if actor_anchor is None else actor_anchor)
+    from_file = hp.pop("actor_anchor", 0.0)
+    anchor = check_anchor(from_file if actor_anchor is None else actor_anchor)
     per_env = max(8, min(int(hp.get("n_steps", 512)), steps // n_envs))
     hp["n_steps"] = per_env
     hp["batch_size"] = min(int(hp.get("batch_size", 128)), per_env * n_envs)

@@ -16,7 +16,8 @@ build gives the same objects and values as the cold one.
 
 ``python -m experiments.bench_catalogue`` (``--set``, default ``train``; ``--object-seed``,
 default 99, a seed no shipped table holds; ``--entries``, default 100; ``--smoke``: 3 entries,
-the CI check that every row runs)
+the CI check that every row runs). ``results/bench_catalogue.md`` is its output
+(``python -m experiments.bench_catalogue > results/bench_catalogue.md``).
 
 >>> _row_line(Row("warm", 10, 0.5, 10))
 '| warm | 10 | 0.50 | 20.0 | 10 |'
@@ -113,7 +114,10 @@ def main(argv: list[str] | None = None) -> list[Row]:
     for r in rows:
         print(_row_line(r))
     cold, warm = rows[0].seconds, rows[1].seconds
-    print(f"\nwarm against cold: {cold / max(warm, 1e-9):.0f}x faster; the same objects and values")
+    print(
+        f"\nwarm against cold: {cold / max(warm, 1e-9):.0f}x faster; the same objects and "
+        f"values. Load average when it finished: {os.getloadavg()[0]:.1f} (2 cores)."
+    )
     return rows
 
 

@@ -131,7 +131,14 @@ most 1 point on each set; of two that pass, the higher mean, ties within 3 episo
 to the fewer planner runs (1 before always). What follows from a pass: the hybrid of
 ``experiments.compare`` and ``bench_agents`` competes at the passing threshold
 (:data:`~agents.scorer.checked.PLANNER_FALLBACK_BELOW`) and ``compare`` reruns on test; from
-a fail, it stays at 0.8.
+a fail, it stays at 0.8. Outcome (train families / edge / beyond_near, mean): competing at
+0.8 0.953 / 0.977 / 0.833, 0.921; competing at 1 0.953 / 0.970 / 0.837, 0.920; always
+0.953 / 0.970 / 0.837, 0.920 (the same successes as at 1, with the plan taken on 73-85% of
+the decisions instead of 47-64%); the plain hand-over at 0.8 0.953 / 0.973 / 0.830; the
+depth oracle alone 0.947 / 0.967 / 0.833, 0.916. Neither row gains on the mean (-0.1): both
+**fail**, and the hybrid stays competing at 0.8. On this draw it is at or above the depth
+oracle on every set (+0.6, +1.0 and 0 points), and the test curve's rise past 0.8 does not
+carry to fresh episodes.
 
 ``python -m experiments.label_sets`` (``--episodes``, default 300 per set; ``--only
 labels|choices|fallback|actor_views|compete``; ``--object-seed``, the validation catalogue, default

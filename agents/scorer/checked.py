@@ -113,7 +113,10 @@ PLANNER_FALLBACK_BELOW = 0.8
 #: 0.970 / 0.830 on train families / edge / beyond_near against 0.973 / 0.973 / 0.807 for the
 #: plain hand-over (+2.3 on beyond_near; the planner's plan taken on 35% of the beyond_near
 #: decisions instead of 53%), competing at 1 gave 0.977 / 0.970 / 0.827 (within 2 episodes:
-#: the rule keeps 0.8), and the depth oracle alone 0.980 / 0.973 / 0.810.
+#: the rule keeps 0.8), and the depth oracle alone 0.980 / 0.973 / 0.810. On a fresh draw
+#: (``--object-seed 5``, ``results/validation_compete_object_seed5.md``) competing at 1 and on
+#: every decision (``fallback_below=math.inf``) both fell 0.1 points under 0.8 on the mean of
+#: the three sets, where the rule fixed before the run asked for +1: 0.8 is kept.
 PLANNER_FALLBACK_COMPETES = True
 
 

@@ -22,13 +22,16 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 __all__ = [
     "AgentSummary",
     "EpisodeRecord",
+    "PairedDifference",
     "episode_seeds",
+    "paired_difference",
     "run_episodes",
     "summarise",
     "wilson_interval",
@@ -51,6 +54,63 @@ def wilson_interval(successes: int, n: int, z: float = 1.959964) -> tuple[float,
     c = (p + z * z / (2 * n)) / d
     h = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
     return float(max(0.0, c - h)), float(min(1.0, c + h))
+
+
+class PairedDifference(NamedTuple):
+    """One agent's success minus another's on the same episodes.
+
+    ``only_first``: episodes the first agent cages and the second does not; ``only_second``
+    the reverse; ``difference`` = (only_first - only_second) / episodes, a fraction;
+    ``low``, ``high``: its 95% percentile-bootstrap interval over episodes (the episodes
+    resampled with replacement, both agents' outcomes kept together)."""
+
+    episodes: int
+    only_first: int
+    only_second: int
+    difference: float
+    low: float
+    high: float
+
+
+def paired_difference(
+    first, second, *, resamples: int = 10000, rng: np.random.Generator | None = None
+) -> PairedDifference:
+    """Paired difference of two agents' successes ``first``, ``second`` ``(n,)`` bool, one
+    entry per episode in the same order, with a bootstrap interval (``rng``: the resampling's
+    Generator, default ``default_rng(0)`` so that a table is reproducible).
+
+    Only the discordant episodes move the difference, so resampling the episodes is drawing
+    the counts of (+1, -1, 0) episodes from a multinomial. Worked by hand: four episodes,
+    the first agent alone cages two and the second alone one, so the difference is
+    (2 - 1) / 4 = 0.25.
+
+    >>> d = paired_difference([1, 1, 0, 1], [1, 0, 1, 0])
+    >>> d.episodes, d.only_first, d.only_second, d.difference
+    (4, 2, 1, 0.25)
+    >>> d.low < 0.25 < d.high
+    True
+    >>> paired_difference([1, 0], [1, 0]).low  # no discordant episode: no spread
+    0.0
+    """
+    a = np.asarray(first)
+    b = np.asarray(second)
+    if a.ndim != 1 or a.shape != b.shape or len(a) == 0:
+        raise ValueError(
+            f"first and second must be equal, non-empty (n,) arrays, got {a.shape} and {b.shape}"
+        )
+    if not (np.isin(a, (0, 1)).all() and np.isin(b, (0, 1)).all()):
+        raise ValueError("first and second must hold successes: booleans or 0/1")
+    if not (isinstance(resamples, (int, np.integer)) and resamples >= 100):
+        raise ValueError(f"resamples must be an integer >= 100, got {resamples!r}")
+    a, b = a.astype(bool), b.astype(bool)
+    n = len(a)
+    plus, minus = int(np.sum(a & ~b)), int(np.sum(~a & b))
+    rng = np.random.default_rng(0) if rng is None else rng
+    p = np.array([plus, minus, n - plus - minus]) / n
+    counts = rng.multinomial(n, p, size=int(resamples))
+    diffs = (counts[:, 0] - counts[:, 1]) / n
+    lo, hi = np.percentile(diffs, [2.5, 97.5])
+    return PairedDifference(n, plus, minus, (plus - minus) / n, float(lo), float(hi))
 
 
 @dataclass(frozen=True, eq=False)

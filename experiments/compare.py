@@ -9,8 +9,11 @@ success rate with a Wilson 95 % interval (overall, and on the episodes the privi
 oracle cages), the success under 1 mm Gaussian finger error, mean Exp. (5) margin of the
 successes, margin ratio to the privileged robust oracle (paired, on episodes both cage),
 invalid-placement rate and the decision latency (wall time of ``act``, one CPU thread, median
-and 95th percentile), and the success per family. Plots: ``compare_bars.png`` and
-``compare_examples.png`` (and ``_hard`` versions).
+and 95th percentile), and the success per family; then every agent paired with the depth
+robust oracle on the same episodes (the episodes each cages that the other misses, and the
+difference with a 95% paired bootstrap interval: the test of "at least the depth oracle").
+Beside each table, ``compare_episodes.csv`` (and ``_hard``) holds every agent's outcome per
+episode. Plots: ``compare_bars.png`` and ``compare_examples.png`` (and ``_hard`` versions).
 
 The oracles: the privileged ones plan on the true outline, the depth ones on the perceived
 outline; each with the robust planner (the default, ``objective="robust"``) and with the paper's
@@ -40,7 +43,17 @@ import numpy as np
 
 from . import ROOT, path_flags, repo_path
 
-__all__ = ["build_agents", "learned_agents", "main", "run_comparison", "seed_table", "write_table"]
+__all__ = [
+    "PAIRED_WITH",
+    "build_agents",
+    "learned_agents",
+    "main",
+    "paired_lines",
+    "run_comparison",
+    "seed_table",
+    "write_episodes",
+    "write_table",
+]
 
 MODELS = ROOT / "models"
 #: The env of every comparison: the default observation, with ``reward_mode="robust"`` so that
@@ -298,9 +311,82 @@ def run_comparison(
     return records, summaries
 
 
+#: The agent every other is paired with, episode for episode: the depth oracle, the analytic
+#: baseline that sees what the learned agents see (``agents.oracle.OracleAgent().name``).
+PAIRED_WITH = "robust oracle (depth)"
+
+
+def paired_lines(records: dict, reference: str = PAIRED_WITH) -> list[str]:
+    """The table of every agent against ``reference`` on the same episodes (its episodes
+    caged that the reference misses, the reverse, and the difference with a 95% paired
+    bootstrap interval, :func:`agents.evaluation.paired_difference`); [] without it.
+
+    >>> from types import SimpleNamespace as R
+    >>> outcomes = {"o": (1, 1, 0, 1), "a": (1, 0, 1, 1)}
+    >>> recs = {k: [R(success=s) for s in v] for k, v in outcomes.items()}
+    >>> paired_lines(recs, "o")[-1].split(" [")[0]
+    '| a | 1 | 1 | +0.0'
+    >>> paired_lines(recs, "missing")
+    []
+    """
+    from agents.evaluation import paired_difference
+
+    if reference not in records:
+        return []
+    ref = [bool(r.success) for r in records[reference]]
+    lines = [
+        "",
+        f"Paired with the {reference}, episode for episode: the episodes an agent cages and "
+        "it does not, the reverse, and the difference in success (points) with a 95% "
+        "percentile-bootstrap interval over episodes (10000 resamples, seeded):",
+        "",
+        f"| agent | cages, the {reference} not | the {reference} cages, it not "
+        "| difference (points) [95% CI] |",
+        "|---|---|---|---|",
+    ]
+    for name, recs in records.items():
+        if name == reference:
+            continue
+        d = paired_difference([bool(r.success) for r in recs], ref)
+        lines.append(
+            f"| {name} | {d.only_first} | {d.only_second} | {100 * d.difference:+.1f} "
+            f"[{100 * d.low:+.1f}, {100 * d.high:+.1f}] |"
+        )
+    return lines
+
+
+def write_episodes(records: dict, path: Path) -> Path:
+    """Every agent's outcome per episode as CSV (episode, reset seed, object, family, then
+    1/0 per agent), so that any paired statistic can be recomputed from the table's run."""
+    import csv
+
+    names = list(records)
+    first = records[names[0]]
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["episode", "seed", "object", "family", *names])
+        for i, r in enumerate(first):
+            w.writerow(
+                [i, r.seed, r.object_name, r.object_family]
+                + [int(bool(records[n][i].success)) for n in names]
+            )
+    return path
+
+
 def write_table(
-    summaries, records, path: Path, *, command: str, notes: str = "", object_set: str = "test"
+    summaries,
+    records,
+    path: Path,
+    *,
+    command: str,
+    notes: str = "",
+    object_set: str = "test",
+    paired_with: str = PAIRED_WITH,
 ) -> Path:
+    """The comparison's markdown table at ``path`` (summaries, per family, paired with
+    ``paired_with``, per seed), and beside it ``<stem>_episodes.csv``
+    (:func:`write_episodes`)."""
     from agents.evaluation import AgentSummary, family_success
 
     header = AgentSummary.HEADER
@@ -331,6 +417,7 @@ def write_table(
             f"| {name} | " + " | ".join(f"{100 * fs.get(f, np.nan):.0f}%" for f in fams) + " |"
         )
     counts = {f: sum(r.object_family == f for r in next(iter(records.values()))) for f in fams}
+    lines += paired_lines(records, paired_with)
     lines += [
         "",
         "Episodes per family: " + ", ".join(f"{f} {n}" for f, n in counts.items()),
@@ -352,6 +439,7 @@ def write_table(
         lines += ["", notes, ""]
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text("\n".join(lines))
+    write_episodes(records, path.with_name(f"{path.stem}_episodes.csv"))
     return path
 
 

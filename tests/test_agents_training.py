@@ -216,3 +216,28 @@ def test_compare_smoke(tmp_path):
     lo, hi = rows["privileged robust oracle"].success_ci
     assert 0.0 <= lo <= rows["privileged robust oracle"].success_rate <= hi <= 1.0
     assert "hard" in (tmp_path / "compare_hard.md").read_text()
+    # every agent paired with the depth oracle, and the per-episode CSV that the pairs
+    # come from (recomputed here from the records)
+    import csv
+
+    from agents.evaluation import paired_difference
+    from agents.oracle import OracleAgent
+    from experiments.compare import PAIRED_WITH
+
+    assert OracleAgent().name == PAIRED_WITH
+    text = (tmp_path / "compare.md").read_text()
+    assert f"Paired with the {PAIRED_WITH}, episode for episode" in text
+    with open(tmp_path / "compare_episodes.csv") as fh:
+        table = list(csv.DictReader(fh))
+    recs = out["records"]
+    assert len(table) == 2 and [int(r["seed"]) for r in table] == [
+        r.seed for r in recs[PAIRED_WITH]
+    ]
+    for name, rs in recs.items():
+        assert [int(r[name]) for r in table] == [int(x.success) for x in rs]
+        if name != PAIRED_WITH:
+            d = paired_difference([x.success for x in rs], [x.success for x in recs[PAIRED_WITH]])
+            assert (
+                f"| {name} | {d.only_first} | {d.only_second} | {100 * d.difference:+.1f} [" in text
+            )
+    assert (tmp_path / "compare_hard_episodes.csv").exists()

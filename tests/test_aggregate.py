@@ -91,3 +91,53 @@ def test_seed_success_bad_input():
         seed_success([5], 4)
     with pytest.raises(ValueError, match=r"\(n_runs,\)"):
         seed_success([[1]], 4)
+
+
+def _index_bootstrap(a, b, resamples, rng):
+    """A slow reference: resample episode indices with replacement, the textbook way."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    n = len(a)
+    diffs = [np.mean(a[i] - b[i]) for i in (rng.integers(0, n, n) for _ in range(resamples))]
+    return np.percentile(diffs, [2.5, 97.5])
+
+
+def test_paired_difference_agrees_with_an_index_bootstrap_and_the_normal_interval():
+    from agents.evaluation import paired_difference
+
+    rng = np.random.default_rng(1)
+    n = 500  # 30 episodes only the first cages, 20 only the second, 400 both, 50 neither
+    a = np.array([1] * 30 + [0] * 20 + [1] * 400 + [0] * 50, bool)
+    b = np.array([0] * 30 + [1] * 20 + [1] * 400 + [0] * 50, bool)
+    order = rng.permutation(n)
+    a, b = a[order], b[order]
+    d = paired_difference(a, b)
+    assert (d.episodes, d.only_first, d.only_second) == (500, 30, 20)
+    assert d.difference == pytest.approx(10 / 500)
+    lo, hi = _index_bootstrap(a, b, 4000, np.random.default_rng(2))
+    assert d.low == pytest.approx(lo, abs=0.004) and d.high == pytest.approx(hi, abs=0.004)
+    # the normal interval of a mean of +1/-1/0 outcomes: sd^2 = (30 + 20)/n - diff^2
+    half = 1.959964 * np.sqrt(((30 + 20) / n - d.difference**2) / n)
+    assert d.low == pytest.approx(d.difference - half, abs=0.004)
+    assert d.high == pytest.approx(d.difference + half, abs=0.004)
+    # swapping the agents negates the difference and swaps the counts
+    s = paired_difference(b, a)
+    assert (s.only_first, s.only_second, s.difference) == (20, 30, -d.difference)
+    assert paired_difference(a, b) == d  # seeded by default: a table reproduces
+
+
+@pytest.mark.parametrize(
+    "first, second, kwargs, match",
+    [
+        ([1, 0], [1], {}, "equal, non-empty"),
+        ([], [], {}, "equal, non-empty"),
+        ([[1]], [[1]], {}, "equal, non-empty"),
+        ([1, 2], [1, 0], {}, "successes"),
+        ([1, np.nan], [1, 0], {}, "successes"),
+        ([1, 0], [1, 0], {"resamples": 10}, "resamples"),
+    ],
+)
+def test_paired_difference_bad_input(first, second, kwargs, match):
+    from agents.evaluation import paired_difference
+
+    with pytest.raises(ValueError, match=match):
+        paired_difference(first, second, **kwargs)

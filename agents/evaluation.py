@@ -31,6 +31,7 @@ __all__ = [
     "EpisodeRecord",
     "PairedDifference",
     "episode_seeds",
+    "mcnemar_exact",
     "paired_difference",
     "run_episodes",
     "summarise",
@@ -62,7 +63,11 @@ class PairedDifference(NamedTuple):
     ``only_first``: episodes the first agent cages and the second does not; ``only_second``
     the reverse; ``difference`` = (only_first - only_second) / episodes, a fraction;
     ``low``, ``high``: its 95% percentile-bootstrap interval over episodes (the episodes
-    resampled with replacement, both agents' outcomes kept together)."""
+    resampled with replacement, both agents' outcomes kept together); ``p_value``: the exact
+    two-sided McNemar test of equal success (a binomial test of ``only_first`` among the
+    discordant episodes at 1/2; 1 when there are none). With few discordant episodes the
+    percentile interval is too narrow (it is [0, 0] with none, and 4 against 0 of 300 gives
+    [+0.3, +2.7] points where the exact test gives p = 0.125), so read the two together."""
 
     episodes: int
     only_first: int
@@ -70,6 +75,7 @@ class PairedDifference(NamedTuple):
     difference: float
     low: float
     high: float
+    p_value: float
 
 
 def paired_difference(
@@ -89,8 +95,13 @@ def paired_difference(
     (4, 2, 1, 0.25)
     >>> d.low < 0.25 < d.high
     True
-    >>> paired_difference([1, 0], [1, 0]).low  # no discordant episode: no spread
-    0.0
+    >>> d.p_value  # 2 of 3 discordant: P(X >= 2) + P(X <= 1) of Binomial(3, 1/2) = 1
+    1.0
+    >>> same = paired_difference([1, 0], [1, 0])  # no discordant episode: no spread, p = 1
+    >>> same.low, same.high, same.p_value
+    (0.0, 0.0, 1.0)
+    >>> round(paired_difference([1] * 4 + [0] * 296, [0] * 300).p_value, 3)  # 2 / 2**4
+    0.125
     """
     a = np.asarray(first)
     b = np.asarray(second)
@@ -110,7 +121,27 @@ def paired_difference(
     counts = rng.multinomial(n, p, size=int(resamples))
     diffs = (counts[:, 0] - counts[:, 1]) / n
     lo, hi = np.percentile(diffs, [2.5, 97.5])
-    return PairedDifference(n, plus, minus, (plus - minus) / n, float(lo), float(hi))
+    return PairedDifference(
+        n, plus, minus, (plus - minus) / n, float(lo), float(hi), mcnemar_exact(plus, minus)
+    )
+
+
+def mcnemar_exact(only_first: int, only_second: int) -> float:
+    """Exact two-sided McNemar p of equal success from the discordant counts: twice the
+    smaller binomial tail at 1/2, at most 1 (1 when both are 0).
+
+    >>> mcnemar_exact(4, 0), mcnemar_exact(0, 4)  # 2 * (1/2)**4
+    (0.125, 0.125)
+    >>> mcnemar_exact(3, 3), mcnemar_exact(0, 0)
+    (1.0, 1.0)
+    """
+    from math import comb
+
+    k, m = min(only_first, only_second), only_first + only_second
+    if m == 0:
+        return 1.0
+    tail = sum(comb(m, i) for i in range(k + 1)) / 2.0**m
+    return float(min(1.0, 2.0 * tail))
 
 
 @dataclass(frozen=True, eq=False)

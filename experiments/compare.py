@@ -323,9 +323,9 @@ def paired_lines(records: dict, reference: str = PAIRED_WITH) -> list[str]:
 
     >>> from types import SimpleNamespace as R
     >>> outcomes = {"o": (1, 1, 0, 1), "a": (1, 0, 1, 1)}
-    >>> recs = {k: [R(success=s) for s in v] for k, v in outcomes.items()}
-    >>> paired_lines(recs, "o")[-1].split(" [")[0]
-    '| a | 1 | 1 | +0.0'
+    >>> recs = {k: [R(seed=i, success=s) for i, s in enumerate(v)] for k, v in outcomes.items()}
+    >>> paired_lines(recs, "o")[-1].split(" [")[0], paired_lines(recs, "o")[-1].split(" | ")[-1]
+    ('| a | 1 | 1 | +0.0', '1 |')
     >>> paired_lines(recs, "missing")
     []
     """
@@ -337,20 +337,26 @@ def paired_lines(records: dict, reference: str = PAIRED_WITH) -> list[str]:
     lines = [
         "",
         f"Paired with the {reference}, episode for episode: the episodes an agent cages and "
-        "it does not, the reverse, and the difference in success (points) with a 95% "
-        "percentile-bootstrap interval over episodes (10000 resamples, seeded):",
+        "it does not, the reverse, the difference in success (points) with a 95% "
+        "percentile-bootstrap interval over episodes (10000 resamples, seeded), and the exact "
+        "McNemar p of equal success (read it beside the interval, which is too narrow when "
+        "few episodes differ):",
         "",
         f"| agent | cages, the {reference} not | the {reference} cages, it not "
-        "| difference (points) [95% CI] |",
-        "|---|---|---|---|",
+        "| difference (points) [95% CI] | McNemar p |",
+        "|---|---|---|---|---|",
     ]
     for name, recs in records.items():
         if name == reference:
             continue
+        if len(recs) != len(ref) or any(
+            r.seed != q.seed for r, q in zip(recs, records[reference], strict=True)
+        ):
+            raise ValueError(f"{name!r} did not run the {reference}'s episodes, in its order")
         d = paired_difference([bool(r.success) for r in recs], ref)
         lines.append(
             f"| {name} | {d.only_first} | {d.only_second} | {100 * d.difference:+.1f} "
-            f"[{100 * d.low:+.1f}, {100 * d.high:+.1f}] |"
+            f"[{100 * d.low:+.1f}, {100 * d.high:+.1f}] | {d.p_value:.2g} |"
         )
     return lines
 
@@ -361,7 +367,14 @@ def write_episodes(records: dict, path: Path) -> Path:
     import csv
 
     names = list(records)
+    if not names:
+        raise ValueError("write_episodes needs the records of at least one agent")
     first = records[names[0]]
+    for n in names[1:]:
+        if len(records[n]) != len(first) or any(
+            r.seed != q.seed for r, q in zip(records[n], first, strict=True)
+        ):
+            raise ValueError(f"{n!r} did not run {names[0]!r}'s episodes, in its order")
     path.parent.mkdir(parents=True, exist_ok=True)
     with open(path, "w", newline="") as fh:
         w = csv.writer(fh)

@@ -141,3 +141,30 @@ def test_paired_difference_bad_input(first, second, kwargs, match):
 
     with pytest.raises(ValueError, match=match):
         paired_difference(first, second, **kwargs)
+
+
+@pytest.mark.parametrize("plus, minus", [(0, 0), (4, 0), (0, 5), (7, 3), (30, 20), (2, 9)])
+def test_mcnemar_exact_agrees_with_scipys_binomial_test(plus, minus):
+    stats = pytest.importorskip("scipy.stats")
+    from agents.evaluation import mcnemar_exact
+
+    want = 1.0 if plus + minus == 0 else stats.binomtest(plus, plus + minus, 0.5).pvalue
+    assert mcnemar_exact(plus, minus) == pytest.approx(want, rel=1e-9)
+
+
+def test_paired_tables_refuse_records_of_other_episodes(tmp_path):
+    from types import SimpleNamespace as R
+
+    from experiments.compare import paired_lines, write_episodes
+
+    def recs(seeds):
+        return [R(seed=s, success=True, object_name="x", object_family="f") for s in seeds]
+
+    for other in ([0, 1], [0, 2, 1], [1, 0, 2]):  # shorter, reordered, other episodes
+        bad = {"ref": recs([0, 1, 2]), "agent": recs(other)}
+        with pytest.raises(ValueError, match="'agent' did not run"):
+            paired_lines(bad, "ref")
+        with pytest.raises(ValueError, match="'agent' did not run"):
+            write_episodes(bad, tmp_path / "e.csv")
+    with pytest.raises(ValueError, match="at least one agent"):
+        write_episodes({}, tmp_path / "e.csv")

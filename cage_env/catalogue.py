@@ -18,7 +18,8 @@ fingers) ship in ``robustness_table.json`` beside this module, keyed by a hash o
 ``python -m experiments.object_sets`` rebuilds it. Anything else (another seed, pool size or
 finger radius, a custom object) is computed on first use (0.05-1.5 s per object, so 8-25
 minutes for a fresh catalogue of 1000 entries per set), memoised in the process, and kept on
-disk so that later processes read it instead (:func:`cache_dir`: ``$CAGE_ENV_CACHE``, else
+disk (catalogue entries; a one-off draw is only memoised) so that later processes read it
+instead (:func:`cache_dir`: ``$CAGE_ENV_CACHE``, else
 ``$XDG_CACHE_HOME/cage_env`` or ``~/.cache/cage_env``; ``CAGE_ENV_CACHE=off`` keeps nothing).
 One small file per value, written atomically; an unreadable or out-of-range file is
 recomputed and rewritten, and a cache that cannot be written is skipped with one warning.
@@ -32,6 +33,7 @@ True
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
@@ -61,6 +63,7 @@ __all__ = [
 ROBUSTNESS_SIGMA_M = 0.001  # (metres per axis) finger error of the achievable robustness
 ROBUSTNESS_BAR = 0.9  # default sets keep objects at or above this achievable robustness
 CLOUD_POINTS = 64  # boundary points the privileged planner searches
+_PLANNER_SEED = 0  # the privileged planner's search seed
 _TABLE = Path(__file__).with_name("robustness_table.json")
 #: The on-disk cache's format and meaning: bump it whenever :func:`compute_robustness` (the
 #: planner, its cloud, seed or sigma) would return other values for the same outline.
@@ -125,7 +128,8 @@ def cache_dir() -> Path | None:
 
     ``$CAGE_ENV_CACHE`` when set (``off``, ``0`` or empty: no cache), else
     ``$XDG_CACHE_HOME/cage_env``, else ``~/.cache/cage_env``; the values live in a subfolder
-    named for :data:`CACHE_VERSION`.
+    named for :data:`CACHE_VERSION` and a fingerprint of the computation's parameters (cloud
+    size, sigma, planner seed), so that changing one of them never reads old values.
 
     >>> import os
     >>> saved = os.environ.get("CAGE_ENV_CACHE")
@@ -133,8 +137,8 @@ def cache_dir() -> Path | None:
     >>> cache_dir() is None
     True
     >>> os.environ["CAGE_ENV_CACHE"] = "/tmp/cage_cache"
-    >>> cache_dir().as_posix()
-    '/tmp/cage_cache/robustness-v1'
+    >>> cache_dir().as_posix()  # doctest: +ELLIPSIS
+    '/tmp/cage_cache/robustness-v1-...'
     >>> _ = os.environ.pop("CAGE_ENV_CACHE") if saved is None else os.environ.update(
     ...     CAGE_ENV_CACHE=saved)
     """
@@ -146,7 +150,15 @@ def cache_dir() -> Path | None:
     else:
         xdg = os.environ.get("XDG_CACHE_HOME")
         root = (Path(xdg) if xdg else Path.home() / ".cache") / "cage_env"
-    return root / f"robustness-v{CACHE_VERSION}"
+    return root / f"robustness-v{CACHE_VERSION}-{_fingerprint()}"
+
+
+@cache
+def _fingerprint() -> str:
+    """8 hex digits of what :func:`compute_robustness` depends on besides the outline and the
+    finger radius (which the key holds): the cloud size, sigma and the planner's seed."""
+    h = hashlib.sha1(repr((CLOUD_POINTS, ROBUSTNESS_SIGMA_M, _PLANNER_SEED)).encode())
+    return h.hexdigest()[:8]
 
 
 def _cache_file(folder: Path, key: str) -> Path:
@@ -174,12 +186,15 @@ def _cache_write(key: str, value: float) -> None:
     if folder is None:
         return
     path = _cache_file(folder, key)
+    tmp = None
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".tmp-")
         with os.fdopen(fd, "w") as fh:
             fh.write(repr(float(value)))
+        os.chmod(tmp, 0o666 & ~_umask())  # as an ordinary file would be, not mkstemp's 0600
         os.replace(tmp, path)
+        tmp = None
     except OSError as err:
         if not _warned:
             _warned = True
@@ -188,6 +203,17 @@ def _cache_write(key: str, value: float) -> None:
                 "recomputed in each process (set CAGE_ENV_CACHE to a writable folder, or off)",
                 stacklevel=3,
             )
+    finally:
+        if tmp is not None:  # a write that failed half way leaves no temporary file
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+
+
+@cache
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 def compute_robustness(polygon: np.ndarray, finger_radius_m: float) -> float:
@@ -201,18 +227,20 @@ def compute_robustness(polygon: np.ndarray, finger_radius_m: float) -> float:
         objective="robust",
         sigma=ROBUSTNESS_SIGMA_M,
         finger_radius=float(finger_radius_m),
-        seed=0,
+        seed=_PLANNER_SEED,
     )
     return float(plan.robustness)
 
 
 def achievable_robustness(
-    polygon: np.ndarray, finger_radius_m: float = DEFAULT_FINGER_RADIUS_M
+    polygon: np.ndarray, finger_radius_m: float = DEFAULT_FINGER_RADIUS_M, *, persist: bool = True
 ) -> float:
     """Achievable robustness in [0, 1] of the outline ``polygon (N, 2)`` (metres, any frame:
     the value is invariant under rigid motions up to Monte-Carlo noise, but the table is keyed
     by the object-frame outline): from this process's memo, the shipped table, the on-disk
-    cache (:func:`cache_dir`), or else computed and then cached. With
+    cache (:func:`cache_dir`), or else computed and then cached (on disk only with
+    ``persist``: the catalogues pass it, a one-off draw that no later process will meet
+    does not, so the cache grows with the catalogues, about 4 KiB on disk per entry). With
     ``use_shipped_table(False)`` neither the table nor the cache is read."""
     key = outline_key(polygon, finger_radius_m)
     hit = _memo.get(key)
@@ -222,7 +250,8 @@ def achievable_robustness(
             hit = _cache_read(key)
     if hit is None:
         hit = compute_robustness(polygon, finger_radius_m)
-        _cache_write(key, hit)
+        if persist:
+            _cache_write(key, hit)
     with _lock:
         _memo[key] = hit
     return hit

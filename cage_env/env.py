@@ -524,7 +524,9 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
 
             if len(self._robustness) >= self._shapes_max:
                 del self._robustness[next(iter(self._robustness))]
-            hit = achievable_robustness(obj.polygon, self.finger_radius_m)
+            # kept on disk for catalogue shapes, which the next process meets again
+            persist = self._sampler.pool_size is not None
+            hit = achievable_robustness(obj.polygon, self.finger_radius_m, persist=persist)
             self._robustness[key] = hit
         return hit
 

@@ -558,14 +558,15 @@ class ObjectSampler:
         fam = fams[int(rng.choice(len(fams), p=_FAMILY_WEIGHTS[self.object_set]))]
         return draw_family(fam, self.object_set, rng)
 
-    def _fresh(self, rng: np.random.Generator) -> ConvexObject:
-        """The first draw of ``rng`` that the set accepts."""
+    def _fresh(self, rng: np.random.Generator, persist: bool = False) -> ConvexObject:
+        """The first draw of ``rng`` that the set accepts (``persist``: keep its robustness
+        values in the on-disk cache, for catalogue entries that later processes rebuild)."""
         from .catalogue import ROBUSTNESS_BAR, achievable_robustness
 
         want_robust = self.object_set in FILTERED_SETS
         for _ in range(self.MAX_DRAWS):
             obj = self._draw(rng)
-            r = achievable_robustness(obj.polygon)
+            r = achievable_robustness(obj.polygon, persist=persist)
             self.draws.append((obj.family, r, r >= ROBUSTNESS_BAR))
             if (r >= ROBUSTNESS_BAR) == want_robust:
                 return obj
@@ -579,7 +580,7 @@ class ObjectSampler:
         obj = self._pool.get(i)
         if obj is None:
             set_id = self._SET_IDS[self.object_set]
-            obj = self._fresh(np.random.default_rng([self.pool_seed, set_id, int(i)]))
+            obj = self._fresh(np.random.default_rng([self.pool_seed, set_id, int(i)]), persist=True)
             obj = ConvexObject(
                 f"{obj.name}#{i}", obj.family, obj.polygon, obj.height_m, obj.params, obj.cageable
             )

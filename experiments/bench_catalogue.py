@@ -12,15 +12,15 @@ or a fresh ``gym.make`` would:
 - **off**: ``CAGE_ENV_CACHE=off``, what every process paid before the cache.
 
 It prints a table (seconds, values per second, files in the cache) and checks that the warm
-build gives the same objects and values as the cold one.
+and the uncached builds give the same objects and values as the cold one.
 
 ``python -m experiments.bench_catalogue`` (``--set``, default ``train``; ``--object-seed``,
 default 99, a seed no shipped table holds; ``--entries``, default 100; ``--smoke``: 3 entries,
 the CI check that every row runs). ``results/bench_catalogue.md`` is its output
 (``python -m experiments.bench_catalogue > results/bench_catalogue.md``).
 
->>> _row_line(Row("warm", 10, 0.5, 10))
-'| warm | 10 | 0.50 | 20.0 | 10 |'
+>>> _row_line(Row("warm", 10, 0.5, 10)), _row_line(Row("off", 10, 5.0, None))
+('| warm | 10 | 0.50 | 20.0 | 10 |', '| off | 10 | 5.00 | 2.0 | - |')
 """
 
 from __future__ import annotations
@@ -52,17 +52,19 @@ print(json.dumps(dict(seconds=dt, names=[o.name for o in objs], draws=s.draws)))
 
 class Row(NamedTuple):
     """One build: ``label``, ``values`` (achievable robustness values looked up, every draw
-    including rejected ones), ``seconds`` (wall, one process), ``files`` (in the cache after)."""
+    including rejected ones), ``seconds`` (wall, one process), ``files`` (in the cache after;
+    None when the build used no cache)."""
 
     label: str
     values: int
     seconds: float
-    files: int
+    files: int | None
 
 
 def _row_line(r: Row) -> str:
     rate = r.values / r.seconds if r.seconds > 0 else float("inf")
-    return f"| {r.label} | {r.values} | {r.seconds:.2f} | {rate:.1f} | {r.files} |"
+    files = "-" if r.files is None else str(r.files)
+    return f"| {r.label} | {r.values} | {r.seconds:.2f} | {rate:.1f} | {files} |"
 
 
 def _build(object_set: str, entries: int, seed: int, cache: str) -> dict:
@@ -99,11 +101,13 @@ def main(argv: list[str] | None = None) -> list[Row]:
         for label, cache in (("cold", tmp), ("warm", tmp), ("off", "off")):
             runs[label] = _build(a.set, entries, a.object_seed, cache)
             n = len(runs[label]["draws"])
-            rows.append(Row(label, n, runs[label]["seconds"], _files(Path(tmp))))
-        if runs["warm"]["names"] != runs["cold"]["names"] or [
-            d[1] for d in runs["warm"]["draws"]
-        ] != [d[1] for d in runs["cold"]["draws"]]:
-            raise RuntimeError("the warm build differs from the cold one: the cache is wrong")
+            files = None if cache == "off" else _files(Path(tmp))
+            rows.append(Row(label, n, runs[label]["seconds"], files))
+        for other in ("warm", "off"):
+            if runs[other]["names"] != runs["cold"]["names"] or [
+                d[1] for d in runs[other]["draws"]
+            ] != [d[1] for d in runs["cold"]["draws"]]:
+                raise RuntimeError(f"the {other} build differs from the cold one")
     print(
         f"# Fresh catalogue builds: `{a.set}`, object_seed={a.object_seed}, {entries} entries, "
         "one process each, one core\n\n"

@@ -71,10 +71,15 @@ def test_a_corrupt_cache_file_is_recomputed_and_rewritten(cache, monkeypatch):
 
 
 def test_off_keeps_nothing_and_rebuilding_reads_no_cache(tmp_path, monkeypatch):
+    # every default location points into tmp_path, so a write anywhere would show there
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
+    monkeypatch.setenv("HOME", str(tmp_path / "home"))
+    monkeypatch.delenv("CAGE_ENV_CACHE")
+    assert catalogue.cache_dir().is_relative_to(tmp_path / "xdg")  # the default when unset
     monkeypatch.setenv("CAGE_ENV_CACHE", "off")
     _forget(monkeypatch)
     value = catalogue.achievable_robustness(BOX)
-    assert catalogue.cache_dir() is None and not any(tmp_path.iterdir())
+    assert catalogue.cache_dir() is None and not any(tmp_path.rglob("*"))
     monkeypatch.setenv("CAGE_ENV_CACHE", str(tmp_path))
     key = catalogue.outline_key(BOX, catalogue.DEFAULT_FINGER_RADIUS_M)
     path = catalogue.cache_dir() / key[:2] / key
@@ -105,3 +110,32 @@ def test_an_unwritable_cache_warns_once_and_still_answers(tmp_path, monkeypatch)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         assert catalogue.achievable_robustness(BOX) == value  # once only
+
+
+def test_one_off_draws_are_not_kept_and_catalogue_entries_are(cache, monkeypatch):
+    from cage_env.objects import ObjectSampler
+
+    catalogue.achievable_robustness(BOX, persist=False)
+    assert not any(cache.rglob("*"))  # computed, memoised, not written
+    s = ObjectSampler("train", pool_size=2, pool_seed=77)
+    s.sample(np.random.default_rng(0))
+    files = [p for p in cache.rglob("*") if p.is_file()]
+    assert len(files) == len(s.draws) >= 1  # the catalogue entry's draws, all kept
+    assert not [p for p in files if p.name.startswith(".tmp-")]
+    fresh = ObjectSampler("train", pool_size=None, pool_seed=77)
+    before = len(files)
+    fresh.sample(np.random.default_rng(1))
+    assert len([p for p in cache.rglob("*") if p.is_file()]) == before
+
+
+def test_a_failed_write_leaves_no_temporary_file(cache, monkeypatch):
+    import os
+
+    def refuse(src, dst):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(os, "replace", refuse)
+    monkeypatch.setattr(catalogue, "_warned", False)
+    with pytest.warns(UserWarning, match="disk full"):
+        catalogue.achievable_robustness(BOX)
+    assert not [p for p in cache.rglob("*") if p.is_file()]

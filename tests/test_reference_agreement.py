@@ -20,6 +20,8 @@ expected, got) that can be pasted into a Python prompt.
 from __future__ import annotations
 
 import math
+import multiprocessing
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -224,12 +226,24 @@ def _report(title: str, rows: list[tuple[Case, object, object]], total: int) -> 
     return "\n".join(lines)
 
 
+def _reference_all(cases: list[Case]) -> list[Verdicts]:
+    """reference_verdicts of every case, in order, on up to two processes: the slow reference
+    is 96% of this module's time, and the test run otherwise keeps one core idle. Spawned
+    workers import only this module and the reference (no GL context is forked); the verdicts
+    are pure functions of the case, so the split cannot change them."""
+    workers = min(2, os.cpu_count() or 1)
+    if workers < 2 or len(cases) < 200:
+        return [reference_verdicts(c) for c in cases]
+    with multiprocessing.get_context("spawn").Pool(workers) as pool:
+        return pool.map(reference_verdicts, cases, chunksize=max(1, len(cases) // 40))
+
+
 class Agreement:
     """Reference and fast verdicts of a list of cases, and the comparisons the tests assert."""
 
     def __init__(self, cases: list[Case]):
         self.cases = cases
-        self.ref = [reference_verdicts(c) for c in cases]
+        self.ref = _reference_all(cases)
         self.fast = [fast_verdicts(c) for c in cases]
 
     def disagreements(self, field: str):

@@ -543,7 +543,7 @@ def test_actor_anchor_pulls_the_fine_tuned_actor_toward_its_start():
             check_anchor(bad)
 
 
-def test_finetune_takes_the_anchor_from_its_recipe_or_its_caller(tmp_path):
+def test_finetune_takes_the_anchor_from_its_recipe_or_its_caller(tmp_path, monkeypatch):
     """finetune's actor_anchor: the yaml's key, overridden by the caller's value (the key is
     never passed on to PPO), recorded in the run's record; a bad value is a ValueError."""
     import yaml
@@ -561,10 +561,28 @@ def test_finetune_takes_the_anchor_from_its_recipe_or_its_caller(tmp_path):
     recipe = tmp_path / "ppo.yml"
     recipe.write_text(yaml.safe_dump({"ThreeFingerCage-v0": hp}))
     kw = dict(hyperparams=str(recipe), val_episodes=1, eval_every=None, progress=False)
+    import agents.scorer.finetune as ft
+
+    calls = []
+    real = ft.anchor_to_start
+
+    def recording(module, optimizer, rate):
+        calls.append((module, optimizer, rate))
+        return real(module, optimizer, rate)
+
+    monkeypatch.setattr(ft, "anchor_to_start", recording)
     assert finetune(actor, **kw)["actor_anchor"] == 0.02
+    assert len(calls) == 1 and calls[0][2] == 0.02
+    assert type(calls[0][0]).__name__ == "PlacementNet"  # the policy's actor, not the critic
+    assert isinstance(calls[0][1], torch.optim.Optimizer)
     assert finetune(actor, actor_anchor=0.0, **kw)["actor_anchor"] == 0.0
+    assert len(calls) == 1  # no anchor: no hook
     with pytest.raises(ValueError, match="actor_anchor"):
         finetune(actor, actor_anchor=1.0, **kw)
+    hp["actor_anchor"] = "1e-2"  # how YAML reads 1e-2 without a dot
+    recipe.write_text(yaml.safe_dump({"ThreeFingerCage-v0": hp}).replace("'1e-2'", "1e-2"))
+    assert finetune(actor, **kw)["actor_anchor"] == 0.01
+    assert ft.check_anchor(np.float32(0.5)) == 0.5
 
 
 def test_seed_table_with_one_and_three_seeds():
@@ -902,14 +920,17 @@ def test_checked_agent_hands_a_weak_choice_to_the_planner(monkeypatch):
         with pytest.raises(ValueError, match="fallback_below"):
             CheckedScorerAgent(net, fallback_below=bad)
     # math.inf: every decision that has an outline goes to the planner, a perfect score too
+    with pytest.raises(ValueError, match="math.inf needs fallback_competes"):
+        CheckedScorerAgent(net, fallback_below=math.inf)
     every = CheckedScorerAgent(
         net, rng=np.random.default_rng(0), iterations=2, population=32, candidates=8,
-        samples=4, fallback_below=math.inf,
+        samples=4, fallback_below=math.inf, fallback_competes=True,
     )  # fmt: skip
     monkeypatch.setattr(every, "proposals", lambda *a: (cands, np.zeros(2), 0.5))
     monkeypatch.setattr(every, "refine", lambda chk: (moved, 1.0))
+    monkeypatch.setattr(every, "compete_scores", lambda *a: (1.0, 1.0))  # a tie: the plan
     np.testing.assert_array_equal(every.act(obs, info), planned)
-    assert every.fallbacks == 1 and every.last_score == 1.0
+    assert every.fallbacks == 1 and every.planner_wins == 1 and every.last_score == 1.0
     assert "the planner asked on every decision: the planner's fallback" in every.last_decision.note
 
 

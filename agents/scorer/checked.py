@@ -275,6 +275,11 @@ class CheckedScorerAgent(ScorerCEMAgent):
         self.fallback_below = None if fb is None else float(fb)
         if not isinstance(fallback_competes, bool):
             raise ValueError(f"fallback_competes must be True or False, got {fallback_competes!r}")
+        if fb == math.inf and not fallback_competes:
+            raise ValueError(
+                "fallback_below=math.inf needs fallback_competes=True (the plain hand-over on "
+                "every decision is the depth oracle itself, at the learned agent's cost too)"
+            )
         if fallback_competes and fb is None:
             raise ValueError(
                 "fallback_competes=True needs fallback_below (a number in (0, 1] or math.inf)"

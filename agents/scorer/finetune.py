@@ -76,6 +76,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import numbers
 import time
 from pathlib import Path
 
@@ -233,8 +234,8 @@ def check_anchor(rate) -> float:
     >>> check_anchor(0.01)
     0.01
     """
-    ok = isinstance(rate, (int, float)) and not isinstance(rate, bool) and 0.0 <= rate < 1.0
-    if not ok:
+    ok = isinstance(rate, numbers.Real) and not isinstance(rate, (bool, np.bool_))
+    if not (ok and 0.0 <= rate < 1.0):
         raise ValueError(f"actor_anchor must be a fraction in [0, 1), got {rate!r}")
     return float(rate)
 
@@ -245,7 +246,9 @@ def anchor_to_start(module: nn.Module, optimizer: torch.optim.Optimizer, rate: f
 
     This is the L2-SP regulariser of transfer learning (a penalty on the distance from the
     starting weights, not from zero; Li, Grandvalet and Davoine, ICML 2018), applied decoupled
-    from the gradient as AdamW applies weight decay, so that Adam's scaling does not undo it.
+    from the gradient as AdamW applies weight decay, so that Adam's scaling does not undo it
+    (unlike AdamW's decay, the pull is not scaled by the learning rate: ``rate`` is the
+    fraction per step itself).
     Only ``module`` (the actor) is anchored: the value net and the log std learn freely.
     Returns the hook's handle (``.remove()`` ends the anchor).
 
@@ -325,6 +328,13 @@ def finetune(
     hp.pop("policy", None)
     warmup = int(float(hp.pop("critic_warmup_steps", 0)))
     from_file = hp.pop("actor_anchor", 0.0)
+    if isinstance(from_file, str):  # YAML reads 1e-2 (no dot) as a string
+        try:
+            from_file = float(from_file)
+        except ValueError:
+            raise ValueError(
+                f"actor_anchor in {hp_path} must be a number, got {from_file!r}"
+            ) from None
     anchor = check_anchor(from_file if actor_anchor is None else actor_anchor)
     per_env = max(8, min(int(hp.get("n_steps", 512)), steps // n_envs))
     hp["n_steps"] = per_env
@@ -415,9 +425,16 @@ def main(argv: list[str] | None = None) -> dict:
         default=4096,
         help="env steps between validation evaluations (the learning curve)",
     )
+
+    def anchor_arg(text: str) -> float:
+        try:
+            return check_anchor(float(text))
+        except ValueError as err:
+            raise argparse.ArgumentTypeError(str(err)) from None
+
     ap.add_argument(
         "--actor-anchor",
-        type=float,
+        type=anchor_arg,
         default=None,
         help="fraction of the actor's drift from its start undone after each gradient step "
         "(default: the hyperparameters' actor_anchor, else 0)",

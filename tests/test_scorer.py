@@ -454,16 +454,15 @@ def test_object_edges_measure_the_clearance_of_the_true_outline(tiny_labels):
         object_edges(tiny_labels, 0)
 
 
-def test_critic_warmup_keeps_the_actor_frozen():
-    """During the warm-up only the value function learns; after it the actor does too."""
+def _tiny_ppo(actor):
+    """(PPO with ActorInitPolicy started at ``actor``, its one-env vec env of 8 objects): two
+    gradient steps per 8 env steps, a large learning rate so that 16 steps move the weights."""
     from stable_baselines3 import PPO
     from stable_baselines3.common.env_util import make_vec_env
 
     import cage_env
-    from agents.scorer.finetune import ActorInitPolicy, _warmup_callback
-    from agents.supervised.model import PlacementNet
+    from agents.scorer.finetune import ActorInitPolicy
 
-    actor = PlacementNet(width=4, features_dim=8, hypotheses=2, crop=True)
     venv = make_vec_env(cage_env.ENV_ID, n_envs=1, env_kwargs=dict(object_pool_size=8))
     model = PPO(
         ActorInitPolicy,
@@ -477,6 +476,16 @@ def test_critic_warmup_keeps_the_actor_frozen():
         policy_kwargs=dict(actor_config=actor.config),
     )
     model.policy.actor.load_state_dict(actor.state_dict())
+    return model, venv
+
+
+def test_critic_warmup_keeps_the_actor_frozen():
+    """During the warm-up only the value function learns; after it the actor does too."""
+    from agents.scorer.finetune import _warmup_callback
+    from agents.supervised.model import PlacementNet
+
+    actor = PlacementNet(width=4, features_dim=8, hypotheses=2, crop=True)
+    model, venv = _tiny_ppo(actor)
     value0 = [p.detach().clone() for p in model.policy.value_head.parameters()]
     model.learn(16, callback=_warmup_callback(model.policy, 16))
     for k, v in actor.state_dict().items():
@@ -496,29 +505,13 @@ def test_actor_anchor_pulls_the_fine_tuned_actor_toward_its_start():
     """anchor_to_start in a real PPO update: with the same seed and data, the anchored actor
     ends nearer its starting weights than the free one, by the decoupled pull's algebra
     (each step undoes ``rate`` of the drift), and the value net is not anchored."""
-    from stable_baselines3 import PPO
-    from stable_baselines3.common.env_util import make_vec_env
-
-    import cage_env
-    from agents.scorer.finetune import ActorInitPolicy, anchor_to_start, check_anchor
+    from agents.scorer.finetune import anchor_to_start, check_anchor
     from agents.supervised.model import PlacementNet
 
     actor = PlacementNet(width=4, features_dim=8, hypotheses=2, crop=True)
 
     def drift(rate: float) -> tuple[float, float]:
-        venv = make_vec_env(cage_env.ENV_ID, n_envs=1, env_kwargs=dict(object_pool_size=8))
-        model = PPO(
-            ActorInitPolicy,
-            venv,
-            n_steps=8,
-            batch_size=8,
-            n_epochs=2,
-            device="cpu",
-            learning_rate=1e-2,
-            seed=0,
-            policy_kwargs=dict(actor_config=actor.config),
-        )
-        model.policy.actor.load_state_dict(actor.state_dict())
+        model, venv = _tiny_ppo(actor)
         value0 = [p.detach().clone() for p in model.policy.value_head.parameters()]
         if rate:
             anchor_to_start(model.policy.actor, model.policy.optimizer, rate)

@@ -62,12 +62,9 @@ class PairedDifference(NamedTuple):
 
     ``only_first``: episodes the first agent cages and the second does not; ``only_second``
     the reverse; ``difference`` = (only_first - only_second) / episodes, a fraction;
-    ``low``, ``high``: its 95% percentile-bootstrap interval over episodes (the episodes
-    resampled with replacement, both agents' outcomes kept together); ``p_value``: the exact
-    two-sided McNemar test of equal success (a binomial test of ``only_first`` among the
-    discordant episodes at 1/2; 1 when there are none). With few discordant episodes the
-    percentile interval is too narrow (it is [0, 0] with none, and 4 against 0 of 300 gives
-    [+0.3, +2.7] points where the exact test gives p = 0.125), so read the two together."""
+    ``low``, ``high``: its exact 95% interval conditional on the discordant episodes (see
+    :func:`paired_difference`); ``p_value``: the exact two-sided McNemar test of equal success
+    (:func:`mcnemar_exact`). The interval holds 0 exactly when ``p_value`` >= 0.05."""
 
     episodes: int
     only_first: int
@@ -78,31 +75,30 @@ class PairedDifference(NamedTuple):
     p_value: float
 
 
-def paired_difference(
-    first, second, *, resamples: int = 10000, rng: np.random.Generator | None = None
-) -> PairedDifference:
+def paired_difference(first, second) -> PairedDifference:
     """Paired difference of two agents' successes ``first``, ``second`` ``(n,)`` bool, one
-    entry per episode in the same order, with a bootstrap interval (``rng``: the resampling's
-    Generator, default ``default_rng(0)`` so that a table is reproducible).
+    entry per episode in the same order, with an exact interval and the McNemar p.
 
-    Only the discordant episodes move the difference, so resampling the episodes is drawing
-    the counts of (+1, -1, 0) episodes from a multinomial. Worked by hand: four episodes,
-    the first agent alone cages two and the second alone one, so the difference is
-    (2 - 1) / 4 = 0.25.
+    Only the ``m`` discordant episodes move the difference. Given ``m``, the number that the
+    first agent wins is Binomial(m, pi), and the difference is (2 pi - 1) m / n; the interval
+    maps the Clopper-Pearson 95% interval of pi onto it, the interval that inverts the exact
+    McNemar test (as the test, it conditions on ``m``; with no discordant episode it is
+    [0, 0]). Worked by hand: the first agent alone cages 4 of 300 episodes and the second none,
+    so pi's interval is [0.025 ** (1/4), 1] = [0.3976, 1] and the difference's is
+    [(2 * 0.3976 - 1) * 4 / 300, 4 / 300] = [-0.0027, +0.0133], which holds 0 as p = 0.125
+    says it must.
 
-    >>> d = paired_difference([1, 1, 0, 1], [1, 0, 1, 0])
-    >>> d.episodes, d.only_first, d.only_second, d.difference
-    (4, 2, 1, 0.25)
-    >>> d.low < 0.25 < d.high
-    True
-    >>> d.p_value  # 2 of 3 discordant: P(X >= 2) + P(X <= 1) of Binomial(3, 1/2) = 1
-    1.0
-    >>> same = paired_difference([1, 0], [1, 0])  # no discordant episode: no spread, p = 1
+    >>> d = paired_difference([1] * 4 + [0] * 296, [0] * 300)
+    >>> d.only_first, d.only_second, round(d.difference, 4), round(d.low, 4), round(d.high, 4)
+    (4, 0, 0.0133, -0.0027, 0.0133)
+    >>> d.p_value  # 2 * (1/2) ** 4
+    0.125
+    >>> same = paired_difference([1, 0], [1, 0])  # no discordant episode
     >>> same.low, same.high, same.p_value
     (0.0, 0.0, 1.0)
-    >>> round(paired_difference([1] * 4 + [0] * 296, [0] * 300).p_value, 3)  # 2 / 2**4
-    0.125
     """
+    from scipy.stats import beta
+
     a = np.asarray(first)
     b = np.asarray(second)
     if a.ndim != 1 or a.shape != b.shape or len(a) == 0:
@@ -111,19 +107,17 @@ def paired_difference(
         )
     if not (np.isin(a, (0, 1)).all() and np.isin(b, (0, 1)).all()):
         raise ValueError("first and second must hold successes: booleans or 0/1")
-    if not (isinstance(resamples, (int, np.integer)) and resamples >= 100):
-        raise ValueError(f"resamples must be an integer >= 100, got {resamples!r}")
     a, b = a.astype(bool), b.astype(bool)
     n = len(a)
     plus, minus = int(np.sum(a & ~b)), int(np.sum(~a & b))
-    rng = np.random.default_rng(0) if rng is None else rng
-    p = np.array([plus, minus, n - plus - minus]) / n
-    counts = rng.multinomial(n, p, size=int(resamples))
-    diffs = (counts[:, 0] - counts[:, 1]) / n
-    lo, hi = np.percentile(diffs, [2.5, 97.5])
-    return PairedDifference(
-        n, plus, minus, (plus - minus) / n, float(lo), float(hi), mcnemar_exact(plus, minus)
-    )
+    m = plus + minus
+    if m == 0:
+        lo = hi = 0.0
+    else:
+        pi_lo = 0.0 if plus == 0 else float(beta.ppf(0.025, plus, minus + 1))
+        pi_hi = 1.0 if minus == 0 else float(beta.ppf(0.975, plus + 1, minus))
+        lo, hi = (2 * pi_lo - 1) * m / n, (2 * pi_hi - 1) * m / n
+    return PairedDifference(n, plus, minus, (plus - minus) / n, lo, hi, mcnemar_exact(plus, minus))
 
 
 def mcnemar_exact(only_first: int, only_second: int) -> float:

@@ -1,10 +1,14 @@
 """agents.aggregate: IQM over training seeds with stratified-bootstrap CIs (rliable's
-conventions), and per-seed Wilson intervals."""
+conventions), and per-seed Wilson intervals. Also agents.evaluation's paired
+difference of two agents on the same episodes (exact interval, McNemar p)."""
 
 import doctest
+import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import agents.aggregate as agg
 from agents.aggregate import iqm, iqm_ci, seed_success
@@ -93,36 +97,62 @@ def test_seed_success_bad_input():
         seed_success([[1]], 4)
 
 
-def _index_bootstrap(a, b, resamples, rng):
-    """A slow reference: resample episode indices with replacement, the textbook way."""
-    a, b = np.asarray(a, float), np.asarray(b, float)
-    n = len(a)
-    diffs = [np.mean(a[i] - b[i]) for i in (rng.integers(0, n, n) for _ in range(resamples))]
-    return np.percentile(diffs, [2.5, 97.5])
+def _tail_le(x: int, m: int, p: float) -> float:
+    """P(X <= x) for X ~ Binomial(m, p), summed term by term (a slow reference)."""
+    return sum(math.comb(m, i) * p**i * (1 - p) ** (m - i) for i in range(x + 1))
 
 
-def test_paired_difference_agrees_with_an_index_bootstrap_and_the_normal_interval():
+def _clopper_pearson_by_bisection(x: int, m: int) -> tuple[float, float]:
+    """The 95% Clopper-Pearson interval of a binomial proportion, from its definition:
+    lo solves P(X >= x | lo) = 0.025, hi solves P(X <= x | hi) = 0.025 (bisection)."""
+
+    def solve(f, want):  # f increasing in p on [0, 1]
+        a, b = 0.0, 1.0
+        for _ in range(80):
+            mid = (a + b) / 2
+            a, b = (mid, b) if f(mid) < want else (a, mid)
+        return (a + b) / 2
+
+    lo = 0.0 if x == 0 else solve(lambda p: 1 - _tail_le(x - 1, m, p), 0.025)
+    hi = 1.0 if x == m else solve(lambda p: 1 - _tail_le(x, m, p), 0.975)
+    return lo, hi
+
+
+@pytest.mark.parametrize("plus, minus, n", [(5, 10, 500), (4, 0, 300), (0, 7, 200), (30, 20, 500)])
+def test_paired_interval_is_clopper_pearson_on_the_discordant_split(plus, minus, n):
     from agents.evaluation import paired_difference
 
-    rng = np.random.default_rng(1)
-    n = 500  # 30 episodes only the first cages, 20 only the second, 400 both, 50 neither
-    a = np.array([1] * 30 + [0] * 20 + [1] * 400 + [0] * 50, bool)
-    b = np.array([0] * 30 + [1] * 20 + [1] * 400 + [0] * 50, bool)
-    order = rng.permutation(n)
-    a, b = a[order], b[order]
-    d = paired_difference(a, b)
-    assert (d.episodes, d.only_first, d.only_second) == (500, 30, 20)
-    assert d.difference == pytest.approx(10 / 500)
-    lo, hi = _index_bootstrap(a, b, 4000, np.random.default_rng(2))
-    assert d.low == pytest.approx(lo, abs=0.004) and d.high == pytest.approx(hi, abs=0.004)
-    # the normal interval of a mean of +1/-1/0 outcomes: sd^2 = (30 + 20)/n - diff^2
-    half = 1.959964 * np.sqrt(((30 + 20) / n - d.difference**2) / n)
-    assert d.low == pytest.approx(d.difference - half, abs=0.004)
-    assert d.high == pytest.approx(d.difference + half, abs=0.004)
-    # swapping the agents negates the difference and swaps the counts
-    s = paired_difference(b, a)
-    assert (s.only_first, s.only_second, s.difference) == (20, 30, -d.difference)
-    assert paired_difference(a, b) == d  # seeded by default: a table reproduces
+    both = (n - plus - minus) // 2
+    first = np.array([1] * plus + [0] * minus + [1] * both + [0] * (n - plus - minus - both))
+    second = np.array([0] * plus + [1] * minus + [1] * both + [0] * (n - plus - minus - both))
+    order = np.random.default_rng(1).permutation(n)
+    d = paired_difference(first[order], second[order])
+    assert (d.episodes, d.only_first, d.only_second) == (n, plus, minus)
+    assert d.difference == pytest.approx((plus - minus) / n)
+    lo, hi = _clopper_pearson_by_bisection(plus, plus + minus)
+    m = plus + minus
+    assert d.low == pytest.approx((2 * lo - 1) * m / n, abs=1e-9)
+    assert d.high == pytest.approx((2 * hi - 1) * m / n, abs=1e-9)
+    s = paired_difference(second[order], first[order])  # swapped: mirrored
+    assert (s.only_first, s.only_second) == (minus, plus)
+    assert s.low == pytest.approx(-d.high) and s.high == pytest.approx(-d.low)
+    assert s.p_value == d.p_value
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.integers(0, 40), st.integers(0, 40), st.integers(0, 100))
+def test_the_paired_interval_holds_zero_exactly_when_mcnemar_does_not_reject(plus, minus, rest):
+    from agents.evaluation import paired_difference
+
+    n = plus + minus + rest
+    if n == 0:
+        return
+    first = [1] * plus + [0] * minus + [0] * rest
+    second = [0] * plus + [1] * minus + [0] * rest
+    d = paired_difference(first, second)
+    assert d.low <= d.difference <= d.high
+    if d.p_value != pytest.approx(0.05, abs=1e-12):
+        assert (d.low <= 0.0 <= d.high) == (d.p_value >= 0.05)
 
 
 @pytest.mark.parametrize(
@@ -133,7 +163,6 @@ def test_paired_difference_agrees_with_an_index_bootstrap_and_the_normal_interva
         ([[1]], [[1]], {}, "equal, non-empty"),
         ([1, 2], [1, 0], {}, "successes"),
         ([1, np.nan], [1, 0], {}, "successes"),
-        ([1, 0], [1, 0], {"resamples": 10}, "resamples"),
     ],
 )
 def test_paired_difference_bad_input(first, second, kwargs, match):

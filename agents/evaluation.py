@@ -30,6 +30,7 @@ __all__ = [
     "AgentSummary",
     "EpisodeRecord",
     "PairedDifference",
+    "agresti_min_interval",
     "episode_seeds",
     "mcnemar_exact",
     "paired_difference",
@@ -62,9 +63,9 @@ class PairedDifference(NamedTuple):
 
     ``only_first``: episodes the first agent cages and the second does not; ``only_second``
     the reverse; ``difference`` = (only_first - only_second) / episodes, a fraction;
-    ``low``, ``high``: its exact 95% interval conditional on the discordant episodes (see
-    :func:`paired_difference`); ``p_value``: the exact two-sided McNemar test of equal success
-    (:func:`mcnemar_exact`). The interval holds 0 exactly when ``p_value`` >= 0.05."""
+    ``low``, ``high``: its 95% interval (Agresti and Min's adjusted Wald interval for matched
+    proportions, see :func:`paired_difference`); ``p_value``: the exact two-sided McNemar test
+    of equal success (:func:`mcnemar_exact`)."""
 
     episodes: int
     only_first: int
@@ -77,28 +78,30 @@ class PairedDifference(NamedTuple):
 
 def paired_difference(first, second) -> PairedDifference:
     """Paired difference of two agents' successes ``first``, ``second`` ``(n,)`` bool, one
-    entry per episode in the same order, with an exact interval and the McNemar p.
+    entry per episode in the same order, with a 95% interval and the exact McNemar p.
 
-    Only the ``m`` discordant episodes move the difference. Given ``m``, the number that the
-    first agent wins is Binomial(m, pi), and the difference is (2 pi - 1) m / n; the interval
-    maps the Clopper-Pearson 95% interval of pi onto it, the interval that inverts the exact
-    McNemar test (as the test, it conditions on ``m``; with no discordant episode it is
-    [0, 0]). Worked by hand: the first agent alone cages 4 of 300 episodes and the second none,
-    so pi's interval is [0.025 ** (1/4), 1] = [0.3976, 1] and the difference's is
-    [(2 * 0.3976 - 1) * 4 / 300, 4 / 300] = [-0.0027, +0.0133], which holds 0 as p = 0.125
-    says it must.
+    The interval is the Wald interval of the difference of matched proportions after adding
+    1/2 to each of the four cells of the 2 x 2 table (Agresti and Min, Statistics in Medicine
+    24, 2005, 729-740), which keeps its coverage near 95% when few episodes are discordant,
+    where the plain Wald interval and a percentile bootstrap collapse (to [0, 0] with no
+    discordant episode). In simulations of 200 episodes with 1-10% discordant (the tests) it
+    covers 95-96% in the interior, and about 91% on the boundary where one agent never wins.
+    With ``b`` and ``c`` the discordant counts plus 1/2 and ``N = n + 2``:
+    ``d = (b - c) / N`` and ``se = sqrt((b + c) - (b - c)**2 / N) / N``, clipped to [-1, 1].
+    Worked by hand: 4 of 300 episodes caged by the first agent alone and none by the second
+    give ``b = 4.5``, ``c = 0.5``, ``N = 302``, ``d = 4 / 302 = 0.01325``,
+    ``se = sqrt(5 - 16 / 302) / 302 = 0.00736``, so [-0.0012, +0.0277]: it holds 0, as the
+    exact test's p = 0.125 says it should.
 
     >>> d = paired_difference([1] * 4 + [0] * 296, [0] * 300)
     >>> d.only_first, d.only_second, round(d.difference, 4), round(d.low, 4), round(d.high, 4)
-    (4, 0, 0.0133, -0.0027, 0.0133)
+    (4, 0, 0.0133, -0.0012, 0.0277)
     >>> d.p_value  # 2 * (1/2) ** 4
     0.125
-    >>> same = paired_difference([1, 0], [1, 0])  # no discordant episode
-    >>> same.low, same.high, same.p_value
-    (0.0, 0.0, 1.0)
+    >>> same = paired_difference([1, 0], [1, 0])  # no discordant episode: p = 1, still a spread
+    >>> same.p_value, same.low < 0.0 < same.high
+    (1.0, True)
     """
-    from scipy.stats import beta
-
     a = np.asarray(first)
     b = np.asarray(second)
     if a.ndim != 1 or a.shape != b.shape or len(a) == 0:
@@ -110,14 +113,25 @@ def paired_difference(first, second) -> PairedDifference:
     a, b = a.astype(bool), b.astype(bool)
     n = len(a)
     plus, minus = int(np.sum(a & ~b)), int(np.sum(~a & b))
-    m = plus + minus
-    if m == 0:
-        lo = hi = 0.0
-    else:
-        pi_lo = 0.0 if plus == 0 else float(beta.ppf(0.025, plus, minus + 1))
-        pi_hi = 1.0 if minus == 0 else float(beta.ppf(0.975, plus + 1, minus))
-        lo, hi = (2 * pi_lo - 1) * m / n, (2 * pi_hi - 1) * m / n
+    lo, hi = agresti_min_interval(plus, minus, n)
     return PairedDifference(n, plus, minus, (plus - minus) / n, lo, hi, mcnemar_exact(plus, minus))
+
+
+def agresti_min_interval(
+    only_first: int, only_second: int, n: int, z: float = 1.959964
+) -> tuple[float, float]:
+    """Agresti and Min's adjusted Wald interval (95% by default) of a difference of matched
+    proportions from the discordant counts and the number of pairs ``n`` (see
+    :func:`paired_difference`).
+
+    >>> lo, hi = agresti_min_interval(0, 4, 200)
+    >>> round(lo, 4), round(hi, 4)
+    (-0.0413, 0.0017)
+    """
+    b, c, big = only_first + 0.5, only_second + 0.5, n + 2.0
+    d = (b - c) / big
+    se = np.sqrt(max((b + c) - (b - c) ** 2 / big, 0.0)) / big
+    return float(max(-1.0, d - z * se)), float(min(1.0, d + z * se))
 
 
 def mcnemar_exact(only_first: int, only_second: int) -> float:

@@ -11,7 +11,7 @@ successes, margin ratio to the privileged robust oracle (paired, on episodes bot
 invalid-placement rate and the decision latency (wall time of ``act``, one CPU thread, median
 and 95th percentile), and the success per family; then every agent paired with the depth
 robust oracle on the same episodes (the episodes each cages that the other misses, and the
-difference with its exact 95% interval and McNemar p: the test of "at least the depth
+difference with a 95% interval and the exact McNemar p: the test of "at least the depth
 oracle").
 Beside each table, ``compare_episodes.csv`` (and ``_hard``) holds every agent's outcome per
 episode. Plots: ``compare_bars.png`` and ``compare_examples.png`` (and ``_hard`` versions).
@@ -319,8 +319,8 @@ PAIRED_WITH = "robust oracle (depth)"
 
 def paired_lines(records: dict, reference: str = PAIRED_WITH) -> list[str]:
     """The table of every agent against ``reference`` on the same episodes (its episodes
-    caged that the reference misses, the reverse, and the difference with its exact 95%
-    interval and McNemar p, :func:`agents.evaluation.paired_difference`); [] without it.
+    caged that the reference misses, the reverse, and the difference with its 95% interval
+    and McNemar p, :func:`agents.evaluation.paired_difference`); [] without it.
 
     >>> from types import SimpleNamespace as R
     >>> outcomes = {"o": (1, 1, 0, 1), "a": (1, 0, 1, 1)}
@@ -338,10 +338,9 @@ def paired_lines(records: dict, reference: str = PAIRED_WITH) -> list[str]:
     lines = [
         "",
         f"Paired with the {reference}, episode for episode: the episodes an agent cages and "
-        "it does not, the reverse, the difference in success (points) with its exact 95% "
-        "interval (Clopper-Pearson on how the discordant episodes split, the interval that "
-        "inverts the McNemar test), and the exact McNemar p of equal success; the interval "
-        "holds 0 exactly when p >= 0.05:",
+        "it does not, the reverse, the difference in success (points) with a 95% interval "
+        "(Agresti and Min's adjusted Wald interval for matched proportions), and the exact "
+        "McNemar p of equal success:",
         "",
         f"| agent | cages, the {reference} not | the {reference} cages, it not "
         "| difference (points) [95% CI] | McNemar p |",

@@ -1,6 +1,6 @@
 """agents.aggregate: IQM over training seeds with stratified-bootstrap CIs (rliable's
 conventions), and per-seed Wilson intervals. Also agents.evaluation's paired
-difference of two agents on the same episodes (exact interval, McNemar p)."""
+difference of two agents on the same episodes (Agresti-Min interval, McNemar p)."""
 
 import doctest
 import math
@@ -97,51 +97,68 @@ def test_seed_success_bad_input():
         seed_success([[1]], 4)
 
 
-def _tail_le(x: int, m: int, p: float) -> float:
-    """P(X <= x) for X ~ Binomial(m, p), summed term by term (a slow reference)."""
-    return sum(math.comb(m, i) * p**i * (1 - p) ** (m - i) for i in range(x + 1))
-
-
-def _clopper_pearson_by_bisection(x: int, m: int) -> tuple[float, float]:
-    """The 95% Clopper-Pearson interval of a binomial proportion, from its definition:
-    lo solves P(X >= x | lo) = 0.025, hi solves P(X <= x | hi) = 0.025 (bisection)."""
-
-    def solve(f, want):  # f increasing in p on [0, 1]
-        a, b = 0.0, 1.0
-        for _ in range(80):
-            mid = (a + b) / 2
-            a, b = (mid, b) if f(mid) < want else (a, mid)
-        return (a + b) / 2
-
-    lo = 0.0 if x == 0 else solve(lambda p: 1 - _tail_le(x - 1, m, p), 0.025)
-    hi = 1.0 if x == m else solve(lambda p: 1 - _tail_le(x, m, p), 0.975)
-    return lo, hi
+def _adjusted_wald_from_the_table(both, plus, minus, neither, z=1.959964):
+    """A slow reference: Agresti and Min's interval written from the 2 x 2 table, each cell
+    plus 1/2, as the Wald interval of p12 - p21 with var (p12 + p21 - (p12 - p21)^2) / N."""
+    cells = np.array([both, plus, minus, neither], float) + 0.5
+    big = cells.sum()
+    p12, p21 = cells[1] / big, cells[2] / big
+    half = z * math.sqrt((p12 + p21 - (p12 - p21) ** 2) / big)
+    return p12 - p21 - half, p12 - p21 + half
 
 
 @pytest.mark.parametrize("plus, minus, n", [(5, 10, 500), (4, 0, 300), (0, 7, 200), (30, 20, 500)])
-def test_paired_interval_is_clopper_pearson_on_the_discordant_split(plus, minus, n):
+def test_paired_interval_is_agresti_and_mins(plus, minus, n):
     from agents.evaluation import paired_difference
 
     both = (n - plus - minus) // 2
-    first = np.array([1] * plus + [0] * minus + [1] * both + [0] * (n - plus - minus - both))
-    second = np.array([0] * plus + [1] * minus + [1] * both + [0] * (n - plus - minus - both))
+    neither = n - plus - minus - both
+    first = np.array([1] * plus + [0] * minus + [1] * both + [0] * neither)
+    second = np.array([0] * plus + [1] * minus + [1] * both + [0] * neither)
     order = np.random.default_rng(1).permutation(n)
     d = paired_difference(first[order], second[order])
     assert (d.episodes, d.only_first, d.only_second) == (n, plus, minus)
     assert d.difference == pytest.approx((plus - minus) / n)
-    lo, hi = _clopper_pearson_by_bisection(plus, plus + minus)
-    m = plus + minus
-    assert d.low == pytest.approx((2 * lo - 1) * m / n, abs=1e-9)
-    assert d.high == pytest.approx((2 * hi - 1) * m / n, abs=1e-9)
+    lo, hi = _adjusted_wald_from_the_table(both, plus, minus, neither)
+    assert d.low == pytest.approx(lo, abs=1e-12) and d.high == pytest.approx(hi, abs=1e-12)
     s = paired_difference(second[order], first[order])  # swapped: mirrored
     assert (s.only_first, s.only_second) == (minus, plus)
     assert s.low == pytest.approx(-d.high) and s.high == pytest.approx(-d.low)
     assert s.p_value == d.p_value
+    if plus + minus >= 50:  # many discordant episodes: close to the plain Wald interval
+        se = math.sqrt(((plus + minus) / n - d.difference**2) / n)
+        assert d.low == pytest.approx(d.difference - 1.959964 * se, abs=0.002)
+
+
+@pytest.mark.parametrize(
+    "p12, p21, least",
+    [
+        (0.01, 0.03, 0.93),
+        (0.005, 0.02, 0.93),
+        (0.05, 0.05, 0.93),
+        (0.1, 0.02, 0.93),
+        (0.0, 0.02, 0.90),
+    ],
+)
+def test_paired_interval_covers_the_true_difference_about_95_percent_of_the_time(p12, p21, least):
+    """Coverage by simulation: 4000 tables of 200 episodes from a known multinomial, few
+    discordant episodes as in this project's comparisons. In the interior it is 95-96%; on the
+    boundary where one agent never wins (p12 = 0) it dips to about 91%, a known property of the
+    adjusted Wald interval that paired_difference's docstring states."""
+    from agents.evaluation import agresti_min_interval
+
+    rng = np.random.default_rng(7)
+    counts = rng.multinomial(200, [p12, p21, 1 - p12 - p21], size=4000)
+    hits = 0
+    for b, c, _ in counts:
+        lo, hi = agresti_min_interval(int(b), int(c), 200)
+        hits += lo <= p12 - p21 <= hi
+    assert least <= hits / 4000 <= 0.99
 
 
 @settings(max_examples=200, deadline=None)
 @given(st.integers(0, 40), st.integers(0, 40), st.integers(0, 100))
-def test_the_paired_interval_holds_zero_exactly_when_mcnemar_does_not_reject(plus, minus, rest):
+def test_the_paired_interval_holds_its_estimate_and_mirrors(plus, minus, rest):
     from agents.evaluation import paired_difference
 
     n = plus + minus + rest
@@ -150,9 +167,11 @@ def test_the_paired_interval_holds_zero_exactly_when_mcnemar_does_not_reject(plu
     first = [1] * plus + [0] * minus + [0] * rest
     second = [0] * plus + [1] * minus + [0] * rest
     d = paired_difference(first, second)
-    assert d.low <= d.difference <= d.high
-    if d.p_value != pytest.approx(0.05, abs=1e-12):
-        assert (d.low <= 0.0 <= d.high) == (d.p_value >= 0.05)
+    assert -1.0 <= d.low <= d.difference <= d.high <= 1.0
+    s = paired_difference(second, first)
+    assert s.low == pytest.approx(-d.high) and s.high == pytest.approx(-d.low)
+    if plus == minus:
+        assert d.low == pytest.approx(-d.high)
 
 
 @pytest.mark.parametrize(

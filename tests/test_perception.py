@@ -200,6 +200,12 @@ def test_boundary_within_two_pixels_of_the_true_outline(width, tilt_deg, target_
     "table), and this draw 1.54 mm low, past the 1.5 mm claimed below; about 0.2% of random "
     "examples meet such a draw",
 )
+@example(seed=96, width=200, tilt_x=1.0, tilt_y=0.0).xfail(
+    raises=AssertionError,
+    reason="known bias, not yet fixed (found by a clean-clone CI run): a 12 mm tall prism "
+    "under 2.9 mm of depth noise, a quarter of its height, at 200 px reads 2.24 px out where "
+    "the bound below claims 2 (back error 1.58 px): thin objects under the strongest noise",
+)
 def test_random_convex_prisms_within_two_pixels(seed, width, tilt_x, tilt_y):
     rng = np.random.default_rng(seed)
     pts = rng.normal(size=(12, 2)) * [0.04, 0.025]

@@ -317,6 +317,14 @@ def run_comparison(
 PAIRED_WITH = "robust oracle (depth)"
 
 
+def _check_same_episodes(records: dict, name: str, reference: str) -> None:
+    """ValueError unless agent ``name`` ran ``reference``'s episodes (the same reset seeds, in
+    the same order), so that pairing them by position is pairing them by episode."""
+    mine, theirs = records[name], records[reference]
+    if len(mine) != len(theirs) or any(r.seed != q.seed for r, q in zip(mine, theirs)):
+        raise ValueError(f"{name!r} did not run {reference!r}'s episodes, in its order")
+
+
 def paired_lines(records: dict, reference: str = PAIRED_WITH) -> list[str]:
     """The table of every agent against ``reference`` on the same episodes (its episodes
     caged that the reference misses, the reverse, and the difference with its 95% interval
@@ -349,10 +357,7 @@ def paired_lines(records: dict, reference: str = PAIRED_WITH) -> list[str]:
     for name, recs in records.items():
         if name == reference:
             continue
-        if len(recs) != len(ref) or any(
-            r.seed != q.seed for r, q in zip(recs, records[reference], strict=True)
-        ):
-            raise ValueError(f"{name!r} did not run the {reference}'s episodes, in its order")
+        _check_same_episodes(records, name, reference)
         d = paired_difference([bool(r.success) for r in recs], ref)
         lines.append(
             f"| {name} | {d.only_first} | {d.only_second} | {100 * d.difference:+.1f} "
@@ -371,10 +376,7 @@ def write_episodes(records: dict, path: Path) -> Path:
         raise ValueError("write_episodes needs the records of at least one agent")
     first = records[names[0]]
     for n in names[1:]:
-        if len(records[n]) != len(first) or any(
-            r.seed != q.seed for r, q in zip(records[n], first, strict=True)
-        ):
-            raise ValueError(f"{n!r} did not run {names[0]!r}'s episodes, in its order")
+        _check_same_episodes(records, n, names[0])
     path.parent.mkdir(parents=True, exist_ok=True)
     with open(path, "w", newline="") as fh:
         w = csv.writer(fh)

@@ -61,6 +61,7 @@ _SUPPRESS_PX = 2  # (pixels) tolerance of the "this pixel sees the picked object
 _RESTORE_SIGMAS = 2.5  # explained pixels rejoin a region when this close to its flat top ...
 _RESTORE_M = 0.001  # (metres) ... in robust sigmas of its heights, or this, whichever is larger
 _EIGHT = np.ones((3, 3), dtype=bool)  # 8-connectivity
+_NOTCH_PX = 1  # (pixels) a closing by this many 3 x 3 steps fills notches at the rim
 _SUBPIXEL_TABLE = 0.25  # subpixel=True: heights below this fraction of the top are table
 _SUBPIXEL_MAX_PX = 2.0  # (pixels) subpixel=True: farthest a point moves from its crack point
 _NORMAL_SPAN = 3  # (cracks) half-width of the chord giving the outline's normal (subpixel=True)
@@ -185,7 +186,10 @@ def segment_objects(
        median of the grown region, grown once more). The tolerance is relative to the top, not
        between neighbours, so the growth stops at the top edge even where a tilted camera sees
        the side wall as a gentle height ramp down to the table or to a lower, touching object.
-       Holes (dropouts, noise) are filled.
+       Holes (dropouts, noise) are filled, and so are notches in the rim (a rim pixel whose
+       noisy, filtered height falls outside the tolerance): a closing by a 3 x 3 square adds
+       them where no picked object explains them. The top height is the median of the
+       region's unfiltered heights, as the filter mixes the rim with the table.
     3. Trace the region's outer boundary along the pixel edges (crack following; a point is the
        middle of an edge between an inside and an outside pixel, so the outline is not biased
        half a pixel inwards) and back-project each point's pixel ray onto the plane
@@ -193,7 +197,7 @@ def segment_objects(
        at the top height, and its footprint equals its top outline. Where the inside pixel is
        clearly below the flat top (the region reaches a little down a visible side wall), the
        plane of that pixel's own height is used, which puts the point on the wall, i.e. on
-       the footprint's edge.
+       the footprint's edge (not for the pixels that step 2 filled in, which are on the top).
     4. Mark the region as used, and every other pixel whose 3-D point lies in the picked prism
        (its side walls) as explained: never a peak, and joining a later region only along its
        flat top (the strip beside a shared edge). Go back to 1 until no region is left or
@@ -280,9 +284,7 @@ def segment_objects(
     ray = camera.pixel_rays_world()  # (H, W, 3)
     d_f = _nan_median(d, smooth)
     h = camera.position[2] + d_f * ray[..., 2] - camera.table_height_m  # (H, W) metres
-    if subpixel:  # unfiltered heights where present, for the half-height crossings
-        h_raw = camera.position[2] + d * ray[..., 2] - camera.table_height_m
-        h_raw = np.where(np.isfinite(h_raw), h_raw, h)  # missing: the filtered height
+    h_raw = camera.position[2] + d * ray[..., 2] - camera.table_height_m  # unfiltered, NaN missing
     with np.errstate(invalid="ignore"):
         table = h[::2, ::2][h[::2, ::2] < min_height_m]  # a quarter of the pixels is plenty
         if table.size:  # noisier than min_height_m allows: raise it to _TABLE_SIGMAS sigmas
@@ -304,20 +306,26 @@ def segment_objects(
         if not ok.any():
             break
         peak = np.unravel_index(int(np.argmax(np.where(ok, h, -np.inf))), h.shape)
-        region, top, spread = _grow(h, lab, peak, free, explained, continuity_m)
+        region, top, spread = _grow(h, lab, peak, free, explained, continuity_m, h_raw)
         if region.sum() < min_pixels:
             taken |= region  # noise: never a peak again
             continue
-        box = _bbox(region, 1)
+        box = _bbox(region, 1 + _NOTCH_PX)
         mask = np.zeros_like(region)
         mask[box] = ndimage.binary_fill_holes(region[box])
+        if _NOTCH_PX:  # notches at the rim, as holes, with pixels no picked object explains
+            eligible = ~taken[box] & ~explained[box]
+            closed = ndimage.binary_closing(mask[box], _EIGHT, iterations=_NOTCH_PX)
+            mask[box] = ndimage.binary_fill_holes(mask[box] | (closed & eligible))
         rows, cols, u, v = _trace(mask)
-        z = camera.table_height_m + _edge_heights(h, rows, cols, top, spread)
+        h_edge = np.where(region, h, top)  # pixels filled in, not grown: on the top
+        z = camera.table_height_m + _edge_heights(h_edge, rows, cols, top, spread)
         dirs = camera.rays_world(u, v)  # (n, 3) world
         xy = camera.position[:2] + dirs[:, :2] * ((z - camera.position[2]) / dirs[:, 2])[:, None]
         if subpixel:
+            h_sub = np.where(np.isfinite(h_raw), h_raw, h)  # missing: the filtered height
             xy = _subpixel_outline(
-                camera, h_raw, (taken | explained) & ~mask, rows, cols, u, v, xy, top
+                camera, h_sub, (taken | explained) & ~mask, rows, cols, u, v, xy, top
             )
         if signed_area(xy) < 0:
             xy, rows, cols = xy[::-1], rows[::-1], cols[::-1]
@@ -405,7 +413,7 @@ def _nan_median(d: np.ndarray, size: int) -> np.ndarray:
     return out
 
 
-def _grow(h, lab, peak, free, explained, tol_m):
+def _grow(h, lab, peak, free, explained, tol_m, h_raw=None):
     """Region grown from ``peak``, its top height, and the robust spread of its heights (metres).
 
     The region is the 8-connected set of unexplained pixels around ``peak`` within ``tol_m`` of
@@ -414,6 +422,11 @@ def _grow(h, lab, peak, free, explained, tol_m):
     it whose height matches the flat top (within ``_RESTORE_SIGMAS`` robust sigmas or
     ``_RESTORE_M``): the strip along an edge shared with an object picked before, which that
     object's wall test claims too, but not the walls of that object above or below the top.
+
+    The top height returned is the median of the region's unfiltered heights ``h_raw`` (NaN
+    where missing), where at least ``_MIN_PIXELS`` are present: a rim pixel's filtered height
+    mixes the top with the table, and at 64 px, where a third of the region is rim, the median
+    of the filtered heights read the top 0.3 mm low on average.
     """
     box = ndimage.find_objects((lab == lab[peak]).astype(np.int8))[0]
     m = _SUPPRESS_PX + 1
@@ -431,6 +444,13 @@ def _grow(h, lab, peak, free, explained, tol_m):
         rl, _ = ndimage.label(ok, structure=_EIGHT)
         region = rl == rl[pr, pc]
         top = float(np.median(sub_h[region]))
+    if h_raw is not None:
+        # The median filter mixes the rim pixels with the table: the top from the region's own
+        # readings, where enough are present.
+        raw = h_raw[box][region]
+        raw = raw[np.isfinite(raw)]
+        if raw.size >= _MIN_PIXELS:
+            top = float(np.median(raw))
     spread = 1.4826 * float(np.median(np.abs(sub_h[region] - top)))  # robust sigma (metres)
     if sub_exp.any():
         with np.errstate(invalid="ignore"):

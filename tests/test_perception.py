@@ -193,19 +193,11 @@ def test_boundary_within_two_pixels_of_the_true_outline(width, tilt_deg, target_
     tilt_x=st.floats(-5.0, 5.0),
     tilt_y=st.floats(-5.0, 5.0),
 )
-@example(seed=19015384, width=64, tilt_x=0.0, tilt_y=0.0).xfail(
-    raises=AssertionError,
-    reason="known bias, not yet fixed: at 64 px this 65-pixel top reads 0.6 mm low on "
-    "average over 200 noise draws (sd 0.44 mm; the 3 x 3 median filter mixes the rim with the "
-    "table), and this draw 1.54 mm low, past the 1.5 mm claimed below; about 0.2% of random "
-    "examples meet such a draw",
-)
-@example(seed=96, width=200, tilt_x=1.0, tilt_y=0.0).xfail(
-    raises=AssertionError,
-    reason="known bias, not yet fixed (found by a clean-clone CI run): a 12 mm tall prism "
-    "under 2.9 mm of depth noise, a quarter of its height, at 200 px reads 2.24 px out where "
-    "the bound below claims 2 (back error 1.58 px): thin objects under the strongest noise",
-)
+# Two draws that failed before the interior top and the rim closing (analytic.perception):
+# a 65-pixel top at 64 px read 1.54 mm low (the 3 x 3 median filter mixing the rim with the
+# table), and a 12 mm prism under 2.9 mm of noise at 200 px had a notch 2.24 px deep.
+@example(seed=19015384, width=64, tilt_x=0.0, tilt_y=0.0)
+@example(seed=96, width=200, tilt_x=1.0, tilt_y=0.0)
 def test_random_convex_prisms_within_two_pixels(seed, width, tilt_x, tilt_y):
     rng = np.random.default_rng(seed)
     pts = rng.normal(size=(12, 2)) * [0.04, 0.025]
@@ -217,6 +209,13 @@ def test_random_convex_prisms_within_two_pixels(seed, width, tilt_x, tilt_y):
     assume(np.max(np.linalg.norm(poly[:, None] - poly[None], axis=-1)) >= 0.05)
     cam = look_down(width, (tilt_x, tilt_y), height_m=float(rng.uniform(0.45, 0.6)))
     h = float(rng.uniform(0.01, 0.05))
+    # The whole prism in view, 2 pixels from the border: a cut object's outline follows the
+    # border (test_object_cut_by_the_image_border), so its back error is not what this claims.
+    corners = np.vstack(
+        [np.column_stack([poly, np.full(len(poly), cam.table_height_m + z)]) for z in (0.0, h)]
+    )
+    u, v, _ = cam.project(corners)
+    assume(min(u.min(), v.min(), width - u.max(), width - v.max()) >= 2.0)
     depth = kinect_noise(render_depth(cam, [(poly, h)]), rng, float(rng.uniform(0.001, 0.003)))
     segs = segment_objects(depth, cam)
     assert len(segs) == 1
@@ -262,6 +261,55 @@ def test_dropout_hole_does_not_split_the_object():
     [seg] = segment_objects(depth, cam)
     assert seg.mask[100, 95] and seg.mask[112, 100]
     assert max(errors_px(seg.boundary, PENTAGON, cam)) <= 1.5
+
+
+def test_notch_in_the_rim_is_filled():
+    # Two neighbouring rim pixels of the top read as far as the table (noise, a bad return):
+    # their filtered heights fall outside the growth's tolerance, and the region has a notch.
+    cam = look_down(200)
+    depth = render_depth(cam, [(BOX, 0.03)])
+    [clean] = segment_objects(depth, cam)
+    last = np.array([np.flatnonzero(row)[-1] if row.any() else -1 for row in clean.mask])
+    # two rows in the middle of a straight vertical run of the right-hand rim, 4 rows long
+    r = next(i for i in range(1, len(last) - 3) if last[i - 1] == last[i + 2] == last[i] > 0)
+    c = int(last[r])
+    assert last[r + 1] == c
+    depth[r : r + 2, c] = cam.depth_of_table(np.array([c + 0.5] * 2), np.array([r + 0.5, r + 1.5]))
+    [seg] = segment_objects(depth, cam)
+    assert seg.mask[r, c] and seg.mask[r + 1, c]
+    assert np.array_equal(seg.mask, clean.mask)
+    assert max(errors_px(seg.boundary, BOX, cam)) <= 1.0
+
+
+def test_top_height_is_not_biased_by_the_rim_at_64_pixels():
+    # At 64 px a third of this 94-pixel top is rim, where the 3 x 3 median filter mixes the top
+    # with the table: the median of the filtered heights read it 0.41 mm low on average.
+    cam = look_down(64)
+    poly, h = regular_polygon(5, 0.04), 0.02
+    clean = render_depth(cam, [(poly, h)])
+    err = [
+        segment_objects(kinect_noise(clean, np.random.default_rng(s), 0.003), cam)[0].height_m - h
+        for s in range(200)
+    ]
+    assert abs(np.mean(err)) < 0.15e-3  # the mean's standard error is 0.03 mm
+
+
+def test_object_cut_by_the_image_border():
+    cam = look_down(200)
+    poly = PENTAGON + [0.17, 0.0]  # its right part (x > 0.207 m on the table) out of view
+    depth = kinect_noise(render_depth(cam, [(poly, 0.03)]), np.random.default_rng(3), 0.002)
+    [seg] = segment_objects(depth, cam)
+    on_border = seg.pixels[:, 1] == cam.width - 1
+    assert on_border.sum() > 10
+    px = pixel_size_m(cam)
+    # off the border, the outline is the object's
+    assert dist_to_polygon_boundary(seg.boundary[~on_border], poly).max() <= 2.0 * px
+    # and all of the object's outline in view is recovered
+    t = np.linspace(0, 1, 50, endpoint=False)[:, None, None]
+    dense = (poly[None] + t * (np.roll(poly, -1, axis=0)[None] - poly[None])).reshape(-1, 2)
+    u, _, _ = cam.project(np.column_stack([dense, np.full(len(dense), 0.03)]))
+    seen = dense[u <= cam.width - 2]
+    assert dist_to_polygon_boundary(seen, seg.boundary).max() <= 2.0 * px
 
 
 # --------------------------------------------------------------------------- several objects

@@ -45,6 +45,7 @@ __all__ = [
     "MAX_POINTS",
     "MIN_CLEARANCE_M",
     "OBJECTIVES",
+    "PERCEPTION_DEFAULTS",
     "PRIVILEGED_DEFAULTS",
     "PRIVILEGED_PAPER",
     "SIGMA_M",
@@ -78,6 +79,12 @@ DEPTH_SIGMA_M = 2e-3
 #: The candidate points a plan keeps from a boundary cloud, :class:`PlannerOptions`' default and
 #: the depth oracles' (the privileged oracles keep the whole cloud: None).
 MAX_POINTS = 64
+#: The keyword arguments of :func:`analytic.perception.segment_objects` with which every
+#: perceiving agent (the depth oracle, and the checked, cleared and hybrid agents through it)
+#: reads the outline, before an agent's own ``perception_kwargs``: the crack outline
+#: (pixel-edge midpoints), on which :data:`DEPTH_SIGMA_M` and :data:`DEPTH_CLEARANCE_M` were
+#: chosen.
+PERCEPTION_DEFAULTS = {"subpixel": False}
 
 
 @dataclass(frozen=True)
@@ -256,7 +263,8 @@ class OracleAgent(Agent):
     height_range_m : (float, float) or None
         The uint8 encoding's range (uint8 observations only); None: ``info["height_range_m"]``.
     perception_kwargs : dict or None
-        Keyword arguments of :func:`analytic.perception.segment_objects`.
+        Keyword arguments of :func:`analytic.perception.segment_objects`, over
+        :data:`PERCEPTION_DEFAULTS`.
     obs_mode : {"depth_m", "uint8"}
         The observation asked for. Default ``"depth_m"``: the uint8 encoding writes missing
         readings as 0, like the table, so the Kinect-like edge dropouts (half the pixels on
@@ -294,7 +302,7 @@ class OracleAgent(Agent):
         self.height_range_m = (
             None if height_range_m is None else tuple(float(x) for x in height_range_m)
         )
-        self.perception_kwargs = dict(perception_kwargs or {})
+        self.perception_kwargs = {**PERCEPTION_DEFAULTS, **(perception_kwargs or {})}
 
     def perceive(self, observation, info: dict) -> np.ndarray:
         """The perceived outline ``(n, 2)`` (world frame, metres); ValueError if none."""

@@ -140,10 +140,25 @@ depth oracle alone 0.947 / 0.967 / 0.833, 0.916. Neither row gains on the mean (
 oracle on every set (+0.6, +1.0 and 0 points), and the test curve's rise past 0.8 does not
 carry to fresh episodes.
 
+**The sub-pixel outline for every perceiving agent** (``--only perception``,
+``results/validation_perception.md``, on the stand-in's sets and seed-0 models). Perceived
+from the default depth observation at 64 px, the half-height crossing
+(``segment_objects(subpixel=True)``) puts the outline closer to the true one than the crack
+outline does (``experiments.perception_error``: 95% of the points within 2.9 mm against 3.7
+mm, median -0.05 against -0.38 mm), yet every perceiving agent plans on the crack outline.
+Rows: the depth oracle and the competing hybrid at 0.8, each on the crack outline (the
+default) and on the sub-pixel one. Rule, fixed before its run: the change concerns every set
+alike, so it is judged on the mean over the three sets: the sub-pixel outline becomes the
+default perception (:data:`agents.oracle.PERCEPTION_DEFAULTS`, which the checked, cleared
+and hybrid agents use too) when it lifts the depth oracle's mean by at least 1 point (9 of
+the 900 episodes), loses the depth oracle at most 1 point on each set, and loses the hybrid
+at most 1 point on its mean. What follows from a pass: the default changes and ``compare``
+reruns on test; from a fail, the crack outline stays.
+
 ``python -m experiments.label_sets`` (``--episodes``, default 300 per set; ``--only
-labels|choices|fallback|actor_views|compete``; ``--object-seed``, the validation catalogue, default
-1; another seed suffixes the files' names with ``_object_seed<N>``; ``--only proxy``: the
-stand-in, only when asked, as its models are not committed;
+labels|choices|fallback|actor_views|compete|perception``; ``--object-seed``, the validation
+catalogue, default 1; another seed suffixes the files' names with ``_object_seed<N>``;
+``--only proxy``: the stand-in, only when asked, as its models are not committed;
 ``--workers``, processes that share the choices' rows; ``--smoke``: untrained nets, 3
 episodes)
 """
@@ -384,6 +399,47 @@ def _compete_row(job) -> str:
     return row
 
 
+#: The perception table's rows: (agent, sub-pixel outline); the agents are the depth oracle
+#: and the competing hybrid of ``experiments.compare`` with the stand-in's seed-0 models.
+PERCEPTION_OPTIONS = (
+    ("depth oracle", False),
+    ("depth oracle", True),
+    ("competing hybrid at 0.8", False),
+    ("competing hybrid at 0.8", True),
+)
+
+
+def _perception_row(job) -> str:
+    """The table row of :data:`PERCEPTION_OPTIONS`' option ``i``: success and validity per set,
+    and their means over the sets."""
+    i, models, smoke, episodes, object_seed = job
+    import torch
+
+    from agents.oracle import OracleAgent
+    from agents.scorer.checked import CheckedScorerAgent, hybrid_kwargs
+
+    torch.set_num_threads(1)
+    kind, subpixel = PERCEPTION_OPTIONS[i]
+    perception = {"subpixel": subpixel}
+    if kind == "depth oracle":
+        agent = OracleAgent(perception_kwargs=perception)
+    else:
+        agent = CheckedScorerAgent(
+            models / "scorer" / "seed0.pt",
+            rng=np.random.default_rng(0),
+            actor=models / "actor" / "seed0.pt",
+            perception_kwargs=perception,
+            **hybrid_kwargs(),
+            **(dict(iterations=2, population=32) if smoke else {}),
+        )
+    succ, valid, lat = _measure(_validations(episodes, object_seed, PROXY_SETS), agent)
+    cells = [f"{x:.3f}" for x in (*succ.values(), np.mean(list(succ.values())), *valid.values())]
+    outline = "sub-pixel" if subpixel else "crack"
+    row = f"| {kind} | {outline} | " + " | ".join(cells) + f" | {lat:.1f} |"
+    print(row, flush=True)
+    return row
+
+
 #: The check's actor views compared (``CheckedScorerAgent(actor_views=...)``).
 ACTOR_VIEWS_OPTIONS = (1, 4)
 
@@ -589,13 +645,14 @@ def main(argv: list[str] | None = None) -> list[Path]:
     ap.add_argument("--seeds", type=int, default=3, help="training seeds to look for")
     ap.add_argument(
         "--only",
-        choices=("labels", "choices", "fallback", "actor_views", "proxy", "compete"),
+        choices=("labels", "choices", "fallback", "actor_views", "proxy", "compete", "perception"),
         default=None,
         help="one table: the label sets (label_sets.md), the choices (validation_choices.md), "
         "the hybrid's threshold at the checked agent's defaults (validation_fallback.md), "
         "the actor's views in the check (validation_actor_views.md) or, only when asked "
         "(and in --smoke), the wide labels' stand-in (label_sets_proxy.md) and the planner "
-        "competing on the stand-in (validation_compete.md)",
+        "competing on the stand-in (validation_compete.md), or the sub-pixel outline on the "
+        "stand-in (validation_perception.md)",
     )
     ap.add_argument("--workers", type=int, default=1, help="processes for the choices' rows")
     ap.add_argument(
@@ -741,6 +798,35 @@ def main(argv: list[str] | None = None) -> list[Path]:
         path = out / f"validation_compete{suffix}.md"
         cjob = (stand_in, a.smoke, episodes, seed)
         written.append(_pooled_table(path, lines, tail, _compete_row, range(n), cjob, a.workers))
+    if a.only == "perception" or (a.smoke and a.only is None):
+        if a.smoke:
+            stand_in = _smoke_models(out / "label_sets_models", PROXY_FOLDERS)["wide_proxy"]
+        else:
+            stand_in = ROOT / PROXY_FOLDERS["wide_proxy"]
+        from agents.scorer.train import Validation
+
+        titles = [Validation.TITLES[st] for st in PROXY_SETS]
+        cols = [f"success, {t}" for t in titles] + ["mean success"]
+        cols += [f"valid, {t}" for t in titles]
+        lines = [
+            "# The sub-pixel outline for the perceiving agents, on the stand-in",
+            "",
+            f"Command: `{cmd}{' --only perception' if not a.smoke else ''}`; {episodes} "
+            f"episodes per validation set (`object_seed={seed}`): fresh train-family shapes, "
+            "the `edge` set and the `beyond_near` set. The depth oracle and the competing "
+            f"hybrid (the stand-in's seed-0 models, `{PROXY_FOLDERS['wide_proxy']}/`), each "
+            "perceiving the outline from the depth observation as pixel-edge midpoints (crack, "
+            "the default) or at the half-height crossing (`segment_objects(subpixel=True)`); "
+            "the rule is in the module's docstring. Latency on the 2-core machine while other "
+            "jobs may share it.",
+            "",
+            "| agent | outline | " + " | ".join(cols) + " | median ms |",
+            "|---|---|" + "---|" * (len(cols) + 1),
+        ]
+        keys = (1, 2) if a.smoke else range(len(PERCEPTION_OPTIONS))  # smoke: both agents
+        path = out / f"validation_perception{suffix}.md"
+        pjob = (stand_in, a.smoke, episodes, seed)
+        written.append(_pooled_table(path, lines, tail, _perception_row, keys, pjob, a.workers))
     return written
 
 

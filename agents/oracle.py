@@ -81,10 +81,13 @@ DEPTH_SIGMA_M = 2e-3
 MAX_POINTS = 64
 #: The keyword arguments of :func:`analytic.perception.segment_objects` with which every
 #: perceiving agent (the depth oracle, and the checked, cleared and hybrid agents through it)
-#: reads the outline, before an agent's own ``perception_kwargs``: the crack outline
-#: (pixel-edge midpoints), on which :data:`DEPTH_SIGMA_M` and :data:`DEPTH_CLEARANCE_M` were
-#: chosen.
-PERCEPTION_DEFAULTS = {"subpixel": False}
+#: reads the outline, before an agent's own ``perception_kwargs``: the half-height crossing
+#: (``subpixel=True``). It passed its rule on the stand-in's validation sets
+#: (``python -m experiments.label_sets --only perception``, ``results/validation_perception.md``):
+#: the depth oracle 0.936 against 0.918 on the crack outline (pixel-edge midpoints, the
+#: default before), the hybrid 0.928 against 0.927. :data:`DEPTH_SIGMA_M` and
+#: :data:`DEPTH_CLEARANCE_M` were chosen on the crack outline and are kept.
+PERCEPTION_DEFAULTS = {"subpixel": True}
 
 
 @dataclass(frozen=True)

@@ -153,7 +153,12 @@ default perception (:data:`agents.oracle.PERCEPTION_DEFAULTS`, which the checked
 and hybrid agents use too) when it lifts the depth oracle's mean by at least 1 point (9 of
 the 900 episodes), loses the depth oracle at most 1 point on each set, and loses the hybrid
 at most 1 point on its mean. What follows from a pass: the default changes and ``compare``
-reruns on test; from a fail, the crack outline stays.
+reruns on test; from a fail, the crack outline stays. Outcome (train families / edge /
+beyond_near, mean; the perception of that commit, with the rim closing): the depth oracle
+0.980 / 0.967 / 0.807, 0.918 on the crack outline and 0.980 / 0.980 / 0.847, **0.936** on
+the sub-pixel one (+1.8 points, and no set loses; its valid placements 0.937 to 0.977 on
+beyond_near); the hybrid 0.927 and 0.928. It **passes**: the sub-pixel outline is the
+default perception.
 
 ``python -m experiments.label_sets`` (``--episodes``, default 300 per set; ``--only
 labels|choices|fallback|actor_views|compete|perception``; ``--object-seed``, the validation

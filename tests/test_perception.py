@@ -9,6 +9,8 @@ quantisation and random missing pixels (NaN and 0).
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 import pytest
 from hypothesis import assume, example, given, settings
@@ -135,6 +137,65 @@ BOX = np.array([[-0.06, -0.04], [0.0, -0.04], [0.0, 0.04], [-0.06, 0.04]])  # to
 QUAD = np.array([[0.0, -0.035], [0.07, -0.03], [0.08, 0.02], [0.0, 0.035]])
 
 
+class PrismDraw(NamedTuple):
+    """One draw of the random-prism property: the prism, the camera and the noisy depth."""
+
+    polygon: np.ndarray  # (n, 2) CCW footprint, world metres
+    height_m: float
+    camera: Camera
+    depth: np.ndarray  # (H, W) Kinect-like z-depth, metres
+    noise_m: float  # the noise's standard deviation at 0.5 m (metres)
+
+
+class PrismCheck(NamedTuple):
+    """What the property checks of one draw (pixels at the image centre, metres)."""
+
+    segments: int
+    fwd_px: float  # farthest perceived point from the true outline
+    back_px: float  # farthest true outline point from the perceived outline
+    back_bound_px: float  # the bound on back_px: 2, or more for a sharp corner
+    height_error_m: float  # perceived top height minus the true one
+
+
+def draw_random_prism(seed: int, width: int, tilt_x: float, tilt_y: float) -> PrismDraw | None:
+    """A random convex prism 1-5 cm tall under 1-3 mm (at 0.5 m) of Kinect-like noise, seen from
+    0.45-0.6 m by a camera tilted ``tilt_x, tilt_y`` degrees; None where the draw is outside
+    what the property claims (less than 5 cm across, or not wholly in view)."""
+    rng = np.random.default_rng(seed)
+    pts = rng.normal(size=(12, 2)) * [0.04, 0.025]
+    pts = pts @ np.array([[np.cos(1.0), -np.sin(1.0)], [np.sin(1.0), np.cos(1.0)]])
+    poly = pts[ConvexHull(pts).vertices] + rng.uniform(-0.05, 0.05, 2)
+    # The env's objects are at least 5 cm across. Below that, 3 mm depth noise notches the
+    # grown region of a 2 cm prism by more than two pixels at 200 px (seed 170662), which
+    # is outside what the bound claims.
+    if np.max(np.linalg.norm(poly[:, None] - poly[None], axis=-1)) < 0.05:
+        return None
+    cam = look_down(width, (tilt_x, tilt_y), height_m=float(rng.uniform(0.45, 0.6)))
+    h = float(rng.uniform(0.01, 0.05))
+    # The whole prism in view, 2 pixels from the border: a cut object's outline follows the
+    # border (test_object_cut_by_the_image_border), so its back error is not what this claims.
+    corners = np.vstack(
+        [np.column_stack([poly, np.full(len(poly), cam.table_height_m + z)]) for z in (0.0, h)]
+    )
+    u, v, _ = cam.project(corners)
+    if min(u.min(), v.min(), width - u.max(), width - v.max()) < 2.0:
+        return None
+    sigma = float(rng.uniform(0.001, 0.003))
+    depth = kinect_noise(render_depth(cam, [(poly, h)]), rng, sigma)
+    return PrismDraw(poly, h, cam, depth, sigma)
+
+
+def check_random_prism(draw: PrismDraw) -> PrismCheck:
+    """Perceive ``draw`` with :func:`segment_objects` and measure what the property bounds."""
+    segs = segment_objects(draw.depth, draw.camera)
+    if len(segs) != 1:
+        return PrismCheck(len(segs), np.inf, np.inf, 2.0, np.inf)
+    fwd, back = errors_px(segs[0].boundary, draw.polygon, draw.camera)
+    # the filter and the pixel grid blunt sharp corners: allow for the sharpest one
+    bound = max(2.0, 1.5 / np.sin(0.5 * min_interior_angle(draw.polygon)))
+    return PrismCheck(1, fwd, back, bound, segs[0].height_m - draw.height_m)
+
+
 # --------------------------------------------------------------------------- height map
 
 
@@ -199,31 +260,13 @@ def test_boundary_within_two_pixels_of_the_true_outline(width, tilt_deg, target_
 @example(seed=19015384, width=64, tilt_x=0.0, tilt_y=0.0)
 @example(seed=96, width=200, tilt_x=1.0, tilt_y=0.0)
 def test_random_convex_prisms_within_two_pixels(seed, width, tilt_x, tilt_y):
-    rng = np.random.default_rng(seed)
-    pts = rng.normal(size=(12, 2)) * [0.04, 0.025]
-    pts = pts @ np.array([[np.cos(1.0), -np.sin(1.0)], [np.sin(1.0), np.cos(1.0)]])
-    poly = pts[ConvexHull(pts).vertices] + rng.uniform(-0.05, 0.05, 2)
-    # The env's objects are at least 5 cm across. Below that, 3 mm depth noise notches the
-    # grown region of a 2 cm prism by more than two pixels at 200 px (seed 170662), which
-    # is outside what this bound claims.
-    assume(np.max(np.linalg.norm(poly[:, None] - poly[None], axis=-1)) >= 0.05)
-    cam = look_down(width, (tilt_x, tilt_y), height_m=float(rng.uniform(0.45, 0.6)))
-    h = float(rng.uniform(0.01, 0.05))
-    # The whole prism in view, 2 pixels from the border: a cut object's outline follows the
-    # border (test_object_cut_by_the_image_border), so its back error is not what this claims.
-    corners = np.vstack(
-        [np.column_stack([poly, np.full(len(poly), cam.table_height_m + z)]) for z in (0.0, h)]
-    )
-    u, v, _ = cam.project(corners)
-    assume(min(u.min(), v.min(), width - u.max(), width - v.max()) >= 2.0)
-    depth = kinect_noise(render_depth(cam, [(poly, h)]), rng, float(rng.uniform(0.001, 0.003)))
-    segs = segment_objects(depth, cam)
-    assert len(segs) == 1
-    fwd, back = errors_px(segs[0].boundary, poly, cam)
-    assert fwd <= 2.0
-    # the filter and the pixel grid blunt sharp corners: allow for the sharpest one
-    assert back <= max(2.0, 1.5 / np.sin(0.5 * min_interior_angle(poly)))
-    assert abs(segs[0].height_m - h) < 0.0015
+    draw = draw_random_prism(seed, width, tilt_x, tilt_y)
+    assume(draw is not None)
+    check = check_random_prism(draw)
+    assert check.segments == 1
+    assert check.fwd_px <= 2.0
+    assert check.back_px <= check.back_bound_px
+    assert abs(check.height_error_m) < 0.0015
 
 
 def test_noise_free_top_view_is_within_a_pixel():

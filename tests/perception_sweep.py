@@ -35,6 +35,7 @@ def main(argv: list[str] | None = None) -> str:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--draws", type=int, default=2000, help="draws tried (before skipping)")
     ap.add_argument("--seed", type=int, default=0, help="seed of the draws' arguments")
+    ap.add_argument("--subpixel", action="store_true", help="the sub-pixel outline")
     a = ap.parse_args(argv)
     if a.draws < 1:
         ap.error("--draws must be >= 1")
@@ -52,7 +53,7 @@ def main(argv: list[str] | None = None) -> str:
         if draw is None:
             continue
         kept += 1
-        c = check_random_prism(draw)
+        c = check_random_prism(draw, subpixel=a.subpixel)
         broken = [
             name
             for name, bad in (
@@ -68,7 +69,8 @@ def main(argv: list[str] | None = None) -> str:
     failed = {id(d) for rows in fails.values() for _, d, _ in rows}
     per_run = CI_DRAWS * len(failed) / max(kept, 1)
     lines = [
-        f"Command: `python tests/perception_sweep.py --draws {a.draws} --seed {a.seed}` "
+        f"Command: `python tests/perception_sweep.py --draws {a.draws} --seed {a.seed}"
+        f"{' --subpixel' if a.subpixel else ''}` "
         f"({time.perf_counter() - t0:.0f} s).",
         "",
         "| draws kept | one segment | outline out (fwd > 2 px) | outline missed (back) "

@@ -185,9 +185,10 @@ def draw_random_prism(seed: int, width: int, tilt_x: float, tilt_y: float) -> Pr
     return PrismDraw(poly, h, cam, depth, sigma)
 
 
-def check_random_prism(draw: PrismDraw) -> PrismCheck:
-    """Perceive ``draw`` with :func:`segment_objects` and measure what the property bounds."""
-    segs = segment_objects(draw.depth, draw.camera)
+def check_random_prism(draw: PrismDraw, subpixel: bool = False) -> PrismCheck:
+    """Perceive ``draw`` with :func:`segment_objects` (crack or sub-pixel outline) and measure
+    what the property bounds."""
+    segs = segment_objects(draw.depth, draw.camera, subpixel=subpixel)
     if len(segs) != 1:
         return PrismCheck(len(segs), np.inf, np.inf, 2.0, np.inf)
     fwd, back = errors_px(segs[0].boundary, draw.polygon, draw.camera)

@@ -74,7 +74,8 @@ DEPTH_PAPER_CLEARANCE_M = 3e-3
 #: the privileged oracle's (the same 1 mm as the env's default ``robust_sigma_m``).
 SIGMA_M = 1e-3
 #: (metres) The depth oracle's robust finger error per axis: the perceived outline's standard
-#: deviation at 64 x 64 (about 1.9 mm).
+#: deviation at 64 x 64 when it was chosen (about 1.9 mm on the crack outline; 1.8 mm since the
+#: rim closing, 1.6 mm on the sub-pixel outline of :data:`PERCEPTION_DEFAULTS`).
 DEPTH_SIGMA_M = 2e-3
 #: The candidate points a plan keeps from a boundary cloud, :class:`PlannerOptions`' default and
 #: the depth oracles' (the privileged oracles keep the whole cloud: None).
@@ -86,7 +87,9 @@ MAX_POINTS = 64
 #: (``python -m experiments.label_sets --only perception``, ``results/validation_perception.md``):
 #: the depth oracle 0.936 against 0.918 on the crack outline (pixel-edge midpoints, the
 #: default before), the hybrid 0.928 against 0.927. :data:`DEPTH_SIGMA_M` and
-#: :data:`DEPTH_CLEARANCE_M` were chosen on the crack outline and are kept.
+#: :data:`DEPTH_CLEARANCE_M` were chosen on the crack outline and are kept. The triangle
+#: heuristic (:class:`agents.baselines.TriangleHeuristicAgent`), a baseline that perceives on
+#: its own, reads :func:`analytic.perception.extract_boundary`'s default, the crack outline.
 PERCEPTION_DEFAULTS = {"subpixel": True}
 
 
@@ -258,8 +261,9 @@ class OracleAgent(Agent):
     options : PlannerOptions or None
         How to plan; or give its fields as keyword arguments. Defaults :data:`DEPTH_DEFAULTS`:
         the robust planner with ``sigma_m = 2 mm`` and a 1 mm clearance, chosen from the
-        measured error of the perceived outline at the default 64 x 64 observation (a
-        standard deviation of about 1.9 mm, 5th percentile -3.6 mm: inward;
+        measured error of the crack outline at the default 64 x 64 observation (a
+        standard deviation of about 1.9 mm, 5th percentile -3.6 mm: inward; on the sub-pixel
+        outline of :data:`PERCEPTION_DEFAULTS` 1.6 mm and -2.6 mm,
         ``results/perception_error.md``); the result is in ``results/compare.md``.
         :data:`DEPTH_PAPER` is the paper's pipeline (contact triplets, 3 mm clearance). The
         finger radius is taken from ``info["finger_radius_m"]`` when the env gives it.

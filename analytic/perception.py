@@ -197,7 +197,8 @@ def segment_objects(
        at the top height, and its footprint equals its top outline. Where the inside pixel is
        clearly below the flat top (the region reaches a little down a visible side wall), the
        plane of that pixel's own height is used, which puts the point on the wall, i.e. on
-       the footprint's edge (not for the pixels that step 2 filled in, which are on the top).
+       the footprint's edge. The pixels that step 2 filled in, not grown, are back-projected at
+       the top height: their filtered heights are noise, or a side wall's next to the top.
     4. Mark the region as used, and every other pixel whose 3-D point lies in the picked prism
        (its side walls) as explained: never a peak, and joining a later region only along its
        flat top (the strip beside a shared edge). Go back to 1 until no region is left or
@@ -318,7 +319,7 @@ def segment_objects(
             closed = ndimage.binary_closing(mask[box], _EIGHT, iterations=_NOTCH_PX)
             mask[box] = ndimage.binary_fill_holes(mask[box] | (closed & eligible))
         rows, cols, u, v = _trace(mask)
-        h_edge = np.where(region, h, top)  # pixels filled in, not grown: on the top
+        h_edge = np.where(region, h, top)  # filled in, not grown: at the top height
         z = camera.table_height_m + _edge_heights(h_edge, rows, cols, top, spread)
         dirs = camera.rays_world(u, v)  # (n, 3) world
         xy = camera.position[:2] + dirs[:, :2] * ((z - camera.position[2]) / dirs[:, 2])[:, None]

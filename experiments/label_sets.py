@@ -821,7 +821,8 @@ def main(argv: list[str] | None = None) -> list[Path]:
             "the `edge` set and the `beyond_near` set. The depth oracle and the competing "
             f"hybrid (the stand-in's seed-0 models, `{PROXY_FOLDERS['wide_proxy']}/`), each "
             "perceiving the outline from the depth observation as pixel-edge midpoints (crack, "
-            "the default) or at the half-height crossing (`segment_objects(subpixel=True)`); "
+            "the default when the rule was run) or at the half-height crossing "
+            "(`segment_objects(subpixel=True)`); "
             "the rule is in the module's docstring. Latency on the 2-core machine while other "
             "jobs may share it.",
             "",

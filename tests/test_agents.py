@@ -64,6 +64,23 @@ class _SlowAgent(RandomAgent):
         return super().act(observation, info)
 
 
+def test_perceiving_agents_read_the_sub_pixel_outline_by_default(depth_env):
+    from agents.frames import observation_depth
+    from agents.oracle import PERCEPTION_DEFAULTS
+    from analytic.perception import extract_boundary
+
+    assert PERCEPTION_DEFAULTS == {"subpixel": True}
+    assert OracleAgent().perception_kwargs == PERCEPTION_DEFAULTS
+    crack = OracleAgent(perception_kwargs={"subpixel": False, "smooth": 3})
+    assert crack.perception_kwargs == {"subpixel": False, "smooth": 3}  # the agent's own win
+    obs, info = depth_env.reset(seed=3)
+    depth, cam = observation_depth(obs, info, None), camera_from_info(info)
+    sub = OracleAgent().perceive(obs, info)
+    np.testing.assert_array_equal(sub, extract_boundary(depth, cam, subpixel=True))
+    np.testing.assert_array_equal(crack.perceive(obs, info), extract_boundary(depth, cam))
+    assert not np.array_equal(sub, crack.perceive(obs, info))
+
+
 def test_latency_is_the_wall_time_of_act_alone(env):
     t0 = time.perf_counter()
     recs = run_episodes(_SlowAgent(rng=np.random.default_rng(0)), env, [1, 2])

@@ -178,7 +178,7 @@ def draw_random_prism(seed: int, width: int, tilt_x: float, tilt_y: float) -> Pr
         [np.column_stack([poly, np.full(len(poly), cam.table_height_m + z)]) for z in (0.0, h)]
     )
     u, v, _ = cam.project(corners)
-    if min(u.min(), v.min(), width - u.max(), width - v.max()) < 2.0:
+    if min(u.min(), v.min(), cam.width - u.max(), cam.height - v.max()) < 2.0:
         return None
     sigma = float(rng.uniform(0.001, 0.003))
     depth = kinect_noise(render_depth(cam, [(poly, h)]), rng, sigma)
@@ -310,8 +310,11 @@ def test_dropout_hole_does_not_split_the_object():
 def test_notch_in_the_rim_is_filled():
     # Two neighbouring rim pixels of the top read as far as the table (noise, a bad return):
     # their filtered heights fall outside the growth's tolerance, and the region has a notch.
+    # Off the optical axis (the box's right rim 8 cm from it), so that a filled-in pixel
+    # back-projected at its own (noisy, low) height instead of the top's would move outward.
+    box = BOX + [0.08, 0.0]
     cam = look_down(200)
-    depth = render_depth(cam, [(BOX, 0.03)])
+    depth = render_depth(cam, [(box, 0.03)])
     [clean] = segment_objects(depth, cam)
     last = np.array([np.flatnonzero(row)[-1] if row.any() else -1 for row in clean.mask])
     # two rows in the middle of a straight vertical run of the right-hand rim, 4 rows long
@@ -322,7 +325,7 @@ def test_notch_in_the_rim_is_filled():
     [seg] = segment_objects(depth, cam)
     assert seg.mask[r, c] and seg.mask[r + 1, c]
     assert np.array_equal(seg.mask, clean.mask)
-    assert max(errors_px(seg.boundary, BOX, cam)) <= 1.0
+    assert max(errors_px(seg.boundary, box, cam)) <= 1.0
 
 
 def test_top_height_is_not_biased_by_the_rim_at_64_pixels():
@@ -351,7 +354,7 @@ def test_object_cut_by_the_image_border():
     # and all of the object's outline in view is recovered
     t = np.linspace(0, 1, 50, endpoint=False)[:, None, None]
     dense = (poly[None] + t * (np.roll(poly, -1, axis=0)[None] - poly[None])).reshape(-1, 2)
-    u, _, _ = cam.project(np.column_stack([dense, np.full(len(dense), 0.03)]))
+    u, _, _ = cam.project(np.column_stack([dense, np.full(len(dense), cam.table_height_m + 0.03)]))
     seen = dense[u <= cam.width - 2]
     assert dist_to_polygon_boundary(seen, seg.boundary).max() <= 2.0 * px
 

@@ -160,6 +160,20 @@ the sub-pixel one (+1.8 points, and no set loses; its valid placements 0.937 to 
 beyond_near); the hybrid 0.927 and 0.928. It **passes**: the sub-pixel outline is the
 default perception.
 
+**The planner competing more often, on the sub-pixel outline** (``--only compete --out
+results/subpixel``, ``results/subpixel/validation_compete.md``; the stand-in's sets and seed-0
+models, ``object_seed=1``). With the sub-pixel outline the depth oracle's plans got better
+(test 93.2% to 96.0%) more than the hybrid (92.7% to 94.1%), which keeps its learned choice on
+about 70% of the decisions, and the test curve no longer reaches the oracle at any threshold.
+So the compete table is asked again at the new perception, with its five rows. Rule, fixed
+before its run and in the form of the fresh-draw rule above (the change concerns every set
+alike): a row replaces competing at 0.8 when its mean success over the three sets is at least
+1 point higher (9 of the 900 episodes) and it loses at most 1 point on each set; of two that
+pass, the higher mean, ties within 3 episodes of 900 to the fewer planner runs. What follows
+from a pass: the hybrid competes at the passing threshold
+(:data:`~agents.scorer.checked.PLANNER_FALLBACK_BELOW`) and ``compare`` reruns on test; from
+a fail, it stays at 0.8.
+
 ``python -m experiments.label_sets`` (``--episodes``, default 300 per set; ``--only
 labels|choices|fallback|actor_views|compete|perception``; ``--object-seed``, the validation
 catalogue, default 1; another seed suffixes the files' names with ``_object_seed<N>``;

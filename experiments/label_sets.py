@@ -172,7 +172,18 @@ alike): a row replaces competing at 0.8 when its mean success over the three set
 pass, the higher mean, ties within 3 episodes of 900 to the fewer planner runs. What follows
 from a pass: the hybrid competes at the passing threshold
 (:data:`~agents.scorer.checked.PLANNER_FALLBACK_BELOW`) and ``compare`` reruns on test; from
-a fail, it stays at 0.8.
+a fail, it stays at 0.8. The stand-in's models were git-ignored and lost with a machine
+before the run, so they were remade by the commands above, unchanged (labels 616 s, scorer
+244 s, actor 278 s plus its 9 s teacher, on a faster machine than before); the perception
+rule's row of the competing hybrid, 0.977 / 0.970 / 0.837 with the stand-in before, is
+0.980 / 0.967 / 0.837 with the remade one. Outcome (train families / edge / beyond_near,
+episodes of 900): competing at 0.8 0.980 / 0.967 / 0.837, 835; competing at 1 0.987 / 0.970 /
+0.850, 842; always 0.987 / 0.970 / 0.850, 842 (the same successes, the plan taken on 74-85%
+of the decisions instead of 40-60%); the plain hand-over at 0.8 0.977 / 0.977 / 0.827, 834;
+the depth oracle alone 0.980 / 0.980 / 0.847, 842. Competing at 1 and always gain 7 episodes
+of 900 (+0.8 points on the mean), where the rule asks for 9: both **fail**, and the hybrid
+stays competing at 0.8. The depth oracle alone is 7 episodes above the hybrid here too, as
+on test.
 
 ``python -m experiments.label_sets`` (``--episodes``, default 300 per set; ``--only
 labels|choices|fallback|actor_views|compete|perception``; ``--object-seed``, the validation

@@ -116,7 +116,10 @@ PLANNER_FALLBACK_BELOW = 0.8
 #: the rule keeps 0.8), and the depth oracle alone 0.980 / 0.973 / 0.810. On a fresh draw
 #: (``--object-seed 5``, ``results/validation_compete_object_seed5.md``) competing at 1 and on
 #: every decision (``fallback_below=math.inf``) both fell 0.1 points under 0.8 on the mean of
-#: the three sets, where the rule fixed before the run asked for +1: 0.8 is kept.
+#: the three sets, where the rule fixed before the run asked for +1: 0.8 is kept. Asked again
+#: on the sub-pixel outline with remade stand-in models (``--only compete --out
+#: results/subpixel``), both gained 7 episodes of 900 (+0.8 points) where the same rule asks
+#: for 9: 0.8 is kept again.
 PLANNER_FALLBACK_COMPETES = True
 
 

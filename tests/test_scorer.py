@@ -829,6 +829,54 @@ def test_checked_agent_refines_to_a_complete_cage_of_the_perceived_outline(monke
             CheckedScorerAgent(net, **bad)
 
 
+def test_checked_agent_with_margin_ties_takes_the_widest_of_the_best():
+    """tie_break="margin": check() ranks by robust success, then by the Exp. (5) margin on the
+    perceived outline (analytic.evaluate's, computed here separately), then by the score;
+    refine() ends on a cage as robust as the default's and at least as wide."""
+    import gymnasium as gym
+
+    import cage_env
+    from agents.frames import camera_from_info, world_to_action
+    from agents.oracle import OracleAgent
+    from agents.scorer.checked import CheckedScorerAgent
+    from analytic import evaluate
+    from analytic.frames import actions_to_world as to_world
+
+    env = gym.make(cage_env.ENV_ID, object_set="test", obs_mode="depth_m")
+    obs, info = env.reset(seed=1)
+    cam = camera_from_info(info)
+    base = to_world(OracleAgent().act(obs, info)[None], cam, clip=True)[0]
+    centre = base.mean(axis=0)
+    # the plan moved out from its centre by -0.5 to 1 mm: pairs of equal robustness, unequal width
+    world = [
+        base + d * (base - centre) / np.linalg.norm(base - centre, axis=1)[:, None]
+        for d in (0.0, -0.0005, 0.0005, 0.001)
+    ]
+    actions = np.stack([world_to_action(f, cam) for f in world])
+    scores = np.array([0.9, 0.1, 0.5, 0.2])
+    net = ScorerNet(width=8, embed=16)
+    wide = CheckedScorerAgent(net, samples=16, tie_break="margin")
+    plain = CheckedScorerAgent(net, samples=16)
+    chk = wide.check(actions, scores, obs, info)
+    fingers = to_world(actions, cam, clip=True)
+    margin = np.array([evaluate(chk.shape, f).margin for f in fingers])
+    top = np.flatnonzero(chk.robust == chk.robust.max())
+    assert len(top) >= 2 and len(np.unique(margin[top])) == len(top)  # a real tie to break
+    want = max(range(len(scores)), key=lambda i: (chk.robust[i], margin[i], scores[i]))
+    first = max(range(len(scores)), key=lambda i: (chk.robust[i], scores[i]))
+    assert chk.index == want != first  # the margin decides where the score would have
+    assert plain.check(actions, scores, obs, info).index == first
+    # the refinement from the same check: as good on its draws, at least as wide
+    f_plain, s_plain = plain.refine(chk)
+    f_wide, s_wide = wide.refine(chk)
+    assert s_wide == s_plain
+    assert evaluate(chk.shape, f_wide).margin >= evaluate(chk.shape, f_plain).margin
+    assert evaluate(chk.shape, f_wide).complete
+    env.close()
+    with pytest.raises(ValueError, match="tie_break"):
+        CheckedScorerAgent(net, tie_break="wide")
+
+
 def test_checked_agent_falls_back_to_the_search_when_the_check_cannot_choose(monkeypatch):
     """act()'s two fallbacks: no outline to check on, and no candidate that cages it."""
     import gymnasium as gym

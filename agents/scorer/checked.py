@@ -64,6 +64,7 @@ from .proposals import silhouette
 __all__ = [
     "CHECK_ALONE_SIGMA_M",
     "CHECK_SIGMA_M",
+    "CHECK_TIE_BREAK",
     "PLANNER_FALLBACK_BELOW",
     "PLANNER_FALLBACK_COMPETES",
     "CheckResult",
@@ -121,6 +122,13 @@ PLANNER_FALLBACK_BELOW = 0.8
 #: results/subpixel``), both gained 7 episodes of 900 (+0.8 points) where the same rule asks
 #: for 9: 0.8 is kept again.
 PLANNER_FALLBACK_COMPETES = True
+
+
+#: How the check and the refinement break ties between equally robust placements
+#: (``tie_break``): ``"score"``, the scorer's probability and the refinement's ranking, as
+#: chosen with the rest of the check. ``"margin"`` (the larger Exp. (5) margin on the
+#: perceived outline first) is judged by the rule of ``experiments.refine_margin``.
+CHECK_TIE_BREAK = "score"
 
 
 def hybrid_kwargs() -> dict:
@@ -182,7 +190,11 @@ class CheckedScorerAgent(ScorerCEMAgent):
     ``refine_children`` (per survivor and round), ``refine_samples``, ``refine_sigma_m``
     (default ``sigma_m``), ``refine_clearance_m`` (default
     :data:`agents.oracle.DEPTH_CLEARANCE_M`) and ``refine_until`` (``"best"``: stop once the
-    best survivor holds on every draw; ``"all"``: once every survivor does). The defaults (16
+    best survivor holds on every draw; ``"all"``: once every survivor does), and
+    ``tie_break`` (:data:`CHECK_TIE_BREAK`; ``"score"``: the check's ties go to the higher scorer
+    probability and the refinement's to the better-ranked survivor; ``"margin"``: both go
+    first to the larger Exp. (5) margin on the perceived outline, judged by
+    ``experiments.refine_margin``). The defaults (16
     candidates, 4 rounds of 4 x 8 children on 64 draws, 1 mm clearance, until the best holds)
     were chosen on 450 validation episodes of the train families (``python -m
     experiments.tune_check``), the check's and refinement's 2 mm (:data:`CHECK_SIGMA_M`) on
@@ -232,6 +244,7 @@ class CheckedScorerAgent(ScorerCEMAgent):
         refine_sigma_m: float | None = None,
         refine_clearance_m: float | None = None,
         refine_until: str = "best",
+        tie_break: str = CHECK_TIE_BREAK,
         fallback_below: float | None = None,
         fallback_competes: bool = False,
         **search_kwargs,
@@ -266,6 +279,9 @@ class CheckedScorerAgent(ScorerCEMAgent):
         if refine_until not in ("all", "best"):
             raise ValueError(f"refine_until must be 'all' or 'best', got {refine_until!r}")
         self.refine_until = refine_until
+        if tie_break not in ("score", "margin"):
+            raise ValueError(f"tie_break must be 'score' or 'margin', got {tie_break!r}")
+        self.tie_break = tie_break
         fb = fallback_below
         if fb is not None and not (
             isinstance(fb, (int, float))
@@ -309,8 +325,10 @@ class CheckedScorerAgent(ScorerCEMAgent):
     def check(self, actions, scores, observation, info: dict) -> CheckResult:
         """Robust success on the perceived outline of candidate ``actions (K, 6)`` (action
         frame) whose scorer probabilities are ``scores (K,)``, and the index chosen: the
-        highest robust success, ties to the higher score. :class:`NoOutlineError` (a
-        ``ValueError``) when no outline is perceived; ``ValueError`` for mismatched inputs."""
+        highest robust success, ties to the higher score (with ``tie_break="margin"``, first
+        to the larger perceived margin). :class:`NoOutlineError` (a ``ValueError``) when no
+        outline is perceived; ``ValueError`` for mismatched inputs."""
+        from analytic.evaluator import complete_verdicts
         from analytic.frames import actions_to_world
 
         a = np.asarray(actions, dtype=np.float32).reshape(-1, 6)
@@ -323,7 +341,11 @@ class CheckedScorerAgent(ScorerCEMAgent):
             raise NoOutlineError(f"no outline to check on: {err}") from err
         world = actions_to_world(a, camera_from_info(info), clip=True)  # (K, 3, 2) metres
         robust = self._robust(shape, world)
-        best = int(np.lexsort((-sc, -robust))[0])
+        if self.tie_break == "margin":
+            margin = complete_verdicts(shape, world, with_margin=True)[1]  # (K,) metres
+            best = int(np.lexsort((-sc, -margin, -robust))[0])
+        else:
+            best = int(np.lexsort((-sc, -robust))[0])
         return CheckResult(best, robust, world, seg.boundary, shape)
 
     def repair(self, chk: CheckResult) -> CheckResult:
@@ -377,10 +399,13 @@ class CheckedScorerAgent(ScorerCEMAgent):
             clearance=self.refine_clearance_m,
             until=self.refine_until,
         )
-        ok = complete_verdicts(chk.shape, ref.fingers)
+        ok, margin = complete_verdicts(chk.shape, ref.fingers, with_margin=True)
         if not ok.any():
             return win, float(chk.robust[chk.index])
         k = int(np.flatnonzero(ok)[0])  # survivors are best first
+        if self.tie_break == "margin":  # of the complete ones as good as the best, the widest
+            tied = np.flatnonzero(ok & (ref.score >= ref.score[k]))
+            k = int(tied[np.argmax(margin[tied])])
         return ref.fingers[k], float(ref.score[k])
 
     def proposals(self, img: np.ndarray, sil) -> tuple[np.ndarray, np.ndarray, float]:

@@ -1,0 +1,217 @@
+"""What widens the refined agent's cages? A diagnostic, and the rule that it led to.
+
+The refined agent (:class:`agents.scorer.checked.CheckedScorerAgent`) misses the scorer
+target's margin ratio (0.8 to the privileged robust oracle; 0.71-0.74 on test, the depth
+oracle 0.75). This runs, on validation episodes only (never the test set), the privileged
+robust oracle (the ratio's reference) and other rows, and tabulates per set the success, the
+margin ratio (:func:`agents.evaluation.summarise`: the mean per-episode ratio of Exp. (5)
+margins on the episodes that both the row and the reference cage), the mean margin of the
+successes and the median latency. The agents use the committed seed-0 models
+(``models/scorer/seed0.pt``, ``models/actor/seed0.pt``), on
+``agents.scorer.train.Validation``'s three sets (the train families, ``edge``, ``beyond``).
+
+**The diagnostic** (``--only diagnostic``, ``object_seed=1``, ``results/refine_margin.md``,
+:data:`ROWS`). The refinement stops once its best survivor holds on all 64 draws at 2 mm on
+the perceived outline (``refine_until="best"``), so it might stop at a cage just wide enough
+for those draws. It does not: refining until every survivor holds moves the margin ratio by
+under 0.005 (0.696 / 0.697 / 0.708 to 0.699 / 0.701 / 0.707), and draws at 3 mm lower it
+and cost 3.5 to 10 points of success. What moved it was the tie-break: the check scores its
+candidates on 16 draws, so several often hold on all of them, and the tie went to the
+scorer's probability. Sending ties first to the larger Exp. (5) margin on the perceived
+outline (``tie_break="margin"``, in the check and among the refinement's equal survivors)
+gave margin ratios 0.766 / 0.740 / 0.729 and success 0.975 / 0.955 / 0.800 against 0.980 /
+0.945 / 0.775, at the same latency; the depth oracle 0.776 / 0.770 / 0.768. Those episodes
+chose the question, so they cannot answer it.
+
+**The rule, fixed before its run** (``--only rule --object-seed 6``,
+``results/refine_margin_object_seed6.md``, :data:`RULE_ROWS`; catalogue seed 6 was never
+drawn before; 200 episodes per set). The margin tie-break replaces the score tie-break as the
+checked agent's default (:data:`agents.scorer.checked.CHECK_TIE_BREAK`, so the refined
+agent's and the hybrid's) when the refined agent's mean margin ratio over the three sets is
+at least 0.03 higher and its success loses at most 1 point (2 of the 200 episodes) on each
+set. The hybrid's two rows are reported and not judged. What follows from a pass: the margin
+tie-break becomes the default and ``experiments.compare`` reruns on test and hard; from a
+fail, the default stays ``"score"``.
+
+``python -m experiments.refine_margin`` (``--only diagnostic|rule``, default diagnostic;
+``--object-seed``, default 1, another suffixing the file's name; ``--episodes``, default 200
+per set; ``--workers``, default 2; ``--smoke``: an untrained scorer without an actor, 2
+episodes per set, output in ``runs/smoke/``)
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+from . import ROOT, write_lines
+
+__all__ = ["ROWS", "RULE_ROWS", "main"]
+
+#: The rows: (label, the refined agent's keywords); None: an oracle row named by its label.
+ROWS = (
+    ("privileged robust oracle (the reference)", None),
+    ("depth oracle", None),
+    ("refined at the defaults (2 mm draws, until the best holds)", {}),
+    ("refined until every survivor holds", dict(refine_until="all")),
+    ("refined on 3 mm draws", dict(refine_sigma_m=0.003)),
+    (
+        "refined on 3 mm draws, until every survivor holds",
+        dict(refine_sigma_m=0.003, refine_until="all"),
+    ),
+    ("refined, ties to the larger perceived margin", dict(tie_break="margin")),
+)
+
+#: The rule's rows, in the same form; a ``fallback_below`` makes the row the hybrid.
+RULE_ROWS = (
+    ROWS[0],
+    ("refined, ties to the score", dict(tie_break="score")),
+    ("refined, ties to the larger perceived margin", dict(tie_break="margin")),
+    ("competing hybrid at 0.8, ties to the score", dict(tie_break="score", hybrid=True)),
+    (
+        "competing hybrid at 0.8, ties to the larger perceived margin",
+        dict(tie_break="margin", hybrid=True),
+    ),
+)
+
+
+def _agent(rows: tuple, i: int, smoke: bool):
+    """The agent of row ``i`` of ``rows`` (built in the worker)."""
+    from agents.oracle import OracleAgent, PrivilegedOracleAgent
+    from agents.scorer.checked import CheckedScorerAgent, hybrid_kwargs
+    from agents.scorer.model import ScorerNet
+
+    label, kw = rows[i]
+    if kw is None:
+        return PrivilegedOracleAgent() if i == 0 else OracleAgent()
+    kw = dict(kw)
+    if kw.pop("hybrid", False):
+        kw.update(hybrid_kwargs())
+    models = ROOT / "models"
+    if smoke:
+        net, actor, search = ScorerNet(width=4, embed=8), None, dict(iterations=2, population=32)
+    else:
+        net, actor, search = models / "scorer" / "seed0.pt", models / "actor" / "seed0.pt", {}
+    return CheckedScorerAgent(net, rng=np.random.default_rng(0), actor=actor, **search, **kw)
+
+
+def _records(job) -> list:
+    """The :class:`agents.evaluation.EpisodeRecord` of row ``i`` on every episode of set
+    ``st`` (a worker's job)."""
+    rows, i, st, episodes, object_seed, smoke = job
+    import torch
+
+    from agents.scorer.train import Validation
+
+    torch.set_num_threads(1)
+    return Validation(episodes, st, object_seed).records(_agent(rows, i, smoke))
+
+
+def _cells(recs: list, ref: list) -> tuple[str, str, str]:
+    """Success, margin ratio and mean margin of the successes (mm) of ``recs`` against the
+    reference's records ``ref`` of the same episodes."""
+    from agents.evaluation import summarise
+
+    s = summarise("row", recs, ref)
+    ratio = "n/a" if np.isnan(s.margin_ratio) else f"{s.margin_ratio:.3f}"
+    margin = "n/a" if np.isnan(s.mean_margin_m) else f"{1e3 * s.mean_margin_m:.2f}"
+    return f"{s.success_rate:.3f}", ratio, margin
+
+
+def rule_passes(ratio_gain: float, success_change: list[int], episodes: int) -> bool:
+    """The rule of the module's docstring: the refined agent's mean margin ratio over the sets
+    at least 0.03 higher (``ratio_gain``) and, per set, a success change (``success_change``,
+    episodes) of no less than minus 1 point of ``episodes``.
+
+    >>> rule_passes(0.03, [0, -2, 5], 200), rule_passes(0.029, [0, 0, 0], 200)
+    (True, False)
+    >>> rule_passes(0.05, [-3, 4, 4], 200)
+    False
+    """
+    return ratio_gain >= 0.03 - 1e-12 and all(d >= -0.01 * episodes for d in success_change)
+
+
+def _verdict(recs: dict, sets) -> str:
+    """The rule's sentence for :data:`RULE_ROWS`' refined rows (1: score, 2: margin)."""
+    from agents.evaluation import summarise
+
+    gain, change = [], []
+    for st in sets:
+        base, new = (summarise("row", recs[(i, st)], recs[(0, st)]) for i in (1, 2))
+        gain.append(new.margin_ratio - base.margin_ratio)
+        change.append(sum(r.success for r in recs[(2, st)]) - sum(r.success for r in recs[(1, st)]))
+    mean_gain = float(np.mean(gain))
+    ok = rule_passes(mean_gain, change, len(recs[(1, sets[0])]))
+    return (
+        f"The rule: mean margin ratio gain {mean_gain:+.3f} (0.03 asked), success change per "
+        f"set {', '.join(f'{d:+d}' for d in change)} episodes (at most 1 point lost asked): "
+        + ("**passes**." if ok else "**fails**.")
+    )
+
+
+def main(argv: list[str] | None = None) -> Path:
+    from agents.scorer.train import Validation
+
+    ap = argparse.ArgumentParser(description="the refined agent's margins, on validation")
+    ap.add_argument("--only", choices=("diagnostic", "rule"), default="diagnostic")
+    ap.add_argument("--object-seed", type=int, default=1)
+    ap.add_argument("--episodes", type=int, default=200)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--smoke", action="store_true")
+    ap.add_argument("--out", default=None)
+    a = ap.parse_args(argv)
+    if a.episodes < 1 or a.workers < 1:
+        raise ValueError(f"--episodes and --workers must be >= 1, got {a.episodes}, {a.workers}")
+    episodes = 2 if a.smoke else a.episodes
+    sets = Validation.SETS
+    rows = RULE_ROWS if a.only == "rule" else ROWS
+    seed = a.object_seed
+    jobs = [(rows, i, st, episodes, seed, a.smoke) for i in range(len(rows)) for st in sets]
+    if a.workers == 1:
+        results = [_records(j) for j in jobs]
+    else:
+        with ProcessPoolExecutor(a.workers) as pool:
+            results = list(pool.map(_records, jobs))
+    recs = {(j[1], j[2]): r for j, r in zip(jobs, results, strict=True)}
+    titles = [Validation.TITLES[st] for st in sets]
+    cmd = "python -m experiments.refine_margin" + (" --smoke" if a.smoke else "")
+    cmd += f" --only {a.only}" + (f" --object-seed {seed}" if seed != 1 else "")
+    head = [f"success, {t}" for t in titles] + [f"margin ratio, {t}" for t in titles]
+    head += [f"mean margin of successes (mm), {t}" for t in titles] + ["median ms"]
+    lines = [
+        "# The refined agent's margins, on validation episodes",
+        "",
+        f"Command: `{cmd}`; {episodes} episodes per set (`object_seed={seed}`), the committed "
+        "seed-0 models" + (" (smoke: an untrained scorer, no actor)" if a.smoke else "") + ". "
+        "Margin ratio: the mean per-episode ratio of the Exp. (5) margin to the privileged "
+        "robust oracle's, on the episodes both cage (as in `experiments.compare`). "
+        + (
+            "The rule is in the module's docstring. "
+            if a.only == "rule"
+            else "A diagnostic: it chooses nothing (see the module's docstring). "
+        )
+        + "Latency on the 2-core machine while other jobs may share it.",
+        "",
+        "| row | " + " | ".join(head) + " |",
+        "|---|" + "---|" * len(head),
+    ]
+    for i, (label, _) in enumerate(rows):
+        cells = [_cells(recs[(i, st)], recs[(0, st)]) for st in sets]
+        lat = np.median([r.latency_s for st in sets for r in recs[(i, st)]]) * 1e3
+        row = [c[0] for c in cells] + [c[1] for c in cells] + [c[2] for c in cells]
+        lines.append(f"| {label} | " + " | ".join(row) + f" | {lat:.1f} |")
+    if a.only == "rule":
+        lines += ["", _verdict(recs, sets)]
+    lines += ["", f"Load average when it finished: {os.getloadavg()[0]:.1f}."]
+    name = "refine_margin" + ("" if seed == 1 else f"_object_seed{seed}")
+    path = write_lines(a, f"{name}.md", lines)
+    print("\n".join(lines))
+    return path
+
+
+if __name__ == "__main__":
+    main()

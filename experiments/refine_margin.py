@@ -31,7 +31,12 @@ agent's and the hybrid's) when the refined agent's mean margin ratio over the th
 at least 0.03 higher and its success loses at most 1 point (2 of the 200 episodes) on each
 set. The hybrid's two rows are reported and not judged. What follows from a pass: the margin
 tie-break becomes the default and ``experiments.compare`` reruns on test and hard; from a
-fail, the default stays ``"score"``.
+fail, the default stays ``"score"``. Outcome (train families / edge / beyond): the margin
+ratio 0.754 / 0.723 / 0.714 against 0.701 / 0.685 / 0.680 (**+0.042** on the mean), success
+0.940 / 0.950 / 0.780 against 0.935 / 0.950 / 0.775 (+1, 0 and +1 episodes), at the same
+latency: it **passes**, and ``tie_break="margin"`` is the default. The hybrid gains alike:
+ratio 0.743 / 0.729 / 0.705 against 0.694 / 0.691 / 0.673, success 0.945 / 0.960 / 0.860
+against 0.940 / 0.960 / 0.855.
 
 ``python -m experiments.refine_margin`` (``--only diagnostic|rule``, default diagnostic;
 ``--object-seed``, default 1, another suffixing the file's name; ``--episodes``, default 200
@@ -56,12 +61,12 @@ __all__ = ["ROWS", "RULE_ROWS", "main"]
 ROWS = (
     ("privileged robust oracle (the reference)", None),
     ("depth oracle", None),
-    ("refined at the defaults (2 mm draws, until the best holds)", {}),
-    ("refined until every survivor holds", dict(refine_until="all")),
-    ("refined on 3 mm draws", dict(refine_sigma_m=0.003)),
+    ("refined at the defaults before (2 mm draws, until the best holds)", dict(tie_break="score")),
+    ("refined until every survivor holds", dict(refine_until="all", tie_break="score")),
+    ("refined on 3 mm draws", dict(refine_sigma_m=0.003, tie_break="score")),
     (
         "refined on 3 mm draws, until every survivor holds",
-        dict(refine_sigma_m=0.003, refine_until="all"),
+        dict(refine_sigma_m=0.003, refine_until="all", tie_break="score"),
     ),
     ("refined, ties to the larger perceived margin", dict(tie_break="margin")),
 )

@@ -634,7 +634,8 @@ def test_observation_uint8_of_a_depth_view_is_the_envs_uint8_observation():
 def test_checked_agent_chooses_the_best_perceived_robust_success():
     """check() against a loop of analytic.robust.robust_success over the candidates: the
     depth oracle's plan and jittered copies of it (fractional robust successes), a copy of
-    one of them (a tie) and fingers inside the object (never a cage)."""
+    one of them (a tie) and fingers inside the object (never a cage); ties to the score
+    (``tie_break="score"``; the margin's tie-break has a test of its own)."""
     import gymnasium as gym
 
     import cage_env
@@ -648,7 +649,8 @@ def test_checked_agent_chooses_the_best_perceived_robust_success():
     env = gym.make(cage_env.ENV_ID, object_set="test", obs_mode="depth_m")
     obs, info = env.reset(seed=4)
     sigma = 0.0015
-    agent = CheckedScorerAgent(ScorerNet(width=8, embed=16), samples=16, sigma_m=sigma)
+    net = ScorerNet(width=8, embed=16)
+    agent = CheckedScorerAgent(net, samples=16, sigma_m=sigma, tie_break="score")
     oracle = OracleAgent()
     plan = oracle.act(obs, info)  # the robust depth plan: a cage of the perceived outline
     outline = oracle.perceive(obs, info)
@@ -856,7 +858,8 @@ def test_checked_agent_with_margin_ties_takes_the_widest_of_the_best():
     scores = np.array([0.9, 0.1, 0.5, 0.2])
     net = ScorerNet(width=8, embed=16)
     wide = CheckedScorerAgent(net, samples=16, tie_break="margin")
-    plain = CheckedScorerAgent(net, samples=16)
+    plain = CheckedScorerAgent(net, samples=16, tie_break="score")
+    assert CheckedScorerAgent(net).tie_break == "margin"  # the default since its rule
     chk = wide.check(actions, scores, obs, info)
     fingers = to_world(actions, cam, clip=True)
     margin = np.array([evaluate(chk.shape, f).margin for f in fingers])

@@ -125,10 +125,13 @@ PLANNER_FALLBACK_COMPETES = True
 
 
 #: How the check and the refinement break ties between equally robust placements
-#: (``tie_break``): ``"score"``, the scorer's probability and the refinement's ranking, as
-#: chosen with the rest of the check. ``"margin"`` (the larger Exp. (5) margin on the
-#: perceived outline first) is judged by the rule of ``experiments.refine_margin``.
-CHECK_TIE_BREAK = "score"
+#: (``tie_break``): ``"margin"``, the larger Exp. (5) margin on the perceived outline first.
+#: It replaced ``"score"`` (the scorer's probability, and the refinement's ranking) by the
+#: rule of ``experiments.refine_margin``, fixed before its run on catalogue seed 6 (200
+#: episodes per set): the refined agent's margin ratio to the privileged robust oracle 0.754
+#: / 0.723 / 0.714 against 0.701 / 0.685 / 0.680 on the train families / edge / beyond
+#: (+0.042 on the mean, where 0.03 was asked), success +1, 0 and +1 episodes.
+CHECK_TIE_BREAK = "margin"
 
 
 def hybrid_kwargs() -> dict:
@@ -191,10 +194,10 @@ class CheckedScorerAgent(ScorerCEMAgent):
     (default ``sigma_m``), ``refine_clearance_m`` (default
     :data:`agents.oracle.DEPTH_CLEARANCE_M`) and ``refine_until`` (``"best"``: stop once the
     best survivor holds on every draw; ``"all"``: once every survivor does), and
-    ``tie_break`` (:data:`CHECK_TIE_BREAK`; ``"score"``: the check's ties go to the higher scorer
-    probability and the refinement's to the better-ranked survivor; ``"margin"``: both go
-    first to the larger Exp. (5) margin on the perceived outline, judged by
-    ``experiments.refine_margin``). The defaults (16
+    ``tie_break`` (:data:`CHECK_TIE_BREAK`, ``"margin"``: the check's ties and the
+    refinement's go first to the larger Exp. (5) margin on the perceived outline, then to the
+    higher scorer probability and the better-ranked survivor; ``"score"``: to those alone,
+    the default before the rule of ``experiments.refine_margin``). The defaults (16
     candidates, 4 rounds of 4 x 8 children on 64 draws, 1 mm clearance, until the best holds)
     were chosen on 450 validation episodes of the train families (``python -m
     experiments.tune_check``), the check's and refinement's 2 mm (:data:`CHECK_SIGMA_M`) on

@@ -38,7 +38,13 @@ latency: it **passes**, and ``tie_break="margin"`` is the default. The hybrid ga
 ratio 0.743 / 0.729 / 0.705 against 0.694 / 0.691 / 0.673, success 0.945 / 0.960 / 0.860
 against 0.940 / 0.960 / 0.855.
 
-``python -m experiments.refine_margin`` (``--only diagnostic|rule``, default diagnostic;
+**The paired question** (``--only paired``, ``object_seed=1``, ``results/refine_margin_paired.md``,
+:data:`PAIRED_ROWS`). On test the check alone's margin ratio (0.91-0.94) is above the refined
+agent's (0.73-0.77), but each is a mean over the episodes that agent cages, and the refined
+agent cages more, the harder shapes included. The two on the episodes that both cage say
+whether the refinement narrows the check's cages. A measurement: it chooses nothing.
+
+``python -m experiments.refine_margin`` (``--only diagnostic|rule|paired``, default diagnostic;
 ``--object-seed``, default 1, another suffixing the file's name; ``--episodes``, default 200
 per set; ``--workers``, default 2; ``--smoke``: an untrained scorer without an actor, 2
 episodes per set, output in ``runs/smoke/``)
@@ -55,7 +61,7 @@ import numpy as np
 
 from . import ROOT, write_lines
 
-__all__ = ["ROWS", "RULE_ROWS", "main"]
+__all__ = ["PAIRED_ROWS", "ROWS", "RULE_ROWS", "main"]
 
 #: The rows: (label, the refined agent's keywords); None: an oracle row named by its label.
 ROWS = (
@@ -82,6 +88,41 @@ RULE_ROWS = (
         dict(tie_break="margin", hybrid=True),
     ),
 )
+
+
+#: The paired question's rows: does the refinement narrow the check's cages, or do the shapes
+#: the check fails on admit only narrow ones? The check alone as ``experiments.compare`` runs
+#: it (32 candidates at 1 mm, no refinement) and the refined agent at the defaults.
+PAIRED_ROWS = (
+    ROWS[0],
+    ("the check alone (as in compare)", dict(candidates=32, refine_rounds=0, sigma_m=0.001)),
+    ("refined at the defaults", {}),
+)
+
+
+def _paired_lines(recs: dict, sets) -> list[str]:
+    """The margin ratios of :data:`PAIRED_ROWS`' two agents on the episodes that the reference
+    and both agents cage, per set."""
+    lines = [
+        "",
+        "On the episodes that the reference and both agents cage (the same episodes for both):",
+        "",
+        "| set | episodes | margin ratio, the check alone | margin ratio, refined |",
+        "|---|---|---|---|",
+    ]
+    for st in sets:
+        ref, chk, fin = (recs[(i, st)] for i in range(3))
+        both = [
+            k
+            for k in range(len(ref))
+            if ref[k].success and chk[k].success and fin[k].success and ref[k].margin_m > 0
+        ]
+        if not both:
+            lines.append(f"| {st} | 0 | n/a | n/a |")
+            continue
+        ratio = [np.mean([r[k].margin_m / ref[k].margin_m for k in both]) for r in (chk, fin)]
+        lines.append(f"| {st} | {len(both)} | {ratio[0]:.3f} | {ratio[1]:.3f} |")
+    return lines
 
 
 def _agent(rows: tuple, i: int, smoke: bool):
@@ -162,7 +203,7 @@ def main(argv: list[str] | None = None) -> Path:
     from agents.scorer.train import Validation
 
     ap = argparse.ArgumentParser(description="the refined agent's margins, on validation")
-    ap.add_argument("--only", choices=("diagnostic", "rule"), default="diagnostic")
+    ap.add_argument("--only", choices=("diagnostic", "rule", "paired"), default="diagnostic")
     ap.add_argument("--object-seed", type=int, default=1)
     ap.add_argument("--episodes", type=int, default=200)
     ap.add_argument("--workers", type=int, default=2)
@@ -173,7 +214,7 @@ def main(argv: list[str] | None = None) -> Path:
         raise ValueError(f"--episodes and --workers must be >= 1, got {a.episodes}, {a.workers}")
     episodes = 2 if a.smoke else a.episodes
     sets = Validation.SETS
-    rows = RULE_ROWS if a.only == "rule" else ROWS
+    rows = {"rule": RULE_ROWS, "paired": PAIRED_ROWS}.get(a.only, ROWS)
     seed = a.object_seed
     jobs = [(rows, i, st, episodes, seed, a.smoke) for i in range(len(rows)) for st in sets]
     if a.workers == 1:
@@ -211,8 +252,11 @@ def main(argv: list[str] | None = None) -> Path:
         lines.append(f"| {label} | " + " | ".join(row) + f" | {lat:.1f} |")
     if a.only == "rule":
         lines += ["", _verdict(recs, sets)]
+    if a.only == "paired":
+        lines += _paired_lines(recs, sets)
     lines += ["", f"Load average when it finished: {os.getloadavg()[0]:.1f}."]
-    name = "refine_margin" + ("" if seed == 1 else f"_object_seed{seed}")
+    name = "refine_margin" + ("_paired" if a.only == "paired" else "")
+    name += "" if seed == 1 else f"_object_seed{seed}"
     path = write_lines(a, f"{name}.md", lines)
     print("\n".join(lines))
     return path

@@ -43,6 +43,9 @@ against 0.940 / 0.960 / 0.855.
 agent's (0.73-0.77), but each is a mean over the episodes that agent cages, and the refined
 agent cages more, the harder shapes included. The two on the episodes that both cage say
 whether the refinement narrows the check's cages. A measurement: it chooses nothing.
+Outcome: on the 185, 180 and 118 episodes that the reference and both agents cage (train
+families / edge / beyond), the check's ratio 0.916 / 0.905 / 0.887 and the refined agent's
+0.757 / 0.736 / 0.726: the refinement narrows them.
 
 ``python -m experiments.refine_margin`` (``--only diagnostic|rule|paired``, default diagnostic;
 ``--object-seed``, default 1, another suffixing the file's name; ``--episodes``, default 200

@@ -21,7 +21,12 @@ scorer's probability. Sending ties first to the larger Exp. (5) margin on the pe
 outline (``tie_break="margin"``, in the check and among the refinement's equal survivors)
 gave margin ratios 0.766 / 0.740 / 0.729 and success 0.975 / 0.955 / 0.800 against 0.980 /
 0.945 / 0.775, at the same latency; the depth oracle 0.776 / 0.770 / 0.768. Those episodes
-chose the question, so they cannot answer it.
+chose the question, so they cannot answer it. Two rows added after the rule's run, to ask
+whether more equally robust survivors give the margin more to choose among (they choose
+nothing): refining until every survivor holds, ties to the margin, 0.754 / 0.754 / 0.728
+(no gain on the mean); from 8 elites instead of 4, 0.788 / 0.776 / 0.751 (+0.027 on the
+mean) at success 0.980 / 0.960 / 0.780 (-4 episodes on beyond) and twice the latency (114
+against 59 ms).
 
 **The rule, fixed before its run** (``--only rule --object-seed 6``,
 ``results/refine_margin_object_seed6.md``, :data:`RULE_ROWS`; catalogue seed 6 was never
@@ -78,6 +83,15 @@ ROWS = (
         dict(refine_sigma_m=0.003, refine_until="all", tie_break="score"),
     ),
     ("refined, ties to the larger perceived margin", dict(tie_break="margin")),
+    # after the rule: more equally robust survivors for the margin to choose among
+    (
+        "refined until every survivor holds, ties to the margin",
+        dict(refine_until="all", tie_break="margin"),
+    ),
+    (
+        "refined from 8 elites until every survivor holds, ties to the margin",
+        dict(refine_elites=8, refine_until="all", tie_break="margin"),
+    ),
 )
 
 #: The rule's rows, in the same form; a ``fallback_below`` makes the row the hybrid.

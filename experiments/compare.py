@@ -148,17 +148,15 @@ def learned_agents(models_dir: Path, *, seed: int = 0, seeds: int = 3) -> dict:
                 out[name] = ScorerCEMAgent(path, rng=np.random.default_rng([seed, 3, k]), name=name)
             elif folder == "scorer":  # the same scorer, its choices checked on the outline
                 from agents.scorer.checked import (
-                    CHECK_ALONE_SIGMA_M,
                     CheckedScorerAgent,
+                    check_alone_kwargs,
                     hybrid_kwargs,
                 )
 
                 actor = Path(models_dir) / "actor" / f"seed{k}.pt"  # same seed's actor
                 variant = {
                     # the check alone: its own validated size, no refinement (an ablation)
-                    "scorer + CEM + outline check": dict(
-                        candidates=32, refine_rounds=0, sigma_m=CHECK_ALONE_SIGMA_M
-                    ),
+                    "scorer + CEM + outline check": check_alone_kwargs(),
                     "scorer + CEM + outline check + refinement": {},
                 }.get(base, hybrid_kwargs())
                 out[name] = CheckedScorerAgent(

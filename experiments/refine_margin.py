@@ -94,7 +94,8 @@ ROWS = (
     ),
 )
 
-#: The rule's rows, in the same form; a ``fallback_below`` makes the row the hybrid.
+#: The rule's rows, in the same form; ``hybrid=True`` makes the row the hybrid of compare
+#: (:func:`~agents.scorer.checked.hybrid_kwargs`), ``check_alone=True`` its check alone.
 RULE_ROWS = (
     ROWS[0],
     ("refined, ties to the score", dict(tie_break="score")),
@@ -112,7 +113,7 @@ RULE_ROWS = (
 #: it (32 candidates at 1 mm, no refinement) and the refined agent at the defaults.
 PAIRED_ROWS = (
     ROWS[0],
-    ("the check alone (as in compare)", dict(candidates=32, refine_rounds=0, sigma_m=0.001)),
+    ("the check alone (as in compare)", dict(check_alone=True)),
     ("refined at the defaults", {}),
 )
 
@@ -145,7 +146,7 @@ def _paired_lines(recs: dict, sets) -> list[str]:
 def _agent(rows: tuple, i: int, smoke: bool):
     """The agent of row ``i`` of ``rows`` (built in the worker)."""
     from agents.oracle import OracleAgent, PrivilegedOracleAgent
-    from agents.scorer.checked import CheckedScorerAgent, hybrid_kwargs
+    from agents.scorer.checked import CheckedScorerAgent, check_alone_kwargs, hybrid_kwargs
     from agents.scorer.model import ScorerNet
 
     label, kw = rows[i]
@@ -154,6 +155,8 @@ def _agent(rows: tuple, i: int, smoke: bool):
     kw = dict(kw)
     if kw.pop("hybrid", False):
         kw.update(hybrid_kwargs())
+    if kw.pop("check_alone", False):
+        kw.update(check_alone_kwargs())
     models = ROOT / "models"
     if smoke:
         net, actor, search = ScorerNet(width=4, embed=8), None, dict(iterations=2, population=32)
@@ -217,18 +220,17 @@ def _verdict(recs: dict, sets) -> str:
 
 
 def main(argv: list[str] | None = None) -> Path:
+    from agents.cli import positive_int
     from agents.scorer.train import Validation
 
     ap = argparse.ArgumentParser(description="the refined agent's margins, on validation")
     ap.add_argument("--only", choices=("diagnostic", "rule", "paired"), default="diagnostic")
-    ap.add_argument("--object-seed", type=int, default=1)
-    ap.add_argument("--episodes", type=int, default=200)
-    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--object-seed", type=positive_int, default=1)
+    ap.add_argument("--episodes", type=positive_int, default=200)
+    ap.add_argument("--workers", type=positive_int, default=2)
     ap.add_argument("--smoke", action="store_true")
     ap.add_argument("--out", default=None)
     a = ap.parse_args(argv)
-    if a.episodes < 1 or a.workers < 1:
-        raise ValueError(f"--episodes and --workers must be >= 1, got {a.episodes}, {a.workers}")
     episodes = 2 if a.smoke else a.episodes
     sets = Validation.SETS
     rows = {"rule": RULE_ROWS, "paired": PAIRED_ROWS}.get(a.only, ROWS)

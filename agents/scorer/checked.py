@@ -70,6 +70,7 @@ __all__ = [
     "CheckResult",
     "CheckedScorerAgent",
     "NoOutlineError",
+    "check_alone_kwargs",
     "hybrid_kwargs",
 ]
 
@@ -132,6 +133,17 @@ PLANNER_FALLBACK_COMPETES = True
 #: / 0.723 / 0.714 against 0.701 / 0.685 / 0.680 on the train families / edge / beyond
 #: (+0.042 on the mean, where 0.03 was asked), success +1, 0 and +1 episodes.
 CHECK_TIE_BREAK = "margin"
+
+
+def check_alone_kwargs() -> dict:
+    """The keywords that make :class:`CheckedScorerAgent` the check alone of
+    ``experiments.compare`` (its ablation row): 32 candidates at
+    :data:`CHECK_ALONE_SIGMA_M`, no repair and no refinement.
+
+    >>> check_alone_kwargs()
+    {'candidates': 32, 'refine_rounds': 0, 'sigma_m': 0.001}
+    """
+    return dict(candidates=32, refine_rounds=0, sigma_m=CHECK_ALONE_SIGMA_M)
 
 
 def hybrid_kwargs() -> dict:

@@ -310,17 +310,49 @@ def _smoke_models(out: Path, folders_of: dict = FOLDERS) -> dict:
     return folders
 
 
+def _models(out: Path, smoke: bool, folders_of: dict = FOLDERS) -> dict:
+    """Label set -> models folder of ``folders_of``: the smoke run's untrained models under
+    ``out`` (:func:`_smoke_models`), else the folders in the repository."""
+    if smoke:
+        return _smoke_models(out / "label_sets_models", folders_of)
+    return {k: ROOT / v for k, v in folders_of.items()}
+
+
+def _checked_agent(models: Path, *, smoke: bool, **kw):
+    """:class:`~agents.scorer.checked.CheckedScorerAgent` with ``models``' seed-0 scorer and
+    actor, a fresh ``rng`` of seed 0 and the keywords ``kw`` (a short search in a smoke
+    run)."""
+    from agents.scorer.checked import CheckedScorerAgent
+
+    search = dict(iterations=2, population=32) if smoke else {}
+    return CheckedScorerAgent(
+        models / "scorer" / "seed0.pt",
+        rng=np.random.default_rng(0),
+        actor=models / "actor" / "seed0.pt",
+        **kw,
+        **search,
+    )
+
+
+def _stand_in_agent(fallback: dict | None, models: Path, *, smoke: bool, **overrides):
+    """The agent of a compete or perception row: with ``fallback`` None the depth oracle
+    alone, else :func:`_checked_agent` with the fallback's keywords (``fallback_below``,
+    ``fallback_competes``); either with the keywords ``overrides``."""
+    from agents.oracle import OracleAgent
+
+    if fallback is None:
+        return OracleAgent(**overrides)
+    return _checked_agent(models, smoke=smoke, **fallback, **overrides)
+
+
 def _choices(models: Path, *, smoke: bool):
     """(choice, option, agent) of the choices that the train-family validation made, with
     ``models``' seed-0 scorer and actor: the actor's inflation, the checked agent's check and
     refinement, and the planner fallback's threshold (at both refinements)."""
-    from agents.scorer.checked import CheckedScorerAgent
     from agents.supervised import SupervisedAgent
 
-    scorer, actor = models / "scorer" / "seed0.pt", models / "actor" / "seed0.pt"
-    search = dict(iterations=2, population=32) if smoke else {}
     for inflate in (0.0, 0.02):
-        agent = SupervisedAgent(actor, inflate=inflate)
+        agent = SupervisedAgent(models / "actor" / "seed0.pt", inflate=inflate)
         yield "actor's inflation", f"{inflate:g}", agent
     one = dict(sigma_m=0.001)  # check and refinement at 1 mm, the default before beyond
     for option, kw in (
@@ -330,22 +362,13 @@ def _choices(models: Path, *, smoke: bool):
         ("refined at 2 mm", dict(refine_sigma_m=0.002, **one)),
         ("checked and refined at 2 mm", dict(sigma_m=0.002)),
     ):
-        rng = np.random.default_rng(0)
-        agent = CheckedScorerAgent(scorer, rng=rng, actor=actor, **kw, **search)
-        yield "checked agent", option, agent
+        yield "checked agent", option, _checked_agent(models, smoke=smoke, **kw)
     for refine, kw in (
         ("checked and refined at 1 mm", one),
         ("refined at 2 mm", dict(refine_sigma_m=0.002, **one)),
     ):
         for below in (0.5, 1.0):
-            agent = CheckedScorerAgent(
-                scorer,
-                rng=np.random.default_rng(0),
-                actor=actor,
-                fallback_below=below,
-                **kw,
-                **search,
-            )
+            agent = _checked_agent(models, smoke=smoke, fallback_below=below, **kw)
             yield "planner fallback below", f"{below:g} ({refine})", agent
 
 
@@ -354,18 +377,11 @@ def _fallbacks(models: Path, *, smoke: bool):
     (:data:`agents.scorer.checked.CHECK_SIGMA_M`), for every threshold of
     ``experiments.tune_check``, and the depth oracle alone (every decision to the planner)."""
     from agents.oracle import OracleAgent
-    from agents.scorer.checked import CheckedScorerAgent
 
     from .tune_check import FALLBACK_THRESHOLDS
 
-    scorer, actor = models / "scorer" / "seed0.pt", models / "actor" / "seed0.pt"
-    search = dict(iterations=2, population=32) if smoke else {}
     for below in FALLBACK_THRESHOLDS[:1] if smoke else FALLBACK_THRESHOLDS:
-        rng = np.random.default_rng(0)
-        yield (
-            f"{below:g}",
-            CheckedScorerAgent(scorer, rng=rng, actor=actor, fallback_below=below, **search),
-        )
+        yield f"{below:g}", _checked_agent(models, smoke=smoke, fallback_below=below)
     yield "- (depth oracle alone)", OracleAgent()
 
 
@@ -382,20 +398,11 @@ def _compete_options(smoke: bool) -> tuple:
 def _compete_agent(option, models: Path, *, smoke: bool):
     """(row label, agent) of one of :data:`COMPETE_OPTIONS` with ``models``' seed-0 scorer
     and actor at the checked agent's defaults."""
-    from agents.oracle import OracleAgent
-    from agents.scorer.checked import CheckedScorerAgent
-
     if option is None:
-        return "- (depth oracle alone)", OracleAgent()
+        return "- (depth oracle alone)", _stand_in_agent(None, models, smoke=smoke)
     below, competes = option
-    agent = CheckedScorerAgent(
-        models / "scorer" / "seed0.pt",
-        rng=np.random.default_rng(0),
-        actor=models / "actor" / "seed0.pt",
-        fallback_below=below,
-        fallback_competes=competes,
-        **(dict(iterations=2, population=32) if smoke else {}),
-    )
+    fallback = dict(fallback_below=below, fallback_competes=competes)
+    agent = _stand_in_agent(fallback, models, smoke=smoke)
     label = "always" if below == math.inf else f"{below:g}"
     return label + (", competing" if competes else ""), agent
 
@@ -423,10 +430,7 @@ def _compete_row(job) -> str:
         asked.append((after[0] - before[0]) / len(recs[st]))
         won.append((after[1] - before[1]) / len(recs[st]))
     succ, valid, lat = _summary(recs)
-    cells = [f"{x:.3f}" for x in (*succ.values(), *valid.values(), *asked, *won)]
-    row = f"| {label} | " + " | ".join(cells) + f" | {lat:.1f} |"
-    print(row, flush=True)
-    return row
+    return _print_row([label], (*succ.values(), *valid.values(), *asked, *won), lat)
 
 
 #: The perception table's rows: (agent, sub-pixel outline); the agents are the depth oracle
@@ -445,29 +449,16 @@ def _perception_row(job) -> str:
     i, models, smoke, episodes, object_seed = job
     import torch
 
-    from agents.oracle import OracleAgent
-    from agents.scorer.checked import CheckedScorerAgent, hybrid_kwargs
+    from agents.scorer.checked import hybrid_kwargs
 
     torch.set_num_threads(1)
     kind, subpixel = PERCEPTION_OPTIONS[i]
+    fallback = None if kind == "depth oracle" else hybrid_kwargs()
     perception = {"subpixel": subpixel}
-    if kind == "depth oracle":
-        agent = OracleAgent(perception_kwargs=perception)
-    else:
-        agent = CheckedScorerAgent(
-            models / "scorer" / "seed0.pt",
-            rng=np.random.default_rng(0),
-            actor=models / "actor" / "seed0.pt",
-            perception_kwargs=perception,
-            **hybrid_kwargs(),
-            **(dict(iterations=2, population=32) if smoke else {}),
-        )
+    agent = _stand_in_agent(fallback, models, smoke=smoke, perception_kwargs=perception)
     succ, valid, lat = _measure(_validations(episodes, object_seed, PROXY_SETS), agent)
-    cells = [f"{x:.3f}" for x in (*succ.values(), np.mean(list(succ.values())), *valid.values())]
-    outline = "sub-pixel" if subpixel else "crack"
-    row = f"| {kind} | {outline} | " + " | ".join(cells) + f" | {lat:.1f} |"
-    print(row, flush=True)
-    return row
+    cells = (*succ.values(), np.mean(list(succ.values())), *valid.values())
+    return _print_row([kind, "sub-pixel" if subpixel else "crack"], cells, lat)
 
 
 #: The check's actor views compared (``CheckedScorerAgent(actor_views=...)``).
@@ -479,14 +470,8 @@ def _views_row(job) -> str:
     views, models, smoke, episodes, object_seed = job
     import torch
 
-    from agents.scorer.checked import CheckedScorerAgent
-
     torch.set_num_threads(1)
-    scorer, actor = models / "scorer" / "seed0.pt", models / "actor" / "seed0.pt"
-    search = dict(iterations=2, population=32) if smoke else {}
-    agent = CheckedScorerAgent(
-        scorer, rng=np.random.default_rng(0), actor=actor, actor_views=views, **search
-    )
+    agent = _checked_agent(models, smoke=smoke, actor_views=views)
     label = "checked and refined at 2 mm (the defaults)"
     return _row(label, f"{views}", _measure(_validations(episodes, object_seed), agent))
 
@@ -576,8 +561,13 @@ def _two_column_head(first: str, second: str, sets) -> list[str]:
 
 def _row(first: str, second: str, measured) -> str:
     succ, valid, lat = measured
-    cells = [f"{succ[st]:.3f}" for st in succ] + [f"{valid[st]:.3f}" for st in valid]
-    row = f"| {first} | {second} | " + " | ".join(cells) + f" | {lat:.1f} |"
+    return _print_row([first, second], (*succ.values(), *valid.values()), lat)
+
+
+def _print_row(labels, values, lat: float) -> str:
+    """Print and return the table row of the cells ``labels``, then ``values`` (fractions, to
+    3 places), then the median latency ``lat`` (ms)."""
+    row = "| " + " | ".join([*labels, *(f"{x:.3f}" for x in values)]) + f" | {lat:.1f} |"
     print(row, flush=True)
     return row
 
@@ -614,10 +604,7 @@ def _fallback_row(job) -> str:
         recs[st] = val.records(agent)
         share.append(1.0 if before is None else (agent.fallbacks - before) / len(recs[st]))
     succ, valid, lat = _summary(recs)
-    cells = [f"{x:.3f}" for x in (*succ.values(), *valid.values(), *share)]
-    row = f"| {below} | " + " | ".join(cells) + f" | {lat:.1f} |"
-    print(row, flush=True)
-    return row
+    return _print_row([below], (*succ.values(), *valid.values(), *share), lat)
 
 
 def _label_rows(folders: dict, sets, episodes: int, seed: int, seeds: int, proxy=False):
@@ -701,10 +688,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
     suffix = "" if seed == 1 else f"_object_seed{seed}"
     out = results_dir(a)
     episodes = 3 if a.smoke else a.episodes
-    if a.smoke:
-        folders = _smoke_models(out / "label_sets_models")
-    else:
-        folders = {k: ROOT / v for k, v in FOLDERS.items()}
+    folders = _models(out, a.smoke)
     cmd = "python -m experiments.label_sets" + (" --smoke" if a.smoke else "")
     cmd += f" --episodes {a.episodes}" if a.episodes != 300 and not a.smoke else ""
     cmd += f" --object-seed {seed}" if seed != 1 else ""
@@ -730,10 +714,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
         written.append(out / f"label_sets{suffix}.md")
         written[-1].write_text("\n".join(lines + tail) + "\n")
     if a.only == "proxy" or (a.smoke and a.only is None):
-        if a.smoke:
-            proxy = _smoke_models(out / "label_sets_models", PROXY_FOLDERS)
-        else:
-            proxy = {k: ROOT / v for k, v in PROXY_FOLDERS.items()}
+        proxy = _models(out, a.smoke, PROXY_FOLDERS)
         lines = [
             "# Train-set labels against the wide labels' stand-in, on three validation sets",
             "",
@@ -801,10 +782,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
             _pooled_table(path, lines, tail, _views_row, ACTOR_VIEWS_OPTIONS, job, a.workers)
         )
     if a.only == "compete" or (a.smoke and a.only is None):
-        if a.smoke:
-            stand_in = _smoke_models(out / "label_sets_models", PROXY_FOLDERS)["wide_proxy"]
-        else:
-            stand_in = ROOT / PROXY_FOLDERS["wide_proxy"]
+        stand_in = _models(out, a.smoke, PROXY_FOLDERS)["wide_proxy"]
         lines = [
             "# The planner competing with the refined choice, on the stand-in",
             "",
@@ -829,10 +807,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
         cjob = (stand_in, a.smoke, episodes, seed)
         written.append(_pooled_table(path, lines, tail, _compete_row, range(n), cjob, a.workers))
     if a.only == "perception" or (a.smoke and a.only is None):
-        if a.smoke:
-            stand_in = _smoke_models(out / "label_sets_models", PROXY_FOLDERS)["wide_proxy"]
-        else:
-            stand_in = ROOT / PROXY_FOLDERS["wide_proxy"]
+        stand_in = _models(out, a.smoke, PROXY_FOLDERS)["wide_proxy"]
         from agents.scorer.train import Validation
 
         titles = [Validation.TITLES[st] for st in PROXY_SETS]

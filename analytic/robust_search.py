@@ -258,6 +258,7 @@ def refine_placements(
     clearance: float = 0.0,
     keep: int | None = None,
     until: str = "all",
+    rank: str = "score",
 ) -> Refined:
     """Elitist evolution strategy on robust success: stage 3 of :func:`robust_search`.
 
@@ -266,12 +267,17 @@ def refine_placements(
     survivor spawns ``children`` copies moved by Gaussian steps of ``step`` metres per
     coordinate (the step shrinks by ``shrink`` a round); children closer than ``clearance``
     to the object are dropped, and the best ``keep`` (default ``E``) of parents and children
-    survive (parents win ties, so the best score never falls). Stops early once every
-    survivor holds on every draw (``until="all"``), or once the best does (``until="best"``,
-    for a caller that keeps only the best). ValueError for fingers or draws that are not
-    finite ``(E >= 1, 3, 2)`` / ``(S >= 1, 3, 2)`` arrays, a ``step`` that is not a finite
-    number > 0, a negative ``clearance``, ``children`` or ``keep`` < 1, ``rounds`` < 0, or
-    ``shrink`` outside (0, 1].
+    survive (parents win ties, so the best score never falls). ``rank="margin"`` ranks them by
+    score and then, among equal scores, by the larger Exp. (5) margin at the nominal position
+    (:func:`analytic.evaluator.complete_verdicts`; one more evaluation per child), so that the
+    equally robust survivors drift towards wider cages; ``"score"`` (the default) by score
+    alone. Stops early once every survivor holds on every draw (``until="all"``), or once the
+    best does (``until="best"``, for a caller that keeps only the best); ``until="rounds"``
+    runs every round (with ``rank="margin"``, the rounds after the survivors hold widen them).
+    ValueError for fingers or draws that are not finite ``(E >= 1, 3, 2)`` / ``(S >= 1, 3,
+    2)`` arrays, a ``step`` that is not a finite number > 0, a negative ``clearance``,
+    ``children`` or ``keep`` < 1, ``rounds`` < 0, ``shrink`` outside (0, 1], or an unknown
+    ``until`` or ``rank``.
 
     >>> import numpy as np
     >>> from analytic import ConvexShape
@@ -283,8 +289,10 @@ def refine_placements(
     >>> bool(r.score[0] > 0.8), r.fingers.shape
     (True, (1, 3, 2))
     """
-    if until not in ("all", "best"):
-        raise ValueError(f"until must be 'all' or 'best', got {until!r}")
+    if until not in ("all", "best", "rounds"):
+        raise ValueError(f"until must be 'all', 'best' or 'rounds', got {until!r}")
+    if rank not in ("score", "margin"):
+        raise ValueError(f"rank must be 'score' or 'margin', got {rank!r}")
     shape = check_shape(shape)
     pop = as_fingers(fingers, batch=True)
     if len(pop) == 0:
@@ -299,8 +307,14 @@ def refine_placements(
         raise ValueError(f"shrink must be a number in (0, 1], got {shrink!r}")
     score = complete_fraction(shape, pop, eps)
     evals = len(pop) * len(eps)
+    by_margin = rank == "margin"
+    if by_margin:  # (E,) metres, the nominal Exp. (5) margin
+        margin = complete_verdicts(shape, pop, with_margin=True)[1]
+        evals += len(pop)
+        order = np.lexsort((-margin, -score))  # stable: the given order on full ties
+        pop, score, margin = pop[order], score[order], margin[order]
     for _ in range(rounds):
-        if (score.min() if until == "all" else score.max()) >= 1.0:
+        if until != "rounds" and (score.min() if until == "all" else score.max()) >= 1.0:
             break
         kids = np.repeat(pop, children, axis=0)
         kids = kids + rng.normal(0.0, step, size=kids.shape)
@@ -310,7 +324,14 @@ def refine_placements(
             evals += len(kids) * len(eps)
             allp = np.concatenate([pop, kids])
             alls = np.concatenate([score, ks])
-            order = np.argsort(-alls, kind="stable")[:keep]  # parents win ties
+            if by_margin:
+                km = complete_verdicts(shape, kids, with_margin=True)[1]
+                evals += len(kids)
+                allm = np.concatenate([margin, km])
+                order = np.lexsort((-allm, -alls))[:keep]  # stable: parents win full ties
+                margin = allm[order]
+            else:
+                order = np.argsort(-alls, kind="stable")[:keep]  # parents win ties
             pop, score = allp[order], alls[order]
         step *= shrink
     return Refined(pop, score, evals)

@@ -1,4 +1,4 @@
-"""What widens the refined agent's cages? A diagnostic, and the rule that it led to.
+"""What widens the refined agent's cages? Diagnostics, and the rules that they led to.
 
 The refined agent (:class:`agents.scorer.checked.CheckedScorerAgent`) misses the scorer
 target's margin ratio (0.8 to the privileged robust oracle; 0.71-0.74 on test, the depth
@@ -52,10 +52,33 @@ Outcome: on the 185, 180 and 118 episodes that the reference and both agents cag
 families / edge / beyond), the check's ratio 0.916 / 0.905 / 0.887 and the refined agent's
 0.757 / 0.736 / 0.726: the refinement narrows them.
 
-``python -m experiments.refine_margin`` (``--only diagnostic|rule|paired``, default diagnostic;
-``--object-seed``, default 1, another suffixing the file's name; ``--episodes``, default 200
-per set; ``--workers``, default 2; ``--smoke``: an untrained scorer without an actor, 2
-episodes per set, output in ``runs/smoke/``)
+**Widening the survivors** (``--only widen``, ``object_seed=1``, ``results/refine_margin_widen.md``,
+:data:`WIDEN_ROWS`). Since the refinement narrows the check's cages, it can instead rank its
+equally robust survivors by the larger perceived margin and run every round
+(``refine_rank="margin"``, ``refine_until="rounds"``): once its survivors hold on all 64
+draws, the later rounds widen them. A diagnostic on the episodes that had chosen the tie-break
+(the reference and the refined agent at the defaults as above): ranked by margin over the 4
+rounds, margin ratio 0.816 / 0.777 / 0.765 (+0.041 on the mean) and success 0.975 / 0.960 /
+0.780 (beyond -4 episodes); from 8 elites 0.836 / 0.792 / 0.760 at 3.7 times the latency;
+over 6 rounds 0.852 / 0.795 / 0.795 (+0.069) and success 0.980 / 0.955 / 0.805 (+1, 0, +1
+episodes) at 1.8 times the latency (108 against 61 ms on the loaded machine). The hybrid
+with the 4-round option: 0.836 / 0.802 / 0.763 against 0.776 / 0.767 / 0.735, success
+0.985 / 0.980 / 0.830 against 0.985 / 0.980 / 0.840.
+
+**The widening rule, fixed before its run** (``--only widen_rule --object-seed 7``,
+``results/refine_margin_widen_rule_object_seed7.md``, :data:`WIDEN_RULE_ROWS`; catalogue seed
+7 was never drawn before; 200 episodes per set). The 6-round option (:data:`WIDEN`) replaces
+the defaults of :class:`~agents.scorer.checked.CheckedScorerAgent` (so the refined agent's and
+the hybrid's) when the refined agent's mean margin ratio over the three sets is at least 0.03
+higher, its success loses at most 1 point (2 of the 200 episodes) on each set, and the
+hybrid's success with the option loses at most 1 point on each set too. What follows from a
+pass: the option becomes the default and ``experiments.compare`` reruns on test and hard, and
+the latency benchmark; from a fail, the defaults stay.
+
+``python -m experiments.refine_margin`` (``--only diagnostic|rule|paired|widen|widen_rule``,
+default diagnostic; ``--object-seed``, default 1, another suffixing the file's name;
+``--episodes``, default 200 per set; ``--workers``, default 2; ``--smoke``: an untrained
+scorer without an actor, 2 episodes per set, output in ``runs/smoke/``)
 """
 
 from __future__ import annotations
@@ -69,7 +92,7 @@ import numpy as np
 
 from . import ROOT, write_lines
 
-__all__ = ["PAIRED_ROWS", "ROWS", "RULE_ROWS", "main"]
+__all__ = ["PAIRED_ROWS", "ROWS", "RULE_ROWS", "WIDEN_ROWS", "WIDEN_RULE_ROWS", "main"]
 
 #: The rows: (label, the refined agent's keywords); None: an oracle row named by its label.
 ROWS = (
@@ -115,6 +138,45 @@ PAIRED_ROWS = (
     ROWS[0],
     ("the check alone (as in compare)", dict(check_alone=True)),
     ("refined at the defaults", {}),
+)
+
+
+#: The widening diagnostic's rows: the refinement ranking equally robust survivors by the
+#: larger perceived margin and running every round (``refine_rank="margin"``,
+#: ``refine_until="rounds"``), so that once its survivors hold it widens them.
+WIDEN_ROWS = (
+    ROWS[0],
+    ("refined at the defaults", {}),
+    (
+        "refined, survivors ranked by margin, every round",
+        dict(refine_rank="margin", refine_until="rounds"),
+    ),
+    (
+        "refined from 8 elites, survivors ranked by margin, every round",
+        dict(refine_rank="margin", refine_until="rounds", refine_elites=8),
+    ),
+    (
+        "refined, survivors ranked by margin, 6 rounds",
+        dict(refine_rank="margin", refine_until="rounds", refine_rounds=6),
+    ),
+    ("competing hybrid at 0.8 (the defaults)", dict(hybrid=True)),
+    (
+        "competing hybrid at 0.8, survivors ranked by margin, every round",
+        dict(refine_rank="margin", refine_until="rounds", hybrid=True),
+    ),
+)
+
+
+#: The widening rule's rows (``--only widen_rule``): the option that the widening diagnostic
+#: favoured (6 rounds, survivors ranked by margin, every round) against the defaults, for the
+#: refined agent (rows 1, 2) and the hybrid (rows 3, 4).
+WIDEN = dict(refine_rank="margin", refine_until="rounds", refine_rounds=6)
+WIDEN_RULE_ROWS = (
+    ROWS[0],
+    ("refined at the defaults", {}),
+    ("refined, survivors ranked by margin, 6 rounds", WIDEN),
+    ("competing hybrid at 0.8 (the defaults)", dict(hybrid=True)),
+    ("competing hybrid at 0.8, survivors ranked by margin, 6 rounds", dict(WIDEN, hybrid=True)),
 )
 
 
@@ -201,22 +263,34 @@ def rule_passes(ratio_gain: float, success_change: list[int], episodes: int) -> 
     return ratio_gain >= 0.03 - 1e-12 and all(d >= -0.01 * episodes for d in success_change)
 
 
-def _verdict(recs: dict, sets) -> str:
-    """The rule's sentence for :data:`RULE_ROWS`' refined rows (1: score, 2: margin)."""
+def _verdict(recs: dict, sets, hybrid: bool = False) -> str:
+    """The rule's sentence for the refined rows 1 (the default) and 2 (the option) of
+    :data:`RULE_ROWS` or :data:`WIDEN_RULE_ROWS`; with ``hybrid`` (the widening rule), also
+    the hybrid rows 3 and 4, whose success may lose at most 1 point per set as well."""
     from agents.evaluation import summarise
 
-    gain, change = [], []
+    def change(i: int, j: int) -> list[int]:  # success of row j minus row i, per set
+        return [
+            sum(r.success for r in recs[(j, st)]) - sum(r.success for r in recs[(i, st)])
+            for st in sets
+        ]
+
+    gain = []
     for st in sets:
         base, new = (summarise("row", recs[(i, st)], recs[(0, st)]) for i in (1, 2))
         gain.append(new.margin_ratio - base.margin_ratio)
-        change.append(sum(r.success for r in recs[(2, st)]) - sum(r.success for r in recs[(1, st)]))
-    mean_gain = float(np.mean(gain))
-    ok = rule_passes(mean_gain, change, len(recs[(1, sets[0])]))
-    return (
-        f"The rule: mean margin ratio gain {mean_gain:+.3f} (0.03 asked), success change per "
-        f"set {', '.join(f'{d:+d}' for d in change)} episodes (at most 1 point lost asked): "
-        + ("**passes**." if ok else "**fails**.")
+    mean_gain, refined = float(np.mean(gain)), change(1, 2)
+    episodes = len(recs[(1, sets[0])])
+    ok = rule_passes(mean_gain, refined, episodes)
+    text = (
+        f"The rule: mean margin ratio gain {mean_gain:+.3f} (0.03 asked), the refined agent's "
+        f"success change per set {', '.join(f'{d:+d}' for d in refined)} episodes"
     )
+    if hybrid:
+        hyb = change(3, 4)
+        ok = ok and rule_passes(1.0, hyb, episodes)
+        text += f", the hybrid's {', '.join(f'{d:+d}' for d in hyb)}"
+    return text + " (at most 1 point lost asked): " + ("**passes**." if ok else "**fails**.")
 
 
 def main(argv: list[str] | None = None) -> Path:
@@ -224,7 +298,11 @@ def main(argv: list[str] | None = None) -> Path:
     from agents.scorer.train import Validation
 
     ap = argparse.ArgumentParser(description="the refined agent's margins, on validation")
-    ap.add_argument("--only", choices=("diagnostic", "rule", "paired"), default="diagnostic")
+    ap.add_argument(
+        "--only",
+        choices=("diagnostic", "rule", "paired", "widen", "widen_rule"),
+        default="diagnostic",
+    )
     ap.add_argument("--object-seed", type=positive_int, default=1)
     ap.add_argument("--episodes", type=positive_int, default=200)
     ap.add_argument("--workers", type=positive_int, default=2)
@@ -233,7 +311,12 @@ def main(argv: list[str] | None = None) -> Path:
     a = ap.parse_args(argv)
     episodes = 2 if a.smoke else a.episodes
     sets = Validation.SETS
-    rows = {"rule": RULE_ROWS, "paired": PAIRED_ROWS}.get(a.only, ROWS)
+    rows = {
+        "rule": RULE_ROWS,
+        "paired": PAIRED_ROWS,
+        "widen": WIDEN_ROWS,
+        "widen_rule": WIDEN_RULE_ROWS,
+    }.get(a.only, ROWS)
     seed = a.object_seed
     jobs = [(rows, i, st, episodes, seed, a.smoke) for i in range(len(rows)) for st in sets]
     if a.workers == 1:
@@ -256,7 +339,7 @@ def main(argv: list[str] | None = None) -> Path:
         "robust oracle's, on the episodes both cage (as in `experiments.compare`). "
         + (
             "The rule is in the module's docstring. "
-            if a.only == "rule"
+            if a.only in ("rule", "widen_rule")
             else "A diagnostic: it chooses nothing (see the module's docstring). "
         )
         + "Latency on the 2-core machine while other jobs may share it.",
@@ -269,12 +352,12 @@ def main(argv: list[str] | None = None) -> Path:
         lat = np.median([r.latency_s for st in sets for r in recs[(i, st)]]) * 1e3
         row = [c[0] for c in cells] + [c[1] for c in cells] + [c[2] for c in cells]
         lines.append(f"| {label} | " + " | ".join(row) + f" | {lat:.1f} |")
-    if a.only == "rule":
-        lines += ["", _verdict(recs, sets)]
+    if a.only in ("rule", "widen_rule"):
+        lines += ["", _verdict(recs, sets, hybrid=a.only == "widen_rule")]
     if a.only == "paired":
         lines += _paired_lines(recs, sets)
     lines += ["", f"Load average when it finished: {os.getloadavg()[0]:.1f}."]
-    name = "refine_margin" + ("_paired" if a.only == "paired" else "")
+    name = "refine_margin" + (f"_{a.only}" if a.only in ("paired", "widen", "widen_rule") else "")
     name += "" if seed == 1 else f"_object_seed{seed}"
     path = write_lines(a, f"{name}.md", lines)
     print("\n".join(lines))

@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from reference_cage import ref_margin
 from reference_robust import distance_to_polygon, reference_robust_success
 
 from analytic import ConvexShape
@@ -143,6 +144,33 @@ def test_until_best_stops_once_the_best_holds_and_bad_until_is_rejected():
     np.testing.assert_array_equal(every.fingers[0], start[0])  # the best never changes hands
     with pytest.raises(ValueError, match="until"):
         refine_placements(tri, start, eps, np.random.default_rng(1), step=0.002, until="any")
+
+
+def test_margin_rank_widens_equally_robust_survivors_every_round():
+    """``rank="margin"`` with ``until="rounds"``: a start that already holds on every draw
+    (2 mm off the edge midpoints, 0.2 mm of error) is not where it ends. Every round runs,
+    survivors come by score and then by the reference Exp. (5) margin (``ref_margin``, the
+    shapely reference), the best still holds on every draw and its margin is at least the
+    start's (the ranking is elitist in both); with ``rank="score"`` it never moves."""
+    tri = ConvexShape([[0, 0], [0.1, 0], [0.05, 0.0866]], finger_radius=R_M)
+    start = np.stack([_triangle_midpoint_fingers(tri, off) for off in (0.002, 0.003)])
+    eps = finger_errors(0.0002, 32, np.random.default_rng(0))
+    assert [reference_robust_success(tri, f, 0.0002, eps=eps) for f in start] == [1.0, 1.0]
+    kw = dict(step=0.0008, children=6, rounds=3, until="rounds")
+    wide = refine_placements(tri, start, eps, np.random.default_rng(1), rank="margin", **kw)
+    same = refine_placements(tri, start, eps, np.random.default_rng(1), **kw)
+    np.testing.assert_array_equal(same.fingers, start)  # nothing beats the start on score
+    assert min(wide.evaluations, same.evaluations) > 2 * 32  # rounds ran though both held
+    want = [reference_robust_success(tri, f, 0.0002, eps=eps) for f in wide.fingers]
+    np.testing.assert_array_equal(wide.score, want)
+    assert wide.score[0] == 1.0
+    margins = [ref_margin(tri.vertices, f, R_M) for f in wide.fingers]
+    start_margin = max(ref_margin(tri.vertices, f, R_M) for f in start)
+    assert margins[0] >= start_margin - 1e-6 and margins[0] > start_margin + 1e-4
+    for k in range(len(margins) - 1):  # by score, then by margin
+        assert wide.score[k] > wide.score[k + 1] or margins[k] >= margins[k + 1] - 1e-6
+    with pytest.raises(ValueError, match="rank"):
+        refine_placements(tri, start, eps, np.random.default_rng(1), step=0.002, rank="width")
 
 
 def test_bad_input_gets_a_clear_error():

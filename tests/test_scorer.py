@@ -826,6 +826,7 @@ def test_checked_agent_refines_to_a_complete_cage_of_the_perceived_outline(monke
         dict(refine_sigma_m=0.0),
         dict(refine_clearance_m=-1e-3),
         dict(refine_until="any"),
+        dict(refine_rank="width"),
     ):
         with pytest.raises(ValueError, match="refine_"):
             CheckedScorerAgent(net, **bad)

@@ -204,8 +204,11 @@ class CheckedScorerAgent(ScorerCEMAgent):
     ``refine_rounds`` (0: neither repair nor refinement), ``refine_elites``,
     ``refine_children`` (per survivor and round), ``refine_samples``, ``refine_sigma_m``
     (default ``sigma_m``), ``refine_clearance_m`` (default
-    :data:`agents.oracle.DEPTH_CLEARANCE_M`) and ``refine_until`` (``"best"``: stop once the
-    best survivor holds on every draw; ``"all"``: once every survivor does), and
+    :data:`agents.oracle.DEPTH_CLEARANCE_M`), ``refine_until`` (``"best"``: stop once the
+    best survivor holds on every draw; ``"all"``: once every survivor does; ``"rounds"``: run
+    every round) and ``refine_rank`` (``"score"``: survivors ranked by robust success alone;
+    ``"margin"``: equal scores ranked by the larger perceived Exp. (5) margin, so that with
+    ``refine_until="rounds"`` the rounds after the survivors hold widen them), and
     ``tie_break`` (:data:`CHECK_TIE_BREAK`, ``"margin"``: the check's ties and the
     refinement's go first to the larger Exp. (5) margin on the perceived outline, then to the
     higher scorer probability and the better-ranked survivor; ``"score"``: to those alone,
@@ -259,6 +262,7 @@ class CheckedScorerAgent(ScorerCEMAgent):
         refine_sigma_m: float | None = None,
         refine_clearance_m: float | None = None,
         refine_until: str = "best",
+        refine_rank: str = "score",
         tie_break: str = CHECK_TIE_BREAK,
         fallback_below: float | None = None,
         fallback_competes: bool = False,
@@ -291,9 +295,13 @@ class CheckedScorerAgent(ScorerCEMAgent):
 
         # the refinement's common draws (S, 3, 2) metres: the same every decision
         self._refine_eps = finger_errors(rs, self.refine_samples, np.random.default_rng([0, 3]))
-        if refine_until not in ("all", "best"):
-            raise ValueError(f"refine_until must be 'all' or 'best', got {refine_until!r}")
-        self.refine_until = refine_until
+        if refine_until not in ("all", "best", "rounds"):
+            raise ValueError(
+                f"refine_until must be 'all', 'best' or 'rounds', got {refine_until!r}"
+            )
+        if refine_rank not in ("score", "margin"):
+            raise ValueError(f"refine_rank must be 'score' or 'margin', got {refine_rank!r}")
+        self.refine_until, self.refine_rank = refine_until, refine_rank
         if tie_break not in ("score", "margin"):
             raise ValueError(f"tie_break must be 'score' or 'margin', got {tie_break!r}")
         self.tie_break = tie_break
@@ -413,6 +421,7 @@ class CheckedScorerAgent(ScorerCEMAgent):
             rounds=self.refine_rounds,
             clearance=self.refine_clearance_m,
             until=self.refine_until,
+            rank=self.refine_rank,
         )
         ok, margin = complete_verdicts(chk.shape, ref.fingers, with_margin=True)
         if not ok.any():

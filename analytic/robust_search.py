@@ -334,7 +334,9 @@ def refine_placements(
                 order = np.argsort(-alls, kind="stable")[:keep]  # parents win ties
             pop, score = allp[order], alls[order]
         step *= shrink
-    return Refined(pop, score, evals)
+    # best first even when no round ran or every child was dropped (stable: a no-op otherwise)
+    order = np.lexsort((-margin, -score)) if by_margin else np.argsort(-score, kind="stable")
+    return Refined(pop[order], score[order], evals)
 
 
 def _check_metres(name: str, value, positive: bool = False) -> float:

@@ -82,6 +82,7 @@ def main(argv: list[str] | None = None) -> Path:
         CHECK_ALONE_SIGMA_M,
         CHECK_SIGMA_M,
         PLANNER_FALLBACK_BELOW,
+        REFINE_ROUNDS,
         CheckedScorerAgent,
         hybrid_kwargs,
     )
@@ -125,8 +126,8 @@ def main(argv: list[str] | None = None) -> Path:
     # compare's row): the refined agent at its default sigma and at the 1 mm before the
     # beyond set chose 2 mm (the same run, so the two compare like for like)
     checked = (
-        (16, True, 4, 64, CHECK_SIGMA_M, " (default; as in compare, refined)"),
-        (16, True, 4, 64, CHECK_ALONE_SIGMA_M, " (the default before the beyond set)"),
+        (16, True, REFINE_ROUNDS, 64, CHECK_SIGMA_M, " (default; as in compare, refined)"),
+        (16, True, REFINE_ROUNDS, 64, CHECK_ALONE_SIGMA_M, " (the default's 1 mm before beyond)"),
         (16, True, 2, 32, CHECK_SIGMA_M, ""),
         (32, True, 0, 0, CHECK_ALONE_SIGMA_M, " (as in compare, check alone)"),
         (32, False, 0, 0, CHECK_ALONE_SIGMA_M, ""),

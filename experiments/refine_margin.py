@@ -73,7 +73,15 @@ the hybrid's) when the refined agent's mean margin ratio over the three sets is 
 higher, its success loses at most 1 point (2 of the 200 episodes) on each set, and the
 hybrid's success with the option loses at most 1 point on each set too. What follows from a
 pass: the option becomes the default and ``experiments.compare`` reruns on test and hard, and
-the latency benchmark; from a fail, the defaults stay.
+the latency benchmark; from a fail, the defaults stay. Outcome (train families / edge /
+beyond): the refined agent's margin ratio 0.838 / 0.777 / 0.736 against 0.773 / 0.708 / 0.675
+(**+0.065** on the mean), its success 0.940 / 0.930 / 0.815 against 0.945 / 0.920 / 0.785 (-1,
++2, +6 episodes), the hybrid's 0.960 / 0.980 / 0.895 against 0.970 / 0.985 / 0.900 (-2, -1,
+-1; its ratio 0.827 / 0.763 / 0.742 against 0.758 / 0.704 / 0.712), median latency 94.6
+against 62.6 ms (hybrid 112.8 against 84.3) on the loaded machine: it **passes**, and
+:data:`agents.scorer.checked.REFINE_ROUNDS`, ``REFINE_UNTIL`` and ``REFINE_RANK`` are the
+defaults. Every table of this module was made before that: its rows start from
+:data:`BEFORE_WIDEN`, the refinement of their time.
 
 ``python -m experiments.refine_margin`` (``--only diagnostic|rule|paired|widen|widen_rule``,
 default diagnostic; ``--object-seed``, default 1, another suffixing the file's name;
@@ -92,78 +100,109 @@ import numpy as np
 
 from . import ROOT, write_lines
 
-__all__ = ["PAIRED_ROWS", "ROWS", "RULE_ROWS", "WIDEN_ROWS", "WIDEN_RULE_ROWS", "main"]
+__all__ = [
+    "BEFORE_WIDEN",
+    "PAIRED_ROWS",
+    "ROWS",
+    "RULE_ROWS",
+    "WIDEN",
+    "WIDEN_ROWS",
+    "WIDEN_RULE_ROWS",
+    "main",
+]
+
+#: The refinement before the widening rule (4 rounds, stopping once the best survivor holds,
+#: survivors ranked by score): every table of this module was made before it, so each row
+#: starts from it (:func:`_before_widen`; "the defaults" in a row's label are those of then).
+BEFORE_WIDEN = dict(refine_rounds=4, refine_until="best", refine_rank="score")
+
+
+def _before_widen(rows: tuple) -> tuple:
+    """``rows`` with :data:`BEFORE_WIDEN` under each agent row's keywords."""
+    return tuple((label, None if kw is None else {**BEFORE_WIDEN, **kw}) for label, kw in rows)
+
 
 #: The rows: (label, the refined agent's keywords); None: an oracle row named by its label.
-ROWS = (
-    ("privileged robust oracle (the reference)", None),
-    ("depth oracle", None),
-    ("refined at the defaults before (2 mm draws, until the best holds)", dict(tie_break="score")),
-    ("refined until every survivor holds", dict(refine_until="all", tie_break="score")),
-    ("refined on 3 mm draws", dict(refine_sigma_m=0.003, tie_break="score")),
+ROWS = _before_widen(
     (
-        "refined on 3 mm draws, until every survivor holds",
-        dict(refine_sigma_m=0.003, refine_until="all", tie_break="score"),
-    ),
-    ("refined, ties to the larger perceived margin", dict(tie_break="margin")),
-    # after the rule: more equally robust survivors for the margin to choose among
-    (
-        "refined until every survivor holds, ties to the margin",
-        dict(refine_until="all", tie_break="margin"),
-    ),
-    (
-        "refined from 8 elites until every survivor holds, ties to the margin",
-        dict(refine_elites=8, refine_until="all", tie_break="margin"),
-    ),
+        ("privileged robust oracle (the reference)", None),
+        ("depth oracle", None),
+        (
+            "refined at the defaults before (2 mm draws, until the best holds)",
+            dict(tie_break="score"),
+        ),
+        ("refined until every survivor holds", dict(refine_until="all", tie_break="score")),
+        ("refined on 3 mm draws", dict(refine_sigma_m=0.003, tie_break="score")),
+        (
+            "refined on 3 mm draws, until every survivor holds",
+            dict(refine_sigma_m=0.003, refine_until="all", tie_break="score"),
+        ),
+        ("refined, ties to the larger perceived margin", dict(tie_break="margin")),
+        # after the rule: more equally robust survivors for the margin to choose among
+        (
+            "refined until every survivor holds, ties to the margin",
+            dict(refine_until="all", tie_break="margin"),
+        ),
+        (
+            "refined from 8 elites until every survivor holds, ties to the margin",
+            dict(refine_elites=8, refine_until="all", tie_break="margin"),
+        ),
+    )
 )
 
 #: The rule's rows, in the same form; ``hybrid=True`` makes the row the hybrid of compare
 #: (:func:`~agents.scorer.checked.hybrid_kwargs`), ``check_alone=True`` its check alone.
-RULE_ROWS = (
-    ROWS[0],
-    ("refined, ties to the score", dict(tie_break="score")),
-    ("refined, ties to the larger perceived margin", dict(tie_break="margin")),
-    ("competing hybrid at 0.8, ties to the score", dict(tie_break="score", hybrid=True)),
+RULE_ROWS = _before_widen(
     (
-        "competing hybrid at 0.8, ties to the larger perceived margin",
-        dict(tie_break="margin", hybrid=True),
-    ),
+        ROWS[0],
+        ("refined, ties to the score", dict(tie_break="score")),
+        ("refined, ties to the larger perceived margin", dict(tie_break="margin")),
+        ("competing hybrid at 0.8, ties to the score", dict(tie_break="score", hybrid=True)),
+        (
+            "competing hybrid at 0.8, ties to the larger perceived margin",
+            dict(tie_break="margin", hybrid=True),
+        ),
+    )
 )
 
 
 #: The paired question's rows: does the refinement narrow the check's cages, or do the shapes
 #: the check fails on admit only narrow ones? The check alone as ``experiments.compare`` runs
 #: it (32 candidates at 1 mm, no refinement) and the refined agent at the defaults.
-PAIRED_ROWS = (
-    ROWS[0],
-    ("the check alone (as in compare)", dict(check_alone=True)),
-    ("refined at the defaults", {}),
+PAIRED_ROWS = _before_widen(
+    (
+        ROWS[0],
+        ("the check alone (as in compare)", dict(check_alone=True)),
+        ("refined at the defaults", {}),
+    )
 )
 
 
 #: The widening diagnostic's rows: the refinement ranking equally robust survivors by the
 #: larger perceived margin and running every round (``refine_rank="margin"``,
 #: ``refine_until="rounds"``), so that once its survivors hold it widens them.
-WIDEN_ROWS = (
-    ROWS[0],
-    ("refined at the defaults", {}),
+WIDEN_ROWS = _before_widen(
     (
-        "refined, survivors ranked by margin, every round",
-        dict(refine_rank="margin", refine_until="rounds"),
-    ),
-    (
-        "refined from 8 elites, survivors ranked by margin, every round",
-        dict(refine_rank="margin", refine_until="rounds", refine_elites=8),
-    ),
-    (
-        "refined, survivors ranked by margin, 6 rounds",
-        dict(refine_rank="margin", refine_until="rounds", refine_rounds=6),
-    ),
-    ("competing hybrid at 0.8 (the defaults)", dict(hybrid=True)),
-    (
-        "competing hybrid at 0.8, survivors ranked by margin, every round",
-        dict(refine_rank="margin", refine_until="rounds", hybrid=True),
-    ),
+        ROWS[0],
+        ("refined at the defaults", {}),
+        (
+            "refined, survivors ranked by margin, every round",
+            dict(refine_rank="margin", refine_until="rounds"),
+        ),
+        (
+            "refined from 8 elites, survivors ranked by margin, every round",
+            dict(refine_rank="margin", refine_until="rounds", refine_elites=8),
+        ),
+        (
+            "refined, survivors ranked by margin, 6 rounds",
+            dict(refine_rank="margin", refine_until="rounds", refine_rounds=6),
+        ),
+        ("competing hybrid at 0.8 (the defaults)", dict(hybrid=True)),
+        (
+            "competing hybrid at 0.8, survivors ranked by margin, every round",
+            dict(refine_rank="margin", refine_until="rounds", hybrid=True),
+        ),
+    )
 )
 
 
@@ -171,12 +210,14 @@ WIDEN_ROWS = (
 #: favoured (6 rounds, survivors ranked by margin, every round) against the defaults, for the
 #: refined agent (rows 1, 2) and the hybrid (rows 3, 4).
 WIDEN = dict(refine_rank="margin", refine_until="rounds", refine_rounds=6)
-WIDEN_RULE_ROWS = (
-    ROWS[0],
-    ("refined at the defaults", {}),
-    ("refined, survivors ranked by margin, 6 rounds", WIDEN),
-    ("competing hybrid at 0.8 (the defaults)", dict(hybrid=True)),
-    ("competing hybrid at 0.8, survivors ranked by margin, 6 rounds", dict(WIDEN, hybrid=True)),
+WIDEN_RULE_ROWS = _before_widen(
+    (
+        ROWS[0],
+        ("refined at the defaults", {}),
+        ("refined, survivors ranked by margin, 6 rounds", WIDEN),
+        ("competing hybrid at 0.8 (the defaults)", dict(hybrid=True)),
+        ("competing hybrid at 0.8, survivors ranked by margin, 6 rounds", dict(WIDEN, hybrid=True)),
+    )
 )
 
 

@@ -186,6 +186,7 @@ def main(argv: list[str] | None = None) -> Path:
             refine_samples=samples,
             refine_clearance_m=clearance,
             refine_until=until,
+            refine_rank="score",  # the ranking of its time (checked.REFINE_RANK came later)
             refine_sigma_m=rsigma,
             sigma_m=CHECK_ALONE_SIGMA_M,
             **search,

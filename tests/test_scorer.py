@@ -858,9 +858,16 @@ def test_checked_agent_with_margin_ties_takes_the_widest_of_the_best():
     actions = np.stack([world_to_action(f, cam) for f in world])
     scores = np.array([0.9, 0.1, 0.5, 0.2])
     net = ScorerNet(width=8, embed=16)
-    wide = CheckedScorerAgent(net, samples=16, tie_break="margin")
-    plain = CheckedScorerAgent(net, samples=16, tie_break="score")
+    before = dict(refine_rounds=4, refine_until="best", refine_rank="score")  # the tie-break's time
+    wide = CheckedScorerAgent(net, samples=16, tie_break="margin", **before)
+    plain = CheckedScorerAgent(net, samples=16, tie_break="score", **before)
     assert CheckedScorerAgent(net).tie_break == "margin"  # the default since its rule
+    default = CheckedScorerAgent(net)  # the widening rule's refinement (refine_margin)
+    assert (default.refine_rounds, default.refine_until, default.refine_rank) == (
+        6,
+        "rounds",
+        "margin",
+    )
     chk = wide.check(actions, scores, obs, info)
     fingers = to_world(actions, cam, clip=True)
     margin = np.array([evaluate(chk.shape, f).margin for f in fingers])

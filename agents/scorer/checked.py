@@ -25,11 +25,13 @@ disposes.
    again. Then the ``refine_elites`` best checked candidates seed a short local search on
    the perceived outline, :func:`analytic.robust_search.refine_placements` (the robust
    planner's own refinement stage) on ``refine_samples`` common draws at ``refine_sigma_m``,
-   its children keeping ``refine_clearance_m`` (the depth oracle's 1 mm) to the outline.
-   The action is the best survivor that is a complete cage of the perceived outline at its
-   nominal position. The learned proposers bring the search to the right cage; the
-   refinement centres the fingers in it, which the 64 x 64 image cannot
-   (``results/tune_check.md``).
+   its children keeping ``refine_clearance_m`` (the depth oracle's 1 mm) to the outline,
+   its survivors ranked by robust success and then by the larger perceived Exp. (5) margin,
+   over every one of its 6 rounds (:data:`REFINE_ROUNDS`): once they hold, the later rounds
+   widen them. The action is the best survivor that is a complete cage of the perceived
+   outline at its nominal position (ties to the widest). The learned proposers bring the
+   search to the right cage; the refinement centres the fingers in it, which the 64 x 64
+   image cannot (``results/tune_check.md``).
 
 It never sees the true object: the check is the project's one evaluator applied to what the
 camera shows. What it costs and buys against the pure search and the depth oracle is in
@@ -41,7 +43,7 @@ camera shows. What it costs and buys against the pure search and the depth oracl
 >>> agent = CheckedScorerAgent(ScorerNet(width=8, embed=16), rng=np.random.default_rng(0),
 ...                            iterations=2, population=32, candidates=8, samples=4)
 >>> agent.obs_mode, agent.candidates, agent.refine_rounds, agent.refine_samples
-('depth_m', 8, 4, 64)
+('depth_m', 8, 6, 64)
 """
 
 from __future__ import annotations
@@ -65,6 +67,9 @@ __all__ = [
     "CHECK_ALONE_SIGMA_M",
     "CHECK_SIGMA_M",
     "CHECK_TIE_BREAK",
+    "REFINE_RANK",
+    "REFINE_ROUNDS",
+    "REFINE_UNTIL",
     "PLANNER_FALLBACK_BELOW",
     "PLANNER_FALLBACK_COMPETES",
     "CheckResult",
@@ -133,6 +138,19 @@ PLANNER_FALLBACK_COMPETES = True
 #: / 0.723 / 0.714 against 0.701 / 0.685 / 0.680 on the train families / edge / beyond
 #: (+0.042 on the mean, where 0.03 was asked), success +1, 0 and +1 episodes.
 CHECK_TIE_BREAK = "margin"
+
+#: The refinement's rounds, when it stops and how it ranks its survivors (``refine_rounds``,
+#: ``refine_until``, ``refine_rank``): 6 rounds, every one run, equally robust survivors
+#: ranked by the larger Exp. (5) margin on the perceived outline, so that the rounds after the
+#: survivors hold widen them. They replaced 4 rounds stopping once the best survivor holds,
+#: ranked by score alone, by the rule of ``experiments.refine_margin --only widen_rule``, fixed
+#: before its run on catalogue seed 7 (200 episodes per set,
+#: ``results/refine_margin_widen_rule_object_seed7.md``): the refined agent's margin ratio to
+#: the privileged robust oracle 0.838 / 0.777 / 0.736 against 0.773 / 0.708 / 0.675 on the
+#: train families / edge / beyond (+0.065 on the mean, where 0.03 was asked), its success -1,
+#: +2 and +6 episodes, the hybrid's -2, -1 and -1 (at most 2 lost asked of each), at 1.5 times
+#: the refined agent's latency (95 against 63 ms on the loaded machine).
+REFINE_ROUNDS, REFINE_UNTIL, REFINE_RANK = 6, "rounds", "margin"
 
 
 def check_alone_kwargs() -> dict:
@@ -213,10 +231,12 @@ class CheckedScorerAgent(ScorerCEMAgent):
     refinement's go first to the larger Exp. (5) margin on the perceived outline, then to the
     higher scorer probability and the better-ranked survivor; ``"score"``: to those alone,
     the default before the rule of ``experiments.refine_margin``). The defaults (16
-    candidates, 4 rounds of 4 x 8 children on 64 draws, 1 mm clearance, until the best holds)
-    were chosen on 450 validation episodes of the train families (``python -m
+    candidates, 4 x 8 children a round on 64 draws, 1 mm clearance; then 4 rounds until the
+    best holds) were chosen on 450 validation episodes of the train families (``python -m
     experiments.tune_check``), the check's and refinement's 2 mm (:data:`CHECK_SIGMA_M`) on
-    the ``beyond`` validation set; never on the test set.
+    the ``beyond`` validation set, the 6 widening rounds (:data:`REFINE_ROUNDS`,
+    :data:`REFINE_UNTIL`, :data:`REFINE_RANK`) by the rule of ``experiments.refine_margin``;
+    never on the test set.
 
     After each :meth:`act`, ``last_score`` is the learned choice's perceived robust success:
     the refinement's score (the check's with ``refine_rounds=0``), 0 when no candidate cages
@@ -255,14 +275,14 @@ class CheckedScorerAgent(ScorerCEMAgent):
         perception_kwargs: dict | None = None,
         actor=None,
         actor_views: int = 1,
-        refine_rounds: int = 4,
+        refine_rounds: int = REFINE_ROUNDS,
         refine_elites: int = 4,
         refine_children: int = 8,
         refine_samples: int = 64,
         refine_sigma_m: float | None = None,
         refine_clearance_m: float | None = None,
-        refine_until: str = "best",
-        refine_rank: str = "score",
+        refine_until: str = REFINE_UNTIL,
+        refine_rank: str = REFINE_RANK,
         tie_break: str = CHECK_TIE_BREAK,
         fallback_below: float | None = None,
         fallback_competes: bool = False,

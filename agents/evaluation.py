@@ -214,7 +214,7 @@ class AgentSummary:
             return "n/a" if not np.isfinite(x) else f"{100 * x:.1f}%"
 
         mm = "n/a" if not np.isfinite(self.mean_margin_m) else f"{1000 * self.mean_margin_m:.2f}"
-        ratio = "n/a" if not np.isfinite(self.margin_ratio) else f"{self.margin_ratio:.2f}"
+        ratio = "n/a" if not np.isfinite(self.margin_ratio) else f"{self.margin_ratio:.3f}"
         lo, hi = self.success_ci
         ci = "" if not np.isfinite(lo) else f" [{100 * lo:.1f}, {100 * hi:.1f}]"
         return [

@@ -116,6 +116,10 @@ __all__ = [
 #: starts from it (:func:`_before_widen`; "the defaults" in a row's label are those of then).
 BEFORE_WIDEN = dict(refine_rounds=4, refine_until="best", refine_rank="score")
 
+#: The widening option (the defaults since its rule): 6 rounds, every one run, equally robust
+#: survivors ranked by the larger perceived margin.
+WIDEN = dict(refine_rank="margin", refine_until="rounds", refine_rounds=6)
+
 
 def _before_widen(rows: tuple) -> tuple:
     """``rows`` with :data:`BEFORE_WIDEN` under each agent row's keywords."""
@@ -173,7 +177,9 @@ PAIRED_ROWS = _before_widen(
     (
         ROWS[0],
         ("the check alone (as in compare)", dict(check_alone=True)),
-        ("refined at the defaults", {}),
+        ("refined at the defaults before the widening", {}),
+        # added after the widening rule: the refinement that it made the default
+        ("refined with the widening (the defaults since its rule)", WIDEN),
     )
 )
 
@@ -209,7 +215,6 @@ WIDEN_ROWS = _before_widen(
 #: The widening rule's rows (``--only widen_rule``): the option that the widening diagnostic
 #: favoured (6 rounds, survivors ranked by margin, every round) against the defaults, for the
 #: refined agent (rows 1, 2) and the hybrid (rows 3, 4).
-WIDEN = dict(refine_rank="margin", refine_until="rounds", refine_rounds=6)
 WIDEN_RULE_ROWS = _before_widen(
     (
         ROWS[0],
@@ -221,28 +226,33 @@ WIDEN_RULE_ROWS = _before_widen(
 )
 
 
-def _paired_lines(recs: dict, sets) -> list[str]:
-    """The margin ratios of :data:`PAIRED_ROWS`' two agents on the episodes that the reference
-    and both agents cage, per set."""
+def _paired_lines(recs: dict, sets, rows: tuple = PAIRED_ROWS) -> list[str]:
+    """The margin ratios of the check alone (row 1 of ``rows``) and of each refined agent
+    (rows 2 on) on the episodes that the reference, the check and that refined agent all
+    cage, per set and refined agent."""
     lines = [
         "",
-        "On the episodes that the reference and both agents cage (the same episodes for both):",
+        "On the episodes that the reference, the check alone and the refined agent all cage "
+        "(the same episodes for the two):",
         "",
-        "| set | episodes | margin ratio, the check alone | margin ratio, refined |",
-        "|---|---|---|---|",
+        "| refined agent | set | episodes | margin ratio, the check alone | margin ratio, "
+        "refined |",
+        "|---|---|---|---|---|",
     ]
-    for st in sets:
-        ref, chk, fin = (recs[(i, st)] for i in range(3))
-        both = [
-            k
-            for k in range(len(ref))
-            if ref[k].success and chk[k].success and fin[k].success and ref[k].margin_m > 0
-        ]
-        if not both:
-            lines.append(f"| {st} | 0 | n/a | n/a |")
-            continue
-        ratio = [np.mean([r[k].margin_m / ref[k].margin_m for k in both]) for r in (chk, fin)]
-        lines.append(f"| {st} | {len(both)} | {ratio[0]:.3f} | {ratio[1]:.3f} |")
+    for j in range(2, len(rows)):
+        for st in sets:
+            ref, chk, fin = recs[(0, st)], recs[(1, st)], recs[(j, st)]
+            both = [
+                k
+                for k in range(len(ref))
+                if ref[k].success and chk[k].success and fin[k].success and ref[k].margin_m > 0
+            ]
+            head = f"| {rows[j][0]} | {st} | {len(both)} | "
+            if not both:
+                lines.append(head + "n/a | n/a |")
+                continue
+            ratio = [np.mean([r[k].margin_m / ref[k].margin_m for k in both]) for r in (chk, fin)]
+            lines.append(head + f"{ratio[0]:.3f} | {ratio[1]:.3f} |")
     return lines
 
 

@@ -20,7 +20,10 @@ candidates on 16 draws, so several often hold on all of them, and the tie went t
 scorer's probability. Sending ties first to the larger Exp. (5) margin on the perceived
 outline (``tie_break="margin"``, in the check and among the refinement's equal survivors)
 gave margin ratios 0.766 / 0.740 / 0.729 and success 0.975 / 0.955 / 0.800 against 0.980 /
-0.945 / 0.775, at the same latency; the depth oracle 0.776 / 0.770 / 0.768. Those episodes
+0.945 / 0.775, at the same latency; the depth oracle 0.776 / 0.770 / 0.768 (rerun after the
+best-first fix below, the file's figures: the tie-break 0.737 / 0.732 / 0.718 at 0.980 /
+0.955 / 0.800, the defaults then 0.699 / 0.701 / 0.707 at 0.985 / 0.945 / 0.775; the rows
+that refine until every survivor holds do not change). Those episodes
 chose the question, so they cannot answer it. Two rows added after the rule's run, to ask
 whether more equally robust survivors give the margin more to choose among (they choose
 nothing): refining until every survivor holds, ties to the margin, 0.754 / 0.754 / 0.728
@@ -41,7 +44,12 @@ ratio 0.754 / 0.723 / 0.714 against 0.701 / 0.685 / 0.680 (**+0.042** on the mea
 0.940 / 0.950 / 0.780 against 0.935 / 0.950 / 0.775 (+1, 0 and +1 episodes), at the same
 latency: it **passes**, and ``tie_break="margin"`` is the default. The hybrid gains alike:
 ratio 0.743 / 0.729 / 0.705 against 0.694 / 0.691 / 0.673, success 0.945 / 0.960 / 0.860
-against 0.940 / 0.960 / 0.855.
+against 0.940 / 0.960 / 0.855. **Rerun after the best-first fix** (below; the file holds the
+rerun): ratio 0.735 / 0.712 / 0.703 against 0.701 / 0.685 / 0.683, **+0.027**, the same
+successes: the rule **fails**. Part of the first run's gain came from the unsorted return
+(the checked agent then took the widest complete survivor among those at least as good as
+the start's first, not only among the best). The tie-break stays in the defaults only as
+part of the widened refinement, whose rule had it in both arms.
 
 **The paired question** (``--only paired``, ``object_seed=1``, ``results/refine_margin_paired.md``,
 :data:`PAIRED_ROWS`). On test the check alone's margin ratio (0.91-0.94) is above the refined
@@ -50,7 +58,11 @@ agent cages more, the harder shapes included. The two on the episodes that both 
 whether the refinement narrows the check's cages. A measurement: it chooses nothing.
 Outcome: on the 185, 180 and 118 episodes that the reference and both agents cage (train
 families / edge / beyond), the check's ratio 0.916 / 0.905 / 0.887 and the refined agent's
-0.757 / 0.736 / 0.726: the refinement narrows them.
+0.757 / 0.736 / 0.726: the refinement narrows them. Rerun after the best-first fix (below),
+with the widened refinement as a fourth row (added after the widening rule): before the
+widening 0.727 / 0.727 / 0.712 on 186 / 180 / 118 episodes (the check's 0.914 / 0.905 /
+0.887), with it **0.850 / 0.798 / 0.793** on 185 / 179 / 120 (the check's 0.916 / 0.906 /
+0.901): the widening gives back most of what the refinement took, not all.
 
 **Widening the survivors** (``--only widen``, ``object_seed=1``, ``results/refine_margin_widen.md``,
 :data:`WIDEN_ROWS`). Since the refinement narrows the check's cages, it can instead rank its
@@ -63,7 +75,18 @@ rounds, margin ratio 0.816 / 0.777 / 0.765 (+0.041 on the mean) and success 0.97
 over 6 rounds 0.852 / 0.795 / 0.795 (+0.069) and success 0.980 / 0.955 / 0.805 (+1, 0, +1
 episodes) at 1.8 times the latency (108 against 61 ms on the loaded machine). The hybrid
 with the 4-round option: 0.836 / 0.802 / 0.763 against 0.776 / 0.767 / 0.735, success
-0.985 / 0.980 / 0.830 against 0.985 / 0.980 / 0.840.
+0.985 / 0.980 / 0.830 against 0.985 / 0.980 / 0.840. (The gains are against the first run's
+baseline, before the best-first fix below. Rerun after it, the option rows are the same and
+the baseline's are 0.737 / 0.732 / 0.718 at success 0.980 / 0.955 / 0.800, the hybrid's 0.750
+/ 0.757 / 0.725 at 0.990 / 0.980 / 0.840; the file holds the rerun.)
+
+**Ties under the widening** (``--only widen_ties --object-seed 7``,
+``results/refine_margin_widen_ties_object_seed7.md``, :data:`WIDEN_TIE_ROWS`; a diagnostic on
+the widening rule's episodes, asked after the tie-break's rule failed its rerun): the widened
+refinement with ties to the score, margin ratio 0.834 / 0.775 / 0.738 at success 0.940 /
+0.930 / 0.815, against 0.838 / 0.777 / 0.736 at the same successes with ties to the margin;
+the hybrid 0.823 / 0.761 / 0.744 against 0.827 / 0.763 / 0.742, the same successes. Under the
+widening the tie-break makes no difference, so the default keeps it.
 
 **The widening rule, fixed before its run** (``--only widen_rule --object-seed 7``,
 ``results/refine_margin_widen_rule_object_seed7.md``, :data:`WIDEN_RULE_ROWS`; catalogue seed
@@ -80,10 +103,20 @@ beyond): the refined agent's margin ratio 0.838 / 0.777 / 0.736 against 0.773 / 
 -1; its ratio 0.827 / 0.763 / 0.742 against 0.758 / 0.704 / 0.712), median latency 94.6
 against 62.6 ms (hybrid 112.8 against 84.3) on the loaded machine: it **passes**, and
 :data:`agents.scorer.checked.REFINE_ROUNDS`, ``REFINE_UNTIL`` and ``REFINE_RANK`` are the
-defaults. Every table of this module was made before that: its rows start from
-:data:`BEFORE_WIDEN`, the refinement of their time.
+defaults. That run's baseline rows came before
+:func:`analytic.robust_search.refine_placements` returned its survivors best first in every
+case (a fix its hypothesis test asked for the same day: a refinement that stops before its
+first round, as "until the best holds" can, handed back its start unsorted, and the checked
+agent took the first complete one). The fix leaves the option's rows identical and changes
+only the baseline's; rerun after it (the file holds the rerun, its latencies taken with CI
+on the cores): the baseline's ratio 0.747 / 0.694 / 0.673 (the hybrid's 0.734 / 0.691 /
+0.709), the same successes, the gain **+0.079**: it passes again. Every question of this
+module was asked before the widening became the default, so its rows start from
+:data:`BEFORE_WIDEN`, the refinement of their time (the paired table's fourth row is the
+widening itself). The tables were rerun after the best-first fix.
 
-``python -m experiments.refine_margin`` (``--only diagnostic|rule|paired|widen|widen_rule``,
+``python -m experiments.refine_margin`` (``--only
+diagnostic|rule|paired|widen|widen_rule|widen_ties``,
 default diagnostic; ``--object-seed``, default 1, another suffixing the file's name;
 ``--episodes``, default 200 per set; ``--workers``, default 2; ``--smoke``: an untrained
 scorer without an actor, 2 episodes per set, output in ``runs/smoke/``)
@@ -108,6 +141,7 @@ __all__ = [
     "WIDEN",
     "WIDEN_ROWS",
     "WIDEN_RULE_ROWS",
+    "WIDEN_TIE_ROWS",
     "main",
 ]
 
@@ -222,6 +256,21 @@ WIDEN_RULE_ROWS = _before_widen(
         ("refined, survivors ranked by margin, 6 rounds", WIDEN),
         ("competing hybrid at 0.8 (the defaults)", dict(hybrid=True)),
         ("competing hybrid at 0.8, survivors ranked by margin, 6 rounds", dict(WIDEN, hybrid=True)),
+    )
+)
+
+
+#: After the best-first fix the tie-break's own rule fails on its rerun (+0.027, 0.03 asked),
+#: so its share in the widened default is asked here (``--only widen_ties``, a diagnostic on
+#: the widening rule's episodes, ``--object-seed 7``): the widening with ties to the score.
+WIDEN_TIE_ROWS = _before_widen(
+    (
+        ROWS[0],
+        ("refined with the widening, ties to the score", dict(WIDEN, tie_break="score")),
+        (
+            "competing hybrid at 0.8 with the widening, ties to the score",
+            dict(WIDEN, tie_break="score", hybrid=True),
+        ),
     )
 )
 
@@ -351,7 +400,7 @@ def main(argv: list[str] | None = None) -> Path:
     ap = argparse.ArgumentParser(description="the refined agent's margins, on validation")
     ap.add_argument(
         "--only",
-        choices=("diagnostic", "rule", "paired", "widen", "widen_rule"),
+        choices=("diagnostic", "rule", "paired", "widen", "widen_rule", "widen_ties"),
         default="diagnostic",
     )
     ap.add_argument("--object-seed", type=positive_int, default=1)
@@ -367,6 +416,7 @@ def main(argv: list[str] | None = None) -> Path:
         "paired": PAIRED_ROWS,
         "widen": WIDEN_ROWS,
         "widen_rule": WIDEN_RULE_ROWS,
+        "widen_ties": WIDEN_TIE_ROWS,
     }.get(a.only, ROWS)
     seed = a.object_seed
     jobs = [(rows, i, st, episodes, seed, a.smoke) for i in range(len(rows)) for st in sets]
@@ -408,7 +458,9 @@ def main(argv: list[str] | None = None) -> Path:
     if a.only == "paired":
         lines += _paired_lines(recs, sets)
     lines += ["", f"Load average when it finished: {os.getloadavg()[0]:.1f}."]
-    name = "refine_margin" + (f"_{a.only}" if a.only in ("paired", "widen", "widen_rule") else "")
+    name = "refine_margin" + (
+        f"_{a.only}" if a.only in ("paired", "widen", "widen_rule", "widen_ties") else ""
+    )
     name += "" if seed == 1 else f"_object_seed{seed}"
     path = write_lines(a, f"{name}.md", lines)
     print("\n".join(lines))

@@ -136,7 +136,14 @@ PLANNER_FALLBACK_COMPETES = True
 #: rule of ``experiments.refine_margin``, fixed before its run on catalogue seed 6 (200
 #: episodes per set): the refined agent's margin ratio to the privileged robust oracle 0.754
 #: / 0.723 / 0.714 against 0.701 / 0.685 / 0.680 on the train families / edge / beyond
-#: (+0.042 on the mean, where 0.03 was asked), success +1, 0 and +1 episodes.
+#: (+0.042 on the mean, where 0.03 was asked), success +1, 0 and +1 episodes. That run came
+#: before :func:`analytic.robust_search.refine_placements` returned its survivors best first
+#: in every case; rerun after the fix, the same rule gives +0.027 (0.735 / 0.712 / 0.703
+#: against 0.701 / 0.685 / 0.683) and **fails**. It stays as part of the widened refinement
+#: below, which passed its own rule with it in both arms; under the widening it makes no
+#: difference (``experiments.refine_margin --only widen_ties``, a diagnostic: margin ratio
+#: 0.834 / 0.775 / 0.738 with ties to the score against 0.838 / 0.777 / 0.736, the same
+#: successes).
 CHECK_TIE_BREAK = "margin"
 
 #: The refinement's rounds, when it stops and how it ranks its survivors (``refine_rounds``,
@@ -147,7 +154,8 @@ CHECK_TIE_BREAK = "margin"
 #: before its run on catalogue seed 7 (200 episodes per set,
 #: ``results/refine_margin_widen_rule_object_seed7.md``): the refined agent's margin ratio to
 #: the privileged robust oracle 0.838 / 0.777 / 0.736 against 0.773 / 0.708 / 0.675 on the
-#: train families / edge / beyond (+0.065 on the mean, where 0.03 was asked), its success -1,
+#: train families / edge / beyond (+0.065 on the mean, where 0.03 was asked; +0.079 against
+#: 0.747 / 0.694 / 0.673 when rerun after refine_placements' best-first fix), its success -1,
 #: +2 and +6 episodes, the hybrid's -2, -1 and -1 (at most 2 lost asked of each), at 1.5 times
 #: the refined agent's latency (95 against 63 ms on the loaded machine).
 REFINE_ROUNDS, REFINE_UNTIL, REFINE_RANK = 6, "rounds", "margin"

@@ -269,7 +269,8 @@ def refine_placements(
     to the object are dropped, and the best ``keep`` (default ``E``) of parents and children
     survive (parents win ties, so the best score never falls). ``rank="margin"`` ranks them by
     score and then, among equal scores, by the larger Exp. (5) margin at the nominal position
-    (:func:`analytic.evaluator.complete_verdicts`; one more evaluation per child), so that the
+    (:func:`analytic.evaluator.complete_verdicts`; one more evaluation per placement, the
+    start's and every child's), so that the
     equally robust survivors drift towards wider cages; ``"score"`` (the default) by score
     alone. Stops early once every survivor holds on every draw (``until="all"``), or once the
     best does (``until="best"``, for a caller that keeps only the best); ``until="rounds"``

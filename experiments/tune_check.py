@@ -230,6 +230,10 @@ def main(argv: list[str] | None = None) -> Path:
             actor=actor,
             fallback_below=below,
             sigma_m=CHECK_ALONE_SIGMA_M,
+            # the refinement of its time (checked.REFINE_* came later)
+            refine_rounds=4,
+            refine_until="best",
+            refine_rank="score",
             **search,
         )
         recs = rval.records(agent)

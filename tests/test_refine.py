@@ -166,11 +166,35 @@ def test_margin_rank_widens_equally_robust_survivors_every_round():
     assert wide.score[0] == 1.0
     margins = [ref_margin(tri.vertices, f, R_M) for f in wide.fingers]
     start_margin = max(ref_margin(tri.vertices, f, R_M) for f in start)
-    assert margins[0] >= start_margin - 1e-6 and margins[0] > start_margin + 1e-4
+    assert margins[0] > start_margin + 1e-4
     for k in range(len(margins) - 1):  # by score, then by margin
         assert wide.score[k] > wide.score[k + 1] or margins[k] >= margins[k + 1] - 1e-6
     with pytest.raises(ValueError, match="rank"):
         refine_placements(tri, start, eps, np.random.default_rng(1), step=0.002, rank="width")
+
+
+def test_survivors_come_best_first_even_when_no_round_runs():
+    """The regression the hypothesis test above found: a start given worst first comes back
+    best first when the search stops before its first round (``until="best"`` with a start
+    that holds, ``rounds=0``) or when every child is dropped (a clearance no child keeps),
+    by score and, with ``rank="margin"``, then by the reference margin."""
+    tri = ConvexShape([[0, 0], [0.1, 0], [0.05, 0.0866]], finger_radius=R_M)
+    eps = finger_errors(0.0002, 32, np.random.default_rng(0))
+    hold = np.stack([_triangle_midpoint_fingers(tri, off) for off in (0.002, 0.003)])
+    start = np.concatenate([hold[:1] + 0.3, hold])  # a non-cage first, then two that hold
+    want = [reference_robust_success(tri, f, 0.0002, eps=eps) for f in start]
+    assert want == [0.0, 1.0, 1.0]
+    rng = np.random.default_rng
+    for kw in (dict(until="best"), dict(rounds=0), dict(clearance=1.0, until="all")):
+        for rank in ("score", "margin"):
+            r = refine_placements(tri, start, eps, rng(1), step=0.0004, rank=rank, **kw)
+            assert r.score.tolist() == [1.0, 1.0, 0.0], (kw, rank)
+            np.testing.assert_array_equal(r.fingers[2], start[0])
+            if rank == "score":  # stable: the holding two in their given order
+                np.testing.assert_array_equal(r.fingers[:2], start[1:])
+            else:  # the wider of the two first
+                m = [ref_margin(tri.vertices, f, R_M) for f in r.fingers[:2]]
+                assert m[0] >= m[1]
 
 
 def test_bad_input_gets_a_clear_error():

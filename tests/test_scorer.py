@@ -832,7 +832,7 @@ def test_checked_agent_refines_to_a_complete_cage_of_the_perceived_outline(monke
             CheckedScorerAgent(net, **bad)
 
 
-def test_checked_agent_with_margin_ties_takes_the_widest_of_the_best():
+def test_checked_agent_with_margin_ties_takes_the_widest_of_the_best(monkeypatch):
     """tie_break="margin": check() ranks by robust success, then by the Exp. (5) margin on the
     perceived outline (analytic.evaluate's, computed here separately), then by the score;
     refine() ends on a cage as robust as the default's and at least as wide."""
@@ -883,6 +883,18 @@ def test_checked_agent_with_margin_ties_takes_the_widest_of_the_best():
     assert s_wide == s_plain
     assert evaluate(chk.shape, f_wide).margin >= evaluate(chk.shape, f_plain).margin
     assert evaluate(chk.shape, f_wide).complete
+    # the defaults reach refine_placements: every round, survivors ranked by margin
+    import analytic.robust_search as rs
+
+    seen, real = {}, rs.refine_placements
+
+    def spy(*args, **kwargs):
+        seen.update(kwargs)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(rs, "refine_placements", spy)
+    default.refine(chk)
+    assert (seen["rounds"], seen["until"], seen["rank"]) == (6, "rounds", "margin")
     env.close()
     with pytest.raises(ValueError, match="tie_break"):
         CheckedScorerAgent(net, tie_break="wide")

@@ -156,8 +156,10 @@ CHECK_TIE_BREAK = "margin"
 #: the privileged robust oracle 0.838 / 0.777 / 0.736 against 0.773 / 0.708 / 0.675 on the
 #: train families / edge / beyond (+0.065 on the mean, where 0.03 was asked; +0.079 against
 #: 0.747 / 0.694 / 0.673 when rerun after refine_placements' best-first fix), its success -1,
-#: +2 and +6 episodes, the hybrid's -2, -1 and -1 (at most 2 lost asked of each), at 1.5 times
-#: the refined agent's latency (95 against 63 ms on the loaded machine).
+#: +2 and +6 episodes, the hybrid's -2, -1 and -1 (at most 2 lost asked of each). Its cost:
+#: 1.5 times the refined agent's median latency in the rule's first run (95 against 63 ms, on
+#: the loaded machine), 1.3 times in ``experiments.bench_agents`` run alone (117.5 against
+#: 88.8 ms).
 REFINE_ROUNDS, REFINE_UNTIL, REFINE_RANK = 6, "rounds", "margin"
 
 

@@ -37,6 +37,8 @@ from .robust import check_errors, complete_fraction, finger_errors
 from .shape import ConvexShape, check_shape
 
 __all__ = [
+    "REFINE_RANKS",
+    "REFINE_UNTILS",
     "Refined",
     "RobustSearchResult",
     "SearchSettings",
@@ -45,6 +47,11 @@ __all__ = [
     "refine_placements",
     "robust_search",
 ]
+
+
+#: :func:`refine_placements`' stopping rules (``until``) and survivor rankings (``rank``).
+REFINE_UNTILS = ("all", "best", "rounds")
+REFINE_RANKS = ("score", "margin")
 
 
 @dataclass(frozen=True)
@@ -290,10 +297,10 @@ def refine_placements(
     >>> bool(r.score[0] > 0.8), r.fingers.shape
     (True, (1, 3, 2))
     """
-    if until not in ("all", "best", "rounds"):
-        raise ValueError(f"until must be 'all', 'best' or 'rounds', got {until!r}")
-    if rank not in ("score", "margin"):
-        raise ValueError(f"rank must be 'score' or 'margin', got {rank!r}")
+    if until not in REFINE_UNTILS:
+        raise ValueError(f"until must be one of {REFINE_UNTILS}, got {until!r}")
+    if rank not in REFINE_RANKS:
+        raise ValueError(f"rank must be one of {REFINE_RANKS}, got {rank!r}")
     shape = check_shape(shape)
     pop = as_fingers(fingers, batch=True)
     if len(pop) == 0:

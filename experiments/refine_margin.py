@@ -112,8 +112,8 @@ only the baseline's; rerun after it (the file holds the rerun, its latencies tak
 on the cores): the baseline's ratio 0.747 / 0.694 / 0.673 (the hybrid's 0.734 / 0.691 /
 0.709), the same successes, the gain **+0.079**: it passes again. Every question of this
 module was asked before the widening became the default, so its rows start from
-:data:`BEFORE_WIDEN`, the refinement of their time (the paired table's fourth row is the
-widening itself). The tables were rerun after the best-first fix.
+:func:`agents.scorer.checked.before_widening_kwargs`, the refinement of their time (the
+paired table's fourth row is the widening itself). The tables were rerun after the best-first fix.
 
 ``python -m experiments.refine_margin`` (``--only
 diagnostic|rule|paired|widen|widen_rule|widen_ties``,
@@ -134,7 +134,6 @@ import numpy as np
 from . import ROOT, write_lines
 
 __all__ = [
-    "BEFORE_WIDEN",
     "PAIRED_ROWS",
     "ROWS",
     "RULE_ROWS",
@@ -145,133 +144,115 @@ __all__ = [
     "main",
 ]
 
-#: The refinement before the widening rule (4 rounds, stopping once the best survivor holds,
-#: survivors ranked by score): every table of this module was made before it, so each row
-#: starts from it (:func:`_before_widen`; "the defaults" in a row's label are those of then).
-BEFORE_WIDEN = dict(refine_rounds=4, refine_until="best", refine_rank="score")
-
-#: The widening option (the defaults since its rule): 6 rounds, every one run, equally robust
+#: Every question of this module was asked before the widening rule, so every agent row
+#: starts from the refinement of that time
+#: (:func:`agents.scorer.checked.before_widening_kwargs`, merged under the row's keywords in
+#: :func:`_agent`); "the defaults" in a row's label are those of then. :data:`WIDEN` is the
+#: widening option (the defaults since its rule): 6 rounds, every one run, equally robust
 #: survivors ranked by the larger perceived margin.
 WIDEN = dict(refine_rank="margin", refine_until="rounds", refine_rounds=6)
 
 
-def _before_widen(rows: tuple) -> tuple:
-    """``rows`` with :data:`BEFORE_WIDEN` under each agent row's keywords."""
-    return tuple((label, None if kw is None else {**BEFORE_WIDEN, **kw}) for label, kw in rows)
-
-
 #: The rows: (label, the refined agent's keywords); None: an oracle row named by its label.
-ROWS = _before_widen(
+ROWS = (
+    ("privileged robust oracle (the reference)", None),
+    ("depth oracle", None),
     (
-        ("privileged robust oracle (the reference)", None),
-        ("depth oracle", None),
-        (
-            "refined at the defaults before (2 mm draws, until the best holds)",
-            dict(tie_break="score"),
-        ),
-        ("refined until every survivor holds", dict(refine_until="all", tie_break="score")),
-        ("refined on 3 mm draws", dict(refine_sigma_m=0.003, tie_break="score")),
-        (
-            "refined on 3 mm draws, until every survivor holds",
-            dict(refine_sigma_m=0.003, refine_until="all", tie_break="score"),
-        ),
-        ("refined, ties to the larger perceived margin", dict(tie_break="margin")),
-        # after the rule: more equally robust survivors for the margin to choose among
-        (
-            "refined until every survivor holds, ties to the margin",
-            dict(refine_until="all", tie_break="margin"),
-        ),
-        (
-            "refined from 8 elites until every survivor holds, ties to the margin",
-            dict(refine_elites=8, refine_until="all", tie_break="margin"),
-        ),
-    )
+        "refined at the defaults before (2 mm draws, until the best holds)",
+        dict(tie_break="score"),
+    ),
+    ("refined until every survivor holds", dict(refine_until="all", tie_break="score")),
+    ("refined on 3 mm draws", dict(refine_sigma_m=0.003, tie_break="score")),
+    (
+        "refined on 3 mm draws, until every survivor holds",
+        dict(refine_sigma_m=0.003, refine_until="all", tie_break="score"),
+    ),
+    ("refined, ties to the larger perceived margin", dict(tie_break="margin")),
+    # after the rule: more equally robust survivors for the margin to choose among
+    (
+        "refined until every survivor holds, ties to the margin",
+        dict(refine_until="all", tie_break="margin"),
+    ),
+    (
+        "refined from 8 elites until every survivor holds, ties to the margin",
+        dict(refine_elites=8, refine_until="all", tie_break="margin"),
+    ),
 )
 
 #: The rule's rows, in the same form; ``hybrid=True`` makes the row the hybrid of compare
 #: (:func:`~agents.scorer.checked.hybrid_kwargs`), ``check_alone=True`` its check alone.
-RULE_ROWS = _before_widen(
+RULE_ROWS = (
+    ROWS[0],
+    ("refined, ties to the score", dict(tie_break="score")),
+    ("refined, ties to the larger perceived margin", dict(tie_break="margin")),
+    ("competing hybrid at 0.8, ties to the score", dict(tie_break="score", hybrid=True)),
     (
-        ROWS[0],
-        ("refined, ties to the score", dict(tie_break="score")),
-        ("refined, ties to the larger perceived margin", dict(tie_break="margin")),
-        ("competing hybrid at 0.8, ties to the score", dict(tie_break="score", hybrid=True)),
-        (
-            "competing hybrid at 0.8, ties to the larger perceived margin",
-            dict(tie_break="margin", hybrid=True),
-        ),
-    )
+        "competing hybrid at 0.8, ties to the larger perceived margin",
+        dict(tie_break="margin", hybrid=True),
+    ),
 )
 
 
 #: The paired question's rows: does the refinement narrow the check's cages, or do the shapes
 #: the check fails on admit only narrow ones? The check alone as ``experiments.compare`` runs
 #: it (32 candidates at 1 mm, no refinement) and the refined agent at the defaults.
-PAIRED_ROWS = _before_widen(
-    (
-        ROWS[0],
-        ("the check alone (as in compare)", dict(check_alone=True)),
-        ("refined at the defaults before the widening", {}),
-        # added after the widening rule: the refinement that it made the default
-        ("refined with the widening (the defaults since its rule)", WIDEN),
-    )
+PAIRED_ROWS = (
+    ROWS[0],
+    ("the check alone (as in compare)", dict(check_alone=True)),
+    ("refined at the defaults before the widening", {}),
+    # added after the widening rule: the refinement that it made the default
+    ("refined with the widening (the defaults since its rule)", WIDEN),
 )
 
 
 #: The widening diagnostic's rows: the refinement ranking equally robust survivors by the
 #: larger perceived margin and running every round (``refine_rank="margin"``,
 #: ``refine_until="rounds"``), so that once its survivors hold it widens them.
-WIDEN_ROWS = _before_widen(
+WIDEN_ROWS = (
+    ROWS[0],
+    ("refined at the defaults", {}),
     (
-        ROWS[0],
-        ("refined at the defaults", {}),
-        (
-            "refined, survivors ranked by margin, every round",
-            dict(refine_rank="margin", refine_until="rounds"),
-        ),
-        (
-            "refined from 8 elites, survivors ranked by margin, every round",
-            dict(refine_rank="margin", refine_until="rounds", refine_elites=8),
-        ),
-        (
-            "refined, survivors ranked by margin, 6 rounds",
-            dict(refine_rank="margin", refine_until="rounds", refine_rounds=6),
-        ),
-        ("competing hybrid at 0.8 (the defaults)", dict(hybrid=True)),
-        (
-            "competing hybrid at 0.8, survivors ranked by margin, every round",
-            dict(refine_rank="margin", refine_until="rounds", hybrid=True),
-        ),
-    )
+        "refined, survivors ranked by margin, every round",
+        dict(refine_rank="margin", refine_until="rounds"),
+    ),
+    (
+        "refined from 8 elites, survivors ranked by margin, every round",
+        dict(refine_rank="margin", refine_until="rounds", refine_elites=8),
+    ),
+    (
+        "refined, survivors ranked by margin, 6 rounds",
+        dict(refine_rank="margin", refine_until="rounds", refine_rounds=6),
+    ),
+    ("competing hybrid at 0.8 (the defaults)", dict(hybrid=True)),
+    (
+        "competing hybrid at 0.8, survivors ranked by margin, every round",
+        dict(refine_rank="margin", refine_until="rounds", hybrid=True),
+    ),
 )
 
 
 #: The widening rule's rows (``--only widen_rule``): the option that the widening diagnostic
 #: favoured (6 rounds, survivors ranked by margin, every round) against the defaults, for the
 #: refined agent (rows 1, 2) and the hybrid (rows 3, 4).
-WIDEN_RULE_ROWS = _before_widen(
-    (
-        ROWS[0],
-        ("refined at the defaults", {}),
-        ("refined, survivors ranked by margin, 6 rounds", WIDEN),
-        ("competing hybrid at 0.8 (the defaults)", dict(hybrid=True)),
-        ("competing hybrid at 0.8, survivors ranked by margin, 6 rounds", dict(WIDEN, hybrid=True)),
-    )
+WIDEN_RULE_ROWS = (
+    ROWS[0],
+    ("refined at the defaults", {}),
+    ("refined, survivors ranked by margin, 6 rounds", WIDEN),
+    ("competing hybrid at 0.8 (the defaults)", dict(hybrid=True)),
+    ("competing hybrid at 0.8, survivors ranked by margin, 6 rounds", dict(WIDEN, hybrid=True)),
 )
 
 
 #: After the best-first fix the tie-break's own rule fails on its rerun (+0.027, 0.03 asked),
 #: so its share in the widened default is asked here (``--only widen_ties``, a diagnostic on
 #: the widening rule's episodes, ``--object-seed 7``): the widening with ties to the score.
-WIDEN_TIE_ROWS = _before_widen(
+WIDEN_TIE_ROWS = (
+    ROWS[0],
+    ("refined with the widening, ties to the score", dict(WIDEN, tie_break="score")),
     (
-        ROWS[0],
-        ("refined with the widening, ties to the score", dict(WIDEN, tie_break="score")),
-        (
-            "competing hybrid at 0.8 with the widening, ties to the score",
-            dict(WIDEN, tie_break="score", hybrid=True),
-        ),
-    )
+        "competing hybrid at 0.8 with the widening, ties to the score",
+        dict(WIDEN, tie_break="score", hybrid=True),
+    ),
 )
 
 
@@ -308,13 +289,18 @@ def _paired_lines(recs: dict, sets, rows: tuple = PAIRED_ROWS) -> list[str]:
 def _agent(rows: tuple, i: int, smoke: bool):
     """The agent of row ``i`` of ``rows`` (built in the worker)."""
     from agents.oracle import OracleAgent, PrivilegedOracleAgent
-    from agents.scorer.checked import CheckedScorerAgent, check_alone_kwargs, hybrid_kwargs
+    from agents.scorer.checked import (
+        CheckedScorerAgent,
+        before_widening_kwargs,
+        check_alone_kwargs,
+        hybrid_kwargs,
+    )
     from agents.scorer.model import ScorerNet
 
     label, kw = rows[i]
     if kw is None:
         return PrivilegedOracleAgent() if i == 0 else OracleAgent()
-    kw = dict(kw)
+    kw = {**before_widening_kwargs(), **kw}
     if kw.pop("hybrid", False):
         kw.update(hybrid_kwargs())
     if kw.pop("check_alone", False):

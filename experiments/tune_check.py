@@ -53,7 +53,11 @@ def main(argv: list[str] | None = None) -> Path:
     import torch
 
     from agents.scorer.cem import ScorerCEMAgent
-    from agents.scorer.checked import CHECK_ALONE_SIGMA_M, CheckedScorerAgent
+    from agents.scorer.checked import (
+        CHECK_ALONE_SIGMA_M,
+        CheckedScorerAgent,
+        before_widening_kwargs,
+    )
     from agents.scorer.model import ScorerEnsemble, ScorerNet, load_scorer
     from agents.scorer.train import Validation
 
@@ -230,10 +234,7 @@ def main(argv: list[str] | None = None) -> Path:
             actor=actor,
             fallback_below=below,
             sigma_m=CHECK_ALONE_SIGMA_M,
-            # the refinement of its time (checked.REFINE_* came later)
-            refine_rounds=4,
-            refine_until="best",
-            refine_rank="score",
+            **before_widening_kwargs(),  # the refinement of its time
             **search,
         )
         recs = rval.records(agent)

@@ -75,6 +75,7 @@ __all__ = [
     "CheckResult",
     "CheckedScorerAgent",
     "NoOutlineError",
+    "before_widening_kwargs",
     "check_alone_kwargs",
     "hybrid_kwargs",
 ]
@@ -161,6 +162,17 @@ CHECK_TIE_BREAK = "margin"
 #: the loaded machine), 1.3 times in ``experiments.bench_agents`` run alone (117.5 against
 #: 88.8 ms).
 REFINE_ROUNDS, REFINE_UNTIL, REFINE_RANK = 6, "rounds", "margin"
+
+
+def before_widening_kwargs() -> dict:
+    """The refinement's keywords before the widening rule (:data:`REFINE_ROUNDS`): 4 rounds,
+    stopping once the best survivor holds, survivors ranked by score alone. The experiments
+    whose questions were asked before it pin their rows to these.
+
+    >>> before_widening_kwargs()
+    {'refine_rounds': 4, 'refine_until': 'best', 'refine_rank': 'score'}
+    """
+    return dict(refine_rounds=4, refine_until="best", refine_rank="score")
 
 
 def check_alone_kwargs() -> dict:
@@ -325,12 +337,12 @@ class CheckedScorerAgent(ScorerCEMAgent):
 
         # the refinement's common draws (S, 3, 2) metres: the same every decision
         self._refine_eps = finger_errors(rs, self.refine_samples, np.random.default_rng([0, 3]))
-        if refine_until not in ("all", "best", "rounds"):
-            raise ValueError(
-                f"refine_until must be 'all', 'best' or 'rounds', got {refine_until!r}"
-            )
-        if refine_rank not in ("score", "margin"):
-            raise ValueError(f"refine_rank must be 'score' or 'margin', got {refine_rank!r}")
+        from analytic.robust_search import REFINE_RANKS, REFINE_UNTILS
+
+        if refine_until not in REFINE_UNTILS:
+            raise ValueError(f"refine_until must be one of {REFINE_UNTILS}, got {refine_until!r}")
+        if refine_rank not in REFINE_RANKS:
+            raise ValueError(f"refine_rank must be one of {REFINE_RANKS}, got {refine_rank!r}")
         self.refine_until, self.refine_rank = refine_until, refine_rank
         if tie_break not in ("score", "margin"):
             raise ValueError(f"tie_break must be 'score' or 'margin', got {tie_break!r}")

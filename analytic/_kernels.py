@@ -13,7 +13,10 @@ its difference body, ``f_i`` the fingers.
 - Triple fit depth ``g`` at orientation ``theta``: the largest ``z`` such that some translate of
   the rotated object holds all three fingers at depth ``z``; ``g > 0`` <=> the three
   C-obstacles have a common interior point. It is a 3-variable LP, solved by the straight
-  skeleton of a convex polygon (:func:`_fit_depth`). By LP duality ``g = min`` over positively
+  skeleton of a convex polygon (:func:`_fit_depth`, ``O(m^2)`` in the ``m`` edges) or, on the
+  default path, by a dual simplex warm-started from the last optimal triple
+  (:func:`_fit_depth_from`: a few ``O(m)`` pivots, certified optimal by LP duality, with the
+  skeleton behind it where a pivot fails). By LP duality ``g = min`` over positively
   spanning normal triples ``tau`` of ``G_tau``, and the optimal triple gives an upper bound
   ``G_tau >= g`` that is a piecewise sinusoid of ``theta`` with closed-form roots: this is how
   the closing of the hole is found exactly, without sampling orientations.
@@ -107,6 +110,10 @@ PAIR_TOL = 2.0 * CONTACT_TOL
 _FIT_EPS = 1e-13
 _TWO_PI = 2.0 * math.pi
 _MAX_STEPS = 400
+#: The dual simplex of the fit depth: a line closer than this to the candidate circle's
+#: centre than its radius (metres) enters; after this many pivots the skeleton takes over.
+_PIVOT_TOL = 1e-15
+_MAX_PIVOTS = 64
 
 
 @njit(cache=True, error_model="numpy")
@@ -315,6 +322,95 @@ def _fit_depth(EN, EA, c, nxt, prv, ea, eb):
 
 
 @njit(cache=True, error_model="numpy")
+def _triple_weights(EN, B, lam):
+    """The weights ``lam (3,)`` of the sorted triple ``B`` (``sum lam_b n_b = 0``, ``sum lam =
+    1``); False when ``B`` does not strictly positively span the plane."""
+    p, k, q = B[0], B[1], B[2]
+    lam[0] = _cross(EN[k, 0], EN[k, 1], EN[q, 0], EN[q, 1])
+    lam[1] = _cross(EN[q, 0], EN[q, 1], EN[p, 0], EN[p, 1])
+    lam[2] = _cross(EN[p, 0], EN[p, 1], EN[k, 0], EN[k, 1])
+    if not (lam[0] > 0.0 and lam[1] > 0.0 and lam[2] > 0.0):
+        return False
+    tot = lam[0] + lam[1] + lam[2]
+    for a in range(3):
+        lam[a] /= tot
+    return True
+
+
+@njit(cache=True, error_model="numpy")
+def _fit_depth_from(EN, c, B, lam):
+    """The fit depth of :func:`_fit_depth` by the dual simplex, from the triple ``B`` (int
+    (3,), sorted, strictly positively spanning; updated in place to the optimal triple).
+
+    The triple's weights ``lam`` are a feasible point of the dual (``min sum lam_k c_k`` over
+    ``sum lam_k n_k = 0``, ``sum lam = 1``, ``lam >= 0``) and its three lines, each at
+    distance ``z = sum lam_b c_b`` from a point ``s``, a candidate of the primal. When every
+    line keeps ``c_j - n_j . s >= z`` (to ``_PIVOT_TOL``) the two are optimal (LP duality);
+    otherwise the most violated line enters and the ratio test picks the one that leaves.
+    Returns ``(z, True)``; ``(nan, False)`` when a pivot would leave a triple that does not
+    strictly positively span, or after ``_MAX_PIVOTS`` pivots (degenerate data: the caller
+    falls back to the skeleton). ``lam`` (float (3,)) is a work array.
+    """
+    m = EN.shape[0]
+    for _ in range(_MAX_PIVOTS):
+        if not _triple_weights(EN, B, lam):
+            return np.nan, False
+        z = lam[0] * c[B[0]] + lam[1] * c[B[1]] + lam[2] * c[B[2]]
+        # the point s at distance z from the two lines of the triple that meet most squarely
+        best_det, a0, a1 = -1.0, 0, 1
+        for a in range(3):
+            b = (a + 1) % 3
+            d = abs(_cross(EN[B[a], 0], EN[B[a], 1], EN[B[b], 0], EN[B[b], 1]))
+            if d > best_det:
+                best_det, a0, a1 = d, a, b
+        sx, sy = _vertex(EN, c, B[a0], B[a1], z)
+        worst = -_PIVOT_TOL
+        j = -1
+        for kk in range(m):
+            slack = c[kk] - z - (EN[kk, 0] * sx + EN[kk, 1] * sy)
+            if slack < worst:
+                worst = slack
+                j = kk
+        if j < 0:
+            return z, True
+        # mu: (n_j, 1) in the basis (n_b, 1) of the triple, by Cramer's rule
+        p, k, q = B[0], B[1], B[2]
+        det = (
+            _cross(EN[k, 0], EN[k, 1], EN[q, 0], EN[q, 1])
+            + _cross(EN[q, 0], EN[q, 1], EN[p, 0], EN[p, 1])
+            + _cross(EN[p, 0], EN[p, 1], EN[k, 0], EN[k, 1])
+        )
+        jx, jy = EN[j, 0], EN[j, 1]
+        mu0 = (
+            _cross(EN[k, 0], EN[k, 1], EN[q, 0], EN[q, 1])
+            + _cross(EN[q, 0], EN[q, 1], jx, jy)
+            + _cross(jx, jy, EN[k, 0], EN[k, 1])
+        ) / det
+        mu1 = (
+            _cross(jx, jy, EN[q, 0], EN[q, 1])
+            + _cross(EN[q, 0], EN[q, 1], EN[p, 0], EN[p, 1])
+            + _cross(EN[p, 0], EN[p, 1], jx, jy)
+        ) / det
+        mu2 = 1.0 - mu0 - mu1
+        leave, ratio = -1, np.inf
+        for a, mu in ((0, mu0), (1, mu1), (2, mu2)):
+            if mu > 0.0 and lam[a] / mu < ratio:
+                ratio = lam[a] / mu
+                leave = a
+        if leave < 0:
+            return np.nan, False
+        B[leave] = j
+        # keep the triple sorted (its cyclic order is the normals' angular order)
+        if B[0] > B[1]:
+            B[0], B[1] = B[1], B[0]
+        if B[1] > B[2]:
+            B[1], B[2] = B[2], B[1]
+        if B[0] > B[1]:
+            B[0], B[1] = B[1], B[0]
+    return np.nan, False
+
+
+@njit(cache=True, error_model="numpy")
 def _fit_offsets(F, EN, EH, phi, c):
     """Offsets ``c_k = h_k - max_i n_k . R(-phi) f_i`` (object rotated by phi)."""
     cs, sn = math.cos(phi), math.sin(phi)
@@ -422,13 +518,39 @@ def _first_fit_of_triple(F, EN, EH, p, k, q, sigma, t_start, t_end, tol):
 
 
 @njit(cache=True, error_model="numpy")
-def _first_closing(F, EN, EH, EA, sigma, t_end, c, nxt, prv, ea, eb):
+def _first_closing(F, EN, EH, EA, sigma, t_end, c, nxt, prv, ea, eb, B0, B, lam, warm):
     """First rotation (radians, >= 0, in direction sigma) at which the hole closes; inf if none
-    before ``t_end``. Steps from one optimal normal triple's exact root to the next."""
+    before ``t_end``. Steps from one optimal normal triple's exact root to the next.
+
+    With ``warm``, each step's fit depth is found by the dual simplex
+    (:func:`_fit_depth_from`) from the previous step's optimal triple, and the first step's
+    from ``B0`` (int (3,), the last call's first optimal triple, ``B0[0] < 0`` for none; the
+    first step's triple is written back to it): a few ``O(m)`` pivots instead of the
+    skeleton's ``O(m^2)``, which takes over where the pivots fail. ``B`` (int (3,)) and
+    ``lam`` (float (3,)) are work arrays.
+    """
     theta = 0.0
-    for _ in range(_MAX_STEPS):
+    have = warm and B0[0] >= 0
+    if have:
+        B[0], B[1], B[2] = B0[0], B0[1], B0[2]
+    for step in range(_MAX_STEPS):
         _fit_offsets(F, EN, EH, sigma * theta, c)
-        g, p, k, q = _fit_depth(EN, EA, c, nxt, prv, ea, eb)
+        ok = False
+        if have:
+            g, ok = _fit_depth_from(EN, c, B, lam)
+        if ok:
+            p, k, q = B[0], B[1], B[2]
+        else:
+            g, p, k, q = _fit_depth(EN, EA, c, nxt, prv, ea, eb)
+            if warm:  # the skeleton's triple, in cyclic order from its smallest index
+                B[0], B[1], B[2] = (
+                    min(p, k, q),
+                    p + k + q - min(p, k, q) - max(p, k, q),
+                    max(p, k, q),
+                )
+                have = True
+        if warm and step == 0:
+            B0[0], B0[1], B0[2] = B[0], B[1], B[2]
         if g >= FIT_TOL - _FIT_EPS:
             return theta
         nt = _first_fit_of_triple(F, EN, EH, p, k, q, sigma, theta, t_end, FIT_TOL)
@@ -463,10 +585,11 @@ def _first_opening(F, DN, DW, sigma):
 
 
 @njit(cache=True, error_model="numpy")
-def evaluate_kernel(FF, mode, T):
+def evaluate_kernel(FF, mode, T, warm=True):
     """Evaluate K placements FF (K, 3, 2), object frame, on the tables ``T``
     (:class:`KernelTables`). ``mode``: a :class:`Mode` (as an int). Returns a ``(K, N_COLS)``
-    float array, columns :class:`Col`.
+    float array, columns :class:`Col`. ``warm=False`` finds every fit depth by the skeleton
+    alone (the slow path the tests hold the warm-started dual simplex to).
     """
     K = FF.shape[0]
     out = np.empty((K, N_COLS))
@@ -483,6 +606,9 @@ def evaluate_kernel(FF, mode, T):
     prv = np.empty(m, dtype=np.int64)
     ea = np.empty(m)
     eb = np.empty(m)
+    B0 = np.full(3, -1, dtype=np.int64)  # the last first-step triple (warm start)
+    B = np.empty(3, dtype=np.int64)
+    lam = np.empty(3)
     for t in range(K):
         F = FF[t]
         valid, pen, margin, trans = _translational(
@@ -523,12 +649,12 @@ def evaluate_kernel(FF, mode, T):
             out[t, Col.ESCAPE_CW] = np.inf
             continue
         if op == np.inf:
-            cp = _first_closing(F, EN, EH, EA, 1.0, _TWO_PI, c, nxt, prv, ea, eb)
-            cm = _first_closing(F, EN, EH, EA, -1.0, _TWO_PI, c, nxt, prv, ea, eb)
+            cp = _first_closing(F, EN, EH, EA, 1.0, _TWO_PI, c, nxt, prv, ea, eb, B0, B, lam, warm)
+            cm = _first_closing(F, EN, EH, EA, -1.0, _TWO_PI, c, nxt, prv, ea, eb, B0, B, lam, warm)
             complete = True
         else:
-            cp = _first_closing(F, EN, EH, EA, 1.0, op, c, nxt, prv, ea, eb)
-            cm = _first_closing(F, EN, EH, EA, -1.0, om, c, nxt, prv, ea, eb)
+            cp = _first_closing(F, EN, EH, EA, 1.0, op, c, nxt, prv, ea, eb, B0, B, lam, warm)
+            cm = _first_closing(F, EN, EH, EA, -1.0, om, c, nxt, prv, ea, eb, B0, B, lam, warm)
             complete = cp < np.inf and cm < np.inf
         out[t, Col.COMPLETE] = 1.0 if complete else 0.0
         out[t, Col.ROTATION_CCW] = cp

@@ -17,7 +17,11 @@ from .shape import ConvexShape
 __all__ = ["run_kernel", "Col", "Mode", "N_COLS", "ROTATION_RANGE", "ESCAPE_ANGLE"]
 
 
-def run_kernel(shape: ConvexShape, fingers_local: np.ndarray, mode: Mode) -> np.ndarray:
+def run_kernel(
+    shape: ConvexShape, fingers_local: np.ndarray, mode: Mode, *, warm: bool = True
+) -> np.ndarray:
     """The kernel's ``(K, N_COLS)`` result for placements ``fingers_local (K, 3, 2)`` (object
-    frame: world minus ``shape.centroid``, metres); no input checks."""
-    return K.evaluate_kernel(np.ascontiguousarray(fingers_local), int(mode), shape._kernel_tables)
+    frame: world minus ``shape.centroid``, metres); no input checks. ``warm=False``: every fit
+    depth by the straight skeleton alone (the slow path, for tests and benchmarks)."""
+    f = np.ascontiguousarray(fingers_local)
+    return K.evaluate_kernel(f, int(mode), shape._kernel_tables, bool(warm))

@@ -5,7 +5,12 @@ markdown table. Everything runs on one core (numba kernels are single-threaded).
 
 Placements are near-contact triplets (three boundary points of the object pushed outward by
 0-3 mm), the hard case for the complete test; the table also reports the rate on the subset
-that are translational cages (every one of them needs the full rotation analysis).
+that are translational cages (every one of them needs the full rotation analysis), there with
+every fit depth by the straight skeleton alone too (``warm=False``: the kernel before its
+warm-started dual simplex), and the rate of the robustness estimate's batches (64 draws of
+1 mm around each of those cages, the complete verdict of each) with and without the warm start.
+The 30-sided object with 5 mm fingers is the size of the perceived outlines the learned agents
+and the depth oracle check (50-100 edges once dilated).
 """
 
 from __future__ import annotations
@@ -21,6 +26,7 @@ from functools import partial
 import numpy as np
 
 from analytic import ConvexShape, evaluate, evaluate_batch, translational_batch
+from analytic._raw import Mode, run_kernel
 from analytic.geometry import near_contact_fingers, random_star_polygon
 
 
@@ -86,7 +92,7 @@ def main(argv=None) -> None:
     n_single = 300 if args.quick else 3000
 
     rows = []
-    for n_sides, r in [(3, 0.0), (6, 0.0), (12, 0.0), (6, 0.005), (32, 0.0)]:
+    for n_sides, r in [(3, 0.0), (6, 0.0), (12, 0.0), (6, 0.005), (32, 0.0), (30, 0.005)]:
         shape = ConvexShape(random_polygon(rng, n_sides, 0.1), finger_radius=r)
         fingers = near_contact_placements(rng, shape, k)
         translational_batch(shape, fingers[:10])
@@ -98,6 +104,20 @@ def main(argv=None) -> None:
         comp_cage_rate = (
             _rate(partial(evaluate_batch, shape, cages), len(cages)) if len(cages) else np.nan
         )
+        local = cages - shape.centroid
+        skel_rate = (
+            _rate(partial(run_kernel, shape, local, Mode.COMPLETE, warm=False), len(cages))
+            if len(cages)
+            else np.nan
+        )
+        eps = rng.normal(0.0, 0.001, (64, 3, 2))  # (64, 3, 2) metres: draws of 1 mm
+        draws = (local[: 50 if args.quick else 500, None] + eps[None]).reshape(-1, 3, 2)
+        draw_rates = [
+            _rate(partial(run_kernel, shape, draws, Mode.VERDICT, warm=w), len(draws))
+            if len(draws)
+            else np.nan
+            for w in (True, False)
+        ]
         one = cages[0] if len(cages) else fingers[0]
         us_eval = _per_call_us(partial(evaluate, shape, one), n_single)
         b = evaluate_batch(shape, cages[: min(len(cages), 2000)])
@@ -109,6 +129,8 @@ def main(argv=None) -> None:
                 trans_rate,
                 comp_rate,
                 comp_cage_rate,
+                skel_rate,
+                *draw_rates,
                 us_eval,
                 tb.translational.mean(),
                 b.complete.mean() if len(b) else np.nan,
@@ -118,14 +140,16 @@ def main(argv=None) -> None:
     print(
         "| object sides | finger r (m) | edges evaluated | translational + margin, batched "
         "(placements/s) | complete, batched, near-contact mix (placements/s) | complete, "
-        "batched, translational cages only (placements/s) | evaluate(), one call (us) | "
-        "share translational | share complete among those |"
+        "batched, translational cages only (placements/s) | the same, skeleton alone "
+        "(placements/s) | robustness draws around those cages, warm / skeleton alone "
+        "(placements/s) | evaluate(), one call (us) | share translational | share complete "
+        "among those |"
     )
-    print("|---|---|---|---|---|---|---|---|---|")
-    for n_sides, r, m, tr, cr, ccr, us, st, sc in rows:
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for n_sides, r, m, tr, cr, ccr, skr, dw, ds, us, st, sc in rows:
         print(
-            f"| {n_sides} | {r:g} | {m} | {tr:,.0f} | {cr:,.0f} | {ccr:,.0f} | {us:.1f} | "
-            f"{st:.2f} | {sc:.2f} |"
+            f"| {n_sides} | {r:g} | {m} | {tr:,.0f} | {cr:,.0f} | {ccr:,.0f} | {skr:,.0f} | "
+            f"{dw:,.0f} / {ds:,.0f} | {us:.1f} | {st:.2f} | {sc:.2f} |"
         )
     print(f"\nFirst call with an empty numba cache (JIT compile): {compile_seconds():.1f} s")
 

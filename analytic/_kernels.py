@@ -98,6 +98,8 @@ class Mode(IntEnum):
     #: the complete verdict without the closing angles where the hole never opens (what the
     #: robustness estimate needs; much cheaper on smooth shapes)
     VERDICT = 2
+    #: VERDICT without the penetration depth and Exp. (5) (both nan): the verdicts alone
+    VERDICT_ONLY = 3
 
 
 #: Contact tolerance (metres): a finger within this distance inside the object is a contact.
@@ -218,20 +220,32 @@ def _point_triangle_distance(F):
 
 
 @njit(cache=True, error_model="numpy")
-def _translational(F, r, OV, ON, OH, ODN, ODW, ODV, EV, DV, DI, DJ, DN, DW):
-    """Validity, penetration depth, Exp. (5) margin and Lemma 1 for fingers F (3, 2)."""
-    pen = -np.inf
-    for i in range(3):
-        p = r - sd_poly(OV, ON, OH, F[i, 0], F[i, 1])
-        if p > pen:
-            pen = p
-    margin = np.inf
-    for i in range(3):
-        j = (i + 1) % 3
-        d = -sd_poly(ODV, ODN, ODW, F[i, 0] - F[j, 0], F[i, 1] - F[j, 1]) + 2.0 * r
-        if d < margin:
-            margin = d
-    valid = pen <= CONTACT_TOL
+def _translational(F, r, OV, ON, OH, ODN, ODW, ODV, EV, DV, DI, DJ, DN, DW, values):
+    """Validity, penetration depth, Exp. (5) margin and Lemma 1 for fingers F (3, 2).
+
+    Without ``values`` only the verdicts: the penetration and the margin come back nan, and a
+    finger whose largest edge violation already reaches ``r - CONTACT_TOL`` (a lower bound of
+    its distance to the convex object) is valid without its exact distance.
+    """
+    if not values:
+        for i in range(3):
+            s = max_violation(ON, OH, F[i, 0], F[i, 1])
+            if s < r - CONTACT_TOL and r - sd_poly(OV, ON, OH, F[i, 0], F[i, 1]) > CONTACT_TOL:
+                return False, np.nan, np.nan, False
+        pen, margin = np.nan, np.nan
+    else:
+        pen = -np.inf
+        for i in range(3):
+            p = r - sd_poly(OV, ON, OH, F[i, 0], F[i, 1])
+            if p > pen:
+                pen = p
+        margin = np.inf
+        for i in range(3):
+            j = (i + 1) % 3
+            d = -sd_poly(ODV, ODN, ODW, F[i, 0] - F[j, 0], F[i, 1] - F[j, 1]) + 2.0 * r
+            if d < margin:
+                margin = d
+    valid = (not values) or pen <= CONTACT_TOL
     if not valid:
         return valid, pen, margin, False
     # every pair of C-obstacles must overlap (open interiors) in the dilated object's D
@@ -561,9 +575,11 @@ def _first_closing(F, EN, EH, EA, sigma, t_end, c, nxt, prv, ea, eb, B0, B, lam,
 
 
 @njit(cache=True, error_model="numpy")
-def _first_opening(F, DN, DW, sigma):
-    """First rotation (radians, > 0, direction sigma) at which a pair stops overlapping."""
-    best = np.inf
+def _first_openings(F, DN, DW, DA):
+    """First rotations (radians, > 0) at which a pair stops overlapping, counter-clockwise and
+    clockwise: ``(op, om)``. ``DA (L,)``: the angles of D's normals ``DN``."""
+    op = np.inf
+    om = np.inf
     for i in range(3):
         j = (i + 1) % 3
         dx, dy = F[i, 0] - F[j, 0], F[i, 1] - F[j, 1]
@@ -574,14 +590,14 @@ def _first_opening(F, DN, DW, sigma):
             if w >= dn:
                 continue
             ac = math.acos(w / dn)
-            mu = math.atan2(DN[l, 1], DN[l, 0])
-            if sigma > 0:
-                th = (-ac - (mu - delta)) % _TWO_PI
-            else:
-                th = ((mu - delta) - ac) % _TWO_PI
-            if th < best:
-                best = th
-    return best
+            mu = DA[l]
+            th = (-ac - (mu - delta)) % _TWO_PI
+            if th < op:
+                op = th
+            th = ((mu - delta) - ac) % _TWO_PI
+            if th < om:
+                om = th
+    return op, om
 
 
 @njit(cache=True, error_model="numpy")
@@ -606,6 +622,9 @@ def evaluate_kernel(FF, mode, T, warm=True):
     prv = np.empty(m, dtype=np.int64)
     ea = np.empty(m)
     eb = np.empty(m)
+    DA = np.empty(DN.shape[0])  # the angles of D's normals
+    for l in range(DN.shape[0]):
+        DA[l] = math.atan2(DN[l, 1], DN[l, 0])
     B0 = np.full(3, -1, dtype=np.int64)  # the last first-step triple (warm start)
     B = np.empty(3, dtype=np.int64)
     lam = np.empty(3)
@@ -626,9 +645,10 @@ def evaluate_kernel(FF, mode, T, warm=True):
             T.diff_j,
             DN,
             DW,
+            mode != Mode.VERDICT_ONLY,
         )
         out[t, Col.VALID] = 1.0 if valid else 0.0
-        out[t, Col.PENETRATION] = max(pen, 0.0)
+        out[t, Col.PENETRATION] = max(pen, 0.0) if mode != Mode.VERDICT_ONLY else np.nan
         out[t, Col.MARGIN] = margin
         out[t, Col.TRANSLATIONAL] = 1.0 if trans else 0.0
         out[t, Col.COMPLETE] = 0.0
@@ -639,9 +659,8 @@ def evaluate_kernel(FF, mode, T, warm=True):
         out[t, Col.TRIANGLE_DISTANCE] = _point_triangle_distance(F)
         if not trans or mode == Mode.TRANSLATIONAL:
             continue
-        op = _first_opening(F, DN, DW, 1.0)
-        om = _first_opening(F, DN, DW, -1.0)
-        if op == np.inf and mode == Mode.VERDICT:
+        op, om = _first_openings(F, DN, DW, DA)
+        if op == np.inf and mode >= Mode.VERDICT:
             # verdict only: no pair ever separates, so the hole never opens (caged); the
             # closing angles (rotation_range) are not computed and stay nan.
             out[t, Col.COMPLETE] = 1.0

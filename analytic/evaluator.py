@@ -206,14 +206,21 @@ def as_fingers(fingers, batch: bool) -> np.ndarray:
     return f
 
 
-def complete_verdicts(shape: ConvexShape, fingers: np.ndarray, *, with_margin: bool = False):
+def complete_verdicts(
+    shape: ConvexShape, fingers: np.ndarray, *, with_margin: bool = False, warm: bool = True
+):
     """``(K,)`` bool: is each placement ``fingers (K, 3, 2)`` (world frame, metres, finite) a
     valid complete cage? The verdict of :func:`evaluate_batch` without its other fields, and
-    cheaper: where the hole never opens, the closing angles are not searched. For searches and
+    cheaper: where the hole never opens, the closing angles are not searched, and without
+    ``with_margin`` neither the penetration depth nor Exp. (5) is computed. For searches and
     the robustness estimate's many samples; the input is not validated. ``with_margin``: also
-    return Exp. (5) ``(K,)`` metres.
+    return Exp. (5) ``(K,)`` metres. ``warm=False`` solves every fit depth by the straight
+    skeleton alone instead of the warm-started dual simplex: the same verdicts, slower (for
+    tests and benchmarks).
     """
-    raw = run_kernel(shape, np.asarray(fingers, dtype=float) - shape.centroid, Mode.VERDICT)
+    mode = Mode.VERDICT if with_margin else Mode.VERDICT_ONLY
+    f = np.asarray(fingers, dtype=float) - shape.centroid
+    raw = run_kernel(shape, f, mode, warm=bool(warm))
     comp = raw[:, Col.COMPLETE] > 0
     return (comp, raw[:, Col.MARGIN].copy()) if with_margin else comp
 
@@ -249,7 +256,7 @@ def _batch_from_raw(shape: ConvexShape, raw: np.ndarray) -> CageEvaluationBatch:
     )
 
 
-def evaluate_batch(shape: ConvexShape, fingers) -> CageEvaluationBatch:
+def evaluate_batch(shape: ConvexShape, fingers, *, warm: bool = True) -> CageEvaluationBatch:
     """Evaluate K placements at once.
 
     Parameters
@@ -257,6 +264,10 @@ def evaluate_batch(shape: ConvexShape, fingers) -> CageEvaluationBatch:
     shape : ConvexShape
     fingers : (K, 3, 2) array_like
         World frame, metres.
+    warm : bool, default True
+        False: every fit depth of the closing search by the straight skeleton alone, not the
+        dual simplex warm-started from the last optimal triple (the same results to rounding,
+        slower; for tests and benchmarks).
 
     Returns
     -------
@@ -279,7 +290,7 @@ def evaluate_batch(shape: ConvexShape, fingers) -> CageEvaluationBatch:
     shape = check_shape(shape)
     warn_if_large_shape(shape)
     f = as_fingers(fingers, batch=True)
-    raw = run_kernel(shape, f - shape.centroid, Mode.COMPLETE)
+    raw = run_kernel(shape, f - shape.centroid, Mode.COMPLETE, warm=bool(warm))
     return _batch_from_raw(shape, raw)
 
 

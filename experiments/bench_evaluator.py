@@ -26,7 +26,7 @@ from functools import partial
 import numpy as np
 
 from analytic import ConvexShape, evaluate, evaluate_batch, translational_batch
-from analytic._raw import Mode, run_kernel
+from analytic.evaluator import complete_verdicts
 from analytic.geometry import near_contact_fingers, random_star_polygon
 
 
@@ -104,16 +104,15 @@ def main(argv=None) -> None:
         comp_cage_rate = (
             _rate(partial(evaluate_batch, shape, cages), len(cages)) if len(cages) else np.nan
         )
-        local = cages - shape.centroid
         skel_rate = (
-            _rate(partial(run_kernel, shape, local, Mode.COMPLETE, warm=False), len(cages))
+            _rate(partial(evaluate_batch, shape, cages, warm=False), len(cages))
             if len(cages)
             else np.nan
         )
         eps = rng.normal(0.0, 0.001, (64, 3, 2))  # (64, 3, 2) metres: draws of 1 mm
-        draws = (local[: 50 if args.quick else 500, None] + eps[None]).reshape(-1, 3, 2)
+        draws = (cages[: 50 if args.quick else 500, None] + eps[None]).reshape(-1, 3, 2)
         draw_rates = [
-            _rate(partial(run_kernel, shape, draws, Mode.VERDICT, warm=w), len(draws))
+            _rate(partial(complete_verdicts, shape, draws, warm=w), len(draws))
             if len(draws)
             else np.nan
             for w in (True, False)

@@ -134,6 +134,22 @@ def test_warm_kernel_matches_the_skeleton(mode):
     assert n > 500  # the batches hold many complete cages, so the closing search ran
 
 
+def test_verdicts_alone_match_the_full_kernel():
+    """``Mode.VERDICT_ONLY`` (the robustness estimate's: no penetration depth, no Exp. (5),
+    validity from the edge violations where they settle it) gives ``Mode.VERDICT``'s verdicts
+    and angles exactly, and nan for the two values it skips."""
+    cols = [c for c in K.Col if c not in (K.Col.PENETRATION, K.Col.MARGIN)]
+    invalid = 0
+    for shape, f in _batches(31):
+        T = shape._kernel_tables
+        full = K.evaluate_kernel(f, int(K.Mode.VERDICT), T)
+        alone = K.evaluate_kernel(f, int(K.Mode.VERDICT_ONLY), T)
+        np.testing.assert_array_equal(alone[:, cols], full[:, cols])
+        assert np.isnan(alone[:, [K.Col.PENETRATION, K.Col.MARGIN]]).all()
+        invalid += int((full[:, K.Col.VALID] == 0).sum())
+    assert invalid > 500  # fingers inside the object are among the cases
+
+
 _CASES = list(_batches(23))
 
 

@@ -22,6 +22,7 @@ ValueError: the points are collinear: a convex shape needs at least three non-co
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 from scipy.spatial import ConvexHull, QhullError
 
 from ._kernels import KernelTables
@@ -150,37 +151,64 @@ def _difference_body(poly: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarr
     Parallel edges of ``poly`` and ``-poly`` are merged, so consecutive vertices differ by one
     or two steps of ``i``/``j``; any point of edge ``l`` is ``a - b`` with ``a`` on the segment
     ``poly[i[l]] -> poly[i[l+1]]`` and ``b`` on ``poly[j[l]] -> poly[j[l+1]]`` (same parameter).
+
+    >>> v, i, j = _difference_body(np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]))
+    >>> v.tolist()  # the triangle's vertex differences p0-p2, p1-p2, p1-p0, p2-p0, p2-p1, p0-p1
+    [[0.0, -1.0], [1.0, -1.0], [1.0, 0.0], [0.0, 1.0], [-1.0, 1.0], [-1.0, 0.0]]
+    >>> i.tolist(), j.tolist()
+    ([0, 1, 1, 2, 2, 0], [2, 2, 0, 0, 1, 1])
     """
-    m = len(poly)
-    # -poly is CCW too; its vertex k is -poly[k], its edge k runs -poly[k] -> -poly[k+1].
-    i0 = int(np.lexsort((poly[:, 0], poly[:, 1]))[0])  # lowest (then leftmost) of poly
-    j0 = int(np.lexsort((-poly[:, 0], -poly[:, 1]))[0])  # highest (then rightmost): lowest of -poly
-    ep = np.roll(poly, -1, axis=0) - poly
-    eq = -ep
+    ii, jj, n = _merge_edges(np.ascontiguousarray(poly, dtype=np.float64))
+    ii, jj = ii[:n].copy(), jj[:n].copy()
+    return poly[ii] - poly[jj], ii, jj
 
-    def angle(v: np.ndarray) -> float:
-        return float(np.mod(np.arctan2(v[1], v[0]), 2 * np.pi))
 
-    verts, ii, jj = [], [], []
+@njit(cache=True)
+def _merge_edges(poly):
+    """The vertex sources of :func:`_difference_body`: the edges of ``poly`` and ``-poly``
+    merged in angle order from the lowest vertex of each (``(i (2m,), j (2m,), L)``, the first
+    ``L`` entries used); parallel edges in the same direction are taken together."""
+    m = poly.shape[0]
+    i0, j0 = 0, 0
+    for k in range(1, m):  # lowest then leftmost of poly; highest then rightmost of poly
+        x, y = poly[k, 0], poly[k, 1]
+        if y < poly[i0, 1] or (y == poly[i0, 1] and x < poly[i0, 0]):
+            i0 = k
+        if y > poly[j0, 1] or (y == poly[j0, 1] and x > poly[j0, 0]):
+            j0 = k
+    ep = np.empty((m, 2))
+    for k in range(m):
+        k2 = k + 1 if k + 1 < m else 0
+        ep[k, 0], ep[k, 1] = poly[k2, 0] - poly[k, 0], poly[k2, 1] - poly[k, 1]
+    two_pi = 2.0 * np.pi
+    ii = np.empty(2 * m, dtype=np.int64)
+    jj = np.empty(2 * m, dtype=np.int64)
+    n = 0
     i, j, si, sj = i0, j0, 0, 0
     while si < m or sj < m:
-        verts.append(poly[i] - poly[j])
-        ii.append(i)
-        jj.append(j)
-        a = angle(ep[i]) if si < m else np.inf
-        b = angle(eq[j]) if sj < m else np.inf
+        ii[n], jj[n] = i, j
+        n += 1
+        a = np.inf
+        b = np.inf
+        if si < m:
+            a = np.arctan2(ep[i, 1], ep[i, 0])
+            a = a + two_pi if a < 0.0 else a
+        if sj < m:  # the edge of -poly: -ep[j]
+            b = np.arctan2(-ep[j, 1], -ep[j, 0])
+            b = b + two_pi if b < 0.0 else b
         # Edges are taken in angle order starting just above 0 (the lowest vertex).
         if si < m and sj < m:
-            cross = ep[i, 0] * eq[j, 1] - ep[i, 1] * eq[j, 0]
-            scale = np.linalg.norm(ep[i]) * np.linalg.norm(eq[j])
-            if abs(cross) <= 1e-12 * scale and np.dot(ep[i], eq[j]) > 0:
+            qx, qy = -ep[j, 0], -ep[j, 1]
+            cross = ep[i, 0] * qy - ep[i, 1] * qx
+            scale = np.sqrt(ep[i, 0] ** 2 + ep[i, 1] ** 2) * np.sqrt(qx**2 + qy**2)
+            if abs(cross) <= 1e-12 * scale and ep[i, 0] * qx + ep[i, 1] * qy > 0:
                 i, j, si, sj = (i + 1) % m, (j + 1) % m, si + 1, sj + 1
                 continue
         if a <= b:
             i, si = (i + 1) % m, si + 1
         else:
             j, sj = (j + 1) % m, sj + 1
-    return np.array(verts), np.array(ii, dtype=np.int64), np.array(jj, dtype=np.int64)
+    return ii, jj, n
 
 
 class ConvexShape:

@@ -601,6 +601,93 @@ def _first_openings(F, DN, DW, DA):
 
 
 @njit(cache=True, error_model="numpy")
+def _work_arrays(T):
+    """The scratch arrays of one kernel call on the tables ``T``: the fit depth's offsets,
+    links and edge lines (m,), D's normal angles (L,), and the warm start's triples."""
+    m = T.eval_normals.shape[0]
+    DN = T.diff_normals
+    DA = np.empty(DN.shape[0])  # the angles of D's normals
+    for l in range(DN.shape[0]):
+        DA[l] = math.atan2(DN[l, 1], DN[l, 0])
+    B0 = np.full(3, -1, dtype=np.int64)  # the last first-step triple (warm start)
+    return (
+        np.empty(m),
+        np.empty(m, dtype=np.int64),
+        np.empty(m, dtype=np.int64),
+        np.empty(m),
+        np.empty(m),
+        DA,
+        B0,
+        np.empty(3, dtype=np.int64),
+        np.empty(3),
+    )
+
+
+@njit(cache=True, error_model="numpy")
+def _evaluate_row(F, mode, T, W, row, warm):
+    """Evaluate fingers F (3, 2), object frame, into ``row (N_COLS,)``; ``W``: the
+    :func:`_work_arrays` of ``T``."""
+    c, nxt, prv, ea, eb, DA, B0, B, lam = W
+    EN, EH, EA, DN, DW = (
+        T.eval_normals,
+        T.eval_offsets,
+        T.eval_angles,
+        T.diff_normals,
+        T.diff_offsets,
+    )
+    valid, pen, margin, trans = _translational(
+        F,
+        T.r,
+        T.obj_vertices,
+        T.obj_normals,
+        T.obj_offsets,
+        T.obj_diff_normals,
+        T.obj_diff_offsets,
+        T.obj_diff_vertices,
+        T.eval_vertices,
+        T.diff_vertices,
+        T.diff_i,
+        T.diff_j,
+        DN,
+        DW,
+        mode != Mode.VERDICT_ONLY,
+    )
+    row[Col.VALID] = 1.0 if valid else 0.0
+    row[Col.PENETRATION] = max(pen, 0.0) if mode != Mode.VERDICT_ONLY else np.nan
+    row[Col.MARGIN] = margin
+    row[Col.TRANSLATIONAL] = 1.0 if trans else 0.0
+    row[Col.COMPLETE] = 0.0
+    row[Col.ROTATION_CCW] = np.nan
+    row[Col.ROTATION_CW] = np.nan
+    row[Col.ESCAPE_CCW] = np.nan
+    row[Col.ESCAPE_CW] = np.nan
+    row[Col.TRIANGLE_DISTANCE] = _point_triangle_distance(F)
+    if not trans or mode == Mode.TRANSLATIONAL:
+        return
+    op, om = _first_openings(F, DN, DW, DA)
+    if op == np.inf and mode >= Mode.VERDICT:
+        # verdict only: no pair ever separates, so the hole never opens (caged); the
+        # closing angles (rotation_range) are not computed and stay nan.
+        row[Col.COMPLETE] = 1.0
+        row[Col.ESCAPE_CCW] = np.inf
+        row[Col.ESCAPE_CW] = np.inf
+        return
+    if op == np.inf:
+        cp = _first_closing(F, EN, EH, EA, 1.0, _TWO_PI, c, nxt, prv, ea, eb, B0, B, lam, warm)
+        cm = _first_closing(F, EN, EH, EA, -1.0, _TWO_PI, c, nxt, prv, ea, eb, B0, B, lam, warm)
+        complete = True
+    else:
+        cp = _first_closing(F, EN, EH, EA, 1.0, op, c, nxt, prv, ea, eb, B0, B, lam, warm)
+        cm = _first_closing(F, EN, EH, EA, -1.0, om, c, nxt, prv, ea, eb, B0, B, lam, warm)
+        complete = cp < np.inf and cm < np.inf
+    row[Col.COMPLETE] = 1.0 if complete else 0.0
+    row[Col.ROTATION_CCW] = cp
+    row[Col.ROTATION_CW] = cm
+    row[Col.ESCAPE_CCW] = op if cp == np.inf else np.inf
+    row[Col.ESCAPE_CW] = om if cm == np.inf else np.inf
+
+
+@njit(cache=True, error_model="numpy")
 def evaluate_kernel(FF, mode, T, warm=True):
     """Evaluate K placements FF (K, 3, 2), object frame, on the tables ``T``
     (:class:`KernelTables`). ``mode``: a :class:`Mode` (as an int). Returns a ``(K, N_COLS)``
@@ -609,75 +696,39 @@ def evaluate_kernel(FF, mode, T, warm=True):
     """
     K = FF.shape[0]
     out = np.empty((K, N_COLS))
-    EN, EH, EA, DN, DW = (
-        T.eval_normals,
-        T.eval_offsets,
-        T.eval_angles,
-        T.diff_normals,
-        T.diff_offsets,
-    )
-    m = EN.shape[0]
-    c = np.empty(m)
-    nxt = np.empty(m, dtype=np.int64)
-    prv = np.empty(m, dtype=np.int64)
-    ea = np.empty(m)
-    eb = np.empty(m)
-    DA = np.empty(DN.shape[0])  # the angles of D's normals
-    for l in range(DN.shape[0]):
-        DA[l] = math.atan2(DN[l, 1], DN[l, 0])
-    B0 = np.full(3, -1, dtype=np.int64)  # the last first-step triple (warm start)
-    B = np.empty(3, dtype=np.int64)
-    lam = np.empty(3)
+    W = _work_arrays(T)
     for t in range(K):
-        F = FF[t]
-        valid, pen, margin, trans = _translational(
-            F,
-            T.r,
-            T.obj_vertices,
-            T.obj_normals,
-            T.obj_offsets,
-            T.obj_diff_normals,
-            T.obj_diff_offsets,
-            T.obj_diff_vertices,
-            T.eval_vertices,
-            T.diff_vertices,
-            T.diff_i,
-            T.diff_j,
-            DN,
-            DW,
-            mode != Mode.VERDICT_ONLY,
-        )
-        out[t, Col.VALID] = 1.0 if valid else 0.0
-        out[t, Col.PENETRATION] = max(pen, 0.0) if mode != Mode.VERDICT_ONLY else np.nan
-        out[t, Col.MARGIN] = margin
-        out[t, Col.TRANSLATIONAL] = 1.0 if trans else 0.0
-        out[t, Col.COMPLETE] = 0.0
-        out[t, Col.ROTATION_CCW] = np.nan
-        out[t, Col.ROTATION_CW] = np.nan
-        out[t, Col.ESCAPE_CCW] = np.nan
-        out[t, Col.ESCAPE_CW] = np.nan
-        out[t, Col.TRIANGLE_DISTANCE] = _point_triangle_distance(F)
-        if not trans or mode == Mode.TRANSLATIONAL:
-            continue
-        op, om = _first_openings(F, DN, DW, DA)
-        if op == np.inf and mode >= Mode.VERDICT:
-            # verdict only: no pair ever separates, so the hole never opens (caged); the
-            # closing angles (rotation_range) are not computed and stay nan.
-            out[t, Col.COMPLETE] = 1.0
-            out[t, Col.ESCAPE_CCW] = np.inf
-            out[t, Col.ESCAPE_CW] = np.inf
-            continue
-        if op == np.inf:
-            cp = _first_closing(F, EN, EH, EA, 1.0, _TWO_PI, c, nxt, prv, ea, eb, B0, B, lam, warm)
-            cm = _first_closing(F, EN, EH, EA, -1.0, _TWO_PI, c, nxt, prv, ea, eb, B0, B, lam, warm)
-            complete = True
-        else:
-            cp = _first_closing(F, EN, EH, EA, 1.0, op, c, nxt, prv, ea, eb, B0, B, lam, warm)
-            cm = _first_closing(F, EN, EH, EA, -1.0, om, c, nxt, prv, ea, eb, B0, B, lam, warm)
-            complete = cp < np.inf and cm < np.inf
-        out[t, Col.COMPLETE] = 1.0 if complete else 0.0
-        out[t, Col.ROTATION_CCW] = cp
-        out[t, Col.ROTATION_CW] = cm
-        out[t, Col.ESCAPE_CCW] = op if cp == np.inf else np.inf
-        out[t, Col.ESCAPE_CW] = om if cm == np.inf else np.inf
+        _evaluate_row(FF[t], mode, T, W, out[t], warm)
     return out
+
+
+@njit(cache=True, error_model="numpy")
+def complete_counts_kernel(FW, EPS, centroid, stop_fails, T):
+    """For each placement ``FW[k] (3, 2)`` (world frame, metres), how many of the draws
+    ``EPS (S, 3, 2)`` leave it a valid complete cage (``Mode.VERDICT_ONLY`` on
+    ``FW[k] + EPS[s] - centroid``, draws in order), and how many draws it took: a placement
+    stops once its failures exceed ``stop_fails[k]`` (``S`` or more: never). Returns
+    ``(complete (K,), used (K,))``, int64; a placement that stopped has ``complete < used``
+    and ``used - complete = stop_fails[k] + 1`` failures.
+    """
+    K, S = FW.shape[0], EPS.shape[0]
+    W = _work_arrays(T)
+    row = np.empty(N_COLS)
+    F = np.empty((3, 2))
+    complete = np.zeros(K, dtype=np.int64)
+    used = np.zeros(K, dtype=np.int64)
+    for k in range(K):
+        fails = 0
+        for s in range(S):
+            for i in range(3):
+                for d in range(2):
+                    F[i, d] = (FW[k, i, d] + EPS[s, i, d]) - centroid[d]
+            _evaluate_row(F, Mode.VERDICT_ONLY, T, W, row, True)
+            used[k] += 1
+            if row[Col.COMPLETE] > 0:
+                complete[k] += 1
+            else:
+                fails += 1
+                if fails > stop_fails[k]:
+                    break
+    return complete, used

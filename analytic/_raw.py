@@ -14,7 +14,7 @@ from . import _kernels as K
 from ._kernels import ESCAPE_ANGLE, N_COLS, ROTATION_RANGE, Col, Mode
 from .shape import ConvexShape
 
-__all__ = ["run_kernel", "Col", "Mode", "N_COLS", "ROTATION_RANGE", "ESCAPE_ANGLE"]
+__all__ = ["run_counts", "run_kernel", "Col", "Mode", "N_COLS", "ROTATION_RANGE", "ESCAPE_ANGLE"]
 
 
 def run_kernel(
@@ -25,3 +25,18 @@ def run_kernel(
     depth by the straight skeleton alone (the slow path, for tests and benchmarks)."""
     f = np.ascontiguousarray(fingers_local)
     return K.evaluate_kernel(f, int(mode), shape._kernel_tables, bool(warm))
+
+
+def run_counts(
+    shape: ConvexShape, fingers: np.ndarray, eps: np.ndarray, stop_fails: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The count kernel's ``(complete (K,), used (K,))`` for placements ``fingers (K, 3, 2)``
+    (world frame, metres) under the draws ``eps (S, 3, 2)``, each stopping once its failures
+    exceed ``stop_fails (K,)``; no input checks."""
+    return K.complete_counts_kernel(
+        np.ascontiguousarray(fingers, dtype=np.float64),
+        np.ascontiguousarray(eps, dtype=np.float64),
+        np.ascontiguousarray(shape.centroid, dtype=np.float64),
+        np.ascontiguousarray(stop_fails, dtype=np.int64),
+        shape._kernel_tables,
+    )

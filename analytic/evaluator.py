@@ -45,7 +45,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _kernels as K
-from ._raw import ESCAPE_ANGLE, ROTATION_RANGE, Col, Mode, run_kernel
+from ._raw import ESCAPE_ANGLE, ROTATION_RANGE, Col, Mode, run_counts, run_kernel
 from .margin import complete_breaking_margin
 from .shape import ConvexShape, check_shape
 
@@ -223,6 +223,32 @@ def complete_verdicts(
     raw = run_kernel(shape, f, mode, warm=bool(warm))
     comp = raw[:, Col.COMPLETE] > 0
     return (comp, raw[:, Col.MARGIN].copy()) if with_margin else comp
+
+
+def complete_counts(
+    shape: ConvexShape, fingers: np.ndarray, eps: np.ndarray, *, stop_fails=None
+) -> tuple[np.ndarray, np.ndarray]:
+    """How many of the draws ``eps (S, 3, 2)`` (metres) leave each placement ``fingers (K, 3,
+    2)`` (world frame, metres) a valid complete cage (the verdicts of
+    :func:`complete_verdicts` on ``fingers[k] + eps[s]``), and how many draws were evaluated:
+    ``(complete (K,), used (K,))``, int. With ``stop_fails`` (an int or ``(K,)`` ints), a
+    placement stops at the draw that takes its failures past it, so ``used - complete =
+    stop_fails + 1`` there and its fraction on all ``S`` draws is at most ``(S - used +
+    complete) / S``; without, every draw is evaluated. For searches that need a placement's
+    exact score only when it can reach some bound; the input is not validated.
+
+    >>> import numpy as np
+    >>> tri = ConvexShape([[0, 0], [0.1, 0], [0.05, 0.0866]], finger_radius=0.005)
+    >>> f = np.array([[[0.05, -0.0065], [0.0835, 0.0465], [0.0165, 0.0465]]])
+    >>> eps = np.random.default_rng(0).normal(0, 0.001, (32, 3, 2))
+    >>> complete_counts(tri, f, eps)
+    (array([30]), array([32]))
+    >>> complete_counts(tri, f, eps, stop_fails=0)  # stops at its first failure
+    (array([13]), array([14]))
+    """
+    k, s = len(fingers), len(eps)
+    stop = np.full(k, s) if stop_fails is None else np.broadcast_to(stop_fails, (k,))
+    return run_counts(shape, fingers, eps, stop)
 
 
 def _scores(shape: ConvexShape, raw: np.ndarray) -> np.ndarray:

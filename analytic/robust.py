@@ -43,7 +43,7 @@ import math
 
 import numpy as np
 
-from .evaluator import as_fingers, complete_verdicts
+from .evaluator import as_fingers, complete_counts
 from .shape import ConvexShape, check_shape
 
 __all__ = [
@@ -55,8 +55,6 @@ __all__ = [
     "check_sigma",
     "complete_fraction",
 ]
-
-_CHUNK = 1 << 15  # placements per evaluator call (bounds memory)
 
 
 def check_sigma(sigma) -> float:
@@ -113,15 +111,8 @@ def complete_fraction(shape: ConvexShape, fingers: np.ndarray, eps: np.ndarray) 
     """(K,) fraction of the draws ``eps (S, 3, 2)`` under which ``fingers (K, 3, 2)`` stays a
     valid complete cage: :func:`robust_success_batch` without its input checks (for searches
     that score many placements on the same draws)."""
-    k, s = len(fingers), len(eps)
-    out = np.empty(k)
-    per = max(1, _CHUNK // s)
-    for lo in range(0, k, per):
-        f = fingers[lo : lo + per]
-        trial = (f[:, None] + eps[None]).reshape(-1, 3, 2)
-        comp = complete_verdicts(shape, trial)  # complete implies valid
-        out[lo : lo + per] = comp.reshape(len(f), s).mean(axis=1)
-    return out
+    comp, _ = complete_counts(shape, fingers, eps)  # complete implies valid
+    return comp / len(eps)
 
 
 def robust_success_batch(

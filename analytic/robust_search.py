@@ -15,7 +15,10 @@ off the object:
 3. **Refinement.** An elitist evolution strategy (a cross-entropy-style local search) on robust
    success with 64 common draws: each of the 8 elites spawns 8 Gaussian perturbations
    (step ``2 sigma``, shrinking by 0.6 per round, 4 rounds), and the best 8 of parents and
-   children survive; it stops early once every elite holds on every draw.
+   children survive; it stops early once every elite holds on every draw. A child stops
+   being scored at the draw whose failure shows it cannot reach the worst survivor's score
+   (``analytic.evaluator.complete_counts``): the survivors are those of scoring every child
+   on every draw, for fewer evaluations.
 4. **Choice.** The 4 best that are complete cages at their nominal position are re-scored on
    256 new draws; the best of them is returned, with its robustness estimated on another 256
    fresh draws (no selection bias).
@@ -27,12 +30,13 @@ deterministic for a seed. Cost: about 20,000 evaluations of the exact complete-c
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 
-from .evaluator import as_fingers, complete_verdicts
+from .evaluator import as_fingers, complete_counts, complete_verdicts
 from .robust import check_errors, complete_fraction, finger_errors
 from .shape import ConvexShape, check_shape
 
@@ -274,7 +278,10 @@ def refine_placements(
     survivor spawns ``children`` copies moved by Gaussian steps of ``step`` metres per
     coordinate (the step shrinks by ``shrink`` a round); children closer than ``clearance``
     to the object are dropped, and the best ``keep`` (default ``E``) of parents and children
-    survive (parents win ties, so the best score never falls). ``rank="margin"`` ranks them by
+    survive (parents win ties, so the best score never falls); a child whose failures show
+    that it cannot reach the ``keep``-th best parent's score is not scored on the remaining
+    draws (the survivors and their scores do not change; ``evaluations`` counts the draws
+    evaluated). ``rank="margin"`` ranks them by
     score and then, among equal scores, by the larger Exp. (5) margin at the nominal position
     (:func:`analytic.evaluator.complete_verdicts`; one more evaluation per placement, the
     start's and every child's), so that the
@@ -328,8 +335,8 @@ def refine_placements(
         kids = kids + rng.normal(0.0, step, size=kids.shape)
         kids = kids[_clear(shape, kids, clearance)]
         if len(kids):
-            ks = complete_fraction(shape, kids, eps)
-            evals += len(kids) * len(eps)
+            ks, used = _race(shape, kids, eps, score, keep)
+            evals += used
             allp = np.concatenate([pop, kids])
             alls = np.concatenate([score, ks])
             if by_margin:
@@ -345,6 +352,19 @@ def refine_placements(
     # best first even when no round ran or every child was dropped (stable: a no-op otherwise)
     order = np.lexsort((-margin, -score)) if by_margin else np.argsort(-score, kind="stable")
     return Refined(pop[order], score[order], evals)
+
+
+def _race(shape, kids, eps, score, keep):
+    """Scores ``(K,)`` of the children ``kids (K, 3, 2)`` on the draws ``eps (S, 3, 2)`` and
+    the evaluations made: exact for every child that can still enter the best ``keep``
+    beside the parents' ``score``; a child stops once its failures show it cannot reach the
+    ``keep``-th best parent's score, and gets the upper bound of its score, below it (so the
+    survivors, their scores and the random stream are those of the full evaluation)."""
+    s = len(eps)
+    thr = np.sort(score)[::-1][keep - 1] if len(score) >= keep else 0.0
+    need = max(0, math.ceil(thr * s - 1e-9))  # the fewest complete draws that reach thr
+    comp, used = complete_counts(shape, kids, eps, stop_fails=s - need)
+    return (comp + s - used) / s, int(used.sum())
 
 
 def _check_metres(name: str, value, positive: bool = False) -> float:

@@ -116,7 +116,7 @@ module was asked before the widening became the default, so its rows start from
 paired table's fourth row is the widening itself). The tables were rerun after the best-first fix.
 
 ``python -m experiments.refine_margin`` (``--only
-diagnostic|rule|paired|widen|widen_rule|widen_ties``,
+diagnostic|rule|paired|widen|widen_rule|widen_ties|budget``,
 default diagnostic; ``--object-seed``, default 1, another suffixing the file's name;
 ``--episodes``, default 200 per set; ``--workers``, default 2; ``--smoke``: an untrained
 scorer without an actor, 2 episodes per set, output in ``runs/smoke/``)
@@ -134,6 +134,7 @@ import numpy as np
 from . import ROOT, write_lines
 
 __all__ = [
+    "BUDGET_ROWS",
     "PAIRED_ROWS",
     "ROWS",
     "RULE_ROWS",
@@ -252,6 +253,29 @@ WIDEN_TIE_ROWS = (
     (
         "competing hybrid at 0.8 with the widening, ties to the score",
         dict(WIDEN, tie_break="score", hybrid=True),
+    ),
+)
+
+
+#: The budget diagnostic's rows (``--only budget``): the widened refinement (the defaults)
+#: on fewer evaluations, to see what the latency target (20 ms a decision) would cost. Its
+#: evaluations are ``elites x (1 + rounds x children) x draws``: 4 x 49 x 64 = 12,544 at the
+#: defaults; each option halves one factor.
+BUDGET_ROWS = (
+    ROWS[0],
+    ("refined at the defaults (4 elites, 8 children, 64 draws)", WIDEN),
+    ("refined on 32 draws", dict(WIDEN, refine_samples=32)),
+    ("refined from 2 elites", dict(WIDEN, refine_elites=2)),
+    ("refined with 4 children a survivor", dict(WIDEN, refine_children=4)),
+    ("refined from 2 elites on 32 draws", dict(WIDEN, refine_elites=2, refine_samples=32)),
+    (
+        "refined from 2 elites, 4 children, 32 draws",
+        dict(WIDEN, refine_elites=2, refine_children=4, refine_samples=32),
+    ),
+    ("competing hybrid at 0.8 (the defaults)", dict(WIDEN, hybrid=True)),
+    (
+        "competing hybrid at 0.8, refined from 2 elites on 32 draws",
+        dict(WIDEN, refine_elites=2, refine_samples=32, hybrid=True),
     ),
 )
 
@@ -386,7 +410,15 @@ def main(argv: list[str] | None = None) -> Path:
     ap = argparse.ArgumentParser(description="the refined agent's margins, on validation")
     ap.add_argument(
         "--only",
-        choices=("diagnostic", "rule", "paired", "widen", "widen_rule", "widen_ties"),
+        choices=(
+            "diagnostic",
+            "rule",
+            "paired",
+            "widen",
+            "widen_rule",
+            "widen_ties",
+            "budget",
+        ),
         default="diagnostic",
     )
     ap.add_argument("--object-seed", type=positive_int, default=1)
@@ -403,6 +435,7 @@ def main(argv: list[str] | None = None) -> Path:
         "widen": WIDEN_ROWS,
         "widen_rule": WIDEN_RULE_ROWS,
         "widen_ties": WIDEN_TIE_ROWS,
+        "budget": BUDGET_ROWS,
     }.get(a.only, ROWS)
     seed = a.object_seed
     jobs = [(rows, i, st, episodes, seed, a.smoke) for i in range(len(rows)) for st in sets]
@@ -445,7 +478,7 @@ def main(argv: list[str] | None = None) -> Path:
         lines += _paired_lines(recs, sets)
     lines += ["", f"Load average when it finished: {os.getloadavg()[0]:.1f}."]
     name = "refine_margin" + (
-        f"_{a.only}" if a.only in ("paired", "widen", "widen_rule", "widen_ties") else ""
+        f"_{a.only}" if a.only in ("paired", "widen", "widen_rule", "widen_ties", "budget") else ""
     )
     name += "" if seed == 1 else f"_object_seed{seed}"
     path = write_lines(a, f"{name}.md", lines)

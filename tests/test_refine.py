@@ -231,3 +231,89 @@ def test_bad_input_gets_a_clear_error():
     ):
         with pytest.raises(ValueError, match=match):
             push_clear(tri, fingers, clearance, iters)
+
+
+def _reference_refine(shape, fingers, eps, rng, *, step, children, rounds, until, rank):
+    """The elitist search written out plainly: every child scored on every draw (one
+    ``complete_verdicts`` call per child), survivors ranked by score (then margin)."""
+    from analytic.evaluator import complete_verdicts
+
+    def score_of(f):
+        return complete_verdicts(shape, f[None] + eps).mean()
+
+    def margin_of(f):
+        return complete_verdicts(shape, f[None], with_margin=True)[1][0]
+
+    keyed = rank == "margin"
+    pop = [np.array(f) for f in fingers]
+    sc = [score_of(f) for f in pop]
+    mg = [margin_of(f) for f in pop] if keyed else [0.0] * len(pop)
+    if keyed:
+        order = sorted(range(len(pop)), key=lambda i: (-sc[i], -mg[i]))
+        pop, sc, mg = [pop[i] for i in order], [sc[i] for i in order], [mg[i] for i in order]
+    keep = len(pop)
+    for _ in range(rounds):
+        if until != "rounds" and (min(sc) if until == "all" else max(sc)) >= 1.0:
+            break
+        kids = np.repeat(np.array(pop), children, axis=0)
+        kids = kids + rng.normal(0.0, step, size=kids.shape)
+        kids = kids[[min(clearance_lower_bound(shape, k[None])[0]) >= -1e-9 for k in kids]]
+        allp = pop + list(kids)
+        alls = sc + [score_of(f) for f in kids]
+        allm = mg + ([margin_of(f) for f in kids] if keyed else [0.0] * len(kids))
+        keys = [(-a, -m) if keyed else (-a,) for a, m in zip(alls, allm, strict=True)]
+        order = sorted(range(len(allp)), key=keys.__getitem__)[:keep]  # stable: parents first
+        pop, sc, mg = [allp[i] for i in order], [alls[i] for i in order], [allm[i] for i in order]
+        step *= 0.6
+    return np.array(pop), np.array(sc)
+
+
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    seed=st.integers(0, 2**31 - 1),
+    until=st.sampled_from(["all", "best", "rounds"]),
+    rank=st.sampled_from(["score", "margin"]),
+    draws=st.sampled_from([8, 16, 40]),
+)
+def test_children_stopped_early_change_nothing(seed, until, rank, draws):
+    """The refinement stops scoring a child once it cannot reach the worst survivor's score;
+    the survivors and their scores are those of the search that scores every child on every
+    draw, and it makes fewer evaluations than that search's count."""
+    rng = np.random.default_rng(seed)
+    ang = rng.uniform(0, 2 * np.pi) + np.array([0.0, 2.094, 4.189]) + rng.uniform(-0.35, 0.35, 3)
+    shape = ConvexShape(0.04 * np.c_[np.cos(ang), np.sin(ang)], finger_radius=R_M)
+    start = np.stack(
+        [_triangle_midpoint_fingers(shape, off) for off in rng.uniform(0.0003, 0.003, 3)]
+    )
+    eps = finger_errors(0.001, draws, np.random.default_rng([seed, 2]))
+    kw = dict(step=0.002, children=4, rounds=3, until=until, rank=rank)
+    got = refine_placements(shape, start, eps, np.random.default_rng(seed), **kw)
+    want_f, want_s = _reference_refine(shape, start, eps, np.random.default_rng(seed), **kw)
+    np.testing.assert_array_equal(got.fingers, want_f)
+    np.testing.assert_array_equal(got.score, want_s)
+    full = len(start) * draws * (1 + 3 * 4) + (len(start) * (1 + 3 * 4) if rank == "margin" else 0)
+    assert got.evaluations <= full
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), stop=st.integers(0, 20))
+def test_complete_counts_stop_at_the_failure_past_the_bound(seed, stop):
+    """``complete_counts`` against the verdicts of every draw: without a bound it counts them
+    all; with one, it stops at the draw whose failure passes it, having counted exactly the
+    verdicts before."""
+    from analytic.evaluator import complete_counts, complete_verdicts
+
+    rng = np.random.default_rng(seed)
+    tri = ConvexShape([[0, 0], [0.1, 0], [0.05, 0.0866]], finger_radius=R_M)
+    f = np.stack([_triangle_midpoint_fingers(tri, off) for off in rng.uniform(0, 0.003, 4)])
+    eps = finger_errors(0.0015, 24, rng)
+    ok = np.stack([complete_verdicts(tri, p[None] + eps) for p in f])  # (4, 24)
+    comp, used = complete_counts(tri, f, eps)
+    np.testing.assert_array_equal(comp, ok.sum(axis=1))
+    np.testing.assert_array_equal(used, 24)
+    comp, used = complete_counts(tri, f, eps, stop_fails=stop)
+    for k in range(len(f)):
+        fails = np.cumsum(~ok[k])
+        past = np.flatnonzero(fails > stop)
+        n = past[0] + 1 if len(past) else 24
+        assert used[k] == n and comp[k] == ok[k, :n].sum()

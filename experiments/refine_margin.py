@@ -115,8 +115,34 @@ module was asked before the widening became the default, so its rows start from
 :func:`agents.scorer.checked.before_widening_kwargs`, the refinement of their time (the
 paired table's fourth row is the widening itself). The tables were rerun after the best-first fix.
 
+**The refinement's budget** (``--only budget``, ``object_seed=1``,
+``results/refine_margin_budget.md``, :data:`BUDGET_ROWS`; a diagnostic, asked once the
+evaluator's warm-started fit depth had made the refined agent about three times faster,
+with the 20 ms latency target in view). From the widened defaults (4 elites x 8 children x
+6 rounds on 64 draws), each option halves one factor. Success (train families / edge /
+beyond) and margin ratio: the defaults 0.980 / 0.955 / 0.805 at 0.852 / 0.795 / 0.795; on 32
+draws 0.970 / 0.945 / 0.805 at **0.882 / 0.882 / 0.862** (+0.061 on the mean); from 2 elites
+0.960 / 0.950 / 0.770 at 0.845 / 0.803 / 0.806; 4 children 0.960 / 0.955 / 0.750 at 0.810 /
+0.778 / 0.795; 2 elites on 32 draws 0.970 / 0.935 / 0.750 at 0.875 / 0.868 / 0.856; the
+hybrid 0.985 / 0.985 / 0.840 (0.864 / 0.813 / 0.788), with 2 elites on 32 draws 0.980 /
+0.975 / 0.820. Fewer draws widen the cages: survivors hold on all 32 draws sooner, so more
+of the rounds rank them by margin. Halving the elites or the children costs success on
+beyond (7 to 11 episodes). The table's latencies were taken with two workers on the two
+cores; ``experiments.bench_agents`` times the defaults alone.
+
+**The draws rule, fixed before its run** (``--only draws_rule --object-seed 8``,
+``results/refine_margin_draws_rule_object_seed8.md``, :data:`DRAWS_RULE_ROWS`; catalogue
+seed 8 was never drawn before; 200 episodes per set). The refinement's draws
+(``refine_samples``, which are also the hybrid's comparison's) fall from 64 to 32 in the
+defaults of :class:`~agents.scorer.checked.CheckedScorerAgent` when, as for the widening
+rule, the refined agent's mean margin ratio over the three sets is at least 0.03 higher,
+its success loses at most 1 point (2 of the 200 episodes) on each set, and the hybrid's
+success with the option loses at most 1 point on each set too. What follows from a pass:
+the option becomes the default and ``experiments.compare`` reruns on test and hard, and the
+latency benchmark; from a fail, the defaults stay.
+
 ``python -m experiments.refine_margin`` (``--only
-diagnostic|rule|paired|widen|widen_rule|widen_ties|budget``,
+diagnostic|rule|paired|widen|widen_rule|widen_ties|budget|draws_rule``,
 default diagnostic; ``--object-seed``, default 1, another suffixing the file's name;
 ``--episodes``, default 200 per set; ``--workers``, default 2; ``--smoke``: an untrained
 scorer without an actor, 2 episodes per set, output in ``runs/smoke/``)
@@ -135,6 +161,7 @@ from . import ROOT, write_lines
 
 __all__ = [
     "BUDGET_ROWS",
+    "DRAWS_RULE_ROWS",
     "PAIRED_ROWS",
     "ROWS",
     "RULE_ROWS",
@@ -280,6 +307,17 @@ BUDGET_ROWS = (
 )
 
 
+#: The draws rule's rows (``--only draws_rule``): the refinement on 32 draws against the
+#: defaults' 64, for the refined agent (rows 1, 2) and the hybrid (rows 3, 4).
+DRAWS_RULE_ROWS = (
+    ROWS[0],
+    ("refined at the defaults (64 draws)", WIDEN),
+    ("refined on 32 draws", dict(WIDEN, refine_samples=32)),
+    ("competing hybrid at 0.8 (the defaults)", dict(WIDEN, hybrid=True)),
+    ("competing hybrid at 0.8, refined on 32 draws", dict(WIDEN, refine_samples=32, hybrid=True)),
+)
+
+
 def _paired_lines(recs: dict, sets, rows: tuple = PAIRED_ROWS) -> list[str]:
     """The margin ratios of the check alone (row 1 of ``rows``) and of each refined agent
     (rows 2 on) on the episodes that the reference, the check and that refined agent all
@@ -418,6 +456,7 @@ def main(argv: list[str] | None = None) -> Path:
             "widen_rule",
             "widen_ties",
             "budget",
+            "draws_rule",
         ),
         default="diagnostic",
     )
@@ -436,6 +475,7 @@ def main(argv: list[str] | None = None) -> Path:
         "widen_rule": WIDEN_RULE_ROWS,
         "widen_ties": WIDEN_TIE_ROWS,
         "budget": BUDGET_ROWS,
+        "draws_rule": DRAWS_RULE_ROWS,
     }.get(a.only, ROWS)
     seed = a.object_seed
     jobs = [(rows, i, st, episodes, seed, a.smoke) for i in range(len(rows)) for st in sets]
@@ -459,7 +499,7 @@ def main(argv: list[str] | None = None) -> Path:
         "robust oracle's, on the episodes both cage (as in `experiments.compare`). "
         + (
             "The rule is in the module's docstring. "
-            if a.only in ("rule", "widen_rule")
+            if a.only in ("rule", "widen_rule", "draws_rule")
             else "A diagnostic: it chooses nothing (see the module's docstring). "
         )
         + "Latency on the 2-core machine while other jobs may share it.",
@@ -472,14 +512,12 @@ def main(argv: list[str] | None = None) -> Path:
         lat = np.median([r.latency_s for st in sets for r in recs[(i, st)]]) * 1e3
         row = [c[0] for c in cells] + [c[1] for c in cells] + [c[2] for c in cells]
         lines.append(f"| {label} | " + " | ".join(row) + f" | {lat:.1f} |")
-    if a.only in ("rule", "widen_rule"):
-        lines += ["", _verdict(recs, sets, hybrid=a.only == "widen_rule")]
+    if a.only in ("rule", "widen_rule", "draws_rule"):
+        lines += ["", _verdict(recs, sets, hybrid=a.only != "rule")]
     if a.only == "paired":
         lines += _paired_lines(recs, sets)
     lines += ["", f"Load average when it finished: {os.getloadavg()[0]:.1f}."]
-    name = "refine_margin" + (
-        f"_{a.only}" if a.only in ("paired", "widen", "widen_rule", "widen_ties", "budget") else ""
-    )
+    name = "refine_margin" + (f"_{a.only}" if a.only != "diagnostic" and a.only != "rule" else "")
     name += "" if seed == 1 else f"_object_seed{seed}"
     path = write_lines(a, f"{name}.md", lines)
     print("\n".join(lines))

@@ -139,7 +139,13 @@ rule, the refined agent's mean margin ratio over the three sets is at least 0.03
 its success loses at most 1 point (2 of the 200 episodes) on each set, and the hybrid's
 success with the option loses at most 1 point on each set too. What follows from a pass:
 the option becomes the default and ``experiments.compare`` reruns on test and hard, and the
-latency benchmark; from a fail, the defaults stay.
+latency benchmark; from a fail, the defaults stay. Outcome (train families / edge / beyond):
+the refined agent's margin ratio 0.842 / 0.854 / 0.823 against 0.789 / 0.793 / 0.747
+(**+0.063** on the mean), its success 0.960 / 0.910 / 0.830 against 0.955 / 0.920 / 0.810
+(+1, -2, +4 episodes), the hybrid's 0.960 / 0.930 / 0.865 against 0.965 / 0.950 / 0.865 (-1,
+**-4**, 0; its ratio 0.859 / 0.851 / 0.837 against 0.810 / 0.806 / 0.784), median latency
+29.2 against 40.4 ms (hybrid 31.9 against 48.6) with two workers on the two cores: the
+hybrid loses 2 points on edge, so the rule **fails** and the defaults keep 64 draws.
 
 ``python -m experiments.refine_margin`` (``--only
 diagnostic|rule|paired|widen|widen_rule|widen_ties|budget|draws_rule``,

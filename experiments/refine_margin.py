@@ -147,8 +147,28 @@ the refined agent's margin ratio 0.842 / 0.854 / 0.823 against 0.789 / 0.793 / 0
 29.2 against 40.4 ms (hybrid 31.9 against 48.6) with two workers on the two cores: the
 hybrid loses 2 points on edge, so the rule **fails** and the defaults keep 64 draws.
 
+**The hybrid's comparison on its own draws** (``--only draws_compete --object-seed 8``,
+``results/refine_margin_draws_compete_object_seed8.md``, :data:`DRAWS_COMPETE_ROWS`; a
+diagnostic on the draws rule's episodes): the hybrid refining on 32 draws but comparing
+the learned choice with the plan on 64 (``compete_samples=64``, the comparison of before)
+cages 0.960 / 0.940 / 0.880 against the defaults' 0.965 / 0.950 / 0.865 (-1, -2, +3
+episodes), margin ratio 0.859 / 0.848 / 0.824 against 0.810 / 0.806 / 0.784: the edge set's
+loss under the draws rule came mostly from comparing on 32 draws.
+
+**The draws rule on its own comparison, fixed before its run** (``--only draws_rule2
+--object-seed 9``, ``results/refine_margin_draws_rule2_object_seed9.md``,
+:data:`DRAWS_RULE2_ROWS`; catalogue seed 9 was never drawn before; 200 episodes per set).
+The refinement's draws fall from 64 to 32 and the competing fallback keeps comparing on 64
+(``refine_samples=32``, ``compete_samples=64``) in the defaults of
+:class:`~agents.scorer.checked.CheckedScorerAgent` under the widening rule's conditions: the
+refined agent's mean margin ratio over the three sets at least 0.03 higher, its success
+losing at most 1 point (2 of the 200 episodes) on each set, and the hybrid's success with
+the option losing at most 1 point on each set too. A pass makes the option the default and
+reruns ``experiments.compare`` on test and hard and the latency benchmark; a fail keeps the
+defaults.
+
 ``python -m experiments.refine_margin`` (``--only
-diagnostic|rule|paired|widen|widen_rule|widen_ties|budget|draws_rule``,
+diagnostic|rule|paired|widen|widen_rule|widen_ties|budget|draws_rule|draws_compete|draws_rule2``,
 default diagnostic; ``--object-seed``, default 1, another suffixing the file's name;
 ``--episodes``, default 200 per set; ``--workers``, default 2; ``--smoke``: an untrained
 scorer without an actor, 2 episodes per set, output in ``runs/smoke/``)
@@ -167,6 +187,8 @@ from . import ROOT, write_lines
 
 __all__ = [
     "BUDGET_ROWS",
+    "DRAWS_COMPETE_ROWS",
+    "DRAWS_RULE2_ROWS",
     "DRAWS_RULE_ROWS",
     "PAIRED_ROWS",
     "ROWS",
@@ -324,6 +346,34 @@ DRAWS_RULE_ROWS = (
 )
 
 
+#: After the draws rule failed on the hybrid (-4 episodes on edge), a diagnostic on its
+#: episodes (``--only draws_compete --object-seed 8``): the hybrid refining on 32 draws but
+#: comparing the learned choice with the plan on 64, as before the option.
+DRAWS_COMPETE_ROWS = (
+    ROWS[0],
+    ("competing hybrid at 0.8 (the defaults)", dict(WIDEN, hybrid=True)),
+    (
+        "competing hybrid at 0.8, refined on 32 draws, competing on 64",
+        dict(WIDEN, refine_samples=32, compete_samples=64, hybrid=True),
+    ),
+)
+
+
+#: The second draws rule's rows (``--only draws_rule2``): the refinement on 32 draws, the
+#: hybrid's comparison on 64, against the defaults, for the refined agent (rows 1, 2) and the
+#: hybrid (rows 3, 4).
+DRAWS_RULE2_ROWS = (
+    ROWS[0],
+    ("refined at the defaults (64 draws)", WIDEN),
+    ("refined on 32 draws", dict(WIDEN, refine_samples=32)),
+    ("competing hybrid at 0.8 (the defaults)", dict(WIDEN, hybrid=True)),
+    (
+        "competing hybrid at 0.8, refined on 32 draws, competing on 64",
+        dict(WIDEN, refine_samples=32, compete_samples=64, hybrid=True),
+    ),
+)
+
+
 def _paired_lines(recs: dict, sets, rows: tuple = PAIRED_ROWS) -> list[str]:
     """The margin ratios of the check alone (row 1 of ``rows``) and of each refined agent
     (rows 2 on) on the episodes that the reference, the check and that refined agent all
@@ -463,6 +513,8 @@ def main(argv: list[str] | None = None) -> Path:
             "widen_ties",
             "budget",
             "draws_rule",
+            "draws_compete",
+            "draws_rule2",
         ),
         default="diagnostic",
     )
@@ -482,6 +534,8 @@ def main(argv: list[str] | None = None) -> Path:
         "widen_ties": WIDEN_TIE_ROWS,
         "budget": BUDGET_ROWS,
         "draws_rule": DRAWS_RULE_ROWS,
+        "draws_compete": DRAWS_COMPETE_ROWS,
+        "draws_rule2": DRAWS_RULE2_ROWS,
     }.get(a.only, ROWS)
     seed = a.object_seed
     jobs = [(rows, i, st, episodes, seed, a.smoke) for i in range(len(rows)) for st in sets]
@@ -505,7 +559,7 @@ def main(argv: list[str] | None = None) -> Path:
         "robust oracle's, on the episodes both cage (as in `experiments.compare`). "
         + (
             "The rule is in the module's docstring. "
-            if a.only in ("rule", "widen_rule", "draws_rule")
+            if a.only in ("rule", "widen_rule", "draws_rule", "draws_rule2")
             else "A diagnostic: it chooses nothing (see the module's docstring). "
         )
         + "Latency on the 2-core machine while other jobs may share it.",
@@ -518,7 +572,7 @@ def main(argv: list[str] | None = None) -> Path:
         lat = np.median([r.latency_s for st in sets for r in recs[(i, st)]]) * 1e3
         row = [c[0] for c in cells] + [c[1] for c in cells] + [c[2] for c in cells]
         lines.append(f"| {label} | " + " | ".join(row) + f" | {lat:.1f} |")
-    if a.only in ("rule", "widen_rule", "draws_rule"):
+    if a.only in ("rule", "widen_rule", "draws_rule", "draws_rule2"):
         lines += ["", _verdict(recs, sets, hybrid=a.only != "rule")]
     if a.only == "paired":
         lines += _paired_lines(recs, sets)

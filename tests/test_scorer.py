@@ -1100,6 +1100,29 @@ def _tradeoff_of(wrapped, recs, t, **kw):
     )
 
 
+def test_compete_samples_choose_the_comparison_draws_only():
+    """compete_samples: by default the competing fallback compares on the refinement's own
+    draws (the same array); given, on that many draws of the same stream (the refinement's
+    32 are the first 32 of 64), at the refinement's sigma; the refinement keeps its own.
+    Bad values raise a ValueError naming the keyword."""
+    from agents.scorer.checked import CheckedScorerAgent
+
+    net = ScorerNet(width=4, embed=8)
+    plain = CheckedScorerAgent(net, rng=np.random.default_rng(0), refine_samples=32)
+    assert plain._compete_eps is plain._refine_eps and plain.compete_samples == 32
+    apart = CheckedScorerAgent(
+        net, rng=np.random.default_rng(0), refine_samples=32, compete_samples=64
+    )
+    assert apart._refine_eps.shape == (32, 3, 2) and apart._compete_eps.shape == (64, 3, 2)
+    np.testing.assert_array_equal(apart._compete_eps[:32], apart._refine_eps)
+    np.testing.assert_array_equal(apart._refine_eps, plain._refine_eps)
+    wide = CheckedScorerAgent(net, rng=np.random.default_rng(0), refine_samples=64)
+    np.testing.assert_array_equal(apart._compete_eps, wide._refine_eps)
+    for bad in (0, 2.5, True, "64"):
+        with pytest.raises(ValueError, match="compete_samples"):
+            CheckedScorerAgent(net, rng=np.random.default_rng(0), compete_samples=bad)
+
+
 def test_fallback_tradeoff_reproduces_the_hybrid_episode_for_episode():
     """experiments.fallback_tradeoff's row at a threshold equals running the hybrid
     (CheckedScorerAgent(fallback_below=t)) on the same episodes: same successes, same share

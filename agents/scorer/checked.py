@@ -271,11 +271,12 @@ class CheckedScorerAgent(ScorerCEMAgent):
     instead (:meth:`agents.oracle.OracleAgent.plan_outline`, about 0.2-0.3 s).
     ``last_decision.note`` says when it did; ``fallbacks`` counts those decisions.
     ``fallback_competes=True`` (needs ``fallback_below``) makes the planner's plan compete
-    instead of replace: at a fallback both the learned choice and the plan are scored on the
-    refinement's common draws (``refine_samples`` at ``refine_sigma_m``, on the perceived
-    outline, as executed: through the action frame), and the plan is taken unless the learned
-    choice scores strictly higher. ``planner_wins`` counts the decisions the planner's plan
-    was taken on: every fallback in the plain hand-over, those the plan won when it competes.
+    instead of replace: at a fallback both the learned choice and the plan are scored on
+    common draws (``compete_samples`` at ``refine_sigma_m``, default None: the refinement's
+    own ``refine_samples``; on the perceived outline, as executed: through the action frame),
+    and the plan is taken unless the learned choice scores strictly higher. ``planner_wins``
+    counts the decisions the planner's plan was taken on: every fallback in the plain
+    hand-over, those the plan won when it competes.
 
     ``obs_mode = "depth_m"``: the observation it asks the evaluation for; a uint8 observation
     also works (perception then reads the dropouts as table and sees a smaller outline).
@@ -308,6 +309,7 @@ class CheckedScorerAgent(ScorerCEMAgent):
         tie_break: str = CHECK_TIE_BREAK,
         fallback_below: float | None = None,
         fallback_competes: bool = False,
+        compete_samples: int | None = None,
         **search_kwargs,
     ) -> None:
         super().__init__(net, **search_kwargs)
@@ -337,6 +339,17 @@ class CheckedScorerAgent(ScorerCEMAgent):
 
         # the refinement's common draws (S, 3, 2) metres: the same every decision
         self._refine_eps = finger_errors(rs, self.refine_samples, np.random.default_rng([0, 3]))
+        cs = self.refine_samples if compete_samples is None else compete_samples
+        if not (isinstance(cs, (int, np.integer)) and not isinstance(cs, bool) and cs >= 1):
+            raise ValueError(f"compete_samples must be None or an integer >= 1, got {cs!r}")
+        self.compete_samples = int(cs)
+        # the competing fallback's draws (C, 3, 2) metres, from the same stream: the
+        # refinement's own when C equals its count
+        self._compete_eps = (
+            self._refine_eps
+            if cs == self.refine_samples
+            else finger_errors(rs, self.compete_samples, np.random.default_rng([0, 3]))
+        )
         from analytic.robust_search import REFINE_RANKS, REFINE_UNTILS
 
         if refine_until not in REFINE_UNTILS:
@@ -580,7 +593,8 @@ class CheckedScorerAgent(ScorerCEMAgent):
     def compete_scores(self, shape, learned, planned, info: dict) -> tuple[float, float]:
         """Robust success of the ``learned`` and ``planned`` ``(6,)`` actions (action frame,
         each mapped to the world as the env executes it) on ``shape`` (the perceived outline),
-        on the refinement's common draws: the two numbers a competing fallback compares."""
+        on the competing fallback's draws (``compete_samples`` at ``refine_sigma_m``; the
+        refinement's own by default): the two numbers a competing fallback compares."""
         from analytic.frames import actions_to_world
         from analytic.robust import complete_fraction
 
@@ -591,5 +605,5 @@ class CheckedScorerAgent(ScorerCEMAgent):
                 f"{pair[0].shape} and {pair[1].shape}"
             )
         world = actions_to_world(np.stack(pair), camera_from_info(info), clip=True)
-        mine, theirs = complete_fraction(shape, world, self._refine_eps)
+        mine, theirs = complete_fraction(shape, world, self._compete_eps)
         return float(mine), float(theirs)

@@ -83,6 +83,7 @@ def main(argv: list[str] | None = None) -> Path:
         CHECK_SIGMA_M,
         PLANNER_FALLBACK_BELOW,
         REFINE_ROUNDS,
+        REFINE_SAMPLES,
         CheckedScorerAgent,
         hybrid_kwargs,
     )
@@ -126,8 +127,9 @@ def main(argv: list[str] | None = None) -> Path:
     # compare's row): the refined agent at its default sigma and at the 1 mm before the
     # beyond set chose 2 mm (the same run, so the two compare like for like)
     checked = (
-        (16, True, REFINE_ROUNDS, 64, CHECK_SIGMA_M, " (default; as in compare, refined)"),
-        (16, True, REFINE_ROUNDS, 64, CHECK_ALONE_SIGMA_M, " (the default's 1 mm before beyond)"),
+        (16, True, REFINE_ROUNDS, REFINE_SAMPLES, CHECK_SIGMA_M, " (default; as in compare)"),
+        (16, True, REFINE_ROUNDS, 64, CHECK_SIGMA_M, " (the 64 draws before the draws rule)"),
+        (16, True, REFINE_ROUNDS, 64, CHECK_ALONE_SIGMA_M, " (and the 1 mm before beyond)"),
         (16, True, 2, 32, CHECK_SIGMA_M, ""),
         (32, True, 0, 0, CHECK_ALONE_SIGMA_M, " (as in compare, check alone)"),
         (32, False, 0, 0, CHECK_ALONE_SIGMA_M, ""),

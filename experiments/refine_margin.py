@@ -165,7 +165,15 @@ refined agent's mean margin ratio over the three sets at least 0.03 higher, its 
 losing at most 1 point (2 of the 200 episodes) on each set, and the hybrid's success with
 the option losing at most 1 point on each set too. A pass makes the option the default and
 reruns ``experiments.compare`` on test and hard and the latency benchmark; a fail keeps the
-defaults.
+defaults. Outcome (train families / edge / beyond): the refined agent's margin ratio 0.901
+/ 0.815 / 0.826 against 0.850 / 0.783 / 0.777 (**+0.044** on the mean), its success 0.970 /
+0.965 / 0.835 against 0.980 / 0.970 / 0.800 (-2, -1, +7 episodes), the hybrid's 0.975 / 0.970
+/ 0.905 against 0.985 / 0.975 / 0.860 (-2, -1, +9; its ratio 0.880 / 0.801 / 0.787 against
+0.831 / 0.768 / 0.747), median latency 28.0 against 36.2 ms (hybrid 31.3 against 45.4) with
+two workers on the two cores: it **passes**, and
+:data:`agents.scorer.checked.REFINE_SAMPLES` (32) and ``COMPETE_SAMPLES`` (64) are the
+defaults. The rows of this module pin the draws of their time (:data:`WIDEN` and
+:func:`agents.scorer.checked.before_widening_kwargs` hold 64).
 
 ``python -m experiments.refine_margin`` (``--only
 diagnostic|rule|paired|widen|widen_rule|widen_ties|budget|draws_rule|draws_compete|draws_rule2``,
@@ -205,8 +213,9 @@ __all__ = [
 #: (:func:`agents.scorer.checked.before_widening_kwargs`, merged under the row's keywords in
 #: :func:`_agent`); "the defaults" in a row's label are those of then. :data:`WIDEN` is the
 #: widening option (the defaults since its rule): 6 rounds, every one run, equally robust
-#: survivors ranked by the larger perceived margin.
-WIDEN = dict(refine_rank="margin", refine_until="rounds", refine_rounds=6)
+#: survivors ranked by the larger perceived margin, on the 64 draws of its time (the draws
+#: rules below asked for 32).
+WIDEN = dict(refine_rank="margin", refine_until="rounds", refine_rounds=6, refine_samples=64)
 
 
 #: The rows: (label, the refined agent's keywords); None: an oracle row named by its label.
@@ -342,7 +351,10 @@ DRAWS_RULE_ROWS = (
     ("refined at the defaults (64 draws)", WIDEN),
     ("refined on 32 draws", dict(WIDEN, refine_samples=32)),
     ("competing hybrid at 0.8 (the defaults)", dict(WIDEN, hybrid=True)),
-    ("competing hybrid at 0.8, refined on 32 draws", dict(WIDEN, refine_samples=32, hybrid=True)),
+    (
+        "competing hybrid at 0.8, refined on 32 draws",
+        dict(WIDEN, refine_samples=32, compete_samples=32, hybrid=True),
+    ),
 )
 
 

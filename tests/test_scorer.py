@@ -336,7 +336,7 @@ def test_recipes_train_and_the_finetuned_policy_starts_at_the_actor(tiny_labels,
     assert ar.clear_weight > 0  # the committed recipe's penalty is the default: trained here
     actor = train_actor(ar, res.net, tiny_labels, device="cpu", progress=False).net
     assert actor.config["hypotheses"] == 3 and actor.config["refine"] == 2
-    assert float(actor.refiner.out.weight.abs().max()) > 0  # trained away from the identity
+    assert float(actor.refiner.out.weight.detach().abs().max()) > 0  # trained off the identity
     from dataclasses import replace
 
     for bad in (-1, True, 0.5):
@@ -889,12 +889,13 @@ def test_checked_agent_with_margin_ties_takes_the_widest_of_the_best(monkeypatch
     seen, real = {}, rs.refine_placements
 
     def spy(*args, **kwargs):
-        seen.update(kwargs)
+        seen.update(kwargs, eps=args[2])
         return real(*args, **kwargs)
 
     monkeypatch.setattr(rs, "refine_placements", spy)
     default.refine(chk)
     assert (seen["rounds"], seen["until"], seen["rank"]) == (6, "rounds", "margin")
+    assert seen["eps"].shape == (32, 3, 2)  # the refinement's 32 draws
     env.close()
     with pytest.raises(ValueError, match="tie_break"):
         CheckedScorerAgent(net, tie_break="wide")
@@ -1000,7 +1001,7 @@ def test_checked_agent_hands_a_weak_choice_to_the_planner(monkeypatch):
 
 def test_competing_fallback_takes_the_plan_unless_the_learned_choice_scores_higher(monkeypatch):
     """fallback_competes: at a fallback the learned action and the planner's plan are scored
-    on the refinement's common draws on the perceived outline (compete_scores, checked here
+    on the competing fallback's common draws on the perceived outline (compete_scores, checked here
     against robust_success_batch on the same draws), and the plan is taken unless the
     learned action scores strictly higher; planner_wins counts the plans taken."""
     import gymnasium as gym
@@ -1037,7 +1038,8 @@ def test_competing_fallback_takes_the_plan_unless_the_learned_choice_scores_high
     assert mine == 0.0 and theirs > 0.5
     world = actions_to_world(np.stack([learned, planned]), camera_from_info(info), clip=True)
     np.testing.assert_allclose(world[1], decision.fingers, atol=1e-4)  # the plan as executed
-    ref = robust_success_batch(shape, world, 0.002, errors=agent._refine_eps)
+    assert agent._compete_eps.shape == (agent.compete_samples, 3, 2)
+    ref = robust_success_batch(shape, world, 0.002, errors=agent._compete_eps)
     assert theirs == ref[1]
     # the learned choice scores higher: it is kept, and the fallback is still counted; the
     # real scores are asked of exactly the action that is returned
@@ -1101,18 +1103,21 @@ def _tradeoff_of(wrapped, recs, t, **kw):
 
 
 def test_compete_samples_choose_the_comparison_draws_only():
-    """compete_samples: by default the competing fallback compares on the refinement's own
-    draws (the same array); given, on that many draws of the same stream (the refinement's
-    32 are the first 32 of 64), at the refinement's sigma; the refinement keeps its own.
-    Bad values raise a ValueError naming the keyword."""
-    from agents.scorer.checked import CheckedScorerAgent
+    """compete_samples: None makes the competing fallback compare on the refinement's own
+    draws (the same array); a count, on that many draws of the same stream (the
+    refinement's 32 are the first 32 of 64), at the refinement's sigma; the refinement
+    keeps its own. The defaults: 32 to refine, 64 to compare. Bad values raise a ValueError
+    naming the keyword."""
+    from agents.scorer.checked import COMPETE_SAMPLES, REFINE_SAMPLES, CheckedScorerAgent
 
     net = ScorerNet(width=4, embed=8)
-    plain = CheckedScorerAgent(net, rng=np.random.default_rng(0), refine_samples=32)
-    assert plain._compete_eps is plain._refine_eps and plain.compete_samples == 32
-    apart = CheckedScorerAgent(
-        net, rng=np.random.default_rng(0), refine_samples=32, compete_samples=64
+    plain = CheckedScorerAgent(
+        net, rng=np.random.default_rng(0), refine_samples=32, compete_samples=None
     )
+    assert plain._compete_eps is plain._refine_eps and plain.compete_samples == 32
+    apart = CheckedScorerAgent(net, rng=np.random.default_rng(0))
+    assert (REFINE_SAMPLES, COMPETE_SAMPLES) == (32, 64)
+    assert (apart.refine_samples, apart.compete_samples) == (32, 64)
     assert apart._refine_eps.shape == (32, 3, 2) and apart._compete_eps.shape == (64, 3, 2)
     np.testing.assert_array_equal(apart._compete_eps[:32], apart._refine_eps)
     np.testing.assert_array_equal(apart._refine_eps, plain._refine_eps)

@@ -24,7 +24,8 @@ disposes.
    the candidates are pushed clear of it (:meth:`CheckedScorerAgent.repair`) and checked
    again. Then the ``refine_elites`` best checked candidates seed a short local search on
    the perceived outline, :func:`analytic.robust_search.refine_placements` (the robust
-   planner's own refinement stage) on ``refine_samples`` common draws at ``refine_sigma_m``,
+   planner's own refinement stage) on ``refine_samples`` common draws at ``refine_sigma_m``
+   (32, :data:`REFINE_SAMPLES`),
    its children keeping ``refine_clearance_m`` (the depth oracle's 1 mm) to the outline,
    its survivors ranked by robust success and then by the larger perceived Exp. (5) margin,
    over every one of its 6 rounds (:data:`REFINE_ROUNDS`): once they hold, the later rounds
@@ -43,7 +44,7 @@ camera shows. What it costs and buys against the pure search and the depth oracl
 >>> agent = CheckedScorerAgent(ScorerNet(width=8, embed=16), rng=np.random.default_rng(0),
 ...                            iterations=2, population=32, candidates=8, samples=4)
 >>> agent.obs_mode, agent.candidates, agent.refine_rounds, agent.refine_samples
-('depth_m', 8, 6, 64)
+('depth_m', 8, 6, 32)
 """
 
 from __future__ import annotations
@@ -67,8 +68,10 @@ __all__ = [
     "CHECK_ALONE_SIGMA_M",
     "CHECK_SIGMA_M",
     "CHECK_TIE_BREAK",
+    "COMPETE_SAMPLES",
     "REFINE_RANK",
     "REFINE_ROUNDS",
+    "REFINE_SAMPLES",
     "REFINE_UNTIL",
     "PLANNER_FALLBACK_BELOW",
     "PLANNER_FALLBACK_COMPETES",
@@ -96,7 +99,8 @@ CHECK_ALONE_SIGMA_M = 0.001
 CHECK_SIGMA_M = 0.002
 
 
-#: Perceived robust success (64 draws at :data:`CHECK_SIGMA_M`) below which the hybrid of
+#: Perceived robust success (the refinement's draws at :data:`CHECK_SIGMA_M`: 64 until the
+#: draws rule, :data:`REFINE_SAMPLES`) below which the hybrid of
 #: ``experiments.compare`` hands the decision to the depth oracle's planner
 #: (``CheckedScorerAgent(fallback_below=...)``). 0.5 until then, chosen on 450 validation
 #: episodes of the train families with the 1 mm check (``python -m experiments.tune_check``,
@@ -163,16 +167,31 @@ CHECK_TIE_BREAK = "margin"
 #: 88.8 ms).
 REFINE_ROUNDS, REFINE_UNTIL, REFINE_RANK = 6, "rounds", "margin"
 
+#: The refinement's common draws (``refine_samples``) and the competing fallback's
+#: (``compete_samples``): 32 and 64. Before, both were the same 64. They changed by the rule
+#: of ``experiments.refine_margin --only draws_rule2``, fixed before its run on catalogue
+#: seed 9 (200 episodes per set, ``results/refine_margin_draws_rule2_object_seed9.md``): the
+#: refined agent's margin ratio 0.901 / 0.815 / 0.826 against 0.850 / 0.783 / 0.777 on the
+#: train families / edge / beyond (+0.044 on the mean, 0.03 asked), its success -2, -1 and +7
+#: episodes, the hybrid's -2, -1 and +9 (at most 2 lost asked of each); its median latency
+#: with two workers on the two cores 28.0 against 36.2 ms (the hybrid 31.3 against 45.4).
+#: Fewer draws widen the cages: the survivors hold on all 32 sooner, so more of the widening
+#: rounds rank them by margin. The comparison keeps 64: the first draws rule (both on 32,
+#: seed 8) failed on the hybrid's edge set (-4 episodes), which the comparison on 64
+#: recovered on the same episodes (``--only draws_compete``).
+REFINE_SAMPLES, COMPETE_SAMPLES = 32, 64
+
 
 def before_widening_kwargs() -> dict:
     """The refinement's keywords before the widening rule (:data:`REFINE_ROUNDS`): 4 rounds,
-    stopping once the best survivor holds, survivors ranked by score alone. The experiments
-    whose questions were asked before it pin their rows to these.
+    stopping once the best survivor holds, survivors ranked by score alone, on the 64 draws
+    of then (:data:`REFINE_SAMPLES`). The experiments whose questions were asked before it
+    pin their rows to these.
 
     >>> before_widening_kwargs()
-    {'refine_rounds': 4, 'refine_until': 'best', 'refine_rank': 'score'}
+    {'refine_rounds': 4, 'refine_until': 'best', 'refine_rank': 'score', 'refine_samples': 64}
     """
-    return dict(refine_rounds=4, refine_until="best", refine_rank="score")
+    return dict(refine_rounds=4, refine_until="best", refine_rank="score", refine_samples=64)
 
 
 def check_alone_kwargs() -> dict:
@@ -257,8 +276,9 @@ class CheckedScorerAgent(ScorerCEMAgent):
     best holds) were chosen on 450 validation episodes of the train families (``python -m
     experiments.tune_check``), the check's and refinement's 2 mm (:data:`CHECK_SIGMA_M`) on
     the ``beyond`` validation set, the 6 widening rounds (:data:`REFINE_ROUNDS`,
-    :data:`REFINE_UNTIL`, :data:`REFINE_RANK`) by the rule of ``experiments.refine_margin``;
-    never on the test set.
+    :data:`REFINE_UNTIL`, :data:`REFINE_RANK`) and the refinement's 32 draws with the
+    comparison's 64 (:data:`REFINE_SAMPLES`, :data:`COMPETE_SAMPLES`) by rules of
+    ``experiments.refine_margin``; never on the test set.
 
     After each :meth:`act`, ``last_score`` is the learned choice's perceived robust success:
     the refinement's score (the check's with ``refine_rounds=0``), 0 when no candidate cages
@@ -272,8 +292,9 @@ class CheckedScorerAgent(ScorerCEMAgent):
     ``last_decision.note`` says when it did; ``fallbacks`` counts those decisions.
     ``fallback_competes=True`` (needs ``fallback_below``) makes the planner's plan compete
     instead of replace: at a fallback both the learned choice and the plan are scored on
-    common draws (``compete_samples`` at ``refine_sigma_m``, default None: the refinement's
-    own ``refine_samples``; on the perceived outline, as executed: through the action frame),
+    common draws (``compete_samples`` at ``refine_sigma_m``, :data:`COMPETE_SAMPLES`; None:
+    the refinement's own ``refine_samples``; on the perceived outline, as executed: through
+    the action frame),
     and the plan is taken unless the learned choice scores strictly higher. ``planner_wins``
     counts the decisions the planner's plan was taken on: every fallback in the plain
     hand-over, those the plan won when it competes.
@@ -301,7 +322,7 @@ class CheckedScorerAgent(ScorerCEMAgent):
         refine_rounds: int = REFINE_ROUNDS,
         refine_elites: int = 4,
         refine_children: int = 8,
-        refine_samples: int = 64,
+        refine_samples: int = REFINE_SAMPLES,
         refine_sigma_m: float | None = None,
         refine_clearance_m: float | None = None,
         refine_until: str = REFINE_UNTIL,
@@ -309,7 +330,7 @@ class CheckedScorerAgent(ScorerCEMAgent):
         tie_break: str = CHECK_TIE_BREAK,
         fallback_below: float | None = None,
         fallback_competes: bool = False,
-        compete_samples: int | None = None,
+        compete_samples: int | None = COMPETE_SAMPLES,
         **search_kwargs,
     ) -> None:
         super().__init__(net, **search_kwargs)

@@ -14,7 +14,7 @@ compare table's "planner fallback" row, episode for episode, for the hybrid of t
 
 A second table does the same for the **competing** hybrid (``fallback_competes=True``, the
 default hybrid since :data:`~agents.scorer.checked.PLANNER_FALLBACK_COMPETES`): at a fallback
-the learned action and the planner's plan are scored on the refinement's draws on the
+the learned action and the planner's plan are scored on the competing fallback's draws on the
 perceived outline (:meth:`~agents.scorer.checked.CheckedScorerAgent.compete_scores`), and the
 plan is taken unless the learned action scores strictly higher. Its row at the chosen
 threshold is the compare table's row. Both tables take the depth oracle's ``act`` as the
@@ -43,8 +43,8 @@ from . import path_flags, repo_path, write_lines
 __all__ = ["THRESHOLDS", "TradeoffRow", "main", "tradeoff"]
 
 
-#: The thresholds of the table (perceived robust success, 64 draws at the checked agent's
-#: :data:`agents.scorer.checked.CHECK_SIGMA_M`).
+#: The thresholds of the table (perceived robust success on the refinement's draws,
+#: :data:`agents.scorer.checked.REFINE_SAMPLES` at :data:`agents.scorer.checked.CHECK_SIGMA_M`).
 THRESHOLDS = (0.25, 0.5, 0.75, 0.9, 0.95, 1.0)
 
 
@@ -154,9 +154,10 @@ class _Scored:
         return action
 
     def learned_wins(self, learned_actions, planned_actions) -> np.ndarray:
-        """(N,) bool: where the learned action scores strictly higher than the plan on the
-        perceived outline (:meth:`CheckedScorerAgent.compete_scores`; False with no outline,
-        where the agent keeps its choice without asking)."""
+        """(N,) bool: where the learned action scores more than the agent's ``compete_lead``
+        (0: strictly) higher than the plan on the perceived outline
+        (:meth:`CheckedScorerAgent.compete_scores`; False with no outline, where the agent
+        keeps its choice without asking)."""
         out = []
         for (obs, info), mine, plan in zip(
             self.seen, learned_actions, planned_actions, strict=True
@@ -167,7 +168,7 @@ class _Scored:
                 out.append(False)
                 continue
             a, b = self.agent.compete_scores(shape, mine, plan, info)
-            out.append(a > b)
+            out.append(a > b + self.agent.compete_lead)
         return np.array(out, dtype=bool)
 
 
@@ -178,7 +179,9 @@ def main(argv: list[str] | None = None) -> Path:
     from agents.plots import fallback_curve
     from agents.scorer.checked import (
         CHECK_SIGMA_M,
+        COMPETE_SAMPLES,
         PLANNER_FALLBACK_BELOW,
+        REFINE_SAMPLES,
         CheckedScorerAgent,
     )
     from agents.scorer.model import ScorerNet
@@ -236,7 +239,8 @@ def main(argv: list[str] | None = None) -> Path:
         "## The competing hybrid (`fallback_competes=True`, the default hybrid)",
         "",
         "Below the threshold the learned action and the planner's plan are both scored on the "
-        "refinement's draws on the perceived outline, and the plan is taken unless the learned "
+        f"competing fallback's {COMPETE_SAMPLES} draws on the perceived outline, and the plan "
+        "is taken unless the learned "
         f"action scores strictly higher (on {int(wins.sum())} of the {episodes} episodes it "
         "would). Planner took: the plans taken; the latency adds the planner's wherever it "
         "was asked.",
@@ -249,7 +253,8 @@ def main(argv: list[str] | None = None) -> Path:
         "",
         "The plain hybrid (the first table) keeps the learned agent's refined choice when its "
         "perceived robust success "
-        f"(64 draws at {CHECK_SIGMA_M * 1e3:g} mm on the perceived outline) is at least the "
+        f"({REFINE_SAMPLES} draws at {CHECK_SIGMA_M * 1e3:g} mm on the perceived outline) is at "
+        "least the "
         "threshold, and takes the depth oracle's plan otherwise; its latency is the learned "
         "agent's plus, where it fell back, the planner's. The threshold was chosen on "
         "validation episodes (`python -m experiments.tune_check`, `python -m "

@@ -175,8 +175,23 @@ two workers on the two cores: it **passes**, and
 defaults. The rows of this module pin the draws of their time (:data:`WIDEN` and
 :func:`agents.scorer.checked.before_widening_kwargs` hold 64).
 
+**The hybrid's comparison** (``--only compete --object-seed 8``,
+``results/refine_margin_compete_object_seed8.md``, :data:`COMPETE_ROWS`; a diagnostic on
+the draws rule's episodes, at the defaults since the second draws rule). On test the
+competing hybrid is under the depth oracle and, in ``experiments.fallback_tradeoff``, under
+the plain hand-over at every threshold, so the comparison looked like the weak part. Here
+(train families / edge / beyond) the hybrid cages 0.960 / 0.940 / 0.880; compared at 3 mm
+0.965 / 0.940 / 0.865, at 4 mm 0.960 / 0.935 / 0.860; keeping the learned choice only when
+it leads by 0.05 0.960 / 0.940 / 0.870, by 0.1 0.965 / 0.940 / 0.870; the plain hand-over
+0.960 / 0.940 / 0.840; the depth oracle 0.960 / 0.950 / 0.835. On these episodes the
+competing hybrid is at or above the oracle on the sum of the sets, competing beats handing
+over by 8 episodes on ``beyond``, and no variant of the comparison gains: nothing here for
+a rule, and the defaults stay. What the test set shows and validation does not is the
+test families' own shapes (the validation sets' are the train families, their ``edge`` and
+``beyond`` ranges).
+
 ``python -m experiments.refine_margin`` (``--only
-diagnostic|rule|paired|widen|widen_rule|widen_ties|budget|draws_rule|draws_compete|draws_rule2``,
+diagnostic|rule|paired|widen|widen_rule|widen_ties|budget|draws_rule|draws_compete|draws_rule2|compete``,
 default diagnostic; ``--object-seed``, default 1, another suffixing the file's name;
 ``--episodes``, default 200 per set; ``--workers``, default 2; ``--smoke``: an untrained
 scorer without an actor, 2 episodes per set, output in ``runs/smoke/``)
@@ -195,6 +210,8 @@ from . import ROOT, write_lines
 
 __all__ = [
     "BUDGET_ROWS",
+    "COMPETE_ROWS",
+    "NOW",
     "DRAWS_COMPETE_ROWS",
     "DRAWS_RULE2_ROWS",
     "DRAWS_RULE_ROWS",
@@ -216,6 +233,9 @@ __all__ = [
 #: survivors ranked by the larger perceived margin, on the 64 draws of its time (the draws
 #: rules below asked for 32).
 WIDEN = dict(refine_rank="margin", refine_until="rounds", refine_rounds=6, refine_samples=64)
+#: The defaults since the second draws rule: the widening on 32 draws (the comparison's 64
+#: are the class default).
+NOW = dict(WIDEN, refine_samples=32)
 
 
 #: The rows: (label, the refined agent's keywords); None: an oracle row named by its label.
@@ -386,6 +406,24 @@ DRAWS_RULE2_ROWS = (
 )
 
 
+#: The hybrid's comparison (``--only compete``, a diagnostic on the draws rules' episodes,
+#: ``--object-seed 8`` and ``9``): the competing fallback keeps the learned choice only when
+#: it scores higher than the plan on the perceived outline, and on test competing costs
+#: points at every threshold against the plain hand-over (``results/fallback_tradeoff.md``).
+#: Wider comparison draws (3 and 4 mm, for the outline's error as well as the fingers'),
+#: a lead the learned choice must beat the plan by, and the plain hand-over for reference.
+COMPETE_ROWS = (
+    ROWS[0],
+    ("competing hybrid at 0.8 (the defaults)", dict(NOW, hybrid=True)),
+    ("competing hybrid, compared at 3 mm", dict(NOW, hybrid=True, compete_sigma_m=0.003)),
+    ("competing hybrid, compared at 4 mm", dict(NOW, hybrid=True, compete_sigma_m=0.004)),
+    ("competing hybrid, the learned choice by 0.05", dict(NOW, hybrid=True, compete_lead=0.05)),
+    ("competing hybrid, the learned choice by 0.1", dict(NOW, hybrid=True, compete_lead=0.1)),
+    ("the plain hand-over at 0.8", dict(NOW, hybrid=True, fallback_competes=False)),
+    ("depth oracle", None),
+)
+
+
 def _paired_lines(recs: dict, sets, rows: tuple = PAIRED_ROWS) -> list[str]:
     """The margin ratios of the check alone (row 1 of ``rows``) and of each refined agent
     (rows 2 on) on the episodes that the reference, the check and that refined agent all
@@ -431,8 +469,8 @@ def _agent(rows: tuple, i: int, smoke: bool):
     if kw is None:
         return PrivilegedOracleAgent() if i == 0 else OracleAgent()
     kw = {**before_widening_kwargs(), **kw}
-    if kw.pop("hybrid", False):
-        kw.update(hybrid_kwargs())
+    if kw.pop("hybrid", False):  # the hybrid's keywords, under the row's own
+        kw = {**hybrid_kwargs(), **kw}
     if kw.pop("check_alone", False):
         kw.update(check_alone_kwargs())
     models = ROOT / "models"
@@ -527,6 +565,7 @@ def main(argv: list[str] | None = None) -> Path:
             "draws_rule",
             "draws_compete",
             "draws_rule2",
+            "compete",
         ),
         default="diagnostic",
     )
@@ -548,6 +587,7 @@ def main(argv: list[str] | None = None) -> Path:
         "draws_rule": DRAWS_RULE_ROWS,
         "draws_compete": DRAWS_COMPETE_ROWS,
         "draws_rule2": DRAWS_RULE2_ROWS,
+        "compete": COMPETE_ROWS,
     }.get(a.only, ROWS)
     seed = a.object_seed
     jobs = [(rows, i, st, episodes, seed, a.smoke) for i in range(len(rows)) for st in sets]

@@ -1128,6 +1128,49 @@ def test_compete_samples_choose_the_comparison_draws_only():
             CheckedScorerAgent(net, rng=np.random.default_rng(0), compete_samples=bad)
 
 
+def test_compete_sigma_and_lead(monkeypatch):
+    """compete_sigma_m draws the comparison's errors at its own sigma (the same normal stream,
+    scaled); compete_lead keeps the learned choice only when it beats the plan by more than
+    the lead (by hand: 0.9 against 0.85 wins at lead 0 and 0.04, loses at 0.05 and 0.1).
+    Bad values raise a ValueError naming the keyword."""
+    from agents.base import Decision
+    from agents.scorer.checked import CheckedScorerAgent, CheckResult
+    from analytic import ConvexShape
+
+    net = ScorerNet(width=4, embed=8)
+    base = CheckedScorerAgent(net, rng=np.random.default_rng(0))
+    wide = CheckedScorerAgent(net, rng=np.random.default_rng(0), compete_sigma_m=0.003)
+    np.testing.assert_allclose(wide._compete_eps, 1.5 * base._compete_eps, rtol=1e-12)
+    np.testing.assert_array_equal(wide._refine_eps, base._refine_eps)
+    tri = ConvexShape([[0, 0], [0.1, 0], [0.05, 0.0866]], finger_radius=0.005)
+    chk = CheckResult(0, np.ones(1), np.zeros((1, 3, 2)), tri.vertices, tri)
+    learned, planned = np.full(6, 0.1, np.float32), np.full(6, -0.1, np.float32)
+    for lead, kept in ((0.0, True), (0.04, True), (0.05, False), (0.1, False)):
+        agent = CheckedScorerAgent(
+            net,
+            rng=np.random.default_rng(0),
+            fallback_below=0.8,
+            fallback_competes=True,
+            compete_lead=lead,
+        )
+        monkeypatch.setattr(agent, "compete_scores", lambda *a: (0.9, 0.85))
+        monkeypatch.setattr(
+            agent._perception, "plan_outline", lambda b, i: (planned, Decision(note="plan"))
+        )
+        got = agent._fall_back(chk, {}, "weak", learned)
+        np.testing.assert_array_equal(got, learned if kept else planned)
+        assert agent.planner_wins == (0 if kept else 1)
+    for key, bad in (
+        ("compete_sigma_m", 0.0),
+        ("compete_sigma_m", math.nan),
+        ("compete_lead", 1.0),
+    ):
+        with pytest.raises(ValueError, match=key):
+            CheckedScorerAgent(net, rng=np.random.default_rng(0), **{key: bad})
+    with pytest.raises(ValueError, match="compete_lead"):
+        CheckedScorerAgent(net, rng=np.random.default_rng(0), compete_lead=-0.1)
+
+
 def test_fallback_tradeoff_reproduces_the_hybrid_episode_for_episode():
     """experiments.fallback_tradeoff's row at a threshold equals running the hybrid
     (CheckedScorerAgent(fallback_below=t)) on the same episodes: same successes, same share

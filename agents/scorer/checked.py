@@ -292,12 +292,12 @@ class CheckedScorerAgent(ScorerCEMAgent):
     ``last_decision.note`` says when it did; ``fallbacks`` counts those decisions.
     ``fallback_competes=True`` (needs ``fallback_below``) makes the planner's plan compete
     instead of replace: at a fallback both the learned choice and the plan are scored on
-    common draws (``compete_samples`` at ``refine_sigma_m``, :data:`COMPETE_SAMPLES`; None:
-    the refinement's own ``refine_samples``; on the perceived outline, as executed: through
-    the action frame),
-    and the plan is taken unless the learned choice scores strictly higher. ``planner_wins``
-    counts the decisions the planner's plan was taken on: every fallback in the plain
-    hand-over, those the plan won when it competes.
+    common draws (``compete_samples``, :data:`COMPETE_SAMPLES`, None: the refinement's own
+    ``refine_samples``; at ``compete_sigma_m``, default None: ``refine_sigma_m``; on the
+    perceived outline, as executed: through the action frame), and the plan is taken unless
+    the learned choice scores more than ``compete_lead`` (default 0: strictly) higher.
+    ``planner_wins`` counts the decisions the planner's plan was taken on: every fallback in
+    the plain hand-over, those the plan won when it competes.
 
     ``obs_mode = "depth_m"``: the observation it asks the evaluation for; a uint8 observation
     also works (perception then reads the dropouts as table and sees a smaller outline).
@@ -331,6 +331,8 @@ class CheckedScorerAgent(ScorerCEMAgent):
         fallback_below: float | None = None,
         fallback_competes: bool = False,
         compete_samples: int | None = COMPETE_SAMPLES,
+        compete_sigma_m: float | None = None,
+        compete_lead: float = 0.0,
         **search_kwargs,
     ) -> None:
         super().__init__(net, **search_kwargs)
@@ -364,12 +366,29 @@ class CheckedScorerAgent(ScorerCEMAgent):
         if not (isinstance(cs, (int, np.integer)) and not isinstance(cs, bool) and cs >= 1):
             raise ValueError(f"compete_samples must be None or an integer >= 1, got {cs!r}")
         self.compete_samples = int(cs)
+        csig = self.refine_sigma_m if compete_sigma_m is None else compete_sigma_m
+        if (
+            not (
+                isinstance(csig, (int, float)) and not isinstance(csig, bool) and np.isfinite(csig)
+            )
+            or not csig > 0
+        ):
+            raise ValueError(
+                f"compete_sigma_m must be None or a finite number > 0 metres, got {csig!r}"
+            )
+        self.compete_sigma_m = float(csig)
+        lead = compete_lead
+        if not (isinstance(lead, (int, float)) and not isinstance(lead, bool) and 0 <= lead < 1):
+            raise ValueError(f"compete_lead must be a number in [0, 1), got {lead!r}")
+        self.compete_lead = float(lead)
         # the competing fallback's draws (C, 3, 2) metres, from the same stream: the
-        # refinement's own when C equals its count
+        # refinement's own when C and the sigma equal its own
         self._compete_eps = (
             self._refine_eps
-            if cs == self.refine_samples
-            else finger_errors(rs, self.compete_samples, np.random.default_rng([0, 3]))
+            if cs == self.refine_samples and self.compete_sigma_m == self.refine_sigma_m
+            else finger_errors(
+                self.compete_sigma_m, self.compete_samples, np.random.default_rng([0, 3])
+            )
         )
         from analytic.robust_search import REFINE_RANKS, REFINE_UNTILS
 
@@ -600,7 +619,7 @@ class CheckedScorerAgent(ScorerCEMAgent):
         plan = decision.note or "a robust cage of the perceived outline"
         if self.fallback_competes:
             mine, theirs = self.compete_scores(chk.shape, learned, action, info)
-            if mine > theirs:
+            if mine > theirs + self.compete_lead:
                 self.last_decision = replace(
                     kept or Decision(None, chk.outline, why),
                     note=f"{why}; kept over the planner's plan ({mine:.2f} against {theirs:.2f})",
@@ -614,8 +633,8 @@ class CheckedScorerAgent(ScorerCEMAgent):
     def compete_scores(self, shape, learned, planned, info: dict) -> tuple[float, float]:
         """Robust success of the ``learned`` and ``planned`` ``(6,)`` actions (action frame,
         each mapped to the world as the env executes it) on ``shape`` (the perceived outline),
-        on the competing fallback's draws (``compete_samples`` at ``refine_sigma_m``; the
-        refinement's own by default): the two numbers a competing fallback compares."""
+        on the competing fallback's draws (``compete_samples`` at ``compete_sigma_m``): the
+        two numbers a competing fallback compares."""
         from analytic.frames import actions_to_world
         from analytic.robust import complete_fraction
 

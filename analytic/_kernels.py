@@ -232,7 +232,7 @@ def _translational(F, r, OV, ON, OH, ODN, ODW, ODV, EV, DV, DI, DJ, DN, DW, valu
             s = max_violation(ON, OH, F[i, 0], F[i, 1])
             if s < r - CONTACT_TOL and r - sd_poly(OV, ON, OH, F[i, 0], F[i, 1]) > CONTACT_TOL:
                 return False, np.nan, np.nan, False
-        pen, margin = np.nan, np.nan
+        pen, margin, valid = np.nan, np.nan, True
     else:
         pen = -np.inf
         for i in range(3):
@@ -245,9 +245,9 @@ def _translational(F, r, OV, ON, OH, ODN, ODW, ODV, EV, DV, DI, DJ, DN, DW, valu
             d = -sd_poly(ODV, ODN, ODW, F[i, 0] - F[j, 0], F[i, 1] - F[j, 1]) + 2.0 * r
             if d < margin:
                 margin = d
-    valid = (not values) or pen <= CONTACT_TOL
-    if not valid:
-        return valid, pen, margin, False
+        valid = pen <= CONTACT_TOL
+        if not valid:
+            return valid, pen, margin, False
     # every pair of C-obstacles must overlap (open interiors) in the dilated object's D
     for i in range(3):
         j = (i + 1) % 3
@@ -623,10 +623,11 @@ def _work_arrays(T):
     )
 
 
-@njit(cache=True, error_model="numpy")
-def _evaluate_row(F, mode, T, W, row, warm):
-    """Evaluate fingers F (3, 2), object frame, into ``row (N_COLS,)``; ``W``: the
-    :func:`_work_arrays` of ``T``."""
+@njit(cache=True, error_model="numpy", inline="always")
+def _evaluate_row(F, mode, T, W, out, t, warm):
+    """Evaluate fingers F (3, 2), object frame, into row ``t`` of ``out (K, N_COLS)``; ``W``:
+    the :func:`_work_arrays` of ``T``. Inlined into its kernels (a call per placement cost
+    the fast translational mode a quarter of its rate)."""
     c, nxt, prv, ea, eb, DA, B0, B, lam = W
     EN, EH, EA, DN, DW = (
         T.eval_normals,
@@ -652,25 +653,25 @@ def _evaluate_row(F, mode, T, W, row, warm):
         DW,
         mode != Mode.VERDICT_ONLY,
     )
-    row[Col.VALID] = 1.0 if valid else 0.0
-    row[Col.PENETRATION] = max(pen, 0.0) if mode != Mode.VERDICT_ONLY else np.nan
-    row[Col.MARGIN] = margin
-    row[Col.TRANSLATIONAL] = 1.0 if trans else 0.0
-    row[Col.COMPLETE] = 0.0
-    row[Col.ROTATION_CCW] = np.nan
-    row[Col.ROTATION_CW] = np.nan
-    row[Col.ESCAPE_CCW] = np.nan
-    row[Col.ESCAPE_CW] = np.nan
-    row[Col.TRIANGLE_DISTANCE] = _point_triangle_distance(F)
+    out[t, Col.VALID] = 1.0 if valid else 0.0
+    out[t, Col.PENETRATION] = max(pen, 0.0) if mode != Mode.VERDICT_ONLY else np.nan
+    out[t, Col.MARGIN] = margin
+    out[t, Col.TRANSLATIONAL] = 1.0 if trans else 0.0
+    out[t, Col.COMPLETE] = 0.0
+    out[t, Col.ROTATION_CCW] = np.nan
+    out[t, Col.ROTATION_CW] = np.nan
+    out[t, Col.ESCAPE_CCW] = np.nan
+    out[t, Col.ESCAPE_CW] = np.nan
+    out[t, Col.TRIANGLE_DISTANCE] = _point_triangle_distance(F)
     if not trans or mode == Mode.TRANSLATIONAL:
         return
     op, om = _first_openings(F, DN, DW, DA)
     if op == np.inf and mode >= Mode.VERDICT:
         # verdict only: no pair ever separates, so the hole never opens (caged); the
         # closing angles (rotation_range) are not computed and stay nan.
-        row[Col.COMPLETE] = 1.0
-        row[Col.ESCAPE_CCW] = np.inf
-        row[Col.ESCAPE_CW] = np.inf
+        out[t, Col.COMPLETE] = 1.0
+        out[t, Col.ESCAPE_CCW] = np.inf
+        out[t, Col.ESCAPE_CW] = np.inf
         return
     if op == np.inf:
         cp = _first_closing(F, EN, EH, EA, 1.0, _TWO_PI, c, nxt, prv, ea, eb, B0, B, lam, warm)
@@ -680,11 +681,11 @@ def _evaluate_row(F, mode, T, W, row, warm):
         cp = _first_closing(F, EN, EH, EA, 1.0, op, c, nxt, prv, ea, eb, B0, B, lam, warm)
         cm = _first_closing(F, EN, EH, EA, -1.0, om, c, nxt, prv, ea, eb, B0, B, lam, warm)
         complete = cp < np.inf and cm < np.inf
-    row[Col.COMPLETE] = 1.0 if complete else 0.0
-    row[Col.ROTATION_CCW] = cp
-    row[Col.ROTATION_CW] = cm
-    row[Col.ESCAPE_CCW] = op if cp == np.inf else np.inf
-    row[Col.ESCAPE_CW] = om if cm == np.inf else np.inf
+    out[t, Col.COMPLETE] = 1.0 if complete else 0.0
+    out[t, Col.ROTATION_CCW] = cp
+    out[t, Col.ROTATION_CW] = cm
+    out[t, Col.ESCAPE_CCW] = op if cp == np.inf else np.inf
+    out[t, Col.ESCAPE_CW] = om if cm == np.inf else np.inf
 
 
 @njit(cache=True, error_model="numpy")
@@ -698,7 +699,7 @@ def evaluate_kernel(FF, mode, T, warm=True):
     out = np.empty((K, N_COLS))
     W = _work_arrays(T)
     for t in range(K):
-        _evaluate_row(FF[t], mode, T, W, out[t], warm)
+        _evaluate_row(FF[t], mode, T, W, out, t, warm)
     return out
 
 
@@ -713,7 +714,7 @@ def complete_counts_kernel(FW, EPS, centroid, stop_fails, T):
     """
     K, S = FW.shape[0], EPS.shape[0]
     W = _work_arrays(T)
-    row = np.empty(N_COLS)
+    row = np.empty((1, N_COLS))
     F = np.empty((3, 2))
     complete = np.zeros(K, dtype=np.int64)
     used = np.zeros(K, dtype=np.int64)
@@ -723,9 +724,9 @@ def complete_counts_kernel(FW, EPS, centroid, stop_fails, T):
             for i in range(3):
                 for d in range(2):
                     F[i, d] = (FW[k, i, d] + EPS[s, i, d]) - centroid[d]
-            _evaluate_row(F, Mode.VERDICT_ONLY, T, W, row, True)
+            _evaluate_row(F, Mode.VERDICT_ONLY, T, W, row, 0, True)
             used[k] += 1
-            if row[Col.COMPLETE] > 0:
+            if row[0, Col.COMPLETE] > 0:
                 complete[k] += 1
             else:
                 fails += 1

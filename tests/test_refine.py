@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 from reference_cage import ref_margin
 from reference_robust import distance_to_polygon, reference_robust_success
@@ -265,10 +265,13 @@ def _reference_refine(shape, fingers, eps, rng, *, step, children, rounds, until
         order = sorted(range(len(allp)), key=keys.__getitem__)[:keep]  # stable: parents first
         pop, sc, mg = [allp[i] for i in order], [alls[i] for i in order], [allm[i] for i in order]
         step *= 0.6
-    return np.array(pop), np.array(sc)
+    # best first, also when no round ran (stable: the given order on ties)
+    order = sorted(range(len(pop)), key=lambda i: (-sc[i], -mg[i]) if keyed else (-sc[i],))
+    return np.array([pop[i] for i in order]), np.array([sc[i] for i in order])
 
 
 @settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@example(seed=3, until="best", rank="score", draws=8)  # no round runs: the start, best first
 @given(
     seed=st.integers(0, 2**31 - 1),
     until=st.sampled_from(["all", "best", "rounds"]),

@@ -522,7 +522,7 @@ def test_actor_anchor_pulls_the_fine_tuned_actor_toward_its_start():
             for k, v in actor.state_dict().items()
         )
         vmoved = sum(
-            float((a - b).norm())
+            float((a - b).detach().norm())
             for a, b in zip(value0, model.policy.value_head.parameters(), strict=True)
         )
         return moved, vmoved

@@ -24,8 +24,8 @@ off the object:
    fresh draws (no selection bias).
 
 All randomness comes from ``numpy.random.default_rng([seed, k])`` streams, so a plan is
-deterministic for a seed. Cost: about 20,000 evaluations of the exact complete-cage test; see
-``experiments/bench_planner.py``.
+deterministic for a seed. Cost: about 10,000 evaluations of the exact complete-cage test
+(median); see ``experiments/bench_planner.py``.
 """
 
 from __future__ import annotations

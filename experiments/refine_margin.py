@@ -179,7 +179,8 @@ defaults. The rows of this module pin the draws of their time (:data:`WIDEN` and
 ``results/refine_margin_compete_object_seed8.md``, :data:`COMPETE_ROWS`; a diagnostic on
 the draws rule's episodes, at the defaults since the second draws rule). On test the
 competing hybrid is under the depth oracle and, in ``experiments.fallback_tradeoff``, under
-the plain hand-over at every threshold, so the comparison looked like the weak part. Here
+the plain hand-over at every threshold from 0.5 up (tied at 0.25), so the comparison looked
+like the weak part. Here
 (train families / edge / beyond) the hybrid cages 0.960 / 0.940 / 0.880; compared at 3 mm
 0.965 / 0.940 / 0.865, at 4 mm 0.960 / 0.935 / 0.860; keeping the learned choice only when
 it leads by 0.05 0.960 / 0.940 / 0.870, by 0.1 0.965 / 0.940 / 0.870; the plain hand-over
@@ -406,10 +407,11 @@ DRAWS_RULE2_ROWS = (
 )
 
 
-#: The hybrid's comparison (``--only compete``, a diagnostic on the draws rules' episodes,
-#: ``--object-seed 8`` and ``9``): the competing fallback keeps the learned choice only when
+#: The hybrid's comparison (``--only compete``, a diagnostic on the first draws rule's
+#: episodes, ``--object-seed 8``): the competing fallback keeps the learned choice only when
 #: it scores higher than the plan on the perceived outline, and on test competing costs
-#: points at every threshold against the plain hand-over (``results/fallback_tradeoff.md``).
+#: points against the plain hand-over at every threshold from 0.5 up
+#: (``results/fallback_tradeoff.md``).
 #: Wider comparison draws (3 and 4 mm, for the outline's error as well as the fingers'),
 #: a lead the learned choice must beat the plan by, and the plain hand-over for reference.
 COMPETE_ROWS = (

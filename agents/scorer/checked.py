@@ -613,7 +613,8 @@ class CheckedScorerAgent(ScorerCEMAgent):
     ) -> np.ndarray:
         """The depth oracle's planner on the perceived outline of ``chk``, noting ``why``;
         with ``fallback_competes``, the learned ``(6,)`` action (action frame) instead when it
-        scores strictly higher on the refinement's draws (its decision ``kept``, when given)."""
+        scores more than ``compete_lead`` higher on the comparison's draws
+        (:meth:`compete_scores`; its decision ``kept``, when given)."""
         self.fallbacks += 1
         action, decision = self._perception.plan_outline(chk.outline, info)
         plan = decision.note or "a robust cage of the perceived outline"

@@ -395,16 +395,7 @@ DRAWS_COMPETE_ROWS = (
 #: The second draws rule's rows (``--only draws_rule2``): the refinement on 32 draws, the
 #: hybrid's comparison on 64, against the defaults, for the refined agent (rows 1, 2) and the
 #: hybrid (rows 3, 4).
-DRAWS_RULE2_ROWS = (
-    ROWS[0],
-    ("refined at the defaults (64 draws)", WIDEN),
-    ("refined on 32 draws", dict(WIDEN, refine_samples=32)),
-    ("competing hybrid at 0.8 (the defaults)", dict(WIDEN, hybrid=True)),
-    (
-        "competing hybrid at 0.8, refined on 32 draws, competing on 64",
-        dict(WIDEN, refine_samples=32, compete_samples=64, hybrid=True),
-    ),
-)
+DRAWS_RULE2_ROWS = DRAWS_RULE_ROWS[:4] + DRAWS_COMPETE_ROWS[2:]
 
 
 #: The hybrid's comparison (``--only compete``, a diagnostic on the first draws rule's

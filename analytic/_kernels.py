@@ -337,18 +337,20 @@ def _fit_depth(EN, EA, c, nxt, prv, ea, eb):
 
 @njit(cache=True, error_model="numpy")
 def _triple_weights(EN, B, lam):
-    """The weights ``lam (3,)`` of the sorted triple ``B`` (``sum lam_b n_b = 0``, ``sum lam =
-    1``); False when ``B`` does not strictly positively span the plane."""
+    """The weights ``lam[:3]`` of the sorted triple ``B`` (``sum lam_b n_b = 0``, ``sum lam =
+    1``), and in ``lam[3:6]`` the cross products they are made of (``n_k x n_q``, ``n_q x n_p``,
+    ``n_p x n_k``). Returns their sum (the determinant of the triple's ``(n_b, 1)``), 0.0 when
+    ``B`` does not strictly positively span the plane. ``lam``: a (6,) work array."""
     p, k, q = B[0], B[1], B[2]
-    lam[0] = _cross(EN[k, 0], EN[k, 1], EN[q, 0], EN[q, 1])
-    lam[1] = _cross(EN[q, 0], EN[q, 1], EN[p, 0], EN[p, 1])
-    lam[2] = _cross(EN[p, 0], EN[p, 1], EN[k, 0], EN[k, 1])
-    if not (lam[0] > 0.0 and lam[1] > 0.0 and lam[2] > 0.0):
-        return False
-    tot = lam[0] + lam[1] + lam[2]
+    lam[3] = _cross(EN[k, 0], EN[k, 1], EN[q, 0], EN[q, 1])
+    lam[4] = _cross(EN[q, 0], EN[q, 1], EN[p, 0], EN[p, 1])
+    lam[5] = _cross(EN[p, 0], EN[p, 1], EN[k, 0], EN[k, 1])
+    if not (lam[3] > 0.0 and lam[4] > 0.0 and lam[5] > 0.0):
+        return 0.0
+    tot = lam[3] + lam[4] + lam[5]
     for a in range(3):
-        lam[a] /= tot
-    return True
+        lam[a] = lam[3 + a] / tot
+    return tot
 
 
 @njit(cache=True, error_model="numpy")
@@ -363,20 +365,22 @@ def _fit_depth_from(EN, c, B, lam):
     otherwise the most violated line enters and the ratio test picks the one that leaves.
     Returns ``(z, True)``; ``(nan, False)`` when a pivot would leave a triple that does not
     strictly positively span, or after ``_MAX_PIVOTS`` pivots (degenerate data: the caller
-    falls back to the skeleton). ``lam`` (float (3,)) is a work array.
+    falls back to the skeleton). ``lam`` (float (6,)) is a work array
+    (:func:`_triple_weights`).
     """
     m = EN.shape[0]
     for _ in range(_MAX_PIVOTS):
-        if not _triple_weights(EN, B, lam):
+        det = _triple_weights(EN, B, lam)
+        if det == 0.0:
             return np.nan, False
         z = lam[0] * c[B[0]] + lam[1] * c[B[1]] + lam[2] * c[B[2]]
         # the point s at distance z from the two lines of the triple that meet most squarely
+        # (n_{B[a]} x n_{B[a+1]} is lam[5], lam[3], lam[4] for a = 0, 1, 2)
         best_det, a0, a1 = -1.0, 0, 1
         for a in range(3):
-            b = (a + 1) % 3
-            d = abs(_cross(EN[B[a], 0], EN[B[a], 1], EN[B[b], 0], EN[B[b], 1]))
+            d = lam[3 + (a + 2) % 3]
             if d > best_det:
-                best_det, a0, a1 = d, a, b
+                best_det, a0, a1 = d, a, (a + 1) % 3
         sx, sy = _vertex(EN, c, B[a0], B[a1], z)
         worst = -_PIVOT_TOL
         j = -1
@@ -387,23 +391,15 @@ def _fit_depth_from(EN, c, B, lam):
                 j = kk
         if j < 0:
             return z, True
-        # mu: (n_j, 1) in the basis (n_b, 1) of the triple, by Cramer's rule
+        # mu: (n_j, 1) in the basis (n_b, 1) of the triple, by Cramer's rule (det: its
+        # determinant, the sum of the triple's cross products)
         p, k, q = B[0], B[1], B[2]
-        det = (
-            _cross(EN[k, 0], EN[k, 1], EN[q, 0], EN[q, 1])
-            + _cross(EN[q, 0], EN[q, 1], EN[p, 0], EN[p, 1])
-            + _cross(EN[p, 0], EN[p, 1], EN[k, 0], EN[k, 1])
-        )
         jx, jy = EN[j, 0], EN[j, 1]
         mu0 = (
-            _cross(EN[k, 0], EN[k, 1], EN[q, 0], EN[q, 1])
-            + _cross(EN[q, 0], EN[q, 1], jx, jy)
-            + _cross(jx, jy, EN[k, 0], EN[k, 1])
+            lam[3] + _cross(EN[q, 0], EN[q, 1], jx, jy) + _cross(jx, jy, EN[k, 0], EN[k, 1])
         ) / det
         mu1 = (
-            _cross(jx, jy, EN[q, 0], EN[q, 1])
-            + _cross(EN[q, 0], EN[q, 1], EN[p, 0], EN[p, 1])
-            + _cross(EN[p, 0], EN[p, 1], jx, jy)
+            _cross(jx, jy, EN[q, 0], EN[q, 1]) + lam[4] + _cross(EN[p, 0], EN[p, 1], jx, jy)
         ) / det
         mu2 = 1.0 - mu0 - mu1
         leave, ratio = -1, np.inf
@@ -541,7 +537,7 @@ def _first_closing(F, EN, EH, EA, sigma, t_end, c, nxt, prv, ea, eb, B0, B, lam,
     from ``B0`` (int (3,), the last call's first optimal triple, ``B0[0] < 0`` for none; the
     first step's triple is written back to it): a few ``O(m)`` pivots instead of the
     skeleton's ``O(m^2)``, which takes over where the pivots fail. ``B`` (int (3,)) and
-    ``lam`` (float (3,)) are work arrays.
+    ``lam`` (float (6,)) are work arrays.
     """
     theta = 0.0
     have = warm and B0[0] >= 0
@@ -619,7 +615,7 @@ def _work_arrays(T):
         DA,
         B0,
         np.empty(3, dtype=np.int64),
-        np.empty(3),
+        np.empty(6),
     )
 
 

@@ -154,9 +154,9 @@ class _Scored:
         return action
 
     def learned_wins(self, learned_actions, planned_actions) -> np.ndarray:
-        """(N,) bool: where the learned action scores more than the agent's ``compete_lead``
-        (0: strictly) higher than the plan on the perceived outline
-        (:meth:`CheckedScorerAgent.compete_scores`; False with no outline, where the agent
+        """(N,) bool: where the agent would keep the learned action over the plan on the
+        perceived outline (:meth:`CheckedScorerAgent.compete_scores` and
+        :meth:`~CheckedScorerAgent.keeps_learned`; False with no outline, where the agent
         keeps its choice without asking)."""
         out = []
         for (obs, info), mine, plan in zip(
@@ -168,7 +168,7 @@ class _Scored:
                 out.append(False)
                 continue
             a, b = self.agent.compete_scores(shape, mine, plan, info)
-            out.append(a > b + self.agent.compete_lead)
+            out.append(self.agent.keeps_learned(a, b))
         return np.array(out, dtype=bool)
 
 

@@ -40,7 +40,7 @@ def _normals(rng, m: int) -> tuple[np.ndarray, np.ndarray]:
 
 def _spanning_triple(rng, EN) -> np.ndarray:
     """A random sorted triple of rows of EN that strictly positively spans the plane."""
-    lam = np.empty(3)
+    lam = np.empty(6)
     while True:
         B = np.sort(rng.choice(len(EN), 3, replace=False)).astype(np.int64)
         if K._triple_weights(EN, B, lam):
@@ -58,7 +58,7 @@ def test_hexagon_fit_depth_by_hand():
     line in by 0.25 m leaves 0.75 m; the optimal triple is one of alternate sides."""
     ang = np.arange(6) * math.pi / 3
     EN = np.c_[np.cos(ang), np.sin(ang)]
-    B, lam = np.array([0, 1, 2], dtype=np.int64), np.empty(3)  # spans only a half-plane
+    B, lam = np.array([0, 1, 2], dtype=np.int64), np.empty(6)  # spans only a half-plane
     assert not K._triple_weights(EN, B, lam)
     for c, want in ((np.ones(6), 1.0), (np.full(6, 0.75), 0.75)):
         B = np.array([0, 2, 4], dtype=np.int64)  # alternate sides: gaps of 120 degrees
@@ -77,7 +77,7 @@ def test_dual_simplex_matches_the_skeleton(m):
     triples: the same fit depth (to 1e-12 m) as the skeleton, a strictly spanning triple, and
     all three of its lines tight at the optimum."""
     rng = np.random.default_rng(m)
-    lam = np.empty(3)
+    lam = np.empty(6)
     for _ in range(200):
         EN, ang = _normals(rng, m)
         c = rng.uniform(-0.05, 0.1, m) + EN @ rng.uniform(-0.1, 0.1, 2)
@@ -88,14 +88,14 @@ def test_dual_simplex_matches_the_skeleton(m):
             continue
         assert z == pytest.approx(g_ref, abs=1e-12)
         assert list(B) == sorted(B) and K._triple_weights(EN, B, lam)
-        assert z == pytest.approx(float(lam @ c[B]), abs=1e-15)
+        assert z == pytest.approx(float(lam[:3] @ c[B]), abs=1e-15)
 
 
 def test_dual_simplex_rarely_falls_back():
     """The pivots succeed from a random start on nearly every random polygon (the skeleton's
     fallback is for degenerate data, not the common case)."""
     rng = np.random.default_rng(7)
-    lam, fails, n = np.empty(3), 0, 500
+    lam, fails, n = np.empty(6), 0, 500
     for _ in range(n):
         EN, _ = _normals(rng, int(rng.integers(3, 90)))
         c = rng.uniform(-0.05, 0.1, len(EN))

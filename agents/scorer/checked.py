@@ -620,7 +620,7 @@ class CheckedScorerAgent(ScorerCEMAgent):
         plan = decision.note or "a robust cage of the perceived outline"
         if self.fallback_competes:
             mine, theirs = self.compete_scores(chk.shape, learned, action, info)
-            if mine > theirs + self.compete_lead:
+            if self.keeps_learned(mine, theirs):
                 self.last_decision = replace(
                     kept or Decision(None, chk.outline, why),
                     note=f"{why}; kept over the planner's plan ({mine:.2f} against {theirs:.2f})",
@@ -630,6 +630,18 @@ class CheckedScorerAgent(ScorerCEMAgent):
         self.planner_wins += 1
         self.last_decision = replace(decision, note=f"{why}: the planner's fallback ({plan})")
         return action
+
+    def keeps_learned(self, mine: float, theirs: float) -> bool:
+        """Whether the competing fallback keeps the learned choice, whose score on the
+        comparison's draws is ``mine``, over the plan's ``theirs``: when it leads by more than
+        ``compete_lead`` (0: strictly higher).
+
+        >>> from agents.scorer.model import ScorerNet
+        >>> agent = CheckedScorerAgent(ScorerNet(width=4, embed=8), compete_lead=0.05)
+        >>> agent.keeps_learned(0.9, 0.85), agent.keeps_learned(0.9, 0.8)
+        (False, True)
+        """
+        return mine > theirs + self.compete_lead
 
     def compete_scores(self, shape, learned, planned, info: dict) -> tuple[float, float]:
         """Robust success of the ``learned`` and ``planned`` ``(6,)`` actions (action frame,

@@ -436,12 +436,14 @@ def _fit_offsets(F, EN, EH, phi, c):
 
 
 @njit(cache=True, error_model="numpy")
-def _first_fit_of_triple(F, EN, EH, p, k, q, sigma, t_start, t_end, tol):
+def _first_fit_of_triple(F, EN, EH, NA, BETA, p, k, q, sigma, t_start, t_end, tol):
     """First theta in [t_start, t_end] with ``G_tau(sigma theta) >= tol`` (inf if none).
 
     ``G_tau = sum_j lam_j (h_j - max_i u(alpha_j + phi) . f_i)`` over the triple
     ``tau = (p, k, q)`` with ``sum_j lam_j n_j = 0``, ``sum lam = 1``: a piecewise sinusoid,
     whose pieces end where a normal crosses the normal of a side of the finger triangle.
+    ``NA (m,)``: the angles ``alpha_j`` of the normals ``EN``; ``BETA (3,)``: the angles of
+    the finger triangle's side normals (:func:`_side_normal_angles` of ``F``).
     """
     idx = (p, k, q)
     lam = np.empty(3)
@@ -460,12 +462,9 @@ def _first_fit_of_triple(F, EN, EH, p, k, q, sigma, t_start, t_end, tol):
     bps[nb] = t_start
     nb += 1
     for a in range(3):
-        j = idx[a]
-        alpha = math.atan2(EN[j, 1], EN[j, 0])
+        alpha = NA[idx[a]]
         for i in range(3):
-            i2 = (i + 1) % 3
-            beta = math.atan2(F[i2, 1] - F[i, 1], F[i2, 0] - F[i, 0]) + 0.5 * math.pi
-            phi0 = beta - alpha  # phi where the normal is perpendicular to side (i, i2), mod pi
+            phi0 = BETA[i] - alpha  # phi where the normal is perpendicular to side i, mod pi
             # theta = sigma * phi; first values above t_start
             th = sigma * phi0
             th = t_start + ((th - t_start) % math.pi)
@@ -486,11 +485,12 @@ def _first_fit_of_triple(F, EN, EH, p, k, q, sigma, t_start, t_end, tol):
         # coefficients on this piece: G = hsum - P cos(sigma t) - Q sin(sigma t)
         P = 0.0
         Q = 0.0
+        phim = sigma * tm
+        cm, sm = math.cos(phim), math.sin(phim)
         for a in range(3):
             j = idx[a]
-            phim = sigma * tm
-            ux = math.cos(phim) * EN[j, 0] - math.sin(phim) * EN[j, 1]
-            uy = math.sin(phim) * EN[j, 0] + math.cos(phim) * EN[j, 1]
+            ux = cm * EN[j, 0] - sm * EN[j, 1]
+            uy = sm * EN[j, 0] + cm * EN[j, 1]
             bi = 0
             bv = -np.inf
             for i in range(3):
@@ -528,7 +528,16 @@ def _first_fit_of_triple(F, EN, EH, p, k, q, sigma, t_start, t_end, tol):
 
 
 @njit(cache=True, error_model="numpy")
-def _first_closing(F, EN, EH, EA, sigma, t_end, c, nxt, prv, ea, eb, B0, B, lam, warm):
+def _side_normal_angles(F, BETA):
+    """Write into ``BETA (3,)`` the angle of a normal of each side ``(f_i, f_i+1)`` of the
+    finger triangle ``F (3, 2)``: the side's direction plus pi/2 (radians)."""
+    for i in range(3):
+        i2 = (i + 1) % 3
+        BETA[i] = math.atan2(F[i2, 1] - F[i, 1], F[i2, 0] - F[i, 0]) + 0.5 * math.pi
+
+
+@njit(cache=True, error_model="numpy")
+def _first_closing(F, EN, EH, EA, NA, BETA, sigma, t_end, c, nxt, prv, ea, eb, B0, B, lam, warm):
     """First rotation (radians, >= 0, in direction sigma) at which the hole closes; inf if none
     before ``t_end``. Steps from one optimal normal triple's exact root to the next.
 
@@ -537,7 +546,8 @@ def _first_closing(F, EN, EH, EA, sigma, t_end, c, nxt, prv, ea, eb, B0, B, lam,
     from ``B0`` (int (3,), the last call's first optimal triple, ``B0[0] < 0`` for none; the
     first step's triple is written back to it): a few ``O(m)`` pivots instead of the
     skeleton's ``O(m^2)``, which takes over where the pivots fail. ``B`` (int (3,)) and
-    ``lam`` (float (6,)) are work arrays.
+    ``lam`` (float (6,)) are work arrays; ``NA`` and ``BETA`` as in
+    :func:`_first_fit_of_triple`.
     """
     theta = 0.0
     have = warm and B0[0] >= 0
@@ -563,7 +573,7 @@ def _first_closing(F, EN, EH, EA, sigma, t_end, c, nxt, prv, ea, eb, B0, B, lam,
             B0[0], B0[1], B0[2] = B[0], B[1], B[2]
         if g >= FIT_TOL - _FIT_EPS:
             return theta
-        nt = _first_fit_of_triple(F, EN, EH, p, k, q, sigma, theta, t_end, FIT_TOL)
+        nt = _first_fit_of_triple(F, EN, EH, NA, BETA, p, k, q, sigma, theta, t_end, FIT_TOL)
         if nt >= t_end:
             return np.inf
         theta = nt
@@ -599,13 +609,18 @@ def _first_openings(F, DN, DW, DA):
 @njit(cache=True, error_model="numpy")
 def _work_arrays(T):
     """The scratch arrays of one kernel call on the tables ``T``: the fit depth's offsets,
-    links and edge lines (m,), D's normal angles (L,), and the warm start's triples."""
+    links and edge lines (m,), D's normal angles (L,), the warm start's triples, the
+    dilated object's normal angles (m,) and a row's finger-side normal angles (3,)."""
     m = T.eval_normals.shape[0]
     DN = T.diff_normals
     DA = np.empty(DN.shape[0])  # the angles of D's normals
     for l in range(DN.shape[0]):
         DA[l] = math.atan2(DN[l, 1], DN[l, 0])
     B0 = np.full(3, -1, dtype=np.int64)  # the last first-step triple (warm start)
+    EN = T.eval_normals
+    NA = np.empty(m)  # the angles of the dilated object's normals
+    for k in range(m):
+        NA[k] = math.atan2(EN[k, 1], EN[k, 0])
     return (
         np.empty(m),
         np.empty(m, dtype=np.int64),
@@ -616,6 +631,8 @@ def _work_arrays(T):
         B0,
         np.empty(3, dtype=np.int64),
         np.empty(6),
+        NA,
+        np.empty(3),
     )
 
 
@@ -624,7 +641,7 @@ def _evaluate_row(F, mode, T, W, out, t, warm):
     """Evaluate fingers F (3, 2), object frame, into row ``t`` of ``out (K, N_COLS)``; ``W``:
     the :func:`_work_arrays` of ``T``. Inlined into its kernels (a call per placement cost
     the fast translational mode a quarter of its rate)."""
-    c, nxt, prv, ea, eb, DA, B0, B, lam = W
+    c, nxt, prv, ea, eb, DA, B0, B, lam, NA, BETA = W
     EN, EH, EA, DN, DW = (
         T.eval_normals,
         T.eval_offsets,
@@ -669,14 +686,11 @@ def _evaluate_row(F, mode, T, W, out, t, warm):
         out[t, Col.ESCAPE_CCW] = np.inf
         out[t, Col.ESCAPE_CW] = np.inf
         return
-    if op == np.inf:
-        cp = _first_closing(F, EN, EH, EA, 1.0, _TWO_PI, c, nxt, prv, ea, eb, B0, B, lam, warm)
-        cm = _first_closing(F, EN, EH, EA, -1.0, _TWO_PI, c, nxt, prv, ea, eb, B0, B, lam, warm)
-        complete = True
-    else:
-        cp = _first_closing(F, EN, EH, EA, 1.0, op, c, nxt, prv, ea, eb, B0, B, lam, warm)
-        cm = _first_closing(F, EN, EH, EA, -1.0, om, c, nxt, prv, ea, eb, B0, B, lam, warm)
-        complete = cp < np.inf and cm < np.inf
+    _side_normal_angles(F, BETA)
+    ccw, cw = (_TWO_PI, _TWO_PI) if op == np.inf else (op, om)
+    cp = _first_closing(F, EN, EH, EA, NA, BETA, 1.0, ccw, c, nxt, prv, ea, eb, B0, B, lam, warm)
+    cm = _first_closing(F, EN, EH, EA, NA, BETA, -1.0, cw, c, nxt, prv, ea, eb, B0, B, lam, warm)
+    complete = op == np.inf or (cp < np.inf and cm < np.inf)
     out[t, Col.COMPLETE] = 1.0 if complete else 0.0
     out[t, Col.ROTATION_CCW] = cp
     out[t, Col.ROTATION_CW] = cm
@@ -699,6 +713,33 @@ def evaluate_kernel(FF, mode, T, warm=True):
     return out
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _count_draws(FW, k, EPS, DORD, FT, centroid, stop, T, W, row, F):
+    """How many of the draws ``EPS (S, 3, 2)`` leave the placement ``FW[k] (3, 2)`` (world
+    frame, metres) a valid complete cage, and how many draws it took: ``(complete, used)``.
+    The draws are taken in the order ``DORD (S,)``, stopping once the failures exceed
+    ``stop``; each failure of draw ``s`` adds one to ``FT[s]``. ``row (1, N_COLS)`` and
+    ``F (3, 2)`` are work arrays, ``W`` the :func:`_work_arrays` of ``T``."""
+    complete = 0
+    used = 0
+    fails = 0
+    for o in range(DORD.shape[0]):
+        s = DORD[o]
+        for i in range(3):
+            for d in range(2):
+                F[i, d] = (FW[k, i, d] + EPS[s, i, d]) - centroid[d]
+        _evaluate_row(F, Mode.VERDICT_ONLY, T, W, row, 0, True)
+        used += 1
+        if row[0, Col.COMPLETE] > 0:
+            complete += 1
+        else:
+            FT[s] += 1
+            fails += 1
+            if fails > stop:
+                break
+    return complete, used
+
+
 @njit(cache=True, error_model="numpy")
 def complete_counts_kernel(FW, EPS, centroid, stop_fails, T):
     """For each placement ``FW[k] (3, 2)`` (world frame, metres), how many of the draws
@@ -708,24 +749,80 @@ def complete_counts_kernel(FW, EPS, centroid, stop_fails, T):
     ``(complete (K,), used (K,))``, int64; a placement that stopped has ``complete < used``
     and ``used - complete = stop_fails[k] + 1`` failures.
     """
+    K = FW.shape[0]
+    W = _work_arrays(T)
+    row = np.empty((1, N_COLS))
+    F = np.empty((3, 2))
+    DORD = np.arange(EPS.shape[0])
+    FT = np.zeros(EPS.shape[0], dtype=np.int64)
+    complete = np.zeros(K, dtype=np.int64)
+    used = np.zeros(K, dtype=np.int64)
+    for k in range(K):
+        complete[k], used[k] = _count_draws(
+            FW, k, EPS, DORD, FT, centroid, stop_fails[k], T, W, row, F
+        )
+    return complete, used
+
+
+@njit(cache=True, error_model="numpy")
+def _ranks_before(count, margin, idx, count2, margin2, idx2):
+    """Whether the entry ``(count, margin, idx)`` ranks before ``(count2, margin2, idx2)``:
+    more complete draws, or as many and the larger margin (a nan margin ranks last, as in a
+    sort by ``(-count, -margin)``), or a full tie and the smaller index."""
+    if count != count2:
+        return count > count2
+    n1, n2 = math.isnan(margin), math.isnan(margin2)
+    if n1 != n2:
+        return n2
+    if not n1 and margin != margin2:
+        return margin > margin2
+    return idx < idx2
+
+
+@njit(cache=True, error_model="numpy")
+def race_counts_kernel(FW, EPS, DORD, FT, centroid, KM, ORD, TC, TM, TI, n_top, T):
+    """The children ``FW (K, 3, 2)`` (world frame, metres; margins ``KM (K,)``, index ``n_top
+    + k`` for full ties) raced, in the order ``ORD (K,)``, for a place in the best ``keep``
+    entries ``(TC (keep,) complete counts, TM (keep,) margins, TI (keep,) indices)``, best
+    first by :func:`_ranks_before`, of which the first ``n_top`` are filled (indices below
+    ``n_top``). A child whose complete count on the draws ``EPS (S, 3, 2)`` cannot rank
+    before the ``keep``-th entry stops at the failure that shows it, or is not evaluated at
+    all; one that finishes takes its place in the entries. Each child takes the draws in the
+    order ``DORD (S,)``, and its failures are tallied per draw in ``FT (S,)``. The entrants
+    and their counts depend on neither order (``ORD`` changes how soon the entries fill with
+    strong ones, ``DORD`` how soon a loser meets its failures). Returns
+    ``(complete (K,), used (K,), entered (K,) bool)``; ``complete`` is exact where
+    ``entered``. ``TC``, ``TM``, ``TI`` and ``FT`` are updated in place.
+    """
     K, S = FW.shape[0], EPS.shape[0]
+    keep = TC.shape[0]
+    base = n_top
     W = _work_arrays(T)
     row = np.empty((1, N_COLS))
     F = np.empty((3, 2))
     complete = np.zeros(K, dtype=np.int64)
     used = np.zeros(K, dtype=np.int64)
-    for k in range(K):
-        fails = 0
-        for s in range(S):
-            for i in range(3):
-                for d in range(2):
-                    F[i, d] = (FW[k, i, d] + EPS[s, i, d]) - centroid[d]
-            _evaluate_row(F, Mode.VERDICT_ONLY, T, W, row, 0, True)
-            used[k] += 1
-            if row[0, Col.COMPLETE] > 0:
-                complete[k] += 1
-            else:
-                fails += 1
-                if fails > stop_fails[k]:
-                    break
-    return complete, used
+    entered = np.zeros(K, dtype=np.bool_)
+    for o in range(K):
+        k = ORD[o]
+        idx = base + k
+        need = 0  # the fewest complete draws that rank before the keep-th entry
+        if n_top >= keep:
+            need = TC[keep - 1]
+            if not _ranks_before(need, KM[k], idx, need, TM[keep - 1], TI[keep - 1]):
+                need += 1
+        if need > S:
+            continue
+        complete[k], used[k] = _count_draws(FW, k, EPS, DORD, FT, centroid, S - need, T, W, row, F)
+        if used[k] - complete[k] > S - need:  # stopped
+            continue
+        entered[k] = True
+        last = min(n_top, keep - 1)
+        p = last  # the child's place: after every entry it does not rank before
+        while p > 0 and _ranks_before(complete[k], KM[k], idx, TC[p - 1], TM[p - 1], TI[p - 1]):
+            p -= 1
+        for q in range(last, p, -1):
+            TC[q], TM[q], TI[q] = TC[q - 1], TM[q - 1], TI[q - 1]
+        TC[p], TM[p], TI[p] = complete[k], KM[k], idx
+        n_top = min(n_top + 1, keep)
+    return complete, used, entered

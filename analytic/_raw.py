@@ -14,7 +14,16 @@ from . import _kernels as K
 from ._kernels import ESCAPE_ANGLE, N_COLS, ROTATION_RANGE, Col, Mode
 from .shape import ConvexShape
 
-__all__ = ["run_counts", "run_kernel", "Col", "Mode", "N_COLS", "ROTATION_RANGE", "ESCAPE_ANGLE"]
+__all__ = [
+    "run_counts",
+    "run_kernel",
+    "run_race",
+    "Col",
+    "Mode",
+    "N_COLS",
+    "ROTATION_RANGE",
+    "ESCAPE_ANGLE",
+]
 
 
 def run_kernel(
@@ -38,5 +47,36 @@ def run_counts(
         np.ascontiguousarray(eps, dtype=np.float64),
         np.ascontiguousarray(shape.centroid, dtype=np.float64),
         np.ascontiguousarray(stop_fails, dtype=np.int64),
+        shape._kernel_tables,
+    )
+
+
+def run_race(
+    shape: ConvexShape,
+    fingers: np.ndarray,
+    eps: np.ndarray,
+    draw_order: np.ndarray,
+    fails: np.ndarray,
+    margins: np.ndarray,
+    order: np.ndarray,
+    top: tuple[np.ndarray, np.ndarray, np.ndarray],
+    n_top: int,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The race kernel's ``(complete (K,), used (K,), entered (K,))`` for the children
+    ``fingers (K, 3, 2)`` (world frame, metres; ``margins (K,)``), raced in ``order (K,)``
+    under the draws ``eps (S, 3, 2)`` (taken in ``draw_order (S,)``, failures tallied in
+    ``fails (S,)`` int64) against the best entries ``top`` (counts, margins, indices, each
+    ``(keep,)``, the first ``n_top`` filled); ``fails`` and ``top`` are updated in place; no
+    input checks."""
+    return K.race_counts_kernel(
+        np.ascontiguousarray(fingers, dtype=np.float64),
+        np.ascontiguousarray(eps, dtype=np.float64),
+        np.ascontiguousarray(draw_order, dtype=np.int64),
+        fails,
+        np.ascontiguousarray(shape.centroid, dtype=np.float64),
+        np.ascontiguousarray(margins, dtype=np.float64),
+        np.ascontiguousarray(order, dtype=np.int64),
+        *top,
+        int(n_top),
         shape._kernel_tables,
     )

@@ -41,11 +41,12 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 from . import _kernels as K
-from ._raw import ESCAPE_ANGLE, ROTATION_RANGE, Col, Mode, run_counts, run_kernel
+from ._raw import ESCAPE_ANGLE, ROTATION_RANGE, Col, Mode, run_counts, run_kernel, run_race
 from .margin import complete_breaking_margin
 from .shape import ConvexShape, check_shape
 
@@ -225,6 +226,22 @@ def complete_verdicts(
     return (comp, raw[:, Col.MARGIN].copy()) if with_margin else comp
 
 
+def exp5_margins(shape: ConvexShape, fingers: np.ndarray) -> np.ndarray:
+    """``(K,)`` Exp. (5) margins (metres) of the placements ``fingers (K, 3, 2)`` (world frame,
+    metres, finite): the margin of :func:`complete_verdicts` ``(with_margin=True)``, the same
+    numbers, without the rotation test. For searches that rank by it; the input is not
+    validated.
+
+    >>> import numpy as np
+    >>> tri = ConvexShape([[0, 0], [0.1, 0], [0.05, 0.0866]])
+    >>> f = np.array([[[0.05, -0.001], [0.076, 0.0443], [0.024, 0.0443]]])
+    >>> bool(exp5_margins(tri, f)[0] == complete_verdicts(tri, f, with_margin=True)[1][0])
+    True
+    """
+    f = np.asarray(fingers, dtype=float) - shape.centroid
+    return run_kernel(shape, f, Mode.TRANSLATIONAL)[:, Col.MARGIN].copy()
+
+
 def complete_counts(
     shape: ConvexShape, fingers: np.ndarray, eps: np.ndarray, *, stop_fails=None
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -249,6 +266,70 @@ def complete_counts(
     k, s = len(fingers), len(eps)
     stop = np.full(k, s) if stop_fails is None else np.broadcast_to(stop_fails, (k,))
     return run_counts(shape, fingers, eps, stop)
+
+
+class Race(NamedTuple):
+    """Outcome of :func:`race_counts`: ``complete (K,)`` and ``used (K,)`` draws of each child
+    (int; ``complete`` exact where ``entered``), ``entered (K,)`` (bool), whether it was
+    scored on every draw, having ranked among the best ``keep`` when it finished (a child
+    after it may push it out; every child of the final best ``keep`` is entered), and
+    ``fails (S,)`` (int), the failures met on each draw."""
+
+    complete: np.ndarray
+    used: np.ndarray
+    entered: np.ndarray
+    fails: np.ndarray
+
+
+def race_counts(
+    shape: ConvexShape,
+    fingers: np.ndarray,
+    eps: np.ndarray,
+    keep: int,
+    top_counts: np.ndarray,
+    top_margins: np.ndarray | None = None,
+    margins: np.ndarray | None = None,
+    order: np.ndarray | None = None,
+    draw_order: np.ndarray | None = None,
+) -> Race:
+    """Children ``fingers (K, 3, 2)`` (world frame, metres) raced for the best ``keep``
+    places among themselves and entries already ranked: the entries' complete counts on the
+    draws ``eps (S, 3, 2)`` (metres) are ``top_counts (n,)``, best first, as a sort by
+    ``(-count, -margin)`` orders them (``top_margins (n,)``, metres; nan margins rank last);
+    a child's margin is ``margins[k]`` (all nan by default, so that the counts alone rank);
+    full ties go to the entries, then to the earlier child. The children are evaluated in
+    ``order`` (a permutation of ``range(K)``; the given order by default), each on the draws
+    in ``draw_order`` (a permutation of ``range(S)``; the given order by default) until its
+    failures show that its count cannot rank before the ``keep``-th entry so far, and not at
+    all when no count could; one that finishes joins the entries. The entrants and their
+    counts are those of scoring every child on every draw, whatever the orders (racing the
+    likely entrants first, and the draws that fail most often first, stops the others
+    sooner). For elitist searches that keep the best ``keep``. The input is not validated.
+
+    >>> import numpy as np
+    >>> tri = ConvexShape([[0, 0], [0.1, 0], [0.05, 0.0866]], finger_radius=0.005)
+    >>> f = np.array([[[0.05, -0.0065], [0.0835, 0.0465], [0.0165, 0.0465]]])  # 30 hold
+    >>> eps = np.random.default_rng(0).normal(0, 0.001, (32, 3, 2))
+    >>> race_counts(tri, f, eps, 1, np.array([29]))  # beats the entry's 29 of 32
+    Race(complete=array([30]), used=array([32]), entered=array([ True]), fails=...)
+    >>> race_counts(tri, f, eps, 1, np.array([30]))  # 31 needed: stops at its 2nd failure
+    Race(complete=array([14]), used=array([16]), entered=array([False]), fails=...)
+    >>> race_counts(tri, f, eps, 1, np.array([30]), np.array([0.002]), np.array([0.003]))[:3]
+    (array([30]), array([32]), array([ True]))
+    >>> np.flatnonzero(race_counts(tri, f, eps, 1, np.array([29])).fails)  # the failing draws
+    array([13, 15])
+    """
+    n = min(keep, len(top_counts))
+    top = (np.zeros(keep, dtype=np.int64), np.full(keep, np.nan), np.arange(keep))
+    top[0][:n] = np.asarray(top_counts, dtype=np.int64)[:n]
+    if top_margins is not None:
+        top[1][:n] = np.asarray(top_margins, dtype=np.float64)[:n]
+    k, s = len(fingers), len(eps)
+    km = np.full(k, np.nan) if margins is None else margins
+    first = np.arange(k) if order is None else order
+    draws = np.arange(s) if draw_order is None else draw_order
+    fails = np.zeros(s, dtype=np.int64)
+    return Race(*run_race(shape, fingers, eps, draws, fails, km, first, top, n), fails)
 
 
 def _scores(shape: ConvexShape, raw: np.ndarray) -> np.ndarray:

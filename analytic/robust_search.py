@@ -16,9 +16,9 @@ off the object:
    success with 64 common draws: each of the 8 elites spawns 8 Gaussian perturbations
    (step ``2 sigma``, shrinking by 0.6 per round, 4 rounds), and the best 8 of parents and
    children survive; it stops early once every elite holds on every draw. A child stops
-   being scored at the draw whose failure shows it cannot reach the worst survivor's score
-   (``analytic.evaluator.complete_counts``): the survivors are those of scoring every child
-   on every draw, for fewer evaluations.
+   being scored at the draw whose failure shows it cannot rank among the best of the
+   parents and the children before it (``analytic.evaluator.race_counts``): the survivors
+   are those of scoring every child on every draw, for fewer evaluations.
 4. **Choice.** The 4 best that are complete cages at their nominal position are re-scored on
    256 new draws; the best of them is returned, with its robustness estimated on another 256
    fresh draws (no selection bias).
@@ -30,13 +30,12 @@ deterministic for a seed. Cost: about 10,000 evaluations of the exact complete-c
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 
-from .evaluator import as_fingers, complete_counts, complete_verdicts
+from .evaluator import as_fingers, complete_verdicts, exp5_margins, race_counts
 from .robust import check_errors, complete_fraction, finger_errors
 from .shape import ConvexShape, check_shape
 
@@ -278,12 +277,14 @@ def refine_placements(
     survivor spawns ``children`` copies moved by Gaussian steps of ``step`` metres per
     coordinate (the step shrinks by ``shrink`` a round); children closer than ``clearance``
     to the object are dropped, and the best ``keep`` (default ``E``) of parents and children
-    survive (parents win ties, so the best score never falls); a child whose failures show
-    that it cannot reach the ``keep``-th best parent's score is not scored on the remaining
-    draws (the survivors and their scores do not change; ``evaluations`` counts the draws
-    evaluated). ``rank="margin"`` ranks them by
+    survive (parents win ties, so the best score never falls); the children race in order
+    for those places (:func:`analytic.evaluator.race_counts`): one whose failures show that
+    it cannot rank among the best ``keep`` of the parents and the children before it is not
+    scored on the remaining draws, nor at all where no score could (the survivors and their
+    scores do not change; ``evaluations`` counts the draws evaluated). ``rank="margin"``
+    ranks them by
     score and then, among equal scores, by the larger Exp. (5) margin at the nominal position
-    (:func:`analytic.evaluator.complete_verdicts`; one more evaluation per placement, the
+    (:func:`analytic.evaluator.exp5_margins`; one more evaluation per placement, the
     start's and every child's), so that the
     equally robust survivors drift towards wider cages; ``"score"`` (the default) by score
     alone. Stops early once every survivor holds on every draw (``until="all"``), or once the
@@ -320,11 +321,14 @@ def refine_placements(
     keep = len(pop) if keep is None else _check_int("keep", keep, 1)
     if not (isinstance(shrink, (int, float)) and 0.0 < shrink <= 1.0):
         raise ValueError(f"shrink must be a number in (0, 1], got {shrink!r}")
-    score = complete_fraction(shape, pop, eps)
+    # the start scored on every draw (none is raced out: the places are not yet full), its
+    # failures tallied per draw so that the children meet the hardest draws first
+    start = race_counts(shape, pop, eps, len(pop), np.empty(0, dtype=np.int64))
+    score, tally = start.complete / len(eps), start.fails
     evals = len(pop) * len(eps)
     by_margin = rank == "margin"
     if by_margin:  # (E,) metres, the nominal Exp. (5) margin
-        margin = complete_verdicts(shape, pop, with_margin=True)[1]
+        margin = exp5_margins(shape, pop)
         evals += len(pop)
         order = np.lexsort((-margin, -score))  # stable: the given order on full ties
         pop, score, margin = pop[order], score[order], margin[order]
@@ -335,13 +339,14 @@ def refine_placements(
         kids = kids + rng.normal(0.0, step, size=kids.shape)
         kids = kids[_clear(shape, kids, clearance)]
         if len(kids):
-            ks, used = _race(shape, kids, eps, score, keep)
-            evals += used
+            km = exp5_margins(shape, kids) if by_margin else None
+            ks, used = _race(
+                shape, kids, eps, score, keep, tally, *((margin, km) if by_margin else ())
+            )
+            evals += used + (len(kids) if by_margin else 0)
             allp = np.concatenate([pop, kids])
             alls = np.concatenate([score, ks])
             if by_margin:
-                km = complete_verdicts(shape, kids, with_margin=True)[1]
-                evals += len(kids)
                 allm = np.concatenate([margin, km])
                 order = np.lexsort((-allm, -alls))[:keep]  # stable: parents win full ties
                 margin = allm[order]
@@ -354,17 +359,27 @@ def refine_placements(
     return Refined(pop[order], score[order], evals)
 
 
-def _race(shape, kids, eps, score, keep):
+def _race(shape, kids, eps, score, keep, tally, margin=None, kid_margin=None):
     """Scores ``(K,)`` of the children ``kids (K, 3, 2)`` on the draws ``eps (S, 3, 2)`` and
-    the evaluations made: exact for every child that can still enter the best ``keep``
-    beside the parents' ``score``; a child stops once its failures show it cannot reach the
-    ``keep``-th best parent's score, and gets the upper bound of its score, below it (so the
-    survivors, their scores and the random stream are those of the full evaluation)."""
+    the evaluations made, racing them for the best ``keep`` beside the parents' ``score``
+    (with ``margin`` and ``kid_margin``, ranked by score then margin, the widest raced first;
+    by score alone, in order, without): exact for every child that enters them
+    (:func:`race_counts`), -inf for
+    the others, which stop at the failure that shows they cannot, or, where no score could
+    (``rank="margin"``: a child no wider than the ``keep``-th survivor when it already holds
+    on every draw), are not scored at all. The draws are taken most failed first by the
+    failures ``tally (S,)`` (int, updated in place with this race's). The survivors, their
+    scores and the random stream are those of the full evaluation."""
     s = len(eps)
-    thr = np.sort(score)[::-1][keep - 1] if len(score) >= keep else 0.0
-    need = max(0, math.ceil(thr * s - 1e-9))  # the fewest complete draws that reach thr
-    comp, used = complete_counts(shape, kids, eps, stop_fails=s - need)
-    return (comp + s - used) / s, int(used.sum())
+    counts = np.rint(score * s).astype(np.int64)
+    m = np.full(len(score), np.nan) if margin is None else margin
+    order = np.lexsort((-m, -counts))  # the parents best first, as the survivors are ranked
+    # by margin, the widest children race first: they fill the places soonest
+    first = None if kid_margin is None else np.argsort(-kid_margin, kind="stable")
+    hardest = np.argsort(-tally, kind="stable")
+    race = race_counts(shape, kids, eps, keep, counts[order], m[order], kid_margin, first, hardest)
+    tally += race.fails
+    return np.where(race.entered, race.complete / s, -np.inf), int(race.used.sum())
 
 
 def _check_metres(name: str, value, positive: bool = False) -> float:

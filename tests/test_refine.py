@@ -160,7 +160,9 @@ def test_margin_rank_widens_equally_robust_survivors_every_round():
     wide = refine_placements(tri, start, eps, np.random.default_rng(1), rank="margin", **kw)
     same = refine_placements(tri, start, eps, np.random.default_rng(1), **kw)
     np.testing.assert_array_equal(same.fingers, start)  # nothing beats the start on score
-    assert min(wide.evaluations, same.evaluations) > 2 * 32  # rounds ran though both held
+    # ranked by score alone, no child can rank before a start that holds on every draw: the
+    # race scores none of them (the start's 2 x 32 draws only); by margin, the wider ones race
+    assert same.evaluations == 2 * 32 < wide.evaluations - 2  # (the start's two margins)
     want = [reference_robust_success(tri, f, 0.0002, eps=eps) for f in wide.fingers]
     np.testing.assert_array_equal(wide.score, want)
     assert wide.score[0] == 1.0
@@ -235,7 +237,8 @@ def test_bad_input_gets_a_clear_error():
 
 def _reference_refine(shape, fingers, eps, rng, *, step, children, rounds, until, rank):
     """The elitist search written out plainly: every child scored on every draw (one
-    ``complete_verdicts`` call per child), survivors ranked by score (then margin)."""
+    ``complete_verdicts`` call per child), survivors ranked by score (then margin); a round
+    whose children are all too close to the object leaves the survivors in their order."""
     from analytic.evaluator import complete_verdicts
 
     def score_of(f):
@@ -258,6 +261,9 @@ def _reference_refine(shape, fingers, eps, rng, *, step, children, rounds, until
         kids = np.repeat(np.array(pop), children, axis=0)
         kids = kids + rng.normal(0.0, step, size=kids.shape)
         kids = kids[[min(clearance_lower_bound(shape, k[None])[0]) >= -1e-9 for k in kids]]
+        if not len(kids):  # every child dropped: the survivors stay as they are, unranked
+            step *= 0.6
+            continue
         allp = pop + list(kids)
         alls = sc + [score_of(f) for f in kids]
         allm = mg + ([margin_of(f) for f in kids] if keyed else [0.0] * len(kids))
@@ -272,6 +278,7 @@ def _reference_refine(shape, fingers, eps, rng, *, step, children, rounds, until
 
 @settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @example(seed=3, until="best", rank="score", draws=8)  # no round runs: the start, best first
+@example(seed=198588, until="all", rank="score", draws=8)  # round 1 drops every child
 @given(
     seed=st.integers(0, 2**31 - 1),
     until=st.sampled_from(["all", "best", "rounds"]),
@@ -320,3 +327,95 @@ def test_complete_counts_stop_at_the_failure_past_the_bound(seed, stop):
         past = np.flatnonzero(fails > stop)
         n = past[0] + 1 if len(past) else 24
         assert used[k] == n and comp[k] == ok[k, :n].sum()
+
+
+def _plain_race(counts, margins, kid_counts, kid_margins, keep):
+    """The best ``keep`` of the entries ``(counts, margins)`` (already ranked) and the children
+    ``(kid_counts, kid_margins)``, every child scored: ranked by more complete draws, then the
+    larger margin (nan last), then the earlier (entries first): the children among them."""
+
+    def key(i):
+        c, m = (
+            (counts[i], margins[i])
+            if i < len(counts)
+            else (
+                kid_counts[i - len(counts)],
+                kid_margins[i - len(counts)],
+            )
+        )
+        return (-c, np.isnan(m), 0.0 if np.isnan(m) else -m, i)
+
+    best = sorted(range(len(counts) + len(kid_counts)), key=key)[:keep]
+    return sorted(i - len(counts) for i in best if i >= len(counts))
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    seed=st.integers(0, 2**31 - 1),
+    keep=st.integers(1, 7),
+    parents=st.integers(0, 5),
+    margins=st.sampled_from(["none", "coarse", "nan"]),
+    shuffle=st.booleans(),
+)
+def test_race_enters_the_children_that_scoring_all_would_keep(
+    seed, keep, parents, margins, shuffle
+):
+    """``race_counts`` against every child scored on every draw and a plain sort: the
+    children among the best ``keep`` are entered, with their exact counts, whatever order the
+    children and the draws are raced in (by count alone and in order, exactly those that beat
+    the ``keep``-th best before them); ties of counts and margins (margins on a
+    coarse grid, some nan) go to the entries, then to the earlier child; a child it does not
+    enter took no more draws than it needed to show it could not."""
+    from analytic.evaluator import complete_counts, race_counts
+
+    rng = np.random.default_rng(seed)
+    tri = ConvexShape([[0, 0], [0.1, 0], [0.05, 0.0866]], finger_radius=R_M)
+    kids = np.stack([_triangle_midpoint_fingers(tri, off) for off in rng.uniform(0, 0.003, 8)])
+    eps = finger_errors(0.0015, 16, rng)
+    exact, _ = complete_counts(tri, kids, eps)
+    km = {"none": None, "coarse": rng.integers(0, 3, 8) * 1e-3}.get(margins)
+    if margins == "nan":
+        km = np.where(rng.random(8) < 0.3, np.nan, rng.integers(0, 3, 8) * 1e-3)
+    tc = np.sort(rng.integers(0, 17, parents))[::-1]  # entries ranked by count (ties: margin)
+    tm = None
+    if km is not None:
+        tm = rng.integers(0, 3, parents) * 1e-3
+        order = np.lexsort((-tm, -tc))
+        tc, tm = tc[order], tm[order]
+    first = rng.permutation(8) if shuffle else None
+    draws = rng.permutation(16) if shuffle else None
+    race = race_counts(tri, kids, eps, keep, tc, tm, km, first, draws)
+    plain_m = np.full(8, np.nan) if km is None else km
+    want = _plain_race(
+        tc[:keep],
+        np.full(len(tc), np.nan)[:keep] if tm is None else tm[:keep],
+        exact,
+        plain_m,
+        keep,
+    )
+    assert set(want) <= set(np.flatnonzero(race.entered))  # (a later child may push one out)
+    np.testing.assert_array_equal(race.complete[race.entered], exact[race.entered])
+    if first is None and km is None and len(tc) >= keep:  # by count alone, in order: the
+        # entrants are the children that beat the keep-th best before them, entries included
+        for k in range(8):
+            before = np.sort(np.r_[tc[:keep], exact[:k][race.entered[:k]]])[::-1][keep - 1]
+            assert race.entered[k] == (exact[k] > before)
+    assert (race.used <= 16).all() and race.fails.sum() == (race.used - race.complete).sum()
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1))
+def test_exp5_margins_are_the_verdicts_margins(seed):
+    """``exp5_margins`` (the refinement's ranking key, without the rotation test) is the
+    margin column of ``complete_verdicts(with_margin=True)``, number for number, on
+    placements inside, touching and off a random triangle."""
+    from analytic.evaluator import complete_verdicts, exp5_margins
+
+    rng = np.random.default_rng(seed)
+    ang = rng.uniform(0, 2 * np.pi) + np.array([0.0, 2.094, 4.189]) + rng.uniform(-0.35, 0.35, 3)
+    shape = ConvexShape(0.04 * np.c_[np.cos(ang), np.sin(ang)], finger_radius=R_M)
+    f = np.stack([_triangle_midpoint_fingers(shape, off) for off in rng.uniform(-0.004, 0.01, 12)])
+    f = f + rng.normal(0.0, 0.002, f.shape)
+    np.testing.assert_array_equal(
+        exp5_margins(shape, f), complete_verdicts(shape, f, with_margin=True)[1]
+    )

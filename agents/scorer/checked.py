@@ -446,7 +446,7 @@ class CheckedScorerAgent(ScorerCEMAgent):
         highest robust success, ties to the higher score (with ``tie_break="margin"``, first
         to the larger perceived margin). :class:`NoOutlineError` (a ``ValueError``) when no
         outline is perceived; ``ValueError`` for mismatched inputs."""
-        from analytic.evaluator import complete_verdicts
+        from analytic.evaluator import exp5_margins
         from analytic.frames import actions_to_world
 
         a = np.asarray(actions, dtype=np.float32).reshape(-1, 6)
@@ -460,7 +460,7 @@ class CheckedScorerAgent(ScorerCEMAgent):
         world = actions_to_world(a, camera_from_info(info), clip=True)  # (K, 3, 2) metres
         robust = self._robust(shape, world)
         if self.tie_break == "margin":
-            margin = complete_verdicts(shape, world, with_margin=True)[1]  # (K,) metres
+            margin = exp5_margins(shape, world)  # (K,) metres
             best = int(np.lexsort((-sc, -margin, -robust))[0])
         else:
             best = int(np.lexsort((-sc, -robust))[0])

@@ -98,7 +98,9 @@ class Mode(IntEnum):
     #: the complete verdict without the closing angles where the hole never opens (what the
     #: robustness estimate needs; much cheaper on smooth shapes)
     VERDICT = 2
-    #: VERDICT without the penetration depth and Exp. (5) (both nan): the verdicts alone
+    #: VERDICT without the penetration depth, Exp. (5) and the triangle distance (nan), nor
+    #: the clockwise closing where the hole escapes counter-clockwise (its columns nan): the
+    #: verdicts alone
     VERDICT_ONLY = 3
 
 
@@ -675,7 +677,8 @@ def _evaluate_row(F, mode, T, W, out, t, warm):
     out[t, Col.ROTATION_CW] = np.nan
     out[t, Col.ESCAPE_CCW] = np.nan
     out[t, Col.ESCAPE_CW] = np.nan
-    out[t, Col.TRIANGLE_DISTANCE] = _point_triangle_distance(F)
+    verdict_only = mode == Mode.VERDICT_ONLY
+    out[t, Col.TRIANGLE_DISTANCE] = np.nan if verdict_only else _point_triangle_distance(F)
     if not trans or mode == Mode.TRANSLATIONAL:
         return
     op, om = _first_openings(F, DN, DW, DA)
@@ -689,6 +692,10 @@ def _evaluate_row(F, mode, T, W, out, t, warm):
     _side_normal_angles(F, BETA)
     ccw, cw = (_TWO_PI, _TWO_PI) if op == np.inf else (op, om)
     cp = _first_closing(F, EN, EH, EA, NA, BETA, 1.0, ccw, c, nxt, prv, ea, eb, B0, B, lam, warm)
+    if verdict_only and cp == np.inf and op < np.inf:  # escapes counter-clockwise: no cage
+        out[t, Col.ROTATION_CCW] = cp
+        out[t, Col.ESCAPE_CCW] = op
+        return
     cm = _first_closing(F, EN, EH, EA, NA, BETA, -1.0, cw, c, nxt, prv, ea, eb, B0, B, lam, warm)
     complete = op == np.inf or (cp < np.inf and cm < np.inf)
     out[t, Col.COMPLETE] = 1.0 if complete else 0.0

@@ -136,18 +136,28 @@ def test_warm_kernel_matches_the_skeleton(mode):
 
 def test_verdicts_alone_match_the_full_kernel():
     """``Mode.VERDICT_ONLY`` (the robustness estimate's: no penetration depth, no Exp. (5),
-    validity from the edge violations where they settle it) gives ``Mode.VERDICT``'s verdicts
-    and angles exactly, and nan for the two values it skips."""
-    cols = [c for c in K.Col if c not in (K.Col.PENETRATION, K.Col.MARGIN)]
-    invalid = 0
+    no triangle distance, validity from the edge violations where they settle it, no
+    clockwise closing once the hole escapes counter-clockwise) gives ``Mode.VERDICT``'s
+    verdicts and angles exactly, and nan for the values it skips: the clockwise ones only
+    where the counter-clockwise closing never came before the opening."""
+    skipped = [K.Col.PENETRATION, K.Col.MARGIN, K.Col.TRIANGLE_DISTANCE]
+    cw = [K.Col.ROTATION_CW, K.Col.ESCAPE_CW]
+    cols = [c for c in K.Col if c not in skipped + cw]
+    invalid = escaped = 0
     for shape, f in _batches(31):
         T = shape._kernel_tables
         full = K.evaluate_kernel(f, int(K.Mode.VERDICT), T)
         alone = K.evaluate_kernel(f, int(K.Mode.VERDICT_ONLY), T)
         np.testing.assert_array_equal(alone[:, cols], full[:, cols])
-        assert np.isnan(alone[:, [K.Col.PENETRATION, K.Col.MARGIN]]).all()
+        assert np.isnan(alone[:, skipped]).all()
+        gone = np.isnan(alone[:, K.Col.ROTATION_CW]) & ~np.isnan(full[:, K.Col.ROTATION_CW])
+        assert np.isinf(full[gone, K.Col.ROTATION_CCW]).all()  # escaped counter-clockwise
+        assert np.isfinite(full[gone, K.Col.ESCAPE_CCW]).all()
+        np.testing.assert_array_equal(alone[~gone][:, cw], full[~gone][:, cw])
         invalid += int((full[:, K.Col.VALID] == 0).sum())
+        escaped += int(gone.sum())
     assert invalid > 500  # fingers inside the object are among the cases
+    assert escaped > 50  # and escapes counter-clockwise, whose clockwise search is skipped
 
 
 _CASES = list(_batches(23))

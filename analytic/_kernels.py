@@ -93,7 +93,7 @@ ESCAPE_ANGLE = [Col.ESCAPE_CCW, Col.ESCAPE_CW]
 class Mode(IntEnum):
     """What :func:`evaluate_kernel` computes."""
 
-    TRANSLATIONAL = 0  #: validity, Lemma 1 and Exp. (5) only
+    TRANSLATIONAL = 0  #: validity, Lemma 1 and Exp. (5) only (the triangle distance nan)
     COMPLETE = 1  #: everything
     #: the complete verdict without the closing angles where the hole never opens (what the
     #: robustness estimate needs; much cheaper on smooth shapes)
@@ -678,7 +678,8 @@ def _evaluate_row(F, mode, T, W, out, t, warm):
     out[t, Col.ESCAPE_CCW] = np.nan
     out[t, Col.ESCAPE_CW] = np.nan
     verdict_only = mode == Mode.VERDICT_ONLY
-    out[t, Col.TRIANGLE_DISTANCE] = np.nan if verdict_only else _point_triangle_distance(F)
+    lean = verdict_only or mode == Mode.TRANSLATIONAL  # no triangle distance (nan)
+    out[t, Col.TRIANGLE_DISTANCE] = np.nan if lean else _point_triangle_distance(F)
     if not trans or mode == Mode.TRANSLATIONAL:
         return
     op, om = _first_openings(F, DN, DW, DA)

@@ -11,7 +11,8 @@ off the object:
    ``[0, 6 sigma]``. Every offset is on top of ``clearance``. Seeds that are not complete cages
    at their nominal position, or that come closer than ``clearance`` to the object, are
    dropped.
-2. **Screening.** The survivors are ranked by robust success on 32 common draws.
+2. **Screening.** The survivors are ranked by robust success on 32 common draws (raced, the
+   widest first: a placement stops at the failure that shows it cannot enter the best 8).
 3. **Refinement.** An elitist evolution strategy (a cross-entropy-style local search) on robust
    success with 64 common draws: each of the 8 elites spawns 8 Gaussian perturbations
    (step ``2 sigma``, shrinking by 0.6 per round, 4 rounds), and the best 8 of parents and
@@ -20,8 +21,8 @@ off the object:
    parents and the children before it (``analytic.evaluator.race_counts``): the survivors
    are those of scoring every child on every draw, for fewer evaluations.
 4. **Choice.** The 4 best that are complete cages at their nominal position are re-scored on
-   256 new draws; the best of them is returned, with its robustness estimated on another 256
-   fresh draws (no selection bias).
+   256 new draws (raced for the first place); the best of them is returned, with its
+   robustness estimated on another 256 fresh draws (no selection bias).
 
 All randomness comes from ``numpy.random.default_rng([seed, k])`` streams, so a plan is
 deterministic for a seed. Cost: about 10,000 evaluations of the exact complete-cage test
@@ -207,9 +208,8 @@ def robust_search(
         sel = rng.permutation(n_complete)[: st.screen]
         pool, margin = pool[sel], margin[sel]
     eps = finger_errors(sigma, st.screen_samples, np.random.default_rng([int(seed), 2]))
-    p = complete_fraction(shape, pool, eps)
-    evals += len(pool) * len(eps)
-    top = np.lexsort((-margin, -p))[: st.elites]
+    top, _, used = _best_by_race(shape, pool, eps, st.elites, margin)
+    evals += used
     pop = pool[top]
 
     # refinement: elitist evolution strategy on common draws
@@ -236,13 +236,12 @@ def robust_search(
     if len(final) == 0:
         return RobustSearchResult(None, 0.0, 0.0, n_complete, evals)
     eps = finger_errors(sigma, st.final_samples, np.random.default_rng([int(seed), 4]))
-    fs = complete_fraction(shape, final, eps)
-    evals += len(final) * len(eps)
-    k = int(np.argmax(fs))
+    (k,), (fk,), used = _best_by_race(shape, final, eps, 1)  # the first of the most robust
+    evals += used
     eps = finger_errors(sigma, st.final_samples, np.random.default_rng([int(seed), 5]))
     fresh = float(complete_fraction(shape, final[k : k + 1], eps)[0])
     evals += len(eps)
-    return RobustSearchResult(final[k].copy(), fresh, float(fs[k]), n_complete, evals)
+    return RobustSearchResult(final[k].copy(), fresh, float(fk), n_complete, evals)
 
 
 class Refined(NamedTuple):
@@ -357,6 +356,20 @@ def refine_placements(
     # best first even when no round ran or every child was dropped (stable: a no-op otherwise)
     order = np.lexsort((-margin, -score)) if by_margin else np.argsort(-score, kind="stable")
     return Refined(pop[order], score[order], evals)
+
+
+def _best_by_race(shape, pool, eps, keep, margin=None):
+    """The ``keep`` best of ``pool (K, 3, 2)`` (world frame, metres) by complete fraction on
+    the draws ``eps (S, 3, 2)``, then (with ``margin (K,)``) the larger margin, then the
+    earlier: ``(indices best first, their fractions, evaluations)``, as sorting every
+    placement's exact fraction gives them; the others race out early
+    (:func:`race_counts`, the widest first)."""
+    first = None if margin is None else np.argsort(-margin, kind="stable")
+    race = race_counts(shape, pool, eps, keep, np.empty(0, dtype=np.int64), None, margin, first)
+    cand = np.flatnonzero(race.entered)  # every one of the best keep is among them
+    m = np.full(len(cand), np.nan) if margin is None else margin[cand]
+    top = cand[np.lexsort((-m, -race.complete[cand]))[:keep]]  # stable: the earlier first
+    return top, race.complete[top] / len(eps), int(race.used.sum())
 
 
 def _race(shape, kids, eps, score, keep, tally, margin=None, kid_margin=None):

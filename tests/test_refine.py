@@ -419,3 +419,29 @@ def test_exp5_margins_are_the_verdicts_margins(seed):
     np.testing.assert_array_equal(
         exp5_margins(shape, f), complete_verdicts(shape, f, with_margin=True)[1]
     )
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 2**31 - 1), keep=st.integers(1, 9), coarse=st.booleans())
+def test_the_planners_screening_by_race_is_the_plain_sort(seed, keep, coarse):
+    """The robust planner's screening and final choice (``_best_by_race``): the ``keep``
+    best of a pool by complete fraction, then margin, then index, best first, with their
+    fractions, exactly as a stable sort of every placement's full score gives them (margins
+    on a coarse grid so that ties happen), for fewer evaluations than scoring them all."""
+    from analytic.evaluator import complete_counts
+    from analytic.robust_search import _best_by_race
+
+    rng = np.random.default_rng(seed)
+    tri = ConvexShape([[0, 0], [0.1, 0], [0.05, 0.0866]], finger_radius=R_M)
+    pool = np.stack([_triangle_midpoint_fingers(tri, off) for off in rng.uniform(0, 0.004, 12)])
+    pool = pool + rng.normal(0.0, 0.0005, pool.shape)
+    eps = finger_errors(0.0015, 24, rng)
+    full, _ = complete_counts(tri, pool, eps)
+    margin = rng.integers(0, 3, 12) * 1e-3 if coarse else rng.uniform(0, 0.01, 12)
+    for m in (margin, None):
+        key = np.zeros(12) if m is None else m
+        want = np.lexsort((-key, -full))[:keep]
+        top, score, used = _best_by_race(tri, pool, eps, keep, m)
+        np.testing.assert_array_equal(top, want)
+        np.testing.assert_array_equal(score, full[want] / 24)
+        assert used <= 12 * 24

@@ -70,6 +70,59 @@ def _latencies(agent, observations, warmup: int = 5) -> np.ndarray:
     return np.array(out)
 
 
+#: The stages of a refined decision that :func:`stage_times` times (method names of
+#: :class:`agents.scorer.checked.CheckedScorerAgent`; the perception is inside the check).
+STAGES = ("proposals", "perceived_shape", "check", "refine")
+
+
+def stage_times(agent, observations) -> dict[str, np.ndarray]:
+    """Seconds that each of :data:`STAGES` takes in each ``agent.act`` call on the
+    ``(observation, info)`` pairs (0 where a call skips it), with the check less its
+    perception; ``"other"`` is the rest of the call. The agent's methods are wrapped on the
+    instance for the run and restored after it.
+
+    >>> from agents.scorer.checked import CheckedScorerAgent
+    >>> from agents.scorer.model import ScorerNet
+    >>> agent = CheckedScorerAgent(ScorerNet(width=4, embed=8))
+    >>> img = np.zeros((64, 64, 1), np.uint8)  # nothing seen: the fallback action, no stage
+    >>> t = stage_times(agent, [(img, {})])
+    >>> sorted(t), float(t["refine"][0])
+    (['check', 'other', 'perceived_shape', 'proposals', 'refine'], 0.0)
+    """
+    owners = {name: agent for name in STAGES}
+    owners["perceived_shape"] = agent._perception
+    spent = {name: 0.0 for name in STAGES}
+    out = {name: [] for name in (*STAGES, "other")}
+
+    def timed(name, f):
+        def g(*args, **kwargs):
+            t = time.perf_counter()
+            try:
+                return f(*args, **kwargs)
+            finally:
+                spent[name] += time.perf_counter() - t
+
+        return g
+
+    for name, owner in owners.items():
+        setattr(owner, name, timed(name, getattr(owner, name)))
+    try:
+        for obs, info in observations:
+            for name in spent:
+                spent[name] = 0.0
+            t = time.perf_counter()
+            agent.act(obs, info)
+            total = time.perf_counter() - t
+            spent["check"] -= spent["perceived_shape"]
+            for name in STAGES:
+                out[name].append(spent[name])
+            out["other"].append(total - sum(spent.values()))
+    finally:
+        for name, owner in owners.items():
+            delattr(owner, name)
+    return {name: np.array(v) for name, v in out.items()}
+
+
 def main(argv: list[str] | None = None) -> Path:
     import gymnasium as gym
     import torch
@@ -194,6 +247,11 @@ def main(argv: list[str] | None = None) -> Path:
                 _latencies(SupervisedAgent(chooser, inflate=ACTOR_INFLATE), obs),
             )
         )
+    # Where the default refined decision's time goes (the same observations, after its own
+    # warm-up calls in the rows above)
+    refined = CheckedScorerAgent(scorer, rng=np.random.default_rng(0), actor=actor_net)
+    _latencies(refined, views["depth_m"][: min(5, n)], warmup=0)
+    stages = stage_times(refined, views["depth_m"])
     load, steal = os.getloadavg()[0], _steal_share(cpu0, _cpu_times())
     stolen = "" if steal is None else f", {100 * steal:.0f}% of CPU time stolen by the host"
     lines = [
@@ -210,6 +268,25 @@ def main(argv: list[str] | None = None) -> Path:
     lines += [
         f"| {name} | {1e3 * np.median(t):.1f} | {1e3 * np.percentile(t, 95):.1f} |"
         for name, t in rows
+    ]
+    what = {
+        "proposals": "proposals: the scorer's CEM search and the actor's hypotheses",
+        "perceived_shape": "perception: the outline from the depth image and its shape",
+        "check": "the check on the outline (robust success of the candidates)",
+        "refine": "the refinement on the outline",
+        "other": "the rest (image conversion, repair, notes)",
+    }
+    lines += [
+        "",
+        "Where the default refined decision's time goes (the default refined agent of the "
+        "rows above again, on the same observations; milliseconds per call):",
+        "",
+        "| stage | median ms | mean ms |",
+        "|---|---|---|",
+    ]
+    lines += [
+        f"| {what[k]} | {1e3 * np.median(v):.1f} | {1e3 * np.mean(v):.1f} |"
+        for k, v in stages.items()
     ]
     path = write_lines(a, "bench_agents.md", lines)
     print("\n".join(lines))

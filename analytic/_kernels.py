@@ -796,8 +796,9 @@ def race_counts_kernel(FW, EPS, DORD, FT, centroid, KM, ORD, TC, TM, TI, n_top, 
     ``n_top``). A child whose complete count on the draws ``EPS (S, 3, 2)`` cannot rank
     before the ``keep``-th entry stops at the failure that shows it, or is not evaluated at
     all; one that finishes takes its place in the entries. Each child takes the draws in the
-    order ``DORD (S,)``, and its failures are tallied per draw in ``FT (S,)``. The entrants
-    and their counts depend on neither order (``ORD`` changes how soon the entries fill with
+    order ``DORD (S,)``, and its failures are tallied per draw in ``FT (S,)``. The final
+    best ``keep`` and their counts depend on neither order; which others are entered on the
+    way, and how many draws each takes, do (``ORD`` changes how soon the entries fill with
     strong ones, ``DORD`` how soon a loser meets its failures). Returns
     ``(complete (K,), used (K,), entered (K,) bool)``; ``complete`` is exact where
     ``entered``. ``TC``, ``TM``, ``TI`` and ``FT`` are updated in place.

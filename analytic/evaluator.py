@@ -301,10 +301,11 @@ def race_counts(
     ``order`` (a permutation of ``range(K)``; the given order by default), each on the draws
     in ``draw_order`` (a permutation of ``range(S)``; the given order by default) until its
     failures show that its count cannot rank before the ``keep``-th entry so far, and not at
-    all when no count could; one that finishes joins the entries. The entrants and their
-    counts are those of scoring every child on every draw, whatever the orders (racing the
-    likely entrants first, and the draws that fail most often first, stops the others
-    sooner). For elitist searches that keep the best ``keep``. The input is not validated.
+    all when no count could; one that finishes joins the entries. The final best ``keep``
+    and their counts are those of scoring every child on every draw, whatever the orders
+    (racing the likely entrants first, and the draws that fail most often first, stops the
+    others sooner; which others are entered on the way, and the draws taken, depend on
+    them). For elitist searches that keep the best ``keep``. The input is not validated.
 
     >>> import numpy as np
     >>> tri = ConvexShape([[0, 0], [0.1, 0], [0.05, 0.0866]], finger_radius=0.005)

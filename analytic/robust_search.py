@@ -25,8 +25,9 @@ off the object:
    robustness estimated on another 256 fresh draws (no selection bias).
 
 All randomness comes from ``numpy.random.default_rng([seed, k])`` streams, so a plan is
-deterministic for a seed. Cost: about 10,000 evaluations of the exact complete-cage test
-(median); see ``experiments/bench_planner.py``.
+deterministic for a seed. Cost: about 5,000 evaluations of the exact complete-cage test
+(median, on the default test catalogue's first 100 objects); see
+``experiments/bench_planner.py``.
 """
 
 from __future__ import annotations

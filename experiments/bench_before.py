@@ -9,7 +9,8 @@ of the machine's speed falls on both sides. Each run's own table is kept
 ``results/bench_before``); ``<bench>_summary.md`` puts, for the columns that matter
 (:data:`BENCHES`: the agents' median and p95 ms, the robust planner's evaluations and CPU
 seconds per budget, the evaluator's rates), every row that all runs have, the runs side by
-side. The revision's benchmark must accept the same options as today's.
+side (the rows that some run lacks are named). The revision's benchmark must accept the
+same options as today's.
 
 ``python -m experiments.bench_before --before <revision> [--bench bench_agents]``
 (``--rounds``, ``--out``; ``--smoke``: the benchmark's smoke mode, one round;
@@ -113,6 +114,7 @@ def summary_lines(bench: str, revision: str, before: list[str], now: list[str]) 
         head, *rows = found[b.table]
         runs.append({" / ".join(r[: b.keys]): dict(zip(head, r, strict=False)) for r in rows})
     names = [r for r in runs[0] if all(r in run for run in runs)]
+    dropped = sorted({r for run in runs for r in run} - set(names))
     head = [f"before {i + 1}" for i in range(len(before))] + [
         f"now {i + 1}" for i in range(len(now))
     ]
@@ -124,6 +126,8 @@ def summary_lines(bench: str, revision: str, before: list[str], now: list[str]) 
         "now 1, before 2, now 2, ... on the same machine; each run's own table is beside "
         "this file.",
     ]
+    if dropped:
+        lines += ["", "Rows that not every run has, left out: " + "; ".join(dropped) + "."]
     for col in b.values:
         lines += ["", f"### {col}", "", "| row | " + " | ".join(head) + " |"]
         lines += ["|---|" + "---|" * len(head)]
@@ -149,8 +153,7 @@ def _run(bench: str, cwd: Path, out: Path, extra: list[str]) -> str:
         if how == "stdout":
             text = done.stdout
         else:
-            (table,) = Path(tmp).glob("*.md")
-            text = table.read_text()
+            text = (Path(tmp) / f"{bench}.md").read_text()
     out.write_text(text)
     return text
 
@@ -219,6 +222,7 @@ def _run_all(bench, short, rounds, extra, out, before, now) -> None:
                 now.append(_run(bench, ROOT, out / f"{bench}_now{i + 1}.md", extra))
         finally:
             subprocess.run(["git", "worktree", "remove", "--force", str(tree)], cwd=ROOT)
+            subprocess.run(["git", "worktree", "prune"], cwd=ROOT)
 
 
 if __name__ == "__main__":

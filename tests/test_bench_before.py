@@ -32,7 +32,8 @@ def test_summary_puts_the_runs_side_by_side_and_leaves_out_rows_one_run_lacks():
     lines = summary_lines("bench_agents", "6a301e3", before, now)
     assert "| refined | 24.2 | 23.2 | 15.7 | 14.2 |" in lines
     assert "| scorer + CEM | 5.3 | 5.3 | 5.0 | 5.0 |" in lines
-    assert not any("new row" in line for line in lines)
+    assert not any(line.startswith("| new row") for line in lines)
+    assert "Rows that not every run has, left out: new row." in lines
     p95 = lines[lines.index("### p95 ms") :]
     assert "| refined | 20.8 | 20.8 | 20.8 | 20.8 |" in p95
     assert "--before 6a301e3 --bench bench_agents`" in lines[2]  # two rounds: the default

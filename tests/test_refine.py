@@ -364,8 +364,8 @@ def test_race_enters_the_children_that_scoring_all_would_keep(
     children among the best ``keep`` are entered, with their exact counts, whatever order the
     children and the draws are raced in (by count alone and in order, exactly those that beat
     the ``keep``-th best before them); ties of counts and margins (margins on a
-    coarse grid, some nan) go to the entries, then to the earlier child; a child it does not
-    enter took no more draws than it needed to show it could not."""
+    coarse grid, some nan) go to the entries, then to the earlier child; the failures tallied
+    per draw are the failures the children met."""
     from analytic.evaluator import complete_counts, race_counts
 
     rng = np.random.default_rng(seed)

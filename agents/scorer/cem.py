@@ -58,7 +58,7 @@ def align_to(triplets: torch.Tensor, ref: torch.Tensor) -> torch.Tensor:
     return perm[torch.arange(len(triplets)), d.argmin(dim=1)]
 
 
-@torch.no_grad()
+@torch.inference_mode()
 def cem_search(
     net: ScorerNet,
     enc: Encoding,
@@ -159,7 +159,7 @@ class ScorerCEMAgent(Agent):
         return self._search(img, silhouette(img))
 
     def _search(self, img: np.ndarray, sil, keep: int | None = None) -> CEMResult:
-        with torch.no_grad():
+        with torch.inference_mode():
             enc = self.net.encode(torch.from_numpy(img).float()[None, None] / 255.0)
         init = silhouette_proposals(img, self.population, self.rng, sil=sil)
         return cem_search(

@@ -536,7 +536,7 @@ class CheckedScorerAgent(ScorerCEMAgent):
         cands = self._pushed(res.elites, sil, img)  # (K, 3, 2) action frame
         scores = np.asarray(res.elite_scores, dtype=np.float64)
         if self.actor is not None:
-            with torch.no_grad():
+            with torch.inference_mode():
                 x = torch.from_numpy(np.ascontiguousarray(img)).float()[None, None] / 255.0
                 hyp = self.actor.place_all(x, views=self.actor_views)[0]  # (V K, 3, 2) action
             cands = np.concatenate([cands, hyp.numpy().astype(np.float64)])

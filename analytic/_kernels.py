@@ -67,6 +67,10 @@ class KernelTables(NamedTuple):
     diff_j: np.ndarray
     diff_normals: np.ndarray
     diff_offsets: np.ndarray
+    #: The angles (radians, ``atan2``) of ``A``'s normals (E,) and of ``D``'s (F,), for the
+    #: closing and opening searches (:func:`normal_angles`).
+    eval_normal_angles: np.ndarray
+    diff_normal_angles: np.ndarray
 
 
 class Col(IntEnum):
@@ -609,31 +613,31 @@ def _first_openings(F, DN, DW, DA):
 
 
 @njit(cache=True, error_model="numpy")
+def normal_angles(N):
+    """``(L,)`` angles (radians, ``math.atan2``) of the normals ``N (L, 2)``: the tables'
+    ``eval_normal_angles`` and ``diff_normal_angles``."""
+    out = np.empty(N.shape[0])
+    for l in range(N.shape[0]):
+        out[l] = math.atan2(N[l, 1], N[l, 0])
+    return out
+
+
+@njit(cache=True, error_model="numpy")
 def _work_arrays(T):
     """The scratch arrays of one kernel call on the tables ``T``: the fit depth's offsets,
-    links and edge lines (m,), D's normal angles (L,), the warm start's triples, the
-    dilated object's normal angles (m,) and a row's finger-side normal angles (3,)."""
+    links and edge lines (m,), the warm start's triples and a row's finger-side normal
+    angles (3,)."""
     m = T.eval_normals.shape[0]
-    DN = T.diff_normals
-    DA = np.empty(DN.shape[0])  # the angles of D's normals
-    for l in range(DN.shape[0]):
-        DA[l] = math.atan2(DN[l, 1], DN[l, 0])
     B0 = np.full(3, -1, dtype=np.int64)  # the last first-step triple (warm start)
-    EN = T.eval_normals
-    NA = np.empty(m)  # the angles of the dilated object's normals
-    for k in range(m):
-        NA[k] = math.atan2(EN[k, 1], EN[k, 0])
     return (
         np.empty(m),
         np.empty(m, dtype=np.int64),
         np.empty(m, dtype=np.int64),
         np.empty(m),
         np.empty(m),
-        DA,
         B0,
         np.empty(3, dtype=np.int64),
         np.empty(6),
-        NA,
         np.empty(3),
     )
 
@@ -643,7 +647,7 @@ def _evaluate_row(F, mode, T, W, out, t, warm):
     """Evaluate fingers F (3, 2), object frame, into row ``t`` of ``out (K, N_COLS)``; ``W``:
     the :func:`_work_arrays` of ``T``. Inlined into its kernels (a call per placement cost
     the fast translational mode a quarter of its rate)."""
-    c, nxt, prv, ea, eb, DA, B0, B, lam, NA, BETA = W
+    c, nxt, prv, ea, eb, B0, B, lam, BETA = W
     EN, EH, EA, DN, DW = (
         T.eval_normals,
         T.eval_offsets,
@@ -651,6 +655,7 @@ def _evaluate_row(F, mode, T, W, out, t, warm):
         T.diff_normals,
         T.diff_offsets,
     )
+    NA, DA = T.eval_normal_angles, T.diff_normal_angles
     valid, pen, margin, trans = _translational(
         F,
         T.r,

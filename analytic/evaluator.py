@@ -286,26 +286,28 @@ def race_counts(
     fingers: np.ndarray,
     eps: np.ndarray,
     keep: int,
-    top_counts: np.ndarray,
+    top_counts=(),
+    *,
     top_margins: np.ndarray | None = None,
     margins: np.ndarray | None = None,
     order: np.ndarray | None = None,
     draw_order: np.ndarray | None = None,
 ) -> Race:
-    """Children ``fingers (K, 3, 2)`` (world frame, metres) raced for the best ``keep``
-    places among themselves and entries already ranked: the entries' complete counts on the
-    draws ``eps (S, 3, 2)`` (metres) are ``top_counts (n,)``, best first, as a sort by
-    ``(-count, -margin)`` orders them (``top_margins (n,)``, metres; nan margins rank last);
-    a child's margin is ``margins[k]`` (all nan by default, so that the counts alone rank);
-    full ties go to the entries, then to the earlier child. The children are evaluated in
-    ``order`` (a permutation of ``range(K)``; the given order by default), each on the draws
-    in ``draw_order`` (a permutation of ``range(S)``; the given order by default) until its
-    failures show that its count cannot rank before the ``keep``-th entry so far, and not at
-    all when no count could; one that finishes joins the entries. The final best ``keep``
-    and their counts are those of scoring every child on every draw, whatever the orders
-    (racing the likely entrants first, and the draws that fail most often first, stops the
-    others sooner; which others are entered on the way, and the draws taken, depend on
-    them). For elitist searches that keep the best ``keep``. The input is not validated.
+    """Children ``fingers (K, 3, 2)`` (world frame, metres) raced for the best ``keep`` places
+    among themselves and entries already ranked: the entries' complete counts on the draws
+    ``eps (S, 3, 2)`` (metres) are ``top_counts (n,)`` (none by default), best first, as a
+    sort by ``(-count, -margin)`` orders them (``top_margins (n,)``, metres; nan margins
+    rank last); a child's margin is ``margins[k]`` (all nan by default, so that the counts
+    alone rank); full ties go to the entries, then to the earlier child. The children are
+    evaluated in ``order`` (a permutation of ``range(K)``; the given order by default), each
+    on the draws in ``draw_order`` (a permutation of ``range(S)``; the given order by
+    default) until its failures show that its count cannot rank before the ``keep``-th entry
+    so far, and not at all when no count could; one that finishes joins the entries. The
+    final best ``keep`` and their counts are those of scoring every child on every draw,
+    whatever the orders (racing the likely entrants first, and the draws that fail most
+    often first, stops the others sooner; which others are entered on the way, and the draws
+    taken, depend on them). For elitist searches that keep the best ``keep``. The input is
+    not validated.
 
     >>> import numpy as np
     >>> tri = ConvexShape([[0, 0], [0.1, 0], [0.05, 0.0866]], finger_radius=0.005)
@@ -315,14 +317,16 @@ def race_counts(
     Race(complete=array([30]), used=array([32]), entered=array([ True]), fails=...)
     >>> race_counts(tri, f, eps, 1, np.array([30]))  # 31 needed: stops at its 2nd failure
     Race(complete=array([14]), used=array([16]), entered=array([False]), fails=...)
-    >>> race_counts(tri, f, eps, 1, np.array([30]), np.array([0.002]), np.array([0.003]))[:3]
+    >>> wider = dict(top_margins=np.array([0.002]), margins=np.array([0.003]))
+    >>> race_counts(tri, f, eps, 1, np.array([30]), **wider)[:3]  # as many, and wider
     (array([30]), array([32]), array([ True]))
     >>> np.flatnonzero(race_counts(tri, f, eps, 1, np.array([29])).fails)  # the failing draws
     array([13, 15])
     """
+    top_counts = np.asarray(top_counts, dtype=np.int64)
     n = min(keep, len(top_counts))
     top = (np.zeros(keep, dtype=np.int64), np.full(keep, np.nan), np.arange(keep))
-    top[0][:n] = np.asarray(top_counts, dtype=np.int64)[:n]
+    top[0][:n] = top_counts[:n]
     if top_margins is not None:
         top[1][:n] = np.asarray(top_margins, dtype=np.float64)[:n]
     k, s = len(fingers), len(eps)

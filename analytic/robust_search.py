@@ -323,7 +323,7 @@ def refine_placements(
         raise ValueError(f"shrink must be a number in (0, 1], got {shrink!r}")
     # the start scored on every draw (none is raced out: the places are not yet full), its
     # failures tallied per draw so that the children meet the hardest draws first
-    start = race_counts(shape, pop, eps, len(pop), np.empty(0, dtype=np.int64))
+    start = race_counts(shape, pop, eps, len(pop))
     score, tally = start.complete / len(eps), start.fails
     evals = len(pop) * len(eps)
     by_margin = rank == "margin"
@@ -366,7 +366,7 @@ def _best_by_race(shape, pool, eps, keep, margin=None):
     placement's exact fraction gives them; the others race out early
     (:func:`race_counts`, the widest first)."""
     first = None if margin is None else np.argsort(-margin, kind="stable")
-    race = race_counts(shape, pool, eps, keep, np.empty(0, dtype=np.int64), None, margin, first)
+    race = race_counts(shape, pool, eps, keep, margins=margin, order=first)
     cand = np.flatnonzero(race.entered)  # every one of the best keep is among them
     m = np.full(len(cand), np.nan) if margin is None else margin[cand]
     top = cand[np.lexsort((-m, -race.complete[cand]))[:keep]]  # stable: the earlier first
@@ -391,7 +391,17 @@ def _race(shape, kids, eps, score, keep, tally, margin=None, kid_margin=None):
     # by margin, the widest children race first: they fill the places soonest
     first = None if kid_margin is None else np.argsort(-kid_margin, kind="stable")
     hardest = np.argsort(-tally, kind="stable")
-    race = race_counts(shape, kids, eps, keep, counts[order], m[order], kid_margin, first, hardest)
+    race = race_counts(
+        shape,
+        kids,
+        eps,
+        keep,
+        counts[order],
+        top_margins=m[order],
+        margins=kid_margin,
+        order=first,
+        draw_order=hardest,
+    )
     tally += race.fails
     return np.where(race.entered, race.complete / s, -np.inf), int(race.used.sum())
 

@@ -25,7 +25,7 @@ import numpy as np
 from numba import njit
 from scipy.spatial import ConvexHull, QhullError
 
-from ._kernels import KernelTables
+from ._kernels import KernelTables, normal_angles
 from .geometry import as_points, diameter, polygon_centroid, signed_area
 
 __all__ = [
@@ -349,6 +349,8 @@ class ConvexShape:
                 diff_j=frozen(dj),
                 diff_normals=frozen(dn),
                 diff_offsets=frozen(dw),
+                eval_normal_angles=frozen(normal_angles(np.ascontiguousarray(n))),
+                diff_normal_angles=frozen(normal_angles(np.ascontiguousarray(dn))),
             ),
         }
         for key, val in values.items():

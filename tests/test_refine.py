@@ -384,7 +384,9 @@ def test_race_enters_the_children_that_scoring_all_would_keep(
         tc, tm = tc[order], tm[order]
     first = rng.permutation(8) if shuffle else None
     draws = rng.permutation(16) if shuffle else None
-    race = race_counts(tri, kids, eps, keep, tc, tm, km, first, draws)
+    race = race_counts(
+        tri, kids, eps, keep, tc, top_margins=tm, margins=km, order=first, draw_order=draws
+    )
     plain_m = np.full(8, np.nan) if km is None else km
     want = _plain_race(
         tc[:keep],

@@ -71,6 +71,12 @@ class KernelTables(NamedTuple):
     #: closing and opening searches (:func:`normal_angles`).
     eval_normal_angles: np.ndarray
     diff_normal_angles: np.ndarray
+    #: ``D``'s edges by ascending offset (int64 (F,), a stable argsort of ``diff_offsets``), for
+    #: :func:`pair_inside`, and the polar angles of its vertices (F,), increasing from
+    #: ``atan2`` of the first by less than one turn (:func:`vertex_angles`), for
+    #: :func:`pair_point`.
+    diff_offset_order: np.ndarray
+    diff_vertex_angles: np.ndarray
 
 
 class Col(IntEnum):
@@ -165,31 +171,108 @@ def max_violation(N, H, x, y):
 
 
 @njit(cache=True, error_model="numpy")
-def pair_point(dx, dy, EV, DV, DI, DJ):
-    """A point ``a`` strictly inside ``A`` with ``a - d`` strictly inside ``A``.
-
-    ``d`` must be strictly inside ``D``. The ray from 0 along ``d`` leaves ``D`` at
-    ``z = a' - b'`` (``a', b'`` on the boundary of ``A``, read off ``D``'s vertex sources); then
-    ``a = s a'`` and ``b = s b'`` with ``s = |d| / |z| < 1`` (mixing with the centroid, 0).
+def pair_inside(DN, DW, DO, dx, dy):
+    """Whether ``d = (dx, dy)`` lies deeper than :data:`PAIR_TOL` inside ``D``: exactly
+    ``max_violation(DN, DW, dx, dy) < -PAIR_TOL``, the edges taken by ascending offset
+    (``DO``, :attr:`KernelTables.diff_offset_order`). An edge whose offset exceeds ``|d| +
+    PAIR_TOL`` (with a relative slack of 1e-12, far above the rounding of ``n . d``) cannot
+    be violated by that much, nor can any later one, so the scan stops there: finger pairs
+    are usually closer than the object is wide, and the first edge ends it.
     """
+    bound = (math.sqrt(dx * dx + dy * dy) + PAIR_TOL) * (1.0 + 1e-12)
+    for o in range(DO.shape[0]):
+        k = DO[o]
+        if DW[k] > bound:
+            return True
+        if DN[k, 0] * dx + DN[k, 1] * dy - DW[k] >= -PAIR_TOL:
+            return False
+    return True
+
+
+@njit(cache=True, error_model="numpy")
+def _sector_point(l, dx, dy, EV, DV, DI):
+    """:func:`pair_point` through ``D``'s edge ``l`` (vertices ``l`` and ``l + 1``): ``(True,
+    ax, ay)`` when the ray from 0 along ``d`` leaves ``D`` there (``d`` counter-clockwise of
+    vertex ``l`` or on it, strictly clockwise of vertex ``l + 1``, the edge not parallel to
+    ``d``), else ``(False, 0, 0)``."""
     L = DV.shape[0]
-    for l in range(L):
-        l2 = l + 1 if l + 1 < L else 0
-        c0 = DV[l, 0] * dy - DV[l, 1] * dx
-        c1 = dx * DV[l2, 1] - dy * DV[l2, 0]
-        if c0 >= 0.0 and c1 > 0.0:
-            ex, ey = DV[l2, 0] - DV[l, 0], DV[l2, 1] - DV[l, 1]
-            den = ex * dy - ey * dx
-            if den == 0.0:
-                continue
+    l2 = l + 1 if l + 1 < L else 0
+    c0 = DV[l, 0] * dy - DV[l, 1] * dx
+    c1 = dx * DV[l2, 1] - dy * DV[l2, 0]
+    if c0 >= 0.0 and c1 > 0.0:
+        ex, ey = DV[l2, 0] - DV[l, 0], DV[l2, 1] - DV[l, 1]
+        den = ex * dy - ey * dx
+        if den != 0.0:
             tau = -c0 / den
             zx, zy = DV[l, 0] + tau * ex, DV[l, 1] + tau * ey
             s = math.sqrt((dx * dx + dy * dy) / (zx * zx + zy * zy))
             ia, ia2 = DI[l], DI[l2]
             ax = (1.0 - tau) * EV[ia, 0] + tau * EV[ia2, 0]
             ay = (1.0 - tau) * EV[ia, 1] + tau * EV[ia2, 1]
-            return s * ax, s * ay
+            return True, s * ax, s * ay
+    return False, 0.0, 0.0
+
+
+@njit(cache=True, error_model="numpy")
+def pair_point_scan(dx, dy, EV, DV, DI, DJ):
+    """:func:`pair_point` by trying every edge of ``D`` in order (the first that the ray leaves
+    through): the slow path, where the angle search misses."""
+    for l in range(DV.shape[0]):
+        ok, ax, ay = _sector_point(l, dx, dy, EV, DV, DI)
+        if ok:
+            return ax, ay
     return 0.0, 0.0
+
+
+@njit(cache=True, error_model="numpy")
+def pair_point(dx, dy, EV, DV, DI, DJ, DVA):
+    """A point ``a`` strictly inside ``A`` with ``a - d`` strictly inside ``A``.
+
+    ``d`` must be strictly inside ``D``. The ray from 0 along ``d`` leaves ``D`` at
+    ``z = a' - b'`` (``a', b'`` on the boundary of ``A``, read off ``D``'s vertex sources); then
+    ``a = s a'`` and ``b = s b'`` with ``s = |d| / |z| < 1`` (mixing with the centroid, 0).
+
+    The edge is found by bisection on the vertices' polar angles ``DVA``
+    (:attr:`KernelTables.diff_vertex_angles`) and confirmed by the cross products of
+    :func:`pair_point_scan`, which takes over where it is not confirmed. Since 0 is inside the
+    convex ``D``, exactly one edge passes those tests (the two products of neighbouring edges
+    at their common vertex are exact negatives), so both find the same edge, bitwise the same
+    point; only a vertex within rounding of ``d``'s line could make a second one pass.
+    """
+    L = DV.shape[0]
+    a0 = DVA[0]
+    phi = math.atan2(dy, dx)
+    if phi < a0:
+        phi += _TWO_PI
+    elif phi >= a0 + _TWO_PI:
+        phi -= _TWO_PI
+    lo, hi = 0, L - 1  # the last vertex at or below phi
+    while lo < hi:
+        mid = (lo + hi + 1) // 2
+        if DVA[mid] <= phi:
+            lo = mid
+        else:
+            hi = mid - 1
+    ok, ax, ay = _sector_point(lo, dx, dy, EV, DV, DI)
+    if ok:
+        return ax, ay
+    return pair_point_scan(dx, dy, EV, DV, DI, DJ)
+
+
+@njit(cache=True, error_model="numpy")
+def vertex_angles(V):
+    """Polar angles (L,) of the vertices ``V (L, 2)`` of a CCW convex polygon around 0 (inside
+    it): ``atan2`` of the first, then increasing by each vertex's turn about 0, less than one
+    turn in all (:attr:`KernelTables.diff_vertex_angles`)."""
+    L = V.shape[0]
+    out = np.empty(L)
+    out[0] = math.atan2(V[0, 1], V[0, 0])
+    for l in range(1, L):
+        a = math.atan2(V[l, 1], V[l, 0])
+        while a < out[l - 1]:
+            a += _TWO_PI
+        out[l] = a
+    return out
 
 
 @njit(cache=True, error_model="numpy")
@@ -226,7 +309,7 @@ def _point_triangle_distance(F):
 
 
 @njit(cache=True, error_model="numpy")
-def _translational(F, r, OV, ON, OH, ODN, ODW, ODV, EV, DV, DI, DJ, DN, DW, values):
+def _translational(F, r, OV, ON, OH, ODN, ODW, ODV, EV, DV, DI, DJ, DN, DW, DO, DVA, values):
     """Validity, penetration depth, Exp. (5) margin and Lemma 1 for fingers F (3, 2).
 
     Without ``values`` only the verdicts: the penetration and the margin come back nan, and a
@@ -257,13 +340,13 @@ def _translational(F, r, OV, ON, OH, ODN, ODW, ODV, EV, DV, DI, DJ, DN, DW, valu
     # every pair of C-obstacles must overlap (open interiors) in the dilated object's D
     for i in range(3):
         j = (i + 1) % 3
-        if max_violation(DN, DW, F[i, 0] - F[j, 0], F[i, 1] - F[j, 1]) >= -PAIR_TOL:
+        if not pair_inside(DN, DW, DO, F[i, 0] - F[j, 0], F[i, 1] - F[j, 1]):
             return valid, pen, margin, False
     # loop x12 -> x23 -> x31 through the pairwise intersections must wind around t = 0
     xs = np.empty((3, 2))
     for i in range(3):
         j = (i + 1) % 3
-        ax, ay = pair_point(F[i, 0] - F[j, 0], F[i, 1] - F[j, 1], EV, DV, DI, DJ)
+        ax, ay = pair_point(F[i, 0] - F[j, 0], F[i, 1] - F[j, 1], EV, DV, DI, DJ, DVA)
         xs[i, 0] = F[i, 0] - ax
         xs[i, 1] = F[i, 1] - ay
     c0 = _cross(xs[1, 0] - xs[0, 0], xs[1, 1] - xs[0, 1], -xs[0, 0], -xs[0, 1])
@@ -587,20 +670,26 @@ def _first_closing(F, EN, EH, EA, NA, BETA, sigma, t_end, c, nxt, prv, ea, eb, B
 
 
 @njit(cache=True, error_model="numpy")
-def _first_openings(F, DN, DW, DA):
+def _first_openings(F, DN, DW, DA, DO):
     """First rotations (radians, > 0) at which a pair stops overlapping, counter-clockwise and
-    clockwise: ``(op, om)``. ``DA (L,)``: the angles of D's normals ``DN``."""
+    clockwise: ``(op, om)``. ``DA (L,)``: the angles of D's normals ``DN``; ``DO (L,)``: its
+    edges by ascending offset (:attr:`KernelTables.diff_offset_order`). A pair can leave ``D``
+    only through an edge closer to 0 than the pair's distance, so each pair's scan stops at
+    the first edge that is not (the minima do not depend on the order: the same angles)."""
     op = np.inf
     om = np.inf
     for i in range(3):
         j = (i + 1) % 3
         dx, dy = F[i, 0] - F[j, 0], F[i, 1] - F[j, 1]
         dn = math.hypot(dx, dy)
+        if DW[DO[0]] - PAIR_TOL >= dn:  # closer than D's nearest edge: it never leaves D
+            continue
         delta = math.atan2(dy, dx)
-        for l in range(DN.shape[0]):
+        for o in range(DO.shape[0]):
+            l = DO[o]
             w = DW[l] - PAIR_TOL
             if w >= dn:
-                continue
+                break
             ac = math.acos(w / dn)
             mu = DA[l]
             th = (-ac - (mu - delta)) % _TWO_PI
@@ -671,6 +760,8 @@ def _evaluate_row(F, mode, T, W, out, t, warm):
         T.diff_j,
         DN,
         DW,
+        T.diff_offset_order,
+        T.diff_vertex_angles,
         mode != Mode.VERDICT_ONLY,
     )
     out[t, Col.VALID] = 1.0 if valid else 0.0
@@ -687,7 +778,7 @@ def _evaluate_row(F, mode, T, W, out, t, warm):
     out[t, Col.TRIANGLE_DISTANCE] = np.nan if lean else _point_triangle_distance(F)
     if not trans or mode == Mode.TRANSLATIONAL:
         return
-    op, om = _first_openings(F, DN, DW, DA)
+    op, om = _first_openings(F, DN, DW, DA, T.diff_offset_order)
     if op == np.inf and mode >= Mode.VERDICT:
         # verdict only: no pair ever separates, so the hole never opens (caged); the
         # closing angles (rotation_range) are not computed and stay nan.

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ._kernels import PAIR_TOL, max_violation, pair_point, same_sign, sd_poly
+from ._kernels import pair_inside, pair_point, same_sign, sd_poly
 
 
 @njit(cache=True, error_model="numpy")
@@ -25,7 +25,7 @@ def pair_tables(P, T):
     on the object's tables ``T`` (:class:`analytic._kernels.KernelTables`)."""
     r, ODV, ODN, ODW = T.r, T.obj_diff_vertices, T.obj_diff_normals, T.obj_diff_offsets
     EV, DV, DI, DJ = T.eval_vertices, T.diff_vertices, T.diff_i, T.diff_j
-    DN, DW = T.diff_normals, T.diff_offsets
+    DN, DW, DO, DVA = T.diff_normals, T.diff_offsets, T.diff_offset_order, T.diff_vertex_angles
     n = P.shape[0]
     V = np.full((n, n), -np.inf)
     OK = np.zeros((n, n), dtype=np.bool_)
@@ -37,10 +37,10 @@ def pair_tables(P, T):
             v = -sd_poly(ODV, ODN, ODW, dx, dy) + 2.0 * r
             V[a, b] = v
             V[b, a] = v
-            if max_violation(DN, DW, dx, dy) < -PAIR_TOL:
+            if pair_inside(DN, DW, DO, dx, dy):
                 OK[a, b] = True
                 OK[b, a] = True
-                ax, ay = pair_point(dx, dy, EV, DV, DI, DJ)
+                ax, ay = pair_point(dx, dy, EV, DV, DI, DJ, DVA)
                 Xx[a, b] = Xx[b, a] = P[a, 0] - ax
                 Xy[a, b] = Xy[b, a] = P[a, 1] - ay
     return V, OK, Xx, Xy

@@ -331,7 +331,8 @@ def segment_objects(
         if signed_area(xy) < 0:
             xy, rows, cols = xy[::-1], rows[::-1], cols[::-1]
         taken |= mask
-        explained |= _sees_prism(camera, d_f, ray, h, free & ~mask, mask, xy, top, continuity_m)
+        if max_objects is None or len(segments) + 1 < max_objects:  # a later pick reads it
+            explained |= _sees_prism(camera, d_f, ray, h, free & ~mask, mask, xy, top, continuity_m)
         pixels = np.stack([rows, cols], axis=1).astype(int)
         for a in (xy, pixels, mask):
             a.setflags(write=False)

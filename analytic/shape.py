@@ -25,7 +25,7 @@ import numpy as np
 from numba import njit
 from scipy.spatial import ConvexHull, QhullError
 
-from ._kernels import KernelTables, normal_angles
+from ._kernels import KernelTables, normal_angles, vertex_angles
 from .geometry import as_points, diameter, polygon_centroid, signed_area
 
 __all__ = [
@@ -120,28 +120,43 @@ def _dilate(poly: np.ndarray, r: float) -> np.ndarray:
 
     A corner turning so little that its arc would be a chord shorter than about 1e-9 of the
     shape gets one point instead, where the two offset edges meet (outside the arc by at most
-    ``r turn^2 / 8``, far below the chords' sagitta).
+    ``r turn^2 / 8``, far below the chords' sagitta). Each arc's angles are those of
+    ``np.linspace(a0, a1, segs + 1)`` (the same arithmetic, for every corner at once).
+
+    >>> sq = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    >>> d = _dilate(sq, 0.5)
+    >>> d.shape  # 4 corners of a quarter turn, 8 chords each: 9 points a corner
+    (36, 2)
+    >>> bool(np.allclose(np.linalg.norm(d[:9] - sq[0], axis=1), 0.5))
+    True
     """
     if r == 0.0:
         return poly.copy()
-    n, _, cum = _edge_frames(poly)
+    _, _, cum = _edge_frames(poly)
     m = len(poly)
     span = float(np.ptp(poly, axis=0).max())
-    out = []
     step = 2 * np.pi / ARC_SEGMENTS_PER_TURN
-    for k in range(m):
-        a0 = cum[k - 1] if k > 0 else cum[m - 1] - 2 * np.pi  # incoming edge normal angle
-        a1 = cum[k]
-        if r * (a1 - a0) < 1e-6 * span:
-            mid = 0.5 * (a0 + a1)
-            out.append(
-                poly[k] + r / np.cos(0.5 * (a1 - a0)) * np.array([[np.cos(mid), np.sin(mid)]])
-            )
-            continue
-        segs = max(1, int(np.ceil((a1 - a0) / step - 1e-12)))
-        phis = np.linspace(a0, a1, segs + 1)
-        out.append(poly[k] + r * np.stack([np.cos(phis), np.sin(phis)], axis=1))
-    return np.concatenate(out, axis=0)
+    a0 = np.concatenate([[cum[m - 1] - 2 * np.pi], cum[:-1]])  # incoming edge normal angles
+    a1 = cum
+    delta = a1 - a0
+    point = r * delta < 1e-6 * span  # a corner too flat for an arc: one point
+    segs = np.where(point, 0, np.maximum(1, np.ceil(delta / step - 1e-12))).astype(np.int64)
+    count = segs + 1  # points per corner: 1 (segs = 0), or an arc's segs + 1
+    corner = np.repeat(np.arange(m), count)
+    first = np.cumsum(count) - count
+    i = (np.arange(len(corner)) - first[corner]).astype(np.float64)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        phis = i * (delta / segs)[corner] + a0[corner]
+    last = (first + count - 1)[~point]
+    phis[last] = a1[~point]
+    pts = poly[corner] + r * np.stack([np.cos(phis), np.sin(phis)], axis=1)
+    if point.any():
+        k = np.flatnonzero(point)
+        mid = 0.5 * (a0[k] + a1[k])
+        pts[first[k]] = poly[k] + (r / np.cos(0.5 * delta[k]))[:, None] * np.stack(
+            [np.cos(mid), np.sin(mid)], axis=1
+        )
+    return pts
 
 
 def _difference_body(poly: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -351,6 +366,8 @@ class ConvexShape:
                 diff_offsets=frozen(dw),
                 eval_normal_angles=frozen(normal_angles(np.ascontiguousarray(n))),
                 diff_normal_angles=frozen(normal_angles(np.ascontiguousarray(dn))),
+                diff_offset_order=frozen(np.argsort(dw, kind="stable").astype(np.int64)),
+                diff_vertex_angles=frozen(vertex_angles(np.ascontiguousarray(dv))),
             ),
         }
         for key, val in values.items():

@@ -191,8 +191,23 @@ a rule, and the defaults stay. What the test set shows and validation does not i
 test families' own shapes (the validation sets' are the train families, their ``edge`` and
 ``beyond`` ranges).
 
+**The search's budget** (``--only search --object-seed 9``,
+``results/refine_margin_search_object_seed9.md``, :data:`SEARCH_ROWS`; a diagnostic on the
+second draws rule's episodes, asked with the 20 ms latency target in view, since the
+scorer's CEM search is the largest stage of a refined decision). The defaults' rows repeat
+the draws rule's option rows exactly (the refined agent 0.970 / 0.965 / 0.835 at 0.901 /
+0.815 / 0.826; the hybrid 0.975 / 0.970 / 0.905). A smaller search costs success on
+``beyond``: CEM 3 x 256 0.980 / 0.970 / **0.790** (-9 episodes there), 4 x 128 0.965 / 0.950
+/ **0.780** (-11), 3 x 128 0.965 / 0.960 / **0.770** (-13); one refinement round fewer 0.980
+/ 0.960 / 0.810 (-5); both 0.960 / 0.950 / 0.760 (-15); the hybrid with 3 x 128 0.975 /
+0.960 / 0.885 (-4 on beyond), with one round fewer as well 0.985 / 0.960 / 0.885. The margin
+ratios stay at 0.77-0.86. The latency falls by 10-20% (15.4 to 13.9 ms for 3 x 128, 12.0
+with one round fewer, with two workers on the two cores). The search's budget buys success
+on the range beyond the training objects, so the latency has to come from exact savings,
+and no rule is asked.
+
 ``python -m experiments.refine_margin`` (``--only
-diagnostic|rule|paired|widen|widen_rule|widen_ties|budget|draws_rule|draws_compete|draws_rule2|compete``,
+diagnostic|rule|paired|widen|widen_rule|widen_ties|budget|draws_rule|draws_compete|draws_rule2|compete|search``,
 default diagnostic; ``--object-seed``, default 1, another suffixing the file's name;
 ``--episodes``, default 200 per set; ``--workers``, default 2; ``--smoke``: an untrained
 scorer without an actor, 2 episodes per set, output in ``runs/smoke/``)
@@ -223,6 +238,7 @@ __all__ = [
     "WIDEN_ROWS",
     "WIDEN_RULE_ROWS",
     "WIDEN_TIE_ROWS",
+    "SEARCH_ROWS",
     "main",
 ]
 
@@ -417,6 +433,29 @@ COMPETE_ROWS = (
 )
 
 
+#: The search's budget (``--only search``, a diagnostic on the second draws rule's episodes,
+#: ``--object-seed 9``, asked with the 20 ms latency target in view): the scorer's CEM
+#: search is the largest stage of a refined decision (``experiments.bench_agents``' stage
+#: table), the refinement the next. Smaller searches (iterations x population; the defaults
+#: 4 x 256) and one round fewer, for the refined agent and the hybrid, at the defaults
+#: otherwise (:data:`NOW`).
+SEARCH_ROWS = (
+    ROWS[0],
+    ("refined at the defaults (CEM 4 x 256, 6 rounds)", NOW),
+    ("refined, CEM 3 x 256", dict(NOW, iterations=3)),
+    ("refined, CEM 4 x 128", dict(NOW, population=128)),
+    ("refined, CEM 3 x 128", dict(NOW, iterations=3, population=128)),
+    ("refined, 5 rounds", dict(NOW, refine_rounds=5)),
+    ("refined, CEM 3 x 128, 5 rounds", dict(NOW, iterations=3, population=128, refine_rounds=5)),
+    ("competing hybrid at 0.8 (the defaults)", dict(NOW, hybrid=True)),
+    ("competing hybrid, CEM 3 x 128", dict(NOW, iterations=3, population=128, hybrid=True)),
+    (
+        "competing hybrid, CEM 3 x 128, 5 rounds",
+        dict(NOW, iterations=3, population=128, refine_rounds=5, hybrid=True),
+    ),
+)
+
+
 def _paired_lines(recs: dict, sets, rows: tuple = PAIRED_ROWS) -> list[str]:
     """The margin ratios of the check alone (row 1 of ``rows``) and of each refined agent
     (rows 2 on) on the episodes that the reference, the check and that refined agent all
@@ -471,7 +510,7 @@ def _agent(rows: tuple, i: int, smoke: bool):
         net, actor, search = ScorerNet(width=4, embed=8), None, dict(iterations=2, population=32)
     else:
         net, actor, search = models / "scorer" / "seed0.pt", models / "actor" / "seed0.pt", {}
-    return CheckedScorerAgent(net, rng=np.random.default_rng(0), actor=actor, **search, **kw)
+    return CheckedScorerAgent(net, rng=np.random.default_rng(0), actor=actor, **{**search, **kw})
 
 
 def _records(job) -> list:
@@ -559,6 +598,7 @@ def main(argv: list[str] | None = None) -> Path:
             "draws_compete",
             "draws_rule2",
             "compete",
+            "search",
         ),
         default="diagnostic",
     )
@@ -581,6 +621,7 @@ def main(argv: list[str] | None = None) -> Path:
         "draws_compete": DRAWS_COMPETE_ROWS,
         "draws_rule2": DRAWS_RULE2_ROWS,
         "compete": COMPETE_ROWS,
+        "search": SEARCH_ROWS,
     }.get(a.only, ROWS)
     seed = a.object_seed
     jobs = [(rows, i, st, episodes, seed, a.smoke) for i in range(len(rows)) for st in sets]

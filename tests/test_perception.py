@@ -415,7 +415,17 @@ def test_separate_objects_max_objects_and_order():
     assert [round(s.height_m, 3) for s in segs] == [0.05, 0.035, 0.02]
     for seg, (poly, _) in zip(segs, [prisms[1], prisms[2], prisms[0]], strict=True):
         assert max(errors_px(seg.boundary, poly, cam)) <= 2.0
-    assert len(segment_objects(depth, cam, max_objects=2)) == 2
+    # the last pick allowed skips what only a later pick would read (the prism's explained
+    # pixels): the objects picked are the same, bitwise, with and without subpixel outlines
+    for sub in (False, True):
+        every = segment_objects(depth, cam, subpixel=sub)
+        for k in (1, 2):
+            first = segment_objects(depth, cam, max_objects=k, subpixel=sub)
+            assert len(first) == k
+            for a, b in zip(first, every[:k], strict=True):
+                assert np.array_equal(a.boundary, b.boundary)
+                assert np.array_equal(a.pixels, b.pixels) and np.array_equal(a.mask, b.mask)
+                assert (a.height_m, a.peak_pixel) == (b.height_m, b.peak_pixel)
     assert segment_objects(depth, cam, max_objects=0) == []
 
 

@@ -6,6 +6,8 @@ import re
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import analytic
 from analytic import ConvexShape, breaking_margin, evaluate, evaluate_batch, translational_cage
@@ -89,6 +91,72 @@ class TestConvexShape:
         sagitta = r * (1 - np.cos(np.pi / analytic.shape.ARC_SEGMENTS_PER_TURN))
         assert Polygon(s.eval_vertices + s.centroid).area <= exact.area
         assert exact.area - Polygon(s.eval_vertices + s.centroid).area < sagitta * exact.length
+
+
+def _dilate_per_corner(poly: np.ndarray, r: float) -> np.ndarray:
+    """A slow reference for ``analytic.shape._dilate``, written from its docstring on the
+    same edge normal angles (``_edge_frames``): corner by corner, an arc of ``np.linspace``
+    angles from the incoming to the outgoing edge normal (at most ``2 pi /
+    ARC_SEGMENTS_PER_TURN`` a chord), or, for a corner whose arc would be a chord under 1e-6
+    of the shape's span, the point where the two offset edges meet."""
+    m = len(poly)
+    _, _, cum = analytic.shape._edge_frames(poly)  # the normals' angles, as the code has them
+    span = float(np.ptp(poly, axis=0).max())
+    step = 2 * np.pi / analytic.shape.ARC_SEGMENTS_PER_TURN
+    out = []
+    for k in range(m):
+        a0 = cum[k - 1] if k > 0 else cum[m - 1] - 2 * np.pi
+        a1 = cum[k]
+        if r * (a1 - a0) < 1e-6 * span:
+            mid = 0.5 * (a0 + a1)
+            out.append(
+                poly[k] + r / np.cos(0.5 * (a1 - a0)) * np.array([[np.cos(mid), np.sin(mid)]])
+            )
+            continue
+        phis = np.linspace(a0, a1, max(1, int(np.ceil((a1 - a0) / step - 1e-12))) + 1)
+        out.append(poly[k] + r * np.stack([np.cos(phis), np.sin(phis)], axis=1))
+    return np.concatenate(out, axis=0)
+
+
+class TestDilation:
+    """The dilation that every cage test runs on, computed for all corners at once, against
+    the per-corner reference above: bitwise the same points."""
+
+    @settings(max_examples=300, deadline=None)
+    @given(
+        n=st.integers(3, 60),
+        seed=st.integers(0, 2**32 - 1),
+        r=st.sampled_from([0.0, 1e-12, 0.001, 0.005, 0.02]),
+        flat=st.floats(0.0, 0.6),
+    )
+    def test_same_points_as_corner_by_corner(self, n, seed, r, flat):
+        from scipy.spatial import ConvexHull
+
+        rng = np.random.default_rng(seed)
+        a = np.sort(rng.uniform(0, 2 * np.pi, n))
+        pts = np.stack([np.cos(a), np.sin(a)], axis=1) * rng.uniform(0.01, 0.1)
+        poly = pts[ConvexHull(pts).vertices]
+        corners = []  # nearly flat corners (turns of 1e-6 rad or less) on some edges
+        for k in range(len(poly)):
+            p, q = poly[k], poly[(k + 1) % len(poly)]
+            corners.append(p)
+            if rng.random() < flat:
+                nrm = np.array([q[1] - p[1], p[0] - q[0]]) / np.linalg.norm(q - p)
+                corners.append(0.5 * (p + q) + nrm * rng.uniform(1e-10, 1e-7))
+        poly = np.array(corners)
+        fast = analytic.shape._dilate(poly, r)
+        ref = poly.copy() if r == 0.0 else _dilate_per_corner(poly, r)
+        assert fast.shape == ref.shape
+        assert np.array_equal(fast, ref)
+
+    def test_flat_corner_gets_one_point_by_hand(self):
+        # a unit square with a corner on its bottom edge turning by 1e-9 rad: with r = 0.1 its
+        # arc would be 1e-10 long (under 1e-6 of the span), so it is one point, 0.1 below it
+        flat = [0.5, -0.5e-9]
+        sq = np.array([[0.0, 0.0], flat, [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+        d = analytic.shape._dilate(sq, 0.1)
+        assert len(d) == 1 + 4 * 9  # the flat corner, and 4 quarter turns of 8 chords
+        assert np.allclose(d[9], [0.5, -0.1], atol=1e-9)
 
 
 class TestBadFingers:

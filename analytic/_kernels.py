@@ -511,7 +511,8 @@ def _fit_depth_from(EN, c, B, lam):
 
 @njit(cache=True, error_model="numpy")
 def _fit_offsets(F, EN, EH, phi, c):
-    """Offsets ``c_k = h_k - max_i n_k . R(-phi) f_i`` (object rotated by phi)."""
+    """Offsets ``c_k = h_k - max_i n_k . R(-phi) f_i`` (object rotated by phi); returns
+    ``(cos phi, sin phi)``, which the step's :func:`_first_fit_of_triple` reads again."""
     cs, sn = math.cos(phi), math.sin(phi)
     for k in range(EN.shape[0]):
         ux = cs * EN[k, 0] - sn * EN[k, 1]  # R(phi) n_k
@@ -522,31 +523,34 @@ def _fit_offsets(F, EN, EH, phi, c):
             if v > best:
                 best = v
         c[k] = EH[k] - best
+    return cs, sn
 
 
 @njit(cache=True, error_model="numpy")
-def _first_fit_of_triple(F, EN, EH, NA, BETA, p, k, q, sigma, t_start, t_end, tol):
+def _first_fit_of_triple(
+    F, EN, EH, NA, BETA, p, k, q, sigma, t_start, t_end, tol, bps, cos_start, sin_start
+):
     """First theta in [t_start, t_end] with ``G_tau(sigma theta) >= tol`` (inf if none).
 
     ``G_tau = sum_j lam_j (h_j - max_i u(alpha_j + phi) . f_i)`` over the triple
     ``tau = (p, k, q)`` with ``sum_j lam_j n_j = 0``, ``sum lam = 1``: a piecewise sinusoid,
     whose pieces end where a normal crosses the normal of a side of the finger triangle.
     ``NA (m,)``: the angles ``alpha_j`` of the normals ``EN``; ``BETA (3,)``: the angles of
-    the finger triangle's side normals (:func:`_side_normal_angles` of ``F``).
+    the finger triangle's side normals (:func:`_side_normal_angles` of ``F``); ``bps``
+    (float (20,)): a work array for the breakpoints (no allocation per call);
+    ``cos_start``, ``sin_start``: ``cos`` and ``sin`` of ``sigma t_start`` (the first
+    piece's start; the caller has them from :func:`_fit_offsets`).
     """
     idx = (p, k, q)
-    lam = np.empty(3)
-    lam[0] = _cross(EN[k, 0], EN[k, 1], EN[q, 0], EN[q, 1])
-    lam[1] = _cross(EN[q, 0], EN[q, 1], EN[p, 0], EN[p, 1])
-    lam[2] = _cross(EN[p, 0], EN[p, 1], EN[k, 0], EN[k, 1])
-    tot = lam[0] + lam[1] + lam[2]
+    c0 = _cross(EN[k, 0], EN[k, 1], EN[q, 0], EN[q, 1])
+    c1 = _cross(EN[q, 0], EN[q, 1], EN[p, 0], EN[p, 1])
+    c2 = _cross(EN[p, 0], EN[p, 1], EN[k, 0], EN[k, 1])
+    tot = c0 + c1 + c2
     if not tot > 0.0:  # degenerate triple (not positively spanning): report no fit, i.e.
         return np.inf  # the conservative verdict that the hole does not close here
-    for a in range(3):
-        lam[a] /= tot
+    lam = (c0 / tot, c1 / tot, c2 / tot)
     hsum = lam[0] * EH[p] + lam[1] * EH[k] + lam[2] * EH[q]
     # breakpoints: alpha_j + phi = angle(f_i - f_i') +- pi/2
-    bps = np.empty(20)
     nb = 0
     bps[nb] = t_start
     nb += 1
@@ -562,7 +566,13 @@ def _first_fit_of_triple(F, EN, EH, NA, BETA, p, k, q, sigma, t_start, t_end, to
                     bps[nb] = th
                     nb += 1
                 th += math.pi
-    bps[:nb].sort()
+    for b in range(1, nb):  # insertion sort: the same order as a sort of these few
+        x = bps[b]
+        e = b
+        while e > 0 and bps[e - 1] > x:
+            bps[e] = bps[e - 1]
+            e -= 1
+        bps[e] = x
     for b in range(nb):
         t0 = bps[b]
         if t0 >= t_end:
@@ -590,7 +600,11 @@ def _first_fit_of_triple(F, EN, EH, NA, BETA, p, k, q, sigma, t_start, t_end, to
             fx, fy = F[bi, 0], F[bi, 1]
             P += lam[a] * (EN[j, 0] * fx + EN[j, 1] * fy)
             Q += lam[a] * (-EN[j, 1] * fx + EN[j, 0] * fy)
-        g0 = hsum - P * math.cos(sigma * t0) - Q * math.sin(sigma * t0)
+        if b == 0:  # t0 is t_start (no breakpoint lies below it)
+            cos0, sin0 = cos_start, sin_start
+        else:
+            cos0, sin0 = math.cos(sigma * t0), math.sin(sigma * t0)
+        g0 = hsum - P * cos0 - Q * sin0
         if g0 >= tol:
             return t0
         R = math.hypot(P, Q)
@@ -626,7 +640,9 @@ def _side_normal_angles(F, BETA):
 
 
 @njit(cache=True, error_model="numpy")
-def _first_closing(F, EN, EH, EA, NA, BETA, sigma, t_end, c, nxt, prv, ea, eb, B0, B, lam, warm):
+def _first_closing(
+    F, EN, EH, EA, NA, BETA, sigma, t_end, c, nxt, prv, ea, eb, B0, B, lam, BPS, warm
+):
     """First rotation (radians, >= 0, in direction sigma) at which the hole closes; inf if none
     before ``t_end``. Steps from one optimal normal triple's exact root to the next.
 
@@ -643,7 +659,7 @@ def _first_closing(F, EN, EH, EA, NA, BETA, sigma, t_end, c, nxt, prv, ea, eb, B
     if have:
         B[0], B[1], B[2] = B0[0], B0[1], B0[2]
     for step in range(_MAX_STEPS):
-        _fit_offsets(F, EN, EH, sigma * theta, c)
+        cs, sn = _fit_offsets(F, EN, EH, sigma * theta, c)
         ok = False
         if have:
             g, ok = _fit_depth_from(EN, c, B, lam)
@@ -662,7 +678,9 @@ def _first_closing(F, EN, EH, EA, NA, BETA, sigma, t_end, c, nxt, prv, ea, eb, B
             B0[0], B0[1], B0[2] = B[0], B[1], B[2]
         if g >= FIT_TOL - _FIT_EPS:
             return theta
-        nt = _first_fit_of_triple(F, EN, EH, NA, BETA, p, k, q, sigma, theta, t_end, FIT_TOL)
+        nt = _first_fit_of_triple(
+            F, EN, EH, NA, BETA, p, k, q, sigma, theta, t_end, FIT_TOL, BPS, cs, sn
+        )
         if nt >= t_end:
             return np.inf
         theta = nt
@@ -714,8 +732,8 @@ def normal_angles(N):
 @njit(cache=True, error_model="numpy")
 def _work_arrays(T):
     """The scratch arrays of one kernel call on the tables ``T``: the fit depth's offsets,
-    links and edge lines (m,), the warm start's triples and a row's finger-side normal
-    angles (3,)."""
+    links and edge lines (m,), the warm start's triples, a row's finger-side normal angles
+    (3,) and a triple's breakpoints (20,)."""
     m = T.eval_normals.shape[0]
     B0 = np.full(3, -1, dtype=np.int64)  # the last first-step triple (warm start)
     return (
@@ -728,6 +746,7 @@ def _work_arrays(T):
         np.empty(3, dtype=np.int64),
         np.empty(6),
         np.empty(3),
+        np.empty(20),
     )
 
 
@@ -736,7 +755,7 @@ def _evaluate_row(F, mode, T, W, out, t, warm):
     """Evaluate fingers F (3, 2), object frame, into row ``t`` of ``out (K, N_COLS)``; ``W``:
     the :func:`_work_arrays` of ``T``. Inlined into its kernels (a call per placement cost
     the fast translational mode a quarter of its rate)."""
-    c, nxt, prv, ea, eb, B0, B, lam, BETA = W
+    c, nxt, prv, ea, eb, B0, B, lam, BETA, BPS = W
     EN, EH, EA, DN, DW = (
         T.eval_normals,
         T.eval_offsets,
@@ -788,12 +807,16 @@ def _evaluate_row(F, mode, T, W, out, t, warm):
         return
     _side_normal_angles(F, BETA)
     ccw, cw = (_TWO_PI, _TWO_PI) if op == np.inf else (op, om)
-    cp = _first_closing(F, EN, EH, EA, NA, BETA, 1.0, ccw, c, nxt, prv, ea, eb, B0, B, lam, warm)
+    cp = _first_closing(
+        F, EN, EH, EA, NA, BETA, 1.0, ccw, c, nxt, prv, ea, eb, B0, B, lam, BPS, warm
+    )
     if verdict_only and cp == np.inf and op < np.inf:  # escapes counter-clockwise: no cage
         out[t, Col.ROTATION_CCW] = cp
         out[t, Col.ESCAPE_CCW] = op
         return
-    cm = _first_closing(F, EN, EH, EA, NA, BETA, -1.0, cw, c, nxt, prv, ea, eb, B0, B, lam, warm)
+    cm = _first_closing(
+        F, EN, EH, EA, NA, BETA, -1.0, cw, c, nxt, prv, ea, eb, B0, B, lam, BPS, warm
+    )
     complete = op == np.inf or (cp < np.inf and cm < np.inf)
     out[t, Col.COMPLETE] = 1.0 if complete else 0.0
     out[t, Col.ROTATION_CCW] = cp

@@ -40,6 +40,7 @@ __all__ = [
     "height_uint8_to_depth",
     "observation_depth",
     "observation_uint8",
+    "with_camera",
     "world_to_action",
 ]
 
@@ -50,6 +51,21 @@ def camera_from_info(info: dict) -> Camera:
         raise ValueError("info must be the env's info dict, with a 'camera' entry")
     cam = info["camera"]
     return cam if isinstance(cam, Camera) else Camera.from_dict(cam)
+
+
+def with_camera(info: dict) -> dict:
+    """``info`` with its camera as a :class:`~analytic.camera.Camera` (a shallow copy when the
+    env gave a dict), so that an agent builds and checks the camera once per decision however
+    many of its steps read it.
+
+    >>> from analytic import Camera
+    >>> cam = Camera.look_down(width=8, height=8)
+    >>> info = with_camera({"camera": cam.as_dict()})
+    >>> isinstance(info["camera"], Camera), with_camera(info) is info
+    (True, True)
+    """
+    cam = camera_from_info(info)
+    return info if info["camera"] is cam else {**info, "camera": cam}
 
 
 def height_uint8_to_depth(obs, camera: Camera, height_range_m=DEFAULT_HEIGHT_RANGE_M) -> np.ndarray:

@@ -60,7 +60,7 @@ import torch
 from analytic.frames import world_to_action
 
 from ..base import FALLBACK_ACTION, Decision
-from ..frames import DEFAULT_HEIGHT_RANGE_M, camera_from_info, observation_uint8
+from ..frames import DEFAULT_HEIGHT_RANGE_M, camera_from_info, observation_uint8, with_camera
 from .cem import ScorerCEMAgent
 from .proposals import silhouette
 
@@ -547,6 +547,7 @@ class CheckedScorerAgent(ScorerCEMAgent):
         """The checked choice; :data:`agents.base.FALLBACK_ACTION` (and a note) when the image
         shows no object; the scorer's best (and a note) when no outline is perceived or no
         candidate cages it."""
+        info = with_camera(info)  # built once: the check, refinement and fallback read it
         hr = tuple(info.get("height_range_m", DEFAULT_HEIGHT_RANGE_M))
         img = observation_uint8(observation, info, hr)
         sil = silhouette(img)

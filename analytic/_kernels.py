@@ -72,11 +72,8 @@ class KernelTables(NamedTuple):
     eval_normal_angles: np.ndarray
     diff_normal_angles: np.ndarray
     #: ``D``'s edges by ascending offset (int64 (F,), a stable argsort of ``diff_offsets``), for
-    #: :func:`pair_inside`, and the polar angles of its vertices (F,), increasing from
-    #: ``atan2`` of the first by less than one turn (:func:`vertex_angles`), for
-    #: :func:`pair_point`.
+    #: :func:`pair_inside` and the opening search.
     diff_offset_order: np.ndarray
-    diff_vertex_angles: np.ndarray
 
 
 class Col(IntEnum):
@@ -173,106 +170,44 @@ def max_violation(N, H, x, y):
 @njit(cache=True, error_model="numpy")
 def pair_inside(DN, DW, DO, dx, dy):
     """Whether ``d = (dx, dy)`` lies deeper than :data:`PAIR_TOL` inside ``D``: exactly
-    ``max_violation(DN, DW, dx, dy) < -PAIR_TOL``, the edges taken by ascending offset
-    (``DO``, :attr:`KernelTables.diff_offset_order`). An edge whose offset exceeds ``|d| +
-    PAIR_TOL`` (with a relative slack of 1e-12, far above the rounding of ``n . d``) cannot
-    be violated by that much, nor can any later one, so the scan stops there: finger pairs
-    are usually closer than the object is wide, and the first edge ends it.
+    ``max_violation(DN, DW, dx, dy) < -PAIR_TOL``. When ``D``'s nearest edge (the first of
+    ``DO``, :attr:`KernelTables.diff_offset_order`) is farther from 0 than ``|d| + PAIR_TOL``
+    (with a relative slack of 1e-12, far above the rounding of ``n . d``), no edge can be
+    violated by that much and the answer is yes at once: finger pairs are usually closer
+    than the object is wide. Otherwise every edge is read, as before.
     """
     bound = (math.sqrt(dx * dx + dy * dy) + PAIR_TOL) * (1.0 + 1e-12)
-    for o in range(DO.shape[0]):
-        k = DO[o]
-        if DW[k] > bound:
-            return True
-        if DN[k, 0] * dx + DN[k, 1] * dy - DW[k] >= -PAIR_TOL:
-            return False
-    return True
+    if DW[DO[0]] > bound:
+        return True
+    return max_violation(DN, DW, dx, dy) < -PAIR_TOL
 
 
 @njit(cache=True, error_model="numpy")
-def _sector_point(l, dx, dy, EV, DV, DI):
-    """:func:`pair_point` through ``D``'s edge ``l`` (vertices ``l`` and ``l + 1``): ``(True,
-    ax, ay)`` when the ray from 0 along ``d`` leaves ``D`` there (``d`` counter-clockwise of
-    vertex ``l`` or on it, strictly clockwise of vertex ``l + 1``, the edge not parallel to
-    ``d``), else ``(False, 0, 0)``."""
+def pair_point(dx, dy, EV, DV, DI, DJ):
+    """A point ``a`` strictly inside ``A`` with ``a - d`` strictly inside ``A``.
+
+    ``d`` must be strictly inside ``D``. The ray from 0 along ``d`` leaves ``D`` at
+    ``z = a' - b'`` (``a', b'`` on the boundary of ``A``, read off ``D``'s vertex sources); then
+    ``a = s a'`` and ``b = s b'`` with ``s = |d| / |z| < 1`` (mixing with the centroid, 0).
+    """
     L = DV.shape[0]
-    l2 = l + 1 if l + 1 < L else 0
-    c0 = DV[l, 0] * dy - DV[l, 1] * dx
-    c1 = dx * DV[l2, 1] - dy * DV[l2, 0]
-    if c0 >= 0.0 and c1 > 0.0:
-        ex, ey = DV[l2, 0] - DV[l, 0], DV[l2, 1] - DV[l, 1]
-        den = ex * dy - ey * dx
-        if den != 0.0:
+    for l in range(L):
+        l2 = l + 1 if l + 1 < L else 0
+        c0 = DV[l, 0] * dy - DV[l, 1] * dx
+        c1 = dx * DV[l2, 1] - dy * DV[l2, 0]
+        if c0 >= 0.0 and c1 > 0.0:
+            ex, ey = DV[l2, 0] - DV[l, 0], DV[l2, 1] - DV[l, 1]
+            den = ex * dy - ey * dx
+            if den == 0.0:
+                continue
             tau = -c0 / den
             zx, zy = DV[l, 0] + tau * ex, DV[l, 1] + tau * ey
             s = math.sqrt((dx * dx + dy * dy) / (zx * zx + zy * zy))
             ia, ia2 = DI[l], DI[l2]
             ax = (1.0 - tau) * EV[ia, 0] + tau * EV[ia2, 0]
             ay = (1.0 - tau) * EV[ia, 1] + tau * EV[ia2, 1]
-            return True, s * ax, s * ay
-    return False, 0.0, 0.0
-
-
-@njit(cache=True, error_model="numpy")
-def pair_point_scan(dx, dy, EV, DV, DI, DJ):
-    """:func:`pair_point` by trying every edge of ``D`` in order (the first that the ray leaves
-    through): the slow path, where the angle search misses."""
-    for l in range(DV.shape[0]):
-        ok, ax, ay = _sector_point(l, dx, dy, EV, DV, DI)
-        if ok:
-            return ax, ay
+            return s * ax, s * ay
     return 0.0, 0.0
-
-
-@njit(cache=True, error_model="numpy")
-def pair_point(dx, dy, EV, DV, DI, DJ, DVA):
-    """A point ``a`` strictly inside ``A`` with ``a - d`` strictly inside ``A``.
-
-    ``d`` must be strictly inside ``D``. The ray from 0 along ``d`` leaves ``D`` at
-    ``z = a' - b'`` (``a', b'`` on the boundary of ``A``, read off ``D``'s vertex sources); then
-    ``a = s a'`` and ``b = s b'`` with ``s = |d| / |z| < 1`` (mixing with the centroid, 0).
-
-    The edge is found by bisection on the vertices' polar angles ``DVA``
-    (:attr:`KernelTables.diff_vertex_angles`) and confirmed by the cross products of
-    :func:`pair_point_scan`, which takes over where it is not confirmed. Since 0 is inside the
-    convex ``D``, exactly one edge passes those tests (the two products of neighbouring edges
-    at their common vertex are exact negatives), so both find the same edge, bitwise the same
-    point; only a vertex within rounding of ``d``'s line could make a second one pass.
-    """
-    L = DV.shape[0]
-    a0 = DVA[0]
-    phi = math.atan2(dy, dx)
-    if phi < a0:
-        phi += _TWO_PI
-    elif phi >= a0 + _TWO_PI:
-        phi -= _TWO_PI
-    lo, hi = 0, L - 1  # the last vertex at or below phi
-    while lo < hi:
-        mid = (lo + hi + 1) // 2
-        if DVA[mid] <= phi:
-            lo = mid
-        else:
-            hi = mid - 1
-    ok, ax, ay = _sector_point(lo, dx, dy, EV, DV, DI)
-    if ok:
-        return ax, ay
-    return pair_point_scan(dx, dy, EV, DV, DI, DJ)
-
-
-@njit(cache=True, error_model="numpy")
-def vertex_angles(V):
-    """Polar angles (L,) of the vertices ``V (L, 2)`` of a CCW convex polygon around 0 (inside
-    it): ``atan2`` of the first, then increasing by each vertex's turn about 0, less than one
-    turn in all (:attr:`KernelTables.diff_vertex_angles`)."""
-    L = V.shape[0]
-    out = np.empty(L)
-    out[0] = math.atan2(V[0, 1], V[0, 0])
-    for l in range(1, L):
-        a = math.atan2(V[l, 1], V[l, 0])
-        while a < out[l - 1]:
-            a += _TWO_PI
-        out[l] = a
-    return out
 
 
 @njit(cache=True, error_model="numpy")
@@ -308,8 +243,8 @@ def _point_triangle_distance(F):
     return best
 
 
-@njit(cache=True, error_model="numpy")
-def _translational(F, r, OV, ON, OH, ODN, ODW, ODV, EV, DV, DI, DJ, DN, DW, DO, DVA, values):
+@njit(cache=True, error_model="numpy", inline="always")
+def _translational(F, r, OV, ON, OH, ODN, ODW, ODV, EV, DV, DI, DJ, DN, DW, DO, values):
     """Validity, penetration depth, Exp. (5) margin and Lemma 1 for fingers F (3, 2).
 
     Without ``values`` only the verdicts: the penetration and the margin come back nan, and a
@@ -346,7 +281,7 @@ def _translational(F, r, OV, ON, OH, ODN, ODW, ODV, EV, DV, DI, DJ, DN, DW, DO, 
     xs = np.empty((3, 2))
     for i in range(3):
         j = (i + 1) % 3
-        ax, ay = pair_point(F[i, 0] - F[j, 0], F[i, 1] - F[j, 1], EV, DV, DI, DJ, DVA)
+        ax, ay = pair_point(F[i, 0] - F[j, 0], F[i, 1] - F[j, 1], EV, DV, DI, DJ)
         xs[i, 0] = F[i, 0] - ax
         xs[i, 1] = F[i, 1] - ay
     c0 = _cross(xs[1, 0] - xs[0, 0], xs[1, 1] - xs[0, 1], -xs[0, 0], -xs[0, 1])
@@ -751,19 +686,12 @@ def _work_arrays(T):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _evaluate_row(F, mode, T, W, out, t, warm):
-    """Evaluate fingers F (3, 2), object frame, into row ``t`` of ``out (K, N_COLS)``; ``W``:
-    the :func:`_work_arrays` of ``T``. Inlined into its kernels (a call per placement cost
-    the fast translational mode a quarter of its rate)."""
-    c, nxt, prv, ea, eb, B0, B, lam, BETA, BPS = W
-    EN, EH, EA, DN, DW = (
-        T.eval_normals,
-        T.eval_offsets,
-        T.eval_angles,
-        T.diff_normals,
-        T.diff_offsets,
-    )
-    NA, DA = T.eval_normal_angles, T.diff_normal_angles
+def _translational_columns(F, mode, T, out, t):
+    """Validity, penetration, Exp. (5) and Lemma 1 of fingers F (3, 2), object frame, into row
+    ``t`` of ``out (K, N_COLS)`` (the other columns their defaults: not complete, angles nan,
+    the triangle distance nan in the lean modes); returns whether the placement is a
+    translational cage. The whole of :data:`Mode.TRANSLATIONAL`, and the first part of
+    :func:`_evaluate_row`."""
     valid, pen, margin, trans = _translational(
         F,
         T.r,
@@ -777,10 +705,9 @@ def _evaluate_row(F, mode, T, W, out, t, warm):
         T.diff_vertices,
         T.diff_i,
         T.diff_j,
-        DN,
-        DW,
+        T.diff_normals,
+        T.diff_offsets,
         T.diff_offset_order,
-        T.diff_vertex_angles,
         mode != Mode.VERDICT_ONLY,
     )
     out[t, Col.VALID] = 1.0 if valid else 0.0
@@ -792,9 +719,27 @@ def _evaluate_row(F, mode, T, W, out, t, warm):
     out[t, Col.ROTATION_CW] = np.nan
     out[t, Col.ESCAPE_CCW] = np.nan
     out[t, Col.ESCAPE_CW] = np.nan
-    verdict_only = mode == Mode.VERDICT_ONLY
-    lean = verdict_only or mode == Mode.TRANSLATIONAL  # no triangle distance (nan)
+    lean = mode == Mode.VERDICT_ONLY or mode == Mode.TRANSLATIONAL  # no triangle distance
     out[t, Col.TRIANGLE_DISTANCE] = np.nan if lean else _point_triangle_distance(F)
+    return trans
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _evaluate_row(F, mode, T, W, out, t, warm):
+    """Evaluate fingers F (3, 2), object frame, into row ``t`` of ``out (K, N_COLS)``; ``W``:
+    the :func:`_work_arrays` of ``T``. Inlined into its kernels (a call per placement cost
+    the fast translational mode a quarter of its rate)."""
+    c, nxt, prv, ea, eb, B0, B, lam, BETA, BPS = W
+    EN, EH, EA, DN, DW = (
+        T.eval_normals,
+        T.eval_offsets,
+        T.eval_angles,
+        T.diff_normals,
+        T.diff_offsets,
+    )
+    NA, DA = T.eval_normal_angles, T.diff_normal_angles
+    trans = _translational_columns(F, mode, T, out, t)
+    verdict_only = mode == Mode.VERDICT_ONLY
     if not trans or mode == Mode.TRANSLATIONAL:
         return
     op, om = _first_openings(F, DN, DW, DA, T.diff_offset_order)
@@ -834,6 +779,10 @@ def evaluate_kernel(FF, mode, T, warm=True):
     """
     K = FF.shape[0]
     out = np.empty((K, N_COLS))
+    if mode == Mode.TRANSLATIONAL:  # a loop of its own: the rotation analysis is not compiled
+        for t in range(K):  # into it (it ran a quarter slower inside the general loop)
+            _translational_columns(FF[t], mode, T, out, t)
+        return out
     W = _work_arrays(T)
     for t in range(K):
         _evaluate_row(FF[t], mode, T, W, out, t, warm)

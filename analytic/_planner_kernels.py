@@ -25,7 +25,7 @@ def pair_tables(P, T):
     on the object's tables ``T`` (:class:`analytic._kernels.KernelTables`)."""
     r, ODV, ODN, ODW = T.r, T.obj_diff_vertices, T.obj_diff_normals, T.obj_diff_offsets
     EV, DV, DI, DJ = T.eval_vertices, T.diff_vertices, T.diff_i, T.diff_j
-    DN, DW, DO, DVA = T.diff_normals, T.diff_offsets, T.diff_offset_order, T.diff_vertex_angles
+    DN, DW, DO = T.diff_normals, T.diff_offsets, T.diff_offset_order
     n = P.shape[0]
     V = np.full((n, n), -np.inf)
     OK = np.zeros((n, n), dtype=np.bool_)
@@ -40,7 +40,7 @@ def pair_tables(P, T):
             if pair_inside(DN, DW, DO, dx, dy):
                 OK[a, b] = True
                 OK[b, a] = True
-                ax, ay = pair_point(dx, dy, EV, DV, DI, DJ, DVA)
+                ax, ay = pair_point(dx, dy, EV, DV, DI, DJ)
                 Xx[a, b] = Xx[b, a] = P[a, 0] - ax
                 Xy[a, b] = Xy[b, a] = P[a, 1] - ay
     return V, OK, Xx, Xy

@@ -25,7 +25,7 @@ import numpy as np
 from numba import njit
 from scipy.spatial import ConvexHull, QhullError
 
-from ._kernels import KernelTables, normal_angles, vertex_angles
+from ._kernels import KernelTables, normal_angles
 from .geometry import as_points, diameter, polygon_centroid, signed_area
 
 __all__ = [
@@ -367,7 +367,6 @@ class ConvexShape:
                 eval_normal_angles=frozen(normal_angles(np.ascontiguousarray(n))),
                 diff_normal_angles=frozen(normal_angles(np.ascontiguousarray(dn))),
                 diff_offset_order=frozen(np.argsort(dw, kind="stable").astype(np.int64)),
-                diff_vertex_angles=frozen(vertex_angles(np.ascontiguousarray(dv))),
             ),
         }
         for key, val in values.items():

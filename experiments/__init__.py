@@ -1,5 +1,8 @@
 """Experiment scripts; each writes its tables to ``results/`` with the command that made them."""
 
+import contextlib
+import subprocess
+import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -17,6 +20,40 @@ def repo_path(path) -> str:
         return str(p.resolve().relative_to(ROOT))
     except ValueError:
         return str(p)
+
+
+def revision(rev: str) -> str:
+    """The short hash of the commit ``rev`` names in this repository; ``SystemExit`` naming
+    it when it names none (the ``--before`` of the before-and-after tools).
+
+    >>> revision("HEAD") == revision(revision("HEAD"))
+    True
+    """
+    done = subprocess.run(
+        ["git", "rev-parse", "--verify", "--short", f"{rev}^{{commit}}"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+    )
+    if done.returncode != 0:
+        raise SystemExit(f"--before {rev!r} is not a revision of this repository")
+    return done.stdout.strip()
+
+
+@contextlib.contextmanager
+def worktree(short: str):
+    """A temporary ``git worktree`` of the commit ``short`` (its path), removed and pruned on
+    the way out."""
+    with tempfile.TemporaryDirectory() as tmp:
+        tree = Path(tmp) / "before"
+        subprocess.run(
+            ["git", "worktree", "add", "--detach", "-q", str(tree), short], cwd=ROOT, check=True
+        )
+        try:
+            yield tree
+        finally:
+            subprocess.run(["git", "worktree", "remove", "--force", str(tree)], cwd=ROOT)
+            subprocess.run(["git", "worktree", "prune"], cwd=ROOT)
 
 
 def results_dir(args) -> Path:

@@ -27,7 +27,7 @@ import tempfile
 from pathlib import Path
 from typing import NamedTuple
 
-from . import ROOT
+from . import ROOT, revision, worktree
 
 __all__ = ["BENCHES", "Bench", "main", "summary_lines", "tables"]
 
@@ -173,15 +173,7 @@ def main(argv: list[str] | None = None) -> Path:
     a = ap.parse_args(argv)
     if a.rounds < 1:
         raise SystemExit(f"--rounds must be >= 1, got {a.rounds}")
-    rev = subprocess.run(
-        ["git", "rev-parse", "--verify", "--short", f"{a.before}^{{commit}}"],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-    )
-    if rev.returncode != 0:
-        raise SystemExit(f"--before {a.before!r} is not a revision of this repository")
-    short = rev.stdout.strip()
+    short = revision(a.before)
     out = Path(a.out) if a.out else ROOT / "results" / "bench_before"
     out.mkdir(parents=True, exist_ok=True)
     extra = list(BENCHES[a.bench].smoke) if a.smoke else []
@@ -206,23 +198,15 @@ def main(argv: list[str] | None = None) -> Path:
 def _run_all(bench, short, rounds, extra, out, before, now) -> None:
     """``rounds`` runs of ``bench`` at the revision ``short`` (a temporary worktree) and in
     the working tree, alternating, their texts appended to ``before`` and ``now``."""
-    with tempfile.TemporaryDirectory() as tmp:
-        tree = Path(tmp) / "before"
-        subprocess.run(
-            ["git", "worktree", "add", "--detach", "-q", str(tree), short], cwd=ROOT, check=True
-        )
-        try:
-            models = ROOT / "models"
-            if models.is_dir() and not (tree / "models").exists():
-                (tree / "models").symlink_to(models)
-            for i in range(rounds):
-                print(f"{bench}: before {i + 1} ({short}) ...", flush=True)
-                before.append(_run(bench, tree, out / f"{bench}_before{i + 1}.md", extra))
-                print(f"{bench}: now {i + 1} ...", flush=True)
-                now.append(_run(bench, ROOT, out / f"{bench}_now{i + 1}.md", extra))
-        finally:
-            subprocess.run(["git", "worktree", "remove", "--force", str(tree)], cwd=ROOT)
-            subprocess.run(["git", "worktree", "prune"], cwd=ROOT)
+    with worktree(short) as tree:
+        models = ROOT / "models"
+        if models.is_dir() and not (tree / "models").exists():
+            (tree / "models").symlink_to(models)
+        for i in range(rounds):
+            print(f"{bench}: before {i + 1} ({short}) ...", flush=True)
+            before.append(_run(bench, tree, out / f"{bench}_before{i + 1}.md", extra))
+            print(f"{bench}: now {i + 1} ...", flush=True)
+            now.append(_run(bench, ROOT, out / f"{bench}_now{i + 1}.md", extra))
 
 
 if __name__ == "__main__":

@@ -727,22 +727,15 @@ def _translational_columns(F, mode, T, out, t):
 @njit(cache=True, error_model="numpy", inline="always")
 def _evaluate_row(F, mode, T, W, out, t, warm):
     """Evaluate fingers F (3, 2), object frame, into row ``t`` of ``out (K, N_COLS)``; ``W``:
-    the :func:`_work_arrays` of ``T``. Inlined into its kernels (a call per placement cost
-    the fast translational mode a quarter of its rate)."""
-    c, nxt, prv, ea, eb, B0, B, lam, BETA, BPS = W
-    EN, EH, EA, DN, DW = (
-        T.eval_normals,
-        T.eval_offsets,
-        T.eval_angles,
-        T.diff_normals,
-        T.diff_offsets,
-    )
-    NA, DA = T.eval_normal_angles, T.diff_normal_angles
-    trans = _translational_columns(F, mode, T, out, t)
-    verdict_only = mode == Mode.VERDICT_ONLY
-    if not trans or mode == Mode.TRANSLATIONAL:
+    the :func:`_work_arrays` of ``T``. Inlined into its kernels with the translational part
+    (a call per placement cost the fast translational mode a quarter of its rate); the
+    closing search, which only cages whose hole opens need and which takes microseconds, is
+    a call (:func:`_closing_columns`) after the opening search, so that the loop stays small."""
+    if not _translational_columns(F, mode, T, out, t) or mode == Mode.TRANSLATIONAL:
         return
-    op, om = _first_openings(F, DN, DW, DA, T.diff_offset_order)
+    op, om = _first_openings(
+        F, T.diff_normals, T.diff_offsets, T.diff_normal_angles, T.diff_offset_order
+    )
     if op == np.inf and mode >= Mode.VERDICT:
         # verdict only: no pair ever separates, so the hole never opens (caged); the
         # closing angles (rotation_range) are not computed and stay nan.
@@ -750,6 +743,18 @@ def _evaluate_row(F, mode, T, W, out, t, warm):
         out[t, Col.ESCAPE_CCW] = np.inf
         out[t, Col.ESCAPE_CW] = np.inf
         return
+    _closing_columns(F, mode, T, W, out, t, warm, op, om)
+
+
+@njit(cache=True, error_model="numpy")
+def _closing_columns(F, mode, T, W, out, t, warm, op, om):
+    """The closing angles and the complete verdict of the translational cage F (3, 2), object
+    frame, whose hole opens at ``op`` / ``om`` (radians; inf: never, in the complete mode),
+    into row ``t`` of ``out (K, N_COLS)`` (:func:`_evaluate_row`)."""
+    c, nxt, prv, ea, eb, B0, B, lam, BETA, BPS = W
+    EN, EH, EA = T.eval_normals, T.eval_offsets, T.eval_angles
+    NA = T.eval_normal_angles
+    verdict_only = mode == Mode.VERDICT_ONLY
     _side_normal_angles(F, BETA)
     ccw, cw = (_TWO_PI, _TWO_PI) if op == np.inf else (op, om)
     cp = _first_closing(

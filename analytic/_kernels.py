@@ -174,7 +174,8 @@ def pair_inside(DN, DW, DO, dx, dy):
     ``DO``, :attr:`KernelTables.diff_offset_order`) is farther from 0 than ``|d| + PAIR_TOL``
     (with a relative slack of 1e-12, far above the rounding of ``n . d``), no edge can be
     violated by that much and the answer is yes at once: finger pairs are usually closer
-    than the object is wide. Otherwise every edge is read, as before.
+    than the object is wide. Otherwise every edge is read, as before. ``DO`` is never empty:
+    ``D`` of a :class:`~analytic.ConvexShape` has at least 6 edges.
     """
     bound = (math.sqrt(dx * dx + dy * dy) + PAIR_TOL) * (1.0 + 1e-12)
     if DW[DO[0]] > bound:

@@ -104,14 +104,14 @@ def battery(objects: int, seed: int = 123) -> dict[str, np.ndarray]:
 
 
 def compare(before: dict[str, np.ndarray], now: dict[str, np.ndarray]) -> list[str]:
-    """The names whose arrays differ (shape or any element, NaN equal to NaN), and those
-    that one side lacks.
+    """The names whose arrays differ in dtype, shape or any bit (so -0.0 differs from 0.0,
+    and a NaN equals a NaN of the same bits), and those that one side lacks.
 
     >>> a = {"x": np.array([1.0, np.nan]), "y": np.zeros(2)}
-    >>> compare(a, {"x": np.array([1.0, np.nan]), "y": np.array([0.0, 1e-300])})
+    >>> compare(a, {"x": np.array([1.0, np.nan]), "y": np.array([0.0, -0.0])})
     ['y']
-    >>> compare(a, {"x": a["x"]})
-    ['y']
+    >>> compare(a, {"x": a["x"]}), compare(a, {"x": a["x"], "y": np.zeros(2, np.float32)})
+    (['y'], ['y'])
     """
     names = sorted(set(before) | set(now))
     return [
@@ -119,13 +119,18 @@ def compare(before: dict[str, np.ndarray], now: dict[str, np.ndarray]) -> list[s
         for k in names
         if k not in before
         or k not in now
+        or before[k].dtype != now[k].dtype
         or before[k].shape != now[k].shape
-        or not np.array_equal(before[k], now[k], equal_nan=True)
+        or before[k].tobytes() != now[k].tobytes()
     ]
 
 
 def _dump(path: str, objects: int) -> None:
-    np.savez(path, **battery(objects))
+    import analytic
+
+    out = battery(objects)
+    out["analytic_file"] = np.array(analytic.__file__)  # which tree's analytic made it
+    np.savez(path, **out)
 
 
 def main(argv: list[str] | None = None) -> Path:
@@ -151,9 +156,14 @@ def main(argv: list[str] | None = None) -> Path:
             files[side] = Path(tmp) / f"{side}.npz"
             cmd = [sys.executable, str(Path(__file__).resolve()), "--dump", str(files[side])]
             cmd += ["--objects", str(objects)]
-            env = {**os.environ, "PYTHONPATH": str(cwd)}
-            subprocess.run(cmd, cwd=cwd, env=env, check=True)
-        before, now = (dict(np.load(files[s])) for s in ("before", "now"))
+            path = os.pathsep.join([str(cwd), *filter(None, [os.environ.get("PYTHONPATH")])])
+            subprocess.run(cmd, cwd=cwd, env={**os.environ, "PYTHONPATH": path}, check=True)
+        runs = {side: dict(np.load(files[side])) for side in files}
+        for side, cwd in (("before", tree), ("now", ROOT)):  # each side's own analytic
+            made = Path(str(runs[side].pop("analytic_file"))).resolve()
+            if not made.is_relative_to(Path(cwd).resolve()):
+                raise SystemExit(f"the {side} battery imported analytic from {made}, not {cwd}")
+        before, now = runs["before"], runs["now"]
     differ = compare(before, now)
     cmd = f"python -m experiments.kernel_outputs --before {a.before}"
     cmd += " --smoke" if a.smoke else ("" if objects == 400 else f" --objects {objects}")

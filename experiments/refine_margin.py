@@ -201,8 +201,9 @@ the draws rule's option rows exactly (the refined agent 0.970 / 0.965 / 0.835 at
 / **0.780** (-11), 3 x 128 0.965 / 0.960 / **0.770** (-13); one refinement round fewer 0.980
 / 0.960 / 0.810 (-5); both 0.960 / 0.950 / 0.760 (-15); the hybrid with 3 x 128 0.975 /
 0.960 / 0.885 (-4 on beyond), with one round fewer as well 0.985 / 0.960 / 0.885. The margin
-ratios stay at 0.77-0.86. The latency falls by 10-20% (15.4 to 13.9 ms for 3 x 128, 12.0
-with one round fewer, with two workers on the two cores). The search's budget buys success
+ratios stay at 0.77-0.86. The latency falls by 8-10% for the smaller searches (15.4 to
+14.0, 14.1 and 13.9 ms), 10% for one round fewer (13.8) and 22% for both (12.0), with two
+workers on the two cores. The search's budget buys success
 on the range beyond the training objects, so the latency has to come from exact savings,
 and no rule is asked.
 

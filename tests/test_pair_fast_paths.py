@@ -70,12 +70,14 @@ def _differences(shape: ConvexShape, rng: np.random.Generator, k: int) -> np.nda
 def test_pair_inside_is_the_largest_violation_below_the_tolerance(seed, n, r):
     shape = _shape(seed, n, r)
     t = shape._kernel_tables
-    answers = set()
+    answers, early = set(), 0
+    nearest = t.diff_offsets[t.diff_offset_order[0]]
     for dx, dy in _differences(shape, np.random.default_rng(seed), 200):
         full = max_violation(t.diff_normals, t.diff_offsets, dx, dy) < -PAIR_TOL
         assert pair_inside(t.diff_normals, t.diff_offsets, t.diff_offset_order, dx, dy) == full
         answers.add(full)
-    assert answers == {True, False}
+        early += bool(nearest > (np.hypot(dx, dy) + PAIR_TOL) * (1 + 1e-12))
+    assert answers == {True, False} and early > 0  # both answers, and the early one taken
 
 
 @njit(cache=False, error_model="numpy")
@@ -111,16 +113,39 @@ def _openings_scan(F, DN, DW, DA):
     spread=st.floats(0.5, 1.6),
 )
 def test_first_openings_by_offset_are_the_full_scans(seed, n, r, spread):
+    _openings_agree(seed, n, r, spread)
+
+
+def _openings_agree(seed: int, n: int, r: float, spread: float) -> tuple[int, int]:
+    """Asserts the opening search on 50 placements around ``_shape(seed, n, r)`` (radii
+    ``spread`` times the object's reach) equals the full scan; returns how many placements
+    opened (a finite angle) and how many had a scan cut short (some of D's edges out of the
+    pairs' reach, some not)."""
     shape = _shape(seed, n, r)
     t = shape._kernel_tables
+    DN, DW, DA = t.diff_normals, t.diff_offsets, t.diff_normal_angles
     rng = np.random.default_rng(seed)
     reach = np.linalg.norm(shape.vertices - shape.centroid, axis=1).max() + r
+    opened = cut = 0
     for _ in range(50):
         ang = rng.uniform(0, TWO_PI) + np.array([0.0, 2.1, 4.2]) + rng.normal(0, 0.3, 3)
         rad = reach * spread * rng.uniform(0.7, 1.0, 3)
         F = np.ascontiguousarray(np.stack([np.cos(ang) * rad, np.sin(ang) * rad], axis=1))
-        DN, DW, DA = t.diff_normals, t.diff_offsets, t.diff_normal_angles
-        assert _first_openings(F, DN, DW, DA, t.diff_offset_order) == _openings_scan(F, DN, DW, DA)
+        got = _first_openings(F, DN, DW, DA, t.diff_offset_order)
+        assert got == _openings_scan(F, DN, DW, DA)
+        opened += bool(np.isfinite(got).any())
+        dist = np.linalg.norm(F - np.roll(F, -1, axis=0), axis=1).max()
+        cut += bool((DW - PAIR_TOL >= dist).any() and (DW - PAIR_TOL < dist).any())
+    return opened, cut
+
+
+def test_the_openings_cases_open_and_stop_early():
+    # over a fixed grid, the comparison above meets placements that open and scans that
+    # stop before D's last edge (so it is not comparing two searches that never run)
+    counts = np.array(
+        [_openings_agree(s, n, 0.005, sp) for s in range(6) for n in (5, 20) for sp in (0.8, 1.2)]
+    )
+    assert counts[:, 0].sum() > 0 and counts[:, 1].sum() > 0
 
 
 def test_the_offset_order_by_hand():

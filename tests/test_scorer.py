@@ -713,6 +713,11 @@ def test_checked_agent_acts_on_either_view_and_falls_back_on_an_empty_image():
     empty = np.zeros((64, 64, 1), np.uint8)
     np.testing.assert_array_equal(agent.act(empty, info), FALLBACK_ACTION)
     assert "no object" in agent.last_decision.note
+    # an info without a camera: the empty image still falls back, and a uint8 view is still
+    # searched, its check skipped (the camera is built once per decision where there is one)
+    np.testing.assert_array_equal(agent.act(empty, {}), FALLBACK_ACTION)
+    a = agent.act(o8, {})
+    assert a.shape == (6,) and "outline check skipped" in agent.last_decision.note
     for bad in (
         dict(candidates=0),
         dict(candidates=97),

@@ -547,7 +547,10 @@ class CheckedScorerAgent(ScorerCEMAgent):
         """The checked choice; :data:`agents.base.FALLBACK_ACTION` (and a note) when the image
         shows no object; the scorer's best (and a note) when no outline is perceived or no
         candidate cages it."""
-        info = with_camera(info)  # built once: the check, refinement and fallback read it
+        try:  # built once: the check, refinement and fallback read it
+            info = with_camera(info)
+        except ValueError:  # no usable camera: left to the steps that need one, as before
+            pass
         hr = tuple(info.get("height_range_m", DEFAULT_HEIGHT_RANGE_M))
         img = observation_uint8(observation, info, hr)
         sil = silhouette(img)

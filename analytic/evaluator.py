@@ -307,7 +307,8 @@ def race_counts(
     whatever the orders (racing the likely entrants first, and the draws that fail most
     often first, stops the others sooner; which others are entered on the way, and the draws
     taken, depend on them). For elitist searches that keep the best ``keep``. The input is
-    not validated.
+    not validated, except ``keep``: a ``ValueError`` unless it is an integer >= 1 (the
+    kernel reads the ``keep``-th place).
 
     >>> import numpy as np
     >>> tri = ConvexShape([[0, 0], [0.1, 0], [0.05, 0.0866]], finger_radius=0.005)
@@ -323,6 +324,8 @@ def race_counts(
     >>> np.flatnonzero(race_counts(tri, f, eps, 1, np.array([29])).fails)  # the failing draws
     array([13, 15])
     """
+    if isinstance(keep, bool) or not isinstance(keep, (int, np.integer)) or keep < 1:
+        raise ValueError(f"keep must be an integer >= 1 (the places raced for), got {keep!r}")
     top_counts = np.asarray(top_counts, dtype=np.int64)
     n = min(keep, len(top_counts))
     top = (np.zeros(keep, dtype=np.int64), np.full(keep, np.nan), np.arange(keep))

@@ -447,3 +447,15 @@ def test_the_planners_screening_by_race_is_the_plain_sort(seed, keep, coarse):
         np.testing.assert_array_equal(top, want)
         np.testing.assert_array_equal(score, full[want] / 24)
         assert used <= 12 * 24
+
+
+@pytest.mark.parametrize("keep", [0, -1, 1.5, True])
+def test_race_asks_for_at_least_one_place(keep):
+    # the kernel reads the keep-th place: no place to race for is a clear error, not a read
+    # past the end of its table
+    from analytic.evaluator import race_counts
+
+    tri = ConvexShape([[0, 0], [0.1, 0], [0.05, 0.0866]], finger_radius=0.005)
+    f = np.array([[[0.05, -0.0065], [0.0835, 0.0465], [0.0165, 0.0465]]])
+    with pytest.raises(ValueError, match="keep must be an integer >= 1"):
+        race_counts(tri, f, np.zeros((4, 3, 2)), keep)

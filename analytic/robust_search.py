@@ -324,39 +324,40 @@ def refine_placements(
     # the start scored on every draw (none is raced out: the places are not yet full), its
     # failures tallied per draw so that the children meet the hardest draws first
     start = race_counts(shape, pop, eps, len(pop))
-    score, tally = start.complete / len(eps), start.fails
+    s = len(eps)
+    count, tally = start.complete, start.fails  # (E,) complete draws of each survivor
     evals = len(pop) * len(eps)
     by_margin = rank == "margin"
     if by_margin:  # (E,) metres, the nominal Exp. (5) margin
         margin = exp5_margins(shape, pop)
         evals += len(pop)
-        order = np.lexsort((-margin, -score))  # stable: the given order on full ties
-        pop, score, margin = pop[order], score[order], margin[order]
+        order = np.lexsort((-margin, -count))  # stable: the given order on full ties
+        pop, count, margin = pop[order], count[order], margin[order]
     for _ in range(rounds):
-        if until != "rounds" and (score.min() if until == "all" else score.max()) >= 1.0:
+        if until != "rounds" and (count.min() if until == "all" else count.max()) >= s:
             break
         kids = np.repeat(pop, children, axis=0)
         kids = kids + rng.normal(0.0, step, size=kids.shape)
         kids = kids[_clear(shape, kids, clearance)]
         if len(kids):
             km = exp5_margins(shape, kids) if by_margin else None
-            ks, used = _race(
-                shape, kids, eps, score, keep, tally, *((margin, km) if by_margin else ())
+            kc, used = _race(
+                shape, kids, eps, count, keep, tally, *((margin, km) if by_margin else ())
             )
             evals += used + (len(kids) if by_margin else 0)
             allp = np.concatenate([pop, kids])
-            alls = np.concatenate([score, ks])
+            allc = np.concatenate([count, kc])
             if by_margin:
                 allm = np.concatenate([margin, km])
-                order = np.lexsort((-allm, -alls))[:keep]  # stable: parents win full ties
+                order = np.lexsort((-allm, -allc))[:keep]  # stable: parents win full ties
                 margin = allm[order]
             else:
-                order = np.argsort(-alls, kind="stable")[:keep]  # parents win ties
-            pop, score = allp[order], alls[order]
+                order = np.argsort(-allc, kind="stable")[:keep]  # parents win ties
+            pop, count = allp[order], allc[order]
         step *= shrink
     # best first even when no round ran or every child was dropped (stable: a no-op otherwise)
-    order = np.lexsort((-margin, -score)) if by_margin else np.argsort(-score, kind="stable")
-    return Refined(pop[order], score[order], evals)
+    order = np.lexsort((-margin, -count)) if by_margin else np.argsort(-count, kind="stable")
+    return Refined(pop[order], count[order] / s, evals)
 
 
 def _best_by_race(shape, pool, eps, keep, margin=None):
@@ -373,20 +374,18 @@ def _best_by_race(shape, pool, eps, keep, margin=None):
     return top, race.complete[top] / len(eps), int(race.used.sum())
 
 
-def _race(shape, kids, eps, score, keep, tally, margin=None, kid_margin=None):
-    """Scores ``(K,)`` of the children ``kids (K, 3, 2)`` on the draws ``eps (S, 3, 2)`` and
-    the evaluations made, racing them for the best ``keep`` beside the parents' ``score``
-    (with ``margin`` and ``kid_margin``, ranked by score then margin, the widest raced first;
-    by score alone, in order, without): exact for every child that enters them
-    (:func:`race_counts`), -inf for
+def _race(shape, kids, eps, counts, keep, tally, margin=None, kid_margin=None):
+    """Complete counts ``(K,)`` of the children ``kids (K, 3, 2)`` on the draws ``eps (S, 3,
+    2)`` and the evaluations made, racing them for the best ``keep`` beside the parents'
+    ``counts`` (with ``margin`` and ``kid_margin``, ranked by count then margin, the widest
+    raced first; by count alone, in order, without): exact for every child that enters them
+    (:func:`race_counts`), -1 for
     the others, which stop at the failure that shows they cannot, or, where no score could
     (``rank="margin"``: a child no wider than the ``keep``-th survivor when it already holds
     on every draw), are not scored at all. The draws are taken most failed first by the
     failures ``tally (S,)`` (int, updated in place with this race's). The survivors, their
     scores and the random stream are those of the full evaluation."""
-    s = len(eps)
-    counts = np.rint(score * s).astype(np.int64)
-    m = np.full(len(score), np.nan) if margin is None else margin
+    m = np.full(len(counts), np.nan) if margin is None else margin
     order = np.lexsort((-m, -counts))  # the parents best first, as the survivors are ranked
     # by margin, the widest children race first: they fill the places soonest
     first = None if kid_margin is None else np.argsort(-kid_margin, kind="stable")
@@ -403,7 +402,7 @@ def _race(shape, kids, eps, score, keep, tally, margin=None, kid_margin=None):
         draw_order=hardest,
     )
     tally += race.fails
-    return np.where(race.entered, race.complete / s, -np.inf), int(race.used.sum())
+    return np.where(race.entered, race.complete, -1), int(race.used.sum())
 
 
 def _check_metres(name: str, value, positive: bool = False) -> float:

@@ -43,13 +43,14 @@ def best_of_hypotheses(net, env, seeds, views: int = 1) -> HypothesisRow:
     the hypotheses and the choice of ``SupervisedAgent(views=views)``."""
     import torch
 
+    from agents.scorer.cem import image_tensor
     from agents.supervised import SupervisedAgent
 
     agent = SupervisedAgent(net, inflate=0.0, views=views)
     chosen, best, mean = [], [], []
     for sd in seeds:
         obs, info = env.reset(seed=sd)
-        x = torch.from_numpy(np.ascontiguousarray(obs[..., 0])).float()[None, None] / 255.0
+        x = image_tensor(obs[..., 0])
         with torch.no_grad():
             hyp = agent.net.place_all(x, views=views)[0].numpy()  # (views K, 3, 2) action
         pick = agent.act(obs, info)  # (6,)

@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 
 from agents.scorer.cem import ScorerCEMAgent, align_to, cem_search
 from agents.scorer.labels import LabelSet, actions_to_world, label_actions, make_labels
-from agents.scorer.model import ScorerNet, load_scorer, save_scorer
+from agents.scorer.model import ScorerEnsemble, ScorerNet, load_scorer, save_scorer
 from agents.scorer.proposals import silhouette, silhouette_proposals
 
 torch.set_num_threads(1)
@@ -729,8 +729,6 @@ def test_checked_agent_acts_on_either_view_and_falls_back_on_an_empty_image():
 
 
 def test_ensemble_of_one_net_searches_as_that_net_and_rejects_bad_input():
-    from agents.scorer.model import ScorerEnsemble
-
     torch.manual_seed(0)
     net = ScorerNet(width=8, embed=16).eval()
     obs = _square_image()[..., None]
@@ -783,6 +781,34 @@ def test_checked_agent_checks_the_actors_hypotheses_after_the_search():
         CheckedScorerAgent(net, actor=actor, actor_views=9)
     with pytest.raises(ValueError, match="actor_views needs an actor"):
         CheckedScorerAgent(net, actor_views=4)
+
+
+def test_a_shared_crop_gives_the_scorer_and_the_actor_what_their_own_crops_give():
+    """The checked agent crops the image once for the scorer and the actor; each reads the
+    same numbers as from a crop of its own, bit for bit, and a crop of another size is not
+    read (the scorer makes its own) or refused (the actor)."""
+    from agents.scorer.cem import image_tensor
+    from agents.supervised import PlacementNet
+    from agents.supervised.crop import canonical_crop
+
+    torch.manual_seed(2)
+    net = ScorerNet(width=8, embed=16).eval()
+    actor = PlacementNet(width=8, features_dim=16, hypotheses=4, crop=True).eval()
+    x = image_tensor(_square_image())
+    with torch.inference_mode():
+        crop = canonical_crop(x)
+        own, shared = net.encode(x), net.encode(x, crop)
+        for a, b in zip(own, shared, strict=True):
+            assert torch.equal(a, b)
+        small = canonical_crop(x, out_hw=(32, 32))  # not the scorer's 64 x 64: made again
+        assert torch.equal(net.encode(x, small).fmap, own.fmap)
+        ens = ScorerEnsemble([net, net], kappa=1.0)
+        assert torch.equal(ens.encode(x, crop).fmap[1], own.fmap)
+        for views in (1, 4):
+            mine = actor.place_all(x, views=views)
+            assert torch.equal(actor.place_all(x, views=views, crop=crop), mine)
+        with pytest.raises(ValueError, match="crop must be canonical_crop"):
+            actor.place_all(x, crop=small)
 
 
 def test_checked_agent_refines_to_a_complete_cage_of_the_perceived_outline(monkeypatch):

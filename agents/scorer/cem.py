@@ -36,7 +36,7 @@ from ..supervised.model import PERMUTATIONS
 from .model import Encoding, ScorerEnsemble, ScorerNet, load_scorer
 from .proposals import silhouette, silhouette_proposals
 
-__all__ = ["CEMResult", "ScorerCEMAgent", "align_to", "cem_search", "push_outward"]
+__all__ = ["CEMResult", "ScorerCEMAgent", "align_to", "cem_search", "image_tensor", "push_outward"]
 
 
 class CEMResult(NamedTuple):
@@ -158,9 +158,16 @@ class ScorerCEMAgent(Agent):
         img = self._image(observation)
         return self._search(img, silhouette(img))
 
-    def _search(self, img: np.ndarray, sil, keep: int | None = None) -> CEMResult:
+    def _search(
+        self, img: np.ndarray, sil, keep: int | None = None, x=None, crop=None
+    ) -> CEMResult:
+        """The search on the uint8 image ``img (H, W)`` with silhouette ``sil``; ``x``: the
+        image as a ``(1, 1, H, W)`` tensor in [0, 1] and ``crop`` its canonical crop, when the
+        caller has them (:meth:`~agents.scorer.model.ScorerNet.encode`)."""
         with torch.inference_mode():
-            enc = self.net.encode(torch.from_numpy(img).float()[None, None] / 255.0)
+            if x is None:
+                x = image_tensor(img)
+            enc = self.net.encode(x, crop)
         init = silhouette_proposals(img, self.population, self.rng, sil=sil)
         return cem_search(
             self.net,
@@ -190,6 +197,16 @@ class ScorerCEMAgent(Agent):
         self.last_decision = Decision(note=f"predicted robust success {res.score:.2f}")
         a = self._pushed(res.best, sil, img)
         return a.reshape(6).astype(np.float32)
+
+
+def image_tensor(img: np.ndarray) -> torch.Tensor:
+    """The uint8 height image ``img (H, W)`` as the networks read it: ``(1, 1, H, W)``
+    float32 in [0, 1].
+
+    >>> image_tensor(np.full((2, 3), 255, np.uint8)).shape
+    torch.Size([1, 1, 2, 3])
+    """
+    return torch.from_numpy(np.ascontiguousarray(img)).float()[None, None] / 255.0
 
 
 def push_outward(fingers, centre, distance: float) -> np.ndarray:

@@ -61,7 +61,8 @@ from analytic.frames import world_to_action
 
 from ..base import FALLBACK_ACTION, Decision
 from ..frames import DEFAULT_HEIGHT_RANGE_M, camera_from_info, observation_uint8, with_camera
-from .cem import ScorerCEMAgent
+from ..supervised.crop import canonical_crop
+from .cem import ScorerCEMAgent, image_tensor
 from .proposals import silhouette
 
 __all__ = [
@@ -532,13 +533,16 @@ class CheckedScorerAgent(ScorerCEMAgent):
         ``(K, 6)`` (the search's best, pushed, then the actor's hypotheses), their tie-break
         scores ``(K,)`` (the scorer's probability; -inf for the actor's), and the search's
         best predicted robust success."""
-        res = self._search(img, sil, keep=self.candidates)
+        x, crop = image_tensor(img), None
+        if self.actor is not None:  # the actor's crop, made once: the scorer reads it too
+            with torch.inference_mode():
+                crop = canonical_crop(x)
+        res = self._search(img, sil, keep=self.candidates, x=x, crop=crop)
         cands = self._pushed(res.elites, sil, img)  # (K, 3, 2) action frame
         scores = np.asarray(res.elite_scores, dtype=np.float64)
         if self.actor is not None:
-            with torch.inference_mode():
-                x = torch.from_numpy(np.ascontiguousarray(img)).float()[None, None] / 255.0
-                hyp = self.actor.place_all(x, views=self.actor_views)[0]  # (V K, 3, 2) action
+            with torch.inference_mode():  # (V K, 3, 2) action frame
+                hyp = self.actor.place_all(x, views=self.actor_views, crop=crop)[0]
             cands = np.concatenate([cands, hyp.numpy().astype(np.float64)])
             scores = np.concatenate([scores, np.full(len(hyp), -np.inf)])
         return cands.reshape(-1, 6).astype(np.float32), scores, res.score

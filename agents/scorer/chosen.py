@@ -37,6 +37,7 @@ import torch.nn.functional as F
 from ..base import Agent, Decision
 from ..supervised.crop import canonical_crop, from_crop
 from ..supervised.policy import SupervisedAgent
+from .cem import image_tensor
 from .model import ScorerEnsemble, ScorerNet, load_scorer
 
 __all__ = ["CHOICES", "ScorerChosenActorAgent"]
@@ -80,16 +81,13 @@ class ScorerChosenActorAgent(Agent):
                 f"got {obs.dtype} {obs.shape}"
             )
         img = obs[..., 0] if obs.ndim == 3 else obs
-        x = torch.from_numpy(np.ascontiguousarray(img)).float()[None, None] / 255.0
+        x = image_tensor(img)
         crops, c, s = canonical_crop(x)  # the actor's crop: the image's own size
         fingers, logits = self.actor.forward_all(crops, s)  # (1, K, 3, 2) crop frame
         k = fingers.shape[1]
         hyp = from_crop(fingers.reshape(1, 3 * k, 2), c, s).reshape(1, k, 3, 2).clamp(-1, 1)
         net = self.scorer
-        if isinstance(net, ScorerNet) and tuple(net.config["crop_hw"]) == img.shape:
-            enc = net.encode_crops(crops, c, s)  # the same crop as the actor's: made once
-        else:
-            enc = net.encode(x)
+        enc = net.encode(x, (crops, c, s))  # the actor's crop, read where the sizes agree
         score = net.score_crop(enc, net.to_crop(enc, hyp))[0, :, 0]  # (K,) robust logits
         if self.choice == "both":
             score = F.logsigmoid(score) + F.log_softmax(logits[0], dim=0)

@@ -102,10 +102,19 @@ class ScorerNet(nn.Module):
         self.psi = _mlp([3 + c, e, e])
         self.rho = _mlp([4 * e + e, 2 * e, 2], last_relu=False)
 
-    def encode(self, images: torch.Tensor) -> Encoding:
-        """Encoding of whole height images ``(B, 1, H, W)`` in [0, 1]."""
-        crops, c, s = canonical_crop(images, out_hw=self.config["crop_hw"])
-        return self.encode_crops(crops, c, s)
+    @property
+    def crop_hw(self) -> tuple[int, int]:
+        """The size ``(h, w)`` of the crops that the encoder reads."""
+        return tuple(self.config["crop_hw"])
+
+    def encode(self, images: torch.Tensor, crop=None) -> Encoding:
+        """Encoding of whole height images ``(B, 1, H, W)`` in [0, 1]. ``crop``: the
+        ``(crops, c, s)`` that :func:`~agents.supervised.crop.canonical_crop` made of these
+        images already (an actor's, shared), read when its crops are :attr:`crop_hw` in
+        size; otherwise the crop is made here."""
+        if crop is None or tuple(crop[0].shape[-2:]) != self.crop_hw:
+            crop = canonical_crop(images, out_hw=self.crop_hw)
+        return self.encode_crops(*crop)
 
     def encode_crops(self, crops: torch.Tensor, c: torch.Tensor, s: torch.Tensor) -> Encoding:
         """Encoding of crops ``(B, 1, h, w)`` already made (training augments them)."""
@@ -181,8 +190,9 @@ class ScorerEnsemble(nn.Module):
         self.nets = nn.ModuleList(nets)
         self.kappa = float(kappa)
 
-    def encode(self, images: torch.Tensor) -> Encoding:
-        encs = [n.encode(images) for n in self.nets]
+    def encode(self, images: torch.Tensor, crop=None) -> Encoding:
+        """Each member's :meth:`ScorerNet.encode` (``crop`` as there)."""
+        encs = [n.encode(images, crop) for n in self.nets]
         return Encoding([e.fmap for e in encs], [e.g for e in encs], encs[0].c, encs[0].s)
 
     def score_crop(self, enc: Encoding, p: torch.Tensor) -> torch.Tensor:

@@ -239,15 +239,22 @@ class PlacementNet(nn.Module):
             )
         return views
 
-    def place_all(self, images: torch.Tensor, views: int = 1) -> torch.Tensor:
+    def place_all(self, images: torch.Tensor, views: int = 1, crop=None) -> torch.Tensor:
         """Every hypothesis ``(B, K, 3, 2)`` in the action frame for whole images
         ``(B, 1, H, W)`` in [0, 1] (crop nets only; :meth:`place` returns the chosen one);
-        ``views`` > 1: the ``views K`` hypotheses of :meth:`views_all`."""
+        ``views`` > 1: the ``views K`` hypotheses of :meth:`views_all`. ``crop``: the
+        ``(crops, c, s)`` of ``canonical_crop(images)``, when the caller has made it already
+        (a scorer's, shared); the crops must be the images' own size, as this net's are."""
         if not self.config.get("crop"):
             raise ValueError("place_all needs a net trained on crops (crop=True)")
         from .crop import canonical_crop, from_crop
 
-        crops, c, s = canonical_crop(images)
+        if crop is not None and tuple(crop[0].shape) != tuple(images.shape):
+            raise ValueError(
+                f"crop must be canonical_crop(images), crops {tuple(images.shape)}, got crops "
+                f"{tuple(crop[0].shape)}"
+            )
+        crops, c, s = canonical_crop(images) if crop is None else crop
         if self.check_views(views) == 1:
             f = self.forward_all(crops, s)[0]  # (B, K, 3, 2) crop frame
         else:

@@ -28,6 +28,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .checks import check_count, is_real
+
 __all__ = ["Camera"]
 
 
@@ -71,11 +73,12 @@ class Camera:
     table_height_m: float = 0.0
 
     def __post_init__(self) -> None:
-        if int(self.width) <= 0 or int(self.height) <= 0:
-            raise ValueError(f"image size must be positive, got {self.width}x{self.height}")
+        for name in ("width", "height"):  # a fractional size would be truncated silently
+            check_count(f"camera {name} (pixels)", getattr(self, name), 1)
         for name in ("fx", "fy", "cx", "cy", "table_height_m"):
-            if not np.isfinite(getattr(self, name)):
-                raise ValueError(f"camera {name} must be finite, got {getattr(self, name)}")
+            value = getattr(self, name)
+            if not (is_real(value) and np.isfinite(value)):
+                raise ValueError(f"camera {name} must be a finite number, got {value!r}")
         if self.fx <= 0 or self.fy <= 0:
             raise ValueError(f"focal lengths must be positive, got fx={self.fx}, fy={self.fy}")
         rot = np.array(self.rotation, dtype=float)
@@ -216,7 +219,14 @@ class Camera:
 
     @classmethod
     def from_dict(cls, d: dict) -> Camera:
-        """Inverse of :meth:`as_dict`."""
+        """Inverse of :meth:`as_dict`; a ``ValueError`` naming a missing entry."""
+        missing = [
+            k
+            for k in ("width", "height", "fx", "fy", "cx", "cy", "rotation", "position")
+            if k not in d
+        ]
+        if missing:
+            raise ValueError(f"a camera dict needs {missing} (Camera.as_dict writes them)")
         return cls(
             d["width"],
             d["height"],

@@ -47,6 +47,7 @@ import numpy as np
 
 from . import _kernels as K
 from ._raw import ESCAPE_ANGLE, ROTATION_RANGE, Col, Mode, run_counts, run_kernel, run_race
+from .checks import as_fingers
 from .margin import complete_breaking_margin
 from .shape import ConvexShape, check_shape
 
@@ -186,25 +187,41 @@ def warn_if_large_shape(shape: ConvexShape, stacklevel: int = 3) -> None:
         )
 
 
-def as_fingers(fingers, batch: bool) -> np.ndarray:
-    """``fingers`` as a new float array of shape ``(3, 2)`` (``(K, 3, 2)`` when ``batch``),
-    finite, world frame, metres; else ValueError (the check of the public functions).
+def _placements(name: str, a) -> np.ndarray:
+    """``a`` as a float array ``(K, 3, 2)`` (placements or finger-error draws, metres), else
+    ValueError: the kernels read three fingers of two coordinates from every row, so any
+    other shape would read past the array. Values are not checked (the callers' inputs are
+    documented finite)."""
+    a = np.asarray(a, dtype=float)
+    if a.ndim != 3 or a.shape[1:] != (3, 2):
+        raise ValueError(f"{name} must have shape (K, 3, 2) (metres), got {a.shape}")
+    return a
 
-    >>> as_fingers([[0, 0], [1, 0]], batch=False)
+
+def _lengthed(name: str, a, n: int) -> np.ndarray:
+    """``a`` as a float array ``(n,)``, else ValueError."""
+    a = np.asarray(a, dtype=float)
+    if a.shape != (n,):
+        raise ValueError(f"{name} must have shape ({n},), one per placement, got {a.shape}")
+    return a
+
+
+def _permutation(name: str, order, n: int) -> np.ndarray:
+    """``order`` if it is a permutation of ``range(n)`` (integers), else ValueError: the
+    kernels index with it unchecked.
+
+    >>> _permutation("order", [2, 0, 1], 3)
+    array([2, 0, 1])
+    >>> _permutation("order", [0, 0, 1], 3)
     Traceback (most recent call last):
     ...
-    ValueError: fingers must have shape (3, 2) (world frame, metres), got (2, 2)
+    ValueError: order must be a permutation of range(3), got [0 0 1]
     """
-    want = "(K, 3, 2)" if batch else "(3, 2)"
-    try:
-        f = np.array(fingers, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"fingers must be a {want} array of numbers: {exc}") from None
-    if (batch and (f.ndim != 3 or f.shape[1:] != (3, 2))) or (not batch and f.shape != (3, 2)):
-        raise ValueError(f"fingers must have shape {want} (world frame, metres), got {f.shape}")
-    if not np.all(np.isfinite(f)):
-        raise ValueError("fingers contain NaN or inf; positions must be finite metres")
-    return f
+    o = np.asarray(order)
+    ok = o.shape == (n,) and o.dtype.kind in "iu"
+    if not (ok and np.array_equal(np.sort(o), np.arange(n))):
+        raise ValueError(f"{name} must be a permutation of range({n}), got {o}")
+    return o
 
 
 def complete_verdicts(
@@ -214,13 +231,14 @@ def complete_verdicts(
     valid complete cage? The verdict of :func:`evaluate_batch` without its other fields, and
     cheaper: where the hole never opens, the closing angles are not searched, and without
     ``with_margin`` neither the penetration depth nor Exp. (5) is computed. For searches and
-    the robustness estimate's many samples; the input is not validated. ``with_margin``: also
+    the robustness estimate's many samples; only the shape of the input is validated (a
+    ``ValueError`` unless ``(K, 3, 2)``). ``with_margin``: also
     return Exp. (5) ``(K,)`` metres. ``warm=False`` solves every fit depth by the straight
     skeleton alone instead of the warm-started dual simplex: the same verdicts, slower (for
     tests and benchmarks).
     """
     mode = Mode.VERDICT if with_margin else Mode.VERDICT_ONLY
-    f = np.asarray(fingers, dtype=float) - shape.centroid
+    f = _placements("fingers", fingers) - shape.centroid
     raw = run_kernel(shape, f, mode, warm=bool(warm))
     comp = raw[:, Col.COMPLETE] > 0
     return (comp, raw[:, Col.MARGIN].copy()) if with_margin else comp
@@ -229,8 +247,8 @@ def complete_verdicts(
 def exp5_margins(shape: ConvexShape, fingers: np.ndarray) -> np.ndarray:
     """``(K,)`` Exp. (5) margins (metres) of the placements ``fingers (K, 3, 2)`` (world frame,
     metres, finite): the margin of :func:`complete_verdicts` ``(with_margin=True)``, the same
-    numbers, without the rotation test. For searches that rank by it; the input is not
-    validated.
+    numbers, without the rotation test. For searches that rank by it; only the shape of the
+    input is validated (a ``ValueError`` unless ``(K, 3, 2)``).
 
     >>> import numpy as np
     >>> tri = ConvexShape([[0, 0], [0.1, 0], [0.05, 0.0866]])
@@ -238,7 +256,7 @@ def exp5_margins(shape: ConvexShape, fingers: np.ndarray) -> np.ndarray:
     >>> bool(exp5_margins(tri, f)[0] == complete_verdicts(tri, f, with_margin=True)[1][0])
     True
     """
-    f = np.asarray(fingers, dtype=float) - shape.centroid
+    f = _placements("fingers", fingers) - shape.centroid
     return run_kernel(shape, f, Mode.TRANSLATIONAL)[:, Col.MARGIN].copy()
 
 
@@ -252,7 +270,8 @@ def complete_counts(
     placement stops at the draw that takes its failures past it, so ``used - complete =
     stop_fails + 1`` there and its fraction on all ``S`` draws is at most ``(S - used +
     complete) / S``; without, every draw is evaluated. For searches that need a placement's
-    exact score only when it can reach some bound; the input is not validated.
+    exact score only when it can reach some bound; only the shapes of the input are validated
+    (a ``ValueError`` unless ``(K, 3, 2)`` and ``(S, 3, 2)``).
 
     >>> import numpy as np
     >>> tri = ConvexShape([[0, 0], [0.1, 0], [0.05, 0.0866]], finger_radius=0.005)
@@ -263,6 +282,7 @@ def complete_counts(
     >>> complete_counts(tri, f, eps, stop_fails=0)  # stops at its first failure
     (array([13]), array([14]))
     """
+    fingers, eps = _placements("fingers", fingers), _placements("eps", eps)
     k, s = len(fingers), len(eps)
     stop = np.full(k, s) if stop_fails is None else np.broadcast_to(stop_fails, (k,))
     return run_counts(shape, fingers, eps, stop)
@@ -306,9 +326,11 @@ def race_counts(
     final best ``keep`` and their counts are those of scoring every child on every draw,
     whatever the orders (racing the likely entrants first, and the draws that fail most
     often first, stops the others sooner; which others are entered on the way, and the draws
-    taken, depend on them). For elitist searches that keep the best ``keep``. The input is
-    not validated, except ``keep``: a ``ValueError`` unless it is an integer >= 1 (the
-    kernel reads the ``keep``-th place).
+    taken, depend on them). For elitist searches that keep the best ``keep``. The values are
+    not validated, but whatever the kernel indexes with is: a ``ValueError`` unless ``keep``
+    is an integer >= 1 (the kernel reads the ``keep``-th place), ``fingers`` and ``eps`` are
+    ``(K, 3, 2)`` and ``(S, 3, 2)``, the margins one per entry or child, and ``order`` and
+    ``draw_order`` permutations.
 
     >>> import numpy as np
     >>> tri = ConvexShape([[0, 0], [0.1, 0], [0.05, 0.0866]], finger_radius=0.005)
@@ -326,16 +348,17 @@ def race_counts(
     """
     if isinstance(keep, bool) or not isinstance(keep, (int, np.integer)) or keep < 1:
         raise ValueError(f"keep must be an integer >= 1 (the places raced for), got {keep!r}")
-    top_counts = np.asarray(top_counts, dtype=np.int64)
+    fingers, eps = _placements("fingers", fingers), _placements("eps", eps)
+    top_counts = np.asarray(top_counts, dtype=np.int64).reshape(-1)
     n = min(keep, len(top_counts))
     top = (np.zeros(keep, dtype=np.int64), np.full(keep, np.nan), np.arange(keep))
     top[0][:n] = top_counts[:n]
     if top_margins is not None:
-        top[1][:n] = np.asarray(top_margins, dtype=np.float64)[:n]
+        top[1][:n] = _lengthed("top_margins", top_margins, len(top_counts))[:n]
     k, s = len(fingers), len(eps)
-    km = np.full(k, np.nan) if margins is None else margins
-    first = np.arange(k) if order is None else order
-    draws = np.arange(s) if draw_order is None else draw_order
+    km = np.full(k, np.nan) if margins is None else _lengthed("margins", margins, k)
+    first = np.arange(k) if order is None else _permutation("order", order, k)
+    draws = np.arange(s) if draw_order is None else _permutation("draw_order", draw_order, s)
     fails = np.zeros(s, dtype=np.int64)
     return Race(*run_race(shape, fingers, eps, draws, fails, km, first, top, n), fails)
 

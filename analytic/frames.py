@@ -98,7 +98,9 @@ def world_to_action(fingers, camera: Camera) -> np.ndarray:
     """Action ``(6,)`` float32 of fingers ``(3, 2)`` (world frame, metres) through ``camera``:
     the inverse of :func:`action_to_world`.
 
-    Values outside [-1, 1] mean a finger outside the view (the env clips them).
+    Values outside [-1, 1] mean a finger outside the view (the env clips them); a finger
+    behind the camera (a tilted camera that sees the horizon) has no place in the image and
+    is a ``ValueError`` (:func:`points_to_action`).
     """
     f = np.asarray(fingers, dtype=np.float64)
     if f.shape != (3, 2) or not np.all(np.isfinite(f)):
@@ -109,7 +111,9 @@ def world_to_action(fingers, camera: Camera) -> np.ndarray:
 def points_to_action(points, camera: Camera) -> np.ndarray:
     """Action-frame ``(n, 2)`` float64 of table points ``(n, 2)`` (world frame, metres): where
     each point appears in the image, as :func:`world_to_action` places fingers (an object's
-    outline, for instance). ValueError unless ``points`` is a finite ``(n, 2)`` array.
+    outline, for instance). ValueError unless ``points`` is a finite ``(n, 2)`` array, or
+    when a point is not in front of the camera (its camera depth is not > 0: the perspective
+    division would mirror it into the image).
 
     >>> from analytic.camera import Camera
     >>> cam = Camera.look_down(width=64, height=64, fov_y_rad=np.deg2rad(45), height_m=0.5)
@@ -119,7 +123,13 @@ def points_to_action(points, camera: Camera) -> np.ndarray:
     f = np.asarray(points, dtype=np.float64)
     if f.ndim != 2 or f.shape[1] != 2 or not np.all(np.isfinite(f)):
         raise ValueError(f"points must be a finite (n, 2) array of metres, got shape {f.shape}")
-    u, v, _ = camera.project(np.column_stack([f, np.full(len(f), camera.table_height_m)]))
+    u, v, z = camera.project(np.column_stack([f, np.full(len(f), camera.table_height_m)]))
+    if not np.all(z > 0):
+        bad = int(np.flatnonzero(~(z > 0))[0])
+        raise ValueError(
+            f"point {bad} ({f[bad, 0]:.3g}, {f[bad, 1]:.3g}) m is not in front of the camera "
+            f"(camera depth {z[bad]:.3g} m): it has no place in the image"
+        )
     return np.column_stack([2.0 * u / camera.width - 1.0, 1.0 - 2.0 * v / camera.height])
 
 

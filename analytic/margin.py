@@ -25,7 +25,8 @@ from __future__ import annotations
 import numpy as np
 
 from ._raw import Col, Mode, run_kernel
-from .shape import ConvexShape
+from .checks import as_fingers, check_count
+from .shape import ConvexShape, check_shape
 
 __all__ = ["complete_breaking_margin"]
 
@@ -56,11 +57,11 @@ def complete_breaking_margin(
     probability. Use the margin for a guarantee, robust success to rank placements for real
     error.
     """
-    f = np.asarray(fingers, dtype=float)
-    if f.shape != (3, 2) or not np.all(np.isfinite(f)):
-        raise ValueError(f"fingers must be a finite (3, 2) array, got shape {f.shape}")
-    if n_directions < 4 or n_steps < 2 or bisections < 1:
-        raise ValueError("need n_directions >= 4, n_steps >= 2 and bisections >= 1")
+    shape = check_shape(shape)
+    f = as_fingers(fingers, batch=False)
+    n_directions = check_count("n_directions", n_directions, 4)
+    n_steps = check_count("n_steps", n_steps, 2)
+    bisections = check_count("bisections", bisections, 1)
     comp0, _, margin0 = _complete_and_valid(shape, f[None])
     if not comp0[0]:
         return 0.0

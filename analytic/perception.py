@@ -41,6 +41,7 @@ from scipy import ndimage
 
 from analytic import frames
 from analytic.camera import Camera
+from analytic.checks import check_count, check_metres
 from analytic.geometry import k_curve_normals, signed_area
 
 __all__ = [
@@ -109,6 +110,10 @@ def _check_depth(depth, camera) -> np.ndarray:
     """Float copy of ``depth`` with every missing value (NaN, inf, <= 0) set to NaN."""
     if not isinstance(camera, Camera):
         raise ValueError(f"camera must be an analytic.camera.Camera, got {type(camera).__name__}")
+    dtype = np.asarray(depth).dtype
+    if dtype.kind not in "fO":  # an integer image is not metres (a Kinect's uint16 is mm)
+        hint = " (millimetres? divide by 1000)" if dtype.kind in "iu" else ""
+        raise ValueError(f"depth must be a floating-point array of metres, got dtype {dtype}{hint}")
     try:
         d = np.array(depth, dtype=float)
     except (TypeError, ValueError) as exc:
@@ -269,14 +274,14 @@ def segment_objects(
     []
     """
     d = _check_depth(depth, camera)
-    min_height_m = _positive(min_height_m, "min_height_m")
-    continuity_m = _positive(continuity_m, "continuity_m")
+    min_height_m = check_metres("min_height_m", min_height_m, positive=True)
+    continuity_m = check_metres("continuity_m", continuity_m, positive=True)
     if min_pixels is None:
         min_pixels = _default_min_pixels(camera)
-    min_pixels = _positive_int(min_pixels, "min_pixels")
+    min_pixels = check_count("min_pixels", min_pixels, 1)
     if max_objects is not None:
-        max_objects = _positive_int(max_objects, "max_objects", allow_zero=True)
-    smooth = _positive_int(smooth, "smooth")
+        max_objects = check_count("max_objects", max_objects, 0)
+    smooth = check_count("smooth", smooth, 1)
     if smooth % 2 == 0:
         raise ValueError(f"smooth must be an odd window size in pixels, got {smooth}")
     if not isinstance(subpixel, (bool, np.bool_)):
@@ -372,22 +377,6 @@ def extract_boundary(depth: np.ndarray, camera: Camera, **kwargs) -> np.ndarray:
 
 
 # --------------------------------------------------------------------------- helpers
-def _positive(x, name: str) -> float:
-    try:
-        x = float(x)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a positive number, got {x!r}") from None
-    if not (np.isfinite(x) and x > 0):
-        raise ValueError(f"{name} must be a positive finite number, got {x}")
-    return x
-
-
-def _positive_int(x, name: str, allow_zero: bool = False) -> int:
-    if isinstance(x, bool) or not isinstance(x, (int, np.integer)) or x < (0 if allow_zero else 1):
-        raise ValueError(f"{name} must be an integer >= {0 if allow_zero else 1}, got {x!r}")
-    return int(x)
-
-
 def _default_min_pixels(camera: Camera) -> int:
     """``_MIN_PIXELS`` or the pixels covering ``_MIN_AREA_M2`` of table at the image centre."""
     z = float(camera.depth_of_table(np.array(camera.cx), np.array(camera.cy)))

@@ -39,6 +39,7 @@ from typing import NamedTuple
 import numpy as np
 
 from . import _planner_kernels as PK
+from .checks import check_count, check_metres, check_number, check_seed
 from .evaluator import CageEvaluation, evaluate, evaluate_batch
 from .geometry import as_points, k_curve_normals, resample_boundary
 from .shape import ConvexShape
@@ -298,7 +299,12 @@ def plan_cage(
     Raises
     ------
     ValueError
-        For unknown options, ``sigma`` <= 0 or NaN, and ``method="normals"`` on a cloud that
+        For unknown options; a ``region`` outside (0, 1], a ``clearance`` that is not a
+        finite number >= 0, a ``seed`` that is not an integer >= 0, a ``max_points``,
+        ``k_normals`` or ``complete_candidates`` that is not an integer (>= 3, 1, 1), a
+        ``require_complete`` that is not a bool (``True`` is not a number of metres, nor is
+        a string); with ``objective="robust"``, a ``sigma`` that is not a finite number > 0
+        and a ``search`` that is not a ``SearchSettings``; and ``method="normals"`` on a cloud that
         is not ordered along the boundary (its closed path is more than twice as long as the
         hull's perimeter: a shuffled cloud), since the K-curve normals need neighbours.
 
@@ -317,22 +323,30 @@ def plan_cage(
         raise ValueError(f"balance must be one of {_BALANCES}, got {balance!r}")
     if objective not in _OBJECTIVES:
         raise ValueError(f"objective must be one of {_OBJECTIVES}, got {objective!r}")
-    if not (0.0 < float(region) <= 1.0):
-        raise ValueError(f"region must be in (0, 1], got {region}")
-    if not (np.isfinite(clearance) and clearance >= 0):
-        raise ValueError(f"clearance must be a finite number >= 0 metres, got {clearance}")
+    region = check_number("region", region, low=0.0, high=1.0)
+    clearance = check_metres("clearance", clearance)
+    seed = check_seed("seed", seed)
+    check_count("k_normals", k_normals, 1)
+    check_count("complete_candidates", complete_candidates, 1)
+    if not isinstance(require_complete, (bool, np.bool_)):
+        raise ValueError(f"require_complete must be True or False, got {require_complete!r}")
     if objective == "robust":
         from .robust import check_sigma
+        from .robust_search import SearchSettings
 
         sigma = check_sigma(sigma)
+        if search is not None and not isinstance(search, SearchSettings):
+            raise ValueError(
+                "search must be an analytic.robust_search.SearchSettings or None, got "
+                f"{type(search).__name__}"
+            )
     shape = ConvexShape(b, finger_radius=finger_radius)
     if method == "normals":
         _check_ordered(b, shape)
     n = len(b)
     idx = np.arange(n)
     if max_points is not None:
-        if int(max_points) < 3:
-            raise ValueError(f"max_points must be >= 3, got {max_points}")
+        max_points = check_count("max_points", max_points, 3)
         if n > max_points:
             idx = np.unique(np.floor(np.arange(int(max_points)) * n / int(max_points)).astype(int))
     if len(idx) > LARGE_CLOUD_POINTS:
@@ -362,9 +376,7 @@ def plan_cage(
     Dm = np.linalg.norm(P[:, None] - P[None], axis=-1)
     if objective == "robust":
         searched = _Searched(shape, tables, cand, nrm, Dm, idx, n, t0, opts)
-        return _plan_robust(
-            searched, best, closure, examined, float(clearance), sigma, int(seed), search
-        )
+        return _plan_robust(searched, best, closure, examined, clearance, sigma, seed, search)
     if closure == 0:
         return CagePlan(
             None,

@@ -39,11 +39,10 @@ Example
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from .evaluator import as_fingers, complete_counts
+from .checks import as_fingers, check_count, check_metres, check_seed
+from .evaluator import complete_counts
 from .shape import ConvexShape, check_shape
 
 __all__ = [
@@ -59,16 +58,8 @@ __all__ = [
 
 def check_sigma(sigma) -> float:
     """``sigma`` as a float, if it is a finite number > 0 (metres), else ValueError."""
-    try:
-        s = float(sigma)
-    except (TypeError, ValueError):
-        raise ValueError(f"sigma must be a positive number of metres, got {sigma!r}") from None
-    if not (math.isfinite(s) and s > 0.0):
-        raise ValueError(
-            f"sigma must be a finite number > 0 metres (the standard deviation of "
-            f"each finger's error per axis), got {sigma!r}"
-        )
-    return s
+    what = " (the standard deviation of each finger's error per axis)"
+    return check_metres("sigma", sigma, positive=True, what=what)
 
 
 def check_errors(errors) -> np.ndarray:
@@ -86,9 +77,7 @@ def check_errors(errors) -> np.ndarray:
 
 
 def _check_samples(samples) -> int:
-    if isinstance(samples, bool) or int(samples) != samples or int(samples) < 1:
-        raise ValueError(f"samples must be an int >= 1, got {samples!r}")
-    return int(samples)
+    return check_count("samples", samples, 1)
 
 
 def finger_errors(
@@ -103,7 +92,9 @@ def finger_errors(
     """
     s = check_sigma(sigma)
     n = _check_samples(samples)
-    rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+    rng = check_seed("seed", seed, generator=True)
+    if not isinstance(rng, np.random.Generator):
+        rng = np.random.default_rng(rng)
     return rng.normal(0.0, s, size=(n, 3, 2))
 
 
@@ -180,12 +171,18 @@ def robust_success(
 
 
 def success_stderr(p, samples: int):
-    """Standard error of a robust-success estimate ``p`` from ``samples`` draws.
+    """Standard error of a robust-success estimate ``p`` (a fraction in [0, 1], or an array
+    of them) from ``samples`` draws; ValueError for a ``p`` outside [0, 1] or not a number.
 
     >>> round(success_stderr(0.9, 256), 4)
     0.0187
     """
     n = _check_samples(samples)
-    p = np.clip(np.asarray(p, dtype=float), 0.0, 1.0)
+    try:
+        p = np.asarray(p, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"p must be a fraction in [0, 1] or an array of them: {exc}") from None
+    if not np.all((p >= 0.0) & (p <= 1.0)):
+        raise ValueError(f"p must be fractions in [0, 1] (robust success), got {p}")
     se = np.sqrt(p * (1.0 - p) / n)
     return float(se) if se.ndim == 0 else se

@@ -37,8 +37,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .evaluator import as_fingers, complete_verdicts, exp5_margins, race_counts
-from .robust import check_errors, complete_fraction, finger_errors
+from .checks import as_fingers, check_count, check_metres, check_number, check_seed
+from .evaluator import complete_verdicts, exp5_margins, race_counts
+from .robust import check_errors, check_sigma, complete_fraction, finger_errors
 from .shape import ConvexShape, check_shape
 
 __all__ = [
@@ -75,6 +76,33 @@ class SearchSettings:
     final_samples: int = 256
     step_sigmas: float = 2.0
     shrink: float = 0.6
+
+    def __post_init__(self) -> None:
+        """ValueError for a size that is not an integer (>= 1; >= 0 for the seeds and the
+        rounds, though one kind of seed is needed), a ``step_sigmas`` that is not a finite
+        number > 0, or a ``shrink`` outside (0, 1].
+
+        >>> SearchSettings(final_candidates=0)
+        Traceback (most recent call last):
+        ...
+        ValueError: SearchSettings.final_candidates must be an integer >= 1, got 0
+        """
+        for name in ("contact_seeds", "random_seeds", "rounds"):
+            check_count(f"SearchSettings.{name}", getattr(self, name), 0)
+        for name in (
+            "screen",
+            "screen_samples",
+            "elites",
+            "children",
+            "search_samples",
+            "final_candidates",
+            "final_samples",
+        ):
+            check_count(f"SearchSettings.{name}", getattr(self, name), 1)
+        if self.contact_seeds == 0 and self.random_seeds == 0:
+            raise ValueError("SearchSettings needs contact_seeds or random_seeds >= 1: no seeds")
+        check_number("SearchSettings.step_sigmas", self.step_sigmas, low=0.0)
+        check_number("SearchSettings.shrink", self.shrink, low=0.0, high=1.0)
 
 
 @dataclass(frozen=True)
@@ -138,8 +166,8 @@ def push_clear(shape: ConvexShape, fingers: np.ndarray, clearance: float, iters:
     """
     shape = check_shape(shape)
     f = as_fingers(fingers, batch=True)
-    c = _check_metres("clearance", clearance)
-    iters = _check_int("iters", iters, 1)
+    c = check_metres("clearance", clearance)
+    iters = check_count("iters", iters, 1)
     n = shape._kernel_tables.eval_normals  # dilated object's edge normals, local frame
     for _ in range(iters):
         gap = _edge_gaps(shape, f)  # (K, 3, edges)
@@ -177,10 +205,39 @@ def robust_search(
         Finger error, metres per axis.
     clearance : float
         Every finger keeps at least this gap to the object (metres).
+    seed : int >= 0
+        Seeds the search's random streams.
+    settings : SearchSettings or None
+        The search's sizes (default ``SearchSettings()``).
+
+    ValueError for a ``shape`` that is not a :class:`ConvexShape`, ``cand`` and ``nrm`` that
+    are not finite ``(m, 2)`` arrays, ``contact_triplets`` that are not integers in ``[0,
+    m)`` of shape ``(t, 3)``, or a bad ``sigma``, ``clearance``, ``seed`` or ``settings``.
     """
-    st = settings or SearchSettings()
-    rng = np.random.default_rng([int(seed), 1])
+    shape = check_shape(shape)
+    sigma = check_sigma(sigma)
+    clearance = check_metres("clearance", clearance)
+    seed = check_seed("seed", seed)
+    st = SearchSettings() if settings is None else settings
+    if not isinstance(st, SearchSettings):
+        raise ValueError(f"settings must be a SearchSettings or None, got {type(st).__name__}")
+    cand, nrm = (_points(name, a) for name, a in (("cand", cand), ("nrm", nrm)))
     m = len(cand)
+    if nrm.shape != cand.shape:
+        raise ValueError(f"nrm must match cand's shape {cand.shape}, got {nrm.shape}")
+    tri = np.asarray(contact_triplets)
+    if tri.size == 0:
+        tri = np.zeros((0, 3), dtype=np.int64)
+    if tri.ndim != 2 or tri.shape[1] != 3 or tri.dtype.kind not in "iu":
+        raise ValueError(
+            f"contact_triplets must be a (t, 3) integer array, got {tri.dtype} {tri.shape}"
+        )
+    if len(tri) and (tri.min() < 0 or tri.max() >= m):
+        raise ValueError(
+            f"contact_triplets must index cand's {m} points, got {tri.min()}..{tri.max()}"
+        )
+    contact_triplets = tri
+    rng = np.random.default_rng([seed, 1])
     evals = 0
 
     seeds = []
@@ -208,13 +265,13 @@ def robust_search(
     if n_complete > st.screen:
         sel = rng.permutation(n_complete)[: st.screen]
         pool, margin = pool[sel], margin[sel]
-    eps = finger_errors(sigma, st.screen_samples, np.random.default_rng([int(seed), 2]))
+    eps = finger_errors(sigma, st.screen_samples, np.random.default_rng([seed, 2]))
     top, _, used = _best_by_race(shape, pool, eps, st.elites, margin)
     evals += used
     pop = pool[top]
 
     # refinement: elitist evolution strategy on common draws
-    eps = finger_errors(sigma, st.search_samples, np.random.default_rng([int(seed), 3]))
+    eps = finger_errors(sigma, st.search_samples, np.random.default_rng([seed, 3]))
     ref = refine_placements(
         shape,
         pop,
@@ -236,10 +293,10 @@ def robust_search(
     evals += len(pop)
     if len(final) == 0:
         return RobustSearchResult(None, 0.0, 0.0, n_complete, evals)
-    eps = finger_errors(sigma, st.final_samples, np.random.default_rng([int(seed), 4]))
+    eps = finger_errors(sigma, st.final_samples, np.random.default_rng([seed, 4]))
     (k,), (fk,), used = _best_by_race(shape, final, eps, 1)  # the first of the most robust
     evals += used
-    eps = finger_errors(sigma, st.final_samples, np.random.default_rng([int(seed), 5]))
+    eps = finger_errors(sigma, st.final_samples, np.random.default_rng([seed, 5]))
     fresh = float(complete_fraction(shape, final[k : k + 1], eps)[0])
     evals += len(eps)
     return RobustSearchResult(final[k].copy(), fresh, float(fk), n_complete, evals)
@@ -314,13 +371,14 @@ def refine_placements(
     if len(pop) == 0:
         raise ValueError("refine_placements needs at least one placement, got fingers (0, 3, 2)")
     eps = check_errors(eps)
-    step = _check_metres("step", step, positive=True)
-    clearance = _check_metres("clearance", clearance)
-    children = _check_int("children", children, 1)
-    rounds = _check_int("rounds", rounds, 0)
-    keep = len(pop) if keep is None else _check_int("keep", keep, 1)
-    if not (isinstance(shrink, (int, float)) and 0.0 < shrink <= 1.0):
-        raise ValueError(f"shrink must be a number in (0, 1], got {shrink!r}")
+    step = check_metres("step", step, positive=True)
+    clearance = check_metres("clearance", clearance)
+    children = check_count("children", children, 1)
+    rounds = check_count("rounds", rounds, 0)
+    keep = len(pop) if keep is None else check_count("keep", keep, 1)
+    shrink = check_number("shrink", shrink, low=0.0, high=1.0)
+    if not isinstance(rng, np.random.Generator):
+        raise ValueError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
     # the start scored on every draw (none is raced out: the places are not yet full), its
     # failures tallied per draw so that the children meet the hardest draws first
     start = race_counts(shape, pop, eps, len(pop))
@@ -405,21 +463,15 @@ def _race(shape, kids, eps, counts, keep, tally, margin=None, kid_margin=None):
     return np.where(race.entered, race.complete, -1), int(race.used.sum())
 
 
-def _check_metres(name: str, value, positive: bool = False) -> float:
-    """``value`` as a float if it is a finite number of metres, > 0 (``positive``) or >= 0."""
-    ok = isinstance(value, (int, float, np.floating)) and not isinstance(value, bool)
-    if not (ok and np.isfinite(value) and (value > 0 if positive else value >= 0)):
-        bound = "> 0" if positive else ">= 0"
-        raise ValueError(f"{name} must be a finite number {bound} metres, got {value!r}")
-    return float(value)
-
-
-def _check_int(name: str, value, low: int) -> int:
-    """``value`` as an int if it is an integer >= ``low``."""
-    ok = isinstance(value, (int, np.integer)) and not isinstance(value, bool)
-    if not (ok and value >= low):
-        raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
-    return int(value)
+def _points(name: str, points) -> np.ndarray:
+    """``points`` as a finite ``(m, 2)`` float array (world frame, metres), else ValueError."""
+    try:
+        a = np.asarray(points, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be an (m, 2) array of numbers: {exc}") from None
+    if a.ndim != 2 or a.shape[1] != 2 or not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be a finite (m, 2) array (metres), got shape {a.shape}")
+    return a
 
 
 def _clear(shape: ConvexShape, fingers: np.ndarray, clearance: float) -> np.ndarray:

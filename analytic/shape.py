@@ -26,6 +26,7 @@ from numba import njit
 from scipy.spatial import ConvexHull, QhullError
 
 from ._kernels import KernelTables, normal_angles
+from .checks import check_metres
 from .geometry import as_points, diameter, polygon_centroid, signed_area
 
 __all__ = [
@@ -248,10 +249,12 @@ class ConvexShape:
     ------
     ValueError
         For points that are not a convex shape (coincident, collinear, zero area, or not
-        strictly convex with ``strict``), a negative or non-finite ``finger_radius``, and an
-        object whose diameter is outside ``[MIN_DIAMETER_M, MAX_DIAMETER_M]`` = [0.1 mm, 100 m]:
-        the range where a verdict does not depend on the unit (scaling object and fingers
-        together keeps it; see :data:`MIN_DIAMETER_M`).
+        strictly convex with ``strict``), a ``finger_radius`` that is not a finite number >= 0
+        (``True`` is not one), and an object whose diameter is outside ``[MIN_DIAMETER_M,
+        MAX_DIAMETER_M]`` = [0.1 mm, 100 m], or a ``finger_radius`` over ``MAX_DIAMETER_M``
+        (the cage tests run on the object dilated by it): the range where a verdict does not
+        depend on the unit (scaling object and fingers together keeps it; see
+        :data:`MIN_DIAMETER_M`).
 
     Attributes
     ----------
@@ -281,11 +284,7 @@ class ConvexShape:
 
     def __init__(self, vertices, *, finger_radius: float = 0.0, strict: bool = False) -> None:
         pts = as_points(vertices)
-        r = float(finger_radius)
-        if not np.isfinite(r) or r < 0:
-            raise ValueError(
-                f"finger_radius must be a finite number >= 0 metres, got {finger_radius}"
-            )
+        r = check_metres("finger_radius", finger_radius)
         span = float(np.ptp(pts, axis=0).max())
         if span == 0.0:
             raise ValueError(
@@ -308,6 +307,12 @@ class ConvexShape:
                 f"[{MIN_DIAMETER_M:g}, {MAX_DIAMETER_M:g}] m: the evaluator's tolerances are "
                 "absolute (1e-9 m), so its verdicts are not reliable at that scale; give the "
                 "vertices in metres, or rescale object and fingers into the range"
+            )
+        if r > MAX_DIAMETER_M:  # the cage tests run on the object dilated by r
+            raise ValueError(
+                f"finger_radius ({r:.3g} m) is over the supported {MAX_DIAMETER_M:g} m: the "
+                "evaluator's tolerances are absolute (1e-9 m), so its verdicts are not "
+                "reliable at that scale; give the radius in metres"
             )
         area = signed_area(poly - poly.mean(axis=0))  # about a local origin, see below
         if not area > 1e-12 * span * span:

@@ -451,7 +451,9 @@ def test_empty_table_and_all_missing_give_no_segment():
         (np.zeros((64,)), "2-D"),
         (np.zeros((64, 64, 1)), "2-D"),
         (np.zeros((64, 63)), "does not match"),
-        ([["a"]], "2-D array of metres"),
+        ([["a"]], "floating-point array of metres, got dtype <U1"),
+        (np.full((64, 64), 500, np.uint16), "millimetres\\? divide by 1000"),
+        (np.zeros((64, 64), bool), "floating-point array of metres, got dtype bool"),
     ],
 )
 def test_bad_depth_raises(depth, match):

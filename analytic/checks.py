@@ -1,0 +1,122 @@
+"""The argument checks of the public functions: numbers of metres, counts and seeds.
+
+One home for what a bad argument is told, so that every function that takes a length, a
+count or a seed refuses the same things with the same kind of message: a ``ValueError``
+that names the argument, what it got and what is allowed. ``True`` is not a number here
+(``bool`` is an ``int`` to Python, and ``finger_radius=True`` would mean one metre), nor is
+a string that looks like one.
+
+>>> check_metres("clearance", 0.002)
+0.002
+>>> check_metres("finger_radius", True)
+Traceback (most recent call last):
+...
+ValueError: finger_radius must be a finite number >= 0 metres, got True
+>>> check_count("samples", 64, 1)
+64
+>>> check_count("samples", 2.5, 1)
+Traceback (most recent call last):
+...
+ValueError: samples must be an integer >= 1, got 2.5
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+
+import numpy as np
+
+__all__ = [
+    "as_fingers",
+    "check_count",
+    "check_metres",
+    "check_number",
+    "check_seed",
+    "is_real",
+]
+
+
+def is_real(value) -> bool:
+    """Whether ``value`` is a real number (not a bool, a string or an array)."""
+    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+
+
+def check_number(name: str, value, *, low: float, high: float = math.inf, what: str = "") -> float:
+    """``value`` as a float if it is a finite real number in ``(low, high]``, else ValueError.
+
+    >>> check_number("region", 0.5, low=0.0, high=1.0)
+    0.5
+    >>> check_number("region", 0.0, low=0.0, high=1.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: region must be a finite number in (0, 1], got 0.0
+    """
+    if not (is_real(value) and math.isfinite(value) and low < value <= high):
+        span = f"> {low:g}" if high == math.inf else f"in ({low:g}, {high:g}]"
+        raise ValueError(f"{name} must be a finite number {span}{what}, got {value!r}")
+    return float(value)
+
+
+def check_metres(name: str, value, *, positive: bool = False, what: str = "") -> float:
+    """``value`` as a float if it is a finite number of metres, > 0 (``positive``) or >= 0;
+    else ValueError. ``what``: words added after "metres" in the message (what it is for).
+
+    >>> check_metres("step", 0.0, positive=True)
+    Traceback (most recent call last):
+    ...
+    ValueError: step must be a finite number > 0 metres, got 0.0
+    """
+    ok = is_real(value) and math.isfinite(value) and (value > 0 if positive else value >= 0)
+    if not ok:
+        bound = "> 0" if positive else ">= 0"
+        raise ValueError(f"{name} must be a finite number {bound} metres{what}, got {value!r}")
+    return float(value)
+
+
+def check_count(name: str, value, low: int) -> int:
+    """``value`` as an int if it is an integer (Python or numpy, not a bool) >= ``low``, else
+    ValueError."""
+    ok = isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
+    if not (ok and value >= low):
+        raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
+    return int(value)
+
+
+def check_seed(name: str, seed, *, generator: bool = False):
+    """``seed`` if it is an integer >= 0 (or, with ``generator``, a ``numpy.random.Generator``),
+    else ValueError: ``None`` is refused, since it would make the result irreproducible.
+
+    >>> check_seed("seed", None)
+    Traceback (most recent call last):
+    ...
+    ValueError: seed must be an integer >= 0, got None
+    """
+    if generator and isinstance(seed, np.random.Generator):
+        return seed
+    ok = isinstance(seed, (int, np.integer)) and not isinstance(seed, (bool, np.bool_))
+    if not (ok and seed >= 0):
+        also = " or a numpy.random.Generator" if generator else ""
+        raise ValueError(f"{name} must be an integer >= 0{also}, got {seed!r}")
+    return seed if generator else int(seed)
+
+
+def as_fingers(fingers, batch: bool) -> np.ndarray:
+    """``fingers`` as a new float array of shape ``(3, 2)`` (``(K, 3, 2)`` when ``batch``),
+    finite, world frame, metres; else ValueError (the check of the public functions).
+
+    >>> as_fingers([[0, 0], [1, 0]], batch=False)
+    Traceback (most recent call last):
+    ...
+    ValueError: fingers must have shape (3, 2) (world frame, metres), got (2, 2)
+    """
+    want = "(K, 3, 2)" if batch else "(3, 2)"
+    try:
+        f = np.array(fingers, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"fingers must be a {want} array of numbers: {exc}") from None
+    if (batch and (f.ndim != 3 or f.shape[1:] != (3, 2))) or (not batch and f.shape != (3, 2)):
+        raise ValueError(f"fingers must have shape {want} (world frame, metres), got {f.shape}")
+    if not np.all(np.isfinite(f)):
+        raise ValueError("fingers contain NaN or inf; positions must be finite metres")
+    return f

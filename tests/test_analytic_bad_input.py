@@ -1,0 +1,260 @@
+"""Bad arguments to ``analytic``'s public functions: each is a ValueError that names it.
+
+The cases an audit of the package found answered with a segfault, a read past an array, a
+silently wrong result or an error from deep inside numpy: the evaluator's batch kernels
+given arrays of the wrong shape or orders that are not permutations, ``True`` and strings
+taken as metres, unchecked search sizes, points behind the camera, integer depth images.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from analytic import Camera, ConvexShape, boundary_cloud, plan_cage
+from analytic.evaluator import complete_counts, complete_verdicts, exp5_margins, race_counts
+from analytic.frames import points_to_action, world_to_action
+from analytic.margin import complete_breaking_margin
+from analytic.perception import segment_objects
+from analytic.planner import project_to_hull
+from analytic.robust import finger_errors, robust_success, success_stderr
+from analytic.robust_search import SearchSettings, refine_placements, robust_search
+
+TRI = [[0, 0], [0.1, 0], [0.05, 0.0866]]
+CAGE = np.array([[[0.05, -0.0065], [0.0835, 0.0465], [0.0165, 0.0465]]])  # 30 of 32 hold
+
+
+@pytest.fixture(scope="module")
+def tri():
+    return ConvexShape(TRI, finger_radius=0.005)
+
+
+@pytest.fixture(scope="module")
+def eps():
+    return np.random.default_rng(0).normal(0, 0.001, (32, 3, 2))
+
+
+@pytest.mark.parametrize(
+    ("call", "match"),
+    [
+        (lambda s, e: exp5_margins(s, np.zeros((1, 2, 2))), r"fingers must have shape \(K, 3, 2\)"),
+        (lambda s, e: complete_verdicts(s, np.zeros((3, 2))), r"fingers must have shape"),
+        (lambda s, e: complete_counts(s, CAGE, np.zeros((4, 2, 2))), r"eps must have shape"),
+        (lambda s, e: race_counts(s, CAGE, e[:, :2], 1), r"eps must have shape"),
+        (lambda s, e: race_counts(s, CAGE, e, 1, order=[5_000_000]), "order must be a perm"),
+        (lambda s, e: race_counts(s, CAGE, e, 1, draw_order=[0]), "draw_order must be a perm"),
+        (
+            lambda s, e: race_counts(s, CAGE, e, 1, draw_order=np.full(32, 10**7)),
+            "draw_order must be a permutation of range",
+        ),
+        (
+            lambda s, e: race_counts(s, np.repeat(CAGE, 3, 0), e, 1, margins=[0.0]),
+            r"margins must have shape \(3,\)",
+        ),
+        (
+            lambda s, e: race_counts(s, np.repeat(CAGE, 2, 0), e, 1, order=[0, 0]),
+            "order must be a permutation of range",
+        ),
+    ],
+)
+def test_batch_kernels_refuse_what_they_would_index_past(tri, eps, call, match):
+    """Each of these read past an array before (or, for an index far out, crashed)."""
+    with pytest.raises(ValueError, match=match):
+        call(tri, eps)
+
+
+def test_valid_orders_give_the_unordered_race_result(tri, eps):
+    """A permutation is still taken: the best ``keep`` are those of any order."""
+    kids = CAGE + np.array([0.0, 0.0004, -0.0004])[:, None, None]
+
+    def best(race):
+        idx = np.flatnonzero(race.entered)
+        return idx[np.lexsort((idx, -race.complete[idx]))][:2].tolist()
+
+    plain = race_counts(tri, kids, eps, 2)
+    ordered = race_counts(tri, kids, eps, 2, order=[2, 0, 1], draw_order=np.arange(32)[::-1])
+    assert best(plain) == best(ordered)
+
+
+@pytest.mark.parametrize("bad", [True, "0.001", None, [0.001], float("nan"), -1.0])
+def test_metres_are_numbers_not_bools_or_strings(bad, tri):
+    with pytest.raises(ValueError, match="finger_radius must be a finite number >= 0 metres"):
+        ConvexShape(TRI, finger_radius=bad)
+    with pytest.raises(ValueError, match="sigma must be a finite number > 0 metres"):
+        robust_success(tri, CAGE[0], bad)
+    with pytest.raises(ValueError, match="clearance must be a finite number >= 0 metres"):
+        plan_cage(boundary_cloud(TRI, 30), clearance=bad)
+    cam = Camera.look_down(width=16, height=16)
+    with pytest.raises(ValueError, match="min_height_m must be a finite number > 0 metres"):
+        segment_objects(np.full((16, 16), 0.5), cam, min_height_m=bad)
+
+
+def test_a_finger_radius_over_the_supported_size_is_refused():
+    ConvexShape(TRI, finger_radius=100.0)  # the bound itself is accepted
+    with pytest.raises(ValueError, match=r"finger_radius \(1e\+15 m\) is over the supported"):
+        ConvexShape(TRI, finger_radius=1e15)  # its verdicts flipped before
+
+
+@pytest.mark.parametrize(
+    ("kw", "match"),
+    [
+        (dict(region=True), "region must be a finite number in"),
+        (dict(region="0.5"), "region must be a finite number in"),
+        (dict(seed=None), "seed must be an integer >= 0"),
+        (dict(seed=-1), "seed must be an integer >= 0"),
+        (dict(max_points=3.5), "max_points must be an integer >= 3"),
+        (dict(k_normals=0), "k_normals must be an integer >= 1"),
+        (dict(complete_candidates=-1), "complete_candidates must be an integer >= 1"),
+        (dict(require_complete="no"), "require_complete must be True or False"),
+        (dict(objective="robust", sigma=0.001, search={"elites": 2}), "search must be an"),
+    ],
+)
+def test_plan_cage_names_the_bad_option(kw, match):
+    with pytest.raises(ValueError, match=match):
+        plan_cage(boundary_cloud(TRI, 30), **kw)
+
+
+@pytest.mark.parametrize(
+    ("kw", "match"),
+    [
+        (dict(final_candidates=0), "final_candidates must be an integer >= 1"),
+        (dict(screen=-1), "screen must be an integer >= 1"),
+        (dict(contact_seeds=-1), "contact_seeds must be an integer >= 0"),
+        (dict(random_seeds=1.5), "random_seeds must be an integer >= 0"),
+        (dict(contact_seeds=0, random_seeds=0), "no seeds"),
+        (dict(shrink=0.0), r"shrink must be a finite number in \(0, 1\]"),
+        (dict(step_sigmas=float("nan")), "step_sigmas must be a finite number > 0"),
+    ],
+)
+def test_search_settings_are_checked_when_made(kw, match):
+    """``final_candidates=0`` returned "no complete cage found" for a shape with hundreds."""
+    with pytest.raises(ValueError, match=f"SearchSettings.*{match}"):
+        SearchSettings(**kw)
+
+
+@pytest.fixture(scope="module")
+def contacts(tri):
+    q, n = project_to_hull(tri, boundary_cloud(tri.vertices, 30))
+    return q + tri.finger_radius * n, n
+
+
+@pytest.mark.parametrize(
+    ("kw", "match"),
+    [
+        (dict(clearance=float("nan")), "clearance must be a finite number >= 0 metres"),
+        (dict(clearance=-1.0), "clearance must be a finite number >= 0 metres"),
+        (dict(sigma=-0.001), "sigma must be a finite number > 0 metres"),
+        (dict(seed=None), "seed must be an integer >= 0"),
+        (dict(triplets=np.array([[0, 10, 99]])), "contact_triplets must index cand's 30 points"),
+        (dict(triplets=np.array([[0, -1, 20]])), "contact_triplets must index"),
+        (dict(triplets=np.array([[0.0, 10.0, 20.0]])), r"contact_triplets must be a \(t, 3\)"),
+        (dict(settings={"elites": 2}), "settings must be a SearchSettings"),
+    ],
+)
+def test_robust_search_checks_its_inputs(tri, contacts, kw, match):
+    cand, nrm = contacts
+    args = dict(sigma=0.001, clearance=0.0, seed=0, settings=None) | kw
+    triplets = args.pop("triplets", np.array([[0, 10, 20]]))
+    with pytest.raises(ValueError, match=match):
+        robust_search(tri, cand, nrm, triplets, **args)
+
+
+def test_robust_search_takes_a_list_of_triplets_and_refuses_a_bare_polygon(tri, contacts):
+    cand, nrm = contacts
+    settings = SearchSettings(random_seeds=8, screen=8, final_samples=16)
+    a = robust_search(tri, cand, nrm, [[0, 10, 20]], sigma=0.001, settings=settings)
+    b = robust_search(tri, cand, nrm, np.array([[0, 10, 20]]), sigma=0.001, settings=settings)
+    assert a.robustness == b.robustness and np.array_equal(a.fingers, b.fingers)
+    with pytest.raises(ValueError, match="analytic.ConvexShape"):
+        robust_search(tri.vertices, cand, nrm, [[0, 10, 20]], sigma=0.001)
+
+
+@pytest.mark.parametrize(
+    ("kw", "match"),
+    [
+        (dict(samples=None), "samples must be an integer >= 1"),
+        (dict(samples=float("inf")), "samples must be an integer >= 1"),
+        (dict(samples="4"), "samples must be an integer >= 1"),
+        (dict(seed=None), "seed must be an integer >= 0 or a numpy.random.Generator"),
+        (dict(seed=1.5), "seed must be an integer >= 0 or a numpy.random.Generator"),
+        (dict(seed=-1), "seed must be an integer >= 0 or a numpy.random.Generator"),
+    ],
+)
+def test_draw_counts_and_seeds(kw, match):
+    """``seed=None`` made the estimate irreproducible; the others raised TypeError or
+    OverflowError from inside numpy."""
+    with pytest.raises(ValueError, match=match):
+        finger_errors(0.001, **({"samples": 4} | kw))
+
+
+def test_a_standard_error_needs_a_fraction():
+    assert success_stderr(np.array([0.0, 1.0]), 16).tolist() == [0.0, 0.0]
+    for bad in (1.5, -0.2, float("nan"), None):
+        with pytest.raises(ValueError, match=r"p must be"):
+            success_stderr(bad, 100)
+
+
+def test_refinement_needs_a_generator_and_a_shrink_in_range(tri, eps):
+    for rng in (1, None):
+        with pytest.raises(ValueError, match="rng must be a numpy.random.Generator"):
+            refine_placements(tri, CAGE, eps, rng, step=0.002, rounds=0)
+    with pytest.raises(ValueError, match=r"shrink must be a finite number in \(0, 1\]"):
+        refine_placements(tri, CAGE, eps, np.random.default_rng(0), step=0.002, shrink=True)
+    ok = refine_placements(tri, CAGE, eps, np.random.default_rng(0), step=0.002, shrink=0.5)
+    assert ok.fingers.shape == (1, 3, 2)
+
+
+@pytest.mark.parametrize(
+    ("kw", "match"),
+    [
+        (dict(n_directions=4.5), "n_directions must be an integer >= 4"),
+        (dict(n_steps=float("nan")), "n_steps must be an integer >= 2"),
+        (dict(bisections=None), "bisections must be an integer >= 1"),
+    ],
+)
+def test_breaking_margin_counts(tri, kw, match):
+    with pytest.raises(ValueError, match=match):
+        complete_breaking_margin(tri, CAGE[0], **kw)
+
+
+def test_breaking_margin_names_a_bad_shape_and_nan_fingers(tri):
+    with pytest.raises(ValueError, match="analytic.ConvexShape"):
+        complete_breaking_margin(tri.vertices, CAGE[0])
+    with pytest.raises(ValueError, match="NaN or inf"):
+        complete_breaking_margin(tri, [[np.nan, 0], [1, 0], [0, 1]])
+
+
+def test_points_behind_a_tilted_camera_have_no_action():
+    """The perspective division mirrored them into the view (x even changed sign)."""
+    cam = Camera.look_down(width=64, height=64, height_m=0.5, tilt_x_rad=np.deg2rad(80))
+    behind = np.array([[0.0, -3.0], [0.1, -3.0], [-0.1, -3.0]])
+    with pytest.raises(ValueError, match="point 0 .* is not in front of the camera"):
+        world_to_action(behind, cam)
+    with pytest.raises(ValueError, match="not in front of the camera"):
+        points_to_action(behind[:1], cam)
+    front = points_to_action(np.zeros((1, 2)), cam)
+    assert np.all(np.isfinite(front))
+
+
+@pytest.mark.parametrize(
+    ("kw", "match"),
+    [
+        (dict(width=2.5), r"camera width \(pixels\) must be an integer >= 1"),
+        (dict(width=True), r"camera width \(pixels\) must be an integer >= 1"),
+        (dict(fx=None), "camera fx must be a finite number"),
+        (dict(fx="1"), "camera fx must be a finite number"),
+        (dict(fx=True), "camera fx must be a finite number"),
+    ],
+)
+def test_camera_fields(kw, match):
+    args = dict(width=4, height=4, fx=1.0, fy=1.0, cx=2.0, cy=2.0, rotation=np.eye(3))
+    args |= dict(position=[0, 0, 1.0]) | kw
+    with pytest.raises(ValueError, match=match):
+        Camera(**args)
+
+
+def test_camera_from_a_dict_without_its_size():
+    with pytest.raises(ValueError, match=r"a camera dict needs \['height'"):
+        Camera.from_dict({"width": 4})
+    cam = Camera.look_down(width=8, height=6)
+    assert Camera.from_dict(cam.as_dict()).as_dict() == cam.as_dict()

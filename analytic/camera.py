@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .checks import check_count, is_real
+from .checks import check_count, is_finite_real
 
 __all__ = ["Camera"]
 
@@ -77,7 +77,7 @@ class Camera:
             check_count(f"camera {name} (pixels)", getattr(self, name), 1)
         for name in ("fx", "fy", "cx", "cy", "table_height_m"):
             value = getattr(self, name)
-            if not (is_real(value) and np.isfinite(value)):
+            if not is_finite_real(value):
                 raise ValueError(f"camera {name} must be a finite number, got {value!r}")
         if self.fx <= 0 or self.fy <= 0:
             raise ValueError(f"focal lengths must be positive, got fx={self.fx}, fy={self.fy}")

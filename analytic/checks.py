@@ -33,13 +33,22 @@ __all__ = [
     "check_metres",
     "check_number",
     "check_seed",
-    "is_real",
+    "is_finite_real",
 ]
 
 
-def is_real(value) -> bool:
-    """Whether ``value`` is a real number (not a bool, a string or an array)."""
-    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+def is_finite_real(value) -> bool:
+    """Whether ``value`` is a finite real number (not a bool, a string or an array).
+
+    >>> is_finite_real(0.5), is_finite_real(True), is_finite_real("1"), is_finite_real(10**400)
+    (True, False, False, False)
+    """
+    if not isinstance(value, numbers.Real) or isinstance(value, (bool, np.bool_)):
+        return False
+    try:
+        return math.isfinite(value)
+    except OverflowError:  # an int too large for a float
+        return False
 
 
 def check_number(name: str, value, *, low: float, high: float = math.inf, what: str = "") -> float:
@@ -52,9 +61,10 @@ def check_number(name: str, value, *, low: float, high: float = math.inf, what: 
     ...
     ValueError: region must be a finite number in (0, 1], got 0.0
     """
-    if not (is_real(value) and math.isfinite(value) and low < value <= high):
-        span = f"> {low:g}" if high == math.inf else f"in ({low:g}, {high:g}]"
-        raise ValueError(f"{name} must be a finite number {span}{what}, got {value!r}")
+    if not (is_finite_real(value) and low < value <= high):
+        span = f" > {low:g}" if high == math.inf else f" in ({low:g}, {high:g}]"
+        span = "" if (low, high) == (-math.inf, math.inf) else span
+        raise ValueError(f"{name} must be a finite number{span}{what}, got {value!r}")
     return float(value)
 
 
@@ -67,7 +77,7 @@ def check_metres(name: str, value, *, positive: bool = False, what: str = "") ->
     ...
     ValueError: step must be a finite number > 0 metres, got 0.0
     """
-    ok = is_real(value) and math.isfinite(value) and (value > 0 if positive else value >= 0)
+    ok = is_finite_real(value) and (value > 0 if positive else value >= 0)
     if not ok:
         bound = "> 0" if positive else ">= 0"
         raise ValueError(f"{name} must be a finite number {bound} metres{what}, got {value!r}")

@@ -59,15 +59,25 @@ def _action_pixels(a: np.ndarray, camera: Camera) -> tuple[np.ndarray, np.ndarra
     return u, v
 
 
+def _check_camera(camera) -> None:
+    if not isinstance(camera, Camera):
+        raise ValueError(f"camera must be an analytic.camera.Camera, got {type(camera).__name__}")
+
+
 def action_to_world(action, camera: Camera) -> np.ndarray:
     """Finger positions ``(3, 2)`` (world frame, metres) of an action ``(6,)`` or ``(3, 2)``.
 
     Not clipped: values outside [-1, 1] are points outside the view (the env clips first).
-    Raises ``ValueError`` unless the action is 6 finite numbers.
+    Raises ``ValueError`` unless the action is 6 finite numbers of one of those shapes (or
+    ``(1, 6)``; a ``(2, 3)`` array would be read row by row into the wrong fingers), or the
+    camera is not a :class:`~analytic.camera.Camera`.
     """
     a = np.asarray(action, dtype=np.float64)
-    if a.size != 6 or not np.all(np.isfinite(a)):
-        raise ValueError(f"action must be 6 finite numbers, got shape {a.shape}")
+    if a.shape not in ((6,), (1, 6), (3, 2)) or not np.all(np.isfinite(a)):
+        raise ValueError(
+            f"action must be 6 finite numbers, shape (6,), (1, 6) or (3, 2), got shape {a.shape}"
+        )
+    _check_camera(camera)
     return camera.backproject_to_table(*_action_pixels(a.reshape(3, 2), camera))
 
 
@@ -89,6 +99,7 @@ def actions_to_world(actions, camera: Camera, *, clip: bool = False) -> np.ndarr
     if not np.all(np.isfinite(a)):
         raise ValueError("actions contain NaN or inf")
     a = a.reshape(-1, 3, 2)
+    _check_camera(camera)
     if clip:
         a = np.clip(a, -1.0, 1.0)
     return camera.backproject_to_table(*_action_pixels(a, camera))
@@ -123,6 +134,7 @@ def points_to_action(points, camera: Camera) -> np.ndarray:
     f = np.asarray(points, dtype=np.float64)
     if f.ndim != 2 or f.shape[1] != 2 or not np.all(np.isfinite(f)):
         raise ValueError(f"points must be a finite (n, 2) array of metres, got shape {f.shape}")
+    _check_camera(camera)
     u, v, z = camera.project(np.column_stack([f, np.full(len(f), camera.table_height_m)]))
     if not np.all(z > 0):
         bad = int(np.flatnonzero(~(z > 0))[0])

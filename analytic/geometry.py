@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .checks import check_count, check_metres
+
 __all__ = [
     "as_points",
     "signed_area",
@@ -219,8 +221,8 @@ def resample_boundary(poly, n: int, *, rule: str = "share", return_mask: bool = 
     >>> ring[mask].tolist() == sq[:3].tolist(), int(mask.sum())
     (True, 3)
     """
-    v = np.asarray(poly, dtype=float)
-    m, n = len(v), int(n)
+    v = as_points(poly, "poly")
+    m, n = len(v), check_count("n", n, 1)
     if n < m:
         raise ValueError(f"n must be at least the number of vertices ({m}), got {n}")
     e = np.roll(v, -1, axis=0) - v
@@ -266,8 +268,9 @@ def valtr_polygon(n: int, diameter_m: float, rng: np.random.Generator) -> np.nda
     >>> p.shape, signed_area(p) > 0, bool(np.allclose(polygon_centroid(p), 0))
     ((7, 2), True, True)
     """
-    if n < 3:
-        raise ValueError(f"a polygon needs n >= 3 vertices, got {n}")
+    if isinstance(n, (bool, np.bool_)) or not isinstance(n, (int, np.integer)) or n < 3:
+        raise ValueError(f"a polygon needs n >= 3 vertices (an integer), got {n!r}")
+    diameter_m = check_metres("diameter_m", diameter_m, positive=True)
 
     def components(vals: np.ndarray) -> np.ndarray:
         vals = np.sort(vals)
@@ -336,7 +339,12 @@ def near_contact_fingers(
     >>> f.shape, bool(np.all(np.abs(f - 0.05).max(axis=-1) >= 0.05))  # all outside the square
     ((4, 3, 2), True)
     """
-    v = np.asarray(vertices, dtype=float)
+    v = as_points(vertices)
+    if signed_area(v) <= 0:  # clockwise: the normals below would point inward
+        raise ValueError("vertices must be a counter-clockwise polygon (positive signed area)")
+    k = check_count("k", k, 0)
+    gap_max_m = check_metres("gap_max_m", gap_max_m)
+    finger_radius_m = check_metres("finger_radius_m", finger_radius_m)
     e = np.roll(v, -1, axis=0) - v
     length = np.linalg.norm(e, axis=1)
     nrm = np.c_[e[:, 1], -e[:, 0]] / length[:, None]

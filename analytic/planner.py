@@ -167,11 +167,10 @@ def boundary_cloud(polygon, n_points: int) -> np.ndarray:
     50
     """
     v = ConvexShape(polygon).vertices
-    if int(n_points) < len(v):
-        raise ValueError(
-            f"n_points must be at least the number of vertices ({len(v)}), got {n_points}"
-        )
-    return resample_boundary(v, int(n_points), rule="share")
+    n = check_count("n_points", n_points, 3)
+    if n < len(v):
+        raise ValueError(f"n_points must be at least the number of vertices ({len(v)}), got {n}")
+    return resample_boundary(v, n, rule="share")
 
 
 def project_to_hull(shape: ConvexShape, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

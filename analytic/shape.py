@@ -26,7 +26,7 @@ from numba import njit
 from scipy.spatial import ConvexHull, QhullError
 
 from ._kernels import KernelTables, normal_angles
-from .checks import check_metres
+from .checks import check_metres, check_number
 from .geometry import as_points, diameter, polygon_centroid, signed_area
 
 __all__ = [
@@ -285,6 +285,8 @@ class ConvexShape:
     def __init__(self, vertices, *, finger_radius: float = 0.0, strict: bool = False) -> None:
         pts = as_points(vertices)
         r = check_metres("finger_radius", finger_radius)
+        if not isinstance(strict, (bool, np.bool_)):
+            raise ValueError(f"strict must be True or False, got {strict!r}")
         span = float(np.ptp(pts, axis=0).max())
         if span == 0.0:
             raise ValueError(
@@ -399,10 +401,14 @@ class ConvexShape:
 
     def transformed(self, angle_rad: float, translation=(0.0, 0.0)) -> ConvexShape:
         """The same object rotated by ``angle_rad`` about the world origin, then translated."""
-        c, s = np.cos(angle_rad), np.sin(angle_rad)
+        angle = check_number("angle_rad", angle_rad, low=-np.inf)
+        t = np.asarray(translation, dtype=float)
+        if t.shape != (2,) or not np.all(np.isfinite(t)):
+            raise ValueError(f"translation must be a finite (2,) vector of metres, got {t.shape}")
+        c, s = np.cos(angle), np.sin(angle)
         rot = np.array([[c, -s], [s, c]])
         return ConvexShape(
-            self.vertices @ rot.T + np.asarray(translation, dtype=float),
+            self.vertices @ rot.T + t,
             finger_radius=self.finger_radius,
         )
 

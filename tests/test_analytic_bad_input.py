@@ -13,7 +13,8 @@ import pytest
 
 from analytic import Camera, ConvexShape, boundary_cloud, plan_cage
 from analytic.evaluator import complete_counts, complete_verdicts, exp5_margins, race_counts
-from analytic.frames import points_to_action, world_to_action
+from analytic.frames import action_to_world, actions_to_world, points_to_action, world_to_action
+from analytic.geometry import near_contact_fingers, resample_boundary, valtr_polygon
 from analytic.margin import complete_breaking_margin
 from analytic.perception import segment_objects
 from analytic.planner import project_to_hull
@@ -258,3 +259,38 @@ def test_camera_from_a_dict_without_its_size():
         Camera.from_dict({"width": 4})
     cam = Camera.look_down(width=8, height=6)
     assert Camera.from_dict(cam.as_dict()).as_dict() == cam.as_dict()
+
+
+def test_frames_want_a_camera_and_an_action_of_three_fingers():
+    cam = Camera.look_down(width=8, height=8)
+    a = np.array([0.1, 0.2, -0.3, 0.4, 0.5, -0.6])
+    np.testing.assert_array_equal(action_to_world(a[None], cam), action_to_world(a, cam))
+    with pytest.raises(ValueError, match=r"shape \(6,\), \(1, 6\) or \(3, 2\), got shape \(2, 3\)"):
+        action_to_world(a.reshape(2, 3), cam)  # rows of x and of y: the wrong fingers
+    for call in (lambda: action_to_world(a, None), lambda: actions_to_world(a[None], None)):
+        with pytest.raises(ValueError, match="camera must be an analytic.camera.Camera"):
+            call()
+
+
+def test_boundary_helpers_count_and_orientation():
+    sq = np.array([[0, 0], [0.1, 0], [0.1, 0.1], [0, 0.1]])
+    rng = np.random.default_rng(0)
+    with pytest.raises(ValueError, match="counter-clockwise"):
+        near_contact_fingers(sq[::-1], rng, 4, gap_max_m=0.002)  # its fingers went inside
+    with pytest.raises(ValueError, match="gap_max_m must be a finite number >= 0"):
+        near_contact_fingers(sq, rng, 2, gap_max_m=-0.01)
+    with pytest.raises(ValueError, match="diameter_m must be a finite number > 0"):
+        valtr_polygon(5, float("nan"), rng)
+    with pytest.raises(ValueError, match="NaN or inf"):
+        resample_boundary(np.array([[0, 0], [np.nan, 0], [0, 1.0]]), 6)
+    with pytest.raises(ValueError, match="n_points must be an integer >= 3"):
+        boundary_cloud(TRI, 3.9)  # was truncated to 3
+
+
+def test_shape_options(tri):
+    with pytest.raises(ValueError, match="strict must be True or False"):
+        ConvexShape(TRI, strict="no")
+    with pytest.raises(ValueError, match=r"translation must be a finite \(2,\) vector"):
+        tri.transformed(0.0, np.zeros((3, 2)))  # moved each vertex on its own before
+    moved = tri.transformed(0.0, (0.01, 0.0))
+    np.testing.assert_allclose(moved.vertices, tri.vertices + [0.01, 0.0])

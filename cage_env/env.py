@@ -14,7 +14,10 @@ Spaces
 - Action: ``Box(-1, 1, (6,), float32)``, three ``(x, y)`` pairs. A pair is a point of the
   image, ``u = (x + 1) / 2 * W`` columns from the left and ``v = (1 - y) / 2 * H`` rows from the
   top (so +x is image right, +y image up, and for an untilted camera world +x, +y), and the
-  finger goes where that pixel's ray meets the table. Out-of-range values are clipped to
+  finger goes where that pixel's ray meets the table. ``step`` also takes the pairs as a
+  ``(3, 2)`` array (one row per finger) or a ``(1, 6)`` row; any other shape (``(2, 3)``
+  included: it would mix the fingers) and any dtype but an integer or floating one (bool,
+  complex, strings, objects) raise ``ValueError``. Out-of-range values are clipped to
   [-1, 1] (``info["action_clipped"]`` says so); NaN or inf raise ``ValueError``.
   :meth:`ThreeFingerCageEnv.action_to_world` and :meth:`ThreeFingerCageEnv.world_to_action`
   convert, with the current episode's camera.
@@ -25,7 +28,10 @@ Episodes
 :func:`cage_env.objects.valid_object_names`: a paper object, a reference shape, or a family
 name, which draws a random member), a :class:`~cage_env.objects.ConvexObject`, or an ``(N, 2)``
 array of points (their convex hull, at most 64 vertices); ``pose`` is ``(x_m, y_m, theta_rad)``
-of the object's centroid and orientation. The reward: see :mod:`cage_env.reward`.
+of the object's centroid and orientation. A pose whose centroid the nominal camera (the
+constructor's camera, without the random hand-held tilt) does not see on the table, and an
+object whose top is not below the camera, raise ``ValueError``. The reward: see
+:mod:`cage_env.reward`.
 ``terminated`` is True and ``truncated`` False after the single step; stepping again raises.
 
 info
@@ -65,7 +71,6 @@ Infos never hold nan.
 
 from __future__ import annotations
 
-import math
 import numbers
 from collections.abc import Mapping
 
@@ -75,11 +80,19 @@ from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
 from analytic import Camera
+from analytic.checks import is_finite_real
 from analytic.frames import action_to_world, height_above_table, world_to_action
 
 from .defaults import DEFAULT_FINGER_RADIUS_M, DEFAULT_HEIGHT_RANGE_M
 from .distractors import sample_distractors
-from .objects import FAMILY_NAMES, ConvexObject, ObjectSampler, named_object, valid_object_names
+from .objects import (
+    FAMILY_NAMES,
+    ConvexObject,
+    ObjectSampler,
+    named_object,
+    tallest_height_m,
+    valid_object_names,
+)
 from .reward import REWARD_MODES, OracleMargins, reward_terms
 from .scene import CAM_FAR_M, CAM_NEAR_M, MAX_IMAGE_SIDE, RING, CageScene, resample_ring
 from .sensor import SensorConfig, apply_sensor_noise, encode_height_uint8
@@ -87,6 +100,8 @@ from .sensor import SensorConfig, apply_sensor_noise, encode_height_uint8
 __all__ = ["ThreeFingerCageEnv"]
 
 _OPTION_KEYS = ("object", "pose")
+#: Shapes ``step`` accepts: the action space's (6,), one (x, y) row per finger, one batch row.
+_ACTION_SHAPES = ((6,), (3, 2), (1, 6))
 _VERDICT_RGBA = {  # finger and frame colours of the rgb render
     "complete": (0.1, 0.8, 0.2, 1.0),
     "translational": (1.0, 0.65, 0.0, 1.0),
@@ -98,6 +113,30 @@ _VERDICT_RGBA = {  # finger and frame colours of the rgb render
 
 def _object_key(obj: ConvexObject) -> bytes:
     return obj.polygon.tobytes() + np.float64(obj.height_m).tobytes()
+
+
+def _view_margin(camera: Camera, xy) -> float:
+    """Signed distance (metres, positive inside) from the table point ``xy`` to the edge of
+    ``camera``'s view of the table: the region whose points project into the image
+    (``0 <= u <= width``, ``0 <= v <= height``) in front of the camera. That region is the
+    intersection of four half-planes of the table (one per image edge), so the distance is
+    exact; +inf when no edge bounds it."""
+    r = camera.rotation  # camera to world: a world point p is (p - position) @ r in the camera
+    g = np.array(
+        [
+            [camera.fx, 0.0, camera.cx],  # u >= 0
+            [-camera.fx, 0.0, camera.width - camera.cx],  # u <= width
+            [0.0, camera.fy, camera.cy],  # v >= 0
+            [0.0, -camera.fy, camera.height - camera.cy],  # v <= height
+        ]
+    )
+    m = g @ r.T  # rows: world normals of the four image-edge planes through the camera
+    d = np.array([xy[0], xy[1], camera.table_height_m]) - camera.position
+    value = m @ d  # >= 0 on the inner side of each plane (together they imply depth >= 0)
+    norm = np.hypot(m[:, 0], m[:, 1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dist = np.where(norm > 0, value / np.where(norm > 0, norm, 1.0), np.inf * np.sign(value))
+    return float(np.nan_to_num(dist, nan=np.inf).min())
 
 
 class ThreeFingerCageEnv(gym.Env, EzPickle):
@@ -130,13 +169,19 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
         Vertical field of view of the depth camera (default 45 degrees).
     camera_height_m : float
         Camera height above the table (default 0.5 m), looking down at ``camera_target_xy``.
+        Its lowest position (less the sensor's ``height_jitter_m``) must be more than the
+        near clipping distance (1 cm) above the tallest object of ``object_set``
+        (:func:`cage_env.objects.tallest_height_m`: 8 cm, 6 cm for ``"paper"``).
     camera_tilt_rad : (float, float)
-        Fixed tilt about the camera's own x and y axes (default 0), to which the sensor model
-        adds its random hand-held tilt.
+        Fixed tilt about the camera's own x and y axes (default 0), each a finite angle below
+        30 degrees, to which the sensor model adds its random hand-held tilt.
     sensor_noise : {"kinect", "none"} or SensorConfig
         Kinect-like noise and hand-held tilt, or exact depth from an untilted camera.
     height_range_m : (float, float)
-        Heights mapped onto 0..255 in ``obs_mode="uint8"``.
+        Heights ``(lo, hi)`` mapped onto 0..255 in ``obs_mode="uint8"``. It must show both
+        the table and every object of the set: ``lo <= 0`` and ``hi`` at least the tallest
+        object height of ``object_set`` (:func:`cage_env.objects.tallest_height_m`), else
+        ``ValueError``. (A custom object taller than ``hi`` reads 255 on its top.)
     finger_radius_m : float
         Radius of the disc fingers (default 5 mm); the evaluator dilates the object by it.
     reward_mode : {"score", "oracle_ratio", "robust"}
@@ -145,7 +190,7 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
         ``robust_samples`` finger errors of ``robust_sigma_m`` (drawn once per episode, at
         ``reset``) under which it stays a complete cage on the true object.
     success_bonus : float
-        Reward added for a complete cage (default 1).
+        Reward added for a complete cage (default 1): a finite number, not a bool.
     robust_sigma_m : float
         ``reward_mode="robust"``: finger error per axis, metres (default 1 mm).
     robust_samples : int
@@ -156,6 +201,13 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
         with probability ``distractor_prob``.
     position_jitter_m : float
         The object's centroid is uniform in a disc of this radius around the camera target.
+        The whole disc must lie in the nominal camera's view of the table (the camera of
+        ``camera_height_m``, ``fov_y_rad``, ``width`` x ``height`` and ``camera_tilt_rad``; at
+        the defaults, 0.207 m around the target), else ``ValueError``. The check is exact for
+        that camera but ignores the sensor's random hand-held tilt and height jitter: an
+        episode's tilt moves the view by up to about ``camera_height_m * tan(tilt_max_rad)``
+        (2.6 cm at the defaults), so a centroid near the edge of the nominal view can fall
+        just outside one episode's image.
     render_mode : {None, "rgb_array", "depth_array"}
     render_size : (int, int)
         ``(width, height)`` of the ``rgb_array`` picture (default 256 x 256), each 1 to 4096.
@@ -224,20 +276,12 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
         def is_int(v) -> bool:
             return isinstance(v, numbers.Integral) and not isinstance(v, (bool, np.bool_))
 
-        def is_real(v) -> bool:  # a finite real number, not a bool
-            if not isinstance(v, numbers.Real) or isinstance(v, (bool, np.bool_)):
-                return False
-            try:
-                return math.isfinite(v)
-            except OverflowError:  # an int too large for a float
-                return False
-
         def is_pair(v) -> bool:  # two finite real numbers
             return (
                 not isinstance(v, (str, bytes))
                 and np.ndim(v) == 1
                 and len(v) == 2
-                and all(is_real(x) for x in v)
+                and all(is_finite_real(x) for x in v)
             )
 
         for name, v in (("width", width), ("height", height)):
@@ -254,11 +298,11 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
                 f"{MAX_IMAGE_SIDE} pixels (the off-screen GL buffer's limit), got "
                 f"{render_size!r}"
             )
-        if not (is_real(fov_y_rad) and 0 < fov_y_rad < np.pi):
+        if not (is_finite_real(fov_y_rad) and 0 < fov_y_rad < np.pi):
             raise ValueError(
                 f"fov_y_rad must be a finite angle in radians in (0, pi), got {fov_y_rad!r}"
             )
-        if not (is_real(camera_height_m) and CAM_NEAR_M < camera_height_m < CAM_FAR_M):
+        if not (is_finite_real(camera_height_m) and CAM_NEAR_M < camera_height_m < CAM_FAR_M):
             raise ValueError(
                 f"camera_height_m must be a finite number of metres in "
                 f"({CAM_NEAR_M}, {CAM_FAR_M}) (the depth camera's clipping "
@@ -276,9 +320,9 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
             raise ValueError(f"object_seed must be an int >= 0, got {object_seed!r}")
         if not (is_int(max_distractors) and max_distractors >= 0):
             raise ValueError(f"max_distractors must be an int >= 0, got {max_distractors!r}")
-        if not (is_real(distractor_prob) and 0 <= distractor_prob <= 1):
+        if not (is_finite_real(distractor_prob) and 0 <= distractor_prob <= 1):
             raise ValueError(f"distractor_prob must be a number in [0, 1], got {distractor_prob!r}")
-        if not (is_real(position_jitter_m) and position_jitter_m >= 0):
+        if not (is_finite_real(position_jitter_m) and position_jitter_m >= 0):
             raise ValueError(
                 f"position_jitter_m must be a finite number of metres >= 0, got "
                 f"{position_jitter_m!r}"
@@ -288,7 +332,7 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
                 f"height_range_m must be (lo, hi), two finite numbers of metres "
                 f"with hi > lo, got {height_range_m!r}"
             )
-        if not (is_real(finger_radius_m) and 0 <= finger_radius_m < 0.05):
+        if not (is_finite_real(finger_radius_m) and 0 <= finger_radius_m < 0.05):
             raise ValueError(
                 f"finger_radius_m must be a number of metres in [0, 0.05), got {finger_radius_m!r}"
             )
@@ -340,10 +384,10 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
         self.robust_sigma_m = float(robust_sigma_m)
         self.robust_samples = int(robust_samples)
         self._errors = None  # (robust_samples, 3, 2) metres, this episode's finger errors
-        if not (
-            isinstance(success_bonus, (int, float, np.floating)) and np.isfinite(success_bonus)
-        ):
-            raise ValueError(f"success_bonus must be a finite number, got {success_bonus!r}")
+        if not is_finite_real(success_bonus):
+            raise ValueError(
+                f"success_bonus must be a finite number (not a bool), got {success_bonus!r}"
+            )
         self.success_bonus = float(success_bonus)
         self.max_distractors = int(max_distractors)
         self.distractor_prob = float(distractor_prob)
@@ -357,16 +401,47 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
             height_m=float(camera_height_m),
             target_xy=(float(camera_target_xy[0]), float(camera_target_xy[1])),
         )
-        tilt = np.asarray(camera_tilt_rad, dtype=float)
-        if tilt.shape != (2,) or not np.all(np.abs(tilt) < np.deg2rad(30)):
+        if not (is_pair(camera_tilt_rad) and all(abs(t) < np.deg2rad(30) for t in camera_tilt_rad)):
             raise ValueError(
-                f"camera_tilt_rad must be two angles below 30 degrees, got {camera_tilt_rad!r}"
+                f"camera_tilt_rad must be two finite angles in radians, each below 30 degrees "
+                f"in magnitude, got {camera_tilt_rad!r}"
             )
-        self._tilt = (float(tilt[0]), float(tilt[1]))
+        self._tilt = (float(camera_tilt_rad[0]), float(camera_tilt_rad[1]))
         # Validates the camera arguments; the nominal camera (no random jitter).
-        self._camera = Camera.look_down(
+        self._camera = self._nominal_camera = Camera.look_down(
             **self._nominal, tilt_x_rad=self._tilt[0], tilt_y_rad=self._tilt[1]
         )
+        # Configurations whose images cannot show the object.
+        tallest = tallest_height_m(object_set)
+        if not (lo <= 0.0 and hi >= tallest):
+            raise ValueError(
+                f"height_range_m must contain the table (0) and the tallest object of the "
+                f"{object_set!r} set ({tallest:g} m): lo <= 0 and hi >= {tallest:g}, got "
+                f"{height_range_m!r}"
+            )
+        lowest = self._nominal["height_m"] - self.sensor.height_jitter_m
+        if not lowest - CAM_NEAR_M > tallest:
+            raise ValueError(
+                f"camera_height_m must put the camera's near clipping plane ({CAM_NEAR_M} m) "
+                f"above the tallest object of the {object_set!r} set ({tallest:g} m): "
+                f"camera_height_m - sensor height_jitter_m must exceed {tallest + CAM_NEAR_M:g} "
+                f"m, got {camera_height_m!r} - {self.sensor.height_jitter_m!r}"
+            )
+        reach = _view_margin(self._nominal_camera, self._nominal["target_xy"])
+        if reach < 0:
+            raise ValueError(
+                f"the camera does not see camera_target_xy {camera_target_xy!r} on the table "
+                f"(camera_tilt_rad {camera_tilt_rad!r} turns the view {-reach:.3g} m past it, "
+                f"for fov_y_rad {fov_y_rad!r}), so no object would be in the image: lower the "
+                f"tilt or widen the field of view"
+            )
+        if self.position_jitter_m > reach:
+            raise ValueError(
+                f"position_jitter_m must keep the object's centre in the camera's view of the "
+                f"table: the nominal camera sees {reach:.4g} m around camera_target_xy in every "
+                f"direction, so position_jitter_m must be at most that, got "
+                f"{position_jitter_m!r}"
+            )
         # Objects known in advance become static meshes: the catalogue, the paper objects and
         # the reference shapes (see cage_env.scene).
         known = [named_object(n) for n in valid_object_names() if n not in FAMILY_NAMES]
@@ -443,19 +518,41 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
             return named_object(spec, self.np_random, split)
         return ConvexObject.from_polygon(spec)
 
+    def _check_object(self, obj: ConvexObject) -> ConvexObject:
+        if len(obj.polygon) > RING:
+            raise ValueError(f"objects may have at most {RING} vertices, got {len(obj.polygon)}")
+        lowest = self._nominal["height_m"] - self.sensor.height_jitter_m - CAM_NEAR_M
+        if not obj.height_m < lowest:
+            raise ValueError(
+                f"the object is {obj.height_m:g} m tall: its top must be below the camera's "
+                f"near clipping plane ({lowest:g} m above the table at the camera's lowest)"
+            )
+        return obj
+
     def _resolve_pose(self, pose) -> np.ndarray:
         if pose is None:
             r = self.position_jitter_m * np.sqrt(self.np_random.random())
             phi, theta = self.np_random.uniform(0, 2 * np.pi, size=2)
             tx, ty = self._nominal["target_xy"]
             return np.array([tx + r * np.cos(phi), ty + r * np.sin(phi), theta])
-        p = np.asarray(pose, dtype=np.float64)
+        try:
+            p = np.asarray(pose, dtype=np.float64)
+        except (TypeError, ValueError):
+            p = np.zeros(0)
         if p.shape != (3,) or not np.all(np.isfinite(p)):
             raise ValueError(f"options['pose'] must be finite (x_m, y_m, theta_rad), got {pose!r}")
+        margin = _view_margin(self._nominal_camera, p[:2])
+        if margin < 0:
+            raise ValueError(
+                f"options['pose'] puts the object's centre ({p[0]:g}, {p[1]:g}) m outside the "
+                f"camera's view of the table ({-margin:.3g} m past its edge); the centre must "
+                f"be in the image of the nominal camera, which looks at camera_target_xy "
+                f"{self._nominal['target_xy']}"
+            )
         return p
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        super().reset(seed=seed)
+        # The options that need no random draw are checked before the seed is applied.
         if options is not None and not isinstance(options, Mapping):
             raise ValueError(
                 f"options must be a dict (keys {_OPTION_KEYS}) or None, got "
@@ -465,10 +562,17 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
         unknown = set(options) - set(_OPTION_KEYS)
         if unknown:
             raise ValueError(f"unknown reset options {sorted(unknown)}; valid: {_OPTION_KEYS}")
-        obj = self._resolve_object(options.get("object"))
-        if len(obj.polygon) > RING:
-            raise ValueError(f"objects may have at most {RING} vertices, got {len(obj.polygon)}")
-        pose = self._resolve_pose(options.get("pose"))
+        spec, fixed_pose = options.get("object"), options.get("pose")
+        if fixed_pose is not None:
+            fixed_pose = self._resolve_pose(fixed_pose)
+        if isinstance(spec, str):
+            if spec not in valid_object_names():
+                named_object(spec)  # raises, listing the valid names
+        elif spec is not None:  # a ConvexObject or points: no random draw
+            spec = self._check_object(self._resolve_object(spec))
+        super().reset(seed=seed)
+        obj = self._check_object(self._resolve_object(spec))
+        pose = self._resolve_pose(None) if fixed_pose is None else fixed_pose
         poly = obj.at_pose(pose)
         rng = self.np_random
         present = int((rng.random(self.max_distractors) < self.distractor_prob).sum())
@@ -567,12 +671,26 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
             raise RuntimeError("call reset() before step()")
         if self._result is not None:
             raise RuntimeError("the episode has ended (one step per episode): call reset()")
-        a = np.asarray(action, dtype=np.float64)
-        if a.size != 6:
-            raise ValueError(f"action must have 6 values (three x, y pairs), got shape {a.shape}")
+        try:
+            a = np.asarray(action)
+        except (TypeError, ValueError):  # a ragged nesting of sequences, ...
+            raise ValueError(
+                f"action must be an array of 6 real numbers (three x, y image points) of "
+                f"shape (6,), (3, 2) or (1, 6), got {action!r}"
+            ) from None
+        if a.shape not in _ACTION_SHAPES:
+            raise ValueError(
+                f"action must have 6 values (three x, y image points) in an array of shape "
+                f"(6,), (3, 2) (one row per finger) or (1, 6), got shape {a.shape}"
+            )
+        if a.dtype.kind not in "iuf":
+            raise ValueError(
+                f"action must be real numbers (an integer or floating dtype; not bool, "
+                f"complex, string or object), got dtype {a.dtype}"
+            )
+        a = a.astype(np.float64).reshape(6)
         if not np.all(np.isfinite(a)):
-            raise ValueError(f"action must be finite, got {a.reshape(-1).tolist()}")
-        a = a.reshape(6)
+            raise ValueError(f"action must be finite, got {a.tolist()}")
         clipped = bool(np.any(np.abs(a) > 1.0))
         fingers = self.action_to_world(np.clip(a, -1.0, 1.0))
         from analytic import evaluate

@@ -88,6 +88,8 @@ from functools import cache
 
 import numpy as np
 
+from analytic.checks import is_finite_real
+
 from . import shapes
 
 __all__ = [
@@ -97,9 +99,11 @@ __all__ = [
     "ConvexObject",
     "ObjectSampler",
     "FILTERED_SETS",
+    "MIN_TURN_RAD",
     "draw_family",
     "family_range",
     "named_object",
+    "tallest_height_m",
     "valid_object_names",
 ]
 
@@ -143,6 +147,50 @@ _SPLITS = tuple(st for st in OBJECT_SETS if st != "paper")
 _UNION_SPLITS = ("wide", "wide_proxy")
 
 
+#: (radians) The smallest exterior turn a :class:`ConvexObject` vertex may make: an outline is
+#: accepted only if it is strictly convex within this tolerance. Smaller turns are collinear
+#: for every purpose (the evaluator merges vertices turning by less than 1e-9 rad away); the
+#: shipped objects all turn by at least 3 degrees (0.052 rad) at every vertex.
+MIN_TURN_RAD = 1e-9
+
+
+def _convexity_problem(poly: np.ndarray) -> str | None:
+    """Why the CCW polygon ``poly (N, 2)`` (positive area) is not strictly convex in its given
+    order, or None when it is."""
+    span = float(np.ptp(poly, axis=0).max())
+    edges = np.linalg.norm(np.roll(poly, -1, axis=0) - poly, axis=1)
+    if np.any(edges <= 1e-12 * span):
+        i = int(np.flatnonzero(edges <= 1e-12 * span)[0])
+        return f"vertices {i} and {(i + 1) % len(poly)} coincide"
+    turns = shapes.turn_angles(poly)
+    bad = np.flatnonzero(~(turns > MIN_TURN_RAD) | ~(turns < np.pi))
+    if bad.size:
+        i = int(bad[0])
+        if abs(turns[i]) >= np.pi:
+            kind = "turns back along its edge"
+        elif turns[i] < 0:
+            kind = "turns right (a reflex vertex: the outline has a notch)"
+        else:
+            kind = "is collinear with its neighbours"
+        return f"vertex {i} {kind} (exterior turn {turns[i]:.3g} rad)"
+    winding = float(turns.sum()) / (2 * np.pi)
+    if abs(winding - 1.0) > 1e-6:
+        return f"the outline winds {winding:.3g} times round its centre (self-intersecting)"
+    return None
+
+
+def _drop_flat_vertices(poly: np.ndarray) -> np.ndarray:
+    """The convex CCW polygon ``poly`` less its vertices that turn by at most
+    :data:`MIN_TURN_RAD` (one at a time, recomputing the turns)."""
+    while len(poly) > 3:
+        turns = shapes.turn_angles(poly)
+        flat = np.flatnonzero(~(turns > MIN_TURN_RAD))
+        if not flat.size:
+            break
+        poly = np.delete(poly, int(flat[0]), axis=0)
+    return poly
+
+
 @dataclass(frozen=True, eq=False)
 class ConvexObject:
     """A convex prism standing on the table.
@@ -163,6 +211,19 @@ class ConvexObject:
         The generating parameters (side count, aspect ratio, ...).
     cageable : bool
         False only for parallelograms, which three fingers cannot cage.
+
+    Raises
+    ------
+    ValueError
+        For a polygon that is not a finite ``(N >= 3, 2)`` array, or not *strictly* convex
+        and counter-clockwise in the given order: every vertex must turn left by more than
+        :data:`MIN_TURN_RAD` (1e-9 rad; so collinear and repeated vertices are refused, as are
+        reflex ones) and the outline must wind once (exterior turns summing to 2 pi). The
+        renderer draws the outline as given while the evaluator scores its convex hull, so a
+        non-convex outline would make the reward contradict the image; use
+        :meth:`from_polygon` to take the hull of any points. Every shipped object turns by at
+        least 3 degrees at each vertex. Also for a ``height_m`` that is not a finite number
+        > 0, and ``params`` that are not ``(str, finite number)`` pairs.
     """
 
     name: str
@@ -173,16 +234,47 @@ class ConvexObject:
     cageable: bool = True
 
     def __post_init__(self) -> None:
-        poly = np.array(self.polygon, dtype=float)
+        try:
+            poly = np.array(self.polygon, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(
+                f"polygon must be a finite (N >= 3, 2) array of numbers, got {self.polygon!r}"
+            ) from None
         if poly.ndim != 2 or poly.shape[1] != 2 or len(poly) < 3 or not np.all(np.isfinite(poly)):
             raise ValueError(f"polygon must be a finite (N >= 3, 2) array, got {poly.shape}")
-        if shapes.polygon_area(poly) <= 0:
-            raise ValueError("polygon must be counter-clockwise with positive area")
-        if not self.height_m > 0:
-            raise ValueError(f"height_m must be positive, got {self.height_m}")
+        area = shapes.polygon_area(poly)
+        if not area > 0:
+            raise ValueError(
+                f"polygon must be counter-clockwise with positive area, got signed area "
+                f"{area:.3g} m^2 (clockwise or degenerate); ConvexObject.from_polygon(points) "
+                f"takes the convex hull of any points"
+            )
+        problem = _convexity_problem(poly)
+        if problem is not None:
+            raise ValueError(
+                f"polygon must be strictly convex and counter-clockwise in the given order "
+                f"(every vertex turning left by more than {MIN_TURN_RAD:g} rad): {problem}; "
+                f"ConvexObject.from_polygon(points) takes the convex hull of any points"
+            )
+        if not is_finite_real(self.height_m) or not self.height_m > 0:
+            raise ValueError(
+                f"height_m must be a finite number of metres > 0, got {self.height_m!r}"
+            )
+        try:
+            params = tuple(tuple(p) for p in self.params)
+        except TypeError:
+            params = None
+        if params is None or not all(
+            len(p) == 2 and isinstance(p[0], str) and is_finite_real(p[1]) for p in params
+        ):
+            raise ValueError(
+                f"params must be a tuple of (name, value) pairs, each a str and a finite "
+                f"number, got {self.params!r}"
+            )
         poly.setflags(write=False)
         object.__setattr__(self, "polygon", poly)
         object.__setattr__(self, "height_m", float(self.height_m))
+        object.__setattr__(self, "params", params)
 
     @property
     def diameter_m(self) -> float:
@@ -208,7 +300,9 @@ class ConvexObject:
 
     @classmethod
     def from_polygon(cls, vertices, *, height_m: float = 0.03, name: str = "custom"):
-        """A custom object from any ``(N, 2)`` points (their convex hull, re-centred)."""
+        """A custom object from any ``(N, 2)`` points: their convex hull, re-centred, less any
+        hull vertex that turns by at most :data:`MIN_TURN_RAD` (nearly collinear), so that the
+        outline is strictly convex as the constructor requires."""
         from scipy.spatial import ConvexHull
 
         pts = np.asarray(vertices, dtype=float)
@@ -218,6 +312,9 @@ class ConvexObject:
             hull = pts[ConvexHull(pts).vertices]
         except Exception as err:  # qhull: degenerate (collinear) input
             raise ValueError(f"object vertices span no area: {err}") from None
+        hull = _drop_flat_vertices(shapes.centred_ccw(hull))
+        if len(hull) < 3:
+            raise ValueError("object vertices span no area: their hull is (nearly) a segment")
         hull = shapes.centred_ccw(hull)
         return cls(name, "custom", hull, height_m, (), not shapes.is_parallelogram(hull))
 
@@ -475,6 +572,21 @@ def _named_fixed(name: str) -> ConvexObject:
         return ConvexObject(name, "paper", poly, h, (), True)
     poly, h, cageable = _REFERENCE[name]
     return ConvexObject(name, "reference", poly, h, (), cageable)
+
+
+def tallest_height_m(object_set: str) -> float:
+    """The greatest prism height (metres) an object of ``object_set`` can have: the top of
+    :data:`PRISM_HEIGHT_RANGE_M` (8 cm) for the random sets, the tallest paper object (6 cm)
+    for ``"paper"``. (Named reference shapes are 3 cm tall.)
+
+    >>> tallest_height_m("train"), tallest_height_m("paper")
+    (0.08, 0.06)
+    """
+    if object_set not in OBJECT_SETS:
+        raise ValueError(f"object_set must be one of {sorted(OBJECT_SETS)}, got {object_set!r}")
+    if object_set == "paper":
+        return max(h for _, h in _paper_objects().values())
+    return PRISM_HEIGHT_RANGE_M[1]
 
 
 def valid_object_names() -> list[str]:

@@ -19,11 +19,13 @@ Episodes are one step long, so how a vector env resets decides whether steps are
   - ``info["_<key>"]`` (K,) bool: which envs hold ``<key>`` (all of them here).
 
   Seeds: ``reset(seed=s)`` seeds sub-env ``i`` with ``s + i`` (as ``SyncVectorEnv`` does), a
-  list seeds each sub-env with its entry, ``None`` draws fresh entropy; the envs' later
-  episodes continue their own random streams. So sub-env ``i`` plays exactly the episodes of a
-  single ``gym.make("ThreeFingerCage-v0", **kwargs)`` reset with ``seed=s + i`` and then
-  reset without a seed after every step: the same observations, rewards and infos, bit for
-  bit (``tests/test_env_vector_native.py`` checks this).
+  list seeds each sub-env with its entry, ``None`` draws fresh entropy (every seed an int
+  ``>= 0`` or None, not a bool: a bad one raises ``ValueError`` naming its index before any
+  env is reset); the envs' later episodes continue their own random streams. So sub-env
+  ``i`` plays exactly the episodes of a single ``gym.make("ThreeFingerCage-v0", **kwargs)``
+  reset with ``seed=s + i`` and then reset without a seed after every step: the same
+  observations, rewards and infos, bit for bit (``tests/test_env_vector_native.py`` checks
+  this).
 
   What is shared: one compiled MuJoCo model and one renderer (its GL context created on the
   first render, never in the constructor), drawing the K scenes one after the other, and one
@@ -305,20 +307,31 @@ class ThreeFingerCageVectorEnv(VectorEnv):
 
     # ------------------------------------------------------------------ reset
     def _seeds(self, seed) -> list:
+        """One seed (an int >= 0, or None) per env, all checked before any env is reset."""
         k = self.num_envs
         if seed is None:
             return [None] * k
         if _is_int(seed):
+            if seed < 0:
+                raise ValueError(f"seed must be an int >= 0 (env i gets seed + i), got {seed!r}")
             return [int(seed) + i for i in range(k)]
         if isinstance(seed, Sequence) and not isinstance(seed, (str, bytes)):
             seeds = list(seed)
-            if len(seeds) != k or not all(s is None or _is_int(s) for s in seeds):
+            if len(seeds) != k:
                 raise ValueError(
-                    f"seed must be None, an int or a list of {k} ints or Nones "
-                    f"(one per env), got {seed!r}"
+                    f"seed must be None, an int >= 0 or a list of {k} ints >= 0 or Nones "
+                    f"(one per env), got {len(seeds)} entries: {seed!r}"
                 )
-            return seeds
-        raise ValueError(f"seed must be None, an int or a list of {k} ints or Nones, got {seed!r}")
+            for i, s in enumerate(seeds):
+                if not (s is None or (_is_int(s) and s >= 0)):
+                    raise ValueError(
+                        f"seed[{i}] (the seed of env {i}) must be an int >= 0 or None, got "
+                        f"{s!r}; no env was reset"
+                    )
+            return [None if s is None else int(s) for s in seeds]
+        raise ValueError(
+            f"seed must be None, an int >= 0 or a list of {k} ints >= 0 or Nones, got {seed!r}"
+        )
 
     def _reset_envs(self, mask: np.ndarray, seeds: list, options) -> list:
         """Reset the envs where ``mask``; their info dicts (None elsewhere)."""

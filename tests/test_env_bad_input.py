@@ -220,3 +220,275 @@ def test_renderer_refuses_copies_and_partial_renderers_die_quietly(capfd):
     gc.collect()
     env.close()
     assert capfd.readouterr().err == ""
+
+
+# ---------------------------------------------------------------------------- ConvexObject
+SQUARE = np.array([[-0.04, -0.04], [0.04, -0.04], [0.04, 0.04], [-0.04, 0.04]])
+NOTCHED = np.array([[-0.04, -0.04], [0.04, -0.04], [0.04, 0.04], [0.0, -0.02], [-0.04, 0.04]])
+
+
+def _pentagram():
+    t = np.linspace(0.0, 4 * np.pi, 5, endpoint=False)  # every second vertex of a pentagon
+    return 0.05 * np.column_stack([np.cos(t), np.sin(t)])
+
+
+@pytest.mark.parametrize(
+    "polygon, match",
+    [
+        (NOTCHED, r"strictly convex .*vertex 3 turns right .*notch.*ConvexObject\.from_polygon"),
+        (
+            np.insert(SQUARE, 1, [0.0, -0.04], axis=0),  # a vertex in the middle of an edge
+            r"strictly convex .*vertex 1 is collinear with its neighbours",
+        ),
+        (np.insert(SQUARE, 1, SQUARE[1], axis=0), r"vertices 1 and 2 coincide"),
+        (_pentagram(), r"winds 2 times .*self-intersecting"),
+        (SQUARE[::-1], r"counter-clockwise with positive area, got signed area -0\.0064"),
+        (SQUARE[:, :1], r"polygon must be a finite \(N >= 3, 2\) array"),
+        ("abc", r"polygon must be a finite \(N >= 3, 2\) array of numbers"),
+    ],
+)
+def test_convex_object_refuses_outlines_that_are_not_strictly_convex(polygon, match):
+    with pytest.raises(ValueError, match=match):
+        cage_env.ConvexObject("bad", "custom", polygon, 0.03)
+
+
+@pytest.mark.parametrize("height", [np.inf, -np.inf, np.nan, 0.0, -0.01, True, "0.03", None])
+def test_convex_object_refuses_non_finite_or_non_positive_heights(height):
+    with pytest.raises(ValueError, match=r"height_m must be a finite number of metres > 0"):
+        cage_env.ConvexObject("bad", "custom", SQUARE, height)
+
+
+@pytest.mark.parametrize("params", [(("aspect", np.inf),), (("n", np.nan),), ("ab",), 3])
+def test_convex_object_refuses_non_finite_params(params):
+    with pytest.raises(ValueError, match=r"params must be a tuple of \(name, value\) pairs"):
+        cage_env.ConvexObject("bad", "custom", SQUARE, 0.03, params)
+
+
+def test_from_polygon_takes_the_hull_of_non_convex_and_collinear_points():
+    obj = cage_env.ConvexObject.from_polygon(NOTCHED)
+    assert len(obj.polygon) == 4  # the notch vertex is inside the hull
+    edge_midpoint = np.insert(SQUARE, 1, [0.0, -0.04], axis=0)
+    assert len(cage_env.ConvexObject.from_polygon(edge_midpoint).polygon) == 4
+    nearly = np.insert(SQUARE, 1, [0.0, -0.04 - 1e-14], axis=0)  # a hull vertex turning 1e-12 rad
+    assert len(cage_env.ConvexObject.from_polygon(nearly).polygon) == 4
+    ok = cage_env.ConvexObject("square", "custom", SQUARE, np.float32(0.03), (("side_m", 0.08),))
+    assert ok.height_m == pytest.approx(0.03) and ok.params == (("side_m", 0.08),)
+
+
+def test_env_refuses_a_notched_object_in_reset_options():
+    env = make(sensor_noise="none")
+    with pytest.raises(ValueError, match="strictly convex"):
+        env.reset(seed=0, options={"object": cage_env.ConvexObject("n", "custom", NOTCHED, 0.03)})
+    # as an (N, 2) point array the env takes the hull, as documented
+    _, info = env.reset(seed=0, options={"object": NOTCHED, "pose": (0, 0, 0)})
+    assert info["object_vertex_mask"].sum() == 4
+    env.close()
+
+
+def _strictly_convex(obj):
+    from cage_env.objects import MIN_TURN_RAD
+    from cage_env.shapes import turn_angles
+
+    turns = turn_angles(obj.polygon)
+    return bool(np.all(turns > MIN_TURN_RAD) and np.isclose(turns.sum(), 2 * np.pi))
+
+
+def test_every_shipped_catalogue_object_still_builds():
+    from cage_env.objects import FAMILY_NAMES, OBJECT_SETS, ObjectSampler, draw_family
+
+    # The named objects (paper objects and reference shapes).
+    for name in cage_env.valid_object_names():
+        if name not in FAMILY_NAMES:
+            assert _strictly_convex(cage_env.named_object(name)), name
+    # The default catalogues whose robustness values ship in robustness_table.json: all 1000
+    # entries (table lookups, about a second).
+    for object_set in ("train", "test", "hard"):
+        sampler = ObjectSampler(object_set, pool_size=1000, pool_seed=0)
+        for i in range(1000):
+            assert _strictly_convex(sampler.pool_entry(i)), (object_set, i)
+    # The other sets' catalogues compute their robustness values on first use (minutes for
+    # 1000 entries): their first entries here, and fresh draws of every family in every set
+    # (every draw, accepted or not, is a ConvexObject).
+    for object_set, families in OBJECT_SETS.items():
+        if object_set == "paper":
+            continue
+        sampler = ObjectSampler(object_set, pool_size=1000, pool_seed=0)
+        for i in range(5):
+            assert _strictly_convex(sampler.pool_entry(i)), (object_set, i)
+        for family in families:
+            rng = np.random.default_rng([7, len(object_set), len(family)])
+            for _ in range(100):
+                assert _strictly_convex(draw_family(family, object_set, rng)), family
+
+
+@pytest.mark.parametrize("object_set", sorted(cage_env.OBJECT_SETS))
+def test_every_object_set_makes_an_env_that_resets(object_set):
+    env = gym.make("ThreeFingerCage-v0", object_set=object_set, object_pool_size=4)
+    for seed in range(3):
+        obs, info = env.reset(seed=seed)
+        assert (obs > 20).sum() > 10, "the object is in view"
+        env.step(env.action_space.sample())
+    env.close()
+
+
+# ---------------------------------------------------------------------------- vector seeds
+def test_vector_reset_checks_every_seed_before_any_env_is_reset():
+    zeros = np.zeros((2, 6))
+    ref = gym.make_vec("ThreeFingerCage-v0", num_envs=2, **SMALL)
+    ref.reset(seed=0)
+    ref.step(zeros)
+    second = ref.step(zeros)[1]  # the second episodes of both envs
+    venv = gym.make_vec("ThreeFingerCage-v0", num_envs=2, **SMALL)
+    venv.reset(seed=0)
+    venv.step(zeros)
+    for seed, match in [
+        ([0, -1], r"seed\[1\] \(the seed of env 1\) must be an int >= 0 or None, got -1"),
+        ([0, True], r"seed\[1\] .* got True"),
+        ([1.0, 0], r"seed\[0\] .* got 1\.0"),
+        (["0", 0], r"seed\[0\] .* got '0'"),
+        (-1, r"seed must be an int >= 0 \(env i gets seed \+ i\), got -1"),
+        ([0], r"seed must be None, an int >= 0 or a list of 2"),
+        (True, r"seed must be None, an int >= 0"),
+    ]:
+        with pytest.raises(ValueError, match=match):
+            venv.reset(seed=seed)
+    assert np.array_equal(venv.step(zeros)[1], second), "no env was reset by a failed reset"
+    obs, _ = venv.reset(seed=[np.int64(3), None])  # numpy ints are seeds too
+    single = cage_env.ThreeFingerCageEnv(**SMALL)
+    assert np.array_equal(obs[0], single.reset(seed=3)[0])
+    for e in (ref, venv, single):
+        e.close()
+
+
+# ---------------------------------------------------------------------------- actions
+@pytest.fixture(scope="module")
+def step_env():
+    env = make(sensor_noise="none")
+    yield env
+    env.close()
+
+
+@pytest.mark.parametrize(
+    "action, match",
+    [
+        (np.zeros((2, 3)), r"shape \(6,\), \(3, 2\) \(one row per finger\) or \(1, 6\), got shape"),
+        (np.zeros((6, 1)), r"6 values .* got shape \(6, 1\)"),
+        (np.zeros((1, 3, 2)), r"6 values .* got shape \(1, 3, 2\)"),
+        (np.zeros(5), r"6 values .* got shape \(5,\)"),
+        (None, r"6 values .* got shape \(\)"),
+        (np.zeros(6, bool), r"action must be real numbers .* got dtype bool"),
+        (np.array(["0.1"] * 6), r"action must be real numbers .* got dtype <U3"),
+        (np.zeros(6, complex), r"action must be real numbers .* got dtype complex128"),
+        (np.zeros(6, object), r"action must be real numbers .* got dtype object"),
+        ([[0.0, 0.0], [0.0, 1.0], [1.0]], r"action must be an array of 6 real numbers"),
+    ],
+)
+def test_step_refuses_mis_shaped_and_non_real_actions(step_env, action, match):
+    step_env.reset(seed=0)
+    with pytest.raises(ValueError, match=match):
+        step_env.step(action)
+
+
+def test_step_accepts_the_documented_action_layouts(step_env):
+    a = np.array([0.2, 0.1, -0.2, 0.1, 0.0, -0.2], np.float32)
+    rewards, fingers = [], []
+    for layout in (a, a.reshape(3, 2), a.reshape(1, 6), a.tolist(), a.astype(np.float64)):
+        step_env.reset(seed=0)
+        _, reward, _, _, info = step_env.step(layout)
+        rewards.append(reward)
+        fingers.append(info["fingers"])
+    assert all(r == rewards[0] for r in rewards)
+    assert all(np.array_equal(f, fingers[0]) for f in fingers)
+    step_env.reset(seed=0)
+    step_env.step(np.zeros(6, np.int64))  # integer actions are real numbers
+    # NaN / inf still raise, out-of-range values are still clipped (as documented)
+    step_env.reset(seed=0)
+    with pytest.raises(ValueError, match="finite"):
+        step_env.step(np.full((3, 2), np.nan))
+    _, _, _, _, info = step_env.step(np.full((3, 2), 3.0))
+    assert info["action_clipped"] is True
+
+
+# ---------------------------------------------------------------------------- configuration
+@pytest.mark.parametrize(
+    "kw, match",
+    [
+        (dict(success_bonus=True), r"success_bonus must be a finite number \(not a bool\)"),
+        (dict(success_bonus=np.bool_(False)), "success_bonus must be a finite number"),
+        (
+            dict(camera_tilt_rad="ab"),
+            r"camera_tilt_rad must be two finite angles in radians, each below 30 degrees",
+        ),
+        (dict(camera_tilt_rad=(0.1, np.nan)), "camera_tilt_rad must be two finite angles"),
+        (dict(camera_tilt_rad=(0.1,)), "camera_tilt_rad must be two finite angles"),
+        (
+            dict(height_range_m=(-1.0, -0.5)),
+            r"height_range_m must contain the table \(0\) and the tallest object of the "
+            r"'train' set \(0\.08 m\): lo <= 0 and hi >= 0\.08",
+        ),
+        (dict(height_range_m=(0.2, 0.3)), "height_range_m must contain the table"),
+        (dict(height_range_m=(0.01, 0.2)), "height_range_m must contain the table"),
+        (dict(height_range_m=(0.0, 0.07)), r"hi >= 0\.08"),
+        (dict(object_set="paper", height_range_m=(0.0, 0.05)), r"'paper' set \(0\.06 m\)"),
+        (
+            dict(position_jitter_m=10.0),
+            r"position_jitter_m must keep the object's centre in the camera's view of the "
+            r"table: the nominal camera sees 0\.2071 m around camera_target_xy",
+        ),
+        (dict(position_jitter_m=0.21), "position_jitter_m must keep the object's centre"),
+        (dict(camera_height_m=1.0, position_jitter_m=0.42), r"sees 0\.4142 m"),
+        (dict(camera_tilt_rad=(0.45, 0.0)), r"the camera does not see camera_target_xy"),
+        (
+            dict(camera_height_m=0.05),
+            r"camera_height_m must put the camera's near clipping plane \(0\.01 m\) above the "
+            r"tallest object of the 'train' set",
+        ),
+    ],
+)
+def test_configurations_whose_images_cannot_show_the_object_are_refused(kw, match):
+    with pytest.raises(ValueError, match=match):
+        make(**kw)
+
+
+def test_configurations_at_the_limits_are_accepted():
+    # the paper set's tallest object is 6 cm; a jitter just inside the view
+    make(object_set="paper", height_range_m=(-0.01, 0.06)).close()
+    env = make(position_jitter_m=0.2, sensor_noise="none")
+    for seed in range(5):
+        obs, info = env.reset(seed=seed)
+        x, y = info["object_pose"][:2]
+        assert np.hypot(x, y) <= 0.2
+        u, v, _ = env.unwrapped.camera.project(np.array([x, y, 0.0]))
+        assert 0 <= u <= 64 and 0 <= v <= 64, "the centre is in the image"
+    env.close()
+
+
+def test_reset_refuses_a_pose_outside_the_view_before_touching_the_episode():
+    env = make(sensor_noise="none")
+    env.reset(seed=0)
+    with pytest.raises(
+        ValueError,
+        match=r"options\['pose'\] puts the object's centre \(5, 0\) m outside the camera's view "
+        r"of the table \(4\.79 m past its edge\)",
+    ):
+        env.reset(seed=1, options={"pose": (5.0, 0.0, 0.0)})
+    with pytest.raises(ValueError, match="outside the camera's view"):
+        env.reset(options={"pose": (0.0, -0.21, 0.0)})
+    with pytest.raises(ValueError, match=r"options\['pose'\] must be finite"):
+        env.reset(options={"pose": "abc"})
+    env.reset(options={"pose": (0.2, -0.2, 0.0)})  # inside the corner of the view
+    # a refused reset did not reseed the env: the stream goes on from seed 0
+    fresh = make(sensor_noise="none")
+    fresh.reset(seed=0)
+    fresh.reset(options={"pose": (0.2, -0.2, 0.0)})
+    assert np.array_equal(env.reset()[0], fresh.reset()[0])
+    for e in (env, fresh):
+        e.close()
+
+
+def test_reset_refuses_an_object_as_tall_as_the_camera():
+    env = make()
+    tall = cage_env.ConvexObject("tall", "custom", SQUARE, 0.6)
+    with pytest.raises(ValueError, match=r"the object is 0\.6 m tall: its top must be below"):
+        env.reset(seed=0, options={"object": tall})
+    env.close()

@@ -6,6 +6,12 @@ the network class is rebuilt with ``cls(**config)``. Every failure (missing, a d
 empty, corrupt, another kind of file, weights that do not fit) is a ``ValueError`` naming the
 file, what was expected and how to make one.
 
+Files are read with ``torch.load(weights_only=True)``: only tensors and plain Python values are
+unpickled, so a crafted file cannot run code (it is refused with the same ``ValueError``). The
+saver therefore stores ``config`` and ``extra`` as plain values
+(:func:`agents.paths.plain_data`), and writes through :func:`agents.paths.atomic_write`, so a
+failed save leaves the previous file as it was.
+
 >>> from torch import nn
 >>> class Lin(nn.Linear):
 ...     def __init__(self, n: int):
@@ -20,9 +26,13 @@ ValueError: no linear net at no/such.pt; train one
 
 from __future__ import annotations
 
+import pickle
+import re
 from pathlib import Path
 
 import torch
+
+from .paths import atomic_write, plain_data
 
 __all__ = ["load_checkpoint", "save_checkpoint", "weights_digest"]
 
@@ -54,11 +64,37 @@ def weights_digest(net: torch.nn.Module) -> str:
 
 
 def save_checkpoint(net: torch.nn.Module, path, extra: dict | None = None) -> Path:
-    """Write ``net.config``, the weights and ``extra`` (a small ``.pt`` file)."""
+    """Write ``net.config``, the weights and ``extra`` (a small ``.pt`` file) to ``path``, all or
+    nothing (the previous file survives a failed save); returns ``path``.
+
+    ``config`` and ``extra`` are stored as plain Python values (numpy scalars become numbers,
+    paths strings); any other value in them is a ``ValueError`` naming it, raised before the
+    file is touched.
+    """
     p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    torch.save({"config": net.config, "state_dict": net.state_dict(), "extra": extra or {}}, p)
+    blob = {
+        "config": plain_data(net.config, "config"),
+        "state_dict": net.state_dict(),
+        "extra": plain_data(extra or {}, "extra"),
+    }
+    with atomic_write(p) as fh:
+        torch.save(blob, fh)
     return p
+
+
+def _unreadable(exc: Exception) -> str:
+    """Why ``torch.load`` refused a file, in one line (not torch's advice to load it unsafely)."""
+    text = str(exc)
+    if not (isinstance(exc, pickle.UnpicklingError) and "Weights only load failed" in text):
+        return f"unreadable: {type(exc).__name__}: {text}"
+    found = re.search(r"GLOBAL (\S+)", text)
+    if found:
+        return (
+            f"it holds a pickled {found.group(1)}, and only tensors and plain Python values are "
+            "loaded, since unpickling anything else can run code"
+        )
+    detail = text.partition("WeightsUnpickler error:")[2].strip().split("\n")[0]
+    return f"unreadable: UnpicklingError: {detail or 'not a weights-only pickle'}"
 
 
 def load_checkpoint(path, cls, *, what: str, writer: str, hint: str) -> torch.nn.Module:
@@ -74,11 +110,9 @@ def load_checkpoint(path, cls, *, what: str, writer: str, hint: str) -> torch.nn
     if p.stat().st_size == 0:
         raise ValueError(f"{p} is empty, not a {what}: {expected}")
     try:
-        blob = torch.load(p, map_location="cpu", weights_only=False)
-    except Exception as exc:  # unpickling, zip and EOF errors of every kind
-        raise ValueError(
-            f"{p} is not a {what} (unreadable: {type(exc).__name__}: {exc}): {expected}"
-        ) from exc
+        blob = torch.load(p, map_location="cpu", weights_only=True)
+    except Exception as exc:  # unpickling (refused objects too), zip and EOF errors of every kind
+        raise ValueError(f"{p} is not a {what} ({_unreadable(exc)}): {expected}") from exc
     if not (
         isinstance(blob, dict)
         and isinstance(blob.get("config"), dict)

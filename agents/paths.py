@@ -1,17 +1,147 @@
-"""Where the agents' files live, defined once: the repository checkout and the packaged
-hyperparameter folder.
+"""Where the agents' files live, defined once, and how they are written: the repository
+checkout, the packaged hyperparameter folder, and the safe way to write a file there.
 
 - :data:`ROOT`: the checkout that holds ``agents/``; training commands write their runs under
   ``ROOT / "runs"`` and the committed models are under ``ROOT / "models"``.
 - :data:`HYPERPARAMS`: ``agents/hyperparams``, the rl-zoo-style yaml recipes.
+- :func:`atomic_write`: every model, label set and dataset is written through it, so that a
+  failed or interrupted save leaves the previous file as it was.
+- :func:`npz_path`: the file name numpy gives an archive saved at a path (``.npz`` appended
+  when missing), and :func:`npz_read_path`, the file a loader reads for a path.
+- :func:`plain_data`: metadata as plain Python values (what JSON and
+  ``torch.load(weights_only=True)`` read back).
 
 >>> (HYPERPARAMS / "actor.yml").is_file(), HYPERPARAMS.parent.name
 (True, 'agents')
 """
 
-from pathlib import Path
+from __future__ import annotations
 
-__all__ = ["HYPERPARAMS", "ROOT"]
+import contextlib
+import os
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path, PurePath
+from typing import BinaryIO
+
+__all__ = ["HYPERPARAMS", "ROOT", "atomic_write", "npz_path", "npz_read_path", "plain_data"]
 
 ROOT = Path(__file__).resolve().parents[1]
 HYPERPARAMS = Path(__file__).resolve().parent / "hyperparams"
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+@contextlib.contextmanager
+def atomic_write(path) -> Iterator[BinaryIO]:
+    """A binary file object to write ``path`` through, all or nothing.
+
+    The data go to a temporary file in ``path``'s folder (created if missing), which replaces
+    ``path`` (``os.replace``, atomic on one file system) only when the ``with`` block ends
+    without an exception. On any exception (``KeyboardInterrupt`` included) the temporary file
+    is removed and ``path`` is left as it was: a reader sees the old file or the new one, never
+    a part. The new file gets an ordinary file's permissions (``0o666`` less the umask), as in
+    ``cage_env.catalogue``'s cache.
+
+    >>> import tempfile
+    >>> folder = Path(tempfile.mkdtemp())
+    >>> with atomic_write(folder / "a.bin") as fh:
+    ...     _ = fh.write(b"old")
+    >>> with atomic_write(folder / "a.bin") as fh:
+    ...     _ = fh.write(b"half of the n")
+    ...     raise OSError("disk full")
+    Traceback (most recent call last):
+    ...
+    OSError: disk full
+    >>> (folder / "a.bin").read_bytes(), sorted(p.name for p in folder.iterdir())
+    (b'old', ['a.bin'])
+    >>> import shutil; shutil.rmtree(folder)
+    """
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            yield fh
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.chmod(tmp, 0o666 & ~_umask())  # as an ordinary file would be, not mkstemp's 0600
+        os.replace(tmp, p)
+        tmp = None
+    finally:
+        if tmp is not None:  # a write that failed half way leaves no temporary file
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+
+
+def npz_path(path) -> Path:
+    """The file that ``numpy.savez`` writes for ``path``: ``path`` itself when its name ends in
+    ``.npz``, else ``path`` with ``.npz`` appended. Savers and loaders of ``.npz`` archives use
+    it, so that a path without the suffix names the same file for both.
+
+    >>> npz_path("data/labels").as_posix(), npz_path("data/labels.npz").as_posix()
+    ('data/labels.npz', 'data/labels.npz')
+    >>> npz_path("data/v1.2").as_posix()
+    'data/v1.2.npz'
+    """
+    p = Path(path)
+    return p if p.name.endswith(".npz") else p.with_name(p.name + ".npz")
+
+
+def npz_read_path(path) -> Path:
+    """The file a loader of ``.npz`` archives reads for ``path``: ``path`` itself when it is a
+    file (whatever its name), else :func:`npz_path` of it, the file a saver wrote for it.
+
+    >>> npz_read_path(HYPERPARAMS / "actor.yml").name, npz_read_path("data/labels").as_posix()
+    ('actor.yml', 'data/labels.npz')
+    """
+    p = Path(path)
+    return p if p.is_file() else npz_path(p)
+
+
+_PLAIN = (str, int, float, bool, type(None))
+
+
+def plain_data(value, where: str = "value"):
+    """``value`` as plain Python data: numpy scalars and arrays (anything with ``tolist``) become
+    Python numbers and lists and paths become strings, recursively through dicts, lists and
+    tuples (which stay dicts, lists and tuples). Such data round-trip through JSON and through
+    ``torch.load(weights_only=True)``.
+
+    Raises ``ValueError``, naming the entry by ``where`` (e.g. ``extra['note']``), for any other
+    value (a function, a set, an arbitrary object): it could not be read back safely.
+
+    >>> import numpy as np
+    >>> plain_data({"seed": np.int64(3), "hw": (64, np.int32(64)), "out": Path("a/b")})
+    {'seed': 3, 'hw': (64, 64), 'out': 'a/b'}
+    >>> plain_data({"f": len}, "extra")
+    Traceback (most recent call last):
+    ...
+    ValueError: extra['f'] is a builtin_function_or_method; only dicts, lists, tuples, str, int,
+    float, bool, None, numpy values and paths can be saved
+    """
+    if type(value) in _PLAIN:  # exactly: numpy's float64 and str_ are subclasses
+        return value
+    if isinstance(value, PurePath):
+        return str(value)
+    if isinstance(value, dict):
+        return {
+            plain_data(k, f"{where} key {k!r}"): plain_data(v, f"{where}[{k!r}]")
+            for k, v in value.items()
+        }
+    if isinstance(value, (list, tuple)):
+        items = [plain_data(v, f"{where}[{i}]") for i, v in enumerate(value)]
+        return items if isinstance(value, list) else tuple(items)
+    if callable(getattr(value, "tolist", None)):  # numpy scalars and arrays, torch tensors
+        return plain_data(value.tolist(), where)
+    for base in (bool, int, float, str):  # subclasses such as an IntEnum
+        if isinstance(value, base):
+            return base(value)
+    raise ValueError(
+        f"{where} is a {type(value).__name__}; only dicts, lists, tuples, str, int, float, "
+        "bool, None, numpy values and paths can be saved"
+    )

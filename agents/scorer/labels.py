@@ -62,6 +62,9 @@ from pathlib import Path
 
 import numpy as np
 
+from ..cli import seed_int
+from ..paths import atomic_write, npz_path, npz_read_path, plain_data
+
 __all__ = [
     "LabelSet",
     "SOURCE_JITTER",
@@ -70,6 +73,7 @@ __all__ = [
     "SOURCE_SILHOUETTE",
     "LABEL_SETS",
     "actions_to_world",
+    "check_label_arrays",
     "label_actions",
     "label_shard",
     "make_labels",
@@ -140,16 +144,27 @@ class LabelSet:
         return h.hexdigest()[:16]
 
     def save(self, path) -> Path:
-        p = Path(path)
-        p.parent.mkdir(parents=True, exist_ok=True)
-        np.savez_compressed(
-            p, **{k: getattr(self, k) for k in self._ARRAYS}, meta=np.array(json.dumps(self.meta))
-        )
+        """Write the set to ``npz_path(path)`` (``path``, with ``.npz`` appended unless its name
+        ends in it, as numpy names it) and return that path. All or nothing: a failed save
+        leaves the previous file as it was. ``meta`` is stored as JSON of plain values."""
+        p = npz_path(path)
+        meta = json.dumps(plain_data(self.meta, "meta"))
+        with atomic_write(p) as fh:
+            np.savez_compressed(
+                fh, **{k: getattr(self, k) for k in self._ARRAYS}, meta=np.array(meta)
+            )
         return p
 
     @classmethod
     def load(cls, path) -> LabelSet:
-        p = Path(path)
+        """The set :meth:`save` wrote for ``path`` (``path`` itself when it is a file, else
+        ``npz_path(path)``: a path without ``.npz`` names the file that :meth:`save` wrote).
+
+        Raises ``ValueError``, naming the file, when it is missing or not a label set, and,
+        naming the array, when the arrays disagree with the layout in the module docstring
+        (shapes, dtypes) or hold labels out of range (see :func:`check_label_arrays`).
+        """
+        p = npz_read_path(path)
         if not p.is_file():
             raise ValueError(f"no label set at {p}; make one with `python -m agents.scorer.labels`")
         try:
@@ -161,6 +176,14 @@ class LabelSet:
                 f"{p} is not a scorer label set ({type(exc).__name__}: {exc}); "
                 f"make one with `python -m agents.scorer.labels`"
             ) from exc
+        problem = check_label_arrays(arrays)
+        if problem is None and not isinstance(meta, dict):
+            problem = f"its meta is a JSON {type(meta).__name__}, not an object"
+        if problem is not None:
+            raise ValueError(
+                f"{p} is not a valid scorer label set ({problem}); "
+                f"make one with `python -m agents.scorer.labels`"
+            )
         return cls(**arrays, meta=meta)
 
     def head(self, n: int) -> LabelSet:
@@ -203,6 +226,139 @@ class LabelSet:
     def polygon(self, i: int) -> np.ndarray:
         p = self.polygons[i]
         return p[np.isfinite(p[:, 0])]
+
+
+#: Each array's shape in a :class:`LabelSet`: N images of H x W pixels, M candidates each,
+#: outlines of V vertices (a symbol takes the size of the first array that has it).
+_SHAPES = {
+    "images": ("N", "H", "W"),
+    "candidates": ("N", "M", 6),
+    "robust": ("N", "M"),
+    "complete": ("N", "M"),
+    "source": ("N", "M"),
+    "oracle": ("N", 6),
+    "polygons": ("N", "V", 2),
+    "poses": ("N", 3),
+    "cameras": ("N",),
+    "families": ("N",),
+}
+#: Each array's allowed dtypes: a numpy dtype, or a string of dtype kinds.
+_DTYPES = {
+    "images": np.dtype(np.uint8),
+    "candidates": "f",
+    "robust": "f",
+    "complete": np.dtype(bool),
+    "source": "ui",
+    "oracle": "f",
+    "polygons": "f",
+    "poses": "f",
+    "cameras": "U",
+    "families": "U",
+}
+_KIND_NAMES = {"f": "float", "ui": "integer", "U": "str"}
+
+
+def _shape_problem(arrays: dict) -> str | None:
+    """The first array whose shape breaks :data:`_SHAPES`, described; None if all fit."""
+    sizes: dict[str, tuple[int, str]] = {}  # symbol -> (size, the array it was read from)
+    for k, dims in _SHAPES.items():
+        shape = arrays[k].shape
+        fits = len(shape) == len(dims)
+        for d, n in zip(dims, shape if fits else (), strict=False):
+            if isinstance(d, str):
+                sizes.setdefault(d, (n, k))
+            fits = fits and n == (sizes[d][0] if isinstance(d, str) else d)
+        if not fits:
+            want = ", ".join(
+                f"{d}={sizes[d][0]} (as in {sizes[d][1]!r})" if d in sizes else str(d) for d in dims
+            )
+            return f"array {k!r} has shape {shape}, expected ({want})"
+    return None
+
+
+def _dtype_problem(arrays: dict) -> str | None:
+    for k, want in _DTYPES.items():
+        dt = arrays[k].dtype
+        ok = dt == want if isinstance(want, np.dtype) else dt.kind in want
+        if not ok:
+            name = want.name if isinstance(want, np.dtype) else _KIND_NAMES[want]
+            return f"array {k!r} has dtype {dt}, expected {name}"
+    return None
+
+
+def _first_bad(k: str, bad: np.ndarray, x: np.ndarray, allowed: str) -> str | None:
+    """A description of the entries of array ``k`` flagged by the mask ``bad``, or None."""
+    if not bad.any():
+        return None
+    at = tuple(int(i) for i in np.argwhere(bad)[0])
+    return (
+        f"array {k!r} holds {int(bad.sum())} value(s) that are not {allowed}, the first at "
+        f"index {at}: {x[at]!r}"
+    )
+
+
+def _range_checks(a: dict) -> list[tuple[str, np.ndarray, str]]:
+    """``(array, mask of its bad entries, what is allowed)`` for every range rule."""
+    orc, poly = a["oracle"], a["polygons"]
+    known = (SOURCE_SILHOUETTE, SOURCE_JITTER, SOURCE_ORACLE, SOURCE_ONPOLICY)
+    return [
+        ("candidates", ~(np.abs(a["candidates"]) <= 1.0), "finite and in [-1, 1]"),
+        ("robust", ~((a["robust"] >= 0.0) & (a["robust"] <= 1.0)), "finite and in [0, 1]"),
+        ("source", ~np.isin(a["source"], known), f"one of the SOURCE_* codes {known}"),
+        (
+            "oracle",
+            ~(np.isfinite(orc) | np.isnan(orc).all(-1, keepdims=True)),
+            "finite (or nan for a whole row: no oracle)",
+        ),
+        (
+            "polygons",
+            ~(np.isfinite(poly) | np.isnan(poly).all(-1, keepdims=True)),
+            "finite (or nan for both coordinates of a vertex: padding)",
+        ),
+        ("poses", ~np.isfinite(a["poses"]), "finite"),
+    ]
+
+
+def _value_problem(a: dict) -> str | None:
+    """The first array holding values outside their documented range, described."""
+    for k, bad, allowed in _range_checks(a):
+        problem = _first_bad(k, bad, a[k], allowed)
+        if problem is not None:
+            return problem
+    n_vertices = np.isfinite(a["polygons"]).all(-1).sum(-1)
+    if (n_vertices < 3).any():
+        i = int(np.argmax(n_vertices < 3))
+        return (
+            f"array 'polygons' holds an outline of {int(n_vertices[i])} vertices at image {i}, "
+            "expected at least 3"
+        )
+    return None
+
+
+def check_label_arrays(arrays: dict) -> str | None:
+    """Why the arrays ``arrays`` (name -> array, the keys of :class:`LabelSet`'s arrays) are not
+    a label set, or None when they are one. In order: every array has the shape and dtype of
+    the table in the module docstring (sizes N, M, H, W, V agreeing across arrays), and the
+    labels are in range: ``candidates`` finite in [-1, 1], ``robust`` finite in [0, 1],
+    ``source`` a ``SOURCE_*`` code, ``oracle`` rows finite or all nan, ``polygons`` finite
+    vertices or nan padding (at least 3 vertices each), ``poses`` finite. Vectorised: a
+    2000-image set is checked in well under a second.
+
+    >>> ok = dict(images=np.zeros((1, 4, 4), np.uint8), candidates=np.zeros((1, 2, 6), np.float32),
+    ...           robust=np.ones((1, 2), np.float32), complete=np.ones((1, 2), bool),
+    ...           source=np.zeros((1, 2), np.uint8), oracle=np.full((1, 6), np.nan, np.float32),
+    ...           polygons=np.array([[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]]),
+    ...           poses=np.zeros((1, 3)), cameras=np.array(["{}"]), families=np.array(["box"]))
+    >>> check_label_arrays(ok) is None
+    True
+    >>> print(check_label_arrays(dict(ok, robust=np.ones((1, 3), np.float32))))
+    array 'robust' has shape (1, 3), expected (N=1 (as in 'images'),
+    M=2 (as in 'candidates'))
+    >>> print(check_label_arrays(dict(ok, robust=np.array([[0.5, np.nan]], np.float32))))
+    array 'robust' holds 1 value(s) that are not finite and in [0, 1], the first at index
+    (0, 1): np.float32(nan)
+    """
+    return _shape_problem(arrays) or _dtype_problem(arrays) or _value_problem(arrays)
 
 
 def actions_to_world(actions, camera) -> np.ndarray:
@@ -514,7 +670,7 @@ def main(argv: list[str] | None = None) -> LabelSet:
     ap.add_argument("--objects", type=positive_int, default=2000)
     ap.add_argument("--shard-size", type=positive_int, default=50)
     ap.add_argument("--workers", type=positive_int, default=2)
-    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--seed", type=seed_int, default=0)
     ap.add_argument("--out", default="data/scorer_labels.npz")
     ap.add_argument(
         "--object-set",

@@ -22,15 +22,17 @@ motions). Only complete-cage labels are kept. Arrays:
 from __future__ import annotations
 
 import argparse
+import json
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from ..cli import positive_int
+from ..cli import positive_int, seed_int
 from ..frames import world_to_action
 from ..oracle import PlannerOptions
+from ..paths import atomic_write, npz_path, npz_read_path, plain_data
 
 __all__ = ["PlacementDataset", "label_shape", "make_dataset", "main"]
 
@@ -46,34 +48,77 @@ class PlacementDataset:
     shape_ids: np.ndarray
     meta: dict
 
+    _ARRAYS = ("images", "actions", "margins", "shape_ids")
+
     def __len__(self) -> int:
         return len(self.actions)
 
     def save(self, path) -> Path:
-        p = Path(path)
-        p.parent.mkdir(parents=True, exist_ok=True)
-        np.savez_compressed(
-            p,
-            images=self.images,
-            actions=self.actions,
-            margins=self.margins,
-            shape_ids=self.shape_ids,
-            meta=np.array(repr(self.meta)),
-        )
+        """Write the dataset to ``npz_path(path)`` (``path``, with ``.npz`` appended unless its
+        name ends in it, as numpy names it) and return that path. All or nothing: a failed save
+        leaves the previous file as it was. ``meta`` is stored as JSON of plain values (numpy
+        scalars become Python numbers, tuples lists)."""
+        p = npz_path(path)
+        meta = json.dumps(plain_data(self.meta, "meta"))
+        with atomic_write(p) as fh:
+            np.savez_compressed(
+                fh, **{k: getattr(self, k) for k in self._ARRAYS}, meta=np.array(meta)
+            )
         return p
 
     @classmethod
     def load(cls, path) -> PlacementDataset:
-        import ast
+        """The dataset :meth:`save` wrote for ``path`` (``path`` itself when it is a file, else
+        ``npz_path(path)``: a path without ``.npz`` names the file that :meth:`save` wrote).
 
-        with np.load(path) as z:
-            return cls(
-                z["images"],
-                z["actions"],
-                z["margins"],
-                z["shape_ids"],
-                ast.literal_eval(str(z["meta"])),
-            )
+        Raises ``ValueError``, naming the file, the expected format and the command that makes
+        one, when the file is missing, empty, unreadable or another kind of archive.
+
+        >>> PlacementDataset.load("no/such/data.npz")  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        ValueError: no placement dataset at no/such/data.npz; make one with ...
+        """
+        p = npz_read_path(path)
+        if not p.is_file():
+            raise ValueError(f"no placement dataset at {p}; {_MAKE_ONE}")
+        try:
+            with np.load(p, allow_pickle=False) as z:
+                missing = [k for k in (*cls._ARRAYS, "meta") if k not in z.files]
+                held = sorted(z.files)
+                if not missing:
+                    arrays = {k: z[k] for k in cls._ARRAYS}
+                    meta = _read_meta(str(z["meta"]))
+        except Exception as exc:  # zip, EOF, pickled or text files, a malformed meta
+            raise _refusal(p, f"{type(exc).__name__}: {exc}") from exc
+        if missing:
+            raise _refusal(p, f"it holds the arrays {held}, without {', '.join(missing)}")
+        return cls(**arrays, meta=meta)
+
+
+_MAKE_ONE = "make one with `python -m agents.supervised.dataset`"
+_FORMAT = (
+    "expected a .npz file written by PlacementDataset.save (arrays images, actions, margins, "
+    "shape_ids and a JSON meta)"
+)
+
+
+def _refusal(p: Path, why: str) -> ValueError:
+    """The error for a file ``p`` that is not a placement dataset, ``why`` in brackets."""
+    return ValueError(f"{p} is not a placement dataset ({why}): {_FORMAT}; {_MAKE_ONE}")
+
+
+def _read_meta(text: str) -> dict:
+    """The ``meta`` dict of a dataset file: JSON, or the ``repr`` that older files hold."""
+    import ast
+
+    try:
+        meta = json.loads(text)
+    except json.JSONDecodeError:
+        meta = ast.literal_eval(text)  # files written before meta was JSON
+    if not isinstance(meta, dict):
+        raise ValueError(f"meta is a {type(meta).__name__}, not a dict")
+    return meta
 
 
 def label_shape(polygon_local: np.ndarray, options: PlannerOptions, n_points: int = 64):
@@ -166,7 +211,7 @@ def main(argv: list[str] | None = None) -> PlacementDataset:
     ap = argparse.ArgumentParser(description="privileged-oracle placement dataset (train set)")
     ap.add_argument("--shapes", type=positive_int, default=3000)
     ap.add_argument("--poses", type=positive_int, default=8)
-    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--seed", type=seed_int, default=0)
     ap.add_argument("--clearance-m", type=float, default=0.001)
     ap.add_argument("--out", default="data/sup_train.npz")
     a = ap.parse_args(argv)

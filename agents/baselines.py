@@ -14,13 +14,22 @@ everyday way of trapping something loosely, which the paper contrasts with optim
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from analytic import geometry
+from analytic.checks import check_metres, check_number
 from analytic.geometry import signed_area
 
 from .base import FALLBACK_ACTION, Agent, Decision
-from .frames import DEFAULT_HEIGHT_RANGE_M, camera_from_info, observation_depth, world_to_action
+from .frames import (
+    DEFAULT_HEIGHT_RANGE_M,
+    check_height_range,
+    check_view,
+    observation_depth,
+    world_to_action,
+)
 from .oracle import DEFAULT_FINGER_RADIUS_M
 
 __all__ = ["RandomAgent", "TriangleHeuristicAgent", "polygon_centroid"]
@@ -80,12 +89,12 @@ class TriangleHeuristicAgent(Agent):
         rng: np.random.Generator | None = None,
     ) -> None:
         super().__init__()
-        if not (np.isfinite(clearance_m) and clearance_m >= 0):
-            raise ValueError(f"clearance_m must be a finite number >= 0 metres, got {clearance_m}")
-        self.clearance_m = float(clearance_m)
+        self.clearance_m = check_metres("clearance_m", clearance_m)
+        if orientation_rad is not None:
+            orientation_rad = check_number("orientation_rad", orientation_rad, low=-math.inf)
         self.orientation_rad = orientation_rad
-        self.finger_radius_m = float(finger_radius_m)
-        self.height_range_m = tuple(float(x) for x in height_range_m)
+        self.finger_radius_m = check_metres("finger_radius_m", finger_radius_m)
+        self.height_range_m = check_height_range(height_range_m)
         self.rng = np.random.default_rng(0) if rng is None else rng
 
     def fingers_for(self, boundary: np.ndarray, orientation_rad: float) -> np.ndarray:
@@ -100,7 +109,7 @@ class TriangleHeuristicAgent(Agent):
     def act(self, observation, info: dict) -> np.ndarray:
         from analytic.perception import extract_boundary
 
-        cam = camera_from_info(info)
+        cam = check_view(observation, info)  # a caller's error is not an empty scene
         try:
             boundary = extract_boundary(
                 observation_depth(observation, info, self.height_range_m), cam

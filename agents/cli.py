@@ -32,6 +32,7 @@ import dataclasses
 import math
 import types
 import typing
+from pathlib import Path
 
 __all__ = [
     "cli_field",
@@ -53,6 +54,72 @@ def positive_int(text: str) -> int:
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be a positive integer (>= 1), got {text!r}")
     return value
+
+
+def seed_int(text: str) -> int:
+    """An ``argparse`` ``type=`` for seeds: an integer >= 0 (numpy's generators refuse a
+    negative seed, so a run would stop after its first stages).
+
+    >>> seed_int("3"), seed_int("0")
+    (3, 0)
+    """
+    try:
+        value = int(text)
+    except (TypeError, ValueError):
+        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {text!r}")
+    return value
+
+
+def read_env_block(path, env_id: str = "ThreeFingerCage-v0") -> dict:
+    """The ``env_id`` mapping of a zoo-style hyperparameter yaml file (a copy), or a
+    ``ValueError`` naming the file and what is wrong: missing, unreadable yaml, not a
+    mapping, or no ``env_id`` mapping in it."""
+    import yaml
+
+    p = Path(path)
+    if not p.is_file():
+        raise ValueError(f"no hyperparameter file at {p}")
+    try:
+        doc = yaml.safe_load(p.read_text())
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+        raise ValueError(f"{p} is not readable yaml: {exc}") from None
+    doc = {} if doc is None else doc
+    if not isinstance(doc, dict) or not isinstance(doc.get(env_id), dict):
+        keys = sorted(map(str, doc)) if isinstance(doc, dict) else type(doc).__name__
+        raise ValueError(f"{p} has no {env_id!r} mapping (it holds {keys})")
+    return dict(doc[env_id])
+
+
+def check_recipe_numbers(recipe, positive=()) -> None:
+    """ValueError unless every ``int`` field of the dataclass ``recipe`` is an integer >= 0
+    and every ``float`` field a finite number >= 0 (``True`` is neither); those named in
+    ``positive`` must be > 0. For recipes read from yaml, where a typo gives a string.
+
+    >>> from dataclasses import dataclass
+    >>> @dataclass
+    ... class R:
+    ...     steps: int = 10
+    ...     lr: float = 1e-3
+    >>> check_recipe_numbers(R(steps=-5))
+    Traceback (most recent call last):
+    ...
+    ValueError: steps must be an integer >= 0, got -5
+    >>> check_recipe_numbers(R(lr="fast"))
+    Traceback (most recent call last):
+    ...
+    ValueError: lr must be a finite number >= 0, got 'fast'
+    """
+    from analytic.checks import check_count, is_finite_real
+
+    for f in dataclasses.fields(recipe):
+        v, low = getattr(recipe, f.name), 1 if f.name in positive else 0
+        if f.type in ("int", int):
+            check_count(f.name, v, low)
+        elif f.type in ("float", float) and not (is_finite_real(v) and (v > 0 if low else v >= 0)):
+            bound = "> 0" if low else ">= 0"
+            raise ValueError(f"{f.name} must be a finite number {bound}, got {v!r}")
 
 
 def positive_float(text: str) -> float:

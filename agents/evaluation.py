@@ -48,9 +48,15 @@ def wilson_interval(successes: int, n: int, z: float = 1.959964) -> tuple[float,
     (0.786, 0.957)
     >>> wilson_interval(0, 0)
     (nan, nan)
+    >>> wilson_interval(60, 50)
+    Traceback (most recent call last):
+    ...
+    ValueError: successes must be an integer in [0, n] = [0, 50], got 60
     """
     if n <= 0:
         return float("nan"), float("nan")
+    if not 0 <= successes <= n or successes != int(successes):
+        raise ValueError(f"successes must be an integer in [0, n] = [0, {n}], got {successes}")
     p = successes / n
     d = 1.0 + z * z / n
     c = (p + z * z / (2 * n)) / d
@@ -248,7 +254,8 @@ def run_episodes(
 
     ``view_env``: an env built with the same arguments but the ``obs_mode`` the agent wants;
     it is reset with the same seed (the same scene and noise), the agent acts on its
-    observation, and the action is scored by ``env``.
+    observation, and the action is scored by ``env``; a ``ValueError`` when its reset shows
+    another scene (object, pose or outline) than ``env``'s.
     """
     recs = []
     for k, seed in enumerate(seeds):
@@ -256,6 +263,7 @@ def run_episodes(
         seen, seen_info = obs, info
         if view_env is not None:
             seen, seen_info = view_env.reset(seed=int(seed), options=options)
+            _same_scene(info, seen_info, int(seed))
         t0 = time.perf_counter()
         action = agent.act(seen, seen_info)
         latency = time.perf_counter() - t0
@@ -282,6 +290,18 @@ def run_episodes(
             )
         )
     return recs
+
+
+def _same_scene(info: dict, seen: dict, seed: int) -> None:
+    """ValueError unless the view env's reset ``info`` ``seen`` shows the scene of ``info``."""
+    for key in ("object_name", "object_pose", "object_polygon"):
+        a, b = info.get(key), seen.get(key)
+        same = np.array_equal(np.asarray(a), np.asarray(b)) if key != "object_name" else a == b
+        if not same:
+            raise ValueError(
+                f"view_env shows another scene than env on seed {seed} (its {key} differs): "
+                "build it with the same arguments, only obs_mode changed"
+            )
 
 
 def summarise(

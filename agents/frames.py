@@ -27,6 +27,8 @@ True
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from analytic import Camera
@@ -37,6 +39,8 @@ __all__ = [
     "DEFAULT_HEIGHT_RANGE_M",
     "action_to_world",
     "camera_from_info",
+    "check_height_range",
+    "check_view",
     "height_uint8_to_depth",
     "observation_depth",
     "observation_uint8",
@@ -51,6 +55,57 @@ def camera_from_info(info: dict) -> Camera:
         raise ValueError("info must be the env's info dict, with a 'camera' entry")
     cam = info["camera"]
     return cam if isinstance(cam, Camera) else Camera.from_dict(cam)
+
+
+def check_height_range(height_range_m) -> tuple[float, float]:
+    """``(lo, hi)`` metres, the uint8 encoding's height range, if it is two finite numbers
+    with ``lo < hi``; else ValueError.
+
+    >>> check_height_range((0.1, 0.0))
+    Traceback (most recent call last):
+    ...
+    ValueError: height_range_m must be two finite numbers lo < hi (metres), got (0.1, 0.0)
+    """
+    try:
+        lo, hi = (float(x) for x in height_range_m)
+    except (TypeError, ValueError):
+        lo = hi = math.nan
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+        raise ValueError(
+            f"height_range_m must be two finite numbers lo < hi (metres), got {height_range_m!r}"
+        )
+    return lo, hi
+
+
+def check_view(observation, info: dict) -> Camera:
+    """The episode's camera (:func:`camera_from_info`), once the ``observation`` is known to
+    be one image of it: ``(H, W)`` or ``(H, W, 1)`` at the camera's size, the env's uint8
+    heights or its float depth in metres. A ``ValueError`` otherwise: a caller's error, which
+    an agent must not take for an empty scene.
+
+    >>> from analytic import Camera
+    >>> info = {"camera": Camera.look_down(width=8, height=6)}
+    >>> check_view(np.zeros((6, 8, 1), np.uint8), info).width
+    8
+    >>> check_view(np.zeros((1, 6, 8, 1), np.uint8), info)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: observation must be one (H, W) or (H, W, 1) image ..., got shape (1, 6, 8, 1)
+    """
+    cam = camera_from_info(info)
+    a = np.asarray(observation)
+    hw = a.shape[:2] if a.ndim == 2 or (a.ndim == 3 and a.shape[-1] == 1) else None
+    if hw != (cam.height, cam.width):
+        raise ValueError(
+            "observation must be one (H, W) or (H, W, 1) image of the info's camera, "
+            f"({cam.height}, {cam.width}), got shape {a.shape}"
+        )
+    if a.dtype != np.uint8 and a.dtype.kind != "f":
+        raise ValueError(
+            "observation must be the env's uint8 heights or its float depth in metres, got "
+            f"dtype {a.dtype}"
+        )
+    return cam
 
 
 def with_camera(info: dict) -> dict:

@@ -34,7 +34,14 @@ from analytic.planner import boundary_cloud, plan_cage
 from cage_env.defaults import DEFAULT_FINGER_RADIUS_M
 
 from .base import FALLBACK_ACTION, Agent, Decision
-from .frames import DEFAULT_HEIGHT_RANGE_M, camera_from_info, observation_depth, world_to_action
+from .frames import (
+    DEFAULT_HEIGHT_RANGE_M,
+    camera_from_info,
+    check_height_range,
+    check_view,
+    observation_depth,
+    world_to_action,
+)
 
 __all__ = [
     "DEPTH_CLEARANCE_M",
@@ -306,10 +313,8 @@ class OracleAgent(Agent):
             if self.options.objective == "robust"
             else "paper oracle (depth)"
         )
-        self.height_range_m = (
-            None if height_range_m is None else tuple(float(x) for x in height_range_m)
-        )
-        self.perception_kwargs = {**PERCEPTION_DEFAULTS, **(perception_kwargs or {})}
+        self.height_range_m = None if height_range_m is None else check_height_range(height_range_m)
+        self.perception_kwargs = {**PERCEPTION_DEFAULTS, **_perception_kwargs(perception_kwargs)}
 
     def perceive(self, observation, info: dict) -> np.ndarray:
         """The perceived outline ``(n, 2)`` (world frame, metres); ValueError if none."""
@@ -345,6 +350,11 @@ class OracleAgent(Agent):
         )
 
     def act(self, observation, info: dict) -> np.ndarray:
+        """The plan's action; :data:`agents.base.FALLBACK_ACTION` (and a note) when nothing
+        is perceived above the table or the object fills the image. An observation that is
+        not one image of the info's camera, or an info without a camera, is a
+        ``ValueError`` (:func:`agents.frames.check_view`), not an empty scene."""
+        check_view(observation, info)
         try:
             seg = self.segment(observation, info)
         except ValueError as err:  # nothing seen above the table
@@ -370,6 +380,28 @@ class OracleAgent(Agent):
             decision = replace(decision, note=f"{note}; {decision.note}" if decision.note else note)
         self.last_decision = decision
         return a
+
+
+def _perception_kwargs(kwargs) -> dict:
+    """``kwargs`` (or ``{}`` for None) if every key is a keyword of
+    :func:`analytic.perception.segment_objects` (its values it checks itself), else
+    ValueError naming the unknown ones and the known ones.
+
+    >>> _perception_kwargs({"bogus": 1})  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: perception_kwargs has keys segment_objects does not take: ['bogus']; ...
+    """
+    import inspect
+
+    kw = dict(kwargs or {})
+    known = set(inspect.signature(segment_objects).parameters) - {"depth", "camera"}
+    if unknown := sorted(set(kw) - known):
+        raise ValueError(
+            f"perception_kwargs has keys segment_objects does not take: {unknown}; it takes "
+            f"{sorted(known)}"
+        )
+    return kw
 
 
 def _border_note(mask: np.ndarray) -> str:

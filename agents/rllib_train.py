@@ -36,7 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .base import Agent
-from .cli import positive_int
+from .cli import positive_int, seed_int
 
 __all__ = [
     "CONV_FILTERS",
@@ -343,7 +343,7 @@ def main(argv: list[str] | None = None) -> RLlibResult:
     ap.add_argument("--minibatch-size", type=positive_int, default=128)
     ap.add_argument("--num-epochs", type=positive_int, default=4)
     ap.add_argument("--lr", type=float, default=3e-4)
-    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--seed", type=seed_int, default=0)
     ap.add_argument(
         "--address",
         default=None,

@@ -39,7 +39,8 @@ import yaml
 
 from cage_env.defaults import ENV_ID
 
-from .cli import cli_field, dataclass_from_args, dataclass_parser, positive_int
+from .cli import cli_field, dataclass_from_args, dataclass_parser, positive_int, read_env_block
+from .paths import atomic_write
 
 __all__ = [
     "ALGOS",
@@ -201,13 +202,7 @@ def hyperparams_file(algo: str):
 
 def load_hyperparams(algo: str, path: str | None = None) -> dict:
     """The zoo-style entry for ``ThreeFingerCage-v0`` of ``<algo>.yml`` (or ``path``)."""
-    p = Path(path) if path else hyperparams_file(algo)
-    if not p.is_file():
-        raise ValueError(f"hyperparameter file {p} does not exist")
-    doc = yaml.safe_load(p.read_text()) or {}
-    if ENV_ID not in doc:
-        raise ValueError(f"{p} has no entry for {ENV_ID!r} (keys: {sorted(doc)})")
-    return dict(doc[ENV_ID])
+    return read_env_block(Path(path) if path else hyperparams_file(algo), ENV_ID)
 
 
 def make_env(env_kwargs: dict, seed: int | None = None):
@@ -351,7 +346,8 @@ def train(cfg: TrainConfig) -> TrainResult:
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
         path = out / "model.zip"
-        model.save(path)
+        with atomic_write(path) as fh:  # a file object: SB3 writes it as is, adding no suffix
+            model.save(fh)
         record = dict(
             asdict(cfg),
             timesteps=timesteps,

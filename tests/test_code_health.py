@@ -85,9 +85,9 @@ def test_sb3_loader_names_the_bad_file(tmp_path):
     expected = "expected the model.zip that `python -m agents.train` writes"
     why = {
         "empty": "is empty",
-        "corrupt": "not a readable SB3 PPO model",
+        "corrupt": "not a readable SB3 model (BadZipFile",  # no algorithm to read in it
         "directory": "is a directory",
-        "zip": "not a readable SB3 PPO model",
+        "zip": "not a readable SB3 model (KeyError",
     }
     for kind, path in {**files, "zip": not_sb3}.items():
         with pytest.raises(ValueError, match=re.escape(str(path))) as err:

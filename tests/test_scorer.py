@@ -944,9 +944,13 @@ def test_checked_agent_falls_back_to_the_search_when_the_check_cannot_choose(mon
     obs, info = env.reset(seed=2)
     env.close()
     kw = dict(iterations=2, population=32, candidates=8, samples=4, refine_rounds=2)
+    torch.manual_seed(0)
     net = ScorerNet(width=8, embed=16)
     agent = CheckedScorerAgent(net, rng=np.random.default_rng(0), **kw)
     real = agent.check
+    # the pushed copies that a check without a cage tries next cage no better (whatever
+    # the untrained net proposed)
+    monkeypatch.setattr(agent, "repair", lambda chk: chk)
 
     def no_outline(*args):
         raise NoOutlineError("none")

@@ -55,6 +55,7 @@ import torch
 import torch.nn.functional as F
 
 from ..checkpoints import weights_digest
+from ..cli import check_recipe_numbers
 from ..paths import ROOT
 from ..supervised.crop import canonical_crop
 from ..supervised.model import PERMUTATIONS, PlacementNet, check_refine, dihedral
@@ -151,11 +152,12 @@ class ActorRecipe:
         if self.teacher not in TEACHERS:
             raise ValueError(f"teacher must be one of {TEACHERS}, got {self.teacher!r}")
         check_refine(self.refine)
-        for key in ("clear_weight", "clear_margin_m"):
-            v = getattr(self, key)
-            number = isinstance(v, (int, float)) and not isinstance(v, bool)
-            if not (number and np.isfinite(v) and v >= 0):
-                raise ValueError(f"{key} must be a finite number >= 0, got {v!r}")
+        positive = (
+            "width", "features_dim", "hypotheses", "targets", "temperature", "steps",
+            "batch_images", "lr", "cem_iterations", "cem_population", "cem_elites",
+            "eval_every",
+        )  # fmt: skip
+        check_recipe_numbers(self, positive=positive)  # clear_weight, clear_margin_m >= 0
 
 
 @dataclass(frozen=True, eq=False)

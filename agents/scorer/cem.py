@@ -36,7 +36,15 @@ from ..supervised.model import PERMUTATIONS
 from .model import Encoding, ScorerEnsemble, ScorerNet, load_scorer
 from .proposals import silhouette, silhouette_proposals
 
-__all__ = ["CEMResult", "ScorerCEMAgent", "align_to", "cem_search", "image_tensor", "push_outward"]
+__all__ = [
+    "CEMResult",
+    "ScorerCEMAgent",
+    "align_to",
+    "cem_search",
+    "height_image",
+    "image_tensor",
+    "push_outward",
+]
 
 
 class CEMResult(NamedTuple):
@@ -146,13 +154,7 @@ class ScorerCEMAgent(Agent):
 
     @staticmethod
     def _image(observation) -> np.ndarray:
-        obs = np.asarray(observation)
-        if obs.dtype != np.uint8 or obs.ndim not in (2, 3):
-            raise ValueError(
-                f"ScorerCEMAgent needs the env's uint8 height observation "
-                f"(H, W, 1), got {obs.dtype} {obs.shape}"
-            )
-        return obs[..., 0] if obs.ndim == 3 else obs
+        return height_image(observation, "ScorerCEMAgent")
 
     def search(self, observation) -> CEMResult:
         img = self._image(observation)
@@ -197,6 +199,26 @@ class ScorerCEMAgent(Agent):
         self.last_decision = Decision(note=f"predicted robust success {res.score:.2f}")
         a = self._pushed(res.best, sil, img)
         return a.reshape(6).astype(np.float32)
+
+
+def height_image(observation, who: str) -> np.ndarray:
+    """The env's uint8 height observation ``(H, W, 1)`` or ``(H, W)`` as ``(H, W)``; a
+    ``ValueError`` naming ``who`` for any other dtype or shape (a batch, channels first, or
+    several channels, which would be read wrongly).
+
+    >>> height_image(np.zeros((1, 64, 64), np.uint8), "an agent")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: an agent needs the env's uint8 height observation ..., got uint8 (1, 64, 64)
+    """
+    obs = np.asarray(observation)
+    one = obs.ndim == 2 or (obs.ndim == 3 and obs.shape[-1] == 1)
+    if obs.dtype != np.uint8 or not one:
+        raise ValueError(
+            f"{who} needs the env's uint8 height observation (H, W, 1) or (H, W), got "
+            f"{obs.dtype} {obs.shape}"
+        )
+    return obs[..., 0] if obs.ndim == 3 else obs
 
 
 def image_tensor(img: np.ndarray) -> torch.Tensor:

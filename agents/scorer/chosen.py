@@ -37,7 +37,7 @@ import torch.nn.functional as F
 from ..base import Agent, Decision
 from ..supervised.crop import canonical_crop, from_crop
 from ..supervised.policy import SupervisedAgent
-from .cem import image_tensor
+from .cem import height_image, image_tensor
 from .model import ScorerEnsemble, ScorerNet, load_scorer
 
 __all__ = ["CHOICES", "ScorerChosenActorAgent"]
@@ -74,13 +74,7 @@ class ScorerChosenActorAgent(Agent):
 
     @torch.inference_mode()
     def act(self, observation, info: dict) -> np.ndarray:
-        obs = np.asarray(observation)
-        if obs.dtype != np.uint8 or obs.ndim not in (2, 3):
-            raise ValueError(
-                "ScorerChosenActorAgent needs the env's uint8 height observation (H, W, 1), "
-                f"got {obs.dtype} {obs.shape}"
-            )
-        img = obs[..., 0] if obs.ndim == 3 else obs
+        img = height_image(observation, "ScorerChosenActorAgent")
         x = image_tensor(img)
         crops, c, s = canonical_crop(x)  # the actor's crop: the image's own size
         fingers, logits = self.actor.forward_all(crops, s)  # (1, K, 3, 2) crop frame

@@ -75,6 +75,7 @@ between the ranges, near one for one.
 from __future__ import annotations
 
 import argparse
+import inspect
 import json
 import numbers
 import time
@@ -84,7 +85,8 @@ import numpy as np
 import torch
 from torch import nn
 
-from ..paths import HYPERPARAMS, ROOT
+from ..cli import read_env_block, seed_int
+from ..paths import HYPERPARAMS, ROOT, atomic_write
 
 __all__ = ["ActorInitPolicy", "anchor_to_start", "check_anchor", "finetune", "main"]
 
@@ -317,7 +319,7 @@ def finetune(
 
     torch.set_num_threads(1)
     hp_path = Path(hyperparams) if hyperparams else HYPERPARAMS / "ppo_finetune.yml"
-    hp = dict(yaml.safe_load(hp_path.read_text())["ThreeFingerCage-v0"])
+    hp = read_env_block(hp_path)
     actor = load_placement_net(actor_path)
     n_envs = int(hp.pop("n_envs", 4))
     steps = int(timesteps or float(hp.pop("n_timesteps", 16384)))
@@ -336,6 +338,12 @@ def finetune(
                 f"actor_anchor in {hp_path} must be a number, got {from_file!r}"
             ) from None
     anchor = check_anchor(from_file if actor_anchor is None else actor_anchor)
+    ppo_keys = set(inspect.signature(PPO.__init__).parameters) - {"self", "policy", "env"}
+    if unknown := sorted(set(hp) - ppo_keys):  # before the validation episodes, not after
+        raise ValueError(
+            f"{hp_path}: unknown keys {unknown}; valid: n_envs, n_timesteps, env_kwargs, "
+            f"policy_kwargs, critic_warmup_steps, actor_anchor and PPO's {sorted(ppo_keys)}"
+        )
     per_env = max(8, min(int(hp.get("n_steps", 512)), steps // n_envs))
     hp["n_steps"] = per_env
     hp["batch_size"] = min(int(hp.get("batch_size", 128)), per_env * n_envs)
@@ -402,7 +410,8 @@ def finetune(
         )
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
-        model.save(out / "model.zip")
+        with atomic_write(out / "model.zip") as fh:  # SB3 writes a file object as is (no suffix)
+            model.save(fh)
         with open(out / "config.yml", "w") as fh:
             yaml.safe_dump(record, fh, sort_keys=False)
         (out / "log.json").write_text(json.dumps(record, indent=1))
@@ -414,7 +423,7 @@ def main(argv: list[str] | None = None) -> dict:
 
     ap = argparse.ArgumentParser(description="PPO fine-tuning from the distilled actor")
     ap.add_argument("--actor", required=True, help="actor.pt from --model actor")
-    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--seed", type=seed_int, default=0)
     ap.add_argument("--device", default="auto")
     ap.add_argument("--timesteps", type=positive_int, default=None)
     ap.add_argument("--hyperparams", default=None)

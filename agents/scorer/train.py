@@ -35,7 +35,8 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from ..paths import HYPERPARAMS, ROOT
+from ..cli import check_recipe_numbers, read_env_block, seed_int
+from ..paths import HYPERPARAMS, ROOT, npz_path
 from ..supervised.crop import canonical_crop
 from ..supervised.model import dihedral
 from .labels import SOURCE_ONPOLICY, LabelSet, make_labels, relabel
@@ -87,24 +88,36 @@ class ScorerRecipe:
     labels: str = "data/scorer_labels.npz"  # cache of the label set (made if missing)
     extra: dict = field(default_factory=dict)
 
+    def __post_init__(self):
+        # the sizes that must be at least 1 (the others may be 0: no on-policy round, no
+        # validation curve, no weight decay, ...)
+        positive = (
+            "objects", "shard_size", "workers", "n_silhouette", "samples", "width", "embed",
+            "steps", "batch_images", "candidates_per_image", "lr", "cem_iterations",
+            "cem_population", "cem_elites", "eval_every", "onpolicy_keep",
+        )  # fmt: skip
+        check_recipe_numbers(self, positive=positive)
+
 
 def load_recipe(path, cls, overrides: dict | None = None):
     """The ``ThreeFingerCage-v0`` block of a yaml file as a ``cls`` (a recipe dataclass);
     unknown keys are a ``ValueError`` naming them."""
-    import yaml
-
     p = Path(path)
-    if not p.is_file():
-        raise ValueError(f"no hyperparameter file at {p}")
-    blob = yaml.safe_load(p.read_text()) or {}
-    if ENV_KEY not in blob or not isinstance(blob[ENV_KEY], dict):
-        raise ValueError(f"{p} has no {ENV_KEY!r} block")
-    kw = {**blob[ENV_KEY], **(overrides or {})}
+    kw = {**read_env_block(p, ENV_KEY), **(overrides or {})}
     known = set(cls.__dataclass_fields__)
     bad = sorted(set(kw) - known)
     if bad:
         raise ValueError(f"{p}: unknown keys {bad}; valid: {sorted(known)}")
-    return cls(**kw)
+    for key, v in kw.items():  # yaml 1.1 reads 1e-3 (no dot) as a string: a number was meant
+        if cls.__dataclass_fields__[key].type in ("float", float) and isinstance(v, str):
+            try:
+                kw[key] = float(v)
+            except ValueError:
+                pass  # the recipe's own check names it
+    try:
+        return cls(**kw)
+    except ValueError as exc:
+        raise ValueError(f"{p}: {exc}") from None
 
 
 def parse_params(items) -> dict:
@@ -407,7 +420,7 @@ def train_scorer(
     t0 = time.perf_counter()
     label_seconds = 0.0
     if labels is None:
-        path = Path(recipe.labels)
+        path = npz_path(recipe.labels)  # where LabelSet.save writes it: `.npz` appended if missing
         path = path if path.is_absolute() else ROOT / path
         if path.is_file():
             labels = LabelSet.load(path)
@@ -493,7 +506,7 @@ def main(argv: list[str] | None = None):
     ap.add_argument(
         "--conf-file", default=None, help="yaml (default agents/hyperparams/<model>.yml)"
     )
-    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--seed", type=seed_int, default=0)
     ap.add_argument("--device", default="auto", help="auto, cpu, cuda, cuda:1, ...")
     ap.add_argument("--out", default=None, help="folder (default runs/<model>/seed<k>)")
     ap.add_argument("--scorer", default=None, help="actor only: the scorer .pt to distil")

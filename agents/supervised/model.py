@@ -192,6 +192,7 @@ class PlacementNet(nn.Module):
         hypotheses): the hypotheses of the crop's first ``views`` dihedral symmetries
         (:meth:`views_all`), the one with the largest logit chosen, or, with ``consensus``
         (a radius, crop frame), the largest of :func:`consensus_scores`."""
+        self.check_images(images)
         if consensus is not None and self.check_views(views) == 1:
             raise ValueError(f"consensus needs views > 1, got views={views!r}")
         if self.check_views(views) == 1 and not self.config.get("crop"):
@@ -227,6 +228,16 @@ class PlacementNet(nn.Module):
             b, views * k
         )
 
+    def check_images(self, images: torch.Tensor) -> None:
+        """ValueError unless ``images`` is ``(B, 1, H, W)`` at the size this net was trained
+        on (``config["image_hw"]``): its layers are sized for it."""
+        hw = tuple(self.config["image_hw"])
+        if images.ndim != 4 or images.shape[1] != 1 or tuple(images.shape[2:]) != hw:
+            raise ValueError(
+                f"this network reads (B, 1, {hw[0]}, {hw[1]}) images (the size it was trained "
+                f"on; an observation (H, W) or (H, W, 1) of it), got {tuple(images.shape)}"
+            )
+
     def check_views(self, views) -> int:
         """``views`` if this net can take that many dihedral views (:meth:`views_all`): an
         int in 1..8, and above 1 only on a crop net with several hypotheses."""
@@ -247,6 +258,7 @@ class PlacementNet(nn.Module):
         (a scorer's, shared); the crops must be the images' own size, as this net's are."""
         if not self.config.get("crop"):
             raise ValueError("place_all needs a net trained on crops (crop=True)")
+        self.check_images(images)
         from .crop import canonical_crop, from_crop
 
         if crop is not None and tuple(crop[0].shape) != tuple(images.shape):

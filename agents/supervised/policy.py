@@ -100,8 +100,12 @@ class SupervisedAgent(Agent):
                 "SupervisedAgent needs the env's uint8 observation (obs_mode="
                 f"'uint8'), got dtype {obs.dtype}"
             )
-        if obs.ndim == 3:
+        if obs.ndim == 3 and obs.shape[-1] == 1:
             obs = obs[..., 0]
+        if obs.ndim != 2:
+            raise ValueError(
+                f"SupervisedAgent needs one (H, W) or (H, W, 1) observation, got {obs.shape}"
+            )
         x = torch.from_numpy(np.ascontiguousarray(obs)).to(self.device, torch.float32)
         img = x.view(1, 1, *obs.shape) / 255.0
         out = self.net.place(img, self.inflate, self.views, self.consensus)

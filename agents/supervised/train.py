@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from ..cli import positive_float, positive_int
+from ..cli import positive_float, positive_int, seed_int
 from .dataset import PlacementDataset
 from .model import PlacementNet, dihedral, multi_hypothesis_loss, set_loss
 from .policy import save_placement_net
@@ -172,7 +172,7 @@ def main(argv: list[str] | None = None) -> TrainResult:
         "policy's outward push (see PlacementNet.place); choose it on train-set "
         "episodes",
     )
-    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--seed", type=seed_int, default=0)
     ap.add_argument("--device", default="auto")
     ap.add_argument("--max-seconds", type=positive_float, default=None)
     ap.add_argument(

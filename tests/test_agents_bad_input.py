@@ -1,0 +1,226 @@
+"""A caller's error given to an agent or to the evaluation is a ValueError, not a result.
+
+The cases an audit found answered silently: a perceiving agent that took a wrong-sized
+observation or an info without a camera for an empty scene and returned the fallback
+action; networks that crashed inside torch on an image of another size, or read the first
+of several channels; a view env that showed another scene; an impossible Wilson count.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+
+import cage_env
+from agents.base import FALLBACK_ACTION
+from agents.baselines import TriangleHeuristicAgent
+from agents.evaluation import run_episodes, wilson_interval
+from agents.frames import camera_from_info
+from agents.oracle import OracleAgent
+from agents.scorer.cem import ScorerCEMAgent
+from agents.scorer.chosen import ScorerChosenActorAgent
+from agents.scorer.model import ScorerNet
+from agents.supervised import PlacementNet, SupervisedAgent
+
+
+@pytest.fixture(scope="module")
+def episode():
+    env = gym.make(cage_env.ENV_ID, obs_mode="depth_m")
+    obs, info = env.reset(seed=3)
+    env.close()
+    return obs, info
+
+
+@pytest.mark.parametrize("agent", [OracleAgent, TriangleHeuristicAgent])
+def test_perceiving_agents_refuse_a_wrong_view_but_fall_back_on_an_empty_scene(agent, episode):
+    obs, info = episode
+    no_camera = {k: v for k, v in info.items() if k != "camera"}
+    for bad, bad_info, match in (
+        (obs[::2, ::2], info, r"image of the info's camera, \(64, 64\), got shape \(32, 32, 1\)"),
+        (obs[None], info, r"got shape \(1, 64, 64, 1\)"),
+        (obs.astype(np.int64), info, "uint8 heights or its float depth in metres"),
+        (obs, no_camera, "with a 'camera' entry"),
+    ):
+        with pytest.raises(ValueError, match=match):
+            agent().act(bad, bad_info)
+    cam = camera_from_info(info)
+    table = cam.depth_of_table(*cam.pixel_centres())[..., None]  # nothing on the table
+    a = agent().act(table, info)
+    np.testing.assert_array_equal(a, FALLBACK_ACTION)
+
+
+@pytest.mark.parametrize(
+    ("kw", "match"),
+    [
+        (dict(orientation_rad=float("nan")), "orientation_rad must be a finite number"),
+        (dict(finger_radius_m=-1.0), "finger_radius_m must be a finite number >= 0 metres"),
+        (dict(height_range_m=(0.1, 0.0)), "height_range_m must be two finite numbers lo < hi"),
+        (dict(clearance_m=True), "clearance_m must be a finite number >= 0 metres"),
+    ],
+)
+def test_triangle_heuristic_checks_its_settings_when_made(kw, match):
+    with pytest.raises(ValueError, match=match):
+        TriangleHeuristicAgent(**kw)
+
+
+def test_oracle_checks_its_perception_settings_when_made():
+    with pytest.raises(ValueError, match=r"does not take: \['bogus'\]"):
+        OracleAgent(perception_kwargs={"bogus": 1})
+    with pytest.raises(ValueError, match="height_range_m must be two finite numbers"):
+        OracleAgent(height_range_m=(0.1, 0.0))
+    OracleAgent(perception_kwargs={"smooth": 3})  # a keyword it takes
+
+
+def _actor():
+    torch.manual_seed(0)
+    return PlacementNet(width=8, features_dim=16, hypotheses=4, crop=True).eval()
+
+
+@pytest.mark.parametrize(
+    ("shape", "match"),
+    [
+        ((32, 32, 1), r"reads \(B, 1, 64, 64\) images .* got \(1, 1, 32, 32\)"),
+        ((1, 64, 64), r"one \(H, W\) or \(H, W, 1\) observation, got \(1, 64, 64\)"),
+        ((64, 64, 3), r"one \(H, W\) or \(H, W, 1\) observation, got \(64, 64, 3\)"),
+    ],
+)
+def test_the_actor_names_the_image_size_it_reads(shape, match):
+    """A 32 x 32 image crashed inside torch ("mat1 and mat2 shapes cannot be multiplied");
+    three channels were read as the first one."""
+    with pytest.raises(ValueError, match=match):
+        SupervisedAgent(_actor()).act(np.zeros(shape, np.uint8), {})
+
+
+@pytest.mark.parametrize("shape", [(1, 64, 64), (64, 64, 3), (1, 64, 64, 1)])
+def test_the_scorer_agents_refuse_what_is_not_one_height_image(shape):
+    obs = np.zeros(shape, np.uint8)
+    net = ScorerNet(width=4, embed=8)
+    with pytest.raises(ValueError, match="ScorerCEMAgent needs the env's uint8 height"):
+        ScorerCEMAgent(net, iterations=1, population=4).act(obs, {})
+    with pytest.raises(ValueError, match="ScorerChosenActorAgent needs the env's uint8 height"):
+        ScorerChosenActorAgent(_actor(), net).act(obs, {})
+
+
+def test_a_view_env_of_another_scene_is_refused():
+    env = gym.make(cage_env.ENV_ID, object_set="train")
+    same = gym.make(cage_env.ENV_ID, object_set="train", obs_mode="depth_m")
+    other = gym.make(cage_env.ENV_ID, object_set="test", obs_mode="depth_m")
+    agent = OracleAgent()
+    recs = run_episodes(agent, env, [1], view_env=same)
+    assert len(recs) == 1
+    with pytest.raises(ValueError, match="view_env shows another scene than env on seed 1"):
+        run_episodes(agent, env, [1], view_env=other)
+    for e in (env, same, other):
+        e.close()
+
+
+@pytest.mark.parametrize(("k", "n"), [(60, 50), (-1, 10), (2.5, 10)])
+def test_wilson_interval_refuses_impossible_counts(k, n):
+    with pytest.raises(ValueError, match=r"successes must be an integer in \[0, n\]"):
+        wilson_interval(k, n)
+
+
+def test_sb3_agent_reads_its_algorithm_from_the_zip_and_wants_uint8(tmp_path):
+    """A PPO model under a path that says "sac", without the config.yml beside it, was
+    loaded as SAC and refused with a misleading message; heights in [0, 1] were read as 0."""
+    import shutil
+
+    from agents import SB3Agent
+    from agents.train import TrainConfig, train
+
+    cfg = TrainConfig(
+        algo="ppo", timesteps=64, n_envs=1, seed=0, out_dir=str(tmp_path / "run"),
+        eval_freq=32, eval_episodes=1, progress_bar=False,
+    )  # fmt: skip
+    model = train(cfg).model_path
+    moved = tmp_path / "ppo_vs_sac" / "model.zip"
+    moved.parent.mkdir()
+    shutil.copy(model, moved)
+    agent = SB3Agent.load(moved)
+    assert agent.name == "ppo"
+    obs = np.zeros((64, 64, 1), np.uint8)
+    np.testing.assert_array_equal(agent.act(obs[..., 0], {}), agent.act(obs, {}))
+    with pytest.raises(ValueError, match="needs the env's uint8 observation"):
+        agent.act(obs.astype(np.float32), {})
+    text = tmp_path / "text" / "model.zip"
+    text.parent.mkdir()
+    text.write_text("not a zip")
+    with pytest.raises(ValueError, match="is not a readable SB3 model"):
+        SB3Agent.load(text)
+
+
+@pytest.mark.parametrize(
+    ("params", "match"),
+    [
+        (["steps:-5"], "steps must be an integer >= 1, got -5"),
+        (["lr:fast"], "lr must be a finite number > 0, got 'fast'"),
+        (["objects:0"], "objects must be an integer >= 1, got 0"),
+        (["complete_weight:true"], "complete_weight must be a finite number >= 0, got True"),
+    ],
+)
+def test_a_recipe_refuses_bad_numbers_before_any_work(params, match):
+    """They were accepted, and the run died in torch after its labels had been made."""
+    from agents.paths import HYPERPARAMS
+    from agents.scorer.train import ScorerRecipe, load_recipe, parse_params
+
+    with pytest.raises(ValueError, match=f"scorer.yml: {match}"):
+        load_recipe(HYPERPARAMS / "scorer.yml", ScorerRecipe, parse_params(params))
+
+
+def test_yaml_exponents_without_a_dot_are_numbers_and_every_shipped_recipe_loads():
+    from agents.paths import HYPERPARAMS
+    from agents.scorer.actor import ActorRecipe
+    from agents.scorer.train import ScorerRecipe, load_recipe, parse_params
+
+    assert parse_params(["lr:1e-3"]) == {"lr": "1e-3"}  # yaml 1.1: a string
+    r = load_recipe(HYPERPARAMS / "scorer.yml", ScorerRecipe, parse_params(["lr:1e-3"]))
+    assert r.lr == 0.001
+    for name in ("scorer", "scorer_wide"):
+        load_recipe(HYPERPARAMS / f"{name}.yml", ScorerRecipe)
+    for name in ("actor", "actor_wide", "actor_labels"):
+        load_recipe(HYPERPARAMS / f"{name}.yml", ActorRecipe)
+    with pytest.raises(ValueError, match="temperature must be a finite number > 0"):
+        ActorRecipe(temperature=0.0)
+
+
+def test_the_training_commands_refuse_a_negative_seed(capsys):
+    """numpy's generators refuse it, after labelling and a first training phase had run."""
+    from agents.scorer.train import main
+
+    with pytest.raises(SystemExit) as exit_:
+        main(["--model", "scorer", "--seed", "-1"])
+    assert exit_.value.code == 2 and "must be an integer >= 0" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("text", "match"),
+    [
+        ("ThreeFingerCage-v0: [unclosed", "is not readable yaml"),
+        ("3", r"has no 'ThreeFingerCage-v0' mapping \(it holds int\)"),
+        ("other-v0: {n_envs: 1}", r"no 'ThreeFingerCage-v0' mapping \(it holds \['other-v0'\]\)"),
+    ],
+)
+def test_hyperparameter_files_that_are_not_a_recipe(tmp_path, text, match):
+    from agents.scorer.train import ScorerRecipe, load_recipe
+    from agents.train import load_hyperparams
+
+    bad = tmp_path / "bad.yml"
+    bad.write_text(text)
+    for call in (lambda: load_hyperparams("ppo", bad), lambda: load_recipe(bad, ScorerRecipe)):
+        with pytest.raises(ValueError, match=match):
+            call()
+
+
+def test_finetune_names_a_mistyped_key_before_its_validation_episodes(tmp_path, monkeypatch):
+    from agents.paths import HYPERPARAMS
+    from agents.scorer import finetune as ft
+    from agents.supervised.policy import save_placement_net
+
+    actor = save_placement_net(_actor(), tmp_path / "actor.pt")
+    hp = (HYPERPARAMS / "ppo_finetune.yml").read_text().replace("learning_rate:", "learning_rat:")
+    (tmp_path / "hp.yml").write_text(hp)
+    monkeypatch.setattr(ft, "_success", lambda *a: pytest.fail("validation ran first"))
+    with pytest.raises(ValueError, match=r"hp.yml: unknown keys \['learning_rat'\]"):
+        ft.finetune(actor, seed=0, hyperparams=tmp_path / "hp.yml")

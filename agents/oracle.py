@@ -443,7 +443,7 @@ class PrivilegedOracleAgent(Agent):
         )
 
     def true_outline(self, info: dict) -> np.ndarray:
-        if "object_polygon" not in info:
+        if not isinstance(info, dict) or "object_polygon" not in info:
             raise ValueError(
                 "PrivilegedOracleAgent needs info['object_polygon'] (the env's reset info)"
             )

@@ -9,7 +9,8 @@ allowed; a finger strictly inside makes the placement invalid (``valid=False``),
 placement is neither a translational nor a complete cage. Degenerate placements (two or three
 fingers at one point, fingers on one line, on the object's corners) are evaluated like any
 other, with no division by zero in the kernels: two fingers at one point are never a cage (two
-overlapping convex C-obstacles enclose no hole), and Exp. (5) is finite.
+overlapping convex C-obstacles enclose no hole), and Exp. (5) is finite (for fingers within
+about 1e150 m of the object, where its squared distances still fit a float).
 
 Definitions (docs/design.md section 4):
 
@@ -98,7 +99,8 @@ class CageEvaluation:
         A shaped, unit-free value (``l = sqrt(object area)``, finger radius excluded):
 
         - invalid: ``-1 - penetration / l``;
-        - valid, not a translational cage: ``0.5 exp(-gap / l)`` in (0, 0.5], with
+        - valid, not a translational cage: ``0.5 exp(-gap / l)`` in [0, 0.5] (0 only once
+          ``gap`` exceeds about 745 ``l``, where the exponential underflows), with
           ``gap = max(0, -margin) + distance from the object's centroid to the fingers'
           triangle``;
         - translational cage only: ``0.5 + 0.49 q`` in [0.5, 0.99], where

@@ -224,3 +224,21 @@ def test_finetune_names_a_mistyped_key_before_its_validation_episodes(tmp_path, 
     monkeypatch.setattr(ft, "_success", lambda *a: pytest.fail("validation ran first"))
     with pytest.raises(ValueError, match=r"hp.yml: unknown keys \['learning_rat'\]"):
         ft.finetune(actor, seed=0, hyperparams=tmp_path / "hp.yml")
+
+
+def test_the_actor_says_when_it_places_fingers_on_an_empty_image():
+    agent = SupervisedAgent(_actor())
+    empty = np.zeros((64, 64, 1), np.uint8)
+    a = agent.act(empty, {})
+    assert a.shape == (6,) and "no object seen in the image" in agent.last_decision.note
+    square = empty.copy()
+    square[24:40, 24:40] = 60
+    agent.act(square, {})
+    assert agent.last_decision is None
+
+
+def test_the_privileged_oracle_needs_an_info_dict():
+    from agents.oracle import PrivilegedOracleAgent
+
+    with pytest.raises(ValueError, match=r"needs info\['object_polygon'\]"):
+        PrivilegedOracleAgent().act(np.zeros((64, 64, 1), np.uint8), None)

@@ -18,8 +18,9 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from ..base import Agent
+from ..base import Agent, Decision
 from ..checkpoints import load_checkpoint, save_checkpoint
+from .crop import THRESHOLD_LEVELS
 from .model import PlacementNet
 
 __all__ = ["SupervisedAgent", "load_placement_net", "save_placement_net"]
@@ -109,4 +110,12 @@ class SupervisedAgent(Agent):
         x = torch.from_numpy(np.ascontiguousarray(obs)).to(self.device, torch.float32)
         img = x.view(1, 1, *obs.shape) / 255.0
         out = self.net.place(img, self.inflate, self.views, self.consensus)
+        seen = bool((obs > THRESHOLD_LEVELS).any())  # the crop's own test of an object pixel
+        self.last_decision = (
+            None
+            if seen
+            else Decision(
+                note="no object seen in the image: the network's placement on the whole view"
+            )
+        )
         return out.view(6).cpu().numpy().astype(np.float32)

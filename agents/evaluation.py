@@ -53,10 +53,10 @@ def wilson_interval(successes: int, n: int, z: float = 1.959964) -> tuple[float,
     ...
     ValueError: successes must be an integer in [0, n] = [0, 50], got 60
     """
-    if n <= 0:
-        return float("nan"), float("nan")
-    if not 0 <= successes <= n or successes != int(successes):
+    if n < 0 or not 0 <= successes <= max(n, 0) or successes != int(successes):
         raise ValueError(f"successes must be an integer in [0, n] = [0, {n}], got {successes}")
+    if n == 0:
+        return float("nan"), float("nan")
     p = successes / n
     d = 1.0 + z * z / n
     c = (p + z * z / (2 * n)) / d

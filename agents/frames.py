@@ -27,11 +27,10 @@ True
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from analytic import Camera
+from analytic.checks import is_finite_real
 from analytic.frames import action_to_world, world_to_action
 from cage_env.defaults import DEFAULT_HEIGHT_RANGE_M
 
@@ -66,15 +65,12 @@ def check_height_range(height_range_m) -> tuple[float, float]:
     ...
     ValueError: height_range_m must be two finite numbers lo < hi (metres), got (0.1, 0.0)
     """
-    try:
-        lo, hi = (float(x) for x in height_range_m)
-    except (TypeError, ValueError):
-        lo = hi = math.nan
-    if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+    pair = tuple(height_range_m) if isinstance(height_range_m, (tuple, list, np.ndarray)) else ()
+    if not (len(pair) == 2 and all(map(is_finite_real, pair)) and pair[0] < pair[1]):
         raise ValueError(
             f"height_range_m must be two finite numbers lo < hi (metres), got {height_range_m!r}"
         )
-    return lo, hi
+    return float(pair[0]), float(pair[1])
 
 
 def check_view(observation, info: dict) -> Camera:

@@ -18,6 +18,7 @@ checkout, the packaged hyperparameter folder, and the safe way to write a file t
 from __future__ import annotations
 
 import contextlib
+import functools
 import os
 import tempfile
 from collections.abc import Iterator
@@ -30,7 +31,10 @@ ROOT = Path(__file__).resolve().parents[1]
 HYPERPARAMS = Path(__file__).resolve().parent / "hyperparams"
 
 
+@functools.cache
 def _umask() -> int:
+    """The process's umask, read once (reading it sets it for an instant, which another
+    thread creating a file could meet), as ``cage_env.catalogue`` reads its own."""
     mask = os.umask(0)
     os.umask(mask)
     return mask

@@ -37,12 +37,24 @@ __all__ = [
 ]
 
 
-def is_finite_real(value) -> bool:
-    """Whether ``value`` is a finite real number (not a bool, a string or an array).
+def _scalar(value):
+    """A 0-d numeric numpy array (what ``np.load`` or ``arr[()]`` hands on) as its Python
+    number; anything else as it is."""
+    if isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iuf":
+        return value.item()
+    return value
 
-    >>> is_finite_real(0.5), is_finite_real(True), is_finite_real("1"), is_finite_real(10**400)
-    (True, False, False, False)
+
+def is_finite_real(value) -> bool:
+    """Whether ``value`` is a finite real number (or a 0-d numeric array of one), not a bool, a
+    string or an array of several.
+
+    >>> is_finite_real(0.5), is_finite_real(np.array(0.5)), is_finite_real(True)
+    (True, True, False)
+    >>> is_finite_real("1"), is_finite_real(10**400), is_finite_real(np.array([0.5]))
+    (False, False, False)
     """
+    value = _scalar(value)
     if not isinstance(value, numbers.Real) or isinstance(value, (bool, np.bool_)):
         return False
     try:
@@ -61,11 +73,11 @@ def check_number(name: str, value, *, low: float, high: float = math.inf, what: 
     ...
     ValueError: region must be a finite number in (0, 1], got 0.0
     """
-    if not (is_finite_real(value) and low < value <= high):
+    if not (is_finite_real(value) and low < _scalar(value) <= high):
         span = f" > {low:g}" if high == math.inf else f" in ({low:g}, {high:g}]"
         span = "" if (low, high) == (-math.inf, math.inf) else span
         raise ValueError(f"{name} must be a finite number{span}{what}, got {value!r}")
-    return float(value)
+    return float(_scalar(value))
 
 
 def check_metres(name: str, value, *, positive: bool = False, what: str = "") -> float:
@@ -77,7 +89,7 @@ def check_metres(name: str, value, *, positive: bool = False, what: str = "") ->
     ...
     ValueError: step must be a finite number > 0 metres, got 0.0
     """
-    ok = is_finite_real(value) and (value > 0 if positive else value >= 0)
+    ok = is_finite_real(value) and (_scalar(value) > 0 if positive else _scalar(value) >= 0)
     if not ok:
         bound = "> 0" if positive else ">= 0"
         raise ValueError(f"{name} must be a finite number {bound} metres{what}, got {value!r}")
@@ -85,28 +97,45 @@ def check_metres(name: str, value, *, positive: bool = False, what: str = "") ->
 
 
 def check_count(name: str, value, low: int) -> int:
-    """``value`` as an int if it is an integer (Python or numpy, not a bool) >= ``low``, else
-    ValueError."""
-    ok = isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
-    if not (ok and value >= low):
+    """``value`` as an int if it is a whole number >= ``low`` (an int, a numpy integer, or a
+    float with no fractional part such as ``64.0``; not a bool), else ValueError: ``3.9`` is
+    refused rather than truncated.
+
+    >>> check_count("n", 64.0, 1), check_count("n", np.int64(3), 1)
+    (64, 3)
+    """
+    v = _scalar(value)
+    whole = isinstance(v, (int, np.integer)) or (is_finite_real(v) and float(v).is_integer())
+    if isinstance(v, (bool, np.bool_)) or not (whole and v >= low):
         raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
-    return int(value)
+    return int(v)
 
 
 def check_seed(name: str, seed, *, generator: bool = False):
-    """``seed`` if it is an integer >= 0 (or, with ``generator``, a ``numpy.random.Generator``),
-    else ValueError: ``None`` is refused, since it would make the result irreproducible.
+    """``seed`` if it is an integer >= 0, else ValueError: ``None`` is refused, since it would
+    make the result irreproducible. With ``generator``, also what ``np.random.default_rng``
+    takes reproducibly: a ``Generator``, a ``SeedSequence``, or a sequence of integers >= 0
+    (the ``[seed, k]`` of the package's streams), each returned as it is.
 
     >>> check_seed("seed", None)
     Traceback (most recent call last):
     ...
     ValueError: seed must be an integer >= 0, got None
+    >>> check_seed("seed", [3, 1], generator=True)
+    [3, 1]
     """
-    if generator and isinstance(seed, np.random.Generator):
+
+    def whole(x) -> bool:
+        return isinstance(x, (int, np.integer)) and not isinstance(x, (bool, np.bool_)) and x >= 0
+
+    if generator and isinstance(seed, (np.random.Generator, np.random.SeedSequence)):
         return seed
-    ok = isinstance(seed, (int, np.integer)) and not isinstance(seed, (bool, np.bool_))
-    if not (ok and seed >= 0):
-        also = " or a numpy.random.Generator" if generator else ""
+    if generator and isinstance(seed, (list, tuple)) and seed and all(map(whole, seed)):
+        return seed
+    if not whole(seed):
+        also = (
+            ", a sequence of them, a SeedSequence or a numpy.random.Generator" if generator else ""
+        )
         raise ValueError(f"{name} must be an integer >= 0{also}, got {seed!r}")
     return seed if generator else int(seed)
 

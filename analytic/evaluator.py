@@ -200,11 +200,11 @@ def _placements(name: str, a) -> np.ndarray:
     return a
 
 
-def _lengthed(name: str, a, n: int) -> np.ndarray:
-    """``a`` as a float array ``(n,)``, else ValueError."""
+def _lengthed(name: str, a, n: int, per: str) -> np.ndarray:
+    """``a`` as a float array ``(n,)``, one ``per`` thing, else ValueError."""
     a = np.asarray(a, dtype=float)
     if a.shape != (n,):
-        raise ValueError(f"{name} must have shape ({n},), one per placement, got {a.shape}")
+        raise ValueError(f"{name} must have shape ({n},), one per {per}, got {a.shape}")
     return a
 
 
@@ -217,12 +217,12 @@ def _permutation(name: str, order, n: int) -> np.ndarray:
     >>> _permutation("order", [0, 0, 1], 3)
     Traceback (most recent call last):
     ...
-    ValueError: order must be a permutation of range(3), got [0 0 1]
+    ValueError: order must be a permutation of range(3), integers, got [0 0 1]
     """
     o = np.asarray(order)
     ok = o.shape == (n,) and o.dtype.kind in "iu"
     if not (ok and np.array_equal(np.sort(o), np.arange(n))):
-        raise ValueError(f"{name} must be a permutation of range({n}), got {o}")
+        raise ValueError(f"{name} must be a permutation of range({n}), integers, got {o}")
     return o
 
 
@@ -356,9 +356,9 @@ def race_counts(
     top = (np.zeros(keep, dtype=np.int64), np.full(keep, np.nan), np.arange(keep))
     top[0][:n] = top_counts[:n]
     if top_margins is not None:
-        top[1][:n] = _lengthed("top_margins", top_margins, len(top_counts))[:n]
+        top[1][:n] = _lengthed("top_margins", top_margins, len(top_counts), "entry")[:n]
     k, s = len(fingers), len(eps)
-    km = np.full(k, np.nan) if margins is None else _lengthed("margins", margins, k)
+    km = np.full(k, np.nan) if margins is None else _lengthed("margins", margins, k, "child")
     first = np.arange(k) if order is None else _permutation("order", order, k)
     draws = np.arange(s) if draw_order is None else _permutation("draw_order", draw_order, s)
     fails = np.zeros(s, dtype=np.int64)

@@ -47,6 +47,7 @@ __all__ = [
     "action_to_world",
     "actions_to_world",
     "height_above_table",
+    "is_action_layout",
     "points_to_action",
     "world_to_action",
 ]
@@ -59,6 +60,17 @@ def _action_pixels(a: np.ndarray, camera: Camera) -> tuple[np.ndarray, np.ndarra
     return u, v
 
 
+def is_action_layout(shape) -> bool:
+    """Whether an array of this ``shape`` holds one action: ``(6,)`` or ``(3, 2)`` (one row
+    per finger) once its axes of length 1 are dropped, so ``(1, 6)``, ``(6, 1)`` and ``(1, 3,
+    2)`` are actions and ``(2, 3)`` is not (read row by row, it would mix the fingers).
+
+    >>> is_action_layout((1, 6)), is_action_layout((1, 3, 2)), is_action_layout((2, 3))
+    (True, True, False)
+    """
+    return tuple(d for d in shape if d != 1) in ((6,), (3, 2))
+
+
 def _check_camera(camera) -> None:
     if not isinstance(camera, Camera):
         raise ValueError(f"camera must be an analytic.camera.Camera, got {type(camera).__name__}")
@@ -68,14 +80,15 @@ def action_to_world(action, camera: Camera) -> np.ndarray:
     """Finger positions ``(3, 2)`` (world frame, metres) of an action ``(6,)`` or ``(3, 2)``.
 
     Not clipped: values outside [-1, 1] are points outside the view (the env clips first).
-    Raises ``ValueError`` unless the action is 6 finite numbers of one of those shapes (or
-    ``(1, 6)``; a ``(2, 3)`` array would be read row by row into the wrong fingers), or the
-    camera is not a :class:`~analytic.camera.Camera`.
+    Raises ``ValueError`` unless the action is 6 finite numbers of one of those layouts
+    (axes of length 1 aside, :func:`is_action_layout`; a ``(2, 3)`` array would be read row
+    by row into the wrong fingers), or the camera is not a :class:`~analytic.camera.Camera`.
     """
     a = np.asarray(action, dtype=np.float64)
-    if a.shape not in ((6,), (1, 6), (3, 2)) or not np.all(np.isfinite(a)):
+    if not np.all(np.isfinite(a)) or not is_action_layout(a.shape):
         raise ValueError(
-            f"action must be 6 finite numbers, shape (6,), (1, 6) or (3, 2), got shape {a.shape}"
+            f"action must be 6 finite numbers laid out (6,) or (3, 2), with any axes of length "
+            f"1 added, got shape {a.shape}"
         )
     _check_camera(camera)
     return camera.backproject_to_table(*_action_pixels(a.reshape(3, 2), camera))

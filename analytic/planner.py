@@ -299,11 +299,12 @@ def plan_cage(
     ------
     ValueError
         For unknown options; a ``region`` outside (0, 1], a ``clearance`` that is not a
-        finite number >= 0, a ``seed`` that is not an integer >= 0, a ``max_points``,
+        finite number >= 0, a ``max_points``,
         ``k_normals`` or ``complete_candidates`` that is not an integer (>= 3, 1, 1), a
         ``require_complete`` that is not a bool (``True`` is not a number of metres, nor is
-        a string); with ``objective="robust"``, a ``sigma`` that is not a finite number > 0
-        and a ``search`` that is not a ``SearchSettings``; and ``method="normals"`` on a cloud that
+        a string); with ``objective="robust"``, a ``seed`` that is not an integer >= 0, a
+        ``sigma`` that is not a finite number > 0 and a ``search`` that is not a
+        ``SearchSettings``; and ``method="normals"`` on a cloud that
         is not ordered along the boundary (its closed path is more than twice as long as the
         hull's perimeter: a shuffled cloud), since the K-curve normals need neighbours.
 
@@ -324,15 +325,15 @@ def plan_cage(
         raise ValueError(f"objective must be one of {_OBJECTIVES}, got {objective!r}")
     region = check_number("region", region, low=0.0, high=1.0)
     clearance = check_metres("clearance", clearance)
-    seed = check_seed("seed", seed)
     check_count("k_normals", k_normals, 1)
     check_count("complete_candidates", complete_candidates, 1)
-    if not isinstance(require_complete, (bool, np.bool_)):
+    if require_complete not in (True, False):  # 0 and 1 too, as Python takes them
         raise ValueError(f"require_complete must be True or False, got {require_complete!r}")
-    if objective == "robust":
+    if objective == "robust":  # the other objectives draw nothing: seed and sigma unused
         from .robust import check_sigma
         from .robust_search import SearchSettings
 
+        seed = check_seed("seed", seed)
         sigma = check_sigma(sigma)
         if search is not None and not isinstance(search, SearchSettings):
             raise ValueError(

@@ -172,17 +172,17 @@ def robust_success(
 
 def success_stderr(p, samples: int):
     """Standard error of a robust-success estimate ``p`` (a fraction in [0, 1], or an array
-    of them) from ``samples`` draws; ValueError for a ``p`` outside [0, 1] or not a number.
+    of them; NaN, no estimate, gives NaN) from ``samples`` draws; ValueError for a ``p``
+    outside [0, 1] or not a number.
 
     >>> round(success_stderr(0.9, 256), 4)
     0.0187
     """
     n = _check_samples(samples)
-    try:
-        p = np.asarray(p, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"p must be a fraction in [0, 1] or an array of them: {exc}") from None
-    if not np.all((p >= 0.0) & (p <= 1.0)):
+    if np.asarray(p).dtype.kind not in "iuf":  # None, strings, bools: not estimates
+        raise ValueError(f"p must be a fraction in [0, 1] or an array of them, got {p!r}")
+    p = np.asarray(p, dtype=float)
+    if not np.all(((p >= 0.0) & (p <= 1.0)) | np.isnan(p)):
         raise ValueError(f"p must be fractions in [0, 1] (robust success), got {p}")
     se = np.sqrt(p * (1.0 - p) / n)
     return float(se) if se.ndim == 0 else se

@@ -251,10 +251,10 @@ class ConvexShape:
         For points that are not a convex shape (coincident, collinear, zero area, or not
         strictly convex with ``strict``), a ``finger_radius`` that is not a finite number >= 0
         (``True`` is not one), and an object whose diameter is outside ``[MIN_DIAMETER_M,
-        MAX_DIAMETER_M]`` = [0.1 mm, 100 m], or a ``finger_radius`` over ``MAX_DIAMETER_M``
-        (the cage tests run on the object dilated by it): the range where a verdict does not
-        depend on the unit (scaling object and fingers together keeps it; see
-        :data:`MIN_DIAMETER_M`).
+        MAX_DIAMETER_M]`` = [0.1 mm, 100 m], or a ``finger_radius`` over ``MAX_DIAMETER_M`` (a
+        bound on the radius alone, far from where verdicts failed, at 1e15 m): the range where
+        a verdict does not depend on the unit (scaling object and fingers together keeps it;
+        see :data:`MIN_DIAMETER_M`).
 
     Attributes
     ----------
@@ -285,7 +285,7 @@ class ConvexShape:
     def __init__(self, vertices, *, finger_radius: float = 0.0, strict: bool = False) -> None:
         pts = as_points(vertices)
         r = check_metres("finger_radius", finger_radius)
-        if not isinstance(strict, (bool, np.bool_)):
+        if strict not in (True, False):
             raise ValueError(f"strict must be True or False, got {strict!r}")
         span = float(np.ptp(pts, axis=0).max())
         if span == 0.0:
@@ -310,11 +310,11 @@ class ConvexShape:
                 "absolute (1e-9 m), so its verdicts are not reliable at that scale; give the "
                 "vertices in metres, or rescale object and fingers into the range"
             )
-        if r > MAX_DIAMETER_M:  # the cage tests run on the object dilated by r
+        if r > MAX_DIAMETER_M:  # a finger larger than the largest object supported
             raise ValueError(
-                f"finger_radius ({r:.3g} m) is over the supported {MAX_DIAMETER_M:g} m: the "
-                "evaluator's tolerances are absolute (1e-9 m), so its verdicts are not "
-                "reliable at that scale; give the radius in metres"
+                f"finger_radius ({r:.3g} m) is over {MAX_DIAMETER_M:g} m, the largest supported "
+                "object size: the evaluator's tolerances are absolute (1e-9 m), and its "
+                "verdicts flipped for radii of 1e15 m; give the radius in metres"
             )
         area = signed_area(poly - poly.mean(axis=0))  # about a local origin, see below
         if not area > 1e-12 * span * span:

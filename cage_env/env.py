@@ -15,8 +15,9 @@ Spaces
   image, ``u = (x + 1) / 2 * W`` columns from the left and ``v = (1 - y) / 2 * H`` rows from the
   top (so +x is image right, +y image up, and for an untilted camera world +x, +y), and the
   finger goes where that pixel's ray meets the table. ``step`` also takes the pairs as a
-  ``(3, 2)`` array (one row per finger) or a ``(1, 6)`` row; any other shape (``(2, 3)``
-  included: it would mix the fingers) and any dtype but an integer or floating one (bool,
+  ``(3, 2)`` array (one row per finger), and either layout with axes of length 1 added
+  (``(1, 6)``, ``(6, 1)``, ``(1, 3, 2)``); any other shape (``(2, 3)`` included: it would
+  mix the fingers) and any dtype but an integer or floating one (bool,
   complex, strings, objects) raise ``ValueError``. Out-of-range values are clipped to
   [-1, 1] (``info["action_clipped"]`` says so); NaN or inf raise ``ValueError``.
   :meth:`ThreeFingerCageEnv.action_to_world` and :meth:`ThreeFingerCageEnv.world_to_action`
@@ -72,6 +73,7 @@ Infos never hold nan.
 from __future__ import annotations
 
 import numbers
+import warnings
 from collections.abc import Mapping
 
 import gymnasium as gym
@@ -81,7 +83,12 @@ from gymnasium.utils import EzPickle
 
 from analytic import Camera
 from analytic.checks import is_finite_real
-from analytic.frames import action_to_world, height_above_table, world_to_action
+from analytic.frames import (
+    action_to_world,
+    height_above_table,
+    is_action_layout,
+    world_to_action,
+)
 
 from .defaults import DEFAULT_FINGER_RADIUS_M, DEFAULT_HEIGHT_RANGE_M
 from .distractors import sample_distractors
@@ -100,8 +107,6 @@ from .sensor import SensorConfig, apply_sensor_noise, encode_height_uint8
 __all__ = ["ThreeFingerCageEnv"]
 
 _OPTION_KEYS = ("object", "pose")
-#: Shapes ``step`` accepts: the action space's (6,), one (x, y) row per finger, one batch row.
-_ACTION_SHAPES = ((6,), (3, 2), (1, 6))
 _VERDICT_RGBA = {  # finger and frame colours of the rgb render
     "complete": (0.1, 0.8, 0.2, 1.0),
     "translational": (1.0, 0.65, 0.0, 1.0),
@@ -174,7 +179,10 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
         (:func:`cage_env.objects.tallest_height_m`: 8 cm, 6 cm for ``"paper"``).
     camera_tilt_rad : (float, float)
         Fixed tilt about the camera's own x and y axes (default 0), each a finite angle below
-        30 degrees, to which the sensor model adds its random hand-held tilt.
+        30 degrees, to which the sensor model adds its random hand-held tilt; and
+        ``camera_target_xy`` must stay in the tilted view (at the default 45 degree field of
+        view, a tilt past its half angle, about 22 degrees, turns the view off it: a
+        ``ValueError``).
     sensor_noise : {"kinect", "none"} or SensorConfig
         Kinect-like noise and hand-held tilt, or exact depth from an untilted camera.
     height_range_m : (float, float)
@@ -201,9 +209,11 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
         with probability ``distractor_prob``.
     position_jitter_m : float
         The object's centroid is uniform in a disc of this radius around the camera target.
-        The whole disc must lie in the nominal camera's view of the table (the camera of
+        The whole disc should lie in the nominal camera's view of the table (the camera of
         ``camera_height_m``, ``fov_y_rad``, ``width`` x ``height`` and ``camera_tilt_rad``; at
-        the defaults, 0.207 m around the target), else ``ValueError``. The check is exact for
+        the defaults, 0.207 m around the target), else a ``UserWarning`` says that some
+        episodes' objects will be centred outside the image (a tilted or narrow camera with
+        the default 3 cm jitter does that; it is allowed, as before). The check is exact for
         that camera but ignores the sensor's random hand-held tilt and height jitter: an
         episode's tilt moves the view by up to about ``camera_height_m * tan(tilt_max_rad)``
         (2.6 cm at the defaults), so a centroid near the edge of the nominal view can fall
@@ -436,11 +446,12 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
                 f"tilt or widen the field of view"
             )
         if self.position_jitter_m > reach:
-            raise ValueError(
-                f"position_jitter_m must keep the object's centre in the camera's view of the "
-                f"table: the nominal camera sees {reach:.4g} m around camera_target_xy in every "
-                f"direction, so position_jitter_m must be at most that, got "
-                f"{position_jitter_m!r}"
+            warnings.warn(
+                f"position_jitter_m {position_jitter_m!r} is more than the nominal camera's view "
+                f"of the table allows: it sees {reach:.4g} m around camera_target_xy in every "
+                f"direction, so some episodes' objects will be centred outside the image",
+                UserWarning,
+                stacklevel=2,
             )
         # Objects known in advance become static meshes: the catalogue, the paper objects and
         # the reference shapes (see cage_env.scene).
@@ -675,13 +686,13 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
             a = np.asarray(action)
         except (TypeError, ValueError):  # a ragged nesting of sequences, ...
             raise ValueError(
-                f"action must be an array of 6 real numbers (three x, y image points) of "
-                f"shape (6,), (3, 2) or (1, 6), got {action!r}"
+                f"action must be an array of 6 real numbers (three x, y image points) laid "
+                f"out (6,) or (3, 2), got {action!r}"
             ) from None
-        if a.shape not in _ACTION_SHAPES:
+        if not is_action_layout(a.shape):
             raise ValueError(
-                f"action must have 6 values (three x, y image points) in an array of shape "
-                f"(6,), (3, 2) (one row per finger) or (1, 6), got shape {a.shape}"
+                f"action must have 6 values (three x, y image points) laid out (6,) or (3, 2) "
+                f"(one row per finger), axes of length 1 aside, got shape {a.shape}"
             )
         if a.dtype.kind not in "iuf":
             raise ValueError(

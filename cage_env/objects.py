@@ -312,10 +312,12 @@ class ConvexObject:
             hull = pts[ConvexHull(pts).vertices]
         except Exception as err:  # qhull: degenerate (collinear) input
             raise ValueError(f"object vertices span no area: {err}") from None
-        hull = _drop_flat_vertices(shapes.centred_ccw(hull))
-        if len(hull) < 3:
-            raise ValueError("object vertices span no area: their hull is (nearly) a segment")
         hull = shapes.centred_ccw(hull)
+        kept = _drop_flat_vertices(hull)
+        if len(kept) < len(hull):  # re-centred only then: the outline stays as it was otherwise
+            hull = shapes.centred_ccw(kept)
+        if _convexity_problem(hull) is not None:  # three points, one of them (nearly) flat
+            raise ValueError("object vertices span (nearly) no area: their hull is a sliver")
         return cls(name, "custom", hull, height_m, (), not shapes.is_parallelogram(hull))
 
 

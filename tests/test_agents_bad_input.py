@@ -116,7 +116,7 @@ def test_a_view_env_of_another_scene_is_refused():
         e.close()
 
 
-@pytest.mark.parametrize(("k", "n"), [(60, 50), (-1, 10), (2.5, 10)])
+@pytest.mark.parametrize(("k", "n"), [(60, 50), (-1, 10), (2.5, 10), (5, 0)])
 def test_wilson_interval_refuses_impossible_counts(k, n):
     with pytest.raises(ValueError, match=r"successes must be an integer in \[0, n\]"):
         wilson_interval(k, n)

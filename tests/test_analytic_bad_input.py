@@ -92,7 +92,7 @@ def test_metres_are_numbers_not_bools_or_strings(bad, tri):
 
 def test_a_finger_radius_over_the_supported_size_is_refused():
     ConvexShape(TRI, finger_radius=100.0)  # the bound itself is accepted
-    with pytest.raises(ValueError, match=r"finger_radius \(1e\+15 m\) is over the supported"):
+    with pytest.raises(ValueError, match=r"finger_radius \(1e\+15 m\) is over 100 m, the largest"):
         ConvexShape(TRI, finger_radius=1e15)  # its verdicts flipped before
 
 
@@ -101,8 +101,8 @@ def test_a_finger_radius_over_the_supported_size_is_refused():
     [
         (dict(region=True), "region must be a finite number in"),
         (dict(region="0.5"), "region must be a finite number in"),
-        (dict(seed=None), "seed must be an integer >= 0"),
-        (dict(seed=-1), "seed must be an integer >= 0"),
+        (dict(objective="robust", sigma=0.001, seed=None), "seed must be an integer >= 0"),
+        (dict(objective="robust", sigma=0.001, seed=-1), "seed must be an integer >= 0"),
         (dict(max_points=3.5), "max_points must be an integer >= 3"),
         (dict(k_normals=0), "k_normals must be an integer >= 1"),
         (dict(complete_candidates=-1), "complete_candidates must be an integer >= 1"),
@@ -176,9 +176,9 @@ def test_robust_search_takes_a_list_of_triplets_and_refuses_a_bare_polygon(tri, 
         (dict(samples=None), "samples must be an integer >= 1"),
         (dict(samples=float("inf")), "samples must be an integer >= 1"),
         (dict(samples="4"), "samples must be an integer >= 1"),
-        (dict(seed=None), "seed must be an integer >= 0 or a numpy.random.Generator"),
-        (dict(seed=1.5), "seed must be an integer >= 0 or a numpy.random.Generator"),
-        (dict(seed=-1), "seed must be an integer >= 0 or a numpy.random.Generator"),
+        (dict(seed=None), "seed must be an integer >= 0, a sequence of them, a SeedSequence"),
+        (dict(seed=1.5), "seed must be an integer >= 0, a sequence of them, a SeedSequence"),
+        (dict(seed=-1), "seed must be an integer >= 0, a sequence of them, a SeedSequence"),
     ],
 )
 def test_draw_counts_and_seeds(kw, match):
@@ -190,7 +190,7 @@ def test_draw_counts_and_seeds(kw, match):
 
 def test_a_standard_error_needs_a_fraction():
     assert success_stderr(np.array([0.0, 1.0]), 16).tolist() == [0.0, 0.0]
-    for bad in (1.5, -0.2, float("nan"), None):
+    for bad in (1.5, -0.2, None, "a"):
         with pytest.raises(ValueError, match=r"p must be"):
             success_stderr(bad, 100)
 
@@ -265,7 +265,7 @@ def test_frames_want_a_camera_and_an_action_of_three_fingers():
     cam = Camera.look_down(width=8, height=8)
     a = np.array([0.1, 0.2, -0.3, 0.4, 0.5, -0.6])
     np.testing.assert_array_equal(action_to_world(a[None], cam), action_to_world(a, cam))
-    with pytest.raises(ValueError, match=r"shape \(6,\), \(1, 6\) or \(3, 2\), got shape \(2, 3\)"):
+    with pytest.raises(ValueError, match=r"laid out \(6,\) or \(3, 2\), .* got shape \(2, 3\)"):
         action_to_world(a.reshape(2, 3), cam)  # rows of x and of y: the wrong fingers
     for call in (lambda: action_to_world(a, None), lambda: actions_to_world(a[None], None)):
         with pytest.raises(ValueError, match="camera must be an analytic.camera.Camera"):
@@ -294,3 +294,22 @@ def test_shape_options(tri):
         tri.transformed(0.0, np.zeros((3, 2)))  # moved each vertex on its own before
     moved = tri.transformed(0.0, (0.01, 0.0))
     np.testing.assert_allclose(moved.vertices, tri.vertices + [0.01, 0.0])
+
+
+def test_the_valid_forms_of_numbers_counts_and_seeds_are_still_taken(tri):
+    """What worked before the checks and must still: 0-d arrays, whole floats as counts,
+    numpy's own seed forms, a seed that an objective does not use, NaN estimates."""
+    ConvexShape(TRI, finger_radius=np.array(0.005))
+    assert boundary_cloud(TRI, 64.0).shape == boundary_cloud(TRI, 64).shape
+    a = finger_errors(np.array(0.001), samples=16.0, seed=np.random.SeedSequence(3))
+    np.testing.assert_array_equal(a, finger_errors(0.001, 16, np.random.default_rng(3)))
+    b = finger_errors(0.001, 16, [3, 1])
+    np.testing.assert_array_equal(b, finger_errors(0.001, 16, np.random.default_rng([3, 1])))
+    plan_cage(boundary_cloud(TRI, 30), seed=None, region=np.array(0.9), max_points=20.0)
+    assert np.isnan(success_stderr(np.array([0.5, np.nan]), 16)).tolist() == [False, True]
+    cam = Camera.look_down(width=8, height=8, fov_y_rad=np.array(0.8))
+    act = np.array([0.1, 0.2, -0.3, 0.4, 0.5, -0.6])
+    for layout in (act.reshape(6, 1), act.reshape(1, 3, 2)):
+        np.testing.assert_array_equal(action_to_world(layout, cam), action_to_world(act, cam))
+    with pytest.raises(ValueError, match="integer >= 1, got 3.9"):
+        finger_errors(0.001, 3.9)

@@ -371,9 +371,7 @@ def step_env():
 @pytest.mark.parametrize(
     "action, match",
     [
-        (np.zeros((2, 3)), r"shape \(6,\), \(3, 2\) \(one row per finger\) or \(1, 6\), got shape"),
-        (np.zeros((6, 1)), r"6 values .* got shape \(6, 1\)"),
-        (np.zeros((1, 3, 2)), r"6 values .* got shape \(1, 3, 2\)"),
+        (np.zeros((2, 3)), r"laid out \(6,\) or \(3, 2\) \(one row per finger\).*got shape"),
         (np.zeros(5), r"6 values .* got shape \(5,\)"),
         (None, r"6 values .* got shape \(\)"),
         (np.zeros(6, bool), r"action must be real numbers .* got dtype bool"),
@@ -392,7 +390,8 @@ def test_step_refuses_mis_shaped_and_non_real_actions(step_env, action, match):
 def test_step_accepts_the_documented_action_layouts(step_env):
     a = np.array([0.2, 0.1, -0.2, 0.1, 0.0, -0.2], np.float32)
     rewards, fingers = [], []
-    for layout in (a, a.reshape(3, 2), a.reshape(1, 6), a.tolist(), a.astype(np.float64)):
+    layouts = (a.reshape(3, 2), a.reshape(1, 6), a.reshape(6, 1), a.reshape(1, 3, 2))
+    for layout in (a, *layouts, a.tolist(), a.astype(np.float64)):
         step_env.reset(seed=0)
         _, reward, _, _, info = step_env.step(layout)
         rewards.append(reward)
@@ -430,13 +429,6 @@ def test_step_accepts_the_documented_action_layouts(step_env):
         (dict(height_range_m=(0.01, 0.2)), "height_range_m must contain the table"),
         (dict(height_range_m=(0.0, 0.07)), r"hi >= 0\.08"),
         (dict(object_set="paper", height_range_m=(0.0, 0.05)), r"'paper' set \(0\.06 m\)"),
-        (
-            dict(position_jitter_m=10.0),
-            r"position_jitter_m must keep the object's centre in the camera's view of the "
-            r"table: the nominal camera sees 0\.2071 m around camera_target_xy",
-        ),
-        (dict(position_jitter_m=0.21), "position_jitter_m must keep the object's centre"),
-        (dict(camera_height_m=1.0, position_jitter_m=0.42), r"sees 0\.4142 m"),
         (dict(camera_tilt_rad=(0.45, 0.0)), r"the camera does not see camera_target_xy"),
         (
             dict(camera_height_m=0.05),
@@ -450,9 +442,33 @@ def test_configurations_whose_images_cannot_show_the_object_are_refused(kw, matc
         make(**kw)
 
 
+@pytest.mark.parametrize(
+    ("kw", "match"),
+    [
+        (dict(position_jitter_m=10.0), r"it sees 0\.2071 m around camera_target_xy"),
+        (dict(position_jitter_m=0.21), "more than the nominal camera's view"),
+        (dict(camera_height_m=1.0, position_jitter_m=0.42), r"sees 0\.4142 m"),
+        (dict(camera_tilt_rad=(0.34, 0.0)), "centred outside the image"),  # 19.5 degrees
+        (dict(width=8, height=64), r"sees 0\.02589 m"),  # a narrow view
+    ],
+)
+def test_a_jitter_past_the_view_is_allowed_with_a_warning(kw, match):
+    """These were accepted before, and are documented as valid: some episodes' objects
+    are centred outside the image, so the env says so."""
+    with pytest.warns(UserWarning, match=match):
+        make(**kw).close()
+
+
 def test_configurations_at_the_limits_are_accepted():
-    # the paper set's tallest object is 6 cm; a jitter just inside the view
-    make(object_set="paper", height_range_m=(-0.01, 0.06)).close()
+    import warnings
+
+    from cage_env.env import _view_margin
+
+    make(object_set="paper", height_range_m=(0.0, 0.06)).close()  # lo = 0, hi = the tallest
+    reach = _view_margin(make().unwrapped._nominal_camera, (0.0, 0.0))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # exactly the view's reach: no warning
+        make(position_jitter_m=reach).close()
     env = make(position_jitter_m=0.2, sensor_noise="none")
     for seed in range(5):
         obs, info = env.reset(seed=seed)

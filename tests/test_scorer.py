@@ -811,6 +811,33 @@ def test_a_shared_crop_gives_the_scorer_and_the_actor_what_their_own_crops_give(
             actor.place_all(x, crop=small)
 
 
+def test_the_checked_agent_crops_each_image_once(monkeypatch):
+    """What the sharing is for: one canonical crop per decision, not one per network."""
+    import agents.scorer.checked as checked_mod
+    import agents.scorer.model as model_mod
+    import agents.supervised.crop as crop_mod
+    from agents.scorer.checked import CheckedScorerAgent
+    from agents.supervised import PlacementNet
+
+    torch.manual_seed(3)
+    calls, real = [], crop_mod.canonical_crop
+
+    def counted(*args, **kwargs):
+        calls.append(1)
+        return real(*args, **kwargs)
+
+    for mod in (checked_mod, model_mod, crop_mod):  # where the names are looked up
+        if hasattr(mod, "canonical_crop"):
+            monkeypatch.setattr(mod, "canonical_crop", counted, raising=False)
+    net = ScorerNet(width=8, embed=16).eval()
+    actor = PlacementNet(width=8, features_dim=16, hypotheses=4, crop=True).eval()
+    agent = CheckedScorerAgent(net, rng=np.random.default_rng(5), actor=actor, iterations=2,
+                               population=32, candidates=8)  # fmt: skip
+    img = _square_image()
+    agent.proposals(img, silhouette(img))
+    assert len(calls) == 1
+
+
 def test_checked_agent_refines_to_a_complete_cage_of_the_perceived_outline(monkeypatch):
     """refine() from the check of jittered depth plans: the result is a complete cage of the
     perceived outline, scored as robust_success_batch scores it on the refinement's draws, at
@@ -948,9 +975,6 @@ def test_checked_agent_falls_back_to_the_search_when_the_check_cannot_choose(mon
     net = ScorerNet(width=8, embed=16)
     agent = CheckedScorerAgent(net, rng=np.random.default_rng(0), **kw)
     real = agent.check
-    # the pushed copies that a check without a cage tries next cage no better (whatever
-    # the untrained net proposed)
-    monkeypatch.setattr(agent, "repair", lambda chk: chk)
 
     def no_outline(*args):
         raise NoOutlineError("none")

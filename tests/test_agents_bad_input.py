@@ -183,6 +183,12 @@ def test_yaml_exponents_without_a_dot_are_numbers_and_every_shipped_recipe_loads
         load_recipe(HYPERPARAMS / f"{name}.yml", ActorRecipe)
     with pytest.raises(ValueError, match="temperature must be a finite number > 0"):
         ActorRecipe(temperature=0.0)
+    from agents.scorer.choice import ChooserRecipe  # the three recipes take the same numbers
+
+    for cls in (ScorerRecipe, ActorRecipe, ChooserRecipe):
+        assert cls(steps=np.int64(100)).steps == 100
+        with pytest.raises(ValueError, match="steps must be an integer >= 1"):
+            cls(steps=0)
 
 
 def test_the_training_commands_refuse_a_negative_seed(capsys):

@@ -55,6 +55,7 @@ import torch
 import torch.nn.functional as F
 
 from ..checkpoints import weights_digest
+from ..cli import check_recipe_numbers
 from ..paths import ROOT
 from ..supervised.crop import canonical_crop, from_crop
 from ..supervised.model import PlacementNet, dihedral, undo_dihedral
@@ -112,24 +113,11 @@ class ChooserRecipe:
             raise ValueError(f"target must be one of {CHOICE_TARGETS}, got {self.target!r}")
         if self.loss not in CHOICE_LOSSES:
             raise ValueError(f"loss must be one of {CHOICE_LOSSES}, got {self.loss!r}")
-        ints = dict(
-            radius=self.radius,
-            views=self.views,
-            steps=self.steps,
-            batch=self.batch,
-            eval_every=self.eval_every,
-        )
-        for key, v in ints.items():
-            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-                raise ValueError(f"{key} must be an int >= 1, got {v!r}")
+        # the recipes' one check of their numbers (weight_decay and held_out may be 0 there)
+        positive = ("radius", "views", "steps", "batch", "eval_every", "lr")
+        check_recipe_numbers(self, positive=positive)
         if self.views > 8:
             raise ValueError(f"views must be in 1..8 (the square's symmetries), got {self.views}")
-        for key in ("lr", "weight_decay"):
-            v = getattr(self, key)
-            number = isinstance(v, (int, float)) and not isinstance(v, bool)
-            bound = "> 0" if key == "lr" else ">= 0"
-            if not (number and np.isfinite(v) and (v > 0 if key == "lr" else v >= 0)):
-                raise ValueError(f"{key} must be a finite number {bound}, got {v!r}")
         if not isinstance(self.labels, str):
             raise ValueError(f"labels must be the path of a label set, got {self.labels!r}")
         if not isinstance(self.context, bool):

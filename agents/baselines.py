@@ -110,6 +110,7 @@ class TriangleHeuristicAgent(Agent):
         from analytic.perception import extract_boundary
 
         cam = check_view(observation, info)  # a caller's error is not an empty scene
+        info = {**info, "camera": cam}  # built once: the depth decoding reads it too
         try:
             boundary = extract_boundary(
                 observation_depth(observation, info, self.height_range_m), cam

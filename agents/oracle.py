@@ -40,6 +40,7 @@ from .frames import (
     check_height_range,
     check_view,
     observation_depth,
+    with_camera,
     world_to_action,
 )
 
@@ -355,6 +356,7 @@ class OracleAgent(Agent):
         not one image of the info's camera, or an info without a camera, is a
         ``ValueError`` (:func:`agents.frames.check_view`), not an empty scene."""
         check_view(observation, info)
+        info = with_camera(info)  # built once: the perception and the plan read it
         try:
             seg = self.segment(observation, info)
         except ValueError as err:  # nothing seen above the table

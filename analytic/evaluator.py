@@ -285,6 +285,12 @@ def complete_counts(
     (array([13]), array([14]))
     """
     fingers, eps = _placements("fingers", fingers), _placements("eps", eps)
+    return _complete_counts(shape, fingers, eps, stop_fails)
+
+
+def _complete_counts(shape, fingers, eps, stop_fails=None):
+    """:func:`complete_counts` without its checks, for the callers of this package that
+    have checked or built the arrays themselves."""
     k, s = len(fingers), len(eps)
     stop = np.full(k, s) if stop_fails is None else np.broadcast_to(stop_fails, (k,))
     return run_counts(shape, fingers, eps, stop)
@@ -352,15 +358,32 @@ def race_counts(
         raise ValueError(f"keep must be an integer >= 1 (the places raced for), got {keep!r}")
     fingers, eps = _placements("fingers", fingers), _placements("eps", eps)
     top_counts = np.asarray(top_counts, dtype=np.int64).reshape(-1)
+    k, s = len(fingers), len(eps)
+    if top_margins is not None:
+        top_margins = _lengthed("top_margins", top_margins, len(top_counts), "entry")
+    margins = None if margins is None else _lengthed("margins", margins, k, "child")
+    order = None if order is None else _permutation("order", order, k)
+    draw_order = None if draw_order is None else _permutation("draw_order", draw_order, s)
+    return _race_counts(shape, fingers, eps, keep, top_counts, top_margins, margins, order,
+                        draw_order)  # fmt: skip
+
+
+def _race_counts(
+    shape, fingers, eps, keep, top_counts=(), top_margins=None, margins=None, order=None,
+    draw_order=None,
+) -> Race:  # fmt: skip
+    """:func:`race_counts` without its checks, for the searches of this package, which build
+    every array it indexes with themselves (argsorts, their own draws, ``keep >= 1``)."""
+    top_counts = np.asarray(top_counts, dtype=np.int64).reshape(-1)
     n = min(keep, len(top_counts))
     top = (np.zeros(keep, dtype=np.int64), np.full(keep, np.nan), np.arange(keep))
     top[0][:n] = top_counts[:n]
     if top_margins is not None:
-        top[1][:n] = _lengthed("top_margins", top_margins, len(top_counts), "entry")[:n]
+        top[1][:n] = np.asarray(top_margins, dtype=np.float64)[:n]
     k, s = len(fingers), len(eps)
-    km = np.full(k, np.nan) if margins is None else _lengthed("margins", margins, k, "child")
-    first = np.arange(k) if order is None else _permutation("order", order, k)
-    draws = np.arange(s) if draw_order is None else _permutation("draw_order", draw_order, s)
+    km = np.full(k, np.nan) if margins is None else margins
+    first = np.arange(k) if order is None else order
+    draws = np.arange(s) if draw_order is None else draw_order
     fails = np.zeros(s, dtype=np.int64)
     return Race(*run_race(shape, fingers, eps, draws, fails, km, first, top, n), fails)
 

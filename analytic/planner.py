@@ -325,8 +325,8 @@ def plan_cage(
         raise ValueError(f"objective must be one of {_OBJECTIVES}, got {objective!r}")
     region = check_number("region", region, low=0.0, high=1.0)
     clearance = check_metres("clearance", clearance)
-    check_count("k_normals", k_normals, 1)
-    check_count("complete_candidates", complete_candidates, 1)
+    k_normals = check_count("k_normals", k_normals, 1)
+    complete_candidates = check_count("complete_candidates", complete_candidates, 1)
     if require_complete not in (True, False):  # 0 and 1 too, as Python takes them
         raise ValueError(f"require_complete must be True or False, got {require_complete!r}")
     if objective == "robust":  # the other objectives draw nothing: seed and sigma unused
@@ -363,7 +363,7 @@ def plan_cage(
     P, V, OK, Xx, Xy = pair_tables(shape, cand)
     Tx, Ty = Xx, Xy  # Lemma 1's pair points are symmetric
     if method == "normals":
-        k = max(1, min(int(k_normals), (n - 1) // 2))
+        k = max(1, min(k_normals, (n - 1) // 2))
         N = k_curve_normals(b, k=k)[idx]
         m = len(idx)
         OK = np.ones((m, m), dtype=bool)
@@ -397,7 +397,7 @@ def plan_cage(
         )
     thr = _region_threshold(best, region)
     max_min = balance == "max_min"
-    keep = int(complete_candidates) * 50 if objective == "complete" else 1
+    keep = complete_candidates * 50 if objective == "complete" else 1
     keep = 50_000 if require_complete else keep
     tri, v5, v8, size, stored = PK.best_in_region(*tables, Dm, thr, max_min, keep)
     tri = np.array(tri)

@@ -429,8 +429,9 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
                 f"{object_set!r} set ({tallest:g} m): lo <= 0 and hi >= {tallest:g}, got "
                 f"{height_range_m!r}"
             )
-        lowest = self._nominal["height_m"] - self.sensor.height_jitter_m
-        if not lowest - CAM_NEAR_M > tallest:
+        # the highest an object's top may be: below the near plane of the lowest camera
+        self._top_limit_m = self._nominal["height_m"] - self.sensor.height_jitter_m - CAM_NEAR_M
+        if not self._top_limit_m > tallest:
             raise ValueError(
                 f"camera_height_m must put the camera's near clipping plane ({CAM_NEAR_M} m) "
                 f"above the tallest object of the {object_set!r} set ({tallest:g} m): "
@@ -532,7 +533,7 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
     def _check_object(self, obj: ConvexObject) -> ConvexObject:
         if len(obj.polygon) > RING:
             raise ValueError(f"objects may have at most {RING} vertices, got {len(obj.polygon)}")
-        lowest = self._nominal["height_m"] - self.sensor.height_jitter_m - CAM_NEAR_M
+        lowest = self._top_limit_m
         if not obj.height_m < lowest:
             raise ValueError(
                 f"the object is {obj.height_m:g} m tall: its top must be below the camera's "
@@ -582,7 +583,12 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
         elif spec is not None:  # a ConvexObject or points: no random draw
             spec = self._check_object(self._resolve_object(spec))
         super().reset(seed=seed)
-        obj = self._check_object(self._resolve_object(spec))
+        # a ConvexObject here is checked already (above); a name or None is drawn now
+        obj = (
+            spec
+            if isinstance(spec, ConvexObject)
+            else self._check_object(self._resolve_object(spec))
+        )
         pose = self._resolve_pose(None) if fixed_pose is None else fixed_pose
         poly = obj.at_pose(pose)
         rng = self.np_random

@@ -147,7 +147,7 @@ def main(argv: list[str] | None = None) -> Path:
         return Path(a.dump)
     if not a.before or objects < 1:
         raise SystemExit("--before <revision> is required, and --objects must be >= 1")
-    from experiments import revision, worktree  # not in --dump, which runs in the worktree
+    from experiments import revision, worktree, write_lines  # not in --dump (in the worktree)
 
     short = revision(a.before)
     with worktree(short) as tree, tempfile.TemporaryDirectory() as tmp:
@@ -178,10 +178,7 @@ def main(argv: list[str] | None = None) -> Path:
         f"**{len(differ)} of {len(set(before) | set(now))} arrays differ**"
         + (": " + ", ".join(differ[:20]) + (" ..." if len(differ) > 20 else "") if differ else "."),
     ]
-    out = Path(a.out) if a.out else ROOT / ("runs/smoke" if a.smoke else "results")
-    out.mkdir(parents=True, exist_ok=True)
-    path = out / "kernel_outputs.md"
-    path.write_text("\n".join(lines) + "\n")
+    path = write_lines(a, "kernel_outputs.md", lines)
     print("\n".join(lines))
     if differ:
         raise SystemExit(1)

@@ -285,12 +285,6 @@ def complete_counts(
     (array([13]), array([14]))
     """
     fingers, eps = _placements("fingers", fingers), _placements("eps", eps)
-    return _complete_counts(shape, fingers, eps, stop_fails)
-
-
-def _complete_counts(shape, fingers, eps, stop_fails=None):
-    """:func:`complete_counts` without its checks, for the callers of this package that
-    have checked or built the arrays themselves."""
     k, s = len(fingers), len(eps)
     stop = np.full(k, s) if stop_fails is None else np.broadcast_to(stop_fails, (k,))
     return run_counts(shape, fingers, eps, stop)
@@ -364,16 +358,17 @@ def race_counts(
     margins = None if margins is None else _lengthed("margins", margins, k, "child")
     order = None if order is None else _permutation("order", order, k)
     draw_order = None if draw_order is None else _permutation("draw_order", draw_order, s)
-    return _race_counts(shape, fingers, eps, keep, top_counts, top_margins, margins, order,
+    return unchecked_race_counts(shape, fingers, eps, keep, top_counts, top_margins, margins, order,
                         draw_order)  # fmt: skip
 
 
-def _race_counts(
+def unchecked_race_counts(
     shape, fingers, eps, keep, top_counts=(), top_margins=None, margins=None, order=None,
     draw_order=None,
 ) -> Race:  # fmt: skip
-    """:func:`race_counts` without its checks, for the searches of this package, which build
-    every array it indexes with themselves (argsorts, their own draws, ``keep >= 1``)."""
+    """:func:`race_counts` without its checks (not in ``__all__``): for the searches of this
+    package, which build every array it indexes with themselves (argsorts, their own draws,
+    ``keep >= 1``). Bad input reads past arrays here; call :func:`race_counts` instead."""
     top_counts = np.asarray(top_counts, dtype=np.int64).reshape(-1)
     n = min(keep, len(top_counts))
     top = (np.zeros(keep, dtype=np.int64), np.full(keep, np.nan), np.arange(keep))

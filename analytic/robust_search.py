@@ -38,7 +38,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .checks import as_fingers, check_count, check_metres, check_number, check_seed
-from .evaluator import _race_counts, complete_verdicts, exp5_margins
+from .evaluator import complete_verdicts, exp5_margins, unchecked_race_counts
 from .robust import check_errors, check_sigma, complete_fraction, finger_errors
 from .shape import ConvexShape, check_shape
 
@@ -381,7 +381,7 @@ def refine_placements(
         raise ValueError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
     # the start scored on every draw (none is raced out: the places are not yet full), its
     # failures tallied per draw so that the children meet the hardest draws first
-    start = _race_counts(shape, pop, eps, len(pop))  # its inputs checked above
+    start = unchecked_race_counts(shape, pop, eps, len(pop))  # its inputs checked above
     s = len(eps)
     count, tally = start.complete, start.fails  # (E,) complete draws of each survivor
     evals = len(pop) * len(eps)
@@ -425,7 +425,7 @@ def _best_by_race(shape, pool, eps, keep, margin=None):
     placement's exact fraction gives them; the others race out early
     (:func:`race_counts`, the widest first)."""
     first = None if margin is None else np.argsort(-margin, kind="stable")
-    race = _race_counts(shape, pool, eps, keep, margins=margin, order=first)
+    race = unchecked_race_counts(shape, pool, eps, keep, margins=margin, order=first)
     cand = np.flatnonzero(race.entered)  # every one of the best keep is among them
     m = np.full(len(cand), np.nan) if margin is None else margin[cand]
     top = cand[np.lexsort((-m, -race.complete[cand]))[:keep]]  # stable: the earlier first
@@ -448,7 +448,7 @@ def _race(shape, kids, eps, counts, keep, tally, margin=None, kid_margin=None):
     # by margin, the widest children race first: they fill the places soonest
     first = None if kid_margin is None else np.argsort(-kid_margin, kind="stable")
     hardest = np.argsort(-tally, kind="stable")
-    race = _race_counts(  # every array built here: no checks to pay each round
+    race = unchecked_race_counts(  # every array built here: no checks to pay each round
         shape,
         kids,
         eps,

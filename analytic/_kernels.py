@@ -184,11 +184,12 @@ def pair_inside(DN, DW, DO, dx, dy):
 
 
 @njit(cache=True, error_model="numpy")
-def pair_point(dx, dy, EV, DV, DI, DJ):
+def pair_point(dx, dy, EV, DV, DI):
     """A point ``a`` strictly inside ``A`` with ``a - d`` strictly inside ``A``.
 
     ``d`` must be strictly inside ``D``. The ray from 0 along ``d`` leaves ``D`` at
-    ``z = a' - b'`` (``a', b'`` on the boundary of ``A``, read off ``D``'s vertex sources); then
+    ``z = a' - b'`` (``a', b'`` on the boundary of ``A``, ``a'`` read off ``D``'s vertex
+    sources ``DI``; ``b' = a' - z`` needs no lookup); then
     ``a = s a'`` and ``b = s b'`` with ``s = |d| / |z| < 1`` (mixing with the centroid, 0).
     """
     L = DV.shape[0]
@@ -245,7 +246,7 @@ def _point_triangle_distance(F):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _translational(F, r, OV, ON, OH, ODN, ODW, ODV, EV, DV, DI, DJ, DN, DW, DO, values):
+def _translational(F, r, OV, ON, OH, ODN, ODW, ODV, EV, DV, DI, DN, DW, DO, values):
     """Validity, penetration depth, Exp. (5) margin and Lemma 1 for fingers F (3, 2).
 
     Without ``values`` only the verdicts: the penetration and the margin come back nan, and a
@@ -282,7 +283,7 @@ def _translational(F, r, OV, ON, OH, ODN, ODW, ODV, EV, DV, DI, DJ, DN, DW, DO, 
     xs = np.empty((3, 2))
     for i in range(3):
         j = (i + 1) % 3
-        ax, ay = pair_point(F[i, 0] - F[j, 0], F[i, 1] - F[j, 1], EV, DV, DI, DJ)
+        ax, ay = pair_point(F[i, 0] - F[j, 0], F[i, 1] - F[j, 1], EV, DV, DI)
         xs[i, 0] = F[i, 0] - ax
         xs[i, 1] = F[i, 1] - ay
     c0 = _cross(xs[1, 0] - xs[0, 0], xs[1, 1] - xs[0, 1], -xs[0, 0], -xs[0, 1])
@@ -705,7 +706,6 @@ def _translational_columns(F, mode, T, out, t):
         T.eval_vertices,
         T.diff_vertices,
         T.diff_i,
-        T.diff_j,
         T.diff_normals,
         T.diff_offsets,
         T.diff_offset_order,
@@ -731,8 +731,10 @@ def _evaluate_row(F, mode, T, W, out, t, warm):
     the :func:`_work_arrays` of ``T``. Inlined into its kernels with the translational part
     (a call per placement cost the fast translational mode a quarter of its rate); the
     closing search, which only cages whose hole opens need and which takes microseconds, is
-    a call (:func:`_closing_columns`) after the opening search, so that the loop stays small."""
-    if not _translational_columns(F, mode, T, out, t) or mode == Mode.TRANSLATIONAL:
+    a call (:func:`_closing_columns`) after the opening search, so that the loop stays small.
+    ``mode`` is never :data:`Mode.TRANSLATIONAL`, whose loop in :func:`evaluate_kernel` calls
+    :func:`_translational_columns` alone."""
+    if not _translational_columns(F, mode, T, out, t):
         return
     op, om = _first_openings(
         F, T.diff_normals, T.diff_offsets, T.diff_normal_angles, T.diff_offset_order

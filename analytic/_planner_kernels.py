@@ -24,7 +24,7 @@ def pair_tables(P, T):
     """Pair tables ``(V, OK, Xx, Xy)`` for candidate finger positions P (n, 2), object frame,
     on the object's tables ``T`` (:class:`analytic._kernels.KernelTables`)."""
     r, ODV, ODN, ODW = T.r, T.obj_diff_vertices, T.obj_diff_normals, T.obj_diff_offsets
-    EV, DV, DI, DJ = T.eval_vertices, T.diff_vertices, T.diff_i, T.diff_j
+    EV, DV, DI = T.eval_vertices, T.diff_vertices, T.diff_i
     DN, DW, DO = T.diff_normals, T.diff_offsets, T.diff_offset_order
     n = P.shape[0]
     V = np.full((n, n), -np.inf)
@@ -40,7 +40,7 @@ def pair_tables(P, T):
             if pair_inside(DN, DW, DO, dx, dy):
                 OK[a, b] = True
                 OK[b, a] = True
-                ax, ay = pair_point(dx, dy, EV, DV, DI, DJ)
+                ax, ay = pair_point(dx, dy, EV, DV, DI)
                 Xx[a, b] = Xx[b, a] = P[a, 0] - ax
                 Xy[a, b] = Xy[b, a] = P[a, 1] - ay
     return V, OK, Xx, Xy

@@ -34,6 +34,7 @@ __all__ = [
     "check_number",
     "check_seed",
     "is_finite_real",
+    "is_integer",
 ]
 
 
@@ -61,6 +62,19 @@ def is_finite_real(value) -> bool:
         return math.isfinite(value)
     except OverflowError:  # an int too large for a float
         return False
+
+
+def is_integer(value) -> bool:
+    """Whether ``value`` is an integer (a Python or numpy integer), not a bool, a float
+    (however whole) or an array: the test of the counts and seeds that must be integers
+    (:func:`check_count` also takes whole floats).
+
+    >>> is_integer(3), is_integer(np.int64(3))
+    (True, True)
+    >>> is_integer(True), is_integer(3.0), is_integer("3"), is_integer(np.array(3))
+    (False, False, False, False)
+    """
+    return isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_))
 
 
 def check_number(name: str, value, *, low: float, high: float = math.inf, what: str = "") -> float:
@@ -126,7 +140,7 @@ def check_seed(name: str, seed, *, generator: bool = False):
     """
 
     def whole(x) -> bool:
-        return isinstance(x, (int, np.integer)) and not isinstance(x, (bool, np.bool_)) and x >= 0
+        return is_integer(x) and x >= 0
 
     if generator and isinstance(seed, (np.random.Generator, np.random.SeedSequence)):
         return seed

@@ -34,10 +34,12 @@ __all__ = [
 ]
 
 
-def as_points(points, name: str = "vertices") -> np.ndarray:
-    """``points`` as a new float ``(N, 2)`` array with ``N >= 3`` finite rows, else ValueError.
+def as_points(points, name: str = "vertices", min_points: int = 3) -> np.ndarray:
+    """``points`` as a new float ``(N, 2)`` array with ``N >= min_points`` finite rows, else
+    ValueError.
 
-    ``name`` names the argument in the error message.
+    ``name`` names the argument in the error message. ``min_points=0`` takes any number of
+    points, none included (candidate finger positions, not a polygon).
 
     >>> as_points([[0, 0], [1, 0], [0, 1]]).dtype
     dtype('float64')
@@ -45,6 +47,8 @@ def as_points(points, name: str = "vertices") -> np.ndarray:
     Traceback (most recent call last):
     ...
     ValueError: boundary needs at least 3 points, got 2
+    >>> as_points(np.zeros((0, 2)), "cand", min_points=0).shape
+    (0, 2)
     """
     try:
         pts = np.array(points, dtype=float)
@@ -52,8 +56,8 @@ def as_points(points, name: str = "vertices") -> np.ndarray:
         raise ValueError(f"{name} must be an (N, 2) array of numbers: {exc}") from None
     if pts.ndim != 2 or pts.shape[1] != 2:
         raise ValueError(f"{name} must have shape (N, 2), got {pts.shape}")
-    if pts.shape[0] < 3:
-        raise ValueError(f"{name} needs at least 3 points, got {pts.shape[0]}")
+    if pts.shape[0] < min_points:
+        raise ValueError(f"{name} needs at least {min_points} points, got {pts.shape[0]}")
     if not np.all(np.isfinite(pts)):
         raise ValueError(f"{name} contains NaN or inf; all coordinates must be finite metres")
     return pts

@@ -39,6 +39,7 @@ import numpy as np
 
 from .checks import as_fingers, check_count, check_metres, check_number, check_seed
 from .evaluator import complete_verdicts, exp5_margins, unchecked_race_counts
+from .geometry import as_points
 from .robust import check_errors, check_sigma, complete_fraction, finger_errors
 from .shape import ConvexShape, check_shape
 
@@ -221,7 +222,7 @@ def robust_search(
     st = SearchSettings() if settings is None else settings
     if not isinstance(st, SearchSettings):
         raise ValueError(f"settings must be a SearchSettings or None, got {type(st).__name__}")
-    cand, nrm = (_points(name, a) for name, a in (("cand", cand), ("nrm", nrm)))
+    cand, nrm = (as_points(a, name, min_points=0) for name, a in (("cand", cand), ("nrm", nrm)))
     m = len(cand)
     if nrm.shape != cand.shape:
         raise ValueError(f"nrm must match cand's shape {cand.shape}, got {nrm.shape}")
@@ -461,17 +462,6 @@ def _race(shape, kids, eps, counts, keep, tally, margin=None, kid_margin=None):
     )
     tally += race.fails
     return np.where(race.entered, race.complete, -1), int(race.used.sum())
-
-
-def _points(name: str, points) -> np.ndarray:
-    """``points`` as a finite ``(m, 2)`` float array (world frame, metres), else ValueError."""
-    try:
-        a = np.asarray(points, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be an (m, 2) array of numbers: {exc}") from None
-    if a.ndim != 2 or a.shape[1] != 2 or not np.all(np.isfinite(a)):
-        raise ValueError(f"{name} must be a finite (m, 2) array (metres), got shape {a.shape}")
-    return a
 
 
 def _clear(shape: ConvexShape, fingers: np.ndarray, clearance: float) -> np.ndarray:

@@ -34,6 +34,7 @@ __all__ = [
     "ARC_SEGMENTS_PER_TURN",
     "MAX_DIAMETER_M",
     "MIN_DIAMETER_M",
+    "MIN_TURN_RAD",
     "check_shape",
 ]
 
@@ -91,15 +92,20 @@ def _edge_frames(poly: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return n, h, cum
 
 
-#: Vertices closer than this fraction of the shape's span, or turning by less than
-#: _MIN_TURN_RAD, are merged away: they carry no geometry and make normals ill-defined.
+#: Vertices closer than this fraction of the shape's span are merged away: they carry no
+#: geometry and make normals ill-defined.
 _MIN_EDGE_REL = 1e-9
-_MIN_TURN_RAD = 1e-9
+
+#: (radians) The smallest exterior turn a vertex of a :class:`ConvexShape` keeps: vertices
+#: turning by less (nearly collinear; the sine of the turn is compared) are merged away, as
+#: they carry no geometry and make normals ill-defined. ``cage_env``'s objects refuse an
+#: outline with such a vertex, by the same bound.
+MIN_TURN_RAD = 1e-9
 
 
 def _clean(poly: np.ndarray, min_edge_m: float) -> np.ndarray:
     """Drop vertices of a CCW convex polygon that make an edge shorter than ``min_edge_m`` or
-    turn by less than :data:`_MIN_TURN_RAD` (nearly collinear), until none is left."""
+    turn by less than :data:`MIN_TURN_RAD` (nearly collinear), until none is left."""
     p = poly
     while len(p) > 3:
         e = np.roll(p, -1, axis=0) - p
@@ -109,7 +115,7 @@ def _clean(poly: np.ndarray, min_edge_m: float) -> np.ndarray:
         cross = e_in[:, 0] * e[:, 1] - e_in[:, 1] * e[:, 0]
         with np.errstate(invalid="ignore", divide="ignore"):
             turn = cross / (ln_in * ln)
-        bad = (ln_in < min_edge_m) | ~(turn > _MIN_TURN_RAD)
+        bad = (ln_in < min_edge_m) | ~(turn > MIN_TURN_RAD)
         if not bad.any():
             break
         p = np.delete(p, int(np.flatnonzero(bad)[0]), axis=0)

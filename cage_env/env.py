@@ -72,7 +72,6 @@ Infos never hold nan.
 
 from __future__ import annotations
 
-import numbers
 import warnings
 from collections.abc import Mapping
 
@@ -82,7 +81,7 @@ from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
 from analytic import Camera
-from analytic.checks import is_finite_real
+from analytic.checks import is_finite_real, is_integer
 from analytic.frames import (
     action_to_world,
     height_above_table,
@@ -283,9 +282,6 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
             robust_samples=robust_samples,
         )
 
-        def is_int(v) -> bool:
-            return isinstance(v, numbers.Integral) and not isinstance(v, (bool, np.bool_))
-
         def is_pair(v) -> bool:  # two finite real numbers
             return (
                 not isinstance(v, (str, bytes))
@@ -295,13 +291,13 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
             )
 
         for name, v in (("width", width), ("height", height)):
-            if not (is_int(v) and 1 <= v <= MAX_IMAGE_SIDE):
+            if not (is_integer(v) and 1 <= v <= MAX_IMAGE_SIDE):
                 raise ValueError(
                     f"{name} must be an int number of pixels from 1 to {MAX_IMAGE_SIDE}, got {v!r}"
                 )
         if not (
             is_pair(render_size)
-            and all(is_int(v) and 1 <= v <= MAX_IMAGE_SIDE for v in render_size)
+            and all(is_integer(v) and 1 <= v <= MAX_IMAGE_SIDE for v in render_size)
         ):
             raise ValueError(
                 f"render_size must be (width, height), two ints from 1 to "
@@ -322,13 +318,15 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
             raise ValueError(
                 f"camera_target_xy must be (x_m, y_m), two finite numbers, got {camera_target_xy!r}"
             )
-        if not (object_pool_size is None or (is_int(object_pool_size) and object_pool_size >= 1)):
+        if not (
+            object_pool_size is None or (is_integer(object_pool_size) and object_pool_size >= 1)
+        ):
             raise ValueError(
                 f"object_pool_size must be None or an int >= 1, got {object_pool_size!r}"
             )
-        if not (is_int(object_seed) and object_seed >= 0):
+        if not (is_integer(object_seed) and object_seed >= 0):
             raise ValueError(f"object_seed must be an int >= 0, got {object_seed!r}")
-        if not (is_int(max_distractors) and max_distractors >= 0):
+        if not (is_integer(max_distractors) and max_distractors >= 0):
             raise ValueError(f"max_distractors must be an int >= 0, got {max_distractors!r}")
         if not (is_finite_real(distractor_prob) and 0 <= distractor_prob <= 1):
             raise ValueError(f"distractor_prob must be a number in [0, 1], got {distractor_prob!r}")

@@ -89,6 +89,7 @@ from functools import cache
 import numpy as np
 
 from analytic.checks import is_finite_real
+from analytic.shape import MIN_TURN_RAD
 
 from . import shapes
 
@@ -147,11 +148,10 @@ _SPLITS = tuple(st for st in OBJECT_SETS if st != "paper")
 _UNION_SPLITS = ("wide", "wide_proxy")
 
 
-#: (radians) The smallest exterior turn a :class:`ConvexObject` vertex may make: an outline is
-#: accepted only if it is strictly convex within this tolerance. Smaller turns are collinear
-#: for every purpose (the evaluator merges vertices turning by less than 1e-9 rad away); the
-#: shipped objects all turn by at least 3 degrees (0.052 rad) at every vertex.
-MIN_TURN_RAD = 1e-9
+# MIN_TURN_RAD (radians, analytic.shape's): the smallest exterior turn a ConvexObject vertex
+# may make; an outline is accepted only if it is strictly convex within it. Smaller turns are
+# collinear for every purpose (the evaluator merges such vertices away); the shipped objects
+# all turn by at least 3 degrees (0.052 rad) at every vertex.
 
 
 def _convexity_problem(poly: np.ndarray) -> str | None:

@@ -40,6 +40,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from analytic.checks import is_finite_real
+
 __all__ = ["SensorConfig", "apply_sensor_noise", "encode_height_uint8"]
 
 
@@ -70,16 +72,16 @@ class SensorConfig:
             "height_jitter_m",
         ):
             v = getattr(self, name)
-            if not (np.isfinite(v) and v >= 0):
-                raise ValueError(f"SensorConfig.{name} must be finite and >= 0, got {v}")
+            if not (is_finite_real(v) and v >= 0):
+                raise ValueError(f"SensorConfig.{name} must be finite and >= 0, got {v!r}")
         for name in ("focal_px", "baseline_m", "disparity_step_px"):
             v = getattr(self, name)
-            if not (np.isfinite(v) and v > 0):
-                raise ValueError(f"SensorConfig.{name} must be finite and > 0, got {v}")
+            if not (is_finite_real(v) and v > 0):
+                raise ValueError(f"SensorConfig.{name} must be finite and > 0, got {v!r}")
         for name in ("edge_dropout_prob", "random_dropout_prob"):
             v = getattr(self, name)
-            if not 0.0 <= v <= 1.0:
-                raise ValueError(f"SensorConfig.{name} must be in [0, 1], got {v}")
+            if not (is_finite_real(v) and 0.0 <= v <= 1.0):
+                raise ValueError(f"SensorConfig.{name} must be in [0, 1], got {v!r}")
         if self.tilt_max_rad >= np.deg2rad(30):
             raise ValueError(f"tilt_max_rad must be below 30 degrees, got {self.tilt_max_rad}")
 

@@ -71,6 +71,7 @@ import mujoco.rollout
 import numpy as np
 
 from analytic import ConvexShape, evaluate, translational_batch
+from analytic.checks import is_finite_real, is_integer
 from analytic.geometry import polygon_mass_moments
 
 __all__ = [
@@ -130,16 +131,20 @@ class ShakeConfig:
         )
         for name in positive:
             v = getattr(self, name)
-            if not (np.isfinite(v) and v > 0):
-                raise ValueError(f"{name} must be a finite number > 0, got {v}")
-        if not 0 <= self.explore <= 1:
-            raise ValueError(f"explore must be a probability in [0, 1], got {self.explore}")
+            if not (is_finite_real(v) and v > 0):
+                raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
+        if not (is_finite_real(self.explore) and 0 <= self.explore <= 1):
+            raise ValueError(f"explore must be a probability in [0, 1], got {self.explore!r}")
         for name in ("damping_per_s", "angular_damping_per_s", "friction"):
             v = getattr(self, name)
-            if not (np.isfinite(v) and v >= 0):
-                raise ValueError(f"{name} must be a finite number >= 0, got {v}")
-        if self.n_random < 0 or self.n_adversarial < 0 or self.n_random + self.n_adversarial < 1:
-            raise ValueError("n_random and n_adversarial must be >= 0 with at least one episode")
+            if not (is_finite_real(v) and v >= 0):
+                raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
+        counts = (self.n_random, self.n_adversarial)
+        if not all(is_integer(n) and n >= 0 for n in counts) or sum(counts) < 1:
+            raise ValueError(
+                "n_random and n_adversarial must be integers >= 0 with at least one episode, "
+                f"got {counts!r}"
+            )
         if self.finger_geom not in _FINGER_GEOMS:
             raise ValueError(
                 f"finger_geom must be one of {_FINGER_GEOMS}, got {self.finger_geom!r}"
@@ -245,9 +250,9 @@ def build_mjcf(local_vertices, finger_radius_m: float, config: ShakeConfig) -> s
     local = np.asarray(local_vertices, dtype=float)
     if local.ndim != 2 or local.shape[1] != 2 or len(local) < 3:
         raise ValueError(f"local_vertices must be an (N, 2) array, N >= 3, got {local.shape}")
+    if not (is_finite_real(finger_radius_m) and finger_radius_m > 0):
+        raise ValueError(f"finger_radius_m must be > 0 metres, got {finger_radius_m!r}")
     r = float(finger_radius_m)
-    if not (np.isfinite(r) and r > 0):
-        raise ValueError(f"finger_radius_m must be > 0 metres, got {r}")
     c = config
     if c.finger_geom == "sphere" and r >= c.thickness_m / 2:
         raise ValueError(
@@ -312,9 +317,9 @@ class ShakingScene:
 
     def __init__(self, vertices, finger_radius_m: float, config: ShakeConfig | None = None):
         self.config = config or ShakeConfig()
+        if not (is_finite_real(finger_radius_m) and finger_radius_m > 0):
+            raise ValueError(f"finger_radius_m must be > 0 metres, got {finger_radius_m!r}")
         self.finger_radius_m = float(finger_radius_m)
-        if not (np.isfinite(self.finger_radius_m) and self.finger_radius_m > 0):
-            raise ValueError(f"finger_radius_m must be > 0 metres, got {finger_radius_m}")
         shape = ConvexShape(vertices)
         self.vertices = shape.vertices  # (N, 2) world, metres, CCW
         self.centroid = np.asarray(shape.centroid, dtype=float)  # (2,) world, metres

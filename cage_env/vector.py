@@ -67,7 +67,6 @@ Episodes are one step long, so how a vector env resets decides whether steps are
 
 from __future__ import annotations
 
-import numbers
 import sys
 import warnings
 from collections.abc import Mapping, Sequence
@@ -76,6 +75,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
+
+from analytic.checks import is_integer
 
 from .env import ThreeFingerCageEnv, _object_key
 
@@ -225,10 +226,6 @@ def _batch_infos(dicts: list, num_envs: int) -> dict:
     return out
 
 
-def _is_int(v) -> bool:
-    return isinstance(v, numbers.Integral) and not isinstance(v, (bool, np.bool_))
-
-
 # ---------------------------------------------------------------------- native vector env
 class ThreeFingerCageVectorEnv(VectorEnv):
     """K ``ThreeFingerCage-v0`` envs stepped together with same-step autoreset.
@@ -278,7 +275,7 @@ class ThreeFingerCageVectorEnv(VectorEnv):
     }
 
     def __init__(self, num_envs: int = 1, **kwargs) -> None:
-        if not (_is_int(num_envs) and num_envs >= 1):
+        if not (is_integer(num_envs) and num_envs >= 1):
             raise ValueError(f"num_envs must be an int >= 1, got {num_envs!r}")
         self.num_envs = int(num_envs)
         # One env holds the model, the renderer and the shared caches; the K envs are copies
@@ -311,7 +308,7 @@ class ThreeFingerCageVectorEnv(VectorEnv):
         k = self.num_envs
         if seed is None:
             return [None] * k
-        if _is_int(seed):
+        if is_integer(seed):
             if seed < 0:
                 raise ValueError(f"seed must be an int >= 0 (env i gets seed + i), got {seed!r}")
             return [int(seed) + i for i in range(k)]
@@ -323,7 +320,7 @@ class ThreeFingerCageVectorEnv(VectorEnv):
                     f"(one per env), got {len(seeds)} entries: {seed!r}"
                 )
             for i, s in enumerate(seeds):
-                if not (s is None or (_is_int(s) and s >= 0)):
+                if not (s is None or (is_integer(s) and s >= 0)):
                     raise ValueError(
                         f"seed[{i}] (the seed of env {i}) must be an int >= 0 or None, got "
                         f"{s!r}; no env was reset"

@@ -160,6 +160,31 @@ def test_robust_search_checks_its_inputs(tri, contacts, kw, match):
         robust_search(tri, cand, nrm, triplets, **args)
 
 
+def test_robust_search_checks_its_candidate_points(tri, contacts):
+    """The candidates and their normals are checked by the one point reader,
+    :func:`analytic.geometry.as_points`, naming the argument."""
+    cand, nrm = contacts
+    bad_cand = cand.copy()
+    bad_cand[3, 0] = np.nan
+    for c, n, match in (
+        (bad_cand, nrm, "cand contains NaN or inf"),
+        (cand[:, :1], nrm, r"cand must have shape \(N, 2\)"),
+        (cand, [["a", "b"]] * len(cand), r"nrm must be an \(N, 2\) array of numbers"),
+        (cand, nrm[:-1], "nrm must match cand's shape"),
+    ):
+        with pytest.raises(ValueError, match=match):
+            robust_search(tri, c, n, [[0, 10, 20]], sigma=0.001)
+
+
+def test_one_minimum_turn_for_the_evaluator_and_the_env():
+    """The env refuses an outline by the same bound the evaluator merges vertices at."""
+    pytest.importorskip("mujoco")
+    from analytic import shape
+    from cage_env import objects
+
+    assert objects.MIN_TURN_RAD is shape.MIN_TURN_RAD
+
+
 def test_robust_search_takes_a_list_of_triplets_and_refuses_a_bare_polygon(tri, contacts):
     cand, nrm = contacts
     settings = SearchSettings(random_seeds=8, screen=8, final_samples=16)

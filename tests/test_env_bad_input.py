@@ -508,3 +508,50 @@ def test_reset_refuses_an_object_as_tall_as_the_camera():
     with pytest.raises(ValueError, match=r"the object is 0\.6 m tall: its top must be below"):
         env.reset(seed=0, options={"object": tall})
     env.close()
+
+
+# ---------------------------------------------------------------- sensor and shaking settings
+@pytest.mark.parametrize(
+    ("kw", "match"),
+    [
+        (dict(sigma_base_m="0.001"), r"SensorConfig.sigma_base_m must be finite and >= 0"),
+        (dict(focal_px=True), r"SensorConfig.focal_px must be finite and > 0, got True"),
+        (dict(baseline_m=float("inf")), r"SensorConfig.baseline_m must be finite and > 0"),
+        (dict(edge_dropout_prob="x"), r"SensorConfig.edge_dropout_prob must be in \[0, 1\]"),
+        (dict(random_dropout_prob=float("nan")), r"random_dropout_prob must be in \[0, 1\]"),
+    ],
+)
+def test_sensor_config_refuses_non_numbers_with_a_value_error(kw, match):
+    """A string or a bool was a TypeError from numpy, or 1 pixel of focal length."""
+    from cage_env.sensor import SensorConfig
+
+    with pytest.raises(ValueError, match=match):
+        SensorConfig(**kw)
+
+
+@pytest.mark.parametrize(
+    ("kw", "match"),
+    [
+        (dict(friction="a"), "friction must be a finite number >= 0"),
+        (dict(friction=True), "friction must be a finite number >= 0, got True"),
+        (dict(timestep_s=np.nan), "timestep_s must be a finite number > 0"),
+        (dict(explore="0.5"), r"explore must be a probability in \[0, 1\]"),
+        (dict(n_random=2.5), "n_random and n_adversarial must be integers >= 0"),
+        (dict(n_random=0, n_adversarial=0), "with at least one episode"),
+    ],
+)
+def test_shake_config_refuses_non_numbers_with_a_value_error(kw, match):
+    from cage_env.shaking import ShakeConfig
+
+    with pytest.raises(ValueError, match=match):
+        ShakeConfig(**kw)
+
+
+def test_shaking_refuses_a_bool_or_text_finger_radius():
+    from cage_env.shaking import ShakeConfig, build_mjcf
+
+    tri = [[-0.05, -0.03], [0.05, -0.03], [0.0, 0.06]]
+    for r in (True, "0.002", float("nan"), 0.0):
+        with pytest.raises(ValueError, match="finger_radius_m must be > 0 metres"):
+            build_mjcf(tri, r, ShakeConfig())
+    assert "<mujoco" in build_mjcf(tri, np.float64(0.002), ShakeConfig())

@@ -43,6 +43,7 @@ __all__ = [
     "height_uint8_to_depth",
     "observation_depth",
     "observation_uint8",
+    "one_image",
     "with_camera",
     "world_to_action",
 ]
@@ -73,6 +74,23 @@ def check_height_range(height_range_m) -> tuple[float, float]:
     return float(pair[0]), float(pair[1])
 
 
+def one_image(array: np.ndarray) -> np.ndarray | None:
+    """The ``(H, W)`` view of ``array`` (a numpy array) when it is one image, ``(H, W)`` or
+    ``(H, W, 1)``; ``None`` for any other shape (a batch, channels first, several channels),
+    which the caller refuses with its own message. The one home of that shape test.
+
+    >>> one_image(np.zeros((6, 8, 1))).shape, one_image(np.zeros((6, 8))).shape
+    ((6, 8), (6, 8))
+    >>> one_image(np.zeros((1, 6, 8))), one_image(np.zeros((6, 8, 3))), one_image(np.zeros(8))
+    (None, None, None)
+    """
+    if array.ndim == 2:
+        return array
+    if array.ndim == 3 and array.shape[-1] == 1:
+        return array[..., 0]
+    return None
+
+
 def check_view(observation, info: dict) -> Camera:
     """The episode's camera (:func:`camera_from_info`), once the ``observation`` is known to
     be one image of it: ``(H, W)`` or ``(H, W, 1)`` at the camera's size, the env's uint8
@@ -90,8 +108,8 @@ def check_view(observation, info: dict) -> Camera:
     """
     cam = camera_from_info(info)
     a = np.asarray(observation)
-    hw = a.shape[:2] if a.ndim == 2 or (a.ndim == 3 and a.shape[-1] == 1) else None
-    if hw != (cam.height, cam.width):
+    view = one_image(a)
+    if view is None or view.shape != (cam.height, cam.width):
         raise ValueError(
             "observation must be one (H, W) or (H, W, 1) image of the info's camera, "
             f"({cam.height}, {cam.width}), got shape {a.shape}"
@@ -125,10 +143,8 @@ def height_uint8_to_depth(obs, camera: Camera, height_range_m=DEFAULT_HEIGHT_RAN
 
     Missing readings were encoded as 0, like the table, so they come back as table depth.
     """
-    h8 = np.asarray(obs)
-    if h8.ndim == 3 and h8.shape[-1] == 1:
-        h8 = h8[..., 0]
-    if h8.shape != (camera.height, camera.width):
+    h8 = one_image(np.asarray(obs))
+    if h8 is None or h8.shape != (camera.height, camera.width):
         raise ValueError(
             f"observation shape {np.shape(obs)} does not match the camera "
             f"({camera.height}, {camera.width})"
@@ -166,10 +182,8 @@ def observation_uint8(obs, info: dict, height_range_m=DEFAULT_HEIGHT_RANGE_M) ->
     from analytic.frames import height_above_table
     from cage_env.sensor import encode_height_uint8
 
-    a = np.asarray(obs)
-    if a.ndim == 3 and a.shape[-1] == 1:
-        a = a[..., 0]
-    if a.ndim != 2:
+    a = one_image(np.asarray(obs))
+    if a is None:
         raise ValueError(f"observation must be (H, W) or (H, W, 1), got shape {np.shape(obs)}")
     if a.dtype == np.uint8:
         return a

@@ -4,10 +4,13 @@ checkout, the packaged hyperparameter folder, and the safe way to write a file t
 - :data:`ROOT`: the checkout that holds ``agents/``; training commands write their runs under
   ``ROOT / "runs"`` and the committed models are under ``ROOT / "models"``.
 - :data:`HYPERPARAMS`: ``agents/hyperparams``, the rl-zoo-style yaml recipes.
-- :func:`atomic_write`: every model, label set and dataset is written through it, so that a
-  failed or interrupted save leaves the previous file as it was.
+- :func:`atomic_write`: every model, label set, dataset and run log is written through it, so
+  that a failed or interrupted save leaves the previous file as it was;
+  :func:`atomic_write_text` writes a text file (a ``log.json``, a ``config.yml``) through it.
 - :func:`npz_path`: the file name numpy gives an archive saved at a path (``.npz`` appended
   when missing), and :func:`npz_read_path`, the file a loader reads for a path.
+- :func:`save_npz`: named arrays and a JSON ``meta`` written to such an archive, all or
+  nothing (how label sets and datasets are saved).
 - :func:`plain_data`: metadata as plain Python values (what JSON and
   ``torch.load(weights_only=True)`` read back).
 
@@ -19,13 +22,23 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import json
 import os
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path, PurePath
 from typing import BinaryIO
 
-__all__ = ["HYPERPARAMS", "ROOT", "atomic_write", "npz_path", "npz_read_path", "plain_data"]
+__all__ = [
+    "HYPERPARAMS",
+    "ROOT",
+    "atomic_write",
+    "atomic_write_text",
+    "npz_path",
+    "npz_read_path",
+    "plain_data",
+    "save_npz",
+]
 
 ROOT = Path(__file__).resolve().parents[1]
 HYPERPARAMS = Path(__file__).resolve().parent / "hyperparams"
@@ -82,6 +95,24 @@ def atomic_write(path) -> Iterator[BinaryIO]:
                 os.unlink(tmp)
 
 
+def atomic_write_text(path, text: str) -> Path:
+    """Write ``text`` (UTF-8) to ``path`` through :func:`atomic_write`, all or nothing, and
+    return ``path`` as a :class:`~pathlib.Path`: how a run's ``log.json`` and ``config.yml``
+    are written, so that a failed write leaves the previous one as it was.
+
+    >>> import shutil, tempfile
+    >>> folder = Path(tempfile.mkdtemp())
+    >>> atomic_write_text(folder / "run" / "log.json", '{"seed": 0}').read_text()
+    '{"seed": 0}'
+    >>> shutil.rmtree(folder)
+    """
+    p = Path(path)
+    data = text.encode("utf-8")
+    with atomic_write(p) as fh:
+        fh.write(data)
+    return p
+
+
 def npz_path(path) -> Path:
     """The file that ``numpy.savez`` writes for ``path``: ``path`` itself when its name ends in
     ``.npz``, else ``path`` with ``.npz`` appended. Savers and loaders of ``.npz`` archives use
@@ -105,6 +136,38 @@ def npz_read_path(path) -> Path:
     """
     p = Path(path)
     return p if p.is_file() else npz_path(p)
+
+
+def save_npz(path, arrays: dict, meta: dict) -> Path:
+    """Write ``arrays`` (name to array) and ``meta`` to ``npz_path(path)``, compressed, and
+    return that path. ``meta`` is stored as the array ``meta``, a JSON string of
+    :func:`plain_data` values (numpy scalars become Python numbers, tuples lists); a ``meta``
+    that is not plain data raises ``ValueError`` before anything is written. All or nothing,
+    through :func:`atomic_write`: a failed save leaves the previous file as it was.
+
+    >>> import numpy as np, shutil, tempfile
+    >>> folder = Path(tempfile.mkdtemp())
+    >>> p = save_npz(folder / "set", {"x": np.arange(3)}, {"seed": np.int64(3)})
+    >>> with np.load(p) as z:
+    ...     p.name, sorted(z.files), z["x"].tolist(), json.loads(str(z["meta"]))
+    ('set.npz', ['meta', 'x'], [0, 1, 2], {'seed': 3})
+    >>> save_npz(folder / "set", {"x": np.zeros(1)}, {"f": len})
+    Traceback (most recent call last):
+    ...
+    ValueError: meta['f'] is a builtin_function_or_method; only dicts, lists, tuples, str, int,
+    float, bool, None, numpy values and paths can be saved
+    >>> with np.load(p) as z:
+    ...     z["x"].tolist()
+    [0, 1, 2]
+    >>> shutil.rmtree(folder)
+    """
+    import numpy as np
+
+    p = npz_path(path)
+    text = json.dumps(plain_data(meta, "meta"))
+    with atomic_write(p) as fh:
+        np.savez_compressed(fh, **arrays, meta=np.array(text))
+    return p
 
 
 _PLAIN = (str, int, float, bool, type(None))

@@ -40,7 +40,7 @@ import yaml
 from cage_env.defaults import ENV_ID
 
 from .cli import cli_field, dataclass_from_args, dataclass_parser, positive_int, read_env_block
-from .paths import atomic_write
+from .paths import atomic_write, atomic_write_text
 
 __all__ = [
     "ALGOS",
@@ -358,8 +358,7 @@ def train(cfg: TrainConfig) -> TrainResult:
             device=str(model.device),
             torch=str(torch.__version__),
         )
-        with open(out / "config.yml", "w") as fh:
-            yaml.safe_dump(record, fh, sort_keys=False)
+        atomic_write_text(out / "config.yml", yaml.safe_dump(record, sort_keys=False))
     return TrainResult(model, path, seconds, hp)
 
 

@@ -19,7 +19,8 @@ import pytest
 import torch
 
 from agents.checkpoints import load_checkpoint, save_checkpoint
-from agents.paths import atomic_write, npz_path, plain_data
+from agents.paths import atomic_write, atomic_write_text, npz_path, plain_data
+from agents.scorer.actor import save_actor_run
 from agents.scorer.labels import LabelSet
 from agents.scorer.model import ScorerNet, load_scorer
 from agents.supervised.dataset import PlacementDataset
@@ -186,6 +187,35 @@ def test_atomic_write_gives_an_ordinary_file(tmp_path):
     assert target.read_bytes() == b"data"
     assert target.stat().st_mode & 0o777 == 0o666 & ~mask
     assert os.listdir(target.parent) == ["file.bin"]
+
+
+def _disk_full_after(monkeypatch, n_ok: int) -> None:
+    """Make every ``os.fsync`` after the first ``n_ok`` fail as a full disk would."""
+    calls = []
+
+    def fsync(fd):
+        calls.append(fd)
+        if len(calls) > n_ok:
+            raise OSError("disk full")
+
+    monkeypatch.setattr(os, "fsync", fsync)
+
+
+def test_a_failed_log_or_config_write_leaves_the_previous_one(tmp_path, monkeypatch):
+    out = tmp_path / "run"
+    save_actor_run(out, _net(), {"n": 1}, {"seed": 0})
+    atomic_write_text(out / "config.yml", "seed: 0\n")
+    log, config = (out / "log.json").read_bytes(), (out / "config.yml").read_bytes()
+    _disk_full_after(monkeypatch, 1)  # actor.pt is written, its log.json is not
+    with pytest.raises(OSError, match="disk full"):
+        save_actor_run(out, _net(), {"n": 2}, {"seed": 1, "curve": list(range(1000))})
+    with pytest.raises(OSError, match="disk full"):
+        atomic_write_text(out / "config.yml", "seed: 1\n" * 1000)
+    assert (out / "log.json").read_bytes() == log and (out / "config.yml").read_bytes() == config
+    assert sorted(os.listdir(out)) == ["actor.pt", "config.yml", "log.json"]  # no temporary
+    monkeypatch.undo()
+    save_actor_run(out, _net(), {"n": 2}, {"seed": 1})
+    assert json.loads((out / "log.json").read_text()) == {"seed": 1}
 
 
 def test_plain_data_names_what_cannot_be_saved():

@@ -56,7 +56,7 @@ import torch.nn.functional as F
 
 from ..checkpoints import weights_digest
 from ..cli import check_recipe_numbers
-from ..paths import ROOT
+from ..paths import ROOT, atomic_write_text
 from ..supervised.crop import canonical_crop
 from ..supervised.model import PERMUTATIONS, PlacementNet, check_refine, dihedral
 from ..supervised.policy import save_placement_net
@@ -496,7 +496,7 @@ def save_actor_run(out: Path, net: PlacementNet, extra: dict, log: dict) -> Path
     net's path."""
     out.mkdir(parents=True, exist_ok=True)
     path = save_placement_net(net, out / "actor.pt", extra)
-    (out / "log.json").write_text(json.dumps(log, indent=1))
+    atomic_write_text(out / "log.json", json.dumps(log, indent=1))
     return path
 
 

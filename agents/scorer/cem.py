@@ -32,6 +32,7 @@ import numpy as np
 import torch
 
 from ..base import FALLBACK_ACTION, Agent, Decision
+from ..frames import one_image
 from ..supervised.model import PERMUTATIONS
 from .model import Encoding, ScorerEnsemble, ScorerNet, load_scorer
 from .proposals import silhouette, silhouette_proposals
@@ -212,13 +213,13 @@ def height_image(observation, who: str) -> np.ndarray:
     ValueError: an agent needs the env's uint8 height observation ..., got uint8 (1, 64, 64)
     """
     obs = np.asarray(observation)
-    one = obs.ndim == 2 or (obs.ndim == 3 and obs.shape[-1] == 1)
-    if obs.dtype != np.uint8 or not one:
+    img = one_image(obs)
+    if obs.dtype != np.uint8 or img is None:
         raise ValueError(
             f"{who} needs the env's uint8 height observation (H, W, 1) or (H, W), got "
             f"{obs.dtype} {obs.shape}"
         )
-    return obs[..., 0] if obs.ndim == 3 else obs
+    return img
 
 
 def image_tensor(img: np.ndarray) -> torch.Tensor:

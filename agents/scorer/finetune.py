@@ -86,7 +86,7 @@ import torch
 from torch import nn
 
 from ..cli import read_env_block, seed_int
-from ..paths import HYPERPARAMS, ROOT, atomic_write
+from ..paths import HYPERPARAMS, ROOT, atomic_write, atomic_write_text
 
 __all__ = ["ActorInitPolicy", "anchor_to_start", "check_anchor", "finetune", "main"]
 
@@ -412,9 +412,8 @@ def finetune(
         out.mkdir(parents=True, exist_ok=True)
         with atomic_write(out / "model.zip") as fh:  # SB3 writes a file object as is (no suffix)
             model.save(fh)
-        with open(out / "config.yml", "w") as fh:
-            yaml.safe_dump(record, fh, sort_keys=False)
-        (out / "log.json").write_text(json.dumps(record, indent=1))
+        atomic_write_text(out / "config.yml", yaml.safe_dump(record, sort_keys=False))
+        atomic_write_text(out / "log.json", json.dumps(record, indent=1))
     return record
 
 

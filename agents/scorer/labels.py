@@ -63,7 +63,7 @@ from pathlib import Path
 import numpy as np
 
 from ..cli import seed_int
-from ..paths import atomic_write, npz_path, npz_read_path, plain_data
+from ..paths import npz_read_path, save_npz
 
 __all__ = [
     "LabelSet",
@@ -145,15 +145,10 @@ class LabelSet:
 
     def save(self, path) -> Path:
         """Write the set to ``npz_path(path)`` (``path``, with ``.npz`` appended unless its name
-        ends in it, as numpy names it) and return that path. All or nothing: a failed save
-        leaves the previous file as it was. ``meta`` is stored as JSON of plain values."""
-        p = npz_path(path)
-        meta = json.dumps(plain_data(self.meta, "meta"))
-        with atomic_write(p) as fh:
-            np.savez_compressed(
-                fh, **{k: getattr(self, k) for k in self._ARRAYS}, meta=np.array(meta)
-            )
-        return p
+        ends in it, as numpy names it) and return that path, through
+        :func:`~agents.paths.save_npz`: all or nothing, ``meta`` stored as JSON of plain
+        values."""
+        return save_npz(path, {k: getattr(self, k) for k in self._ARRAYS}, self.meta)
 
     @classmethod
     def load(cls, path) -> LabelSet:

@@ -28,6 +28,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..frames import one_image
+
 __all__ = ["THRESHOLD_LEVELS", "Silhouette", "silhouette", "silhouette_proposals"]
 
 #: uint8 levels (0.5 mm each with the default height encoding: 8 mm) above which a pixel is
@@ -50,13 +52,11 @@ class Silhouette:
 
 def silhouette(image) -> Silhouette:
     """The :class:`Silhouette` of a uint8 height image ``(H, W)`` or ``(H, W, 1)``."""
-    img = np.asarray(image)
-    if img.ndim == 3 and img.shape[-1] == 1:
-        img = img[..., 0]
-    if img.ndim != 2 or img.dtype != np.uint8:
+    a = np.asarray(image)
+    img = one_image(a)
+    if img is None or img.dtype != np.uint8:
         raise ValueError(
-            f"image must be a uint8 (H, W) or (H, W, 1) height image, got "
-            f"{img.dtype} {np.shape(image)}"
+            f"image must be a uint8 (H, W) or (H, W, 1) height image, got {a.dtype} {a.shape}"
         )
     h, w = img.shape
     m = img > THRESHOLD_LEVELS

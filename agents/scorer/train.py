@@ -36,7 +36,7 @@ import torch
 import torch.nn.functional as F
 
 from ..cli import check_recipe_numbers, read_env_block, seed_int
-from ..paths import HYPERPARAMS, ROOT, npz_path
+from ..paths import HYPERPARAMS, ROOT, atomic_write_text, npz_path
 from ..supervised.crop import canonical_crop
 from ..supervised.model import dihedral
 from .labels import SOURCE_ONPOLICY, LabelSet, make_labels, relabel
@@ -567,7 +567,7 @@ def main(argv: list[str] | None = None):
         curve=res.curve,
         onpolicy=res.onpolicy,
     )
-    (out / "log.json").write_text(json.dumps(log, indent=1))
+    atomic_write_text(out / "log.json", json.dumps(log, indent=1))
     print(
         f"scorer: {res.seconds:.0f} s training (+ {res.label_seconds:.0f} s labels) -> "
         f"{out / 'scorer.pt'}; val {res.metrics}"

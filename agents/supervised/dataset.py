@@ -32,7 +32,7 @@ import numpy as np
 from ..cli import positive_int, seed_int
 from ..frames import world_to_action
 from ..oracle import PlannerOptions
-from ..paths import atomic_write, npz_path, npz_read_path, plain_data
+from ..paths import npz_read_path, save_npz
 
 __all__ = ["PlacementDataset", "label_shape", "make_dataset", "main"]
 
@@ -55,16 +55,10 @@ class PlacementDataset:
 
     def save(self, path) -> Path:
         """Write the dataset to ``npz_path(path)`` (``path``, with ``.npz`` appended unless its
-        name ends in it, as numpy names it) and return that path. All or nothing: a failed save
-        leaves the previous file as it was. ``meta`` is stored as JSON of plain values (numpy
-        scalars become Python numbers, tuples lists)."""
-        p = npz_path(path)
-        meta = json.dumps(plain_data(self.meta, "meta"))
-        with atomic_write(p) as fh:
-            np.savez_compressed(
-                fh, **{k: getattr(self, k) for k in self._ARRAYS}, meta=np.array(meta)
-            )
-        return p
+        name ends in it, as numpy names it) and return that path, through
+        :func:`~agents.paths.save_npz`: all or nothing, ``meta`` stored as JSON of plain values
+        (numpy scalars become Python numbers, tuples lists)."""
+        return save_npz(path, {k: getattr(self, k) for k in self._ARRAYS}, self.meta)
 
     @classmethod
     def load(cls, path) -> PlacementDataset:

@@ -20,6 +20,7 @@ import torch
 
 from ..base import Agent, Decision
 from ..checkpoints import load_checkpoint, save_checkpoint
+from ..frames import one_image
 from .crop import THRESHOLD_LEVELS
 from .model import PlacementNet
 
@@ -101,16 +102,15 @@ class SupervisedAgent(Agent):
                 "SupervisedAgent needs the env's uint8 observation (obs_mode="
                 f"'uint8'), got dtype {obs.dtype}"
             )
-        if obs.ndim == 3 and obs.shape[-1] == 1:
-            obs = obs[..., 0]
-        if obs.ndim != 2:
+        view = one_image(obs)
+        if view is None:
             raise ValueError(
                 f"SupervisedAgent needs one (H, W) or (H, W, 1) observation, got {obs.shape}"
             )
-        x = torch.from_numpy(np.ascontiguousarray(obs)).to(self.device, torch.float32)
-        img = x.view(1, 1, *obs.shape) / 255.0
+        x = torch.from_numpy(np.ascontiguousarray(view)).to(self.device, torch.float32)
+        img = x.view(1, 1, *view.shape) / 255.0
         out = self.net.place(img, self.inflate, self.views, self.consensus)
-        seen = bool((obs > THRESHOLD_LEVELS).any())  # the crop's own test of an object pixel
+        seen = bool((view > THRESHOLD_LEVELS).any())  # the crop's own test of an object pixel
         self.last_decision = (
             None
             if seen

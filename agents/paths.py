@@ -62,7 +62,8 @@ def atomic_write(path) -> Iterator[BinaryIO]:
     without an exception. On any exception (``KeyboardInterrupt`` included) the temporary file
     is removed and ``path`` is left as it was: a reader sees the old file or the new one, never
     a part. The new file gets an ordinary file's permissions (``0o666`` less the umask), as in
-    ``cage_env.catalogue``'s cache.
+    ``cage_env.catalogue``'s cache. A ``path`` that is a symbolic link is written through, as
+    ``open(path, "w")`` would: its target gets the new file and the link stays.
 
     >>> import tempfile
     >>> folder = Path(tempfile.mkdtemp())
@@ -78,7 +79,7 @@ def atomic_write(path) -> Iterator[BinaryIO]:
     (b'old', ['a.bin'])
     >>> import shutil; shutil.rmtree(folder)
     """
-    p = Path(path)
+    p = Path(os.path.realpath(path))  # through a symbolic link, to its target
     p.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
     try:

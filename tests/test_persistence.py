@@ -189,6 +189,21 @@ def test_atomic_write_gives_an_ordinary_file(tmp_path):
     assert os.listdir(target.parent) == ["file.bin"]
 
 
+def test_atomic_write_writes_through_a_symbolic_link(tmp_path):
+    """A linked model file (``models/x.pt -> /data/x.pt``) keeps its link, as with ``open``:
+    ``os.replace`` on the link itself would have put a file in its place."""
+    store = tmp_path / "store" / "actor.pt"
+    store.parent.mkdir()
+    store.write_bytes(b"old")
+    link = tmp_path / "models" / "actor.pt"
+    link.parent.mkdir()
+    link.symlink_to(store)
+    with atomic_write(link) as fh:
+        fh.write(b"new")
+    assert link.is_symlink() and os.readlink(link) == str(store)
+    assert store.read_bytes() == b"new" and os.listdir(store.parent) == ["actor.pt"]
+
+
 def _disk_full_after(monkeypatch, n_ok: int) -> None:
     """Make every ``os.fsync`` after the first ``n_ok`` fail as a full disk would."""
     calls = []

@@ -29,6 +29,7 @@ from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
+from analytic.checks import check_count, check_metres
 from analytic.perception import Segment, extract_boundary, segment_objects
 from analytic.planner import boundary_cloud, plan_cage
 from cage_env.defaults import DEFAULT_FINGER_RADIUS_M
@@ -150,20 +151,12 @@ class PlannerOptions:
             raise ValueError(
                 f"require_complete must be True, False or 'fallback', got {self.require_complete!r}"
             )
-        if int(self.fallback_points) < 3:
-            raise ValueError(f"fallback_points must be >= 3, got {self.fallback_points}")
-        for name in ("clearance_m", "finger_radius_m"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float, np.floating)) and np.isfinite(v) and v >= 0):
-                raise ValueError(f"{name} must be a finite number >= 0 metres, got {v!r}")
-        if not (
-            isinstance(self.sigma_m, (int, float, np.floating))
-            and np.isfinite(self.sigma_m)
-            and self.sigma_m > 0
-        ):
-            raise ValueError(f"sigma_m must be a finite number > 0 metres, got {self.sigma_m!r}")
-        if self.max_points is not None and int(self.max_points) < 3:
-            raise ValueError(f"max_points must be None or >= 3, got {self.max_points}")
+        check_count("fallback_points", self.fallback_points, 3)  # 3.9 was truncated to 3
+        check_metres("clearance_m", self.clearance_m)  # True was 1 m
+        check_metres("finger_radius_m", self.finger_radius_m)
+        check_metres("sigma_m", self.sigma_m, positive=True)
+        if self.max_points is not None:
+            check_count("max_points", self.max_points, 3)
 
     def plan(self, boundary: np.ndarray):
         """The :class:`analytic.planner.CagePlan` for a boundary cloud ``(n, 2)`` (metres)."""

@@ -248,3 +248,67 @@ def test_the_privileged_oracle_needs_an_info_dict():
 
     with pytest.raises(ValueError, match=r"needs info\['object_polygon'\]"):
         PrivilegedOracleAgent().act(np.zeros((64, 64, 1), np.uint8), None)
+
+
+# ------------------------------------------------------------ settings checked when made
+_TINY = dict(width=8, embed=16)
+
+
+@pytest.mark.parametrize(
+    ("kw", "match"),
+    [
+        (dict(sigma_m=True), "sigma_m must be a finite number > 0 metres, got True"),
+        (dict(refine_clearance_m=True), "refine_clearance_m must be a finite number >= 0"),
+        (dict(refine_sigma_m="0.002"), "refine_sigma_m must be a finite number > 0 metres"),
+        (dict(refine_rounds=2.5), "refine_rounds must be an integer >= 0, got 2.5"),
+        (dict(candidates=True), "candidates must be an integer in"),
+        (dict(samples=True), "samples must be an integer >= 1, got True"),
+        (dict(fallback_below=True, fallback_competes=True), "fallback_below must be None"),
+        (
+            dict(fallback_below=0.5, fallback_competes=True, compete_lead=True),
+            r"compete_lead must be a number in \[0, 1\)",
+        ),
+        (dict(iterations=3.9), "iterations must be an integer >= 1, got 3.9"),
+        (dict(population="256"), "population must be an integer >= 1"),
+        (dict(push_px="0.15"), r"push_px must be a number of pixels in \[0, 5\]"),
+    ],
+)
+def test_the_checked_agent_refuses_bools_text_and_fractions_as_settings(kw, match):
+    """``sigma_m=True`` was a 1 m check, ``candidates=True`` one candidate, and 3.9
+    iterations were 3; numpy's own numbers still work (below)."""
+    from agents.scorer.checked import CheckedScorerAgent
+
+    with pytest.raises(ValueError, match=match):
+        CheckedScorerAgent(ScorerNet(**_TINY), **kw)
+
+
+def test_the_checked_agent_takes_numpy_numbers_and_whole_floats():
+    from agents.scorer.checked import CheckedScorerAgent
+
+    a = CheckedScorerAgent(
+        ScorerNet(**_TINY), sigma_m=np.float32(0.002), refine_rounds=6.0, iterations=np.int64(2)
+    )
+    assert (a.refine_rounds, a.iterations) == (6, 2) and isinstance(a.sigma_m, float)
+    assert a.refine_sigma_m == a.sigma_m == float(np.float32(0.002))
+
+
+@pytest.mark.parametrize(
+    ("kw", "match"),
+    [
+        (dict(clearance_m=True), "clearance_m must be a finite number >= 0 metres"),
+        (dict(sigma_m=True), "sigma_m must be a finite number > 0 metres"),
+        (dict(fallback_points=3.9), "fallback_points must be an integer >= 3, got 3.9"),
+        (dict(max_points="64"), "max_points must be an integer >= 3"),
+    ],
+)
+def test_planner_options_refuse_bools_text_and_fractions(kw, match):
+    from agents.oracle import PlannerOptions
+
+    with pytest.raises(ValueError, match=match):
+        PlannerOptions(**kw)
+
+
+def test_the_actor_agent_refuses_a_text_or_bool_inflation():
+    for inflate in ("0.1", True):
+        with pytest.raises(ValueError, match=r"inflate must be a fraction in \(-0.5, 2\)"):
+            SupervisedAgent(_actor(), inflate=inflate)

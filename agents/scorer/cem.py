@@ -31,6 +31,8 @@ from typing import NamedTuple
 import numpy as np
 import torch
 
+from analytic.checks import check_count, is_finite_real
+
 from ..base import FALLBACK_ACTION, Agent, Decision
 from ..frames import one_image
 from ..supervised.model import PERMUTATIONS
@@ -140,14 +142,11 @@ class ScorerCEMAgent(Agent):
             net = load_scorer(net)
         self.net = net.eval()
         self.rng = np.random.default_rng(0) if rng is None else rng
-        self.iterations, self.population, self.elites = (
-            int(iterations),
-            int(population),
-            int(elites),
-        )
-        if min(self.iterations, self.population, self.elites) < 1:
-            raise ValueError("iterations, population and elites must be >= 1")
-        if not (np.isfinite(push_px) and 0.0 <= push_px <= 5.0):
+        # 3.9 iterations were truncated to 3, and "4" or True taken
+        self.iterations = check_count("iterations", iterations, 1)
+        self.population = check_count("population", population, 1)
+        self.elites = check_count("elites", elites, 1)
+        if not (is_finite_real(push_px) and 0.0 <= push_px <= 5.0):
             raise ValueError(f"push_px must be a number of pixels in [0, 5], got {push_px!r}")
         self.push_px = float(push_px)
         if name:

@@ -57,6 +57,7 @@ from typing import NamedTuple
 import numpy as np
 import torch
 
+from analytic.checks import check_count, check_metres, is_finite_real, is_integer
 from analytic.frames import world_to_action
 
 from ..base import FALLBACK_ACTION, Decision
@@ -337,49 +338,34 @@ class CheckedScorerAgent(ScorerCEMAgent):
         **search_kwargs,
     ) -> None:
         super().__init__(net, **search_kwargs)
-        if not (isinstance(sigma_m, (int, float)) and np.isfinite(sigma_m) and sigma_m > 0):
-            raise ValueError(f"sigma_m must be a finite number > 0 metres, got {sigma_m!r}")
-        for key, val, low in (
-            ("refine_rounds", refine_rounds, 0),
-            ("refine_elites", refine_elites, 1),
-            ("refine_children", refine_children, 1),
-            ("refine_samples", refine_samples, 1),
-        ):
-            integer = isinstance(val, (int, np.integer)) and not isinstance(val, bool)
-            if not (integer and val >= low):
-                raise ValueError(f"{key} must be an integer >= {low}, got {val!r}")
-        self.refine_rounds, self.refine_elites = int(refine_rounds), int(refine_elites)
-        self.refine_children, self.refine_samples = int(refine_children), int(refine_samples)
-        rs = float(sigma_m) if refine_sigma_m is None else refine_sigma_m
-        if not (isinstance(rs, (int, float)) and np.isfinite(rs) and rs > 0):
-            raise ValueError(f"refine_sigma_m must be a finite number > 0 metres, got {rs!r}")
+        sigma_m = check_metres("sigma_m", sigma_m, positive=True)
+        self.refine_rounds = check_count("refine_rounds", refine_rounds, 0)
+        self.refine_elites = check_count("refine_elites", refine_elites, 1)
+        self.refine_children = check_count("refine_children", refine_children, 1)
+        self.refine_samples = check_count("refine_samples", refine_samples, 1)
+        rs = sigma_m if refine_sigma_m is None else refine_sigma_m
+        rs = check_metres("refine_sigma_m", rs, positive=True)
         from ..oracle import DEPTH_CLEARANCE_M, OracleAgent
 
         rc = DEPTH_CLEARANCE_M if refine_clearance_m is None else refine_clearance_m
-        if not (isinstance(rc, (int, float)) and np.isfinite(rc) and rc >= 0):
-            raise ValueError(f"refine_clearance_m must be a finite number >= 0 metres, got {rc!r}")
-        self.refine_sigma_m, self.refine_clearance_m = float(rs), float(rc)
+        self.refine_sigma_m = rs
+        self.refine_clearance_m = check_metres("refine_clearance_m", rc)
         from analytic.robust import finger_errors
 
         # the refinement's common draws (S, 3, 2) metres: the same every decision
         self._refine_eps = finger_errors(rs, self.refine_samples, np.random.default_rng([0, 3]))
         cs = self.refine_samples if compete_samples is None else compete_samples
-        if not (isinstance(cs, (int, np.integer)) and not isinstance(cs, bool) and cs >= 1):
+        if not (is_integer(cs) and cs >= 1):
             raise ValueError(f"compete_samples must be None or an integer >= 1, got {cs!r}")
         self.compete_samples = int(cs)
         csig = self.refine_sigma_m if compete_sigma_m is None else compete_sigma_m
-        if (
-            not (
-                isinstance(csig, (int, float)) and not isinstance(csig, bool) and np.isfinite(csig)
-            )
-            or not csig > 0
-        ):
+        if not (is_finite_real(csig) and csig > 0):
             raise ValueError(
                 f"compete_sigma_m must be None or a finite number > 0 metres, got {csig!r}"
             )
         self.compete_sigma_m = float(csig)
         lead = compete_lead
-        if not (isinstance(lead, (int, float)) and not isinstance(lead, bool) and 0 <= lead < 1):
+        if not (is_finite_real(lead) and 0 <= lead < 1):
             raise ValueError(f"compete_lead must be a number in [0, 1), got {lead!r}")
         self.compete_lead = float(lead)
         # the competing fallback's draws (C, 3, 2) metres, from the same stream: the
@@ -402,11 +388,7 @@ class CheckedScorerAgent(ScorerCEMAgent):
             raise ValueError(f"tie_break must be 'score' or 'margin', got {tie_break!r}")
         self.tie_break = tie_break
         fb = fallback_below
-        if fb is not None and not (
-            isinstance(fb, (int, float))
-            and not isinstance(fb, bool)
-            and (0.0 < fb <= 1.0 or fb == math.inf)
-        ):
+        if fb is not None and not (fb == math.inf or (is_finite_real(fb) and 0.0 < fb <= 1.0)):
             raise ValueError(
                 f"fallback_below must be None, a number in (0, 1] or math.inf, got {fb!r}"
             )
@@ -428,14 +410,13 @@ class CheckedScorerAgent(ScorerCEMAgent):
         if self.actor is None and actor_views != 1:
             raise ValueError(f"actor_views needs an actor, got actor_views={actor_views!r}")
         self.actor_views = 1 if self.actor is None else self.actor.check_views(actor_views)
-        if not (isinstance(candidates, (int, np.integer)) and 1 <= candidates <= 4 * self.elites):
+        if not (is_integer(candidates) and 1 <= candidates <= 4 * self.elites):
             raise ValueError(
                 f"candidates must be an integer in [1, 4 elites = {4 * self.elites}], "
                 f"got {candidates!r}"
             )
-        if not (isinstance(samples, (int, np.integer)) and samples >= 1):
-            raise ValueError(f"samples must be an integer >= 1, got {samples!r}")
-        self.candidates, self.samples, self.sigma_m = int(candidates), int(samples), float(sigma_m)
+        self.samples = check_count("samples", samples, 1)
+        self.candidates, self.sigma_m = int(candidates), sigma_m
         self._perception = OracleAgent(perception_kwargs=perception_kwargs)
         self.fallbacks = 0
         self.planner_wins = 0

@@ -85,6 +85,8 @@ import numpy as np
 import torch
 from torch import nn
 
+from analytic.checks import is_finite_real
+
 from ..cli import read_env_block, seed_int
 from ..paths import HYPERPARAMS, ROOT, atomic_write, atomic_write_text
 
@@ -117,7 +119,7 @@ class ActorInitPolicy(_policy_base()):
         inflate: float = 0.0,
         **kwargs,
     ):
-        if not (isinstance(inflate, (int, float)) and -0.5 < inflate < 2.0):
+        if not (is_finite_real(inflate) and -0.5 < inflate < 2.0):
             raise ValueError(f"inflate must be a fraction in (-0.5, 2), got {inflate!r}")
         self._inflate = float(inflate)
         self._actor_config = dict(actor_config)

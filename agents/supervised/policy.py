@@ -18,6 +18,8 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from analytic.checks import is_finite_real
+
 from ..base import Agent, Decision
 from ..checkpoints import load_checkpoint, save_checkpoint
 from ..frames import one_image
@@ -83,8 +85,8 @@ class SupervisedAgent(Agent):
         # (chosen on train-set episodes, never on the test set).
         if inflate is None:
             inflate = float(getattr(self.net, "extra", {}).get("inflate", 0.0))
-        if not (np.isfinite(inflate) and -0.5 < inflate < 2.0):
-            raise ValueError(f"inflate must be a fraction in (-0.5, 2), got {inflate}")
+        if not (is_finite_real(inflate) and -0.5 < inflate < 2.0):
+            raise ValueError(f"inflate must be a fraction in (-0.5, 2), got {inflate!r}")
         self.inflate = float(inflate)
         # views > 1: the crop's dihedral views, one batched pass (PlacementNet.views_all)
         self.views = self.net.check_views(views)

@@ -12,8 +12,10 @@ largest logit (:class:`~agents.supervised.policy.SupervisedAgent` runs it, with 
   targets. With ``teacher="labels"`` the answers are the image's ``targets`` best distinct
   labelled candidates instead (:func:`label_targets`: ranked by their robust success on the
   true object, which the label set holds exactly, so ``q`` is exact), weighted the same way:
-  the search's elites are cages of the true object only about 60% of the time
-  (``onpolicy`` in ``models/scorer/seed0.json``), the labels' best nearly always.
+  the search's elites are cages of the true object only about 60% of the time on the train
+  labels (``onpolicy`` in ``models/train/scorer/seed0.json``; 46-48% for the wide scorer of
+  the defaults on its wider images, ``models/scorer/seed0.json``), the labels' best nearly
+  always.
 
   The loss is winner-takes-all over hypotheses (the nearest hypothesis takes each target; the
   others a ``relax`` share, so none dies) and over the 6 finger orders
@@ -97,10 +99,13 @@ ACTOR_INFLATE = 0.0
 #: ``experiments.tune_actor`` (``results/tune_actor_views.md``, seed 0: 0.830 / 0.790 / 0.300
 #: on train families / edge / beyond against 0.833 / 0.750 / 0.273 with one view; 8 views lost
 #: 1.7 points on the train families). Its median latency in ``experiments.bench_agents``, run
-#: alone, was 2.5 ms (the one-view actor 1.6 ms in that run; a later run, the one in
-#: ``results/bench_agents.md``, gave 2.3 and 1.4 ms), over the one-pass actor's 2 ms
-#: target, so by the same rule it is a row beside the actor, not the actor's row, which stays
-#: one view. PPO fine-tuning starts from the one-view actor, which its policy is.
+#: alone, was 2.5 ms (the one-view actor 1.6 ms in that run; a later run, in
+#: ``results/bench_agents.md`` at commit ``2d5860e``, gave 2.3 and 1.4 ms), over the
+#: one-pass actor's 2 ms target, so by the same rule it is a row beside the actor, not the
+#: actor's row, which stays one view. The evaluator's later savings left the actor's code as
+#: it was; the machine's hour moves it (0.8 and 0.5 ms in the current
+#: ``results/bench_agents.md``). PPO fine-tuning starts from the one-view actor, which its
+#: policy is.
 ACTOR_VIEWS = 4
 
 #: Where the actor's answers come from (``ActorRecipe.teacher``): the scorer's CEM search, or

@@ -16,7 +16,8 @@ disposes.
 3. Each candidate gets its robust success on the **perceived** outline,
    :func:`analytic.robust.robust_success_batch` at ``sigma_m`` (default
    :data:`CHECK_SIGMA_M`, 2 mm, chosen on validation episodes) on ``samples`` common draws.
-   The winner is the candidate with the highest, ties broken by the scorer; when none is a
+   The winner is the candidate with the highest, ties broken by the larger perceived Exp. (5)
+   margin and then the scorer (:data:`CHECK_TIE_BREAK`); when none is a
    cage of the perceived outline under any draw, the action is the scorer's best (with a
    note).
 4. **Repair and refinement** (``refine_rounds > 0``, the default). When no candidate cages
@@ -290,7 +291,8 @@ class CheckedScorerAgent(ScorerCEMAgent):
     that has an outline) makes it a hybrid with the
     analytic planner: when ``last_score`` is below it (so always when no candidate cages the
     perceived outline), the depth oracle's robust planner plans on the perceived outline
-    instead (:meth:`agents.oracle.OracleAgent.plan_outline`, about 0.2-0.3 s).
+    instead (:meth:`agents.oracle.OracleAgent.plan_outline`, about as long as the depth
+    oracle's whole decision, 20 ms median in ``results/bench_agents.md``).
     ``last_decision.note`` says when it did; ``fallbacks`` counts those decisions.
     ``fallback_competes=True`` (needs ``fallback_below``) makes the planner's plan compete
     instead of replace: at a fallback both the learned choice and the plan are scored on

@@ -207,8 +207,25 @@ workers on the two cores. The search's budget buys success
 on the range beyond the training objects, so the latency has to come from exact savings,
 and no rule is asked.
 
+**The fresh comparison, fixed before its run** (``--only compete_fresh --object-seed 10``,
+``results/refine_margin_compete_fresh_object_seed10.md``, :data:`COMPETE_FRESH_ROWS`;
+catalogue seed 10 was never drawn before; 200 episodes per set). The hybrid compares its
+learned choice with the planner's plan on 64 draws of the refinement's stream, and the
+first 32 of them are the very draws the learned choice was refined on and chosen for
+holding on: its score there is optimistic, the plan's is not (the planner searched on
+draws of its own). The question is whether an unbiased comparison, on 64 draws of a stream
+of their own (``compete_draws="fresh"``), does better. It replaces the shared draws in the
+defaults of :class:`~agents.scorer.checked.CheckedScorerAgent`
+(:data:`agents.scorer.checked.COMPETE_DRAWS_DEFAULT`) when the hybrid's success summed
+over the three sets is at least 3 episodes higher (of 600: half a point) and it loses at
+most 1 point (2 of the 200 episodes) on each set (:func:`fresh_rule_passes`). Only the
+hybrid's comparison changes: the refined agent and the check decide as before, and the
+latency is the same (as many draws). A pass makes ``"fresh"`` the default and reruns
+``experiments.compare`` on test and hard (paired with the run before) and
+``experiments.fallback_tradeoff``; a fail keeps ``"shared"``.
+
 ``python -m experiments.refine_margin`` (``--only
-diagnostic|rule|paired|widen|widen_rule|widen_ties|budget|draws_rule|draws_compete|draws_rule2|compete|search``,
+diagnostic|rule|paired|widen|widen_rule|widen_ties|budget|draws_rule|draws_compete|draws_rule2|compete|search|compete_fresh``,
 default diagnostic; ``--object-seed``, default 1, another suffixing the file's name;
 ``--episodes``, default 200 per set; ``--workers``, default 2; ``--smoke``: an untrained
 scorer without an actor, 2 episodes per set, output in ``runs/smoke/``)
@@ -227,6 +244,7 @@ from . import ROOT, write_lines
 
 __all__ = [
     "BUDGET_ROWS",
+    "COMPETE_FRESH_ROWS",
     "COMPETE_ROWS",
     "NOW",
     "DRAWS_COMPETE_ROWS",
@@ -240,6 +258,7 @@ __all__ = [
     "WIDEN_RULE_ROWS",
     "WIDEN_TIE_ROWS",
     "SEARCH_ROWS",
+    "fresh_rule_passes",
     "main",
 ]
 
@@ -457,6 +476,34 @@ SEARCH_ROWS = (
 )
 
 
+#: The fresh comparison's rule (``--only compete_fresh --object-seed 10``): the competing
+#: hybrid at the defaults (its comparison on the refinement's stream) against the same hybrid
+#: comparing on draws of their own, and the depth oracle for reference.
+COMPETE_FRESH_ROWS = (
+    ROWS[0],
+    ("competing hybrid at 0.8 (the defaults: the refinement's draws)", dict(NOW, hybrid=True)),
+    (
+        "competing hybrid at 0.8, compared on fresh draws",
+        dict(NOW, hybrid=True, compete_draws="fresh"),
+    ),
+    ("depth oracle", None),
+)
+
+
+def fresh_rule_passes(success_change: list[int], episodes: int) -> bool:
+    """The fresh comparison's rule (the module's docstring): the hybrid's success change
+    (``success_change``, episodes per set) at least 3 episodes in sum, and no less than minus 1
+    point of ``episodes`` on any set.
+
+    >>> fresh_rule_passes([1, 1, 1], 200), fresh_rule_passes([5, -2, 0], 200)
+    (True, True)
+    >>> fresh_rule_passes([1, 1, 0], 200), fresh_rule_passes([8, -3, 0], 200)
+    (False, False)
+    """
+    ok = all(d >= -0.01 * episodes for d in success_change)
+    return sum(success_change) >= 3 and ok
+
+
 def _paired_lines(recs: dict, sets, rows: tuple = PAIRED_ROWS) -> list[str]:
     """The margin ratios of the check alone (row 1 of ``rows``) and of each refined agent
     (rows 2 on) on the episodes that the reference, the check and that refined agent all
@@ -580,6 +627,29 @@ def _verdict(recs: dict, sets, hybrid: bool = False) -> str:
     return text + " (at most 1 point lost asked): " + ("**passes**." if ok else "**fails**.")
 
 
+def _fresh_verdict(recs: dict, sets) -> str:
+    """The fresh comparison rule's sentence for rows 1 (the defaults) and 2 (fresh draws) of
+    :data:`COMPETE_FRESH_ROWS`, with the episodes where only one of the two cages."""
+    change, only = [], []
+    for st in sets:
+        a, b = recs[(1, st)], recs[(2, st)]
+        change.append(sum(r.success for r in b) - sum(r.success for r in a))
+        only.append(
+            (
+                sum(y.success and not x.success for x, y in zip(a, b, strict=True)),
+                sum(x.success and not y.success for x, y in zip(a, b, strict=True)),
+            )
+        )
+    ok = fresh_rule_passes(change, len(recs[(1, sets[0])]))
+    pairs = ", ".join(f"{n} / {m}" for n, m in only)
+    return (
+        f"The rule: the hybrid's success change per set {', '.join(f'{d:+d}' for d in change)} "
+        f"episodes (sum {sum(change):+d}; at least +3 in sum and at most 2 lost per set asked; "
+        f"episodes caged only with fresh draws / only with the defaults': {pairs}): "
+        + ("**passes**." if ok else "**fails**.")
+    )
+
+
 def main(argv: list[str] | None = None) -> Path:
     from agents.cli import positive_int
     from agents.scorer.train import Validation
@@ -600,6 +670,7 @@ def main(argv: list[str] | None = None) -> Path:
             "draws_rule2",
             "compete",
             "search",
+            "compete_fresh",
         ),
         default="diagnostic",
     )
@@ -623,6 +694,7 @@ def main(argv: list[str] | None = None) -> Path:
         "draws_rule2": DRAWS_RULE2_ROWS,
         "compete": COMPETE_ROWS,
         "search": SEARCH_ROWS,
+        "compete_fresh": COMPETE_FRESH_ROWS,
     }.get(a.only, ROWS)
     seed = a.object_seed
     jobs = [(rows, i, st, episodes, seed, a.smoke) for i in range(len(rows)) for st in sets]
@@ -646,7 +718,7 @@ def main(argv: list[str] | None = None) -> Path:
         "robust oracle's, on the episodes both cage (as in `experiments.compare`). "
         + (
             "The rule is in the module's docstring. "
-            if a.only in ("rule", "widen_rule", "draws_rule", "draws_rule2")
+            if a.only in ("rule", "widen_rule", "draws_rule", "draws_rule2", "compete_fresh")
             else "A diagnostic: it chooses nothing (see the module's docstring). "
         )
         + "Latency on the 2-core machine while other jobs may share it.",
@@ -663,6 +735,8 @@ def main(argv: list[str] | None = None) -> Path:
         lines += ["", _verdict(recs, sets, hybrid=a.only != "rule")]
     if a.only == "paired":
         lines += _paired_lines(recs, sets)
+    if a.only == "compete_fresh":
+        lines += ["", _fresh_verdict(recs, sets)]
     lines += ["", f"Load average when it finished: {os.getloadavg()[0]:.1f}."]
     name = "refine_margin" + (f"_{a.only}" if a.only != "diagnostic" and a.only != "rule" else "")
     name += "" if seed == 1 else f"_object_seed{seed}"

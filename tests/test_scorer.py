@@ -1187,6 +1187,28 @@ def test_compete_samples_choose_the_comparison_draws_only():
             CheckedScorerAgent(net, rng=np.random.default_rng(0), compete_samples=bad)
 
 
+def test_fresh_compete_draws_are_independent_of_the_refinements():
+    """compete_draws="fresh": the comparison's draws share no draw with the refinement's (nor
+    with the check's), at the same count and sigma; the refinement's draws stay as they are.
+    "shared", the default until its rule, keeps the refinement's 32 as the first 32."""
+    from agents.scorer.checked import COMPETE_DRAWS_DEFAULT, CheckedScorerAgent
+
+    net = ScorerNet(width=4, embed=8)
+    shared = CheckedScorerAgent(net, rng=np.random.default_rng(0))
+    fresh = CheckedScorerAgent(net, rng=np.random.default_rng(0), compete_draws="fresh")
+    assert COMPETE_DRAWS_DEFAULT == shared.compete_draws == "shared"
+    assert fresh._compete_eps.shape == shared._compete_eps.shape == (64, 3, 2)
+    np.testing.assert_array_equal(fresh._refine_eps, shared._refine_eps)
+    pool = {tuple(e.ravel()) for e in np.concatenate([fresh._refine_eps, shared._compete_eps])}
+    assert not pool & {tuple(e.ravel()) for e in fresh._compete_eps}
+    # the same sigma: 384 normal numbers at 2 mm have a standard deviation near 2 mm
+    assert abs(fresh._compete_eps.std() - fresh.compete_sigma_m) < 0.2e-3
+    same = CheckedScorerAgent(net, compete_draws="fresh", compete_samples=None)
+    assert same._compete_eps is not same._refine_eps and same._compete_eps.shape == (32, 3, 2)
+    with pytest.raises(ValueError, match="compete_draws must be one of"):
+        CheckedScorerAgent(net, compete_draws="new")
+
+
 def test_compete_sigma_and_lead(monkeypatch):
     """compete_sigma_m draws the comparison's errors at its own sigma (the same normal stream,
     scaled); compete_lead keeps the learned choice only when it beats the plan by more than

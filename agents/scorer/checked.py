@@ -71,6 +71,8 @@ __all__ = [
     "CHECK_ALONE_SIGMA_M",
     "CHECK_SIGMA_M",
     "CHECK_TIE_BREAK",
+    "COMPETE_DRAWS",
+    "COMPETE_DRAWS_DEFAULT",
     "COMPETE_SAMPLES",
     "REFINE_RANK",
     "REFINE_ROUNDS",
@@ -183,6 +185,13 @@ REFINE_ROUNDS, REFINE_UNTIL, REFINE_RANK = 6, "rounds", "margin"
 #: seed 8) failed on the hybrid's edge set (-4 episodes), which the comparison on 64
 #: recovered on the same episodes (``--only draws_compete``).
 REFINE_SAMPLES, COMPETE_SAMPLES = 32, 64
+
+#: Where the competing fallback's draws come from (``compete_draws``): ``"shared"``, the
+#: refinement's stream, whose first :data:`REFINE_SAMPLES` draws the learned choice was
+#: refined on, or ``"fresh"``, a stream of their own. "shared" is the default until the rule
+#: of ``experiments.refine_margin --only compete_fresh`` says otherwise.
+COMPETE_DRAWS = ("shared", "fresh")
+COMPETE_DRAWS_DEFAULT = "shared"
 
 
 def before_widening_kwargs() -> dict:
@@ -300,6 +309,11 @@ class CheckedScorerAgent(ScorerCEMAgent):
     ``refine_samples``; at ``compete_sigma_m``, default None: ``refine_sigma_m``; on the
     perceived outline, as executed: through the action frame), and the plan is taken unless
     the learned choice scores more than ``compete_lead`` (default 0: strictly) higher.
+    ``compete_draws`` (:data:`COMPETE_DRAWS_DEFAULT`): ``"shared"`` draws them from the
+    refinement's stream, so that their first ``refine_samples`` are the draws the learned
+    choice was refined on (its score there is optimistic: it was chosen for holding on
+    them); ``"fresh"`` from a stream of their own, so that both numbers are estimates on
+    draws neither was chosen on.
     ``planner_wins`` counts the decisions the planner's plan was taken on: every fallback in
     the plain hand-over, those the plan won when it competes.
 
@@ -337,6 +351,7 @@ class CheckedScorerAgent(ScorerCEMAgent):
         compete_samples: int | None = COMPETE_SAMPLES,
         compete_sigma_m: float | None = None,
         compete_lead: float = 0.0,
+        compete_draws: str = COMPETE_DRAWS_DEFAULT,
         **search_kwargs,
     ) -> None:
         super().__init__(net, **search_kwargs)
@@ -370,15 +385,23 @@ class CheckedScorerAgent(ScorerCEMAgent):
         if not (is_finite_real(lead) and 0 <= lead < 1):
             raise ValueError(f"compete_lead must be a number in [0, 1), got {lead!r}")
         self.compete_lead = float(lead)
-        # the competing fallback's draws (C, 3, 2) metres, from the same stream: the
-        # refinement's own when C and the sigma equal its own
-        self._compete_eps = (
-            self._refine_eps
-            if cs == self.refine_samples and self.compete_sigma_m == self.refine_sigma_m
-            else finger_errors(
+        if compete_draws not in COMPETE_DRAWS:
+            raise ValueError(f"compete_draws must be one of {COMPETE_DRAWS}, got {compete_draws!r}")
+        self.compete_draws = compete_draws
+        # the competing fallback's draws (C, 3, 2) metres. "shared": from the refinement's
+        # stream, so the first refine_samples of them are the draws the learned choice was
+        # refined on (its own when C and the sigma equal its own); "fresh": a stream of
+        # their own, independent of the refinement's and of the check's
+        if compete_draws == "fresh":
+            self._compete_eps = finger_errors(
+                self.compete_sigma_m, self.compete_samples, np.random.default_rng([0, 4])
+            )
+        elif cs == self.refine_samples and self.compete_sigma_m == self.refine_sigma_m:
+            self._compete_eps = self._refine_eps
+        else:
+            self._compete_eps = finger_errors(
                 self.compete_sigma_m, self.compete_samples, np.random.default_rng([0, 3])
             )
-        )
         from analytic.robust_search import REFINE_RANKS, REFINE_UNTILS
 
         if refine_until not in REFINE_UNTILS:

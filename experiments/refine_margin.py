@@ -222,7 +222,13 @@ most 1 point (2 of the 200 episodes) on each set (:func:`fresh_rule_passes`). On
 hybrid's comparison changes: the refined agent and the check decide as before, and the
 latency is the same (as many draws). A pass makes ``"fresh"`` the default and reruns
 ``experiments.compare`` on test and hard (paired with the run before) and
-``experiments.fallback_tradeoff``; a fail keeps ``"shared"``.
+``experiments.fallback_tradeoff``; a fail keeps ``"shared"``. Outcome (train families /
+edge / beyond): the hybrid cages 0.970 / 0.970 / 0.900 with either draws (+0, +0, +0
+episodes; one episode caged only with fresh draws and one only with the shared ones on the
+train families and on ``beyond``, none on ``edge``), its margin ratio 0.888 / 0.851 / 0.807
+against 0.885 / 0.851 / 0.808; the depth oracle 0.970 / 0.975 / 0.820. The rule **fails**
+(+0 in sum, +3 asked), and the default stays ``"shared"``: the optimism is real, but the
+comparison is rarely close enough for it to turn a decision.
 
 ``python -m experiments.refine_margin`` (``--only
 diagnostic|rule|paired|widen|widen_rule|widen_ties|budget|draws_rule|draws_compete|draws_rule2|compete|search|compete_fresh``,

@@ -188,8 +188,12 @@ REFINE_SAMPLES, COMPETE_SAMPLES = 32, 64
 
 #: Where the competing fallback's draws come from (``compete_draws``): ``"shared"``, the
 #: refinement's stream, whose first :data:`REFINE_SAMPLES` draws the learned choice was
-#: refined on, or ``"fresh"``, a stream of their own. "shared" is the default until the rule
-#: of ``experiments.refine_margin --only compete_fresh`` says otherwise.
+#: refined on, or ``"fresh"``, a stream of their own. "shared" stays the default: the rule of
+#: ``experiments.refine_margin --only compete_fresh``, fixed before its run on catalogue seed
+#: 10 (200 episodes per set, ``results/refine_margin_compete_fresh_object_seed10.md``: at
+#: least 3 episodes of 600 gained in sum, at most 2 lost per set), found the hybrid at 0.970 /
+#: 0.970 / 0.900 on the train families / edge / beyond with either (+0 in sum; 2 episodes of
+#: 600 changed each way): it fails.
 COMPETE_DRAWS = ("shared", "fresh")
 COMPETE_DRAWS_DEFAULT = "shared"
 

@@ -212,26 +212,40 @@ and no rule is asked.
 catalogue seed 10 was never drawn before; 200 episodes per set). The hybrid compares its
 learned choice with the planner's plan on 64 draws of the refinement's stream, and the
 first 32 of them are the very draws the learned choice was refined on and chosen for
-holding on: its score there is optimistic, the plan's is not (the planner searched on
-draws of its own). The question is whether an unbiased comparison, on 64 draws of a stream
-of their own (``compete_draws="fresh"``), does better. It replaces the shared draws in the
-defaults of :class:`~agents.scorer.checked.CheckedScorerAgent`
+holding on. The question was whether a comparison on 64 draws of another stream does
+better. It replaces the shared draws in the defaults of
+:class:`~agents.scorer.checked.CheckedScorerAgent`
 (:data:`agents.scorer.checked.COMPETE_DRAWS_DEFAULT`) when the hybrid's success summed
 over the three sets is at least 3 episodes higher (of 600: half a point) and it loses at
 most 1 point (2 of the 200 episodes) on each set (:func:`fresh_rule_passes`). Only the
 hybrid's comparison changes: the refined agent and the check decide as before, and the
-latency is the same (as many draws). A pass makes ``"fresh"`` the default and reruns
+latency is the same (as many draws). A pass makes the option the default and reruns
 ``experiments.compare`` on test and hard (paired with the run before) and
 ``experiments.fallback_tradeoff``; a fail keeps ``"shared"``. Outcome (train families /
 edge / beyond): the hybrid cages 0.970 / 0.970 / 0.900 with either draws (+0, +0, +0
-episodes; one episode caged only with fresh draws and one only with the shared ones on the
-train families and on ``beyond``, none on ``edge``), its margin ratio 0.888 / 0.851 / 0.807
-against 0.885 / 0.851 / 0.808; the depth oracle 0.970 / 0.975 / 0.820. The rule **fails**
-(+0 in sum, +3 asked), and the default stays ``"shared"``: the optimism is real, but the
-comparison is rarely close enough for it to turn a decision.
+episodes; one episode whose outcome changed each way on the train families and on
+``beyond``, none on ``edge``), its margin ratio 0.888 / 0.851 / 0.807 against 0.885 / 0.851
+/ 0.808; the depth oracle 0.970 / 0.975 / 0.820. The rule **fails** (+0 in sum, +3 asked),
+and the default stays ``"shared"``. **Its premise was half wrong**, as a review found after
+the run: the planner draws its errors from ``default_rng([seed, k])`` too (seed 0, k = 1-5),
+so at the depth oracle's 2 mm the shared comparison draws are the planner's own 64 search
+draws, on all of which the plan was refined (the learned choice on 32 of them: both scores
+optimistic, the plan's more), and the run's other stream, ``default_rng([0, 4])`` (then
+called "fresh"; the row is now ``compete_draws=(0, 4)``), is the planner's final-choice
+stream, whose first 64 draws the plan was chosen on among its final candidates. The run
+compared two streams that both favour the plan.
+
+**The comparison on a stream of its own, fixed before its run** (``--only compete_own
+--object-seed 11``, ``results/refine_margin_compete_own_object_seed11.md``,
+:data:`COMPETE_OWN_ROWS`; catalogue seed 11 was never drawn before; 200 episodes per set).
+The question the first rule meant to ask: the comparison on
+:data:`agents.scorer.checked.COMPETE_FRESH_STREAM`, which neither the learned choice nor the
+plan was chosen on (``compete_draws="fresh"``), against the shared draws, which favour the
+plan. The same rule as above (:func:`fresh_rule_passes`: at least 3 episodes of 600 gained
+in sum, at most 1 point lost on any set) and the same consequences.
 
 ``python -m experiments.refine_margin`` (``--only
-diagnostic|rule|paired|widen|widen_rule|widen_ties|budget|draws_rule|draws_compete|draws_rule2|compete|search|compete_fresh``,
+diagnostic|rule|paired|widen|widen_rule|widen_ties|budget|draws_rule|draws_compete|draws_rule2|compete|search|compete_fresh|compete_own``,
 default diagnostic; ``--object-seed``, default 1, another suffixing the file's name;
 ``--episodes``, default 200 per set; ``--workers``, default 2; ``--smoke``: an untrained
 scorer without an actor, 2 episodes per set, output in ``runs/smoke/``)
@@ -251,6 +265,7 @@ from . import ROOT, write_lines
 __all__ = [
     "BUDGET_ROWS",
     "COMPETE_FRESH_ROWS",
+    "COMPETE_OWN_ROWS",
     "COMPETE_ROWS",
     "NOW",
     "DRAWS_COMPETE_ROWS",
@@ -489,7 +504,20 @@ COMPETE_FRESH_ROWS = (
     ROWS[0],
     ("competing hybrid at 0.8 (the defaults: the refinement's draws)", dict(NOW, hybrid=True)),
     (
-        "competing hybrid at 0.8, compared on fresh draws",
+        "competing hybrid at 0.8, compared on the stream [0, 4] (the planner's final choice's)",
+        dict(NOW, hybrid=True, compete_draws=(0, 4)),
+    ),
+    ("depth oracle", None),
+)
+
+#: The comparison on a stream of its own (``--only compete_own --object-seed 11``): the
+#: defaults against ``compete_draws="fresh"``, which no part of the agent or the planner
+#: draws from, and the depth oracle for reference.
+COMPETE_OWN_ROWS = (
+    COMPETE_FRESH_ROWS[0],
+    COMPETE_FRESH_ROWS[1],
+    (
+        "competing hybrid at 0.8, compared on a stream of its own",
         dict(NOW, hybrid=True, compete_draws="fresh"),
     ),
     ("depth oracle", None),
@@ -634,8 +662,9 @@ def _verdict(recs: dict, sets, hybrid: bool = False) -> str:
 
 
 def _fresh_verdict(recs: dict, sets) -> str:
-    """The fresh comparison rule's sentence for rows 1 (the defaults) and 2 (fresh draws) of
-    :data:`COMPETE_FRESH_ROWS`, with the episodes where only one of the two cages."""
+    """The comparison rules' sentence for rows 1 (the defaults) and 2 (the other stream) of
+    :data:`COMPETE_FRESH_ROWS` or :data:`COMPETE_OWN_ROWS`, with the episodes where only one
+    of the two cages."""
     change, only = [], []
     for st in sets:
         a, b = recs[(1, st)], recs[(2, st)]
@@ -646,12 +675,14 @@ def _fresh_verdict(recs: dict, sets) -> str:
                 sum(x.success and not y.success for x, y in zip(a, b, strict=True)),
             )
         )
-    ok = fresh_rule_passes(change, len(recs[(1, sets[0])]))
+    episodes = len(recs[(1, sets[0])])
+    ok = fresh_rule_passes(change, episodes)
     pairs = ", ".join(f"{n} / {m}" for n, m in only)
+    lost = int(np.floor(0.01 * episodes))
     return (
         f"The rule: the hybrid's success change per set {', '.join(f'{d:+d}' for d in change)} "
-        f"episodes (sum {sum(change):+d}; at least +3 in sum and at most 2 lost per set asked; "
-        f"episodes caged only with fresh draws / only with the defaults': {pairs}): "
+        f"episodes (sum {sum(change):+d}; at least +3 in sum and at most {lost} lost per set "
+        f"asked; episodes caged only with the other stream / only with the defaults': {pairs}): "
         + ("**passes**." if ok else "**fails**.")
     )
 
@@ -677,6 +708,7 @@ def main(argv: list[str] | None = None) -> Path:
             "compete",
             "search",
             "compete_fresh",
+            "compete_own",
         ),
         default="diagnostic",
     )
@@ -701,6 +733,7 @@ def main(argv: list[str] | None = None) -> Path:
         "compete": COMPETE_ROWS,
         "search": SEARCH_ROWS,
         "compete_fresh": COMPETE_FRESH_ROWS,
+        "compete_own": COMPETE_OWN_ROWS,
     }.get(a.only, ROWS)
     seed = a.object_seed
     jobs = [(rows, i, st, episodes, seed, a.smoke) for i in range(len(rows)) for st in sets]
@@ -724,7 +757,8 @@ def main(argv: list[str] | None = None) -> Path:
         "robust oracle's, on the episodes both cage (as in `experiments.compare`). "
         + (
             "The rule is in the module's docstring. "
-            if a.only in ("rule", "widen_rule", "draws_rule", "draws_rule2", "compete_fresh")
+            if a.only
+            in ("rule", "widen_rule", "draws_rule", "draws_rule2", "compete_fresh", "compete_own")
             else "A diagnostic: it chooses nothing (see the module's docstring). "
         )
         + "Latency on the 2-core machine while other jobs may share it.",
@@ -741,7 +775,7 @@ def main(argv: list[str] | None = None) -> Path:
         lines += ["", _verdict(recs, sets, hybrid=a.only != "rule")]
     if a.only == "paired":
         lines += _paired_lines(recs, sets)
-    if a.only == "compete_fresh":
+    if a.only in ("compete_fresh", "compete_own"):
         lines += ["", _fresh_verdict(recs, sets)]
     lines += ["", f"Load average when it finished: {os.getloadavg()[0]:.1f}."]
     name = "refine_margin" + (f"_{a.only}" if a.only != "diagnostic" and a.only != "rule" else "")

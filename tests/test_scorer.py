@@ -1187,26 +1187,39 @@ def test_compete_samples_choose_the_comparison_draws_only():
             CheckedScorerAgent(net, rng=np.random.default_rng(0), compete_samples=bad)
 
 
-def test_fresh_compete_draws_are_independent_of_the_refinements():
-    """compete_draws="fresh": the comparison's draws share no draw with the refinement's (nor
-    with the check's), at the same count and sigma; the refinement's draws stay as they are.
-    "shared", the default until its rule, keeps the refinement's 32 as the first 32."""
-    from agents.scorer.checked import COMPETE_DRAWS_DEFAULT, CheckedScorerAgent
+def test_fresh_compete_draws_share_no_draw_with_the_refinement_the_check_or_the_planner():
+    """compete_draws="fresh": the comparison's draws share no draw with the refinement's, the
+    check's or any of the depth oracle's planner's streams (``default_rng([0, k])``, k = 1-5,
+    at its 2 mm), at the same count and sigma; the refinement's draws stay as they are.
+    "shared", the default, is the refinement's stream, and at 2 mm the planner's search
+    stream too; the tuple (0, 4) of the first rule's run is the planner's final choice's."""
+    from agents.oracle import DEPTH_SIGMA_M
+    from agents.scorer.checked import (
+        COMPETE_DRAWS_DEFAULT,
+        COMPETE_FRESH_STREAM,
+        CheckedScorerAgent,
+    )
+    from analytic.robust import finger_errors
 
     net = ScorerNet(width=4, embed=8)
     shared = CheckedScorerAgent(net, rng=np.random.default_rng(0))
     fresh = CheckedScorerAgent(net, rng=np.random.default_rng(0), compete_draws="fresh")
     assert COMPETE_DRAWS_DEFAULT == shared.compete_draws == "shared"
+    assert COMPETE_FRESH_STREAM == (0, 6) and shared.compete_sigma_m == DEPTH_SIGMA_M
     assert fresh._compete_eps.shape == shared._compete_eps.shape == (64, 3, 2)
     np.testing.assert_array_equal(fresh._refine_eps, shared._refine_eps)
-    pool = {tuple(e.ravel()) for e in np.concatenate([fresh._refine_eps, shared._compete_eps])}
-    assert not pool & {tuple(e.ravel()) for e in fresh._compete_eps}
+    planner = [finger_errors(DEPTH_SIGMA_M, 256, np.random.default_rng([0, k])) for k in range(6)]
+    check = finger_errors(shared.sigma_m, shared.samples, 0)
+    used = np.concatenate([fresh._refine_eps, shared._compete_eps, check, *planner])
+    assert not {tuple(e.ravel()) for e in used} & {tuple(e.ravel()) for e in fresh._compete_eps}
+    np.testing.assert_array_equal(shared._compete_eps, planner[3][:64])  # the planner's search
+    first = CheckedScorerAgent(net, compete_draws=(0, 4))
+    np.testing.assert_array_equal(first._compete_eps, planner[4][:64])  # its final choice
     # the same sigma: 384 normal numbers at 2 mm have a standard deviation near 2 mm
     assert abs(fresh._compete_eps.std() - fresh.compete_sigma_m) < 0.2e-3
-    same = CheckedScorerAgent(net, compete_draws="fresh", compete_samples=None)
-    assert same._compete_eps is not same._refine_eps and same._compete_eps.shape == (32, 3, 2)
-    with pytest.raises(ValueError, match="compete_draws must be one of"):
-        CheckedScorerAgent(net, compete_draws="new")
+    for bad in ("new", [0, 6], (0, -1), ()):
+        with pytest.raises(ValueError, match="compete_draws must be"):
+            CheckedScorerAgent(net, compete_draws=bad)
 
 
 def test_compete_sigma_and_lead(monkeypatch):

@@ -58,7 +58,7 @@ from typing import NamedTuple
 import numpy as np
 import torch
 
-from analytic.checks import check_count, check_metres, is_finite_real, is_integer
+from analytic.checks import check_count, check_metres, check_seed, is_finite_real, is_integer
 from analytic.frames import world_to_action
 
 from ..base import FALLBACK_ACTION, Decision
@@ -73,6 +73,7 @@ __all__ = [
     "CHECK_TIE_BREAK",
     "COMPETE_DRAWS",
     "COMPETE_DRAWS_DEFAULT",
+    "COMPETE_FRESH_STREAM",
     "COMPETE_SAMPLES",
     "REFINE_RANK",
     "REFINE_ROUNDS",
@@ -186,16 +187,22 @@ REFINE_ROUNDS, REFINE_UNTIL, REFINE_RANK = 6, "rounds", "margin"
 #: recovered on the same episodes (``--only draws_compete``).
 REFINE_SAMPLES, COMPETE_SAMPLES = 32, 64
 
-#: Where the competing fallback's draws come from (``compete_draws``): ``"shared"``, the
-#: refinement's stream, whose first :data:`REFINE_SAMPLES` draws the learned choice was
-#: refined on, or ``"fresh"``, a stream of their own. "shared" stays the default: the rule of
-#: ``experiments.refine_margin --only compete_fresh``, fixed before its run on catalogue seed
-#: 10 (200 episodes per set, ``results/refine_margin_compete_fresh_object_seed10.md``: at
-#: least 3 episodes of 600 gained in sum, at most 2 lost per set), found the hybrid at 0.970 /
-#: 0.970 / 0.900 on the train families / edge / beyond with either (+0 in sum; 2 episodes of
-#: 600 changed each way): it fails.
+#: Where the competing fallback's draws come from (``compete_draws``). ``"shared"``: the
+#: refinement's stream ``default_rng([0, 3])``, whose first :data:`REFINE_SAMPLES` draws the
+#: learned choice was refined on. At the depth oracle's 2 mm it is also the planner's own
+#: search stream (``analytic.robust_search`` draws from ``default_rng([seed, k])``, k = 1-5,
+#: seed 0; k = 3 the search, 64 draws), so the plan is scored on all 64 of the draws it was
+#: refined on, the learned choice on 32 of its own: both scores are optimistic, the plan's
+#: more. ``"fresh"``: :data:`COMPETE_FRESH_STREAM`, which no other part of the agent or the
+#: planner draws from. A tuple of ints: that stream (the first rule's run used ``(0, 4)``,
+#: which turned out to be the planner's final-choice stream). "shared" stays the default;
+#: the rules of ``experiments.refine_margin --only compete_fresh`` (seed 10, on ``(0, 4)``)
+#: and ``--only compete_own`` (seed 11, on "fresh") say why.
 COMPETE_DRAWS = ("shared", "fresh")
 COMPETE_DRAWS_DEFAULT = "shared"
+#: The stream of ``compete_draws="fresh"``: ``default_rng([0, 6])`` (the planner's streams are
+#: ``[seed, 1..5]``, the refinement's ``[0, 3]``, its seed ``[0, 1]``, the check's seed 0).
+COMPETE_FRESH_STREAM = (0, 6)
 
 
 def before_widening_kwargs() -> dict:
@@ -313,11 +320,11 @@ class CheckedScorerAgent(ScorerCEMAgent):
     ``refine_samples``; at ``compete_sigma_m``, default None: ``refine_sigma_m``; on the
     perceived outline, as executed: through the action frame), and the plan is taken unless
     the learned choice scores more than ``compete_lead`` (default 0: strictly) higher.
-    ``compete_draws`` (:data:`COMPETE_DRAWS_DEFAULT`): ``"shared"`` draws them from the
-    refinement's stream, so that their first ``refine_samples`` are the draws the learned
-    choice was refined on (its score there is optimistic: it was chosen for holding on
-    them); ``"fresh"`` from a stream of their own, so that both numbers are estimates on
-    draws neither was chosen on.
+    ``compete_draws`` (:data:`COMPETE_DRAWS_DEFAULT`, :data:`COMPETE_DRAWS`): ``"shared"``
+    draws them from the refinement's stream, which at the depth oracle's 2 mm is the
+    planner's search stream too (both scores optimistic: the learned choice was refined on
+    their first ``refine_samples``, the plan on all 64); ``"fresh"`` from
+    :data:`COMPETE_FRESH_STREAM`, which neither was chosen on; a tuple of ints, that stream.
     ``planner_wins`` counts the decisions the planner's plan was taken on: every fallback in
     the plain hand-over, those the plan won when it competes.
 
@@ -389,16 +396,22 @@ class CheckedScorerAgent(ScorerCEMAgent):
         if not (is_finite_real(lead) and 0 <= lead < 1):
             raise ValueError(f"compete_lead must be a number in [0, 1), got {lead!r}")
         self.compete_lead = float(lead)
-        if compete_draws not in COMPETE_DRAWS:
-            raise ValueError(f"compete_draws must be one of {COMPETE_DRAWS}, got {compete_draws!r}")
+        stream = COMPETE_FRESH_STREAM if compete_draws == "fresh" else compete_draws
+        if isinstance(stream, tuple):
+            stream = check_seed("compete_draws", list(stream), generator=True)
+        elif compete_draws != "shared":
+            raise ValueError(
+                f"compete_draws must be one of {COMPETE_DRAWS} or a tuple of ints >= 0 (a "
+                f"stream's seed), got {compete_draws!r}"
+            )
         self.compete_draws = compete_draws
         # the competing fallback's draws (C, 3, 2) metres. "shared": from the refinement's
         # stream, so the first refine_samples of them are the draws the learned choice was
-        # refined on (its own when C and the sigma equal its own); "fresh": a stream of
-        # their own, independent of the refinement's and of the check's
-        if compete_draws == "fresh":
+        # refined on (its own when C and the sigma equal its own); "fresh" or a tuple: the
+        # stream named, independent of the refinement's, the check's and the planner's
+        if compete_draws != "shared":
             self._compete_eps = finger_errors(
-                self.compete_sigma_m, self.compete_samples, np.random.default_rng([0, 4])
+                self.compete_sigma_m, self.compete_samples, np.random.default_rng(stream)
             )
         elif cs == self.refine_samples and self.compete_sigma_m == self.refine_sigma_m:
             self._compete_eps = self._refine_eps

@@ -242,7 +242,15 @@ The question the first rule meant to ask: the comparison on
 :data:`agents.scorer.checked.COMPETE_FRESH_STREAM`, which neither the learned choice nor the
 plan was chosen on (``compete_draws="fresh"``), against the shared draws, which favour the
 plan. The same rule as above (:func:`fresh_rule_passes`: at least 3 episodes of 600 gained
-in sum, at most 1 point lost on any set) and the same consequences.
+in sum, at most 1 point lost on any set) and the same consequences. Outcome (train families
+/ edge / beyond): the hybrid cages 0.960 / 0.965 / 0.865 on its own stream against 0.965 /
+0.965 / 0.870 on the shared draws (-1, +0, -1 episodes; caged only on its own stream / only
+on the shared: 0 / 1, 0 / 0, 1 / 2), its margin ratio 0.868 / 0.837 / 0.819 against 0.871 /
+0.832 / 0.826; the depth oracle 0.970 / 0.975 / 0.860. The rule **fails** (-2 in sum), and
+the default stays ``"shared"``. The unbiased comparison, which leans less toward the plan
+than the shared draws do, loses 2 episodes; with the first run's stream (also the plan's
+side) it changed nothing. The shared draws' lean toward the plan is, if anything, in the
+hybrid's favour, and the comparison's draws are not what separates it from the depth oracle.
 
 ``python -m experiments.refine_margin`` (``--only
 diagnostic|rule|paired|widen|widen_rule|widen_ties|budget|draws_rule|draws_compete|draws_rule2|compete|search|compete_fresh|compete_own``,

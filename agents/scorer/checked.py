@@ -51,6 +51,7 @@ camera shows. What it costs and buys against the pure search and the depth oracl
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import replace
 from pathlib import Path
 from typing import NamedTuple
@@ -58,7 +59,7 @@ from typing import NamedTuple
 import numpy as np
 import torch
 
-from analytic.checks import check_count, check_metres, check_seed, is_finite_real, is_integer
+from analytic.checks import check_count, check_metres, check_seed, is_finite_real
 from analytic.frames import world_to_action
 
 from ..base import FALLBACK_ACTION, Decision
@@ -195,9 +196,12 @@ REFINE_SAMPLES, COMPETE_SAMPLES = 32, 64
 #: refined on, the learned choice on 32 of its own: both scores are optimistic, the plan's
 #: more. ``"fresh"``: :data:`COMPETE_FRESH_STREAM`, which no other part of the agent or the
 #: planner draws from. A tuple of ints: that stream (the first rule's run used ``(0, 4)``,
-#: which turned out to be the planner's final-choice stream). "shared" stays the default;
-#: the rules of ``experiments.refine_margin --only compete_fresh`` (seed 10, on ``(0, 4)``)
-#: and ``--only compete_own`` (seed 11, on "fresh") say why.
+#: which turned out to be the planner's final-choice stream). "shared" stays the default by
+#: two rules of ``experiments.refine_margin``, each fixed before its run (at least 3 episodes
+#: of 600 gained in sum, at most 2 lost per set): ``--only compete_fresh`` (seed 10, on
+#: ``(0, 4)``) +0 in sum, ``--only compete_own`` (seed 11, on "fresh") -2 (the hybrid 0.960 /
+#: 0.965 / 0.865 on the train families / edge / beyond against 0.965 / 0.965 / 0.870;
+#: ``results/refine_margin_compete_own_object_seed11.md``). Both fail.
 COMPETE_DRAWS = ("shared", "fresh")
 COMPETE_DRAWS_DEFAULT = "shared"
 #: The stream of ``compete_draws="fresh"``: ``default_rng([0, 6])`` (the planner's streams are
@@ -383,8 +387,12 @@ class CheckedScorerAgent(ScorerCEMAgent):
         # the refinement's common draws (S, 3, 2) metres: the same every decision
         self._refine_eps = finger_errors(rs, self.refine_samples, np.random.default_rng([0, 3]))
         cs = self.refine_samples if compete_samples is None else compete_samples
-        if not (is_integer(cs) and cs >= 1):
-            raise ValueError(f"compete_samples must be None or an integer >= 1, got {cs!r}")
+        try:  # a whole number, as the refinement's counts (64.0 too)
+            cs = check_count("compete_samples", cs, 1)
+        except ValueError:
+            raise ValueError(
+                f"compete_samples must be None or an integer >= 1, got {cs!r}"
+            ) from None
         self.compete_samples = int(cs)
         csig = self.refine_sigma_m if compete_sigma_m is None else compete_sigma_m
         if not (is_finite_real(csig) and csig > 0):
@@ -430,7 +438,10 @@ class CheckedScorerAgent(ScorerCEMAgent):
             raise ValueError(f"tie_break must be 'score' or 'margin', got {tie_break!r}")
         self.tie_break = tie_break
         fb = fallback_below
-        if fb is not None and not (fb == math.inf or (is_finite_real(fb) and 0.0 < fb <= 1.0)):
+        real = isinstance(fb, numbers.Real) and not isinstance(fb, (bool, np.bool_))
+        if fb is not None and not (
+            (real and fb == math.inf) or (is_finite_real(fb) and 0.0 < fb <= 1.0)
+        ):
             raise ValueError(
                 f"fallback_below must be None, a number in (0, 1] or math.inf, got {fb!r}"
             )
@@ -452,13 +463,17 @@ class CheckedScorerAgent(ScorerCEMAgent):
         if self.actor is None and actor_views != 1:
             raise ValueError(f"actor_views needs an actor, got actor_views={actor_views!r}")
         self.actor_views = 1 if self.actor is None else self.actor.check_views(actor_views)
-        if not (is_integer(candidates) and 1 <= candidates <= 4 * self.elites):
+        try:  # a whole number, as the refinement's counts (16.0 too)
+            k = check_count("candidates", candidates, 1)
+        except ValueError:
+            k = None
+        if k is None or k > 4 * self.elites:
             raise ValueError(
                 f"candidates must be an integer in [1, 4 elites = {4 * self.elites}], "
                 f"got {candidates!r}"
             )
         self.samples = check_count("samples", samples, 1)
-        self.candidates, self.sigma_m = int(candidates), sigma_m
+        self.candidates, self.sigma_m = k, sigma_m
         self._perception = OracleAgent(perception_kwargs=perception_kwargs)
         self.fallbacks = 0
         self.planner_wins = 0

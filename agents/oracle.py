@@ -151,12 +151,18 @@ class PlannerOptions:
             raise ValueError(
                 f"require_complete must be True, False or 'fallback', got {self.require_complete!r}"
             )
-        check_count("fallback_points", self.fallback_points, 3)  # 3.9 was truncated to 3
-        check_metres("clearance_m", self.clearance_m)  # True was 1 m
-        check_metres("finger_radius_m", self.finger_radius_m)
-        check_metres("sigma_m", self.sigma_m, positive=True)
+        # stored as plain numbers (asdict goes into JSON): 3.9 points, True metres and numpy
+        # numbers were passed on as they came
+        normal = dict(
+            fallback_points=check_count("fallback_points", self.fallback_points, 3),
+            clearance_m=check_metres("clearance_m", self.clearance_m),
+            finger_radius_m=check_metres("finger_radius_m", self.finger_radius_m),
+            sigma_m=check_metres("sigma_m", self.sigma_m, positive=True),
+        )
         if self.max_points is not None:
-            check_count("max_points", self.max_points, 3)
+            normal["max_points"] = check_count("max_points", self.max_points, 3)
+        for name, value in normal.items():
+            object.__setattr__(self, name, value)
 
     def plan(self, boundary: np.ndarray):
         """The :class:`analytic.planner.CagePlan` for a boundary cloud ``(n, 2)`` (metres)."""

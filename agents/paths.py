@@ -21,6 +21,7 @@ checkout, the packaged hyperparameter folder, and the safe way to write a file t
 from __future__ import annotations
 
 import contextlib
+import errno
 import functools
 import json
 import os
@@ -62,8 +63,10 @@ def atomic_write(path) -> Iterator[BinaryIO]:
     without an exception. On any exception (``KeyboardInterrupt`` included) the temporary file
     is removed and ``path`` is left as it was: a reader sees the old file or the new one, never
     a part. The new file gets an ordinary file's permissions (``0o666`` less the umask), as in
-    ``cage_env.catalogue``'s cache. A ``path`` that is a symbolic link is written through, as
-    ``open(path, "w")`` would: its target gets the new file and the link stays.
+    ``cage_env.catalogue``'s cache, and is a new file: a hard link to the old one keeps the
+    old data. A ``path`` that is a symbolic link is written through: its target gets the new
+    file and the link stays (a dangling link's target folder is created, as ``path``'s own
+    folder is; a link loop is an ``OSError``, as with ``open``).
 
     >>> import tempfile
     >>> folder = Path(tempfile.mkdtemp())
@@ -80,6 +83,8 @@ def atomic_write(path) -> Iterator[BinaryIO]:
     >>> import shutil; shutil.rmtree(folder)
     """
     p = Path(os.path.realpath(path))  # through a symbolic link, to its target
+    if p.is_symlink():  # realpath stops at a loop
+        raise OSError(errno.ELOOP, "too many levels of symbolic links", str(path))
     p.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
     try:

@@ -1,7 +1,7 @@
 """Robust three-finger caging of planar convex objects: the analytic core.
 
-Pure numpy/scipy/shapely (and numba for the evaluator's kernels); never imports gymnasium,
-mujoco or torch.
+Pure numpy/scipy (and numba for the evaluator's kernels); never imports shapely, gymnasium,
+mujoco or torch (shapely draws the tests' slow references and some experiments' figures).
 
 >>> import numpy as np
 >>> from analytic import ConvexShape, evaluate

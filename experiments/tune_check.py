@@ -205,10 +205,12 @@ def main(argv: list[str] | None = None) -> Path:
     lines += [
         "",
         "Refinement: when no candidate cages the perceived outline, the candidates pushed "
-        "1 and 2 mm clear of it are checked instead (the repair); then the checked winner and "
+        "1 and 2 times the refinement's sigma clear of it (1 and 2 mm at 1 mm) are checked "
+        "instead (the repair); then the checked winner and "
         "the next best checked candidates (4 in all) seed a local search on the perceived "
         "outline (`analytic.robust_search.refine_placements`, 8 children each per round, "
-        "steps of 2 mm shrinking by 0.6, children keeping the clearance, on the refinement's "
+        "steps of twice its sigma (2 mm at 1 mm) shrinking by 0.6, children keeping the "
+        "clearance, on the refinement's "
         "draws at its sigma, by default the check's 1 mm) until the best "
         "survivor holds on every draw (`best`) or "
         "every survivor does (`all`); rows without rounds are the check alone, without "

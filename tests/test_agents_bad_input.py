@@ -286,10 +286,19 @@ def test_the_checked_agent_takes_numpy_numbers_and_whole_floats():
     from agents.scorer.checked import CheckedScorerAgent
 
     a = CheckedScorerAgent(
-        ScorerNet(**_TINY), sigma_m=np.float32(0.002), refine_rounds=6.0, iterations=np.int64(2)
+        ScorerNet(**_TINY),
+        sigma_m=np.float32(0.002),
+        refine_rounds=6.0,
+        iterations=np.int64(2),
+        candidates=16.0,
+        compete_samples=64.0,
     )
-    assert (a.refine_rounds, a.iterations) == (6, 2) and isinstance(a.sigma_m, float)
+    assert (a.refine_rounds, a.iterations, a.candidates, a.compete_samples) == (6, 2, 16, 64)
+    assert isinstance(a.sigma_m, float) and isinstance(a.candidates, int)
     assert a.refine_sigma_m == a.sigma_m == float(np.float32(0.002))
+    for bad in (np.array([0.5, 0.6]), np.array([np.inf]), "inf"):  # numpy's own errors before
+        with pytest.raises(ValueError, match="fallback_below must be None"):
+            CheckedScorerAgent(ScorerNet(**_TINY), fallback_below=bad, fallback_competes=True)
 
 
 @pytest.mark.parametrize(
@@ -306,6 +315,19 @@ def test_planner_options_refuse_bools_text_and_fractions(kw, match):
 
     with pytest.raises(ValueError, match=match):
         PlannerOptions(**kw)
+
+
+def test_planner_options_store_plain_numbers():
+    """numpy numbers and whole floats are stored as Python numbers, so that the options'
+    ``asdict`` (which ``experiments.compare`` writes as JSON) serialises."""
+    import json
+    from dataclasses import asdict
+
+    from agents.oracle import PlannerOptions
+
+    o = PlannerOptions(sigma_m=np.array(0.002), clearance_m=np.float32(0.001), max_points=64.0)
+    assert json.loads(json.dumps(asdict(o)))["max_points"] == 64
+    assert type(o.sigma_m) is float and type(o.max_points) is int
 
 
 def test_the_actor_agent_refuses_a_text_or_bool_inflation():

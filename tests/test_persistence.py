@@ -204,6 +204,20 @@ def test_atomic_write_writes_through_a_symbolic_link(tmp_path):
     assert store.read_bytes() == b"new" and os.listdir(store.parent) == ["actor.pt"]
 
 
+def test_atomic_write_refuses_a_link_loop_and_follows_a_relative_link(tmp_path):
+    loop = tmp_path / "loop.pt"
+    loop.symlink_to(loop.name)
+    with pytest.raises(OSError, match="symbolic links"), atomic_write(loop) as fh:
+        fh.write(b"never")
+    assert loop.is_symlink() and sorted(os.listdir(tmp_path)) == ["loop.pt"]
+    (tmp_path / "data").mkdir()
+    rel = tmp_path / "rel.pt"
+    rel.symlink_to(os.path.join("data", "x.pt"))  # relative, dangling
+    with atomic_write(rel) as fh:
+        fh.write(b"x")
+    assert rel.is_symlink() and (tmp_path / "data" / "x.pt").read_bytes() == b"x"
+
+
 def _disk_full_after(monkeypatch, n_ok: int) -> None:
     """Make every ``os.fsync`` after the first ``n_ok`` fail as a full disk would."""
     calls = []

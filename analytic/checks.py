@@ -118,9 +118,9 @@ def check_count(name: str, value, low: int) -> int:
     >>> check_count("n", 64.0, 1), check_count("n", np.int64(3), 1)
     (64, 3)
     """
-    v = _scalar(value)
-    whole = isinstance(v, (int, np.integer)) or (is_finite_real(v) and float(v).is_integer())
-    if isinstance(v, (bool, np.bool_)) or not (whole and v >= low):
+    v = _scalar(value)  # neither test takes a bool
+    whole = is_integer(v) or (is_finite_real(v) and float(v).is_integer())
+    if not (whole and v >= low):
         raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
     return int(v)
 

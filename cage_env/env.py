@@ -344,11 +344,7 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
             raise ValueError(
                 f"finger_radius_m must be a number of metres in [0, 0.05), got {finger_radius_m!r}"
             )
-        if (
-            isinstance(depth_supersample, bool)
-            or not isinstance(depth_supersample, (int, np.integer))
-            or not 1 <= depth_supersample <= 8
-        ):
+        if not (is_integer(depth_supersample) and 1 <= depth_supersample <= 8):
             raise ValueError(
                 f"depth_supersample must be an integer from 1 to 8 (1: no "
                 f"supersampling), got {depth_supersample!r}"
@@ -365,11 +361,7 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
             raise ValueError(
                 f"robust_sigma_m must be a number of metres in (0, 0.05), got {robust_sigma_m!r}"
             )
-        if (
-            isinstance(robust_samples, bool)
-            or not isinstance(robust_samples, (int, np.integer))
-            or not 1 <= robust_samples <= 4096
-        ):
+        if not (is_integer(robust_samples) and 1 <= robust_samples <= 4096):
             raise ValueError(
                 f"robust_samples must be an int from 1 to 4096, got {robust_samples!r}"
             )

@@ -38,6 +38,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from analytic.checks import is_integer
 from analytic.geometry import resample_boundary
 
 from .rendering import MAX_IMAGE_SIDE, GLRenderer
@@ -135,12 +136,7 @@ def _image_size(name: str, size) -> tuple[int, int]:
         not isinstance(size, (str, bytes))
         and np.ndim(size) == 1
         and len(size) == 2
-        and all(
-            isinstance(v, (int, np.integer))
-            and not isinstance(v, (bool, np.bool_))
-            and 1 <= v <= MAX_IMAGE_SIDE
-            for v in size
-        )
+        and all(is_integer(v) and 1 <= v <= MAX_IMAGE_SIDE for v in size)
     )
     if not ok:
         raise ValueError(
@@ -183,7 +179,7 @@ class CageScene:
         depth_supersample: int = 1,
     ) -> None:
         k = depth_supersample
-        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 1 <= k <= 8:
+        if not (is_integer(k) and 1 <= k <= 8):
             raise ValueError(
                 f"depth_supersample must be an integer from 1 to 8 (1: no supersampling), got {k!r}"
             )

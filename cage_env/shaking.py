@@ -235,6 +235,14 @@ def _mass_properties(local: np.ndarray, thickness: float, density: float):
     return density * thickness * area, density * thickness * jz
 
 
+def _finger_radius(finger_radius_m) -> float:
+    """``finger_radius_m`` as a float if it is a finite number of metres > 0, else ValueError
+    (the check of :func:`build_mjcf` and :class:`ShakingScene`)."""
+    if not (is_finite_real(finger_radius_m) and finger_radius_m > 0):
+        raise ValueError(f"finger_radius_m must be > 0 metres, got {finger_radius_m!r}")
+    return float(finger_radius_m)
+
+
 def build_mjcf(local_vertices, finger_radius_m: float, config: ShakeConfig) -> str:
     """The MJCF model: the object (vertices (N, 2) metres about its centroid, CCW) as a prism
     body with slide x, slide y and hinge z, three static fingers (bodies ``finger0..2``, placed
@@ -250,9 +258,7 @@ def build_mjcf(local_vertices, finger_radius_m: float, config: ShakeConfig) -> s
     local = np.asarray(local_vertices, dtype=float)
     if local.ndim != 2 or local.shape[1] != 2 or len(local) < 3:
         raise ValueError(f"local_vertices must be an (N, 2) array, N >= 3, got {local.shape}")
-    if not (is_finite_real(finger_radius_m) and finger_radius_m > 0):
-        raise ValueError(f"finger_radius_m must be > 0 metres, got {finger_radius_m!r}")
-    r = float(finger_radius_m)
+    r = _finger_radius(finger_radius_m)
     c = config
     if c.finger_geom == "sphere" and r >= c.thickness_m / 2:
         raise ValueError(
@@ -317,9 +323,7 @@ class ShakingScene:
 
     def __init__(self, vertices, finger_radius_m: float, config: ShakeConfig | None = None):
         self.config = config or ShakeConfig()
-        if not (is_finite_real(finger_radius_m) and finger_radius_m > 0):
-            raise ValueError(f"finger_radius_m must be > 0 metres, got {finger_radius_m!r}")
-        self.finger_radius_m = float(finger_radius_m)
+        self.finger_radius_m = _finger_radius(finger_radius_m)
         shape = ConvexShape(vertices)
         self.vertices = shape.vertices  # (N, 2) world, metres, CCW
         self.centroid = np.asarray(shape.centroid, dtype=float)  # (2,) world, metres

@@ -33,6 +33,7 @@ from analytic import Camera
 from analytic.checks import is_finite_real
 from analytic.frames import action_to_world, world_to_action
 from cage_env.defaults import DEFAULT_HEIGHT_RANGE_M
+from cage_env.scene import CAM_FAR_M
 
 __all__ = [
     "DEFAULT_HEIGHT_RANGE_M",
@@ -40,6 +41,7 @@ __all__ = [
     "camera_from_info",
     "check_height_range",
     "check_view",
+    "depth_metres",
     "height_uint8_to_depth",
     "observation_depth",
     "observation_uint8",
@@ -94,8 +96,8 @@ def one_image(array: np.ndarray) -> np.ndarray | None:
 def check_view(observation, info: dict) -> Camera:
     """The episode's camera (:func:`camera_from_info`), once the ``observation`` is known to
     be one image of it: ``(H, W)`` or ``(H, W, 1)`` at the camera's size, the env's uint8
-    heights or its float depth in metres. A ``ValueError`` otherwise: a caller's error, which
-    an agent must not take for an empty scene.
+    heights or its float depth in metres (:func:`depth_metres`). A ``ValueError`` otherwise:
+    a caller's error, which an agent must not take for an empty scene.
 
     >>> from analytic import Camera
     >>> info = {"camera": Camera.look_down(width=8, height=6)}
@@ -119,6 +121,8 @@ def check_view(observation, info: dict) -> Camera:
             "observation must be the env's uint8 heights or its float depth in metres, got "
             f"dtype {a.dtype}"
         )
+    if a.dtype.kind == "f":
+        depth_metres(view)  # within the depth camera's range
     return cam
 
 
@@ -155,15 +159,46 @@ def height_uint8_to_depth(obs, camera: Camera, height_range_m=DEFAULT_HEIGHT_RAN
     return (h - above) / camera.pixel_rays_world()[..., 2]
 
 
+def depth_metres(obs) -> np.ndarray:
+    """The env's float depth observation, ``(H, W)`` or ``(H, W, 1)`` metres, as ``(H, W)``
+    float64. NaN, inf, 0 and negative readings stay as they are (perception reads them as
+    missing). A finite reading past the depth camera's far clipping plane
+    (:data:`cage_env.scene.CAM_FAR_M`, 5 m; the env clips its depth there, its observation
+    space ends there) is a ``ValueError``: such an image is not the env's depth. The uint8
+    height image cast to float is one; read as metres, its object would stand 60 m under the
+    table, and the agents would have taken it for an empty scene.
+
+    >>> depth_metres(np.full((2, 3, 1), 0.5, np.float32)).shape
+    (2, 3)
+    >>> depth_metres(np.full((2, 3), 60.0))  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: a depth observation must be metres in [0, 5] (the depth camera's range), got ...
+    """
+    a = np.asarray(obs)
+    d = one_image(a)
+    if d is None:
+        raise ValueError(f"observation must be (H, W) or (H, W, 1), got shape {a.shape}")
+    d = np.asarray(d, dtype=np.float64)
+    far = float(np.max(d, where=np.isfinite(d), initial=-np.inf))
+    if far > CAM_FAR_M:
+        raise ValueError(
+            f"a depth observation must be metres in [0, {CAM_FAR_M:g}] (the depth camera's "
+            f"range), got values up to {far:g}; a uint8 height observation must keep its "
+            "uint8 dtype"
+        )
+    return d
+
+
 def observation_depth(obs, info: dict, height_range_m=DEFAULT_HEIGHT_RANGE_M) -> np.ndarray:
     """z-depth ``(H, W)`` (metres) of an observation of either ``obs_mode``: a float
-    observation is already depth in metres, a uint8 one is decoded with the info's camera."""
+    observation is already depth in metres (:func:`depth_metres`), a uint8 one is decoded
+    with the info's camera."""
     a = np.asarray(obs)
     cam = camera_from_info(info)
     if a.dtype == np.uint8:
         return height_uint8_to_depth(a, cam, height_range_m)
-    d = a[..., 0] if a.ndim == 3 else a
-    return np.asarray(d, dtype=np.float64)
+    return depth_metres(a)
 
 
 def observation_uint8(obs, info: dict, height_range_m=DEFAULT_HEIGHT_RANGE_M) -> np.ndarray:
@@ -187,5 +222,5 @@ def observation_uint8(obs, info: dict, height_range_m=DEFAULT_HEIGHT_RANGE_M) ->
         raise ValueError(f"observation must be (H, W) or (H, W, 1), got shape {np.shape(obs)}")
     if a.dtype == np.uint8:
         return a
-    h = height_above_table(np.asarray(a, dtype=np.float64), camera_from_info(info), missing=0.0)
+    h = height_above_table(depth_metres(a), camera_from_info(info), missing=0.0)
     return encode_height_uint8(h, tuple(float(x) for x in height_range_m))

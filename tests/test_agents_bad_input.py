@@ -17,7 +17,7 @@ import cage_env
 from agents.base import FALLBACK_ACTION
 from agents.baselines import TriangleHeuristicAgent
 from agents.evaluation import run_episodes, wilson_interval
-from agents.frames import camera_from_info
+from agents.frames import camera_from_info, depth_metres, observation_uint8
 from agents.oracle import OracleAgent
 from agents.scorer.cem import ScorerCEMAgent
 from agents.scorer.chosen import ScorerChosenActorAgent
@@ -33,6 +33,11 @@ def episode():
     return obs, info
 
 
+def _heights(obs, info):
+    """The uint8 height observation of the depth observation ``obs``, as the env makes it."""
+    return observation_uint8(obs, info)[..., None]
+
+
 @pytest.mark.parametrize("agent", [OracleAgent, TriangleHeuristicAgent])
 def test_perceiving_agents_refuse_a_wrong_view_but_fall_back_on_an_empty_scene(agent, episode):
     obs, info = episode
@@ -42,6 +47,7 @@ def test_perceiving_agents_refuse_a_wrong_view_but_fall_back_on_an_empty_scene(a
         (obs[None], info, r"got shape \(1, 64, 64, 1\)"),
         (obs.astype(np.int64), info, "uint8 heights or its float depth in metres"),
         (obs, no_camera, "with a 'camera' entry"),
+        (_heights(obs, info).astype(np.float32), info, "must keep its uint8 dtype"),
     ):
         with pytest.raises(ValueError, match=match):
             agent().act(bad, bad_info)
@@ -334,3 +340,31 @@ def test_the_actor_agent_refuses_a_text_or_bool_inflation():
     for inflate in ("0.1", True):
         with pytest.raises(ValueError, match=r"inflate must be a fraction in \(-0.5, 2\)"):
             SupervisedAgent(_actor(), inflate=inflate)
+
+
+def test_a_height_image_cast_to_float_is_refused_not_read_as_an_empty_scene(episode):
+    """Read as metres, a uint8 height image cast to float put the object tens of metres under
+    the table, and every perceiving agent took it for an empty scene (the fallback action).
+    The env's depth ends at the camera's far plane (5 m): past it, a ValueError."""
+    from agents.scorer.checked import CheckedScorerAgent
+    from agents.scorer.cleared import ClearedActorAgent
+
+    obs, info = episode
+    heights = _heights(obs, info)
+    assert heights.max() > 5  # the object stands in it
+    cast = heights.astype(np.float32)
+    for agent in (
+        CheckedScorerAgent(ScorerNet(**_TINY), rng=np.random.default_rng(0), candidates=2),
+        ClearedActorAgent(_actor()),
+    ):
+        with pytest.raises(ValueError, match=r"metres in \[0, 5\] .* got values up to \d+"):
+            agent.act(cast, info)
+        agent.act(heights, info)  # the same image as the env gives it is read
+        agent.act(obs, info)  # and so is the depth
+    # at the far plane, missing readings (NaN, inf, 0, negative) and an empty table: read
+    edge = np.where(np.isfinite(obs), obs, 0.0).astype(np.float64)
+    edge[0, 0], edge[0, 1], edge[0, 2], edge[0, 3] = 5.0, np.nan, np.inf, -1.0
+    np.testing.assert_array_equal(depth_metres(edge)[0, :4], [5.0, np.nan, np.inf, -1.0])
+    np.testing.assert_array_equal(OracleAgent().act(np.zeros_like(obs), info), FALLBACK_ACTION)
+    with pytest.raises(ValueError, match="got values up to 5.01"):
+        depth_metres(np.where(np.isfinite(edge), edge, 0.0) + (edge == 5.0) * 0.01)

@@ -8,6 +8,8 @@ taken as metres, unchecked search sizes, points behind the camera, integer depth
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -176,13 +178,29 @@ def test_robust_search_checks_its_candidate_points(tri, contacts):
             robust_search(tri, c, n, [[0, 10, 20]], sigma=0.001)
 
 
-def test_one_minimum_turn_for_the_evaluator_and_the_env():
-    """The env refuses an outline by the same bound the evaluator merges vertices at."""
+@pytest.mark.parametrize(
+    ("factor", "kept"), [(10.0, True), (2.0, True), (0.5, False), (0.1, False)]
+)
+def test_one_minimum_turn_for_the_evaluator_and_the_env(factor, kept):
+    """The env refuses an outline by the same bound the evaluator merges vertices at: a square
+    whose bottom edge is bent outward at its midpoint by an exterior turn of ``factor``
+    times :data:`analytic.shape.MIN_TURN_RAD` keeps that vertex in the evaluator's shape and
+    is a valid env object above the bound; below it the evaluator merges the vertex away and
+    the env refuses the outline as collinear."""
     pytest.importorskip("mujoco")
     from analytic import shape
     from cage_env import objects
 
     assert objects.MIN_TURN_RAD is shape.MIN_TURN_RAD
+    side = 0.05  # metres
+    dip = math.tan(factor * shape.MIN_TURN_RAD / 2) * side / 2  # turn = 2 atan(dip / (side / 2))
+    poly = np.array([[0, 0], [side / 2, -dip], [side, 0], [side, side], [0, side]]) - side / 2
+    assert len(ConvexShape(poly).vertices) == (5 if kept else 4)
+    if kept:
+        assert len(objects.ConvexObject("bent", "test", poly, 0.03).polygon) == 5
+    else:
+        with pytest.raises(ValueError, match="vertex 1 is collinear with its neighbours"):
+            objects.ConvexObject("bent", "test", poly, 0.03)
 
 
 def test_robust_search_takes_a_list_of_triplets_and_refuses_a_bare_polygon(tri, contacts):

@@ -23,15 +23,21 @@ Prints, for 64 x 64 observations with the Kinect noise on:
   again with the same catalogue). One vector step is one episode per env.
 
 Run: ``python -m experiments.bench_env`` (``--quick`` for a short run, ``--smoke`` for the CI
-check that every row runs: a few episodes, K = 4, not a measurement).
+check that every row runs: a few episodes, K = 4, not a measurement). It prints its tables
+and writes them to ``results/bench_env.md`` (``results/bench_env_quick.md`` for
+``--quick``; ``--out`` for another folder, ``runs/smoke`` for ``--smoke``).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import time
+from pathlib import Path
 
 import numpy as np
+
+from . import path_flags, write_lines
 
 ENV_ID = "ThreeFingerCage-v0"
 
@@ -168,7 +174,10 @@ def vector_table(
     return [{"config": c, "k": k, "rate": r, "speedup": r / base} for (c, k), r in best.items()]
 
 
-def main(argv=None) -> None:
+def main(argv=None) -> Path:
+    """Run the benchmark, print its tables and write them, with the command and the load
+    average, to ``bench_env.md`` (``bench_env_quick.md`` for ``--quick``) in ``results/``
+    (``--out``; a ``--smoke`` run writes to ``runs/smoke``); the file's path."""
     from agents.cli import positive_int
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -192,31 +201,47 @@ def main(argv=None) -> None:
         action="store_true",
         help="CI: every row runs, a few episodes each, K = 4 (not a measurement)",
     )
+    p.add_argument("--out", default=None, help="folder of the table (default results/)")
     args = p.parse_args(argv)
+    flags = [f for f in ("--quick", "--smoke") if getattr(args, f[2:])]
     if args.smoke:
         rows = vector_table(16, ks=(4,), workers=2, pool=16, rounds=1)
-        for r in rows:
-            print(f"smoke: {r['config']:40s} K={r['k']:3d} {r['rate']:7.0f} episodes/s")
-        return
+        lines = [
+            f"smoke: {r['config']:40s} K={r['k']:3d} {r['rate']:7.0f} episodes/s" for r in rows
+        ]
+        print("\n".join(lines))
+        return write_lines(
+            args, "bench_env_smoke.md", ["# bench_env smoke (not a measurement)", "", *lines]
+        )
     n = 300 if args.quick else args.episodes
     cold, warm = bench_single(n)
-    print(f"single process, 64x64, kinect noise, catalogue of 1000, cold: {cold:7.0f} episodes/s")
-    print(f"single process, 64x64, kinect noise, catalogue of 1000, warm: {warm:7.0f} episodes/s")
     # A fresh draw runs the robust planner (the set's robustness filter): 0.05-1.5 s each.
     _, fresh = bench_single(max(n // 100, 10), pool=None)
-    print(
-        f"single process, 64x64, kinect noise, fresh shape each episode (robust planner per "
-        f"draw): {fresh:7.1f} episodes/s"
-    )
     rows = vector_table(n, workers=args.workers, pool=args.vec_pool, rounds=args.rounds)
-    print(
-        f"\nvector envs, warm, catalogue of {args.vec_pool}, same-step autoreset, best of "
-        f"{args.rounds} rounds (speed-up: over the single env in one process):"
-    )
-    print(f"| {'configuration':40s} | {'K':>3s} | episodes/s | speed-up |")
-    print(f"|{'-' * 42}|-----|------------|----------|")
-    for r in rows:
-        print(f"| {r['config']:40s} | {r['k']:3d} | {r['rate']:10.0f} | {r['speedup']:7.2f}x |")
+    lines = [
+        "# Episodes (reset + step) per second of ThreeFingerCage-v0",
+        "",
+        f"Command: `python -m experiments.bench_env{''.join(' ' + f for f in flags)}"
+        f"{path_flags(args)}`; 64 x 64 observations with the Kinect noise, {n} episodes per "
+        f"measurement; load average {os.getloadavg()[0]:.1f} when it finished (2-core "
+        "machine: a loaded one is pessimistic).",
+        "",
+        "| single process | episodes/s |",
+        "|---|---|",
+        f"| catalogue of 1000, cold (the first pass builds the shapes' data) | {cold:.0f} |",
+        f"| catalogue of 1000, warm | {warm:.0f} |",
+        f"| fresh shape each episode (the robust planner per draw) | {fresh:.1f} |",
+        "",
+        f"Vector envs, warm, catalogue of {args.vec_pool}, same-step autoreset, best of "
+        f"{args.rounds} rounds (speed-up: over the single env in one process, measured again "
+        "on the same catalogue):",
+        "",
+        "| configuration | K | episodes/s | speed-up |",
+        "|---|---|---|---|",
+        *(f"| {r['config']} | {r['k']} | {r['rate']:.0f} | {r['speedup']:.2f}x |" for r in rows),
+    ]
+    print("\n".join(lines))
+    return write_lines(args, "bench_env_quick.md" if args.quick else "bench_env.md", lines)
 
 
 if __name__ == "__main__":

@@ -252,8 +252,22 @@ than the shared draws do, loses 2 episodes; with the first run's stream (also th
 side) it changed nothing. The shared draws' lean toward the plan is, if anything, in the
 hybrid's favour, and the comparison's draws are not what separates it from the depth oracle.
 
+**The depth oracle's sigma, fixed before its run** (``--only oracle_sigma --object-seed
+12``, ``results/refine_margin_oracle_sigma_object_seed12.md``, :data:`ORACLE_SIGMA_ROWS`;
+catalogue seed 12 was never drawn before; 200 episodes per set). The depth oracle plans for
+2 mm of finger error per axis (:data:`agents.oracle.DEPTH_SIGMA_M`), the perceived outline's
+standard deviation when it was chosen, on the crack outline; the sub-pixel outline that every
+perceiving agent reads since has 1.6 mm, and the sigma was never retuned for it. The
+question: the depth oracle at 1.6 mm against 2 mm, and the competing hybrid with its planner
+at 1.6 mm (``planner_sigma_m``; its check, refinement and comparison stay at 2 mm). The rule
+(:func:`oracle_sigma_passes`): the depth oracle at 1.6 mm cages at least 3 more episodes of
+the 600 in sum and loses at most 1 point (2 episodes) on any set, and the hybrid with its
+planner at 1.6 mm loses at most 1 point on any set. What follows from a pass:
+:data:`agents.oracle.DEPTH_SIGMA_M` becomes 1.6 mm (the depth oracle's and the hybrid's
+planner) and ``experiments.compare`` reruns on test and hard; from a fail, it stays 2 mm.
+
 ``python -m experiments.refine_margin`` (``--only
-diagnostic|rule|paired|widen|widen_rule|widen_ties|budget|draws_rule|draws_compete|draws_rule2|compete|search|compete_fresh|compete_own``,
+diagnostic|rule|paired|widen|widen_rule|widen_ties|budget|draws_rule|draws_compete|draws_rule2|compete|search|compete_fresh|compete_own|oracle_sigma``,
 default diagnostic; ``--object-seed``, default 1, another suffixing the file's name;
 ``--episodes``, default 200 per set; ``--workers``, default 2; ``--smoke``: an untrained
 scorer without an actor, 2 episodes per set, output in ``runs/smoke/``)
@@ -276,6 +290,7 @@ __all__ = [
     "COMPETE_OWN_ROWS",
     "COMPETE_ROWS",
     "NOW",
+    "ORACLE_SIGMA_ROWS",
     "DRAWS_COMPETE_ROWS",
     "DRAWS_RULE2_ROWS",
     "DRAWS_RULE_ROWS",
@@ -289,6 +304,7 @@ __all__ = [
     "SEARCH_ROWS",
     "fresh_rule_passes",
     "main",
+    "oracle_sigma_passes",
 ]
 
 #: Every question of this module was asked before the widening rule, so every agent row
@@ -532,6 +548,40 @@ COMPETE_OWN_ROWS = (
 )
 
 
+#: The depth oracle's sigma (``--only oracle_sigma --object-seed 12``): the depth oracle at
+#: 2 mm (the default) and at 1.6 mm, and the competing hybrid with its planner at each (its
+#: check, refinement and comparison at their 2 mm). ``oracle=True``: an
+#: :class:`~agents.oracle.OracleAgent` with the row's planner keywords.
+ORACLE_SIGMA_ROWS = (
+    ROWS[0],
+    ("depth oracle at 2 mm (the default)", dict(oracle=True)),
+    ("depth oracle at 1.6 mm", dict(oracle=True, sigma_m=0.0016)),
+    ("competing hybrid at 0.8 (the defaults: its planner at 2 mm)", dict(NOW, hybrid=True)),
+    (
+        "competing hybrid at 0.8, its planner at 1.6 mm",
+        dict(NOW, hybrid=True, planner_sigma_m=0.0016),
+    ),
+)
+
+
+def oracle_sigma_passes(oracle_change: list[int], hybrid_change: list[int], episodes: int) -> bool:
+    """The depth oracle's sigma rule (the module's docstring): the oracle's success change
+    per set (``oracle_change``, episodes) passes :func:`fresh_rule_passes` (at least 3 in
+    sum, at most 1 point of ``episodes`` lost on any set), and the hybrid's
+    (``hybrid_change``) loses at most 1 point on any set.
+
+    >>> oracle_sigma_passes([2, 1, 0], [-2, 0, 5], 200)
+    True
+    >>> oracle_sigma_passes([2, 1, 0], [-3, 0, 5], 200)
+    False
+    >>> oracle_sigma_passes([1, 1, 0], [0, 0, 0], 200)
+    False
+    """
+    return fresh_rule_passes(oracle_change, episodes) and all(
+        d >= -0.01 * episodes for d in hybrid_change
+    )
+
+
 def fresh_rule_passes(success_change: list[int], episodes: int) -> bool:
     """The fresh comparison's rule (the module's docstring): the hybrid's success change
     (``success_change``, episodes per set) at least 3 episodes in sum, and no less than minus 1
@@ -590,6 +640,8 @@ def _agent(rows: tuple, i: int, smoke: bool):
     label, kw = rows[i]
     if kw is None:
         return PrivilegedOracleAgent() if i == 0 else OracleAgent()
+    if kw.get("oracle"):  # the depth oracle with the row's planner keywords
+        return OracleAgent(**{k: v for k, v in kw.items() if k != "oracle"})
     kw = {**before_widening_kwargs(), **kw}
     if kw.pop("hybrid", False):  # the hybrid's keywords, under the row's own
         kw = {**hybrid_kwargs(), **kw}
@@ -695,6 +747,29 @@ def _fresh_verdict(recs: dict, sets) -> str:
     )
 
 
+def _oracle_sigma_verdict(recs: dict, sets) -> str:
+    """The depth oracle's sigma rule's sentence for the oracle rows 1 (2 mm) and 2 (1.6 mm)
+    and the hybrid rows 3 and 4 of :data:`ORACLE_SIGMA_ROWS`."""
+
+    def change(i: int, j: int) -> list[int]:
+        return [
+            sum(r.success for r in recs[(j, st)]) - sum(r.success for r in recs[(i, st)])
+            for st in sets
+        ]
+
+    oracle, hybrid = change(1, 2), change(3, 4)
+    episodes = len(recs[(1, sets[0])])
+    lost = int(np.floor(0.01 * episodes))
+    ok = oracle_sigma_passes(oracle, hybrid, episodes)
+    return (
+        f"The rule: the depth oracle's success change per set at 1.6 mm "
+        f"{', '.join(f'{d:+d}' for d in oracle)} episodes (sum {sum(oracle):+d}; at least +3 "
+        f"in sum and at most {lost} lost per set asked), the hybrid's with its planner at "
+        f"1.6 mm {', '.join(f'{d:+d}' for d in hybrid)} (at most {lost} lost per set asked): "
+        + ("**passes**." if ok else "**fails**.")
+    )
+
+
 def main(argv: list[str] | None = None) -> Path:
     from agents.cli import positive_int
     from agents.scorer.train import Validation
@@ -717,6 +792,7 @@ def main(argv: list[str] | None = None) -> Path:
             "search",
             "compete_fresh",
             "compete_own",
+            "oracle_sigma",
         ),
         default="diagnostic",
     )
@@ -742,6 +818,7 @@ def main(argv: list[str] | None = None) -> Path:
         "search": SEARCH_ROWS,
         "compete_fresh": COMPETE_FRESH_ROWS,
         "compete_own": COMPETE_OWN_ROWS,
+        "oracle_sigma": ORACLE_SIGMA_ROWS,
     }.get(a.only, ROWS)
     seed = a.object_seed
     jobs = [(rows, i, st, episodes, seed, a.smoke) for i in range(len(rows)) for st in sets]
@@ -766,7 +843,15 @@ def main(argv: list[str] | None = None) -> Path:
         + (
             "The rule is in the module's docstring. "
             if a.only
-            in ("rule", "widen_rule", "draws_rule", "draws_rule2", "compete_fresh", "compete_own")
+            in (
+                "rule",
+                "widen_rule",
+                "draws_rule",
+                "draws_rule2",
+                "compete_fresh",
+                "compete_own",
+                "oracle_sigma",
+            )
             else "A diagnostic: it chooses nothing (see the module's docstring). "
         )
         + "Latency on the 2-core machine while other jobs may share it.",
@@ -785,6 +870,8 @@ def main(argv: list[str] | None = None) -> Path:
         lines += _paired_lines(recs, sets)
     if a.only in ("compete_fresh", "compete_own"):
         lines += ["", _fresh_verdict(recs, sets)]
+    if a.only == "oracle_sigma":
+        lines += ["", _oracle_sigma_verdict(recs, sets)]
     lines += ["", f"Load average when it finished: {os.getloadavg()[0]:.1f}."]
     name = "refine_margin" + (f"_{a.only}" if a.only != "diagnostic" and a.only != "rule" else "")
     name += "" if seed == 1 else f"_object_seed{seed}"

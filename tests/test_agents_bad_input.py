@@ -277,6 +277,7 @@ _TINY = dict(width=8, embed=16)
         (dict(iterations=3.9), "iterations must be an integer >= 1, got 3.9"),
         (dict(population="256"), "population must be an integer >= 1"),
         (dict(push_px="0.15"), r"push_px must be a number of pixels in \[0, 5\]"),
+        (dict(planner_sigma_m=True), "planner_sigma_m must be a finite number > 0 metres"),
     ],
 )
 def test_the_checked_agent_refuses_bools_text_and_fractions_as_settings(kw, match):
@@ -368,3 +369,27 @@ def test_a_height_image_cast_to_float_is_refused_not_read_as_an_empty_scene(epis
     np.testing.assert_array_equal(OracleAgent().act(np.zeros_like(obs), info), FALLBACK_ACTION)
     with pytest.raises(ValueError, match="got values up to 5.01"):
         depth_metres(np.where(np.isfinite(edge), edge, 0.0) + (edge == 5.0) * 0.01)
+
+
+def test_the_hybrids_planner_plans_at_its_own_sigma(episode):
+    """``planner_sigma_m`` is the fallback planner's robust sigma: on a fallback the hybrid
+    takes exactly the depth oracle's plan at that sigma."""
+    from agents.scorer.checked import CheckedScorerAgent
+
+    obs, info = episode
+    plans = []
+    for sigma in (0.0016, None):
+        agent = CheckedScorerAgent(
+            ScorerNet(**_TINY),
+            rng=np.random.default_rng(0),
+            refine_rounds=0,
+            samples=2,
+            fallback_below=1.0,
+            planner_sigma_m=sigma,
+        )
+        action = agent.act(obs, info)
+        assert agent.fallbacks == 1 and agent.planner_wins == 1, agent.last_decision.note
+        oracle = OracleAgent() if sigma is None else OracleAgent(sigma_m=sigma)
+        np.testing.assert_array_equal(action, oracle.act(obs, info))
+        plans.append(action)
+    assert not np.array_equal(*plans)  # the two sigmas plan differently on this episode

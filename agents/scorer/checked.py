@@ -330,7 +330,9 @@ class CheckedScorerAgent(ScorerCEMAgent):
     their first ``refine_samples``, the plan on all 64); ``"fresh"`` from
     :data:`COMPETE_FRESH_STREAM`, which neither was chosen on; a tuple of ints, that stream.
     ``planner_wins`` counts the decisions the planner's plan was taken on: every fallback in
-    the plain hand-over, those the plan won when it competes.
+    the plain hand-over, those the plan won when it competes. ``planner_sigma_m`` (default
+    None: the depth oracle's :data:`agents.oracle.DEPTH_SIGMA_M`) is the planner's robust
+    finger error.
 
     ``obs_mode = "depth_m"``: the observation it asks the evaluation for; a uint8 observation
     also works (perception then reads the dropouts as table and sees a smaller outline).
@@ -367,6 +369,7 @@ class CheckedScorerAgent(ScorerCEMAgent):
         compete_sigma_m: float | None = None,
         compete_lead: float = 0.0,
         compete_draws: str = COMPETE_DRAWS_DEFAULT,
+        planner_sigma_m: float | None = None,
         **search_kwargs,
     ) -> None:
         super().__init__(net, **search_kwargs)
@@ -474,7 +477,10 @@ class CheckedScorerAgent(ScorerCEMAgent):
             )
         self.samples = check_count("samples", samples, 1)
         self.candidates, self.sigma_m = k, sigma_m
-        self._perception = OracleAgent(perception_kwargs=perception_kwargs)
+        planner = {}  # the fallback planner's options: the depth oracle's, or its sigma
+        if planner_sigma_m is not None:
+            planner["sigma_m"] = check_metres("planner_sigma_m", planner_sigma_m, positive=True)
+        self._perception = OracleAgent(perception_kwargs=perception_kwargs, **planner)
         self.fallbacks = 0
         self.planner_wins = 0
         self.last_score = float("nan")

@@ -84,7 +84,9 @@ DEPTH_PAPER_CLEARANCE_M = 3e-3
 SIGMA_M = 1e-3
 #: (metres) The depth oracle's robust finger error per axis: the perceived outline's standard
 #: deviation at 64 x 64 when it was chosen (about 1.9 mm on the crack outline; 1.8 mm since the
-#: rim closing, 1.6 mm on the sub-pixel outline of :data:`PERCEPTION_DEFAULTS`).
+#: rim closing, 1.6 mm on the sub-pixel outline of :data:`PERCEPTION_DEFAULTS`). Kept at 2 mm
+#: for the sub-pixel outline by a rule on validation (``python -m experiments.refine_margin
+#: --only oracle_sigma --object-seed 12``): at 1.6 mm the depth oracle lost 6 episodes of 600.
 DEPTH_SIGMA_M = 2e-3
 #: The candidate points a plan keeps from a boundary cloud, :class:`PlannerOptions`' default and
 #: the depth oracles' (the privileged oracles keep the whole cloud: None).
@@ -96,7 +98,8 @@ MAX_POINTS = 64
 #: (``python -m experiments.label_sets --only perception``, ``results/validation_perception.md``):
 #: the depth oracle 0.936 against 0.918 on the crack outline (pixel-edge midpoints, the
 #: default before), the hybrid 0.928 against 0.927. :data:`DEPTH_SIGMA_M` and
-#: :data:`DEPTH_CLEARANCE_M` were chosen on the crack outline and are kept. The triangle
+#: :data:`DEPTH_CLEARANCE_M` were chosen on the crack outline and are kept (the sigma by a
+#: rule since, above). The triangle
 #: heuristic (:class:`agents.baselines.TriangleHeuristicAgent`), a baseline that perceives on
 #: its own, reads :func:`analytic.perception.extract_boundary`'s default, the crack outline.
 PERCEPTION_DEFAULTS = {"subpixel": True}

@@ -265,6 +265,15 @@ the 600 in sum and loses at most 1 point (2 episodes) on any set, and the hybrid
 planner at 1.6 mm loses at most 1 point on any set. What follows from a pass:
 :data:`agents.oracle.DEPTH_SIGMA_M` becomes 1.6 mm (the depth oracle's and the hybrid's
 planner) and ``experiments.compare`` reruns on test and hard; from a fail, it stays 2 mm.
+Outcome (train families / edge / beyond): the depth oracle cages 0.980 / 0.975 / 0.795 at
+1.6 mm against 0.975 / 0.980 / 0.825 at 2 mm (+1, -1, -6 episodes), the hybrid 0.980 / 0.965
+/ 0.825 with its planner at 1.6 mm against 0.985 / 0.975 / 0.845 (-1, -2, -4). The rule
+**fails** on both counts (-6 in sum, +3 asked; 6 and 4 lost on ``beyond``, 2 allowed), and
+the sigma stays 2 mm. The smaller sigma plans wider cages of the perceived outline (the
+oracle's margin ratio 0.809 / 0.775 / 0.803 against 0.733 / 0.692 / 0.787) that hold less
+often on the narrower shapes of ``beyond``: the 2 mm is worth more than the outline's own
+error, as a margin for what the outline misses there. On these episodes, as on seeds 5 and
+8, the hybrid at the defaults is above the depth oracle in sum (+5 episodes of 600).
 
 ``python -m experiments.refine_margin`` (``--only
 diagnostic|rule|paired|widen|widen_rule|widen_ties|budget|draws_rule|draws_compete|draws_rule2|compete|search|compete_fresh|compete_own|oracle_sigma``,

@@ -74,7 +74,7 @@ class SensorConfig:
             v = getattr(self, name)
             if not (is_finite_real(v) and v >= 0):
                 raise ValueError(f"SensorConfig.{name} must be finite and >= 0, got {v!r}")
-        for name in ("focal_px", "baseline_m", "disparity_step_px"):
+        for name in ("focal_px", "baseline_m", "disparity_step_px", "sigma_ref_m"):
             v = getattr(self, name)
             if not (is_finite_real(v) and v > 0):
                 raise ValueError(f"SensorConfig.{name} must be finite and > 0, got {v!r}")
@@ -82,6 +82,10 @@ class SensorConfig:
             v = getattr(self, name)
             if not (is_finite_real(v) and 0.0 <= v <= 1.0):
                 raise ValueError(f"SensorConfig.{name} must be in [0, 1], got {v!r}")
+        for name in ("depth_noise", "quantise"):  # "no" was truthy and turned the noise on
+            v = getattr(self, name)
+            if not isinstance(v, (bool, np.bool_)):
+                raise ValueError(f"SensorConfig.{name} must be True or False, got {v!r}")
         if self.tilt_max_rad >= np.deg2rad(30):
             raise ValueError(f"tilt_max_rad must be below 30 degrees, got {self.tilt_max_rad}")
 

@@ -519,10 +519,16 @@ def test_reset_refuses_an_object_as_tall_as_the_camera():
         (dict(baseline_m=float("inf")), r"SensorConfig.baseline_m must be finite and > 0"),
         (dict(edge_dropout_prob="x"), r"SensorConfig.edge_dropout_prob must be in \[0, 1\]"),
         (dict(random_dropout_prob=float("nan")), r"random_dropout_prob must be in \[0, 1\]"),
+        (dict(sigma_ref_m=float("nan")), r"SensorConfig.sigma_ref_m must be finite and > 0"),
+        (dict(sigma_ref_m=-5.0), r"SensorConfig.sigma_ref_m must be finite and > 0"),
+        (dict(depth_noise="no"), r"SensorConfig.depth_noise must be True or False, got 'no'"),
+        (dict(quantise=None), r"SensorConfig.quantise must be True or False, got None"),
     ],
 )
 def test_sensor_config_refuses_non_numbers_with_a_value_error(kw, match):
-    """A string or a bool was a TypeError from numpy, or 1 pixel of focal length."""
+    """A string or a bool was a TypeError from numpy, or 1 pixel of focal length; a NaN
+    ``sigma_ref_m`` made every depth reading NaN (an empty table in the uint8 view), and
+    ``depth_noise="no"`` turned the noise on."""
     from cage_env.sensor import SensorConfig
 
     with pytest.raises(ValueError, match=match):

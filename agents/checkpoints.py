@@ -1,10 +1,13 @@
 """Small torch checkpoints: a network's constructor config and weights, and a loader whose
 errors name the bad file.
 
-A checkpoint is a ``.pt`` file holding ``{"config": dict, "state_dict": dict, "extra": dict}``;
-the network class is rebuilt with ``cls(**config)``. Every failure (missing, a directory,
-empty, corrupt, another kind of file, weights that do not fit) is a ``ValueError`` naming the
-file, what was expected and how to make one.
+A checkpoint is a ``.pt`` file holding ``{"config": dict, "state_dict": dict, "extra": dict,
+"digest": str}``; the network class is rebuilt with ``cls(**config)``. Every failure
+(missing, a directory, empty, corrupt, another kind of file, weights that do not fit) is a
+``ValueError`` naming the file, what was expected and how to make one. Weights that are not
+finite are refused too, and so are weights that differ from the :func:`weights_digest`
+stored when the file was saved (bytes changed inside the archive, which ``torch.load`` does
+not check). Files saved before the digest was stored load without that check.
 
 Files are read with ``torch.load(weights_only=True)``: only tensors and plain Python values are
 unpickled, so a crafted file cannot run code (it is refused with the same ``ValueError``). The
@@ -76,6 +79,7 @@ def save_checkpoint(net: torch.nn.Module, path, extra: dict | None = None) -> Pa
         "config": plain_data(net.config, "config"),
         "state_dict": net.state_dict(),
         "extra": plain_data(extra or {}, "extra"),
+        "digest": weights_digest(net),
     }
     with atomic_write(p) as fh:
         torch.save(blob, fh)
@@ -132,5 +136,21 @@ def load_checkpoint(path, cls, *, what: str, writer: str, hint: str) -> torch.nn
             f"{p} is not a {what} (its config or weights do not fit "
             f"{cls.__name__}: {type(exc).__name__}: {exc}): {expected}"
         ) from exc
+    bad = [
+        name
+        for name, t in net.state_dict().items()
+        if t.is_floating_point() and not bool(torch.isfinite(t).all())
+    ]
+    if bad:
+        raise ValueError(
+            f"{p} is not a usable {what}: its weights {bad[:3]} hold NaN or inf "
+            f"(a diverged training run or a corrupt file): {expected}"
+        )
+    stored = blob.get("digest")
+    if stored is not None and stored != weights_digest(net):
+        raise ValueError(
+            f"{p} is corrupt: its weights do not match the digest stored when it was saved "
+            f"({stored}, now {weights_digest(net)}): {expected}"
+        )
     net.extra = dict(blob.get("extra") or {})
     return net.eval()

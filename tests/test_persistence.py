@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 import torch
 
-from agents.checkpoints import load_checkpoint, save_checkpoint
+from agents.checkpoints import load_checkpoint, save_checkpoint, weights_digest
 from agents.paths import atomic_write, atomic_write_text, npz_path, plain_data
 from agents.scorer.actor import save_actor_run
 from agents.scorer.labels import LabelSet
@@ -404,3 +404,67 @@ def test_a_dataset_written_with_a_repr_meta_still_loads(tmp_path):
 def test_load_checkpoint_still_names_a_missing_file():
     with pytest.raises(ValueError, match="no linear net at no/such.pt; train one"):
         load_checkpoint("no/such.pt", PlacementNet, what="linear net", writer="w", hint="train one")
+
+
+def _tiny_scorer() -> ScorerNet:
+    torch.manual_seed(0)
+    return ScorerNet(width=4, embed=8)
+
+
+def test_a_checkpoint_with_nan_weights_is_refused(tmp_path):
+    """A NaN weight loaded silently and the agent acted with NaN fingers."""
+    net = _tiny_scorer()
+    with torch.no_grad():
+        net.rho[0].weight[0, 0] = float("nan")
+    p = save_checkpoint(net, tmp_path / "nan.pt")
+    with pytest.raises(ValueError, match=r"nan.pt is not a usable cage scorer: its weights "):
+        load_scorer(p)
+
+
+def test_bytes_changed_inside_a_checkpoint_are_refused_by_its_digest(tmp_path):
+    """``torch.load`` does not check the archive's CRCs: 400 changed bytes in a weight tensor
+    loaded as other weights. The digest stored at save time refuses them; a file saved before
+    the digest was stored (none in it) still loads."""
+    import zipfile
+
+    net = _tiny_scorer()
+    good = save_checkpoint(net, tmp_path / "good.pt")
+    assert torch.load(good, weights_only=True)["digest"] == weights_digest(net)
+    with zipfile.ZipFile(good) as z:
+        entries = {i.filename: z.read(i) for i in z.infolist()}
+    data = max((n for n in entries if "/data/" in n), key=lambda n: len(entries[n]))
+    flipped = bytearray(entries[data])
+    flipped[8:16] = bytes(b ^ 0x10 for b in flipped[8:16])  # a few weights, still finite
+    bad = tmp_path / "bad.pt"
+    with zipfile.ZipFile(bad, "w", zipfile.ZIP_STORED) as z:
+        for name, blob in entries.items():
+            z.writestr(name, bytes(flipped) if name == data else blob)
+    loaded = torch.load(bad, weights_only=True)  # torch reads it without complaint
+    assert all(torch.isfinite(t).all() for t in loaded["state_dict"].values())
+    with pytest.raises(ValueError, match=r"bad.pt is corrupt: its weights do not match"):
+        load_scorer(bad)
+    old = tmp_path / "old.pt"
+    torch.save({k: v for k, v in torch.load(good, weights_only=True).items() if k != "digest"}, old)
+    assert weights_digest(load_scorer(old)) == weights_digest(net)
+
+
+@pytest.mark.parametrize(
+    ("change", "why"),
+    [
+        (dict(actions=np.full((2, 7), 0.1, np.float32)), r"array actions has shape \(2, 7\)"),
+        (dict(margins=np.ones(3, np.float32)), r"array margins has shape \(3,\), expected"),
+        (dict(actions=np.full((2, 6), 5.0, np.float32)), r"12 values outside \[-1, 1\]"),
+        (dict(margins=np.array([0.01, np.nan], np.float32)), r"margins holds 1 values"),
+        (dict(images=np.zeros((2, 8, 8), np.float32)), r"images has dtype float32"),
+        (dict(shape_ids=np.zeros(2, np.float64)), r"shape_ids has dtype float64"),
+    ],
+)
+def test_a_dataset_file_with_bad_arrays_is_refused(tmp_path, change, why):
+    """A dataset of 7 actions for 10 images loaded and failed inside torch at training; one
+    with actions of 5.0 and NaN margins trained and saved a model."""
+    ds = _dataset()
+    arrays = {**{k: getattr(ds, k) for k in PlacementDataset._ARRAYS}, **change}
+    path = tmp_path / "bad.npz"
+    np.savez_compressed(path, **arrays, meta=np.array("{}"))
+    with pytest.raises(ValueError, match=why):
+        PlacementDataset.load(path)

@@ -34,7 +34,7 @@ from ..frames import world_to_action
 from ..oracle import PlannerOptions
 from ..paths import npz_read_path, save_npz
 
-__all__ = ["PlacementDataset", "label_shape", "make_dataset", "main"]
+__all__ = ["PlacementDataset", "dataset_problem", "label_shape", "make_dataset", "main"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -87,7 +87,50 @@ class PlacementDataset:
             raise _refusal(p, f"{type(exc).__name__}: {exc}") from exc
         if missing:
             raise _refusal(p, f"it holds the arrays {held}, without {', '.join(missing)}")
+        problem = dataset_problem(arrays)
+        if problem is not None:
+            raise _refusal(p, problem)
         return cls(**arrays, meta=meta)
+
+
+def dataset_problem(arrays: dict) -> str | None:
+    """Why ``arrays`` (name -> array: ``images``, ``actions``, ``margins``, ``shape_ids``)
+    are not a placement dataset, or None when they are: the shapes and dtypes of the module's
+    table with one N, ``actions`` finite in [-1, 1] and ``margins`` finite and >= 0.
+
+    >>> ok = dict(images=np.zeros((2, 4, 4), np.uint8), actions=np.zeros((2, 6), np.float32),
+    ...           margins=np.ones(2, np.float32), shape_ids=np.arange(2, dtype=np.int32))
+    >>> dataset_problem(ok) is None
+    True
+    >>> dataset_problem({**ok, "actions": np.full((2, 6), 5.0, np.float32)})
+    'array actions holds 12 values outside [-1, 1] or not finite (the first 5.0)'
+    >>> dataset_problem({**ok, "margins": np.ones(3, np.float32)})
+    'array margins has shape (3,), expected (N,) with N = 2 (the images)'
+    """
+    n = arrays["images"].shape[0] if arrays["images"].ndim else -1
+    want = {"images": 3, "actions": 2, "margins": 1, "shape_ids": 1}
+    for k, ndim in want.items():
+        shape = arrays[k].shape
+        if len(shape) != ndim or shape[0] != n or (k == "actions" and shape[1] != 6):
+            form = {"images": "(N, H, W)", "actions": "(N, 6)"}.get(k, "(N,)")
+            return f"array {k} has shape {shape}, expected {form} with N = {n} (the images)"
+    kinds = {"images": ("u", "uint8"), "actions": ("f", "float"), "margins": ("f", "float")}
+    kinds["shape_ids"] = ("iu", "integer")
+    for k, (kind, name) in kinds.items():
+        dt = arrays[k].dtype
+        if dt.kind not in kind or (k == "images" and dt != np.uint8):
+            return f"array {k} has dtype {dt}, expected {name}"
+    for k, bad, allowed in (
+        ("actions", ~(np.abs(arrays["actions"]) <= 1.0), "[-1, 1]"),
+        ("margins", ~(arrays["margins"] >= 0.0) | ~np.isfinite(arrays["margins"]), ">= 0"),
+    ):
+        if bad.any():
+            first = arrays[k][bad].flat[0]
+            return (
+                f"array {k} holds {int(bad.sum())} values outside {allowed} or not finite "
+                f"(the first {first})"
+            )
+    return None
 
 
 _MAKE_ONE = "make one with `python -m agents.supervised.dataset`"

@@ -60,6 +60,16 @@ class Camera:
         Camera centre in the world frame, metres.
     table_height_m : float
         Height of the table plane in the world frame, metres.
+
+    Raises
+    ------
+    ValueError
+        For sizes that are not whole numbers >= 1, intrinsics or a table height that are not
+        finite numbers, non-positive focal lengths, a rotation that is not a proper rotation
+        or a position that is not three finite numbers, and a camera that does not look at
+        the table: its centre must be above the table plane and every pixel's ray must meet
+        the table in front of it (a camera looking up or sideways, or a rotation in OpenGL's
+        axes, would make perception see objects that are not there).
     """
 
     width: int
@@ -81,14 +91,37 @@ class Camera:
                 raise ValueError(f"camera {name} must be a finite number, got {value!r}")
         if self.fx <= 0 or self.fy <= 0:
             raise ValueError(f"focal lengths must be positive, got fx={self.fx}, fy={self.fy}")
-        rot = np.array(self.rotation, dtype=float)
-        pos = np.array(self.position, dtype=float)
+        try:  # a ragged list or text is numpy's conversion error otherwise
+            rot = np.array(self.rotation, dtype=float)
+            pos = np.array(self.position, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(
+                "rotation must be a finite (3, 3) array and position a finite (3,) array of "
+                f"numbers, got {self.rotation!r} and {self.position!r}"
+            ) from None
         if rot.shape != (3, 3) or not np.all(np.isfinite(rot)):
             raise ValueError(f"rotation must be a finite (3, 3) array, got shape {rot.shape}")
         if not np.allclose(rot.T @ rot, np.eye(3), atol=1e-6) or np.linalg.det(rot) < 0:
             raise ValueError("rotation must be a proper rotation matrix (orthonormal, det +1)")
         if pos.shape != (3,) or not np.all(np.isfinite(pos)):
             raise ValueError(f"position must be a finite (3,) array, got shape {pos.shape}")
+        if not pos[2] > self.table_height_m:
+            raise ValueError(
+                f"the camera must be above the table: position z = {pos[2]:g} m, table at "
+                f"{self.table_height_m:g} m"
+            )
+        # every pixel's ray must meet the table in front of the camera: the rays' world z
+        # is linear over the image, so the four corners bound it
+        u = np.array([0.0, self.width, 0.0, self.width])
+        v = np.array([0.0, 0.0, self.height, self.height])
+        down = (rot @ np.stack([(u - self.cx) / self.fx, (v - self.cy) / self.fy, np.ones(4)]))[2]
+        if not np.all(down < 0):
+            raise ValueError(
+                "the camera must look down at the table: a ray through a corner of its image "
+                f"points {'up' if down.max() > 0 else 'level'} (world z {down.max():.3g} per "
+                "metre of depth); the rotation's columns are the OpenCV axes x right, y down, "
+                "z forward (not OpenGL's, whose camera looks along -z)"
+            )
         rot.setflags(write=False)
         pos.setflags(write=False)
         object.__setattr__(self, "rotation", rot)
@@ -116,16 +149,28 @@ class Camera:
         rotates the camera about its own x and y axes (the hand-held Kinect of the paper) while
         keeping the camera centre fixed.
         """
+        for name, value in (
+            ("fov_y_rad", fov_y_rad),
+            ("height_m", height_m),
+            ("tilt_x_rad", tilt_x_rad),
+            ("tilt_y_rad", tilt_y_rad),
+            ("table_height_m", table_height_m),
+        ):  # True was 1 m or 1 rad, text a TypeError from numpy
+            if not is_finite_real(value):
+                raise ValueError(f"{name} must be a finite number, got {value!r}")
         if not (0 < fov_y_rad < np.pi):
             raise ValueError(f"fov_y_rad must be in (0, pi), got {fov_y_rad}")
         if not height_m > 0:
             raise ValueError(f"height_m must be positive, got {height_m}")
+        target = tuple(target_xy) if isinstance(target_xy, (tuple, list, np.ndarray)) else ()
+        if not (len(target) == 2 and all(map(is_finite_real, target))):
+            raise ValueError(f"target_xy must be two finite numbers (metres), got {target_xy!r}")
         f = 0.5 * height / np.tan(0.5 * fov_y_rad)
         # OpenCV axes for a downward camera: x -> world +x, y (down in image) -> world -y,
         # z (forward) -> world -z.
         base = np.array([[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]])
         rot = base @ _rotation_x(tilt_x_rad) @ _rotation_y(tilt_y_rad)
-        pos = np.array([target_xy[0], target_xy[1], table_height_m + height_m])
+        pos = np.array([target[0], target[1], table_height_m + height_m], dtype=float)
         return cls(width, height, f, f, width / 2.0, height / 2.0, rot, pos, table_height_m)
 
     # ------------------------------------------------------------------ geometry
@@ -220,6 +265,10 @@ class Camera:
     @classmethod
     def from_dict(cls, d: dict) -> Camera:
         """Inverse of :meth:`as_dict`; a ``ValueError`` naming a missing entry."""
+        if not isinstance(d, dict):
+            raise ValueError(
+                f"a camera dict must be a dict (Camera.as_dict), got {type(d).__name__}"
+            )
         missing = [
             k
             for k in ("width", "height", "fx", "fy", "cx", "cy", "rotation", "position")

@@ -269,8 +269,10 @@ def test_breaking_margin_names_a_bad_shape_and_nan_fingers(tri):
 
 
 def test_points_behind_a_tilted_camera_have_no_action():
-    """The perspective division mirrored them into the view (x even changed sign)."""
-    cam = Camera.look_down(width=64, height=64, height_m=0.5, tilt_x_rad=np.deg2rad(80))
+    """The perspective division mirrored them into the view (x even changed sign). A camera
+    tilted 25 degrees still sees the table at every pixel, and its image plane meets the
+    table 1.07 m behind its foot: points past that line are behind it."""
+    cam = Camera.look_down(width=64, height=64, height_m=0.5, tilt_x_rad=np.deg2rad(25))
     behind = np.array([[0.0, -3.0], [0.1, -3.0], [-0.1, -3.0]])
     with pytest.raises(ValueError, match="point 0 .* is not in front of the camera"):
         world_to_action(behind, cam)
@@ -356,3 +358,44 @@ def test_the_valid_forms_of_numbers_counts_and_seeds_are_still_taken(tri):
         np.testing.assert_array_equal(action_to_world(layout, cam), action_to_world(act, cam))
     with pytest.raises(ValueError, match="integer >= 1, got 3.9"):
         finger_errors(0.001, 3.9)
+
+
+@pytest.mark.parametrize(
+    ("make", "match"),
+    [
+        (lambda: Camera.look_down(tilt_x_rad=np.pi), "must look down at the table: .* points up"),
+        (lambda: Camera.look_down(tilt_x_rad=np.pi / 2), "must look down at the table"),
+        (
+            lambda: Camera.from_dict({**Camera.look_down().as_dict(), "rotation": np.eye(3)}),
+            "not OpenGL's",
+        ),
+        (
+            lambda: Camera.from_dict({**Camera.look_down().as_dict(), "position": [0, 0, -0.5]}),
+            r"must be above the table: position z = -0.5 m",
+        ),
+        (lambda: Camera.look_down(height_m=True), "height_m must be a finite number, got True"),
+        (lambda: Camera.look_down(fov_y_rad=True), "fov_y_rad must be a finite number"),
+        (lambda: Camera.look_down(height_m="0.5"), "height_m must be a finite number"),
+        (lambda: Camera.look_down(tilt_x_rad="a"), "tilt_x_rad must be a finite number"),
+        (lambda: Camera.look_down(target_xy=(0,)), "target_xy must be two finite numbers"),
+        (lambda: Camera.from_dict(None), "a camera dict must be a dict"),
+        (
+            lambda: Camera.from_dict({**Camera.look_down().as_dict(), "rotation": "eye"}),
+            r"rotation must be a finite \(3, 3\) array and position",
+        ),
+    ],
+)
+def test_a_camera_that_cannot_see_the_table_or_has_bad_numbers_is_refused(make, match):
+    """A camera looking up saw a 1 m tall object in a box's depth image, one looking sideways
+    three objects, and the oracle blamed an object that fills the image; ``height_m=True``
+    was 1 m."""
+    with pytest.raises(ValueError, match=match):
+        make()
+
+
+def test_a_wide_or_tilted_camera_that_sees_the_table_is_taken():
+    """The bound is the image's corners: a 170-degree view straight down and a 25-degree tilt
+    of the default view both see the table at every pixel."""
+    for cam in (Camera.look_down(fov_y_rad=np.deg2rad(170)), Camera.look_down(tilt_y_rad=0.44)):
+        u, v = cam.pixel_centres()
+        assert np.all(np.isfinite(cam.depth_of_table(u, v)) & (cam.depth_of_table(u, v) > 0))

@@ -30,8 +30,9 @@ Episodes
 name, which draws a random member), a :class:`~cage_env.objects.ConvexObject`, or an ``(N, 2)``
 array of points (their convex hull, at most 64 vertices); ``pose`` is ``(x_m, y_m, theta_rad)``
 of the object's centroid and orientation. A pose whose centroid the nominal camera (the
-constructor's camera, without the random hand-held tilt) does not see on the table, and an
-object whose top is not below the camera, raise ``ValueError``. The reward: see
+constructor's camera, without the random hand-held tilt) does not see on the table, an
+object wider than that camera's view of the table (an outline in millimetres, say) and an
+object whose top is not below the camera raise ``ValueError``. The reward: see
 :mod:`cage_env.reward`.
 ``terminated`` is True and ``truncated`` False after the single step; stepping again raises.
 
@@ -141,6 +142,25 @@ def _view_margin(camera: Camera, xy) -> float:
     with np.errstate(divide="ignore", invalid="ignore"):
         dist = np.where(norm > 0, value / np.where(norm > 0, norm, 1.0), np.inf * np.sign(value))
     return float(np.nan_to_num(dist, nan=np.inf).min())
+
+
+def _view_width(camera: Camera) -> float:
+    """The width (metres) of ``camera``'s view of the table: the least distance between two
+    parallel lines that hold the quadrilateral where the image's corner rays meet the table
+    (a convex polygon's width is attained across one of its edges). An object wider than
+    this never fits in the image.
+
+    >>> cam = Camera.look_down(width=64, height=48, fov_y_rad=np.deg2rad(45), height_m=0.5)
+    >>> round(_view_width(cam), 4)  # 48 rows: 2 x 0.5 m x tan(22.5 deg)
+    0.4142
+    """
+    u = np.array([0.0, camera.width, camera.width, 0.0])
+    v = np.array([0.0, 0.0, camera.height, camera.height])
+    quad = camera.backproject_to_table(u, v)
+    edges = np.roll(quad, -1, axis=0) - quad
+    normals = np.stack([-edges[:, 1], edges[:, 0]], 1) / np.linalg.norm(edges, axis=1)[:, None]
+    across = np.abs((quad[None, :, :] - quad[:, None, :]) @ normals[..., None])[..., 0]
+    return float(across.max(axis=1).min())
 
 
 class ThreeFingerCageEnv(gym.Env, EzPickle):
@@ -411,6 +431,7 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
         self._camera = self._nominal_camera = Camera.look_down(
             **self._nominal, tilt_x_rad=self._tilt[0], tilt_y_rad=self._tilt[1]
         )
+        self._view_width_m = _view_width(self._nominal_camera)  # (metres) the widest object
         # Configurations whose images cannot show the object.
         tallest = tallest_height_m(object_set)
         if not (lo <= 0.0 and hi >= tallest):
@@ -523,6 +544,13 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
     def _check_object(self, obj: ConvexObject) -> ConvexObject:
         if len(obj.polygon) > RING:
             raise ValueError(f"objects may have at most {RING} vertices, got {len(obj.polygon)}")
+        span = float(np.max(np.linalg.norm(obj.polygon[:, None] - obj.polygon[None], axis=-1)))
+        if not span <= self._view_width_m:  # a whole object must fit in the image
+            raise ValueError(
+                f"the object is {span:.3g} m across: it must fit in the camera's view of the "
+                f"table ({self._view_width_m:.3g} m wide); outlines are in metres (one in "
+                "millimetres is 1000 times too large)"
+            )
         lowest = self._top_limit_m
         if not obj.height_m < lowest:
             raise ValueError(

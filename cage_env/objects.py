@@ -305,7 +305,13 @@ class ConvexObject:
         outline is strictly convex as the constructor requires."""
         from scipy.spatial import ConvexHull
 
-        pts = np.asarray(vertices, dtype=float)
+        raw = np.asarray(vertices) if not isinstance(vertices, (dict, str)) else np.array(None)
+        if raw.dtype.kind not in "iuf":  # a dict or text was float()'s TypeError, complex lost
+            raise ValueError(
+                f"object vertices must be a finite (N >= 3, 2) array of numbers (metres), got "
+                f"{type(vertices).__name__} of dtype {raw.dtype}"
+            )
+        pts = raw.astype(float)
         if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 3 or not np.all(np.isfinite(pts)):
             raise ValueError(f"object vertices must be a finite (N >= 3, 2) array, got {pts.shape}")
         try:

@@ -502,6 +502,31 @@ def test_reset_refuses_a_pose_outside_the_view_before_touching_the_episode():
         e.close()
 
 
+def test_reset_refuses_an_object_wider_than_the_view_and_vertices_that_are_not_numbers():
+    """An outline in millimetres (72 m across) and a 0.94 m triangle reset and scored a
+    normal reward; a dict of vertices was float()'s TypeError, complex ones lost their
+    imaginary part with a warning."""
+    env = make()
+    width = 2 * 0.5 * np.tan(np.deg2rad(22.5))  # the default view: 0.414 m
+    for vertices, match in (
+        (
+            [[0, 0], [60, 0], [0, 40]],
+            r"the object is 72\.1 m across: it must fit .* \(0\.414 m wide\)",
+        ),
+        ([[0, 0], [0.8, 0], [0, 0.5]], r"the object is 0\.943 m across"),
+        ({"a": 1}, r"array of numbers \(metres\), got dict"),
+        ([[0, 0], [0.1j, 0], [0, 0.1]], "got list of dtype complex128"),
+    ):
+        with pytest.raises(ValueError, match=match):
+            env.reset(seed=0, options={"object": vertices})
+    side = 0.99 * width / np.sqrt(2)  # a square whose diagonal just fits
+    env.reset(seed=0, options={"object": [[0, 0], [side, 0], [side, side], [0, side]]})
+    with pytest.raises(ValueError, match="must fit in the camera's view"):
+        s = 1.02 * width / np.sqrt(2)
+        env.reset(seed=0, options={"object": [[0, 0], [s, 0], [s, s], [0, s]]})
+    env.close()
+
+
 def test_reset_refuses_an_object_as_tall_as_the_camera():
     env = make()
     tall = cage_env.ConvexObject("tall", "custom", SQUARE, 0.6)

@@ -38,8 +38,10 @@ __all__ = [
     "cli_field",
     "dataclass_from_args",
     "dataclass_parser",
+    "device_name",
     "positive_float",
     "positive_int",
+    "writable_out",
 ]
 
 
@@ -70,6 +72,65 @@ def seed_int(text: str) -> int:
     if value < 0:
         raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {text!r}")
     return value
+
+
+def device_name(text: str) -> str:
+    """An ``argparse`` ``type=`` for ``--device``: ``"auto"`` or a torch device this machine
+    has (:func:`agents.networks.resolve_device`), kept as text; ``"gpu"`` was torch's
+    RuntimeError after the parse.
+
+    >>> device_name("cpu")
+    'cpu'
+    >>> device_name("gpu")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: device must be 'auto' or a torch device ('cpu', 'cuda', ...
+    """
+    from .networks import resolve_device
+
+    try:
+        resolve_device(text)
+    except ValueError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
+    return text
+
+
+def writable_out(path, kind: str) -> Path:
+    """``path`` as a :class:`~pathlib.Path` when a run can write its ``kind`` (``"folder"``
+    or ``"file"``) there: not an existing file for a folder, nor a folder for a file, under
+    a folder that exists or can be made and is writable. A ``ValueError`` saying why not, so
+    that a command refuses its ``--out`` before its work, not after it.
+
+    >>> import tempfile
+    >>> d = Path(tempfile.mkdtemp())
+    >>> writable_out(d / "runs" / "seed0", "folder") == d / "runs" / "seed0"
+    True
+    >>> (d / "f").write_text("x") and writable_out(d / "f", "folder")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: --out ... is a file; a folder is written there
+    >>> writable_out(d / "f" / "model.pt", "file")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: --out ...model.pt cannot be made: ... is a file, not a folder
+    """
+    import os
+
+    p = Path(path)
+    if kind not in ("folder", "file"):
+        raise ValueError(f"kind must be 'folder' or 'file', got {kind!r}")
+    if kind == "folder" and p.exists() and not p.is_dir():
+        raise ValueError(f"--out {p} is a file; a folder is written there")
+    if kind == "file" and p.is_dir():
+        raise ValueError(f"--out {p} is a folder; a file is written there")
+    parent = p if kind == "folder" else p.parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if not parent.is_dir():
+        raise ValueError(f"--out {p} cannot be made: {parent} is a file, not a folder")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise ValueError(f"--out {p} cannot be written: {parent} is not writable")
+    return p
 
 
 def read_env_block(path, env_id: str = "ThreeFingerCage-v0") -> dict:

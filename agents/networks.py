@@ -15,7 +15,43 @@ from __future__ import annotations
 import torch
 from torch import nn
 
-__all__ = ["ConvTrunk", "SmallCNN", "coord_channels", "pixel_offsets", "sample_map"]
+__all__ = [
+    "ConvTrunk",
+    "SmallCNN",
+    "coord_channels",
+    "pixel_offsets",
+    "resolve_device",
+    "sample_map",
+]
+
+
+def resolve_device(name) -> torch.device:
+    """The torch device that ``name`` means: ``"auto"`` is CUDA when available, else the CPU;
+    else ``torch.device(name)``. A ``ValueError`` saying what is allowed for a name torch
+    does not know, and for CUDA on a machine without it.
+
+    >>> resolve_device("cpu")
+    device(type='cpu')
+    >>> resolve_device("gpu")
+    Traceback (most recent call last):
+    ...
+    ValueError: device must be 'auto' or a torch device ('cpu', 'cuda', 'cuda:1', ...), got 'gpu'
+    """
+    if isinstance(name, torch.device):
+        dev = name
+    elif name == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    else:
+        try:
+            dev = torch.device(name)
+        except (RuntimeError, TypeError, ValueError):
+            raise ValueError(
+                "device must be 'auto' or a torch device ('cpu', 'cuda', 'cuda:1', ...), got "
+                f"{name!r}"
+            ) from None
+    if dev.type == "cuda" and not torch.cuda.is_available():
+        raise ValueError(f"device {name!r}: CUDA is not available here; use 'auto' or 'cpu'")
+    return dev
 
 
 def coord_channels(x: torch.Tensor) -> torch.Tensor:

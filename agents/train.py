@@ -39,7 +39,15 @@ import yaml
 
 from cage_env.defaults import ENV_ID
 
-from .cli import cli_field, dataclass_from_args, dataclass_parser, positive_int, read_env_block
+from .cli import (
+    cli_field,
+    dataclass_from_args,
+    dataclass_parser,
+    device_name,
+    positive_int,
+    read_env_block,
+    writable_out,
+)
 from .paths import atomic_write, atomic_write_text
 
 __all__ = [
@@ -126,7 +134,7 @@ class TrainConfig:
         default_help="none, the yaml's env_kwargs",
         help="env arguments over the yaml's (values read as yaml)",
     )
-    device: str = cli_field("auto", help="auto (CUDA when present), cpu, cuda")
+    device: str = cli_field("auto", type=device_name, help="auto (CUDA when present), cpu, cuda")
     hyperparams: str | None = cli_field(
         None,
         default_help="None, agents/hyperparams/<algo>.yml",
@@ -179,7 +187,14 @@ class TrainConfig:
         >>> TrainConfig.from_argv(["--algo", "sac", "--env-kwargs", "object_set:test"]).env_kwargs
         {'object_set': 'test'}
         """
-        return dataclass_from_args(cls, cls.parser().parse_args(argv))
+        parser = cls.parser()
+        cfg = dataclass_from_args(cls, parser.parse_args(argv))
+        try:  # before the training, not after it
+            if cfg.out_dir is not None:
+                writable_out(cfg.out_dir, "folder")
+        except ValueError as err:
+            parser.error(str(err))
+        return cfg
 
 
 @dataclass(frozen=True)

@@ -420,12 +420,12 @@ def finetune(
 
 
 def main(argv: list[str] | None = None) -> dict:
-    from ..cli import positive_int
+    from ..cli import device_name, positive_int, writable_out
 
     ap = argparse.ArgumentParser(description="PPO fine-tuning from the distilled actor")
     ap.add_argument("--actor", required=True, help="actor.pt from --model actor")
     ap.add_argument("--seed", type=seed_int, default=0)
-    ap.add_argument("--device", default="auto")
+    ap.add_argument("--device", type=device_name, default="auto")
     ap.add_argument("--timesteps", type=positive_int, default=None)
     ap.add_argument("--hyperparams", default=None)
     ap.add_argument("--val-episodes", type=positive_int, default=200)
@@ -452,6 +452,10 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--out", default=None, help="folder (default runs/ppo_finetune/seed<k>)")
     a = ap.parse_args(argv)
     out = Path(a.out) if a.out else ROOT / "runs" / "ppo_finetune" / f"seed{a.seed}"
+    try:  # before the training, not after it
+        writable_out(out, "folder")
+    except ValueError as err:
+        ap.error(str(err))
     return finetune(
         a.actor,
         seed=a.seed,

@@ -659,7 +659,7 @@ def relabel(
 
 
 def main(argv: list[str] | None = None) -> LabelSet:
-    from ..cli import positive_int
+    from ..cli import positive_int, writable_out
 
     ap = argparse.ArgumentParser(description="labelled candidates for the cage scorer")
     ap.add_argument("--objects", type=positive_int, default=2000)
@@ -689,6 +689,10 @@ def main(argv: list[str] | None = None) -> LabelSet:
     a = ap.parse_args(argv)
     if a.address is not None and a.backend != "ray":
         ap.error("--address needs --backend ray")
+    try:  # before the labels, not after them
+        writable_out(a.out, "file")
+    except ValueError as err:
+        ap.error(str(err))
     ls = make_labels(
         n_objects=a.objects,
         shard_size=a.shard_size,

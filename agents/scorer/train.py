@@ -35,7 +35,8 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from ..cli import check_recipe_numbers, read_env_block, seed_int
+from ..cli import check_recipe_numbers, device_name, read_env_block, seed_int, writable_out
+from ..networks import resolve_device
 from ..paths import HYPERPARAMS, ROOT, atomic_write_text, npz_path
 from ..supervised.crop import canonical_crop
 from ..supervised.model import dihedral
@@ -136,13 +137,6 @@ def parse_params(items) -> dict:
             raise ValueError(f"a parameter must be KEY:VALUE, got {item!r}")
         out[key] = yaml.safe_load(val)
     return out
-
-
-def resolve_device(name: str) -> torch.device:
-    """``"auto"`` is CUDA when available, else the CPU; else ``torch.device(name)``."""
-    if name == "auto":
-        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
-    return torch.device(name)
 
 
 @dataclass(frozen=True, eq=False)
@@ -507,7 +501,9 @@ def main(argv: list[str] | None = None):
         "--conf-file", default=None, help="yaml (default agents/hyperparams/<model>.yml)"
     )
     ap.add_argument("--seed", type=seed_int, default=0)
-    ap.add_argument("--device", default="auto", help="auto, cpu, cuda, cuda:1, ...")
+    ap.add_argument(
+        "--device", type=device_name, default="auto", help="auto, cpu, cuda, cuda:1, ..."
+    )
     ap.add_argument("--out", default=None, help="folder (default runs/<model>/seed<k>)")
     ap.add_argument("--scorer", default=None, help="actor only: the scorer .pt to distil")
     ap.add_argument(
@@ -526,7 +522,8 @@ def main(argv: list[str] | None = None):
     a = ap.parse_args(argv)
     conf = Path(a.conf_file) if a.conf_file else HYPERPARAMS / f"{a.model}.yml"
     out = Path(a.out) if a.out else ROOT / "runs" / a.model / f"seed{a.seed}"
-    try:
+    try:  # before the labels and the training, not after them
+        writable_out(out, "folder")
         over = parse_params(a.params)
     except ValueError as err:
         ap.error(str(err))

@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cli import positive_int, seed_int
+from ..cli import positive_int, seed_int, writable_out
 from ..frames import world_to_action
 from ..oracle import PlannerOptions
 from ..paths import npz_read_path, save_npz
@@ -252,6 +252,10 @@ def main(argv: list[str] | None = None) -> PlacementDataset:
     ap.add_argument("--clearance-m", type=float, default=0.001)
     ap.add_argument("--out", default="data/sup_train.npz")
     a = ap.parse_args(argv)
+    try:  # before the dataset, not after it
+        writable_out(a.out, "file")
+    except ValueError as err:
+        ap.error(str(err))
     ds = make_dataset(
         n_shapes=a.shapes, poses_per_shape=a.poses, seed=a.seed, clearance_m=a.clearance_m
     )

@@ -18,11 +18,12 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from analytic.checks import is_finite_real
+from analytic.checks import check_count, is_finite_real
 
 from ..base import Agent, Decision
 from ..checkpoints import load_checkpoint, save_checkpoint
 from ..frames import one_image
+from ..networks import resolve_device
 from .crop import THRESHOLD_LEVELS
 from .model import PlacementNet
 
@@ -70,8 +71,8 @@ class SupervisedAgent(Agent):
         consensus: float | None = None,
     ) -> None:
         super().__init__()
-        if num_threads is not None:
-            torch.set_num_threads(int(num_threads))
+        if num_threads is not None:  # 0 was torch's RuntimeError, 1.7 one thread, True taken
+            torch.set_num_threads(check_count("num_threads", num_threads, 1))
         if isinstance(net, (str, Path)):
             net = load_placement_net(net)
         elif not isinstance(net, PlacementNet):
@@ -80,13 +81,15 @@ class SupervisedAgent(Agent):
                 f"{type(net).__name__}"
             )
         self.net = net.eval()
-        self.device = torch.device(device)
+        self.device = resolve_device(device)
         # inflate: see PlacementNet.place; None takes the value stored with the saved net
         # (chosen on train-set episodes, never on the test set).
-        if inflate is None:
-            inflate = float(getattr(self.net, "extra", {}).get("inflate", 0.0))
+        stored = inflate is None
+        if stored:
+            inflate = getattr(self.net, "extra", {}).get("inflate", 0.0)
         if not (is_finite_real(inflate) and -0.5 < inflate < 2.0):
-            raise ValueError(f"inflate must be a fraction in (-0.5, 2), got {inflate!r}")
+            where = " (the value stored with the net)" if stored else ""
+            raise ValueError(f"inflate must be a fraction in (-0.5, 2), got {inflate!r}{where}")
         self.inflate = float(inflate)
         # views > 1: the crop's dihedral views, one batched pass (PlacementNet.views_all)
         self.views = self.net.check_views(views)

@@ -24,7 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from ..cli import positive_float, positive_int, seed_int
+from ..cli import device_name, positive_float, positive_int, seed_int, writable_out
+from ..networks import resolve_device
 from .dataset import PlacementDataset
 from .model import PlacementNet, dihedral, multi_hypothesis_loss, set_loss
 from .policy import save_placement_net
@@ -41,12 +42,6 @@ class TrainResult:
     val_loss: float
     epochs: int
     seconds: float
-
-
-def _device(name: str) -> torch.device:
-    if name == "auto":
-        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
-    return torch.device(name)
 
 
 def train_placement(
@@ -73,7 +68,7 @@ def train_placement(
         raise ValueError("epochs and batch_size must be >= 1")
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
-    dev = _device(device)
+    dev = resolve_device(device)
     shapes = np.unique(ds.shape_ids)
     val_shapes = (
         rng.choice(shapes, size=max(1, int(round(val_fraction * len(shapes)))), replace=False)
@@ -173,7 +168,7 @@ def main(argv: list[str] | None = None) -> TrainResult:
         "episodes",
     )
     ap.add_argument("--seed", type=seed_int, default=0)
-    ap.add_argument("--device", default="auto")
+    ap.add_argument("--device", type=device_name, default="auto")
     ap.add_argument("--max-seconds", type=positive_float, default=None)
     ap.add_argument(
         "--out",
@@ -182,7 +177,11 @@ def main(argv: list[str] | None = None) -> TrainResult:
         "directory (the committed models/supervised.pt only when asked)",
     )
     a = ap.parse_args(argv)
-    if _device(a.device).type == "cpu":
+    try:  # before the training, not after it
+        writable_out(a.out, "file")
+    except ValueError as err:
+        ap.error(str(err))
+    if resolve_device(a.device).type == "cpu":
         torch.set_num_threads(1)
     ds = PlacementDataset.load(a.data)
     res = train_placement(

@@ -22,11 +22,33 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Agent", "Decision", "FALLBACK_ACTION"]
+__all__ = ["Agent", "Decision", "FALLBACK_ACTION", "agent_rng"]
 
 # A placement far from the image centre in three directions: what an agent returns when it has
 # nothing better (no object perceived, no caging triplet found). Image frame, [-1, 1].
 FALLBACK_ACTION = np.array([0.0, -0.9, 0.78, 0.45, -0.78, 0.45], dtype=np.float32)
+
+
+def agent_rng(rng, seed: int | None = 0) -> np.random.Generator:
+    """An agent's randomness: ``rng`` when it is a ``numpy.random.Generator``,
+    ``numpy.random.default_rng(seed)`` when it is None; a ``ValueError`` for anything else
+    (a seed given as ``rng=0`` failed at the first ``act`` with an AttributeError).
+
+    >>> agent_rng(None).integers(10) == np.random.default_rng(0).integers(10)
+    np.True_
+    >>> agent_rng(0)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: rng must be a numpy.random.Generator (...) or None, got int
+    """
+    if rng is None:
+        return np.random.default_rng(seed)
+    if not isinstance(rng, np.random.Generator):
+        raise ValueError(
+            "rng must be a numpy.random.Generator (numpy.random.default_rng(seed)) or None, "
+            f"got {type(rng).__name__}"
+        )
+    return rng
 
 
 @dataclass(frozen=True, eq=False)

@@ -22,7 +22,7 @@ from analytic import geometry
 from analytic.checks import check_metres, check_number
 from analytic.geometry import signed_area
 
-from .base import FALLBACK_ACTION, Agent, Decision
+from .base import FALLBACK_ACTION, Agent, Decision, agent_rng
 from .frames import (
     DEFAULT_HEIGHT_RANGE_M,
     check_height_range,
@@ -42,9 +42,7 @@ class RandomAgent(Agent):
 
     def __init__(self, rng: np.random.Generator | None = None) -> None:
         super().__init__()
-        self.rng = np.random.default_rng() if rng is None else rng
-        if not isinstance(self.rng, np.random.Generator):
-            raise ValueError("rng must be a numpy.random.Generator")
+        self.rng = agent_rng(rng, seed=None)
 
     def act(self, observation, info: dict) -> np.ndarray:
         self.last_decision = None
@@ -95,7 +93,7 @@ class TriangleHeuristicAgent(Agent):
         self.orientation_rad = orientation_rad
         self.finger_radius_m = check_metres("finger_radius_m", finger_radius_m)
         self.height_range_m = check_height_range(height_range_m)
-        self.rng = np.random.default_rng(0) if rng is None else rng
+        self.rng = agent_rng(rng)
 
     def fingers_for(self, boundary: np.ndarray, orientation_rad: float) -> np.ndarray:
         """Fingers ``(3, 2)`` (world, metres) of the daily cage around ``boundary (n, 2)``."""

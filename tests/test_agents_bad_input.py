@@ -8,6 +8,8 @@ of several channels; a view env that showed another scene; an impossible Wilson 
 
 from __future__ import annotations
 
+import re
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -204,6 +206,93 @@ def test_the_training_commands_refuse_a_negative_seed(capsys):
     with pytest.raises(SystemExit) as exit_:
         main(["--model", "scorer", "--seed", "-1"])
     assert exit_.value.code == 2 and "must be an integer >= 0" in capsys.readouterr().err
+
+
+def _commands():
+    """Each training command's ``main`` and what its ``--out`` names (a folder or a file)."""
+    from agents.scorer import finetune, labels
+    from agents.scorer import train as scorer_train
+    from agents.supervised import dataset
+    from agents.supervised import train as supervised_train
+    from agents.train import main as sb3_main
+
+    return [
+        (scorer_train.main, ["--model", "scorer"], "folder"),
+        (finetune.main, ["--actor", "models/actor/seed0.pt"], "folder"),
+        (sb3_main, [], "folder"),
+        (supervised_train.main, ["--data", "data/none.npz"], "file"),
+        (labels.main, [], "file"),
+        (dataset.main, [], "file"),
+    ]
+
+
+@pytest.mark.parametrize("which", range(6))
+def test_the_training_commands_refuse_their_out_and_device_before_any_work(
+    which, tmp_path, capsys, monkeypatch
+):
+    """``agents.scorer.train --out /etc/passwd`` labelled for minutes and would have lost its
+    model at the save; ``--device gpu`` was torch's RuntimeError with a traceback. Every
+    command now refuses both at its parse (exit code 2), before any label or step."""
+    import agents.scorer.labels as labels_module
+
+    def no_work(*args, **kwargs):
+        raise AssertionError("work started before --out was checked")
+
+    monkeypatch.setattr(labels_module, "make_labels", no_work)
+    main, args, kind = _commands()[which]
+    a_file = tmp_path / "a_file"
+    a_file.write_text("x")
+    bad = a_file if kind == "folder" else tmp_path
+    for argv, match in (
+        ([*args, "--out", str(bad)], f"is a {'file' if kind == 'folder' else 'folder'}"),
+        ([*args, "--out", str(a_file / "below")], "cannot be made: .* is a file, not a folder"),
+    ):
+        with pytest.raises(SystemExit) as exit_:
+            main(argv)
+        assert exit_.value.code == 2 and re.search(match, capsys.readouterr().err), argv
+    if which in (0, 1, 2, 3):  # the commands that train take --device
+        with pytest.raises(SystemExit) as exit_:
+            main([*args, "--device", "gpu"])
+        err = capsys.readouterr().err
+        assert exit_.value.code == 2 and "device must be 'auto' or a torch device" in err
+
+
+@pytest.mark.parametrize(
+    ("kw", "match"),
+    [
+        (dict(device="gpu"), "device must be 'auto' or a torch device"),
+        (dict(num_threads=0), "num_threads must be an integer >= 1, got 0"),
+        (dict(num_threads=1.7), "num_threads must be an integer >= 1, got 1.7"),
+        (dict(num_threads=True), "num_threads must be an integer >= 1, got True"),
+    ],
+)
+def test_the_actor_agent_refuses_a_bad_device_or_thread_count(kw, match):
+    """0 threads was torch's RuntimeError, 1.7 one thread, True taken; "gpu" torch's error."""
+    with pytest.raises(ValueError, match=match):
+        SupervisedAgent(_actor(), **kw)
+
+
+def test_an_agent_given_a_seed_for_its_rng_says_so_when_made():
+    """``rng=0`` was taken and failed at the first act with an AttributeError."""
+    from agents.scorer.checked import CheckedScorerAgent
+
+    for make in (
+        lambda: ScorerCEMAgent(ScorerNet(width=4, embed=8), rng=0),
+        lambda: CheckedScorerAgent(ScorerNet(width=4, embed=8), rng=0),
+        lambda: TriangleHeuristicAgent(rng=0),
+    ):
+        with pytest.raises(ValueError, match=r"rng must be a numpy.random.Generator .* got int"):
+            make()
+
+
+def test_the_cleared_actor_takes_numpy_metres_and_refuses_text():
+    """``clearance_m=np.float32(0.002)`` was refused, unlike every other metres setting."""
+    from agents.scorer.cleared import ClearedActorAgent
+
+    c = ClearedActorAgent(_actor(), clearance_m=np.float32(0.002)).clearance_m
+    assert type(c) is float and c == pytest.approx(0.002)
+    with pytest.raises(ValueError, match=r"clearance_m must be a finite number of metres"):
+        ClearedActorAgent(_actor(), clearance_m="0.002")
 
 
 @pytest.mark.parametrize(

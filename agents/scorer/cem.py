@@ -33,7 +33,7 @@ import torch
 
 from analytic.checks import check_count, is_finite_real
 
-from ..base import FALLBACK_ACTION, Agent, Decision
+from ..base import FALLBACK_ACTION, Agent, Decision, agent_rng
 from ..frames import one_image
 from ..supervised.model import PERMUTATIONS
 from .model import Encoding, ScorerEnsemble, ScorerNet, load_scorer
@@ -141,7 +141,7 @@ class ScorerCEMAgent(Agent):
         if not isinstance(net, (ScorerNet, ScorerEnsemble)):
             net = load_scorer(net)
         self.net = net.eval()
-        self.rng = np.random.default_rng(0) if rng is None else rng
+        self.rng = agent_rng(rng)
         # 3.9 iterations were truncated to 3, and "4" or True taken
         self.iterations = check_count("iterations", iterations, 1)
         self.population = check_count("population", population, 1)

@@ -30,6 +30,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
+from analytic.checks import is_finite_real
 from analytic.frames import actions_to_world, world_to_action
 
 from ..base import FALLBACK_ACTION, Agent, Decision
@@ -60,8 +61,7 @@ class ClearedActorAgent(Agent):
         from ..oracle import OracleAgent
 
         c = clearance_m
-        ok = isinstance(c, (int, float)) and not isinstance(c, bool) and np.isfinite(c)
-        if not (ok and 0.0 <= c <= 0.02):
+        if not (is_finite_real(c) and 0.0 <= c <= 0.02):  # numpy numbers too
             raise ValueError(
                 f"clearance_m must be a finite number of metres in [0, 0.02], got {c!r}"
             )

@@ -30,6 +30,7 @@ import numpy as np
 __all__ = [
     "as_fingers",
     "check_count",
+    "check_flag",
     "check_metres",
     "check_number",
     "check_seed",
@@ -123,6 +124,22 @@ def check_count(name: str, value, low: int) -> int:
     if not (whole and v >= low):
         raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
     return int(v)
+
+
+def check_flag(name: str, value) -> bool:
+    """``value`` as a bool if it is ``True`` or ``False`` (a numpy bool too), else ValueError:
+    ``"no"`` is truthy, and ``1`` is not a switch.
+
+    >>> check_flag("warm", np.True_), check_flag("warm", False)
+    (True, False)
+    >>> check_flag("warm", "no")
+    Traceback (most recent call last):
+    ...
+    ValueError: warm must be True or False, got 'no'
+    """
+    if not isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name} must be True or False, got {value!r}")
+    return bool(value)
 
 
 def check_seed(name: str, seed, *, generator: bool = False):

@@ -48,7 +48,7 @@ import numpy as np
 
 from . import _kernels as K
 from ._raw import ESCAPE_ANGLE, ROTATION_RANGE, Col, Mode, run_counts, run_kernel, run_race
-from .checks import as_fingers
+from .checks import as_fingers, check_flag
 from .margin import complete_breaking_margin
 from .shape import ConvexShape, check_shape
 
@@ -448,7 +448,7 @@ def evaluate_batch(shape: ConvexShape, fingers, *, warm: bool = True) -> CageEva
     shape = check_shape(shape)
     warn_if_large_shape(shape)
     f = as_fingers(fingers, batch=True)
-    raw = run_kernel(shape, f - shape.centroid, Mode.COMPLETE, warm=bool(warm))
+    raw = run_kernel(shape, f - shape.centroid, Mode.COMPLETE, warm=check_flag("warm", warm))
     return _batch_from_raw(shape, raw)
 
 
@@ -513,6 +513,7 @@ def evaluate(shape: ConvexShape, fingers, *, complete_margin: bool = False) -> C
     >>> ev.valid, ev.translational, ev.complete, ev.margin
     (True, False, False, 0.0)
     """
+    complete_margin = check_flag("complete_margin", complete_margin)  # "yes" was taken
     shape = check_shape(shape)
     warn_if_large_shape(shape)
     f = as_fingers(fingers, batch=False)

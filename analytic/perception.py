@@ -41,7 +41,7 @@ from scipy import ndimage
 
 from analytic import frames
 from analytic.camera import Camera
-from analytic.checks import check_count, check_metres
+from analytic.checks import check_count, check_flag, check_metres
 from analytic.geometry import k_curve_normals, signed_area
 
 __all__ = [
@@ -131,6 +131,16 @@ def _check_depth(depth, camera) -> np.ndarray:
         )
     with np.errstate(invalid="ignore"):
         d[~(np.isfinite(d) & (d > 0))] = np.nan
+    if not np.isnan(d).all():  # every reading is at most the table's depth at its pixel
+        u = np.array([0.0, camera.width, 0.0, camera.width])
+        v = np.array([0.0, 0.0, camera.height, camera.height])
+        far, typical = float(camera.depth_of_table(u, v).max()), float(np.nanmedian(d))
+        if typical > 100.0 * far:
+            raise ValueError(
+                f"depth must be metres: its median reading is {typical:g}, more than 100 times "
+                f"the {far:.3g} m at which the camera sees the table (millimetres? divide by "
+                "1000)"
+            )
     return d
 
 
@@ -282,10 +292,12 @@ def segment_objects(
     if max_objects is not None:
         max_objects = check_count("max_objects", max_objects, 0)
     smooth = check_count("smooth", smooth, 1)
-    if smooth % 2 == 0:
-        raise ValueError(f"smooth must be an odd window size in pixels, got {smooth}")
-    if not isinstance(subpixel, (bool, np.bool_)):
-        raise ValueError(f"subpixel must be True or False, got {subpixel!r}")
+    if smooth % 2 == 0 or smooth > max(camera.height, camera.width):  # 1001 took 30 GiB
+        raise ValueError(
+            f"smooth must be an odd window size in pixels, at most the image's larger side "
+            f"({max(camera.height, camera.width)}), got {smooth}"
+        )
+    subpixel = check_flag("subpixel", subpixel)
 
     ray = camera.pixel_rays_world()  # (H, W, 3)
     d_f = _nan_median(d, smooth)

@@ -26,7 +26,7 @@ from numba import njit
 from scipy.spatial import ConvexHull, QhullError
 
 from ._kernels import KernelTables, normal_angles
-from .checks import check_metres, check_number
+from .checks import check_flag, check_metres, check_number
 from .geometry import as_points, diameter, polygon_centroid, signed_area
 
 __all__ = [
@@ -291,8 +291,7 @@ class ConvexShape:
     def __init__(self, vertices, *, finger_radius: float = 0.0, strict: bool = False) -> None:
         pts = as_points(vertices)
         r = check_metres("finger_radius", finger_radius)
-        if strict not in (True, False):
-            raise ValueError(f"strict must be True or False, got {strict!r}")
+        strict = check_flag("strict", strict)  # 1 was taken as True
         span = float(np.ptp(pts, axis=0).max())
         if span == 0.0:
             raise ValueError(
@@ -305,8 +304,8 @@ class ConvexShape:
                 "the points are collinear: a convex shape needs at least three non-collinear points"
             ) from None
         poly = pts[hull.vertices]  # scipy gives 2-D hull vertices counter-clockwise
-        if signed_area(poly) < 0:
-            poly = poly[::-1]
+        if signed_area(poly - poly.mean(axis=0)) < 0:  # about a local origin: far from the
+            poly = poly[::-1]  # world's, absolute coordinates cancel and the sign flipped
         poly = _clean(poly, _MIN_EDGE_REL * span)
         size = diameter(poly)
         if not MIN_DIAMETER_M <= size <= MAX_DIAMETER_M:

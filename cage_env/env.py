@@ -544,7 +544,7 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
     def _check_object(self, obj: ConvexObject) -> ConvexObject:
         if len(obj.polygon) > RING:
             raise ValueError(f"objects may have at most {RING} vertices, got {len(obj.polygon)}")
-        span = float(np.max(np.linalg.norm(obj.polygon[:, None] - obj.polygon[None], axis=-1)))
+        span = obj.diameter_m
         if not span <= self._view_width_m:  # a whole object must fit in the image
             raise ValueError(
                 f"the object is {span:.3g} m across: it must fit in the camera's view of the "

@@ -88,7 +88,7 @@ from functools import cache
 
 import numpy as np
 
-from analytic.checks import is_finite_real
+from analytic.checks import check_flag, is_finite_real
 from analytic.shape import MIN_TURN_RAD
 
 from . import shapes
@@ -223,7 +223,8 @@ class ConvexObject:
         non-convex outline would make the reward contradict the image; use
         :meth:`from_polygon` to take the hull of any points. Every shipped object turns by at
         least 3 degrees at each vertex. Also for a ``height_m`` that is not a finite number
-        > 0, and ``params`` that are not ``(str, finite number)`` pairs.
+        > 0, ``params`` that are not ``(str, finite number)`` pairs, a ``name`` or ``family``
+        that is not a non-empty str, and a ``cageable`` that is not True or False.
     """
 
     name: str
@@ -271,9 +272,14 @@ class ConvexObject:
                 f"params must be a tuple of (name, value) pairs, each a str and a finite "
                 f"number, got {self.params!r}"
             )
+        for name in ("name", "family"):  # they label tables and the catalogue's cache keys
+            if not (isinstance(getattr(self, name), str) and getattr(self, name)):
+                raise ValueError(f"{name} must be a non-empty str, got {getattr(self, name)!r}")
+        check_flag("cageable", self.cageable)  # "no" was truthy
         poly.setflags(write=False)
         object.__setattr__(self, "polygon", poly)
         object.__setattr__(self, "height_m", float(self.height_m))
+        object.__setattr__(self, "cageable", bool(self.cageable))
         object.__setattr__(self, "params", params)
 
     @property

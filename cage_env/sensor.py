@@ -40,7 +40,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from analytic.checks import is_finite_real
+from analytic.checks import check_flag, is_finite_real
 
 __all__ = ["SensorConfig", "apply_sensor_noise", "encode_height_uint8"]
 
@@ -83,9 +83,7 @@ class SensorConfig:
             if not (is_finite_real(v) and 0.0 <= v <= 1.0):
                 raise ValueError(f"SensorConfig.{name} must be in [0, 1], got {v!r}")
         for name in ("depth_noise", "quantise"):  # "no" was truthy and turned the noise on
-            v = getattr(self, name)
-            if not isinstance(v, (bool, np.bool_)):
-                raise ValueError(f"SensorConfig.{name} must be True or False, got {v!r}")
+            check_flag(f"SensorConfig.{name}", getattr(self, name))
         if self.tilt_max_rad >= np.deg2rad(30):
             raise ValueError(f"tilt_max_rad must be below 30 degrees, got {self.tilt_max_rad}")
 

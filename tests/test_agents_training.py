@@ -153,6 +153,9 @@ def test_consensus_scores_match_a_loop_over_views_and_relabellings(seed):
     np.testing.assert_allclose(a, every[want].reshape(6).numpy(), atol=1e-5)
     with pytest.raises(ValueError, match="consensus needs views"):
         SupervisedAgent(net, consensus=0.05)
+    for bad in (True, float("inf"), "0.05"):  # True was a radius of 1, inf taken
+        with pytest.raises(ValueError, match="consensus needs views > 1 and a finite radius"):
+            SupervisedAgent(net, views=4, consensus=bad)
     with pytest.raises(ValueError, match="consensus needs views"):
         net.place(x, consensus=0.05)  # one view: nothing to agree
     with pytest.raises(ValueError, match="views must be an int >= 1 that divides"):

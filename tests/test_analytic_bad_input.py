@@ -399,3 +399,28 @@ def test_a_wide_or_tilted_camera_that_sees_the_table_is_taken():
     for cam in (Camera.look_down(fov_y_rad=np.deg2rad(170)), Camera.look_down(tilt_y_rad=0.44)):
         u, v = cam.pixel_centres()
         assert np.all(np.isfinite(cam.depth_of_table(u, v)) & (cam.depth_of_table(u, v) > 0))
+
+
+def test_switches_are_true_or_false_not_truthy():
+    """``complete_margin="yes"`` and ``warm="no"`` were taken by their truth, ``strict=1`` as
+    True."""
+    from analytic import evaluate, evaluate_batch
+
+    tri = ConvexShape([[0, 0], [0.1, 0], [0, 0.1]])
+    for call, match in (
+        (lambda: evaluate(tri, np.zeros((3, 2)), complete_margin="yes"), "complete_margin"),
+        (lambda: evaluate_batch(tri, np.zeros((1, 3, 2)), warm="no"), "warm must be True"),
+        (lambda: ConvexShape([[0, 0], [0.1, 0], [0, 0.1]], strict=1), "strict must be True"),
+    ):
+        with pytest.raises(ValueError, match=match):
+            call()
+    assert evaluate_batch(tri, np.zeros((1, 3, 2)), warm=np.False_).valid.shape == (1,)
+
+
+def test_a_shape_far_from_the_origin_keeps_its_orientation():
+    """At 1e9 m from the origin the orientation test in absolute coordinates cancelled and
+    flipped: the triangle was refused for a zero area of -0.0043 m^2."""
+    tri = np.array([[0.0, 0.0], [0.1, 0.0], [0.0, 0.1]])
+    for offset in (1e6, 1e9):
+        shape = ConvexShape(tri + offset)
+        assert shape.area == pytest.approx(0.005, rel=1e-3)

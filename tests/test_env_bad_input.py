@@ -527,6 +527,21 @@ def test_reset_refuses_an_object_wider_than_the_view_and_vertices_that_are_not_n
     env.close()
 
 
+@pytest.mark.parametrize(
+    ("kw", "match"),
+    [
+        (dict(name=None), "name must be a non-empty str, got None"),
+        (dict(family=""), "family must be a non-empty str"),
+        (dict(cageable="no"), "cageable must be True or False, got 'no'"),
+    ],
+)
+def test_an_object_refuses_labels_that_are_not_text_and_a_truthy_cageable(kw, match):
+    """``cageable="no"`` was truthy: a parallelogram marked uncageable would be scored."""
+    args = dict(name="sq", family="custom", polygon=SQUARE, height_m=0.03) | kw
+    with pytest.raises(ValueError, match=match):
+        cage_env.ConvexObject(**args)
+
+
 def test_reset_refuses_an_object_as_tall_as_the_camera():
     env = make()
     tall = cage_env.ConvexObject("tall", "custom", SQUARE, 0.6)

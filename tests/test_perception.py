@@ -454,6 +454,8 @@ def test_empty_table_and_all_missing_give_no_segment():
         ([["a"]], "floating-point array of metres, got dtype <U1"),
         (np.full((64, 64), 500, np.uint16), "millimetres\\? divide by 1000"),
         (np.zeros((64, 64), bool), "floating-point array of metres, got dtype bool"),
+        # a float map in millimetres: the table 500 "m" away where the camera sees it at 0.5
+        (np.full((64, 64), 500.0), "median reading is 500, more than 100 times the 0.5 m"),
     ],
 )
 def test_bad_depth_raises(depth, match):
@@ -473,6 +475,7 @@ def test_bad_depth_raises(depth, match):
         {"min_pixels": 2.5},
         {"max_objects": -1},
         {"smooth": 2},
+        {"smooth": 65},  # wider than the 64 px image (1001 asked numpy for 30 GiB)
         {"smooth": 0},
     ],
 )

@@ -94,8 +94,12 @@ class SupervisedAgent(Agent):
         # views > 1: the crop's dihedral views, one batched pass (PlacementNet.views_all)
         self.views = self.net.check_views(views)
         # consensus: choose among the views by agreement too (PlacementNet.place)
-        if consensus is not None and not (views > 1 and float(consensus) > 0):
-            raise ValueError(f"consensus needs views > 1 and a radius > 0, got {consensus!r}")
+        if consensus is not None and not (
+            self.views > 1 and is_finite_real(consensus) and consensus > 0
+        ):  # True was a radius of 1, inf taken
+            raise ValueError(
+                f"consensus needs views > 1 and a finite radius > 0, got {consensus!r}"
+            )
         self.consensus = None if consensus is None else float(consensus)
         self.net.to(self.device)
 

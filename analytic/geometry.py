@@ -49,11 +49,18 @@ def as_points(points, name: str = "vertices", min_points: int = 3) -> np.ndarray
     ValueError: boundary needs at least 3 points, got 2
     >>> as_points(np.zeros((0, 2)), "cand", min_points=0).shape
     (0, 2)
+    >>> as_points([["0", "0"], ["1", "0"], ["0", "1"]])
+    Traceback (most recent call last):
+    ...
+    ValueError: vertices must be an (N, 2) array of numbers (metres), got <U1
     """
     try:
-        pts = np.array(points, dtype=float)
+        raw = np.asarray(points)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{name} must be an (N, 2) array of numbers: {exc}") from None
+    if raw.dtype.kind not in "iuf":  # text was parsed, complex lost its imaginary part
+        raise ValueError(f"{name} must be an (N, 2) array of numbers (metres), got {raw.dtype}")
+    pts = raw.astype(float)  # a new array, whatever it was given
     if pts.ndim != 2 or pts.shape[1] != 2:
         raise ValueError(f"{name} must have shape (N, 2), got {pts.shape}")
     if pts.shape[0] < min_points:

@@ -424,3 +424,18 @@ def test_a_shape_far_from_the_origin_keeps_its_orientation():
     for offset in (1e6, 1e9):
         shape = ConvexShape(tri + offset)
         assert shape.area == pytest.approx(0.005, rel=1e-3)
+
+
+@pytest.mark.parametrize(
+    "points",
+    [
+        [["0", "0"], ["0.1", "0"], ["0", "0.1"]],
+        np.array([[0, 0], [0.1, 0], [0, 0.1]]) + 0j,
+        np.array([[0, 0], [1, 0], [0, 1]], bool),
+    ],
+)
+def test_vertices_that_are_not_numbers_are_refused(points):
+    """Text was parsed into numbers, complex vertices lost their imaginary part with only a
+    ComplexWarning, and bools were taken as 0 and 1 metres."""
+    with pytest.raises(ValueError, match=r"vertices must be an \(N, 2\) array of numbers"):
+        ConvexShape(points)

@@ -62,6 +62,8 @@ def weights_digest(net: torch.nn.Module) -> str:
     for name, t in net.state_dict().items():
         x = t.detach().cpu().contiguous()
         h.update(f"{name}:{x.dtype}:{tuple(x.shape)}".encode())
+        if x.dtype == torch.bfloat16:  # numpy has no bfloat16: its bits, as int16
+            x = x.view(torch.int16)
         h.update(x.numpy().tobytes())
     return h.hexdigest()[:16]
 

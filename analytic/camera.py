@@ -67,9 +67,9 @@ class Camera:
         For sizes that are not whole numbers >= 1, intrinsics or a table height that are not
         finite numbers, non-positive focal lengths, a rotation that is not a proper rotation
         or a position that is not three finite numbers, and a camera that does not look at
-        the table: its centre must be above the table plane and every pixel's ray must meet
-        the table in front of it (a camera looking up or sideways, or a rotation in OpenGL's
-        axes, would make perception see objects that are not there).
+        the table: its centre must be above the table plane and the ray through the image's
+        centre must meet the table in front of it (a camera looking up or sideways, or a
+        rotation in OpenGL's axes, made perception see objects that are not there).
     """
 
     width: int
@@ -110,17 +110,16 @@ class Camera:
                 f"the camera must be above the table: position z = {pos[2]:g} m, table at "
                 f"{self.table_height_m:g} m"
             )
-        # every pixel's ray must meet the table in front of the camera: the rays' world z
-        # is linear over the image, so the four corners bound it
-        u = np.array([0.0, self.width, 0.0, self.width])
-        v = np.array([0.0, 0.0, self.height, self.height])
-        down = (rot @ np.stack([(u - self.cx) / self.fx, (v - self.cy) / self.fy, np.ones(4)]))[2]
-        if not np.all(down < 0):
+        # the ray through the image's centre must meet the table in front of the camera
+        # (pixels past the horizon of a wide or steeply tilted camera just see no table)
+        centre = [(self.width / 2 - self.cx) / self.fx, (self.height / 2 - self.cy) / self.fy, 1]
+        down = float((rot @ np.array(centre))[2])
+        if not down < -1e-9:  # a level ray meets the table at infinity (cos(pi / 2) is 6e-17)
             raise ValueError(
-                "the camera must look down at the table: a ray through a corner of its image "
-                f"points {'up' if down.max() > 0 else 'level'} (world z {down.max():.3g} per "
-                "metre of depth); the rotation's columns are the OpenCV axes x right, y down, "
-                "z forward (not OpenGL's, whose camera looks along -z)"
+                "the camera must look down at the table: the ray through its image's centre "
+                f"points {'up' if down > 0 else 'level'} (world z {down:.3g} per metre of "
+                "depth); the rotation's columns are the OpenCV axes x right, y down, z forward "
+                "(not OpenGL's, whose camera looks along -z)"
             )
         rot.setflags(write=False)
         pos.setflags(write=False)

@@ -137,9 +137,10 @@ def check_flag(name: str, value) -> bool:
     ...
     ValueError: warm must be True or False, got 'no'
     """
-    if not isinstance(value, (bool, np.bool_)):
+    v = _scalar(value)  # a 0-d array of a bool too
+    if not isinstance(v, (bool, np.bool_)):
         raise ValueError(f"{name} must be True or False, got {value!r}")
-    return bool(value)
+    return bool(v)
 
 
 def check_seed(name: str, seed, *, generator: bool = False):

@@ -239,9 +239,10 @@ def complete_verdicts(
     skeleton alone instead of the warm-started dual simplex: the same verdicts, slower (for
     tests and benchmarks).
     """
+    with_margin = check_flag("with_margin", with_margin)
     mode = Mode.VERDICT if with_margin else Mode.VERDICT_ONLY
     f = _placements("fingers", fingers) - shape.centroid
-    raw = run_kernel(shape, f, mode, warm=bool(warm))
+    raw = run_kernel(shape, f, mode, warm=check_flag("warm", warm))
     comp = raw[:, Col.COMPLETE] > 0
     return (comp, raw[:, Col.MARGIN].copy()) if with_margin else comp
 

@@ -14,6 +14,9 @@ seeded experiments rely on.
 
 from __future__ import annotations
 
+import decimal
+import numbers
+
 import numpy as np
 
 from .checks import check_count, check_metres
@@ -52,14 +55,22 @@ def as_points(points, name: str = "vertices", min_points: int = 3) -> np.ndarray
     >>> as_points([["0", "0"], ["1", "0"], ["0", "1"]])
     Traceback (most recent call last):
     ...
-    ValueError: vertices must be an (N, 2) array of numbers (metres), got <U1
+    ValueError: vertices must be an (N, 2) array of numbers (metres), got list of dtype <U1
     """
     try:
         raw = np.asarray(points)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{name} must be an (N, 2) array of numbers: {exc}") from None
+    if raw.dtype.kind == "O" and all(  # Fractions, Decimals: real numbers in an object array
+        isinstance(x, (numbers.Real, decimal.Decimal)) and not isinstance(x, (bool, np.bool_))
+        for x in raw.flat
+    ):
+        raw = raw.astype(float)
     if raw.dtype.kind not in "iuf":  # text was parsed, complex lost its imaginary part
-        raise ValueError(f"{name} must be an (N, 2) array of numbers (metres), got {raw.dtype}")
+        raise ValueError(
+            f"{name} must be an (N, 2) array of numbers (metres), got "
+            f"{type(points).__name__} of dtype {raw.dtype}"
+        )
     pts = raw.astype(float)  # a new array, whatever it was given
     if pts.ndim != 2 or pts.shape[1] != 2:
         raise ValueError(f"{name} must have shape (N, 2), got {pts.shape}")

@@ -131,10 +131,14 @@ def _check_depth(depth, camera) -> np.ndarray:
         )
     with np.errstate(invalid="ignore"):
         d[~(np.isfinite(d) & (d > 0))] = np.nan
-    if not np.isnan(d).all():  # every reading is at most the table's depth at its pixel
-        u = np.array([0.0, camera.width, 0.0, camera.width])
-        v = np.array([0.0, 0.0, camera.height, camera.height])
-        far, typical = float(camera.depth_of_table(u, v).max()), float(np.nanmedian(d))
+    # every reading is at most the table's depth at its pixel: a map whose median is 100
+    # times the table's is not metres (the median only when the cheap maximum is suspect)
+    u = np.array([0.0, camera.width, 0.0, camera.width])
+    v = np.array([0.0, 0.0, camera.height, camera.height])
+    table = camera.depth_of_table(u, v)  # the corners bound it (inf past the horizon)
+    far = float(table.max()) if np.all(table > 0) else np.inf
+    if float(np.max(d, where=~np.isnan(d), initial=0.0)) > 100.0 * far:
+        typical = float(np.nanmedian(d))
         if typical > 100.0 * far:
             raise ValueError(
                 f"depth must be metres: its median reading is {typical:g}, more than 100 times "
@@ -292,10 +296,11 @@ def segment_objects(
     if max_objects is not None:
         max_objects = check_count("max_objects", max_objects, 0)
     smooth = check_count("smooth", smooth, 1)
-    if smooth % 2 == 0 or smooth > max(camera.height, camera.width):  # 1001 took 30 GiB
+    widest = 2 * max(camera.height, camera.width) + 1  # covers the image from any pixel
+    if smooth % 2 == 0 or smooth > widest:  # 1001 asked numpy for 30 GiB at 64 px
         raise ValueError(
-            f"smooth must be an odd window size in pixels, at most the image's larger side "
-            f"({max(camera.height, camera.width)}), got {smooth}"
+            f"smooth must be an odd window size in pixels, at most {widest} (twice the "
+            f"image's larger side, plus one), got {smooth}"
         )
     subpixel = check_flag("subpixel", subpixel)
 

@@ -30,7 +30,7 @@ Episodes
 name, which draws a random member), a :class:`~cage_env.objects.ConvexObject`, or an ``(N, 2)``
 array of points (their convex hull, at most 64 vertices); ``pose`` is ``(x_m, y_m, theta_rad)``
 of the object's centroid and orientation. A pose whose centroid the nominal camera (the
-constructor's camera, without the random hand-held tilt) does not see on the table, an
+constructor's camera, without the random hand-held tilt) does not see on the table, a given
 object wider than that camera's view of the table (an outline in millimetres, say) and an
 object whose top is not below the camera raise ``ValueError``. The reward: see
 :mod:`cage_env.reward`.
@@ -73,6 +73,7 @@ Infos never hold nan.
 
 from __future__ import annotations
 
+import math
 import warnings
 from collections.abc import Mapping
 
@@ -144,23 +145,22 @@ def _view_margin(camera: Camera, xy) -> float:
     return float(np.nan_to_num(dist, nan=np.inf).min())
 
 
-def _view_width(camera: Camera) -> float:
-    """The width (metres) of ``camera``'s view of the table: the least distance between two
-    parallel lines that hold the quadrilateral where the image's corner rays meet the table
-    (a convex polygon's width is attained across one of its edges). An object wider than
-    this never fits in the image.
+def _view_span(camera: Camera) -> float:
+    """The diameter (metres) of ``camera``'s view of the table: the largest distance between
+    two of the points where the image's corner rays meet it; +inf when a corner ray does not
+    meet it (the image's top rows see past the horizon). No object wider than this is ever
+    whole in the image.
 
-    >>> cam = Camera.look_down(width=64, height=48, fov_y_rad=np.deg2rad(45), height_m=0.5)
-    >>> round(_view_width(cam), 4)  # 48 rows: 2 x 0.5 m x tan(22.5 deg)
-    0.4142
+    >>> cam = Camera.look_down(width=64, height=64, fov_y_rad=np.deg2rad(45), height_m=0.5)
+    >>> round(_view_span(cam), 4)  # the diagonal of a 0.414 m square
+    0.5858
     """
     u = np.array([0.0, camera.width, camera.width, 0.0])
     v = np.array([0.0, 0.0, camera.height, camera.height])
+    if not np.all(camera.depth_of_table(u, v) > 0):
+        return math.inf
     quad = camera.backproject_to_table(u, v)
-    edges = np.roll(quad, -1, axis=0) - quad
-    normals = np.stack([-edges[:, 1], edges[:, 0]], 1) / np.linalg.norm(edges, axis=1)[:, None]
-    across = np.abs((quad[None, :, :] - quad[:, None, :]) @ normals[..., None])[..., 0]
-    return float(across.max(axis=1).min())
+    return float(np.linalg.norm(quad[:, None] - quad[None], axis=-1).max())
 
 
 class ThreeFingerCageEnv(gym.Env, EzPickle):
@@ -431,7 +431,7 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
         self._camera = self._nominal_camera = Camera.look_down(
             **self._nominal, tilt_x_rad=self._tilt[0], tilt_y_rad=self._tilt[1]
         )
-        self._view_width_m = _view_width(self._nominal_camera)  # (metres) the widest object
+        self._view_span_m = _view_span(self._nominal_camera)  # (metres) no wider object fits
         # Configurations whose images cannot show the object.
         tallest = tallest_height_m(object_set)
         if not (lo <= 0.0 and hi >= tallest):
@@ -541,16 +541,21 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
             return named_object(spec, self.np_random, split)
         return ConvexObject.from_polygon(spec)
 
+    def _check_given_object(self, obj: ConvexObject) -> ConvexObject:
+        """An object given to :meth:`reset` (not drawn from the set): :meth:`_check_object`,
+        and small enough to be whole in the image (an outline in millimetres is not)."""
+        span = obj.diameter_m
+        if not span <= self._view_span_m:
+            raise ValueError(
+                f"the object is {span:.3g} m across: it is never whole in the camera's view "
+                f"of the table ({self._view_span_m:.3g} m across); outlines are in metres (one "
+                "in millimetres is 1000 times too large)"
+            )
+        return self._check_object(obj)
+
     def _check_object(self, obj: ConvexObject) -> ConvexObject:
         if len(obj.polygon) > RING:
             raise ValueError(f"objects may have at most {RING} vertices, got {len(obj.polygon)}")
-        span = obj.diameter_m
-        if not span <= self._view_width_m:  # a whole object must fit in the image
-            raise ValueError(
-                f"the object is {span:.3g} m across: it must fit in the camera's view of the "
-                f"table ({self._view_width_m:.3g} m wide); outlines are in metres (one in "
-                "millimetres is 1000 times too large)"
-            )
         lowest = self._top_limit_m
         if not obj.height_m < lowest:
             raise ValueError(
@@ -599,7 +604,7 @@ class ThreeFingerCageEnv(gym.Env, EzPickle):
             if spec not in valid_object_names():
                 named_object(spec)  # raises, listing the valid names
         elif spec is not None:  # a ConvexObject or points: no random draw
-            spec = self._check_object(self._resolve_object(spec))
+            spec = self._check_given_object(self._resolve_object(spec))
         super().reset(seed=seed)
         # a ConvexObject here is checked already (above); a name or None is drawn now
         obj = (

@@ -89,6 +89,7 @@ from functools import cache
 import numpy as np
 
 from analytic.checks import check_flag, is_finite_real
+from analytic.geometry import as_points
 from analytic.shape import MIN_TURN_RAD
 
 from . import shapes
@@ -311,15 +312,8 @@ class ConvexObject:
         outline is strictly convex as the constructor requires."""
         from scipy.spatial import ConvexHull
 
-        raw = np.asarray(vertices) if not isinstance(vertices, (dict, str)) else np.array(None)
-        if raw.dtype.kind not in "iuf":  # a dict or text was float()'s TypeError, complex lost
-            raise ValueError(
-                f"object vertices must be a finite (N >= 3, 2) array of numbers (metres), got "
-                f"{type(vertices).__name__} of dtype {raw.dtype}"
-            )
-        pts = raw.astype(float)
-        if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 3 or not np.all(np.isfinite(pts)):
-            raise ValueError(f"object vertices must be a finite (N >= 3, 2) array, got {pts.shape}")
+        # a dict was float()'s TypeError, complex vertices lost their imaginary part
+        pts = as_points(vertices, "object vertices")
         try:
             hull = pts[ConvexHull(pts).vertices]
         except Exception as err:  # qhull: degenerate (collinear) input

@@ -204,6 +204,11 @@ def main(argv=None) -> Path:
     p.add_argument("--out", default=None, help="folder of the table (default results/)")
     args = p.parse_args(argv)
     flags = [f for f in ("--quick", "--smoke") if getattr(args, f[2:])]
+    flags += [  # the options given, so that the Command line is the run's own
+        f"--{k.replace('_', '-')} {getattr(args, k)}"
+        for k in ("episodes", "workers", "vec_pool", "rounds")
+        if getattr(args, k) != p.get_default(k)
+    ]
     if args.smoke:
         rows = vector_table(16, ks=(4,), workers=2, pool=16, rounds=1)
         lines = [

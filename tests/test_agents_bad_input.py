@@ -242,7 +242,9 @@ def test_the_training_commands_refuse_their_out_and_device_before_any_work(
     main, args, kind = _commands()[which]
     a_file = tmp_path / "a_file"
     a_file.write_text("x")
-    bad = a_file if kind == "folder" else tmp_path
+    bad = a_file if kind == "folder" else tmp_path / "d.npz"  # the .npz savers' own name
+    if kind == "file":
+        bad.mkdir()
     for argv, match in (
         ([*args, "--out", str(bad)], f"is a {'file' if kind == 'folder' else 'folder'}"),
         ([*args, "--out", str(a_file / "below")], "cannot be made: .* is a file, not a folder"),

@@ -364,7 +364,7 @@ def test_the_valid_forms_of_numbers_counts_and_seeds_are_still_taken(tri):
     ("make", "match"),
     [
         (lambda: Camera.look_down(tilt_x_rad=np.pi), "must look down at the table: .* points up"),
-        (lambda: Camera.look_down(tilt_x_rad=np.pi / 2), "must look down at the table"),
+        (lambda: Camera.look_down(tilt_x_rad=np.pi / 2), "image's centre points level"),
         (
             lambda: Camera.from_dict({**Camera.look_down().as_dict(), "rotation": np.eye(3)}),
             "not OpenGL's",
@@ -394,11 +394,15 @@ def test_a_camera_that_cannot_see_the_table_or_has_bad_numbers_is_refused(make, 
 
 
 def test_a_wide_or_tilted_camera_that_sees_the_table_is_taken():
-    """The bound is the image's corners: a 170-degree view straight down and a 25-degree tilt
-    of the default view both see the table at every pixel."""
-    for cam in (Camera.look_down(fov_y_rad=np.deg2rad(170)), Camera.look_down(tilt_y_rad=0.44)):
-        u, v = cam.pixel_centres()
-        assert np.all(np.isfinite(cam.depth_of_table(u, v)) & (cam.depth_of_table(u, v) > 0))
+    """The bound is the ray through the image's centre: a 170-degree view straight down, a
+    25-degree tilt of the default view and a 120-degree view tilted 29 degrees (whose top
+    rows see past the horizon) are cameras, and the table is in front of the centre pixel."""
+    for cam in (
+        Camera.look_down(fov_y_rad=np.deg2rad(170)),
+        Camera.look_down(tilt_y_rad=0.44),
+        Camera.look_down(fov_y_rad=np.deg2rad(120), tilt_x_rad=np.deg2rad(29)),
+    ):
+        assert cam.depth_of_table(cam.width / 2, cam.height / 2) > 0
 
 
 def test_switches_are_true_or_false_not_truthy():
@@ -439,3 +443,17 @@ def test_vertices_that_are_not_numbers_are_refused(points):
     ComplexWarning, and bools were taken as 0 and 1 metres."""
     with pytest.raises(ValueError, match=r"vertices must be an \(N, 2\) array of numbers"):
         ConvexShape(points)
+
+
+def test_real_numbers_in_object_arrays_and_tiny_images_are_still_taken():
+    """Review of the checks above: Fractions and Decimals worked as vertices and still do;
+    the default 3 x 3 median still reads a 2 x 2 image."""
+    from decimal import Decimal
+    from fractions import Fraction
+
+    from analytic.perception import segment_objects
+
+    shape = ConvexShape([[Fraction(0), 0], [Fraction(1, 10), 0], [0, Decimal("0.1")]])
+    assert shape.area == pytest.approx(0.005)
+    cam = Camera.look_down(width=2, height=2)
+    assert segment_objects(cam.depth_of_table(*cam.pixel_centres()), cam) == []

@@ -505,25 +505,31 @@ def test_reset_refuses_a_pose_outside_the_view_before_touching_the_episode():
 def test_reset_refuses_an_object_wider_than_the_view_and_vertices_that_are_not_numbers():
     """An outline in millimetres (72 m across) and a 0.94 m triangle reset and scored a
     normal reward; a dict of vertices was float()'s TypeError, complex ones lost their
-    imaginary part with a warning."""
+    imaginary part with a warning. The bound is the view's diameter (an object wider is
+    never whole in the image), for objects given to reset: drawn ones are the set's."""
     env = make()
-    width = 2 * 0.5 * np.tan(np.deg2rad(22.5))  # the default view: 0.414 m
+    span = 2 * 0.5 * np.tan(np.deg2rad(22.5)) * np.sqrt(2)  # the default view's diagonal
     for vertices, match in (
-        (
-            [[0, 0], [60, 0], [0, 40]],
-            r"the object is 72\.1 m across: it must fit .* \(0\.414 m wide\)",
-        ),
+        ([[0, 0], [60, 0], [0, 40]], r"the object is 72\.1 m across: .* \(0\.586 m across\)"),
         ([[0, 0], [0.8, 0], [0, 0.5]], r"the object is 0\.943 m across"),
         ({"a": 1}, r"array of numbers \(metres\), got dict"),
         ([[0, 0], [0.1j, 0], [0, 0.1]], "got list of dtype complex128"),
     ):
         with pytest.raises(ValueError, match=match):
             env.reset(seed=0, options={"object": vertices})
-    side = 0.99 * width / np.sqrt(2)  # a square whose diagonal just fits
-    env.reset(seed=0, options={"object": [[0, 0], [side, 0], [side, side], [0, side]]})
-    with pytest.raises(ValueError, match="must fit in the camera's view"):
-        s = 1.02 * width / np.sqrt(2)
-        env.reset(seed=0, options={"object": [[0, 0], [s, 0], [s, s], [0, s]]})
+    stick = np.array([[0, 0], [1, 0], [1, 0.05], [0, 0.05]])  # a thin stick along the diagonal
+    env.reset(seed=0, options={"object": stick * [0.99 * span, 0.02]})
+    with pytest.raises(ValueError, match="never whole in the camera's view"):
+        env.reset(seed=0, options={"object": stick * [1.01 * span, 0.02]})
+    env.close()
+
+
+def test_a_low_camera_still_draws_the_sets_largest_objects():
+    """The size bound is for objects given to reset: a camera at 0.2 m (a 0.17 m view) drew
+    objects of the train set up to 0.21 m across, and reset refused 12 of 30 of them."""
+    env = make(camera_height_m=0.2)
+    for seed in range(30):
+        env.reset(seed=seed)
     env.close()
 
 

@@ -475,7 +475,7 @@ def test_bad_depth_raises(depth, match):
         {"min_pixels": 2.5},
         {"max_objects": -1},
         {"smooth": 2},
-        {"smooth": 65},  # wider than the 64 px image (1001 asked numpy for 30 GiB)
+        {"smooth": 131},  # wider than twice the 64 px image (1001 asked numpy for 30 GiB)
         {"smooth": 0},
     ],
 )

@@ -314,10 +314,10 @@ def finetune(
     import yaml
     from stable_baselines3 import PPO
 
+    from ..networks import resolve_device
     from ..supervised.policy import SupervisedAgent, load_placement_net
     from ..train import _vec_env
     from .actor import ACTOR_INFLATE
-    from .train import resolve_device
 
     torch.set_num_threads(1)
     hp_path = Path(hyperparams) if hyperparams else HYPERPARAMS / "ppo_finetune.yml"

@@ -63,7 +63,7 @@ from pathlib import Path
 import numpy as np
 
 from ..cli import seed_int
-from ..paths import npz_read_path, save_npz
+from ..paths import npz_path, npz_read_path, save_npz
 
 __all__ = [
     "LabelSet",
@@ -690,7 +690,7 @@ def main(argv: list[str] | None = None) -> LabelSet:
     if a.address is not None and a.backend != "ray":
         ap.error("--address needs --backend ray")
     try:  # before the labels, not after them
-        writable_out(a.out, "file")
+        writable_out(npz_path(a.out), "file")  # the file the save writes
     except ValueError as err:
         ap.error(str(err))
     ls = make_labels(

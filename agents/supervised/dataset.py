@@ -32,7 +32,7 @@ import numpy as np
 from ..cli import positive_int, seed_int, writable_out
 from ..frames import world_to_action
 from ..oracle import PlannerOptions
-from ..paths import npz_read_path, save_npz
+from ..paths import npz_path, npz_read_path, save_npz
 
 __all__ = ["PlacementDataset", "dataset_problem", "label_shape", "make_dataset", "main"]
 
@@ -253,7 +253,7 @@ def main(argv: list[str] | None = None) -> PlacementDataset:
     ap.add_argument("--out", default="data/sup_train.npz")
     a = ap.parse_args(argv)
     try:  # before the dataset, not after it
-        writable_out(a.out, "file")
+        writable_out(npz_path(a.out), "file")  # the file the save writes
     except ValueError as err:
         ap.error(str(err))
     ds = make_dataset(

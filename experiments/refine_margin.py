@@ -275,8 +275,18 @@ often on the narrower shapes of ``beyond``: the 2 mm is worth more than the outl
 error, as a margin for what the outline misses there. On these episodes, as on seeds 5 and
 8, the hybrid at the defaults is above the depth oracle in sum (+5 episodes of 600).
 
+**The depth oracle's sigma the other way, fixed before its run** (``--only oracle_sigma_up
+--object-seed 13``, ``results/refine_margin_oracle_sigma_up_object_seed13.md``,
+:data:`ORACLE_SIGMA_UP_ROWS`; catalogue seed 13 was never drawn before; 200 episodes per
+set). The 1.6 mm run lost its episodes on ``beyond``, where the smaller sigma's wider
+perceived cages held less often: a larger sigma than the outline's error may hold more
+there. The same question at 2.4 mm (2 mm plus the 0.4 mm that the first run took away), by
+the same rule (:func:`oracle_sigma_passes`, at 2.4 mm) and with the same consequences: a
+pass makes :data:`agents.oracle.DEPTH_SIGMA_M` 2.4 mm and reruns ``experiments.compare``;
+a fail keeps 2 mm.
+
 ``python -m experiments.refine_margin`` (``--only
-diagnostic|rule|paired|widen|widen_rule|widen_ties|budget|draws_rule|draws_compete|draws_rule2|compete|search|compete_fresh|compete_own|oracle_sigma``,
+diagnostic|rule|paired|widen|widen_rule|widen_ties|budget|draws_rule|draws_compete|draws_rule2|compete|search|compete_fresh|compete_own|oracle_sigma|oracle_sigma_up``,
 default diagnostic; ``--object-seed``, default 1, another suffixing the file's name;
 ``--episodes``, default 200 per set; ``--workers``, default 2; ``--smoke``: an untrained
 scorer without an actor, 2 episodes per set, output in ``runs/smoke/``)
@@ -300,6 +310,7 @@ __all__ = [
     "COMPETE_ROWS",
     "NOW",
     "ORACLE_SIGMA_ROWS",
+    "ORACLE_SIGMA_UP_ROWS",
     "DRAWS_COMPETE_ROWS",
     "DRAWS_RULE2_ROWS",
     "DRAWS_RULE_ROWS",
@@ -573,6 +584,20 @@ ORACLE_SIGMA_ROWS = (
 )
 
 
+#: The depth oracle's sigma the other way (``--only oracle_sigma_up --object-seed 13``): as
+#: :data:`ORACLE_SIGMA_ROWS`, at 2.4 mm.
+ORACLE_SIGMA_UP_ROWS = (
+    ROWS[0],
+    ORACLE_SIGMA_ROWS[1],
+    ("depth oracle at 2.4 mm", dict(oracle=True, sigma_m=0.0024)),
+    ORACLE_SIGMA_ROWS[3],
+    (
+        "competing hybrid at 0.8, its planner at 2.4 mm",
+        dict(NOW, hybrid=True, planner_sigma_m=0.0024),
+    ),
+)
+
+
 def oracle_sigma_passes(oracle_change: list[int], hybrid_change: list[int], episodes: int) -> bool:
     """The depth oracle's sigma rule (the module's docstring): the oracle's success change
     per set (``oracle_change``, episodes) passes :func:`fresh_rule_passes` (at least 3 in
@@ -756,9 +781,11 @@ def _fresh_verdict(recs: dict, sets) -> str:
     )
 
 
-def _oracle_sigma_verdict(recs: dict, sets) -> str:
-    """The depth oracle's sigma rule's sentence for the oracle rows 1 (2 mm) and 2 (1.6 mm)
-    and the hybrid rows 3 and 4 of :data:`ORACLE_SIGMA_ROWS`."""
+def _oracle_sigma_verdict(recs: dict, sets, rows: tuple = ORACLE_SIGMA_ROWS) -> str:
+    """The depth oracle's sigma rule's sentence for the oracle rows 1 (2 mm) and 2 (the other
+    sigma) and the hybrid rows 3 and 4 of ``rows`` (:data:`ORACLE_SIGMA_ROWS` or
+    :data:`ORACLE_SIGMA_UP_ROWS`)."""
+    other = f"{rows[2][1]['sigma_m'] * 1e3:g} mm"
 
     def change(i: int, j: int) -> list[int]:
         return [
@@ -771,10 +798,10 @@ def _oracle_sigma_verdict(recs: dict, sets) -> str:
     lost = int(np.floor(0.01 * episodes))
     ok = oracle_sigma_passes(oracle, hybrid, episodes)
     return (
-        f"The rule: the depth oracle's success change per set at 1.6 mm "
+        f"The rule: the depth oracle's success change per set at {other} "
         f"{', '.join(f'{d:+d}' for d in oracle)} episodes (sum {sum(oracle):+d}; at least +3 "
         f"in sum and at most {lost} lost per set asked), the hybrid's with its planner at "
-        f"1.6 mm {', '.join(f'{d:+d}' for d in hybrid)} (at most {lost} lost per set asked): "
+        f"{other} {', '.join(f'{d:+d}' for d in hybrid)} (at most {lost} lost per set asked): "
         + ("**passes**." if ok else "**fails**.")
     )
 
@@ -802,6 +829,7 @@ def main(argv: list[str] | None = None) -> Path:
             "compete_fresh",
             "compete_own",
             "oracle_sigma",
+            "oracle_sigma_up",
         ),
         default="diagnostic",
     )
@@ -828,6 +856,7 @@ def main(argv: list[str] | None = None) -> Path:
         "compete_fresh": COMPETE_FRESH_ROWS,
         "compete_own": COMPETE_OWN_ROWS,
         "oracle_sigma": ORACLE_SIGMA_ROWS,
+        "oracle_sigma_up": ORACLE_SIGMA_UP_ROWS,
     }.get(a.only, ROWS)
     seed = a.object_seed
     jobs = [(rows, i, st, episodes, seed, a.smoke) for i in range(len(rows)) for st in sets]
@@ -860,6 +889,7 @@ def main(argv: list[str] | None = None) -> Path:
                 "compete_fresh",
                 "compete_own",
                 "oracle_sigma",
+                "oracle_sigma_up",
             )
             else "A diagnostic: it chooses nothing (see the module's docstring). "
         )
@@ -879,8 +909,8 @@ def main(argv: list[str] | None = None) -> Path:
         lines += _paired_lines(recs, sets)
     if a.only in ("compete_fresh", "compete_own"):
         lines += ["", _fresh_verdict(recs, sets)]
-    if a.only == "oracle_sigma":
-        lines += ["", _oracle_sigma_verdict(recs, sets)]
+    if a.only in ("oracle_sigma", "oracle_sigma_up"):
+        lines += ["", _oracle_sigma_verdict(recs, sets, rows)]
     lines += ["", f"Load average when it finished: {os.getloadavg()[0]:.1f}."]
     name = "refine_margin" + (f"_{a.only}" if a.only != "diagnostic" and a.only != "rule" else "")
     name += "" if seed == 1 else f"_object_seed{seed}"

@@ -85,8 +85,9 @@ SIGMA_M = 1e-3
 #: (metres) The depth oracle's robust finger error per axis: the perceived outline's standard
 #: deviation at 64 x 64 when it was chosen (about 1.9 mm on the crack outline; 1.8 mm since the
 #: rim closing, 1.6 mm on the sub-pixel outline of :data:`PERCEPTION_DEFAULTS`). Kept at 2 mm
-#: for the sub-pixel outline by a rule on validation (``python -m experiments.refine_margin
-#: --only oracle_sigma --object-seed 12``): at 1.6 mm the depth oracle lost 6 episodes of 600.
+#: for the sub-pixel outline by two rules on validation (``python -m experiments.refine_margin
+#: --only oracle_sigma --object-seed 12`` and ``--only oracle_sigma_up --object-seed 13``): at
+#: 1.6 mm the depth oracle lost 6 episodes of 600, at 2.4 mm 5.
 DEPTH_SIGMA_M = 2e-3
 #: The candidate points a plan keeps from a boundary cloud, :class:`PlannerOptions`' default and
 #: the depth oracles' (the privileged oracles keep the whole cloud: None).

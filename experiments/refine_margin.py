@@ -283,7 +283,14 @@ perceived cages held less often: a larger sigma than the outline's error may hol
 there. The same question at 2.4 mm (2 mm plus the 0.4 mm that the first run took away), by
 the same rule (:func:`oracle_sigma_passes`, at 2.4 mm) and with the same consequences: a
 pass makes :data:`agents.oracle.DEPTH_SIGMA_M` 2.4 mm and reruns ``experiments.compare``;
-a fail keeps 2 mm.
+a fail keeps 2 mm. Outcome (train families / edge / beyond): the depth oracle cages 0.970 /
+0.975 / 0.785 at 2.4 mm against 0.970 / 0.970 / 0.815 at 2 mm (+0, +1, -6 episodes), the
+hybrid 0.965 / 0.970 / 0.825 with its planner at 2.4 mm against 0.965 / 0.965 / 0.830 (+0,
++1, -1). The rule **fails** (-5 in sum, +3 asked; 6 lost on ``beyond``, 2 allowed), and the
+sigma stays 2 mm. The larger sigma plans narrower cages (margin ratio 0.729 / 0.677 / 0.690
+against 0.770 / 0.723 / 0.714) and loses on ``beyond`` as the smaller one did: 2 mm is
+better than either neighbour there, on two fresh draws. On these episodes the hybrid at the
+defaults is 1 episode above the depth oracle in sum (-1, -1, +3).
 
 ``python -m experiments.refine_margin`` (``--only
 diagnostic|rule|paired|widen|widen_rule|widen_ties|budget|draws_rule|draws_compete|draws_rule2|compete|search|compete_fresh|compete_own|oracle_sigma|oracle_sigma_up``,

@@ -34,6 +34,7 @@ True
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -110,10 +111,15 @@ def _check_depth(depth, camera) -> np.ndarray:
     """Float copy of ``depth`` with every missing value (NaN, inf, <= 0) set to NaN."""
     if not isinstance(camera, Camera):
         raise ValueError(f"camera must be an analytic.camera.Camera, got {type(camera).__name__}")
-    dtype = np.asarray(depth).dtype
+    raw = np.asarray(depth)
+    dtype = raw.dtype
     if dtype.kind not in "fO":  # an integer image is not metres (a Kinect's uint16 is mm)
         hint = " (millimetres? divide by 1000)" if dtype.kind in "iu" else ""
         raise ValueError(f"depth must be a floating-point array of metres, got dtype {dtype}{hint}")
+    if dtype.kind == "O" and not all(  # text was parsed into metres
+        isinstance(x, numbers.Real) and not isinstance(x, (bool, np.bool_)) for x in raw.flat
+    ):
+        raise ValueError("depth must be a floating-point array of metres, got an object array")
     try:
         d = np.array(depth, dtype=float)
     except (TypeError, ValueError) as exc:

@@ -456,6 +456,7 @@ def test_empty_table_and_all_missing_give_no_segment():
         (np.zeros((64, 64), bool), "floating-point array of metres, got dtype bool"),
         # a float map in millimetres: the table 500 "m" away where the camera sees it at 0.5
         (np.full((64, 64), 500.0), "median reading is 500, more than 100 times the 0.5 m"),
+        (np.full((64, 64), "0.5", object), "metres, got an object array"),  # was parsed
     ],
 )
 def test_bad_depth_raises(depth, match):

@@ -140,7 +140,7 @@ def load_checkpoint(path, cls, *, what: str, writer: str, hint: str) -> torch.nn
         ) from exc
     bad = [
         name
-        for name, t in net.state_dict().items()
+        for name, t in blob["state_dict"].items()  # the weights just loaded into net
         if t.is_floating_point() and not bool(torch.isfinite(t).all())
     ]
     if bad:
@@ -148,11 +148,11 @@ def load_checkpoint(path, cls, *, what: str, writer: str, hint: str) -> torch.nn
             f"{p} is not a usable {what}: its weights {bad[:3]} hold NaN or inf "
             f"(a diverged training run or a corrupt file): {expected}"
         )
-    stored = blob.get("digest")
-    if stored is not None and stored != weights_digest(net):
+    stored, now = blob.get("digest"), weights_digest(net)
+    if stored is not None and stored != now:
         raise ValueError(
             f"{p} is corrupt: its weights do not match the digest stored when it was saved "
-            f"({stored}, now {weights_digest(net)}): {expected}"
+            f"({stored}, now {now}): {expected}"
         )
     net.extra = dict(blob.get("extra") or {})
     return net.eval()

@@ -95,11 +95,12 @@ def device_name(text: str) -> str:
     return text
 
 
-def writable_out(path, kind: str) -> Path:
+def writable_out(path, kind: str, parser: argparse.ArgumentParser | None = None) -> Path:
     """``path`` as a :class:`~pathlib.Path` when a run can write its ``kind`` (``"folder"``
     or ``"file"``) there: not an existing file for a folder, nor a folder for a file, under
     a folder that exists or can be made and is writable. A ``ValueError`` saying why not, so
-    that a command refuses its ``--out`` before its work, not after it.
+    that a command refuses its ``--out`` before its work, not after it; with ``parser``,
+    that parser's error instead (argparse's exit, code 2).
 
     >>> import tempfile
     >>> d = Path(tempfile.mkdtemp())
@@ -114,23 +115,33 @@ def writable_out(path, kind: str) -> Path:
     ...
     ValueError: --out ...model.pt cannot be made: ... is a file, not a folder
     """
-    import os
-
-    p = Path(path)
     if kind not in ("folder", "file"):
         raise ValueError(f"kind must be 'folder' or 'file', got {kind!r}")
+    p = Path(path)
+    problem = _out_problem(p, kind)
+    if problem is not None:
+        if parser is None:
+            raise ValueError(problem)
+        parser.error(problem)
+    return p
+
+
+def _out_problem(p: Path, kind: str) -> str | None:
+    """Why a run cannot write its ``kind`` at ``p`` (:func:`writable_out`), or None."""
+    import os
+
     if kind == "folder" and p.exists() and not p.is_dir():
-        raise ValueError(f"--out {p} is a file; a folder is written there")
+        return f"--out {p} is a file; a folder is written there"
     if kind == "file" and p.is_dir():
-        raise ValueError(f"--out {p} is a folder; a file is written there")
+        return f"--out {p} is a folder; a file is written there"
     parent = p if kind == "folder" else p.parent
     while not parent.exists() and parent != parent.parent:
         parent = parent.parent
     if not parent.is_dir():
-        raise ValueError(f"--out {p} cannot be made: {parent} is a file, not a folder")
+        return f"--out {p} cannot be made: {parent} is a file, not a folder"
     if not os.access(parent, os.W_OK | os.X_OK):
-        raise ValueError(f"--out {p} cannot be written: {parent} is not writable")
-    return p
+        return f"--out {p} cannot be written: {parent} is not writable"
+    return None
 
 
 def read_env_block(path, env_id: str = "ThreeFingerCage-v0") -> dict:

@@ -189,11 +189,8 @@ class TrainConfig:
         """
         parser = cls.parser()
         cfg = dataclass_from_args(cls, parser.parse_args(argv))
-        try:  # before the training, not after it
-            if cfg.out_dir is not None:
-                writable_out(cfg.out_dir, "folder")
-        except ValueError as err:
-            parser.error(str(err))
+        if cfg.out_dir is not None:  # before the training, not after it
+            writable_out(cfg.out_dir, "folder", parser)
         return cfg
 
 

@@ -241,11 +241,19 @@ class Camera:
         v, u = np.mgrid[0 : self.height, 0 : self.width]
         return u + 0.5, v + 0.5
 
+    def image_corners(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(u, v)`` arrays of shape ``(4,)``: the image's four corners (pixels), going round.
+
+        >>> Camera.look_down(width=4, height=2).image_corners()[0].tolist()
+        [0.0, 4.0, 4.0, 0.0]
+        """
+        return np.array([0.0, self.width, self.width, 0.0]), np.array(
+            [0.0, 0.0, self.height, self.height]
+        )
+
     def table_footprint(self) -> np.ndarray:
         """``(4, 2)`` world x, y of the image corners projected onto the table (CCW not implied)."""
-        u = np.array([0.0, self.width, self.width, 0.0])
-        v = np.array([0.0, 0.0, self.height, self.height])
-        return self.backproject_to_table(u, v)
+        return self.backproject_to_table(*self.image_corners())
 
     def as_dict(self) -> dict:
         """Plain-Python description (lists and floats), for ``info`` dicts and JSON."""

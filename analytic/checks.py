@@ -22,6 +22,7 @@ ValueError: samples must be an integer >= 1, got 2.5
 
 from __future__ import annotations
 
+import decimal
 import math
 import numbers
 
@@ -34,6 +35,7 @@ __all__ = [
     "check_metres",
     "check_number",
     "check_seed",
+    "holds_real_numbers",
     "is_finite_real",
     "is_integer",
 ]
@@ -141,6 +143,25 @@ def check_flag(name: str, value) -> bool:
     if not isinstance(v, (bool, np.bool_)):
         raise ValueError(f"{name} must be True or False, got {value!r}")
     return bool(v)
+
+
+def holds_real_numbers(array: np.ndarray) -> bool:
+    """Whether the numpy array ``array`` holds numbers a float conversion keeps exactly as
+    numbers: an integer or float dtype, or an object array of real numbers (Fractions,
+    Decimals); not text, which numpy would parse, nor complex numbers or bools.
+
+    >>> from fractions import Fraction
+    >>> holds_real_numbers(np.array([Fraction(1, 2), 2], object))
+    True
+    >>> holds_real_numbers(np.array(["1"])), holds_real_numbers(np.array([1j]))
+    (False, False)
+    """
+    if array.dtype.kind in "iuf":
+        return True
+    return array.dtype.kind == "O" and all(
+        isinstance(x, (numbers.Real, decimal.Decimal)) and not isinstance(x, (bool, np.bool_))
+        for x in array.flat
+    )
 
 
 def check_seed(name: str, seed, *, generator: bool = False):

@@ -14,12 +14,9 @@ seeded experiments rely on.
 
 from __future__ import annotations
 
-import decimal
-import numbers
-
 import numpy as np
 
-from .checks import check_count, check_metres
+from .checks import check_count, check_metres, holds_real_numbers
 
 __all__ = [
     "as_points",
@@ -61,12 +58,7 @@ def as_points(points, name: str = "vertices", min_points: int = 3) -> np.ndarray
         raw = np.asarray(points)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{name} must be an (N, 2) array of numbers: {exc}") from None
-    if raw.dtype.kind == "O" and all(  # Fractions, Decimals: real numbers in an object array
-        isinstance(x, (numbers.Real, decimal.Decimal)) and not isinstance(x, (bool, np.bool_))
-        for x in raw.flat
-    ):
-        raw = raw.astype(float)
-    if raw.dtype.kind not in "iuf":  # text was parsed, complex lost its imaginary part
+    if not holds_real_numbers(raw):  # text was parsed, complex lost its imaginary part
         raise ValueError(
             f"{name} must be an (N, 2) array of numbers (metres), got "
             f"{type(points).__name__} of dtype {raw.dtype}"

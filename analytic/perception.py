@@ -34,7 +34,6 @@ True
 
 from __future__ import annotations
 
-import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -42,7 +41,7 @@ from scipy import ndimage
 
 from analytic import frames
 from analytic.camera import Camera
-from analytic.checks import check_count, check_flag, check_metres
+from analytic.checks import check_count, check_flag, check_metres, holds_real_numbers
 from analytic.geometry import k_curve_normals, signed_area
 
 __all__ = [
@@ -116,9 +115,7 @@ def _check_depth(depth, camera) -> np.ndarray:
     if dtype.kind not in "fO":  # an integer image is not metres (a Kinect's uint16 is mm)
         hint = " (millimetres? divide by 1000)" if dtype.kind in "iu" else ""
         raise ValueError(f"depth must be a floating-point array of metres, got dtype {dtype}{hint}")
-    if dtype.kind == "O" and not all(  # text was parsed into metres
-        isinstance(x, numbers.Real) and not isinstance(x, (bool, np.bool_)) for x in raw.flat
-    ):
+    if not holds_real_numbers(raw):  # text was parsed into metres
         raise ValueError("depth must be a floating-point array of metres, got an object array")
     try:
         d = np.array(depth, dtype=float)
@@ -139,9 +136,7 @@ def _check_depth(depth, camera) -> np.ndarray:
         d[~(np.isfinite(d) & (d > 0))] = np.nan
     # every reading is at most the table's depth at its pixel: a map whose median is 100
     # times the table's is not metres (the median only when the cheap maximum is suspect)
-    u = np.array([0.0, camera.width, 0.0, camera.width])
-    v = np.array([0.0, 0.0, camera.height, camera.height])
-    table = camera.depth_of_table(u, v)  # the corners bound it (inf past the horizon)
+    table = camera.depth_of_table(*camera.image_corners())  # the corners bound it
     far = float(table.max()) if np.all(table > 0) else np.inf
     if float(np.max(d, where=~np.isnan(d), initial=0.0)) > 100.0 * far:
         typical = float(np.nanmedian(d))

@@ -90,6 +90,7 @@ from analytic.frames import (
     is_action_layout,
     world_to_action,
 )
+from analytic.geometry import diameter
 
 from .defaults import DEFAULT_FINGER_RADIUS_M, DEFAULT_HEIGHT_RANGE_M
 from .distractors import sample_distractors
@@ -155,12 +156,9 @@ def _view_span(camera: Camera) -> float:
     >>> round(_view_span(cam), 4)  # the diagonal of a 0.414 m square
     0.5858
     """
-    u = np.array([0.0, camera.width, camera.width, 0.0])
-    v = np.array([0.0, 0.0, camera.height, camera.height])
-    if not np.all(camera.depth_of_table(u, v) > 0):
+    if not np.all(camera.depth_of_table(*camera.image_corners()) > 0):
         return math.inf
-    quad = camera.backproject_to_table(u, v)
-    return float(np.linalg.norm(quad[:, None] - quad[None], axis=-1).max())
+    return diameter(camera.table_footprint())
 
 
 class ThreeFingerCageEnv(gym.Env, EzPickle):

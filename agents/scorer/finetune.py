@@ -452,10 +452,7 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--out", default=None, help="folder (default runs/ppo_finetune/seed<k>)")
     a = ap.parse_args(argv)
     out = Path(a.out) if a.out else ROOT / "runs" / "ppo_finetune" / f"seed{a.seed}"
-    try:  # before the training, not after it
-        writable_out(out, "folder")
-    except ValueError as err:
-        ap.error(str(err))
+    writable_out(out, "folder", ap)  # before the training, not after it
     return finetune(
         a.actor,
         seed=a.seed,

@@ -689,10 +689,7 @@ def main(argv: list[str] | None = None) -> LabelSet:
     a = ap.parse_args(argv)
     if a.address is not None and a.backend != "ray":
         ap.error("--address needs --backend ray")
-    try:  # before the labels, not after them
-        writable_out(npz_path(a.out), "file")  # the file the save writes
-    except ValueError as err:
-        ap.error(str(err))
+    writable_out(npz_path(a.out), "file", ap)  # the file the save writes, before the labels
     ls = make_labels(
         n_objects=a.objects,
         shard_size=a.shard_size,

@@ -522,8 +522,8 @@ def main(argv: list[str] | None = None):
     a = ap.parse_args(argv)
     conf = Path(a.conf_file) if a.conf_file else HYPERPARAMS / f"{a.model}.yml"
     out = Path(a.out) if a.out else ROOT / "runs" / a.model / f"seed{a.seed}"
-    try:  # before the labels and the training, not after them
-        writable_out(out, "folder")
+    writable_out(out, "folder", ap)  # before the labels and the training, not after them
+    try:
         over = parse_params(a.params)
     except ValueError as err:
         ap.error(str(err))

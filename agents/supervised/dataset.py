@@ -114,11 +114,14 @@ def dataset_problem(arrays: dict) -> str | None:
         if len(shape) != ndim or shape[0] != n or (k == "actions" and shape[1] != 6):
             form = {"images": "(N, H, W)", "actions": "(N, 6)"}.get(k, "(N,)")
             return f"array {k} has shape {shape}, expected {form} with N = {n} (the images)"
-    kinds = {"images": ("u", "uint8"), "actions": ("f", "float"), "margins": ("f", "float")}
-    kinds["shape_ids"] = ("iu", "integer")
-    for k, (kind, name) in kinds.items():
+    for k, kinds, name in (
+        ("images", "u", "uint8"),
+        ("actions", "f", "float"),
+        ("margins", "f", "float"),
+        ("shape_ids", "iu", "integer"),
+    ):
         dt = arrays[k].dtype
-        if dt.kind not in kind or (k == "images" and dt != np.uint8):
+        if dt.kind not in kinds or (k == "images" and dt != np.uint8):
             return f"array {k} has dtype {dt}, expected {name}"
     for k, bad, allowed in (
         ("actions", ~(np.abs(arrays["actions"]) <= 1.0), "[-1, 1]"),
@@ -252,10 +255,7 @@ def main(argv: list[str] | None = None) -> PlacementDataset:
     ap.add_argument("--clearance-m", type=float, default=0.001)
     ap.add_argument("--out", default="data/sup_train.npz")
     a = ap.parse_args(argv)
-    try:  # before the dataset, not after it
-        writable_out(npz_path(a.out), "file")  # the file the save writes
-    except ValueError as err:
-        ap.error(str(err))
+    writable_out(npz_path(a.out), "file", ap)  # the file the save writes, before the dataset
     ds = make_dataset(
         n_shapes=a.shapes, poses_per_shape=a.poses, seed=a.seed, clearance_m=a.clearance_m
     )

@@ -177,10 +177,7 @@ def main(argv: list[str] | None = None) -> TrainResult:
         "directory (the committed models/supervised.pt only when asked)",
     )
     a = ap.parse_args(argv)
-    try:  # before the training, not after it
-        writable_out(a.out, "file")
-    except ValueError as err:
-        ap.error(str(err))
+    writable_out(a.out, "file", ap)  # before the training, not after it
     if resolve_device(a.device).type == "cpu":
         torch.set_num_threads(1)
     ds = PlacementDataset.load(a.data)

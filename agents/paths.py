@@ -1,12 +1,11 @@
-"""Where the agents' files live, defined once, and how they are written: the repository
-checkout, the packaged hyperparameter folder, and the safe way to write a file there.
+"""Where the agents' files live, defined once, and how archives are written: the repository
+checkout, the packaged hyperparameter folder, and ``.npz`` archives with their metadata.
+Every file is written through :func:`cage_env.files.atomic_write`, so that a failed or
+interrupted save leaves the previous file as it was.
 
 - :data:`ROOT`: the checkout that holds ``agents/``; training commands write their runs under
   ``ROOT / "runs"`` and the committed models are under ``ROOT / "models"``.
 - :data:`HYPERPARAMS`: ``agents/hyperparams``, the rl-zoo-style yaml recipes.
-- :func:`atomic_write`: every model, label set, dataset and run log is written through it, so
-  that a failed or interrupted save leaves the previous file as it was;
-  :func:`atomic_write_text` writes a text file (a ``log.json``, a ``config.yml``) through it.
 - :func:`npz_path`: the file name numpy gives an archive saved at a path (``.npz`` appended
   when missing), and :func:`npz_read_path`, the file a loader reads for a path.
 - :func:`save_npz`: named arrays and a JSON ``meta`` written to such an archive, all or
@@ -20,21 +19,14 @@ checkout, the packaged hyperparameter folder, and the safe way to write a file t
 
 from __future__ import annotations
 
-import contextlib
-import errno
-import functools
 import json
-import os
-import tempfile
-from collections.abc import Iterator
 from pathlib import Path, PurePath
-from typing import BinaryIO
+
+from cage_env.files import atomic_write
 
 __all__ = [
     "HYPERPARAMS",
     "ROOT",
-    "atomic_write",
-    "atomic_write_text",
     "npz_path",
     "npz_read_path",
     "plain_data",
@@ -43,80 +35,6 @@ __all__ = [
 
 ROOT = Path(__file__).resolve().parents[1]
 HYPERPARAMS = Path(__file__).resolve().parent / "hyperparams"
-
-
-@functools.cache
-def _umask() -> int:
-    """The process's umask, read once (reading it sets it for an instant, which another
-    thread creating a file could meet), as ``cage_env.catalogue`` reads its own."""
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-@contextlib.contextmanager
-def atomic_write(path) -> Iterator[BinaryIO]:
-    """A binary file object to write ``path`` through, all or nothing.
-
-    The data go to a temporary file in ``path``'s folder (created if missing), which replaces
-    ``path`` (``os.replace``, atomic on one file system) only when the ``with`` block ends
-    without an exception. On any exception (``KeyboardInterrupt`` included) the temporary file
-    is removed and ``path`` is left as it was: a reader sees the old file or the new one, never
-    a part. The new file gets an ordinary file's permissions (``0o666`` less the umask), as in
-    ``cage_env.catalogue``'s cache, and is a new file: a hard link to the old one keeps the
-    old data. A ``path`` that is a symbolic link is written through: its target gets the new
-    file and the link stays (a dangling link's target folder is created, as ``path``'s own
-    folder is; a link loop is an ``OSError``, as with ``open``).
-
-    >>> import tempfile
-    >>> folder = Path(tempfile.mkdtemp())
-    >>> with atomic_write(folder / "a.bin") as fh:
-    ...     _ = fh.write(b"old")
-    >>> with atomic_write(folder / "a.bin") as fh:
-    ...     _ = fh.write(b"half of the n")
-    ...     raise OSError("disk full")
-    Traceback (most recent call last):
-    ...
-    OSError: disk full
-    >>> (folder / "a.bin").read_bytes(), sorted(p.name for p in folder.iterdir())
-    (b'old', ['a.bin'])
-    >>> import shutil; shutil.rmtree(folder)
-    """
-    p = Path(os.path.realpath(path))  # through a symbolic link, to its target
-    if p.is_symlink():  # realpath stops at a loop
-        raise OSError(errno.ELOOP, "too many levels of symbolic links", str(path))
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            yield fh
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.chmod(tmp, 0o666 & ~_umask())  # as an ordinary file would be, not mkstemp's 0600
-        os.replace(tmp, p)
-        tmp = None
-    finally:
-        if tmp is not None:  # a write that failed half way leaves no temporary file
-            with contextlib.suppress(OSError):
-                os.unlink(tmp)
-
-
-def atomic_write_text(path, text: str) -> Path:
-    """Write ``text`` (UTF-8) to ``path`` through :func:`atomic_write`, all or nothing, and
-    return ``path`` as a :class:`~pathlib.Path`: how a run's ``log.json`` and ``config.yml``
-    are written, so that a failed write leaves the previous one as it was.
-
-    >>> import shutil, tempfile
-    >>> folder = Path(tempfile.mkdtemp())
-    >>> atomic_write_text(folder / "run" / "log.json", '{"seed": 0}').read_text()
-    '{"seed": 0}'
-    >>> shutil.rmtree(folder)
-    """
-    p = Path(path)
-    data = text.encode("utf-8")
-    with atomic_write(p) as fh:
-        fh.write(data)
-    return p
 
 
 def npz_path(path) -> Path:
@@ -149,7 +67,7 @@ def save_npz(path, arrays: dict, meta: dict) -> Path:
     return that path. ``meta`` is stored as the array ``meta``, a JSON string of
     :func:`plain_data` values (numpy scalars become Python numbers, tuples lists); a ``meta``
     that is not plain data raises ``ValueError`` before anything is written. All or nothing,
-    through :func:`atomic_write`: a failed save leaves the previous file as it was.
+    through :func:`cage_env.files.atomic_write`: a failed save leaves the previous file as it was.
 
     >>> import numpy as np, shutil, tempfile
     >>> folder = Path(tempfile.mkdtemp())

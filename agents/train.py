@@ -38,6 +38,7 @@ from pathlib import Path
 import yaml
 
 from cage_env.defaults import ENV_ID
+from cage_env.files import atomic_write, atomic_write_text
 
 from .cli import (
     cli_field,
@@ -48,7 +49,6 @@ from .cli import (
     read_env_block,
     writable_out,
 )
-from .paths import atomic_write, atomic_write_text
 
 __all__ = [
     "ALGOS",

@@ -33,11 +33,9 @@ True
 
 from __future__ import annotations
 
-import contextlib
 import hashlib
 import json
 import os
-import tempfile
 import threading
 import warnings
 from functools import cache
@@ -46,6 +44,7 @@ from pathlib import Path
 import numpy as np
 
 from .defaults import DEFAULT_FINGER_RADIUS_M
+from .files import atomic_write_text
 
 __all__ = [
     "DEFAULT_FINGER_RADIUS_M",
@@ -185,16 +184,8 @@ def _cache_write(key: str, value: float) -> None:
     folder = cache_dir()
     if folder is None:
         return
-    path = _cache_file(folder, key)
-    tmp = None
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".tmp-")
-        with os.fdopen(fd, "w") as fh:
-            fh.write(repr(float(value)))
-        os.chmod(tmp, 0o666 & ~_umask())  # as an ordinary file would be, not mkstemp's 0600
-        os.replace(tmp, path)
-        tmp = None
+        atomic_write_text(_cache_file(folder, key), repr(float(value)))
     except OSError as err:
         if not _warned:
             _warned = True
@@ -203,17 +194,6 @@ def _cache_write(key: str, value: float) -> None:
                 "recomputed in each process (set CAGE_ENV_CACHE to a writable folder, or off)",
                 stacklevel=3,
             )
-    finally:
-        if tmp is not None:  # a write that failed half way leaves no temporary file
-            with contextlib.suppress(OSError):
-                os.unlink(tmp)
-
-
-@cache
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
 
 
 def compute_robustness(polygon: np.ndarray, finger_radius_m: float) -> float:

@@ -135,6 +135,7 @@ def main(argv=None) -> None:
     if args.pool_size < 1 or args.workers < 1:
         ap.error("--pool-size and --workers must be >= 1")
     from cage_env.catalogue import ROBUSTNESS_BAR, load_table, table_path
+    from cage_env.files import atomic_write_text
 
     def validation_table() -> dict:
         out = {}
@@ -159,7 +160,7 @@ def main(argv=None) -> None:
             "made by python -m experiments.object_sets",
             "robustness": dict(sorted(table.items())),
         }
-        table_path().write_text(json.dumps(data, indent=0) + "\n")
+        atomic_write_text(table_path(), json.dumps(data, indent=0) + "\n")
         print(f"wrote {table_path()} ({len(table)} outlines)")
 
     if args.validation_only:

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from cage_env import catalogue
+from cage_env.files import is_temporary
 
 #: a 4 cm x 3 cm box (object frame, metres) that is in no shipped table: computed here
 BOX = np.array([[-0.02, -0.015], [0.02, -0.015], [0.02, 0.015], [-0.02, 0.015]])
@@ -121,7 +122,7 @@ def test_one_off_draws_are_not_kept_and_catalogue_entries_are(cache, monkeypatch
     s.sample(np.random.default_rng(0))
     files = [p for p in cache.rglob("*") if p.is_file()]
     assert len(files) == len(s.draws) >= 1  # the catalogue entry's draws, all kept
-    assert not [p for p in files if p.name.startswith(".tmp-")]
+    assert not [p for p in files if is_temporary(p)]
     fresh = ObjectSampler("train", pool_size=None, pool_seed=77)
     before = len(files)
     fresh.sample(np.random.default_rng(1))
@@ -139,3 +140,29 @@ def test_a_failed_write_leaves_no_temporary_file(cache, monkeypatch):
     with pytest.warns(UserWarning, match="disk full"):
         catalogue.achievable_robustness(BOX)
     assert not [p for p in cache.rglob("*") if p.is_file()]
+
+
+def test_a_cache_write_that_fails_midway_keeps_the_old_value_and_no_partial_file(
+    cache, monkeypatch
+):
+    import os
+
+    value = catalogue.achievable_robustness(BOX)
+    key = catalogue.outline_key(BOX, catalogue.DEFAULT_FINGER_RADIUS_M)
+    path = catalogue.cache_dir() / key[:2] / key
+    before = path.read_bytes()
+
+    def fsync(fd):  # the data are written, the disk fails before they are kept
+        raise OSError("disk full")
+
+    monkeypatch.setattr(os, "fsync", fsync)
+    monkeypatch.setattr(catalogue, "_warned", False)
+    with pytest.warns(UserWarning, match="cannot write the robustness cache.*disk full"):
+        catalogue._cache_write(key, 0.25)
+    assert path.read_bytes() == before and float(before) == value
+    assert sorted(p.name for p in path.parent.iterdir()) == [key]  # no temporary file
+    monkeypatch.undo()
+    _forget(monkeypatch)
+    monkeypatch.setenv("CAGE_ENV_CACHE", str(cache))
+    _no_compute(monkeypatch)
+    assert catalogue.achievable_robustness(BOX) == value

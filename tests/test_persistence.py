@@ -19,13 +19,14 @@ import pytest
 import torch
 
 from agents.checkpoints import load_checkpoint, save_checkpoint, weights_digest
-from agents.paths import atomic_write, atomic_write_text, npz_path, plain_data
+from agents.paths import npz_path, plain_data
 from agents.scorer.actor import save_actor_run
 from agents.scorer.labels import LabelSet
 from agents.scorer.model import ScorerNet, load_scorer
 from agents.supervised.dataset import PlacementDataset
 from agents.supervised.model import PlacementNet
 from agents.supervised.policy import load_placement_net, save_placement_net
+from cage_env.files import atomic_write, atomic_write_text
 
 torch.set_num_threads(1)
 

@@ -56,9 +56,11 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
+from cage_env.files import atomic_write_text
+
 from ..checkpoints import weights_digest
 from ..cli import check_recipe_numbers
-from ..paths import ROOT, atomic_write_text
+from ..paths import ROOT
 from ..supervised.crop import canonical_crop
 from ..supervised.model import PERMUTATIONS, PlacementNet, check_refine, dihedral
 from ..supervised.policy import save_placement_net

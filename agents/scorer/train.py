@@ -35,9 +35,11 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
+from cage_env.files import atomic_write_text
+
 from ..cli import check_recipe_numbers, device_name, read_env_block, seed_int, writable_out
 from ..networks import resolve_device
-from ..paths import HYPERPARAMS, ROOT, atomic_write_text, npz_path
+from ..paths import HYPERPARAMS, ROOT, npz_path
 from ..supervised.crop import canonical_crop
 from ..supervised.model import dihedral
 from .labels import SOURCE_ONPOLICY, LabelSet, make_labels, relabel

@@ -1,0 +1,122 @@
+"""How the project writes a file: all or nothing.
+
+Every file that the project keeps (a model, a label set, a dataset, a run's log, the
+robustness table and its on-disk cache, a results table) is written through
+:func:`atomic_write`, so that a failed or interrupted write leaves the previous file as it was.
+It lives in ``cage_env`` because that is the lowest layer that writes files (``analytic``
+writes none), and both ``cage_env`` and ``agents`` import it.
+
+- :func:`atomic_write`: a binary file object whose data replace the file only when the
+  ``with`` block ends without an exception;
+- :func:`atomic_write_text`: a text file (UTF-8) written through it;
+- :func:`is_temporary`: whether a file name is one of its temporary files, which a listing of
+  a folder being written can meet.
+
+>>> import shutil, tempfile
+>>> folder = Path(tempfile.mkdtemp())
+>>> atomic_write_text(folder / "run" / "log.json", '{"seed": 0}').read_text()
+'{"seed": 0}'
+>>> shutil.rmtree(folder)
+"""
+
+from __future__ import annotations
+
+import contextlib
+import errno
+import functools
+import os
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+from typing import BinaryIO
+
+__all__ = ["atomic_write", "atomic_write_text", "is_temporary"]
+
+#: The suffix of :func:`atomic_write`'s temporary files (their names start with a dot too).
+TEMPORARY_SUFFIX = ".tmp"
+
+
+@functools.cache
+def _umask() -> int:
+    """The process's umask, read once (reading it sets it for an instant, which another
+    thread creating a file could meet)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+@contextlib.contextmanager
+def atomic_write(path) -> Iterator[BinaryIO]:
+    """A binary file object to write ``path`` through, all or nothing.
+
+    The data go to a temporary file in ``path``'s folder (created if missing), which replaces
+    ``path`` (``os.replace``, atomic on one file system) only when the ``with`` block ends
+    without an exception. On any exception (``KeyboardInterrupt`` included) the temporary file
+    is removed and ``path`` is left as it was: a reader sees the old file or the new one, never
+    a part. The new file gets an ordinary file's permissions (``0o666`` less the umask) and is
+    a new file: a hard link to the old one keeps the
+    old data. A ``path`` that is a symbolic link is written through: its target gets the new
+    file and the link stays (a dangling link's target folder is created, as ``path``'s own
+    folder is; a link loop is an ``OSError``, as with ``open``).
+
+    >>> import tempfile
+    >>> folder = Path(tempfile.mkdtemp())
+    >>> with atomic_write(folder / "a.bin") as fh:
+    ...     _ = fh.write(b"old")
+    >>> with atomic_write(folder / "a.bin") as fh:
+    ...     _ = fh.write(b"half of the n")
+    ...     raise OSError("disk full")
+    Traceback (most recent call last):
+    ...
+    OSError: disk full
+    >>> (folder / "a.bin").read_bytes(), sorted(p.name for p in folder.iterdir())
+    (b'old', ['a.bin'])
+    >>> import shutil; shutil.rmtree(folder)
+    """
+    p = Path(os.path.realpath(path))  # through a symbolic link, to its target
+    if p.is_symlink():  # realpath stops at a loop
+        raise OSError(errno.ELOOP, "too many levels of symbolic links", str(path))
+    p.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=TEMPORARY_SUFFIX)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            yield fh
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.chmod(tmp, 0o666 & ~_umask())  # as an ordinary file would be, not mkstemp's 0600
+        os.replace(tmp, p)
+        tmp = None
+    finally:
+        if tmp is not None:  # a write that failed half way leaves no temporary file
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+
+
+def atomic_write_text(path, text: str) -> Path:
+    """Write ``text`` (UTF-8) to ``path`` through :func:`atomic_write`, all or nothing, and
+    return ``path`` as a :class:`~pathlib.Path`: how a run's ``log.json`` and ``config.yml``
+    are written, so that a failed write leaves the previous one as it was.
+
+    >>> import shutil, tempfile
+    >>> folder = Path(tempfile.mkdtemp())
+    >>> atomic_write_text(folder / "run" / "log.json", '{"seed": 0}').read_text()
+    '{"seed": 0}'
+    >>> shutil.rmtree(folder)
+    """
+    p = Path(path)
+    data = text.encode("utf-8")
+    with atomic_write(p) as fh:
+        fh.write(data)
+    return p
+
+
+def is_temporary(path) -> bool:
+    """Whether ``path``'s name is that of one of :func:`atomic_write`'s temporary files (a
+    dot, the target's name, random characters and :data:`TEMPORARY_SUFFIX`): a write under
+    way, or one killed before it could remove its file.
+
+    >>> is_temporary(".model.pt.k2x9q1.tmp"), is_temporary("model.pt"), is_temporary("a.tmp")
+    (True, False, False)
+    """
+    name = Path(path).name
+    return name.startswith(".") and name.endswith(TEMPORARY_SUFFIX)

@@ -1,0 +1,33 @@
+"""The one writer of the project's files (cage_env.files): all or nothing, for every kind of
+file the project keeps, including the results tables and the shipped robustness table."""
+
+from __future__ import annotations
+
+import os
+from argparse import Namespace
+
+import pytest
+
+from cage_env.files import atomic_write, is_temporary
+from experiments import write_lines
+
+
+def test_a_results_table_that_fails_midway_leaves_the_previous_one(tmp_path, monkeypatch):
+    args = Namespace(out=str(tmp_path), smoke=False)
+    path = write_lines(args, "table.md", ["| a |", "|---|", "| 1 |"])
+    before = path.read_bytes()
+    monkeypatch.setattr(os, "fsync", lambda fd: (_ for _ in ()).throw(OSError("disk full")))
+    with pytest.raises(OSError, match="disk full"):
+        write_lines(args, "table.md", ["| a |", "|---|", "| 2 |"] * 1000)
+    assert path.read_bytes() == before == b"| a |\n|---|\n| 1 |\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["table.md"]
+
+
+def test_temporary_files_are_recognised_while_a_write_is_under_way(tmp_path):
+    target = tmp_path / "model.pt"
+    with atomic_write(target) as fh:
+        fh.write(b"x")
+        names = [p.name for p in tmp_path.iterdir()]
+        assert len(names) == 1 and is_temporary(names[0]) and names[0].startswith(".model.pt.")
+    assert [p.name for p in tmp_path.iterdir()] == ["model.pt"]
+    assert not is_temporary(target) and not is_temporary(tmp_path / ".hidden")

@@ -203,6 +203,8 @@ from pathlib import Path
 
 import numpy as np
 
+from cage_env.files import atomic_write_text
+
 from . import ROOT, results_dir
 
 __all__ = [
@@ -633,28 +635,46 @@ def _label_rows(folders: dict, sets, episodes: int, seed: int, seeds: int, proxy
     return lines + _means_block(succ, sets, proxy=proxy)
 
 
-def _pooled_table(path: Path, lines, tail, fn, keys, job: tuple, workers: int) -> Path:
-    """Write ``lines``, then ``fn``'s row of every job ``(key, *job)`` (on ``workers``
-    processes), then ``tail``, to ``path``."""
-    rows = _pool_rows(fn, [(k, *job) for k in keys], workers)
-    path.write_text("\n".join([*lines, *rows, *tail]) + "\n")
-    return path
+def _pooled_table(path: Path, lines, tail, fn, keys, job: tuple, workers: Workers) -> Path:
+    """Write ``lines``, then ``fn``'s row of every job ``(key, *job)`` (on ``workers``),
+    then ``tail``, to ``path``."""
+    rows = workers.map(fn, [(k, *job) for k in keys])
+    return atomic_write_text(path, "\n".join([*lines, *rows, *tail]) + "\n")
 
 
-def _pool_rows(fn, jobs, workers: int) -> list[str]:
-    """``fn`` of every job, in order, on ``workers`` spawned processes (1: in this one)."""
-    if workers == 1:
-        return [fn(j) for j in jobs]
-    import multiprocessing as mp
+class Workers:
+    """``n`` spawned worker processes, started on first use and shared by every table of a
+    run (each start imports torch, MuJoCo and the agents again); ``n == 1`` runs every job in
+    this process. Close it when the run ends (:meth:`close`).
 
-    with mp.get_context("spawn").Pool(workers) as pool:
-        return pool.map(fn, jobs, chunksize=1)
+    >>> w = Workers(1)
+    >>> w.map(abs, [-1, 2]), w.close()
+    ([1, 2], None)
+    """
+
+    def __init__(self, n: int):
+        self.n, self._pool = n, None
+
+    def map(self, fn, jobs) -> list:
+        """``fn`` of every job, in order."""
+        if self.n == 1:
+            return [fn(j) for j in jobs]
+        if self._pool is None:
+            import multiprocessing as mp
+
+            self._pool = mp.get_context("spawn").Pool(self.n)
+        return self._pool.map(fn, jobs, chunksize=1)
+
+    def close(self) -> None:
+        """Stop the workers (if started) and wait for them."""
+        if self._pool is not None:
+            self._pool.close()
+            self._pool.join()
+            self._pool = None
 
 
 def main(argv: list[str] | None = None) -> list[Path]:
     import torch
-
-    from agents.scorer.train import Validation
 
     torch.set_num_threads(1)
     ap = argparse.ArgumentParser(description="label sets and choices, on validation sets")
@@ -684,6 +704,18 @@ def main(argv: list[str] | None = None) -> list[Path]:
     a = ap.parse_args(argv)
     if a.episodes < 1 or a.seeds < 1 or a.workers < 1 or a.object_seed < 1:
         ap.error("--episodes, --seeds, --workers and --object-seed must be >= 1")
+    workers = Workers(a.workers)
+    try:
+        return _tables(a, workers)
+    finally:
+        workers.close()
+
+
+def _tables(a, workers: Workers) -> list[Path]:
+    """Write every table that the run with parsed options ``a`` asks for, with its pooled
+    rows on ``workers``; their paths."""
+    from agents.scorer.train import Validation
+
     seed = a.object_seed
     suffix = "" if seed == 1 else f"_object_seed{seed}"
     out = results_dir(a)
@@ -712,7 +744,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
         ]
         lines += _label_rows(folders, label_vals, episodes, seed, a.seeds)
         written.append(out / f"label_sets{suffix}.md")
-        written[-1].write_text("\n".join(lines + tail) + "\n")
+        atomic_write_text(written[-1], "\n".join(lines + tail) + "\n")
     if a.only == "proxy" or (a.smoke and a.only is None):
         proxy = _models(out, a.smoke, PROXY_FOLDERS)
         lines = [
@@ -730,7 +762,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
         ]
         lines += _label_rows(proxy, PROXY_SETS, episodes, seed, a.seeds, proxy=True)
         written.append(out / f"label_sets_proxy{suffix}.md")
-        written[-1].write_text("\n".join(lines + tail) + "\n")
+        atomic_write_text(written[-1], "\n".join(lines + tail) + "\n")
     job = (folders["train"], a.smoke, episodes, seed)  # every pooled row's job, after its key
     if a.only in (None, "choices"):
         lines = [
@@ -748,7 +780,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
         ]
         n = len(list(_choices(folders["train"], smoke=a.smoke)))
         path = out / f"validation_choices{suffix}.md"
-        written.append(_pooled_table(path, lines, tail, _choice_row, range(n), job, a.workers))
+        written.append(_pooled_table(path, lines, tail, _choice_row, range(n), job, workers))
     if a.only in (None, "fallback"):
         lines = [
             "# The hybrid's fallback threshold, on three validation sets",
@@ -764,7 +796,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
         ]
         n = len(list(_fallbacks(folders["train"], smoke=a.smoke)))
         path = out / f"validation_fallback{suffix}.md"
-        written.append(_pooled_table(path, lines, tail, _fallback_row, range(n), job, a.workers))
+        written.append(_pooled_table(path, lines, tail, _fallback_row, range(n), job, workers))
     if a.only in (None, "actor_views"):
         lines = [
             "# The actor's dihedral views in the checked agent, on three validation sets",
@@ -779,7 +811,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
         ]
         path = out / f"validation_actor_views{suffix}.md"
         written.append(
-            _pooled_table(path, lines, tail, _views_row, ACTOR_VIEWS_OPTIONS, job, a.workers)
+            _pooled_table(path, lines, tail, _views_row, ACTOR_VIEWS_OPTIONS, job, workers)
         )
     if a.only == "compete" or (a.smoke and a.only is None):
         stand_in = _models(out, a.smoke, PROXY_FOLDERS)["wide_proxy"]
@@ -805,7 +837,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
         n = len(_compete_options(a.smoke))
         path = out / f"validation_compete{suffix}.md"
         cjob = (stand_in, a.smoke, episodes, seed)
-        written.append(_pooled_table(path, lines, tail, _compete_row, range(n), cjob, a.workers))
+        written.append(_pooled_table(path, lines, tail, _compete_row, range(n), cjob, workers))
     if a.only == "perception" or (a.smoke and a.only is None):
         stand_in = _models(out, a.smoke, PROXY_FOLDERS)["wide_proxy"]
         from agents.scorer.train import Validation
@@ -832,7 +864,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
         keys = (1, 2) if a.smoke else range(len(PERCEPTION_OPTIONS))  # smoke: both agents
         path = out / f"validation_perception{suffix}.md"
         pjob = (stand_in, a.smoke, episodes, seed)
-        written.append(_pooled_table(path, lines, tail, _perception_row, keys, pjob, a.workers))
+        written.append(_pooled_table(path, lines, tail, _perception_row, keys, pjob, workers))
     return written
 
 

@@ -294,7 +294,9 @@ defaults is 1 episode above the depth oracle in sum (-1, -1, +3).
 
 ``python -m experiments.refine_margin`` (``--only
 diagnostic|rule|paired|widen|widen_rule|widen_ties|budget|draws_rule|draws_compete|draws_rule2|compete|search|compete_fresh|compete_own|oracle_sigma|oracle_sigma_up``,
-default diagnostic; ``--object-seed``, default 1, another suffixing the file's name;
+default diagnostic; several, comma-separated, run in one pool of workers and write one file
+each, the same files as their runs one at a time; ``--object-seed``, default 1, another
+suffixing the file's name;
 ``--episodes``, default 200 per set; ``--workers``, default 2; ``--smoke``: an untrained
 scorer without an actor, 2 episodes per set, output in ``runs/smoke/``)
 """
@@ -669,6 +671,8 @@ def _paired_lines(recs: dict, sets, rows: tuple = PAIRED_ROWS) -> list[str]:
 
 def _agent(rows: tuple, i: int, smoke: bool):
     """The agent of row ``i`` of ``rows`` (built in the worker)."""
+    import torch
+
     from agents.oracle import OracleAgent, PrivilegedOracleAgent
     from agents.scorer.checked import (
         CheckedScorerAgent,
@@ -689,8 +693,11 @@ def _agent(rows: tuple, i: int, smoke: bool):
     if kw.pop("check_alone", False):
         kw.update(check_alone_kwargs())
     models = ROOT / "models"
-    if smoke:
-        net, actor, search = ScorerNet(width=4, embed=8), None, dict(iterations=2, population=32)
+    if smoke:  # the same untrained net in every worker, whichever jobs it ran before
+        with torch.random.fork_rng():
+            torch.manual_seed(0)
+            net = ScorerNet(width=4, embed=8)
+        actor, search = None, dict(iterations=2, population=32)
     else:
         net, actor, search = models / "scorer" / "seed0.pt", models / "actor" / "seed0.pt", {}
     return CheckedScorerAgent(net, rng=np.random.default_rng(0), actor=actor, **{**search, **kw})
@@ -813,32 +820,67 @@ def _oracle_sigma_verdict(recs: dict, sets, rows: tuple = ORACLE_SIGMA_ROWS) -> 
     )
 
 
-def main(argv: list[str] | None = None) -> Path:
+#: The row tuple of each question (``--only``); the diagnostic's is :data:`ROWS`.
+QUESTIONS = {
+    "diagnostic": ROWS,
+    "rule": RULE_ROWS,
+    "paired": PAIRED_ROWS,
+    "widen": WIDEN_ROWS,
+    "widen_rule": WIDEN_RULE_ROWS,
+    "widen_ties": WIDEN_TIE_ROWS,
+    "budget": BUDGET_ROWS,
+    "draws_rule": DRAWS_RULE_ROWS,
+    "draws_compete": DRAWS_COMPETE_ROWS,
+    "draws_rule2": DRAWS_RULE2_ROWS,
+    "compete": COMPETE_ROWS,
+    "search": SEARCH_ROWS,
+    "compete_fresh": COMPETE_FRESH_ROWS,
+    "compete_own": COMPETE_OWN_ROWS,
+    "oracle_sigma": ORACLE_SIGMA_ROWS,
+    "oracle_sigma_up": ORACLE_SIGMA_UP_ROWS,
+}
+
+#: The questions that are rules fixed before their runs (their files say so).
+RULES = (
+    "rule",
+    "widen_rule",
+    "draws_rule",
+    "draws_rule2",
+    "compete_fresh",
+    "compete_own",
+    "oracle_sigma",
+    "oracle_sigma_up",
+)
+
+
+def questions(ap, text: str) -> list[str]:
+    """The questions named in the comma-separated ``text`` (``--only``), or ``ap.error``
+    (argparse's exit with a message) unless they are distinct keys of :data:`QUESTIONS`.
+
+    >>> import argparse
+    >>> questions(argparse.ArgumentParser(), "paired,compete")
+    ['paired', 'compete']
+    """
+    names = [t.strip() for t in text.split(",")]
+    unknown = [n for n in names if n not in QUESTIONS]
+    if unknown or len(set(names)) != len(names):
+        ap.error(
+            f"--only {text!r}: expected distinct names from {', '.join(QUESTIONS)}, comma-separated"
+        )
+    return names
+
+
+def main(argv: list[str] | None = None) -> list[Path]:
+    """Run the questions of ``--only`` (one or several, comma-separated: their episodes share
+    one pool of workers) and write one file for each; their paths."""
     from agents.cli import positive_int
     from agents.scorer.train import Validation
 
     ap = argparse.ArgumentParser(description="the refined agent's margins, on validation")
     ap.add_argument(
         "--only",
-        choices=(
-            "diagnostic",
-            "rule",
-            "paired",
-            "widen",
-            "widen_rule",
-            "widen_ties",
-            "budget",
-            "draws_rule",
-            "draws_compete",
-            "draws_rule2",
-            "compete",
-            "search",
-            "compete_fresh",
-            "compete_own",
-            "oracle_sigma",
-            "oracle_sigma_up",
-        ),
         default="diagnostic",
+        help=f"one or more of {', '.join(QUESTIONS)}, comma-separated (default: diagnostic)",
     )
     ap.add_argument("--object-seed", type=positive_int, default=1)
     ap.add_argument("--episodes", type=positive_int, default=200)
@@ -846,36 +888,38 @@ def main(argv: list[str] | None = None) -> Path:
     ap.add_argument("--smoke", action="store_true")
     ap.add_argument("--out", default=None)
     a = ap.parse_args(argv)
+    names = questions(ap, a.only)
     episodes = 2 if a.smoke else a.episodes
-    sets = Validation.SETS
-    rows = {
-        "rule": RULE_ROWS,
-        "paired": PAIRED_ROWS,
-        "widen": WIDEN_ROWS,
-        "widen_rule": WIDEN_RULE_ROWS,
-        "widen_ties": WIDEN_TIE_ROWS,
-        "budget": BUDGET_ROWS,
-        "draws_rule": DRAWS_RULE_ROWS,
-        "draws_compete": DRAWS_COMPETE_ROWS,
-        "draws_rule2": DRAWS_RULE2_ROWS,
-        "compete": COMPETE_ROWS,
-        "search": SEARCH_ROWS,
-        "compete_fresh": COMPETE_FRESH_ROWS,
-        "compete_own": COMPETE_OWN_ROWS,
-        "oracle_sigma": ORACLE_SIGMA_ROWS,
-        "oracle_sigma_up": ORACLE_SIGMA_UP_ROWS,
-    }.get(a.only, ROWS)
-    seed = a.object_seed
-    jobs = [(rows, i, st, episodes, seed, a.smoke) for i in range(len(rows)) for st in sets]
+    sets, seed = Validation.SETS, a.object_seed
+    jobs = [
+        (QUESTIONS[q], i, st, episodes, seed, a.smoke)
+        for q in names
+        for i in range(len(QUESTIONS[q]))
+        for st in sets
+    ]
     if a.workers == 1:
         results = [_records(j) for j in jobs]
     else:
         with ProcessPoolExecutor(a.workers) as pool:
             results = list(pool.map(_records, jobs))
-    recs = {(j[1], j[2]): r for j, r in zip(jobs, results, strict=True)}
+    done = iter(results)
+    paths = []
+    for q in names:
+        rows = QUESTIONS[q]
+        recs = {(i, st): next(done) for i in range(len(rows)) for st in sets}
+        paths.append(_report(a, q, rows, recs, episodes))
+    return paths
+
+
+def _report(a, only: str, rows: tuple, recs: dict, episodes: int) -> Path:
+    """Write and print the file of question ``only`` (rows ``rows``, records ``recs`` keyed by
+    row index and set) of the run with parsed options ``a``; its path."""
+    from agents.scorer.train import Validation
+
+    sets, seed = Validation.SETS, a.object_seed
     titles = [Validation.TITLES[st] for st in sets]
     cmd = "python -m experiments.refine_margin" + (" --smoke" if a.smoke else "")
-    cmd += f" --only {a.only}" + (f" --object-seed {seed}" if seed != 1 else "")
+    cmd += f" --only {only}" + (f" --object-seed {seed}" if seed != 1 else "")
     head = [f"success, {t}" for t in titles] + [f"margin ratio, {t}" for t in titles]
     head += [f"mean margin of successes (mm), {t}" for t in titles] + ["median ms"]
     lines = [
@@ -887,17 +931,7 @@ def main(argv: list[str] | None = None) -> Path:
         "robust oracle's, on the episodes both cage (as in `experiments.compare`). "
         + (
             "The rule is in the module's docstring. "
-            if a.only
-            in (
-                "rule",
-                "widen_rule",
-                "draws_rule",
-                "draws_rule2",
-                "compete_fresh",
-                "compete_own",
-                "oracle_sigma",
-                "oracle_sigma_up",
-            )
+            if only in RULES
             else "A diagnostic: it chooses nothing (see the module's docstring). "
         )
         + "Latency on the 2-core machine while other jobs may share it.",
@@ -910,16 +944,16 @@ def main(argv: list[str] | None = None) -> Path:
         lat = np.median([r.latency_s for st in sets for r in recs[(i, st)]]) * 1e3
         row = [c[0] for c in cells] + [c[1] for c in cells] + [c[2] for c in cells]
         lines.append(f"| {label} | " + " | ".join(row) + f" | {lat:.1f} |")
-    if a.only in ("rule", "widen_rule", "draws_rule", "draws_rule2"):
-        lines += ["", _verdict(recs, sets, hybrid=a.only != "rule")]
-    if a.only == "paired":
+    if only in ("rule", "widen_rule", "draws_rule", "draws_rule2"):
+        lines += ["", _verdict(recs, sets, hybrid=only != "rule")]
+    if only == "paired":
         lines += _paired_lines(recs, sets)
-    if a.only in ("compete_fresh", "compete_own"):
+    if only in ("compete_fresh", "compete_own"):
         lines += ["", _fresh_verdict(recs, sets)]
-    if a.only in ("oracle_sigma", "oracle_sigma_up"):
+    if only in ("oracle_sigma", "oracle_sigma_up"):
         lines += ["", _oracle_sigma_verdict(recs, sets, rows)]
     lines += ["", f"Load average when it finished: {os.getloadavg()[0]:.1f}."]
-    name = "refine_margin" + (f"_{a.only}" if a.only != "diagnostic" and a.only != "rule" else "")
+    name = "refine_margin" + (f"_{only}" if only != "diagnostic" and only != "rule" else "")
     name += "" if seed == 1 else f"_object_seed{seed}"
     path = write_lines(a, f"{name}.md", lines)
     print("\n".join(lines))

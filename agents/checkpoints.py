@@ -12,7 +12,7 @@ not check). Files saved before the digest was stored load without that check.
 Files are read with ``torch.load(weights_only=True)``: only tensors and plain Python values are
 unpickled, so a crafted file cannot run code (it is refused with the same ``ValueError``). The
 saver therefore stores ``config`` and ``extra`` as plain values
-(:func:`agents.paths.plain_data`), and writes through :func:`cage_env.files.atomic_write`, so a
+(:func:`agents.paths.plain_data`), and writes through :func:`analytic.files.atomic_write`, so a
 failed save leaves the previous file as it was.
 
 >>> from torch import nn
@@ -35,7 +35,7 @@ from pathlib import Path
 
 import torch
 
-from cage_env.files import atomic_write
+from analytic.files import atomic_write
 
 from .paths import plain_data
 

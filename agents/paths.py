@@ -1,6 +1,6 @@
 """Where the agents' files live, defined once, and how archives are written: the repository
 checkout, the packaged hyperparameter folder, and ``.npz`` archives with their metadata.
-Every file is written through :func:`cage_env.files.atomic_write`, so that a failed or
+Every file is written through :func:`analytic.files.atomic_write`, so that a failed or
 interrupted save leaves the previous file as it was.
 
 - :data:`ROOT`: the checkout that holds ``agents/``; training commands write their runs under
@@ -22,7 +22,7 @@ from __future__ import annotations
 import json
 from pathlib import Path, PurePath
 
-from cage_env.files import atomic_write
+from analytic.files import atomic_write
 
 __all__ = [
     "HYPERPARAMS",
@@ -67,7 +67,7 @@ def save_npz(path, arrays: dict, meta: dict) -> Path:
     return that path. ``meta`` is stored as the array ``meta``, a JSON string of
     :func:`plain_data` values (numpy scalars become Python numbers, tuples lists); a ``meta``
     that is not plain data raises ``ValueError`` before anything is written. All or nothing,
-    through :func:`cage_env.files.atomic_write`: a failed save leaves the previous file as it was.
+    through :func:`analytic.files.atomic_write`: a failed save leaves the previous file as it was.
 
     >>> import numpy as np, shutil, tempfile
     >>> folder = Path(tempfile.mkdtemp())

@@ -37,8 +37,8 @@ from pathlib import Path
 
 import yaml
 
+from analytic.files import atomic_write, atomic_write_text
 from cage_env.defaults import ENV_ID
-from cage_env.files import atomic_write, atomic_write_text
 
 from .cli import (
     cli_field,

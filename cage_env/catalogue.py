@@ -43,8 +43,9 @@ from pathlib import Path
 
 import numpy as np
 
+from analytic.files import atomic_write_text
+
 from .defaults import DEFAULT_FINGER_RADIUS_M
-from .files import atomic_write_text
 
 __all__ = [
     "DEFAULT_FINGER_RADIUS_M",

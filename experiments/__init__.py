@@ -77,7 +77,7 @@ def results_dir(args) -> Path:
 def write_lines(args, name: str, lines) -> Path:
     """``lines`` (markdown), one per line, as ``name`` in :func:`results_dir`; its path."""
     path = results_dir(args) / name
-    from cage_env.files import atomic_write_text
+    from analytic.files import atomic_write_text
 
     return atomic_write_text(path, "\n".join(lines) + "\n")
 

@@ -27,6 +27,8 @@ import tempfile
 from pathlib import Path
 from typing import NamedTuple
 
+from analytic.files import atomic_write_text
+
 from . import ROOT, revision, worktree
 
 __all__ = ["BENCHES", "Bench", "main", "summary_lines", "tables"]
@@ -154,7 +156,7 @@ def _run(bench: str, cwd: Path, out: Path, extra: list[str]) -> str:
             text = done.stdout
         else:
             text = (Path(tmp) / f"{bench}.md").read_text()
-    out.write_text(text)
+    atomic_write_text(out, text)
     return text
 
 
@@ -190,7 +192,7 @@ def main(argv: list[str] | None = None) -> Path:
         _run_all(a.bench, short, rounds, extra, out, before, now)
     lines = summary_lines(a.bench, short, before, now)
     path = out / f"{a.bench}_summary.md"
-    path.write_text("\n".join(lines) + "\n")
+    atomic_write_text(path, "\n".join(lines) + "\n")
     print("\n".join(lines))
     return path
 

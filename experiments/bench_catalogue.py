@@ -80,7 +80,7 @@ def _build(object_set: str, entries: int, seed: int, cache: str) -> dict:
 
 
 def _files(folder: Path) -> int:
-    from cage_env.files import is_temporary
+    from analytic.files import is_temporary
 
     return sum(1 for p in folder.rglob("*") if p.is_file() and not is_temporary(p))
 

@@ -31,6 +31,8 @@ from __future__ import annotations
 
 import os
 
+from analytic.files import atomic_write_text
+
 for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
@@ -347,7 +349,7 @@ Per family: median CPU seconds per plan / 10th percentile of robustness.
         return
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "bench_planner.md").write_text(text)
+    atomic_write_text(out / "bench_planner.md", text)
 
 
 if __name__ == "__main__":

@@ -42,6 +42,8 @@ from pathlib import Path
 
 import numpy as np
 
+from analytic.files import atomic_write_text
+
 from . import ROOT, path_flags, repo_path
 
 __all__ = [
@@ -368,6 +370,7 @@ def write_episodes(records: dict, path: Path) -> Path:
     """Every agent's outcome per episode as CSV (episode, reset seed, object, family, then
     1/0 per agent), so that any paired statistic can be recomputed from the table's run."""
     import csv
+    import io
 
     names = list(records)
     if not names:
@@ -375,16 +378,15 @@ def write_episodes(records: dict, path: Path) -> Path:
     first = records[names[0]]
     for n in names[1:]:
         _check_same_episodes(records, n, names[0])
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with open(path, "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(["episode", "seed", "object", "family", *names])
-        for i, r in enumerate(first):
-            w.writerow(
-                [i, r.seed, r.object_name, r.object_family]
-                + [int(bool(records[n][i].success)) for n in names]
-            )
-    return path
+    fh = io.StringIO(newline="")
+    w = csv.writer(fh)
+    w.writerow(["episode", "seed", "object", "family", *names])
+    for i, r in enumerate(first):
+        w.writerow(
+            [i, r.seed, r.object_name, r.object_family]
+            + [int(bool(records[n][i].success)) for n in names]
+        )
+    return atomic_write_text(path, fh.getvalue())
 
 
 def write_table(
@@ -451,7 +453,7 @@ def write_table(
     if notes:
         lines += ["", notes, ""]
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text("\n".join(lines))
+    atomic_write_text(path, "\n".join(lines))
     write_episodes(records, path.with_name(f"{path.stem}_episodes.csv"))
     return path
 

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from analytic import ConvexShape, evaluate
+from analytic.files import atomic_write_text
 
 
 def _regular(n, radius, phase=0.0):
@@ -78,8 +79,9 @@ def main(argv=None) -> None:
         )
     table = "\n".join(lines)
     print(table)
-    (out / "demo_evaluator.md").write_text(
-        "Made by `python -m experiments.demo_evaluator`.\n\n" + table + "\n"
+    atomic_write_text(
+        out / "demo_evaluator.md",
+        "Made by `python -m experiments.demo_evaluator`.\n\n" + table + "\n",
     )
 
     try:

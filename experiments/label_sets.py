@@ -203,7 +203,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cage_env.files import atomic_write_text
+from analytic.files import atomic_write_text
 
 from . import ROOT, results_dir
 

@@ -23,6 +23,8 @@ import argparse
 import json
 from pathlib import Path
 
+from analytic.files import atomic_write_text
+
 from . import ROOT, path_flags
 
 __all__ = ["load_curves", "main"]
@@ -110,7 +112,7 @@ def main(argv: list[str] | None = None) -> Path:
     fig.tight_layout()
     fig.savefig(out / "learning_curves.png", dpi=110)
     plt.close(fig)
-    (out / "learning_curves.md").write_text("\n".join(lines) + "\n")
+    atomic_write_text(out / "learning_curves.md", "\n".join(lines) + "\n")
     print("\n".join(lines))
     return out / "learning_curves.png"
 

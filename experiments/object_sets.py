@@ -32,6 +32,8 @@ from pathlib import Path
 
 import numpy as np
 
+from analytic.files import atomic_write_text
+
 SETS = ("train", "test", "hard")
 #: (set, object_seed) of each validation catalogue (agents.scorer.train.Validation)
 VALIDATION = (("train", 1), ("edge", 1), ("beyond", 1), ("beyond_near", 1))
@@ -106,7 +108,7 @@ def write_report(kept, draws, path: Path, command: str, seconds: float) -> str:
                 f"{_quantiles(d)} | {kq[0]:.2f} / {kq[1]:.2f} |"
             )
     text = "\n".join(lines) + "\n"
-    path.write_text(text)
+    atomic_write_text(path, text)
     return text
 
 
@@ -135,7 +137,6 @@ def main(argv=None) -> None:
     if args.pool_size < 1 or args.workers < 1:
         ap.error("--pool-size and --workers must be >= 1")
     from cage_env.catalogue import ROBUSTNESS_BAR, load_table, table_path
-    from cage_env.files import atomic_write_text
 
     def validation_table() -> dict:
         out = {}

@@ -33,6 +33,8 @@ from pathlib import Path
 
 import numpy as np
 
+from analytic.files import atomic_write_text
+
 from . import ROOT
 
 SIZES = (64, 128, 256)
@@ -219,7 +221,7 @@ def write_report(
                     )
     text = "\n".join(lines) + "\n"
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(text)
+    atomic_write_text(path, text)
     return text
 
 

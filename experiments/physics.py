@@ -42,6 +42,7 @@ from pathlib import Path
 import numpy as np
 
 from analytic import ConvexShape, evaluate, evaluate_batch
+from analytic.files import atomic_write_text
 from analytic.geometry import near_contact_fingers, random_star_polygon
 from analytic.planner import boundary_cloud, plan_cage
 from cage_env.shaking import ShakeConfig, ShakeResult, ShakingScene
@@ -1104,7 +1105,7 @@ def main(argv=None) -> int:
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
         name = "physics_smoke" if args.smoke else "physics"
-        (out / f"{name}.md").write_text(text)
+        atomic_write_text(out / f"{name}.md", text)
         if not args.smoke and plot(outcomes, out / f"{name}.png"):
             print(f"saved {out / (name + '.png')}")
         print(f"saved {out / (name + '.md')}")

@@ -35,6 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from analytic import ConvexShape, evaluate, evaluate_batch
+from analytic.files import atomic_write_text
 from analytic.planner import boundary_cloud, plan_cage
 
 METHODS = (
@@ -229,7 +230,7 @@ def main(argv=None) -> None:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     stem = "robustness" if args.set == "test" else f"robustness_{args.set}"
-    (out / f"{stem}.md").write_text(text)
+    atomic_write_text(out / f"{stem}.md", text)
     import matplotlib
 
     matplotlib.use("Agg")

@@ -35,6 +35,7 @@ import numpy as np
 
 from analytic import ConvexShape, evaluate
 from analytic.camera import Camera
+from analytic.files import atomic_write_text
 from analytic.perception import extract_boundary
 from analytic.planner import plan_cage
 from analytic.robust import robust_success
@@ -270,7 +271,7 @@ def main(argv=None) -> None:
         return
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "table1.md").write_text(text)
+    atomic_write_text(out / "table1.md", text)
 
 
 if __name__ == "__main__":

@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from analytic import ConvexShape, evaluate
+from analytic.files import atomic_write_text
 from analytic.perception import extract_boundary
 from analytic.planner import boundary_cloud, caging_triplets, plan_cage, project_to_hull
 from experiments.table1 import render_depth
@@ -206,7 +207,7 @@ def main(argv=None) -> None:
         return
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "thresholds.md").write_text(text)
+    atomic_write_text(out / "thresholds.md", text)
     draw(out / "thresholds.png", depth, cam, cloud, truth, plans, top)
 
 

@@ -11,8 +11,8 @@ import sys
 import numpy as np
 import pytest
 
+from analytic.files import is_temporary
 from cage_env import catalogue
-from cage_env.files import is_temporary
 
 #: a 4 cm x 3 cm box (object frame, metres) that is in no shipped table: computed here
 BOX = np.array([[-0.02, -0.015], [0.02, -0.015], [0.02, 0.015], [-0.02, 0.015]])

@@ -1,4 +1,4 @@
-"""The one writer of the project's files (cage_env.files): all or nothing, for every kind of
+"""The one writer of the project's files (analytic.files): all or nothing, for every kind of
 file the project keeps, including the results tables and the shipped robustness table."""
 
 from __future__ import annotations
@@ -8,7 +8,7 @@ from argparse import Namespace
 
 import pytest
 
-from cage_env.files import atomic_write, is_temporary
+from analytic.files import atomic_write, is_temporary
 from experiments import write_lines
 
 

@@ -26,7 +26,7 @@ from agents.scorer.model import ScorerNet, load_scorer
 from agents.supervised.dataset import PlacementDataset
 from agents.supervised.model import PlacementNet
 from agents.supervised.policy import load_placement_net, save_placement_net
-from cage_env.files import atomic_write, atomic_write_text
+from analytic.files import atomic_write, atomic_write_text
 
 torch.set_num_threads(1)
 

@@ -56,7 +56,7 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from cage_env.files import atomic_write_text
+from analytic.files import atomic_write_text
 
 from ..checkpoints import weights_digest
 from ..cli import check_recipe_numbers

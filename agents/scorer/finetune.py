@@ -86,7 +86,7 @@ import torch
 from torch import nn
 
 from analytic.checks import is_finite_real
-from cage_env.files import atomic_write, atomic_write_text
+from analytic.files import atomic_write, atomic_write_text
 
 from ..cli import read_env_block, seed_int
 from ..paths import HYPERPARAMS, ROOT

@@ -35,7 +35,7 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from cage_env.files import atomic_write_text
+from analytic.files import atomic_write_text
 
 from ..cli import check_recipe_numbers, device_name, read_env_block, seed_int, writable_out
 from ..networks import resolve_device

@@ -3,8 +3,9 @@
 Every file that the project keeps (a model, a label set, a dataset, a run's log, the
 robustness table and its on-disk cache, a results table) is written through
 :func:`atomic_write`, so that a failed or interrupted write leaves the previous file as it was.
-It lives in ``cage_env`` because that is the lowest layer that writes files (``analytic``
-writes none), and both ``cage_env`` and ``agents`` import it.
+It lives in ``analytic``, the bottom layer, and needs only the standard library, so that
+``cage_env``, ``agents`` and every experiment import the one writer, the evaluator-only
+experiments too (they run without the env's and the agents' extras).
 
 - :func:`atomic_write`: a binary file object whose data replace the file only when the
   ``with`` block ends without an exception;

@@ -17,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
+from analytic.files import save_figure
+
 __all__ = ["bar_chart", "fallback_curve", "placement_grid"]
 
 
@@ -34,7 +36,7 @@ def _save(fig, path, dpi: int) -> Path:
     fig.tight_layout()
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(p, dpi=dpi)
+    save_figure(fig, p, dpi=dpi)
     _plt().close(fig)
     return p
 

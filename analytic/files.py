@@ -1,7 +1,7 @@
 """How the project writes a file: all or nothing.
 
 Every file that the project keeps (a model, a label set, a dataset, a run's log, the
-robustness table and its on-disk cache, a results table) is written through
+robustness table and its on-disk cache, a results table or figure) is written through
 :func:`atomic_write`, so that a failed or interrupted write leaves the previous file as it was.
 It lives in ``analytic``, the bottom layer, and needs only the standard library, so that
 ``cage_env``, ``agents`` and every experiment import the one writer, the evaluator-only
@@ -10,6 +10,7 @@ experiments too (they run without the env's and the agents' extras).
 - :func:`atomic_write`: a binary file object whose data replace the file only when the
   ``with`` block ends without an exception;
 - :func:`atomic_write_text`: a text file (UTF-8) written through it;
+- :func:`save_figure`: a matplotlib figure written through it (its format from the name);
 - :func:`is_temporary`: whether a file name is one of its temporary files, which a listing of
   a folder being written can meet.
 
@@ -31,7 +32,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import BinaryIO
 
-__all__ = ["atomic_write", "atomic_write_text", "is_temporary"]
+__all__ = ["atomic_write", "atomic_write_text", "is_temporary", "save_figure"]
 
 #: The suffix of :func:`atomic_write`'s temporary files (their names start with a dot too).
 TEMPORARY_SUFFIX = ".tmp"
@@ -121,3 +122,32 @@ def is_temporary(path) -> bool:
     """
     name = Path(path).name
     return name.startswith(".") and name.endswith(TEMPORARY_SUFFIX)
+
+
+def save_figure(fig, path, **savefig_kwargs) -> Path:
+    """Write the matplotlib figure ``fig`` to ``path`` through :func:`atomic_write`, in the
+    format that the name's suffix names (``.png``, ``.pdf``, ``.svg``), and return ``path``
+    as a :class:`~pathlib.Path`; ``savefig_kwargs`` go to ``fig.savefig`` (e.g. ``dpi``).
+    A figure that fails to draw leaves the previous file as it was. Raises ``ValueError``
+    for a name without a suffix (matplotlib would pick its default format silently).
+
+    >>> import matplotlib; matplotlib.use("Agg"); import matplotlib.pyplot as plt
+    >>> import shutil, tempfile
+    >>> folder = Path(tempfile.mkdtemp())
+    >>> fig = plt.figure(figsize=(1, 1))
+    >>> save_figure(fig, folder / "f.png", dpi=20).read_bytes()[:4]
+    b'\\x89PNG'
+    >>> save_figure(fig, folder / "f")
+    Traceback (most recent call last):
+    ...
+    ValueError: figure path 'f' has no suffix to name its format (.png, .pdf, .svg)
+    >>> plt.close(fig); shutil.rmtree(folder)
+    """
+    p = Path(path)
+    if not p.suffix:
+        raise ValueError(
+            f"figure path {p.name!r} has no suffix to name its format (.png, .pdf, .svg)"
+        )
+    with atomic_write(p) as fh:
+        fig.savefig(fh, format=p.suffix[1:].lower(), **savefig_kwargs)
+    return p

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from analytic import ConvexShape, evaluate
-from analytic.files import atomic_write_text
+from analytic.files import atomic_write_text, save_figure
 
 
 def _regular(n, radius, phase=0.0):
@@ -104,7 +104,7 @@ def main(argv=None) -> None:
         fontsize=9,
     )
     fig.tight_layout()
-    fig.savefig(out / "demo_evaluator.png", dpi=120)
+    save_figure(fig, out / "demo_evaluator.png", dpi=120)
     print(f"saved {out / 'demo_evaluator.png'}")
 
 

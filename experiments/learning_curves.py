@@ -23,7 +23,7 @@ import argparse
 import json
 from pathlib import Path
 
-from analytic.files import atomic_write_text
+from analytic.files import atomic_write_text, save_figure
 
 from . import ROOT, path_flags
 
@@ -110,7 +110,7 @@ def main(argv: list[str] | None = None) -> Path:
     axes[-1][0].set_xlabel("training time (s, one CPU thread)")
     axes[-1][1].set_xlabel("samples (scorer: labels; actor: images; PPO: env steps)")
     fig.tight_layout()
-    fig.savefig(out / "learning_curves.png", dpi=110)
+    save_figure(fig, out / "learning_curves.png", dpi=110)
     plt.close(fig)
     atomic_write_text(out / "learning_curves.md", "\n".join(lines) + "\n")
     print("\n".join(lines))

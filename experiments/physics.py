@@ -42,7 +42,7 @@ from pathlib import Path
 import numpy as np
 
 from analytic import ConvexShape, evaluate, evaluate_batch
-from analytic.files import atomic_write_text
+from analytic.files import atomic_write_text, save_figure
 from analytic.geometry import near_contact_fingers, random_star_polygon
 from analytic.planner import boundary_cloud, plan_cage
 from cage_env.shaking import ShakeConfig, ShakeResult, ShakingScene
@@ -842,7 +842,7 @@ def plot(outcomes: list[Outcome], path: Path) -> bool:
     ax.set_ylabel("max centre distance / reach (1: escaped)")
     ax.set_title("o complete, x not; red escaped, green stayed")
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
     plt.close(fig)
     return True
 

@@ -35,7 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from analytic import ConvexShape, evaluate, evaluate_batch
-from analytic.files import atomic_write_text
+from analytic.files import atomic_write_text, save_figure
 from analytic.planner import boundary_cloud, plan_cage
 
 METHODS = (
@@ -245,7 +245,7 @@ def main(argv=None) -> None:
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(out / f"{stem}.png", dpi=130)
+    save_figure(fig, out / f"{stem}.png", dpi=130)
 
 
 if __name__ == "__main__":

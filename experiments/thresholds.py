@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from analytic import ConvexShape, evaluate
-from analytic.files import atomic_write_text
+from analytic.files import atomic_write_text, save_figure
 from analytic.perception import extract_boundary
 from analytic.planner import boundary_cloud, caging_triplets, plan_cage, project_to_hull
 from experiments.table1 import render_depth
@@ -158,7 +158,7 @@ def draw(path, depth, cam, cloud, truth, plans, top_m):
         fontsize=8,
     )
     fig.tight_layout()
-    fig.savefig(path, dpi=130)
+    save_figure(fig, path, dpi=130)
     plt.close(fig)
 
 

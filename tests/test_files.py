@@ -31,3 +31,22 @@ def test_temporary_files_are_recognised_while_a_write_is_under_way(tmp_path):
         assert len(names) == 1 and is_temporary(names[0]) and names[0].startswith(".model.pt.")
     assert [p.name for p in tmp_path.iterdir()] == ["model.pt"]
     assert not is_temporary(target) and not is_temporary(tmp_path / ".hidden")
+
+
+def test_a_figure_that_fails_to_draw_leaves_the_previous_one(tmp_path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from analytic.files import save_figure
+
+    fig = plt.figure(figsize=(1, 1))
+    path = save_figure(fig, tmp_path / "f.png", dpi=20)
+    before = path.read_bytes()
+    fig.text(0.5, 0.5, r"$\frac{$")  # bad mathtext: taken here, fails when drawn
+    with pytest.raises(ValueError):
+        save_figure(fig, path, dpi=20)
+    plt.close(fig)
+    assert path.read_bytes() == before and before[:4] == b"\x89PNG"
+    assert [p.name for p in tmp_path.iterdir()] == ["f.png"]

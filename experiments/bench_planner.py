@@ -31,8 +31,7 @@ from __future__ import annotations
 
 import os
 
-from analytic.files import atomic_write_text
-
+# Before numpy and numba load (importing any analytic module loads both): one core.
 for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
@@ -44,6 +43,7 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
+from analytic.files import atomic_write_text  # noqa: E402
 from analytic.geometry import random_star_polygon  # noqa: E402
 from analytic.planner import boundary_cloud, plan_cage  # noqa: E402
 from analytic.robust import robust_success  # noqa: E402

@@ -645,11 +645,12 @@ def _pooled_table(path: Path, lines, tail, fn, keys, job: tuple, workers: Worker
 class Workers:
     """``n`` spawned worker processes, started on first use and shared by every table of a
     run (each start imports torch, MuJoCo and the agents again); ``n == 1`` runs every job in
-    this process. Close it when the run ends (:meth:`close`).
+    this process. A context manager: leaving it normally waits for the workers, leaving it
+    on an exception (Ctrl-C included) stops them at once.
 
-    >>> w = Workers(1)
-    >>> w.map(abs, [-1, 2]), w.close()
-    ([1, 2], None)
+    >>> with Workers(1) as w:
+    ...     w.map(abs, [-1, 2])
+    [1, 2]
     """
 
     def __init__(self, n: int):
@@ -665,12 +666,18 @@ class Workers:
             self._pool = mp.get_context("spawn").Pool(self.n)
         return self._pool.map(fn, jobs, chunksize=1)
 
-    def close(self) -> None:
-        """Stop the workers (if started) and wait for them."""
-        if self._pool is not None:
+    def __enter__(self) -> Workers:
+        return self
+
+    def __exit__(self, kind, value, tb) -> None:
+        if self._pool is None:
+            return
+        if kind is None:
             self._pool.close()
-            self._pool.join()
-            self._pool = None
+        else:  # the jobs under way would never report: do not wait for them
+            self._pool.terminate()
+        self._pool.join()
+        self._pool = None
 
 
 def main(argv: list[str] | None = None) -> list[Path]:
@@ -704,11 +711,8 @@ def main(argv: list[str] | None = None) -> list[Path]:
     a = ap.parse_args(argv)
     if a.episodes < 1 or a.seeds < 1 or a.workers < 1 or a.object_seed < 1:
         ap.error("--episodes, --seeds, --workers and --object-seed must be >= 1")
-    workers = Workers(a.workers)
-    try:
+    with Workers(a.workers) as workers:
         return _tables(a, workers)
-    finally:
-        workers.close()
 
 
 def _tables(a, workers: Workers) -> list[Path]:

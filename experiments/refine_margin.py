@@ -694,7 +694,7 @@ def _agent(rows: tuple, i: int, smoke: bool):
         kw.update(check_alone_kwargs())
     models = ROOT / "models"
     if smoke:  # the same untrained net in every worker, whichever jobs it ran before
-        with torch.random.fork_rng():
+        with torch.random.fork_rng(devices=[]):
             torch.manual_seed(0)
             net = ScorerNet(width=4, embed=8)
         actor, search = None, dict(iterations=2, population=32)
@@ -855,11 +855,16 @@ RULES = (
 
 def questions(ap, text: str) -> list[str]:
     """The questions named in the comma-separated ``text`` (``--only``), or ``ap.error``
-    (argparse's exit with a message) unless they are distinct keys of :data:`QUESTIONS`.
+    (argparse's exit with a message) unless they are distinct keys of :data:`QUESTIONS` that
+    write distinct files (``diagnostic`` and ``rule`` both write ``refine_margin.md``).
 
     >>> import argparse
     >>> questions(argparse.ArgumentParser(), "paired,compete")
     ['paired', 'compete']
+    >>> questions(argparse.ArgumentParser(prog="refine_margin"), "diagnostic,rule")
+    Traceback (most recent call last):
+    ...
+    SystemExit: 2
     """
     names = [t.strip() for t in text.split(",")]
     unknown = [n for n in names if n not in QUESTIONS]
@@ -867,6 +872,8 @@ def questions(ap, text: str) -> list[str]:
         ap.error(
             f"--only {text!r}: expected distinct names from {', '.join(QUESTIONS)}, comma-separated"
         )
+    if {"diagnostic", "rule"} <= set(names):  # one file name: the second would replace it
+        ap.error("--only: diagnostic and rule write the same file; run them one at a time")
     return names
 
 

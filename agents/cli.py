@@ -1,21 +1,15 @@
-"""Command-line helpers: argument types that turn bad numbers into argparse errors (exit code
-2), and a dataclass as the CLI (CleanRL's style), so each setting and its default exist once.
-
->>> positive_int("3")
-3
->>> positive_int("0")
-Traceback (most recent call last):
-...
-argparse.ArgumentTypeError: must be a positive integer (>= 1), got '0'
->>> positive_float("1e-3")
-0.001
+"""Command-line helpers for the agents' commands: a torch device name as an argparse type,
+recipes read and checked, and a dataclass as the CLI (CleanRL's style), so each setting and
+its default exist once. The number types (``positive_int``, ``seed_int``,
+``positive_float``) are in :mod:`analytic.checks` and the ``--out`` checks in
+:mod:`analytic.files`, so that every command uses the same ones.
 
 A frozen dataclass whose fields are made with :func:`cli_field` is its own parser:
 
 >>> from dataclasses import dataclass
 >>> @dataclass(frozen=True)
 ... class Run:
-...     steps: int = cli_field(100, type=positive_int, help="env steps")
+...     steps: int = cli_field(100, type=int, help="env steps")
 ...     name: str | None = cli_field(None, flag="--out", help="output folder")
 ...     verbose: bool = cli_field(True, help="print progress")
 >>> parser = dataclass_parser(Run)
@@ -29,7 +23,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import math
 import types
 import typing
 from pathlib import Path
@@ -39,39 +32,7 @@ __all__ = [
     "dataclass_from_args",
     "dataclass_parser",
     "device_name",
-    "positive_float",
-    "positive_int",
-    "writable_out",
 ]
-
-
-def positive_int(text: str) -> int:
-    """An ``argparse`` ``type=``: an integer >= 1 (``"0"``, ``"-2"``, ``"1.5"`` are refused)."""
-    try:
-        value = int(text)
-    except (TypeError, ValueError):
-        raise argparse.ArgumentTypeError(
-            f"must be a positive integer (>= 1), got {text!r}"
-        ) from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be a positive integer (>= 1), got {text!r}")
-    return value
-
-
-def seed_int(text: str) -> int:
-    """An ``argparse`` ``type=`` for seeds: an integer >= 0 (numpy's generators refuse a
-    negative seed, so a run would stop after its first stages).
-
-    >>> seed_int("3"), seed_int("0")
-    (3, 0)
-    """
-    try:
-        value = int(text)
-    except (TypeError, ValueError):
-        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {text!r}")
-    return value
 
 
 def device_name(text: str) -> str:
@@ -93,55 +54,6 @@ def device_name(text: str) -> str:
     except ValueError as err:
         raise argparse.ArgumentTypeError(str(err)) from None
     return text
-
-
-def writable_out(path, kind: str, parser: argparse.ArgumentParser | None = None) -> Path:
-    """``path`` as a :class:`~pathlib.Path` when a run can write its ``kind`` (``"folder"``
-    or ``"file"``) there: not an existing file for a folder, nor a folder for a file, under
-    a folder that exists or can be made and is writable. A ``ValueError`` saying why not, so
-    that a command refuses its ``--out`` before its work, not after it; with ``parser``,
-    that parser's error instead (argparse's exit, code 2).
-
-    >>> import tempfile
-    >>> d = Path(tempfile.mkdtemp())
-    >>> writable_out(d / "runs" / "seed0", "folder") == d / "runs" / "seed0"
-    True
-    >>> (d / "f").write_text("x") and writable_out(d / "f", "folder")  # doctest: +ELLIPSIS
-    Traceback (most recent call last):
-    ...
-    ValueError: --out ... is a file; a folder is written there
-    >>> writable_out(d / "f" / "model.pt", "file")  # doctest: +ELLIPSIS
-    Traceback (most recent call last):
-    ...
-    ValueError: --out ...model.pt cannot be made: ... is a file, not a folder
-    """
-    if kind not in ("folder", "file"):
-        raise ValueError(f"kind must be 'folder' or 'file', got {kind!r}")
-    p = Path(path)
-    problem = _out_problem(p, kind)
-    if problem is not None:
-        if parser is None:
-            raise ValueError(problem)
-        parser.error(problem)
-    return p
-
-
-def _out_problem(p: Path, kind: str) -> str | None:
-    """Why a run cannot write its ``kind`` at ``p`` (:func:`writable_out`), or None."""
-    import os
-
-    if kind == "folder" and p.exists() and not p.is_dir():
-        return f"--out {p} is a file; a folder is written there"
-    if kind == "file" and p.is_dir():
-        return f"--out {p} is a folder; a file is written there"
-    parent = p if kind == "folder" else p.parent
-    while not parent.exists() and parent != parent.parent:
-        parent = parent.parent
-    if not parent.is_dir():
-        return f"--out {p} cannot be made: {parent} is a file, not a folder"
-    if not os.access(parent, os.W_OK | os.X_OK):
-        return f"--out {p} cannot be written: {parent} is not writable"
-    return None
 
 
 def read_env_block(path, env_id: str = "ThreeFingerCage-v0") -> dict:
@@ -192,17 +104,6 @@ def check_recipe_numbers(recipe, positive=()) -> None:
         elif f.type in ("float", float) and not (is_finite_real(v) and (v > 0 if low else v >= 0)):
             bound = "> 0" if low else ">= 0"
             raise ValueError(f"{f.name} must be a finite number {bound}, got {v!r}")
-
-
-def positive_float(text: str) -> float:
-    """An ``argparse`` ``type=``: a finite number > 0 (``"0"``, ``"nan"``, ``"inf"`` refused)."""
-    try:
-        value = float(text)
-    except (TypeError, ValueError):
-        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text!r}") from None
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text!r}")
-    return value
 
 
 #: The :func:`cli_field` options kept in a field's ``metadata`` (what argparse is told).

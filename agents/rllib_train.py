@@ -35,8 +35,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from analytic.checks import positive_int, seed_int
+
 from .base import Agent
-from .cli import positive_int, seed_int
 
 __all__ = [
     "CONV_FILTERS",

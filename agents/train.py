@@ -37,7 +37,8 @@ from pathlib import Path
 
 import yaml
 
-from analytic.files import atomic_write, atomic_write_text
+from analytic.checks import positive_int
+from analytic.files import atomic_write, atomic_write_text, writable_out
 from cage_env.defaults import ENV_ID
 
 from .cli import (
@@ -45,9 +46,7 @@ from .cli import (
     dataclass_from_args,
     dataclass_parser,
     device_name,
-    positive_int,
     read_env_block,
-    writable_out,
 )
 
 __all__ = [

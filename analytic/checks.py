@@ -22,6 +22,7 @@ ValueError: samples must be an integer >= 1, got 2.5
 
 from __future__ import annotations
 
+import argparse
 import decimal
 import math
 import numbers
@@ -38,6 +39,10 @@ __all__ = [
     "holds_real_numbers",
     "is_finite_real",
     "is_integer",
+    "nonnegative_float",
+    "positive_float",
+    "positive_int",
+    "seed_int",
 ]
 
 
@@ -212,3 +217,63 @@ def as_fingers(fingers, batch: bool) -> np.ndarray:
     if not np.all(np.isfinite(f)):
         raise ValueError("fingers contain NaN or inf; positions must be finite metres")
     return f
+
+
+# ----------------------------------------------------------------- argparse types
+# A command's numbers refused at its parse (argparse's exit, code 2), not after its first
+# stages; here so that every command, the evaluator-only ones too, uses the same ones.
+
+
+def _parsed(text: str, kind, low, strict: bool, says: str):
+    """``kind(text)`` when it is finite and above ``low`` (``strict``) or at least ``low``,
+    else argparse's error saying that it ``must be`` ``says``."""
+    try:
+        value = kind(text)
+    except (TypeError, ValueError):
+        raise argparse.ArgumentTypeError(f"must be {says}, got {text!r}") from None
+    finite = kind is not float or math.isfinite(value)  # an int of any size is finite
+    if not (finite and (value > low if strict else value >= low)):
+        raise argparse.ArgumentTypeError(f"must be {says}, got {text!r}")
+    return value
+
+
+def positive_int(text: str) -> int:
+    """An ``argparse`` ``type=``: an integer >= 1 (``"0"``, ``"-2"``, ``"1.5"`` are refused).
+
+    >>> positive_int("3")
+    3
+    >>> positive_int("0")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: must be a positive integer (>= 1), got '0'
+    """
+    return _parsed(text, int, 1, False, "a positive integer (>= 1)")
+
+
+def seed_int(text: str) -> int:
+    """An ``argparse`` ``type=`` for seeds: an integer >= 0 (numpy's generators refuse a
+    negative seed, so a run would stop after its first stages).
+
+    >>> seed_int("3"), seed_int("0")
+    (3, 0)
+    """
+    return _parsed(text, int, 0, False, "an integer >= 0")
+
+
+def positive_float(text: str) -> float:
+    """An ``argparse`` ``type=``: a finite number > 0 (``"0"``, ``"nan"``, ``"inf"`` refused).
+
+    >>> positive_float("1e-3")
+    0.001
+    """
+    return _parsed(text, float, 0.0, True, "a finite number > 0")
+
+
+def nonnegative_float(text: str) -> float:
+    """An ``argparse`` ``type=`` for lengths that may be zero (a finger radius, a clearance,
+    in metres): a finite number >= 0 (``"-1"``, ``"nan"``, ``"inf"`` refused).
+
+    >>> nonnegative_float("0"), nonnegative_float("0.002")
+    (0.0, 0.002)
+    """
+    return _parsed(text, float, 0.0, False, "a finite number >= 0")

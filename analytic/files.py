@@ -11,6 +11,8 @@ experiments too (they run without the env's and the agents' extras).
   ``with`` block ends without an exception;
 - :func:`atomic_write_text`: a text file (UTF-8) written through it;
 - :func:`save_figure`: a matplotlib figure written through it (its format from the name);
+- :func:`writable_out`: whether a command can write its ``--out`` there, checked before its
+  work (:func:`out_folder` and :func:`out_file`: the same as ``argparse`` types);
 - :func:`is_temporary`: whether a file name is one of its temporary files, which a listing of
   a folder being written can meet.
 
@@ -32,7 +34,15 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import BinaryIO
 
-__all__ = ["atomic_write", "atomic_write_text", "is_temporary", "save_figure"]
+__all__ = [
+    "atomic_write",
+    "atomic_write_text",
+    "is_temporary",
+    "out_file",
+    "out_folder",
+    "save_figure",
+    "writable_out",
+]
 
 #: The suffix of :func:`atomic_write`'s temporary files (their names start with a dot too).
 TEMPORARY_SUFFIX = ".tmp"
@@ -151,3 +161,83 @@ def save_figure(fig, path, **savefig_kwargs) -> Path:
     with atomic_write(p) as fh:
         fig.savefig(fh, format=p.suffix[1:].lower(), **savefig_kwargs)
     return p
+
+
+def writable_out(path, kind: str, parser=None) -> Path:
+    """``path`` as a :class:`~pathlib.Path` when a run can write its ``kind`` (``"folder"``
+    or ``"file"``) there: not an existing file for a folder, nor a folder for a file, under
+    a folder that exists or can be made and is writable. A ``ValueError`` saying why not, so
+    that a command refuses its ``--out`` before its work, not after it; with ``parser``,
+    that :class:`argparse.ArgumentParser`'s error instead (argparse's exit, code 2).
+
+    >>> import tempfile
+    >>> d = Path(tempfile.mkdtemp())
+    >>> writable_out(d / "runs" / "seed0", "folder") == d / "runs" / "seed0"
+    True
+    >>> (d / "f").write_text("x") and writable_out(d / "f", "folder")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: --out ... is a file; a folder is written there
+    >>> writable_out(d / "f" / "model.pt", "file")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: --out ...model.pt cannot be made: ... is a file, not a folder
+    """
+    if kind not in ("folder", "file"):
+        raise ValueError(f"kind must be 'folder' or 'file', got {kind!r}")
+    p = Path(path)
+    problem = _out_problem(p, kind)
+    if problem is not None:
+        if parser is None:
+            raise ValueError(problem)
+        parser.error(problem)
+    return p
+
+
+def _out_problem(p: Path, kind: str) -> str | None:
+    """Why a run cannot write its ``kind`` at ``p`` (:func:`writable_out`), or None."""
+    if kind == "folder" and p.exists() and not p.is_dir():
+        return f"--out {p} is a file; a folder is written there"
+    if kind == "file" and p.is_dir():
+        return f"--out {p} is a folder; a file is written there"
+    parent = p if kind == "folder" else p.parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if not parent.is_dir():
+        return f"--out {p} cannot be made: {parent} is a file, not a folder"
+    if not os.access(parent, os.W_OK | os.X_OK):
+        return f"--out {p} cannot be written: {parent} is not writable"
+    return None
+
+
+def out_folder(text: str) -> str:
+    """An ``argparse`` ``type=`` for a command's ``--out`` folder: ``text`` as given when
+    :func:`writable_out` takes it as a folder, else argparse's error at the parse (exit code
+    2), before the command's work and not after it.
+
+    >>> import argparse
+    >>> ap = argparse.ArgumentParser(prog="exp")
+    >>> _ = ap.add_argument("--out", type=out_folder, default="results")
+    >>> ap.parse_args([]).out
+    'results'
+    >>> ap.parse_args(["--out", "/dev/null/x"])
+    Traceback (most recent call last):
+    ...
+    SystemExit: 2
+    """
+    return _checked_out(text, "folder")
+
+
+def out_file(text: str) -> Path:
+    """As :func:`out_folder`, for an ``--out`` that names the file a command writes; a
+    :class:`~pathlib.Path`."""
+    return Path(_checked_out(text, "file"))
+
+
+def _checked_out(text: str, kind: str) -> str:
+    import argparse
+
+    problem = _out_problem(Path(text), kind)
+    if problem is not None:
+        raise argparse.ArgumentTypeError(problem.removeprefix("--out "))  # argparse names it
+    return text

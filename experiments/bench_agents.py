@@ -18,6 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
+from analytic.files import out_folder
+
 from . import ROOT, write_lines
 
 __all__ = ["main"]
@@ -147,7 +149,7 @@ def main(argv: list[str] | None = None) -> Path:
     torch.set_num_threads(1)
     ap = argparse.ArgumentParser(description="act latency of the learned agents")
     ap.add_argument("--models", default=str(ROOT / "models"))
-    ap.add_argument("--out", default=None)
+    ap.add_argument("--out", type=out_folder, default=None)
     ap.add_argument("--smoke", action="store_true")
     a = ap.parse_args(argv)
     n = 5 if a.smoke else 100

@@ -27,7 +27,8 @@ import tempfile
 from pathlib import Path
 from typing import NamedTuple
 
-from analytic.files import atomic_write_text
+from analytic.checks import positive_int
+from analytic.files import atomic_write_text, out_folder
 
 from . import ROOT, revision, worktree
 
@@ -164,8 +165,8 @@ def main(argv: list[str] | None = None) -> Path:
     ap = argparse.ArgumentParser(description="a benchmark before and after a change, alternating")
     ap.add_argument("--before", required=True, help="git revision to compare with")
     ap.add_argument("--bench", default="bench_agents", choices=sorted(BENCHES))
-    ap.add_argument("--rounds", type=int, default=2)
-    ap.add_argument("--out", default=None)
+    ap.add_argument("--rounds", type=positive_int, default=2)
+    ap.add_argument("--out", type=out_folder, default=None)
     ap.add_argument("--smoke", action="store_true")
     ap.add_argument(
         "--resummarize",
@@ -173,8 +174,6 @@ def main(argv: list[str] | None = None) -> Path:
         help="rebuild the summary from the runs' tables already in --out, running nothing",
     )
     a = ap.parse_args(argv)
-    if a.rounds < 1:
-        raise SystemExit(f"--rounds must be >= 1, got {a.rounds}")
     short = revision(a.before)
     out = Path(a.out) if a.out else ROOT / "results" / "bench_before"
     out.mkdir(parents=True, exist_ok=True)

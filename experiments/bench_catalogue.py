@@ -34,6 +34,8 @@ import tempfile
 from pathlib import Path
 from typing import NamedTuple
 
+from analytic.checks import seed_int
+
 #: what one process runs: build the entries, print their names, values and the seconds taken
 _BUILD = """
 import json, os, sys, time
@@ -86,11 +88,11 @@ def _files(folder: Path) -> int:
 
 
 def main(argv: list[str] | None = None) -> list[Row]:
-    from agents.cli import positive_int
+    from analytic.checks import positive_int
 
     ap = argparse.ArgumentParser(description="cold and warm builds of a fresh catalogue")
     ap.add_argument("--set", default="train", help="an object set (cage_env.objects)")
-    ap.add_argument("--object-seed", type=int, default=99)
+    ap.add_argument("--object-seed", type=seed_int, default=99)
     ap.add_argument("--entries", type=positive_int, default=100)
     ap.add_argument("--smoke", action="store_true", help="3 entries")
     a = ap.parse_args(argv)

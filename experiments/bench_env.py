@@ -37,6 +37,8 @@ from pathlib import Path
 
 import numpy as np
 
+from analytic.files import out_folder
+
 from . import path_flags, write_lines
 
 ENV_ID = "ThreeFingerCage-v0"
@@ -178,7 +180,7 @@ def main(argv=None) -> Path:
     """Run the benchmark, print its tables and write them, with the command and the load
     average, to ``bench_env.md`` (``bench_env_quick.md`` for ``--quick``) in ``results/``
     (``--out``; a ``--smoke`` run writes to ``runs/smoke``); the file's path."""
-    from agents.cli import positive_int
+    from analytic.checks import positive_int
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--episodes", type=positive_int, default=3000, help="episodes per measurement")
@@ -201,7 +203,9 @@ def main(argv=None) -> Path:
         action="store_true",
         help="CI: every row runs, a few episodes each, K = 4 (not a measurement)",
     )
-    p.add_argument("--out", default=None, help="folder of the table (default results/)")
+    p.add_argument(
+        "--out", type=out_folder, default=None, help="folder of the table (default results/)"
+    )
     args = p.parse_args(argv)
     flags = [f for f in ("--quick", "--smoke") if getattr(args, f[2:])]
     flags += [  # the options given, so that the Command line is the run's own

@@ -26,6 +26,7 @@ from functools import partial
 import numpy as np
 
 from analytic import ConvexShape, evaluate, evaluate_batch, translational_batch
+from analytic.checks import seed_int
 from analytic.evaluator import complete_verdicts
 from analytic.geometry import near_contact_fingers, random_star_polygon
 
@@ -85,7 +86,7 @@ def compile_seconds() -> float:
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer placements (CI smoke run)")
-    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--seed", type=seed_int, default=0)
     args = ap.parse_args(argv)
     rng = np.random.default_rng(args.seed)
     k = 20_000 if args.quick else 200_000

@@ -43,7 +43,8 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from analytic.files import atomic_write_text  # noqa: E402
+from analytic.checks import seed_int  # noqa: E402
+from analytic.files import atomic_write_text, out_folder  # noqa: E402
 from analytic.geometry import random_star_polygon  # noqa: E402
 from analytic.planner import boundary_cloud, plan_cage  # noqa: E402
 from analytic.robust import robust_success  # noqa: E402
@@ -258,14 +259,14 @@ def main(argv=None) -> None:
         action="store_true",
         help="CI: one repeat, smaller clouds, 10 objects, budgets 0.25x and 1x; prints only",
     )
-    ap.add_argument("--seed", type=int, default=0, help="seed of the exhaustive-search clouds")
+    ap.add_argument("--seed", type=seed_int, default=0, help="seed of the exhaustive-search clouds")
     ap.add_argument(
         "--objects",
         type=int,
         default=None,
         help="test-catalogue entries for the robust tables (default 100, quick 10)",
     )
-    ap.add_argument("--out", default="results")
+    ap.add_argument("--out", type=out_folder, default="results")
     args = ap.parse_args(argv)
     n_obj = args.objects if args.objects is not None else (10 if args.quick else 100)
     budgets = QUICK_BUDGETS if args.quick else BUDGETS

@@ -24,6 +24,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from analytic.checks import positive_int
+from analytic.files import out_folder
+
 from . import ROOT, repo_path, write_lines
 
 __all__ = ["HypothesisRow", "best_of_hypotheses", "main"]
@@ -82,7 +85,7 @@ def main(argv: list[str] | None = None):
     ap.add_argument(
         "--views", type=int, default=1, help="also every actor on this many dihedral views"
     )
-    ap.add_argument("--episodes", type=int, default=500)
+    ap.add_argument("--episodes", type=positive_int, default=500)
     ap.add_argument(
         "--set",
         choices=("test", *Validation.ALL_SETS),
@@ -91,7 +94,7 @@ def main(argv: list[str] | None = None):
         "(agents.scorer.train.Validation), written to best_of_hypotheses_<set>.md",
     )
     ap.add_argument("--smoke", action="store_true")
-    ap.add_argument("--out", default=None, help="folder (default results/)")
+    ap.add_argument("--out", type=out_folder, default=None, help="folder (default results/)")
     a = ap.parse_args(argv)
     if a.episodes < 1:
         ap.error(f"--episodes must be >= 1, got {a.episodes}")

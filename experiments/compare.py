@@ -42,7 +42,8 @@ from pathlib import Path
 
 import numpy as np
 
-from analytic.files import atomic_write_text
+from analytic.checks import seed_int
+from analytic.files import atomic_write_text, out_folder
 
 from . import ROOT, path_flags, repo_path
 
@@ -557,14 +558,14 @@ def _quick_train(out: Path, seed: int) -> Path:
 def main(argv: list[str] | None = None) -> dict:
     import torch
 
-    from agents.cli import positive_int
+    from analytic.checks import positive_int
 
     torch.set_num_threads(1)
     ap = argparse.ArgumentParser(description="learned versus analytic on held-out objects")
     ap.add_argument("--episodes", type=positive_int, default=None)
-    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--seed", type=seed_int, default=0)
     ap.add_argument("--models", default=None, help="folder with supervised.pt, ppo/, sac/")
-    ap.add_argument("--out", default=None, help="results folder")
+    ap.add_argument("--out", type=out_folder, default=None, help="results folder")
     ap.add_argument(
         "--sets", default="test,hard", help="comma-separated object sets to evaluate (test, hard)"
     )

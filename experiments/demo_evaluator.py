@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from analytic import ConvexShape, evaluate
-from analytic.files import atomic_write_text, save_figure
+from analytic.files import atomic_write_text, out_folder, save_figure
 
 
 def _regular(n, radius, phase=0.0):
@@ -54,7 +54,7 @@ def cases():
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default="results", help="output folder")
+    ap.add_argument("--out", type=out_folder, default="results", help="output folder")
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

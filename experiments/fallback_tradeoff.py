@@ -38,6 +38,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from analytic.checks import positive_int, seed_int
+from analytic.files import out_folder
+
 from . import path_flags, repo_path, write_lines
 
 __all__ = ["THRESHOLDS", "TradeoffRow", "main", "tradeoff"]
@@ -190,11 +193,11 @@ def main(argv: list[str] | None = None) -> Path:
 
     torch.set_num_threads(1)
     ap = argparse.ArgumentParser(description="the planner fallback's trade-off on test episodes")
-    ap.add_argument("--episodes", type=int, default=500)
-    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--episodes", type=positive_int, default=500)
+    ap.add_argument("--seed", type=seed_int, default=0)
     ap.add_argument("--models", default=None, help="models folder (default models/)")
     ap.add_argument("--smoke", action="store_true")
-    ap.add_argument("--out", default=None)
+    ap.add_argument("--out", type=out_folder, default=None)
     a = ap.parse_args(argv)
     episodes = 4 if a.smoke else a.episodes
     models = Path(a.models) if a.models else MODELS

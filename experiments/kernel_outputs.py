@@ -27,6 +27,9 @@ from pathlib import Path
 
 import numpy as np
 
+from analytic.checks import positive_int
+from analytic.files import out_folder
+
 __all__ = ["battery", "compare", "main"]
 
 ROOT = Path(__file__).resolve().parents[1]  # this tree, also when run as a file elsewhere
@@ -136,8 +139,8 @@ def _dump(path: str, objects: int) -> None:
 def main(argv: list[str] | None = None) -> Path:
     ap = argparse.ArgumentParser(description="the kernels' outputs before and after a change")
     ap.add_argument("--before", help="git revision to compare with")
-    ap.add_argument("--objects", type=int, default=400)
-    ap.add_argument("--out", default=None)
+    ap.add_argument("--objects", type=positive_int, default=400)
+    ap.add_argument("--out", type=out_folder, default=None)
     ap.add_argument("--smoke", action="store_true")
     ap.add_argument("--dump", help=argparse.SUPPRESS)  # internal: write the battery here
     a = ap.parse_args(argv)

@@ -203,7 +203,8 @@ from pathlib import Path
 
 import numpy as np
 
-from analytic.files import atomic_write_text
+from analytic.checks import positive_int
+from analytic.files import atomic_write_text, out_folder
 
 from . import ROOT, results_dir
 
@@ -685,7 +686,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
 
     torch.set_num_threads(1)
     ap = argparse.ArgumentParser(description="label sets and choices, on validation sets")
-    ap.add_argument("--episodes", type=int, default=300, help="per validation set")
+    ap.add_argument("--episodes", type=positive_int, default=300, help="per validation set")
     ap.add_argument("--seeds", type=int, default=3, help="training seeds to look for")
     ap.add_argument(
         "--only",
@@ -707,7 +708,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
         "suffixed _object_seed<N>)",
     )
     ap.add_argument("--smoke", action="store_true")
-    ap.add_argument("--out", default=None)
+    ap.add_argument("--out", type=out_folder, default=None)
     a = ap.parse_args(argv)
     if a.episodes < 1 or a.seeds < 1 or a.workers < 1 or a.object_seed < 1:
         ap.error("--episodes, --seeds, --workers and --object-seed must be >= 1")

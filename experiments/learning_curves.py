@@ -23,7 +23,7 @@ import argparse
 import json
 from pathlib import Path
 
-from analytic.files import atomic_write_text, save_figure
+from analytic.files import atomic_write_text, out_folder, save_figure
 
 from . import ROOT, path_flags
 
@@ -59,7 +59,9 @@ def _points(log: dict):
 def main(argv: list[str] | None = None) -> Path:
     ap = argparse.ArgumentParser(description="learning curves of the learned agents")
     ap.add_argument("--models", default=None, help="folder of the models (default models/)")
-    ap.add_argument("--out", default=None, help="results folder (default results/)")
+    ap.add_argument(
+        "--out", type=out_folder, default=None, help="results folder (default results/)"
+    )
     a = ap.parse_args(argv)
     cmd = "python -m experiments.learning_curves" + path_flags(a)
     a.models = a.models or str(ROOT / "models")

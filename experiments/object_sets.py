@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from analytic.files import atomic_write_text
+from analytic.files import atomic_write_text, out_folder
 
 SETS = ("train", "test", "hard")
 #: (set, object_seed) of each validation catalogue (agents.scorer.train.Validation)
@@ -117,7 +117,7 @@ def main(argv=None) -> None:
     ap.add_argument("--smoke", action="store_true", help="12 entries per set, no table")
     ap.add_argument("--pool-size", type=int, default=1000)
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--out", type=Path, default=Path("results"))
+    ap.add_argument("--out", type=out_folder, default="results")
     ap.add_argument("--no-table", action="store_true", help="do not write the shipped table")
     ap.add_argument(
         "--validation-only",
@@ -174,7 +174,7 @@ def main(argv=None) -> None:
         return
 
     n = 12 if args.smoke else args.pool_size
-    out = Path(tempfile.mkdtemp()) if args.smoke else args.out
+    out = Path(tempfile.mkdtemp()) if args.smoke else Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     kept, draws, table = calibrate(n, workers=args.workers)

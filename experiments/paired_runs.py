@@ -23,6 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
+from analytic.files import out_folder
+
 from . import ROOT, write_lines
 
 __all__ = ["main", "paired_rows", "read_table"]
@@ -76,7 +78,7 @@ def main(argv: list[str] | None = None) -> Path:
     ap.add_argument("--before", required=True, help="a git revision of the repository")
     ap.add_argument("--csv", default="results/compare_episodes.csv")
     ap.add_argument("--now", default=None, help="the table now (default: --csv in the tree)")
-    ap.add_argument("--out", default=None)
+    ap.add_argument("--out", type=out_folder, default=None)
     a = ap.parse_args(argv)
     try:
         old = subprocess.run(

@@ -33,7 +33,8 @@ from pathlib import Path
 
 import numpy as np
 
-from analytic.files import atomic_write_text
+from analytic.checks import positive_int, seed_int
+from analytic.files import atomic_write_text, out_file
 
 from . import ROOT
 
@@ -227,12 +228,12 @@ def write_report(
 
 def main(argv=None) -> str:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--episodes", type=int, default=100, help="episodes per configuration")
+    p.add_argument("--episodes", type=positive_int, default=100, help="episodes per configuration")
     p.add_argument("--sizes", type=int, nargs="+", default=list(SIZES), help="pixels square")
     p.add_argument("--supersample", type=int, nargs="+", default=list(SUPERSAMPLES))
-    p.add_argument("--seed", type=int, default=0, help="seed of the episode seeds")
+    p.add_argument("--seed", type=seed_int, default=0, help="seed of the episode seeds")
     p.add_argument("--object-set", default="test", help="the env's object_set")
-    p.add_argument("--out", type=Path, default=None, help="markdown file to write")
+    p.add_argument("--out", type=out_file, default=None, help="markdown file to write")
     p.add_argument(
         "--smoke", action="store_true", help="3 episodes at 64 pixels, into runs/smoke/ (CI)"
     )

@@ -42,6 +42,7 @@ from pathlib import Path
 import numpy as np
 
 from analytic import ConvexShape, evaluate, evaluate_batch
+from analytic.checks import seed_int
 from analytic.files import atomic_write_text, save_figure
 from analytic.geometry import near_contact_fingers, random_star_polygon
 from analytic.planner import boundary_cloud, plan_cage
@@ -994,7 +995,7 @@ def main(argv=None) -> int:
         default=1e3 * DEFAULT_FINGER_RADIUS_M,
         help="finger radius of the robust sets in millimetres (default 5: the env's fingers)",
     )
-    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--seed", type=seed_int, default=0)
     ap.add_argument(
         "--workers",
         type=int,

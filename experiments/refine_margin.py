@@ -310,6 +310,8 @@ from pathlib import Path
 
 import numpy as np
 
+from analytic.files import out_folder
+
 from . import ROOT, write_lines
 
 __all__ = [
@@ -880,8 +882,8 @@ def questions(ap, text: str) -> list[str]:
 def main(argv: list[str] | None = None) -> list[Path]:
     """Run the questions of ``--only`` (one or several, comma-separated: their episodes share
     one pool of workers) and write one file for each; their paths."""
-    from agents.cli import positive_int
     from agents.scorer.train import Validation
+    from analytic.checks import positive_int
 
     ap = argparse.ArgumentParser(description="the refined agent's margins, on validation")
     ap.add_argument(
@@ -893,7 +895,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
     ap.add_argument("--episodes", type=positive_int, default=200)
     ap.add_argument("--workers", type=positive_int, default=2)
     ap.add_argument("--smoke", action="store_true")
-    ap.add_argument("--out", default=None)
+    ap.add_argument("--out", type=out_folder, default=None)
     a = ap.parse_args(argv)
     names = questions(ap, a.only)
     episodes = 2 if a.smoke else a.episodes

@@ -35,7 +35,8 @@ from pathlib import Path
 import numpy as np
 
 from analytic import ConvexShape, evaluate, evaluate_batch
-from analytic.files import atomic_write_text, save_figure
+from analytic.checks import nonnegative_float, positive_int, seed_int
+from analytic.files import atomic_write_text, out_folder, save_figure
 from analytic.planner import boundary_cloud, plan_cage
 
 METHODS = (
@@ -156,15 +157,15 @@ def run(
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--objects", type=int, default=100, help="held-out objects")
-    ap.add_argument("--samples", type=int, default=200, help="perturbations per sigma")
-    ap.add_argument("--finger-radius", type=float, default=0.005, help="metres")
-    ap.add_argument("--clearance", type=float, default=0.002, help="metres")
-    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--objects", type=positive_int, default=100, help="held-out objects")
+    ap.add_argument("--samples", type=positive_int, default=200, help="perturbations per sigma")
+    ap.add_argument("--finger-radius", type=nonnegative_float, default=0.005, help="metres")
+    ap.add_argument("--clearance", type=nonnegative_float, default=0.002, help="metres")
+    ap.add_argument("--seed", type=seed_int, default=0)
     ap.add_argument(
         "--set", default="test", choices=("test", "hard", "train"), help="object catalogue"
     )
-    ap.add_argument("--out", default="results")
+    ap.add_argument("--out", type=out_folder, default="results")
     ap.add_argument("--smoke", action="store_true", help="a few objects, for CI")
     args = ap.parse_args(argv)
     if args.smoke:

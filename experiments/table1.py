@@ -35,7 +35,8 @@ import numpy as np
 
 from analytic import ConvexShape, evaluate
 from analytic.camera import Camera
-from analytic.files import atomic_write_text
+from analytic.checks import seed_int
+from analytic.files import atomic_write_text, out_folder
 from analytic.perception import extract_boundary
 from analytic.planner import plan_cage
 from analytic.robust import robust_success
@@ -238,8 +239,8 @@ def format_table(rows) -> str:
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--out", default="results")
+    ap.add_argument("--seed", type=seed_int, default=0)
+    ap.add_argument("--out", type=out_folder, default="results")
     ap.add_argument("--smoke", action="store_true", help="two objects, small images (CI)")
     args = ap.parse_args(argv)
     names = list(PAPER_TABLE) if not args.smoke else ["paper_box", "mouse"]

@@ -23,7 +23,8 @@ from pathlib import Path
 import numpy as np
 
 from analytic import ConvexShape, evaluate
-from analytic.files import atomic_write_text, save_figure
+from analytic.checks import positive_int, seed_int
+from analytic.files import atomic_write_text, out_folder, save_figure
 from analytic.perception import extract_boundary
 from analytic.planner import boundary_cloud, caging_triplets, plan_cage, project_to_hull
 from experiments.table1 import render_depth
@@ -164,9 +165,9 @@ def draw(path, depth, cam, cloud, truth, plans, top_m):
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--width", type=int, default=320, help="depth image size (pixels)")
-    ap.add_argument("--out", default="results")
+    ap.add_argument("--seed", type=seed_int, default=0)
+    ap.add_argument("--width", type=positive_int, default=320, help="depth image size (pixels)")
+    ap.add_argument("--out", type=out_folder, default="results")
     ap.add_argument("--smoke", action="store_true", help="small image, coarse cloud (CI)")
     args = ap.parse_args(argv)
     from cage_env.objects import named_object

@@ -396,6 +396,9 @@ from pathlib import Path
 
 import numpy as np
 
+from analytic.checks import positive_int
+from analytic.files import out_folder
+
 from . import ROOT, check_table_name, repo_path, validation_sets, write_lines
 
 __all__ = ["CLEARANCES_M", "VIEWS", "main"]
@@ -447,7 +450,7 @@ def main(argv: list[str] | None = None) -> Path:
         default=None,
         help="a radius (crop frame): every --actor also on 4 views with that consensus",
     )
-    ap.add_argument("--episodes", type=int, default=300, help="per validation set")
+    ap.add_argument("--episodes", type=positive_int, default=300, help="per validation set")
     ap.add_argument(
         "--object-seed",
         type=int,
@@ -462,7 +465,7 @@ def main(argv: list[str] | None = None) -> Path:
         f"{', '.join(Validation.ALL_SETS)} (default {','.join(Validation.SETS)})",
     )
     ap.add_argument("--smoke", action="store_true")
-    ap.add_argument("--out", default=None, help="folder (default results/)")
+    ap.add_argument("--out", type=out_folder, default=None, help="folder (default results/)")
     ap.add_argument("--table", default="tune_actor.md", help="file name in --out")
     a = ap.parse_args(argv)
     chosen = validation_sets(ap, a.sets)

@@ -24,6 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
+from analytic.files import out_folder
+
 from . import ROOT, write_lines
 
 __all__ = ["FALLBACK_THRESHOLDS", "REFINE_SETTINGS", "main"]
@@ -65,7 +67,7 @@ def main(argv: list[str] | None = None) -> Path:
     ap = argparse.ArgumentParser(description="checked agent's check on validation episodes")
     ap.add_argument("--scorer", default=str(ROOT / "models" / "scorer" / "seed0.pt"))
     ap.add_argument("--smoke", action="store_true")
-    ap.add_argument("--out", default=None)
+    ap.add_argument("--out", type=out_folder, default=None)
     a = ap.parse_args(argv)
     if a.smoke:
         settings = [(0.002, 8, 4), (0.001, 8, 4)]

@@ -19,6 +19,9 @@ from pathlib import Path
 
 import numpy as np
 
+from analytic.checks import positive_int
+from analytic.files import out_folder
+
 from . import check_table_name, repo_path, validation_sets, write_lines
 
 __all__ = ["main"]
@@ -46,11 +49,11 @@ def main(argv: list[str] | None = None) -> Path:
     ap = argparse.ArgumentParser(description="actors and fine-tuned PPO on validation sets")
     ap.add_argument("--actor", action="append", default=[], help="an actor .pt (repeat)")
     ap.add_argument("--ppo", action="append", default=[], help="a PPO model.zip (repeat)")
-    ap.add_argument("--episodes", type=int, default=300, help="per validation set")
+    ap.add_argument("--episodes", type=positive_int, default=300, help="per validation set")
     ap.add_argument("--object-seed", type=int, default=1)
     ap.add_argument("--sets", default="train,edge,beyond_near")
     ap.add_argument("--smoke", action="store_true")
-    ap.add_argument("--out", default=None, help="folder (default results/)")
+    ap.add_argument("--out", type=out_folder, default=None, help="folder (default results/)")
     ap.add_argument("--table", default="tune_finetune.md", help="file name in --out")
     a = ap.parse_args(argv)
     chosen = validation_sets(ap, a.sets)

@@ -19,6 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
+from analytic.files import out_folder
+
 from . import ROOT, write_lines
 
 __all__ = ["ACTOR_INFLATES", "main"]
@@ -38,7 +40,7 @@ def main(argv: list[str] | None = None) -> Path:
     ap = argparse.ArgumentParser(description="CEM agent's push on validation episodes")
     ap.add_argument("--scorer", default=str(ROOT / "models" / "scorer" / "seed0.pt"))
     ap.add_argument("--smoke", action="store_true")
-    ap.add_argument("--out", default=None)
+    ap.add_argument("--out", type=out_folder, default=None)
     a = ap.parse_args(argv)
     pushes = (0.0, 0.15) if a.smoke else (0.0, 0.1, 0.15, 0.2, 0.3, 0.5)
     val = Validation(3 if a.smoke else 150)

@@ -49,13 +49,11 @@ def test_a_run_without_the_table_is_a_clear_error():
         summary_lines("bench_planner", "abc", ["| a |\n|---|\n| 1 |"], ["| a |\n|---|\n| 1 |"])
 
 
-@pytest.mark.parametrize(
-    "argv, match",
-    [
-        (["--before", "no-such-revision-xyz"], "is not a revision"),
-        (["--before", "HEAD", "--rounds", "0"], "--rounds must be >= 1"),
-    ],
-)
-def test_bad_options_stop_before_any_run(argv, match, tmp_path):
-    with pytest.raises(SystemExit, match=match):
-        main([*argv, "--out", str(tmp_path)])
+def test_bad_options_stop_before_any_run(tmp_path, capsys):
+    with pytest.raises(SystemExit, match="is not a revision"):
+        main(["--before", "no-such-revision-xyz", "--out", str(tmp_path)])
+    with pytest.raises(SystemExit) as exit_:  # at the parse: argparse's exit
+        main(["--before", "HEAD", "--rounds", "0", "--out", str(tmp_path)])
+    assert exit_.value.code == 2 and "argument --rounds: must be a positive integer" in (
+        capsys.readouterr().err
+    )

@@ -14,7 +14,10 @@ import pytest
 from experiments.label_sets import Workers
 
 _INTERRUPTED = """
-import time
+import signal, time
+# As in a terminal: a shell's background job (CI's, say) starts with SIGINT ignored, which
+# its children inherit, and Python installs no KeyboardInterrupt handler then.
+signal.signal(signal.SIGINT, signal.default_int_handler)
 from experiments.label_sets import Workers
 print("started", flush=True)
 with Workers(2) as w:

@@ -8,8 +8,9 @@ import dataclasses
 import pytest
 
 from agents import train as T
-from agents.cli import cli_field, dataclass_from_args, dataclass_parser, positive_int
+from agents.cli import cli_field, dataclass_from_args, dataclass_parser
 from agents.train import TrainConfig
+from analytic.checks import positive_int
 
 
 def _default(f: dataclasses.Field):

@@ -85,10 +85,10 @@ import numpy as np
 import torch
 from torch import nn
 
-from analytic.checks import is_finite_real
+from analytic.checks import is_finite_real, seed_int
 from analytic.files import atomic_write, atomic_write_text
 
-from ..cli import read_env_block, seed_int
+from ..cli import read_env_block
 from ..paths import HYPERPARAMS, ROOT
 
 __all__ = ["ActorInitPolicy", "anchor_to_start", "check_anchor", "finetune", "main"]
@@ -421,7 +421,10 @@ def finetune(
 
 
 def main(argv: list[str] | None = None) -> dict:
-    from ..cli import device_name, positive_int, writable_out
+    from analytic.checks import positive_int
+    from analytic.files import writable_out
+
+    from ..cli import device_name
 
     ap = argparse.ArgumentParser(description="PPO fine-tuning from the distilled actor")
     ap.add_argument("--actor", required=True, help="actor.pt from --model actor")

@@ -62,7 +62,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cli import seed_int
+from analytic.checks import seed_int
+
 from ..paths import npz_path, npz_read_path, save_npz
 
 __all__ = [
@@ -659,7 +660,8 @@ def relabel(
 
 
 def main(argv: list[str] | None = None) -> LabelSet:
-    from ..cli import positive_int, writable_out
+    from analytic.checks import positive_int
+    from analytic.files import writable_out
 
     ap = argparse.ArgumentParser(description="labelled candidates for the cage scorer")
     ap.add_argument("--objects", type=positive_int, default=2000)

@@ -35,9 +35,10 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from analytic.files import atomic_write_text
+from analytic.checks import seed_int
+from analytic.files import atomic_write_text, writable_out
 
-from ..cli import check_recipe_numbers, device_name, read_env_block, seed_int, writable_out
+from ..cli import check_recipe_numbers, device_name, read_env_block
 from ..networks import resolve_device
 from ..paths import HYPERPARAMS, ROOT, npz_path
 from ..supervised.crop import canonical_crop
@@ -494,7 +495,7 @@ def train_scorer(
 
 
 def main(argv: list[str] | None = None):
-    from ..cli import positive_int
+    from analytic.checks import positive_int
 
     torch.set_num_threads(1)
     ap = argparse.ArgumentParser(description="train the cage scorer or the distilled actor")

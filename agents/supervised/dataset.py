@@ -29,7 +29,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cli import positive_int, seed_int, writable_out
+from analytic.checks import nonnegative_float, positive_int, seed_int
+from analytic.files import writable_out
+
 from ..frames import world_to_action
 from ..oracle import PlannerOptions
 from ..paths import npz_path, npz_read_path, save_npz
@@ -252,7 +254,7 @@ def main(argv: list[str] | None = None) -> PlacementDataset:
     ap.add_argument("--shapes", type=positive_int, default=3000)
     ap.add_argument("--poses", type=positive_int, default=8)
     ap.add_argument("--seed", type=seed_int, default=0)
-    ap.add_argument("--clearance-m", type=float, default=0.001)
+    ap.add_argument("--clearance-m", type=nonnegative_float, default=0.001)
     ap.add_argument("--out", default="data/sup_train.npz")
     a = ap.parse_args(argv)
     writable_out(npz_path(a.out), "file", ap)  # the file the save writes, before the dataset

@@ -24,7 +24,10 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from ..cli import device_name, positive_float, positive_int, seed_int, writable_out
+from analytic.checks import positive_float, positive_int, seed_int
+from analytic.files import writable_out
+
+from ..cli import device_name
 from ..networks import resolve_device
 from .dataset import PlacementDataset
 from .model import PlacementNet, dihedral, multi_hypothesis_loss, set_loss

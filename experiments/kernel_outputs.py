@@ -27,9 +27,6 @@ from pathlib import Path
 
 import numpy as np
 
-from analytic.checks import positive_int
-from analytic.files import out_folder
-
 __all__ = ["battery", "compare", "main"]
 
 ROOT = Path(__file__).resolve().parents[1]  # this tree, also when run as a file elsewhere
@@ -136,20 +133,30 @@ def _dump(path: str, objects: int) -> None:
     np.savez(path, **out)
 
 
+def _dump_main(argv: list[str]) -> None:
+    """The battery's own run (``--dump <file> --objects <n>``), in the tree of a revision: it
+    imports nothing from this module's tree beyond ``analytic``'s stable API (that tree's
+    ``analytic`` may lack today's helpers, such as the argparse types of ``main``)."""
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--dump", required=True)
+    ap.add_argument("--objects", type=int, required=True)
+    a = ap.parse_args(argv)
+    _dump(a.dump, a.objects)
+
+
 def main(argv: list[str] | None = None) -> Path:
+    from analytic.checks import positive_int
+    from analytic.files import out_folder
+
     ap = argparse.ArgumentParser(description="the kernels' outputs before and after a change")
     ap.add_argument("--before", help="git revision to compare with")
     ap.add_argument("--objects", type=positive_int, default=400)
     ap.add_argument("--out", type=out_folder, default=None)
     ap.add_argument("--smoke", action="store_true")
-    ap.add_argument("--dump", help=argparse.SUPPRESS)  # internal: write the battery here
     a = ap.parse_args(argv)
     objects = 20 if a.smoke else a.objects
-    if a.dump:
-        _dump(a.dump, objects)
-        return Path(a.dump)
-    if not a.before or objects < 1:
-        raise SystemExit("--before <revision> is required, and --objects must be >= 1")
+    if not a.before:
+        raise SystemExit("--before <revision> is required")
     from experiments import revision, worktree, write_lines  # not in --dump (in the worktree)
 
     short = revision(a.before)
@@ -189,4 +196,7 @@ def main(argv: list[str] | None = None) -> Path:
 
 
 if __name__ == "__main__":
-    main()
+    if "--dump" in sys.argv[1:]:
+        _dump_main(sys.argv[1:])
+    else:
+        main()

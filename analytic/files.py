@@ -215,11 +215,15 @@ def out_folder(text: str) -> str:
     :func:`writable_out` takes it as a folder, else argparse's error at the parse (exit code
     2), before the command's work and not after it.
 
+    Give a default as a :class:`~pathlib.Path`: argparse converts (and so checks) only a
+    default given as text, and a run that never writes there (a smoke run writing to a
+    temporary folder, say) should not be refused for it.
+
     >>> import argparse
     >>> ap = argparse.ArgumentParser(prog="exp")
-    >>> _ = ap.add_argument("--out", type=out_folder, default="results")
-    >>> ap.parse_args([]).out
-    'results'
+    >>> _ = ap.add_argument("--out", type=out_folder, default=Path("results"))
+    >>> ap.parse_args([]).out.as_posix(), ap.parse_args(["--out", "runs/a"]).out
+    ('results', 'runs/a')
     >>> ap.parse_args(["--out", "/dev/null/x"])
     Traceback (most recent call last):
     ...

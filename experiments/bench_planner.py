@@ -43,7 +43,7 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from analytic.checks import seed_int  # noqa: E402
+from analytic.checks import positive_int, seed_int  # noqa: E402
 from analytic.files import atomic_write_text, out_folder  # noqa: E402
 from analytic.geometry import random_star_polygon  # noqa: E402
 from analytic.planner import boundary_cloud, plan_cage  # noqa: E402
@@ -262,11 +262,11 @@ def main(argv=None) -> None:
     ap.add_argument("--seed", type=seed_int, default=0, help="seed of the exhaustive-search clouds")
     ap.add_argument(
         "--objects",
-        type=int,
+        type=positive_int,
         default=None,
         help="test-catalogue entries for the robust tables (default 100, quick 10)",
     )
-    ap.add_argument("--out", type=out_folder, default="results")
+    ap.add_argument("--out", type=out_folder, default=Path("results"))
     args = ap.parse_args(argv)
     n_obj = args.objects if args.objects is not None else (10 if args.quick else 100)
     budgets = QUICK_BUDGETS if args.quick else BUDGETS

@@ -96,8 +96,6 @@ def main(argv: list[str] | None = None):
     ap.add_argument("--smoke", action="store_true")
     ap.add_argument("--out", type=out_folder, default=None, help="folder (default results/)")
     a = ap.parse_args(argv)
-    if a.episodes < 1:
-        ap.error(f"--episodes must be >= 1, got {a.episodes}")
     if not 1 <= a.views <= 8:
         ap.error(f"--views must be in 1..8 (the dihedral symmetries), got {a.views}")
     episodes = 3 if a.smoke else a.episodes

@@ -54,7 +54,7 @@ def cases():
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", type=out_folder, default="results", help="output folder")
+    ap.add_argument("--out", type=out_folder, default=Path("results"), help="output folder")
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -149,14 +149,12 @@ def main(argv: list[str] | None = None) -> Path:
     from analytic.files import out_folder
 
     ap = argparse.ArgumentParser(description="the kernels' outputs before and after a change")
-    ap.add_argument("--before", help="git revision to compare with")
+    ap.add_argument("--before", required=True, help="git revision to compare with")
     ap.add_argument("--objects", type=positive_int, default=400)
     ap.add_argument("--out", type=out_folder, default=None)
     ap.add_argument("--smoke", action="store_true")
     a = ap.parse_args(argv)
     objects = 20 if a.smoke else a.objects
-    if not a.before:
-        raise SystemExit("--before <revision> is required")
     from experiments import revision, worktree, write_lines  # not in --dump (in the worktree)
 
     short = revision(a.before)

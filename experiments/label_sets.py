@@ -687,7 +687,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
     torch.set_num_threads(1)
     ap = argparse.ArgumentParser(description="label sets and choices, on validation sets")
     ap.add_argument("--episodes", type=positive_int, default=300, help="per validation set")
-    ap.add_argument("--seeds", type=int, default=3, help="training seeds to look for")
+    ap.add_argument("--seeds", type=positive_int, default=3, help="training seeds to look for")
     ap.add_argument(
         "--only",
         choices=("labels", "choices", "fallback", "actor_views", "proxy", "compete", "perception"),
@@ -699,10 +699,12 @@ def main(argv: list[str] | None = None) -> list[Path]:
         "competing on the stand-in (validation_compete.md), or the sub-pixel outline on the "
         "stand-in (validation_perception.md)",
     )
-    ap.add_argument("--workers", type=int, default=1, help="processes for the choices' rows")
+    ap.add_argument(
+        "--workers", type=positive_int, default=1, help="processes for the choices' rows"
+    )
     ap.add_argument(
         "--object-seed",
-        type=int,
+        type=positive_int,
         default=1,
         help="validation catalogue (1: the tuning episodes; another: fresh episodes, files "
         "suffixed _object_seed<N>)",
@@ -710,8 +712,6 @@ def main(argv: list[str] | None = None) -> list[Path]:
     ap.add_argument("--smoke", action="store_true")
     ap.add_argument("--out", type=out_folder, default=None)
     a = ap.parse_args(argv)
-    if a.episodes < 1 or a.seeds < 1 or a.workers < 1 or a.object_seed < 1:
-        ap.error("--episodes, --seeds, --workers and --object-seed must be >= 1")
     with Workers(a.workers) as workers:
         return _tables(a, workers)
 

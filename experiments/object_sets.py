@@ -32,6 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
+from analytic.checks import positive_int
 from analytic.files import atomic_write_text, out_folder
 
 SETS = ("train", "test", "hard")
@@ -115,9 +116,9 @@ def write_report(kept, draws, path: Path, command: str, seconds: float) -> str:
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--smoke", action="store_true", help="12 entries per set, no table")
-    ap.add_argument("--pool-size", type=int, default=1000)
-    ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--out", type=out_folder, default="results")
+    ap.add_argument("--pool-size", type=positive_int, default=1000)
+    ap.add_argument("--workers", type=positive_int, default=2)
+    ap.add_argument("--out", type=out_folder, default=Path("results"))
     ap.add_argument("--no-table", action="store_true", help="do not write the shipped table")
     ap.add_argument(
         "--validation-only",
@@ -134,8 +135,6 @@ def main(argv=None) -> None:
     args = ap.parse_args(argv)
     if args.validation_set and not args.validation_only:
         ap.error("--validation-set needs --validation-only")
-    if args.pool_size < 1 or args.workers < 1:
-        ap.error("--pool-size and --workers must be >= 1")
     from cage_env.catalogue import ROBUSTNESS_BAR, load_table, table_path
 
     def validation_table() -> dict:

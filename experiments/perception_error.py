@@ -240,12 +240,8 @@ def main(argv=None) -> str:
     args = p.parse_args(argv)
     if args.smoke:
         args.episodes, args.sizes = 3, [64]
-    if (
-        args.episodes < 1
-        or any(s < 16 for s in args.sizes)
-        or any(not 1 <= k <= 8 for k in args.supersample)
-    ):
-        raise ValueError("need --episodes >= 1, --sizes >= 16 and --supersample in 1..8")
+    if any(s < 16 for s in args.sizes) or any(not 1 <= k <= 8 for k in args.supersample):
+        p.error("--sizes must be >= 16 pixels and --supersample in 1..8")
     out = args.out or (ROOT / ("runs/smoke" if args.smoke else "results") / "perception_error.md")
     rng = np.random.default_rng([args.seed, 7])
     seeds = [int(s) for s in rng.integers(0, 2**31, args.episodes)]

@@ -42,8 +42,8 @@ from pathlib import Path
 import numpy as np
 
 from analytic import ConvexShape, evaluate, evaluate_batch
-from analytic.checks import seed_int
-from analytic.files import atomic_write_text, save_figure
+from analytic.checks import nonnegative_float, positive_float, positive_int, seed_int
+from analytic.files import atomic_write_text, out_folder, save_figure
 from analytic.geometry import near_contact_fingers, random_star_polygon
 from analytic.planner import boundary_cloud, plan_cage
 from cage_env.shaking import ShakeConfig, ShakeResult, ShakingScene
@@ -958,22 +958,22 @@ def main(argv=None) -> int:
     )
     ap.add_argument(
         "--per-set",
-        type=int,
+        type=positive_int,
         default=260,
         help="placements per set of the first four sets (default 260)",
     )
     ap.add_argument(
         "--robust-cages",
-        type=int,
+        type=positive_int,
         default=None,
         help="objects (one robust cage each) of the robust set (default: --per-set)",
     )
     ap.add_argument(
-        "--draws", type=int, default=4, help="perturbed draws per robust cage (default 4)"
+        "--draws", type=positive_int, default=4, help="perturbed draws per robust cage (default 4)"
     )
     ap.add_argument(
         "--perturb-sigma-mm",
-        type=float,
+        type=positive_float,
         default=1e3 * _ROBUST_SIGMA_M,
         help="finger error of the robust_perturbed set, mm per axis (default 1)",
     )
@@ -985,25 +985,26 @@ def main(argv=None) -> int:
     )
     ap.add_argument(
         "--finger-radius-mm",
-        type=float,
+        type=positive_float,
         default=_FINGER_RADIUS_MM,
         help="finger radius of the first four sets in millimetres (default 2)",
     )
     ap.add_argument(
         "--robust-finger-radius-mm",
-        type=float,
+        type=positive_float,
         default=1e3 * DEFAULT_FINGER_RADIUS_M,
         help="finger radius of the robust sets in millimetres (default 5: the env's fingers)",
     )
     ap.add_argument("--seed", type=seed_int, default=0)
     ap.add_argument(
         "--workers",
-        type=int,
+        type=positive_int,
         default=min(2, os.cpu_count() or 1),
         help="worker processes (default: min(2, cores))",
     )
     ap.add_argument(
         "--out",
+        type=out_folder,
         default=None,
         help="output folder (default results/; with --smoke nothing is written unless given)",
     )
@@ -1015,7 +1016,7 @@ def main(argv=None) -> int:
     )
     ap.add_argument(
         "--stress",
-        type=float,
+        type=nonnegative_float,
         default=0.0,
         metavar="FACTOR",
         help="also shake the analytic complete cages again with pulses FACTOR "
@@ -1023,21 +1024,13 @@ def main(argv=None) -> int:
     )
     ap.add_argument(
         "--friction",
-        type=float,
+        type=nonnegative_float,
         default=0.0,
         help="Coulomb friction between object and fingers (default 0)",
     )
     ap.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = ap.parse_args(argv)
-    if args.stress < 0 or args.friction < 0:
-        ap.error("--stress and --friction must be >= 0")
-    if args.per_set < 1:
-        ap.error("--per-set must be >= 1")
     n_robust = args.per_set if args.robust_cages is None else args.robust_cages
-    if n_robust < 1 or args.draws < 1:
-        ap.error("--robust-cages and --draws must be >= 1")
-    if args.workers < 1:
-        ap.error("--workers must be >= 1")
     for name in ("finger_radius_mm", "robust_finger_radius_mm", "perturb_sigma_mm"):
         if not getattr(args, name) > 0:
             ap.error(f"--{name.replace('_', '-')} must be > 0")

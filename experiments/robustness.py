@@ -165,7 +165,7 @@ def main(argv=None) -> None:
     ap.add_argument(
         "--set", default="test", choices=("test", "hard", "train"), help="object catalogue"
     )
-    ap.add_argument("--out", type=out_folder, default="results")
+    ap.add_argument("--out", type=out_folder, default=Path("results"))
     ap.add_argument("--smoke", action="store_true", help="a few objects, for CI")
     args = ap.parse_args(argv)
     if args.smoke:

@@ -240,7 +240,7 @@ def format_table(rows) -> str:
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seed", type=seed_int, default=0)
-    ap.add_argument("--out", type=out_folder, default="results")
+    ap.add_argument("--out", type=out_folder, default=Path("results"))
     ap.add_argument("--smoke", action="store_true", help="two objects, small images (CI)")
     args = ap.parse_args(argv)
     names = list(PAPER_TABLE) if not args.smoke else ["paper_box", "mouse"]

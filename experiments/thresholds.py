@@ -167,7 +167,7 @@ def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seed", type=seed_int, default=0)
     ap.add_argument("--width", type=positive_int, default=320, help="depth image size (pixels)")
-    ap.add_argument("--out", type=out_folder, default="results")
+    ap.add_argument("--out", type=out_folder, default=Path("results"))
     ap.add_argument("--smoke", action="store_true", help="small image, coarse cloud (CI)")
     args = ap.parse_args(argv)
     from cage_env.objects import named_object

@@ -396,7 +396,7 @@ from pathlib import Path
 
 import numpy as np
 
-from analytic.checks import positive_int
+from analytic.checks import positive_float, positive_int
 from analytic.files import out_folder
 
 from . import ROOT, check_table_name, repo_path, validation_sets, write_lines
@@ -446,14 +446,14 @@ def main(argv: list[str] | None = None) -> Path:
     ap.add_argument("--views", action="store_true", help="rows of 4 and 8 dihedral views")
     ap.add_argument(
         "--consensus",
-        type=float,
+        type=positive_float,
         default=None,
         help="a radius (crop frame): every --actor also on 4 views with that consensus",
     )
     ap.add_argument("--episodes", type=positive_int, default=300, help="per validation set")
     ap.add_argument(
         "--object-seed",
-        type=int,
+        type=positive_int,
         default=1,
         help="the validation catalogue's seed (Validation; 1: the episodes of every table "
         "before; another: fresh episodes)",
@@ -469,8 +469,6 @@ def main(argv: list[str] | None = None) -> Path:
     ap.add_argument("--table", default="tune_actor.md", help="file name in --out")
     a = ap.parse_args(argv)
     chosen = validation_sets(ap, a.sets)
-    if a.episodes < 1:
-        ap.error(f"--episodes must be >= 1, got {a.episodes}")
     check_table_name(ap, a.table)
     cleared = [Path(p) for p in a.cleared]
     plain = [Path(p) for p in (a.actor or ([] if cleared else [ROOT / "models/actor/seed0.pt"]))]

@@ -50,15 +50,13 @@ def main(argv: list[str] | None = None) -> Path:
     ap.add_argument("--actor", action="append", default=[], help="an actor .pt (repeat)")
     ap.add_argument("--ppo", action="append", default=[], help="a PPO model.zip (repeat)")
     ap.add_argument("--episodes", type=positive_int, default=300, help="per validation set")
-    ap.add_argument("--object-seed", type=int, default=1)
+    ap.add_argument("--object-seed", type=positive_int, default=1)
     ap.add_argument("--sets", default="train,edge,beyond_near")
     ap.add_argument("--smoke", action="store_true")
     ap.add_argument("--out", type=out_folder, default=None, help="folder (default results/)")
     ap.add_argument("--table", default="tune_finetune.md", help="file name in --out")
     a = ap.parse_args(argv)
     chosen = validation_sets(ap, a.sets)
-    if a.episodes < 1 or a.object_seed < 1:
-        ap.error("--episodes and --object-seed must be >= 1")
     check_table_name(ap, a.table)
     if not (a.actor or a.ppo or a.smoke):
         ap.error("give at least one --actor or --ppo")

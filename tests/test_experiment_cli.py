@@ -4,9 +4,28 @@ exit, code 2, with the option named), before any of its work: a negative seed, a
 
 from __future__ import annotations
 
+import argparse
 import importlib
 
 import pytest
+
+
+class Parsed(Exception):
+    """Raised in place of the command's work once its options parse."""
+
+
+@pytest.fixture
+def parse_only(monkeypatch):
+    """Stop every command right after a parse that succeeds (raising :class:`Parsed` with
+    the options), so that a type that stopped refusing fails here instead of running the
+    experiment."""
+    real = argparse.ArgumentParser.parse_args
+
+    def parse_args(self, args=None, namespace=None):
+        raise Parsed(real(self, args, namespace))
+
+    monkeypatch.setattr(argparse.ArgumentParser, "parse_args", parse_args)
+
 
 #: (module, arguments, the option the message names, what the message says)
 BAD = [
@@ -30,11 +49,18 @@ BAD = [
     ("label_sets", ["--episodes", "0"], "--episodes", "positive integer"),
     ("tune_actor", ["--episodes", "0"], "--episodes", "positive integer"),
     ("perception_error", ["--episodes", "0"], "--episodes", "positive integer"),
+    ("bench_planner", ["--objects", "0"], "--objects", "positive integer"),
+    ("physics", ["--per-set", "0"], "--per-set", "positive integer"),
+    ("physics", ["--finger-radius-mm", "inf"], "--finger-radius-mm", "finite number > 0"),
+    ("physics", ["--friction", "-0.1"], "--friction", "finite number >= 0"),
+    ("object_sets", ["--workers", "0"], "--workers", "positive integer"),
+    ("label_sets", ["--seeds", "0"], "--seeds", "positive integer"),
+    ("tune_actor", ["--consensus", "nan"], "--consensus", "finite number > 0"),
 ]
 
 
 @pytest.mark.parametrize(("module", "args", "option", "says"), BAD, ids=lambda v: str(v))
-def test_a_bad_number_is_refused_at_the_parse(module, args, option, says, capsys):
+def test_a_bad_number_is_refused_at_the_parse(module, args, option, says, capsys, parse_only):
     main = importlib.import_module(f"experiments.{module}").main
     with pytest.raises(SystemExit) as exit_:
         main(args)
@@ -45,6 +71,7 @@ def test_a_bad_number_is_refused_at_the_parse(module, args, option, says, capsys
 
 FOLDER_OUT = [
     "compare",
+    "physics",
     "refine_margin",
     "label_sets",
     "demo_evaluator",
@@ -57,7 +84,7 @@ FOLDER_OUT = [
 
 
 @pytest.mark.parametrize("module", FOLDER_OUT)
-def test_an_out_folder_that_is_a_file_is_refused_at_the_parse(module, tmp_path, capsys):
+def test_an_out_folder_that_is_a_file_is_refused_at_the_parse(module, tmp_path, capsys, parse_only):
     blocker = tmp_path / "a_file"
     blocker.write_text("keep me")
     main = importlib.import_module(f"experiments.{module}").main
@@ -72,10 +99,51 @@ def test_an_out_folder_that_is_a_file_is_refused_at_the_parse(module, tmp_path, 
     assert blocker.read_text() == "keep me"
 
 
-def test_the_perception_tables_out_is_a_file_not_a_folder(tmp_path, capsys):
+def test_the_perception_tables_out_is_a_file_not_a_folder(tmp_path, capsys, parse_only):
     from experiments.perception_error import main
 
     with pytest.raises(SystemExit) as exit_:
         main(["--smoke", "--out", str(tmp_path)])
     assert exit_.value.code == 2
     assert "is a folder; a file is written there" in capsys.readouterr().err
+
+
+#: (module, arguments) that must still parse: zero where zero is allowed, huge seeds, an
+#: existing folder, a folder to be made, a symbolic link to a folder
+GOOD = [
+    ("robustness", ["--seed", "0", "--clearance", "0", "--finger-radius", "0"]),
+    ("compare", ["--seed", "1" + "0" * 30]),
+    ("physics", ["--friction", "0", "--stress", "0", "--finger-radius-mm", "1.5"]),
+    ("bench_planner", ["--objects", "1", "--seed", "0"]),
+    ("label_sets", ["--episodes", "1", "--seeds", "1", "--workers", "1"]),
+    ("perception_error", ["--episodes", "1"]),
+]
+
+
+@pytest.mark.parametrize(("module", "args"), GOOD, ids=lambda v: str(v)[:40])
+def test_good_options_still_parse(module, args, parse_only):
+    main = importlib.import_module(f"experiments.{module}").main
+    with pytest.raises(Parsed):
+        main(args)
+
+
+@pytest.mark.parametrize("module", FOLDER_OUT)
+def test_an_existing_new_or_linked_out_folder_parses(module, tmp_path, parse_only):
+    main = importlib.import_module(f"experiments.{module}").main
+    (tmp_path / "real").mkdir()
+    (tmp_path / "link").symlink_to(tmp_path / "real")
+    for out in (tmp_path / "real", tmp_path / "new" / "deeper", tmp_path / "link"):
+        with pytest.raises(Parsed) as parsed:
+            main(["--out", str(out)])
+        assert str(parsed.value.args[0].out) == str(out)
+
+
+@pytest.mark.parametrize("module", ["robustness", "object_sets", "bench_planner", "table1"])
+def test_a_default_out_is_not_checked_where_a_run_never_writes_it(
+    module, tmp_path, monkeypatch, parse_only
+):
+    (tmp_path / "results").write_text("a file where the default folder would be")
+    monkeypatch.chdir(tmp_path)
+    main = importlib.import_module(f"experiments.{module}").main
+    with pytest.raises(Parsed):
+        main([])

@@ -59,6 +59,7 @@ __all__ = [
     "load_hyperparams",
     "main",
     "make_env",
+    "set_quiet_logger",
     "train",
 ]
 
@@ -299,6 +300,25 @@ def _policy_kwargs(hp: dict) -> dict:
     return pk
 
 
+def set_quiet_logger(model) -> None:
+    """Give the SB3 ``model`` a logger that writes nothing anywhere. Without a tensorboard
+    folder, SB3's ``learn`` configures its default logger, whose folder defaults to a new,
+    empty ``SB3-<date-time>`` folder in the system's temporary folder, one per call, never
+    removed; a run without ``--out`` (and every fine-tuning run, which writes no tensorboard
+    logs) would leave one behind each time. The values it records are the same.
+
+    >>> from stable_baselines3 import PPO
+    >>> import gymnasium as gym
+    >>> model = PPO("MlpPolicy", gym.make("CartPole-v1"), n_steps=16, batch_size=16, n_epochs=1)
+    >>> set_quiet_logger(model)
+    >>> model.learn(16).logger.dir is None  # no folder: SB3's default would be a new one
+    True
+    """
+    from stable_baselines3.common.logger import Logger
+
+    model.set_logger(Logger(folder=None, output_formats=[]))
+
+
 def train(cfg: TrainConfig) -> TrainResult:
     """Run one training job (see the module docstring); returns the trained model."""
     import torch
@@ -337,6 +357,8 @@ def train(cfg: TrainConfig) -> TrainResult:
         tensorboard_log=str(out / "tb") if out else None,
         **algo_kwargs,
     )
+    if out is None:  # no tensorboard folder: SB3 would make an empty one in /tmp instead
+        set_quiet_logger(model)
     callback = EvalCallback(
         eval_env,
         n_eval_episodes=cfg.eval_episodes,

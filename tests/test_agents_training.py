@@ -34,6 +34,24 @@ def test_tiny_training_run(algo, tmp_path):
     assert a.shape == (6,) and np.all(np.abs(a) <= 1)
 
 
+def test_a_run_without_out_leaves_nothing_in_the_temporary_folder(tmp_path, monkeypatch):
+    """SB3's default logger makes an empty SB3-<date-time> folder in the system's temporary
+    folder at every learn() without a tensorboard folder; a run without --out has none."""
+    import tempfile
+
+    from agents.train import TrainConfig, train
+
+    system_tmp = tmp_path / "system_tmp"
+    system_tmp.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(system_tmp))
+    cfg = TrainConfig(
+        algo="ppo", timesteps=64, n_envs=1, seed=0, out_dir=None, eval_freq=32,
+        eval_episodes=1, progress_bar=False,
+    )  # fmt: skip
+    train(cfg)
+    assert list(system_tmp.glob("SB3-*")) == []  # torch's own caches may be there
+
+
 def test_train_cli_parses_env_kwargs():
     from agents.train import _parse_env_kwargs, load_hyperparams
 

@@ -564,7 +564,13 @@ def test_finetune_takes_the_anchor_from_its_recipe_or_its_caller(tmp_path, monke
         return real(module, optimizer, rate)
 
     monkeypatch.setattr(ft, "anchor_to_start", recording)
+    import tempfile
+
+    system_tmp = tmp_path / "system_tmp"
+    system_tmp.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(system_tmp))  # where SB3's default logger goes
     assert finetune(actor, **kw)["actor_anchor"] == 0.02
+    assert list(system_tmp.glob("SB3-*")) == []  # no empty SB3-<date-time> folder left
     assert len(calls) == 1 and calls[0][2] == 0.02
     assert type(calls[0][0]).__name__ == "PlacementNet"  # the policy's actor, not the critic
     assert isinstance(calls[0][1], torch.optim.Optimizer)

@@ -317,7 +317,7 @@ def finetune(
 
     from ..networks import resolve_device
     from ..supervised.policy import SupervisedAgent, load_placement_net
-    from ..train import _vec_env
+    from ..train import _vec_env, set_quiet_logger
     from .actor import ACTOR_INFLATE
 
     torch.set_num_threads(1)
@@ -365,6 +365,7 @@ def finetune(
         policy_kwargs=dict(actor_config=actor.config, **pk),
         **hp,
     )
+    set_quiet_logger(model)  # no tensorboard folder: nothing left in /tmp
     model.policy.actor.load_state_dict(actor.state_dict())
     if anchor > 0:
         anchor_to_start(model.policy.actor, model.policy.optimizer, anchor)

@@ -67,6 +67,9 @@ def test_ppo_smoke_run_256_steps():
     model = sb3.PPO(
         "CnnPolicy", env, n_steps=64, batch_size=32, n_epochs=1, seed=0, verbose=0, device="cpu"
     )
+    from agents.train import set_quiet_logger
+
+    set_quiet_logger(model)  # no empty SB3 folder in /tmp
     model.learn(total_timesteps=256)
     assert model.num_timesteps >= 256
     obs, _ = env.reset(seed=0)

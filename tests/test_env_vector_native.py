@@ -340,6 +340,9 @@ def test_sb3_ppo_learns_on_the_native_vector_env():
             verbose=0,
             device="cpu",
         )
+        from agents.train import set_quiet_logger
+
+        set_quiet_logger(model)  # no empty SB3 folder in /tmp
         model.learn(total_timesteps=128)
         assert model.num_timesteps >= 128
         assert len(model.ep_success_buffer) > 0, "SB3 saw the verdicts (is_success)"

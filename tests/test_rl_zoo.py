@@ -62,7 +62,8 @@ def test_rl_zoo_trains_with_the_committed_yaml(algo, tmp_path):
         "-f",
         str(tmp_path),
     ]
-    env = dict(os.environ, OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
+    # TMPDIR: where SB3 makes its logger's empty folder when the zoo gives it none
+    env = dict(os.environ, OMP_NUM_THREADS="1", MKL_NUM_THREADS="1", TMPDIR=str(tmp_path))
     proc = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     assert "success_rate" in proc.stdout, proc.stdout[-3000:]

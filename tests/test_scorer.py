@@ -462,6 +462,7 @@ def _tiny_ppo(actor):
 
     import cage_env
     from agents.scorer.finetune import ActorInitPolicy
+    from agents.train import set_quiet_logger
 
     venv = make_vec_env(cage_env.ENV_ID, n_envs=1, env_kwargs=dict(object_pool_size=8))
     model = PPO(
@@ -476,6 +477,7 @@ def _tiny_ppo(actor):
         policy_kwargs=dict(actor_config=actor.config),
     )
     model.policy.actor.load_state_dict(actor.state_dict())
+    set_quiet_logger(model)  # no empty SB3 folder in /tmp per learn()
     return model, venv
 
 

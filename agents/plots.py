@@ -35,8 +35,7 @@ def _save(fig, path, dpi: int) -> Path:
     """Lay out ``fig``, write it to ``path`` (making its folder) at ``dpi`` and close it."""
     fig.tight_layout()
     p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    save_figure(fig, p, dpi=dpi)
+    save_figure(fig, p, dpi=dpi)  # it makes the folder
     _plt().close(fig)
     return p
 

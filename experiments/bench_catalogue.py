@@ -34,7 +34,7 @@ import tempfile
 from pathlib import Path
 from typing import NamedTuple
 
-from analytic.checks import seed_int
+from analytic.checks import positive_int, seed_int
 
 #: what one process runs: build the entries, print their names, values and the seconds taken
 _BUILD = """
@@ -88,7 +88,6 @@ def _files(folder: Path) -> int:
 
 
 def main(argv: list[str] | None = None) -> list[Row]:
-    from analytic.checks import positive_int
 
     ap = argparse.ArgumentParser(description="cold and warm builds of a fresh catalogue")
     ap.add_argument("--set", default="train", help="an object set (cage_env.objects)")

@@ -349,8 +349,7 @@ Per family: median CPU seconds per plan / 10th percentile of robustness.
             )
         return
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(out / "bench_planner.md", text)
+    atomic_write_text(out / "bench_planner.md", text)  # it makes the folder
 
 
 if __name__ == "__main__":

@@ -42,7 +42,7 @@ from pathlib import Path
 
 import numpy as np
 
-from analytic.checks import seed_int
+from analytic.checks import positive_int, seed_int
 from analytic.files import atomic_write_text, out_folder
 
 from . import ROOT, path_flags, repo_path
@@ -453,8 +453,7 @@ def write_table(
     lines += seed_table(summaries)
     if notes:
         lines += ["", notes, ""]
-    path.parent.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(path, "\n".join(lines))
+    atomic_write_text(path, "\n".join(lines))  # it makes the folder
     write_episodes(records, path.with_name(f"{path.stem}_episodes.csv"))
     return path
 
@@ -557,8 +556,6 @@ def _quick_train(out: Path, seed: int) -> Path:
 
 def main(argv: list[str] | None = None) -> dict:
     import torch
-
-    from analytic.checks import positive_int
 
     torch.set_num_threads(1)
     ap = argparse.ArgumentParser(description="learned versus analytic on held-out objects")

@@ -221,8 +221,7 @@ def write_report(
                         f"{100 * s['failed']:.0f}% | " + " | ".join(_f(s[c]) for c in cols) + " |"
                     )
     text = "\n".join(lines) + "\n"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(path, text)
+    atomic_write_text(path, text)  # it makes the folder
     return text
 
 

@@ -843,16 +843,14 @@ QUESTIONS = {
 }
 
 #: The questions that are rules fixed before their runs (their files say so).
-RULES = (
-    "rule",
-    "widen_rule",
-    "draws_rule",
-    "draws_rule2",
-    "compete_fresh",
-    "compete_own",
-    "oracle_sigma",
-    "oracle_sigma_up",
-)
+#: The rules judged by the refinement's and the hybrid's success (:func:`_verdict`).
+REFINEMENT_RULES = ("rule", "widen_rule", "draws_rule", "draws_rule2")
+#: The rules judged by the hybrid on another stream of draws (:func:`_fresh_verdict`).
+STREAM_RULES = ("compete_fresh", "compete_own")
+#: The rules judged by the depth oracle's sigma (:func:`_oracle_sigma_verdict`).
+SIGMA_RULES = ("oracle_sigma", "oracle_sigma_up")
+#: The questions that are rules fixed before their runs (their files say so).
+RULES = REFINEMENT_RULES + STREAM_RULES + SIGMA_RULES
 
 
 def questions(ap, text: str) -> list[str]:
@@ -953,13 +951,13 @@ def _report(a, only: str, rows: tuple, recs: dict, episodes: int) -> Path:
         lat = np.median([r.latency_s for st in sets for r in recs[(i, st)]]) * 1e3
         row = [c[0] for c in cells] + [c[1] for c in cells] + [c[2] for c in cells]
         lines.append(f"| {label} | " + " | ".join(row) + f" | {lat:.1f} |")
-    if only in ("rule", "widen_rule", "draws_rule", "draws_rule2"):
+    if only in REFINEMENT_RULES:
         lines += ["", _verdict(recs, sets, hybrid=only != "rule")]
     if only == "paired":
         lines += _paired_lines(recs, sets)
-    if only in ("compete_fresh", "compete_own"):
+    if only in STREAM_RULES:
         lines += ["", _fresh_verdict(recs, sets)]
-    if only in ("oracle_sigma", "oracle_sigma_up"):
+    if only in SIGMA_RULES:
         lines += ["", _oracle_sigma_verdict(recs, sets, rows)]
     lines += ["", f"Load average when it finished: {os.getloadavg()[0]:.1f}."]
     name = "refine_margin" + (f"_{only}" if only != "diagnostic" and only != "rule" else "")

@@ -271,8 +271,7 @@ def main(argv=None) -> None:
             raise RuntimeError("smoke failed: no plan cages anything (every closure is 0)")
         return
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(out / "table1.md", text)
+    atomic_write_text(out / "table1.md", text)  # it makes the folder
 
 
 if __name__ == "__main__":

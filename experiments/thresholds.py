@@ -207,8 +207,7 @@ def main(argv=None) -> None:
             raise RuntimeError("smoke failed: a region threshold found no caging triplet")
         return
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(out / "thresholds.md", text)
+    atomic_write_text(out / "thresholds.md", text)  # it makes the folder
     draw(out / "thresholds.png", depth, cam, cloud, truth, plans, top)
 
 

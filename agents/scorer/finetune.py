@@ -85,7 +85,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from analytic.checks import is_finite_real, seed_int
+from analytic.checks import is_finite_real, positive_int, seed_int
 from analytic.files import atomic_write, atomic_write_text
 
 from ..cli import read_env_block
@@ -412,8 +412,7 @@ def finetune(
             f"{before:.3f} -> {after:.3f}",
             flush=True,
         )
-    if out is not None:
-        out.mkdir(parents=True, exist_ok=True)
+    if out is not None:  # the writer makes the folder
         with atomic_write(out / "model.zip") as fh:  # SB3 writes a file object as is (no suffix)
             model.save(fh)
         atomic_write_text(out / "config.yml", yaml.safe_dump(record, sort_keys=False))
@@ -422,7 +421,6 @@ def finetune(
 
 
 def main(argv: list[str] | None = None) -> dict:
-    from analytic.checks import positive_int
     from analytic.files import writable_out
 
     from ..cli import device_name

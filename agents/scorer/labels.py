@@ -62,7 +62,7 @@ from pathlib import Path
 
 import numpy as np
 
-from analytic.checks import seed_int
+from analytic.checks import positive_int, seed_int
 
 from ..paths import npz_path, npz_read_path, save_npz
 
@@ -660,7 +660,6 @@ def relabel(
 
 
 def main(argv: list[str] | None = None) -> LabelSet:
-    from analytic.checks import positive_int
     from analytic.files import writable_out
 
     ap = argparse.ArgumentParser(description="labelled candidates for the cage scorer")

@@ -35,7 +35,7 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from analytic.checks import seed_int
+from analytic.checks import positive_int, seed_int
 from analytic.files import atomic_write_text, writable_out
 
 from ..cli import check_recipe_numbers, device_name, read_env_block
@@ -495,7 +495,6 @@ def train_scorer(
 
 
 def main(argv: list[str] | None = None):
-    from analytic.checks import positive_int
 
     torch.set_num_threads(1)
     ap = argparse.ArgumentParser(description="train the cage scorer or the distilled actor")

@@ -24,6 +24,7 @@ True
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -250,6 +251,21 @@ class Camera:
         return np.array([0.0, self.width, self.width, 0.0]), np.array(
             [0.0, 0.0, self.height, self.height]
         )
+
+    def farthest_table_depth(self) -> float:
+        """The largest z-depth (metres) at which a pixel of the image sees the table, or +inf
+        when a corner ray of the image does not meet it (the top rows see past the horizon).
+
+        The inverse depth of a plane is affine in ``(u, v)``, so over the image rectangle the
+        depth is largest at a corner: the four corner rays bound every pixel's.
+
+        >>> Camera.look_down(height_m=0.5).farthest_table_depth()  # straight down: 0.5 everywhere
+        0.5
+        >>> Camera.look_down(tilt_x_rad=np.deg2rad(80)).farthest_table_depth()  # past the horizon
+        inf
+        """
+        depth = self.depth_of_table(*self.image_corners())
+        return float(depth.max()) if np.all(depth > 0) else math.inf
 
     def table_footprint(self) -> np.ndarray:
         """``(4, 2)`` world x, y of the image corners projected onto the table (CCW not implied)."""

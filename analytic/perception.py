@@ -136,8 +136,7 @@ def _check_depth(depth, camera) -> np.ndarray:
         d[~(np.isfinite(d) & (d > 0))] = np.nan
     # every reading is at most the table's depth at its pixel: a map whose median is 100
     # times the table's is not metres (the median only when the cheap maximum is suspect)
-    table = camera.depth_of_table(*camera.image_corners())  # the corners bound it
-    far = float(table.max()) if np.all(table > 0) else np.inf
+    far = camera.farthest_table_depth()
     if float(np.max(d, where=~np.isnan(d), initial=0.0)) > 100.0 * far:
         typical = float(np.nanmedian(d))
         if typical > 100.0 * far:

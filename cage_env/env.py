@@ -156,7 +156,7 @@ def _view_span(camera: Camera) -> float:
     >>> round(_view_span(cam), 4)  # the diagonal of a 0.414 m square
     0.5858
     """
-    if not np.all(camera.depth_of_table(*camera.image_corners()) > 0):
+    if math.isinf(camera.farthest_table_depth()):
         return math.inf
     return diameter(camera.table_footprint())
 

@@ -212,6 +212,40 @@ def test_height_above_table_sees_table_top_and_missing():
     assert np.sum(np.abs(h[ok] - 0.03) < 1e-9) > 100  # the top is seen
 
 
+@settings(max_examples=60, deadline=None)
+@given(
+    tilt_x=st.floats(-85.0, 85.0),
+    tilt_y=st.floats(-85.0, 85.0),
+    fov=st.floats(10.0, 120.0),
+    table=st.floats(-0.2, 0.2),
+    width=st.integers(1, 40),
+    height=st.integers(1, 40),
+)
+def test_farthest_table_depth_is_the_largest_depth_over_a_dense_grid(
+    tilt_x, tilt_y, fov, table, width, height
+):
+    """The corner bound against brute force: the depth at which a 201 x 201 grid of points
+    over the whole image (edges and corners included) sees the table. Where every point's ray
+    meets the table the bound is their maximum, reached at a corner; where one misses it the
+    bound is +inf."""
+    cam = Camera.look_down(
+        width=width,
+        height=height,
+        fov_y_rad=np.deg2rad(fov),
+        tilt_x_rad=np.deg2rad(tilt_x),
+        tilt_y_rad=np.deg2rad(tilt_y),
+        table_height_m=table,
+        height_m=0.5 + table,
+    )
+    u, v = np.meshgrid(np.linspace(0, width, 201), np.linspace(0, height, 201))
+    dense = cam.depth_of_table(u, v)  # nan where a ray misses the table
+    bound = cam.farthest_table_depth()
+    if np.all(dense > 0):
+        assert bound == pytest.approx(float(dense.max()), rel=1e-12)
+    else:
+        assert bound == np.inf
+
+
 # --------------------------------------------------------------------------- one object
 
 

@@ -22,7 +22,8 @@ import pytest
 os.environ.setdefault("MUJOCO_GL", "egl")
 # The tests keep computed robustness values in a cache of their own, fresh for each run, so
 # that nothing a test computes reaches the user's cache (cage_env.catalogue.cache_dir) and no
-# earlier run's file can change a result; the workers that tests start inherit it.
+# earlier run's file can change a result; the workers that tests start inherit it. Under
+# ``pytest -n`` each xdist worker imports this file, so each has a cache of its own.
 _TEST_CACHE = tempfile.mkdtemp(prefix="cage_env_test_cache_")
 os.environ["CAGE_ENV_CACHE"] = _TEST_CACHE
 atexit.register(shutil.rmtree, _TEST_CACHE, ignore_errors=True)

@@ -4,11 +4,13 @@ planner fallback's trade-off curve.
 The first two take what :mod:`agents.evaluation` returns and write a PNG (matplotlib, Agg backend).
 
 >>> from agents.evaluation import AgentSummary
->>> import tempfile, os
+>>> import shutil, tempfile
+>>> from pathlib import Path
 >>> s = AgentSummary("a", 10, 0.5, 0.6, 0.004, 0.8, 0.1, 1.0)
->>> p = bar_chart([s], os.path.join(tempfile.mkdtemp(), "bars.png"))
->>> p.exists()
+>>> folder = Path(tempfile.mkdtemp())
+>>> bar_chart([s], folder / "bars.png").exists()
 True
+>>> shutil.rmtree(folder)
 """
 
 from __future__ import annotations
@@ -117,10 +119,11 @@ def fallback_curve(points, path) -> Path:
     """Success against the share of decisions the planner takes: ``points`` are
     ``(share, success, label)`` triples (fractions in [0, 1]), joined in the given order.
 
-    >>> import tempfile, os
-    >>> fallback_curve([(0.0, 0.8, "learned"), (1.0, 0.9, "oracle")],
-    ...                os.path.join(tempfile.mkdtemp(), "curve.png")).exists()
+    >>> import shutil, tempfile
+    >>> folder = Path(tempfile.mkdtemp())
+    >>> fallback_curve([(0.0, 0.8, "learned"), (1.0, 0.9, "oracle")], folder / "curve.png").exists()
     True
+    >>> shutil.rmtree(folder)
     """
     plt = _plt()
     fig, ax = plt.subplots(figsize=(5.5, 4.0))

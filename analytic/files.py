@@ -170,7 +170,7 @@ def writable_out(path, kind: str, parser=None) -> Path:
     that a command refuses its ``--out`` before its work, not after it; with ``parser``,
     that :class:`argparse.ArgumentParser`'s error instead (argparse's exit, code 2).
 
-    >>> import tempfile
+    >>> import shutil, tempfile
     >>> d = Path(tempfile.mkdtemp())
     >>> writable_out(d / "runs" / "seed0", "folder") == d / "runs" / "seed0"
     True
@@ -182,6 +182,7 @@ def writable_out(path, kind: str, parser=None) -> Path:
     Traceback (most recent call last):
     ...
     ValueError: --out ...model.pt cannot be made: ... is a file, not a folder
+    >>> shutil.rmtree(d)
     """
     if kind not in ("folder", "file"):
         raise ValueError(f"kind must be 'folder' or 'file', got {kind!r}")

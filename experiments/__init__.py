@@ -62,10 +62,11 @@ def results_dir(args) -> Path:
     else ``results/``.
 
     >>> from argparse import Namespace
-    >>> import tempfile
+    >>> import shutil, tempfile
     >>> d = tempfile.mkdtemp()
     >>> results_dir(Namespace(out=d, smoke=True)) == Path(d)
     True
+    >>> shutil.rmtree(d)
     """
     out = getattr(args, "out", None)
     smoke = getattr(args, "smoke", False)

@@ -196,7 +196,6 @@ episodes)
 from __future__ import annotations
 
 import argparse
-import functools
 import math
 import os
 from pathlib import Path
@@ -575,13 +574,12 @@ def _print_row(labels, values, lat: float) -> str:
     return row
 
 
-@functools.cache
 def _validations(episodes: int, object_seed: int = 1, sets: tuple | None = None) -> dict:
     """The validation sets ``sets`` (default the three of ``Validation.SETS``) of ``episodes``
     each, built once per process (their envs are kept)."""
-    from agents.scorer.train import Validation
+    from agents.scorer.train import Validation, kept_validation
 
-    return {st: Validation(episodes, st, object_seed) for st in sets or Validation.SETS}
+    return {st: kept_validation(episodes, st, object_seed) for st in sets or Validation.SETS}
 
 
 def _choice_row(job) -> str:

@@ -711,10 +711,12 @@ def _records(job) -> list:
     rows, i, st, episodes, object_seed, smoke = job
     import torch
 
-    from agents.scorer.train import Validation
+    from agents.scorer.train import kept_validation
 
     torch.set_num_threads(1)
-    return Validation(episodes, st, object_seed).records(_agent(rows, i, smoke))
+    # the worker's envs of set st, built by its first job of the set (seconds; a smoke job's
+    # two episodes take a tenth of one)
+    return kept_validation(episodes, st, object_seed).records(_agent(rows, i, smoke))
 
 
 def _cells(recs: list, ref: list) -> tuple[str, str, str]:

@@ -26,6 +26,7 @@ candidates each.
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import time
 from dataclasses import asdict, dataclass, field
@@ -50,6 +51,7 @@ __all__ = [
     "ScorerRecipe",
     "ScorerTrainResult",
     "Validation",
+    "kept_validation",
     "load_recipe",
     "main",
     "parse_params",
@@ -318,6 +320,19 @@ class Validation:
         out = self.success(agent)
         net.train()
         return out
+
+
+@functools.cache
+def kept_validation(episodes: int, object_set: str = "train", object_seed: int = 1) -> Validation:
+    """This process's :class:`Validation` of these arguments, built on the first call and
+    kept with its envs: a worker that runs many agents on one set builds the set's envs (its
+    catalogue and MuJoCo scenes, seconds) once. The records are those of a fresh one, since
+    each episode resets its env with its own seed.
+
+    >>> kept_validation(2, "edge") is kept_validation(2, "edge") is not kept_validation(3, "edge")
+    True
+    """
+    return Validation(episodes, object_set, object_seed)
 
 
 @dataclass

@@ -313,7 +313,7 @@ def test_each_xdist_worker_keeps_its_own_numba_cache():
     if worker is None:
         pytest.skip("one process (not pytest -n): numba's cache stays where numba puts it")
     cache = Path(numba.config.CACHE_DIR)
-    assert cache.name == worker and cache.parent.name == ".numba_cache"
+    assert cache.name == worker  # under .numba_cache/, or under the user's NUMBA_CACHE_DIR
     from analytic import _kernels
 
     kernel = next(v for v in vars(_kernels).values() if hasattr(v, "_cache"))

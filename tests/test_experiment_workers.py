@@ -72,12 +72,14 @@ def test_a_refine_margin_worker_gives_the_same_records_on_the_envs_it_kept():
     def outcome(records):
         return [(r.seed, r.success, r.valid, r.margin_m, r.action.tolist()) for r in records]
 
-    cache.cache_clear()
-    fresh = refine_margin._records(job(3))
-    cache.cache_clear()
-    refine_margin._records(job(0))  # the privileged oracle first, on the true outline
-    refine_margin._records(job(1))  # the check alone, on the depth view
-    kept = refine_margin._records(job(3))
-    assert cache.cache_info().misses == 1 and cache.cache_info().hits == 2
-    assert outcome(kept) == outcome(fresh)
-    cache.cache_clear()
+    try:
+        cache.cache_clear()
+        fresh = refine_margin._records(job(3))
+        cache.cache_clear()
+        refine_margin._records(job(0))  # the privileged oracle first, on the true outline
+        refine_margin._records(job(1))  # the check alone, on the depth view
+        kept = refine_margin._records(job(3))
+        assert cache.cache_info().misses == 1 and cache.cache_info().hits == 2
+        assert outcome(kept) == outcome(fresh)
+    finally:
+        cache.cache_clear()  # the envs and their GL contexts go with the test

@@ -218,11 +218,12 @@ def test_height_above_table_sees_table_top_and_missing():
     tilt_y=st.floats(-85.0, 85.0),
     fov=st.floats(10.0, 120.0),
     table=st.floats(-0.2, 0.2),
+    above=st.floats(0.05, 2.0),
     width=st.integers(1, 40),
     height=st.integers(1, 40),
 )
 def test_farthest_table_depth_is_the_largest_depth_over_a_dense_grid(
-    tilt_x, tilt_y, fov, table, width, height
+    tilt_x, tilt_y, fov, table, above, width, height
 ):
     """The corner bound against brute force: the depth at which a 201 x 201 grid of points
     over the whole image (edges and corners included) sees the table. Where every point's ray
@@ -235,7 +236,7 @@ def test_farthest_table_depth_is_the_largest_depth_over_a_dense_grid(
         tilt_x_rad=np.deg2rad(tilt_x),
         tilt_y_rad=np.deg2rad(tilt_y),
         table_height_m=table,
-        height_m=0.5 + table,
+        height_m=above,  # the camera's height above the table
     )
     u, v = np.meshgrid(np.linspace(0, width, 201), np.linspace(0, height, 201))
     dense = cam.depth_of_table(u, v)  # nan where a ray misses the table

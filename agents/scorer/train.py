@@ -266,7 +266,7 @@ class Validation:
         self.episodes, self.env, self.views = int(episodes), None, {}
         self.object_set, self.object_seed = object_set, object_seed
         rng = np.random.default_rng([object_seed - 1, 77])
-        self.seeds = [int(x) for x in rng.integers(0, 2**31, episodes)]
+        self.seeds = tuple(int(x) for x in rng.integers(0, 2**31, episodes))
 
     @property
     def env_kwargs(self) -> dict:
@@ -322,17 +322,29 @@ class Validation:
         return out
 
 
-@functools.cache
 def kept_validation(episodes: int, object_set: str = "train", object_seed: int = 1) -> Validation:
     """This process's :class:`Validation` of these arguments, built on the first call and
     kept with its envs: a worker that runs many agents on one set builds the set's envs (its
     catalogue and MuJoCo scenes, seconds) once. The records are those of a fresh one, since
-    each episode resets its env with its own seed.
+    each episode resets its env with its own seed. Each set kept holds one or two envs (the
+    default view and an agent's other ``obs_mode``), about 0.1-0.2 GB each, until the process
+    ends; ``kept_validation.cache_clear()`` lets them go.
 
-    >>> kept_validation(2, "edge") is kept_validation(2, "edge") is not kept_validation(3, "edge")
+    >>> kept_validation(2, "edge") is kept_validation(2, object_set="edge", object_seed=1)
     True
+    >>> kept_validation(2, "edge") is kept_validation(3, "edge")
+    False
     """
+    return _kept_validation(int(episodes), object_set, int(object_seed))
+
+
+@functools.cache
+def _kept_validation(episodes: int, object_set: str, object_seed: int) -> Validation:
     return Validation(episodes, object_set, object_seed)
+
+
+kept_validation.cache_clear = _kept_validation.cache_clear
+kept_validation.cache_info = _kept_validation.cache_info
 
 
 @dataclass

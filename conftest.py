@@ -40,6 +40,7 @@ if _WORKER := os.environ.get("PYTEST_XDIST_WORKER"):
     _NUMBA_BASE = Path(os.environ.get("NUMBA_CACHE_DIR") or ROOT / ".numba_cache")
     if _NUMBA_BASE.name != _WORKER:  # not yet this worker's (a re-import keeps it)
         os.environ["NUMBA_CACHE_DIR"] = str(_NUMBA_BASE / _WORKER)
+
 PACKAGES = ("analytic", "cage_env", "agents", "experiments")
 #: Top-level modules that are optional extras, not requirements of the core package.
 OPTIONAL = {

@@ -25,6 +25,7 @@ experiments too (they run without the env's and the agents' extras).
 
 from __future__ import annotations
 
+import argparse
 import contextlib
 import errno
 import functools
@@ -240,8 +241,6 @@ def out_file(text: str) -> Path:
 
 
 def _checked_out(text: str, kind: str) -> str:
-    import argparse
-
     problem = _out_problem(Path(text), kind)
     if problem is not None:
         raise argparse.ArgumentTypeError(problem.removeprefix("--out "))  # argparse names it

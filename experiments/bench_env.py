@@ -37,6 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
+from analytic.checks import positive_int
 from analytic.files import out_folder
 
 from . import path_flags, write_lines
@@ -180,8 +181,6 @@ def main(argv=None) -> Path:
     """Run the benchmark, print its tables and write them, with the command and the load
     average, to ``bench_env.md`` (``bench_env_quick.md`` for ``--quick``) in ``results/``
     (``--out``; a ``--smoke`` run writes to ``runs/smoke``); the file's path."""
-    from analytic.checks import positive_int
-
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--episodes", type=positive_int, default=3000, help="episodes per measurement")
     p.add_argument("--workers", type=positive_int, default=2)

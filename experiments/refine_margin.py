@@ -310,6 +310,7 @@ from pathlib import Path
 
 import numpy as np
 
+from analytic.checks import positive_int
 from analytic.files import out_folder
 
 from . import ROOT, write_lines
@@ -883,7 +884,6 @@ def main(argv: list[str] | None = None) -> list[Path]:
     """Run the questions of ``--only`` (one or several, comma-separated: their episodes share
     one pool of workers) and write one file for each; their paths."""
     from agents.scorer.train import Validation
-    from analytic.checks import positive_int
 
     ap = argparse.ArgumentParser(description="the refined agent's margins, on validation")
     ap.add_argument(

@@ -522,7 +522,6 @@ def train_scorer(
 
 
 def main(argv: list[str] | None = None):
-
     torch.set_num_threads(1)
     ap = argparse.ArgumentParser(description="train the cage scorer or the distilled actor")
     ap.add_argument("--model", choices=("scorer", "actor", "chooser"), default="scorer")

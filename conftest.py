@@ -29,18 +29,6 @@ os.environ["CAGE_ENV_CACHE"] = _TEST_CACHE
 atexit.register(shutil.rmtree, _TEST_CACHE, ignore_errors=True)
 
 ROOT = Path(__file__).resolve().parent
-# Under ``pytest -n`` each xdist worker keeps numba's compiled kernels in a folder of its own
-# (``.numba_cache/gw0``, ... here, kept between runs and git-ignored; under your own
-# NUMBA_CACHE_DIR when you set one), set before anything imports numba: numba's on-disk cache
-# is not safe for processes that save new entries of one function at once (it reads its
-# index, picks a free file name, then writes both, without a lock), and a lost race can
-# leave an index entry pointing at another signature's compiled code. The processes that a
-# test starts inherit their worker's folder.
-if _WORKER := os.environ.get("PYTEST_XDIST_WORKER"):
-    _NUMBA_BASE = Path(os.environ.get("NUMBA_CACHE_DIR") or ROOT / ".numba_cache")
-    if _NUMBA_BASE.name != _WORKER:  # not yet this worker's (a re-import keeps it)
-        os.environ["NUMBA_CACHE_DIR"] = str(_NUMBA_BASE / _WORKER)
-
 PACKAGES = ("analytic", "cage_env", "agents", "experiments")
 #: Top-level modules that are optional extras, not requirements of the core package.
 OPTIONAL = {

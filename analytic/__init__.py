@@ -10,6 +10,8 @@ mujoco or torch (shapely draws the tests' slow references and some experiments' 
 True
 """
 
+# First, so that every kernel compiled in any process saves to numba's cache under a lock.
+from . import kernel_cache  # noqa: F401  (installs kernel_cache.locked_save)
 from .camera import Camera
 from .evaluator import (
     CONTACT_TOL,

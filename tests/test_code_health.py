@@ -301,20 +301,3 @@ def test_experiments_check_with_exceptions_not_assert():
             if isinstance(node, ast.Assert):
                 found.append(f"{f.name}:{node.lineno}")
     assert not found, f"assert statements used as checks: {found}"
-
-
-def test_each_xdist_worker_keeps_its_own_numba_cache():
-    """Under ``pytest -n`` (the README's test command) numba's on-disk cache is per worker
-    (conftest.py): two processes that save new entries of one kernel at once can leave its
-    index pointing at the wrong compiled code. Run in one process, the cache is numba's own."""
-    import numba
-
-    worker = os.environ.get("PYTEST_XDIST_WORKER")
-    if worker is None:
-        pytest.skip("one process (not pytest -n): numba's cache stays where numba puts it")
-    cache = Path(numba.config.CACHE_DIR)
-    assert cache.name == worker  # under .numba_cache/, or under the user's NUMBA_CACHE_DIR
-    from analytic import _kernels
-
-    kernel = next(v for v in vars(_kernels).values() if hasattr(v, "_cache"))
-    assert Path(kernel._cache._cache_path).is_relative_to(cache)

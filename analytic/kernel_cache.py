@@ -3,24 +3,42 @@
 The evaluator's and the planner's kernels are compiled with ``cache=True``: numba keeps each
 compiled signature of a function in a data file (``<name>.<k>.nbc``) named by an index file
 (``<name>.nbi``) beside it, and a later process loads the code instead of compiling it.
-numba (0.59 to 0.68 at least) saves a new signature in four steps without a lock
-(``numba.core.caching.IndexDataCacheFile.save``): it reads the index, picks the first free
-data-file number, writes the index, then writes the data. Each file is replaced atomically;
-the sequence is not. Two processes that first save two signatures of one kernel at once (the
-spawn pools of label generation, pytest-xdist's workers, Ray's workers) can both pick
-``.1.nbc``, and the index can end up naming one signature's file for the other, whose machine
-code every later process loads and calls without a check until the source changes. Several
-kernels have signatures that differ only by a literal constant, so such a mix-up would bake a
-wrong constant into a verdict. A process that reads the index between the other's two writes
-can also load a data file left from an older source.
+numba (checked for 0.59 and 0.68, whose ``IndexDataCacheFile`` is the same) saves a new
+signature in four steps without a lock (``numba.core.caching.IndexDataCacheFile.save``): it
+reads the index, picks the first free data-file number, writes the index, then writes the
+data. Each file is replaced atomically; the sequence is not. Two processes that first save
+two signatures of one kernel at once (the spawn pools of label generation, pytest-xdist's
+workers, Ray's workers) can both pick ``.1.nbc``, and the index can end up naming one
+signature's file for the other, whose machine code every later process loads and calls
+without a check until the source changes. Several kernels have signatures that differ only
+by a literal constant, so such a mix-up would bake a wrong constant into a verdict. Numbers
+are also reused after the source changes (an index of another source stamp or another numba
+version counts as empty), so a process still on the older source can load the newer one's
+code under an older entry.
 
-:func:`locked_save` replaces that method when :mod:`analytic` is imported: it holds an
-exclusive lock on ``<name>.nbi.lock`` beside the index for the whole read-modify-write, and it
-writes the data file before the index entry that names it. A process that loads (and takes no
-lock) then finds either no entry, and compiles, or an entry whose data is complete. The lock is
-``fcntl.flock``, which the system releases when a process dies, so a killed process leaves no
-stale lock. On a system without ``fcntl`` (Windows) numba's own save is left in place, and
-:data:`INSTALLED` says so.
+:func:`locked_save` replaces that method when :mod:`analytic` is imported:
+
+- it holds an exclusive lock on ``<name>.nbi.lock`` beside the index for the whole
+  read-modify-write;
+- a new entry gets a number that no data file of that kernel has had (one more than the
+  largest on disk or in the index: the newest file is never removed), and its data is
+  written before the index names it;
+- data files that the new index does not name are then removed, so a process that read an
+  older index finds no file (and compiles) rather than another entry's code.
+
+A process that loads takes no lock: it finds no entry, or an entry whose file holds that
+entry's code, or no file. ``flush`` (numba's "forget every entry") takes the same lock. The
+lock is ``fcntl.flock``, which the system releases when a process dies; ``os.fork`` waits
+for a save in another thread to end, so that no child inherits a held lock. If the lock
+cannot be taken (a file system without locks, or a process that has held it for
+:data:`LOCK_WAIT_S`), the entry is not saved and a ``RuntimeWarning`` says so: the next
+process compiles the kernel again. What this does not cover: data files or lock files
+removed by hand while processes use the cache (a number can then come back, or two savers
+lock two files), and a network file system that does not carry ``flock`` across machines.
+On a system without ``fcntl`` (Windows) numba's own save is left in place, and
+:data:`INSTALLED` says so; processes there that share a cache folder keep numba's race. The
+patch is process-wide: other libraries' numba caches in a process that imports
+:mod:`analytic` are saved the same way.
 
 >>> import numba.core.caching
 >>> INSTALLED == (numba.core.caching.IndexDataCacheFile.save is locked_save)
@@ -29,10 +47,13 @@ True
 
 from __future__ import annotations
 
-import itertools
 import os
+import re
+import threading
+import time
+import warnings
 from collections.abc import Iterator
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 
 from numba.core import caching
 
@@ -44,13 +65,25 @@ except ImportError:  # pragma: no cover - Windows
 #: numba's own save, kept for reference and for the tests that show its race.
 NUMBA_SAVE = caching.IndexDataCacheFile.save
 
+#: Held by a thread while it saves; a fork waits for it (:func:`before_fork`), so that a
+#: child never starts with a copy of a file that holds a lock.
+SAVING = threading.Lock()
+
+#: The longest wait for another process's save (seconds; a save takes milliseconds): past
+#: it the lock counts as one that cannot be taken (a stopped process holds it).
+LOCK_WAIT_S = 60.0
+
 
 @contextmanager
-def file_lock(path: str) -> Iterator[None]:
+def file_lock(path: str, timeout: float | None = None) -> Iterator[None]:
     """Hold an exclusive ``flock`` on *path* (created if missing) for the block.
 
     Blocks until no other open file description holds it, in this process or another; the
-    system releases it when the file is closed or the process dies.
+    system releases it when the file is closed or the process dies. A lock file that this
+    user cannot write (another user's, in a shared folder) is locked through a read-only
+    descriptor. An ``OSError`` if the file can be neither opened nor locked, and a
+    ``TimeoutError`` (one) if another holds it for more than ``timeout`` seconds (default
+    :data:`LOCK_WAIT_S`, read at the call).
 
     >>> import os, tempfile
     >>> folder = tempfile.mkdtemp()
@@ -59,35 +92,110 @@ def file_lock(path: str) -> Iterator[None]:
     ['x.lock']
     >>> import shutil; shutil.rmtree(folder)
     """
-    fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
     try:
-        fcntl.flock(fd, fcntl.LOCK_EX)
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+    except PermissionError:
+        fd = os.open(path, os.O_RDONLY)
+    try:
+        timeout = LOCK_WAIT_S if timeout is None else timeout
+        deadline, pause = time.monotonic() + timeout, 0.001
+        while True:
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                break
+            except BlockingIOError:
+                if time.monotonic() > deadline:
+                    raise TimeoutError(f"{path} was held for more than {timeout} s") from None
+                time.sleep(pause)
+                pause = min(2 * pause, 0.05)
         yield
     finally:
         os.close(fd)
 
 
-def locked_save(self: caching.IndexDataCacheFile, key: object, data: object) -> None:
-    """Save a cache entry as ``IndexDataCacheFile.save`` does, under the index's lock.
+@contextmanager
+def index_lock(cache_file: caching.IndexDataCacheFile) -> Iterator[bool]:
+    """Hold :data:`SAVING` and the lock of ``cache_file``'s index; yields False (after a
+    ``RuntimeWarning``) when the lock cannot be taken, and the caller then writes nothing.
+    Under ``python -W error`` that warning is an exception, as every warning is, and the
+    compile that saves fails with it."""
+    with SAVING, ExitStack() as stack:
+        try:
+            stack.enter_context(file_lock(cache_file._index_path + ".lock"))
+        except OSError as e:
+            warnings.warn(
+                f"numba's cache entry for {cache_file._index_path} is not saved: its lock "
+                f"cannot be taken ({e}); this process runs the code it compiled, and the "
+                "next process compiles it again",
+                RuntimeWarning,
+                stacklevel=4,  # numba's save_overload
+            )
+            yield False
+        else:
+            yield True
 
-    The index is read, the entry's data file written, and then (for a new key) the index
-    written, all while holding ``<index>.lock``; an existing key's data file is overwritten
-    in place, as numba does. Uses the class's own helpers (``_load_index``, ``_data_name``,
-    ``_save_data``, ``_save_index``), which numba has kept unchanged since 0.4x.
+
+def data_numbers(cache_file: caching.IndexDataCacheFile, names) -> dict[str, int]:
+    """``{data-file name: its number}`` for the names among ``names`` that are this cache
+    file's data files (``<base>.<k>.nbc``)."""
+    prefix, suffix = cache_file._data_name_pattern.split("{number:d}")
+    pattern = re.compile(re.escape(prefix) + r"([0-9]+)" + re.escape(suffix) + r"\Z")
+    return {n: int(m.group(1)) for n in names if (m := pattern.match(n))}
+
+
+def locked_save(self: caching.IndexDataCacheFile, key: object, data: object) -> None:
+    """Save a cache entry as ``IndexDataCacheFile.save`` does, under the index's lock, with a
+    data-file number never used before by this kernel (module docstring).
+
+    An existing key's data file is overwritten in place, as numba does (the same key under
+    the same source is the same code). Uses the class's own helpers (``_load_index``,
+    ``_data_name``, ``_save_data``, ``_save_index``), the same in numba 0.59 and 0.68.
     """
-    with file_lock(self._index_path + ".lock"):
+    with index_lock(self) as locked:
+        if not locked:
+            return
         overloads = self._load_index()
         data_name = overloads.get(key)
-        if data_name is None:
-            taken = set(overloads.values())
-            data_name = next(
-                name for name in map(self._data_name, itertools.count(1)) if name not in taken
-            )
+        if data_name is not None:
             self._save_data(data_name, data)
-            overloads[key] = data_name
-            self._save_index(overloads)
-        else:
-            self._save_data(data_name, data)
+            return
+        on_disk = data_numbers(self, os.listdir(self._cache_path))
+        used = [*on_disk.values(), *data_numbers(self, overloads.values()).values()]
+        data_name = self._data_name(max(used, default=0) + 1)
+        self._save_data(data_name, data)
+        overloads[key] = data_name
+        self._save_index(overloads)
+        for name in on_disk.keys() - set(overloads.values()):
+            try:
+                os.unlink(os.path.join(self._cache_path, name))
+            except FileNotFoundError:
+                pass
+
+
+def locked_flush(self: caching.IndexDataCacheFile) -> None:
+    """``IndexDataCacheFile.flush`` (an empty index) under the index's lock; the data files
+    stay until the next save removes them, and their numbers are not reused."""
+    with index_lock(self) as locked:
+        if locked:
+            self._save_index({})
+
+
+#: Whether this process's fork took :data:`SAVING` (a signal can interrupt the wait, and
+#: the fork then goes on without it).
+FORK_HELD: list[bool] = []
+
+
+def before_fork() -> None:
+    """Wait for a save in another thread to end, and keep others from starting."""
+    SAVING.acquire()
+    FORK_HELD.append(True)
+
+
+def after_fork() -> None:
+    """In the parent and in the child: let saves start again."""
+    if FORK_HELD:
+        FORK_HELD.pop()
+        SAVING.release()
 
 
 #: Whether :func:`locked_save` is numba's save in this process: False without ``fcntl``, or
@@ -98,3 +206,5 @@ INSTALLED = fcntl is not None and all(
 )
 if INSTALLED:
     caching.IndexDataCacheFile.save = locked_save
+    caching.IndexDataCacheFile.flush = locked_flush
+    os.register_at_fork(before=before_fork, after_in_parent=after_fork, after_in_child=after_fork)

@@ -33,6 +33,14 @@ def cache_file(folder) -> IndexDataCacheFile:
 def save_keys(folder: str, who: int, keys: int, locked: bool, barrier) -> None:
     """One process's saves: ``keys`` new keys ``(who, k)``, each with data naming its key."""
     f = cache_file(folder)
+    read_index = f._load_index
+
+    def slow_read():  # widens the window between reading the index and writing it, so that
+        index = read_index()  # the processes interleave on one CPU as well as on several
+        time.sleep(0.002)
+        return index
+
+    f._load_index = slow_read
     save = kernel_cache.locked_save if locked else kernel_cache.NUMBA_SAVE
     barrier.wait()
     for k in range(keys):
@@ -62,8 +70,8 @@ def saved_at_once(folder, locked: bool, procs: int = 4, keys: int = 20) -> tuple
 
 def test_numbas_own_save_loses_and_mixes_entries_when_processes_save_at_once(tmp_path):
     """Why the lock is there: 4 processes saving 20 new keys each into one index. Measured
-    in 5 runs with numba 0.68: 44-58 of the 80 entries kept, 9-17 of them naming another
-    key's data (and 80 kept, none wrong, with the lock)."""
+    in 5 runs with numba 0.68 (without the 2 ms widening): 44-58 of the 80 entries kept, 9-17
+    of them naming another key's data (and 80 kept, none wrong, with the lock)."""
     entries, wrong = saved_at_once(tmp_path, locked=False)
     assert entries < 80 or wrong > 0
 
@@ -87,8 +95,7 @@ def test_locked_save_waits_for_the_lock(tmp_path):
 
 
 def test_locked_save_writes_the_data_before_the_index_names_it(tmp_path):
-    """A process that loads without the lock must never find an entry whose file is missing,
-    or is a stale file of an older source."""
+    """A process that loads without the lock must never find an entry whose file is missing."""
     f = cache_file(tmp_path)
     seen = []
     save_index = f._save_index
@@ -104,15 +111,154 @@ def test_locked_save_writes_the_data_before_the_index_names_it(tmp_path):
     assert (f.load("a"), f.load("b")) == ("A", "B")
 
 
-def test_locked_save_starts_afresh_on_a_stale_index(tmp_path):
-    """A changed source (another stamp) makes numba ignore the old index and reuse its file
-    numbers; the new entry's data replaces the old file before the index names it."""
+@pytest.mark.parametrize("other", ["source", "numba version"])
+def test_a_reader_of_an_older_index_never_gets_a_newer_entrys_code(tmp_path, other):
+    """A changed source (another stamp) or another numba version makes the index count as
+    empty, and numba then reuses file number 1: a process that read the old index just
+    before would load the new entry's code under its old key. Numbers are never reused now,
+    and the old entry's file is removed, so that reader finds no file and compiles."""
     old = cache_file(tmp_path)
     kernel_cache.locked_save(old, "old key", "old code")
-    new = IndexDataCacheFile(str(tmp_path), "kernel", ("source stamp", 2))
+    held = old._load_index()  # what a process on the old side has just read
+    new = cache_file(tmp_path)
+    if other == "source":
+        new._source_stamp = ("source stamp", 2)
+    else:
+        new._version = "0.0.1"
     kernel_cache.locked_save(new, "new key", "new code")
-    assert new._load_index() == {"new key": "kernel.1.nbc"}
+    assert new._load_index() == {"new key": "kernel.2.nbc"}
     assert new.load("new key") == "new code" and new.load("old key") is None
+    with pytest.raises(FileNotFoundError):
+        old._load_data(held["old key"])
+    assert sorted(p.name for p in tmp_path.glob("*.nbc")) == ["kernel.2.nbc"]
+
+
+def test_numbers_grow_past_every_file_and_entry_and_an_old_key_keeps_its_file(tmp_path):
+    f = cache_file(tmp_path)
+    (tmp_path / "kernel.7.nbc").write_bytes(b"left by an older source")
+    (tmp_path / "other_kernel.9.nbc").write_bytes(b"another function's")
+    kernel_cache.locked_save(f, "a", 1)
+    kernel_cache.locked_save(f, "b", 2)
+    kernel_cache.locked_save(f, "a", 3)  # the same key again: its own file, rewritten
+    assert f._load_index() == {"a": "kernel.8.nbc", "b": "kernel.9.nbc"}
+    assert (f.load("a"), f.load("b")) == (3, 2)
+    names = sorted(p.name for p in tmp_path.glob("*.nbc"))
+    assert names == ["kernel.8.nbc", "kernel.9.nbc", "other_kernel.9.nbc"]
+
+
+def test_flush_waits_for_the_lock_and_keeps_the_numbers(tmp_path):
+    f = cache_file(tmp_path)
+    kernel_cache.locked_save(f, "a", 1)
+    done = threading.Event()
+    flusher = threading.Thread(target=lambda: (f.flush(), done.set()))
+    with kernel_cache.file_lock(f._index_path + ".lock"):
+        flusher.start()
+        time.sleep(0.3)
+        assert not done.is_set() and f.load("a") == 1
+    flusher.join(10)
+    assert done.is_set() and f.load("a") is None
+    kernel_cache.locked_save(f, "b", 2)
+    assert f._load_index() == {"b": "kernel.2.nbc"}
+
+
+def test_a_fork_waits_for_a_save_in_another_thread(tmp_path):
+    """A child forked while another thread holds the lock would hold it for its whole life."""
+    f = cache_file(tmp_path)
+    inside, go_on, forked = threading.Event(), threading.Event(), threading.Event()
+    write_data = f._save_data
+
+    def held_save_data(name, data):
+        inside.set()
+        go_on.wait(10)
+        write_data(name, data)
+
+    f._save_data = held_save_data
+    saver = threading.Thread(target=kernel_cache.locked_save, args=(f, "k", 1))
+    saver.start()
+    inside.wait(10)
+    pids = []
+
+    def fork():
+        pid = os.fork()
+        if pid == 0:
+            os._exit(0)
+        pids.append(pid)
+        forked.set()
+
+    forker = threading.Thread(target=fork)
+    forker.start()
+    time.sleep(0.3)
+    assert not forked.is_set()
+    go_on.set()
+    saver.join(10)
+    forker.join(10)
+    assert forked.is_set()
+    for _ in range(1000):  # the child exits at once; never wait unbounded in a test worker
+        pid, status = os.waitpid(pids[0], os.WNOHANG)
+        if pid:
+            break
+        time.sleep(0.01)
+    else:
+        os.kill(pids[0], 9)
+        pytest.fail("the forked child did not exit")
+    assert status == 0 and f.load("k") == 1 and not kernel_cache.SAVING.locked()
+
+
+def test_a_lock_that_cannot_be_taken_saves_nothing_and_warns(tmp_path, monkeypatch):
+    def no_locks(fd, op):
+        raise OSError(37, "No locks available")
+
+    monkeypatch.setattr(kernel_cache.fcntl, "flock", no_locks)
+    f = cache_file(tmp_path)
+    with pytest.warns(RuntimeWarning, match="not saved: its lock cannot be taken"):
+        kernel_cache.locked_save(f, "k", 1)
+    assert f.load("k") is None and not list(tmp_path.glob("*.nb[ci]"))  # the lock file only
+    assert not kernel_cache.SAVING.locked()
+
+
+def test_a_lock_held_too_long_saves_nothing_and_warns(tmp_path, monkeypatch):
+    """A stopped process that holds the lock must not hang every later compile (and fork)."""
+    monkeypatch.setattr(kernel_cache, "LOCK_WAIT_S", 0.2)
+    f = cache_file(tmp_path)
+    with kernel_cache.file_lock(f._index_path + ".lock"):
+        t0 = time.monotonic()
+        with pytest.warns(RuntimeWarning, match="was held for more than 0.2 s"):
+            kernel_cache.locked_save(f, "k", 1)
+        assert time.monotonic() - t0 < 5
+    assert f.load("k") is None and not kernel_cache.SAVING.locked()
+
+
+def test_a_save_that_fails_lets_the_next_one_in(tmp_path):
+    f = cache_file(tmp_path)
+
+    def full_disk(name, data):
+        raise OSError(28, "No space left on device")
+
+    f._save_data = full_disk
+    with pytest.raises(OSError, match="No space"):
+        kernel_cache.locked_save(f, "k", 1)  # numba's own save raises too
+    assert not kernel_cache.SAVING.locked() and f._load_index() == {}
+    g = cache_file(tmp_path)
+    kernel_cache.locked_save(g, "k", 2)
+    assert g.load("k") == 2
+
+
+def test_another_users_lock_file_is_locked_read_only(tmp_path, monkeypatch):
+    opened = []
+    real_open = os.open
+
+    def open_as_another_user(path, flags, *mode):
+        opened.append(flags & os.O_ACCMODE)
+        if flags & os.O_ACCMODE != os.O_RDONLY:
+            raise PermissionError(13, "Permission denied", path)
+        return real_open(path, flags, *mode)
+
+    f = cache_file(tmp_path)
+    Path(f._index_path + ".lock").touch()
+    monkeypatch.setattr(kernel_cache.os, "open", open_as_another_user)
+    kernel_cache.locked_save(f, "k", 1)
+    monkeypatch.undo()
+    assert opened[-1] == os.O_RDONLY and f.load("k") == 1
 
 
 def test_importing_analytic_installs_it_and_the_kernels_save_through_it(tmp_path):

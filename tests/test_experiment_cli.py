@@ -56,6 +56,8 @@ BAD = [
     ("object_sets", ["--workers", "0"], "--workers", "positive integer"),
     ("label_sets", ["--seeds", "0"], "--seeds", "positive integer"),
     ("tune_actor", ["--consensus", "nan"], "--consensus", "finite number > 0"),
+    ("kernel_cache_race", ["--rounds", "0"], "--rounds", "positive integer"),
+    ("kernel_cache_race", ["--seconds", "nan"], "--seconds", "finite number > 0"),
 ]
 
 
@@ -80,6 +82,7 @@ FOLDER_OUT = [
     "bench_env",
     "object_sets",
     "tune_actor",
+    "kernel_cache_race",
 ]
 
 

@@ -8,7 +8,6 @@ to save through the lock.
 
 from __future__ import annotations
 
-import multiprocessing as mp
 import os
 import subprocess
 import sys
@@ -20,9 +19,13 @@ import pytest
 from numba.core.caching import IndexDataCacheFile
 
 from analytic import kernel_cache
+from experiments.kernel_cache_race import saved_at_once
 
 REPO = Path(__file__).resolve().parents[1]
 STAMP = ("source stamp", 1)
+#: Sleep after each read of the index in the race tests, so that the processes interleave on
+#: one CPU as well as on several.
+WIDEN_S = 0.002
 pytestmark = pytest.mark.skipif(not kernel_cache.INSTALLED, reason="no fcntl: numba's own save")
 
 
@@ -30,55 +33,16 @@ def cache_file(folder) -> IndexDataCacheFile:
     return IndexDataCacheFile(str(folder), "kernel", STAMP)
 
 
-def save_keys(folder: str, who: int, keys: int, locked: bool, barrier) -> None:
-    """One process's saves: ``keys`` new keys ``(who, k)``, each with data naming its key."""
-    f = cache_file(folder)
-    read_index = f._load_index
-
-    def slow_read():  # widens the window between reading the index and writing it, so that
-        index = read_index()  # the processes interleave on one CPU as well as on several
-        time.sleep(0.002)
-        return index
-
-    f._load_index = slow_read
-    save = kernel_cache.locked_save if locked else kernel_cache.NUMBA_SAVE
-    barrier.wait()
-    for k in range(keys):
-        save(f, (who, k), ("data of", (who, k)))
-
-
-def saved_at_once(folder, locked: bool, procs: int = 4, keys: int = 20) -> tuple[int, int]:
-    """(entries in the index, entries whose data is another key's) after ``procs`` processes
-    each saved ``keys`` new keys of one cache file at once."""
-    ctx = mp.get_context("spawn")
-    barrier = ctx.Barrier(procs)
-    workers = [
-        ctx.Process(target=save_keys, args=(str(folder), w, keys, locked, barrier))
-        for w in range(procs)
-    ]
-    for w in workers:
-        w.start()
-    for w in workers:
-        w.join(120)
-        if w.exitcode != 0:
-            raise RuntimeError(f"a saving process ended with {w.exitcode}")
-    f = cache_file(folder)
-    index = f._load_index()
-    wrong = sum(f.load(key) != ("data of", key) for key in index)
-    return len(index), wrong
-
-
 def test_numbas_own_save_loses_and_mixes_entries_when_processes_save_at_once(tmp_path):
-    """Why the lock is there: 4 processes saving 20 new keys each into one index. Measured
-    in 5 runs with numba 0.68 (without the 2 ms widening): 44-58 of the 80 entries kept, 9-17
-    of them naming another key's data (and 80 kept, none wrong, with the lock)."""
-    entries, wrong = saved_at_once(tmp_path, locked=False)
-    assert entries < 80 or wrong > 0
+    """Why the lock is there: 4 processes saving 20 new keys each into one index (without the
+    2 ms widening, ``python -m experiments.kernel_cache_race``, ``results/kernel_cache_race.md``,
+    measures how much numba's own save loses)."""
+    got = saved_at_once(str(tmp_path), locked=False, widen_s=WIDEN_S)
+    assert got.entries < 80 or got.wrong > 0
 
 
 def test_locked_save_keeps_every_entry_with_its_own_data(tmp_path):
-    entries, wrong = saved_at_once(tmp_path, locked=True)
-    assert (entries, wrong) == (80, 0)
+    assert saved_at_once(str(tmp_path), locked=True, widen_s=WIDEN_S) == (80, 0, 80)
 
 
 def test_locked_save_waits_for_the_lock(tmp_path):

@@ -417,10 +417,19 @@ def test_disc_finger_verdicts_agree(disc_cases):
 # ----------------------------------------------------------------------------- larger run
 
 
+LARGE_PARTS = 5
+
+
 @pytest.mark.slow
-def test_agreement_large():
-    """Five times the default run, other seeds."""
-    ag = Agreement(make_cases(seed=1234567, n_per_cell=5 * N_PER_CELL))
+@pytest.mark.parametrize("part", range(LARGE_PARTS))
+def test_agreement_large(part):
+    """Five times the default run, another seed, in five parts of the default run's size and
+    mix (consecutive blocks, each with every object and placement kind), so that a test run on
+    more cores than two spreads them out."""
+    size = len(OBJECT_KINDS) * len(PLACEMENT_KINDS) * N_PER_CELL
+    cases = make_cases(seed=1234567, n_per_cell=LARGE_PARTS * N_PER_CELL)
+    cases = cases[part * size : (part + 1) * size]
+    ag = Agreement(cases)
     print(ag.summary())
     n = len(ag.cases)
     assert sum(r.complete is None for r in ag.ref) < 0.05 * n

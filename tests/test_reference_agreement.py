@@ -423,12 +423,10 @@ LARGE_PARTS = 5
 @pytest.mark.slow
 @pytest.mark.parametrize("part", range(LARGE_PARTS))
 def test_agreement_large(part):
-    """Five times the default run, another seed, in five parts of the default run's size and
-    mix (consecutive blocks, each with every object and placement kind), so that a test run on
-    more cores than two spreads them out."""
-    size = len(OBJECT_KINDS) * len(PLACEMENT_KINDS) * N_PER_CELL
-    cases = make_cases(seed=1234567, n_per_cell=LARGE_PARTS * N_PER_CELL)
-    cases = cases[part * size : (part + 1) * size]
+    """Five times the default run, other seeds: five parts of the default run's size and mix,
+    each on a seed of its own, so that a test run on more cores than two spreads them out
+    (drawing all 3,200 cases takes 8 s, so no part draws another's)."""
+    cases = make_cases(seed=1234567 + part, n_per_cell=N_PER_CELL)
     ag = Agreement(cases)
     print(ag.summary())
     n = len(ag.cases)

@@ -46,10 +46,11 @@ class TwoSources(NamedTuple):
     wrong: tuple[int, int]
 
 
-def cache_file(folder: str, stamp: int = 1):
+def cache_file(folder, stamp: int = 1):
+    """numba's cache file ``kernel`` in ``folder`` (a path), as of source stamp ``stamp``."""
     from numba.core.caching import IndexDataCacheFile
 
-    return IndexDataCacheFile(folder, BASE, ("source stamp", stamp))
+    return IndexDataCacheFile(str(folder), BASE, ("source stamp", stamp))
 
 
 def save_function(locked: bool):

@@ -16,21 +16,15 @@ import time
 from pathlib import Path
 
 import pytest
-from numba.core.caching import IndexDataCacheFile
 
 from analytic import kernel_cache
-from experiments.kernel_cache_race import saved_at_once
+from experiments.kernel_cache_race import cache_file, saved_at_once
 
 REPO = Path(__file__).resolve().parents[1]
-STAMP = ("source stamp", 1)
 #: Sleep after each read of the index in the race tests, so that the processes interleave on
 #: one CPU as well as on several.
 WIDEN_S = 0.002
 pytestmark = pytest.mark.skipif(not kernel_cache.INSTALLED, reason="no fcntl: numba's own save")
-
-
-def cache_file(folder) -> IndexDataCacheFile:
-    return IndexDataCacheFile(str(folder), "kernel", STAMP)
 
 
 def test_numbas_own_save_loses_and_mixes_entries_when_processes_save_at_once(tmp_path):
@@ -84,10 +78,8 @@ def test_a_reader_of_an_older_index_never_gets_a_newer_entrys_code(tmp_path, oth
     old = cache_file(tmp_path)
     kernel_cache.locked_save(old, "old key", "old code")
     held = old._load_index()  # what a process on the old side has just read
-    new = cache_file(tmp_path)
-    if other == "source":
-        new._source_stamp = ("source stamp", 2)
-    else:
+    new = cache_file(tmp_path, stamp=2 if other == "source" else 1)
+    if other == "numba version":
         new._version = "0.0.1"
     kernel_cache.locked_save(new, "new key", "new code")
     assert new._load_index() == {"new key": "kernel.2.nbc"}

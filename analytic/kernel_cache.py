@@ -21,8 +21,8 @@ code under an older entry.
 - it holds an exclusive lock on ``<name>.nbi.lock`` beside the index for the whole
   read-modify-write;
 - a new entry gets a number that no data file of that kernel has had (one more than the
-  largest on disk or in the index: the newest file is never removed), and its data is
-  written before the index names it;
+  largest on disk or named by the index, of any source stamp: the newest file is never
+  removed), and its data is written before the index names it;
 - data files that the new index does not name are then removed, so a process that read an
   older index finds no file (and compiles) rather than another entry's code.
 
@@ -32,9 +32,13 @@ lock is ``fcntl.flock``, which the system releases when a process dies; ``os.for
 for a save in another thread to end, so that no child inherits a held lock. If the lock
 cannot be taken (a file system without locks, or a process that has held it for
 :data:`LOCK_WAIT_S`), the entry is not saved and a ``RuntimeWarning`` says so: the next
-process compiles the kernel again. What this does not cover: data files or lock files
-removed by hand while processes use the cache (a number can then come back, or two savers
-lock two files), and a network file system that does not carry ``flock`` across machines.
+process compiles the kernel again. A process that locks a lock file removed meanwhile (by
+hand) sees that the path names another file, or none, and locks that one instead, and the
+numbers that an index names count whatever its source stamp, so numbers stay new when data
+files are removed by hand. What this does not cover: a lock file removed while a process
+holds it (a newcomer locks a new file at once, beside the holder), an index removed with
+its data files while an older process still holds what it read, and a network file system
+that does not carry ``flock`` across machines.
 On a system without ``fcntl`` (Windows) numba's own save is left in place, and
 :data:`INSTALLED` says so; processes there that share a cache folder keep numba's race. The
 patch is process-wide: other libraries' numba caches in a process that imports
@@ -48,6 +52,7 @@ True
 from __future__ import annotations
 
 import os
+import pickle
 import re
 import threading
 import time
@@ -81,9 +86,11 @@ def file_lock(path: str, timeout: float | None = None) -> Iterator[None]:
     Blocks until no other open file description holds it, in this process or another; the
     system releases it when the file is closed or the process dies. A lock file that this
     user cannot write (another user's, in a shared folder) is locked through a read-only
-    descriptor. An ``OSError`` if the file can be neither opened nor locked, and a
-    ``TimeoutError`` (one) if another holds it for more than ``timeout`` seconds (default
-    :data:`LOCK_WAIT_S`, read at the call).
+    descriptor. Once locked, the file must still be the one that *path* names: if it was
+    removed or replaced meanwhile, the lock is let go and *path* is opened and locked again.
+    An ``OSError`` if the file can be neither opened nor locked, and a ``TimeoutError`` (one)
+    if another holds it for more than ``timeout`` seconds (default :data:`LOCK_WAIT_S`, read
+    at the call).
 
     >>> import os, tempfile
     >>> folder = tempfile.mkdtemp()
@@ -92,25 +99,44 @@ def file_lock(path: str, timeout: float | None = None) -> Iterator[None]:
     ['x.lock']
     >>> import shutil; shutil.rmtree(folder)
     """
+    timeout = LOCK_WAIT_S if timeout is None else timeout
+    deadline, pause = time.monotonic() + timeout, 0.001
+    while True:
+        fd = open_lock_file(path)
+        try:
+            while True:
+                try:
+                    fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                    break
+                except BlockingIOError:
+                    if time.monotonic() > deadline:
+                        raise TimeoutError(f"{path} was held for more than {timeout} s") from None
+                    time.sleep(pause)
+                    pause = min(2 * pause, 0.05)
+            if names_file(path, fd):
+                yield
+                return
+        finally:
+            os.close(fd)
+
+
+def open_lock_file(path: str) -> int:
+    """A descriptor of the lock file *path*, created if missing; read-only when this user
+    cannot write it."""
     try:
-        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+        return os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
     except PermissionError:
-        fd = os.open(path, os.O_RDONLY)
+        return os.open(path, os.O_RDONLY)
+
+
+def names_file(path: str, fd: int) -> bool:
+    """Whether *path* still names the file open as *fd* (not removed, not replaced)."""
     try:
-        timeout = LOCK_WAIT_S if timeout is None else timeout
-        deadline, pause = time.monotonic() + timeout, 0.001
-        while True:
-            try:
-                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-                break
-            except BlockingIOError:
-                if time.monotonic() > deadline:
-                    raise TimeoutError(f"{path} was held for more than {timeout} s") from None
-                time.sleep(pause)
-                pause = min(2 * pause, 0.05)
-        yield
-    finally:
-        os.close(fd)
+        now = os.stat(path)
+    except FileNotFoundError:
+        return False
+    held = os.fstat(fd)
+    return (now.st_dev, now.st_ino) == (held.st_dev, held.st_ino)
 
 
 @contextmanager
@@ -133,6 +159,20 @@ def index_lock(cache_file: caching.IndexDataCacheFile) -> Iterator[bool]:
             yield False
         else:
             yield True
+
+
+def indexed_names(cache_file: caching.IndexDataCacheFile) -> set[str]:
+    """The data-file names that ``cache_file``'s index on disk names, whatever its source
+    stamp (numba's ``_load_index`` counts an index of another stamp as empty); none for a
+    missing index, one of another numba version, or one that cannot be read."""
+    try:
+        with open(cache_file._index_path, "rb") as f:
+            if pickle.load(f) != cache_file._version:
+                return set()
+            overloads = pickle.loads(f.read())[1]
+        return {name for name in overloads.values() if isinstance(name, str)}
+    except Exception:  # missing, truncated or foreign: numba's own load decides what it is
+        return set()
 
 
 def data_numbers(cache_file: caching.IndexDataCacheFile, names) -> dict[str, int]:
@@ -160,7 +200,8 @@ def locked_save(self: caching.IndexDataCacheFile, key: object, data: object) -> 
             self._save_data(data_name, data)
             return
         on_disk = data_numbers(self, os.listdir(self._cache_path))
-        used = [*on_disk.values(), *data_numbers(self, overloads.values()).values()]
+        named = {*overloads.values(), *indexed_names(self)}
+        used = [*on_disk.values(), *data_numbers(self, named).values()]
         data_name = self._data_name(max(used, default=0) + 1)
         self._save_data(data_name, data)
         overloads[key] = data_name

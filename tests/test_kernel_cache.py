@@ -102,6 +102,87 @@ def test_numbers_grow_past_every_file_and_entry_and_an_old_key_keeps_its_file(tm
     assert names == ["kernel.8.nbc", "kernel.9.nbc", "other_kernel.9.nbc"]
 
 
+def test_numbers_stay_new_when_data_files_were_removed_by_hand(tmp_path):
+    """An index of another source stamp counts as empty to numba; with its data files gone
+    too, the numbers of the files it names would come back, and a process on that source
+    that had just read it would load the new code under its old key."""
+    old = cache_file(tmp_path, stamp=1)
+    for key in ("a", "b"):
+        kernel_cache.locked_save(old, key, key)
+    held = old._load_index()  # what a process on source 1 has just read
+    for data in tmp_path.glob("*.nbc"):
+        data.unlink()  # the data files removed by hand, the index left
+    new = cache_file(tmp_path, stamp=2)
+    kernel_cache.locked_save(new, "c", "new code")
+    assert new._load_index() == {"c": "kernel.3.nbc"}
+    for key in ("a", "b"):
+        with pytest.raises(FileNotFoundError):
+            old._load_data(held[key])
+
+
+@pytest.mark.parametrize(
+    "index", [b"", b"not a pickle", None], ids=["empty", "corrupt", "another version"]
+)
+def test_an_unreadable_index_names_no_numbers(tmp_path, index):
+    f = cache_file(tmp_path)
+    path = Path(f._index_path)
+    if index is None:  # a well-formed index of another numba version
+        import pickle
+
+        path.write_bytes(pickle.dumps("0.0.0") + pickle.dumps((1, {"k": "kernel.5.nbc"})))
+    else:
+        path.write_bytes(index)
+    assert kernel_cache.indexed_names(f) == set()
+
+
+def test_a_waiter_on_a_removed_lock_file_locks_the_one_the_path_names_now(tmp_path, monkeypatch):
+    """A lock file removed while ``a`` holds it and ``c`` waits on it: when ``a`` lets go,
+    ``c`` gets the removed file, which excludes no one that opens the path later. It must
+    see that and lock the path's file instead, so that a later ``b`` waits for it."""
+    path = str(tmp_path / "x.lock")
+    inside, events = threading.Lock(), []
+    leave = {name: threading.Event() for name in "abc"}
+    entered = {name: threading.Event() for name in "abc"}
+
+    def hold(name):
+        with kernel_cache.file_lock(path, timeout=10):
+            if not inside.acquire(blocking=False):
+                events.append(f"{name} beside another")
+                return
+            events.append(f"{name} in")
+            entered[name].set()
+            leave[name].wait(10)
+            events.append(f"{name} out")
+            inside.release()
+
+    opened = threading.Event()
+    open_lock_file = kernel_cache.open_lock_file
+
+    def open_and_tell(p):
+        fd = open_lock_file(p)
+        opened.set()
+        return fd
+
+    threads = {name: threading.Thread(target=hold, args=(name,)) for name in "abc"}
+    threads["a"].start()
+    assert entered["a"].wait(10)
+    monkeypatch.setattr(kernel_cache, "open_lock_file", open_and_tell)
+    threads["c"].start()  # waits on the first file
+    assert opened.wait(10)
+    time.sleep(0.05)
+    os.unlink(path)
+    leave["a"].set()
+    assert entered["c"].wait(10)
+    threads["b"].start()  # opens the path: the file that c must hold
+    time.sleep(0.3)
+    assert not entered["b"].is_set()
+    leave["c"].set()
+    leave["b"].set()
+    for t in threads.values():
+        t.join(20)
+    assert events == ["a in", "a out", "c in", "c out", "b in", "b out"]
+
+
 def test_flush_waits_for_the_lock_and_keeps_the_numbers(tmp_path):
     f = cache_file(tmp_path)
     kernel_cache.locked_save(f, "a", 1)

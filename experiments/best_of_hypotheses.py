@@ -10,11 +10,32 @@ measures, and chooses nothing: the test set is not used for any choice.
 
 Writes ``results/best_of_hypotheses.md``.
 
+``--pool`` (two actors or more: the training seeds of one recipe) adds a table of the
+actors as one ensemble, on the same episodes: every actor's own choice, the choice among all
+their hypotheses by the largest of each actor's log-softmax over its own (its logits are
+comparable only among its own hypotheses), the same with the consensus bonus of
+:func:`~agents.supervised.model.consensus_scores` across actors (radius 0.05 crop units, the
+views' radius), whether any actor's own choice cages, and the best of all the hypotheses.
+
+The ensemble's question, with its rule fixed before its run: would the three default actors
+(``models/actor/seed{0,1,2}.pt``, 1.5 ms of networks together, within the actor's 2 ms)
+choose better together than the best of them alone? They are judged on their own ranges
+first, on fresh episodes (``--object-seed 21``, 600 per set) of the train families, ``edge``
+and ``beyond_near``, all inside the ``wide`` labels' ranges; only if pooling passes there is
+it worth the stand-in (three ``wide_proxy`` actors judged on ``beyond_near``, between their
+ranges, as the test set is between the defaults'). Rule: the better of the pooled choice and
+the pooled choice with consensus passes when it is at least 2 points above the best actor's
+own choice on two of the three sets and at most 1 point under it on the third. An ad hoc
+script (not in the repository, so not a figure of record) had shown the same rows on
+``--object-seed 20`` before the rule was written: within about a point of the mean of the
+three actors' own choices, under the best one's.
+
 ``python -m experiments.best_of_hypotheses --actor models/actor/seed0.pt --actor ...``
 (``--episodes``, default 500; ``--views N``: every actor also on N dihedral views, its
 ``views N K`` hypotheses and the choice among them; ``--set train|edge|beyond|beyond_near``: on a
-validation set's episodes instead, ``results/best_of_hypotheses_<set>.md``; ``--smoke``: an
-untrained actor, 3 episodes)
+validation set's episodes instead, ``results/best_of_hypotheses_<set>.md``, with
+``--object-seed`` (default 1) for fresh ones; ``--pool``: the ensemble table as well;
+``--smoke``: untrained actors, 3 episodes)
 """
 
 from __future__ import annotations
@@ -29,7 +50,7 @@ from analytic.files import out_folder
 
 from . import ROOT, repo_path, write_lines
 
-__all__ = ["HypothesisRow", "best_of_hypotheses", "main"]
+__all__ = ["CONSENSUS_RADIUS", "HypothesisRow", "PooledRow", "best_of_hypotheses", "main", "pooled"]
 
 
 class HypothesisRow(NamedTuple):
@@ -38,6 +59,54 @@ class HypothesisRow(NamedTuple):
     chosen: float  # the actor's own choice cages
     best: float  # at least one of its hypotheses cages
     mean: float  # the mean hypothesis cages
+
+
+#: The pooled consensus's radius (crop frame): that of the views' consensus
+#: (``results/tune_actor_consensus.md``), set before that run and not tuned.
+CONSENSUS_RADIUS = 0.05
+
+
+class PooledRow(NamedTuple):
+    """Rates over episodes, in [0, 1], of actors taken together."""
+
+    own: tuple[float, ...]  # each actor's own choice cages
+    pooled: float  # the largest log-softmax among all their hypotheses cages
+    consensus: float  # the same plus the consensus bonus across actors cages
+    any_own: float  # at least one actor's own choice cages
+    best: float  # at least one of all their hypotheses cages
+
+
+def pooled(nets, env, seeds) -> PooledRow:
+    """:class:`PooledRow` of the crop :class:`~agents.supervised.PlacementNet` s ``nets`` (each
+    with the same number K of hypotheses) on ``env``'s episodes ``seeds``; every hypothesis
+    is stepped in the env (each episode reset once per hypothesis)."""
+    import torch
+
+    from agents.scorer.cem import image_tensor
+    from agents.supervised.crop import canonical_crop, from_crop
+    from agents.supervised.model import consensus_scores
+
+    n = len(nets)
+    rows = []  # per episode: own choices (n,), pooled, consensus, any own, best
+    for sd in seeds:
+        obs, _ = env.reset(seed=sd)
+        with torch.no_grad():
+            crops, c, s = canonical_crop(image_tensor(obs[..., 0]))
+            outs = [net.forward_all(crops, s) for net in nets]
+            fingers = torch.cat([f for f, _ in outs], 1)  # (1, n K, 3, 2) crop frame
+            logp = torch.cat([torch.log_softmax(lg, 1) for _, lg in outs], 1)  # (1, n K)
+            agree = consensus_scores(fingers, logp, n, CONSENSUS_RADIUS)[0]
+            k = fingers.shape[1] // n
+            acts = from_crop(fingers.reshape(1, -1, 2), c, s).reshape(-1, 6).clamp(-1.0, 1.0)
+        wins = []
+        for a in acts.numpy().astype(np.float32):
+            env.reset(seed=sd)
+            wins.append(bool(env.step(a)[4]["is_success"]))
+        own = [wins[i * k + int(logp[0, i * k : (i + 1) * k].argmax())] for i in range(n)]
+        pick, pick_agree = int(logp[0].argmax()), int(agree.argmax())
+        rows.append([*own, wins[pick], wins[pick_agree], any(own), any(wins)])
+    m = np.mean(np.array(rows, dtype=float), axis=0)
+    return PooledRow(tuple(float(x) for x in m[:n]), *(float(x) for x in m[n:]))
 
 
 def best_of_hypotheses(net, env, seeds, views: int = 1) -> HypothesisRow:
@@ -76,6 +145,7 @@ def main(argv: list[str] | None = None):
     from agents.evaluation import episode_seeds
     from agents.scorer.train import Validation
     from agents.supervised import PlacementNet
+    from agents.supervised.policy import load_placement_net
 
     from .compare import ENV_KWARGS
 
@@ -93,21 +163,38 @@ def main(argv: list[str] | None = None):
         help="test: compare's episodes; train, edge, beyond, beyond_near: the validation sets' "
         "(agents.scorer.train.Validation), written to best_of_hypotheses_<set>.md",
     )
+    ap.add_argument(
+        "--object-seed",
+        type=positive_int,
+        default=1,
+        help="the validation set's catalogue seed (fresh episodes; not with the test set)",
+    )
+    ap.add_argument("--pool", action="store_true", help="the actors as one ensemble, too")
     ap.add_argument("--smoke", action="store_true")
     ap.add_argument("--out", type=out_folder, default=None, help="folder (default results/)")
     a = ap.parse_args(argv)
     if not 1 <= a.views <= 8:
         ap.error(f"--views must be in 1..8 (the dihedral symmetries), got {a.views}")
+    if a.object_seed != 1 and a.set == "test":
+        ap.error("--object-seed is for a validation set's episodes (--set), not the test set")
     episodes = 3 if a.smoke else a.episodes
     if a.smoke:
-        actors = [("untrained", PlacementNet(width=4, features_dim=8, hypotheses=4, crop=True))]
+        torch.manual_seed(0)
+        actors = [
+            (f"untrained {i}", PlacementNet(width=4, features_dim=8, hypotheses=4, crop=True))
+            for i in range(2 if a.pool else 1)
+        ]
     else:
         paths = a.actor or [str(ROOT / "models/actor/seed0.pt")]
         actors = [(repo_path(p), p) for p in paths]
+    if a.pool and len(actors) < 2:
+        ap.error("--pool needs two actors or more (--actor, repeated)")
     flags = " --smoke" if a.smoke else "".join(f" --actor {name}" for name, _ in actors)
     flags += "" if a.smoke or a.episodes == 500 else f" --episodes {a.episodes}"
     flags += "" if a.smoke or a.views == 1 else f" --views {a.views}"
     flags += "" if a.set == "test" else f" --set {a.set}"
+    flags += "" if a.object_seed == 1 else f" --object-seed {a.object_seed}"
+    flags += " --pool" if a.pool else ""
     flags += f" --out {a.out}" if a.out else ""
     views = (1, 2) if a.smoke else tuple(dict.fromkeys((1, a.views)))
     if a.set == "test":
@@ -116,9 +203,13 @@ def main(argv: list[str] | None = None):
     else:
         from agents.scorer.train import Validation
 
-        val = Validation(episodes, a.set)
+        val = Validation(episodes, a.set, a.object_seed)
         env = gym.make(cage_env.ENV_ID, **val.env_kwargs)
-        seeds, what = val.seeds, f"episodes of the `{a.set}` validation set (`Validation`)"
+        seeds = val.seeds
+        what = (
+            f"episodes of the `{a.set}` validation set (`Validation`, "
+            f"`object_seed={a.object_seed}`)"
+        )
     lines = [
         "# The actor's choice against the best of its hypotheses, on the true object",
         "",
@@ -136,9 +227,29 @@ def main(argv: list[str] | None = None):
             label = name if v == 1 else f"{name}, {v} dihedral views"
             lines.append(f"| {label} | {row.chosen:.3f} | {row.best:.3f} | {row.mean:.3f} |")
             print(lines[-1], flush=True)
+    if a.pool:
+        nets = [net for _, net in actors]
+        nets = [load_placement_net(n) if isinstance(n, str) else n for n in nets]
+        row = pooled([n.eval() for n in nets], env, seeds)
+        lines += [
+            "",
+            f"## The {len(nets)} actors as one ensemble",
+            "",
+            "The same episodes. Pooled: the largest of each actor's log-softmax over its own "
+            "hypotheses, among all of them; with consensus: plus `log(1 + n)`, `n` the other "
+            f"actors holding a hypothesis within {CONSENSUS_RADIUS} crop units of it.",
+            "",
+            "| each actor's own choice cages | pooled choice | pooled, with consensus "
+            "| any actor's own choice | best of all hypotheses |",
+            "|---|---|---|---|---|",
+            f"| {' / '.join(f'{x:.3f}' for x in row.own)} | {row.pooled:.3f} | "
+            f"{row.consensus:.3f} | {row.any_own:.3f} | {row.best:.3f} |",
+        ]
+        print(lines[-1], flush=True)
     env.close()
-    name = "best_of_hypotheses.md" if a.set == "test" else f"best_of_hypotheses_{a.set}.md"
-    return write_lines(a, name, lines)
+    name = "best_of_hypotheses" + ("" if a.set == "test" else f"_{a.set}")
+    name += ("" if a.object_seed == 1 else f"_object_seed{a.object_seed}") + "_pooled" * a.pool
+    return write_lines(a, name + ".md", lines)
 
 
 if __name__ == "__main__":

@@ -1715,6 +1715,53 @@ def test_best_of_hypotheses_bounds_the_actors_own_choice(views):
     assert row.best >= row.chosen and row.best >= row.mean >= 0.0
 
 
+def test_pooled_actors_agree_with_each_actors_own_rows():
+    """The ensemble table on compare's first test episodes, with the committed actors of
+    seeds 0 and 1 and seed 0 beside its own copy: every actor's own choice is its
+    best_of_hypotheses choice (which acts through SupervisedAgent), the best of all is at
+    least each actor's best, the pooled choice of an actor beside its copy is its own
+    choice, and no rate exceeds the best of all."""
+    import gymnasium as gym
+
+    import cage_env
+    from agents.evaluation import episode_seeds
+    from agents.paths import ROOT
+    from agents.supervised.policy import load_placement_net
+    from experiments.best_of_hypotheses import best_of_hypotheses, pooled
+    from experiments.compare import ENV_KWARGS
+
+    nets = [load_placement_net(ROOT / f"models/actor/seed{k}.pt").eval() for k in (0, 1)]
+    env = gym.make(cage_env.ENV_ID, object_set="test", **ENV_KWARGS)
+    seeds = episode_seeds(8)
+    rows = [best_of_hypotheses(net, env, seeds) for net in nets]
+    got = pooled(nets, env, seeds)
+    twins = pooled([nets[0], nets[0]], env, seeds)
+    env.close()
+    assert 0 < rows[0].chosen < rows[0].best  # a case where the choice matters
+    assert got.own == pytest.approx([r.chosen for r in rows])
+    assert max(r.best for r in rows) <= got.best <= rows[0].best + rows[1].best
+    assert twins.own == pytest.approx((rows[0].chosen,) * 2)
+    assert twins.pooled == pytest.approx(rows[0].chosen) == twins.any_own
+    assert twins.consensus == pytest.approx(rows[0].chosen)  # the copy agrees with each one
+    for r in (got, twins):
+        assert max(*r.own, r.pooled, r.consensus, r.any_own) <= r.best <= 1.0
+
+
+@pytest.mark.parametrize(
+    "args, says",
+    [
+        (["--pool"], "--pool needs two actors or more"),
+        (["--object-seed", "2"], "--object-seed is for a validation set"),
+    ],
+)
+def test_best_of_hypotheses_refuses_a_pool_of_one_and_fresh_test_episodes(args, says, capsys):
+    from experiments.best_of_hypotheses import main
+
+    with pytest.raises(SystemExit) as e:
+        main(args)
+    assert e.value.code == 2 and says in capsys.readouterr().err
+
+
 def test_tune_actor_table_has_a_column_pair_for_every_validation_set(tmp_path):
     """tune_actor's smoke table: its header, separator and every row have the same number of
     cells, a success and a valid column per validation set (beyond included), and the mean is

@@ -18,7 +18,7 @@ comparable only among its own hypotheses), the same with the consensus bonus of
 views' radius), whether any actor's own choice cages, and the best of all the hypotheses.
 
 The ensemble's question, with its rule fixed before its run: would the three default actors
-(``models/actor/seed{0,1,2}.pt``, 1.5 ms of networks together, within the actor's 2 ms)
+(``models/actor/seed{0,1,2}.pt``, about three times the actor's 0.5 ms, within its 2 ms)
 choose better together than the best of them alone? They are judged on their own ranges
 first, on fresh episodes (``--object-seed 21``, 600 per set) of the train families, ``edge``
 and ``beyond_near``, all inside the ``wide`` labels' ranges; only if pooling passes there is
@@ -28,7 +28,10 @@ the pooled choice with consensus passes when it is at least 2 points above the b
 own choice on two of the three sets and at most 1 point under it on the third. An ad hoc
 script (not in the repository, so not a figure of record) had shown the same rows on
 ``--object-seed 20`` before the rule was written: within about a point of the mean of the
-three actors' own choices, under the best one's.
+three actors' own choices, under the best one's. Outcome
+(``results/best_of_hypotheses_{train,edge,beyond_near}_object_seed21_pooled.md``): against
+the best actor's 0.843 / 0.755 / 0.443, pooled 0.820 / 0.755 / 0.427 and with consensus
+0.803 / 0.762 / 0.437, so neither passes, and no stand-in was trained.
 
 ``python -m experiments.best_of_hypotheses --actor models/actor/seed0.pt --actor ...``
 (``--episodes``, default 500; ``--views N``: every actor also on N dihedral views, its

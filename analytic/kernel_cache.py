@@ -36,8 +36,9 @@ process compiles the kernel again. A process that locks a lock file removed mean
 hand) sees that the path names another file, or none, and locks that one instead, and the
 numbers that an index names count whatever its source stamp, so numbers stay new when data
 files are removed by hand. What this does not cover: a lock file removed while a process
-holds it (a newcomer locks a new file at once, beside the holder), an index removed with
-its data files while an older process still holds what it read, and a network file system
+holds it (a newcomer locks a new file at once, beside the holder), an index removed,
+flushed or of another numba version whose data files are then removed too while an older
+process still holds what it read (numbers can then come back), and a network file system
 that does not carry ``flock`` across machines.
 On a system without ``fcntl`` (Windows) numba's own save is left in place, and
 :data:`INSTALLED` says so; processes there that share a cache folder keep numba's race. The
@@ -78,6 +79,10 @@ SAVING = threading.Lock()
 #: it the lock counts as one that cannot be taken (a stopped process holds it).
 LOCK_WAIT_S = 60.0
 
+#: How many times :func:`file_lock` opens a lock file that turns out removed or replaced
+#: once locked, before it counts as a lock that cannot be taken.
+REOPENS = 8
+
 
 @contextmanager
 def file_lock(path: str, timeout: float | None = None) -> Iterator[None]:
@@ -88,9 +93,9 @@ def file_lock(path: str, timeout: float | None = None) -> Iterator[None]:
     user cannot write (another user's, in a shared folder) is locked through a read-only
     descriptor. Once locked, the file must still be the one that *path* names: if it was
     removed or replaced meanwhile, the lock is let go and *path* is opened and locked again.
-    An ``OSError`` if the file can be neither opened nor locked, and a ``TimeoutError`` (one)
-    if another holds it for more than ``timeout`` seconds (default :data:`LOCK_WAIT_S`, read
-    at the call).
+    An ``OSError`` if the file can be neither opened nor locked, or is removed or replaced
+    each of :data:`REOPENS` times, and a ``TimeoutError`` (one) if another holds it for more
+    than ``timeout`` seconds in all (default :data:`LOCK_WAIT_S`, read at the call).
 
     >>> import os, tempfile
     >>> folder = tempfile.mkdtemp()
@@ -101,7 +106,7 @@ def file_lock(path: str, timeout: float | None = None) -> Iterator[None]:
     """
     timeout = LOCK_WAIT_S if timeout is None else timeout
     deadline, pause = time.monotonic() + timeout, 0.001
-    while True:
+    for _ in range(REOPENS):
         fd = open_lock_file(path)
         try:
             while True:
@@ -118,6 +123,7 @@ def file_lock(path: str, timeout: float | None = None) -> Iterator[None]:
                 return
         finally:
             os.close(fd)
+    raise OSError(f"{path} was removed or replaced each of the {REOPENS} times it was locked")
 
 
 def open_lock_file(path: str) -> int:

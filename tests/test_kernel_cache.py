@@ -156,17 +156,18 @@ def test_a_waiter_on_a_removed_lock_file_locks_the_one_the_path_names_now(tmp_pa
             inside.release()
 
     opened = threading.Event()
-    open_lock_file = kernel_cache.open_lock_file
+    real_open = os.open
 
-    def open_and_tell(p):
-        fd = open_lock_file(p)
-        opened.set()
+    def open_and_tell(p, *args):
+        fd = real_open(p, *args)
+        if p == path and threading.current_thread() is threads["c"]:
+            opened.set()
         return fd
 
     threads = {name: threading.Thread(target=hold, args=(name,)) for name in "abc"}
     threads["a"].start()
     assert entered["a"].wait(10)
-    monkeypatch.setattr(kernel_cache, "open_lock_file", open_and_tell)
+    monkeypatch.setattr(os, "open", open_and_tell)
     threads["c"].start()  # waits on the first file
     assert opened.wait(10)
     time.sleep(0.05)
@@ -181,6 +182,18 @@ def test_a_waiter_on_a_removed_lock_file_locks_the_one_the_path_names_now(tmp_pa
     for t in threads.values():
         t.join(20)
     assert events == ["a in", "a out", "c in", "c out", "b in", "b out"]
+
+
+def test_a_lock_file_replaced_every_time_counts_as_a_lock_that_cannot_be_taken(
+    tmp_path, monkeypatch
+):
+    """A file system where the locked file never matches the path (or a path replaced again
+    and again) must end in the save's warning, not a loop."""
+    monkeypatch.setattr(kernel_cache, "names_file", lambda path, fd: False)
+    f = cache_file(tmp_path)
+    with pytest.warns(RuntimeWarning, match="removed or replaced each of the 8 times"):
+        kernel_cache.locked_save(f, "k", 1)
+    assert f.load("k") is None
 
 
 def test_flush_waits_for_the_lock_and_keeps_the_numbers(tmp_path):

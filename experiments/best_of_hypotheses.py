@@ -53,7 +53,15 @@ from analytic.files import out_folder
 
 from . import ROOT, repo_path, write_lines
 
-__all__ = ["CONSENSUS_RADIUS", "HypothesisRow", "PooledRow", "best_of_hypotheses", "main", "pooled"]
+__all__ = [
+    "CONSENSUS_RADIUS",
+    "HypothesisRow",
+    "PooledRow",
+    "best_of_hypotheses",
+    "main",
+    "pooled",
+    "successes",
+]
 
 
 class HypothesisRow(NamedTuple):
@@ -62,6 +70,16 @@ class HypothesisRow(NamedTuple):
     chosen: float  # the actor's own choice cages
     best: float  # at least one of its hypotheses cages
     mean: float  # the mean hypothesis cages
+
+
+def successes(env, seed: int, actions) -> list[bool]:
+    """Whether each action ``(6,)`` of ``actions`` cages in ``env``'s episode ``seed``, the
+    env reset before each."""
+    wins = []
+    for a in actions:
+        env.reset(seed=seed)
+        wins.append(bool(env.step(np.asarray(a, np.float32).reshape(6))[4]["is_success"]))
+    return wins
 
 
 #: The pooled consensus's radius (crop frame): that of the views' consensus
@@ -89,6 +107,7 @@ def pooled(nets, env, seeds) -> PooledRow:
     from agents.supervised.crop import canonical_crop, from_crop
     from agents.supervised.model import consensus_scores
 
+    nets = [net.eval() for net in nets]
     n = len(nets)
     rows = []  # per episode: own choices (n,), pooled, consensus, any own, best
     for sd in seeds:
@@ -101,10 +120,7 @@ def pooled(nets, env, seeds) -> PooledRow:
             agree = consensus_scores(fingers, logp, n, CONSENSUS_RADIUS)[0]
             k = fingers.shape[1] // n
             acts = from_crop(fingers.reshape(1, -1, 2), c, s).reshape(-1, 6).clamp(-1.0, 1.0)
-        wins = []
-        for a in acts.numpy().astype(np.float32):
-            env.reset(seed=sd)
-            wins.append(bool(env.step(a)[4]["is_success"]))
+        wins = successes(env, sd, acts.numpy())
         own = [wins[i * k + int(logp[0, i * k : (i + 1) * k].argmax())] for i in range(n)]
         pick, pick_agree = int(logp[0].argmax()), int(agree.argmax())
         rows.append([*own, wins[pick], wins[pick_agree], any(own), any(wins)])
@@ -129,12 +145,8 @@ def best_of_hypotheses(net, env, seeds, views: int = 1) -> HypothesisRow:
         with torch.no_grad():
             hyp = agent.net.place_all(x, views=views)[0].numpy()  # (views K, 3, 2) action
         pick = agent.act(obs, info)  # (6,)
-        wins = []
-        for h in hyp:
-            env.reset(seed=sd)
-            wins.append(bool(env.step(h.reshape(6).astype(np.float32))[4]["is_success"]))
-        env.reset(seed=sd)
-        chosen.append(bool(env.step(pick)[4]["is_success"]))
+        wins = successes(env, sd, hyp)
+        chosen.extend(successes(env, sd, [pick]))
         best.append(any(wins))
         mean.append(float(np.mean(wins)))
     return HypothesisRow(float(np.mean(chosen)), float(np.mean(best)), float(np.mean(mean)))
@@ -189,7 +201,7 @@ def main(argv: list[str] | None = None):
         ]
     else:
         paths = a.actor or [str(ROOT / "models/actor/seed0.pt")]
-        actors = [(repo_path(p), p) for p in paths]
+        actors = [(repo_path(p), load_placement_net(p)) for p in paths]
     if a.pool and len(actors) < 2:
         ap.error("--pool needs two actors or more (--actor, repeated)")
     flags = " --smoke" if a.smoke else "".join(f" --actor {name}" for name, _ in actors)
@@ -232,8 +244,7 @@ def main(argv: list[str] | None = None):
             print(lines[-1], flush=True)
     if a.pool:
         nets = [net for _, net in actors]
-        nets = [load_placement_net(n) if isinstance(n, str) else n for n in nets]
-        row = pooled([n.eval() for n in nets], env, seeds)
+        row = pooled(nets, env, seeds)
         lines += [
             "",
             f"## The {len(nets)} actors as one ensemble",

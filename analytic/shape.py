@@ -48,7 +48,9 @@ __all__ = [
 #: of 10 below and 5 above to the first flip and covers every real object (the env's are 2 to
 #: 25 cm). ``rotation_range`` is accurate to about ``sqrt(FIT_TOL / diameter)`` rad (a hole that
 #: closes tangentially closes within FIT_TOL over that angle): 3e-3 rad at 0.1 mm, 2e-4 rad at
-#: 3 cm.
+#: 3 cm, where every finger clears the object by more than FIT_TOL. A finger in contact (within
+#: the tolerance) leaves a hole of the tolerance's own size, whose range can be off by a few
+#: times that.
 MIN_DIAMETER_M = 1e-4
 MAX_DIAMETER_M = 1e2
 

@@ -15,6 +15,7 @@ from . import kernel_cache  # noqa: F401  (installs kernel_cache.locked_save)
 from .camera import Camera
 from .evaluator import (
     CONTACT_TOL,
+    FIT_TOL,
     CageEvaluation,
     CageEvaluationBatch,
     TranslationalBatch,
@@ -31,6 +32,7 @@ from .shape import ConvexShape
 
 __all__ = [
     "CONTACT_TOL",
+    "FIT_TOL",
     "Camera",
     "CageEvaluation",
     "CageEvaluationBatch",

@@ -54,6 +54,7 @@ from .shape import ConvexShape, check_shape
 
 __all__ = [
     "CONTACT_TOL",
+    "FIT_TOL",
     "CageEvaluation",
     "CageEvaluationBatch",
     "LARGE_SHAPE_VERTICES",
@@ -68,6 +69,10 @@ __all__ = [
 ]
 
 CONTACT_TOL = K.CONTACT_TOL
+#: (metres) A hole counts as closed once the fingers' triangle fits this deep inside the turned
+#: object; each finite end of ``rotation_range`` is where that first happens, so it lies
+#: ``FIT_TOL / |G'|`` past the exact end (``G`` the fit depth, docs/design.md section 10).
+FIT_TOL = K.FIT_TOL
 
 
 @dataclass(frozen=True)
@@ -91,7 +96,10 @@ class CageEvaluation:
     rotation_range : tuple[float, float]
         Radians the object can turn (counter-clockwise, clockwise) inside the cage before the
         hole closes; ``inf`` on a side where it never closes (the hole opens first, or it
-        persists through a full turn). ``nan`` when not a translational cage.
+        persists through a full turn). ``nan`` when not a translational cage. A finite end
+        is the first turn at which the fingers fit ``FIT_TOL`` deep into the object, so it
+        lies ``FIT_TOL / G'`` past the tolerance-free end, ``G'`` the rate (metres per
+        radian) at which the fit depth grows there (docs/design.md section 10).
     escape_angle : tuple[float, float]
         Radians of turning (ccw, cw) at which the hole opens and the object escapes; ``inf``
         where the hole closes first or never opens; ``nan`` when not a translational cage.

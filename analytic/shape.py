@@ -46,11 +46,12 @@ __all__ = [
 #: without disc fingers) keeps every verdict (valid, translational, complete) and Exp. (5) / scale
 #: from 1e-5 m to 500 m; verdicts flip at 1e-6 m and at 1 km. The accepted range keeps a factor
 #: of 10 below and 5 above to the first flip and covers every real object (the env's are 2 to
-#: 25 cm). ``rotation_range`` is accurate to about ``sqrt(FIT_TOL / diameter)`` rad (a hole that
-#: closes tangentially closes within FIT_TOL over that angle): 3e-3 rad at 0.1 mm, 2e-4 rad at
-#: 3 cm, where every finger clears the object by more than FIT_TOL. A finger in contact (within
-#: the tolerance) leaves a hole of the tolerance's own size, whose range can be off by a few
-#: times that.
+#: 25 cm). Each finite end of ``rotation_range`` is where the fingers first fit FIT_TOL deep, so
+#: it lies ``FIT_TOL / G'`` past the tolerance-free end (``G`` the fit depth, ``G'`` its rate
+#: per radian, about ``0.1 diameter`` for most holes and down to ``1e-4 diameter`` for fingers
+#: on the outline): ``sqrt(FIT_TOL / diameter) / (G' / diameter)`` in units of
+#: ``sqrt(FIT_TOL / diameter)`` (docs/design.md section 10,
+#: ``python -m experiments.rotation_range_accuracy``).
 MIN_DIAMETER_M = 1e-4
 MAX_DIAMETER_M = 1e2
 

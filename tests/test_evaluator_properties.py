@@ -11,8 +11,16 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import LineString, Point, Polygon
 
-from analytic import CONTACT_TOL, ConvexShape, evaluate, evaluate_batch, translational_batch
+from analytic import (
+    CONTACT_TOL,
+    FIT_TOL,
+    ConvexShape,
+    evaluate,
+    evaluate_batch,
+    translational_batch,
+)
 from analytic.shape import ARC_SEGMENTS_PER_TURN
+from experiments.rotation_range_accuracy import fit_depth
 
 SETTINGS = settings(
     max_examples=150,
@@ -114,12 +122,12 @@ def test_verdicts_are_invariant_under_uniform_scaling_within_the_accepted_sizes(
             abs(a - b) > 1e-4 for a in ev.rotation_range for b in ev.escape_angle
         ):
             assert ev2.complete == ev.complete
-            # a hole that closes tangentially closes within FIT_TOL (1e-9 m) over an angle of
-            # about sqrt(FIT_TOL / size): the rotation range is that accurate (3e-3 rad at 0.1 mm)
-            # where every finger clears the object by more than the tolerance at both sizes. A
-            # finger in contact (within it) leaves a hole of the tolerance's own size, whose
-            # range moves by more (2.3 times sqrt(FIT_TOL / size) in a quadrilateral 1.3 mm
-            # across that hypothesis found): only its finiteness is checked there.
+            # each end lies FIT_TOL / G' past the tolerance-free end (G the fit depth; the
+            # test above checks the end against it): within 2 sqrt(FIT_TOL / size) where the
+            # hole closes at G' / size above sqrt(FIT_TOL / size) / 2, as every hole left by
+            # fingers clear of the object did in experiments.rotation_range_accuracy (0.2
+            # units at most). Fingers on the outline leave holes that close at G' / size down
+            # to 1e-4 (3.8 units at 1 mm): only their finiteness is checked here.
             tol = 2.0 * math.sqrt(1e-9 / min(shape.diameter, big.diameter)) + 1e-6
             outline = Polygon(shape.vertices).exterior
             gaps = [outline.distance(Point(p)) - shape.finger_radius for p in f]
@@ -128,6 +136,28 @@ def test_verdicts_are_invariant_under_uniform_scaling_within_the_accepted_sizes(
                 assert math.isinf(a) == math.isinf(b)
                 if clear and not math.isinf(a):
                     assert b == pytest.approx(a, abs=tol)
+
+
+@SETTINGS
+@given(data=st.data(), scale=st.sampled_from([1.0, 3e-2, 5e-3]))
+def test_each_finite_rotation_range_end_is_where_the_fingers_first_fit_fit_tol_deep(data, scale):
+    """An end of ``rotation_range`` is the first turn at which the fingers' triangle fits
+    FIT_TOL deep inside the object (the hole's closing, docs/design.md section 10), by a fit
+    depth computed without the kernel (every triple of normals, not the kernel's followed
+    one): at the end it is FIT_TOL, and below it on a grid of the turns before. At small
+    sizes this is what moves the end by FIT_TOL / G' past the tolerance-free one."""
+    shape = data.draw(convex_shapes())
+    shape = ConvexShape(shape.vertices * scale, finger_radius=shape.finger_radius * scale)
+    f = data.draw(placements(shape))
+    ev = evaluate(shape, f)
+    assume(ev.translational)
+    V, F = shape.eval_vertices, f - shape.centroid
+    for end, sigma in zip(ev.rotation_range, (1.0, -1.0)):
+        if math.isinf(end):
+            continue
+        assert fit_depth(V, F, sigma * end) == pytest.approx(FIT_TOL, abs=1e-12)
+        before = [fit_depth(V, F, sigma * t) for t in np.linspace(0.0, end, 40, endpoint=False)]
+        assert max(before) < FIT_TOL + 1e-12
 
 
 @SETTINGS

@@ -56,6 +56,8 @@ BAD = [
     ("object_sets", ["--workers", "0"], "--workers", "positive integer"),
     ("label_sets", ["--seeds", "0"], "--seeds", "positive integer"),
     ("tune_actor", ["--consensus", "nan"], "--consensus", "finite number > 0"),
+    ("rotation_range_accuracy", ["--cases", "0"], "--cases", "positive integer"),
+    ("rotation_range_accuracy", ["--seed", "-1"], "--seed", "integer >= 0"),
     ("kernel_cache_race", ["--rounds", "0"], "--rounds", "positive integer"),
     ("kernel_cache_race", ["--seconds", "nan"], "--seconds", "finite number > 0"),
 ]
@@ -83,6 +85,7 @@ FOLDER_OUT = [
     "object_sets",
     "tune_actor",
     "kernel_cache_race",
+    "rotation_range_accuracy",
 ]
 
 

@@ -1,0 +1,296 @@
+"""How accurate the evaluator's ``rotation_range`` is, and why: each end against an
+independent fit depth, at object sizes from 0.1 mm up.
+
+Run: ``python -m experiments.rotation_range_accuracy`` (writes
+``results/rotation_range_accuracy.md``; ``--smoke`` for a few cases in ``runs/smoke``).
+
+The maths. Turned by ``phi``, the hole closes when the fingers' triangle fits inside the
+object, and the evaluator's test for that is the fit depth
+
+    G(phi) = max_s min_k (h_k + u_k(phi) . s - max_i u_k(phi) . f_i),
+
+``u_k(phi)`` the object's ``k``-th outward edge normal turned by ``phi`` and ``h_k`` its
+offset (the object ``{x : n_k . x <= h_k}``, dilated by the finger radius, in its own frame),
+``f_i`` the fingers: how deep the fingers' triangle can sit inside the turned object. An end
+of the range is the first ``phi`` at which ``G >= FIT_TOL`` (1e-9 m). Exactly, the hole
+closes where ``G`` reaches 0, so the end moves out by the ``delta`` that takes ``G`` from 0 to
+``FIT_TOL``: ``FIT_TOL / |G'|`` where ``G`` crosses 0 at a slope, ``sqrt(2 FIT_TOL / |G''|)``
+where it touches 0. ``G`` scales with the object, so in units of ``sqrt(FIT_TOL / d)`` (``d``
+the object's diameter) the shift is ``sqrt(FIT_TOL / d) / (|G'| / d)`` at a slope: it is small
+where the hole closes at a speed ``|G'| / d`` of order 1 and grows where the hole closes
+slowly. Fingers clear of the object leave a hole that closes fast; fingers on the outline
+leave one that never gets much larger than the tolerance, and there ``|G'| / d`` can be 1e-4:
+a few units at 1 mm.
+
+:func:`fit_depth` computes ``G`` by its dual, every triple of edge normals tried, written
+from the formula above without the evaluator's kernel (which follows one optimal triple).
+The table compares every finite end at small sizes with the same end at 100 times the
+drawn size, whose own shift is 1/20,000 (or 1/3,000) of the small size's since the shift goes
+as ``1 / d``; with the first-order prediction ``FIT_TOL / |G'|`` (``G'`` by central
+differences of :func:`fit_depth`); and with the root of ``G = FIT_TOL`` (:func:`fit_root`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import math
+from typing import NamedTuple
+
+import numpy as np
+from scipy.optimize import brentq
+
+from analytic import FIT_TOL, ConvexShape, evaluate
+from analytic.checks import positive_int, seed_int
+from analytic.files import out_folder
+from experiments import write_lines
+
+#: Object sizes compared (factors on the drawn 2-25 cm objects; 5e-3 is about 0.1-1.2 mm).
+SMALL_SCALES = (5e-3, 3e-2)
+#: The reference: the same case 100 times larger (its ends' shifts 1e-4 of the small ones').
+REFERENCE_SCALE = 100.0
+#: The placements drawn: fingers on the outline, or clear of it by up to 0.5% or 10% of
+#: the object's sqrt(area).
+KINDS = {"contact": 0.0, "clear, near": 0.005, "clear": 0.1}
+#: Central-difference step of G' (radians).
+SLOPE_STEP = 1e-6
+
+
+def fit_depth(vertices, fingers, phi: float) -> float:
+    """``G(phi)`` of the module docstring: the deepest the three fingers' triangle can sit
+    inside the object turned by ``phi`` about its frame's origin (metres; negative when it
+    does not fit).
+
+    ``vertices``: ``(M, 2)`` the object (dilated by the finger radius), convex, CCW, metres;
+    ``fingers``: ``(3, 2)`` in the same frame, metres; ``phi``: radians, counter-clockwise.
+
+    By linear-programming duality ``G`` is the least, over the triples of edge normals that
+    positively span the plane, of ``sum lam_k c_k`` (``lam`` the triple's weights with
+    ``sum lam_k n_k = 0`` and ``sum lam = 1``, ``c_k`` the offsets in the module docstring):
+    every triple is tried, ``O(M^3)``, exact to rounding (a solver's feasibility tolerance,
+    1e-7 for HiGHS, would be a hundred times ``FIT_TOL``).
+
+    >>> square = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])
+    >>> fit_depth(square, np.zeros((3, 2)), 0.0)  # a point fits 1 deep
+    1.0
+    >>> fit_depth(square, [[0.0, -1.0], [1.0, 0.0], [-1.0, 0.0]], 0.0)  # on three edges
+    0.0
+    >>> fit_depth(square, [[-1.5, 0.0], [1.5, 0.0], [0.0, 0.0]], 0.0)  # 3 wide in a 2 wide square
+    -0.5
+    """
+    V = np.asarray(vertices, dtype=float)
+    F = np.asarray(fingers, dtype=float)
+    if V.ndim != 2 or V.shape[1] != 2 or len(V) < 3 or F.shape != (3, 2):
+        raise ValueError(
+            f"vertices must be (M >= 3, 2) and fingers (3, 2), got {V.shape} and {F.shape}"
+        )
+    e = np.roll(V, -1, axis=0) - V
+    n = np.c_[e[:, 1], -e[:, 0]] / np.linalg.norm(e, axis=1)[:, None]  # CCW: in angular order
+    h = np.einsum("ij,ij->i", n, V)
+    cs, sn = math.cos(phi), math.sin(phi)
+    u = n @ np.array([[cs, sn], [-sn, cs]])  # rows R(phi) n_k
+    c = h - (u @ F.T).max(axis=1)
+    i, j, k = np.array(list(itertools.combinations(range(len(V)), 3))).T
+
+    def cross(a, b):
+        return u[a, 0] * u[b, 1] - u[a, 1] * u[b, 0]
+
+    w = np.c_[cross(j, k), cross(k, i), cross(i, j)]  # the weights, unnormalised
+    spans = np.all(w >= 0.0, axis=1) & (w.sum(axis=1) > 0.0)
+    if not spans.any():
+        raise ValueError("the object's edge normals do not positively span the plane")
+    w, i, j, k = w[spans], i[spans], j[spans], k[spans]
+    return float(np.min((w[:, 0] * c[i] + w[:, 1] * c[j] + w[:, 2] * c[k]) / w.sum(axis=1)))
+
+
+class EndShift(NamedTuple):
+    """One finite end of a range compared across sizes."""
+
+    kind: str  # a key of KINDS
+    scale: float  # the small size's factor (SMALL_SCALES)
+    shift_units: float  # (end at the small size - end at the reference) / sqrt(FIT_TOL / d)
+    predicted_units: float  # FIT_TOL / |G'| in the same units; nan where G' <= 0
+    root_units: float  # delta with G(end + delta) = FIT_TOL (fit_root), same units; or nan
+    speed: float  # |G'| / d at the small size, dimensionless
+
+
+def draw_case(rng: np.random.Generator, gap_fraction: float):
+    """A random convex polygon 2-25 cm across (point fingers) and three fingers on three of
+    its edges pushed out by up to ``gap_fraction`` of its sqrt(area): ``(shape, fingers)``
+    (world frame, metres), or ``None`` where the polygon is refused."""
+    size = rng.uniform(0.02, 0.25)
+    n = int(rng.integers(3, 13))
+    ang = np.sort(rng.uniform(0, 2 * np.pi, n))
+    pts = np.c_[np.cos(ang), rng.uniform(0.3, 1.0) * np.sin(ang)] * rng.uniform(0.6, 1, (n, 1))
+    pts = pts / np.ptp(pts, axis=0).max() * size + rng.uniform(-0.5, 0.5, 2)
+    try:
+        shape = ConvexShape(pts)
+    except ValueError:
+        return None
+    v = shape.vertices
+    idx = rng.choice(len(v), 3, replace=len(v) < 3)
+    e = v[(idx + 1) % len(v)] - v[idx]
+    normal = np.c_[e[:, 1], -e[:, 0]] / np.linalg.norm(e, axis=1)[:, None]
+    gap = rng.uniform(0, gap_fraction, (3, 1)) * shape.scale
+    return shape, v[idx] + rng.uniform(0.05, 0.95, (3, 1)) * e + gap * normal
+
+
+def scaled(shape: ConvexShape, factor: float) -> ConvexShape:
+    """``shape`` with its vertices and finger radius scaled by ``factor`` about the origin."""
+    return ConvexShape(shape.vertices * factor, finger_radius=shape.finger_radius * factor)
+
+
+def fit_root(vertices, fingers, sigma: float, start: float, guess: float) -> float:
+    """The smallest ``delta >= 0`` (radians) found with ``fit_depth`` at ``sigma (start +
+    delta)`` reaching :data:`FIT_TOL`, by bisection once a bracket is found (doubling from
+    ``guess``, up to 0.5 rad); ``nan`` when none is."""
+
+    def g(delta: float) -> float:
+        return fit_depth(vertices, fingers, sigma * (start + delta)) - FIT_TOL
+
+    if g(0.0) >= 0.0:
+        return 0.0
+    hi = guess
+    while g(hi) < 0.0:
+        hi *= 2.0
+        if hi > 0.5:
+            return math.nan
+    return float(brentq(g, 0.0, hi, xtol=1e-15, rtol=1e-12))
+
+
+def end_shifts(rng: np.random.Generator, kind: str, cases: int) -> list[EndShift]:
+    """The finite ends of ``cases`` drawn translational cages of ``kind``, at every small size."""
+    out = []
+    for _ in range(cases):
+        drawn = draw_case(rng, KINDS[kind])
+        if drawn is None:
+            continue
+        shape, f = drawn
+        ref = evaluate(scaled(shape, REFERENCE_SCALE), f * REFERENCE_SCALE)
+        if not ref.translational:
+            continue
+        for scale in SMALL_SCALES:
+            small = scaled(shape, scale)
+            ev = evaluate(small, f * scale)
+            if not ev.translational:
+                continue
+            unit = math.sqrt(FIT_TOL / small.diameter)
+            V, F = small.eval_vertices, f * scale - small.centroid
+            for side, sigma in ((0, 1.0), (1, -1.0)):
+                a, b = ref.rotation_range[side], ev.rotation_range[side]
+                if not (math.isfinite(a) and math.isfinite(b)):
+                    continue
+                slope = (
+                    fit_depth(V, F, sigma * (a + SLOPE_STEP))
+                    - fit_depth(V, F, sigma * max(a - SLOPE_STEP, 0.0))
+                ) / (a + SLOPE_STEP - max(a - SLOPE_STEP, 0.0))
+                predicted = FIT_TOL / slope / unit if slope > 0 else math.nan
+                root = fit_root(V, F, sigma, a, FIT_TOL / slope if slope > 0 else unit)
+                speed = abs(slope) / small.diameter
+                out.append(EndShift(kind, scale, (b - a) / unit, predicted, root / unit, speed))
+    return out
+
+
+class Summary(NamedTuple):
+    """One row of the table: the ends of one kind at one size."""
+
+    kind: str
+    scale: float
+    ends: int
+    median: float  # |shift| in units of sqrt(FIT_TOL / d)
+    p99: float
+    largest: float
+    over_two: int  # ends that moved by more than 2 units
+    ratio_median: float  # shift / first-order prediction, where predicted
+    ratio_range: tuple[float, float]  # its 1st and 99th percentiles
+    root_range: tuple[float, float]  # shift / root: its smallest and largest
+    speed_median: float  # |G'| / d
+    speed_least: float
+
+
+def summarise(shifts: list[EndShift]) -> list[Summary]:
+    """One :class:`Summary` per (kind, scale) present in ``shifts``, in :data:`KINDS` order."""
+    rows = []
+    for kind in KINDS:
+        for scale in SMALL_SCALES:
+            sel = [s for s in shifts if s.kind == kind and s.scale == scale]
+            if not sel:
+                continue
+            mag = np.abs([s.shift_units for s in sel])
+            ratio = np.array(
+                [s.shift_units / s.predicted_units for s in sel if s.predicted_units > 0]
+            )
+            ratios = (
+                (float(np.median(ratio)), tuple(float(q) for q in np.quantile(ratio, [0.01, 0.99])))
+                if len(ratio)
+                else (math.nan, (math.nan, math.nan))
+            )
+            roots = np.array([s.shift_units / s.root_units for s in sel if s.root_units > 0])
+            root_range = (
+                (float(roots.min()), float(roots.max())) if len(roots) else (math.nan, math.nan)
+            )
+            rows.append(
+                Summary(
+                    kind,
+                    scale,
+                    len(sel),
+                    float(np.median(mag)),
+                    float(np.quantile(mag, 0.99)),
+                    float(mag.max()),
+                    int((mag > 2.0).sum()),
+                    ratios[0],
+                    ratios[1],
+                    root_range,
+                    float(np.median([s.speed for s in sel])),
+                    float(min(s.speed for s in sel)),
+                )
+            )
+    return rows
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--cases", type=positive_int, default=1500, help="placements per kind")
+    ap.add_argument("--seed", type=seed_int, default=0, help="the draw's seed")
+    ap.add_argument("--smoke", action="store_true", help="20 placements per kind")
+    ap.add_argument("--out", type=out_folder, default=None, help="output folder (results/)")
+    args = ap.parse_args(argv)
+    cases = 20 if args.smoke else args.cases
+    rng = np.random.default_rng(args.seed)
+    shifts = [s for kind in KINDS for s in end_shifts(rng, kind, cases)]
+    command = "python -m experiments.rotation_range_accuracy" + (
+        " --smoke" if args.smoke else f" --cases {cases} --seed {args.seed}"
+    )
+    lines = [
+        "# The rotation range's accuracy across object sizes",
+        "",
+        f"Command: `{command}`",
+        "",
+        f"Random convex polygons 2-25 cm across, point fingers, {cases} placements per kind; "
+        f"every finite end of a translational cage's `rotation_range` at the small size against "
+        f"the same end at {REFERENCE_SCALE:g} times the size. Shifts in units of "
+        "`sqrt(FIT_TOL / d)` (d: the small object's diameter); the first-order prediction "
+        "is `FIT_TOL / G'`, the root the angle past the reference end at which G reaches "
+        "FIT_TOL (G the fit depth, computed independently of the kernel; module docstring). "
+        "An end whose root were 0 (G at FIT_TOL already) would count in the shift columns only.",
+        "",
+        "| fingers | size factor | ends | median shift | 99th pct | largest | over 2 units "
+        "| shift / first-order prediction: median [1st, 99th pct] | shift / root: range "
+        "| closing speed G'/d: median, least |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in summarise(shifts):
+        lines.append(
+            f"| {r.kind} | {r.scale:g} | {r.ends} | {r.median:.3f} | {r.p99:.3f} | "
+            f"{r.largest:.3f} | {r.over_two} | {r.ratio_median:.3f} "
+            f"[{r.ratio_range[0]:.3f}, {r.ratio_range[1]:.3f}] | "
+            f"{r.root_range[0]:.6f} to {r.root_range[1]:.6f} | "
+            f"{r.speed_median:.2g}, {r.speed_least:.2g} |"
+        )
+    path = write_lines(args, "rotation_range_accuracy.md", lines)
+    print("\n".join(lines))
+    print(f"wrote {path}")
+
+
+if __name__ == "__main__":
+    main()

@@ -72,13 +72,23 @@ class HypothesisRow(NamedTuple):
     mean: float  # the mean hypothesis cages
 
 
-def successes(env, seed: int, actions) -> list[bool]:
+def successes(env, seed: int, actions, memo: dict | None = None) -> list[bool]:
     """Whether each action ``(6,)`` of ``actions`` cages in ``env``'s episode ``seed``, the
-    env reset before each."""
+    env reset before each. ``memo``: a dict shared by the calls of one run on one env; an
+    action already stepped in that episode (the same float32 values) is answered from it,
+    since the outcome depends on the episode's seed and the action alone."""
     wins = []
     for a in actions:
+        a = np.asarray(a, np.float32).reshape(6)
+        key = (seed, a.tobytes())
+        if memo is not None and key in memo:
+            wins.append(memo[key])
+            continue
         env.reset(seed=seed)
-        wins.append(bool(env.step(np.asarray(a, np.float32).reshape(6))[4]["is_success"]))
+        win = bool(env.step(a)[4]["is_success"])
+        if memo is not None:
+            memo[key] = win
+        wins.append(win)
     return wins
 
 
@@ -97,10 +107,11 @@ class PooledRow(NamedTuple):
     best: float  # at least one of all their hypotheses cages
 
 
-def pooled(nets, env, seeds) -> PooledRow:
+def pooled(nets, env, seeds, memo: dict | None = None) -> PooledRow:
     """:class:`PooledRow` of the crop :class:`~agents.supervised.PlacementNet` s ``nets`` (each
     with the same number K of hypotheses) on ``env``'s episodes ``seeds``; every hypothesis
-    is stepped in the env (each episode reset once per hypothesis)."""
+    is stepped in the env (each episode reset once per hypothesis) unless ``memo``
+    (:func:`successes`) has it."""
     import torch
 
     from agents.scorer.cem import image_tensor
@@ -120,7 +131,7 @@ def pooled(nets, env, seeds) -> PooledRow:
             agree = consensus_scores(fingers, logp, n, CONSENSUS_RADIUS)[0]
             k = fingers.shape[1] // n
             acts = from_crop(fingers.reshape(1, -1, 2), c, s).reshape(-1, 6).clamp(-1.0, 1.0)
-        wins = successes(env, sd, acts.numpy())
+        wins = successes(env, sd, acts.numpy(), memo)
         own = [wins[i * k + int(logp[0, i * k : (i + 1) * k].argmax())] for i in range(n)]
         pick, pick_agree = int(logp[0].argmax()), int(agree.argmax())
         rows.append([*own, wins[pick], wins[pick_agree], any(own), any(wins)])
@@ -128,10 +139,11 @@ def pooled(nets, env, seeds) -> PooledRow:
     return PooledRow(tuple(float(x) for x in m[:n]), *(float(x) for x in m[n:]))
 
 
-def best_of_hypotheses(net, env, seeds, views: int = 1) -> HypothesisRow:
+def best_of_hypotheses(net, env, seeds, views: int = 1, memo: dict | None = None) -> HypothesisRow:
     """:class:`HypothesisRow` of the crop :class:`~agents.supervised.PlacementNet` ``net`` (with
-    hypotheses) on ``env``'s episodes ``seeds`` (each reset once per hypothesis); ``views``:
-    the hypotheses and the choice of ``SupervisedAgent(views=views)``."""
+    hypotheses) on ``env``'s episodes ``seeds`` (each reset once per hypothesis, unless
+    ``memo`` has it: :func:`successes`); ``views``: the hypotheses and the choice of
+    ``SupervisedAgent(views=views)``."""
     import torch
 
     from agents.scorer.cem import image_tensor
@@ -145,8 +157,8 @@ def best_of_hypotheses(net, env, seeds, views: int = 1) -> HypothesisRow:
         with torch.no_grad():
             hyp = agent.net.place_all(x, views=views)[0].numpy()  # (views K, 3, 2) action
         pick = agent.act(obs, info)  # (6,)
-        wins = successes(env, sd, hyp)
-        chosen.extend(successes(env, sd, [pick]))
+        wins = successes(env, sd, hyp, memo)
+        chosen.extend(successes(env, sd, [pick], memo))
         best.append(any(wins))
         mean.append(float(np.mean(wins)))
     return HypothesisRow(float(np.mean(chosen)), float(np.mean(best)), float(np.mean(mean)))
@@ -236,15 +248,16 @@ def main(argv: list[str] | None = None):
         "| actor | its choice cages | best of its hypotheses | mean hypothesis |",
         "|---|---|---|---|",
     ]
+    memo: dict = {}  # every table of this run steps each (episode, action) once
     for name, net in actors:
         for v in views:
-            row = best_of_hypotheses(net, env, seeds, views=v)
+            row = best_of_hypotheses(net, env, seeds, views=v, memo=memo)
             label = name if v == 1 else f"{name}, {v} dihedral views"
             lines.append(f"| {label} | {row.chosen:.3f} | {row.best:.3f} | {row.mean:.3f} |")
             print(lines[-1], flush=True)
     if a.pool:
         nets = [net for _, net in actors]
-        row = pooled(nets, env, seeds)
+        row = pooled(nets, env, seeds, memo)
         lines += [
             "",
             f"## The {len(nets)} actors as one ensemble",

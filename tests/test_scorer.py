@@ -1736,6 +1736,13 @@ def test_pooled_actors_agree_with_each_actors_own_rows():
     rows = [best_of_hypotheses(net, env, seeds) for net in nets]
     got = pooled(nets, env, seeds)
     twins = pooled([nets[0], nets[0]], env, seeds)
+    # one memo shared by the tables, as main shares it: the same rows, and the ensemble's
+    # actions are the per-actor table's own (the same float32 values), so it steps none again
+    memo: dict = {}
+    assert [best_of_hypotheses(net, env, seeds, memo=memo) for net in nets] == rows
+    stepped = len(memo)
+    assert stepped >= 2 * len(seeds)
+    assert pooled(nets, env, seeds, memo) == got and len(memo) == stepped
     env.close()
     assert 0 < rows[0].chosen < rows[0].best  # a case where the choice matters
     assert got.own == pytest.approx([r.chosen for r in rows])

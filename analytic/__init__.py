@@ -16,6 +16,7 @@ from .camera import Camera
 from .evaluator import (
     CONTACT_TOL,
     FIT_TOL,
+    PAIR_TOL,
     CageEvaluation,
     CageEvaluationBatch,
     TranslationalBatch,
@@ -33,6 +34,7 @@ from .shape import ConvexShape
 __all__ = [
     "CONTACT_TOL",
     "FIT_TOL",
+    "PAIR_TOL",
     "Camera",
     "CageEvaluation",
     "CageEvaluationBatch",

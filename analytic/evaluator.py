@@ -55,6 +55,7 @@ from .shape import ConvexShape, check_shape
 __all__ = [
     "CONTACT_TOL",
     "FIT_TOL",
+    "PAIR_TOL",
     "CageEvaluation",
     "CageEvaluationBatch",
     "LARGE_SHAPE_VERTICES",
@@ -73,6 +74,9 @@ CONTACT_TOL = K.CONTACT_TOL
 #: object; each finite end of ``rotation_range`` is where that first happens, so it lies
 #: ``FIT_TOL / |G'|`` past the exact end (``G`` the fit depth, docs/design.md section 10).
 FIT_TOL = K.FIT_TOL
+#: (metres) Two C-obstacles overlap while their pair lies this deep inside the difference body;
+#: each finite end of ``escape_angle`` is where a pair first comes this close to its edge.
+PAIR_TOL = K.PAIR_TOL
 
 
 @dataclass(frozen=True)
@@ -102,7 +106,9 @@ class CageEvaluation:
         radian) at which the fit depth grows there (docs/design.md section 10).
     escape_angle : tuple[float, float]
         Radians of turning (ccw, cw) at which the hole opens and the object escapes; ``inf``
-        where the hole closes first or never opens; ``nan`` when not a translational cage.
+        where the hole closes first or never opens; ``nan`` when not a translational cage. A
+        finite end is the first turn at which a pair lies only ``PAIR_TOL`` inside ``D``, so
+        it lies ``PAIR_TOL / |P'|`` before the tolerance-free end (``P`` that depth).
     score : float
         A shaped, unit-free value (``l = sqrt(object area)``, finger radius excluded):
 

@@ -1,33 +1,42 @@
-"""How accurate the evaluator's ``rotation_range`` is, and why: each end against an
-independent fit depth, at object sizes from 0.1 mm up.
+"""How accurate the evaluator's ``rotation_range`` and ``escape_angle`` are, and why: each
+end against independent depths, at object sizes from 0.1 mm up.
 
 Run: ``python -m experiments.rotation_range_accuracy`` (writes
 ``results/rotation_range_accuracy.md``; ``--smoke`` for a few cases in ``runs/smoke``).
 
-The maths. Turned by ``phi``, the hole closes when the fingers' triangle fits inside the
-object, and the evaluator's test for that is the fit depth
+The maths. The evaluator follows the hole as the object turns by ``phi``, both ways.
 
-    G(phi) = max_s min_k (h_k + u_k(phi) . s - max_i u_k(phi) . f_i),
+- It *closes* when the fingers' triangle fits inside the turned object. The test for that is
+  the fit depth
 
-``u_k(phi)`` the object's ``k``-th outward edge normal turned by ``phi`` and ``h_k`` its
-offset (the object ``{x : n_k . x <= h_k}``, dilated by the finger radius, in its own frame),
-``f_i`` the fingers: how deep the fingers' triangle can sit inside the turned object. An end
-of the range is the first ``phi`` at which ``G >= FIT_TOL`` (1e-9 m). Exactly, the hole
-closes where ``G`` reaches 0, so the end moves out by the ``delta`` that takes ``G`` from 0 to
-``FIT_TOL``: ``FIT_TOL / |G'|`` where ``G`` crosses 0 at a slope, ``sqrt(2 FIT_TOL / |G''|)``
-where it touches 0. ``G`` scales with the object, so in units of ``sqrt(FIT_TOL / d)`` (``d``
-the object's diameter) the shift is ``sqrt(FIT_TOL / d) / (|G'| / d)`` at a slope: it is small
-where the hole closes at a speed ``|G'| / d`` of order 1 and grows where the hole closes
-slowly. Fingers clear of the object leave a hole that closes fast; fingers on the outline
-leave one that never gets much larger than the tolerance, and there ``|G'| / d`` can be 1e-4:
-a few units at 1 mm.
+      G(phi) = max_s min_k (h_k + u_k(phi) . s - max_i u_k(phi) . f_i),
 
-:func:`fit_depth` computes ``G`` by its dual, every triple of edge normals tried, written
-from the formula above without the evaluator's kernel (which follows one optimal triple).
-The table compares every finite end at small sizes with the same end at 100 times the
-drawn size, whose own shift is 1/20,000 (or 1/3,000) of the small size's since the shift goes
-as ``1 / d``; with the first-order prediction ``FIT_TOL / |G'|`` (``G'`` by central
-differences of :func:`fit_depth`); and with the root of ``G = FIT_TOL`` (:func:`fit_root`).
+  ``u_k(phi)`` the object's ``k``-th outward edge normal turned by ``phi`` and ``h_k`` its
+  offset (the object ``{x : n_k . x <= h_k}``, dilated by the finger radius, in its own
+  frame), ``f_i`` the fingers: how deep the triangle can sit inside the turned object. A
+  finite end of ``rotation_range`` is the first ``phi`` at which ``G >= FIT_TOL`` (1e-9 m).
+- It *opens* when a pair of C-obstacles stops overlapping: ``R(-phi)(f_i - f_j)`` leaves the
+  difference body ``D = A + (-A)``. The pair depth ``P(phi)`` is the least over the three
+  pairs of how deep that point lies inside ``D``; a finite end of ``escape_angle`` is the
+  first ``phi`` at which ``P <= PAIR_TOL`` (2e-9 m), the hole not closed before.
+
+Exactly, the events happen where ``G`` reaches 0 and ``P`` reaches 0, so an end moves out by
+the ``delta`` that takes the depth from 0 to its tolerance: ``tol / |depth'|`` where it
+crosses at a slope, ``sqrt(2 tol / |depth''|)`` where it touches. Both depths scale with the
+object, so in units of ``sqrt(FIT_TOL / d)`` (``d`` the object's diameter) the shift of a
+closing is ``sqrt(FIT_TOL / d) / (|G'| / d)`` at a slope: small where the hole closes at a
+speed ``|G'| / d`` of order 0.1 and larger where it closes slowly. Fingers clear of the
+object leave a hole that closes fast; fingers on the outline leave one that never gets much
+larger than the tolerance, and there ``|G'| / d`` can be 1e-4: a few units at 1 mm.
+
+:func:`fit_depth` computes ``G`` by its dual, every triple of edge normals tried, and
+:func:`pair_depth` computes ``P`` from ``D``'s support function, both written from the
+formulas above without the evaluator's kernel (which follows one optimal triple, and
+solves each pair's leaving angle in closed form). The table compares every finite end at
+small sizes with the same end at 100 times the drawn size, whose own shift is 1/20,000 (or
+1/3,000) of the small size's since the shift goes as ``1 / d``; with the first-order
+prediction ``tol / |depth'|`` (by central differences); and with the root at which the
+depth reaches its tolerance (:func:`event_root`).
 """
 
 from __future__ import annotations
@@ -40,7 +49,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy.optimize import brentq
 
-from analytic import FIT_TOL, ConvexShape, evaluate
+from analytic import FIT_TOL, PAIR_TOL, ConvexShape, evaluate
 from analytic.checks import positive_int, seed_int
 from analytic.files import out_folder
 from experiments import write_lines
@@ -52,8 +61,24 @@ REFERENCE_SCALE = 100.0
 #: The placements drawn: fingers on the outline, or clear of it by up to 0.5% or 10% of
 #: the object's sqrt(area).
 KINDS = {"contact": 0.0, "clear, near": 0.005, "clear": 0.1}
-#: Central-difference step of G' (radians).
+#: Central-difference step of the depths' slopes (radians).
 SLOPE_STEP = 1e-6
+#: The two events: the field of CageEvaluation whose ends they are.
+EVENTS = {"closing": "rotation_range", "opening": "escape_angle"}
+
+
+def checked(vertices, fingers) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``vertices`` ``(M, 2)`` and ``fingers`` ``(3, 2)`` as float arrays, and the vertices'
+    outward unit edge normals ``(M, 2)`` (in angular order for a CCW polygon); ``ValueError``
+    for other shapes."""
+    V = np.asarray(vertices, dtype=float)
+    F = np.asarray(fingers, dtype=float)
+    if V.ndim != 2 or V.shape[1] != 2 or len(V) < 3 or F.shape != (3, 2):
+        raise ValueError(
+            f"vertices must be (M >= 3, 2) and fingers (3, 2), got {V.shape} and {F.shape}"
+        )
+    e = np.roll(V, -1, axis=0) - V
+    return V, F, np.c_[e[:, 1], -e[:, 0]] / np.linalg.norm(e, axis=1)[:, None]
 
 
 def fit_depth(vertices, fingers, phi: float) -> float:
@@ -78,14 +103,7 @@ def fit_depth(vertices, fingers, phi: float) -> float:
     >>> fit_depth(square, [[-1.5, 0.0], [1.5, 0.0], [0.0, 0.0]], 0.0)  # 3 wide in a 2 wide square
     -0.5
     """
-    V = np.asarray(vertices, dtype=float)
-    F = np.asarray(fingers, dtype=float)
-    if V.ndim != 2 or V.shape[1] != 2 or len(V) < 3 or F.shape != (3, 2):
-        raise ValueError(
-            f"vertices must be (M >= 3, 2) and fingers (3, 2), got {V.shape} and {F.shape}"
-        )
-    e = np.roll(V, -1, axis=0) - V
-    n = np.c_[e[:, 1], -e[:, 0]] / np.linalg.norm(e, axis=1)[:, None]  # CCW: in angular order
+    V, F, n = checked(vertices, fingers)
     h = np.einsum("ij,ij->i", n, V)
     cs, sn = math.cos(phi), math.sin(phi)
     u = n @ np.array([[cs, sn], [-sn, cs]])  # rows R(phi) n_k
@@ -103,15 +121,42 @@ def fit_depth(vertices, fingers, phi: float) -> float:
     return float(np.min((w[:, 0] * c[i] + w[:, 1] * c[j] + w[:, 2] * c[k]) / w.sum(axis=1)))
 
 
+def pair_depth(vertices, fingers, phi: float) -> float:
+    """``P(phi)`` of the module docstring: the least, over the three finger pairs, of how deep
+    ``R(-phi)(f_i - f_j)`` lies inside the difference body ``D = A + (-A)`` (metres; negative
+    outside), the object ``A`` turned by ``phi``. Same arguments as :func:`fit_depth`.
+
+    ``D``'s edge normals are ``A``'s and their opposites, and its offset along ``n`` is
+    ``h_A(n) + h_A(-n)`` (``h_A`` the support function), so the depth of ``x`` is
+    ``min_k (h_A(n_k) + h_A(-n_k) - |n_k . x|)``.
+
+    >>> square = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])  # D: 4 wide
+    >>> pair_depth(square, [[0.0, 0.0], [1.0, 0.0], [0.0, 1.5]], 0.0)  # 1.5 deep in y
+    0.5
+    >>> pair_depth(square, [[0.0, 0.0], [0.0, 0.0], [2.0, 0.0]], 0.0)  # on D's edge
+    0.0
+    >>> round(pair_depth(square, [[0.0, 0.0], [0.0, 0.0], [2.0, 0.0]], np.pi / 4), 9)
+    0.585786438
+    """
+    V, F, n = checked(vertices, fingers)
+    support = V @ n.T  # (vertex, normal)
+    width = support.max(axis=0) - support.min(axis=0)  # h_A(n) + h_A(-n)
+    cs, sn = math.cos(phi), math.sin(phi)
+    pairs = F - np.roll(F, -1, axis=0)  # f_i - f_(i+1)
+    x = pairs @ np.array([[cs, -sn], [sn, cs]])  # rows R(-phi) (f_i - f_j)
+    return float(np.min(width[None, :] - np.abs(x @ n.T)))
+
+
 class EndShift(NamedTuple):
     """One finite end of a range compared across sizes."""
 
+    event: str  # a key of EVENTS
     kind: str  # a key of KINDS
     scale: float  # the small size's factor (SMALL_SCALES)
     shift_units: float  # (end at the small size - end at the reference) / sqrt(FIT_TOL / d)
-    predicted_units: float  # FIT_TOL / |G'| in the same units; nan where G' <= 0
-    root_units: float  # delta with G(end + delta) = FIT_TOL (fit_root), same units; or nan
-    speed: float  # |G'| / d at the small size, dimensionless
+    predicted_units: float  # +-tol / |depth'| in the same units (- for an opening); or nan
+    root_units: float  # signed turn to where the depth reaches its tolerance (event_root)
+    speed: float  # |depth'| / d at the small size, dimensionless
 
 
 def draw_case(rng: np.random.Generator, gap_fraction: float):
@@ -140,26 +185,41 @@ def scaled(shape: ConvexShape, factor: float) -> ConvexShape:
     return ConvexShape(shape.vertices * factor, finger_radius=shape.finger_radius * factor)
 
 
-def fit_root(vertices, fingers, sigma: float, start: float, guess: float) -> float:
-    """The smallest ``delta >= 0`` (radians) found with ``fit_depth`` at ``sigma (start +
-    delta)`` reaching :data:`FIT_TOL`, by bisection once a bracket is found (doubling from
-    ``guess``, up to 0.5 rad); ``nan`` when none is."""
+def event_gap(event: str, vertices, fingers, phi: float) -> float:
+    """How far the turn ``phi`` is from the ``event`` (metres): ``FIT_TOL - G`` for a
+    closing, ``P - PAIR_TOL`` for an opening; at or below 0 once it has happened."""
+    if event == "closing":
+        return FIT_TOL - fit_depth(vertices, fingers, phi)
+    if event == "opening":
+        return pair_depth(vertices, fingers, phi) - PAIR_TOL
+    raise ValueError(f"event must be one of {sorted(EVENTS)}, got {event!r}")
 
-    def g(delta: float) -> float:
-        return fit_depth(vertices, fingers, sigma * (start + delta)) - FIT_TOL
 
-    if g(0.0) >= 0.0:
+def event_root(event: str, vertices, fingers, sigma: float, start: float, guess: float) -> float:
+    """The signed turn (radians) from ``start`` to the nearest turn at which :func:`event_gap`
+    is 0, looked for on the side the tolerance moves the ``event`` to: later for a closing
+    (the fingers must fit ``FIT_TOL`` deep), earlier for an opening (a pair must stay
+    ``PAIR_TOL`` deep). By bisection once a bracket is found (doubling from ``guess``, up to
+    0.5 rad); ``nan`` when none is. The turns are ``sigma`` times these angles."""
+    direction = 1.0 if event == "closing" else -1.0
+
+    def gap(delta: float) -> float:
+        return event_gap(event, vertices, fingers, sigma * (start + direction * delta))
+
+    g0 = gap(0.0)
+    if g0 == 0.0:
         return 0.0
     hi = guess
-    while g(hi) < 0.0:
+    while (gap(hi) > 0.0) == (g0 > 0.0):
         hi *= 2.0
-        if hi > 0.5:
+        if hi > 0.5 or start + direction * hi < 0.0:
             return math.nan
-    return float(brentq(g, 0.0, hi, xtol=1e-15, rtol=1e-12))
+    return direction * float(brentq(gap, 0.0, hi, xtol=1e-15, rtol=1e-12))
 
 
 def end_shifts(rng: np.random.Generator, kind: str, cases: int) -> list[EndShift]:
-    """The finite ends of ``cases`` drawn translational cages of ``kind``, at every small size."""
+    """The finite ends of both events of ``cases`` drawn translational cages of ``kind``, at
+    every small size."""
     out = []
     for _ in range(cases):
         drawn = draw_case(rng, KINDS[kind])
@@ -176,24 +236,38 @@ def end_shifts(rng: np.random.Generator, kind: str, cases: int) -> list[EndShift
                 continue
             unit = math.sqrt(FIT_TOL / small.diameter)
             V, F = small.eval_vertices, f * scale - small.centroid
-            for side, sigma in ((0, 1.0), (1, -1.0)):
-                a, b = ref.rotation_range[side], ev.rotation_range[side]
-                if not (math.isfinite(a) and math.isfinite(b)):
-                    continue
-                slope = (
-                    fit_depth(V, F, sigma * (a + SLOPE_STEP))
-                    - fit_depth(V, F, sigma * max(a - SLOPE_STEP, 0.0))
-                ) / (a + SLOPE_STEP - max(a - SLOPE_STEP, 0.0))
-                predicted = FIT_TOL / slope / unit if slope > 0 else math.nan
-                root = fit_root(V, F, sigma, a, FIT_TOL / slope if slope > 0 else unit)
-                speed = abs(slope) / small.diameter
-                out.append(EndShift(kind, scale, (b - a) / unit, predicted, root / unit, speed))
+            for event, field in EVENTS.items():
+                tol = FIT_TOL if event == "closing" else PAIR_TOL
+                for side, sigma in ((0, 1.0), (1, -1.0)):
+                    a, b = getattr(ref, field)[side], getattr(ev, field)[side]
+                    if not (math.isfinite(a) and math.isfinite(b)):
+                        continue
+                    lo, hi = max(a - SLOPE_STEP, 0.0), a + SLOPE_STEP
+                    slope = (
+                        event_gap(event, V, F, sigma * lo) - event_gap(event, V, F, sigma * hi)
+                    ) / (hi - lo)  # how fast the gap to the event falls, metres per radian
+                    direction = 1.0 if event == "closing" else -1.0
+                    predicted = direction * tol / slope / unit if slope > 0 else math.nan
+                    guess = tol / slope if slope > 0 else unit
+                    root = event_root(event, V, F, sigma, a, guess)
+                    out.append(
+                        EndShift(
+                            event,
+                            kind,
+                            scale,
+                            (b - a) / unit,
+                            predicted,
+                            root / unit,
+                            abs(slope) / small.diameter,
+                        )
+                    )
     return out
 
 
 class Summary(NamedTuple):
-    """One row of the table: the ends of one kind at one size."""
+    """One row of the table: the ends of one event and kind at one size."""
 
+    event: str
     kind: str
     scale: float
     ends: int
@@ -201,50 +275,49 @@ class Summary(NamedTuple):
     p99: float
     largest: float
     over_two: int  # ends that moved by more than 2 units
-    ratio_median: float  # shift / first-order prediction, where predicted
+    ratio_median: float  # shift / first-order prediction, where predicted (nan: not)
     ratio_range: tuple[float, float]  # its 1st and 99th percentiles
     root_range: tuple[float, float]  # shift / root: its smallest and largest
-    speed_median: float  # |G'| / d
+    speed_median: float  # |depth'| / d
     speed_least: float
 
 
+def usable(x: float) -> bool:
+    """True for a finite, nonzero divisor."""
+    return math.isfinite(x) and x != 0.0
+
+
 def summarise(shifts: list[EndShift]) -> list[Summary]:
-    """One :class:`Summary` per (kind, scale) present in ``shifts``, in :data:`KINDS` order."""
+    """One :class:`Summary` per (event, kind, scale) present in ``shifts``, in the order of
+    :data:`EVENTS`, :data:`KINDS` and :data:`SMALL_SCALES`."""
     rows = []
-    for kind in KINDS:
-        for scale in SMALL_SCALES:
-            sel = [s for s in shifts if s.kind == kind and s.scale == scale]
-            if not sel:
-                continue
-            mag = np.abs([s.shift_units for s in sel])
-            ratio = np.array(
-                [s.shift_units / s.predicted_units for s in sel if s.predicted_units > 0]
+    for event, kind, scale in itertools.product(EVENTS, KINDS, SMALL_SCALES):
+        sel = [s for s in shifts if (s.event, s.kind, s.scale) == (event, kind, scale)]
+        if not sel:
+            continue
+        mag = np.abs([s.shift_units for s in sel])
+        ratio = np.array(
+            [s.shift_units / s.predicted_units for s in sel if usable(s.predicted_units)]
+        )
+        roots = np.array([s.shift_units / s.root_units for s in sel if usable(s.root_units)])
+        nan2 = (math.nan, math.nan)
+        rows.append(
+            Summary(
+                event,
+                kind,
+                scale,
+                len(sel),
+                float(np.median(mag)),
+                float(np.quantile(mag, 0.99)),
+                float(mag.max()),
+                int((mag > 2.0).sum()),
+                float(np.median(ratio)) if len(ratio) else math.nan,
+                tuple(float(q) for q in np.quantile(ratio, [0.01, 0.99])) if len(ratio) else nan2,
+                (float(roots.min()), float(roots.max())) if len(roots) else nan2,
+                float(np.median([s.speed for s in sel])),
+                float(min(s.speed for s in sel)),
             )
-            ratios = (
-                (float(np.median(ratio)), tuple(float(q) for q in np.quantile(ratio, [0.01, 0.99])))
-                if len(ratio)
-                else (math.nan, (math.nan, math.nan))
-            )
-            roots = np.array([s.shift_units / s.root_units for s in sel if s.root_units > 0])
-            root_range = (
-                (float(roots.min()), float(roots.max())) if len(roots) else (math.nan, math.nan)
-            )
-            rows.append(
-                Summary(
-                    kind,
-                    scale,
-                    len(sel),
-                    float(np.median(mag)),
-                    float(np.quantile(mag, 0.99)),
-                    float(mag.max()),
-                    int((mag > 2.0).sum()),
-                    ratios[0],
-                    ratios[1],
-                    root_range,
-                    float(np.median([s.speed for s in sel])),
-                    float(min(s.speed for s in sel)),
-                )
-            )
+        )
     return rows
 
 
@@ -262,26 +335,29 @@ def main(argv=None) -> None:
         " --smoke" if args.smoke else f" --cases {cases} --seed {args.seed}"
     )
     lines = [
-        "# The rotation range's accuracy across object sizes",
+        "# The rotation range's and escape angle's accuracy across object sizes",
         "",
         f"Command: `{command}`",
         "",
         f"Random convex polygons 2-25 cm across, point fingers, {cases} placements per kind; "
-        f"every finite end of a translational cage's `rotation_range` at the small size against "
-        f"the same end at {REFERENCE_SCALE:g} times the size. Shifts in units of "
-        "`sqrt(FIT_TOL / d)` (d: the small object's diameter); the first-order prediction "
-        "is `FIT_TOL / G'`, the root the angle past the reference end at which G reaches "
-        "FIT_TOL (G the fit depth, computed independently of the kernel; module docstring). "
-        "An end whose root were 0 (G at FIT_TOL already) would count in the shift columns only.",
+        "every finite end of a translational cage's `rotation_range` (the hole's closing) and "
+        f"`escape_angle` (its opening) at the small size against the same end at "
+        f"{REFERENCE_SCALE:g} times the size. Shifts in units of `sqrt(FIT_TOL / d)` (d: the "
+        "small object's diameter). The first-order prediction is `tol / depth'`, the root the "
+        "turn past the reference end at which the depth reaches its tolerance (the fit depth G "
+        "and FIT_TOL for a closing, the pair depth P and PAIR_TOL for an opening, both computed "
+        "independently of the kernel; module docstring); the closing speed is `depth' / d`. "
+        "Shifts are signed: the tolerance moves a closing later and an opening earlier; the "
+        "magnitudes' columns are of `|shift|`.",
         "",
-        "| fingers | size factor | ends | median shift | 99th pct | largest | over 2 units "
-        "| shift / first-order prediction: median [1st, 99th pct] | shift / root: range "
-        "| closing speed G'/d: median, least |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| event | fingers | size factor | ends | median shift | 99th pct | largest "
+        "| over 2 units | shift / first-order prediction: median [1st, 99th pct] "
+        "| shift / root: range | speed: median, least |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in summarise(shifts):
         lines.append(
-            f"| {r.kind} | {r.scale:g} | {r.ends} | {r.median:.3f} | {r.p99:.3f} | "
+            f"| {r.event} | {r.kind} | {r.scale:g} | {r.ends} | {r.median:.3f} | {r.p99:.3f} | "
             f"{r.largest:.3f} | {r.over_two} | {r.ratio_median:.3f} "
             f"[{r.ratio_range[0]:.3f}, {r.ratio_range[1]:.3f}] | "
             f"{r.root_range[0]:.6f} to {r.root_range[1]:.6f} | "

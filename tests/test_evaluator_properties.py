@@ -14,13 +14,14 @@ from shapely.geometry import LineString, Point, Polygon
 from analytic import (
     CONTACT_TOL,
     FIT_TOL,
+    PAIR_TOL,
     ConvexShape,
     evaluate,
     evaluate_batch,
     translational_batch,
 )
 from analytic.shape import ARC_SEGMENTS_PER_TURN
-from experiments.rotation_range_accuracy import fit_depth
+from experiments.rotation_range_accuracy import fit_depth, pair_depth
 
 SETTINGS = settings(
     max_examples=150,
@@ -140,24 +141,30 @@ def test_verdicts_are_invariant_under_uniform_scaling_within_the_accepted_sizes(
 
 @SETTINGS
 @given(data=st.data(), scale=st.sampled_from([1.0, 3e-2, 5e-3]))
-def test_each_finite_rotation_range_end_is_where_the_fingers_first_fit_fit_tol_deep(data, scale):
-    """An end of ``rotation_range`` is the first turn at which the fingers' triangle fits
-    FIT_TOL deep inside the object (the hole's closing, docs/design.md section 10), by a fit
-    depth computed without the kernel (every triple of normals, not the kernel's followed
-    one): at the end it is FIT_TOL, and below it on a grid of the turns before. At small
-    sizes this is what moves the end by FIT_TOL / G' past the tolerance-free one."""
+def test_the_hole_closes_and_opens_where_independent_depths_say(data, scale):
+    """Each side of a translational cage, by depths computed without the kernel
+    (experiments.rotation_range_accuracy; docs/design.md section 10): a finite end of
+    ``rotation_range`` is where the fit depth G reaches FIT_TOL, a finite end of
+    ``escape_angle`` where the pair depth P falls to PAIR_TOL, and before the end (on a grid)
+    G stays under FIT_TOL and P over PAIR_TOL; a side with neither end keeps both so through a
+    full turn. At small sizes this is what moves the ends by tol / depth' past the
+    tolerance-free ones."""
     shape = data.draw(convex_shapes())
     shape = ConvexShape(shape.vertices * scale, finger_radius=shape.finger_radius * scale)
     f = data.draw(placements(shape))
     ev = evaluate(shape, f)
     assume(ev.translational)
     V, F = shape.eval_vertices, f - shape.centroid
-    for end, sigma in zip(ev.rotation_range, (1.0, -1.0)):
-        if math.isinf(end):
-            continue
-        assert fit_depth(V, F, sigma * end) == pytest.approx(FIT_TOL, abs=1e-12)
-        before = [fit_depth(V, F, sigma * t) for t in np.linspace(0.0, end, 40, endpoint=False)]
-        assert max(before) < FIT_TOL + 1e-12
+    for closes, opens, sigma in zip(ev.rotation_range, ev.escape_angle, (1.0, -1.0)):
+        assert math.isinf(closes) or math.isinf(opens)
+        if math.isfinite(closes):
+            assert fit_depth(V, F, sigma * closes) == pytest.approx(FIT_TOL, abs=1e-12)
+        if math.isfinite(opens):
+            assert pair_depth(V, F, sigma * opens) == pytest.approx(PAIR_TOL, abs=1e-12)
+        end = min(closes, opens, 2 * math.pi)
+        for t in np.linspace(0.0, end, 40, endpoint=False):
+            assert fit_depth(V, F, sigma * t) < FIT_TOL + 1e-12
+            assert pair_depth(V, F, sigma * t) > PAIR_TOL - 1e-12
 
 
 @SETTINGS

@@ -71,11 +71,13 @@ __all__ = [
 
 CONTACT_TOL = K.CONTACT_TOL
 #: (metres) A hole counts as closed once the fingers' triangle fits this deep inside the turned
-#: object; each finite end of ``rotation_range`` is where that first happens, so it lies
-#: ``FIT_TOL / |G'|`` past the exact end (``G`` the fit depth, docs/design.md section 10).
+#: object; each finite end of ``rotation_range`` is where that first happens, so it lies past
+#: the exact end, by ``FIT_TOL / G'`` to first order (``G`` the fit depth, docs/design.md
+#: section 10).
 FIT_TOL = K.FIT_TOL
 #: (metres) Two C-obstacles overlap while their pair lies this deep inside the difference body;
-#: each finite end of ``escape_angle`` is where a pair first comes this close to its edge.
+#: each finite end of ``escape_angle`` is where a pair first comes this close to its edge, so
+#: it lies before the exact end, by ``PAIR_TOL / |P'|`` to first order (``P`` the pair depth).
 PAIR_TOL = K.PAIR_TOL
 
 
@@ -102,13 +104,14 @@ class CageEvaluation:
         hole closes; ``inf`` on a side where it never closes (the hole opens first, or it
         persists through a full turn). ``nan`` when not a translational cage. A finite end
         is the first turn at which the fingers fit ``FIT_TOL`` deep into the object, so it
-        lies ``FIT_TOL / G'`` past the tolerance-free end, ``G'`` the rate (metres per
-        radian) at which the fit depth grows there (docs/design.md section 10).
+        lies past the tolerance-free end, by ``FIT_TOL / G'`` to first order, ``G'`` the rate
+        (metres per radian) at which the fit depth grows there (docs/design.md section 10).
     escape_angle : tuple[float, float]
         Radians of turning (ccw, cw) at which the hole opens and the object escapes; ``inf``
         where the hole closes first or never opens; ``nan`` when not a translational cage. A
         finite end is the first turn at which a pair lies only ``PAIR_TOL`` inside ``D``, so
-        it lies ``PAIR_TOL / |P'|`` before the tolerance-free end (``P`` that depth).
+        it lies before the tolerance-free end, by ``PAIR_TOL / |P'|`` to first order (``P``
+        that depth).
     score : float
         A shaped, unit-free value (``l = sqrt(object area)``, finger radius excluded):
 

@@ -47,11 +47,11 @@ __all__ = [
 #: from 1e-5 m to 500 m; verdicts flip at 1e-6 m and at 1 km. The accepted range keeps a factor
 #: of 10 below and 5 above to the first flip and covers every real object (the env's are 2 to
 #: 25 cm). Each finite end of ``rotation_range`` is where the fingers first fit FIT_TOL deep, so
-#: it lies ``FIT_TOL / G'`` past the tolerance-free end (``G`` the fit depth, ``G'`` its rate
-#: per radian, about ``0.1 diameter`` for most holes and down to ``1e-4 diameter`` for fingers
-#: on the outline): ``sqrt(FIT_TOL / diameter) / (G' / diameter)`` in units of
-#: ``sqrt(FIT_TOL / diameter)`` (docs/design.md section 10,
-#: ``python -m experiments.rotation_range_accuracy``).
+#: it lies past the tolerance-free end, to first order by ``FIT_TOL / G'`` (``G`` the fit depth,
+#: ``G'`` its rate per radian, about ``0.1 diameter`` for most holes and down to ``1e-4
+#: diameter`` for fingers on the outline), which is ``sqrt(FIT_TOL / diameter) / (G' /
+#: diameter)`` in units of ``sqrt(FIT_TOL / diameter)``: without a bound as ``G'`` goes to 0
+#: (docs/design.md section 10, ``python -m experiments.rotation_range_accuracy``).
 MIN_DIAMETER_M = 1e-4
 MAX_DIAMETER_M = 1e2
 

@@ -20,21 +20,26 @@ The maths. The evaluator follows the hole as the object turns by ``phi``, both w
   pairs of how deep that point lies inside ``D``; a finite end of ``escape_angle`` is the
   first ``phi`` at which ``P <= PAIR_TOL`` (2e-9 m), the hole not closed before.
 
-Exactly, the events happen where ``G`` reaches 0 and ``P`` reaches 0, so an end moves out by
-the ``delta`` that takes the depth from 0 to its tolerance: ``tol / |depth'|`` where it
-crosses at a slope, ``sqrt(2 tol / |depth''|)`` where it touches. Both depths scale with the
-object, so in units of ``sqrt(FIT_TOL / d)`` (``d`` the object's diameter) the shift of a
-closing is ``sqrt(FIT_TOL / d) / (|G'| / d)`` at a slope: small where the hole closes at a
-speed ``|G'| / d`` of order 0.1 and larger where it closes slowly. Fingers clear of the
-object leave a hole that closes fast; fingers on the outline leave one that never gets much
-larger than the tolerance, and there ``|G'| / d`` can be 1e-4: a few units at 1 mm.
+Exactly, the events happen where ``G`` reaches 0 and ``P`` reaches 0, so an end moves (a
+closing later, an opening earlier) by the ``delta`` that takes the depth from 0 to its
+tolerance: to first order ``tol / |depth'|`` where it crosses at a slope, and
+``sqrt(2 tol / |depth''|)`` where it touches; where the depth curves, the true ``delta``
+is smaller than the first-order one (down to 0.13 of it in the committed table). Both depths
+scale with the object, so in units of ``sqrt(FIT_TOL / d)`` (``d`` the object's diameter)
+the first-order shift of a closing is ``sqrt(FIT_TOL / d) / (|G'| / d)``: small where the
+hole closes at a speed ``|G'| / d`` of order 0.1, and larger, without a bound, as the hole
+closes more slowly. Fingers clear of the object leave a hole that closes fast; fingers on
+the outline leave one that never gets much larger than the tolerance, and there
+``|G'| / d`` can be 1e-4 (the first-order shift is then 10 units at 1 mm; the measured
+ones, with the curvature, reach 3.8 at 0.1-1.2 mm).
 
 :func:`fit_depth` computes ``G`` by its dual, every triple of edge normals tried, and
 :func:`pair_depth` computes ``P`` from ``D``'s support function, both written from the
 formulas above without the evaluator's kernel (which follows one optimal triple, and
 solves each pair's leaving angle in closed form). The table compares every finite end at
 small sizes with the same end at 100 times the drawn size, whose own shift is 1/20,000 (or
-1/3,000) of the small size's since the shift goes as ``1 / d``; with the first-order
+1/3,333) of the small size's where the depth crosses at a slope (the shift then goes as
+``1 / d``; as ``1 / sqrt(d)`` where it touches, 1/141 or 1/58); with the first-order
 prediction ``tol / |depth'|`` (by central differences); and with the root at which the
 depth reaches its tolerance (:func:`event_root`).
 """
@@ -67,17 +72,23 @@ SLOPE_STEP = 1e-6
 EVENTS = {"closing": "rotation_range", "opening": "escape_angle"}
 
 
-def checked(vertices, fingers) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def checked(vertices, fingers, phi: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``vertices`` ``(M, 2)`` and ``fingers`` ``(3, 2)`` as float arrays, and the vertices'
-    outward unit edge normals ``(M, 2)`` (in angular order for a CCW polygon); ``ValueError``
-    for other shapes."""
+    outward unit edge normals ``(M, 2)``, in angular order; ``ValueError`` for other shapes,
+    values that are not finite, or a polygon that is not strictly convex and CCW (as
+    :attr:`~analytic.ConvexShape.eval_vertices` is)."""
     V = np.asarray(vertices, dtype=float)
     F = np.asarray(fingers, dtype=float)
     if V.ndim != 2 or V.shape[1] != 2 or len(V) < 3 or F.shape != (3, 2):
         raise ValueError(
             f"vertices must be (M >= 3, 2) and fingers (3, 2), got {V.shape} and {F.shape}"
         )
+    if not (np.all(np.isfinite(V)) and np.all(np.isfinite(F)) and math.isfinite(phi)):
+        raise ValueError(f"vertices, fingers and phi must be finite, got phi={phi!r}")
     e = np.roll(V, -1, axis=0) - V
+    cross = e[:, 0] * np.roll(e[:, 1], -1) - e[:, 1] * np.roll(e[:, 0], -1)
+    if not np.all(cross > 0.0):
+        raise ValueError("vertices must be a strictly convex polygon in counter-clockwise order")
     return V, F, np.c_[e[:, 1], -e[:, 0]] / np.linalg.norm(e, axis=1)[:, None]
 
 
@@ -103,7 +114,7 @@ def fit_depth(vertices, fingers, phi: float) -> float:
     >>> fit_depth(square, [[-1.5, 0.0], [1.5, 0.0], [0.0, 0.0]], 0.0)  # 3 wide in a 2 wide square
     -0.5
     """
-    V, F, n = checked(vertices, fingers)
+    V, F, n = checked(vertices, fingers, phi)
     h = np.einsum("ij,ij->i", n, V)
     cs, sn = math.cos(phi), math.sin(phi)
     u = n @ np.array([[cs, sn], [-sn, cs]])  # rows R(phi) n_k
@@ -138,7 +149,7 @@ def pair_depth(vertices, fingers, phi: float) -> float:
     >>> round(pair_depth(square, [[0.0, 0.0], [0.0, 0.0], [2.0, 0.0]], np.pi / 4), 9)
     0.585786438
     """
-    V, F, n = checked(vertices, fingers)
+    V, F, n = checked(vertices, fingers, phi)
     support = V @ n.T  # (vertex, normal)
     width = support.max(axis=0) - support.min(axis=0)  # h_A(n) + h_A(-n)
     cs, sn = math.cos(phi), math.sin(phi)
@@ -159,10 +170,17 @@ class EndShift(NamedTuple):
     speed: float  # |depth'| / d at the small size, dimensionless
 
 
-def draw_case(rng: np.random.Generator, gap_fraction: float):
+class Case(NamedTuple):
+    """A drawn object and placement."""
+
+    shape: ConvexShape  # point fingers
+    fingers: np.ndarray  # (3, 2) world frame, metres
+
+
+def draw_case(rng: np.random.Generator, gap_fraction: float) -> Case | None:
     """A random convex polygon 2-25 cm across (point fingers) and three fingers on three of
-    its edges pushed out by up to ``gap_fraction`` of its sqrt(area): ``(shape, fingers)``
-    (world frame, metres), or ``None`` where the polygon is refused."""
+    its edges pushed out by up to ``gap_fraction`` of its sqrt(area), or ``None`` where the
+    polygon is refused."""
     size = rng.uniform(0.02, 0.25)
     n = int(rng.integers(3, 13))
     ang = np.sort(rng.uniform(0, 2 * np.pi, n))
@@ -173,11 +191,11 @@ def draw_case(rng: np.random.Generator, gap_fraction: float):
     except ValueError:
         return None
     v = shape.vertices
-    idx = rng.choice(len(v), 3, replace=len(v) < 3)
+    idx = rng.choice(len(v), 3, replace=False)
     e = v[(idx + 1) % len(v)] - v[idx]
     normal = np.c_[e[:, 1], -e[:, 0]] / np.linalg.norm(e, axis=1)[:, None]
     gap = rng.uniform(0, gap_fraction, (3, 1)) * shape.scale
-    return shape, v[idx] + rng.uniform(0.05, 0.95, (3, 1)) * e + gap * normal
+    return Case(shape, v[idx] + rng.uniform(0.05, 0.95, (3, 1)) * e + gap * normal)
 
 
 def scaled(shape: ConvexShape, factor: float) -> ConvexShape:
@@ -201,6 +219,14 @@ def event_root(event: str, vertices, fingers, sigma: float, start: float, guess:
     (the fingers must fit ``FIT_TOL`` deep), earlier for an opening (a pair must stay
     ``PAIR_TOL`` deep). By bisection once a bracket is found (doubling from ``guess``, up to
     0.5 rad); ``nan`` when none is. The turns are ``sigma`` times these angles."""
+    if event not in EVENTS or sigma not in (1.0, -1.0):
+        raise ValueError(
+            f"event must be one of {sorted(EVENTS)} and sigma +-1, got {event!r}, {sigma!r}"
+        )
+    if not (math.isfinite(start) and start >= 0.0 and math.isfinite(guess) and guess > 0.0):
+        raise ValueError(
+            f"start must be finite and >= 0, guess finite and > 0, got {start!r}, {guess!r}"
+        )
     direction = 1.0 if event == "closing" else -1.0
 
     def gap(delta: float) -> float:
@@ -218,14 +244,16 @@ def event_root(event: str, vertices, fingers, sigma: float, start: float, guess:
 
 
 def end_shifts(rng: np.random.Generator, kind: str, cases: int) -> list[EndShift]:
-    """The finite ends of both events of ``cases`` drawn translational cages of ``kind``, at
-    every small size."""
+    """The finite ends of both events of ``cases`` drawn translational cages of ``kind`` (a
+    key of :data:`KINDS`), at every small size."""
+    if kind not in KINDS:
+        raise ValueError(f"kind must be one of {list(KINDS)}, got {kind!r}")
     out = []
     for _ in range(cases):
         drawn = draw_case(rng, KINDS[kind])
         if drawn is None:
             continue
-        shape, f = drawn
+        shape, f = drawn.shape, drawn.fingers
         ref = evaluate(scaled(shape, REFERENCE_SCALE), f * REFERENCE_SCALE)
         if not ref.translational:
             continue
@@ -276,7 +304,7 @@ class Summary(NamedTuple):
     largest: float
     over_two: int  # ends that moved by more than 2 units
     ratio_median: float  # shift / first-order prediction, where predicted (nan: not)
-    ratio_range: tuple[float, float]  # its 1st and 99th percentiles
+    ratio_range: tuple[float, float, float]  # its least, 1st and 99th percentiles
     root_range: tuple[float, float]  # shift / root: its smallest and largest
     speed_median: float  # |depth'| / d
     speed_least: float
@@ -312,7 +340,9 @@ def summarise(shifts: list[EndShift]) -> list[Summary]:
                 float(mag.max()),
                 int((mag > 2.0).sum()),
                 float(np.median(ratio)) if len(ratio) else math.nan,
-                tuple(float(q) for q in np.quantile(ratio, [0.01, 0.99])) if len(ratio) else nan2,
+                tuple(float(q) for q in np.quantile(ratio, [0.0, 0.01, 0.99]))
+                if len(ratio)
+                else (math.nan,) * 3,
                 (float(roots.min()), float(roots.max())) if len(roots) else nan2,
                 float(np.median([s.speed for s in sel])),
                 float(min(s.speed for s in sel)),
@@ -351,7 +381,7 @@ def main(argv=None) -> None:
         "magnitudes' columns are of `|shift|`.",
         "",
         "| event | fingers | size factor | ends | median shift | 99th pct | largest "
-        "| over 2 units | shift / first-order prediction: median [1st, 99th pct] "
+        "| over 2 units | shift / first-order prediction: median [least, 1st, 99th pct] "
         "| shift / root: range | speed: median, least |",
         "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
@@ -359,7 +389,7 @@ def main(argv=None) -> None:
         lines.append(
             f"| {r.event} | {r.kind} | {r.scale:g} | {r.ends} | {r.median:.3f} | {r.p99:.3f} | "
             f"{r.largest:.3f} | {r.over_two} | {r.ratio_median:.3f} "
-            f"[{r.ratio_range[0]:.3f}, {r.ratio_range[1]:.3f}] | "
+            f"[{r.ratio_range[0]:.3f}, {r.ratio_range[1]:.3f}, {r.ratio_range[2]:.3f}] | "
             f"{r.root_range[0]:.6f} to {r.root_range[1]:.6f} | "
             f"{r.speed_median:.2g}, {r.speed_least:.2g} |"
         )

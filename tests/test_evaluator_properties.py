@@ -21,7 +21,7 @@ from analytic import (
     translational_batch,
 )
 from analytic.shape import ARC_SEGMENTS_PER_TURN
-from experiments.rotation_range_accuracy import fit_depth, pair_depth
+from experiments.rotation_range_accuracy import event_gap, event_root, fit_depth, pair_depth
 
 SETTINGS = settings(
     max_examples=150,
@@ -102,6 +102,8 @@ def test_rigid_motion_invariance(data, angle, shift):
 #: Uniform scales that keep the strategy's shapes (2 to 35 cm across) inside the accepted sizes,
 #: ConvexShape's [MIN_DIAMETER_M, MAX_DIAMETER_M] = [0.1 mm, 100 m].
 SCALES = [5e-3, 3e-2, 0.3, 3.0, 30.0, 250.0]
+#: A 2 m square, CCW (metres).
+SQUARE = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])
 
 
 @SETTINGS
@@ -123,12 +125,13 @@ def test_verdicts_are_invariant_under_uniform_scaling_within_the_accepted_sizes(
             abs(a - b) > 1e-4 for a in ev.rotation_range for b in ev.escape_angle
         ):
             assert ev2.complete == ev.complete
-            # each end lies FIT_TOL / G' past the tolerance-free end (G the fit depth; the
-            # test above checks the end against it): within 2 sqrt(FIT_TOL / size) where the
-            # hole closes at G' / size above sqrt(FIT_TOL / size) / 2, as every hole left by
-            # fingers clear of the object did in experiments.rotation_range_accuracy (0.2
-            # units at most). Fingers on the outline leave holes that close at G' / size down
-            # to 1e-4 (3.8 units at 1 mm): only their finiteness is checked here.
+            # each end lies about FIT_TOL / G' past the tolerance-free end (G the fit depth;
+            # test_the_hole_closes_and_opens_where_independent_depths_say checks the end
+            # against it): within 2 sqrt(FIT_TOL / size) where the hole closes at G' / size
+            # above sqrt(FIT_TOL / size) / 2, as every hole left by fingers clear of the
+            # object did in experiments.rotation_range_accuracy (0.2 units at most). Fingers
+            # on the outline leave holes that close at G' / size down to 1e-4 (3.8 units
+            # measured at 0.1-1.2 mm): only their finiteness is checked here.
             tol = 2.0 * math.sqrt(1e-9 / min(shape.diameter, big.diameter)) + 1e-6
             outline = Polygon(shape.vertices).exterior
             gaps = [outline.distance(Point(p)) - shape.finger_radius for p in f]
@@ -165,6 +168,22 @@ def test_the_hole_closes_and_opens_where_independent_depths_say(data, scale):
         for t in np.linspace(0.0, end, 40, endpoint=False):
             assert fit_depth(V, F, sigma * t) < FIT_TOL + 1e-12
             assert pair_depth(V, F, sigma * t) > PAIR_TOL - 1e-12
+
+
+@pytest.mark.parametrize(
+    "call, says",
+    [
+        (lambda: fit_depth(np.zeros((2, 2)), np.zeros((3, 2)), 0.0), "vertices must be"),
+        (lambda: fit_depth(SQUARE[::-1], np.zeros((3, 2)), 0.0), "counter-clockwise"),
+        (lambda: pair_depth(SQUARE, np.zeros((3, 2)), math.nan), "must be finite"),
+        (lambda: event_root("closing", SQUARE, np.zeros((3, 2)), 1.0, 0.0, 0.0), "guess"),
+        (lambda: event_root("closing", SQUARE, np.zeros((3, 2)), 2.0, 0.0, 1.0), "sigma"),
+        (lambda: event_gap("slipping", SQUARE, np.zeros((3, 2)), 0.0), "event must be"),
+    ],
+)
+def test_the_independent_depths_refuse_bad_input(call, says):
+    with pytest.raises(ValueError, match=says):
+        call()
 
 
 @SETTINGS

@@ -58,6 +58,7 @@ BAD = [
     ("tune_actor", ["--consensus", "nan"], "--consensus", "finite number > 0"),
     ("rotation_range_accuracy", ["--cases", "0"], "--cases", "positive integer"),
     ("rotation_range_accuracy", ["--seed", "-1"], "--seed", "integer >= 0"),
+    ("margin_resolution", ["--cages", "0"], "--cages", "positive integer"),
     ("kernel_cache_race", ["--rounds", "0"], "--rounds", "positive integer"),
     ("kernel_cache_race", ["--seconds", "nan"], "--seconds", "finite number > 0"),
 ]
@@ -86,6 +87,7 @@ FOLDER_OUT = [
     "tune_actor",
     "kernel_cache_race",
     "rotation_range_accuracy",
+    "margin_resolution",
 ]
 
 

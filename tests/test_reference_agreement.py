@@ -434,3 +434,40 @@ def test_agreement_large(part):
     for field in ("valid", "translational", "margin", "complete"):
         rows = ag.disagreements(field)
         assert not rows, _report(field, rows, n)
+
+
+def test_the_complete_breaking_margin_breaks_where_the_reference_says():
+    """The margin's break is one the slow reference sees: on drawn complete cages (convex
+    polygons 2-25 cm, point fingers up to 5% of sqrt(area) off three edges), some ray of the
+    margin's search moves one finger by 1.000001 m to a placement that the kernel and the
+    reference both call not complete, and by 0.999 m to one that both call complete."""
+    from analytic.margin import complete_breaking_margin
+    from experiments.rotation_range_accuracy import draw_case
+
+    rng = np.random.default_rng(5)
+    ang = np.linspace(0.0, 2 * np.pi, 72, endpoint=False)  # the margin's default rays
+    rays = [(i, d) for i in range(3) for d in np.c_[np.cos(ang), np.sin(ang)]]
+    checked = 0
+    while checked < 6:
+        case = draw_case(rng, 0.05)
+        if case is None or not analytic.evaluate(case.shape, case.fingers).complete:
+            continue
+        m = complete_breaking_margin(case.shape, case.fingers)
+
+        def moved(i, d, factor, f=case.fingers, m=m):
+            g = f.copy()
+            g[i] += factor * m * d
+            return g
+
+        breaking = [
+            (i, d)
+            for i, d in rays
+            if (ev := analytic.evaluate(case.shape, moved(i, d, 1.000001))).valid
+            and not ev.complete
+        ]
+        assert breaking, f"no ray breaks at the margin {m}: {case.shape.vertices.tolist()}"
+        i, d = breaking[0]
+        assert ref_complete(case.shape.vertices, moved(i, d, 1.000001)) is False
+        assert analytic.evaluate(case.shape, moved(i, d, 0.999)).complete
+        assert ref_complete(case.shape.vertices, moved(i, d, 0.999)) is True
+        checked += 1

@@ -511,8 +511,8 @@ def evaluate(shape: ConvexShape, fingers, *, complete_margin: bool = False) -> C
     fingers : (3, 2) array_like
         World frame, metres.
     complete_margin : bool, default False
-        Also compute the paper's actual breaking margin (numerically: 34 ms median on random
-        2-25 cm cages, ``python -m experiments.margin_resolution``).
+        Also compute the paper's actual breaking margin (numerically: 33-45 ms median on random
+        2-25 cm cages with point fingers, ``python -m experiments.margin_resolution``).
 
     Warns
     -----

@@ -43,13 +43,19 @@ class MarginPair(NamedTuple):
     seconds: float  # one default call
 
 
-def margin_pairs(rng: np.random.Generator, cages: int, fine=FINE) -> list[MarginPair]:
-    """``cages`` complete cages drawn by :func:`~experiments.rotation_range_accuracy.draw_case`
-    (point fingers, gaps up to :data:`GAP_FRACTION`), each at :data:`DEFAULT` and ``fine``."""
+def margin_pairs(
+    rng: np.random.Generator, cages: int, fine: tuple[int, int, int] = FINE
+) -> list[MarginPair]:
+    """``cages`` (>= 1) complete cages drawn by
+    :func:`~experiments.rotation_range_accuracy.draw_case` (point fingers, gaps up to
+    :data:`GAP_FRACTION`), each at :data:`DEFAULT` and ``fine`` (n_directions, n_steps,
+    bisections)."""
+    if cages < 1:
+        raise ValueError(f"cages must be at least 1, got {cages}")
     out = []
     while len(out) < cages:
         case = draw_case(rng, GAP_FRACTION)
-        if case is None or not evaluate(case.shape, case.fingers).complete:
+        if case is None or not (ev := evaluate(case.shape, case.fingers)).complete:
             continue
         nd, ns, nb = DEFAULT
         if not out:  # compile the kernels before the first timing
@@ -63,8 +69,7 @@ def margin_pairs(rng: np.random.Generator, cages: int, fine=FINE) -> list[Margin
         m_fine = complete_breaking_margin(
             case.shape, case.fingers, n_directions=nd, n_steps=ns, bisections=nb
         )
-        exp5 = evaluate(case.shape, case.fingers).margin
-        out.append(MarginPair(m, m_fine, exp5, seconds))
+        out.append(MarginPair(m, m_fine, ev.margin, seconds))
     return out
 
 

@@ -59,6 +59,7 @@ BAD = [
     ("rotation_range_accuracy", ["--cases", "0"], "--cases", "positive integer"),
     ("rotation_range_accuracy", ["--seed", "-1"], "--seed", "integer >= 0"),
     ("margin_resolution", ["--cages", "0"], "--cages", "positive integer"),
+    ("margin_resolution", ["--seed", "-1"], "--seed", "integer >= 0"),
     ("kernel_cache_race", ["--rounds", "0"], "--rounds", "positive integer"),
     ("kernel_cache_race", ["--seconds", "nan"], "--seconds", "finite number > 0"),
 ]

@@ -437,18 +437,22 @@ def test_agreement_large(part):
 
 
 def test_the_complete_breaking_margin_breaks_where_the_reference_says():
-    """The margin's break is one the slow reference sees: on drawn complete cages (convex
-    polygons 2-25 cm, point fingers up to 5% of sqrt(area) off three edges), some ray of the
-    margin's search moves one finger by 1.000001 m to a placement that the kernel and the
-    reference both call not complete, and by 0.999 m to one that both call complete."""
+    """The margin is where a break begins: on drawn complete cages (convex polygons 2-25 cm,
+    point fingers up to 5% of sqrt(area) off three edges), some ray of the margin's search
+    moves one finger by 1.000001 m to a placement that the kernel and the reference both call
+    not complete, and by 0.999 m to one that both call complete; and no searched ray breaks
+    the cage (by the kernel) at 0.25, 0.5, 0.9 or 0.999 of the margin."""
+    import inspect
+
     from analytic.margin import complete_breaking_margin
     from experiments.rotation_range_accuracy import draw_case
 
-    rng = np.random.default_rng(5)
-    ang = np.linspace(0.0, 2 * np.pi, 72, endpoint=False)  # the margin's default rays
+    n = inspect.signature(complete_breaking_margin).parameters["n_directions"].default
+    ang = np.linspace(0.0, 2 * np.pi, n, endpoint=False)  # the margin's default rays
     rays = [(i, d) for i in range(3) for d in np.c_[np.cos(ang), np.sin(ang)]]
+    rng = np.random.default_rng(5)
     checked = 0
-    while checked < 6:
+    for _ in range(400):  # about 100 draws give the six cages
         case = draw_case(rng, 0.05)
         if case is None or not analytic.evaluate(case.shape, case.fingers).complete:
             continue
@@ -459,15 +463,18 @@ def test_the_complete_breaking_margin_breaks_where_the_reference_says():
             g[i] += factor * m * d
             return g
 
-        breaking = [
-            (i, d)
-            for i, d in rays
-            if (ev := analytic.evaluate(case.shape, moved(i, d, 1.000001))).valid
-            and not ev.complete
-        ]
+        def breaks(g, shape=case.shape):
+            ev = analytic.evaluate(shape, g)
+            return ev.valid and not ev.complete
+
+        for factor in (0.25, 0.5, 0.9, 0.999):
+            assert not any(breaks(moved(i, d, factor)) for i, d in rays), (factor, m)
+        breaking = [(i, d) for i, d in rays if breaks(moved(i, d, 1.000001))]
         assert breaking, f"no ray breaks at the margin {m}: {case.shape.vertices.tolist()}"
         i, d = breaking[0]
         assert ref_complete(case.shape.vertices, moved(i, d, 1.000001)) is False
-        assert analytic.evaluate(case.shape, moved(i, d, 0.999)).complete
         assert ref_complete(case.shape.vertices, moved(i, d, 0.999)) is True
         checked += 1
+        if checked == 6:
+            break
+    assert checked == 6

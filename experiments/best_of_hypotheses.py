@@ -33,6 +33,14 @@ three actors' own choices, under the best one's. Outcome
 the best actor's 0.843 / 0.755 / 0.443, pooled 0.820 / 0.755 / 0.427 and with consensus
 0.803 / 0.762 / 0.437, so neither passes, and no stand-in was trained.
 
+``--check`` (a diagnostic; it perceives, so it is not the one-pass actor) adds a table of
+each actor's hypotheses chosen by the outline check of the checked agents
+(:meth:`agents.scorer.checked.CheckedScorerAgent.check` at its defaults: robust success at 2
+mm on 16 draws on the outline perceived from the depth view, ties to the larger perceived
+margin, then to the actor's logit); with no outline perceived, the actor's own choice. It
+asks how much of the gap between the actor's choice and its best hypothesis a choice by the
+perceived geometry closes, at about 2-3 ms of perception and check on top of the actor.
+
 ``python -m experiments.best_of_hypotheses --actor models/actor/seed0.pt --actor ...``
 (``--episodes``, default 500; ``--views N``: every actor also on N dihedral views, its
 ``views N K`` hypotheses and the choice among them; ``--set train|edge|beyond|beyond_near``: on a
@@ -55,9 +63,11 @@ from . import ROOT, repo_path, write_lines
 
 __all__ = [
     "CONSENSUS_RADIUS",
+    "CheckedRow",
     "HypothesisRow",
     "PooledRow",
     "best_of_hypotheses",
+    "checked_choice",
     "main",
     "pooled",
     "successes",
@@ -91,6 +101,9 @@ def successes(env, seed: int, actions, memo: dict | None = None) -> list[bool]:
         wins.append(win)
     return wins
 
+
+#: The scorer whose checked agent's check ``--check`` uses (the check does not read the scorer).
+SCORER = "models/scorer/seed0.pt"
 
 #: The pooled consensus's radius (crop frame): that of the views' consensus
 #: (``results/tune_actor_consensus.md``), set before that run and not tuned.
@@ -164,6 +177,54 @@ def best_of_hypotheses(net, env, seeds, views: int = 1, memo: dict | None = None
     return HypothesisRow(float(np.mean(chosen)), float(np.mean(best)), float(np.mean(mean)))
 
 
+class CheckedRow(NamedTuple):
+    """Rates over episodes, in [0, 1], of one actor's hypotheses chosen by the outline check."""
+
+    own: float  # the actor's own choice cages
+    checked: float  # the check's choice cages
+    best: float  # at least one hypothesis cages
+    no_outline: float  # episodes without a perceived outline (the own choice taken)
+
+
+def checked_choice(net, checker, env, view_env, seeds, memo: dict | None = None) -> CheckedRow:
+    """:class:`CheckedRow` of the crop :class:`~agents.supervised.PlacementNet` ``net`` on
+    ``env``'s episodes ``seeds``: its hypotheses checked by ``checker`` (a
+    :class:`~agents.scorer.checked.CheckedScorerAgent`, only its :meth:`check` is used) on
+    the depth observation of ``view_env`` (the same env arguments with ``obs_mode="depth_m"``,
+    reset with the same seed: the same scene and noise). Outcomes as :func:`successes`."""
+    import torch
+
+    from agents.scorer.cem import image_tensor
+    from agents.scorer.checked import NoOutlineError
+    from agents.supervised.crop import canonical_crop, from_crop
+
+    net = net.eval()
+    rows = []  # per episode: own, checked, best, no outline
+    for sd in seeds:
+        obs, info = env.reset(seed=sd)
+        seen, seen_info = view_env.reset(seed=sd)
+        if seen_info["object_name"] != info["object_name"] or not np.array_equal(
+            seen_info["object_pose"], info["object_pose"]
+        ):
+            raise ValueError(f"view_env shows another scene than env on seed {sd}")
+        with torch.no_grad():
+            crops, c, s = canonical_crop(image_tensor(obs[..., 0]))
+            fingers, logits = net.forward_all(crops, s)  # (1, K, 3, 2) crop frame, (1, K)
+            k = fingers.shape[1]
+            acts = from_crop(fingers.reshape(1, -1, 2), c, s).reshape(k, 6).clamp(-1.0, 1.0)
+            prob = torch.softmax(logits[0], 0).numpy()
+        acts = acts.numpy()
+        wins = successes(env, sd, acts, memo)
+        own = int(np.argmax(prob))
+        try:
+            pick, no_outline = checker.check(acts, prob, seen, seen_info).index, False
+        except NoOutlineError:
+            pick, no_outline = own, True
+        rows.append([wins[own], wins[pick], any(wins), no_outline])
+    m = np.mean(np.array(rows, dtype=float), axis=0)
+    return CheckedRow(*(float(x) for x in m))
+
+
 def main(argv: list[str] | None = None):
     import gymnasium as gym
     import torch
@@ -197,6 +258,9 @@ def main(argv: list[str] | None = None):
         help="the validation set's catalogue seed (fresh episodes; not with the test set)",
     )
     ap.add_argument("--pool", action="store_true", help="the actors as one ensemble, too")
+    ap.add_argument(
+        "--check", action="store_true", help="also the outline check's choice (it perceives)"
+    )
     ap.add_argument("--smoke", action="store_true")
     ap.add_argument("--out", type=out_folder, default=None, help="folder (default results/)")
     a = ap.parse_args(argv)
@@ -222,21 +286,23 @@ def main(argv: list[str] | None = None):
     flags += "" if a.set == "test" else f" --set {a.set}"
     flags += "" if a.object_seed == 1 else f" --object-seed {a.object_seed}"
     flags += " --pool" if a.pool else ""
+    flags += " --check" if a.check else ""
     flags += f" --out {a.out}" if a.out else ""
     views = (1, 2) if a.smoke else tuple(dict.fromkeys((1, a.views)))
     if a.set == "test":
-        env = gym.make(cage_env.ENV_ID, object_set="test", **ENV_KWARGS)
+        env_kwargs = dict(object_set="test", **ENV_KWARGS)
         seeds, what = episode_seeds(episodes), "test episodes (those of `experiments.compare`)"
     else:
         from agents.scorer.train import Validation
 
         val = Validation(episodes, a.set, a.object_seed)
-        env = gym.make(cage_env.ENV_ID, **val.env_kwargs)
+        env_kwargs = dict(val.env_kwargs)
         seeds = val.seeds
         what = (
             f"episodes of the `{a.set}` validation set (`Validation`, "
             f"`object_seed={a.object_seed}`)"
         )
+    env = gym.make(cage_env.ENV_ID, **env_kwargs)
     lines = [
         "# The actor's choice against the best of its hypotheses, on the true object",
         "",
@@ -273,9 +339,39 @@ def main(argv: list[str] | None = None):
             f"{row.consensus:.3f} | {row.any_own:.3f} | {row.best:.3f} |",
         ]
         print(lines[-1], flush=True)
+    if a.check:
+        from agents.scorer.checked import CheckedScorerAgent
+        from agents.scorer.model import ScorerNet, load_scorer
+
+        scorer = ScorerNet(width=4, embed=8) if a.smoke else load_scorer(ROOT / SCORER)
+        checker = CheckedScorerAgent(scorer)  # only its check is used: the scorer is not
+        view_env = gym.make(cage_env.ENV_ID, **{**env_kwargs, "obs_mode": "depth_m"})
+        lines += [
+            "",
+            "## Each actor's hypotheses chosen by the outline check (a diagnostic: it perceives)",
+            "",
+            "The same episodes. The checked agents' check "
+            "(`CheckedScorerAgent.check`, its defaults: robust success at 2 mm on 16 draws "
+            "on the outline perceived from the depth view, ties to the larger perceived margin, "
+            "then to the actor's logit) picks among each actor's hypotheses; with no outline "
+            "perceived the actor's own choice is taken.",
+            "",
+            "| actor | its choice cages | the check's choice | best of its hypotheses "
+            "| no outline |",
+            "|---|---|---|---|---|",
+        ]
+        for name, net in actors:
+            row = checked_choice(net, checker, env, view_env, seeds, memo)
+            lines.append(
+                f"| {name} | {row.own:.3f} | {row.checked:.3f} | {row.best:.3f} | "
+                f"{row.no_outline:.3f} |"
+            )
+            print(lines[-1], flush=True)
+        view_env.close()
     env.close()
     name = "best_of_hypotheses" + ("" if a.set == "test" else f"_{a.set}")
     name += ("" if a.object_seed == 1 else f"_object_seed{a.object_seed}") + "_pooled" * a.pool
+    name += "_checked" * a.check
     return write_lines(a, name + ".md", lines)
 
 

@@ -1754,6 +1754,42 @@ def test_pooled_actors_agree_with_each_actors_own_rows():
         assert max(*r.own, r.pooled, r.consensus, r.any_own) <= r.best <= 1.0
 
 
+def test_the_outline_checks_choice_among_an_actors_hypotheses():
+    """best_of_hypotheses' --check table on compare's first test episodes with the committed
+    seed-0 actor: its own choice is best_of_hypotheses' choice, the check's choice cages no
+    more often than the best hypothesis, and a check that sees no outline leaves the actor's
+    own choice on every episode."""
+    import gymnasium as gym
+
+    import cage_env
+    from agents.evaluation import episode_seeds
+    from agents.paths import ROOT
+    from agents.scorer.checked import CheckedScorerAgent, NoOutlineError
+    from agents.scorer.model import load_scorer
+    from agents.supervised.policy import load_placement_net
+    from experiments.best_of_hypotheses import SCORER, best_of_hypotheses, checked_choice
+    from experiments.compare import ENV_KWARGS
+
+    net = load_placement_net(ROOT / "models/actor/seed0.pt").eval()
+    env = gym.make(cage_env.ENV_ID, object_set="test", **ENV_KWARGS)
+    view = gym.make(cage_env.ENV_ID, object_set="test", obs_mode="depth_m", **ENV_KWARGS)
+    seeds = episode_seeds(8)
+    checker = CheckedScorerAgent(load_scorer(ROOT / SCORER))
+    row = checked_choice(net, checker, env, view, seeds)
+
+    class Blind:
+        def check(self, *args):
+            raise NoOutlineError("nothing seen")
+
+    blind = checked_choice(net, Blind(), env, view, seeds)
+    ref = best_of_hypotheses(net, env, seeds)
+    env.close()
+    view.close()
+    assert row.own == pytest.approx(ref.chosen) and row.best == pytest.approx(ref.best)
+    assert row.checked <= row.best and row.no_outline == 0.0
+    assert blind.checked == blind.own == row.own and blind.no_outline == 1.0
+
+
 @pytest.mark.parametrize(
     "args, says",
     [

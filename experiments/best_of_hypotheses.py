@@ -186,12 +186,16 @@ class CheckedRow(NamedTuple):
     no_outline: float  # episodes without a perceived outline (the own choice taken)
 
 
-def checked_choice(net, checker, env, view_env, seeds, memo: dict | None = None) -> CheckedRow:
+def checked_choice(
+    net, checker, env, view_env, seeds, memo: dict | None = None, views: int = 1
+) -> CheckedRow:
     """:class:`CheckedRow` of the crop :class:`~agents.supervised.PlacementNet` ``net`` on
     ``env``'s episodes ``seeds``: its hypotheses checked by ``checker`` (a
     :class:`~agents.scorer.checked.CheckedScorerAgent`, only its :meth:`check` is used) on
     the depth observation of ``view_env`` (the same env arguments with ``obs_mode="depth_m"``,
-    reset with the same seed: the same scene and noise). Outcomes as :func:`successes`."""
+    reset with the same seed: the same scene and noise); ``views``: the ``views K``
+    hypotheses of that many dihedral views, the own choice their largest logit (as
+    ``SupervisedAgent(views=views)`` chooses). Outcomes as :func:`successes`."""
     import torch
 
     from agents.scorer.cem import image_tensor
@@ -209,7 +213,10 @@ def checked_choice(net, checker, env, view_env, seeds, memo: dict | None = None)
             raise ValueError(f"view_env shows another scene than env on seed {sd}")
         with torch.no_grad():
             crops, c, s = canonical_crop(image_tensor(obs[..., 0]))
-            fingers, logits = net.forward_all(crops, s)  # (1, K, 3, 2) crop frame, (1, K)
+            if views == 1:
+                fingers, logits = net.forward_all(crops, s)  # (1, K, 3, 2) crop frame, (1, K)
+            else:
+                fingers, logits = net.views_all(crops, s, views)  # K: views K hypotheses
             k = fingers.shape[1]
             acts = from_crop(fingers.reshape(1, -1, 2), c, s).reshape(k, 6).clamp(-1.0, 1.0)
             prob = torch.softmax(logits[0], 0).numpy()
@@ -361,12 +368,14 @@ def main(argv: list[str] | None = None):
             "|---|---|---|---|---|",
         ]
         for name, net in actors:
-            row = checked_choice(net, checker, env, view_env, seeds, memo)
-            lines.append(
-                f"| {name} | {row.own:.3f} | {row.checked:.3f} | {row.best:.3f} | "
-                f"{row.no_outline:.3f} |"
-            )
-            print(lines[-1], flush=True)
+            for v in views:
+                row = checked_choice(net, checker, env, view_env, seeds, memo, views=v)
+                label = name if v == 1 else f"{name}, {v} dihedral views"
+                lines.append(
+                    f"| {label} | {row.own:.3f} | {row.checked:.3f} | {row.best:.3f} | "
+                    f"{row.no_outline:.3f} |"
+                )
+                print(lines[-1], flush=True)
         view_env.close()
     env.close()
     name = "best_of_hypotheses" + ("" if a.set == "test" else f"_{a.set}")

@@ -40,6 +40,9 @@ mm on 16 draws on the outline perceived from the depth view, ties to the larger 
 margin, then to the actor's logit); with no outline perceived, the actor's own choice. It
 asks how much of the gap between the actor's choice and its best hypothesis a choice by the
 perceived geometry closes, at about 2-3 ms of perception and check on top of the actor.
+``--check-on uint8`` runs the check on the env's uint8 height image instead of the depth in
+metres (perception then reads the dropouts as table): the images that the label sets hold,
+which a chooser trained to rank as the check ranks would learn from.
 
 ``python -m experiments.best_of_hypotheses --actor models/actor/seed0.pt --actor ...``
 (``--episodes``, default 500; ``--views N``: every actor also on N dihedral views, its
@@ -192,8 +195,9 @@ def checked_choice(
     """:class:`CheckedRow` of the crop :class:`~agents.supervised.PlacementNet` ``net`` on
     ``env``'s episodes ``seeds``: its hypotheses checked by ``checker`` (a
     :class:`~agents.scorer.checked.CheckedScorerAgent`, only its :meth:`check` is used) on
-    the depth observation of ``view_env`` (the same env arguments with ``obs_mode="depth_m"``,
-    reset with the same seed: the same scene and noise); ``views``: the ``views K``
+    the observation of ``view_env`` (the same env arguments with the ``obs_mode`` the check
+    perceives, ``"depth_m"`` as the checked agents ask; reset with the same seed: the same
+    scene and noise); ``views``: the ``views K``
     hypotheses of that many dihedral views, the own choice their largest logit (as
     ``SupervisedAgent(views=views)`` chooses). Outcomes as :func:`successes`."""
     import torch
@@ -268,6 +272,12 @@ def main(argv: list[str] | None = None):
     ap.add_argument(
         "--check", action="store_true", help="also the outline check's choice (it perceives)"
     )
+    ap.add_argument(
+        "--check-on",
+        choices=("depth_m", "uint8"),
+        default="depth_m",
+        help="the observation the check perceives: depth in metres, or the uint8 image",
+    )
     ap.add_argument("--smoke", action="store_true")
     ap.add_argument("--out", type=out_folder, default=None, help="folder (default results/)")
     a = ap.parse_args(argv)
@@ -294,6 +304,7 @@ def main(argv: list[str] | None = None):
     flags += "" if a.object_seed == 1 else f" --object-seed {a.object_seed}"
     flags += " --pool" if a.pool else ""
     flags += " --check" if a.check else ""
+    flags += "" if a.check_on == "depth_m" else f" --check-on {a.check_on}"
     flags += f" --out {a.out}" if a.out else ""
     views = (1, 2) if a.smoke else tuple(dict.fromkeys((1, a.views)))
     if a.set == "test":
@@ -352,14 +363,15 @@ def main(argv: list[str] | None = None):
 
         scorer = ScorerNet(width=4, embed=8) if a.smoke else load_scorer(ROOT / SCORER)
         checker = CheckedScorerAgent(scorer)  # only its check is used: the scorer is not
-        view_env = gym.make(cage_env.ENV_ID, **{**env_kwargs, "obs_mode": "depth_m"})
+        view_env = gym.make(cage_env.ENV_ID, **{**env_kwargs, "obs_mode": a.check_on})
         lines += [
             "",
             "## Each actor's hypotheses chosen by the outline check (a diagnostic: it perceives)",
             "",
             "The same episodes. The checked agents' check "
             "(`CheckedScorerAgent.check`, its defaults: robust success at 2 mm on 16 draws "
-            "on the outline perceived from the depth view, ties to the larger perceived margin, "
+            f"on the outline perceived from the `{a.check_on}` observation, ties to the larger "
+            "perceived margin, "
             "then to the actor's logit) picks among each actor's hypotheses; with no outline "
             "perceived the actor's own choice is taken.",
             "",
@@ -380,7 +392,7 @@ def main(argv: list[str] | None = None):
     env.close()
     name = "best_of_hypotheses" + ("" if a.set == "test" else f"_{a.set}")
     name += ("" if a.object_seed == 1 else f"_object_seed{a.object_seed}") + "_pooled" * a.pool
-    name += "_checked" * a.check
+    name += "_checked" * a.check + ("" if a.check_on == "depth_m" else f"_{a.check_on}")
     return write_lines(a, name + ".md", lines)
 
 

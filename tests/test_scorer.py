@@ -1756,9 +1756,10 @@ def test_pooled_actors_agree_with_each_actors_own_rows():
 
 def test_the_outline_checks_choice_among_an_actors_hypotheses():
     """best_of_hypotheses' --check table on compare's first test episodes with the committed
-    seed-0 actor, on one view and on 4: its own choice is best_of_hypotheses' choice (the
-    SupervisedAgent's), the check's choice cages no more often than the best hypothesis, and
-    a check that sees no outline leaves the actor's own choice on every episode."""
+    seed-0 actor, on one view and on 4 (and on the uint8 image): its own choice is
+    best_of_hypotheses' choice (the SupervisedAgent's), the check's choice cages no more
+    often than the best hypothesis, and a check that sees no outline leaves the actor's own
+    choice on every episode."""
     import gymnasium as gym
 
     import cage_env
@@ -1785,8 +1786,10 @@ def test_the_outline_checks_choice_among_an_actors_hypotheses():
     ref = best_of_hypotheses(net, env, seeds)
     row4 = checked_choice(net, checker, env, view, seeds, views=4)
     ref4 = best_of_hypotheses(net, env, seeds, views=4)
+    on_uint8 = checked_choice(net, checker, env, env, seeds)  # the check on the uint8 image
     env.close()
     view.close()
+    assert on_uint8.own == row.own and on_uint8.checked <= on_uint8.best == row.best
     assert row.own == pytest.approx(ref.chosen) and row.best == pytest.approx(ref.best)
     assert row.checked <= row.best and row.no_outline == 0.0
     assert blind.checked == blind.own == row.own and blind.no_outline == 1.0

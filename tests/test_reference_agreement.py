@@ -439,9 +439,10 @@ def test_agreement_large(part):
 def test_the_complete_breaking_margin_breaks_where_the_reference_says():
     """The margin is where a break begins: on drawn complete cages (convex polygons 2-25 cm,
     point fingers up to 5% of sqrt(area) off three edges), some ray of the margin's search
-    moves one finger by 1.000001 m to a placement that the kernel and the reference both call
-    not complete, and by 0.999 m to one that both call complete; and no searched ray breaks
-    the cage (by the kernel) at 0.25, 0.5, 0.9 or 0.999 of the margin."""
+    moves one finger by 1.000001 times the margin to a placement that the kernel and the
+    reference both call not complete, and by 0.999 times it to one that both call complete;
+    and no searched ray breaks the cage (by the kernel) at 0.25, 0.5, 0.9 or 0.999 of the
+    margin."""
     import inspect
 
     from analytic.margin import complete_breaking_margin

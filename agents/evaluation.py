@@ -35,6 +35,7 @@ __all__ = [
     "mcnemar_exact",
     "paired_difference",
     "run_episodes",
+    "same_scene",
     "summarise",
     "wilson_interval",
 ]
@@ -263,7 +264,7 @@ def run_episodes(
         seen, seen_info = obs, info
         if view_env is not None:
             seen, seen_info = view_env.reset(seed=int(seed), options=options)
-            _same_scene(info, seen_info, int(seed))
+            same_scene(info, seen_info, int(seed))
         t0 = time.perf_counter()
         action = agent.act(seen, seen_info)
         latency = time.perf_counter() - t0
@@ -292,8 +293,16 @@ def run_episodes(
     return recs
 
 
-def _same_scene(info: dict, seen: dict, seed: int) -> None:
-    """ValueError unless the view env's reset ``info`` ``seen`` shows the scene of ``info``."""
+def same_scene(info: dict, seen: dict, seed: int) -> None:
+    """ValueError unless the view env's reset ``info`` ``seen`` shows the scene of ``info``
+    (the same object, pose and outline), naming the episode's ``seed`` and what differs.
+
+    >>> same_scene({"object_name": "egg"}, {"object_name": "egg"}, 3)
+    >>> same_scene({"object_name": "egg"}, {"object_name": "box"}, 3)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: view_env shows another scene than env on seed 3 (its object_name differs): ...
+    """
     for key in ("object_name", "object_pose", "object_polygon"):
         a, b = info.get(key), seen.get(key)
         same = np.array_equal(np.asarray(a), np.asarray(b)) if key != "object_name" else a == b

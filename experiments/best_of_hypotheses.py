@@ -202,6 +202,7 @@ def checked_choice(
     ``SupervisedAgent(views=views)`` chooses). Outcomes as :func:`successes`."""
     import torch
 
+    from agents.evaluation import same_scene
     from agents.scorer.cem import image_tensor
     from agents.scorer.checked import NoOutlineError
     from agents.supervised.crop import canonical_crop, from_crop
@@ -211,10 +212,7 @@ def checked_choice(
     for sd in seeds:
         obs, info = env.reset(seed=sd)
         seen, seen_info = view_env.reset(seed=sd)
-        if seen_info["object_name"] != info["object_name"] or not np.array_equal(
-            seen_info["object_pose"], info["object_pose"]
-        ):
-            raise ValueError(f"view_env shows another scene than env on seed {sd}")
+        same_scene(info, seen_info, sd)
         with torch.no_grad():
             crops, c, s = canonical_crop(image_tensor(obs[..., 0]))
             if views == 1:
@@ -311,8 +309,6 @@ def main(argv: list[str] | None = None):
         env_kwargs = dict(object_set="test", **ENV_KWARGS)
         seeds, what = episode_seeds(episodes), "test episodes (those of `experiments.compare`)"
     else:
-        from agents.scorer.train import Validation
-
         val = Validation(episodes, a.set, a.object_seed)
         env_kwargs = dict(val.env_kwargs)
         seeds = val.seeds

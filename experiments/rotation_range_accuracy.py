@@ -68,8 +68,22 @@ REFERENCE_SCALE = 100.0
 KINDS = {"contact": 0.0, "clear, near": 0.005, "clear": 0.1}
 #: Central-difference step of the depths' slopes (radians).
 SLOPE_STEP = 1e-6
-#: The two events: the field of CageEvaluation whose ends they are.
-EVENTS = {"closing": "rotation_range", "opening": "escape_angle"}
+
+
+class Event(NamedTuple):
+    """One of the two events the evaluator follows the hole to."""
+
+    field: str  # the CageEvaluation field whose ends it gives
+    tol: float  # metres: its tolerance
+    direction: float  # +1: the tolerance moves its end later; -1: earlier
+
+
+#: The hole's closing (the fit depth reaches FIT_TOL) and its opening (a pair's depth in D
+#: falls to PAIR_TOL).
+EVENTS = {
+    "closing": Event("rotation_range", FIT_TOL, 1.0),
+    "opening": Event("escape_angle", PAIR_TOL, -1.0),
+}
 
 
 def checked(vertices, fingers, phi: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -227,7 +241,7 @@ def event_root(event: str, vertices, fingers, sigma: float, start: float, guess:
         raise ValueError(
             f"start must be finite and >= 0, guess finite and > 0, got {start!r}, {guess!r}"
         )
-    direction = 1.0 if event == "closing" else -1.0
+    direction = EVENTS[event].direction
 
     def gap(delta: float) -> float:
         return event_gap(event, vertices, fingers, sigma * (start + direction * delta))
@@ -264,8 +278,7 @@ def end_shifts(rng: np.random.Generator, kind: str, cases: int) -> list[EndShift
                 continue
             unit = math.sqrt(FIT_TOL / small.diameter)
             V, F = small.eval_vertices, f * scale - small.centroid
-            for event, field in EVENTS.items():
-                tol = FIT_TOL if event == "closing" else PAIR_TOL
+            for event, (field, tol, direction) in EVENTS.items():
                 for side, sigma in ((0, 1.0), (1, -1.0)):
                     a, b = getattr(ref, field)[side], getattr(ev, field)[side]
                     if not (math.isfinite(a) and math.isfinite(b)):
@@ -274,7 +287,6 @@ def end_shifts(rng: np.random.Generator, kind: str, cases: int) -> list[EndShift
                     slope = (
                         event_gap(event, V, F, sigma * lo) - event_gap(event, V, F, sigma * hi)
                     ) / (hi - lo)  # how fast the gap to the event falls, metres per radian
-                    direction = 1.0 if event == "closing" else -1.0
                     predicted = direction * tol / slope / unit if slope > 0 else math.nan
                     guess = tol / slope if slope > 0 else unit
                     root = event_root(event, V, F, sigma, a, guess)

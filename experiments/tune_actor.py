@@ -345,6 +345,47 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   0.487, **-1.7** on ``beyond_near``, so it **fails** and the defaults stay as they are. On
   seed 4 the more-images actor's own choice fell to 0.377 against the one-set actor's 0.467
   (-9.0; +1.7 on seed 1): its gain between the ranges does not survive a second draw.
+- **A chooser that learns the outline check's choice.** On test the outline check of the
+  checked agents, choosing among the default actor's hypotheses on the outline it perceives,
+  cages 69.7% of the episodes on one view and 75.1% on 4 (the seeds' mean; 68.3% and 74.1% on
+  the uint8 image; ``experiments.best_of_hypotheses --check``), where the exact chooser,
+  trained on the true object's verdicts, gave 65.1% on one view. The check's choice is a
+  function of the image alone, so a chooser can learn it without the true object's label
+  noise. The option: the default chooser recipe (``chooser_wide.yml``: the same seed-2
+  ``wide`` images, listwise loss, 8 views) with ``target: check``, each view's hypothesis that
+  the check chooses on the outline perceived in the label set's uint8 image as the target
+  (:func:`agents.scorer.choice.check_targets`; ``python -m agents.scorer.train --model chooser
+  --conf-file agents/hyperparams/chooser_wide.yml --actor models/actor/seed0.pt --seed 0
+  --params target:check --out runs/chooser_check/seed0``). Judged for the default seed-0
+  actor on a fresh draw, catalogue seed 30, never used before, 300 episodes of each of the
+  train families, ``edge`` and ``beyond`` (``--actor models/actor/seed0.pt --actor
+  models/chooser/seed0.pt --actor runs/chooser_check/seed0/actor.pt --views --object-seed
+  30``, ``results/tune_actor_chooser_check.md``). All three sets lie inside the ``wide``
+  actor's ranges (the test ranges lie between them, and no stand-in of that case is on this
+  machine), where every chooser so far has gained, so the rule compares the two choosers
+  there rather than the chooser with the actor. Rule, fixed before the run: the check's
+  chooser on 4 views passes when its mean success over the three sets is at least 2 points
+  above the exact chooser's on 4 views and it loses more than 1 point on none of the sets;
+  one view and 8 views are reported, not judged. What follows from a pass: check choosers for
+  the three default actors, and their test figures on 1 and 4 views
+  (``experiments.best_of_hypotheses``, the test episodes of ``experiments.compare``) as a row
+  beside the actor's, the actor's target row only at a median latency within 2 ms in
+  ``experiments.bench_agents``; from a fail, the test figures are not made.
+  Outcome: the check's chooser on 4 views 0.783 / 0.750 / 0.417 (train families / edge /
+  beyond, mean 0.650) against the exact chooser's 0.837 / 0.813 / 0.470 (mean 0.707), **-5.7
+  points**, and under it on every set, so it **fails** (one view: 0.770 / 0.760 / 0.427
+  against 0.833 / 0.773 / 0.433; the actor's own 0.773 / 0.770 / 0.423). It learnt almost
+  nothing that cages: on its held-out images (the last 200 of the label set, 8 views each)
+  it chose a cage on 0.614 of the views against the actor's own 0.611, where the check's own
+  choice cages on 0.668 and the exact chooser's on 0.676 (0.630, 0.615, 0.710 and 0.715 on
+  4 views together; the run's log, ``runs/chooser_check/seed0/actor.json``, and
+  ``models/chooser/seed0.json``). Two things show in those figures. On the ``wide`` images,
+  inside the actor's ranges, the check chooses no better than the exact chooser; its lead on
+  test (68.3% on the uint8 image against the exact chooser's 65.1%, one view, the seeds'
+  means) comes between the ranges, which suggests that the analytic check carries there and
+  a learnt choice does not. And a one-hot target of the check's choice, a choice
+  made on the sub-pixel outline, is not one the chooser's 3-pixel patches learn from 1800
+  images. Data 34 s (the check on every hypothesis included), training 43 s.
 
 Each actor runs on ``--episodes`` episodes of each validation set
 (:class:`agents.scorer.train.Validation`: fresh train-family shapes, the ``edge`` set and the

@@ -15,9 +15,11 @@ from hypothesis import strategies as st
 
 from agents.scorer.choice import (
     ChooserRecipe,
+    check_targets,
     choice_data,
     choice_metrics,
     listwise_loss,
+    outline_checks,
     train_chooser,
     with_chooser,
 )
@@ -178,6 +180,55 @@ def test_choice_data_are_the_envs_verdicts_of_the_views_hypotheses(tiny_labels):
         assert np.array_equal(data.robust[i].reshape(-1).numpy(), rob)
     with pytest.raises(ValueError, match="views"):
         choice_data(net, tiny_labels, views=9)
+
+
+def test_the_check_target_is_the_checked_agents_own_choice_in_each_view(tiny_labels):
+    """``choice_data(check=True)`` and :func:`check_targets` choose, in each view and among
+    4 views together, the hypothesis that ``CheckedScorerAgent.check`` itself chooses on the
+    label set's uint8 image (its defaults; the scores the actor's softmax, as
+    ``experiments.best_of_hypotheses --check`` gives it). On the committed actor, whose
+    hypotheses the check scores differently (an untrained one's it would score 0 alike)."""
+    from agents.scorer.checked import CheckedScorerAgent
+    from agents.scorer.model import ScorerNet
+
+    actor = load_placement_net(Path(__file__).resolve().parents[1] / "models/actor/seed0.pt")
+    data = choice_data(with_chooser(actor, 2), tiny_labels, views=4, check=True)
+    n, k = len(tiny_labels), 8
+    assert data.check_robust.shape == data.check_margin.shape == (n, 4, k)
+    assert float(data.check_robust.max()) > 0.0 and float(data.check_robust.min()) >= 0.0
+    per_view, together = check_targets(data), check_targets(data, together=4)
+    assert torch.equal(per_view.sum(-1), torch.ones(n, 4))
+    assert torch.equal(together.flatten(1).sum(-1), torch.ones(n))
+    checker = CheckedScorerAgent(ScorerNet(width=4, embed=8))
+    imgs = torch.from_numpy(tiny_labels.images).float()[:, None] / 255.0
+    with torch.no_grad():
+        hyps = actor.place_all(imgs, views=4).reshape(n, 4, k, 6).numpy()
+    for i in range(n):
+        obs = tiny_labels.images[i][..., None]
+        info = {"camera": tiny_labels.camera(i).as_dict(), "finger_radius_m": 0.005}
+        for v in range(4):
+            prob = torch.softmax(data.own[i, v], 0).numpy()
+            chk = checker.check(hyps[i, v], prob, obs, info)
+            assert int(per_view[i, v].argmax()) == chk.index
+            assert np.allclose(data.check_robust[i, v].numpy(), chk.robust)
+        prob = torch.softmax(data.own[i].reshape(-1), 0).numpy()
+        chk = checker.check(hyps[i].reshape(-1, 6), prob, obs, info)
+        assert int(together[i].reshape(-1).argmax()) == chk.index
+
+
+def test_the_check_target_falls_to_the_actors_choice_where_no_outline_is_seen(tiny_labels):
+    actor = load_placement_net(Path(__file__).resolve().parents[1] / "models/actor/seed0.pt")
+    blank = replace(tiny_labels, images=np.zeros_like(tiny_labels.images))
+    data = choice_data(with_chooser(actor, 2), blank, views=2, check=True)
+    assert bool((data.check_robust == -1).all()) and bool(torch.isinf(data.check_margin).all())
+    want = torch.nn.functional.one_hot(data.own.argmax(-1), data.own.shape[-1]).float()
+    assert torch.equal(check_targets(data), want)
+    with pytest.raises(ValueError, match="together"):
+        check_targets(data, together=3)
+    with pytest.raises(ValueError, match="check=True"):
+        check_targets(data._replace(check_robust=None))
+    with pytest.raises(ValueError, match="actions must be"):
+        outline_checks(blank, np.zeros((len(blank), 3, 5)), 0.005)
 
 
 def test_choice_data_labels_the_action_that_the_agent_plays_at_its_inflation(tiny_labels):

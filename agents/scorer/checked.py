@@ -82,12 +82,17 @@ __all__ = [
     "REFINE_UNTIL",
     "PLANNER_FALLBACK_BELOW",
     "PLANNER_FALLBACK_COMPETES",
+    "CHECK_SAMPLES",
     "CheckResult",
     "CheckedScorerAgent",
+    "Judgement",
     "NoOutlineError",
     "before_widening_kwargs",
+    "check_pick",
+    "check_robust",
     "check_alone_kwargs",
     "hybrid_kwargs",
+    "judge_outline",
 ]
 
 #: (metres) per-axis finger error of the check alone (no refinement, the ablation row of
@@ -104,6 +109,8 @@ CHECK_ALONE_SIGMA_M = 0.001
 #: against 0.603, train families 0.963 against 0.953, edge 0.930 against 0.903. Refining
 #: alone at 2 mm (the check at 1 mm) gained nothing on beyond (0.600).
 CHECK_SIGMA_M = 0.002
+#: The check's common draws per candidate (``CheckedScorerAgent``'s ``samples`` default).
+CHECK_SAMPLES = 16
 
 
 #: Perceived robust success (the refinement's draws at :data:`CHECK_SIGMA_M`: 64 until the
@@ -243,6 +250,75 @@ def hybrid_kwargs() -> dict:
     return dict(fallback_below=PLANNER_FALLBACK_BELOW, fallback_competes=PLANNER_FALLBACK_COMPETES)
 
 
+class Judgement(NamedTuple):
+    """What :func:`judge_outline` perceives and scores: every candidate's perceived
+    ``robust (K,)`` success, its perceived Exp. (5) ``margin (K,)`` (metres; None when not
+    asked for), the candidates' fingers ``world (K, 3, 2)`` (world frame, metres), the
+    perceived ``outline (n, 2)`` (world frame, metres) and the perceived ``shape``."""
+
+    robust: np.ndarray
+    margin: np.ndarray | None
+    world: np.ndarray
+    outline: np.ndarray
+    shape: object
+
+
+def check_robust(shape, world: np.ndarray, sigma_m: float, samples: int) -> np.ndarray:
+    """The check's ``(K,)`` robust success of fingers ``world (K, 3, 2)`` (world frame,
+    metres) on ``shape``: ``samples`` common draws at ``sigma_m`` (metres), always the same
+    draws (seed 0)."""
+    from analytic.robust import robust_success_batch
+
+    return robust_success_batch(shape, world, sigma_m, samples=samples, seed=0)
+
+
+def judge_outline(
+    perception,
+    actions,
+    observation,
+    info: dict,
+    *,
+    sigma_m: float = CHECK_SIGMA_M,
+    samples: int = CHECK_SAMPLES,
+    with_margin: bool = True,
+) -> Judgement:
+    """The outline check's scores of ``actions (K, 6)`` (action frame): the outline that
+    ``perception`` (an :class:`~agents.oracle.OracleAgent`, whose
+    :meth:`~agents.oracle.OracleAgent.perceived_shape` reads ``observation`` and ``info``)
+    perceives, and on it each candidate's :func:`check_robust` and, ``with_margin``, its
+    Exp. (5) margin. :class:`NoOutlineError` (a ``ValueError``) when no outline is perceived.
+    :meth:`CheckedScorerAgent.check` is this and :func:`check_pick`; so is the check's label
+    of :func:`agents.scorer.choice.choice_data`."""
+    from analytic.evaluator import exp5_margins
+    from analytic.frames import actions_to_world
+
+    a = np.asarray(actions, dtype=np.float32).reshape(-1, 6)
+    try:
+        seg, shape = perception.perceived_shape(observation, info)
+    except ValueError as err:  # nothing above the table, or no usable outline
+        raise NoOutlineError(f"no outline to check on: {err}") from err
+    world = actions_to_world(a, camera_from_info(info), clip=True)  # (K, 3, 2) metres
+    robust = check_robust(shape, world, sigma_m, samples)
+    margin = exp5_margins(shape, world) if with_margin else None  # (K,) metres
+    return Judgement(robust, margin, world, seg.boundary, shape)
+
+
+def check_pick(robust: np.ndarray, margin: np.ndarray | None, scores: np.ndarray) -> int:
+    """The outline check's choice among ``K`` candidates: the highest ``robust (K,)``, ties
+    to the larger ``margin (K,)`` (skipped when None), then to the higher ``scores (K,)``,
+    then to the earlier.
+
+    >>> check_pick(np.array([0.5, 1.0, 1.0]), np.array([0.0, 1e-3, 2e-3]), np.zeros(3))
+    2
+    >>> check_pick(np.array([0.5, 1.0, 1.0]), None, np.array([0.0, 0.2, 0.1]))
+    1
+    """
+    keys = (-np.asarray(scores, dtype=np.float64), -np.asarray(robust, dtype=np.float64))
+    if margin is not None:
+        keys = (keys[0], -np.asarray(margin, dtype=np.float64), keys[1])
+    return int(np.lexsort(keys)[0])
+
+
 class NoOutlineError(ValueError):
     """The observation shows no outline that the check can score candidates on."""
 
@@ -349,7 +425,7 @@ class CheckedScorerAgent(ScorerCEMAgent):
         net,
         *,
         candidates: int = 16,
-        samples: int = 16,
+        samples: int = CHECK_SAMPLES,
         sigma_m: float = CHECK_SIGMA_M,
         perception_kwargs: dict | None = None,
         actor=None,
@@ -489,27 +565,24 @@ class CheckedScorerAgent(ScorerCEMAgent):
         """Robust success on the perceived outline of candidate ``actions (K, 6)`` (action
         frame) whose scorer probabilities are ``scores (K,)``, and the index chosen: the
         highest robust success, ties to the higher score (with ``tie_break="margin"``, first
-        to the larger perceived margin). :class:`NoOutlineError` (a ``ValueError``) when no
-        outline is perceived; ``ValueError`` for mismatched inputs."""
-        from analytic.evaluator import exp5_margins
-        from analytic.frames import actions_to_world
-
+        to the larger perceived margin): :func:`judge_outline`, then :func:`check_pick`.
+        :class:`NoOutlineError` (a ``ValueError``) when no outline is perceived;
+        ``ValueError`` for mismatched inputs."""
         a = np.asarray(actions, dtype=np.float32).reshape(-1, 6)
         sc = np.asarray(scores, dtype=np.float64).reshape(-1)
         if len(sc) != len(a):
             raise ValueError(f"{len(a)} actions but {len(sc)} scores")
-        try:
-            seg, shape = self._perception.perceived_shape(observation, info)
-        except ValueError as err:  # nothing above the table, or no usable outline
-            raise NoOutlineError(f"no outline to check on: {err}") from err
-        world = actions_to_world(a, camera_from_info(info), clip=True)  # (K, 3, 2) metres
-        robust = self._robust(shape, world)
-        if self.tie_break == "margin":
-            margin = exp5_margins(shape, world)  # (K,) metres
-            best = int(np.lexsort((-sc, -margin, -robust))[0])
-        else:
-            best = int(np.lexsort((-sc, -robust))[0])
-        return CheckResult(best, robust, world, seg.boundary, shape)
+        j = judge_outline(
+            self._perception,
+            a,
+            observation,
+            info,
+            sigma_m=self.sigma_m,
+            samples=self.samples,
+            with_margin=self.tie_break == "margin",
+        )
+        best = check_pick(j.robust, j.margin, sc)
+        return CheckResult(best, j.robust, j.world, j.outline, j.shape)
 
     def repair(self, chk: CheckResult) -> CheckResult:
         """When no candidate cages the perceived outline (most often a finger a few
@@ -528,9 +601,7 @@ class CheckedScorerAgent(ScorerCEMAgent):
 
     def _robust(self, shape, world: np.ndarray) -> np.ndarray:
         """The check's ``(K,)`` robust success of ``world (K, 3, 2)`` (metres) on ``shape``."""
-        from analytic.robust import robust_success_batch
-
-        return robust_success_batch(shape, world, self.sigma_m, samples=self.samples, seed=0)
+        return check_robust(shape, world, self.sigma_m, self.samples)
 
     def refine(self, chk: CheckResult) -> tuple[np.ndarray, float]:
         """A local search on the perceived outline around the checked winners:

@@ -19,9 +19,11 @@ the committed run), so the actor's own hypotheses can be labelled outright:
    view's hypotheses to choose by :func:`listwise_loss`: the cross-entropy of the softmax
    over the view's hypotheses against the ``target`` shared out among them (``"complete"``:
    the cages, the env's success, in equal shares; ``"robust"``: in proportion to the robust
-   success), on the views where the hypotheses differ in target. Only the chooser trains;
-   the actor's trunk, head and refiner are frozen, so its hypotheses stay as they were and
-   the labels stay exact.
+   success; ``"check"``: all of it on the hypothesis that the checked agents' outline check
+   chooses on the outline perceived in the image, :func:`check_targets`, which failed its
+   rule in ``experiments.tune_actor``), on the views where the hypotheses differ in target.
+   Only the chooser trains; the actor's trunk, head and refiner are frozen, so its
+   hypotheses stay as they were and the labels stay exact.
 
    The loss was chosen on the held-out images of the chooser of training seed 0 (its own data, not a
    validation set): of the 200 images x 8 views, the actor's own logits choose a cage on
@@ -70,16 +72,20 @@ __all__ = [
     "ChoiceData",
     "ChooserRecipe",
     "ChooserTrainResult",
+    "check_targets",
     "choice_data",
     "choice_metrics",
     "listwise_loss",
+    "outline_checks",
     "train_chooser",
     "train_chooser_command",
     "with_chooser",
 ]
 
-#: What the chooser predicts of each hypothesis (``ChooserRecipe.target``).
-CHOICE_TARGETS = ("complete", "robust")
+#: What the chooser learns of each view's hypotheses (``ChooserRecipe.target``): the env's
+#: success on the true object (``"complete"``), the robust success there (``"robust"``), or
+#: the outline check's choice among them (``"check"``: :func:`check_targets`).
+CHOICE_TARGETS = ("complete", "robust", "check")
 #: The chooser's losses (``ChooserRecipe.loss``): :func:`listwise_loss` over each view's
 #: hypotheses, binary cross-entropy of every hypothesis against its target, their sum, or
 #: (``"views"``) the listwise loss over each view's hypotheses plus the same over all the
@@ -136,6 +142,11 @@ class ChoiceData(NamedTuple):
     own: torch.Tensor  # (N, V, K) the actor's own logits
     complete: torch.Tensor  # (N, V, K) bool, the env's success on the true object
     robust: torch.Tensor  # (N, V, K) float, robust success at the label set's sigma
+    # the outline check's scores (choice_data(check=True); else None): robust success and
+    # Exp. (5) margin (metres) on the outline perceived from the image; -1 and -inf on an
+    # image where it perceives none
+    check_robust: torch.Tensor | None = None  # (N, V, K) float
+    check_margin: torch.Tensor | None = None  # (N, V, K) float, metres
 
 
 class ChooserTrainResult(NamedTuple):
@@ -170,12 +181,20 @@ def with_chooser(actor: PlacementNet, radius: int, context: bool = True) -> Plac
 
 
 @torch.no_grad()
-def choice_data(net: PlacementNet, labels: LabelSet, views: int, chunk: int = 250) -> ChoiceData:
+def choice_data(
+    net: PlacementNet, labels: LabelSet, views: int, chunk: int = 250, check: bool = False
+) -> ChoiceData:
     """:class:`ChoiceData` of ``net`` (with a chooser, whose :meth:`inputs` it uses; frozen)
     on every image of ``labels``, under its crop's symmetries ``0 .. views - 1``, in
     chunks of ``chunk`` images. Each hypothesis is labelled as it would be played: mapped
     back to the action frame with the net's stored inflation (``net.extra["inflate"]``, as
-    :class:`~agents.supervised.policy.SupervisedAgent` applies it) and clipped."""
+    :class:`~agents.supervised.policy.SupervisedAgent` applies it) and clipped.
+
+    ``check``: also the outline check's scores of every hypothesis
+    (:func:`agents.scorer.checked.judge_outline` at the check's defaults, 2 mm on 16 draws,
+    and the Exp. (5) margin), on the outline that the depth oracle's perception sees in the
+    label set's uint8 image (the env's observation, dropouts read as table) through the
+    image's own camera. It never reads the true object."""
     from analytic import ConvexShape
 
     if net.chooser is None:
@@ -220,6 +239,7 @@ def choice_data(net: PlacementNet, labels: LabelSet, views: int, chunk: int = 25
             samples=samples,
             seed=i,
         )
+    checked = outline_checks(labels, act.reshape(n, views * k, 6), radius) if check else None
     return ChoiceData(
         torch.cat(inputs),
         torch.cat(feats),
@@ -227,7 +247,70 @@ def choice_data(net: PlacementNet, labels: LabelSet, views: int, chunk: int = 25
         torch.cat(own),
         torch.from_numpy(comp).view(n, views, k),
         torch.from_numpy(rob).view(n, views, k),
+        *(() if checked is None else (torch.from_numpy(c).view(n, views, k) for c in checked)),
     )
+
+
+def outline_checks(
+    labels: LabelSet, actions: np.ndarray, finger_radius_m: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """The outline check's robust success and Exp. (5) margin (metres), each ``(N, M)``
+    float32, of ``actions (N, M, 6)`` (action frame) on every image of ``labels``: the
+    outline that :class:`~agents.oracle.OracleAgent`'s perception (its defaults, as the
+    checked agents') sees in the uint8 image, through the image's camera, with fingers of
+    ``finger_radius_m``. An image where it perceives no outline gets robust -1 and margin
+    -inf on every action, so that :func:`check_pick` falls to the scores there."""
+    from ..oracle import OracleAgent
+    from .checked import NoOutlineError, judge_outline
+
+    a = np.asarray(actions, dtype=np.float32)
+    if a.ndim != 3 or a.shape[0] != len(labels) or a.shape[2] != 6:
+        raise ValueError(f"actions must be ({len(labels)}, M, 6), got shape {a.shape}")
+    perception = OracleAgent()
+    rob = np.full(a.shape[:2], -1.0, np.float32)
+    margin = np.full(a.shape[:2], -np.inf, np.float32)
+    for i in range(len(labels)):
+        info = {"camera": labels.camera(i), "finger_radius_m": float(finger_radius_m)}
+        try:
+            j = judge_outline(perception, a[i], labels.images[i][..., None], info)
+        except NoOutlineError:
+            continue
+        rob[i], margin[i] = j.robust, j.margin
+    return rob, margin
+
+
+def check_targets(data: ChoiceData, together: int = 1) -> torch.Tensor:
+    """``(N, V, K)`` float: 1 on the hypothesis the outline check chooses
+    (:func:`~agents.scorer.checked.check_pick`: the highest perceived robust success, ties to
+    the larger perceived margin, then to the actor's own logit) among each set of
+    ``together`` consecutive views' hypotheses (1: each view's own ``K``), 0 elsewhere.
+    ``data`` must hold the check's scores (``choice_data(check=True)``).
+
+    >>> r = torch.tensor([[[0.5, 1.0], [1.0, 1.0]]])            # 1 image, 2 views, K = 2
+    >>> m = torch.tensor([[[0.0, 1e-3], [2e-3, 1e-3]]])
+    >>> d = ChoiceData(*([None] * 3), torch.zeros(1, 2, 2), None, None, r, m)
+    >>> check_targets(d).tolist(), check_targets(d, together=2).tolist()
+    ([[[0.0, 1.0], [1.0, 0.0]]], [[[0.0, 0.0], [1.0, 0.0]]])
+    """
+    from .checked import check_pick
+
+    if data.check_robust is None or data.check_margin is None:
+        raise ValueError("check_targets needs the check's scores: choice_data(check=True)")
+    n, v, k = data.own.shape
+    if isinstance(together, bool) or not isinstance(together, int) or not 1 <= together <= v:
+        raise ValueError(f"together must be an int in 1..{v} (the views), got {together!r}")
+    groups = v // together
+    rob, mar, own = (
+        t[:, : groups * together].reshape(n, groups, together * k).numpy()
+        for t in (data.check_robust, data.check_margin, data.own)
+    )
+    out = np.zeros((n, groups, together * k), np.float32)
+    for i in range(n):
+        for g in range(groups):
+            out[i, g, check_pick(rob[i, g], mar[i, g], own[i, g])] = 1.0
+    full = torch.zeros(n, v, k)
+    full[:, : groups * together] = torch.from_numpy(out).view(n, groups * together, k)
+    return full
 
 
 def listwise_loss(logits: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
@@ -269,6 +352,10 @@ def choice_metrics(logits: torch.Tensor, data: ChoiceData, idx: torch.Tensor) ->
     out.update(
         chooser_view0=ch[:, 0].mean(), own_view0=own[:, 0].mean(), best_view0=best[:, 0].mean()
     )
+    checked = data.check_robust is not None
+    if checked:  # the outline check's own choice, which the check target imitates
+        hit = (comp * check_targets(data)[idx]).amax(-1)
+        out.update(check=hit.mean(), check_view0=hit[:, 0].mean())
     w = METRIC_VIEWS
     if comp.shape[1] >= w:
         flat = comp[:, :w].flatten(1)  # (n, w K)
@@ -279,6 +366,9 @@ def choice_metrics(logits: torch.Tensor, data: ChoiceData, idx: torch.Tensor) ->
         out[f"chooser_views{w}"] = together(logits).mean()
         out[f"own_views{w}"] = together(data.own).mean()
         out[f"best_views{w}"] = flat.amax(1).mean()
+        if checked:
+            pick = check_targets(data, together=w)[idx][:, :w].flatten(1)
+            out[f"check_views{w}"] = (flat * pick).amax(1).mean()
     return {k: round(float(v), 4) for k, v in out.items()}
 
 
@@ -303,10 +393,13 @@ def train_chooser(
     torch.manual_seed(seed)
     net = with_chooser(actor, recipe.radius, recipe.context)
     t0 = time.perf_counter()
-    data = choice_data(net, labels, recipe.views)
+    data = choice_data(net, labels, recipe.views, check=recipe.target == "check")
     data_seconds = time.perf_counter() - t0
     val = torch.arange(n_train, n)
-    target = data.complete.float() if recipe.target == "complete" else data.robust
+    if recipe.target == "check":  # one-hot on the check's choice in each view
+        target = check_targets(data)
+    else:
+        target = data.complete.float() if recipe.target == "complete" else data.robust
     if progress:
         print(
             f"  data: {n} images x {recipe.views} views x {data.own.shape[-1]} hypotheses "

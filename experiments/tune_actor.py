@@ -378,14 +378,17 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   nothing that cages: on its held-out images (the last 200 of the label set, 8 views each)
   it chose a cage on 0.614 of the views against the actor's own 0.611, where the check's own
   choice cages on 0.668 and the exact chooser's on 0.676 (0.630, 0.615, 0.710 and 0.715 on
-  4 views together; the run's log, ``runs/chooser_check/seed0/actor.json``, and
-  ``models/chooser/seed0.json``). Two things show in those figures. On the ``wide`` images,
-  inside the actor's ranges, the check chooses no better than the exact chooser; its lead on
-  test (68.3% on the uint8 image against the exact chooser's 65.1%, one view, the seeds'
-  means) comes between the ranges, which suggests that the analytic check carries there and
-  a learnt choice does not. And a one-hot target of the check's choice, a choice
-  made on the sub-pixel outline, is not one the chooser's 3-pixel patches learn from 1800
-  images. Data 34 s (the check on every hypothesis included), training 43 s.
+  4 views together; the run's log, ``results/tune_actor_chooser_check_log.json``, and
+  ``models/chooser/seed0.json``). On those 200 ``wide`` images, inside the actor's ranges,
+  the check chose about as well as the exact chooser; its lead on test (68.3% on the uint8
+  image against the exact chooser's 65.1%, one view, the seeds' means) suggests that the
+  analytic check carries between the ranges where a learnt choice does not. This recipe,
+  whose settings were chosen for the ``complete`` target, did not learn the check's
+  choice in this one run: it picks the check's hypothesis on 0.413 of its held-out views,
+  the actor's own logits on 0.369 (``check_agree``, added after the run and read from a
+  retraining whose weights are bit for bit the same, its log committed as
+  ``results/tune_actor_chooser_check_log.json``). Data 34 s (the check on every hypothesis
+  included), training 43 s (46 s and 57 s in the retraining, beside two other jobs).
 
 Each actor runs on ``--episodes`` episodes of each validation set
 (:class:`agents.scorer.train.Validation`: fresh train-family shapes, the ``edge`` set and the

@@ -223,12 +223,42 @@ def test_the_check_target_falls_to_the_actors_choice_where_no_outline_is_seen(ti
     assert bool((data.check_robust == -1).all()) and bool(torch.isinf(data.check_margin).all())
     want = torch.nn.functional.one_hot(data.own.argmax(-1), data.own.shape[-1]).float()
     assert torch.equal(check_targets(data), want)
-    with pytest.raises(ValueError, match="together"):
+    with pytest.raises(ValueError, match="together must be an int that divides"):
         check_targets(data, together=3)
     with pytest.raises(ValueError, match="check=True"):
         check_targets(data._replace(check_robust=None))
     with pytest.raises(ValueError, match="actions must be"):
         outline_checks(blank, np.zeros((len(blank), 3, 5)), 0.005)
+
+
+def test_choice_metrics_of_the_check_by_hand():
+    """One image, 4 views of 2 hypotheses. The check's scores pick, per view, hypotheses 1,
+    0, 0 and 1 (robust first, then margin); together, view 2's hypothesis 0 (robust 1.0 and
+    the larger margin of the two at 1.0)."""
+    from agents.scorer.choice import ChoiceData
+
+    comp = torch.tensor([[[False, True], [False, False], [True, False], [False, False]]])
+    rob = torch.tensor([[[0.5, 0.75], [0.25, 0.0], [1.0, 0.5], [0.0, 1.0]]])
+    mar = torch.tensor([[[0.0, 0.0], [0.0, 0.0], [2e-3, 0.0], [0.0, 1e-3]]], dtype=torch.float64)
+    own = torch.zeros(1, 4, 2)
+    d = ChoiceData(None, None, None, own, comp, None, rob, mar)
+    lg = torch.tensor([[[0.0, 1.0], [0.0, 1.0], [1.0, 0.0], [1.0, 0.0]]])  # picks 1, 1, 0, 0
+    m = choice_metrics(lg, d, torch.tensor([0]))
+    assert m["check"] == 0.5 and m["check_view0"] == 1.0  # views 0 and 2 of 4 cage
+    assert m["check_views4"] == 1.0  # view 2's hypothesis 0, a cage
+    assert m["check_agree"] == 0.5  # the logits pick the check's in views 0 and 2
+    with pytest.raises(ValueError, match="divides the 4 views"):
+        check_targets(d, together=3)
+
+
+def test_the_check_recipe_trains_and_refuses_the_views_loss(tiny_labels):
+    actor = load_placement_net(Path(__file__).resolve().parents[1] / "models/actor/seed0.pt")
+    recipe = ChooserRecipe(target="check", steps=100, batch=8, eval_every=100, held_out=0.25)
+    res = train_chooser(actor, recipe, tiny_labels, seed=0, device="cpu", progress=False)
+    assert {"check", "check_view0", "check_agree", "check_views4"} <= set(res.metrics)
+    assert 0.0 <= res.metrics["check_agree"] <= 1.0
+    with pytest.raises(ValueError, match="target 'check' takes the loss"):
+        ChooserRecipe(target="check", loss="views")
 
 
 def test_choice_data_labels_the_action_that_the_agent_plays_at_its_inflation(tiny_labels):

@@ -54,7 +54,7 @@ import math
 import numbers
 from dataclasses import replace
 from pathlib import Path
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 import torch
@@ -67,6 +67,9 @@ from ..frames import DEFAULT_HEIGHT_RANGE_M, camera_from_info, observation_uint8
 from ..supervised.crop import canonical_crop
 from .cem import ScorerCEMAgent, image_tensor
 from .proposals import silhouette
+
+if TYPE_CHECKING:
+    from analytic import ConvexShape
 
 __all__ = [
     "CHECK_ALONE_SIGMA_M",
@@ -256,11 +259,11 @@ class Judgement(NamedTuple):
     asked for), the candidates' fingers ``world (K, 3, 2)`` (world frame, metres), the
     perceived ``outline (n, 2)`` (world frame, metres) and the perceived ``shape``."""
 
-    robust: np.ndarray
-    margin: np.ndarray | None
-    world: np.ndarray
-    outline: np.ndarray
-    shape: object
+    robust: np.ndarray  # (K,) in [0, 1]
+    margin: np.ndarray | None  # (K,) metres
+    world: np.ndarray  # (K, 3, 2) world frame, metres
+    outline: np.ndarray  # (n, 2) world frame, metres
+    shape: ConvexShape
 
 
 def check_robust(shape, world: np.ndarray, sigma_m: float, samples: int) -> np.ndarray:
@@ -292,7 +295,9 @@ def judge_outline(
     from analytic.evaluator import exp5_margins
     from analytic.frames import actions_to_world
 
-    a = np.asarray(actions, dtype=np.float32).reshape(-1, 6)
+    a = np.asarray(actions, dtype=np.float32)
+    if a.ndim != 2 or a.shape[1] != 6:
+        raise ValueError(f"actions must be (K, 6) (the action frame), got shape {a.shape}")
     try:
         seg, shape = perception.perceived_shape(observation, info)
     except ValueError as err:  # nothing above the table, or no usable outline
@@ -312,10 +317,23 @@ def check_pick(robust: np.ndarray, margin: np.ndarray | None, scores: np.ndarray
     2
     >>> check_pick(np.array([0.5, 1.0, 1.0]), None, np.array([0.0, 0.2, 0.1]))
     1
+    >>> check_pick(np.ones(3), np.zeros(3), np.array([0.1, 0.3, 0.3]))  # ties to the earlier
+    1
     """
-    keys = (-np.asarray(scores, dtype=np.float64), -np.asarray(robust, dtype=np.float64))
+    cols = {"robust": robust, "scores": scores, **({} if margin is None else {"margin": margin})}
+    cols = {k: np.asarray(v, dtype=np.float64) for k, v in cols.items()}
+    k = len(cols["robust"]) if cols["robust"].ndim == 1 else -1
+    for name, v in cols.items():
+        if v.ndim != 1 or len(v) != k or k == 0:
+            raise ValueError(
+                f"robust, margin and scores must be 1-D of one length K >= 1, got {name} of "
+                f"shape {v.shape} with robust of shape {cols['robust'].shape}"
+            )
+        if np.isnan(v).any():
+            raise ValueError(f"{name} must hold no NaN, got {v}")
+    keys = (-cols["scores"], -cols["robust"])
     if margin is not None:
-        keys = (keys[0], -np.asarray(margin, dtype=np.float64), keys[1])
+        keys = (keys[0], -cols["margin"], keys[1])
     return int(np.lexsort(keys)[0])
 
 

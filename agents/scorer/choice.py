@@ -76,6 +76,7 @@ __all__ = [
     "choice_data",
     "choice_metrics",
     "listwise_loss",
+    "OutlineChecks",
     "outline_checks",
     "train_chooser",
     "train_chooser_command",
@@ -130,6 +131,12 @@ class ChooserRecipe:
             raise ValueError(f"context must be true or false, got {self.context!r}")
         if not (isinstance(self.held_out, float) and 0.0 < self.held_out < 1.0):
             raise ValueError(f"held_out must be a fraction in (0, 1), got {self.held_out!r}")
+        if self.target == "check" and self.loss == "views":
+            # the views loss's second term would share each view's one-hot over the image's
+            # views, not follow the check's choice among all of them
+            raise ValueError(
+                "target 'check' takes the loss 'listwise', 'bce' or 'both', not 'views'"
+            )
 
 
 class ChoiceData(NamedTuple):
@@ -145,8 +152,8 @@ class ChoiceData(NamedTuple):
     # the outline check's scores (choice_data(check=True); else None): robust success and
     # Exp. (5) margin (metres) on the outline perceived from the image; -1 and -inf on an
     # image where it perceives none
-    check_robust: torch.Tensor | None = None  # (N, V, K) float
-    check_margin: torch.Tensor | None = None  # (N, V, K) float, metres
+    check_robust: torch.Tensor | None = None  # (N, V, K) float32
+    check_margin: torch.Tensor | None = None  # (N, V, K) float64, metres
 
 
 class ChooserTrainResult(NamedTuple):
@@ -240,6 +247,7 @@ def choice_data(
             seed=i,
         )
     checked = outline_checks(labels, act.reshape(n, views * k, 6), radius) if check else None
+    # check_margin is float64: margins that differ below float32's precision keep their order
     return ChoiceData(
         torch.cat(inputs),
         torch.cat(feats),
@@ -251,11 +259,16 @@ def choice_data(
     )
 
 
-def outline_checks(
-    labels: LabelSet, actions: np.ndarray, finger_radius_m: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """The outline check's robust success and Exp. (5) margin (metres), each ``(N, M)``
-    float32, of ``actions (N, M, 6)`` (action frame) on every image of ``labels``: the
+class OutlineChecks(NamedTuple):
+    """:func:`outline_checks`' scores of ``M`` actions on each of ``N`` images."""
+
+    robust: np.ndarray  # (N, M) float32, the check's robust success (-1: no outline)
+    margin: np.ndarray  # (N, M) float64, the perceived Exp. (5) margin, metres (-inf: none)
+
+
+def outline_checks(labels: LabelSet, actions: np.ndarray, finger_radius_m: float) -> OutlineChecks:
+    """The outline check's robust success and Exp. (5) margin (metres) of ``actions (N, M,
+    6)`` (action frame) on every image of ``labels``: the
     outline that :class:`~agents.oracle.OracleAgent`'s perception (its defaults, as the
     checked agents') sees in the uint8 image, through the image's camera, with fingers of
     ``finger_radius_m``. An image where it perceives no outline gets robust -1 and margin
@@ -268,7 +281,7 @@ def outline_checks(
         raise ValueError(f"actions must be ({len(labels)}, M, 6), got shape {a.shape}")
     perception = OracleAgent()
     rob = np.full(a.shape[:2], -1.0, np.float32)
-    margin = np.full(a.shape[:2], -np.inf, np.float32)
+    margin = np.full(a.shape[:2], -np.inf, np.float64)
     for i in range(len(labels)):
         info = {"camera": labels.camera(i), "finger_radius_m": float(finger_radius_m)}
         try:
@@ -276,15 +289,18 @@ def outline_checks(
         except NoOutlineError:
             continue
         rob[i], margin[i] = j.robust, j.margin
-    return rob, margin
+    return OutlineChecks(rob, margin)
 
 
 def check_targets(data: ChoiceData, together: int = 1) -> torch.Tensor:
     """``(N, V, K)`` float: 1 on the hypothesis the outline check chooses
     (:func:`~agents.scorer.checked.check_pick`: the highest perceived robust success, ties to
     the larger perceived margin, then to the actor's own logit) among each set of
-    ``together`` consecutive views' hypotheses (1: each view's own ``K``), 0 elsewhere.
-    ``data`` must hold the check's scores (``choice_data(check=True)``).
+    ``together`` consecutive views' hypotheses (1: each view's own ``K``; it must divide the
+    views), 0 elsewhere. Where the check perceives no outline it takes the actor's own choice,
+    and where no hypothesis cages the outline the largest perceived margin, as the checked
+    agents do; those views get their one-hot too. ``data`` must hold the check's scores
+    (``choice_data(check=True)``).
 
     >>> r = torch.tensor([[[0.5, 1.0], [1.0, 1.0]]])            # 1 image, 2 views, K = 2
     >>> m = torch.tensor([[[0.0, 1e-3], [2e-3, 1e-3]]])
@@ -297,20 +313,19 @@ def check_targets(data: ChoiceData, together: int = 1) -> torch.Tensor:
     if data.check_robust is None or data.check_margin is None:
         raise ValueError("check_targets needs the check's scores: choice_data(check=True)")
     n, v, k = data.own.shape
-    if isinstance(together, bool) or not isinstance(together, int) or not 1 <= together <= v:
-        raise ValueError(f"together must be an int in 1..{v} (the views), got {together!r}")
+    ok = isinstance(together, int) and not isinstance(together, bool)
+    if not (ok and 1 <= together <= v and v % together == 0):
+        raise ValueError(f"together must be an int that divides the {v} views, got {together!r}")
     groups = v // together
     rob, mar, own = (
-        t[:, : groups * together].reshape(n, groups, together * k).numpy()
+        t.reshape(n, groups, together * k).numpy()
         for t in (data.check_robust, data.check_margin, data.own)
     )
     out = np.zeros((n, groups, together * k), np.float32)
     for i in range(n):
         for g in range(groups):
             out[i, g, check_pick(rob[i, g], mar[i, g], own[i, g])] = 1.0
-    full = torch.zeros(n, v, k)
-    full[:, : groups * together] = torch.from_numpy(out).view(n, groups * together, k)
-    return full
+    return torch.from_numpy(out).view(n, v, k)
 
 
 def listwise_loss(logits: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
@@ -335,6 +350,9 @@ def choice_metrics(logits: torch.Tensor, data: ChoiceData, idx: torch.Tensor) ->
     (``best``), the same three on view 0 alone (what one view at run time sees) and, when
     there are that many views, on views ``0 .. METRIC_VIEWS - 1`` chosen among together (the
     largest of their ``METRIC_VIEWS K`` logits, as the dihedral views choose at run time).
+    When ``data`` holds the outline check's scores, also how often the check's own choice
+    cages (``check``, ``check_view0``, ``check_views4``: :func:`check_targets`) and how often
+    ``logits`` choose the hypothesis the check chooses in a view (``check_agree``).
 
     >>> d = ChoiceData(*([None] * 4), torch.tensor([[[False, True]]]), None)
     >>> choice_metrics(torch.tensor([[[0.0, 1.0]]]), d._replace(own=torch.zeros(1, 1, 2)),
@@ -354,8 +372,10 @@ def choice_metrics(logits: torch.Tensor, data: ChoiceData, idx: torch.Tensor) ->
     )
     checked = data.check_robust is not None
     if checked:  # the outline check's own choice, which the check target imitates
-        hit = (comp * check_targets(data)[idx]).amax(-1)
-        out.update(check=hit.mean(), check_view0=hit[:, 0].mean())
+        one = check_targets(data)[idx]
+        hit = (comp * one).amax(-1)
+        agree = one.gather(-1, logits[idx].argmax(-1, keepdim=True))[..., 0]
+        out.update(check=hit.mean(), check_view0=hit[:, 0].mean(), check_agree=agree.mean())
     w = METRIC_VIEWS
     if comp.shape[1] >= w:
         flat = comp[:, :w].flatten(1)  # (n, w K)
@@ -366,7 +386,7 @@ def choice_metrics(logits: torch.Tensor, data: ChoiceData, idx: torch.Tensor) ->
         out[f"chooser_views{w}"] = together(logits).mean()
         out[f"own_views{w}"] = together(data.own).mean()
         out[f"best_views{w}"] = flat.amax(1).mean()
-        if checked:
+        if checked and comp.shape[1] % w == 0:
             pick = check_targets(data, together=w)[idx][:, :w].flatten(1)
             out[f"check_views{w}"] = (flat * pick).amax(1).mean()
     return {k: round(float(v), 4) for k, v in out.items()}

@@ -237,6 +237,11 @@ def main(argv: list[str] | None = None) -> Path:
             _latencies(ClearedActorAgent(actor, clearance_m=CLEARANCE_M), views["depth_m"]),
         )
     )
+    from agents.scorer.checked_actor import CheckedActorAgent
+
+    for v in (1, ACTOR_VIEWS):  # the actor's hypotheses chosen by the outline check
+        checked = CheckedActorAgent(actor, views=v)
+        rows.append((f"{checked.name} (a diagnostic)", _latencies(checked, views["depth_m"])))
     chooser = models / "chooser" / "seed0.pt"
     if a.smoke:  # the tiny actor with an untrained chooser, so that the row is exercised
         from agents.scorer.choice import with_chooser

@@ -35,9 +35,10 @@ the best actor's 0.843 / 0.755 / 0.443, pooled 0.820 / 0.755 / 0.427 and with co
 
 ``--check`` (a diagnostic; it perceives, so it is not the one-pass actor) adds a table of
 each actor's hypotheses chosen by the outline check of the checked agents
-(:meth:`agents.scorer.checked.CheckedScorerAgent.check` at its defaults: robust success at 2
-mm on 16 draws on the outline perceived from the depth view, ties to the larger perceived
-margin, then to the actor's logit); with no outline perceived, the actor's own choice. It
+(:class:`agents.scorer.checked_actor.CheckedActorAgent`, whose choice this is; the check at
+its defaults: robust success at 2 mm on 16 draws on the outline perceived from the depth
+view, ties to the larger perceived margin, then to the actor's logit); with no outline
+perceived, the actor's own choice. It
 asks how much of the gap between the actor's choice and its best hypothesis a choice by the
 perceived geometry closes, at about 2-3 ms of perception and check on top of the actor.
 ``--check-on uint8`` runs the check on the env's uint8 height image instead of the depth in
@@ -104,9 +105,6 @@ def successes(env, seed: int, actions, memo: dict | None = None) -> list[bool]:
         wins.append(win)
     return wins
 
-
-#: The scorer whose checked agent's check ``--check`` uses (the check does not read the scorer).
-SCORER = "models/scorer/seed0.pt"
 
 #: The pooled consensus's radius (crop frame): that of the views' consensus
 #: (``results/tune_actor_consensus.md``), set before that run and not tuned.
@@ -189,47 +187,24 @@ class CheckedRow(NamedTuple):
     no_outline: float  # episodes without a perceived outline (the own choice taken)
 
 
-def checked_choice(
-    net, checker, env, view_env, seeds, memo: dict | None = None, views: int = 1
-) -> CheckedRow:
-    """:class:`CheckedRow` of the crop :class:`~agents.supervised.PlacementNet` ``net`` on
-    ``env``'s episodes ``seeds``: its hypotheses checked by ``checker`` (a
-    :class:`~agents.scorer.checked.CheckedScorerAgent`, only its :meth:`check` is used) on
-    the observation of ``view_env`` (the same env arguments with the ``obs_mode`` the check
-    perceives, ``"depth_m"`` as the checked agents ask; reset with the same seed: the same
-    scene and noise); ``views``: the ``views K``
-    hypotheses of that many dihedral views, the own choice their largest logit (as
-    ``SupervisedAgent(views=views)`` chooses). Outcomes as :func:`successes`."""
-    import torch
-
+def checked_choice(agent, env, view_env, seeds, memo: dict | None = None) -> CheckedRow:
+    """:class:`CheckedRow` of a :class:`~agents.scorer.checked_actor.CheckedActorAgent`
+    ``agent`` on ``env``'s episodes ``seeds``: its actor's hypotheses on its views (from
+    ``env``'s uint8 observation), chosen by its :meth:`~agents.scorer.checked_actor.
+    CheckedActorAgent.choose` on the observation of ``view_env`` (the same env arguments
+    with the ``obs_mode`` the check perceives, ``"depth_m"`` as the agent asks; reset with
+    the same seed: the same scene and noise). Outcomes as :func:`successes`."""
     from agents.evaluation import same_scene
-    from agents.scorer.cem import image_tensor
-    from agents.scorer.checked import NoOutlineError
-    from agents.supervised.crop import canonical_crop, from_crop
 
-    net = net.eval()
     rows = []  # per episode: own, checked, best, no outline
     for sd in seeds:
         obs, info = env.reset(seed=sd)
         seen, seen_info = view_env.reset(seed=sd)
         same_scene(info, seen_info, sd)
-        with torch.no_grad():
-            crops, c, s = canonical_crop(image_tensor(obs[..., 0]))
-            if views == 1:
-                fingers, logits = net.forward_all(crops, s)  # (1, K, 3, 2) crop frame, (1, K)
-            else:
-                fingers, logits = net.views_all(crops, s, views)  # K: views K hypotheses
-            k = fingers.shape[1]
-            acts = from_crop(fingers.reshape(1, -1, 2), c, s).reshape(k, 6).clamp(-1.0, 1.0)
-            prob = torch.softmax(logits[0], 0).numpy()
-        acts = acts.numpy()
+        acts, prob = agent.hypotheses(obs[..., 0])
         wins = successes(env, sd, acts, memo)
-        own = int(np.argmax(prob))
-        try:
-            pick, no_outline = checker.check(acts, prob, seen, seen_info).index, False
-        except NoOutlineError:
-            pick, no_outline = own, True
-        rows.append([wins[own], wins[pick], any(wins), no_outline])
+        ch = agent.choose(acts, prob, seen, seen_info)
+        rows.append([wins[ch.own], wins[ch.index], any(wins), ch.no_outline])
     m = np.mean(np.array(rows, dtype=float), axis=0)
     return CheckedRow(*(float(x) for x in m))
 
@@ -354,18 +329,15 @@ def main(argv: list[str] | None = None):
         ]
         print(lines[-1], flush=True)
     if a.check:
-        from agents.scorer.checked import CheckedScorerAgent
-        from agents.scorer.model import ScorerNet, load_scorer
+        from agents.scorer.checked_actor import CheckedActorAgent
 
-        scorer = ScorerNet(width=4, embed=8) if a.smoke else load_scorer(ROOT / SCORER)
-        checker = CheckedScorerAgent(scorer)  # only its check is used: the scorer is not
         view_env = gym.make(cage_env.ENV_ID, **{**env_kwargs, "obs_mode": a.check_on})
         lines += [
             "",
             "## Each actor's hypotheses chosen by the outline check (a diagnostic: it perceives)",
             "",
             "The same episodes. The checked agents' check "
-            "(`CheckedScorerAgent.check`, its defaults: robust success at 2 mm on 16 draws "
+            "(`CheckedActorAgent`, the check's defaults: robust success at 2 mm on 16 draws "
             f"on the outline perceived from the `{a.check_on}` observation, ties to the larger "
             "perceived margin, "
             "then to the actor's logit) picks among each actor's hypotheses; with no outline "
@@ -377,7 +349,8 @@ def main(argv: list[str] | None = None):
         ]
         for name, net in actors:
             for v in views:
-                row = checked_choice(net, checker, env, view_env, seeds, memo, views=v)
+                agent = CheckedActorAgent(net, views=v)
+                row = checked_choice(agent, env, view_env, seeds, memo)
                 label = name if v == 1 else f"{name}, {v} dihedral views"
                 lines.append(
                     f"| {label} | {row.own:.3f} | {row.checked:.3f} | {row.best:.3f} | "

@@ -113,6 +113,8 @@ LEARNED = (
     ("distilled actor", "actor", "seed{k}.pt"),
     ("distilled actor, 4 dihedral views", "actor", "seed{k}.pt"),  # ACTOR_VIEWS (tested)
     ("distilled actor + outline clearance", "actor", "seed{k}.pt"),
+    # the actor's 4 views' hypotheses chosen by the outline check (a diagnostic: it perceives)
+    ("distilled actor, 4 dihedral views + outline check", "actor", "seed{k}.pt"),
     # the same seed's actor with its exact chooser (agents.scorer.choice), one view
     ("distilled actor + exact chooser", "chooser", "seed{k}.pt"),
     ("PPO from actor", "ppo_finetune", "seed{k}/model.zip"),
@@ -173,6 +175,13 @@ def learned_agents(models_dir: Path, *, seed: int = 0, seeds: int = 3) -> dict:
                 from agents.scorer.cleared import CLEARANCE_M, ClearedActorAgent
 
                 agent = ClearedActorAgent(path, clearance_m=CLEARANCE_M)
+                agent.name = name
+                out[name] = agent
+            elif base == "distilled actor, 4 dihedral views + outline check":  # it perceives
+                from agents.scorer.actor import ACTOR_VIEWS
+                from agents.scorer.checked_actor import CheckedActorAgent
+
+                agent = CheckedActorAgent(path, views=ACTOR_VIEWS)
                 agent.name = name
                 out[name] = agent
             elif folder in ("actor", "chooser"):

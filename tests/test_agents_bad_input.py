@@ -40,7 +40,21 @@ def _heights(obs, info):
     return observation_uint8(obs, info)[..., None]
 
 
-@pytest.mark.parametrize("agent", [OracleAgent, TriangleHeuristicAgent])
+def _checked_actor():
+    from agents.scorer.checked_actor import CheckedActorAgent
+
+    return CheckedActorAgent(_actor())
+
+
+def _cleared_actor():
+    from agents.scorer.cleared import ClearedActorAgent
+
+    return ClearedActorAgent(_actor())
+
+
+@pytest.mark.parametrize(
+    "agent", [OracleAgent, TriangleHeuristicAgent, _checked_actor, _cleared_actor]
+)
 def test_perceiving_agents_refuse_a_wrong_view_but_fall_back_on_an_empty_scene(agent, episode):
     obs, info = episode
     no_camera = {k: v for k, v in info.items() if k != "camera"}
@@ -439,6 +453,7 @@ def test_a_height_image_cast_to_float_is_refused_not_read_as_an_empty_scene(epis
     the table, and every perceiving agent took it for an empty scene (the fallback action).
     The env's depth ends at the camera's far plane (5 m): past it, a ValueError."""
     from agents.scorer.checked import CheckedScorerAgent
+    from agents.scorer.checked_actor import CheckedActorAgent
     from agents.scorer.cleared import ClearedActorAgent
 
     obs, info = episode
@@ -448,6 +463,7 @@ def test_a_height_image_cast_to_float_is_refused_not_read_as_an_empty_scene(epis
     for agent in (
         CheckedScorerAgent(ScorerNet(**_TINY), rng=np.random.default_rng(0), candidates=2),
         ClearedActorAgent(_actor()),
+        CheckedActorAgent(_actor()),
     ):
         with pytest.raises(ValueError, match=r"metres in \[0, 5\] .* got values up to \d+"):
             agent.act(cast, info)

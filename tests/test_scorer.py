@@ -1765,28 +1765,25 @@ def test_the_outline_checks_choice_among_an_actors_hypotheses():
     import cage_env
     from agents.evaluation import episode_seeds
     from agents.paths import ROOT
-    from agents.scorer.checked import CheckedScorerAgent, NoOutlineError
-    from agents.scorer.model import load_scorer
+    from agents.scorer.checked_actor import CheckedActorAgent
     from agents.supervised.policy import load_placement_net
-    from experiments.best_of_hypotheses import SCORER, best_of_hypotheses, checked_choice
+    from experiments.best_of_hypotheses import best_of_hypotheses, checked_choice
     from experiments.compare import ENV_KWARGS
 
     net = load_placement_net(ROOT / "models/actor/seed0.pt").eval()
     env = gym.make(cage_env.ENV_ID, object_set="test", **ENV_KWARGS)
     view = gym.make(cage_env.ENV_ID, object_set="test", obs_mode="depth_m", **ENV_KWARGS)
     seeds = episode_seeds(8)
-    checker = CheckedScorerAgent(load_scorer(ROOT / SCORER))
-    row = checked_choice(net, checker, env, view, seeds)
+    agent, agent4 = CheckedActorAgent(net, views=1), CheckedActorAgent(net, views=4)
+    row = checked_choice(agent, env, view, seeds)
 
-    class Blind:
-        def check(self, *args):
-            raise NoOutlineError("nothing seen")
-
-    blind = checked_choice(net, Blind(), env, view, seeds)
+    # perception that counts nothing under 10 m as an object sees no outline at all
+    blind_agent = CheckedActorAgent(net, views=1, perception_kwargs={"min_height_m": 10.0})
+    blind = checked_choice(blind_agent, env, view, seeds)
     ref = best_of_hypotheses(net, env, seeds)
-    row4 = checked_choice(net, checker, env, view, seeds, views=4)
+    row4 = checked_choice(agent4, env, view, seeds)
     ref4 = best_of_hypotheses(net, env, seeds, views=4)
-    on_uint8 = checked_choice(net, checker, env, env, seeds)  # the check on the uint8 image
+    on_uint8 = checked_choice(agent, env, env, seeds)  # the check on the uint8 image
     env.close()
     view.close()
     assert on_uint8.own == row.own and on_uint8.checked <= on_uint8.best == row.best

@@ -75,6 +75,7 @@ __all__ = [
     "TEACHERS",
     "ObjectEdges",
     "actor_images",
+    "hypotheses_actor",
     "label_targets",
     "object_edges",
     "save_actor_run",
@@ -539,3 +540,27 @@ def train_actor_command(
         f"{out / 'actor.pt'}"
     )
     return res
+
+
+def hypotheses_actor(actor) -> PlacementNet:
+    """The distilled actor whose hypotheses an agent chooses among: ``actor`` (a
+    :class:`~agents.supervised.model.PlacementNet` or the path of one), loaded and checked as
+    :class:`~agents.supervised.policy.SupervisedAgent` loads it (which also sets one CPU
+    thread); ``ValueError`` unless it is a crop net with 2 or more hypotheses.
+
+    >>> hypotheses_actor(PlacementNet(width=4, features_dim=8, hypotheses=2, crop=True)).training
+    False
+    >>> hypotheses_actor(PlacementNet(width=4, features_dim=8))  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: the actor must be a crop PlacementNet with 2 or more hypotheses, got config ...
+    """
+    from ..supervised.policy import SupervisedAgent
+
+    net = SupervisedAgent(actor, inflate=0.0).net
+    cfg = net.config
+    if not cfg.get("crop") or cfg.get("head") == "heatmap" or cfg.get("hypotheses", 1) < 2:
+        raise ValueError(
+            f"the actor must be a crop PlacementNet with 2 or more hypotheses, got config {cfg!r}"
+        )
+    return net

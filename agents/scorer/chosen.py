@@ -36,7 +36,7 @@ import torch.nn.functional as F
 
 from ..base import Agent, Decision
 from ..supervised.crop import canonical_crop, from_crop
-from ..supervised.policy import SupervisedAgent
+from .actor import hypotheses_actor
 from .cem import height_image, image_tensor
 from .model import ScorerEnsemble, ScorerNet, load_scorer
 
@@ -58,14 +58,7 @@ class ScorerChosenActorAgent(Agent):
         if choice not in CHOICES:
             raise ValueError(f"choice must be one of {CHOICES}, got {choice!r}")
         self.choice = choice
-        # SupervisedAgent loads and checks the actor (and sets one CPU thread)
-        self.actor = SupervisedAgent(actor, inflate=0.0).net
-        cfg = self.actor.config
-        if not cfg.get("crop") or cfg.get("head") == "heatmap" or cfg.get("hypotheses", 1) < 2:
-            raise ValueError(
-                "the actor must be a crop PlacementNet with 2 or more hypotheses, got config "
-                f"{cfg!r}"
-            )
+        self.actor = hypotheses_actor(actor)  # loaded and checked (one CPU thread)
         if not isinstance(scorer, (ScorerNet, ScorerEnsemble)):
             scorer = load_scorer(scorer)
         self.scorer = scorer.eval()

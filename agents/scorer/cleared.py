@@ -34,7 +34,7 @@ from analytic.checks import is_finite_real
 from analytic.frames import actions_to_world, world_to_action
 
 from ..base import FALLBACK_ACTION, Agent, Decision
-from ..frames import DEFAULT_HEIGHT_RANGE_M, camera_from_info, observation_uint8
+from ..frames import DEFAULT_HEIGHT_RANGE_M, camera_from_info, check_view, observation_uint8
 from ..supervised.policy import SupervisedAgent
 from .proposals import silhouette
 
@@ -73,6 +73,7 @@ class ClearedActorAgent(Agent):
     def act(self, observation, info: dict) -> np.ndarray:
         from analytic.robust_search import push_clear
 
+        check_view(observation, info)  # one image of the info's camera, uint8 or metres
         hr = tuple(info.get("height_range_m", DEFAULT_HEIGHT_RANGE_M))
         img = observation_uint8(observation, info, hr)
         if silhouette(img).empty:

@@ -185,8 +185,26 @@ of 900 (+0.8 points on the mean), where the rule asks for 9: both **fail**, and 
 stays competing at 0.8. The depth oracle alone is 7 episodes above the hybrid here too, as
 on test.
 
+**The actor's 4 views in the hybrid's check, on the stand-in** (``--only
+actor_views_proxy --object-seed 31``, ``results/validation_actor_views_proxy_object_seed31.md``;
+catalogue seed 31 was never drawn before). On test the outline check choosing among the default
+actor's 32 hypotheses of 4 dihedral views cages 75.1% against 69.7% among its 8 of one view
+(``agents.scorer.checked_actor.CheckedActorAgent``, ``results/compare.md``), and the competing
+hybrid is 1.4 points under the depth oracle. The question above asked for the 4 views with the
+train-labelled models on ``beyond``, past their ranges; this one asks it between the ranges, on
+the stand-in's seed-0 models (``runs/wide_proxy/{scorer,actor}/seed0.pt``) and sets (the train
+families, ``edge``, ``beyond_near``). Rows: the competing hybrid at its defaults
+(:func:`agents.scorer.checked.hybrid_kwargs`) with the actor's hypotheses of 1 view (8, the
+default) and of 4 (32), and the refined agent (no fallback) the same, reported and not judged.
+Rule, fixed before its run, in the choices' form: the 4 views replace the one in the check of
+the refined agent and the hybrid when the hybrid gains at least 2 points on ``beyond_near`` and
+loses at most 1 point on the train families and on ``edge``. What follows from a pass:
+``experiments.compare`` and ``bench_agents`` run both agents with ``actor_views=4``, and compare
+reruns on test and hard; from a fail, the check keeps the actor's one view.
+
 ``python -m experiments.label_sets`` (``--episodes``, default 300 per set; ``--only
-labels|choices|fallback|actor_views|compete|perception``; ``--object-seed``, the validation
+labels|choices|fallback|actor_views|compete|perception|actor_views_proxy``; ``--object-seed``,
+the validation
 catalogue, default 1; another seed suffixes the files' names with ``_object_seed<N>``;
 ``--only proxy``: the stand-in, only when asked, as its models are not committed;
 ``--workers``, processes that share the choices' rows; ``--smoke``: untrained nets, 3
@@ -465,6 +483,29 @@ def _perception_row(job) -> str:
 
 #: The check's actor views compared (``CheckedScorerAgent(actor_views=...)``).
 ACTOR_VIEWS_OPTIONS = (1, 4)
+#: The stand-in's actor-views rows: (agent, actor views); the agents are the competing hybrid
+#: of ``experiments.compare`` (judged) and the refined agent without the fallback (reported).
+ACTOR_VIEWS_PROXY_OPTIONS = (
+    ("competing hybrid at 0.8", 1),
+    ("competing hybrid at 0.8", 4),
+    ("checked and refined", 1),
+    ("checked and refined", 4),
+)
+
+
+def _views_proxy_row(job) -> str:
+    """The table row of :data:`ACTOR_VIEWS_PROXY_OPTIONS`' option ``i`` on the stand-in's
+    sets: success and validity per set, and the median latency."""
+    i, models, smoke, episodes, object_seed = job
+    import torch
+
+    from agents.scorer.checked import hybrid_kwargs
+
+    torch.set_num_threads(1)
+    kind, views = ACTOR_VIEWS_PROXY_OPTIONS[i]
+    fallback = hybrid_kwargs() if kind.startswith("competing") else {}
+    agent = _checked_agent(models, smoke=smoke, actor_views=views, **fallback)
+    return _row(kind, f"{views}", _measure(_validations(episodes, object_seed, PROXY_SETS), agent))
 
 
 def _views_row(job) -> str:
@@ -688,14 +729,24 @@ def main(argv: list[str] | None = None) -> list[Path]:
     ap.add_argument("--seeds", type=positive_int, default=3, help="training seeds to look for")
     ap.add_argument(
         "--only",
-        choices=("labels", "choices", "fallback", "actor_views", "proxy", "compete", "perception"),
+        choices=(
+            "labels",
+            "choices",
+            "fallback",
+            "actor_views",
+            "proxy",
+            "compete",
+            "perception",
+            "actor_views_proxy",
+        ),
         default=None,
         help="one table: the label sets (label_sets.md), the choices (validation_choices.md), "
         "the hybrid's threshold at the checked agent's defaults (validation_fallback.md), "
         "the actor's views in the check (validation_actor_views.md) or, only when asked "
         "(and in --smoke), the wide labels' stand-in (label_sets_proxy.md) and the planner "
-        "competing on the stand-in (validation_compete.md), or the sub-pixel outline on the "
-        "stand-in (validation_perception.md)",
+        "competing on the stand-in (validation_compete.md), the sub-pixel outline on the "
+        "stand-in (validation_perception.md), or the actor's 4 views in the hybrid's check on "
+        "the stand-in (validation_actor_views_proxy.md)",
     )
     ap.add_argument(
         "--workers", type=positive_int, default=1, help="processes for the choices' rows"
@@ -841,6 +892,26 @@ def _tables(a, workers: Workers) -> list[Path]:
         path = out / f"validation_compete{suffix}.md"
         cjob = (stand_in, a.smoke, episodes, seed)
         written.append(_pooled_table(path, lines, tail, _compete_row, range(n), cjob, workers))
+    if a.only == "actor_views_proxy" or (a.smoke and a.only is None):
+        stand_in = _models(out, a.smoke, PROXY_FOLDERS)["wide_proxy"]
+        lines = [
+            "# The actor's 4 dihedral views in the hybrid's check, on the stand-in",
+            "",
+            f"Command: `{cmd}{' --only actor_views_proxy' if not a.smoke else ''}`; {episodes} "
+            f"episodes per validation set (`object_seed={seed}`): fresh train-family shapes, "
+            "the `edge` set and the `beyond_near` set. The competing hybrid and the checked and "
+            f"refined agent at their defaults (the stand-in's seed-0 models, "
+            f"`{PROXY_FOLDERS['wide_proxy']}/`), checking the actor's hypotheses of 1 view (8) "
+            "or of 4 dihedral views (32) beside the search's; the rule is in the module's "
+            "docstring and judges the hybrid. Latency on the 2-core machine while other jobs "
+            "may share it.",
+            "",
+            *_two_column_head("agent", "actor views", PROXY_SETS),
+        ]
+        keys = (0, 1) if a.smoke else range(len(ACTOR_VIEWS_PROXY_OPTIONS))
+        path = out / f"validation_actor_views_proxy{suffix}.md"
+        vjob = (stand_in, a.smoke, episodes, seed)
+        written.append(_pooled_table(path, lines, tail, _views_proxy_row, keys, vjob, workers))
     if a.only == "perception" or (a.smoke and a.only is None):
         stand_in = _models(out, a.smoke, PROXY_FOLDERS)["wide_proxy"]
         from agents.scorer.train import Validation

@@ -21,7 +21,13 @@ from analytic import (
     translational_batch,
 )
 from analytic.shape import ARC_SEGMENTS_PER_TURN
-from experiments.rotation_range_accuracy import event_gap, event_root, fit_depth, pair_depth
+from experiments.rotation_range_accuracy import (
+    event_gap,
+    event_root,
+    fit_depth,
+    pair_depth,
+    scaled,
+)
 
 SETTINGS = settings(
     max_examples=150,
@@ -114,7 +120,7 @@ def test_verdicts_are_invariant_under_uniform_scaling_within_the_accepted_sizes(
     shape = data.draw(convex_shapes())
     f = data.draw(placements(shape))
     ev = evaluate(shape, f)
-    big = ConvexShape(shape.vertices * scale, finger_radius=shape.finger_radius * scale)
+    big = scaled(shape, scale)
     ev2 = evaluate(big, f * scale)
     assert ev2.valid == ev.valid
     assert ev2.margin / scale == pytest.approx(ev.margin, abs=1e-9)
@@ -153,7 +159,7 @@ def test_the_hole_closes_and_opens_where_independent_depths_say(data, scale):
     full turn. At small sizes this is what moves the ends by tol / depth' past the
     tolerance-free ones."""
     shape = data.draw(convex_shapes())
-    shape = ConvexShape(shape.vertices * scale, finger_radius=shape.finger_radius * scale)
+    shape = scaled(shape, scale)
     f = data.draw(placements(shape))
     ev = evaluate(shape, f)
     assume(ev.translational)

@@ -200,7 +200,14 @@ Rule, fixed before its run, in the choices' form: the 4 views replace the one in
 the refined agent and the hybrid when the hybrid gains at least 2 points on ``beyond_near`` and
 loses at most 1 point on the train families and on ``edge``. What follows from a pass:
 ``experiments.compare`` and ``bench_agents`` run both agents with ``actor_views=4``, and compare
-reruns on test and hard; from a fail, the check keeps the actor's one view.
+reruns on test and hard; from a fail, the check keeps the actor's one view. The stand-in's models
+were remade for it by the commands above on this stop's code (labels 80 s, scorer 304 s, actor
+415 s, alone). Outcome (train families / edge / beyond_near): the hybrid with 4 views 0.960 /
+0.943 / 0.863 against 0.957 / 0.940 / 0.847 with one, **+1.6 points on beyond_near** (5
+episodes of 300, where the rule asks for 6) and +0.3 on each other set, so it **fails** and the
+check keeps one view. The refined agent, reported: 0.953 / 0.927 / 0.833 against 0.943 / 0.923
+/ 0.813 (+1.0, +0.4, +2.0). The 4 views lost on no set for either agent, at 2-3 ms more a
+decision in that run (two workers on the cores).
 
 ``python -m experiments.label_sets`` (``--episodes``, default 300 per set; ``--only
 labels|choices|fallback|actor_views|compete|perception|actor_views_proxy``; ``--object-seed``,

@@ -208,6 +208,22 @@ def main(argv: list[str] | None = None) -> Path:
                 _latencies(agent, views["depth_m"]),
             )
         )
+    # The refined agent without its search (compare's ablation row): the check and refinement
+    # on the actor's 4 views' hypotheses alone
+    agent = CheckedScorerAgent(
+        scorer,
+        rng=np.random.default_rng(0),
+        actor=actor_net,
+        actor_views=ACTOR_VIEWS,
+        search=False,
+    )
+    rows.append(
+        (
+            f"outline check + refinement on the actor's {ACTOR_VIEWS} dihedral views alone, no "
+            "search (an ablation; as in compare)",
+            _latencies(agent, views["depth_m"]),
+        )
+    )
     # The hybrid of compare: the default checked agent, the depth oracle's planner when the
     # refined choice is weak; and that planner alone, for its cost.
     agent = CheckedScorerAgent(

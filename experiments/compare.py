@@ -110,6 +110,9 @@ LEARNED = (
     ("scorer + CEM + outline check", "scorer", "seed{k}.pt"),
     ("scorer + CEM + outline check + refinement", "scorer", "seed{k}.pt"),
     ("scorer + CEM + outline check + refinement + planner fallback", "scorer", "seed{k}.pt"),
+    # the refined agent without the scorer's search (an ablation): the check and refinement on
+    # the same seed's actor's hypotheses of 4 dihedral views alone (the scorer loaded, unused)
+    ("distilled actor, 4 dihedral views + outline check + refinement", "scorer", "seed{k}.pt"),
     ("distilled actor", "actor", "seed{k}.pt"),
     ("distilled actor, 4 dihedral views", "actor", "seed{k}.pt"),  # ACTOR_VIEWS (tested)
     ("distilled actor + outline clearance", "actor", "seed{k}.pt"),
@@ -159,10 +162,16 @@ def learned_agents(models_dir: Path, *, seed: int = 0, seeds: int = 3) -> dict:
                 )
 
                 actor = Path(models_dir) / "actor" / f"seed{k}.pt"  # same seed's actor
+                from agents.scorer.actor import ACTOR_VIEWS
+
                 variant = {
                     # the check alone: its own validated size, no refinement (an ablation)
                     "scorer + CEM + outline check": check_alone_kwargs(),
                     "scorer + CEM + outline check + refinement": {},
+                    # no search: the actor's 4 views' hypotheses alone (an ablation)
+                    "distilled actor, 4 dihedral views + outline check + refinement": dict(
+                        search=False, actor_views=ACTOR_VIEWS
+                    ),
                 }.get(base, hybrid_kwargs())
                 out[name] = CheckedScorerAgent(
                     path,

@@ -136,3 +136,40 @@ def test_the_agent_refuses_bad_settings_and_input(actor, envs):
         agent.choose(acts, np.where(np.arange(32) == 3, np.nan, prob), depth, info)
     with pytest.raises(ValueError, match=r"actions must be \(K, 6\)"):
         agent.choose(acts.reshape(-1, 12), prob[:16], depth, info)
+
+
+def test_the_refined_agent_without_its_search_checks_the_actors_hypotheses_alone(actor, envs):
+    """``CheckedScorerAgent(search=False)``, the ablation of compare's row ``distilled actor,
+    4 dihedral views + outline check + refinement``: without refinement its action is the
+    actor's hypothesis that the check ranks first (robust, then margin, then the earlier),
+    and it refuses to run without an actor."""
+    from agents.frames import camera_from_info
+    from agents.oracle import OracleAgent
+    from agents.scorer.checked import CheckedScorerAgent
+    from agents.scorer.model import load_scorer
+    from analytic.evaluator import exp5_margins
+    from analytic.frames import actions_to_world
+    from analytic.robust import robust_success_batch
+
+    scorer = load_scorer(ROOT / "models/scorer/seed0.pt")
+    agent = CheckedScorerAgent(scorer, actor=actor, actor_views=4, search=False, refine_rounds=0)
+    env, view = envs
+    checked = 0
+    for sd in episode_seeds(4):
+        obs, _ = env.reset(seed=sd)
+        depth, info = view.reset(seed=sd)
+        hyps = CheckedActorAgent(actor, views=4).hypotheses(obs[..., 0])[0]
+        _, shape = OracleAgent().perceived_shape(depth, info)
+        world = actions_to_world(hyps, camera_from_info(info), clip=True)
+        robust = robust_success_batch(shape, world, 0.002, samples=16, seed=0)
+        margin = exp5_margins(shape, world)
+        pick = min(range(len(hyps)), key=lambda i: (-robust[i], -margin[i], i))
+        if robust[pick] > 0:  # else the agent plays the first hypothesis, with a note
+            np.testing.assert_allclose(agent.act(depth, info), hyps[pick], atol=1e-6)
+            assert "from the actor" in agent.last_decision.note
+            checked += 1
+    assert checked >= 3
+    with pytest.raises(ValueError, match="search=False needs an actor"):
+        CheckedScorerAgent(scorer, search=False)
+    with pytest.raises(ValueError, match="search must be True or False"):
+        CheckedScorerAgent(scorer, actor=actor, search=0)

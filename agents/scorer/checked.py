@@ -388,7 +388,10 @@ class CheckedScorerAgent(ScorerCEMAgent):
     best survivor holds on every draw; ``"all"``: once every survivor does; ``"rounds"``: run
     every round) and ``refine_rank`` (``"score"``: survivors ranked by robust success alone;
     ``"margin"``: equal scores ranked by the larger perceived Exp. (5) margin, so that with
-    ``refine_until="rounds"`` the rounds after the survivors hold widen them), and
+    ``refine_until="rounds"`` the rounds after the survivors hold widen them),
+    ``search`` (default True; False, an ablation that needs an ``actor``: the scorer's search
+    is not run and the actor's hypotheses are the only candidates, in the actor's order, so
+    the scorer is loaded but unused), and
     ``tie_break`` (:data:`CHECK_TIE_BREAK`, ``"margin"``: the check's ties and the
     refinement's go first to the larger Exp. (5) margin on the perceived outline, then to the
     higher scorer probability and the better-ranked survivor; ``"score"``: to those alone,
@@ -457,6 +460,7 @@ class CheckedScorerAgent(ScorerCEMAgent):
         refine_until: str = REFINE_UNTIL,
         refine_rank: str = REFINE_RANK,
         tie_break: str = CHECK_TIE_BREAK,
+        search: bool = True,
         fallback_below: float | None = None,
         fallback_competes: bool = False,
         compete_samples: int | None = COMPETE_SAMPLES,
@@ -560,6 +564,11 @@ class CheckedScorerAgent(ScorerCEMAgent):
         if self.actor is None and actor_views != 1:
             raise ValueError(f"actor_views needs an actor, got actor_views={actor_views!r}")
         self.actor_views = 1 if self.actor is None else self.actor.check_views(actor_views)
+        if not isinstance(search, bool):
+            raise ValueError(f"search must be True or False, got {search!r}")
+        if not search and self.actor is None:
+            raise ValueError("search=False needs an actor: its hypotheses are the only candidates")
+        self.search = search
         try:  # a whole number, as the refinement's counts (16.0 too)
             k = check_count("candidates", candidates, 1)
         except ValueError:
@@ -663,13 +672,19 @@ class CheckedScorerAgent(ScorerCEMAgent):
 
     def proposals(self, img: np.ndarray, sil) -> tuple[np.ndarray, np.ndarray, float]:
         """The candidates of the uint8 image ``img (H, W)`` with silhouette ``sil``: actions
-        ``(K, 6)`` (the search's best, pushed, then the actor's hypotheses), their tie-break
-        scores ``(K,)`` (the scorer's probability; -inf for the actor's), and the search's
-        best predicted robust success."""
+        ``(K, 6)`` (the search's best, pushed, then the actor's hypotheses; with
+        ``search=False`` the actor's alone), their tie-break scores ``(K,)`` (the scorer's
+        probability; -inf for the actor's), and the search's best predicted robust success
+        (nan without the search)."""
         x, crop = image_tensor(img), None
         if self.actor is not None:  # the actor's crop, made once: the scorer reads it too
             with torch.inference_mode():
                 crop = canonical_crop(x)
+        if not self.search:  # the ablation: the actor's hypotheses alone, in its order
+            with torch.inference_mode():  # (V K, 3, 2) action frame
+                hyp = self.actor.place_all(x, views=self.actor_views, crop=crop)[0]
+            acts = hyp.numpy().astype(np.float32).reshape(-1, 6)
+            return acts, np.full(len(acts), -np.inf), float("nan")
         res = self._search(img, sil, keep=self.candidates, x=x, crop=crop)
         cands = self._pushed(res.elites, sil, img)  # (K, 3, 2) action frame
         scores = np.asarray(res.elite_scores, dtype=np.float64)
@@ -711,9 +726,12 @@ class CheckedScorerAgent(ScorerCEMAgent):
             self.last_score = 0.0
             if self.fallback_below is not None:
                 return self._fall_back(chk, info, note, actions[0])
-            self.last_decision = Decision(
-                note=f"{note}; the scorer's best (predicted robust success {predicted:.2f})"
+            first = (
+                f"the scorer's best (predicted robust success {predicted:.2f})"
+                if self.search
+                else "the actor's first hypothesis"
             )
+            self.last_decision = Decision(note=f"{note}; {first}")
             return actions[0]
         b = chk.index
         if repaired:

@@ -388,7 +388,8 @@ and the refiner 11-12% on seed 0). Five questions about that, each with a rule f
   the actor's own logits on 0.369 (``check_agree``, added after the run and read from a
   retraining whose weights are bit for bit the same, its log committed as
   ``results/tune_actor_chooser_check_log.json``). Data 34 s (the check on every hypothesis
-  included), training 43 s (46 s and 57 s in the retraining, beside two other jobs).
+  included), training 43 s (33 s and 41 s in the retraining whose log is committed, which
+also holds the actor's own logits' rates before training, ``before``).
 
 Each actor runs on ``--episodes`` episodes of each validation set
 (:class:`agents.scorer.train.Validation`: fresh train-family shapes, the ``edge`` set and the

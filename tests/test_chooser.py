@@ -392,6 +392,8 @@ def test_chooser_command_logs_its_actor_and_labels(tiny_labels, tmp_path):
     assert log["labels_digest"] == LabelSet.load(labels_path).digest()
     assert log["actor_digest"] == weights_digest(load_placement_net(actor_path))
     assert [c["step"] for c in log["curve"]] == [2, 4]
+    # the actor's own logits before training: their choice and the chooser's own rate agree
+    assert log["before"]["chooser"] == log["before"]["own"] == log["metrics"]["own"]
     assert load_placement_net(out / "actor.pt").extra["chooser"]["actor"] == str(actor_path)
 
 

@@ -162,6 +162,7 @@ class ChooserTrainResult(NamedTuple):
     curve: list  # held-out metrics during training
     seconds: float  # training
     data_seconds: float  # hypotheses and labels
+    before: dict  # the same held-out rates with the actor's own logits, before training
 
 
 def with_chooser(actor: PlacementNet, radius: int, context: bool = True) -> PlacementNet:
@@ -420,11 +421,12 @@ def train_chooser(
         target = check_targets(data)
     else:
         target = data.complete.float() if recipe.target == "complete" else data.robust
+    before = choice_metrics(data.own, data, val)
     if progress:
         print(
             f"  data: {n} images x {recipe.views} views x {data.own.shape[-1]} hypotheses "
             f"in {data_seconds:.0f} s; a cage {data.complete.float().mean():.3f} of them; "
-            f"held out {choice_metrics(data.own, data, val)}",
+            f"held out {before}",
             flush=True,
         )
     dev = resolve_device(device)
@@ -486,7 +488,7 @@ def train_chooser(
     for p in net.parameters():
         p.requires_grad_(True)
     metrics = {k: v for k, v in curve[-1].items() if k not in ("step", "seconds", "loss")}
-    return ChooserTrainResult(net, metrics, curve, seconds, data_seconds)
+    return ChooserTrainResult(net, metrics, curve, seconds, data_seconds, before)
 
 
 def train_chooser_command(
@@ -516,6 +518,7 @@ def train_chooser_command(
             train_seconds=round(res.seconds, 1),
             data_seconds=round(res.data_seconds, 1),
             metrics=res.metrics,
+            before=res.before,  # the actor's own logits on the same held-out images
             curve=res.curve,
         ),
     )

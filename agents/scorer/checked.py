@@ -623,12 +623,8 @@ class CheckedScorerAgent(ScorerCEMAgent):
         world = np.concatenate(
             [push_clear(chk.shape, chk.world, c * self.refine_sigma_m) for c in (1.0, 2.0)]
         )
-        robust = self._robust(chk.shape, world)
+        robust = check_robust(chk.shape, world, self.sigma_m, self.samples)
         return chk._replace(index=int(np.argmax(robust)), robust=robust, world=world)
-
-    def _robust(self, shape, world: np.ndarray) -> np.ndarray:
-        """The check's ``(K,)`` robust success of ``world (K, 3, 2)`` (metres) on ``shape``."""
-        return check_robust(shape, world, self.sigma_m, self.samples)
 
     def refine(self, chk: CheckResult) -> tuple[np.ndarray, float]:
         """A local search on the perceived outline around the checked winners:

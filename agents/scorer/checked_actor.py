@@ -44,7 +44,6 @@ from analytic.checks import check_count, check_metres
 
 from ..base import FALLBACK_ACTION, Agent, Decision
 from ..frames import DEFAULT_HEIGHT_RANGE_M, check_view, observation_uint8, with_camera
-from ..supervised.crop import canonical_crop, from_crop
 from .actor import ACTOR_VIEWS, hypotheses_actor
 from .cem import image_tensor
 from .checked import CHECK_SAMPLES, CHECK_SIGMA_M, NoOutlineError, check_pick, judge_outline
@@ -106,16 +105,8 @@ class CheckedActorAgent(Agent):
                 f"image must be the (H, W) uint8 height image, got dtype {img.dtype} and shape "
                 f"{img.shape}"
             )
-        x = image_tensor(img)
-        self.net.check_images(x)  # the image size the actor reads
-        crops, c, s = canonical_crop(x)
-        if self.views == 1:
-            fingers, logits = self.net.forward_all(crops, s)  # (1, K, 3, 2) crop frame
-        else:
-            fingers, logits = self.net.views_all(crops, s, self.views)  # (1, V K, 3, 2)
-        k = fingers.shape[1]
-        acts = from_crop(fingers.reshape(1, -1, 2), c, s).reshape(k, 6).clamp(-1.0, 1.0)
-        return acts.numpy(), torch.softmax(logits[0], 0).numpy()
+        hyp, logits = self.net.place_all_logits(image_tensor(img), self.views)  # (1, V K, 3, 2)
+        return hyp[0].reshape(-1, 6).numpy(), torch.softmax(logits[0], 0).numpy()
 
     def choose(self, actions: np.ndarray, prob: np.ndarray, observation, info: dict) -> Choice:
         """The check's choice among ``actions (K, 6)`` (action frame) whose probabilities are

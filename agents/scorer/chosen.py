@@ -35,7 +35,7 @@ import torch
 import torch.nn.functional as F
 
 from ..base import Agent, Decision
-from ..supervised.crop import canonical_crop, from_crop
+from ..supervised.crop import canonical_crop
 from .actor import hypotheses_actor
 from .cem import height_image, image_tensor
 from .model import ScorerEnsemble, ScorerNet, load_scorer
@@ -70,9 +70,8 @@ class ScorerChosenActorAgent(Agent):
         img = height_image(observation, "ScorerChosenActorAgent")
         x = image_tensor(img)
         crops, c, s = canonical_crop(x)  # the actor's crop: the image's own size
-        fingers, logits = self.actor.forward_all(crops, s)  # (1, K, 3, 2) crop frame
-        k = fingers.shape[1]
-        hyp = from_crop(fingers.reshape(1, 3 * k, 2), c, s).reshape(1, k, 3, 2).clamp(-1, 1)
+        hyp, logits = self.actor.place_all_logits(x, crop=(crops, c, s))  # (1, K, 3, 2) action
+        k = hyp.shape[1]
         net = self.scorer
         enc = net.encode(x, (crops, c, s))  # the actor's crop, read where the sizes agree
         score = net.score_crop(enc, net.to_crop(enc, hyp))[0, :, 0]  # (K,) robust logits

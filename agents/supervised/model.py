@@ -256,6 +256,14 @@ class PlacementNet(nn.Module):
         ``views`` > 1: the ``views K`` hypotheses of :meth:`views_all`. ``crop``: the
         ``(crops, c, s)`` of ``canonical_crop(images)``, when the caller has made it already
         (a scorer's, shared); the crops must be the images' own size, as this net's are."""
+        return self.place_all_logits(images, views, crop)[0]
+
+    def place_all_logits(
+        self, images: torch.Tensor, views: int = 1, crop=None
+    ) -> tuple[torch.Tensor, torch.Tensor | None]:
+        """:meth:`place_all`'s hypotheses ``(B, K, 3, 2)`` (action frame) and their logits
+        ``(B, K)`` (None when the net has one hypothesis), whose largest is the net's own
+        choice, for agents that choose among the hypotheses themselves."""
         if not self.config.get("crop"):
             raise ValueError("place_all needs a net trained on crops (crop=True)")
         self.check_images(images)
@@ -268,11 +276,12 @@ class PlacementNet(nn.Module):
             )
         crops, c, s = canonical_crop(images) if crop is None else crop
         if self.check_views(views) == 1:
-            f = self.forward_all(crops, s)[0]  # (B, K, 3, 2) crop frame
+            f, logits = self.forward_all(crops, s)  # (B, K, 3, 2) crop frame, (B, K)
         else:
-            f = self.views_all(crops, s, views)[0]
+            f, logits = self.views_all(crops, s, views)
         b, k = f.shape[:2]
-        return from_crop(f.reshape(b, 3 * k, 2), c, s).reshape(b, k, 3, 2).clamp(-1.0, 1.0)
+        acts = from_crop(f.reshape(b, 3 * k, 2), c, s).reshape(b, k, 3, 2).clamp(-1.0, 1.0)
+        return acts, logits
 
     def forward(self, x: torch.Tensor, scale: torch.Tensor | None = None) -> torch.Tensor:
         """The chosen fingers ``(B, 3, 2)``: the hypothesis with the largest logit."""
